@@ -1,0 +1,157 @@
+"""Calibration as data: models, thresholds and limits, loaded from JSON on any runtime.
+
+The shipped default (``calibration.json`` beside this file) is the paper's Table II
+(polynomials) and Table III (thresholds). A file may override any part; a channel may
+override its part's ``eps_kpa``, ``range_kpa`` and ``limit_kpa`` under
+``"channels": {"3": {...}}``. Everything is checked when loaded, and a bad file raises
+``CalibrationError`` naming the key, so a board never starts on a half-read file.
+"""
+import json
+
+from .polynomial import PressureModel
+from .robot import BENDING, CHANNELS, N_CHANNELS, PART_NAMES
+
+
+class CalibrationError(ValueError):
+    pass
+
+
+def _default_path():
+    try:
+        here = __file__
+    except NameError:  # frozen module
+        return "calibration.json"
+    i = max(here.rfind("/"), here.rfind("\\"))
+    return here[: i + 1] + "calibration.json"
+
+
+DEFAULT_PATH = _default_path()
+
+
+def _num(d, key, where):
+    v = d.get(key) if isinstance(d, dict) else None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v:
+        raise CalibrationError("%s.%s must be a number, got %r" % (where, key, v))
+    return float(v)
+
+
+def _range(d, key, where):
+    v = d.get(key) if isinstance(d, dict) else None
+    if not isinstance(v, (list, tuple)) or len(v) != 2:
+        raise CalibrationError("%s.%s must be [min, max], got %r" % (where, key, v))
+    lo = _num({"min": v[0]}, "min", where + "." + key)
+    hi = _num({"max": v[1]}, "max", where + "." + key)
+    if not lo < hi:
+        raise CalibrationError("%s.%s: min must be below max, got %r" % (where, key, v))
+    return lo, hi
+
+
+def _merge(base, over):
+    out = dict(base)
+    for k in over:
+        if isinstance(over[k], dict) and isinstance(base.get(k), dict):
+            out[k] = _merge(base[k], over[k])
+        else:
+            out[k] = over[k]
+    return out
+
+
+class ChannelCal:
+    """One channel's numbers, in kPa and in the controller's integer Pa."""
+
+    def __init__(self, ch, part, eps_kpa, range_kpa, limit_kpa):
+        self.ch = ch
+        self.part = part
+        self.eps_kpa = eps_kpa
+        self.min_kpa, self.max_kpa = range_kpa
+        self.limit_kpa = limit_kpa
+        self.eps_pa = int(round(eps_kpa * 1000))
+        self.min_pa = int(round(self.min_kpa * 1000))
+        self.max_pa = int(round(self.max_kpa * 1000))
+        self.limit_pa = int(round(limit_kpa * 1000))
+
+
+class Calibration:
+    def __init__(self, data):
+        if not isinstance(data, dict):
+            raise CalibrationError("calibration must be a JSON object")
+        self.data = data
+        g = data.get("geometry", {})
+        self.body_length_mm = _num(g, "body_length_mm", "geometry")
+        self.body_width_mm = _num(g, "body_width_mm", "geometry")
+        self.l0_mm = _num(g, "l0_mm", "geometry")
+        self.models = {}
+        models = data.get("models", {})
+        for name in ("one_w", "two_w", "theta"):
+            m = models.get(name)
+            where = "models." + name
+            if not isinstance(m, dict):
+                raise CalibrationError("%s is missing" % where)
+            coeffs = m.get("coeffs")
+            if not isinstance(coeffs, list) or not coeffs:
+                raise CalibrationError("%s.coeffs must be a non-empty list" % where)
+            cs = [_num({"c": c}, "c", where + ".coeffs") for c in coeffs]
+            lo, hi = _range(m, "range_kpa", where)
+            self.models[name] = PressureModel(name, cs, str(m.get("unit", "")), lo, hi)
+        parts = data.get("parts", {})
+        chans = data.get("channels", {}) or {}
+        if not isinstance(chans, dict):
+            raise CalibrationError("channels must be an object keyed by channel number")
+        for key in chans:
+            if key not in ("1", "2", "3", "4", "5", "6", "7", "8"):
+                raise CalibrationError("channels: unknown channel %r (1..8)" % key)
+        self.channels = []
+        for ch in range(1, N_CHANNELS + 1):
+            part = CHANNELS[ch][0]
+            base = parts.get(PART_NAMES[part])
+            if not isinstance(base, dict):
+                raise CalibrationError("parts.%s is missing" % PART_NAMES[part])
+            c = _merge(base, chans.get(str(ch), {}))
+            where = "channel %d" % ch
+            eps = _num(c, "eps_kpa", where)
+            rng = _range(c, "range_kpa", where)
+            lim = _num(c, "limit_kpa", where)
+            if eps < 0:
+                raise CalibrationError("%s.eps_kpa must be >= 0" % where)
+            if not rng[0] < lim:
+                raise CalibrationError("%s.limit_kpa must be above the range minimum" % where)
+            self.channels.append(ChannelCal(ch, part, eps, rng, lim))
+        gait = data.get("gait", {})
+        self.phase_s = _num(gait, "phase_s", "gait")
+        if not 0.1 <= self.phase_s <= 300:
+            raise CalibrationError("gait.phase_s must be in [0.1, 300] s")
+        self.gait_height_mm = _num(gait, "height_mm", "gait")
+        self.bend_kpa = _num(gait, "bend_kpa", "gait")
+        self.rest_kpa = _num(gait, "rest_kpa", "gait")
+        self.plausible_kpa = _range(data, "plausible_kpa", "calibration")
+        for c in self.channels:
+            checks = [("gait.rest_kpa", self.rest_kpa)]
+            if c.part == BENDING:
+                checks.append(("gait.bend_kpa", self.bend_kpa))
+            for name, v in checks:
+                if not c.min_kpa <= v <= c.max_kpa:
+                    raise CalibrationError("%s = %g kPa is outside channel %d's range [%g, %g]"
+                                           % (name, v, c.ch, c.min_kpa, c.max_kpa))
+
+    def channel(self, ch):
+        if not 1 <= ch <= N_CHANNELS:
+            raise ValueError("channel %r is not 1..8" % (ch,))
+        return self.channels[ch - 1]
+
+
+def load(path=None, overrides=None):
+    """The calibration in `path` (default: the shipped Table II), merged over the default."""
+    with open(DEFAULT_PATH) as f:
+        data = json.load(f)
+    if path is not None:
+        try:
+            with open(path) as f:
+                over = json.load(f)
+        except ValueError as e:
+            raise CalibrationError("%s is not valid JSON: %s" % (path, e))
+        if not isinstance(over, dict):
+            raise CalibrationError("%s must hold a JSON object" % path)
+        data = _merge(data, over)
+    if overrides:
+        data = _merge(data, overrides)
+    return Calibration(data)

@@ -1,0 +1,154 @@
+"""The tick: read eight pressures, safety, gait clock, Algorithm 1, write actuators.
+
+``Core`` owns no I/O: the HAL and the clock are injected. A HAL has two methods,
+
+* ``read_pressures_pa(out)``: fill the int array `out` (one gauge pressure per
+  channel, Pa) -- INVALID_PA for a reading it could not make;
+* ``write_actuators(valves, pumps)``: apply two bytearrays of 0/1;
+
+and a clock has ``ticks_us()``. ``tick()`` allocates nothing. Commands (set_channel,
+set_gait, vent, clear_fault, heartbeat) return a reason code from ``sorx.safety`` and
+change nothing unless it is OK. With ``command_timeout_ms`` > 0, no valid command for
+that long vents every channel and then closes everything; only an explicit command
+(not a heartbeat) resumes.
+"""
+from . import calibration as _calibration
+from ._compat import const, int_array
+from .gaits import GAIT_NAMES, IDLE, TABLE_GAITS, VENT, GaitScheduler
+from .polynomial import UnreachableError
+from .pressure_control import OFF, PressureController
+from .safety import (BAD_GAIT, FAULT_SENSOR, NOT_A_NUMBER, OK, UNREACHABLE, Safety)
+from .ticks import ticks_diff
+
+# what drives the channels
+S_IDLE = const(0)     # everything closed
+S_MANUAL = const(1)   # per-channel commands
+S_GAIT = const(2)     # the gait scheduler
+S_VENT = const(3)     # venting to atmosphere, then S_IDLE
+STATE_NAMES = ("idle", "manual", "gait", "vent")
+_MASK = const((1 << 30) - 1)
+
+
+class Core:
+    def __init__(self, hal, clock, cal=None, actuator_map=None, command_timeout_ms=500):
+        self.cal = cal if cal is not None else _calibration.load()
+        self.hal = hal
+        self.clock = clock
+        chans = self.cal.channels
+        self.ctrl = PressureController([c.eps_pa for c in chans],
+                                       [c.limit_pa for c in chans], actuator_map)
+        self.n = self.ctrl.n
+        self.safety = Safety(self.cal, self.ctrl)
+        self.gaits = GaitScheduler(self.cal)
+        self.pressure_pa = int_array(self.n)
+        self.state = S_IDLE
+        self.timeout_us = int(command_timeout_ms) * 1000
+        self.last_command_us = clock.ticks_us()
+        self.timed_out = 0
+        self.tick_count = 0
+        self.ctrl.all_off()
+        hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
+
+    # ---- the tick -------------------------------------------------------------
+    def tick(self):
+        now = self.clock.ticks_us()
+        p = self.pressure_pa
+        self.hal.read_pressures_pa(p)
+        self.safety.check_readings(p)
+        if (self.timeout_us and not self.timed_out
+                and ticks_diff(now, self.last_command_us) > self.timeout_us):
+            self.timed_out = 1
+            self._vent_all()
+        state = self.state
+        if state == S_GAIT:
+            self.gaits.update(now, self.ctrl, p, self.safety.fault)
+        elif state == S_VENT:
+            mode = self.ctrl.mode
+            done = 1
+            for i in range(self.n):
+                if mode[i] != OFF:
+                    done = 0
+            if done:
+                self.state = S_IDLE
+        self.ctrl.update(p)
+        self.hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
+        self.tick_count = (self.tick_count + 1) & _MASK
+
+    # ---- commands -------------------------------------------------------------
+    def _accepted(self):
+        self.last_command_us = self.clock.ticks_us()
+        self.timed_out = 0
+
+    def heartbeat(self):
+        """Keeps the link alive; does not resume after a timeout."""
+        self.last_command_us = self.clock.ticks_us()
+        return OK
+
+    def set_channel(self, ch, mode, desired_pa):
+        """Command channel ch (1..8): mode OFF/PRESSURIZE/DEPRESSURIZE, desired in Pa."""
+        r = self.safety.check_command(ch, mode, desired_pa)
+        if r != OK:
+            return r
+        if self.state == S_GAIT or self.state == S_VENT:
+            self.gaits.stop()
+        self.state = S_MANUAL
+        self.ctrl.command(ch - 1, mode, int(desired_pa))
+        self._accepted()
+        return OK
+
+    def set_gait(self, gait, height_mm=None, roll_rad=0.0):
+        """Walk, turn, stand (table gaits), vent or idle. A table gait that is already
+        running changes at the next half-phase boundary. Float math: command time."""
+        if not isinstance(gait, int) or not 0 <= gait < len(GAIT_NAMES):
+            return BAD_GAIT
+        if gait == VENT:
+            self.vent()
+            self._accepted()
+            return OK
+        if gait == IDLE:
+            self.gaits.stop()
+            self.ctrl.all_off()
+            self.state = S_IDLE
+            self._accepted()
+            return OK
+        if height_mm is None:
+            height_mm = self.cal.gait_height_mm
+        if height_mm != height_mm or roll_rad != roll_rad:
+            return NOT_A_NUMBER
+        try:
+            self.gaits.prepare(gait, float(height_mm), float(roll_rad))
+        except UnreachableError:
+            return UNREACHABLE
+        if self.state != S_GAIT:
+            self.gaits.start(self.clock.ticks_us())
+        self.state = S_GAIT
+        self._accepted()
+        return OK
+
+    def vent(self):
+        self._vent_all()
+        return OK
+
+    def _vent_all(self):
+        self.gaits.stop()
+        p = self.pressure_pa
+        fault = self.safety.fault
+        for i in range(self.n):
+            if fault[i] == FAULT_SENSOR:
+                self.ctrl.off(i)
+            else:
+                self.ctrl.vent(i, p[i])
+        self.state = S_VENT
+
+    def clear_fault(self, ch):
+        r = self.safety.clear(ch, self.pressure_pa)
+        if r == OK:
+            self._accepted()
+        return r
+
+    # ---- what telemetry reports ---------------------------------------------
+    def gait_name(self):
+        return GAIT_NAMES[self.gaits.gait] if self.state == S_GAIT else STATE_NAMES[self.state]
+
+
+__all__ = ["Core", "TABLE_GAITS"]

@@ -1,0 +1,56 @@
+"""`sorx`: the companion computer's command line. Each command group lives in its own module."""
+import click
+
+from sorx import __version__
+from sorx import calibration as _calibration
+
+
+class Context:
+    """What every command shares: the calibration file chosen with --calibration."""
+
+    def __init__(self, calibration_path):
+        self.calibration_path = calibration_path
+        self._cal = None
+
+    @property
+    def cal(self):
+        if self._cal is None:
+            try:
+                self._cal = _calibration.load(self.calibration_path)
+            except (OSError, _calibration.CalibrationError) as e:
+                raise click.ClickException("calibration: %s" % e)
+        return self._cal
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="sorx")
+@click.option("--calibration", "calibration_path", type=click.Path(dir_okay=False),
+              envvar="SORX_CALIBRATION", default=None,
+              help="Calibration JSON (default: the paper's Table II, shipped with sorx).")
+@click.pass_context
+def cli(ctx, calibration_path):
+    """Control software for the SoRX soft pneumatic hexapod, and its desktop twin."""
+    ctx.obj = Context(calibration_path)
+
+
+def _register():
+    from . import cmd_model
+    cli.add_command(cmd_model.model)
+    try:
+        from . import cmd_sim
+        cli.add_command(cmd_sim.sim)
+        cli.add_command(cmd_sim.reproduce)
+    except ImportError:  # the twin's commands come with sorx.sim2d
+        pass
+    try:
+        from . import cmd_deploy
+        cli.add_command(cmd_deploy.deploy)
+    except ImportError:
+        pass
+
+
+_register()
+
+
+def main():
+    cli()

@@ -1,0 +1,171 @@
+"""The static geometric model (paper eq. 1-2), the exact rigid-plane pose, and
+feedforward: desired body height/roll -> leg lengths -> the eight channels' setpoints.
+
+Two roll conventions, both kept:
+
+* ``published``: phi = atan2(L_left - L_right, W_B / 2), the paper's eq. 2. Its own
+  example (12 mm difference -> 0.17 rad) uses it.
+* ``exact``: the roll of the plane through the stance feet, which for feet W_B apart is
+  atan((L_left - L_right) / W_B): about half the published value for small angles.
+  The exact height is also cos(roll) * (L_0 + mean leg length).
+
+Float math, command time only.
+"""
+import math
+
+from .polynomial import UnreachableError
+from .robot import (CHANNELS, EXTENSION, LEFT, LEG_PLACE, RIGHT, TRIPODS,
+                    leg_attachment_mm, tripod_sides)
+
+PUBLISHED = "published"
+EXACT = "exact"
+ROLL_MODELS = (PUBLISHED, EXACT)
+
+PRESSURIZE = "pressurize"
+DEPRESSURIZE = "depressurize"
+
+
+def _check_tripod(tripod):
+    if tripod not in TRIPODS:
+        raise ValueError("tripod must be 'A' or 'B', got %r" % (tripod,))
+
+
+def _sides(tripod):
+    """(right legs, left legs) of the tripod."""
+    legs = TRIPODS[tripod]
+    return ([l for l in legs if LEG_PLACE[l][0] == RIGHT],
+            [l for l in legs if LEG_PLACE[l][0] == LEFT])
+
+
+def published_pose(cal, lengths_mm, tripod="A"):
+    """(height_mm, roll_rad) by eq. 1-2 for the stance tripod's extension lengths L_i."""
+    _check_tripod(tripod)
+    right, left = _sides(tripod)
+    l_r = lengths_mm[right[0]]
+    l_l = lengths_mm[left[0]]
+    h = cal.l0_mm + (l_r + l_l) / 2.0
+    return h, math.atan2(l_l - l_r, cal.body_width_mm / 2.0)
+
+
+def foot_mm(cal, leg, length_mm, theta_rad=0.0):
+    """A foot's position in the body frame: L_0 down to the bending joint, then L_i
+    at theta from the body's -z axis, bending toward -x (it pushes the body forward)."""
+    ax, ay = leg_attachment_mm(leg, cal.body_length_mm, cal.body_width_mm)
+    return (ax - length_mm * math.sin(theta_rad), ay,
+            -(cal.l0_mm + length_mm * math.cos(theta_rad)))
+
+
+def plane_pose(feet):
+    """(height, roll_rad, pitch_rad) of the body resting on three feet (body-frame
+    points): the world's up axis is the normal of the feet's plane. REP-103 signs:
+    roll > 0 when the left side is higher, pitch > 0 when the nose is lower."""
+    (x1, y1, z1), (x2, y2, z2), (x3, y3, z3) = feet
+    ux, uy, uz = x2 - x1, y2 - y1, z2 - z1
+    vx, vy, vz = x3 - x1, y3 - y1, z3 - z1
+    nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+    norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if norm == 0.0:
+        raise ValueError("the three feet are collinear: no plane")
+    if nz < 0:
+        nx, ny, nz = -nx, -ny, -nz
+    nx, ny, nz = nx / norm, ny / norm, nz / norm
+    height = -(nx * x1 + ny * y1 + nz * z1)
+    return height, math.atan2(ny, nz), -math.asin(nx)
+
+
+def exact_pose(cal, lengths_mm, tripod="A", thetas_rad=None):
+    """(height_mm, roll_rad, pitch_rad) of the plane through the tripod's feet."""
+    _check_tripod(tripod)
+    thetas_rad = thetas_rad or {}
+    feet = [foot_mm(cal, leg, lengths_mm[leg], thetas_rad.get(leg, 0.0))
+            for leg in TRIPODS[tripod]]
+    return plane_pose(feet)
+
+
+def leg_lengths_for(cal, height_mm, roll_rad=0.0, tripod="A", roll_model=PUBLISHED):
+    """Inverse of the static model: {leg: L_i} of the stance tripod (L_1 = L_3, L_4 = L_6)."""
+    _check_tripod(tripod)
+    if roll_model not in ROLL_MODELS:
+        raise ValueError("roll model must be one of %s, got %r" % (ROLL_MODELS, roll_model))
+    for name, v in (("height", height_mm), ("roll", roll_rad)):
+        if v != v or v in (float("inf"), float("-inf")):
+            raise ValueError("%s must be a finite number, got %r" % (name, v))
+    if not -0.5 < roll_rad < 0.5:
+        raise UnreachableError("roll %.3f rad is outside (-0.5, 0.5) rad" % roll_rad)
+    if roll_model == PUBLISHED:
+        mean = height_mm - cal.l0_mm
+        diff = (cal.body_width_mm / 2.0) * math.tan(roll_rad)
+    else:
+        mean = height_mm / math.cos(roll_rad) - cal.l0_mm
+        diff = cal.body_width_mm * math.tan(roll_rad)
+    right, left = _sides(tripod)
+    out = {}
+    for leg in right:
+        out[leg] = mean - diff / 2.0
+    for leg in left:
+        out[leg] = mean + diff / 2.0
+    return out
+
+
+def _side_model(cal, leg, tripod):
+    double, _single = tripod_sides(tripod)
+    return cal.models["two_w" if leg in double else "one_w"]
+
+
+def height_range_mm(cal, tripod="A"):
+    """Body heights (roll 0) that both sides of the tripod can reach."""
+    _check_tripod(tripod)
+    lo = max(cal.models["one_w"].y_min, cal.models["two_w"].y_min)
+    hi = min(cal.models["one_w"].y_max, cal.models["two_w"].y_max)
+    return cal.l0_mm + lo, cal.l0_mm + hi
+
+
+def mode_for(desired_kpa, from_kpa=0.0):
+    """The Algorithm 1 mode that moves a channel from `from_kpa` toward `desired_kpa`."""
+    return PRESSURIZE if desired_kpa >= from_kpa else DEPRESSURIZE
+
+
+def feedforward(cal, height_mm, roll_rad=0.0, tripod="A", roll_model=PUBLISHED,
+                from_kpa=0.0):
+    """Setpoints that put the body at (height, roll) on `tripod`'s extension parts.
+
+    The stance tripod's extension channels get the inverse of their side's fit
+    (double-leg side: two_w, single-leg side: one_w, as the paper does); every other
+    channel rests, depressurized to the calibration's ``gait.rest_kpa``. Modes assume
+    the channels start at `from_kpa` (atmosphere by default). Raises UnreachableError
+    naming the reachable height range.
+    """
+    lengths = leg_lengths_for(cal, height_mm, roll_rad, tripod, roll_model)
+    pressures = {}
+    for leg, length in lengths.items():
+        model = _side_model(cal, leg, tripod)
+        try:
+            pressures[leg] = model.inverse(length)
+        except UnreachableError as e:
+            lo, hi = height_range_mm(cal, tripod)
+            raise UnreachableError(
+                "height %.1f mm, roll %.3f rad is unreachable for tripod %s: leg %d needs "
+                "%.2f mm (%s). Reachable height at roll 0: [%.1f, %.1f] mm"
+                % (height_mm, roll_rad, tripod, leg, length, e, lo, hi))
+    channels = {}
+    for ch in CHANNELS:
+        part, legs = CHANNELS[ch]
+        if part == EXTENSION and legs[0] in lengths:
+            p = pressures[legs[0]]
+            channels[ch] = (mode_for(p, from_kpa), p)
+        else:
+            channels[ch] = (DEPRESSURIZE, cal.rest_kpa)
+    all_lengths = {}
+    for leg in range(1, 7):
+        if leg in lengths:
+            all_lengths[leg] = lengths[leg]
+        else:  # resting legs: their side's fit at the rest pressure
+            other = "B" if tripod == "A" else "A"
+            all_lengths[leg] = _side_model(cal, leg, other)(cal.rest_kpa)
+    return {"tripod": tripod, "height_mm": height_mm, "roll_rad": roll_rad,
+            "roll_model": roll_model, "leg_lengths_mm": all_lengths, "channels": channels}
+
+
+def bending_angle_rad(cal, p_kpa):
+    return cal.models["theta"](p_kpa)
+

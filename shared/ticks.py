@@ -1,0 +1,63 @@
+"""Wrap-safe tick arithmetic and the injectable clocks.
+
+Ticks are microseconds modulo ``TICKS_PERIOD`` (2**30, the period of ``ticks_us`` on
+32-bit MicroPython ports). Every intermediate value stays inside a 31-bit small int,
+so these functions never allocate on any port, and ``ticks_diff`` is right across a
+wrap for intervals shorter than half the period (2**29 us, about 9 minutes).
+"""
+from ._compat import const
+
+TICKS_PERIOD = 1 << 30
+_TICKS_MAX = const(0x3FFFFFFF)
+_TICKS_HALF = const(0x20000000)
+
+
+def ticks_add(ticks, delta):
+    """ticks + delta, wrapped into [0, TICKS_PERIOD); |delta| < TICKS_PERIOD / 2."""
+    if delta >= 0:
+        if ticks > _TICKS_MAX - delta:
+            return ticks - (_TICKS_MAX - delta) - 1
+        return ticks + delta
+    if ticks < -delta:
+        return ticks + delta + _TICKS_MAX + 1
+    return ticks + delta
+
+
+def ticks_diff(end, start):
+    """Signed end - start, correct across one wrap of the counter."""
+    d = end - start
+    if d >= _TICKS_HALF:
+        return d - _TICKS_HALF - _TICKS_HALF
+    if d < -_TICKS_HALF:
+        return d + _TICKS_HALF + _TICKS_HALF
+    return d
+
+
+class MonotonicClock:
+    """The host's clock: time.ticks_us on MicroPython, perf_counter_ns on CPython."""
+
+    def __init__(self):
+        import time
+        us = getattr(time, "ticks_us", None)
+        if us is None:
+            pc = time.perf_counter_ns
+
+            def us():
+                return pc() // 1000
+        self._us = us
+
+    def ticks_us(self):
+        return self._us() & _TICKS_MAX
+
+
+class ManualClock:
+    """A clock that only moves when told to: for the twin and for tests."""
+
+    def __init__(self, start_us=0):
+        self.now_us = start_us & _TICKS_MAX
+
+    def ticks_us(self):
+        return self.now_us
+
+    def advance_us(self, delta_us):
+        self.now_us = ticks_add(self.now_us, delta_us)

@@ -1,0 +1,158 @@
+"""The tick: gaits over the clock phase, safety, command refusal, the timeout vent."""
+import pytest
+
+from sorx import gaits
+from sorx.pressure_control import DEPRESSURIZE, OFF, PRESSURIZE
+from sorx.safety import (BAD_CHANNEL, BAD_GAIT, BAD_MODE, FAULT_OVER_LIMIT, FAULT_PERSISTS,
+                         FAULT_SENSOR, FAULTED, INVALID_PA, NOT_A_NUMBER, OK, OUT_OF_RANGE,
+                         UNREACHABLE)
+from sorx.ticks import ManualClock, TICKS_PERIOD, ticks_add, ticks_diff
+
+HALF_US = 3300000
+QUARTER_US = 1650000
+
+
+def run(core, clock, us, step=10000):
+    for _ in range(us // step):
+        clock.advance_us(step)
+        core.tick()
+
+
+def snapshot(core):
+    c = core.ctrl
+    return bytes(c.mode), list(c.desired_pa), bytes(c.valves), bytes(c.pumps), core.state
+
+
+def test_boot_closes_everything(rig):
+    core, hal, _ = rig
+    assert hal.writes == 1 and not any(hal.valves) and not any(hal.pumps)
+
+
+def test_ticks_wrap():
+    near = TICKS_PERIOD - 5
+    assert ticks_diff(ticks_add(near, 10), near) == 10
+    assert ticks_diff(near, ticks_add(near, 10)) == -10
+    assert ticks_add(near, 10) == 5
+
+
+def test_walk_sequence_follows_the_paper(rig):
+    core, hal, clock = rig
+    assert core.set_gait(gaits.WALK, 132.0) == OK
+    run(core, clock, 10000)
+    m, d = core.ctrl.mode, core.ctrl.desired_pa
+    # tripod A's first quarter: E1+E3 (ch3) and E5 (ch7) pressurize, the rest rest
+    assert m[2] == PRESSURIZE and d[2] == 19999 and m[6] == PRESSURIZE and d[6] == 16927
+    assert all(m[i] == DEPRESSURIZE and d[i] == -15000 for i in (0, 1, 3, 4, 5, 7))
+    run(core, clock, QUARTER_US)   # second quarter: A's bending (ch4, ch8) too
+    assert m[3] == PRESSURIZE and m[7] == PRESSURIZE and d[3] == 30000
+    assert m[2] == PRESSURIZE   # extension holds
+    run(core, clock, QUARTER_US)   # tripod B's half
+    assert m[0] == PRESSURIZE and m[4] == PRESSURIZE and m[2] == DEPRESSURIZE
+    assert m[1] == DEPRESSURIZE and m[3] == DEPRESSURIZE
+    run(core, clock, QUARTER_US)
+    assert m[1] == PRESSURIZE and m[5] == PRESSURIZE
+    run(core, clock, QUARTER_US)
+    assert core.gaits.cycles == 1 and core.gaits.half == 0
+
+
+@pytest.mark.parametrize("gait,a_bend,b_bend", [(gaits.LEFT, {3}, set()),
+                                                 (gaits.RIGHT, set(), {1})])
+def test_turns_bend_only_the_legs_opposite_the_turn(rig, gait, a_bend, b_bend):
+    core, hal, clock = rig
+    core.set_gait(gait, 132.0)
+    run(core, clock, QUARTER_US + 20000)
+    bent = {i for i in (1, 3, 5, 7) if core.ctrl.mode[i] == PRESSURIZE}
+    assert bent == a_bend
+    run(core, clock, HALF_US)
+    bent = {i for i in (1, 3, 5, 7) if core.ctrl.mode[i] == PRESSURIZE}
+    assert bent == b_bend
+
+
+def test_new_gait_waits_for_the_half_phase_boundary(rig):
+    core, hal, clock = rig
+    core.set_gait(gaits.WALK, 132.0)
+    run(core, clock, QUARTER_US + 20000)
+    assert core.set_gait(gaits.LEFT, 140.0) == OK
+    run(core, clock, 100000)
+    assert core.gaits.gait == gaits.WALK and core.ctrl.mode[7] == PRESSURIZE
+    run(core, clock, HALF_US - QUARTER_US)
+    assert core.gaits.gait == gaits.LEFT and core.gaits.half == 1
+    assert core.ctrl.desired_pa[0] > 19999   # 140 mm needs more than 132 mm
+
+
+def test_stand_holds_both_tripods(rig):
+    core, hal, clock = rig
+    core.set_gait(gaits.STAND, 125.0)
+    run(core, clock, 10 * HALF_US, step=100000)
+    m = core.ctrl.mode
+    assert all(m[i] != OFF for i in (0, 2, 4, 6))
+    assert all(m[i] == DEPRESSURIZE for i in (1, 3, 5, 7))
+
+
+def test_bad_commands_are_refused_and_change_nothing(rig):
+    core, hal, clock = rig
+    core.set_channel(3, PRESSURIZE, 10000)
+    before = snapshot(core)
+    for args, reason in (((0, PRESSURIZE, 0), BAD_CHANNEL), ((9, PRESSURIZE, 0), BAD_CHANNEL),
+                         ((3, 7, 0), BAD_MODE), ((3, PRESSURIZE, 36001), OUT_OF_RANGE),
+                         ((3, PRESSURIZE, -20001), OUT_OF_RANGE),
+                         ((3, PRESSURIZE, float("nan")), NOT_A_NUMBER),
+                         (("3", PRESSURIZE, 0), BAD_CHANNEL)):
+        assert core.set_channel(*args) == reason, args
+        assert snapshot(core) == before
+    assert core.set_gait(99) == BAD_GAIT
+    assert core.set_gait(gaits.WALK, 200.0) == UNREACHABLE
+    assert core.set_gait(gaits.WALK, float("nan")) == NOT_A_NUMBER
+    assert snapshot(core) == before
+    assert core.set_channel(4, PRESSURIZE, 50000) == OK   # bending allows 50 kPa
+
+
+def test_over_limit_cuts_latches_and_vents(rig):
+    core, hal, clock = rig
+    core.set_channel(3, PRESSURIZE, 30000)
+    run(core, clock, 10000)
+    assert core.ctrl.open_in[2]
+    hal.readings_pa[2] = 36500
+    run(core, clock, 10000)
+    assert not core.ctrl.open_in[2] and core.safety.fault[2] == FAULT_OVER_LIMIT
+    assert core.ctrl.open_out[2]                       # venting down
+    assert core.set_channel(3, PRESSURIZE, 10000) == FAULTED
+    assert core.clear_fault(3) == FAULT_PERSISTS
+    hal.readings_pa[2] = 0
+    run(core, clock, 10000)
+    assert core.ctrl.mode[2] == OFF
+    assert core.safety.fault[2] == FAULT_OVER_LIMIT    # still latched
+    assert core.clear_fault(3) == OK
+    assert core.set_channel(3, PRESSURIZE, 10000) == OK
+
+
+@pytest.mark.parametrize("reading", [INVALID_PA, -99000, 151000])
+def test_implausible_reading_faults_the_channel_closed(rig, reading):
+    core, hal, clock = rig
+    core.set_channel(1, PRESSURIZE, 30000)
+    run(core, clock, 10000)
+    hal.readings_pa[0] = reading
+    run(core, clock, 10000)
+    assert core.safety.fault[0] == FAULT_SENSOR
+    assert not core.ctrl.open_in[0] and not core.ctrl.open_out[0] and not hal.valves[0]
+
+
+def test_no_command_within_timeout_vents_then_closes(cal):
+    from fake_hal import FakeHAL
+    from sorx.core import Core, S_IDLE, S_VENT
+    hal, clock = FakeHAL(), ManualClock()
+    core = Core(hal, clock, cal, command_timeout_ms=500)
+    core.set_channel(3, PRESSURIZE, 20000)
+    hal.readings_pa[2] = 20000
+    run(core, clock, 400000)
+    core.heartbeat()
+    run(core, clock, 400000)
+    assert core.state != S_VENT and core.ctrl.mode[2] == PRESSURIZE
+    run(core, clock, 200000)
+    assert core.timed_out and core.state == S_VENT and core.ctrl.open_out[2]
+    hal.readings_pa[2] = 0
+    run(core, clock, 20000)
+    assert core.state == S_IDLE and not any(hal.valves) and not any(hal.pumps)
+    core.heartbeat()                     # a heartbeat does not resume
+    assert core.timed_out
+    assert core.set_channel(3, PRESSURIZE, 10000) == OK and not core.timed_out

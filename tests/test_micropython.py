@@ -1,0 +1,103 @@
+"""The core in a real MicroPython: it imports, it ticks allocation-free under
+heap_lock(), and every file that goes to the board compiles with mpy-cross."""
+import subprocess
+import sys
+
+import pytest
+
+import mpy
+
+pytestmark = pytest.mark.micropython
+
+CORE_MODULES = sorted(p.stem for p in mpy.CORE.glob("*.py") if p.stem != "__init__")
+
+
+def test_every_core_module_imports():
+    code = "\n".join("import sorx.%s" % m for m in CORE_MODULES)
+    out, _ = mpy.run(code + "\nimport sys\nprint(sys.implementation.name)")
+    assert out.strip() == "micropython"
+    assert len(CORE_MODULES) >= 9
+
+
+def test_models_agree_with_cpython(cal):
+    out, _ = mpy.run("""
+from sorx import calibration, pose
+cal = calibration.load()
+ff = pose.feedforward(cal, 132.0)
+print('%.4f %.4f' % (ff['channels'][3][1], ff['channels'][7][1]))
+""")
+    ff = __import__("sorx.pose").pose.feedforward(cal, 132.0)
+    assert out.split() == ["%.4f" % ff["channels"][3][1], "%.4f" % ff["channels"][7][1]]
+
+
+TICK_LOOP = """
+import micropython
+from sorx.core import Core
+from sorx.gaits import WALK, LEFT
+from sorx.pressure_control import PRESSURIZE, DEPRESSURIZE
+from sorx.ticks import ManualClock
+from fake_hal import FakeHAL
+
+def plant(hal):
+    # a crude integer plant: open valves move the reading 300 Pa per tick
+    r = hal.readings_pa
+    v = hal.valves
+    for i in range(8):
+        if v[2 * i]:
+            r[i] += 300
+        if v[2 * i + 1]:
+            r[i] -= 300
+
+def ticks(core, hal, clock, n, step_us):
+    for k in range(n):
+        clock.advance_us(step_us)
+        plant(hal)
+        if k % 50 == 0:
+            core.heartbeat()
+        if k == 1500:
+            core.set_channel(3, PRESSURIZE, 12000)
+        if k == 1800:
+            core.set_channel(3, DEPRESSURIZE, -5000)
+        core.tick()
+
+hal = FakeHAL()
+clock = ManualClock((1 << 30) - 3000000)   # wraps during the run
+core = Core(hal, clock, command_timeout_ms=500)
+core.set_gait(WALK, 132.0)
+ticks(core, hal, clock, 10, 10000)          # warm up outside the lock
+micropython.heap_lock()
+try:
+    ticks(core, hal, clock, N_TICKS, STEP_US)
+finally:
+    micropython.heap_unlock()
+print(core.tick_count, hal.writes, core.gaits.cycles, core.state, list(hal.readings_pa))
+"""
+
+
+def test_ticks_allocate_nothing_under_heap_lock():
+    out, fuel = mpy.run(TICK_LOOP.replace("N_TICKS", "2000").replace("STEP_US", "10000"))
+    ticks, writes, cycles, state = (int(x) for x in out.split()[:4])
+    assert ticks == 2010 and writes == 2011
+    assert cycles == 2          # 15 s of walking at 6.6 s per cycle
+    assert state == 1           # manual after the set_channel commands
+
+
+def test_heap_lock_catches_an_allocating_tick():
+    """The tier can fail: a tick that allocates raises MemoryError under the lock."""
+    code = TICK_LOOP.replace("N_TICKS", "20").replace("STEP_US", "10000").replace(
+        "        core.tick()", "        core.tick()\n        core.last = bytes(core.ctrl.valves)")
+    with pytest.raises(AssertionError, match="MemoryError"):
+        mpy.run(code)
+
+
+def board_files():
+    files = sorted(mpy.CORE.glob("*.py")) + sorted(mpy.DEVICE.rglob("*.py"))
+    return [f for f in files if "__pycache__" not in f.parts]
+
+
+@pytest.mark.parametrize("path", board_files(), ids=lambda p: str(p.relative_to(mpy.REPO)))
+def test_mpy_cross_compiles(path, tmp_path):
+    r = subprocess.run([sys.executable, "-m", "mpy_cross", "-o", str(tmp_path / "out.mpy"),
+                        str(path)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "out.mpy").stat().st_size > 0
