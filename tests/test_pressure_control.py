@@ -38,14 +38,14 @@ def test_algorithm_1_trace():
 def test_shared_pump_runs_while_any_channel_needs_it():
     c = PressureController([5000] * 8, [36000] * 8)
     vin, pin, _, _, _, _ = default_actuator_map()
-    assert pin[0] == pin[1] == pin[2]          # channels 1-3 share a pressure pump
+    assert pin[0] == pin[2]          # channels 1 and 3 share a pressure pump
     c.command(0, PRESSURIZE, 20000)
-    c.command(1, PRESSURIZE, 20000)
+    c.command(2, PRESSURIZE, 20000)
     c.update([0, 0, 0, 0, 0, 0, 0, 0])
     assert c.pumps[pin[0]] == 1
-    c.update([25000, 0, 0, 0, 0, 0, 0, 0])     # channel 1 done, channel 2 still filling
-    assert c.valves[vin[0]] == 0 and c.valves[vin[1]] == 1 and c.pumps[pin[0]] == 1
-    c.update([25000, 25000, 0, 0, 0, 0, 0, 0])
+    c.update([25000, 0, 0, 0, 0, 0, 0, 0])     # channel 1 done, channel 3 still filling
+    assert c.valves[vin[0]] == 0 and c.valves[vin[2]] == 1 and c.pumps[pin[0]] == 1
+    c.update([25000, 0, 25000, 0, 0, 0, 0, 0])
     assert c.pumps[pin[0]] == 0
 
 

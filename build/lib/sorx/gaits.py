@@ -28,7 +28,7 @@ TABLE_GAITS = (WALK, LEFT, RIGHT, STAND)
 # mode resolved when a segment starts: toward the desired value from the reading
 AUTO = const(3)
 N_SEGMENTS = const(4)
-_TABLE = const(N_SEGMENTS * N_CHANNELS)
+_TABLE = const(32)  # N_SEGMENTS * N_CHANNELS
 
 # bending channels actuated in (tripod A's half, tripod B's half)
 _BENDING_BY_GAIT = {

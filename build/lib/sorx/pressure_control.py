@@ -18,15 +18,18 @@ MODE_NAMES = ("off", "pressurize", "depressurize")
 
 
 def default_actuator_map(n_channels=8):
-    """The paper's board: 16 valves (2 per channel) and 6 pumps, three pressure pumps
-    and three vacuum pumps each shared by a group of channels (as the three Nanos were).
+    """A board like the paper's: 16 valves (2 per channel) and 6 pumps, three pressure
+    and three vacuum pumps. Each pump serves channels that the walking gait never
+    drives in the same direction at once (E4+E6 with E1+E3, B4+B6 with B1+B3, and the
+    middle legs' four channels), so sharing seldom splits a pump's flow.
 
     Returns (valve_in, pump_in, valve_out, pump_out, n_valves, n_pumps), one entry per
     channel in each list.
     """
     valve_in = [2 * i for i in range(n_channels)]
     valve_out = [2 * i + 1 for i in range(n_channels)]
-    pump_in = [min(i // 3, 2) for i in range(n_channels)]
+    groups = (0, 1, 0, 1, 2, 2, 2, 2)
+    pump_in = [groups[i] if i < len(groups) else 2 for i in range(n_channels)]
     pump_out = [3 + g for g in pump_in]
     return valve_in, pump_in, valve_out, pump_out, 2 * n_channels, 6
 

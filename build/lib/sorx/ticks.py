@@ -1,29 +1,36 @@
 """Wrap-safe tick arithmetic and the injectable clocks.
 
-Tick counts wrap at ``TICKS_PERIOD`` (2**30, as on MicroPython ports), so every value
-stays a small int: comparing two ticks with ``ticks_diff`` never allocates and stays
-right across a wrap as long as the interval is shorter than half the period
-(2**29 us, about 9 minutes).
+Ticks are microseconds modulo ``TICKS_PERIOD`` (2**30, the period of ``ticks_us`` on
+32-bit MicroPython ports). Every intermediate value stays inside a 31-bit small int,
+so these functions never allocate on any port, and ``ticks_diff`` is right across a
+wrap for intervals shorter than half the period (2**29 us, about 9 minutes).
 """
 from ._compat import const
 
-TICKS_PERIOD = const(1 << 30)
-_TICKS_MAX = const((1 << 30) - 1)
-_TICKS_HALF = const(1 << 29)
+TICKS_PERIOD = 1 << 30
+_TICKS_MAX = const(0x3FFFFFFF)
+_TICKS_HALF = const(0x20000000)
 
 
 def ticks_add(ticks, delta):
-    """ticks + delta, wrapped into [0, TICKS_PERIOD)."""
-    return (ticks + delta) & _TICKS_MAX
+    """ticks + delta, wrapped into [0, TICKS_PERIOD); |delta| < TICKS_PERIOD / 2."""
+    if delta >= 0:
+        if ticks > _TICKS_MAX - delta:
+            return ticks - (_TICKS_MAX - delta) - 1
+        return ticks + delta
+    if ticks < -delta:
+        return ticks + delta + _TICKS_MAX + 1
+    return ticks + delta
 
 
 def ticks_diff(end, start):
     """Signed end - start, correct across one wrap of the counter."""
-    return ((end - start + _TICKS_HALF) & _TICKS_MAX) - _TICKS_HALF
-
-
-def ticks_less(a, b):
-    return ticks_diff(b, a) > 0
+    d = end - start
+    if d >= _TICKS_HALF:
+        return d - _TICKS_HALF - _TICKS_HALF
+    if d < -_TICKS_HALF:
+        return d + _TICKS_HALF + _TICKS_HALF
+    return d
 
 
 class MonotonicClock:
@@ -31,13 +38,16 @@ class MonotonicClock:
 
     def __init__(self):
         import time
-        fn = getattr(time, "ticks_us", None)
-        if fn is None:
+        us = getattr(time, "ticks_us", None)
+        if us is None:
             pc = time.perf_counter_ns
 
-            def fn():
-                return (pc() // 1000) & _TICKS_MAX
-        self.ticks_us = fn
+            def us():
+                return pc() // 1000
+        self._us = us
+
+    def ticks_us(self):
+        return self._us() & _TICKS_MAX
 
 
 class ManualClock:
@@ -50,4 +60,4 @@ class ManualClock:
         return self.now_us
 
     def advance_us(self, delta_us):
-        self.now_us = (self.now_us + delta_us) & _TICKS_MAX
+        self.now_us = ticks_add(self.now_us, delta_us)

@@ -1,0 +1,86 @@
+"""The robot seen from above, in pymunk: a rigid body of the paper's size and six feet.
+
+Each foot hangs on the body by two damped springs whose body-side anchors follow the
+leg (attachment point, moved back by the bending stroke): the soft leg's own
+compliance, stiff along the body (it pushes) and soft across it (a silicone leg tilts
+sideways easily). Each spring is anchored a long lever (1 m) away along its axis, so
+at millimetre displacements it acts along that axis alone. On the ground side it is the pattern of pymunk's examples/tank.py: a
+stance foot grips through a pivot to the static body with max_bias 0 and max_force =
+its share of the friction; a lifted foot barely does. Bending a stance leg therefore
+moves the body over its feet to where the legs' springs balance, and a turn's yaw
+comes out of legs that disagree, not out of a written rate. Springs rather than hard
+joints keep the answer unique (the elastic equilibrium), whatever the solver's order.
+"""
+import math
+
+import pymunk
+
+from sorx.robot import leg_attachment_mm
+
+G = 9.81
+LEVER_M = 1.0
+
+
+class Body:
+    def __init__(self, cal, params, x_m=0.0, y_m=0.0, yaw_rad=0.0):
+        self.cal = cal
+        self.p = params
+        self.space = pymunk.Space()
+        self.space.iterations = int(params["solver_iterations"])
+        m = params["body_mass_kg"]
+        size = (cal.body_length_mm / 1000.0, cal.body_width_mm / 1000.0)
+        self.body = pymunk.Body(m, pymunk.moment_for_box(m, size))
+        self.body.position = (x_m, y_m)
+        self.body.angle = yaw_rad
+        self.space.add(self.body)
+        self.attach = {leg: tuple(v / 1000.0 for v in
+                                  leg_attachment_mm(leg, cal.body_length_mm, cal.body_width_mm))
+                       for leg in range(1, 7)}
+        self.feet, self.grip, self.spring = {}, {}, {}
+        self._last = {leg: (None, None) for leg in range(1, 7)}
+        fm = params["foot_mass_kg"]
+        for leg in range(1, 7):
+            foot = pymunk.Body(fm, pymunk.moment_for_circle(fm, 0, 0.01))
+            foot.position = self.body.local_to_world(self.attach[leg])
+            ax, ay = self.attach[leg]
+            sx = pymunk.DampedSpring(self.body, foot, (ax - LEVER_M, ay), (0, 0), LEVER_M,
+                                     params["leg_stiffness_n_m"], params["leg_damping_n_s_m"])
+            sy = pymunk.DampedSpring(self.body, foot, (ax, ay - LEVER_M), (0, 0), LEVER_M,
+                                     params["leg_lateral_stiffness_n_m"],
+                                     params["leg_lateral_damping_n_s_m"])
+            g = pymunk.PivotJoint(self.space.static_body, foot, (0, 0), (0, 0))
+            g.max_bias = 0
+            g.max_force = 0
+            self.space.add(foot, sx, sy, g)
+            spring = (sx, sy)
+            self.feet[leg], self.grip[leg] = foot, g
+            self.spring[leg] = spring
+
+    def step(self, legs, thetas, dt_s):
+        """Move the feet anchors to the legs' strokes, set grips from stance, step."""
+        gain = self.p["stride_gain"] / 1000.0
+        stance = [l for l in range(1, 7) if legs.stance[l]]
+        weight = (self.p["body_mass_kg"] + 6 * self.p["foot_mass_kg"]) * G
+        grip = self.p["friction"] * weight / max(1, len(stance))
+        drag = self.p["swing_drag_n"]
+        last = self._last
+        for leg in range(1, 7):
+            ax, ay = self.attach[leg]
+            x = ax - gain * legs.length_mm[leg] * math.sin(thetas[leg])
+            g = grip if legs.stance[leg] else drag
+            prev_x, prev_g = last[leg]
+            if prev_x is None or abs(x - prev_x) > 1e-6:   # pymunk's setters are costly
+                sx, sy = self.spring[leg]
+                sx.anchor_a = (x - LEVER_M, ay)
+                sy.anchor_a = (x, ay - LEVER_M)
+            if g != prev_g:
+                self.grip[leg].max_force = g
+            last[leg] = (x, g)
+        self.space.step(dt_s)
+
+    def pose(self):
+        x, y = self.body.position
+        return x, y, self.body.angle
+
+    def feet_xy(self):
+        return {leg: tuple(self.feet[leg].position) for leg in self.feet}

@@ -1,0 +1,96 @@
+"""The twin: the core's own Core.tick drives simulated valves and pumps; the chambers
+move the legs, the legs move a pymunk body, and a simulated mocap reports its pose.
+
+Time is integer microseconds on a ManualClock; one `step()` is one board tick. The
+same seed gives the same run, bit for bit.
+"""
+import math
+
+from sorx import calibration as _calibration
+from sorx import pose as _pose
+from sorx.core import Core
+from sorx.pressure_control import default_actuator_map
+from sorx.ticks import ManualClock
+
+from . import params as _params
+from .body import Body
+from .hal import SimHAL
+from .legs import Legs
+from .mocap import Mocap
+from .pneumatics import Pneumatics
+
+
+class Twin:
+    def __init__(self, seed=0, cal=None, params=None, start=(0.0, 0.0, 0.0),
+                 command_timeout_ms=500, keepalive=True):
+        self.cal = cal if cal is not None else _calibration.load()
+        self.params = _params.make(params)
+        self.seed = seed
+        p = self.params
+        self.tick_us = int(round(1e6 / p["tick_hz"]))
+        self.physics_every = max(1, int(round(p["tick_hz"] / p["physics_hz"])))
+        amap = default_actuator_map()
+        self.plant = Pneumatics(p, *amap[:4], n_pumps=amap[5])
+        self.hal = SimHAL(self.plant, p, seed)
+        self.clock = ManualClock()
+        self.core = Core(self.hal, self.clock, self.cal, amap, command_timeout_ms)
+        self.legs = Legs(self.cal, p)
+        self.body = Body(self.cal, p, *start)
+        self.mocap = Mocap(p, seed)
+        self.keepalive = keepalive
+        self.ticks = 0
+        self.t_s = 0.0
+        self.thetas = self.legs.theta_rad
+        self.extent = self.legs.step(self.plant.pressure_kpa, 0.0)
+        self._height_roll = self.height_roll()
+
+    # ---- time ----------------------------------------------------------------
+    def step(self):
+        """One board tick: plant, the core's tick, then legs/physics at their rate."""
+        dt = self.tick_us / 1e6
+        self.clock.advance_us(self.tick_us)
+        self.ticks += 1
+        self.t_s = self.ticks * dt
+        self.plant.step(dt)
+        if self.keepalive and self.ticks % 10 == 0:
+            self.core.heartbeat()       # what a connected host's link does
+        self.core.tick()
+        if self.ticks % self.physics_every == 0:
+            pdt = dt * self.physics_every
+            self.extent = self.legs.step(self.plant.pressure_kpa, pdt)
+            self.thetas = self.legs.theta_rad
+            self.body.step(self.legs, self.thetas, pdt)
+            self._height_roll = self.height_roll()
+        x, y, yaw = self.body.pose()
+        h, roll = self._height_roll
+        return self.mocap.sample(self.t_s, (x, y, h / 1000.0, yaw, roll))
+
+    def run(self, seconds, each_tick=None):
+        for _ in range(int(round(seconds * 1e6 / self.tick_us))):
+            frames = self.step()
+            if each_tick is not None and each_tick(self, frames) is False:
+                return False
+        return True
+
+    # ---- what is measured ------------------------------------------------------
+    def height_roll(self):
+        """Body height (mm) and roll (rad): the exact plane through the stance tripod's
+        feet when one tripod carries the body, else the mean of the stance legs."""
+        stance = tuple(l for l in range(1, 7) if self.legs.stance[l])
+        for tripod, legs in (("A", (1, 3, 5)), ("B", (2, 4, 6))):
+            if stance == legs:
+                h, roll, _ = _pose.exact_pose(self.cal, self.legs.length_mm, tripod,
+                                              self.thetas)
+                return h, roll
+        return sum(self.extent[l] for l in stance) / len(stance), 0.0
+
+    def true_pose(self):
+        x, y, yaw = self.body.pose()
+        h, roll = self.height_roll()
+        return x, y, h / 1000.0, yaw, roll
+
+    def pressures_kpa(self):
+        return list(self.plant.pressure_kpa)
+
+    def heading_deg(self):
+        return math.degrees(self.body.pose()[2])
