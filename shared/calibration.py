@@ -113,8 +113,8 @@ class Calibration:
             lim = _num(c, "limit_kpa", where)
             if eps < 0:
                 raise CalibrationError("%s.eps_kpa must be >= 0" % where)
-            if not rng[0] < lim:
-                raise CalibrationError("%s.limit_kpa must be above the range minimum" % where)
+            if lim < rng[1]:
+                raise CalibrationError("%s.limit_kpa must be at least the range maximum" % where)
             self.channels.append(ChannelCal(ch, part, eps, rng, lim))
         gait = data.get("gait", {})
         self.phase_s = _num(gait, "phase_s", "gait")

@@ -112,6 +112,14 @@ class PressureModel:
                     best = root
         return best
 
+    def within(self, p_min_kpa, p_max_kpa):
+        """The same fit on the part of its range inside [p_min, p_max] (a channel's
+        commandable range)."""
+        lo, hi = max(self.p_min_kpa, p_min_kpa), min(self.p_max_kpa, p_max_kpa)
+        if lo == self.p_min_kpa and hi == self.p_max_kpa:
+            return self
+        return PressureModel(self.name, self.coeffs, self.unit, lo, hi)
+
     def to_dict(self):
         return {"coeffs": list(self.coeffs), "unit": self.unit,
                 "range_kpa": [self.p_min_kpa, self.p_max_kpa]}

@@ -20,7 +20,7 @@ def test_pose_json_132_and_120():
 def test_pose_unreachable_is_refused_with_the_range():
     r = CliRunner().invoke(cli, ["model", "pose", "--height", "200"])
     assert r.exit_code == 1
-    assert "unreachable" in r.output and "[119.4, 145.9] mm" in r.output
+    assert "unreachable" in r.output and "[119.4, 142.9] mm" in r.output
 
 
 def test_pose_rejects_nan_and_bad_calibration(tmp_path):

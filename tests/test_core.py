@@ -94,7 +94,7 @@ def test_bad_commands_are_refused_and_change_nothing(rig):
     core.set_channel(3, PRESSURIZE, 10000)
     before = snapshot(core)
     for args, reason in (((0, PRESSURIZE, 0), BAD_CHANNEL), ((9, PRESSURIZE, 0), BAD_CHANNEL),
-                         ((3, 7, 0), BAD_MODE), ((3, PRESSURIZE, 36001), OUT_OF_RANGE),
+                         ((3, 7, 0), BAD_MODE), ((3, PRESSURIZE, 33001), OUT_OF_RANGE),
                          ((3, PRESSURIZE, -20001), OUT_OF_RANGE),
                          ((3, PRESSURIZE, float("nan")), NOT_A_NUMBER),
                          (("3", PRESSURIZE, 0), BAD_CHANNEL)):
@@ -104,7 +104,7 @@ def test_bad_commands_are_refused_and_change_nothing(rig):
     assert core.set_gait(gaits.WALK, 200.0) == UNREACHABLE
     assert core.set_gait(gaits.WALK, float("nan")) == NOT_A_NUMBER
     assert snapshot(core) == before
-    assert core.set_channel(4, PRESSURIZE, 50000) == OK   # bending allows 50 kPa
+    assert core.set_channel(4, PRESSURIZE, 47000) == OK   # bending allows 47 kPa
 
 
 def test_over_limit_cuts_latches_and_vents(rig):
@@ -112,7 +112,7 @@ def test_over_limit_cuts_latches_and_vents(rig):
     core.set_channel(3, PRESSURIZE, 30000)
     run(core, clock, 10000)
     assert core.ctrl.open_in[2]
-    hal.readings_pa[2] = 36500
+    hal.readings_pa[2] = 36001
     run(core, clock, 10000)
     assert not core.ctrl.open_in[2] and core.safety.fault[2] == FAULT_OVER_LIMIT
     assert core.ctrl.open_out[2]                       # venting down

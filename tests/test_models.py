@@ -115,7 +115,7 @@ def test_feedforward_setpoints(cal):
 def test_feedforward_refuses_unreachable_height_naming_the_range(cal):
     with pytest.raises(UnreachableError) as e:
         pose.feedforward(cal, 200.0)
-    assert "[119.4, 145.9] mm" in str(e.value)
+    assert "[119.4, 142.9] mm" in str(e.value)
 
 
 def test_calibration_file_overrides_and_validation(tmp_path):

@@ -14,7 +14,7 @@ Float math, command time only.
 import math
 
 from .polynomial import UnreachableError
-from .robot import (CHANNELS, EXTENSION, LEFT, LEG_PLACE, RIGHT, TRIPODS,
+from .robot import (CHANNELS, EXTENSION, LEFT, LEG_PLACE, RIGHT, TRIPODS, channel_for,
                     leg_attachment_mm, tripod_sides)
 
 PUBLISHED = "published"
@@ -108,15 +108,21 @@ def leg_lengths_for(cal, height_mm, roll_rad=0.0, tripod="A", roll_model=PUBLISH
 
 
 def _side_model(cal, leg, tripod):
+    """The fit for `leg` on its side of `tripod`, limited to its channel's
+    commandable range."""
     double, _single = tripod_sides(tripod)
-    return cal.models["two_w" if leg in double else "one_w"]
+    model = cal.models["two_w" if leg in double else "one_w"]
+    ch = cal.channel(channel_for(leg, EXTENSION))
+    return model.within(ch.min_kpa, ch.max_kpa)
 
 
 def height_range_mm(cal, tripod="A"):
     """Body heights (roll 0) that both sides of the tripod can reach."""
     _check_tripod(tripod)
-    lo = max(cal.models["one_w"].y_min, cal.models["two_w"].y_min)
-    hi = min(cal.models["one_w"].y_max, cal.models["two_w"].y_max)
+    double, single = tripod_sides(tripod)
+    models = [_side_model(cal, double[0], tripod), _side_model(cal, single, tripod)]
+    lo = max(m.y_min for m in models)
+    hi = min(m.y_max for m in models)
     return cal.l0_mm + lo, cal.l0_mm + hi
 
 
@@ -161,7 +167,7 @@ def feedforward(cal, height_mm, roll_rad=0.0, tripod="A", roll_model=PUBLISHED,
             all_lengths[leg] = lengths[leg]
         else:  # resting legs: their side's fit at the rest pressure
             other = "B" if tripod == "A" else "A"
-            all_lengths[leg] = _side_model(cal, leg, other)(cal.rest_kpa)
+            all_lengths[leg] = _side_model(cal, leg, other).forward(cal.rest_kpa)
     return {"tripod": tripod, "height_mm": height_mm, "roll_rad": roll_rad,
             "roll_model": roll_model, "leg_lengths_mm": all_lengths, "channels": channels}
 

@@ -1,0 +1,117 @@
+"""Open-loop experiments on the twin: a gait for N cycles, and the paper's pressure
+step-response test. Each returns plain data (for JSON) plus what a plot needs."""
+import math
+import time
+
+from sorx import gaits
+from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
+
+from .twin import Twin
+
+# desired pressures (kPa) of the step-response test, one step every STEP_S seconds:
+# positive steps both ways, and steps near and below zero as in the paper's Fig. 9
+STEPS_KPA = (20.0, 10.0, 30.0, 15.0, 0.0, 25.0, -10.0, 5.0, -5.0, 20.0)
+STEP_S = 3.0
+
+
+def gait_run(gait_name, cycles=5, seed=0, height_mm=None, progress=None, twin=None,
+             snapshot_every_s=None):
+    """Run a gait open loop for `cycles` clock phases; report distance, speed, heading."""
+    gait = gaits.gait_id(gait_name)
+    if gait not in (gaits.WALK, gaits.LEFT, gaits.RIGHT):
+        raise ValueError("gait must be walk, left or right, got %r" % gait_name)
+    if not isinstance(cycles, int) or cycles < 1:
+        raise ValueError("cycles must be a whole number >= 1")
+    tw = twin or Twin(seed=seed)
+    r = tw.core.set_gait(gait, height_mm)
+    if r != 0:
+        raise ValueError("the core refused the gait: reason %d" % r)
+    x0, y0, yaw0 = tw.body.pose()
+    path = [(0.0, x0, y0, yaw0)]
+    snaps = [_snapshot(tw)]
+    phase_s = tw.cal.phase_s
+    snap_every = snapshot_every_s or phase_s
+    next_snap = [snap_every]
+    t0 = time.perf_counter()
+
+    def each(twin, frames):
+        if twin.ticks % 10 == 0:
+            x, y, yaw = twin.body.pose()
+            path.append((twin.t_s, x, y, yaw))
+        if twin.t_s + 1e-9 >= next_snap[0]:
+            snaps.append(_snapshot(twin))
+            next_snap[0] += snap_every
+        if progress is not None and twin.ticks % 50 == 0:
+            progress(50 * twin.tick_us / 1e6)
+
+    tw.run(cycles * phase_s, each)
+    wall = time.perf_counter() - t0
+    x, y, yaw = tw.body.pose()
+    dist = math.hypot(x - x0, y - y0)
+    sim_s = cycles * phase_s
+    report = {
+        "gait": gait_name, "cycles": cycles, "seed": seed,
+        "sim_time_s": round(sim_s, 6), "wall_time_s": round(wall, 3),
+        "distance_m": round(dist, 6), "speed_mm_s": round(dist / sim_s * 1000.0, 4),
+        "heading_change_deg": round(math.degrees(yaw - yaw0), 4),
+        "heading_change_per_cycle_deg": round(math.degrees(yaw - yaw0) / cycles, 4),
+        "final_pose": {"x_m": round(x, 6), "y_m": round(y, 6), "yaw_rad": round(yaw, 6)},
+    }
+    return report, {"path": path, "snapshots": snaps}
+
+
+def _snapshot(tw):
+    x, y, yaw = tw.body.pose()
+    return {"t_s": tw.t_s, "pose": (x, y, yaw), "feet": tw.body.feet_xy(),
+            "stance": dict(tw.legs.stance)}
+
+
+def step_response(channel=7, seed=0, steps_kpa=STEPS_KPA, step_s=STEP_S, progress=None):
+    """The paper's step-response test on one extension channel, under Algorithm 1.
+
+    Each step's mode is pressurize when it is above the previous one, else
+    depressurize (the paper's grey/white boxes). Errors are measured - desired, over
+    every tick (as the paper's Table IV) and over each step's second half (steady).
+    """
+    tw = Twin(seed=seed)
+    cal = tw.cal.channel(channel)
+    if cal.part != 0:
+        raise ValueError("channel %d is a bending channel; the test is on an extension part"
+                         % channel)
+    t, desired, measured, modes = [], [], [], []
+    prev = 0.0
+    t0 = time.perf_counter()
+    for k, d in enumerate(steps_kpa):
+        mode = PRESSURIZE if d > prev else DEPRESSURIZE
+        r = tw.core.set_channel(channel, mode, int(round(d * 1000)))
+        if r != 0:
+            raise ValueError("step %g kPa refused by the core (reason %d)" % (d, r))
+        prev = d
+        for _ in range(int(round(step_s * 1e6 / tw.tick_us))):
+            tw.step()
+            t.append(tw.t_s)
+            desired.append(d)
+            measured.append(tw.core.pressure_pa[channel - 1] / 1000.0)
+            modes.append(mode)
+        if progress is not None:
+            progress(step_s)
+    wall = time.perf_counter() - t0
+    err = [m - d for m, d in zip(measured, desired)]
+    per_step = int(round(step_s * 1e6 / tw.tick_us))
+    steady = [e for i, e in enumerate(err) if i % per_step >= per_step // 2]
+    report = {
+        "channel": channel, "seed": seed, "steps_kpa": list(steps_kpa), "step_s": step_s,
+        "sim_time_s": round(len(t) * tw.tick_us / 1e6, 6), "wall_time_s": round(wall, 3),
+        "error_kpa": _stats(err), "steady_error_kpa": _stats(steady),
+        "paper_error_kpa": {"mean": -0.737, "std": 11.198},
+        "max_pressure_kpa": round(max(measured), 3),
+    }
+    return report, {"t": t, "desired": desired, "measured": measured, "modes": modes}
+
+
+def _stats(xs):
+    n = len(xs)
+    mean = sum(xs) / n
+    var = sum((x - mean) ** 2 for x in xs) / n
+    return {"mean": round(mean, 4), "std": round(math.sqrt(var), 4),
+            "max_abs": round(max(abs(x) for x in xs), 4)}

@@ -1,0 +1,143 @@
+"""The twin: physics sanity, calibration to the paper, determinism, that the core's
+own tick drives it, and that safety keeps the plant under the limits."""
+import json
+import math
+
+import pytest
+from click.testing import CliRunner
+from hypothesis import given, settings, strategies as st
+
+from sorx import gaits
+from sorx.desktop.cli import cli
+from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE, PressureController
+from sorx.sim2d import experiments
+from sorx.sim2d.twin import Twin
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {g: experiments.gait_run(g, cycles=5, seed=3)[0] for g in ("walk", "left", "right")}
+
+
+def test_vented_robot_does_not_move():
+    tw = Twin(seed=1)
+    tw.run(1.0)
+    x0, y0, yaw0 = tw.body.pose()
+    tw.core.vent()
+    tw.run(20.0)
+    x, y, yaw = tw.body.pose()
+    assert math.hypot(x - x0, y - y0) < 1e-3 and abs(yaw - yaw0) < 1e-3
+
+
+def test_walking_is_forward_straight_and_at_the_papers_speed(runs):
+    r = runs["walk"]
+    assert abs(r["speed_mm_s"] - 24.5) <= 2.45                   # within 10 %
+    assert r["final_pose"]["x_m"] > 0.7                          # forward is +x
+    assert abs(r["heading_change_per_cycle_deg"]) < 1.0
+
+
+@pytest.mark.parametrize("gait,sign", [("left", 1), ("right", -1)])
+def test_turns_come_out_near_ten_degrees_per_cycle(runs, gait, sign):
+    per_cycle = runs[gait]["heading_change_per_cycle_deg"]
+    assert abs(per_cycle - sign * 10.0) <= 2.0, per_cycle
+    assert runs[gait]["speed_mm_s"] < runs["walk"]["speed_mm_s"] / 1.5
+
+
+def test_step_response_has_small_positive_overshoot_and_large_errors_near_zero():
+    report, data = experiments.step_response(channel=7, seed=0)
+    per_step = int(experiments.STEP_S * 100)
+    errs = {}
+    for k, d in enumerate(experiments.STEPS_KPA):
+        seg = data["measured"][k * per_step + per_step // 2:(k + 1) * per_step]
+        errs[d] = max(abs(m - d) for m in seg)
+    assert max(errs[d] for d in errs if d >= 15) < 2.5        # small at positive setpoints
+    assert max(errs[d] for d in errs if d <= 0) > 2.5         # large near and below zero
+    assert report["max_pressure_kpa"] < 36
+
+
+def test_same_seed_same_json_bit_for_bit():
+    args = ["sim", "gait", "left", "--cycles", "2", "--seed", "7", "--json"]
+    a = json.loads(CliRunner().invoke(cli, args).stdout)
+    b = json.loads(CliRunner().invoke(cli, args).stdout)
+    a.pop("wall_time_s"), b.pop("wall_time_s")
+    assert a == b
+    c = json.loads(CliRunner().invoke(cli, args[:-2] + ["8", "--json"]).stdout)
+    assert c["final_pose"] != a["final_pose"]          # the seed matters
+
+
+def test_the_cores_own_tick_drives_the_twin(monkeypatch):
+    calls = []
+    real = PressureController.update
+
+    def counting(self, real_pa):
+        calls.append(1)
+        return real(self, real_pa)
+
+    monkeypatch.setattr(PressureController, "update", counting)
+    tw = Twin(seed=0)
+    tw.core.set_gait(gaits.WALK)
+    tw.run(1.0)
+    assert len(calls) == 100                          # one Algorithm 1 pass per tick
+    monkeypatch.setattr(PressureController, "update", lambda self, p: None)
+    tw = Twin(seed=0)
+    tw.core.set_gait(gaits.WALK)
+    tw.run(13.2)
+    assert max(tw.plant.pressure_kpa) == 0.0          # no controller, no air, no walk
+    assert abs(tw.body.pose()[0]) < 0.005
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.lists(st.tuples(st.integers(1, 8), st.booleans(), st.floats(-20, 33)),
+                min_size=3, max_size=8))
+def test_plant_stays_under_the_limits_with_safety_active(cmds):
+    tw = Twin(seed=2)
+    for ch, up, kpa in cmds:
+        c = tw.cal.channel(ch)
+        kpa = min(kpa, c.max_kpa)
+        assert tw.core.set_channel(ch, PRESSURIZE if up else DEPRESSURIZE,
+                                   int(kpa * 1000)) == 0
+        for _ in range(150):
+            tw.step()
+            for i in range(8):
+                assert tw.core.pressure_pa[i] <= tw.cal.channels[i].limit_pa
+
+
+def test_over_limit_on_a_bypassed_command_is_cut_and_latched():
+    tw = Twin(seed=2)
+    tw.core.set_channel(7, PRESSURIZE, 1000)
+    tw.core.ctrl.command(6, PRESSURIZE, 60000)       # beyond validation, straight in
+    peak = 0.0
+    for _ in range(600):
+        tw.step()
+        peak = max(peak, tw.plant.pressure_kpa[6])
+    assert tw.core.safety.fault[6] == 1
+    assert peak < tw.cal.channel(7).limit_kpa + 2.0
+    assert tw.plant.pressure_kpa[6] < 5.0             # vented after the cut
+
+
+def test_sensor_fault_in_the_twin_closes_the_channel():
+    tw = Twin(seed=2)
+    tw.core.set_channel(3, PRESSURIZE, 20000)
+    tw.run(0.3)
+    tw.hal.override_pa[2] = -(1 << 29)
+    tw.run(0.1)
+    assert tw.core.safety.fault[2] == 2 and not tw.plant.valves[4]
+
+
+def test_plots_are_written(tmp_path):
+    out = tmp_path / "walk.png"
+    r = CliRunner().invoke(cli, ["sim", "gait", "walk", "--cycles", "1", "--plot", str(out)])
+    assert r.exit_code == 0, r.output
+    assert out.stat().st_size > 10000
+    out2 = tmp_path / "sr.png"
+    r = CliRunner().invoke(cli, ["sim", "step-response", "--plot", str(out2)])
+    assert r.exit_code == 0 and "paper" in r.output and out2.stat().st_size > 10000
+
+
+def test_cli_refuses_bad_arguments():
+    r = CliRunner().invoke(cli, ["sim", "step-response", "--channel", "4"])
+    assert r.exit_code == 2 and "bending" in r.output
+    r = CliRunner().invoke(cli, ["sim", "gait", "walk", "--height", "300"])
+    assert r.exit_code == 2 and "reachable" in r.output
+    r = CliRunner().invoke(cli, ["sim", "gait", "hop"])
+    assert r.exit_code == 2

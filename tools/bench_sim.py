@@ -1,0 +1,66 @@
+"""The twin's real-time factor (simulated seconds per wall second, one process) for a
+walking run, and where the time goes: plant, core tick, legs + pymunk physics, mocap.
+
+    python tools/bench_sim.py [--cycles N] [--seed S]
+"""
+import argparse
+import time
+
+from sorx import gaits
+from sorx.sim2d.twin import Twin
+
+
+def rtf(cycles, seed):
+    tw = Twin(seed=seed)
+    tw.core.set_gait(gaits.WALK)
+    sim_s = cycles * tw.cal.phase_s
+    t0 = time.perf_counter()
+    tw.run(sim_s)
+    return sim_s / (time.perf_counter() - t0)
+
+
+def breakdown(cycles, seed):
+    tw = Twin(seed=seed)
+    tw.core.set_gait(gaits.WALK)
+    spent = {"plant": 0.0, "core tick (incl. HAL)": 0.0, "legs + physics": 0.0, "mocap": 0.0}
+
+    def timed(obj, name, key):
+        fn = getattr(obj, name)
+
+        def wrapper(*a, **k):
+            t = time.perf_counter()
+            try:
+                return fn(*a, **k)
+            finally:
+                spent[key] += time.perf_counter() - t
+        setattr(obj, name, wrapper)
+
+    timed(tw.plant, "step", "plant")
+    timed(tw.core, "tick", "core tick (incl. HAL)")
+    timed(tw.legs, "step", "legs + physics")
+    timed(tw.body, "step", "legs + physics")
+    timed(tw.mocap, "sample", "mocap")
+    t0 = time.perf_counter()
+    tw.run(cycles * tw.cal.phase_s)
+    total = time.perf_counter() - t0
+    spent["twin glue"] = total - sum(spent.values())
+    return total, spent, tw.ticks
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cycles", type=int, default=20)
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args()
+    best = max(rtf(a.cycles, a.seed) for _ in range(3))
+    print("walking, %d cycles (%.0f s simulated), 100 Hz ticks, 50 Hz physics"
+          % (a.cycles, a.cycles * 6.6))
+    print("  real-time factor: %.0fx (best of 3; goal >= 200x)" % best)
+    total, spent, ticks = breakdown(a.cycles, a.seed)
+    print("  where the time goes (instrumented run, %.1f us per tick):" % (total / ticks * 1e6))
+    for k, v in sorted(spent.items(), key=lambda kv: -kv[1]):
+        print("    %-24s %5.1f %%  %6.2f us/tick" % (k, 100 * v / total, v / ticks * 1e6))
+
+
+if __name__ == "__main__":
+    main()
