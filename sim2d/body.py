@@ -12,6 +12,7 @@ comes out of legs that disagree, not out of a written rate. Springs rather than 
 joints keep the answer unique (the elastic equilibrium), whatever the solver's order.
 """
 import math
+import random
 
 import pymunk
 
@@ -22,9 +23,14 @@ LEVER_M = 1.0
 
 
 class Body:
-    def __init__(self, cal, params, x_m=0.0, y_m=0.0, yaw_rad=0.0):
+    def __init__(self, cal, params, x_m=0.0, y_m=0.0, yaw_rad=0.0, seed=0):
         self.cal = cal
         self.p = params
+        # hand-made soft legs differ: each leg's stroke by a few percent, per robot (seed)
+        rng = random.Random(seed * 104729 + 3)
+        spread = params["leg_stride_spread"]
+        self.leg_gain = {leg: params["stride_gain"] / 1000.0 * (1.0 + spread * rng.gauss(0, 1))
+                         for leg in range(1, 7)}
         self.space = pymunk.Space()
         self.space.iterations = int(params["solver_iterations"])
         m = params["body_mass_kg"]
@@ -58,7 +64,6 @@ class Body:
 
     def step(self, legs, thetas, dt_s):
         """Move the feet anchors to the legs' strokes, set grips from stance, step."""
-        gain = self.p["stride_gain"] / 1000.0
         stance = [l for l in range(1, 7) if legs.stance[l]]
         weight = (self.p["body_mass_kg"] + 6 * self.p["foot_mass_kg"]) * G
         grip = self.p["friction"] * weight / max(1, len(stance))
@@ -66,7 +71,7 @@ class Body:
         last = self._last
         for leg in range(1, 7):
             ax, ay = self.attach[leg]
-            x = ax - gain * legs.length_mm[leg] * math.sin(thetas[leg])
+            x = ax - self.leg_gain[leg] * legs.length_mm[leg] * math.sin(thetas[leg])
             g = grip if legs.stance[leg] else drag
             prev_x, prev_g = last[leg]
             if prev_x is None or abs(x - prev_x) > 1e-6:   # pymunk's setters are costly

@@ -34,6 +34,9 @@ DEFAULTS = {
     "contact_band_mm": 1.5,      # assumed: feet this close to the third lowest share the load
     "stride_gain": 4.05,         # calibrated: walking 24.5 mm/s at the 6.6 s phase (paper);
                                  # the rigid-link model underestimates the soft leg's stride
+    "leg_stride_spread": 0.03,   # assumed: hand-made soft legs differ by a few percent
+                                 # (1 sigma, drawn per robot from the seed); the paper's
+                                 # robot drifted off a straight line after 1.2 m
     "passive_bend": 0.0,         # calibrated: one turning sequence turns ~10 deg (paper);
                                  # an unactuated stance leg bends passively under the
                                  # body's weight (paper, turning section) by this

@@ -35,7 +35,7 @@ class Twin:
         self.clock = ManualClock()
         self.core = Core(self.hal, self.clock, self.cal, amap, command_timeout_ms)
         self.legs = Legs(self.cal, p)
-        self.body = Body(self.cal, p, *start)
+        self.body = Body(self.cal, p, *start, seed=seed)
         self.mocap = Mocap(p, seed)
         self.keepalive = keepalive
         self.ticks = 0

@@ -1,0 +1,207 @@
+"""Desired trajectories: lines, circular arcs, polylines, CSV waypoints; and the
+minimum-distance projection of the body centre onto them with monotone progress.
+
+A path is a chain of segments in the world frame (x, y in metres, REP-103 z up), each
+carrying the desired body height z (metres) at its ends, linearly interpolated. The
+cross-track error is signed: positive when the centre is left of the path's direction.
+Float math; used by the trackers at their decision rate, not in the board's tick.
+"""
+import math
+
+
+class PathError(ValueError):
+    pass
+
+
+def _finite(*vals):
+    for v in vals:
+        if not isinstance(v, (int, float)) or v != v or v in (float("inf"), float("-inf")):
+            return False
+    return True
+
+
+class Line:
+    def __init__(self, x0, y0, x1, y1, z0, z1):
+        if not _finite(x0, y0, x1, y1, z0, z1):
+            raise PathError("line: coordinates must be finite numbers")
+        self.x0, self.y0, self.z0, self.z1 = x0, y0, z0, z1
+        dx, dy = x1 - x0, y1 - y0
+        self.length = math.hypot(dx, dy)
+        if self.length <= 0.0:
+            raise PathError("line: zero length")
+        self.tx, self.ty = dx / self.length, dy / self.length
+
+    def at(self, s):
+        """(x, y, heading_rad, z) at arc length s along the segment."""
+        return (self.x0 + self.tx * s, self.y0 + self.ty * s, math.atan2(self.ty, self.tx),
+                self.z0 + (self.z1 - self.z0) * s / self.length)
+
+    def local(self, x, y):
+        """(s unclamped, signed lateral offset) of a point in the segment's frame."""
+        dx, dy = x - self.x0, y - self.y0
+        return dx * self.tx + dy * self.ty, self.tx * dy - self.ty * dx
+
+
+class Arc:
+    """A circular arc about (cx, cy): from angle a0 (rad), sweeping `sweep` rad
+    (positive: counter-clockwise, a left turn)."""
+
+    def __init__(self, cx, cy, radius, a0, sweep, z0, z1):
+        if not _finite(cx, cy, radius, a0, sweep, z0, z1):
+            raise PathError("arc: parameters must be finite numbers")
+        if radius <= 0 or sweep == 0:
+            raise PathError("arc: radius must be > 0 and sweep non-zero")
+        self.cx, self.cy, self.r, self.a0, self.sweep = cx, cy, radius, a0, sweep
+        self.dir = 1.0 if sweep > 0 else -1.0
+        self.length = abs(sweep) * radius
+        self.z0, self.z1 = z0, z1
+
+    def at(self, s):
+        a = self.a0 + self.dir * s / self.r
+        x, y = self.cx + self.r * math.cos(a), self.cy + self.r * math.sin(a)
+        return x, y, a + self.dir * math.pi / 2, self.z0 + (self.z1 - self.z0) * s / self.length
+
+    def local(self, x, y):
+        dx, dy = x - self.cx, y - self.cy
+        rho = math.hypot(dx, dy)
+        a = math.atan2(dy, dx)
+        da = (a - self.a0) * self.dir
+        # unwrap into (-pi + mid, pi + mid] around the arc's middle
+        mid = abs(self.sweep) / 2
+        while da - mid > math.pi:
+            da -= 2 * math.pi
+        while da - mid <= -math.pi:
+            da += 2 * math.pi
+        # left of a CCW arc is inside (rho < r)
+        return da * self.r, (self.r - rho) * self.dir
+
+
+class Path:
+    def __init__(self, segments, name="path"):
+        if not segments:
+            raise PathError("a path needs at least one segment")
+        self.segments = list(segments)
+        self.name = name
+        self.starts = []
+        s = 0.0
+        for seg in self.segments:
+            self.starts.append(s)
+            s += seg.length
+        self.length = s
+
+    def at(self, s):
+        s = min(max(s, 0.0), self.length)
+        i = self._index(s)
+        return self.segments[i].at(s - self.starts[i])
+
+    def _index(self, s):
+        i = len(self.starts) - 1
+        while i > 0 and self.starts[i] > s:
+            i -= 1
+        return i
+
+    def end(self):
+        return self.at(self.length)
+
+
+class Projection:
+    __slots__ = ("s", "x", "y", "heading", "z", "cross_track", "progress", "beyond_end")
+
+    def __init__(self, s, x, y, heading, z, cross_track, progress, beyond_end):
+        self.s, self.x, self.y, self.heading, self.z = s, x, y, heading, z
+        self.cross_track, self.progress, self.beyond_end = cross_track, progress, beyond_end
+
+
+class Projector:
+    """Minimum-distance projection onto `path`, searched only in a window around the
+    progress made so far, and progress that never goes back: a path that returns near
+    itself is not confused with its earlier part."""
+
+    def __init__(self, path, window_m=0.5, back_m=0.05):
+        self.path = path
+        self.window_m = window_m
+        self.back_m = back_m
+        self.progress = 0.0
+
+    def project(self, x, y):
+        p = self.peek(x, y, self.progress)
+        self.progress = p.progress
+        return p
+
+    def peek(self, x, y, progress, window_m=None):
+        """The projection from a given progress, without moving this projector's."""
+        if not _finite(x, y):
+            raise PathError("position must be finite")
+        path = self.path
+        lo = max(0.0, progress - self.back_m)
+        hi = min(path.length, progress + (self.window_m if window_m is None else window_m))
+        best = None
+        for i, seg in enumerate(path.segments):
+            s0 = path.starts[i]
+            if s0 > hi or s0 + seg.length < lo:
+                continue
+            s_loc, _ = seg.local(x, y)
+            s_loc = min(max(s_loc, lo - s0, 0.0), min(hi - s0, seg.length))
+            px, py, _, _ = seg.at(s_loc)
+            d2 = (px - x) ** 2 + (py - y) ** 2
+            if best is None or d2 < best[0]:
+                best = (d2, s0 + s_loc, i)
+        _, s, i = best
+        seg = path.segments[i]
+        px, py, heading, z = seg.at(s - path.starts[i])
+        # signed: + left of the path's direction
+        cross = math.cos(heading) * (y - py) - math.sin(heading) * (x - px)
+        last = path.segments[-1]
+        beyond = (i == len(path.segments) - 1 and
+                  last.local(x, y)[0] >= last.length and s >= path.length - 1e-9)
+        return Projection(s, px, py, heading, z, cross, max(progress, s), beyond)
+
+
+def polyline(points, name="polyline"):
+    """A path through (x, y, z) waypoints. A repeated (x, y) with a new z is a step
+    in the desired height there."""
+    pts = [tuple(float(v) for v in p) for p in points]
+    if len(pts) < 2:
+        raise PathError("%s: need at least two waypoints" % name)
+    segs = []
+    for (x0, y0, z0), (x1, y1, z1) in zip(pts, pts[1:]):
+        if math.hypot(x1 - x0, y1 - y0) < 1e-9:
+            continue
+        segs.append(Line(x0, y0, x1, y1, z0, z1))
+    if not segs:
+        raise PathError("%s: all waypoints coincide" % name)
+    return Path(segs, name)
+
+
+def line(x0, y0, x1, y1, z_m, name="line"):
+    return Path([Line(x0, y0, x1, y1, z_m, z_m)], name)
+
+
+def arc(cx, cy, radius, a0, sweep, z_m, name="arc"):
+    return Path([Arc(cx, cy, radius, a0, sweep, z_m, z_m)], name)
+
+
+def load_csv(path_file, name=None):
+    """Waypoints from a CSV of x_m,y_m,z_m (a header line is allowed; # comments too).
+    Every problem is reported with its line number."""
+    pts = []
+    with open(path_file) as f:
+        for n, raw in enumerate(f, 1):
+            line_ = raw.strip()
+            if not line_ or line_.startswith("#"):
+                continue
+            cells = [c.strip() for c in line_.split(",")]
+            if n == 1 and cells[:3] == ["x_m", "y_m", "z_m"]:
+                continue
+            if len(cells) != 3:
+                raise PathError("%s:%d: expected x_m,y_m,z_m, got %r" % (path_file, n, line_))
+            try:
+                vals = [float(c) for c in cells]
+            except ValueError:
+                raise PathError("%s:%d: not a number in %r" % (path_file, n, line_))
+            if not _finite(*vals):
+                raise PathError("%s:%d: not a finite number in %r" % (path_file, n, line_))
+            if not 0.0 < vals[2] < 1.0:
+                raise PathError("%s:%d: z_m %g is not a body height in metres" % (path_file, n, vals[2]))
+            pts.append(vals)
+    return polyline(pts, name or str(path_file))
