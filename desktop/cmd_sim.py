@@ -85,7 +85,115 @@ def step_response_cmd(channel, seed, plot_path, as_json):
     ] + (["plot: %s" % plot_path] if plot_path else []))
 
 
+@sim.command("run")
+@click.argument("scenario", required=False, type=click.Choice(["line", "arc", "varheight"]))
+@click.option("--path", "path_file", type=click.Path(exists=True, dir_okay=False),
+              help="Follow the waypoints of a CSV (x_m,y_m,z_m) instead of a scenario.")
+@click.option("--tracker", type=click.Choice(["corridor", "horizon", "pursuit"]),
+              default="corridor", show_default=True)
+@click.option("--start-heading", "start_heading_deg", type=float, default=0.0,
+              show_default=True, help="Start heading off the path's direction, deg (CCW +).")
+@click.option("--corridor", "corridor_m", type=float, default=0.05, show_default=True,
+              help="Half-width of the corridor, m.")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--log", "log_path", type=click.Path(dir_okay=False, writable=True),
+              help="CSV with one row per tracker decision.")
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False, writable=True),
+              help="PNG of the path, the corridor and the tracked centre.")
+@click.option("--json", "as_json", is_flag=True)
+def run_cmd(scenario, path_file, tracker, start_heading_deg, corridor_m, seed, log_path,
+            plot_path, as_json):
+    """Track SCENARIO (the paper's line, arc or varheight) or --path FILE on the twin."""
+    import math
+    from sorx import paths
+    from sorx.sim2d import closed_loop
+    from .run_log import RunLog
+    if (scenario is None) == (path_file is None):
+        raise click.UsageError("give a SCENARIO or --path FILE (one of them)")
+    if not (math.isfinite(corridor_m) and corridor_m > 0):
+        raise click.BadParameter("must be a positive number of metres", param_hint="--corridor")
+    if not (math.isfinite(start_heading_deg) and abs(start_heading_deg) <= 90):
+        raise click.BadParameter("must be within +/-90 deg", param_hint="--start-heading")
+    path = None
+    if path_file:
+        try:
+            path = paths.load_csv(path_file)
+        except (paths.PathError, OSError) as e:
+            raise click.ClickException(str(e))
+    log = RunLog(log_path, closed_loop.LOG_FIELDS) if log_path else None
+    length = path.length if path else closed_loop.resolve(scenario).length
+    try:
+        with click.progressbar(length=int(length * 1000), label="tracking (mm of path)",
+                               file=sys.stderr) as bar:
+            report = closed_loop.run(scenario, path, tracker, seed, start_heading_deg,
+                                     corridor_m, log=log,
+                                     progress=lambda ds: bar.update(int(ds * 1000)))
+    except KeyboardInterrupt:
+        if log:
+            log.close()
+            click.echo("interrupted: %d decisions logged to %s" % (log.rows, log_path), err=True)
+        raise SystemExit(130)
+    finally:
+        if log:
+            log.close()
+    trace = report.pop("_trace")
+    report.pop("_peaks", None)
+    if plot_path:
+        from . import plots
+        plots.run(plot_path, path or closed_loop.resolve(scenario), report, trace)
+    c = report["cross_track_m"]
+    lines = ["%s with the %s tracker: %s after %.1f s (stop: %s)" % (
+                 report["scenario"], tracker, "reached the end" if report["reached_end"]
+                 else "did NOT reach the end", report["sim_time_s"], report["stop_reason"]),
+             "cross-track |e|: mean %.4f m, std %.4f, rms %.4f, max %.4f, p95 %.4f" % (
+                 c["mean_abs"] or 0, c["std"] or 0, c["rms"] or 0, c["max_abs"] or 0,
+                 c["p95_abs"] or 0),
+             "in corridor %.0f %% of decisions; %d gait switches (%.2f per m)" % (
+                 100 * (report["in_corridor_fraction"] or 0), report["gait_switches"],
+                 report["switches_per_m"])]
+    if "height_peak_error_mm" in report:
+        h = report["height_peak_error_mm"]
+        lines.append("peak height error %.2f +/- %.2f mm (paper -1.474 +/- 2.245)" % (
+            h["mean"] or 0, h["std"] or 0))
+    _out(report, as_json, lines)
+    if not report["reached_end"]:
+        raise SystemExit(1)
+
+
 @click.command()
-def reproduce():
-    """Every paper experiment on the twin (see `sorx reproduce --help`)."""
-    raise click.ClickException("not built yet")
+@click.option("--trials", type=click.IntRange(1, 1000), default=3, show_default=True,
+              help="Seeds per experiment and tracker.")
+@click.option("--jobs", "n_jobs", type=click.IntRange(1, 64), default=1, show_default=True,
+              help="Parallel processes.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="sorx-reproduce",
+              show_default=True, help="Where the figures (PNG) and report.json go.")
+@click.option("--json", "as_json", is_flag=True, help="Print the full report as JSON.")
+def reproduce(trials, n_jobs, out_dir, as_json):
+    """Every experiment of the paper on the twin, both trackers, as Table IV.
+
+    Runs the step response, the position-control tests and the three tracking
+    experiments (line at 0 and +/-15 deg, arc, variable height) with the paper's
+    corridor tracker and sorx's horizon tracker, TRIALS seeds each; prints the
+    paper's Table IV beside the twin's figures and writes the paper's figures.
+    """
+    import os
+    from . import reproduce as rep
+    todo = len(rep.jobs(trials))
+    with click.progressbar(length=todo, label="%d runs on %d process(es)" % (todo, n_jobs),
+                           file=sys.stderr) as bar:
+        results = rep.run_all(trials, n_jobs, progress=bar.update)
+    summary = rep.summarize(results)
+    figs = rep.figures(results, out_dir)
+    report = {"paper": rep.PAPER, "trials": trials, "jobs": n_jobs,
+              "summary": summary, "figures": figs,
+              "runs": [dict(r["report"], kind=r["kind"]) for r in results]}
+    with open(os.path.join(out_dir, "report.json"), "w") as f:
+        json.dump(report, f, indent=1)
+    if as_json:
+        click.echo(json.dumps(report, indent=1))
+        return
+    click.echo(rep.table(summary))
+    click.echo("")
+    for line in rep.comparison(summary):
+        click.echo(line)
+    click.echo("figures: " + ", ".join(figs))

@@ -36,7 +36,7 @@ def run(scenario=None, path=None, tracker="corridor", seed=0, start_heading_deg=
         max_time_s = 60.0 + 3.0 * path.length / 0.0095
     every = max(1, int(round(trk.decision_period_s * 1e6 / tw.tick_us)))
     t0 = time.perf_counter()
-    rec = {"e": [], "switches": 0, "z": [], "commands": [], "turns": []}
+    rec = {"e": [], "switches": 0, "z": [], "commands": [], "xy": []}
     state = {"gait": None, "height": None, "reason": "max_time", "last_progress": 0.0}
 
     def each(twin, frames):
@@ -69,8 +69,8 @@ def _apply(tw, d, state, rec):
     if d.gait != state["gait"] and state["gait"] in ("walk", "left", "right") \
             and d.gait in ("walk", "left", "right"):
         rec["switches"] += 1
-    if d.gait in ("left", "right"):
-        rec["turns"].append((d.t_s, d.pose[1], d.pose[2], d.gait))
+    if d.pose is not None:
+        rec["xy"].append((d.t_s, d.pose[1], d.pose[2], d.gait))
     height = None if d.height_mm is None else round(d.height_mm, 1)
     if d.gait != state["gait"] or (height != state["height"] and d.gait != trackers.STOP):
         r = tw.core.set_gait(trackers.GAIT_OF[d.gait], height)
@@ -155,7 +155,7 @@ def _report(path, trk, tw, rec, state, finished, wall, seed, start_heading_deg, 
         report["height_peak_error_mm"] = {k: (None if v is None else round(v, 3))
                                           for k, v in st.items()}
         report["_peaks"] = peaks
-    report["_trace"] = {"e": rec["e"], "turns": rec["turns"], "z": rec["z"][::10]}
+    report["_trace"] = {"e": rec["e"], "xy": rec["xy"], "z": rec["z"][::10]}
     return report
 
 

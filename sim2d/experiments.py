@@ -115,3 +115,56 @@ def _stats(xs):
     var = sum((x - mean) ** 2 for x in xs) / n
     return {"mean": round(mean, 4), "std": round(math.sqrt(var), 4),
             "max_abs": round(max(abs(x) for x in xs), 4)}
+
+
+def position_control(seed=0, hold_s=2.0, repeats=5, progress=None):
+    """The paper's position-control tests: tripod A's extension channels get the
+    feedforward pressures for alternating targets every `hold_s` seconds, and the
+    twin's measured body height (and roll) is compared with the target.
+
+    Heights alternate 132 / 120 mm (all extension parts pressurized / the tripod
+    depressurized). Rolls alternate +/-0.17 rad by the published eq. 2 at 126 mm
+    (L5 - L1 = +/-12 mm); the plane through the feet has half that roll, so roll
+    errors are given against both models.
+    """
+    from sorx import pose as _pose
+
+    def run(targets, key):
+        tw = Twin(seed=seed)
+        t, want, got = [], [], []
+        for target in targets:
+            h, roll = target
+            ff = _pose.feedforward(tw.cal, h, roll, "A")
+            for ch in (3, 7):
+                _, kpa = ff["channels"][ch]
+                now = tw.core.pressure_pa[ch - 1]
+                mode = PRESSURIZE if kpa * 1000 > now else DEPRESSURIZE
+                r = tw.core.set_channel(ch, mode, int(round(kpa * 1000)))
+                if r != 0:
+                    raise ValueError("channel %d refused %.2f kPa (reason %d)" % (ch, kpa, r))
+            for _ in range(int(round(hold_s * 1e6 / tw.tick_us))):
+                tw.step()
+                hh, rr = tw.height_roll()
+                t.append(tw.t_s)
+                want.append(target)
+                got.append(hh if key == "height" else rr)
+            if progress is not None:
+                progress(hold_s)
+        return t, want, got
+
+    heights = [(132.0, 0.0), (120.0, 0.0)] * repeats
+    th, wh, gh = run(heights, "height")
+    rolls = [(126.0, 0.17), (126.0, -0.17)] * repeats
+    tr, wr, gr = run(rolls, "roll")
+    # eq. 2 takes (L5 - L1) over W_B / 2; the plane through the feet, over W_B
+    exact = [math.atan(0.5 * math.tan(r)) for _, r in wr]
+    report = {
+        "seed": seed, "hold_s": hold_s,
+        "height_error_mm": _stats([g - w[0] for g, w in zip(gh, wh)]),
+        "roll_error_rad_vs_exact": _stats([g - e for g, e in zip(gr, exact)]),
+        "roll_error_rad_vs_published": _stats([g - w[1] for g, w in zip(gr, wr)]),
+        "paper": {"height_error_mm": {"mean": -0.263, "std": 4.910},
+                  "roll_error_rad": {"mean": 0.006, "std": 0.073}},
+    }
+    data = {"height": (th, [w[0] for w in wh], gh), "roll": (tr, [w[1] for w in wr], exact, gr)}
+    return report, data

@@ -1,0 +1,73 @@
+import math
+
+import pytest
+from hypothesis import given, strategies as st
+
+from sorx import paths, scenarios
+
+
+def test_line_projection_and_signed_cross_track():
+    p = scenarios.line()
+    pr = paths.Projector(p)
+    a = pr.project(0.03, 0.5)          # right of a path heading +y
+    assert a.cross_track == pytest.approx(-0.03) and a.s == pytest.approx(0.5)
+    assert a.heading == pytest.approx(math.pi / 2) and a.z == pytest.approx(0.132)
+    b = pr.project(-0.02, 0.6)
+    assert b.cross_track == pytest.approx(0.02)
+    assert not b.beyond_end and not pr.project(0.0, 1.51).beyond_end   # beyond the window
+    for y in (1.0, 1.4):
+        pr.project(0.0, y)
+    assert pr.project(0.0, 1.51).beyond_end
+
+
+def test_arc_projection_matches_the_circle():
+    p = scenarios.arc()
+    pr = paths.Projector(p, window_m=2.0)
+    ang = math.radians(30)
+    for r, sign in ((0.95, 1), (1.05, -1)):        # inside the left turn is left
+        x, y = -1 + r * math.cos(ang), r * math.sin(ang)
+        pr.progress = 0.0
+        q = pr.project(x, y)
+        assert q.s == pytest.approx(ang, abs=1e-9)
+        assert q.cross_track == pytest.approx(sign * 0.05, abs=1e-9)
+    assert p.length == pytest.approx(math.pi / 2)
+    x, y, h, _ = p.end()
+    assert (x, y) == (pytest.approx(-1), pytest.approx(1)) and h == pytest.approx(math.pi)
+
+
+def test_progress_is_monotone_on_a_path_that_comes_back_near_itself():
+    hairpin = paths.polyline([(0, 0, 0.13), (0, 1, 0.13), (0.1, 1, 0.13), (0.1, 0, 0.13)])
+    pr = paths.Projector(hairpin)
+    for y in [i / 10 for i in range(11)]:
+        pr.project(0.0, y)
+    q = pr.project(0.1, 0.9)              # now on the way back, 10 cm from the way out
+    assert q.s > 1.0 and q.cross_track == pytest.approx(0.0, abs=1e-9)
+    q = pr.project(0.05, 0.5)             # midway between both legs: stays on the way back
+    assert q.s > 1.4
+
+
+def test_varheight_steps_its_height_at_half_way():
+    p = scenarios.varheight()
+    assert p.at(0.49)[3] == pytest.approx(0.135) and p.at(0.51)[3] == pytest.approx(0.140)
+
+
+def test_csv_paths_load_and_bad_files_name_the_line(tmp_path):
+    f = tmp_path / "p.csv"
+    f.write_text("x_m,y_m,z_m\n0,0,0.13\n# a comment\n0,1,0.135\n")
+    p = paths.load_csv(str(f))
+    assert p.length == pytest.approx(1.0)
+    for text, msg in (("0,0,0.13\n0,x,0.13\n", ":2: not a number"),
+                      ("0,0,0.13\n0,1\n", ":2: expected"),
+                      ("0,0,0.13\n0,1,nan\n", ":2: not a finite"),
+                      ("0,0,0.13\n0,1,130\n", "not a body height"),
+                      ("0,0,0.13\n", "two waypoints"),
+                      ("0,0,0.13\n0,0,0.14\n", "coincide")):
+        f.write_text(text)
+        with pytest.raises(paths.PathError, match=msg):
+            paths.load_csv(str(f))
+
+
+@given(x=st.floats(-0.3, 0.3), y=st.floats(0.0, 1.5))
+def test_cross_track_magnitude_is_the_distance_to_the_path(x, y):
+    q = paths.Projector(scenarios.line(), window_m=2.0).project(x, y)
+    assert abs(q.cross_track) == pytest.approx(abs(x), abs=1e-9)

@@ -1,0 +1,157 @@
+"""Trackers: the paper's corridor logic, pose timeouts, and closed loop on the twin."""
+import csv
+import json
+import math
+
+import pytest
+from click.testing import CliRunner
+from hypothesis import given, settings, strategies as st
+
+from sorx import paths, scenarios, trackers
+from sorx.desktop.cli import cli
+from sorx.sim2d import closed_loop
+
+
+def test_corridor_tracker_follows_the_papers_rule():
+    t = trackers.make("corridor", scenarios.line(), corridor_m=0.05)
+    t.on_pose(0.0, 0.0, 0.2, math.pi / 2)
+    assert t.decide(0.0).gait == "walk"
+    t.on_pose(0.1, 0.06, 0.3, math.pi / 2)           # outside the right boundary
+    assert t.decide(0.1).gait == "left"
+    t.on_pose(0.2, 0.01, 0.35, math.pi / 2)          # back inside, not yet across
+    assert t.decide(0.2).gait == "left"
+    t.on_pose(0.3, -0.001, 0.4, math.pi / 2)         # crossed the path
+    assert t.decide(0.3).gait == "walk"
+    t.on_pose(0.4, -0.06, 0.45, math.pi / 2)         # outside the left
+    assert t.decide(0.4).gait == "right"
+
+
+@pytest.mark.parametrize("name", sorted(trackers.TRACKERS))
+def test_pose_timeout_stops_and_poses_resume(name):
+    t = trackers.make(name, scenarios.line(), pose_timeout_s=0.5)
+    assert t.decide(0.0).reason == "pose_timeout"
+    t.on_pose(1.0, 0.0, 0.1, math.pi / 2)
+    assert t.decide(1.2).gait == "walk"
+    d = t.decide(1.6)
+    assert d.gait == trackers.STOP and d.reason == "pose_timeout"
+    t.on_pose(1.7, 0.0, 0.12, math.pi / 2)
+    assert t.decide(1.7).gait == "walk"
+    t.on_pose(1.8, 0.0, 1.6, math.pi / 2)
+    # progress needs to get there; walk the projector along
+    for k in range(16):
+        t.on_pose(1.9 + k * 0.1, 0.0, 0.1 * k, math.pi / 2)
+        t.decide(1.9 + k * 0.1)
+    t.on_pose(3.6, 0.0, 1.55, math.pi / 2)
+    assert t.decide(3.6).reason == "end_reached"
+
+
+def test_bad_poses_are_refused_and_change_nothing():
+    t = trackers.make("corridor", scenarios.line())
+    t.on_pose(1.0, 0.0, 0.1, 0.0)
+    for bad in ((float("nan"), 0, 0, 0), (2.0, float("inf"), 0, 0), (0.5, 0, 0, 0)):
+        with pytest.raises(ValueError):
+            t.on_pose(*bad)
+    assert t.pose == (1.0, 0.0, 0.1, 0.0)
+    with pytest.raises(ValueError, match="unknown tracker"):
+        trackers.make("magic", scenarios.line())
+
+
+@pytest.mark.parametrize("tracker", ["corridor", "horizon"])
+@pytest.mark.parametrize("scenario,heading", [("line", 0), ("line", 15), ("line", -15),
+                                              ("arc", 0), ("varheight", 0)])
+def test_every_scenario_reaches_its_end(scenario, heading, tracker):
+    r = closed_loop.run(scenario, tracker=tracker, seed=0, start_heading_deg=heading)
+    assert r["reached_end"] and r["stop_reason"] == "end_reached"
+    assert r["cross_track_m"]["max_abs"] < 0.3
+
+
+def test_horizon_beats_the_corridor_on_line_and_arc_over_the_same_seeds():
+    agg = {}
+    for seed in (0, 1, 2):
+        for scenario, h in (("line", 0), ("line", 15), ("line", -15), ("arc", 0)):
+            for tr in ("corridor", "horizon"):
+                r = closed_loop.run(scenario, tracker=tr, seed=seed, start_heading_deg=h)
+                a = agg.setdefault((scenario, tr), [0.0, 0, 0.0])
+                a[0] += r["cross_track_m"]["mean_abs"]
+                a[1] += r["gait_switches"]
+                a[2] += r["progress_m"]
+    for scenario in ("line", "arc"):
+        c, h = agg[(scenario, "corridor")], agg[(scenario, "horizon")]
+        assert h[0] < 0.5 * c[0], (scenario, h[0], c[0])       # at least halved
+        assert h[1] / h[2] <= c[1] / c[2] + 1e-9, (scenario, h, c)
+
+
+@settings(max_examples=4, deadline=None)
+@given(st.lists(st.tuples(st.floats(-0.25, 0.25), st.floats(0.25, 0.45),
+                          st.floats(0.125, 0.14)), min_size=2, max_size=4))
+def test_a_generated_csv_path_is_followed_to_its_end(tmp_path_factory, legs):
+    """Paths no test names: random zig-zags written to CSV and read back."""
+    pts, x, y = [(0.0, 0.0, 0.132)], 0.0, 0.0
+    for dx, dy, z in legs:
+        x, y = x + dx, y + dy
+        pts.append((x, y, z))
+    f = tmp_path_factory.mktemp("p") / "path.csv"
+    f.write_text("x_m,y_m,z_m\n" + "".join("%r,%r,%r\n" % p for p in pts))
+    path = paths.load_csv(str(f))
+    r = closed_loop.run(path=path, tracker="horizon", seed=1)
+    assert r["reached_end"], r
+
+
+def test_sim_run_json_log_and_plot(tmp_path):
+    log, png = tmp_path / "run.csv", tmp_path / "run.png"
+    res = CliRunner().invoke(cli, ["sim", "run", "varheight", "--tracker", "horizon", "--json",
+                                   "--log", str(log), "--plot", str(png)])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    for key in ("scenario", "tracker", "reached_end", "sim_time_s", "wall_time_s",
+                "cross_track_m", "in_corridor_fraction", "gait_switches", "switches_per_m",
+                "height_peak_error_mm", "stop_reason"):
+        assert key in out
+    assert set(out["cross_track_m"]) == {"mean_abs", "std", "rms", "max_abs", "p95_abs"}
+    rows = list(csv.DictReader(log.open()))
+    assert len(rows) > 100 and rows[0]["decision"] == "walk" and rows[-1]["reason"] == "end_reached"
+    assert "ch8_desired_kpa" in rows[0] and png.stat().st_size > 10000
+
+
+def test_interrupted_run_leaves_a_complete_log(tmp_path, monkeypatch):
+    log = tmp_path / "run.csv"
+    calls = []
+    real = closed_loop.Twin.step
+
+    def step(self):
+        calls.append(1)
+        if len(calls) == 1500:
+            raise KeyboardInterrupt
+        return real(self)
+
+    monkeypatch.setattr(closed_loop.Twin, "step", step)
+    res = CliRunner().invoke(cli, ["sim", "run", "line", "--log", str(log)])
+    assert res.exit_code == 130
+    text = log.read_text()
+    assert text.endswith("\n")
+    rows = list(csv.DictReader(text.splitlines()))
+    assert len(rows) == 149 and all(len(r) == len(closed_loop.LOG_FIELDS) for r in rows)
+
+
+def test_sim_run_refuses_bad_input(tmp_path):
+    r = CliRunner().invoke(cli, ["sim", "run"])
+    assert r.exit_code == 2 and "SCENARIO" in r.output
+    r = CliRunner().invoke(cli, ["sim", "run", "line", "--corridor", "-1"])
+    assert r.exit_code == 2
+    bad = tmp_path / "bad.csv"
+    bad.write_text("0,0,0.13\nfoo\n")
+    r = CliRunner().invoke(cli, ["sim", "run", "--path", str(bad)])
+    assert r.exit_code == 1 and ":2:" in r.output
+
+
+def test_reproduce_writes_the_table_and_figures_in_parallel(tmp_path):
+    r = CliRunner().invoke(cli, ["reproduce", "--trials", "1", "--jobs", "2",
+                                 "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    assert "paper (real robot)" in r.output and "twin, horizon" in r.output
+    assert "0.029 +/- 0.019" in r.output
+    for name in ("tracking_line.png", "tracking_arc.png", "varheight.png",
+                 "step_response.png", "report.json"):
+        assert (tmp_path / name).stat().st_size > 1000
+    rep = json.loads((tmp_path / "report.json").read_text())
+    assert rep["jobs"] == 2 and len(rep["runs"]) == 12
