@@ -1,0 +1,46 @@
+"""ADS1115 16-bit I2C ADC, round robin over its four inputs without blocking.
+
+Each call to `poll()` reads the conversion that the previous call started and starts
+the next input, so one call per tick costs two short I2C transfers and never waits
+for a conversion (1.2 ms at 860 SPS). With four inputs each is fresh every 4 ticks.
+Buffers are preallocated; nothing allocates after construction.
+"""
+from micropython import const
+
+_REG_CONV = const(0)
+_REG_CFG = const(1)
+_PGA = {6.144: 0, 4.096: 1, 2.048: 2, 1.024: 3, 0.512: 4, 0.256: 5}
+
+
+class ADS1115:
+    def __init__(self, i2c, addr=0x48, full_scale_v=4.096):
+        if full_scale_v not in _PGA:
+            raise ValueError("ADS1115 full scale must be one of %s V" % sorted(_PGA))
+        self.i2c = i2c
+        self.addr = addr
+        self.value = [0, 0, 0, 0]     # last counts of each input (single-ended: 0..32767)
+        self.ok = [False] * 4
+        self._buf = bytearray(2)
+        self._cfg = []
+        for mux in range(4):
+            # OS=1 start, MUX=1xx single-ended AINx, PGA, MODE=single; 860 SPS, comparator off
+            hi = 0x80 | ((4 + mux) << 4) | (_PGA[full_scale_v] << 1) | 0x01
+            self._cfg.append(bytearray((hi, 0xE3)))
+        self._mux = 0
+        self._start()
+
+    def _start(self):
+        self.i2c.writeto_mem(self.addr, _REG_CFG, self._cfg[self._mux])
+
+    def poll(self):
+        """Collect the running conversion, start the next input."""
+        m = self._mux
+        try:
+            self.i2c.readfrom_mem_into(self.addr, _REG_CONV, self._buf)
+            v = (self._buf[0] << 8) | self._buf[1]
+            self.value[m] = v - 0x10000 if v & 0x8000 else v
+            self.ok[m] = True
+            self._mux = (m + 1) & 3
+            self._start()
+        except OSError:
+            self.ok[m] = False

@@ -1,0 +1,62 @@
+"""The board file: which pin drives which valve and pump, and how sensor counts become
+pascals. Checked on load, so a wrong file stops the board before any pin moves."""
+import json
+
+
+class BoardError(ValueError):
+    pass
+
+
+def load(path="board.json"):
+    with open(path) as f:
+        cfg = json.load(f)
+    for key in ("valves", "pumps", "sensors", "transfer"):
+        if key not in cfg:
+            raise BoardError("board file %s: %s is missing" % (path, key))
+    if len(cfg["valves"]) != 16:
+        raise BoardError("board file %s: need 16 valves, got %d" % (path, len(cfg["valves"])))
+    if len(cfg["pumps"]) != 6:
+        raise BoardError("board file %s: need 6 pumps, got %d" % (path, len(cfg["pumps"])))
+    pins = list(cfg["valves"]) + list(cfg["pumps"])
+    for p in pins:
+        if pins.count(p) > 1:
+            raise BoardError("board file %s: pin %r is used twice" % (path, p))
+    cfg.setdefault("tick_hz", 100)
+    cfg.setdefault("telemetry_hz", 10)
+    cfg.setdefault("link_timeout_ms", 500)
+    cfg.setdefault("wdt_ms", 2000)
+    cfg.setdefault("active_high", True)
+    cfg.setdefault("zero_samples", 32)
+    return cfg
+
+
+def actuator_map(cfg):
+    """The core's actuator map from the board file (the default pump grouping if absent)."""
+    from sorx.pressure_control import default_actuator_map
+    vin, pin_, vout, pout, nv, npumps = default_actuator_map(8)
+    return (vin, cfg.get("pump_in", pin_), vout, cfg.get("pump_out", pout), nv, npumps)
+
+
+class CountsToPa:
+    """Integer conversion of raw sensor counts to gauge pascals, zeroed at boot.
+
+    pa = (counts - zero) * num >> shift, with num and shift chosen so that every
+    product stays a small int: no float and no allocation per reading.
+    """
+
+    def __init__(self, full_scale_v, full_counts, kpa_per_volt, rails_v, invalid_pa):
+        pa_per_count = full_scale_v / full_counts * kpa_per_volt * 1000.0
+        shift = 0
+        while shift < 16 and (full_counts * pa_per_count * (1 << (shift + 1))) < (1 << 29):
+            shift += 1
+        self.num = int(round(pa_per_count * (1 << shift)))
+        self.shift = shift
+        self.lo = int(rails_v[0] / full_scale_v * full_counts)
+        self.hi = int(rails_v[1] / full_scale_v * full_counts)
+        self.invalid = invalid_pa
+        self.zero = [0] * 8
+
+    def pa(self, i, counts):
+        if counts <= self.lo or counts >= self.hi:
+            return self.invalid
+        return ((counts - self.zero[i]) * self.num) >> self.shift

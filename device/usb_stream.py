@@ -1,0 +1,39 @@
+"""The host link on MicroPython: USB (or UART REPL) stdin/stdout as a non-blocking
+byte stream. select.poll's ipoll() neither blocks nor allocates; Ctrl-C is disabled
+while the firmware runs (COBS frames may hold 0x03) and restored on close."""
+import select
+import sys
+
+import micropython
+
+
+class StdioStream:
+    def __init__(self):
+        self._in = sys.stdin.buffer
+        self._out = sys.stdout.buffer
+        self._poll = select.poll()
+        self._poll.register(sys.stdin, select.POLLIN)
+        self._one = bytearray(1)
+        micropython.kbd_intr(-1)
+
+    def readinto(self, buf):
+        n = 0
+        limit = len(buf)
+        one = self._one
+        while n < limit:
+            ready = False
+            for _ in self._poll.ipoll(0):
+                ready = True
+            if not ready:
+                break
+            if not self._in.readinto(one):
+                break
+            buf[n] = one[0]
+            n += 1
+        return n
+
+    def write(self, buf):
+        self._out.write(buf)
+
+    def close(self):
+        micropython.kbd_intr(3)

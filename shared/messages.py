@@ -1,0 +1,192 @@
+"""Building and reading the protocol's messages: the fields of docs/protocol.md.
+
+The `fill_*` functions write a payload into an Encoder without allocating (the board
+uses them); `encode` and `parse` are the desktop's dict-based convenience over the
+same layout (they allocate).
+"""
+from . import protocol as P
+from .protocol import get_i16, get_i24, get_u16, get_u30, put_i16, put_i24, put_u16, put_u30
+
+# telemetry layout (byte offsets in the payload)
+T_TICKS = 0
+T_STATE = 4
+T_GAIT = 5
+T_FLAGS = 6
+T_SEGMENT = 7
+T_PRESSURE = 8           # 8 x i24
+T_VALVES = 32
+T_PUMPS = 34
+T_MODES = 35
+T_FAULTS = 37
+T_TICK_US = 39
+T_TICK_MAX_US = 41
+T_OVERRUNS = 43
+T_RX_FRAMES = 45
+T_DROPPED = 47
+T_BAD_CRC = 49
+T_NACKS = 51
+T_LINK_LOSSES = 53
+T_CYCLES = 55
+FLAG_LINK_LOST = 1
+FLAG_FAULT = 2
+
+
+def fill_telemetry(enc, core, fw):
+    b = enc.body
+    o = enc.payload_at
+    put_u30(b, o + T_TICKS, core.tick_count)
+    b[o + T_STATE] = core.state
+    b[o + T_GAIT] = core.gaits.gait
+    fault = core.safety.fault
+    any_fault = 0
+    for i in range(P.N_CH):
+        if fault[i]:
+            any_fault = 1
+    b[o + T_FLAGS] = (FLAG_LINK_LOST if core.timed_out else 0) | (FLAG_FAULT if any_fault else 0)
+    seg = core.gaits.segment
+    b[o + T_SEGMENT] = seg if seg >= 0 else 0xFF
+    p = core.pressure_pa
+    for i in range(P.N_CH):
+        put_i24(b, o + T_PRESSURE + 3 * i, p[i])
+    ctrl = core.ctrl
+    v = ctrl.valves
+    bits = 0
+    for i in range(len(v)):
+        if v[i]:
+            bits |= 1 << i
+    put_u16(b, o + T_VALVES, bits)
+    bits = 0
+    for i in range(len(ctrl.pumps)):
+        if ctrl.pumps[i]:
+            bits |= 1 << i
+    b[o + T_PUMPS] = bits
+    m = 0
+    f = 0
+    for i in range(P.N_CH):
+        m |= (ctrl.mode[i] & 3) << (2 * i)
+        f |= (fault[i] & 3) << (2 * i)
+    put_u16(b, o + T_MODES, m)
+    put_u16(b, o + T_FAULTS, f)
+    put_u16(b, o + T_TICK_US, min(fw.tick_us, 0xFFFF))
+    put_u16(b, o + T_TICK_MAX_US, min(fw.tick_max_us, 0xFFFF))
+    put_u16(b, o + T_OVERRUNS, fw.overruns & 0xFFFF)
+    d = fw.decoder
+    put_u16(b, o + T_RX_FRAMES, d.frames & 0xFFFF)
+    put_u16(b, o + T_DROPPED, d.dropped() & 0xFFFF)
+    put_u16(b, o + T_BAD_CRC, d.bad_crc & 0xFFFF)
+    put_u16(b, o + T_NACKS, fw.nacks & 0xFFFF)
+    put_u16(b, o + T_LINK_LOSSES, fw.link_losses & 0xFFFF)
+    put_u16(b, o + T_CYCLES, core.gaits.cycles & 0xFFFF)
+    b[o + 57] = 0
+    return P.TELEMETRY_LEN
+
+
+def fill_ack(enc, seq, msg_type):
+    b, o = enc.body, enc.payload_at
+    put_u16(b, o, seq)
+    b[o + 2] = msg_type
+    return 3
+
+
+def fill_nack(enc, seq, msg_type, reason):
+    b, o = enc.body, enc.payload_at
+    put_u16(b, o, seq)
+    b[o + 2] = msg_type
+    b[o + 3] = reason
+    return 4
+
+
+def fill_version(enc, n_channels, tick_hz, telemetry_hz, link_timeout_ms):
+    b, o = enc.body, enc.payload_at
+    b[o] = P.VERSION
+    b[o + 1] = n_channels
+    put_u16(b, o + 2, tick_hz)
+    put_u16(b, o + 4, telemetry_hz)
+    put_u16(b, o + 6, link_timeout_ms)
+    return 8
+
+
+# ---- the desktop's side: dicts in, bytes out, and back ---------------------------
+
+def encode(msg_type, seq=0, **f):
+    """The wire bytes of one message; fields as in docs/protocol.md."""
+    enc = P.Encoder()
+    b, o = enc.body, enc.payload_at
+    if msg_type == P.SET_GAIT:
+        b[o] = _u8(f["gait"])
+        put_u16(b, o + 1, _ranged(int(round(f.get("height_mm", 0) * 10)), 0, 0xFFFF, "height"))
+        put_i16(b, o + 3, _ranged(int(round(f.get("roll_rad", 0.0) * 1000)), -32768, 32767, "roll"))
+    elif msg_type == P.SET_CHANNEL:
+        b[o] = _u8(f["channel"])
+        b[o + 1] = _u8(f["mode"])
+        put_i24(b, o + 2, _ranged(int(f["desired_pa"]), -0x800000, 0x7FFFFF, "desired_pa"))
+    elif msg_type == P.CLEAR_FAULT:
+        b[o] = _u8(f["channel"])
+    elif msg_type == P.ACK:
+        fill_ack(enc, f["acked_seq"], f["acked_type"])
+    elif msg_type == P.NACK:
+        fill_nack(enc, f["acked_seq"], f["acked_type"], f["reason"])
+    elif msg_type == P.VERSION_INFO:
+        fill_version(enc, f["n_channels"], f["tick_hz"], f["telemetry_hz"], f["link_timeout_ms"])
+    elif msg_type == P.TELEMETRY:
+        b[o:o + P.TELEMETRY_LEN] = bytes(f["raw"])
+    elif msg_type not in (P.HELLO, P.HEARTBEAT, P.STOP):
+        raise ValueError("unknown message type %r" % (msg_type,))
+    n = enc.finish(msg_type, seq, P.PAYLOAD_LEN[msg_type])
+    return bytes(enc.wire[:n])
+
+
+def _u8(v):
+    return _ranged(int(v), 0, 255, "field")
+
+
+def _ranged(v, lo, hi, name):
+    if not lo <= v <= hi:
+        raise ValueError("%s %r does not fit the protocol's [%d, %d]" % (name, v, lo, hi))
+    return v
+
+
+def parse(msg_type, seq, payload):
+    """A decoded frame as a dict."""
+    p = payload
+    out = {"type": P.TYPE_NAMES.get(msg_type, msg_type), "seq": seq}
+    if msg_type == P.SET_GAIT:
+        out.update(gait=p[0], height_mm=get_u16(p, 1) / 10.0, roll_rad=get_i16(p, 3) / 1000.0)
+    elif msg_type == P.SET_CHANNEL:
+        out.update(channel=p[0], mode=p[1], desired_pa=get_i24(p, 2))
+    elif msg_type == P.CLEAR_FAULT:
+        out.update(channel=p[0])
+    elif msg_type in (P.ACK, P.NACK):
+        out.update(acked_seq=get_u16(p, 0), acked_type=p[2])
+        if msg_type == P.NACK:
+            out["reason"] = p[3]
+    elif msg_type == P.VERSION_INFO:
+        out.update(version=p[0], n_channels=p[1], tick_hz=get_u16(p, 2),
+                   telemetry_hz=get_u16(p, 4), link_timeout_ms=get_u16(p, 6))
+    elif msg_type == P.TELEMETRY:
+        modes, faults = get_u16(p, T_MODES), get_u16(p, T_FAULTS)
+        out.update(
+            ticks=get_u30(p, T_TICKS), state=p[T_STATE], gait=p[T_GAIT],
+            link_lost=bool(p[T_FLAGS] & FLAG_LINK_LOST), fault=bool(p[T_FLAGS] & FLAG_FAULT),
+            segment=None if p[T_SEGMENT] == 0xFF else p[T_SEGMENT],
+            pressure_pa=[get_i24(p, T_PRESSURE + 3 * i) for i in range(P.N_CH)],
+            valves=[(get_u16(p, T_VALVES) >> i) & 1 for i in range(16)],
+            pumps=[(p[T_PUMPS] >> i) & 1 for i in range(6)],
+            modes=[(modes >> (2 * i)) & 3 for i in range(P.N_CH)],
+            faults=[(faults >> (2 * i)) & 3 for i in range(P.N_CH)],
+            tick_us=get_u16(p, T_TICK_US), tick_max_us=get_u16(p, T_TICK_MAX_US),
+            overruns=get_u16(p, T_OVERRUNS), rx_frames=get_u16(p, T_RX_FRAMES),
+            dropped=get_u16(p, T_DROPPED), bad_crc=get_u16(p, T_BAD_CRC),
+            nacks=get_u16(p, T_NACKS), link_losses=get_u16(p, T_LINK_LOSSES),
+            cycles=get_u16(p, T_CYCLES), _raw=bytes(p[:P.TELEMETRY_LEN]))
+    return out
+
+
+def decode_all(data):
+    """Every frame in a byte string, as dicts (the desktop's reader)."""
+    d = P.Decoder()
+    out = []
+    for b in data:
+        if d.feed(b) == P.FRAME:
+            out.append(parse(d.msg_type, d.seq, bytes(d.payload[:d.n_payload])))
+    return out, d

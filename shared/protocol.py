@@ -1,0 +1,249 @@
+"""The serial protocol between a host and the board: one implementation, both ends.
+
+A frame on the wire is COBS(body) followed by 0x00; COBS never puts a 0x00 inside.
+body = version u8 | seq u16 | type u8 | payload | crc u16, little-endian, CRC-16/
+CCITT-FALSE (poly 0x1021, init 0xFFFF, the one binascii.crc_hqx(data, 0xFFFF) gives)
+over everything before it. Every byte is documented in docs/protocol.md.
+
+The decoder takes bytes one at a time into preallocated buffers, allocates nothing,
+and never raises: a bad CRC, a frame too short or too long, a bad COBS code, another
+protocol version or an unknown type is counted and dropped, and decoding carries on
+with the next delimiter. Encoders write into a caller's preallocated buffer and
+return the length. Integers are assembled from bytes so that no value leaves a small
+int (signed values are 24-bit: +/-8.3 MPa is plenty for pressures in Pa).
+"""
+from ._compat import array, const
+
+VERSION = const(1)
+
+# host -> board
+HELLO = const(0x01)
+SET_GAIT = const(0x02)
+SET_CHANNEL = const(0x03)
+CLEAR_FAULT = const(0x04)
+HEARTBEAT = const(0x05)
+STOP = const(0x06)           # vent, close everything, leave the loop (for deployment)
+# board -> host
+VERSION_INFO = const(0x81)
+TELEMETRY = const(0x82)
+ACK = const(0x83)
+NACK = const(0x84)
+TYPE_NAMES = {HELLO: "hello", SET_GAIT: "set_gait", SET_CHANNEL: "set_channel",
+              CLEAR_FAULT: "clear_fault", HEARTBEAT: "heartbeat", STOP: "stop",
+              VERSION_INFO: "version", TELEMETRY: "telemetry", ACK: "ack", NACK: "nack"}
+# payload length of each type (telemetry: TELEMETRY_LEN)
+PAYLOAD_LEN = {HELLO: 0, SET_GAIT: 5, SET_CHANNEL: 5, CLEAR_FAULT: 1, HEARTBEAT: 0,
+               STOP: 0, VERSION_INFO: 8, ACK: 3, NACK: 4}
+N_CH = const(8)
+TELEMETRY_LEN = const(58)
+PAYLOAD_LEN[TELEMETRY] = TELEMETRY_LEN
+
+HEADER = const(4)            # version, seq (2), type
+MAX_PAYLOAD = const(64)
+MAX_BODY = const(70)         # HEADER + MAX_PAYLOAD + CRC
+MAX_WIRE = const(72)         # COBS adds one byte per 254, plus the delimiter
+
+# decoder results
+NONE = const(0)
+FRAME = const(1)
+ERROR = const(2)
+
+
+def _crc_table():
+    t = array("H", [0] * 256)
+    for i in range(256):
+        c = i << 8
+        for _ in range(8):
+            c = ((c << 1) ^ 0x1021) if c & 0x8000 else (c << 1)
+        t[i] = c & 0xFFFF
+    return t
+
+
+_CRC = _crc_table()
+
+
+def crc16(buf, n, crc=0xFFFF):
+    """CRC-16/CCITT-FALSE of buf[0:n]."""
+    t = _CRC
+    for i in range(n):
+        crc = ((crc << 8) & 0xFFFF) ^ t[((crc >> 8) ^ buf[i]) & 0xFF]
+    return crc
+
+
+def put_u16(buf, i, v):
+    buf[i] = v & 0xFF
+    buf[i + 1] = (v >> 8) & 0xFF
+
+
+def get_u16(buf, i):
+    return buf[i] | (buf[i + 1] << 8)
+
+
+def put_i16(buf, i, v):
+    put_u16(buf, i, v & 0xFFFF)
+
+
+def get_i16(buf, i):
+    v = buf[i] | (buf[i + 1] << 8)
+    return v - 0x10000 if v & 0x8000 else v
+
+
+def put_i24(buf, i, v):
+    v &= 0xFFFFFF
+    buf[i] = v & 0xFF
+    buf[i + 1] = (v >> 8) & 0xFF
+    buf[i + 2] = (v >> 16) & 0xFF
+
+
+def get_i24(buf, i):
+    v = buf[i] | (buf[i + 1] << 8) | (buf[i + 2] << 16)
+    return v - 0x1000000 if v & 0x800000 else v
+
+
+def put_u30(buf, i, v):
+    """An unsigned 30-bit count (tick counters) in 4 bytes."""
+    v &= 0x3FFFFFFF
+    buf[i] = v & 0xFF
+    buf[i + 1] = (v >> 8) & 0xFF
+    buf[i + 2] = (v >> 16) & 0xFF
+    buf[i + 3] = (v >> 24) & 0xFF
+
+
+def get_u30(buf, i):
+    return buf[i] | (buf[i + 1] << 8) | (buf[i + 2] << 16) | ((buf[i + 3] & 0x3F) << 24)
+
+
+class Encoder:
+    """Frames into one preallocated wire buffer: `payload` is filled by the caller,
+    then `finish(type, seq, n)` returns how many bytes of `wire` to send."""
+
+    def __init__(self):
+        self.body = bytearray(MAX_BODY)
+        self.wire = bytearray(MAX_WIRE)
+        self.payload_at = HEADER
+
+    def finish(self, msg_type, seq, n_payload):
+        b = self.body
+        b[0] = VERSION
+        put_u16(b, 1, seq & 0xFFFF)
+        b[3] = msg_type
+        n = HEADER + n_payload
+        put_u16(b, n, crc16(b, n))
+        return cobs_encode(b, n + 2, self.wire)
+
+
+def cobs_encode(src, n, out):
+    """COBS of src[0:n] into out, then the 0x00 delimiter; returns the length."""
+    code_at = 0
+    code = 1
+    j = 1
+    for i in range(n):
+        c = src[i]
+        if c == 0:
+            out[code_at] = code
+            code_at = j
+            j += 1
+            code = 1
+        else:
+            out[j] = c
+            j += 1
+            code += 1
+            if code == 0xFF:
+                out[code_at] = code
+                code_at = j
+                j += 1
+                code = 1
+    out[code_at] = code
+    out[j] = 0
+    return j + 1
+
+
+class Decoder:
+    """Bytes in, frames out. After feed() returns FRAME: `msg_type`, `seq`, and the
+    payload at payload[0:n_payload] (valid until the next feed)."""
+
+    def __init__(self):
+        self.raw = bytearray(MAX_WIRE)
+        self.payload = bytearray(MAX_BODY)
+        self.n_raw = 0
+        self.overflow = 0
+        self.msg_type = 0
+        self.seq = 0
+        self.n_payload = 0
+        self.frames = 0
+        self.bad_crc = 0
+        self.too_long = 0
+        self.too_short = 0
+        self.bad_cobs = 0
+        self.bad_version = 0
+        self.unknown = 0
+
+    def dropped(self):
+        return (self.bad_crc + self.too_long + self.too_short + self.bad_cobs +
+                self.bad_version + self.unknown)
+
+    def feed(self, byte):
+        if byte != 0:
+            if self.n_raw < MAX_WIRE:
+                self.raw[self.n_raw] = byte
+                self.n_raw += 1
+            else:
+                self.overflow = 1
+            return NONE
+        n = self.n_raw
+        self.n_raw = 0
+        if self.overflow:
+            self.overflow = 0
+            self.too_long += 1
+            return ERROR
+        if n == 0:
+            return NONE                       # idle delimiters are fine
+        return self._decode(n)
+
+    def _decode(self, n):
+        raw = self.raw
+        out = self.payload
+        i = 0
+        j = 0
+        while i < n:
+            code = raw[i]
+            i += 1
+            end = i + code - 1
+            if end > n:
+                self.bad_cobs += 1
+                return ERROR
+            while i < end:
+                if j >= MAX_BODY:
+                    self.too_long += 1
+                    return ERROR
+                out[j] = raw[i]
+                j += 1
+                i += 1
+            if code != 0xFF and i < n:
+                if j >= MAX_BODY:
+                    self.too_long += 1
+                    return ERROR
+                out[j] = 0
+                j += 1
+        if j < HEADER + 2:
+            self.too_short += 1
+            return ERROR
+        if crc16(out, j - 2) != get_u16(out, j - 2):
+            self.bad_crc += 1
+            return ERROR
+        if out[0] != VERSION:
+            self.bad_version += 1
+            return ERROR
+        t = out[3]
+        plen = PAYLOAD_LEN.get(t, -1)
+        if plen < 0 or plen != j - HEADER - 2:
+            self.unknown += 1
+            return ERROR
+        self.msg_type = t
+        self.seq = get_u16(out, 1)
+        # move the payload to the front so callers read payload[0:n]
+        for k in range(plen):
+            out[k] = out[HEADER + k]
+        self.n_payload = plen
+        self.frames += 1
+        return FRAME
