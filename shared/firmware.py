@@ -12,7 +12,7 @@ telemetry reports) and only an explicit command resumes.
 from . import messages as M
 from . import protocol as P
 from .gaits import GAIT_NAMES
-from .safety import BAD_MESSAGE, OK
+from .safety import BAD_MESSAGE, INTERNAL, OK
 from .ticks import ticks_add, ticks_diff
 
 
@@ -99,7 +99,11 @@ class Firmware:
         rx = self.rx
         for i in range(n):
             if dec.feed(rx[i]) == P.FRAME:
-                self._handle()
+                try:
+                    self._handle()
+                except Exception:  # noqa: BLE001 - a command must never stop the loop
+                    self.errors += 1
+                    self._reply(INTERNAL)
 
     # ---- the tick ----------------------------------------------------------------
     def step(self):

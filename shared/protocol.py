@@ -1,6 +1,7 @@
 """The serial protocol between a host and the board: one implementation, both ends.
 
-A frame on the wire is COBS(body) followed by 0x00; COBS never puts a 0x00 inside.
+A frame on the wire is 0x00, COBS(body), 0x00; COBS never puts a 0x00 inside, and the
+leading delimiter keeps a half-received frame from swallowing the next one.
 body = version u8 | seq u16 | type u8 | payload | crc u16, little-endian, CRC-16/
 CCITT-FALSE (poly 0x1021, init 0xFFFF, the one binascii.crc_hqx(data, 0xFFFF) gives)
 over everything before it. Every byte is documented in docs/protocol.md.
@@ -41,7 +42,7 @@ PAYLOAD_LEN[TELEMETRY] = TELEMETRY_LEN
 HEADER = const(4)            # version, seq (2), type
 MAX_PAYLOAD = const(64)
 MAX_BODY = const(70)         # HEADER + MAX_PAYLOAD + CRC
-MAX_WIRE = const(72)         # COBS adds one byte per 254, plus the delimiter
+MAX_WIRE = const(73)         # COBS adds one byte per 254, plus the two delimiters
 
 # decoder results
 NONE = const(0)
@@ -129,14 +130,16 @@ class Encoder:
         b[3] = msg_type
         n = HEADER + n_payload
         put_u16(b, n, crc16(b, n))
-        return cobs_encode(b, n + 2, self.wire)
+        # a leading delimiter too: whatever half-frame came before cannot swallow this one
+        self.wire[0] = 0
+        return cobs_encode(b, n + 2, self.wire, 1)
 
 
-def cobs_encode(src, n, out):
-    """COBS of src[0:n] into out, then the 0x00 delimiter; returns the length."""
-    code_at = 0
+def cobs_encode(src, n, out, at=0):
+    """COBS of src[0:n] into out[at:], then the 0x00 delimiter; returns the end."""
+    code_at = at
     code = 1
-    j = 1
+    j = at + 1
     for i in range(n):
         c = src[i]
         if c == 0:

@@ -52,8 +52,8 @@ def test_cobs_agrees_with_the_cobs_package(data):
 def test_every_message_round_trips(m):
     t, s, fields = m
     wire = M.encode(t, s, **fields)
-    assert wire[-1] == 0 and 0 not in wire[:-1]
-    body = cobs.decode(wire[:-1])                       # the independent decoder
+    assert wire[0] == 0 and wire[-1] == 0 and 0 not in wire[1:-1]
+    body = cobs.decode(wire[1:-1])                      # the independent decoder
     assert body[0] == P.VERSION and body[3] == t
     assert binascii.crc_hqx(body[:-2], 0xFFFF) == body[-2] | body[-1] << 8
     frames, d = M.decode_all(wire)
@@ -70,7 +70,7 @@ def test_every_message_round_trips(m):
 
 
 def _sent_bodies(wires):
-    return {cobs.decode(w[:-1]) for w in wires}
+    return {cobs.decode(w[1:-1]) for w in wires}
 
 
 @FUZZ
@@ -105,7 +105,7 @@ def test_mutated_frames_are_dropped_and_good_ones_after_garbage_decode(msgs, dat
     for f in frames:
         t, s, fields = _unparse(f)
         body = M.encode(t, s, **fields)
-        assert cobs.decode(body[:-1]) in sent, "decoded a frame that was never sent"
+        assert cobs.decode(body[1:-1]) in sent, "decoded a frame that was never sent"
     assert frames and frames[-1]["seq"] == 4242 and frames[-1]["type"] == "heartbeat"
 
 

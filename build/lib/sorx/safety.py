@@ -22,8 +22,10 @@ NOT_A_NUMBER = const(7)
 FAULT_PERSISTS = const(8)
 BAD_MESSAGE = const(9)
 BAD_VERSION = const(10)
+INTERNAL = const(11)
 REASONS = ("ok", "bad_channel", "bad_mode", "out_of_range", "faulted", "bad_gait",
-           "unreachable", "not_a_number", "fault_persists", "bad_message", "bad_version")
+           "unreachable", "not_a_number", "fault_persists", "bad_message", "bad_version",
+           "internal_error")
 
 FAULT_NONE = const(0)
 FAULT_OVER_LIMIT = const(1)

@@ -1,0 +1,107 @@
+"""The firmware loop on CPython against a fake HAL and a scripted host: commands are
+followed or refused with a reason, link loss vents within the timeout, STOP leaves."""
+import sys
+from pathlib import Path
+
+import pytest
+
+from sorx import gaits, messages as M, protocol as P
+from sorx.core import Core, S_IDLE, S_VENT
+from sorx.firmware import Firmware
+from sorx.pressure_control import PRESSURIZE
+from sorx.safety import BAD_CHANNEL, BAD_MESSAGE, REASONS
+
+from fake_hal import FakeHAL
+from host_script import Script
+
+sys.path.insert(0, str(Path(__file__).parent / "mpfakes"))
+from fake_host import FakeClock, ScriptedStream  # noqa: E402
+
+
+def run(script, n_ticks, timeout_ms=500):
+    hal = FakeHAL()
+    clock = FakeClock()
+    core = Core(hal, clock, command_timeout_ms=timeout_ms)
+    data, starts = script.build(n_ticks)
+    stream = ScriptedStream(data, starts, out_size=1 << 20)
+    feeds = []
+    fw = Firmware(core, stream, clock, tick_hz=100, telemetry_hz=10,
+                  wdt_feed=lambda: feeds.append(1))
+    n = fw.run(clock.sleep_us, max_ticks=n_ticks)
+    frames, dec = M.decode_all(bytes(stream.out[:stream.n_out]))
+    return core, hal, fw, frames, feeds, n
+
+
+def replies(frames, _script=None):
+    out = {}
+    for f in frames:
+        if f["type"] in ("ack", "nack"):
+            out[f["acked_seq"]] = f
+    return out
+
+
+def test_boot_closed_and_commands_followed_or_refused():
+    s = Script()
+    s.send(0, P.HELLO)
+    ok = s.send(15, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
+    high = s.send(16, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=33001)
+    nine = s.send(17, P.SET_CHANNEL, channel=9, mode=PRESSURIZE, desired_pa=0)
+    gait = s.send(18, P.SET_GAIT, gait=99, height_mm=132)
+    s.heartbeats(20, 100)
+    core, hal, fw, frames, feeds, n = run(s, 100)
+    assert frames[0]["type"] == "version" and frames[0]["tick_hz"] == 100
+    r = replies(frames, s)
+    assert r[ok]["type"] == "ack"
+    assert r[high]["type"] == "nack" and REASONS[r[high]["reason"]] == "out_of_range"
+    assert r[nine]["type"] == "nack" and r[nine]["reason"] == BAD_CHANNEL
+    assert r[gait]["type"] == "nack" and r[gait]["reason"] == BAD_MESSAGE
+    assert core.ctrl.desired_pa[2] == 20000 and hal.valves[4] == 1   # the refused ones changed nothing
+    tel = [f for f in frames if f["type"] == "telemetry"]
+    assert len(tel) == 10 and tel[0]["valves"] == [0] * 16       # nothing open before tick 15
+    assert tel[-1]["valves"][4] == 1 and tel[-1]["nacks"] == 3
+    assert len(feeds) == n == 100
+
+
+def test_link_loss_vents_within_the_timeout_and_only_a_command_resumes():
+    s = Script()
+    s.send(0, P.SET_GAIT, gait=gaits.WALK, height_mm=132)
+    s.heartbeats(10, 200)
+    s.heartbeats(300, 320)
+    resume = s.send(320, P.SET_CHANNEL, channel=7, mode=PRESSURIZE, desired_pa=5000)
+    s.heartbeats(330, 400)
+    core, hal, fw, frames, feeds, n = run(s, 400)
+    tel = [f for f in frames if f["type"] == "telemetry"]
+    by_tick = {t["ticks"]: t for t in tel}
+    # last frame at tick 190; 500 ms later (tick 241) the core vents
+    assert not by_tick[240]["link_lost"]
+    assert by_tick[250]["link_lost"] and by_tick[250]["state"] in (S_VENT, S_IDLE)
+    assert by_tick[310]["link_lost"]                             # heartbeats do not resume
+    assert not by_tick[330]["link_lost"] and by_tick[330]["link_losses"] == 1
+    assert replies(frames, s)[resume]["type"] == "ack"
+
+
+def test_stop_vents_closes_and_leaves_the_loop():
+    s = Script()
+    s.send(0, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
+    s.heartbeats(1, 50)
+    s.send(50, P.STOP)
+    core, hal, fw, frames, feeds, n = run(s, 1000)
+    assert n < 1000 and fw.stopped
+    assert not any(hal.valves) and not any(hal.pumps)
+
+
+def test_garbage_between_frames_is_counted_not_fatal():
+    s = Script()
+    s.at[3] = [b"\x11\x22\x00\xff" * 10]
+    ok = s.send(5, P.SET_CHANNEL, channel=1, mode=PRESSURIZE, desired_pa=1000)
+    s.heartbeats(10, 30)
+    core, hal, fw, frames, feeds, n = run(s, 30)
+    assert replies(frames, s)[ok]["type"] == "ack"
+    tel = [f for f in frames if f["type"] == "telemetry"]
+    assert tel[-1]["dropped"] >= 1 and fw.decoder.frames == 3
+
+
+def test_firmware_rejects_bad_rates():
+    with pytest.raises(ValueError):
+        Firmware(None, None, FakeClock(), tick_hz=0)
+
