@@ -11,6 +11,7 @@ class Context:
     def __init__(self, calibration_path):
         self.calibration_path = calibration_path
         self._cal = None
+        self.link = None
 
     @property
     def cal(self):
@@ -36,17 +37,12 @@ def cli(ctx, calibration_path):
 def _register():
     from . import cmd_model
     cli.add_command(cmd_model.model)
-    try:
-        from . import cmd_sim
-        cli.add_command(cmd_sim.sim)
-        cli.add_command(cmd_sim.reproduce)
-    except ImportError:  # the twin's commands come with sorx.sim2d
-        pass
-    try:
-        from . import cmd_deploy
-        cli.add_command(cmd_deploy.deploy)
-    except ImportError:
-        pass
+    from . import cmd_sim
+    cli.add_command(cmd_sim.sim)
+    cli.add_command(cmd_sim.reproduce)
+    from . import cmd_board, cmd_deploy
+    cli.add_command(cmd_deploy.deploy)
+    cli.add_command(cmd_board.board)
 
 
 _register()

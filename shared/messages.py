@@ -27,6 +27,7 @@ T_BAD_CRC = 49
 T_NACKS = 51
 T_LINK_LOSSES = 53
 T_CYCLES = 55
+NO_READING = -0x800000   # a pressure field's value when the sensor gave no valid reading
 FLAG_LINK_LOST = 1
 FLAG_FAULT = 2
 
@@ -47,7 +48,10 @@ def fill_telemetry(enc, core, fw):
     b[o + T_SEGMENT] = seg if seg >= 0 else 0xFF
     p = core.pressure_pa
     for i in range(P.N_CH):
-        put_i24(b, o + T_PRESSURE + 3 * i, p[i])
+        v = p[i]
+        if v < -0x7FFFFF or v > 0x7FFFFF:
+            v = NO_READING            # INVALID_PA and anything else beyond 24 bits
+        put_i24(b, o + T_PRESSURE + 3 * i, v)
     ctrl = core.ctrl
     v = ctrl.valves
     bits = 0

@@ -20,9 +20,26 @@ from .mocap import Mocap
 from .pneumatics import Pneumatics
 
 
+class MemoryLink:
+    """The twin's end of an in-memory serial line, as the firmware sees a stream."""
+
+    def __init__(self):
+        self.to_board = bytearray()
+        self.to_host = bytearray()
+
+    def readinto(self, buf):
+        n = min(len(buf), len(self.to_board))
+        buf[:n] = self.to_board[:n]
+        del self.to_board[:n]
+        return n
+
+    def write(self, buf):
+        self.to_host += buf
+
+
 class Twin:
     def __init__(self, seed=0, cal=None, params=None, start=(0.0, 0.0, 0.0),
-                 command_timeout_ms=500, keepalive=True):
+                 command_timeout_ms=500, keepalive=True, firmware=False):
         self.cal = cal if cal is not None else _calibration.load()
         self.params = _params.make(params)
         self.seed = seed
@@ -37,7 +54,14 @@ class Twin:
         self.legs = Legs(self.cal, p)
         self.body = Body(self.cal, p, *start, seed=seed)
         self.mocap = Mocap(p, seed)
-        self.keepalive = keepalive
+        self.keepalive = keepalive and not firmware
+        # with firmware=True the board's own loop runs the core, fed over `link`
+        self.link = None
+        self.firmware = None
+        if firmware:
+            from sorx.firmware import Firmware
+            self.link = MemoryLink()
+            self.firmware = Firmware(self.core, self.link, self.clock, p["tick_hz"], 10)
         self.ticks = 0
         self.t_s = 0.0
         self.thetas = self.legs.theta_rad
@@ -52,9 +76,12 @@ class Twin:
         self.ticks += 1
         self.t_s = self.ticks * dt
         self.plant.step(dt)
-        if self.keepalive and self.ticks % 10 == 0:
-            self.core.heartbeat()       # what a connected host's link does
-        self.core.tick()
+        if self.firmware is not None:
+            self.firmware.step()        # the board's loop: host frames, tick, telemetry
+        else:
+            if self.keepalive and self.ticks % 10 == 0:
+                self.core.heartbeat()   # what a connected host's link does
+            self.core.tick()
         if self.ticks % self.physics_every == 0:
             pdt = dt * self.physics_every
             self.extent = self.legs.step(self.plant.pressure_kpa, pdt)

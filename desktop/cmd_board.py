@@ -1,0 +1,116 @@
+"""`sorx board ...`: teleoperation of a board -- or of the twin, through `sim://` --
+over the serial protocol."""
+import math
+import time
+
+import click
+
+from sorx import gaits
+from sorx.core import STATE_NAMES
+from sorx.pressure_control import MODE_NAMES
+
+from .link import Link, LinkError
+
+
+def _line(t):
+    kpa = " ".join("%6.1f" % (p / 1000.0) for p in t["pressure_pa"])
+    flags = ("LINK-LOST " if t["link_lost"] else "") + ("FAULT " if t["fault"] else "")
+    return "tick %8d  %-6s %-5s seg %s  kPa [%s]  %s" % (
+        t["ticks"], STATE_NAMES[t["state"]] if t["state"] < len(STATE_NAMES) else t["state"],
+        gaits.GAIT_NAMES[t["gait"]] if t["gait"] < len(gaits.GAIT_NAMES) else t["gait"],
+        "-" if t["segment"] is None else t["segment"], kpa, flags)
+
+
+def _keepalive(link, seconds, every_s=1.0):
+    """Heartbeat at 10 Hz for `seconds`, printing telemetry every `every_s`."""
+    end = time.monotonic() + seconds
+    next_print = 0.0
+    while time.monotonic() < end:
+        link.heartbeat()
+        link.poll()
+        now = time.monotonic()
+        if link.telemetry and now >= next_print:
+            click.echo(_line(link.telemetry))
+            next_print = now + every_s
+        time.sleep(0.1)
+
+
+@click.group()
+@click.option("--port", envvar="SORX_PORT", default="sim://", show_default=True,
+              help="Serial port or pyserial URL of the board; sim:// is the twin "
+                   "(sim://?seed=S&speed=X).")
+@click.pass_context
+def board(ctx, port):
+    """Talk to a board running the sorx firmware (or to the twin)."""
+    try:
+        ctx.obj.link = Link(port)
+    except LinkError as e:
+        raise click.ClickException(str(e))
+    ctx.call_on_close(ctx.obj.link.close)
+
+
+def _do(fn):
+    try:
+        return fn()
+    except LinkError as e:
+        raise click.ClickException(str(e))
+
+
+@board.command()
+@click.pass_obj
+def hello(obj):
+    """Ask the firmware who it is."""
+    v = _do(obj.link.hello)
+    click.echo("sorx firmware, protocol %d: %d channels, tick %d Hz, telemetry %d Hz, "
+               "link timeout %d ms" % (v["version"], v["n_channels"], v["tick_hz"],
+                                       v["telemetry_hz"], v["link_timeout_ms"]))
+
+
+@board.command()
+@click.argument("name", type=click.Choice(["walk", "left", "right", "stand", "vent", "idle"]))
+@click.option("--height", "height_mm", type=float, help="Body height, mm (default: calibration).")
+@click.option("--roll", "roll_rad", type=float, default=0.0, show_default=True)
+@click.option("--duration", type=click.FloatRange(0, 3600), default=10.0, show_default=True,
+              help="Keep the link alive this long, printing telemetry, then vent.")
+@click.pass_obj
+def gait(obj, name, height_mm, roll_rad, duration):
+    """Run a gait: NAME at --height for --duration seconds, then vent."""
+    for v, n in ((height_mm, "--height"), (roll_rad, "--roll")):
+        if v is not None and not math.isfinite(v):
+            raise click.BadParameter("must be finite", param_hint=n)
+    _do(lambda: obj.link.set_gait(name, height_mm, roll_rad))
+    _keepalive(obj.link, duration)
+    if name not in ("vent", "idle"):
+        _do(lambda: obj.link.set_gait("vent"))
+
+
+@board.command()
+@click.argument("channel", type=click.IntRange(1, 8))
+@click.argument("mode", type=click.Choice(["pressurize", "depressurize", "off"]))
+@click.argument("kpa", type=float)
+@click.option("--duration", type=click.FloatRange(0, 3600), default=5.0, show_default=True)
+@click.pass_obj
+def channel(obj, channel, mode, kpa, duration):
+    """Set one channel: CHANNEL (1-8) MODE KPA, held for --duration seconds."""
+    if not math.isfinite(kpa):
+        raise click.BadParameter("must be finite", param_hint="KPA")
+    _do(lambda: obj.link.set_channel(channel, MODE_NAMES.index(mode), kpa))
+    _keepalive(obj.link, duration)
+
+
+@board.command()
+@click.argument("channel", type=click.IntRange(1, 8))
+@click.pass_obj
+def clear(obj, channel):
+    """Clear a channel's latched fault (refused while its cause persists)."""
+    from sorx import protocol as P
+    _do(lambda: obj.link.request(P.CLEAR_FAULT, channel=channel))
+    click.echo("channel %d cleared" % channel)
+
+
+@board.command()
+@click.option("--duration", type=click.FloatRange(0, 3600), default=5.0, show_default=True)
+@click.pass_obj
+def watch(obj, duration):
+    """Print telemetry (keeps the link alive; commands nothing)."""
+    _keepalive(obj.link, duration, every_s=0.5)

@@ -1,0 +1,45 @@
+"""`sorx deploy`: put the firmware, the core and a board file on a board."""
+import click
+
+from . import deploy as _deploy
+
+
+@click.command()
+@click.option("--port", help="Serial port of a MicroPython board (e.g. /dev/ttyACM0).")
+@click.option("--drive", type=click.Path(file_okay=False),
+              help="The CIRCUITPY drive, for --runtime circuitpython.")
+@click.option("--board", default="pico_ads1115", show_default=True,
+              help="A shipped board (%s) or a board file." % ", ".join(_deploy.boards()))
+@click.option("--runtime", type=click.Choice(["micropython", "circuitpython"]),
+              default="micropython", show_default=True)
+@click.option("--calibration", "calibration_path", type=click.Path(exists=True, dir_okay=False),
+              help="A calibration JSON to ship instead of the default (Table II).")
+@click.option("--compile", "compile_", is_flag=True,
+              help="Copy the libraries as .mpy compiled by mpy-cross (faster import, less RAM).")
+@click.option("--dry-run", is_flag=True, help="List what would be copied; touch nothing.")
+def deploy(port, drive, board, runtime, calibration_path, compile_, dry_run):
+    """Copy device/ (entry points, HAL, board file) and the core to a board.
+
+    MicroPython goes through mpremote: a running sorx firmware is first told to STOP
+    (it vents and gives the REPL back), then every file is copied and the board
+    resets. CircuitPython boards show up as a drive: the files are copied to it.
+    """
+    try:
+        files = _deploy.plan(board, runtime, compile_, calibration_path)
+    except ValueError as e:
+        raise click.BadParameter(str(e))
+    if dry_run:
+        click.echo("would copy %d files to the board (%s%s):" % (
+            len(files), runtime, ", compiled with mpy-cross" if compile_ else ""))
+        for src, dst in files:
+            click.echo("  /%-28s <- %s" % (dst, src))
+        return
+    if runtime == "micropython" and not port:
+        raise click.UsageError("--port is required (or use --dry-run)")
+    if runtime == "circuitpython" and not drive:
+        raise click.UsageError("--drive is required for CircuitPython (or use --dry-run)")
+    try:
+        _deploy.run(port, drive, board, runtime, compile_, calibration_path)
+    except (RuntimeError, OSError) as e:
+        raise click.ClickException(str(e))
+    click.echo("deployed %d files" % len(files))

@@ -1,0 +1,119 @@
+"""What goes on a board, and how it gets there (mpremote for MicroPython, a plain copy
+to the CIRCUITPY drive for CircuitPython)."""
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from importlib import resources
+
+# entry points stay source: the runtimes look for these names
+ENTRY = {"micropython": ("main.py", "boot.py"), "circuitpython": ("code.py", "boot.py")}
+SKIP = {"micropython": ("code.py", "hal_circuitpython.py", "__init__.py"),
+        "circuitpython": ("main.py", "hal_machine.py", "usb_stream.py", "__init__.py")}
+
+
+def _dir(package):
+    return str(resources.files(package))
+
+
+def boards():
+    d = os.path.join(_dir("sorx.device"), "boards")
+    return sorted(f[:-5] for f in os.listdir(d) if f.endswith(".json"))
+
+
+def board_file(name_or_path):
+    if os.path.isfile(name_or_path):
+        return name_or_path
+    p = os.path.join(_dir("sorx.device"), "boards", name_or_path + ".json")
+    if not os.path.isfile(p):
+        raise ValueError("no board %r: give a board file or one of %s"
+                         % (name_or_path, ", ".join(boards())))
+    return p
+
+
+def plan(board, runtime="micropython", compile_=False, calibration=None):
+    """[(source path, board path)] in copy order."""
+    if runtime not in ENTRY:
+        raise ValueError("runtime must be micropython or circuitpython")
+    if compile_ and runtime != "micropython":
+        raise ValueError("--compile makes MicroPython .mpy files; CircuitPython has its own mpy-cross")
+    core = _dir("sorx")
+    dev = _dir("sorx.device")
+    files = []
+    for f in sorted(os.listdir(core)):
+        if f.endswith(".py") or f == "calibration.json":
+            files.append((os.path.join(core, f), "lib/sorx/" + f))
+    for f in sorted(os.listdir(dev)):
+        if f.endswith(".py") and f not in SKIP[runtime]:
+            files.append((os.path.join(dev, f), f))
+    files.append((board_file(board), "board.json"))
+    if calibration:
+        files.append((calibration, "lib/sorx/calibration.json"))
+        files = [(s, d) for s, d in files if d != "lib/sorx/calibration.json" or s == calibration]
+    if compile_:
+        out = []
+        for src, dst in files:
+            if dst.endswith(".py") and os.path.basename(dst) not in ENTRY[runtime] \
+                    and not dst.endswith("__init__.py"):
+                out.append((src, dst[:-3] + ".mpy"))
+            else:
+                out.append((src, dst))
+        files = out
+    return files
+
+
+def compile_to(src, workdir):
+    out = os.path.join(workdir, os.path.basename(src)[:-3] + ".mpy")
+    r = subprocess.run([sys.executable, "-m", "mpy_cross", "-o", out, src],
+                       capture_output=True, text=True)
+    if r.returncode:
+        raise RuntimeError("mpy-cross failed on %s: %s" % (src, r.stderr.strip()))
+    return out
+
+
+def mpremote_args(port, files, staged):
+    """One mpremote invocation: make the folders, copy every file, reset the board."""
+    args = [sys.executable, "-m", "mpremote", "connect", port]
+    dirs = sorted({os.path.dirname(d) for _, d in files if os.path.dirname(d)})
+    for d in dirs:
+        parts = d.split("/")
+        for i in range(1, len(parts) + 1):
+            args += ["+", "exec", "import os\ntry:\n os.mkdir('/%s')\nexcept OSError:\n pass"
+                     % "/".join(parts[:i])]
+    for (_, dst), src in zip(files, staged):
+        args += ["+", "fs", "cp", src, ":/" + dst]
+    args += ["+", "reset"]
+    return args
+
+
+def stage(files, workdir):
+    """The local files to copy: sources, or .mpy compiled into workdir."""
+    out = []
+    for src, dst in files:
+        out.append(compile_to(src, workdir) if dst.endswith(".mpy") else src)
+    return out
+
+
+def copy_to_drive(files, staged, drive):
+    for (_, dst), src in zip(files, staged):
+        target = os.path.join(drive, *dst.split("/"))
+        os.makedirs(os.path.dirname(target), exist_ok=True)
+        shutil.copyfile(src, target)
+
+
+def run(port=None, drive=None, board="pico_ads1115", runtime="micropython",
+        compile_=False, calibration=None, stop_first=True):
+    files = plan(board, runtime, compile_, calibration)
+    with tempfile.TemporaryDirectory() as work:
+        staged = stage(files, work)
+        if runtime == "circuitpython":
+            copy_to_drive(files, staged, drive)
+            return files
+        if stop_first:
+            from .link import stop_firmware
+            stop_firmware(port)           # a running sorx firmware gives the REPL back
+        r = subprocess.run(mpremote_args(port, files, staged))
+        if r.returncode:
+            raise RuntimeError("mpremote exited with %d" % r.returncode)
+    return files

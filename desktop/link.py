@@ -1,0 +1,104 @@
+"""The host's end of the serial link: pyserial (any URL it knows, and sim:// for the
+twin) speaking sorx.protocol through sorx.messages -- the same code as the board."""
+import time
+
+import serial
+
+from sorx import gaits, messages as M, protocol as P
+from sorx.safety import reason_name
+
+serial.protocol_handler_packages.append("sorx.desktop.urlhandler")
+
+
+class LinkError(RuntimeError):
+    pass
+
+
+class Link:
+    def __init__(self, url, baudrate=115200):
+        try:
+            self.port = serial.serial_for_url(url, baudrate=baudrate, timeout=0)
+        except (serial.SerialException, ValueError) as e:
+            raise LinkError("cannot open %s: %s" % (url, e))
+        self.decoder = P.Decoder()
+        self.seq = 0
+        self.telemetry = None
+        self.replies = {}
+        self.version = None
+
+    def close(self):
+        self.port.close()
+
+    def send(self, msg_type, **fields):
+        self.seq = (self.seq + 1) & 0xFFFF
+        self.port.write(M.encode(msg_type, self.seq, **fields))
+        return self.seq
+
+    def poll(self):
+        """Read what arrived; returns the frames (dicts)."""
+        data = self.port.read(self.port.in_waiting or 1)
+        out = []
+        d = self.decoder
+        for b in data:
+            if d.feed(b) == P.FRAME:
+                f = M.parse(d.msg_type, d.seq, bytes(d.payload[:d.n_payload]))
+                out.append(f)
+                if f["type"] == "telemetry":
+                    self.telemetry = f
+                elif f["type"] in ("ack", "nack"):
+                    self.replies[f["acked_seq"]] = f
+                elif f["type"] == "version":
+                    self.version = f
+        return out
+
+    def request(self, msg_type, timeout_s=1.0, **fields):
+        """Send and wait for the ack; a nack raises LinkError with its reason."""
+        seq = self.send(msg_type, **fields)
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            self.poll()
+            r = self.replies.pop(seq, None)
+            if r is not None:
+                if r["type"] == "nack":
+                    raise LinkError("%s refused: %s" % (P.TYPE_NAMES[msg_type],
+                                                        reason_name(r["reason"])))
+                return r
+            time.sleep(0.002)
+        raise LinkError("no answer to %s within %.1f s" % (P.TYPE_NAMES[msg_type], timeout_s))
+
+    def hello(self, timeout_s=1.0):
+        self.send(P.HELLO)
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            self.poll()
+            if self.version:
+                return self.version
+            time.sleep(0.002)
+        raise LinkError("the board did not answer hello within %.1f s" % timeout_s)
+
+    def set_gait(self, name, height_mm=None, roll_rad=0.0):
+        return self.request(P.SET_GAIT, gait=gaits.gait_id(name),
+                            height_mm=height_mm or 0, roll_rad=roll_rad)
+
+    def set_channel(self, channel, mode, desired_kpa):
+        return self.request(P.SET_CHANNEL, channel=channel, mode=mode,
+                            desired_pa=int(round(desired_kpa * 1000)))
+
+    def heartbeat(self):
+        self.send(P.HEARTBEAT)
+
+
+def stop_firmware(url, wait_s=6.0):
+    """Ask a running sorx firmware to vent and leave its loop (before a deploy). A
+    board that does not answer (no firmware yet, or a bare REPL) is fine."""
+    try:
+        link = Link(url)
+    except LinkError:
+        raise
+    try:
+        link.request(P.STOP, timeout_s=1.0)
+        time.sleep(wait_s)        # the vent takes a few seconds, then main.py returns
+    except LinkError:
+        pass
+    finally:
+        link.close()

@@ -1,0 +1,1 @@
+"""pyserial URL handlers of sorx: sim:// is the twin, speaking the board's protocol."""

@@ -1,0 +1,79 @@
+"""pyserial's `sim://` URL: a serial port whose other end is the twin running the
+board's own firmware loop (sorx.firmware), so a host talks to the twin exactly as to
+a board. Simulated time follows the wall clock, times `speed`:
+
+    sim://?seed=3&speed=10
+"""
+import time
+from urllib.parse import parse_qs, urlparse
+
+from serial.serialutil import PortNotOpenError, SerialBase, SerialException
+
+
+class Serial(SerialBase):
+    def open(self):
+        if self._port is None:
+            raise SerialException("port must be configured first")
+        if self.is_open:
+            raise SerialException("port already open")
+        opts = parse_qs(urlparse(self._port).query)
+        try:
+            seed = int(opts.get("seed", ["0"])[0])
+            self.speed = float(opts.get("speed", ["1"])[0])
+        except ValueError:
+            raise SerialException("sim:// options: seed (int), speed (number)")
+        if not self.speed > 0:
+            raise SerialException("sim:// speed must be > 0")
+        from sorx.sim2d.twin import Twin
+        self.twin = Twin(seed=seed, firmware=True)
+        self._last = time.monotonic()
+        self.is_open = True
+
+    def close(self):
+        self.is_open = False
+
+    def _reconfigure_port(self):
+        pass
+
+    def _advance(self):
+        now = time.monotonic()
+        ticks = int((now - self._last) * self.speed * self.twin.params["tick_hz"])
+        if ticks:
+            self._last = now
+            for _ in range(min(ticks, 10000)):
+                self.twin.step()
+
+    @property
+    def in_waiting(self):
+        if not self.is_open:
+            raise PortNotOpenError()
+        self._advance()
+        return len(self.twin.link.to_host)
+
+    def read(self, size=1):
+        if not self.is_open:
+            raise PortNotOpenError()
+        end = None if self._timeout is None else time.monotonic() + self._timeout
+        out = bytearray()
+        while len(out) < size:
+            self._advance()
+            buf = self.twin.link.to_host
+            take = min(size - len(out), len(buf))
+            out += buf[:take]
+            del buf[:take]
+            if len(out) >= size or (end is not None and time.monotonic() >= end):
+                break
+            time.sleep(0.001)
+        return bytes(out)
+
+    def write(self, data):
+        if not self.is_open:
+            raise PortNotOpenError()
+        self.twin.link.to_board += bytes(data)
+        return len(data)
+
+    def reset_input_buffer(self):
+        self.twin.link.to_host.clear()
+
+    def reset_output_buffer(self):
+        pass

@@ -1,0 +1,153 @@
+"""Deployment plans, the host link over pyserial's sim:// (the twin running the board's
+own firmware), the `sorx board` commands, and the MicroPython HAL's conversions."""
+import json
+import sys
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from sorx import protocol as P
+from sorx.desktop import deploy
+from sorx.desktop.cli import cli
+from sorx.desktop.link import Link, LinkError
+from sorx.safety import INVALID_PA
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def test_dry_run_lists_every_board_file_and_touches_nothing():
+    r = CliRunner().invoke(cli, ["deploy", "--dry-run"])
+    assert r.exit_code == 0, r.output
+    core = sorted(p.name for p in (REPO / "shared").glob("*.py")) + ["calibration.json"]
+    for name in core:
+        assert "/lib/sorx/%s" % name in r.output
+    for name in ("/main.py", "/boot.py", "/hal_machine.py", "/ads1115.py", "/board.json"):
+        assert name in r.output
+    assert "code.py" not in r.output and "hal_circuitpython" not in r.output
+
+
+def test_compile_and_circuitpython_plans():
+    files = deploy.plan("esp32", compile_=True)
+    dsts = [d for _, d in files]
+    assert "lib/sorx/core.mpy" in dsts and "main.py" in dsts and "boot.py" in dsts
+    cp = [d for _, d in deploy.plan("feather_rp2040_cp", runtime="circuitpython")]
+    assert "code.py" in cp and "main.py" not in cp and "hal_circuitpython.py" in cp
+    with pytest.raises(ValueError, match="no board"):
+        deploy.plan("toaster")
+    r = CliRunner().invoke(cli, ["deploy"])
+    assert r.exit_code == 2 and "--port" in r.output
+
+
+def test_compiled_files_are_real_mpy(tmp_path):
+    src = str(REPO / "shared" / "core.py")
+    out = deploy.compile_to(src, str(tmp_path))
+    assert Path(out).read_bytes()[:1] == b"M"          # the .mpy magic
+
+
+def test_mpremote_invocation_copies_everything_then_resets():
+    files = deploy.plan("pico_ads1115")
+    args = deploy.mpremote_args("/dev/ttyACM0", files, [s for s, _ in files])
+    assert args[2:5] == ["mpremote", "connect", "/dev/ttyACM0"] or "connect" in args
+    assert sum(1 for a in args if a == "cp") == len(files) and args[-1] == "reset"
+
+
+def test_link_over_sim_url_speaks_the_boards_protocol():
+    link = Link("sim://?seed=2&speed=20")
+    try:
+        v = link.hello()
+        assert v["tick_hz"] == 100 and v["n_channels"] == 8
+        link.set_channel(3, 1, 20.0)
+        with pytest.raises(LinkError, match="out_of_range"):
+            link.set_channel(3, 1, 40.0)
+        for _ in range(30):
+            link.heartbeat()
+            link.poll()
+            import time
+            time.sleep(0.01)
+        t = link.telemetry
+        assert t["state"] == 1 and t["modes"][2] == 1 and t["pressure_pa"][2] > 0
+    finally:
+        link.close()
+    with pytest.raises(LinkError):
+        Link("sim://?speed=-1")
+
+
+def test_board_commands_on_the_twin():
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=4", "hello"])
+    assert r.exit_code == 0 and "protocol 1" in r.output
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=4", "gait", "walk",
+                                 "--duration", "0.5"])
+    assert r.exit_code == 0 and "walk" in r.output, r.output
+    r = CliRunner().invoke(cli, ["board", "channel", "3", "pressurize", "40"])
+    assert r.exit_code == 1 and "out_of_range" in r.output
+    r = CliRunner().invoke(cli, ["board", "--port", "nosuch://x", "hello"])
+    assert r.exit_code == 1 and "cannot open" in r.output
+
+
+@pytest.fixture
+def fake_machine(monkeypatch):
+    monkeypatch.syspath_prepend(str(REPO / "tests" / "mpfakes"))
+    monkeypatch.syspath_prepend(str(REPO / "device"))
+    for m in ("machine", "hal_machine", "board_config", "ads1115"):
+        sys.modules.pop(m, None)
+    import machine
+    yield machine
+    for m in ("machine", "hal_machine", "board_config", "ads1115"):
+        sys.modules.pop(m, None)
+
+
+def test_machine_hal_converts_counts_to_pascals_and_flags_rails(fake_machine):
+    import board_config
+    import hal_machine
+    cfg = board_config.load(str(REPO / "device" / "boards" / "esp32.json"))
+    hal = hal_machine.MachineHAL(cfg)
+    assert all(fake_machine.PINS[p].level == 0 for p in cfg["valves"] + cfg["pumps"])
+    mid = 30000
+    for pin in cfg["sensors"]["pins"]:
+        fake_machine.ADC.COUNTS[pin] = mid
+    hal.zero(4, lambda ms: None)
+    out = [0] * 8
+    hal.read_pressures_pa(out)
+    assert out == [0] * 8                                  # zeroed at atmosphere
+    pin0 = cfg["sensors"]["pins"][0]
+    fake_machine.ADC.COUNTS[pin0] = mid + 1000             # 1000 counts of 3.3 V / 65535
+    hal.read_pressures_pa(out)
+    expect = 1000 * 3.3 / 65535 * 50.0 * 1000              # at 50 kPa/V
+    assert out[0] == pytest.approx(expect, rel=0.01)
+    fake_machine.ADC.COUNTS[pin0] = 10                     # at the rail
+    hal.read_pressures_pa(out)
+    assert out[0] == INVALID_PA
+    hal.write_actuators(bytearray([1] + [0] * 15), bytearray(6))
+    assert fake_machine.PINS[cfg["valves"][0]].level == 1
+
+
+def test_board_files_are_checked(tmp_path, fake_machine):
+    import board_config
+    bad = json.loads((REPO / "device" / "boards" / "esp32.json").read_text())
+    bad["pumps"] = bad["pumps"][:5]
+    f = tmp_path / "b.json"
+    f.write_text(json.dumps(bad))
+    with pytest.raises(board_config.BoardError, match="6 pumps"):
+        board_config.load(str(f))
+    bad["pumps"] = [bad["valves"][0]] + bad["pumps"][1:] + [99]
+    f.write_text(json.dumps(bad))
+    with pytest.raises(board_config.BoardError, match="used twice"):
+        board_config.load(str(f))
+
+
+def test_telemetry_reports_a_failed_sensor_as_no_reading():
+    from sorx import messages as M
+    from sorx.core import Core
+    from sorx.firmware import Firmware
+    from sorx.ticks import ManualClock
+    from fake_hal import FakeHAL
+    hal = FakeHAL()
+    hal.readings_pa[4] = INVALID_PA
+    clock = ManualClock()
+    core = Core(hal, clock, command_timeout_ms=0)
+    core.tick()
+    enc = P.Encoder()
+    n = M.fill_telemetry(enc, core, Firmware(core, None, clock))
+    f = M.parse(P.TELEMETRY, 0, bytes(enc.body[4:4 + n]))
+    assert f["pressure_pa"][4] == M.NO_READING and f["faults"][4] == 2 and f["fault"]
