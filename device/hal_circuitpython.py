@@ -4,8 +4,7 @@ via a small adapter) for the sensors; usb_cdc's data port as the host stream."""
 import board
 import digitalio
 
-from board_config import CountsToPa
-from sorx.safety import INVALID_PA
+from pressure_sensors import PressureSensors
 from sorx.ticks import ticks_add
 
 
@@ -67,49 +66,18 @@ class CircuitPythonHAL:
             return d
         self.valve_pins = [out(p) for p in cfg["valves"]]
         self.pump_pins = [out(p) for p in cfg["pumps"]]
-        s, t = cfg["sensors"], cfg["transfer"]
+        s = cfg["sensors"]
         rails = cfg.get("rails_v", (0.05, s["full_scale_v"] - 0.05))
-        self.kind = s["kind"]
-        if self.kind == "ads1115":
-            from ads1115 import ADS1115
+        bus, reads = None, None
+        if s["kind"] == "ads1115":
             bus = _I2CMem(board.I2C())
-            self.chips = [ADS1115(bus, c["addr"], s["full_scale_v"]) for c in s["chips"]]
-            self._where = [None] * 8
-            for ci, c in enumerate(s["chips"]):
-                for k, ch in enumerate(c["channels"]):
-                    self._where[ch - 1] = (self.chips[ci], k)
-            counts = 32767
         else:
             import analogio
-            self.adcs = [analogio.AnalogIn(getattr(board, p)) for p in s["pins"]]
-            counts = 65535
-        self.conv = CountsToPa(s["full_scale_v"], counts, t["kpa_per_volt"], rails, INVALID_PA)
-
-    def _counts(self, i):
-        if self.kind != "ads1115":
-            return self.adcs[i].value
-        chip, k = self._where[i]
-        return chip.value[k] if chip.ok[k] else -1
-
-    def zero(self, samples, sleep_ms):
-        acc = [0] * 8
-        for _ in range(samples):
-            self._poll()
-            sleep_ms(5)
-            for i in range(8):
-                acc[i] += self._counts(i)
-        for i in range(8):
-            self.conv.zero[i] = acc[i] // samples
-
-    def _poll(self):
-        if self.kind == "ads1115":
-            for c in self.chips:
-                c.poll()
-
-    def read_pressures_pa(self, out):
-        self._poll()
-        for i in range(len(out)):
-            out[i] = self.conv.pa(i, self._counts(i))
+            reads = [(lambda a: lambda: a.value)(analogio.AnalogIn(getattr(board, p)))
+                     for p in s["pins"]]
+        self.sensors = PressureSensors(s, cfg["transfer"], rails, bus, reads)
+        self.zero = self.sensors.zero
+        self.read_pressures_pa = self.sensors.read_pressures_pa
 
     def write_actuators(self, valves, pumps):
         on = self._on

@@ -6,8 +6,7 @@ integer pascals (sorx.safety.INVALID_PA for a sensor at a rail or off the bus).
 """
 import machine
 
-from board_config import CountsToPa
-from sorx.safety import INVALID_PA
+from pressure_sensors import PressureSensors
 
 
 class MachineHAL:
@@ -19,61 +18,24 @@ class MachineHAL:
         self._valves = bytearray(len(self.valve_pins))
         self._pumps = bytearray(len(self.pump_pins))
         s = cfg["sensors"]
-        t = cfg["transfer"]
         rails = cfg.get("rails_v", (0.05, s["full_scale_v"] - 0.05))
-        self.kind = s["kind"]
-        if self.kind == "ads1115":
-            from ads1115 import ADS1115
+        bus, reads = None, None
+        if s["kind"] == "ads1115":
             i = s.get("i2c", {})
             bus = machine.I2C(i.get("id", 0), sda=machine.Pin(i.get("sda", 0)),
                               scl=machine.Pin(i.get("scl", 1)), freq=i.get("freq", 400000))
-            self.chips = [ADS1115(bus, c["addr"], s["full_scale_v"]) for c in s["chips"]]
-            self._where = [None] * 8          # channel -> (chip, input)
-            for ci, c in enumerate(s["chips"]):
-                for k, ch in enumerate(c["channels"]):
-                    self._where[ch - 1] = (self.chips[ci], k)
-            counts = 32767
-        elif self.kind == "adc":
+        elif s["kind"] == "adc":
             atten = getattr(machine.ADC, "ATTN_%dDB" % s.get("atten_db", 11), None)
-            self.adcs = []
+            reads = []
             for p in s["pins"]:
                 a = machine.ADC(machine.Pin(p))
                 if atten is not None and hasattr(a, "atten"):
                     a.atten(atten)
-                self.adcs.append(a)
-            counts = 65535
-        else:
-            raise ValueError("unknown sensor kind %r (ads1115 or adc)" % self.kind)
-        self.conv = CountsToPa(s["full_scale_v"], counts, t["kpa_per_volt"], rails, INVALID_PA)
+                reads.append(a.read_u16)
+        self.sensors = PressureSensors(s, cfg["transfer"], rails, bus, reads)
+        self.zero = self.sensors.zero
+        self.read_pressures_pa = self.sensors.read_pressures_pa
         self.write_actuators(self._valves, self._pumps)
-
-    def _counts(self, i):
-        if self.kind == "adc":
-            return self.adcs[i].read_u16()
-        chip, k = self._where[i]
-        return chip.value[k] if chip.ok[k] else -1
-
-    def zero(self, samples, sleep_ms):
-        """Atmospheric offset of each sensor, measured at boot while vented."""
-        acc = [0] * 8
-        for _ in range(samples):
-            self._poll()
-            sleep_ms(5)
-            for i in range(8):
-                acc[i] += self._counts(i)
-        for i in range(8):
-            self.conv.zero[i] = acc[i] // samples
-
-    def _poll(self):
-        if self.kind == "ads1115":
-            for c in self.chips:
-                c.poll()
-
-    def read_pressures_pa(self, out):
-        self._poll()
-        conv = self.conv
-        for i in range(len(out)):
-            out[i] = conv.pa(i, self._counts(i))
 
     def write_actuators(self, valves, pumps):
         on, off = self._on, self._off

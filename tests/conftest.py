@@ -1,4 +1,13 @@
+import os
+
 import pytest
+from hypothesis import settings
+
+# No deadlines: a loaded CI machine must not turn a slow example into a failure.
+# Under CI the examples are derandomized, so a run is repeatable bit for bit.
+settings.register_profile("dev", deadline=None)
+settings.register_profile("ci", deadline=None, derandomize=True, database=None)
+settings.load_profile("ci" if os.environ.get("CI") else "dev")
 
 from sorx import calibration
 from sorx.core import Core

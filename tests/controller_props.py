@@ -28,8 +28,8 @@ def _prepare(cls, data):
     return c
 
 
-def prop_never_both_paths(cls):
-    @SETTINGS
+def prop_never_both_paths(cls, **overrides):
+    @settings(SETTINGS, **overrides)
     @given(st.data())
     def check(data):
         c = _prepare(cls, data)
@@ -40,8 +40,8 @@ def prop_never_both_paths(cls):
     return check
 
 
-def prop_other_mode_off(cls):
-    @SETTINGS
+def prop_other_mode_off(cls, **overrides):
+    @settings(SETTINGS, **overrides)
     @given(st.data())
     def check(data):
         c = _prepare(cls, data)
@@ -57,8 +57,8 @@ def prop_other_mode_off(cls):
     return check
 
 
-def prop_no_chatter_between_thresholds(cls):
-    @SETTINGS
+def prop_no_chatter_between_thresholds(cls, **overrides):
+    @settings(SETTINGS, **overrides)
     @given(st.data())
     def check(data):
         c = _prepare(cls, data)
@@ -80,8 +80,8 @@ def prop_no_chatter_between_thresholds(cls):
     return check
 
 
-def prop_opens_and_closes_at_the_thresholds(cls):
-    @SETTINGS
+def prop_opens_and_closes_at_the_thresholds(cls, **overrides):
+    @settings(SETTINGS, **overrides)
     @given(st.data())
     def check(data):
         c = _prepare(cls, data)
@@ -102,24 +102,30 @@ def prop_opens_and_closes_at_the_thresholds(cls):
     return check
 
 
-def prop_over_limit_cuts_pressurization(cls):
-    @SETTINGS
+def prop_over_limit_cuts_pressurization(cls, **overrides):
+    @settings(SETTINGS, **overrides)
     @given(st.data())
     def check(data):
         c = _prepare(cls, data)
+        # one channel where Algorithm 1 alone would pressurize: commanded above its
+        # limit (as a command that slipped past validation), reading over the limit
+        j = data.draw(st.integers(0, N - 1))
+        d = data.draw(st.integers(LIMIT[j] + EPS[j] + 2, LIMIT[j] + 30000))
+        c.command(j, PRESSURIZE, d)
         readings = [data.draw(st.integers(LIMIT[i] + 1, 200000)) if data.draw(st.booleans())
                     else data.draw(pressures) for i in range(N)]
+        readings[j] = data.draw(st.integers(LIMIT[j] + 1, d - EPS[j] - 1))
         c.update(readings)
         for i in range(N):
             if readings[i] > c.limit_pa[i]:
                 assert not c.open_in[i] and not c.valves[c.valve_in[i]]
                 assert not c.pumps[c.pump_in[i]] or any(
-                    c.open_in[j] for j in range(N) if c.pump_in[j] == c.pump_in[i])
+                    c.open_in[k] for k in range(N) if c.pump_in[k] == c.pump_in[i])
     return check
 
 
-def prop_mode_change_closes_old_paths(cls):
-    @SETTINGS
+def prop_mode_change_closes_old_paths(cls, **overrides):
+    @settings(SETTINGS, **overrides)
     @given(st.data())
     def check(data):
         c = _prepare(cls, data)
@@ -135,8 +141,8 @@ def prop_mode_change_closes_old_paths(cls):
     return check
 
 
-def prop_shared_pumps_run_iff_needed(cls):
-    @SETTINGS
+def prop_shared_pumps_run_iff_needed(cls, **overrides):
+    @settings(SETTINGS, **overrides)
     @given(st.data())
     def check(data):
         c = _prepare(cls, data)

@@ -89,11 +89,11 @@ def test_board_commands_on_the_twin():
 def fake_machine(monkeypatch):
     monkeypatch.syspath_prepend(str(REPO / "tests" / "mpfakes"))
     monkeypatch.syspath_prepend(str(REPO / "device"))
-    for m in ("machine", "hal_machine", "board_config", "ads1115"):
+    for m in ("machine", "hal_machine", "board_config", "ads1115", "pressure_sensors"):
         sys.modules.pop(m, None)
     import machine
     yield machine
-    for m in ("machine", "hal_machine", "board_config", "ads1115"):
+    for m in ("machine", "hal_machine", "board_config", "ads1115", "pressure_sensors"):
         sys.modules.pop(m, None)
 
 

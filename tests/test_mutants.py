@@ -1,6 +1,7 @@
 """Each property of controller_props fails on a controller broken in the way it guards
 against: the properties can fail, so their passing means something."""
 import pytest
+from hypothesis import Phase
 
 from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE, PressureController
 
@@ -85,5 +86,9 @@ def test_every_property_has_a_mutant():
 
 @pytest.mark.parametrize("name", sorted(MUTANTS))
 def test_property_fails_on_its_mutant(name):
+    # derandomized: the same examples every run, so this cannot pass by luck; no
+    # shrinking: finding the failure is the point, not its smallest form
+    test = PROPERTIES[name](MUTANTS[name], derandomize=True, database=None,
+                            phases=[Phase.generate])
     with pytest.raises(AssertionError):
-        PROPERTIES[name](MUTANTS[name])()
+        test()

@@ -1,0 +1,58 @@
+"""Eight pressure sensors as the HALs see them: raw counts from ADS1115s (round robin)
+or from analog pins, converted to gauge pascals, zeroed at boot while vented. The same
+for MicroPython and CircuitPython; only the ADC objects differ."""
+from board_config import CountsToPa
+from sorx.safety import INVALID_PA
+
+
+class PressureSensors:
+    def __init__(self, sensors_cfg, transfer_cfg, rails_v, bus=None, analog_reads=None):
+        s = sensors_cfg
+        self.chips = []
+        self._where = [None] * 8              # channel index -> (chip, input)
+        self._analog = analog_reads           # one counts() callable per channel
+        if s["kind"] == "ads1115":
+            from ads1115 import ADS1115
+            for c in s["chips"]:
+                chip = ADS1115(bus, c["addr"], s["full_scale_v"])
+                self.chips.append(chip)
+                for k, ch in enumerate(c["channels"]):
+                    self._where[ch - 1] = (chip, k)
+            if None in self._where:
+                raise ValueError("the ADS1115 chips must cover channels 1..8")
+            counts = 32767
+        elif s["kind"] == "adc":
+            if not analog_reads or len(analog_reads) != 8:
+                raise ValueError("need 8 analog pins")
+            counts = 65535
+        else:
+            raise ValueError("unknown sensor kind %r (ads1115 or adc)" % s["kind"])
+        self.conv = CountsToPa(s["full_scale_v"], counts, transfer_cfg["kpa_per_volt"],
+                               rails_v, INVALID_PA)
+
+    def _counts(self, i):
+        if self._analog is not None:
+            return self._analog[i]()
+        chip, k = self._where[i]
+        return chip.value[k] if chip.ok[k] else -1
+
+    def _poll(self):
+        for c in self.chips:
+            c.poll()
+
+    def zero(self, samples, sleep_ms):
+        """Atmospheric offset of each sensor, measured at boot while vented."""
+        acc = [0] * 8
+        for _ in range(samples):
+            self._poll()
+            sleep_ms(5)
+            for i in range(8):
+                acc[i] += self._counts(i)
+        for i in range(8):
+            self.conv.zero[i] = acc[i] // samples
+
+    def read_pressures_pa(self, out):
+        self._poll()
+        conv = self.conv
+        for i in range(len(out)):
+            out[i] = conv.pa(i, self._counts(i))
