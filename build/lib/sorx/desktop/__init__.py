@@ -1,1 +1,0 @@
-"""The companion computer's side of sorx: the `sorx` CLI, the serial link, mocap, logs, plots."""
