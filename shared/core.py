@@ -14,7 +14,7 @@ that long vents every channel and then closes everything; only an explicit comma
 """
 from . import calibration as _calibration
 from ._compat import const, int_array
-from .gaits import GAIT_NAMES, IDLE, TABLE_GAITS, VENT, GaitScheduler
+from .gaits import GAIT_NAMES, IDLE, VENT, GaitScheduler
 from .polynomial import UnreachableError
 from .pressure_control import OFF, PressureController
 from .safety import (BAD_GAIT, FAULT_SENSOR, NOT_A_NUMBER, OK, UNREACHABLE, Safety)
@@ -42,6 +42,8 @@ class Core:
         self.gaits = GaitScheduler(self.cal)
         self.pressure_pa = int_array(self.n)
         self.state = S_IDLE
+        if not 0 <= command_timeout_ms <= 60000:
+            raise ValueError("command_timeout_ms must be in [0, 60000] (0: no timeout)")
         self.timeout_us = int(command_timeout_ms) * 1000
         self.last_command_us = clock.ticks_us()
         self.timed_out = 0
@@ -150,5 +152,3 @@ class Core:
     def gait_name(self):
         return GAIT_NAMES[self.gaits.gait] if self.state == S_GAIT else STATE_NAMES[self.state]
 
-
-__all__ = ["Core", "TABLE_GAITS"]

@@ -50,7 +50,6 @@ class Safety:
         self.plausible_lo_pa = int(round(cal.plausible_kpa[0] * 1000))
         self.plausible_hi_pa = int(round(cal.plausible_kpa[1] * 1000))
         self.fault = bytearray(n)
-        self.fault_count = 0
 
     def check_command(self, ch, mode, desired_pa):
         """Reason code for a channel command (ch 1-based); OK changes nothing by itself."""
@@ -80,11 +79,9 @@ class Safety:
             if v == INVALID_PA or v < self.plausible_lo_pa or v > self.plausible_hi_pa:
                 if fault[i] != FAULT_SENSOR:
                     fault[i] = FAULT_SENSOR
-                    self.fault_count += 1
                     ctrl.off(i)
             elif v > limit[i] and fault[i] == FAULT_NONE:
                 fault[i] = FAULT_OVER_LIMIT
-                self.fault_count += 1
                 ctrl.vent(i, v)
 
     def clear(self, ch, real_pa):

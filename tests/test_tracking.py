@@ -155,3 +155,34 @@ def test_reproduce_writes_the_table_and_figures_in_parallel(tmp_path):
         assert (tmp_path / name).stat().st_size > 1000
     rep = json.loads((tmp_path / "report.json").read_text())
     assert rep["jobs"] == 2 and len(rep["runs"]) == 12
+
+
+def test_lost_motion_capture_stops_the_robot_until_poses_return(monkeypatch):
+    from sorx.sim2d.mocap import Mocap
+    real = Mocap.sample
+
+    def blackout(self, t_s, pose):
+        frames = real(self, t_s, pose)
+        return [] if 20.0 <= t_s < 25.0 else frames
+
+    monkeypatch.setattr(Mocap, "sample", blackout)
+    rows = []
+    r = closed_loop.run("line", tracker="horizon", seed=0, log=rows.append)
+    dark = [row for row in rows if 21.0 <= row["t_s"] < 25.0]
+    assert dark and all(row["reason"] == "pose_timeout" and row["decision"] == "stop"
+                        for row in dark)
+    assert all(row["core_gait"] in ("vent", "idle") for row in dark[5:])
+    assert rows[-1]["reason"] == "end_reached" and r["reached_end"]
+
+
+def test_mocap_noise_latency_and_dropouts():
+    from sorx.sim2d import params as P
+    from sorx.sim2d.mocap import Mocap
+    m = Mocap(P.make({"mocap_latency_s": 0.05, "mocap_dropout": 0.3}), seed=1)
+    got = []
+    for k in range(1, 1001):
+        got += m.sample(k * 0.01, (1.0, 2.0, 0.13, 0.5, 0.0))
+    assert 600 < len(got) < 800 and m.dropped + len(got) + len(m._pending) == 1001
+    assert all(f.t_s <= 10.0 - 0.05 + 1e-9 for f in got)                # delivered late
+    assert abs(sum(f.x_m for f in got) / len(got) - 1.0) < 1e-4        # unbiased noise
+    assert any(f.x_m != 1.0 for f in got)
