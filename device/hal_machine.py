@@ -35,19 +35,15 @@ class MachineHAL:
         self.sensors = PressureSensors(s, cfg["transfer"], rails, bus, reads)
         self.zero = self.sensors.zero
         self.read_pressures_pa = self.sensors.read_pressures_pa
-        self.write_actuators(self._valves, self._pumps)
 
     def write_actuators(self, valves, pumps):
+        self._apply(self.valve_pins, valves, self._valves)
+        self._apply(self.pump_pins, pumps, self._pumps)
+
+    def _apply(self, pins, want, cur):
+        """Drive only the pins whose state changed (pin writes cost time on a tick)."""
         on, off = self._on, self._off
-        cur = self._valves
-        pins = self.valve_pins
         for i in range(len(pins)):
-            if valves[i] != cur[i] or valves[i] == 0:
-                pins[i].value(on if valves[i] else off)
-                cur[i] = valves[i]
-        cur = self._pumps
-        pins = self.pump_pins
-        for i in range(len(pins)):
-            if pumps[i] != cur[i] or pumps[i] == 0:
-                pins[i].value(on if pumps[i] else off)
-                cur[i] = pumps[i]
+            if want[i] != cur[i]:
+                pins[i].value(on if want[i] else off)
+                cur[i] = want[i]

@@ -52,3 +52,11 @@ def run(code, fuel=2_000_000_000, staged=None, timeout_s=120):
     if _OK not in out:
         raise AssertionError("MicroPython failed:\n" + out + r.stderr)
     return out.replace(_OK + "\n", ""), fuel - r.fuel_remaining
+
+
+def fuel_per_iteration(setup, call, n):
+    """Fuel of one iteration of `call` (a template with %d for the count), the cost
+    of setting up (imports, compiling) taken out by a run with 0 iterations."""
+    _, base = run(setup + "\n" + call % 0)
+    _, used = run(setup + "\n" + call % n)
+    return (used - base) / n

@@ -64,10 +64,7 @@ def encode(n):
 
 
 def fuel(call, n, **fmt):
-    setup = FW_SETUP % fmt
-    _, base = mpy.run(setup + call % 0)
-    _, used = mpy.run(setup + call % n)
-    return (used - base) / n
+    return mpy.fuel_per_iteration(FW_SETUP % fmt, call, n)
 
 
 def main():

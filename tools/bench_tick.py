@@ -39,12 +39,6 @@ def hal_loop(n):
 """
 
 
-def fuel_per_call(loop, n):
-    _, base = mpy.run(SETUP + "%s(0)" % loop)
-    _, used = mpy.run(SETUP + "%s(%d)" % (loop, n))
-    return (used - base) / n
-
-
 def cpython_us(loop, n):
     ns = {}
     exec(SETUP, ns)
@@ -57,7 +51,8 @@ def main():
     ap.add_argument("--ticks", type=int, default=2000)
     n = ap.parse_args().ticks
     sys.path.insert(0, str(REPO))
-    tick_f, hal_f = fuel_per_call("tick_loop", n), fuel_per_call("hal_loop", n)
+    tick_f = mpy.fuel_per_iteration(SETUP, "tick_loop(%d)", n)
+    hal_f = mpy.fuel_per_iteration(SETUP, "hal_loop(%d)", n)
     tick_us, hal_us = cpython_us("tick_loop", n), cpython_us("hal_loop", n)
     print("one eight-channel tick, walking, %d ticks" % n)
     print("  MicroPython 1.27 (wasm) fuel/tick : %9.0f   bare HAL I/O: %9.0f   ratio %.2f"
