@@ -151,3 +151,20 @@ def test_telemetry_reports_a_failed_sensor_as_no_reading():
     n = M.fill_telemetry(enc, core, Firmware(core, None, clock))
     f = M.parse(P.TELEMETRY, 0, bytes(enc.body[4:4 + n]))
     assert f["pressure_pa"][4] == M.NO_READING and f["faults"][4] == 2 and f["fault"]
+
+
+def test_the_twin_runs_the_boards_firmware_and_vents_on_link_loss():
+    """The twin as the firmware's plant: commands over the in-memory link, then silence."""
+    from sorx import messages as M
+    from sorx.sim2d.twin import Twin
+    tw = Twin(seed=0, firmware=True)
+    tw.link.to_board += M.encode(P.SET_CHANNEL, 1, channel=7, mode=1, desired_pa=25000)
+    for k in range(150):                                 # 1.5 s with heartbeats
+        if k % 10 == 0:
+            tw.link.to_board += M.encode(P.HEARTBEAT, 2 + k)
+        tw.step()
+    assert tw.plant.pressure_kpa[6] > 20.0
+    tw.run(1.5)                                          # the host goes quiet
+    assert tw.core.timed_out and tw.plant.pressure_kpa[6] < 3.0
+    frames, _ = M.decode_all(bytes(tw.link.to_host))
+    assert any(f["type"] == "telemetry" and f["link_lost"] for f in frames)
