@@ -148,9 +148,10 @@ def run_cmd(scenario, path_file, tracker, start_heading_deg, corridor_m, seed, l
              "cross-track |e|: mean %.4f m, std %.4f, rms %.4f, max %.4f, p95 %.4f" % (
                  c["mean_abs"] or 0, c["std"] or 0, c["rms"] or 0, c["max_abs"] or 0,
                  c["p95_abs"] or 0),
-             "in corridor %.0f %% of decisions; %d gait switches (%.2f per m)" % (
+             "in corridor %.0f %% of decisions; %d gait switches (%.2f per m); "
+             "%.3f m off the path at the end" % (
                  100 * (report["in_corridor_fraction"] or 0), report["gait_switches"],
-                 report["switches_per_m"])]
+                 report["switches_per_m"], abs(report["final_cross_track_m"] or 0))]
     if "height_peak_error_mm" in report:
         h = report["height_peak_error_mm"]
         lines.append("peak height error %.2f +/- %.2f mm (paper -1.474 +/- 2.245)" % (
