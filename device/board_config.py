@@ -27,7 +27,21 @@ def load(path="board.json"):
     cfg.setdefault("wdt_ms", 2000)
     cfg.setdefault("active_high", True)
     cfg.setdefault("zero_samples", 32)
+    cfg.setdefault("boot_vent_s", 2.0)
     return cfg
+
+
+def boot_vent(hal, cfg, sleep_ms):
+    """Let every chamber out to atmosphere before the sensors are zeroed: each
+    channel's depressurize valve open with the pumps off (a stopped diaphragm pump
+    passes air), for boot_vent_s, then everything closed again. The readings cannot
+    be trusted yet, so this is timed, not measured."""
+    valves = bytearray(16)
+    for ch in range(8):
+        valves[2 * ch + 1] = 1
+    hal.write_actuators(valves, bytearray(6))
+    sleep_ms(int(cfg["boot_vent_s"] * 1000))
+    hal.write_actuators(bytearray(16), bytearray(6))
 
 
 def actuator_map(cfg):

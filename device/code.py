@@ -13,7 +13,9 @@ def start(board_path="board.json"):
     cfg = board_config.load(board_path)
     hal = CircuitPythonHAL(cfg)
     clock = CircuitPythonClock()
-    hal.zero(cfg["zero_samples"], lambda ms: time.sleep(ms / 1000))
+    sleep_ms = lambda ms: time.sleep(ms / 1000)  # noqa: E731
+    board_config.boot_vent(hal, cfg, sleep_ms)
+    hal.zero(cfg["zero_samples"], sleep_ms)
     core = Core(hal, clock, calibration.load(), board_config.actuator_map(cfg),
                 cfg["link_timeout_ms"])
     feed = None

@@ -19,7 +19,9 @@ def start(board_path="board.json", stream=None, clock=None, sleep_us=None, max_t
     from hal_machine import MachineHAL
     hal = MachineHAL(cfg)                      # every actuator off before anything else
     clock = clock or MonotonicClock()
-    hal.zero(cfg["zero_samples"], getattr(time, "sleep_ms", lambda ms: None))
+    sleep_ms = getattr(time, "sleep_ms", lambda ms: None)
+    board_config.boot_vent(hal, cfg, sleep_ms)  # to atmosphere, so that zero means zero
+    hal.zero(cfg["zero_samples"], sleep_ms)
     cal = calibration.load(calibration_path)
     core = Core(hal, clock, cal, board_config.actuator_map(cfg), cfg["link_timeout_ms"])
     feed = None

@@ -45,14 +45,16 @@ finally:
     micropython.heap_unlock()
 print('TICKS', fw.core.tick_count, 'FEEDS', machine.WDT.FEEDS[0], 'STOPPED', fw.stopped)
 print('PINS', ''.join(str(machine.PINS[p].level) for p in %(pins)r))
+print('WRITES', ' '.join(str(machine.PINS[p].writes) for p in %(valves)r))
 print('OUT', binascii.hexlify(stream.out[:stream.n_out]).decode())
 """
 
 
 def run_board(script, max_ticks):
     cfg = json.loads(BOARD.read_text())
+    cfg["boot_vent_s"] = 0.05           # the real 2 s would only slow the test down
     data, starts = script.build(max_ticks + 1)
-    files = {"board.json": BOARD, "machine.py": mpy.TESTS / "mpfakes" / "machine.py",
+    files = {"board.json": json.dumps(cfg), "machine.py": mpy.TESTS / "mpfakes" / "machine.py",
              "fake_host.py": mpy.TESTS / "mpfakes" / "fake_host.py"}
     for f in mpy.DEVICE.glob("*.py"):
         if f.name != "__init__.py":
@@ -108,6 +110,10 @@ def test_firmware_main_loop_in_micropython():
 
 def test_boot_vents_and_idles_without_a_host():
     res, frames, dec, _ = run_board(Script(), 120)
+    writes = [int(w) for w in res["WRITES"].split()]
+    # boot opened every depressurize valve (to atmosphere) and closed it again
+    assert all(writes[2 * ch + 1] >= 2 for ch in range(8))
+    assert all(writes[2 * ch] == 0 for ch in range(8))
     tel = [f for f in frames if f["type"] == "telemetry"]
     assert len(tel) == 12
     assert all(t["valves"] == [0] * 16 and t["pumps"] == [0] * 6 for t in tel)
