@@ -67,12 +67,13 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json):
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, writable=True),
               help="Write desired vs measured pressure, mode shaded, as a PNG.")
 @click.option("--json", "as_json", is_flag=True)
-def step_response_cmd(channel, seed, plot_path, as_json):
+@click.pass_obj
+def step_response_cmd(obj, channel, seed, plot_path, as_json):
     """The paper's pressure step-response test on one channel of the twin."""
     if channel % 2 == 0:
         raise click.BadParameter("channel %d is a bending channel; use 1, 3, 5 or 7" % channel,
                                  param_hint="--channel")
-    report, data = experiments.step_response(channel, seed)
+    report, data = experiments.step_response(channel, seed, cal=obj.cal)
     if plot_path:
         from . import plots
         plots.step_response(plot_path, report, data)
@@ -101,7 +102,8 @@ def step_response_cmd(channel, seed, plot_path, as_json):
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, writable=True),
               help="PNG of the path, the corridor and the tracked centre.")
 @click.option("--json", "as_json", is_flag=True)
-def run_cmd(scenario, path_file, tracker, start_heading_deg, corridor_m, seed, log_path,
+@click.pass_obj
+def run_cmd(obj, scenario, path_file, tracker, start_heading_deg, corridor_m, seed, log_path,
             plot_path, as_json):
     """Track SCENARIO (the paper's line, arc or varheight) or --path FILE on the twin."""
     import math
@@ -126,7 +128,7 @@ def run_cmd(scenario, path_file, tracker, start_heading_deg, corridor_m, seed, l
         with click.progressbar(length=int(length * 1000), label="tracking (mm of path)",
                                file=sys.stderr) as bar:
             report = closed_loop.run(scenario, path, tracker, seed, start_heading_deg,
-                                     corridor_m, log=log,
+                                     corridor_m, log=log, cal=obj.cal,
                                      progress=lambda ds: bar.update(int(ds * 1000)))
     except KeyboardInterrupt:
         if log:
@@ -169,7 +171,8 @@ def run_cmd(scenario, path_file, tracker, start_heading_deg, corridor_m, seed, l
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="sorx-reproduce",
               show_default=True, help="Where the figures (PNG) and report.json go.")
 @click.option("--json", "as_json", is_flag=True, help="Print the full report as JSON.")
-def reproduce(trials, n_jobs, out_dir, as_json):
+@click.pass_obj
+def reproduce(obj, trials, n_jobs, out_dir, as_json):
     """Every experiment of the paper on the twin, both trackers, as Table IV.
 
     Runs the step response, the position-control tests and the three tracking
@@ -179,10 +182,12 @@ def reproduce(trials, n_jobs, out_dir, as_json):
     """
     import os
     from . import reproduce as rep
+    obj.cal  # a bad --calibration is refused here, before any worker starts
     todo = len(rep.jobs(trials))
     with click.progressbar(length=todo, label="%d runs on %d process(es)" % (todo, n_jobs),
                            file=sys.stderr) as bar:
-        results = rep.run_all(trials, n_jobs, progress=bar.update)
+        results = rep.run_all(trials, n_jobs, progress=bar.update,
+                              calibration_path=obj.calibration_path)
     summary = rep.summarize(results)
     figs = rep.figures(results, out_dir)
     report = {"paper": rep.PAPER, "trials": trials, "jobs": n_jobs,

@@ -20,32 +20,34 @@ TRACKING = (("line", 0.0), ("line", 15.0), ("line", -15.0), ("arc", 0.0), ("varh
 DEFAULT_TRACKERS = ("corridor", "horizon")
 
 
-def jobs(trials, trackers=DEFAULT_TRACKERS):
+def jobs(trials, trackers=DEFAULT_TRACKERS, calibration_path=None):
     out = []
     for seed in range(trials):
-        out.append(("step_response", None, None, seed))
-        out.append(("position", None, None, seed))
+        out.append(("step_response", None, None, seed, calibration_path))
+        out.append(("position", None, None, seed, calibration_path))
         for sc, h in TRACKING:
             for tr in trackers:
-                out.append((sc, h, tr, seed))
+                out.append((sc, h, tr, seed, calibration_path))
     return out
 
 
 def run_job(job):
-    kind, heading, tracker, seed = job
+    kind, heading, tracker, seed, calibration_path = job
+    from sorx import calibration
+    cal = calibration.load(calibration_path)
     if kind == "step_response":
-        r, d = experiments.step_response(seed=seed)
+        r, d = experiments.step_response(seed=seed, cal=cal)
         err = [m - w for m, w in zip(d["measured"], d["desired"])]
         return {"kind": kind, "seed": seed, "report": r, "samples": err[::5],
                 "plot": {k: v[::5] for k, v in d.items()} if seed == 0 else None}
     if kind == "position":
-        r, d = experiments.position_control(seed=seed)
+        r, d = experiments.position_control(seed=seed, cal=cal)
         th, wh, gh = d["height"]
         tr_, wr, ex, gr = d["roll"]
         return {"kind": kind, "seed": seed, "report": r,
                 "samples": {"height": [g - w for g, w in zip(gh, wh)][::5],
                             "roll": [g - e for g, e in zip(gr, ex)][::5]}}
-    r = closed_loop.run(kind, tracker=tracker, seed=seed, start_heading_deg=heading)
+    r = closed_loop.run(kind, tracker=tracker, seed=seed, start_heading_deg=heading, cal=cal)
     trace = r.pop("_trace")
     peaks = r.pop("_peaks", None)
     return {"kind": "tracking", "seed": seed, "report": r,
@@ -53,8 +55,9 @@ def run_job(job):
             "peaks": peaks, "trace": trace if seed == 0 else None}
 
 
-def run_all(trials, n_jobs=1, trackers=DEFAULT_TRACKERS, progress=None):
-    todo = jobs(trials, trackers)
+def run_all(trials, n_jobs=1, trackers=DEFAULT_TRACKERS, progress=None,
+            calibration_path=None):
+    todo = jobs(trials, trackers, calibration_path)
     results = []
     if n_jobs <= 1:
         for j in todo:

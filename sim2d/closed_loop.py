@@ -27,11 +27,12 @@ def resolve(scenario=None, path=None):
 
 def run(scenario=None, path=None, tracker="corridor", seed=0, start_heading_deg=0.0,
         corridor_m=0.05, log=None, max_time_s=None, params=None, progress=None,
-        tracker_options=None):
+        tracker_options=None, cal=None):
     """Track a path on the twin. `log(row)` gets one dict per decision (LOG_FIELDS)."""
     path = resolve(scenario, path)
     trk = trackers.make(tracker, path, corridor_m=corridor_m, **(tracker_options or {}))
-    tw = Twin(seed=seed, params=params, start=scenarios.start_pose(path, start_heading_deg))
+    tw = Twin(seed=seed, cal=cal, params=params,
+              start=scenarios.start_pose(path, start_heading_deg))
     if max_time_s is None:   # slow turning the whole way, and then some
         max_time_s = 60.0 + 3.0 * path.length / 0.0095
     every = max(1, int(round(trk.decision_period_s * 1e6 / tw.tick_us)))

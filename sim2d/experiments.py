@@ -66,16 +66,16 @@ def _snapshot(tw):
             "stance": dict(tw.legs.stance)}
 
 
-def step_response(channel=7, seed=0, steps_kpa=STEPS_KPA, step_s=STEP_S, progress=None):
+def step_response(channel=7, seed=0, steps_kpa=STEPS_KPA, step_s=STEP_S, progress=None,
+                  cal=None):
     """The paper's step-response test on one extension channel, under Algorithm 1.
 
     Each step's mode is pressurize when it is above the previous one, else
     depressurize (the paper's grey/white boxes). Errors are measured - desired, over
     every tick (as the paper's Table IV) and over each step's second half (steady).
     """
-    tw = Twin(seed=seed)
-    cal = tw.cal.channel(channel)
-    if cal.part != 0:
+    tw = Twin(seed=seed, cal=cal)
+    if tw.cal.channel(channel).part != 0:
         raise ValueError("channel %d is a bending channel; the test is on an extension part"
                          % channel)
     t, desired, measured, modes = [], [], [], []
@@ -117,7 +117,7 @@ def _stats(xs):
             "max_abs": round(max(abs(x) for x in xs), 4)}
 
 
-def position_control(seed=0, hold_s=2.0, repeats=5, progress=None):
+def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None):
     """The paper's position-control tests: tripod A's extension channels get the
     feedforward pressures for alternating targets every `hold_s` seconds, and the
     twin's measured body height (and roll) is compared with the target.
@@ -130,7 +130,7 @@ def position_control(seed=0, hold_s=2.0, repeats=5, progress=None):
     from sorx import pose as _pose
 
     def run(targets, key):
-        tw = Twin(seed=seed)
+        tw = Twin(seed=seed, cal=cal)
         t, want, got = [], [], []
         for target in targets:
             h, roll = target
