@@ -77,6 +77,17 @@ def _track(ax, xy, label, colour):
             ax.plot([p[1] for p in pts], [p[2] for p in pts], ".", ms=2.5, color=c)
 
 
+def _xy_axes(ax, fontsize):
+    """Metres on equal axes, and legend entries for the turn commands."""
+    for gait, c in TURN_COLOURS.items():
+        ax.plot([], [], ".", color=c, label="%s turn commanded" % gait)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=fontsize)
+
+
 def tracking(path_png, scenario, runs, trackers):
     from sorx import scenarios
     path = scenarios.SCENARIOS[scenario]()
@@ -89,14 +100,8 @@ def tracking(path_png, scenario, runs, trackers):
             rep = r["report"]
             _track(ax, r["trace"]["xy"], "start %+.0f deg: |e| %.3f m" % (
                 rep["start_heading_deg"], rep["cross_track_m"]["mean_abs"]), styles[k % 4])
-        for gait, c in TURN_COLOURS.items():
-            ax.plot([], [], ".", color=c, label="%s turn commanded" % gait)
         ax.set_title("%s tracker, %s" % (tr, scenario))
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize=7)
+        _xy_axes(ax, fontsize=7)
     _save(fig, path_png)
 
 
@@ -141,15 +146,9 @@ def run(path_png, path, report, trace):
     fig, ax = plt.subplots(figsize=(6, 6))
     _path_and_corridor(ax, path, report["corridor_m"])
     _track(ax, trace["xy"], "centre (%s)" % report["tracker"], "tab:red")
-    for gait, c in TURN_COLOURS.items():
-        ax.plot([], [], ".", color=c, label="%s turn commanded" % gait)
     c = report["cross_track_m"]
     ax.set_title("%s, %s: |e| %.3f +/- %.3f m, %d switches" % (
         report["scenario"], report["tracker"], c["mean_abs"] or 0, c["std"] or 0,
         report["gait_switches"]), fontsize=9)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
+    _xy_axes(ax, fontsize=8)
     _save(fig, path_png)

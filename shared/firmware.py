@@ -41,7 +41,6 @@ class Firmware:
         self.overruns = 0
         self.nacks = 0
         self.link_losses = 0
-        self.errors = 0
         self.stopped = 0
         self._was_lost = 0
         self.deadline_us = clock.ticks_us()
@@ -102,8 +101,7 @@ class Firmware:
                 try:
                     self._handle()
                 except Exception:  # noqa: BLE001 - a command must never stop the loop
-                    self.errors += 1
-                    self._reply(INTERNAL)
+                    self._reply(INTERNAL)      # counted with the other nacks
 
     # ---- the tick ----------------------------------------------------------------
     def step(self):

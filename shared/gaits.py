@@ -97,8 +97,6 @@ class GaitScheduler:
         self.gait = IDLE
         self.next_gait = IDLE
         self.pending = 0
-        self.height_mm = cal.gait_height_mm
-        self.roll_rad = 0.0
         self.half_start_us = 0
         self.half = 0
         self.segment = -1
@@ -110,8 +108,6 @@ class GaitScheduler:
                     self.next_desired_pa)
         self.next_gait = gait
         self.pending = 1
-        self.height_mm = height_mm
-        self.roll_rad = roll_rad
 
     def start(self, now_us):
         """Begin the prepared table now (from idle): tripod A's half first."""

@@ -119,7 +119,3 @@ class PressureModel:
         if lo == self.p_min_kpa and hi == self.p_max_kpa:
             return self
         return PressureModel(self.name, self.coeffs, self.unit, lo, hi)
-
-    def to_dict(self):
-        return {"coeffs": list(self.coeffs), "unit": self.unit,
-                "range_kpa": [self.p_min_kpa, self.p_max_kpa]}

@@ -171,7 +171,3 @@ def feedforward(cal, height_mm, roll_rad=0.0, tripod="A", roll_model=PUBLISHED,
     return {"tripod": tripod, "height_mm": height_mm, "roll_rad": roll_rad,
             "roll_model": roll_model, "leg_lengths_mm": all_lengths, "channels": channels}
 
-
-def bending_angle_rad(cal, p_kpa):
-    return cal.models["theta"](p_kpa)
-

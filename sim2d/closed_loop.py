@@ -37,7 +37,7 @@ def run(scenario=None, path=None, tracker="corridor", seed=0, start_heading_deg=
         max_time_s = 60.0 + 3.0 * path.length / 0.0095
     every = max(1, int(round(trk.decision_period_s * 1e6 / tw.tick_us)))
     t0 = time.perf_counter()
-    rec = {"e": [], "switches": 0, "z": [], "commands": [], "xy": []}
+    rec = {"e": [], "switches": 0, "z": [], "xy": []}
     state = {"gait": None, "height": None, "reason": "max_time", "last_progress": 0.0}
 
     def each(twin, frames):
@@ -77,7 +77,6 @@ def _apply(tw, d, state, rec):
         r = tw.core.set_gait(trackers.GAIT_OF[d.gait], height)
         if r != 0:
             raise RuntimeError("the core refused %s at %s mm (reason %d)" % (d.gait, height, r))
-        rec["commands"].append((d.t_s, d.gait, height))
         state["gait"], state["height"] = d.gait, height
 
 
@@ -159,8 +158,3 @@ def _report(path, trk, tw, rec, state, finished, wall, seed, start_heading_deg, 
         report["_peaks"] = peaks
     report["_trace"] = {"e": rec["e"], "xy": rec["xy"], "z": rec["z"][::10]}
     return report
-
-
-def public(report):
-    """The report without the traces kept for plots."""
-    return {k: v for k, v in report.items() if not k.startswith("_")}

@@ -17,7 +17,6 @@ class SimHAL:
         self._lo, self._hi = lo, hi
         self._lsb = (hi - lo) / (1 << params["adc_bits"])
         self.override_pa = {}   # channel index -> reading forced by a test (sensor faults)
-        self.writes = 0
 
     def read_pressures_pa(self, out):
         p = self.plant.pressure_kpa
@@ -42,4 +41,3 @@ class SimHAL:
 
     def write_actuators(self, valves, pumps):
         self.plant.command(valves, pumps)
-        self.writes += 1

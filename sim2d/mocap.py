@@ -26,8 +26,6 @@ class Mocap:
         self._k = 0
         self._next_s = 0.0
         self._pending = []     # frames captured, not yet delivered
-        self.latest = None     # the newest delivered frame
-        self.delivered = 0
         self.dropped = 0
 
     def sample(self, t_s, true_pose):
@@ -48,6 +46,4 @@ class Mocap:
         while self._pending and self._pending[0].t_s + self.latency_s <= t_s + 1e-9:
             f = self._pending.pop(0)
             out.append(f)
-            self.latest = f
-            self.delivered += 1
         return out

@@ -4,7 +4,6 @@ move the legs, the legs move a pymunk body, and a simulated mocap reports its po
 Time is integer microseconds on a ManualClock; one `step()` is one board tick. The
 same seed gives the same run, bit for bit.
 """
-import math
 
 from sorx import calibration as _calibration
 from sorx import pose as _pose
@@ -42,7 +41,6 @@ class Twin:
                  command_timeout_ms=500, keepalive=True, firmware=False):
         self.cal = cal if cal is not None else _calibration.load()
         self.params = _params.make(params)
-        self.seed = seed
         p = self.params
         self.tick_us = int(round(1e6 / p["tick_hz"]))
         self.physics_every = max(1, int(round(p["tick_hz"] / p["physics_hz"])))
@@ -115,9 +113,3 @@ class Twin:
         x, y, yaw = self.body.pose()
         h, roll = self.height_roll()
         return x, y, h / 1000.0, yaw, roll
-
-    def pressures_kpa(self):
-        return list(self.plant.pressure_kpa)
-
-    def heading_deg(self):
-        return math.degrees(self.body.pose()[2])
