@@ -1,14 +1,22 @@
 """ADS1115 16-bit I2C ADC, round robin over its four inputs without blocking.
 
-Each call to `poll()` reads the conversion that the previous call started and starts
-the next input, so one call per tick costs two short I2C transfers and never waits
-for a conversion (1.2 ms at 860 SPS). With four inputs each is fresh every 4 ticks.
+Each call to `poll()` reads the conversion that the previous call started and then
+starts the next input, so one call per tick costs two short I2C transfers and never
+waits for a conversion (1.2 ms at 860 SPS). With four inputs each is fresh every 4
+ticks.
+
+A reading is only ever filed under the input whose conversion was started: the mux
+advances only once a conversion has started, a failed read marks that input
+invalid, a failed config write marks the input it was for invalid (and is retried on
+the next poll), and an input not read for `_STALE` polls is invalid too, so a chip
+that drops off the bus invalidates all four of its inputs within two rounds.
 Buffers are preallocated; nothing allocates after construction.
 """
 from micropython import const
 
 _REG_CONV = const(0)
 _REG_CFG = const(1)
+_STALE = const(8)
 _PGA = {6.144: 0, 4.096: 1, 2.048: 2, 1.024: 3, 0.512: 4, 0.256: 5}
 
 
@@ -20,27 +28,52 @@ class ADS1115:
         self.addr = addr
         self.value = [0, 0, 0, 0]     # last counts of each input (single-ended: 0..32767)
         self.ok = [False] * 4
+        self._age = bytearray(4)      # polls since each input was last read
+        for k in range(4):
+            self._age[k] = _STALE
         self._buf = bytearray(2)
         self._cfg = []
         for mux in range(4):
             # OS=1 start, MUX=1xx single-ended AINx, PGA, MODE=single; 860 SPS, comparator off
             hi = 0x80 | ((4 + mux) << 4) | (_PGA[full_scale_v] << 1) | 0x01
             self._cfg.append(bytearray((hi, 0xE3)))
-        self._mux = 0
-        self._start()
+        self._mux = 0                 # the input whose conversion is running ...
+        self._started = False         # ... if one is
+        self._next = 0                # the input to start next
+        self._start_next()
 
-    def _start(self):
-        self.i2c.writeto_mem(self.addr, _REG_CFG, self._cfg[self._mux])
+    def _start_next(self):
+        """Start a conversion of the next input; only then is it the input converting.
+        A failed config write marks that input invalid and moves on to the next."""
+        k = self._next
+        self._next = (k + 1) & 3
+        try:
+            self.i2c.writeto_mem(self.addr, _REG_CFG, self._cfg[k])
+        except OSError:
+            self.ok[k] = False
+            self._started = False
+            return
+        self._mux = k
+        self._started = True
 
     def poll(self):
-        """Collect the running conversion, start the next input."""
-        m = self._mux
-        try:
-            self.i2c.readfrom_mem_into(self.addr, _REG_CONV, self._buf)
-            v = (self._buf[0] << 8) | self._buf[1]
-            self.value[m] = v - 0x10000 if v & 0x8000 else v
-            self.ok[m] = True
-            self._mux = (m + 1) & 3
-            self._start()
-        except OSError:
-            self.ok[m] = False
+        """Collect the running conversion (if one was started), start the next input."""
+        age = self._age
+        ok = self.ok
+        for k in range(4):
+            if age[k] < _STALE:
+                age[k] += 1
+            else:
+                ok[k] = False
+        if self._started:
+            self._started = False
+            m = self._mux
+            try:
+                self.i2c.readfrom_mem_into(self.addr, _REG_CONV, self._buf)
+                v = (self._buf[0] << 8) | self._buf[1]
+                self.value[m] = v - 0x10000 if v & 0x8000 else v
+                ok[m] = True
+                age[m] = 0
+            except OSError:
+                ok[m] = False
+        self._start_next()

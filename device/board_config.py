@@ -69,8 +69,9 @@ class CountsToPa:
         self.hi = int(rails_v[1] / full_scale_v * full_counts)
         self.invalid = invalid_pa
         self.zero = [0] * 8
+        self.zeroed = bytearray(b"\x01" * 8)   # cleared for a sensor that could not be zeroed
 
     def pa(self, i, counts):
-        if counts <= self.lo or counts >= self.hi:
+        if counts <= self.lo or counts >= self.hi or not self.zeroed[i]:
             return self.invalid
         return ((counts - self.zero[i]) * self.num) >> self.shift

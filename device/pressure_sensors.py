@@ -41,15 +41,25 @@ class PressureSensors:
             c.poll()
 
     def zero(self, samples, sleep_ms):
-        """Atmospheric offset of each sensor, measured at boot while vented."""
+        """Atmospheric offset of each sensor, measured at boot while vented, from its
+        valid samples only. A sensor that gave none stays invalid until the next boot
+        (a zero it never measured would make its readings wrong, not missing)."""
         acc = [0] * 8
-        for _ in range(samples):
+        n = [0] * 8
+        for _ in range(samples + 4):          # + one round, so every input has been read
             self._poll()
             sleep_ms(5)
             for i in range(8):
-                acc[i] += self._counts(i)
+                c = self._counts(i)
+                if c >= 0 and c > self.conv.lo and c < self.conv.hi:
+                    acc[i] += c
+                    n[i] += 1
         for i in range(8):
-            self.conv.zero[i] = acc[i] // samples
+            if n[i]:
+                self.conv.zero[i] = acc[i] // n[i]
+                self.conv.zeroed[i] = 1
+            else:
+                self.conv.zeroed[i] = 0
 
     def read_pressures_pa(self, out):
         self._poll()

@@ -16,6 +16,44 @@ class CalibrationError(ValueError):
     pass
 
 
+# Every key a calibration may hold ("doc" is allowed in every object): a misspelt key
+# is refused by name instead of silently leaving the default in force.
+_CHANNEL_KEYS = ("eps_kpa", "range_kpa", "limit_kpa")
+_MODEL_KEYS = ("coeffs", "unit", "range_kpa", "r2", "rmse", "n", "fitted_from")
+_SCHEMA = {
+    "version": None, "source": None, "doc": None, "plausible_kpa": None,
+    "geometry": ("body_length_mm", "body_width_mm", "l0_mm"),
+    "models": {"one_w": _MODEL_KEYS, "two_w": _MODEL_KEYS, "theta": _MODEL_KEYS},
+    "parts": {"extension": _CHANNEL_KEYS, "bending": _CHANNEL_KEYS},
+    "channels": dict((str(c), _CHANNEL_KEYS) for c in range(1, 9)),
+    "gait": ("phase_s", "height_mm", "bend_kpa", "rest_kpa"),
+    "vent": ("timeout_s", "band_kpa"),
+    "sensor_check": ("follow_kpa", "follow_s"),
+}
+
+
+def check_keys(data, schema=_SCHEMA, where=""):
+    """Refuse any key the schema does not name, with its dotted path."""
+    if not isinstance(data, dict):
+        raise CalibrationError("%s must be a JSON object" % (where or "calibration"))
+    for k in data:
+        path = where + "." + k if where else k
+        if k == "doc":
+            continue
+        if isinstance(schema, dict):
+            if k not in schema:
+                raise CalibrationError("unknown key %s (known here: %s)"
+                                       % (path, ", ".join(sorted(schema))))
+            sub = schema[k]
+        else:
+            if k not in schema:
+                raise CalibrationError("unknown key %s (known here: %s)"
+                                       % (path, ", ".join(schema)))
+            sub = None
+        if sub is not None:
+            check_keys(data[k], sub, path)
+
+
 def _default_path():
     try:
         here = __file__
@@ -73,8 +111,7 @@ class ChannelCal:
 
 class Calibration:
     def __init__(self, data):
-        if not isinstance(data, dict):
-            raise CalibrationError("calibration must be a JSON object")
+        check_keys(data)
         self.data = data
         g = data.get("geometry", {})
         self.body_length_mm = _num(g, "body_length_mm", "geometry")
@@ -116,6 +153,14 @@ class Calibration:
             if lim < rng[1]:
                 raise CalibrationError("%s.limit_kpa must be at least the range maximum" % where)
             self.channels.append(ChannelCal(ch, part, eps, rng, lim))
+        # each extension channel's fits cut to its commandable range, made once here so
+        # that a set-gait command builds no model
+        self._limited = {}
+        for c in self.channels:
+            if c.part != BENDING:
+                for name in ("one_w", "two_w"):
+                    self._limited[(name, c.ch)] = self.models[name].within(c.min_kpa,
+                                                                           c.max_kpa)
         gait = data.get("gait", {})
         self.phase_s = _num(gait, "phase_s", "gait")
         if not 0.1 <= self.phase_s <= 300:
@@ -124,6 +169,20 @@ class Calibration:
         self.bend_kpa = _num(gait, "bend_kpa", "gait")
         self.rest_kpa = _num(gait, "rest_kpa", "gait")
         self.plausible_kpa = _range(data, "plausible_kpa", "calibration")
+        vent = data.get("vent", {})
+        self.vent_timeout_s = _num(vent, "timeout_s", "vent")
+        self.vent_band_kpa = _num(vent, "band_kpa", "vent")
+        if not 0.1 <= self.vent_timeout_s <= 30:
+            raise CalibrationError("vent.timeout_s must be in [0.1, 30] s")
+        if not 0 < self.vent_band_kpa <= 10:
+            raise CalibrationError("vent.band_kpa must be in (0, 10] kPa")
+        check = data.get("sensor_check", {})
+        self.follow_kpa = _num(check, "follow_kpa", "sensor_check")
+        self.follow_s = _num(check, "follow_s", "sensor_check")
+        if not 0 < self.follow_kpa <= 20:
+            raise CalibrationError("sensor_check.follow_kpa must be in (0, 20] kPa")
+        if not 0.05 <= self.follow_s <= 30:
+            raise CalibrationError("sensor_check.follow_s must be in [0.05, 30] s")
         for c in self.channels:
             checks = [("gait.rest_kpa", self.rest_kpa)]
             if c.part == BENDING:
@@ -132,6 +191,14 @@ class Calibration:
                 if not c.min_kpa <= v <= c.max_kpa:
                     raise CalibrationError("%s = %g kPa is outside channel %d's range [%g, %g]"
                                            % (name, v, c.ch, c.min_kpa, c.max_kpa))
+
+    def limited_model(self, name, ch):
+        """Model `name` (one_w, two_w) on extension channel ch's commandable range."""
+        try:
+            return self._limited[(name, ch)]
+        except KeyError:
+            raise ValueError("no %s fit on channel %r (extension channels: 1, 3, 5, 7)"
+                             % (name, ch))
 
     def channel(self, ch):
         if not 1 <= ch <= N_CHANNELS:
@@ -151,6 +218,10 @@ def load(path=None, overrides=None):
             raise CalibrationError("%s is not valid JSON: %s" % (path, e))
         if not isinstance(over, dict):
             raise CalibrationError("%s must hold a JSON object" % path)
+        try:
+            check_keys(over)
+        except CalibrationError as e:
+            raise CalibrationError("%s: %s" % (path, e))
         data = _merge(data, over)
     if overrides:
         data = _merge(data, overrides)

@@ -6,11 +6,16 @@
   channel, Pa) -- INVALID_PA for a reading it could not make;
 * ``write_actuators(valves, pumps)``: apply two bytearrays of 0/1;
 
-and a clock has ``ticks_us()``. ``tick()`` allocates nothing. Commands (set_channel,
-set_gait, vent, clear_fault, heartbeat) return a reason code from ``sorx.safety`` and
-change nothing unless it is OK. With ``command_timeout_ms`` > 0, no valid command for
-that long vents every channel and then closes everything; only an explicit command
-(not a heartbeat) resumes.
+and a clock has ``ticks_us()``; a HAL may also have ``all_off()``, which drives every
+actuator off whatever it believes they are (the safe state after a fault).
+``tick()`` allocates nothing. Commands (set_channel, set_gait, vent, clear_fault,
+heartbeat) return a reason code from ``sorx.safety`` and change nothing unless it is
+OK. With ``command_timeout_ms`` > 0, no valid command for that long vents every
+channel and then closes everything; only an explicit command (not a heartbeat)
+resumes. A vent that runs out of time (``vent.timeout_s``), or an open path whose
+reading does not move ``sensor_check.follow_kpa`` toward its target every
+``sensor_check.follow_s``, latches a sensor fault and closes the channel: its reading
+is not following the chamber, so no pump may run on it.
 """
 from . import calibration as _calibration
 from ._compat import const, int_array
@@ -28,6 +33,12 @@ S_VENT = const(3)     # venting to atmosphere, then S_IDLE
 STATE_NAMES = ("idle", "manual", "gait", "vent")
 _MASK = const((1 << 30) - 1)
 
+# where a tick is, for the firmware's report of an exception
+STAGE_IDLE = const(0)
+STAGE_READ = const(1)
+STAGE_CONTROL = const(2)
+STAGE_WRITE = const(3)
+
 
 class Core:
     def __init__(self, hal, clock, cal=None, actuator_map=None, command_timeout_ms=500):
@@ -36,7 +47,11 @@ class Core:
         self.clock = clock
         chans = self.cal.channels
         self.ctrl = PressureController([c.eps_pa for c in chans],
-                                       [c.limit_pa for c in chans], actuator_map)
+                                       [c.limit_pa for c in chans], actuator_map,
+                                       int(round(self.cal.vent_band_kpa * 1000)),
+                                       int(round(self.cal.vent_timeout_s * 1e6)),
+                                       follow_pa=int(round(self.cal.follow_kpa * 1000)),
+                                       follow_us=int(round(self.cal.follow_s * 1e6)))
         self.n = self.ctrl.n
         self.safety = Safety(self.cal, self.ctrl)
         self.gaits = GaitScheduler(self.cal)
@@ -48,6 +63,8 @@ class Core:
         self.last_command_us = clock.ticks_us()
         self.timed_out = 0
         self.tick_count = 0
+        self.stage = STAGE_IDLE
+        self._hal_off = getattr(hal, "all_off", None)
         self.ctrl.all_off()
         hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
 
@@ -55,8 +72,10 @@ class Core:
     def tick(self):
         now = self.clock.ticks_us()
         p = self.pressure_pa
+        self.stage = STAGE_READ
         self.hal.read_pressures_pa(p)
-        self.safety.check_readings(p)
+        self.stage = STAGE_CONTROL
+        self.safety.check_readings(p, now)
         if (self.timeout_us and not self.timed_out
                 and ticks_diff(now, self.last_command_us) > self.timeout_us):
             self.timed_out = 1
@@ -72,10 +91,41 @@ class Core:
                     done = 0
             if done:
                 self.state = S_IDLE
-        self.ctrl.update(p)
-        self.hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
-        self.tick_count = (self.tick_count + 1) & _MASK
+        ctrl = self.ctrl
+        ctrl.update(p, now)
+        failed = ctrl.failed
+        for i in range(self.n):
+            if failed[i]:
+                failed[i] = 0
+                self.safety.fault[i] = FAULT_SENSOR
+        self.stage = STAGE_WRITE
+        self.hal.write_actuators(ctrl.valves, ctrl.pumps)
+        self.stage = STAGE_IDLE
+        t = self.tick_count                    # 30 bits, wrapped before it leaves a small int
+        self.tick_count = t + 1 if t < _MASK else 0
 
+    def safe_off(self):
+        """Every actuator off and nothing driving them (after a fault in the loop):
+        the HAL's own all_off() if it has one, else a write of closed buffers. May
+        raise if the HAL cannot write; the caller decides what that means."""
+        self.gaits.stop()
+        self.ctrl.all_off()
+        self.state = S_IDLE
+        self.stage = STAGE_WRITE
+        if self._hal_off is not None:
+            self._hal_off()
+        else:
+            self.hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
+        self.stage = STAGE_IDLE
+
+    def hold_off(self):
+        """A tick of the safe state: read the sensors (for telemetry), keep every
+        actuator off."""
+        self.stage = STAGE_READ
+        self.hal.read_pressures_pa(self.pressure_pa)
+        self.safe_off()
+        t = self.tick_count
+        self.tick_count = t + 1 if t < _MASK else 0
     # ---- commands -------------------------------------------------------------
     def _accepted(self):
         self.last_command_us = self.clock.ticks_us()
@@ -135,11 +185,12 @@ class Core:
         self.gaits.stop()
         p = self.pressure_pa
         fault = self.safety.fault
+        now = self.clock.ticks_us()
         for i in range(self.n):
             if fault[i] == FAULT_SENSOR:
-                self.ctrl.off(i)
+                self.ctrl.off(i)          # blind: no pump runs on a reading it cannot trust
             else:
-                self.ctrl.vent(i, p[i])
+                self.ctrl.vent(i, p[i], now)
         self.state = S_VENT
 
     def clear_fault(self, ch):

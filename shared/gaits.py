@@ -10,9 +10,9 @@ preallocated buffers; the tick only indexes them. A new table waits for the next
 half-phase boundary.
 """
 from ._compat import const, int_array
-from .pose import feedforward
+from .pose import stance_pressures_kpa
 from .pressure_control import DEPRESSURIZE, PRESSURIZE
-from .robot import BENDING, CHANNELS, EXTENSION, N_CHANNELS, TRIPODS
+from .robot import CHANNELS, EXTENSION, N_CHANNELS
 from .safety import FAULT_NONE
 from .ticks import ticks_add, ticks_diff
 
@@ -49,40 +49,43 @@ def gait_id(name):
 def build_table(cal, gait, height_mm, roll_rad, modes, desired_pa):
     """Fill `modes` (bytearray) and `desired_pa` (int array), 4 segments x 8 channels.
 
-    Raises UnreachableError (from the models) or ValueError for an unknown gait; the
-    buffers are only written once everything is computed.
+    Raises UnreachableError (from the models) or ValueError for an unknown gait
+    before writing anything. Lean on purpose (a board runs it between two ticks):
+    four inverses in closed form, no containers.
     """
     if gait not in TABLE_GAITS:
         raise ValueError("gait %r has no table" % (gait,))
-    ff = {t: feedforward(cal, height_mm, roll_rad, t) for t in ("A", "B")}
+    (ra, pra), (la, pla) = stance_pressures_kpa(cal, height_mm, roll_rad, "A")
+    (rb, prb), (lb, plb) = stance_pressures_kpa(cal, height_mm, roll_rad, "B")
     rest = int(round(cal.rest_kpa * 1000))
     bend = int(round(cal.bend_kpa * 1000))
-    m_out = bytearray(_TABLE)
-    d_out = [0] * _TABLE
     bending = _BENDING_BY_GAIT[gait]
     for seg in range(N_SEGMENTS):
         half = seg // 2
-        tripod = "AB"[half]
-        legs = TRIPODS[tripod]
         for ch in range(1, N_CHANNELS + 1):
-            part, fed = CHANNELS[ch]
+            part = CHANNELS[ch][0]
             k = seg * N_CHANNELS + ch - 1
-            mode, value = DEPRESSURIZE, rest
-            if gait == STAND:
-                if part == EXTENSION:
-                    t = "A" if fed[0] in TRIPODS["A"] else "B"
-                    mode, value = AUTO, int(round(ff[t]["channels"][ch][1] * 1000))
-            elif part == EXTENSION and fed[0] in legs:
-                # it starts from rest, so it pressurizes unless asked to go lower
-                value = int(round(ff[tripod]["channels"][ch][1] * 1000))
-                mode = PRESSURIZE if value > rest else DEPRESSURIZE
-            elif part == BENDING and seg % 2 == 1 and ch in bending[half]:
+            mode = DEPRESSURIZE
+            value = rest
+            if part == EXTENSION:
+                # this channel's setpoint when its tripod stands (0: it is not a stance
+                # channel of that tripod)
+                if ch == ra or ch == la:
+                    stand_a = 1
+                    kpa = pra if ch == ra else pla
+                else:
+                    stand_a = 0
+                    kpa = prb if ch == rb else plb
+                if gait == STAND:
+                    mode, value = AUTO, int(round(kpa * 1000))
+                elif stand_a == (half == 0):
+                    # it starts from rest, so it pressurizes unless asked to go lower
+                    value = int(round(kpa * 1000))
+                    mode = PRESSURIZE if value > rest else DEPRESSURIZE
+            elif gait != STAND and seg % 2 == 1 and ch in bending[half]:
                 mode, value = PRESSURIZE, bend
-            m_out[k] = mode
-            d_out[k] = value
-    for k in range(_TABLE):
-        modes[k] = m_out[k]
-        desired_pa[k] = d_out[k]
+            modes[k] = mode
+            desired_pa[k] = value
 
 
 class GaitScheduler:
@@ -141,7 +144,7 @@ class GaitScheduler:
                 elapsed = 0
             self.half ^= 1
             if self.half == 0:
-                self.cycles += 1
+                self.cycles = (self.cycles + 1) & 0xFFFFFFF
             if self.pending:
                 self._swap()
                 self.segment = -1

@@ -27,9 +27,14 @@ T_BAD_CRC = 49
 T_NACKS = 51
 T_LINK_LOSSES = 53
 T_CYCLES = 55
+T_LOOP_FAULT = 57        # where the loop raised (firmware.LOOP_FAULT_NAMES), 0: none
+T_LOOP_ERRORS = 58
+T_ECHOES = 60
 NO_READING = -0x800000   # a pressure field's value when the sensor gave no valid reading
 FLAG_LINK_LOST = 1
 FLAG_FAULT = 2
+FLAG_LOOP_FAULT = 4
+FLAG_STOPPING = 8
 
 
 def fill_telemetry(enc, core, fw):
@@ -43,7 +48,9 @@ def fill_telemetry(enc, core, fw):
     for i in range(P.N_CH):
         if fault[i]:
             any_fault = 1
-    b[o + T_FLAGS] = (FLAG_LINK_LOST if core.timed_out else 0) | (FLAG_FAULT if any_fault else 0)
+    b[o + T_FLAGS] = ((FLAG_LINK_LOST if core.timed_out else 0) | (FLAG_FAULT if any_fault else 0)
+                      | (FLAG_LOOP_FAULT if fw.loop_fault else 0)
+                      | (FLAG_STOPPING if fw.stopped else 0))
     seg = core.gaits.segment
     b[o + T_SEGMENT] = seg if seg >= 0 else 0xFF
     p = core.pressure_pa
@@ -81,7 +88,9 @@ def fill_telemetry(enc, core, fw):
     put_u16(b, o + T_NACKS, fw.nacks & 0xFFFF)
     put_u16(b, o + T_LINK_LOSSES, fw.link_losses & 0xFFFF)
     put_u16(b, o + T_CYCLES, core.gaits.cycles & 0xFFFF)
-    b[o + 57] = 0
+    b[o + T_LOOP_FAULT] = fw.loop_fault
+    put_u16(b, o + T_LOOP_ERRORS, fw.loop_errors & 0xFFFF)
+    put_u16(b, o + T_ECHOES, fw.echoes & 0xFFFF)
     return P.TELEMETRY_LEN
 
 
@@ -182,7 +191,9 @@ def parse(msg_type, seq, payload):
             overruns=get_u16(p, T_OVERRUNS), rx_frames=get_u16(p, T_RX_FRAMES),
             dropped=get_u16(p, T_DROPPED), bad_crc=get_u16(p, T_BAD_CRC),
             nacks=get_u16(p, T_NACKS), link_losses=get_u16(p, T_LINK_LOSSES),
-            cycles=get_u16(p, T_CYCLES), _raw=bytes(p[:P.TELEMETRY_LEN]))
+            cycles=get_u16(p, T_CYCLES), loop_fault=p[T_LOOP_FAULT],
+            loop_errors=get_u16(p, T_LOOP_ERRORS), echoes=get_u16(p, T_ECHOES),
+            stopping=bool(p[T_FLAGS] & FLAG_STOPPING), _raw=bytes(p[:P.TELEMETRY_LEN]))
     return out
 
 

@@ -1,8 +1,11 @@
 """Pressure polynomials with a valid range, and their inverse inside that range.
 
-Coefficients are highest degree first (as numpy.polyval). Used at command time only:
-this is float math and allocates.
+Coefficients are highest degree first (as numpy.polyval). Float math: command time
+only. Fits of degree 1 and 2 (the paper's) are inverted in closed form, so that a
+set-gait command stays small on a board; higher degrees are bisected on each
+monotone piece of the range.
 """
+import math
 
 
 class UnreachableError(ValueError):
@@ -22,6 +25,7 @@ def _deriv(coeffs):
 
 
 def _bisect(f, lo, hi, target, iters=80):
+    """A root of f = target in [lo, hi], which must bracket it."""
     flo = f(lo) - target
     for _ in range(iters):
         mid = 0.5 * (lo + hi)
@@ -38,6 +42,11 @@ def _critical_points(coeffs, lo, hi):
     d = _deriv(coeffs)
     if len(d) <= 1:
         return []
+    if len(d) == 2:                     # a quadratic: its vertex
+        if d[0] == 0.0:
+            return []
+        v = -d[1] / d[0]
+        return [v] if lo < v < hi else []
     knots = [lo] + _critical_points(d, lo, hi) + [hi]
     out = []
     for a, b in zip(knots, knots[1:]):
@@ -47,6 +56,21 @@ def _critical_points(coeffs, lo, hi):
         if (fa < 0.0) != (fb < 0.0) and fa != 0.0 and fb != 0.0:
             out.append(_bisect(lambda x: _polyval(d, x), a, b, 0.0))
     return sorted(out)
+
+
+def _quadratic_roots(a, b, c):
+    """Real roots of a p^2 + b p + c = 0 (a != 0), the numerically stable way; a
+    slightly negative discriminant (a target at the vertex, rounded) counts as 0."""
+    disc = b * b - 4.0 * a * c
+    if disc < 0.0:
+        if disc < -1e-9 * (b * b + abs(4.0 * a * c)):
+            return ()
+        disc = 0.0
+    s = math.sqrt(disc)
+    q = -0.5 * (b + s) if b >= 0.0 else -0.5 * (b - s)
+    if q == 0.0:
+        return (0.0,)
+    return (q / a, c / q)
 
 
 class PressureModel:
@@ -65,9 +89,9 @@ class PressureModel:
         knots = [self.p_min_kpa] + _critical_points(self.coeffs, self.p_min_kpa,
                                                      self.p_max_kpa) + [self.p_max_kpa]
         self._knots = knots
-        ys = [self(p) for p in knots]
-        self.y_min = min(ys)
-        self.y_max = max(ys)
+        self._values = [self(p) for p in knots]
+        self.y_min = min(self._values)
+        self.y_max = max(self._values)
 
     def __call__(self, p_kpa):
         return _polyval(self.coeffs, p_kpa)
@@ -84,33 +108,56 @@ class PressureModel:
         """(min, max) of the output over the valid pressure range."""
         return (self.y_min, self.y_max)
 
+    def refuse(self, y):
+        return UnreachableError(
+            "model %s: target %s %s is outside the reachable interval [%.3f, %.3f] %s "
+            "(pressure range [%g, %g] kPa)"
+            % (self.name, "%.3f" % y if y == y else "NaN", self.unit, self.y_min,
+               self.y_max, self.unit, self.p_min_kpa, self.p_max_kpa))
+
     def inverse(self, y):
         """The pressure (kPa) in the valid range that gives y.
 
         Where the fit folds back inside its range (one_w dips near -20 kPa), several
         pressures give the same y; the highest one is returned, on the rising branch
-        that the fit's data follow.
+        that the fit's data follow. A target within 1e-9 of the reachable interval's
+        end is taken as that end.
         """
         if y != y or not self.y_min - 1e-9 <= y <= self.y_max + 1e-9:
-            raise UnreachableError(
-                "model %s: target %s %s is outside the reachable interval [%.3f, %.3f] %s "
-                "(pressure range [%g, %g] kPa)"
-                % (self.name, "%.3f" % y if y == y else "NaN", self.unit, self.y_min,
-                   self.y_max, self.unit, self.p_min_kpa, self.p_max_kpa))
-        best = None
+            raise self.refuse(y)
         k = self._knots
-        for a, b in zip(k, k[1:]):
-            fa, fb = self(a), self(b)
-            if min(fa, fb) - 1e-9 <= y <= max(fa, fb) + 1e-9:
-                if abs(fa - y) <= 1e-12:
-                    root = a
-                elif abs(fb - y) <= 1e-12:
-                    root = b
-                else:
-                    root = _bisect(self, a, b, y)
-                if best is None or root > best:
-                    best = root
-        return best
+        v = self._values
+        # the highest root: scan the monotone pieces from the top of the range down
+        for j in range(len(k) - 2, -1, -1):
+            a, b = k[j], k[j + 1]
+            fa, fb = v[j], v[j + 1]
+            lo_v, hi_v = (fa, fb) if fa <= fb else (fb, fa)
+            if not lo_v - 1e-9 <= y <= hi_v + 1e-9:
+                continue
+            # a target at (or a rounding past) a piece's end is that end, never a
+            # bisection of an interval that does not bracket it
+            if y >= hi_v:
+                return b if fb >= fa else a
+            if y <= lo_v:
+                return a if fb >= fa else b
+            return self._root_in(a, b, y)
+        raise self.refuse(y)                  # not reached: y is inside [y_min, y_max]
+
+    def _root_in(self, a, b, y):
+        """The root of poly = y inside the monotone piece [a, b], which brackets it."""
+        cs = self.coeffs
+        if len(cs) == 2 and cs[0] != 0.0:
+            return min(max((y - cs[1]) / cs[0], a), b)
+        if len(cs) == 3 and cs[0] != 0.0:
+            best = None
+            for r in _quadratic_roots(cs[0], cs[1], cs[2] - y):
+                if a - 1e-9 <= r <= b + 1e-9:
+                    r = min(max(r, a), b)
+                    if best is None or r > best:
+                        best = r
+            if best is not None and abs(self(best) - y) <= 1e-9 * max(1.0, abs(y)):
+                return best
+        return _bisect(self, a, b, y)
 
     def within(self, p_min_kpa, p_max_kpa):
         """The same fit on the part of its range inside [p_min, p_max] (a channel's

@@ -82,22 +82,25 @@ def exact_pose(cal, lengths_mm, tripod="A", thetas_rad=None):
     return plane_pose(feet)
 
 
-def leg_lengths_for(cal, height_mm, roll_rad=0.0, tripod="A", roll_model=PUBLISHED):
-    """Inverse of the static model: {leg: L_i} of the stance tripod (L_1 = L_3, L_4 = L_6)."""
-    _check_tripod(tripod)
+def _mean_diff(cal, height_mm, roll_rad, roll_model):
+    """(mean stance extension length, left minus right length) for a pose."""
     if roll_model not in ROLL_MODELS:
         raise ValueError("roll model must be one of %s, got %r" % (ROLL_MODELS, roll_model))
-    for name, v in (("height", height_mm), ("roll", roll_rad)):
-        if v != v or v in (float("inf"), float("-inf")):
-            raise ValueError("%s must be a finite number, got %r" % (name, v))
+    if not math.isfinite(height_mm):
+        raise ValueError("height must be a finite number, got %r" % (height_mm,))
+    if not math.isfinite(roll_rad):
+        raise ValueError("roll must be a finite number, got %r" % (roll_rad,))
     if not -0.5 < roll_rad < 0.5:
         raise UnreachableError("roll %.3f rad is outside (-0.5, 0.5) rad" % roll_rad)
     if roll_model == PUBLISHED:
-        mean = height_mm - cal.l0_mm
-        diff = (cal.body_width_mm / 2.0) * math.tan(roll_rad)
-    else:
-        mean = height_mm / math.cos(roll_rad) - cal.l0_mm
-        diff = cal.body_width_mm * math.tan(roll_rad)
+        return height_mm - cal.l0_mm, (cal.body_width_mm / 2.0) * math.tan(roll_rad)
+    return height_mm / math.cos(roll_rad) - cal.l0_mm, cal.body_width_mm * math.tan(roll_rad)
+
+
+def leg_lengths_for(cal, height_mm, roll_rad=0.0, tripod="A", roll_model=PUBLISHED):
+    """Inverse of the static model: {leg: L_i} of the stance tripod (L_1 = L_3, L_4 = L_6)."""
+    _check_tripod(tripod)
+    mean, diff = _mean_diff(cal, height_mm, roll_rad, roll_model)
     right, left = _sides(tripod)
     out = {}
     for leg in right:
@@ -107,13 +110,54 @@ def leg_lengths_for(cal, height_mm, roll_rad=0.0, tripod="A", roll_model=PUBLISH
     return out
 
 
+def _stance_table():
+    """tripod -> ((leg, channel, model) of the right side, the same of the left)."""
+    out = {}
+    for t in TRIPODS:
+        double, _single = tripod_sides(t)
+        sides = []
+        for legs in _sides(t):
+            leg = legs[0]
+            sides.append((leg, channel_for(leg, EXTENSION), "two_w" if leg in double else "one_w"))
+        out[t] = tuple(sides)
+    return out
+
+
+_STANCE = _stance_table()
+
+
 def _side_model(cal, leg, tripod):
     """The fit for `leg` on its side of `tripod`, limited to its channel's
-    commandable range."""
+    commandable range (made once, when the calibration loaded)."""
     double, _single = tripod_sides(tripod)
-    model = cal.models["two_w" if leg in double else "one_w"]
-    ch = cal.channel(channel_for(leg, EXTENSION))
-    return model.within(ch.min_kpa, ch.max_kpa)
+    return cal.limited_model("two_w" if leg in double else "one_w",
+                             channel_for(leg, EXTENSION))
+
+
+def stance_pressures_kpa(cal, height_mm, roll_rad=0.0, tripod="A", roll_model=PUBLISHED):
+    """((channel, kPa) right side, (channel, kPa) left side): the stance tripod's
+    extension setpoints for a pose, the inverse of each side's fit (double-leg side
+    two_w, single-leg side one_w, as the paper does). The lean path of a set-gait
+    command; an unreachable pose raises UnreachableError naming the reachable heights.
+    """
+    _check_tripod(tripod)
+    mean, diff = _mean_diff(cal, height_mm, roll_rad, roll_model)
+    right, left = _STANCE[tripod]
+    p_right = _invert(cal, right, mean - diff / 2.0, height_mm, roll_rad, tripod)
+    p_left = _invert(cal, left, mean + diff / 2.0, height_mm, roll_rad, tripod)
+    return (right[1], p_right), (left[1], p_left)
+
+
+def _invert(cal, side, length_mm, height_mm, roll_rad, tripod):
+    leg, ch, name = side
+    try:
+        return cal.limited_model(name, ch).inverse(length_mm)
+    except UnreachableError as e:
+        lo, hi = height_range_mm(cal, tripod)
+        raise UnreachableError(
+            "height %.1f mm, roll %.3f rad is unreachable for tripod %s: leg %d needs "
+            "%.2f mm (%s). Reachable height at roll 0: [%.1f, %.1f] mm"
+            % (height_mm, roll_rad, tripod, leg, length_mm, e, lo, hi))
 
 
 def height_range_mm(cal, tripod="A"):
@@ -142,23 +186,11 @@ def feedforward(cal, height_mm, roll_rad=0.0, tripod="A", roll_model=PUBLISHED,
     naming the reachable height range.
     """
     lengths = leg_lengths_for(cal, height_mm, roll_rad, tripod, roll_model)
-    pressures = {}
-    for leg, length in lengths.items():
-        model = _side_model(cal, leg, tripod)
-        try:
-            pressures[leg] = model.inverse(length)
-        except UnreachableError as e:
-            lo, hi = height_range_mm(cal, tripod)
-            raise UnreachableError(
-                "height %.1f mm, roll %.3f rad is unreachable for tripod %s: leg %d needs "
-                "%.2f mm (%s). Reachable height at roll 0: [%.1f, %.1f] mm"
-                % (height_mm, roll_rad, tripod, leg, length, e, lo, hi))
+    stance = dict(stance_pressures_kpa(cal, height_mm, roll_rad, tripod, roll_model))
     channels = {}
     for ch in CHANNELS:
-        part, legs = CHANNELS[ch]
-        if part == EXTENSION and legs[0] in lengths:
-            p = pressures[legs[0]]
-            channels[ch] = (mode_for(p, from_kpa), p)
+        if ch in stance:
+            channels[ch] = (mode_for(stance[ch], from_kpa), stance[ch])
         else:
             channels[ch] = (DEPRESSURIZE, cal.rest_kpa)
     all_lengths = {}

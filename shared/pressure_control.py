@@ -5,16 +5,26 @@ Per channel a command is (mode, desired_pa). Each channel has a pressurize path
 indices into the board's actuator buffers; several channels may name the same pump,
 which then runs while any of them asks for it.
 
-Beyond the paper: mode OFF (everything of the channel closed), a vent flag that drives
-a channel to atmosphere and then turns it OFF, and the over-limit cut: a reading above
-the channel's limit closes the pressurize path at once, whatever the mode.
+Beyond the paper: mode OFF (everything of the channel closed), a vent that drives a
+channel to atmosphere (it ends within ``vent_band_pa`` of it, or after
+``vent_timeout_us`` whatever the reading says, then turns the channel OFF and flags
+``failed``), and the over-limit cut: a reading above the channel's limit closes
+the pressurize path at once, whatever the mode.
 """
 from ._compat import const, int_array
+from .ticks import ticks_diff
 
 OFF = const(0)
 PRESSURIZE = const(1)
 DEPRESSURIZE = const(2)
 MODE_NAMES = ("off", "pressurize", "depressurize")
+
+# a vent: moving toward atmosphere, or closed and settling before the band is checked
+_MOVING = const(1)
+_SETTLING = const(2)
+_SETTLE_TICKS = const(11)         # closed for 110 ms at 100 Hz: the first 3 ticks ...
+_SETTLE_SKIP = const(3)           # ... are the valves' delay, the other 8 are averaged
+_AIM_WINDOW_PA = const(3000)      # aim ahead only this close to atmosphere
 
 
 def default_actuator_map(n_channels=8):
@@ -35,7 +45,9 @@ def default_actuator_map(n_channels=8):
 
 
 class PressureController:
-    def __init__(self, eps_pa, limit_pa, actuator_map=None):
+    def __init__(self, eps_pa, limit_pa, actuator_map=None, vent_band_pa=1000,
+                 vent_timeout_us=3000000, vent_lead_ticks=3, follow_pa=1500,
+                 follow_us=500000):
         n = len(eps_pa)
         if len(limit_pa) != n:
             raise ValueError("eps_pa and limit_pa must have one entry per channel")
@@ -65,6 +77,27 @@ class PressureController:
         self.mode = bytearray(n)
         self.desired_pa = int_array(n)
         self.venting = bytearray(n)
+        self.vent_start_us = int_array(n)
+        # set (and the channel closed) when a vent ran out of time or an open path did
+        # not move its reading; the caller reads and clears it (a sensor fault)
+        self.failed = bytearray(n)
+        self.vent_band_pa = int(vent_band_pa)
+        # a vent closes where the reading, moving as it did last tick, would cross
+        # atmosphere this many ticks later: the valve's delay and the sensor's lag
+        self.vent_lead_ticks = int(vent_lead_ticks)
+        self.prev_pa = int_array(n)
+        # an open path must move its reading follow_pa toward its target every
+        # follow_us, or the reading is not the chamber's (a stuck or unplugged sensor)
+        self.follow_pa = int(follow_pa)
+        self.follow_us = int(follow_us)
+        self.follow_on = bytearray(n)
+        self.follow_up = bytearray(n)
+        self.follow_ref_pa = int_array(n)
+        self.follow_start_us = int_array(n)
+        self.rate_pa = int_array(n)
+        self.settle_n = bytearray(n)
+        self.settle_sum_pa = int_array(n)
+        self.vent_timeout_us = int(vent_timeout_us)
         self.open_in = bytearray(n)   # valve 1 and pump 1 demanded
         self.open_out = bytearray(n)  # valve 2 and pump 2 demanded
         self.valve_in = bytearray(valve_in)
@@ -85,16 +118,28 @@ class PressureController:
         self.desired_pa[i] = desired_pa
         self.venting[i] = 0
 
-    def vent(self, i, real_pa):
-        """Drive channel i to atmosphere, then close everything (mode OFF)."""
-        self.command(i, DEPRESSURIZE if real_pa > 0 else PRESSURIZE, 0)
-        self.venting[i] = 1
+    def vent(self, i, real_pa, now_us=0):
+        """Drive channel i to atmosphere, then close everything (mode OFF). A reading
+        already within the vent band closes the channel at once."""
+        band = self.vent_band_pa
+        if real_pa > band:
+            self.command(i, DEPRESSURIZE, 0)
+        elif real_pa < -band:
+            self.command(i, PRESSURIZE, 0)
+        else:
+            self.off(i)
+            return
+        self.venting[i] = _MOVING
+        self.vent_start_us[i] = now_us
+        self.prev_pa[i] = real_pa
+        self.rate_pa[i] = 0
 
     def off(self, i):
         self.command(i, OFF, 0)
 
-    def update(self, real_pa):
-        """One pass of Algorithm 1 over every channel, then the actuator outputs."""
+    def update(self, real_pa, now_us=-1):
+        """One pass of Algorithm 1 over every channel, then the actuator outputs.
+        With the time (now_us >= 0), vents that ran out of time are ended."""
         mode = self.mode
         desired = self.desired_pa
         eps = self.eps_pa
@@ -106,27 +151,105 @@ class PressureController:
             p = real_pa[i]
             m = mode[i]
             d = desired[i]
+            e = eps[i]
+            v = venting[i]
+            if v:
+                if now_us >= 0 and \
+                        ticks_diff(now_us, self.vent_start_us[i]) >= self.vent_timeout_us:
+                    self.failed[i] = 1
+                    venting[i] = 0
+                    mode[i] = OFF
+                    m = OFF
+                elif v == _SETTLING:
+                    self._settle(i, p)
+                    continue
+                else:
+                    p = self._aim(i, p)
+                    e = 0
             if m == PRESSURIZE:
                 o_out[i] = 0
-                if p < d - eps[i] and not o_in[i]:
+                if p < d - e and not o_in[i]:
                     o_in[i] = 1
                 if p >= d and o_in[i]:
                     o_in[i] = 0
             elif m == DEPRESSURIZE:
                 o_in[i] = 0
-                if p > d + eps[i] and not o_out[i]:
+                if p > d + e and not o_out[i]:
                     o_out[i] = 1
                 if p <= d and o_out[i]:
                     o_out[i] = 0
             else:
                 o_in[i] = 0
                 o_out[i] = 0
-            if p > limit[i]:
+            if real_pa[i] > limit[i]:
                 o_in[i] = 0
+            if now_us >= 0:
+                self._follow(i, real_pa[i], now_us)
             if venting[i] and not o_in[i] and not o_out[i]:
-                venting[i] = 0
-                mode[i] = OFF
+                venting[i] = _SETTLING         # closed: let it settle, then check the band
+                self.settle_n[i] = 0
+                self.settle_sum_pa[i] = 0
         self._outputs()
+
+    def _follow(self, i, p, now_us):
+        """Does the reading follow the open path? If not, close the channel."""
+        up = self.open_in[i]
+        if not up and not self.open_out[i]:
+            self.follow_on[i] = 0
+            return
+        if not self.follow_on[i] or self.follow_up[i] != up:
+            self.follow_on[i] = 1
+            self.follow_up[i] = up
+            self.follow_ref_pa[i] = p
+            self.follow_start_us[i] = now_us
+            return
+        moved = p - self.follow_ref_pa[i] if up else self.follow_ref_pa[i] - p
+        if moved >= self.follow_pa:
+            self.follow_ref_pa[i] = p
+            self.follow_start_us[i] = now_us
+        elif ticks_diff(now_us, self.follow_start_us[i]) >= self.follow_us:
+            self.failed[i] = 1
+            self.follow_on[i] = 0
+            self.venting[i] = 0
+            self.mode[i] = OFF
+            self.open_in[i] = 0
+            self.open_out[i] = 0
+
+    def _aim(self, i, p):
+        """Where a moving vent's reading will be when its valve has closed: near
+        atmosphere, its rate (smoothed over about 4 ticks) carried
+        `vent_lead_ticks` ahead."""
+        r = self.rate_pa[i]
+        r += (p - self.prev_pa[i] - r) // 4
+        self.rate_pa[i] = r
+        self.prev_pa[i] = p
+        if -_AIM_WINDOW_PA <= p <= _AIM_WINDOW_PA:
+            return p + self.vent_lead_ticks * r
+        return p
+
+    def _settle(self, i, p):
+        """A vent with its valves closed: average a few readings, then end it inside
+        the band or aim again (the time limit still runs from the vent's start)."""
+        self.open_in[i] = 0
+        self.open_out[i] = 0
+        n = self.settle_n[i] + 1
+        self.settle_n[i] = n
+        if n <= _SETTLE_SKIP:                  # the valves are still closing
+            return
+        self.settle_sum_pa[i] += p
+        if n < _SETTLE_TICKS:
+            return
+        mean = self.settle_sum_pa[i] // (n - _SETTLE_SKIP)
+        band = self.vent_band_pa
+        if -band <= mean <= band:
+            self.venting[i] = 0
+            self.mode[i] = OFF
+            return
+        self.mode[i] = DEPRESSURIZE if mean > 0 else PRESSURIZE
+        self.desired_pa[i] = 0
+        self.venting[i] = _MOVING
+        self.prev_pa[i] = p
+        self.rate_pa[i] = 0
 
     def _outputs(self):
         valves = self.valves

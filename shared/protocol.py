@@ -15,7 +15,7 @@ int (signed values are 24-bit: +/-8.3 MPa is plenty for pressures in Pa).
 """
 from ._compat import array, const
 
-VERSION = const(1)
+VERSION = const(2)
 
 # host -> board
 HELLO = const(0x01)
@@ -36,13 +36,15 @@ TYPE_NAMES = {HELLO: "hello", SET_GAIT: "set_gait", SET_CHANNEL: "set_channel",
 PAYLOAD_LEN = {HELLO: 0, SET_GAIT: 5, SET_CHANNEL: 5, CLEAR_FAULT: 1, HEARTBEAT: 0,
                STOP: 0, VERSION_INFO: 8, ACK: 3, NACK: 4}
 N_CH = const(8)
-TELEMETRY_LEN = const(58)
+TELEMETRY_LEN = const(62)
 PAYLOAD_LEN[TELEMETRY] = TELEMETRY_LEN
 
 HEADER = const(4)            # version, seq (2), type
 MAX_PAYLOAD = const(64)
 MAX_BODY = const(70)         # HEADER + MAX_PAYLOAD + CRC
 MAX_WIRE = const(73)         # COBS adds one byte per 254, plus the two delimiters
+
+_WRAP = const(0xFFFFFFF)     # counters wrap at 2**28: always a small int
 
 # decoder results
 NONE = const(0)
@@ -182,8 +184,8 @@ class Decoder:
         self.unknown = 0
 
     def dropped(self):
-        return (self.bad_crc + self.too_long + self.too_short + self.bad_cobs +
-                self.bad_version + self.unknown)
+        t = (self.bad_crc + self.too_long + self.too_short) & _WRAP
+        return (t + ((self.bad_cobs + self.bad_version + self.unknown) & _WRAP)) & _WRAP
 
     def feed(self, byte):
         if byte != 0:
@@ -197,7 +199,7 @@ class Decoder:
         self.n_raw = 0
         if self.overflow:
             self.overflow = 0
-            self.too_long += 1
+            self.too_long = (self.too_long + 1) & _WRAP
             return ERROR
         if n == 0:
             return NONE                       # idle delimiters are fine
@@ -213,34 +215,34 @@ class Decoder:
             i += 1
             end = i + code - 1
             if end > n:
-                self.bad_cobs += 1
+                self.bad_cobs = (self.bad_cobs + 1) & _WRAP
                 return ERROR
             while i < end:
                 if j >= MAX_BODY:
-                    self.too_long += 1
+                    self.too_long = (self.too_long + 1) & _WRAP
                     return ERROR
                 out[j] = raw[i]
                 j += 1
                 i += 1
             if code != 0xFF and i < n:
                 if j >= MAX_BODY:
-                    self.too_long += 1
+                    self.too_long = (self.too_long + 1) & _WRAP
                     return ERROR
                 out[j] = 0
                 j += 1
         if j < HEADER + 2:
-            self.too_short += 1
+            self.too_short = (self.too_short + 1) & _WRAP
             return ERROR
         if crc16(out, j - 2) != get_u16(out, j - 2):
-            self.bad_crc += 1
+            self.bad_crc = (self.bad_crc + 1) & _WRAP
             return ERROR
         if out[0] != VERSION:
-            self.bad_version += 1
+            self.bad_version = (self.bad_version + 1) & _WRAP
             return ERROR
         t = out[3]
         plen = PAYLOAD_LEN.get(t, -1)
         if plen < 0 or plen != j - HEADER - 2:
-            self.unknown += 1
+            self.unknown = (self.unknown + 1) & _WRAP
             return ERROR
         self.msg_type = t
         self.seq = get_u16(out, 1)
@@ -248,5 +250,5 @@ class Decoder:
         for k in range(plen):
             out[k] = out[HEADER + k]
         self.n_payload = plen
-        self.frames += 1
+        self.frames = (self.frames + 1) & _WRAP
         return FRAME

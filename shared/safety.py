@@ -23,9 +23,11 @@ FAULT_PERSISTS = const(8)
 BAD_MESSAGE = const(9)
 BAD_VERSION = const(10)
 INTERNAL = const(11)
+STOPPING = const(12)
+LOOP_FAULT = const(13)
 REASONS = ("ok", "bad_channel", "bad_mode", "out_of_range", "faulted", "bad_gait",
            "unreachable", "not_a_number", "fault_persists", "bad_message", "bad_version",
-           "internal_error")
+           "internal_error", "stopping", "loop_fault")
 
 FAULT_NONE = const(0)
 FAULT_OVER_LIMIT = const(1)
@@ -69,7 +71,7 @@ class Safety:
     def implausible(self, v):
         return v == INVALID_PA or v < self.plausible_lo_pa or v > self.plausible_hi_pa
 
-    def check_readings(self, real_pa):
+    def check_readings(self, real_pa, now_us=0):
         """Per tick: latch sensor and over-limit faults and put the channel safe."""
         ctrl = self.ctrl
         limit = ctrl.limit_pa
@@ -82,7 +84,7 @@ class Safety:
                     ctrl.off(i)
             elif v > limit[i] and fault[i] == FAULT_NONE:
                 fault[i] = FAULT_OVER_LIMIT
-                ctrl.vent(i, v)
+                ctrl.vent(i, v, now_us)
 
     def clear(self, ch, real_pa):
         """Clear channel ch's fault if its cause is gone; the channel is left OFF."""

@@ -21,10 +21,18 @@ def cal():
     return calibration.load()
 
 
+@pytest.fixture(scope="session")
+def still_cal():
+    """The default calibration for a plant that does not move (a FakeHAL whose
+    readings the test sets): the sensor check waits 30 s for an open path to move
+    its reading, so that sequencing tests are not cut short by it."""
+    return calibration.load(overrides={"sensor_check": {"follow_s": 30.0}})
+
+
 @pytest.fixture
-def rig(cal):
+def rig(still_cal):
     """A core on a fake HAL and a manual clock: (core, hal, clock)."""
     hal = FakeHAL()
     clock = ManualClock()
-    core = Core(hal, clock, cal, command_timeout_ms=0)
+    core = Core(hal, clock, still_cal, command_timeout_ms=0)
     return core, hal, clock

@@ -83,7 +83,7 @@ def test_new_gait_waits_for_the_half_phase_boundary(rig):
 def test_stand_holds_both_tripods(rig):
     core, hal, clock = rig
     core.set_gait(gaits.STAND, 125.0)
-    run(core, clock, 10 * HALF_US, step=100000)
+    run(core, clock, 8 * HALF_US, step=100000)
     m = core.ctrl.mode
     assert all(m[i] != OFF for i in (0, 2, 4, 6))
     assert all(m[i] == DEPRESSURIZE for i in (1, 3, 5, 7))
@@ -104,7 +104,9 @@ def test_bad_commands_are_refused_and_change_nothing(rig):
     assert core.set_gait(gaits.WALK, 200.0) == UNREACHABLE
     assert core.set_gait(gaits.WALK, float("nan")) == NOT_A_NUMBER
     assert snapshot(core) == before
-    assert core.set_channel(4, PRESSURIZE, 47000) == OK   # bending allows 47 kPa
+    # the paper's actuators risk breaking above 36 kPa: bending is limited as extension
+    assert core.set_channel(4, PRESSURIZE, 33001) == OUT_OF_RANGE
+    assert core.set_channel(4, PRESSURIZE, 33000) == OK
 
 
 def test_over_limit_cuts_latches_and_vents(rig):
@@ -119,7 +121,7 @@ def test_over_limit_cuts_latches_and_vents(rig):
     assert core.set_channel(3, PRESSURIZE, 10000) == FAULTED
     assert core.clear_fault(3) == FAULT_PERSISTS
     hal.readings_pa[2] = 0
-    run(core, clock, 10000)
+    run(core, clock, 200000)                           # the vent settles, then ends
     assert core.ctrl.mode[2] == OFF
     assert core.safety.fault[2] == FAULT_OVER_LIMIT    # still latched
     assert core.clear_fault(3) == OK
@@ -137,11 +139,11 @@ def test_implausible_reading_faults_the_channel_closed(rig, reading):
     assert not core.ctrl.open_in[0] and not core.ctrl.open_out[0] and not hal.valves[0]
 
 
-def test_no_command_within_timeout_vents_then_closes(cal):
+def test_no_command_within_timeout_vents_then_closes(still_cal):
     from fake_hal import FakeHAL
     from sorx.core import Core, S_IDLE, S_VENT
     hal, clock = FakeHAL(), ManualClock()
-    core = Core(hal, clock, cal, command_timeout_ms=500)
+    core = Core(hal, clock, still_cal, command_timeout_ms=500)
     core.set_channel(3, PRESSURIZE, 20000)
     hal.readings_pa[2] = 20000
     run(core, clock, 400000)
@@ -151,7 +153,7 @@ def test_no_command_within_timeout_vents_then_closes(cal):
     run(core, clock, 200000)
     assert core.timed_out and core.state == S_VENT and core.ctrl.open_out[2]
     hal.readings_pa[2] = 0
-    run(core, clock, 20000)
+    run(core, clock, 200000)
     assert core.state == S_IDLE and not any(hal.valves) and not any(hal.pumps)
     core.heartbeat()                     # a heartbeat does not resume
     assert core.timed_out

@@ -75,7 +75,7 @@ def test_link_over_sim_url_speaks_the_boards_protocol():
 
 def test_board_commands_on_the_twin():
     r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=4", "hello"])
-    assert r.exit_code == 0 and "protocol 1" in r.output
+    assert r.exit_code == 0 and "protocol %d" % P.VERSION in r.output
     r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=4", "gait", "walk",
                                  "--duration", "0.5"])
     assert r.exit_code == 0 and "walk" in r.output, r.output

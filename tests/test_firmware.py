@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from sorx import gaits, messages as M, protocol as P
+from sorx import calibration, gaits, messages as M, protocol as P
 from sorx.core import Core, S_IDLE, S_VENT
 from sorx.firmware import Firmware
 from sorx.pressure_control import PRESSURIZE
@@ -18,10 +18,11 @@ sys.path.insert(0, str(Path(__file__).parent / "mpfakes"))
 from fake_host import FakeClock, ScriptedStream  # noqa: E402
 
 
-def run(script, n_ticks, timeout_ms=500):
+def run(script, n_ticks, timeout_ms=500, cal=None):
     hal = FakeHAL()
     clock = FakeClock()
-    core = Core(hal, clock, command_timeout_ms=timeout_ms)
+    cal = cal or calibration.load(overrides={"sensor_check": {"follow_s": 30.0}})
+    core = Core(hal, clock, cal, command_timeout_ms=timeout_ms)
     data, starts = script.build(n_ticks)
     stream = ScriptedStream(data, starts, out_size=1 << 20)
     feeds = []

@@ -125,7 +125,7 @@ def test_calibration_file_overrides_and_validation(tmp_path):
     cal = calibration.load(str(f))
     assert cal.channel(3).eps_pa == 2000 and cal.channel(1).eps_pa == 5000
     assert cal.models["one_w"].coeffs == [0.5, 50.0]
-    for bad, key in (({"channels": {"9": {}}}, "unknown channel"),
+    for bad, key in (({"channels": {"9": {}}}, "unknown key channels.9"),
                      ({"parts": {"extension": {"eps_kpa": "x"}}}, "eps_kpa"),
                      ({"models": {"theta": {"range_kpa": [5, 1]}}}, "range_kpa"),
                      ({"gait": {"bend_kpa": 80}}, "bend_kpa")):

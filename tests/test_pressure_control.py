@@ -49,13 +49,83 @@ def test_shared_pump_runs_while_any_channel_needs_it():
     assert c.pumps[pin[0]] == 0
 
 
-def test_vent_drives_to_atmosphere_then_closes():
+def _ticks(c, readings, n, t0_us=0):
+    for k in range(n):
+        c.update(readings, t0_us + 10000 * (k + 1))
+    return t0_us + 10000 * n
+
+
+def test_vent_drives_to_atmosphere_settles_then_closes():
     c = PressureController([5000] * 8, [36000] * 8)
     c.vent(0, 20000)
-    c.update([20000] + [0] * 7)
+    c.update([20000] + [0] * 7, 10000)
     assert c.open_out[0] and c.mode[0] == DEPRESSURIZE
-    c.update([0] + [0] * 7)
-    assert c.mode[0] == OFF and not c.open_out[0]
+    t = _ticks(c, [0] * 8, 1, 10000)
+    assert not c.open_out[0] and c.mode[0] == DEPRESSURIZE     # closed, settling
+    _ticks(c, [0] * 8, 12, t)
+    assert c.mode[0] == OFF and not c.venting[0] and not c.failed[0]
+
+
+def test_vent_up_from_vacuum_pressurizes_to_atmosphere():
+    c = PressureController([5000] * 8, [36000] * 8)
+    c.vent(3, -15000)
+    c.update([0, 0, 0, -15000, 0, 0, 0, 0], 10000)
+    assert c.open_in[3] and not c.open_out[3] and c.mode[3] == PRESSURIZE
+    assert c.desired_pa[3] == 0
+
+
+def test_a_reading_inside_eps_is_still_vented_to_within_the_band():
+    """Algorithm 1's eps is 5 kPa: a vent that used it left up to 5 kPa trapped."""
+    c = PressureController([5000] * 8, [36000] * 8, vent_band_pa=1000)
+    c.vent(0, 4000)
+    c.update([4000] + [0] * 7, 10000)
+    assert c.open_out[0]
+    c.vent(1, 900)                    # already inside the band: closed at once
+    assert c.mode[1] == OFF and not c.venting[1]
+
+
+def test_a_vent_that_settles_outside_the_band_aims_again():
+    c = PressureController([5000] * 8, [36000] * 8, vent_band_pa=1000)
+    c.vent(0, 20000)
+    t = _ticks(c, [20000] + [0] * 7, 1)
+    t = _ticks(c, [-100] + [0] * 7, 1, t)   # crossed: closes
+    t = _ticks(c, [-3000] + [0] * 7, 12, t)  # overshot to -3 kPa and stays there
+    assert c.mode[0] == PRESSURIZE and c.venting[0] and c.open_in[0]
+
+
+def test_a_vent_ends_by_time_whatever_the_reading_says():
+    c = PressureController([5000] * 8, [36000] * 8, vent_timeout_us=3000000,
+                           follow_us=10 ** 8)
+    c.vent(0, 40000, 0)
+    t = _ticks(c, [40000] + [0] * 7, 299)
+    assert c.open_out[0] and not c.failed[0]
+    _ticks(c, [40000] + [0] * 7, 2, t)
+    assert c.failed[0] and c.mode[0] == OFF and not c.open_out[0] and not any(c.pumps)
+
+
+@pytest.mark.parametrize("stuck_pa, mode, desired", [(40000, DEPRESSURIZE, 0),
+                                                     (5000, PRESSURIZE, 25000),
+                                                     (-9000, DEPRESSURIZE, -15000)])
+def test_an_open_path_whose_reading_does_not_move_closes_the_channel(stuck_pa, mode, desired):
+    c = PressureController([5000] * 8, [36000] * 8, follow_pa=1500, follow_us=500000)
+    c.command(2, mode, desired)
+    readings = [0] * 8
+    readings[2] = stuck_pa
+    t = _ticks(c, readings, 49)
+    assert (c.open_in[2] or c.open_out[2]) and not c.failed[2]
+    _ticks(c, readings, 2, t)
+    assert c.failed[2] and c.mode[2] == OFF and not c.open_in[2] and not c.open_out[2]
+    assert not any(c.pumps)
+
+
+def test_a_reading_that_follows_never_trips_the_check():
+    c = PressureController([5000] * 8, [36000] * 8, follow_pa=1500, follow_us=500000)
+    c.command(0, PRESSURIZE, 30000)
+    readings = [0] * 8
+    for k in range(200):                   # 2 kPa per 0.5 s: slow, but it follows
+        readings[0] = -10000 + 40 * k
+        c.update(readings, 10000 * (k + 1))
+    assert c.open_in[0] and not c.failed[0]
 
 
 def test_actuator_map_is_validated():
@@ -101,7 +171,8 @@ class TickMachine(RuleBasedStateMachine):
     def tick(self, dt):
         core = self.core
         ctrl = core.ctrl
-        prev = (bytes(ctrl.open_in), bytes(ctrl.open_out), bytes(ctrl.mode), list(ctrl.desired_pa))
+        prev = (bytes(ctrl.open_in), bytes(ctrl.open_out), bytes(ctrl.mode), list(ctrl.desired_pa),
+                bytes(ctrl.venting))
         self.clock.advance_us(dt)
         core.tick()
         p = core.pressure_pa
@@ -112,7 +183,9 @@ class TickMachine(RuleBasedStateMachine):
                 assert not ctrl.open_in[i]
                 assert core.safety.fault[i] != FAULT_NONE
             m = ctrl.mode[i]
-            same_cmd = m == prev[2][i] and ctrl.desired_pa[i] == prev[3][i]
+            # a vent has its own band (checked in test_vent_*); Algorithm 1's is eps
+            same_cmd = (m == prev[2][i] and ctrl.desired_pa[i] == prev[3][i]
+                        and not prev[4][i] and not ctrl.venting[i])
             d, e = ctrl.desired_pa[i], ctrl.eps_pa[i]
             if same_cmd and m == PRESSURIZE and d - e <= p[i] < d and p[i] <= ctrl.limit_pa[i]:
                 assert ctrl.open_in[i] == prev[0][i], "chatter"

@@ -132,7 +132,7 @@ def test_each_kind_of_bad_frame_is_counted():
     bad_crc = bytearray(good)
     bad_crc[2] ^= 0x10
     long = b"\x05" * (P.MAX_WIRE + 10) + b"\x00"
-    body = bytes([2, 1, 0, P.HEARTBEAT])                 # version 2
+    body = bytes([P.VERSION + 1, 1, 0, P.HEARTBEAT])     # another version
     out = bytearray(20)
     n = P.cobs_encode(body + bytes([0, 0]), 6, out)
     crc = P.crc16(body, 4)
@@ -140,7 +140,7 @@ def test_each_kind_of_bad_frame_is_counted():
     n = P.cobs_encode(raw, len(raw), out)
     wrong_version = bytes(out[:n])
     unknown = bytearray(6)
-    unknown[:4] = bytes([1, 1, 0, 0x7E])
+    unknown[:4] = bytes([P.VERSION, 1, 0, 0x7E])
     c = P.crc16(unknown, 4)
     unknown[4], unknown[5] = c & 0xFF, c >> 8
     n = P.cobs_encode(unknown, 6, out)

@@ -69,16 +69,16 @@ def test_the_cores_own_tick_drives_the_twin(monkeypatch):
     calls = []
     real = PressureController.update
 
-    def counting(self, real_pa):
+    def counting(self, real_pa, now_us=-1):
         calls.append(1)
-        return real(self, real_pa)
+        return real(self, real_pa, now_us)
 
     monkeypatch.setattr(PressureController, "update", counting)
     tw = Twin(seed=0)
     tw.core.set_gait(gaits.WALK)
     tw.run(1.0)
     assert len(calls) == 100                          # one Algorithm 1 pass per tick
-    monkeypatch.setattr(PressureController, "update", lambda self, p: None)
+    monkeypatch.setattr(PressureController, "update", lambda self, p, now_us=-1: None)
     tw = Twin(seed=0)
     tw.core.set_gait(gaits.WALK)
     tw.run(13.2)
