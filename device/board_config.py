@@ -31,6 +31,21 @@ def load(path="board.json"):
     return cfg
 
 
+def pins_off(cfg, machine=None):
+    """Every valve and pump pin driven off, straight through machine.Pin and each pin
+    on its own, whatever state the HAL believes they are in (MicroPython)."""
+    if machine is None:
+        import machine
+    off = 0 if cfg.get("active_high", True) else 1
+    bad = 0
+    for p in list(cfg["valves"]) + list(cfg["pumps"]):
+        try:
+            machine.Pin(p, machine.Pin.OUT, value=off)
+        except Exception:  # noqa: BLE001 - the other pins still go off
+            bad += 1
+    return bad
+
+
 def boot_vent(hal, cfg, sleep_ms):
     """Let every chamber out to atmosphere before the sensors are zeroed: each
     channel's depressurize valve open with the pumps off (a stopped diaphragm pump

@@ -36,6 +36,28 @@ class MachineHAL:
         self.zero = self.sensors.zero
         self.read_pressures_pa = self.sensors.read_pressures_pa
 
+    def all_off(self):
+        """Every pin written off, each on its own, whatever the HAL believes (the
+        safe state after a fault). Raises if any pin could not be written. Runs
+        under the heap lock, from an exception handler: it must allocate nothing."""
+        bad = self._off_all(self.valve_pins, self._valves)
+        if self._off_all(self.pump_pins, self._pumps):
+            bad = 1
+        if bad:
+            raise OSError(5)
+
+    def _off_all(self, pins, cur):
+        off = self._off
+        bad = 0
+        for i in range(len(pins)):
+            cur[i] = 1                        # unknown until the write below succeeds
+            try:
+                pins[i].value(off)
+                cur[i] = 0
+            except Exception:  # noqa: BLE001 - the other pins still go off
+                bad = 1
+        return bad
+
     def write_actuators(self, valves, pumps):
         self._apply(self.valve_pins, valves, self._valves)
         self._apply(self.pump_pins, pumps, self._pumps)

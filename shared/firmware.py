@@ -88,6 +88,8 @@ class Firmware:
         self.loop_errors = 0           # every exception caught in the loop
         self.off_failed = 0            # the safe state's own write raised this tick
         self.clean_ticks = 0           # safe-state ticks without an exception
+        self.steps = 0                 # ticks run (wraps at 2**28)
+        self.fault_step = -1           # the tick of the first exception
         self._tick_ok = 1
         self._was_lost = 0
         self.deadline_us = clock.ticks_us()
@@ -98,6 +100,7 @@ class Firmware:
         self.loop_errors = (self.loop_errors + 1) & _WRAP
         if self.loop_fault == E_NONE:
             self.loop_fault = where
+            self.fault_step = self.steps
         self.clean_ticks = 0
         self._tick_ok = 0
         try:
@@ -110,7 +113,10 @@ class Firmware:
     def _send(self, msg_type, n_payload):
         n = self.encoder.finish(msg_type, self.seq, n_payload)
         self.seq = (self.seq + 1) & 0xFFFF
-        self.stream.write(self._views[n])
+        try:
+            self.stream.write(self._views[n])
+        except Exception:  # noqa: BLE001 - the frame is lost; the loop is not
+            self._fail(E_OUTPUT)
 
     def _reply(self, reason):
         d = self.decoder
@@ -184,10 +190,7 @@ class Firmware:
                 except Exception:  # noqa: BLE001 - a command must never stop the loop
                     self._lock()
                     self._fail(E_COMMAND)
-                    try:
-                        self._reply(INTERNAL)
-                    except Exception:  # noqa: BLE001
-                        pass
+                    self._reply(INTERNAL)
                     continue
                 self._lock()
 
@@ -211,6 +214,7 @@ class Firmware:
                 self.wdt_feed()
             except Exception:  # noqa: BLE001
                 self._fail(E_WATCHDOG)
+        self.steps = (self.steps + 1) & _WRAP
 
     def _step(self):
         self._tick_ok = 1
@@ -245,9 +249,11 @@ class Firmware:
         if self.ticks >= self.telemetry_every:
             self.ticks = 0
             try:
-                self._send(P.TELEMETRY, M.fill_telemetry(self.encoder, core, self))
+                n = M.fill_telemetry(self.encoder, core, self)
             except Exception:  # noqa: BLE001
-                self._fail(E_OUTPUT)
+                self._fail(E_CONTROL)
+            else:
+                self._send(P.TELEMETRY, n)
 
     def run(self, sleep_us, max_ticks=0, stop_grace_s=5):
         """Tick at the deadline, forever (or max_ticks ticks). After STOP it keeps

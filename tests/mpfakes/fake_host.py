@@ -2,8 +2,10 @@
 
 ScriptedStream hands the firmware, at each readinto (one per tick), the bytes that the
 script schedules for that tick, and records what the firmware writes. FakeClock's
-sleep_us moves time and lets the plant breathe: open valves move each channel's
-sensor counts. All buffers are preallocated.
+sleep_us moves time, lets the plant breathe (open valves move each channel's sensor
+counts), runs the fake watchdog and records, per tick, whether any actuator pin was
+high (`high[k]`). Both streams take the fake machine's fault plan ("read", "write").
+All buffers are preallocated.
 """
 import machine
 
@@ -17,6 +19,7 @@ class ScriptedStream:
         self.n_out = 0
 
     def readinto(self, buf):
+        machine.maybe_fail("read")
         k = self.k
         self.k += 1
         if k + 1 >= len(self.starts):
@@ -31,6 +34,7 @@ class ScriptedStream:
         return n
 
     def write(self, buf):
+        machine.maybe_fail("write")
         n = len(buf)
         o = self.n_out
         if o + n > len(self.out):
@@ -41,15 +45,28 @@ class ScriptedStream:
 
 
 class FakeClock:
-    def __init__(self, plant=None):
-        self.now = 0
+    def __init__(self, plant=None, start_us=0, pins=(), n_ticks=0):
+        self.now = start_us & 0x3FFFFFFF
         self.plant = plant
+        self.pins = pins              # actuator pin ids whose levels are recorded
+        self.high = bytearray(n_ticks + 1)
+        self.k = 0
 
     def ticks_us(self):
         return self.now
 
     def sleep_us(self, us):
         self.now = (self.now + us) & 0x3FFFFFFF
+        machine.NOW_US[0] += us
+        machine.WDT.check()
+        if self.k < len(self.high):
+            h = 0
+            for p in self.pins:
+                if machine.PINS[p].level:
+                    h = 1
+            self.high[self.k] = h
+            self.k += 1
+            machine.TICK[0] = self.k
         if self.plant is not None:
             self.plant.step()
 
