@@ -34,7 +34,7 @@ BUG_TICK = %(bug_tick)d
 PINS = %(pins)r
 plant = AdsPlant(%(valves)r)
 clock = FakeClock(plant, %(start_us)d, PINS, %(max_ticks)d)
-stream = ScriptedStream(%(data)r, %(starts)r, 65536)
+stream = ScriptedStream(%(data)r, %(sched)r, 65536, %(echo)r)
 
 
 class TestCore(Core):
@@ -90,7 +90,8 @@ except Exception as e:
 print('RESULT', 'none' if fw is None else 'fw', fw.core.tick_count if fw else -1,
       machine.WDT.FEEDS[0], machine.WDT.FIRED[0], machine.WDT.STARTED[0], machine.RESETS[0],
       flag.v, fw.loop_errors if fw else -1, fw.loop_fault if fw else -1,
-      fw.fault_step if fw else -1, fw.steps if fw else -1)
+      fw.fault_step if fw else -1, fw.steps if fw else -1,
+      fw.core.gaits.cycles if fw else -1, fw.echoes if fw else -1)
 print('ERROR', error)
 print('HIGH', binascii.hexlify(clock.high[:clock.k]).decode())
 print('PINS', ''.join([str(machine.PINS[p].level) for p in PINS]))
@@ -105,12 +106,14 @@ class Result:
             key, _, rest = line.partition(" ")
             res[key] = rest
         (self.ret, ticks, self.feeds, self.fired, self.wdt_started, self.resets, self.flag,
-         self.loop_errors, self.loop_fault, self.fault_step, self.steps) = res["RESULT"].split()
+         self.loop_errors, self.loop_fault, self.fault_step, self.steps, self.cycles,
+         self.echoes) = res["RESULT"].split()
         self.tick_count = int(ticks)
         for name in ("feeds", "fired", "wdt_started", "resets", "flag", "loop_errors",
-                     "loop_fault", "fault_step", "steps"):
+                     "loop_fault", "fault_step", "steps", "cycles", "echoes"):
             setattr(self, name, int(getattr(self, name)))
         self.error = res.get("ERROR", "")
+        self.extra = res                      # every printed line, by its first word
         self.high = bytes.fromhex(res["HIGH"])
         self.pins = res["PINS"]
         self.frames, self.decoder = M.decode_all(bytes.fromhex(res["OUT"]))
@@ -135,16 +138,17 @@ def board_config(**over):
 
 
 def program(script, max_ticks, board_path, cfg, fault=None, bug="", bug_tick=-1, start_us=0,
-            tick0=0, flag=0, after=""):
-    data, starts = script.build(max_ticks + 1)
-    return PROGRAM % {"data": data, "starts": starts, "valves": cfg["valves"],
+            tick0=0, flag=0, after="", echo=False):
+    data, sched = script.build(max_ticks + 1)
+    return PROGRAM % {"data": data, "sched": sched, "echo": echo, "valves": cfg["valves"],
                       "pins": cfg["valves"] + cfg["pumps"], "max_ticks": max_ticks,
                       "fault": fault or {}, "bug": bug, "bug_tick": bug_tick,
                       "start_us": start_us, "tick0": tick0, "flag": flag,
                       "board_path": board_path, "after": after}
 
 
-def run_board(script, max_ticks, runtime="micropython", cfg=None, tmp_path=None, **kw):
+def run_board(script, max_ticks, runtime="micropython", cfg=None, tmp_path=None,
+              fuel=2_000_000_000, **kw):
     cfg = cfg or board_config()
     if runtime == "micropython":
         files = {"board.json": json.dumps(cfg), "machine.py": MPFAKES / "machine.py",
@@ -153,15 +157,18 @@ def run_board(script, max_ticks, runtime="micropython", cfg=None, tmp_path=None,
             if f.name != "__init__.py":
                 files[f.name] = f
         d = mpy.stage(files)
-        out, fuel = mpy.run(program(script, max_ticks, "/input/board.json", cfg, **kw),
-                            staged=d)
-        return Result(out.splitlines(), fuel)
+        out, used = mpy.run(program(script, max_ticks, "/input/board.json", cfg, **kw),
+                            staged=d, fuel=fuel)
+        return Result(out.splitlines(), used)
     board = tmp_path / "board.json"
     board.write_text(json.dumps(cfg))
     code = program(script, max_ticks, str(board).replace("\\", "/"), cfg, **kw)
     for p in (str(mpy.DEVICE), str(MPFAKES)):
         if p not in sys.path:
             sys.path.insert(0, p)
+    # a fresh interpreter's worth of board modules, as after a reset
+    for m in DEVICE_MODULES:
+        sys.modules.pop(m, None)
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
         exec(compile(code, "board_harness", "exec"), {"__name__": "board_harness"})
@@ -169,3 +176,5 @@ def run_board(script, max_ticks, runtime="micropython", cfg=None, tmp_path=None,
 
 
 RUNTIMES = ["cpython", "micropython"]
+DEVICE_MODULES = ["machine", "fake_host", "micropython"] + [
+    f.stem for f in mpy.DEVICE.glob("*.py") if f.stem != "__init__"]

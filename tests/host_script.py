@@ -20,11 +20,12 @@ class Script:
             self.send(t, P.HEARTBEAT)
 
     def build(self, n_ticks):
+        """(data, sched) for ScriptedStream: sched is flat tick, start, end triples."""
         data = bytearray()
-        starts = []
-        for k in range(n_ticks):
-            starts.append(len(data))
-            for w in self.at.get(k, []):
+        sched = []
+        for k in sorted(t for t in self.at if t < n_ticks):
+            a = len(data)
+            for w in self.at[k]:
                 data += w
-        starts.append(len(data))
-        return bytes(data), starts
+            sched += [k, a, len(data)]
+        return bytes(data), sched

@@ -23,8 +23,8 @@ def run(script, n_ticks, timeout_ms=500, cal=None):
     clock = FakeClock()
     cal = cal or calibration.load(overrides={"sensor_check": {"follow_s": 30.0}})
     core = Core(hal, clock, cal, command_timeout_ms=timeout_ms)
-    data, starts = script.build(n_ticks)
-    stream = ScriptedStream(data, starts, out_size=1 << 20)
+    data, sched = script.build(n_ticks)
+    stream = ScriptedStream(data, sched, out_size=1 << 20)
     feeds = []
     fw = Firmware(core, stream, clock, tick_hz=100, telemetry_hz=10,
                   wdt_feed=lambda: feeds.append(1))

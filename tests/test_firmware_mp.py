@@ -1,80 +1,25 @@
-"""The firmware's own main loop (device/main.py) in a real MicroPython, on a fake
-`machine` (pins, two ADS1115s, a watchdog) and a scripted host over the stream: it
-starts vented, follows and refuses commands, vents on link loss within the timeout,
-and every tick after the first runs under heap_lock()."""
-import json
-
+"""The firmware's own main loop (device/main.py) on the fake `machine` against a scripted
+host, in a real MicroPython and in CPython: it starts vented, follows and refuses
+commands, vents on link loss within the timeout (an echo of its own frames does not
+keep the link alive), STOP means stop across the watchdog's reset, and ten thousand
+heap-locked ticks cross both counter wraps."""
 import pytest
 
-import mpy
+from board_harness import RUNTIMES, run_board
 from host_script import Script
-from sorx import gaits, messages as M, protocol as P
+from sorx import gaits, protocol as P
 from sorx.core import S_IDLE, S_VENT
 from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
 from sorx.safety import REASONS
 
 pytestmark = pytest.mark.micropython
 
-BOARD = mpy.DEVICE / "boards" / "pico_ads1115.json"
 
-PROGRAM = """
-import binascii
-import micropython
-import machine
-from fake_host import AdsPlant, FakeClock, ScriptedStream
-import main
-
-DATA = %(data)r
-STARTS = %(starts)r
-plant = AdsPlant(%(valves)r)
-clock = FakeClock(plant)
-stream = ScriptedStream(DATA, STARTS, 32768)
-LOCKED = [0]
-
-def sleep_us(us):
-    clock.sleep_us(us)
-    if not LOCKED[0]:
-        LOCKED[0] = 1
-        micropython.heap_lock()
-
-boot_levels = None
-try:
-    fw = main.start('/input/board.json', stream=stream, clock=clock, sleep_us=sleep_us,
-                    max_ticks=%(max_ticks)d)
-finally:
-    micropython.heap_unlock()
-print('TICKS', fw.core.tick_count, 'FEEDS', machine.WDT.FEEDS[0], 'STOPPED', fw.stopped)
-print('PINS', ''.join(str(machine.PINS[p].level) for p in %(pins)r))
-print('WRITES', ' '.join(str(machine.PINS[p].writes) for p in %(valves)r))
-print('OUT', binascii.hexlify(stream.out[:stream.n_out]).decode())
-"""
-
-
-def run_board(script, max_ticks):
-    cfg = json.loads(BOARD.read_text())
-    cfg["boot_vent_s"] = 0.05           # the real 2 s would only slow the test down
-    data, starts = script.build(max_ticks + 1)
-    files = {"board.json": json.dumps(cfg), "machine.py": mpy.TESTS / "mpfakes" / "machine.py",
-             "fake_host.py": mpy.TESTS / "mpfakes" / "fake_host.py"}
-    for f in mpy.DEVICE.glob("*.py"):
-        if f.name != "__init__.py":
-            files[f.name] = f
-    d = mpy.stage(files)
-    out, fuel = mpy.run(PROGRAM % {"data": data, "starts": starts, "valves": cfg["valves"],
-                                   "max_ticks": max_ticks,
-                                   "pins": cfg["valves"] + cfg["pumps"]}, staged=d)
-    res = {}
-    for line in out.splitlines():
-        key, _, rest = line.partition(" ")
-        res[key] = rest
-    frames, dec = M.decode_all(bytes.fromhex(res["OUT"]))
-    return res, frames, dec, fuel
-
-
-def test_firmware_main_loop_in_micropython():
+@pytest.mark.parametrize("runtime", RUNTIMES)
+def test_firmware_main_loop(runtime, tmp_path):
     s = Script()
     s.send(0, P.HELLO)
-    g = s.send(0, P.SET_GAIT, gait=gaits.WALK, height_mm=132)      # floats: before the lock
+    g = s.send(0, P.SET_GAIT, gait=gaits.WALK, height_mm=132)
     s.heartbeats(10, 200)
     # the walk left channel 3 near 20 kPa: a depressurize command brings it to 12 kPa
     ok = s.send(100, P.SET_CHANNEL, channel=3, mode=DEPRESSURIZE, desired_pa=12000)
@@ -83,17 +28,14 @@ def test_firmware_main_loop_in_micropython():
     s.heartbeats(300, 320)
     resume = s.send(320, P.SET_CHANNEL, channel=7, mode=PRESSURIZE, desired_pa=5000)
     s.heartbeats(330, 400)
-    stop = s.send(400, P.STOP)
-    res, frames, dec, fuel = run_board(s, 1000)
-    ticks = int(res["TICKS"].split()[0])
-    assert dec.dropped() == 0
-    assert frames[0]["type"] == "version"
-    rep = {f["acked_seq"]: f for f in frames if f["type"] in ("ack", "nack")}
+    r = run_board(s, 400, runtime, tmp_path=tmp_path)
+    assert r.decoder.dropped() == 0 and r.error == ""
+    assert r.frames[0]["type"] == "version" and r.frames[0]["version"] == P.VERSION
+    rep = r.replies()
     assert rep[g]["type"] == "ack" and rep[ok]["type"] == "ack" and rep[resume]["type"] == "ack"
     assert REASONS[rep[high]["reason"]] == "out_of_range"
     assert REASONS[rep[nine]["reason"]] == "bad_channel"
-    assert rep[stop]["type"] == "ack"
-    tel = {f["ticks"]: f for f in frames if f["type"] == "telemetry"}
+    tel = {f["ticks"]: f for f in r.telemetry}
     assert tel[90]["state"] == 2 and tel[90]["segment"] == 0      # walking, tripod A
     assert tel[100]["pressure_pa"][2] > 18000                      # filled by the walk
     assert tel[150]["modes"][2] == DEPRESSURIZE and tel[150]["state"] == 1
@@ -101,32 +43,94 @@ def test_firmware_main_loop_in_micropython():
     assert not tel[190]["valves"][5]
     assert not tel[240]["link_lost"] and tel[250]["link_lost"]     # 500 ms after tick 190
     assert tel[250]["state"] in (S_VENT, S_IDLE)
-    assert tel[310]["link_lost"] and not tel[330]["link_lost"]
+    assert tel[310]["link_lost"] and not tel[330]["link_lost"]     # heartbeats do not resume
     assert tel[330]["link_losses"] == 1
-    assert ticks < 1000 and "STOPPED 1" in res["TICKS"]            # STOP left the loop
-    assert set(res["PINS"]) == {"0"}                              # everything closed
-    assert int(res["TICKS"].split()[2]) == ticks                   # a feed per healthy tick
+    assert r.feeds == 400 and r.loop_errors == 0                   # a feed per healthy tick
 
 
-def test_boot_vents_and_idles_without_a_host():
-    res, frames, dec, _ = run_board(Script(), 120)
-    writes = [int(w) for w in res["WRITES"].split()]
-    # boot opened every depressurize valve (to atmosphere) and closed it again
-    assert all(writes[2 * ch + 1] >= 2 for ch in range(8))
-    assert all(writes[2 * ch] == 0 for ch in range(8))
-    tel = [f for f in frames if f["type"] == "telemetry"]
+@pytest.mark.parametrize("runtime", RUNTIMES)
+def test_boot_vents_and_idles_without_a_host(runtime, tmp_path):
+    r = run_board(Script(), 120, runtime, tmp_path=tmp_path,
+                  after="W = ' '.join([str(machine.PINS[p].writes) for p in PINS])\n"
+                        "print('WRITES', W)")
+    writes = [int(w) for w in r.extra["WRITES"].split()]
+    # boot opened every depressurize valve (to atmosphere) and closed it again; the
+    # one write every other pin had is main.py's pins-off on the way out
+    assert all(writes[2 * ch + 1] >= 3 for ch in range(8))
+    assert all(writes[2 * ch] == 1 for ch in range(8)) and writes[16:] == [1] * 6
+    tel = r.telemetry
     assert len(tel) == 12
+    assert all(t["pressure_pa"] == [0] * 8 for t in tel)            # zeroed while vented
     assert all(t["valves"] == [0] * 16 and t["pumps"] == [0] * 6 for t in tel)
     assert tel[-1]["link_lost"]          # no host ever spoke: the link is reported lost
-    assert set(res["PINS"]) == {"0"}
+    assert r.all_low()
 
 
-def test_the_loop_really_runs_under_heap_lock():
-    """Control: a set-gait (float feedforward) after the first tick allocates, and the
-    locked heap turns that into a refused command instead of a silent allocation."""
+@pytest.mark.parametrize("runtime", RUNTIMES)
+def test_an_echoing_line_does_not_keep_the_link_alive(runtime, tmp_path):
+    """The board hears every frame it sends (a tty that echoes, half-duplex RS-485):
+    only host-to-board frames count, so the link times out 500 ms after the host's
+    last frame and the pressurizing channel is vented."""
     s = Script()
-    s.heartbeats(0, 60)
-    late = s.send(50, P.SET_GAIT, gait=gaits.WALK, height_mm=132)
-    res, frames, dec, _ = run_board(s, 60)
-    rep = {f["acked_seq"]: f for f in frames if f["type"] in ("ack", "nack")}
-    assert rep[late]["type"] == "nack" and REASONS[rep[late]["reason"]] == "internal_error"
+    s.send(0, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=30000)
+    s.heartbeats(10, 40)                                           # the host's last: tick 30
+    r = run_board(s, 250, runtime, tmp_path=tmp_path, echo=True)
+    tel = {t["ticks"]: t for t in r.telemetry}
+    assert r.echoes > 10 and tel[250]["echoes"] == r.echoes
+    assert not tel[80]["link_lost"] and tel[90]["link_lost"]       # 500 ms + one tick
+    assert tel[90]["valves"][4] == 0 and tel[90]["valves"][5] == 1  # venting
+    assert any(r.high[5:80]) and not any(r.high[200:])             # ... to the end
+    assert tel[250]["nacks"] == 0                                  # echoes get no reply
+
+
+@pytest.mark.parametrize("runtime", RUNTIMES)
+def test_stop_means_stop_across_the_watchdogs_reset(runtime, tmp_path):
+    s = Script()
+    s.send(0, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=30000)
+    s.heartbeats(10, 60)
+    stop = s.send(60, P.STOP)
+    late = s.send(61, P.SET_CHANNEL, channel=7, mode=PRESSURIZE, desired_pa=20000)
+    gait = s.send(62, P.SET_GAIT, gait=gaits.WALK, height_mm=132)
+    # after main.start returns, 10 s pass: a started watchdog cannot be stopped
+    wait = "for _ in range(1000):\n    clock.sleep_us(10000)"
+    r = run_board(s, 1000, runtime, tmp_path=tmp_path, after=wait)
+    rep = r.replies()
+    assert rep[stop]["type"] == "ack"
+    assert REASONS[rep[late]["reason"]] == "stopping"
+    assert REASONS[rep[gait]["reason"]] == "stopping"
+    assert r.steps < 1000 and r.all_low()
+    after = [t for t in r.telemetry if t["ticks"] > 61]
+    assert after and all(t["stopping"] for t in after)
+    # nothing pressurizes after STOP: every pressurize valve and pressure pump stays shut
+    assert all(not any(t["valves"][0::2]) and not any(t["pumps"][:3]) for t in after)
+    assert r.fired >= 1                     # the watchdog would have reset the board ...
+    assert r.flag == 1 and r.resets == 1    # ... so main.py set the flag and reset it itself
+    # the next boot: the flag is taken, nothing runs, no watchdog, pins off, REPL free
+    s2 = Script()
+    s2.send(0, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=30000)
+    r2 = run_board(s2, 100, runtime, tmp_path=tmp_path, flag=1, after=wait)
+    assert r2.ret == "none" and r2.flag == 0 and r2.wdt_started == 0 and r2.fired == 0
+    assert r2.all_low() and r2.frames == []
+    # and the boot after that (a deploy ends with a reset) runs the firmware again
+    r3 = run_board(s2, 100, runtime, tmp_path=tmp_path, flag=0)
+    assert r3.ret == "fw" and r3.wdt_started == 1 and any(r3.high)
+
+
+def test_ten_thousand_heap_locked_ticks_across_both_counter_wraps():
+    """The real main.py loop, walking: the microsecond clock wraps at tick 300 and the
+    30-bit tick counter at tick 500; every tick runs under heap_lock (an allocation
+    would be a loop fault), the watchdog is fed every tick."""
+    n = 10000
+    s = Script()
+    s.send(0, P.SET_GAIT, gait=gaits.WALK, height_mm=132)
+    s.heartbeats(10, n)
+    s.send(5000, P.SET_GAIT, gait=gaits.LEFT, height_mm=128)
+    r = run_board(s, n, "micropython", fuel=40_000_000_000, start_us=(1 << 30) - 3_000_000,
+                  tick0=(1 << 30) - 500)
+    assert r.error == "" and r.loop_errors == 0 and r.fault_step == -1
+    assert r.steps == n and r.feeds == n
+    assert r.tick_count == n - 500                 # wrapped once, no big int
+    tel = [t["ticks"] for t in r.telemetry]
+    assert (1 << 30) - 10 in tel and 0 in tel      # the wrap, as the host sees it
+    assert r.cycles == 15                          # 100 s of gait at 6.6 s per cycle
+    assert all(not t["link_lost"] for t in r.telemetry)

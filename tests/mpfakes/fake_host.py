@@ -11,31 +11,54 @@ import machine
 
 
 class ScriptedStream:
-    def __init__(self, data, starts, out_size=65536):
-        self.data = data            # every scheduled byte, in order
-        self.starts = starts        # starts[k]: offset of tick k's bytes; one more at the end
-        self.k = 0
+    """`sched` is flat: tick, start, end, tick, start, end, ... for the ticks that have
+    bytes (data[start:end]), in tick order. With `echo`, every byte the firmware
+    writes comes back to it at the next read, as on a tty that echoes or a
+    half-duplex line."""
+
+    def __init__(self, data, sched, out_size=65536, echo=False):
+        self.data = data
+        self.sched = sched
+        self.j = 0                  # the next schedule entry
+        self.k = 0                  # the tick (one readinto per tick)
         self.out = bytearray(out_size)
         self.n_out = 0
+        self.echo = echo
+        self.ring = bytearray(4096)
+        self.r_head = 0
+        self.r_tail = 0
 
     def readinto(self, buf):
         machine.maybe_fail("read")
         k = self.k
         self.k += 1
-        if k + 1 >= len(self.starts):
-            return 0
-        a = self.starts[k]
-        b = self.starts[k + 1]
-        n = b - a
-        if n > len(buf):
-            n = len(buf)
-        for i in range(n):
-            buf[i] = self.data[a + i]
+        n = 0
+        room = len(buf)
+        sched = self.sched
+        j = self.j
+        if j < len(sched) and sched[j] == k:
+            a = sched[j + 1]
+            b = sched[j + 2]
+            self.j = j + 3
+            while a < b and n < room:
+                buf[n] = self.data[a]
+                n += 1
+                a += 1
+        ring = self.ring
+        while self.r_tail != self.r_head and n < room:
+            buf[n] = ring[self.r_tail]
+            self.r_tail = (self.r_tail + 1) & 4095
+            n += 1
         return n
 
     def write(self, buf):
         machine.maybe_fail("write")
         n = len(buf)
+        if self.echo:
+            ring = self.ring
+            for i in range(n):
+                ring[self.r_head] = buf[i]
+                self.r_head = (self.r_head + 1) & 4095
         o = self.n_out
         if o + n > len(self.out):
             return

@@ -52,9 +52,17 @@ class Pin:
     IN = 0
 
     def __init__(self, pin_id, mode=None, value=None):
+        # like a port's static pin objects: a pin keeps its history across Pin() calls,
+        # and Pin(id, OUT, value=v) drives it (a write, unless it is the first)
+        prev = PINS.get(pin_id)
         self.id = pin_id
-        self.level = 0 if value is None else value
-        self.writes = 0
+        self.writes = prev.writes if prev is not None else 0
+        if value is None:
+            self.level = prev.level if prev is not None else 0
+        else:
+            self.level = value
+            if prev is not None:
+                self.writes += 1
         PINS[pin_id] = self
 
     def value(self, v=None):
