@@ -92,6 +92,7 @@ class PressureModel:
         self._values = [self(p) for p in knots]
         self.y_min = min(self._values)
         self.y_max = max(self._values)
+        self._tol = 1e-9 * max(1.0, abs(self.y_min), abs(self.y_max))
 
     def __call__(self, p_kpa):
         return _polyval(self.coeffs, p_kpa)
@@ -120,19 +121,29 @@ class PressureModel:
 
         Where the fit folds back inside its range (one_w dips near -20 kPa), several
         pressures give the same y; the highest one is returned, on the rising branch
-        that the fit's data follow. A target within 1e-9 of the reachable interval's
-        end is taken as that end.
+        that the fit's data follow. A target within a rounding (1e-9 of the output's
+        scale) of the reachable interval's end is taken as that end.
         """
-        if y != y or not self.y_min - 1e-9 <= y <= self.y_max + 1e-9:
+        tol = self._tol
+        if y != y or not self.y_min - tol <= y <= self.y_max + tol:
             raise self.refuse(y)
+        # the highest root: the monotone pieces from the top of the range down, first
+        # those that bracket y, then (a rounding past an end) the nearest end
+        r = self._scan(y, 0.0)
+        if r is None:
+            r = self._scan(y, tol)
+        if r is None:
+            raise self.refuse(y)              # not reached: y is inside [y_min, y_max]
+        return r
+
+    def _scan(self, y, tol):
         k = self._knots
         v = self._values
-        # the highest root: scan the monotone pieces from the top of the range down
         for j in range(len(k) - 2, -1, -1):
             a, b = k[j], k[j + 1]
             fa, fb = v[j], v[j + 1]
             lo_v, hi_v = (fa, fb) if fa <= fb else (fb, fa)
-            if not lo_v - 1e-9 <= y <= hi_v + 1e-9:
+            if not lo_v - tol <= y <= hi_v + tol:
                 continue
             # a target at (or a rounding past) a piece's end is that end, never a
             # bisection of an interval that does not bracket it
@@ -141,7 +152,7 @@ class PressureModel:
             if y <= lo_v:
                 return a if fb >= fa else b
             return self._root_in(a, b, y)
-        raise self.refuse(y)                  # not reached: y is inside [y_min, y_max]
+        return None
 
     def _root_in(self, a, b, y):
         """The root of poly = y inside the monotone piece [a, b], which brackets it."""
@@ -155,7 +166,7 @@ class PressureModel:
                     r = min(max(r, a), b)
                     if best is None or r > best:
                         best = r
-            if best is not None and abs(self(best) - y) <= 1e-9 * max(1.0, abs(y)):
+            if best is not None and abs(self(best) - y) <= self._tol:
                 return best
         return _bisect(self, a, b, y)
 

@@ -3,7 +3,7 @@ import json
 import math
 
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given, settings, strategies as st
 
 from sorx import calibration, pose
 from sorx.polynomial import PressureModel, UnreachableError
@@ -78,6 +78,7 @@ def test_inverse_picks_the_rising_branch_where_the_fit_folds(cal):
     assert one.inverse(y) == pytest.approx(-2 * 0.492 / (2 * 0.017) + 18.0, abs=1e-6)
 
 
+@settings(max_examples=1000, database=None)
 @given(coeffs=st.lists(st.floats(-2, 2), min_size=2, max_size=6), t=st.floats(0, 1))
 def test_any_degree_inverse_hits_its_target(coeffs, t):
     m = PressureModel("poly", coeffs, "mm", -20, 36)
@@ -85,6 +86,25 @@ def test_any_degree_inverse_hits_its_target(coeffs, t):
     p = m.inverse(y)
     assert -20 <= p <= 36
     assert m(p) == pytest.approx(y, abs=1e-6 * max(1.0, abs(y)))
+
+
+@settings(max_examples=500, database=None)
+@given(coeffs=st.lists(st.floats(-2, 2), min_size=2, max_size=4),
+       end=st.sampled_from(["min", "max"]), nudge=st.floats(-1e-9, 1e-9))
+def test_a_target_at_the_end_of_the_reachable_interval_is_that_end(coeffs, end, nudge):
+    """A target a rounding past a monotone piece's end is never bisected as if the
+    piece bracketed it (that walked to the far end of the range)."""
+    m = PressureModel("poly", coeffs, "mm", -20, 36)
+    y = (m.y_min if end == "min" else m.y_max) + nudge
+    p = m.inverse(y)
+    assert m(p) == pytest.approx(y, abs=1e-6 * max(1.0, abs(y)))
+
+
+def test_the_lowest_height_gets_the_lowest_pressure_not_the_highest(cal):
+    # 119.4339749999 mm is a hair below the minimum height: channel 3 (two_w) must sit
+    # at the fit's vertex (-15.45 kPa), not at the top of its range (33 kPa)
+    ch = pose.feedforward(cal, 119.4339749999)["channels"]
+    assert ch[3][0] == "depressurize" and ch[3][1] == pytest.approx(-15.45, abs=0.01)
 
 
 def test_out_of_range_targets_are_refused_with_the_interval(cal):
