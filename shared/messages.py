@@ -122,41 +122,61 @@ def fill_version(enc, n_channels, tick_hz, telemetry_hz, link_timeout_ms):
 # ---- the desktop's side: dicts in, bytes out, and back ---------------------------
 
 def encode(msg_type, seq=0, **f):
-    """The wire bytes of one message; fields as in docs/protocol.md."""
+    """The wire bytes of one message; fields as in docs/protocol.md. A value that is
+    not of its field's kind or does not fit it raises ValueError naming the field:
+    nothing is truncated, wrapped or rounded into an integer field."""
     enc = P.Encoder()
     b, o = enc.body, enc.payload_at
+    seq = _int(seq, 0, 0xFFFF, "seq")
     if msg_type == P.SET_GAIT:
-        b[o] = _u8(f["gait"])
-        put_u16(b, o + 1, _ranged(int(round(f.get("height_mm", 0) * 10)), 0, 0xFFFF, "height"))
-        put_i16(b, o + 3, _ranged(int(round(f.get("roll_rad", 0.0) * 1000)), -32768, 32767, "roll"))
+        b[o] = _int(f.get("gait"), 0, 255, "gait")
+        put_u16(b, o + 1, _scaled(f.get("height_mm", 0), 10, 0, 0xFFFF, "height_mm"))
+        put_i16(b, o + 3, _scaled(f.get("roll_rad", 0.0), 1000, -32768, 32767, "roll_rad"))
     elif msg_type == P.SET_CHANNEL:
-        b[o] = _u8(f["channel"])
-        b[o + 1] = _u8(f["mode"])
-        put_i24(b, o + 2, _ranged(int(f["desired_pa"]), -0x800000, 0x7FFFFF, "desired_pa"))
+        b[o] = _int(f.get("channel"), 0, 255, "channel")
+        b[o + 1] = _int(f.get("mode"), 0, 255, "mode")
+        put_i24(b, o + 2, _int(f.get("desired_pa"), -0x800000, 0x7FFFFF, "desired_pa"))
     elif msg_type == P.CLEAR_FAULT:
-        b[o] = _u8(f["channel"])
-    elif msg_type == P.ACK:
-        fill_ack(enc, f["acked_seq"], f["acked_type"])
-    elif msg_type == P.NACK:
-        fill_nack(enc, f["acked_seq"], f["acked_type"], f["reason"])
+        b[o] = _int(f.get("channel"), 0, 255, "channel")
+    elif msg_type in (P.ACK, P.NACK):
+        q = _int(f.get("acked_seq"), 0, 0xFFFF, "acked_seq")
+        t = _int(f.get("acked_type"), 0, 255, "acked_type")
+        if msg_type == P.ACK:
+            fill_ack(enc, q, t)
+        else:
+            fill_nack(enc, q, t, _int(f.get("reason"), 0, 255, "reason"))
     elif msg_type == P.VERSION_INFO:
-        fill_version(enc, f["n_channels"], f["tick_hz"], f["telemetry_hz"], f["link_timeout_ms"])
+        fill_version(enc, _int(f.get("n_channels"), 0, 255, "n_channels"),
+                     _int(f.get("tick_hz"), 0, 0xFFFF, "tick_hz"),
+                     _int(f.get("telemetry_hz"), 0, 0xFFFF, "telemetry_hz"),
+                     _int(f.get("link_timeout_ms"), 0, 0xFFFF, "link_timeout_ms"))
     elif msg_type == P.TELEMETRY:
-        b[o:o + P.TELEMETRY_LEN] = bytes(f["raw"])
+        raw = f.get("raw")
+        if not isinstance(raw, (bytes, bytearray)) or len(raw) != P.TELEMETRY_LEN:
+            raise ValueError("raw must be %d bytes of telemetry" % P.TELEMETRY_LEN)
+        b[o:o + P.TELEMETRY_LEN] = bytes(raw)
     elif msg_type not in (P.HELLO, P.HEARTBEAT, P.STOP):
         raise ValueError("unknown message type %r" % (msg_type,))
     n = enc.finish(msg_type, seq, P.PAYLOAD_LEN[msg_type])
     return bytes(enc.wire[:n])
 
 
-def _u8(v):
-    return _ranged(int(v), 0, 255, "field")
-
-
-def _ranged(v, lo, hi, name):
+def _int(v, lo, hi, name):
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise ValueError("%s must be an integer, got %r" % (name, v))
     if not lo <= v <= hi:
         raise ValueError("%s %r does not fit the protocol's [%d, %d]" % (name, v, lo, hi))
     return v
+
+
+def _scaled(v, scale, lo, hi, name):
+    """A number sent as round(v * scale) in [lo, hi]."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v:
+        raise ValueError("%s must be a number, got %r" % (name, v))
+    if not lo / scale <= v <= hi / scale:
+        raise ValueError("%s %r does not fit the protocol's [%g, %g]"
+                         % (name, v, lo / scale, hi / scale))
+    return int(round(v * scale))
 
 
 def parse(msg_type, seq, payload):

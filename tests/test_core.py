@@ -158,3 +158,74 @@ def test_no_command_within_timeout_vents_then_closes(still_cal):
     core.heartbeat()                     # a heartbeat does not resume
     assert core.timed_out
     assert core.set_channel(3, PRESSURIZE, 10000) == OK and not core.timed_out
+
+
+# ---- behaviours each shown to fail on a core broken the way they guard against
+# (tests/test_mutants.py runs the same checks on the broken cores)
+
+def check_sensor_fault_keeps_its_channel_off_for_the_rest_of_the_gait(core, hal, clock):
+    core.set_gait(gaits.WALK, 132.0)
+    run(core, clock, QUARTER_US // 2)
+    assert core.ctrl.mode[2] == PRESSURIZE                  # ch3 (E1+E3) filling
+    hal.readings_pa[2] = INVALID_PA
+    run(core, clock, 10000)
+    hal.readings_pa[2] = 0                                   # it reads again, but ...
+    assert core.safety.fault[2] == FAULT_SENSOR
+    for _ in range(3 * 4):                                   # ... three cycles later
+        run(core, clock, QUARTER_US)
+        assert core.ctrl.mode[2] == OFF and not core.ctrl.open_in[2]
+        assert not core.ctrl.open_out[2] and not hal.valves[4] and not hal.valves[5]
+    assert core.state == S_GAIT_STATE and core.gaits.cycles >= 3
+
+
+def check_vent_up_from_vacuum_pressurizes_to_atmosphere(core, hal, clock):
+    core.set_channel(5, DEPRESSURIZE, -15000)
+    hal.readings_pa[4] = -15000
+    run(core, clock, 10000)
+    core.vent()
+    run(core, clock, 10000)
+    assert core.ctrl.mode[4] == PRESSURIZE and core.ctrl.desired_pa[4] == 0
+    assert core.ctrl.open_in[4] and hal.valves[8] and not hal.valves[9]
+    hal.readings_pa[4] = 0
+    run(core, clock, 200000)
+    assert core.ctrl.mode[4] == OFF and not any(hal.valves) and not any(hal.pumps)
+
+
+def check_a_manual_command_after_a_gait_reports_manual(core, hal, clock):
+    from sorx import messages as M
+    from sorx.protocol import Encoder, TELEMETRY_LEN
+
+    class FW:                                               # the counters telemetry reads
+        tick_us = tick_max_us = overruns = nacks = link_losses = 0
+        loop_fault = loop_errors = echoes = stopped = 0
+
+        class decoder:
+            frames = bad_crc = 0
+
+            @staticmethod
+            def dropped():
+                return 0
+    core.set_gait(gaits.WALK, 132.0)
+    run(core, clock, QUARTER_US)
+    assert core.set_channel(3, PRESSURIZE, 10000) == OK
+    run(core, clock, 2 * QUARTER_US)
+    enc = Encoder()
+    M.fill_telemetry(enc, core, FW)
+    t = M.parse(0x82, 0, bytes(enc.body[enc.payload_at:enc.payload_at + TELEMETRY_LEN]))
+    assert t["state"] == 1 and t["gait"] == gaits.IDLE and core.gait_name() == "manual"
+    assert t["modes"][2] == PRESSURIZE and core.ctrl.desired_pa[2] == 10000
+
+
+S_GAIT_STATE = 2
+
+
+def test_a_sensor_fault_during_a_gait_keeps_its_channel_off(rig):
+    check_sensor_fault_keeps_its_channel_off_for_the_rest_of_the_gait(*rig)
+
+
+def test_a_vent_up_from_vacuum_pressurizes_to_atmosphere(rig):
+    check_vent_up_from_vacuum_pressurizes_to_atmosphere(*rig)
+
+
+def test_a_manual_command_after_a_gait_reports_the_manual_state(rig):
+    check_a_manual_command_after_a_gait_reports_manual(*rig)

@@ -92,3 +92,61 @@ def test_property_fails_on_its_mutant(name):
                             phases=[Phase.generate])
     with pytest.raises(AssertionError):
         test()
+
+
+# ---- the core's behaviours of tests/test_core.py, on cores broken the way they guard
+# against: each check must fail there
+
+from fake_hal import FakeHAL  # noqa: E402
+from sorx import calibration  # noqa: E402
+from sorx.core import Core  # noqa: E402
+from sorx.gaits import GaitScheduler  # noqa: E402
+from sorx.ticks import ManualClock  # noqa: E402
+
+import test_core  # noqa: E402
+
+
+class GaitIgnoresFaults(GaitScheduler):
+    def update(self, now_us, ctrl, real_pa, fault):
+        super().update(now_us, ctrl, real_pa, bytearray(len(fault)))
+
+
+class VentAlwaysDown(PressureController):
+    def vent(self, i, real_pa, now_us=0):
+        super().vent(i, abs(real_pa), now_us)
+
+
+class ManualKeepsGait(Core):
+    def set_channel(self, ch, mode, desired_pa):
+        stop = self.gaits.stop
+        self.gaits.stop = lambda: None
+        try:
+            return super().set_channel(ch, mode, desired_pa)
+        finally:
+            self.gaits.stop = stop
+
+
+def _rig(core_cls=Core, gaits_cls=None, ctrl_cls=None):
+    cal = calibration.load(overrides={"sensor_check": {"follow_s": 30.0}})
+    hal, clock = FakeHAL(), ManualClock()
+    core = core_cls(hal, clock, cal, command_timeout_ms=0)
+    if gaits_cls:
+        core.gaits = gaits_cls(cal)
+    if ctrl_cls:
+        core.ctrl.__class__ = ctrl_cls
+    return core, hal, clock
+
+
+CORE_MUTANTS = {
+    "check_sensor_fault_keeps_its_channel_off_for_the_rest_of_the_gait":
+        dict(gaits_cls=GaitIgnoresFaults),
+    "check_vent_up_from_vacuum_pressurizes_to_atmosphere": dict(ctrl_cls=VentAlwaysDown),
+    "check_a_manual_command_after_a_gait_reports_manual": dict(core_cls=ManualKeepsGait),
+}
+
+
+@pytest.mark.parametrize("check", sorted(CORE_MUTANTS))
+def test_core_check_passes_on_the_core_and_fails_on_its_mutant(check):
+    getattr(test_core, check)(*_rig())
+    with pytest.raises(AssertionError):
+        getattr(test_core, check)(*_rig(**CORE_MUTANTS[check]))

@@ -154,5 +154,36 @@ def test_each_kind_of_bad_frame_is_counted():
 def test_encoding_refuses_values_that_do_not_fit():
     with pytest.raises(ValueError, match="desired_pa"):
         M.encode(P.SET_CHANNEL, 0, channel=1, mode=1, desired_pa=1 << 24)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="height_mm"):
         M.encode(P.SET_GAIT, 0, gait=1, height_mm=-5)
+
+
+@pytest.mark.parametrize("msg_type, fields, name", [
+    (P.SET_CHANNEL, dict(channel=256, mode=1, desired_pa=0), "channel"),
+    (P.SET_CHANNEL, dict(channel=1.0, mode=1, desired_pa=0), "channel"),
+    (P.SET_CHANNEL, dict(channel=True, mode=1, desired_pa=0), "channel"),
+    (P.SET_CHANNEL, dict(channel="3", mode=1, desired_pa=0), "channel"),
+    (P.SET_CHANNEL, dict(channel=3, mode=-1, desired_pa=0), "mode"),
+    (P.SET_CHANNEL, dict(channel=3, mode=1, desired_pa=2.5), "desired_pa"),
+    (P.SET_CHANNEL, dict(channel=3, mode=1), "desired_pa"),
+    (P.SET_GAIT, dict(gait=1, height_mm=float("nan")), "height_mm"),
+    (P.SET_GAIT, dict(gait=1, height_mm="132"), "height_mm"),
+    (P.SET_GAIT, dict(gait=1, height_mm=132, roll_rad=40.0), "roll_rad"),
+    (P.SET_GAIT, dict(gait=300), "gait"),
+    (P.CLEAR_FAULT, dict(channel=-1), "channel"),
+    (P.ACK, dict(acked_seq=70000, acked_type=3), "acked_seq"),
+    (P.NACK, dict(acked_seq=1, acked_type=3, reason=999), "reason"),
+    (P.VERSION_INFO, dict(n_channels=8, tick_hz=70000, telemetry_hz=10,
+                          link_timeout_ms=500), "tick_hz"),
+    (P.TELEMETRY, dict(raw=b"\x00" * 3), "raw"),
+])
+def test_every_field_refuses_what_it_cannot_carry_by_name(msg_type, fields, name):
+    with pytest.raises(ValueError, match=name):
+        M.encode(msg_type, 1, **fields)
+
+
+def test_the_sequence_number_never_wraps_silently():
+    with pytest.raises(ValueError, match="seq"):
+        M.encode(P.HEARTBEAT, 0x10000)
+    with pytest.raises(ValueError, match="seq"):
+        M.encode(P.HEARTBEAT, -1)
