@@ -10,7 +10,8 @@ from importlib import resources
 # entry points stay source: the runtimes look for these names
 ENTRY = {"micropython": ("main.py", "boot.py"), "circuitpython": ("code.py", "boot.py")}
 SKIP = {"micropython": ("code.py", "hal_circuitpython.py", "__init__.py"),
-        "circuitpython": ("main.py", "hal_machine.py", "usb_stream.py", "__init__.py")}
+        "circuitpython": ("main.py", "hal_machine.py", "usb_stream.py", "maintenance.py",
+                          "__init__.py")}
 
 
 def _dir(package):

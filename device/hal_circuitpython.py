@@ -86,6 +86,47 @@ class CircuitPythonHAL:
         for i in range(len(self.pump_pins)):
             self.pump_pins[i].value = on if pumps[i] else not on
 
+    def all_off(self):
+        """Every pin written off, each on its own (the safe state after a fault);
+        raises if any pin could not be written."""
+        bad = self._off_all(self.valve_pins)
+        if self._off_all(self.pump_pins):
+            bad = 1
+        if bad:
+            raise OSError(5)
+
+    def _off_all(self, pins):
+        off = not self._on
+        bad = 0
+        for i in range(len(pins)):
+            try:
+                pins[i].value = off
+            except Exception:  # noqa: BLE001 - the other pins still go off
+                bad = 1
+        return bad
+
+
+class NvmFlag:
+    """The STOP flag in microcontroller.nvm (CIRCUITPY is read-only to code.py, so
+    no file): one byte, kept across a reset. Boards without nvm keep no flag, and
+    after STOP and a watchdog reset code.py runs the firmware again."""
+    MARK = 0xA5
+
+    def __init__(self, index=0):
+        import microcontroller
+        self.nvm = getattr(microcontroller, "nvm", None)
+        self.index = index
+
+    def set(self):
+        if self.nvm is not None:
+            self.nvm[self.index] = self.MARK
+
+    def take(self):
+        if self.nvm is None or self.nvm[self.index] != self.MARK:
+            return False
+        self.nvm[self.index] = 0
+        return True
+
 
 class CdcStream:
     """usb_cdc.data (enabled in boot.py) as a non-blocking byte stream."""
