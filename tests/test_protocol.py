@@ -187,3 +187,16 @@ def test_the_sequence_number_never_wraps_silently():
         M.encode(P.HEARTBEAT, 0x10000)
     with pytest.raises(ValueError, match="seq"):
         M.encode(P.HEARTBEAT, -1)
+
+
+def test_the_documented_example_and_layout_are_what_the_code_does():
+    from pathlib import Path
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "protocol.md").read_text()
+    wire = [l for l in doc.splitlines() if l.startswith("wire  00")][0].split()[1:]
+    assert M.encode(P.SET_CHANNEL, 5, channel=3, mode=1, desired_pa=-12345).hex(" ").split() \
+        == wire
+    assert "(version %d)" % P.VERSION in doc
+    assert "TELEMETRY payload (%d bytes)" % P.TELEMETRY_LEN in doc
+    for name, off in (("loop_fault", M.T_LOOP_FAULT), ("loop_errors", M.T_LOOP_ERRORS),
+                      ("echoes", M.T_ECHOES), ("cycles", M.T_CYCLES)):
+        assert "| %d | %s |" % (off, name) in doc
