@@ -14,7 +14,11 @@ from .link import Link, LinkError
 
 def _line(t):
     kpa = " ".join("%6.1f" % (p / 1000.0) for p in t["pressure_pa"])
-    flags = ("LINK-LOST " if t["link_lost"] else "") + ("FAULT " if t["fault"] else "")
+    from sorx.firmware import LOOP_FAULT_NAMES
+    flags = (("LINK-LOST " if t["link_lost"] else "") + ("FAULT " if t["fault"] else "")
+             + ("LOOP-FAULT(%s) " % LOOP_FAULT_NAMES[t["loop_fault"]]
+                if 0 < t["loop_fault"] < len(LOOP_FAULT_NAMES) else "")
+             + ("STOPPING " if t["stopping"] else ""))
     return "tick %8d  %-6s %-5s seg %s  kPa [%s]  %s" % (
         t["ticks"], STATE_NAMES[t["state"]] if t["state"] < len(STATE_NAMES) else t["state"],
         gaits.GAIT_NAMES[t["gait"]] if t["gait"] < len(gaits.GAIT_NAMES) else t["gait"],
@@ -99,13 +103,14 @@ def channel(obj, channel, mode, kpa, duration):
 
 
 @board.command()
-@click.argument("channel", type=click.IntRange(1, 8))
+@click.argument("channel", type=click.IntRange(0, 8))
 @click.pass_obj
 def clear(obj, channel):
-    """Clear a channel's latched fault (refused while its cause persists)."""
+    """Clear CHANNEL's latched fault (1-8), or with 0 the loop fault (the safe state
+    after an exception on the board); refused while its cause persists."""
     from sorx import protocol as P
     _do(lambda: obj.link.request(P.CLEAR_FAULT, channel=channel))
-    click.echo("channel %d cleared" % channel)
+    click.echo("loop fault cleared" if channel == 0 else "channel %d cleared" % channel)
 
 
 @board.command()

@@ -16,8 +16,11 @@ from . import deploy as _deploy
               help="A calibration JSON to ship instead of the default (Table II).")
 @click.option("--compile", "compile_", is_flag=True,
               help="Copy the libraries as .mpy compiled by mpy-cross (faster import, less RAM).")
-@click.option("--dry-run", is_flag=True, help="List what would be copied; touch nothing.")
-def deploy(port, drive, board, runtime, calibration_path, compile_, dry_run):
+@click.option("--dry-run", is_flag=True, help="List what would be copied; touch no board.")
+@click.option("--stage", "stage_dir", type=click.Path(file_okay=False),
+              help="With --dry-run: write the board's tree into this folder (e.g. "
+                   "DIR/lib/sorx/calibration.json, DIR/board.json) to inspect or copy.")
+def deploy(port, drive, board, runtime, calibration_path, compile_, dry_run, stage_dir):
     """Copy device/ (entry points, HAL, board file) and the core to a board.
 
     MicroPython goes through mpremote: a running sorx firmware is first told to STOP
@@ -33,7 +36,15 @@ def deploy(port, drive, board, runtime, calibration_path, compile_, dry_run):
             len(files), runtime, ", compiled with mpy-cross" if compile_ else ""))
         for src, dst in files:
             click.echo("  /%-28s <- %s" % (dst, src))
+        if stage_dir:
+            try:
+                _deploy.stage_tree(stage_dir, board, runtime, compile_, calibration_path)
+            except (OSError, RuntimeError) as e:
+                raise click.ClickException("cannot stage into %s: %s" % (stage_dir, e))
+            click.echo("staged into %s" % stage_dir)
         return
+    if stage_dir:
+        raise click.UsageError("--stage goes with --dry-run")
     if runtime == "micropython" and not port:
         raise click.UsageError("--port is required (or use --dry-run)")
     if runtime == "circuitpython" and not drive:

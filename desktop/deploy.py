@@ -96,11 +96,21 @@ def stage(files, workdir):
     return out
 
 
-def copy_to_drive(files, staged, drive):
+def copy_tree(files, staged, root):
+    """The board's tree under `root` (a CIRCUITPY drive, or a folder to inspect)."""
     for (_, dst), src in zip(files, staged):
-        target = os.path.join(drive, *dst.split("/"))
+        target = os.path.join(root, *dst.split("/"))
         os.makedirs(os.path.dirname(target), exist_ok=True)
         shutil.copyfile(src, target)
+
+
+def stage_tree(root, board="pico_ads1115", runtime="micropython", compile_=False,
+               calibration=None):
+    """Write exactly what would go on the board into `root`; returns the plan."""
+    files = plan(board, runtime, compile_, calibration)
+    with tempfile.TemporaryDirectory() as work:
+        copy_tree(files, stage(files, work), root)
+    return files
 
 
 def run(port=None, drive=None, board="pico_ads1115", runtime="micropython",
@@ -109,7 +119,7 @@ def run(port=None, drive=None, board="pico_ads1115", runtime="micropython",
     with tempfile.TemporaryDirectory() as work:
         staged = stage(files, work)
         if runtime == "circuitpython":
-            copy_to_drive(files, staged, drive)
+            copy_tree(files, staged, drive)
             return files
         if stop_first:
             from .link import stop_firmware

@@ -10,7 +10,10 @@ advances only once a conversion has started, a failed read marks that input
 invalid, a failed config write marks the input it was for invalid (and is retried on
 the next poll), and an input not read for `_STALE` polls is invalid too, so a chip
 that drops off the bus invalidates all four of its inputs within two rounds.
-Buffers are preallocated; nothing allocates after construction.
+Buffers are preallocated; nothing allocates after construction. The config write
+is one plain `writeto` of a prebuilt [register, hi, lo] buffer: the rp2 port's
+`writeto_mem` allocates a buffer per call (MemoryError in a heap-locked tick, found on
+the emulated Pico).
 """
 from micropython import const
 
@@ -36,7 +39,7 @@ class ADS1115:
         for mux in range(4):
             # OS=1 start, MUX=1xx single-ended AINx, PGA, MODE=single; 860 SPS, comparator off
             hi = 0x80 | ((4 + mux) << 4) | (_PGA[full_scale_v] << 1) | 0x01
-            self._cfg.append(bytearray((hi, 0xE3)))
+            self._cfg.append(bytearray((_REG_CFG, hi, 0xE3)))
         self._mux = 0                 # the input whose conversion is running ...
         self._started = False         # ... if one is
         self._next = 0                # the input to start next
@@ -48,7 +51,7 @@ class ADS1115:
         k = self._next
         self._next = (k + 1) & 3
         try:
-            self.i2c.writeto_mem(self.addr, _REG_CFG, self._cfg[k])
+            self.i2c.writeto(self.addr, self._cfg[k])
         except OSError:
             self.ok[k] = False
             self._started = False

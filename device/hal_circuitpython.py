@@ -27,12 +27,11 @@ class CircuitPythonClock:
 
 
 class _I2CMem:
-    """machine.I2C's register calls on top of busio.I2C."""
+    """The two machine.I2C calls the ADS1115 driver makes, on top of busio.I2C."""
 
     def __init__(self, i2c):
         self.i2c = i2c
         self._reg = bytearray(1)
-        self._w = bytearray(3)
 
     def readfrom_mem_into(self, addr, reg, buf):
         while not self.i2c.try_lock():
@@ -43,14 +42,11 @@ class _I2CMem:
         finally:
             self.i2c.unlock()
 
-    def writeto_mem(self, addr, reg, buf):
+    def writeto(self, addr, buf):
         while not self.i2c.try_lock():
             pass
         try:
-            self._w[0] = reg
-            self._w[1] = buf[0]
-            self._w[2] = buf[1]
-            self.i2c.writeto(addr, self._w)
+            self.i2c.writeto(addr, buf)
         finally:
             self.i2c.unlock()
 

@@ -11,21 +11,37 @@ STOP with a watchdog running (it cannot be stopped), the board sets the maintena
 flag and resets itself; the next boot leaves everything off, starts no watchdog and
 gives the REPL to `sorx deploy`.
 """
-import time
+import micropython
 
-import board_config
-import maintenance
-from sorx import calibration
-from sorx.core import Core
-from sorx.firmware import Firmware
-from sorx.ticks import MonotonicClock
+# Ctrl-C off from the first line: a host's COBS frames may hold 0x03, and one arriving
+# while the modules below import would interrupt the boot (seen on the emulated Pico).
+# start() gives it back whenever it returns (after STOP, or an error).
+micropython.kbd_intr(-1)
+
+import time  # noqa: E402
+
+import board_config  # noqa: E402
+import maintenance  # noqa: E402
+from sorx import calibration  # noqa: E402
+from sorx.core import Core  # noqa: E402
+from sorx.firmware import Firmware  # noqa: E402
+from sorx.ticks import MonotonicClock  # noqa: E402
 
 
 def start(board_path="board.json", stream=None, clock=None, sleep_us=None, max_ticks=0,
           wdt=True, calibration_path=None, flag=None, heap_lock=True):
+    try:
+        return _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path,
+                      flag, heap_lock)
+    finally:
+        micropython.kbd_intr(3)                    # Ctrl-C again, for the REPL
+
+
+def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path, flag,
+           heap_lock):
     import machine
     cfg = board_config.load(board_path)
-    flag = flag or maintenance.FileFlag()
+    flag = flag or maintenance.default_flag()
     sleep_ms = getattr(time, "sleep_ms", lambda ms: None)
     if flag.take():
         board_config.pins_off(cfg)
@@ -49,8 +65,7 @@ def start(board_path="board.json", stream=None, clock=None, sleep_us=None, max_t
             from usb_stream import StdioStream
             stream = StdioStream()
         lock = unlock = None
-        if heap_lock:
-            import micropython           # CircuitPython-like builds may lack the lock
+        if heap_lock:                    # CircuitPython-like builds may lack the lock
             lock = getattr(micropython, "heap_lock", None)
             unlock = getattr(micropython, "heap_unlock", None)
         fw = Firmware(core, stream, clock, cfg["tick_hz"], cfg["telemetry_hz"], feed,
@@ -61,7 +76,11 @@ def start(board_path="board.json", stream=None, clock=None, sleep_us=None, max_t
         if own_stream and stream is not None:
             stream.close()
     if fw.stopped and feed is not None:
-        flag.set()
+        try:
+            flag.set()
+        except OSError as e:                       # then the watchdog's reset runs the
+            print("sorx: STOP flag not set:", e)    # firmware again: say so, do not hide it
+            return fw
         sleep_ms(100)                              # let STOP's ack leave before the reset
         machine.reset()
     return fw

@@ -7,10 +7,41 @@ Instead main.py sets this flag and resets the board itself; on the next boot mai
 takes the flag (clearing it), leaves every actuator off, starts no watchdog and gives
 the REPL to the deploy for as long as it needs. The reset at the end of a deploy
 boots into the firmware again.
+
+On an RP2040 the flag is a watchdog scratch register: it survives a watchdog or
+software reset (not a power cycle, after which the firmware should run anyway) and
+wears no flash. Elsewhere it is a small file.
 """
 import os
+import sys
 
 PATH = "/sorx_stopped"
+_SCRATCH0 = 0x4005800C      # RP2040 WATCHDOG_BASE + SCRATCH0 (the bootrom uses 4-7)
+_MAGIC = 0x0570F5A1
+
+
+def default_flag():
+    return ScratchFlag() if sys.platform == "rp2" else FileFlag()
+
+
+class ScratchFlag:
+    """The flag in the RP2040's watchdog scratch register 0."""
+
+    def __init__(self, mem32=None, addr=_SCRATCH0):
+        if mem32 is None:
+            import machine
+            mem32 = machine.mem32
+        self.mem32 = mem32
+        self.addr = addr
+
+    def set(self):
+        self.mem32[self.addr] = _MAGIC
+
+    def take(self):
+        if self.mem32[self.addr] != _MAGIC:
+            return False
+        self.mem32[self.addr] = 0
+        return True
 
 
 class FileFlag:

@@ -1,6 +1,7 @@
 """The host link on MicroPython: USB (or UART REPL) stdin/stdout as a non-blocking
-byte stream. select.poll's ipoll() neither blocks nor allocates; Ctrl-C is disabled
-while the firmware runs (COBS frames may hold 0x03) and restored on close."""
+byte stream. select.poll's ipoll() neither blocks nor, after its first call, allocates;
+Ctrl-C is disabled while the firmware runs (COBS frames may hold 0x03) and restored
+on close."""
 import select
 import sys
 
@@ -13,6 +14,10 @@ class StdioStream:
         self._out = sys.stdout.buffer
         self._poll = select.poll()
         self._poll.register(sys.stdin, select.POLLIN)
+        # the first ipoll() allocates the poll object's result tuple: do it here, not
+        # in the first (heap-locked) tick, where it raised MemoryError on the rp2 port
+        for _ in self._poll.ipoll(0):
+            break
         self._one = bytearray(1)
         micropython.kbd_intr(-1)
 

@@ -5,6 +5,8 @@ keep the link alive), STOP means stop across the watchdog's reset, and ten thous
 heap-locked ticks cross both counter wraps."""
 import pytest
 
+import mpy
+
 from board_harness import RUNTIMES, run_board
 from host_script import Script
 from sorx import gaits, protocol as P
@@ -134,3 +136,20 @@ def test_ten_thousand_heap_locked_ticks_across_both_counter_wraps():
     assert (1 << 30) - 10 in tel and 0 in tel      # the wrap, as the host sees it
     assert r.cycles == 15                          # 100 s of gait at 6.6 s per cycle
     assert all(not t["link_lost"] for t in r.telemetry)
+
+
+def test_the_stop_flags_survive_what_they_must(tmp_path, monkeypatch):
+    monkeypatch.syspath_prepend(str(mpy.DEVICE))
+    import importlib
+    maintenance = importlib.import_module("maintenance")
+    f = maintenance.FileFlag(str(tmp_path / "stopped"))
+    assert not f.take()
+    f.set()
+    assert f.take() and not f.take()              # taken once, then gone
+    mem = {}
+    regs = type("Mem32", (), {"__getitem__": lambda s, a: mem.get(a, 0),
+                              "__setitem__": lambda s, a, v: mem.__setitem__(a, v)})()
+    s = maintenance.ScratchFlag(regs)
+    assert not s.take()
+    s.set()
+    assert mem[0x4005800C] != 0 and s.take() and not s.take()

@@ -95,10 +95,11 @@ class I2C:
     def __init__(self, bus_id, sda=None, scl=None, freq=None):
         self.mux = {0x48: 0, 0x49: 0}
 
-    def writeto_mem(self, addr, reg, buf):
+    def writeto(self, addr, buf):
+        """[register, data...]: a config write (register 1) sets the input converted."""
         maybe_fail("i2c")
-        if reg == 1:
-            self.mux[addr] = ((buf[0] >> 4) & 7) - 4
+        if buf[0] == 1:
+            self.mux[addr] = ((buf[1] >> 4) & 7) - 4
 
     def readfrom_mem_into(self, addr, reg, buf):
         maybe_fail("i2c")

@@ -1,0 +1,156 @@
+"""The emulated Pico as a board: the stock MicroPython build booting the littlefs
+image of exactly what `sorx deploy --stage` puts on a board, its GPIO driving the
+twin's valves and pumps, two ADS1115s on its I2C bus answering with the twin's
+chamber pressures through the board file's sensor transfer, its USB CDC the board's
+serial port. Node runs rp2040js (sim2d/pico/emulator.mjs); Python steps it in
+lockstep, `step_us` of emulated time at a time.
+"""
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+
+from . import image
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+FIRMWARE = os.path.join(HERE, "firmware", "firmware-RPI_PICO.uf2")
+BOOTROM = os.path.join(HERE, "firmware", "bootrom-B1.bin")
+
+
+class EmulatorError(RuntimeError):
+    pass
+
+
+def node_dir():
+    """A folder with rp2040js installed (npm ci of sim2d/pico's pinned package, once
+    per version, under the user's cache). Raises EmulatorError without Node/npm."""
+    if shutil.which("node") is None or shutil.which("npm") is None:
+        raise EmulatorError("the emulated Pico needs Node.js and npm on PATH")
+    with open(os.path.join(HERE, "package-lock.json"), "rb") as f:
+        tag = hashlib.sha256(f.read()).hexdigest()[:12]
+    root = os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"),
+                        "sorx", "pico-emu-" + tag)
+    if not os.path.isdir(os.path.join(root, "node_modules", "rp2040js")):
+        os.makedirs(root, exist_ok=True)
+        for name in ("package.json", "package-lock.json"):
+            shutil.copy(os.path.join(HERE, name), os.path.join(root, name))
+        r = subprocess.run(["npm", "ci", "--no-audit", "--no-fund", "--loglevel=error"],
+                           cwd=root, capture_output=True, text=True)
+        if r.returncode:
+            raise EmulatorError("npm ci of rp2040js failed: %s" % r.stderr.strip()[-400:])
+    shutil.copy(os.path.join(HERE, "emulator.mjs"), os.path.join(root, "emulator.mjs"))
+    return root
+
+
+def sensor_counts(cfg, pressures_kpa):
+    """{addr: [4 counts]} that the board file's ADS1115s read for these pressures."""
+    s = cfg["sensors"]
+    t = cfg["transfer"]
+    zero_v = t.get("zero_v", s["full_scale_v"] / 2)
+    out = {}
+    for chip in s["chips"]:
+        counts = []
+        for ch in chip["channels"]:
+            v = zero_v + pressures_kpa[ch - 1] / t["kpa_per_volt"]
+            counts.append(max(0, min(32767, int(round(v / s["full_scale_v"] * 32767)))))
+        out[str(chip["addr"])] = counts + [0] * (4 - len(counts))
+    return out
+
+
+class PicoBoard:
+    """One emulated Pico booted from a staged board tree (a folder)."""
+
+    def __init__(self, tree, cfg):
+        if cfg["sensors"].get("kind") != "ads1115":
+            raise EmulatorError("the emulated Pico models ADS1115 sensors only")
+        self.cfg = cfg
+        self.pins = list(cfg["valves"]) + list(cfg["pumps"])
+        self.work = tempfile.mkdtemp(prefix="sorx-pico-")
+        fs_img = os.path.join(self.work, "fs.img")
+        with open(fs_img, "wb") as f:
+            f.write(image.build(tree))
+        conf = os.path.join(self.work, "config.json")
+        with open(conf, "w") as f:
+            json.dump({"pins": self.pins, "fs_offset": image.FS_OFFSET,
+                       "i2c": {"bus": cfg["sensors"].get("i2c", {}).get("id", 0),
+                               "chips": [c["addr"] for c in cfg["sensors"]["chips"]]}}, f)
+        root = node_dir()
+        self.proc = subprocess.Popen(
+            ["node", os.path.join(root, "emulator.mjs"), BOOTROM, FIRMWARE, fs_img, conf],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+            text=True, bufsize=1)
+        self.t_us = 0            # emulated time, across resets
+        self.cycles = 0
+        self.resets = 0
+        self.connected = False
+        self.tx_queued = 0
+        self.levels = [0] * len(self.pins)
+        self._tx = bytearray()
+        self._cycles_base = 0
+        self._last_cycles = 0
+
+    def write(self, data):
+        """Bytes for the board's USB CDC (fed to it paced)."""
+        self._tx += data
+
+    def step(self, us, pressures_kpa):
+        """Run `us` of emulated time with the sensors reading `pressures_kpa` (8
+        channels); returns what the board wrote on its USB CDC meanwhile."""
+        cmd = {"op": "step", "us": int(us),
+               "counts": sensor_counts(self.cfg, pressures_kpa)}
+        if self._tx:
+            cmd["tx"] = self._tx.hex()
+            self._tx = bytearray()
+        r = self._ask(cmd)
+        if r["resets"] != self.resets:            # a reset: the core's counter restarts
+            self._cycles_base = self.cycles
+            self.resets = r["resets"]
+        self.cycles = self._cycles_base + r["cycles"]
+        self.t_us += int(us)
+        self.connected = r["connected"]
+        self.tx_queued = r["tx_queued"]
+        self.levels = [c == "1" for c in r["pins"]]
+        return bytes.fromhex(r["rx"])
+
+    def actuators(self):
+        """(valves[16], pumps[6]) as 0/1, from the pin levels (active high or low)."""
+        on = bool(self.cfg.get("active_high", True))
+        lv = [1 if (l == on) else 0 for l in self.levels]
+        return lv[:16], lv[16:22]
+
+    def i2c_alive(self, alive):
+        """Make the ADS1115s stop answering (NACK every transfer), or answer again."""
+        self._send({"op": "i2c", "alive": bool(alive)})
+
+    def _send(self, cmd):
+        if self.proc.poll() is not None:
+            raise EmulatorError("the emulator exited: %s" % self.proc.stderr.read()[-400:])
+        self.proc.stdin.write(json.dumps(cmd) + "\n")
+        self.proc.stdin.flush()
+
+    def _ask(self, cmd):
+        self._send(cmd)
+        line = self.proc.stdout.readline()
+        if not line:
+            raise EmulatorError("the emulator exited: %s" % self.proc.stderr.read()[-400:])
+        r = json.loads(line)
+        if "error" in r:
+            raise EmulatorError(r["error"])
+        return r
+
+    def close(self):
+        if self.proc.poll() is None:
+            try:
+                self._send({"op": "quit"})
+                self.proc.wait(timeout=5)
+            except (OSError, subprocess.TimeoutExpired, EmulatorError):
+                self.proc.kill()
+        shutil.rmtree(self.work, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

@@ -1,0 +1,140 @@
+// The emulated Raspberry Pi Pico (rp2040js), driven in lockstep by sim2d/pico/board.py.
+//
+// argv: bootrom.bin firmware.uf2 fs.img config.json
+// config: {"pins": [gpio, ...] (watched outputs, in the order reported),
+//          "i2c": {"bus": 0, "chips": [72, 73]}, "fs_offset": 655360}
+// stdin, one JSON object a line:
+//   {"op": "step", "us": N, "counts": {"72": [c0, c1, c2, c3], ...}, "tx": "hex"}
+//      queue tx for USB CDC (fed to the device paced, it drops past 512 B), set the
+//      ADS1115s' input counts, run N us of emulated time;
+//   {"op": "i2c", "alive": false}  the ADS1115s stop answering (NACK), or again;
+//   {"op": "quit"}
+// stdout, one JSON object per step: {"t_us", "cycles", "pins": "0101...", "rx": "hex",
+//   "tx_queued", "resets", "connected"}.
+import fs from 'fs';
+import readline from 'readline';
+import { RP2040, USBCDC, GPIOPinState, I2CMode, ConsoleLogger, LogLevel } from 'rp2040js';
+import { decodeBlock } from 'uf2';
+
+const [bootromPath, uf2Path, fsPath, configPath] = process.argv.slice(2);
+const config = JSON.parse(fs.readFileSync(configPath, 'utf8'));
+const bootrom = fs.readFileSync(bootromPath);
+const uf2 = fs.readFileSync(uf2Path);
+const fsImage = fs.readFileSync(fsPath);
+const CYCLE_NS = 8;            // 125 MHz
+const PACE_BYTES = 48;         // CDC bytes fed to the device per emulated millisecond
+
+let mcu = null;
+let cdc = null;
+let connected = false;
+let resets = 0;
+let rx = [];
+const txQueue = [];
+const chips = {};              // addr -> {counts: [4], mux, ptr, cfg: [2 bytes], n}
+let i2cAlive = true;
+for (const a of config.i2c.chips) chips[a] = { counts: [0, 0, 0, 0], mux: 0, ptr: 0, latched: 0, w: [], n: 0 };
+
+function boot(scratch) {
+  mcu = new RP2040();
+  mcu.logger = new ConsoleLogger(LogLevel.Error);
+  mcu.loadBootrom(new Uint32Array(bootrom.buffer, bootrom.byteOffset, bootrom.length / 4));
+  for (let off = 0; off + 512 <= uf2.length; off += 512) {
+    const b = decodeBlock(new Uint8Array(uf2.buffer, uf2.byteOffset + off, 512));
+    mcu.flash.set(b.payload, b.flashAddress - 0x10000000);
+  }
+  mcu.flash.set(fsImage, config.fs_offset);
+  const wd = mcu.peripherals[0x40058];
+  if (scratch) wd.scratchData.set(scratch);          // scratch registers survive a reset
+  wd.onWatchdogTrigger = () => { pendingReset = true; };
+  mcu.core.PC = 0x10000000;
+  connected = false;
+  cdc = new USBCDC(mcu.usbCtrl);
+  cdc.onDeviceConnected = () => { connected = true; };
+  cdc.onSerialData = (buf) => { for (const b of buf) rx.push(b); };
+  const i2c = mcu.i2c[config.i2c.bus];
+  let cur = null;
+  i2c.onStart = () => i2c.completeStart();
+  i2c.onConnect = (addr, mode) => {
+    cur = i2cAlive ? chips[addr] : undefined;
+    if (!cur) { i2c.completeConnect(false); return; }
+    cur.n = 0;
+    cur.reading = mode === I2CMode.Read;
+    i2c.completeConnect(true);
+  };
+  i2c.onWriteByte = (v) => {
+    if (cur.n === 0) cur.ptr = v; else cur.w.push(v);
+    cur.n += 1;
+    if (cur.ptr === 1 && cur.w.length === 2) {         // config: OS=1 starts a conversion
+      const hi = cur.w[0];
+      cur.w = [];
+      if (hi & 0x80) {
+        cur.mux = ((hi >> 4) & 7) - 4;
+        cur.latched = cur.counts[cur.mux & 3];
+      }
+    }
+    i2c.completeWrite(true);
+  };
+  i2c.onReadByte = () => {
+    const v = (cur.ptr === 0 ? cur.latched : 0x8583) & 0xffff;
+    i2c.completeRead(cur.n++ % 2 === 0 ? v >> 8 : v & 0xff);
+  };
+  i2c.onStop = () => { if (cur) cur.w = []; i2c.completeStop(); };
+}
+
+let pendingReset = false;
+
+function runFor(ns) {
+  const end = mcu.clock.nanos + ns;
+  while (mcu.clock.nanos < end) {
+    if (pendingReset) {
+      pendingReset = false;
+      resets += 1;
+      const scratch = Uint32Array.from(mcu.peripherals[0x40058].scratchData);
+      const t = mcu.clock.nanos;
+      boot(scratch);
+      // the new clock starts at 0: carry on for what is left of this step
+      return runFor(end - t);
+    }
+    if (mcu.core.waiting) {
+      const dt = Math.min(mcu.clock.nanosToNextAlarm, end - mcu.clock.nanos);
+      mcu.clock.tick(dt > 0 ? dt : CYCLE_NS);
+    } else {
+      mcu.clock.tick(mcu.core.executeInstruction() * CYCLE_NS);
+    }
+  }
+}
+
+function step(us) {
+  let left = us * 1000;
+  while (left > 0) {
+    const slice = Math.min(left, 1e6);
+    if (connected) {
+      for (let k = 0; k < PACE_BYTES && txQueue.length && cdc.txFIFO.itemCount < 64; k++) {
+        cdc.sendSerialByte(txQueue.shift());
+      }
+    }
+    runFor(slice);
+    left -= slice;
+  }
+}
+
+boot(null);
+const pins = config.pins;
+const rl = readline.createInterface({ input: process.stdin });
+rl.on('line', (line) => {
+  const cmd = JSON.parse(line);
+  if (cmd.op === 'quit') { process.exit(0); }
+  if (cmd.op === 'i2c') { i2cAlive = !!cmd.alive; return; }
+  if (cmd.op !== 'step') { process.stdout.write(JSON.stringify({ error: 'unknown op ' + cmd.op }) + '\n'); return; }
+  if (cmd.tx) for (let i = 0; i < cmd.tx.length; i += 2) txQueue.push(parseInt(cmd.tx.substr(i, 2), 16));
+  if (cmd.counts) for (const a in cmd.counts) if (chips[a]) chips[a].counts = cmd.counts[a];
+  step(cmd.us);
+  let levels = '';
+  for (const p of pins) levels += mcu.gpio[p].value === GPIOPinState.High ? '1' : '0';
+  const out = Buffer.from(rx).toString('hex');
+  rx = [];
+  process.stdout.write(JSON.stringify({
+    t_us: Math.round(mcu.clock.nanos / 1000), cycles: mcu.core.cycles, pins: levels, rx: out,
+    tx_queued: txQueue.length, resets, connected,
+  }) + '\n');
+});
