@@ -22,8 +22,14 @@ class MachineHAL:
         bus, reads = None, None
         if s["kind"] == "ads1115":
             i = s.get("i2c", {})
-            bus = machine.I2C(i.get("id", 0), sda=machine.Pin(i.get("sda", 0)),
-                              scl=machine.Pin(i.get("scl", 1)), freq=i.get("freq", 400000))
+            sda, scl = machine.Pin(i.get("sda", 0)), machine.Pin(i.get("scl", 1))
+            # a short bus timeout: a chip that stops answering costs each transfer this
+            # long (rp2's default, 50 ms, slowed the emulated Pico's tick to ~100 ms)
+            try:
+                bus = machine.I2C(i.get("id", 0), sda=sda, scl=scl, freq=i.get("freq", 400000),
+                                  timeout=i.get("timeout_us", 2000))
+            except TypeError:                 # a port whose I2C has no timeout
+                bus = machine.I2C(i.get("id", 0), sda=sda, scl=scl, freq=i.get("freq", 400000))
         elif s["kind"] == "adc":
             atten = getattr(machine.ADC, "ATTN_%dDB" % s.get("atten_db", 11), None)
             reads = []

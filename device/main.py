@@ -68,8 +68,9 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
         if heap_lock:                    # CircuitPython-like builds may lack the lock
             lock = getattr(micropython, "heap_lock", None)
             unlock = getattr(micropython, "heap_unlock", None)
+        import gc
         fw = Firmware(core, stream, clock, cfg["tick_hz"], cfg["telemetry_hz"], feed,
-                      lock, unlock)
+                      lock, unlock, getattr(gc, "mem_free", None))
         fw.run(sleep_us or time.sleep_us, max_ticks)
     finally:
         board_config.pins_off(cfg)

@@ -56,7 +56,7 @@ def _nop():
 
 class Firmware:
     def __init__(self, core, stream, clock, tick_hz=100, telemetry_hz=10, wdt_feed=None,
-                 heap_lock=None, heap_unlock=None):
+                 heap_lock=None, heap_unlock=None, mem_free=None):
         if not 1 <= tick_hz <= 2000 or not 0 < telemetry_hz <= tick_hz:
             raise ValueError("need 1 <= tick_hz <= 2000 and 0 < telemetry_hz <= tick_hz")
         self.core = core
@@ -69,6 +69,7 @@ class Firmware:
         self.wdt_feed = wdt_feed
         self._lock = heap_lock or _nop
         self._unlock = heap_unlock or _nop
+        self._mem_free = mem_free          # gc.mem_free on a board: telemetry reports it
         self.decoder = P.Decoder()
         self.encoder = P.Encoder()
         self.rx = bytearray(64)
@@ -108,6 +109,12 @@ class Firmware:
             self.off_failed = 0
         except Exception:  # noqa: BLE001 - nothing more can be done from here
             self.off_failed = 1
+
+    def heap_free_blocks(self):
+        """Free heap in 16-byte blocks (MicroPython's GC block), -1 if unknown."""
+        if self._mem_free is None:
+            return -1
+        return self._mem_free() >> 4
 
     # ---- output ------------------------------------------------------------------
     def _send(self, msg_type, n_payload):

@@ -30,6 +30,7 @@ T_CYCLES = 55
 T_LOOP_FAULT = 57        # where the loop raised (firmware.LOOP_FAULT_NAMES), 0: none
 T_LOOP_ERRORS = 58
 T_ECHOES = 60
+T_HEAP_FREE = 62         # the board's free heap, 16-byte blocks (0xFFFF: not known)
 NO_READING = -0x800000   # a pressure field's value when the sensor gave no valid reading
 FLAG_LINK_LOST = 1
 FLAG_FAULT = 2
@@ -91,6 +92,8 @@ def fill_telemetry(enc, core, fw):
     b[o + T_LOOP_FAULT] = fw.loop_fault
     put_u16(b, o + T_LOOP_ERRORS, fw.loop_errors & 0xFFFF)
     put_u16(b, o + T_ECHOES, fw.echoes & 0xFFFF)
+    free = fw.heap_free_blocks()
+    put_u16(b, o + T_HEAP_FREE, free if 0 <= free < 0xFFFF else 0xFFFF)
     return P.TELEMETRY_LEN
 
 
@@ -213,6 +216,7 @@ def parse(msg_type, seq, payload):
             nacks=get_u16(p, T_NACKS), link_losses=get_u16(p, T_LINK_LOSSES),
             cycles=get_u16(p, T_CYCLES), loop_fault=p[T_LOOP_FAULT],
             loop_errors=get_u16(p, T_LOOP_ERRORS), echoes=get_u16(p, T_ECHOES),
+            heap_free=None if get_u16(p, T_HEAP_FREE) == 0xFFFF else get_u16(p, T_HEAP_FREE) * 16,
             stopping=bool(p[T_FLAGS] & FLAG_STOPPING), _raw=bytes(p[:P.TELEMETRY_LEN]))
     return out
 

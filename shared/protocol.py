@@ -36,7 +36,7 @@ TYPE_NAMES = {HELLO: "hello", SET_GAIT: "set_gait", SET_CHANNEL: "set_channel",
 PAYLOAD_LEN = {HELLO: 0, SET_GAIT: 5, SET_CHANNEL: 5, CLEAR_FAULT: 1, HEARTBEAT: 0,
                STOP: 0, VERSION_INFO: 8, ACK: 3, NACK: 4}
 N_CH = const(8)
-TELEMETRY_LEN = const(62)
+TELEMETRY_LEN = const(64)
 PAYLOAD_LEN[TELEMETRY] = TELEMETRY_LEN
 
 HEADER = const(4)            # version, seq (2), type

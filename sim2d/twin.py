@@ -38,7 +38,7 @@ class MemoryLink:
 
 class Twin:
     def __init__(self, seed=0, cal=None, params=None, start=(0.0, 0.0, 0.0),
-                 command_timeout_ms=500, keepalive=True, firmware=False):
+                 command_timeout_ms=500, keepalive=True, firmware=False, board=None):
         self.cal = cal if cal is not None else _calibration.load()
         self.params = _params.make(params)
         p = self.params
@@ -52,7 +52,11 @@ class Twin:
         self.legs = Legs(self.cal, p)
         self.body = Body(self.cal, p, *start, seed=seed)
         self.mocap = Mocap(p, seed)
-        self.keepalive = keepalive and not firmware
+        # with a board (sim2d.pico: an emulated Pico), the board's own firmware drives
+        # the valves and pumps and reads the chambers; the twin's core stays idle
+        self.board = board
+        self.board_rx = bytearray()
+        self.keepalive = keepalive and not firmware and board is None
         # with firmware=True the board's own loop runs the core, fed over `link`
         self.link = None
         self.firmware = None
@@ -74,7 +78,10 @@ class Twin:
         self.ticks += 1
         self.t_s = self.ticks * dt
         self.plant.step(dt)
-        if self.firmware is not None:
+        if self.board is not None:
+            self.board_rx += self.board.step(self.tick_us, self.plant.pressure_kpa)
+            self.plant.command(*self.board.actuators())
+        elif self.firmware is not None:
             self.firmware.step()        # the board's loop: host frames, tick, telemetry
         else:
             if self.keepalive and self.ticks % 10 == 0:

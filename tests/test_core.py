@@ -199,6 +199,10 @@ def check_a_manual_command_after_a_gait_reports_manual(core, hal, clock):
         tick_us = tick_max_us = overruns = nacks = link_losses = 0
         loop_fault = loop_errors = echoes = stopped = 0
 
+        @staticmethod
+        def heap_free_blocks():
+            return -1
+
         class decoder:
             frames = bad_crc = 0
 

@@ -136,6 +136,9 @@ def test_ten_thousand_heap_locked_ticks_across_both_counter_wraps():
     assert (1 << 30) - 10 in tel and 0 in tel      # the wrap, as the host sees it
     assert r.cycles == 15                          # 100 s of gait at 6.6 s per cycle
     assert all(not t["link_lost"] for t in r.telemetry)
+    # the heap does not move between commands: nothing in the loop allocates
+    steady = {t["heap_free"] for t in r.telemetry[10:490]}
+    assert len(steady) == 1 and steady.pop() > 100000
 
 
 def test_the_stop_flags_survive_what_they_must(tmp_path, monkeypatch):

@@ -198,5 +198,6 @@ def test_the_documented_example_and_layout_are_what_the_code_does():
     assert "(version %d)" % P.VERSION in doc
     assert "TELEMETRY payload (%d bytes)" % P.TELEMETRY_LEN in doc
     for name, off in (("loop_fault", M.T_LOOP_FAULT), ("loop_errors", M.T_LOOP_ERRORS),
-                      ("echoes", M.T_ECHOES), ("cycles", M.T_CYCLES)):
+                      ("echoes", M.T_ECHOES), ("cycles", M.T_CYCLES),
+                      ("heap_free", M.T_HEAP_FREE)):
         assert "| %d | %s |" % (off, name) in doc

@@ -79,7 +79,8 @@ class FakeClock:
         return self.now
 
     def sleep_us(self, us):
-        self.now = (self.now + us) & 0x3FFFFFFF
+        room = 0x3FFFFFFF - self.now          # wrap without ever making a big int
+        self.now = us - room - 1 if us > room else self.now + us
         machine.NOW_US[0] += us
         machine.WDT.check()
         if self.k < len(self.high):

@@ -92,7 +92,7 @@ class I2C:
     """Two ADS1115 at 0x48/0x49: COUNTS[addr][input] is what a conversion returns."""
     COUNTS = {0x48: [16000, 16000, 16000, 16000], 0x49: [16000, 16000, 16000, 16000]}
 
-    def __init__(self, bus_id, sda=None, scl=None, freq=None):
+    def __init__(self, bus_id, sda=None, scl=None, freq=None, timeout=None):
         self.mux = {0x48: 0, 0x49: 0}
 
     def writeto(self, addr, buf):
