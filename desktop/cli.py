@@ -37,7 +37,8 @@ def cli(ctx, calibration_path):
 def _register():
     from . import cmd_model
     cli.add_command(cmd_model.model)
-    from . import cmd_sim
+    from . import cmd_serve, cmd_sim
+    cmd_sim.sim.add_command(cmd_serve.serve_cmd)
     cli.add_command(cmd_sim.sim)
     cli.add_command(cmd_sim.reproduce)
     from . import cmd_board, cmd_deploy
@@ -50,3 +51,7 @@ _register()
 
 def main():
     cli()
+
+
+if __name__ == "__main__":
+    main()

@@ -36,7 +36,9 @@ class Link:
 
     def poll(self):
         """Read what arrived; returns the frames (dicts)."""
-        data = self.port.read(self.port.in_waiting or 1)
+        # everything there is (the port has timeout 0): socket://'s in_waiting is only
+        # 0 or 1, and reading that much a poll starved telemetry
+        data = self.port.read(max(4096, self.port.in_waiting))
         out = []
         d = self.decoder
         for b in data:

@@ -141,3 +141,49 @@ def test_a_sensor_bus_that_stops_answering_leaves_every_pin_low(host):
     last = host.telemetry()[-1]
     assert last["faults"] == [FAULT_SENSOR] * 8 and last["loop_errors"] == 0
     assert last["ticks"] - host.telemetry()[-3]["ticks"] == 20   # still ticking at 100 Hz
+
+
+def _serve(board, tmp_path, *extra):
+    """`sorx sim serve` as its own process on a free loopback port: (proc, url)."""
+    import re
+    import subprocess
+    import sys
+    import time
+    err = open(tmp_path / "serve.err", "w+")
+    proc = subprocess.Popen([sys.executable, "-m", "sorx.desktop.cli", "sim", "serve",
+                             "--board", board, "--listen", "127.0.0.1:0"] + list(extra),
+                            stdout=subprocess.DEVNULL, stderr=err)
+    end = time.monotonic() + 120
+    while time.monotonic() < end:
+        err.seek(0)
+        m = re.search(r"listening on (socket://127\.0\.0\.1:\d+)", err.read())
+        if m:
+            return proc, m.group(1)
+        assert proc.poll() is None, open(tmp_path / "serve.err").read()
+        time.sleep(0.2)
+    proc.kill()
+    raise AssertionError("sorx sim serve did not listen")
+
+
+def _sorx(*args):
+    import subprocess
+    import sys
+    return subprocess.run([sys.executable, "-m", "sorx.desktop.cli"] + list(args),
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_sorx_board_drives_the_emulated_pico_over_tcp(tmp_path):
+    proc, url = _serve("pico", tmp_path)
+    try:
+        r = _sorx("board", "--port", url, "hello")
+        assert r.returncode == 0 and "protocol %d" % P.VERSION in r.stdout, r.stderr
+        r = _sorx("board", "--port", url, "channel", "3", "pressurize", "20", "--duration", "4")
+        assert r.returncode == 0, r.stderr
+        kpa = [float(line.split("kPa [")[1].split()[2]) for line in r.stdout.splitlines()
+               if "kPa [" in line]
+        assert kpa and max(kpa) > 15.0                    # the twin's chamber, over I2C
+        r = _sorx("board", "--port", url, "channel", "3", "pressurize", "40")
+        assert r.returncode == 1 and "out_of_range" in r.stdout + r.stderr
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
