@@ -71,6 +71,8 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
         import gc
         fw = Firmware(core, stream, clock, cfg["tick_hz"], cfg["telemetry_hz"], feed,
                       lock, unlock, getattr(gc, "mem_free", None))
+        if heap_lock:
+            gc.collect()      # what compiling the modules left behind, before the loop
         fw.run(sleep_us or time.sleep_us, max_ticks)
     finally:
         board_config.pins_off(cfg)
