@@ -29,16 +29,16 @@ from sorx.ticks import MonotonicClock  # noqa: E402
 
 
 def start(board_path="board.json", stream=None, clock=None, sleep_us=None, max_ticks=0,
-          wdt=True, calibration_path=None, flag=None, heap_lock=True):
+          wdt=True, calibration_path=None, flag=None, heap_lock=True, collect=True):
     try:
         return _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path,
-                      flag, heap_lock)
+                      flag, heap_lock, collect)
     finally:
         micropython.kbd_intr(3)                    # Ctrl-C again, for the REPL
 
 
 def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path, flag,
-           heap_lock):
+           heap_lock, collect):
     import machine
     cfg = board_config.load(board_path)
     flag = flag or maintenance.default_flag()
@@ -71,7 +71,7 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
         import gc
         fw = Firmware(core, stream, clock, cfg["tick_hz"], cfg["telemetry_hz"], feed,
                       lock, unlock, getattr(gc, "mem_free", None))
-        if heap_lock:
+        if collect:
             gc.collect()      # what compiling the modules left behind, before the loop
         fw.run(sleep_us or time.sleep_us, max_ticks)
     finally:

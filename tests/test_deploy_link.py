@@ -19,12 +19,25 @@ REPO = Path(__file__).resolve().parent.parent
 def test_dry_run_lists_every_board_file_and_touches_nothing():
     r = CliRunner().invoke(cli, ["deploy", "--dry-run"])
     assert r.exit_code == 0, r.output
-    core = sorted(p.name for p in (REPO / "shared").glob("*.py")) + ["calibration.json"]
+    core = sorted(p.name for p in (REPO / "shared").glob("*.py")
+                  if p.name != "__main__.py") + ["calibration.json"]
     for name in core:
         assert "/lib/sorx/%s" % name in r.output
-    for name in ("/main.py", "/boot.py", "/hal_machine.py", "/ads1115.py", "/board.json"):
+    for name in ("/main.py", "/boot.py", "/hal_machine.py", "/ads1115.py", "/board.json",
+                 "/maintenance.py"):
         assert name in r.output
     assert "code.py" not in r.output and "hal_circuitpython" not in r.output
+    assert "__main__" not in r.output                  # the desktop's entry stays home
+
+
+def test_stage_writes_exactly_the_planned_tree(tmp_path):
+    r = CliRunner().invoke(cli, ["deploy", "--dry-run", "--stage", str(tmp_path / "t")])
+    assert r.exit_code == 0, r.output
+    written = sorted(str(p.relative_to(tmp_path / "t")).replace("\\", "/")
+                     for p in (tmp_path / "t").rglob("*") if p.is_file())
+    assert written == sorted(d for _, d in deploy.plan("pico_ads1115"))
+    r = CliRunner().invoke(cli, ["deploy", "--stage", str(tmp_path / "u"), "--port", "x"])
+    assert r.exit_code == 2 and "--dry-run" in r.output
 
 
 def test_compile_and_circuitpython_plans():

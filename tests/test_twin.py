@@ -141,3 +141,26 @@ def test_cli_refuses_bad_arguments():
     assert r.exit_code == 2 and "reachable" in r.output
     r = CliRunner().invoke(cli, ["sim", "gait", "hop"])
     assert r.exit_code == 2
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_vent_ends_within_1_kpa_of_atmosphere_from_anywhere(seed):
+    """Every channel, from pressures across its range, on three robots: the vent ends
+    (mode off) within 1 kPa of atmosphere, true chamber pressure, in under 3 s."""
+    from sorx.pressure_control import DEPRESSURIZE, OFF, PRESSURIZE
+    worst = 0.0
+    for ch in range(1, 9):
+        for start_kpa in (33, 20, 5, 2, -2, -5, -15, -20):
+            tw = Twin(seed=seed)
+            tw.core.set_channel(ch, PRESSURIZE if start_kpa > 0 else DEPRESSURIZE,
+                                start_kpa * 1000)
+            tw.run(6.0)
+            tw.core.vent()
+            ticks = 0
+            while tw.core.ctrl.mode[ch - 1] != OFF and ticks < 300:
+                tw.step()
+                ticks += 1
+            tw.run(0.3)
+            assert ticks < 300 and not any(tw.core.safety.fault), (ch, start_kpa)
+            worst = max(worst, abs(tw.plant.pressure_kpa[ch - 1]))
+    assert worst < 1.0, worst

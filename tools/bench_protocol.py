@@ -78,7 +78,7 @@ def main():
     n = 20000
     for name, frame in (("SET_CHANNEL (%d B)" % len(cmd), cmd), ("TELEMETRY (%d B)" % len(tel), tel)):
         t_dec = min(timeit.repeat(lambda: dec(frame), number=n, repeat=3)) / n
-        t_enc = min(timeit.repeat(lambda: M.encode(P.TELEMETRY, 1, raw=bytes(58))
+        t_enc = min(timeit.repeat(lambda: M.encode(P.TELEMETRY, 1, raw=bytes(P.TELEMETRY_LEN))
                                   if frame is tel else M.encode(P.SET_CHANNEL, 1, channel=3,
                                                                 mode=1, desired_pa=1),
                                   number=n // 4, repeat=3)) / (n // 4)
