@@ -164,3 +164,29 @@ def test_a_vent_ends_within_1_kpa_of_atmosphere_from_anywhere(seed):
             assert ticks < 300 and not any(tw.core.safety.fault), (ch, start_kpa)
             worst = max(worst, abs(tw.plant.pressure_kpa[ch - 1]))
     assert worst < 1.0, worst
+
+
+@pytest.mark.parametrize("ch, stuck_pa", [(1, 40000), (5, 40000), (3, -30000), (8, 40000)])
+def test_a_stuck_sensor_runs_no_pump_for_long(ch, stuck_pa):
+    """A sensor stuck over the limit (or far below atmosphere) while its chamber is at
+    30 kPa: the vent it triggers cannot follow the reading, so its pump stops within
+    0.5 s and the channel latches a sensor fault; the chamber stays in a sane range
+    (it went to -59 kPa when the vacuum pump ran on the reading's word)."""
+    from sorx.safety import FAULT_SENSOR
+    tw = Twin(seed=0)
+    tw.core.set_channel(ch, PRESSURIZE, 30000)
+    tw.run(4.0)
+    tw.hal.override_pa[ch - 1] = stuck_pa
+    if stuck_pa < 0:
+        tw.core.vent()
+    pump_ticks = 0
+    lo, hi = 1e9, -1e9
+    for _ in range(800):
+        tw.step()
+        p = tw.plant.pressure_kpa[ch - 1]
+        lo, hi = min(lo, p), max(hi, p)
+        if any(tw.plant.pumps):
+            pump_ticks += 1
+    assert tw.core.safety.fault[ch - 1] == FAULT_SENSOR
+    assert pump_ticks <= 53                          # 0.5 s + the valves' delay
+    assert -25.0 < lo and hi < 40.0, (lo, hi)
