@@ -38,15 +38,17 @@ def run_job(job):
     if kind == "step_response":
         r, d = experiments.step_response(seed=seed, cal=cal)
         err = [m - w for m, w in zip(d["measured"], d["desired"])]
-        return {"kind": kind, "seed": seed, "report": r, "samples": err[::5],
+        # every sample pooled: a sub-grid lines up with the step grid and over-weights
+        # each step's first tick (it gave 5.34 kPa std against 5.01 over every sample)
+        return {"kind": kind, "seed": seed, "report": r, "samples": err,
                 "plot": {k: v[::5] for k, v in d.items()} if seed == 0 else None}
     if kind == "position":
         r, d = experiments.position_control(seed=seed, cal=cal)
         th, wh, gh = d["height"]
         tr_, wr, ex, gr = d["roll"]
         return {"kind": kind, "seed": seed, "report": r,
-                "samples": {"height": [g - w for g, w in zip(gh, wh)][::5],
-                            "roll": [g - e for g, e in zip(gr, ex)][::5]}}
+                "samples": {"height": [g - w for g, w in zip(gh, wh)],
+                            "roll": [g - e for g, e in zip(gr, ex)]}}
     r = closed_loop.run(kind, tracker=tracker, seed=seed, start_heading_deg=heading, cal=cal)
     trace = r.pop("_trace")
     peaks = r.pop("_peaks", None)

@@ -29,9 +29,12 @@ _AIM_WINDOW_PA = const(3000)      # aim ahead only this close to atmosphere
 
 def default_actuator_map(n_channels=8):
     """A board like the paper's: 16 valves (2 per channel) and 6 pumps, three pressure
-    and three vacuum pumps. Each pump serves channels that the walking gait never
-    drives in the same direction at once (E4+E6 with E1+E3, B4+B6 with B1+B3, and the
-    middle legs' four channels), so sharing seldom splits a pump's flow.
+    and three vacuum pumps: E4+E6 with E1+E3, B4+B6 with B1+B3, and the middle legs'
+    four channels on one pump each way. The pressure pumps are never shared while
+    walking (each tripod's two extension channels are on different pumps), but four
+    channels depressurize together at each half-phase and three vacuum pumps serve
+    them: tools/pump_sharing.py measures, walking 3 cycles on the twin, vacuum pump 5
+    serving two or more open channels on 36 % of ticks and pump 4 on 4.5 %.
 
     Returns (valve_in, pump_in, valve_out, pump_out, n_valves, n_pumps), one entry per
     channel in each list.

@@ -3,7 +3,8 @@
 Values marked *paper* are the paper's; *calibrated* were tuned so that the twin
 reproduces a figure the paper measured (the target is named); *assumed* are plausible
 values for hardware of this kind that the paper does not give, chosen once and left
-alone. ``tools/calibrate_twin.py`` prints the figures the calibrated ones aim at.
+alone. ``tools/calibrate_twin.py`` prints the figures the calibrated ones aim at, and
+how far the twin is from each.
 """
 
 DEFAULTS = {
@@ -12,8 +13,9 @@ DEFAULTS = {
     "physics_hz": 50,            # assumed: walking is quasi-static at a 6.6 s phase
     # ---- pneumatics (units: kPa, s; flow in units of the single chamber's stiff
     #      capacity per second, so flow / capacity is a pressure rate in kPa/s)
-    "pump_flow": 80.0,           # calibrated: a single extension chamber rises ~30 kPa/s
-                                 # at 20 kPa, so a tripod extends within a quarter phase
+    "pump_flow": 80.0,           # calibrated: a tripod extends within a quarter phase
+                                 # (E1+E3, two legs, from atmosphere to 20 kPa: 0.6 s of
+                                 # the 1.65 s; a single chamber rises ~57 kPa/s at 20 kPa)
     "pump_stall_kpa": 70.0,      # assumed: small diaphragm pump's dead-head pressure
     "vacuum_flow": 35.0,         # calibrated: fast negative pressures (paper, Fig. 9)
     "vacuum_stall_kpa": 60.0,    # assumed: diaphragm pump's best vacuum
@@ -37,10 +39,11 @@ DEFAULTS = {
     "leg_stride_spread": 0.03,   # assumed: hand-made soft legs differ by a few percent
                                  # (1 sigma, drawn per robot from the seed); the paper's
                                  # robot drifted off a straight line after 1.2 m
-    "passive_bend": 0.0,         # calibrated: one turning sequence turns ~10 deg (paper);
-                                 # an unactuated stance leg bends passively under the
-                                 # body's weight (paper, turning section) by this
-                                 # fraction of its actuated tripod mates' angle
+    "passive_bend": 0.0,         # assumed: off. An unactuated stance leg could bend
+                                 # passively under the body's weight (paper, turning
+                                 # section) by this fraction of its actuated tripod
+                                 # mates' angle; the turn's ~10 deg per cycle comes from
+                                 # leg_lateral_stiffness_n_m instead
     # ---- body (pymunk, SI units)
     "body_mass_kg": 0.15,        # assumed: the frame; the legs are >80 % of the weight (paper)
     "foot_mass_kg": 0.08,        # assumed: one soft leg (six of them: 0.48 kg)

@@ -190,3 +190,12 @@ def test_a_stuck_sensor_runs_no_pump_for_long(ch, stuck_pa):
     assert tw.core.safety.fault[ch - 1] == FAULT_SENSOR
     assert pump_ticks <= 53                          # 0.5 s + the valves' delay
     assert -25.0 < lo and hi < 40.0, (lo, hi)
+
+
+def test_reproduce_pools_every_step_response_sample_as_the_plot_does():
+    """The table's step-response row and the plot's title are the same statistic."""
+    from sorx.desktop import reproduce
+    r = reproduce.run_job(("step_response", None, None, 0, None))
+    pooled = reproduce._stats(r["samples"])
+    assert pooled["std"] == pytest.approx(r["report"]["error_kpa"]["std"], abs=5e-4)
+    assert pooled["mean"] == pytest.approx(r["report"]["error_kpa"]["mean"], abs=5e-4)
