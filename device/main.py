@@ -17,15 +17,18 @@ import micropython
 # while the modules below import would interrupt the boot (seen on the emulated Pico).
 # start() gives it back whenever it returns (after STOP, or an error).
 micropython.kbd_intr(-1)
+try:
+    import time
 
-import time  # noqa: E402
-
-import board_config  # noqa: E402
-import maintenance  # noqa: E402
-from sorx import calibration  # noqa: E402
-from sorx.core import Core  # noqa: E402
-from sorx.firmware import Firmware  # noqa: E402
-from sorx.ticks import MonotonicClock  # noqa: E402
+    import board_config
+    import maintenance
+    from sorx import calibration
+    from sorx.core import Core
+    from sorx.firmware import Firmware
+    from sorx.ticks import MonotonicClock
+except BaseException:
+    micropython.kbd_intr(3)                       # a broken install: the REPL as usual
+    raise
 
 
 def start(board_path="board.json", stream=None, clock=None, sleep_us=None, max_ticks=0,
