@@ -88,14 +88,19 @@ def gait(obj, name, height_mm, roll_rad, duration):
         _do(lambda: obj.link.set_gait("vent"))
 
 
-@board.command()
+@board.command(context_settings={"ignore_unknown_options": True})
 @click.argument("channel", type=click.IntRange(1, 8))
 @click.argument("mode", type=click.Choice(["pressurize", "depressurize", "off"]))
 @click.argument("kpa", type=float)
 @click.option("--duration", type=click.FloatRange(0, 3600), default=5.0, show_default=True)
 @click.pass_obj
 def channel(obj, channel, mode, kpa, duration):
-    """Set one channel: CHANNEL (1-8) MODE KPA, held for --duration seconds."""
+    """Set one channel: CHANNEL (1-8) MODE KPA (gauge kPa; negative is vacuum, the
+    normal rest), held for --duration seconds.
+
+    \b
+    Example: sorx board --port sim:// channel 3 depressurize -15
+    """
     if not math.isfinite(kpa):
         raise click.BadParameter("must be finite", param_hint="KPA")
     _do(lambda: obj.link.set_channel(channel, MODE_NAMES.index(mode), kpa))

@@ -13,24 +13,27 @@ from . import deploy as _deploy
 @click.option("--runtime", type=click.Choice(["micropython", "circuitpython"]),
               default="micropython", show_default=True)
 @click.option("--calibration", "calibration_path", type=click.Path(exists=True, dir_okay=False),
-              help="A calibration JSON to ship instead of the default (Table II).")
+              help="A calibration JSON to ship (merged over the default and checked); "
+                   "default: sorx --calibration / SORX_CALIBRATION, else Table II.")
 @click.option("--compile", "compile_", is_flag=True,
               help="Copy the libraries as .mpy compiled by mpy-cross (faster import, less RAM).")
 @click.option("--dry-run", is_flag=True, help="List what would be copied; touch no board.")
 @click.option("--stage", "stage_dir", type=click.Path(file_okay=False),
               help="With --dry-run: write the board's tree into this folder (e.g. "
                    "DIR/lib/sorx/calibration.json, DIR/board.json) to inspect or copy.")
-def deploy(port, drive, board, runtime, calibration_path, compile_, dry_run, stage_dir):
+@click.pass_obj
+def deploy(obj, port, drive, board, runtime, calibration_path, compile_, dry_run, stage_dir):
     """Copy device/ (entry points, HAL, board file) and the core to a board.
 
     MicroPython goes through mpremote: a running sorx firmware is first told to STOP
     (it vents and gives the REPL back), then every file is copied and the board
     resets. CircuitPython boards show up as a drive: the files are copied to it.
     """
+    calibration_path = calibration_path or obj.calibration_path
     try:
         files = _deploy.plan(board, runtime, compile_, calibration_path)
     except ValueError as e:
-        raise click.BadParameter(str(e))
+        raise click.ClickException(str(e))
     if dry_run:
         click.echo("would copy %d files to the board (%s%s):" % (
             len(files), runtime, ", compiled with mpy-cross" if compile_ else ""))

@@ -1,5 +1,6 @@
 """What goes on a board, and how it gets there (mpremote for MicroPython, a plain copy
 to the CIRCUITPY drive for CircuitPython)."""
+import json
 import os
 import shutil
 import subprocess
@@ -33,10 +34,39 @@ def board_file(name_or_path):
     return p
 
 
+def check_board(path, runtime):
+    """The board file, checked by the very code the board runs at boot."""
+    from sorx.device import board_config
+    try:
+        cfg = board_config.load(path)
+    except (OSError, board_config.BoardError) as e:
+        raise ValueError(str(e))
+    if cfg.get("runtime", runtime) != runtime:
+        raise ValueError("board file %s is for %s, not %s (--runtime)"
+                         % (path, cfg["runtime"], runtime))
+    return cfg
+
+
+def merged_calibration(path):
+    """The complete calibration the board will load: `path` merged over the shipped
+    default and validated, as JSON text (a partial file copied as it is would replace
+    the default the board merges over)."""
+    from sorx import calibration
+    try:
+        cal = calibration.load(path)
+    except (OSError, calibration.CalibrationError) as e:
+        raise ValueError("calibration: %s" % e)
+    return json.dumps(cal.data, indent=1, sort_keys=True)
+
+
 def plan(board, runtime="micropython", compile_=False, calibration=None):
-    """[(source path, board path)] in copy order."""
+    """[(source path, board path)] in copy order; a generated file's source is
+    GENERATED + what it is (see stage)."""
     if runtime not in ENTRY:
         raise ValueError("runtime must be micropython or circuitpython")
+    check_board(board_file(board), runtime)
+    if calibration:
+        merged_calibration(calibration)
     if compile_ and runtime != "micropython":
         raise ValueError("--compile makes MicroPython .mpy files; CircuitPython has its own mpy-cross")
     core = _dir("sorx")
@@ -50,8 +80,8 @@ def plan(board, runtime="micropython", compile_=False, calibration=None):
             files.append((os.path.join(dev, f), f))
     files.append((board_file(board), "board.json"))
     if calibration:
-        files.append((calibration, "lib/sorx/calibration.json"))
-        files = [(s, d) for s, d in files if d != "lib/sorx/calibration.json" or s == calibration]
+        files = [(s, d) for s, d in files if d != "lib/sorx/calibration.json"]
+        files.append((GENERATED + calibration, "lib/sorx/calibration.json"))
     if compile_:
         out = []
         for src, dst in files:
@@ -88,11 +118,20 @@ def mpremote_args(port, files, staged):
     return args
 
 
+GENERATED = "merged calibration of "
+
+
 def stage(files, workdir):
-    """The local files to copy: sources, or .mpy compiled into workdir."""
+    """The local files to copy: sources, .mpy compiled into workdir, or generated."""
     out = []
     for src, dst in files:
-        out.append(compile_to(src, workdir) if dst.endswith(".mpy") else src)
+        if src.startswith(GENERATED):
+            path = os.path.join(workdir, "calibration.json")
+            with open(path, "w") as f:
+                f.write(merged_calibration(src[len(GENERATED):]))
+            out.append(path)
+        else:
+            out.append(compile_to(src, workdir) if dst.endswith(".mpy") else src)
     return out
 
 

@@ -23,7 +23,9 @@ class Link:
         self.decoder = P.Decoder()
         self.seq = 0
         self.telemetry = None
-        self.replies = {}
+        self.replies = {}         # seq -> reply, only for requests still waiting
+        self.pending = {}         # seq -> message type of a request waiting for its reply
+        self.late = 0             # replies that matched no waiting request: dropped
         self.version = None
 
     def close(self):
@@ -48,7 +50,11 @@ class Link:
                 if f["type"] == "telemetry":
                     self.telemetry = f
                 elif f["type"] in ("ack", "nack"):
-                    self.replies[f["acked_seq"]] = f
+                    want = self.pending.get(f["acked_seq"])
+                    if want is not None and want == f["acked_type"]:
+                        self.replies[f["acked_seq"]] = f
+                    else:
+                        self.late += 1    # late, or for a request not made by this link
                 elif f["type"] == "version":
                     self.version = f
         return out
@@ -56,16 +62,23 @@ class Link:
     def request(self, msg_type, timeout_s=1.0, **fields):
         """Send and wait for the ack; a nack raises LinkError with its reason."""
         seq = self.send(msg_type, **fields)
+        self.pending[seq] = msg_type
         end = time.monotonic() + timeout_s
-        while time.monotonic() < end:
-            self.poll()
-            r = self.replies.pop(seq, None)
-            if r is not None:
-                if r["type"] == "nack":
-                    raise LinkError("%s refused: %s" % (P.TYPE_NAMES[msg_type],
-                                                        reason_name(r["reason"])))
-                return r
-            time.sleep(0.002)
+        try:
+            while time.monotonic() < end:
+                self.poll()
+                r = self.replies.pop(seq, None)
+                if r is not None:
+                    if r["type"] == "nack":
+                        raise LinkError("%s refused: %s" % (P.TYPE_NAMES[msg_type],
+                                                            reason_name(r["reason"])))
+                    return r
+                time.sleep(0.002)
+        finally:
+            # a reply after this is late: it can never answer a later request, even
+            # once the sequence number wraps around to this one
+            self.pending.pop(seq, None)
+            self.replies.pop(seq, None)
         raise LinkError("no answer to %s within %.1f s" % (P.TYPE_NAMES[msg_type], timeout_s))
 
     def hello(self, timeout_s=1.0):

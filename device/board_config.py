@@ -7,20 +7,49 @@ class BoardError(ValueError):
     pass
 
 
-def load(path="board.json"):
-    with open(path) as f:
-        cfg = json.load(f)
+def _is_num(v):
+    return not isinstance(v, bool) and isinstance(v, (int, float)) and v == v
+
+
+def _pin_list(cfg, key, n, where):
+    v = cfg.get(key)
+    if not isinstance(v, list):
+        raise BoardError("%s: %s must be a list of %d pins, got %r" % (where, key, n, v))
+    if len(v) != n:
+        raise BoardError("%s: need %d %s, got %d" % (where, n, key, len(v)))
+    for p in v:
+        if isinstance(p, bool) or not isinstance(p, (int, str)):
+            raise BoardError("%s: %s holds %r, not a pin number or name" % (where, key, p))
+    return v
+
+
+def _number(cfg, key, lo, hi, where, integer=False):
+    v = cfg[key]
+    if not _is_num(v) or (integer and not isinstance(v, int)) or not lo <= v <= hi:
+        raise BoardError("%s: %s must be %s in [%s, %s], got %r"
+                         % (where, key, "an integer" if integer else "a number", lo, hi, v))
+    return v
+
+
+def check(cfg, where="board file"):
+    """Refuse a board file that would not run, naming the key; fill the defaults.
+    The board runs this at boot and `sorx deploy` before it copies anything."""
+    if not isinstance(cfg, dict):
+        raise BoardError("%s must hold a JSON object" % where)
     for key in ("valves", "pumps", "sensors", "transfer"):
         if key not in cfg:
-            raise BoardError("board file %s: %s is missing" % (path, key))
-    if len(cfg["valves"]) != 16:
-        raise BoardError("board file %s: need 16 valves, got %d" % (path, len(cfg["valves"])))
-    if len(cfg["pumps"]) != 6:
-        raise BoardError("board file %s: need 6 pumps, got %d" % (path, len(cfg["pumps"])))
-    pins = list(cfg["valves"]) + list(cfg["pumps"])
+            raise BoardError("%s: %s is missing" % (where, key))
+    pins = list(_pin_list(cfg, "valves", 16, where)) + list(_pin_list(cfg, "pumps", 6, where))
     for p in pins:
         if pins.count(p) > 1:
-            raise BoardError("board file %s: pin %r is used twice" % (path, p))
+            raise BoardError("%s: pin %r is used twice" % (where, p))
+    for key, n_pumps in (("pump_in", 6), ("pump_out", 6)):
+        if key in cfg:
+            v = cfg[key]
+            if not isinstance(v, list) or len(v) != 8 or \
+                    not all(isinstance(j, int) and not isinstance(j, bool) and
+                            0 <= j < n_pumps for j in v):
+                raise BoardError("%s: %s must list 8 pump indices 0-5, got %r" % (where, key, v))
     cfg.setdefault("tick_hz", 100)
     cfg.setdefault("telemetry_hz", 10)
     cfg.setdefault("link_timeout_ms", 500)
@@ -28,7 +57,49 @@ def load(path="board.json"):
     cfg.setdefault("active_high", True)
     cfg.setdefault("zero_samples", 32)
     cfg.setdefault("boot_vent_s", 2.0)
+    _number(cfg, "tick_hz", 1, 2000, where, True)
+    _number(cfg, "telemetry_hz", 1, cfg["tick_hz"], where, True)
+    _number(cfg, "link_timeout_ms", 1, 60000, where, True)
+    _number(cfg, "wdt_ms", 1, 8300, where, True)
+    _number(cfg, "zero_samples", 1, 1000, where, True)
+    _number(cfg, "boot_vent_s", 0, 60, where)
+    if not isinstance(cfg["active_high"], bool):
+        raise BoardError("%s: active_high must be true or false" % where)
+    s = cfg["sensors"]
+    if not isinstance(s, dict) or s.get("kind") not in ("adc", "ads1115"):
+        raise BoardError("%s: sensors.kind must be adc or ads1115" % where)
+    if not _is_num(s.get("full_scale_v")) or not s["full_scale_v"] > 0:
+        raise BoardError("%s: sensors.full_scale_v must be a number > 0" % where)
+    if s["kind"] == "adc":
+        if not isinstance(s.get("pins"), list) or len(s["pins"]) != 8:
+            raise BoardError("%s: sensors.pins must list 8 analog pins" % where)
+    else:
+        chips = s.get("chips")
+        if not isinstance(chips, list) or not chips:
+            raise BoardError("%s: sensors.chips must list the ADS1115s" % where)
+        seen = []
+        for c in chips:
+            if not isinstance(c, dict) or not isinstance(c.get("addr"), int) or \
+                    not isinstance(c.get("channels"), list) or not 1 <= len(c["channels"]) <= 4:
+                raise BoardError("%s: each sensors.chips entry needs addr and 1-4 channels"
+                                 % where)
+            seen += c["channels"]
+        if sorted(seen) != list(range(1, 9)):
+            raise BoardError("%s: sensors.chips must cover channels 1-8 once each, got %r"
+                             % (where, seen))
+    t = cfg["transfer"]
+    if not isinstance(t, dict) or not _is_num(t.get("kpa_per_volt")) or t["kpa_per_volt"] == 0:
+        raise BoardError("%s: transfer.kpa_per_volt must be a non-zero number" % where)
     return cfg
+
+
+def load(path="board.json"):
+    with open(path) as f:
+        try:
+            cfg = json.load(f)
+        except ValueError as e:
+            raise BoardError("board file %s is not valid JSON: %s" % (path, e))
+    return check(cfg, "board file %s" % path)
 
 
 def pins_off(cfg, machine=None):

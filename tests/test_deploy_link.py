@@ -181,3 +181,94 @@ def test_the_twin_runs_the_boards_firmware_and_vents_on_link_loss():
     assert tw.core.timed_out and tw.plant.pressure_kpa[6] < 3.0
     frames, _ = M.decode_all(bytes(tw.link.to_host))
     assert any(f["type"] == "telemetry" and f["link_lost"] for f in frames)
+
+
+def test_deploy_ships_the_merged_checked_calibration_and_checks_the_board(tmp_path):
+    part = tmp_path / "part.json"
+    part.write_text(json.dumps({"gait": {"height_mm": 130.0}}))
+    r = CliRunner().invoke(cli, ["--calibration", str(part), "deploy", "--dry-run", "--stage",
+                                 str(tmp_path / "t")])
+    assert r.exit_code == 0, r.output
+    shipped = json.loads((tmp_path / "t" / "lib" / "sorx" / "calibration.json").read_text())
+    assert shipped["gait"]["height_mm"] == 130.0 and "models" in shipped and "parts" in shipped
+    from sorx import calibration
+    assert calibration.Calibration(shipped).gait_height_mm == 130.0     # complete on its own
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"gait": {"heigth_mm": 130}}))
+    r = CliRunner().invoke(cli, ["deploy", "--dry-run", "--calibration", str(bad)])
+    assert r.exit_code == 1 and "gait.heigth_mm" in r.output
+    cfg = json.loads((REPO / "device" / "boards" / "pico_ads1115.json").read_text())
+    for change, words in ((lambda c: c.update(valves=c["valves"][:15]), "16 valves"),
+                          (lambda c: c.update(pumps=[2] + c["pumps"][1:]), "used twice"),
+                          (lambda c: c.pop("sensors"), "sensors is missing"),
+                          (lambda c: c.update(tick_hz=0), "tick_hz"),
+                          (lambda c: c.update(valves="2,3,4"), "valves must be a list"),
+                          (lambda c: c.update(runtime="circuitpython"), "not micropython")):
+        c = json.loads(json.dumps(cfg))
+        change(c)
+        f = tmp_path / "board.json"
+        f.write_text(json.dumps(c))
+        r = CliRunner().invoke(cli, ["deploy", "--dry-run", "--board", str(f)])
+        assert r.exit_code == 1 and words in r.output, (words, r.output)
+        assert "Traceback" not in r.output
+
+
+class _Board:
+    """A pyserial-like port whose 'board' acks what the test says, when it says."""
+
+    def __init__(self):
+        self.out = bytearray()
+        self.sent = []
+        self.in_waiting = 0
+        self.auto = False          # answer every request at once
+
+    def write(self, data):
+        from sorx import messages as M
+        frames = M.decode_all(bytes(data))[0]
+        self.sent += frames
+        if self.auto:
+            for f in frames:
+                self.ack(f["seq"], P.CLEAR_FAULT)
+
+    def read(self, n):
+        data, self.out = bytes(self.out), bytearray()
+        return data
+
+    def ack(self, seq, msg_type):
+        from sorx import messages as M
+        self.out += M.encode(P.ACK, 1, acked_seq=seq, acked_type=msg_type)
+
+    def close(self):
+        pass
+
+
+def test_a_stale_reply_never_answers_a_later_request():
+    link = Link.__new__(Link)                # the real Link on a scripted port
+    link.port, link.decoder, link.seq = _Board(), P.Decoder(), 0
+    link.telemetry, link.replies, link.pending, link.late, link.version = None, {}, {}, 0, None
+    with pytest.raises(LinkError, match="no answer"):
+        link.request(P.CLEAR_FAULT, timeout_s=0.05, channel=1)      # seq 1: no reply
+    link.port.ack(1, P.CLEAR_FAULT)                                   # ... it comes late
+    link.seq = 0xFFFF                                                 # the next is seq 0,
+    link.port.ack(0, P.SET_CHANNEL)                                   # a wrong-type ack
+    with pytest.raises(LinkError, match="no answer"):
+        link.request(P.CLEAR_FAULT, timeout_s=0.05, channel=2)
+    assert link.late == 2 and link.replies == {} and link.pending == {}
+    link.seq = 0                                                      # seq 1 again:
+    link.port.auto = True                                             # answered fresh
+    assert link.request(P.CLEAR_FAULT, timeout_s=0.2, channel=3)["type"] == "ack"
+
+
+def test_the_named_calibration_reaches_the_twin_and_numbers_read_as_typed(tmp_path, monkeypatch):
+    monkeypatch.delenv("SORX_CALIBRATION", raising=False)
+    narrow = tmp_path / "narrow.json"
+    narrow.write_text(json.dumps({"parts": {"extension": {"range_kpa": [-20, 15]}}}))
+    r = CliRunner().invoke(cli, ["--calibration", str(narrow), "board", "--port", "sim://",
+                                 "channel", "3", "pressurize", "20", "--duration", "0"])
+    assert r.exit_code == 1 and "out_of_range" in r.output          # narrow's range, not 33
+    monkeypatch.delenv("SORX_CALIBRATION", raising=False)
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=4", "channel", "3",
+                                 "depressurize", "-15", "--duration", "0.3"])
+    assert r.exit_code == 0, r.output                                 # a negative target
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?sped=3", "hello"])
+    assert r.exit_code == 1 and "no option sped" in r.output

@@ -1,9 +1,12 @@
 """pyserial's `sim://` URL: a serial port whose other end is the twin running the
 board's own firmware loop (sorx.firmware), so a host talks to the twin exactly as to
-a board. Simulated time follows the wall clock, times `speed`:
+a board. Simulated time follows the wall clock, times `speed`; the controller's
+calibration is `calibration=FILE`, else SORX_CALIBRATION (which `sorx --calibration`
+sets for the commands it runs), else the shipped one:
 
-    sim://?seed=3&speed=10
+    sim://?seed=3&speed=10&calibration=my_fit.json
 """
+import os
 import time
 from urllib.parse import parse_qs, urlparse
 
@@ -17,15 +20,25 @@ class Serial(SerialBase):
         if self.is_open:
             raise SerialException("port already open")
         opts = parse_qs(urlparse(self._port).query)
+        unknown = sorted(set(opts) - {"seed", "speed", "calibration"})
+        if unknown:
+            raise SerialException("sim:// has no option %s (options: seed, speed, calibration)"
+                                  % ", ".join(unknown))
         try:
             seed = int(opts.get("seed", ["0"])[0])
             self.speed = float(opts.get("speed", ["1"])[0])
         except ValueError:
             raise SerialException("sim:// options: seed (int), speed (number)")
-        if not self.speed > 0:
-            raise SerialException("sim:// speed must be > 0")
+        if not 0 < self.speed <= 1000:
+            raise SerialException("sim:// speed must be in (0, 1000]")
+        from sorx import calibration
+        path = opts.get("calibration", [os.environ.get("SORX_CALIBRATION")])[0]
+        try:
+            cal = calibration.load(path or None)
+        except (OSError, calibration.CalibrationError) as e:
+            raise SerialException("sim:// calibration: %s" % e)
         from sorx.sim2d.twin import Twin
-        self.twin = Twin(seed=seed, firmware=True)
+        self.twin = Twin(seed=seed, cal=cal, firmware=True)
         self._last = time.monotonic()
         self.is_open = True
 
