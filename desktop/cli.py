@@ -32,10 +32,6 @@ class Context:
 def cli(ctx, calibration_path):
     """Control software for the SoRX soft pneumatic hexapod, and its desktop twin."""
     ctx.obj = Context(calibration_path)
-    if calibration_path:
-        # what this command runs in-process (a sim:// twin's controller) sees it too
-        import os
-        os.environ["SORX_CALIBRATION"] = calibration_path
 
 
 def _register():

@@ -46,6 +46,11 @@ def _keepalive(link, seconds, every_s=1.0):
 @click.pass_context
 def board(ctx, port):
     """Talk to a board running the sorx firmware (or to the twin)."""
+    cal = ctx.obj.calibration_path
+    if cal and port.startswith("sim://") and "calibration=" not in port:
+        # the twin's controller believes the calibration this command was given
+        from urllib.parse import quote
+        port += ("&" if "?" in port else "?") + "calibration=" + quote(cal)
     try:
         ctx.obj.link = Link(port)
     except LinkError as e:
@@ -53,10 +58,15 @@ def board(ctx, port):
     ctx.call_on_close(ctx.obj.link.close)
 
 
-def _do(fn):
+def _do(fn, hint=None):
     try:
         return fn()
     except LinkError as e:
+        msg = str(e)
+        if hint and msg.endswith("out_of_range"):
+            msg += " (%s)" % hint
+        raise click.ClickException(msg)
+    except ValueError as e:                 # a value the protocol cannot carry
         raise click.ClickException(str(e))
 
 
@@ -82,6 +92,16 @@ def gait(obj, name, height_mm, roll_rad, duration):
     for v, n in ((height_mm, "--height"), (roll_rad, "--roll")):
         if v is not None and not math.isfinite(v):
             raise click.BadParameter("must be finite", param_hint=n)
+    if not -0.5 < roll_rad < 0.5:
+        raise click.BadParameter("%g rad is outside (-0.5, 0.5) rad" % roll_rad,
+                                 param_hint="--roll")
+    if height_mm is not None:
+        from sorx.pose import height_range_mm
+        lo, hi = height_range_mm(obj.cal)
+        if not lo <= height_mm <= hi:
+            raise click.BadParameter("%g mm is outside the reachable [%.1f, %.1f] mm (omit "
+                                     "it for the calibration's gait height)"
+                                     % (height_mm, lo, hi), param_hint="--height")
     _do(lambda: obj.link.set_gait(name, height_mm, roll_rad))
     _keepalive(obj.link, duration)
     if name not in ("vent", "idle"):
@@ -103,7 +123,10 @@ def channel(obj, channel, mode, kpa, duration):
     """
     if not math.isfinite(kpa):
         raise click.BadParameter("must be finite", param_hint="KPA")
-    _do(lambda: obj.link.set_channel(channel, MODE_NAMES.index(mode), kpa))
+    c = obj.cal.channel(channel)
+    _do(lambda: obj.link.set_channel(channel, MODE_NAMES.index(mode), kpa),
+        hint="channel %d takes [%g, %g] kPa in this calibration; %g kPa asked"
+             % (channel, c.min_kpa, c.max_kpa, kpa))
     _keepalive(obj.link, duration)
 
 

@@ -7,6 +7,44 @@ import click
 from sorx.sim2d import experiments
 
 
+def check_out_file(path, option):
+    """Refuse, before any simulation, an output file that cannot be written."""
+    if path is None:
+        return
+    import os
+    d = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(d):
+        raise click.BadParameter("%s: the folder %s does not exist" % (path, d),
+                                 param_hint=option)
+    if not os.access(d, os.W_OK) or (os.path.exists(path) and not os.access(path, os.W_OK)):
+        raise click.BadParameter("%s cannot be written" % path, param_hint=option)
+
+
+def check_out_dir(path, option):
+    """Make the output folder now, or refuse before any simulation."""
+    import os
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as e:
+        raise click.BadParameter("%s: %s" % (path, e.strerror or e), param_hint=option)
+    if not os.access(path, os.W_OK):
+        raise click.BadParameter("%s cannot be written" % path, param_hint=option)
+
+
+def check_path_heights(path, cal, where):
+    """Every waypoint's height must be one the robot can reach (either tripod)."""
+    from sorx.pose import height_range_mm
+    lo = max(height_range_mm(cal, t)[0] for t in "AB")
+    hi = min(height_range_mm(cal, t)[1] for t in "AB")
+    for seg in path.segments:
+        for s_ in (0.0, seg.length):
+            x, y, _h, z = seg.at(s_)
+            if not lo <= z * 1000.0 <= hi:
+                raise click.ClickException(
+                    "%s: the waypoint at (%.3f, %.3f) m asks for a %.1f mm body height; "
+                    "reachable: [%.1f, %.1f] mm" % (where, x, y, z * 1000.0, lo, hi))
+
+
 def _out(report, as_json, lines):
     if as_json:
         click.echo(json.dumps(report, indent=2))
@@ -34,6 +72,7 @@ def sim():
 def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json):
     """Run GAIT open loop on the twin and report distance, speed and heading change."""
     from sorx.sim2d.twin import Twin
+    check_out_file(plot_path, "--plot")
     if height_mm is not None:
         from sorx.pose import height_range_mm
         lo, hi = height_range_mm(obj.cal)
@@ -73,6 +112,7 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json):
     if channel % 2 == 0:
         raise click.BadParameter("channel %d is a bending channel; use 1, 3, 5 or 7" % channel,
                                  param_hint="--channel")
+    check_out_file(plot_path, "--plot")
     report, data = experiments.step_response(channel, seed, cal=obj.cal)
     if plot_path:
         from . import plots
@@ -116,12 +156,15 @@ def run_cmd(obj, scenario, path_file, tracker, start_heading_deg, corridor_m, se
         raise click.BadParameter("must be a positive number of metres", param_hint="--corridor")
     if not (math.isfinite(start_heading_deg) and abs(start_heading_deg) <= 90):
         raise click.BadParameter("must be within +/-90 deg", param_hint="--start-heading")
+    check_out_file(log_path, "--log")
+    check_out_file(plot_path, "--plot")
     path = None
     if path_file:
         try:
             path = paths.load_csv(path_file)
         except (paths.PathError, OSError) as e:
             raise click.ClickException(str(e))
+        check_path_heights(path, obj.cal, path_file)
     log = RunLog(log_path, closed_loop.LOG_FIELDS) if log_path else None
     length = path.length if path else closed_loop.resolve(scenario).length
     try:
@@ -183,6 +226,7 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json):
     import os
     from . import reproduce as rep
     obj.cal  # a bad --calibration is refused here, before any worker starts
+    check_out_dir(out_dir, "--out")
     todo = len(rep.jobs(trials))
     with click.progressbar(length=todo, label="%d runs on %d process(es)" % (todo, n_jobs),
                            file=sys.stderr) as bar:

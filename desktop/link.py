@@ -92,10 +92,16 @@ class Link:
         raise LinkError("the board did not answer hello within %.1f s" % timeout_s)
 
     def set_gait(self, name, height_mm=None, roll_rad=0.0):
+        """None: the board's calibration's gait height (0 on the wire); 0 is refused."""
+        if height_mm is not None and not height_mm > 0:
+            raise ValueError("height %r mm: give a body height > 0 (or none for the "
+                             "calibration's gait height)" % (height_mm,))
         return self.request(P.SET_GAIT, gait=gaits.gait_id(name),
-                            height_mm=height_mm or 0, roll_rad=roll_rad)
+                            height_mm=0 if height_mm is None else height_mm, roll_rad=roll_rad)
 
     def set_channel(self, channel, mode, desired_kpa):
+        if not -8388.0 <= desired_kpa <= 8388.0:
+            raise ValueError("%g kPa does not fit the protocol's +/-8388 kPa" % desired_kpa)
         return self.request(P.SET_CHANNEL, channel=channel, mode=mode,
                             desired_pa=int(round(desired_kpa * 1000)))
 

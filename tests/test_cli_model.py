@@ -1,5 +1,7 @@
 import json
 
+import pytest
+
 from click.testing import CliRunner
 
 from sorx.desktop.cli import cli
@@ -30,3 +32,30 @@ def test_pose_rejects_nan_and_bad_calibration(tmp_path):
     bad.write_text('{"gait": {"phase_s": -1}}')
     r = CliRunner().invoke(cli, ["--calibration", str(bad), "model", "pose", "--height", "130"])
     assert r.exit_code == 1 and "phase_s" in r.output
+
+
+@pytest.mark.parametrize("args, words, code", [
+    (["board", "channel", "1", "pressurize", "1e9", "--duration", "0"], "kPa", 1),
+    (["board", "channel", "1", "pressurize", "40", "--duration", "0"], "[-20, 33] kPa", 1),
+    (["board", "gait", "walk", "--roll", "40", "--duration", "0"], "(-0.5, 0.5) rad", 2),
+    (["board", "gait", "walk", "--height", "0", "--duration", "0"], "[119.4, 142.9] mm", 2),
+    (["board", "gait", "walk", "--height", "-5", "--duration", "0"], "[119.4, 142.9] mm", 2),
+    (["sim", "gait", "walk", "--height", "-5"], "[119.4, 142.9] mm", 2),
+    (["sim", "gait", "walk", "--plot", "/nonexistent/x.png"], "does not exist", 2),
+    (["sim", "step-response", "--plot", "/nonexistent/x.png"], "does not exist", 2),
+    (["sim", "run", "line", "--log", "/nonexistent/x.csv"], "does not exist", 2),
+    (["reproduce", "--out", "/proc/sorx-x"], "--out", 2),
+])
+def test_user_errors_are_one_message_in_user_units_never_a_traceback(args, words, code):
+    r = CliRunner().invoke(cli, args)
+    assert r.exit_code == code, r.output
+    assert words in r.output and "Traceback" not in r.output
+    assert r.exception is None or isinstance(r.exception, SystemExit)
+
+
+def test_a_path_out_of_reach_is_refused_before_any_simulation(tmp_path):
+    f = tmp_path / "high.csv"
+    f.write_text("x_m,y_m,z_m\n0,0,0.132\n1,0,0.2\n")
+    r = CliRunner().invoke(cli, ["sim", "run", "--path", str(f)])
+    assert r.exit_code == 1 and "200.0 mm" in r.output and "[119.4, 142.9] mm" in r.output
+    assert "tracking" not in r.output                  # no progress bar: nothing ran

@@ -1,8 +1,8 @@
 """pyserial's `sim://` URL: a serial port whose other end is the twin running the
 board's own firmware loop (sorx.firmware), so a host talks to the twin exactly as to
 a board. Simulated time follows the wall clock, times `speed`; the controller's
-calibration is `calibration=FILE`, else SORX_CALIBRATION (which `sorx --calibration`
-sets for the commands it runs), else the shipped one:
+calibration is `calibration=FILE` (`sorx --calibration F board --port sim://` adds
+it), else SORX_CALIBRATION, else the shipped one:
 
     sim://?seed=3&speed=10&calibration=my_fit.json
 """
