@@ -45,7 +45,10 @@ def check_path_heights(path, cal, where):
                     "reachable: [%.1f, %.1f] mm" % (where, x, y, z * 1000.0, lo, hi))
 
 
-def _out(report, as_json, lines):
+def _out(report, as_json, lines, obj=None):
+    if obj is not None:
+        from .provenance import provenance
+        report.update(provenance(obj.cal, obj.calibration_path))
     if as_json:
         click.echo(json.dumps(report, indent=2))
     else:
@@ -89,7 +92,7 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json):
     if plot_path:
         from . import plots
         plots.gait(plot_path, report, data, obj.cal)
-    _out(report, as_json, [
+    _out(report, as_json, obj=obj, lines=[
         "%s x%d cycles (%.1f s simulated in %.2f s)" % (gait, cycles, report["sim_time_s"],
                                                         report["wall_time_s"]),
         "distance %.3f m, speed %.2f mm/s (paper, walking: 24.5 mm/s)" % (
@@ -118,7 +121,7 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json):
         from . import plots
         plots.step_response(plot_path, report, data)
     e, s = report["error_kpa"], report["steady_error_kpa"]
-    _out(report, as_json, [
+    _out(report, as_json, obj=obj, lines=[
         "channel %d, %d steps of %.0f s" % (channel, len(report["steps_kpa"]), report["step_s"]),
         "error (measured - desired), every tick: %.3f +/- %.3f kPa" % (e["mean"], e["std"]),
         "error, second half of each step:     %.3f +/- %.3f kPa" % (s["mean"], s["std"]),
@@ -165,7 +168,9 @@ def run_cmd(obj, scenario, path_file, tracker, start_heading_deg, corridor_m, se
         except (paths.PathError, OSError) as e:
             raise click.ClickException(str(e))
         check_path_heights(path, obj.cal, path_file)
-    log = RunLog(log_path, closed_loop.LOG_FIELDS) if log_path else None
+    from .provenance import log_columns
+    log = RunLog(log_path, closed_loop.LOG_FIELDS, log_columns(obj.cal, obj.calibration_path)) \
+        if log_path else None
     length = path.length if path else closed_loop.resolve(scenario).length
     try:
         with click.progressbar(length=int(length * 1000), label="tracking (mm of path)",
@@ -201,7 +206,7 @@ def run_cmd(obj, scenario, path_file, tracker, start_heading_deg, corridor_m, se
         h = report["height_peak_error_mm"]
         lines.append("peak height error %.2f +/- %.2f mm (paper -1.474 +/- 2.245)" % (
             h["mean"] or 0, h["std"] or 0))
-    _out(report, as_json, lines)
+    _out(report, as_json, lines, obj)
     if not report["reached_end"]:
         raise SystemExit(1)
 
@@ -234,7 +239,9 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json):
                               calibration_path=obj.calibration_path)
     summary = rep.summarize(results)
     figs = rep.figures(results, out_dir)
+    from .provenance import provenance
     report = {"paper": rep.PAPER, "trials": trials, "jobs": n_jobs,
+              **provenance(obj.cal, obj.calibration_path),
               "summary": summary, "figures": figs,
               "runs": [dict(r["report"], kind=r["kind"]) for r in results]}
     with open(os.path.join(out_dir, "report.json"), "w") as f:

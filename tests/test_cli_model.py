@@ -59,3 +59,25 @@ def test_a_path_out_of_reach_is_refused_before_any_simulation(tmp_path):
     r = CliRunner().invoke(cli, ["sim", "run", "--path", str(f)])
     assert r.exit_code == 1 and "200.0 mm" in r.output and "[119.4, 142.9] mm" in r.output
     assert "tracking" not in r.output                  # no progress bar: nothing ran
+
+
+def test_every_report_says_which_sorx_and_which_calibration(tmp_path):
+    cal = tmp_path / "mine.json"
+    cal.write_text(json.dumps({"gait": {"height_mm": 130.0}}))
+    r = CliRunner().invoke(cli, ["--calibration", str(cal), "sim", "gait", "walk",
+                                 "--cycles", "1", "--json"])
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.output[r.output.index("{"):])
+    from sorx import __version__
+    assert out["sorx_version"] == __version__ and out["calibration"]["path"] == str(cal)
+    r2 = CliRunner().invoke(cli, ["sim", "gait", "walk", "--cycles", "1", "--json"])
+    out2 = json.loads(r2.output[r2.output.index("{"):])
+    assert out2["calibration"]["sha256_16"] != out["calibration"]["sha256_16"]
+    log = tmp_path / "run.csv"
+    r = CliRunner().invoke(cli, ["--calibration", str(cal), "sim", "run", "line", "--log",
+                                 str(log), "--json"])
+    import csv
+    rows = list(csv.DictReader(log.open()))
+    assert rows and all(row["calibration"] == str(cal) and row["sorx_version"] == __version__
+                        for row in rows)
+    assert json.loads(r.output[r.output.index("{"):])["calibration"]["path"] == str(cal)

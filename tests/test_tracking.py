@@ -130,7 +130,8 @@ def test_interrupted_run_leaves_a_complete_log(tmp_path, monkeypatch):
     text = log.read_text()
     assert text.endswith("\n")
     rows = list(csv.DictReader(text.splitlines()))
-    assert len(rows) == 149 and all(len(r) == len(closed_loop.LOG_FIELDS) for r in rows)
+    assert len(rows) == 149 and all(len(r) == len(closed_loop.LOG_FIELDS) + 3 for r in rows)
+    assert all(None not in r.values() for r in rows)     # no row cut short
 
 
 def test_sim_run_refuses_bad_input(tmp_path):
