@@ -1,20 +1,23 @@
-"""PNG figures a person can read: axes with units, legends, titles. Agg backend."""
-import matplotlib
+"""PNG figures a person can read: axes with units, legends, titles. Figures are made
+with matplotlib's object API (no pyplot), so importing this module leaves the user's
+backend and pyplot state as they were."""
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from sorx.sim2d import draw
 
-from sorx.sim2d import draw  # noqa: E402
+
+def _subplots(*args, **kw):
+    fig = Figure(figsize=kw.pop("figsize", None))
+    return fig, fig.subplots(*args, **kw)
 
 
 def _save(fig, path):
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def gait(path, report, data, cal):
-    fig, ax = plt.subplots(figsize=(7, 5))
+    fig, ax = _subplots(figsize=(7, 5))
     p = data["path"]
     ax.plot([q[1] for q in p], [q[2] for q in p], color="k", lw=1, label="body centre")
     draw.snapshots(ax, cal, data["snapshots"])
@@ -31,7 +34,7 @@ def gait(path, report, data, cal):
 
 
 def step_response(path, report, data):
-    fig, ax = plt.subplots(figsize=(9, 4))
+    fig, ax = _subplots(figsize=(9, 4))
     t, modes = data["t"], data["modes"]
     start = 0
     for i in range(1, len(t) + 1):
@@ -91,7 +94,7 @@ def _xy_axes(ax, fontsize):
 def tracking(path_png, scenario, runs, trackers):
     from sorx import scenarios
     path = scenarios.SCENARIOS[scenario]()
-    fig, axes = plt.subplots(1, len(trackers), figsize=(5.2 * len(trackers), 6), squeeze=False)
+    fig, axes = _subplots(1, len(trackers), figsize=(5.2 * len(trackers), 6), squeeze=False)
     styles = ["tab:red", "tab:purple", "tab:orange", "tab:brown"]
     for ax, tr in zip(axes[0], trackers):
         _path_and_corridor(ax, path, runs[0]["report"]["corridor_m"] if runs else 0.05)
@@ -106,7 +109,7 @@ def tracking(path_png, scenario, runs, trackers):
 
 
 def varheight(path_png, runs, trackers):
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = _subplots(figsize=(8, 4))
     styles = {"corridor": "tab:red", "horizon": "tab:purple"}
     drew_desired = False
     for r in runs:
@@ -143,7 +146,7 @@ def varheight(path_png, runs, trackers):
 
 
 def run(path_png, path, report, trace):
-    fig, ax = plt.subplots(figsize=(6, 6))
+    fig, ax = _subplots(figsize=(6, 6))
     _path_and_corridor(ax, path, report["corridor_m"])
     _track(ax, trace["xy"], "centre (%s)" % report["tracker"], "tab:red")
     c = report["cross_track_m"]

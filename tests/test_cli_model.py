@@ -81,3 +81,12 @@ def test_every_report_says_which_sorx_and_which_calibration(tmp_path):
     assert rows and all(row["calibration"] == str(cal) and row["sorx_version"] == __version__
                         for row in rows)
     assert json.loads(r.output[r.output.index("{"):])["calibration"]["path"] == str(cal)
+
+
+def test_importing_the_plots_leaves_the_users_matplotlib_backend_alone():
+    import subprocess
+    import sys
+    code = ("import matplotlib; matplotlib.use('svg'); import sorx.desktop.plots; "
+            "print(matplotlib.get_backend())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.stdout.strip() == "svg", out.stderr
