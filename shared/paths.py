@@ -181,22 +181,43 @@ def arc(cx, cy, radius, a0, sweep, z_m, name="arc"):
     return Path([Arc(cx, cy, radius, a0, sweep, z_m, z_m)], name)
 
 
+def _is_number(cell):
+    try:
+        float(cell)
+    except ValueError:
+        return False
+    return True
+
+
 def load_csv(path_file, name=None):
-    """Waypoints from a CSV of x_m,y_m,z_m (a header line is allowed; # comments too).
+    """Waypoints from a CSV with columns x_m, y_m, z_m: by a header's names (any order,
+    other columns ignored, a spreadsheet's UTF-8 BOM is fine), or, without a header,
+    the first three columns in that order; # comments and blank lines are skipped.
     Every problem is reported with its line number."""
     pts = []
+    cols = None
     with open(path_file) as f:
         for n, raw in enumerate(f, 1):
             line_ = raw.strip()
+            if n == 1 and line_.startswith("\ufeff"):
+                line_ = line_[1:]
             if not line_ or line_.startswith("#"):
                 continue
             cells = [c.strip() for c in line_.split(",")]
-            if n == 1 and cells[:3] == ["x_m", "y_m", "z_m"]:
-                continue
-            if len(cells) != 3:
+            if cols is None:
+                if not all(_is_number(c) for c in cells if c):
+                    names = [c.lower() for c in cells]
+                    missing = [k for k in ("x_m", "y_m", "z_m") if k not in names]
+                    if missing:
+                        raise PathError("%s:%d: the header has no %s column (columns: %s)"
+                                        % (path_file, n, ", ".join(missing), line_))
+                    cols = [names.index(k) for k in ("x_m", "y_m", "z_m")]
+                    continue
+                cols = [0, 1, 2]
+            if len(cells) <= max(cols) or (cols == [0, 1, 2] and len(cells) != 3):
                 raise PathError("%s:%d: expected x_m,y_m,z_m, got %r" % (path_file, n, line_))
             try:
-                vals = [float(c) for c in cells]
+                vals = [float(cells[c]) for c in cols]
             except ValueError:
                 raise PathError("%s:%d: not a number in %r" % (path_file, n, line_))
             if not _finite(*vals):

@@ -71,3 +71,18 @@ def test_csv_paths_load_and_bad_files_name_the_line(tmp_path):
 def test_cross_track_magnitude_is_the_distance_to_the_path(x, y):
     q = paths.Projector(scenarios.line(), window_m=2.0).project(x, y)
     assert abs(q.cross_track) == pytest.approx(abs(x), abs=1e-9)
+
+
+def test_path_csv_columns_are_read_by_name_in_any_order_with_a_bom(tmp_path):
+    from sorx import paths
+    f = tmp_path / "sheet.csv"
+    f.write_text("\ufeffz_m,note,y_m,x_m\n0.132,start,0,0\n0.132,end,0,1.5\n", encoding="utf-8")
+    p = paths.load_csv(str(f))
+    assert p.length == pytest.approx(1.5)
+    x, y, _h, z = p.at(1.5)
+    assert (x, y, z) == (pytest.approx(1.5), pytest.approx(0.0), pytest.approx(0.132))
+    f.write_text("x,y,z\n0,0,0.13\n")
+    with pytest.raises(paths.PathError, match="no x_m, y_m, z_m column"):
+        paths.load_csv(str(f))
+    f.write_text("0,0,0.13\n1,0,0.13\n")                 # no header: x, y, z in order
+    assert paths.load_csv(str(f)).length == pytest.approx(1.0)
