@@ -25,8 +25,24 @@ def _line(t):
         "-" if t["segment"] is None else t["segment"], kpa, flags)
 
 
+def _vent_and_exit(link):
+    """Ctrl-C: vent the robot before leaving, then exit 130."""
+    try:
+        link.set_gait("vent")
+        click.echo("interrupted: the robot is venting", err=True)
+    except (LinkError, OSError, KeyboardInterrupt) as e:
+        click.echo("interrupted; the vent was not acknowledged (%s): the board vents by "
+                   "itself after its link timeout" % (e,), err=True)
+    raise SystemExit(130)
+
+
 def _keepalive(link, seconds, every_s=1.0):
-    """Heartbeat at 10 Hz for `seconds`, printing telemetry every `every_s`."""
+    """Heartbeat at 10 Hz of the board's time for `seconds`, printing telemetry every
+    `every_s`.
+
+    A sim:// twin at `speed` X runs X times the wall clock: its heartbeats go X times
+    as often, so the board's link timeout and the host's heartbeats keep one clock."""
+    period = 0.1 / getattr(link.port, "speed", 1.0)
     end = time.monotonic() + seconds
     next_print = 0.0
     while time.monotonic() < end:
@@ -36,7 +52,7 @@ def _keepalive(link, seconds, every_s=1.0):
         if link.telemetry and now >= next_print:
             click.echo(_line(link.telemetry))
             next_print = now + every_s
-        time.sleep(0.1)
+        time.sleep(period)
 
 
 @click.group()
@@ -102,10 +118,13 @@ def gait(obj, name, height_mm, roll_rad, duration):
             raise click.BadParameter("%g mm is outside the reachable [%.1f, %.1f] mm (omit "
                                      "it for the calibration's gait height)"
                                      % (height_mm, lo, hi), param_hint="--height")
-    _do(lambda: obj.link.set_gait(name, height_mm, roll_rad))
-    _keepalive(obj.link, duration)
-    if name not in ("vent", "idle"):
-        _do(lambda: obj.link.set_gait("vent"))
+    try:
+        _do(lambda: obj.link.set_gait(name, height_mm, roll_rad))
+        _keepalive(obj.link, duration)
+        if name not in ("vent", "idle"):
+            _do(lambda: obj.link.set_gait("vent"))
+    except KeyboardInterrupt:
+        _vent_and_exit(obj.link)
 
 
 @board.command(context_settings={"ignore_unknown_options": True})
@@ -124,10 +143,13 @@ def channel(obj, channel, mode, kpa, duration):
     if not math.isfinite(kpa):
         raise click.BadParameter("must be finite", param_hint="KPA")
     c = obj.cal.channel(channel)
-    _do(lambda: obj.link.set_channel(channel, MODE_NAMES.index(mode), kpa),
-        hint="channel %d takes [%g, %g] kPa in this calibration; %g kPa asked"
-             % (channel, c.min_kpa, c.max_kpa, kpa))
-    _keepalive(obj.link, duration)
+    try:
+        _do(lambda: obj.link.set_channel(channel, MODE_NAMES.index(mode), kpa),
+            hint="channel %d takes [%g, %g] kPa in this calibration; %g kPa asked"
+                 % (channel, c.min_kpa, c.max_kpa, kpa))
+        _keepalive(obj.link, duration)
+    except KeyboardInterrupt:
+        _vent_and_exit(obj.link)
 
 
 @board.command()
@@ -146,4 +168,7 @@ def clear(obj, channel):
 @click.pass_obj
 def watch(obj, duration):
     """Print telemetry (keeps the link alive; commands nothing)."""
-    _keepalive(obj.link, duration, every_s=0.5)
+    try:
+        _keepalive(obj.link, duration, every_s=0.5)
+    except KeyboardInterrupt:
+        raise SystemExit(130)             # watch commands nothing: nothing to vent

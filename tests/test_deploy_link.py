@@ -272,3 +272,30 @@ def test_the_named_calibration_reaches_the_twin_and_numbers_read_as_typed(tmp_pa
     assert r.exit_code == 0, r.output                                 # a negative target
     r = CliRunner().invoke(cli, ["board", "--port", "sim://?sped=3", "hello"])
     assert r.exit_code == 1 and "no option sped" in r.output
+
+
+def test_sim_at_speed_keeps_the_link_on_one_clock():
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=5", "gait", "walk",
+                                 "--duration", "2"])
+    assert r.exit_code == 0 and "walk" in r.output and "LINK-LOST" not in r.output, r.output
+
+
+def test_ctrl_c_during_a_gait_vents_then_exits_130(monkeypatch):
+    from sorx.desktop import cmd_board
+    sent = []
+    real = Link.set_gait
+
+    def record(self, name, *a, **k):
+        sent.append(name)
+        return real(self, name, *a, **k)
+    monkeypatch.setattr(Link, "set_gait", record)
+    calls = []
+
+    def sleep(s):
+        calls.append(s)
+        if len(calls) == 5:
+            raise KeyboardInterrupt
+    monkeypatch.setattr(cmd_board.time, "sleep", sleep)
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://", "gait", "walk", "--duration", "60"])
+    assert r.exit_code == 130 and sent == ["walk", "vent"]
+    assert "Traceback" not in r.output
