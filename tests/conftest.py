@@ -1,7 +1,11 @@
 import os
 
-import pytest
-from hypothesis import settings
+import tree_import
+
+tree_import.install()          # before anything imports sorx: the tests test the tree
+
+import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
 
 # No deadlines: a loaded CI machine must not turn a slow example into a failure.
 # Under CI the examples are derandomized, so a run is repeatable bit for bit.
@@ -9,11 +13,11 @@ settings.register_profile("dev", deadline=None)
 settings.register_profile("ci", deadline=None, derandomize=True, database=None)
 settings.load_profile("ci" if os.environ.get("CI") else "dev")
 
-from sorx import calibration
-from sorx.core import Core
-from sorx.ticks import ManualClock
+from sorx import calibration  # noqa: E402
+from sorx.core import Core  # noqa: E402
+from sorx.ticks import ManualClock  # noqa: E402
 
-from fake_hal import FakeHAL
+from fake_hal import FakeHAL  # noqa: E402
 
 
 @pytest.fixture(scope="session")
@@ -36,3 +40,4 @@ def rig(still_cal):
     clock = ManualClock()
     core = Core(hal, clock, still_cal, command_timeout_ms=0)
     return core, hal, clock
+

@@ -1,4 +1,5 @@
 import json
+from pathlib import Path
 
 import pytest
 
@@ -86,7 +87,8 @@ def test_every_report_says_which_sorx_and_which_calibration(tmp_path):
 def test_importing_the_plots_leaves_the_users_matplotlib_backend_alone():
     import subprocess
     import sys
-    code = ("import matplotlib; matplotlib.use('svg'); import sorx.desktop.plots; "
-            "print(matplotlib.get_backend())")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    code = ("import tree_import; tree_import.install(); import matplotlib; "
+            "matplotlib.use('svg'); import sorx.desktop.plots; print(matplotlib.get_backend())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=str(Path(__file__).parent))
     assert out.stdout.strip() == "svg", out.stderr

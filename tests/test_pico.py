@@ -147,11 +147,11 @@ def _serve(board, tmp_path, *extra):
     """`sorx sim serve` as its own process on a free loopback port: (proc, url)."""
     import re
     import subprocess
-    import sys
     import time
     err = open(tmp_path / "serve.err", "w+")
-    proc = subprocess.Popen([sys.executable, "-m", "sorx.desktop.cli", "sim", "serve",
-                             "--board", board, "--listen", "127.0.0.1:0"] + list(extra),
+    import tree_import
+    proc = subprocess.Popen(tree_import.command("sim", "serve", "--board", board,
+                                                "--listen", "127.0.0.1:0", *extra),
                             stdout=subprocess.DEVNULL, stderr=err)
     end = time.monotonic() + 120
     while time.monotonic() < end:
@@ -167,9 +167,9 @@ def _serve(board, tmp_path, *extra):
 
 def _sorx(*args):
     import subprocess
-    import sys
-    return subprocess.run([sys.executable, "-m", "sorx.desktop.cli"] + list(args),
-                          capture_output=True, text=True, timeout=120)
+    import tree_import
+    return subprocess.run(tree_import.command(*args), capture_output=True, text=True,
+                          timeout=120)
 
 
 def test_sorx_board_drives_the_emulated_pico_over_tcp(tmp_path):
