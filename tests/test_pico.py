@@ -131,7 +131,14 @@ def test_stop_leaves_every_pin_low_and_the_repl_reachable(host):
 
 
 def test_a_sensor_bus_that_stops_answering_leaves_every_pin_low(host):
+    # first: a host already talking while main.py imports (its frames hold 0x03, which
+    # interrupted the boot before main.py turned Ctrl-C off from its first line)
+    host.run(80, heartbeat=False)
+    frame = M.encode(P.HELLO, 3)
+    assert 3 in frame
+    host.pt.write(frame * 4)
     host.boot()
+    assert b"KeyboardInterrupt" not in host.text
     host.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
     host.run(60)
     assert any(lv[4] for lv in host.levels[-50:])                # pressurizing
