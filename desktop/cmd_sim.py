@@ -233,19 +233,31 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json):
     obj.cal  # a bad --calibration is refused here, before any worker starts
     check_out_dir(out_dir, "--out")
     todo = len(rep.jobs(trials))
-    with click.progressbar(length=todo, label="%d runs on %d process(es)" % (todo, n_jobs),
-                           file=sys.stderr) as bar:
-        results = rep.run_all(trials, n_jobs, progress=bar.update,
-                              calibration_path=obj.calibration_path)
+    results = []
+    interrupted = False
+    try:
+        with click.progressbar(length=todo, label="%d runs on %d process(es)" % (todo, n_jobs),
+                               file=sys.stderr) as bar:
+            rep.run_all(trials, n_jobs, progress=bar.update,
+                        calibration_path=obj.calibration_path, into=results)
+    except KeyboardInterrupt:
+        interrupted = True
+        click.echo("interrupted: %d of %d runs finished; writing a partial report"
+                   % (len(results), todo), err=True)
     summary = rep.summarize(results)
-    figs = rep.figures(results, out_dir)
+    figs = rep.figures(results, out_dir) if not interrupted else []
     from .provenance import provenance
     report = {"paper": rep.PAPER, "trials": trials, "jobs": n_jobs,
               **provenance(obj.cal, obj.calibration_path),
+              "partial": interrupted, "runs_done": len(results), "runs_planned": todo,
               "summary": summary, "figures": figs,
               "runs": [dict(r["report"], kind=r["kind"]) for r in results]}
     with open(os.path.join(out_dir, "report.json"), "w") as f:
         json.dump(report, f, indent=1)
+    if interrupted:
+        click.echo("partial report (%d of %d runs): %s"
+                   % (len(results), todo, os.path.join(out_dir, "report.json")), err=True)
+        raise SystemExit(130)
     if as_json:
         click.echo(json.dumps(report, indent=1))
         return

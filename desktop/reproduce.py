@@ -1,9 +1,10 @@
 """`sorx reproduce`: every experiment of the paper on the twin, with both trackers over
 N seeds in parallel processes, as the paper's Table IV side by side with the twin's
 figures, and the paper's figures drawn from the twin's runs."""
-import math
 import os
 from multiprocessing import get_context
+
+import numpy as np
 
 from sorx.sim2d import closed_loop, experiments
 
@@ -58,9 +59,11 @@ def run_job(job):
 
 
 def run_all(trials, n_jobs=1, trackers=DEFAULT_TRACKERS, progress=None,
-            calibration_path=None):
+            calibration_path=None, into=None):
+    """Every run, sorted; each finished run is appended to `into` as it finishes, so
+    that a caller interrupted (Ctrl-C) keeps what was done."""
     todo = jobs(trials, trackers, calibration_path)
-    results = []
+    results = into if into is not None else []
     if n_jobs <= 1:
         for j in todo:
             results.append(run_job(j))
@@ -81,8 +84,8 @@ def run_all(trials, n_jobs=1, trackers=DEFAULT_TRACKERS, progress=None,
 def _stats(xs):
     if not xs:
         return {"mean": None, "std": None, "n": 0}
-    m = sum(xs) / len(xs)
-    return {"mean": m, "std": math.sqrt(sum((x - m) ** 2 for x in xs) / len(xs)), "n": len(xs)}
+    a = np.asarray(xs, dtype=float)
+    return {"mean": float(a.mean()), "std": float(a.std()), "n": int(a.size)}
 
 
 def summarize(results, trackers=DEFAULT_TRACKERS):

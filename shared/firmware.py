@@ -31,7 +31,7 @@ tick is an exception (and so a fault), never a silent GC pause.
 from . import messages as M
 from . import protocol as P
 from ._compat import const
-from .core import STAGE_CONTROL, STAGE_READ, STAGE_WRITE
+from .core import STAGE_READ, STAGE_WRITE
 from .gaits import GAIT_NAMES
 from .safety import BAD_MESSAGE, FAULT_PERSISTS, INTERNAL, LOOP_FAULT, OK, STOPPING
 from .ticks import ticks_add, ticks_diff

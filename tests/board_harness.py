@@ -7,7 +7,6 @@ test runs on both runtimes.
 sent, per-tick "any actuator pin high" bits, the final pin levels, the watchdog's
 feeds and firings, resets, the maintenance flag, and what main.start returned.
 """
-import binascii
 import contextlib
 import io
 import json
@@ -20,7 +19,6 @@ BOARD = mpy.DEVICE / "boards" / "pico_ads1115.json"
 MPFAKES = mpy.TESTS / "mpfakes"
 
 PROGRAM = """
-import binascii
 import machine
 from fake_host import AdsPlant, FakeClock, ScriptedStream
 import main

@@ -36,7 +36,6 @@ def cp(monkeypatch, tmp_path):
     import digitalio
     import machine
     import microcontroller
-    import supervisor
     import code as entry
     monkeypatch.setattr(entry.time, "sleep", lambda s: None)
     machine.reset_state()

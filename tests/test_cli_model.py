@@ -92,3 +92,22 @@ def test_importing_the_plots_leaves_the_users_matplotlib_backend_alone():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          cwd=str(Path(__file__).parent))
     assert out.stdout.strip() == "svg", out.stderr
+
+
+def test_ctrl_c_during_reproduce_keeps_the_finished_runs(tmp_path, monkeypatch):
+    from sorx.desktop import reproduce
+    real = reproduce.run_job
+    done = []
+
+    def job(j):
+        if len(done) == 3:
+            raise KeyboardInterrupt
+        done.append(j)
+        return real(j)
+    monkeypatch.setattr(reproduce, "run_job", job)
+    r = CliRunner().invoke(cli, ["reproduce", "--trials", "1", "--jobs", "1", "--out",
+                                 str(tmp_path)])
+    assert r.exit_code == 130 and "Traceback" not in r.output
+    rep = json.loads((tmp_path / "report.json").read_text())
+    assert rep["partial"] is True and rep["runs_done"] == 3 and len(rep["runs"]) == 3
+    assert rep["runs_planned"] > 3

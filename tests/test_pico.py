@@ -80,7 +80,7 @@ def walk_from(h):
 
 
 def test_boot_hello_channel_link_loss_and_a_locked_walk(host):
-    n_boot = host.boot()
+    host.boot()
     # boot vented every chamber: each depressurize valve pin was high, no pressurize one
     dep = [any(lv[2 * ch + 1] for lv in host.levels) for ch in range(8)]
     pre = [any(lv[2 * ch] for lv in host.levels) for ch in range(8)]
