@@ -163,12 +163,82 @@ def clear(obj, channel):
     click.echo("loop fault cleared" if channel == 0 else "channel %d cleared" % channel)
 
 
+WATCH_FIELDS = (["ticks", "state", "gait", "segment"] +
+                ["p%d_kpa" % c for c in range(1, 9)] +
+                ["mode%d" % c for c in range(1, 9)] + ["fault%d" % c for c in range(1, 9)] +
+                ["valves", "pumps", "link_lost", "loop_fault", "tick_us", "tick_max_us",
+                 "overruns", "dropped", "nacks"])
+
+
+def watch_row(t):
+    """One telemetry frame as named fields in user units (kPa, names, bit strings)."""
+    from sorx.firmware import LOOP_FAULT_NAMES
+    from sorx.safety import FAULT_NAMES
+    row = {"ticks": t["ticks"],
+           "state": STATE_NAMES[t["state"]] if t["state"] < len(STATE_NAMES) else t["state"],
+           "gait": gaits.GAIT_NAMES[t["gait"]] if t["gait"] < len(gaits.GAIT_NAMES) else t["gait"],
+           "segment": "" if t["segment"] is None else t["segment"]}
+    for c in range(8):
+        p = t["pressure_pa"][c]
+        row["p%d_kpa" % (c + 1)] = "" if p == -0x800000 else round(p / 1000.0, 3)
+        row["mode%d" % (c + 1)] = MODE_NAMES[t["modes"][c]] if t["modes"][c] < 3 else "?"
+        row["fault%d" % (c + 1)] = FAULT_NAMES[t["faults"][c]] if t["faults"][c] < 3 else "?"
+    row.update(valves="".join(str(v) for v in t["valves"]),
+               pumps="".join(str(v) for v in t["pumps"]), link_lost=int(t["link_lost"]),
+               loop_fault=LOOP_FAULT_NAMES[t["loop_fault"]]
+               if t["loop_fault"] < len(LOOP_FAULT_NAMES) else t["loop_fault"],
+               tick_us=t["tick_us"], tick_max_us=t["tick_max_us"], overruns=t["overruns"],
+               dropped=t["dropped"], nacks=t["nacks"])
+    return row
+
+
 @board.command()
-@click.option("--duration", type=click.FloatRange(0, 3600), default=5.0, show_default=True)
+@click.option("--duration", type=click.FloatRange(0, 3600), default=5.0, show_default=True,
+              help="Seconds to watch.")
+@click.option("--csv", "csv_path", type=click.Path(dir_okay=False),
+              help="Also write every frame to this CSV (one row per frame, labelled).")
+@click.option("--json", "as_json", is_flag=True, help="One JSON object per frame instead.")
 @click.pass_obj
-def watch(obj, duration):
-    """Print telemetry (keeps the link alive; commands nothing)."""
+def watch(obj, duration, csv_path, as_json):
+    """Print every telemetry frame (10 Hz), in labelled columns; keeps the link alive,
+    commands nothing.
+
+    \b
+    Example: sorx board --port sim:// watch --duration 3 --csv telemetry.csv
+    """
+    import csv
+    import json
+    from .cmd_sim import check_out_file
+    check_out_file(csv_path, "--csv")
+    f = open(csv_path, "w", newline="") if csv_path else None
+    w = csv.DictWriter(f, WATCH_FIELDS) if f else None
+    if w:
+        w.writeheader()
+    cols = ("%8s %-6s %-5s %3s " % ("tick", "state", "gait", "seg") +
+            " ".join("%6s" % ("p%d" % c) for c in range(1, 9)) + "  kPa  flags")
+    if not as_json:
+        click.echo(cols)
+    link = obj.link
+    period = 0.1 / getattr(link.port, "speed", 1.0)
+    end = time.monotonic() + duration
     try:
-        _keepalive(obj.link, duration, every_s=0.5)
+        while time.monotonic() < end:
+            link.heartbeat()
+            for fr in link.poll():
+                if fr["type"] != "telemetry":
+                    continue
+                row = watch_row(fr)
+                if w:
+                    w.writerow(row)
+                    f.flush()
+                if as_json:
+                    click.echo(json.dumps(row))
+                else:
+                    click.echo(_line(fr).replace("tick ", "", 1).replace("seg ", "")
+                               .replace("kPa [", "").replace("]", " "))
+            time.sleep(period / 4)
     except KeyboardInterrupt:
         raise SystemExit(130)             # watch commands nothing: nothing to vent
+    finally:
+        if f:
+            f.close()

@@ -299,3 +299,19 @@ def test_ctrl_c_during_a_gait_vents_then_exits_130(monkeypatch):
     r = CliRunner().invoke(cli, ["board", "--port", "sim://", "gait", "walk", "--duration", "60"])
     assert r.exit_code == 130 and sent == ["walk", "vent"]
     assert "Traceback" not in r.output
+
+
+def test_watch_prints_every_frame_labelled_and_writes_csv_and_json(tmp_path):
+    import csv
+    out = tmp_path / "t.csv"
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://", "watch", "--duration", "2",
+                                 "--csv", str(out)])
+    assert r.exit_code == 0, r.output
+    assert r.output.splitlines()[0].split()[:4] == ["tick", "state", "gait", "seg"]
+    rows = list(csv.DictReader(out.open()))
+    assert 15 <= len(rows) <= 22                      # the board's 10 Hz, every frame
+    assert rows[0]["mode3"] == "off" and rows[0]["fault3"] == "none" and "p8_kpa" in rows[0]
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://", "watch", "--duration", "0.5",
+                                 "--json"])
+    first = json.loads(r.output.splitlines()[0])
+    assert first["state"] == "idle" and isinstance(first["p1_kpa"], float)
