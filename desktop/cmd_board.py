@@ -79,7 +79,7 @@ def _do(fn, hint=None):
         return fn()
     except LinkError as e:
         msg = str(e)
-        if hint and msg.endswith("out_of_range"):
+        if hint and (msg.endswith("out_of_range") or msg.endswith("unreachable")):
             msg += " (%s)" % hint
         raise click.ClickException(msg)
     except ValueError as e:                 # a value the protocol cannot carry
@@ -89,7 +89,11 @@ def _do(fn, hint=None):
 @board.command()
 @click.pass_obj
 def hello(obj):
-    """Ask the firmware who it is."""
+    """Ask the firmware who it is (protocol, channels, rates, link timeout).
+
+    \b
+    Example: sorx board --port socket://127.0.0.1:5760 hello
+    """
     v = _do(obj.link.hello)
     click.echo("sorx firmware, protocol %d: %d channels, tick %d Hz, telemetry %d Hz, "
                "link timeout %d ms" % (v["version"], v["n_channels"], v["tick_hz"],
@@ -99,12 +103,17 @@ def hello(obj):
 @board.command()
 @click.argument("name", type=click.Choice(["walk", "left", "right", "stand", "vent", "idle"]))
 @click.option("--height", "height_mm", type=float, help="Body height, mm (default: calibration).")
-@click.option("--roll", "roll_rad", type=float, default=0.0, show_default=True)
+@click.option("--roll", "roll_rad", type=float, default=0.0, show_default=True,
+              help="Body roll, rad (REP-103: + when the left side is higher).")
 @click.option("--duration", type=click.FloatRange(0, 3600), default=10.0, show_default=True,
               help="Keep the link alive this long, printing telemetry, then vent.")
 @click.pass_obj
 def gait(obj, name, height_mm, roll_rad, duration):
-    """Run a gait: NAME at --height for --duration seconds, then vent."""
+    """Run a gait: NAME at --height for --duration seconds, then vent.
+
+    \b
+    Example: sorx board --port /dev/ttyACM0 gait walk --height 132 --duration 30
+    """
     for v, n in ((height_mm, "--height"), (roll_rad, "--roll")):
         if v is not None and not math.isfinite(v):
             raise click.BadParameter("must be finite", param_hint=n)
@@ -118,8 +127,11 @@ def gait(obj, name, height_mm, roll_rad, duration):
             raise click.BadParameter("%g mm is outside the reachable [%.1f, %.1f] mm (omit "
                                      "it for the calibration's gait height)"
                                      % (height_mm, lo, hi), param_hint="--height")
+    from sorx.pose import height_range_mm
+    lo, hi = height_range_mm(obj.cal)
     try:
-        _do(lambda: obj.link.set_gait(name, height_mm, roll_rad))
+        _do(lambda: obj.link.set_gait(name, height_mm, roll_rad),
+            hint="reachable height at roll 0 is [%.1f, %.1f] mm in this calibration" % (lo, hi))
         _keepalive(obj.link, duration)
         if name not in ("vent", "idle"):
             _do(lambda: obj.link.set_gait("vent"))
@@ -131,7 +143,9 @@ def gait(obj, name, height_mm, roll_rad, duration):
 @click.argument("channel", type=click.IntRange(1, 8))
 @click.argument("mode", type=click.Choice(["pressurize", "depressurize", "off"]))
 @click.argument("kpa", type=float)
-@click.option("--duration", type=click.FloatRange(0, 3600), default=5.0, show_default=True)
+@click.option("--duration", type=click.FloatRange(0, 3600), default=5.0, show_default=True,
+              help="Seconds to hold it (heartbeats), then the board keeps its command "
+                   "until its link timeout vents it.")
 @click.pass_obj
 def channel(obj, channel, mode, kpa, duration):
     """Set one channel: CHANNEL (1-8) MODE KPA (gauge kPa; negative is vacuum, the
@@ -157,7 +171,11 @@ def channel(obj, channel, mode, kpa, duration):
 @click.pass_obj
 def clear(obj, channel):
     """Clear CHANNEL's latched fault (1-8), or with 0 the loop fault (the safe state
-    after an exception on the board); refused while its cause persists."""
+    after an exception on the board); refused while its cause persists.
+
+    \b
+    Example: sorx board --port /dev/ttyACM0 clear 3
+    """
     from sorx import protocol as P
     _do(lambda: obj.link.request(P.CLEAR_FAULT, channel=channel))
     click.echo("loop fault cleared" if channel == 0 else "channel %d cleared" % channel)

@@ -11,7 +11,8 @@ from . import deploy as _deploy
 @click.option("--board", default="pico_ads1115", show_default=True,
               help="A shipped board (%s) or a board file." % ", ".join(_deploy.boards()))
 @click.option("--runtime", type=click.Choice(["micropython", "circuitpython"]),
-              default="micropython", show_default=True)
+              default="micropython", show_default=True,
+              help="The board's runtime (its board file's \"runtime\" must agree).")
 @click.option("--calibration", "calibration_path", type=click.Path(exists=True, dir_okay=False),
               help="A calibration JSON to ship (merged over the default and checked); "
                    "default: sorx --calibration / SORX_CALIBRATION, else Table II.")
@@ -28,6 +29,9 @@ def deploy(obj, port, drive, board, runtime, calibration_path, compile_, dry_run
     MicroPython goes through mpremote: a running sorx firmware is first told to STOP
     (it vents and gives the REPL back), then every file is copied and the board
     resets. CircuitPython boards show up as a drive: the files are copied to it.
+
+    \b
+    Example: sorx --calibration my_fit.json deploy --port /dev/ttyACM0 --board my_board.json
     """
     calibration_path = calibration_path or obj.calibration_path
     try:

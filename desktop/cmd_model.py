@@ -28,6 +28,9 @@ def pose_cmd(obj, height_mm, roll_rad, tripod, roll_model, as_json):
 
     The stance tripod's extension channels get the inverse of their side's fit; the
     others rest depressurized. An unreachable pose is refused (exit code 1).
+
+    \b
+    Example: sorx model pose --height 125 --roll 0.05 --tripod B
     """
     for name, v in (("--height", height_mm), ("--roll", roll_rad)):
         if not math.isfinite(v):

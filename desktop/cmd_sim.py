@@ -73,7 +73,11 @@ def sim():
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @click.pass_obj
 def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json):
-    """Run GAIT open loop on the twin and report distance, speed and heading change."""
+    """Run GAIT open loop on the twin and report distance, speed and heading change.
+
+    \b
+    Example: sorx sim gait walk --cycles 5 --height 132 --plot walk.png
+    """
     from sorx.sim2d.twin import Twin
     check_out_file(plot_path, "--plot")
     if height_mm is not None:
@@ -105,13 +109,18 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json):
 @sim.command("step-response")
 @click.option("--channel", type=click.IntRange(1, 8), default=7, show_default=True,
               help="An extension channel (1, 3, 5 or 7).")
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Twin seed: the robot's legs and the noise.")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, writable=True),
               help="Write desired vs measured pressure, mode shaded, as a PNG.")
-@click.option("--json", "as_json", is_flag=True)
+@click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @click.pass_obj
 def step_response_cmd(obj, channel, seed, plot_path, as_json):
-    """The paper's pressure step-response test on one channel of the twin."""
+    """The paper's pressure step-response test on one channel of the twin.
+
+    \b
+    Example: sorx sim step-response --channel 7 --plot step.png
+    """
     if channel % 2 == 0:
         raise click.BadParameter("channel %d is a bending channel; use 1, 3, 5 or 7" % channel,
                                  param_hint="--channel")
@@ -134,21 +143,29 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json):
 @click.option("--path", "path_file", type=click.Path(exists=True, dir_okay=False),
               help="Follow the waypoints of a CSV (x_m,y_m,z_m) instead of a scenario.")
 @click.option("--tracker", type=click.Choice(["corridor", "horizon", "pursuit"]),
-              default="corridor", show_default=True)
+              default="corridor", show_default=True,
+              help="corridor: the paper's (walk inside a corridor, turn back at its edge); "
+                   "horizon: plans turn/walk over the next cycles on a gait model; "
+                   "pursuit: steers at a point ahead on the path.")
 @click.option("--start-heading", "start_heading_deg", type=float, default=0.0,
               show_default=True, help="Start heading off the path's direction, deg (CCW +).")
 @click.option("--corridor", "corridor_m", type=float, default=0.05, show_default=True,
               help="Half-width of the corridor, m.")
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Twin seed: the robot's legs and the noise.")
 @click.option("--log", "log_path", type=click.Path(dir_okay=False, writable=True),
               help="CSV with one row per tracker decision.")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, writable=True),
               help="PNG of the path, the corridor and the tracked centre.")
-@click.option("--json", "as_json", is_flag=True)
+@click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @click.pass_obj
 def run_cmd(obj, scenario, path_file, tracker, start_heading_deg, corridor_m, seed, log_path,
             plot_path, as_json):
-    """Track SCENARIO (the paper's line, arc or varheight) or --path FILE on the twin."""
+    """Track SCENARIO (the paper's line, arc or varheight) or --path FILE on the twin.
+
+    \b
+    Example: sorx sim run line --tracker horizon --log run.csv --plot run.png
+    """
     import math
     from sorx import paths
     from sorx.sim2d import closed_loop
@@ -227,6 +244,9 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json):
     experiments (line at 0 and +/-15 deg, arc, variable height) with the paper's
     corridor tracker and sorx's horizon tracker, TRIALS seeds each; prints the
     paper's Table IV beside the twin's figures and writes the paper's figures.
+
+    \b
+    Example: sorx reproduce --trials 3 --jobs 2 --out results/
     """
     import os
     from . import reproduce as rep

@@ -56,12 +56,15 @@ def _nop():
 
 class Firmware:
     def __init__(self, core, stream, clock, tick_hz=100, telemetry_hz=10, wdt_feed=None,
-                 heap_lock=None, heap_unlock=None, mem_free=None):
+                 heap_lock=None, heap_unlock=None, mem_free=None, timer=None):
         if not 1 <= tick_hz <= 2000 or not 0 < telemetry_hz <= tick_hz:
             raise ValueError("need 1 <= tick_hz <= 2000 and 0 < telemetry_hz <= tick_hz")
         self.core = core
         self.stream = stream
         self.clock = clock
+        # what tick_us is measured on: the clock, unless a twin whose clock only moves
+        # between ticks hands in a real one
+        self.timer = timer or clock
         self.tick_hz = tick_hz
         self.telemetry_hz = telemetry_hz
         self.period_us = 1000000 // tick_hz
@@ -204,13 +207,13 @@ class Firmware:
     # ---- the tick ----------------------------------------------------------------
     def step(self):
         """One tick: input, the core (or the safe state), telemetry, watchdog."""
-        t0 = self.clock.ticks_us()
+        t0 = self.timer.ticks_us()
         self._lock()
         try:
             self._step()
         finally:
             self._unlock()
-        dt = ticks_diff(self.clock.ticks_us(), t0)
+        dt = ticks_diff(self.timer.ticks_us(), t0)
         self.tick_us = dt
         if dt > self.tick_max_us:
             self.tick_max_us = dt

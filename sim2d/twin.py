@@ -38,7 +38,8 @@ class MemoryLink:
 
 class Twin:
     def __init__(self, seed=0, cal=None, params=None, start=(0.0, 0.0, 0.0),
-                 command_timeout_ms=500, keepalive=True, firmware=False, board=None):
+                 command_timeout_ms=500, keepalive=True, firmware=False, board=None,
+                 real_timing=False):
         self.cal = cal if cal is not None else _calibration.load()
         self.params = _params.make(params)
         p = self.params
@@ -63,7 +64,14 @@ class Twin:
         if firmware:
             from sorx.firmware import Firmware
             self.link = MemoryLink()
-            self.firmware = Firmware(self.core, self.link, self.clock, p["tick_hz"], 10)
+            # real_timing: telemetry's tick_us is this machine's time for the board's
+            # loop (the twin's clock does not move during a tick)
+            timer = None
+            if real_timing:
+                from sorx.ticks import MonotonicClock
+                timer = MonotonicClock()
+            self.firmware = Firmware(self.core, self.link, self.clock, p["tick_hz"], 10,
+                                     timer=timer)
         self.ticks = 0
         self.t_s = 0.0
         self.thetas = self.legs.theta_rad

@@ -111,3 +111,22 @@ def test_ctrl_c_during_reproduce_keeps_the_finished_runs(tmp_path, monkeypatch):
     rep = json.loads((tmp_path / "report.json").read_text())
     assert rep["partial"] is True and rep["runs_done"] == 3 and len(rep["runs"]) == 3
     assert rep["runs_planned"] > 3
+
+
+def _commands(group, prefix=()):
+    import click
+    for name, cmd in group.commands.items():
+        if isinstance(cmd, click.Group):
+            yield from _commands(cmd, prefix + (name,))
+        else:
+            yield prefix + (name,), cmd
+
+
+def test_every_command_has_an_example_and_every_option_says_what_it_is():
+    for path, cmd in _commands(cli):
+        r = CliRunner().invoke(cli, list(path) + ["--help"])
+        assert r.exit_code == 0, path
+        assert "Example" in r.output, "sorx %s --help has no example" % " ".join(path)
+        for p in cmd.params:
+            if p.param_type_name == "option" and p.name != "help":
+                assert p.help, "sorx %s %s has no help" % (" ".join(path), p.opts[0])

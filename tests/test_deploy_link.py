@@ -315,3 +315,4 @@ def test_watch_prints_every_frame_labelled_and_writes_csv_and_json(tmp_path):
                                  "--json"])
     first = json.loads(r.output.splitlines()[0])
     assert first["state"] == "idle" and isinstance(first["p1_kpa"], float)
+    assert any(json.loads(l)["tick_us"] > 0 for l in r.output.splitlines())  # real timing

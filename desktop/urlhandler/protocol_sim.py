@@ -38,7 +38,7 @@ class Serial(SerialBase):
         except (OSError, calibration.CalibrationError) as e:
             raise SerialException("sim:// calibration: %s" % e)
         from sorx.sim2d.twin import Twin
-        self.twin = Twin(seed=seed, cal=cal, firmware=True)
+        self.twin = Twin(seed=seed, cal=cal, firmware=True, real_timing=True)
         self._last = time.monotonic()
         self.is_open = True
 
