@@ -32,17 +32,25 @@ def check_out_dir(path, option):
 
 
 def check_path_heights(path, cal, where):
-    """Every waypoint's height must be one the robot can reach (either tripod)."""
+    """Every waypoint's height must be one the robot can reach (either tripod) and
+    walk at (the calibration's gait.walkable_mm)."""
     from sorx.pose import height_range_mm
     lo = max(height_range_mm(cal, t)[0] for t in "AB")
     hi = min(height_range_mm(cal, t)[1] for t in "AB")
+    w_lo, w_hi = max(lo, cal.walkable_mm[0]), min(hi, cal.walkable_mm[1])
     for seg in path.segments:
         for s_ in (0.0, seg.length):
             x, y, _h, z = seg.at(s_)
-            if not lo <= z * 1000.0 <= hi:
+            h = z * 1000.0
+            if not lo <= h <= hi:
                 raise click.ClickException(
                     "%s: the waypoint at (%.3f, %.3f) m asks for a %.1f mm body height; "
-                    "reachable: [%.1f, %.1f] mm" % (where, x, y, z * 1000.0, lo, hi))
+                    "reachable: [%.1f, %.1f] mm" % (where, x, y, h, lo, hi))
+            if not w_lo <= h <= w_hi:
+                raise click.ClickException(
+                    "%s: the waypoint at (%.3f, %.3f) m asks for %.1f mm, which the robot "
+                    "reaches but barely walks at; walkable: [%.1f, %.1f] mm (gait.walkable_mm)"
+                    % (where, x, y, h, w_lo, w_hi))
 
 
 def _out(report, as_json, lines, obj=None):

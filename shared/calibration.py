@@ -26,7 +26,7 @@ _SCHEMA = {
     "models": {"one_w": _MODEL_KEYS, "two_w": _MODEL_KEYS, "theta": _MODEL_KEYS},
     "parts": {"extension": _CHANNEL_KEYS, "bending": _CHANNEL_KEYS},
     "channels": dict((str(c), _CHANNEL_KEYS) for c in range(1, 9)),
-    "gait": ("phase_s", "height_mm", "bend_kpa", "rest_kpa"),
+    "gait": ("phase_s", "height_mm", "bend_kpa", "rest_kpa", "walkable_mm"),
     "vent": ("timeout_s", "band_kpa"),
     "sensor_check": ("follow_kpa", "follow_s"),
 }
@@ -168,6 +168,7 @@ class Calibration:
         self.gait_height_mm = _num(gait, "height_mm", "gait")
         self.bend_kpa = _num(gait, "bend_kpa", "gait")
         self.rest_kpa = _num(gait, "rest_kpa", "gait")
+        self.walkable_mm = _range(gait, "walkable_mm", "gait")
         self.plausible_kpa = _range(data, "plausible_kpa", "calibration")
         vent = data.get("vent", {})
         self.vent_timeout_s = _num(vent, "timeout_s", "vent")

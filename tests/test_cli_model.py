@@ -130,3 +130,10 @@ def test_every_command_has_an_example_and_every_option_says_what_it_is():
         for p in cmd.params:
             if p.param_type_name == "option" and p.name != "help":
                 assert p.help, "sorx %s %s has no help" % (" ".join(path), p.opts[0])
+
+
+def test_a_path_at_a_height_the_robot_barely_walks_at_is_refused(tmp_path):
+    f = tmp_path / "low.csv"
+    f.write_text("x_m,y_m,z_m\n0,0,0.120\n1,0,0.120\n")
+    r = CliRunner().invoke(cli, ["sim", "run", "--path", str(f)])
+    assert r.exit_code == 1 and "walkable: [121.0, 142.9] mm" in r.output
