@@ -50,7 +50,21 @@ _register()
 
 
 def main():
-    cli()
+    """`sorx`: Ctrl-C anywhere exits 130 without a traceback (the commands that drive a
+    robot vent it first, each in its own handler); click's own errors as usual."""
+    import sys
+    try:
+        rc = cli.main(prog_name="sorx", standalone_mode=False)
+    except click.exceptions.Abort:            # what click makes of a KeyboardInterrupt
+        click.echo("interrupted", err=True)
+        sys.exit(130)
+    except KeyboardInterrupt:
+        click.echo("interrupted", err=True)
+        sys.exit(130)
+    except click.ClickException as e:
+        e.show()
+        sys.exit(e.exit_code)
+    sys.exit(rc if isinstance(rc, int) else 0)
 
 
 if __name__ == "__main__":

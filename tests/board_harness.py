@@ -19,6 +19,7 @@ BOARD = mpy.DEVICE / "boards" / "pico_ads1115.json"
 MPFAKES = mpy.TESTS / "mpfakes"
 
 PROGRAM = """
+import binascii
 import machine
 from fake_host import AdsPlant, FakeClock, ScriptedStream
 import main

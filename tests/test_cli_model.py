@@ -137,3 +137,20 @@ def test_a_path_at_a_height_the_robot_barely_walks_at_is_refused(tmp_path):
     f.write_text("x_m,y_m,z_m\n0,0,0.120\n1,0,0.120\n")
     r = CliRunner().invoke(cli, ["sim", "run", "--path", str(f)])
     assert r.exit_code == 1 and "walkable: [121.0, 142.9] mm" in r.output
+
+
+def test_ctrl_c_exits_130_without_a_traceback_whatever_the_command():
+    import signal
+    import subprocess
+    import time
+    import tree_import
+    p = subprocess.Popen(tree_import.command("sim", "gait", "walk", "--cycles", "5000"),
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 130 and "Traceback" not in err and "interrupted" in err
+    for args, code in ((["model", "pose"], 2), (["nosuch"], 2), (["--version"], 0),
+                       (["model", "pose", "--height", "200"], 1)):
+        r = subprocess.run(tree_import.command(*args), capture_output=True, text=True)
+        assert r.returncode == code and "Traceback" not in r.stderr, (args, r.stderr)
