@@ -126,6 +126,7 @@ class Core:
         self.safe_off()
         t = self.tick_count
         self.tick_count = t + 1 if t < _MASK else 0
+
     # ---- commands -------------------------------------------------------------
     def _accepted(self):
         self.last_command_us = self.clock.ticks_us()
