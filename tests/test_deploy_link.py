@@ -316,3 +316,40 @@ def test_watch_prints_every_frame_labelled_and_writes_csv_and_json(tmp_path):
     first = json.loads(r.output.splitlines()[0])
     assert first["state"] == "idle" and isinstance(first["p1_kpa"], float)
     assert any(json.loads(l)["tick_us"] > 0 for l in r.output.splitlines())  # real timing
+
+
+def test_sim_serve_twin_is_a_serial_device_on_tcp(tmp_path):
+    """`sorx sim serve --board twin` in its own process; `sorx board` over socket://,
+    twice in a row (a reconnect is a new session of the same robot)."""
+    import re
+    import subprocess
+    import time
+    import tree_import
+    err = open(tmp_path / "serve.err", "w+")
+    proc = subprocess.Popen(tree_import.command("sim", "serve", "--board", "twin",
+                                                "--listen", "127.0.0.1:0"),
+                            stdout=subprocess.DEVNULL, stderr=err)
+    try:
+        url = None
+        for _ in range(200):
+            err.seek(0)
+            m = re.search(r"listening on (socket://127\.0\.0\.1:\d+)", err.read())
+            if m:
+                url = m.group(1)
+                break
+            time.sleep(0.05)
+        assert url, open(tmp_path / "serve.err").read()
+        for _ in range(2):
+            r = subprocess.run(tree_import.command("board", "--port", url, "hello"),
+                               capture_output=True, text=True, timeout=60)
+            assert r.returncode == 0 and "protocol %d" % P.VERSION in r.stdout, r.stderr
+        r = subprocess.run(tree_import.command("board", "--port", url, "channel", "7",
+                                               "pressurize", "20", "--duration", "2"),
+                           capture_output=True, text=True, timeout=60)
+        assert r.returncode == 0, r.stderr
+        kpa = [float(line.split("kPa [")[1].split()[6]) for line in r.stdout.splitlines()
+               if "kPa [" in line]
+        assert kpa and max(kpa) > 15.0
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
