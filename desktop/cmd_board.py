@@ -12,17 +12,31 @@ from sorx.pressure_control import MODE_NAMES
 from .link import Link, LinkError
 
 
-def _line(t):
-    kpa = " ".join("%6.1f" % (p / 1000.0) for p in t["pressure_pa"])
+def _parts(t):
+    """(ticks, state, gait, segment, kPa text, flags) of a telemetry frame."""
     from sorx.firmware import LOOP_FAULT_NAMES
+    kpa = " ".join("%6.1f" % (p / 1000.0) for p in t["pressure_pa"])
     flags = (("LINK-LOST " if t["link_lost"] else "") + ("FAULT " if t["fault"] else "")
              + ("LOOP-FAULT(%s) " % LOOP_FAULT_NAMES[t["loop_fault"]]
                 if 0 < t["loop_fault"] < len(LOOP_FAULT_NAMES) else "")
              + ("STOPPING " if t["stopping"] else ""))
-    return "tick %8d  %-6s %-5s seg %s  kPa [%s]  %s" % (
-        t["ticks"], STATE_NAMES[t["state"]] if t["state"] < len(STATE_NAMES) else t["state"],
-        gaits.GAIT_NAMES[t["gait"]] if t["gait"] < len(gaits.GAIT_NAMES) else t["gait"],
-        "-" if t["segment"] is None else t["segment"], kpa, flags)
+    return (t["ticks"],
+            STATE_NAMES[t["state"]] if t["state"] < len(STATE_NAMES) else t["state"],
+            gaits.GAIT_NAMES[t["gait"]] if t["gait"] < len(gaits.GAIT_NAMES) else t["gait"],
+            "-" if t["segment"] is None else t["segment"], kpa, flags)
+
+
+def _line(t):
+    return "tick %8d  %-6s %-5s seg %s  kPa [%s]  %s" % _parts(t)
+
+
+WATCH_HEADER = ("%8s %-6s %-5s %3s " % ("tick", "state", "gait", "seg") +
+                " ".join("%6s" % ("p%d" % c) for c in range(1, 9)) + "  kPa  flags")
+
+
+def _columns(t):
+    """A telemetry frame under WATCH_HEADER."""
+    return "%8d %-6s %-5s %3s %s       %s" % _parts(t)
 
 
 def _vent_and_exit(link):
@@ -36,13 +50,15 @@ def _vent_and_exit(link):
     raise SystemExit(130)
 
 
+def _heartbeat_period(link):
+    """10 Hz of the board's time: a sim:// twin at speed X runs X times the wall clock."""
+    return 0.1 / getattr(link.port, "speed", 1.0)
+
+
 def _keepalive(link, seconds, every_s=1.0):
     """Heartbeat at 10 Hz of the board's time for `seconds`, printing telemetry every
-    `every_s`.
-
-    A sim:// twin at `speed` X runs X times the wall clock: its heartbeats go X times
-    as often, so the board's link timeout and the host's heartbeats keep one clock."""
-    period = 0.1 / getattr(link.port, "speed", 1.0)
+    `every_s`: the board's link timeout and the host's heartbeats keep one clock."""
+    period = _heartbeat_period(link)
     end = time.monotonic() + seconds
     next_print = 0.0
     while time.monotonic() < end:
@@ -120,15 +136,8 @@ def gait(obj, name, height_mm, roll_rad, duration):
     if not -0.5 < roll_rad < 0.5:
         raise click.BadParameter("%g rad is outside (-0.5, 0.5) rad" % roll_rad,
                                  param_hint="--roll")
-    if height_mm is not None:
-        from sorx.pose import height_range_mm
-        lo, hi = height_range_mm(obj.cal)
-        if not lo <= height_mm <= hi:
-            raise click.BadParameter("%g mm is outside the reachable [%.1f, %.1f] mm (omit "
-                                     "it for the calibration's gait height)"
-                                     % (height_mm, lo, hi), param_hint="--height")
-    from sorx.pose import height_range_mm
-    lo, hi = height_range_mm(obj.cal)
+    from .cmd_sim import check_height
+    lo, hi = check_height(obj.cal, height_mm)
     try:
         _do(lambda: obj.link.set_gait(name, height_mm, roll_rad),
             hint="reachable height at roll 0 is [%.1f, %.1f] mm in this calibration" % (lo, hi))
@@ -232,12 +241,10 @@ def watch(obj, duration, csv_path, as_json):
     w = csv.DictWriter(f, WATCH_FIELDS) if f else None
     if w:
         w.writeheader()
-    cols = ("%8s %-6s %-5s %3s " % ("tick", "state", "gait", "seg") +
-            " ".join("%6s" % ("p%d" % c) for c in range(1, 9)) + "  kPa  flags")
     if not as_json:
-        click.echo(cols)
+        click.echo(WATCH_HEADER)
     link = obj.link
-    period = 0.1 / getattr(link.port, "speed", 1.0)
+    period = _heartbeat_period(link)
     end = time.monotonic() + duration
     try:
         while time.monotonic() < end:
@@ -252,8 +259,7 @@ def watch(obj, duration, csv_path, as_json):
                 if as_json:
                     click.echo(json.dumps(row))
                 else:
-                    click.echo(_line(fr).replace("tick ", "", 1).replace("seg ", "")
-                               .replace("kPa [", "").replace("]", " "))
+                    click.echo(_columns(fr))
             time.sleep(period / 4)
     except KeyboardInterrupt:
         raise SystemExit(130)             # watch commands nothing: nothing to vent

@@ -43,7 +43,8 @@ def serve_cmd(obj, board_kind, board_file, listen, seed, speed):
     if board_kind == "pico":
         from sorx.sim2d.pico.board import EmulatorError
         try:
-            device = S.PicoDevice(board_file, seed, obj.calibration_path)
+            from sorx.sim2d.pico.twin_board import PicoTwin
+            device = PicoTwin(board_file, seed, obj.calibration_path)
         except (EmulatorError, ValueError, OSError) as e:
             raise click.ClickException("emulated Pico: %s" % e)
         click.echo("booting the emulated Pico (%s) ..." % board_file, err=True)

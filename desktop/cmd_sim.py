@@ -31,6 +31,17 @@ def check_out_dir(path, option):
         raise click.BadParameter("%s cannot be written" % path, param_hint=option)
 
 
+def check_height(cal, height_mm):
+    """Refuse a --height the robot cannot reach (at roll 0); returns (lo, hi) mm."""
+    from sorx.pose import height_range_mm
+    lo, hi = height_range_mm(cal)
+    if height_mm is not None and not lo <= height_mm <= hi:
+        raise click.BadParameter("%g mm is outside the reachable [%.1f, %.1f] mm (omit it "
+                                 "for the calibration's gait height)" % (height_mm, lo, hi),
+                                 param_hint="--height")
+    return lo, hi
+
+
 def check_path_heights(path, cal, where):
     """Every waypoint's height must be one the robot can reach (either tripod) and
     walk at (the calibration's gait.walkable_mm)."""
@@ -88,12 +99,7 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json):
     """
     from sorx.sim2d.twin import Twin
     check_out_file(plot_path, "--plot")
-    if height_mm is not None:
-        from sorx.pose import height_range_mm
-        lo, hi = height_range_mm(obj.cal)
-        if not lo <= height_mm <= hi:
-            raise click.BadParameter("%.1f mm is outside the reachable [%.1f, %.1f] mm"
-                                     % (height_mm, lo, hi), param_hint="--height")
+    check_height(obj.cal, height_mm)
     twin = Twin(seed=seed, cal=obj.cal)
     total = cycles * obj.cal.phase_s
     with click.progressbar(length=int(total * 100), label="simulating %.0f s" % total,

@@ -1,11 +1,8 @@
 """The host link on MicroPython: USB (or UART REPL) stdin/stdout as a non-blocking
-byte stream. select.poll's ipoll() neither blocks nor, after its first call, allocates;
-Ctrl-C is disabled while the firmware runs (COBS frames may hold 0x03) and restored
-on close."""
+byte stream. select.poll's ipoll() neither blocks nor, after its first call, allocates.
+Ctrl-C (COBS frames may hold 0x03) is main.py's to turn off and on again."""
 import select
 import sys
-
-import micropython
 
 
 class StdioStream:
@@ -19,7 +16,6 @@ class StdioStream:
         for _ in self._poll.ipoll(0):
             break
         self._one = bytearray(1)
-        micropython.kbd_intr(-1)
 
     def readinto(self, buf):
         n = 0
@@ -41,4 +37,4 @@ class StdioStream:
         self._out.write(buf)
 
     def close(self):
-        micropython.kbd_intr(3)
+        pass

@@ -5,7 +5,9 @@ Two boards: "twin", the board's own Firmware running in this process on the twin
 HAL, in real time (or `speed` times it); and "pico", the emulated Pico of
 sorx.sim2d.pico running the exact firmware a lab flashes, as fast as the emulator
 goes (about a third of real time: its clock, not the wall's, is the board's time).
-One client at a time; a reconnect is a new session of the same robot, which the
+A device has write(bytes), step() (one 10 ms tick), read() -> bytes, close() and
+tick_s: FirmwareTwin here, or sorx.sim2d.pico.twin_board.PicoTwin. One client at a
+time; a reconnect is a new session of the same robot, which the
 board's link timeout has vented meanwhile. The socket listens once the board's
 firmware is up (its first telemetry), on loopback unless told otherwise.
 """
@@ -36,27 +38,6 @@ class FirmwareTwin:
 
     def close(self):
         pass
-
-
-class PicoDevice:
-    """The emulated Pico with the twin as its plant (sorx.sim2d.pico)."""
-
-    def __init__(self, board_file="pico_ads1115", seed=0, calibration=None, params=None):
-        from .pico.twin_board import PicoTwin
-        self.pt = PicoTwin(board_file, seed, calibration, twin_params=params)
-        self.tick_s = self.pt.twin.tick_us / 1e6
-
-    def write(self, data):
-        self.pt.write(data)
-
-    def step(self):
-        self.pt.step()
-
-    def read(self):
-        return self.pt.read()
-
-    def close(self):
-        self.pt.close()
 
 
 def wait_until_up(device, max_ticks=2000):

@@ -89,7 +89,6 @@ class PicoBoard:
         self.levels = [0] * len(self.pins)
         self._tx = bytearray()
         self._cycles_base = 0
-        self._last_cycles = 0
 
     def write(self, data):
         """Bytes for the board's USB CDC (fed to it paced)."""

@@ -30,7 +30,7 @@ let connected = false;
 let resets = 0;
 let rx = [];
 const txQueue = [];
-const chips = {};              // addr -> {counts: [4], mux, ptr, cfg: [2 bytes], n}
+const chips = {};              // addr -> {counts: [4], mux, ptr, latched, w: [bytes], n}
 let i2cAlive = true;
 for (const a of config.i2c.chips) chips[a] = { counts: [0, 0, 0, 0], mux: 0, ptr: 0, latched: 0, w: [], n: 0 };
 
@@ -58,7 +58,6 @@ function boot(scratch) {
     cur = i2cAlive ? chips[addr] : undefined;
     if (!cur) { i2c.completeConnect(false); return; }
     cur.n = 0;
-    cur.reading = mode === I2CMode.Read;
     i2c.completeConnect(true);
   };
   i2c.onWriteByte = (v) => {

@@ -35,6 +35,7 @@ class PicoTwin:
         self.tree, self.cfg = staged_tree(board_file, calibration, board_overrides)
         self.board = PicoBoard(self.tree, self.cfg)
         self.twin = Twin(seed=seed, params=twin_params, board=self.board)
+        self.tick_s = self.twin.tick_us / 1e6
 
     def write(self, data):
         self.board.write(data)
