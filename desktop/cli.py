@@ -41,6 +41,11 @@ def _register():
     cmd_sim.sim.add_command(cmd_serve.serve_cmd)
     cli.add_command(cmd_sim.sim)
     cli.add_command(cmd_sim.reproduce)
+    from . import cmd_mocap, cmd_track
+    cli.add_command(cmd_mocap.mocap)
+    cli.add_command(cmd_track.track_cmd)
+    from . import cmd_teleop
+    cli.add_command(cmd_teleop.teleop_cmd)
     from . import cmd_board, cmd_deploy
     cli.add_command(cmd_deploy.deploy)
     cli.add_command(cmd_board.board)

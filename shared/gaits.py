@@ -99,6 +99,8 @@ class GaitScheduler:
         self.next_desired_pa = int_array(_TABLE)
         self.gait = IDLE
         self.next_gait = IDLE
+        self.height_dmm = self.next_height_dmm = 0     # what telemetry reports
+        self.roll_mrad = self.next_roll_mrad = 0
         self.pending = 0
         self.half_start_us = 0
         self.half = 0
@@ -110,6 +112,8 @@ class GaitScheduler:
         build_table(self.cal, gait, height_mm, roll_rad, self.next_modes,
                     self.next_desired_pa)
         self.next_gait = gait
+        self.next_height_dmm = int(height_mm * 10 + 0.5)
+        self.next_roll_mrad = int(roll_rad * 1000 + (0.5 if roll_rad >= 0 else -0.5))
         self.pending = 1
 
     def start(self, now_us):
@@ -124,11 +128,13 @@ class GaitScheduler:
         self.gait = IDLE
         self.pending = 0
         self.segment = -1
+        self.height_dmm = self.roll_mrad = 0
 
     def _swap(self):
         self.modes, self.next_modes = self.next_modes, self.modes
         self.desired_pa, self.next_desired_pa = self.next_desired_pa, self.desired_pa
         self.gait = self.next_gait
+        self.height_dmm, self.roll_mrad = self.next_height_dmm, self.next_roll_mrad
         self.pending = 0
 
     def update(self, now_us, ctrl, real_pa, fault):

@@ -31,6 +31,9 @@ T_LOOP_FAULT = 57        # where the loop raised (firmware.LOOP_FAULT_NAMES), 0:
 T_LOOP_ERRORS = 58
 T_ECHOES = 60
 T_HEAP_FREE = 62         # the board's free heap, 16-byte blocks (0xFFFF: not known)
+T_DESIRED = 64           # 8 x i24: each channel's setpoint, Pa
+T_HEIGHT = 88            # u16: the gait's body height, 0.1 mm (0: no gait)
+T_ROLL = 90              # i16: the gait's roll, mrad
 NO_READING = -0x800000   # a pressure field's value when the sensor gave no valid reading
 FLAG_LINK_LOST = 1
 FLAG_FAULT = 2
@@ -94,6 +97,16 @@ def fill_telemetry(enc, core, fw):
     put_u16(b, o + T_ECHOES, fw.echoes & 0xFFFF)
     free = fw.heap_free_blocks()
     put_u16(b, o + T_HEAP_FREE, free if 0 <= free < 0xFFFF else 0xFFFF)
+    d = ctrl.desired_pa
+    for i in range(P.N_CH):
+        v = d[i]
+        if v < -0x7FFFFF or v > 0x7FFFFF:
+            v = NO_READING
+        put_i24(b, o + T_DESIRED + 3 * i, v)
+    g = core.gaits
+    put_u16(b, o + T_HEIGHT, g.height_dmm if 0 <= g.height_dmm <= 0xFFFF else 0)
+    r = g.roll_mrad
+    put_i16(b, o + T_ROLL, r if -0x8000 <= r <= 0x7FFF else 0)
     return P.TELEMETRY_LEN
 
 
@@ -217,7 +230,10 @@ def parse(msg_type, seq, payload):
             cycles=get_u16(p, T_CYCLES), loop_fault=p[T_LOOP_FAULT],
             loop_errors=get_u16(p, T_LOOP_ERRORS), echoes=get_u16(p, T_ECHOES),
             heap_free=None if get_u16(p, T_HEAP_FREE) == 0xFFFF else get_u16(p, T_HEAP_FREE) * 16,
-            stopping=bool(p[T_FLAGS] & FLAG_STOPPING), _raw=bytes(p[:P.TELEMETRY_LEN]))
+            stopping=bool(p[T_FLAGS] & FLAG_STOPPING),
+            desired_pa=[get_i24(p, T_DESIRED + 3 * i) for i in range(P.N_CH)],
+            height_mm=get_u16(p, T_HEIGHT) / 10.0, roll_rad=get_i16(p, T_ROLL) / 1000.0,
+            _raw=bytes(p[:P.TELEMETRY_LEN]))
     return out
 
 

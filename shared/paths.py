@@ -157,6 +157,44 @@ class Projector:
         return Projection(s, px, py, heading, z, cross, max(progress, s), beyond)
 
 
+def nearest(path, x, y):
+    """(distance, s) of the point of the whole path nearest to (x, y): the true
+    distance, with every segment's ends clamped (no window, no progress)."""
+    best = None
+    for i, seg in enumerate(path.segments):
+        s_loc = min(max(seg.local(x, y)[0], 0.0), seg.length)
+        px, py, _, _ = seg.at(s_loc)
+        d = math.hypot(px - x, py - y)
+        if best is None or d < best[0]:
+            best = (d, path.starts[i] + s_loc)
+    return best
+
+
+def placed(path, x_m, y_m, yaw_rad):
+    """The same path, moved rigidly so that its start is at (x_m, y_m) heading
+    yaw_rad (heights unchanged): a path drawn from the origin, placed where the robot
+    stands."""
+    x0, y0, h0, _ = path.at(0.0)
+    rot = yaw_rad - h0
+    c, s_ = math.cos(rot), math.sin(rot)
+
+    def move(x, y):
+        dx, dy = x - x0, y - y0
+        return x_m + c * dx - s_ * dy, y_m + s_ * dx + c * dy
+
+    segs = []
+    for seg in path.segments:
+        if isinstance(seg, Line):
+            ex, ey, _, _ = seg.at(seg.length)
+            a, b = move(seg.x0, seg.y0)
+            e, f = move(ex, ey)
+            segs.append(Line(a, b, e, f, seg.z0, seg.z1))
+        else:
+            cx, cy = move(seg.cx, seg.cy)
+            segs.append(Arc(cx, cy, seg.r, seg.a0 + rot, seg.sweep, seg.z0, seg.z1))
+    return Path(segs, path.name)
+
+
 def polyline(points, name="polyline"):
     """A path through (x, y, z) waypoints. A repeated (x, y) with a new z is a step
     in the desired height there."""

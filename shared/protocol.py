@@ -15,7 +15,7 @@ int (signed values are 24-bit: +/-8.3 MPa is plenty for pressures in Pa).
 """
 from ._compat import array, const
 
-VERSION = const(2)
+VERSION = const(3)
 
 # host -> board
 HELLO = const(0x01)
@@ -36,13 +36,13 @@ TYPE_NAMES = {HELLO: "hello", SET_GAIT: "set_gait", SET_CHANNEL: "set_channel",
 PAYLOAD_LEN = {HELLO: 0, SET_GAIT: 5, SET_CHANNEL: 5, CLEAR_FAULT: 1, HEARTBEAT: 0,
                STOP: 0, VERSION_INFO: 8, ACK: 3, NACK: 4}
 N_CH = const(8)
-TELEMETRY_LEN = const(64)
+TELEMETRY_LEN = const(92)
 PAYLOAD_LEN[TELEMETRY] = TELEMETRY_LEN
 
 HEADER = const(4)            # version, seq (2), type
-MAX_PAYLOAD = const(64)
-MAX_BODY = const(70)         # HEADER + MAX_PAYLOAD + CRC
-MAX_WIRE = const(73)         # COBS adds one byte per 254, plus the two delimiters
+MAX_PAYLOAD = const(92)
+MAX_BODY = const(98)         # HEADER + MAX_PAYLOAD + CRC
+MAX_WIRE = const(101)        # COBS adds one byte per 254, plus the two delimiters
 
 _WRAP = const(0xFFFFFFF)     # counters wrap at 2**28: always a small int
 

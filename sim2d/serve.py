@@ -20,16 +20,18 @@ from sorx import protocol as P
 class FirmwareTwin:
     """The twin running sorx.firmware.Firmware over an in-memory line."""
 
-    def __init__(self, seed=0, cal=None, params=None):
+    def __init__(self, seed=0, cal=None, params=None, robot=None, start=(0.0, 0.0, 0.0)):
         from .twin import Twin
-        self.twin = Twin(seed=seed, cal=cal, params=params, firmware=True)
+        self.twin = Twin(seed=seed, cal=cal, params=params, firmware=True, robot=robot,
+                         start=start)
         self.tick_s = self.twin.tick_us / 1e6
+        self.frames = []          # the twin's mocap frames of the last step
 
     def write(self, data):
         self.twin.link.to_board += data
 
     def step(self):
-        self.twin.step()
+        self.frames = self.twin.step()
 
     def read(self):
         out = bytes(self.twin.link.to_host)
@@ -52,10 +54,45 @@ def wait_until_up(device, max_ticks=2000):
     return False
 
 
+def natnet_publisher(server):
+    """Each step's mocap frames of a FirmwareTwin, as Motive streams them (y-up)."""
+    from sorx.frames import from_world, quat_from_rpy
+
+    def publish(device):
+        server.poll()
+        for f in getattr(device, "frames", ()):
+            pos, q = from_world((f.x_m, f.y_m, f.z_m), quat_from_rpy(f.roll_rad, 0.0,
+                                                                      f.yaw_rad), "y")
+            server.send_pose(f.t_s, pos, q)
+    return publish
+
+
+class Faults:
+    """Injected from outside (a test, or a lab rehearsing its procedures): SIGUSR1
+    pauses/resumes the mocap stream, SIGUSR2 drops the serial client's socket."""
+
+    def __init__(self):
+        self.drop_client = False
+        self.natnet = None
+
+    def install(self):
+        import signal
+        if hasattr(signal, "SIGUSR1"):
+            signal.signal(signal.SIGUSR1, self._mocap)
+            signal.signal(signal.SIGUSR2, self._client)
+
+    def _mocap(self, *_):
+        if self.natnet is not None:
+            self.natnet.streaming = not self.natnet.streaming
+
+    def _client(self, *_):
+        self.drop_client = True
+
+
 def serve(device, host="127.0.0.1", port=0, speed=1.0, realtime=True, on_listen=None,
-          stop=None):
+          stop=None, each_step=None, faults=None):
     """Serve `device` on TCP until stop() is true (or forever). on_listen(host, port)
-    is called once the socket listens."""
+    is called once the socket listens; each_step(device) after every tick."""
     srv = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     srv.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
     srv.bind((host, port))
@@ -75,6 +112,11 @@ def serve(device, host="127.0.0.1", port=0, speed=1.0, realtime=True, on_listen=
                     device.read()                 # a new session starts with fresh bytes
                 except BlockingIOError:
                     pass
+            if faults is not None and faults.drop_client:
+                faults.drop_client = False
+                if client is not None:
+                    client.close()
+                    client = None
             if client is not None:
                 try:
                     data = client.recv(4096)
@@ -89,6 +131,8 @@ def serve(device, host="127.0.0.1", port=0, speed=1.0, realtime=True, on_listen=
                     client.close()
                     client = None
             device.step()
+            if each_step is not None:
+                each_step(device)
             out = device.read()
             if client is not None and out:
                 try:

@@ -39,8 +39,11 @@ class MemoryLink:
 class Twin:
     def __init__(self, seed=0, cal=None, params=None, start=(0.0, 0.0, 0.0),
                  command_timeout_ms=500, keepalive=True, firmware=False, board=None,
-                 real_timing=False):
+                 real_timing=False, robot=None):
+        # cal: what the controller believes; robot: the twin's true legs (default: the
+        # same calibration), so a fit can be tried on legs that differ from the belief
         self.cal = cal if cal is not None else _calibration.load()
+        self.robot = robot if robot is not None else self.cal
         self.params = _params.make(params)
         p = self.params
         self.tick_us = int(round(1e6 / p["tick_hz"]))
@@ -50,8 +53,8 @@ class Twin:
         self.hal = SimHAL(self.plant, p, seed)
         self.clock = ManualClock()
         self.core = Core(self.hal, self.clock, self.cal, amap, command_timeout_ms)
-        self.legs = Legs(self.cal, p)
-        self.body = Body(self.cal, p, *start, seed=seed)
+        self.legs = Legs(self.robot, p)
+        self.body = Body(self.robot, p, *start, seed=seed)
         self.mocap = Mocap(p, seed)
         # with a board (sim2d.pico: an emulated Pico), the board's own firmware drives
         # the valves and pumps and reads the chambers; the twin's core stays idle
@@ -119,7 +122,7 @@ class Twin:
         stance = tuple(l for l in range(1, 7) if self.legs.stance[l])
         for tripod, legs in (("A", (1, 3, 5)), ("B", (2, 4, 6))):
             if stance == legs:
-                h, roll, _ = _pose.exact_pose(self.cal, self.legs.length_mm, tripod,
+                h, roll, _ = _pose.exact_pose(self.robot, self.legs.length_mm, tripod,
                                               self.thetas)
                 return h, roll
         return sum(self.extent[l] for l in stance) / len(stance), 0.0

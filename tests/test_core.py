@@ -209,8 +209,13 @@ def check_a_manual_command_after_a_gait_reports_manual(core, hal, clock):
             @staticmethod
             def dropped():
                 return 0
-    core.set_gait(gaits.WALK, 132.0)
+    core.set_gait(gaits.WALK, 132.0, 0.03)
     run(core, clock, QUARTER_US)
+    enc = Encoder()
+    M.fill_telemetry(enc, core, FW)
+    t = M.parse(0x82, 0, bytes(enc.body[enc.payload_at:enc.payload_at + TELEMETRY_LEN]))
+    assert t["height_mm"] == 132.0 and t["roll_rad"] == 0.03 and t["gait"] == gaits.WALK
+    assert t["desired_pa"] == list(core.ctrl.desired_pa) and any(t["desired_pa"])
     assert core.set_channel(3, PRESSURIZE, 10000) == OK
     run(core, clock, 2 * QUARTER_US)
     enc = Encoder()
@@ -218,6 +223,7 @@ def check_a_manual_command_after_a_gait_reports_manual(core, hal, clock):
     t = M.parse(0x82, 0, bytes(enc.body[enc.payload_at:enc.payload_at + TELEMETRY_LEN]))
     assert t["state"] == 1 and t["gait"] == gaits.IDLE and core.gait_name() == "manual"
     assert t["modes"][2] == PRESSURIZE and core.ctrl.desired_pa[2] == 10000
+    assert t["desired_pa"][2] == 10000 and t["height_mm"] == 0.0      # no gait runs
 
 
 S_GAIT_STATE = 2

@@ -2,10 +2,14 @@
 board's own firmware loop (sorx.firmware), so a host talks to the twin exactly as to
 a board. Simulated time follows the wall clock, times `speed`; the controller's
 calibration is `calibration=FILE` (`sorx --calibration F board --port sim://` adds
-it), else SORX_CALIBRATION, else the shipped one:
+it), else SORX_CALIBRATION, else the shipped one; the twin's true legs are
+`robot=FILE` (a calibration file, partial ones merged over the shipped one; default:
+the controller's). The twin's simulated mocap frames collect in `mocap_frames`
+(the last 10 s), which `--mocap sim` reads:
 
-    sim://?seed=3&speed=10&calibration=my_fit.json
+    sim://?seed=3&speed=10&calibration=my_fit.json&robot=my_legs.json
 """
+import collections
 import os
 import time
 from urllib.parse import parse_qs, urlparse
@@ -20,10 +24,10 @@ class Serial(SerialBase):
         if self.is_open:
             raise SerialException("port already open")
         opts = parse_qs(urlparse(self._port).query)
-        unknown = sorted(set(opts) - {"seed", "speed", "calibration"})
+        unknown = sorted(set(opts) - {"seed", "speed", "calibration", "robot"})
         if unknown:
-            raise SerialException("sim:// has no option %s (options: seed, speed, calibration)"
-                                  % ", ".join(unknown))
+            raise SerialException("sim:// has no option %s (options: seed, speed, "
+                                  "calibration, robot)" % ", ".join(unknown))
         try:
             seed = int(opts.get("seed", ["0"])[0])
             self.speed = float(opts.get("speed", ["1"])[0])
@@ -37,8 +41,15 @@ class Serial(SerialBase):
             cal = calibration.load(path or None)
         except (OSError, calibration.CalibrationError) as e:
             raise SerialException("sim:// calibration: %s" % e)
+        robot = None
+        if "robot" in opts:
+            try:
+                robot = calibration.load(opts["robot"][0])
+            except (OSError, calibration.CalibrationError) as e:
+                raise SerialException("sim:// robot: %s" % e)
         from sorx.sim2d.twin import Twin
-        self.twin = Twin(seed=seed, cal=cal, firmware=True, real_timing=True)
+        self.twin = Twin(seed=seed, cal=cal, firmware=True, real_timing=True, robot=robot)
+        self.mocap_frames = collections.deque(maxlen=1000)
         self._last = time.monotonic()
         self.is_open = True
 
@@ -53,8 +64,9 @@ class Serial(SerialBase):
         ticks = int((now - self._last) * self.speed * self.twin.params["tick_hz"])
         if ticks:
             self._last = now
+            frames = self.mocap_frames
             for _ in range(min(ticks, 10000)):
-                self.twin.step()
+                frames.extend(self.twin.step())
 
     @property
     def in_waiting(self):

@@ -30,18 +30,21 @@ class PicoTwin:
     what the Pico sent."""
 
     def __init__(self, board_file="pico_ads1115", seed=0, calibration=None,
-                 board_overrides=None, twin_params=None):
+                 board_overrides=None, twin_params=None, robot=None, start=(0.0, 0.0, 0.0)):
         from sorx.sim2d.twin import Twin
         self.tree, self.cfg = staged_tree(board_file, calibration, board_overrides)
         self.board = PicoBoard(self.tree, self.cfg)
-        self.twin = Twin(seed=seed, params=twin_params, board=self.board)
+        self.twin = Twin(seed=seed, params=twin_params, board=self.board, robot=robot,
+                         start=start)
         self.tick_s = self.twin.tick_us / 1e6
+        self.frames = []          # the twin's mocap frames of the last step
 
     def write(self, data):
         self.board.write(data)
 
     def step(self):
-        return self.twin.step()
+        self.frames = self.twin.step()
+        return self.frames
 
     def read(self):
         out = bytes(self.twin.board_rx)

@@ -1,0 +1,131 @@
+"""`sorx track`: the paper's closed loop on a robot (or on `sorx sim serve`), from
+motion capture to the board over the link."""
+import math
+import sys
+
+import click
+
+from .cmd_mocap import MOCAP_HELP
+
+
+@click.command("track")
+@click.argument("scenario", required=False, type=click.Choice(["line", "arc", "varheight"]))
+@click.option("--path", "path_file", type=click.Path(exists=True, dir_okay=False),
+              help="Follow the waypoints of a CSV (x_m,y_m,z_m) instead of a scenario.")
+@click.option("--port", envvar="SORX_PORT", required=True,
+              help="The board: a serial port, socket://HOST:PORT (sorx sim serve) or sim://.")
+@click.option("--mocap", "mocap_url", required=True, help=MOCAP_HELP)
+@click.option("--tracker", type=click.Choice(["corridor", "horizon", "pursuit"]),
+              default="corridor", show_default=True, help="As in sorx sim run.")
+@click.option("--corridor", "corridor_m", type=float, default=0.05, show_default=True,
+              help="Half-width of the corridor, m.")
+@click.option("--origin", type=click.Choice(["start", "world"]), default="start",
+              show_default=True,
+              help="start: the path begins where the robot stands, along its heading; "
+                   "world: the path's coordinates are the mocap's world frame.")
+@click.option("--link-timeout", "link_timeout_s", type=click.FloatRange(0.05, 10),
+              default=1.0, show_default=True,
+              help="Stop when no telemetry arrives for this long, s (wall clock).")
+@click.option("--max-time", "max_time_s", type=click.FloatRange(1, 1e5), default=None,
+              help="Stop after this long on the poses' clock, s (default: from the path).")
+@click.option("--log", "log_path", type=click.Path(dir_okay=False, writable=True),
+              help="CSV with one row per tracker decision, and why the run stopped.")
+@click.option("--record", "record_path", type=click.Path(dir_okay=False, writable=True),
+              help="MCAP of telemetry, commands, decisions and poses (Foxglove, PlotJuggler).")
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False, writable=True),
+              help="PNG of the path, the corridor and the tracked centre.")
+@click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
+@click.pass_obj
+def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, corridor_m, origin,
+              link_timeout_s, max_time_s, log_path, record_path, plot_path, as_json):
+    """Track SCENARIO (the paper's line, arc or varheight) or --path FILE with a robot
+    on --port, seen by --mocap. The robot is vented whenever the run ends, and the
+    reason is printed; exit 0 only when the end was reached.
+
+    \b
+    Example (the paper's line experiment):
+      sorx track line --port /dev/ttyACM0 \\
+          --mocap 'natnet://192.168.1.10?body=1&multicast=239.255.42.99' --log line.csv
+    Against the twin:
+      sorx sim serve --natnet 127.0.0.1:1510 --speed 5 &
+      sorx track line --port socket://127.0.0.1:5760 --mocap 'natnet://127.0.0.1:1510?body=1'
+    """
+    from sorx import paths
+    from sorx.sim2d import closed_loop
+    from .cmd_sim import _out, check_out_file, check_path_heights
+    from .link import Link, LinkError
+    from .mocap import MocapError, MocapLost, open_source
+    from .provenance import log_columns
+    from .run_log import RunLog
+    from .track import LOG_FIELDS, Tracker
+    if (scenario is None) == (path_file is None):
+        raise click.UsageError("give a SCENARIO or --path FILE (one of them)")
+    if not (math.isfinite(corridor_m) and corridor_m > 0):
+        raise click.BadParameter("must be a positive number of metres", param_hint="--corridor")
+    for p, opt in ((log_path, "--log"), (record_path, "--record"), (plot_path, "--plot")):
+        check_out_file(p, opt)
+    if path_file:
+        try:
+            path = paths.load_csv(path_file)
+        except (paths.PathError, OSError) as e:
+            raise click.ClickException(str(e))
+        check_path_heights(path, obj.cal, path_file)
+    else:
+        path = closed_loop.resolve(scenario)
+    try:
+        link = Link(port)
+    except LinkError as e:
+        raise click.ClickException(str(e))
+    log = rec = src = None
+    try:
+        try:
+            src = open_source(mocap_url, port=link.port)
+        except (MocapError, MocapLost) as e:
+            raise click.ClickException("mocap: %s" % e)
+        if log_path:
+            log = RunLog(log_path, LOG_FIELDS, log_columns(obj.cal, obj.calibration_path))
+        if record_path:
+            from .recorder import Recorder
+            rec = Recorder(record_path, {"port": port, "mocap": mocap_url,
+                                         "path": path_file or scenario, "tracker": tracker})
+        with click.progressbar(length=int(path.length * 1000), label="tracking (mm of path)",
+                               file=sys.stderr) as bar:
+            t = Tracker(link, src, path, tracker, corridor_m, origin, log, rec, max_time_s,
+                        link_timeout_s, progress=lambda ds: bar.update(int(ds * 1000)),
+                        name=scenario or path.name)
+            report = t.run()
+    finally:
+        if src is not None:
+            src.close()
+        link.close()
+        if log is not None:
+            log.close()
+        if rec is not None:
+            rec.close()
+    trace = report.pop("_trace")
+    report.pop("_peaks", None)
+    report.update(port=port, mocap=mocap_url)
+    click.echo("stopped: %s (%s); %s" % (report["stop_reason"], report["stop_detail"],
+               "robot vented" if report["vented"] else
+               "the vent was NOT acknowledged: the board vents itself after its link timeout"),
+               err=True)
+    if plot_path and t.run_ is not None:
+        from . import plots
+        plots.run(plot_path, t.path, report, trace)
+    c = report["cross_track_m"]
+    lines = ["%s with the %s tracker: %s after %.1f s of the poses' clock (stop: %s)" % (
+                 report["scenario"], tracker, "reached the end" if report["reached_end"]
+                 else "did NOT reach the end", report["sim_time_s"], report["stop_reason"]),
+             "cross-track |e|: mean %.4f m, std %.4f, max %.4f; %d gait switches" % (
+                 c["mean_abs"] or 0, c["std"] or 0, c["max_abs"] or 0,
+                 report["gait_switches"]),
+             "mocap: %d poses, %d invalid, %d jumps refused" % (
+                 report["mocap_poses"], report["mocap_invalid"], report["mocap_jumps"])]
+    if report.get("height_peak_error_mm"):
+        h = report["height_peak_error_mm"]
+        lines.append("peak height error %.2f +/- %.2f mm" % (h["mean"] or 0, h["std"] or 0))
+    _out(report, as_json, lines, obj)
+    if report["stop_reason"] == "interrupted":
+        raise SystemExit(130)
+    if not report["reached_end"]:
+        raise SystemExit(1)

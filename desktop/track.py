@@ -1,0 +1,328 @@
+"""The paper's closed loop on any board: mocap poses in (about 100 Hz), a tracker
+decision at 10 Hz of the poses' own clock, gait commands over the link, heartbeats
+in between. The bookkeeping and the report are sorx.tracking's, the same as on the
+twin's `sorx sim run`.
+
+Every way a run ends stops the robot (a vent) and says why: the end of the path,
+mocap loss (no valid pose, or only poses that jump, for the source's timeout), link
+loss (no telemetry for `link_timeout_s`, a closed socket, or the board saying it lost
+us), a board fault (a channel's fault, a loop fault, a STOP), Ctrl-C, any error.
+"""
+import math
+import time
+
+from sorx import paths, trackers, tracking
+from sorx.core import STATE_NAMES
+from sorx.firmware import LOOP_FAULT_NAMES
+from sorx.pressure_control import MODE_NAMES
+from sorx.safety import FAULT_NAMES
+
+from .link import LinkError
+from .mocap import MocapLost
+
+LOG_FIELDS = (["t_s", "x_m", "y_m", "z_m", "yaw_rad", "progress_m", "proj_x_m", "proj_y_m",
+               "cross_track_m", "path_heading_rad", "desired_z_m", "decision", "reason",
+               "board_ticks", "board_state", "board_gait", "height_mm"] +
+              ["ch%d_%s" % (c, k) for c in range(1, 9) for k in ("mode", "kpa")])
+
+STOP_REASONS = ("end_reached", "mocap_lost", "link_lost", "board_fault", "interrupted",
+                "error", "max_time")
+
+
+class Stop(Exception):
+    def __init__(self, reason, detail):
+        Exception.__init__(self, detail)
+        self.reason, self.detail = reason, detail
+
+
+def board_trouble(t, commanded=True):
+    """Why a telemetry frame says the run must stop (reason, text), or None. The
+    board's link-lost flag counts only once this host has commanded it (a board that
+    waited for a host reports its link lost until the first command)."""
+    if t["link_lost"] and commanded:
+        return "link_lost", "the board reports the host link lost (its timeout ran out)"
+    if t["loop_fault"]:
+        name = LOOP_FAULT_NAMES[t["loop_fault"]] if t["loop_fault"] < len(LOOP_FAULT_NAMES) \
+            else str(t["loop_fault"])
+        return "board_fault", "the board's loop faulted in %s (%d errors)" % (
+            name, t["loop_errors"])
+    if t["fault"]:
+        chans = ", ".join("ch%d %s" % (i + 1, FAULT_NAMES[f] if f < len(FAULT_NAMES) else f)
+                          for i, f in enumerate(t["faults"]) if f)
+        return "board_fault", "a channel fault on the board: %s" % (chans or "unnamed")
+    if t["stopping"]:
+        return "board_fault", "the board is stopping (a STOP from another host?)"
+    return None
+
+
+class Tracker:
+    """One closed-loop run. run() returns the report; the robot is vented however
+    it ends."""
+
+    def __init__(self, link, source, path, tracker="corridor", corridor_m=0.05,
+                 origin="start", log=None, recorder=None, max_time_s=None,
+                 link_timeout_s=1.0, max_speed_m_s=0.5, progress=None, name=None,
+                 heartbeat_s=0.05, status=None):
+        self.link, self.source = link, source
+        self.path0 = path
+        self.tracker_name, self.corridor_m, self.origin = tracker, corridor_m, origin
+        self.log, self.recorder = log, recorder
+        self.max_time_s = max_time_s if max_time_s is not None \
+            else 60.0 + 3.0 * path.length / 0.0095
+        self.link_timeout_s = link_timeout_s
+        self.max_speed_m_s = max_speed_m_s
+        self.progress = progress
+        self.name = name or path.name
+        self.heartbeat_s = heartbeat_s
+        self.status = status or (lambda text: None)
+        self.jumps = 0
+        self.invalid = 0
+        self.poses = 0
+        self.run_ = None
+        self.path = path
+        self.start_heading_deg = None
+
+    # ---- the link -------------------------------------------------------------------
+    def _poll(self):
+        try:
+            frames = self.link.poll()
+        except Exception as e:     # pyserial's SerialException (an IOError), or OSError
+            raise Stop("link_lost", "the link failed: %s" % e)
+        now = time.monotonic()
+        for f in frames:
+            if f["type"] == "telemetry":
+                self._last_telemetry = now
+                if self.recorder is not None:
+                    self.recorder.telemetry({k: v for k, v in f.items() if k != "_raw"})
+                trouble = board_trouble(f, self._commanded)
+                if trouble is not None:
+                    raise Stop(*trouble)
+        if now - self._last_telemetry > self.link_timeout_s:
+            raise Stop("link_lost", "no telemetry from the board for %.2f s"
+                       % (now - self._last_telemetry))
+
+    def _heartbeat(self):
+        try:
+            self.link.heartbeat()
+        except Exception as e:
+            raise Stop("link_lost", "the link failed: %s" % e)
+        self._last_sent_wall = time.monotonic()
+
+    def _command(self, cmd):
+        gait, height = cmd
+        name = trackers.GAIT_OF[gait]
+        from sorx import gaits
+        try:
+            self.link.set_gait(gaits.GAIT_NAMES[name], height)
+        except LinkError as e:
+            if "refused" in str(e):
+                raise Stop("board_fault", "the board refused %s at %s mm: %s" % (
+                    gait, height, str(e).split(": ")[-1]))
+            raise Stop("link_lost", str(e))
+        except OSError as e:
+            raise Stop("link_lost", "the link failed: %s" % e)
+        self._last_sent_wall = time.monotonic()
+        self._commanded = True
+        if self.recorder is not None:
+            self.recorder.command(kind="set_gait", gait=gait, height_mm=height, result="ack")
+
+    # ---- poses ----------------------------------------------------------------------
+    def _accept(self, p):
+        """A valid pose that does not jump further than the robot can move."""
+        if not p.valid:
+            self.invalid += 1
+            return False
+        last = self._last_pose
+        if last is not None:
+            # capped: after a gap the body may not reappear anywhere (a persistent jump
+            # never becomes acceptable by waiting)
+            dt = min(max(0.0, p.t_s - last.t_s), 1.0)
+            allowed = self.max_speed_m_s * dt + 0.05
+            if math.hypot(p.x_m - last.x_m, p.y_m - last.y_m) > allowed:
+                self.jumps += 1
+                return False
+        return True
+
+    def _next_pose(self):
+        p = self.source.get(0.005)
+        if p is None:
+            return None
+        self.poses += 1
+        if p.t_s == p.t_s and abs(p.t_s - self._last_hb_pose_s) >= self.heartbeat_s:
+            self._heartbeat()    # 20 Hz of the poses' clock: a twin at speed X too
+            self._last_hb_pose_s = p.t_s
+        if self.recorder is not None:
+            self.recorder.mocap(p)
+        if not self._accept(p):
+            gap = time.monotonic() - self._last_accept_wall
+            if self._last_pose is not None and p.t_s == p.t_s:
+                gap = max(gap, p.t_s - self._last_pose.t_s)     # the poses' clock too
+            if gap > self.source.timeout_s:
+                raise Stop("mocap_lost", "no usable pose for %.2f s (%d jumped, %d invalid)"
+                           % (gap, self.jumps, self.invalid))
+            self._refused = p
+            return None
+        self._last_pose = p
+        self._last_accept_wall = time.monotonic()
+        return p
+
+    # ---- the run --------------------------------------------------------------------
+    def run(self):
+        t_wall0 = time.perf_counter()
+        self._last_telemetry = time.monotonic()
+        self._last_sent_wall = 0.0
+        self._last_pose = None
+        self._last_accept_wall = time.monotonic()
+        self._last_hb_pose_s = float("-inf")
+        self._commanded = False
+        stop_reason, detail = "error", ""
+        try:
+            try:
+                self._run()
+                stop_reason, detail = "end_reached", "reached the end of the path"
+            except Stop as s:
+                stop_reason, detail = s.reason, s.detail
+            except MocapLost as e:
+                stop_reason, detail = "mocap_lost", str(e)
+            except KeyboardInterrupt:
+                stop_reason, detail = "interrupted", "interrupted (Ctrl-C)"
+            except Exception as e:       # whatever it was, the robot is vented first
+                stop_reason, detail = "error", "%s: %s" % (type(e).__name__, e)
+        finally:
+            vented = self._vent()
+            self._event(stop_reason, detail, vented)
+        return self._report(stop_reason, detail, vented, time.perf_counter() - t_wall0)
+
+    def _event(self, reason, detail, vented):
+        text = "%s: %s; %s" % (reason, detail, "robot vented" if vented else
+                               "vent not acknowledged: the board vents itself after "
+                               "its link timeout")
+        self.status(text)
+        if self.recorder is not None:
+            self.recorder.event(text)
+        if self.log is not None:
+            row = {k: "" for k in LOG_FIELDS}
+            row.update(t_s=round(self.run_.t_s, 3) if self.run_ else "", decision="stop",
+                       reason=text)
+            self.log(row)
+
+    def _vent(self):
+        try:
+            self.link.set_gait("vent")
+            if self.recorder is not None:
+                self.recorder.command(kind="set_gait", gait="vent", result="ack")
+            return True
+        except BaseException:
+            return False
+
+    def _first_pose(self):
+        """The robot's starting pose, heartbeating while waiting for it."""
+        while True:
+            self._poll()
+            if time.monotonic() - self._last_sent_wall >= self.heartbeat_s:
+                self._heartbeat()
+            p = self._next_pose()
+            if p is not None:
+                return p
+
+    def _run(self):
+        self.link.hello(2.0)
+        self._poll()
+        p = self._first_pose()
+        self.status("first pose: %r" % (p,))
+        if self.origin == "start":
+            self.path = paths.placed(self.path0, p.x_m, p.y_m, p.yaw_rad)
+            self.start_heading_deg = 0.0
+        else:
+            h = self.path.at(0.0)[2]
+            d = (p.yaw_rad - h + math.pi) % (2 * math.pi) - math.pi
+            self.start_heading_deg = round(math.degrees(d), 2)
+        trk = trackers.make(self.tracker_name, self.path, corridor_m=self.corridor_m)
+        run = self.run_ = tracking.Run(self.path, trk)
+        last_progress = 0.0
+        run.on_pose(p.t_s, p.x_m, p.y_m, p.z_m, p.yaw_rad)
+        while True:
+            self._poll()
+            if time.monotonic() - self._last_sent_wall >= self.heartbeat_s:
+                self._heartbeat()
+            self._refused = None
+            p = self._next_pose()
+            if p is None:
+                r = self._refused
+                if r is not None and r.t_s == r.t_s and r.t_s >= run.t_s and run.due(r.t_s):
+                    # decisions go on with the last good pose: the tracker's own pose
+                    # timeout stops the robot while poses are refused
+                    d, cmd = run.decide(r.t_s)
+                    if cmd is not None:
+                        self._command(cmd)
+                        run.sent(cmd)
+                    self._record(d)
+                continue
+            try:
+                run.on_pose(p.t_s, p.x_m, p.y_m, p.z_m, p.yaw_rad)
+            except ValueError:       # a pose from the past: the source's clock stepped back
+                self.jumps += 1
+                continue
+            if not run.due(p.t_s):
+                continue
+            d, cmd = run.decide(p.t_s)
+            if cmd is not None:
+                self._command(cmd)
+                run.sent(cmd)
+            self._record(d)
+            if self.progress is not None and d.projection is not None:
+                self.progress(d.projection.progress - last_progress)
+                last_progress = d.projection.progress
+            if d.reason == "end_reached":
+                return
+            if run.elapsed_s() > self.max_time_s:
+                raise Stop("max_time", "not at the end after %.0f s of the poses' clock"
+                           % run.elapsed_s())
+
+    def _record(self, d):
+        pr = d.projection
+        t, x, y, yaw = d.pose if d.pose else (d.t_s, float("nan"), float("nan"),
+                                                float("nan"))
+        if self.recorder is not None:
+            self.recorder.decision(t_s=d.t_s, gait=d.gait, reason=d.reason,
+                                   height_mm=d.height_mm, x_m=x, y_m=y, yaw_rad=yaw,
+                                   cross_track_m=pr.cross_track if pr else None,
+                                   progress_m=pr.progress if pr else None)
+        if self.log is None:
+            return
+        tel = self.link.telemetry or {}
+        row = {"t_s": round(d.t_s, 3), "x_m": x, "y_m": y,
+               "z_m": self._last_pose.z_m if self._last_pose else "", "yaw_rad": yaw,
+               "progress_m": pr.progress if pr else "", "proj_x_m": pr.x if pr else "",
+               "proj_y_m": pr.y if pr else "", "cross_track_m": pr.cross_track if pr else "",
+               "path_heading_rad": pr.heading if pr else "",
+               "desired_z_m": pr.z if pr else "", "decision": d.gait, "reason": d.reason,
+               "board_ticks": tel.get("ticks", ""),
+               "board_state": STATE_NAMES[tel["state"]] if tel.get("state", 99) <
+               len(STATE_NAMES) else tel.get("state", ""),
+               "board_gait": _gait_name(tel.get("gait")),
+               "height_mm": "" if d.height_mm is None else round(d.height_mm, 2)}
+        for i in range(8):
+            modes = tel.get("modes")
+            row["ch%d_mode" % (i + 1)] = MODE_NAMES[modes[i]] if modes else ""
+            row["ch%d_kpa" % (i + 1)] = tel["pressure_pa"][i] / 1000.0 if tel else ""
+        self.log(row)
+
+    def _report(self, reason, detail, vented, wall_s):
+        run = self.run_
+        if run is None:          # stopped before the first pose: an empty run
+            trk = trackers.make(self.tracker_name, self.path0, corridor_m=self.corridor_m)
+            run = tracking.Run(self.path0, trk)
+        report = run.report(self.name, wall_s, None, self.start_heading_deg,
+                            self.corridor_m, stop_reason=reason)
+        report.update(stop_detail=detail, vented=vented, origin=self.origin,
+                      mocap_poses=self.poses, mocap_invalid=self.invalid,
+                      mocap_jumps=self.jumps)
+        return report
+
+
+def _gait_name(g):
+    from sorx import gaits
+    if g is None:
+        return ""
+    return gaits.GAIT_NAMES[g] if g < len(gaits.GAIT_NAMES) else g

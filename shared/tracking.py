@@ -1,0 +1,140 @@
+"""One tracking run's bookkeeping, the same on the twin (`sorx sim run`) and on a
+robot (`sorx track`): poses in, a decision every tracker period of the poses' own
+clock, the gait command to send when the decision changes it, and the run's report
+(cross-track statistics, switches, height peaks) in one schema."""
+import math
+
+from . import trackers
+
+TURNING = ("walk", "left", "right")
+
+
+class Run:
+    """Feed on_pose() every pose; call due(t_s) to learn whether a decision is due,
+    then decide(t_s) -> (Decision, command); command is None or (gait name, height
+    mm or None) for the board or the core, and must be acknowledged by the caller
+    with sent(command) once it was accepted."""
+
+    def __init__(self, path, tracker):
+        self.path = path
+        self.trk = tracker
+        self.e = []            # (t, cross_track, s, desired z) per decision while moving
+        self.switches = 0
+        self.z = []            # (t, z) of every pose
+        self.xy = []           # (t, x, y, gait) per decision with a pose
+        self.gait = None       # what was last sent
+        self.height = None
+        self.reason = "max_time"
+        self.t0_s = None
+        self.t_s = 0.0
+        self._next_s = None
+
+    def on_pose(self, t_s, x_m, y_m, z_m, yaw_rad):
+        self.trk.on_pose(t_s, x_m, y_m, yaw_rad)
+        self.z.append((t_s, z_m))
+        if self.t0_s is None:
+            self.t0_s = t_s
+
+    def due(self, t_s):
+        """True once per decision period of the poses' clock."""
+        if self._next_s is None:
+            self._next_s = t_s
+        if t_s + 1e-9 >= self._next_s:
+            self._next_s += self.trk.decision_period_s
+            if self._next_s < t_s:          # a gap in the poses: no burst of decisions
+                self._next_s = t_s + self.trk.decision_period_s
+            return True
+        return False
+
+    def decide(self, t_s):
+        d = self.trk.decide(t_s)
+        self.t_s = t_s
+        if d.projection is not None and d.gait != trackers.STOP:
+            self.e.append((d.t_s, d.projection.cross_track, d.projection.s, d.projection.z))
+        if d.gait != self.gait and self.gait in TURNING and d.gait in TURNING:
+            self.switches += 1
+        if d.pose is not None:
+            self.xy.append((d.t_s, d.pose[1], d.pose[2], d.gait))
+        height = None if d.height_mm is None else round(d.height_mm, 1)
+        cmd = None
+        if d.gait != self.gait or (height != self.height and d.gait != trackers.STOP):
+            cmd = (d.gait, height)
+        if d.reason == "end_reached":
+            self.reason = "end_reached"
+        return d, cmd
+
+    def sent(self, cmd):
+        self.gait, self.height = cmd
+
+    def elapsed_s(self):
+        return 0.0 if self.t0_s is None else self.t_s - self.t0_s
+
+    def report(self, name, wall_s, seed=None, start_heading_deg=None, corridor_m=None,
+               phase_s=6.6, stop_reason=None):
+        """The run's figures, in `sorx sim run --json`'s schema; `_trace` and `_peaks`
+        are for plots and are not part of the printed report."""
+        reason = stop_reason or self.reason
+        e = [abs(v[1]) for v in self.e]
+        n = len(e)
+        srt = sorted(e)
+        progress = self.trk.projector.progress
+        cross = {"mean_abs": None, "std": None, "rms": None, "max_abs": None, "p95_abs": None}
+        if n:
+            st = stats(e)
+            cross = {"mean_abs": st["mean"], "std": st["std"],
+                     "rms": math.sqrt(sum(v * v for v in e) / n), "max_abs": srt[-1],
+                     "p95_abs": srt[min(n - 1, int(math.ceil(0.95 * n)) - 1)]}
+        corridor = self.trk.corridor_m if corridor_m is None else corridor_m
+        report = {
+            "scenario": name, "tracker": self.trk.name, "seed": seed,
+            "start_heading_deg": start_heading_deg, "corridor_m": corridor,
+            "reached_end": reason == "end_reached",
+            "sim_time_s": round(self.elapsed_s(), 3), "wall_time_s": round(wall_s, 3),
+            "path_length_m": round(self.path.length, 4), "progress_m": round(progress, 4),
+            "cross_track_m": {k: (None if v is None else round(v, 5))
+                              for k, v in cross.items()},
+            "in_corridor_fraction": round(sum(1 for v in e if v <= corridor) / n, 4)
+            if n else None,
+            "final_cross_track_m": round(self.e[-1][1], 5) if self.e else None,
+            "gait_switches": self.switches,
+            "switches_per_m": round(self.switches / max(progress, 1e-9), 3),
+            "stop_reason": reason,
+        }
+        if name == "varheight":
+            peaks = height_peaks(self.z, self.e, phase_s)
+            st = stats([(z - d) * 1000.0 for _, z, d in peaks])
+            report["height_peak_error_mm"] = {k: (None if v is None else round(v, 3))
+                                              for k, v in st.items()}
+            report["_peaks"] = peaks
+        report["_trace"] = {"e": self.e, "xy": self.xy, "z": self.z[::10]}
+        return report
+
+
+def stats(xs):
+    n = len(xs)
+    if not n:
+        return {"mean": None, "std": None}
+    m = sum(xs) / n
+    return {"mean": m, "std": math.sqrt(sum((x - m) ** 2 for x in xs) / n)}
+
+
+def height_peaks(z_samples, e_samples, phase_s, t_start_s=None):
+    """Local maxima of the measured height, one per half phase, against the desired
+    height where the robot was then: (t, measured_m, desired_m) each."""
+    if not z_samples or not e_samples:
+        return []
+    half = phase_s / 2
+    t0 = z_samples[0][0] if t_start_s is None else t_start_s
+    windows = {}
+    for t, z in z_samples:
+        k = int((t - t0) // half)
+        if k >= 1 and (k not in windows or z > windows[k][1]):
+            windows[k] = (t, z)
+    out = []
+    j = 0
+    for k in sorted(windows)[:-1]:             # the last window may be cut short
+        t, z = windows[k]
+        while j + 1 < len(e_samples) and e_samples[j + 1][0] <= t:
+            j += 1
+        out.append((t, z, e_samples[j][3]))
+    return out

@@ -1,0 +1,257 @@
+"""`sorx teleop`: the Textual app driven headless (its pilot) against sim://, and once
+in a real terminal (tmux: send keys, capture the pane)."""
+import asyncio
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+import pytest
+
+from sorx import calibration, gaits
+from sorx.desktop.link import Link
+from sorx.desktop.recorder import Recorder, read
+from sorx.desktop.teleop import Teleop, trail_canvas
+from sorx.desktop.teleop_app import TeleopApp
+
+from tree_import import command
+
+
+def _drive(session, script, size=(150, 45)):
+    """Run the app headless; script(pilot, app) is a coroutine. Closes the session
+    as `sorx teleop` does; returns (app, vented)."""
+    app = TeleopApp(session)
+
+    async def go():
+        async with app.run_test(size=size) as pilot:
+            await script(pilot, app)
+            await pilot.pause(0.2)
+    try:
+        asyncio.run(go())
+    finally:
+        vented = session.close(app.why)
+    return app, vented
+
+
+async def _until(pilot, cond, timeout_s=20.0):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        await pilot.pause(0.05)
+        if cond():
+            return True
+    raise AssertionError("condition not met within %.0f s" % timeout_s)
+
+
+def _session(tmp_path=None, speed=3, **kw):
+    # sim:// runs the twin in this process when the link is polled: at speed X a
+    # pause of 0.5/X s in the UI's loop (a redraw) is the board's whole link timeout
+    link = Link("sim://?speed=%d" % speed)
+    return link, Teleop(link, calibration.load(), **kw)
+
+
+def test_w_walks_the_twin_space_vents_q_exits_with_every_channel_off(tmp_path):
+    link, s = _session(recorder=Recorder(str(tmp_path / "t.mcap")))
+    twin = link.port.twin
+    seen = {"close": [False] * 8}
+
+    async def script(pilot, app):
+        await _until(pilot, lambda: s.telemetry is not None)
+        await pilot.press("w")
+        await _until(pilot, lambda: s.status()["gait"] == "walk")
+
+        def followed():
+            t = s.telemetry
+            for i in range(8):
+                d, p = t["desired_pa"][i], t["pressure_pa"][i]
+                if abs(d) > 5000 and abs(p - d) < 4000:
+                    seen["close"][i] = True
+            return all(seen["close"]) and t["cycles"] >= 1
+        await _until(pilot, followed, 30)          # every channel reached its setpoints
+        assert "gait walk" in str(app.query_one("#status").render())
+        await pilot.press("space")
+        await _until(pilot, lambda: s.status()["gait"] in ("vent", "idle"))
+        await _until(pilot, lambda: not any(s.telemetry["valves"]) and
+                     not any(s.telemetry["pumps"]), 30)
+        await pilot.press("q")
+    app, vented = _drive(s, script)
+    assert app.why == "quit" and vented
+    assert all(abs(p) < 2.0 for p in twin.plant.pressure_kpa)
+    assert not any(twin.plant.valves) and not any(twin.plant.pumps)
+    d = read(str(tmp_path / "t.mcap"))
+    assert [c["gait"] for c in d["/sorx/command"]] == ["walk", "vent", "vent"]
+    assert len(d["/sorx/telemetry"]) > 50
+    assert d["/sorx/event"][0]["text"] == "teleop closed (quit); vent acknowledged"
+
+
+def test_manual_pressure_height_roll_and_refusals_named_with_their_range():
+    link, s = _session()
+
+    async def script(pilot, app):
+        await _until(pilot, lambda: s.telemetry is not None)
+        await pilot.press("3", "p")
+        assert app.query_one("#entry").display
+        await pilot.press(*"12.5", "enter")
+        await _until(pilot, lambda: s.telemetry["desired_pa"][2] == 12500
+                     and s.status()["state"] == "manual")
+        await _until(pilot, lambda: abs(s.telemetry["pressure_pa"][2] - 12500) < 3000)
+        assert s.message == "channel 3 pressurize 12.5 kPa"
+        await pilot.press("p", *"50", "enter")
+        assert s.refused and "out_of_range" in s.message and "[-20, 33] kPa" in s.message
+        await pilot.press("p", *"abc", "enter")
+        assert s.refused and "not a pressure" in s.message
+        await pilot.press("o")
+        await _until(pilot, lambda: s.telemetry["modes"][2] == 0
+                     and s.message == "channel 3 off 0 kPa")
+        await pilot.press("s")
+        await _until(pilot, lambda: s.status()["gait"] == "stand")
+        await pilot.press("plus", "plus", "right_square_bracket")
+        await _until(pilot, lambda: s.status()["height_mm"] == 134.0 and
+                     s.status()["roll_rad"] == 0.01)
+        for _ in range(12):                     # 146 mm: beyond what the legs reach
+            await pilot.press("plus")
+        assert s.refused and "unreachable" in s.message and "reachable at roll 0" in s.message
+        assert s.height_mm <= 142.9             # the UI keeps what the board keeps
+        await pilot.press("x")
+        await pilot.press("q")
+    app, vented = _drive(s, script)
+    assert vented
+
+
+def test_a_board_fault_shows_at_once_in_colour():
+    link, s = _session()
+    twin = link.port.twin
+
+    async def script(pilot, app):
+        await pilot.press("w")
+        await _until(pilot, lambda: s.status()["gait"] == "walk")
+        twin.hal.override_pa[4] = 50000          # channel 5's sensor reads 50 kPa
+        await _until(pilot, lambda: s.status()["fault"] is not None)
+        text = app.query_one("#status").render()
+        assert "FAULT ch5 over_limit" in str(text)
+        assert any("red" in str(span.style) for span in text.spans)
+        await pilot.press("q")
+    app, vented = _drive(s, script)
+    assert vented
+
+
+def test_a_lost_link_and_an_exception_end_the_app_and_vent():
+    link, s = _session()
+
+    def dead(size=1):
+        raise OSError("device disconnected")
+
+    async def script(pilot, app):
+        await pilot.press("w")
+        await _until(pilot, lambda: s.status()["gait"] == "walk")
+        link.port.read = dead
+        await _until(pilot, lambda: app.why.startswith("link lost"), 5)
+    app, vented = _drive(s, script)
+    assert "device disconnected" in app.why and not vented   # the port is gone
+
+    link, s = _session()
+    calls = {"n": 0}
+    tick = s.tick
+
+    def flaky():
+        calls["n"] += 1
+        if calls["n"] == 20:
+            raise ZeroDivisionError("a bug")
+        tick()
+    s.tick = flaky
+
+    async def script2(pilot, app):
+        await pilot.press("w")
+        await _until(pilot, lambda: app.why == "error", 10)
+    app, vented = _drive(s, script2)
+    assert app.error == "ZeroDivisionError: a bug" and vented
+    assert gaits.GAIT_NAMES[s.telemetry["gait"]] in ("walk", "vent")
+    # the vent was acknowledged: the board is venting or done
+    for _ in range(50):
+        s.link.poll()
+        time.sleep(0.01)
+    assert gaits.GAIT_NAMES[s.link.telemetry["gait"]] in ("vent", "idle")
+
+
+def test_trail_canvas_draws_the_pose_inside_the_box():
+    pts = [(0.01 * i, 0.02 * i) for i in range(50)]
+    rows = trail_canvas(pts, 20, 6, pts[-1])
+    assert len(rows) == 6 and all(len(r) == 20 for r in rows)
+    assert sum(r.count("@") for r in rows) == 1 and rows[0].count("@") == 1   # up-right
+    assert trail_canvas([], 10, 3)[0].startswith("(no poses)")
+
+
+needs_tmux = pytest.mark.skipif(shutil.which("tmux") is None, reason="needs tmux")
+
+
+def _tmux(*args):
+    return subprocess.run(["tmux", "-L", "sorx-test"] + list(args), capture_output=True,
+                          text=True, timeout=20)
+
+
+def _pane():
+    return _tmux("capture-pane", "-p", "-t", "t").stdout
+
+
+def _wait_pane(text, timeout_s=30):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        out = _pane()
+        if text in out:
+            return out
+        time.sleep(0.2)
+    raise AssertionError("%r not on the screen:\n%s" % (text, _pane()))
+
+
+@needs_tmux
+def test_in_a_real_terminal_the_screen_shows_eight_channels_and_the_gait(tmp_path):
+    rec = tmp_path / "t.mcap"
+    argv = command("teleop", "--port", "sim://?speed=2", "--record", str(rec))
+    shell = " ".join("'%s'" % a for a in argv) + "; echo EXITED $?; sleep 30"
+    env = dict(os.environ, TERM="xterm-256color")
+    subprocess.run(["tmux", "-L", "sorx-test", "new-session", "-d", "-s", "t", "-x", "150",
+                    "-y", "45", shell], env=env, check=True, timeout=20)
+    try:
+        _wait_pane("frames/s")
+        _tmux("send-keys", "-t", "t", "w")
+        out = _wait_pane("gait walk")
+        lines = out.splitlines()
+        for ch in range(1, 9):
+            assert any(line.startswith(" %d " % ch) and ("pressurize" in line or
+                       "depressurize" in line or " off " in line) for line in lines), out
+        assert "SPACE VENT" in out
+        _tmux("send-keys", "-t", "t", "q")
+        out = _wait_pane("EXITED 0")
+        assert "teleop ended (quit): robot vented" in out
+    finally:
+        _tmux("kill-server")
+    assert read(str(rec))["/sorx/command"][-1]["gait"] == "vent"
+
+
+@needs_tmux
+def test_closing_the_terminal_vents_the_robot(tmp_path):
+    rec = tmp_path / "t.mcap"
+    argv = command("teleop", "--port", "sim://?speed=2", "--record", str(rec))
+    env = dict(os.environ, TERM="xterm-256color")
+    subprocess.run(["tmux", "-L", "sorx-test", "new-session", "-d", "-s", "t", "-x", "150",
+                    "-y", "45", " ".join("'%s'" % a for a in argv)], env=env, check=True,
+                   timeout=20)
+    try:
+        _wait_pane("frames/s")
+        _tmux("send-keys", "-t", "t", "w")
+        _wait_pane("gait walk")
+    finally:
+        _tmux("kill-server")                # the terminal goes away: SIGHUP
+    end = time.monotonic() + 30
+    d = {}
+    while time.monotonic() < end:
+        try:
+            d = read(str(rec))
+            if d.get("/sorx/event"):
+                break
+        except Exception:       # not finished yet
+            pass
+        time.sleep(0.2)
+    assert d["/sorx/event"][0]["text"] == ("teleop closed (the terminal closed); "
+                                           "vent acknowledged")
+    assert [c["gait"] for c in d["/sorx/command"]] == ["walk", "vent"]

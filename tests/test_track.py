@@ -1,0 +1,226 @@
+"""`sorx track`: the closed loop over a board link and a mocap stream. End to end with
+`sorx sim serve` and `sorx track` as two processes on 127.0.0.1 (the twin at 5x real
+time, NatNet over UDP, the board's protocol over TCP), with faults injected into the
+server; and in-process against sim:// for the board's own faults."""
+import csv
+import json
+import os
+import re
+import signal
+import subprocess
+import time
+
+import pytest
+
+from sorx.desktop.link import Link
+from sorx.desktop.mocap import open_source
+from sorx.desktop.recorder import read
+from sorx.desktop.track import Tracker
+from sorx.sim2d import closed_loop
+
+from tree_import import command
+
+
+class Served:
+    """`sorx sim serve` in a subprocess, on free ports; its addresses from stderr."""
+
+    def __init__(self, *args):
+        self.proc = subprocess.Popen(
+            command("sim", "serve", "--listen", "127.0.0.1:0", "--natnet", "127.0.0.1:0",
+                    *args), stderr=subprocess.PIPE, text=True)
+        self.port = self.natnet = None
+        end = time.monotonic() + 60
+        while self.port is None and time.monotonic() < end:
+            line = self.proc.stderr.readline()
+            if not line:
+                break
+            m = re.search(r"NatNet on ([\d.]+):(\d+)", line)
+            if m:
+                self.natnet = "natnet://%s:%s?body=1" % m.groups()
+            m = re.search(r"listening on (socket://[\d.]+:\d+)", line)
+            if m:
+                self.port = m.group(1)
+        assert self.port and self.natnet, "sorx sim serve did not start"
+
+    def close(self):
+        self.proc.terminate()
+        self.proc.wait(10)
+        self.proc.stderr.close()
+
+
+@pytest.fixture
+def served():
+    servers = []
+
+    def start(*args):
+        s = Served(*args)
+        servers.append(s)
+        return s
+    yield start
+    for s in servers:
+        s.close()
+
+
+def _track(served_, tmp_path, *extra):
+    log, rec = tmp_path / "run.csv", tmp_path / "run.mcap"
+    proc = subprocess.Popen(command("track", "line", "--port", served_.port, "--mocap",
+                                    served_.natnet, "--json", "--log", str(log),
+                                    "--record", str(rec), *extra),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return proc, log, rec
+
+
+def test_track_over_sockets_reaches_the_end_like_sim_run(served, tmp_path):
+    s = served("--speed", "5", "--seed", "0")
+    proc, log, rec = _track(s, tmp_path)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    report = json.loads(out)
+    assert report["reached_end"] and report["stop_reason"] == "end_reached"
+    assert report["vented"] and report["mocap_invalid"] == 0
+    ref = closed_loop.run("line", tracker="corridor", seed=0)
+    assert ref["reached_end"]
+    assert report["cross_track_m"]["mean_abs"] <= 2 * ref["cross_track_m"]["mean_abs"]
+    # the twin's time, not the wall's: about the same simulated duration as sim run
+    assert 0.6 * ref["sim_time_s"] < report["sim_time_s"] < 1.6 * ref["sim_time_s"]
+    rows = list(csv.DictReader(open(log)))
+    assert rows[-1]["decision"] == "stop" and rows[-1]["reason"].startswith("end_reached")
+    # 10 Hz of the poses' clock: decisions 0.1 s apart in t_s
+    ts = [float(r["t_s"]) for r in rows[:-1]]
+    gaps = [b - a for a, b in zip(ts, ts[1:])]
+    assert abs(sum(gaps) / len(gaps) - 0.1) < 0.01
+    d = read(str(rec))
+    assert len(d["/sorx/mocap"]) > 9 * len(rows) and len(d["/sorx/telemetry"]) > len(rows) / 2
+    assert d["/sorx/command"][-1]["gait"] == "vent"
+    assert d["/sorx/event"][-1]["text"].startswith("end_reached")
+
+
+def _wait_rows(log, n, proc, timeout_s=120):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if log.exists() and sum(1 for _ in open(log)) > n:
+            return
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.1)
+    raise AssertionError("no decisions logged")
+
+
+def _board_after(served_):
+    """A new session's first telemetry: what the board did once the host was gone."""
+    link = Link(served_.port)
+    try:
+        end = time.monotonic() + 10
+        while time.monotonic() < end:
+            link.poll()
+            if link.telemetry is not None:
+                return link.telemetry
+            time.sleep(0.01)
+    finally:
+        link.close()
+
+
+@pytest.mark.parametrize("fault, reason", [("mocap", "mocap_lost"), ("link", "link_lost")])
+def test_mocap_loss_and_link_loss_mid_run_vent_the_robot(served, tmp_path, fault, reason):
+    s = served("--speed", "5")
+    proc, log, rec = _track(s, tmp_path)
+    _wait_rows(log, 60, proc)                    # walking, 6 s into the run
+    t0 = time.monotonic()
+    os.kill(s.proc.pid, signal.SIGUSR1 if fault == "mocap" else signal.SIGUSR2)
+    out, err = proc.communicate(timeout=60)
+    took = time.monotonic() - t0
+    assert proc.returncode == 1, err
+    report = json.loads(out)
+    assert report["stop_reason"] == reason and not report["reached_end"]
+    rows = list(csv.DictReader(open(log)))
+    assert rows[-1]["decision"] == "stop" and rows[-1]["reason"].startswith(reason)
+    assert reason in err
+    assert took < 10
+    if fault == "mocap":
+        # detected within the source's timeout (0.5 s), the vent acknowledged
+        lost_s = float(re.search(r"no (?:valid|usable) pose for ([\d.]+) s",
+                                 report["stop_detail"]).group(1))
+        assert 0.5 <= lost_s < 1.0
+        assert report["vented"]
+        assert read(str(rec))["/sorx/command"][-1]["gait"] == "vent"
+    else:
+        # the socket is gone, so the vent cannot be acknowledged: the board's own link
+        # timeout vents it, which a new session sees
+        assert not report["vented"]
+        assert "vents itself" in err
+        t = _board_after(s)
+        from sorx import gaits
+        assert t["link_lost"] and gaits.GAIT_NAMES[t["gait"]] in ("vent", "idle")
+
+
+# ---- in process, against sim:// ------------------------------------------------------
+
+def _sim_tracker(tmp_path, **kw):
+    link = Link("sim://?speed=50")
+    src = open_source("sim", port=link.port)
+    from sorx import scenarios
+    return link, src, Tracker(link, src, scenarios.line(), **kw)
+
+
+def test_a_board_fault_mid_run_stops_and_vents(tmp_path):
+    link, src, t = _sim_tracker(tmp_path, max_time_s=30)
+    twin = link.port.twin
+    # channel 3's sensor sticks at 50 kPa 5 s into the run: over its 36 kPa limit
+    read = twin.hal.read_pressures_pa
+
+    def stuck(out):
+        r = read(out)
+        if twin.t_s > 5.0:
+            out[2] = 50000
+        return r
+    twin.hal.read_pressures_pa = stuck
+    report = t.run()
+    assert report["stop_reason"] == "board_fault", report["stop_detail"]
+    assert "ch3 over_limit" in report["stop_detail"] and report["vented"]
+    # at once: the last decision was on poses of 5 s (the mocap lags by its latency)
+    assert 4.8 <= report["sim_time_s"] + t.run_.t0_s < 5.5
+    # the pins: the pumps are off and every other chamber vents to atmosphere
+    for _ in range(400):
+        twin.step()
+    assert not any(twin.plant.pumps)
+    assert max(abs(p) for i, p in enumerate(twin.plant.pressure_kpa) if i != 2) < 3.0
+    link.close()
+
+
+def test_poses_that_jump_are_refused_then_read_as_loss(tmp_path):
+    link, src, t = _sim_tracker(tmp_path)
+    get = src.get
+    state = {"n": 0}
+
+    def jumpy(block_s=0.05):
+        p = get(block_s)
+        if p is not None:
+            state["n"] += 1
+            if state["n"] > 300:             # 3 s in: the rigid body "teleports" 2 m
+                p.x_m += 2.0
+        return p
+    src.get = jumpy
+    report = t.run()
+    assert report["stop_reason"] == "mocap_lost" and report["vented"]
+    assert report["mocap_jumps"] > 10 and "jumped" in report["stop_detail"]
+    link.close()
+
+
+def test_track_cli_refuses_bad_input_in_one_line(tmp_path):
+    from click.testing import CliRunner
+    from sorx.desktop.cli import cli
+    r = CliRunner()
+    cases = [
+        (["track", "line", "--port", "sim://", "--mocap", "bogus://x"], "unknown mocap source"),
+        (["track", "--port", "sim://", "--mocap", "sim"], "SCENARIO or --path"),
+        (["track", "line", "--port", "socket://127.0.0.1:1", "--mocap", "sim"], "cannot open"),
+        (["track", "line", "--port", "sim://", "--mocap", "sim", "--corridor", "-1"],
+         "positive"),
+        (["track", "line", "--port", "sim://", "--mocap", "sim", "--log",
+          str(tmp_path / "no" / "x.csv")], "does not exist"),
+        (["track", "line", "--port", "sim://", "--mocap", "natnet://127.0.0.1:9?body=1&up=q"],
+         "up=y"),
+    ]
+    for args, message in cases:
+        res = r.invoke(cli, args)
+        assert res.exit_code in (1, 2), (args, res.output)
+        assert message in res.output and "Traceback" not in res.output, (args, res.output)
