@@ -157,10 +157,17 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json):
 @click.option("--path", "path_file", type=click.Path(exists=True, dir_okay=False),
               help="Follow the waypoints of a CSV (x_m,y_m,z_m) instead of a scenario.")
 @click.option("--tracker", type=click.Choice(["corridor", "horizon", "pursuit"]),
-              default="corridor", show_default=True,
-              help="corridor: the paper's (walk inside a corridor, turn back at its edge); "
-                   "horizon: plans turn/walk over the next cycles on a gait model; "
+              default="horizon", show_default=True,
+              help="horizon: plans turn/walk over the next cycles on a gait model (the "
+                   "best on the paper's paths and on corners; the default); corridor: "
+                   "the paper's (walk inside a corridor, turn back at its edge); "
                    "pursuit: steers at a point ahead on the path.")
+@click.option("--end-rule", type=click.Choice(["tolerance", "paper"]), default="tolerance",
+              show_default=True,
+              help="tolerance: the end is reached within --end-tolerance of the last "
+                   "waypoint, in order; paper: on crossing the line through the end.")
+@click.option("--end-tolerance", "end_tolerance_m", type=click.FloatRange(0.01, 10),
+              default=0.15, show_default=True, help="m, for --end-rule tolerance.")
 @click.option("--start-heading", "start_heading_deg", type=float, default=0.0,
               show_default=True, help="Start heading off the path's direction, deg (CCW +).")
 @click.option("--corridor", "corridor_m", type=float, default=0.05, show_default=True,
@@ -173,8 +180,8 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json):
               help="PNG of the path, the corridor and the tracked centre.")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @click.pass_obj
-def run_cmd(obj, scenario, path_file, tracker, start_heading_deg, corridor_m, seed, log_path,
-            plot_path, as_json):
+def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_heading_deg,
+            corridor_m, seed, log_path, plot_path, as_json):
     """Track SCENARIO (the paper's line, arc or varheight) or --path FILE on the twin.
 
     \b
@@ -208,7 +215,9 @@ def run_cmd(obj, scenario, path_file, tracker, start_heading_deg, corridor_m, se
                                file=sys.stderr) as bar:
             report = closed_loop.run(scenario, path, tracker, seed, start_heading_deg,
                                      corridor_m, log=log, cal=obj.cal,
-                                     progress=lambda ds: bar.update(int(ds * 1000)))
+                                     progress=lambda ds: bar.update(int(ds * 1000)),
+                                     tracker_options={"end_rule": end_rule,
+                                                      "end_tolerance_m": end_tolerance_m})
     except KeyboardInterrupt:
         if log:
             log.close()
@@ -218,21 +227,26 @@ def run_cmd(obj, scenario, path_file, tracker, start_heading_deg, corridor_m, se
         if log:
             log.close()
     trace = report.pop("_trace")
-    report.pop("_peaks", None)
+    peaks = report.pop("_peaks", None)
     if plot_path:
         from . import plots
-        plots.run(plot_path, path or closed_loop.resolve(scenario), report, trace)
+        from .provenance import provenance as _prov
+        plots.run(plot_path, path or closed_loop.resolve(scenario), report, trace, peaks,
+                  plots.provenance_note(_prov(obj.cal, obj.calibration_path), seed=seed,
+                                        tracker=tracker, start_heading="%+g deg"
+                                        % start_heading_deg))
     c = report["cross_track_m"]
     lines = ["%s with the %s tracker: %s after %.1f s (stop: %s)" % (
                  report["scenario"], tracker, "reached the end" if report["reached_end"]
                  else "did NOT reach the end", report["sim_time_s"], report["stop_reason"]),
-             "cross-track |e|: mean %.4f m, std %.4f, rms %.4f, max %.4f, p95 %.4f" % (
-                 c["mean_abs"] or 0, c["std"] or 0, c["rms"] or 0, c["max_abs"] or 0,
-                 c["p95_abs"] or 0),
+             "distance to the path: mean %.4f m, max %.4f; cross-track |e| (lateral): mean "
+             "%.4f m, std %.4f, p95 %.4f" % (
+                 report["distance_m"]["mean"] or 0, report["distance_m"]["max"] or 0,
+                 c["mean_abs"] or 0, c["std"] or 0, c["p95_abs"] or 0),
              "in corridor %.0f %% of decisions; %d gait switches (%.2f per m); "
-             "%.3f m off the path at the end" % (
+             "%.3f m from the end when it stopped" % (
                  100 * (report["in_corridor_fraction"] or 0), report["gait_switches"],
-                 report["switches_per_m"], abs(report["final_cross_track_m"] or 0))]
+                 report["switches_per_m"], report["final_distance_m"] or 0)]
     if "height_peak_error_mm" in report:
         h = report["height_peak_error_mm"]
         lines.append("peak height error %.2f +/- %.2f mm (paper -1.474 +/- 2.245)" % (
@@ -279,7 +293,9 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json):
         click.echo("interrupted: %d of %d runs finished; writing a partial report"
                    % (len(results), todo), err=True)
     summary = rep.summarize(results)
-    figs = rep.figures(results, out_dir) if not interrupted else []
+    from .provenance import provenance as _prov
+    figs = rep.figures(results, out_dir, cal_info=_prov(obj.cal, obj.calibration_path)) \
+        if not interrupted else []
     from .provenance import provenance
     report = {"paper": rep.PAPER, "trials": trials, "jobs": n_jobs,
               **provenance(obj.cal, obj.calibration_path),

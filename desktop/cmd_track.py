@@ -16,7 +16,17 @@ from .cmd_mocap import MOCAP_HELP
               help="The board: a serial port, socket://HOST:PORT (sorx sim serve) or sim://.")
 @click.option("--mocap", "mocap_url", required=True, help=MOCAP_HELP)
 @click.option("--tracker", type=click.Choice(["corridor", "horizon", "pursuit"]),
-              default="corridor", show_default=True, help="As in sorx sim run.")
+              default="horizon", show_default=True,
+              help="horizon: plans turn/walk over the next cycles on a gait model (the "
+                   "best on the paper's paths and on corners; the default); corridor: "
+                   "the paper's (walk inside a corridor, turn back at its edge); "
+                   "pursuit: steers at a point ahead on the path.")
+@click.option("--end-rule", type=click.Choice(["tolerance", "paper"]), default="tolerance",
+              show_default=True,
+              help="tolerance: the end is reached within --end-tolerance of the last "
+                   "waypoint, in order; paper: on crossing the line through the end.")
+@click.option("--end-tolerance", "end_tolerance_m", type=click.FloatRange(0.01, 10),
+              default=0.15, show_default=True, help="m, for --end-rule tolerance.")
 @click.option("--corridor", "corridor_m", type=float, default=0.05, show_default=True,
               help="Half-width of the corridor, m.")
 @click.option("--origin", type=click.Choice(["start", "world"]), default="start",
@@ -36,7 +46,8 @@ from .cmd_mocap import MOCAP_HELP
               help="PNG of the path, the corridor and the tracked centre.")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @click.pass_obj
-def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, corridor_m, origin,
+def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_tolerance_m,
+              corridor_m, origin,
               link_timeout_s, max_time_s, log_path, record_path, plot_path, as_json):
     """Track SCENARIO (the paper's line, arc or varheight) or --path FILE with a robot
     on --port, seen by --mocap. The robot is vented whenever the run ends, and the
@@ -92,7 +103,9 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, corridor_m, or
                                file=sys.stderr) as bar:
             t = Tracker(link, src, path, tracker, corridor_m, origin, log, rec, max_time_s,
                         link_timeout_s, progress=lambda ds: bar.update(int(ds * 1000)),
-                        name=scenario or path.name)
+                        name=scenario or path.name,
+                        tracker_options={"end_rule": end_rule,
+                                         "end_tolerance_m": end_tolerance_m})
             report = t.run()
     finally:
         if src is not None:
@@ -103,7 +116,7 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, corridor_m, or
         if rec is not None:
             rec.close()
     trace = report.pop("_trace")
-    report.pop("_peaks", None)
+    peaks = report.pop("_peaks", None)
     report.update(port=port, mocap=mocap_url)
     click.echo("stopped: %s (%s); %s" % (report["stop_reason"], report["stop_detail"],
                "robot vented" if report["vented"] else
@@ -111,7 +124,10 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, corridor_m, or
                err=True)
     if plot_path and t.run_ is not None:
         from . import plots
-        plots.run(plot_path, t.path, report, trace)
+        from .provenance import provenance as _prov
+        plots.run(plot_path, t.path, report, trace, peaks,
+                  plots.provenance_note(_prov(obj.cal, obj.calibration_path), tracker=tracker,
+                                        port=port, mocap=mocap_url))
     c = report["cross_track_m"]
     lines = ["%s with the %s tracker: %s after %.1f s of the poses' clock (stop: %s)" % (
                  report["scenario"], tracker, "reached the end" if report["reached_end"]

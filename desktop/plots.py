@@ -11,9 +11,33 @@ def _subplots(*args, **kw):
     return fig, fig.subplots(*args, **kw)
 
 
-def _save(fig, path):
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+def _save(fig, path, note=None, formats=None):
+    """Write the figure; `note` (what produced it: seed, tracker, calibration) goes
+    in small print at the bottom; `formats` adds copies beside a PNG (e.g. pdf, svg)."""
+    if note:
+        fig.text(0.01, 0.005, note, fontsize=6, color="0.35", ha="left", va="bottom")
+        fig.tight_layout(rect=(0, 0.025, 1, 1))
+    else:
+        fig.tight_layout()
+    fig.savefig(path, dpi=300 if formats else 120)
+    out = [path]
+    import os
+    stem, ext = os.path.splitext(path)
+    for f in formats or ():
+        if "." + f != ext.lower():
+            fig.savefig(stem + "." + f)
+            out.append(stem + "." + f)
+    return out
+
+
+def provenance_note(cal_info, **what):
+    """'seed 0 | tracker horizon | calibration PATH (sha ...) | sorx X' for a figure."""
+    parts = ["%s %s" % (k.replace("_", " "), v) for k, v in what.items() if v is not None]
+    if cal_info:
+        c = cal_info["calibration"]
+        parts.append("calibration %s (sha256 %s)" % (c["path"], c["sha256_16"]))
+        parts.append("sorx %s" % cal_info["sorx_version"])
+    return " | ".join(parts)
 
 
 def gait(path, report, data, cal):
@@ -71,13 +95,26 @@ def _path_and_corridor(ax, path, corridor_m):
 
 
 def _track(ax, xy, label, colour):
-    """The measured centre, with the stretches under turn commands coloured."""
-    ax.plot([p[1] for p in xy], [p[2] for p in xy], "-", color=colour, lw=1, alpha=0.8,
-            label=label)
+    """The measured centre in the run's own colour, on top of a faint halo where a
+    turn was commanded (so every trial's colour stays visible under the markers)."""
+    ax.plot([p[1] for p in xy], [p[2] for p in xy], "-", color=colour, lw=0.9, alpha=0.95,
+            label=label, zorder=3)
     for gait, c in TURN_COLOURS.items():
         pts = [p for p in xy if p[3] == gait]
         if pts:
-            ax.plot([p[1] for p in pts], [p[2] for p in pts], ".", ms=2.5, color=c)
+            ax.plot([p[1] for p in pts], [p[2] for p in pts], "o", ms=3.2, color=c,
+                    alpha=0.35, mew=0, zorder=2)
+
+
+def _error_panel(ax, runs, colours, labels):
+    """The paper's metric: cross-track error against the distance along the path."""
+    for r, c, lab in zip(runs, colours, labels):
+        e = r["trace"]["e"]
+        ax.plot([p[2] for p in e], [p[1] for p in e], "-", color=c, lw=0.8, label=lab)
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xlabel("distance along the path (m)")
+    ax.set_ylabel("cross-track error e (m, + left)")
+    ax.grid(True, alpha=0.3)
 
 
 def _xy_axes(ax, fontsize):
@@ -91,24 +128,39 @@ def _xy_axes(ax, fontsize):
     ax.legend(loc="best", fontsize=fontsize)
 
 
-def tracking(path_png, scenario, runs, trackers):
+PALETTE = ["tab:red", "tab:purple", "tab:orange", "tab:brown", "tab:pink", "tab:olive",
+           "tab:cyan", "tab:gray", "gold"]
+
+
+def tracking(path_png, scenario, runs, trackers, note=None):
+    """Every run (seed and start heading in the legend) of each tracker on the path,
+    above its cross-track error against the distance along the path; PNG at 300
+    dpi, with PDF and SVG beside it."""
     from sorx import scenarios
     path = scenarios.SCENARIOS[scenario]()
-    fig, axes = _subplots(1, len(trackers), figsize=(5.2 * len(trackers), 6), squeeze=False)
-    styles = ["tab:red", "tab:purple", "tab:orange", "tab:brown"]
-    for ax, tr in zip(axes[0], trackers):
+    fig, axes = _subplots(2, len(trackers), figsize=(5.4 * len(trackers), 9.5),
+                          squeeze=False, gridspec_kw={"height_ratios": [2.2, 1]})
+    for col, tr in enumerate(trackers):
+        ax, ax_e = axes[0][col], axes[1][col]
         _path_and_corridor(ax, path, runs[0]["report"]["corridor_m"] if runs else 0.05)
-        sel = [r for r in runs if r["report"]["tracker"] == tr]
-        for k, r in enumerate(sel):
+        sel = sorted((r for r in runs if r["report"]["tracker"] == tr),
+                     key=lambda r: (r["report"]["start_heading_deg"], r["seed"]))
+        colours = [PALETTE[k % len(PALETTE)] for k in range(len(sel))]
+        labels = []
+        for r, c in zip(sel, colours):
             rep = r["report"]
-            _track(ax, r["trace"]["xy"], "start %+.0f deg: |e| %.3f m" % (
-                rep["start_heading_deg"], rep["cross_track_m"]["mean_abs"]), styles[k % 4])
+            lab = "seed %d, start %+.0f deg: |e| %.3f m" % (
+                r["seed"], rep["start_heading_deg"], rep["cross_track_m"]["mean_abs"])
+            labels.append(lab)
+            _track(ax, r["trace"]["xy"], lab, c)
         ax.set_title("%s tracker, %s" % (tr, scenario))
-        _xy_axes(ax, fontsize=7)
-    _save(fig, path_png)
+        _xy_axes(ax, fontsize=6)
+        _error_panel(ax_e, sel, colours, labels)
+        ax_e.set_title("cross-track error, %s tracker" % tr, fontsize=9)
+    return _save(fig, path_png, note, formats=("pdf", "svg"))
 
 
-def varheight(path_png, runs, trackers):
+def varheight(path_png, runs, trackers, note=None):
     fig, ax = _subplots(figsize=(8, 4))
     styles = {"corridor": "tab:red", "horizon": "tab:purple"}
     drew_desired = False
@@ -128,9 +180,10 @@ def varheight(path_png, runs, trackers):
             while j + 1 < len(ts) and ts[j + 1] <= t:
                 j += 1
             return ss[j]
-        ax.plot([s_at(t) for t, _ in z], [v * 1000 for _, v in z], lw=0.8,
-                ls="--" if tr == "corridor" else "-",
-                color=styles.get(tr, "tab:gray"), label="measured, %s" % tr)
+        ax.plot([s_at(t) for t, _ in z], [v * 1000 for _, v in z], lw=0.7,
+                ls="--" if tr == "corridor" else "-", alpha=0.85,
+                color=styles.get(tr, "tab:gray"),
+                label="measured, %s, seed %d" % (tr, r["seed"]))
         if not drew_desired:
             ax.plot(ss, [p[3] * 1000 for p in e], "k-", lw=1.5, label="desired maximal height")
             drew_desired = True
@@ -141,17 +194,51 @@ def varheight(path_png, runs, trackers):
     ax.set_ylabel("body height (mm)")
     ax.set_title("Variable-height trajectory: height of the centre (triangles: local maxima)")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8)
-    _save(fig, path_png)
+    ax.legend(loc="lower right", fontsize=7)
+    return _save(fig, path_png, note, formats=("pdf", "svg"))
 
 
-def run(path_png, path, report, trace):
-    fig, ax = _subplots(figsize=(6, 6))
+def _height_panel(ax, report, trace, peaks):
+    """Measured height (mocap z) and the desired height, against the distance along
+    the path, with the local maxima h2 is computed from."""
+    e = trace["e"]
+    ts = [p[0] for p in e]
+    ss = [p[2] for p in e]
+    import bisect
+
+    def s_at(t):
+        j = max(0, bisect.bisect_right(ts, t) - 1)
+        return ss[j] if ss else 0.0
+    z = trace["z"]
+    ax.plot([s_at(t) for t, _ in z], [v * 1000 for _, v in z], lw=0.8, color="tab:red",
+            label="measured")
+    ax.plot(ss, [p[3] * 1000 for p in e], "k-", lw=1.5, label="desired maximal height")
+    if peaks:
+        ax.plot([s_at(t) for t, _, _ in peaks], [z_ * 1000 for _, z_, _ in peaks], "v",
+                ms=4, color="tab:red", label="local maxima")
+    h = report.get("height_peak_error_mm") or {}
+    ax.set_title("height: peak error h2 %.2f +/- %.2f mm" % (h.get("mean") or 0,
+                                                            h.get("std") or 0), fontsize=9)
+    ax.set_xlabel("distance along the path (m)")
+    ax.set_ylabel("body height (mm)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower right", fontsize=7)
+
+
+def run(path_png, path, report, trace, peaks=None, note=None):
+    """One run: the path, the corridor and the centre; with height steps, the height
+    against the distance along the path beside it."""
+    steps = "height_peak_error_mm" in report
+    fig, axes = _subplots(1, 2 if steps else 1, figsize=(12 if steps else 6, 6),
+                          squeeze=False)
+    ax = axes[0][0]
     _path_and_corridor(ax, path, report["corridor_m"])
     _track(ax, trace["xy"], "centre (%s)" % report["tracker"], "tab:red")
-    c = report["cross_track_m"]
-    ax.set_title("%s, %s: |e| %.3f +/- %.3f m, %d switches" % (
-        report["scenario"], report["tracker"], c["mean_abs"] or 0, c["std"] or 0,
+    d = report.get("distance_m") or {}
+    ax.set_title("%s, %s: distance %.3f m mean, %.3f max; %d switches" % (
+        report["scenario"], report["tracker"], d.get("mean") or 0, d.get("max") or 0,
         report["gait_switches"]), fontsize=9)
     _xy_axes(ax, fontsize=8)
-    _save(fig, path_png)
+    if steps:
+        _height_panel(axes[0][1], report, trace, peaks)
+    return _save(fig, path_png, note)

@@ -50,12 +50,14 @@ def run_job(job):
         return {"kind": kind, "seed": seed, "report": r,
                 "samples": {"height": [g - w for g, w in zip(gh, wh)],
                             "roll": [g - e for g, e in zip(gr, ex)]}}
-    r = closed_loop.run(kind, tracker=tracker, seed=seed, start_heading_deg=heading, cal=cal)
+    # the paper's stop rule (crossing the end line), as its experiments stopped
+    r = closed_loop.run(kind, tracker=tracker, seed=seed, start_heading_deg=heading, cal=cal,
+                        tracker_options={"end_rule": "paper"})
     trace = r.pop("_trace")
     peaks = r.pop("_peaks", None)
     return {"kind": "tracking", "seed": seed, "report": r,
             "samples": [abs(e[1]) for e in trace["e"]],
-            "peaks": peaks, "trace": trace if seed == 0 else None}
+            "peaks": peaks, "trace": trace}
 
 
 def run_all(trials, n_jobs=1, trackers=DEFAULT_TRACKERS, progress=None,
@@ -156,20 +158,24 @@ def comparison(summary, base="corridor", better="horizon"):
     return out
 
 
-def figures(results, out_dir, trackers=DEFAULT_TRACKERS):
+def figures(results, out_dir, trackers=DEFAULT_TRACKERS, cal_info=None):
+    """The paper's figures from every seed: PNG (300 dpi), PDF and SVG each."""
     from . import plots
     os.makedirs(out_dir, exist_ok=True)
     written = []
     track = [r for r in results if r["kind"] == "tracking" and r["trace"] is not None]
+    seeds = sorted({r["seed"] for r in track})
+    note = plots.provenance_note(cal_info, seeds="%d-%d" % (seeds[0], seeds[-1])
+                                 if len(seeds) > 1 else (seeds[0] if seeds else None),
+                                 trackers=" and ".join(trackers),
+                                 end_rule="the paper's (crossing the end line)")
     for sc in ("line", "arc"):
         runs = [r for r in track if r["report"]["scenario"] == sc]
         path = os.path.join(out_dir, "tracking_%s.png" % sc)
-        plots.tracking(path, sc, runs, trackers)
-        written.append(path)
+        written += plots.tracking(path, sc, runs, trackers, note)
     runs = [r for r in track if r["report"]["scenario"] == "varheight"]
     path = os.path.join(out_dir, "varheight.png")
-    plots.varheight(path, runs, trackers)
-    written.append(path)
+    written += plots.varheight(path, runs, trackers, note)
     sr = [r for r in results if r["kind"] == "step_response" and r["plot"] is not None]
     if sr:
         path = os.path.join(out_dir, "step_response.png")

@@ -59,13 +59,14 @@ class Tracker:
     """One closed-loop run. run() returns the report; the robot is vented however
     it ends."""
 
-    def __init__(self, link, source, path, tracker="corridor", corridor_m=0.05,
+    def __init__(self, link, source, path, tracker=trackers.DEFAULT, corridor_m=0.05,
                  origin="start", log=None, recorder=None, max_time_s=None,
                  link_timeout_s=1.0, max_speed_m_s=0.5, progress=None, name=None,
-                 heartbeat_s=0.05, status=None):
+                 heartbeat_s=0.05, status=None, tracker_options=None):
         self.link, self.source = link, source
         self.path0 = path
         self.tracker_name, self.corridor_m, self.origin = tracker, corridor_m, origin
+        self.tracker_options = dict(tracker_options or {})
         self.log, self.recorder = log, recorder
         self.max_time_s = max_time_s if max_time_s is not None \
             else 60.0 + 3.0 * path.length / 0.0095
@@ -237,7 +238,8 @@ class Tracker:
             h = self.path.at(0.0)[2]
             d = (p.yaw_rad - h + math.pi) % (2 * math.pi) - math.pi
             self.start_heading_deg = round(math.degrees(d), 2)
-        trk = trackers.make(self.tracker_name, self.path, corridor_m=self.corridor_m)
+        trk = trackers.make(self.tracker_name, self.path, corridor_m=self.corridor_m,
+                            **self.tracker_options)
         run = self.run_ = tracking.Run(self.path, trk)
         last_progress = 0.0
         run.on_pose(p.t_s, p.x_m, p.y_m, p.z_m, p.yaw_rad)
@@ -275,6 +277,12 @@ class Tracker:
                 last_progress = d.projection.progress
             if d.reason == "end_reached":
                 return
+            if d.reason == "missed_end":
+                raise Stop("missed_end", "passed the end line %.2f m from the end (more than "
+                           "%.2f m)" % (d.projection.to_end, self.run_.trk.end_tolerance_m))
+            if d.reason == "stalled":
+                raise Stop("stalled", "no progress for %.0f s (at %.2f m of %.2f m)" % (
+                    self.run_.trk.stall_s, d.projection.progress, self.path.length))
             if run.elapsed_s() > self.max_time_s:
                 raise Stop("max_time", "not at the end after %.0f s of the poses' clock"
                            % run.elapsed_s())

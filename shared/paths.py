@@ -105,11 +105,23 @@ class Path:
 
 
 class Projection:
-    __slots__ = ("s", "x", "y", "heading", "z", "cross_track", "progress", "beyond_end")
+    """Where the centre is against the path: the nearest point (s, x, y, heading, z)
+    in the search window; `cross_track`, the paper's signed lateral offset (+ left)
+    from that point's tangent; `distance`, the true distance to that point (never
+    below |cross_track|: past a corner the lateral offset reads 0 while the distance
+    does not); `signed`, the distance with the side it is on (judged against the
+    next segment once past a segment's end); progress (never decreasing) and whether
+    the centre is past the path's end line."""
+    __slots__ = ("s", "x", "y", "heading", "z", "cross_track", "progress", "beyond_end",
+                 "distance", "signed", "to_end")
 
-    def __init__(self, s, x, y, heading, z, cross_track, progress, beyond_end):
+    def __init__(self, s, x, y, heading, z, cross_track, progress, beyond_end,
+                 distance=None, signed=None, to_end=None):
         self.s, self.x, self.y, self.heading, self.z = s, x, y, heading, z
         self.cross_track, self.progress, self.beyond_end = cross_track, progress, beyond_end
+        self.distance = abs(cross_track) if distance is None else distance
+        self.signed = cross_track if signed is None else signed
+        self.to_end = to_end
 
 
 class Projector:
@@ -146,15 +158,24 @@ class Projector:
             d2 = (px - x) ** 2 + (py - y) ** 2
             if best is None or d2 < best[0]:
                 best = (d2, s0 + s_loc, i)
-        _, s, i = best
+        d2, s, i = best
         seg = path.segments[i]
-        px, py, heading, z = seg.at(s - path.starts[i])
+        s_seg = s - path.starts[i]
+        px, py, heading, z = seg.at(s_seg)
         # signed: + left of the path's direction
         cross = math.cos(heading) * (y - py) - math.sin(heading) * (x - px)
+        dist = math.sqrt(d2)
+        side_h = heading
+        if s_seg >= seg.length - 1e-9 and i + 1 < len(path.segments):
+            side_h = path.segments[i + 1].at(0.0)[2]     # past a corner: the next leg
+        side = math.cos(side_h) * (y - py) - math.sin(side_h) * (x - px)
+        signed = dist if side >= 0 else -dist
         last = path.segments[-1]
         beyond = (i == len(path.segments) - 1 and
                   last.local(x, y)[0] >= last.length and s >= path.length - 1e-9)
-        return Projection(s, px, py, heading, z, cross, max(progress, s), beyond)
+        ex, ey, _, _ = path.end()
+        return Projection(s, px, py, heading, z, cross, max(progress, s), beyond,
+                          dist, signed, math.hypot(x - ex, y - ey))
 
 
 def nearest(path, x, y):

@@ -39,7 +39,7 @@ class GaitModel:
     moves forward during only half the phase, so at half the walking speed)."""
 
     def __init__(self, phase_s=6.6, walk_mm_s=24.5, turn_deg_per_cycle=10.0,
-                 turn_mm_s=12.25):
+                 turn_mm_s=8.4):
         self.phase_s = phase_s
         self.walk_m = walk_mm_s * phase_s / 1000.0
         self.turn_rad = math.radians(turn_deg_per_cycle)
@@ -66,22 +66,41 @@ def _wrap(a):
     return a
 
 
+END_RULES = ("tolerance", "paper")
+TERMINAL = ("end_reached", "missed_end", "stalled")
+
+
 class _Tracker:
+    """The common part: pose intake, the pose timeout, the end and stall rules.
+
+    The end (end_rule "tolerance", the default): within end_tolerance_m of the final
+    waypoint, with the progress along the path (which only grows, in order) within
+    end_tolerance_m of its length; past the end line any farther away is
+    "missed_end". end_rule "paper": crossing the line through the end, perpendicular
+    to the path, as the paper's experiments stop. No progress of 1 cm for stall_s of
+    the poses' clock: "stalled". Each of these stops the robot for good."""
     name = "?"
 
-    def __init__(self, path, corridor_m=0.05, pose_timeout_s=0.5, decision_hz=10.0):
+    def __init__(self, path, corridor_m=0.05, pose_timeout_s=0.5, decision_hz=10.0,
+                 end_rule="tolerance", end_tolerance_m=0.15, stall_s=60.0):
         if not corridor_m > 0:
             raise ValueError("corridor must be > 0 m, got %r" % (corridor_m,))
         if not pose_timeout_s > 0:
             raise ValueError("pose timeout must be > 0 s")
+        if end_rule not in END_RULES:
+            raise ValueError("end rule must be one of %s" % ", ".join(END_RULES))
+        if not end_tolerance_m > 0 or not stall_s > 0:
+            raise ValueError("end tolerance and stall time must be > 0")
         self.path = path
         self.corridor_m = corridor_m
         self.pose_timeout_s = pose_timeout_s
         self.decision_period_s = 1.0 / decision_hz
+        self.end_rule, self.end_tolerance_m, self.stall_s = end_rule, end_tolerance_m, stall_s
         self.projector = Projector(path)
         self.pose = None        # (t_s, x, y, yaw)
         self.gait = "walk"
-        self.done = False
+        self.done = None        # the terminal reason, once there is one
+        self._best = (None, -1.0)     # (t_s, progress) when progress last grew 1 cm
 
     def on_pose(self, t_s, x_m, y_m, yaw_rad):
         """A motion-capture pose of the body centre (world frame). Bad values are
@@ -99,37 +118,90 @@ class _Tracker:
         _, x, y, yaw = self.pose
         proj = self.projector.project(x, y)
         height_mm = proj.z * 1000.0
-        if self.done or proj.beyond_end:
-            self.done = True
-            return Decision(t_s, STOP, height_mm, "end_reached", proj, self.pose)
+        if self.done is None:
+            self.done = self._terminal(t_s, proj)
+        if self.done is not None:
+            return Decision(t_s, STOP, height_mm, self.done, proj, self.pose)
         gait, why = self._choose(x, y, yaw, proj)
         self.gait = gait
         return Decision(t_s, gait, height_mm, why, proj, self.pose)
 
+    def _terminal(self, t_s, proj):
+        tol = self.end_tolerance_m
+        if self.end_rule == "paper":
+            if proj.beyond_end:
+                return "end_reached"
+        elif proj.progress >= self.path.length - tol and proj.to_end <= tol:
+            return "end_reached"
+        elif proj.beyond_end and proj.to_end > tol:
+            return "missed_end"
+        if self._best[0] is None or proj.progress >= self._best[1] + 0.01:
+            self._best = (t_s, proj.progress)
+        elif t_s - self._best[0] > self.stall_s:
+            return "stalled"
+        return None
+
+
+class _YawFilter:
+    """The body's yaw wobbles by several degrees within a cycle (the tripods' sides fill
+    at different rates): its mean over the last cycle, advanced by half a cycle of the
+    running gait's nominal turn rate (the mean lags by that much)."""
+
+    def __init__(self, model, decision_hz):
+        self.model = model
+        self.n = max(1, int(round(model.phase_s * decision_hz)))
+        self.c = []
+        self.s = []
+
+    def __call__(self, yaw, gait):
+        c, s = self.c, self.s
+        c.append(math.cos(yaw))
+        s.append(math.sin(yaw))
+        if len(c) > self.n:
+            c.pop(0)
+            s.pop(0)
+        mean = math.atan2(sum(s), sum(c))
+        if gait in ("left", "right") and len(c) == self.n:
+            mean += self.model.turn_rad / 2 * (1 if gait == "left" else -1)
+        return mean
+
 
 class CorridorTracker(_Tracker):
+    """The paper's rule, on the true signed distance (a robot past a corner is not on
+    the path), with the return turn bounded: once heading into the path at
+    max_return_rad or more it walks straight in instead of turning on (without the
+    bound it circles a path that curves away as fast as it turns)."""
     name = "corridor"
 
+    def __init__(self, path, max_return_rad=math.radians(60), **common):
+        _Tracker.__init__(self, path, **common)
+        self.max_return_rad = max_return_rad
+
     def _choose(self, x, y, yaw, proj):
-        e = proj.cross_track
-        if self.gait == "left" and e < 0:
-            return "left", "returning to the path"
-        if self.gait == "right" and e > 0:
-            return "right", "returning to the path"
-        if e < -self.corridor_m:
-            return "left", "outside the right boundary"
-        if e > self.corridor_m:
-            return "right", "outside the left boundary"
+        e = proj.signed
+        he = _wrap(yaw - proj.heading)          # + turned left of the path's direction
+        if e < 0 and (self.gait == "left" or e < -self.corridor_m):
+            if he >= self.max_return_rad:
+                return "walk", "heading back to the path"
+            return "left", ("returning to the path" if self.gait == "left"
+                            else "outside the right boundary")
+        if e > 0 and (self.gait == "right" or e > self.corridor_m):
+            if he <= -self.max_return_rad:
+                return "walk", "heading back to the path"
+            return "right", ("returning to the path" if self.gait == "right"
+                             else "outside the left boundary")
         return "walk", "inside the corridor"
 
 
 class PursuitTracker(_Tracker):
+    """Pure pursuit of a point lookahead_m ahead on the path, seen from the pose
+    predicted at the next half-phase boundary, on the filtered yaw; quantized to
+    walk/left/right with hysteresis and held for half a phase."""
     name = "pursuit"
 
-    def __init__(self, path, corridor_m=0.05, pose_timeout_s=0.5, decision_hz=10.0,
-                 lookahead_m=0.25, latency_cycles=0.5, turn_on_rad=0.09,
-                 turn_off_rad=0.03, dwell_s=None, model=None):
-        _Tracker.__init__(self, path, corridor_m, pose_timeout_s, decision_hz)
+    def __init__(self, path, lookahead_m=0.25, latency_cycles=0.5, turn_on_rad=0.09,
+                 turn_off_rad=0.03, dwell_s=None, model=None, **common):
+        _Tracker.__init__(self, path, **common)
         self.model = model or GaitModel()
         # a gait cannot change faster than every half phase: hold a change that long
         self.dwell_s = self.model.phase_s / 2 if dwell_s is None else dwell_s
@@ -138,9 +210,11 @@ class PursuitTracker(_Tracker):
         self.latency_cycles = latency_cycles
         self.turn_on_rad = turn_on_rad
         self.turn_off_rad = turn_off_rad
+        self._yaw = _YawFilter(self.model, 1.0 / self.decision_period_s)
 
     def _choose(self, x, y, yaw, proj):
         t = self.pose[0]
+        yaw = self._yaw(yaw, self.gait)
         if self._changed_s is not None and t - self._changed_s < self.dwell_s:
             return self.gait, "holding the last change"
         gait, why = self._steer(x, y, yaw, proj)
@@ -170,22 +244,29 @@ class PursuitTracker(_Tracker):
 
 
 class HorizonTracker(_Tracker):
+    """Receding horizon over gait plans, on the gait model. A plan's cost, per half
+    phase: the predicted true distance to the path (in corridor widths), plus
+    corridor_price per width outside the corridor, minus progress_gain per walking
+    half phase's worth of progress along the path; plus switch_cost per gait change
+    and, at the horizon's end, the heading error against the path there (so a corner
+    beyond the horizon is turned into in time). A plan that reaches the end stops
+    there: each remaining step costs its miss beyond the end tolerance (a plan that
+    passes the end far off is not cheaper for having fewer steps)."""
     name = "horizon"
 
-    def __init__(self, path, corridor_m=0.05, pose_timeout_s=0.5, decision_hz=10.0,
-                 horizon_cycles=6, switch_cost=4.0, replan_s=1.0, model=None):
-        _Tracker.__init__(self, path, corridor_m, pose_timeout_s, decision_hz)
+    def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
+                 corridor_price=2.0, progress_gain=1.0, heading_cost=3.0, **common):
+        _Tracker.__init__(self, path, **common)
         self.model = model or GaitModel()
         self.switch_cost = switch_cost
         self.replan_s = replan_s
+        self.corridor_price = corridor_price
+        self.progress_gain = progress_gain
+        self.heading_cost = heading_cost
         self._changed_s = None
         self._planned_s = None
         self._plan = None
-        # the body's yaw wobbles by several degrees within a cycle (the tripods' sides
-        # fill at different rates): plan on its mean over the last cycle
-        self._yaw_n = max(1, int(round(self.model.phase_s * decision_hz)))
-        self._yaw_c = []
-        self._yaw_s = []
+        self._yaw = _YawFilter(self.model, 1.0 / self.decision_period_s)
         # plans in half phases: walk on; or (after 0, 1, 2 or 4 half phases of walking)
         # turn for whole cycles, then walk. A left turn bends only in tripod A's half
         # and a right turn only in B's: one full sequence turns ~10 deg.
@@ -197,6 +278,7 @@ class HorizonTracker(_Tracker):
                     if wait + 2 * n <= h:
                         plans.append(("walk",) * wait + (g,) * (2 * n) +
                                      ("walk",) * (h - wait - 2 * n))
+            plans.append((g,) * h)               # a turn all the way
         self.plans = plans
 
     def _dwell_s(self):
@@ -204,33 +286,34 @@ class HorizonTracker(_Tracker):
         return self.model.phase_s * (1.0 if self.gait in ("left", "right") else 0.5)
 
     def _score(self, plan, x, y, yaw, progress):
-        """Predicted sum of |cross-track| in corridor widths, plus a price per switch."""
         cost = 0.0
         prev = self.gait
-        for g in plan:
+        w = self.corridor_m
+        step_m = self.model.walk_m / 2
+        p = None
+        for k, g in enumerate(plan):
             if g != prev:
                 cost += self.switch_cost
                 prev = g
             x, y, yaw = self.model.advance(x, y, yaw, g, 0.5)
             p = self.projector.peek(x, y, progress, window_m=0.6)
+            cost -= self.progress_gain * (p.progress - progress) / step_m
             progress = p.progress
-            cost += abs(p.cross_track) / self.corridor_m
-            if p.beyond_end:
-                break
+            cost += p.distance / w
+            if p.distance > w:
+                cost += self.corridor_price * (p.distance - w) / w
+            if p.beyond_end or (p.to_end <= self.end_tolerance_m and
+                                p.progress >= self.path.length - self.end_tolerance_m):
+                # the run would end here: the rest of the horizon costs nothing within
+                # the end tolerance, and the miss per step outside it
+                miss = max(0.0, p.to_end - self.end_tolerance_m)
+                return cost + (len(plan) - k - 1) * (miss / w)
+        cost += self.heading_cost * abs(_wrap(yaw - p.heading)) / self.model.turn_rad
         return cost
-
-    def _mean_yaw(self, yaw):
-        c, s = self._yaw_c, self._yaw_s
-        c.append(math.cos(yaw))
-        s.append(math.sin(yaw))
-        if len(c) > self._yaw_n:
-            c.pop(0)
-            s.pop(0)
-        return math.atan2(sum(s), sum(c))
 
     def _choose(self, x, y, yaw, proj):
         t = self.pose[0]
-        yaw = self._mean_yaw(yaw)
+        yaw = self._yaw(yaw, self.gait)
         if self._changed_s is not None and t - self._changed_s < self._dwell_s():
             return self.gait, "holding the last change"
         if self._plan is None or t - self._planned_s >= self.replan_s:
@@ -248,6 +331,7 @@ class HorizonTracker(_Tracker):
 
 
 TRACKERS = {"corridor": CorridorTracker, "horizon": HorizonTracker, "pursuit": PursuitTracker}
+DEFAULT = "horizon"      # the best over the paper's paths and arbitrary ones (README)
 
 
 def make(name, path, **kw):

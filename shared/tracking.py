@@ -28,6 +28,7 @@ class Run:
         self.t0_s = None
         self.t_s = 0.0
         self._next_s = None
+        self.last_projection = None
 
     def on_pose(self, t_s, x_m, y_m, z_m, yaw_rad):
         self.trk.on_pose(t_s, x_m, y_m, yaw_rad)
@@ -49,8 +50,11 @@ class Run:
     def decide(self, t_s):
         d = self.trk.decide(t_s)
         self.t_s = t_s
-        if d.projection is not None and d.gait != trackers.STOP:
-            self.e.append((d.t_s, d.projection.cross_track, d.projection.s, d.projection.z))
+        pr = d.projection
+        if pr is not None:
+            self.last_projection = pr
+            if d.gait != trackers.STOP:
+                self.e.append((d.t_s, pr.cross_track, pr.s, pr.z, pr.distance))
         if d.gait != self.gait and self.gait in TURNING and d.gait in TURNING:
             self.switches += 1
         if d.pose is not None:
@@ -59,8 +63,8 @@ class Run:
         cmd = None
         if d.gait != self.gait or (height != self.height and d.gait != trackers.STOP):
             cmd = (d.gait, height)
-        if d.reason == "end_reached":
-            self.reason = "end_reached"
+        if d.reason in trackers.TERMINAL:
+            self.reason = d.reason
         return d, cmd
 
     def sent(self, cmd):
@@ -76,14 +80,10 @@ class Run:
         reason = stop_reason or self.reason
         e = [abs(v[1]) for v in self.e]
         n = len(e)
-        srt = sorted(e)
         progress = self.trk.projector.progress
-        cross = {"mean_abs": None, "std": None, "rms": None, "max_abs": None, "p95_abs": None}
-        if n:
-            st = stats(e)
-            cross = {"mean_abs": st["mean"], "std": st["std"],
-                     "rms": math.sqrt(sum(v * v for v in e) / n), "max_abs": srt[-1],
-                     "p95_abs": srt[min(n - 1, int(math.ceil(0.95 * n)) - 1)]}
+        cross = summary(e, "_abs")
+        dist = summary([v[4] for v in self.e], "")
+        last = self.last_projection
         corridor = self.trk.corridor_m if corridor_m is None else corridor_m
         report = {
             "scenario": name, "tracker": self.trk.name, "seed": seed,
@@ -95,12 +95,14 @@ class Run:
                               for k, v in cross.items()},
             "in_corridor_fraction": round(sum(1 for v in e if v <= corridor) / n, 4)
             if n else None,
+            "distance_m": {k: (None if v is None else round(v, 5)) for k, v in dist.items()},
             "final_cross_track_m": round(self.e[-1][1], 5) if self.e else None,
+            "final_distance_m": round(last.to_end, 4) if last is not None else None,
             "gait_switches": self.switches,
             "switches_per_m": round(self.switches / max(progress, 1e-9), 3),
             "stop_reason": reason,
         }
-        if name == "varheight":
+        if has_height_steps(self.path):
             peaks = height_peaks(self.z, self.e, phase_s)
             st = stats([(z - d) * 1000.0 for _, z, d in peaks])
             report["height_peak_error_mm"] = {k: (None if v is None else round(v, 3))
@@ -108,6 +110,27 @@ class Run:
             report["_peaks"] = peaks
         report["_trace"] = {"e": self.e, "xy": self.xy, "z": self.z[::10]}
         return report
+
+
+def has_height_steps(path):
+    zs = set()
+    for seg in path.segments:
+        zs.add(round(seg.z0, 6))
+        zs.add(round(seg.z1, 6))
+    return len(zs) > 1
+
+
+def summary(xs, suffix):
+    """mean, std, rms, max, p95 of non-negative samples (keys with `suffix`)."""
+    keys = ("mean", "std", "rms", "max", "p95")
+    n = len(xs)
+    if not n:
+        return {k + suffix if k != "std" and k != "rms" else k: None for k in keys}
+    st = stats(xs)
+    srt = sorted(xs)
+    out = {"mean": st["mean"], "std": st["std"], "rms": math.sqrt(sum(v * v for v in xs) / n),
+           "max": srt[-1], "p95": srt[min(n - 1, int(math.ceil(0.95 * n)) - 1)]}
+    return {(k + suffix if k in ("mean", "max", "p95") else k): v for k, v in out.items()}
 
 
 def stats(xs):

@@ -24,7 +24,7 @@ def resolve(scenario=None, path=None):
         raise ValueError("unknown scenario %r; one of %s" % (scenario, ", ".join(scenarios.SCENARIOS)))
 
 
-def run(scenario=None, path=None, tracker="corridor", seed=0, start_heading_deg=0.0,
+def run(scenario=None, path=None, tracker=trackers.DEFAULT, seed=0, start_heading_deg=0.0,
         corridor_m=0.05, log=None, max_time_s=None, params=None, progress=None,
         tracker_options=None, cal=None, robot=None):
     """Track a path on the twin. `log(row)` gets one dict per decision (LOG_FIELDS)."""
@@ -56,7 +56,7 @@ def run(scenario=None, path=None, tracker="corridor", seed=0, start_heading_deg=
         if progress is not None and d.projection is not None:
             progress(d.projection.progress - state["last_progress"])
             state["last_progress"] = d.projection.progress
-        return d.reason != "end_reached"
+        return d.reason not in trackers.TERMINAL
 
     tw.run(max_time_s, each)
     rec.t_s = tw.t_s

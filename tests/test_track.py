@@ -78,7 +78,7 @@ def test_track_over_sockets_reaches_the_end_like_sim_run(served, tmp_path):
     report = json.loads(out)
     assert report["reached_end"] and report["stop_reason"] == "end_reached"
     assert report["vented"] and report["mocap_invalid"] == 0
-    ref = closed_loop.run("line", tracker="corridor", seed=0)
+    ref = closed_loop.run("line", seed=0)          # the same (default) tracker
     assert ref["reached_end"]
     assert report["cross_track_m"]["mean_abs"] <= 2 * ref["cross_track_m"]["mean_abs"]
     # the twin's time, not the wall's: about the same simulated duration as sim run

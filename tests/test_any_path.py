@@ -1,0 +1,183 @@
+"""Paths the paper never drove (sim2d.path_shapes and random ones): the projection is
+a distance, the end is the end, stalls are named, and the default tracker meets its
+goals on the twin over seeds 0-2 (mean true distance from the centre to the path)."""
+import math
+import random
+
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from sorx import paths, scenarios, trackers
+from sorx.sim2d import closed_loop, path_shapes as S
+
+SEEDS = (0, 1, 2)
+
+
+def _pt_seg_dist(seg, x, y):
+    """Brute force: the nearest of 2000 points along the segment."""
+    best = None
+    for k in range(2001):
+        px, py, _, _ = seg.at(seg.length * k / 2000)
+        d = math.hypot(px - x, py - y)
+        best = d if best is None or d < best else best
+    return best
+
+
+# ---- the projection --------------------------------------------------------------------
+
+@settings(max_examples=300)
+@given(st.floats(-2.5, 1.5), st.floats(-1.0, 3.0))
+def test_distance_is_true_and_never_below_the_lateral(x, y):
+    path = S.square()
+    proj = paths.Projector(path, window_m=path.length)
+    p = proj.peek(x, y, 0.0)
+    assert p.distance >= abs(p.cross_track) - 1e-9
+    assert abs(p.signed) == pytest.approx(p.distance)
+    d_true = min(_pt_seg_dist(seg, x, y) for seg in path.segments)
+    assert p.distance == pytest.approx(d_true, abs=2e-3)       # the grid's resolution
+    assert paths.nearest(path, x, y)[0] == pytest.approx(d_true, abs=2e-3)
+
+
+def test_past_a_corner_the_lateral_reads_zero_but_the_distance_does_not():
+    path = S.square()                       # up +y to (0, 1), then left
+    p = paths.Projector(path).peek(0.0, 1.4, 0.8)
+    assert p.cross_track == pytest.approx(0.0, abs=1e-9)
+    assert p.distance == pytest.approx(0.4)
+    assert p.signed < 0                     # right of the next leg (which goes -x)
+
+
+def test_progress_is_monotone_and_a_path_that_doubles_back_is_followed_in_order():
+    path = S.hairpin(leg_m=1.5, radius_m=0.3)   # the way back passes 0.6 m away
+    pr = paths.Projector(path)
+    last = 0.0
+    # walk the way out, then stand where the way back is nearer than the way out's
+    # start: progress must not jump there
+    for k in range(16):
+        p = pr.project(0.0, 0.1 * k)
+        assert p.progress >= last
+        last = p.progress
+    p = pr.project(-0.45, 0.2)                  # nearer the return leg, far behind
+    assert p.progress >= last and p.progress < 1.7
+
+
+# ---- the end, stalls -------------------------------------------------------------------
+
+def test_the_end_needs_the_end_and_the_paper_rule_remains():
+    path = scenarios.line()
+    t = trackers.make("horizon", path)
+    t.on_pose(0.0, 0.0, 0.0, math.pi / 2)
+    assert t.decide(0.0).reason not in trackers.TERMINAL
+    # far off to the side, past the end line: missed, and it says so
+    t.on_pose(1.0, 0.5, 1.6, math.pi / 2)
+    t.projector.progress = path.length      # as if it had come along the path
+    d = t.decide(1.0)
+    assert d.reason == "missed_end" and d.gait == trackers.STOP
+    assert t.decide(1.1).reason == "missed_end"          # for good
+    paper = trackers.make("corridor", path, end_rule="paper")
+    paper.on_pose(0.0, 0.5, 1.6, math.pi / 2)
+    paper.projector.progress = path.length
+    assert paper.decide(0.0).reason == "end_reached"     # the paper's rule: the line
+    ok = trackers.make("horizon", path)
+    ok.on_pose(0.0, 0.05, 1.45, math.pi / 2)
+    ok.projector.progress = 1.45
+    assert ok.decide(0.0).reason == "end_reached"
+    with pytest.raises(ValueError):
+        trackers.make("horizon", path, end_rule="near")
+
+
+def test_no_progress_for_stall_s_is_named_stalled():
+    t = trackers.make("pursuit", scenarios.line(), stall_s=5.0)
+    for k in range(80):                      # standing still for 8 s
+        t.on_pose(0.1 * k, 0.0, 0.0, math.pi / 2)
+        d = t.decide(0.1 * k)
+    assert d.reason == "stalled" and d.gait == trackers.STOP
+
+
+def test_an_unwalkable_path_is_refused_at_load(tmp_path):
+    from click.testing import CliRunner
+    from sorx.desktop.cli import cli
+    f = tmp_path / "low.csv"
+    f.write_text("x_m,y_m,z_m\n0,0,0.120\n0,1,0.120\n")
+    r = CliRunner().invoke(cli, ["sim", "run", "--path", str(f)])
+    assert r.exit_code == 1 and "barely walks" in r.output and "walkable: [121.0" in r.output
+
+
+# ---- goals on the twin -----------------------------------------------------------------
+
+def _mean(results, key="mean"):
+    return sum(r["distance_m"][key] for r in results) / len(results)
+
+
+def _per_m(results):
+    return sum(r["gait_switches"] for r in results) / sum(r["progress_m"] for r in results)
+
+
+@pytest.fixture(scope="module")
+def paper_runs():
+    out = {}
+    for tracker in ("corridor", trackers.DEFAULT):
+        for scenario, heading in (("line", 0), ("line", 15), ("line", -15), ("arc", 0)):
+            for seed in SEEDS:
+                r = closed_loop.run(scenario, tracker=tracker, seed=seed,
+                                    start_heading_deg=heading)
+                out.setdefault((scenario, tracker), []).append(r)
+    return out
+
+
+@pytest.mark.parametrize("scenario", ["line", "arc"])
+def test_default_tracker_halves_the_corridors_distance_with_no_more_switches(paper_runs,
+                                                                           scenario):
+    c, h = paper_runs[(scenario, "corridor")], paper_runs[(scenario, trackers.DEFAULT)]
+    assert _mean(h) <= 0.5 * _mean(c), (_mean(h), _mean(c))
+    assert _per_m(h) <= _per_m(c), (_per_m(h), _per_m(c))
+    assert all(r["reached_end"] for r in h)
+
+
+@pytest.mark.parametrize("shape, goal_m", [
+    ("square", 0.08), ("zigzag", 0.08), ("figure_eight", 0.03), ("smooth", 0.03),
+    ("hairpin", None)])
+def test_default_tracker_goals_on_paths_it_never_saw(shape, goal_m):
+    runs = []
+    for seed in SEEDS:
+        if shape == "smooth":
+            for k in (1, 2, 3):
+                runs.append(closed_loop.run(path=S.random_smooth(k), seed=seed))
+        else:
+            runs.append(closed_loop.run(path=S.SHAPES[shape](), seed=seed))
+    assert all(r["reached_end"] and r["final_distance_m"] <= 0.15 for r in runs), \
+        [(r["stop_reason"], r["final_distance_m"]) for r in runs]
+    if goal_m is not None:
+        assert _mean(runs) <= goal_m, _mean(runs)
+
+
+# ---- property: random paths ------------------------------------------------------------
+
+@settings(max_examples=6, deadline=None)
+@given(st.integers(0, 10 ** 6), st.sampled_from(["horizon", "pursuit", "corridor"]))
+def test_a_run_that_says_it_reached_the_end_is_near_the_end(seed, tracker):
+    rng = random.Random(seed)
+    if rng.random() < 0.5:
+        path = S.random_smooth(seed, n=3, length_m=1.5)
+    else:
+        path = S.zigzag(leg_m=rng.uniform(0.6, 1.0), angle_deg=rng.uniform(10, 45), legs=2)
+    r = closed_loop.run(path=path, tracker=tracker, seed=seed % 3)
+    xy = r["_trace"]["xy"]
+    ex, ey, _, _ = path.end()
+    if r["reached_end"]:
+        fx, fy = xy[-1][1], xy[-1][2]
+        assert math.hypot(fx - ex, fy - ey) <= 0.15 + 0.01
+    else:
+        assert r["stop_reason"] in ("missed_end", "stalled", "max_time")
+    where = {t: (x, y) for t, x, y, _ in xy}
+    for (t, cross, s, z, dist) in r["_trace"]["e"][::10]:
+        # a true distance: never below the lateral, nor below the whole path's nearest
+        assert dist >= abs(cross) - 1e-9
+        assert dist >= paths.nearest(path, *where[t])[0] - 1e-9
+
+
+def test_h2_for_any_path_with_height_steps():
+    r = closed_loop.run(path=S.height_steps(), seed=0)
+    assert r["reached_end"] and "height_peak_error_mm" in r
+    assert abs(r["height_peak_error_mm"]["mean"]) < 5.0
+    r = closed_loop.run(path=S.square(), seed=0)
+    assert "height_peak_error_mm" not in r

@@ -1,0 +1,101 @@
+"""Every tracker on the paper's paths and on paths it never saw (sim2d.path_shapes),
+seeds 0-2 on the twin: the mean true distance from the centre to the path, switches
+per metre, how many runs reached their end, and the final distance to the end.
+
+    python tools/bench_trackers.py [--jobs 2] [--seeds 0,1,2] [--trackers corridor,horizon,pursuit]
+"""
+import argparse
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+import tree_import  # noqa: E402
+
+tree_import.install()
+
+from sorx import scenarios  # noqa: E402
+from sorx.sim2d import closed_loop, path_shapes as S  # noqa: E402
+
+# (family, path factory name, start heading deg); the paper's line pools 0 and +/-15
+CASES = [("line", "line", 0.0), ("line", "line", 15.0), ("line", "line", -15.0),
+         ("arc", "arc", 0.0), ("square", "square", 0.0), ("zigzag", "zigzag", 0.0),
+         ("figure_eight", "figure_eight", 0.0), ("hairpin", "hairpin", 0.0),
+         ("smooth", "smooth1", 0.0), ("smooth", "smooth2", 0.0), ("smooth", "smooth3", 0.0),
+         ("height_steps", "height_steps", 0.0)]
+
+
+def make_path(name):
+    if name in scenarios.SCENARIOS:
+        return scenarios.SCENARIOS[name]()
+    if name.startswith("smooth"):
+        return S.random_smooth(int(name[6:]))
+    return S.SHAPES[name]()
+
+
+def one(job):
+    family, name, heading, tracker, seed, opts = job
+    path = make_path(name)
+    t0 = time.perf_counter()
+    r = closed_loop.run(path=path, tracker=tracker, seed=seed, start_heading_deg=heading,
+                        tracker_options=opts if tracker == "horizon" else None)
+    return {"family": family, "path": name, "heading": heading, "tracker": tracker,
+            "seed": seed, "mean_m": r["distance_m"]["mean"], "progress_m": r["progress_m"],
+            "switches": r["gait_switches"], "reached": r["reached_end"],
+            "final_m": r["final_distance_m"], "stop": r["stop_reason"],
+            "wall_s": time.perf_counter() - t0, "sim_s": r["sim_time_s"]}
+
+
+def table(rows, trackers):
+    fams = []
+    for f, _, _ in CASES:
+        if f not in fams:
+            fams.append(f)
+    out = ["%-13s " % "path" + "".join("%-34s" % t for t in trackers),
+           "%-13s " % "" + "".join("%-34s" % "mean dist m / sw/m / ends" for _ in trackers)]
+    for f in fams:
+        line = "%-13s " % f
+        for t in trackers:
+            rs = [r for r in rows if r["family"] == f and r["tracker"] == t]
+            if not rs:
+                line += "%-34s" % "-"
+                continue
+            n = sum(1 for r in rs if r["mean_m"] is not None)
+            mean = sum(r["mean_m"] for r in rs if r["mean_m"] is not None) / max(n, 1)
+            prog = sum(r["progress_m"] for r in rs)
+            sw = sum(r["switches"] for r in rs) / max(prog, 1e-9)
+            ends = sum(1 for r in rs if r["reached"])
+            line += "%-34s" % ("%.4f / %.2f / %d/%d" % (mean, sw, ends, len(rs)))
+        out.append(line)
+    return "\n".join(out)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--seeds", default="0,1,2")
+    ap.add_argument("--trackers", default="corridor,horizon,pursuit")
+    ap.add_argument("--families", default=None, help="only these path families")
+    ap.add_argument("--opt", action="append", default=[],
+                    help="NAME=VALUE: a horizon tracker option (for tuning)")
+    a = ap.parse_args()
+    opts = {k: float(v) for k, v in (o.split("=", 1) for o in a.opt)}
+    cases = [c for c in CASES if a.families is None or c[0] in a.families.split(",")]
+    seeds = [int(s) for s in a.seeds.split(",")]
+    trackers = a.trackers.split(",")
+    jobs = [(f, n, h, t, s, opts) for f, n, h in cases for t in trackers for s in seeds]
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(a.jobs) as ex:
+        rows = list(ex.map(one, jobs))
+    print(table(rows, trackers))
+    missed = [r for r in rows if not r["reached"]]
+    for r in missed:
+        print("did not reach the end: %(tracker)s on %(path)s (heading %(heading)+g, seed "
+              "%(seed)d): %(stop)s, %(final_m)s m from the end" % r)
+    sim = sum(r["sim_s"] for r in rows)
+    print("%d runs, %.0f s simulated in %.0f s" % (len(rows), sim, time.perf_counter() - t0))
+
+
+if __name__ == "__main__":
+    main()
