@@ -46,6 +46,10 @@ def _register():
     cli.add_command(cmd_track.track_cmd)
     from . import cmd_teleop
     cli.add_command(cmd_teleop.teleop_cmd)
+    from . import cmd_calibrate
+    cli.add_command(cmd_calibrate.calibrate)
+    from . import cmd_sweep
+    cli.add_command(cmd_sweep.sweep_cmd)
     from . import cmd_board, cmd_deploy
     cli.add_command(cmd_deploy.deploy)
     cli.add_command(cmd_board.board)

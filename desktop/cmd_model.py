@@ -57,3 +57,63 @@ def pose_cmd(obj, height_mm, roll_rad, tripod, roll_model, as_json):
     click.echo("ch  mode          desired kPa")
     for ch, c in out["channels"].items():
         click.echo("%-3s %-13s %8.2f" % (ch, c["mode"], c["desired_kpa"]))
+
+
+@model.command("fit")
+@click.argument("data_csv", type=click.Path(dir_okay=False))
+@click.option("--degree", type=click.IntRange(1, 4), default=2, show_default=True,
+              help="Degree of the extension-length polynomials (the paper: 2).")
+@click.option("--theta-degree", type=click.IntRange(1, 4), default=1, show_default=True,
+              help="Degree of the bending-angle polynomial (the paper: 1).")
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
+              help="Write the complete calibration (--calibration's, or the shipped one, "
+                   "with the fitted models), checked as the board checks it.")
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
+              help="The paper's Fig. 5: mean +/- 1 std per step, and the fits.")
+@click.option("--json", "as_json", is_flag=True, help="Print the fit as JSON.")
+@click.pass_obj
+def fit_cmd(obj, data_csv, degree, theta_degree, out_path, plot_path, as_json):
+    """Fit the pressure models to DATA_CSV (from `sorx sim extension-test` or `sorx
+    calibrate extension`): coefficients, R^2, RMSE and valid range per model.
+
+    \b
+    Example: sorx model fit ext.csv --out my_cal.json --plot fit.png
+    """
+    from .cmd_sim import check_out_file
+    from .fit import FitError, calibration_with, fit, load
+    check_out_file(out_path, "--out")
+    check_out_file(plot_path, "--plot")
+    try:
+        data = load(data_csv)
+        models = fit(data, degree, theta_degree)
+        cal_data = calibration_with(obj.cal, models, "fitted by sorx model fit from %s"
+                                    % data_csv) if out_path else None
+    except FitError as e:
+        raise click.ClickException(str(e))
+    if out_path:
+        with open(out_path, "w") as f:
+            json.dump(cal_data, f, indent=1, sort_keys=True)
+    if plot_path:
+        from . import plots
+        from .provenance import provenance
+        plots.model_fit(plot_path, data, models, plots.provenance_note(
+            provenance(obj.cal, obj.calibration_path), data=data_csv, degree=degree))
+    report = {"models": {k: {kk: v[kk] for kk in ("coeffs", "r2", "rmse", "range_kpa", "n",
+                                                  "residuals")}
+                         for k, v in models.items()},
+              "used": ["one_w", "two_w", "theta"], "out": out_path, "plot": plot_path}
+    if as_json:
+        click.echo(json.dumps(report, indent=1))
+        return
+    click.echo("model   coefficients (highest power first)          R^2     RMSE     range kPa"
+               "       n")
+    for k, m in models.items():
+        click.echo("%-7s %-43s %.4f  %-8s [%g, %g]  %d%s" % (
+            k, " ".join("%.5g" % c for c in m["coeffs"]), m["r2"],
+            "%.3f" % m["rmse"], m["range_kpa"][0], m["range_kpa"][1], m["n"],
+            "" if k in ("one_w", "two_w", "theta") else "  (reported, not used)"))
+    if out_path:
+        click.echo("calibration: %s (use it with --calibration, or sorx deploy "
+                   "--calibration)" % out_path)
+    if plot_path:
+        click.echo("plot: %s" % plot_path)

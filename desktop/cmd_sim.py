@@ -75,6 +75,24 @@ def _out(report, as_json, lines, obj=None):
             click.echo(line)
 
 
+def robot_option(f):
+    return click.option(
+        "--robot", "robot_path", type=click.Path(dir_okay=False), default=None,
+        help="The twin's true legs: a calibration file (a partial one merges over the "
+             "shipped calibration). --calibration stays what the controller believes. "
+             "Default: the same as --calibration.")(f)
+
+
+def load_robot(path):
+    if path is None:
+        return None
+    from sorx import calibration
+    try:
+        return calibration.load(path)
+    except (OSError, calibration.CalibrationError) as e:
+        raise click.BadParameter(str(e), param_hint="--robot")
+
+
 @click.group()
 def sim():
     """Run the desktop twin (pymunk + pneumatics, driven by the core's own tick)."""
@@ -90,8 +108,9 @@ def sim():
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, writable=True),
               help="Write the path and robot snapshots as a PNG.")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
+@robot_option
 @click.pass_obj
-def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json):
+def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json, robot_path):
     """Run GAIT open loop on the twin and report distance, speed and heading change.
 
     \b
@@ -100,7 +119,7 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json):
     from sorx.sim2d.twin import Twin
     check_out_file(plot_path, "--plot")
     check_height(obj.cal, height_mm)
-    twin = Twin(seed=seed, cal=obj.cal)
+    twin = Twin(seed=seed, cal=obj.cal, robot=load_robot(robot_path))
     total = cycles * obj.cal.phase_s
     with click.progressbar(length=int(total * 100), label="simulating %.0f s" % total,
                            file=sys.stderr) as bar:
@@ -128,8 +147,9 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json):
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, writable=True),
               help="Write desired vs measured pressure, mode shaded, as a PNG.")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
+@robot_option
 @click.pass_obj
-def step_response_cmd(obj, channel, seed, plot_path, as_json):
+def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
     """The paper's pressure step-response test on one channel of the twin.
 
     \b
@@ -139,7 +159,8 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json):
         raise click.BadParameter("channel %d is a bending channel; use 1, 3, 5 or 7" % channel,
                                  param_hint="--channel")
     check_out_file(plot_path, "--plot")
-    report, data = experiments.step_response(channel, seed, cal=obj.cal)
+    report, data = experiments.step_response(channel, seed, cal=obj.cal,
+                                             robot=load_robot(robot_path))
     if plot_path:
         from . import plots
         plots.step_response(plot_path, report, data)
@@ -179,9 +200,10 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json):
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, writable=True),
               help="PNG of the path, the corridor and the tracked centre.")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
+@robot_option
 @click.pass_obj
 def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_heading_deg,
-            corridor_m, seed, log_path, plot_path, as_json):
+            corridor_m, seed, log_path, plot_path, as_json, robot_path):
     """Track SCENARIO (the paper's line, arc or varheight) or --path FILE on the twin.
 
     \b
@@ -217,7 +239,8 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
                                      corridor_m, log=log, cal=obj.cal,
                                      progress=lambda ds: bar.update(int(ds * 1000)),
                                      tracker_options={"end_rule": end_rule,
-                                                      "end_tolerance_m": end_tolerance_m})
+                                                      "end_tolerance_m": end_tolerance_m},
+                                     robot=load_robot(robot_path))
     except KeyboardInterrupt:
         if log:
             log.close()
@@ -254,6 +277,84 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
     _out(report, as_json, lines, obj)
     if not report["reached_end"]:
         raise SystemExit(1)
+
+
+@sim.command("position-control")
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Twin seed: the robot's legs and the noise.")
+@click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
+@robot_option
+@click.pass_obj
+def position_control_cmd(obj, seed, as_json, robot_path):
+    """The paper's position-control test on the twin: tripod A's extension channels
+    get the feedforward pressures for 132 / 120 mm every 2 s (5 times), then for a
+    roll of +/-0.17 rad at 126 mm; the measured height and roll against the target.
+
+    \b
+    Example: sorx --calibration my_fit.json sim position-control --robot my_legs.json
+    """
+    try:
+        report, _ = experiments.position_control(seed=seed, cal=obj.cal,
+                                                 robot=load_robot(robot_path))
+    except ValueError as e:
+        raise click.ClickException(str(e))
+    h, hs, r = report["height_error_mm"], report["steady_height_error_mm"], \
+        report["roll_error_rad"]
+    _out(report, as_json, obj=obj, lines=[
+        "height error (measured - target), every tick: %.3f +/- %.3f mm (paper -0.263 +/- "
+        "4.910)" % (h["mean"], h["std"]),
+        "height error, second half of each hold:      %.3f +/- %.3f mm" % (hs["mean"],
+                                                                          hs["std"]),
+        "roll error against the plane through the feet: %.4f +/- %.4f rad (paper 0.006 "
+        "+/- 0.073)" % (r["mean"], r["std"])])
+
+
+@sim.command("extension-test")
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Twin seed: the noise of the plant and of the ruler.")
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), required=True,
+              help="CSV, one row per measurement (appended: a rerun resumes).")
+@click.option("--speed", type=click.FloatRange(1, 200), default=100, show_default=True,
+              help="Times real time for the twin.")
+@robot_option
+@click.pass_obj
+def extension_test_cmd(obj, seed, out_path, speed, robot_path):
+    """The paper's extension test (Sec. III) on the twin, measured as a ruler would
+    (0.3 mm, 0.005 rad of noise): the four cases of Table I and the bending angle,
+    from -20 kPa every 4 kPa to the channels' commandable maximum, four samples each.
+    Then: sorx model fit DATA.csv.
+
+    \b
+    Example: sorx sim extension-test --robot my_legs.json --out ext.csv
+    """
+    from .extension_test import Procedure, TestAborted, TwinRuler
+    from .link import Link, LinkError
+    check_out_file(out_path, "--out")
+    load_robot(robot_path)               # refused here, before the twin starts
+    url = "sim://?seed=%d&speed=%g" % (seed, speed)
+    if obj.calibration_path:
+        url += "&calibration=%s" % obj.calibration_path
+    if robot_path:
+        url += "&robot=%s" % robot_path
+    try:
+        link = Link(url)
+    except LinkError as e:
+        raise click.ClickException(str(e))
+    try:
+        proc = Procedure(link, obj.cal, TwinRuler(link.port.twin, seed), out_path,
+                         say=lambda t: click.echo(t, err=True))
+        with click.progressbar(length=len(proc.steps), label="extension test (steps)",
+                               file=sys.stderr) as bar:
+            proc.progress = bar.update
+            n = proc.run()
+    except (TestAborted, LinkError, ValueError) as e:
+        raise click.ClickException(str(e))
+    except KeyboardInterrupt:
+        click.echo("interrupted: rerun the same command to resume", err=True)
+        raise SystemExit(130)
+    finally:
+        link.close()
+    click.echo("%d measurements written to %s" % (n, out_path))
 
 
 @click.command()

@@ -242,3 +242,44 @@ def run(path_png, path, report, trace, peaks=None, note=None):
     if steps:
         _height_panel(axes[0][1], report, trace, peaks)
     return _save(fig, path_png, note)
+
+
+def model_fit(path_png, data, models, note=None):
+    """The paper's Fig. 5: mean +/- 1 std of each step for the four cases, the fits of
+    the models the controller uses; and the bending angle with its fit."""
+    import numpy as np
+    from .fit import means
+    fig, (ax, axb) = _subplots(1, 2, figsize=(12, 5))
+    colours = {"one_wo": "tab:orange", "one_w": "tab:red", "two_wo": "tab:cyan",
+               "two_w": "tab:blue"}
+    for case, c in colours.items():
+        if case not in data:
+            continue
+        m = means(*data[case])
+        ax.errorbar([a for a, _, _ in m], [b for _, b, _ in m], yerr=[e for _, _, e in m],
+                    fmt="o", ms=3, capsize=2, color=c, label=case.replace("_w", "_w/")
+                    .replace("/o", "/o"))
+        if case in models and case.endswith("_w"):
+            f = models[case]
+            xs = np.linspace(f["range_kpa"][0], f["range_kpa"][1], 100)
+            ax.plot(xs, np.polyval(f["coeffs"], xs), "-", color=c, lw=1.2,
+                    label="%s fit: R^2 %.4f, RMSE %.2f mm" % (case, f["r2"], f["rmse"]))
+    ax.set_xlabel("measured pressure (kPa)")
+    ax.set_ylabel("extension length (mm)")
+    ax.set_title("Extension: mean +/- 1 std per step", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    if "theta" in data:
+        m = means(*data["theta"])
+        axb.errorbar([a for a, _, _ in m], [b for _, b, _ in m], yerr=[e for _, _, e in m],
+                     fmt="o", ms=3, capsize=2, color="tab:green", label="theta")
+        f = models["theta"]
+        xs = np.linspace(f["range_kpa"][0], f["range_kpa"][1], 100)
+        axb.plot(xs, np.polyval(f["coeffs"], xs), "-", color="tab:green",
+                 label="fit: R^2 %.4f, RMSE %.4f rad" % (f["r2"], f["rmse"]))
+    axb.set_xlabel("measured pressure (kPa)")
+    axb.set_ylabel("bending angle (rad)")
+    axb.set_title("Bending", fontsize=10)
+    axb.grid(True, alpha=0.3)
+    axb.legend(fontsize=7, loc="upper left")
+    return _save(fig, path_png, note)

@@ -67,14 +67,14 @@ def _snapshot(tw):
 
 
 def step_response(channel=7, seed=0, steps_kpa=STEPS_KPA, step_s=STEP_S, progress=None,
-                  cal=None):
+                  cal=None, robot=None):
     """The paper's step-response test on one extension channel, under Algorithm 1.
 
     Each step's mode is pressurize when it is above the previous one, else
     depressurize (the paper's grey/white boxes). Errors are measured - desired, over
     every tick (as the paper's Table IV) and over each step's second half (steady).
     """
-    tw = Twin(seed=seed, cal=cal)
+    tw = Twin(seed=seed, cal=cal, robot=robot)
     if tw.cal.channel(channel).part != 0:
         raise ValueError("channel %d is a bending channel; the test is on an extension part"
                          % channel)
@@ -117,7 +117,7 @@ def _stats(xs):
             "max_abs": round(max(abs(x) for x in xs), 4)}
 
 
-def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None):
+def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None, robot=None):
     """The paper's position-control tests: tripod A's extension channels get the
     feedforward pressures for alternating targets every `hold_s` seconds, and the
     twin's measured body height (and roll) is compared with the target.
@@ -130,7 +130,7 @@ def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None):
     from sorx import pose as _pose
 
     def run(targets, key):
-        tw = Twin(seed=seed, cal=cal)
+        tw = Twin(seed=seed, cal=cal, robot=robot)
         t, want, got = [], [], []
         for target in targets:
             h, roll = target
@@ -158,9 +158,13 @@ def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None):
     tr, wr, gr = run(rolls, "roll")
     # eq. 2 takes (L5 - L1) over W_B / 2; the plane through the feet, over W_B
     exact = [math.atan(0.5 * math.tan(r)) for _, r in wr]
+    n_hold = max(1, len(gh) // len(heights))
+    steady = [g - w[0] for k, (g, w) in enumerate(zip(gh, wh)) if k % n_hold >= n_hold // 2]
     report = {
         "seed": seed, "hold_s": hold_s,
         "height_error_mm": _stats([g - w[0] for g, w in zip(gh, wh)]),
+        "steady_height_error_mm": _stats(steady),
+        "roll_error_rad": _stats([g - e for g, e in zip(gr, exact)]),
         "roll_error_rad_vs_exact": _stats([g - e for g, e in zip(gr, exact)]),
         "roll_error_rad_vs_published": _stats([g - w[1] for g, w in zip(gr, wr)]),
         "paper": {"height_error_mm": {"mean": -0.263, "std": 4.910},

@@ -71,7 +71,8 @@ def _track(served_, tmp_path, *extra):
 
 
 def test_track_over_sockets_reaches_the_end_like_sim_run(served, tmp_path):
-    s = served("--speed", "5", "--seed", "0")
+    # facing the line as `sim run` starts (+y): the same geometry, the same noise
+    s = served("--speed", "5", "--seed", "0", "--start-heading", "90")
     proc, log, rec = _track(s, tmp_path)
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err

@@ -1,0 +1,84 @@
+"""`sorx calibrate ...`: the paper's identification tests on a real robot."""
+import sys
+
+import click
+
+from .cmd_mocap import MOCAP_HELP
+
+
+@click.group()
+def calibrate():
+    """Identify a robot's own models (then: sorx model fit)."""
+
+
+def _ask(text, lo, hi):
+    while True:
+        v = click.prompt(text, type=float)
+        if v == v and lo <= v <= hi:
+            return v
+        click.echo("give a value within [%g, %g]" % (lo, hi), err=True)
+
+
+@calibrate.command("extension")
+@click.option("--port", envvar="SORX_PORT", required=True,
+              help="The board: a serial port, socket://HOST:PORT or sim://.")
+@click.option("--mocap", "mocap_url", default=None,
+              help="Measure leg lengths with a rigid body on the robot (its pivot at the "
+                   "body's centre, at the legs' attachment height; the floor at z = 0): "
+                   + MOCAP_HELP)
+@click.option("--manual", is_flag=True, help="Ask for each measurement (a ruler, a "
+                                             "protractor) at the prompt.")
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), required=True,
+              help="CSV, one row per measurement; an existing one is resumed.")
+@click.option("--tripod", type=click.Choice(["A", "B"]), default="A", show_default=True,
+              help="The tripod whose legs are measured (A: legs 1, 3, 5).")
+@click.option("--settle", "settle_s", type=click.FloatRange(0.5, 60), default=3.0,
+              show_default=True, help="Seconds to wait after each step before measuring.")
+@click.pass_obj
+def extension_cmd(obj, port, mocap_url, manual, out_path, tripod, settle_s):
+    """The paper's extension test on a robot: the four cases of Table I and the
+    bending angle, from -20 kPa every 4 kPa to the channels' commandable maximum,
+    four measurements per step under Algorithm 1. Resumable: run the same command
+    again after a stop. The robot is vented at the end and on any stop.
+
+    \b
+    Example: sorx calibrate extension --port /dev/ttyACM0 --manual --out ext.csv
+    """
+    from .cmd_sim import check_out_file
+    from .extension_test import MocapRuler, Procedure, PromptRuler, TestAborted
+    from .link import Link, LinkError
+    from .mocap import MocapError, MocapLost, open_source
+    if bool(mocap_url) == bool(manual):
+        raise click.UsageError("give --mocap SRC or --manual (one of them)")
+    check_out_file(out_path, "--out")
+    try:
+        link = Link(port)
+    except LinkError as e:
+        raise click.ClickException(str(e))
+    src = None
+    try:
+        if mocap_url:
+            try:
+                src = open_source(mocap_url, port=link.port)
+            except (MocapError, MocapLost) as e:
+                raise click.ClickException("mocap: %s" % e)
+            ruler = MocapRuler(src, obj.cal, _ask)
+        else:
+            ruler = PromptRuler(_ask)
+        proc = Procedure(link, obj.cal, ruler, out_path, tripod, settle_s,
+                         say=lambda t: click.echo(t, err=True))
+        click.echo("%d steps, 4 measurements each" % len(proc.steps), err=True)
+        try:
+            n = proc.run()
+        except (TestAborted, LinkError, MocapLost, ValueError) as e:
+            raise click.ClickException("%s (the robot was vented; run again to resume)" % e)
+        except (KeyboardInterrupt, click.Abort):
+            click.echo("interrupted: the robot was vented; run again to resume", err=True)
+            raise SystemExit(130)
+        click.echo("%d measurements written to %s; next: sorx model fit %s"
+                   % (n, out_path, out_path))
+    finally:
+        if src is not None:
+            src.close()
+        link.close()
+        sys.stderr.flush()

@@ -1,0 +1,202 @@
+"""Parameter identification: the twin's true legs apart from the controller's belief,
+the extension test (twin, prompt), the fit and the calibration it writes, and the loop
+closing: a fit of legs that differ from the paper's recovers them and improves
+position control."""
+import csv
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from sorx import calibration
+from sorx.desktop.cli import cli
+from sorx.desktop.extension_test import FIELDS, Procedure, TwinRuler, plan
+from sorx.desktop.fit import FitError, fit, load
+from sorx.desktop.link import Link
+from sorx.sim2d import experiments
+
+LEGS = {"models": {"one_w": {"coeffs": [0.017, 0.492, 56.801]},      # +3 mm
+                   "two_w": {"coeffs": [0.010, 0.309, 54.821]}}}     # -2 mm
+
+
+@pytest.fixture(scope="module")
+def robot_file(tmp_path_factory):
+    f = tmp_path_factory.mktemp("robot") / "legs.json"
+    f.write_text(json.dumps(LEGS))
+    return str(f)
+
+
+@pytest.fixture(scope="module")
+def measured(tmp_path_factory, robot_file):
+    out = tmp_path_factory.mktemp("ext") / "ext.csv"
+    r = CliRunner().invoke(cli, ["sim", "extension-test", "--robot", robot_file, "--out",
+                                 str(out), "--seed", "1"])
+    assert r.exit_code == 0, r.output
+    return str(out)
+
+
+def test_the_extension_test_covers_table_one_and_the_bending_angle(measured):
+    rows = list(csv.DictReader(open(measured)))
+    cal = calibration.load()
+    steps = plan(cal)
+    assert len(rows) == 4 * len(steps)
+    cases = {r["case"] for r in rows}
+    assert cases == {"one_wo", "one_w", "two_wo", "two_w", "theta"}
+    desired = sorted({float(r["desired_kpa"]) for r in rows if r["case"] == "one_w"})
+    assert desired[0] == -20.0 and desired[1] - desired[0] == 4.0 and desired[-1] <= 33.0
+    assert {r["legs"] for r in rows if r["case"].startswith("two")} == {"1+3"}
+    assert all(r["ruler"] == "twin" for r in rows)
+
+
+def test_the_fit_recovers_legs_that_differ_and_position_control_improves(measured,
+                                                                         robot_file,
+                                                                         tmp_path):
+    out = tmp_path / "fitted.json"
+    r = CliRunner().invoke(cli, ["model", "fit", measured, "--out", str(out), "--json",
+                                 "--plot", str(tmp_path / "fit.png")])
+    assert r.exit_code == 0, r.output
+    rep = json.loads(r.stdout)
+    for name in ("one_w", "two_w", "theta"):
+        m = rep["models"][name]
+        assert set(m) == {"coeffs", "r2", "rmse", "range_kpa", "n", "residuals"}
+        assert m["r2"] > 0.98 and m["n"] >= 20
+    fitted = calibration.load(str(out))           # complete and valid
+    truth = calibration.load(robot_file)
+    for name in ("one_w", "two_w"):
+        lo, hi = fitted.models[name].p_min_kpa, fitted.models[name].p_max_kpa
+        for p in np.linspace(lo, hi, 50):
+            assert abs(fitted.models[name](p) - truth.models[name](p)) < 1.0, (name, p)
+    shipped = calibration.load()
+    before, _ = experiments.position_control(seed=0, cal=shipped, robot=truth)
+    after, _ = experiments.position_control(seed=0, cal=fitted, robot=truth)
+    assert abs(after["steady_height_error_mm"]["mean"]) < \
+        abs(before["steady_height_error_mm"]["mean"])
+    assert abs(after["height_error_mm"]["mean"]) < abs(before["height_error_mm"]["mean"])
+    assert (tmp_path / "fit.png").stat().st_size > 10000
+    # the board takes it: deploy merges and checks it
+    r = CliRunner().invoke(cli, ["deploy", "--dry-run", "--calibration", str(out)])
+    assert r.exit_code == 0, r.output
+
+
+def _csv(tmp_path, rows, name="d.csv"):
+    f = tmp_path / name
+    with open(f, "w", newline="") as fh:
+        w = csv.DictWriter(fh, FIELDS)
+        w.writeheader()
+        for case, p, v in rows:
+            w.writerow({"case": case, "legs": "5", "channel": 7, "desired_kpa": p,
+                        "measured_kpa": p, "sample": 0,
+                        "length_mm": "" if case == "theta" else v,
+                        "angle_rad": v if case == "theta" else "", "board_time_s": 0,
+                        "ruler": "manual"})
+    return str(f)
+
+
+def _good(case, lo=-20, hi=32):
+    if case == "theta":
+        return [(case, p, 0.01 * p + 0.015) for p in range(0, hi, 4)]
+    return [(case, p, 0.017 * p * p + 0.49 * p + 54) for p in range(lo, hi, 4)]
+
+
+@pytest.mark.parametrize("bad, message", [
+    (lambda: _good("one_w") + _good("theta"), "no measurements for two_w"),
+    (lambda: _good("one_w") + [("two_w", 10.0, 60.0)] * 8 + _good("theta"),
+     "only 1 distinct pressure"),
+    (lambda: _good("one_w") + _good("two_w")[:2] + _good("theta"), "cannot fit"),
+    (lambda: _good("one_w") + [("two_w", p, 80 - p) for p in range(0, 30, 4)]
+     + _good("theta"), "falls near"),
+    (lambda: _good("one_w") + _good("two_w") + _good("theta") + [("one_w", "nan", 3)],
+     "not a finite number"),
+    (lambda: _good("one_w") + _good("two_w") + [("bend", 3.0, 0.1)], "unknown case"),
+])
+def test_bad_data_is_refused_with_the_reason(tmp_path, bad, message):
+    path = _csv(tmp_path, bad())
+    with pytest.raises(FitError, match=message):
+        fit(load(path))
+    r = CliRunner().invoke(cli, ["model", "fit", path, "--out", str(tmp_path / "c.json")])
+    assert r.exit_code == 1 and message in r.output and "Traceback" not in r.output
+    assert not (tmp_path / "c.json").exists()          # nothing written
+
+
+def test_not_a_data_file_is_refused(tmp_path):
+    f = tmp_path / "x.csv"
+    f.write_text("a,b\n1,2\n")
+    r = CliRunner().invoke(cli, ["model", "fit", str(f)])
+    assert r.exit_code == 1 and "not an extension test's CSV" in r.output
+
+
+class Interrupting(TwinRuler):
+    def __init__(self, twin, after):
+        TwinRuler.__init__(self, twin)
+        self.left = after
+
+    def length_mm(self, legs, p):
+        self.left -= 1
+        if self.left < 0:
+            raise KeyboardInterrupt
+        return TwinRuler.length_mm(self, legs, p)
+
+
+def test_an_interrupted_test_vents_and_resumes_without_repeating(tmp_path):
+    out = str(tmp_path / "ext.csv")
+    cal = calibration.load()
+    link = Link("sim://?speed=100")
+    with pytest.raises(KeyboardInterrupt):
+        Procedure(link, cal, Interrupting(link.port.twin, 37), out).run()
+    rows = list(csv.DictReader(open(out)))
+    assert len(rows) == 37
+    twin = link.port.twin
+    for _ in range(400):                       # the vent it was sent finishes
+        twin.step()
+    assert max(abs(p) for p in twin.plant.pressure_kpa) < 2.0 and not any(twin.plant.pumps)
+    link.close()
+    link = Link("sim://?speed=100")
+    n = Procedure(link, cal, TwinRuler(link.port.twin), out).run()
+    link.close()
+    rows = list(csv.DictReader(open(out)))
+    keys = [(r["case"], r["desired_kpa"], r["sample"]) for r in rows]
+    assert n == 4 * len(plan(cal)) - 37 and len(keys) == len(set(keys)) == 4 * len(plan(cal))
+
+
+def test_calibrate_extension_at_the_prompt_and_refusals(tmp_path):
+    out = tmp_path / "m.csv"
+    r = CliRunner().invoke(cli, ["calibrate", "extension", "--port", "sim://?speed=50",
+                                 "--manual", "--out", str(out)],
+                           input="abc\n500\n" + "55\n" * 400)
+    assert r.exit_code == 0, r.output[-500:]
+    assert "give a value within [10, 200]" in r.output
+    rows = list(csv.DictReader(open(out)))
+    assert len(rows) == 4 * len(plan(calibration.load()))
+    assert rows[0]["length_mm"] == "55.0" and rows[0]["ruler"] == "manual"
+    r = CliRunner().invoke(cli, ["calibrate", "extension", "--port", "sim://", "--out",
+                                 str(out)])
+    assert r.exit_code == 2 and "--mocap SRC or --manual" in r.output
+    # the prompt's end of input (a closed terminal) stops it; the board was vented
+    out2 = tmp_path / "m2.csv"
+    r = CliRunner().invoke(cli, ["calibrate", "extension", "--port", "sim://?speed=50",
+                                 "--manual", "--out", str(out2)], input="55\n" * 5)
+    assert r.exit_code == 130 and "vented" in r.output
+    assert len(list(csv.DictReader(open(out2)))) == 5
+
+
+def test_position_control_command_and_robot_files(robot_file, tmp_path):
+    r = CliRunner().invoke(cli, ["sim", "position-control", "--json"])
+    assert r.exit_code == 0, r.output
+    rep = json.loads(r.stdout)
+    for k in ("height_error_mm", "roll_error_rad"):
+        assert {"mean", "std"} <= set(rep[k])
+    r2 = CliRunner().invoke(cli, ["sim", "position-control", "--json", "--robot", robot_file])
+    assert json.loads(r2.stdout)["height_error_mm"] != rep["height_error_mm"]
+    g1 = CliRunner().invoke(cli, ["sim", "gait", "walk", "--cycles", "2", "--json"])
+    g2 = CliRunner().invoke(cli, ["sim", "gait", "walk", "--cycles", "2", "--json", "--robot",
+                                  robot_file])
+    assert json.loads(g1.stdout)["distance_m"] != json.loads(g2.stdout)["distance_m"]
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"models": {"one_w": {"coeffs": "x"}}}')
+    for cmd in (["sim", "gait", "walk"], ["sim", "run", "line"], ["sim", "position-control"],
+                ["sim", "step-response"], ["sim", "extension-test", "--out",
+                                           str(tmp_path / "e.csv")]):
+        r = CliRunner().invoke(cli, cmd + ["--robot", str(bad)])
+        assert r.exit_code == 2 and "--robot" in r.output and "Traceback" not in r.output, \
+            (cmd, r.output)
