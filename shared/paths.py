@@ -134,6 +134,7 @@ class Projector:
         self.window_m = window_m
         self.back_m = back_m
         self.progress = 0.0
+        self._end = path.end()
 
     def project(self, x, y):
         p = self.peek(x, y, self.progress)
@@ -144,6 +145,10 @@ class Projector:
         """The projection from a given progress, without moving this projector's."""
         if not _finite(x, y):
             raise PathError("position must be finite")
+        return self._peek(x, y, progress, window_m)
+
+    def _peek(self, x, y, progress, window_m=None):
+        """peek without the finiteness check (for a planner's own predicted points)."""
         path = self.path
         lo = max(0.0, progress - self.back_m)
         hi = min(path.length, progress + (self.window_m if window_m is None else window_m))
@@ -173,7 +178,7 @@ class Projector:
         last = path.segments[-1]
         beyond = (i == len(path.segments) - 1 and
                   last.local(x, y)[0] >= last.length and s >= path.length - 1e-9)
-        ex, ey, _, _ = path.end()
+        ex, ey, _, _ = self._end
         return Projection(s, px, py, heading, z, cross, max(progress, s), beyond,
                           dist, signed, math.hypot(x - ex, y - ey))
 

@@ -280,12 +280,55 @@ class HorizonTracker(_Tracker):
                                      ("walk",) * (h - wait - 2 * n))
             plans.append((g,) * h)               # a turn all the way
         self.plans = plans
+        # the plans as a tree of shared prefixes: each prefix is predicted once
+        self._tree = {}
+        for i, plan in enumerate(plans):
+            node = self._tree
+            for g in plan:
+                node = node.setdefault(g, [[], {}])
+                node[0].append(i)
+                node = node[1]
 
     def _dwell_s(self):
         """How long the running gait is held: a full cycle for a turn, half for walking."""
         return self.model.phase_s * (1.0 if self.gait in ("left", "right") else 0.5)
 
+    def _costs(self, x, y, yaw, progress):
+        """Every plan's _score, walking the tree of shared prefixes (the same sums in
+        the same order, so the same numbers, with a third of the predictions)."""
+        costs = [None] * len(self.plans)
+        self._walk(self._tree, x, y, yaw, progress, 0.0, self.gait, 0, len(self.plans[0]),
+                   costs)
+        return costs
+
+    def _walk(self, tree, x, y, yaw, progress, cost, prev, k, h, costs):
+        w = self.corridor_m
+        step_m = self.model.walk_m / 2
+        tol = self.end_tolerance_m
+        length = self.path.length
+        for g, (idx, sub) in tree.items():
+            c = cost
+            if g != prev:
+                c += self.switch_cost
+            nx, ny, nyaw = self.model.advance(x, y, yaw, g, 0.5)
+            p = self.projector._peek(nx, ny, progress, 0.6)
+            c -= self.progress_gain * (p.progress - progress) / step_m
+            c += p.distance / w
+            if p.distance > w:
+                c += self.corridor_price * (p.distance - w) / w
+            if p.beyond_end or (p.to_end <= tol and p.progress >= length - tol):
+                miss = max(0.0, p.to_end - tol)
+                c = c + (h - k - 1) * (miss / w)
+            elif k + 1 == h:
+                c += self.heading_cost * abs(_wrap(nyaw - p.heading)) / self.model.turn_rad
+            else:
+                self._walk(sub, nx, ny, nyaw, p.progress, c, g, k + 1, h, costs)
+                continue
+            for i in idx:
+                costs[i] = c
+
     def _score(self, plan, x, y, yaw, progress):
+        """One plan's cost (what _costs computes for all of them at once)."""
         cost = 0.0
         prev = self.gait
         w = self.corridor_m
@@ -318,8 +361,7 @@ class HorizonTracker(_Tracker):
             return self.gait, "holding the last change"
         if self._plan is None or t - self._planned_s >= self.replan_s:
             best, best_cost = None, None
-            for plan in self.plans:
-                c = self._score(plan, x, y, yaw, proj.progress)
+            for plan, c in zip(self.plans, self._costs(x, y, yaw, proj.progress)):
                 if best_cost is None or c < best_cost:
                     best, best_cost = plan, c
             self._plan, self._planned_s = best, t

@@ -181,3 +181,16 @@ def test_h2_for_any_path_with_height_steps():
     assert abs(r["height_peak_error_mm"]["mean"]) < 5.0
     r = closed_loop.run(path=S.square(), seed=0)
     assert "height_peak_error_mm" not in r
+
+
+@settings(max_examples=60)
+@given(st.sampled_from(["line", "arc", "square", "figure_eight"]), st.floats(-1, 1),
+       st.floats(-0.5, 2), st.floats(-3.1, 3.1), st.floats(0, 1),
+       st.sampled_from(["walk", "left", "right"]))
+def test_the_planners_prefix_tree_scores_every_plan_as_one_by_one(name, x, y, yaw, frac,
+                                                                   gait):
+    path = scenarios.SCENARIOS[name]() if name in scenarios.SCENARIOS else S.SHAPES[name]()
+    t = trackers.make("horizon", path)
+    t.gait = gait
+    prog = frac * path.length
+    assert t._costs(x, y, yaw, prog) == [t._score(p, x, y, yaw, prog) for p in t.plans]

@@ -200,3 +200,28 @@ def test_position_control_command_and_robot_files(robot_file, tmp_path):
         r = CliRunner().invoke(cli, cmd + ["--robot", str(bad)])
         assert r.exit_code == 2 and "--robot" in r.output and "Traceback" not in r.output, \
             (cmd, r.output)
+
+
+def test_the_mocap_ruler_reads_a_legs_length_off_the_body_pose():
+    import math
+    from sorx.desktop.extension_test import MocapRuler
+    from sorx.desktop.mocap import Pose
+    from sorx.frames import quat_from_rpy
+    cal = calibration.load()
+
+    class Still:
+        def __init__(self, pose):
+            self.pose = pose
+
+        def get(self, block_s):
+            return self.pose
+    # body level at 130 mm: every leg is 130 - l0 long
+    r = MocapRuler(Still(Pose(0.0, 1, 1, (0.0, 0.0, 0.130), (0, 0, 0, 1), True)), cal, None)
+    assert r.length_mm((5,), 10.0) == pytest.approx(130.0 - cal.l0_mm)
+    # rolled 0.1 rad (left side up): a left leg is longer by W/2 sin(roll)
+    from sorx.robot import leg_attachment_mm
+    for leg in (1, 5):
+        ax, ay = leg_attachment_mm(leg, cal.body_length_mm, cal.body_width_mm)
+        pose = Pose(0.0, 1, 1, (0.0, 0.0, 0.130), quat_from_rpy(0.1, 0.0, 0.3), True)
+        got = MocapRuler(Still(pose), cal, None).length_mm((leg,), 10.0)
+        assert got == pytest.approx(130.0 + ay * math.sin(0.1) - cal.l0_mm, abs=1e-6)

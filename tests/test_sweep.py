@@ -1,7 +1,6 @@
 """`sorx sweep`: the spec, the rows, both engines (a real local Ray), resume after a
 kill, and a failed run as a row."""
 import csv
-import os
 import signal
 import subprocess
 import time

@@ -254,3 +254,18 @@ def test_closing_the_terminal_vents_the_robot(tmp_path):
     assert d["/sorx/event"][0]["text"] == ("teleop closed (the terminal closed); "
                                            "vent acknowledged")
     assert [c["gait"] for c in d["/sorx/command"]] == ["walk", "vent"]
+
+
+def test_the_csv_has_every_telemetry_frame_in_watch_columns(tmp_path):
+    from sorx.desktop.cmd_board import WATCH_FIELDS
+    import csv as _csv
+    f = tmp_path / "t.csv"
+    link, s = _session(csv_path=str(f))
+    end = time.monotonic() + 3
+    while time.monotonic() < end:
+        s.tick()
+        time.sleep(0.01)
+    s.close("test")
+    rows = list(_csv.DictReader(open(f)))
+    assert list(rows[0]) == WATCH_FIELDS and len(rows) == s.frames >= 5
+    assert rows[-1]["gait"] in ("vent", "idle")

@@ -145,6 +145,14 @@ def test_reproduce_writes_the_table_and_figures_in_parallel(tmp_path):
         assert (tmp_path / name).stat().st_size > 1000
     rep = json.loads((tmp_path / "report.json").read_text())
     assert rep["jobs"] == 2 and len(rep["runs"]) == 12
+    for stem in ("tracking_line", "tracking_arc", "varheight"):    # for a paper, too
+        assert (tmp_path / (stem + ".pdf")).read_bytes()[:4] == b"%PDF"
+        assert b"<svg" in (tmp_path / (stem + ".svg")).read_bytes()[:2000]
+    from PIL import Image
+    with Image.open(tmp_path / "tracking_line.png") as im:
+        assert im.info["dpi"][0] == pytest.approx(300, abs=1)
+    # every run, with its seed, is in the paper's end rule
+    assert all(r["stop_reason"] == "end_reached" for r in rep["runs"] if r["kind"] == "tracking")
 
 
 def test_lost_motion_capture_stops_the_robot_until_poses_return(monkeypatch):

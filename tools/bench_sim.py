@@ -1,5 +1,7 @@
 """The twin's real-time factor (simulated seconds per wall second, one process) for a
-walking run, and where the time goes: plant, core tick, legs + pymunk physics, mocap.
+walking run, and where the time goes: plant, core tick, legs + pymunk physics, mocap;
+then closed-loop `sim run` per tracker on the paper's line and arc (seeds 0-2), as
+sim_time_s / wall_time_s (issue goal: >= 400x, aim 1000x).
 
     python tools/bench_sim.py [--cycles N] [--seed S]
 """
@@ -60,6 +62,19 @@ def main():
     print("  where the time goes (instrumented run, %.1f us per tick):" % (total / ticks * 1e6))
     for k, v in sorted(spent.items(), key=lambda kv: -kv[1]):
         print("    %-24s %5.1f %%  %6.2f us/tick" % (k, 100 * v / total, v / ticks * 1e6))
+    from sorx.sim2d import closed_loop
+    print("closed loop, sim_time_s / wall_time_s (seeds 0-2, one process):")
+    for trk in ("corridor", "horizon", "pursuit"):
+        line = "  %-9s" % trk
+        for sc in ("line", "arc"):
+            sim = wall = 0.0
+            for seed in (0, 1, 2):
+                t0 = time.perf_counter()
+                r = closed_loop.run(sc, tracker=trk, seed=seed)
+                wall += time.perf_counter() - t0
+                sim += r["sim_time_s"]
+            line += "  %s %4.0fx" % (sc, sim / wall)
+        print(line)
 
 
 if __name__ == "__main__":
