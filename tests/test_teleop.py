@@ -42,7 +42,7 @@ async def _until(pilot, cond, timeout_s=20.0):
     raise AssertionError("condition not met within %.0f s" % timeout_s)
 
 
-def _session(tmp_path=None, speed=3, **kw):
+def _session(tmp_path=None, speed=2, **kw):
     # sim:// runs the twin in this process when the link is polled: at speed X a
     # pause of 0.5/X s in the UI's loop (a redraw) is the board's whole link timeout
     link = Link("sim://?speed=%d" % speed)
@@ -125,7 +125,7 @@ def test_a_board_fault_shows_at_once_in_colour():
         await pilot.press("w")
         await _until(pilot, lambda: s.status()["gait"] == "walk")
         twin.hal.override_pa[4] = 50000          # channel 5's sensor reads 50 kPa
-        await _until(pilot, lambda: s.status()["fault"] is not None)
+        await _until(pilot, lambda: "FAULT" in str(app.query_one("#status").render()))
         text = app.query_one("#status").render()
         assert "FAULT ch5 over_limit" in str(text)
         assert any("red" in str(span.style) for span in text.spans)
