@@ -75,6 +75,8 @@ def test_w_walks_the_twin_space_vents_q_exits_with_every_channel_off(tmp_path):
         await pilot.press("q")
     app, vented = _drive(s, script)
     assert app.why == "quit" and vented
+    for _ in range(300):        # the board's loop goes on: the vent sent on quit ends
+        twin.step()
     assert all(abs(p) < 2.0 for p in twin.plant.pressure_kpa)
     assert not any(twin.plant.valves) and not any(twin.plant.pumps)
     d = read(str(tmp_path / "t.mcap"))
