@@ -314,11 +314,9 @@ def position_control_cmd(obj, seed, as_json, robot_path):
               help="Twin seed: the noise of the plant and of the ruler.")
 @click.option("--out", "out_path", type=click.Path(dir_okay=False), required=True,
               help="CSV, one row per measurement (appended: a rerun resumes).")
-@click.option("--speed", type=click.FloatRange(1, 200), default=100, show_default=True,
-              help="Times real time for the twin.")
 @robot_option
 @click.pass_obj
-def extension_test_cmd(obj, seed, out_path, speed, robot_path):
+def extension_test_cmd(obj, seed, out_path, robot_path):
     """The paper's extension test (Sec. III) on the twin, measured as a ruler would
     (0.3 mm, 0.005 rad of noise): the four cases of Table I and the bending angle,
     from -20 kPa every 4 kPa to the channels' commandable maximum, four samples each.
@@ -331,7 +329,9 @@ def extension_test_cmd(obj, seed, out_path, speed, robot_path):
     from .link import Link, LinkError
     check_out_file(out_path, "--out")
     load_robot(robot_path)               # refused here, before the twin starts
-    url = "sim://?seed=%d&speed=%g" % (seed, speed)
+    # the twin in lockstep with this process: as fast as both go, and a busy computer
+    # cannot make the board miss its heartbeats
+    url = "sim://?seed=%d&lockstep=1" % seed
     if obj.calibration_path:
         url += "&calibration=%s" % obj.calibration_path
     if robot_path:

@@ -9,6 +9,7 @@ Measurements come from a `ruler`: the twin's (its true legs, with a ruler's nois
 a person at a prompt, or a motion-capture rigid body (the height of a leg's
 attachment above the floor, less the leg's base height).
 """
+import contextlib
 import csv
 import math
 import os
@@ -25,6 +26,10 @@ OTHER_SIDE_KPA = 30.0        # "w/": the other side pressurized at 30 kPa (the p
 
 class TestAborted(RuntimeError):
     pass
+
+
+class _Lapse(Exception):
+    """The board reported its host link lost (it vented): the step is commanded again."""
 
 
 def plan(cal, tripod="A", step_kpa=4.0, samples=4):
@@ -85,13 +90,15 @@ class Procedure:
         self.progress = progress or (lambda n: None)
         self.say = say or (lambda text: None)
         self.speed = getattr(link.port, "speed", 1.0)
+        self.tick_hz = 100
         self.rows = 0
+        self.lapses = 0
+        self._commanded = False
 
     # ---- the board ------------------------------------------------------------------
     def keepalive(self):
         """A context in which another thread heartbeats the board (while a person
         reads a ruler at the prompt, the main thread does not touch the link)."""
-        import contextlib
         import threading
         proc = self
 
@@ -117,24 +124,36 @@ class Procedure:
         return ctx()
 
     def _wait(self, board_s):
-        """Keep the link alive for board_s of the board's time (a sim:// twin at speed
-        X runs X times the wall's); raises on a board fault or a lost link."""
-        end = time.monotonic() + board_s / self.speed
-        hb = 0.1 / self.speed
+        """Keep the link alive for board_s of the board's own time, counted in its
+        telemetry's ticks (a sim:// twin at speed X, or a loaded computer, does not
+        shorten a settle); raises on a board fault, a lost link or no telemetry."""
+        tick_hz = self.tick_hz
+        start = None
+        hb = 0.1 / self.speed                 # 0 for a lockstep twin: no waiting
+        deadline = time.monotonic() + board_s / self.speed * 20 + 5.0
         while True:
             self.link.heartbeat()
             self.link.poll()
             t = self.link.telemetry
-            if t is not None and (t["fault"] or t["loop_fault"]):
-                raise TestAborted("the board reports a fault (faults %s, loop fault %d): "
-                                  "stopped" % (t["faults"], t["loop_fault"]))
-            now = time.monotonic()
-            if now >= end:
-                return
-            time.sleep(min(hb, end - now))
+            if t is not None:
+                if t["fault"] or t["loop_fault"]:
+                    raise TestAborted("the board reports a fault (faults %s, loop fault %d): "
+                                      "stopped" % (t["faults"], t["loop_fault"]))
+                if t["link_lost"] and self._commanded:
+                    self._commanded = False
+                    raise _Lapse()
+                if start is None:
+                    start = t["ticks"]
+                elif ((t["ticks"] - start) % (1 << 30)) >= board_s * tick_hz:
+                    return
+            if time.monotonic() > deadline:
+                raise TestAborted("the board's clock did not advance %.1f s (no telemetry?)"
+                                  % board_s)
+            time.sleep(hb / 2)
 
     def _vent(self):
         """Vent, and wait until the board has finished (it is idle again)."""
+        self._commanded = False
         self.link.set_gait("vent")
         for _ in range(100):
             self._wait(0.1)
@@ -147,6 +166,7 @@ class Procedure:
         now = (self.link.telemetry or {}).get("pressure_pa", [0] * 8)[ch - 1] / 1000.0
         mode = PRESSURIZE if kpa > now else DEPRESSURIZE
         self.link.set_channel(ch, mode, kpa)
+        self._commanded = True
 
     def _hold(self, ch, timeout_s=5.0):
         """Wait until the channel's valves are both closed (Algorithm 1 holds its
@@ -183,7 +203,8 @@ class Procedure:
             w.writeheader()
             f.flush()
         try:
-            self.link.hello(2.0)
+            self.tick_hz = self.link.hello(2.0)["tick_hz"] or 100
+            self.say("board: %d Hz ticks" % self.tick_hz)
             case = None
             for step in todo:
                 if step[0] != case:          # each case starts from a vented robot
@@ -202,6 +223,19 @@ class Procedure:
         return self.rows
 
     def _step(self, step, have, w, f):
+        """Command the step, let it settle, sample it; if the board lapses (its link
+        timeout vented it: a stalled host), command the step again from the start."""
+        for attempt in range(4):
+            try:
+                return self._try_step(step, have, w, f)
+            except _Lapse:
+                self.lapses += 1
+                self.say("the board lost the link and vented: commanding step %s %g kPa "
+                         "again" % (step[0], step[3]))
+        raise TestAborted("the board kept losing the link (4 times in one step): is the "
+                          "host too slow for the board's link timeout?")
+
+    def _try_step(self, step, have, w, f):
         case, legs, ch, kpa, others = step
         for other, other_kpa in others:
             self._set(other, other_kpa)
@@ -214,7 +248,11 @@ class Procedure:
                 self._wait(self.sample_every_s)
             self._hold(ch)
             p = self._measured_kpa(ch)
-            with self.keepalive():
+            # a person takes time: heartbeats meanwhile; the twin's ruler answers at once
+            # (and a lockstep twin stays deterministic without a second thread)
+            ctx = self.keepalive() if not getattr(self.ruler, "instant", False) \
+                else contextlib.nullcontext()
+            with ctx:
                 if case == "theta":
                     value = self.ruler.angle_rad(legs[0], p)
                 else:
@@ -228,12 +266,14 @@ class Procedure:
                         "board_time_s": "" if t is None else t["ticks"] / 100.0,
                         "ruler": self.ruler.name})
             f.flush()
+            have.add((case, kpa, k))       # a repeated step does not measure it again
             self.rows += 1
 
 
 class TwinRuler:
     """The twin's true legs, read as a ruler (or a protractor) would: with noise."""
     name = "twin"
+    instant = True
 
     def __init__(self, twin, seed=0, noise_mm=0.3, noise_rad=0.005):
         import random

@@ -34,6 +34,7 @@ class TeleopApp(App):
     AUTO_FOCUS = None           # keys are commands; the kPa entry takes focus only when asked
     CSS = """
     #status { height: 2; }
+    Vertical { height: auto; }
     .row { height: 1; }
     .row Static { width: 78; }
     .row Sparkline { width: 30; }

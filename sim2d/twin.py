@@ -80,6 +80,7 @@ class Twin:
         self.thetas = self.legs.theta_rad
         self.extent = self.legs.step(self.plant.pressure_kpa, 0.0)
         self._height_roll = self.height_roll()
+        self._seen = self._measured()
 
     # ---- time ----------------------------------------------------------------
     def step(self):
@@ -104,9 +105,14 @@ class Twin:
             self.thetas = self.legs.theta_rad
             self.body.step(self.legs, self.thetas, pdt)
             self._height_roll = self.height_roll()
+            self._seen = self._measured()
+        return self.mocap.sample(self.t_s, self._seen)
+
+    def _measured(self):
+        """What the mocap sees: (x, y, z m, yaw, roll); it moves only at physics steps."""
         x, y, yaw = self.body.pose()
         h, roll = self._height_roll
-        return self.mocap.sample(self.t_s, (x, y, h / 1000.0, yaw, roll))
+        return (x, y, h / 1000.0, yaw, roll)
 
     def run(self, seconds, each_tick=None):
         for _ in range(int(round(seconds * 1e6 / self.tick_us))):

@@ -141,7 +141,7 @@ class Interrupting(TwinRuler):
 def test_an_interrupted_test_vents_and_resumes_without_repeating(tmp_path):
     out = str(tmp_path / "ext.csv")
     cal = calibration.load()
-    link = Link("sim://?speed=100")
+    link = Link("sim://?lockstep=1")
     with pytest.raises(KeyboardInterrupt):
         Procedure(link, cal, Interrupting(link.port.twin, 37), out).run()
     rows = list(csv.DictReader(open(out)))
@@ -151,7 +151,7 @@ def test_an_interrupted_test_vents_and_resumes_without_repeating(tmp_path):
         twin.step()
     assert max(abs(p) for p in twin.plant.pressure_kpa) < 2.0 and not any(twin.plant.pumps)
     link.close()
-    link = Link("sim://?speed=100")
+    link = Link("sim://?lockstep=1")
     n = Procedure(link, cal, TwinRuler(link.port.twin), out).run()
     link.close()
     rows = list(csv.DictReader(open(out)))

@@ -5,7 +5,10 @@ calibration is `calibration=FILE` (`sorx --calibration F board --port sim://` ad
 it), else SORX_CALIBRATION, else the shipped one; the twin's true legs are
 `robot=FILE` (a calibration file, partial ones merged over the shipped one; default:
 the controller's). The twin's simulated mocap frames collect in `mocap_frames`
-(the last 10 s), which `--mocap sim` reads:
+(the last 10 s), which `--mocap sim` reads. `lockstep=1` detaches the twin from the
+wall clock: each read advances it one tick (10 ms), as fast as host and twin go, and a
+stalled host stalls the board with it (for offline procedures such as the extension
+test; `speed` is then ignored):
 
     sim://?seed=3&speed=10&calibration=my_fit.json&robot=my_legs.json
 """
@@ -24,10 +27,14 @@ class Serial(SerialBase):
         if self.is_open:
             raise SerialException("port already open")
         opts = parse_qs(urlparse(self._port).query)
-        unknown = sorted(set(opts) - {"seed", "speed", "calibration", "robot"})
+        unknown = sorted(set(opts) - {"seed", "speed", "calibration", "robot", "lockstep"})
         if unknown:
             raise SerialException("sim:// has no option %s (options: seed, speed, "
-                                  "calibration, robot)" % ", ".join(unknown))
+                                  "calibration, robot, lockstep)" % ", ".join(unknown))
+        self.lockstep = opts.get("lockstep", ["0"])[0]
+        if self.lockstep not in ("0", "1"):
+            raise SerialException("sim:// lockstep is 0 or 1")
+        self.lockstep = self.lockstep == "1"
         try:
             seed = int(opts.get("seed", ["0"])[0])
             self.speed = float(opts.get("speed", ["1"])[0])
@@ -35,6 +42,8 @@ class Serial(SerialBase):
             raise SerialException("sim:// options: seed (int), speed (number)")
         if not 0 < self.speed <= 1000:
             raise SerialException("sim:// speed must be in (0, 1000]")
+        if opts.get("lockstep", ["0"])[0] == "1":
+            self.speed = float("inf")        # the board's time is not the wall's
         from sorx import calibration
         path = opts.get("calibration", [os.environ.get("SORX_CALIBRATION")])[0]
         try:
@@ -60,6 +69,9 @@ class Serial(SerialBase):
         pass
 
     def _advance(self):
+        if self.lockstep:
+            self.mocap_frames.extend(self.twin.step())
+            return
         now = time.monotonic()
         ticks = int((now - self._last) * self.speed * self.twin.params["tick_hz"])
         if ticks:
