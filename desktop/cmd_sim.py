@@ -75,6 +75,41 @@ def _out(report, as_json, lines, obj=None):
             click.echo(line)
 
 
+def tracker_options(f):
+    """--tracker, --end-rule and --end-tolerance, as `sim run` and `track` take them."""
+    from sorx import trackers
+    f = click.option("--end-tolerance", "end_tolerance_m", type=click.FloatRange(0.01, 10),
+                     default=0.15, show_default=True,
+                     help="m, for --end-rule tolerance.")(f)
+    f = click.option("--end-rule", type=click.Choice(list(trackers.END_RULES)),
+                     default=trackers.END_RULES[0], show_default=True,
+                     help="tolerance: the end is reached within --end-tolerance of the last "
+                          "waypoint, in order; paper: on crossing the line through the "
+                          "end.")(f)
+    return click.option("--tracker", type=click.Choice(sorted(trackers.TRACKERS)),
+                        default=trackers.DEFAULT, show_default=True,
+                        help="horizon: plans turn/walk over the next cycles on a gait model "
+                             "(the best on the paper's paths and on corners; the default); "
+                             "corridor: the paper's (walk inside a corridor, turn back at "
+                             "its edge); pursuit: steers at a point ahead on the path.")(f)
+
+
+def path_to_track(obj, scenario, path_file):
+    """SCENARIO or --path FILE (exactly one), loaded and its heights checked."""
+    from sorx import paths
+    from sorx.sim2d import closed_loop
+    if (scenario is None) == (path_file is None):
+        raise click.UsageError("give a SCENARIO or --path FILE (one of them)")
+    if scenario is not None:
+        return closed_loop.resolve(scenario)
+    try:
+        path = paths.load_csv(path_file)
+    except (paths.PathError, OSError) as e:
+        raise click.ClickException(str(e))
+    check_path_heights(path, obj.cal, path_file)
+    return path
+
+
 def robot_option(f):
     return click.option(
         "--robot", "robot_path", type=click.Path(dir_okay=False), default=None,
@@ -177,18 +212,7 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
 @click.argument("scenario", required=False, type=click.Choice(["line", "arc", "varheight"]))
 @click.option("--path", "path_file", type=click.Path(exists=True, dir_okay=False),
               help="Follow the waypoints of a CSV (x_m,y_m,z_m) instead of a scenario.")
-@click.option("--tracker", type=click.Choice(["corridor", "horizon", "pursuit"]),
-              default="horizon", show_default=True,
-              help="horizon: plans turn/walk over the next cycles on a gait model (the "
-                   "best on the paper's paths and on corners; the default); corridor: "
-                   "the paper's (walk inside a corridor, turn back at its edge); "
-                   "pursuit: steers at a point ahead on the path.")
-@click.option("--end-rule", type=click.Choice(["tolerance", "paper"]), default="tolerance",
-              show_default=True,
-              help="tolerance: the end is reached within --end-tolerance of the last "
-                   "waypoint, in order; paper: on crossing the line through the end.")
-@click.option("--end-tolerance", "end_tolerance_m", type=click.FloatRange(0.01, 10),
-              default=0.15, show_default=True, help="m, for --end-rule tolerance.")
+@tracker_options
 @click.option("--start-heading", "start_heading_deg", type=float, default=0.0,
               show_default=True, help="Start heading off the path's direction, deg (CCW +).")
 @click.option("--corridor", "corridor_m", type=float, default=0.05, show_default=True,
@@ -210,7 +234,6 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
     Example: sorx sim run line --tracker horizon --log run.csv --plot run.png
     """
     import math
-    from sorx import paths
     from sorx.sim2d import closed_loop
     from .run_log import RunLog
     if (scenario is None) == (path_file is None):
@@ -221,21 +244,14 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
         raise click.BadParameter("must be within +/-90 deg", param_hint="--start-heading")
     check_out_file(log_path, "--log")
     check_out_file(plot_path, "--plot")
-    path = None
-    if path_file:
-        try:
-            path = paths.load_csv(path_file)
-        except (paths.PathError, OSError) as e:
-            raise click.ClickException(str(e))
-        check_path_heights(path, obj.cal, path_file)
+    path = path_to_track(obj, scenario, path_file)
     from .provenance import log_columns
     log = RunLog(log_path, closed_loop.LOG_FIELDS, log_columns(obj.cal, obj.calibration_path)) \
         if log_path else None
-    length = path.length if path else closed_loop.resolve(scenario).length
     try:
-        with click.progressbar(length=int(length * 1000), label="tracking (mm of path)",
+        with click.progressbar(length=int(path.length * 1000), label="tracking (mm of path)",
                                file=sys.stderr) as bar:
-            report = closed_loop.run(scenario, path, tracker, seed, start_heading_deg,
+            report = closed_loop.run(None, path, tracker, seed, start_heading_deg,
                                      corridor_m, log=log, cal=obj.cal,
                                      progress=lambda ds: bar.update(int(ds * 1000)),
                                      tracker_options={"end_rule": end_rule,
@@ -254,7 +270,7 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
     if plot_path:
         from . import plots
         from .provenance import provenance as _prov
-        plots.run(plot_path, path or closed_loop.resolve(scenario), report, trace, peaks,
+        plots.run(plot_path, path, report, trace, peaks,
                   plots.provenance_note(_prov(obj.cal, obj.calibration_path), seed=seed,
                                         tracker=tracker, start_heading="%+g deg"
                                         % start_heading_deg))

@@ -6,6 +6,7 @@ import sys
 import click
 
 from .cmd_mocap import MOCAP_HELP
+from .cmd_sim import tracker_options
 
 
 @click.command("track")
@@ -15,18 +16,7 @@ from .cmd_mocap import MOCAP_HELP
 @click.option("--port", envvar="SORX_PORT", required=True,
               help="The board: a serial port, socket://HOST:PORT (sorx sim serve) or sim://.")
 @click.option("--mocap", "mocap_url", required=True, help=MOCAP_HELP)
-@click.option("--tracker", type=click.Choice(["corridor", "horizon", "pursuit"]),
-              default="horizon", show_default=True,
-              help="horizon: plans turn/walk over the next cycles on a gait model (the "
-                   "best on the paper's paths and on corners; the default); corridor: "
-                   "the paper's (walk inside a corridor, turn back at its edge); "
-                   "pursuit: steers at a point ahead on the path.")
-@click.option("--end-rule", type=click.Choice(["tolerance", "paper"]), default="tolerance",
-              show_default=True,
-              help="tolerance: the end is reached within --end-tolerance of the last "
-                   "waypoint, in order; paper: on crossing the line through the end.")
-@click.option("--end-tolerance", "end_tolerance_m", type=click.FloatRange(0.01, 10),
-              default=0.15, show_default=True, help="m, for --end-rule tolerance.")
+@tracker_options
 @click.option("--corridor", "corridor_m", type=float, default=0.05, show_default=True,
               help="Half-width of the corridor, m.")
 @click.option("--origin", type=click.Choice(["start", "world"]), default="start",
@@ -61,9 +51,7 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
       sorx sim serve --natnet 127.0.0.1:1510 --speed 5 &
       sorx track line --port socket://127.0.0.1:5760 --mocap 'natnet://127.0.0.1:1510?body=1'
     """
-    from sorx import paths
-    from sorx.sim2d import closed_loop
-    from .cmd_sim import _out, check_out_file, check_path_heights
+    from .cmd_sim import _out, check_out_file, path_to_track
     from .link import Link, LinkError
     from .mocap import MocapError, MocapLost, open_source
     from .provenance import log_columns
@@ -75,14 +63,7 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
         raise click.BadParameter("must be a positive number of metres", param_hint="--corridor")
     for p, opt in ((log_path, "--log"), (record_path, "--record"), (plot_path, "--plot")):
         check_out_file(p, opt)
-    if path_file:
-        try:
-            path = paths.load_csv(path_file)
-        except (paths.PathError, OSError) as e:
-            raise click.ClickException(str(e))
-        check_path_heights(path, obj.cal, path_file)
-    else:
-        path = closed_loop.resolve(scenario)
+    path = path_to_track(obj, scenario, path_file)
     try:
         link = Link(port)
     except LinkError as e:
