@@ -225,7 +225,7 @@ def engine_ray(todo, jobs, address=None):
         ray.init(**kw)
         started = True
     try:
-        remote = ray.remote(num_cpus=1)(_ray_run)
+        remote = ray.remote(num_cpus=1)(run_one)
         pending = [remote.remote(run) for run in todo]
         while pending:
             ready, pending = ray.wait(pending, num_returns=1)
@@ -234,10 +234,6 @@ def engine_ray(todo, jobs, address=None):
     finally:
         if started:
             ray.shutdown()
-
-
-def _ray_run(run):
-    return run_one(run)
 
 
 def summarize(rows, names, metrics=("distance_m.mean", "switches_per_m", "reached_end")):

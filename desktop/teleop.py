@@ -40,6 +40,7 @@ class Teleop:
         self.history = [collections.deque(maxlen=int(HISTORY_S * 10)) for _ in range(8)]
         self.trail = collections.deque(maxlen=600)
         self.pose = None
+        self.mocap_status = "waiting"
         self.message = "ready: w walk, a/d turn, s stand, space vent, q quit"
         self.refused = False
         self.telemetry = None
@@ -283,8 +284,7 @@ class Teleop:
         return {"fps": self.fps, "frames": self.frames, "bad_crc": t.get("bad_crc", 0),
                 "dropped": t.get("dropped", 0), "tick_us": t.get("tick_us", 0),
                 "tick_max_us": t.get("tick_max_us", 0), "overruns": t.get("overruns", 0),
-                "host_dropped": self.link.decoder.dropped() if hasattr(
-                    self.link.decoder, "dropped") else 0}
+                "host_dropped": self.link.decoder.dropped()}
 
 
 def trail_canvas(points, width=30, height=10, pose=None):

@@ -159,13 +159,13 @@ class TeleopApp(App):
             data = [v for v in s.history[i] if v == v] or [0.0]
             self.query_one("#spark%d" % (i + 1), Sparkline).data = data
         h = s.health()
-        side = ("link: %.1f frames/s (%d), board: bad CRC %d, dropped %d; tick %d us, max "
-                "%d us, overruns %d; history %.0f s" % (
-                    h["fps"], h["frames"], h["bad_crc"], h["dropped"], h["tick_us"],
-                    h["tick_max_us"], h["overruns"], HISTORY_S))
+        side = ("link: %.1f frames/s (%d), board: bad CRC %d, dropped %d, this computer: "
+                "dropped %d; tick %d us, max %d us, overruns %d; history %.0f s" % (
+                    h["fps"], h["frames"], h["bad_crc"], h["dropped"], h["host_dropped"],
+                    h["tick_us"], h["tick_max_us"], h["overruns"], HISTORY_S))
         if s.mocap is not None:
             p = s.pose
-            side += "\nmocap: " + ("no pose (%s)" % getattr(s, "mocap_status", "waiting")
+            side += "\nmocap: " + ("no pose (%s)" % s.mocap_status
                                    if p is None else
                                    "x %.3f  y %.3f  z %.3f m  yaw %+.1f deg" % (
                                        p.x_m, p.y_m, p.z_m, math.degrees(p.yaw_rad)))

@@ -25,10 +25,6 @@ LOG_FIELDS = (["t_s", "x_m", "y_m", "z_m", "yaw_rad", "progress_m", "proj_x_m", 
                "board_ticks", "board_state", "board_gait", "height_mm"] +
               ["ch%d_%s" % (c, k) for c in range(1, 9) for k in ("mode", "kpa")])
 
-STOP_REASONS = ("end_reached", "mocap_lost", "link_lost", "board_fault", "interrupted",
-                "error", "max_time")
-
-
 class Stop(Exception):
     def __init__(self, reason, detail):
         Exception.__init__(self, detail)

@@ -294,8 +294,8 @@ class HorizonTracker(_Tracker):
         return self.model.phase_s * (1.0 if self.gait in ("left", "right") else 0.5)
 
     def _costs(self, x, y, yaw, progress):
-        """Every plan's _score, walking the tree of shared prefixes (the same sums in
-        the same order, so the same numbers, with a third of the predictions)."""
+        """Every plan's cost, walking the tree of shared prefixes: each prefix is
+        predicted once (a third of the predictions of scoring the plans one by one)."""
         costs = [None] * len(self.plans)
         self._walk(self._tree, x, y, yaw, progress, 0.0, self.gait, 0, len(self.plans[0]),
                    costs)
@@ -328,31 +328,13 @@ class HorizonTracker(_Tracker):
                 costs[i] = c
 
     def _score(self, plan, x, y, yaw, progress):
-        """One plan's cost (what _costs computes for all of them at once)."""
-        cost = 0.0
-        prev = self.gait
-        w = self.corridor_m
-        step_m = self.model.walk_m / 2
-        p = None
-        for k, g in enumerate(plan):
-            if g != prev:
-                cost += self.switch_cost
-                prev = g
-            x, y, yaw = self.model.advance(x, y, yaw, g, 0.5)
-            p = self.projector.peek(x, y, progress, window_m=0.6)
-            cost -= self.progress_gain * (p.progress - progress) / step_m
-            progress = p.progress
-            cost += p.distance / w
-            if p.distance > w:
-                cost += self.corridor_price * (p.distance - w) / w
-            if p.beyond_end or (p.to_end <= self.end_tolerance_m and
-                                p.progress >= self.path.length - self.end_tolerance_m):
-                # the run would end here: the rest of the horizon costs nothing within
-                # the end tolerance, and the miss per step outside it
-                miss = max(0.0, p.to_end - self.end_tolerance_m)
-                return cost + (len(plan) - k - 1) * (miss / w)
-        cost += self.heading_cost * abs(_wrap(yaw - p.heading)) / self.model.turn_rad
-        return cost
+        """One plan's cost: the same walk on a tree of that plan alone."""
+        tree = node = {}
+        for g in plan:
+            node = node.setdefault(g, [[0], {}])[1]
+        costs = [None]
+        self._walk(tree, x, y, yaw, progress, 0.0, self.gait, 0, len(plan), costs)
+        return costs[0]
 
     def _choose(self, x, y, yaw, proj):
         t = self.pose[0]
