@@ -33,18 +33,26 @@ def _drive(session, script, size=(150, 45)):
     return app, vented
 
 
-async def _until(pilot, cond, timeout_s=20.0):
+async def _until(pilot, cond, timeout_s=20.0, session=None):
     end = time.monotonic() + timeout_s
     while time.monotonic() < end:
         await pilot.pause(0.05)
         if cond():
             return True
-    raise AssertionError("condition not met within %.0f s" % timeout_s)
+    why = ""
+    if session is not None:
+        t = session.telemetry or {}
+        why = ": status %s, lost %s, message %r, frames %d, cycles %s, seen %s" % (
+            session.status(), session.lost, session.message, session.frames,
+            t.get("cycles"), getattr(session, "_seen", None))
+    raise AssertionError("condition not met within %.0f s%s" % (timeout_s, why))
 
 
-def _session(tmp_path=None, speed=2, **kw):
+def _session(tmp_path=None, speed=1, **kw):
     # sim:// runs the twin in this process when the link is polled: at speed X a
-    # pause of 0.5/X s in the UI's loop (a redraw) is the board's whole link timeout
+    # pause of 0.5/X s in the UI's loop (a redraw, a busy CI machine) is the board's
+    # whole link timeout, and the board vents; speed 1 leaves 0.5 s (a CI run at
+    # speed 2 once never saw the walk; the failure now prints the board's status)
     link = Link("sim://?speed=%d" % speed)
     return link, Teleop(link, calibration.load(), **kw)
 
@@ -53,6 +61,7 @@ def test_w_walks_the_twin_space_vents_q_exits_with_every_channel_off(tmp_path):
     link, s = _session(recorder=Recorder(str(tmp_path / "t.mcap")))
     twin = link.port.twin
     seen = {"close": [False] * 8}
+    s._seen = seen
 
     async def script(pilot, app):
         await _until(pilot, lambda: s.telemetry is not None)
@@ -66,7 +75,7 @@ def test_w_walks_the_twin_space_vents_q_exits_with_every_channel_off(tmp_path):
                 if abs(d) > 5000 and abs(p - d) < 4000:
                     seen["close"][i] = True
             return all(seen["close"]) and t["cycles"] >= 1
-        await _until(pilot, followed, 30)          # every channel reached its setpoints
+        await _until(pilot, followed, 30, s)       # every channel reached its setpoints
         assert "gait walk" in str(app.query_one("#status").render())
         await pilot.press("space")
         await _until(pilot, lambda: s.status()["gait"] in ("vent", "idle"))
