@@ -93,11 +93,13 @@ class Core:
                 self.state = S_IDLE
         ctrl = self.ctrl
         ctrl.update(p, now)
-        failed = ctrl.failed
-        for i in range(self.n):
-            if failed[i]:
-                failed[i] = 0
-                self.safety.fault[i] = FAULT_SENSOR
+        if ctrl.any_failed:
+            ctrl.any_failed = 0
+            failed = ctrl.failed
+            for i in range(self.n):
+                if failed[i]:
+                    failed[i] = 0
+                    self.safety.fault[i] = FAULT_SENSOR
         self.stage = STAGE_WRITE
         self.hal.write_actuators(ctrl.valves, ctrl.pumps)
         self.stage = STAGE_IDLE

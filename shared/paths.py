@@ -30,10 +30,11 @@ class Line:
         if self.length <= 0.0:
             raise PathError("line: zero length")
         self.tx, self.ty = dx / self.length, dy / self.length
+        self.heading = math.atan2(self.ty, self.tx)
 
     def at(self, s):
         """(x, y, heading_rad, z) at arc length s along the segment."""
-        return (self.x0 + self.tx * s, self.y0 + self.ty * s, math.atan2(self.ty, self.tx),
+        return (self.x0 + self.tx * s, self.y0 + self.ty * s, self.heading,
                 self.z0 + (self.z1 - self.z0) * s / self.length)
 
     def local(self, x, y):
@@ -83,10 +84,12 @@ class Path:
         self.segments = list(segments)
         self.name = name
         self.starts = []
+        self.ends = []
         s = 0.0
         for seg in self.segments:
             self.starts.append(s)
             s += seg.length
+            self.ends.append(s)
         self.length = s
 
     def at(self, s):
@@ -135,6 +138,7 @@ class Projector:
         self.back_m = back_m
         self.progress = 0.0
         self._end = path.end()
+        self._h = self._cos_h = self._sin_h = None
 
     def project(self, x, y):
         p = self.peek(x, y, self.progress)
@@ -149,38 +153,69 @@ class Projector:
 
     def _peek(self, x, y, progress, window_m=None):
         """peek without the finiteness check (for a planner's own predicted points)."""
+        d2, s, i, px, py, heading, z, beyond, to_end = self._nearest(x, y, progress, window_m)
+        path = self.path
+        seg = path.segments[i]
+        s_seg = s - path.starts[i]
+        # signed: + left of the path's direction
+        if heading != self._h:              # a line's heading is constant: cached
+            self._h, self._cos_h, self._sin_h = heading, math.cos(heading), math.sin(heading)
+        cross = self._cos_h * (y - py) - self._sin_h * (x - px)
+        dist = math.sqrt(d2)
+        side = cross
+        if s_seg >= seg.length - 1e-9 and i + 1 < len(path.segments):
+            side_h = path.segments[i + 1].at(0.0)[2]     # past a corner: the next leg
+            side = math.cos(side_h) * (y - py) - math.sin(side_h) * (x - px)
+        signed = dist if side >= 0 else -dist
+        return Projection(s, px, py, heading, z, cross, max(progress, s), beyond,
+                          dist, signed, to_end)
+
+    def _nearest(self, x, y, progress, window_m=None):
+        """(d2, s, segment index, x, y, heading, z, past the end line, distance to
+        the end) of the nearest point in the window: the search every projection
+        starts with."""
         path = self.path
         lo = max(0.0, progress - self.back_m)
         hi = min(path.length, progress + (self.window_m if window_m is None else window_m))
         best = None
-        for i, seg in enumerate(path.segments):
-            s0 = path.starts[i]
-            if s0 > hi or s0 + seg.length < lo:
-                continue
+        segments, starts, ends = path.segments, path.starts, path.ends
+        a = 0
+        if ends[0] < lo:                    # the first segment ending at or after lo
+            b = len(ends)
+            while a < b:
+                mid = (a + b) // 2
+                if ends[mid] < lo:
+                    a = mid + 1
+                else:
+                    b = mid
+        for i in range(a, len(segments)):
+            s0 = starts[i]
+            if s0 > hi:                     # this one and every later one start past hi
+                break
+            seg = segments[i]
             s_loc, _ = seg.local(x, y)
             s_loc = min(max(s_loc, lo - s0, 0.0), min(hi - s0, seg.length))
-            px, py, _, _ = seg.at(s_loc)
-            d2 = (px - x) ** 2 + (py - y) ** 2
+            pt = seg.at(s_loc)
+            d2 = (pt[0] - x) ** 2 + (pt[1] - y) ** 2
             if best is None or d2 < best[0]:
-                best = (d2, s0 + s_loc, i)
-        d2, s, i = best
-        seg = path.segments[i]
-        s_seg = s - path.starts[i]
-        px, py, heading, z = seg.at(s_seg)
-        # signed: + left of the path's direction
-        cross = math.cos(heading) * (y - py) - math.sin(heading) * (x - px)
-        dist = math.sqrt(d2)
-        side_h = heading
-        if s_seg >= seg.length - 1e-9 and i + 1 < len(path.segments):
-            side_h = path.segments[i + 1].at(0.0)[2]     # past a corner: the next leg
-        side = math.cos(side_h) * (y - py) - math.sin(side_h) * (x - px)
-        signed = dist if side >= 0 else -dist
-        last = path.segments[-1]
-        beyond = (i == len(path.segments) - 1 and
-                  last.local(x, y)[0] >= last.length and s >= path.length - 1e-9)
+                best = (d2, s0 + s_loc, i, pt)
+        d2, s, i, pt = best
+        s0 = starts[i]
+        # from a segment that starts at 0, s - s0 is s_loc exactly: its point is known
+        px, py, heading, z = pt if s0 == 0.0 else segments[i].at(s - s0)
+        # past the end line, and the distance to the final waypoint
+        last = segments[-1]
+        beyond = (i == len(segments) - 1 and s >= path.length - 1e-9 and
+                  last.local(x, y)[0] >= last.length)
         ex, ey, _, _ = self._end
-        return Projection(s, px, py, heading, z, cross, max(progress, s), beyond,
-                          dist, signed, math.hypot(x - ex, y - ey))
+        return d2, s, i, px, py, heading, z, beyond, math.hypot(x - ex, y - ey)
+
+    def plan_point(self, x, y, progress, window_m):
+        """What a planner needs of a predicted point, without building a Projection:
+        (progress, distance, past the end line, distance to the end, heading there),
+        each as _peek computes it."""
+        d2, s, i, px, py, heading, z, beyond, to_end = self._nearest(x, y, progress, window_m)
+        return max(progress, s), math.sqrt(d2), beyond, to_end, heading
 
 
 def nearest(path, x, y):

@@ -71,6 +71,9 @@ class PressureController:
                 raise ValueError("channel %d uses one pump for both paths" % (ch + 1))
             if pump_in[ch] in pump_out or pump_out[ch] in pump_in:
                 raise ValueError("a pump cannot both pressurize and depressurize")
+        for e in eps_pa:
+            if e < 0:
+                raise ValueError("eps_pa must be >= 0 (a hysteresis band), got %r" % (e,))
         self.n = n
         self.eps_pa = int_array(n)
         self.limit_pa = int_array(n)
@@ -84,6 +87,7 @@ class PressureController:
         # set (and the channel closed) when a vent ran out of time or an open path did
         # not move its reading; the caller reads and clears it (a sensor fault)
         self.failed = bytearray(n)
+        self.any_failed = 0           # some failed[i] is set
         self.vent_band_pa = int(vent_band_pa)
         # a vent closes where the reading, moving as it did last tick, would cross
         # atmosphere this many ticks later: the valve's delay and the sensor's lag
@@ -116,6 +120,7 @@ class PressureController:
             # a mode change closes what the old mode opened before anything else
             self.open_in[i] = 0
             self.open_out[i] = 0
+            self.follow_on[i] = 0
             self._outputs()
         self.mode[i] = mode
         self.desired_pa[i] = desired_pa
@@ -142,7 +147,10 @@ class PressureController:
 
     def update(self, real_pa, now_us=-1):
         """One pass of Algorithm 1 over every channel, then the actuator outputs.
-        With the time (now_us >= 0), vents that ran out of time are ended."""
+        With the time (now_us >= 0), vents that ran out of time are ended.
+
+        The common case (a channel holding or filling, no vent) is the short path:
+        this runs 100 times a second on the board and in every twin tick."""
         mode = self.mode
         desired = self.desired_pa
         eps = self.eps_pa
@@ -150,73 +158,113 @@ class PressureController:
         o_in = self.open_in
         o_out = self.open_out
         venting = self.venting
+        follow_on = self.follow_on
+        follow_up = self.follow_up
+        f_ref = self.follow_ref_pa
+        f_start = self.follow_start_us
+        follow_pa = self.follow_pa
+        follow_us = self.follow_us
+        valves = self.valves
+        pumps = self.pumps
+        v_in = self.valve_in
+        v_out = self.valve_out
+        p_in = self.pump_in
+        p_out = self.pump_out
+        for j in range(len(pumps)):
+            pumps[j] = 0
         for i in range(self.n):
+            v = venting[i]
+            if not v and not o_in[i] and not o_out[i]:
+                # closed and staying closed: nothing to write (its valves are closed,
+                # and every closing clears follow_on)
+                m = mode[i]
+                if m == PRESSURIZE:
+                    if real_pa[i] >= desired[i] - eps[i]:
+                        continue
+                elif m == DEPRESSURIZE:
+                    if real_pa[i] <= desired[i] + eps[i]:
+                        continue
+                else:
+                    continue
             p = real_pa[i]
             m = mode[i]
-            d = desired[i]
             e = eps[i]
-            v = venting[i]
             if v:
                 if now_us >= 0 and \
                         ticks_diff(now_us, self.vent_start_us[i]) >= self.vent_timeout_us:
                     self.failed[i] = 1
+                    self.any_failed = 1
                     venting[i] = 0
                     mode[i] = OFF
                     m = OFF
                 elif v == _SETTLING:
-                    self._settle(i, p)
+                    self._settle(i, p)          # closes both paths
+                    valves[v_in[i]] = 0
+                    valves[v_out[i]] = 0
                     continue
                 else:
                     p = self._aim(i, p)
                     e = 0
+            # Algorithm 1: open below d - eps, close at d (eps >= 0, so the two
+            # thresholds never cross); the mirror image to depressurize
+            a = o_in[i]
+            b = o_out[i]
             if m == PRESSURIZE:
-                o_out[i] = 0
-                if p < d - e and not o_in[i]:
-                    o_in[i] = 1
-                if p >= d and o_in[i]:
-                    o_in[i] = 0
+                b = 0
+                if a:
+                    if p >= desired[i]:
+                        a = 0
+                elif p < desired[i] - e:
+                    a = 1
             elif m == DEPRESSURIZE:
-                o_in[i] = 0
-                if p > d + e and not o_out[i]:
-                    o_out[i] = 1
-                if p <= d and o_out[i]:
-                    o_out[i] = 0
+                a = 0
+                if b:
+                    if p <= desired[i]:
+                        b = 0
+                elif p > desired[i] + e:
+                    b = 1
             else:
-                o_in[i] = 0
-                o_out[i] = 0
-            if real_pa[i] > limit[i]:
-                o_in[i] = 0
+                a = 0
+                b = 0
+            if a and real_pa[i] > limit[i]:
+                a = 0                           # over the limit: never fill
             if now_us >= 0:
-                self._follow(i, real_pa[i], now_us)
-            if venting[i] and not o_in[i] and not o_out[i]:
-                venting[i] = _SETTLING         # closed: let it settle, then check the band
+                # does the reading follow the open path? If not (a stuck or unplugged
+                # sensor), close the channel and flag it
+                if a or b:
+                    r = real_pa[i]
+                    if not follow_on[i] or follow_up[i] != a:
+                        follow_on[i] = 1
+                        follow_up[i] = a
+                        f_ref[i] = r
+                        f_start[i] = now_us
+                    else:
+                        moved = r - f_ref[i] if a else f_ref[i] - r
+                        if moved >= follow_pa:
+                            f_ref[i] = r
+                            f_start[i] = now_us
+                        elif ticks_diff(now_us, f_start[i]) >= follow_us:
+                            self.failed[i] = 1
+                            self.any_failed = 1
+                            follow_on[i] = 0
+                            venting[i] = 0
+                            mode[i] = OFF
+                            a = 0
+                            b = 0
+                else:
+                    follow_on[i] = 0            # closed: nothing to follow
+            o_in[i] = a
+            o_out[i] = b
+            if v and venting[i] and not a and not b:
+                venting[i] = _SETTLING          # closed: let it settle, then check the band
                 self.settle_n[i] = 0
                 self.settle_sum_pa[i] = 0
-        self._outputs()
-
-    def _follow(self, i, p, now_us):
-        """Does the reading follow the open path? If not, close the channel."""
-        up = self.open_in[i]
-        if not up and not self.open_out[i]:
-            self.follow_on[i] = 0
-            return
-        if not self.follow_on[i] or self.follow_up[i] != up:
-            self.follow_on[i] = 1
-            self.follow_up[i] = up
-            self.follow_ref_pa[i] = p
-            self.follow_start_us[i] = now_us
-            return
-        moved = p - self.follow_ref_pa[i] if up else self.follow_ref_pa[i] - p
-        if moved >= self.follow_pa:
-            self.follow_ref_pa[i] = p
-            self.follow_start_us[i] = now_us
-        elif ticks_diff(now_us, self.follow_start_us[i]) >= self.follow_us:
-            self.failed[i] = 1
-            self.follow_on[i] = 0
-            self.venting[i] = 0
-            self.mode[i] = OFF
-            self.open_in[i] = 0
-            self.open_out[i] = 0
+            valves[v_in[i]] = a
+            valves[v_out[i]] = b
+            if a:
+                pumps[p_in[i]] = 1
+            if b:
+                pumps[p_out[i]] = 1
 
     def _aim(self, i, p):
         """Where a moving vent's reading will be when its valve has closed: near
@@ -255,6 +303,8 @@ class PressureController:
         self.rate_pa[i] = 0
 
     def _outputs(self):
+        """The actuator buffers from the open paths, between ticks (a command, all
+        off); update() writes them the same way as it goes."""
         valves = self.valves
         pumps = self.pumps
         for j in range(len(pumps)):

@@ -51,6 +51,10 @@ class Safety:
             self.max_pa[i] = c.max_pa
         self.plausible_lo_pa = int(round(cal.plausible_kpa[0] * 1000))
         self.plausible_hi_pa = int(round(cal.plausible_kpa[1] * 1000))
+        if not INVALID_PA < self.plausible_lo_pa < self.plausible_hi_pa:
+            # the tick's one range test must also catch INVALID_PA
+            raise ValueError("plausible range must be increasing and above %d Pa"
+                             % INVALID_PA)
         self.fault = bytearray(n)
 
     def check_command(self, ch, mode, desired_pa):
@@ -76,15 +80,17 @@ class Safety:
         ctrl = self.ctrl
         limit = ctrl.limit_pa
         fault = self.fault
+        lo = self.plausible_lo_pa
+        hi = self.plausible_hi_pa
         for i in range(ctrl.n):
             v = real_pa[i]
-            if v == INVALID_PA or v < self.plausible_lo_pa or v > self.plausible_hi_pa:
-                if fault[i] != FAULT_SENSOR:
-                    fault[i] = FAULT_SENSOR
-                    ctrl.off(i)
-            elif v > limit[i] and fault[i] == FAULT_NONE:
-                fault[i] = FAULT_OVER_LIMIT
-                ctrl.vent(i, v, now_us)
+            if lo <= v <= hi:               # INVALID_PA is below lo (checked at init)
+                if v > limit[i] and fault[i] == FAULT_NONE:
+                    fault[i] = FAULT_OVER_LIMIT
+                    ctrl.vent(i, v, now_us)
+            elif fault[i] != FAULT_SENSOR:
+                fault[i] = FAULT_SENSOR
+                ctrl.off(i)
 
     def clear(self, ch, real_pa):
         """Clear channel ch's fault if its cause is gone; the channel is left OFF."""

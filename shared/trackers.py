@@ -23,6 +23,8 @@ from . import gaits
 from .paths import Projector
 
 STOP = "stop"
+_isfinite = math.isfinite
+
 GAIT_OF = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT, STOP: gaits.VENT}
 
 
@@ -105,9 +107,12 @@ class _Tracker:
     def on_pose(self, t_s, x_m, y_m, yaw_rad):
         """A motion-capture pose of the body centre (world frame). Bad values are
         refused (ValueError) and change nothing."""
-        for v in (t_s, x_m, y_m, yaw_rad):
-            if not isinstance(v, (int, float)) or v != v or abs(v) == float("inf"):
-                raise ValueError("pose values must be finite numbers")
+        try:
+            ok = _isfinite(t_s) and _isfinite(x_m) and _isfinite(y_m) and _isfinite(yaw_rad)
+        except TypeError:           # not a number at all
+            ok = False
+        if not ok:
+            raise ValueError("pose values must be finite numbers")
         if self.pose is not None and t_s < self.pose[0]:
             raise ValueError("pose from the past (%.3f s < %.3f s)" % (t_s, self.pose[0]))
         self.pose = (t_s, x_m, y_m, yaw_rad)
@@ -298,31 +303,35 @@ class HorizonTracker(_Tracker):
         predicted once (a third of the predictions of scoring the plans one by one)."""
         costs = [None] * len(self.plans)
         self._walk(self._tree, x, y, yaw, progress, 0.0, self.gait, 0, len(self.plans[0]),
-                   costs)
+                   costs, self._constants())
         return costs
 
-    def _walk(self, tree, x, y, yaw, progress, cost, prev, k, h, costs):
-        w = self.corridor_m
-        step_m = self.model.walk_m / 2
-        tol = self.end_tolerance_m
-        length = self.path.length
+    def _constants(self):
+        """What every node of a plan walk reads, looked up once per walk."""
+        return (self.corridor_m, self.model.walk_m / 2, self.end_tolerance_m, self.path.length,
+                self.switch_cost, self.progress_gain, self.corridor_price,
+                self.heading_cost, self.model.turn_rad, self.model.advance,
+                self.projector.plan_point)
+
+    def _walk(self, tree, x, y, yaw, progress, cost, prev, k, h, costs, const):
+        w, step_m, tol, length, switch_cost, gain, price, h_cost, turn, advance, point = const
         for g, (idx, sub) in tree.items():
             c = cost
             if g != prev:
-                c += self.switch_cost
-            nx, ny, nyaw = self.model.advance(x, y, yaw, g, 0.5)
-            p = self.projector._peek(nx, ny, progress, 0.6)
-            c -= self.progress_gain * (p.progress - progress) / step_m
-            c += p.distance / w
-            if p.distance > w:
-                c += self.corridor_price * (p.distance - w) / w
-            if p.beyond_end or (p.to_end <= tol and p.progress >= length - tol):
-                miss = max(0.0, p.to_end - tol)
+                c += switch_cost
+            nx, ny, nyaw = advance(x, y, yaw, g, 0.5)
+            p_progress, p_distance, beyond, to_end, heading = point(nx, ny, progress, 0.6)
+            c -= gain * (p_progress - progress) / step_m
+            c += p_distance / w
+            if p_distance > w:
+                c += price * (p_distance - w) / w
+            if beyond or (to_end <= tol and p_progress >= length - tol):
+                miss = max(0.0, to_end - tol)
                 c = c + (h - k - 1) * (miss / w)
             elif k + 1 == h:
-                c += self.heading_cost * abs(_wrap(nyaw - p.heading)) / self.model.turn_rad
+                c += h_cost * abs(_wrap(nyaw - heading)) / turn
             else:
-                self._walk(sub, nx, ny, nyaw, p.progress, c, g, k + 1, h, costs)
+                self._walk(sub, nx, ny, nyaw, p_progress, c, g, k + 1, h, costs, const)
                 continue
             for i in idx:
                 costs[i] = c
@@ -333,7 +342,8 @@ class HorizonTracker(_Tracker):
         for g in plan:
             node = node.setdefault(g, [[0], {}])[1]
         costs = [None]
-        self._walk(tree, x, y, yaw, progress, 0.0, self.gait, 0, len(plan), costs)
+        self._walk(tree, x, y, yaw, progress, 0.0, self.gait, 0, len(plan), costs,
+                   self._constants())
         return costs[0]
 
     def _choose(self, x, y, yaw, proj):

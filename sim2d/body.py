@@ -20,6 +20,7 @@ from sorx.robot import leg_attachment_mm
 
 G = 9.81
 LEVER_M = 1.0
+_SET_ANCHOR_A = pymunk.DampedSpring.anchor_a.fset
 
 
 class Body:
@@ -61,25 +62,33 @@ class Body:
             spring = (sx, sy)
             self.feet[leg], self.grip[leg] = foot, g
             self.spring[leg] = spring
+        self._per_leg = tuple((leg,) + self.attach[leg] + (self.leg_gain[leg],) +
+                              self.spring[leg] + (self.grip[leg],) for leg in range(1, 7))
+        weight = (params["body_mass_kg"] + 6 * params["foot_mass_kg"]) * G
+        self._friction_n = params["friction"] * weight
+        self._drag_n = params["swing_drag_n"]
 
     def step(self, legs, thetas, dt_s):
         """Move the feet anchors to the legs' strokes, set grips from stance, step."""
-        stance = [l for l in range(1, 7) if legs.stance[l]]
-        weight = (self.p["body_mass_kg"] + 6 * self.p["foot_mass_kg"]) * G
-        grip = self.p["friction"] * weight / max(1, len(stance))
-        drag = self.p["swing_drag_n"]
-        last = self._last
+        stance = legs.stance
+        n = 0
         for leg in range(1, 7):
-            ax, ay = self.attach[leg]
-            x = ax - self.leg_gain[leg] * legs.length_mm[leg] * math.sin(thetas[leg])
-            g = grip if legs.stance[leg] else drag
+            if stance[leg]:
+                n += 1
+        grip = self._friction_n / max(1, n)
+        drag = self._drag_n
+        last = self._last
+        length = legs.length_mm
+        set_anchor = _SET_ANCHOR_A
+        for leg, ax, ay, gain, sx, sy, pivot in self._per_leg:
+            x = ax - gain * length[leg] * math.sin(thetas[leg])
+            g = grip if stance[leg] else drag
             prev_x, prev_g = last[leg]
-            if prev_x is None or abs(x - prev_x) > 1e-6:   # pymunk's setters are costly
-                sx, sy = self.spring[leg]
-                sx.anchor_a = (x - LEVER_M, ay)
-                sy.anchor_a = (x, ay - LEVER_M)
+            if prev_x is None or abs(x - prev_x) > 1e-6:
+                set_anchor(sx, (x - LEVER_M, ay))     # the property's setter: pymunk's
+                set_anchor(sy, (x, ay - LEVER_M))     # __setattr__ hook costs a frame
             if g != prev_g:
-                self.grip[leg].max_force = g
+                pivot.max_force = g
             last[leg] = (x, g)
         self.space.step(dt_s)
 

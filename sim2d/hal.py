@@ -12,28 +12,33 @@ class SimHAL:
         rng = random.Random(seed)
         sigma = params["sensor_noise_kpa"]
         self._noise = [rng.gauss(0.0, sigma) for _ in range(noise_table)]
+        self._n_noise = noise_table
+        self._noise += self._noise[:64]     # a read never has to wrap inside the table
         self._k = 0
         lo, hi = params["adc_span_kpa"]
         self._lo, self._hi = lo, hi
         self._lsb = (hi - lo) / (1 << params["adc_bits"])
+        # each ADC count's reading in Pa (the middle of its step)
+        self._top_count = (1 << params["adc_bits"]) - 1
+        self._counts_pa = [int((lo + (c + 0.5) * self._lsb) * 1000.0 + 0.5)
+                           for c in range(self._top_count + 1)]
         self.override_pa = {}   # channel index -> reading forced by a test (sensor faults)
 
     def read_pressures_pa(self, out):
         p = self.plant.pressure_kpa
         noise = self._noise
         k = self._k
-        lo, top, lsb = self._lo, self._hi - self._lsb, self._lsb
-        n = len(noise)
+        lo, lsb, counts, top = self._lo, self._lsb, self._counts_pa, self._top_count
         for i in range(len(out)):
-            v = p[i] + noise[k]
-            k += 1
-            if k == n:
-                k = 0
-            if v < lo:                  # the sensor saturates at its span
-                v = lo
-            elif v > top:
-                v = top
-            out[i] = int((lo + (int((v - lo) / lsb) + 0.5) * lsb) * 1000.0 + 0.5)
+            c = int((p[i] + noise[k + i] - lo) / lsb)
+            if c < 0:                   # the sensor saturates at its span
+                c = 0
+            elif c > top:
+                c = top
+            out[i] = counts[c]
+        k += len(out)
+        if k >= self._n_noise:
+            k -= self._n_noise
         self._k = k
         if self.override_pa:
             for i, v in self.override_pa.items():

@@ -22,6 +22,24 @@ class Legs:
         self.theta_rad = {leg: 0.0 for leg in range(1, 7)}
         self.stance = {leg: True for leg in range(1, 7)}
         self._dt = None
+        # each fit is evaluated once per chamber (two legs can share one): the
+        # chambers' static targets, then each leg lags behind its chambers' targets
+        fits, index = [], {}
+
+        def fit(ch, m):
+            key = (ch, id(m))
+            if key not in index:
+                index[key] = len(fits)
+                fits.append((ch, tuple(m.coeffs), m.p_min_kpa, m.p_max_kpa,
+                             m is self.theta_model))
+            return index[key]
+        self._per_leg = tuple((leg, fit(self.ext_ch[leg], self.ext_model[leg]),
+                               fit(self.bend_ch[leg], self.theta_model))
+                              for leg in range(1, 7))
+        self._fits = tuple(fits)
+        self._target = [0.0] * len(fits)
+        self._lagged = [0.0] * 7
+        self._extent = {}
 
     def _static_length(self, leg, p_kpa):
         """The fit at p, held at the ends of its valid range (the chamber saturates)."""
@@ -31,15 +49,6 @@ class Legs:
         elif p_kpa > m.p_max_kpa:
             p_kpa = m.p_max_kpa
         return m(p_kpa)
-
-    def _static_theta(self, p_kpa):
-        m = self.theta_model
-        if p_kpa < m.p_min_kpa:
-            p_kpa = m.p_min_kpa
-        elif p_kpa > m.p_max_kpa:
-            p_kpa = m.p_max_kpa
-        t = m(p_kpa)
-        return t if t > 0.0 else 0.0
 
     def step(self, pressure_kpa, dt_s):
         """Advance the legs by dt; returns each leg's vertical extent (mm).
@@ -54,25 +63,63 @@ class Legs:
             self._a_e = 1.0 - math.exp(-dt_s / self.p["extension_tau_s"])
             self._a_b = 1.0 - math.exp(-dt_s / self.p["bending_tau_s"])
         a_e, a_b = self._a_e, self._a_b
-        lagged = {}
-        for leg in range(1, 7):
-            target_l = self._static_length(leg, pressure_kpa[self.ext_ch[leg]])
-            self.length_mm[leg] += a_e * (target_l - self.length_mm[leg])
-            target_t = self._static_theta(pressure_kpa[self.bend_ch[leg]])
-            lagged[leg] = self.theta_rad[leg] + a_b * (target_t - self.theta_rad[leg])
-        loaded = [l for l in range(1, 7) if self.stance[l]]
-        mates = max([lagged[l] for l in loaded] or [0.0])
-        k = self.p["passive_bend"]
-        for leg in range(1, 7):
-            if self.stance[leg]:
-                self.theta_rad[leg] = max(self.theta_rad[leg], lagged[leg], k * mates)
+        length, theta, stance = self.length_mm, self.theta_rad, self.stance
+        target = self._target
+        # the fits, held at the ends of their valid range (the chamber saturates); a
+        # bending angle is never negative
+        for j, (ch, coeffs, lo, hi, is_angle) in enumerate(self._fits):
+            p = pressure_kpa[ch]
+            if p < lo:
+                p = lo
+            elif p > hi:
+                p = hi
+            if len(coeffs) == 3:            # the paper's quadratics, Horner unrolled
+                c0, c1, c2 = coeffs
+                y = (c0 * p + c1) * p + c2
             else:
-                self.theta_rad[leg] = lagged[leg]
-        extent = {leg: self.cal.l0_mm + self.length_mm[leg] * math.cos(self.theta_rad[leg])
-                  for leg in range(1, 7)}
+                y = 0.0
+                for c in coeffs:
+                    y = y * p + c
+            if is_angle and not y > 0.0:
+                y = 0.0
+            target[j] = y
+        k = self.p["passive_bend"]
+        extent = self._extent
+        l0 = self.cal.l0_mm
+        cos = math.cos
+        if k == 0.0:
+            # no passive bending (the default): a stance leg keeps the larger of its
+            # bend and its chamber's (angles are never negative), one pass
+            for leg, e, b in self._per_leg:
+                length[leg] += a_e * (target[e] - length[leg])
+                t0 = theta[leg]
+                t = t0 + a_b * (target[b] - t0)
+                if stance[leg] and t0 > t:
+                    t = t0
+                theta[leg] = t
+                extent[leg] = l0 + length[leg] * cos(t)
+        else:
+            lagged = self._lagged
+            mates = 0.0
+            loaded = 0
+            for leg, e, b in self._per_leg:
+                length[leg] += a_e * (target[e] - length[leg])
+                t = theta[leg]
+                t = t + a_b * (target[b] - t)
+                lagged[leg] = t
+                if stance[leg]:
+                    if not loaded or t > mates:
+                        mates = t
+                    loaded = 1
+            for leg in range(1, 7):
+                t = lagged[leg]
+                if stance[leg]:
+                    t = max(theta[leg], t, k * mates)
+                theta[leg] = t
+                extent[leg] = l0 + length[leg] * cos(t)
         # the body rests on at least three feet: all within the band of the third highest
         third = sorted(extent.values())[-3]
         band = self.p["contact_band_mm"]
         for leg in range(1, 7):
-            self.stance[leg] = extent[leg] >= third - band
+            stance[leg] = extent[leg] >= third - band
         return extent

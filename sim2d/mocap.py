@@ -1,6 +1,9 @@
 """Simulated motion capture: the body centre's pose at a fixed rate, with noise,
 latency and dropouts, as an OptiTrack rigid body would report it."""
+import collections
 import random
+
+_NONE = ()     # no frame delivered this tick
 
 
 class Frame:
@@ -25,25 +28,26 @@ class Mocap:
         self._noise = [self.rng.gauss(0.0, 1.0) for _ in range(4099)]   # prime length
         self._k = 0
         self._next_s = 0.0
-        self._pending = []     # frames captured, not yet delivered
+        self._pending = collections.deque()     # frames captured, not yet delivered
         self.dropped = 0
 
     def sample(self, t_s, true_pose):
         """Capture at the mocap rate; deliver after the latency. Returns new frames."""
-        rng = self.rng
+        pending = self._pending
         while t_s + 1e-9 >= self._next_s:
             x, y, z, yaw, roll = true_pose
-            if self.dropout and rng.random() < self.dropout:
+            if self.dropout and self.rng.random() < self.dropout:
                 self.dropped += 1
             else:
                 n, w, k = self.noise_m, self._noise, self._k
                 self._k = (k + 4) % 4095
-                self._pending.append(Frame(self._next_s, x + n * w[k], y + n * w[k + 1],
-                                           z + n * w[k + 2], yaw + self.yaw_noise * w[k + 3],
-                                           roll))
+                pending.append(Frame(self._next_s, x + n * w[k], y + n * w[k + 1],
+                                     z + n * w[k + 2], yaw + self.yaw_noise * w[k + 3],
+                                     roll))
             self._next_s += self.period_s
+        if not pending or pending[0].t_s + self.latency_s > t_s + 1e-9:
+            return _NONE
         out = []
-        while self._pending and self._pending[0].t_s + self.latency_s <= t_s + 1e-9:
-            f = self._pending.pop(0)
-            out.append(f)
+        while pending and pending[0].t_s + self.latency_s <= t_s + 1e-9:
+            out.append(pending.popleft())
         return out

@@ -6,6 +6,7 @@ capacity C(p) stiffens near the chamber's minimum volume, so negative pressures 
 fast; a valve acts `valve_delay_s` after it is commanded. Channels that feed two legs
 have twice the volume.
 """
+import collections
 import math
 
 from sorx.robot import CHANNELS
@@ -23,51 +24,73 @@ class Pneumatics:
         self.delay_ticks = max(0, int(round(params["valve_delay_s"] * params["tick_hz"])))
         n_valves = max(self.valve_in + self.valve_out) + 1
         # commanded states, oldest first: what acts now is queue[0]
-        self._queue = [(bytes(n_valves), bytes(n_pumps))] * self.delay_ticks
+        self._queue = collections.deque([(bytes(n_valves), bytes(n_pumps))] * self.delay_ticks)
         self.valves = bytes(n_valves)
         self.pumps = bytes(n_pumps)
         c = params
         self._cap = (c["capacity_min"], c["capacity_stiff"] - c["capacity_min"],
                      c["capacity_knee_kpa"], c["capacity_width_kpa"])
+        self._flow = (c["pump_boost_max"], c["pump_flow"], c["pump_stall_kpa"],
+                      c["vacuum_flow"], c["vacuum_stall_kpa"])
+        self._paths = tuple(zip(range(self.n), self.valve_in, self.pump_in, self.valve_out,
+                                self.pump_out))
+        self._acting = (self.valves, self.pumps)
+        self._route()
+        self._dt = None
+        self._decay = 1.0
 
     def command(self, valves, pumps):
         """What the HAL wrote this tick; it takes effect after the valve delay."""
         self._queue.append((bytes(valves), bytes(pumps)))
 
-    def capacity(self, p_kpa, i):
-        lo, span, knee, width = self._cap
-        x = (p_kpa - knee) / width
-        if x < -30:
-            s = 0.0
-        else:
-            s = 1.0 / (1.0 + math.exp(-x))
-        return self.volume[i] * (lo + span * s)
+    def _route(self):
+        """Which chambers are open to which pump, and how many share each: this only
+        changes when a valve or pump does, so it is worked out then, not every tick."""
+        v, pumps = self.valves, self.pumps
+        share = [0] * self.n_pumps
+        for i, vi, ji, vo, jo in self._paths:
+            if v[vi] and pumps[ji]:
+                share[ji] += 1
+            if v[vo] and pumps[jo]:
+                share[jo] += 1
+        self._open, self._closed = [], []
+        for i, vi, ji, vo, jo in self._paths:
+            s_in = share[ji] if v[vi] and pumps[ji] else 0
+            s_out = share[jo] if v[vo] and pumps[jo] else 0
+            if s_in or s_out:
+                self._open.append((i, s_in, s_out))
+            else:
+                self._closed.append(i)
 
     def step(self, dt_s):
-        if self._queue:
-            self.valves, self.pumps = self._queue.pop(0)
-        v, pumps = self.valves, self.pumps
-        c = self.p
-        share = [0] * self.n_pumps
-        for i in range(self.n):
-            if v[self.valve_in[i]] and pumps[self.pump_in[i]]:
-                share[self.pump_in[i]] += 1
-            if v[self.valve_out[i]] and pumps[self.pump_out[i]]:
-                share[self.pump_out[i]] += 1
-        boost = c["pump_boost_max"]
-        decay = math.exp(-dt_s / c["leak_tau_s"])
+        q = self._queue
+        if q:
+            vp = q.popleft()
+            if vp != self._acting:
+                self._acting = vp
+                self.valves, self.pumps = vp
+                self._route()
+        if dt_s != self._dt:
+            self._dt = dt_s
+            self._decay = math.exp(-dt_s / self.p["leak_tau_s"])
+        decay = self._decay
         pk = self.pressure_kpa
-        for i in range(self.n):
+        for i in self._closed:
+            pk[i] *= decay                  # closed: only the slow leak
+        if not self._open:
+            return
+        boost, flow_in, stall_in, flow_out, stall_out = self._flow
+        lo, span, knee, width = self._cap
+        vol = self.volume
+        for i, s_in, s_out in self._open:
             p = pk[i]
-            j_in, j_out = self.pump_in[i], self.pump_out[i]
-            on_in = v[self.valve_in[i]] and pumps[j_in]
-            on_out = v[self.valve_out[i]] and pumps[j_out]
-            if not (on_in or on_out):
-                pk[i] = p * decay           # closed: only the slow leak
-                continue
             q = 0.0
-            if on_in:
-                q += c["pump_flow"] * min(boost, max(0.0, 1.0 - p / c["pump_stall_kpa"])) / share[j_in]
-            if on_out:
-                q -= c["vacuum_flow"] * min(boost, max(0.0, 1.0 + p / c["vacuum_stall_kpa"])) / share[j_out]
-            pk[i] = p * decay + q / self.capacity(p, i) * dt_s
+            if s_in:                        # the pump's flow falls with the pressure
+                f = 1.0 - p / stall_in
+                q += flow_in * (boost if f > boost else f if f > 0.0 else 0.0) / s_in
+            if s_out:
+                f = 1.0 + p / stall_out
+                q -= flow_out * (boost if f > boost else f if f > 0.0 else 0.0) / s_out
+            x = (p - knee) / width          # the capacity C(p): stiff near the knee
+            c = vol[i] * (lo + span * (1.0 / (1.0 + math.exp(-x)))) if x >= -30 else vol[i] * lo
+            pk[i] = p * decay + q / c * dt_s

@@ -47,6 +47,7 @@ class Twin:
         self.params = _params.make(params)
         p = self.params
         self.tick_us = int(round(1e6 / p["tick_hz"]))
+        self._dt_s = self.tick_us / 1e6
         self.physics_every = max(1, int(round(p["tick_hz"] / p["physics_hz"])))
         amap = default_actuator_map()
         self.plant = Pneumatics(p, *amap[:4], n_pumps=amap[5])
@@ -85,23 +86,24 @@ class Twin:
     # ---- time ----------------------------------------------------------------
     def step(self):
         """One board tick: plant, the core's tick, then legs/physics at their rate."""
-        dt = self.tick_us / 1e6
+        dt = self._dt_s
         self.clock.advance_us(self.tick_us)
-        self.ticks += 1
-        self.t_s = self.ticks * dt
-        self.plant.step(dt)
+        ticks = self.ticks = self.ticks + 1
+        self.t_s = ticks * dt
+        plant = self.plant
+        plant.step(dt)
         if self.board is not None:
-            self.board_rx += self.board.step(self.tick_us, self.plant.pressure_kpa)
-            self.plant.command(*self.board.actuators())
+            self.board_rx += self.board.step(self.tick_us, plant.pressure_kpa)
+            plant.command(*self.board.actuators())
         elif self.firmware is not None:
             self.firmware.step()        # the board's loop: host frames, tick, telemetry
         else:
-            if self.keepalive and self.ticks % 10 == 0:
+            if self.keepalive and ticks % 10 == 0:
                 self.core.heartbeat()   # what a connected host's link does
             self.core.tick()
-        if self.ticks % self.physics_every == 0:
+        if ticks % self.physics_every == 0:
             pdt = dt * self.physics_every
-            self.extent = self.legs.step(self.plant.pressure_kpa, pdt)
+            self.extent = self.legs.step(plant.pressure_kpa, pdt)
             self.thetas = self.legs.theta_rad
             self.body.step(self.legs, self.thetas, pdt)
             self._height_roll = self.height_roll()
@@ -125,12 +127,17 @@ class Twin:
     def height_roll(self):
         """Body height (mm) and roll (rad): the exact plane through the stance tripod's
         feet when one tripod carries the body, else the mean of the stance legs."""
-        stance = tuple(l for l in range(1, 7) if self.legs.stance[l])
-        for tripod, legs in (("A", (1, 3, 5)), ("B", (2, 4, 6))):
-            if stance == legs:
-                h, roll, _ = _pose.exact_pose(self.robot, self.legs.length_mm, tripod,
-                                              self.thetas)
-                return h, roll
+        s = self.legs.stance
+        tripod = None
+        if s[1] and s[3] and s[5]:
+            if not (s[2] or s[4] or s[6]):
+                tripod = "A"
+        elif s[2] and s[4] and s[6] and not (s[1] or s[3] or s[5]):
+            tripod = "B"
+        if tripod is not None:
+            h, roll, _ = _pose.exact_pose(self.robot, self.legs.length_mm, tripod, self.thetas)
+            return h, roll
+        stance = [l for l in range(1, 7) if s[l]]
         return sum(self.extent[l] for l in stance) / len(stance), 0.0
 
     def true_pose(self):

@@ -154,6 +154,43 @@ def prop_shared_pumps_run_iff_needed(cls, **overrides):
     return check
 
 
+def prop_reopened_path_gets_a_fresh_follow_window(cls, **overrides):
+    """A path closed between ticks (a command) and opened again is watched from when
+    it reopened: a reading that has not moved yet is not a stuck sensor until the
+    full follow time has passed since then (the controller's fast path for closed
+    channels relies on every closing clearing the old window)."""
+    @settings(SETTINGS, **overrides)
+    @given(st.data())
+    def check(data):
+        c = cls(EPS, LIMIT)
+        i = data.draw(st.integers(0, N - 1))
+        mode = data.draw(st.sampled_from([PRESSURIZE, DEPRESSURIZE]))
+        d, stuck = (20000, -10000) if mode == PRESSURIZE else (-10000, 20000)
+        readings = [0] * N
+        readings[i] = stuck                 # far from d: the path opens; never moves
+        step = data.draw(st.integers(1000, 50000))
+        held = data.draw(st.integers(0, c.follow_us - step))
+        c.command(i, mode, d)
+        t = 0
+        while True:
+            c.update(readings, t)
+            assert (c.open_in[i] or c.open_out[i]) and not c.failed[i]
+            if t + step > held:
+                break
+            t += step
+        via = data.draw(st.sampled_from([OFF, PRESSURIZE, DEPRESSURIZE]).filter(
+            lambda m: m != mode))
+        c.command(i, via, 0)                # closed between two ticks ...
+        c.command(i, mode, d)               # ... and opened again
+        first = t = t + step
+        while t - first < c.follow_us:
+            c.update(readings, t)
+            assert not c.failed[i], "stuck-sensor fault %d us after the path reopened" % (
+                t - first)
+            t += step
+    return check
+
+
 PROPERTIES = {
     "never_both_paths": prop_never_both_paths,
     "other_mode_off": prop_other_mode_off,
@@ -162,4 +199,5 @@ PROPERTIES = {
     "over_limit": prop_over_limit_cuts_pressurization,
     "mode_change": prop_mode_change_closes_old_paths,
     "shared_pumps": prop_shared_pumps_run_iff_needed,
+    "fresh_follow": prop_reopened_path_gets_a_fresh_follow_window,
 }

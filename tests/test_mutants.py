@@ -62,11 +62,21 @@ class SticksOnModeChange(PressureController):
 class LastChannelWinsPump(PressureController):
     """A shared pump follows the last channel that uses it, not any of them."""
 
-    def _outputs(self):
-        super()._outputs()
+    def update(self, real_pa, now_us=-1):
+        super().update(real_pa, now_us)
         for i in range(self.n):
             self.pumps[self.pump_in[i]] = self.open_in[i]
             self.pumps[self.pump_out[i]] = self.open_out[i]
+
+
+class StaleFollowWindow(PressureController):
+    """A mode change leaves the old follow window running (the fast path for closed
+    channels would then judge a reopened path by when it first opened)."""
+
+    def command(self, i, mode, desired_pa):
+        on = self.follow_on[i]
+        super().command(i, mode, desired_pa)
+        self.follow_on[i] = on
 
 
 MUTANTS = {
@@ -77,6 +87,7 @@ MUTANTS = {
     "over_limit": IgnoresLimit,
     "mode_change": SticksOnModeChange,
     "shared_pumps": LastChannelWinsPump,
+    "fresh_follow": StaleFollowWindow,
 }
 
 

@@ -40,6 +40,7 @@ async def _until(pilot, cond, timeout_s=20.0, session=None):
         if cond():
             return True
     why = ""
+    session = session or _LAST[0]
     if session is not None:
         t = session.telemetry or {}
         why = ": status %s, lost %s, message %r, frames %d, cycles %s, seen %s" % (
@@ -48,13 +49,26 @@ async def _until(pilot, cond, timeout_s=20.0, session=None):
     raise AssertionError("condition not met within %.0f s%s" % (timeout_s, why))
 
 
+async def _type_kpa(pilot, app, text, key="p"):
+    """p (or v), then the kPa once the entry has the focus: a key typed before that
+    would be the app's (a digit selects a channel)."""
+    await pilot.press(key)
+    entry = app.query_one("#entry")
+    await _until(pilot, lambda: entry.display and entry.has_focus, 10)
+    await pilot.press(*text, "enter")
+
+
 def _session(tmp_path=None, speed=1, **kw):
     # sim:// runs the twin in this process when the link is polled: at speed X a
     # pause of 0.5/X s in the UI's loop (a redraw, a busy CI machine) is the board's
     # whole link timeout, and the board vents; speed 1 leaves 0.5 s (a CI run at
     # speed 2 once never saw the walk; the failure now prints the board's status)
     link = Link("sim://?speed=%d" % speed)
-    return link, Teleop(link, calibration.load(), **kw)
+    _LAST[0] = Teleop(link, calibration.load(), **kw)
+    return link, _LAST[0]
+
+
+_LAST = [None]      # the session a failing _until describes
 
 
 def test_w_walks_the_twin_space_vents_q_exits_with_every_channel_off(tmp_path):
@@ -75,7 +89,7 @@ def test_w_walks_the_twin_space_vents_q_exits_with_every_channel_off(tmp_path):
                 if abs(d) > 5000 and abs(p - d) < 4000:
                     seen["close"][i] = True
             return all(seen["close"]) and t["cycles"] >= 1
-        await _until(pilot, followed, 30, s)       # every channel reached its setpoints
+        await _until(pilot, followed, 30)          # every channel reached its setpoints
         assert "gait walk" in str(app.query_one("#status").render())
         await pilot.press("space")
         await _until(pilot, lambda: s.status()["gait"] in ("vent", "idle"))
@@ -99,16 +113,15 @@ def test_manual_pressure_height_roll_and_refusals_named_with_their_range():
 
     async def script(pilot, app):
         await _until(pilot, lambda: s.telemetry is not None)
-        await pilot.press("3", "p")
-        assert app.query_one("#entry").display
-        await pilot.press(*"12.5", "enter")
+        await pilot.press("3")
+        await _type_kpa(pilot, app, "12.5")
         await _until(pilot, lambda: s.telemetry["desired_pa"][2] == 12500
                      and s.status()["state"] == "manual")
         await _until(pilot, lambda: abs(s.telemetry["pressure_pa"][2] - 12500) < 3000)
         assert s.message == "channel 3 pressurize 12.5 kPa"
-        await pilot.press("p", *"50", "enter")
+        await _type_kpa(pilot, app, "50")
         assert s.refused and "out_of_range" in s.message and "[-20, 33] kPa" in s.message
-        await pilot.press("p", *"abc", "enter")
+        await _type_kpa(pilot, app, "abc")
         assert s.refused and "not a pressure" in s.message
         await pilot.press("o")
         await _until(pilot, lambda: s.telemetry["modes"][2] == 0

@@ -1,7 +1,9 @@
 """The twin's real-time factor (simulated seconds per wall second, one process) for a
 walking run, and where the time goes: plant, core tick, legs + pymunk physics, mocap;
 then closed-loop `sim run` per tracker on the paper's line and arc (seeds 0-2), as
-sim_time_s / wall_time_s (issue goal: >= 400x, aim 1000x).
+sim_time_s / wall_time_s (issue goal: >= 400x, aim 1000x). Wall-clock figures move by
+tens of percent between runs on a shared virtual machine; the reference loop printed
+first says how fast this machine runs plain Python.
 
     python tools/bench_sim.py [--cycles N] [--seed S]
 """
@@ -49,11 +51,27 @@ def breakdown(cycles, seed):
     return total, spent, tw.ticks
 
 
+def reference_ns():
+    """This machine's speed for plain Python bytecode (ns per iteration of `s += i`,
+    best of 5): the twin's figures scale with it, so state it beside them."""
+    best = None
+    for _ in range(5):
+        s = 0
+        t0 = time.perf_counter()
+        for i in range(200000):
+            s += i
+        dt = (time.perf_counter() - t0) / 200000 * 1e9
+        best = dt if best is None else min(best, dt)
+    return best
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cycles", type=int, default=20)
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args()
+    print("this machine: %.1f ns per `s += i` loop iteration (CPython, best of 5)"
+          % reference_ns())
     best = max(rtf(a.cycles, a.seed) for _ in range(3))
     print("walking, %d cycles (%.0f s simulated), 100 Hz ticks, 50 Hz physics"
           % (a.cycles, a.cycles * 6.6))
@@ -63,17 +81,20 @@ def main():
     for k, v in sorted(spent.items(), key=lambda kv: -kv[1]):
         print("    %-24s %5.1f %%  %6.2f us/tick" % (k, 100 * v / total, v / ticks * 1e6))
     from sorx.sim2d import closed_loop
-    print("closed loop, sim_time_s / wall_time_s (seeds 0-2, one process):")
+    print("closed loop, sim_time_s / wall_time_s as `sim run` reports them (seeds 0-2 "
+          "pooled, best of 3; one process):")
     for trk in ("corridor", "horizon", "pursuit"):
         line = "  %-9s" % trk
         for sc in ("line", "arc"):
-            sim = wall = 0.0
-            for seed in (0, 1, 2):
-                t0 = time.perf_counter()
-                r = closed_loop.run(sc, tracker=trk, seed=seed)
-                wall += time.perf_counter() - t0
-                sim += r["sim_time_s"]
-            line += "  %s %4.0fx" % (sc, sim / wall)
+            best = 0.0
+            for _ in range(3):
+                sim = wall = 0.0
+                for seed in (0, 1, 2):
+                    r = closed_loop.run(sc, tracker=trk, seed=seed)
+                    wall += r["wall_time_s"]
+                    sim += r["sim_time_s"]
+                best = max(best, sim / wall)
+            line += "  %s %4.0fx" % (sc, best)
         print(line)
 
 
