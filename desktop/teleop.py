@@ -48,6 +48,7 @@ class Teleop:
         self.fps = 0.0
         self._fps_window = collections.deque(maxlen=50)
         self._last_telemetry = time.monotonic()
+        self._polls = 0              # polls since the last telemetry frame
         self._last_hb = 0.0
         self.lost = None             # why the link is gone, once it is
         self._csv = None
@@ -72,10 +73,15 @@ class Teleop:
         except (OSError, LinkError) as e:
             self.lost = "the link failed: %s" % e
             return
+        self._polls += 1
         for f in frames:
             if f["type"] == "telemetry":
                 self._on_telemetry(f, now)
-        if now - self._last_telemetry > self.link_timeout_s:
+                self._polls = 0
+        # lost: no telemetry for the timeout *while polling*; a stall of this process
+        # is not the board's silence (a board's telemetry waits in the port for the
+        # next poll; a sim:// twin in lockstep only runs when polled)
+        if now - self._last_telemetry > self.link_timeout_s and self._polls >= 10:
             self.lost = "no telemetry for %.1f s" % (now - self._last_telemetry)
         if self.mocap is not None:
             self._poll_mocap()

@@ -83,8 +83,11 @@ class TeleopApp(App):
 
     def on_mount(self):
         # the link at twice the heartbeat rate of the board's clock (a sim:// twin at
-        # speed X runs X times the wall's), the screen at 20 Hz
-        self.set_interval(max(0.005, min(0.05, 0.05 / self.session.speed)), self._tick)
+        # speed X runs X times the wall's; one in lockstep, speed inf, runs only when
+        # polled: a poll every 20 ms runs it at about real time), the screen at 20 Hz
+        speed = self.session.speed
+        poll_s = 0.02 if speed == float("inf") else max(0.005, min(0.05, 0.05 / speed))
+        self.set_interval(poll_s, self._tick)
         self.set_interval(0.05, self._refresh)
         self._refresh()
 

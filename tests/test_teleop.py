@@ -58,12 +58,12 @@ async def _type_kpa(pilot, app, text, key="p"):
     await pilot.press(*text, "enter")
 
 
-def _session(tmp_path=None, speed=1, **kw):
-    # sim:// runs the twin in this process when the link is polled: at speed X a
-    # pause of 0.5/X s in the UI's loop (a redraw, a busy CI machine) is the board's
-    # whole link timeout, and the board vents; speed 1 leaves 0.5 s (a CI run at
-    # speed 2 once never saw the walk; the failure now prints the board's status)
-    link = Link("sim://?speed=%d" % speed)
+def _session(tmp_path=None, **kw):
+    # the twin in lockstep: it runs a tick each time the UI polls, so a stall of this
+    # process (a busy CI machine) stalls the board with it. On the wall's clock a
+    # stall of 0.5 s is the board's whole link timeout, and CI, twice, stalled that
+    # long: the board vented mid-walk ("board: link lost", even at speed 1)
+    link = Link("sim://?lockstep=1")
     _LAST[0] = Teleop(link, calibration.load(), **kw)
     return link, _LAST[0]
 
@@ -194,6 +194,22 @@ def test_a_lost_link_and_an_exception_end_the_app_and_vent():
         s.link.poll()
         time.sleep(0.01)
     assert gaits.GAIT_NAMES[s.link.telemetry["gait"]] in ("vent", "idle")
+
+
+def test_a_stall_of_this_process_is_not_a_lost_link_but_a_silent_board_is():
+    link, s = _session()
+    while s.telemetry is None:
+        s.tick()
+    link.port.read = lambda size=1: b""     # the board says nothing from now on ...
+    time.sleep(1.2)                     # ... and this process stalls past the 1 s timeout
+    s.tick()                            # one poll after a stall: not yet a silence
+    assert s.lost is None
+    t0 = time.monotonic()
+    while s.lost is None and time.monotonic() - t0 < 5:
+        s.tick()
+        time.sleep(0.02)
+    assert s.lost and s.lost.startswith("no telemetry for") and s._polls >= 10
+    assert time.monotonic() - t0 < 2.5     # about a second of polling, not more
 
 
 def test_trail_canvas_draws_the_pose_inside_the_box():

@@ -8,7 +8,8 @@ the controller's). The twin's simulated mocap frames collect in `mocap_frames`
 (the last 10 s), which `--mocap sim` reads. `lockstep=1` detaches the twin from the
 wall clock: each read advances it one tick (10 ms), as fast as host and twin go, and a
 stalled host stalls the board with it (for offline procedures such as the extension
-test; `speed` is then ignored):
+test, and for tests that must not depend on this machine's load; `speed` is then
+ignored):
 
     sim://?seed=3&speed=10&calibration=my_fit.json&robot=my_legs.json
 """
