@@ -170,6 +170,10 @@ class Calibration:
         self.rest_kpa = _num(gait, "rest_kpa", "gait")
         self.walkable_mm = _range(gait, "walkable_mm", "gait")
         self.plausible_kpa = _range(data, "plausible_kpa", "calibration")
+        if not self.plausible_kpa[0] > -1000.0:
+            # the sensors' no-reading marker lies far below; the tick's one range test
+            # must catch it (and no gauge reads below -101 kPa)
+            raise CalibrationError("calibration.plausible_kpa: min must be above -1000 kPa")
         vent = data.get("vent", {})
         self.vent_timeout_s = _num(vent, "timeout_s", "vent")
         self.vent_band_kpa = _num(vent, "band_kpa", "vent")

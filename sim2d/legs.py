@@ -87,36 +87,24 @@ class Legs:
         extent = self._extent
         l0 = self.cal.l0_mm
         cos = math.cos
-        if k == 0.0:
-            # no passive bending (the default): a stance leg keeps the larger of its
-            # bend and its chamber's (angles are never negative), one pass
-            for leg, e, b in self._per_leg:
-                length[leg] += a_e * (target[e] - length[leg])
-                t0 = theta[leg]
-                t = t0 + a_b * (target[b] - t0)
-                if stance[leg] and t0 > t:
-                    t = t0
-                theta[leg] = t
-                extent[leg] = l0 + length[leg] * cos(t)
-        else:
-            lagged = self._lagged
-            mates = 0.0
-            loaded = 0
-            for leg, e, b in self._per_leg:
-                length[leg] += a_e * (target[e] - length[leg])
-                t = theta[leg]
-                t = t + a_b * (target[b] - t)
-                lagged[leg] = t
-                if stance[leg]:
-                    if not loaded or t > mates:
-                        mates = t
-                    loaded = 1
-            for leg in range(1, 7):
-                t = lagged[leg]
-                if stance[leg]:
-                    t = max(theta[leg], t, k * mates)
-                theta[leg] = t
-                extent[leg] = l0 + length[leg] * cos(t)
+        lagged = self._lagged
+        mates = 0.0
+        loaded = 0
+        for leg, e, b in self._per_leg:
+            length[leg] += a_e * (target[e] - length[leg])
+            t = theta[leg]
+            t = t + a_b * (target[b] - t)
+            lagged[leg] = t
+            if stance[leg]:
+                if not loaded or t > mates:
+                    mates = t
+                loaded = 1
+        for leg in range(1, 7):
+            t = lagged[leg]
+            if stance[leg]:
+                t = max(theta[leg], t, k * mates)
+            theta[leg] = t
+            extent[leg] = l0 + length[leg] * cos(t)
         # the body rests on at least three feet: all within the band of the third highest
         third = sorted(extent.values())[-3]
         band = self.p["contact_band_mm"]

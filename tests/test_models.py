@@ -148,7 +148,8 @@ def test_calibration_file_overrides_and_validation(tmp_path):
     for bad, key in (({"channels": {"9": {}}}, "unknown key channels.9"),
                      ({"parts": {"extension": {"eps_kpa": "x"}}}, "eps_kpa"),
                      ({"models": {"theta": {"range_kpa": [5, 1]}}}, "range_kpa"),
-                     ({"gait": {"bend_kpa": 80}}, "bend_kpa")):
+                     ({"gait": {"bend_kpa": 80}}, "bend_kpa"),
+                     ({"plausible_kpa": [-600000, 150]}, "plausible_kpa")):
         f.write_text(json.dumps(bad))
         with pytest.raises(calibration.CalibrationError, match=key):
             calibration.load(str(f))
