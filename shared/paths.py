@@ -42,6 +42,22 @@ class Line:
         dx, dy = x - self.x0, y - self.y0
         return dx * self.tx + dy * self.ty, self.tx * dy - self.ty * dx
 
+    def near(self, x, y, lo, hi):
+        """(squared distance, s, x, y) of the point nearest (x, y) with s in [lo, hi]:
+        local() and at() in one call, for a projector's search."""
+        x0, y0, tx, ty = self.x0, self.y0, self.tx, self.ty
+        s = (x - x0) * tx + (y - y0) * ty
+        if lo > s:
+            s = lo
+        if hi < s:
+            s = hi
+        px = x0 + tx * s
+        py = y0 + ty * s
+        return (px - x) ** 2 + (py - y) ** 2, s, px, py
+
+    def heading_at(self, s):
+        return self.heading
+
 
 class Arc:
     """A circular arc about (cx, cy): from angle a0 (rad), sweeping `sweep` rad
@@ -56,6 +72,7 @@ class Arc:
         self.dir = 1.0 if sweep > 0 else -1.0
         self.length = abs(sweep) * radius
         self.z0, self.z1 = z0, z1
+        self._mid = abs(sweep) / 2
 
     def at(self, s):
         a = self.a0 + self.dir * s / self.r
@@ -68,13 +85,34 @@ class Arc:
         a = math.atan2(dy, dx)
         da = (a - self.a0) * self.dir
         # unwrap into (-pi + mid, pi + mid] around the arc's middle
-        mid = abs(self.sweep) / 2
+        mid = self._mid
         while da - mid > math.pi:
             da -= 2 * math.pi
         while da - mid <= -math.pi:
             da += 2 * math.pi
         # left of a CCW arc is inside (rho < r)
         return da * self.r, (self.r - rho) * self.dir
+
+    def near(self, x, y, lo, hi):
+        """(squared distance, s, x, y) of the point nearest (x, y) with s in [lo, hi]
+        (local()'s s, without its lateral offset)."""
+        da = (math.atan2(y - self.cy, x - self.cx) - self.a0) * self.dir
+        mid = self._mid
+        while da - mid > math.pi:
+            da -= 2 * math.pi
+        while da - mid <= -math.pi:
+            da += 2 * math.pi
+        s = da * self.r
+        if lo > s:
+            s = lo
+        if hi < s:
+            s = hi
+        a = self.a0 + self.dir * s / self.r
+        px, py = self.cx + self.r * math.cos(a), self.cy + self.r * math.sin(a)
+        return (px - x) ** 2 + (py - y) ** 2, s, px, py
+
+    def heading_at(self, s):
+        return self.a0 + self.dir * s / self.r + self.dir * math.pi / 2
 
 
 class Path:
@@ -139,6 +177,11 @@ class Projector:
         self.progress = 0.0
         self._end = path.end()
         self._h = self._cos_h = self._sin_h = None
+        # what plan_point reads of the path, looked up once
+        self._one = path.segments[0] if len(path.segments) == 1 else None
+        self._last_i = len(path.segments) - 1
+        self._end_s = path.length - 1e-9
+        self._end_x, self._end_y = self._end[0], self._end[1]
 
     def project(self, x, y):
         p = self.peek(x, y, self.progress)
@@ -174,10 +217,26 @@ class Projector:
         """(d2, s, segment index, x, y, heading, z, past the end line, distance to
         the end) of the nearest point in the window: the search every projection
         starts with."""
+        d2, s, i, px, py = self._search(x, y, progress, window_m)
+        s0 = self.path.starts[i]
+        if s0 == 0.0:                   # s is the segment's own s: its point is known
+            _, _, heading, z = self.path.segments[i].at(s)
+        else:
+            px, py, heading, z = self.path.segments[i].at(s - s0)
+        return d2, s, i, px, py, heading, z, self._beyond(x, y, s, i), self._to_end(x, y)
+
+    def _search(self, x, y, progress, window_m):
+        """(d2, s, segment index, x, y) of the nearest point in the window
+        [progress - back_m, progress + window_m], clamped to the path; x, y as the
+        segment computed them at its own s (a segment that does not start at 0 is
+        asked again at the path's s, as a projection reports it)."""
         path = self.path
-        lo = max(0.0, progress - self.back_m)
-        hi = min(path.length, progress + (self.window_m if window_m is None else window_m))
-        best = None
+        lo = progress - self.back_m
+        if not lo > 0.0:
+            lo = 0.0
+        hi = progress + (self.window_m if window_m is None else window_m)
+        if not hi < path.length:
+            hi = path.length
         segments, starts, ends = path.segments, path.starts, path.ends
         a = 0
         if ends[0] < lo:                    # the first segment ending at or after lo
@@ -188,34 +247,62 @@ class Projector:
                     a = mid + 1
                 else:
                     b = mid
+        best = None
         for i in range(a, len(segments)):
             s0 = starts[i]
             if s0 > hi:                     # this one and every later one start past hi
                 break
             seg = segments[i]
-            s_loc, _ = seg.local(x, y)
-            s_loc = min(max(s_loc, lo - s0, 0.0), min(hi - s0, seg.length))
-            pt = seg.at(s_loc)
-            d2 = (pt[0] - x) ** 2 + (pt[1] - y) ** 2
-            if best is None or d2 < best[0]:
-                best = (d2, s0 + s_loc, i, pt)
-        d2, s, i, pt = best
-        s0 = starts[i]
-        # from a segment that starts at 0, s - s0 is s_loc exactly: its point is known
-        px, py, heading, z = pt if s0 == 0.0 else segments[i].at(s - s0)
-        # past the end line, and the distance to the final waypoint
-        last = segments[-1]
-        beyond = (i == len(segments) - 1 and s >= path.length - 1e-9 and
-                  last.local(x, y)[0] >= last.length)
+            s_lo = lo - s0
+            if s_lo < 0.0:
+                s_lo = 0.0
+            s_hi = hi - s0
+            if seg.length < s_hi:
+                s_hi = seg.length
+            d2, s_loc, px, py = seg.near(x, y, s_lo, s_hi)
+            if best is None or d2 < best:
+                best, bs, bi, bx, by = d2, s0 + s_loc, i, px, py
+        return best, bs, bi, bx, by
+
+    def _beyond(self, x, y, s, i):
+        """Past the path's end line (beyond its last point, in the last segment)."""
+        path = self.path
+        segments = path.segments
+        return (i == len(segments) - 1 and s >= path.length - 1e-9 and
+                segments[-1].local(x, y)[0] >= segments[-1].length)
+
+    def _to_end(self, x, y):
         ex, ey, _, _ = self._end
-        return d2, s, i, px, py, heading, z, beyond, math.hypot(x - ex, y - ey)
+        return math.hypot(x - ex, y - ey)
 
     def plan_point(self, x, y, progress, window_m):
         """What a planner needs of a predicted point, without building a Projection:
         (progress, distance, past the end line, distance to the end, heading there),
-        each as _peek computes it."""
-        d2, s, i, px, py, heading, z, beyond, to_end = self._nearest(x, y, progress, window_m)
-        return max(progress, s), math.sqrt(d2), beyond, to_end, heading
+        each as _peek computes it. A planner asks this of every node of its plans, so
+        a one-segment path (a line, an arc) skips the search over segments."""
+        one = self._one
+        if one is None:
+            d2, s, i, _, _ = self._search(x, y, progress, window_m)
+            path = self.path
+            seg = path.segments[i]
+            heading = seg.heading_at(s - path.starts[i])
+            last = i == self._last_i
+        else:
+            # _search's window, and its one segment's own s, which is the path's
+            lo = progress - self.back_m
+            if not lo > 0.0:
+                lo = 0.0
+            hi = progress + window_m
+            length = one.length
+            if not hi < length:
+                hi = length
+            d2, s, _, _ = one.near(x, y, lo, hi)
+            seg = one
+            heading = one.heading_at(s)
+            last = True
+        beyond = last and s >= self._end_s and seg.local(x, y)[0] >= seg.length
+        return (progress if progress >= s else s), math.sqrt(d2), beyond, \
+            math.hypot(x - self._end_x, y - self._end_y), heading
 
 
 def nearest(path, x, y):

@@ -54,6 +54,11 @@ class Safety:
         # the tick's one range test also catches INVALID_PA: the calibration keeps
         # the plausible range above -1000 kPa, far above it
         self.fault = bytearray(n)
+        # per channel, the top of the readings that need nothing done: plausible and
+        # not over the controller's limit (the limits are fixed once built)
+        self.quiet_hi_pa = int_array(n)
+        for i in range(n):
+            self.quiet_hi_pa[i] = min(self.plausible_hi_pa, ctrl.limit_pa[i])
 
     def check_command(self, ch, mode, desired_pa):
         """Reason code for a channel command (ch 1-based); OK changes nothing by itself."""
@@ -76,13 +81,15 @@ class Safety:
     def check_readings(self, real_pa, now_us=0):
         """Per tick: latch sensor and over-limit faults and put the channel safe."""
         ctrl = self.ctrl
-        limit = ctrl.limit_pa
-        fault = self.fault
         lo = self.plausible_lo_pa
-        hi = self.plausible_hi_pa
+        quiet = self.quiet_hi_pa
         for i in range(ctrl.n):
             v = real_pa[i]
-            if lo <= v <= hi:               # INVALID_PA is far below lo (see __init__)
+            if lo <= v <= quiet[i]:         # the common case: nothing to do
+                continue
+            limit = ctrl.limit_pa
+            fault = self.fault
+            if lo <= v <= self.plausible_hi_pa:     # INVALID_PA is far below lo
                 if v > limit[i] and fault[i] == FAULT_NONE:
                     fault[i] = FAULT_OVER_LIMIT
                     ctrl.vent(i, v, now_us)

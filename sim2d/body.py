@@ -20,7 +20,9 @@ from sorx.robot import leg_attachment_mm
 
 G = 9.81
 LEVER_M = 1.0
+# the properties' setters, called directly: pymunk's __setattr__ hook costs a frame
 _SET_ANCHOR_A = pymunk.DampedSpring.anchor_a.fset
+_SET_MAX_FORCE = pymunk.Constraint.max_force.fset
 
 
 class Body:
@@ -44,7 +46,9 @@ class Body:
                                   leg_attachment_mm(leg, cal.body_length_mm, cal.body_width_mm))
                        for leg in range(1, 7)}
         self.feet, self.grip, self.spring = {}, {}, {}
-        self._last = {leg: (None, None) for leg in range(1, 7)}
+        # what each leg's springs and grip were last set to (inf: never yet)
+        self._last_x = [math.inf] * 7
+        self._last_g = [None] * 7
         fm = params["foot_mass_kg"]
         for leg in range(1, 7):
             foot = pymunk.Body(fm, pymunk.moment_for_circle(fm, 0, 0.01))
@@ -71,25 +75,22 @@ class Body:
     def step(self, legs, thetas, dt_s):
         """Move the feet anchors to the legs' strokes, set grips from stance, step."""
         stance = legs.stance
-        n = 0
-        for leg in range(1, 7):
-            if stance[leg]:
-                n += 1
+        n = stance[1] + stance[2] + stance[3] + stance[4] + stance[5] + stance[6]
         grip = self._friction_n / max(1, n)
         drag = self._drag_n
-        last = self._last
+        last_x, last_g = self._last_x, self._last_g
         length = legs.length_mm
-        set_anchor = _SET_ANCHOR_A
+        set_anchor, set_force, sin = _SET_ANCHOR_A, _SET_MAX_FORCE, math.sin
         for leg, ax, ay, gain, sx, sy, pivot in self._per_leg:
-            x = ax - gain * length[leg] * math.sin(thetas[leg])
+            x = ax - gain * length[leg] * sin(thetas[leg])
+            if abs(x - last_x[leg]) > 1e-6:
+                set_anchor(sx, (x - LEVER_M, ay))
+                set_anchor(sy, (x, ay - LEVER_M))
+            last_x[leg] = x
             g = grip if stance[leg] else drag
-            prev_x, prev_g = last[leg]
-            if prev_x is None or abs(x - prev_x) > 1e-6:
-                set_anchor(sx, (x - LEVER_M, ay))     # the property's setter: pymunk's
-                set_anchor(sy, (x, ay - LEVER_M))     # __setattr__ hook costs a frame
-            if g != prev_g:
-                pivot.max_force = g
-            last[leg] = (x, g)
+            if g != last_g[leg]:
+                set_force(pivot, g)
+                last_g[leg] = g
         self.space.step(dt_s)
 
     def pose(self):

@@ -37,6 +37,17 @@ class Legs:
                                fit(self.bend_ch[leg], self.theta_model))
                               for leg in range(1, 7))
         self._fits = tuple(fits)
+        # the paper's fits: quadratic lengths, linear angles (Horner unrolled for
+        # those); a loop for any other degree. An angle is never below zero.
+        self._quadratic = tuple((j, ch, c[0], c[1], c[2], lo, hi)
+                                for j, (ch, c, lo, hi, angle) in enumerate(fits)
+                                if len(c) == 3 and not angle)
+        self._linear_angle = tuple((j, ch, c[0], c[1], lo, hi)
+                                   for j, (ch, c, lo, hi, angle) in enumerate(fits)
+                                   if len(c) == 2 and angle)
+        done = set(f[0] for f in self._quadratic + self._linear_angle)
+        self._general = tuple((j, ch, c, lo, hi, angle)
+                              for j, (ch, c, lo, hi, angle) in enumerate(fits) if j not in done)
         self._target = [0.0] * len(fits)
         self._lagged = [0.0] * 7
         self._extent = {}
@@ -65,21 +76,31 @@ class Legs:
         a_e, a_b = self._a_e, self._a_b
         length, theta, stance = self.length_mm, self.theta_rad, self.stance
         target = self._target
-        # the fits, held at the ends of their valid range (the chamber saturates); a
-        # bending angle is never negative
-        for j, (ch, coeffs, lo, hi, is_angle) in enumerate(self._fits):
+        # the fits, held at the ends of their valid range (the chamber saturates)
+        for j, ch, c0, c1, c2, lo, hi in self._quadratic:
             p = pressure_kpa[ch]
             if p < lo:
                 p = lo
             elif p > hi:
                 p = hi
-            if len(coeffs) == 3:            # the paper's quadratics, Horner unrolled
-                c0, c1, c2 = coeffs
-                y = (c0 * p + c1) * p + c2
-            else:
-                y = 0.0
-                for c in coeffs:
-                    y = y * p + c
+            target[j] = (c0 * p + c1) * p + c2
+        for j, ch, c0, c1, lo, hi in self._linear_angle:
+            p = pressure_kpa[ch]
+            if p < lo:
+                p = lo
+            elif p > hi:
+                p = hi
+            y = c0 * p + c1
+            target[j] = y if y > 0.0 else 0.0
+        for j, ch, coeffs, lo, hi, is_angle in self._general:
+            p = pressure_kpa[ch]
+            if p < lo:
+                p = lo
+            elif p > hi:
+                p = hi
+            y = 0.0
+            for c in coeffs:
+                y = y * p + c
             if is_angle and not y > 0.0:
                 y = 0.0
             target[j] = y
@@ -91,7 +112,8 @@ class Legs:
         mates = 0.0
         loaded = 0
         for leg, e, b in self._per_leg:
-            length[leg] += a_e * (target[e] - length[leg])
+            v = length[leg]
+            length[leg] = v + a_e * (target[e] - v)
             t = theta[leg]
             t = t + a_b * (target[b] - t)
             lagged[leg] = t
@@ -99,15 +121,20 @@ class Legs:
                 if not loaded or t > mates:
                     mates = t
                 loaded = 1
+        passive = k * mates
         for leg in range(1, 7):
             t = lagged[leg]
-            if stance[leg]:
-                t = max(theta[leg], t, k * mates)
+            if stance[leg]:             # max(its bend, the lagged one, the passive one)
+                v = theta[leg]
+                if t > v:
+                    v = t
+                if passive > v:
+                    v = passive
+                t = v
             theta[leg] = t
             extent[leg] = l0 + length[leg] * cos(t)
         # the body rests on at least three feet: all within the band of the third highest
-        third = sorted(extent.values())[-3]
-        band = self.p["contact_band_mm"]
+        cut = sorted(extent.values())[-3] - self.p["contact_band_mm"]
         for leg in range(1, 7):
-            stance[leg] = extent[leg] >= third - band
+            stance[leg] = extent[leg] >= cut
         return extent

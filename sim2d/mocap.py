@@ -34,7 +34,8 @@ class Mocap:
     def sample(self, t_s, true_pose):
         """Capture at the mocap rate; deliver after the latency. Returns new frames."""
         pending = self._pending
-        while t_s + 1e-9 >= self._next_s:
+        now = t_s + 1e-9
+        while now >= self._next_s:
             x, y, z, yaw, roll = true_pose
             if self.dropout and self.rng.random() < self.dropout:
                 self.dropped += 1
@@ -45,9 +46,10 @@ class Mocap:
                                      z + n * w[k + 2], yaw + self.yaw_noise * w[k + 3],
                                      roll))
             self._next_s += self.period_s
-        if not pending or pending[0].t_s + self.latency_s > t_s + 1e-9:
+        latency = self.latency_s
+        if not pending or pending[0].t_s + latency > now:
             return _NONE
-        out = []
-        while pending and pending[0].t_s + self.latency_s <= t_s + 1e-9:
+        out = [pending.popleft()]
+        while pending and pending[0].t_s + latency <= now:
             out.append(pending.popleft())
         return out

@@ -58,7 +58,7 @@ class Pneumatics:
             s_in = share[ji] if v[vi] and pumps[ji] else 0
             s_out = share[jo] if v[vo] and pumps[jo] else 0
             if s_in or s_out:
-                self._open.append((i, s_in, s_out))
+                self._open.append((i, s_in, s_out, self.volume[i]))
             else:
                 self._closed.append(i)
 
@@ -81,8 +81,8 @@ class Pneumatics:
             return
         boost, flow_in, stall_in, flow_out, stall_out = self._flow
         lo, span, knee, width = self._cap
-        vol = self.volume
-        for i, s_in, s_out in self._open:
+        exp = math.exp
+        for i, s_in, s_out, vol in self._open:
             p = pk[i]
             q = 0.0
             if s_in:                        # the pump's flow falls with the pressure
@@ -92,5 +92,5 @@ class Pneumatics:
                 f = 1.0 + p / stall_out
                 q -= flow_out * (boost if f > boost else f if f > 0.0 else 0.0) / s_out
             x = (p - knee) / width          # the capacity C(p): stiff near the knee
-            c = vol[i] * (lo + span * (1.0 / (1.0 + math.exp(-x)))) if x >= -30 else vol[i] * lo
+            c = vol * (lo + span * (1.0 / (1.0 + exp(-x)))) if x >= -30 else vol * lo
             pk[i] = p * decay + q / c * dt_s

@@ -86,3 +86,44 @@ def test_path_csv_columns_are_read_by_name_in_any_order_with_a_bom(tmp_path):
         paths.load_csv(str(f))
     f.write_text("0,0,0.13\n1,0,0.13\n")                 # no header: x, y, z in order
     assert paths.load_csv(str(f)).length == pytest.approx(1.0)
+
+
+# ---- the planner's lean query is the projection's own numbers ---------------------------
+
+def _shape(name, seed):
+    from sorx.sim2d import path_shapes as S
+    if name in scenarios.SCENARIOS:
+        return scenarios.SCENARIOS[name]()
+    if name == "random":
+        return S.random_smooth(seed, n=4, length_m=2.0)
+    return S.SHAPES[name]()
+
+
+@given(st.sampled_from(["line", "arc", "square", "zigzag", "figure_eight", "random"]),
+       st.integers(0, 50), st.floats(0, 1), st.floats(-0.4, 0.4), st.floats(-0.4, 0.4),
+       st.sampled_from([0.3, 0.6, 2.0]))
+def test_plan_point_is_what_peek_says_of_the_same_point(name, seed, frac, dx, dy, window_m):
+    """plan_point (one-segment shortcut, the segment search, the end tests) gives
+    exactly _peek's progress, distance, end line, end distance and heading, on paths
+    of one segment and of many, near their ends and past them."""
+    path = _shape(name, seed)
+    pr = paths.Projector(path)
+    progress = frac * path.length
+    x, y, _, _ = path.at(min(path.length, progress + 0.1))
+    x, y = x + dx, y + dy
+    p = pr._peek(x, y, progress, window_m)
+    assert pr.plan_point(x, y, progress, window_m) == (p.progress, p.distance, p.beyond_end,
+                                                       p.to_end, p.heading)
+
+
+def test_plan_point_sees_the_end_line_and_the_end():
+    for path in (scenarios.line(), scenarios.arc(), _shape("square", 0)):
+        pr = paths.Projector(path)
+        ex, ey, h, _ = path.end()
+        past = pr.plan_point(ex + 0.05 * math.cos(h), ey + 0.05 * math.sin(h),
+                             path.length - 0.2, 0.6)
+        short = pr.plan_point(ex - 0.05 * math.cos(h), ey - 0.05 * math.sin(h),
+                              path.length - 0.2, 0.6)
+        assert past[2] and not short[2]
+        assert past[3] == pytest.approx(0.05) and short[3] == pytest.approx(0.05)
+        assert past[0] == pytest.approx(path.length) and past[4] == pytest.approx(h)

@@ -199,3 +199,21 @@ def test_reproduce_pools_every_step_response_sample_as_the_plot_does():
     pooled = reproduce._stats(r["samples"])
     assert pooled["std"] == pytest.approx(r["report"]["error_kpa"]["std"], abs=5e-4)
     assert pooled["mean"] == pytest.approx(r["report"]["error_kpa"]["mean"], abs=5e-4)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(-40.0, 60.0), min_size=8, max_size=8), st.floats(0.005, 0.05))
+def test_the_legs_unrolled_fits_are_the_general_polynomial(pressures, dt_s):
+    """The legs evaluate the paper's quadratic lengths and linear angles unrolled; the
+    same legs with every fit through the general Horner loop move identically."""
+    from sorx.sim2d.legs import Legs
+    from sorx.sim2d import params as P
+    tw = Twin()
+    fast, slow = Legs(tw.robot, P.make(None)), Legs(tw.robot, P.make(None))
+    assert fast._quadratic and fast._linear_angle       # the paper's fits take the short way
+    slow._general = tuple((j,) + f for j, f in enumerate(slow._fits))
+    slow._quadratic = slow._linear_angle = ()
+    for k in range(3):
+        p = [v * (1.0 - 0.3 * k) for v in pressures]
+        assert fast.step(p, dt_s) == slow.step(p, dt_s)
+        assert fast.theta_rad == slow.theta_rad and fast.stance == slow.stance
