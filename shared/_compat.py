@@ -1,7 +1,10 @@
 """What MicroPython has and CPython lacks (and back), in one place.
 
-The core imports `const` and the array type from here so that every other module is
-identical on both runtimes.
+The core imports `const` and its buffer types from here so that every other module is
+identical on both runtimes: on the board, compact arrays (no heap object per entry);
+on CPython, lists, which index faster (a bytearray entry read and written: 48 ns, a
+list's: 19 ns, CPython 3.11). Buffers handed to a HAL (the valves and pumps) stay
+bytearrays on both.
 """
 try:
     from micropython import const  # noqa: F401
@@ -15,11 +18,20 @@ except ImportError:  # CPython
 from array import array  # noqa: F401  (both runtimes)
 
 if _MICROPYTHON:
+    def byte_array(init):
+        """A preallocated buffer of small unsigned ints: a bytearray (of length n,
+        or of an iterable's values)."""
+        return bytearray(init)
+
     def int_array(n, value=0):
         """A preallocated signed 32-bit integer buffer of length n: 4 bytes an
         entry and no heap object per value."""
         return array("i", [value] * n)
 else:
+    def byte_array(init):
+        """A preallocated buffer of small unsigned ints (a list on CPython)."""
+        return [0] * init if isinstance(init, int) else [int(v) for v in init]
+
     # CPython: ints are objects anyway, and a list indexes about twice as fast as
     # an array (the core's tick, tools/bench_tick.py)
     def int_array(n, value=0):

@@ -74,10 +74,10 @@ def plane_pose(feet):
 
 
 def exact_pose(cal, lengths_mm, tripod="A", thetas_rad=None):
-    """(height_mm, roll_rad, pitch_rad) of the plane through the tripod's feet."""
+    """(height_mm, roll_rad, pitch_rad) of the plane through the tripod's feet; lengths
+    and (optional) bending angles by leg number (a mapping, or a list indexed by it)."""
     _check_tripod(tripod)
-    thetas_rad = thetas_rad or {}
-    feet = [foot_mm(cal, leg, lengths_mm[leg], thetas_rad.get(leg, 0.0))
+    feet = [foot_mm(cal, leg, lengths_mm[leg], thetas_rad[leg] if thetas_rad else 0.0)
             for leg in TRIPODS[tripod]]
     return plane_pose(feet)
 

@@ -11,7 +11,7 @@ channel to atmosphere (it ends within ``vent_band_pa`` of it, or after
 ``failed``), and the over-limit cut: a reading above the channel's limit closes
 the pressurize path at once, whatever the mode.
 """
-from ._compat import const, int_array
+from ._compat import byte_array, const, int_array
 from .ticks import ticks_diff
 
 OFF = const(0)
@@ -80,13 +80,13 @@ class PressureController:
         for i in range(n):
             self.eps_pa[i] = int(eps_pa[i])
             self.limit_pa[i] = int(limit_pa[i])
-        self.mode = bytearray(n)
+        self.mode = byte_array(n)
         self.desired_pa = int_array(n)
-        self.venting = bytearray(n)
+        self.venting = byte_array(n)
         self.vent_start_us = int_array(n)
         # set (and the channel closed) when a vent ran out of time or an open path did
         # not move its reading; the caller reads and clears it (a sensor fault)
-        self.failed = bytearray(n)
+        self.failed = byte_array(n)
         self.any_failed = 0           # some failed[i] is set
         self.vent_band_pa = int(vent_band_pa)
         # a vent closes where the reading, moving as it did last tick, would cross
@@ -97,20 +97,20 @@ class PressureController:
         # follow_us, or the reading is not the chamber's (a stuck or unplugged sensor)
         self.follow_pa = int(follow_pa)
         self.follow_us = int(follow_us)
-        self.follow_on = bytearray(n)
-        self.follow_up = bytearray(n)
+        self.follow_on = byte_array(n)
+        self.follow_up = byte_array(n)
         self.follow_ref_pa = int_array(n)
         self.follow_start_us = int_array(n)
         self.rate_pa = int_array(n)
-        self.settle_n = bytearray(n)
+        self.settle_n = byte_array(n)
         self.settle_sum_pa = int_array(n)
         self.vent_timeout_us = int(vent_timeout_us)
-        self.open_in = bytearray(n)   # valve 1 and pump 1 demanded
-        self.open_out = bytearray(n)  # valve 2 and pump 2 demanded
-        self.valve_in = bytearray(valve_in)
-        self.valve_out = bytearray(valve_out)
-        self.pump_in = bytearray(pump_in)
-        self.pump_out = bytearray(pump_out)
+        self.open_in = byte_array(n)   # valve 1 and pump 1 demanded
+        self.open_out = byte_array(n)  # valve 2 and pump 2 demanded
+        self.valve_in = byte_array(valve_in)
+        self.valve_out = byte_array(valve_out)
+        self.pump_in = byte_array(pump_in)
+        self.pump_out = byte_array(pump_out)
         self.valves = bytearray(n_valves)
         self.pumps = bytearray(n_pumps)
 

@@ -6,7 +6,7 @@ and latches a SENSOR fault; a reading above the channel's limit cuts pressurizat
 (the controller does that too), latches OVER_LIMIT and vents the channel. Faults stay
 latched until cleared, and a fault whose cause persists cannot be cleared.
 """
-from ._compat import const, int_array
+from ._compat import byte_array, const, int_array
 
 # The HAL returns this for a reading it could not make (bus error, rail, NaN).
 INVALID_PA = const(-(1 << 29))
@@ -53,7 +53,7 @@ class Safety:
         self.plausible_hi_pa = int(round(cal.plausible_kpa[1] * 1000))
         # the tick's one range test also catches INVALID_PA: the calibration keeps
         # the plausible range above -1000 kPa, far above it
-        self.fault = bytearray(n)
+        self.fault = byte_array(n)
         # per channel, the top of the readings that need nothing done: plausible and
         # not over the controller's limit (the limits are fixed once built)
         self.quiet_hi_pa = int_array(n)

@@ -63,7 +63,7 @@ def gait_run(gait_name, cycles=5, seed=0, height_mm=None, progress=None, twin=No
 def _snapshot(tw):
     x, y, yaw = tw.body.pose()
     return {"t_s": tw.t_s, "pose": (x, y, yaw), "feet": tw.body.feet_xy(),
-            "stance": dict(tw.legs.stance)}
+            "stance": {leg: tw.legs.stance[leg] for leg in range(1, 7)}}
 
 
 def step_response(channel=7, seed=0, steps_kpa=STEPS_KPA, step_s=STEP_S, progress=None,

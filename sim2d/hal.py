@@ -3,6 +3,7 @@
 Readings get sensor noise (from a seeded table, so runs repeat bit for bit) and the
 ADC's quantization, and are handed to the core in integer pascals.
 """
+import math
 import random
 
 
@@ -29,8 +30,9 @@ class SimHAL:
         noise = self._noise
         k = self._k
         lo, lsb, counts, top = self._lo, self._lsb, self._counts_pa, self._top_count
+        floor = math.floor      # int() would truncate; below 0 both are clamped to 0
         for i in range(len(out)):
-            c = int((p[i] + noise[k + i] - lo) / lsb)
+            c = floor((p[i] + noise[k + i] - lo) / lsb)
             if c < 0:                   # the sensor saturates at its span
                 c = 0
             elif c > top:

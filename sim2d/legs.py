@@ -18,9 +18,11 @@ class Legs:
             double, _ = tripod_sides(tripod_of(leg))
             self.ext_model[leg] = cal.models["two_w" if leg in double else "one_w"]
         self.theta_model = cal.models["theta"]
-        self.length_mm = {leg: self._static_length(leg, 0.0) for leg in range(1, 7)}
-        self.theta_rad = {leg: 0.0 for leg in range(1, 7)}
-        self.stance = {leg: True for leg in range(1, 7)}
+        # per leg, indexed by the leg's number (1-6; entry 0 is unused): lists, which
+        # index faster than dicts in the twin's every physics step
+        self.length_mm = [0.0] + [self._static_length(leg, 0.0) for leg in range(1, 7)]
+        self.theta_rad = [0.0] * 7
+        self.stance = [False] + [True] * 6
         self._dt = None
         # each fit is evaluated once per chamber (two legs can share one): the
         # chambers' static targets, then each leg lags behind its chambers' targets
@@ -50,7 +52,7 @@ class Legs:
                               for j, (ch, c, lo, hi, angle) in enumerate(fits) if j not in done)
         self._target = [0.0] * len(fits)
         self._lagged = [0.0] * 7
-        self._extent = {}
+        self._extent = [0.0] * 7
 
     def _static_length(self, leg, p_kpa):
         """The fit at p, held at the ends of its valid range (the chamber saturates)."""
@@ -62,7 +64,8 @@ class Legs:
         return m(p_kpa)
 
     def step(self, pressure_kpa, dt_s):
-        """Advance the legs by dt; returns each leg's vertical extent (mm).
+        """Advance the legs by dt; returns each leg's vertical extent (mm), a list
+        indexed by leg number as length_mm, theta_rad and stance are.
 
         A loaded (stance) leg cannot straighten: its foot is pinned by the body's weight,
         so it keeps its bend until it is lifted, and it bends passively by a fraction
@@ -134,7 +137,7 @@ class Legs:
             theta[leg] = t
             extent[leg] = l0 + length[leg] * cos(t)
         # the body rests on at least three feet: all within the band of the third highest
-        cut = sorted(extent.values())[-3] - self.p["contact_band_mm"]
+        cut = sorted(extent[1:])[-3] - self.p["contact_band_mm"]
         for leg in range(1, 7):
             stance[leg] = extent[leg] >= cut
         return extent
