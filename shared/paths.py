@@ -43,8 +43,8 @@ class Line:
         return dx * self.tx + dy * self.ty, self.tx * dy - self.ty * dx
 
     def near(self, x, y, lo, hi):
-        """(squared distance, s, x, y) of the point nearest (x, y) with s in [lo, hi]:
-        local() and at() in one call, for a projector's search."""
+        """(squared distance, s, x, y, heading) of the point nearest (x, y) with s in
+        [lo, hi]: local() and at() in one call, for a projector's search."""
         x0, y0, tx, ty = self.x0, self.y0, self.tx, self.ty
         s = (x - x0) * tx + (y - y0) * ty
         if lo > s:
@@ -53,7 +53,7 @@ class Line:
             s = hi
         px = x0 + tx * s
         py = y0 + ty * s
-        return (px - x) ** 2 + (py - y) ** 2, s, px, py
+        return (px - x) ** 2 + (py - y) ** 2, s, px, py, self.heading
 
     def heading_at(self, s):
         return self.heading
@@ -94,8 +94,8 @@ class Arc:
         return da * self.r, (self.r - rho) * self.dir
 
     def near(self, x, y, lo, hi):
-        """(squared distance, s, x, y) of the point nearest (x, y) with s in [lo, hi]
-        (local()'s s, without its lateral offset)."""
+        """(squared distance, s, x, y, heading) of the point nearest (x, y) with s in
+        [lo, hi] (local()'s s, without its lateral offset)."""
         da = (math.atan2(y - self.cy, x - self.cx) - self.a0) * self.dir
         mid = self._mid
         while da - mid > math.pi:
@@ -109,7 +109,7 @@ class Arc:
             s = hi
         a = self.a0 + self.dir * s / self.r
         px, py = self.cx + self.r * math.cos(a), self.cy + self.r * math.sin(a)
-        return (px - x) ** 2 + (py - y) ** 2, s, px, py
+        return (px - x) ** 2 + (py - y) ** 2, s, px, py, a + self.dir * math.pi / 2
 
     def heading_at(self, s):
         return self.a0 + self.dir * s / self.r + self.dir * math.pi / 2
@@ -259,7 +259,7 @@ class Projector:
             s_hi = hi - s0
             if seg.length < s_hi:
                 s_hi = seg.length
-            d2, s_loc, px, py = seg.near(x, y, s_lo, s_hi)
+            d2, s_loc, px, py, _ = seg.near(x, y, s_lo, s_hi)
             if best is None or d2 < best:
                 best, bs, bi, bx, by = d2, s0 + s_loc, i, px, py
         return best, bs, bi, bx, by
@@ -296,9 +296,8 @@ class Projector:
             length = one.length
             if not hi < length:
                 hi = length
-            d2, s, _, _ = one.near(x, y, lo, hi)
+            d2, s, _, _, heading = one.near(x, y, lo, hi)
             seg = one
-            heading = one.heading_at(s)
             last = True
         beyond = last and s >= self._end_s and seg.local(x, y)[0] >= seg.length
         return (progress if progress >= s else s), math.sqrt(d2), beyond, \

@@ -25,6 +25,28 @@ _SET_ANCHOR_A = pymunk.DampedSpring.anchor_a.fset
 _SET_MAX_FORCE = pymunk.Constraint.max_force.fset
 
 
+def _chipmunk():
+    """pymunk's own C functions under the calls made at every physics step: the
+    anchor and max-force setters and Space.step are thin Python wrappers around them
+    (a twin tick is 4 % cheaper without the wrappers, tools/bench_instructions.py).
+    pymunk 6.5-7.x keep them at pymunk.constraints.lib, each object's C handle in
+    `_constraint` / `_space`; with a pymunk laid out otherwise this is None and the
+    public API makes the same calls (tests/test_twin.py: both give the same run)."""
+    try:
+        from pymunk.constraints import lib
+        space = pymunk.Space()
+        spring = pymunk.DampedSpring(space.static_body, pymunk.Body(1, 1), (0, 0), (0, 0),
+                                     1, 1, 1)
+        spring._constraint, space._space
+        lib.cpDampedSpringSetAnchorA, lib.cpConstraintSetMaxForce, lib.cpSpaceStep
+        return lib
+    except (ImportError, AttributeError):
+        return None
+
+
+_CP = _chipmunk()
+
+
 class Body:
     def __init__(self, cal, params, x_m=0.0, y_m=0.0, yaw_rad=0.0, seed=0):
         self.cal = cal
@@ -66,8 +88,19 @@ class Body:
             spring = (sx, sy)
             self.feet[leg], self.grip[leg] = foot, g
             self.spring[leg] = spring
+        cp = _CP
+        if cp is None:
+            handle = lambda obj: obj                        # noqa: E731
+            self._set_anchor, self._set_force = _SET_ANCHOR_A, _SET_MAX_FORCE
+        else:
+            handle = lambda obj: obj._constraint            # noqa: E731
+            self._set_anchor = cp.cpDampedSpringSetAnchorA
+            self._set_force = cp.cpConstraintSetMaxForce
+        self._cp_step = None if cp is None else cp.cpSpaceStep
+        self._stepped = False       # the first step is pymunk's own (it checks the bodies)
         self._per_leg = tuple((leg,) + self.attach[leg] + (self.leg_gain[leg],) +
-                              self.spring[leg] + (self.grip[leg],) for leg in range(1, 7))
+                              tuple(handle(s) for s in self.spring[leg]) +
+                              (handle(self.grip[leg]),) for leg in range(1, 7))
         weight = (params["body_mass_kg"] + 6 * params["foot_mass_kg"]) * G
         self._friction_n = params["friction"] * weight
         self._drag_n = params["swing_drag_n"]
@@ -80,7 +113,7 @@ class Body:
         drag = self._drag_n
         last_x, last_g = self._last_x, self._last_g
         length = legs.length_mm
-        set_anchor, set_force, sin = _SET_ANCHOR_A, _SET_MAX_FORCE, math.sin
+        set_anchor, set_force, sin = self._set_anchor, self._set_force, math.sin
         for leg, ax, ay, gain, sx, sy, pivot in self._per_leg:
             x = ax - gain * length[leg] * sin(thetas[leg])
             if abs(x - last_x[leg]) > 1e-6:
@@ -91,7 +124,11 @@ class Body:
             if g != last_g[leg]:
                 set_force(pivot, g)
                 last_g[leg] = g
-        self.space.step(dt_s)
+        if self._stepped and self._cp_step is not None:
+            self._cp_step(self.space._space, dt_s)
+        else:
+            self.space.step(dt_s)
+            self._stepped = True
 
     def pose(self):
         x, y = self.body.position

@@ -217,3 +217,19 @@ def test_the_legs_unrolled_fits_are_the_general_polynomial(pressures, dt_s):
         p = [v * (1.0 - 0.3 * k) for v in pressures]
         assert fast.step(p, dt_s) == slow.step(p, dt_s)
         assert fast.theta_rad == slow.theta_rad and fast.stance == slow.stance
+
+
+def test_the_bodys_direct_chipmunk_calls_are_pymunks_public_api(monkeypatch):
+    """The body calls pymunk's C functions under its setters and Space.step directly
+    (when this pymunk keeps them where 7.x does); the public API gives the same walk."""
+    from sorx.sim2d import body as B
+    assert B._CP is not None, "this pymunk hides its C functions: the twin runs slower"
+
+    def walk():
+        tw = Twin(seed=3)
+        tw.core.set_gait(gaits.LEFT)
+        tw.run(8.0)
+        return tw.true_pose(), tw.body.feet_xy()
+    direct = walk()
+    monkeypatch.setattr(B, "_CP", None)
+    assert walk() == direct
