@@ -255,8 +255,11 @@ class HorizonTracker(_Tracker):
     half phase's worth of progress along the path; plus switch_cost per gait change
     and, at the horizon's end, the heading error against the path there (so a corner
     beyond the horizon is turned into in time). A plan that reaches the end stops
-    there: each remaining step costs its miss beyond the end tolerance (a plan that
-    passes the end far off is not cheaper for having fewer steps)."""
+    there: each remaining step costs its miss beyond half the end tolerance (a plan
+    that passes the end far off is not cheaper for having fewer steps). Half: a
+    margin for the gait model's error; aiming at the tolerance's edge, a plan that
+    crept into it by turning beat paying a switch back to walking, and the robot
+    missed the end (tools/bench_zigzags.py: 10 of 400 random zig-zags, now 4)."""
     name = "horizon"
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
@@ -315,6 +318,7 @@ class HorizonTracker(_Tracker):
 
     def _walk(self, tree, x, y, yaw, progress, cost, prev, k, h, costs, const):
         w, step_m, tol, length, switch_cost, gain, price, h_cost, turn, advance, point = const
+        aim = tol / 2             # where a plan counts as arrived (see the docstring)
         for g, (idx, sub) in tree.items():
             c = cost
             if g != prev:
@@ -325,8 +329,8 @@ class HorizonTracker(_Tracker):
             c += p_distance / w
             if p_distance > w:
                 c += price * (p_distance - w) / w
-            if beyond or (to_end <= tol and p_progress >= length - tol):
-                miss = max(0.0, to_end - tol)
+            if beyond or (to_end <= aim and p_progress >= length - tol):
+                miss = max(0.0, to_end - aim)
                 c = c + (h - k - 1) * (miss / w)
             elif k + 1 == h:
                 c += h_cost * abs(_wrap(nyaw - heading)) / turn
