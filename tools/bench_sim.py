@@ -3,9 +3,10 @@ walking run, and where the time goes: plant, core tick, legs + pymunk physics, m
 then closed-loop `sim run` per tracker on the paper's line and arc (seeds 0-2), as
 sim_time_s / wall_time_s (issue goal: >= 400x, aim 1000x). Wall-clock figures move by
 tens of percent between runs on a shared virtual machine; the reference loop printed
-first says how fast this machine runs plain Python.
+first says how fast this machine runs plain Python, and tools/bench_instructions.py
+counts what does not move (CPU instructions).
 
-    python tools/bench_sim.py [--cycles N] [--seed S]
+    python tools/bench_sim.py [--cycles N] [--seed S] [--reps R]
 """
 import argparse
 import time
@@ -69,6 +70,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cycles", type=int, default=20)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--reps", type=int, default=5, help="closed-loop rounds (default 5)")
     a = ap.parse_args()
     print("this machine: %.1f ns per `s += i` loop iteration (CPython, best of 5)"
           % reference_ns())
@@ -81,20 +83,25 @@ def main():
     for k, v in sorted(spent.items(), key=lambda kv: -kv[1]):
         print("    %-24s %5.1f %%  %6.2f us/tick" % (k, 100 * v / total, v / ticks * 1e6))
     from sorx.sim2d import closed_loop
+    reps = a.reps
     print("closed loop, sim_time_s / wall_time_s as `sim run` reports them (seeds 0-2 "
-          "pooled, best of 3; one process):")
+          "pooled; %d rounds, each round every tracker and path once, so a slow spell of "
+          "this machine is not one tracker's; best and median of the rounds):" % reps)
+    combos = [(trk, sc) for trk in ("corridor", "horizon", "pursuit") for sc in ("line", "arc")]
+    ratios = {c: [] for c in combos}
+    for _ in range(reps):
+        for trk, sc in combos:
+            sim = wall = 0.0
+            for seed in (0, 1, 2):
+                r = closed_loop.run(sc, tracker=trk, seed=seed)
+                wall += r["wall_time_s"]
+                sim += r["sim_time_s"]
+            ratios[(trk, sc)].append(sim / wall)
     for trk in ("corridor", "horizon", "pursuit"):
         line = "  %-9s" % trk
         for sc in ("line", "arc"):
-            best = 0.0
-            for _ in range(3):
-                sim = wall = 0.0
-                for seed in (0, 1, 2):
-                    r = closed_loop.run(sc, tracker=trk, seed=seed)
-                    wall += r["wall_time_s"]
-                    sim += r["sim_time_s"]
-                best = max(best, sim / wall)
-            line += "  %s %4.0fx" % (sc, best)
+            v = sorted(ratios[(trk, sc)])
+            line += "  %s %4.0fx (median %4.0fx)" % (sc, v[-1], v[len(v) // 2])
         print(line)
 
 
