@@ -248,6 +248,9 @@ class PursuitTracker(_Tracker):
         return "walk", "look-ahead point ahead"
 
 
+_PLAN_WINDOW_M = 0.6      # how far ahead of a plan's progress its next point is searched
+
+
 class HorizonTracker(_Tracker):
     """Receding horizon over gait plans, on the gait model. A plan's cost, per half
     phase: the predicted true distance to the path (in corridor widths), plus
@@ -311,20 +314,33 @@ class HorizonTracker(_Tracker):
 
     def _constants(self):
         """What every node of a plan walk reads, looked up once per walk."""
-        return (self.corridor_m, self.model.walk_m / 2, self.end_tolerance_m, self.path.length,
+        step_m = self.model.walk_m / 2
+        return (self.corridor_m, step_m, self.end_tolerance_m, self.path.length,
                 self.switch_cost, self.progress_gain, self.corridor_price,
                 self.heading_cost, self.model.turn_rad, self.model.advance,
-                self.projector.plan_point)
+                self.projector.plan_point, max(self.progress_gain, 0.0) / step_m)
 
-    def _walk(self, tree, x, y, yaw, progress, cost, prev, k, h, costs, const):
-        w, step_m, tol, length, switch_cost, gain, price, h_cost, turn, advance, point = const
+    def _prunable(self):
+        """Every cost term but progress is >= 0, so a subtree can be bounded (see
+        _best_plan): the prices must not be negative."""
+        return self.switch_cost >= 0 and self.corridor_price >= 0 and self.heading_cost >= 0
+
+    def _walk(self, tree, x, y, yaw, progress, cost, prev, k, h, costs, const, best=None):
+        """Score the plans under `tree` from a node at depth k into costs[plan]. With
+        `best` ([cost, plan index] of the best plan scored so far), a subtree none of
+        whose plans can beat it is skipped (its costs stay None): the rest of a plan
+        costs at least -gain x the progress still possible / step, and progress
+        grows at most _PLAN_WINDOW_M a step and never past the path's end."""
+        (w, step_m, tol, length, switch_cost, gain, price, h_cost, turn, advance, point,
+         reach) = const
         aim = tol / 2             # where a plan counts as arrived (see the docstring)
         for g, (idx, sub) in tree.items():
             c = cost
             if g != prev:
                 c += switch_cost
             nx, ny, nyaw = advance(x, y, yaw, g, 0.5)
-            p_progress, p_distance, beyond, to_end, heading = point(nx, ny, progress, 0.6)
+            p_progress, p_distance, beyond, to_end, heading = point(nx, ny, progress,
+                                                                    _PLAN_WINDOW_M)
             c -= gain * (p_progress - progress) / step_m
             c += p_distance / w
             if p_distance > w:
@@ -335,10 +351,29 @@ class HorizonTracker(_Tracker):
             elif k + 1 == h:
                 c += h_cost * abs(_wrap(nyaw - heading)) / turn
             else:
-                self._walk(sub, nx, ny, nyaw, p_progress, c, g, k + 1, h, costs, const)
+                if best is not None and c - reach * min(
+                        length - p_progress, (h - k - 1) * _PLAN_WINDOW_M) > best[0] + 1e-9:
+                    continue            # nothing under here beats the best plan so far
+                self._walk(sub, nx, ny, nyaw, p_progress, c, g, k + 1, h, costs, const,
+                           best)
                 continue
             for i in idx:
                 costs[i] = c
+            # the first plan of the lowest cost wins, as a scan of every plan picks it
+            if best is not None and (c < best[0] or (c == best[0] and idx[0] < best[1])):
+                best[0] = c
+                best[1] = idx[0]
+
+    def _best_plan(self, x, y, yaw, progress):
+        """The plan a scan of every plan's cost picks (the first of the lowest cost),
+        with the subtrees that cannot hold it skipped."""
+        if not self._prunable():
+            costs = self._costs(x, y, yaw, progress)
+            return self.plans[costs.index(min(costs))]
+        best = [math.inf, -1]
+        self._walk(self._tree, x, y, yaw, progress, 0.0, self.gait, 0, len(self.plans[0]),
+                   [None] * len(self.plans), self._constants(), best)
+        return self.plans[best[1]]
 
     def _score(self, plan, x, y, yaw, progress):
         """One plan's cost: the same walk on a tree of that plan alone."""
@@ -356,11 +391,7 @@ class HorizonTracker(_Tracker):
         if self._changed_s is not None and t - self._changed_s < self._dwell_s():
             return self.gait, "holding the last change"
         if self._plan is None or t - self._planned_s >= self.replan_s:
-            best, best_cost = None, None
-            for plan, c in zip(self.plans, self._costs(x, y, yaw, proj.progress)):
-                if best_cost is None or c < best_cost:
-                    best, best_cost = plan, c
-            self._plan, self._planned_s = best, t
+            self._plan, self._planned_s = self._best_plan(x, y, yaw, proj.progress), t
         gait = self._plan[0]
         if gait != self.gait:
             self._changed_s = t

@@ -194,3 +194,60 @@ def test_the_planners_prefix_tree_scores_every_plan_as_one_by_one(name, x, y, ya
     t.gait = gait
     prog = frac * path.length
     assert t._costs(x, y, yaw, prog) == [t._score(p, x, y, yaw, prog) for p in t.plans]
+
+
+@settings(max_examples=80)
+@given(st.sampled_from(["line", "arc", "square", "figure_eight", "zigzag"]), st.floats(-1, 1),
+       st.floats(-0.5, 2), st.floats(-3.1, 3.1), st.floats(0, 1),
+       st.sampled_from(["walk", "left", "right"]), st.sampled_from([0.0, 1.0, 10.0]))
+def test_the_planners_pruned_search_picks_the_plan_a_full_scan_picks(name, x, y, yaw, frac,
+                                                                     gait, switch_cost):
+    """_best_plan skips subtrees that cannot beat the best plan so far; it must pick
+    exactly what a scan of every plan's cost picks (the first of the lowest cost),
+    near the path's end too, and with no switch cost (where plans tie most)."""
+    path = scenarios.SCENARIOS[name]() if name in scenarios.SCENARIOS else S.SHAPES[name]()
+    t = trackers.make("horizon", path, switch_cost=switch_cost)
+    t.gait = gait
+    prog = frac * path.length
+    costs = t._costs(x, y, yaw, prog)
+    assert t._best_plan(x, y, yaw, prog) is t.plans[costs.index(min(costs))]
+
+
+@settings(max_examples=80)
+@given(st.sampled_from(["line", "arc", "square", "figure_eight", "zigzag"]), st.floats(-1, 1),
+       st.floats(-0.5, 2), st.floats(-3.1, 3.1), st.floats(0.5, 1),
+       st.sampled_from(["walk", "left", "right"]))
+def test_the_pruning_bound_never_cuts_the_best_plan(name, x, y, yaw, frac, gait):
+    """Seeded with the best plan's own cost, the pruned walk must still reach that
+    plan (a bound that is not a true lower bound cuts it: most often near the end,
+    where the progress still possible is short), and score every plan it reaches as
+    the full scan does."""
+    path = scenarios.SCENARIOS[name]() if name in scenarios.SCENARIOS else S.SHAPES[name]()
+    t = trackers.make("horizon", path)
+    t.gait = gait
+    prog = frac * path.length
+    full = t._costs(x, y, yaw, prog)
+    i = full.index(min(full))
+    pruned = [None] * len(t.plans)
+    t._walk(t._tree, x, y, yaw, prog, 0.0, gait, 0, len(t.plans[0]), pruned,
+            t._constants(), [full[i], i])
+    assert pruned[i] == full[i]
+    assert all(c is None or c == f for c, f in zip(pruned, full))
+
+
+def test_plans_of_equal_cost_go_to_the_first_in_plan_order_whatever_the_walks_order():
+    path = paths.line(0.0, 0.0, 2.0, 0.0, 0.132)      # along +x: left and right mirror
+    t = trackers.make("horizon", path, switch_cost=0.0)
+    for tree in ({"right": [[1], {}], "left": [[0], {}]},
+                 {"left": [[0], {}], "right": [[1], {}]}):
+        costs, best = [None, None], [math.inf, -1]
+        t._walk(tree, 0.5, 0.0, 0.0, 0.5, 0.0, "walk", 0, 1, costs, t._constants(), best)
+        assert costs[0] == costs[1] and best == [costs[0], 0]
+
+
+def test_a_negative_price_turns_the_pruning_off_and_still_picks_the_scans_plan():
+    path = scenarios.line()
+    t = trackers.make("horizon", path, switch_cost=-1.0)
+    assert not t._prunable()
+    costs = t._costs(0.02, 0.3, 1.5, 0.3)
+    assert t._best_plan(0.02, 0.3, 1.5, 0.3) is t.plans[costs.index(min(costs))]
