@@ -262,7 +262,7 @@ class HorizonTracker(_Tracker):
     that passes the end far off is not cheaper for having fewer steps). Half: a
     margin for the gait model's error; aiming at the tolerance's edge, a plan that
     crept into it by turning beat paying a switch back to walking, and the robot
-    missed the end (tools/bench_zigzags.py: 10 of 400 random zig-zags, now 4)."""
+    missed the end (10 of 400 random zig-zags at 125-140 mm, now 4; README)."""
     name = "horizon"
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,

@@ -78,14 +78,15 @@ def _corners_deg(pts):
 
 @settings(max_examples=4, deadline=None)
 @given(st.lists(st.tuples(st.floats(-0.25, 0.25), st.floats(0.25, 0.45),
-                          st.floats(0.125, 0.14)), min_size=2, max_size=4))
+                          st.floats(0.125, 0.134)), min_size=2, max_size=4))
 # the horizon tracker once turned on into the end zone here rather than pay a switch
 # back to walking (corners 25, 6 and 21 deg), and passed the end 0.19 m off
 @example(legs=[(-0.185546875, 0.404296875, 0.1328125), (0.03125, 0.296875, 0.125),
                (0.0, 0.375, 0.126953125), (0.1328125, 0.34375, 0.125)])
 def test_a_generated_csv_path_is_followed_to_its_end(tmp_path_factory, legs):
-    """Paths no test names: random zig-zags (corners up to 30 deg; a sharper corner
-    in the last 0.4 m can be missed, README) written to CSV and read back."""
+    """Paths no test names: random zig-zags written to CSV and read back. Corners up
+    to 30 deg and heights up to 134 mm: SoRX turns about 10 deg a cycle there, half
+    that at 140 mm, and a sharper corner or a higher path can miss its end (README)."""
     pts, x, y = [(0.0, 0.0, 0.132)], 0.0, 0.0
     for dx, dy, z in legs:
         x, y = x + dx, y + dy

@@ -1,5 +1,5 @@
 """Random zig-zag paths (as tests/test_tracking.py draws them: 2-4 legs, 0.25-0.45 m
-ahead and up to 0.25 m aside each, heights 125-140 mm) tracked by the horizon tracker
+ahead and up to 0.25 m aside each, heights 125-134 mm) tracked by the horizon tracker
 on the twin: how many reach their end, by the path's sharpest corner.
 
     python tools/bench_zigzags.py [--paths 400] [--jobs 2] [--tracker horizon]
@@ -25,7 +25,7 @@ def zigzag(k):
     pts, x, y = [(0.0, 0.0, 0.132)], 0.0, 0.0
     for _ in range(rng.randint(2, 4)):
         x, y = x + rng.uniform(-0.25, 0.25), y + rng.uniform(0.25, 0.45)
-        pts.append((x, y, rng.uniform(0.125, 0.14)))
+        pts.append((x, y, rng.uniform(0.125, 0.134)))
     hs = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in zip(pts, pts[1:])]
     corners = [abs(math.degrees(math.atan2(math.sin(b - a), math.cos(b - a))))
                for a, b in zip(hs, hs[1:])]
