@@ -59,10 +59,30 @@ def sensor_counts(cfg, pressures_kpa):
     return out
 
 
-class PicoBoard:
-    """One emulated Pico booted from a staged board tree (a folder)."""
+def _fs_bytes(tree, fs_image):
+    """What the flash's file-system region starts as: the littlefs image of the folder
+    `tree`, else the bytes or file `fs_image`, else nothing (a blank flash, which
+    MicroPython formats on its first boot)."""
+    if tree is not None:
+        return image.build(tree)
+    if isinstance(fs_image, (bytes, bytearray)):
+        return bytes(fs_image)
+    if fs_image is not None and os.path.isfile(fs_image):
+        with open(fs_image, "rb") as f:
+            data = f.read()
+        if len(data) > image.FS_BYTES:
+            raise EmulatorError("%s holds %d bytes; the file system has %d"
+                                % (fs_image, len(data), image.FS_BYTES))
+        return data
+    return b""
 
-    def __init__(self, tree, cfg):
+
+class PicoBoard:
+    """One emulated Pico booted from a staged board tree (a folder), a file-system
+    image, or a blank flash. Its flash writes (erase and program through the
+    bootrom) and outlives resets."""
+
+    def __init__(self, tree, cfg, fs_image=None):
         if cfg["sensors"].get("kind") != "ads1115":
             raise EmulatorError("the emulated Pico models ADS1115 sensors only")
         self.cfg = cfg
@@ -70,7 +90,7 @@ class PicoBoard:
         self.work = tempfile.mkdtemp(prefix="sorx-pico-")
         fs_img = os.path.join(self.work, "fs.img")
         with open(fs_img, "wb") as f:
-            f.write(image.build(tree))
+            f.write(_fs_bytes(tree, fs_image))
         conf = os.path.join(self.work, "config.json")
         with open(conf, "w") as f:
             json.dump({"pins": self.pins, "fs_offset": image.FS_OFFSET,
@@ -112,6 +132,22 @@ class PicoBoard:
         self.tx_queued = r["tx_queued"]
         self.levels = [c == "1" for c in r["pins"]]
         return bytes.fromhex(r["rx"])
+
+    # ---- the flash's file system, written back ---------------------------------
+    def save_fs(self, path):
+        """Write the board's file-system region of flash (a littlefs image, as
+        MicroPython left it) to `path`, atomically."""
+        r = self._ask({"op": "save", "path": os.path.abspath(path),
+                       "offset": image.FS_OFFSET, "length": image.FS_BYTES})
+        return r["flash_writes"]
+
+    def read_fs(self):
+        """The board's file-system region of flash, as bytes."""
+        path = os.path.join(self.work, "saved.img")
+        self.save_fs(path)
+        with open(path, "rb") as f:
+            return f.read()
+    # ---- end of the flash's file system -----------------------------------------
 
     def actuators(self):
         """(valves[16], pumps[6]) as 0/1, from the pin levels (active high or low)."""

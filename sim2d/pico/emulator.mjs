@@ -38,11 +38,7 @@ function boot(scratch) {
   mcu = new RP2040();
   mcu.logger = new ConsoleLogger(LogLevel.Error);
   mcu.loadBootrom(new Uint32Array(bootrom.buffer, bootrom.byteOffset, bootrom.length / 4));
-  for (let off = 0; off + 512 <= uf2.length; off += 512) {
-    const b = decodeBlock(new Uint8Array(uf2.buffer, uf2.byteOffset + off, 512));
-    mcu.flash.set(b.payload, b.flashAddress - 0x10000000);
-  }
-  mcu.flash.set(fsImage, config.fs_offset);
+  loadFlash(mcu);
   const wd = mcu.peripherals[0x40058];
   if (scratch) wd.scratchData.set(scratch);          // scratch registers survive a reset
   wd.onWatchdogTrigger = () => { pendingReset = true; };
@@ -81,6 +77,67 @@ function boot(scratch) {
 }
 
 let pendingReset = false;
+
+// ---- flash that writes ---------------------------------------------------------
+// rp2040js (1.4.x) keeps the SSI registers but models no flash chip, so the bootrom's
+// flash_range_erase ("RE") and flash_range_program ("RP") return without writing
+// (upstream: wokwi/rp2040js#156/#157, SSI flash emulation). Each is replaced by
+// `BKPT #n; BX LR`, found through the bootrom's ROM table; the breakpoint erases 4 KiB
+// sectors to 0xFF or ANDs bytes from SRAM into `flashImage`, which outlives resets
+// (a reset boots from it) and is written back on {"op": "save"}. Drop this block when
+// a release emulates the flash chip behind the SSI.
+const FLASH_BYTES = 2 * 1024 * 1024;
+const SECTOR = 4096;
+const BKPT_ERASE = 0x52, BKPT_PROGRAM = 0x50;
+const flashImage = new Uint8Array(FLASH_BYTES).fill(0xff);
+for (let off = 0; off + 512 <= uf2.length; off += 512) {
+  const b = decodeBlock(new Uint8Array(uf2.buffer, uf2.byteOffset + off, 512));
+  flashImage.set(b.payload, b.flashAddress - 0x10000000);
+}
+flashImage.set(fsImage, config.fs_offset);       // an empty fs.img: a blank file system
+let flashWrites = 0;
+
+function romFunc(m, code) {
+  // the ROM table: a 16-bit pointer at 0x14 to (code, address) halfword pairs
+  const rd16 = (a) => (m.bootrom[a >> 2] >>> ((a & 2) * 8)) & 0xffff;
+  for (let p = rd16(0x14); rd16(p); p += 4) if (rd16(p) === code) return rd16(p + 2) & ~1;
+  throw new Error('no ROM function ' + code);
+}
+
+function patch16(m, addr, v) {
+  const i = addr >> 2, sh = (addr & 2) * 8;
+  m.bootrom[i] = (m.bootrom[i] & ~(0xffff << sh)) | (v << sh);
+}
+
+function loadFlash(m) {
+  m.flash.set(flashImage);
+  const re = romFunc(m, 0x52 | (0x45 << 8)), rp = romFunc(m, 0x52 | (0x50 << 8));
+  patch16(m, re, 0xbe00 | BKPT_ERASE); patch16(m, re + 2, 0x4770);
+  patch16(m, rp, 0xbe00 | BKPT_PROGRAM); patch16(m, rp + 2, 0x4770);
+  m.onBreak = (code) => {
+    const r = m.core.registers;
+    if (code === BKPT_ERASE) {             // (offset, count, block size, block command)
+      const start = r[0] & ~(SECTOR - 1);
+      const end = Math.min(FLASH_BYTES, (r[0] + r[1] + SECTOR - 1) & ~(SECTOR - 1));
+      if (start < end) { flashImage.fill(0xff, start, end); m.flash.fill(0xff, start, end); }
+    } else if (code === BKPT_PROGRAM) {    // (offset, data in RAM, count)
+      for (let k = 0; k < r[2] && r[0] + k < FLASH_BYTES; k++) {
+        const v = flashImage[r[0] + k] & m.readUint8(r[1] + k);
+        flashImage[r[0] + k] = v;
+        m.flash[r[0] + k] = v;
+      }
+    } else {
+      return;
+    }
+    flashWrites += 1;
+  };
+}
+
+function saveFlash(path, offset, length) {
+  fs.writeFileSync(path + '.tmp', flashImage.subarray(offset, offset + length));
+  fs.renameSync(path + '.tmp', path);
+}
+// ---- end of flash that writes --------------------------------------------------
 
 function runFor(ns) {
   const end = mcu.clock.nanos + ns;
@@ -124,6 +181,11 @@ rl.on('line', (line) => {
   const cmd = JSON.parse(line);
   if (cmd.op === 'quit') { process.exit(0); }
   if (cmd.op === 'i2c') { i2cAlive = !!cmd.alive; return; }
+  if (cmd.op === 'save') {                           // the flash's bytes, written back
+    saveFlash(cmd.path, cmd.offset, cmd.length);
+    process.stdout.write(JSON.stringify({ saved: cmd.path, flash_writes: flashWrites }) + '\n');
+    return;
+  }
   if (cmd.op !== 'step') { process.stdout.write(JSON.stringify({ error: 'unknown op ' + cmd.op }) + '\n'); return; }
   if (cmd.tx) for (let i = 0; i < cmd.tx.length; i += 2) txQueue.push(parseInt(cmd.tx.substr(i, 2), 16));
   if (cmd.counts) for (const a in cmd.counts) if (chips[a]) chips[a].counts = cmd.counts[a];
