@@ -18,17 +18,20 @@ from . import deploy as _deploy
                    "default: sorx --calibration / SORX_CALIBRATION, else Table II.")
 @click.option("--compile", "compile_", is_flag=True,
               help="Copy the libraries as .mpy compiled by mpy-cross (faster import, less RAM).")
+@click.option("--force", is_flag=True,
+              help="Copy every file, even those the board holds already (by sha256).")
 @click.option("--dry-run", is_flag=True, help="List what would be copied; touch no board.")
 @click.option("--stage", "stage_dir", type=click.Path(file_okay=False),
               help="With --dry-run: write the board's tree into this folder (e.g. "
                    "DIR/lib/sorx/calibration.json, DIR/board.json) to inspect or copy.")
 @click.pass_obj
-def deploy(obj, port, drive, board, runtime, calibration_path, compile_, dry_run, stage_dir):
+def deploy(obj, port, drive, board, runtime, calibration_path, compile_, force, dry_run,
+           stage_dir):
     """Copy device/ (entry points, HAL, board file) and the core to a board.
 
     MicroPython goes through mpremote: a running sorx firmware is first told to STOP
-    (it vents and gives the REPL back), then every file is copied and the board
-    resets. CircuitPython boards show up as a drive: the files are copied to it.
+    (it vents and gives the REPL back), then every file whose content the board
+    lacks (by sha256; all with --force) is copied and the board resets. CircuitPython boards show up as a drive: the files are copied to it.
 
     \b
     Example: sorx --calibration my_fit.json deploy --port /dev/ttyACM0 --board my_board.json
@@ -57,7 +60,11 @@ def deploy(obj, port, drive, board, runtime, calibration_path, compile_, dry_run
     if runtime == "circuitpython" and not drive:
         raise click.UsageError("--drive is required for CircuitPython (or use --dry-run)")
     try:
-        _deploy.run(port, drive, board, runtime, compile_, calibration_path)
+        copied = _deploy.run(port, drive, board, runtime, compile_, calibration_path,
+                             force=force)
     except (RuntimeError, OSError) as e:
         raise click.ClickException(str(e))
-    click.echo("deployed %d files" % len(files))
+    for _, dst in copied:
+        click.echo("copied /%s" % dst)
+    click.echo("deployed %d files: %d copied, %d already on the board" % (
+        len(files), len(copied), len(files) - len(copied)))

@@ -23,6 +23,11 @@ def _listen_addr(value, option="--listen", example="127.0.0.1:5760"):
                    "of real time).")
 @click.option("--board-file", default="pico_ads1115", show_default=True,
               help="With --board pico: a shipped board (pico_ads1115) or a board file.")
+@click.option("--flash", "flash_path", type=click.Path(dir_okay=False), default=None,
+              help="With --board pico: the Pico's file system lives in this littlefs image "
+                   "(a blank flash, formatted by MicroPython, if the file does not exist), "
+                   "not the staged tree; written back at every reset and on exit. For "
+                   "`sorx deploy --port socket://...`.")
 @click.option("--listen", default="127.0.0.1:5760", show_default=True,
               help="HOST:PORT to listen on (port 0: any free port); loopback by default.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Twin seed (the robot).")
@@ -40,7 +45,7 @@ def _listen_addr(value, option="--listen", example="127.0.0.1:5760"):
               help="The twin's true legs: a calibration file (partial files merge over "
                    "the shipped one). Default: what --calibration says.")
 @click.pass_obj
-def serve_cmd(obj, board_kind, board_file, listen, seed, speed, natnet_addr,
+def serve_cmd(obj, board_kind, board_file, flash_path, listen, seed, speed, natnet_addr,
               natnet_multicast, start_heading_deg, robot_path):
     """Serve the twin as a serial device: `sorx board --port socket://HOST:PORT ...`
     (or any pyserial program) then talks to it as to a board on a USB port; with
@@ -78,22 +83,29 @@ def serve_cmd(obj, board_kind, board_file, listen, seed, speed, natnet_addr,
         except (OSError, calibration.CalibrationError) as e:
             raise click.BadParameter("%s" % e, param_hint="--robot")
     start = (0.0, 0.0, math.radians(start_heading_deg))
+    if flash_path is not None and board_kind != "pico":
+        raise click.BadParameter("goes with --board pico", param_hint="--flash")
     if board_kind == "pico":
         from sorx.sim2d.pico.board import EmulatorError
         try:
             from sorx.sim2d.pico.twin_board import PicoTwin
             device = PicoTwin(board_file, seed, obj.calibration_path, robot=robot,
-                              start=start)
+                              start=start, flash=flash_path, fine_us=S.FINE_US)
         except (EmulatorError, ValueError, OSError) as e:
             raise click.ClickException("emulated Pico: %s" % e)
-        click.echo("booting the emulated Pico (%s) ..." % board_file, err=True)
-        if not S.wait_until_up(device):
+        click.echo("booting the emulated Pico (%s%s) ..." % (
+            board_file, ", file system in %s" % flash_path if flash_path else ""), err=True)
+        up = S.wait_until_connected(device) if flash_path else S.wait_until_up(device)
+        if not up:
             device.close()
             raise click.ClickException("the emulated Pico's firmware did not start")
     else:
         device = S.FirmwareTwin(seed, obj.cal, robot=robot, start=start)
     faults = S.Faults()
     each = None
+    if flash_path is not None:
+        each = S.flash_writeback(device)
+        _exit_on_sigterm()
     server = None
     try:
         if nn is not None:
@@ -103,7 +115,7 @@ def serve_cmd(obj, board_kind, board_file, listen, seed, speed, natnet_addr,
             except OSError as e:
                 raise click.ClickException("cannot serve NatNet on %s: %s" % (natnet_addr, e))
             faults.natnet = server
-            each = S.natnet_publisher(server)
+            each = S.both(each, S.natnet_publisher(server))
             click.echo("NatNet on %s:%d (rigid body 1, y-up%s)" % (
                 server.host, server.command_port,
                 ", multicast %s:%d" % (natnet_multicast, server.data_port)
@@ -118,6 +130,17 @@ def serve_cmd(obj, board_kind, board_file, listen, seed, speed, natnet_addr,
     except KeyboardInterrupt:
         raise SystemExit(130)
     finally:
+        if flash_path is not None:
+            device.save_flash()
         device.close()
         if server is not None:
             server.close()
+
+
+def _exit_on_sigterm():
+    """SIGTERM ends the server through its `finally` (the flash is written back)."""
+    import signal
+
+    def bye(*_):
+        raise SystemExit(0)
+    signal.signal(signal.SIGTERM, bye)

@@ -104,18 +104,79 @@ def compile_to(src, workdir):
 
 
 def mpremote_args(port, files, staged):
-    """One mpremote invocation: make the folders, copy every file, reset the board."""
+    """One mpremote invocation: make the folders, copy the files (-f: deploy has
+    compared hashes already), reset the board."""
     args = [sys.executable, "-m", "mpremote", "connect", port]
     dirs = sorted({os.path.dirname(d) for _, d in files if os.path.dirname(d)})
+    made = []
     for d in dirs:
         parts = d.split("/")
         for i in range(1, len(parts) + 1):
-            args += ["+", "exec", "import os\ntry:\n os.mkdir('/%s')\nexcept OSError:\n pass"
-                     % "/".join(parts[:i])]
+            p = "/" + "/".join(parts[:i])
+            if p not in made:
+                made.append(p)
+    if made:
+        args += ["+", "exec", "import os\nfor d in %r:\n try:\n  os.mkdir(d)\n"
+                 " except OSError:\n  pass" % (made,)]
     for (_, dst), src in zip(files, staged):
-        args += ["+", "fs", "cp", src, ":/" + dst]
+        args += ["+", "fs", "cp", "-f", src, ":/" + dst]
     args += ["+", "reset"]
     return args
+
+
+# ---- what the board holds already ------------------------------------------------
+# run on the board: the sha256 of each file (a missing file, or a port without
+# hashlib.sha256, prints "-": copied)
+HASH_SCRIPT = """import hashlib, binascii
+def _h(p):
+    try:
+        f = open(p, 'rb')
+    except OSError:
+        return '-'
+    d = hashlib.sha256()
+    b = bytearray(512)
+    m = memoryview(b)
+    while True:
+        n = f.readinto(b)
+        if not n:
+            break
+        d.update(m[:n])
+    f.close()
+    return binascii.hexlify(d.digest()).decode()
+for _p in %r:
+    try:
+        print('sorx-hash', _p, _h(_p))
+    except Exception:
+        print('sorx-hash', _p, '-')
+"""
+
+
+def board_hashes(port, board_paths):
+    """{board path: sha256 hex} of the files the board holds ('-': missing)."""
+    r = subprocess.run([sys.executable, "-m", "mpremote", "connect", port, "exec",
+                        HASH_SCRIPT % (["/" + p for p in board_paths],)],
+                       capture_output=True, text=True)
+    if r.returncode:
+        raise RuntimeError("mpremote could not read the board's files: %s"
+                           % (r.stderr.strip() or r.stdout.strip())[-300:])
+    out = {}
+    for line in r.stdout.splitlines():
+        parts = line.split()
+        if len(parts) == 3 and parts[0] == "sorx-hash":
+            out[parts[1][1:]] = parts[2]
+    return out
+
+
+def changed(files, staged, on_board):
+    """The (file, staged) pairs whose content the board does not hold."""
+    import hashlib
+    out = []
+    for f, src in zip(files, staged):
+        with open(src, "rb") as fh:
+            if hashlib.sha256(fh.read()).hexdigest() != on_board.get(f[1]):
+                out.append((f, src))
+    return out
+# ---- end of what the board holds --------------------------------------------------
 
 
 GENERATED = "merged calibration of "
@@ -153,7 +214,9 @@ def stage_tree(root, board="pico_ads1115", runtime="micropython", compile_=False
 
 
 def run(port=None, drive=None, board="pico_ads1115", runtime="micropython",
-        compile_=False, calibration=None, stop_first=True):
+        compile_=False, calibration=None, stop_first=True, force=False):
+    """Put the plan on the board; returns the (source, board path) pairs copied (on
+    MicroPython only the files whose content the board lacks, unless `force`)."""
     files = plan(board, runtime, compile_, calibration)
     with tempfile.TemporaryDirectory() as work:
         staged = stage(files, work)
@@ -163,7 +226,10 @@ def run(port=None, drive=None, board="pico_ads1115", runtime="micropython",
         if stop_first:
             from .link import stop_firmware
             stop_firmware(port)           # a running sorx firmware gives the REPL back
-        r = subprocess.run(mpremote_args(port, files, staged))
+        todo = list(zip(files, staged))
+        if not force:
+            todo = changed(files, staged, board_hashes(port, [d for _, d in files]))
+        r = subprocess.run(mpremote_args(port, [f for f, _ in todo], [s for _, s in todo]))
         if r.returncode:
             raise RuntimeError("mpremote exited with %d" % r.returncode)
-    return files
+    return [f for f, _ in todo]

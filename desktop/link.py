@@ -109,17 +109,74 @@ class Link:
         self.send(P.HEARTBEAT)
 
 
-def stop_firmware(url, wait_s=6.0):
-    """Ask a running sorx firmware to vent and leave its loop (before a deploy). A
-    board that does not answer (no firmware yet, or a bare REPL) is fine."""
+# what a board says once its REPL is free: main.py after STOP's reset (maintenance), or
+# MicroPython's own prompt (no sorx firmware, or main.py returned)
+REPL_FREE = (b"REPL is free", b">>> ")
+# Ctrl-B: a bare REPL (friendly or raw) prints its banner and prompt, and nothing runs;
+# the firmware (Ctrl-C off) reads it as a bad frame, ended by the 0x00. A STOP frame
+# is no probe: it holds 0x04, which soft-resets a REPL into main.py.
+PROBE = b"\x02\x00"
+RESEND_TICKS = 50         # the board's own ticks without STOP's ack before it goes again
+
+
+def stop_firmware(url, timeout_s=60.0, probe_s=1.0):
+    """Ask a running sorx firmware to vent and leave its loop (before a deploy), and
+    wait until the board's REPL is free: it acknowledged STOP and then said so (or
+    its USB port went away in the reset and came back), or it never ran the
+    firmware and its REPL prompts. Polls, on the board's clock where it has one
+    (telemetry ticks), so a slow board (the emulator, a busy host) is waited for as
+    long as it takes and no longer; a board that says nothing within `timeout_s` is
+    left to mpremote. Returns "stopped", "repl" or "silent"."""
+    link = Link(url)
+    acked = False
+    sent_at = None            # the board's tick when STOP last went (None: not yet)
+    seen = bytearray()
+    end = time.monotonic() + timeout_s
+    next_probe = time.monotonic()
     try:
-        link = Link(url)
-    except LinkError:
-        raise
-    try:
-        link.request(P.STOP, timeout_s=1.0)
-        time.sleep(wait_s)        # the vent takes a few seconds, then main.py returns
-    except LinkError:
-        pass
+        while time.monotonic() < end:
+            now = time.monotonic()
+            if sent_at is None and now >= next_probe:
+                link.port.write(PROBE)
+                next_probe = now + probe_s
+            try:
+                data = link.port.read(4096)
+            except (serial.SerialException, OSError):
+                if acked:                                 # a USB board resetting itself
+                    return _reopen(url, end)
+                raise
+            tick = None
+            d = link.decoder
+            for b in data:
+                if d.feed(b) != P.FRAME:
+                    continue
+                f = M.parse(d.msg_type, d.seq, bytes(d.payload[:d.n_payload]))
+                if f["type"] == "telemetry":
+                    tick = f["ticks"]
+                elif f["type"] == "ack" and f["acked_type"] == P.STOP and not acked:
+                    acked = True
+                    del seen[:]                           # the REPL after the STOP
+            seen += data
+            del seen[:-256]
+            if any(m in seen for m in REPL_FREE):
+                return "stopped" if acked else "repl"
+            if not acked and tick is not None and (
+                    sent_at is None or ((tick - sent_at) & 0x3FFFFFFF) >= RESEND_TICKS):
+                link.send(P.STOP)                         # the firmware runs: STOP it
+                sent_at = tick
+            if not data:
+                time.sleep(0.005)
+        return "silent"
     finally:
         link.close()
+
+
+def _reopen(url, end):
+    """Until the port opens again (a USB board back from its reset)."""
+    while time.monotonic() < end:
+        try:
+            Link(url).close()
+            return "stopped"
+        except LinkError:
+            time.sleep(0.1)
+    return "silent"

@@ -149,3 +149,36 @@ def serve(device, host="127.0.0.1", port=0, speed=1.0, realtime=True, on_listen=
         if client is not None:
             client.close()
         srv.close()
+
+
+# ---- the emulated Pico with a flash of its own (sorx deploy over TCP) --------------
+FINE_US = 1000     # the Pico's step while host bytes are in flight (a reply leaves sooner)
+
+
+def wait_until_connected(device, max_ticks=2000):
+    """Step until the Pico's USB CDC is up (a blank or stopped board sends no frame)."""
+    for _ in range(max_ticks):
+        device.step()
+        device.read()
+        if device.board.connected:
+            return True
+    return False
+
+
+def flash_writeback(device):
+    """An each_step that writes the Pico's file system back after every reset (a
+    deploy ends with one), so the file holds what the board wrote."""
+    seen = [device.board.resets]
+
+    def each(dev):
+        if dev.board.resets != seen[0]:
+            seen[0] = dev.board.resets
+            dev.save_flash()
+    return each
+
+
+def both(first, second):
+    """Two each_step hooks as one (either may be None)."""
+    if first is None or second is None:
+        return first or second
+    return lambda device: (first(device), second(device))
