@@ -177,3 +177,20 @@ def test_deploy_a_small_tree_then_only_the_changed_file(served, tmp_path):
     assert json.loads(want["lib/sorx/calibration.json"])["gait"]["height_mm"] == 131.0
     # written back at the deploy's closing reset (its STOP's reset wrote one before)
     _until("the new calibration on the flash", lambda: _image(img) == want)
+
+
+def test_the_stop_flag_as_a_file_survives_a_reset_and_is_taken_once(served):
+    """maintenance.FileFlag on the board's own littlefs, beside the scratch flag (which
+    main.py uses on an RP2040, and which brings the board back to its REPL here)."""
+    from sorx.desktop.link import stop_firmware
+    url, img, _board, _staged = served
+    # the firmware of the deploy above runs: STOP it, polling for its REPL
+    assert stop_firmware(url) == "stopped"
+    _mpremote(url, "exec", "import maintenance as m\nm.FileFlag().set()\nm.ScratchFlag().set()",
+              "+", "reset")
+    _until("the flag file on the flash", lambda: _image(img).get("sorx_stopped") == b"STOP\n")
+    assert stop_firmware(url) == "repl"      # the scratch flag: main.py left the REPL free
+    out = _mpremote(url, "exec", "import maintenance as m\n"
+                    "print('flags', m.FileFlag().take(), m.FileFlag().take())", "+", "reset")
+    assert "flags True False" in out
+    _until("the flag file gone from the flash", lambda: "sorx_stopped" not in _image(img))
