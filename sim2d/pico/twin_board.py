@@ -34,9 +34,10 @@ class PicoTwin:
                  flash=None, fine_us=None):
         """flash: boot from this littlefs image file instead of the staged tree (a
         blank flash if it does not exist yet; `save_flash()` writes it back).
-        fine_us: while host bytes are in flight, step the Pico this many us at a
-        time (the twin's plant still ticks every 10 ms), so that a reply leaves as
-        soon as the board wrote it."""
+        fine_us: while host bytes are in flight to a board whose firmware is not
+        running (its REPL: mpremote), step the Pico this many us at a time (the
+        twin's plant still ticks every 10 ms), so that a reply leaves as soon as
+        the board wrote it."""
         from sorx.sim2d.twin import Twin
         self.tree, self.cfg = staged_tree(board_file, calibration, board_overrides)
         self.flash = flash
@@ -48,6 +49,7 @@ class PicoTwin:
         self.fine_us = fine_us
         self._ahead_us = 0        # emulated time the Pico ran past the twin's last tick
         self._fine_left_us = 0
+        self._since_frame_us = FRAMES_QUIET_US
 
     def write(self, data):
         self.board.write(data)
@@ -56,16 +58,27 @@ class PicoTwin:
     def step(self):
         """One 10 ms twin tick, or (fine_us, host bytes in flight) one fine step of
         the Pico; returns the twin's mocap frames of a tick, else []."""
-        if self.fine_us and (self._fine_left_us > 0 or self.board.tx_queued):
+        if self.fine_us and self._since_frame_us >= FRAMES_QUIET_US and (
+                self._fine_left_us > 0 or self.board.tx_queued):
             self._fine_left_us -= self.fine_us
-            self.twin.board_rx += self.board.step(self.fine_us, self.twin.plant.pressure_kpa)
+            rx = self.board.step(self.fine_us, self.twin.plant.pressure_kpa)
+            self._saw(rx, self.fine_us)
+            self.twin.board_rx += rx
             self.twin.plant.command(*self.board.actuators())
             self._ahead_us += self.fine_us
             if self._ahead_us < self.twin.tick_us:
                 self.frames = []
                 return self.frames
+        n = len(self.twin.board_rx)
+        us = self.twin.tick_us - self._ahead_us
         self.frames = self.twin.step()
+        self._saw(self.twin.board_rx[n:], us)
         return self.frames
+
+    def _saw(self, rx, us):
+        # the firmware's frames end in 0x00, which REPL text never holds: while they
+        # flow, the firmware answers on its own 10 ms tick and fine steps only cost
+        self._since_frame_us = 0 if b"\x00" in rx else self._since_frame_us + us
 
     def save_flash(self, path=None):
         """Write the Pico's file system back to `path` (default: the flash file)."""
@@ -88,6 +101,7 @@ class PicoTwin:
 
 
 FINE_AFTER_US = 50000         # fine steps go on this long after the host's last bytes
+FRAMES_QUIET_US = 500000      # ... once the firmware has sent no frame for this long
 
 
 class _Catchup:
