@@ -1,4 +1,4 @@
-"""The README's sweep figure: each tracker's mean true distance to the path against
+"""The sweep figure of docs/sweeps.md: each tracker's mean true distance to the path against
 mocap latency and dropout, on the line, the arc and the 1 m square, from the
 results of the four specs in examples/sweeps (run each with `sorx sweep SPEC --out
 DIR/NAME`).
