@@ -88,9 +88,14 @@ def serve_cmd(obj, board_kind, board_file, flash_path, listen, seed, speed, natn
     if board_kind == "pico":
         from sorx.sim2d.pico.board import EmulatorError
         try:
-            from sorx.sim2d.pico.twin_board import PicoTwin
-            device = PicoTwin(board_file, seed, obj.calibration_path, robot=robot,
-                              start=start, flash=flash_path, fine_us=S.FINE_US)
+            if flash_path is not None:
+                from sorx.sim2d.pico.flash_twin import FlashPicoTwin
+                device = FlashPicoTwin(flash_path, board_file, seed, obj.calibration_path,
+                                       robot=robot, start=start, fine_us=S.FINE_US)
+            else:
+                from sorx.sim2d.pico.twin_board import PicoTwin
+                device = PicoTwin(board_file, seed, obj.calibration_path, robot=robot,
+                                  start=start)
         except (EmulatorError, ValueError, OSError) as e:
             raise click.ClickException("emulated Pico: %s" % e)
         click.echo("booting the emulated Pico (%s%s) ..." % (

@@ -26,16 +26,16 @@ import tree_import  # noqa: E402
 tree_import.install()
 
 from sorx.sim2d import serve as S  # noqa: E402
-from sorx.sim2d.pico.twin_board import PicoTwin  # noqa: E402
+from sorx.sim2d.pico.flash_twin import FlashPicoTwin  # noqa: E402
 
 BOARD = os.path.join(tree_import.REPO, "device", "boards", "pico_ads1115.json")
 
 
 class Served:
-    """A PicoTwin with a flash image, served on a free loopback port (a thread)."""
+    """A FlashPicoTwin, served on a free loopback port (a thread)."""
 
     def __init__(self, img, board, fine_us):
-        self.pt = PicoTwin(board, flash=img, fine_us=fine_us)
+        self.pt = FlashPicoTwin(img, board, fine_us=fine_us)
         assert S.wait_until_connected(self.pt)
         self.done = False
         got = []

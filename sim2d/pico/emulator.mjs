@@ -34,58 +34,15 @@ const chips = {};              // addr -> {counts: [4], mux, ptr, latched, w: [b
 let i2cAlive = true;
 for (const a of config.i2c.chips) chips[a] = { counts: [0, 0, 0, 0], mux: 0, ptr: 0, latched: 0, w: [], n: 0 };
 
-function boot(scratch) {
-  mcu = new RP2040();
-  mcu.logger = new ConsoleLogger(LogLevel.Error);
-  mcu.loadBootrom(new Uint32Array(bootrom.buffer, bootrom.byteOffset, bootrom.length / 4));
-  loadFlash(mcu);
-  const wd = mcu.peripherals[0x40058];
-  if (scratch) wd.scratchData.set(scratch);          // scratch registers survive a reset
-  wd.onWatchdogTrigger = () => { pendingReset = true; };
-  mcu.core.PC = 0x10000000;
-  connected = false;
-  cdc = new USBCDC(mcu.usbCtrl);
-  cdc.onDeviceConnected = () => { connected = true; };
-  cdc.onSerialData = (buf) => { for (const b of buf) rx.push(b); };
-  const i2c = mcu.i2c[config.i2c.bus];
-  let cur = null;
-  i2c.onStart = () => i2c.completeStart();
-  i2c.onConnect = (addr, mode) => {
-    cur = i2cAlive ? chips[addr] : undefined;
-    if (!cur) { i2c.completeConnect(false); return; }
-    cur.n = 0;
-    i2c.completeConnect(true);
-  };
-  i2c.onWriteByte = (v) => {
-    if (cur.n === 0) cur.ptr = v; else cur.w.push(v);
-    cur.n += 1;
-    if (cur.ptr === 1 && cur.w.length === 2) {         // config: OS=1 starts a conversion
-      const hi = cur.w[0];
-      cur.w = [];
-      if (hi & 0x80) {
-        cur.mux = ((hi >> 4) & 7) - 4;
-        cur.latched = cur.counts[cur.mux & 3];
-      }
-    }
-    i2c.completeWrite(true);
-  };
-  i2c.onReadByte = () => {
-    const v = (cur.ptr === 0 ? cur.latched : 0x8583) & 0xffff;
-    i2c.completeRead(cur.n++ % 2 === 0 ? v >> 8 : v & 0xff);
-  };
-  i2c.onStop = () => { if (cur) cur.w = []; i2c.completeStop(); };
-}
-
-let pendingReset = false;
-
 // ---- flash that writes ---------------------------------------------------------
 // rp2040js (1.4.x) keeps the SSI registers but models no flash chip, so the bootrom's
 // flash_range_erase ("RE") and flash_range_program ("RP") return without writing
 // (upstream: wokwi/rp2040js#156/#157, SSI flash emulation). Each is replaced by
 // `BKPT #n; BX LR`, found through the bootrom's ROM table; the breakpoint erases 4 KiB
 // sectors to 0xFF or ANDs bytes from SRAM into `flashImage`, which outlives resets
-// (a reset boots from it) and is written back on {"op": "save"}. Drop this block when
-// a release emulates the flash chip behind the SSI.
+// (a reset boots from it). {"op": "save", "path", "offset", "length"} writes a region
+// of it to a file (answer: {"saved", "flash_writes"}). Drop this block when a release
+// emulates the flash chip behind the SSI.
 const FLASH_BYTES = 2 * 1024 * 1024;
 const SECTOR = 4096;
 const BKPT_ERASE = 0x52, BKPT_PROGRAM = 0x50;
@@ -139,6 +96,50 @@ function saveFlash(path, offset, length) {
 }
 // ---- end of flash that writes --------------------------------------------------
 
+function boot(scratch) {
+  mcu = new RP2040();
+  mcu.logger = new ConsoleLogger(LogLevel.Error);
+  mcu.loadBootrom(new Uint32Array(bootrom.buffer, bootrom.byteOffset, bootrom.length / 4));
+  loadFlash(mcu);
+  const wd = mcu.peripherals[0x40058];
+  if (scratch) wd.scratchData.set(scratch);          // scratch registers survive a reset
+  wd.onWatchdogTrigger = () => { pendingReset = true; };
+  mcu.core.PC = 0x10000000;
+  connected = false;
+  cdc = new USBCDC(mcu.usbCtrl);
+  cdc.onDeviceConnected = () => { connected = true; };
+  cdc.onSerialData = (buf) => { for (const b of buf) rx.push(b); };
+  const i2c = mcu.i2c[config.i2c.bus];
+  let cur = null;
+  i2c.onStart = () => i2c.completeStart();
+  i2c.onConnect = (addr, mode) => {
+    cur = i2cAlive ? chips[addr] : undefined;
+    if (!cur) { i2c.completeConnect(false); return; }
+    cur.n = 0;
+    i2c.completeConnect(true);
+  };
+  i2c.onWriteByte = (v) => {
+    if (cur.n === 0) cur.ptr = v; else cur.w.push(v);
+    cur.n += 1;
+    if (cur.ptr === 1 && cur.w.length === 2) {         // config: OS=1 starts a conversion
+      const hi = cur.w[0];
+      cur.w = [];
+      if (hi & 0x80) {
+        cur.mux = ((hi >> 4) & 7) - 4;
+        cur.latched = cur.counts[cur.mux & 3];
+      }
+    }
+    i2c.completeWrite(true);
+  };
+  i2c.onReadByte = () => {
+    const v = (cur.ptr === 0 ? cur.latched : 0x8583) & 0xffff;
+    i2c.completeRead(cur.n++ % 2 === 0 ? v >> 8 : v & 0xff);
+  };
+  i2c.onStop = () => { if (cur) cur.w = []; i2c.completeStop(); };
+}
+
+let pendingReset = false;
+
 function runFor(ns) {
   const end = mcu.clock.nanos + ns;
   while (mcu.clock.nanos < end) {
@@ -179,13 +180,13 @@ const pins = config.pins;
 const rl = readline.createInterface({ input: process.stdin });
 rl.on('line', (line) => {
   const cmd = JSON.parse(line);
-  if (cmd.op === 'quit') { process.exit(0); }
-  if (cmd.op === 'i2c') { i2cAlive = !!cmd.alive; return; }
   if (cmd.op === 'save') {                           // the flash's bytes, written back
     saveFlash(cmd.path, cmd.offset, cmd.length);
     process.stdout.write(JSON.stringify({ saved: cmd.path, flash_writes: flashWrites }) + '\n');
     return;
   }
+  if (cmd.op === 'quit') { process.exit(0); }
+  if (cmd.op === 'i2c') { i2cAlive = !!cmd.alive; return; }
   if (cmd.op !== 'step') { process.stdout.write(JSON.stringify({ error: 'unknown op ' + cmd.op }) + '\n'); return; }
   if (cmd.tx) for (let i = 0; i < cmd.tx.length; i += 2) txQueue.push(parseInt(cmd.tx.substr(i, 2), 16));
   if (cmd.counts) for (const a in cmd.counts) if (chips[a]) chips[a].counts = cmd.counts[a];
