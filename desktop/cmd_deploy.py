@@ -31,7 +31,8 @@ def deploy(obj, port, drive, board, runtime, calibration_path, compile_, force, 
 
     MicroPython goes through mpremote: a running sorx firmware is first told to STOP
     (it vents and gives the REPL back), then every file whose content the board
-    lacks (by sha256; all with --force) is copied and the board resets. CircuitPython boards show up as a drive: the files are copied to it.
+    lacks (by sha256; all with --force) is copied, a module's other form (.py beside
+    a deployed .mpy, or .mpy beside .py) is removed, and the board resets. CircuitPython boards show up as a drive: the files are copied to it.
 
     \b
     Example: sorx --calibration my_fit.json deploy --port /dev/ttyACM0 --board my_board.json
@@ -60,10 +61,12 @@ def deploy(obj, port, drive, board, runtime, calibration_path, compile_, force, 
     if runtime == "circuitpython" and not drive:
         raise click.UsageError("--drive is required for CircuitPython (or use --dry-run)")
     try:
-        copied = _deploy.run(port, drive, board, runtime, compile_, calibration_path,
-                             force=force)
+        copied, removed = _deploy.run(port, drive, board, runtime, compile_,
+                                      calibration_path, force=force)
     except (RuntimeError, OSError) as e:
         raise click.ClickException(str(e))
+    for path in removed:
+        click.echo("removed /%s (the other form of a deployed module)" % path)
     for _, dst in copied:
         click.echo("copied /%s" % dst)
     click.echo("deployed %d files: %d copied, %d already on the board" % (

@@ -125,9 +125,15 @@ def mpremote_args(port, files, staged):
 
 
 # ---- what the board holds already ------------------------------------------------
-# run on the board: the sha256 of each file (a missing file, or a port without
-# hashlib.sha256, prints "-": copied)
-HASH_SCRIPT = """import hashlib, binascii
+# run on the board: remove the stale files, then the sha256 of each file (a missing
+# file, or a port without hashlib.sha256, prints "-": copied)
+HASH_SCRIPT = """import hashlib, binascii, os
+for _p in %r:
+    try:
+        os.remove(_p)
+        print('sorx-removed', _p)
+    except OSError:
+        pass
 def _h(p):
     try:
         f = open(p, 'rb')
@@ -151,20 +157,38 @@ for _p in %r:
 """
 
 
-def board_hashes(port, board_paths):
-    """{board path: sha256 hex} of the files the board holds ('-': missing)."""
+def stale(files):
+    """Board paths the plan makes stale: the other form (.py or .mpy) of a planned
+    module, which MicroPython would import instead (it looks for .py first)."""
+    planned = {d for _, d in files}
+    out = set()
+    for d in planned:
+        other = d[:-4] + ".py" if d.endswith(".mpy") else \
+            d[:-3] + ".mpy" if d.endswith(".py") else None
+        if other is not None and other not in planned:
+            out.add(other)
+    return sorted(out)
+
+
+def board_hashes(port, board_paths, remove=()):
+    """({board path: sha256 hex} of the files the board holds ('-': missing), [the
+    paths in `remove` that the board held and no longer does])."""
     r = subprocess.run([sys.executable, "-m", "mpremote", "connect", port, "exec",
-                        HASH_SCRIPT % (["/" + p for p in board_paths],)],
+                        HASH_SCRIPT % (["/" + p for p in remove],
+                                       ["/" + p for p in board_paths])],
                        capture_output=True, text=True)
     if r.returncode:
         raise RuntimeError("mpremote could not read the board's files: %s"
                            % (r.stderr.strip() or r.stdout.strip())[-300:])
     out = {}
+    removed = []
     for line in r.stdout.splitlines():
         parts = line.split()
         if len(parts) == 3 and parts[0] == "sorx-hash":
             out[parts[1][1:]] = parts[2]
-    return out
+        elif len(parts) == 2 and parts[0] == "sorx-removed":
+            removed.append(parts[1][1:])
+    return out, removed
 
 
 def changed(files, staged, on_board):
@@ -215,21 +239,24 @@ def stage_tree(root, board="pico_ads1115", runtime="micropython", compile_=False
 
 def run(port=None, drive=None, board="pico_ads1115", runtime="micropython",
         compile_=False, calibration=None, stop_first=True, force=False):
-    """Put the plan on the board; returns the (source, board path) pairs copied (on
-    MicroPython only the files whose content the board lacks, unless `force`)."""
+    """Put the plan on the board; returns ([(source, board path) copied], [board paths
+    removed]): on MicroPython only the files whose content the board lacks (all with
+    `force`), and the stale other forms of the modules removed."""
     files = plan(board, runtime, compile_, calibration)
     with tempfile.TemporaryDirectory() as work:
         staged = stage(files, work)
         if runtime == "circuitpython":
             copy_tree(files, staged, drive)
-            return files
+            return files, []
         if stop_first:
             from .link import stop_firmware
             stop_firmware(port)           # a running sorx firmware gives the REPL back
+        on_board, removed = board_hashes(port, [] if force else [d for _, d in files],
+                                         stale(files))
         todo = list(zip(files, staged))
         if not force:
-            todo = changed(files, staged, board_hashes(port, [d for _, d in files]))
+            todo = changed(files, staged, on_board)
         r = subprocess.run(mpremote_args(port, [f for f, _ in todo], [s for _, s in todo]))
         if r.returncode:
             raise RuntimeError("mpremote exited with %d" % r.returncode)
-    return [f for f, _ in todo]
+    return [f for f, _ in todo], removed

@@ -58,6 +58,16 @@ def test_compiled_files_are_real_mpy(tmp_path):
     assert Path(out).read_bytes()[:1] == b"M"          # the .mpy magic
 
 
+def test_a_deploy_removes_the_other_form_of_each_module():
+    # MicroPython imports x.py before x.mpy: a source deploy's leftovers would shadow
+    # a compiled deploy's modules, and the other way round
+    compiled = deploy.plan("pico_ads1115", compile_=True)
+    gone = deploy.stale(compiled)
+    assert "lib/sorx/core.py" in gone and "hal_machine.py" in gone
+    assert not {d for _, d in compiled} & set(gone)
+    assert "lib/sorx/core.mpy" in deploy.stale(deploy.plan("pico_ads1115"))
+
+
 def test_mpremote_invocation_copies_everything_then_resets():
     files = deploy.plan("pico_ads1115")
     args = deploy.mpremote_args("/dev/ttyACM0", files, [s for s, _ in files])

@@ -4,7 +4,8 @@ pico --flash IMG` serves it over TCP, `sorx deploy --port socket://...` writes t
 through mpremote, and the image it writes back is read on the host with littlefs.
 
 One board for the module (the emulator is slow): it starts with the compiled
-libraries but no main.py or board.json, so the first deploy copies a small tree;
+libraries (and a stale protocol.py beside protocol.mpy) but no main.py or
+board.json, so the first deploy copies a small tree and removes the stale file;
 its firmware then answers HELLO; a deploy right after (its STOP, then mpremote)
 copies only the one changed file; the STOP flag's file form is set, survives a
 reset and is taken, on the board's own file system. A blank flash formatted by
@@ -26,6 +27,7 @@ pytestmark = [pytest.mark.pico,
 BOARD = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                      "device", "boards", "pico_ads1115.json")
 SMALL_TREE = ("main.py", "board.json")      # what the first deploy copies
+STALE = "lib/sorx/protocol.py"              # beside protocol.mpy: the first deploy removes it
 PATIENCE_S = 600                            # a generous bound, never a pacing
 
 
@@ -119,6 +121,8 @@ def served(tmp_path_factory):
     shutil.copytree(staged, seed)
     for name in SMALL_TREE:
         os.remove(os.path.join(seed, name))
+    with open(os.path.join(seed, STALE), "w") as f:     # a source deploy's leftover,
+        f.write("raise ImportError('stale')\n")         # imported before protocol.mpy
     img = str(tmp / "flash.img")
     with open(img, "wb") as f:
         f.write(image.build(seed))
@@ -159,6 +163,7 @@ def test_deploy_a_small_tree_then_only_the_changed_file(served, tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     assert sorted(re.findall(r"^copied /(\S+)$", r.stdout, re.M)) == sorted(SMALL_TREE)
     assert "%d copied" % len(SMALL_TREE) in r.stdout
+    assert re.findall(r"^removed /(\S+) ", r.stdout, re.M) == [STALE]
     # the deploy ends with a reset, which writes the flash back: every file is there
     _until("the flash written back", lambda: os.stat(img).st_mtime_ns != before)
     assert _image(img) == _tree(staged)
