@@ -53,6 +53,8 @@ def _register():
     from . import cmd_board, cmd_deploy
     cli.add_command(cmd_deploy.deploy)
     cli.add_command(cmd_board.board)
+    from . import cmd_recording
+    cli.add_command(cmd_recording.recording)
 
 
 _register()

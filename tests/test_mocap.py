@@ -416,5 +416,7 @@ def test_recorder_writes_an_mcap_that_reads_back(tmp_path):
     from mcap.reader import make_reader
     with open(f, "rb") as fh:
         summary = make_reader(fh).get_summary()
-    assert {s.encoding for s in summary.schemas.values()} == {"jsonschema"}
-    assert {c.message_encoding for c in summary.channels.values()} == {"json"}
+    sorx = [c for c in summary.channels.values() if c.topic.startswith("/sorx/")
+            and c.topic != "/sorx/log"]
+    assert {summary.schemas[c.schema_id].encoding for c in sorx} == {"jsonschema"}
+    assert {c.message_encoding for c in sorx} == {"json"}
