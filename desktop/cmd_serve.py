@@ -1,6 +1,8 @@
 """`sorx sim serve`: the twin as a serial device on TCP, for any host program."""
 import click
 
+from . import foxglove_live
+
 
 def _listen_addr(value, option="--listen", example="127.0.0.1:5760"):
     host, sep, port = value.rpartition(":")
@@ -39,9 +41,12 @@ def _listen_addr(value, option="--listen", example="127.0.0.1:5760"):
 @click.option("--robot", "robot_path", type=click.Path(dir_okay=False), default=None,
               help="The twin's true legs: a calibration file (partial files merge over "
                    "the shipped one). Default: what --calibration says.")
+@foxglove_live.option
+@click.option("--record", "record_path", type=click.Path(dir_okay=False), default=None,
+              help="MCAP of the twin's pose, true chamber pressures and gait.")
 @click.pass_obj
 def serve_cmd(obj, board_kind, board_file, listen, seed, speed, natnet_addr,
-              natnet_multicast, start_heading_deg, robot_path):
+              natnet_multicast, start_heading_deg, robot_path, foxglove_addr, record_path):
     """Serve the twin as a serial device: `sorx board --port socket://HOST:PORT ...`
     (or any pyserial program) then talks to it as to a board on a USB port; with
     --natnet, a motion-capture server streams its pose as Motive would.
@@ -77,6 +82,9 @@ def serve_cmd(obj, board_kind, board_file, listen, seed, speed, natnet_addr,
             robot = calibration.load(robot_path)
         except (OSError, calibration.CalibrationError) as e:
             raise click.BadParameter("%s" % e, param_hint="--robot")
+    live = foxglove_live.parse_addr(foxglove_addr) if foxglove_addr else None
+    from .cmd_sim import check_out_file
+    check_out_file(record_path, "--record")
     start = (0.0, 0.0, math.radians(start_heading_deg))
     if board_kind == "pico":
         from sorx.sim2d.pico.board import EmulatorError
@@ -94,8 +102,15 @@ def serve_cmd(obj, board_kind, board_file, listen, seed, speed, natnet_addr,
         device = S.FirmwareTwin(seed, obj.cal, robot=robot, start=start)
     faults = S.Faults()
     each = None
-    server = None
+    server = rec = None
     try:
+        if live is not None or record_path:
+            from .recorder import Recorder, TwinFeed
+            rec = Recorder(record_path, {"command": "sim serve", "board": board_kind,
+                                         "seed": seed}, cal=obj.cal, live=live)
+            if rec.server is not None:
+                foxglove_live.announce(live[0], rec.server)
+            each = TwinFeed(rec).device_step
         if nn is not None:
             from sorx.sim2d.natnet_server import NatNetServer
             try:
@@ -103,7 +118,7 @@ def serve_cmd(obj, board_kind, board_file, listen, seed, speed, natnet_addr,
             except OSError as e:
                 raise click.ClickException("cannot serve NatNet on %s: %s" % (natnet_addr, e))
             faults.natnet = server
-            each = S.natnet_publisher(server)
+            each = _both(S.natnet_publisher(server), each)
             click.echo("NatNet on %s:%d (rigid body 1, y-up%s)" % (
                 server.host, server.command_port,
                 ", multicast %s:%d" % (natnet_multicast, server.data_port)
@@ -121,3 +136,15 @@ def serve_cmd(obj, board_kind, board_file, listen, seed, speed, natnet_addr,
         device.close()
         if server is not None:
             server.close()
+        if rec is not None:
+            rec.close()
+
+
+def _both(first, then):
+    if then is None:
+        return first
+
+    def each(device):
+        first(device)
+        then(device)
+    return each

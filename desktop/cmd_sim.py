@@ -6,6 +6,8 @@ import click
 
 from sorx.sim2d import experiments
 
+from . import foxglove_live
+
 
 def check_out_file(path, option):
     """Refuse, before any simulation, an output file that cannot be written."""
@@ -223,11 +225,19 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
               help="CSV with one row per tracker decision.")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, writable=True),
               help="PNG of the path, the corridor and the tracked centre.")
+@click.option("--record", "record_path", type=click.Path(dir_okay=False, writable=True),
+              help="MCAP of the run (Foxglove channels and sorx's own; see `sorx "
+                   "recording summary`).")
+@foxglove_live.option
+@click.option("--speed", type=click.FloatRange(0.1, 1000), default=None,
+              help="Hold the twin to this many times real time (default: 1 with "
+                   "--foxglove, else as fast as it goes).")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @robot_option
 @click.pass_obj
 def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_heading_deg,
-            corridor_m, seed, log_path, plot_path, as_json, robot_path):
+            corridor_m, seed, log_path, plot_path, record_path, foxglove_addr, speed, as_json,
+            robot_path):
     """Track SCENARIO (the paper's line, arc or varheight) or --path FILE on the twin.
 
     \b
@@ -244,10 +254,26 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
         raise click.BadParameter("must be within +/-90 deg", param_hint="--start-heading")
     check_out_file(log_path, "--log")
     check_out_file(plot_path, "--plot")
+    check_out_file(record_path, "--record")
+    live = foxglove_live.parse_addr(foxglove_addr) if foxglove_addr else None
     path = path_to_track(obj, scenario, path_file)
+    robot = load_robot(robot_path)
     from .provenance import log_columns
     log = RunLog(log_path, closed_loop.LOG_FIELDS, log_columns(obj.cal, obj.calibration_path)) \
         if log_path else None
+    rec = watch = None
+    if speed is None and live is not None:
+        speed = 1.0
+    if record_path or live or speed:
+        from .recorder import Recorder, TwinFeed
+        if record_path or live:
+            rec = Recorder(record_path, {"command": "sim run", "path": path_file or scenario,
+                                         "tracker": tracker, "seed": seed},
+                           cal=obj.cal, live=live, path_source=lambda: path)
+            if rec.server is not None:
+                foxglove_live.announce(live[0], rec.server)
+        watch = TwinFeed(rec, foxglove_live.Pacer(speed) if speed else None) if rec else \
+            (lambda tw, frames, d=None, p=foxglove_live.Pacer(speed): p.wait(tw.t_s))
     try:
         with click.progressbar(length=int(path.length * 1000), label="tracking (mm of path)",
                                file=sys.stderr) as bar:
@@ -256,8 +282,13 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
                                      progress=lambda ds: bar.update(int(ds * 1000)),
                                      tracker_options={"end_rule": end_rule,
                                                       "end_tolerance_m": end_tolerance_m},
-                                     robot=load_robot(robot_path))
+                                     robot=robot, watch=watch)
+        if rec is not None:
+            rec.event("%s: %s" % (report["stop_reason"], "reached the end of the path"
+                                  if report["reached_end"] else "did not reach the end"))
     except KeyboardInterrupt:
+        if rec is not None:
+            rec.event("interrupted: interrupted (Ctrl-C)")
         if log:
             log.close()
             click.echo("interrupted: %d decisions logged to %s" % (log.rows, log_path), err=True)
@@ -265,6 +296,8 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
     finally:
         if log:
             log.close()
+        if rec is not None:
+            rec.close()
     trace = report.pop("_trace")
     peaks = report.pop("_peaks", None)
     if plot_path:

@@ -1,6 +1,7 @@
 """`sorx teleop`: drive a robot (or the twin) from a terminal, all eight channels live."""
 import click
 
+from . import foxglove_live
 from .cmd_mocap import MOCAP_HELP
 
 
@@ -13,8 +14,9 @@ from .cmd_mocap import MOCAP_HELP
               help="Record telemetry, commands and poses to this MCAP (r pauses/resumes).")
 @click.option("--csv", "csv_path", type=click.Path(dir_okay=False), default=None,
               help="Also write every telemetry frame to this CSV (labelled, as board watch).")
+@foxglove_live.option
 @click.pass_obj
-def teleop_cmd(obj, port, mocap_url, record_path, csv_path):
+def teleop_cmd(obj, port, mocap_url, record_path, csv_path, foxglove_addr):
     """A full-screen terminal UI over one link session: walk, turn, stand, hold a
     channel, and see every channel's mode, setpoint, pressure, valves, pumps and fault
     at the telemetry rate. The robot is vented on q, Ctrl-C, a closed terminal, a
@@ -34,6 +36,7 @@ def teleop_cmd(obj, port, mocap_url, record_path, csv_path):
     from .teleop import Teleop
     check_out_file(record_path, "--record")
     check_out_file(csv_path, "--csv")
+    live = foxglove_live.parse_addr(foxglove_addr) if foxglove_addr else None
     cal = obj.cal
     try:
         link = Link(port)
@@ -52,11 +55,13 @@ def teleop_cmd(obj, port, mocap_url, record_path, csv_path):
                 raise click.ClickException("mocap: %s" % e)
         from .recorder import Recorder
         meta = {"port": port, "mocap": mocap_url or "", "command": "teleop"}
-        if record_path:
-            rec = Recorder(record_path, meta)
+        if record_path or live:
+            rec = Recorder(record_path, meta, cal=cal, live=live)
+            if rec.server is not None:
+                foxglove_live.announce(live[0], rec.server)
         session = Teleop(link, cal, src, rec, csv_path,
                          recorder_factory=lambda: Recorder(
-                             time.strftime("teleop-%Y%m%d-%H%M%S.mcap"), meta))
+                             time.strftime("teleop-%Y%m%d-%H%M%S.mcap"), meta, cal=cal))
         from .teleop_app import TeleopApp
         app = TeleopApp(session, "sorx teleop %s" % port)
         import signal

@@ -5,6 +5,7 @@ import sys
 
 import click
 
+from . import foxglove_live
 from .cmd_mocap import MOCAP_HELP
 from .cmd_sim import tracker_options
 
@@ -34,11 +35,13 @@ from .cmd_sim import tracker_options
               help="MCAP of telemetry, commands, decisions and poses (Foxglove, PlotJuggler).")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, writable=True),
               help="PNG of the path, the corridor and the tracked centre.")
+@foxglove_live.option
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @click.pass_obj
 def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_tolerance_m,
               corridor_m, origin,
-              link_timeout_s, max_time_s, log_path, record_path, plot_path, as_json):
+              link_timeout_s, max_time_s, log_path, record_path, plot_path, foxglove_addr,
+              as_json):
     """Track SCENARIO (the paper's line, arc or varheight) or --path FILE with a robot
     on --port, seen by --mocap. The robot is vented whenever the run ends, and the
     reason is printed; exit 0 only when the end was reached.
@@ -63,6 +66,7 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
         raise click.BadParameter("must be a positive number of metres", param_hint="--corridor")
     for p, opt in ((log_path, "--log"), (record_path, "--record"), (plot_path, "--plot")):
         check_out_file(p, opt)
+    live = foxglove_live.parse_addr(foxglove_addr) if foxglove_addr else None
     path = path_to_track(obj, scenario, path_file)
     try:
         link = Link(port)
@@ -76,10 +80,13 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
             raise click.ClickException("mocap: %s" % e)
         if log_path:
             log = RunLog(log_path, LOG_FIELDS, log_columns(obj.cal, obj.calibration_path))
-        if record_path:
+        if record_path or live:
             from .recorder import Recorder
             rec = Recorder(record_path, {"port": port, "mocap": mocap_url,
-                                         "path": path_file or scenario, "tracker": tracker})
+                                         "path": path_file or scenario, "tracker": tracker},
+                           cal=obj.cal, live=live)
+            if rec.server is not None:
+                foxglove_live.announce(live[0], rec.server)
         with click.progressbar(length=int(path.length * 1000), label="tracking (mm of path)",
                                file=sys.stderr) as bar:
             t = Tracker(link, src, path, tracker, corridor_m, origin, log, rec, max_time_s,
@@ -87,6 +94,8 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
                         name=scenario or path.name,
                         tracker_options={"end_rule": end_rule,
                                          "end_tolerance_m": end_tolerance_m})
+            if rec is not None:
+                rec.path_source = lambda: t.path      # placed where the robot stands
             report = t.run()
     finally:
         if src is not None:

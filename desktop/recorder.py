@@ -473,6 +473,56 @@ def _lines_update(t, ident, pts, rgba, thickness):
                              points=[Point3(x=x, y=y, z=z) for x, y, z in pts])])])
 
 
+class TwinFeed:
+    """The twin's state into a recorder, once a board tick (`sim run`, `sim serve`):
+    its mocap frames (/sorx/mocap, and the pose), the TRUE chamber pressures beside the
+    core's desired ones, the core's gait by name, the tracker's decisions; the run
+    clock is the twin's own. pacer: a foxglove_live.Pacer holding it to real time."""
+
+    def __init__(self, rec, pacer=None):
+        self.rec, self.pacer = rec, pacer
+        self.twin = None
+        self._gait = None
+        self._frames = 0
+
+    def __call__(self, twin, frames, decision=None):
+        from sorx.frames import quat_from_rpy
+        rec = self.rec
+        if self.twin is not twin:
+            self.twin = twin
+            rec.clock_s = lambda: twin.t_s
+        for f in frames:
+            self._frames += 1
+            rec.write("/sorx/mocap", {
+                "t_s": f.t_s, "frame": self._frames, "body": "twin", "x_m": f.x_m,
+                "y_m": f.y_m, "z_m": f.z_m, "roll_rad": f.roll_rad, "pitch_rad": 0.0,
+                "yaw_rad": f.yaw_rad, "valid": True})
+            rec.body(f.x_m, f.y_m, f.z_m, quat_from_rpy(f.roll_rad, 0.0, f.yaw_rad))
+        core = twin.core
+        idle = twin.board is not None          # an emulated Pico runs its own core
+        rec.pressure(list(twin.plant.pressure_kpa)[:8],
+                     [None] * 8 if idle else [v / 1000.0 for v in core.ctrl.desired_pa][:8])
+        if not idle:
+            g = core.gait_name()
+            if g != self._gait:
+                self._gait = g
+                rec.log("twin core: %s" % g)
+        if decision is not None:
+            d = decision
+            pr = d.projection
+            x, y, yaw = (d.pose[1], d.pose[2], d.pose[3]) if d.pose else (None,) * 3
+            rec.decision(t_s=d.t_s, gait=d.gait, reason=d.reason, height_mm=d.height_mm,
+                         x_m=x, y_m=y, yaw_rad=yaw,
+                         cross_track_m=pr.cross_track if pr else None,
+                         progress_m=pr.progress if pr else None)
+        if self.pacer is not None:
+            self.pacer.wait(twin.t_s)
+
+    def device_step(self, device):
+        """sim2d.serve's each_step hook."""
+        self(device.twin, getattr(device, "frames", ()))
+
+
 # ---- reading back ----------------------------------------------------------------------
 
 def read(path):

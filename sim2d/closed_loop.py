@@ -26,8 +26,9 @@ def resolve(scenario=None, path=None):
 
 def run(scenario=None, path=None, tracker=trackers.DEFAULT, seed=0, start_heading_deg=0.0,
         corridor_m=0.05, log=None, max_time_s=None, params=None, progress=None,
-        tracker_options=None, cal=None, robot=None):
-    """Track a path on the twin. `log(row)` gets one dict per decision (LOG_FIELDS)."""
+        tracker_options=None, cal=None, robot=None, watch=None):
+    """Track a path on the twin. `log(row)` gets one dict per decision (LOG_FIELDS);
+    `watch(twin, frames, decision or None)` is called every tick (a recorder)."""
     path = resolve(scenario, path)
     trk = trackers.make(tracker, path, corridor_m=corridor_m, **(tracker_options or {}))
     tw = Twin(seed=seed, cal=cal, params=params, robot=robot,
@@ -44,6 +45,8 @@ def run(scenario=None, path=None, tracker=trackers.DEFAULT, seed=0, start_headin
         for f in frames:
             rec.on_pose(f.t_s, f.x_m, f.y_m, f.z_m, f.yaw_rad)
         if twin.ticks % every:
+            if watch is not None:
+                watch(twin, frames)
             return True
         d, cmd = rec.decide(twin.t_s)
         if cmd is not None:
@@ -56,6 +59,8 @@ def run(scenario=None, path=None, tracker=trackers.DEFAULT, seed=0, start_headin
         if progress is not None and d.projection is not None:
             progress(d.projection.progress - state["last_progress"])
             state["last_progress"] = d.projection.progress
+        if watch is not None:
+            watch(twin, frames, d)
         return d.reason not in trackers.TERMINAL
 
     tw.run(max_time_s, each)
