@@ -221,6 +221,8 @@ class Recorder:
         self.counts = dict((t, 0) for t in list(SCHEMAS) + list(WELL_KNOWN))
         meta = {"log_time": "monotonic ns from the start of the run",
                 "start_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+        if clock_s is None:        # where log time 0 is on this computer's monotonic clock
+            meta["monotonic_origin_s"] = "%.6f" % self._t0
         meta.update((k, str(v)) for k, v in (metadata or {}).items())
         if self.writer is not None:
             self.writer.write_metadata("sorx", meta)

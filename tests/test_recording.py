@@ -329,3 +329,32 @@ def test_a_bad_foxglove_address_is_one_line_before_anything_runs(value, says):
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 2 and says in out.stderr
     assert "Traceback" not in out.stderr and out.stdout == ""
+
+
+def test_the_shipped_layout_draws_only_channels_and_fields_a_run_has():
+    """docs/foxglove-layout.json: a 3D panel on the robot's channels, eight pressure
+    plots (measured and desired), the state log; every topic and field it names is one
+    the recorder writes."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    layout = json.load(open(os.path.join(here, "..", "docs", "foxglove-layout.json")))
+    cfg = layout["configById"]
+
+    def leaves(node):
+        if isinstance(node, str):
+            return [node]
+        return leaves(node["first"]) + leaves(node["second"])
+    panels = leaves(layout["layout"])
+    assert sorted(panels) == sorted(cfg)
+    plots = [p for p in panels if p.startswith("Plot!")]
+    assert len(plots) == 8
+    fields = R.SCHEMAS["/sorx/pressure"]["properties"]
+    for i, p in enumerate(sorted(plots)):
+        values = [s["value"] for s in cfg[p]["paths"]]
+        assert values == ["/sorx/pressure.ch%d_kpa" % (i + 1),
+                          "/sorx/pressure.ch%d_desired_kpa" % (i + 1)]
+        assert all(v.split(".", 1)[1] in fields for v in values)
+    three = [cfg[p] for p in panels if p.startswith("3D!")]
+    assert len(three) == 1 and set(three[0]["topics"]) <= set(R.WELL_KNOWN)
+    assert three[0]["followTf"] == R.BASE
+    logs = [cfg[p] for p in panels if p.startswith("RosOut!")]
+    assert [c["topicToRender"] for c in logs] == ["/sorx/log"]
