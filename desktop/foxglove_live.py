@@ -41,7 +41,8 @@ def start(ctx, host, port, name="sorx"):
     try:
         return foxglove.start_server(name=name, host=host, port=port, context=ctx)
     except Exception as e:          # the SDK raises its own error type for a busy port
-        raise click.ClickException("cannot serve Foxglove on %s:%d: %s" % (host, port, e))
+        raise click.ClickException("cannot serve Foxglove on %s:%d: %s" % (
+            host, port, str(e).split(": ")[-1] or type(e).__name__))
 
 
 def announce(host, server):

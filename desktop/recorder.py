@@ -203,6 +203,14 @@ class Recorder:
         self.path_source = path_source
         self.ctx = foxglove.Context()
         self.file = self.writer = self.server = None
+        self._own_server = False
+        if live is not None:         # first: a port in use leaves no file behind
+            if isinstance(live, tuple):
+                from .foxglove_live import start
+                self.server = start(self.ctx, live[0], live[1], name)
+                self._own_server = True
+            else:
+                self.server = live
         if path is not None:
             self.file = KillSafeFile(path)
             self.writer = foxglove.open_mcap(
@@ -226,14 +234,6 @@ class Recorder:
         meta.update((k, str(v)) for k, v in (metadata or {}).items())
         if self.writer is not None:
             self.writer.write_metadata("sorx", meta)
-        if live is not None:
-            if isinstance(live, tuple):
-                from .foxglove_live import start
-                self.server = start(self.ctx, live[0], live[1], name)
-                self._own_server = True
-            else:
-                self.server = live
-                self._own_server = False
         self._last_ns = 0
         self._last_flush = time.monotonic()
         self._state = None           # the board's (state, gait, faults, ...) last logged

@@ -9,7 +9,6 @@ import os
 import signal
 import struct
 import subprocess
-import sys
 import threading
 import time
 
@@ -358,3 +357,32 @@ def test_the_shipped_layout_draws_only_channels_and_fields_a_run_has():
     assert three[0]["followTf"] == R.BASE
     logs = [cfg[p] for p in panels if p.startswith("RosOut!")]
     assert [c["topicToRender"] for c in logs] == ["/sorx/log"]
+
+
+def test_teleop_commands_match_their_schema_and_a_busy_port_is_one_line(tmp_path):
+    """The command kinds a track run does not send (teleop's set_channel, a refusal);
+    and a live port already taken: a one-line error, before any file is made."""
+    import click
+    f = str(tmp_path / "cmd.mcap")
+    with R.Recorder(f) as rec:
+        rec.command(result="ack", kind="set_channel", channel=3, mode="pressurize",
+                    desired_kpa=25.0)
+        rec.command(result="refused: unreachable", kind="set_gait", gait="walk",
+                    height_mm=200.0)
+        rec.command(result="ack", kind="set_gait", gait="vent")
+    v = _validator(R.SCHEMAS["/sorx/command"])
+    cmds = scan(f).json_messages("/sorx/command")
+    assert len(cmds) == 3
+    for c in cmds:
+        v.validate(c)
+    with pytest.raises(jsonschema.ValidationError):
+        v.validate(dict(cmds[0], desired_pa=25000))
+    log = [m.message for m in _decoded(f, "/sorx/log")]
+    assert log == ["command channel 3 pressurize 25.0 kPa: ack",
+                   "command walk at 200.0 mm: refused: unreachable", "command vent: ack"]
+    with R.Recorder(None, live=("127.0.0.1", 0)) as first:
+        busy = str(tmp_path / "busy.mcap")
+        with pytest.raises(click.ClickException) as e:
+            R.Recorder(busy, live=("127.0.0.1", first.server.port))
+        assert "cannot serve Foxglove on 127.0.0.1:%d" % first.server.port in str(e.value)
+        assert "\n" not in str(e.value) and not os.path.exists(busy)
