@@ -388,18 +388,19 @@ class Recorder:
         self.log(text, "warning")
 
     # ---- the 3D scene -----------------------------------------------------------------
-    def _scene(self, t):
+    def _scene(self, t, now=False):
+        """The robot, the trail and the path: at the first pose, then SCENE_S and PATH_S
+        apart on the run clock, and at the end (now=True)."""
         s = t / 1e9
-        if s - self._last_model_s >= SCENE_S:
+        if self._body is not None and (now or s - self._last_model_s >= SCENE_S):
             self._last_model_s = s
-            if self._body is not None:
-                self._emit(self._model, "/robot/model", self._robot_entity(t), t)
-            if self._trail_pts:
-                self._emit(self._trail, "/robot/trail", _lines_update(
-                    t, "trail", [(x, y, 0.0) for x, y in self._trail_pts],
-                    (0.1, 0.5, 1.0, 1.0), 0.004), t)
+            self._emit(self._model, "/robot/model", self._robot_entity(t), t)
+            self._emit(self._trail, "/robot/trail", _lines_update(
+                t, "trail", [(x, y, 0.0) for x, y in self._trail_pts],
+                (0.1, 0.5, 1.0, 1.0), 0.004), t)
         p = self.path_source() if self.path_source is not None else None
-        if p is not None and (p is not self._path_obj or s - self._last_path_s >= PATH_S):
+        if p is not None and (now or p is not self._path_obj or
+                              s - self._last_path_s >= PATH_S):
             self._path_obj, self._last_path_s = p, s
             self._emit(self._path, "/robot/path", _lines_update(
                 t, "path", _path_points(p), (1.0, 0.6, 0.0, 1.0), 0.006), t)
@@ -436,6 +437,7 @@ class Recorder:
     def close(self):
         if self.closed:
             return
+        self._scene(self.now_ns(), now=True)       # the scene as the run ended
         self.closed = True
         if self.writer is not None:
             self.writer.close()

@@ -28,6 +28,18 @@ from tree_import import command
 ALL_TOPICS = set(R.SCHEMAS) | set(R.WELL_KNOWN)
 
 
+def sorx(*args):
+    """The CLI in this process: (exit code, stdout, stderr)."""
+    from click.testing import CliRunner
+    from sorx.desktop.cli import cli
+    try:
+        runner = CliRunner(mix_stderr=False)          # click 8.1
+    except TypeError:
+        runner = CliRunner()                          # click 8.2+: stderr apart
+    r = runner.invoke(cli, list(args))
+    return r.exit_code, r.stdout, r.stderr
+
+
 def _validator(schema):
     cls = jsonschema.validators.validator_for(schema)
     cls.check_schema(schema)
@@ -94,6 +106,12 @@ def run(tmp_path_factory):
     rec = R.Recorder(f, {"test": "run"}, cal=calibration.load(), live=("127.0.0.1", 0))
     client = LiveClient(rec.server.port)
     assert client.subscribed.wait(30), "the live server advertised no channels"
+    # the subscription is in force once a message arrives (bounded polling)
+    end = time.monotonic() + 30
+    while "/sorx/log" not in client.messages and time.monotonic() < end:
+        rec.log("waiting for the viewer")
+        time.sleep(0.01)
+    assert "/sorx/log" in client.messages, "the live client never got a message"
     link = Link("sim://?lockstep=1")
     src = open_source("sim", port=link.port)
     t = Tracker(link, src, scenarios.line(), recorder=rec, max_time_s=6)
@@ -223,17 +241,14 @@ def test_the_live_server_advertises_and_streams_the_same_channels(run):
 
 
 def test_summary_prints_channels_counts_duration_and_verdict(run):
-    out = subprocess.run(command("recording", "summary", run["file"]), capture_output=True,
-                         text=True, timeout=120)
-    assert out.returncode == 0, out.stderr
-    assert "complete" in out.stdout.splitlines()[0]
-    assert "verdict: max_time: not at the end" in out.stdout
+    rc, out, err = sorx("recording", "summary", run["file"])
+    assert rc == 0, err
+    assert "complete" in out.splitlines()[0]
+    assert "verdict: max_time: not at the end" in out
     n = len([1 for _, c, _ in _messages(run["file"]) if c.topic == "/sorx/telemetry"])
-    assert any(line.split()[:2] == ["/sorx/telemetry", str(n)]
-               for line in out.stdout.splitlines())
-    js = subprocess.run(command("recording", "summary", "--json", run["file"]),
-                        capture_output=True, text=True, timeout=120)
-    d = json.loads(js.stdout)
+    assert any(line.split()[:2] == ["/sorx/telemetry", str(n)] for line in out.splitlines())
+    rc, js, err = sorx("recording", "summary", "--json", run["file"])
+    d = json.loads(js)
     assert d["status"] == "complete" and 0 < d["duration_s"] < 60
     assert {c["topic"] for c in d["channels"]} == ALL_TOPICS
 
@@ -292,12 +307,10 @@ def test_a_recording_survives_sigkill(tmp_path):
     assert {"/sorx/mocap", "/tf", "/sorx/pressure"} <= topics
     assert "/sorx/event" not in topics              # no verdict: the run did not end
     assert len([1 for _, c, _ in msgs if c.topic == "/sorx/mocap"]) >= seen
-    out = subprocess.run(command("recording", "summary", f), capture_output=True,
-                         text=True, timeout=120)
-    assert "not closed" in out.stdout and "verdict: none recorded" in out.stdout
-    out = subprocess.run(command("recording", "repair", f), capture_output=True,
-                         text=True, timeout=120)
-    assert out.returncode == 0, out.stderr
+    rc, out, err = sorx("recording", "summary", f)
+    assert "not closed" in out and "verdict: none recorded" in out
+    rc, out, err = sorx("recording", "repair", f)
+    assert rc == 0, err
     with open(f, "rb") as fh:
         summary = make_reader(fh).get_summary()
     assert summary is not None and summary.chunk_indexes      # indexed now
@@ -324,10 +337,9 @@ def test_pacer_holds_a_simulated_clock_to_real_time():
 @pytest.mark.parametrize("value, says", [("nope", "is not HOST:PORT"),
                                          ("127.0.0.1:70000", "outside 0-65535")])
 def test_a_bad_foxglove_address_is_one_line_before_anything_runs(value, says):
-    out = subprocess.run(command("sim", "run", "line", "--foxglove", value),
-                         capture_output=True, text=True, timeout=120)
-    assert out.returncode == 2 and says in out.stderr
-    assert "Traceback" not in out.stderr and out.stdout == ""
+    rc, out, err = sorx("sim", "run", "line", "--foxglove", value)
+    assert rc == 2 and says in err and len(err.strip().splitlines()[-1]) < 120
+    assert "Traceback" not in err and out == ""
 
 
 def test_the_shipped_layout_draws_only_channels_and_fields_a_run_has():
