@@ -281,7 +281,7 @@ def test_a_recording_survives_sigkill(tmp_path):
     """`sorx sim run --record` killed with SIGKILL mid-run, once its file has been
     flushed: the mcap library's default reader opens what it wrote; repair indexes it."""
     f = str(tmp_path / "killed.mcap")
-    p = subprocess.Popen(command("sim", "run", "line", "--record", f, "--speed", "4"),
+    p = subprocess.Popen(command("sim", "run", "line", "--record", f, "--speed", "1"),
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         end = time.monotonic() + 120
@@ -314,7 +314,15 @@ def test_a_recording_survives_sigkill(tmp_path):
     with open(f, "rb") as fh:
         summary = make_reader(fh).get_summary()
     assert summary is not None and summary.chunk_indexes      # indexed now
-    assert len(_messages(f)) == len(msgs)
+    after = _messages(f)
+    assert len(after) == len(msgs)
+    # the twin's channels (sim run's TwinFeed) match their schemas too
+    validators = {}
+    for schema, channel, message in after:
+        if channel.message_encoding == "json":
+            v = validators.setdefault(schema.id, _validator(json.loads(schema.data)))
+            v.validate(json.loads(message.data))
+    assert len(validators) >= 3                 # mocap, pressure, decision
 
 
 def test_pacer_holds_a_simulated_clock_to_real_time():
