@@ -212,11 +212,16 @@ class Recorder:
             else:
                 self.server = live
         if path is not None:
-            self.file = KillSafeFile(path)
-            self.writer = foxglove.open_mcap(
-                self.file, context=self.ctx,
-                writer_options=MCAPWriteOptions(disable_seeking=True, profile="",
-                                                chunk_size=512 * 1024))
+            try:
+                self.file = KillSafeFile(path)
+                self.writer = foxglove.open_mcap(
+                    self.file, context=self.ctx,
+                    writer_options=MCAPWriteOptions(disable_seeking=True, profile="",
+                                                    chunk_size=512 * 1024))
+            except BaseException:
+                if self._own_server:
+                    self.server.stop()
+                raise
         self._json = {}
         for topic, schema in SCHEMAS.items():
             self._json[topic] = foxglove.Channel(topic, schema=schema, context=self.ctx)
