@@ -31,6 +31,10 @@ def _listen_addr(value, option="--listen", example="127.0.0.1:5760"):
 @click.option("--natnet", "natnet_addr", default=None,
               help="HOST:CMDPORT: also stream the twin's body as NatNet rigid body 1 "
                    "('sorx') at 100 Hz, y-up as Motive does (port 0: any free port).")
+@click.option("--natnet-version", default="3.0", show_default=True,
+              type=click.Choice(["3.0", "3.1", "4.0", "4.1", "4.2"]),
+              help="With --natnet: the NatNet version streamed (Motive 2.x streams 3.0 "
+                   "or 3.1, Motive 3.0 4.0, Motive 3.1 and later 4.1 or 4.2).")
 @click.option("--natnet-multicast", default=None,
               help="With --natnet: also multicast every frame to this group (e.g. "
                    "239.255.42.99), on the command port + 1.")
@@ -41,7 +45,7 @@ def _listen_addr(value, option="--listen", example="127.0.0.1:5760"):
                    "the shipped one). Default: what --calibration says.")
 @click.pass_obj
 def serve_cmd(obj, board_kind, board_file, listen, seed, speed, natnet_addr,
-              natnet_multicast, start_heading_deg, robot_path):
+              natnet_version, natnet_multicast, start_heading_deg, robot_path):
     """Serve the twin as a serial device: `sorx board --port socket://HOST:PORT ...`
     (or any pyserial program) then talks to it as to a board on a USB port; with
     --natnet, a motion-capture server streams its pose as Motive would.
@@ -53,7 +57,9 @@ def serve_cmd(obj, board_kind, board_file, listen, seed, speed, natnet_addr,
     \b
     Example:
       sorx sim serve --listen 127.0.0.1:5760 --natnet 127.0.0.1:1510 --speed 5 &
-      sorx track line --port socket://127.0.0.1:5760 --mocap natnet://127.0.0.1:1510?body=1
+      sorx track line --port socket://127.0.0.1:5760 \\
+          --mocap 'natnet://127.0.0.1:1510?body=1&rate=5'
+    (rate=5: the twin's clock, and so its NatNet timestamps, run 5 times the wall's)
     """
     import math
     from sorx import calibration
@@ -99,15 +105,19 @@ def serve_cmd(obj, board_kind, board_file, listen, seed, speed, natnet_addr,
         if nn is not None:
             from sorx.sim2d.natnet_server import NatNetServer
             try:
-                server = NatNetServer(nn[0], nn[1], multicast=natnet_multicast)
+                server = NatNetServer(nn[0], nn[1], multicast=natnet_multicast,
+                                      version=tuple(int(v) for v in natnet_version.split(".")))
             except OSError as e:
                 raise click.ClickException("cannot serve NatNet on %s: %s" % (natnet_addr, e))
             faults.natnet = server
             each = S.natnet_publisher(server)
-            click.echo("NatNet on %s:%d (rigid body 1, y-up%s)" % (
-                server.host, server.command_port,
-                ", multicast %s:%d" % (natnet_multicast, server.data_port)
-                if natnet_multicast else ""), err=True)
+            click.echo("NatNet on %s:%d (rigid body 1, y-up, NatNet %s%s): --mocap "
+                       "'natnet://%s:%d?body=1%s'" % (
+                           server.host, server.command_port, natnet_version,
+                           ", multicast %s:%d" % (natnet_multicast, server.data_port)
+                           if natnet_multicast else "", server.host, server.command_port,
+                           "&rate=%g" % speed if board_kind == "twin" and speed != 1 else ""),
+                       err=True)
         faults.install()
         S.serve(device, host, port, speed, realtime=board_kind == "twin",
                 on_listen=lambda h, p: click.echo("listening on socket://%s:%d" % (h, p),

@@ -5,7 +5,7 @@ z up; m and rad) with Motive's own timestamp where there is one, and reports los
 (`MocapLost`: no valid pose for `timeout_s` of wall time) instead of blocking:
 
     natnet://HOST[:CMDPORT]?body=ID|name=NAME[&local=IP][&multicast=ADDR][&data=PORT]
-             [&up=y|z][&timeout=S]            OptiTrack Motive, NatNet 3.x / 4.x
+             [&up=y|z][&timeout=S][&rate=X]   OptiTrack Motive, NatNet 3.0 to 4.2
     replay://FILE.pcapng?body=ID[&speed=X][&up=y|z]
                                               a recorded NatNet session (speed 0: flat out)
     vicon://HOST?body=NAME, qualisys://HOST?body=NAME, vrpn://HOST?body=NAME
@@ -17,14 +17,20 @@ server streams to it); `multicast=239.255.42.99` is Motive's default multicast, 
 data port the command port + 1 unless `data=` says otherwise. Motive is y-up by
 default: `up=y` (the default for natnet and replay) maps (x, y, z)_Motive ->
 (x, -z, y) and the quaternion's vector part the same way, so a rigid body created
-with the robot's front along Motive's +x reads yaw 0 facing world +x.
+with the robot's front along Motive's +x reads yaw 0 facing world +x. `rate=X` says
+the server's clock runs X times this computer's (the twin served at `--speed X`): the
+tracker checks every pose's timestamp against its receive time at that rate.
 """
+import os
 import queue
+import struct
 import threading
 import time
 from urllib.parse import parse_qs, urlparse
 
 from sorx.frames import euler_zyx, quat_from_rpy, to_world
+
+from . import natnet_wire as W
 
 JSON_KEYS = ("t_s", "frame", "body", "x_m", "y_m", "z_m", "roll_rad", "pitch_rad",
              "yaw_rad", "valid")
@@ -41,12 +47,14 @@ class MocapLost(RuntimeError):
 
 class Pose:
     """A rigid body's pose: position (m), quaternion (qx, qy, qz, qw) and ZYX Euler
-    angles (rad), all in the REP-103 world frame; t_s on the source's own clock."""
+    angles (rad), all in the REP-103 world frame; t_s on the server's own clock,
+    rx_s this computer's receive time on the source's clock() (monotonic)."""
     __slots__ = ("t_s", "frame", "body", "x_m", "y_m", "z_m", "q", "roll_rad",
-                 "pitch_rad", "yaw_rad", "valid")
+                 "pitch_rad", "yaw_rad", "valid", "rx_s")
 
-    def __init__(self, t_s, frame, body, xyz, q, valid):
+    def __init__(self, t_s, frame, body, xyz, q, valid, rx_s=None):
         self.t_s, self.frame, self.body = t_s, frame, body
+        self.rx_s = time.monotonic() if rx_s is None else rx_s
         self.x_m, self.y_m, self.z_m = xyz
         self.q = q
         self.roll_rad, self.pitch_rad, self.yaw_rad = euler_zyx(q)
@@ -129,6 +137,8 @@ class _Source:
     """Poses from a producer thread through a bounded queue; get() never blocks
     longer than asked and raises MocapLost after timeout_s without a valid pose."""
 
+    rate = 1.0        # the server's clock runs `rate` times clock()'s (the twin at --speed)
+
     def __init__(self, timeout_s):
         self.timeout_s = timeout_s
         self._q = queue.Queue(maxsize=2000)
@@ -172,6 +182,10 @@ class _Source:
     def reset_timeout(self):
         self._last_valid = time.monotonic()
 
+    def clock(self):
+        """This computer's receive clock, s: monotonic (poses' rx_s are on it)."""
+        return time.monotonic()
+
     def describe(self):
         return self.url
 
@@ -187,34 +201,89 @@ class _Source:
 
 class _BodyPicker:
     """NatNet frames to one rigid body's Pose (by id, or by name once the model
-    definitions have named it)."""
+    definitions have named it); remembers which bodies the stream has."""
 
     def __init__(self, body_id, body_name, up):
         self.body_id, self.body_name, self.up = body_id, body_name, up
+        self.seen = set()          # rigid body ids in the frames so far
+        self.names = {}            # id -> name, from the model definitions
 
-    def on_models(self, descriptions):
-        if self.body_name is not None:
-            for rb in descriptions.rigid_bodies:
-                if rb.name == self.body_name:
-                    self.body_id = rb.id_num
+    def on_models(self, bodies):
+        for body_id, name in bodies:
+            self.names[body_id] = name
+            if self.body_name is not None and name == self.body_name:
+                self.body_id = body_id
 
-    def pose(self, frame):
-        t = float(frame.suffix.timestamp)
-        n = frame.prefix.frame_number
-        for rb in frame.rigid_bodies or ():
-            if rb.id_num == self.body_id:
-                xyz, q = to_world(tuple(map(float, rb.pos)), tuple(map(float, rb.rot)),
-                                  self.up)
-                return Pose(t, n, rb.id_num, xyz, q, rb.tracking_valid is not False)
+    def pose(self, frame_no, t_s, bodies, rx_s):
+        for body_id, pos, rot, valid in bodies:
+            self.seen.add(body_id)
+        for body_id, pos, rot, valid in bodies:
+            if body_id == self.body_id:
+                xyz, q = to_world(pos, rot, self.up)
+                return Pose(t_s, frame_no, body_id, xyz, q, valid, rx_s)
         nan = float("nan")
-        return Pose(t, n, self.body_id, (nan, nan, nan), (0.0, 0.0, 0.0, 1.0), False)
+        return Pose(t_s, frame_no, self.body_id, (nan, nan, nan), (0.0, 0.0, 0.0, 1.0),
+                    False, rx_s)
+
+    def absent(self):
+        """One line naming the bodies the stream has, if the asked one is not among
+        them (None while it is, or while no frame has been read)."""
+        if not self.seen or self.body_id in self.seen:
+            return None
+        asked = ("body=%s" % self.body_id) if self.body_name is None else \
+            ("name=%s" % self.body_name)
+        have = ", ".join("%d%s" % (i, " (%s)" % self.names[i] if i in self.names else "")
+                         for i in sorted(self.seen))
+        return "%s is not in the stream; its rigid bodies: %s" % (asked, have)
+
+
+class NatNetDecoder:
+    """One NatNet UDP payload at a time (sorx.desktop.natnet_wire); the server-info
+    packet sets the protocol version the frames are read with. A packet that cannot
+    be read is counted (`bad`, and `last_error` says why) and never raises."""
+
+    def __init__(self, picker):
+        self.picker = picker
+        self.version = None        # (major, minor), from the server info
+        self.server_info = None
+        self.bad = 0
+        self.last_error = None
+
+    def feed(self, payload, rx_s=None):
+        """A Pose for a frame of data, else None."""
+        try:
+            msg, r = W.split(payload)
+            if msg == W.NAT_SERVERINFO:
+                self.server_info = W.server_info(r)
+                self.version = self.server_info["version"]
+            elif msg == W.NAT_MODELDEF and self.version is not None:
+                self.picker.on_models(W.model_defs(r, self.version))
+            elif msg == W.NAT_FRAMEOFDATA and self.version is not None:
+                frame_no, t_s, bodies = W.frame(r, self.version)
+                if self.picker.body_id is not None:
+                    return self.picker.pose(frame_no, t_s, bodies, rx_s)
+        except W.WireError as e:
+            self.bad += 1
+            self.last_error = str(e)
+        except Exception as e:     # whatever else a hostile packet provokes: counted
+            self.bad += 1
+            self.last_error = "%s: %s" % (type(e).__name__, e)
+        return None
+
+    def describe_version(self):
+        return "NatNet %d.%d" % self.version if self.version else "no server info yet"
 
 
 class NatNetSource(_Source):
-    """OptiTrack Motive through the `natnet` package's client and its threads."""
+    """OptiTrack Motive over UDP, read by sorx's own receiver thread: packets only
+    from the server's address (others are counted in `foreign` and dropped), each
+    decoded by NatNetDecoder (a bad one is counted and dropped); the thread ends only
+    when the source is closed."""
 
     def __init__(self, url, connect_timeout_s=3.0):
-        u, o = _options(url, ("body", "name", "local", "multicast", "data", "up", "timeout"))
+        import socket
+        u, o = _options(url, ("body", "name", "local", "multicast", "data", "up", "timeout",
+                              "rate"))
         if not u.hostname:
             raise MocapError("natnet://HOST[:CMDPORT]?body=ID: no server address")
         try:
@@ -222,49 +291,132 @@ class NatNetSource(_Source):
         except ValueError:
             raise MocapError("natnet: the command port in %r is not a number" % u.netloc)
         super().__init__(_number(o, "timeout", DEFAULT_TIMEOUT_S, 0.01, 60.0, unit=" s"))
+        self.rate = _number(o, "rate", 1.0, 0.01, 1000.0)
         self.url = url
         body_id, name = _body(o)
         self.picker = _BodyPicker(body_id, name, _up(o))
+        self.decoder = NatNetDecoder(self.picker)
+        self.foreign = 0
         multicast = o.get("multicast")
         data_port = _number(o, "data", cmd_port + 1, 1, 65535, int)
-        local = o.get("local") or ("127.0.0.1" if u.hostname in ("127.0.0.1", "localhost")
-                                   else _local_ip_towards(u.hostname))
-        import natnet
-        self.client = natnet.NatNetClient(server_ip_address=u.hostname, local_ip_address=local,
-                                          multicast_address=multicast or "239.255.42.99",
-                                          command_port=cmd_port, data_port=data_port,
-                                          use_multicast=multicast is not None)
-        self.client.on_data_frame_received_event.handlers.append(self._on_frame)
-        self.client.on_data_description_received_event.handlers.append(self.picker.on_models)
         try:
-            self.client.connect(timeout=connect_timeout_s)
-        except TimeoutError:
-            raise MocapLost("no NatNet server answered at %s:%d within %.1f s (is Motive "
-                            "streaming, unicast/multicast as asked?)"
-                            % (u.hostname, cmd_port, connect_timeout_s))
-        except (natnet.NatNetError, OSError) as e:
-            raise MocapError("natnet: %s" % str(e).replace("\n", " "))
-        self.server = "%s %s, NatNet %s" % (self.client.server_info.application_name,
-                                            self.client.server_info.server_version,
-                                            self.client.protocol_version)
-        self.client.run_async()
-        if name is not None:
-            self.client.request_modeldef()
+            self.server_ip = socket.gethostbyname(u.hostname)
+        except OSError:
+            raise MocapError("natnet: cannot resolve %r" % u.hostname)
+        local = o.get("local") or ("127.0.0.1" if self.server_ip.startswith("127.")
+                                   else _local_ip_towards(self.server_ip))
+        self._server = (self.server_ip, cmd_port)
+        self._unicast = multicast is None
+        try:
+            self._cmd = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            self._cmd.bind((local if self._unicast else "", 0))
+            self._socks = [self._cmd]
+            if multicast is not None:
+                d = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+                d.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+                d.bind((multicast, data_port))
+                d.setsockopt(socket.IPPROTO_IP, socket.IP_ADD_MEMBERSHIP,
+                             socket.inet_aton(multicast) + socket.inet_aton(local))
+                self._socks.append(d)
+        except OSError as e:
+            self.close()
+            raise MocapError("natnet: cannot open a socket: %s" % e)
+        for s in self._socks:
+            s.setblocking(False)
+        self._stop = False
+        self._connect(connect_timeout_s)
+        info = self.decoder.server_info
+        self.server = "%s %s, %s" % (info["app"], ".".join(map(str, info["server_version"])),
+                                     self.decoder.describe_version())
+        if self.decoder.version not in W.VERSIONS:
+            v = self.decoder.version
+            self.close()
+            raise MocapError("natnet: %s streams NatNet %d.%d; sorx reads 3.0 to 4.2 (set "
+                             "the streaming version in Motive's Data Streaming pane)"
+                             % (info["app"], v[0], v[1]))
+        self._thread = threading.Thread(target=self._run, name="natnet-rx", daemon=True)
+        self._thread.start()
+        self._send(W.NAT_REQUEST_MODELDEF, b"")      # names the bodies (and name=)
         self.reset_timeout()
 
-    def _on_frame(self, frame):
-        if self.picker.body_id is None:
-            return
-        self._put(self.picker.pose(frame))
+    def _send(self, msg, body):
+        try:
+            self._cmd.sendto(W.message(msg, body), self._server)
+        except OSError:
+            pass
+
+    def _connect(self, timeout_s):
+        import select
+        end = time.monotonic() + timeout_s
+        next_ping = 0.0
+        while self.decoder.server_info is None:
+            now = time.monotonic()
+            if now >= end:
+                self.close()
+                raise MocapLost("no NatNet server answered at %s:%d within %.1f s (is Motive "
+                                "streaming, unicast/multicast as asked?)"
+                                % (self._server[0], self._server[1], timeout_s))
+            if now >= next_ping:
+                self._send(W.NAT_CONNECT, b"Ping\0")
+                next_ping = now + 0.5
+            ready, _, _ = select.select([self._cmd], [], [], min(0.1, end - now))
+            if ready:
+                self._receive(self._cmd)
+
+    def _receive(self, sock):
+        try:
+            data, addr = sock.recvfrom(W.MAX_PACKET + 1)
+        except (BlockingIOError, InterruptedError):
+            return False
+        except OSError:            # e.g. ICMP port unreachable: the server is gone
+            return False
+        rx = self.clock()
+        if addr[0] != self.server_ip:
+            self.foreign += 1
+            return True
+        p = self.decoder.feed(data, rx)
+        if p is not None:
+            self._put(p)
+        return True
+
+    def _run(self):
+        import select
+        last_keepalive = 0.0
+        while not self._stop:
+            try:
+                ready, _, _ = select.select(self._socks, [], [], 0.1)
+                for s in ready:
+                    while self._receive(s):
+                        pass
+                now = time.monotonic()
+                if self._unicast and now - last_keepalive > 1.0:
+                    self._send(W.NAT_KEEPALIVE, b"")
+                    last_keepalive = now
+            except (OSError, ValueError):
+                if self._stop:       # closed under us
+                    return
+                time.sleep(0.01)
+            except Exception as e:   # never silently: the next get() says so
+                self._error = MocapLost("natnet receiver: %s: %s" % (type(e).__name__, e))
+                return
+
+    @property
+    def bad(self):
+        return self.decoder.bad
 
     def describe(self):
         return "%s (%s)" % (self.url, self.server)
 
     def close(self):
-        try:
-            self.client.shutdown()
-        except OSError:
-            pass
+        self._stop = True
+        th = getattr(self, "_thread", None)
+        if th is not None and th is not threading.current_thread():
+            th.join(1.0)
+        for s in getattr(self, "_socks", ()):
+            try:
+                s.close()
+            except OSError:
+                pass
 
 
 def _local_ip_towards(host):
@@ -296,7 +448,18 @@ def natnet_packets(path):
             raise MocapError("replay: %s is not a pcap/pcapng capture (%s)" % (path, e))
         link = reader.datalink()
         out = []
-        for ts, buf in reader:
+        size = os.fstat(f.fileno()).st_size
+        it = iter(reader)
+        while True:
+            at = f.tell()
+            try:
+                ts, buf = next(it)
+            except StopIteration:
+                break
+            except (dpkt.dpkt.Error, struct.error, ValueError) as e:
+                raise MocapError("replay: %s is cut short or damaged at byte %d of %d (%s: "
+                                 "%s); %d packets before it" % (
+                                     path, at, size, type(e).__name__, e, len(out)))
             try:
                 if link == dpkt.pcap.DLT_EN10MB:
                     ip = dpkt.ethernet.Ethernet(buf).data
@@ -314,40 +477,6 @@ def natnet_packets(path):
             if isinstance(udp, dpkt.udp.UDP) and len(udp.data) >= 4:
                 out.append((float(ts), bytes(udp.data)))
     return out
-
-
-class NatNetDecoder:
-    """One NatNet UDP payload at a time, through the natnet package's readers; the
-    server-info packet sets the protocol version the frames are read with."""
-    SERVERINFO, MODELDEF, FRAMEOFDATA = 1, 5, 7
-
-    def __init__(self, picker):
-        self.picker = picker
-        self.version = None
-        self.server_info = None
-        self.bad = 0
-
-    def feed(self, payload):
-        """A Pose for a frame of data, else None."""
-        from natnet import DataDescriptions, DataFrame, ServerInfo
-        from natnet.packet_buffer import PacketBuffer
-        buf = PacketBuffer(payload)
-        try:
-            msg, size = buf.read_uint16(), buf.read_uint16()
-            if size != len(payload) - 4:
-                self.bad += 1
-                return None
-            if msg == self.SERVERINFO:
-                self.server_info = ServerInfo.read_from_buffer(buf, self.version)
-                self.version = self.server_info.nat_net_protocol_version
-            elif msg == self.MODELDEF and self.version is not None:
-                self.picker.on_models(DataDescriptions.read_from_buffer(buf, self.version))
-            elif msg == self.FRAMEOFDATA and self.version is not None \
-                    and self.picker.body_id is not None:
-                return self.picker.pose(DataFrame.read_from_buffer(buf, self.version))
-        except Exception:       # a truncated or foreign packet: counted, never fatal
-            self.bad += 1
-        return None
 
 
 class ReplaySource(_Source):
@@ -372,6 +501,13 @@ class ReplaySource(_Source):
         self._valid_ts = None
         self._t0_wall = None
         self._t0_cap = None
+        self._ts = self.packets[0][0] if self.packets else 0.0
+
+    def clock(self):
+        """The capture's clock, paced: the capture time of the packet due now."""
+        if self.speed > 0 and self._t0_wall is not None:
+            return self._t0_cap + (time.monotonic() - self._t0_wall) * self.speed
+        return self._ts
 
     def get(self, block_s=0.05):
         """Paced: a pose is returned once its capture time (scaled) has come."""
@@ -389,7 +525,8 @@ class ReplaySource(_Source):
                         return None
                     time.sleep(due - now)
             self._i += 1
-            p = self.decoder.feed(payload)
+            self._ts = ts
+            p = self.decoder.feed(payload, ts)
             if p is not None:
                 # loss on the capture's own clock: a recorded dropout reads as it did live
                 if self._valid_ts is None:
@@ -484,6 +621,10 @@ class SimSource(_Source):
         self.port = port
         self._n = 0
 
+    def clock(self):
+        """The twin's own time (the board's): a lockstep twin has no other."""
+        return self.port.twin.t_s
+
     def get(self, block_s=0.05):
         end = time.monotonic() + (block_s or 0.0)
         while True:
@@ -492,7 +633,7 @@ class SimSource(_Source):
                 f = frames.popleft()
                 self._n += 1
                 p = Pose(f.t_s, self._n, 1, (f.x_m, f.y_m, f.z_m),
-                         quat_from_rpy(f.roll_rad, 0.0, f.yaw_rad), True)
+                         quat_from_rpy(f.roll_rad, 0.0, f.yaw_rad), True, self.clock())
                 self.frames += 1
                 self._last_valid = time.monotonic()
                 return p

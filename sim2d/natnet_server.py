@@ -2,12 +2,15 @@
 in Motive's y-up axes, so `sorx track --mocap natnet://...` reads the twin exactly as
 it reads Motive on a lab network.
 
-NatNet 3.0 by default (4.1 on request): a client's NAT_CONNECT on the command port is
+NatNet 3.0 by default (3.1, 4.0, 4.1 or 4.2 on request, as Motive 2.x and 3.x
+stream them): a client's NAT_CONNECT on the command port is
 answered with the server info, NAT_REQUEST_MODELDEF with the rigid body's name, and
 from then on every frame of data is sent to each client heard in the last
 `client_timeout_s` (unicast: the port the client's requests come from, where the
 natnet package's client reads), and also to `multicast` (group, data port) if given.
-The encoder here is the server side only; clients decode with the natnet package.
+The encoder here is the server side only; clients decode with
+sorx.desktop.natnet_wire. Packets are sent from the command port's socket, the
+address a client accepts them from.
 """
 import socket
 import struct
@@ -59,7 +62,11 @@ def frame_packet(frame_no, t_s, bodies, version=(3, 0)):
     if v41:
         p += _array(v41, 0, b"")                  # assets
     p += _array(v41, 0, b"") + _array(v41, 0, b"") + _array(v41, 0, b"")
-    p += struct.pack("<IIdQQQH", 0, 0, t_s, stamp, stamp, stamp, 0)
+    p += struct.pack("<IIdQQQ", 0, 0, t_s, stamp, stamp, stamp)
+    if v41:                                   # precision timestamp: s, fraction of 2^32
+        sec = int(t_s)
+        p += struct.pack("<II", sec & 0xFFFFFFFF, int((t_s - sec) * 4294967296.0) & 0xFFFFFFFF)
+    p += struct.pack("<H", 0)
     return _msg(NAT_FRAMEOFDATA, p)
 
 

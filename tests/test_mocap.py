@@ -28,7 +28,7 @@ def _decoder(body=2, up="z"):
 def test_single_packets_decode_to_the_known_values():
     d = _decoder(up="z")
     assert d.feed((FIX / "serverinfo_packet_v3.bin").read_bytes()) is None
-    assert str(d.version).startswith("3.0")
+    assert d.version == (3, 0)
     p = d.feed((FIX / "mocapframe_packet_v3.bin").read_bytes())
     assert p.frame == 162734 and p.body == 2 and p.valid
     assert (p.x_m, p.y_m, p.z_m) == pytest.approx((0.1744466, 1.4471314, -0.7343040), abs=1e-6)
@@ -271,12 +271,12 @@ def test_natnet_source_with_no_server_says_so():
 
 # ---- the twin's NatNet server -----------------------------------------------------------
 
-@pytest.mark.parametrize("version", [(3, 0), (4, 1)])
-def test_twin_natnet_packets_decode_with_the_natnet_package(version):
+@pytest.mark.parametrize("version", [(3, 0), (3, 1), (4, 0), (4, 1), (4, 2)])
+def test_twin_natnet_packets_decode(version):
     picker = M._BodyPicker(None, "sorx", "y")
     d = M.NatNetDecoder(picker)
     d.feed(NS.server_info_packet(1511, version, multicast="239.255.42.99"))
-    assert d.version.major == version[0] and d.version.minor == version[1]
+    assert d.version == version
     d.feed(NS.model_def_packet([(1, "sorx")], version))
     assert picker.body_id == 1
     world = (0.3, -1.2, 0.132)
