@@ -27,7 +27,11 @@ from .cmd_sim import tracker_options
               default=1.0, show_default=True,
               help="Stop when no telemetry arrives for this long, s (wall clock).")
 @click.option("--max-time", "max_time_s", type=click.FloatRange(1, 1e5), default=None,
-              help="Stop after this long on the poses' clock, s (default: from the path).")
+              help="Stop after this long on the run's clock, s (default: from the path).")
+@click.option("--clock-bound", "clock_bound_s", type=click.FloatRange(0.01, 5), default=0.2,
+              show_default=True,
+              help="Refuse a pose whose timestamp is off this computer's receive clock by "
+                   "more than this, s; refused for the mocap timeout, the run stops.")
 @click.option("--log", "log_path", type=click.Path(dir_okay=False, writable=True),
               help="CSV with one row per tracker decision, and why the run stopped.")
 @click.option("--record", "record_path", type=click.Path(dir_okay=False, writable=True),
@@ -38,7 +42,8 @@ from .cmd_sim import tracker_options
 @click.pass_obj
 def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_tolerance_m,
               corridor_m, origin,
-              link_timeout_s, max_time_s, log_path, record_path, plot_path, as_json):
+              link_timeout_s, max_time_s, clock_bound_s, log_path, record_path, plot_path,
+              as_json):
     """Track SCENARIO (the paper's line, arc or varheight) or --path FILE with a robot
     on --port, seen by --mocap. The robot is vented whenever the run ends, and the
     reason is printed; exit 0 only when the end was reached.
@@ -49,14 +54,10 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
           --mocap 'natnet://192.168.1.10?body=1&multicast=239.255.42.99' --log line.csv
     Against the twin:
       sorx sim serve --natnet 127.0.0.1:1510 --speed 5 &
-      sorx track line --port socket://127.0.0.1:5760 --mocap 'natnet://127.0.0.1:1510?body=1'
+      sorx track line --port socket://127.0.0.1:5760 \\
+          --mocap 'natnet://127.0.0.1:1510?body=1&rate=5'
     """
-    from .cmd_sim import _out, check_out_file, path_to_track
-    from .link import Link, LinkError
-    from .mocap import MocapError, MocapLost, open_source
-    from .provenance import log_columns
-    from .run_log import RunLog
-    from .track import LOG_FIELDS, Tracker
+    from .cmd_sim import check_out_file, path_to_track
     if (scenario is None) == (path_file is None):
         raise click.UsageError("give a SCENARIO or --path FILE (one of them)")
     if not (math.isfinite(corridor_m) and corridor_m > 0):
@@ -64,11 +65,35 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
     for p, opt in ((log_path, "--log"), (record_path, "--record"), (plot_path, "--plot")):
         check_out_file(p, opt)
     path = path_to_track(obj, scenario, path_file)
+    from .signals import echo, exit_code, on_signals
+    with on_signals() as sig:
+        try:
+            report, t = _run(obj, port, mocap_url, path, scenario, path_file, tracker,
+                             end_rule, end_tolerance_m, corridor_m, origin, log_path,
+                             record_path, max_time_s, link_timeout_s, clock_bound_s)
+        except KeyboardInterrupt as e:        # before the run began: nothing commanded
+            echo("interrupted (%s) before the run began: nothing was commanded" % (
+                sig.name or "Ctrl-C"), err=True)
+            raise SystemExit(exit_code(e))
+        _finish(obj, report, t, port, mocap_url, tracker, plot_path, as_json, sig)
+
+
+def _run(obj, port, mocap_url, path, scenario, path_file, tracker, end_rule, end_tolerance_m,
+         corridor_m, origin, log_path, record_path, max_time_s, link_timeout_s,
+         clock_bound_s):
+    """The run, however it ends (a signal included): the robot vented, the stop row
+    written, the log and the recording closed; returns (report, tracker)."""
+    from .link import Link, LinkError
+    from .mocap import MocapError, MocapLost, open_source
+    from .provenance import log_columns
+    from .run_log import RunLog
+    from .track import LOG_FIELDS, Tracker
     try:
         link = Link(port)
     except LinkError as e:
         raise click.ClickException(str(e))
     log = rec = src = None
+    bar = _Bar(int(path.length * 1000))
     try:
         try:
             src = open_source(mocap_url, port=link.port)
@@ -80,15 +105,14 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
             from .recorder import Recorder
             rec = Recorder(record_path, {"port": port, "mocap": mocap_url,
                                          "path": path_file or scenario, "tracker": tracker})
-        with click.progressbar(length=int(path.length * 1000), label="tracking (mm of path)",
-                               file=sys.stderr) as bar:
-            t = Tracker(link, src, path, tracker, corridor_m, origin, log, rec, max_time_s,
-                        link_timeout_s, progress=lambda ds: bar.update(int(ds * 1000)),
-                        name=scenario or path.name,
-                        tracker_options={"end_rule": end_rule,
-                                         "end_tolerance_m": end_tolerance_m})
-            report = t.run()
+        t = Tracker(link, src, path, tracker, corridor_m, origin, log, rec, max_time_s,
+                    link_timeout_s, progress=bar.update, name=scenario or path.name,
+                    tracker_options={"end_rule": end_rule,
+                                     "end_tolerance_m": end_tolerance_m},
+                    clock_bound_s=clock_bound_s)
+        report = t.run()
     finally:
+        bar.close()
         if src is not None:
             src.close()
         link.close()
@@ -96,13 +120,47 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
             log.close()
         if rec is not None:
             rec.close()
+    return report, t
+
+
+class _Bar:
+    """click's progress bar on stderr, which a closed terminal (SIGHUP) cannot stop
+    the run with."""
+
+    def __init__(self, length):
+        self.bar = click.progressbar(length=length, label="tracking (mm of path)",
+                                     file=sys.stderr)
+        try:
+            self.bar.__enter__()
+        except OSError:
+            self.bar = None
+
+    def update(self, ds_m):
+        if self.bar is not None:
+            try:
+                self.bar.update(int(ds_m * 1000))
+            except OSError:
+                self.bar = None
+
+    def close(self):
+        if self.bar is not None:
+            try:
+                self.bar.__exit__(None, None, None)
+            except OSError:
+                pass
+            self.bar = None
+
+
+def _finish(obj, report, t, port, mocap_url, tracker, plot_path, as_json, sig):
+    from .cmd_sim import _out
+    from .signals import echo
     trace = report.pop("_trace")
     peaks = report.pop("_peaks", None)
     report.update(port=port, mocap=mocap_url)
-    click.echo("stopped: %s (%s); %s" % (report["stop_reason"], report["stop_detail"],
-               "robot vented" if report["vented"] else
-               "the vent was NOT acknowledged: the board vents itself after its link timeout"),
-               err=True)
+    echo("stopped: %s (%s); %s" % (report["stop_reason"], report["stop_detail"],
+         "robot vented" if report["vented"] else
+         "the vent was NOT acknowledged: the board vents itself after its link timeout"),
+         err=True)
     if plot_path and t.run_ is not None:
         from . import plots
         from .provenance import provenance as _prov
@@ -110,19 +168,25 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
                   plots.provenance_note(_prov(obj.cal, obj.calibration_path), tracker=tracker,
                                         port=port, mocap=mocap_url))
     c = report["cross_track_m"]
-    lines = ["%s with the %s tracker: %s after %.1f s of the poses' clock (stop: %s)" % (
+    lines = ["%s with the %s tracker: %s after %.1f s of the run's clock (stop: %s)" % (
                  report["scenario"], tracker, "reached the end" if report["reached_end"]
                  else "did NOT reach the end", report["sim_time_s"], report["stop_reason"]),
              "cross-track |e|: mean %.4f m, std %.4f, max %.4f; %d gait switches" % (
                  c["mean_abs"] or 0, c["std"] or 0, c["max_abs"] or 0,
                  report["gait_switches"]),
-             "mocap: %d poses, %d invalid, %d jumps refused" % (
-                 report["mocap_poses"], report["mocap_invalid"], report["mocap_jumps"])]
+             "mocap: %d poses, %d invalid, %d jumps, %d off the clock, %d stale refused; "
+             "%d bad packets, %d from other addresses dropped" % (
+                 report["mocap_poses"], report["mocap_invalid"], report["mocap_jumps"],
+                 report["mocap_clock_faults"], report["mocap_stale"],
+                 report["mocap_bad_packets"], report["mocap_foreign_packets"])]
     if report.get("height_peak_error_mm"):
         h = report["height_peak_error_mm"]
         lines.append("peak height error %.2f +/- %.2f mm" % (h["mean"] or 0, h["std"] or 0))
-    _out(report, as_json, lines, obj)
+    try:
+        _out(report, as_json, lines, obj)
+    except OSError:          # the terminal closed (SIGHUP): the log and MCAP have it all
+        pass
     if report["stop_reason"] == "interrupted":
-        raise SystemExit(130)
+        raise SystemExit(sig.exit_code())
     if not report["reached_end"]:
         raise SystemExit(1)

@@ -622,8 +622,11 @@ class SimSource(_Source):
         self._n = 0
 
     def clock(self):
-        """The twin's own time (the board's): a lockstep twin has no other."""
-        return self.port.twin.t_s
+        """The twin's own time (the board's; a lockstep twin has no other) as this
+        reader has caught up with it: the next waiting frame's time, or the twin's
+        now once every frame is read (the twin steps in bursts)."""
+        frames = self.port.mocap_frames
+        return frames[0].t_s if frames else self.port.twin.t_s
 
     def get(self, block_s=0.05):
         end = time.monotonic() + (block_s or 0.0)

@@ -1,12 +1,18 @@
 """The paper's closed loop on any board: mocap poses in (about 100 Hz), a tracker
-decision at 10 Hz of the poses' own clock, gait commands over the link, heartbeats
-in between. The bookkeeping and the report are sorx.tracking's, the same as on the
-twin's `sorx sim run`.
+decision at 10 Hz of the run's clock, gait commands over the link, heartbeats in
+between. The run's clock is this computer's monotonic receive clock, read as the
+server's time (the poses' offset anchored at the first pose, `rate` times as fast
+for a twin at speed X), so decisions, heartbeats, loss and max_time go on whatever
+the poses say. The bookkeeping and the report are sorx.tracking's, the same as on
+the twin's `sorx sim run`.
 
 Every way a run ends stops the robot (a vent) and says why: the end of the path,
-mocap loss (no valid pose, or only poses that jump, for the source's timeout), link
-loss (no telemetry for `link_timeout_s`, a closed socket, or the board saying it lost
-us), a board fault (a channel's fault, a loop fault, a STOP), Ctrl-C, any error.
+mocap loss (no believed pose for the source's timeout: invalid, jumping, stale),
+a mocap clock fault (poses whose timestamps are off the receive clock), a mocap
+fault (poses moving faster than the commanded gaits can), link loss (no telemetry
+for `link_timeout_s`, a closed socket, or the board saying it lost us), a board
+fault (a channel's fault, a loop fault, a STOP), a signal (SIGINT, SIGTERM,
+SIGHUP), any error.
 """
 import math
 import time
@@ -19,6 +25,7 @@ from sorx.safety import FAULT_NAMES
 
 from .link import LinkError
 from .mocap import MocapLost
+from .pose_guard import PoseGuard
 
 LOG_FIELDS = (["t_s", "x_m", "y_m", "z_m", "yaw_rad", "progress_m", "proj_x_m", "proj_y_m",
                "cross_track_m", "path_heading_rad", "desired_z_m", "decision", "reason",
@@ -53,12 +60,15 @@ def board_trouble(t, commanded=True):
 
 class Tracker:
     """One closed-loop run. run() returns the report; the robot is vented however
-    it ends."""
+    it ends. Decisions, heartbeats, mocap loss and max_time run on the source's
+    receive clock (monotonic; the twin's own time for --mocap sim), so no pose can
+    stop them; which poses are believed is sorx.desktop.pose_guard's."""
 
     def __init__(self, link, source, path, tracker=trackers.DEFAULT, corridor_m=0.05,
                  origin="start", log=None, recorder=None, max_time_s=None,
-                 link_timeout_s=1.0, max_speed_m_s=0.5, progress=None, name=None,
-                 heartbeat_s=0.05, status=None, tracker_options=None):
+                 link_timeout_s=1.0, progress=None, name=None,
+                 heartbeat_s=0.05, status=None, tracker_options=None, clock_bound_s=0.2,
+                 guard_options=None):
         self.link, self.source = link, source
         self.path0 = path
         self.tracker_name, self.corridor_m, self.origin = tracker, corridor_m, origin
@@ -67,17 +77,17 @@ class Tracker:
         self.max_time_s = max_time_s if max_time_s is not None \
             else 60.0 + 3.0 * path.length / 0.0095
         self.link_timeout_s = link_timeout_s
-        self.max_speed_m_s = max_speed_m_s
+        self.clock_bound_s = clock_bound_s
+        self.guard_options = dict(guard_options or {})
         self.progress = progress
         self.name = name or path.name
         self.heartbeat_s = heartbeat_s
         self.status = status or (lambda text: None)
-        self.jumps = 0
-        self.invalid = 0
         self.poses = 0
         self.run_ = None
         self.path = path
         self.start_heading_deg = None
+        self.guard = None
 
     # ---- the link -------------------------------------------------------------------
     def _poll(self):
@@ -99,11 +109,15 @@ class Tracker:
                        % (now - self._last_telemetry))
 
     def _heartbeat(self):
+        """Every heartbeat_s of the server's time (the board's, for a twin at speed X)."""
+        rx = self.source.clock()
+        if (rx - self._last_hb_rx) * self.rate < self.heartbeat_s:
+            return
         try:
             self.link.heartbeat()
         except Exception as e:
             raise Stop("link_lost", "the link failed: %s" % e)
-        self._last_sent_wall = time.monotonic()
+        self._last_hb_rx = rx
 
     def _command(self, cmd):
         gait, height = cmd
@@ -118,60 +132,61 @@ class Tracker:
             raise Stop("link_lost", str(e))
         except OSError as e:
             raise Stop("link_lost", "the link failed: %s" % e)
-        self._last_sent_wall = time.monotonic()
+        self._last_hb_rx = self.source.clock()
         self._commanded = True
+        self.guard.commanded(self.source.clock(), gait)
         if self.recorder is not None:
             self.recorder.command(kind="set_gait", gait=gait, height_mm=height, result="ack")
 
     # ---- poses ----------------------------------------------------------------------
-    def _accept(self, p):
-        """A valid pose that does not jump further than the robot can move."""
-        if not p.valid:
-            self.invalid += 1
-            return False
-        last = self._last_pose
-        if last is not None:
-            # capped: after a gap the body may not reappear anywhere (a persistent jump
-            # never becomes acceptable by waiting)
-            dt = min(max(0.0, p.t_s - last.t_s), 1.0)
-            allowed = self.max_speed_m_s * dt + 0.05
-            if math.hypot(p.x_m - last.x_m, p.y_m - last.y_m) > allowed:
-                self.jumps += 1
-                return False
-        return True
-
     def _next_pose(self):
+        """The next believed pose, or None; raises Stop when poses have not been
+        believed for the source's timeout (of the receive clock)."""
         p = self.source.get(0.005)
-        if p is None:
-            return None
-        self.poses += 1
-        if p.t_s == p.t_s and abs(p.t_s - self._last_hb_pose_s) >= self.heartbeat_s:
-            self._heartbeat()    # 20 Hz of the poses' clock: a twin at speed X too
-            self._last_hb_pose_s = p.t_s
-        if self.recorder is not None:
-            self.recorder.mocap(p)
-        if not self._accept(p):
-            gap = time.monotonic() - self._last_accept_wall
-            if self._last_pose is not None and p.t_s == p.t_s:
-                gap = max(gap, p.t_s - self._last_pose.t_s)     # the poses' clock too
-            if gap > self.source.timeout_s:
-                raise Stop("mocap_lost", "no usable pose for %.2f s (%d jumped, %d invalid)"
-                           % (gap, self.jumps, self.invalid))
-            self._refused = p
-            return None
-        self._last_pose = p
-        self._last_accept_wall = time.monotonic()
-        return p
+        if p is not None:
+            self.poses += 1
+            if self.recorder is not None:
+                self.recorder.mocap(p)
+            why = self.guard.check(p)
+            if why is None:
+                self._last_accept_rx = p.rx_s
+                self._refusal = None
+                return p
+            self._refusal = why
+        self._check_loss()
+        return None
+
+    def _check_loss(self):
+        gap = self.source.clock() - self._last_accept_rx
+        if gap <= self.source.timeout_s:
+            return
+        c = self.guard.counts
+        if self._refusal == PoseGuard.CLOCK:
+            g = self.guard
+            hint = ""
+            if g.refused_rate is not None and abs(g.refused_rate / g.rate - 1.0) > 0.5:
+                hint = ("; its clock runs %.2fx this computer's (a twin served at --speed X "
+                        "needs &rate=X on the natnet:// URL)" % g.refused_rate)
+            raise Stop("mocap_clock", "the mocap's timestamps are %+.2f s off this "
+                       "computer's clock (bound %.2f s) for %.2f s: a Motive restart, a "
+                       "clock step or a spoofed stream%s (%d clock faults)" % (
+                           g.last_error_s, g.clock_bound_s, gap, hint, c["clock"]))
+        raise Stop("mocap_lost", "no usable pose for %.2f s (%d jumped, %d invalid, %d off "
+                   "the clock, %d stale)" % (gap, c["jump"], c["invalid"], c["clock"],
+                                              c["stale"]))
 
     # ---- the run --------------------------------------------------------------------
     def run(self):
         t_wall0 = time.perf_counter()
         self._last_telemetry = time.monotonic()
-        self._last_sent_wall = 0.0
-        self._last_pose = None
-        self._last_accept_wall = time.monotonic()
-        self._last_hb_pose_s = float("-inf")
+        self._last_hb_rx = float("-inf")
         self._commanded = False
+        self._refusal = None
+        self.rate = getattr(self.source, "rate", 1.0)
+        model = getattr(trackers.make(self.tracker_name, self.path0, corridor_m=self.corridor_m,
+                                      **self.tracker_options), "model", None)
+        self.guard = PoseGuard(self.rate, self.clock_bound_s, model, **self.guard_options)
+        self._last_accept_rx = self.source.clock()
         stop_reason, detail = "error", ""
         try:
             try:
@@ -181,8 +196,10 @@ class Tracker:
                 stop_reason, detail = s.reason, s.detail
             except MocapLost as e:
                 stop_reason, detail = "mocap_lost", str(e)
-            except KeyboardInterrupt:
-                stop_reason, detail = "interrupted", "interrupted (Ctrl-C)"
+            except KeyboardInterrupt as e:
+                name = getattr(e, "signal_name", None)
+                stop_reason, detail = "interrupted", ("interrupted (%s)" % name if name
+                                                      else "interrupted (Ctrl-C)")
             except Exception as e:       # whatever it was, the robot is vented first
                 stop_reason, detail = "error", "%s: %s" % (type(e).__name__, e)
         finally:
@@ -216,8 +233,7 @@ class Tracker:
         """The robot's starting pose, heartbeating while waiting for it."""
         while True:
             self._poll()
-            if time.monotonic() - self._last_sent_wall >= self.heartbeat_s:
-                self._heartbeat()
+            self._heartbeat()
             p = self._next_pose()
             if p is not None:
                 return p
@@ -225,6 +241,7 @@ class Tracker:
     def _run(self):
         self.link.hello(2.0)
         self._poll()
+        self._last_accept_rx = self.source.clock()
         p = self._first_pose()
         self.status("first pose: %r" % (p,))
         if self.origin == "start":
@@ -239,31 +256,24 @@ class Tracker:
         run = self.run_ = tracking.Run(self.path, trk)
         last_progress = 0.0
         run.on_pose(p.t_s, p.x_m, p.y_m, p.z_m, p.yaw_rad)
+        guard = self.guard
         while True:
             self._poll()
-            if time.monotonic() - self._last_sent_wall >= self.heartbeat_s:
-                self._heartbeat()
-            self._refused = None
+            self._heartbeat()
             p = self._next_pose()
-            if p is None:
-                r = self._refused
-                if r is not None and r.t_s == r.t_s and r.t_s >= run.t_s and run.due(r.t_s):
-                    # decisions go on with the last good pose: the tracker's own pose
-                    # timeout stops the robot while poses are refused
-                    d, cmd = run.decide(r.t_s)
-                    if cmd is not None:
-                        self._command(cmd)
-                        run.sent(cmd)
-                    self._record(d)
-                continue
-            try:
+            if p is not None:
+                fault = guard.model_fault(p)
+                if fault is not None:
+                    raise Stop("mocap_fault", fault)
                 run.on_pose(p.t_s, p.x_m, p.y_m, p.z_m, p.yaw_rad)
-            except ValueError:       # a pose from the past: the source's clock stepped back
-                self.jumps += 1
+                self._last_pose = p
+            now = guard.server_time(self.source.clock())
+            if now - run.t0_s > self.max_time_s:
+                raise Stop("max_time", "not at the end after %.0f s of the run's clock"
+                           % (now - run.t0_s))
+            if not run.due(now):
                 continue
-            if not run.due(p.t_s):
-                continue
-            d, cmd = run.decide(p.t_s)
+            d, cmd = run.decide(now)
             if cmd is not None:
                 self._command(cmd)
                 run.sent(cmd)
@@ -279,14 +289,12 @@ class Tracker:
             if d.reason == "stalled":
                 raise Stop("stalled", "no progress for %.0f s (at %.2f m of %.2f m)" % (
                     self.run_.trk.stall_s, d.projection.progress, self.path.length))
-            if run.elapsed_s() > self.max_time_s:
-                raise Stop("max_time", "not at the end after %.0f s of the poses' clock"
-                           % run.elapsed_s())
 
     def _record(self, d):
         pr = d.projection
         t, x, y, yaw = d.pose if d.pose else (d.t_s, float("nan"), float("nan"),
                                                 float("nan"))
+        last = getattr(self, "_last_pose", None)
         if self.recorder is not None:
             self.recorder.decision(t_s=d.t_s, gait=d.gait, reason=d.reason,
                                    height_mm=d.height_mm, x_m=x, y_m=y, yaw_rad=yaw,
@@ -296,7 +304,7 @@ class Tracker:
             return
         tel = self.link.telemetry or {}
         row = {"t_s": round(d.t_s, 3), "x_m": x, "y_m": y,
-               "z_m": self._last_pose.z_m if self._last_pose else "", "yaw_rad": yaw,
+               "z_m": last.z_m if last is not None else "", "yaw_rad": yaw,
                "progress_m": pr.progress if pr else "", "proj_x_m": pr.x if pr else "",
                "proj_y_m": pr.y if pr else "", "cross_track_m": pr.cross_track if pr else "",
                "path_heading_rad": pr.heading if pr else "",
@@ -319,9 +327,13 @@ class Tracker:
             run = tracking.Run(self.path0, trk)
         report = run.report(self.name, wall_s, None, self.start_heading_deg,
                             self.corridor_m, stop_reason=reason)
+        c = self.guard.counts if self.guard is not None else {}
         report.update(stop_detail=detail, vented=vented, origin=self.origin,
-                      mocap_poses=self.poses, mocap_invalid=self.invalid,
-                      mocap_jumps=self.jumps)
+                      mocap_poses=self.poses, mocap_invalid=c.get("invalid", 0),
+                      mocap_jumps=c.get("jump", 0), mocap_clock_faults=c.get("clock", 0),
+                      mocap_stale=c.get("stale", 0),
+                      mocap_bad_packets=getattr(self.source, "bad", 0),
+                      mocap_foreign_packets=getattr(self.source, "foreign", 0))
         return report
 
 

@@ -34,9 +34,9 @@ class Served:
             line = self.proc.stderr.readline()
             if not line:
                 break
-            m = re.search(r"NatNet on ([\d.]+):(\d+)", line)
+            m = re.search(r"NatNet on .*--mocap '(natnet://[^']+)'", line)
             if m:
-                self.natnet = "natnet://%s:%s?body=1" % m.groups()
+                self.natnet = m.group(1)
             m = re.search(r"listening on (socket://[\d.]+:\d+)", line)
             if m:
                 self.port = m.group(1)

@@ -1,0 +1,142 @@
+"""Which motion-capture poses `sorx track` believes: every pose is checked against
+this computer's receive clock, against how fast the robot can move, and against what
+the gait it was commanded makes it do.
+
+- The clock: a pose carries the server's timestamp t_s and its receive time rx_s (the
+  source's monotonic clock). The server's clock runs `rate` times the receive clock
+  (1 for Motive; X for the twin served at --speed X); their offset is anchored at the
+  first pose and follows the accepted poses slowly (a server that drifts, or a
+  twin that falls behind under load, stays anchored). A pose whose offset differs
+  from the anchor by more than `clock_bound_s` (seconds of this computer) is refused
+  as a clock fault; a pose no newer than the last accepted one is refused as stale.
+  Nothing re-anchors the clock: a stream that stays off it (a Motive restart, a
+  clock step, a spoofed stream) is refused until the tracker's loss timeout stops
+  the run with reason `mocap_clock`.
+- The jump gate: a pose may be no farther from the last accepted pose, nor from the
+  accepted pose about `baseline_s` before it, than `gate_factor` times the gait
+  model's walking speed over the receive-clock time between them, plus
+  `noise_m`. The long baseline catches a slow drift that every 10 ms step hides.
+- The gait model: over the last `window_s`, the poses may not move faster than the
+  fastest gait commanded in that time (plus one walking speed of margin); poses that
+  do so for longer than `window_s` are a mocap fault (`mocap_fault`), even though
+  each passed the gate.
+"""
+import collections
+import math
+
+from sorx import trackers
+
+
+class PoseGuard:
+    CLOCK, STALE, JUMP, INVALID = "clock", "stale", "jump", "invalid"
+
+    def __init__(self, rate=1.0, clock_bound_s=0.2, model=None, gate_factor=3.0,
+                 noise_m=0.005, baseline_s=0.5, window_s=2.0, follow=0.02):
+        self.rate = float(rate)
+        self.clock_bound_s = clock_bound_s
+        self.model = model or trackers.GaitModel()
+        self.walk_m_s = self.model.walk_m / self.model.phase_s
+        self.speed_m_s = {"walk": self.walk_m_s,
+                          "left": self.model.turn_m / self.model.phase_s,
+                          "right": self.model.turn_m / self.model.phase_s}
+        self.gate_m_s = gate_factor * self.walk_m_s
+        self.noise_m = noise_m
+        self.baseline_s, self.window_s, self.follow = baseline_s, window_s, follow
+        self.offset_s = None          # t_s / rate - rx_s, anchored
+        self.last_error_s = 0.0       # the last refused pose's clock error, s
+        self.refused_rate = None      # the server's clock rate the refused poses show
+        self._accepted = collections.deque()     # (rt, t_s, x, y) of accepted poses
+        self._gaits = collections.deque()        # (rt, gait) as commanded
+        self._fast_since = None
+        self._win = collections.deque()          # accepted poses of the last window_s
+        self.counts = {self.CLOCK: 0, self.STALE: 0, self.JUMP: 0, self.INVALID: 0}
+
+    # ---- the clock --------------------------------------------------------------------
+    def server_time(self, rx_s):
+        """The server's time at receive time rx_s (the run's clock), once anchored."""
+        return (rx_s + self.offset_s) * self.rate
+
+    def anchored(self):
+        return self.offset_s is not None
+
+    def clock_error_s(self, p):
+        return p.t_s / self.rate - p.rx_s - self.offset_s
+
+    # ---- the gait -----------------------------------------------------------------------
+    def commanded(self, rx_s, gait):
+        self._gaits.append((rx_s * self.rate, gait))
+
+    def _allowed_m_s(self, rt):
+        g = self._gaits
+        while len(g) > 1 and g[1][0] <= rt - self.window_s - self.model.phase_s / 2:
+            g.popleft()
+        return max([self.speed_m_s.get(k, 0.0) for _, k in g] or [0.0])
+
+    # ---- one pose -------------------------------------------------------------------------
+    def check(self, p):
+        """None if the pose is believed, else why not (CLOCK, STALE, JUMP, INVALID)."""
+        why = self._check(p)
+        if why is not None:
+            self.counts[why] += 1
+        return why
+
+    def _check(self, p):
+        if not p.valid or p.t_s != p.t_s or p.rx_s != p.rx_s:
+            return self.INVALID
+        if self.offset_s is None:
+            self.offset_s = p.t_s / self.rate - p.rx_s
+        err = self.clock_error_s(p)
+        if abs(err) > self.clock_bound_s:
+            self.last_error_s = err
+            if self._accepted:
+                rt0, t0 = self._accepted[-1][:2]
+                drt = p.rx_s * self.rate - rt0
+                if drt > 0.05 * self.rate:
+                    self.refused_rate = self.rate * (p.t_s - t0) / drt
+            return self.CLOCK
+        acc = self._accepted
+        rt = p.rx_s * self.rate
+        if acc and p.t_s <= acc[-1][1]:
+            return self.STALE
+        if acc:
+            for old in (acc[-1], acc[0]):
+                dt = min(max(0.0, rt - old[0]), 1.0)
+                if math.hypot(p.x_m - old[2], p.y_m - old[3]) > self.gate_m_s * dt + self.noise_m:
+                    return self.JUMP
+        self.offset_s += self.follow * err
+        acc.append((rt, p.t_s, p.x_m, p.y_m))
+        while len(acc) > 2 and acc[1][0] <= rt - self.baseline_s:
+            acc.popleft()
+        return None
+
+    def model_fault(self, p):
+        """A text when the accepted poses have moved faster than the commanded gaits
+        allow for longer than window_s (a mocap fault), else None; call after an
+        accepted pose."""
+        rt = p.rx_s * self.rate
+        base = self._window_base(rt)
+        if base is None:
+            return None
+        dt = rt - base[0]
+        v = math.hypot(p.x_m - base[2], p.y_m - base[3]) / dt
+        allowed = self._allowed_m_s(rt) + self.walk_m_s
+        if v <= allowed:
+            self._fast_since = None
+            return None
+        if self._fast_since is None:
+            self._fast_since = rt
+        if rt - self._fast_since > self.window_s:
+            return ("the poses moved at %.0f mm/s for %.1f s, faster than the commanded "
+                    "gaits allow (%.0f mm/s with one walking speed of margin)" % (
+                        v * 1000, rt - self._fast_since, allowed * 1000))
+        return None
+
+    def _window_base(self, rt):
+        w = self._win
+        p = self._accepted[-1]
+        w.append(p)
+        while len(w) > 2 and w[1][0] <= rt - self.window_s:
+            w.popleft()
+        if rt - w[0][0] < self.window_s * 0.9:
+            return None
+        return w[0]
