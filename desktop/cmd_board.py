@@ -39,15 +39,27 @@ def _columns(t):
     return "%8d %-6s %-5s %3s %s       %s" % _parts(t)
 
 
-def _vent_and_exit(link):
-    """Ctrl-C: vent the robot before leaving, then exit 130."""
+def _vent_and_exit(link, e=None):
+    """Ctrl-C, SIGTERM, SIGHUP: vent the robot before leaving, then exit 128 + N."""
+    from .signals import echo, exit_code
+    name = getattr(e, "signal_name", None) or "Ctrl-C"
     try:
         link.set_gait("vent")
-        click.echo("interrupted: the robot is venting", err=True)
-    except (LinkError, OSError, KeyboardInterrupt) as e:
-        click.echo("interrupted; the vent was not acknowledged (%s): the board vents by "
-                   "itself after its link timeout" % (e,), err=True)
-    raise SystemExit(130)
+        echo("interrupted (%s): the robot is venting" % name, err=True)
+    except (LinkError, OSError, KeyboardInterrupt) as v:
+        echo("interrupted (%s); the vent was not acknowledged (%s): the board vents by "
+             "itself after its link timeout" % (name, v), err=True)
+    raise SystemExit(exit_code(e))
+
+
+def _held(link, fn):
+    """fn() with SIGINT, SIGTERM and SIGHUP all venting the robot on the way out."""
+    from .signals import on_signals
+    with on_signals():
+        try:
+            fn()
+        except KeyboardInterrupt as e:
+            _vent_and_exit(link, e)
 
 
 def _heartbeat_period(link):
@@ -66,7 +78,8 @@ def _keepalive(link, seconds, every_s=1.0):
         link.poll()
         now = time.monotonic()
         if link.telemetry and now >= next_print:
-            click.echo(_line(link.telemetry))
+            from .signals import echo
+            echo(_line(link.telemetry))
             next_print = now + every_s
         time.sleep(period)
 
@@ -138,14 +151,13 @@ def gait(obj, name, height_mm, roll_rad, duration):
                                  param_hint="--roll")
     from .cmd_sim import check_height
     lo, hi = check_height(obj.cal, height_mm)
-    try:
+    def run():
         _do(lambda: obj.link.set_gait(name, height_mm, roll_rad),
             hint="reachable height at roll 0 is [%.1f, %.1f] mm in this calibration" % (lo, hi))
         _keepalive(obj.link, duration)
         if name not in ("vent", "idle"):
             _do(lambda: obj.link.set_gait("vent"))
-    except KeyboardInterrupt:
-        _vent_and_exit(obj.link)
+    _held(obj.link, run)
 
 
 @board.command(context_settings={"ignore_unknown_options": True})
@@ -166,13 +178,12 @@ def channel(obj, channel, mode, kpa, duration):
     if not math.isfinite(kpa):
         raise click.BadParameter("must be finite", param_hint="KPA")
     c = obj.cal.channel(channel)
-    try:
+    def run():
         _do(lambda: obj.link.set_channel(channel, MODE_NAMES.index(mode), kpa),
             hint="channel %d takes [%g, %g] kPa in this calibration; %g kPa asked"
                  % (channel, c.min_kpa, c.max_kpa, kpa))
         _keepalive(obj.link, duration)
-    except KeyboardInterrupt:
-        _vent_and_exit(obj.link)
+    _held(obj.link, run)
 
 
 @board.command()

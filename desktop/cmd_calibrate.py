@@ -68,13 +68,17 @@ def extension_cmd(obj, port, mocap_url, manual, out_path, tripod, settle_s):
         proc = Procedure(link, obj.cal, ruler, out_path, tripod, settle_s,
                          say=lambda t: click.echo(t, err=True))
         click.echo("%d steps, 4 measurements each" % len(proc.steps), err=True)
-        try:
-            n = proc.run()
-        except (TestAborted, LinkError, MocapLost, ValueError) as e:
-            raise click.ClickException("%s (the robot was vented; run again to resume)" % e)
-        except (KeyboardInterrupt, click.Abort):
-            click.echo("interrupted: the robot was vented; run again to resume", err=True)
-            raise SystemExit(130)
+        from .signals import echo, on_signals
+        with on_signals() as sig:       # click.prompt turns a signal into click.Abort
+            try:
+                n = proc.run()
+            except (TestAborted, LinkError, MocapLost, ValueError) as e:
+                raise click.ClickException("%s (the robot was vented; run again to resume)"
+                                           % e)
+            except (KeyboardInterrupt, click.Abort):
+                echo("interrupted (%s): the robot was vented; run again to resume" % (
+                    sig.name or "Ctrl-C"), err=True)
+                raise SystemExit(sig.exit_code())
         click.echo("%d measurements written to %s; next: sorx model fit %s"
                    % (n, out_path, out_path))
     finally:

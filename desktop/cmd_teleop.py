@@ -59,20 +59,21 @@ def teleop_cmd(obj, port, mocap_url, record_path, csv_path):
                              time.strftime("teleop-%Y%m%d-%H%M%S.mcap"), meta))
         from .teleop_app import TeleopApp
         app = TeleopApp(session, "sorx teleop %s" % port)
-        import signal
-        if hasattr(signal, "SIGHUP"):
-            signal.signal(signal.SIGHUP, app.hangup)
+        from .signals import echo, on_signals
         why = "error"
-        try:
-            app.run()
-            why = app.why if not app.return_code else "error"
-        except KeyboardInterrupt:
-            why = "Ctrl-C"
-        finally:
-            vented = session.close(why)
-        click.echo("teleop ended (%s): %s" % (why, "robot vented" if vented else
-                   "the vent was NOT acknowledged; the board vents itself after its link "
-                   "timeout"), err=True)
+        with on_signals(on_signal=app.on_signal) as sig:
+            try:
+                app.run()
+                why = app.why if not app.return_code else "error"
+            except KeyboardInterrupt:
+                why = "Ctrl-C"
+            finally:
+                vented = session.close(why)
+        echo("teleop ended (%s): %s" % (why, "robot vented" if vented else
+             "the vent was NOT acknowledged; the board vents itself after its link "
+             "timeout"), err=True)
+        if sig.signum is not None:
+            raise SystemExit(sig.exit_code())
         if app.error:
             raise click.ClickException(app.error)
         if why.startswith("link lost"):

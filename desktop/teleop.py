@@ -51,6 +51,7 @@ class Teleop:
         self._polls = 0              # polls since the last telemetry frame
         self._last_hb = 0.0
         self.lost = None             # why the link is gone, once it is
+        self.commanded = False       # the board's link-lost flag counts after a command
         self._csv = None
         if csv_path:
             from .cmd_board import WATCH_FIELDS
@@ -128,6 +129,8 @@ class Teleop:
         return text
 
     def _record_cmd(self, result, **fields):
+        if result == "ack":
+            self.commanded = True
         if self.recording and self.recorder is not None:
             self.recorder.command(result=result, **fields)
 
@@ -201,6 +204,7 @@ class Teleop:
             self.link.request(P.CLEAR_FAULT, channel=self.channel)
         except LinkError as e:
             return self._say("clear channel %d: %s" % (self.channel, e), True)
+        self.commanded = True
         return self._say("channel %d fault cleared" % self.channel)
 
     def toggle_recording(self):
@@ -276,7 +280,7 @@ class Teleop:
             fault = "FAULT " + ", ".join(
                 "ch%d %s" % (i + 1, FAULT_NAMES[f] if f < 3 else f)
                 for i, f in enumerate(t["faults"]) if f)
-        elif t["link_lost"]:
+        elif t["link_lost"] and self.commanded:
             fault = "board: link lost (vented; a command resumes)"
         return {"state": STATE_NAMES[t["state"]] if t["state"] < len(STATE_NAMES)
                 else t["state"],

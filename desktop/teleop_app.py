@@ -32,21 +32,29 @@ def _bar(kpa, width=16):
 
 class TeleopApp(App):
     AUTO_FOCUS = None           # keys are commands; the kPa entry takes focus only when asked
+    # the fault banner and the link line are one row each, docked (top, bottom) and
+    # never wrapped: a narrow terminal cuts the end of a line, never the line
     CSS = """
-    #status { height: 2; }
-    Vertical { height: auto; }
+    #top { dock: top; height: 2; }
+    #banner { height: 1; text-wrap: nowrap; text-overflow: ellipsis; }
+    #status { height: 1; text-wrap: nowrap; text-overflow: ellipsis; }
+    #table { height: auto; }
     .row { height: 1; }
     .row Static { width: 78; }
     .row Sparkline { width: 30; }
     #side { height: auto; }
-    #message { height: 1; }
-    #help { dock: bottom; height: 1; background: $boost; }
+    #message { height: 1; text-wrap: nowrap; text-overflow: ellipsis; }
+    #foot { dock: bottom; height: 2; }
+    #link { height: 1; text-wrap: nowrap; text-overflow: ellipsis; }
+    #help { height: 1; background: $boost; text-wrap: nowrap; text-overflow: ellipsis; }
     #entry { display: none; }
     """
     BINDINGS = [
         Binding("w", "gait('walk')", "walk"), Binding("a", "gait('left')", "left"),
         Binding("d", "gait('right')", "right"), Binding("s", "gait('stand')", "stand"),
-        Binding("x", "gait('idle')", "idle"), Binding("space", "vent", "VENT"),
+        Binding("x", "gait('idle')", "idle"),
+        # the stop key wins over every widget, the kPa entry included (no kPa has a space)
+        Binding("space", "vent", "VENT", priority=True),
         Binding("plus,equals_sign", "nudge(1.0, 0.0)", "+1 mm"),
         Binding("minus", "nudge(-1.0, 0.0)", "-1 mm"),
         Binding("left_square_bracket", "nudge(0.0, -0.01)", "roll -"),
@@ -64,12 +72,15 @@ class TeleopApp(App):
         self.session = session
         self.title_text = title
         self.why = "quit"
+        self.signum = None
         self.error = None
         self._pending_mode = None
 
     def compose(self) -> ComposeResult:
-        yield Static(id="status")
-        with Vertical():
+        with Vertical(id="top"):
+            yield Static(id="banner")
+            yield Static(id="status")
+        with Vertical(id="table"):
             yield Static(" ch mode          desired  measured  %-16s  in out pump fault"
                          % ("%g..%g kPa" % BAR_KPA), classes="head", markup=False)
             for i in range(8):
@@ -79,7 +90,9 @@ class TeleopApp(App):
         yield Static(id="side")
         yield Static(id="message")
         yield Input(placeholder="target kPa, Enter to send, Esc to cancel", id="entry")
-        yield Static(HELP, id="help", markup=False)
+        with Vertical(id="foot"):
+            yield Static(id="link")
+            yield Static(HELP, id="help", markup=False)
 
     def on_mount(self):
         # the link at twice the heartbeat rate of the board's clock (a sim:// twin at
@@ -91,16 +104,19 @@ class TeleopApp(App):
         self.set_interval(0.05, self._refresh)
         self._refresh()
 
-    def hangup(self, *_):
-        """SIGHUP (the terminal closed), as a plain signal handler: it runs even while
-        Textual's shutdown is blocked writing to the vanished terminal (seen under
-        load, for ever). Vent first, then leave; the process exits by itself 2 s
-        later if Textual cannot."""
+    def on_signal(self, signum):
+        """SIGTERM, SIGHUP (the terminal closed) or SIGINT, from sorx.desktop.signals as
+        a plain signal handler: it runs even while Textual's shutdown is blocked
+        writing to a vanished terminal (seen under load, for ever). Vent first, then
+        leave; the process exits 128 + N by itself 2 s later if Textual cannot."""
         import os
+        import signal
         import threading
-        self.why = "the terminal closed"
+        name = signal.Signals(signum).name
+        self.why = "the terminal closed" if name == "SIGHUP" else name
+        self.signum = signum
         self.session.close(self.why)
-        t = threading.Timer(2.0, os._exit, args=(129,))
+        t = threading.Timer(2.0, os._exit, args=(128 + signum,))
         t.daemon = True
         t.start()
         try:
@@ -131,7 +147,15 @@ class TeleopApp(App):
     def _draw(self):
         s = self.session
         st = s.status()
-        head = Text()
+        banner = Text(no_wrap=True, overflow="ellipsis")
+        if st["fault"]:
+            banner.append(" %s " % st["fault"], style="bold white on red")
+        elif s.refused:
+            banner.append(" last command refused ", style="bold black on yellow")
+        else:
+            banner.append(" ok ", style="bold black on green")
+        self.query_one("#banner", Static).update(banner)
+        head = Text(no_wrap=True, overflow="ellipsis")
         head.append(" %s " % self.title_text, style="bold reverse")
         head.append("  %s  gait %s  seg %s  %s  %s  (target %.1f mm %+.3f rad)" % (
                     st["state"], st["gait"], st["segment"],
@@ -139,13 +163,6 @@ class TeleopApp(App):
                                    "%.1f mm" % st["height_mm"],
                                    "-" if st["roll_rad"] is None else
                                    "%+.3f rad" % st["roll_rad"], s.height_mm, s.roll_rad))
-        head.append("\n")
-        if st["fault"]:
-            head.append(" %s " % st["fault"], style="bold white on red")
-        elif s.refused:
-            head.append(" last command refused ", style="bold black on yellow")
-        else:
-            head.append(" ok ", style="bold black on green")
         self.query_one("#status", Static).update(head)
         rows = s.channel_rows()
         for i in range(8):
@@ -162,20 +179,22 @@ class TeleopApp(App):
             data = [v for v in s.history[i] if v == v] or [0.0]
             self.query_one("#spark%d" % (i + 1), Sparkline).data = data
         h = s.health()
-        side = ("link: %.1f frames/s (%d), board: bad CRC %d, dropped %d, this computer: "
+        link = ("link: %.1f frames/s (%d), board: bad CRC %d, dropped %d, this computer: "
                 "dropped %d; tick %d us, max %d us, overruns %d; history %.0f s" % (
                     h["fps"], h["frames"], h["bad_crc"], h["dropped"], h["host_dropped"],
                     h["tick_us"], h["tick_max_us"], h["overruns"], HISTORY_S))
+        self.query_one("#link", Static).update(Text(link, no_wrap=True, overflow="ellipsis"))
+        side = ""
         if s.mocap is not None:
             p = s.pose
-            side += "\nmocap: " + ("no pose (%s)" % s.mocap_status
+            side += "mocap: " + ("no pose (%s)" % s.mocap_status
                                    if p is None else
                                    "x %.3f  y %.3f  z %.3f m  yaw %+.1f deg" % (
                                        p.x_m, p.y_m, p.z_m, math.degrees(p.yaw_rad)))
             side += "\n" + "\n".join(trail_canvas(s.trail, 40, 8,
                                                   (p.x_m, p.y_m) if p else None))
         self.query_one("#side", Static).update(side)
-        msg = Text(" " + s.message)
+        msg = Text(" " + s.message, no_wrap=True, overflow="ellipsis")
         if s.refused:
             msg.stylize("bold red")
         self.query_one("#message", Static).update(msg)
@@ -194,6 +213,8 @@ class TeleopApp(App):
         self._do(self.session.set_gait, name)
 
     def action_vent(self):
+        if self._pending_mode is not None:          # SPACE in the kPa entry: it vents
+            self.action_cancel()
         self._do(self.session.vent)
 
     def action_nudge(self, dh, dr):

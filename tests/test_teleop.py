@@ -149,8 +149,8 @@ def test_a_board_fault_shows_at_once_in_colour():
         await pilot.press("w")
         await _until(pilot, lambda: s.status()["gait"] == "walk")
         twin.hal.override_pa[4] = 50000          # channel 5's sensor reads 50 kPa
-        await _until(pilot, lambda: "FAULT" in str(app.query_one("#status").render()))
-        text = app.query_one("#status").render()
+        await _until(pilot, lambda: "FAULT" in str(app.query_one("#banner").render()))
+        text = app.query_one("#banner").render()
         assert "FAULT ch5 over_limit" in str(text)
         assert any("red" in str(span.style) for span in text.spans)
         await pilot.press("q")
