@@ -10,6 +10,9 @@ MOCAP_HELP = ("natnet://HOST[:CMDPORT]?body=ID (OptiTrack Motive; &multicast=ADD
               "qualisys://..., vrpn://..., or sim (the twin's own, with a sim:// port).")
 
 
+ABSENT_AFTER = 10      # frames without the asked body at all: it is not in the stream
+
+
 @click.group()
 def mocap():
     """Motion-capture sources (OptiTrack NatNet, recordings, Vicon/Qualisys/VRPN)."""
@@ -28,7 +31,8 @@ def echo_cmd(url, count, port, as_json):
     """Print the poses of one rigid body, in the REP-103 world frame (z up).
 
     Exit 0 after --count poses or at a replay's end; 1 on loss (no valid pose for
-    the source's timeout).
+    the source's timeout), or when the body is not in the stream (the message names
+    the bodies that are).
 
     \b
     Example:
@@ -46,16 +50,24 @@ def echo_cmd(url, count, port, as_json):
         src = open_source(url, port=serial_port)
     except (MocapError, MocapLost) as e:
         raise click.ClickException(str(e))
-    n = 0
+    n = absent = 0
     try:
         while count is None or n < count:
             try:
                 p = src.get(0.05)
             except MocapLost as e:
                 if str(e).startswith("replay ended"):
+                    if n and src.absent():
+                        raise click.ClickException(src.absent())
                     break
                 raise click.ClickException("mocap lost after %d poses: %s" % (n, e))
             if p is None:
+                continue
+            if not p.valid and src.absent():
+                # never once in the frames: a wrong id, not an occlusion
+                absent += 1
+                if absent >= ABSENT_AFTER:
+                    raise click.ClickException(src.absent())
                 continue
             n += 1
             click.echo(json.dumps(p.as_json()) if as_json else repr(p))

@@ -175,8 +175,9 @@ class _Source:
             else:
                 self.invalid += 1
         if now - self._last_valid > self.timeout_s:
-            raise MocapLost("no valid pose for %.2f s (%s)" % (now - self._last_valid,
-                                                                self.describe()))
+            raise MocapLost("no valid pose for %.2f s (%s)%s" % (
+                now - self._last_valid, self.describe(),
+                "; " + self.absent() if self.absent() else ""))
         return p
 
     def reset_timeout(self):
@@ -188,6 +189,12 @@ class _Source:
 
     def describe(self):
         return self.url
+
+    def absent(self):
+        """One line naming the bodies the stream has, when the asked one has never
+        been among them; else None."""
+        dec = getattr(self, "decoder", None)
+        return None if dec is None else dec.picker.absent()
 
     def close(self):
         pass
@@ -457,9 +464,11 @@ def natnet_packets(path):
             except StopIteration:
                 break
             except (dpkt.dpkt.Error, struct.error, ValueError) as e:
-                raise MocapError("replay: %s is cut short or damaged at byte %d of %d (%s: "
-                                 "%s); %d packets before it" % (
-                                     path, at, size, type(e).__name__, e, len(out)))
+                raise MocapError("replay: %s is cut short or damaged at byte %d of %d (%s); "
+                                 "%d packets before it" % (
+                                     path, at, size, ": ".join(
+                                         x for x in (type(e).__name__, str(e)) if x),
+                                     len(out)))
             try:
                 if link == dpkt.pcap.DLT_EN10MB:
                     ip = dpkt.ethernet.Ethernet(buf).data
@@ -537,8 +546,9 @@ class ReplaySource(_Source):
                 else:
                     self.invalid += 1
                     if ts - self._valid_ts > self.timeout_s:
-                        raise MocapLost("no valid pose for %.2f s of the capture (%s)"
-                                        % (ts - self._valid_ts, self.url))
+                        raise MocapLost("no valid pose for %.2f s of the capture (%s)%s"
+                                        % (ts - self._valid_ts, self.url,
+                                           "; " + self.absent() if self.absent() else ""))
                 return p
         raise MocapLost("replay ended: %s has no more frames (%d read)" % (
             self.url, self.frames))

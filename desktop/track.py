@@ -171,9 +171,10 @@ class Tracker:
                        "computer's clock (bound %.2f s) for %.2f s: a Motive restart, a "
                        "clock step or a spoofed stream%s (%d clock faults)" % (
                            g.last_error_s, g.clock_bound_s, gap, hint, c["clock"]))
+        absent = getattr(self.source, "absent", lambda: None)()
         raise Stop("mocap_lost", "no usable pose for %.2f s (%d jumped, %d invalid, %d off "
-                   "the clock, %d stale)" % (gap, c["jump"], c["invalid"], c["clock"],
-                                              c["stale"]))
+                   "the clock, %d stale)%s" % (gap, c["jump"], c["invalid"], c["clock"],
+                                               c["stale"], "; " + absent if absent else ""))
 
     # ---- the run --------------------------------------------------------------------
     def run(self):

@@ -147,8 +147,11 @@ def test_mocap_echo_cli_json_lines_and_errors(tmp_path):
     assert len(rows) == 5 and all(tuple(row) == M.JSON_KEYS for row in rows)
     assert [row["frame"] for row in rows] == list(range(162734, 162739))
     assert rows[0]["z_m"] == pytest.approx(1.4471314, abs=1e-6)      # y-up mapped by default
-    r = CliRunner().invoke(cli, ["mocap", "echo", "--mocap", "replay://%s?body=9&speed=0" % PCAP])
-    assert r.exit_code == 1 and "no valid pose" in r.output and "Traceback" not in r.output
+    # a body id that is not in the stream: one line naming the bodies that are, exit 1
+    r = CliRunner().invoke(cli, ["mocap", "echo", "--mocap", "replay://%s?body=9&speed=0" % PCAP,
+                                 "--count", "5"])
+    assert r.exit_code == 1 and "Traceback" not in r.output and "INVALID" not in r.output
+    assert r.output == "Error: body=9 is not in the stream; its rigid bodies: 2 (RaceQuad)\n"
     r = CliRunner().invoke(cli, ["mocap", "echo", "--mocap", "bogus://x"])
     assert r.exit_code == 1 and r.output.startswith("Error: unknown mocap source")
 
