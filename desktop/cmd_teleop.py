@@ -65,6 +65,8 @@ def teleop_cmd(obj, port, mocap_url, record_path, csv_path):
             try:
                 app.run()
                 why = app.why if not app.return_code else "error"
+                if app.exit_timer is not None:       # Textual left by itself
+                    app.exit_timer.cancel()
             except KeyboardInterrupt:
                 why = "Ctrl-C"
             finally:

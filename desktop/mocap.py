@@ -655,8 +655,9 @@ class SimSource(_Source):
                 raise MocapLost("no pose from the twin for %.2f s" % (now - self._last_valid))
             if now >= end:
                 return None
-            self.port.in_waiting        # lets the twin advance to the wall clock
-            time.sleep(0.001)
+            self.port.in_waiting        # lets the twin advance (a lockstep one: a tick)
+            if not getattr(self.port, "lockstep", False):
+                time.sleep(0.001)
 
 
 SCHEMES = ("natnet", "replay", "vicon", "qualisys", "vrpn", "mock", "sim")

@@ -13,13 +13,17 @@ the gait it was commanded makes it do.
   clock step, a spoofed stream) is refused until the tracker's loss timeout stops
   the run with reason `mocap_clock`.
 - The jump gate: a pose may be no farther from the last accepted pose, nor from the
-  accepted pose about `baseline_s` before it, than `gate_factor` times the gait
-  model's walking speed over the receive-clock time between them, plus
-  `noise_m`. The long baseline catches a slow drift that every 10 ms step hides.
-- The gait model: over the last `window_s`, the poses may not move faster than the
-  fastest gait commanded in that time (plus one walking speed of margin); poses that
-  do so for longer than `window_s` are a mocap fault (`mocap_fault`), even though
-  each passed the gate.
+  accepted poses about 0.1 s and `baseline_s` before it, than `gate_factor` times
+  the gait model's walking speed over the receive-clock time between them, plus
+  `noise_m`. The body moves in lurches (the twin: up to 12 mm in 0.1 s and 52 mm in
+  0.5 s at a 24.5 mm/s walk, tools/bench_pose_guard.py), so the factor is 5; the
+  longer baselines catch a slow drift that every 10 ms step hides.
+- The gait model: over the last `window_s` the poses may move no faster sideways
+  than one walking speed (no gait moves the body sideways: the twin 13 mm/s at
+  most) and no faster forward than 4 walking speeds while a gait that moves was
+  commanded in that window (half a phase more for the robot to stop), one walking
+  speed otherwise; poses that disagree for longer than `window_s` are a mocap fault
+  (`mocap_fault`), even though each passed the gate.
 """
 import collections
 import math
@@ -30,8 +34,8 @@ from sorx import trackers
 class PoseGuard:
     CLOCK, STALE, JUMP, INVALID = "clock", "stale", "jump", "invalid"
 
-    def __init__(self, rate=1.0, clock_bound_s=0.2, model=None, gate_factor=3.0,
-                 noise_m=0.005, baseline_s=0.5, window_s=2.0, follow=0.02):
+    def __init__(self, rate=1.0, clock_bound_s=0.2, model=None, gate_factor=5.0,
+                 noise_m=0.005, baseline_s=0.5, window_s=1.0, follow=0.02):
         self.rate = float(rate)
         self.clock_bound_s = clock_bound_s
         self.model = model or trackers.GaitModel()
@@ -43,8 +47,10 @@ class PoseGuard:
         self.noise_m = noise_m
         self.baseline_s, self.window_s, self.follow = baseline_s, window_s, follow
         self.offset_s = None          # t_s / rate - rx_s, anchored
-        self.last_error_s = 0.0       # the last refused pose's clock error, s
+        self.last_error_s = 0.0       # the last refused pose's clock error, server s
         self.refused_rate = None      # the server's clock rate the refused poses show
+        self.first_error_s = 0.0      # the first refused pose's error since one was believed
+        self._refusing = False
         self._accepted = collections.deque()     # (rt, t_s, x, y) of accepted poses
         self._gaits = collections.deque()        # (rt, gait) as commanded
         self._fast_since = None
@@ -87,7 +93,10 @@ class PoseGuard:
             self.offset_s = p.t_s / self.rate - p.rx_s
         err = self.clock_error_s(p)
         if abs(err) > self.clock_bound_s:
-            self.last_error_s = err
+            self.last_error_s = err * self.rate         # in the server's seconds
+            if not self._refusing:                       # a step, or a drifting rate?
+                self.first_error_s = self.last_error_s
+                self._refusing = True
             if self._accepted:
                 rt0, t0 = self._accepted[-1][:2]
                 drt = p.rx_s * self.rate - rt0
@@ -99,42 +108,53 @@ class PoseGuard:
         if acc and p.t_s <= acc[-1][1]:
             return self.STALE
         if acc:
-            for old in (acc[-1], acc[0]):
+            mid = acc[0]
+            for e in reversed(acc):          # the newest accepted pose >= 0.1 s old
+                if e[0] <= rt - 0.1:
+                    mid = e
+                    break
+            for old in (acc[-1], mid, acc[0]):
                 dt = min(max(0.0, rt - old[0]), 1.0)
                 if math.hypot(p.x_m - old[2], p.y_m - old[3]) > self.gate_m_s * dt + self.noise_m:
                     return self.JUMP
         self.offset_s += self.follow * err
+        self._refusing = False
         acc.append((rt, p.t_s, p.x_m, p.y_m))
         while len(acc) > 2 and acc[1][0] <= rt - self.baseline_s:
             acc.popleft()
         return None
 
     def model_fault(self, p):
-        """A text when the accepted poses have moved faster than the commanded gaits
-        allow for longer than window_s (a mocap fault), else None; call after an
+        """A text when the accepted poses have moved otherwise than the commanded
+        gaits can for longer than window_s (a mocap fault), else None; call after an
         accepted pose."""
         rt = p.rx_s * self.rate
-        base = self._window_base(rt)
+        base = self._window_base(rt, p)
         if base is None:
             return None
         dt = rt - base[0]
-        v = math.hypot(p.x_m - base[2], p.y_m - base[3]) / dt
-        allowed = self._allowed_m_s(rt) + self.walk_m_s
-        if v <= allowed:
+        dx, dy = p.x_m - base[2], p.y_m - base[3]
+        h = math.atan2(math.sin(p.yaw_rad) + math.sin(base[4]),
+                       math.cos(p.yaw_rad) + math.cos(base[4]))
+        fwd = (dx * math.cos(h) + dy * math.sin(h)) / dt
+        lat = abs(-dx * math.sin(h) + dy * math.cos(h)) / dt
+        w = self.walk_m_s
+        fwd_max = 4 * w if self._allowed_m_s(rt) > 0 else w
+        if fwd <= fwd_max and lat <= w:
             self._fast_since = None
             return None
         if self._fast_since is None:
             self._fast_since = rt
         if rt - self._fast_since > self.window_s:
-            return ("the poses moved at %.0f mm/s for %.1f s, faster than the commanded "
-                    "gaits allow (%.0f mm/s with one walking speed of margin)" % (
-                        v * 1000, rt - self._fast_since, allowed * 1000))
+            return ("for %.1f s the poses moved %.0f mm/s forward and %.0f mm/s sideways, "
+                    "more than the commanded gaits can (%.0f and %.0f mm/s)" % (
+                        rt - self._fast_since, fwd * 1000, lat * 1000, fwd_max * 1000,
+                        w * 1000))
         return None
 
-    def _window_base(self, rt):
+    def _window_base(self, rt, p):
         w = self._win
-        p = self._accepted[-1]
-        w.append(p)
+        w.append((rt, p.t_s, p.x_m, p.y_m, p.yaw_rad))
         while len(w) > 2 and w[1][0] <= rt - self.window_s:
             w.popleft()
         if rt - w[0][0] < self.window_s * 0.9:

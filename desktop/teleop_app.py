@@ -73,6 +73,7 @@ class TeleopApp(App):
         self.title_text = title
         self.why = "quit"
         self.signum = None
+        self.exit_timer = None      # after a signal: the exit if Textual cannot leave
         self.error = None
         self._pending_mode = None
 
@@ -116,7 +117,7 @@ class TeleopApp(App):
         self.why = "the terminal closed" if name == "SIGHUP" else name
         self.signum = signum
         self.session.close(self.why)
-        t = threading.Timer(2.0, os._exit, args=(128 + signum,))
+        t = self.exit_timer = threading.Timer(2.0, os._exit, args=(128 + signum,))
         t.daemon = True
         t.start()
         try:

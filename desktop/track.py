@@ -108,10 +108,16 @@ class Tracker:
             raise Stop("link_lost", "no telemetry from the board for %.2f s"
                        % (now - self._last_telemetry))
 
+    def _board_clock(self):
+        """The board's time, s: a sim:// twin's own; else this computer's, times the
+        mocap's rate (the twin served at --speed X runs its board X times as fast)."""
+        twin = getattr(getattr(self.link, "port", None), "twin", None)
+        return twin.t_s if twin is not None else time.monotonic() * self.rate
+
     def _heartbeat(self):
-        """Every heartbeat_s of the server's time (the board's, for a twin at speed X)."""
-        rx = self.source.clock()
-        if (rx - self._last_hb_rx) * self.rate < self.heartbeat_s:
+        """Every heartbeat_s of the board's time."""
+        rx = self._board_clock()
+        if rx - self._last_hb_rx < self.heartbeat_s:
             return
         try:
             self.link.heartbeat()
@@ -132,7 +138,7 @@ class Tracker:
             raise Stop("link_lost", str(e))
         except OSError as e:
             raise Stop("link_lost", "the link failed: %s" % e)
-        self._last_hb_rx = self.source.clock()
+        self._last_hb_rx = self._board_clock()
         self._commanded = True
         self.guard.commanded(self.source.clock(), gait)
         if self.recorder is not None:
@@ -164,13 +170,14 @@ class Tracker:
         if self._refusal == PoseGuard.CLOCK:
             g = self.guard
             hint = ""
-            if g.refused_rate is not None and abs(g.refused_rate / g.rate - 1.0) > 0.5:
+            if g.refused_rate is not None and abs(g.refused_rate / g.rate - 1.0) > 0.5 \
+                    and abs(g.first_error_s) < 2 * g.clock_bound_s * g.rate:
                 hint = ("; its clock runs %.2fx this computer's (a twin served at --speed X "
                         "needs &rate=X on the natnet:// URL)" % g.refused_rate)
             raise Stop("mocap_clock", "the mocap's timestamps are %+.2f s off this "
-                       "computer's clock (bound %.2f s) for %.2f s: a Motive restart, a "
-                       "clock step or a spoofed stream%s (%d clock faults)" % (
-                           g.last_error_s, g.clock_bound_s, gap, hint, c["clock"]))
+                       "computer's receive clock (bound %.2f s) for %.2f s: a Motive "
+                       "restart, a clock step or a spoofed stream%s (%d clock faults)" % (
+                           g.last_error_s, g.clock_bound_s * g.rate, gap, hint, c["clock"]))
         absent = getattr(self.source, "absent", lambda: None)()
         raise Stop("mocap_lost", "no usable pose for %.2f s (%d jumped, %d invalid, %d off "
                    "the clock, %d stale)%s" % (gap, c["jump"], c["invalid"], c["clock"],

@@ -56,7 +56,7 @@ def frame_packet(frame_no, t_s, bodies, version=(3, 0)):
     v41 = version >= (4, 1)
     rb = b"".join(struct.pack("<I3f4ffH", i, *pos, *q, 0.0002, 1 if valid else 0)
                   for i, pos, q, valid in bodies)
-    stamp = int(t_s * CLOCK_HZ)
+    stamp = max(0, int(t_s * CLOCK_HZ))
     p = (struct.pack("<I", frame_no & 0xFFFFFFFF) + _array(v41, 0, b"") + _array(v41, 0, b"")
          + _array(v41, len(bodies), rb) + _array(v41, 0, b""))
     if v41:
@@ -64,7 +64,7 @@ def frame_packet(frame_no, t_s, bodies, version=(3, 0)):
     p += _array(v41, 0, b"") + _array(v41, 0, b"") + _array(v41, 0, b"")
     p += struct.pack("<IIdQQQ", 0, 0, t_s, stamp, stamp, stamp)
     if v41:                                   # precision timestamp: s, fraction of 2^32
-        sec = int(t_s)
+        sec = max(0, int(t_s))
         p += struct.pack("<II", sec & 0xFFFFFFFF, int((t_s - sec) * 4294967296.0) & 0xFFFFFFFF)
     p += struct.pack("<H", 0)
     return _msg(NAT_FRAMEOFDATA, p)
