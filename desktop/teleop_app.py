@@ -30,6 +30,14 @@ def _bar(kpa, width=16):
     return "".join(cells)
 
 
+class KpaEntry(Input):
+    """The kPa entry: it never takes SPACE, the stop key (an Input would type it and
+    hide the app's binding from it)."""
+
+    def check_consume_key(self, key, character):
+        return key != "space" and super().check_consume_key(key, character)
+
+
 class TeleopApp(App):
     AUTO_FOCUS = None           # keys are commands; the kPa entry takes focus only when asked
     # the fault banner and the link line are one row each, docked (top, bottom) and
@@ -90,7 +98,7 @@ class TeleopApp(App):
                     yield Sparkline([0.0], id="spark%d" % (i + 1))
         yield Static(id="side")
         yield Static(id="message")
-        yield Input(placeholder="target kPa, Enter to send, Esc to cancel", id="entry")
+        yield KpaEntry(placeholder="target kPa, Enter to send, Esc to cancel", id="entry")
         with Vertical(id="foot"):
             yield Static(id="link")
             yield Static(HELP, id="help", markup=False)

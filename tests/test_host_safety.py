@@ -66,7 +66,10 @@ class Relay:
                     self.client = addr
                     self.s.sendto(data, self.server)
                 else:
-                    self._from_server(data)
+                    try:
+                        self._from_server(data)
+                    except (W.WireError, OSError):
+                        self.send(data)
             if self.drift_m_s is not None and self.last is not None:
                 self._drift()
 
@@ -159,7 +162,7 @@ def _finish(proc):
 def test_spoofed_cut_and_foreign_packets_change_nothing_and_sigterm_vents(twin, relay,
                                                                            tmp_path):
     proc, log, rec = _track(twin, relay, tmp_path)
-    _until(lambda: len(_rows(log)) >= 15, proc)             # walking
+    _until(lambda: len(_rows(log)) >= 15 and relay.last is not None, proc)    # walking
     n, t, bodies = relay.last
     v = relay.version
     frame = NS.frame_packet(n, t, bodies, v)
@@ -376,3 +379,81 @@ def test_a_signal_during_calibrate_extension_vents(tmp_path, monkeypatch):
     assert res.exit_code == 128 + signal.SIGHUP, res.output
     assert "interrupted (SIGHUP): the robot was vented" in res.output
     assert _vented(link.port.twin)
+
+
+# ---- teleop -------------------------------------------------------------------------
+
+def test_teleop_shows_the_fault_banner_and_the_link_line_at_every_size():
+    from test_teleop import _drive, _session, _until
+    link, s = _session()
+    twin_ = link.port.twin
+    seen = {}
+
+    async def script(pilot, app):
+        await _until(pilot, lambda: s.telemetry is not None)
+        twin_.hal.override_pa[3] = 50000           # channel 4's sensor reads 50 kPa
+        await _until(pilot, lambda: "FAULT" in str(app.query_one("#banner").render()))
+        for size in ((80, 24), (120, 40), (200, 60)):
+            await pilot.resize_terminal(*size)
+            await pilot.pause(0.2)
+            for wid in ("#banner", "#status", "#link", "#help"):
+                w = app.query_one(wid)
+                r = w.region
+                # one row each, on the screen, none over another
+                assert r.height == 1 and 0 <= r.y < size[1] and r.width > 0, (size, wid, r)
+                seen[(size, wid)] = (r.y, str(w.render()))
+            rows = [seen[(size, k)][0] for k in ("#banner", "#status", "#link", "#help")]
+            assert len(set(rows)) == 4, (size, rows)
+            assert seen[(size, "#banner")][1].strip().startswith("FAULT ch4 ")
+            assert seen[(size, "#link")][1].startswith("link: ")
+        await pilot.press("q")
+    app, vented = _drive(s, script, size=(80, 24))
+    assert vented
+
+
+def test_teleop_space_vents_from_the_kpa_entry_and_no_link_lost_before_a_command():
+    from test_teleop import _drive, _session, _until
+    link, s = _session()
+    twin_ = link.port.twin
+
+    async def script(pilot, app):
+        await _until(pilot, lambda: s.telemetry is not None)
+        # the board reports its link lost until a host commands it: not a fault here
+        for _ in range(10):
+            await pilot.pause(0.05)
+            assert "link lost" not in str(app.query_one("#banner").render())
+        s.select(3)
+        s.manual("pressurize", 8.0)              # as `3`, `p`, `8`, Enter would
+        await _until(pilot, lambda: twin_.plant.pressure_kpa[2] > 3.0, 30)
+        await pilot.press("p")                          # the entry is open again ...
+        entry = app.query_one("#entry")
+        await _until(pilot, lambda: entry.display and entry.has_focus, 10)
+        await pilot.press("space")                      # ... and SPACE is the stop key
+        await _until(pilot, lambda: twin_.plant.pressure_kpa[2] < 1.0, 30)
+        assert not entry.display and entry.value == ""
+        await pilot.press("q")
+    app, vented = _drive(s, script)
+    assert vented
+
+
+def test_teleop_sigterm_vents_and_leaves():
+    from test_teleop import _drive, _session, _until
+    from sorx.desktop.signals import on_signals
+    link, s = _session()
+    twin_ = link.port.twin
+    state = {}
+
+    async def script(pilot, app):
+        await _until(pilot, lambda: s.telemetry is not None)
+        await pilot.press("w")
+        await _until(pilot, lambda: s.status()["gait"] == "walk")
+        await _until(pilot, lambda: max(twin_.plant.pressure_kpa) > 5.0, 30)
+        with on_signals(on_signal=app.on_signal) as sig:
+            os.kill(os.getpid(), signal.SIGTERM)
+            await pilot.pause(0.1)
+            state["sig"] = sig.signum
+        if app.exit_timer is not None:
+            app.exit_timer.cancel()             # this process is the test's: stay
+    app, vented = _drive(s, script)
+    assert state["sig"] == signal.SIGTERM and app.why == "SIGTERM" and vented
+    assert _vented(twin_)
