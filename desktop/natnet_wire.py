@@ -6,7 +6,8 @@ PacketClient and NatNetClient.py:
 
 - 3.0 / 3.1 / 4.0: each data set is a count then its items; the frame suffix is
   timecode, sub-timecode, timestamp (double), three high-resolution stamps (u64),
-  parameters (i16).
+  parameters (i16), an end-of-data tag (i32; every frame of the real capture in
+  tests/fixtures/natnet ends so, and is read to its last byte).
 - 4.1 / 4.2: each data set is a count, its size in bytes, its items; assets follow the
   skeletons; the suffix adds a precision timestamp (u32 s, u32 fraction). Model
   descriptions carry a size after their type; 4.2 rigid-body descriptions add an
@@ -168,6 +169,8 @@ def frame(r, version):
     if _v41(version):
         r.take(8)                           # precision timestamp: s, fraction
     r.take(2)                               # parameters
+    if r.n - r.i >= 4:
+        r.take(4)                           # the end-of-data tag
     return frame_no, timestamp, bodies
 
 

@@ -66,7 +66,7 @@ def frame_packet(frame_no, t_s, bodies, version=(3, 0)):
     if v41:                                   # precision timestamp: s, fraction of 2^32
         sec = max(0, int(t_s))
         p += struct.pack("<II", sec & 0xFFFFFFFF, int((t_s - sec) * 4294967296.0) & 0xFFFFFFFF)
-    p += struct.pack("<H", 0)
+    p += struct.pack("<Hi", 0, 0)                 # parameters, the end-of-data tag
     return _msg(NAT_FRAMEOFDATA, p)
 
 

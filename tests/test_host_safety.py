@@ -421,6 +421,7 @@ def test_teleop_space_vents_from_the_kpa_entry_and_no_link_lost_before_a_command
         # the board reports its link lost until a host commands it: not a fault here
         for _ in range(10):
             await pilot.pause(0.05)
+            assert s.status()["fault"] is None, s.status()
             assert "link lost" not in str(app.query_one("#banner").render())
         s.select(3)
         s.manual("pressurize", 8.0)              # as `3`, `p`, `8`, Enter would

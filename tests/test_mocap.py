@@ -421,3 +421,144 @@ def test_recorder_writes_an_mcap_that_reads_back(tmp_path):
         summary = make_reader(fh).get_summary()
     assert {s.encoding for s in summary.schemas.values()} == {"jsonschema"}
     assert {c.message_encoding for c in summary.channels.values()} == {"json"}
+
+
+# ---- NatNet 3.0 to 4.2: packets built here from the published layout ---------------------
+
+import struct as _st
+
+from hypothesis import settings
+
+from sorx.desktop import natnet_wire as W
+
+
+def _set(v, items):
+    """A data set: count, [size in bytes from 4.1], the items."""
+    data = b"".join(items)
+    return _st.pack("<I", len(items)) + (_st.pack("<I", len(data)) if v >= (4, 1) else b"") \
+        + data
+
+
+def _published_frame(v, frame_no, t_s, bodies):
+    """A frame of data with something in every data set, as NatNetClient.py reads it."""
+    rb = lambda i, p, q, ok: _st.pack("<I3f4ffh", i, *p, *q, 0.0003, 1 if ok else 0)  # noqa
+    p = _st.pack("<I", frame_no)
+    p += _set(v, [b"all\0" + _st.pack("<I6f", 2, 1, 2, 3, 4, 5, 6)])          # marker sets
+    p += _set(v, [_st.pack("<3f", 7, 8, 9)])                                  # unlabeled
+    p += _set(v, [rb(*b) for b in bodies])                                    # rigid bodies
+    p += _set(v, [_st.pack("<II", 40, 1) + rb(41, (1, 1, 1), (0, 0, 0, 1), True)])  # skeleton
+    if v >= (4, 1):                                                           # assets
+        p += _set(v, [_st.pack("<II", 50, 1) + rb(51, (2, 2, 2), (0, 0, 0, 1), True) +
+                      _st.pack("<I", 1) + _st.pack("<I3ffhf", 52, 1, 1, 1, 0.01, 0, 0.0)])
+    p += _set(v, [_st.pack("<I3ffhf", 60, 1, 2, 3, 0.014, 0, 0.0001)])       # labeled
+    p += _set(v, [_st.pack("<III2f", 70, 1, 2, 0.5, 0.6)])                    # force plates
+    p += _set(v, [_st.pack("<III1f", 80, 1, 1, 0.7)])                         # devices
+    p += _st.pack("<IIdQQQ", 0, 0, t_s, 1, 2, 3)
+    if v >= (4, 1):
+        p += _st.pack("<II", int(t_s), 0)                                     # precision
+    p += _st.pack("<hi", 0, 0)                                               # params, eod
+    return _st.pack("<HH", 7, len(p)) + p
+
+
+@pytest.mark.parametrize("version", W.VERSIONS)
+def test_every_natnet_version_decodes_rigid_bodies_timestamp_and_validity(version):
+    d = _decoder(body=3, up="z")
+    d.feed(NS.server_info_packet(1511, version))
+    assert d.version == version
+    pkt = _published_frame(version, 99, 123.456, [(2, (9, 9, 9), (0, 0, 0, 1), True),
+                                                  (3, (0.5, -0.25, 0.125), (0, 0, 0.6, 0.8),
+                                                   True)])
+    p = d.feed(pkt, rx_s=7.0)
+    assert p.valid and p.frame == 99 and p.body == 3 and p.rx_s == 7.0
+    assert p.t_s == pytest.approx(123.456)
+    assert (p.x_m, p.y_m, p.z_m) == pytest.approx((0.5, -0.25, 0.125), abs=1e-6)
+    assert p.q == pytest.approx((0, 0, 0.6, 0.8), abs=1e-6)
+    off = _published_frame(version, 100, 123.466, [(3, (0.5, -0.25, 0.125), (0, 0, 0, 1),
+                                                    False)])
+    assert not d.feed(off).valid                       # Motive's tracking-valid bit
+    # the same frame read as the other versions does not decode as a valid pose of
+    # body 3 at that place: the layouts differ where they are said to
+    for other in W.VERSIONS:
+        if (other >= (4, 1)) != (version >= (4, 1)):
+            e = _decoder(body=3, up="z")
+            e.feed(NS.server_info_packet(1511, other))
+            q = e.feed(pkt)
+            assert q is None or not q.valid or (q.x_m, q.t_s) != pytest.approx((0.5, 123.456))
+
+
+def test_the_real_capture_is_read_to_the_last_byte_of_every_frame():
+    """The 3.0 layout cross-checked against Motive 2.1's own packets."""
+    n = 0
+    for _, payload in M.natnet_packets(str(PCAP)):
+        if payload[:2] == b"\x07\x00":
+            msg, r = W.split(payload)
+            W.frame(r, (3, 0))
+            assert r.i == r.n
+            n += 1
+    assert n == 518
+    # and a frame built here in the 3.0 layout with the capture's values reads the same
+    d = _decoder(body=2, up="z")
+    d.feed((FIX / "serverinfo_packet_v3.bin").read_bytes())
+    real = d.feed((FIX / "mocapframe_packet_v3.bin").read_bytes())
+    built = d.feed(_published_frame((3, 0), real.frame, real.t_s, [
+        (2, frames.from_world((real.x_m, real.y_m, real.z_m), real.q, "z")[0],
+         frames.from_world((real.x_m, real.y_m, real.z_m), real.q, "z")[1], True)]))
+    assert (built.frame, built.t_s, built.x_m, built.y_m, built.z_m) == pytest.approx(
+        (real.frame, real.t_s, real.x_m, real.y_m, real.z_m), abs=1e-6)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.sampled_from(W.VERSIONS), st.integers(0, 400), st.binary(max_size=16))
+def test_a_cut_or_corrupted_packet_is_counted_and_dropped_never_raised(version, cut, junk):
+    d = _decoder(body=3, up="z")
+    d.feed(NS.server_info_packet(1511, version))
+    pkt = _published_frame(version, 1, 1.0, [(3, (0.1, 0.2, 0.3), (0, 0, 0, 1), True)])
+    bad = pkt[:min(cut, len(pkt) - 1)] + junk
+    before = d.bad
+    p = d.feed(bad)
+    assert p is None or isinstance(p, M.Pose)
+    if p is None:
+        assert d.bad == before + 1 and d.last_error and "\n" not in d.last_error
+    assert d.feed(pkt).valid                               # and the next good one decodes
+    d.feed(b"\x07\x00\xff\xff" + b"\xff" * 70000)          # oversized: counted
+    assert d.bad >= before + 1
+
+
+def test_the_receiver_keeps_running_after_bad_packets_and_counts_other_senders():
+    server = NS.NatNetServer("127.0.0.1", 0, version=(4, 2))
+    stop = threading.Event()
+
+    def pump():
+        k = 0
+        while not stop.is_set() and k < 3000:
+            server.poll()
+            pos, q = frames.from_world((0.001 * k, 0.0, 0.12), (0, 0, 0, 1), "y")
+            server.send_pose(0.01 * k, pos, q)
+            k += 1
+            time.sleep(0.002)
+    th = threading.Thread(target=pump, daemon=True)
+    th.start()
+    src = M.open_source("natnet://127.0.0.1:%d?body=1" % server.command_port)
+    other = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    other.bind(("127.0.0.2", 0))
+    try:
+        assert "NatNet 4.2" in src.describe()
+        while src.get(0.5) is None:
+            pass
+        client = next(iter(server.clients))
+        good = NS.frame_packet(1, 1.0, [(1, (0, 0, 0), (0, 0, 0, 1), True)], (4, 2))
+        for bad in (good[:40], b"\x07\x00\x00", good[:4] + b"\xff" * (len(good) - 4)):
+            server.sock.sendto(bad, client)              # from the server's address
+        other.sendto(good, client)                       # from another host
+        end = time.monotonic() + 10
+        while (src.bad < 3 or src.foreign < 1) and time.monotonic() < end:
+            src.get(0.05)
+        assert src.bad == 3 and src.foreign == 1
+        got = [p for p in (src.get(0.5) for _ in range(10)) if p is not None]
+        assert got and all(p.valid for p in got)         # the receiver still runs
+    finally:
+        other.close()
+        src.close()
+        stop.set()
+        th.join()
+        server.close()
