@@ -1,0 +1,142 @@
+"""Figures for `sorx track`'s pose guard (docs/host-safety.md), on the twin in lockstep:
+
+1. how the body moves (the gate's margin): the largest displacement of the body
+   centre over windows of 10 ms to 2 s while walking, turning and standing;
+2. clean runs: how many true poses the guard refuses over whole line and arc runs;
+3. injected faults: how long until the run stops, and how far the believed pose was
+   off the true one by then (a drift at 0.4, 0.2 and 0.1 m/s, a sideways drift at
+   35 mm/s, a clock step of +-20 s).
+
+    python tools/bench_pose_guard.py
+"""
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
+import tree_import  # noqa: E402
+
+tree_import.install()
+
+from sorx import scenarios  # noqa: E402
+from sorx.desktop.link import Link  # noqa: E402
+from sorx.desktop.mocap import open_source  # noqa: E402
+from sorx.desktop.track import Tracker  # noqa: E402
+
+
+def envelope(gait, seed, n=6000):
+    link = Link("sim://?lockstep=1&seed=%d" % seed)
+    link.hello(2.0)
+    src = open_source("sim", port=link.port)
+    link.set_gait(gait)
+    fr = []
+    while len(fr) < n:
+        link.heartbeat()
+        link.poll()
+        p = src.get(0)
+        if p is not None:
+            fr.append((p.t_s, p.x_m, p.y_m, p.yaw_rad))
+    link.close()
+    fr = fr[500:]
+    out = {}
+    for w in (0.01, 0.1, 0.5, 1.0, 2.0):
+        best = lat_best = 0.0
+        j = 0
+        for i in range(len(fr)):
+            while fr[i][0] - fr[j][0] > w:
+                j += 1
+            if fr[i][0] - fr[j][0] >= 0.9 * w:
+                dx, dy = fr[i][1] - fr[j][1], fr[i][2] - fr[j][2]
+                h = math.atan2(math.sin(fr[i][3]) + math.sin(fr[j][3]),
+                               math.cos(fr[i][3]) + math.cos(fr[j][3]))
+                best = max(best, math.hypot(dx, dy))
+                lat_best = max(lat_best, abs(-dx * math.sin(h) + dy * math.cos(h)))
+        out[w] = (best * 1000, lat_best * 1000)
+    return out
+
+
+def run(name, alter=None, seed=0):
+    link = Link("sim://?lockstep=1&seed=%d" % seed)
+    src = open_source("sim", port=link.port)
+    off = {"max_m": 0.0}
+    if alter is not None:
+        get = src.get
+        k = {"n": 0}
+
+        def get_(block_s=0.05):
+            p = get(block_s)
+            if p is not None:
+                k["n"] += 1
+                x, y = p.x_m, p.y_m
+                alter(p, k["n"])
+                off["last"] = math.hypot(p.x_m - x, p.y_m - y)
+            return p
+        src.get = get_
+    t = Tracker(link, src, scenarios.SCENARIOS[name]())
+    track_pose = t._next_pose
+
+    def believed():
+        p = track_pose()
+        if p is not None and "last" in off:
+            off["max_m"] = max(off["max_m"], off["last"])
+        return p
+    t._next_pose = believed
+    r = t.run()
+    link.close()
+    return r, t.guard, off["max_m"]
+
+
+def main():
+    print("1. the body centre's largest displacement, mm (sideways in brackets), "
+          "twin seeds 0-1:")
+    print("   %-6s %s" % ("gait", "  ".join("%7s" % ("%g s" % w) for w in
+                                           (0.01, 0.1, 0.5, 1.0, 2.0))))
+    for gait in ("walk", "left", "stand"):
+        env = [envelope(gait, s) for s in (0, 1)]
+        cells = []
+        for w in (0.01, 0.1, 0.5, 1.0, 2.0):
+            d = max(e[w][0] for e in env)
+            lat = max(e[w][1] for e in env)
+            cells.append("%5.1f(%.0f)" % (d, lat))
+        print("   %-6s %s" % (gait, "  ".join(cells)))
+    g = run("line")[1]
+    print("   the gate: %.1f mm/s (5 x %.1f walking) x dt + %.0f mm, against 10 ms, 0.1 s "
+          "and 0.5 s back" % (g.gate_m_s * 1000, g.walk_m_s * 1000, g.noise_m * 1000))
+    print("2. clean runs (true poses refused / believed poses):")
+    for name in ("line", "arc"):
+        for seed in (0, 1):
+            r, g, _ = run(name, seed=seed)
+            print("   %-4s seed %d: %s, %d poses; refused: %s" % (
+                name, seed, r["stop_reason"], r["mocap_poses"],
+                ", ".join("%s %d" % kv for kv in sorted(g.counts.items()))))
+    print("3. injected at 3 s into the line (stop, run time, believed pose off by):")
+
+    def drift(v, axis):
+        start = {}
+
+        def f(p, n):
+            if n > 300:
+                start.setdefault("t", p.t_s)
+                d = v * (p.t_s - start["t"])
+                if axis == "x":
+                    p.x_m += d
+                else:
+                    p.y_m += d
+        return f
+
+    def step(s):
+        def f(p, n):
+            if n > 300:
+                p.t_s += s
+        return f
+    for label, alter in (("drift 0.4 m/s", drift(0.4, "y")), ("drift 0.2 m/s", drift(0.2, "y")),
+                         ("drift 0.1 m/s", drift(0.1, "y")),
+                         ("sideways 35 mm/s", drift(0.035, "y")),
+                         ("clock +20 s", step(20.0)), ("clock -20 s", step(-20.0))):
+        r, g, off = run("line", alter)
+        print("   %-17s %-12s at %5.2f s of the run, believed pose off by at most %3.0f mm"
+              % (label, r["stop_reason"], r["sim_time_s"], off * 1000))
+
+
+if __name__ == "__main__":
+    main()
