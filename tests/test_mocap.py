@@ -1,6 +1,6 @@
 """Motion capture: real Motive traffic (tests/fixtures/natnet, BSD-3), a fake Motive
-server on 127.0.0.1 that streams that traffic, the axis conventions, and the twin's
-own NatNet server decoded by the natnet package."""
+server on 127.0.0.1 that streams that traffic, the axis conventions, the twin's own
+NatNet server, and sorx's NatNet reader on packets of every version from 3.0 to 4.2."""
 import json
 import math
 import socket
