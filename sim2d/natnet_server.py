@@ -6,8 +6,8 @@ NatNet 3.0 by default (3.1, 4.0, 4.1 or 4.2 on request, as Motive 2.x and 3.x
 stream them): a client's NAT_CONNECT on the command port is
 answered with the server info, NAT_REQUEST_MODELDEF with the rigid body's name, and
 from then on every frame of data is sent to each client heard in the last
-`client_timeout_s` (unicast: the port the client's requests come from, where the
-where a NatNet client's command socket reads), and also to `multicast` (group, data port) if given.
+`client_timeout_s` (unicast: the port the client's requests come from, where its
+command socket reads), and also to `multicast` (group, data port) if given.
 The encoder here is the server side only; clients decode with
 sorx.desktop.natnet_wire. Packets are sent from the command port's socket, the
 address a client accepts them from.
