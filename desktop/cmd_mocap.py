@@ -6,7 +6,8 @@ import click
 from .mocap import MocapError, MocapLost, open_source
 
 MOCAP_HELP = ("natnet://HOST[:CMDPORT]?body=ID (OptiTrack Motive, NatNet 3.0-4.2; "
-              "&multicast=ADDR, &up=y|z, &local=IP, &rate=X for the twin served at --speed X), replay://FILE.pcapng?body=ID, vicon://HOST?body=NAME, "
+              "&multicast=ADDR, &up=y|z, &local=IP, &rate=X for the twin served at "
+              "--speed X), replay://FILE.pcapng?body=ID, vicon://HOST?body=NAME, "
               "qualisys://..., vrpn://..., or sim (the twin's own, with a sim:// port).")
 
 
