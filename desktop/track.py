@@ -229,13 +229,17 @@ class Tracker:
             self.log(row)
 
     def _vent(self):
-        try:
-            self.link.set_gait("vent")
-            if self.recorder is not None:
-                self.recorder.command(kind="set_gait", gait="vent", result="ack")
-            return True
-        except BaseException:
-            return False
+        for _ in range(2):
+            try:
+                self.link.set_gait("vent")
+                if self.recorder is not None:
+                    self.recorder.command(kind="set_gait", gait="vent", result="ack")
+                return True
+            except KeyboardInterrupt:     # a signal cut this vent short: send it again
+                continue
+            except BaseException:
+                return False
+        return False
 
     def _first_pose(self):
         """The robot's starting pose, heartbeating while waiting for it."""

@@ -562,3 +562,13 @@ def test_the_receiver_keeps_running_after_bad_packets_and_counts_other_senders()
         stop.set()
         th.join()
         server.close()
+
+
+def test_a_cut_capture_is_one_line_with_the_byte_offset(tmp_path):
+    cut = tmp_path / "cut.pcapng"
+    cut.write_bytes(PCAP.read_bytes()[:100000])
+    r = CliRunner().invoke(cli, ["mocap", "echo", "--mocap", "replay://%s?body=2&speed=0" % cut,
+                                 "--count", "5"])
+    assert r.exit_code == 1 and "Traceback" not in r.output
+    assert r.output.count("\n") == 1 and r.output.startswith("Error: replay: ")
+    assert "cut short or damaged at byte 99808 of 100000" in r.output
