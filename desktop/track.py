@@ -145,10 +145,10 @@ class Tracker:
             self.recorder.command(kind="set_gait", gait=gait, height_mm=height, result="ack")
 
     # ---- poses ----------------------------------------------------------------------
-    def _next_pose(self):
+    def _next_pose(self, block_s=0.005):
         """The next believed pose, or None; raises Stop when poses have not been
         believed for the source's timeout (of the receive clock)."""
-        p = self.source.get(0.005)
+        p = self.source.get(block_s)
         if p is not None:
             self.poses += 1
             if self.recorder is not None:
@@ -272,8 +272,13 @@ class Tracker:
         while True:
             self._poll()
             self._heartbeat()
-            p = self._next_pose()
-            if p is not None:
+            block_s = 0.005
+            for _ in range(100):      # every pose waiting (a twin steps in bursts)
+                p = self._next_pose(block_s)
+                if p is None:
+                    break
+                block_s = 0
+                self._heartbeat()
                 fault = guard.model_fault(p)
                 if fault is not None:
                     raise Stop("mocap_fault", fault)

@@ -160,7 +160,9 @@ def test_mocap_loss_and_link_loss_mid_run_vent_the_robot(served, tmp_path, fault
 # ---- in process, against sim:// ------------------------------------------------------
 
 def _sim_tracker(tmp_path, **kw):
-    link = Link("sim://?speed=50")
+    # the twin in lockstep: the board's time is the twin's, so a stall of this process
+    # is not a lost link (at speed 50, 10 ms of wall were the board's 0.5 s timeout)
+    link = Link("sim://?lockstep=1")
     src = open_source("sim", port=link.port)
     from sorx import scenarios
     return link, src, Tracker(link, src, scenarios.line(), **kw)

@@ -75,8 +75,8 @@ def run(name, alter=None, seed=0):
     t = Tracker(link, src, scenarios.SCENARIOS[name]())
     track_pose = t._next_pose
 
-    def believed():
-        p = track_pose()
+    def believed(block_s=0.005):
+        p = track_pose(block_s)
         if p is not None and "last" in off:
             off["max_m"] = max(off["max_m"], off["last"])
         return p
