@@ -412,7 +412,13 @@ class NatNetSource(_Source):
         return self.decoder.bad
 
     def describe(self):
-        return "%s (%s)" % (self.url, self.server)
+        extra = ""
+        if self.foreign:
+            extra += "; %d packets from other addresses dropped (only %s's are read)" % (
+                self.foreign, self.server_ip)
+        if self.bad:
+            extra += "; %d bad packets dropped (%s)" % (self.bad, self.decoder.last_error)
+        return "%s (%s%s)" % (self.url, self.server, extra)
 
     def close(self):
         self._stop = True
