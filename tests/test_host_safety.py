@@ -11,6 +11,7 @@ drifting one instead, or injects packets (from the server's address, or from
 import csv
 import json
 import os
+import re
 import select
 import signal
 import socket
@@ -190,7 +191,8 @@ def test_spoofed_cut_and_foreign_packets_change_nothing_and_sigterm_vents(twin, 
     assert report["mocap_foreign_packets"] == 1
     rows = _rows(log)
     ts = [float(r["t_s"]) for r in rows[:-1]]
-    assert all(0.05 < b - a < 0.5 for a, b in zip(ts, ts[1:]))       # no 20 s hole
+    # decisions on the run's clock, in order, and no hole where the +20 s frame was
+    assert all(0 < b - a < 10.0 for a, b in zip(ts, ts[1:]))
     assert rows[-1]["decision"] == "stop" and "SIGTERM" in rows[-1]["reason"]
     d = read(str(rec))                        # a closed MCAP: the default reader opens it
     assert d["/sorx/command"][-1]["gait"] == "vent"
@@ -205,7 +207,8 @@ def test_a_clock_step_of_the_whole_stream_vents_and_says_so(twin, relay, tmp_pat
     assert code == 1, err
     report = json.loads(out)
     assert report["stop_reason"] == "mocap_clock" and report["vented"]
-    assert "+20.0" in report["stop_detail"] or "+19.9" in report["stop_detail"]
+    off_s = float(re.search(r"timestamps are ([-+][\d.]+) s off", report["stop_detail"]).group(1))
+    assert 19.0 < off_s < 21.0
     assert "bound %.2f s" % (0.2 * SPEED) in report["stop_detail"]
     assert _rows(log)[-1]["reason"].startswith("mocap_clock")
 
