@@ -5,9 +5,13 @@ import click
 
 from .mocap import MocapError, MocapLost, open_source
 
-MOCAP_HELP = ("natnet://HOST[:CMDPORT]?body=ID (OptiTrack Motive; &multicast=ADDR, "
-              "&up=y|z, &local=IP), replay://FILE.pcapng?body=ID, vicon://HOST?body=NAME, "
+MOCAP_HELP = ("natnet://HOST[:CMDPORT]?body=ID (OptiTrack Motive, NatNet 3.0-4.2; "
+              "&multicast=ADDR, &up=y|z, &local=IP, &rate=X for the twin served at "
+              "--speed X), replay://FILE.pcapng?body=ID, vicon://HOST?body=NAME, "
               "qualisys://..., vrpn://..., or sim (the twin's own, with a sim:// port).")
+
+
+ABSENT_AFTER = 10      # frames without the asked body at all: it is not in the stream
 
 
 @click.group()
@@ -28,7 +32,8 @@ def echo_cmd(url, count, port, as_json):
     """Print the poses of one rigid body, in the REP-103 world frame (z up).
 
     Exit 0 after --count poses or at a replay's end; 1 on loss (no valid pose for
-    the source's timeout).
+    the source's timeout), or when the body is not in the stream (the message names
+    the bodies that are).
 
     \b
     Example:
@@ -46,16 +51,24 @@ def echo_cmd(url, count, port, as_json):
         src = open_source(url, port=serial_port)
     except (MocapError, MocapLost) as e:
         raise click.ClickException(str(e))
-    n = 0
+    n = absent = 0
     try:
         while count is None or n < count:
             try:
                 p = src.get(0.05)
             except MocapLost as e:
                 if str(e).startswith("replay ended"):
+                    if n and src.absent():
+                        raise click.ClickException(src.absent())
                     break
                 raise click.ClickException("mocap lost after %d poses: %s" % (n, e))
             if p is None:
+                continue
+            if not p.valid and src.absent():
+                # never once in the frames: a wrong id, not an occlusion
+                absent += 1
+                if absent >= ABSENT_AFTER:
+                    raise click.ClickException(src.absent())
                 continue
             n += 1
             click.echo(json.dumps(p.as_json()) if as_json else repr(p))

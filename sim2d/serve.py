@@ -176,9 +176,3 @@ def flash_writeback(device):
             dev.save_flash()
     return each
 
-
-def both(first, second):
-    """Two each_step hooks as one (either may be None)."""
-    if first is None or second is None:
-        return first or second
-    return lambda device: (first(device), second(device))

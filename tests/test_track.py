@@ -34,9 +34,9 @@ class Served:
             line = self.proc.stderr.readline()
             if not line:
                 break
-            m = re.search(r"NatNet on ([\d.]+):(\d+)", line)
+            m = re.search(r"NatNet on .*--mocap '(natnet://[^']+)'", line)
             if m:
-                self.natnet = "natnet://%s:%s?body=1" % m.groups()
+                self.natnet = m.group(1)
             m = re.search(r"listening on (socket://[\d.]+:\d+)", line)
             if m:
                 self.port = m.group(1)
@@ -160,7 +160,9 @@ def test_mocap_loss_and_link_loss_mid_run_vent_the_robot(served, tmp_path, fault
 # ---- in process, against sim:// ------------------------------------------------------
 
 def _sim_tracker(tmp_path, **kw):
-    link = Link("sim://?speed=50")
+    # the twin in lockstep: the board's time is the twin's, so a stall of this process
+    # is not a lost link (at speed 50, 10 ms of wall were the board's 0.5 s timeout)
+    link = Link("sim://?lockstep=1")
     src = open_source("sim", port=link.port)
     from sorx import scenarios
     return link, src, Tracker(link, src, scenarios.line(), **kw)
