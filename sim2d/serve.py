@@ -175,4 +175,3 @@ def flash_writeback(device):
             seen[0] = dev.board.resets
             dev.save_flash()
     return each
-
