@@ -84,7 +84,6 @@ def test_a_blank_flash_is_formatted_by_micropython_and_keeps_a_file_across_reset
                 if text in out:
                     return
             raise AssertionError("no %r in %r" % (text, bytes(out[-300:])))
-        until(b"", 1)
         b.write(b"\r\n")
         until(b">>> ")
         b.write(b"import os; print(os.listdir('/'))\r\n")
