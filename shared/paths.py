@@ -58,6 +58,11 @@ class Line:
     def heading_at(self, s):
         return self.heading
 
+    def bound(self):
+        """(x, y, r): a circle holding every point of the segment."""
+        return self.x0 + self.tx * self.length / 2, self.y0 + self.ty * self.length / 2, \
+            self.length / 2
+
 
 class Arc:
     """A circular arc about (cx, cy): from angle a0 (rad), sweeping `sweep` rad
@@ -114,6 +119,99 @@ class Arc:
     def heading_at(self, s):
         return self.a0 + self.dir * s / self.r + self.dir * math.pi / 2
 
+    def bound(self):
+        """(x, y, r): a circle about the arc's middle through its ends (the chord from
+        the middle to an end is the farthest any point of it is)."""
+        x, y, _, _ = self.at(self.length / 2)
+        return x, y, 2 * self.r * math.sin(min(abs(self.sweep), 2 * math.pi) / 4)
+
+
+_LEAF = 4        # segments a leaf of a SegmentIndex scans one by one
+
+
+class SegmentIndex:
+    """The nearest point of a path's segments to (x, y) with arc length in [lo, hi],
+    exactly as a scan of every segment finds it (the lowest segment of equal distance
+    wins), at a cost that grows with the log of the segment count: a tree over runs of
+    consecutive segments, each node a circle holding its run, and a node no point of
+    which can beat the best found so far is skipped. `visits` counts segments asked."""
+
+    def __init__(self, path):
+        self.path = path
+        self.visits = 0
+        # nodes: [first, last (exclusive), s0, s1, cx, cy, r, left, right]
+        self.nodes = []
+        self.root = self._build(0, len(path.segments))
+
+    def _build(self, a, b):
+        path = self.path
+        if b - a <= _LEAF:
+            xs0 = ys0 = math.inf
+            xs1 = ys1 = -math.inf
+            for seg in path.segments[a:b]:
+                x, y, r = seg.bound()
+                xs0, ys0 = min(xs0, x - r), min(ys0, y - r)
+                xs1, ys1 = max(xs1, x + r), max(ys1, y + r)
+            left = right = -1
+        else:
+            m = (a + b) // 2
+            left, right = self._build(a, m), self._build(m, b)
+            xs0 = ys0 = math.inf
+            xs1 = ys1 = -math.inf
+            for k in (left, right):
+                n = self.nodes[k]
+                xs0, ys0 = min(xs0, n[4] - n[6]), min(ys0, n[5] - n[6])
+                xs1, ys1 = max(xs1, n[4] + n[6]), max(ys1, n[5] + n[6])
+        cx, cy = (xs0 + xs1) / 2, (ys0 + ys1) / 2
+        # half the box's diagonal, a hair wider so rounding never prunes a tie
+        r = math.hypot(xs1 - xs0, ys1 - ys0) / 2 * (1 + 1e-9) + 1e-9
+        self.nodes.append([a, b, path.starts[a], path.ends[b - 1], cx, cy, r, left, right])
+        return len(self.nodes) - 1
+
+    def nearest(self, x, y, lo, hi):
+        """(d2, s, segment index, x, y) of the nearest point with s in [lo, hi] (the
+        segments that end at or after lo and start at or before hi)."""
+        best = [math.inf, 0.0, -1, 0.0, 0.0]
+        self._visit(self.root, x, y, lo, hi, best)
+        return best[0], best[1], best[2], best[3], best[4]
+
+    def _lower(self, k, x, y):
+        n = self.nodes[k]
+        d = math.hypot(x - n[4], y - n[5]) - n[6]
+        return d * d if d > 0 else 0.0
+
+    def _visit(self, k, x, y, lo, hi, best):
+        n = self.nodes[k]
+        if n[3] < lo or n[2] > hi:
+            return
+        if n[7] < 0:
+            path = self.path
+            segments, starts = path.segments, path.starts
+            for i in range(n[0], n[1]):
+                s0 = starts[i]
+                if path.ends[i] < lo or s0 > hi:
+                    continue
+                seg = segments[i]
+                s_lo = lo - s0
+                if s_lo < 0.0:
+                    s_lo = 0.0
+                s_hi = hi - s0
+                if seg.length < s_hi:
+                    s_hi = seg.length
+                self.visits += 1
+                d2, s_loc, px, py, _ = seg.near(x, y, s_lo, s_hi)
+                if d2 < best[0] or (d2 == best[0] and i < best[2]):
+                    best[0], best[1], best[2], best[3], best[4] = d2, s0 + s_loc, i, px, py
+            return
+        a, b = n[7], n[8]
+        la, lb = self._lower(a, x, y), self._lower(b, x, y)
+        if lb < la:
+            a, b, la, lb = b, a, lb, la
+        if la <= best[0]:
+            self._visit(a, x, y, lo, hi, best)
+        if lb <= best[0]:
+            self._visit(b, x, y, lo, hi, best)
+
 
 class Path:
     def __init__(self, segments, name="path"):
@@ -129,6 +227,13 @@ class Path:
             s += seg.length
             self.ends.append(s)
         self.length = s
+        self._segment_index = None
+
+    def index(self):
+        """The path's SegmentIndex, built on first use."""
+        if self._segment_index is None:
+            self._segment_index = SegmentIndex(self)
+        return self._segment_index
 
     def at(self, s):
         s = min(max(s, 0.0), self.length)
@@ -306,15 +411,10 @@ class Projector:
 
 def nearest(path, x, y):
     """(distance, s) of the point of the whole path nearest to (x, y): the true
-    distance, with every segment's ends clamped (no window, no progress)."""
-    best = None
-    for i, seg in enumerate(path.segments):
-        s_loc = min(max(seg.local(x, y)[0], 0.0), seg.length)
-        px, py, _, _ = seg.at(s_loc)
-        d = math.hypot(px - x, py - y)
-        if best is None or d < best[0]:
-            best = (d, path.starts[i] + s_loc)
-    return best
+    distance, with every segment's ends clamped (no window, no progress); of equal
+    distances the earliest along the path."""
+    d2, s, _, _, _ = path.index().nearest(x, y, 0.0, path.length)
+    return math.sqrt(d2), s
 
 
 def placed(path, x_m, y_m, yaw_rad):

@@ -1,10 +1,15 @@
 """One tracking run's bookkeeping, the same on the twin (`sorx sim run`) and on a
 robot (`sorx track`): poses in, a decision every tracker period of the poses' own
 clock, the gait command to send when the decision changes it, and the run's report
-(cross-track statistics, switches, height peaks) in one schema."""
+(cross-track statistics, switches, height peaks) in one schema.
+
+``distance_m`` is the distance from the centre to the nearest point of the whole
+path; ``window_distance_m`` the distance to the point the tracker projects on,
+searched near its progress (higher where a path comes back near itself)."""
 import math
 
 from . import trackers
+from .paths import nearest
 
 TURNING = ("walk", "left", "right")
 
@@ -18,7 +23,11 @@ class Run:
     def __init__(self, path, tracker):
         self.path = path
         self.trk = tracker
-        self.e = []            # (t, cross_track, s, desired z) per decision while moving
+        # (t, cross_track, s, desired z, distance to the nearest point of the whole
+        # path) per decision while moving; and the distance to the point the tracker
+        # projects on (searched near its progress), per decision alike
+        self.e = []
+        self.window_d = []
         self.switches = 0
         self.z = []            # (t, z) of every pose
         self.xy = []           # (t, x, y, gait) per decision with a pose
@@ -54,7 +63,9 @@ class Run:
         if pr is not None:
             self.last_projection = pr
             if d.gait != trackers.STOP:
-                self.e.append((d.t_s, pr.cross_track, pr.s, pr.z, pr.distance))
+                true_m = nearest(self.path, d.pose[1], d.pose[2])[0]
+                self.e.append((d.t_s, pr.cross_track, pr.s, pr.z, true_m))
+                self.window_d.append(pr.distance)
         if d.gait != self.gait and self.gait in TURNING and d.gait in TURNING:
             self.switches += 1
         if d.pose is not None:
@@ -83,6 +94,7 @@ class Run:
         progress = self.trk.projector.progress
         cross = summary(e, "_abs")
         dist = summary([v[4] for v in self.e], "")
+        window = summary(self.window_d, "")
         last = self.last_projection
         corridor = self.trk.corridor_m if corridor_m is None else corridor_m
         report = {
@@ -96,6 +108,8 @@ class Run:
             "in_corridor_fraction": round(sum(1 for v in e if v <= corridor) / n, 4)
             if n else None,
             "distance_m": {k: (None if v is None else round(v, 5)) for k, v in dist.items()},
+            "window_distance_m": {k: (None if v is None else round(v, 5))
+                                  for k, v in window.items()},
             "final_cross_track_m": round(self.e[-1][1], 5) if self.e else None,
             "final_distance_m": round(last.to_end, 4) if last is not None else None,
             "gait_switches": self.switches,

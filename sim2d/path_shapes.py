@@ -80,5 +80,30 @@ def random_smooth(seed, n=5, r_min=0.5, length_m=3.0, z=Z, name=None):
     return paths.Path(segs, name or "smooth%d" % seed)
 
 
+def spiral(turns=2.0, pitch_m=0.3, r0_m=0.3, step_m=0.02, z=Z, name="spiral"):
+    """An Archimedean spiral outward, counter-clockwise, waypoints every step_m: each
+    turn passes pitch_m outside the last, so the path comes back near itself."""
+    pts = [(0.0, 0.0, z)]
+    a = 0.0
+    end = 2 * math.pi * turns
+    while a < end:
+        r = r0_m + pitch_m * a / (2 * math.pi)
+        a += step_m / r
+        r = r0_m + pitch_m * a / (2 * math.pi)
+        # the start at the origin heading +y: the centre is r0 to the left (-x)
+        pts.append((-r0_m + r * math.cos(a), r * math.sin(a), z))
+    return paths.polyline(pts, name)
+
+
+def s_curve(length_m=3.0, amplitude_m=0.3, step_m=0.02, z=Z, name=None):
+    """One period of a sine along +y, waypoints every step_m of y: the same curve at
+    any point spacing (for the cost against the point count)."""
+    n = max(2, int(round(length_m / step_m)))
+    pts = [(amplitude_m * math.sin(2 * math.pi * k / n), length_m * k / n, z)
+           for k in range(n + 1)]
+    return paths.polyline(pts, name or "s_curve_%gmm" % (step_m * 1000))
+
+
 SHAPES = {"square": square, "zigzag": zigzag, "figure_eight": figure_eight,
-          "hairpin": hairpin, "height_steps": height_steps}
+          "hairpin": hairpin, "height_steps": height_steps, "spiral": spiral,
+          "s_curve": s_curve}

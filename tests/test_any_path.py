@@ -170,9 +170,8 @@ def test_a_run_that_says_it_reached_the_end_is_near_the_end(seed, tracker):
         assert r["stop_reason"] in ("missed_end", "stalled", "max_time")
     where = {t: (x, y) for t, x, y, _ in xy}
     for (t, cross, s, z, dist) in r["_trace"]["e"][::10]:
-        # a true distance: never below the lateral, nor below the whole path's nearest
-        assert dist >= abs(cross) - 1e-9
-        assert dist >= paths.nearest(path, *where[t])[0] - 1e-9
+        # the true distance: the whole path's nearest
+        assert dist == pytest.approx(paths.nearest(path, *where[t])[0], abs=1e-12)
 
 
 def test_h2_for_any_path_with_height_steps():
