@@ -94,6 +94,33 @@ def tracker_options(f):
                              "its edge); pursuit: steers at a point ahead on the path.")(f)
 
 
+def parse_start(text, start_heading_deg=0.0):
+    """--start X,Y,HEADING_DEG -> (x_m, y_m, yaw_rad), or None when not given."""
+    import math
+    if text is None:
+        return None
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        vals = []
+    if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
+        raise click.BadParameter("%r: give X,Y,HEADING_DEG, three numbers (m, m, deg), "
+                                 "e.g. 1,0,180" % text, param_hint="--start")
+    if start_heading_deg:
+        raise click.BadParameter("give --start or --start-heading, not both",
+                                 param_hint="--start")
+    return vals[0], vals[1], math.radians(vals[2])
+
+
+def check_path_end(path, end_rule, end_tolerance_m):
+    """Refuse a path the end rule would call reached before the robot moves."""
+    from sorx import trackers
+    try:
+        trackers.check_end(path, end_rule, end_tolerance_m)
+    except ValueError as e:
+        raise click.ClickException(str(e))
+
+
 def path_to_track(obj, scenario, path_file):
     """SCENARIO or --path FILE (exactly one), loaded and its heights checked."""
     from sorx import paths
@@ -215,6 +242,10 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
 @tracker_options
 @click.option("--start-heading", "start_heading_deg", type=float, default=0.0,
               show_default=True, help="Start heading off the path's direction, deg (CCW +).")
+@click.option("--start", "start_text", default=None, metavar="X,Y,HEADING_DEG",
+              help="Start anywhere: the centre at (X, Y) m in the path's frame, heading "
+                   "HEADING_DEG (CCW from +x). Every tracker first walks to the path. "
+                   "Default: the path's start, turned --start-heading off its direction.")
 @click.option("--corridor", "corridor_m", type=float, default=0.05, show_default=True,
               help="Half-width of the corridor, m.")
 @click.option("--seed", type=int, default=0, show_default=True,
@@ -227,7 +258,7 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
 @robot_option
 @click.pass_obj
 def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_heading_deg,
-            corridor_m, seed, log_path, plot_path, as_json, robot_path):
+            corridor_m, seed, log_path, plot_path, as_json, robot_path, start_text=None):
     """Track SCENARIO (the paper's line, arc or varheight) or --path FILE on the twin.
 
     \b
@@ -242,9 +273,11 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
         raise click.BadParameter("must be a positive number of metres", param_hint="--corridor")
     if not (math.isfinite(start_heading_deg) and abs(start_heading_deg) <= 90):
         raise click.BadParameter("must be within +/-90 deg", param_hint="--start-heading")
+    start = parse_start(start_text, start_heading_deg)
     check_out_file(log_path, "--log")
     check_out_file(plot_path, "--plot")
     path = path_to_track(obj, scenario, path_file)
+    check_path_end(path, end_rule, end_tolerance_m)
     from .provenance import log_columns
     log = RunLog(log_path, closed_loop.LOG_FIELDS, log_columns(obj.cal, obj.calibration_path)) \
         if log_path else None
@@ -256,7 +289,7 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
                                      progress=lambda ds: bar.update(int(ds * 1000)),
                                      tracker_options={"end_rule": end_rule,
                                                       "end_tolerance_m": end_tolerance_m},
-                                     robot=load_robot(robot_path))
+                                     robot=load_robot(robot_path), start=start)
     except KeyboardInterrupt:
         if log:
             log.close()
@@ -272,8 +305,11 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
         from .provenance import provenance as _prov
         plots.run(plot_path, path, report, trace, peaks,
                   plots.provenance_note(_prov(obj.cal, obj.calibration_path), seed=seed,
-                                        tracker=tracker, start_heading="%+g deg"
-                                        % start_heading_deg))
+                                        tracker=tracker,
+                                        start_heading=None if start else "%+g deg"
+                                        % start_heading_deg,
+                                        start=start and "(%g, %g) m, %g deg" % (
+                                            start[0], start[1], math.degrees(start[2]))))
     c = report["cross_track_m"]
     lines = ["%s with the %s tracker: %s after %.1f s (stop: %s)" % (
                  report["scenario"], tracker, "reached the end" if report["reached_end"]

@@ -23,6 +23,7 @@ from . import gaits
 from .paths import Projector
 
 STOP = "stop"
+JOINING = "joining the path"     # the reason of every decision before the path is joined
 _isfinite = math.isfinite
 
 GAIT_OF = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT, STOP: gaits.VENT}
@@ -72,6 +73,20 @@ END_RULES = ("tolerance", "paper")
 TERMINAL = ("end_reached", "missed_end", "stalled")
 
 
+def check_end(path, end_rule, end_tolerance_m):
+    """Refuse (ValueError, one line) a path the end rule would call reached where it
+    starts: with the tolerance rule, one no longer than the end tolerance."""
+    if end_rule == "tolerance" and path.length <= end_tolerance_m:
+        raise ValueError("the path is %.3f m long, no longer than the %.3f m end tolerance: "
+                         "it would count as reached before the robot moves (give a longer "
+                         "path or a smaller end tolerance)" % (path.length, end_tolerance_m))
+
+
+# while the centre is farther than the end tolerance from the path, turning toward it
+# counts as progress for the stall rule: metres per radian of the bearing error
+_JOIN_M_PER_RAD = 0.1
+
+
 class _Tracker:
     """The common part: pose intake, the pose timeout, the end and stall rules.
 
@@ -80,11 +95,16 @@ class _Tracker:
     end_tolerance_m of its length; past the end line any farther away is
     "missed_end". end_rule "paper": crossing the line through the end, perpendicular
     to the path, as the paper's experiments stop. No progress of 1 cm for stall_s of
-    the poses' clock: "stalled". Each of these stops the robot for good."""
+    the poses' clock: "stalled"; progress here is along the path less the distance to
+    it, and, while farther than end_tolerance_m from it, less the bearing error to it
+    at _JOIN_M_PER_RAD (a robot that starts off the path, facing away, is joining it
+    while it turns). Each of these stops the robot for good. A path the end rule would
+    call reached at its start is refused (check_end)."""
     name = "?"
 
     def __init__(self, path, corridor_m=0.05, pose_timeout_s=0.5, decision_hz=10.0,
-                 end_rule="tolerance", end_tolerance_m=0.15, stall_s=60.0):
+                 end_rule="tolerance", end_tolerance_m=0.15, stall_s=60.0, join_m=0.25,
+                 phase_s=6.6):
         if not corridor_m > 0:
             raise ValueError("corridor must be > 0 m, got %r" % (corridor_m,))
         if not pose_timeout_s > 0:
@@ -93,6 +113,13 @@ class _Tracker:
             raise ValueError("end rule must be one of %s" % ", ".join(END_RULES))
         if not end_tolerance_m > 0 or not stall_s > 0:
             raise ValueError("end tolerance and stall time must be > 0")
+        check_end(path, end_rule, end_tolerance_m)
+        if not join_m > 0:
+            raise ValueError("join distance must be > 0 m")
+        self.join_m = join_m
+        self._join_phase_s = phase_s
+        self._joining = None    # decided on the first pose: True while joining the path
+        self._join_gait_s = None
         self.path = path
         self.corridor_m = corridor_m
         self.pose_timeout_s = pose_timeout_s
@@ -102,7 +129,7 @@ class _Tracker:
         self.pose = None        # (t_s, x, y, yaw)
         self.gait = "walk"
         self.done = None        # the terminal reason, once there is one
-        self._best = (None, -1.0)     # (t_s, progress) when progress last grew 1 cm
+        self._best = (None, -1.0)     # (t_s, merit) when the stall merit last grew 1 cm
 
     def on_pose(self, t_s, x_m, y_m, yaw_rad):
         """A motion-capture pose of the body centre (world frame). Bad values are
@@ -124,14 +151,44 @@ class _Tracker:
         proj = self.projector.project(x, y)
         height_mm = proj.z * 1000.0
         if self.done is None:
-            self.done = self._terminal(t_s, proj)
+            self.done = self._terminal(t_s, proj, x, y, yaw)
         if self.done is not None:
             return Decision(t_s, STOP, height_mm, self.done, proj, self.pose)
-        gait, why = self._choose(x, y, yaw, proj)
+        if self._joining is None:
+            self._joining = proj.distance > self.join_m
+        if self._joining and proj.distance <= self.corridor_m:
+            self._joining = False
+        if self._joining:
+            gait, why = self._join(x, y, yaw, proj)
+        else:
+            gait, why = self._choose(x, y, yaw, proj)
         self.gait = gait
         return Decision(t_s, gait, height_mm, why, proj, self.pose)
 
-    def _terminal(self, t_s, proj):
+    def _join(self, x, y, yaw, proj):
+        """A start farther than join_m from the path: every tracker first walks to it,
+        aiming at the point join_m ahead of its projection (so it merges, not crosses),
+        turning in place toward it when it is more than 0.3 rad off and walking once
+        within 0.1 rad; a change held half a phase. Then the tracker's own rule takes
+        over, inside the corridor (heading in at no more than about
+        atan(corridor / join_m): the paper's rule, handed a steeper approach, swings
+        across the path)."""
+        t = self.pose[0]
+        if self._join_gait_s is not None and t - self._join_gait_s < self._join_phase_s / 2:
+            return self.gait, JOINING
+        gx, gy, _, _ = self.path.at(proj.s + self.join_m)
+        alpha = _wrap(math.atan2(gy - y, gx - x) - yaw)
+        if self.gait in ("left", "right") and abs(alpha) > 0.1:
+            gait = self.gait
+        elif abs(alpha) > 0.3:
+            gait = "left" if alpha > 0 else "right"
+        else:
+            gait = "walk"
+        if gait != self.gait:
+            self._join_gait_s = t
+        return gait, JOINING
+
+    def _terminal(self, t_s, proj, x=None, y=None, yaw=None):
         tol = self.end_tolerance_m
         if self.end_rule == "paper":
             if proj.beyond_end:
@@ -140,8 +197,11 @@ class _Tracker:
             return "end_reached"
         elif proj.beyond_end and proj.to_end > tol:
             return "missed_end"
-        if self._best[0] is None or proj.progress >= self._best[1] + 0.01:
-            self._best = (t_s, proj.progress)
+        merit = proj.progress - proj.distance
+        if yaw is not None and proj.distance > tol:
+            merit -= _JOIN_M_PER_RAD * abs(_wrap(yaw - math.atan2(proj.y - y, proj.x - x)))
+        if self._best[0] is None or merit >= self._best[1] + 0.01:
+            self._best = (t_s, merit)
         elif t_s - self._best[0] > self.stall_s:
             return "stalled"
         return None

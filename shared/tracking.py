@@ -38,6 +38,7 @@ class Run:
         self.t_s = 0.0
         self._next_s = None
         self.last_projection = None
+        self.joined_s = None   # when the tracker's own rule took over (after joining)
 
     def on_pose(self, t_s, x_m, y_m, z_m, yaw_rad):
         self.trk.on_pose(t_s, x_m, y_m, yaw_rad)
@@ -74,6 +75,9 @@ class Run:
         cmd = None
         if d.gait != self.gait or (height != self.height and d.gait != trackers.STOP):
             cmd = (d.gait, height)
+        if self.joined_s is None and d.projection is not None and \
+                d.gait != trackers.STOP and d.reason != trackers.JOINING:
+            self.joined_s = d.t_s
         if d.reason in trackers.TERMINAL:
             self.reason = d.reason
         return d, cmd
@@ -115,6 +119,8 @@ class Run:
             "gait_switches": self.switches,
             "switches_per_m": round(self.switches / max(progress, 1e-9), 3),
             "stop_reason": reason,
+            "joined_path_s": None if self.joined_s is None or self.t0_s is None
+            else round(self.joined_s - self.t0_s, 3),
         }
         if has_height_steps(self.path):
             peaks = height_peaks(self.z, self.e, phase_s)

@@ -1,8 +1,9 @@
 """Closed-loop trajectory tracking on the twin: simulated mocap -> tracker (10 Hz)
 -> gait commands to the core, as the companion computer does with the real robot."""
+import math
 import time
 
-from sorx import scenarios, trackers, tracking
+from sorx import paths, scenarios, trackers, tracking
 from sorx.pressure_control import MODE_NAMES
 
 from .twin import Twin
@@ -26,14 +27,19 @@ def resolve(scenario=None, path=None):
 
 def run(scenario=None, path=None, tracker=trackers.DEFAULT, seed=0, start_heading_deg=0.0,
         corridor_m=0.05, log=None, max_time_s=None, params=None, progress=None,
-        tracker_options=None, cal=None, robot=None):
-    """Track a path on the twin. `log(row)` gets one dict per decision (LOG_FIELDS)."""
+        tracker_options=None, cal=None, robot=None, start=None):
+    """Track a path on the twin. `log(row)` gets one dict per decision (LOG_FIELDS).
+    `start`: (x_m, y_m, yaw_rad) in the path's frame, anywhere (default: the path's
+    start, turned start_heading_deg off its direction)."""
     path = resolve(scenario, path)
     trk = trackers.make(tracker, path, corridor_m=corridor_m, **(tracker_options or {}))
-    tw = Twin(seed=seed, cal=cal, params=params, robot=robot,
-              start=scenarios.start_pose(path, start_heading_deg))
+    pose0 = scenarios.start_pose(path, start_heading_deg) if start is None else start
+    tw = Twin(seed=seed, cal=cal, params=params, robot=robot, start=pose0)
     if max_time_s is None:   # slow turning the whole way, and then some
         max_time_s = 60.0 + 3.0 * path.length / 0.0095
+        if start is not None:    # and the way to the path: a turn about, and the walk
+            d0 = paths.nearest(path, start[0], start[1])[0]
+            max_time_s += 400.0 + 3.0 * d0 / 0.0095
     every = max(1, int(round(trk.decision_period_s * 1e6 / tw.tick_us)))
     t0 = time.perf_counter()
     rec = tracking.Run(path, trk)
@@ -60,8 +66,11 @@ def run(scenario=None, path=None, tracker=trackers.DEFAULT, seed=0, start_headin
 
     tw.run(max_time_s, each)
     rec.t_s = tw.t_s
-    return rec.report(scenario or path.name, time.perf_counter() - t0, seed,
-                      start_heading_deg, corridor_m, tw.cal.phase_s)
+    report = rec.report(scenario or path.name, time.perf_counter() - t0, seed,
+                        start_heading_deg, corridor_m, tw.cal.phase_s)
+    report["start"] = {"x_m": round(pose0[0], 4), "y_m": round(pose0[1], 4),
+                       "heading_deg": round(math.degrees(pose0[2]), 2)}
+    return report
 
 
 def _row(tw, d):

@@ -1,0 +1,79 @@
+"""Honest ends and starts: a path the end rule would call reached before the robot
+moves is refused in one line; `sim run --start X,Y,HEADING_DEG` starts anywhere, and
+every tracker then joins the path (1 m off, facing away, included) and reaches its end."""
+import math
+
+import pytest
+from click.testing import CliRunner
+
+from sorx import paths, trackers
+from sorx.desktop.cli import cli
+from sorx.sim2d import closed_loop
+
+
+@pytest.mark.parametrize("name", sorted(trackers.TRACKERS))
+def test_a_path_no_longer_than_the_end_tolerance_is_refused(name):
+    short = paths.line(0.0, 0.0, 0.0, 0.1, 0.132)
+    with pytest.raises(ValueError, match="0.100 m long, no longer than the 0.150 m"):
+        trackers.make(name, short)
+    trackers.make(name, short, end_tolerance_m=0.05)          # a smaller tolerance: fine
+    trackers.make(name, short, end_rule="paper")              # the end line: fine
+
+
+def test_sim_run_refuses_a_short_path_in_one_line_before_moving(tmp_path):
+    f = tmp_path / "short.csv"
+    f.write_text("x_m,y_m,z_m\n0,0,0.132\n0,0.1,0.132\n")
+    r = CliRunner().invoke(cli, ["sim", "run", "--path", str(f)])
+    assert r.exit_code == 1 and "Traceback" not in r.output, r.output
+    assert r.output.strip().splitlines() == [
+        "Error: the path is 0.100 m long, no longer than the 0.150 m end tolerance: it "
+        "would count as reached before the robot moves (give a longer path or a smaller "
+        "end tolerance)"]
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--start", "1,0"], "give X,Y,HEADING_DEG"),
+    (["--start", "1,nan,0"], "give X,Y,HEADING_DEG"),
+    (["--start", "a,b,c"], "give X,Y,HEADING_DEG"),
+    (["--start", "1,0,0", "--start-heading", "10"], "not both")])
+def test_sim_run_refuses_a_bad_start(args, says):
+    r = CliRunner().invoke(cli, ["sim", "run", "line"] + args)
+    assert r.exit_code == 2 and says in r.output and "Traceback" not in r.output, r.output
+
+
+def test_a_far_start_facing_away_is_not_a_stall():
+    """Turning about in place makes no progress along the path for longer than the
+    stall time: while the centre is off the path, turning toward it counts."""
+    path = paths.line(0.0, 0.0, 0.0, 3.0, 0.132)
+    t = trackers.make("horizon", path, stall_s=5.0)
+    yaw = 0.0                                   # 1 m to the right, facing away (+x)
+    for k in range(200):                        # 20 s turning left at 9 deg/s
+        yaw += math.radians(0.9)
+        t.on_pose(0.1 * k, 1.0, 0.5, yaw)
+        d = t.decide(0.1 * k)
+        assert d.reason != "stalled", k
+    for k in range(200, 300):                   # then it stands still: a stall
+        t.on_pose(0.1 * k, 1.0, 0.5, yaw)
+        d = t.decide(0.1 * k)
+    assert d.reason == "stalled"
+
+
+@pytest.fixture(scope="module")
+def far_starts():
+    path = paths.line(0.0, 0.0, 0.0, 3.0, 0.132, name="line3")
+    return {name: closed_loop.run(path=path, tracker=name, seed=1, start=(1.0, 0.5, 0.0))
+            for name in sorted(trackers.TRACKERS)}
+
+
+@pytest.mark.parametrize("name", sorted(trackers.TRACKERS))
+def test_every_tracker_joins_the_path_from_1m_off_facing_away(far_starts, name):
+    r = far_starts[name]
+    assert r["start"] == {"x_m": 1.0, "y_m": 0.5, "heading_deg": 0.0}
+    assert r["reached_end"] and r["final_distance_m"] <= 0.15, r["stop_reason"]
+    assert r["joined_path_s"] is not None
+    # once joined, the centre keeps to the path (the paper's corridor rule swings
+    # across it, as it does on its own line: about 0.1 m mean)
+    after = [d for t, _, _, _, d in r["_trace"]["e"] if t >= r["joined_path_s"] + 20.0]
+    goal = 0.12 if name == "corridor" else 0.05
+    assert after and sum(after) / len(after) <= goal and max(after) <= 0.2, (
+        sum(after) / len(after), max(after))
