@@ -168,28 +168,32 @@ class SegmentIndex:
         self.nodes.append([a, b, path.starts[a], path.ends[b - 1], cx, cy, r, left, right])
         return len(self.nodes) - 1
 
-    def nearest(self, x, y, lo, hi):
+    def nearest(self, x, y, lo, hi, within_m=None):
         """(d2, s, segment index, x, y) of the nearest point with s in [lo, hi] (the
-        segments that end at or after lo and start at or before hi)."""
+        segments that end at or after lo and start at or before hi). within_m: a
+        distance the nearest point is known to be within (a tighter start for the
+        search; if wrong, the search is done again without it)."""
         best = [math.inf, 0.0, -1, 0.0, 0.0]
-        self._visit(self.root, x, y, lo, hi, best)
+        if within_m is not None:
+            best[0] = (within_m * (1 + 1e-9) + 1e-9) ** 2
+        nodes = self.nodes
+        root = nodes[self.root]
+        d = math.hypot(x - root[4], y - root[5]) - root[6]
+        if within_m is None or d <= 0 or d * d <= best[0]:
+            self._visit(root, x, y, lo, hi, best)
+        if best[2] < 0 and within_m is not None:
+            return self.nearest(x, y, lo, hi)
         return best[0], best[1], best[2], best[3], best[4]
 
-    def _lower(self, k, x, y):
-        n = self.nodes[k]
-        d = math.hypot(x - n[4], y - n[5]) - n[6]
-        return d * d if d > 0 else 0.0
-
-    def _visit(self, k, x, y, lo, hi, best):
-        n = self.nodes[k]
+    def _visit(self, n, x, y, lo, hi, best):
         if n[3] < lo or n[2] > hi:
             return
         if n[7] < 0:
             path = self.path
-            segments, starts = path.segments, path.starts
+            segments, starts, ends = path.segments, path.starts, path.ends
             for i in range(n[0], n[1]):
                 s0 = starts[i]
-                if path.ends[i] < lo or s0 > hi:
+                if ends[i] < lo or s0 > hi:
                     continue
                 seg = segments[i]
                 s_lo = lo - s0
@@ -203,8 +207,12 @@ class SegmentIndex:
                 if d2 < best[0] or (d2 == best[0] and i < best[2]):
                     best[0], best[1], best[2], best[3], best[4] = d2, s0 + s_loc, i, px, py
             return
-        a, b = n[7], n[8]
-        la, lb = self._lower(a, x, y), self._lower(b, x, y)
+        nodes = self.nodes
+        a, b = nodes[n[7]], nodes[n[8]]
+        la = math.hypot(x - a[4], y - a[5]) - a[6]
+        la = la * la if la > 0 else 0.0
+        lb = math.hypot(x - b[4], y - b[5]) - b[6]
+        lb = lb * lb if lb > 0 else 0.0
         if lb < la:
             a, b, la, lb = b, a, lb, la
         if la <= best[0]:
@@ -241,10 +249,16 @@ class Path:
         return self.segments[i].at(s - self.starts[i])
 
     def _index(self, s):
-        i = len(self.starts) - 1
-        while i > 0 and self.starts[i] > s:
-            i -= 1
-        return i
+        """The last segment starting at or before s (a binary search)."""
+        starts = self.starts
+        a, b = 0, len(starts)
+        while b - a > 1:
+            m = (a + b) // 2
+            if starts[m] > s:
+                b = m
+            else:
+                a = m
+        return a
 
     def end(self):
         return self.at(self.length)
@@ -342,32 +356,7 @@ class Projector:
         hi = progress + (self.window_m if window_m is None else window_m)
         if not hi < path.length:
             hi = path.length
-        segments, starts, ends = path.segments, path.starts, path.ends
-        a = 0
-        if ends[0] < lo:                    # the first segment ending at or after lo
-            b = len(ends)
-            while a < b:
-                mid = (a + b) // 2
-                if ends[mid] < lo:
-                    a = mid + 1
-                else:
-                    b = mid
-        best = None
-        for i in range(a, len(segments)):
-            s0 = starts[i]
-            if s0 > hi:                     # this one and every later one start past hi
-                break
-            seg = segments[i]
-            s_lo = lo - s0
-            if s_lo < 0.0:
-                s_lo = 0.0
-            s_hi = hi - s0
-            if seg.length < s_hi:
-                s_hi = seg.length
-            d2, s_loc, px, py, _ = seg.near(x, y, s_lo, s_hi)
-            if best is None or d2 < best:
-                best, bs, bi, bx, by = d2, s0 + s_loc, i, px, py
-        return best, bs, bi, bx, by
+        return path.index().nearest(x, y, lo, hi)
 
     def _beyond(self, x, y, s, i):
         """Past the path's end line (beyond its last point, in the last segment)."""
@@ -409,12 +398,84 @@ class Projector:
             math.hypot(x - self._end_x, y - self._end_y), heading
 
 
-def nearest(path, x, y):
+def nearest(path, x, y, within_m=None):
     """(distance, s) of the point of the whole path nearest to (x, y): the true
     distance, with every segment's ends clamped (no window, no progress); of equal
-    distances the earliest along the path."""
-    d2, s, _, _, _ = path.index().nearest(x, y, 0.0, path.length)
+    distances the earliest along the path. within_m: see SegmentIndex.nearest."""
+    d2, s, _, _, _ = path.index().nearest(x, y, 0.0, path.length, within_m)
     return math.sqrt(d2), s
+
+
+def _off_chord(ax, ay, bx, by, px, py):
+    """(distance from p to the segment a-b, p's parameter along it in [0, 1])."""
+    dx, dy = bx - ax, by - ay
+    n = dx * dx + dy * dy
+    u = ((px - ax) * dx + (py - ay) * dy) / n if n > 0 else 0.0
+    u = 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
+    return math.hypot(ax + u * dx - px, ay + u * dy - py), u
+
+
+def _keep(pts, tol_m, tol_z_m):
+    """Douglas-Peucker on (x, y, z) waypoints: which to keep so that every dropped one
+    is within tol_m of its chord and its height within tol_z_m of the chord's."""
+    keep = [False] * len(pts)
+    keep[0] = keep[-1] = True
+    todo = [(0, len(pts) - 1)]
+    while todo:
+        a, b = todo.pop()
+        ax, ay, az = pts[a]
+        bx, by, bz = pts[b]
+        worst, at = -1.0, -1
+        for k in range(a + 1, b):
+            d, u = _off_chord(ax, ay, bx, by, pts[k][0], pts[k][1])
+            if d > tol_m or abs(az + u * (bz - az) - pts[k][2]) > tol_z_m:
+                d += 1.0                 # must be kept: split here first
+            if d > worst:
+                worst, at = d, k
+        if at >= 0 and worst > tol_m:
+            keep[at] = True
+            todo.append((a, at))
+            todo.append((at, b))
+    return keep
+
+
+def simplified(path, tol_m=0.001, tol_z_m=0.0001):
+    """The path with every run of joined lines reduced to the fewest lines within
+    tol_m of it (heights within tol_z_m): a dense polyline (a waypoint every
+    millimetre) is then as cheap to follow as a sparse one. Arcs, corners and height
+    steps stay; a path with nothing to drop is returned as it is."""
+    out = []
+    run = []
+
+    def flush():
+        if len(run) > 1:
+            pts = [(run[0].x0, run[0].y0, run[0].z0)]
+            for seg in run:
+                x, y, _, _ = seg.at(seg.length)
+                pts.append((x, y, seg.z1))
+            keep = _keep(pts, tol_m, tol_z_m)
+            kept = [p for p, k in zip(pts, keep) if k]
+            for (x0, y0, z0), (x1, y1, z1) in zip(kept, kept[1:]):
+                out.append(Line(x0, y0, x1, y1, z0, z1))
+        else:
+            out.extend(run)
+        del run[:]
+
+    for seg in path.segments:
+        if isinstance(seg, Line):
+            if run:
+                ex, ey, _, _ = run[-1].at(run[-1].length)
+                if abs(ex - seg.x0) > 1e-12 or abs(ey - seg.y0) > 1e-12 or \
+                        run[-1].z1 != seg.z0:
+                    flush()
+            run.append(seg)
+        else:
+            flush()
+            out.append(seg)
+    flush()
+    if len(out) == len(path.segments):
+        return path
+    return Path(out, path.name)
 
 
 def placed(path, x_m, y_m, yaw_rad):

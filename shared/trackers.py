@@ -20,7 +20,7 @@ arriving for longer than ``pose_timeout_s``, resuming when they return.
 import math
 
 from . import gaits
-from .paths import Projector
+from .paths import Projector, simplified
 
 STOP = "stop"
 JOINING = "joining the path"     # the reason of every decision before the path is joined
@@ -104,7 +104,7 @@ class _Tracker:
 
     def __init__(self, path, corridor_m=0.05, pose_timeout_s=0.5, decision_hz=10.0,
                  end_rule="tolerance", end_tolerance_m=0.15, stall_s=60.0, join_m=0.25,
-                 phase_s=6.6):
+                 phase_s=6.6, simplify_m=0.001):
         if not corridor_m > 0:
             raise ValueError("corridor must be > 0 m, got %r" % (corridor_m,))
         if not pose_timeout_s > 0:
@@ -114,6 +114,9 @@ class _Tracker:
         if not end_tolerance_m > 0 or not stall_s > 0:
             raise ValueError("end tolerance and stall time must be > 0")
         check_end(path, end_rule, end_tolerance_m)
+        if simplify_m:      # a dense polyline costs what a sparse one does (simplified)
+            path = simplified(path, simplify_m)
+        self.simplify_m = simplify_m or 0.0
         if not join_m > 0:
             raise ValueError("join distance must be > 0 m")
         self.join_m = join_m

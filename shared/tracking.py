@@ -64,7 +64,9 @@ class Run:
         if pr is not None:
             self.last_projection = pr
             if d.gait != trackers.STOP:
-                true_m = nearest(self.path, d.pose[1], d.pose[2])[0]
+                # the tracker's path is within simplify_m of this one (paths.simplified)
+                true_m = nearest(self.path, d.pose[1], d.pose[2],
+                                 pr.distance + getattr(self.trk, "simplify_m", 0.0))[0]
                 self.e.append((d.t_s, pr.cross_track, pr.s, pr.z, true_m))
                 self.window_d.append(pr.distance)
         if d.gait != self.gait and self.gait in TURNING and d.gait in TURNING:

@@ -27,12 +27,15 @@ def resolve(scenario=None, path=None):
 
 def run(scenario=None, path=None, tracker=trackers.DEFAULT, seed=0, start_heading_deg=0.0,
         corridor_m=0.05, log=None, max_time_s=None, params=None, progress=None,
-        tracker_options=None, cal=None, robot=None, start=None):
+        tracker_options=None, cal=None, robot=None, start=None, made=None):
     """Track a path on the twin. `log(row)` gets one dict per decision (LOG_FIELDS).
     `start`: (x_m, y_m, yaw_rad) in the path's frame, anywhere (default: the path's
-    start, turned start_heading_deg off its direction)."""
+    start, turned start_heading_deg off its direction). `made(tracker)` is told the
+    tracker (for a benchmark's counters)."""
     path = resolve(scenario, path)
     trk = trackers.make(tracker, path, corridor_m=corridor_m, **(tracker_options or {}))
+    if made is not None:
+        made(trk)
     pose0 = scenarios.start_pose(path, start_heading_deg) if start is None else start
     tw = Twin(seed=seed, cal=cal, params=params, robot=robot, start=pose0)
     if max_time_s is None:   # slow turning the whole way, and then some

@@ -3,6 +3,12 @@ seeds 0-2 on the twin: the mean true distance from the centre to the path, switc
 per metre, how many runs reached their end, and the final distance to the end.
 
     python tools/bench_trackers.py [--jobs 2] [--seeds 0,1,2] [--trackers corridor,horizon,pursuit]
+
+--density: the cost against the path's point count instead: the same 3 m S-curve with
+a waypoint every 20, 5 and 1 mm, each tracker, interleaved rounds, one process (the
+best wall time of --rounds, as real-time factors, and the ratio to 20 mm).
+
+    python tools/bench_trackers.py --density [--rounds 3] [--trackers horizon]
 """
 import argparse
 import os
@@ -71,8 +77,38 @@ def table(rows, trackers):
     return "\n".join(out)
 
 
+def density(trackers, rounds, steps_mm=(20, 5, 1)):
+    best = {}
+    for _ in range(rounds):
+        for t in trackers:
+            for mm in steps_mm:
+                path = S.s_curve(step_m=mm / 1000.0)
+                made = []
+                t0 = time.process_time()      # CPU time: less at the mercy of the load
+                r = closed_loop.run(path=path, tracker=t, seed=0, made=made.append)
+                cpu = time.process_time() - t0
+                visits = path.index().visits + made[0].path.index().visits
+                k = (t, mm)
+                if k not in best or cpu < best[k][0]:
+                    best[k] = (cpu, r["sim_time_s"], r["reached_end"], len(path.segments),
+                               visits / (10 * r["sim_time_s"]))
+    print("%-9s %6s %9s %14s %9s %17s %5s" % ("tracker", "step", "segments",
+                                              "real time/CPU", "vs 20 mm",
+                                              "segments/decision", "end"))
+    for t in trackers:
+        w20 = best[(t, steps_mm[0])]
+        for mm in steps_mm:
+            cpu, sim, ok, n, vis = best[(t, mm)]
+            print("%-9s %4d mm %9d %13.1fx %8.2fx %17.1f %5s" % (
+                t, mm, n, sim / cpu, (cpu / sim) / (w20[0] / w20[1]), vis,
+                "yes" if ok else "NO"))
+
+
 def main():
     ap = argparse.ArgumentParser()
+    ap.add_argument("--density", action="store_true",
+                    help="the cost against the point count (see the docstring)")
+    ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--trackers", default="corridor,horizon,pursuit")
@@ -80,6 +116,9 @@ def main():
     ap.add_argument("--opt", action="append", default=[],
                     help="NAME=VALUE: a horizon tracker option (for tuning)")
     a = ap.parse_args()
+    if a.density:
+        density(a.trackers.split(","), a.rounds)
+        return
     opts = {k: float(v) for k, v in (o.split("=", 1) for o in a.opt)}
     cases = [c for c in CASES if a.families is None or c[0] in a.families.split(",")]
     seeds = [int(s) for s in a.seeds.split(",")]
