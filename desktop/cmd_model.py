@@ -70,9 +70,13 @@ def pose_cmd(obj, height_mm, roll_rad, tripod, roll_model, as_json):
                    "with the fitted models), checked as the board checks it.")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
               help="The paper's Fig. 5: mean +/- 1 std per step, and the fits.")
+@click.option("--gait-rates", "rates_path", type=click.Path(dir_okay=False), default=None,
+              help="A gait_rates section (JSON, from `sorx sim gait-rates --out` or `sorx "
+                   "calibrate gait`) to write into --out: the trackers' gait model.")
 @click.option("--json", "as_json", is_flag=True, help="Print the fit as JSON.")
 @click.pass_obj
-def fit_cmd(obj, data_csv, degree, theta_degree, out_path, plot_path, as_json):
+def fit_cmd(obj, data_csv, degree, theta_degree, out_path, plot_path, as_json,
+            rates_path=None):
     """Fit the pressure models to DATA_CSV (from `sorx sim extension-test` or `sorx
     calibrate extension`): coefficients, R^2, RMSE and valid range per model.
 
@@ -83,11 +87,21 @@ def fit_cmd(obj, data_csv, degree, theta_degree, out_path, plot_path, as_json):
     from .fit import FitError, calibration_with, fit, load
     check_out_file(out_path, "--out")
     check_out_file(plot_path, "--plot")
+    rates = None
+    if rates_path is not None:
+        if out_path is None:
+            raise click.UsageError("--gait-rates goes into the calibration --out writes: "
+                                   "give --out too")
+        from .fit import load_gait_rates
+        try:
+            rates = load_gait_rates(rates_path)
+        except FitError as e:
+            raise click.ClickException(str(e))
     try:
         data = load(data_csv)
         models = fit(data, degree, theta_degree)
         cal_data = calibration_with(obj.cal, models, "fitted by sorx model fit from %s"
-                                    % data_csv) if out_path else None
+                                    % data_csv, gait_rates=rates) if out_path else None
     except FitError as e:
         raise click.ClickException(str(e))
     if out_path:

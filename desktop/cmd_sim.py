@@ -201,6 +201,67 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json, robot_path)
     ] + (["plot: %s" % plot_path] if plot_path else []))
 
 
+@sim.command("gait-rates")
+@click.option("--heights", "heights_text", default=None, metavar="MM,MM,...",
+              help="Body heights to measure at, mm (default: 122 to 142).")
+@click.option("--cycles", type=click.IntRange(1, 50), default=3, show_default=True,
+              help="Measured cycles per gait and height (after one to settle).")
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Twin seed: the robot's legs and the noise.")
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
+              help="Write the gait_rates section as JSON (for sorx model fit --gait-rates).")
+@click.option("--json", "as_json", is_flag=True, help="Print the section as JSON.")
+@robot_option
+@click.pass_obj
+def gait_rates_cmd(obj, heights_text, cycles, seed, out_path, as_json, robot_path):
+    """Measure what a cycle of walk, left and right does at each body height on the
+    twin: forward mm a walking cycle, deg a turning cycle (each way) and its forward mm.
+
+    \b
+    Example: sorx sim gait-rates --robot my_legs.json --out rates.json
+             sorx model fit ext.csv --gait-rates rates.json --out my_cal.json
+    """
+    import math
+    check_out_file(out_path, "--out")
+    if heights_text is None:
+        heights = list(experiments.GAIT_RATE_HEIGHTS_MM)
+    else:
+        try:
+            heights = [float(v) for v in heights_text.split(",")]
+        except ValueError:
+            heights = []
+        if not heights or not all(math.isfinite(h) for h in heights) or \
+                any(b <= a for a, b in zip(heights, heights[1:])):
+            raise click.BadParameter("%r: give increasing heights in mm, e.g. 125,132,140"
+                                     % heights_text, param_hint="--heights")
+    for h in heights:
+        check_height(obj.cal, h)
+    robot = load_robot(robot_path)
+    with click.progressbar(length=3 * len(heights), label="gait cycles on the twin",
+                           file=sys.stderr) as bar:
+        try:
+            rates = experiments.gait_rates(heights, cycles, seed, cal=obj.cal, robot=robot,
+                                           progress=bar.update)
+        except ValueError as e:
+            raise click.ClickException(str(e))
+    rates["measured_with"] = "sorx sim gait-rates --seed %d --cycles %d%s" % (
+        seed, cycles, " --robot %s" % robot_path if robot_path else "")
+    if out_path:
+        with open(out_path, "w") as f:
+            json.dump(rates, f, indent=1)
+    lines = ["height mm  walk mm/cycle  left deg/cycle  right deg/cycle  turn mm/cycle  "
+             "inward mm/cycle"]
+    for k, h in enumerate(rates["height_mm"]):
+        lines.append("%9.1f  %13.1f  %14.2f  %15.2f  %13.1f  %15.1f" % (
+            h, rates["walk_mm_per_cycle"][k], rates["left_deg_per_cycle"][k],
+            rates["right_deg_per_cycle"][k], rates["turn_mm_per_cycle"][k],
+            rates["inward_mm_per_cycle"][k]))
+    if out_path:
+        lines.append("written to %s (then: sorx model fit DATA.csv --gait-rates %s --out "
+                     "CAL.json)" % (out_path, out_path))
+    _out(rates, as_json, lines)
+
+
 @sim.command("step-response")
 @click.option("--channel", type=click.IntRange(1, 8), default=7, show_default=True,
               help="An extension channel (1, 3, 5 or 7).")

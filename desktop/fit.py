@@ -108,12 +108,34 @@ def fit(data, degree=2, theta_degree=1):
     return out
 
 
-def calibration_with(base, models, source):
-    """A complete calibration: `base` (a Calibration) with the fitted models, checked
-    by the same code that loads calibrations on the board."""
+def load_gait_rates(path):
+    """A gait_rates section from a JSON file, checked as a calibration checks it."""
+    import json
+    from sorx import calibration
+    try:
+        with open(path) as f:
+            d = json.load(f)
+    except (OSError, ValueError) as e:
+        raise FitError("%s: %s" % (path, getattr(e, "strerror", None) or e))
+    if isinstance(d, dict) and "gait_rates" in d:
+        d = d["gait_rates"]
+    try:
+        calibration.check_keys(d, calibration.GAIT_RATE_KEYS, "gait_rates")
+        calibration.gait_rates(d)
+    except calibration.CalibrationError as e:
+        raise FitError("%s: %s" % (path, e))
+    return d
+
+
+def calibration_with(base, models, source, gait_rates=None):
+    """A complete calibration: `base` (a Calibration) with the fitted models (and a
+    gait_rates section, when given), checked by the same code that loads calibrations
+    on the board."""
     import copy
     from sorx import calibration
     data = copy.deepcopy(base.data)
+    if gait_rates is not None:
+        data["gait_rates"] = gait_rates
     for name in USED:
         m = models[name]
         rng = [round(m["range_kpa"][0], 2), round(m["range_kpa"][1], 2)]

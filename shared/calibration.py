@@ -16,6 +16,12 @@ class CalibrationError(ValueError):
     pass
 
 
+# gait_rates (optional): what one clock phase of each gait does, by body height
+GAIT_RATE_KEYS = ("phase_s", "height_mm", "walk_mm_per_cycle", "left_deg_per_cycle",
+                  "right_deg_per_cycle", "turn_mm_per_cycle", "inward_mm_per_cycle",
+                  "measured_with")
+
+
 # Every key a calibration may hold ("doc" is allowed in every object): a misspelt key
 # is refused by name instead of silently leaving the default in force.
 _CHANNEL_KEYS = ("eps_kpa", "range_kpa", "limit_kpa")
@@ -29,6 +35,7 @@ _SCHEMA = {
     "gait": ("phase_s", "height_mm", "bend_kpa", "rest_kpa", "walkable_mm"),
     "vent": ("timeout_s", "band_kpa"),
     "sensor_check": ("follow_kpa", "follow_s"),
+    "gait_rates": GAIT_RATE_KEYS,
 }
 
 
@@ -169,6 +176,7 @@ class Calibration:
         self.bend_kpa = _num(gait, "bend_kpa", "gait")
         self.rest_kpa = _num(gait, "rest_kpa", "gait")
         self.walkable_mm = _range(gait, "walkable_mm", "gait")
+        self.gait_rates = gait_rates(data.get("gait_rates"))
         self.plausible_kpa = _range(data, "plausible_kpa", "calibration")
         if not self.plausible_kpa[0] > -1000.0:
             # the sensors' no-reading marker lies far below; the tick's one range test
@@ -209,6 +217,46 @@ class Calibration:
         if not 1 <= ch <= N_CHANNELS:
             raise ValueError("channel %r is not 1..8" % (ch,))
         return self.channels[ch - 1]
+
+
+def gait_rates(d):
+    """The optional gait_rates section, checked: None, or a dict of equal-length lists
+    (heights strictly increasing, every figure finite; speeds >= 0) and phase_s."""
+    if d is None:
+        return None
+    where = "gait_rates"
+    out = {"phase_s": _num(d, "phase_s", where)}
+    if not 0.1 <= out["phase_s"] <= 300:
+        raise CalibrationError("gait_rates.phase_s must be in [0.1, 300] s")
+    n = None
+    for k in GAIT_RATE_KEYS[1:7]:
+        v = d.get(k)
+        if v is None and k == "inward_mm_per_cycle":     # optional: no drift
+            continue
+        if not isinstance(v, list) or not v:
+            raise CalibrationError("gait_rates.%s must be a list of numbers, one per "
+                                   "height" % k)
+        vals = []
+        for x in v:
+            if isinstance(x, bool) or not isinstance(x, (int, float)) or x != x or \
+                    x in (float("inf"), float("-inf")):
+                raise CalibrationError("gait_rates.%s: %r is not a finite number" % (k, x))
+            vals.append(float(x))
+        if n is None:
+            n = len(vals)
+        elif len(vals) != n:
+            raise CalibrationError("gait_rates.%s has %d values, height_mm %d"
+                                   % (k, len(vals), n))
+        out[k] = vals
+    h = out["height_mm"]
+    for a, b in zip(h, h[1:]):
+        if not b > a:
+            raise CalibrationError("gait_rates.height_mm must increase (%g then %g)" % (a, b))
+    for k in ("walk_mm_per_cycle", "turn_mm_per_cycle"):
+        if min(out[k]) < 0:
+            raise CalibrationError("gait_rates.%s must be >= 0" % k)
+    out["measured_with"] = d.get("measured_with")
+    return out
 
 
 def load(path=None, overrides=None):

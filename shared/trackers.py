@@ -39,26 +39,79 @@ class Decision:
 
 class GaitModel:
     """What one clock phase of each gait does: the paper's figures by default (turning
-    moves forward during only half the phase, so at half the walking speed)."""
+    moves forward during only half the phase, so at half the walking speed); with
+    `rates` (a calibration's gait_rates section) the figures measured at each body
+    height, interpolated at the height at_height() was last given (clamped to the
+    measured range; a turn of less than 1 deg a cycle counts as 1 where a figure is
+    divided by it)."""
 
     def __init__(self, phase_s=6.6, walk_mm_s=24.5, turn_deg_per_cycle=10.0,
-                 turn_mm_s=8.4):
+                 turn_mm_s=8.4, rates=None):
         self.phase_s = phase_s
         self.walk_m = walk_mm_s * phase_s / 1000.0
-        self.turn_rad = math.radians(turn_deg_per_cycle)
+        self.turn_rad = self.left_rad = self.right_rad = math.radians(turn_deg_per_cycle)
         self.turn_m = turn_mm_s * phase_s / 1000.0
+        self.inward_m = 0.0     # a turning cycle's drift toward the side it turns to
+        self.rates = rates
+        self.height_mm = None
+        if rates is not None:
+            self.phase_s = rates["phase_s"]
+            self.at_height(rates["height_mm"][0])
+
+    def at_height(self, height_mm):
+        """Take the measured figures at this body height (no-op without rates)."""
+        r = self.rates
+        if r is None or height_mm == self.height_mm or height_mm != height_mm:
+            return self
+        self.height_mm = height_mm
+        hs = r["height_mm"]
+        i = 0
+        while i < len(hs) - 2 and hs[i + 1] < height_mm:
+            i += 1
+        if len(hs) == 1:
+            f, i = 0.0, 0
+        else:
+            f = (height_mm - hs[i]) / (hs[i + 1] - hs[i])
+            f = 0.0 if f < 0.0 else (1.0 if f > 1.0 else f)
+
+        def at(key):
+            v = r[key]
+            return v[i] if len(v) == 1 else v[i] + f * (v[i + 1] - v[i])
+
+        self.walk_m = at("walk_mm_per_cycle") / 1000.0
+        self.turn_m = at("turn_mm_per_cycle") / 1000.0
+        if "inward_mm_per_cycle" in r:
+            self.inward_m = at("inward_mm_per_cycle") / 1000.0
+        self.left_rad = math.radians(at("left_deg_per_cycle"))
+        self.right_rad = math.radians(at("right_deg_per_cycle"))
+        self.turn_rad = max(math.radians(1.0), (self.left_rad + self.right_rad) / 2)
+        return self
 
     def advance(self, x, y, yaw, gait, cycles):
         """Pose after `cycles` clock phases of `gait` (a unicycle on an arc)."""
         if gait == "walk":
             d, dyaw = self.walk_m * cycles, 0.0
-        elif gait in ("left", "right"):
-            d = self.turn_m * cycles
-            dyaw = self.turn_rad * cycles * (1 if gait == "left" else -1)
+        elif gait == "left":
+            d, dyaw = self.turn_m * cycles, self.left_rad * cycles
+        elif gait == "right":
+            d, dyaw = self.turn_m * cycles, -self.right_rad * cycles
         else:
             return x, y, yaw
         mid = yaw + dyaw / 2
-        return x + d * math.cos(mid), y + d * math.sin(mid), yaw + dyaw
+        c, s = math.cos(mid), math.sin(mid)
+        if gait != "walk" and self.inward_m:
+            side = self.inward_m * cycles * (1 if gait == "left" else -1)
+            return x + d * c - side * s, y + d * s + side * c, yaw + dyaw
+        return x + d * c, y + d * s, yaw + dyaw
+
+
+def model_for(cal):
+    """The gait model a calibration gives: its gait_rates by height, or the paper's
+    figures at its phase when it has none."""
+    rates = getattr(cal, "gait_rates", None) if cal is not None else None
+    if rates is not None:
+        return GaitModel(rates=rates)
+    return GaitModel(phase_s=cal.phase_s) if cal is not None else GaitModel()
 
 
 def _wrap(a):
@@ -230,7 +283,7 @@ class _YawFilter:
             s.pop(0)
         mean = math.atan2(sum(s), sum(c))
         if gait in ("left", "right") and len(c) == self.n:
-            mean += self.model.turn_rad / 2 * (1 if gait == "left" else -1)
+            mean += (self.model.left_rad if gait == "left" else -self.model.right_rad) / 2
         return mean
 
 
@@ -282,6 +335,7 @@ class PursuitTracker(_Tracker):
 
     def _choose(self, x, y, yaw, proj):
         t = self.pose[0]
+        self.model.at_height(proj.z * 1000.0)
         yaw = self._yaw(yaw, self.gait)
         if self._changed_s is not None and t - self._changed_s < self.dwell_s:
             return self.gait, "holding the last change"
@@ -450,6 +504,7 @@ class HorizonTracker(_Tracker):
 
     def _choose(self, x, y, yaw, proj):
         t = self.pose[0]
+        self.model.at_height(proj.z * 1000.0)
         yaw = self._yaw(yaw, self.gait)
         if self._changed_s is not None and t - self._changed_s < self._dwell_s():
             return self.gait, "holding the last change"
@@ -466,9 +521,13 @@ TRACKERS = {"corridor": CorridorTracker, "horizon": HorizonTracker, "pursuit": P
 DEFAULT = "horizon"      # the best over the paper's paths and arbitrary ones (README)
 
 
-def make(name, path, **kw):
+def make(name, path, cal=None, **kw):
+    """The tracker `name` on `path`; with `cal`, a planner's gait model is the
+    calibration's (model_for), unless a model is given."""
     try:
         cls = TRACKERS[name]
     except KeyError:
         raise ValueError("unknown tracker %r; one of %s" % (name, ", ".join(sorted(TRACKERS))))
+    if cal is not None and cls is not CorridorTracker and kw.get("model") is None:
+        kw["model"] = model_for(cal)
     return cls(path, **kw)

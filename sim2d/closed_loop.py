@@ -33,11 +33,13 @@ def run(scenario=None, path=None, tracker=trackers.DEFAULT, seed=0, start_headin
     start, turned start_heading_deg off its direction). `made(tracker)` is told the
     tracker (for a benchmark's counters)."""
     path = resolve(scenario, path)
-    trk = trackers.make(tracker, path, corridor_m=corridor_m, **(tracker_options or {}))
-    if made is not None:
-        made(trk)
     pose0 = scenarios.start_pose(path, start_heading_deg) if start is None else start
     tw = Twin(seed=seed, cal=cal, params=params, robot=robot, start=pose0)
+    # the planners' gait model: the rates the controller's calibration states
+    trk = trackers.make(tracker, path, cal=tw.cal, corridor_m=corridor_m,
+                        **(tracker_options or {}))
+    if made is not None:
+        made(trk)
     if max_time_s is None:   # slow turning the whole way, and then some
         max_time_s = 60.0 + 3.0 * path.length / 0.0095
         if start is not None:    # and the way to the path: a turn about, and the walk

@@ -172,3 +172,49 @@ def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None, rob
     }
     data = {"height": (th, [w[0] for w in wh], gh), "roll": (tr, [w[1] for w in wr], exact, gr)}
     return report, data
+
+
+GAIT_RATE_HEIGHTS_MM = (122.0, 125.0, 128.0, 132.0, 134.0, 136.0, 138.0, 140.0, 142.0)
+
+
+def gait_rates(heights_mm=GAIT_RATE_HEIGHTS_MM, cycles=3, seed=0, cal=None, robot=None,
+               progress=None):
+    """What one clock phase of each gait does at each body height, on the twin: walk,
+    left and right, each from a fresh twin, one cycle to settle then `cycles` measured
+    between the same points of the clock phase (the yaw's wobble within a cycle
+    cancels). Per height: forward mm a walking cycle, the turn of a left and of a right
+    cycle (deg, in the commanded direction), the forward mm of a turning cycle along
+    its mean heading and its drift toward the turn's side (mm). A
+    `gait_rates` section for a calibration (sorx model fit --gait-rates)."""
+    rows = []
+    for h in heights_mm:
+        row = {"height_mm": h}
+        for g in ("walk", "left", "right"):
+            tw = Twin(seed=seed, cal=cal, robot=robot)
+            if tw.core.set_gait(gaits.gait_id(g), h) != 0:
+                raise ValueError("the core refused %s at %.1f mm" % (g, h))
+            tw.run(tw.cal.phase_s)
+            x0, y0, yaw0 = tw.body.pose()
+            tw.run(cycles * tw.cal.phase_s)
+            x, y, yaw = tw.body.pose()
+            # forward along the mean heading, and the drift to its left
+            mid = (yaw + yaw0) / 2
+            dx, dy = x - x0, y - y0
+            row[g] = ((dx * math.cos(mid) + dy * math.sin(mid)) * 1000.0 / cycles,
+                      math.degrees(yaw - yaw0) / cycles,
+                      (dy * math.cos(mid) - dx * math.sin(mid)) * 1000.0 / cycles)
+            if progress is not None:
+                progress(1)
+        rows.append(row)
+        cal_phase = tw.cal.phase_s
+    return {
+        "phase_s": cal_phase,
+        "height_mm": [r["height_mm"] for r in rows],
+        "walk_mm_per_cycle": [round(r["walk"][0], 2) for r in rows],
+        # the turn in the commanded direction (negative: the robot turns the other way)
+        "left_deg_per_cycle": [round(r["left"][1], 2) for r in rows],
+        "right_deg_per_cycle": [round(-r["right"][1], 2) for r in rows],
+        "turn_mm_per_cycle": [round((r["left"][0] + r["right"][0]) / 2, 2) for r in rows],
+        # a turning cycle's drift toward the side it turns to
+        "inward_mm_per_cycle": [round((r["left"][2] - r["right"][2]) / 2, 2) for r in rows],
+    }
