@@ -315,11 +315,16 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
               help="CSV with one row per tracker decision.")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, writable=True),
               help="PNG of the path, the corridor and the tracked centre.")
+@click.option("--rates-plot", "rates_plot_path",
+              type=click.Path(dir_okay=False, writable=True),
+              help="PNG of the gait rates the tracker learned during the run (horizon, "
+                   "pursuit).")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @robot_option
 @click.pass_obj
 def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_heading_deg,
-            corridor_m, seed, log_path, plot_path, as_json, robot_path, start_text=None):
+            corridor_m, seed, log_path, plot_path, as_json, robot_path, start_text=None,
+            rates_plot_path=None):
     """Track SCENARIO (the paper's line, arc or varheight) or --path FILE on the twin.
 
     \b
@@ -337,6 +342,7 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
     start = parse_start(start_text, start_heading_deg)
     check_out_file(log_path, "--log")
     check_out_file(plot_path, "--plot")
+    check_out_file(rates_plot_path, "--rates-plot")
     path = path_to_track(obj, scenario, path_file)
     check_path_end(path, end_rule, end_tolerance_m)
     from .provenance import log_columns
@@ -371,6 +377,11 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
                                         % start_heading_deg,
                                         start=start and "(%g, %g) m, %g deg" % (
                                             start[0], start[1], math.degrees(start[2]))))
+    if rates_plot_path:
+        from . import plots
+        from .provenance import provenance as _prov
+        plots.rate_estimates(rates_plot_path, report, trace, plots.provenance_note(
+            _prov(obj.cal, obj.calibration_path), seed=seed, tracker=tracker))
     c = report["cross_track_m"]
     lines = ["%s with the %s tracker: %s after %.1f s (stop: %s)" % (
                  report["scenario"], tracker, "reached the end" if report["reached_end"]
@@ -383,6 +394,12 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
              "%.3f m from the end when it stopped" % (
                  100 * (report["in_corridor_fraction"] or 0), report["gait_switches"],
                  report["switches_per_m"], report["final_distance_m"] or 0)]
+    est = report.get("rate_estimates")
+    if est:
+        lines.append("learned gait rates (measured / calibrated): walk %.2f, left %.2f, "
+                     "right %.2f (%d cycles used, %d rejected)" % (
+                         est["walk_factor"], est["left_factor"], est["right_factor"],
+                         sum(est["updates"].values()), est["rejected"]))
     if "height_peak_error_mm" in report:
         h = report["height_peak_error_mm"]
         lines.append("peak height error %.2f +/- %.2f mm (paper -1.474 +/- 2.245)" % (

@@ -283,3 +283,22 @@ def model_fit(path_png, data, models, note=None):
     axb.grid(True, alpha=0.3)
     axb.legend(fontsize=7, loc="upper left")
     return _save(fig, path_png, note)
+
+
+def rate_estimates(path_png, report, trace, note=None):
+    """A run's learned gait-rate factors over time (1: as the calibration says)."""
+    fig, ax = _subplots(figsize=(7, 4))
+    rows = trace.get("rates") or []
+    if rows:
+        t = [r[0] for r in rows] + [report["sim_time_s"]]
+        for k, (name, colour) in enumerate((("walk", "tab:green"), ("left", "tab:blue"),
+                                            ("right", "tab:red"))):
+            ax.step(t, [r[k + 1] for r in rows] + [rows[-1][k + 1]], where="post",
+                    color=colour, label="%s factor" % name)
+    ax.axhline(1.0, color="0.5", lw=0.8, ls="--", label="the calibration's")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("measured / calibrated, per cycle")
+    ax.set_title("%s, %s: gait rates learned online" % (report["scenario"],
+                                                        report["tracker"]), fontsize=9)
+    ax.legend(fontsize=8)
+    return _save(fig, path_png, note)

@@ -54,9 +54,26 @@ class GaitModel:
         self.inward_m = 0.0     # a turning cycle's drift toward the side it turns to
         self.rates = rates
         self.height_mm = None
+        # the figures before scale() (what the calibration says, at the height)
+        self.base_walk_m, self.base_left_rad = self.walk_m, self.left_rad
+        self.base_right_rad = self.right_rad
+        self._scale = (1.0, 1.0, 1.0)
         if rates is not None:
             self.phase_s = rates["phase_s"]
             self.at_height(rates["height_mm"][0])
+
+    def scale(self, walk, left, right):
+        """Scale the walking distance and each turn by these factors (a RateEstimator's)
+        at every height from now on."""
+        self._scale = (walk, left, right)
+        self._apply()
+
+    def _apply(self):
+        walk, left, right = self._scale
+        self.walk_m = self.base_walk_m * walk
+        self.left_rad = self.base_left_rad * left
+        self.right_rad = self.base_right_rad * right
+        self.turn_rad = max(math.radians(1.0), (self.left_rad + self.right_rad) / 2)
 
     def at_height(self, height_mm):
         """Take the measured figures at this body height (no-op without rates)."""
@@ -78,13 +95,13 @@ class GaitModel:
             v = r[key]
             return v[i] if len(v) == 1 else v[i] + f * (v[i + 1] - v[i])
 
-        self.walk_m = at("walk_mm_per_cycle") / 1000.0
+        self.base_walk_m = at("walk_mm_per_cycle") / 1000.0
         self.turn_m = at("turn_mm_per_cycle") / 1000.0
         if "inward_mm_per_cycle" in r:
             self.inward_m = at("inward_mm_per_cycle") / 1000.0
-        self.left_rad = math.radians(at("left_deg_per_cycle"))
-        self.right_rad = math.radians(at("right_deg_per_cycle"))
-        self.turn_rad = max(math.radians(1.0), (self.left_rad + self.right_rad) / 2)
+        self.base_left_rad = math.radians(at("left_deg_per_cycle"))
+        self.base_right_rad = math.radians(at("right_deg_per_cycle"))
+        self._apply()
         return self
 
     def advance(self, x, y, yaw, gait, cycles):
@@ -103,6 +120,79 @@ class GaitModel:
             side = self.inward_m * cycles * (1 if gait == "left" else -1)
             return x + d * c - side * s, y + d * s + side * c, yaw + dyaw
         return x + d * c, y + d * s, yaw + dyaw
+
+
+class RateEstimator:
+    """Learns, from the poses, how the robot's gaits differ from its gait model: one
+    factor each for the walking distance and the left and the right turn a cycle
+    (1.0: as the model says), by which the model's figures are scaled.
+
+    Every whole clock phase that one gait ran from start to end (poses a phase apart,
+    so the yaw's wobble within a cycle cancels) gives a measured ratio: forward
+    distance along the mean heading over the model's (walk), or yaw change over the
+    model's (turns; only where the model's turn is >= min_turn_deg, a ratio of
+    nothing says nothing). A ratio outside [1 / outlier, outlier] is a bad pose or a
+    slip and is dropped; else the factor moves `gain` of the way to it (forgetting:
+    the last few cycles count) and stays within [lo, hi]. So no pose, however wrong,
+    moves a factor by more than gain x (hi - lo), nor outside its bounds."""
+
+    def __init__(self, model, gain=0.3, lo=0.4, hi=2.5, outlier=3.0, min_turn_deg=2.0):
+        self.model = model
+        self.gain, self.lo, self.hi, self.outlier = gain, lo, hi, outlier
+        self.min_turn_rad = math.radians(min_turn_deg)
+        self.factors = {"walk": 1.0, "left": 1.0, "right": 1.0}
+        self.updates = {"walk": 0, "left": 0, "right": 0}
+        self.rejected = 0
+        self._since = None          # (t, x, y, yaw) where the running gait's cycle began
+        self._gait = None
+        self._settled_s = None
+
+    def on_decision(self, t, x, y, yaw, gait):
+        """The pose and the gait that ran up to it. The first phase after a change is
+        the gaits' hand-over (the body's posture turns the yaw by up to 15 deg once):
+        measured from the end of it."""
+        if gait != self._gait:
+            self._gait, self._since = gait, None
+            self._settled_s = t + self.model.phase_s
+            return
+        if self._since is None:
+            if t >= self._settled_s - 1e-6:
+                self._since = (t, x, y, yaw)
+            return
+        t0, x0, y0, yaw0 = self._since
+        phase_s = self.model.phase_s
+        if t - t0 < phase_s - 1e-6:
+            return
+        self._since = (t, x, y, yaw)
+        if gait not in self.factors:
+            return
+        m = self.model
+        cycles = (t - t0) / phase_s
+        if gait == "walk":
+            mid = (yaw + yaw0) / 2
+            measured = (x - x0) * math.cos(mid) + (y - y0) * math.sin(mid)
+            nominal = m.base_walk_m * cycles
+        else:
+            measured = _wrap(yaw - yaw0) * (1 if gait == "left" else -1)
+            nominal = (m.base_left_rad if gait == "left" else m.base_right_rad) * cycles
+            if nominal < self.min_turn_rad * cycles:
+                return
+        if not nominal > 0:
+            return
+        ratio = measured / nominal
+        if not 1.0 / self.outlier <= ratio <= self.outlier:
+            self.rejected += 1
+            return
+        f = self.factors[gait] + self.gain * (ratio - self.factors[gait])
+        self.factors[gait] = self.lo if f < self.lo else (self.hi if f > self.hi else f)
+        self.updates[gait] += 1
+        m.scale(self.factors["walk"], self.factors["left"], self.factors["right"])
+
+    def report(self):
+        return {"walk_factor": round(self.factors["walk"], 4),
+                "left_factor": round(self.factors["left"], 4),
+                "right_factor": round(self.factors["right"], 4),
+                "updates": dict(self.updates), "rejected": self.rejected}
 
 
 def model_for(cal):
@@ -148,9 +238,9 @@ class _Tracker:
     end_tolerance_m of its length; past the end line any farther away is
     "missed_end". end_rule "paper": crossing the line through the end, perpendicular
     to the path, as the paper's experiments stop. No progress of 1 cm for stall_s of
-    the poses' clock: "stalled"; progress here is along the path less the distance to
-    it, and, while farther than end_tolerance_m from it, less the bearing error to it
-    at _JOIN_M_PER_RAD (a robot that starts off the path, facing away, is joining it
+    the poses' clock, nor 1 cm toward the path: "stalled"; toward is nearer to it, or,
+    while farther than end_tolerance_m from it, turned to face it (at _JOIN_M_PER_RAD
+    of the bearing error: a robot that starts off the path, facing away, is joining it
     while it turns). Each of these stops the robot for good. A path the end rule would
     call reached at its start is refused (check_end)."""
     name = "?"
@@ -185,7 +275,7 @@ class _Tracker:
         self.pose = None        # (t_s, x, y, yaw)
         self.gait = "walk"
         self.done = None        # the terminal reason, once there is one
-        self._best = (None, -1.0)     # (t_s, merit) when the stall merit last grew 1 cm
+        self._best = (None, -1.0, 0.0)    # (t_s, progress, merit) at the last 1 cm gain
 
     def on_pose(self, t_s, x_m, y_m, yaw_rad):
         """A motion-capture pose of the body centre (world frame). Bad values are
@@ -253,12 +343,14 @@ class _Tracker:
             return "end_reached"
         elif proj.beyond_end and proj.to_end > tol:
             return "missed_end"
-        merit = proj.progress - proj.distance
+        # progress along the path, or toward it (nearer, or turning to face it)
+        merit = -proj.distance
         if yaw is not None and proj.distance > tol:
             merit -= _JOIN_M_PER_RAD * abs(_wrap(yaw - math.atan2(proj.y - y, proj.x - x)))
-        if self._best[0] is None or merit >= self._best[1] + 0.01:
-            self._best = (t_s, merit)
-        elif t_s - self._best[0] > self.stall_s:
+        best = self._best
+        if best[0] is None or proj.progress >= best[1] + 0.01 or merit >= best[2] + 0.01:
+            self._best = (t_s, proj.progress, merit)
+        elif t_s - best[0] > self.stall_s:
             return "stalled"
         return None
 
@@ -321,9 +413,10 @@ class PursuitTracker(_Tracker):
     name = "pursuit"
 
     def __init__(self, path, lookahead_m=0.25, latency_cycles=0.5, turn_on_rad=0.09,
-                 turn_off_rad=0.03, dwell_s=None, model=None, **common):
+                 turn_off_rad=0.03, dwell_s=None, model=None, learn=True, **common):
         _Tracker.__init__(self, path, **common)
         self.model = model or GaitModel()
+        self.learner = RateEstimator(self.model) if learn else None
         # a gait cannot change faster than every half phase: hold a change that long
         self.dwell_s = self.model.phase_s / 2 if dwell_s is None else dwell_s
         self._changed_s = None
@@ -336,6 +429,8 @@ class PursuitTracker(_Tracker):
     def _choose(self, x, y, yaw, proj):
         t = self.pose[0]
         self.model.at_height(proj.z * 1000.0)
+        if self.learner is not None:
+            self.learner.on_decision(t, x, y, yaw, self.gait)
         yaw = self._yaw(yaw, self.gait)
         if self._changed_s is not None and t - self._changed_s < self.dwell_s:
             return self.gait, "holding the last change"
@@ -383,9 +478,11 @@ class HorizonTracker(_Tracker):
     name = "horizon"
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
-                 corridor_price=2.0, progress_gain=1.0, heading_cost=3.0, **common):
+                 corridor_price=2.0, progress_gain=1.0, heading_cost=3.0, learn=True,
+                 **common):
         _Tracker.__init__(self, path, **common)
         self.model = model or GaitModel()
+        self.learner = RateEstimator(self.model) if learn else None
         self.switch_cost = switch_cost
         self.replan_s = replan_s
         self.corridor_price = corridor_price
@@ -505,6 +602,8 @@ class HorizonTracker(_Tracker):
     def _choose(self, x, y, yaw, proj):
         t = self.pose[0]
         self.model.at_height(proj.z * 1000.0)
+        if self.learner is not None:
+            self.learner.on_decision(t, x, y, yaw, self.gait)
         yaw = self._yaw(yaw, self.gait)
         if self._changed_s is not None and t - self._changed_s < self._dwell_s():
             return self.gait, "holding the last change"

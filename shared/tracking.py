@@ -39,6 +39,7 @@ class Run:
         self._next_s = None
         self.last_projection = None
         self.joined_s = None   # when the tracker's own rule took over (after joining)
+        self.rates = []        # (t, walk, left, right factor) whenever a learned one moved
 
     def on_pose(self, t_s, x_m, y_m, z_m, yaw_rad):
         self.trk.on_pose(t_s, x_m, y_m, yaw_rad)
@@ -80,6 +81,12 @@ class Run:
         if self.joined_s is None and d.projection is not None and \
                 d.gait != trackers.STOP and d.reason != trackers.JOINING:
             self.joined_s = d.t_s
+        learner = getattr(self.trk, "learner", None)
+        if learner is not None:
+            f = learner.factors
+            now = (f["walk"], f["left"], f["right"])
+            if not self.rates or self.rates[-1][1:] != now:
+                self.rates.append((d.t_s,) + now)
         if d.reason in trackers.TERMINAL:
             self.reason = d.reason
         return d, cmd
@@ -130,7 +137,10 @@ class Run:
             report["height_peak_error_mm"] = {k: (None if v is None else round(v, 3))
                                               for k, v in st.items()}
             report["_peaks"] = peaks
-        report["_trace"] = {"e": self.e, "xy": self.xy, "z": self.z[::10]}
+        learner = getattr(self.trk, "learner", None)
+        report["rate_estimates"] = None if learner is None else learner.report()
+        report["_trace"] = {"e": self.e, "xy": self.xy, "z": self.z[::10],
+                            "rates": self.rates}
         return report
 
 

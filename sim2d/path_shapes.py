@@ -80,6 +80,25 @@ def random_smooth(seed, n=5, r_min=0.5, length_m=3.0, z=Z, name=None):
     return paths.Path(segs, name or "smooth%d" % seed)
 
 
+def corner(angle_deg=90.0, leg_m=1.0, z=Z, name=None):
+    """One corner: leg_m along +y, then leg_m turned angle_deg to the left."""
+    a = math.pi / 2 + math.radians(angle_deg)
+    return paths.polyline([(0.0, 0.0, z), (0.0, leg_m, z),
+                           (leg_m * math.cos(a), leg_m + leg_m * math.sin(a), z)],
+                          name or "corner%g" % angle_deg)
+
+
+def turning_bound_m(model, path_kind, angle_deg=None, radius_m=None):
+    """The least peak distance from the path a robot that turns on a circle of
+    radius R = (forward distance / turn) a turning cycle (its model, at the path's
+    height) can keep: R (1 / cos(angle / 2) - 1) on a corner of angle_deg, R - r on a
+    U-turn of radius r (0 where the robot turns tighter)."""
+    r_turn = model.turn_m / model.turn_rad
+    if path_kind == "corner":
+        return r_turn * (1.0 / math.cos(math.radians(angle_deg) / 2) - 1.0)
+    return max(0.0, r_turn - radius_m)
+
+
 def spiral(turns=2.0, pitch_m=0.3, r0_m=0.3, step_m=0.02, z=Z, name="spiral"):
     """An Archimedean spiral outward, counter-clockwise, waypoints every step_m: each
     turn passes pitch_m outside the last, so the path comes back near itself."""
@@ -106,4 +125,4 @@ def s_curve(length_m=3.0, amplitude_m=0.3, step_m=0.02, z=Z, name=None):
 
 SHAPES = {"square": square, "zigzag": zigzag, "figure_eight": figure_eight,
           "hairpin": hairpin, "height_steps": height_steps, "spiral": spiral,
-          "s_curve": s_curve}
+          "s_curve": s_curve, "corner": corner}

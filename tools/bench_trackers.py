@@ -29,7 +29,17 @@ CASES = [("line", "line", 0.0), ("line", "line", 15.0), ("line", "line", -15.0),
          ("arc", "arc", 0.0), ("square", "square", 0.0), ("zigzag", "zigzag", 0.0),
          ("figure_eight", "figure_eight", 0.0), ("hairpin", "hairpin", 0.0),
          ("smooth", "smooth1", 0.0), ("smooth", "smooth2", 0.0), ("smooth", "smooth3", 0.0),
-         ("height_steps", "height_steps", 0.0)]
+         ("height_steps", "height_steps", 0.0),
+         # issue 24's: corners at the robot's limit, a tight U-turn, 140 mm, a spiral
+         ("corner60", "corner60", 0.0), ("corner120", "corner120", 0.0),
+         ("uturn_r0.2", "uturn_r0.2", 0.0), ("corners30_140", "corners30_140", 0.0),
+         ("spiral", "spiral", 0.0)]
+
+# the geometric bound of the peak distance (path_shapes.turning_bound_m): kind, corner
+# angle or U-turn radius, height
+BOUNDS = {"corner60": ("corner", 60.0, 0.132), "corner120": ("corner", 120.0, 0.132),
+          "uturn_r0.2": ("uturn", 0.2, 0.132), "corners30_140": ("corner", 30.0, 0.140),
+          "square": ("corner", 90.0, 0.132), "zigzag": ("corner", 90.0, 0.132)}
 
 
 def make_path(name):
@@ -37,7 +47,23 @@ def make_path(name):
         return scenarios.SCENARIOS[name]()
     if name.startswith("smooth"):
         return S.random_smooth(int(name[6:]))
+    if name.startswith("corner") and name[6:].isdigit():
+        return S.corner(float(name[6:]))
+    if name == "uturn_r0.2":
+        return S.hairpin(leg_m=1.0, radius_m=0.2, name=name)
+    if name == "corners30_140":       # 30 deg corners, alternating, at 140 mm
+        return S.zigzag(leg_m=0.8, angle_deg=15.0, legs=4, z=0.140, name=name)
     return S.SHAPES[name]()
+
+
+def bound_m(family):
+    """The family's turning bound on the shipped calibration's rates, or None."""
+    if family not in BOUNDS:
+        return None
+    from sorx import calibration, trackers
+    kind, v, z = BOUNDS[family]
+    model = trackers.model_for(calibration.load()).at_height(z * 1000.0)
+    return S.turning_bound_m(model, kind, angle_deg=v, radius_m=v)
 
 
 def one(job):
@@ -48,6 +74,7 @@ def one(job):
                         tracker_options=opts if tracker == "horizon" else None)
     return {"family": family, "path": name, "heading": heading, "tracker": tracker,
             "seed": seed, "mean_m": r["distance_m"]["mean"], "progress_m": r["progress_m"],
+            "max_m": r["distance_m"]["max"],
             "switches": r["gait_switches"], "reached": r["reached_end"],
             "final_m": r["final_distance_m"], "stop": r["stop_reason"],
             "wall_s": time.perf_counter() - t0, "sim_s": r["sim_time_s"]}
@@ -58,21 +85,27 @@ def table(rows, trackers):
     for f, _, _ in CASES:
         if f not in fams:
             fams.append(f)
-    out = ["%-13s " % "path" + "".join("%-34s" % t for t in trackers),
-           "%-13s " % "" + "".join("%-34s" % "mean dist m / sw/m / ends" for _ in trackers)]
+    w = 40
+    out = ["%-14s %-8s " % ("path", "bound m") + "".join("%-*s" % (w, t) for t in trackers),
+           "%-14s %-8s " % ("", "") + "".join(
+               "%-*s" % (w, "mean / peak m (x bound) / sw/m / ends") for _ in trackers)]
     for f in fams:
-        line = "%-13s " % f
+        b = bound_m(f)
+        line = "%-14s %-8s " % (f, "-" if b is None else "%.3f" % b)
         for t in trackers:
             rs = [r for r in rows if r["family"] == f and r["tracker"] == t]
             if not rs:
-                line += "%-34s" % "-"
+                line += "%-*s" % (w, "-")
                 continue
             n = sum(1 for r in rs if r["mean_m"] is not None)
             mean = sum(r["mean_m"] for r in rs if r["mean_m"] is not None) / max(n, 1)
+            peak = max(r["max_m"] or 0.0 for r in rs)
             prog = sum(r["progress_m"] for r in rs)
             sw = sum(r["switches"] for r in rs) / max(prog, 1e-9)
             ends = sum(1 for r in rs if r["reached"])
-            line += "%-34s" % ("%.4f / %.2f / %d/%d" % (mean, sw, ends, len(rs)))
+            ratio = "" if not b else " (%.1fx)" % (peak / b)
+            line += "%-*s" % (w, "%.4f / %.3f%s / %.2f / %d/%d" % (mean, peak, ratio, sw,
+                                                                  ends, len(rs)))
         out.append(line)
     return "\n".join(out)
 
