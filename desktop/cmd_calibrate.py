@@ -82,3 +82,62 @@ def extension_cmd(obj, port, mocap_url, manual, out_path, tripod, settle_s):
             src.close()
         link.close()
         sys.stderr.flush()
+
+
+@calibrate.command("gait")
+@click.option("--port", envvar="SORX_PORT", required=True,
+              help="The board: a serial port, socket://HOST:PORT or sim://.")
+@click.option("--mocap", "mocap_url", required=True,
+              help="The body's pose, from a rigid body on the robot: " + MOCAP_HELP)
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), required=True,
+              help="CSV, one row per height and gait; an existing one is resumed.")
+@click.option("--heights", "heights_text", default=None, metavar="MM,MM,...",
+              help="Body heights to measure at, mm (default: 122 to 142).")
+@click.option("--cycles", type=click.IntRange(1, 50), default=3, show_default=True,
+              help="Measured cycles per gait and height (after one to settle).")
+@click.pass_obj
+def gait_cmd(obj, port, mocap_url, out_path, heights_text, cycles):
+    """Measure what a cycle of walk, left and right does at each body height on a
+    robot: forward mm, turn deg and drift, read off motion capture. The robot walks
+    about (cycles + 1) x 0.17 m per height and turns on the spot otherwise: give it
+    room. Resumable: run the same command again after a stop. The robot is vented at
+    the end and on any stop. Then: sorx model fit DATA.csv --gait-rates OUT.csv.
+
+    \b
+    Example: sorx calibrate gait --port /dev/ttyACM0 --mocap natnet://10.0.0.5?body=1 --out gait.csv
+    """
+    from .cmd_sim import check_height, check_out_file, parse_heights
+    from .extension_test import TestAborted
+    from .gait_calibration import GaitProcedure
+    from .link import Link, LinkError
+    from .mocap import MocapError, MocapLost, open_source
+    check_out_file(out_path, "--out")
+    heights = parse_heights(heights_text)
+    for h in heights:
+        check_height(obj.cal, h)
+    try:
+        link = Link(port)
+    except LinkError as e:
+        raise click.ClickException(str(e))
+    src = None
+    try:
+        try:
+            src = open_source(mocap_url, port=link.port)
+        except (MocapError, MocapLost) as e:
+            raise click.ClickException("mocap: %s" % e)
+        proc = GaitProcedure(link, obj.cal, src, out_path, heights, cycles,
+                             say=lambda t: click.echo(t, err=True))
+        try:
+            n = proc.run()
+        except (TestAborted, LinkError, MocapLost, ValueError) as e:
+            raise click.ClickException("%s (the robot was vented; run again to resume)" % e)
+        except (KeyboardInterrupt, click.Abort):
+            click.echo("interrupted: the robot was vented; run again to resume", err=True)
+            raise SystemExit(130)
+        click.echo("%d gait runs written to %s; next: sorx model fit DATA.csv --gait-rates "
+                   "%s --out CAL.json" % (n, out_path, out_path))
+    finally:
+        if src is not None:
+            src.close()
+        link.close()
+        sys.stderr.flush()

@@ -94,7 +94,7 @@ def fit_cmd(obj, data_csv, degree, theta_degree, out_path, plot_path, as_json,
                                    "give --out too")
         from .fit import load_gait_rates
         try:
-            rates = load_gait_rates(rates_path)
+            rates = load_gait_rates(rates_path, obj.cal.phase_s)
         except FitError as e:
             raise click.ClickException(str(e))
     try:

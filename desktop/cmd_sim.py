@@ -201,6 +201,22 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json, robot_path)
     ] + (["plot: %s" % plot_path] if plot_path else []))
 
 
+def parse_heights(text):
+    """--heights MM,MM,... (increasing), or the default heights when not given."""
+    import math
+    if text is None:
+        return list(experiments.GAIT_RATE_HEIGHTS_MM)
+    try:
+        heights = [float(v) for v in text.split(",")]
+    except ValueError:
+        heights = []
+    if not heights or not all(math.isfinite(h) for h in heights) or \
+            any(b <= a for a, b in zip(heights, heights[1:])):
+        raise click.BadParameter("%r: give increasing heights in mm, e.g. 125,132,140"
+                                 % text, param_hint="--heights")
+    return heights
+
+
 @sim.command("gait-rates")
 @click.option("--heights", "heights_text", default=None, metavar="MM,MM,...",
               help="Body heights to measure at, mm (default: 122 to 142).")
@@ -221,19 +237,8 @@ def gait_rates_cmd(obj, heights_text, cycles, seed, out_path, as_json, robot_pat
     Example: sorx sim gait-rates --robot my_legs.json --out rates.json
              sorx model fit ext.csv --gait-rates rates.json --out my_cal.json
     """
-    import math
     check_out_file(out_path, "--out")
-    if heights_text is None:
-        heights = list(experiments.GAIT_RATE_HEIGHTS_MM)
-    else:
-        try:
-            heights = [float(v) for v in heights_text.split(",")]
-        except ValueError:
-            heights = []
-        if not heights or not all(math.isfinite(h) for h in heights) or \
-                any(b <= a for a, b in zip(heights, heights[1:])):
-            raise click.BadParameter("%r: give increasing heights in mm, e.g. 125,132,140"
-                                     % heights_text, param_hint="--heights")
+    heights = parse_heights(heights_text)
     for h in heights:
         check_height(obj.cal, h)
     robot = load_robot(robot_path)

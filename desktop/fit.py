@@ -108,10 +108,19 @@ def fit(data, degree=2, theta_degree=1):
     return out
 
 
-def load_gait_rates(path):
-    """A gait_rates section from a JSON file, checked as a calibration checks it."""
+def load_gait_rates(path, phase_s):
+    """A gait_rates section from a JSON file (sorx sim gait-rates --out), or from the
+    CSV of sorx calibrate gait (measured at phase_s), checked as a calibration checks
+    it."""
     import json
     from sorx import calibration
+    if str(path).endswith(".csv"):         # sorx calibrate gait's measurements
+        from .gait_calibration import load_rows, rates
+        try:
+            return dict(rates(load_rows(path), phase_s),
+                        measured_with="sorx calibrate gait: %s" % path)
+        except (OSError, ValueError) as e:
+            raise FitError("%s: %s" % (path, getattr(e, "strerror", None) or e))
     try:
         with open(path) as f:
             d = json.load(f)

@@ -131,3 +131,60 @@ def test_sim_gait_rates_then_model_fit_writes_them_into_the_calibration(tmp_path
         assert r.exit_code != 0 and says in r.output and "Traceback" not in r.output, \
             (args, r.output)
     assert not (tmp_path / "x.json").exists()
+
+
+# ---- sorx calibrate gait: a robot's rates from motion capture --------------------------
+
+def _gait_run(out, heights=(132.0,), interrupt_at=None):
+    from sorx.desktop.gait_calibration import GaitProcedure
+    from sorx.desktop.link import Link
+    from sorx.desktop.mocap import open_source
+    link = Link("sim://?lockstep=1")
+    src = open_source("sim", port=link.port)
+    proc = GaitProcedure(link, SHIPPED, src, out, heights, cycles=1)
+    if interrupt_at is not None:
+        real = proc._measure
+        count = [0]
+
+        def measure(step, w, f):
+            if count[0] == interrupt_at:
+                raise KeyboardInterrupt
+            count[0] += 1
+            return real(step, w, f)
+        proc._measure = measure
+    return link, proc
+
+
+def test_calibrate_gait_is_vented_on_an_interrupt_and_resumes_without_repeating(tmp_path):
+    from sorx.desktop.gait_calibration import load_rows, rates
+    out = str(tmp_path / "gait.csv")
+    link, proc = _gait_run(out, interrupt_at=1)
+    with pytest.raises(KeyboardInterrupt):
+        proc.run()
+    twin = link.port.twin
+    for _ in range(400):                       # the vent it was sent finishes
+        twin.step()
+    assert max(abs(p) for p in twin.plant.pressure_kpa) < 2.0 and not any(twin.plant.pumps)
+    link.close()
+    assert list(load_rows(out)) == [(132.0, "walk")]
+    link, proc = _gait_run(out)
+    assert proc.run() == 2                     # left and right; walk is not measured again
+    twin = link.port.twin
+    for _ in range(400):
+        twin.step()
+    assert max(abs(p) for p in twin.plant.pressure_kpa) < 2.0       # vented at the end
+    link.close()
+    section = rates(load_rows(out), SHIPPED.phase_s)
+    i = SHIPPED.gait_rates["height_mm"].index(132.0)
+    # the robot measured through its mocap, as the twin's own measurement says
+    assert section["walk_mm_per_cycle"][0] == pytest.approx(
+        SHIPPED.gait_rates["walk_mm_per_cycle"][i], rel=0.1)
+    assert section["left_deg_per_cycle"][0] == pytest.approx(
+        SHIPPED.gait_rates["left_deg_per_cycle"][i], abs=2.0)
+    # and model fit takes the CSV
+    data = tmp_path / "ext.csv"
+    _extension_csv(data)
+    r = CliRunner().invoke(cli, ["model", "fit", str(data), "--gait-rates", out, "--out",
+                                 str(tmp_path / "cal.json")])
+    assert r.exit_code == 0, r.output
+    assert calibration.load(str(tmp_path / "cal.json")).gait_rates["height_mm"] == [132.0]
