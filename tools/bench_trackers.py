@@ -9,6 +9,14 @@ a waypoint every 20, 5 and 1 mm, each tracker, interleaved rounds, one process (
 best wall time of --rounds, as real-time factors, and the ratio to 20 mm).
 
     python tools/bench_trackers.py --density [--rounds 3] [--trackers horizon]
+
+--goals: issue 24's goals: single corners of 30-150 deg and U-turns of r 0.15 / 0.3 m
+against the turning bound (peak <= 1.3x), smooth paths at 122/132/142 mm and a spiral
+(mean <= 0.04 m), 30 deg corners at 140 mm (mean <= 0.05 m); and a robot whose legs
+differ (extension +10 %, bending -15 %) with the shipped calibration and with gait
+rates measured on it, on the square and a smooth path.
+
+    python tools/bench_trackers.py --goals [--seeds 0,1] [--jobs 2]
 """
 import argparse
 import os
@@ -110,6 +118,106 @@ def table(rows, trackers):
     return "\n".join(out)
 
 
+# --goals: issue 24's point 8 on generated paths and a perturbed robot
+# (name, path factory, goal kind, goal): "bound" = peak <= goal x the turning bound,
+# "mean" = mean distance <= goal m
+GOALS = [("corner%d" % a, (lambda a=a: S.corner(float(a))), "bound", 1.3)
+         for a in (30, 60, 90, 120, 150)] + [
+    ("uturn_r0.15", lambda: S.hairpin(leg_m=1.0, radius_m=0.15, name="uturn_r0.15"),
+     "bound", 1.3),
+    ("uturn_r0.3", lambda: S.hairpin(leg_m=1.0, radius_m=0.3, name="uturn_r0.3"),
+     "bound", 1.3)] + [
+    ("smooth_%d" % h, (lambda h=h: S.random_smooth(4, z=h / 1000.0, name="smooth_%d" % h)),
+     "mean", 0.04) for h in (122, 132, 142)] + [
+    ("corners30_140", lambda: make_path("corners30_140"), "mean", 0.05),
+    ("spiral", lambda: S.spiral(), "mean", 0.04)]
+# a robot that differs from the shipped calibration: extension +10 %, bending -15 %
+PERTURBED = {"models": {"one_w": {"coeffs": [0.0187, 0.5412, 59.181], "unit": "mm",
+                                  "range_kpa": [-20, 36]},
+                        "two_w": {"coeffs": [0.011, 0.3399, 62.503], "unit": "mm",
+                                  "range_kpa": [-20, 36]},
+                        "theta": {"coeffs": [0.0085, 0.0153], "unit": "rad",
+                                  "range_kpa": [-20, 50]}}}
+
+
+def _goal_bound(name, path):
+    from sorx import calibration, trackers
+    z = path.at(0.0)[3] * 1000.0
+    model = trackers.model_for(calibration.load()).at_height(z)
+    if name.startswith("corner") and name[6:].isdigit():
+        return S.turning_bound_m(model, "corner", angle_deg=float(name[6:]))
+    if name.startswith("uturn_r"):
+        return S.turning_bound_m(model, "uturn", radius_m=float(name[7:]))
+    if name == "corners30_140":
+        return S.turning_bound_m(model, "corner", angle_deg=30.0)
+    return None
+
+
+def one_goal(job):
+    name, tracker, seed, robot = job
+    from sorx import calibration
+    factories = dict((g[0], g[1]) for g in GOALS)
+    path = factories[name]() if name in factories else make_path(name)
+    cal = rob = None
+    if robot != "shipped":
+        import copy
+        rob = calibration.load(overrides=PERTURBED)
+        if robot == "perturbed+rates":
+            from sorx.sim2d import experiments
+            data = copy.deepcopy(calibration.load().data)
+            data["gait_rates"] = experiments.gait_rates(cycles=2, robot=rob)
+            cal = calibration.Calibration(data)
+    r = closed_loop.run(path=path, tracker=tracker, seed=seed, cal=cal, robot=rob)
+    return {"name": name, "tracker": tracker, "seed": seed, "robot": robot,
+            "mean_m": r["distance_m"]["mean"], "max_m": r["distance_m"]["max"],
+            "reached": r["reached_end"], "bound_m": _goal_bound(name, path),
+            "sim_s": r["sim_time_s"]}
+
+
+def goals(trackers, seeds, n_jobs):
+    jobs = [(g[0], t, s, "shipped") for g in GOALS for t in trackers for s in seeds]
+    jobs += [(n, t, s, rb) for n in ("square", "smooth1") for t in trackers for s in seeds
+             for rb in ("shipped", "perturbed", "perturbed+rates")]
+    with ProcessPoolExecutor(n_jobs) as ex:
+        rows = list(ex.map(one_goal, jobs))
+    print("%-14s %-9s %8s  %s" % ("path", "goal", "bound m", "  ".join(
+        "%-30s" % t for t in trackers)))
+    for name, _, kind, goal in GOALS:
+        line = "%-14s %-9s " % (name, ("peak<=%.1fxB" % goal) if kind == "bound"
+                                else "mean<=%.2f" % goal)
+        b = None
+        cells = []
+        for t in trackers:
+            rs = [r for r in rows if r["name"] == name and r["tracker"] == t and
+                  r["robot"] == "shipped"]
+            b = rs[0]["bound_m"]
+            mean = sum(r["mean_m"] or 0 for r in rs) / len(rs)
+            peak = max(r["max_m"] or 0 for r in rs)
+            ends = sum(1 for r in rs if r["reached"])
+            if kind == "bound":
+                met = peak <= goal * b
+                cells.append("%-30s" % ("peak %.3f (%.1fx) %d/%d %s" % (
+                    peak, peak / b, ends, len(rs), "met" if met and ends == len(rs)
+                    else "NOT")))
+            else:
+                met = mean <= goal
+                cells.append("%-30s" % ("mean %.3f %d/%d %s" % (
+                    mean, ends, len(rs), "met" if met and ends == len(rs) else "NOT")))
+        line += "%8s  " % ("-" if b is None else "%.3f" % b) + "  ".join(cells)
+        print(line)
+    print("a robot with extension +10 %, bending -15 % (mean distance m, ends):")
+    for n in ("square", "smooth1"):
+        for t in trackers:
+            out = []
+            for rb in ("shipped", "perturbed", "perturbed+rates"):
+                rs = [r for r in rows if r["name"] == n and r["tracker"] == t and
+                      r["robot"] == rb]
+                out.append("%s %.3f %d/%d" % (rb, sum(r["mean_m"] or 0 for r in rs) /
+                                              len(rs), sum(r["reached"] for r in rs),
+                                              len(rs)))
+            print("  %-8s %-8s %s" % (n, t, "; ".join(out)))
+
+
 def density(trackers, rounds, steps_mm=(20, 5, 1)):
     best = {}
     for _ in range(rounds):
@@ -142,6 +250,8 @@ def main():
     ap.add_argument("--density", action="store_true",
                     help="the cost against the point count (see the docstring)")
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--goals", action="store_true",
+                    help="issue 24's goals on generated paths and a perturbed robot")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--trackers", default="corridor,horizon,pursuit")
@@ -151,6 +261,9 @@ def main():
     a = ap.parse_args()
     if a.density:
         density(a.trackers.split(","), a.rounds)
+        return
+    if a.goals:
+        goals(a.trackers.split(","), [int(s) for s in a.seeds.split(",")], a.jobs)
         return
     opts = {k: float(v) for k, v in (o.split("=", 1) for o in a.opt)}
     cases = [c for c in CASES if a.families is None or c[0] in a.families.split(",")]
