@@ -6,7 +6,7 @@ import sys
 import click
 
 from .cmd_mocap import MOCAP_HELP
-from .cmd_sim import tracker_options
+from .cmd_sim import check_path_end, tracker_options
 
 
 @click.command("track")
@@ -64,6 +64,7 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
     for p, opt in ((log_path, "--log"), (record_path, "--record"), (plot_path, "--plot")):
         check_out_file(p, opt)
     path = path_to_track(obj, scenario, path_file)
+    check_path_end(path, end_rule, end_tolerance_m)
     try:
         link = Link(port)
     except LinkError as e:
@@ -86,7 +87,8 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
                         link_timeout_s, progress=lambda ds: bar.update(int(ds * 1000)),
                         name=scenario or path.name,
                         tracker_options={"end_rule": end_rule,
-                                         "end_tolerance_m": end_tolerance_m})
+                                         "end_tolerance_m": end_tolerance_m,
+                                         "cal": obj.cal})
             report = t.run()
     finally:
         if src is not None:
