@@ -89,13 +89,15 @@ def corner(angle_deg=90.0, leg_m=1.0, z=Z, name=None):
 
 
 def turning_bound_m(model, path_kind, angle_deg=None, radius_m=None):
-    """The least peak distance from the path a robot that turns on a circle of
-    radius R = (forward distance / turn) a turning cycle (its model, at the path's
-    height) can keep: R (1 / cos(angle / 2) - 1) on a corner of angle_deg, R - r on a
-    U-turn of radius r (0 where the robot turns tighter)."""
+    """The least peak distance from the path of a robot that turns no tighter than
+    a circle of radius R = forward distance / turn of a turning cycle (its model, at
+    the path's height). On a corner of angle_deg: the legs offset outward by e, joined
+    by an arc of radius R, pass the corner R (1 - cos(angle / 2)) - e inside it, so
+    the best e halves that: R (1 - cos(angle / 2)) / 2. On a U-turn of radius r < R:
+    R - r (the robot's semicircle, centred between the legs' offsets)."""
     r_turn = model.turn_m / model.turn_rad
     if path_kind == "corner":
-        return r_turn * (1.0 / math.cos(math.radians(angle_deg) / 2) - 1.0)
+        return r_turn * (1.0 - math.cos(math.radians(angle_deg) / 2)) / 2
     return max(0.0, r_turn - radius_m)
 
 

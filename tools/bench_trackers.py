@@ -98,6 +98,8 @@ def table(rows, trackers):
            "%-14s %-8s " % ("", "") + "".join(
                "%-*s" % (w, "mean / peak m (x bound) / sw/m / ends") for _ in trackers)]
     for f in fams:
+        if not any(r["family"] == f for r in rows):
+            continue
         b = bound_m(f)
         line = "%-14s %-8s " % (f, "-" if b is None else "%.3f" % b)
         for t in trackers:
