@@ -132,9 +132,9 @@ class RateEstimator:
     distance along the mean heading over the model's (walk), or yaw change over the
     model's (turns; only where the model's turn is >= min_turn_deg, a ratio of
     nothing says nothing). A ratio outside [1 / outlier, outlier] is a bad pose or a
-    slip and is dropped; else the factor moves `gain` of the way to it (forgetting:
-    the last few cycles count) and stays within [lo, hi]. So no pose, however wrong,
-    moves a factor by more than gain x (hi - lo), nor outside its bounds."""
+    slip and is dropped; else, held within [lo, hi], the factor moves `gain` of the
+    way to it (forgetting: the last few cycles count). So no pose, however wrong,
+    moves a factor by more than gain x (hi - lo), nor outside [lo, hi]."""
 
     def __init__(self, model, gain=0.3, lo=0.4, hi=2.5, outlier=3.0, min_turn_deg=2.0):
         self.model = model
@@ -183,8 +183,8 @@ class RateEstimator:
         if not 1.0 / self.outlier <= ratio <= self.outlier:
             self.rejected += 1
             return
-        f = self.factors[gait] + self.gain * (ratio - self.factors[gait])
-        self.factors[gait] = self.lo if f < self.lo else (self.hi if f > self.hi else f)
+        ratio = self.lo if ratio < self.lo else (self.hi if ratio > self.hi else ratio)
+        self.factors[gait] += self.gain * (ratio - self.factors[gait])
         self.updates[gait] += 1
         m.scale(self.factors["walk"], self.factors["left"], self.factors["right"])
 

@@ -61,6 +61,16 @@ def test_it_forgets_a_robot_that_changes():
     assert est.factors["left"] == pytest.approx(1.0, abs=0.05)
 
 
+def test_a_ratio_at_the_outlier_limit_moves_a_factor_at_most_gain_x_the_bounds():
+    model, truth = _model(), _model()
+    est = trackers.RateEstimator(model)
+    est.factors["walk"] = est.lo
+    truth.scale(2.9, 1.0, 1.0)                 # walks 2.9x as far: not an outlier
+    _feed(est, truth, [("walk", 2.05)])        # one settling phase, one measured
+    assert est.updates["walk"] == 1
+    assert est.factors["walk"] == pytest.approx(est.lo + est.gain * (est.hi - est.lo))
+
+
 def test_a_wild_pose_is_rejected_and_changes_nothing():
     model, truth = _model(), _model()
     est = trackers.RateEstimator(model)
@@ -80,6 +90,7 @@ def test_a_wild_pose_is_rejected_and_changes_nothing():
                 min_size=5, max_size=300))
 def test_no_stream_of_poses_moves_a_factor_out_of_bounds_or_far_in_one_cycle(poses):
     est = trackers.RateEstimator(_model())
+    est.factors["walk"] = est.lo           # the worst start: a bound, the ratio far off
     t = 0.0
     for gait, x, y, yaw in poses:
         before = dict(est.factors)
