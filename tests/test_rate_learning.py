@@ -2,7 +2,6 @@
 from the poses they get, with a bounded, forgetting estimate that a bad pose cannot
 run away with; the run's JSON and a plot report it."""
 import json
-import math
 
 import pytest
 from click.testing import CliRunner
