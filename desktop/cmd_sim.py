@@ -96,6 +96,33 @@ def tracker_options(f):
                              "its edge); pursuit: steers at a point ahead on the path.")(f)
 
 
+def parse_start(text, start_heading_deg=0.0):
+    """--start X,Y,HEADING_DEG -> (x_m, y_m, yaw_rad), or None when not given."""
+    import math
+    if text is None:
+        return None
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        vals = []
+    if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
+        raise click.BadParameter("%r: give X,Y,HEADING_DEG, three numbers (m, m, deg), "
+                                 "e.g. 1,0,180" % text, param_hint="--start")
+    if start_heading_deg:
+        raise click.BadParameter("give --start or --start-heading, not both",
+                                 param_hint="--start")
+    return vals[0], vals[1], math.radians(vals[2])
+
+
+def check_path_end(path, end_rule, end_tolerance_m):
+    """Refuse a path the end rule would call reached before the robot moves."""
+    from sorx import trackers
+    try:
+        trackers.check_end(path, end_rule, end_tolerance_m)
+    except ValueError as e:
+        raise click.ClickException(str(e))
+
+
 def path_to_track(obj, scenario, path_file):
     """SCENARIO or --path FILE (exactly one), loaded and its heights checked."""
     from sorx import paths
@@ -176,6 +203,72 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json, robot_path)
     ] + (["plot: %s" % plot_path] if plot_path else []))
 
 
+def parse_heights(text):
+    """--heights MM,MM,... (increasing), or the default heights when not given."""
+    import math
+    if text is None:
+        return list(experiments.GAIT_RATE_HEIGHTS_MM)
+    try:
+        heights = [float(v) for v in text.split(",")]
+    except ValueError:
+        heights = []
+    if not heights or not all(math.isfinite(h) for h in heights) or \
+            any(b <= a for a, b in zip(heights, heights[1:])):
+        raise click.BadParameter("%r: give increasing heights in mm, e.g. 125,132,140"
+                                 % text, param_hint="--heights")
+    return heights
+
+
+@sim.command("gait-rates")
+@click.option("--heights", "heights_text", default=None, metavar="MM,MM,...",
+              help="Body heights to measure at, mm (default: 122 to 142).")
+@click.option("--cycles", type=click.IntRange(1, 50), default=3, show_default=True,
+              help="Measured cycles per gait and height (after one to settle).")
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Twin seed: the robot's legs and the noise.")
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
+              help="Write the gait_rates section as JSON (for sorx model fit --gait-rates).")
+@click.option("--json", "as_json", is_flag=True, help="Print the section as JSON.")
+@robot_option
+@click.pass_obj
+def gait_rates_cmd(obj, heights_text, cycles, seed, out_path, as_json, robot_path):
+    """Measure what a cycle of walk, left and right does at each body height on the
+    twin: forward mm a walking cycle, deg a turning cycle (each way) and its forward mm.
+
+    \b
+    Example: sorx sim gait-rates --robot my_legs.json --out rates.json
+             sorx model fit ext.csv --gait-rates rates.json --out my_cal.json
+    """
+    check_out_file(out_path, "--out")
+    heights = parse_heights(heights_text)
+    for h in heights:
+        check_height(obj.cal, h)
+    robot = load_robot(robot_path)
+    with click.progressbar(length=3 * len(heights), label="gait cycles on the twin",
+                           file=sys.stderr) as bar:
+        try:
+            rates = experiments.gait_rates(heights, cycles, seed, cal=obj.cal, robot=robot,
+                                           progress=bar.update)
+        except ValueError as e:
+            raise click.ClickException(str(e))
+    rates["measured_with"] = "sorx sim gait-rates --seed %d --cycles %d%s" % (
+        seed, cycles, " --robot %s" % robot_path if robot_path else "")
+    if out_path:
+        with open(out_path, "w") as f:
+            json.dump(rates, f, indent=1)
+    lines = ["height mm  walk mm/cycle  left deg/cycle  right deg/cycle  turn mm/cycle  "
+             "inward mm/cycle"]
+    for k, h in enumerate(rates["height_mm"]):
+        lines.append("%9.1f  %13.1f  %14.2f  %15.2f  %13.1f  %15.1f" % (
+            h, rates["walk_mm_per_cycle"][k], rates["left_deg_per_cycle"][k],
+            rates["right_deg_per_cycle"][k], rates["turn_mm_per_cycle"][k],
+            rates["inward_mm_per_cycle"][k]))
+    if out_path:
+        lines.append("written to %s (then: sorx model fit DATA.csv --gait-rates %s --out "
+                     "CAL.json)" % (out_path, out_path))
+    _out(rates, as_json, lines)
+
+
 @sim.command("step-response")
 @click.option("--channel", type=click.IntRange(1, 8), default=7, show_default=True,
               help="An extension channel (1, 3, 5 or 7).")
@@ -217,6 +310,10 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
 @tracker_options
 @click.option("--start-heading", "start_heading_deg", type=float, default=0.0,
               show_default=True, help="Start heading off the path's direction, deg (CCW +).")
+@click.option("--start", "start_text", default=None, metavar="X,Y,HEADING_DEG",
+              help="Start anywhere: the centre at (X, Y) m in the path's frame, heading "
+                   "HEADING_DEG (CCW from +x). Every tracker first walks to the path. "
+                   "Default: the path's start, turned --start-heading off its direction.")
 @click.option("--corridor", "corridor_m", type=float, default=0.05, show_default=True,
               help="Half-width of the corridor, m.")
 @click.option("--seed", type=int, default=0, show_default=True,
@@ -232,12 +329,16 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
 @click.option("--speed", type=click.FloatRange(0.1, 1000), default=None,
               help="Hold the twin to this many times real time (default: 1 with "
                    "--foxglove, else as fast as it goes).")
+@click.option("--rates-plot", "rates_plot_path",
+              type=click.Path(dir_okay=False, writable=True),
+              help="PNG of the gait rates the tracker learned during the run (horizon, "
+                   "pursuit).")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @robot_option
 @click.pass_obj
 def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_heading_deg,
             corridor_m, seed, log_path, plot_path, record_path, foxglove_addr, speed, as_json,
-            robot_path):
+            robot_path, start_text=None, rates_plot_path=None):
     """Track SCENARIO (the paper's line, arc or varheight) or --path FILE on the twin.
 
     \b
@@ -252,11 +353,14 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
         raise click.BadParameter("must be a positive number of metres", param_hint="--corridor")
     if not (math.isfinite(start_heading_deg) and abs(start_heading_deg) <= 90):
         raise click.BadParameter("must be within +/-90 deg", param_hint="--start-heading")
+    start = parse_start(start_text, start_heading_deg)
     check_out_file(log_path, "--log")
     check_out_file(plot_path, "--plot")
     check_out_file(record_path, "--record")
+    check_out_file(rates_plot_path, "--rates-plot")
     live = foxglove_live.parse_addr(foxglove_addr) if foxglove_addr else None
     path = path_to_track(obj, scenario, path_file)
+    check_path_end(path, end_rule, end_tolerance_m)
     robot = load_robot(robot_path)
     from .provenance import log_columns
     log = RunLog(log_path, closed_loop.LOG_FIELDS, log_columns(obj.cal, obj.calibration_path)) \
@@ -282,7 +386,7 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
                                      progress=lambda ds: bar.update(int(ds * 1000)),
                                      tracker_options={"end_rule": end_rule,
                                                       "end_tolerance_m": end_tolerance_m},
-                                     robot=robot, watch=watch)
+                                     robot=robot, watch=watch, start=start)
         if rec is not None:
             rec.event("%s: %s" % (report["stop_reason"], "reached the end of the path"
                                   if report["reached_end"] else "did not reach the end"))
@@ -305,8 +409,16 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
         from .provenance import provenance as _prov
         plots.run(plot_path, path, report, trace, peaks,
                   plots.provenance_note(_prov(obj.cal, obj.calibration_path), seed=seed,
-                                        tracker=tracker, start_heading="%+g deg"
-                                        % start_heading_deg))
+                                        tracker=tracker,
+                                        start_heading=None if start else "%+g deg"
+                                        % start_heading_deg,
+                                        start=start and "(%g, %g) m, %g deg" % (
+                                            start[0], start[1], math.degrees(start[2]))))
+    if rates_plot_path:
+        from . import plots
+        from .provenance import provenance as _prov
+        plots.rate_estimates(rates_plot_path, report, trace, plots.provenance_note(
+            _prov(obj.cal, obj.calibration_path), seed=seed, tracker=tracker))
     c = report["cross_track_m"]
     lines = ["%s with the %s tracker: %s after %.1f s (stop: %s)" % (
                  report["scenario"], tracker, "reached the end" if report["reached_end"]
@@ -319,6 +431,12 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
              "%.3f m from the end when it stopped" % (
                  100 * (report["in_corridor_fraction"] or 0), report["gait_switches"],
                  report["switches_per_m"], report["final_distance_m"] or 0)]
+    est = report.get("rate_estimates")
+    if est:
+        lines.append("learned gait rates (measured / calibrated): walk %.2f, left %.2f, "
+                     "right %.2f (%d cycles used, %d rejected)" % (
+                         est["walk_factor"], est["left_factor"], est["right_factor"],
+                         sum(est["updates"].values()), est["rejected"]))
     if "height_peak_error_mm" in report:
         h = report["height_peak_error_mm"]
         lines.append("peak height error %.2f +/- %.2f mm (paper -1.474 +/- 2.245)" % (

@@ -7,7 +7,7 @@ import click
 
 from . import foxglove_live
 from .cmd_mocap import MOCAP_HELP
-from .cmd_sim import tracker_options
+from .cmd_sim import check_path_end, tracker_options
 
 
 @click.command("track")
@@ -68,6 +68,7 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
         check_out_file(p, opt)
     live = foxglove_live.parse_addr(foxglove_addr) if foxglove_addr else None
     path = path_to_track(obj, scenario, path_file)
+    check_path_end(path, end_rule, end_tolerance_m)
     from .signals import echo, exit_code, on_signals
     with on_signals() as sig:
         try:
@@ -114,7 +115,8 @@ def _run(obj, port, mocap_url, path, scenario, path_file, tracker, end_rule, end
         t = Tracker(link, src, path, tracker, corridor_m, origin, log, rec, max_time_s,
                     link_timeout_s, progress=bar.update, name=scenario or path.name,
                     tracker_options={"end_rule": end_rule,
-                                     "end_tolerance_m": end_tolerance_m},
+                                     "end_tolerance_m": end_tolerance_m,
+                                     "cal": obj.cal},
                     clock_bound_s=clock_bound_s)
         if rec is not None:
             rec.path_source = lambda: t.path      # placed where the robot stands
