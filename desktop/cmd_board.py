@@ -105,15 +105,18 @@ def _do(fn, hint=None):
 @board.command()
 @click.pass_obj
 def hello(obj):
-    """Ask the firmware who it is (protocol, channels, rates, link timeout).
+    """Ask the firmware who it is (protocol, channels, rates, link timeout, watchdog,
+    the session that owns it); changes nothing.
 
     \b
     Example: sorx board --port socket://127.0.0.1:5760 hello
     """
     v = _do(obj.link.hello)
     click.echo("sorx firmware, protocol %d: %d channels, tick %d Hz, telemetry %d Hz, "
-               "link timeout %d ms" % (v["version"], v["n_channels"], v["tick_hz"],
-                                       v["telemetry_hz"], v["link_timeout_ms"]))
+               "link timeout %d ms, watchdog %s, session %s" % (
+                   v["version"], v["n_channels"], v["tick_hz"], v["telemetry_hz"],
+                   v["link_timeout_ms"], "%d ms" % v["wdt_ms"] if v["wdt_ms"] else "none",
+                   v["session"] or "none (no host commands it)"))
 
 
 @board.command()
@@ -227,8 +230,9 @@ def watch_row(t):
 @click.option("--json", "as_json", is_flag=True, help="One JSON object per frame instead.")
 @click.pass_obj
 def watch(obj, duration, csv_path, as_json):
-    """Print every telemetry frame (10 Hz), in labelled columns; keeps the link alive,
-    commands nothing.
+    """Print every telemetry frame (10 Hz), in labelled columns. Commands nothing and
+    keeps nothing alive: it opens no session and sends no heartbeat, so a gait left by
+    a host that died still ends at the board's link timeout.
 
     \b
     Example: sorx board --port sim:// watch --duration 3 --csv telemetry.csv
@@ -248,7 +252,6 @@ def watch(obj, duration, csv_path, as_json):
     end = time.monotonic() + duration
     try:
         while time.monotonic() < end:
-            link.heartbeat()
             for fr in link.poll():
                 if fr["type"] != "telemetry":
                     continue

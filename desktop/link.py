@@ -1,5 +1,11 @@
 """The host's end of the serial link: pyserial (any URL it knows, and sim:// for the
-twin) speaking sorx.protocol through sorx.messages -- the same code as the board."""
+twin) speaking sorx.protocol through sorx.messages -- the same code as the board.
+
+A link that commands holds a session: its first command (STOP and VENT aside, which
+the board obeys from anyone) sends HELLO with take, and the board, venting whatever
+another session was running, answers with the id that every later frame carries.
+Until then the link commands nothing and its heartbeats are not sent: a watcher keeps
+no gait alive."""
 import time
 
 import serial
@@ -27,13 +33,14 @@ class Link:
         self.pending = {}         # seq -> message type of a request waiting for its reply
         self.late = 0             # replies that matched no waiting request: dropped
         self.version = None
+        self.session = 0          # the board's id for this link's session (0: none)
 
     def close(self):
         self.port.close()
 
     def send(self, msg_type, **fields):
         self.seq = (self.seq + 1) & 0xFFFF
-        self.port.write(M.encode(msg_type, self.seq, **fields))
+        self.port.write(M.encode(msg_type, self.seq, self.session, **fields))
         return self.seq
 
     def poll(self):
@@ -45,7 +52,7 @@ class Link:
         d = self.decoder
         for b in data:
             if d.feed(b) == P.FRAME:
-                f = M.parse(d.msg_type, d.seq, bytes(d.payload[:d.n_payload]))
+                f = M.parse(d.msg_type, d.seq, bytes(d.payload[:d.n_payload]), d.session)
                 out.append(f)
                 if f["type"] == "telemetry":
                     self.telemetry = f
@@ -60,7 +67,11 @@ class Link:
         return out
 
     def request(self, msg_type, timeout_s=1.0, **fields):
-        """Send and wait for the ack; a nack raises LinkError with its reason."""
+        """Send and wait for the ack; a nack raises LinkError with its reason. A
+        command (not STOP, not a vent) first opens this link's session if it has none."""
+        vent = msg_type == P.SET_GAIT and fields.get("gait") == gaits.VENT
+        if not self.session and msg_type != P.STOP and not vent:
+            self.hello(max(timeout_s, 1.0), take=True)
         seq = self.send(msg_type, **fields)
         self.pending[seq] = msg_type
         end = time.monotonic() + timeout_s
@@ -70,8 +81,10 @@ class Link:
                 r = self.replies.pop(seq, None)
                 if r is not None:
                     if r["type"] == "nack":
-                        raise LinkError("%s refused: %s" % (P.TYPE_NAMES[msg_type],
-                                                            reason_name(r["reason"])))
+                        why = reason_name(r["reason"])
+                        if why == "not_owner":
+                            why += " (another host opened a session on the board)"
+                        raise LinkError("%s refused: %s" % (P.TYPE_NAMES[msg_type], why))
                     return r
                 time.sleep(0.002)
         finally:
@@ -81,13 +94,21 @@ class Link:
             self.replies.pop(seq, None)
         raise LinkError("no answer to %s within %.1f s" % (P.TYPE_NAMES[msg_type], timeout_s))
 
-    def hello(self, timeout_s=1.0):
-        self.send(P.HELLO)
+    def hello(self, timeout_s=1.0, take=False):
+        """The board's VERSION. take=True opens this link's session (the board vents
+        what another session was running); False only asks, changing nothing."""
+        self.version = None
+        self.send(P.HELLO, take=bool(take))
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
             self.poll()
-            if self.version:
-                return self.version
+            v = self.version
+            if v:
+                if take:
+                    if not v["session"]:
+                        raise LinkError("the board opened no session (it is stopping)")
+                    self.session = v["session"]
+                return v
             time.sleep(0.002)
         raise LinkError("the board did not answer hello within %.1f s" % timeout_s)
 
@@ -106,7 +127,9 @@ class Link:
                             desired_pa=int(round(desired_kpa * 1000)))
 
     def heartbeat(self):
-        self.send(P.HEARTBEAT)
+        """Keep this link's session alive; without one there is nothing to keep."""
+        if self.session:
+            self.send(P.HEARTBEAT)
 
 
 def stop_firmware(url, wait_s=6.0):

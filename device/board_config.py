@@ -53,7 +53,7 @@ def check(cfg, where="board file"):
     cfg.setdefault("tick_hz", 100)
     cfg.setdefault("telemetry_hz", 10)
     cfg.setdefault("link_timeout_ms", 500)
-    cfg.setdefault("wdt_ms", 2000)
+    cfg.setdefault("wdt_ms", 60)          # a few ticks: a hung tick costs no more
     cfg.setdefault("active_high", True)
     cfg.setdefault("zero_samples", 32)
     cfg.setdefault("boot_vent_s", 2.0)

@@ -7,7 +7,9 @@ and the core in /lib/sorx (see `sorx deploy --dry-run`).
 Whatever ends this function (an error while starting, STOP, Ctrl-C, a bug), every
 valve and pump pin is driven off on the way out. The tick runs with the heap locked
 (commands unlocked), so an allocation in the tick is a fault, not a GC pause. After
-STOP with a watchdog running (it cannot be stopped), the board sets the maintenance
+STOP with a watchdog running (started just before the first tick, with a timeout of a
+few ticks: a tick that hangs anywhere resets the board and boot.py drives every pin off;
+it cannot be stopped), the board sets the maintenance
 flag and resets itself; the next boot leaves everything off, starts no watchdog and
 gives the REPL to `sorx deploy`.
 """
@@ -32,16 +34,28 @@ except BaseException:
 
 
 def start(board_path="board.json", stream=None, clock=None, sleep_us=None, max_ticks=0,
-          wdt=True, calibration_path=None, flag=None, heap_lock=True, collect=True):
+          wdt=True, calibration_path=None, flag=None, heap_lock=True, collect=True,
+          session_base=None):
     try:
         return _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path,
-                      flag, heap_lock, collect)
+                      flag, heap_lock, collect, session_base)
     finally:
         micropython.kbd_intr(3)                    # Ctrl-C again, for the REPL
 
 
+def _session_base():
+    """Where this boot's session ids start: random where the port has os.urandom,
+    so that a host left over from before a reset cannot hold a new boot's session."""
+    try:
+        import os
+        b = os.urandom(2)
+        return b[0] | (b[1] << 8)
+    except (ImportError, AttributeError, OSError, NotImplementedError):
+        return 0
+
+
 def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path, flag,
-           heap_lock, collect):
+           heap_lock, collect, session_base):
     import machine
     cfg = board_config.load(board_path)
     flag = flag or maintenance.default_flag()
@@ -62,8 +76,6 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
         hal.zero(cfg["zero_samples"], sleep_ms)
         cal = calibration.load(calibration_path)
         core = Core(hal, clock, cal, board_config.actuator_map(cfg), cfg["link_timeout_ms"])
-        if wdt:
-            feed = machine.WDT(timeout=cfg["wdt_ms"]).feed
         if own_stream:
             from usb_stream import StdioStream
             stream = StdioStream()
@@ -72,10 +84,17 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
             lock = getattr(micropython, "heap_lock", None)
             unlock = getattr(micropython, "heap_unlock", None)
         import gc
-        fw = Firmware(core, stream, clock, cfg["tick_hz"], cfg["telemetry_hz"], feed,
-                      lock, unlock, getattr(gc, "mem_free", None))
+        fw = Firmware(core, stream, clock, cfg["tick_hz"], cfg["telemetry_hz"], None,
+                      lock, unlock, getattr(gc, "mem_free", None),
+                      session_base=_session_base() if session_base is None else session_base,
+                      wdt_ms=cfg["wdt_ms"] if wdt else 0)
         if collect:
             gc.collect()      # what compiling the modules left behind, before the loop
+        if wdt:
+            # started last, just before the first tick: its timeout is a few ticks
+            # (board file's wdt_ms), which the boot's vent and zero would outlast
+            feed = machine.WDT(timeout=cfg["wdt_ms"]).feed
+            fw.wdt_feed = feed
         fw.run(sleep_us or time.sleep_us, max_ticks)
     finally:
         board_config.pins_off(cfg)

@@ -1,8 +1,18 @@
-"""The host link on MicroPython: USB (or UART REPL) stdin/stdout as a non-blocking
-byte stream. select.poll's ipoll() neither blocks nor, after its first call, allocates.
-Ctrl-C (COBS frames may hold 0x03) is main.py's to turn off and on again."""
+"""The host link on MicroPython: USB (or UART REPL) stdin/stdout as a byte stream that
+never blocks. select.poll's ipoll() neither blocks nor, after its first call, allocates.
+Ctrl-C (COBS frames may hold 0x03) is main.py's to turn off and on again.
+
+Reading takes one byte at a time while stdin polls readable. Writing never waits for
+the host: MicroPython's stdout write blocks (up to 500 ms on the rp2 port) once the
+USB CDC's buffer is full, and POLLOUT only promises room for one byte. So frames go
+into a TX_LEN-byte ring, whole or not at all (`room()` says how much fits, and the
+firmware drops and counts a frame that does not), and the ring drains one byte per
+POLLOUT, on every write and every read (each tick reads once).
+"""
 import select
 import sys
+
+TX_LEN = 512
 
 
 class StdioStream:
@@ -11,13 +21,21 @@ class StdioStream:
         self._out = sys.stdout.buffer
         self._poll = select.poll()
         self._poll.register(sys.stdin, select.POLLIN)
+        self._poll_out = select.poll()
+        self._poll_out.register(sys.stdout, select.POLLOUT)
         # the first ipoll() allocates the poll object's result tuple: do it here, not
         # in the first (heap-locked) tick, where it raised MemoryError on the rp2 port
         for _ in self._poll.ipoll(0):
             break
+        for _ in self._poll_out.ipoll(0):
+            break
         self._one = bytearray(1)
+        self._tx = bytearray(TX_LEN)
+        self._head = 0            # the next byte to send
+        self._n = 0               # bytes waiting in the ring
 
     def readinto(self, buf):
+        self.drain()
         n = 0
         limit = len(buf)
         one = self._one
@@ -33,8 +51,43 @@ class StdioStream:
             n += 1
         return n
 
+    def room(self):
+        """Bytes a write takes now, without waiting."""
+        return TX_LEN - self._n
+
     def write(self, buf):
-        self._out.write(buf)
+        """All of buf into the ring (then as much as the host takes now), or nothing
+        (returns 0) if it does not fit."""
+        n = len(buf)
+        if n > TX_LEN - self._n:
+            return 0
+        tx = self._tx
+        k = self._head + self._n
+        for i in range(n):
+            if k >= TX_LEN:
+                k -= TX_LEN
+            tx[k] = buf[i]
+            k += 1
+        self._n += n
+        self.drain()
+        return n
+
+    def drain(self):
+        """Send ring bytes while the USB CDC has room for one more (never waits)."""
+        one = self._one
+        tx = self._tx
+        while self._n:
+            ready = False
+            for _ in self._poll_out.ipoll(0):
+                ready = True
+            if not ready:
+                return
+            one[0] = tx[self._head]
+            self._out.write(one)
+            self._head += 1
+            if self._head >= TX_LEN:
+                self._head = 0
+            self._n -= 1
 
     def close(self):
         pass

@@ -1,10 +1,21 @@
 """The board's firmware logic, against a byte stream, the HAL (inside Core) and the
 clock, so that the very same loop runs on a board and in the twin.
 
-Each tick, at a fixed rate with deadline scheduling: read what the host sent (never
-waiting for it), decode and answer commands (ack/nack with a reason), run the core's
-tick, send telemetry when due, and feed the watchdog only when the actuators are
-known to be where the loop wants them.
+Each tick, at a fixed rate with deadline scheduling: read everything the host sent
+(never waiting for it, up to RX_MAX bytes), act at once on STOP and VENT wherever they
+are in those bytes, queue the other commands (at most CMD_QUEUE, the oldest dropped
+and counted) and run one of them, run the core's tick, send telemetry when due, and
+feed the watchdog only when the actuators are known to be where the loop wants them.
+
+Output never blocks the tick: a stream with ``room()`` (the USB CDC's, device/
+usb_stream.py) says how many bytes it takes now, and a frame that does not fit is
+dropped and counted (``tx_dropped``, in the next telemetry that goes out).
+
+A session owns the board. HELLO with HELLO_TAKE opens one (the board returns its id):
+the board first vents and drops whatever the previous session was running. Only
+frames carrying the current session keep the link alive or command; another
+session's commands are refused (``not_owner``) and its heartbeats ignored, both
+counted in ``foreign``. STOP and VENT are obeyed from anyone.
 
 Faults, each injected by a test (tests/test_firmware_faults.py):
 
@@ -21,8 +32,10 @@ Faults, each injected by a test (tests/test_firmware_faults.py):
   the safe state has run clean for 100 ms. If even the off write raises, the
   watchdog is no longer fed, so a board with one resets (and boot.py drives every
   pin off); without a watchdog the loop keeps retrying the off write every tick.
-* STOP vents, and every later command is refused (``stopping``); the loop ends
-  when the vent is done (at most ``stop_grace_s``) with everything off.
+* STOP writes every actuator off in the tick its last byte is read (each chamber
+  holds what it has, never more), every later command is refused (``stopping``),
+  and the loop ends 100 ms later, once the queued commands are answered (at most
+  ``stop_grace_s``).
 
 With ``heap_lock``/``heap_unlock`` (micropython's, on a board), each tick runs with
 the heap locked and only a command's handler runs unlocked: an allocation in the
@@ -32,8 +45,9 @@ from . import messages as M
 from . import protocol as P
 from ._compat import const
 from .core import STAGE_READ, STAGE_WRITE
-from .gaits import GAIT_NAMES
-from .safety import BAD_MESSAGE, FAULT_PERSISTS, INTERNAL, LOOP_FAULT, OK, STOPPING
+from .gaits import GAIT_NAMES, VENT
+from .safety import (BAD_MESSAGE, FAULT_PERSISTS, INTERNAL, LOOP_FAULT, NOT_OWNER, OK,
+                     STOPPING)
 from .ticks import ticks_add, ticks_diff
 
 # where a loop fault happened (telemetry's loop_fault field)
@@ -48,6 +62,10 @@ E_WATCHDOG = const(7)    # feeding the watchdog
 LOOP_FAULT_NAMES = ("none", "input", "command", "sensors", "control", "actuators",
                     "output", "watchdog")
 _WRAP = const(0xFFFFFFF)  # counters wrap at 2**28: always a small int
+RX_MAX = const(1024)      # host bytes read a tick: more than a Pico's USB buffers hold
+CMD_QUEUE = const(8)      # commands waiting to run; one runs a tick
+_SLOT = const(10)         # a queued command: type, seq u16, session u16, payload (5)
+_SLOT_PAYLOAD = const(5)
 
 
 def _nop():
@@ -56,7 +74,8 @@ def _nop():
 
 class Firmware:
     def __init__(self, core, stream, clock, tick_hz=100, telemetry_hz=10, wdt_feed=None,
-                 heap_lock=None, heap_unlock=None, mem_free=None, timer=None):
+                 heap_lock=None, heap_unlock=None, mem_free=None, timer=None,
+                 session_base=0, wdt_ms=0):
         if not 1 <= tick_hz <= 2000 or not 0 < telemetry_hz <= tick_hz:
             raise ValueError("need 1 <= tick_hz <= 2000 and 0 < telemetry_hz <= tick_hz")
         self.core = core
@@ -73,9 +92,25 @@ class Firmware:
         self._lock = heap_lock or _nop
         self._unlock = heap_unlock or _nop
         self._mem_free = mem_free          # gc.mem_free on a board: telemetry reports it
+        self.wdt_ms = wdt_ms
         self.decoder = P.Decoder()
         self.encoder = P.Encoder()
-        self.rx = bytearray(64)
+        self.rx = bytearray(RX_MAX)
+        self._room = getattr(stream, "room", None)   # None: a stream that never blocks
+        self._q = bytearray(CMD_QUEUE * _SLOT)
+        self._q_head = 0
+        self._q_n = 0
+        self._p = bytearray(_SLOT_PAYLOAD)            # the running command's payload
+        self._cur_type = 0
+        self._cur_seq = 0
+        # sessions: ids count up from session_base (a boot-random one on a board, so a
+        # host left over from before a reset cannot hold a new boot's session)
+        self.session = 0
+        self._next_session = session_base & 0xFFFF
+        self.tx_dropped = 0
+        self.cmd_dropped = 0
+        self.foreign = 0
+        self.rx_max = 0
         # one view per length, made once: sending n bytes then allocates nothing
         mv = memoryview(self.encoder.wire)
         self._views = [mv[:n] for n in range(P.MAX_WIRE + 1)]
@@ -121,47 +156,127 @@ class Firmware:
 
     # ---- output ------------------------------------------------------------------
     def _send(self, msg_type, n_payload):
-        n = self.encoder.finish(msg_type, self.seq, n_payload)
+        n = self.encoder.finish(msg_type, self.seq, n_payload, self.session)
         self.seq = (self.seq + 1) & 0xFFFF
         try:
+            if self._room is not None and self._room() < n:
+                self.tx_dropped = (self.tx_dropped + 1) & _WRAP   # the host is not reading
+                return
             self.stream.write(self._views[n])
         except Exception:  # noqa: BLE001 - the frame is lost; the loop is not
             self._fail(E_OUTPUT)
 
     def _reply(self, reason):
-        d = self.decoder
         if reason == OK:
-            self._send(P.ACK, M.fill_ack(self.encoder, d.seq, d.msg_type))
+            self._send(P.ACK, M.fill_ack(self.encoder, self._cur_seq, self._cur_type))
         else:
             self.nacks = (self.nacks + 1) & _WRAP
-            self._send(P.NACK, M.fill_nack(self.encoder, d.seq, d.msg_type, reason))
+            self._send(P.NACK, M.fill_nack(self.encoder, self._cur_seq, self._cur_type, reason))
 
     # ---- input -------------------------------------------------------------------
-    def _handle(self):
+    def _frame(self):
+        """A frame just decoded: STOP, VENT, HELLO and HEARTBEAT act now; any other
+        command joins the queue (the oldest dropped when it is full)."""
         d = self.decoder
-        p = d.payload
         t = d.msg_type
         if t & 0x80:
             # a board-to-host frame: our own output heard back. Never a sign of a host.
             self.echoes = (self.echoes + 1) & _WRAP
             return
-        core = self.core
-        core.heartbeat()                      # a host frame: the link is alive
-        if t == P.HEARTBEAT:
+        self._cur_type = t
+        self._cur_seq = d.seq
+        p = d.payload
+        mine = d.session != 0 and d.session == self.session
+        if t == P.STOP or (t == P.SET_GAIT and p[0] == VENT):
+            self._drop_queue()               # what came before is overtaken
+            if t == P.STOP:
+                self._stop()
+            elif self.stopped:
+                self._reply(STOPPING)
+            elif self.loop_fault:
+                self._reply(LOOP_FAULT)
+            else:
+                if mine:
+                    self.core.set_gait(VENT)  # the owner's vent: a command like any
+                else:
+                    self.core.vent()          # anyone may vent; it keeps no link alive
+                self._reply(OK)
             return
         if t == P.HELLO:
-            self._send(P.VERSION_INFO, M.fill_version(self.encoder, core.n, self.tick_hz,
-                                                      self.telemetry_hz, core.timeout_us // 1000))
+            if p[0] & P.HELLO_TAKE and not self.stopped:
+                self._take()
+            self._send(P.VERSION_INFO, M.fill_version(
+                self.encoder, self.core.n, self.tick_hz, self.telemetry_hz,
+                self.core.timeout_us // 1000, self.session, self.wdt_ms))
             return
+        if t == P.HEARTBEAT:
+            if mine:
+                self.core.heartbeat()
+            else:
+                self.foreign = (self.foreign + 1) & _WRAP
+            return
+        q = self._q
+        if self._q_n == CMD_QUEUE:
+            self.cmd_dropped = (self.cmd_dropped + 1) & _WRAP
+            self._q_head = (self._q_head + 1) % CMD_QUEUE
+            self._q_n -= 1
+        k = ((self._q_head + self._q_n) % CMD_QUEUE) * _SLOT
+        q[k] = t
+        P.put_u16(q, k + 1, d.seq)
+        P.put_u16(q, k + 3, d.session)
+        n = d.n_payload
+        for i in range(_SLOT_PAYLOAD):
+            q[k + 5 + i] = p[i] if i < n else 0
+        self._q_n += 1
+
+    def _drop_queue(self):
+        if self._q_n:
+            self.cmd_dropped = (self.cmd_dropped + self._q_n) & _WRAP
+            self._q_n = 0
+
+    def _stop(self):
+        """STOP: every actuator off now, whoever sent it; the loop then leaves."""
+        self.stopped = 1
+        try:
+            self.core.safe_off()
+        except Exception:  # noqa: BLE001 - the off write failed: a fault like any
+            self._fail(E_ACTUATORS)
+        self._reply(OK)
+
+    def _take(self):
+        """A new session: vent and drop whatever the previous one was running."""
+        core = self.core
+        if not self.loop_fault and core.state != 0:
+            core.vent()
+        s = (self._next_session + 1) & 0xFFFF
+        if s == 0:
+            s = 1
+        self._next_session = s
+        self.session = s
+        core.heartbeat()
+
+    def _run_queued(self):
+        """The oldest queued command, checked against the session that owns the board."""
+        q = self._q
+        k = self._q_head * _SLOT
+        self._q_head = (self._q_head + 1) % CMD_QUEUE
+        self._q_n -= 1
+        t = q[k]
+        self._cur_type = t
+        self._cur_seq = P.get_u16(q, k + 1)
+        p = self._p
+        for i in range(_SLOT_PAYLOAD):
+            p[i] = q[k + 5 + i]
         if self.stopped:
             self._reply(STOPPING)
             return
-        if t == P.STOP:
-            if not self.loop_fault:
-                core.vent()
-            self.stopped = 1
-            self._reply(OK)
+        s = P.get_u16(q, k + 3)
+        if s == 0 or s != self.session:
+            self.foreign = (self.foreign + 1) & _WRAP
+            self._reply(NOT_OWNER)
             return
+        core = self.core
+        core.heartbeat()                      # the owner's command: the link is alive
         if self.loop_fault:
             if t == P.CLEAR_FAULT and p[0] == 0:
                 if self.clean_ticks >= self.tick_hz // 10 and not self.off_failed:
@@ -187,22 +302,32 @@ class Firmware:
             self._reply(BAD_MESSAGE)
 
     def poll_input(self):
+        """Every byte there is (up to RX_MAX), then one queued command."""
         n = self.stream.readinto(self.rx)
-        if not n:
+        if n:
+            if n > self.rx_max:
+                self.rx_max = n
+            dec = self.decoder
+            rx = self.rx
+            for i in range(n):
+                if dec.feed(rx[i]) == P.FRAME:
+                    self._guarded(0)
+        if self._q_n:
+            self._guarded(1)
+
+    def _guarded(self, queued):
+        self._unlock()                 # a command may allocate (set-gait's floats)
+        try:
+            if queued:
+                self._run_queued()
+            else:
+                self._frame()
+        except Exception:  # noqa: BLE001 - a command must never stop the loop
+            self._lock()
+            self._fail(E_COMMAND)
+            self._reply(INTERNAL)
             return
-        dec = self.decoder
-        rx = self.rx
-        for i in range(n):
-            if dec.feed(rx[i]) == P.FRAME:
-                self._unlock()                 # a command may allocate (set-gait's floats)
-                try:
-                    self._handle()
-                except Exception:  # noqa: BLE001 - a command must never stop the loop
-                    self._lock()
-                    self._fail(E_COMMAND)
-                    self._reply(INTERNAL)
-                    continue
-                self._lock()
+        self._lock()
 
     # ---- the tick ----------------------------------------------------------------
     def step(self):
@@ -233,7 +358,7 @@ class Firmware:
         except Exception:  # noqa: BLE001
             self._fail(E_INPUT)
         core = self.core
-        if self.loop_fault:
+        if self.loop_fault or self.stopped:
             try:
                 core.hold_off()
                 self.off_failed = 0
@@ -266,9 +391,10 @@ class Firmware:
                 self._send(P.TELEMETRY, n)
 
     def run(self, sleep_us, max_ticks=0, stop_grace_s=5):
-        """Tick at the deadline, forever (or max_ticks ticks). After STOP it keeps
-        ticking until the vent is done (at most stop_grace_s), closes everything and
-        returns the number of ticks run (counted only with max_ticks)."""
+        """Tick at the deadline, forever (or max_ticks ticks). After STOP (every
+        actuator already off) it ticks 100 ms more, refusing what comes (`stopping`),
+        and until the queued commands are answered (at most stop_grace_s), closes
+        everything and returns the number of ticks run (counted only with max_ticks)."""
         n = 0
         grace = 0
         self.deadline_us = self.clock.ticks_us()
@@ -280,7 +406,8 @@ class Firmware:
                     break
             if self.stopped:
                 grace += 1
-                if self.core.state == 0 or grace >= stop_grace_s * self.tick_hz:
+                if (self._q_n == 0 and grace >= self.tick_hz // 10) or \
+                        grace >= stop_grace_s * self.tick_hz:
                     break
             self.deadline_us = ticks_add(self.deadline_us, self.period_us)
             wait = ticks_diff(self.deadline_us, self.clock.ticks_us())

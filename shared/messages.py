@@ -34,6 +34,11 @@ T_HEAP_FREE = 62         # the board's free heap, 16-byte blocks (0xFFFF: not kn
 T_DESIRED = 64           # 8 x i24: each channel's setpoint, Pa
 T_HEIGHT = 88            # u16: the gait's body height, 0.1 mm (0: no gait)
 T_ROLL = 90              # i16: the gait's roll, mrad
+T_SESSION = 92           # u16: the session that owns the board (0: none)
+T_TX_DROPPED = 94        # u16: frames the board did not send (the host was not taking them)
+T_CMD_DROPPED = 96       # u16: commands dropped unrun (queue full, or a STOP/VENT after them)
+T_FOREIGN = 98           # u16: host frames of another session (refused, or ignored)
+T_RX_MAX = 100           # u16: most host bytes read in one tick
 NO_READING = -0x800000   # a pressure field's value when the sensor gave no valid reading
 FLAG_LINK_LOST = 1
 FLAG_FAULT = 2
@@ -107,6 +112,11 @@ def fill_telemetry(enc, core, fw):
     put_u16(b, o + T_HEIGHT, g.height_dmm if 0 <= g.height_dmm <= 0xFFFF else 0)
     r = g.roll_mrad
     put_i16(b, o + T_ROLL, r if -0x8000 <= r <= 0x7FFF else 0)
+    put_u16(b, o + T_SESSION, fw.session)
+    put_u16(b, o + T_TX_DROPPED, fw.tx_dropped & 0xFFFF)
+    put_u16(b, o + T_CMD_DROPPED, fw.cmd_dropped & 0xFFFF)
+    put_u16(b, o + T_FOREIGN, fw.foreign & 0xFFFF)
+    put_u16(b, o + T_RX_MAX, min(fw.rx_max, 0xFFFF))
     return P.TELEMETRY_LEN
 
 
@@ -125,26 +135,32 @@ def fill_nack(enc, seq, msg_type, reason):
     return 4
 
 
-def fill_version(enc, n_channels, tick_hz, telemetry_hz, link_timeout_ms):
+def fill_version(enc, n_channels, tick_hz, telemetry_hz, link_timeout_ms, session=0,
+                 wdt_ms=0):
     b, o = enc.body, enc.payload_at
     b[o] = P.VERSION
     b[o + 1] = n_channels
     put_u16(b, o + 2, tick_hz)
     put_u16(b, o + 4, telemetry_hz)
     put_u16(b, o + 6, link_timeout_ms)
-    return 8
+    put_u16(b, o + 8, session)
+    put_u16(b, o + 10, wdt_ms)
+    return 12
 
 
 # ---- the desktop's side: dicts in, bytes out, and back ---------------------------
 
-def encode(msg_type, seq=0, **f):
+def encode(msg_type, seq=0, session=0, **f):
     """The wire bytes of one message; fields as in docs/protocol.md. A value that is
     not of its field's kind or does not fit it raises ValueError naming the field:
     nothing is truncated, wrapped or rounded into an integer field."""
     enc = P.Encoder()
     b, o = enc.body, enc.payload_at
     seq = _int(seq, 0, 0xFFFF, "seq")
-    if msg_type == P.SET_GAIT:
+    session = _int(session, 0, 0xFFFF, "session")
+    if msg_type == P.HELLO:
+        b[o] = P.HELLO_TAKE if _bool(f.get("take", False), "take") else 0
+    elif msg_type == P.SET_GAIT:
         b[o] = _int(f.get("gait"), 0, 255, "gait")
         put_u16(b, o + 1, _scaled(f.get("height_mm", 0), 10, 0, 0xFFFF, "height_mm"))
         put_i16(b, o + 3, _scaled(f.get("roll_rad", 0.0), 1000, -32768, 32767, "roll_rad"))
@@ -165,16 +181,24 @@ def encode(msg_type, seq=0, **f):
         fill_version(enc, _int(f.get("n_channels"), 0, 255, "n_channels"),
                      _int(f.get("tick_hz"), 0, 0xFFFF, "tick_hz"),
                      _int(f.get("telemetry_hz"), 0, 0xFFFF, "telemetry_hz"),
-                     _int(f.get("link_timeout_ms"), 0, 0xFFFF, "link_timeout_ms"))
+                     _int(f.get("link_timeout_ms"), 0, 0xFFFF, "link_timeout_ms"),
+                     session,
+                     _int(f.get("wdt_ms", 0), 0, 0xFFFF, "wdt_ms"))
     elif msg_type == P.TELEMETRY:
         raw = f.get("raw")
         if not isinstance(raw, (bytes, bytearray)) or len(raw) != P.TELEMETRY_LEN:
             raise ValueError("raw must be %d bytes of telemetry" % P.TELEMETRY_LEN)
         b[o:o + P.TELEMETRY_LEN] = bytes(raw)
-    elif msg_type not in (P.HELLO, P.HEARTBEAT, P.STOP):
+    elif msg_type not in (P.HEARTBEAT, P.STOP):
         raise ValueError("unknown message type %r" % (msg_type,))
-    n = enc.finish(msg_type, seq, P.PAYLOAD_LEN[msg_type])
+    n = enc.finish(msg_type, seq, P.PAYLOAD_LEN[msg_type], session)
     return bytes(enc.wire[:n])
+
+
+def _bool(v, name):
+    if not isinstance(v, bool):
+        raise ValueError("%s must be true or false, got %r" % (name, v))
+    return v
 
 
 def _int(v, lo, hi, name):
@@ -195,11 +219,13 @@ def _scaled(v, scale, lo, hi, name):
     return int(round(v * scale))
 
 
-def parse(msg_type, seq, payload):
+def parse(msg_type, seq, payload, session=0):
     """A decoded frame as a dict."""
     p = payload
-    out = {"type": P.TYPE_NAMES.get(msg_type, msg_type), "seq": seq}
-    if msg_type == P.SET_GAIT:
+    out = {"type": P.TYPE_NAMES.get(msg_type, msg_type), "seq": seq, "session": session}
+    if msg_type == P.HELLO:
+        out.update(take=bool(p[0] & P.HELLO_TAKE))
+    elif msg_type == P.SET_GAIT:
         out.update(gait=p[0], height_mm=get_u16(p, 1) / 10.0, roll_rad=get_i16(p, 3) / 1000.0)
     elif msg_type == P.SET_CHANNEL:
         out.update(channel=p[0], mode=p[1], desired_pa=get_i24(p, 2))
@@ -211,7 +237,8 @@ def parse(msg_type, seq, payload):
             out["reason"] = p[3]
     elif msg_type == P.VERSION_INFO:
         out.update(version=p[0], n_channels=p[1], tick_hz=get_u16(p, 2),
-                   telemetry_hz=get_u16(p, 4), link_timeout_ms=get_u16(p, 6))
+                   telemetry_hz=get_u16(p, 4), link_timeout_ms=get_u16(p, 6),
+                   session=get_u16(p, 8), wdt_ms=get_u16(p, 10))
     elif msg_type == P.TELEMETRY:
         modes, faults = get_u16(p, T_MODES), get_u16(p, T_FAULTS)
         out.update(
@@ -233,6 +260,9 @@ def parse(msg_type, seq, payload):
             stopping=bool(p[T_FLAGS] & FLAG_STOPPING),
             desired_pa=[get_i24(p, T_DESIRED + 3 * i) for i in range(P.N_CH)],
             height_mm=get_u16(p, T_HEIGHT) / 10.0, roll_rad=get_i16(p, T_ROLL) / 1000.0,
+            session=get_u16(p, T_SESSION), tx_dropped=get_u16(p, T_TX_DROPPED),
+            cmd_dropped=get_u16(p, T_CMD_DROPPED), foreign=get_u16(p, T_FOREIGN),
+            rx_max=get_u16(p, T_RX_MAX),
             _raw=bytes(p[:P.TELEMETRY_LEN]))
     return out
 
@@ -243,5 +273,5 @@ def decode_all(data):
     out = []
     for b in data:
         if d.feed(b) == P.FRAME:
-            out.append(parse(d.msg_type, d.seq, bytes(d.payload[:d.n_payload])))
+            out.append(parse(d.msg_type, d.seq, bytes(d.payload[:d.n_payload]), d.session))
     return out, d

@@ -2,9 +2,11 @@
 
 A frame on the wire is 0x00, COBS(body), 0x00; COBS never puts a 0x00 inside, and the
 leading delimiter keeps a half-received frame from swallowing the next one.
-body = version u8 | seq u16 | type u8 | payload | crc u16, little-endian, CRC-16/
+body = version u8 | seq u16 | type u8 | session u16 | payload | crc u16, little-endian,
+CRC-16/
 CCITT-FALSE (poly 0x1021, init 0xFFFF, the one binascii.crc_hqx(data, 0xFFFF) gives)
-over everything before it. Every byte is documented in docs/protocol.md.
+over everything before it. `session` is the host's session (HELLO opens one, the board
+returns its id) on host frames and the board's current session on the board's. Every byte is documented in docs/protocol.md.
 
 The decoder takes bytes one at a time into preallocated buffers, allocates nothing,
 and never raises: a bad CRC, a frame too short or too long, a bad COBS code, another
@@ -15,7 +17,7 @@ int (signed values are 24-bit: +/-8.3 MPa is plenty for pressures in Pa).
 """
 from ._compat import array, const
 
-VERSION = const(3)
+VERSION = const(4)
 
 # host -> board
 HELLO = const(0x01)
@@ -23,7 +25,8 @@ SET_GAIT = const(0x02)
 SET_CHANNEL = const(0x03)
 CLEAR_FAULT = const(0x04)
 HEARTBEAT = const(0x05)
-STOP = const(0x06)           # vent, close everything, leave the loop (for deployment)
+STOP = const(0x06)           # every actuator off at once, leave the loop (for deployment)
+HELLO_TAKE = const(1)        # HELLO's flags: open a session (a host that commands)
 # board -> host
 VERSION_INFO = const(0x81)
 TELEMETRY = const(0x82)
@@ -33,16 +36,16 @@ TYPE_NAMES = {HELLO: "hello", SET_GAIT: "set_gait", SET_CHANNEL: "set_channel",
               CLEAR_FAULT: "clear_fault", HEARTBEAT: "heartbeat", STOP: "stop",
               VERSION_INFO: "version", TELEMETRY: "telemetry", ACK: "ack", NACK: "nack"}
 # payload length of each type (telemetry: TELEMETRY_LEN)
-PAYLOAD_LEN = {HELLO: 0, SET_GAIT: 5, SET_CHANNEL: 5, CLEAR_FAULT: 1, HEARTBEAT: 0,
-               STOP: 0, VERSION_INFO: 8, ACK: 3, NACK: 4}
+PAYLOAD_LEN = {HELLO: 1, SET_GAIT: 5, SET_CHANNEL: 5, CLEAR_FAULT: 1, HEARTBEAT: 0,
+               STOP: 0, VERSION_INFO: 12, ACK: 3, NACK: 4}
 N_CH = const(8)
-TELEMETRY_LEN = const(92)
+TELEMETRY_LEN = const(102)
 PAYLOAD_LEN[TELEMETRY] = TELEMETRY_LEN
 
-HEADER = const(4)            # version, seq (2), type
-MAX_PAYLOAD = const(92)
-MAX_BODY = const(98)         # HEADER + MAX_PAYLOAD + CRC
-MAX_WIRE = const(101)        # COBS adds one byte per 254, plus the two delimiters
+HEADER = const(6)            # version, seq (2), type, session (2)
+MAX_PAYLOAD = const(102)
+MAX_BODY = const(110)        # HEADER + MAX_PAYLOAD + CRC
+MAX_WIRE = const(113)        # COBS adds one byte per 254, plus the two delimiters
 
 _WRAP = const(0xFFFFFFF)     # counters wrap at 2**28: always a small int
 
@@ -125,11 +128,12 @@ class Encoder:
         self.wire = bytearray(MAX_WIRE)
         self.payload_at = HEADER
 
-    def finish(self, msg_type, seq, n_payload):
+    def finish(self, msg_type, seq, n_payload, session=0):
         b = self.body
         b[0] = VERSION
         put_u16(b, 1, seq & 0xFFFF)
         b[3] = msg_type
+        put_u16(b, 4, session & 0xFFFF)
         n = HEADER + n_payload
         put_u16(b, n, crc16(b, n))
         # a leading delimiter too: whatever half-frame came before cannot swallow this one
@@ -164,8 +168,8 @@ def cobs_encode(src, n, out, at=0):
 
 
 class Decoder:
-    """Bytes in, frames out. After feed() returns FRAME: `msg_type`, `seq`, and the
-    payload at payload[0:n_payload] (valid until the next feed)."""
+    """Bytes in, frames out. After feed() returns FRAME: `msg_type`, `seq`,
+    `session`, and the payload at payload[0:n_payload] (valid until the next feed)."""
 
     def __init__(self):
         self.raw = bytearray(MAX_WIRE)
@@ -174,6 +178,7 @@ class Decoder:
         self.overflow = 0
         self.msg_type = 0
         self.seq = 0
+        self.session = 0
         self.n_payload = 0
         self.frames = 0
         self.bad_crc = 0
@@ -246,6 +251,7 @@ class Decoder:
             return ERROR
         self.msg_type = t
         self.seq = get_u16(out, 1)
+        self.session = get_u16(out, 4)
         # move the payload to the front so callers read payload[0:n]
         for k in range(plen):
             out[k] = out[HEADER + k]

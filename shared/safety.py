@@ -25,9 +25,10 @@ BAD_VERSION = const(10)
 INTERNAL = const(11)
 STOPPING = const(12)
 LOOP_FAULT = const(13)
+NOT_OWNER = const(14)    # the command's session does not own the board (sorx.firmware)
 REASONS = ("ok", "bad_channel", "bad_mode", "out_of_range", "faulted", "bad_gait",
            "unreachable", "not_a_number", "fault_persists", "bad_message", "bad_version",
-           "internal_error", "stopping", "loop_fault")
+           "internal_error", "stopping", "loop_fault", "not_owner")
 
 FAULT_NONE = const(0)
 FAULT_OVER_LIMIT = const(1)

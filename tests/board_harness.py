@@ -83,7 +83,7 @@ fw = None
 error = ''
 try:
     fw = main.start('%(board_path)s', stream=stream, clock=clock, sleep_us=clock.sleep_us,
-                    max_ticks=%(max_ticks)d, flag=flag, collect=False)
+                    max_ticks=%(max_ticks)d, flag=flag, collect=False, session_base=0)
 except Exception as e:
     error = repr(e)
 %(after)s

@@ -162,7 +162,7 @@ def test_telemetry_reports_a_failed_sensor_as_no_reading():
     core.tick()
     enc = P.Encoder()
     n = M.fill_telemetry(enc, core, Firmware(core, None, clock))
-    f = M.parse(P.TELEMETRY, 0, bytes(enc.body[4:4 + n]))
+    f = M.parse(P.TELEMETRY, 0, bytes(enc.body[P.HEADER:P.HEADER + n]))
     assert f["pressure_pa"][4] == M.NO_READING and f["faults"][4] == 2 and f["fault"]
 
 
@@ -171,10 +171,11 @@ def test_the_twin_runs_the_boards_firmware_and_vents_on_link_loss():
     from sorx import messages as M
     from sorx.sim2d.twin import Twin
     tw = Twin(seed=0, firmware=True)
-    tw.link.to_board += M.encode(P.SET_CHANNEL, 1, channel=7, mode=1, desired_pa=25000)
+    tw.link.to_board += M.encode(P.HELLO, 1, take=True)    # the twin's first session: 1
+    tw.link.to_board += M.encode(P.SET_CHANNEL, 2, 1, channel=7, mode=1, desired_pa=25000)
     for k in range(150):                                 # 1.5 s with heartbeats
         if k % 10 == 0:
-            tw.link.to_board += M.encode(P.HEARTBEAT, 2 + k)
+            tw.link.to_board += M.encode(P.HEARTBEAT, 3 + k, 1)
         tw.step()
     assert tw.plant.pressure_kpa[6] > 20.0
     tw.run(1.5)                                          # the host goes quiet
@@ -246,6 +247,7 @@ def test_a_stale_reply_never_answers_a_later_request():
     link = Link.__new__(Link)                # the real Link on a scripted port
     link.port, link.decoder, link.seq = _Board(), P.Decoder(), 0
     link.telemetry, link.replies, link.pending, link.late, link.version = None, {}, {}, 0, None
+    link.session = 5                         # a session already open
     with pytest.raises(LinkError, match="no answer"):
         link.request(P.CLEAR_FAULT, timeout_s=0.05, channel=1)      # seq 1: no reply
     link.port.ack(1, P.CLEAR_FAULT)                                   # ... it comes late

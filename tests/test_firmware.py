@@ -99,7 +99,7 @@ def test_garbage_between_frames_is_counted_not_fatal():
     core, hal, fw, frames, feeds, n = run(s, 30)
     assert replies(frames, s)[ok]["type"] == "ack"
     tel = [f for f in frames if f["type"] == "telemetry"]
-    assert tel[-1]["dropped"] >= 1 and fw.decoder.frames == 3
+    assert tel[-1]["dropped"] >= 1 and fw.decoder.frames == 4      # hello, command, 2 beats
 
 
 def test_firmware_rejects_bad_rates():

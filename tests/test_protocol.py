@@ -132,18 +132,17 @@ def test_each_kind_of_bad_frame_is_counted():
     bad_crc = bytearray(good)
     bad_crc[2] ^= 0x10
     long = b"\x05" * (P.MAX_WIRE + 10) + b"\x00"
-    body = bytes([P.VERSION + 1, 1, 0, P.HEARTBEAT])     # another version
+    body = bytes([P.VERSION + 1, 1, 0, P.HEARTBEAT, 0, 0])     # another version
     out = bytearray(20)
-    n = P.cobs_encode(body + bytes([0, 0]), 6, out)
-    crc = P.crc16(body, 4)
+    crc = P.crc16(body, 6)
     raw = body + bytes([crc & 0xFF, crc >> 8])
     n = P.cobs_encode(raw, len(raw), out)
     wrong_version = bytes(out[:n])
-    unknown = bytearray(6)
-    unknown[:4] = bytes([P.VERSION, 1, 0, 0x7E])
-    c = P.crc16(unknown, 4)
-    unknown[4], unknown[5] = c & 0xFF, c >> 8
-    n = P.cobs_encode(unknown, 6, out)
+    unknown = bytearray(8)
+    unknown[:6] = bytes([P.VERSION, 1, 0, 0x7E, 0, 0])
+    c = P.crc16(unknown, 6)
+    unknown[6], unknown[7] = c & 0xFF, c >> 8
+    n = P.cobs_encode(unknown, 8, out)
     unknown_t = bytes(out[:n])
     _, d = M.decode_all(bytes(bad_crc) + long + wrong_version + unknown_t + b"\x02\x01\x00" +
                         bytes(good))
@@ -193,11 +192,13 @@ def test_the_documented_example_and_layout_are_what_the_code_does():
     from pathlib import Path
     doc = (Path(__file__).resolve().parent.parent / "docs" / "protocol.md").read_text()
     wire = [l for l in doc.splitlines() if l.startswith("wire  00")][0].split()[1:]
-    assert M.encode(P.SET_CHANNEL, 5, channel=3, mode=1, desired_pa=-12345).hex(" ").split() \
+    assert M.encode(P.SET_CHANNEL, 5, 7, channel=3, mode=1, desired_pa=-12345).hex(" ").split() \
         == wire
     assert "(version %d)" % P.VERSION in doc
     assert "TELEMETRY payload (%d bytes)" % P.TELEMETRY_LEN in doc
     for name, off in (("loop_fault", M.T_LOOP_FAULT), ("loop_errors", M.T_LOOP_ERRORS),
                       ("echoes", M.T_ECHOES), ("cycles", M.T_CYCLES),
-                      ("heap_free", M.T_HEAP_FREE)):
+                      ("heap_free", M.T_HEAP_FREE), ("session", M.T_SESSION),
+                      ("tx_dropped", M.T_TX_DROPPED), ("cmd_dropped", M.T_CMD_DROPPED),
+                      ("foreign", M.T_FOREIGN), ("rx_max", M.T_RX_MAX)):
         assert "| %d | %s |" % (off, name) in doc

@@ -123,6 +123,18 @@ class PicoBoard:
         """Make the ADS1115s stop answering (NACK every transfer), or answer again."""
         self._send({"op": "i2c", "alive": bool(alive)})
 
+    def gpio_in(self, pin, value):
+        """Drive an input pin high or low (a test's trigger for an injected fault)."""
+        self._send({"op": "gpio", "pin": int(pin), "value": bool(value)})
+
+    def host_reads(self, reads):
+        """The USB host stops reading the CDC (the port stays open), or reads again."""
+        self._send({"op": "host_reads", "value": bool(reads)})
+
+    def input_pending(self):
+        """Bytes written for the USB CDC that the board has not taken yet."""
+        return len(self._tx) + self.tx_queued
+
     def _send(self, cmd):
         if self.proc.poll() is not None:
             raise EmulatorError("the emulator exited: %s" % self.proc.stderr.read()[-400:])

@@ -8,6 +8,9 @@
 //      queue tx for USB CDC (fed to the device paced, it drops past 512 B), set the
 //      ADS1115s' input counts, run N us of emulated time;
 //   {"op": "i2c", "alive": false}  the ADS1115s stop answering (NACK), or again;
+//   {"op": "gpio", "pin": N, "value": true}  drive an input pin (a test's fault trigger);
+//   {"op": "host_reads", "value": false}  the USB host stops reading the CDC (its IN
+//      transfers wait, so the device's CDC buffer fills), or reads again;
 //   {"op": "quit"}
 // stdout, one JSON object per step: {"t_us", "cycles", "pins": "0101...", "rx": "hex",
 //   "tx_queued", "resets", "connected"}.
@@ -45,12 +48,13 @@ function boot(scratch) {
   mcu.flash.set(fsImage, config.fs_offset);
   const wd = mcu.peripherals[0x40058];
   if (scratch) wd.scratchData.set(scratch);          // scratch registers survive a reset
-  wd.onWatchdogTrigger = () => { pendingReset = true; };
+  watchdogResets(wd);
   mcu.core.PC = 0x10000000;
   connected = false;
   cdc = new USBCDC(mcu.usbCtrl);
   cdc.onDeviceConnected = () => { connected = true; };
   cdc.onSerialData = (buf) => { for (const b of buf) rx.push(b); };
+  hostMayStopReading(mcu.usbCtrl, cdc);
   const i2c = mcu.i2c[config.i2c.bus];
   let cur = null;
   i2c.onStart = () => i2c.completeStart();
@@ -81,6 +85,45 @@ function boot(scratch) {
 }
 
 let pendingReset = false;
+
+// ---- the watchdog: a timeout resets the board -------------------------------------
+// Stock rp2040js (1.4.1) re-arms the watchdog's decrement-mode alarm after it fires: at
+// a counter of 0 that is an alarm 0 ns away, forever, and the emulation hangs inside
+// clock.tick(). Here the trigger disarms the timer and its alarm (as the real reset
+// does) and asks runFor() for a reset, which boots a fresh RP2040 (scratch kept).
+function watchdogResets(wd) {
+  wd.onWatchdogTrigger = () => {
+    wd.alarm.enable = false;
+    wd.timer.enable = false;
+    wd.enable = false;
+    pendingReset = true;
+  };
+}
+
+// ---- a USB host that stops reading --------------------------------------------------
+// While hostReads is false, the device's IN transfers on the CDC data endpoint are held
+// (the host NAKs them), so MicroPython's CDC buffer fills as on a host that keeps the
+// port open but stops reading; they complete when reading resumes.
+let hostReads = true;
+let heldIn = [];
+function hostMayStopReading(usb, cdc) {
+  const dpramUpdated = usb.DPRAMUpdated.bind(usb);
+  heldIn = [];
+  usb.DPRAMUpdated = (offset, value) => {
+    const ep = (offset - 0x80) >> 3;                 // 0x80: EP0_IN_BUFFER_CONTROL
+    if (!hostReads && cdc.inEndpoint > 0 && ep === cdc.inEndpoint && !(offset & 4) &&
+        offset >= 0x80 && offset < 0x100 && (value & (1 << 10))) {
+      heldIn.push(offset);
+      return;
+    }
+    dpramUpdated(offset, value);
+  };
+  usb.releaseHeldIn = () => {
+    const held = heldIn;
+    heldIn = [];
+    for (const o of held) dpramUpdated(o, usb.rp2040.usbDPRAMView.getUint32(o, true));
+  };
+}
 
 function runFor(ns) {
   const end = mcu.clock.nanos + ns;
@@ -124,6 +167,12 @@ rl.on('line', (line) => {
   const cmd = JSON.parse(line);
   if (cmd.op === 'quit') { process.exit(0); }
   if (cmd.op === 'i2c') { i2cAlive = !!cmd.alive; return; }
+  if (cmd.op === 'gpio') { mcu.gpio[cmd.pin].setInputValue(!!cmd.value); return; }
+  if (cmd.op === 'host_reads') {
+    hostReads = !!cmd.value;
+    if (hostReads) mcu.usbCtrl.releaseHeldIn();
+    return;
+  }
   if (cmd.op !== 'step') { process.stdout.write(JSON.stringify({ error: 'unknown op ' + cmd.op }) + '\n'); return; }
   if (cmd.tx) for (let i = 0; i < cmd.tx.length; i += 2) txQueue.push(parseInt(cmd.tx.substr(i, 2), 16));
   if (cmd.counts) for (const a in cmd.counts) if (chips[a]) chips[a].counts = cmd.counts[a];

@@ -9,12 +9,16 @@ import tempfile
 from .board import PicoBoard
 
 
-def staged_tree(board_file, calibration=None, overrides=None):
+def staged_tree(board_file, calibration=None, overrides=None, files=None):
     """A folder holding exactly the tree `sorx deploy --dry-run --stage` writes, with
-    `overrides` merged into its board.json (e.g. a shorter boot_vent_s)."""
+    `overrides` merged into its board.json (e.g. a shorter boot_vent_s), and `files`
+    ({path: text}, a test's fault injection) written over it."""
     from sorx.desktop import deploy
     tree = tempfile.mkdtemp(prefix="sorx-pico-tree-")
     deploy.stage_tree(tree, board_file, "micropython", False, calibration)
+    for name, text in (files or {}).items():
+        with open(os.path.join(tree, name), "w") as f:
+            f.write(text)
     path = os.path.join(tree, "board.json")
     with open(path) as f:
         cfg = json.load(f)
@@ -30,9 +34,10 @@ class PicoTwin:
     what the Pico sent."""
 
     def __init__(self, board_file="pico_ads1115", seed=0, calibration=None,
-                 board_overrides=None, twin_params=None, robot=None, start=(0.0, 0.0, 0.0)):
+                 board_overrides=None, twin_params=None, robot=None, start=(0.0, 0.0, 0.0),
+                 files=None):
         from sorx.sim2d.twin import Twin
-        self.tree, self.cfg = staged_tree(board_file, calibration, board_overrides)
+        self.tree, self.cfg = staged_tree(board_file, calibration, board_overrides, files)
         self.board = PicoBoard(self.tree, self.cfg)
         self.twin = Twin(seed=seed, params=twin_params, board=self.board, robot=robot,
                          start=start)
@@ -41,6 +46,9 @@ class PicoTwin:
 
     def write(self, data):
         self.board.write(data)
+
+    def input_pending(self):
+        return self.board.input_pending()
 
     def step(self):
         self.frames = self.twin.step()
