@@ -2,17 +2,22 @@
 never blocks. select.poll's ipoll() neither blocks nor, after its first call, allocates.
 Ctrl-C (COBS frames may hold 0x03) is main.py's to turn off and on again.
 
-Reading takes one byte at a time while stdin polls readable. Writing never waits for
-the host: MicroPython's stdout write blocks (up to 500 ms on the rp2 port) once the
+Reading takes one byte at a time while stdin polls readable (MicroPython has no
+non-blocking bulk read of stdin), at most RX_PER_TICK bytes a call. Writing never waits
+for the host: MicroPython's stdout write blocks (up to 500 ms on the rp2 port) once the
 USB CDC's buffer is full, and POLLOUT only promises room for one byte. So frames go
 into a TX_LEN-byte ring, whole or not at all (`room()` says how much fits, and the
 firmware drops and counts a frame that does not), and the ring drains one byte per
-POLLOUT, on every write and every read (each tick reads once).
+POLLOUT, at most TX_PER_TICK bytes on each read (each tick reads once). On the
+emulated Pico a polled byte costs about 50 us in and 120 us out (tools/
+bench_firmware_io.py), hence the budgets: 64 in and 24 out a tick, 6.4 and 2.4 kB/s.
 """
 import select
 import sys
 
 TX_LEN = 512
+RX_PER_TICK = 64
+TX_PER_TICK = 24
 
 
 class StdioStream:
@@ -38,6 +43,8 @@ class StdioStream:
         self.drain()
         n = 0
         limit = len(buf)
+        if limit > RX_PER_TICK:
+            limit = RX_PER_TICK
         one = self._one
         while n < limit:
             ready = False
@@ -56,7 +63,7 @@ class StdioStream:
         return TX_LEN - self._n
 
     def write(self, buf):
-        """All of buf into the ring (then as much as the host takes now), or nothing
+        """All of buf into the ring (sent on the next reads), or nothing
         (returns 0) if it does not fit."""
         n = len(buf)
         if n > TX_LEN - self._n:
@@ -69,14 +76,16 @@ class StdioStream:
             tx[k] = buf[i]
             k += 1
         self._n += n
-        self.drain()
         return n
 
     def drain(self):
-        """Send ring bytes while the USB CDC has room for one more (never waits)."""
+        """Send up to TX_PER_TICK ring bytes while the USB CDC has room for one more
+        (never waits)."""
         one = self._one
         tx = self._tx
-        while self._n:
+        k = 0
+        while self._n and k < TX_PER_TICK:
+            k += 1
             ready = False
             for _ in self._poll_out.ipoll(0):
                 ready = True

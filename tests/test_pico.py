@@ -21,18 +21,22 @@ BOOT_VENT_S = 0.3
 class Host:
     """A scripted host on the emulated Pico's USB CDC, in twin ticks (10 ms)."""
 
-    def __init__(self, seed=0):
+    def __init__(self, seed=0, **kw):
         from sorx.sim2d.pico.twin_board import PicoTwin
-        self.pt = PicoTwin(seed=seed, board_overrides={"boot_vent_s": BOOT_VENT_S})
+        self.pt = PicoTwin(seed=seed, board_overrides={"boot_vent_s": BOOT_VENT_S}, **kw)
         self.dec = P.Decoder()
         self.frames = []
         self.text = bytearray()
         self.levels = []          # per tick: the board's pin levels (valves, pumps)
         self.seq = 0
+        self.session = 0          # the board's id for this host's session
+        self._taking = False
 
     def send(self, msg_type, **fields):
         self.seq += 1
-        self.pt.write(M.encode(msg_type, self.seq, **fields))
+        if msg_type == P.HELLO and fields.get("take"):
+            self._taking = True
+        self.pt.write(M.encode(msg_type, self.seq, self.session, **fields))
         return self.seq
 
     def run(self, n, heartbeat=True, until=None):
@@ -44,8 +48,11 @@ class Host:
             self.text += data
             for b in data:
                 if self.dec.feed(b) == P.FRAME:
-                    self.frames.append(M.parse(self.dec.msg_type, self.dec.seq,
-                                               bytes(self.dec.payload[:self.dec.n_payload])))
+                    f = M.parse(self.dec.msg_type, self.dec.seq,
+                                bytes(self.dec.payload[:self.dec.n_payload]), self.dec.session)
+                    self.frames.append(f)
+                    if f["type"] == "version" and self._taking:
+                        self.session, self._taking = f["session"], False
             self.levels.append(list(self.pt.board.levels))
             if until is not None and until(self):
                 return k + 1
@@ -61,9 +68,13 @@ class Host:
         return None
 
     def boot(self):
-        """Until the firmware's first telemetry (it imports the core from source)."""
+        """Until the firmware's first telemetry (it imports the core from source), then
+        a session of this host's own."""
         n = self.run(800, heartbeat=False, until=lambda h: h.telemetry())
         assert self.telemetry(), "no telemetry within 8 s of emulated time"
+        self.send(P.HELLO, take=True)
+        n += self.run(20, heartbeat=False, until=lambda h: h.session)
+        assert self.session
         return n
 
 
@@ -97,7 +108,8 @@ def test_boot_hello_channel_link_loss_and_a_locked_walk(host):
     assert abs(last["pressure_pa"][2] / 1000.0 - plant[2]) < 2.0   # read over I2C
     # link loss: no host frame for 500 ms -> the board vents, in emulated time
     seen = len(host.telemetry())
-    host.run(150, heartbeat=False)
+    host.run(250, heartbeat=False, until=lambda h: h.telemetry()[-1]["link_lost"]
+             and h.telemetry()[-1]["state"] == 0 and not any(h.levels[-1]))
     lost = [t for t in host.telemetry()[seen:] if t["link_lost"]]
     assert lost and lost[0]["ticks"] - host.telemetry()[seen]["ticks"] <= 62
     assert abs(host.pt.twin.plant.pressure_kpa[2]) < 2.0 and not any(host.levels[-1])
