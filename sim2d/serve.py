@@ -10,11 +10,47 @@ tick_s: FirmwareTwin here, or sorx.sim2d.pico.twin_board.PicoTwin. One client at
 time; a reconnect is a new session of the same robot, which the
 board's link timeout has vented meanwhile. The socket listens once the board's
 firmware is up (its first telemetry), on loopback unless told otherwise.
+
+Neither direction queues without bound. What the client sends waits in an InputQueue
+(IN_LIMIT bytes, the oldest dropped and counted) and reaches the board only as fast as
+the board takes it, so a STOP sent after a flood is at most IN_LIMIT bytes behind.
+What the board sends goes out without blocking; a client that stops reading loses the
+oldest (OUT_LIMIT bytes kept), and the twin keeps its time.
 """
 import socket
 import time
 
 from sorx import protocol as P
+
+
+IN_LIMIT = 4096          # client bytes waiting for the board
+DEVICE_IN = 1024         # bytes handed to the board ahead of what it has read
+OUT_LIMIT = 65536        # board bytes waiting for a client that does not read
+
+
+class InputQueue:
+    """Bytes waiting in order, at most `limit`: past it the oldest are dropped (a frame
+    cut that way fails its CRC on the board and is counted there too)."""
+
+    def __init__(self, limit=IN_LIMIT):
+        self.limit = limit
+        self.buf = bytearray()
+        self.dropped = 0          # bytes dropped, since the start
+
+    def put(self, data):
+        self.buf += data
+        over = len(self.buf) - self.limit
+        if over > 0:
+            del self.buf[:over]
+            self.dropped += over
+
+    def take(self, n):
+        out = bytes(self.buf[:max(0, n)])
+        del self.buf[:len(out)]
+        return out
+
+    def __len__(self):
+        return len(self.buf)
 
 
 class FirmwareTwin:
@@ -29,6 +65,10 @@ class FirmwareTwin:
 
     def write(self, data):
         self.twin.link.to_board += data
+
+    def input_pending(self):
+        """Bytes written that the board has not read yet."""
+        return len(self.twin.link.to_board)
 
     def step(self):
         self.frames = self.twin.step()
@@ -89,6 +129,36 @@ class Faults:
         self.drop_client = True
 
 
+def _receive(client, pending):
+    """Everything the client has sent, into the bounded queue; None once it is gone."""
+    for _ in range(64):                       # at most 256 kB a tick
+        try:
+            data = client.recv(4096)
+        except BlockingIOError:
+            return client
+        except OSError:
+            data = b""
+        if not data:
+            client.close()
+            return None
+        pending.put(data)
+    return client
+
+
+def _send(client, out_q):
+    """As much as the client takes now, never waiting for it."""
+    while len(out_q):
+        try:
+            k = client.send(bytes(out_q.buf[:65536]))
+        except BlockingIOError:
+            return client
+        except OSError:
+            client.close()
+            return None
+        out_q.take(k)
+    return client
+
+
 def serve(device, host="127.0.0.1", port=0, speed=1.0, realtime=True, on_listen=None,
           stop=None, each_step=None, faults=None):
     """Serve `device` on TCP until stop() is true (or forever). on_listen(host, port)
@@ -101,6 +171,8 @@ def serve(device, host="127.0.0.1", port=0, speed=1.0, realtime=True, on_listen=
     if on_listen is not None:
         on_listen(*srv.getsockname()[:2])
     client = None
+    pending = InputQueue()
+    out_q = InputQueue(OUT_LIMIT)
     t0 = time.monotonic()
     n = 0
     try:
@@ -110,6 +182,7 @@ def serve(device, host="127.0.0.1", port=0, speed=1.0, realtime=True, on_listen=
                     client, _ = srv.accept()
                     client.setblocking(False)
                     device.read()                 # a new session starts with fresh bytes
+                    out_q.take(OUT_LIMIT)
                 except BlockingIOError:
                     pass
             if faults is not None and faults.drop_client:
@@ -118,28 +191,18 @@ def serve(device, host="127.0.0.1", port=0, speed=1.0, realtime=True, on_listen=
                     client.close()
                     client = None
             if client is not None:
-                try:
-                    data = client.recv(4096)
-                    if not data:
-                        client.close()
-                        client = None
-                    else:
-                        device.write(data)
-                except BlockingIOError:
-                    pass
-                except OSError:
-                    client.close()
-                    client = None
+                client = _receive(client, pending)
+            pending_in = getattr(device, "input_pending", None)
+            room = DEVICE_IN - (pending_in() if pending_in else 0)
+            if room > 0 and len(pending):
+                device.write(pending.take(room))
             device.step()
             if each_step is not None:
                 each_step(device)
             out = device.read()
-            if client is not None and out:
-                try:
-                    client.sendall(out)
-                except OSError:
-                    client.close()
-                    client = None
+            if client is not None:
+                out_q.put(out)
+                client = _send(client, out_q)
             n += 1
             if realtime:
                 ahead = t0 + n * device.tick_s / speed - time.monotonic()
