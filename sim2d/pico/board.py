@@ -40,8 +40,21 @@ def node_dir():
                            cwd=root, capture_output=True, text=True)
         if r.returncode:
             raise EmulatorError("npm ci of rp2040js failed: %s" % r.stderr.strip()[-400:])
-    shutil.copy(os.path.join(HERE, "emulator.mjs"), os.path.join(root, "emulator.mjs"))
     return root
+
+
+def emulator_script(root):
+    """This tree's emulator.mjs beside the cache's node_modules, under a name of its
+    own content: trees sharing the cache never run each other's emulator."""
+    with open(os.path.join(HERE, "emulator.mjs"), "rb") as f:
+        text = f.read()
+    path = os.path.join(root, "emulator-%s.mjs" % hashlib.sha256(text).hexdigest()[:12])
+    if not os.path.exists(path):
+        tmp = path + ".%d.tmp" % os.getpid()
+        with open(tmp, "wb") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    return path
 
 
 def sensor_counts(cfg, pressures_kpa):
@@ -78,7 +91,7 @@ class PicoBoard:
                                "chips": [c["addr"] for c in cfg["sensors"]["chips"]]}}, f)
         root = node_dir()
         self.proc = subprocess.Popen(
-            ["node", os.path.join(root, "emulator.mjs"), BOOTROM, FIRMWARE, fs_img, conf],
+            ["node", emulator_script(root), BOOTROM, FIRMWARE, fs_img, conf],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
             text=True, bufsize=1)
         self.t_us = 0            # emulated time, across resets
