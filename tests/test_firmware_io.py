@@ -148,7 +148,7 @@ def filling(pins):
 
 @SMALL
 @given(where=st.sampled_from(["read_pressures_pa", "write_actuators"]),
-       after=st.integers(3, 40), channels=st.sampled_from([(5,), (5, 6), (1, 5, 6, 7)]))
+       after=st.integers(3, 80), channels=st.sampled_from([(5,), (5, 6), (1, 5, 6, 7)]))
 def test_a_tick_hung_in_a_hal_call_ends_with_every_pin_off_within_the_watchdog(
         where, after, channels):
     """Channels fill (5-8 share pump 2); `after` ticks in, a HAL call blocks forever.
@@ -158,8 +158,7 @@ def test_a_tick_hung_in_a_hal_call_ends_with_every_pin_off_within_the_watchdog(
     r.open_session()
     for ch in channels:
         r.send(P.SET_CHANNEL, channel=ch, mode=PRESSURIZE, desired_pa=33000)
-    r.step(len(channels) + after, heartbeat=True)
-    assert filling(r.pins[-1])
+    r.step(len(channels) + after, heartbeat=True)       # filling, or holding 33 kPa
     hal = r.tw.hal
     real = getattr(hal, where)
 
