@@ -28,8 +28,18 @@ def _watchdog(timeout_s):
         return None
 
 
+def _session_base():
+    """A random start for this boot's session ids (0 where there is no urandom)."""
+    try:
+        import os
+        b = os.urandom(2)
+        return b[0] | (b[1] << 8)
+    except (ImportError, AttributeError, OSError, NotImplementedError):
+        return 0
+
+
 def start(board_path="board.json", stream=None, clock=None, sleep_us=None, max_ticks=0,
-          wdt=True, flag=None, calibration_path=None):
+          wdt=True, flag=None, calibration_path=None, session_base=None):
     from hal_circuitpython import (CdcStream, CircuitPythonClock, CircuitPythonHAL,
                                    NvmFlag)
     cfg = board_config.load(board_path)
@@ -47,10 +57,14 @@ def start(board_path="board.json", stream=None, clock=None, sleep_us=None, max_t
         hal.zero(cfg["zero_samples"], sleep_ms)
         core = Core(hal, clock, calibration.load(calibration_path),
                     board_config.actuator_map(cfg), cfg["link_timeout_ms"])
-        if wdt:
-            feed = _watchdog(cfg["wdt_ms"] / 1000)
         stream = stream or CdcStream()
-        fw = Firmware(core, stream, clock, cfg["tick_hz"], cfg["telemetry_hz"], feed)
+        fw = Firmware(core, stream, clock, cfg["tick_hz"], cfg["telemetry_hz"], None,
+                      session_base=_session_base() if session_base is None else session_base,
+                      wdt_ms=cfg["wdt_ms"] if wdt else 0)
+        if wdt:
+            # last, just before the first tick: a timeout of a few ticks (wdt_ms)
+            feed = _watchdog(cfg["wdt_ms"] / 1000)
+            fw.wdt_feed = feed
         fw.run(sleep_us or (lambda us: time.sleep(us / 1e6)), max_ticks)
     finally:
         try:

@@ -67,7 +67,7 @@ def run(cp, script, n, has_watchdog=True, write_fault=None):
         if write_fault is not None and len(high) == write_fault:
             digitalio.FAULT[0], digitalio.FAULT[1] = digitalio.WRITES[0], 1
 
-    fw = entry.start(path, stream=stream, sleep_us=sleep_us, max_ticks=n)
+    fw = entry.start(path, stream=stream, sleep_us=sleep_us, max_ticks=n, session_base=0)
     frames, _ = M.decode_all(bytes(stream.out[:stream.n_out]))
     return fw, frames, high, [digitalio.level(p) for p in pins]
 
