@@ -156,3 +156,24 @@ def test_the_stop_flags_survive_what_they_must(tmp_path, monkeypatch):
     assert not s.take()
     s.set()
     assert mem[0x4005800C] != 0 and s.take() and not s.take()
+
+
+@pytest.mark.parametrize("runtime", RUNTIMES)
+def test_a_flood_with_stop_in_it_runs_heap_locked_and_stops_in_its_tick(runtime, tmp_path):
+    """Garbage, twenty queued fills and a STOP arrive in one tick: the heap-locked loop
+    decodes all of it without an exception, STOP writes every pin off in that tick
+    (ahead of the queued fills, which are dropped), and STOP is acked."""
+    import random
+    s = Script()
+    s.send(0, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=30000)
+    s.heartbeats(10, 40)
+    rng = random.Random(5)
+    s.at.setdefault(40, []).append(bytes(rng.getrandbits(8) | 1 for _ in range(500)))
+    for _ in range(20):
+        s.send(40, P.SET_CHANNEL, channel=5, mode=PRESSURIZE, desired_pa=20000)
+    stop = s.send(40, P.STOP)
+    r = run_board(s, 120, runtime, tmp_path=tmp_path)
+    assert r.error == "" and r.loop_errors == 0
+    assert any(r.high[10:40]) and not any(r.high[40:])
+    assert r.replies()[stop]["type"] == "ack"
+    assert r.telemetry[-1]["cmd_dropped"] >= 8 and r.telemetry[-1]["rx_max"] > 500
