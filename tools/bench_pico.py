@@ -77,7 +77,8 @@ idle = Stream(None)
 fw = Firmware(core, idle, clock, 100, 10, None, micropython.heap_lock, micropython.heap_unlock,
               gc.mem_free)
 stats('firmware_step_idle', fw.step, N)
-fw.stream = Stream(M.encode(P.SET_CHANNEL, 7, channel=7, mode=1, desired_pa=10000))
+fw.session = 7                   # the session that owns the board: its commands run
+fw.stream = Stream(M.encode(P.SET_CHANNEL, 7, 7, channel=7, mode=1, desired_pa=10000))
 stats('firmware_step_command_each_tick', fw.step, N)
 core.set_gait(WALK, 132.0)
 heights = [125.0, 128.0, 131.0, 132.0]
