@@ -4,7 +4,13 @@ The shipped default (``calibration.json`` beside this file) is the paper's Table
 (polynomials) and Table III (thresholds). A file may override any part; a channel may
 override its part's ``eps_kpa``, ``range_kpa`` and ``limit_kpa`` under
 ``"channels": {"3": {...}}``. Everything is checked when loaded, and a bad file raises
-``CalibrationError`` naming the key, so a board never starts on a half-read file.
+``CalibrationError`` naming the key (and the file), so a board never starts on a
+half-read file.
+
+Every number must be finite, and every one lies within a physical ceiling
+(``CEILINGS``: e.g. no pressure beyond 100 kPa, so a file written in Pa is refused
+rather than read as 36 MPa limits), and the sensor check within bounds that keep it
+effective (docs/firmware-safety.md).
 """
 import json
 
@@ -18,7 +24,7 @@ class CalibrationError(ValueError):
 
 # Every key a calibration may hold ("doc" is allowed in every object): a misspelt key
 # is refused by name instead of silently leaving the default in force.
-_CHANNEL_KEYS = ("eps_kpa", "range_kpa", "limit_kpa")
+_CHANNEL_KEYS = ("eps_kpa", "range_kpa", "limit_kpa", "fill_kpa_s", "fill_stall_kpa")
 _MODEL_KEYS = ("coeffs", "unit", "range_kpa", "r2", "rmse", "n", "fitted_from")
 _SCHEMA = {
     "version": None, "source": None, "doc": None, "plausible_kpa": None,
@@ -28,7 +34,22 @@ _SCHEMA = {
     "channels": dict((str(c), _CHANNEL_KEYS) for c in range(1, 9)),
     "gait": ("phase_s", "height_mm", "bend_kpa", "rest_kpa", "walkable_mm"),
     "vent": ("timeout_s", "band_kpa"),
-    "sensor_check": ("follow_kpa", "follow_s"),
+    "sensor_check": ("follow_kpa", "follow_s", "lead_s"),
+}
+
+# Physical ceilings: a value outside is a mistake (a unit, a typo), never a robot.
+# name -> (lo, hi); pressures in kPa, gauge (a gauge reads no lower than -101.3 kPa).
+CEILINGS = {
+    "pressure_kpa": (-100.0, 100.0),      # ranges, limits, setpoints, model ranges
+    "eps_kpa": (0.0, 50.0),
+    "plausible_kpa": (-101.3, 200.0),
+    "fill_kpa_s": (1.0, 1000.0),          # worst-case fill rate from atmosphere
+    "fill_stall_kpa": (1.0, 500.0),       # where that worst-case fill would stop
+    "length_mm": (1.0, 10000.0),
+    "follow_kpa": (0.2, 5.0),             # above the sensor's noise, far below a limit
+    "follow_s": (0.05, 1.0),              # the stuck-sensor check must act within 1 s
+    "lead_s": (0.0, 0.5),                 # the valves' and pumps' delay plus one tick
+    "coeff": (-1e6, 1e6),
 }
 
 
@@ -66,19 +87,27 @@ def _default_path():
 DEFAULT_PATH = _default_path()
 
 
-def _num(d, key, where):
+def _num(d, key, where, ceiling=None):
     v = d.get(key) if isinstance(d, dict) else None
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v:
-        raise CalibrationError("%s.%s must be a number, got %r" % (where, key, v))
-    return float(v)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v or v - v != 0:
+        # v - v is NaN for an infinity (JSON's Infinity, or 1e400 read as one)
+        raise CalibrationError("%s.%s must be a finite number, got %r" % (where, key, v))
+    v = float(v)
+    if ceiling is not None:
+        lo, hi = CEILINGS[ceiling]
+        if not lo <= v <= hi:
+            raise CalibrationError("%s.%s = %g is outside its physical ceiling [%g, %g]%s"
+                                   % (where, key, v, lo, hi,
+                                      " (kPa, not Pa)" if "kpa" in ceiling else ""))
+    return v
 
 
-def _range(d, key, where):
+def _range(d, key, where, ceiling=None):
     v = d.get(key) if isinstance(d, dict) else None
     if not isinstance(v, (list, tuple)) or len(v) != 2:
         raise CalibrationError("%s.%s must be [min, max], got %r" % (where, key, v))
-    lo = _num({"min": v[0]}, "min", where + "." + key)
-    hi = _num({"max": v[1]}, "max", where + "." + key)
+    lo = _num({"min": v[0]}, "min", where + "." + key, ceiling)
+    hi = _num({"max": v[1]}, "max", where + "." + key, ceiling)
     if not lo < hi:
         raise CalibrationError("%s.%s: min must be below max, got %r" % (where, key, v))
     return lo, hi
@@ -97,7 +126,8 @@ def _merge(base, over):
 class ChannelCal:
     """One channel's numbers, in kPa and in the controller's integer Pa."""
 
-    def __init__(self, ch, part, eps_kpa, range_kpa, limit_kpa):
+    def __init__(self, ch, part, eps_kpa, range_kpa, limit_kpa, fill_kpa_s=100.0,
+                 fill_stall_kpa=70.0):
         self.ch = ch
         self.part = part
         self.eps_kpa = eps_kpa
@@ -107,6 +137,12 @@ class ChannelCal:
         self.min_pa = int(round(self.min_kpa * 1000))
         self.max_pa = int(round(self.max_kpa * 1000))
         self.limit_pa = int(round(limit_kpa * 1000))
+        # the worst-case fill, as the board's bound uses it: Pa per ms (rounded up) at
+        # atmosphere, falling linearly to nothing at the stall pressure
+        self.fill_kpa_s = fill_kpa_s
+        self.fill_stall_kpa = fill_stall_kpa
+        self.fill_pa_ms = int(fill_kpa_s) + (1 if fill_kpa_s > int(fill_kpa_s) else 0)
+        self.stall_pa = int(round(fill_stall_kpa * 1000))
 
 
 class Calibration:
@@ -114,9 +150,9 @@ class Calibration:
         check_keys(data)
         self.data = data
         g = data.get("geometry", {})
-        self.body_length_mm = _num(g, "body_length_mm", "geometry")
-        self.body_width_mm = _num(g, "body_width_mm", "geometry")
-        self.l0_mm = _num(g, "l0_mm", "geometry")
+        self.body_length_mm = _num(g, "body_length_mm", "geometry", "length_mm")
+        self.body_width_mm = _num(g, "body_width_mm", "geometry", "length_mm")
+        self.l0_mm = _num(g, "l0_mm", "geometry", "length_mm")
         self.models = {}
         models = data.get("models", {})
         for name in ("one_w", "two_w", "theta"):
@@ -127,15 +163,15 @@ class Calibration:
             coeffs = m.get("coeffs")
             if not isinstance(coeffs, list) or not coeffs:
                 raise CalibrationError("%s.coeffs must be a non-empty list" % where)
-            cs = [_num({"c": c}, "c", where + ".coeffs") for c in coeffs]
-            lo, hi = _range(m, "range_kpa", where)
+            cs = [_num({"c": c}, "c", where + ".coeffs", "coeff") for c in coeffs]
+            lo, hi = _range(m, "range_kpa", where, "pressure_kpa")
             self.models[name] = PressureModel(name, cs, str(m.get("unit", "")), lo, hi)
         parts = data.get("parts", {})
         chans = data.get("channels", {}) or {}
         if not isinstance(chans, dict):
             raise CalibrationError("channels must be an object keyed by channel number")
         for key in chans:
-            if key not in ("1", "2", "3", "4", "5", "6", "7", "8"):
+            if key != "doc" and key not in ("1", "2", "3", "4", "5", "6", "7", "8"):
                 raise CalibrationError("channels: unknown channel %r (1..8)" % key)
         self.channels = []
         for ch in range(1, N_CHANNELS + 1):
@@ -145,14 +181,18 @@ class Calibration:
                 raise CalibrationError("parts.%s is missing" % PART_NAMES[part])
             c = _merge(base, chans.get(str(ch), {}))
             where = "channel %d" % ch
-            eps = _num(c, "eps_kpa", where)
-            rng = _range(c, "range_kpa", where)
-            lim = _num(c, "limit_kpa", where)
-            if eps < 0:
-                raise CalibrationError("%s.eps_kpa must be >= 0" % where)
+            eps = _num(c, "eps_kpa", where, "eps_kpa")
+            rng = _range(c, "range_kpa", where, "pressure_kpa")
+            lim = _num(c, "limit_kpa", where, "pressure_kpa")
+            fill = _num(c, "fill_kpa_s", where, "fill_kpa_s")
+            stall = _num(c, "fill_stall_kpa", where, "fill_stall_kpa")
             if lim < rng[1]:
                 raise CalibrationError("%s.limit_kpa must be at least the range maximum" % where)
-            self.channels.append(ChannelCal(ch, part, eps, rng, lim))
+            if not stall > lim:
+                # a bound that stalls below the limit would never stop a pump
+                raise CalibrationError("%s.fill_stall_kpa (%g) must be above limit_kpa (%g)"
+                                       % (where, stall, lim))
+            self.channels.append(ChannelCal(ch, part, eps, rng, lim, fill, stall))
         # each extension channel's fits cut to its commandable range, made once here so
         # that a set-gait command builds no model
         self._limited = {}
@@ -165,15 +205,18 @@ class Calibration:
         self.phase_s = _num(gait, "phase_s", "gait")
         if not 0.1 <= self.phase_s <= 300:
             raise CalibrationError("gait.phase_s must be in [0.1, 300] s")
-        self.gait_height_mm = _num(gait, "height_mm", "gait")
-        self.bend_kpa = _num(gait, "bend_kpa", "gait")
-        self.rest_kpa = _num(gait, "rest_kpa", "gait")
-        self.walkable_mm = _range(gait, "walkable_mm", "gait")
-        self.plausible_kpa = _range(data, "plausible_kpa", "calibration")
-        if not self.plausible_kpa[0] > -1000.0:
-            # the sensors' no-reading marker lies far below; the tick's one range test
-            # must catch it (and no gauge reads below -101 kPa)
-            raise CalibrationError("calibration.plausible_kpa: min must be above -1000 kPa")
+        self.gait_height_mm = _num(gait, "height_mm", "gait", "length_mm")
+        self.bend_kpa = _num(gait, "bend_kpa", "gait", "pressure_kpa")
+        self.rest_kpa = _num(gait, "rest_kpa", "gait", "pressure_kpa")
+        self.walkable_mm = _range(gait, "walkable_mm", "gait", "length_mm")
+        # the sensors' no-reading marker lies far below the ceiling: the tick's one
+        # range test catches it
+        self.plausible_kpa = _range(data, "plausible_kpa", "calibration", "plausible_kpa")
+        for c in self.channels:
+            if not c.limit_kpa < self.plausible_kpa[1]:
+                raise CalibrationError("channel %d.limit_kpa (%g) must be below plausible_kpa's "
+                                       "max (%g): a reading above the limit must be believed"
+                                       % (c.ch, c.limit_kpa, self.plausible_kpa[1]))
         vent = data.get("vent", {})
         self.vent_timeout_s = _num(vent, "timeout_s", "vent")
         self.vent_band_kpa = _num(vent, "band_kpa", "vent")
@@ -182,12 +225,9 @@ class Calibration:
         if not 0 < self.vent_band_kpa <= 10:
             raise CalibrationError("vent.band_kpa must be in (0, 10] kPa")
         check = data.get("sensor_check", {})
-        self.follow_kpa = _num(check, "follow_kpa", "sensor_check")
-        self.follow_s = _num(check, "follow_s", "sensor_check")
-        if not 0 < self.follow_kpa <= 20:
-            raise CalibrationError("sensor_check.follow_kpa must be in (0, 20] kPa")
-        if not 0.05 <= self.follow_s <= 30:
-            raise CalibrationError("sensor_check.follow_s must be in [0.05, 30] s")
+        self.follow_kpa = _num(check, "follow_kpa", "sensor_check", "follow_kpa")
+        self.follow_s = _num(check, "follow_s", "sensor_check", "follow_s")
+        self.lead_s = _num(check, "lead_s", "sensor_check", "lead_s")
         for c in self.channels:
             checks = [("gait.rest_kpa", self.rest_kpa)]
             if c.part == BENDING:
@@ -219,7 +259,7 @@ def load(path=None, overrides=None):
         try:
             with open(path) as f:
                 over = json.load(f)
-        except ValueError as e:
+        except ValueError as e:           # OverflowError is one (a number JSON cannot hold)
             raise CalibrationError("%s is not valid JSON: %s" % (path, e))
         if not isinstance(over, dict):
             raise CalibrationError("%s must hold a JSON object" % path)
@@ -230,4 +270,9 @@ def load(path=None, overrides=None):
         data = _merge(data, over)
     if overrides:
         data = _merge(data, overrides)
-    return Calibration(data)
+    try:
+        return Calibration(data)
+    except CalibrationError as e:
+        if path is None:
+            raise
+        raise CalibrationError("%s: %s" % (path, e))

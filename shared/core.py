@@ -15,14 +15,19 @@ channel and then closes everything; only an explicit command (not a heartbeat)
 resumes. A vent that runs out of time (``vent.timeout_s``), or an open path whose
 reading does not move ``sensor_check.follow_kpa`` toward its target every
 ``sensor_check.follow_s``, latches a sensor fault and closes the channel: its reading
-is not following the chamber, so no pump may run on it.
+is not following the chamber, so no pump may run on it. The pressure safety of
+``sorx.safety`` runs around Algorithm 1 every tick; when it latches a fault, a gait
+in progress ends (every channel vents; telemetry's state and the channel's fault
+say why). A HAL may report ``zero_faults`` (channel indices whose boot zero was out
+of tolerance): those channels start faulted (zero_out_of_range).
 """
 from . import calibration as _calibration
 from ._compat import const, int_array
 from .gaits import GAIT_NAMES, IDLE, VENT, GaitScheduler
 from .polynomial import UnreachableError
 from .pressure_control import OFF, PressureController
-from .safety import (BAD_GAIT, FAULT_SENSOR, NOT_A_NUMBER, OK, UNREACHABLE, Safety)
+from .safety import (BAD_GAIT, FAULT_SENSOR, FAULT_ZERO, NOT_A_NUMBER, OK, UNREACHABLE,
+                     Safety)
 from .ticks import ticks_diff
 
 # what drives the channels
@@ -54,6 +59,9 @@ class Core:
                                        follow_us=int(round(self.cal.follow_s * 1e6)))
         self.n = self.ctrl.n
         self.safety = Safety(self.cal, self.ctrl)
+        for i in getattr(hal, "zero_faults", ()):
+            self.safety.fault[i] = FAULT_ZERO
+        self.trips = 0                         # gaits ended by the pressure safety
         self.gaits = GaitScheduler(self.cal)
         self.pressure_pa = int_array(self.n)
         self.state = S_IDLE
@@ -67,6 +75,7 @@ class Core:
         self._hal_off = getattr(hal, "all_off", None)
         self.ctrl.all_off()
         hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
+        self.safety.start(self.last_command_us)
 
     # ---- the tick -------------------------------------------------------------
     def tick(self):
@@ -75,7 +84,13 @@ class Core:
         self.stage = STAGE_READ
         self.hal.read_pressures_pa(p)
         self.stage = STAGE_CONTROL
-        self.safety.check_readings(p, now)
+        safety = self.safety
+        safety.check_readings(p, now)
+        if safety.trip:
+            safety.trip = 0
+            if self.state == S_GAIT:
+                self.trips = (self.trips + 1) & _MASK
+                self._vent_all()              # the gait ends: every channel vents
         if (self.timeout_us and not self.timed_out
                 and ticks_diff(now, self.last_command_us) > self.timeout_us):
             self.timed_out = 1
@@ -93,13 +108,7 @@ class Core:
                 self.state = S_IDLE
         ctrl = self.ctrl
         ctrl.update(p, now)
-        if ctrl.any_failed:
-            ctrl.any_failed = 0
-            failed = ctrl.failed
-            for i in range(self.n):
-                if failed[i]:
-                    failed[i] = 0
-                    self.safety.fault[i] = FAULT_SENSOR
+        safety.after_update(p, now)
         self.stage = STAGE_WRITE
         self.hal.write_actuators(ctrl.valves, ctrl.pumps)
         self.stage = STAGE_IDLE
@@ -112,6 +121,12 @@ class Core:
         raise if the HAL cannot write; the caller decides what that means."""
         self.gaits.stop()
         self.ctrl.all_off()
+        on = self.safety.pumps_on
+        for j in range(len(on)):
+            on[j] = 0
+        fed = self.safety.fed
+        for i in range(self.n):
+            fed[i] = 0
         self.state = S_IDLE
         self.stage = STAGE_WRITE
         if self._hal_off is not None:
@@ -191,7 +206,7 @@ class Core:
         now = self.clock.ticks_us()
         for i in range(self.n):
             if fault[i] == FAULT_SENSOR:
-                self.ctrl.off(i)          # blind: no pump runs on a reading it cannot trust
+                self.safety.probe(i, p[i], now)   # its vacuum path, until it follows
             else:
                 self.ctrl.vent(i, p[i], now)
         self.state = S_VENT

@@ -9,7 +9,11 @@ Beyond the paper: mode OFF (everything of the channel closed), a vent that drive
 channel to atmosphere (it ends within ``vent_band_pa`` of it, or after
 ``vent_timeout_us`` whatever the reading says, then turns the channel OFF and flags
 ``failed``), and the over-limit cut: a reading above the channel's limit closes
-the pressurize path at once, whatever the mode.
+the pressurize path at once, whatever the mode. A channel the caller marks in ``no_fill`` never opens its
+fill path; a pump the caller marks in ``blocked`` (sorx.safety: a chamber it can reach is, or may be, at its limit) is never
+turned on, and a vent up to atmosphere that needs it ends there (below atmosphere is
+safe). ``followed[i]`` is set when channel i's reading moved with its open path (the
+caller reads and clears it: a reading that can be trusted).
 """
 from ._compat import byte_array, const, int_array
 from .ticks import ticks_diff
@@ -113,6 +117,9 @@ class PressureController:
         self.pump_out = byte_array(pump_out)
         self.valves = bytearray(n_valves)
         self.pumps = bytearray(n_pumps)
+        self.blocked = bytearray(n_pumps)   # pumps that may not run (the caller's)
+        self.no_fill = byte_array(n)        # channels whose fill path may not open
+        self.followed = byte_array(n)
 
     def command(self, i, mode, desired_pa):
         """Set channel index i (0-based). Validation is the caller's (see safety)."""
@@ -166,6 +173,7 @@ class PressureController:
         follow_us = self.follow_us
         valves = self.valves
         pumps = self.pumps
+        blocked = self.blocked
         v_in = self.valve_in
         v_out = self.valve_out
         p_in = self.pump_in
@@ -202,6 +210,11 @@ class PressureController:
                     valves[v_in[i]] = 0
                     valves[v_out[i]] = 0
                     continue
+                elif m == PRESSURIZE and blocked[p_in[i]]:
+                    venting[i] = 0              # up to atmosphere on a blocked pump:
+                    mode[i] = OFF               # below atmosphere is safe, stop there
+                    m = OFF
+                    v = 0
                 else:
                     p = self._aim(i, p)
                     e = 0
@@ -226,7 +239,7 @@ class PressureController:
             else:
                 a = 0
                 b = 0
-            if a and real_pa[i] > limit[i]:
+            if a and (real_pa[i] > limit[i] or blocked[p_in[i]] or self.no_fill[i]):
                 a = 0                           # over the limit: never fill
             if now_us >= 0:
                 # does the reading follow the open path? If not (a stuck or unplugged
@@ -243,6 +256,7 @@ class PressureController:
                         if moved >= follow_pa:
                             f_ref[i] = r
                             f_start[i] = now_us
+                            self.followed[i] = 1
                         elif ticks_diff(now_us, f_start[i]) >= follow_us:
                             self.failed[i] = 1
                             self.any_failed = 1
@@ -252,6 +266,13 @@ class PressureController:
                             a = 0
                             b = 0
                 else:
+                    if follow_on[i]:
+                        # closing: the last move counts too (a path closes where
+                        # its reading arrived)
+                        r = real_pa[i]
+                        moved = r - f_ref[i] if follow_up[i] else f_ref[i] - r
+                        if moved >= follow_pa:
+                            self.followed[i] = 1
                     follow_on[i] = 0            # closed: nothing to follow
             o_in[i] = a
             o_out[i] = b

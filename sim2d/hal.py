@@ -2,6 +2,9 @@
 
 Readings get sensor noise (from a seeded table, so runs repeat bit for bit) and the
 ADC's quantization, and are handed to the core in integer pascals.
+
+Sensor faults a test injects: ``override_pa[i] = v`` makes channel i read v whatever
+the chamber holds; ``freeze(i)`` holds channel i at its next reading (a stuck sensor).
 """
 import math
 import random
@@ -24,6 +27,11 @@ class SimHAL:
         self._counts_pa = [int((lo + (c + 0.5) * self._lsb) * 1000.0 + 0.5)
                            for c in range(self._top_count + 1)]
         self.override_pa = {}   # channel index -> reading forced by a test (sensor faults)
+        self._freeze = []       # channels to hold at their next reading
+
+    def freeze(self, i):
+        """Channel i reads, from its next reading on, that reading forever."""
+        self._freeze.append(i)
 
     def read_pressures_pa(self, out):
         p = self.plant.pressure_kpa
@@ -42,6 +50,10 @@ class SimHAL:
         if k >= self._n_noise:
             k -= self._n_noise
         self._k = k
+        if self._freeze:
+            for i in self._freeze:
+                self.override_pa[i] = out[i]
+            self._freeze = []
         if self.override_pa:
             for i, v in self.override_pa.items():
                 out[i] = v

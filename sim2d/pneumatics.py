@@ -5,6 +5,10 @@ with the pressure it works against and is shared by every open channel on it; th
 capacity C(p) stiffens near the chamber's minimum volume, so negative pressures move
 fast; a valve acts `valve_delay_s` after it is commanded. Channels that feed two legs
 have twice the volume.
+
+Faults a test injects: ``stick_valve(v, 1)`` holds valve v open whatever is commanded
+(0: shut; None: working again); ``pressure_kpa`` may be set before power-on (a chamber
+still pressurized).
 """
 import collections
 import math
@@ -35,6 +39,7 @@ class Pneumatics:
         self._paths = tuple(zip(range(self.n), self.valve_in, self.pump_in, self.valve_out,
                                 self.pump_out))
         self._acting = (self.valves, self.pumps)
+        self.stuck = {}             # valve index -> the state it is stuck in
         self._route()
         self._dt = None
         self._decay = 1.0
@@ -43,10 +48,22 @@ class Pneumatics:
         """What the HAL wrote this tick; it takes effect after the valve delay."""
         self._queue.append((bytes(valves), bytes(pumps)))
 
+    def stick_valve(self, valve, state):
+        """Valve `valve` stuck open (1) or shut (0) from now on; None frees it."""
+        if state is None:
+            self.stuck.pop(valve, None)
+        else:
+            self.stuck[valve] = 1 if state else 0
+        self._route()
+
     def _route(self):
         """Which chambers are open to which pump, and how many share each: this only
         changes when a valve or pump does, so it is worked out then, not every tick."""
         v, pumps = self.valves, self.pumps
+        if self.stuck:
+            v = bytearray(v)
+            for k, state in self.stuck.items():
+                v[k] = state
         share = [0] * self.n_pumps
         for i, vi, ji, vo, jo in self._paths:
             if v[vi] and pumps[ji]:

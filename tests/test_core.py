@@ -8,8 +8,16 @@ from sorx.safety import (BAD_CHANNEL, BAD_GAIT, BAD_MODE, FAULT_OVER_LIMIT, FAUL
                          UNREACHABLE)
 from sorx.ticks import ManualClock, TICKS_PERIOD, ticks_add, ticks_diff
 
+import still_calibration
+
 HALF_US = 3300000
 QUARTER_US = 1650000
+
+
+@pytest.fixture(scope="module")
+def still_cal():
+    """still_calibration's (conftest's follow_s 30 is beyond the ceiling)."""
+    return still_calibration.load()
 
 
 def run(core, clock, us, step=10000):

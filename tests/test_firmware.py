@@ -5,6 +5,7 @@ from pathlib import Path
 
 import pytest
 
+import still_calibration
 from sorx import calibration, gaits, messages as M, protocol as P
 from sorx.core import Core, S_IDLE, S_VENT
 from sorx.firmware import Firmware
@@ -21,7 +22,7 @@ from fake_host import FakeClock, ScriptedStream  # noqa: E402
 def run(script, n_ticks, timeout_ms=500, cal=None):
     hal = FakeHAL()
     clock = FakeClock()
-    cal = cal or calibration.load(overrides={"sensor_check": {"follow_s": 30.0}})
+    cal = cal or still_calibration.load()
     core = Core(hal, clock, cal, command_timeout_ms=timeout_ms)
     data, sched = script.build(n_ticks)
     stream = ScriptedStream(data, sched, out_size=1 << 20)

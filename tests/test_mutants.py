@@ -3,6 +3,7 @@ against: the properties can fail, so their passing means something."""
 import pytest
 from hypothesis import Phase
 
+import still_calibration
 from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE, PressureController
 
 from controller_props import PROPERTIES
@@ -138,7 +139,7 @@ class ManualKeepsGait(Core):
 
 
 def _rig(core_cls=Core, gaits_cls=None, ctrl_cls=None):
-    cal = calibration.load(overrides={"sensor_check": {"follow_s": 30.0}})
+    cal = still_calibration.load()
     hal, clock = FakeHAL(), ManualClock()
     core = core_cls(hal, clock, cal, command_timeout_ms=0)
     if gaits_cls:

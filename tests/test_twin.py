@@ -102,7 +102,7 @@ def test_plant_stays_under_the_limits_with_safety_active(cmds):
                 assert tw.core.pressure_pa[i] <= tw.cal.channels[i].limit_pa
 
 
-def test_over_limit_on_a_bypassed_command_is_cut_and_latched():
+def test_a_bypassed_command_is_cut_by_the_fill_bound_below_the_limit():
     tw = Twin(seed=2)
     tw.core.set_channel(7, PRESSURIZE, 1000)
     tw.core.ctrl.command(6, PRESSURIZE, 60000)       # beyond validation, straight in
@@ -110,9 +110,11 @@ def test_over_limit_on_a_bypassed_command_is_cut_and_latched():
     for _ in range(600):
         tw.step()
         peak = max(peak, tw.plant.pressure_kpa[6])
-    assert tw.core.safety.fault[6] == 1
-    assert peak < tw.cal.channel(7).limit_kpa + 2.0
-    assert tw.plant.pressure_kpa[6] < 5.0             # vented after the cut
+    # the bound closes the path before the chamber can pass the limit: no reading
+    # ever goes over it, the fill path stays shut
+    assert peak < tw.cal.channel(7).limit_kpa
+    assert tw.core.ctrl.no_fill[6] and not tw.core.ctrl.open_in[6]
+    assert tw.core.safety.fault[6] == 0
 
 
 def test_sensor_fault_in_the_twin_closes_the_channel():

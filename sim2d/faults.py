@@ -1,0 +1,154 @@
+"""Fault scripts on the twin running the board's own Firmware, judged by the twin's TRUE
+chamber pressure (the plant's), never by the board's flags.
+
+``Bench`` is the twin with a host on its serial line: frames go in at chosen moments,
+heartbeats keep the link up, and every tick records the true peak and whether a
+pump that can feed a chamber was acting on it. ``SCENARIOS`` are the faults of the
+board's fault table (docs/firmware-safety.md); tools/fault_table.py prints their
+figures and tests/test_pressure_safety.py asserts them.
+"""
+from sorx import gaits
+from sorx import messages as M
+from sorx import protocol as P
+from sorx.pressure_control import PRESSURIZE
+
+from .twin import Twin
+
+
+class Bench:
+    def __init__(self, seed=0, cal=None, params=None, heartbeat_every=10):
+        self.tw = Twin(seed=seed, cal=cal, params=params, firmware=True)
+        self.plant = self.tw.plant
+        self.hal = self.tw.hal
+        self.core = self.tw.core
+        self.limit_kpa = [c.limit_kpa for c in self.tw.cal.channels]
+        self.seq = 0
+        self.ticks = 0
+        self.every = heartbeat_every
+        self.peak_kpa = [p for p in self.plant.pressure_kpa]
+        # per channel, the last tick its fill pump and fill valve both acted (-1: never)
+        self.fed_tick = [-1] * 8
+        # the last tick the chamber was above its limit (true pressure)
+        self.over_tick = [-1] * 8
+        self.fault_tick = 0
+        self._dec = P.Decoder()
+        self.frames = []
+
+    # ---- the host ----------------------------------------------------------------
+    def send(self, msg_type, **fields):
+        self.seq = (self.seq + 1) & 0xFFFF
+        self.tw.link.to_board += M.encode(msg_type, self.seq, **fields)
+        return self.seq
+
+    def channel(self, ch, kpa, mode=PRESSURIZE):
+        return self.send(P.SET_CHANNEL, channel=ch, mode=mode, desired_pa=int(kpa * 1000))
+
+    def walk(self):
+        return self.send(P.SET_GAIT, gait=gaits.WALK, height_mm=0)
+
+    def clear(self, ch):
+        return self.send(P.CLEAR_FAULT, channel=ch)
+
+    def reply(self, seq):
+        """The ack or nack of frame `seq` ("ack", or the nack's reason name; None: none)."""
+        from sorx.safety import reason_name
+        for f in self.frames:
+            if f["type"] in ("ack", "nack") and f["acked_seq"] == seq:
+                return "ack" if f["type"] == "ack" else reason_name(f["reason"])
+        return None
+
+    def telemetry(self):
+        return [f for f in self.frames if f["type"] == "telemetry"]
+
+    # ---- time --------------------------------------------------------------------
+    def run(self, seconds):
+        tw = self.tw
+        plant = self.plant
+        pk = plant.pressure_kpa
+        peak = self.peak_kpa
+        lim = self.limit_kpa
+        vin, pin_ = plant.valve_in, plant.pump_in
+        for _ in range(int(round(seconds * 1e6 / tw.tick_us))):
+            if self.every and self.ticks % self.every == 0:
+                self.send(P.HEARTBEAT)
+            tw.step()
+            self.ticks += 1
+            pumps = plant.pumps
+            valves = plant.valves
+            stuck = plant.stuck
+            for i in range(8):
+                p = pk[i]
+                if p > peak[i]:
+                    peak[i] = p
+                if p > lim[i]:
+                    self.over_tick[i] = self.ticks
+                v = stuck.get(vin[i], valves[vin[i]])
+                if pumps[pin_[i]] and v:
+                    self.fed_tick[i] = self.ticks
+            out = tw.link.to_host
+            if out:
+                dec = self._dec
+                for b in out:
+                    if dec.feed(b) == P.FRAME:
+                        self.frames.append(M.parse(dec.msg_type, dec.seq,
+                                                   bytes(dec.payload[:dec.n_payload])))
+                out.clear()
+
+    def mark_fault(self):
+        self.fault_tick = self.ticks
+
+    def time_to_safe_s(self, i):
+        """From the fault to the moment after which chamber i is never fed again nor
+        above its limit (0: it never was after the fault)."""
+        last = max(self.fed_tick[i], self.over_tick[i])
+        if last <= self.fault_tick:
+            return 0.0
+        return (last - self.fault_tick) * self.tw.tick_us / 1e6
+
+    def true_kpa(self, i):
+        return self.plant.pressure_kpa[i]
+
+
+def stuck_fill_valve_walking(ch, seed=0, cal=None):
+    """A walk; after 2 s channel ch's fill valve sticks open; 10 s more."""
+    b = Bench(seed, cal)
+    b.walk()
+    b.run(2.0)
+    b.peak_kpa[ch - 1] = b.true_kpa(ch - 1)
+    b.mark_fault()
+    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    b.run(10.0)
+    return b
+
+
+def frozen_while_holding(seed=0, cal=None):
+    """ch5 holds 25 kPa, its sensor freezes, then a 33 kPa command."""
+    b = Bench(seed, cal)
+    b.channel(5, 25)
+    b.run(3.0)
+    b.mark_fault()
+    b.hal.freeze(4)
+    b.run(0.05)
+    b.channel(5, 33)
+    b.run(5.0)
+    return b
+
+
+def frozen_at_zero_cleared(times=4, seed=0, cal=None):
+    """ch5's sensor reads 0 whatever the chamber holds; a 33 kPa command, then CLEAR_FAULT
+    and the command again, `times` times (teleop's `c` then `p`). Returns the bench and
+    the true peak after each round."""
+    b = Bench(seed, cal)
+    b.mark_fault()
+    b.hal.override_pa[4] = 0
+    b.channel(5, 33)
+    b.run(2.0)
+    peaks = [b.peak_kpa[4]]
+    b.clears = []
+    for _ in range(times):
+        b.clears.append(b.clear(5))
+        b.run(0.02)
+        b.channel(5, 33)
+        b.run(2.0)
+        peaks.append(b.peak_kpa[4])
+    return b, peaks
