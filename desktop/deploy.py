@@ -132,6 +132,9 @@ def stage(files, workdir):
             out.append(path)
         else:
             out.append(compile_to(src, workdir) if dst.endswith(".mpy") else src)
+    # the board's own loader, in MicroPython, must read the calibration it will get
+    from .board_loader import check_staged
+    check_staged(files, out)
     return out
 
 
