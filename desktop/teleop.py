@@ -259,7 +259,7 @@ class Teleop:
                          t["valves"][vin[i]], t["valves"][vout[i]],
                          t["pumps"][pin[i]] if mode == 1 else
                          t["pumps"][pout[i]] if mode == 2 else 0,
-                         FAULT_NAMES[t["faults"][i]] if t["faults"][i] < 3 else "?"))
+                         FAULT_NAMES[t["faults"][i]] if t["faults"][i] < len(FAULT_NAMES) else "?"))
         return rows
 
     def status(self):
@@ -274,7 +274,7 @@ class Teleop:
                                           else t["loop_fault"])
         elif t["fault"]:
             fault = "FAULT " + ", ".join(
-                "ch%d %s" % (i + 1, FAULT_NAMES[f] if f < 3 else f)
+                "ch%d %s" % (i + 1, FAULT_NAMES[f] if f < len(FAULT_NAMES) else f)
                 for i, f in enumerate(t["faults"]) if f)
         elif t["link_lost"]:
             fault = "board: link lost (vented; a command resumes)"

@@ -90,6 +90,14 @@ def check(cfg, where="board file"):
     t = cfg["transfer"]
     if not isinstance(t, dict) or not _is_num(t.get("kpa_per_volt")) or t["kpa_per_volt"] == 0:
         raise BoardError("%s: transfer.kpa_per_volt must be a non-zero number" % where)
+    t.setdefault("zero_v", s["full_scale_v"] / 2)
+    t.setdefault("zero_tol_kpa", 2.5)
+    if not _is_num(t["zero_v"]) or not 0 < t["zero_v"] < s["full_scale_v"]:
+        raise BoardError("%s: transfer.zero_v (the sensor's output at atmosphere, at the ADC) "
+                         "must be a number in (0, sensors.full_scale_v)" % where)
+    if not _is_num(t["zero_tol_kpa"]) or not 0 < t["zero_tol_kpa"] <= 20:
+        raise BoardError("%s: transfer.zero_tol_kpa (the datasheet's offset tolerance) must be "
+                         "in (0, 20] kPa" % where)
     return cfg
 
 
@@ -117,17 +125,53 @@ def pins_off(cfg, machine=None):
     return bad
 
 
-def boot_vent(hal, cfg, sleep_ms):
-    """Let every chamber out to atmosphere before the sensors are zeroed: each
-    channel's depressurize valve open with the pumps off (a stopped diaphragm pump
-    passes air), for boot_vent_s, then everything closed again. The readings cannot
-    be trusted yet, so this is timed, not measured."""
-    valves = bytearray(16)
-    for ch in range(8):
-        valves[2 * ch + 1] = 1
-    hal.write_actuators(valves, bytearray(6))
-    sleep_ms(int(cfg["boot_vent_s"] * 1000))
-    hal.write_actuators(bytearray(16), bytearray(6))
+def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
+    """Let every chamber out to atmosphere before the sensors are zeroed, through the
+    paths that really move air: a running pump behind an open valve (a stopped
+    diaphragm pump passes next to nothing; in the twin, nothing). The sensors read
+    through the board file's nominal transfer (zero_v) until the zero is taken, so
+    a chamber reading more than transfer.zero_tol_kpa above atmosphere has its vacuum
+    path run until it reads within half that of it, one below it its pressure path
+    until it reads within it, for at most boot_vent_s; then everything closes and the readings settle for 100 ms. Returns
+    the channels (0-based) still out of tolerance when the time ran out."""
+    vin, pin_, vout, pout, n_valves, n_pumps = actuator_map(cfg)
+    tol = int(cfg["transfer"].get("zero_tol_kpa", 2.5) * 1000)
+    p = [0] * 8
+    dirn = [0] * 8                # 1: venting down, -1: up, 0: closed
+    valves = bytearray(n_valves)
+    pumps = bytearray(n_pumps)
+    for _ in range(int(cfg["boot_vent_s"] * 100)):
+        hal.read_pressures_pa(p)
+        for j in range(n_pumps):
+            pumps[j] = 0
+        busy = 0
+        for ch in range(8):
+            v = p[ch]
+            d = dirn[ch]
+            if v <= invalid_pa:
+                d = 0                 # no reading: nothing is run on it
+            elif d == 0:
+                d = 1 if v > tol else -1 if v < -tol else 0
+            elif (d == 1 and v <= tol // 2) or (d == -1 and v >= -tol):
+                d = 0                 # near atmosphere: what the valves' delay adds
+                                      # (fast below it, where the chamber is stiff)
+                                      # ends it there
+            dirn[ch] = d
+            valves[vout[ch]] = 1 if d == 1 else 0
+            valves[vin[ch]] = 1 if d == -1 else 0
+            if d == 1:
+                pumps[pout[ch]] = 1
+            elif d == -1:
+                pumps[pin_[ch]] = 1
+            if d:
+                busy = 1
+        hal.write_actuators(valves, pumps)
+        if not busy:
+            break
+        sleep_ms(10)
+    hal.write_actuators(bytearray(n_valves), bytearray(n_pumps))
+    sleep_ms(100)
+    return [ch for ch in range(8) if dirn[ch]]
 
 
 def actuator_map(cfg):
@@ -144,7 +188,8 @@ class CountsToPa:
     product stays a small int: no float and no allocation per reading.
     """
 
-    def __init__(self, full_scale_v, full_counts, kpa_per_volt, rails_v, invalid_pa):
+    def __init__(self, full_scale_v, full_counts, kpa_per_volt, rails_v, invalid_pa,
+                 zero_v=None, zero_tol_kpa=2.5):
         pa_per_count = full_scale_v / full_counts * kpa_per_volt * 1000.0
         shift = 0
         while shift < 16 and (full_counts * pa_per_count * (1 << (shift + 1))) < (1 << 29):
@@ -154,7 +199,13 @@ class CountsToPa:
         self.lo = int(rails_v[0] / full_scale_v * full_counts)
         self.hi = int(rails_v[1] / full_scale_v * full_counts)
         self.invalid = invalid_pa
-        self.zero = [0] * 8
+        # the transfer function's output at atmosphere, and how far a sensor's own
+        # zero may lie from it (the datasheet's offset tolerance), in counts
+        if zero_v is None:
+            zero_v = full_scale_v / 2
+        self.nominal = int(round(zero_v / full_scale_v * full_counts))
+        self.tol_counts = int(zero_tol_kpa * 1000.0 / abs(pa_per_count))
+        self.zero = [self.nominal] * 8         # until the boot zero is taken
         self.zeroed = bytearray(b"\x01" * 8)   # cleared for a sensor that could not be zeroed
 
     def pa(self, i, counts):

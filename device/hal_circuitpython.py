@@ -73,6 +73,7 @@ class CircuitPythonHAL:
                      for p in s["pins"]]
         self.sensors = PressureSensors(s, cfg["transfer"], rails, bus, reads)
         self.zero = self.sensors.zero
+        self.zero_faults = self.sensors.zero_faults   # the core starts these faulted
         self.read_pressures_pa = self.sensors.read_pressures_pa
 
     def write_actuators(self, valves, pumps):

@@ -40,6 +40,7 @@ class MachineHAL:
                 reads.append(a.read_u16)
         self.sensors = PressureSensors(s, cfg["transfer"], rails, bus, reads)
         self.zero = self.sensors.zero
+        self.zero_faults = self.sensors.zero_faults   # the core starts these faulted
         self.read_pressures_pa = self.sensors.read_pressures_pa
 
     def all_off(self):

@@ -28,7 +28,9 @@ class PressureSensors:
         else:
             raise ValueError("unknown sensor kind %r (ads1115 or adc)" % s["kind"])
         self.conv = CountsToPa(s["full_scale_v"], counts, transfer_cfg["kpa_per_volt"],
-                               rails_v, INVALID_PA)
+                               rails_v, INVALID_PA, transfer_cfg.get("zero_v"),
+                               transfer_cfg.get("zero_tol_kpa", 2.5))
+        self.zero_faults = []     # channels whose boot zero was out of tolerance
 
     def _counts(self, i):
         if self._analog is not None:
@@ -43,7 +45,11 @@ class PressureSensors:
     def zero(self, samples, sleep_ms):
         """Atmospheric offset of each sensor, measured at boot while vented, from its
         valid samples only. A sensor that gave none stays invalid until the next boot
-        (a zero it never measured would make its readings wrong, not missing)."""
+        (a zero it never measured would make its readings wrong, not missing). A zero
+        farther from the board file's nominal output at atmosphere than the datasheet's
+        tolerance is not taken (a chamber still pressurized, or a broken sensor): the
+        channel keeps the nominal zero and is listed in ``zero_faults``
+        (zero_out_of_range until the next boot)."""
         acc = [0] * 8
         n = [0] * 8
         for _ in range(samples + 4):          # + one round, so every input has been read
@@ -54,12 +60,19 @@ class PressureSensors:
                 if c >= 0 and c > self.conv.lo and c < self.conv.hi:
                     acc[i] += c
                     n[i] += 1
+        conv = self.conv
+        del self.zero_faults[:]
         for i in range(8):
             if n[i]:
-                self.conv.zero[i] = acc[i] // n[i]
-                self.conv.zeroed[i] = 1
+                z = acc[i] // n[i]
+                if abs(z - conv.nominal) > conv.tol_counts:
+                    conv.zero[i] = conv.nominal
+                    self.zero_faults.append(i)
+                else:
+                    conv.zero[i] = z
+                conv.zeroed[i] = 1
             else:
-                self.conv.zeroed[i] = 0
+                conv.zeroed[i] = 0
 
     def read_pressures_pa(self, out):
         self._poll()

@@ -7,6 +7,10 @@ pump that can feed a chamber was acting on it. ``SCENARIOS`` are the faults of t
 board's fault table (docs/firmware-safety.md); tools/fault_table.py prints their
 figures and tests/test_pressure_safety.py asserts them.
 """
+import json
+import os
+import sys
+
 from sorx import gaits
 from sorx import messages as M
 from sorx import protocol as P
@@ -14,14 +18,63 @@ from sorx.pressure_control import PRESSURIZE
 
 from .twin import Twin
 
+_DEVICE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "device")
+
+
+class BoardSensorsHAL:
+    """The twin's chambers read through a board's own sensor code (device/
+    pressure_sensors.py, an analog board file's transfer function): counts from the
+    true pressure plus each sensor's own offset, converted, zeroed and checked at
+    boot as on the board. Actuator writes go to the twin's valves and pumps."""
+
+    def __init__(self, plant, board="esp32", offsets_kpa=None):
+        if _DEVICE not in sys.path:
+            sys.path.insert(0, _DEVICE)       # the board's modules import each other so
+        import board_config
+        from pressure_sensors import PressureSensors
+        with open(os.path.join(_DEVICE, "boards", board + ".json")) as f:
+            self.cfg = board_config.check(json.load(f))
+        cfg = self.cfg
+        s, t = cfg["sensors"], cfg["transfer"]
+        self.plant = plant
+        off = offsets_kpa or [0.0] * 8
+        fs, zv, kpv = s["full_scale_v"], t["zero_v"], t["kpa_per_volt"]
+        pk = plant.pressure_kpa
+
+        def reader(i):
+            def counts():
+                v = zv + (pk[i] + off[i]) / kpv
+                return max(0, min(65535, int(round(v / fs * 65535))))
+            return counts
+        self.sensors = PressureSensors(s, t, cfg["rails_v"], analog_reads=[reader(i) for i in
+                                                                              range(8)])
+        self.read_pressures_pa = self.sensors.read_pressures_pa
+        self.zero_faults = self.sensors.zero_faults
+
+    def write_actuators(self, valves, pumps):
+        self.plant.command(valves, pumps)
+
 
 class Bench:
-    def __init__(self, seed=0, cal=None, params=None, heartbeat_every=10):
+    """The twin and the board's Firmware. With `boot`, the board's boot runs first on
+    BoardSensorsHAL (its boot vent and checked zero, device/board_config.py and
+    device/pressure_sensors.py), from chambers at `start_kpa` (power-on pressures),
+    with `board_overrides` merged into the board file (e.g. boot_vent_s)."""
+
+    def __init__(self, seed=0, cal=None, params=None, heartbeat_every=10, boot=False,
+                 start_kpa=None, offsets_kpa=None, board_overrides=None):
         self.tw = Twin(seed=seed, cal=cal, params=params, firmware=True)
         self.plant = self.tw.plant
+        self.limit_kpa = [c.limit_kpa for c in self.tw.cal.channels]
+        if start_kpa:
+            for i, p in enumerate(start_kpa):
+                self.plant.pressure_kpa[i] = float(p)
+        self.boot_peak_kpa = list(self.plant.pressure_kpa)
+        self.boot_left = []
+        if boot:
+            self._boot(offsets_kpa, board_overrides or {})
         self.hal = self.tw.hal
         self.core = self.tw.core
-        self.limit_kpa = [c.limit_kpa for c in self.tw.cal.channels]
         self.seq = 0
         self.ticks = 0
         self.every = heartbeat_every
@@ -33,6 +86,28 @@ class Bench:
         self.fault_tick = 0
         self._dec = P.Decoder()
         self.frames = []
+
+    def _boot(self, offsets_kpa, over):
+        """main.py's boot on the twin: boot vent, zero, then the core and firmware."""
+        from sorx.core import Core
+        from sorx.firmware import Firmware
+        tw = self.tw
+        hal = BoardSensorsHAL(self.plant, offsets_kpa=offsets_kpa)
+        import board_config                   # on sys.path once the HAL is made
+        hal.cfg.update(over)
+        peak = self.boot_peak_kpa
+
+        def sleep_ms(ms):
+            for _ in range(max(1, ms // 10)):
+                self.plant.step(0.01)
+                tw.clock.advance_us(10000)
+                for i in range(8):
+                    peak[i] = max(peak[i], self.plant.pressure_kpa[i])
+        self.boot_left = board_config.boot_vent(hal, hal.cfg, sleep_ms)
+        hal.sensors.zero(hal.cfg["zero_samples"], sleep_ms)
+        tw.hal = hal
+        tw.core = Core(hal, tw.clock, tw.cal, board_config.actuator_map(hal.cfg), 500)
+        tw.firmware = Firmware(tw.core, tw.link, tw.clock, tw.params["tick_hz"], 10)
 
     # ---- the host ----------------------------------------------------------------
     def send(self, msg_type, **fields):
@@ -131,6 +206,19 @@ def frozen_while_holding(seed=0, cal=None):
     b.run(0.05)
     b.channel(5, 33)
     b.run(5.0)
+    return b
+
+
+def pressurized_at_power_on(start_kpa=30.0, boot_vent_s=2.0, seed=0, cal=None):
+    """Power-on with ch5 at `start_kpa`: the board's boot (vent, checked zero), then a
+    33 kPa command on ch5."""
+    start = [0.0] * 8
+    start[4] = start_kpa
+    b = Bench(seed, cal, boot=True, start_kpa=start,
+              board_overrides={"boot_vent_s": boot_vent_s})
+    b.mark_fault()
+    b.cmd = b.channel(5, 33)
+    b.run(4.0)
     return b
 
 

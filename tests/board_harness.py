@@ -28,6 +28,7 @@ from sorx.core import Core
 machine.reset_state()
 for _k, _v in %(fault)r.items():
     machine.FAULT[_k] = _v
+%(before)s
 BUG = %(bug)r
 BUG_TICK = %(bug_tick)d
 PINS = %(pins)r
@@ -138,13 +139,13 @@ def board_config(**over):
 
 
 def program(script, max_ticks, board_path, cfg, fault=None, bug="", bug_tick=-1, start_us=0,
-            tick0=0, flag=0, after="", echo=False):
+            tick0=0, flag=0, after="", echo=False, before=""):
     data, sched = script.build(max_ticks + 1)
     return PROGRAM % {"data": data, "sched": sched, "echo": echo, "valves": cfg["valves"],
                       "pins": cfg["valves"] + cfg["pumps"], "max_ticks": max_ticks,
                       "fault": fault or {}, "bug": bug, "bug_tick": bug_tick,
                       "start_us": start_us, "tick0": tick0, "flag": flag,
-                      "board_path": board_path, "after": after}
+                      "board_path": board_path, "after": after, "before": before}
 
 
 def run_board(script, max_ticks, runtime="micropython", cfg=None, tmp_path=None,

@@ -116,7 +116,7 @@ def test_machine_hal_converts_counts_to_pascals_and_flags_rails(fake_machine):
     cfg = board_config.load(str(REPO / "device" / "boards" / "esp32.json"))
     hal = hal_machine.MachineHAL(cfg)
     assert all(fake_machine.PINS[p].level == 0 for p in cfg["valves"] + cfg["pumps"])
-    mid = 30000
+    mid = 24824                                            # 1.25 V: the file's zero_v
     for pin in cfg["sensors"]["pins"]:
         fake_machine.ADC.COUNTS[pin] = mid
     hal.zero(4, lambda ms: None)

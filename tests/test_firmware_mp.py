@@ -51,15 +51,14 @@ def test_firmware_main_loop(runtime, tmp_path):
 
 
 @pytest.mark.parametrize("runtime", RUNTIMES)
-def test_boot_vents_and_idles_without_a_host(runtime, tmp_path):
+def test_boot_at_atmosphere_opens_nothing_and_idles_without_a_host(runtime, tmp_path):
     r = run_board(Script(), 120, runtime, tmp_path=tmp_path,
                   after="W = ' '.join([str(machine.PINS[p].writes) for p in PINS])\n"
                         "print('WRITES', W)")
     writes = [int(w) for w in r.extra["WRITES"].split()]
-    # boot opened every depressurize valve (to atmosphere) and closed it again; the
-    # one write every other pin had is main.py's pins-off on the way out
-    assert all(writes[2 * ch + 1] >= 3 for ch in range(8))
-    assert all(writes[2 * ch] == 1 for ch in range(8)) and writes[16:] == [1] * 6
+    # every chamber read atmosphere within the sensors' tolerance: the boot vent ran
+    # nothing; the one write every pin had is main.py's pins-off on the way out
+    assert writes == [1] * 22
     tel = r.telemetry
     assert len(tel) == 12
     assert all(t["pressure_pa"] == [0] * 8 for t in tel)            # zeroed while vented
