@@ -126,18 +126,23 @@ def pins_off(cfg, machine=None):
 
 
 def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
-    """Let every chamber out to atmosphere before the sensors are zeroed, through the
-    paths that really move air: a running pump behind an open valve (a stopped
-    diaphragm pump passes next to nothing; in the twin, nothing). The sensors read
-    through the board file's nominal transfer (zero_v) until the zero is taken, so
+    """Let every pressurized chamber out before the sensors are zeroed, through the
+    path that really moves air: the vacuum pump behind the open depressurize valve (a
+    stopped diaphragm pump passes next to nothing; in the twin, nothing). The sensors
+    read through the board file's nominal transfer (zero_v) until the zero is taken:
     a chamber reading more than transfer.zero_tol_kpa above atmosphere has its vacuum
-    path run until it reads within half that of it, one below it its pressure path
-    until it reads within it, for at most boot_vent_s; then everything closes and the readings settle for 100 ms. Returns
-    the channels (0-based) still out of tolerance when the time ran out."""
+    path run until it reads within half that of it, for at most boot_vent_s; then
+    everything closes and the readings settle for 100 ms.
+
+    Only down: a sensor reading low would have an upward vent fill its chamber until
+    the reading looked right (and the zero then looked right too); a sensor reading
+    high, vented down, ends with a zero that reads high, the safe side. A chamber
+    left below the tolerance (under vacuum at power-on) fails the zero check instead.
+    Returns the channels (0-based) still venting when the time ran out."""
     vin, pin_, vout, pout, n_valves, n_pumps = actuator_map(cfg)
     tol = int(cfg["transfer"].get("zero_tol_kpa", 2.5) * 1000)
     p = [0] * 8
-    dirn = [0] * 8                # 1: venting down, -1: up, 0: closed
+    down = [0] * 8
     valves = bytearray(n_valves)
     pumps = bytearray(n_pumps)
     for _ in range(int(cfg["boot_vent_s"] * 100)):
@@ -147,23 +152,17 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
         busy = 0
         for ch in range(8):
             v = p[ch]
-            d = dirn[ch]
+            d = down[ch]
             if v <= invalid_pa:
                 d = 0                 # no reading: nothing is run on it
-            elif d == 0:
-                d = 1 if v > tol else -1 if v < -tol else 0
-            elif (d == 1 and v <= tol // 2) or (d == -1 and v >= -tol):
-                d = 0                 # near atmosphere: what the valves' delay adds
-                                      # (fast below it, where the chamber is stiff)
-                                      # ends it there
-            dirn[ch] = d
-            valves[vout[ch]] = 1 if d == 1 else 0
-            valves[vin[ch]] = 1 if d == -1 else 0
-            if d == 1:
-                pumps[pout[ch]] = 1
-            elif d == -1:
-                pumps[pin_[ch]] = 1
+            elif not d:
+                d = 1 if v > tol else 0
+            elif v <= tol // 2:
+                d = 0                 # near atmosphere: the valves' delay ends it there
+            down[ch] = d
+            valves[vout[ch]] = d
             if d:
+                pumps[pout[ch]] = 1
                 busy = 1
         hal.write_actuators(valves, pumps)
         if not busy:
@@ -171,7 +170,7 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
         sleep_ms(10)
     hal.write_actuators(bytearray(n_valves), bytearray(n_pumps))
     sleep_ms(100)
-    return [ch for ch in range(8) if dirn[ch]]
+    return [ch for ch in range(8) if down[ch]]
 
 
 def actuator_map(cfg):

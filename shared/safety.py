@@ -91,6 +91,7 @@ class Safety:
         self.last_us = 0
         self.evidence = byte_array(n)       # the reading moved since its sensor fault
         self.probing = byte_array(n)        # a VENT's probe of a faulted sensor runs
+        self.over = byte_array(n)           # it read above its limit last tick
         self.trip = 0                       # a fault was latched (the core ends a gait)
 
     def start(self, now_us):
@@ -144,6 +145,7 @@ class Safety:
             blocked[j] = 0
         no_fill = ctrl.no_fill
         follow = self.follow_pa
+        over = self.over
         for i in range(ctrl.n):
             v = real_pa[i]
             h = hi[i]
@@ -181,11 +183,17 @@ class Safety:
                 self.trip = 1
                 if f == FAULT_NONE:
                     fault[i] = FAULT_OVER_LIMIT
-                if not ctrl.venting[i] and not blind:
-                    # the vacuum path (a distrusted reading over the limit stops the
-                    # pumps, but does not run the vacuum pump on its word)
-                    ctrl.vent(i, v, now_us)
+                if not blind:
+                    if not ctrl.venting[i]:
+                        ctrl.vent(i, v, now_us)     # the vacuum path
+                elif not over[i] and not self.probing[i]:
+                    # a distrusted reading that goes over: the vacuum path as a probe,
+                    # once (it stops when the reading does not follow), never a vent
+                    # run for as long as the reading says so
+                    self.probe(i, v, now_us)
+                over[i] = 1
                 continue
+            over[i] = 0
             if f == FAULT_OVER_LIMIT:
                 blocked[j] = 1
             if h + r * self.lead_us // 1000 >= limit[i]:

@@ -38,7 +38,8 @@ class BoardSensorsHAL:
         s, t = cfg["sensors"], cfg["transfer"]
         self.plant = plant
         off = offsets_kpa or [0.0] * 8
-        fs, zv, kpv = s["full_scale_v"], t["zero_v"], t["kpa_per_volt"]
+        fs, kpv = s["full_scale_v"], t["kpa_per_volt"]
+        zv = t.get("zero_v", fs / 2)
         pk = plant.pressure_kpa
 
         def reader(i):
@@ -49,7 +50,7 @@ class BoardSensorsHAL:
         self.sensors = PressureSensors(s, t, cfg["rails_v"], analog_reads=[reader(i) for i in
                                                                               range(8)])
         self.read_pressures_pa = self.sensors.read_pressures_pa
-        self.zero_faults = self.sensors.zero_faults
+        self.zero_faults = getattr(self.sensors, "zero_faults", [])
 
     def write_actuators(self, valves, pumps):
         self.plant.command(valves, pumps)
@@ -86,6 +87,8 @@ class Bench:
         self.fault_tick = 0
         self._dec = P.Decoder()
         self.frames = []
+        # with a list: per tick (tick, true kPa x 8, pins: valves and pumps as written)
+        self.trace = None
 
     def _boot(self, offsets_kpa, over):
         """main.py's boot on the twin: boot vent, zero, then the core and firmware."""
@@ -103,7 +106,7 @@ class Bench:
                 tw.clock.advance_us(10000)
                 for i in range(8):
                     peak[i] = max(peak[i], self.plant.pressure_kpa[i])
-        self.boot_left = board_config.boot_vent(hal, hal.cfg, sleep_ms)
+        self.boot_left = board_config.boot_vent(hal, hal.cfg, sleep_ms) or []
         hal.sensors.zero(hal.cfg["zero_samples"], sleep_ms)
         tw.hal = hal
         tw.core = Core(hal, tw.clock, tw.cal, board_config.actuator_map(hal.cfg), 500)
@@ -148,6 +151,7 @@ class Bench:
                 self.send(P.HEARTBEAT)
             tw.step()
             self.ticks += 1
+            self.core = tw.core
             pumps = plant.pumps
             valves = plant.valves
             stuck = plant.stuck
@@ -160,6 +164,9 @@ class Bench:
                 v = stuck.get(vin[i], valves[vin[i]])
                 if pumps[pin_[i]] and v:
                     self.fed_tick[i] = self.ticks
+            if self.trace is not None:
+                c = tw.core.ctrl
+                self.trace.append((self.ticks, tuple(pk), bytes(c.valves), bytes(c.pumps)))
             out = tw.link.to_host
             if out:
                 dec = self._dec

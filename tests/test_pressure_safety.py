@@ -1,0 +1,327 @@
+"""No chamber goes past its limit, whatever fails (issue 21): every fault injected on
+the twin running the board's own Firmware and Core, judged by the twin's TRUE chamber
+pressure (never the board's flags) and by the pins the board writes.
+
+The margin is the limit + 2 kPa. Each test here fails on the core without the
+pressure safety (stuck valves reached 57 kPa, frozen sensors 44-64 kPa, a chamber
+pressurized at power-on 51 kPa).
+"""
+import json
+import subprocess
+import sys
+
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from sorx import calibration, gaits
+from sorx import protocol as P
+from sorx.core import S_GAIT
+from sorx.safety import (FAULT_NAMES, FAULT_OVER_LIMIT, FAULT_SENSOR, FAULT_ZERO, INVALID_PA,
+                         REASONS)
+from sorx.sim2d import faults as F
+
+MARGIN_KPA = 2.0
+LIMIT_KPA = 36.0
+PUMP2 = 2              # ch5-8's pressure pump
+V5_IN, V5_OUT, PUMP5_OUT = 8, 9, 5
+
+
+def within_limit(b):
+    return all(p <= lim + MARGIN_KPA for p, lim in zip(b.peak_kpa, b.limit_kpa))
+
+
+# ---- point 1: over the limit, no pump reaches the chamber --------------------------
+
+@pytest.fixture(scope="module")
+def stuck_while_ch6_fills():
+    """ch5 holds 30 kPa; its fill valve sticks open; ch6 (same pump) is told 33."""
+    b = F.Bench()
+    b.channel(5, 30)
+    b.run(3.0)
+    b.mark_fault()
+    b.plant.stick_valve(V5_IN, 1)
+    b.trace = []
+    b.channel(6, 33)
+    b.run(3.0)
+    return b
+
+
+def test_over_the_limit_the_shared_pump_stays_off_and_the_chamber_vents(stuck_while_ch6_fills):
+    b = stuck_while_ch6_fills
+    assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_OVER_LIMIT
+    over = [t for t, p, v, u in b.trace if p[4] > LIMIT_KPA]
+    assert over, "the stuck valve took ch5 over its limit"
+    first = over[0]
+    # from 2 ticks after the first reading over the limit (the sensor, then the
+    # tick), pump 2 is never written on again while the fault is latched
+    assert not any(u[PUMP2] for t, p, v, u in b.trace if t >= first + 2)
+    # and ch5's vacuum path ran: it ends at atmosphere
+    assert any(v[V5_OUT] and u[PUMP5_OUT] for t, p, v, u in b.trace if t >= first)
+    assert b.true_kpa(4) < 2.0
+    tel = b.telemetry()[-1]
+    assert FAULT_NAMES[tel["faults"][4]] == "over_limit"
+
+
+def test_a_reading_over_the_limit_ends_a_gait_and_says_why():
+    b = F.Bench()
+    b.walk()
+    b.run(2.0)
+    b.hal.override_pa[6] = 37000            # ch7 reads over its limit
+    b.run(0.1)
+    assert b.core.state != S_GAIT
+    b.run(4.0)
+    tel = b.telemetry()[-1]
+    assert tel["state"] in (0, 3) and tel["gait"] == gaits.IDLE       # idle or venting
+    assert FAULT_NAMES[tel["faults"][6]] in ("over_limit", "sensor")
+    assert not b.plant.pumps[PUMP2]
+
+
+def test_over_the_limit_blocks_the_pump_whatever_the_fault_state():
+    """ch5's sensor glitched (a sensor fault is latched) and reads again; then its
+    fill valve sticks and ch6 fills on the same pump: ch5's distrusted reading going
+    over the limit (and its bound) still keeps pump 2 off."""
+    b = F.Bench()
+    b.channel(5, 20)
+    b.run(2.0)
+    b.hal.override_pa[4] = INVALID_PA
+    b.run(0.05)
+    del b.hal.override_pa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+    b.mark_fault()
+    b.plant.stick_valve(V5_IN, 1)
+    b.channel(6, 33)
+    b.run(3.0)
+    assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
+
+
+@pytest.mark.parametrize("ch", [5, 8])
+def test_a_fill_valve_stuck_open_while_walking_costs_the_gait_never_the_chamber(ch):
+    b = F.stuck_fill_valve_walking(ch)
+    assert within_limit(b), b.peak_kpa
+    assert b.core.state != S_GAIT                     # the gait ended
+    assert b.core.safety.fault[ch - 1] != 0           # and says which channel
+    assert b.time_to_safe_s(ch - 1) < 6.0
+
+
+# ---- point 2: the board bounds what it cannot see ----------------------------------
+
+@pytest.mark.parametrize("hold_kpa", [15, 20, 25])
+def test_a_sensor_frozen_while_holding_gets_only_the_budget_left(hold_kpa):
+    """ch5 holds, its sensor freezes, a 33 kPa command: the pump runs only for what
+    the worst-case fill allows from the last trusted reading to the limit."""
+    b = F.Bench()
+    b.channel(5, hold_kpa)
+    b.run(3.0)
+    b.hal.freeze(4)
+    b.run(0.05)
+    b.trace = []
+    b.channel(5, 33)
+    b.run(3.0)
+    assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+    # the fill pump stopped within the budget: (36 - hold) at the worst-case rate,
+    # the valves' delay and the lead
+    fed = [t for t, p, v, u in b.trace if v[V5_IN] and u[PUMP2]]
+    budget_ticks = (LIMIT_KPA - hold_kpa) / 95.0 * 100 / (1 - 36.0 / 70) + 5
+    assert len(fed) <= budget_ticks, (len(fed), budget_ticks)
+
+
+def test_a_sensor_stuck_at_zero_is_distrusted_within_the_budget_not_a_fixed_time():
+    b = F.Bench()
+    b.hal.override_pa[4] = 0
+    b.trace = []
+    b.channel(5, 33)
+    b.run(1.0)
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+    assert b.peak_kpa[4] <= LIMIT_KPA
+    fed = [t for t, p, v, u in b.trace if v[V5_IN] and u[PUMP2]]
+    assert fed and fed[-1] - fed[0] < 50              # < 0.5 s, the old fixed window
+
+
+# ---- point 3: a sensor fault clears on evidence, not on request ---------------------
+
+@pytest.fixture(scope="module")
+def cleared_four_times():
+    return F.frozen_at_zero_cleared(4)
+
+
+def test_clearing_a_frozen_sensor_is_refused_and_the_chamber_stays_below(cleared_four_times):
+    b, peaks = cleared_four_times
+    assert all(p <= LIMIT_KPA + MARGIN_KPA for p in peaks), peaks
+    assert [b.reply(s) for s in b.clears] == ["sensor_unproven"] * 4
+
+
+def test_a_clear_spammed_every_tick_changes_nothing():
+    b = F.Bench()
+    b.hal.override_pa[4] = 0
+    for _ in range(150):
+        b.clear(5)
+        b.channel(5, 33)
+        b.run(0.01)
+    assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+
+
+def test_a_sensor_that_moves_again_clears_after_a_vent_and_the_bound_is_kept():
+    b = F.Bench()
+    b.channel(5, 20)
+    b.run(2.0)
+    b.hal.override_pa[4] = INVALID_PA                 # a glitch: no reading for 50 ms
+    b.run(0.05)
+    del b.hal.override_pa[4]
+    b.run(0.2)
+    first = b.clear(5)
+    b.run(0.05)
+    assert b.reply(first) == "sensor_unproven"
+    b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)  # runs ch5's vacuum path: a probe
+    b.run(2.0)
+    hi = b.core.safety.hi_pa[4]
+    second = b.clear(5)
+    b.run(0.02)
+    assert b.reply(second) == "ack" and b.core.safety.fault[4] == 0
+    assert b.core.safety.hi_pa[4] >= min(hi, b.core.pressure_pa[4])   # a clear resets no bound
+    again = b.channel(5, 20)
+    b.run(2.0)
+    assert b.reply(again) == "ack" and 15.0 < b.true_kpa(4) < 22.0
+
+
+# ---- point 5: the boot zero is checked ------------------------------------------------
+
+def test_a_chamber_pressurized_at_power_on_is_vented_before_the_zero():
+    b = F.pressurized_at_power_on(30.0)
+    assert b.boot_left == [] and b.hal.zero_faults == []
+    assert b.reply(b.cmd) == "ack"
+    assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
+
+
+def test_a_zero_out_of_tolerance_faults_the_channel_instead_of_being_taken():
+    b = F.pressurized_at_power_on(30.0, boot_vent_s=0.0)     # no time to vent
+    assert b.hal.zero_faults == [4]
+    assert b.core.safety.fault[4] == FAULT_ZERO
+    assert b.reply(b.cmd) == "faulted"
+    assert b.peak_kpa[4] <= 30.5
+    tel = b.telemetry()[-1]
+    assert FAULT_NAMES[tel["faults"][4]] == "zero_out_of_range"
+    assert 25000 < tel["pressure_pa"][4] < 33000      # read on the nominal transfer
+    r = b.clear(5)
+    b.run(0.02)
+    assert b.reply(r) == "fault_persists"
+
+
+def test_a_sensor_offset_beyond_its_datasheet_tolerance_is_a_zero_fault():
+    off = [0.0] * 8
+    off[2], off[6], off[7] = 2.0, -4.0, 6.0           # within, and beyond, 2.5 kPa
+    b = F.Bench(boot=True, offsets_kpa=off)
+    assert b.hal.zero_faults == [6]
+    assert b.core.safety.fault[6] == FAULT_ZERO and b.core.safety.fault[2] == 0
+    # one reading 6 kPa high is vented down until it reads atmosphere: the zero it
+    # takes then reads high (the safe side); nothing was ever filled to please a sensor
+    assert b.core.safety.fault[7] == 0 and b.plant.pressure_kpa[7] < 0.5
+    assert max(b.boot_peak_kpa) <= 0.5
+
+
+def test_a_chamber_under_vacuum_at_power_on_is_not_filled_to_please_its_sensor():
+    start = [0.0] * 8
+    start[1] = -15.0                                  # a reset mid-walk: ch2 at rest
+    b = F.Bench(boot=True, start_kpa=start)
+    assert b.hal.zero_faults == [1] and max(b.boot_peak_kpa) <= 0.5
+
+
+# ---- point 8: calibration ceilings ----------------------------------------------------
+
+BAD_CALIBRATIONS = {
+    "pa_not_kpa": {"parts": {"extension": {"limit_kpa": 36000, "range_kpa": [-20000, 33000]}}},
+    "infinity": "{\"vent\": {\"timeout_s\": Infinity}}",
+    "overflow": "{\"vent\": {\"timeout_s\": 1e400}}",
+    "nan": "{\"gait\": {\"bend_kpa\": NaN}}",
+    "check_off": {"sensor_check": {"follow_s": 30}},
+    "no_follow_step": {"sensor_check": {"follow_kpa": 0}},
+    "fill_too_slow": {"parts": {"bending": {"fill_kpa_s": 0.01}}},
+    "stall_below_limit": {"parts": {"bending": {"fill_stall_kpa": 30}}},
+    "limit_above_plausible": {"plausible_kpa": [-95, 30]},
+}
+
+
+def _write(tmp_path, name, content):
+    path = tmp_path / (name + ".json")
+    path.write_text(content if isinstance(content, str) else json.dumps(content))
+    return path
+
+
+@pytest.mark.parametrize("name", sorted(BAD_CALIBRATIONS))
+def test_a_calibration_beyond_its_ceilings_is_refused_naming_the_file(name, tmp_path):
+    path = _write(tmp_path, name, BAD_CALIBRATIONS[name])
+    with pytest.raises(calibration.CalibrationError) as e:
+        calibration.load(str(path))
+    msg = str(e.value)
+    assert str(path) in msg and "\n" not in msg
+
+
+@pytest.mark.parametrize("args", [["model", "pose", "--height", "132"],
+                                  ["deploy", "--dry-run"]])
+def test_the_desktop_and_deploy_say_one_line_for_a_calibration_in_pa(args, tmp_path):
+    path = _write(tmp_path, "pa", BAD_CALIBRATIONS["pa_not_kpa"])
+    r = subprocess.run([sys.executable, "tests/tree_import.py", "-m", "sorx.desktop.cli",
+                        "--calibration", str(path)] + args, capture_output=True, text=True,
+                       cwd=str(F._DEVICE.rsplit("/", 1)[0]))
+    err = r.stderr.strip()
+    assert r.returncode != 0 and "Traceback" not in err
+    assert err.count("\n") == 0 and str(path) in err and "kPa, not Pa" in err
+
+
+def test_deploy_reads_the_staged_calibration_with_the_boards_own_loader(tmp_path):
+    from sorx.desktop import board_loader
+    raw = tmp_path / "calibration.json"
+    raw.write_text(BAD_CALIBRATIONS["infinity"])       # what CPython's json would take
+    with pytest.raises(RuntimeError) as e:
+        board_loader.check_calibration(str(raw))
+    assert "MicroPython" in str(e.value) and "\n" not in str(e.value)
+
+
+# ---- faults at random moments of a walk -------------------------------------------
+
+FAULT = st.one_of(
+    st.tuples(st.just("stuck_in"), st.integers(1, 8)),
+    st.tuples(st.just("stuck_out"), st.integers(1, 8)),
+    st.tuples(st.just("freeze"), st.integers(1, 8)),
+    st.tuples(st.just("reads"), st.integers(1, 8),
+              st.sampled_from([0, INVALID_PA, 40000, -30000, 20000])),
+)
+
+
+@settings(max_examples=12, deadline=None)
+@given(faults=st.lists(st.tuples(FAULT, st.floats(0.2, 6.0)), min_size=1, max_size=2),
+       clear_after_s=st.one_of(st.none(), st.floats(0.1, 2.0)),
+       gait=st.sampled_from([gaits.WALK, gaits.LEFT, gaits.STAND]))
+def test_faults_at_random_moments_of_a_walk_never_pass_the_limit(faults, clear_after_s, gait):
+    """Which part fails (a fill or vacuum valve stuck open, a sensor frozen or reading
+    a wrong value), when (any moment of a walk), with or without a person clearing
+    every channel's fault and walking on."""
+    b = F.Bench()
+    b.send(P.SET_GAIT, gait=gait, height_mm=0)
+    t = 0.0
+    for fault, at in sorted(faults, key=lambda f: f[1]):
+        b.run(at - t)
+        t = at
+        kind, ch = fault[0], fault[1]
+        if kind == "stuck_in":
+            b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+        elif kind == "stuck_out":
+            b.plant.stick_valve(b.plant.valve_out[ch - 1], 1)
+        elif kind == "freeze":
+            b.hal.freeze(ch - 1)
+        else:
+            b.hal.override_pa[ch - 1] = fault[2]
+    if clear_after_s is not None:
+        b.run(clear_after_s)
+        for ch in range(1, 9):
+            b.clear(ch)
+        b.send(P.SET_GAIT, gait=gait, height_mm=0)
+    b.run(6.0)
+    assert within_limit(b), b.peak_kpa
+
+
+def test_the_new_names_decode():
+    assert FAULT_NAMES[FAULT_ZERO] == "zero_out_of_range"
+    assert REASONS[14] == "sensor_unproven"
