@@ -33,13 +33,17 @@ class BoardSensorsHAL:
         import board_config
         from pressure_sensors import PressureSensors
         with open(os.path.join(_DEVICE, "boards", board + ".json")) as f:
-            self.cfg = board_config.check(json.load(f))
+            cfg = json.load(f)
+        # rails at the ADC's ends: the sensors read up to 100 kPa, so that a chamber
+        # far over its limit reads so (the board file's own rails would make it a rail)
+        cfg["rails_v"] = [0.05, cfg["sensors"]["full_scale_v"] - 0.05]
+        self.cfg = board_config.check(cfg)
         cfg = self.cfg
         s, t = cfg["sensors"], cfg["transfer"]
         self.plant = plant
         off = offsets_kpa or [0.0] * 8
         fs, kpv = s["full_scale_v"], t["kpa_per_volt"]
-        zv = t.get("zero_v", fs / 2)
+        zv = t.get("zero_v", 1.25)          # (the esp32 file's; a board_config without it)
         pk = plant.pressure_kpa
 
         def reader(i):
