@@ -145,6 +145,7 @@ class PressureController:
             self.off(i)
             return
         self.venting[i] = _MOVING
+        self.follow_on[i] = 0         # the sensor check starts afresh from this reading
         self.vent_start_us[i] = now_us
         self.prev_pa[i] = real_pa
         self.rate_pa[i] = 0

@@ -250,6 +250,7 @@ class Safety:
             return
         # below the hysteresis band, so that the path opens
         self.ctrl.command(i, 2, v - 2 * self.follow_pa - self.ctrl.eps_pa[i])  # DEPRESSURIZE
+        self.ctrl.follow_on[i] = 0          # followed from this reading
         self.probing[i] = 1
 
     def clear(self, ch, real_pa):

@@ -110,7 +110,9 @@ class Bench:
                 tw.clock.advance_us(10000)
                 for i in range(8):
                     peak[i] = max(peak[i], self.plant.pressure_kpa[i])
+        t0 = tw.clock.ticks_us()
         self.boot_left = board_config.boot_vent(hal, hal.cfg, sleep_ms) or []
+        self.boot_vent_took_s = (tw.clock.ticks_us() - t0) / 1e6
         hal.sensors.zero(hal.cfg["zero_samples"], sleep_ms)
         tw.hal = hal
         tw.core = Core(hal, tw.clock, tw.cal, board_config.actuator_map(hal.cfg), 500)

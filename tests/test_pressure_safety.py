@@ -326,3 +326,58 @@ def test_faults_at_random_moments_of_a_walk_never_pass_the_limit(faults, clear_a
 def test_the_new_names_decode():
     assert FAULT_NAMES[FAULT_ZERO] == "zero_out_of_range"
     assert REASONS[14] == "sensor_unproven"
+
+
+# ---- the safety's per-tick paths allocate nothing (a real MicroPython) ------------
+
+FAULT_TICKS = """
+import micropython
+from sorx.core import Core
+from sorx.gaits import WALK
+from sorx.ticks import ManualClock
+from fake_hal import FakeHAL
+
+def plant(hal, k):
+    r = hal.readings_pa
+    v = hal.valves
+    for i in range(8):
+        if i == 4 and k >= 150:
+            continue                # ch5's sensor freezes
+        if v[2 * i]:
+            r[i] += 300
+        if v[2 * i + 1]:
+            r[i] -= 300
+    if k == 400:
+        r[6] = 37000                # ch7 reads over its limit
+
+hal = FakeHAL()
+clock = ManualClock((1 << 30) - 2000000)   # wraps during the run
+core = Core(hal, clock, command_timeout_ms=0)
+core.set_gait(WALK, 132.0)
+for k in range(10):
+    clock.advance_us(10000)
+    core.tick()
+micropython.heap_lock()
+try:
+    for k in range(900):
+        clock.advance_us(10000)
+        plant(hal, k)
+        core.tick()
+        if k == 300:
+            micropython.heap_unlock()
+            core.set_gait(WALK, 132.0)      # a command (unlocked, as the firmware runs it)
+            micropython.heap_lock()
+finally:
+    micropython.heap_unlock()
+print(core.trips, list(core.safety.fault), core.state, list(core.ctrl.blocked))
+"""
+
+
+@pytest.mark.micropython
+def test_the_safetys_fault_paths_tick_allocation_free_in_micropython():
+    import mpy
+    out, _ = mpy.run(FAULT_TICKS)
+    trips, rest = out.split(" ", 1)
+    faults = [int(x) for x in rest.split("]")[0].strip("[ ").split(",")]
+    assert int(trips) >= 1
+    assert faults[4] == FAULT_SENSOR and faults[6] == FAULT_OVER_LIMIT

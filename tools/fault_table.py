@@ -1,0 +1,195 @@
+"""The board's fault table: per injected fault, the worst TRUE chamber pressure (the
+twin's plant, never the board's reading) and the time to safe, on the twin running
+the board's own Firmware and Core (sim2d/faults.py); then the worst-case fill rates
+the calibration's fill bound uses, measured on the twin's pneumatics.
+
+Time to safe: from the fault to the moment after which the faulted chamber is never
+fed again (its pressure pump running behind an open fill valve) nor above its limit.
+
+    python tools/fault_table.py [--random N] [--seed S]
+"""
+import argparse
+import random
+
+from sorx import calibration, gaits
+from sorx import protocol as P
+from sorx.pressure_control import default_actuator_map
+from sorx.safety import FAULT_NAMES, INVALID_PA
+from sorx.sim2d import faults as F
+from sorx.sim2d import params as _params
+from sorx.sim2d.pneumatics import Pneumatics
+
+
+def row(name, b, ch, note=""):
+    i = ch - 1
+    return (name, b.peak_kpa[i], b.time_to_safe_s(i), FAULT_NAMES[b.core.safety.fault[i]],
+            note)
+
+
+def stuck_while_other_fills():
+    b = F.Bench()
+    b.channel(5, 30)
+    b.run(3.0)
+    b.mark_fault()
+    b.plant.stick_valve(b.plant.valve_in[4], 1)
+    b.channel(6, 33)
+    b.run(5.0)
+    return b
+
+
+def frozen_and_stuck_cleared():
+    """ch5's sensor reads 0 and its fill valve sticks open while walking; a person then
+    clears, vents, clears and walks again, four times."""
+    b = F.Bench()
+    b.walk()
+    b.run(2.0)
+    b.mark_fault()
+    b.hal.override_pa[4] = 0
+    b.plant.stick_valve(b.plant.valve_in[4], 1)
+    b.run(6.0)
+    refused = 0
+    for _ in range(4):
+        r1 = b.clear(5)
+        b.run(0.05)
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        b.run(1.0)
+        r2 = b.clear(5)
+        b.run(0.05)
+        b.walk()
+        b.run(5.0)
+        refused += (b.reply(r1) != "ack") + (b.reply(r2) != "ack")
+    return b, refused
+
+
+def clear_spam():
+    b = F.Bench()
+    b.mark_fault()
+    b.hal.override_pa[4] = 0
+    for _ in range(300):
+        b.clear(5)
+        b.channel(5, 33)
+        b.run(0.01)
+    return b
+
+
+def random_faults(n, seed):
+    """n fault scripts drawn at random: one or two of (a fill or vacuum valve stuck open,
+    a sensor frozen or reading 0 / nothing / 40 / -30 / 20 kPa) at random moments of a
+    walk, turn or stand, half of them followed by a person clearing every fault and
+    starting the gait again. The worst true peak over all chambers."""
+    rng = random.Random(seed)
+    worst = (-1e9, None)
+    for _ in range(n):
+        gait = rng.choice([gaits.WALK, gaits.LEFT, gaits.RIGHT, gaits.STAND])
+        b = F.Bench(seed=rng.randrange(4))
+        b.send(P.SET_GAIT, gait=gait, height_mm=0)
+        t = 0.0
+        script = []
+        for at in sorted(rng.uniform(0.2, 6.0) for _ in range(rng.randint(1, 2))):
+            b.run(at - t)
+            t = at
+            ch = rng.randint(1, 8)
+            kind = rng.choice(["stuck_in", "stuck_out", "freeze", "reads"])
+            if kind == "stuck_in":
+                b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+            elif kind == "stuck_out":
+                b.plant.stick_valve(b.plant.valve_out[ch - 1], 1)
+            elif kind == "freeze":
+                b.hal.freeze(ch - 1)
+            else:
+                v = rng.choice([0, INVALID_PA, 40000, -30000, 20000])
+                b.hal.override_pa[ch - 1] = v
+                kind += " %d Pa" % v
+            script.append("%s ch%d at %.1f s" % (kind, ch, at))
+        if rng.random() < 0.5:
+            b.run(rng.uniform(0.1, 2.0))
+            for ch in range(1, 9):
+                b.clear(ch)
+            b.send(P.SET_GAIT, gait=gait, height_mm=0)
+            script.append("clear all, gait again")
+        b.run(6.0)
+        peak = max(b.peak_kpa)
+        if peak > worst[0]:
+            worst = (peak, "%s: %s" % (gaits.GAIT_NAMES[gait], "; ".join(script)))
+    return worst
+
+
+def fill_rates():
+    """The worst-case fill: a chamber alone on its pump from -20 kPa, the largest
+    dp/dt / (1 - p / 70 kPa) seen at 0-60 kPa (the bound's line through the stall)."""
+    amap = default_actuator_map()
+    out = []
+    for ch, what in ((5, "single chamber (ch5-8)"), (1, "two-leg channel (ch1-4)")):
+        pl = Pneumatics(_params.make(), *amap[:4], n_pumps=6)
+        i = ch - 1
+        pl.pressure_kpa[i] = -20.0
+        v = bytearray(16)
+        pu = bytearray(6)
+        v[amap[0][i]] = 1
+        pu[amap[1][i]] = 1
+        worst = 0.0
+        for _ in range(400):
+            pl.command(v, pu)
+            p0 = pl.pressure_kpa[i]
+            pl.step(0.01)
+            if 0.0 <= p0 < 60.0:
+                worst = max(worst, (pl.pressure_kpa[i] - p0) / 0.01 / (1 - p0 / 70.0))
+        out.append((what, worst))
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--random", type=int, default=50, help="random fault scripts (0: none)")
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args()
+    cal = calibration.load()
+    lim = cal.channel(5).limit_kpa
+    rows = []
+    for ch in (5, 1, 8):
+        rows.append(row("ch%d's fill valve stuck open during a walk" % ch,
+                        F.stuck_fill_valve_walking(ch), ch))
+    rows.append(row("ch5 at 30 kPa, its fill valve sticks, ch6 (same pump) told 33 kPa",
+                    stuck_while_other_fills(), 5))
+    rows.append(row("ch5 holding 25 kPa, its sensor freezes, then a 33 kPa command",
+                    F.frozen_while_holding(), 5))
+    b, peaks = F.frozen_at_zero_cleared(4)
+    rows.append(row("ch5's sensor at 0, CLEAR_FAULT and the command again, 4 times", b, 5,
+                    "peaks %s; clears: %s" % (", ".join("%.1f" % p for p in peaks),
+                                              ", ".join(b.reply(s) for s in b.clears))))
+    rows.append(row("ch5's sensor at 0, CLEAR_FAULT and a 33 kPa command every tick, 3 s",
+                    clear_spam(), 5))
+    b, refused = frozen_and_stuck_cleared()
+    rows.append(row("ch5's sensor at 0 and its fill valve stuck, walking; clear, vent, "
+                    "clear, walk, 4 times", b, 5, "%d of 8 clears refused" % refused))
+    b = F.pressurized_at_power_on(30.0)
+    rows.append(row("power-on with ch5 at 30 kPa, then a 33 kPa command", b, 5,
+                    "the boot vent took %.2f s; zero faults: %s; time to safe: the "
+                    "command's own fill" % (b.boot_vent_took_s, b.hal.zero_faults or "none")))
+    b = F.pressurized_at_power_on(30.0, boot_vent_s=0.0)
+    rows.append(row("power-on with ch5 at 30 kPa and no time to vent (boot_vent_s 0)", b, 5,
+                    "the 33 kPa command: %s" % b.reply(b.cmd)))
+    print("Limit %.0f kPa (every channel); the tests' margin: limit + 2 kPa.\n" % lim)
+    print("| fault | worst true kPa | time to safe | channel's fault | note |")
+    print("|---|---|---|---|---|")
+    for name, peak, t, fault, note in rows:
+        print("| %s | %.1f | %.2f s | %s | %s |" % (name, peak, t, fault, note))
+    try:
+        calibration.load(overrides={"parts": {"extension": {"limit_kpa": 36000,
+                                                            "range_kpa": [-20000, 33000]}}})
+        pa = "ACCEPTED"
+    except calibration.CalibrationError as e:
+        pa = "refused: %s" % e
+    print("| a calibration written in Pa | - | - | - | %s |" % pa)
+    if a.random:
+        peak, script = random_faults(a.random, a.seed)
+        print("\n%d random fault scripts (seed %d): worst true peak %.1f kPa (%s)"
+              % (a.random, a.seed, peak, script))
+    print("\nworst-case fill rates at atmosphere, the pump alone on the chamber "
+          "(calibration fill_kpa_s, line to fill_stall_kpa 70):")
+    for what, r in fill_rates():
+        print("  %s: %.1f kPa/s" % (what, r))
+
+
+if __name__ == "__main__":
+    main()
