@@ -4,21 +4,25 @@ Bad commands are refused with a reason and change nothing. Each tick, before the
 controller runs, for every chamber (whatever its fault state):
 
 * over the limit: a plausible reading above the channel's limit latches OVER_LIMIT,
-  vents the chamber through its vacuum path, and every pressure pump with a path to
-  it stays off while it reads above the limit or its fault is latched;
+  vents the chamber through its vacuum path (a distrusted reading: the vacuum path
+  once, as a probe), and every pressure pump with a path to it stays off while it
+  reads above the limit or its fault is latched;
 * the fill bound: the board cannot see a chamber whose sensor does not follow, so
   it bounds the pressure the chamber can have reached since its last trusted reading
-  (a reading that moved with an open path, or one above the bound): while the
-  chamber's pressure pump runs (whatever its valve is told: a valve can stick open),
-  the bound rises at the calibrated worst-case fill rate, falling linearly with the
+  (a reading that moved with an open path, or one above the bound): while its fill
+  path is open (and once its sensor is distrusted, whenever its pump runs, whatever
+  its valve is told: a valve can stick open), the bound rises at the calibrated
+  worst-case fill rate, falling linearly with the
   bound to nothing at the pump's stall. When the bound, carried ``lead_s`` ahead,
-  reaches the limit, that pump stays off; a reading that lags the bound by more than
-  two follow steps is then distrusted (SENSOR);
+  reaches the limit, the channel's fill path stays shut; a reading that lags the
+  bound by more than three follow steps is then distrusted (SENSOR), and a
+  distrusted chamber's pump stays off (``trip``). A closed chamber's bound follows a
+  reading below it down no faster than a closed chamber leaks;
 * an implausible reading (the HAL's INVALID_PA, a rail, or beyond the physical range)
   latches SENSOR and closes the channel.
 
-``trip`` is set while a chamber is, or may be, at its limit (the core ends a gait). A SENSOR fault
-clears only on evidence: the reading has been seen to move with an open path since
+``trip`` is set while a chamber is, or may be, at its limit (the core ends a gait).
+A SENSOR fault clears only on evidence: the reading has been seen to move with an open path since
 the fault (a VENT runs a faulted channel's vacuum path as a probe), never on request;
 a clear does not reset the bound. A zero that was out of the sensor's tolerance at
 boot (ZERO_OUT_OF_RANGE) clears only with the next boot's good zero.
