@@ -80,11 +80,16 @@ def walk_from(h):
 
 
 def test_boot_hello_channel_link_loss_and_a_locked_walk(host):
+    host.pt.twin.plant.pressure_kpa[4] = 8.0        # ch5 still pressurized at power-on
     host.boot()
-    # boot vented every chamber: each depressurize valve pin was high, no pressurize one
+    # boot vented ch5 through its vacuum path (valve and vacuum pump: what moves air),
+    # and only ch5; nothing pressurized; its zero was taken at atmosphere
     dep = [any(lv[2 * ch + 1] for lv in host.levels) for ch in range(8)]
     pre = [any(lv[2 * ch] for lv in host.levels) for ch in range(8)]
-    assert all(dep) and not any(pre)
+    assert dep == [ch == 4 for ch in range(8)] and not any(pre)
+    assert any(lv[9] and lv[16 + 5] for lv in host.levels)
+    assert abs(host.pt.twin.plant.pressure_kpa[4]) < 2.5
+    assert host.telemetry()[-1]["faults"] == [0] * 8
     v = host.send(P.HELLO)
     ok = host.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
     host.run(150)
