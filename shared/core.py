@@ -61,6 +61,7 @@ class Core:
         self.safety = Safety(self.cal, self.ctrl)
         for i in getattr(hal, "zero_faults", ()):
             self.safety.fault[i] = FAULT_ZERO
+            self.safety.watch[i] = 1
         self.trips = 0                         # gaits ended by the pressure safety
         self.gaits = GaitScheduler(self.cal)
         self.pressure_pa = int_array(self.n)
@@ -121,12 +122,9 @@ class Core:
         raise if the HAL cannot write; the caller decides what that means."""
         self.gaits.stop()
         self.ctrl.all_off()
-        on = self.safety.pumps_on
-        for j in range(len(on)):
-            on[j] = 0
-        fed = self.safety.fed
+        grow = self.safety.grow               # every pump is off: no bound rises
         for i in range(self.n):
-            fed[i] = 0
+            grow[i] = 0
         self.state = S_IDLE
         self.stage = STAGE_WRITE
         if self._hal_off is not None:

@@ -120,6 +120,7 @@ class PressureController:
         self.blocked = bytearray(n_pumps)   # pumps that may not run (the caller's)
         self.no_fill = byte_array(n)        # channels whose fill path may not open
         self.followed = byte_array(n)
+        self.any_followed = 0               # some followed[i] is set
 
     def command(self, i, mode, desired_pa):
         """Set channel index i (0-based). Validation is the caller's (see safety)."""
@@ -258,6 +259,7 @@ class PressureController:
                             f_ref[i] = r
                             f_start[i] = now_us
                             self.followed[i] = 1
+                            self.any_followed = 1
                         elif ticks_diff(now_us, f_start[i]) >= follow_us:
                             self.failed[i] = 1
                             self.any_failed = 1
@@ -274,6 +276,7 @@ class PressureController:
                         moved = r - f_ref[i] if follow_up[i] else f_ref[i] - r
                         if moved >= follow_pa:
                             self.followed[i] = 1
+                            self.any_followed = 1
                     follow_on[i] = 0            # closed: nothing to follow
             o_in[i] = a
             o_out[i] = b

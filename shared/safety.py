@@ -57,6 +57,7 @@ FAULT_OVER_LIMIT = const(1)
 FAULT_SENSOR = const(2)
 FAULT_ZERO = const(3)         # the boot zero was out of the sensor's tolerance
 FAULT_NAMES = ("none", "over_limit", "sensor", "zero_out_of_range")
+_TICKS_HALF = const(0x20000000)  # (sorx.ticks': the wrap, inlined)
 _LONG_US = const(1000000)     # a tick gap this long with a pump on exhausts the bound
 _LEAK_PA_MS = const(1)        # a closed chamber loses at most 1 kPa/s (the twin's leak:
                               # 0.6 kPa/s at 36 kPa)
@@ -90,17 +91,48 @@ class Safety:
         # a reading this far below the bound when the bound runs out did not follow
         self.lag_pa = 3 * self.follow_pa
         self.hi_pa = int_array(n)           # the bound on each chamber's true pressure
-        self.pumps_on = bytearray(len(ctrl.pumps))   # what the last tick wrote
-        self.fed = byte_array(n)            # its fill path was open in the last tick
+        # the bound rises this tick: its fill path was open in the last tick (or, its
+        # sensor distrusted, its pump ran)
+        self.grow = byte_array(n)
+        self.watch = byte_array(n)          # grow, or a fault: never the tick's short path
+        # per channel, the bound from which the fill path stays shut: the least h
+        # with h + (its rise within lead_s) >= the limit (the rise falls with h)
+        self.shut_pa = int_array(n)
+        for i in range(n):
+            self.shut_pa[i] = self._shut_at(i, ctrl.limit_pa[i])
+        self.quiet_hi_pa = int_array(n)     # plausible and not over the limit
+        for i in range(n):
+            self.quiet_hi_pa[i] = min(self.plausible_hi_pa, ctrl.limit_pa[i])
+        self.seen_us = int_array(n)         # when each channel's bound was last updated
         self.last_us = 0
+        self.any_blocked = 0                # some ctrl.blocked[j] is set
         self.evidence = byte_array(n)       # the reading moved since its sensor fault
         self.probing = byte_array(n)        # a VENT's probe of a faulted sensor runs
         self.over = byte_array(n)           # it read above its limit last tick
         self.trip = 0                       # a fault was latched (the core ends a gait)
 
+    def _rise_pa_ms(self, i, h):
+        """The worst-case fill rate at bound h, Pa per ms (0 at and above the stall)."""
+        stall = self.stall_pa[i]
+        if h >= stall:
+            return 0
+        return self.fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
+
+    def _shut_at(self, i, limit):
+        lo, hi = -limit - 1, limit            # h + rise(h) * lead is increasing in h
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if mid + self._rise_pa_ms(i, mid) * self.lead_us // 1000 >= limit:
+                hi = mid
+            else:
+                lo = mid
+        return hi
+
     def start(self, now_us):
         """The bound's clock starts now (at boot, every pump off)."""
         self.last_us = now_us
+        for i in range(self.ctrl.n):
+            self.seen_us[i] = now_us
 
     def check_command(self, ch, mode, desired_pa):
         """Reason code for a channel command (ch 1-based); OK changes nothing by itself."""
@@ -126,95 +158,127 @@ class Safety:
             self.fault[i] = FAULT_SENSOR
         self.evidence[i] = 0
         self.probing[i] = 0
+        self.watch[i] = 1
         self.ctrl.off(i)
 
     def check_readings(self, real_pa, now_us=0):
         """Per tick, before the controller: the bound, the over-limit vent, the
         blocked pumps, sensor faults."""
         ctrl = self.ctrl
-        dt = ticks_diff(now_us, self.last_us)
+        last = self.last_us
         self.last_us = now_us
+        if self.any_blocked:
+            blocked = ctrl.blocked
+            for j in range(len(blocked)):
+                blocked[j] = 0
+            self.any_blocked = 0
         lo = self.plausible_lo_pa
-        top = self.plausible_hi_pa
-        limit = ctrl.limit_pa
-        fault = self.fault
+        quiet = self.quiet_hi_pa
+        watch = self.watch
+        mode = ctrl.mode
         hi = self.hi_pa
-        on = self.pumps_on
-        fed = self.fed
-        p_in = ctrl.pump_in
-        blocked = ctrl.blocked
-        fill = self.fill_pa_ms
-        stall_pa = self.stall_pa
-        for j in range(len(blocked)):
-            blocked[j] = 0
-        no_fill = ctrl.no_fill
         follow = self.follow_pa
-        over = self.over
+        dt = 0
+        timed = 0
         for i in range(ctrl.n):
             v = real_pa[i]
-            h = hi[i]
-            ok = lo <= v <= top            # INVALID_PA is far below lo
-            if ok and v - follow > h:
-                h = v - follow              # what is read, less its noise
-            stall = stall_pa[i]
-            r = 0
-            if h < stall:
-                r = fill[i] * (stall - (h if h > 0 else 0)) // stall
-            j = p_in[i]
-            f = fault[i]
-            blind = f == FAULT_SENSOR
-            # a trusted sensor would show a valve stuck open: its chamber fills only
-            # while its path is open; a distrusted one may be filling whenever its
-            # pump runs
-            if fed[i] or (blind and on[j]):
-                if dt > _LONG_US or dt < 0:
-                    h = stall
-                else:
-                    h += (r * dt + 999) // 1000
-                if h < 0:
-                    h = 0                   # the fill bound starts at atmosphere
-            elif not blind and ok and v + follow < h:
-                # closed, and the reading is well below the bound: a closed chamber
-                # loses air only slowly, so the bound follows it down at most that fast
-                # (a sensor that drops at once gains no budget from it)
-                d = dt if 0 < dt < _LONG_US else 0
-                d = d // 1000 * _LEAK_PA_MS
-                h = h - d if h - d > v + follow else v + follow
-            hi[i] = h
-            no_fill[i] = 0
-            if ok and v > limit[i]:
-                blocked[j] = 1
-                self.trip = 1
-                if f == FAULT_NONE:
-                    fault[i] = FAULT_OVER_LIMIT
-                if not blind:
-                    if not ctrl.venting[i]:
-                        ctrl.vent(i, v, now_us)     # the vacuum path
-                elif not over[i] and not self.probing[i]:
-                    # a distrusted reading that goes over: the vacuum path as a probe,
-                    # once (it stops when the reading does not follow), never a vent
-                    # run for as long as the reading says so
-                    self.probe(i, v, now_us)
-                over[i] = 1
-                continue
-            over[i] = 0
+            # the common case: a trusted chamber, closed, its reading plausible and
+            # under the limit, and either not about to fill (not pressurizing: its
+            # bound waits, it matters once the fill path may open) or read near its
+            # bound (nothing would change)
+            if not watch[i] and lo <= v <= quiet[i]:
+                if mode[i] != 1:
+                    continue
+                h = hi[i]
+                if h - follow <= v <= h + follow:
+                    continue
+            if not timed:
+                dt = ticks_diff(now_us, last)   # the last tick's pumps ran this long
+                timed = 1
+            self._check(i, v, dt, now_us)
+
+    def _check(self, i, v, dt, now_us):
+        """check_readings for one channel that needs more than a glance."""
+        ctrl = self.ctrl
+        fault = self.fault
+        hi = self.hi_pa
+        seen = self.seen_us
+        no_fill = ctrl.no_fill
+        follow = self.follow_pa
+        lo = self.plausible_lo_pa
+        top = self.plausible_hi_pa
+        g = self.grow[i]
+        f = fault[i]
+        h = hi[i]
+        ok = lo <= v <= top                # INVALID_PA is far below lo
+        blind = f == FAULT_SENSOR
+        if ok and v - follow > h:
+            h = v - follow                 # what is read, less its noise
+        if g:
+            stall = self.stall_pa[i]
+            if dt > _LONG_US or dt < 0:
+                h = stall                      # a pump on that long: the bound runs out
+            elif h < stall:
+                r = self.fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
+                h += (r * dt + 999) // 1000
+            if h < 0:
+                h = 0                      # the fill bound starts at atmosphere
+            seen[i] = now_us
+        elif ok and not blind and v + follow < h:
+            # closed, the reading well below the bound: a closed chamber loses air
+            # only slowly, so the bound follows it down at most that fast since it
+            # was last lowered (a sensor that drops at once gains no budget)
+            el = now_us - seen[i]
+            if el < -_TICKS_HALF:
+                el = el + _TICKS_HALF + _TICKS_HALF
+            elif el >= _TICKS_HALF:
+                el = el - _TICKS_HALF - _TICKS_HALF
+            d = el // 1000 * _LEAK_PA_MS if el > 0 else 0
+            h = h - d if h - d > v + follow else v + follow
+            seen[i] = now_us
+        else:
+            seen[i] = now_us
+        hi[i] = h
+        j = ctrl.pump_in[i]
+        if ok and v > ctrl.limit_pa[i]:
+            ctrl.blocked[j] = 1
+            self.any_blocked = 1
+            self.trip = 1
+            if f == FAULT_NONE:
+                fault[i] = FAULT_OVER_LIMIT
+            if not blind:
+                if not ctrl.venting[i]:
+                    ctrl.vent(i, v, now_us)    # the vacuum path
+            elif not self.over[i] and not self.probing[i]:
+                # a distrusted reading that goes over: the vacuum path as a probe,
+                # once (it stops when the reading does not follow), never a vent
+                # run for as long as the reading says so
+                self.probe(i, v, now_us)
+            self.over[i] = 1
+            return
+        if f:
+            self.over[i] = 0
             if f == FAULT_OVER_LIMIT:
-                blocked[j] = 1
-            if h + r * self.lead_us // 1000 >= limit[i]:
-                # it may be at its limit: no more air, whatever the sensor says
-                no_fill[i] = 1
-                if not blind and fed[i] and (not ok or v + self.lag_pa < h):
-                    self.sensor_fault(i)        # it filled and the reading did not follow
-                    blind = 1
-                if blind:
-                    blocked[j] = 1              # its pump may be filling it unseen
-                    self.trip = 1
-            if not ok and not blind:
-                self.sensor_fault(i)
+                ctrl.blocked[j] = 1
+                self.any_blocked = 1
+        if h >= self.shut_pa[i]:
+            # it may be at its limit: no more air, whatever the sensor says
+            no_fill[i] = 1
+            if not blind and g and (not ok or v + self.lag_pa < h):
+                self.sensor_fault(i)       # it filled and the reading did not follow
+                blind = 1
+            if blind:
+                ctrl.blocked[j] = 1        # its pump may be filling it unseen
+                self.any_blocked = 1
+                self.trip = 1
+        elif no_fill[i]:
+            no_fill[i] = 0
+        if not ok and not blind:
+            self.sensor_fault(i)
 
     def after_update(self, real_pa, now_us=0):
         """Per tick, after the controller: trusted readings lower the bound, failed
-        checks latch sensor faults, and what the pumps do next is noted."""
+        checks latch sensor faults, and whose bound rises next tick is noted."""
         ctrl = self.ctrl
         if ctrl.any_failed:
             ctrl.any_failed = 0
@@ -223,26 +287,38 @@ class Safety:
                 if failed[i]:
                     failed[i] = 0
                     self.sensor_fault(i)
-        followed = ctrl.followed
-        hi = self.hi_pa
-        for i in range(ctrl.n):
-            if followed[i]:
-                followed[i] = 0
-                v = real_pa[i]
-                hi[i] = v if v > 0 else 0       # it moved with the pump: the chamber's
-                if self.fault[i] == FAULT_SENSOR:
-                    self.evidence[i] = 1
-                if self.probing[i]:
-                    self.probing[i] = 0
-                    ctrl.vent(i, v, now_us)     # proven: now the vent to atmosphere
-        on = self.pumps_on
-        pumps = ctrl.pumps
-        for j in range(len(on)):
-            on[j] = pumps[j]
-        fed = self.fed
+        fault = self.fault
+        if ctrl.any_followed:
+            ctrl.any_followed = 0
+            followed = ctrl.followed
+            for i in range(ctrl.n):
+                if followed[i]:
+                    followed[i] = 0
+                    v = real_pa[i]
+                    self.hi_pa[i] = v if v > 0 else 0   # it moved with the pump: trusted
+                    if fault[i] == FAULT_SENSOR:
+                        self.evidence[i] = 1
+                    if self.probing[i]:
+                        self.probing[i] = 0
+                        ctrl.vent(i, v, now_us)     # proven: now the vent to atmosphere
         o_in = ctrl.open_in
+        grow = self.grow
+        watch = self.watch
+        pumps = ctrl.pumps
+        p_in = ctrl.pump_in
         for i in range(ctrl.n):
-            fed[i] = o_in[i]
+            # a trusted sensor would show a valve stuck open: its chamber fills only
+            # while its path is open; a distrusted one may be filling whenever its
+            # pump runs
+            g = o_in[i]
+            f = fault[i]
+            if f:
+                if not g and f == FAULT_SENSOR and pumps[p_in[i]]:
+                    g = 1
+                watch[i] = 1
+            else:
+                watch[i] = g
+            grow[i] = g
 
     def probe(self, i, real_pa, now_us):
         """A VENT of a channel whose sensor is faulted: its vacuum path, until the
@@ -272,5 +348,6 @@ class Safety:
             return UNPROVEN
         if f:
             self.fault[i] = FAULT_NONE
+            self.over[i] = 0
             self.ctrl.off(i)
         return OK
