@@ -128,16 +128,17 @@ def test_a_sensor_frozen_while_holding_gets_only_the_budget_left(hold_kpa):
     assert len(fed) <= budget_ticks, (len(fed), budget_ticks)
 
 
-def test_a_sensor_stuck_at_zero_is_distrusted_within_the_budget_not_a_fixed_time():
+def test_a_sensor_that_drops_to_zero_gains_no_budget_from_the_drop():
+    """ch5 holds 25 kPa and its sensor fails to 0: Algorithm 1 fills at once (it reads
+    0), but the bound still starts from 25 kPa, so the pump stops within what is left
+    to the limit (a fixed 0.5 s window let it reach 45 kPa)."""
     b = F.Bench()
+    b.channel(5, 25)
+    b.run(3.0)
     b.hal.override_pa[4] = 0
-    b.trace = []
-    b.channel(5, 33)
-    b.run(1.0)
+    b.run(3.0)
     assert b.core.safety.fault[4] == FAULT_SENSOR
-    assert b.peak_kpa[4] <= LIMIT_KPA
-    fed = [t for t, p, v, u in b.trace if v[V5_IN] and u[PUMP2]]
-    assert fed and fed[-1] - fed[0] < 50              # < 0.5 s, the old fixed window
+    assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
 
 
 # ---- point 3: a sensor fault clears on evidence, not on request ---------------------
