@@ -19,7 +19,9 @@ is not following the chamber, so no pump may run on it. The pressure safety of
 ``sorx.safety`` runs around Algorithm 1 every tick; when it latches a fault, a gait
 in progress ends (every channel vents; telemetry's state and the channel's fault
 say why). A HAL may report ``zero_faults`` (channel indices whose boot zero was out
-of tolerance): those channels start faulted (zero_out_of_range).
+of tolerance): those channels start faulted (zero_out_of_range), and every channel
+starts unproven (sorx.safety: its first fill waits for its sensor to follow a
+vacuum probe).
 """
 from . import calibration as _calibration
 from ._compat import const, int_array
@@ -59,9 +61,12 @@ class Core:
                                        follow_us=int(round(self.cal.follow_s * 1e6)))
         self.n = self.ctrl.n
         self.safety = Safety(self.cal, self.ctrl)
-        for i in getattr(hal, "zero_faults", ()):
-            self.safety.fault[i] = FAULT_ZERO
-            self.safety.watch[i] = 1
+        zero_faults = getattr(hal, "zero_faults", None)
+        if zero_faults is not None:
+            # a board's HAL, zeroed at boot: what the chambers hold is not known
+            self.safety.unproven()
+            for i in zero_faults:
+                self.safety.fault[i] = FAULT_ZERO
         self.trips = 0                         # gaits ended by the pressure safety
         self.gaits = GaitScheduler(self.cal)
         self.pressure_pa = int_array(self.n)

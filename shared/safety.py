@@ -109,6 +109,13 @@ class Safety:
         self.evidence = byte_array(n)       # the reading moved since its sensor fault
         self.probing = byte_array(n)        # a VENT's probe of a faulted sensor runs
         self.over = byte_array(n)           # it read above its limit last tick
+        # seen to follow since power-on (a board's HAL that zeroes at boot cannot tell
+        # what a chamber holds: until its reading moves with a path, it is unproven)
+        self.proven = byte_array(n)
+        for i in range(n):
+            self.proven[i] = 1
+        self.resume_mode = byte_array(n)    # what a proving probe interrupted:
+        self.resume_pa = int_array(n)       # mode (3: a vent) and setpoint
         self.trip = 0                       # a fault was latched (the core ends a gait)
 
     def _rise_pa_ms(self, i, h):
@@ -127,6 +134,16 @@ class Safety:
             else:
                 lo = mid
         return hi
+
+    def unproven(self):
+        """At power-on on a board: every chamber may hold up to its limit whatever its
+        sensor reads (one frozen at atmosphere would hide it), so each channel's first
+        fill is preceded by a probe of its vacuum path, which proves the sensor."""
+        for i in range(self.ctrl.n):
+            self.proven[i] = 0
+            self.hi_pa[i] = self.ctrl.limit_pa[i]
+            self.ctrl.no_fill[i] = 1
+            self.watch[i] = 1
 
     def start(self, now_us):
         """The bound's clock starts now (at boot, every pump off)."""
@@ -158,6 +175,7 @@ class Safety:
             self.fault[i] = FAULT_SENSOR
         self.evidence[i] = 0
         self.probing[i] = 0
+        self.resume_mode[i] = 0
         self.watch[i] = 1
         self.ctrl.off(i)
 
@@ -261,6 +279,12 @@ class Safety:
             if f == FAULT_OVER_LIMIT:
                 ctrl.blocked[j] = 1
                 self.any_blocked = 1
+        if not self.proven[i] and ctrl.mode[i] == 1 and not self.probing[i] and ok:
+            # about to fill an unproven chamber: prove its sensor first (the vacuum
+            # path until the reading falls), then resume what was asked
+            self.resume_mode[i] = 3 if ctrl.venting[i] else 1
+            self.resume_pa[i] = ctrl.desired_pa[i]
+            self.probe(i, v, now_us)
         if h >= self.shut_pa[i]:
             # it may be at its limit: no more air, whatever the sensor says
             no_fill[i] = 1
@@ -295,17 +319,27 @@ class Safety:
                 if followed[i]:
                     followed[i] = 0
                     v = real_pa[i]
-                    self.hi_pa[i] = v if v > 0 else 0   # it moved with the pump: trusted
+                    h = v if v > 0 else 0       # it moved with the pump: trusted
+                    self.hi_pa[i] = h
+                    # (no_fill always says hi >= shut: the tick's glance keeps both)
+                    ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
                     if fault[i] == FAULT_SENSOR:
                         self.evidence[i] = 1
                     if self.probing[i]:
                         self.probing[i] = 0
-                        ctrl.vent(i, v, now_us)     # proven: now the vent to atmosphere
+                        r = self.resume_mode[i]
+                        self.resume_mode[i] = 0
+                        if r == 1:
+                            ctrl.command(i, 1, self.resume_pa[i])   # what was asked
+                        else:
+                            ctrl.vent(i, v, now_us)     # proven: the vent to atmosphere
+                    self.proven[i] = 1
         o_in = ctrl.open_in
         grow = self.grow
         watch = self.watch
         pumps = ctrl.pumps
         p_in = ctrl.pump_in
+        proven = self.proven
         for i in range(ctrl.n):
             # a trusted sensor would show a valve stuck open: its chamber fills only
             # while its path is open; a distrusted one may be filling whenever its
@@ -316,8 +350,10 @@ class Safety:
                 if not g and f == FAULT_SENSOR and pumps[p_in[i]]:
                     g = 1
                 watch[i] = 1
+            elif g or not proven[i]:
+                watch[i] = 1
             else:
-                watch[i] = g
+                watch[i] = 0
             grow[i] = g
 
     def probe(self, i, real_pa, now_us):

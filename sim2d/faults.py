@@ -27,7 +27,7 @@ class BoardSensorsHAL:
     true pressure plus each sensor's own offset, converted, zeroed and checked at
     boot as on the board. Actuator writes go to the twin's valves and pumps."""
 
-    def __init__(self, plant, board="esp32", offsets_kpa=None):
+    def __init__(self, plant, board="esp32", offsets_kpa=None, stuck=()):
         if _DEVICE not in sys.path:
             sys.path.insert(0, _DEVICE)       # the board's modules import each other so
         import board_config
@@ -48,7 +48,8 @@ class BoardSensorsHAL:
 
         def reader(i):
             def counts():
-                v = zv + (pk[i] + off[i]) / kpv
+                # a stuck sensor gives its output at atmosphere whatever the chamber holds
+                v = zv + (0.0 if i in stuck else pk[i] + off[i]) / kpv
                 return max(0, min(65535, int(round(v / fs * 65535))))
             return counts
         self.sensors = PressureSensors(s, t, cfg["rails_v"], analog_reads=[reader(i) for i in
@@ -67,7 +68,7 @@ class Bench:
     with `board_overrides` merged into the board file (e.g. boot_vent_s)."""
 
     def __init__(self, seed=0, cal=None, params=None, heartbeat_every=10, boot=False,
-                 start_kpa=None, offsets_kpa=None, board_overrides=None):
+                 start_kpa=None, offsets_kpa=None, board_overrides=None, stuck=()):
         self.tw = Twin(seed=seed, cal=cal, params=params, firmware=True)
         self.plant = self.tw.plant
         self.limit_kpa = [c.limit_kpa for c in self.tw.cal.channels]
@@ -77,7 +78,7 @@ class Bench:
         self.boot_peak_kpa = list(self.plant.pressure_kpa)
         self.boot_left = []
         if boot:
-            self._boot(offsets_kpa, board_overrides or {})
+            self._boot(offsets_kpa, board_overrides or {}, stuck)
         self.hal = self.tw.hal
         self.core = self.tw.core
         self.seq = 0
@@ -94,12 +95,12 @@ class Bench:
         # with a list: per tick (tick, true kPa x 8, pins: valves and pumps as written)
         self.trace = None
 
-    def _boot(self, offsets_kpa, over):
+    def _boot(self, offsets_kpa, over, stuck):
         """main.py's boot on the twin: boot vent, zero, then the core and firmware."""
         from sorx.core import Core
         from sorx.firmware import Firmware
         tw = self.tw
-        hal = BoardSensorsHAL(self.plant, offsets_kpa=offsets_kpa)
+        hal = BoardSensorsHAL(self.plant, offsets_kpa=offsets_kpa, stuck=stuck)
         import board_config                   # on sys.path once the HAL is made
         hal.cfg.update(over)
         peak = self.boot_peak_kpa
@@ -222,13 +223,14 @@ def frozen_while_holding(seed=0, cal=None):
     return b
 
 
-def pressurized_at_power_on(start_kpa=30.0, boot_vent_s=2.0, seed=0, cal=None):
+def pressurized_at_power_on(start_kpa=30.0, boot_vent_s=2.0, seed=0, cal=None, stuck=()):
     """Power-on with ch5 at `start_kpa`: the board's boot (vent, checked zero), then a
-    33 kPa command on ch5."""
+    33 kPa command on ch5. `stuck`: channel indices whose sensor is stuck at its
+    output at atmosphere."""
     start = [0.0] * 8
     start[4] = start_kpa
     b = Bench(seed, cal, boot=True, start_kpa=start,
-              board_overrides={"boot_vent_s": boot_vent_s})
+              board_overrides={"boot_vent_s": boot_vent_s}, stuck=stuck)
     b.mark_fault()
     b.cmd = b.channel(5, 33)
     b.run(4.0)

@@ -23,8 +23,8 @@ def test_firmware_main_loop(runtime, tmp_path):
     s.send(0, P.HELLO)
     g = s.send(0, P.SET_GAIT, gait=gaits.WALK, height_mm=132)
     s.heartbeats(10, 200)
-    # the walk left channel 3 near 20 kPa: a depressurize command brings it to 12 kPa
-    ok = s.send(100, P.SET_CHANNEL, channel=3, mode=DEPRESSURIZE, desired_pa=12000)
+    # the walk left channel 3 near 15 kPa: a depressurize command brings it to 8 kPa
+    ok = s.send(100, P.SET_CHANNEL, channel=3, mode=DEPRESSURIZE, desired_pa=8000)
     high = s.send(110, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=40000)
     nine = s.send(120, P.SET_CHANNEL, channel=9, mode=PRESSURIZE, desired_pa=0)
     s.heartbeats(300, 320)
@@ -39,9 +39,11 @@ def test_firmware_main_loop(runtime, tmp_path):
     assert REASONS[rep[nine]["reason"]] == "bad_channel"
     tel = {f["ticks"]: f for f in r.telemetry}
     assert tel[90]["state"] == 2 and tel[90]["segment"] == 0      # walking, tripod A
-    assert tel[100]["pressure_pa"][2] > 18000                      # filled by the walk
+    # filled by the walk (its first fill after power-on waits for a vacuum probe to
+    # prove ch3's sensor: the fake plant's 190 Pa a tick costs it ~15 ticks)
+    assert tel[100]["pressure_pa"][2] > 12000
     assert tel[150]["modes"][2] == DEPRESSURIZE and tel[150]["state"] == 1
-    assert 11000 <= tel[190]["pressure_pa"][2] <= 12500            # held at 12 kPa
+    assert 7000 <= tel[190]["pressure_pa"][2] <= 8500              # held at 8 kPa
     assert not tel[190]["valves"][5]
     assert not tel[240]["link_lost"] and tel[250]["link_lost"]     # 500 ms after tick 190
     assert tel[250]["state"] in (S_VENT, S_IDLE)

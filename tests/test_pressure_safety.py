@@ -197,6 +197,17 @@ def test_a_chamber_pressurized_at_power_on_is_vented_before_the_zero():
     assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
 
 
+def test_a_pressurized_chamber_whose_sensor_is_stuck_at_atmosphere_is_never_filled():
+    """Power-on with ch5 at 30 kPa and its sensor stuck at its output at atmosphere:
+    the boot sees nothing to vent and the zero looks right, so the core starts every
+    chamber unproven; the first fill waits for a vacuum probe, which this sensor does
+    not follow (the fill bound from atmosphere let it reach 47 kPa)."""
+    b = F.pressurized_at_power_on(30.0, stuck=(4,))
+    assert b.hal.zero_faults == [] and b.reply(b.cmd) == "ack"
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+    assert b.peak_kpa[4] <= 30.5 and b.true_kpa(4) < 30.0
+
+
 def test_a_zero_out_of_tolerance_faults_the_channel_instead_of_being_taken():
     b = F.pressurized_at_power_on(30.0, boot_vent_s=0.0)     # no time to vent
     assert b.hal.zero_faults == [4]

@@ -166,6 +166,9 @@ def main():
     rows.append(row("power-on with ch5 at 30 kPa, then a 33 kPa command", b, 5,
                     "the boot vent took %.2f s; zero faults: %s; time to safe: the "
                     "command's own fill" % (b.boot_vent_took_s, b.hal.zero_faults or "none")))
+    b = F.pressurized_at_power_on(30.0, stuck=(4,))
+    rows.append(row("power-on with ch5 at 30 kPa and its sensor stuck at atmosphere, then a "
+                    "33 kPa command", b, 5, "the command: %s" % b.reply(b.cmd)))
     b = F.pressurized_at_power_on(30.0, boot_vent_s=0.0)
     rows.append(row("power-on with ch5 at 30 kPa and no time to vent (boot_vent_s 0)", b, 5,
                     "the 33 kPa command: %s" % b.reply(b.cmd)))
