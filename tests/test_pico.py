@@ -189,7 +189,8 @@ def test_sorx_board_drives_the_emulated_pico_over_tcp(tmp_path):
     try:
         r = _sorx("board", "--port", url, "hello")
         assert r.returncode == 0 and "protocol %d" % P.VERSION in r.stdout, r.stderr
-        r = _sorx("board", "--port", url, "channel", "3", "pressurize", "20", "--duration", "4")
+        # (the first fill after power-on waits for a vacuum probe of ch3's sensor)
+        r = _sorx("board", "--port", url, "channel", "3", "pressurize", "20", "--duration", "6")
         assert r.returncode == 0, r.stderr
         kpa = [float(line.split("kPa [")[1].split()[2]) for line in r.stdout.splitlines()
                if "kPa [" in line]
