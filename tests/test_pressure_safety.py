@@ -11,7 +11,7 @@ import subprocess
 import sys
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 
 from sorx import calibration, gaits
 from sorx import protocol as P
@@ -307,6 +307,9 @@ FAULT = st.one_of(
 @given(faults=st.lists(st.tuples(FAULT, st.floats(0.2, 6.0)), min_size=1, max_size=2),
        clear_after_s=st.one_of(st.none(), st.floats(0.1, 2.0)),
        gait=st.sampled_from([gaits.WALK, gaits.LEFT, gaits.STAND]))
+@example(faults=[(("stuck_in", 5), 1.0)], clear_after_s=None, gait=gaits.WALK)
+@example(faults=[(("freeze", 7), 1.0), (("stuck_in", 7), 4.0)], clear_after_s=0.5,
+         gait=gaits.WALK)
 def test_faults_at_random_moments_of_a_walk_never_pass_the_limit(faults, clear_after_s, gait):
     """Which part fails (a fill or vacuum valve stuck open, a sensor frozen or reading
     a wrong value), when (any moment of a walk), with or without a person clearing
