@@ -130,9 +130,11 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
     path that really moves air: the vacuum pump behind the open depressurize valve (a
     stopped diaphragm pump passes next to nothing; in the twin, nothing). The sensors
     read through the board file's nominal transfer (zero_v) until the zero is taken:
-    a chamber reading more than transfer.zero_tol_kpa above atmosphere has its vacuum
-    path run until it reads within half that of it, for at most boot_vent_s; then
-    everything closes and the readings settle for 100 ms.
+    a chamber reading more than half transfer.zero_tol_kpa above atmosphere has its
+    vacuum path run until it reads within a quarter of it, for at most boot_vent_s;
+    then everything closes and the readings settle for 100 ms. (A chamber the vent
+    leaves, read by a sensor at the low end of its tolerance, reads at most 1.5 x the
+    tolerance low.)
 
     Only down: a sensor reading low would have an upward vent fill its chamber until
     the reading looked right (and the zero then looked right too); a sensor reading
@@ -156,8 +158,8 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
             if v <= invalid_pa:
                 d = 0                 # no reading: nothing is run on it
             elif not d:
-                d = 1 if v > tol else 0
-            elif v <= tol // 2:
+                d = 1 if v > tol // 2 else 0
+            elif v <= tol // 4:
                 d = 0                 # near atmosphere: the valves' delay ends it there
             down[ch] = d
             valves[vout[ch]] = d
