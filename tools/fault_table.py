@@ -114,6 +114,25 @@ def random_faults(n, seed):
     return worst
 
 
+def boot_within_tolerance():
+    """Power-on with ch5 at 1.5-30 kPa read by a sensor whose offset lies within its
+    datasheet tolerance (-2.4 to +2.4 kPa): the boot vent, the zero, then a 33 kPa
+    command. The worst true peak and where."""
+    worst = (-1e9, None)
+    for off in (-2.4, -1.0, 0.0, 1.0, 2.4):
+        for start in (1.5, 3.0, 5.0, 10.0, 30.0):
+            o = [0.0] * 8
+            o[4] = off
+            p = [0.0] * 8
+            p[4] = start
+            b = F.Bench(boot=True, start_kpa=p, offsets_kpa=o)
+            b.channel(5, 33)
+            b.run(4.0)
+            if b.peak_kpa[4] > worst[0]:
+                worst = (b.peak_kpa[4], "offset %+.1f kPa, at %.1f kPa" % (off, start))
+    return worst
+
+
 def fill_rates():
     """The worst-case fill: a chamber alone on its pump from -20 kPa, the largest
     dp/dt / (1 - p / 70 kPa) seen at 0-60 kPa (the bound's line through the stall)."""
@@ -184,6 +203,9 @@ def main():
     except calibration.CalibrationError as e:
         pa = "refused: %s" % e
     print("| a calibration written in Pa | - | - | - | %s |" % pa)
+    peak, where = boot_within_tolerance()
+    print("\npower-on, sensor offsets within tolerance x power-on pressures 1.5-30 kPa, then "
+          "33 kPa: worst true peak %.1f kPa (%s)" % (peak, where))
     if a.random:
         peak, script = random_faults(a.random, a.seed)
         print("\n%d random fault scripts (seed %d): worst true peak %.1f kPa (%s)"
