@@ -9,10 +9,10 @@ Beyond the paper: mode OFF (everything of the channel closed), a vent that drive
 channel to atmosphere (it ends within ``vent_band_pa`` of it, or after
 ``vent_timeout_us`` whatever the reading says, then turns the channel OFF and flags
 ``failed``), and the over-limit cut: a reading above the channel's limit closes
-the pressurize path at once, whatever the mode. A channel the caller marks in ``no_fill`` never opens its
-fill path; a pump the caller marks in ``blocked`` (sorx.safety: a chamber it can reach is, or may be, at its limit) is never
-turned on, and a vent up to atmosphere that needs it ends there (below atmosphere is
-safe). ``followed[i]`` is set when channel i's reading moved with its open path (the
+the pressurize path at once, whatever the mode. A channel the caller marks in
+``no_fill`` never opens its fill path; a pump the caller marks in ``blocked``
+(sorx.safety: a chamber it can reach is, or may be, at its limit) is never turned
+on, and a vent up to atmosphere that needs it ends there (below atmosphere is safe). ``followed[i]`` is set when channel i's reading moved with its open path (the
 caller reads and clears it: a reading that can be trusted).
 """
 from ._compat import byte_array, const, int_array

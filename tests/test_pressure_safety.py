@@ -20,7 +20,7 @@ from sorx import safety as S
 from sorx.safety import FAULT_NAMES, FAULT_OVER_LIMIT, FAULT_SENSOR, INVALID_PA, REASONS
 from sorx.sim2d import faults as F
 
-FAULT_ZERO = getattr(S, "FAULT_ZERO", 3)   # (so that each test runs, and fails, on a core without it)
+FAULT_ZERO = getattr(S, "FAULT_ZERO", 3)   # (each test runs, and fails, on a core without it)
 MARGIN_KPA = 2.0
 LIMIT_KPA = 36.0
 PUMP2 = 2              # ch5-8's pressure pump
