@@ -1,12 +1,34 @@
-"""Safety: command checks with reason codes, and the per-tick sensor and limit checks.
+"""Safety: command checks with reason codes, and the per-tick pressure safety.
 
-Bad commands are refused with a reason and change nothing. In the tick, an implausible
-reading (the HAL's INVALID_PA, a rail, or beyond the physical range) closes the channel
-and latches a SENSOR fault; a reading above the channel's limit cuts pressurization
-(the controller does that too), latches OVER_LIMIT and vents the channel. Faults stay
-latched until cleared, and a fault whose cause persists cannot be cleared.
+Bad commands are refused with a reason and change nothing. Each tick, before the
+controller runs, for every chamber (whatever its fault state):
+
+* over the limit: a plausible reading above the channel's limit latches OVER_LIMIT,
+  vents the chamber through its vacuum path (a distrusted reading: the vacuum path
+  once, as a probe), and every pressure pump with a path to it stays off while it
+  reads above the limit or its fault is latched;
+* the fill bound: the board cannot see a chamber whose sensor does not follow, so
+  it bounds the pressure the chamber can have reached since its last trusted reading
+  (a reading that moved with an open path, or one above the bound): while its fill
+  path is open (and once its sensor is distrusted, whenever its pump runs, whatever
+  its valve is told: a valve can stick open), the bound rises at the calibrated
+  worst-case fill rate, falling linearly with the
+  bound to nothing at the pump's stall. When the bound, carried ``lead_s`` ahead,
+  reaches the limit, the channel's fill path stays shut; a reading that lags the
+  bound by more than three follow steps is then distrusted (SENSOR), and a
+  distrusted chamber's pump stays off (``trip``). A closed chamber's bound follows a
+  reading below it down no faster than a closed chamber leaks;
+* an implausible reading (the HAL's INVALID_PA, a rail, or beyond the physical range)
+  latches SENSOR and closes the channel.
+
+``trip`` is set while a chamber is, or may be, at its limit (the core ends a gait).
+A SENSOR fault clears only on evidence: the reading has been seen to move with an open path since
+the fault (a VENT runs a faulted channel's vacuum path as a probe), never on request;
+a clear does not reset the bound. A zero that was out of the sensor's tolerance at
+boot (ZERO_OUT_OF_RANGE) clears only with the next boot's good zero.
 """
 from ._compat import byte_array, const, int_array
+from .ticks import ticks_diff
 
 # The HAL returns this for a reading it could not make (bus error, rail, NaN).
 INVALID_PA = const(-(1 << 29))
@@ -26,14 +48,20 @@ INTERNAL = const(11)
 STOPPING = const(12)
 LOOP_FAULT = const(13)
 NOT_OWNER = const(14)    # the command's session does not own the board (sorx.firmware)
+UNPROVEN = const(15)     # a sensor fault's clear before its reading moved again
 REASONS = ("ok", "bad_channel", "bad_mode", "out_of_range", "faulted", "bad_gait",
            "unreachable", "not_a_number", "fault_persists", "bad_message", "bad_version",
-           "internal_error", "stopping", "loop_fault", "not_owner")
+           "internal_error", "stopping", "loop_fault", "not_owner", "sensor_unproven")
 
 FAULT_NONE = const(0)
 FAULT_OVER_LIMIT = const(1)
 FAULT_SENSOR = const(2)
-FAULT_NAMES = ("none", "over_limit", "sensor")
+FAULT_ZERO = const(3)         # the boot zero was out of the sensor's tolerance
+FAULT_NAMES = ("none", "over_limit", "sensor", "zero_out_of_range")
+_TICKS_HALF = const(0x20000000)  # (sorx.ticks': the wrap, inlined)
+_LONG_US = const(1000000)     # a tick gap this long with a pump on exhausts the bound
+_LEAK_PA_MS = const(1)        # a closed chamber loses at most 1 kPa/s (the twin's leak:
+                              # 0.6 kPa/s at 36 kPa)
 
 
 def reason_name(code):
@@ -46,20 +74,83 @@ class Safety:
         self.ctrl = ctrl
         self.min_pa = int_array(n)
         self.max_pa = int_array(n)
+        self.fill_pa_ms = int_array(n)
+        self.stall_pa = int_array(n)
         for i in range(n):
             c = cal.channels[i]
             self.min_pa[i] = c.min_pa
             self.max_pa[i] = c.max_pa
+            self.fill_pa_ms[i] = c.fill_pa_ms
+            self.stall_pa[i] = c.stall_pa
         self.plausible_lo_pa = int(round(cal.plausible_kpa[0] * 1000))
         self.plausible_hi_pa = int(round(cal.plausible_kpa[1] * 1000))
         # the tick's one range test also catches INVALID_PA: the calibration keeps
-        # the plausible range above -1000 kPa, far above it
+        # the plausible range above -102 kPa, far above it
         self.fault = byte_array(n)
-        # per channel, the top of the readings that need nothing done: plausible and
-        # not over the controller's limit (the limits are fixed once built)
-        self.quiet_hi_pa = int_array(n)
+        self.lead_us = int(round(cal.lead_s * 1e6))
+        self.follow_pa = int(round(cal.follow_kpa * 1000))
+        # a reading this far below the bound when the bound runs out did not follow
+        self.lag_pa = 3 * self.follow_pa
+        self.hi_pa = int_array(n)           # the bound on each chamber's true pressure
+        # the bound rises this tick: its fill path was open in the last tick (or, its
+        # sensor distrusted, its pump ran)
+        self.grow = byte_array(n)
+        self.watch = byte_array(n)          # grow, or a fault: never the tick's short path
+        # per channel, the bound from which the fill path stays shut: the least h
+        # with h + (its rise within lead_s) >= the limit (the rise falls with h)
+        self.shut_pa = int_array(n)
+        for i in range(n):
+            self.shut_pa[i] = self._shut_at(i, ctrl.limit_pa[i])
+        self.quiet_hi_pa = int_array(n)     # plausible and not over the limit
         for i in range(n):
             self.quiet_hi_pa[i] = min(self.plausible_hi_pa, ctrl.limit_pa[i])
+        self.seen_us = int_array(n)         # when each channel's bound was last updated
+        self.last_us = 0
+        self.any_blocked = 0                # some ctrl.blocked[j] is set
+        self.evidence = byte_array(n)       # the reading moved since its sensor fault
+        self.probing = byte_array(n)        # a VENT's probe of a faulted sensor runs
+        self.over = byte_array(n)           # it read above its limit last tick
+        # seen to follow since power-on (a board's HAL that zeroes at boot cannot tell
+        # what a chamber holds: until its reading moves with a path, it is unproven)
+        self.proven = byte_array(n)
+        for i in range(n):
+            self.proven[i] = 1
+        self.resume_mode = byte_array(n)    # what a proving probe interrupted:
+        self.resume_pa = int_array(n)       # mode (3: a vent) and setpoint
+        self.trip = 0                       # a fault was latched (the core ends a gait)
+
+    def _rise_pa_ms(self, i, h):
+        """The worst-case fill rate at bound h, Pa per ms (0 at and above the stall)."""
+        stall = self.stall_pa[i]
+        if h >= stall:
+            return 0
+        return self.fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
+
+    def _shut_at(self, i, limit):
+        lo, hi = -limit - 1, limit            # h + rise(h) * lead is increasing in h
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if mid + self._rise_pa_ms(i, mid) * self.lead_us // 1000 >= limit:
+                hi = mid
+            else:
+                lo = mid
+        return hi
+
+    def unproven(self):
+        """At power-on on a board: every chamber may hold up to its limit whatever its
+        sensor reads (one frozen at atmosphere would hide it), so each channel's first
+        fill is preceded by a probe of its vacuum path, which proves the sensor."""
+        for i in range(self.ctrl.n):
+            self.proven[i] = 0
+            self.hi_pa[i] = self.ctrl.limit_pa[i]
+            self.ctrl.no_fill[i] = 1
+            self.watch[i] = 1
+
+    def start(self, now_us):
+        """The bound's clock starts now (at boot, every pump off)."""
+        self.last_us = now_us
+        for i in range(self.ctrl.n):
+            self.seen_us[i] = now_us
 
     def check_command(self, ch, mode, desired_pa):
         """Reason code for a channel command (ch 1-based); OK changes nothing by itself."""
@@ -79,24 +170,205 @@ class Safety:
     def implausible(self, v):
         return v == INVALID_PA or v < self.plausible_lo_pa or v > self.plausible_hi_pa
 
+    def sensor_fault(self, i):
+        """Channel i's reading is not the chamber's: latch SENSOR, close the channel."""
+        if self.fault[i] != FAULT_ZERO:         # that one stays until the next boot
+            self.fault[i] = FAULT_SENSOR
+        self.evidence[i] = 0
+        self.probing[i] = 0
+        self.resume_mode[i] = 0
+        self.watch[i] = 1
+        self.ctrl.off(i)
+
     def check_readings(self, real_pa, now_us=0):
-        """Per tick: latch sensor and over-limit faults and put the channel safe."""
+        """Per tick, before the controller: the bound, the over-limit vent, the
+        blocked pumps, sensor faults."""
         ctrl = self.ctrl
+        last = self.last_us
+        self.last_us = now_us
+        if self.any_blocked:
+            blocked = ctrl.blocked
+            for j in range(len(blocked)):
+                blocked[j] = 0
+            self.any_blocked = 0
         lo = self.plausible_lo_pa
         quiet = self.quiet_hi_pa
+        watch = self.watch
+        mode = ctrl.mode
+        hi = self.hi_pa
+        follow = self.follow_pa
+        dt = 0
+        timed = 0
         for i in range(ctrl.n):
             v = real_pa[i]
-            if lo <= v <= quiet[i]:         # the common case: nothing to do
-                continue
-            limit = ctrl.limit_pa
-            fault = self.fault
-            if lo <= v <= self.plausible_hi_pa:     # INVALID_PA is far below lo
-                if v > limit[i] and fault[i] == FAULT_NONE:
-                    fault[i] = FAULT_OVER_LIMIT
-                    ctrl.vent(i, v, now_us)
-            elif fault[i] != FAULT_SENSOR:
-                fault[i] = FAULT_SENSOR
-                ctrl.off(i)
+            # the common case: a trusted chamber, closed, its reading plausible and
+            # under the limit, and either not about to fill (not pressurizing: its
+            # bound waits, it matters once the fill path may open) or read near its
+            # bound (nothing would change)
+            if not watch[i] and lo <= v <= quiet[i]:
+                if mode[i] != 1:
+                    continue
+                h = hi[i]
+                if h - follow <= v <= h + follow:
+                    continue
+            if not timed:
+                dt = ticks_diff(now_us, last)   # the last tick's pumps ran this long
+                timed = 1
+            self._check(i, v, dt, now_us)
+
+    def _check(self, i, v, dt, now_us):
+        """check_readings for one channel that needs more than a glance."""
+        ctrl = self.ctrl
+        fault = self.fault
+        hi = self.hi_pa
+        seen = self.seen_us
+        no_fill = ctrl.no_fill
+        follow = self.follow_pa
+        lo = self.plausible_lo_pa
+        top = self.plausible_hi_pa
+        g = self.grow[i]
+        f = fault[i]
+        h = hi[i]
+        ok = lo <= v <= top                # INVALID_PA is far below lo
+        blind = f == FAULT_SENSOR
+        if ok and v - follow > h:
+            h = v - follow                 # what is read, less its noise
+        if g:
+            stall = self.stall_pa[i]
+            if dt > _LONG_US or dt < 0:
+                h = stall                      # a pump on that long: the bound runs out
+            elif h < stall:
+                r = self.fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
+                h += (r * dt + 999) // 1000
+            if h < 0:
+                h = 0                      # the fill bound starts at atmosphere
+            seen[i] = now_us
+        elif ok and not blind and v + follow < h:
+            # closed, the reading well below the bound: a closed chamber loses air
+            # only slowly, so the bound follows it down at most that fast since it
+            # was last lowered (a sensor that drops at once gains no budget)
+            el = now_us - seen[i]
+            if el < -_TICKS_HALF:
+                el = el + _TICKS_HALF + _TICKS_HALF
+            elif el >= _TICKS_HALF:
+                el = el - _TICKS_HALF - _TICKS_HALF
+            d = el // 1000 * _LEAK_PA_MS if el > 0 else 0
+            h = h - d if h - d > v + follow else v + follow
+            seen[i] = now_us
+        else:
+            seen[i] = now_us
+        hi[i] = h
+        j = ctrl.pump_in[i]
+        if ok and v > ctrl.limit_pa[i]:
+            ctrl.blocked[j] = 1
+            self.any_blocked = 1
+            self.trip = 1
+            if f == FAULT_NONE:
+                fault[i] = FAULT_OVER_LIMIT
+            if not blind:
+                if not ctrl.venting[i]:
+                    ctrl.vent(i, v, now_us)    # the vacuum path
+            elif not self.over[i] and not self.probing[i]:
+                # a distrusted reading that goes over: the vacuum path as a probe,
+                # once (it stops when the reading does not follow), never a vent
+                # run for as long as the reading says so
+                self.probe(i, v, now_us)
+            self.over[i] = 1
+            return
+        if f:
+            self.over[i] = 0
+            if f == FAULT_OVER_LIMIT:
+                ctrl.blocked[j] = 1
+                self.any_blocked = 1
+        if not self.proven[i] and ctrl.mode[i] == 1 and not self.probing[i] and ok:
+            # about to fill an unproven chamber: prove its sensor first (the vacuum
+            # path until the reading falls), then resume what was asked
+            self.resume_mode[i] = 3 if ctrl.venting[i] else 1
+            self.resume_pa[i] = ctrl.desired_pa[i]
+            self.probe(i, v, now_us)
+        if h >= self.shut_pa[i]:
+            # it may be at its limit: no more air, whatever the sensor says
+            no_fill[i] = 1
+            if not blind and g and (not ok or v + self.lag_pa < h):
+                self.sensor_fault(i)       # it filled and the reading did not follow
+                blind = 1
+            if blind:
+                ctrl.blocked[j] = 1        # its pump may be filling it unseen
+                self.any_blocked = 1
+                self.trip = 1
+        elif no_fill[i]:
+            no_fill[i] = 0
+        if not ok and not blind:
+            self.sensor_fault(i)
+
+    def after_update(self, real_pa, now_us=0):
+        """Per tick, after the controller: trusted readings lower the bound, failed
+        checks latch sensor faults, and whose bound rises next tick is noted."""
+        ctrl = self.ctrl
+        if ctrl.any_failed:
+            ctrl.any_failed = 0
+            failed = ctrl.failed
+            for i in range(ctrl.n):
+                if failed[i]:
+                    failed[i] = 0
+                    self.sensor_fault(i)
+        fault = self.fault
+        if ctrl.any_followed:
+            ctrl.any_followed = 0
+            followed = ctrl.followed
+            for i in range(ctrl.n):
+                if followed[i]:
+                    followed[i] = 0
+                    v = real_pa[i]
+                    h = v if v > 0 else 0       # it moved with the pump: trusted
+                    self.hi_pa[i] = h
+                    # (no_fill always says hi >= shut: the tick's glance keeps both)
+                    ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
+                    if fault[i] == FAULT_SENSOR:
+                        self.evidence[i] = 1
+                    if self.probing[i]:
+                        self.probing[i] = 0
+                        r = self.resume_mode[i]
+                        self.resume_mode[i] = 0
+                        if r == 1:
+                            ctrl.command(i, 1, self.resume_pa[i])   # what was asked
+                        else:
+                            ctrl.vent(i, v, now_us)     # proven: the vent to atmosphere
+                    self.proven[i] = 1
+        o_in = ctrl.open_in
+        grow = self.grow
+        watch = self.watch
+        pumps = ctrl.pumps
+        p_in = ctrl.pump_in
+        proven = self.proven
+        for i in range(ctrl.n):
+            # a trusted sensor would show a valve stuck open: its chamber fills only
+            # while its path is open; a distrusted one may be filling whenever its
+            # pump runs
+            g = o_in[i]
+            f = fault[i]
+            if f:
+                if not g and f == FAULT_SENSOR and pumps[p_in[i]]:
+                    g = 1
+                watch[i] = 1
+            elif g or not proven[i]:
+                watch[i] = 1
+            else:
+                watch[i] = 0
+            grow[i] = g
+
+    def probe(self, i, real_pa, now_us):
+        """A VENT of a channel whose sensor is faulted: its vacuum path, until the
+        reading falls two follow steps (evidence: then the vent to atmosphere) or the
+        sensor check gives up (the channel closes)."""
+        v = real_pa
+        if self.implausible(v):
+            self.ctrl.off(i)
+            return
+        # below the hysteresis band, so that the path opens
+        self.ctrl.command(i, 2, v - 2 * self.follow_pa - self.ctrl.eps_pa[i])  # DEPRESSURIZE
+        self.ctrl.follow_on[i] = 0          # followed from this reading
+        self.probing[i] = 1
 
     def clear(self, ch, real_pa):
         """Clear channel ch's fault if its cause is gone; the channel is left OFF."""
@@ -106,7 +378,13 @@ class Safety:
         v = real_pa[i]
         if self.implausible(v) or v > self.ctrl.limit_pa[i]:
             return FAULT_PERSISTS
-        if self.fault[i]:
+        f = self.fault[i]
+        if f == FAULT_ZERO:
+            return FAULT_PERSISTS
+        if f == FAULT_SENSOR and not self.evidence[i]:
+            return UNPROVEN
+        if f:
             self.fault[i] = FAULT_NONE
+            self.over[i] = 0
             self.ctrl.off(i)
         return OK

@@ -1,0 +1,257 @@
+"""Fault scripts on the twin running the board's own Firmware, judged by the twin's TRUE
+chamber pressure (the plant's), never by the board's flags.
+
+``Bench`` is the twin with a host on its serial line: frames go in at chosen moments,
+heartbeats keep the link up, and every tick records the true peak and whether a
+pump that can feed a chamber was acting on it. ``SCENARIOS`` are the faults of the
+board's fault table (docs/firmware-safety.md); tools/fault_table.py prints their
+figures and tests/test_pressure_safety.py asserts them.
+"""
+import json
+import os
+import sys
+
+from sorx import gaits
+from sorx import messages as M
+from sorx import protocol as P
+from sorx.pressure_control import PRESSURIZE
+
+from .twin import Twin
+
+_DEVICE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "device")
+
+
+class BoardSensorsHAL:
+    """The twin's chambers read through a board's own sensor code (device/
+    pressure_sensors.py, an analog board file's transfer function): counts from the
+    true pressure plus each sensor's own offset, converted, zeroed and checked at
+    boot as on the board. Actuator writes go to the twin's valves and pumps."""
+
+    def __init__(self, plant, board="esp32", offsets_kpa=None, stuck=()):
+        if _DEVICE not in sys.path:
+            sys.path.insert(0, _DEVICE)       # the board's modules import each other so
+        import board_config
+        from pressure_sensors import PressureSensors
+        with open(os.path.join(_DEVICE, "boards", board + ".json")) as f:
+            cfg = json.load(f)
+        # rails at the ADC's ends: the sensors read up to 100 kPa, so that a chamber
+        # far over its limit reads so (the board file's own rails would make it a rail)
+        cfg["rails_v"] = [0.05, cfg["sensors"]["full_scale_v"] - 0.05]
+        self.cfg = board_config.check(cfg)
+        cfg = self.cfg
+        s, t = cfg["sensors"], cfg["transfer"]
+        self.plant = plant
+        off = offsets_kpa or [0.0] * 8
+        fs, kpv = s["full_scale_v"], t["kpa_per_volt"]
+        zv = t.get("zero_v", 1.25)          # (the esp32 file's; a board_config without it)
+        pk = plant.pressure_kpa
+
+        def reader(i):
+            def counts():
+                # a stuck sensor gives its output at atmosphere whatever the chamber holds
+                v = zv + (0.0 if i in stuck else pk[i] + off[i]) / kpv
+                return max(0, min(65535, int(round(v / fs * 65535))))
+            return counts
+        self.sensors = PressureSensors(s, t, cfg["rails_v"], analog_reads=[reader(i) for i in
+                                                                              range(8)])
+        self.read_pressures_pa = self.sensors.read_pressures_pa
+        self.zero_faults = getattr(self.sensors, "zero_faults", [])
+
+    def write_actuators(self, valves, pumps):
+        self.plant.command(valves, pumps)
+
+
+class Bench:
+    """The twin and the board's Firmware. With `boot`, the board's boot runs first on
+    BoardSensorsHAL (its boot vent and checked zero, device/board_config.py and
+    device/pressure_sensors.py), from chambers at `start_kpa` (power-on pressures),
+    with `board_overrides` merged into the board file (e.g. boot_vent_s)."""
+
+    def __init__(self, seed=0, cal=None, params=None, heartbeat_every=10, boot=False,
+                 start_kpa=None, offsets_kpa=None, board_overrides=None, stuck=()):
+        self.tw = Twin(seed=seed, cal=cal, params=params, firmware=True)
+        self.plant = self.tw.plant
+        self.limit_kpa = [c.limit_kpa for c in self.tw.cal.channels]
+        if start_kpa:
+            for i, p in enumerate(start_kpa):
+                self.plant.pressure_kpa[i] = float(p)
+        self.boot_peak_kpa = list(self.plant.pressure_kpa)
+        self.boot_left = []
+        if boot:
+            self._boot(offsets_kpa, board_overrides or {}, stuck)
+        self.hal = self.tw.hal
+        self.core = self.tw.core
+        self.seq = 0
+        self.ticks = 0
+        self.every = heartbeat_every
+        self.peak_kpa = [p for p in self.plant.pressure_kpa]
+        # per channel, the last tick its fill pump and fill valve both acted (-1: never)
+        self.fed_tick = [-1] * 8
+        # the last tick the chamber was above its limit (true pressure)
+        self.over_tick = [-1] * 8
+        self.fault_tick = 0
+        self._dec = P.Decoder()
+        self.frames = []
+        # with a list: per tick (tick, true kPa x 8, pins: valves and pumps as written)
+        self.trace = None
+
+    def _boot(self, offsets_kpa, over, stuck):
+        """main.py's boot on the twin: boot vent, zero, then the core and firmware."""
+        from sorx.core import Core
+        from sorx.firmware import Firmware
+        tw = self.tw
+        hal = BoardSensorsHAL(self.plant, offsets_kpa=offsets_kpa, stuck=stuck)
+        import board_config                   # on sys.path once the HAL is made
+        hal.cfg.update(over)
+        peak = self.boot_peak_kpa
+
+        def sleep_ms(ms):
+            for _ in range(max(1, ms // 10)):
+                self.plant.step(0.01)
+                tw.clock.advance_us(10000)
+                for i in range(8):
+                    peak[i] = max(peak[i], self.plant.pressure_kpa[i])
+        t0 = tw.clock.ticks_us()
+        self.boot_left = board_config.boot_vent(hal, hal.cfg, sleep_ms) or []
+        self.boot_vent_took_s = (tw.clock.ticks_us() - t0) / 1e6
+        hal.sensors.zero(hal.cfg["zero_samples"], sleep_ms)
+        tw.hal = hal
+        tw.core = Core(hal, tw.clock, tw.cal, board_config.actuator_map(hal.cfg), 500)
+        tw.firmware = Firmware(tw.core, tw.link, tw.clock, tw.params["tick_hz"], 10)
+
+    # ---- the host ----------------------------------------------------------------
+    def send(self, msg_type, **fields):
+        self.seq = (self.seq + 1) & 0xFFFF
+        self.tw.link.to_board += M.encode(msg_type, self.seq, **fields)
+        return self.seq
+
+    def channel(self, ch, kpa, mode=PRESSURIZE):
+        return self.send(P.SET_CHANNEL, channel=ch, mode=mode, desired_pa=int(kpa * 1000))
+
+    def walk(self):
+        return self.send(P.SET_GAIT, gait=gaits.WALK, height_mm=0)
+
+    def clear(self, ch):
+        return self.send(P.CLEAR_FAULT, channel=ch)
+
+    def reply(self, seq):
+        """The ack or nack of frame `seq` ("ack", or the nack's reason name; None: none)."""
+        from sorx.safety import reason_name
+        for f in self.frames:
+            if f["type"] in ("ack", "nack") and f["acked_seq"] == seq:
+                return "ack" if f["type"] == "ack" else reason_name(f["reason"])
+        return None
+
+    def telemetry(self):
+        return [f for f in self.frames if f["type"] == "telemetry"]
+
+    # ---- time --------------------------------------------------------------------
+    def run(self, seconds):
+        tw = self.tw
+        plant = self.plant
+        pk = plant.pressure_kpa
+        peak = self.peak_kpa
+        lim = self.limit_kpa
+        vin, pin_ = plant.valve_in, plant.pump_in
+        for _ in range(int(round(seconds * 1e6 / tw.tick_us))):
+            if self.every and self.ticks % self.every == 0:
+                self.send(P.HEARTBEAT)
+            tw.step()
+            self.ticks += 1
+            self.core = tw.core
+            pumps = plant.pumps
+            valves = plant.valves
+            stuck = plant.stuck
+            for i in range(8):
+                p = pk[i]
+                if p > peak[i]:
+                    peak[i] = p
+                if p > lim[i]:
+                    self.over_tick[i] = self.ticks
+                v = stuck.get(vin[i], valves[vin[i]])
+                if pumps[pin_[i]] and v:
+                    self.fed_tick[i] = self.ticks
+            if self.trace is not None:
+                c = tw.core.ctrl
+                self.trace.append((self.ticks, tuple(pk), bytes(c.valves), bytes(c.pumps)))
+            out = tw.link.to_host
+            if out:
+                dec = self._dec
+                for b in out:
+                    if dec.feed(b) == P.FRAME:
+                        self.frames.append(M.parse(dec.msg_type, dec.seq,
+                                                   bytes(dec.payload[:dec.n_payload])))
+                out.clear()
+
+    def mark_fault(self):
+        self.fault_tick = self.ticks
+
+    def time_to_safe_s(self, i):
+        """From the fault to the moment after which chamber i is never fed again nor
+        above its limit (0: it never was after the fault)."""
+        last = max(self.fed_tick[i], self.over_tick[i])
+        if last <= self.fault_tick:
+            return 0.0
+        return (last - self.fault_tick) * self.tw.tick_us / 1e6
+
+    def true_kpa(self, i):
+        return self.plant.pressure_kpa[i]
+
+
+def stuck_fill_valve_walking(ch, seed=0, cal=None):
+    """A walk; after 2 s channel ch's fill valve sticks open; 10 s more."""
+    b = Bench(seed, cal)
+    b.walk()
+    b.run(2.0)
+    b.peak_kpa[ch - 1] = b.true_kpa(ch - 1)
+    b.mark_fault()
+    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    b.run(10.0)
+    return b
+
+
+def frozen_while_holding(seed=0, cal=None):
+    """ch5 holds 25 kPa, its sensor freezes, then a 33 kPa command."""
+    b = Bench(seed, cal)
+    b.channel(5, 25)
+    b.run(3.0)
+    b.mark_fault()
+    b.hal.freeze(4)
+    b.run(0.05)
+    b.channel(5, 33)
+    b.run(5.0)
+    return b
+
+
+def pressurized_at_power_on(start_kpa=30.0, boot_vent_s=2.0, seed=0, cal=None, stuck=()):
+    """Power-on with ch5 at `start_kpa`: the board's boot (vent, checked zero), then a
+    33 kPa command on ch5. `stuck`: channel indices whose sensor is stuck at its
+    output at atmosphere."""
+    start = [0.0] * 8
+    start[4] = start_kpa
+    b = Bench(seed, cal, boot=True, start_kpa=start,
+              board_overrides={"boot_vent_s": boot_vent_s}, stuck=stuck)
+    b.mark_fault()
+    b.cmd = b.channel(5, 33)
+    b.run(4.0)
+    return b
+
+
+def frozen_at_zero_cleared(times=4, seed=0, cal=None):
+    """ch5's sensor reads 0 whatever the chamber holds; a 33 kPa command, then CLEAR_FAULT
+    and the command again, `times` times (teleop's `c` then `p`). Returns the bench and
+    the true peak after each round."""
+    b = Bench(seed, cal)
+    b.mark_fault()
+    b.hal.override_pa[4] = 0
+    b.channel(5, 33)
+    b.run(2.0)
+    peaks = [b.peak_kpa[4]]
+    b.clears = []
+    for _ in range(times):
+        b.clears.append(b.clear(5))
+        b.run(0.02)
+        b.channel(5, 33)
+        b.run(2.0)
+        peaks.append(b.peak_kpa[4])
+    return b, peaks
