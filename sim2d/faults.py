@@ -94,6 +94,25 @@ class Bench:
         self.frames = []
         # with a list: per tick (tick, true kPa x 8, pins: valves and pumps as written)
         self.trace = None
+        self.session = 0
+        self.session = self._open_session()
+
+    def _open_session(self):
+        """HELLO take, one tick, and the session id the board's VERSION reply names:
+        the host's commands and heartbeats count only in the session that owns the board."""
+        tw = self.tw
+        tw.link.to_board += M.encode(P.HELLO, 0, take=True)
+        tw.step()
+        out, dec = tw.link.to_host, self._dec
+        session = 0
+        for b in out:
+            if dec.feed(b) == P.FRAME and dec.msg_type == P.VERSION_INFO:
+                session = M.parse(dec.msg_type, dec.seq,
+                                  bytes(dec.payload[:dec.n_payload]))["session"]
+        out.clear()
+        if not session:
+            raise RuntimeError("the board opened no session")
+        return session
 
     def _boot(self, offsets_kpa, over, stuck):
         """main.py's boot on the twin: boot vent, zero, then the core and firmware."""
@@ -122,7 +141,7 @@ class Bench:
     # ---- the host ----------------------------------------------------------------
     def send(self, msg_type, **fields):
         self.seq = (self.seq + 1) & 0xFFFF
-        self.tw.link.to_board += M.encode(msg_type, self.seq, **fields)
+        self.tw.link.to_board += M.encode(msg_type, self.seq, self.session, **fields)
         return self.seq
 
     def channel(self, ch, kpa, mode=PRESSURIZE):

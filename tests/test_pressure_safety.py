@@ -17,7 +17,8 @@ from sorx import calibration, gaits
 from sorx import protocol as P
 from sorx.core import S_GAIT
 from sorx import safety as S
-from sorx.safety import FAULT_NAMES, FAULT_OVER_LIMIT, FAULT_SENSOR, INVALID_PA, REASONS
+from sorx.safety import (FAULT_NAMES, FAULT_OVER_LIMIT, FAULT_SENSOR, INVALID_PA, NOT_OWNER, REASONS,
+                         UNPROVEN)
 from sorx.sim2d import faults as F
 
 FAULT_ZERO = getattr(S, "FAULT_ZERO", 3)   # (each test runs, and fails, on a core without it)
@@ -340,7 +341,7 @@ def test_faults_at_random_moments_of_a_walk_never_pass_the_limit(faults, clear_a
 
 def test_the_new_names_decode():
     assert FAULT_NAMES[FAULT_ZERO] == "zero_out_of_range"
-    assert REASONS[14] == "sensor_unproven"
+    assert REASONS[UNPROVEN] == "sensor_unproven" and REASONS[NOT_OWNER] == "not_owner"
 
 
 # ---- the safety's per-tick paths allocate nothing (a real MicroPython) ------------
