@@ -212,6 +212,9 @@ class Teleop:
             if self.recorder_factory is None:
                 return self._say("no recording: start with --record F.mcap", True)
             self.recorder = self.recorder_factory()
+        if self.recorder.path is None:         # a live view only: it keeps streaming
+            return self._say("no recording file: start with --record F.mcap (the live "
+                             "view streams on)", True)
         self.recording = not self.recording
         return self._say("recording %s (%s)" % ("on" if self.recording else "paused",
                                                self.recorder.path))

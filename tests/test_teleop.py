@@ -309,3 +309,16 @@ def test_the_csv_has_every_telemetry_frame_in_watch_columns(tmp_path):
     rows = list(_csv.DictReader(open(f)))
     assert list(rows[0]) == WATCH_FIELDS and len(rows) == s.frames >= 5
     assert rows[-1]["gait"] in ("vent", "idle")
+
+
+def test_r_with_a_live_view_only_says_so_and_keeps_streaming():
+    class LiveOnly:                 # a Recorder made for --foxglove without --record
+        path = None
+    link, s = _session(recorder=LiveOnly())
+    try:
+        assert s.recording
+        s.toggle_recording()
+        assert s.recording                                   # still streaming
+        assert "--record F.mcap" in s.message and "None" not in s.message
+    finally:
+        link.close()
