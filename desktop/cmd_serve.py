@@ -81,9 +81,10 @@ def serve_cmd(obj, board_kind, board_file, listen, seed, speed, natnet_addr,
     if board_kind == "pico":
         from sorx.sim2d.pico.board import EmulatorError
         try:
+            from sorx.desktop import deploy
             from sorx.sim2d.pico.twin_board import PicoTwin
-            device = PicoTwin(board_file, seed, obj.calibration_path, robot=robot,
-                              start=start)
+            tree, _ = deploy.staged_tree(board_file, obj.calibration_path)
+            device = PicoTwin(tree, seed, robot=robot, start=start)
         except (EmulatorError, ValueError, OSError) as e:
             raise click.ClickException("emulated Pico: %s" % e)
         click.echo("booting the emulated Pico (%s) ..." % board_file, err=True)

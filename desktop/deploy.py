@@ -167,3 +167,18 @@ def run(port=None, drive=None, board="pico_ads1115", runtime="micropython",
         if r.returncode:
             raise RuntimeError("mpremote exited with %d" % r.returncode)
     return files
+
+
+def staged_tree(board="pico_ads1115", calibration=None, overrides=None):
+    """A new temporary folder holding exactly the tree `sorx deploy --dry-run --stage`
+    writes, with `overrides` merged into its board.json (e.g. a shorter boot_vent_s):
+    (folder, board config). The emulated Pico boots it."""
+    tree = tempfile.mkdtemp(prefix="sorx-pico-tree-")
+    stage_tree(tree, board, "micropython", False, calibration)
+    path = os.path.join(tree, "board.json")
+    with open(path) as f:
+        cfg = json.load(f)
+    cfg.update(overrides or {})
+    with open(path, "w") as f:
+        json.dump(cfg, f)
+    return tree, cfg

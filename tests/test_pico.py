@@ -22,8 +22,10 @@ class Host:
     """A scripted host on the emulated Pico's USB CDC, in twin ticks (10 ms)."""
 
     def __init__(self, seed=0):
+        from sorx.desktop.deploy import staged_tree
         from sorx.sim2d.pico.twin_board import PicoTwin
-        self.pt = PicoTwin(seed=seed, board_overrides={"boot_vent_s": BOOT_VENT_S})
+        tree, _ = staged_tree(overrides={"boot_vent_s": BOOT_VENT_S})
+        self.pt = PicoTwin(tree, seed=seed)
         self.dec = P.Decoder()
         self.frames = []
         self.text = bytearray()

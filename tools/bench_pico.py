@@ -96,7 +96,7 @@ print('BENCH-DONE')
 
 def run_on_pico(n):
     from sorx.sim2d.pico.board import PicoBoard
-    from sorx.sim2d.pico.twin_board import staged_tree
+    from sorx.desktop.deploy import staged_tree
     tree, cfg = staged_tree("pico_ads1115", overrides={"boot_vent_s": 0.1})
     with open(os.path.join(tree, "main.py"), "w") as f:
         f.write(BENCH.replace("N)", "%d)" % n))

@@ -1,27 +1,12 @@
 """The twin with an emulated Pico as its board: what `sorx deploy` would put on a
-Pico (board file, calibration, firmware, core) boots in rp2040js and drives the
-twin's pneumatics; the twin's chambers answer on the Pico's I2C."""
+Pico (board file, calibration, firmware, core), staged in a folder by the desktop
+(`sorx.desktop.deploy.staged_tree`), boots in rp2040js and drives the twin's
+pneumatics; the twin's chambers answer on the Pico's I2C."""
 import json
 import os
 import shutil
-import tempfile
 
 from .board import PicoBoard
-
-
-def staged_tree(board_file, calibration=None, overrides=None):
-    """A folder holding exactly the tree `sorx deploy --dry-run --stage` writes, with
-    `overrides` merged into its board.json (e.g. a shorter boot_vent_s)."""
-    from sorx.desktop import deploy
-    tree = tempfile.mkdtemp(prefix="sorx-pico-tree-")
-    deploy.stage_tree(tree, board_file, "micropython", False, calibration)
-    path = os.path.join(tree, "board.json")
-    with open(path) as f:
-        cfg = json.load(f)
-    cfg.update(overrides or {})
-    with open(path, "w") as f:
-        json.dump(cfg, f)
-    return tree, cfg
 
 
 class PicoTwin:
@@ -29,10 +14,12 @@ class PicoTwin:
     `step()` one 10 ms twin tick (the Pico runs 10 ms of emulated time), `read()`
     what the Pico sent."""
 
-    def __init__(self, board_file="pico_ads1115", seed=0, calibration=None,
-                 board_overrides=None, twin_params=None, robot=None, start=(0.0, 0.0, 0.0)):
+    def __init__(self, tree, seed=0, twin_params=None, robot=None, start=(0.0, 0.0, 0.0)):
+        """`tree`: a folder holding the board's files (it is removed on close)."""
         from sorx.sim2d.twin import Twin
-        self.tree, self.cfg = staged_tree(board_file, calibration, board_overrides)
+        self.tree = tree
+        with open(os.path.join(tree, "board.json")) as f:
+            self.cfg = json.load(f)
         self.board = PicoBoard(self.tree, self.cfg)
         self.twin = Twin(seed=seed, params=twin_params, board=self.board, robot=robot,
                          start=start)
