@@ -7,11 +7,25 @@ tree_import.install()          # before anything imports sorx: the tests test th
 import pytest  # noqa: E402
 from hypothesis import settings  # noqa: E402
 
-# No deadlines: a loaded CI machine must not turn a slow example into a failure.
-# Under CI the examples are derandomized, so a run is repeatable bit for bit.
-settings.register_profile("dev", deadline=None)
-settings.register_profile("ci", deadline=None, derandomize=True, database=None)
-settings.load_profile("ci" if os.environ.get("CI") else "dev")
+import strength  # noqa: E402
+
+
+def pytest_addoption(parser):
+    parser.addoption("--slow", action="store_true",
+                     help="full-strength property tests: every hypothesis test draws its "
+                          "full example count (the default draws a tenth, see strength.py)")
+
+
+def pytest_configure(config):
+    # No deadlines: a loaded CI machine must not turn a slow example into a failure.
+    # Under CI the examples are derandomized, so a run is repeatable bit for bit.
+    strength.FULL = config.getoption("--slow")
+    n = strength.examples(100)                 # tests that name no count of their own
+    settings.register_profile("dev", deadline=None, max_examples=n)
+    settings.register_profile("ci", deadline=None, max_examples=n, derandomize=True,
+                              database=None)
+    settings.load_profile("ci" if os.environ.get("CI") else "dev")
+
 
 from sorx import calibration  # noqa: E402
 from sorx.core import Core  # noqa: E402

@@ -4,6 +4,7 @@ import sys
 
 import pytest
 from hypothesis import given, settings, strategies as st
+from strength import examples
 
 import mpy
 
@@ -42,7 +43,7 @@ class Bus:
         buf[0], buf[1] = v >> 8, v & 0xFF
 
 
-@settings(max_examples=300, database=None)
+@settings(max_examples=examples(300), database=None)
 @given(fails=st.sets(st.integers(0, 80), max_size=30))
 def test_a_reading_is_never_filed_under_the_wrong_input(ADS1115, fails):
     bus = Bus(fails)

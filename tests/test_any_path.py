@@ -6,6 +6,7 @@ import random
 
 import pytest
 from hypothesis import given, settings, strategies as st
+from strength import examples
 
 from sorx import paths, scenarios, trackers
 from sorx.sim2d import closed_loop, path_shapes as S
@@ -25,7 +26,7 @@ def _pt_seg_dist(seg, x, y):
 
 # ---- the projection --------------------------------------------------------------------
 
-@settings(max_examples=300)
+@settings(max_examples=examples(300))
 @given(st.floats(-2.5, 1.5), st.floats(-1.0, 3.0))
 def test_distance_is_true_and_never_below_the_lateral(x, y):
     path = S.square()
@@ -183,7 +184,7 @@ def test_h2_for_any_path_with_height_steps():
     assert "height_peak_error_mm" not in r
 
 
-@settings(max_examples=60)
+@settings(max_examples=examples(60))
 @given(st.sampled_from(["line", "arc", "square", "figure_eight"]), st.floats(-1, 1),
        st.floats(-0.5, 2), st.floats(-3.1, 3.1), st.floats(0, 1),
        st.sampled_from(["walk", "left", "right"]))
@@ -196,7 +197,7 @@ def test_the_planners_prefix_tree_scores_every_plan_as_one_by_one(name, x, y, ya
     assert t._costs(x, y, yaw, prog) == [t._score(p, x, y, yaw, prog) for p in t.plans]
 
 
-@settings(max_examples=80)
+@settings(max_examples=examples(80))
 @given(st.sampled_from(["line", "arc", "square", "figure_eight", "zigzag"]), st.floats(-1, 1),
        st.floats(-0.5, 2), st.floats(-3.1, 3.1), st.floats(0, 1),
        st.sampled_from(["walk", "left", "right"]), st.sampled_from([0.0, 1.0, 10.0]))
@@ -213,7 +214,7 @@ def test_the_planners_pruned_search_picks_the_plan_a_full_scan_picks(name, x, y,
     assert t._best_plan(x, y, yaw, prog) is t.plans[costs.index(min(costs))]
 
 
-@settings(max_examples=80)
+@settings(max_examples=examples(80))
 @given(st.sampled_from(["line", "arc", "square", "figure_eight", "zigzag"]), st.floats(-1, 1),
        st.floats(-0.5, 2), st.floats(-3.1, 3.1), st.floats(0.5, 1),
        st.sampled_from(["walk", "left", "right"]))

@@ -4,6 +4,7 @@ import math
 
 import pytest
 from hypothesis import given, settings, strategies as st
+from strength import examples
 
 from sorx import calibration, pose
 from sorx.polynomial import PressureModel, UnreachableError
@@ -78,7 +79,7 @@ def test_inverse_picks_the_rising_branch_where_the_fit_folds(cal):
     assert one.inverse(y) == pytest.approx(-2 * 0.492 / (2 * 0.017) + 18.0, abs=1e-6)
 
 
-@settings(max_examples=1000, database=None)
+@settings(max_examples=examples(1000), database=None)
 @given(coeffs=st.lists(st.floats(-2, 2), min_size=2, max_size=6), t=st.floats(0, 1))
 def test_any_degree_inverse_hits_its_target(coeffs, t):
     m = PressureModel("poly", coeffs, "mm", -20, 36)
@@ -88,7 +89,7 @@ def test_any_degree_inverse_hits_its_target(coeffs, t):
     assert m(p) == pytest.approx(y, abs=1e-6 * max(1.0, abs(y)))
 
 
-@settings(max_examples=500, database=None)
+@settings(max_examples=examples(500), database=None)
 @given(coeffs=st.lists(st.floats(-2, 2), min_size=2, max_size=4),
        end=st.sampled_from(["min", "max"]), nudge=st.floats(-1e-9, 1e-9))
 def test_a_target_at_the_end_of_the_reachable_interval_is_that_end(coeffs, end, nudge):

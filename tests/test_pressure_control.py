@@ -12,11 +12,12 @@ from sorx.ticks import ManualClock
 
 from controller_props import PROPERTIES
 from fake_hal import FakeHAL
+from strength import examples
 
 
 @pytest.mark.parametrize("name", sorted(PROPERTIES))
 def test_invariant_holds(name):
-    PROPERTIES[name](PressureController)()
+    PROPERTIES[name](PressureController, max_examples=examples(300))()
 
 
 def test_algorithm_1_trace():
@@ -201,5 +202,5 @@ class TickMachine(RuleBasedStateMachine):
             assert bool(ctrl.pumps[j]) == need
 
 
-TickMachine.TestCase.settings = settings(max_examples=150, stateful_step_count=40, deadline=None)
+TickMachine.TestCase.settings = settings(max_examples=examples(150), stateful_step_count=40, deadline=None)
 test_tick_machine = TickMachine.TestCase

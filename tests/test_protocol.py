@@ -5,11 +5,12 @@ import binascii
 import pytest
 from cobs import cobs
 from hypothesis import HealthCheck, given, settings, strategies as st
+from strength import examples
 
 from sorx import messages as M
 from sorx import protocol as P
 
-FUZZ = settings(max_examples=10000, deadline=None, suppress_health_check=list(HealthCheck))
+FUZZ = settings(max_examples=examples(10000), deadline=None, suppress_health_check=list(HealthCheck))
 
 u8 = st.integers(0, 255)
 seq = st.integers(0, 0xFFFF)
