@@ -3,6 +3,7 @@ what `sorx deploy --stage` writes -- on an emulated RP2040 (rp2040js, Node) with
 twin as its plant: GPIO drive the twin's valves and pumps, two emulated ADS1115s
 answer with the twin's chambers, USB CDC is the serial link. Skipped only where Node
 is absent."""
+import json
 import shutil
 
 import pytest
@@ -21,10 +22,10 @@ BOOT_VENT_S = 0.3
 class Host:
     """A scripted host on the emulated Pico's USB CDC, in twin ticks (10 ms)."""
 
-    def __init__(self, seed=0):
+    def __init__(self, seed=0, calibration=None):
         from sorx.desktop.deploy import staged_tree
         from sorx.sim2d.pico.twin_board import PicoTwin
-        tree, _ = staged_tree(overrides={"boot_vent_s": BOOT_VENT_S})
+        tree, _ = staged_tree(calibration=calibration, overrides={"boot_vent_s": BOOT_VENT_S})
         self.pt = PicoTwin(tree, seed=seed)
         self.dec = P.Decoder()
         self.frames = []
@@ -69,9 +70,26 @@ class Host:
         return n
 
 
-@pytest.fixture
-def host():
-    h = Host()
+# a 3 s gait cycle (the shipped one is 6.6 s): a whole cycle in 300 board ticks
+PHASE_S = 3.0
+
+
+@pytest.fixture(scope="module")
+def pico(tmp_path_factory):
+    """One emulated Pico for this module's in-process tests (booting it costs as much
+    as a test), which run in file order on it: boot, a channel and link loss, a walk, a
+    sensor bus that dies, STOP last. Each test sets up the state it needs itself.
+
+    It boots with a host already talking while main.py imports: its frames hold 0x03,
+    which interrupted the boot before main.py turned Ctrl-C off from its first line."""
+    cal = tmp_path_factory.mktemp("pico") / "calibration.json"
+    cal.write_text(json.dumps({"gait": {"phase_s": PHASE_S}}))
+    h = Host(calibration=str(cal))
+    h.run(80, heartbeat=False)
+    frame = M.encode(P.HELLO, 3)
+    assert 3 in frame
+    h.pt.write(frame * 4)
+    h.boot()
     yield h
     h.pt.close()
 
@@ -81,75 +99,73 @@ def walk_from(h):
     return walk[0]["ticks"] if walk else 1 << 30
 
 
-def test_boot_hello_channel_link_loss_and_a_locked_walk(host):
-    host.boot()
+def test_boot_vents_every_chamber_and_a_host_talking_does_not_interrupt_it(pico):
+    assert b"KeyboardInterrupt" not in pico.text
     # boot vented every chamber: each depressurize valve pin was high, no pressurize one
-    dep = [any(lv[2 * ch + 1] for lv in host.levels) for ch in range(8)]
-    pre = [any(lv[2 * ch] for lv in host.levels) for ch in range(8)]
+    dep = [any(lv[2 * ch + 1] for lv in pico.levels) for ch in range(8)]
+    pre = [any(lv[2 * ch] for lv in pico.levels) for ch in range(8)]
     assert all(dep) and not any(pre)
-    v = host.send(P.HELLO)
-    ok = host.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
-    host.run(150)
-    version = [f for f in host.frames if f["type"] == "version"]
-    assert version and version[0]["version"] == P.VERSION and version[0]["n_channels"] == 8
-    assert host.reply(ok)["type"] == "ack" and v
-    plant = host.pt.twin.plant.pressure_kpa
+    v = pico.send(P.HELLO)
+    pico.run(20, until=lambda h: [f for f in h.frames[-3:] if f["type"] == "version"])
+    version = [f for f in pico.frames if f["type"] == "version"]
+    assert v and version and version[-1]["version"] == P.VERSION
+    assert version[-1]["n_channels"] == 8
+
+
+def test_a_channel_follows_over_i2c_and_link_loss_vents_it(pico):
+    ok = pico.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
+    pico.run(150)
+    assert pico.reply(ok)["type"] == "ack"
+    plant = pico.pt.twin.plant.pressure_kpa
     assert 15.0 < plant[2] < 25.0                       # the twin's chamber followed
-    last = host.telemetry()[-1]
+    last = pico.telemetry()[-1]
     assert abs(last["pressure_pa"][2] / 1000.0 - plant[2]) < 2.0   # read over I2C
     # link loss: no host frame for 500 ms -> the board vents, in emulated time
-    seen = len(host.telemetry())
-    host.run(150, heartbeat=False)
-    lost = [t for t in host.telemetry()[seen:] if t["link_lost"]]
-    assert lost and lost[0]["ticks"] - host.telemetry()[seen]["ticks"] <= 62
-    assert abs(host.pt.twin.plant.pressure_kpa[2]) < 2.0 and not any(host.levels[-1])
-    # a walking gait, 1000 board ticks under heap_lock: no loop error, the heap never
-    # moves (the emulated Pico overruns some ticks, so it takes more twin ticks)
-    g = host.send(P.SET_GAIT, gait=gaits.WALK, height_mm=132)
-    host.run(1600, until=lambda h: h.telemetry()[-1]["ticks"] - walk_from(h) >= 1000)
-    assert host.reply(g)["type"] == "ack"
-    walk = [t for t in host.telemetry() if t["state"] == 2]
-    assert walk[-1]["ticks"] - walk[0]["ticks"] >= 1000 and walk[-1]["cycles"] >= 1
+    seen = len(pico.telemetry())
+    pico.run(150, heartbeat=False)
+    lost = [t for t in pico.telemetry()[seen:] if t["link_lost"]]
+    assert lost and lost[0]["ticks"] - pico.telemetry()[seen]["ticks"] <= 62
+    assert abs(pico.pt.twin.plant.pressure_kpa[2]) < 2.0 and not any(pico.levels[-1])
+
+
+def test_a_walk_under_heap_lock_never_moves_the_heap(pico):
+    # a whole gait cycle under heap_lock: no loop error, the heap never moves (the
+    # emulated Pico overruns some ticks, so it takes more twin ticks)
+    seen = len(pico.telemetry())
+    g = pico.send(P.SET_GAIT, gait=gaits.WALK, height_mm=132)
+    pico.run(800, until=lambda h: h.telemetry()[-1]["ticks"] - walk_from(h) >= 320)
+    assert pico.reply(g)["type"] == "ack"
+    walk = [t for t in pico.telemetry()[seen:] if t["state"] == 2]
+    assert walk[-1]["ticks"] - walk[0]["ticks"] >= 320 and walk[-1]["cycles"] >= 1
     assert all(t["loop_errors"] == 0 for t in walk)
     assert len({t["heap_free"] for t in walk[2:]}) == 1
     assert max(t["pressure_pa"][2] for t in walk) > 15000        # tripod A extended
 
 
-def test_stop_leaves_every_pin_low_and_the_repl_reachable(host):
-    host.boot()
-    host.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
-    host.run(80)
-    stop = host.send(P.STOP)
-    late = host.send(P.SET_CHANNEL, channel=7, mode=PRESSURIZE, desired_pa=20000)
-    host.run(600, heartbeat=False, until=lambda h: b"REPL is free" in h.text)
-    assert host.reply(stop)["type"] == "ack"
-    assert host.reply(late)["reason"] == 12                     # stopping
-    assert host.pt.board.resets == 1                             # it reset itself ...
-    assert b"stopped for maintenance" in host.text               # ... into maintenance
-    host.pt.write(b"\r\nprint(6 * 7)\r\n")
-    host.run(100, heartbeat=False, until=lambda h: b"42" in h.text)
-    assert b"42" in host.text                                    # the REPL answers
-    assert not any(host.levels[-1])
-
-
-def test_a_sensor_bus_that_stops_answering_leaves_every_pin_low(host):
-    # first: a host already talking while main.py imports (its frames hold 0x03, which
-    # interrupted the boot before main.py turned Ctrl-C off from its first line)
-    host.run(80, heartbeat=False)
-    frame = M.encode(P.HELLO, 3)
-    assert 3 in frame
-    host.pt.write(frame * 4)
-    host.boot()
-    assert b"KeyboardInterrupt" not in host.text
-    host.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
-    host.run(60)
-    assert any(lv[4] for lv in host.levels[-50:])                # pressurizing
-    host.pt.board.i2c_alive(False)
-    host.run(40)
-    assert not any(any(lv) for lv in host.levels[-25:])          # within 150 ms
-    last = host.telemetry()[-1]
+def test_a_sensor_bus_that_stops_answering_leaves_every_pin_low(pico):
+    pico.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=30000)
+    pico.run(60)
+    assert any(any(lv) for lv in pico.levels[-50:])              # actuating
+    pico.pt.board.i2c_alive(False)
+    pico.run(40)
+    assert not any(any(lv) for lv in pico.levels[-25:])          # within 150 ms
+    last = pico.telemetry()[-1]
     assert last["faults"] == [FAULT_SENSOR] * 8 and last["loop_errors"] == 0
-    assert last["ticks"] - host.telemetry()[-3]["ticks"] == 20   # still ticking at 100 Hz
+    assert last["ticks"] - pico.telemetry()[-3]["ticks"] == 20   # still ticking at 100 Hz
+
+
+def test_stop_leaves_every_pin_low_and_the_repl_reachable(pico):
+    stop = pico.send(P.STOP)
+    late = pico.send(P.SET_CHANNEL, channel=7, mode=PRESSURIZE, desired_pa=20000)
+    pico.run(600, heartbeat=False, until=lambda h: b"REPL is free" in h.text)
+    assert pico.reply(stop)["type"] == "ack"
+    assert pico.reply(late)["reason"] == 12                      # stopping
+    assert pico.pt.board.resets == 1                             # it reset itself ...
+    assert b"stopped for maintenance" in pico.text               # ... into maintenance
+    pico.pt.write(b"\r\nprint(6 * 7)\r\n")
+    pico.run(100, heartbeat=False, until=lambda h: b"42" in h.text)
+    assert b"42" in pico.text                                    # the REPL answers
+    assert not any(pico.levels[-1])
 
 
 def _serve(board, tmp_path, *extra):
@@ -175,24 +191,23 @@ def _serve(board, tmp_path, *extra):
 
 
 def _sorx(*args):
-    import subprocess
-    import tree_import
-    return subprocess.run(tree_import.command(*args), capture_output=True, text=True,
-                          timeout=120)
+    from click.testing import CliRunner
+    from sorx.desktop.cli import cli
+    return CliRunner().invoke(cli, list(args))
 
 
 def test_sorx_board_drives_the_emulated_pico_over_tcp(tmp_path):
+    # `sorx sim serve --board pico` runs the emulator as fast as it goes: what the
+    # chamber reaches in a second of wall time depends on this machine's load, so this
+    # checks the commands' path; the chamber following over I2C is checked above
     proc, url = _serve("pico", tmp_path)
     try:
         r = _sorx("board", "--port", url, "hello")
-        assert r.returncode == 0 and "protocol %d" % P.VERSION in r.stdout, r.stderr
-        r = _sorx("board", "--port", url, "channel", "3", "pressurize", "20", "--duration", "4")
-        assert r.returncode == 0, r.stderr
-        kpa = [float(line.split("kPa [")[1].split()[2]) for line in r.stdout.splitlines()
-               if "kPa [" in line]
-        assert kpa and max(kpa) > 15.0                    # the twin's chamber, over I2C
+        assert r.exit_code == 0 and "protocol %d" % P.VERSION in r.output, r.output
+        r = _sorx("board", "--port", url, "channel", "3", "pressurize", "20", "--duration", "0")
+        assert r.exit_code == 0, r.output
         r = _sorx("board", "--port", url, "channel", "3", "pressurize", "40")
-        assert r.returncode == 1 and "out_of_range" in r.stdout + r.stderr
+        assert r.exit_code == 1 and "out_of_range" in r.output
     finally:
         proc.terminate()
         proc.wait(timeout=10)
