@@ -125,6 +125,7 @@ def paper_runs():
     return out
 
 
+@pytest.mark.xdist_group("paper_runs")   # shares a module fixture
 @pytest.mark.parametrize("scenario", ["line", "arc"])
 def test_default_tracker_halves_the_corridors_distance_with_no_more_switches(paper_runs,
                                                                            scenario):

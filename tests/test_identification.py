@@ -36,6 +36,7 @@ def measured(tmp_path_factory, robot_file):
     return str(out)
 
 
+@pytest.mark.xdist_group("extension_test")   # shares a module fixture
 def test_the_extension_test_covers_table_one_and_the_bending_angle(measured):
     rows = list(csv.DictReader(open(measured)))
     cal = calibration.load()
@@ -49,6 +50,7 @@ def test_the_extension_test_covers_table_one_and_the_bending_angle(measured):
     assert all(r["ruler"] == "twin" for r in rows)
 
 
+@pytest.mark.xdist_group("extension_test")   # shares a module fixture
 def test_the_fit_recovers_legs_that_differ_and_position_control_improves(measured,
                                                                          robot_file,
                                                                          tmp_path):

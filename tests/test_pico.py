@@ -12,7 +12,7 @@ from sorx import gaits, messages as M, protocol as P
 from sorx.pressure_control import PRESSURIZE
 from sorx.safety import FAULT_SENSOR
 
-pytestmark = [pytest.mark.pico,
+pytestmark = [pytest.mark.pico, pytest.mark.xdist_group("pico"),
               pytest.mark.skipif(shutil.which("node") is None,
                                  reason="the emulated Pico needs Node.js (not on PATH)")]
 

@@ -29,6 +29,7 @@ def test_vented_robot_does_not_move():
     assert math.hypot(x - x0, y - y0) < 1e-3 and abs(yaw - yaw0) < 1e-3
 
 
+@pytest.mark.xdist_group("gait_runs")   # shares a module fixture
 def test_walking_is_forward_straight_and_at_the_papers_speed(runs):
     r = runs["walk"]
     assert abs(r["speed_mm_s"] - 24.5) <= 2.45                   # within 10 %
@@ -36,6 +37,7 @@ def test_walking_is_forward_straight_and_at_the_papers_speed(runs):
     assert abs(r["heading_change_per_cycle_deg"]) < 1.0
 
 
+@pytest.mark.xdist_group("gait_runs")   # shares a module fixture
 @pytest.mark.parametrize("gait,sign", [("left", 1), ("right", -1)])
 def test_turns_come_out_near_ten_degrees_per_cycle(runs, gait, sign):
     per_cycle = runs[gait]["heading_change_per_cycle_deg"]
