@@ -16,6 +16,7 @@ from .robot import CHANNELS, EXTENSION, N_CHANNELS
 from .safety import FAULT_NONE
 from .ticks import ticks_add, ticks_diff
 
+_COUNT_MASK = const(0xFFFFFFF)      # counters wrap at ticks.COUNT_PERIOD
 IDLE = const(0)
 WALK = const(1)
 LEFT = const(2)
@@ -150,7 +151,7 @@ class GaitScheduler:
                 elapsed = 0
             self.half ^= 1
             if self.half == 0:
-                self.cycles = (self.cycles + 1) & 0xFFFFFFF
+                self.cycles = (self.cycles + 1) & _COUNT_MASK
             if self.pending:
                 self._swap()
                 self.segment = -1

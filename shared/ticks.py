@@ -4,10 +4,17 @@ Ticks are microseconds modulo ``TICKS_PERIOD`` (2**30, the period of ``ticks_us`
 32-bit MicroPython ports). Every intermediate value stays inside a 31-bit small int,
 so these functions never allocate on any port, and ``ticks_diff`` is right across a
 wrap for intervals shorter than half the period (2**29 us, about 9 minutes).
+
+The core counts two kinds of thing. The tick count (``Core.tick_count``) is a time:
+it wraps at ``TICKS_PERIOD`` as ticks do, by comparing before it adds. Every event
+counter (frames, errors, overruns, gait cycles) wraps at ``COUNT_PERIOD`` (2**28) by
+masking after it adds: the sum before the mask, at most 2**28, is still a small int.
+tests/test_counters.py checks that every core module keeps to these two periods.
 """
 from ._compat import const
 
 TICKS_PERIOD = 1 << 30
+COUNT_PERIOD = 1 << 28
 _TICKS_MAX = const(0x3FFFFFFF)
 _TICKS_HALF = const(0x20000000)
 

@@ -1,6 +1,6 @@
 """Trajectory trackers: poses in (about 100 Hz), gait decisions out (10 Hz).
 
-Both trackers take the same inputs (``on_pose``) and give the same output
+The three trackers take the same inputs (``on_pose``) and give the same output
 (``decide`` -> a Decision: gait, desired body height, why), and are chosen by name:
 
 * ``corridor``: the paper's method. Inside the corridor walk; outside its right
@@ -14,7 +14,7 @@ Both trackers take the same inputs (``on_pose``) and give the same output
 * ``pursuit``: pure pursuit of a look-ahead point from the pose predicted at the next
   half-phase boundary, quantized to walk/left/right with hysteresis.
 
-Both stop at the path's end, and stop the robot (and say why) when poses stop
+Each stops at the path's end, and stops the robot (and says why) when poses stop
 arriving for longer than ``pose_timeout_s``, resuming when they return.
 """
 import math
@@ -261,8 +261,8 @@ class HorizonTracker(_Tracker):
     there: each remaining step costs its miss beyond half the end tolerance (a plan
     that passes the end far off is not cheaper for having fewer steps). Half: a
     margin for the gait model's error; aiming at the tolerance's edge, a plan that
-    crept into it by turning beat paying a switch back to walking, and the robot
-    missed the end (10 of 400 random zig-zags at 125-140 mm, now 4; README)."""
+    creeps into it by turning beats paying a switch back to walking, and the robot
+    misses the end (tools/bench_zigzags.py counts the misses over random zig-zags)."""
     name = "horizon"
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
@@ -374,16 +374,6 @@ class HorizonTracker(_Tracker):
         self._walk(self._tree, x, y, yaw, progress, 0.0, self.gait, 0, len(self.plans[0]),
                    [None] * len(self.plans), self._constants(), best)
         return self.plans[best[1]]
-
-    def _score(self, plan, x, y, yaw, progress):
-        """One plan's cost: the same walk on a tree of that plan alone."""
-        tree = node = {}
-        for g in plan:
-            node = node.setdefault(g, [[0], {}])[1]
-        costs = [None]
-        self._walk(tree, x, y, yaw, progress, 0.0, self.gait, 0, len(plan), costs,
-                   self._constants())
-        return costs[0]
 
     def _choose(self, x, y, yaw, proj):
         t = self.pose[0]

@@ -6,7 +6,8 @@ import math
 
 from . import trackers
 
-TURNING = ("walk", "left", "right")
+# the gaits a run moves by: a change from one of them to another is a gait switch
+MOVING = ("walk", "left", "right")
 
 
 class Run:
@@ -18,7 +19,8 @@ class Run:
     def __init__(self, path, tracker):
         self.path = path
         self.trk = tracker
-        self.e = []            # (t, cross_track, s, desired z) per decision while moving
+        self.e = []            # (t, cross_track, s, desired z, true distance) of each
+        #                        decision with a projection that is not a stop
         self.switches = 0
         self.z = []            # (t, z) of every pose
         self.xy = []           # (t, x, y, gait) per decision with a pose
@@ -55,7 +57,7 @@ class Run:
             self.last_projection = pr
             if d.gait != trackers.STOP:
                 self.e.append((d.t_s, pr.cross_track, pr.s, pr.z, pr.distance))
-        if d.gait != self.gait and self.gait in TURNING and d.gait in TURNING:
+        if d.gait != self.gait and self.gait in MOVING and d.gait in MOVING:
             self.switches += 1
         if d.pose is not None:
             self.xy.append((d.t_s, d.pose[1], d.pose[2], d.gait))

@@ -195,7 +195,17 @@ def test_the_planners_prefix_tree_scores_every_plan_as_one_by_one(name, x, y, ya
     t = trackers.make("horizon", path)
     t.gait = gait
     prog = frac * path.length
-    assert t._costs(x, y, yaw, prog) == [t._score(p, x, y, yaw, prog) for p in t.plans]
+    assert t._costs(x, y, yaw, prog) == [_alone(t, p, x, y, yaw, prog) for p in t.plans]
+
+
+def _alone(t, plan, x, y, yaw, progress):
+    """One plan's cost: the planner's walk on a tree of that plan alone."""
+    tree = node = {}
+    for g in plan:
+        node = node.setdefault(g, [[0], {}])[1]
+    costs = [None]
+    t._walk(tree, x, y, yaw, progress, 0.0, t.gait, 0, len(plan), costs, t._constants())
+    return costs[0]
 
 
 @settings(max_examples=examples(80))
