@@ -381,33 +381,43 @@ def load_csv(path_file, name=None):
     Every problem is reported with its line number."""
     pts = []
     cols = None
-    with open(path_file) as f:
-        for n, raw in enumerate(f, 1):
-            line_ = raw.strip()
-            if n == 1 and line_.startswith("\ufeff"):
-                line_ = line_[1:]
-            if not line_ or line_.startswith("#"):
+    with open(path_file, "rb") as f:
+        data = f.read()
+    try:
+        text = data.decode("utf-8")
+    except UnicodeError as e:         # Latin-1, UTF-16, a binary file
+        at = getattr(e, "start", None)
+        raise PathError("%s is not UTF-8 text%s: save it as a UTF-8 CSV of x_m,y_m,z_m"
+                        % (path_file, "" if at is None else " (byte %d)" % at))
+    if "\x00" in text:
+        raise PathError("%s is not a text file (it holds NUL bytes): give a UTF-8 CSV of "
+                        "x_m,y_m,z_m" % path_file)
+    for n, raw in enumerate(text.split("\n"), 1):
+        line_ = raw.strip()
+        if n == 1 and line_.startswith("\ufeff"):
+            line_ = line_[1:]
+        if not line_ or line_.startswith("#"):
+            continue
+        cells = [c.strip() for c in line_.split(",")]
+        if cols is None:
+            if not all(_is_number(c) for c in cells if c):
+                names = [c.lower() for c in cells]
+                missing = [k for k in ("x_m", "y_m", "z_m") if k not in names]
+                if missing:
+                    raise PathError("%s:%d: the header has no %s column (columns: %s)"
+                                    % (path_file, n, ", ".join(missing), line_))
+                cols = [names.index(k) for k in ("x_m", "y_m", "z_m")]
                 continue
-            cells = [c.strip() for c in line_.split(",")]
-            if cols is None:
-                if not all(_is_number(c) for c in cells if c):
-                    names = [c.lower() for c in cells]
-                    missing = [k for k in ("x_m", "y_m", "z_m") if k not in names]
-                    if missing:
-                        raise PathError("%s:%d: the header has no %s column (columns: %s)"
-                                        % (path_file, n, ", ".join(missing), line_))
-                    cols = [names.index(k) for k in ("x_m", "y_m", "z_m")]
-                    continue
-                cols = [0, 1, 2]
-            if len(cells) <= max(cols) or (cols == [0, 1, 2] and len(cells) != 3):
-                raise PathError("%s:%d: expected x_m,y_m,z_m, got %r" % (path_file, n, line_))
-            try:
-                vals = [float(cells[c]) for c in cols]
-            except ValueError:
-                raise PathError("%s:%d: not a number in %r" % (path_file, n, line_))
-            if not _finite(*vals):
-                raise PathError("%s:%d: not a finite number in %r" % (path_file, n, line_))
-            if not 0.0 < vals[2] < 1.0:
-                raise PathError("%s:%d: z_m %g is not a body height in metres" % (path_file, n, vals[2]))
-            pts.append(vals)
+            cols = [0, 1, 2]
+        if len(cells) <= max(cols) or (cols == [0, 1, 2] and len(cells) != 3):
+            raise PathError("%s:%d: expected x_m,y_m,z_m, got %r" % (path_file, n, line_))
+        try:
+            vals = [float(cells[c]) for c in cols]
+        except ValueError:
+            raise PathError("%s:%d: not a number in %r" % (path_file, n, line_))
+        if not _finite(*vals):
+            raise PathError("%s:%d: not a finite number in %r" % (path_file, n, line_))
+        if not 0.0 < vals[2] < 1.0:
+            raise PathError("%s:%d: z_m %g is not a body height in metres" % (path_file, n, vals[2]))
+        pts.append(vals)
     return polyline(pts, name or str(path_file))

@@ -1,4 +1,5 @@
 import math
+import re
 
 import pytest
 from hypothesis import given, strategies as st
@@ -127,3 +128,22 @@ def test_plan_point_sees_the_end_line_and_the_end():
         assert past[2] and not short[2]
         assert past[3] == pytest.approx(0.05) and short[3] == pytest.approx(0.05)
         assert past[0] == pytest.approx(path.length) and past[4] == pytest.approx(h)
+
+
+def test_a_path_file_that_is_not_utf8_text_is_one_line_naming_it(tmp_path):
+    from click.testing import CliRunner
+    from sorx.desktop.cli import cli
+    latin1 = tmp_path / "latin1.csv"
+    latin1.write_bytes("# tracé du couloir\nx_m,y_m,z_m\n0,0,0.13\n0,1,0.13\n".encode("latin-1"))
+    binary = tmp_path / "photo.csv"
+    binary.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR" + bytes(range(256)))
+    nul = tmp_path / "zeros.csv"
+    nul.write_bytes(b"\x00" * 64)
+    for f, msg in ((latin1, "is not UTF-8 text (byte 6)"), (binary, "is not UTF-8 text"),
+                   (nul, "is not a text file")):
+        with pytest.raises(paths.PathError, match=re.escape(msg)):
+            paths.load_csv(str(f))
+        r = CliRunner().invoke(cli, ["sim", "run", "--path", str(f)])
+        assert r.exit_code == 1 and r.exception.__class__ is SystemExit, r.output
+        lines = r.output.strip().splitlines()
+        assert len(lines) == 1 and str(f) in lines[0] and msg in lines[0], r.output
