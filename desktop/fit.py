@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 
+from sorx.polynomial import PressureModel, check_leg_models, falls_near
+
 USED = ("one_w", "two_w", "theta")
 ALL = ("one_wo", "one_w", "two_wo", "two_w", "theta")
 
@@ -72,18 +74,15 @@ def fit_one(name, p, v, degree):
     r2 = 1.0 - float(np.sum(res ** 2)) / ss_tot if ss_tot > 0 else float("nan")
     lo, hi = float(p.min()), float(p.max())
     # the controller extends a leg (and bends it) by pressurizing: the fit must rise
-    # over the positive pressures it has data for (the paper's own quadratics dip
-    # below -14 kPa, where the chamber is flat anyway; the inverse handles that part)
-    a = max(lo, 0.0)
-    if hi > a:
-        grid = np.linspace(a, hi, 200)
-        slope = np.polyval(np.polyder(coeffs), grid)
-        if np.any(slope <= 0):
-            bad = grid[slope <= 0]
+    # over the positive pressures it has data for (the core's rule, which every
+    # calibration load applies too: sorx.polynomial.check_leg_models)
+    if hi > lo:
+        at = falls_near(PressureModel(name, [float(c) for c in coeffs], "", lo, hi), 0.0)
+        if at is not None:
             raise FitError("%s: the fit falls near %.1f kPa, within [%.1f, %.1f] kPa where "
                            "pressure must lengthen (or bend) the leg; its inverse would be "
                            "ambiguous: measure again or lower the degree"
-                           % (name, float(bad[0]), a, hi))
+                           % (name, at, max(lo, 0.0), hi))
     return {"coeffs": [float(c) for c in coeffs], "r2": r2,
             "rmse": float(np.sqrt(np.mean(res ** 2))), "range_kpa": [lo, hi], "n": int(len(p)),
             "residuals": [float(x) for x in res]}
@@ -125,7 +124,7 @@ def calibration_with(base, models, source):
     data["source"] = source
     try:
         calibration.check_keys(data)
-        calibration.Calibration(data)
+        check_leg_models(calibration.Calibration(data).models)
     except (calibration.CalibrationError, ValueError) as e:
         raise FitError("the fitted calibration does not check: %s" % e)
     return data

@@ -8,7 +8,7 @@ override its part's ``eps_kpa``, ``range_kpa`` and ``limit_kpa`` under
 """
 import json
 
-from .polynomial import PressureModel
+from .polynomial import PressureModel, check_leg_models
 from .robot import BENDING, CHANNELS, N_CHANNELS, PART_NAMES
 
 
@@ -230,4 +230,9 @@ def load(path=None, overrides=None):
         data = _merge(data, over)
     if overrides:
         data = _merge(data, overrides)
-    return Calibration(data)
+    try:                              # every error names the file it came from
+        cal = Calibration(data)
+        check_leg_models(cal.models)
+    except (CalibrationError, ValueError) as e:
+        raise CalibrationError(str(e) if path is None else "%s: %s" % (path, e))
+    return cal

@@ -177,3 +177,42 @@ class PressureModel:
         if lo == self.p_min_kpa and hi == self.p_max_kpa:
             return self
         return PressureModel(self.name, self.coeffs, self.unit, lo, hi)
+
+
+def falls_near(model, p_from_kpa):
+    """Where in [p_from, p_max] the model's output stops rising with pressure (its
+    slope changes sign, or it is flat there), or None where it rises throughout."""
+    lo, hi = max(p_from_kpa, model.p_min_kpa), model.p_max_kpa
+    if not lo < hi:
+        return None
+    turns = _critical_points(model.coeffs, lo, hi)
+    if turns:
+        return turns[0]
+    d = _deriv(model.coeffs)
+    return None if d and _polyval(d, 0.5 * (lo + hi)) > 0.0 else lo
+
+
+# A SoRX leg's models: (name, lowest, highest output over the model's range). A leg
+# lengthens (one_w, two_w: the extension chambers, mm) and bends (theta, rad) by
+# pressurizing; a fit outside these is no leg's (a 2 m leg, a leg of length 0).
+LEG_MODELS = (("one_w", 0.0, 1000.0), ("two_w", 0.0, 1000.0), ("theta", -1.5708, 1.5708))
+
+
+def check_leg_models(models):
+    """Refuse (ValueError, one line) models that are not a leg's: each must rise with
+    pressure over the positive part of its range -- where the controller inverts it,
+    so a dip there would make two pressures one length (the paper's quadratics dip
+    below -14 kPa, where a chamber is flat anyway; the inverse handles that part) --
+    and stay within LEG_MODELS' bounds over its whole range."""
+    for name, y_lo, y_hi in LEG_MODELS:
+        m = models[name]
+        at = falls_near(m, 0.0)
+        if at is not None:
+            raise ValueError("model %s falls or is flat near %.1f kPa, within [%g, %g] kPa "
+                             "where pressure must lengthen (or bend) the leg"
+                             % (name, at, max(m.p_min_kpa, 0.0), m.p_max_kpa))
+        if m.y_min < y_lo or m.y_max > y_hi:
+            raise ValueError("model %s gives %.4g to %.4g %s over [%g, %g] kPa: no leg's "
+                             "(a leg's is within [%g, %g] %s)"
+                             % (name, m.y_min, m.y_max, m.unit, m.p_min_kpa, m.p_max_kpa,
+                                y_lo, y_hi, m.unit))

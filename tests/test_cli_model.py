@@ -32,7 +32,27 @@ def test_pose_rejects_nan_and_bad_calibration(tmp_path):
     bad = tmp_path / "c.json"
     bad.write_text('{"gait": {"phase_s": -1}}')
     r = CliRunner().invoke(cli, ["--calibration", str(bad), "model", "pose", "--height", "130"])
-    assert r.exit_code == 1 and "phase_s" in r.output
+    assert r.exit_code == 1 and "phase_s" in r.output and str(bad) in r.output
+
+
+@pytest.mark.parametrize("models, words", [
+    ({"one_w": {"coeffs": [0, 0, 0]}}, "model one_w falls or is flat near 0.0 kPa"),
+    ({"two_w": {"coeffs": [-0.5, 70]}}, "model two_w falls or is flat"),
+    ({"one_w": {"coeffs": [0.017, 0.492, -10]}}, "no leg's"),           # negative lengths
+    ({"two_w": {"coeffs": [1e-3, 0, 0, 0, 0, 0, 0, 0.3, 56.8]}}, "no leg's"),  # degree 8
+    ({"theta": {"coeffs": [0.5, 0.0153]}}, "model theta gives"),       # 25 rad at 50 kPa
+])
+def test_a_calibration_whose_models_are_no_legs_is_refused_naming_its_file(tmp_path, models,
+                                                                           words):
+    from sorx import calibration
+    bad = tmp_path / "fit.json"
+    bad.write_text(json.dumps({"models": models}))
+    with pytest.raises(calibration.CalibrationError, match=str(bad)):
+        calibration.load(str(bad))
+    r = CliRunner().invoke(cli, ["--calibration", str(bad), "model", "pose", "--height", "130"])
+    lines = r.output.strip().splitlines()
+    assert r.exit_code == 1 and len(lines) == 1, r.output
+    assert str(bad) in lines[0] and words in lines[0], r.output
 
 
 @pytest.mark.parametrize("args, words, code", [

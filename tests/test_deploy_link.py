@@ -66,7 +66,7 @@ def test_mpremote_invocation_copies_everything_then_resets():
 
 
 def test_link_over_sim_url_speaks_the_boards_protocol():
-    link = Link("sim://?seed=2&speed=20")
+    link = Link("sim://?seed=2&lockstep=1")      # the board's time is not the wall's
     try:
         v = link.hello()
         assert v["tick_hz"] == 100 and v["n_channels"] == 8
@@ -76,8 +76,6 @@ def test_link_over_sim_url_speaks_the_boards_protocol():
         for _ in range(30):
             link.heartbeat()
             link.poll()
-            import time
-            time.sleep(0.01)
         t = link.telemetry
         assert t["state"] == 1 and t["modes"][2] == 1 and t["pressure_pa"][2] > 0
     finally:

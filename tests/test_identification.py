@@ -163,7 +163,7 @@ def test_an_interrupted_test_vents_and_resumes_without_repeating(tmp_path):
 
 def test_calibrate_extension_at_the_prompt_and_refusals(tmp_path):
     out = tmp_path / "m.csv"
-    r = CliRunner().invoke(cli, ["calibrate", "extension", "--port", "sim://?speed=50",
+    r = CliRunner().invoke(cli, ["calibrate", "extension", "--port", "sim://?lockstep=1",
                                  "--manual", "--out", str(out)],
                            input="abc\n500\n" + "55\n" * 400)
     assert r.exit_code == 0, r.output[-500:]
@@ -176,7 +176,7 @@ def test_calibrate_extension_at_the_prompt_and_refusals(tmp_path):
     assert r.exit_code == 2 and "--mocap SRC or --manual" in r.output
     # the prompt's end of input (a closed terminal) stops it; the board was vented
     out2 = tmp_path / "m2.csv"
-    r = CliRunner().invoke(cli, ["calibrate", "extension", "--port", "sim://?speed=50",
+    r = CliRunner().invoke(cli, ["calibrate", "extension", "--port", "sim://?lockstep=1",
                                  "--manual", "--out", str(out2)], input="55\n" * 5)
     assert r.exit_code == 130 and "vented" in r.output
     assert len(list(csv.DictReader(open(out2)))) == 5
