@@ -1,4 +1,5 @@
 import json
+import sys
 from pathlib import Path
 
 import pytest
@@ -164,11 +165,18 @@ def test_ctrl_c_exits_130_without_a_traceback_whatever_the_command():
     import subprocess
     import time
     import tree_import
-    p = subprocess.Popen(tree_import.command("sim", "gait", "walk", "--cycles", "5000"),
+    # the command's process says when it has imported the CLI and runs `sorx`'s main
+    # (a signal that lands while Python is still importing is not the command's): no
+    # guess of how long a loaded machine takes to start it
+    child = ("import sys; sys.path.insert(0, %r); import tree_import; tree_import.install(); "
+             "from sorx.desktop import cli; sys.argv = ['sorx'] + sys.argv[1:]; "
+             "print('ready', flush=True); cli.main()" % str(Path(__file__).parent))
+    p = subprocess.Popen([sys.executable, "-c", child, "sim", "gait", "walk", "--cycles", "5000"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)
+    assert p.stdout.readline() == "ready\n"
+    time.sleep(0.5)                       # into the 5000 cycles (their run takes minutes)
     p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=30)
+    out, err = p.communicate(timeout=120)
     assert p.returncode == 130 and "Traceback" not in err and "interrupted" in err
     for args, code in ((["model", "pose"], 2), (["nosuch"], 2), (["--version"], 0),
                        (["model", "pose", "--height", "200"], 1)):
