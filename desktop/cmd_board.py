@@ -186,8 +186,26 @@ def clear(obj, channel):
     Example: sorx board --port /dev/ttyACM0 clear 3
     """
     from sorx import protocol as P
+    t = _telemetry(obj.link)
+    if t is not None and not (t["faults"][channel - 1] if channel else t["loop_fault"]):
+        click.echo("no loop fault to clear" if channel == 0 else
+                   "channel %d has no fault to clear" % channel)
+        return
     _do(lambda: obj.link.request(P.CLEAR_FAULT, channel=channel))
     click.echo("loop fault cleared" if channel == 0 else "channel %d cleared" % channel)
+
+
+def _telemetry(link, timeout_s=1.0):
+    """The board's next telemetry frame (None if none comes within timeout_s)."""
+    link.telemetry = None
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        link.heartbeat()
+        link.poll()
+        if link.telemetry is not None:
+            return link.telemetry
+        time.sleep(0.01)
+    return None
 
 
 WATCH_FIELDS = (["ticks", "state", "gait", "segment"] +

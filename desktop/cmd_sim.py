@@ -333,7 +333,7 @@ def position_control_cmd(obj, seed, as_json, robot_path):
 @robot_option
 @click.pass_obj
 def extension_test_cmd(obj, seed, out_path, robot_path):
-    """The paper's extension test (Sec. III) on the twin, measured as a ruler would
+    """The paper's extension test (section III) on the twin, measured as a ruler would
     (0.3 mm, 0.005 rad of noise): the four cases of Table I and the bending angle,
     from -20 kPa every 4 kPa to the channels' commandable maximum, four samples each.
     Then: sorx model fit DATA.csv.

@@ -182,3 +182,28 @@ def test_ctrl_c_exits_130_without_a_traceback_whatever_the_command():
                        (["model", "pose", "--height", "200"], 1)):
         r = subprocess.run(tree_import.command(*args), capture_output=True, text=True)
         assert r.returncode == code and "Traceback" not in r.stderr, (args, r.stderr)
+
+
+def test_every_commands_summary_in_its_groups_list_is_a_whole_phrase():
+    # click cuts a docstring's first sentence at ". ": an abbreviation ("Sec. III")
+    # left a listing's summary reading "The paper's extension test (Sec."
+    import click
+    groups = [((), cli)] + [(p, c) for p, c in _all(cli) if isinstance(c, click.Group)]
+    seen = 0
+    for path, group in groups:
+        for name, cmd in group.commands.items():
+            short = cmd.get_short_help_str(limit=45)
+            seen += 1
+            if short.endswith("..."):
+                continue
+            assert short.count("(") == short.count(")"), ("sorx", *path, name, short)
+            assert not short.endswith((" Sec.", " Fig.", " Eq.", " e.g.", " i.e.")), short
+    assert seen >= 20
+
+
+def _all(group, prefix=()):
+    import click
+    for name, cmd in group.commands.items():
+        yield prefix + (name,), cmd
+        if isinstance(cmd, click.Group):
+            yield from _all(cmd, prefix + (name,))

@@ -351,3 +351,21 @@ def test_sim_serve_twin_is_a_serial_device_on_tcp(tmp_path):
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+
+
+def test_board_clear_says_when_there_was_no_fault_to_clear(monkeypatch):
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "clear", "0"])
+    assert r.exit_code == 0 and r.output.strip() == "no loop fault to clear", r.output
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "clear", "3"])
+    assert r.exit_code == 0 and r.output.strip() == "channel 3 has no fault to clear"
+    # a channel whose fault latched and whose cause is gone is cleared
+    from sorx.desktop import cmd_board
+    from sorx.safety import FAULT_OVER_LIMIT
+
+    class Faulted(Link):
+        def __init__(self, url):
+            Link.__init__(self, url)
+            self.port.twin.core.safety.fault[2] = FAULT_OVER_LIMIT
+    monkeypatch.setattr(cmd_board, "Link", Faulted)
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "clear", "3"])
+    assert r.exit_code == 0 and r.output.strip() == "channel 3 cleared", r.output
