@@ -6,6 +6,8 @@ import click
 
 from sorx.sim2d import experiments
 
+from .progress import progressbar
+
 
 def check_out_file(path, option):
     """Refuse, before any simulation, an output file that cannot be written."""
@@ -156,8 +158,8 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json, robot_path)
     check_height(obj.cal, height_mm)
     twin = Twin(seed=seed, cal=obj.cal, robot=load_robot(robot_path))
     total = cycles * obj.cal.phase_s
-    with click.progressbar(length=int(total * 100), label="simulating %.0f s" % total,
-                           file=sys.stderr) as bar:
+    with progressbar(length=int(total * 100), label="simulating %.0f s" % total,
+                     file=sys.stderr) as bar:
         report, data = experiments.gait_run(gait, cycles, seed, height_mm,
                                             progress=lambda s: bar.update(int(s * 100)),
                                             twin=twin)
@@ -249,8 +251,8 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
     log = RunLog(log_path, closed_loop.LOG_FIELDS, log_columns(obj.cal, obj.calibration_path)) \
         if log_path else None
     try:
-        with click.progressbar(length=int(path.length * 1000), label="tracking (mm of path)",
-                               file=sys.stderr) as bar:
+        with progressbar(length=int(path.length * 1000), label="tracking (mm of path)",
+                         file=sys.stderr) as bar:
             report = closed_loop.run(None, path, tracker, seed, start_heading_deg,
                                      corridor_m, log=log, cal=obj.cal,
                                      progress=lambda ds: bar.update(int(ds * 1000)),
@@ -359,8 +361,8 @@ def extension_test_cmd(obj, seed, out_path, robot_path):
     try:
         proc = Procedure(link, obj.cal, TwinRuler(link.port.twin, seed), out_path,
                          say=lambda t: click.echo(t, err=True))
-        with click.progressbar(length=len(proc.steps), label="extension test (steps)",
-                               file=sys.stderr) as bar:
+        with progressbar(length=len(proc.steps), label="extension test (steps)",
+                         file=sys.stderr) as bar:
             proc.progress = bar.update
             n = proc.run()
     except (TestAborted, LinkError, ValueError) as e:
@@ -401,8 +403,8 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json):
     results = []
     interrupted = False
     try:
-        with click.progressbar(length=todo, label="%d runs on %d process(es)" % (todo, n_jobs),
-                               file=sys.stderr) as bar:
+        with progressbar(length=todo, label="%d runs on %d process(es)" % (todo, n_jobs),
+                         file=sys.stderr) as bar:
             rep.run_all(trials, n_jobs, progress=bar.update,
                         calibration_path=obj.calibration_path, into=results)
     except KeyboardInterrupt:

@@ -5,6 +5,8 @@ import time
 
 import click
 
+from .progress import progressbar
+
 
 @click.command("sweep")
 @click.argument("spec", type=click.Path(dir_okay=False))
@@ -72,8 +74,8 @@ def sweep_cmd(obj, spec, engine, address, jobs, out_dir):
     try:
         gen = S.engine_ray(todo, jobs, address) if engine == "ray" else \
             S.engine_local(todo, jobs)
-        with click.progressbar(length=len(todo), label="%d runs (%s)" % (len(todo), engine),
-                               item_show_func=show, file=sys.stderr) as bar:
+        with progressbar(length=len(todo), label="%d runs (%s)" % (len(todo), engine),
+                         item_show_func=show, file=sys.stderr) as bar:
             for row in gen:
                 w.writerow({k: row.get(k, "") for k in S.columns(names)})
                 f.flush()

@@ -7,6 +7,7 @@ import click
 
 from .cmd_mocap import MOCAP_HELP
 from .cmd_sim import tracker_options
+from .progress import progressbar
 
 
 @click.command("track")
@@ -80,8 +81,8 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
             from .recorder import Recorder
             rec = Recorder(record_path, {"port": port, "mocap": mocap_url,
                                          "path": path_file or scenario, "tracker": tracker})
-        with click.progressbar(length=int(path.length * 1000), label="tracking (mm of path)",
-                               file=sys.stderr) as bar:
+        with progressbar(length=int(path.length * 1000), label="tracking (mm of path)",
+                         file=sys.stderr) as bar:
             t = Tracker(link, src, path, tracker, corridor_m, origin, log, rec, max_time_s,
                         link_timeout_s, progress=lambda ds: bar.update(int(ds * 1000)),
                         name=scenario or path.name,

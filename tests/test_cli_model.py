@@ -207,3 +207,19 @@ def _all(group, prefix=()):
         yield prefix + (name,), cmd
         if isinstance(cmd, click.Group):
             yield from _all(cmd, prefix + (name,))
+
+
+def test_progress_bars_are_drawn_on_a_terminal_only():
+    import io
+    from sorx.desktop.progress import progressbar
+    r = CliRunner().invoke(cli, ["sim", "run", "line", "--json"])
+    assert r.exit_code == 0 and json.loads(r.stdout)["reached_end"]
+    assert r.stderr == "", r.stderr                  # no "tracking (mm of path)" label
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+    term = Terminal()
+    with progressbar(length=10, label="tracking (mm of path)", file=term) as bar:
+        bar.update(10)
+    assert "tracking (mm of path)" in term.getvalue()
