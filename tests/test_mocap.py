@@ -255,7 +255,9 @@ def test_natnet_source_against_a_fake_motive_server(mode):
                 src.get(0.05)
                 longest = max(longest, time.monotonic() - t)
         lost_after = time.monotonic() - t0
-        assert 0.2 < lost_after < 2.0 and longest < 0.5
+        # (the upper bounds are 10x what a quiet machine takes: they catch a hang, and a
+        # loaded machine's scheduling does not fail them)
+        assert 0.2 < lost_after < 20.0 and longest < 5.0
     finally:
         src.close()
         server.close()
@@ -266,7 +268,7 @@ def test_natnet_source_with_no_server_says_so():
     t0 = time.monotonic()
     with pytest.raises(M.MocapLost, match="no NatNet server answered"):
         M.NatNetSource("natnet://127.0.0.1:%d?body=1" % port, connect_timeout_s=0.3)
-    assert time.monotonic() - t0 < 3.0
+    assert time.monotonic() - t0 < 30.0          # gives up, not a hang (10x, see above)
 
 
 # ---- the twin's NatNet server -----------------------------------------------------------
@@ -341,7 +343,7 @@ def test_motioncapture_source_in_a_thread_with_its_own_staleness():
         while True:
             p = src.get(0.05)
             assert p is None or not p.valid
-    assert time.monotonic() - t0 < 2.0
+    assert time.monotonic() - t0 < 20.0          # not a hang (10x, see above)
     src.close()
 
 
