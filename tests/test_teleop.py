@@ -246,7 +246,7 @@ def _wait_pane(text, timeout_s=30):
 @pytest.mark.xdist_group("tmux")   # one tmux server, -L sorx-test
 def test_in_a_real_terminal_the_screen_shows_eight_channels_and_the_gait(tmp_path):
     rec = tmp_path / "t.mcap"
-    argv = command("teleop", "--port", "sim://?speed=2", "--record", str(rec))
+    argv = command("teleop", "--port", "sim://?lockstep=1", "--record", str(rec))
     shell = " ".join("'%s'" % a for a in argv) + "; echo EXITED $?; sleep 30"
     env = dict(os.environ, TERM="xterm-256color")
     subprocess.run(["tmux", "-L", "sorx-test", "new-session", "-d", "-s", "t", "-x", "150",
@@ -272,7 +272,7 @@ def test_in_a_real_terminal_the_screen_shows_eight_channels_and_the_gait(tmp_pat
 @pytest.mark.xdist_group("tmux")   # one tmux server, -L sorx-test
 def test_closing_the_terminal_vents_the_robot(tmp_path):
     rec = tmp_path / "t.mcap"
-    argv = command("teleop", "--port", "sim://?speed=2", "--record", str(rec))
+    argv = command("teleop", "--port", "sim://?lockstep=1", "--record", str(rec))
     env = dict(os.environ, TERM="xterm-256color")
     subprocess.run(["tmux", "-L", "sorx-test", "new-session", "-d", "-s", "t", "-x", "150",
                     "-y", "45", " ".join("'%s'" % a for a in argv)], env=env, check=True,
