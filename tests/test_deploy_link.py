@@ -85,9 +85,9 @@ def test_link_over_sim_url_speaks_the_boards_protocol():
 
 
 def test_board_commands_on_the_twin():
-    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=4", "hello"])
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "hello"])
     assert r.exit_code == 0 and "protocol %d" % P.VERSION in r.output
-    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=4", "gait", "walk",
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "gait", "walk",
                                  "--duration", "0.5"])
     assert r.exit_code == 0 and "walk" in r.output, r.output
     r = CliRunner().invoke(cli, ["board", "channel", "3", "pressurize", "40"])
@@ -265,7 +265,7 @@ def test_the_named_calibration_reaches_the_twin_and_numbers_read_as_typed(tmp_pa
                                  "channel", "3", "pressurize", "20", "--duration", "0"])
     assert r.exit_code == 1 and "out_of_range" in r.output          # narrow's range, not 33
     monkeypatch.delenv("SORX_CALIBRATION", raising=False)
-    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=4", "channel", "3",
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "channel", "3",
                                  "depressurize", "-15", "--duration", "0.3"])
     assert r.exit_code == 0, r.output                                 # a negative target
     r = CliRunner().invoke(cli, ["board", "--port", "sim://?sped=3", "hello"])
@@ -273,7 +273,10 @@ def test_the_named_calibration_reaches_the_twin_and_numbers_read_as_typed(tmp_pa
 
 
 def test_sim_at_speed_keeps_the_link_on_one_clock():
-    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=5", "gait", "walk",
+    # heartbeats at 10 Hz of the board's time, 50 ms of wall at 2x: the board, which
+    # vents after 250 ms of wall without one, loses the link only if this process
+    # stalls for 200 ms (at 5x, 80 ms did on a loaded machine)
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=2", "gait", "walk",
                                  "--duration", "2"])
     assert r.exit_code == 0 and "walk" in r.output and "LINK-LOST" not in r.output, r.output
 
