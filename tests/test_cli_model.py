@@ -171,8 +171,11 @@ def test_ctrl_c_exits_130_without_a_traceback_whatever_the_command():
     child = ("import sys; sys.path.insert(0, %r); import tree_import; tree_import.install(); "
              "from sorx.desktop import cli; sys.argv = ['sorx'] + sys.argv[1:]; "
              "print('ready', flush=True); cli.main()" % str(Path(__file__).parent))
+    # SIGINT as a terminal's process has it: an xdist worker ignores it, and a child
+    # inherits that (Python then never raises KeyboardInterrupt)
     p = subprocess.Popen([sys.executable, "-c", child, "sim", "gait", "walk", "--cycles", "5000"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert p.stdout.readline() == "ready\n"
     time.sleep(0.5)                       # into the 5000 cycles (their run takes minutes)
     p.send_signal(signal.SIGINT)
