@@ -176,10 +176,14 @@ def test_ctrl_c_exits_130_without_a_traceback_whatever_the_command():
     p = subprocess.Popen([sys.executable, "-c", child, "sim", "gait", "walk", "--cycles", "5000"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    assert p.stdout.readline() == "ready\n"
-    time.sleep(0.5)                       # into the 5000 cycles (their run takes minutes)
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=120)
+    try:
+        assert p.stdout.readline() == "ready\n"
+        time.sleep(0.5)                   # into the 5000 cycles (their run takes minutes)
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=120)
+    finally:
+        p.kill()                          # (a no-op once it has exited)
+        p.wait()
     assert p.returncode == 130 and "Traceback" not in err and "interrupted" in err
     for args, code in ((["model", "pose"], 2), (["nosuch"], 2), (["--version"], 0),
                        (["model", "pose", "--height", "200"], 1)):
