@@ -137,12 +137,13 @@ def tracking(path_png, scenario, runs, trackers, note=None):
     above its cross-track error against the distance along the path; PNG at 300
     dpi, with PDF and SVG beside it."""
     from sorx import scenarios
+    from sorx.trackers import CORRIDOR_M
     path = scenarios.SCENARIOS[scenario]()
     fig, axes = _subplots(2, len(trackers), figsize=(5.4 * len(trackers), 9.5),
                           squeeze=False, gridspec_kw={"height_ratios": [2.2, 1]})
     for col, tr in enumerate(trackers):
         ax, ax_e = axes[0][col], axes[1][col]
-        _path_and_corridor(ax, path, runs[0]["report"]["corridor_m"] if runs else 0.05)
+        _path_and_corridor(ax, path, runs[0]["report"]["corridor_m"] if runs else CORRIDOR_M)
         sel = sorted((r for r in runs if r["report"]["tracker"] == tr),
                      key=lambda r: (r["report"]["start_heading_deg"], r["seed"]))
         colours = [PALETTE[k % len(PALETTE)] for k in range(len(sel))]

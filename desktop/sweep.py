@@ -147,6 +147,7 @@ def run_one(run):
     import time
     from sorx import calibration, paths
     from sorx.sim2d import closed_loop
+    from sorx.trackers import CORRIDOR_M
     row = {"run_id": run_id(run), "error": ""}
     row.update({k: v for k, v in run.items() if not k.startswith("_")})
     t0 = time.perf_counter()
@@ -162,7 +163,7 @@ def run_one(run):
             opts["end_tolerance_m"] = run["end_tolerance"]
         r = closed_loop.run(run.get("scenario"), path, run.get("tracker", "horizon"),
                             run.get("seed", 0), run.get("start_heading", 0.0),
-                            run.get("corridor", 0.05), max_time_s=run.get("max_time"),
+                            run.get("corridor", CORRIDOR_M), max_time_s=run.get("max_time"),
                             params=twin or None, tracker_options=opts or None, robot=robot)
         flat = flatten(r)
         flat["speedup"] = round(flat["sim_time_s"] / max(flat["wall_time_s"], 1e-9), 1)

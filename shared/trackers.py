@@ -25,6 +25,8 @@ from .paths import Projector
 STOP = "stop"
 _isfinite = math.isfinite
 
+CORRIDOR_M = 0.05      # the paper's corridor (m): every default corridor is this one
+
 GAIT_OF = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT, STOP: gaits.VENT}
 
 
@@ -83,7 +85,7 @@ class _Tracker:
     the poses' clock: "stalled". Each of these stops the robot for good."""
     name = "?"
 
-    def __init__(self, path, corridor_m=0.05, pose_timeout_s=0.5, decision_hz=10.0,
+    def __init__(self, path, corridor_m=CORRIDOR_M, pose_timeout_s=0.5, decision_hz=10.0,
                  end_rule="tolerance", end_tolerance_m=0.15, stall_s=60.0):
         if not corridor_m > 0:
             raise ValueError("corridor must be > 0 m, got %r" % (corridor_m,))

@@ -25,7 +25,7 @@ def resolve(scenario=None, path=None):
 
 
 def run(scenario=None, path=None, tracker=trackers.DEFAULT, seed=0, start_heading_deg=0.0,
-        corridor_m=0.05, log=None, max_time_s=None, params=None, progress=None,
+        corridor_m=trackers.CORRIDOR_M, log=None, max_time_s=None, params=None, progress=None,
         tracker_options=None, cal=None, robot=None):
     """Track a path on the twin. `log(row)` gets one dict per decision (LOG_FIELDS)."""
     path = resolve(scenario, path)
