@@ -165,10 +165,10 @@ def test_mocap_loss_and_link_loss_mid_run_vent_the_robot(served, tmp_path, fault
 # ---- in process, against sim:// ------------------------------------------------------
 
 def _sim_tracker(tmp_path, **kw):
-    # 5x: the board vents after 500 ms of its time without a host frame, 100 ms of
+    # 2x: the board vents after 500 ms of its time without a host frame, 250 ms of
     # wall, and "at once" below is 0.5 s of its time; in lockstep the tracker's wall
     # clock loop would fall behind the twin's poses
-    link = Link("sim://?speed=5")
+    link = Link("sim://?speed=%d" % SPEED)
     src = open_source("sim", port=link.port)
     from sorx import scenarios
     return link, src, Tracker(link, src, scenarios.line(), **kw)
