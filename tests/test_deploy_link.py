@@ -19,15 +19,13 @@ REPO = Path(__file__).resolve().parent.parent
 def test_dry_run_lists_every_board_file_and_touches_nothing():
     r = CliRunner().invoke(cli, ["deploy", "--dry-run"])
     assert r.exit_code == 0, r.output
-    core = sorted(p.name for p in (REPO / "shared").glob("*.py")
-                  if p.name != "__main__.py") + ["calibration.json"]
+    core = sorted(p.name for p in (REPO / "shared").glob("*.py")) + ["calibration.json"]
     for name in core:
         assert "/lib/sorx/%s" % name in r.output
     for name in ("/main.py", "/boot.py", "/hal_machine.py", "/ads1115.py", "/board.json",
                  "/maintenance.py"):
         assert name in r.output
     assert "code.py" not in r.output and "hal_circuitpython" not in r.output
-    assert "__main__" not in r.output                  # the desktop's entry stays home
 
 
 def test_stage_writes_exactly_the_planned_tree(tmp_path):

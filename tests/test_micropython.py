@@ -9,7 +9,7 @@ import mpy
 
 pytestmark = pytest.mark.micropython
 
-CORE_MODULES = sorted(p.stem for p in mpy.CORE.glob("*.py") if p.stem not in ("__init__", "__main__"))
+CORE_MODULES = sorted(p.stem for p in mpy.CORE.glob("*.py") if p.stem != "__init__")
 
 
 def test_every_core_module_imports():
