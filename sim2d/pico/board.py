@@ -32,15 +32,22 @@ def node_dir():
         tag = hashlib.sha256(f.read()).hexdigest()[:12]
     root = os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"),
                         "sorx", "pico-emu-" + tag)
-    if not os.path.isdir(os.path.join(root, "node_modules", "rp2040js")):
-        os.makedirs(root, exist_ok=True)
-        for name in ("package.json", "package-lock.json"):
-            shutil.copy(os.path.join(HERE, name), os.path.join(root, name))
-        r = subprocess.run(["npm", "ci", "--no-audit", "--no-fund", "--loglevel=error"],
-                           cwd=root, capture_output=True, text=True)
-        if r.returncode:
-            raise EmulatorError("npm ci of rp2040js failed: %s" % r.stderr.strip()[-400:])
-    shutil.copy(os.path.join(HERE, "emulator.mjs"), os.path.join(root, "emulator.mjs"))
+    os.makedirs(root, exist_ok=True)
+    import fcntl
+    with open(os.path.join(root, ".lock"), "w") as lock:
+        # one installer at a time, and no emulator.mjs half-written under a starting
+        # node: several processes (test workers, `sorx sim serve`) boot Picos at once
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not os.path.isdir(os.path.join(root, "node_modules", "rp2040js")):
+            for name in ("package.json", "package-lock.json"):
+                shutil.copy(os.path.join(HERE, name), os.path.join(root, name))
+            r = subprocess.run(["npm", "ci", "--no-audit", "--no-fund", "--loglevel=error"],
+                               cwd=root, capture_output=True, text=True)
+            if r.returncode:
+                raise EmulatorError("npm ci of rp2040js failed: %s" % r.stderr.strip()[-400:])
+        tmp = os.path.join(root, "emulator.mjs.%d" % os.getpid())
+        shutil.copy(os.path.join(HERE, "emulator.mjs"), tmp)
+        os.replace(tmp, os.path.join(root, "emulator.mjs"))
     return root
 
 
