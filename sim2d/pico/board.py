@@ -33,11 +33,15 @@ def node_dir():
     root = os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"),
                         "sorx", "pico-emu-" + tag)
     os.makedirs(root, exist_ok=True)
-    import fcntl
+    try:
+        import fcntl
+    except ImportError:           # Windows: no lock
+        fcntl = None
     with open(os.path.join(root, ".lock"), "w") as lock:
         # one installer at a time, and no emulator.mjs half-written under a starting
         # node: several processes (test workers, `sorx sim serve`) boot Picos at once
-        fcntl.flock(lock, fcntl.LOCK_EX)
+        if fcntl is not None:
+            fcntl.flock(lock, fcntl.LOCK_EX)
         if not os.path.isdir(os.path.join(root, "node_modules", "rp2040js")):
             for name in ("package.json", "package-lock.json"):
                 shutil.copy(os.path.join(HERE, name), os.path.join(root, name))
