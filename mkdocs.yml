@@ -35,6 +35,7 @@ nav:
   - Trackers: trackers.md
   - Sweeps: sweeps.md
   - Benchmarks: benchmarks.md
+  - Tests and CI: testing.md
   - Reference:
       - Serial protocol: protocol.md
       - Core API: api.md

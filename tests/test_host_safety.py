@@ -160,6 +160,7 @@ def _finish(proc):
     return proc.returncode, out, err
 
 
+@pytest.mark.xdist_group("host_safety_twin")   # shares the module's twin
 def test_spoofed_cut_and_foreign_packets_change_nothing_and_sigterm_vents(twin, relay,
                                                                            tmp_path):
     proc, log, rec = _track(twin, relay, tmp_path)
@@ -199,6 +200,7 @@ def test_spoofed_cut_and_foreign_packets_change_nothing_and_sigterm_vents(twin, 
     assert "SIGTERM" in d["/sorx/event"][-1]["text"]
 
 
+@pytest.mark.xdist_group("host_safety_twin")   # shares the module's twin
 def test_a_clock_step_of_the_whole_stream_vents_and_says_so(twin, relay, tmp_path):
     proc, log, rec = _track(twin, relay, tmp_path)
     _until(lambda: len(_rows(log)) >= 10, proc)
@@ -213,6 +215,7 @@ def test_a_clock_step_of_the_whole_stream_vents_and_says_so(twin, relay, tmp_pat
     assert _rows(log)[-1]["reason"].startswith("mocap_clock")
 
 
+@pytest.mark.xdist_group("host_safety_twin")   # shares the module's twin
 def test_a_sender_that_continues_the_pose_drifting_is_refused_and_vents(twin, relay,
                                                                       tmp_path):
     proc, log, rec = _track(twin, relay, tmp_path)

@@ -20,7 +20,7 @@ import time
 
 import pytest
 
-pytestmark = [pytest.mark.pico,
+pytestmark = [pytest.mark.pico, pytest.mark.xdist_group("pico_deploy"),
               pytest.mark.skipif(shutil.which("node") is None,
                                  reason="the emulated Pico needs Node.js (not on PATH)")]
 

@@ -135,12 +135,14 @@ def _messages(f, **kw):
         return [(s, c, m) for s, c, m in make_reader(fh).iter_messages(**kw)]
 
 
+@pytest.mark.xdist_group("recording_run")   # shares the module's run
 def test_every_channel_is_recorded(run):
     topics = {c.topic for _, c, _ in _messages(run["file"])}
     assert topics == ALL_TOPICS
     assert run["report"]["stop_reason"] == "max_time" and run["report"]["vented"]
 
 
+@pytest.mark.xdist_group("recording_run")   # shares the module's run
 def test_every_json_message_matches_the_schema_in_the_file(run):
     n, validators = {}, {}
     for schema, channel, message in _messages(run["file"]):
@@ -154,6 +156,7 @@ def test_every_json_message_matches_the_schema_in_the_file(run):
     assert set(n) == set(R.SCHEMAS) and n["/sorx/telemetry"] > 50
 
 
+@pytest.mark.xdist_group("recording_run")   # shares the module's run
 def test_the_telemetry_schema_declares_exactly_what_the_board_sends(run):
     """Each field the desktop decodes from a telemetry frame, no more, no fewer."""
     from sorx.desktop.recording_file import scan as _scan
@@ -167,6 +170,7 @@ def test_the_telemetry_schema_declares_exactly_what_the_board_sends(run):
         jsonschema.validate(bad, schema)
 
 
+@pytest.mark.xdist_group("recording_run")   # shares the module's run
 def test_log_times_are_monotonic_from_the_start_of_the_run(run):
     times = [m.log_time for _, _, m in _messages(run["file"], log_time_order=False)]
     assert 0 <= times[0] < 5e9                      # ns from the recorder's start
@@ -179,6 +183,7 @@ def _decoded(f, topic):
         return [d for _, _, _, d in r.iter_decoded_messages(topics=[topic])]
 
 
+@pytest.mark.xdist_group("recording_run")   # shares the module's run
 def test_the_well_known_channels_decode_and_say_what_the_run_did(run):
     f = run["file"]
     poses = [p for p in scan(f).json_messages("/sorx/mocap") if p["valid"]]
@@ -205,6 +210,7 @@ def test_the_well_known_channels_decode_and_say_what_the_run_did(run):
     assert log[-1].startswith("max_time")
 
 
+@pytest.mark.xdist_group("recording_run")   # shares the module's run
 def test_pressures_are_plain_numbers_from_telemetry(run):
     s = scan(run["file"])
     tel, pr = s.json_messages("/sorx/telemetry"), s.json_messages("/sorx/pressure")
@@ -217,6 +223,7 @@ def test_pressures_are_plain_numbers_from_telemetry(run):
     assert max(p["ch1_kpa"] for p in pr) > 5          # the run pressurized its legs
 
 
+@pytest.mark.xdist_group("recording_run")   # shares the module's run
 def test_the_live_server_advertises_and_streams_the_same_channels(run):
     c = run["client"]
     assert c.subprotocol == "foxglove.sdk.v1"
@@ -240,6 +247,7 @@ def test_the_live_server_advertises_and_streams_the_same_channels(run):
     assert len(tf) > 10
 
 
+@pytest.mark.xdist_group("recording_run")   # shares the module's run
 def test_summary_prints_channels_counts_duration_and_verdict(run):
     rc, out, err = sorx("recording", "summary", run["file"])
     assert rc == 0, err
@@ -255,6 +263,7 @@ def test_summary_prints_channels_counts_duration_and_verdict(run):
 
 @settings(max_examples=12, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
+@pytest.mark.xdist_group("recording_run")   # shares the module's run
 @given(cut=st.floats(0.0, 1.0))
 def test_repair_keeps_every_whole_record_before_a_cut(run, tmp_path, cut):
     """A file torn anywhere: the repaired file opens with the default reader and holds
