@@ -20,9 +20,10 @@ arriving for longer than ``pose_timeout_s``, resuming when they return.
 import math
 
 from . import gaits
-from .paths import Projector
+from .paths import Projector, simplified
 
 STOP = "stop"
+JOINING = "joining the path"     # the reason of every decision before the path is joined
 _isfinite = math.isfinite
 
 CORRIDOR_M = 0.05      # the paper's corridor (m): every default corridor is this one
@@ -40,26 +41,169 @@ class Decision:
 
 class GaitModel:
     """What one clock phase of each gait does: the paper's figures by default (turning
-    moves forward during only half the phase, so at half the walking speed)."""
+    moves forward during only half the phase, so at half the walking speed); with
+    `rates` (a calibration's gait_rates section) the figures measured at each body
+    height, interpolated at the height at_height() was last given (clamped to the
+    measured range; a turn of less than 1 deg a cycle counts as 1 where a figure is
+    divided by it)."""
 
     def __init__(self, phase_s=6.6, walk_mm_s=24.5, turn_deg_per_cycle=10.0,
-                 turn_mm_s=8.4):
+                 turn_mm_s=8.4, rates=None):
         self.phase_s = phase_s
         self.walk_m = walk_mm_s * phase_s / 1000.0
-        self.turn_rad = math.radians(turn_deg_per_cycle)
+        self.turn_rad = self.left_rad = self.right_rad = math.radians(turn_deg_per_cycle)
         self.turn_m = turn_mm_s * phase_s / 1000.0
+        self.inward_m = 0.0     # a turning cycle's drift toward the side it turns to
+        self.rates = rates
+        self.height_mm = None
+        # the figures before scale() (what the calibration says, at the height)
+        self.base_walk_m, self.base_left_rad = self.walk_m, self.left_rad
+        self.base_right_rad = self.right_rad
+        self._scale = (1.0, 1.0, 1.0)
+        if rates is not None:
+            self.phase_s = rates["phase_s"]
+            self.at_height(rates["height_mm"][0])
+
+    def scale(self, walk, left, right):
+        """Scale the walking distance and each turn by these factors (a RateEstimator's)
+        at every height from now on."""
+        self._scale = (walk, left, right)
+        self._apply()
+
+    def _apply(self):
+        walk, left, right = self._scale
+        self.walk_m = self.base_walk_m * walk
+        self.left_rad = self.base_left_rad * left
+        self.right_rad = self.base_right_rad * right
+        self.turn_rad = max(math.radians(1.0), (self.left_rad + self.right_rad) / 2)
+
+    def at_height(self, height_mm):
+        """Take the measured figures at this body height (no-op without rates)."""
+        r = self.rates
+        if r is None or height_mm == self.height_mm or height_mm != height_mm:
+            return self
+        self.height_mm = height_mm
+        hs = r["height_mm"]
+        i = 0
+        while i < len(hs) - 2 and hs[i + 1] < height_mm:
+            i += 1
+        if len(hs) == 1:
+            f, i = 0.0, 0
+        else:
+            f = (height_mm - hs[i]) / (hs[i + 1] - hs[i])
+            f = 0.0 if f < 0.0 else (1.0 if f > 1.0 else f)
+
+        def at(key):
+            v = r[key]
+            return v[i] if len(v) == 1 else v[i] + f * (v[i + 1] - v[i])
+
+        self.base_walk_m = at("walk_mm_per_cycle") / 1000.0
+        self.turn_m = at("turn_mm_per_cycle") / 1000.0
+        if "inward_mm_per_cycle" in r:
+            self.inward_m = at("inward_mm_per_cycle") / 1000.0
+        self.base_left_rad = math.radians(at("left_deg_per_cycle"))
+        self.base_right_rad = math.radians(at("right_deg_per_cycle"))
+        self._apply()
+        return self
 
     def advance(self, x, y, yaw, gait, cycles):
         """Pose after `cycles` clock phases of `gait` (a unicycle on an arc)."""
         if gait == "walk":
             d, dyaw = self.walk_m * cycles, 0.0
-        elif gait in ("left", "right"):
-            d = self.turn_m * cycles
-            dyaw = self.turn_rad * cycles * (1 if gait == "left" else -1)
+        elif gait == "left":
+            d, dyaw = self.turn_m * cycles, self.left_rad * cycles
+        elif gait == "right":
+            d, dyaw = self.turn_m * cycles, -self.right_rad * cycles
         else:
             return x, y, yaw
         mid = yaw + dyaw / 2
-        return x + d * math.cos(mid), y + d * math.sin(mid), yaw + dyaw
+        c, s = math.cos(mid), math.sin(mid)
+        if gait != "walk" and self.inward_m:
+            side = self.inward_m * cycles * (1 if gait == "left" else -1)
+            return x + d * c - side * s, y + d * s + side * c, yaw + dyaw
+        return x + d * c, y + d * s, yaw + dyaw
+
+
+class RateEstimator:
+    """Learns, from the poses, how the robot's gaits differ from its gait model: one
+    factor each for the walking distance and the left and the right turn a cycle
+    (1.0: as the model says), by which the model's figures are scaled.
+
+    Every whole clock phase that one gait ran from start to end (poses a phase apart,
+    so the yaw's wobble within a cycle cancels) gives a measured ratio: forward
+    distance along the mean heading over the model's (walk), or yaw change over the
+    model's (turns; only where the model's turn is >= min_turn_deg, a ratio of
+    nothing says nothing). A ratio outside [1 / outlier, outlier] is a bad pose or a
+    slip and is dropped; else, held within [lo, hi], the factor moves `gain` of the
+    way to it (forgetting: the last few cycles count). So no pose, however wrong,
+    moves a factor by more than gain x (hi - lo), nor outside [lo, hi]."""
+
+    def __init__(self, model, gain=0.3, lo=0.4, hi=2.5, outlier=3.0, min_turn_deg=2.0):
+        self.model = model
+        self.gain, self.lo, self.hi, self.outlier = gain, lo, hi, outlier
+        self.min_turn_rad = math.radians(min_turn_deg)
+        self.factors = {"walk": 1.0, "left": 1.0, "right": 1.0}
+        self.updates = {"walk": 0, "left": 0, "right": 0}
+        self.rejected = 0
+        self._since = None          # (t, x, y, yaw) where the running gait's cycle began
+        self._gait = None
+        self._settled_s = None
+
+    def on_decision(self, t, x, y, yaw, gait):
+        """The pose and the gait that ran up to it. The first phase after a change is
+        the gaits' hand-over (the body's posture turns the yaw by up to 15 deg once):
+        measured from the end of it."""
+        if gait != self._gait:
+            self._gait, self._since = gait, None
+            self._settled_s = t + self.model.phase_s
+            return
+        if self._since is None:
+            if t >= self._settled_s - 1e-6:
+                self._since = (t, x, y, yaw)
+            return
+        t0, x0, y0, yaw0 = self._since
+        phase_s = self.model.phase_s
+        if t - t0 < phase_s - 1e-6:
+            return
+        self._since = (t, x, y, yaw)
+        if gait not in self.factors:
+            return
+        m = self.model
+        cycles = (t - t0) / phase_s
+        if gait == "walk":
+            mid = (yaw + yaw0) / 2
+            measured = (x - x0) * math.cos(mid) + (y - y0) * math.sin(mid)
+            nominal = m.base_walk_m * cycles
+        else:
+            measured = _wrap(yaw - yaw0) * (1 if gait == "left" else -1)
+            nominal = (m.base_left_rad if gait == "left" else m.base_right_rad) * cycles
+            if nominal < self.min_turn_rad * cycles:
+                return
+        if not nominal > 0:
+            return
+        ratio = measured / nominal
+        if not 1.0 / self.outlier <= ratio <= self.outlier:
+            self.rejected += 1
+            return
+        ratio = self.lo if ratio < self.lo else (self.hi if ratio > self.hi else ratio)
+        self.factors[gait] += self.gain * (ratio - self.factors[gait])
+        self.updates[gait] += 1
+        m.scale(self.factors["walk"], self.factors["left"], self.factors["right"])
+
+    def report(self):
+        return {"walk_factor": round(self.factors["walk"], 4),
+                "left_factor": round(self.factors["left"], 4),
+                "right_factor": round(self.factors["right"], 4),
+                "updates": dict(self.updates), "rejected": self.rejected}
+
+
+def model_for(cal):
+    """The gait model a calibration gives: its gait_rates by height, or the paper's
+    figures at its phase when it has none."""
+    rates = getattr(cal, "gait_rates", None) if cal is not None else None
+    if rates is not None:
+        return GaitModel(rates=rates)
+    return GaitModel(phase_s=cal.phase_s) if cal is not None else GaitModel()
 
 
 def _wrap(a):
@@ -74,6 +218,20 @@ END_RULES = ("tolerance", "paper")
 TERMINAL = ("end_reached", "missed_end", "stalled")
 
 
+def check_end(path, end_rule, end_tolerance_m):
+    """Refuse (ValueError, one line) a path the end rule would call reached where it
+    starts: with the tolerance rule, one no longer than the end tolerance."""
+    if end_rule == "tolerance" and path.length <= end_tolerance_m:
+        raise ValueError("the path is %.3f m long, no longer than the %.3f m end tolerance: "
+                         "it would count as reached before the robot moves (give a longer "
+                         "path or a smaller end tolerance)" % (path.length, end_tolerance_m))
+
+
+# while the centre is farther than the end tolerance from the path, turning toward it
+# counts as progress for the stall rule: metres per radian of the bearing error
+_JOIN_M_PER_RAD = 0.1
+
+
 class _Tracker:
     """The common part: pose intake, the pose timeout, the end and stall rules.
 
@@ -82,11 +240,16 @@ class _Tracker:
     end_tolerance_m of its length; past the end line any farther away is
     "missed_end". end_rule "paper": crossing the line through the end, perpendicular
     to the path, as the paper's experiments stop. No progress of 1 cm for stall_s of
-    the poses' clock: "stalled". Each of these stops the robot for good."""
+    the poses' clock, nor 1 cm toward the path: "stalled"; toward is nearer to it, or,
+    while farther than end_tolerance_m from it, turned to face it (at _JOIN_M_PER_RAD
+    of the bearing error: a robot that starts off the path, facing away, is joining it
+    while it turns). Each of these stops the robot for good. A path the end rule would
+    call reached at its start is refused (check_end)."""
     name = "?"
 
     def __init__(self, path, corridor_m=CORRIDOR_M, pose_timeout_s=0.5, decision_hz=10.0,
-                 end_rule="tolerance", end_tolerance_m=0.15, stall_s=60.0):
+                 end_rule="tolerance", end_tolerance_m=0.15, stall_s=60.0, join_m=0.25,
+                 phase_s=6.6, simplify_m=0.001):
         if not corridor_m > 0:
             raise ValueError("corridor must be > 0 m, got %r" % (corridor_m,))
         if not pose_timeout_s > 0:
@@ -95,6 +258,16 @@ class _Tracker:
             raise ValueError("end rule must be one of %s" % ", ".join(END_RULES))
         if not end_tolerance_m > 0 or not stall_s > 0:
             raise ValueError("end tolerance and stall time must be > 0")
+        check_end(path, end_rule, end_tolerance_m)
+        if simplify_m:      # a dense polyline costs what a sparse one does (simplified)
+            path = simplified(path, simplify_m)
+        self.simplify_m = simplify_m or 0.0
+        if not join_m > 0:
+            raise ValueError("join distance must be > 0 m")
+        self.join_m = join_m
+        self._join_phase_s = phase_s
+        self._joining = None    # decided on the first pose: True while joining the path
+        self._join_gait_s = None
         self.path = path
         self.corridor_m = corridor_m
         self.pose_timeout_s = pose_timeout_s
@@ -104,7 +277,7 @@ class _Tracker:
         self.pose = None        # (t_s, x, y, yaw)
         self.gait = "walk"
         self.done = None        # the terminal reason, once there is one
-        self._best = (None, -1.0)     # (t_s, progress) when progress last grew 1 cm
+        self._best = (None, -1.0, 0.0)    # (t_s, progress, merit) at the last 1 cm gain
 
     def on_pose(self, t_s, x_m, y_m, yaw_rad):
         """A motion-capture pose of the body centre (world frame). Bad values are
@@ -126,14 +299,44 @@ class _Tracker:
         proj = self.projector.project(x, y)
         height_mm = proj.z * 1000.0
         if self.done is None:
-            self.done = self._terminal(t_s, proj)
+            self.done = self._terminal(t_s, proj, x, y, yaw)
         if self.done is not None:
             return Decision(t_s, STOP, height_mm, self.done, proj, self.pose)
-        gait, why = self._choose(x, y, yaw, proj)
+        if self._joining is None:
+            self._joining = proj.distance > self.join_m
+        if self._joining and proj.distance <= self.corridor_m:
+            self._joining = False
+        if self._joining:
+            gait, why = self._join(x, y, yaw, proj)
+        else:
+            gait, why = self._choose(x, y, yaw, proj)
         self.gait = gait
         return Decision(t_s, gait, height_mm, why, proj, self.pose)
 
-    def _terminal(self, t_s, proj):
+    def _join(self, x, y, yaw, proj):
+        """A start farther than join_m from the path: every tracker first walks to it,
+        aiming at the point join_m ahead of its projection (so it merges, not crosses),
+        turning in place toward it when it is more than 0.3 rad off and walking once
+        within 0.1 rad; a change held half a phase. Then the tracker's own rule takes
+        over, inside the corridor (heading in at no more than about
+        atan(corridor / join_m): the paper's rule, handed a steeper approach, swings
+        across the path)."""
+        t = self.pose[0]
+        if self._join_gait_s is not None and t - self._join_gait_s < self._join_phase_s / 2:
+            return self.gait, JOINING
+        gx, gy, _, _ = self.path.at(proj.s + self.join_m)
+        alpha = _wrap(math.atan2(gy - y, gx - x) - yaw)
+        if self.gait in ("left", "right") and abs(alpha) > 0.1:
+            gait = self.gait
+        elif abs(alpha) > 0.3:
+            gait = "left" if alpha > 0 else "right"
+        else:
+            gait = "walk"
+        if gait != self.gait:
+            self._join_gait_s = t
+        return gait, JOINING
+
+    def _terminal(self, t_s, proj, x=None, y=None, yaw=None):
         tol = self.end_tolerance_m
         if self.end_rule == "paper":
             if proj.beyond_end:
@@ -142,9 +345,14 @@ class _Tracker:
             return "end_reached"
         elif proj.beyond_end and proj.to_end > tol:
             return "missed_end"
-        if self._best[0] is None or proj.progress >= self._best[1] + 0.01:
-            self._best = (t_s, proj.progress)
-        elif t_s - self._best[0] > self.stall_s:
+        # progress along the path, or toward it (nearer, or turning to face it)
+        merit = -proj.distance
+        if yaw is not None and proj.distance > tol:
+            merit -= _JOIN_M_PER_RAD * abs(_wrap(yaw - math.atan2(proj.y - y, proj.x - x)))
+        best = self._best
+        if best[0] is None or proj.progress >= best[1] + 0.01 or merit >= best[2] + 0.01:
+            self._best = (t_s, proj.progress, merit)
+        elif t_s - best[0] > self.stall_s:
             return "stalled"
         return None
 
@@ -169,7 +377,7 @@ class _YawFilter:
             s.pop(0)
         mean = math.atan2(sum(s), sum(c))
         if gait in ("left", "right") and len(c) == self.n:
-            mean += self.model.turn_rad / 2 * (1 if gait == "left" else -1)
+            mean += (self.model.left_rad if gait == "left" else -self.model.right_rad) / 2
         return mean
 
 
@@ -207,9 +415,10 @@ class PursuitTracker(_Tracker):
     name = "pursuit"
 
     def __init__(self, path, lookahead_m=0.25, latency_cycles=0.5, turn_on_rad=0.09,
-                 turn_off_rad=0.03, dwell_s=None, model=None, **common):
+                 turn_off_rad=0.03, dwell_s=None, model=None, learn=True, **common):
         _Tracker.__init__(self, path, **common)
         self.model = model or GaitModel()
+        self.learner = RateEstimator(self.model) if learn else None
         # a gait cannot change faster than every half phase: hold a change that long
         self.dwell_s = self.model.phase_s / 2 if dwell_s is None else dwell_s
         self._changed_s = None
@@ -221,6 +430,9 @@ class PursuitTracker(_Tracker):
 
     def _choose(self, x, y, yaw, proj):
         t = self.pose[0]
+        self.model.at_height(proj.z * 1000.0)
+        if self.learner is not None:
+            self.learner.on_decision(t, x, y, yaw, self.gait)
         yaw = self._yaw(yaw, self.gait)
         if self._changed_s is not None and t - self._changed_s < self.dwell_s:
             return self.gait, "holding the last change"
@@ -268,9 +480,11 @@ class HorizonTracker(_Tracker):
     name = "horizon"
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
-                 corridor_price=2.0, progress_gain=1.0, heading_cost=3.0, **common):
+                 corridor_price=2.0, progress_gain=1.0, heading_cost=3.0, learn=True,
+                 **common):
         _Tracker.__init__(self, path, **common)
         self.model = model or GaitModel()
+        self.learner = RateEstimator(self.model) if learn else None
         self.switch_cost = switch_cost
         self.replan_s = replan_s
         self.corridor_price = corridor_price
@@ -379,6 +593,9 @@ class HorizonTracker(_Tracker):
 
     def _choose(self, x, y, yaw, proj):
         t = self.pose[0]
+        self.model.at_height(proj.z * 1000.0)
+        if self.learner is not None:
+            self.learner.on_decision(t, x, y, yaw, self.gait)
         yaw = self._yaw(yaw, self.gait)
         if self._changed_s is not None and t - self._changed_s < self._dwell_s():
             return self.gait, "holding the last change"
@@ -395,9 +612,13 @@ TRACKERS = {"corridor": CorridorTracker, "horizon": HorizonTracker, "pursuit": P
 DEFAULT = "horizon"      # the best over the paper's paths and arbitrary ones (README)
 
 
-def make(name, path, **kw):
+def make(name, path, cal=None, **kw):
+    """The tracker `name` on `path`; with `cal`, a planner's gait model is the
+    calibration's (model_for), unless a model is given."""
     try:
         cls = TRACKERS[name]
     except KeyError:
         raise ValueError("unknown tracker %r; one of %s" % (name, ", ".join(sorted(TRACKERS))))
+    if cal is not None and cls is not CorridorTracker and kw.get("model") is None:
+        kw["model"] = model_for(cal)
     return cls(path, **kw)

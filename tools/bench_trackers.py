@@ -3,6 +3,20 @@ seeds 0-2 on the twin: the mean true distance from the centre to the path, switc
 per metre, how many runs reached their end, and the final distance to the end.
 
     python tools/bench_trackers.py [--jobs 2] [--seeds 0,1,2] [--trackers corridor,horizon,pursuit]
+
+--density: the cost against the path's point count instead: the same 3 m S-curve with
+a waypoint every 20, 5 and 1 mm, each tracker, interleaved rounds, one process (the
+best wall time of --rounds, as real-time factors, and the ratio to 20 mm).
+
+    python tools/bench_trackers.py --density [--rounds 3] [--trackers horizon]
+
+--goals: issue 24's goals: single corners of 30-150 deg and U-turns of r 0.15 / 0.3 m
+against the turning bound (peak <= 1.3x), smooth paths at 122/132/142 mm and a spiral
+(mean <= 0.04 m), 30 deg corners at 140 mm (mean <= 0.05 m); and a robot whose legs
+differ (extension +10 %, bending -15 %) with the shipped calibration and with gait
+rates measured on it, on the square and a smooth path.
+
+    python tools/bench_trackers.py --goals [--seeds 0,1] [--jobs 2]
 """
 import argparse
 import os
@@ -23,7 +37,17 @@ CASES = [("line", "line", 0.0), ("line", "line", 15.0), ("line", "line", -15.0),
          ("arc", "arc", 0.0), ("square", "square", 0.0), ("zigzag", "zigzag", 0.0),
          ("figure_eight", "figure_eight", 0.0), ("hairpin", "hairpin", 0.0),
          ("smooth", "smooth1", 0.0), ("smooth", "smooth2", 0.0), ("smooth", "smooth3", 0.0),
-         ("height_steps", "height_steps", 0.0)]
+         ("height_steps", "height_steps", 0.0),
+         # issue 24's: corners at the robot's limit, a tight U-turn, 140 mm, a spiral
+         ("corner60", "corner60", 0.0), ("corner120", "corner120", 0.0),
+         ("uturn_r0.2", "uturn_r0.2", 0.0), ("corners30_140", "corners30_140", 0.0),
+         ("spiral", "spiral", 0.0)]
+
+# the geometric bound of the peak distance (path_shapes.turning_bound_m): kind, corner
+# angle or U-turn radius, height
+BOUNDS = {"corner60": ("corner", 60.0, 0.132), "corner120": ("corner", 120.0, 0.132),
+          "uturn_r0.2": ("uturn", 0.2, 0.132), "corners30_140": ("corner", 30.0, 0.140),
+          "square": ("corner", 90.0, 0.132), "zigzag": ("corner", 90.0, 0.132)}
 
 
 def make_path(name):
@@ -31,7 +55,23 @@ def make_path(name):
         return scenarios.SCENARIOS[name]()
     if name.startswith("smooth"):
         return S.random_smooth(int(name[6:]))
+    if name.startswith("corner") and name[6:].isdigit():
+        return S.corner(float(name[6:]))
+    if name == "uturn_r0.2":
+        return S.hairpin(leg_m=1.0, radius_m=0.2, name=name)
+    if name == "corners30_140":       # 30 deg corners, alternating, at 140 mm
+        return S.zigzag(leg_m=0.8, angle_deg=15.0, legs=4, z=0.140, name=name)
     return S.SHAPES[name]()
+
+
+def bound_m(family):
+    """The family's turning bound on the shipped calibration's rates, or None."""
+    if family not in BOUNDS:
+        return None
+    from sorx import calibration, trackers
+    kind, v, z = BOUNDS[family]
+    model = trackers.model_for(calibration.load()).at_height(z * 1000.0)
+    return S.turning_bound_m(model, kind, angle_deg=v, radius_m=v)
 
 
 def one(job):
@@ -42,6 +82,7 @@ def one(job):
                         tracker_options=opts if tracker == "horizon" else None)
     return {"family": family, "path": name, "heading": heading, "tracker": tracker,
             "seed": seed, "mean_m": r["distance_m"]["mean"], "progress_m": r["progress_m"],
+            "max_m": r["distance_m"]["max"],
             "switches": r["gait_switches"], "reached": r["reached_end"],
             "final_m": r["final_distance_m"], "stop": r["stop_reason"],
             "wall_s": time.perf_counter() - t0, "sim_s": r["sim_time_s"]}
@@ -52,27 +93,167 @@ def table(rows, trackers):
     for f, _, _ in CASES:
         if f not in fams:
             fams.append(f)
-    out = ["%-13s " % "path" + "".join("%-34s" % t for t in trackers),
-           "%-13s " % "" + "".join("%-34s" % "mean dist m / sw/m / ends" for _ in trackers)]
+    w = 40
+    out = ["%-14s %-8s " % ("path", "bound m") + "".join("%-*s" % (w, t) for t in trackers),
+           "%-14s %-8s " % ("", "") + "".join(
+               "%-*s" % (w, "mean / peak m (x bound) / sw/m / ends") for _ in trackers)]
     for f in fams:
-        line = "%-13s " % f
+        if not any(r["family"] == f for r in rows):
+            continue
+        b = bound_m(f)
+        line = "%-14s %-8s " % (f, "-" if b is None else "%.3f" % b)
         for t in trackers:
             rs = [r for r in rows if r["family"] == f and r["tracker"] == t]
             if not rs:
-                line += "%-34s" % "-"
+                line += "%-*s" % (w, "-")
                 continue
             n = sum(1 for r in rs if r["mean_m"] is not None)
             mean = sum(r["mean_m"] for r in rs if r["mean_m"] is not None) / max(n, 1)
+            peak = max(r["max_m"] or 0.0 for r in rs)
             prog = sum(r["progress_m"] for r in rs)
             sw = sum(r["switches"] for r in rs) / max(prog, 1e-9)
             ends = sum(1 for r in rs if r["reached"])
-            line += "%-34s" % ("%.4f / %.2f / %d/%d" % (mean, sw, ends, len(rs)))
+            ratio = "" if not b else " (%.1fx)" % (peak / b)
+            line += "%-*s" % (w, "%.4f / %.3f%s / %.2f / %d/%d" % (mean, peak, ratio, sw,
+                                                                  ends, len(rs)))
         out.append(line)
     return "\n".join(out)
 
 
+# --goals: issue 24's point 8 on generated paths and a perturbed robot
+# (name, path factory, goal kind, goal): "bound" = peak <= goal x the turning bound,
+# "mean" = mean distance <= goal m
+GOALS = [("corner%d" % a, (lambda a=a: S.corner(float(a))), "bound", 1.3)
+         for a in (30, 60, 90, 120, 150)] + [
+    ("uturn_r0.15", lambda: S.hairpin(leg_m=1.0, radius_m=0.15, name="uturn_r0.15"),
+     "bound", 1.3),
+    ("uturn_r0.3", lambda: S.hairpin(leg_m=1.0, radius_m=0.3, name="uturn_r0.3"),
+     "bound", 1.3)] + [
+    ("smooth_%d" % h, (lambda h=h: S.random_smooth(4, z=h / 1000.0, name="smooth_%d" % h)),
+     "mean", 0.04) for h in (122, 132, 142)] + [
+    ("corners30_140", lambda: make_path("corners30_140"), "mean", 0.05),
+    ("spiral", lambda: S.spiral(), "mean", 0.04)]
+# a robot that differs from the shipped calibration: extension +10 %, bending -15 %
+PERTURBED = {"models": {"one_w": {"coeffs": [0.0187, 0.5412, 59.181], "unit": "mm",
+                                  "range_kpa": [-20, 36]},
+                        "two_w": {"coeffs": [0.011, 0.3399, 62.503], "unit": "mm",
+                                  "range_kpa": [-20, 36]},
+                        "theta": {"coeffs": [0.0085, 0.0153], "unit": "rad",
+                                  "range_kpa": [-20, 50]}}}
+
+
+def _goal_bound(name, path):
+    from sorx import calibration, trackers
+    z = path.at(0.0)[3] * 1000.0
+    model = trackers.model_for(calibration.load()).at_height(z)
+    if name.startswith("corner") and name[6:].isdigit():
+        return S.turning_bound_m(model, "corner", angle_deg=float(name[6:]))
+    if name.startswith("uturn_r"):
+        return S.turning_bound_m(model, "uturn", radius_m=float(name[7:]))
+    if name == "corners30_140":
+        return S.turning_bound_m(model, "corner", angle_deg=30.0)
+    return None
+
+
+def one_goal(job):
+    name, tracker, seed, robot = job
+    from sorx import calibration
+    factories = dict((g[0], g[1]) for g in GOALS)
+    path = factories[name]() if name in factories else make_path(name)
+    cal = rob = None
+    if robot != "shipped":
+        import copy
+        rob = calibration.load(overrides=PERTURBED)
+        if robot == "perturbed+rates":
+            from sorx.sim2d import experiments
+            data = copy.deepcopy(calibration.load().data)
+            data["gait_rates"] = experiments.gait_rates(cycles=2, robot=rob)
+            cal = calibration.Calibration(data)
+    r = closed_loop.run(path=path, tracker=tracker, seed=seed, cal=cal, robot=rob)
+    return {"name": name, "tracker": tracker, "seed": seed, "robot": robot,
+            "mean_m": r["distance_m"]["mean"], "max_m": r["distance_m"]["max"],
+            "reached": r["reached_end"], "bound_m": _goal_bound(name, path),
+            "sim_s": r["sim_time_s"]}
+
+
+def goals(trackers, seeds, n_jobs):
+    jobs = [(g[0], t, s, "shipped") for g in GOALS for t in trackers for s in seeds]
+    jobs += [(n, t, s, rb) for n in ("square", "smooth1") for t in trackers for s in seeds
+             for rb in ("shipped", "perturbed", "perturbed+rates")]
+    with ProcessPoolExecutor(n_jobs) as ex:
+        rows = list(ex.map(one_goal, jobs))
+    print("%-14s %-9s %8s  %s" % ("path", "goal", "bound m", "  ".join(
+        "%-30s" % t for t in trackers)))
+    for name, _, kind, goal in GOALS:
+        line = "%-14s %-9s " % (name, ("peak<=%.1fxB" % goal) if kind == "bound"
+                                else "mean<=%.2f" % goal)
+        b = None
+        cells = []
+        for t in trackers:
+            rs = [r for r in rows if r["name"] == name and r["tracker"] == t and
+                  r["robot"] == "shipped"]
+            b = rs[0]["bound_m"]
+            mean = sum(r["mean_m"] or 0 for r in rs) / len(rs)
+            peak = max(r["max_m"] or 0 for r in rs)
+            ends = sum(1 for r in rs if r["reached"])
+            if kind == "bound":
+                met = peak <= goal * b
+                cells.append("%-30s" % ("peak %.3f (%.1fx) %d/%d %s" % (
+                    peak, peak / b, ends, len(rs), "met" if met and ends == len(rs)
+                    else "NOT")))
+            else:
+                met = mean <= goal
+                cells.append("%-30s" % ("mean %.3f %d/%d %s" % (
+                    mean, ends, len(rs), "met" if met and ends == len(rs) else "NOT")))
+        line += "%8s  " % ("-" if b is None else "%.3f" % b) + "  ".join(cells)
+        print(line)
+    print("a robot with extension +10 %, bending -15 % (mean distance m, ends):")
+    for n in ("square", "smooth1"):
+        for t in trackers:
+            out = []
+            for rb in ("shipped", "perturbed", "perturbed+rates"):
+                rs = [r for r in rows if r["name"] == n and r["tracker"] == t and
+                      r["robot"] == rb]
+                out.append("%s %.3f %d/%d" % (rb, sum(r["mean_m"] or 0 for r in rs) /
+                                              len(rs), sum(r["reached"] for r in rs),
+                                              len(rs)))
+            print("  %-8s %-8s %s" % (n, t, "; ".join(out)))
+
+
+def density(trackers, rounds, steps_mm=(20, 5, 1)):
+    best = {}
+    for _ in range(rounds):
+        for t in trackers:
+            for mm in steps_mm:
+                path = S.s_curve(step_m=mm / 1000.0)
+                made = []
+                t0 = time.process_time()      # CPU time: less at the mercy of the load
+                r = closed_loop.run(path=path, tracker=t, seed=0, made=made.append)
+                cpu = time.process_time() - t0
+                visits = path.index().visits + made[0].path.index().visits
+                k = (t, mm)
+                if k not in best or cpu < best[k][0]:
+                    best[k] = (cpu, r["sim_time_s"], r["reached_end"], len(path.segments),
+                               visits / (10 * r["sim_time_s"]))
+    print("%-9s %6s %9s %14s %9s %17s %5s" % ("tracker", "step", "segments",
+                                              "real time/CPU", "vs 20 mm",
+                                              "segments/decision", "end"))
+    for t in trackers:
+        w20 = best[(t, steps_mm[0])]
+        for mm in steps_mm:
+            cpu, sim, ok, n, vis = best[(t, mm)]
+            print("%-9s %4d mm %9d %13.1fx %8.2fx %17.1f %5s" % (
+                t, mm, n, sim / cpu, (cpu / sim) / (w20[0] / w20[1]), vis,
+                "yes" if ok else "NO"))
+
+
 def main():
     ap = argparse.ArgumentParser()
+    ap.add_argument("--density", action="store_true",
+                    help="the cost against the point count (see the docstring)")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--goals", action="store_true",
+                    help="issue 24's goals on generated paths and a perturbed robot")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--trackers", default="corridor,horizon,pursuit")
@@ -80,6 +261,12 @@ def main():
     ap.add_argument("--opt", action="append", default=[],
                     help="NAME=VALUE: a horizon tracker option (for tuning)")
     a = ap.parse_args()
+    if a.density:
+        density(a.trackers.split(","), a.rounds)
+        return
+    if a.goals:
+        goals(a.trackers.split(","), [int(s) for s in a.seeds.split(",")], a.jobs)
+        return
     opts = {k: float(v) for k, v in (o.split("=", 1) for o in a.opt)}
     cases = [c for c in CASES if a.families is None or c[0] in a.families.split(",")]
     seeds = [int(s) for s in a.seeds.split(",")]
