@@ -28,7 +28,9 @@ from sorx.sim2d import natnet_server as NS
 from test_track import Served
 from tree_import import command
 
-SPEED = 5
+# the served twin's speed: its board vents after 500 ms of its time without a host
+# frame, 250 ms of wall at 2x (at 5x a host stall of 100 ms on a loaded machine did)
+SPEED = 2
 
 
 class Relay:

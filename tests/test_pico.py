@@ -12,7 +12,7 @@ from sorx import gaits, messages as M, protocol as P
 from sorx.pressure_control import PRESSURIZE
 from sorx.safety import FAULT_SENSOR
 
-pytestmark = [pytest.mark.pico, pytest.mark.xdist_group("pico"),
+pytestmark = [pytest.mark.pico,
               pytest.mark.skipif(shutil.which("node") is None,
                                  reason="the emulated Pico needs Node.js (not on PATH)")]
 
@@ -99,6 +99,7 @@ def walk_from(h):
     return walk[0]["ticks"] if walk else 1 << 30
 
 
+@pytest.mark.xdist_group("pico")   # the module's one booted board, in order
 def test_boot_vents_every_chamber_and_a_host_talking_does_not_interrupt_it(pico):
     assert b"KeyboardInterrupt" not in pico.text
     # boot vented every chamber: each depressurize valve pin was high, no pressurize one
@@ -112,6 +113,7 @@ def test_boot_vents_every_chamber_and_a_host_talking_does_not_interrupt_it(pico)
     assert version[-1]["n_channels"] == 8
 
 
+@pytest.mark.xdist_group("pico")   # the module's one booted board, in order
 def test_a_channel_follows_over_i2c_and_link_loss_vents_it(pico):
     ok = pico.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
     pico.run(150)
@@ -128,6 +130,7 @@ def test_a_channel_follows_over_i2c_and_link_loss_vents_it(pico):
     assert abs(pico.pt.twin.plant.pressure_kpa[2]) < 2.0 and not any(pico.levels[-1])
 
 
+@pytest.mark.xdist_group("pico")   # the module's one booted board, in order
 def test_a_walk_under_heap_lock_never_moves_the_heap(pico):
     # a whole gait cycle under heap_lock: no loop error, the heap never moves (the
     # emulated Pico overruns some ticks, so it takes more twin ticks)
@@ -142,6 +145,7 @@ def test_a_walk_under_heap_lock_never_moves_the_heap(pico):
     assert max(t["pressure_pa"][2] for t in walk) > 15000        # tripod A extended
 
 
+@pytest.mark.xdist_group("pico")   # the module's one booted board, in order
 def test_a_sensor_bus_that_stops_answering_leaves_every_pin_low(pico):
     pico.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=30000)
     pico.run(60)
@@ -154,6 +158,7 @@ def test_a_sensor_bus_that_stops_answering_leaves_every_pin_low(pico):
     assert last["ticks"] - pico.telemetry()[-3]["ticks"] == 20   # still ticking at 100 Hz
 
 
+@pytest.mark.xdist_group("pico")   # the module's one booted board, in order
 def test_stop_leaves_every_pin_low_and_the_repl_reachable(pico):
     stop = pico.send(P.STOP)
     late = pico.send(P.SET_CHANNEL, channel=7, mode=PRESSURIZE, desired_pa=20000)
