@@ -205,7 +205,13 @@ def test_sorx_board_drives_the_emulated_pico_over_tcp(tmp_path):
     # `sorx sim serve --board pico` runs the emulator as fast as it goes: what the
     # chamber reaches in a second of wall time depends on this machine's load, so this
     # checks the commands' path; the chamber following over I2C is checked above
-    proc, url = _serve("pico", tmp_path)
+    from sorx.desktop import deploy
+    board = tmp_path / "board.json"          # the shipped board, with a short boot vent
+    with open(deploy.board_file("pico_ads1115")) as f:
+        cfg = json.load(f)
+    cfg["boot_vent_s"] = BOOT_VENT_S
+    board.write_text(json.dumps(cfg))
+    proc, url = _serve("pico", tmp_path, "--board-file", str(board))
     try:
         r = _sorx("board", "--port", url, "hello")
         assert r.exit_code == 0 and "protocol %d" % P.VERSION in r.output, r.output
