@@ -38,8 +38,8 @@ def node_dir():
     except ImportError:           # Windows: no lock
         fcntl = None
     with open(os.path.join(root, ".lock"), "w") as lock:
-        # one installer at a time, and no emulator.mjs half-written under a starting
-        # node: several processes (test workers, `sorx sim serve`) boot Picos at once
+        # one installer at a time: several processes (test workers, `sorx sim serve`)
+        # boot Picos at once, and two npm ci in one folder break each other
         if fcntl is not None:
             fcntl.flock(lock, fcntl.LOCK_EX)
         if not os.path.isdir(os.path.join(root, "node_modules", "rp2040js")):
@@ -49,10 +49,21 @@ def node_dir():
                                cwd=root, capture_output=True, text=True)
             if r.returncode:
                 raise EmulatorError("npm ci of rp2040js failed: %s" % r.stderr.strip()[-400:])
-        tmp = os.path.join(root, "emulator.mjs.%d" % os.getpid())
-        shutil.copy(os.path.join(HERE, "emulator.mjs"), tmp)
-        os.replace(tmp, os.path.join(root, "emulator.mjs"))
     return root
+
+
+def emulator_script(root):
+    """This tree's emulator.mjs beside the cache's node_modules, under a name of its
+    own content: trees sharing the cache never run each other's emulator."""
+    with open(os.path.join(HERE, "emulator.mjs"), "rb") as f:
+        text = f.read()
+    path = os.path.join(root, "emulator-%s.mjs" % hashlib.sha256(text).hexdigest()[:12])
+    if not os.path.exists(path):
+        tmp = path + ".%d.tmp" % os.getpid()
+        with open(tmp, "wb") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    return path
 
 
 def sensor_counts(cfg, pressures_kpa):
@@ -109,7 +120,7 @@ class PicoBoard:
                                "chips": [c["addr"] for c in cfg["sensors"]["chips"]]}}, f)
         root = node_dir()
         self.proc = subprocess.Popen(
-            ["node", os.path.join(root, "emulator.mjs"), BOOTROM, FIRMWARE, fs_img, conf],
+            ["node", emulator_script(root), BOOTROM, FIRMWARE, fs_img, conf],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
             text=True, bufsize=1)
         self.t_us = 0            # emulated time, across resets
@@ -169,6 +180,18 @@ class PicoBoard:
     def i2c_alive(self, alive):
         """Make the ADS1115s stop answering (NACK every transfer), or answer again."""
         self._send({"op": "i2c", "alive": bool(alive)})
+
+    def gpio_in(self, pin, value):
+        """Drive an input pin high or low (a test's trigger for an injected fault)."""
+        self._send({"op": "gpio", "pin": int(pin), "value": bool(value)})
+
+    def host_reads(self, reads):
+        """The USB host stops reading the CDC (the port stays open), or reads again."""
+        self._send({"op": "host_reads", "value": bool(reads)})
+
+    def input_pending(self):
+        """Bytes written for the USB CDC that the board has not taken yet."""
+        return len(self._tx) + self.tx_queued
 
     def _send(self, cmd):
         if self.proc.poll() is not None:

@@ -29,6 +29,9 @@ class PicoTwin:
     def write(self, data):
         self.board.write(data)
 
+    def input_pending(self):
+        return self.board.input_pending()
+
     def step(self):
         self.frames = self.twin.step()
         return self.frames
