@@ -19,9 +19,9 @@ def test_the_masks_are_the_two_periods():
 def test_every_counter_in_the_core_wraps_by_one_of_those_masks():
     seen = 0
     for f in sorted(SHARED.glob("*.py")):
-        for name, mask in re.findall(r"([\w.]+) = \([\w.]+ \+ 1\) & (\w+)", f.read_text()):
-            if name.endswith("seq"):
-                continue              # a frame's sequence number: 16 bits on the wire
+        for _name, mask in re.findall(r"([\w.]+) = \([\w.]+ \+ 1\) & (\w+)", f.read_text()):
+            if mask == "0xFFFF":
+                continue              # an id of 16 bits on the wire (frame seq, session)
             seen += 1
             assert mask in MASKS and f.stem in [m.__name__.split(".")[-1]
                                                 for m in MASKS[mask]], (f.name, mask)
