@@ -7,6 +7,7 @@ import click
 from sorx.sim2d import experiments
 
 from . import foxglove_live
+from .progress import progressbar
 
 
 def check_out_file(path, option):
@@ -185,8 +186,8 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json, robot_path)
     check_height(obj.cal, height_mm)
     twin = Twin(seed=seed, cal=obj.cal, robot=load_robot(robot_path))
     total = cycles * obj.cal.phase_s
-    with click.progressbar(length=int(total * 100), label="simulating %.0f s" % total,
-                           file=sys.stderr) as bar:
+    with progressbar(length=int(total * 100), label="simulating %.0f s" % total,
+                     file=sys.stderr) as bar:
         report, data = experiments.gait_run(gait, cycles, seed, height_mm,
                                             progress=lambda s: bar.update(int(s * 100)),
                                             twin=twin)
@@ -379,8 +380,8 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
         watch = TwinFeed(rec, foxglove_live.Pacer(speed) if speed else None) if rec else \
             (lambda tw, frames, d=None, p=foxglove_live.Pacer(speed): p.wait(tw.t_s))
     try:
-        with click.progressbar(length=int(path.length * 1000), label="tracking (mm of path)",
-                               file=sys.stderr) as bar:
+        with progressbar(length=int(path.length * 1000), label="tracking (mm of path)",
+                         file=sys.stderr) as bar:
             report = closed_loop.run(None, path, tracker, seed, start_heading_deg,
                                      corridor_m, log=log, cal=obj.cal,
                                      progress=lambda ds: bar.update(int(ds * 1000)),
@@ -484,7 +485,7 @@ def position_control_cmd(obj, seed, as_json, robot_path):
 @robot_option
 @click.pass_obj
 def extension_test_cmd(obj, seed, out_path, robot_path):
-    """The paper's extension test (Sec. III) on the twin, measured as a ruler would
+    """The paper's extension test (section III) on the twin, measured as a ruler would
     (0.3 mm, 0.005 rad of noise): the four cases of Table I and the bending angle,
     from -20 kPa every 4 kPa to the channels' commandable maximum, four samples each.
     Then: sorx model fit DATA.csv.
@@ -510,8 +511,8 @@ def extension_test_cmd(obj, seed, out_path, robot_path):
     try:
         proc = Procedure(link, obj.cal, TwinRuler(link.port.twin, seed), out_path,
                          say=lambda t: click.echo(t, err=True))
-        with click.progressbar(length=len(proc.steps), label="extension test (steps)",
-                               file=sys.stderr) as bar:
+        with progressbar(length=len(proc.steps), label="extension test (steps)",
+                         file=sys.stderr) as bar:
             proc.progress = bar.update
             n = proc.run()
     except (TestAborted, LinkError, ValueError) as e:
@@ -552,8 +553,8 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json):
     results = []
     interrupted = False
     try:
-        with click.progressbar(length=todo, label="%d runs on %d process(es)" % (todo, n_jobs),
-                               file=sys.stderr) as bar:
+        with progressbar(length=todo, label="%d runs on %d process(es)" % (todo, n_jobs),
+                         file=sys.stderr) as bar:
             rep.run_all(trials, n_jobs, progress=bar.update,
                         calibration_path=obj.calibration_path, into=results)
     except KeyboardInterrupt:

@@ -8,6 +8,7 @@ import click
 from . import foxglove_live
 from .cmd_mocap import MOCAP_HELP
 from .cmd_sim import check_path_end, tracker_options
+from .progress import progressbar
 
 
 @click.command("track")
@@ -134,12 +135,12 @@ def _run(obj, port, mocap_url, path, scenario, path_file, tracker, end_rule, end
 
 
 class _Bar:
-    """click's progress bar on stderr, which a closed terminal (SIGHUP) cannot stop
-    the run with."""
+    """click's progress bar on stderr (on a terminal only: desktop/progress.py), which
+    a closed terminal (SIGHUP) cannot stop the run with."""
 
     def __init__(self, length):
-        self.bar = click.progressbar(length=length, label="tracking (mm of path)",
-                                     file=sys.stderr)
+        self.bar = progressbar(length=length, label="tracking (mm of path)",
+                               file=sys.stderr)
         try:
             self.bar.__enter__()
         except OSError:

@@ -14,7 +14,7 @@ effective (docs/firmware-safety.md).
 """
 import json
 
-from .polynomial import PressureModel
+from .polynomial import PressureModel, check_leg_models
 from .robot import BENDING, CHANNELS, N_CHANNELS, PART_NAMES
 
 
@@ -318,9 +318,9 @@ def load(path=None, overrides=None):
         data = _merge(data, over)
     if overrides:
         data = _merge(data, overrides)
-    try:
-        return Calibration(data)
-    except CalibrationError as e:
-        if path is None:
-            raise
-        raise CalibrationError("%s: %s" % (path, e))
+    try:                              # every error names the file it came from
+        cal = Calibration(data)
+        check_leg_models(cal.models)
+    except (CalibrationError, ValueError) as e:
+        raise CalibrationError(str(e) if path is None else "%s: %s" % (path, e))
+    return cal

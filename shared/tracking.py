@@ -11,7 +11,8 @@ import math
 from . import trackers
 from .paths import nearest
 
-TURNING = ("walk", "left", "right")
+# the gaits a run moves by: a change from one of them to another is a gait switch
+MOVING = ("walk", "left", "right")
 
 
 class Run:
@@ -24,8 +25,8 @@ class Run:
         self.path = path
         self.trk = tracker
         # (t, cross_track, s, desired z, distance to the nearest point of the whole
-        # path) per decision while moving; and the distance to the point the tracker
-        # projects on (searched near its progress), per decision alike
+        # path) per decision with a projection that is not a stop; and the distance to
+        # the point the tracker projects on (searched near its progress), per decision alike
         self.e = []
         self.window_d = []
         self.switches = 0
@@ -70,7 +71,7 @@ class Run:
                                  pr.distance + getattr(self.trk, "simplify_m", 0.0))[0]
                 self.e.append((d.t_s, pr.cross_track, pr.s, pr.z, true_m))
                 self.window_d.append(pr.distance)
-        if d.gait != self.gait and self.gait in TURNING and d.gait in TURNING:
+        if d.gait != self.gait and self.gait in MOVING and d.gait in MOVING:
             self.switches += 1
         if d.pose is not None:
             self.xy.append((d.t_s, d.pose[1], d.pose[2], d.gait))

@@ -26,7 +26,7 @@ def resolve(scenario=None, path=None):
 
 
 def run(scenario=None, path=None, tracker=trackers.DEFAULT, seed=0, start_heading_deg=0.0,
-        corridor_m=0.05, log=None, max_time_s=None, params=None, progress=None,
+        corridor_m=trackers.CORRIDOR_M, log=None, max_time_s=None, params=None, progress=None,
         tracker_options=None, cal=None, robot=None, watch=None, start=None, made=None):
     """Track a path on the twin. `log(row)` gets one dict per decision (LOG_FIELDS);
     `watch(twin, frames, decision or None)` is called every tick (a recorder).

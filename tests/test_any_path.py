@@ -6,6 +6,7 @@ import random
 
 import pytest
 from hypothesis import given, settings, strategies as st
+from strength import examples
 
 from sorx import paths, scenarios, trackers
 from sorx.sim2d import closed_loop, path_shapes as S
@@ -25,7 +26,7 @@ def _pt_seg_dist(seg, x, y):
 
 # ---- the projection --------------------------------------------------------------------
 
-@settings(max_examples=300)
+@settings(max_examples=examples(300))
 @given(st.floats(-2.5, 1.5), st.floats(-1.0, 3.0))
 def test_distance_is_true_and_never_below_the_lateral(x, y):
     path = S.square()
@@ -124,6 +125,7 @@ def paper_runs():
     return out
 
 
+@pytest.mark.xdist_group("paper_runs")   # shares a module fixture
 @pytest.mark.parametrize("scenario", ["line", "arc"])
 def test_default_tracker_halves_the_corridors_distance_with_no_more_switches(paper_runs,
                                                                            scenario):
@@ -182,7 +184,7 @@ def test_h2_for_any_path_with_height_steps():
     assert "height_peak_error_mm" not in r
 
 
-@settings(max_examples=60)
+@settings(max_examples=examples(60))
 @given(st.sampled_from(["line", "arc", "square", "figure_eight"]), st.floats(-1, 1),
        st.floats(-0.5, 2), st.floats(-3.1, 3.1), st.floats(0, 1),
        st.sampled_from(["walk", "left", "right"]))
@@ -192,10 +194,20 @@ def test_the_planners_prefix_tree_scores_every_plan_as_one_by_one(name, x, y, ya
     t = trackers.make("horizon", path)
     t.gait = gait
     prog = frac * path.length
-    assert t._costs(x, y, yaw, prog) == [t._score(p, x, y, yaw, prog) for p in t.plans]
+    assert t._costs(x, y, yaw, prog) == [_alone(t, p, x, y, yaw, prog) for p in t.plans]
 
 
-@settings(max_examples=80)
+def _alone(t, plan, x, y, yaw, progress):
+    """One plan's cost: the planner's walk on a tree of that plan alone."""
+    tree = node = {}
+    for g in plan:
+        node = node.setdefault(g, [[0], {}])[1]
+    costs = [None]
+    t._walk(tree, x, y, yaw, progress, 0.0, t.gait, 0, len(plan), costs, t._constants())
+    return costs[0]
+
+
+@settings(max_examples=examples(80))
 @given(st.sampled_from(["line", "arc", "square", "figure_eight", "zigzag"]), st.floats(-1, 1),
        st.floats(-0.5, 2), st.floats(-3.1, 3.1), st.floats(0, 1),
        st.sampled_from(["walk", "left", "right"]), st.sampled_from([0.0, 1.0, 10.0]))
@@ -212,7 +224,7 @@ def test_the_planners_pruned_search_picks_the_plan_a_full_scan_picks(name, x, y,
     assert t._best_plan(x, y, yaw, prog) is t.plans[costs.index(min(costs))]
 
 
-@settings(max_examples=80)
+@settings(max_examples=examples(80))
 @given(st.sampled_from(["line", "arc", "square", "figure_eight", "zigzag"]), st.floats(-1, 1),
        st.floats(-0.5, 2), st.floats(-3.1, 3.1), st.floats(0.5, 1),
        st.sampled_from(["walk", "left", "right"]))

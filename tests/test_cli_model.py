@@ -1,4 +1,5 @@
 import json
+import sys
 from pathlib import Path
 
 import pytest
@@ -32,7 +33,27 @@ def test_pose_rejects_nan_and_bad_calibration(tmp_path):
     bad = tmp_path / "c.json"
     bad.write_text('{"gait": {"phase_s": -1}}')
     r = CliRunner().invoke(cli, ["--calibration", str(bad), "model", "pose", "--height", "130"])
-    assert r.exit_code == 1 and "phase_s" in r.output
+    assert r.exit_code == 1 and "phase_s" in r.output and str(bad) in r.output
+
+
+@pytest.mark.parametrize("models, words", [
+    ({"one_w": {"coeffs": [0, 0, 0]}}, "model one_w falls or is flat near 0.0 kPa"),
+    ({"two_w": {"coeffs": [-0.5, 70]}}, "model two_w falls or is flat"),
+    ({"one_w": {"coeffs": [0.017, 0.492, -10]}}, "no leg's"),           # negative lengths
+    ({"two_w": {"coeffs": [1e-3, 0, 0, 0, 0, 0, 0, 0.3, 56.8]}}, "no leg's"),  # degree 8
+    ({"theta": {"coeffs": [0.5, 0.0153]}}, "model theta gives"),       # 25 rad at 50 kPa
+])
+def test_a_calibration_whose_models_are_no_legs_is_refused_naming_its_file(tmp_path, models,
+                                                                           words):
+    from sorx import calibration
+    bad = tmp_path / "fit.json"
+    bad.write_text(json.dumps({"models": models}))
+    with pytest.raises(calibration.CalibrationError, match=str(bad)):
+        calibration.load(str(bad))
+    r = CliRunner().invoke(cli, ["--calibration", str(bad), "model", "pose", "--height", "130"])
+    lines = r.output.strip().splitlines()
+    assert r.exit_code == 1 and len(lines) == 1, r.output
+    assert str(bad) in lines[0] and words in lines[0], r.output
 
 
 @pytest.mark.parametrize("args, words, code", [
@@ -144,13 +165,68 @@ def test_ctrl_c_exits_130_without_a_traceback_whatever_the_command():
     import subprocess
     import time
     import tree_import
-    p = subprocess.Popen(tree_import.command("sim", "gait", "walk", "--cycles", "5000"),
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=30)
+    # the command's process says when it has imported the CLI and runs `sorx`'s main
+    # (a signal that lands while Python is still importing is not the command's): no
+    # guess of how long a loaded machine takes to start it
+    child = ("import sys; sys.path.insert(0, %r); import tree_import; tree_import.install(); "
+             "from sorx.desktop import cli; sys.argv = ['sorx'] + sys.argv[1:]; "
+             "print('ready', flush=True); cli.main()" % str(Path(__file__).parent))
+    # SIGINT as a terminal's process has it: an xdist worker ignores it, and a child
+    # inherits that (Python then never raises KeyboardInterrupt)
+    p = subprocess.Popen([sys.executable, "-c", child, "sim", "gait", "walk", "--cycles", "5000"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        assert p.stdout.readline() == "ready\n"
+        time.sleep(0.5)                   # into the 5000 cycles (their run takes minutes)
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=120)
+    finally:
+        p.kill()                          # (a no-op once it has exited)
+        p.wait()
     assert p.returncode == 130 and "Traceback" not in err and "interrupted" in err
     for args, code in ((["model", "pose"], 2), (["nosuch"], 2), (["--version"], 0),
                        (["model", "pose", "--height", "200"], 1)):
         r = subprocess.run(tree_import.command(*args), capture_output=True, text=True)
         assert r.returncode == code and "Traceback" not in r.stderr, (args, r.stderr)
+
+
+def test_every_commands_summary_in_its_groups_list_is_a_whole_phrase():
+    # click cuts a docstring's first sentence at ". ": an abbreviation ("Sec. III")
+    # left a listing's summary reading "The paper's extension test (Sec."
+    import click
+    groups = [((), cli)] + [(p, c) for p, c in _all(cli) if isinstance(c, click.Group)]
+    seen = 0
+    for path, group in groups:
+        for name, cmd in group.commands.items():
+            short = cmd.get_short_help_str(limit=45)
+            seen += 1
+            if short.endswith("..."):
+                continue
+            assert short.count("(") == short.count(")"), ("sorx", *path, name, short)
+            assert not short.endswith((" Sec.", " Fig.", " Eq.", " e.g.", " i.e.")), short
+    assert seen >= 20
+
+
+def _all(group, prefix=()):
+    import click
+    for name, cmd in group.commands.items():
+        yield prefix + (name,), cmd
+        if isinstance(cmd, click.Group):
+            yield from _all(cmd, prefix + (name,))
+
+
+def test_progress_bars_are_drawn_on_a_terminal_only():
+    import io
+    from sorx.desktop.progress import progressbar
+    r = CliRunner().invoke(cli, ["sim", "run", "line", "--json"])
+    assert r.exit_code == 0 and json.loads(r.stdout)["reached_end"]
+    assert r.stderr == "", r.stderr                  # no "tracking (mm of path)" label
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+    term = Terminal()
+    with progressbar(length=10, label="tracking (mm of path)", file=term) as bar:
+        bar.update(10)
+    assert "tracking (mm of path)" in term.getvalue()

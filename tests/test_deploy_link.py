@@ -19,15 +19,13 @@ REPO = Path(__file__).resolve().parent.parent
 def test_dry_run_lists_every_board_file_and_touches_nothing():
     r = CliRunner().invoke(cli, ["deploy", "--dry-run"])
     assert r.exit_code == 0, r.output
-    core = sorted(p.name for p in (REPO / "shared").glob("*.py")
-                  if p.name != "__main__.py") + ["calibration.json"]
+    core = sorted(p.name for p in (REPO / "shared").glob("*.py")) + ["calibration.json"]
     for name in core:
         assert "/lib/sorx/%s" % name in r.output
     for name in ("/main.py", "/boot.py", "/hal_machine.py", "/ads1115.py", "/board.json",
                  "/maintenance.py"):
         assert name in r.output
     assert "code.py" not in r.output and "hal_circuitpython" not in r.output
-    assert "__main__" not in r.output                  # the desktop's entry stays home
 
 
 def test_stage_writes_exactly_the_planned_tree(tmp_path):
@@ -76,7 +74,7 @@ def test_mpremote_invocation_copies_everything_then_resets():
 
 
 def test_link_over_sim_url_speaks_the_boards_protocol():
-    link = Link("sim://?seed=2&speed=20")
+    link = Link("sim://?seed=2&lockstep=1")      # the board's time is not the wall's
     try:
         v = link.hello()
         assert v["tick_hz"] == 100 and v["n_channels"] == 8
@@ -86,8 +84,6 @@ def test_link_over_sim_url_speaks_the_boards_protocol():
         for _ in range(30):
             link.heartbeat()
             link.poll()
-            import time
-            time.sleep(0.01)
         t = link.telemetry
         assert t["state"] == 1 and t["modes"][2] == 1 and t["pressure_pa"][2] > 0
     finally:
@@ -97,9 +93,9 @@ def test_link_over_sim_url_speaks_the_boards_protocol():
 
 
 def test_board_commands_on_the_twin():
-    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=4", "hello"])
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "hello"])
     assert r.exit_code == 0 and "protocol %d" % P.VERSION in r.output
-    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=4", "gait", "walk",
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "gait", "walk",
                                  "--duration", "0.5"])
     assert r.exit_code == 0 and "walk" in r.output, r.output
     r = CliRunner().invoke(cli, ["board", "channel", "3", "pressurize", "40"])
@@ -279,7 +275,7 @@ def test_the_named_calibration_reaches_the_twin_and_numbers_read_as_typed(tmp_pa
                                  "channel", "3", "pressurize", "20", "--duration", "0"])
     assert r.exit_code == 1 and "out_of_range" in r.output          # narrow's range, not 33
     monkeypatch.delenv("SORX_CALIBRATION", raising=False)
-    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=4", "channel", "3",
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "channel", "3",
                                  "depressurize", "-15", "--duration", "0.3"])
     assert r.exit_code == 0, r.output                                 # a negative target
     r = CliRunner().invoke(cli, ["board", "--port", "sim://?sped=3", "hello"])
@@ -287,7 +283,10 @@ def test_the_named_calibration_reaches_the_twin_and_numbers_read_as_typed(tmp_pa
 
 
 def test_sim_at_speed_keeps_the_link_on_one_clock():
-    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=5", "gait", "walk",
+    # heartbeats at 10 Hz of the board's time, 50 ms of wall at 2x: the board, which
+    # vents after 250 ms of wall without one, loses the link only if this process
+    # stalls for 200 ms (at 5x, 80 ms did on a loaded machine)
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?speed=2", "gait", "walk",
                                  "--duration", "2"])
     assert r.exit_code == 0 and "walk" in r.output and "LINK-LOST" not in r.output, r.output
 
@@ -365,3 +364,21 @@ def test_sim_serve_twin_is_a_serial_device_on_tcp(tmp_path):
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+
+
+def test_board_clear_says_when_there_was_no_fault_to_clear(monkeypatch):
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "clear", "0"])
+    assert r.exit_code == 0 and r.output.strip() == "no loop fault to clear", r.output
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "clear", "3"])
+    assert r.exit_code == 0 and r.output.strip() == "channel 3 has no fault to clear"
+    # a channel whose fault latched and whose cause is gone is cleared
+    from sorx.desktop import cmd_board
+    from sorx.safety import FAULT_OVER_LIMIT
+
+    class Faulted(Link):
+        def __init__(self, url):
+            Link.__init__(self, url)
+            self.port.twin.core.safety.fault[2] = FAULT_OVER_LIMIT
+    monkeypatch.setattr(cmd_board, "Link", Faulted)
+    r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "clear", "3"])
+    assert r.exit_code == 0 and r.output.strip() == "channel 3 cleared", r.output

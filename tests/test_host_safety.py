@@ -28,7 +28,9 @@ from sorx.sim2d import natnet_server as NS
 from test_track import Served
 from tree_import import command
 
-SPEED = 5
+# the served twin's speed: its board vents after 500 ms of its time without a host
+# frame, 250 ms of wall at 2x (at 5x a host stall of 100 ms on a loaded machine did)
+SPEED = 2
 
 
 class Relay:
@@ -160,6 +162,7 @@ def _finish(proc):
     return proc.returncode, out, err
 
 
+@pytest.mark.xdist_group("host_safety_twin")   # shares the module's twin
 def test_spoofed_cut_and_foreign_packets_change_nothing_and_sigterm_vents(twin, relay,
                                                                            tmp_path):
     proc, log, rec = _track(twin, relay, tmp_path)
@@ -199,6 +202,7 @@ def test_spoofed_cut_and_foreign_packets_change_nothing_and_sigterm_vents(twin, 
     assert "SIGTERM" in d["/sorx/event"][-1]["text"]
 
 
+@pytest.mark.xdist_group("host_safety_twin")   # shares the module's twin
 def test_a_clock_step_of_the_whole_stream_vents_and_says_so(twin, relay, tmp_path):
     proc, log, rec = _track(twin, relay, tmp_path)
     _until(lambda: len(_rows(log)) >= 10, proc)
@@ -213,6 +217,7 @@ def test_a_clock_step_of_the_whole_stream_vents_and_says_so(twin, relay, tmp_pat
     assert _rows(log)[-1]["reason"].startswith("mocap_clock")
 
 
+@pytest.mark.xdist_group("host_safety_twin")   # shares the module's twin
 def test_a_sender_that_continues_the_pose_drifting_is_refused_and_vents(twin, relay,
                                                                       tmp_path):
     proc, log, rec = _track(twin, relay, tmp_path)

@@ -91,6 +91,7 @@ def pico():
     h.pt.close()
 
 
+@pytest.mark.xdist_group("pico_io")   # the module's one booted board, in order
 def test_a_host_that_stops_reading_never_blocks_the_picos_tick(pico):
     h = pico
     h.send(P.SET_CHANNEL, channel=5, mode=PRESSURIZE, desired_pa=33000)
@@ -112,6 +113,7 @@ def test_a_host_that_stops_reading_never_blocks_the_picos_tick(pico):
     assert max(b - a for a, b in zip(ticks, ticks[1:])) >= 10 * (tel["tx_dropped"] + 1) - 5
 
 
+@pytest.mark.xdist_group("pico_io")   # the module's one booted board, in order
 def test_a_tick_hung_in_the_actuator_write_resets_the_pico_with_every_pin_off(pico):
     """Channels 5 and 6 fill on their shared pump; the actuator write hangs after
     driving the pins. The watchdog (the board file's wdt_ms, started just before the

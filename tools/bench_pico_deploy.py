@@ -26,6 +26,7 @@ import tree_import  # noqa: E402
 tree_import.install()
 
 from sorx.sim2d import serve as S  # noqa: E402
+from sorx.desktop.deploy import staged_tree  # noqa: E402
 from sorx.sim2d.pico.flash_twin import FlashPicoTwin  # noqa: E402
 
 BOARD = os.path.join(tree_import.REPO, "device", "boards", "pico_ads1115.json")
@@ -35,7 +36,7 @@ class Served:
     """A FlashPicoTwin, served on a free loopback port (a thread)."""
 
     def __init__(self, img, board, fine_us):
-        self.pt = FlashPicoTwin(img, board, fine_us=fine_us)
+        self.pt = FlashPicoTwin(img, staged_tree(board)[0], fine_us=fine_us)
         assert S.wait_until_connected(self.pt)
         self.done = False
         got = []

@@ -32,14 +32,23 @@ def node_dir():
         tag = hashlib.sha256(f.read()).hexdigest()[:12]
     root = os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"),
                         "sorx", "pico-emu-" + tag)
-    if not os.path.isdir(os.path.join(root, "node_modules", "rp2040js")):
-        os.makedirs(root, exist_ok=True)
-        for name in ("package.json", "package-lock.json"):
-            shutil.copy(os.path.join(HERE, name), os.path.join(root, name))
-        r = subprocess.run(["npm", "ci", "--no-audit", "--no-fund", "--loglevel=error"],
-                           cwd=root, capture_output=True, text=True)
-        if r.returncode:
-            raise EmulatorError("npm ci of rp2040js failed: %s" % r.stderr.strip()[-400:])
+    os.makedirs(root, exist_ok=True)
+    try:
+        import fcntl
+    except ImportError:           # Windows: no lock
+        fcntl = None
+    with open(os.path.join(root, ".lock"), "w") as lock:
+        # one installer at a time: several processes (test workers, `sorx sim serve`)
+        # boot Picos at once, and two npm ci in one folder break each other
+        if fcntl is not None:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+        if not os.path.isdir(os.path.join(root, "node_modules", "rp2040js")):
+            for name in ("package.json", "package-lock.json"):
+                shutil.copy(os.path.join(HERE, name), os.path.join(root, name))
+            r = subprocess.run(["npm", "ci", "--no-audit", "--no-fund", "--loglevel=error"],
+                               cwd=root, capture_output=True, text=True)
+            if r.returncode:
+                raise EmulatorError("npm ci of rp2040js failed: %s" % r.stderr.strip()[-400:])
     return root
 
 

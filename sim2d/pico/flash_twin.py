@@ -2,8 +2,11 @@
 blank until `sorx deploy` fills it (MicroPython formats a blank flash on its first
 boot), written back on request, kept across resets. For `sorx sim serve --board pico
 --flash FILE`."""
+import json
+import os
+
 from .board import PicoBoard
-from .twin_board import PicoTwin, staged_tree
+from .twin_board import PicoTwin
 
 FINE_AFTER_US = 50000         # fine steps go on this long after the host's last bytes
 FRAMES_QUIET_US = 500000      # ... once the firmware has sent no frame for this long
@@ -11,16 +14,19 @@ FRAMES_QUIET_US = 500000      # ... once the firmware has sent no frame for this
 
 class FlashPicoTwin(PicoTwin):
     """A PicoTwin booted from the image file `flash` (blank if it does not exist yet)
-    instead of the staged tree; the board file still gives the twin its pins.
+    instead of the staged tree; the staged tree's board file still gives the twin its
+    pins (`tree`: a folder `sorx.desktop.deploy.staged_tree` wrote, removed on close).
 
     fine_us: while host bytes are in flight to a board whose firmware is not running
     (its REPL: mpremote), step the Pico this many us at a time (the twin's plant
     still ticks every 10 ms), so that a reply leaves as soon as the board wrote it."""
 
-    def __init__(self, flash, board_file="pico_ads1115", seed=0, calibration=None,
-                 twin_params=None, robot=None, start=(0.0, 0.0, 0.0), fine_us=None):
+    def __init__(self, flash, tree, seed=0, twin_params=None, robot=None,
+                 start=(0.0, 0.0, 0.0), fine_us=None):
         from sorx.sim2d.twin import Twin
-        self.tree, self.cfg = staged_tree(board_file, calibration)
+        self.tree = tree
+        with open(os.path.join(tree, "board.json")) as f:
+            self.cfg = json.load(f)
         self.flash = flash
         self.board = PicoBoard(None, self.cfg, fs_image=flash)
         self.twin = Twin(seed=seed, params=twin_params, board=_Catchup(self), robot=robot,
