@@ -56,6 +56,8 @@ TELEMETRY_FIELDS = {
     "tick_us": _INT, "tick_max_us": _INT, "overruns": _INT, "rx_frames": _INT,
     "dropped": _INT, "bad_crc": _INT, "nacks": _INT, "link_losses": _INT, "cycles": _INT,
     "loop_fault": _INT, "loop_errors": _INT, "echoes": _INT, "heap_free": _INT_NULL,
+    "session": _INT, "tx_dropped": _INT, "cmd_dropped": _INT, "foreign": _INT,
+    "rx_max": _INT,
 }
 
 PRESSURE_FIELDS = dict([("t_s", _NUM)] + [("ch%d_%s" % (c, k), _NUM_NULL)
