@@ -39,6 +39,7 @@ S_GAIT = const(2)     # the gait scheduler
 S_VENT = const(3)     # venting to atmosphere, then S_IDLE
 STATE_NAMES = ("idle", "manual", "gait", "vent")
 _MASK = const((1 << 30) - 1)
+_COUNT_MASK = const(0xFFFFFFF)      # event counters wrap at ticks.COUNT_PERIOD
 
 # where a tick is, for the firmware's report of an exception
 STAGE_IDLE = const(0)
@@ -95,7 +96,7 @@ class Core:
         if safety.trip:
             safety.trip = 0
             if self.state == S_GAIT:
-                self.trips = (self.trips + 1) & _MASK
+                self.trips = (self.trips + 1) & _COUNT_MASK
                 self._vent_all()              # the gait ends: every channel vents
         if (self.timeout_us and not self.timed_out
                 and ticks_diff(now, self.last_command_us) > self.timeout_us):

@@ -6,7 +6,7 @@ from pathlib import Path
 from sorx import core, firmware, gaits, protocol, ticks
 
 SHARED = Path(__file__).resolve().parent.parent / "shared"
-MASKS = {"_WRAP": (protocol, firmware), "_COUNT_MASK": (gaits,)}
+MASKS = {"_WRAP": (protocol, firmware), "_COUNT_MASK": (gaits, core)}
 
 
 def test_the_masks_are_the_two_periods():

@@ -15,7 +15,7 @@ import shutil
 import pytest
 
 import mpy
-from sorx import protocol as P
+from sorx import gaits, protocol as P
 from sorx.pressure_control import PRESSURIZE
 
 from test_pico import Host
@@ -122,10 +122,13 @@ def test_a_tick_hung_in_the_actuator_write_resets_the_pico_with_every_pin_off(pi
     wdt_ms = h.pt.cfg["wdt_ms"]
     assert wdt_ms <= 100
     h.send(P.CLEAR_FAULT, channel=5)
+    h.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)       # both empty, so both fill
+    h.run(400, until=lambda h: h.kpa[-1][4] < 3.0 and h.kpa[-1][5] < 3.0)
     h.send(P.SET_CHANNEL, channel=5, mode=PRESSURIZE, desired_pa=33000)
     h.run(2)
     h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=33000)
-    h.run(12, until=lambda h: h.levels[-1][8] and h.levels[-1][10] and h.levels[-1][18])
+    # (ch6 is unproven since power-on: its first fill waits for a vacuum probe)
+    h.run(100, until=lambda h: h.levels[-1][8] and h.levels[-1][10] and h.levels[-1][18])
     assert h.levels[-1][18], "pump 2 fills channels 5 and 6"
     resets = h.pt.board.resets
     h.pt.board.gpio_in(HANG_WRITE_PIN, True)
