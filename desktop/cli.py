@@ -35,25 +35,25 @@ def cli(ctx, calibration_path):
 
 
 def _register():
-    from . import cmd_model
+    from .commands import cmd_model
     cli.add_command(cmd_model.model)
-    from . import cmd_serve, cmd_sim
+    from .commands import cmd_serve, cmd_sim
     cmd_sim.sim.add_command(cmd_serve.serve_cmd)
     cli.add_command(cmd_sim.sim)
     cli.add_command(cmd_sim.reproduce)
-    from . import cmd_mocap, cmd_track
+    from .commands import cmd_mocap, cmd_track
     cli.add_command(cmd_mocap.mocap)
     cli.add_command(cmd_track.track_cmd)
-    from . import cmd_teleop
+    from .commands import cmd_teleop
     cli.add_command(cmd_teleop.teleop_cmd)
-    from . import cmd_calibrate
+    from .commands import cmd_calibrate
     cli.add_command(cmd_calibrate.calibrate)
-    from . import cmd_sweep
+    from .commands import cmd_sweep
     cli.add_command(cmd_sweep.sweep_cmd)
-    from . import cmd_board, cmd_deploy
+    from .commands import cmd_board, cmd_deploy
     cli.add_command(cmd_deploy.deploy)
     cli.add_command(cmd_board.board)
-    from . import cmd_recording
+    from .commands import cmd_recording
     cli.add_command(cmd_recording.recording)
 
 

@@ -73,7 +73,7 @@ def plan(board, runtime="micropython", compile_=False, calibration=None):
     dev = _dir("sorx.device")
     files = []
     for f in sorted(os.listdir(core)):
-        if (f.endswith(".py") and f != "__main__.py") or f == "calibration.json":
+        if f.endswith(".py") or f == "calibration.json":
             files.append((os.path.join(core, f), "lib/sorx/" + f))
     for f in sorted(os.listdir(dev)):
         if f.endswith(".py") and f not in SKIP[runtime]:

@@ -54,7 +54,7 @@ class Teleop:
         self.commanded = False       # the board's link-lost flag counts after a command
         self._csv = None
         if csv_path:
-            from .cmd_board import WATCH_FIELDS
+            from .telemetry_columns import WATCH_FIELDS
             self._csv_file = open(csv_path, "w", newline="")
             self._csv = csv.DictWriter(self._csv_file, WATCH_FIELDS)
             self._csv.writeheader()
@@ -101,7 +101,7 @@ class Teleop:
         if self.recording and self.recorder is not None:
             self.recorder.telemetry({k: v for k, v in t.items() if k != "_raw"})
         if self._csv is not None:
-            from .cmd_board import watch_row
+            from .telemetry_columns import watch_row
             self._csv.writerow(watch_row(t))
             self._csv_file.flush()
 

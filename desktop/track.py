@@ -58,13 +58,13 @@ def board_trouble(t, commanded=True):
     return None
 
 
-class Tracker:
+class RobotRun:
     """One closed-loop run. run() returns the report; the robot is vented however
     it ends. Decisions, heartbeats, mocap loss and max_time run on the source's
     receive clock (monotonic; the twin's own time for --mocap sim), so no pose can
     stop them; which poses are believed is sorx.desktop.pose_guard's."""
 
-    def __init__(self, link, source, path, tracker=trackers.DEFAULT, corridor_m=0.05,
+    def __init__(self, link, source, path, tracker=trackers.DEFAULT, corridor_m=trackers.CORRIDOR_M,
                  origin="start", log=None, recorder=None, max_time_s=None,
                  link_timeout_s=1.0, progress=None, name=None,
                  heartbeat_s=0.05, status=None, tracker_options=None, clock_bound_s=0.2,
@@ -75,7 +75,7 @@ class Tracker:
         self.tracker_options = dict(tracker_options or {})
         self.log, self.recorder = log, recorder
         self.max_time_s = max_time_s if max_time_s is not None \
-            else 60.0 + 3.0 * path.length / 0.0095
+            else tracking.default_max_time_s(path)
         self.link_timeout_s = link_timeout_s
         self.clock_bound_s = clock_bound_s
         self.guard_options = dict(guard_options or {})
@@ -340,7 +340,8 @@ class Tracker:
     def _report(self, reason, detail, vented, wall_s):
         run = self.run_
         if run is None:          # stopped before the first pose: an empty run
-            trk = trackers.make(self.tracker_name, self.path0, corridor_m=self.corridor_m)
+            trk = trackers.make(self.tracker_name, self.path0, corridor_m=self.corridor_m,
+                                **self.tracker_options)
             run = tracking.Run(self.path0, trk)
         report = run.report(self.name, wall_s, None, self.start_heading_deg,
                             self.corridor_m, stop_reason=reason)

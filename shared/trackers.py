@@ -26,6 +26,7 @@ STOP = "stop"
 JOINING = "joining the path"     # the reason of every decision before the path is joined
 _isfinite = math.isfinite
 
+PHASE_S = 6.6          # the paper's clock phase (s): calibration.json's gait.phase_s
 CORRIDOR_M = 0.05      # the paper's corridor (m): every default corridor is this one
 
 GAIT_OF = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT, STOP: gaits.VENT}
@@ -47,7 +48,7 @@ class GaitModel:
     measured range; a turn of less than 1 deg a cycle counts as 1 where a figure is
     divided by it)."""
 
-    def __init__(self, phase_s=6.6, walk_mm_s=24.5, turn_deg_per_cycle=10.0,
+    def __init__(self, phase_s=PHASE_S, walk_mm_s=24.5, turn_deg_per_cycle=10.0,
                  turn_mm_s=8.4, rates=None):
         self.phase_s = phase_s
         self.walk_m = walk_mm_s * phase_s / 1000.0
@@ -249,7 +250,7 @@ class _Tracker:
 
     def __init__(self, path, corridor_m=CORRIDOR_M, pose_timeout_s=0.5, decision_hz=10.0,
                  end_rule="tolerance", end_tolerance_m=0.15, stall_s=60.0, join_m=0.25,
-                 phase_s=6.6, simplify_m=0.001):
+                 phase_s=PHASE_S, simplify_m=0.001):
         if not corridor_m > 0:
             raise ValueError("corridor must be > 0 m, got %r" % (corridor_m,))
         if not pose_timeout_s > 0:
@@ -265,7 +266,7 @@ class _Tracker:
         if not join_m > 0:
             raise ValueError("join distance must be > 0 m")
         self.join_m = join_m
-        self._join_phase_s = phase_s
+        self.phase_s = phase_s
         self._joining = None    # decided on the first pose: True while joining the path
         self._join_gait_s = None
         self.path = path
@@ -322,7 +323,7 @@ class _Tracker:
         atan(corridor / join_m): the paper's rule, handed a steeper approach, swings
         across the path)."""
         t = self.pose[0]
-        if self._join_gait_s is not None and t - self._join_gait_s < self._join_phase_s / 2:
+        if self._join_gait_s is not None and t - self._join_gait_s < self.phase_s / 2:
             return self.gait, JOINING
         gx, gy, _, _ = self.path.at(proj.s + self.join_m)
         alpha = _wrap(math.atan2(gy - y, gx - x) - yaw)
@@ -619,6 +620,8 @@ def make(name, path, cal=None, **kw):
         cls = TRACKERS[name]
     except KeyError:
         raise ValueError("unknown tracker %r; one of %s" % (name, ", ".join(sorted(TRACKERS))))
-    if cal is not None and cls is not CorridorTracker and kw.get("model") is None:
-        kw["model"] = model_for(cal)
+    if cal is not None:
+        kw.setdefault("phase_s", cal.phase_s)
+        if cls is not CorridorTracker and kw.get("model") is None:
+            kw["model"] = model_for(cal)
     return cls(path, **kw)

@@ -99,10 +99,12 @@ class Run:
         return 0.0 if self.t0_s is None else self.t_s - self.t0_s
 
     def report(self, name, wall_s, seed=None, start_heading_deg=None, corridor_m=None,
-               phase_s=6.6, stop_reason=None):
+               phase_s=None, stop_reason=None):
         """The run's figures, in `sorx sim run --json`'s schema; `_trace` and `_peaks`
         are for plots and are not part of the printed report."""
         reason = stop_reason or self.reason
+        if phase_s is None:
+            phase_s = self.trk.phase_s
         e = [abs(v[1]) for v in self.e]
         n = len(e)
         progress = self.trk.projector.progress
@@ -194,3 +196,13 @@ def height_peaks(z_samples, e_samples, phase_s, t_start_s=None):
             j += 1
         out.append((t, z, e_samples[j][3]))
     return out
+
+
+def default_max_time_s(path, start_off_m=0.0):
+    """How long a run may take before it is called stalled for good: slow turning the
+    whole way, and then some; a start `start_off_m` off the path adds a turn about and
+    the walk to it."""
+    t = 60.0 + 3.0 * path.length / 0.0095
+    if start_off_m:
+        t += 400.0 + 3.0 * start_off_m / 0.0095
+    return t

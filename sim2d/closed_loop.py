@@ -41,11 +41,9 @@ def run(scenario=None, path=None, tracker=trackers.DEFAULT, seed=0, start_headin
                         **(tracker_options or {}))
     if made is not None:
         made(trk)
-    if max_time_s is None:   # slow turning the whole way, and then some
-        max_time_s = 60.0 + 3.0 * path.length / 0.0095
-        if start is not None:    # and the way to the path: a turn about, and the walk
-            d0 = paths.nearest(path, start[0], start[1])[0]
-            max_time_s += 400.0 + 3.0 * d0 / 0.0095
+    if max_time_s is None:
+        max_time_s = tracking.default_max_time_s(
+            path, 0.0 if start is None else paths.nearest(path, start[0], start[1])[0])
     every = max(1, int(round(trk.decision_period_s * 1e6 / tw.tick_us)))
     t0 = time.perf_counter()
     rec = tracking.Run(path, trk)

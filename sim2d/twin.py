@@ -76,6 +76,9 @@ class Twin:
                 timer = MonotonicClock()
             self.firmware = Firmware(self.core, self.link, self.clock, p["tick_hz"], 10,
                                      timer=timer)
+        # what drives the valves and pumps each tick: one of three, chosen once
+        self._drive = (self._drive_board if board is not None else
+                       self._drive_firmware if firmware else self._drive_core)
         self.ticks = 0
         self.t_s = 0.0
         self.thetas = self.legs.theta_rad
@@ -92,15 +95,7 @@ class Twin:
         self.t_s = ticks * dt
         plant = self.plant
         plant.step(dt)
-        if self.board is not None:
-            self.board_rx += self.board.step(self.tick_us, plant.pressure_kpa)
-            plant.command(*self.board.actuators())
-        elif self.firmware is not None:
-            self.firmware.step()        # the board's loop: host frames, tick, telemetry
-        else:
-            if self.keepalive and ticks % 10 == 0:
-                self.core.heartbeat()   # what a connected host's link does
-            self.core.tick()
+        self._drive(ticks)
         if ticks % self.physics_every == 0:
             pdt = dt * self.physics_every
             self.extent = self.legs.step(plant.pressure_kpa, pdt)
@@ -109,6 +104,22 @@ class Twin:
             self._height_roll = self.height_roll()
             self._seen = self._measured()
         return self.mocap.sample(self.t_s, self._seen)
+
+    def _drive_board(self, ticks):
+        """An emulated board reads the chambers and drives the pins (sim2d.pico)."""
+        plant = self.plant
+        self.board_rx += self.board.step(self.tick_us, plant.pressure_kpa)
+        plant.command(*self.board.actuators())
+
+    def _drive_firmware(self, ticks):
+        """The board's own loop: host frames from `link`, the core's tick, telemetry."""
+        self.firmware.step()
+
+    def _drive_core(self, ticks):
+        """The core alone, kept alive as a connected host's link would keep it."""
+        if self.keepalive and ticks % 10 == 0:
+            self.core.heartbeat()
+        self.core.tick()
 
     def _measured(self):
         """What the mocap sees: (x, y, z m, yaw, roll); it moves only at physics steps."""

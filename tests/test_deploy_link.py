@@ -292,7 +292,7 @@ def test_sim_at_speed_keeps_the_link_on_one_clock():
 
 
 def test_ctrl_c_during_a_gait_vents_then_exits_130(monkeypatch):
-    from sorx.desktop import cmd_board
+    from sorx.desktop.commands import cmd_board
     sent = []
     real = Link.set_gait
 
@@ -372,7 +372,7 @@ def test_board_clear_says_when_there_was_no_fault_to_clear(monkeypatch):
     r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "clear", "3"])
     assert r.exit_code == 0 and r.output.strip() == "channel 3 has no fault to clear"
     # a channel whose fault latched and whose cause is gone is cleared
-    from sorx.desktop import cmd_board
+    from sorx.desktop.commands import cmd_board
     from sorx.safety import FAULT_OVER_LIMIT
 
     class Faulted(Link):

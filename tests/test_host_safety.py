@@ -251,7 +251,7 @@ def _sim_tracker(wrap=None, **kw):
     from sorx import scenarios
     from sorx.desktop.link import Link
     from sorx.desktop.mocap import open_source
-    from sorx.desktop.track import Tracker
+    from sorx.desktop.track import RobotRun
     link = Link("sim://?lockstep=1")       # the board's time is the twin's: no wall clock
     src = open_source("sim", port=link.port)
     if wrap is not None:
@@ -265,7 +265,7 @@ def _sim_tracker(wrap=None, **kw):
                 wrap(p, state["n"])
             return p
         src.get = get_
-    return link, Tracker(link, src, scenarios.line(), **kw)
+    return link, RobotRun(link, src, scenarios.line(), **kw)
 
 
 @pytest.mark.parametrize("step_s", [20.0, -20.0])
@@ -356,7 +356,7 @@ def test_a_signal_during_track_vents_writes_the_report_and_exits_128_plus_n(
     log, rec = tmp_path / "r.csv", tmp_path / "r.mcap"
     res, link = _cli(["track", "line", "--port", "sim://?lockstep=1", "--mocap", "sim", "--json",
                       "--log", str(log), "--record", str(rec)],
-                     T.Tracker, "_record", 30, sig, monkeypatch)
+                     T.RobotRun, "_record", 30, sig, monkeypatch)
     assert res.exit_code == 128 + sig, res.output
     name = signal.Signals(sig).name
     report = json.loads(res.stdout)

@@ -1,6 +1,7 @@
 """The layering is a checked rule: the import contracts of .importlinter (the core
 imports nothing of the desktop, the twin or the firmware files; the twin nothing of
-the desktop; the firmware files only the core), run by import-linter on this tree."""
+the desktop; the firmware files only the core; the desktop's libraries none of its
+commands), run by import-linter on this tree."""
 import sys
 from pathlib import Path
 
@@ -12,7 +13,7 @@ import check_layers  # noqa: E402
 
 def test_every_import_contract_is_kept():
     code, out = check_layers.check()
-    assert code == 0 and "3 kept, 0 broken" in out, out
+    assert code == 0 and "4 kept, 0 broken" in out, out
 
 
 @pytest.mark.parametrize("module, line, contract", [
@@ -20,6 +21,8 @@ def test_every_import_contract_is_kept():
     ("sorx/ticks.py", "import sorx.device.board_config", "The core"),
     ("sorx/sim2d/serve.py", "from sorx.desktop import deploy", "The twin"),
     ("sorx/device/main.py", "from sorx.sim2d import twin", "The firmware files"),
+    ("sorx/desktop/teleop.py", "from sorx.desktop.commands import cmd_board",
+     "The desktop's libraries"),
 ])
 def test_an_import_across_a_layer_breaks_its_contract(module, line, contract):
     def edit(root):

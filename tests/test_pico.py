@@ -97,7 +97,7 @@ def pico(tmp_path_factory):
     cal = tmp_path_factory.mktemp("pico") / "calibration.json"
     cal.write_text(json.dumps({"gait": {"phase_s": PHASE_S}}))
     h = Host(calibration=str(cal))
-    h.pt.twin.plant.pressure_kpa[4] = 8.0        # ch5 still pressurized at power-on
+    h.pt.twin.plant.pressure_kpa[4] = 5.0        # ch5 still pressurized at power-on
     h.run(80, heartbeat=False)
     frame = M.encode(P.HELLO, 3)
     assert 3 in frame
@@ -115,7 +115,7 @@ def walk_from(h):
 @pytest.mark.xdist_group("pico")   # the module's one booted board, in order
 def test_boot_vents_a_pressurized_chamber_and_a_host_talking_does_not_interrupt_it(pico):
     assert b"KeyboardInterrupt" not in pico.text
-    # boot vented ch5 (8 kPa at power-on) through its vacuum path (valve and vacuum
+    # boot vented ch5 (5 kPa at power-on) through its vacuum path (valve and vacuum
     # pump: what moves air), and only ch5; nothing pressurized; its zero was taken at
     # atmosphere
     dep = [any(lv[2 * ch + 1] for lv in pico.levels) for ch in range(8)]

@@ -101,7 +101,7 @@ def run(tmp_path_factory):
     the poses' clock), recorded to a file and streamed live to a client."""
     from sorx.desktop.link import Link
     from sorx.desktop.mocap import open_source
-    from sorx.desktop.track import Tracker
+    from sorx.desktop.track import RobotRun
     f = str(tmp_path_factory.mktemp("rec") / "run.mcap")
     rec = R.Recorder(f, {"test": "run"}, cal=calibration.load(), live=("127.0.0.1", 0))
     client = LiveClient(rec.server.port)
@@ -114,7 +114,7 @@ def run(tmp_path_factory):
     assert "/sorx/log" in client.messages, "the live client never got a message"
     link = Link("sim://?lockstep=1")
     src = open_source("sim", port=link.port)
-    t = Tracker(link, src, scenarios.line(), recorder=rec, max_time_s=6)
+    t = RobotRun(link, src, scenarios.line(), recorder=rec, max_time_s=6)
     rec.path_source = lambda: t.path
     try:
         report = t.run()

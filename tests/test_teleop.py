@@ -299,7 +299,7 @@ def test_closing_the_terminal_vents_the_robot(tmp_path):
 
 
 def test_the_csv_has_every_telemetry_frame_in_watch_columns(tmp_path):
-    from sorx.desktop.cmd_board import WATCH_FIELDS
+    from sorx.desktop.telemetry_columns import WATCH_FIELDS
     import csv as _csv
     f = tmp_path / "t.csv"
     link, s = _session(csv_path=str(f))

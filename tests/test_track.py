@@ -15,7 +15,7 @@ import pytest
 from sorx.desktop.link import Link
 from sorx.desktop.mocap import open_source
 from sorx.desktop.recorder import read
-from sorx.desktop.track import Tracker
+from sorx.desktop.track import RobotRun
 from sorx.sim2d import closed_loop
 
 from tree_import import command
@@ -170,7 +170,7 @@ def _sim_tracker(tmp_path, **kw):
     link = Link("sim://?lockstep=1")
     src = open_source("sim", port=link.port)
     from sorx import scenarios
-    return link, src, Tracker(link, src, scenarios.line(), **kw)
+    return link, src, RobotRun(link, src, scenarios.line(), **kw)
 
 
 def test_a_board_fault_mid_run_stops_and_vents(tmp_path):

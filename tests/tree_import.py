@@ -12,6 +12,7 @@ REPO = Path(__file__).resolve().parent.parent
 PACKAGES = {
     "sorx": REPO / "shared",
     "sorx.desktop": REPO / "desktop",
+    "sorx.desktop.commands": REPO / "desktop" / "commands",
     "sorx.desktop.urlhandler": REPO / "desktop" / "urlhandler",
     "sorx.sim2d": REPO / "sim2d",
     "sorx.sim2d.pico": REPO / "sim2d" / "pico",

@@ -21,7 +21,7 @@ tree_import.install()
 from sorx import scenarios  # noqa: E402
 from sorx.desktop.link import Link  # noqa: E402
 from sorx.desktop.mocap import open_source  # noqa: E402
-from sorx.desktop.track import Tracker  # noqa: E402
+from sorx.desktop.track import RobotRun  # noqa: E402
 
 
 def envelope(gait, seed, n=6000):
@@ -72,7 +72,7 @@ def run(name, alter=None, seed=0):
                 off["last"] = math.hypot(p.x_m - x, p.y_m - y)
             return p
         src.get = get_
-    t = Tracker(link, src, scenarios.SCENARIOS[name]())
+    t = RobotRun(link, src, scenarios.SCENARIOS[name]())
     track_pose = t._next_pose
 
     def believed(block_s=0.005):

@@ -7,7 +7,7 @@ import click
 
 
 def _scan(path):
-    from .recording_file import scan
+    from ..recording_file import scan
     try:
         return scan(path)
     except OSError as e:
@@ -39,7 +39,7 @@ def summary_cmd(file, as_json):
     \b
     Example: sorx recording summary run.mcap
     """
-    from .recording_file import summary
+    from ..recording_file import summary
     s = _scan(file)
     if s.header is None:
         raise click.ClickException("%s is not an MCAP recording (no header)" % file)
@@ -74,8 +74,8 @@ def repair_cmd(file, out_path):
     \b
     Example: sorx recording repair run.mcap
     """
-    from .cmd_sim import check_out_file
-    from .recording_file import repair
+    from ..options import check_out_file
+    from ..recording_file import repair
     check_out_file(out_path, "--out")
     s = _scan(file)
     if s.header is None:

@@ -1,7 +1,7 @@
 """`sorx teleop`: drive a robot (or the twin) from a terminal, all eight channels live."""
 import click
 
-from . import foxglove_live
+from .. import foxglove_live
 from .cmd_mocap import MOCAP_HELP
 
 
@@ -30,10 +30,10 @@ def teleop_cmd(obj, port, mocap_url, record_path, csv_path, foxglove_addr):
     Example: sorx teleop --port sim://?speed=1 --record session.mcap
     """
     import time
-    from .cmd_sim import check_out_file
-    from .link import Link, LinkError
-    from .mocap import MocapError, MocapLost, open_source
-    from .teleop import Teleop
+    from ..options import check_out_file
+    from ..link import Link, LinkError
+    from ..mocap import MocapError, MocapLost, open_source
+    from ..teleop import Teleop
     check_out_file(record_path, "--record")
     check_out_file(csv_path, "--csv")
     live = foxglove_live.parse_addr(foxglove_addr) if foxglove_addr else None
@@ -53,7 +53,7 @@ def teleop_cmd(obj, port, mocap_url, record_path, csv_path, foxglove_addr):
                 src = open_source(mocap_url, port=link.port)
             except (MocapError, MocapLost) as e:
                 raise click.ClickException("mocap: %s" % e)
-        from .recorder import Recorder
+        from ..recorder import Recorder
         meta = {"port": port, "mocap": mocap_url or "", "command": "teleop"}
         if record_path or live:
             rec = Recorder(record_path, meta, cal=cal, live=live)
@@ -62,9 +62,9 @@ def teleop_cmd(obj, port, mocap_url, record_path, csv_path, foxglove_addr):
         session = Teleop(link, cal, src, rec, csv_path,
                          recorder_factory=lambda: Recorder(
                              time.strftime("teleop-%Y%m%d-%H%M%S.mcap"), meta, cal=cal))
-        from .teleop_app import TeleopApp
+        from ..teleop_app import TeleopApp
         app = TeleopApp(session, "sorx teleop %s" % port)
-        from .signals import echo, on_signals
+        from ..signals import echo, on_signals
         why = "error"
         with on_signals(on_signal=app.on_signal) as sig:
             try:

@@ -3,7 +3,7 @@ import json
 
 import click
 
-from .mocap import MocapError, MocapLost, open_source
+from ..mocap import MocapError, MocapLost, open_source
 
 MOCAP_HELP = ("natnet://HOST[:CMDPORT]?body=ID (OptiTrack Motive, NatNet 3.0-4.2; "
               "&multicast=ADDR, &up=y|z, &local=IP, &rate=X for the twin served at "
@@ -42,7 +42,7 @@ def echo_cmd(url, count, port, as_json):
     """
     serial_port = None
     if port is not None:
-        from .link import Link, LinkError
+        from ..link import Link, LinkError
         try:
             serial_port = Link(port).port
         except LinkError as e:

@@ -9,7 +9,8 @@ from sorx import gaits
 from sorx.core import STATE_NAMES
 from sorx.pressure_control import MODE_NAMES
 
-from .link import Link, LinkError
+from ..link import Link, LinkError
+from ..telemetry_columns import WATCH_FIELDS, watch_row
 
 
 def _parts(t):
@@ -41,7 +42,7 @@ def _columns(t):
 
 def _vent_and_exit(link, e=None):
     """Ctrl-C, SIGTERM, SIGHUP: vent the robot before leaving, then exit 128 + N."""
-    from .signals import echo, exit_code
+    from ..signals import echo, exit_code
     name = getattr(e, "signal_name", None) or "Ctrl-C"
     try:
         link.set_gait("vent")
@@ -54,7 +55,7 @@ def _vent_and_exit(link, e=None):
 
 def _held(link, fn):
     """fn() with SIGINT, SIGTERM and SIGHUP all venting the robot on the way out."""
-    from .signals import on_signals
+    from ..signals import on_signals
     with on_signals():
         try:
             fn()
@@ -78,7 +79,7 @@ def _keepalive(link, seconds, every_s=1.0):
         link.poll()
         now = time.monotonic()
         if link.telemetry and now >= next_print:
-            from .signals import echo
+            from ..signals import echo
             echo(_line(link.telemetry))
             next_print = now + every_s
         time.sleep(period)
@@ -152,7 +153,7 @@ def gait(obj, name, height_mm, roll_rad, duration):
     if not -0.5 < roll_rad < 0.5:
         raise click.BadParameter("%g rad is outside (-0.5, 0.5) rad" % roll_rad,
                                  param_hint="--roll")
-    from .cmd_sim import check_height
+    from ..options import check_height
     lo, hi = check_height(obj.cal, height_mm)
     def run():
         _do(lambda: obj.link.set_gait(name, height_mm, roll_rad),
@@ -222,35 +223,6 @@ def _telemetry(link, timeout_s=1.0):
     return None
 
 
-WATCH_FIELDS = (["ticks", "state", "gait", "segment"] +
-                ["p%d_kpa" % c for c in range(1, 9)] +
-                ["mode%d" % c for c in range(1, 9)] + ["fault%d" % c for c in range(1, 9)] +
-                ["valves", "pumps", "link_lost", "loop_fault", "tick_us", "tick_max_us",
-                 "overruns", "dropped", "nacks"])
-
-
-def watch_row(t):
-    """One telemetry frame as named fields in user units (kPa, names, bit strings)."""
-    from sorx.firmware import LOOP_FAULT_NAMES
-    from sorx.safety import FAULT_NAMES
-    row = {"ticks": t["ticks"],
-           "state": STATE_NAMES[t["state"]] if t["state"] < len(STATE_NAMES) else t["state"],
-           "gait": gaits.GAIT_NAMES[t["gait"]] if t["gait"] < len(gaits.GAIT_NAMES) else t["gait"],
-           "segment": "" if t["segment"] is None else t["segment"]}
-    for c in range(8):
-        p = t["pressure_pa"][c]
-        row["p%d_kpa" % (c + 1)] = "" if p == -0x800000 else round(p / 1000.0, 3)
-        row["mode%d" % (c + 1)] = MODE_NAMES[t["modes"][c]] if t["modes"][c] < 3 else "?"
-        row["fault%d" % (c + 1)] = FAULT_NAMES[t["faults"][c]] if t["faults"][c] < 3 else "?"
-    row.update(valves="".join(str(v) for v in t["valves"]),
-               pumps="".join(str(v) for v in t["pumps"]), link_lost=int(t["link_lost"]),
-               loop_fault=LOOP_FAULT_NAMES[t["loop_fault"]]
-               if t["loop_fault"] < len(LOOP_FAULT_NAMES) else t["loop_fault"],
-               tick_us=t["tick_us"], tick_max_us=t["tick_max_us"], overruns=t["overruns"],
-               dropped=t["dropped"], nacks=t["nacks"])
-    return row
-
-
 @board.command()
 @click.option("--duration", type=click.FloatRange(0, 3600), default=5.0, show_default=True,
               help="Seconds to watch.")
@@ -268,7 +240,7 @@ def watch(obj, duration, csv_path, as_json):
     """
     import csv
     import json
-    from .cmd_sim import check_out_file
+    from ..options import check_out_file
     check_out_file(csv_path, "--csv")
     f = open(csv_path, "w", newline="") if csv_path else None
     w = csv.DictWriter(f, WATCH_FIELDS) if f else None

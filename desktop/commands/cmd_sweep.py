@@ -5,7 +5,7 @@ import time
 
 import click
 
-from .progress import progressbar
+from ..progress import progressbar
 
 
 @click.command("sweep")
@@ -34,8 +34,8 @@ def sweep_cmd(obj, spec, engine, address, jobs, out_dir):
     Then: sorx sweep spec.toml --out results/ --jobs 8
     """
     import csv
-    from . import sweep as S
-    from .cmd_sim import check_out_dir
+    from .. import sweep as S
+    from ..options import check_out_dir
     if address and engine != "ray":
         raise click.UsageError("--address is for --engine ray")
     try:

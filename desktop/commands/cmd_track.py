@@ -5,10 +5,12 @@ import sys
 
 import click
 
-from . import foxglove_live
+from sorx.trackers import CORRIDOR_M
+
+from .. import foxglove_live
 from .cmd_mocap import MOCAP_HELP
-from .cmd_sim import check_path_end, tracker_options
-from .progress import progressbar
+from ..options import check_path_end, tracker_options
+from ..progress import progressbar
 
 
 @click.command("track")
@@ -19,7 +21,7 @@ from .progress import progressbar
               help="The board: a serial port, socket://HOST:PORT (sorx sim serve) or sim://.")
 @click.option("--mocap", "mocap_url", required=True, help=MOCAP_HELP)
 @tracker_options
-@click.option("--corridor", "corridor_m", type=float, default=0.05, show_default=True,
+@click.option("--corridor", "corridor_m", type=float, default=CORRIDOR_M, show_default=True,
               help="Half-width of the corridor, m.")
 @click.option("--origin", type=click.Choice(["start", "world"]), default="start",
               show_default=True,
@@ -60,7 +62,7 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
       sorx track line --port socket://127.0.0.1:5760 \\
           --mocap 'natnet://127.0.0.1:1510?body=1&rate=5'
     """
-    from .cmd_sim import check_out_file, path_to_track
+    from ..options import check_out_file, path_to_track
     if (scenario is None) == (path_file is None):
         raise click.UsageError("give a SCENARIO or --path FILE (one of them)")
     if not (math.isfinite(corridor_m) and corridor_m > 0):
@@ -70,7 +72,7 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
     live = foxglove_live.parse_addr(foxglove_addr) if foxglove_addr else None
     path = path_to_track(obj, scenario, path_file)
     check_path_end(path, end_rule, end_tolerance_m)
-    from .signals import echo, exit_code, on_signals
+    from ..signals import echo, exit_code, on_signals
     with on_signals() as sig:
         try:
             report, t = _run(obj, port, mocap_url, path, scenario, path_file, tracker,
@@ -88,11 +90,11 @@ def _run(obj, port, mocap_url, path, scenario, path_file, tracker, end_rule, end
          clock_bound_s, live):
     """The run, however it ends (a signal included): the robot vented, the stop row
     written, the log and the recording closed; returns (report, tracker)."""
-    from .link import Link, LinkError
-    from .mocap import MocapError, MocapLost, open_source
-    from .provenance import log_columns
-    from .run_log import RunLog
-    from .track import LOG_FIELDS, Tracker
+    from ..link import Link, LinkError
+    from ..mocap import MocapError, MocapLost, open_source
+    from ..provenance import log_columns
+    from ..run_log import RunLog
+    from ..track import LOG_FIELDS, RobotRun
     try:
         link = Link(port)
     except LinkError as e:
@@ -107,13 +109,13 @@ def _run(obj, port, mocap_url, path, scenario, path_file, tracker, end_rule, end
         if log_path:
             log = RunLog(log_path, LOG_FIELDS, log_columns(obj.cal, obj.calibration_path))
         if record_path or live:
-            from .recorder import Recorder
+            from ..recorder import Recorder
             rec = Recorder(record_path, {"port": port, "mocap": mocap_url,
                                          "path": path_file or scenario, "tracker": tracker},
                            cal=obj.cal, live=live)
             if rec.server is not None:
                 foxglove_live.announce(live[0], rec.server)
-        t = Tracker(link, src, path, tracker, corridor_m, origin, log, rec, max_time_s,
+        t = RobotRun(link, src, path, tracker, corridor_m, origin, log, rec, max_time_s,
                     link_timeout_s, progress=bar.update, name=scenario or path.name,
                     tracker_options={"end_rule": end_rule,
                                      "end_tolerance_m": end_tolerance_m,
@@ -163,8 +165,8 @@ class _Bar:
 
 
 def _finish(obj, report, t, port, mocap_url, tracker, plot_path, as_json, sig):
-    from .cmd_sim import _out
-    from .signals import echo
+    from ..options import print_report as _out
+    from ..signals import echo
     trace = report.pop("_trace")
     peaks = report.pop("_peaks", None)
     report.update(port=port, mocap=mocap_url)
@@ -173,8 +175,8 @@ def _finish(obj, report, t, port, mocap_url, tracker, plot_path, as_json, sig):
          "the vent was NOT acknowledged: the board vents itself after its link timeout"),
          err=True)
     if plot_path and t.run_ is not None:
-        from . import plots
-        from .provenance import provenance as _prov
+        from .. import plots
+        from ..provenance import provenance as _prov
         plots.run(plot_path, t.path, report, trace, peaks,
                   plots.provenance_note(_prov(obj.cal, obj.calibration_path), tracker=tracker,
                                         port=port, mocap=mocap_url))

@@ -4,158 +4,15 @@ import sys
 
 import click
 
+from sorx.trackers import CORRIDOR_M
+
 from sorx.sim2d import experiments
 
-from . import foxglove_live
-from .progress import progressbar
-
-
-def check_out_file(path, option):
-    """Refuse, before any simulation, an output file that cannot be written."""
-    if path is None:
-        return
-    import os
-    d = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(d):
-        raise click.BadParameter("%s: the folder %s does not exist" % (path, d),
-                                 param_hint=option)
-    if not os.access(d, os.W_OK) or (os.path.exists(path) and not os.access(path, os.W_OK)):
-        raise click.BadParameter("%s cannot be written" % path, param_hint=option)
-
-
-def check_out_dir(path, option):
-    """Make the output folder now, or refuse before any simulation."""
-    import os
-    try:
-        os.makedirs(path, exist_ok=True)
-    except OSError as e:
-        raise click.BadParameter("%s: %s" % (path, e.strerror or e), param_hint=option)
-    if not os.access(path, os.W_OK):
-        raise click.BadParameter("%s cannot be written" % path, param_hint=option)
-
-
-def check_height(cal, height_mm):
-    """Refuse a --height the robot cannot reach (at roll 0); returns (lo, hi) mm."""
-    from sorx.pose import height_range_mm
-    lo, hi = height_range_mm(cal)
-    if height_mm is not None and not lo <= height_mm <= hi:
-        raise click.BadParameter("%g mm is outside the reachable [%.1f, %.1f] mm (omit it "
-                                 "for the calibration's gait height)" % (height_mm, lo, hi),
-                                 param_hint="--height")
-    return lo, hi
-
-
-def check_path_heights(path, cal, where):
-    """Every waypoint's height must be one the robot can reach (either tripod) and
-    walk at (the calibration's gait.walkable_mm)."""
-    from sorx.pose import height_range_mm
-    lo = max(height_range_mm(cal, t)[0] for t in "AB")
-    hi = min(height_range_mm(cal, t)[1] for t in "AB")
-    w_lo, w_hi = max(lo, cal.walkable_mm[0]), min(hi, cal.walkable_mm[1])
-    for seg in path.segments:
-        for s_ in (0.0, seg.length):
-            x, y, _h, z = seg.at(s_)
-            h = z * 1000.0
-            if not lo <= h <= hi:
-                raise click.ClickException(
-                    "%s: the waypoint at (%.3f, %.3f) m asks for a %.1f mm body height; "
-                    "reachable: [%.1f, %.1f] mm" % (where, x, y, h, lo, hi))
-            if not w_lo <= h <= w_hi:
-                raise click.ClickException(
-                    "%s: the waypoint at (%.3f, %.3f) m asks for %.1f mm, which the robot "
-                    "reaches but barely walks at; walkable: [%.1f, %.1f] mm (gait.walkable_mm)"
-                    % (where, x, y, h, w_lo, w_hi))
-
-
-def _out(report, as_json, lines, obj=None):
-    if obj is not None:
-        from .provenance import provenance
-        report.update(provenance(obj.cal, obj.calibration_path))
-    if as_json:
-        click.echo(json.dumps(report, indent=2))
-    else:
-        for line in lines:
-            click.echo(line)
-
-
-def tracker_options(f):
-    """--tracker, --end-rule and --end-tolerance, as `sim run` and `track` take them."""
-    from sorx import trackers
-    f = click.option("--end-tolerance", "end_tolerance_m", type=click.FloatRange(0.01, 10),
-                     default=0.15, show_default=True,
-                     help="m, for --end-rule tolerance.")(f)
-    f = click.option("--end-rule", type=click.Choice(list(trackers.END_RULES)),
-                     default=trackers.END_RULES[0], show_default=True,
-                     help="tolerance: the end is reached within --end-tolerance of the last "
-                          "waypoint, in order; paper: on crossing the line through the "
-                          "end.")(f)
-    return click.option("--tracker", type=click.Choice(sorted(trackers.TRACKERS)),
-                        default=trackers.DEFAULT, show_default=True,
-                        help="horizon: plans turn/walk over the next cycles on a gait model "
-                             "(the best on the paper's paths and on corners; the default); "
-                             "corridor: the paper's (walk inside a corridor, turn back at "
-                             "its edge); pursuit: steers at a point ahead on the path.")(f)
-
-
-def parse_start(text, start_heading_deg=0.0):
-    """--start X,Y,HEADING_DEG -> (x_m, y_m, yaw_rad), or None when not given."""
-    import math
-    if text is None:
-        return None
-    try:
-        vals = [float(v) for v in text.split(",")]
-    except ValueError:
-        vals = []
-    if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
-        raise click.BadParameter("%r: give X,Y,HEADING_DEG, three numbers (m, m, deg), "
-                                 "e.g. 1,0,180" % text, param_hint="--start")
-    if start_heading_deg:
-        raise click.BadParameter("give --start or --start-heading, not both",
-                                 param_hint="--start")
-    return vals[0], vals[1], math.radians(vals[2])
-
-
-def check_path_end(path, end_rule, end_tolerance_m):
-    """Refuse a path the end rule would call reached before the robot moves."""
-    from sorx import trackers
-    try:
-        trackers.check_end(path, end_rule, end_tolerance_m)
-    except ValueError as e:
-        raise click.ClickException(str(e))
-
-
-def path_to_track(obj, scenario, path_file):
-    """SCENARIO or --path FILE (exactly one), loaded and its heights checked."""
-    from sorx import paths
-    from sorx.sim2d import closed_loop
-    if (scenario is None) == (path_file is None):
-        raise click.UsageError("give a SCENARIO or --path FILE (one of them)")
-    if scenario is not None:
-        return closed_loop.resolve(scenario)
-    try:
-        path = paths.load_csv(path_file)
-    except (paths.PathError, OSError) as e:
-        raise click.ClickException(str(e))
-    check_path_heights(path, obj.cal, path_file)
-    return path
-
-
-def robot_option(f):
-    return click.option(
-        "--robot", "robot_path", type=click.Path(dir_okay=False), default=None,
-        help="The twin's true legs: a calibration file (a partial one merges over the "
-             "shipped calibration). --calibration stays what the controller believes. "
-             "Default: the same as --calibration.")(f)
-
-
-def load_robot(path):
-    if path is None:
-        return None
-    from sorx import calibration
-    try:
-        return calibration.load(path)
-    except (OSError, calibration.CalibrationError) as e:
-        raise click.BadParameter(str(e), param_hint="--robot")
+from .. import foxglove_live
+from ..progress import progressbar
+from ..options import (check_height, check_out_dir, check_out_file, check_path_end, load_robot,
+                      parse_heights, parse_start, path_to_track, print_report, robot_option,
+                      tracker_options)
 
 
 @click.group()
@@ -192,9 +49,9 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json, robot_path)
                                             progress=lambda s: bar.update(int(s * 100)),
                                             twin=twin)
     if plot_path:
-        from . import plots
+        from .. import plots
         plots.gait(plot_path, report, data, obj.cal)
-    _out(report, as_json, obj=obj, lines=[
+    print_report(report, as_json, obj=obj, lines=[
         "%s x%d cycles (%.1f s simulated in %.2f s)" % (gait, cycles, report["sim_time_s"],
                                                         report["wall_time_s"]),
         "distance %.3f m, speed %.2f mm/s (paper, walking: 24.5 mm/s)" % (
@@ -202,22 +59,6 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json, robot_path)
         "heading change %+.2f deg (%+.2f deg per cycle; paper, turning: ~10 deg per cycle)" % (
             report["heading_change_deg"], report["heading_change_per_cycle_deg"]),
     ] + (["plot: %s" % plot_path] if plot_path else []))
-
-
-def parse_heights(text):
-    """--heights MM,MM,... (increasing), or the default heights when not given."""
-    import math
-    if text is None:
-        return list(experiments.GAIT_RATE_HEIGHTS_MM)
-    try:
-        heights = [float(v) for v in text.split(",")]
-    except ValueError:
-        heights = []
-    if not heights or not all(math.isfinite(h) for h in heights) or \
-            any(b <= a for a, b in zip(heights, heights[1:])):
-        raise click.BadParameter("%r: give increasing heights in mm, e.g. 125,132,140"
-                                 % text, param_hint="--heights")
-    return heights
 
 
 @sim.command("gait-rates")
@@ -267,7 +108,7 @@ def gait_rates_cmd(obj, heights_text, cycles, seed, out_path, as_json, robot_pat
     if out_path:
         lines.append("written to %s (then: sorx model fit DATA.csv --gait-rates %s --out "
                      "CAL.json)" % (out_path, out_path))
-    _out(rates, as_json, lines)
+    print_report(rates, as_json, lines)
 
 
 @sim.command("step-response")
@@ -293,10 +134,10 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
     report, data = experiments.step_response(channel, seed, cal=obj.cal,
                                              robot=load_robot(robot_path))
     if plot_path:
-        from . import plots
+        from .. import plots
         plots.step_response(plot_path, report, data)
     e, s = report["error_kpa"], report["steady_error_kpa"]
-    _out(report, as_json, obj=obj, lines=[
+    print_report(report, as_json, obj=obj, lines=[
         "channel %d, %d steps of %.0f s" % (channel, len(report["steps_kpa"]), report["step_s"]),
         "error (measured - desired), every tick: %.3f +/- %.3f kPa" % (e["mean"], e["std"]),
         "error, second half of each step:     %.3f +/- %.3f kPa" % (s["mean"], s["std"]),
@@ -315,7 +156,7 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
               help="Start anywhere: the centre at (X, Y) m in the path's frame, heading "
                    "HEADING_DEG (CCW from +x). Every tracker first walks to the path. "
                    "Default: the path's start, turned --start-heading off its direction.")
-@click.option("--corridor", "corridor_m", type=float, default=0.05, show_default=True,
+@click.option("--corridor", "corridor_m", type=float, default=CORRIDOR_M, show_default=True,
               help="Half-width of the corridor, m.")
 @click.option("--seed", type=int, default=0, show_default=True,
               help="Twin seed: the robot's legs and the noise.")
@@ -347,7 +188,7 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
     """
     import math
     from sorx.sim2d import closed_loop
-    from .run_log import RunLog
+    from ..run_log import RunLog
     if (scenario is None) == (path_file is None):
         raise click.UsageError("give a SCENARIO or --path FILE (one of them)")
     if not (math.isfinite(corridor_m) and corridor_m > 0):
@@ -363,14 +204,14 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
     path = path_to_track(obj, scenario, path_file)
     check_path_end(path, end_rule, end_tolerance_m)
     robot = load_robot(robot_path)
-    from .provenance import log_columns
+    from ..provenance import log_columns
     log = RunLog(log_path, closed_loop.LOG_FIELDS, log_columns(obj.cal, obj.calibration_path)) \
         if log_path else None
     rec = watch = None
     if speed is None and live is not None:
         speed = 1.0
     if record_path or live or speed:
-        from .recorder import Recorder, TwinFeed
+        from ..recorder import Recorder, TwinFeed
         if record_path or live:
             rec = Recorder(record_path, {"command": "sim run", "path": path_file or scenario,
                                          "tracker": tracker, "seed": seed},
@@ -406,8 +247,8 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
     trace = report.pop("_trace")
     peaks = report.pop("_peaks", None)
     if plot_path:
-        from . import plots
-        from .provenance import provenance as _prov
+        from .. import plots
+        from ..provenance import provenance as _prov
         plots.run(plot_path, path, report, trace, peaks,
                   plots.provenance_note(_prov(obj.cal, obj.calibration_path), seed=seed,
                                         tracker=tracker,
@@ -416,8 +257,8 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
                                         start=start and "(%g, %g) m, %g deg" % (
                                             start[0], start[1], math.degrees(start[2]))))
     if rates_plot_path:
-        from . import plots
-        from .provenance import provenance as _prov
+        from .. import plots
+        from ..provenance import provenance as _prov
         plots.rate_estimates(rates_plot_path, report, trace, plots.provenance_note(
             _prov(obj.cal, obj.calibration_path), seed=seed, tracker=tracker))
     c = report["cross_track_m"]
@@ -442,7 +283,7 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
         h = report["height_peak_error_mm"]
         lines.append("peak height error %.2f +/- %.2f mm (paper -1.474 +/- 2.245)" % (
             h["mean"] or 0, h["std"] or 0))
-    _out(report, as_json, lines, obj)
+    print_report(report, as_json, lines, obj)
     if not report["reached_end"]:
         raise SystemExit(1)
 
@@ -468,7 +309,7 @@ def position_control_cmd(obj, seed, as_json, robot_path):
         raise click.ClickException(str(e))
     h, hs, r = report["height_error_mm"], report["steady_height_error_mm"], \
         report["roll_error_rad"]
-    _out(report, as_json, obj=obj, lines=[
+    print_report(report, as_json, obj=obj, lines=[
         "height error (measured - target), every tick: %.3f +/- %.3f mm (paper -0.263 +/- "
         "4.910)" % (h["mean"], h["std"]),
         "height error, second half of each hold:      %.3f +/- %.3f mm" % (hs["mean"],
@@ -493,8 +334,8 @@ def extension_test_cmd(obj, seed, out_path, robot_path):
     \b
     Example: sorx sim extension-test --robot my_legs.json --out ext.csv
     """
-    from .extension_test import Procedure, TestAborted, TwinRuler
-    from .link import Link, LinkError
+    from ..extension_test import Procedure, TestAborted, TwinRuler
+    from ..link import Link, LinkError
     check_out_file(out_path, "--out")
     load_robot(robot_path)               # refused here, before the twin starts
     # the twin in lockstep with this process: as fast as both go, and a busy computer
@@ -546,7 +387,7 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json):
     Example: sorx reproduce --trials 3 --jobs 2 --out results/
     """
     import os
-    from . import reproduce as rep
+    from .. import reproduce as rep
     obj.cal  # a bad --calibration is refused here, before any worker starts
     check_out_dir(out_dir, "--out")
     todo = len(rep.jobs(trials))
@@ -562,10 +403,10 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json):
         click.echo("interrupted: %d of %d runs finished; writing a partial report"
                    % (len(results), todo), err=True)
     summary = rep.summarize(results)
-    from .provenance import provenance as _prov
+    from ..provenance import provenance as _prov
     figs = rep.figures(results, out_dir, cal_info=_prov(obj.cal, obj.calibration_path)) \
         if not interrupted else []
-    from .provenance import provenance
+    from ..provenance import provenance
     report = {"paper": rep.PAPER, "trials": trials, "jobs": n_jobs,
               **provenance(obj.cal, obj.calibration_path),
               "partial": interrupted, "runs_done": len(results), "runs_planned": todo,

@@ -83,8 +83,8 @@ def fit_cmd(obj, data_csv, degree, theta_degree, out_path, plot_path, as_json,
     \b
     Example: sorx model fit ext.csv --out my_cal.json --plot fit.png
     """
-    from .cmd_sim import check_out_file
-    from .fit import FitError, calibration_with, fit, load
+    from ..options import check_out_file
+    from ..fit import FitError, calibration_with, fit, load
     check_out_file(out_path, "--out")
     check_out_file(plot_path, "--plot")
     rates = None
@@ -92,7 +92,7 @@ def fit_cmd(obj, data_csv, degree, theta_degree, out_path, plot_path, as_json,
         if out_path is None:
             raise click.UsageError("--gait-rates goes into the calibration --out writes: "
                                    "give --out too")
-        from .fit import load_gait_rates
+        from ..fit import load_gait_rates
         try:
             rates = load_gait_rates(rates_path, obj.cal.phase_s)
         except FitError as e:
@@ -108,8 +108,8 @@ def fit_cmd(obj, data_csv, degree, theta_degree, out_path, plot_path, as_json,
         with open(out_path, "w") as f:
             json.dump(cal_data, f, indent=1, sort_keys=True)
     if plot_path:
-        from . import plots
-        from .provenance import provenance
+        from .. import plots
+        from ..provenance import provenance
         plots.model_fit(plot_path, data, models, plots.provenance_note(
             provenance(obj.cal, obj.calibration_path), data=data_csv, degree=degree))
     report = {"models": {k: {kk: v[kk] for kk in ("coeffs", "r2", "rmse", "range_kpa", "n",

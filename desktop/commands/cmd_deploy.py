@@ -1,7 +1,7 @@
 """`sorx deploy`: put the firmware, the core and a board file on a board."""
 import click
 
-from . import deploy as _deploy
+from .. import deploy as _deploy
 
 
 @click.command()

@@ -44,10 +44,10 @@ def extension_cmd(obj, port, mocap_url, manual, out_path, tripod, settle_s):
     \b
     Example: sorx calibrate extension --port /dev/ttyACM0 --manual --out ext.csv
     """
-    from .cmd_sim import check_out_file
-    from .extension_test import MocapRuler, Procedure, PromptRuler, TestAborted
-    from .link import Link, LinkError
-    from .mocap import MocapError, MocapLost, open_source
+    from ..options import check_out_file
+    from ..extension_test import MocapRuler, Procedure, PromptRuler, TestAborted
+    from ..link import Link, LinkError
+    from ..mocap import MocapError, MocapLost, open_source
     if bool(mocap_url) == bool(manual):
         raise click.UsageError("give --mocap SRC or --manual (one of them)")
     check_out_file(out_path, "--out")
@@ -68,7 +68,7 @@ def extension_cmd(obj, port, mocap_url, manual, out_path, tripod, settle_s):
         proc = Procedure(link, obj.cal, ruler, out_path, tripod, settle_s,
                          say=lambda t: click.echo(t, err=True))
         click.echo("%d steps, 4 measurements each" % len(proc.steps), err=True)
-        from .signals import echo, on_signals
+        from ..signals import echo, on_signals
         with on_signals() as sig:       # click.prompt turns a signal into click.Abort
             try:
                 n = proc.run()
@@ -110,11 +110,11 @@ def gait_cmd(obj, port, mocap_url, out_path, heights_text, cycles):
     \b
     Example: sorx calibrate gait --port /dev/ttyACM0 --mocap natnet://10.0.0.5?body=1 --out gait.csv
     """
-    from .cmd_sim import check_height, check_out_file, parse_heights
-    from .extension_test import TestAborted
-    from .gait_calibration import GaitProcedure
-    from .link import Link, LinkError
-    from .mocap import MocapError, MocapLost, open_source
+    from ..options import check_height, check_out_file, parse_heights
+    from ..extension_test import TestAborted
+    from ..gait_calibration import GaitProcedure
+    from ..link import Link, LinkError
+    from ..mocap import MocapError, MocapLost, open_source
     check_out_file(out_path, "--out")
     heights = parse_heights(heights_text)
     for h in heights:

@@ -1,7 +1,7 @@
 """`sorx sim serve`: the twin as a serial device on TCP, for any host program."""
 import click
 
-from . import foxglove_live
+from .. import foxglove_live
 
 
 def _listen_addr(value, option="--listen", example="127.0.0.1:5760"):
@@ -95,7 +95,7 @@ def serve_cmd(obj, board_kind, board_file, flash_path, listen, seed, speed, natn
         except (OSError, calibration.CalibrationError) as e:
             raise click.BadParameter("%s" % e, param_hint="--robot")
     live = foxglove_live.parse_addr(foxglove_addr) if foxglove_addr else None
-    from .cmd_sim import check_out_file
+    from ..options import check_out_file
     check_out_file(record_path, "--record")
     start = (0.0, 0.0, math.radians(start_heading_deg))
     if flash_path is not None and board_kind != "pico":
@@ -130,7 +130,7 @@ def serve_cmd(obj, board_kind, board_file, flash_path, listen, seed, speed, natn
         _exit_on_sigterm()
     try:
         if live is not None or record_path:
-            from .recorder import Recorder, TwinFeed
+            from ..recorder import Recorder, TwinFeed
             rec = Recorder(record_path, {"command": "sim serve", "board": board_kind,
                                          "seed": seed}, cal=obj.cal, live=live)
             if rec.server is not None:
