@@ -4,7 +4,9 @@ of a set-gait command (which a board runs between two ticks).
 MicroPython figures are wasmtime fuel (deterministic: the same on every run and
 machine) and heap bytes (gc.mem_alloc with the collector off); CPython figures are
 microseconds (best of several repeats). The tick walks (gait clock, Algorithm 1,
-safety, shared pumps) over the fake HAL of the tests; set-gait alternates walk and
+safety, shared pumps) over the fake HAL of the tests, whose chambers follow the valves
+(0.4 kPa per tick in or out, below the calibrated worst-case fill rate: a sensor that moves with its pumps, so no channel faults and
+the pressure safety's bound runs as on a healthy robot); set-gait alternates walk and
 left at heights 125-132 mm and roll 0.01 rad (four closed-form inverses each).
 
     python tools/bench_tick.py [--ticks N]
@@ -24,7 +26,17 @@ from sorx.core import Core
 from sorx.gaits import LEFT, WALK
 from sorx.ticks import ManualClock
 from fake_hal import FakeHAL
-hal = FakeHAL()
+class FollowingHAL(FakeHAL):
+    # each chamber rises while its fill valve is open and falls while its vent valve is
+    def write_actuators(self, valves, pumps):
+        FakeHAL.write_actuators(self, valves, pumps)
+        r = self.readings_pa
+        for i in range(len(r)):
+            if valves[2 * i]:
+                r[i] += 400
+            if valves[2 * i + 1]:
+                r[i] -= 400
+hal = FollowingHAL()
 clock = ManualClock()
 core = Core(hal, clock, command_timeout_ms=0)
 core.set_gait(WALK, 132.0)
