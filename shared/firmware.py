@@ -386,7 +386,7 @@ class Firmware:
             try:
                 n = M.fill_telemetry(self.encoder, core, self)
             except Exception:  # noqa: BLE001
-                self._fail(E_CONTROL)
+                self._fail(E_OUTPUT)
             else:
                 self._send(P.TELEMETRY, n)
 

@@ -107,3 +107,22 @@ def test_firmware_rejects_bad_rates():
     with pytest.raises(ValueError):
         Firmware(None, None, FakeClock(), tick_hz=0)
 
+
+
+def test_a_telemetry_frame_that_cannot_be_filled_is_an_output_fault(monkeypatch):
+    from sorx.firmware import LOOP_FAULT_NAMES
+    real, calls = M.fill_telemetry, []
+
+    def fill(*a):
+        calls.append(1)
+        if len(calls) >= 3:
+            raise ValueError("a telemetry field out of range")
+        return real(*a)
+    monkeypatch.setattr(M, "fill_telemetry", fill)
+    s = Script()
+    s.send(0, P.HELLO)
+    s.send(5, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
+    s.heartbeats(10, 60)
+    core, hal, fw, frames, feeds, n = run(s, 60)
+    assert LOOP_FAULT_NAMES[fw.loop_fault] == "output"
+    assert not any(hal.valves) and not any(hal.pumps)
