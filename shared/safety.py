@@ -60,8 +60,13 @@ FAULT_ZERO = const(3)         # the boot zero was out of the sensor's tolerance
 FAULT_NAMES = ("none", "over_limit", "sensor", "zero_out_of_range")
 _TICKS_HALF = const(0x20000000)  # (sorx.ticks': the wrap, inlined)
 _LONG_US = const(1000000)     # a tick gap this long with a pump on exhausts the bound
-_LEAK_PA_MS = const(1)        # a closed chamber loses at most 1 kPa/s (the twin's leak:
-                              # 0.6 kPa/s at 36 kPa)
+# a closed chamber loses its gauge pressure no faster than exp(-t / this): the
+# bound may fall only as the tightest chamber would (the twin's: 60 s). A bound that
+# falls faster than the chamber (it fell 1 kPa/s, the twin's chamber at 30 kPa 0.5)
+# is no bound: a sensor dropped to 0 beside a closed chamber handed the next fill the
+# budget of an empty one (39-41 kPa true, redteam/attacks.py drop)
+_LEAK_TAU_MS = const(60000)
+_LEAK_MAX_MS = const(1000000)  # (el_ms * 1000 stays a small int)
 
 
 def reason_name(code):
@@ -252,9 +257,19 @@ class Safety:
                 el = el + _TICKS_HALF + _TICKS_HALF
             elif el >= _TICKS_HALF:
                 el = el - _TICKS_HALF - _TICKS_HALF
-            d = el // 1000 * _LEAK_PA_MS if el > 0 else 0
-            h = h - d if h - d > v + follow else v + follow
-            seen[i] = now_us
+            el = el // 1000 if el > 0 else 0
+            if el > _LEAK_MAX_MS:
+                el = _LEAK_MAX_MS
+            # h * el / (tau + el) is at most h * (1 - exp(-el / tau)), the leak's own
+            # loss; h's kPa rounded toward -inf (below atmosphere the bound rises)
+            d = h // 1000 * (el * 1000 // (_LEAK_TAU_MS + el))
+            if h - d > v + follow:
+                if d:
+                    h = h - d
+                    seen[i] = now_us           # else the time adds up to a step
+            else:
+                h = v + follow
+                seen[i] = now_us
         else:
             seen[i] = now_us
         hi[i] = h
