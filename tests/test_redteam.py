@@ -99,3 +99,22 @@ def test_the_leak_bound_ticks_allocation_free_in_micropython():
     # 30 s of a 60 s leak: the bound falls by at most a third of it, and does fall
     assert h5 * 0.6 <= h5_after < h5, (h5, h5_after)
     assert 20000 * 0.6 <= h6_after < 20000, h6_after
+
+
+def test_a_sensor_drifting_low_while_holding_does_not_walk_the_chamber_up():
+    """ch5 told 33 kPa, its sensor drifting down 1 kPa/s: the bound fell with the
+    drift, so every top-up had a full budget (50.8 kPa true in 20 s)."""
+    b = F.Bench()
+    hal = b.hal
+    read = hal.read_pressures_pa
+    n = [0]
+
+    def drifting(out):
+        read(out)
+        n[0] += 1
+        out[4] -= n[0] * 10             # 1 kPa/s at 100 Hz
+
+    hal.read_pressures_pa = drifting
+    b.channel(5, 33)
+    b.run(20.0)
+    assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
