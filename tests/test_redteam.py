@@ -1,4 +1,4 @@
-"""Faults a red team found past the pressure safety (redteam/attacks.py), on the twin
+"""Faults a red team found past the pressure safety (tools/redteam/attacks.py), on the twin
 running the board's own Firmware, judged by the TRUE chamber pressure."""
 import pytest
 

@@ -12,6 +12,7 @@ import time
 
 import pytest
 
+from sorx import trackers
 from sorx.desktop.link import Link
 from sorx.desktop.mocap import open_source
 from sorx.desktop.recorder import read
@@ -90,9 +91,9 @@ def test_track_over_sockets_reaches_the_end_like_sim_run(served, tmp_path):
     assert ref["reached_end"]
     # over sockets, when a decision lands in the board's time jitters with this
     # machine's load (50 ms of wall is 0.1 s of the twin's at 2x), and the tracker
-    # takes other plans: 0.007-0.020 m measured at 5x against sim run's 0.010 (one CPU
-    # hog, a full suite), all well inside the 0.05 m corridor
-    assert report["cross_track_m"]["mean_abs"] <= 3 * ref["cross_track_m"]["mean_abs"]
+    # takes other plans: 0.007-0.032 m measured against sim run's 0.010 (up to a CPU hog
+    # and another suite beside it), so the bound is the paper's corridor, not sim run's
+    assert report["cross_track_m"]["mean_abs"] <= trackers.CORRIDOR_M
     # the twin's time, not the wall's: about the same simulated duration as sim run
     assert 0.6 * ref["sim_time_s"] < report["sim_time_s"] < 1.6 * ref["sim_time_s"]
     rows = list(csv.DictReader(open(log)))

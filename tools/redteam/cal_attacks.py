@@ -1,6 +1,6 @@
 """Calibration edges the loader accepts, against a sensor stuck at 0 / frozen mid-fill."""
 import sys, os
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
 import tree_import
 tree_import.install()
 from sorx import calibration

@@ -1,6 +1,6 @@
 """The core's clock stops (ticks_us frozen) or runs backward, ticks going on."""
 import sys, os
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
 import tree_import
 tree_import.install()
 from sorx.sim2d.faults import Bench

@@ -1,6 +1,6 @@
 """Host, valve-combination and power-on attacks (true pressure and pins)."""
 import sys, os, random
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
 import tree_import
 tree_import.install()
 from sorx import gaits, protocol as P, messages as M

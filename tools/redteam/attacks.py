@@ -1,7 +1,7 @@
 """Red-team attacks on the board's pressure safety: the twin running the board's
-Firmware, judged by the TRUE chamber pressure. Run: python redteam/attacks.py [name]"""
+Firmware, judged by the TRUE chamber pressure. Run: python tools/redteam/attacks.py [name]"""
 import sys, os
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
 import tree_import
 tree_import.install()  # sorx from this tree, not the installed main
 from sorx.sim2d.faults import Bench

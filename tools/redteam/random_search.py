@@ -1,8 +1,8 @@
 """Seeded random fault scripts: 1-2 single-part faults at random moments of walks,
 manual commands, vents and clears. Excludes the known classes (gain, offset, swaps):
-`python redteam/random_search.py N [first_seed]`."""
+`python tools/redteam/random_search.py N [first_seed]`."""
 import sys, os, random
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
 import tree_import
 tree_import.install()
 from sorx import gaits, protocol as P
