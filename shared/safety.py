@@ -64,7 +64,7 @@ _LONG_US = const(1000000)     # a tick gap this long with a pump on exhausts the
 # bound may fall only as the tightest chamber would (the twin's: 60 s). A bound that
 # falls faster than the chamber (it fell 1 kPa/s, the twin's chamber at 30 kPa 0.5)
 # is no bound: a sensor dropped to 0 beside a closed chamber handed the next fill the
-# budget of an empty one (39-41 kPa true, redteam/attacks.py drop)
+# budget of an empty one (39-41 kPa true, tools/redteam/attacks.py drop)
 _LEAK_TAU_MS = const(60000)
 _LEAK_MAX_MS = const(1000000)  # (el_ms * 1000 stays a small int)
 
