@@ -68,6 +68,18 @@ def plan(cal, tripod="A", step_kpa=4.0, samples=4):
     return out
 
 
+def append_csv(path, fields):
+    """(file, DictWriter) appending to a resumable CSV, its header written (and flushed)
+    when the file is new or empty."""
+    new = not os.path.exists(path) or os.path.getsize(path) == 0
+    f = open(path, "a", newline="")
+    w = csv.DictWriter(f, fields)
+    if new:
+        w.writeheader()
+        f.flush()
+    return f, w
+
+
 def done_rows(path):
     """The (case, desired, sample) already measured in an existing CSV (to resume)."""
     if not os.path.exists(path) or os.path.getsize(path) == 0:
@@ -191,17 +203,12 @@ class Procedure:
         """Measure every step not in the CSV yet; returns the rows written. The robot
         is vented however it ends."""
         have = done_rows(self.out_path)
-        new = not os.path.exists(self.out_path) or os.path.getsize(self.out_path) == 0
         todo = [s for s in self.steps
                 if any((s[0], s[3], k) not in have for k in range(self.samples))]
         if have:
             self.say("resuming: %d of %d steps already measured" % (
                 len(self.steps) - len(todo), len(self.steps)))
-        f = open(self.out_path, "a", newline="")
-        w = csv.DictWriter(f, FIELDS)
-        if new:
-            w.writeheader()
-            f.flush()
+        f, w = append_csv(self.out_path, FIELDS)
         try:
             self.tick_hz = self.link.hello(2.0)["tick_hz"] or 100
             self.say("board: %d Hz ticks" % self.tick_hz)

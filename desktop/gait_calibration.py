@@ -9,7 +9,7 @@ import csv
 import math
 import os
 
-from .extension_test import Procedure, TestAborted, _Lapse
+from .extension_test import Procedure, TestAborted, _Lapse, append_csv
 
 FIELDS = ("height_mm", "gait", "cycles", "forward_mm", "left_mm", "turn_deg",
           "board_time_s")
@@ -96,16 +96,11 @@ class GaitProcedure(Procedure):
         """Measure every (height, gait) not in the CSV yet; returns the rows written.
         The robot is vented however it ends."""
         have = done_rows(self.out_path)
-        new = not os.path.exists(self.out_path) or os.path.getsize(self.out_path) == 0
         todo = [s for s in self.steps if s not in have]
         if have:
             self.say("resuming: %d of %d gait runs already measured" % (
                 len(self.steps) - len(todo), len(self.steps)))
-        f = open(self.out_path, "a", newline="")
-        w = csv.DictWriter(f, FIELDS)
-        if new:
-            w.writeheader()
-            f.flush()
+        f, w = append_csv(self.out_path, FIELDS)
         try:
             self.tick_hz = self.link.hello(2.0)["tick_hz"] or 100
             for step in todo:

@@ -213,6 +213,22 @@ class Bench:
             return 0.0
         return (last - self.fault_tick) * self.tw.tick_us / 1e6
 
+    def inject(self, kind, ch, value_pa=None):
+        """One fault on channel ch (1-based): "stuck_in" / "stuck_out" (its fill or vent
+        valve stuck open), "freeze" (its sensor holds its reading), or "reads" (its sensor
+        reads value_pa, whatever the chamber holds)."""
+        i = ch - 1
+        if kind == "stuck_in":
+            self.plant.stick_valve(self.plant.valve_in[i], 1)
+        elif kind == "stuck_out":
+            self.plant.stick_valve(self.plant.valve_out[i], 1)
+        elif kind == "freeze":
+            self.hal.freeze(i)
+        elif kind == "reads":
+            self.hal.override_pa[i] = value_pa
+        else:
+            raise ValueError("unknown fault %r" % (kind,))
+
     def true_kpa(self, i):
         return self.plant.pressure_kpa[i]
 

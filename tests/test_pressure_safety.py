@@ -321,15 +321,7 @@ def test_faults_at_random_moments_of_a_walk_never_pass_the_limit(faults, clear_a
     for fault, at in sorted(faults, key=lambda f: f[1]):
         b.run(at - t)
         t = at
-        kind, ch = fault[0], fault[1]
-        if kind == "stuck_in":
-            b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
-        elif kind == "stuck_out":
-            b.plant.stick_valve(b.plant.valve_out[ch - 1], 1)
-        elif kind == "freeze":
-            b.hal.freeze(ch - 1)
-        else:
-            b.hal.override_pa[ch - 1] = fault[2]
+        b.inject(fault[0], fault[1], fault[2] if len(fault) > 2 else None)
     if clear_after_s is not None:
         b.run(clear_after_s)
         for ch in range(1, 9):

@@ -90,15 +90,9 @@ def random_faults(n, seed):
             t = at
             ch = rng.randint(1, 8)
             kind = rng.choice(["stuck_in", "stuck_out", "freeze", "reads"])
-            if kind == "stuck_in":
-                b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
-            elif kind == "stuck_out":
-                b.plant.stick_valve(b.plant.valve_out[ch - 1], 1)
-            elif kind == "freeze":
-                b.hal.freeze(ch - 1)
-            else:
-                v = rng.choice([0, INVALID_PA, 40000, -30000, 20000])
-                b.hal.override_pa[ch - 1] = v
+            v = rng.choice([0, INVALID_PA, 40000, -30000, 20000]) if kind == "reads" else None
+            b.inject(kind, ch, v)
+            if v is not None:
                 kind += " %d Pa" % v
             script.append("%s ch%d at %.1f s" % (kind, ch, at))
         if rng.random() < 0.5:
