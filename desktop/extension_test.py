@@ -1,9 +1,14 @@
 """The paper's extension test (Sec. III), on any board: one tripod's extension
-chambers stepped from -20 kPa in 4 kPa steps under Algorithm 1 for the four cases of
-Table I, and a bending chamber likewise; after each step settles, four measurements
-of the leg length (mm) or bending angle (rad), each with the pressure the board
-measured then. One CSV row per measurement, appended and flushed, so an interrupted
-test resumes where it stopped; the robot is vented at the end and on any stop.
+chambers stepped in 4 kPa steps under Algorithm 1 for the four cases of Table I, and a
+bending chamber likewise, from the channel's commandable minimum (vacuum) to its
+maximum, both ends included; after each step settles, four measurements of the leg
+length (mm) or bending angle (rad), each with the pressure the board measured then.
+At the two ends the chamber is driven until Algorithm 1 closes its path there (from
+beyond its band, so that the path opens) and measured as soon as the leg has followed:
+the CSV holds the pressures the chamber really reaches, the fit's range is theirs, and
+the heights the robot reaches are the ones its commands reach. One CSV row per
+measurement, appended and flushed, so an interrupted test resumes where it stopped;
+the robot is vented at the end and on any stop.
 
 Measurements come from a `ruler`: the twin's (its true legs, with a ruler's noise),
 a person at a prompt, or a motion-capture rigid body (the height of a leg's
@@ -34,10 +39,11 @@ class _Lapse(Exception):
 
 def plan(cal, tripod="A", step_kpa=4.0, samples=4):
     """[(case, legs, channel, desired kPa, [(other channel, kPa)])]: each step's
-    commands. Pressures run from -20 kPa to the channel's commandable maximum (the
-    paper went to 36 kPa; the shipped limits stop at 33). For the bending angle the
-    other tripod's extension chambers hold 30 kPa, so that the tested leg is lifted
-    (a loaded foot keeps its bend: the angle would not follow the pressure)."""
+    commands. Pressures run from the channel's commandable minimum every `step_kpa` to
+    its maximum, both ends included (the paper went from -20 to 36 kPa; the shipped
+    limits stop at 33). For the bending angle the other tripod's extension chambers
+    hold 30 kPa, so that the tested leg is lifted (a loaded foot keeps its bend: the
+    angle would not follow the pressure)."""
     double, single = tripod_sides(tripod)
     other_tripod = "B" if tripod == "A" else "A"
     o_double, o_single = tripod_sides(other_tripod)
@@ -49,11 +55,13 @@ def plan(cal, tripod="A", step_kpa=4.0, samples=4):
 
     def levels(ch):
         c = cal.channel(ch)
-        p, lv = -20.0, []
-        while p <= c.max_kpa + 1e-9:
-            if p >= c.min_kpa - 1e-9:
-                lv.append(p)
-            p += step_kpa
+        lv = []
+        k = 0
+        # the grid, less a level within half a step of the maximum (which follows)
+        while c.min_kpa + k * step_kpa < c.max_kpa - step_kpa / 2:
+            lv.append(round(c.min_kpa + k * step_kpa, 6))
+            k += 1
+        lv.append(c.max_kpa)
         return lv
     for case in CASES:
         one = case.startswith("one")
@@ -80,6 +88,23 @@ def append_csv(path, fields):
     return f, w
 
 
+def reached_kpa(path):
+    """{channel: (lowest, highest)}: the pressures measured with a sample, per channel,
+    in an extension test's CSV: what each chamber really reached."""
+    out = {}
+    if not os.path.exists(path):
+        return out
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            try:
+                ch, p = int(row["channel"]), float(row["measured_kpa"])
+            except (KeyError, TypeError, ValueError):
+                continue
+            lo, hi = out.get(ch, (p, p))
+            out[ch] = (min(lo, p), max(hi, p))
+    return out
+
+
 def done_rows(path):
     """The (case, desired, sample) already measured in an existing CSV (to resume)."""
     if not os.path.exists(path) or os.path.getsize(path) == 0:
@@ -94,11 +119,16 @@ def done_rows(path):
 
 class Procedure:
     def __init__(self, link, cal, ruler, out_path, tripod="A", settle_s=3.0, samples=4,
-                 sample_every_s=0.5, progress=None, say=None):
+                 sample_every_s=0.5, progress=None, say=None, follow_s=0.7,
+                 reach_timeout_s=10.0):
         self.link, self.cal, self.ruler = link, cal, ruler
         self.out_path = out_path
         self.steps = plan(cal, tripod)
         self.settle_s, self.samples, self.sample_every_s = settle_s, samples, sample_every_s
+        # at the ends: how long the leg takes to follow its chamber once the path has
+        # closed (the twin's lag is 0.25 s; the chamber leaks meanwhile), and how long
+        # the chamber may take to get there
+        self.follow_s, self.reach_timeout_s = follow_s, reach_timeout_s
         self.progress = progress or (lambda n: None)
         self.say = say or (lambda text: None)
         self.speed = getattr(link.port, "speed", 1.0)
@@ -194,6 +224,44 @@ class Procedure:
                     return
             self._wait(0.05)
 
+    def _reach(self, ch, kpa, timeout_s):
+        """Wait until the channel's reading has come within 1 kPa of `kpa` and its
+        valves are closed (Algorithm 1 closed the path there); False if it had not
+        within timeout_s (the chamber does not get there: the pump cannot)."""
+        from sorx.pressure_control import default_actuator_map
+        vin, _, vout = default_actuator_map()[:3]
+        up = kpa > (self._measured_kpa(ch) or 0.0)
+        seen = False
+        for _ in range(int(timeout_s / 0.05)):
+            self._wait(0.05)
+            t = self.link.telemetry
+            p = t["pressure_pa"][ch - 1] / 1000.0
+            seen = seen or (p >= kpa - 1.0 if up else p <= kpa + 1.0)
+            if seen and not t["valves"][vin[ch - 1]] and not t["valves"][vout[ch - 1]]:
+                return True
+        return False
+
+    def _to_end(self, ch, kpa):
+        """Drive channel ch to its commandable end `kpa`: first away from it, beyond
+        Algorithm 1's band (within eps_kpa of its setpoint a path does not open, and
+        a held chamber leaks back into the band), then to it, until its path closes
+        there; then the leg follows."""
+        c = self.cal.channel(ch)
+        now = self._measured_kpa(ch) or 0.0
+        up = kpa >= c.max_kpa - 1e-9
+        band = c.eps_kpa + 2.0
+        if (now > kpa - band) if up else (now < kpa + band):
+            away = min(now, kpa) - band if up else max(now, kpa) + band
+            away = max(c.min_kpa, min(c.max_kpa, away))
+            self._set(ch, away)
+            self._reach(ch, away, self.reach_timeout_s)
+        self._set(ch, kpa)
+        if not self._reach(ch, kpa, self.reach_timeout_s):
+            self.say("channel %d did not reach %g kPa within %g s (it reads %.1f kPa): "
+                     "measured where it got" % (ch, kpa, self.reach_timeout_s,
+                                                self._measured_kpa(ch)))
+        self._wait(self.follow_s)
+
     def _measured_kpa(self, ch):
         t = self.link.telemetry
         return None if t is None else t["pressure_pa"][ch - 1] / 1000.0
@@ -220,6 +288,11 @@ class Procedure:
                     self._vent()
                 self._step(step, have, w, f)
                 self.progress(1)
+            f.flush()
+            for ch, (lo, hi) in sorted(reached_kpa(self.out_path).items()):
+                c = self.cal.channel(ch)
+                self.say("channel %d reached [%.1f, %.1f] kPa at the chamber (commandable "
+                         "[%g, %g])" % (ch, lo, hi, c.min_kpa, c.max_kpa))
         finally:
             f.close()
             try:
@@ -246,13 +319,23 @@ class Procedure:
         case, legs, ch, kpa, others = step
         for other, other_kpa in others:
             self._set(other, other_kpa)
-        self._set(ch, kpa)
-        self._wait(self.settle_s)
+        c = self.cal.channel(ch)
+        end = not c.min_kpa + 1e-9 < kpa < c.max_kpa - 1e-9
+        if not end:
+            self._set(ch, kpa)
+            self._wait(self.settle_s)
+        elif any(self._measured_kpa(o) is None or abs(self._measured_kpa(o) - k) >
+                 self.cal.channel(o).eps_kpa + 1.0 for o, k in others):
+            self._wait(self.settle_s)              # the other side first
+        first = True
         for k in range(self.samples):
             if (case, kpa, k) in have:
                 continue
-            if k:
+            if end:         # each sample where the chamber really gets at this end
+                self._to_end(ch, kpa)
+            elif not first:
                 self._wait(self.sample_every_s)
+            first = False
             self._hold(ch)
             p = self._measured_kpa(ch)
             # a person takes time: heartbeats meanwhile; the twin's ruler answers at once
