@@ -43,13 +43,19 @@ def check_height(cal, height_mm):
     return lo, hi
 
 
-def check_path_heights(path, cal, where):
-    """Every waypoint's height must be one the robot can reach (either tripod) and
-    walk at (the calibration's gait.walkable_mm)."""
+def height_ranges_mm(cal):
+    """((lo, hi) reachable, (lo, hi) walkable) mm: the body heights (roll 0) both
+    tripods reach, and of those the ones the robot walks at (gait.walkable_mm)."""
     from sorx.pose import height_range_mm
     lo = max(height_range_mm(cal, t)[0] for t in "AB")
     hi = min(height_range_mm(cal, t)[1] for t in "AB")
-    w_lo, w_hi = max(lo, cal.walkable_mm[0]), min(hi, cal.walkable_mm[1])
+    return (lo, hi), (max(lo, cal.walkable_mm[0]), min(hi, cal.walkable_mm[1]))
+
+
+def check_path_heights(path, cal, where):
+    """Every waypoint's height must be one the robot can reach (either tripod) and
+    walk at (the calibration's gait.walkable_mm)."""
+    (lo, hi), (w_lo, w_hi) = height_ranges_mm(cal)
     for seg in path.segments:
         for s_ in (0.0, seg.length):
             x, y, _h, z = seg.at(s_)

@@ -78,7 +78,9 @@ def pose_cmd(obj, height_mm, roll_rad, tripod, roll_model, as_json):
 def fit_cmd(obj, data_csv, degree, theta_degree, out_path, plot_path, as_json,
             rates_path=None):
     """Fit the pressure models to DATA_CSV (from `sorx sim extension-test` or `sorx
-    calibrate extension`): coefficients, R^2, RMSE and valid range per model.
+    calibrate extension`): coefficients, R^2, RMSE and valid range (the pressures
+    measured) per model, and the body heights the robot reaches and walks at, with
+    the current calibration (--calibration's, or the shipped one) and with the fit.
 
     \b
     Example: sorx model fit ext.csv --out my_cal.json --plot fit.png
@@ -97,13 +99,22 @@ def fit_cmd(obj, data_csv, degree, theta_degree, out_path, plot_path, as_json,
             rates = load_gait_rates(rates_path, obj.cal.phase_s)
         except FitError as e:
             raise click.ClickException(str(e))
+    from sorx import calibration
+    from ..options import height_ranges_mm
     try:
         data = load(data_csv)
         models = fit(data, degree, theta_degree)
-        cal_data = calibration_with(obj.cal, models, "fitted by sorx model fit from %s"
-                                    % data_csv, gait_rates=rates) if out_path else None
     except FitError as e:
         raise click.ClickException(str(e))
+    try:
+        cal_data = calibration_with(obj.cal, models, "fitted by sorx model fit from %s"
+                                    % data_csv, gait_rates=rates)
+        after = height_ranges_mm(calibration.Calibration(cal_data))
+    except FitError as e:
+        if out_path:
+            raise click.ClickException(str(e))
+        cal_data, after = None, None    # reported; only --out needs a calibration
+    before = height_ranges_mm(obj.cal)
     if out_path:
         with open(out_path, "w") as f:
             json.dump(cal_data, f, indent=1, sort_keys=True)
@@ -115,7 +126,11 @@ def fit_cmd(obj, data_csv, degree, theta_degree, out_path, plot_path, as_json,
     report = {"models": {k: {kk: v[kk] for kk in ("coeffs", "r2", "rmse", "range_kpa", "n",
                                                   "residuals")}
                          for k, v in models.items()},
-              "used": ["one_w", "two_w", "theta"], "out": out_path, "plot": plot_path}
+              "used": ["one_w", "two_w", "theta"], "out": out_path, "plot": plot_path,
+              "heights_mm": {k: None if r is None else
+                             {"reachable": [round(x, 2) for x in r[0]],
+                              "walkable": [round(x, 2) for x in r[1]]}
+                             for k, r in (("before", before), ("after", after))}}
     if as_json:
         click.echo(json.dumps(report, indent=1))
         return
@@ -126,6 +141,14 @@ def fit_cmd(obj, data_csv, degree, theta_degree, out_path, plot_path, as_json,
             k, " ".join("%.5g" % c for c in m["coeffs"]), m["r2"],
             "%.3f" % m["rmse"], m["range_kpa"][0], m["range_kpa"][1], m["n"],
             "" if k in ("one_w", "two_w", "theta") else "  (reported, not used)"))
+    if after is None:
+        click.echo("heights: the fitted models make no calibration (--out would refuse "
+                   "them)")
+    else:
+        for i, what, why in ((0, "reachable", "roll 0, both tripods"),
+                             (1, "walkable ", "reachable and within gait.walkable_mm")):
+            click.echo("%s heights: [%.1f, %.1f] -> fitted [%.1f, %.1f] mm (%s)" % (
+                what, before[i][0], before[i][1], after[i][0], after[i][1], why))
     if out_path:
         click.echo("calibration: %s (use it with --calibration, or sorx deploy "
                    "--calibration)" % out_path)
