@@ -117,6 +117,52 @@ def _stats(xs):
             "max_abs": round(max(abs(x) for x in xs), 4)}
 
 
+PAPER_HEIGHTS_MM = (132.0, 120.0)      # the position-control test's heights ...
+PAPER_ROLL = (126.0, 0.17)             # ... and its roll (mm, rad)
+
+
+def position_targets(cal, margin_mm=1.0):
+    """The position-control test's targets for this calibration: ((high, low) mm,
+    (roll height mm, roll rad), None) the paper's where tripod A reaches them; where it
+    does not, heights inside its reachable range (`margin_mm` within each end) and the
+    roll at the reachable height nearest the paper's, with a one-line note saying so.
+    Raises ValueError when the range cannot hold the test."""
+    from sorx import pose as _pose
+    from sorx.polynomial import UnreachableError
+    lo, hi = _pose.height_range_mm(cal, "A")
+
+    def rolls_reach(h):
+        try:
+            for r in (PAPER_ROLL[1], -PAPER_ROLL[1]):
+                _pose.stance_pressures_kpa(cal, h, r, "A")
+        except UnreachableError:
+            return False
+        return True
+    p_hi, p_lo = PAPER_HEIGHTS_MM
+    high = p_hi if p_hi <= hi else round(hi - margin_mm, 1)
+    low = p_lo if p_lo >= lo else round(lo + margin_mm, 1)
+    if not low < high:
+        raise ValueError("tripod A reaches only [%.1f, %.1f] mm: too little for a "
+                         "position-control test" % (lo, hi))
+    roll_h = PAPER_ROLL[0]
+    if not rolls_reach(roll_h):
+        # the reachable height nearest the paper's, in 0.1 mm
+        n = int((hi - lo) * 10)
+        near = sorted((round(lo + k / 10.0, 1) for k in range(1, n)),
+                      key=lambda h: abs(h - PAPER_ROLL[0]))
+        roll_h = next((h for h in near if rolls_reach(h)), None)
+        if roll_h is None:
+            raise ValueError("tripod A reaches [%.1f, %.1f] mm but a roll of +/-%.2f rad "
+                             "at none of them" % (lo, hi, PAPER_ROLL[1]))
+    note = None
+    if (high, low, roll_h) != (p_hi, p_lo, PAPER_ROLL[0]):
+        note = ("tripod A reaches [%.1f, %.1f] mm, not all of the paper's heights: tested "
+                "at %.1f / %.1f mm, roll +/-%.2f rad at %.1f mm (the paper: %g / %g mm, "
+                "roll at %g mm)" % (lo, hi, high, low, PAPER_ROLL[1], roll_h, p_hi, p_lo,
+                                    PAPER_ROLL[0]))
+    return (high, low), (roll_h, PAPER_ROLL[1]), note
+
+
 def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None, robot=None):
     """The paper's position-control tests: tripod A's extension channels get the
     feedforward pressures for alternating targets every `hold_s` seconds, and the
@@ -125,10 +171,13 @@ def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None, rob
     Heights alternate 132 / 120 mm (all extension parts pressurized / the tripod
     depressurized). Rolls alternate +/-0.17 rad by the published eq. 2 at 126 mm
     (L5 - L1 = +/-12 mm); the plane through the feet has half that roll, so roll
-    errors are given against both models.
+    errors are given against both models. A calibration that cannot reach these
+    targets is tested at its own (position_targets; the report's `targets` says
+    which).
     """
+    from sorx import calibration as _calibration
     from sorx import pose as _pose
-
+    (high, low), (roll_h, roll), note = position_targets(cal or _calibration.load())
     def run(targets, key):
         tw = Twin(seed=seed, cal=cal, robot=robot)
         t, want, got = [], [], []
@@ -152,9 +201,9 @@ def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None, rob
                 progress(hold_s)
         return t, want, got
 
-    heights = [(132.0, 0.0), (120.0, 0.0)] * repeats
+    heights = [(high, 0.0), (low, 0.0)] * repeats
     th, wh, gh = run(heights, "height")
-    rolls = [(126.0, 0.17), (126.0, -0.17)] * repeats
+    rolls = [(roll_h, roll), (roll_h, -roll)] * repeats
     tr, wr, gr = run(rolls, "roll")
     # eq. 2 takes (L5 - L1) over W_B / 2; the plane through the feet, over W_B
     exact = [math.atan(0.5 * math.tan(r)) for _, r in wr]
@@ -162,6 +211,8 @@ def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None, rob
     steady = [g - w[0] for k, (g, w) in enumerate(zip(gh, wh)) if k % n_hold >= n_hold // 2]
     report = {
         "seed": seed, "hold_s": hold_s,
+        "targets": {"heights_mm": [high, low], "roll_height_mm": roll_h, "roll_rad": roll,
+                    "paper": note is None, "note": note},
         "height_error_mm": _stats([g - w[0] for g, w in zip(gh, wh)]),
         "steady_height_error_mm": _stats(steady),
         "roll_error_rad": _stats([g - e for g, e in zip(gr, exact)]),

@@ -298,6 +298,8 @@ def position_control_cmd(obj, seed, as_json, robot_path):
     """The paper's position-control test on the twin: tripod A's extension channels
     get the feedforward pressures for 132 / 120 mm every 2 s (5 times), then for a
     roll of +/-0.17 rad at 126 mm; the measured height and roll against the target.
+    A calibration that does not reach those heights is tested inside its own
+    reachable range, and the report says so.
 
     \b
     Example: sorx --calibration my_fit.json sim position-control --robot my_legs.json
@@ -309,7 +311,8 @@ def position_control_cmd(obj, seed, as_json, robot_path):
         raise click.ClickException(str(e))
     h, hs, r = report["height_error_mm"], report["steady_height_error_mm"], \
         report["roll_error_rad"]
-    print_report(report, as_json, obj=obj, lines=[
+    note = report["targets"]["note"]
+    print_report(report, as_json, obj=obj, lines=([note] if note else []) + [
         "height error (measured - target), every tick: %.3f +/- %.3f mm (paper -0.263 +/- "
         "4.910)" % (h["mean"], h["std"]),
         "height error, second half of each hold:      %.3f +/- %.3f mm" % (hs["mean"],
