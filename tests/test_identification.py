@@ -45,7 +45,8 @@ def test_the_extension_test_covers_table_one_and_the_bending_angle(measured):
     cases = {r["case"] for r in rows}
     assert cases == {"one_wo", "one_w", "two_wo", "two_w", "theta"}
     desired = sorted({float(r["desired_kpa"]) for r in rows if r["case"] == "one_w"})
-    assert desired[0] == -20.0 and desired[1] - desired[0] == 4.0 and desired[-1] <= 33.0
+    # from the commandable minimum every 4 kPa, and the maximum itself
+    assert desired[0] == -20.0 and desired[1] - desired[0] == 4.0 and desired[-1] == 33.0
     assert {r["legs"] for r in rows if r["case"].startswith("two")} == {"1+3"}
     assert all(r["ruler"] == "twin" for r in rows)
 
@@ -140,25 +141,76 @@ class Interrupting(TwinRuler):
         return TwinRuler.length_mm(self, legs, p)
 
 
-def test_an_interrupted_test_vents_and_resumes_without_repeating(tmp_path):
-    out = str(tmp_path / "ext.csv")
+@pytest.fixture(scope="module")
+def shipped_measured(tmp_path_factory):
+    """The shipped robot's extension test, interrupted after 37 rows and resumed: the
+    CSV, the rows after the interruption, the twin's state after the vent it was sent,
+    and the rows the resumed run wrote."""
+    out = str(tmp_path_factory.mktemp("shipped") / "ext.csv")
     cal = calibration.load()
     link = Link("sim://?lockstep=1")
     with pytest.raises(KeyboardInterrupt):
         Procedure(link, cal, Interrupting(link.port.twin, 37), out).run()
-    rows = list(csv.DictReader(open(out)))
-    assert len(rows) == 37
+    rows_then = len(list(csv.DictReader(open(out))))
     twin = link.port.twin
     for _ in range(400):                       # the vent it was sent finishes
         twin.step()
-    assert max(abs(p) for p in twin.plant.pressure_kpa) < 2.0 and not any(twin.plant.pumps)
+    vented = (max(abs(p) for p in twin.plant.pressure_kpa), any(twin.plant.pumps))
     link.close()
     link = Link("sim://?lockstep=1")
     n = Procedure(link, cal, TwinRuler(link.port.twin), out).run()
     link.close()
-    rows = list(csv.DictReader(open(out)))
+    return {"csv": out, "rows_then": rows_then, "vented": vented, "n": n}
+
+
+@pytest.mark.xdist_group("extension_test_shipped")   # shares a module fixture
+def test_an_interrupted_test_vents_and_resumes_without_repeating(shipped_measured):
+    cal = calibration.load()
+    assert shipped_measured["rows_then"] == 37
+    most_kpa, pumping = shipped_measured["vented"]
+    assert most_kpa < 2.0 and not pumping
+    rows = list(csv.DictReader(open(shipped_measured["csv"])))
     keys = [(r["case"], r["desired_kpa"], r["sample"]) for r in rows]
-    assert n == 4 * len(plan(cal)) - 37 and len(keys) == len(set(keys)) == 4 * len(plan(cal))
+    assert shipped_measured["n"] == 4 * len(plan(cal)) - 37
+    assert len(keys) == len(set(keys)) == 4 * len(plan(cal))
+
+
+@pytest.mark.xdist_group("extension_test_shipped")   # shares a module fixture
+def test_the_fit_of_the_shipped_robot_keeps_the_heights_it_reaches(shipped_measured,
+                                                                     tmp_path):
+    """Each chamber is measured where it really gets at both ends of its commandable
+    range, so the fitted calibration reaches (and walks at) the heights the shipped
+    one does, within the fit's noise, and its ranges are the pressures measured."""
+    from sorx.desktop.options import height_ranges_mm
+    rows = list(csv.DictReader(open(shipped_measured["csv"])))
+    shipped = calibration.load()
+    for case in ("one_w", "two_w"):
+        got = [float(r["measured_kpa"]) for r in rows if r["case"] == case]
+        c = shipped.channel(int(next(r["channel"] for r in rows if r["case"] == case)))
+        # the chamber got to both ends (within the sensor's noise), vacuum included
+        assert min(got) <= c.min_kpa and max(got) >= c.max_kpa - 0.8, (case, min(got),
+                                                                       max(got))
+    out = tmp_path / "fitted.json"
+    r = CliRunner().invoke(cli, ["model", "fit", shipped_measured["csv"], "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    fitted = calibration.load(str(out))
+    for case in ("one_w", "two_w"):
+        got = [float(x["measured_kpa"]) for x in rows if x["case"] == case]
+        lo, hi = fitted.models[case].p_min_kpa, fitted.models[case].p_max_kpa
+        assert min(got) <= lo < min(got) + 0.01 and max(got) - 0.01 < hi <= max(got)
+    (r_lo, r_hi), (w_lo, w_hi) = height_ranges_mm(shipped)
+    (f_lo, f_hi), (fw_lo, fw_hi) = height_ranges_mm(fitted)
+    assert abs(f_lo - r_lo) <= 0.5 and abs(f_hi - r_hi) <= 0.5, (f_lo, f_hi, r_lo, r_hi)
+    assert abs(fw_lo - w_lo) <= 0.5 and abs(fw_hi - w_hi) <= 0.5
+    # model fit says so: before -> fitted
+    assert ("reachable heights: [%.1f, %.1f] -> fitted [%.1f, %.1f] mm"
+            % (r_lo, r_hi, f_lo, f_hi)) in r.output
+    assert ("walkable  heights: [%.1f, %.1f] -> fitted [%.1f, %.1f] mm"
+            % (w_lo, w_hi, fw_lo, fw_hi)) in r.output
+    # and a path at the top of the walkable heights is taken
+    from sorx import paths
+    from sorx.desktop.options import check_path_heights
+    check_path_heights(paths.line(0.0, 0.0, 1.0, 0.0, 0.142), fitted, "path")
 
 
 def test_calibrate_extension_at_the_prompt_and_refusals(tmp_path):
@@ -202,6 +254,36 @@ def test_position_control_command_and_robot_files(robot_file, tmp_path):
         r = CliRunner().invoke(cli, cmd + ["--robot", str(bad)])
         assert r.exit_code == 2 and "--robot" in r.output and "Traceback" not in r.output, \
             (cmd, r.output)
+
+
+# a robot 30 % stiffer than the paper's: its legs extend (and shorten) less per kPa,
+# so tripod A reaches [120.2, 136.6] mm: not the paper's 120 mm
+STIFF = {"models": {"one_w": {"coeffs": [0.0119, 0.3444, 53.801]},
+                    "two_w": {"coeffs": [0.007, 0.2163, 56.821]}}}
+
+
+def test_position_control_on_a_robot_that_cannot_reach_the_papers_heights(tmp_path):
+    """Tested at heights inside its own reachable range, and one line says so."""
+    from sorx.pose import height_range_mm
+    f = tmp_path / "stiff.json"
+    f.write_text(json.dumps(STIFF))
+    stiff = calibration.load(str(f))
+    lo, hi = height_range_mm(stiff, "A")
+    assert lo > 120.0 and hi > 132.0
+    (high, low), (roll_h, roll), note = experiments.position_targets(stiff)
+    assert lo < low < high <= hi and high == 132.0 and roll == 0.17
+    assert lo < roll_h - 6 and roll_h + 6 < hi
+    assert note.startswith("tripod A reaches [%.1f, %.1f] mm" % (lo, hi))
+    r = CliRunner().invoke(cli, ["--calibration", str(f), "sim", "position-control"])
+    assert r.exit_code == 0, r.output
+    lines = r.output.splitlines()
+    assert lines[0] == note and sum("tripod A reaches" in x for x in lines) == 1
+    assert "tested at 132.0 / %.1f mm, roll +/-0.17 rad at %.1f mm" % (low, roll_h) in note
+    steady = float(lines[2].split(":")[1].split("+/-")[0])
+    assert abs(steady) < 2.0                 # it did hold the heights it was given
+    # the shipped robot reaches the paper's: its targets, no note
+    assert experiments.position_targets(calibration.load()) == ((132.0, 120.0),
+                                                                (126.0, 0.17), None)
 
 
 def test_the_mocap_ruler_reads_a_legs_length_off_the_body_pose():
