@@ -331,8 +331,8 @@ def position_control_cmd(obj, seed, as_json, robot_path):
 def extension_test_cmd(obj, seed, out_path, robot_path):
     """The paper's extension test (section III) on the twin, measured as a ruler would
     (0.3 mm, 0.005 rad of noise): the four cases of Table I and the bending angle,
-    from -20 kPa every 4 kPa to the channels' commandable maximum, four samples each.
-    Then: sorx model fit DATA.csv.
+    from the channels' commandable minimum every 4 kPa to their maximum, four samples
+    each, at both ends where the chamber really gets. Then: sorx model fit DATA.csv.
 
     \b
     Example: sorx sim extension-test --robot my_legs.json --out ext.csv
