@@ -55,14 +55,14 @@ def plan(cal, tripod="A", step_kpa=4.0, samples=4):
 
     def levels(ch):
         c = cal.channel(ch)
-        lv = []
-        k = 0
-        # the grid, less a level within half a step of the maximum (which follows)
+        # both ends, and the grid between them less a level within half a step of the
+        # maximum
+        lv = [c.min_kpa]
+        k = 1
         while c.min_kpa + k * step_kpa < c.max_kpa - step_kpa / 2:
             lv.append(round(c.min_kpa + k * step_kpa, 6))
             k += 1
-        lv.append(c.max_kpa)
-        return lv
+        return lv + [c.max_kpa]
     for case in CASES:
         one = case.startswith("one")
         ch, other = (ch_single, ch_double) if one else (ch_double, ch_single)

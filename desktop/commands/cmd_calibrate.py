@@ -33,8 +33,9 @@ def _ask(text, lo, hi):
 @click.option("--tripod", type=click.Choice(["A", "B"]), default="A", show_default=True,
               help="The tripod whose legs are measured (A: legs 1, 3, 5).")
 @click.option("--settle", "settle_s", type=click.FloatRange(0.5, 60), default=3.0,
-              show_default=True, help="Seconds to wait after each step before measuring (inside the "
-                   "range; at its ends a measurement follows the chamber's arrival).")
+              show_default=True,
+              help="Seconds to wait after each step before measuring (inside the range; at "
+                   "its ends a measurement follows the chamber's arrival).")
 @click.pass_obj
 def extension_cmd(obj, port, mocap_url, manual, out_path, tripod, settle_s):
     """The paper's extension test on a robot: the four cases of Table I and the
