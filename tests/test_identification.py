@@ -256,6 +256,24 @@ def test_position_control_command_and_robot_files(robot_file, tmp_path):
             (cmd, r.output)
 
 
+def test_a_chamber_that_does_not_get_to_an_end_is_measured_where_it_stopped(tmp_path):
+    """Given too little time to fill (as with a pump that cannot), the test says so,
+    with the reading, and goes on."""
+    said = []
+    link = Link("sim://?lockstep=1")
+    try:
+        proc = Procedure(link, calibration.load(), TwinRuler(link.port.twin),
+                         str(tmp_path / "e.csv"), say=said.append, reach_timeout_s=0.1)
+        proc.tick_hz = link.hello(2.0)["tick_hz"]
+        proc._to_end(7, 33.0)
+    finally:
+        link.close()
+    assert len(said) == 1 and said[0].startswith(
+        "channel 7 did not reach 33 kPa within 0.1 s (it reads "), said
+    reads = float(said[0].split("it reads ")[1].split(" kPa")[0])
+    assert 0.0 < reads < 28.0, said
+
+
 # a robot 30 % stiffer than the paper's: its legs extend (and shorten) less per kPa,
 # so tripod A reaches [120.2, 136.6] mm: not the paper's 120 mm
 STIFF = {"models": {"one_w": {"coeffs": [0.0119, 0.3444, 53.801]},
