@@ -19,6 +19,11 @@ FIRMWARE = os.path.join(HERE, "firmware", "firmware-RPI_PICO.uf2")
 BOOTROM = os.path.join(HERE, "firmware", "bootrom-B1.bin")
 
 
+# an ADS1115's data rate is within +-10 % of nominal (datasheet SBAS444, 7.5); the
+# emulated chips run at the slow end
+ADC_RATE_ERROR = -0.10
+
+
 class EmulatorError(RuntimeError):
     pass
 
@@ -52,18 +57,26 @@ def node_dir():
     return root
 
 
+SCRIPTS = ("emulator.mjs", "ads1115.mjs")
+
+
 def emulator_script(root):
-    """This tree's emulator.mjs beside the cache's node_modules, under a name of its
-    own content: trees sharing the cache never run each other's emulator."""
-    with open(os.path.join(HERE, "emulator.mjs"), "rb") as f:
-        text = f.read()
-    path = os.path.join(root, "emulator-%s.mjs" % hashlib.sha256(text).hexdigest()[:12])
-    if not os.path.exists(path):
-        tmp = path + ".%d.tmp" % os.getpid()
-        with open(tmp, "wb") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    return path
+    """This tree's emulator.mjs (and the ADS1115 model it imports) beside the cache's
+    node_modules, in a folder named by their content: trees sharing the cache never
+    run each other's emulator."""
+    texts = []
+    for name in SCRIPTS:
+        with open(os.path.join(HERE, name), "rb") as f:
+            texts.append(f.read())
+    folder = os.path.join(root, "emulator-%s" % hashlib.sha256(b"\0".join(texts)).hexdigest()[:12])
+    if not os.path.exists(os.path.join(folder, SCRIPTS[0])):
+        os.makedirs(folder, exist_ok=True)
+        for name, text in reversed(list(zip(SCRIPTS, texts))):   # emulator.mjs last
+            tmp = os.path.join(folder, name + ".%d.tmp" % os.getpid())
+            with open(tmp, "wb") as f:
+                f.write(text)
+            os.replace(tmp, os.path.join(folder, name))
+    return os.path.join(folder, SCRIPTS[0])
 
 
 def sensor_counts(cfg, pressures_kpa):
@@ -104,7 +117,9 @@ class PicoBoard:
     image, or a blank flash. Its flash writes (erase and program through the
     bootrom) and outlives resets."""
 
-    def __init__(self, tree, cfg, fs_image=None):
+    def __init__(self, tree, cfg, fs_image=None, adc_rate_error=ADC_RATE_ERROR):
+        """`adc_rate_error`: the ADS1115s' data rate off nominal (the datasheet's
+        +-10 %; the default, -10 %, is the slowest chip: 1.29 ms at 860 SPS)."""
         if cfg["sensors"].get("kind") != "ads1115":
             raise EmulatorError("the emulated Pico models ADS1115 sensors only")
         self.cfg = cfg
@@ -117,7 +132,8 @@ class PicoBoard:
         with open(conf, "w") as f:
             json.dump({"pins": self.pins, "fs_offset": image.FS_OFFSET,
                        "i2c": {"bus": cfg["sensors"].get("i2c", {}).get("id", 0),
-                               "chips": [c["addr"] for c in cfg["sensors"]["chips"]]}}, f)
+                               "chips": [c["addr"] for c in cfg["sensors"]["chips"]],
+                               "rate_error": float(adc_rate_error)}}, f)
         root = node_dir()
         self.proc = subprocess.Popen(
             ["node", emulator_script(root), BOOTROM, FIRMWARE, fs_img, conf],
@@ -129,6 +145,7 @@ class PicoBoard:
         self.connected = False
         self.tx_queued = 0
         self.levels = [0] * len(self.pins)
+        self.i2c = {"bus_us": 0, "transfers": 0, "conversions": 0}   # the bus's totals
         self._tx = bytearray()
         self._cycles_base = 0
 
@@ -153,6 +170,7 @@ class PicoBoard:
         self.connected = r["connected"]
         self.tx_queued = r["tx_queued"]
         self.levels = [c == "1" for c in r["pins"]]
+        self.i2c = r["i2c"]
         return bytes.fromhex(r["rx"])
 
     # ---- the flash's file system, written back ---------------------------------

@@ -2,7 +2,7 @@
 //
 // argv: bootrom.bin firmware.uf2 fs.img config.json
 // config: {"pins": [gpio, ...] (watched outputs, in the order reported),
-//          "i2c": {"bus": 0, "chips": [72, 73]}, "fs_offset": 655360}
+//          "i2c": {"bus": 0, "chips": [72, 73], "rate_error": -0.1}, "fs_offset": 655360}
 // stdin, one JSON object a line:
 //   {"op": "step", "us": N, "counts": {"72": [c0, c1, c2, c3], ...}, "tx": "hex"}
 //      queue tx for USB CDC (fed to the device paced, it drops past 512 B), set the
@@ -13,11 +13,13 @@
 //      transfers wait, so the device's CDC buffer fills), or reads again;
 //   {"op": "quit"}
 // stdout, one JSON object per step: {"t_us", "cycles", "pins": "0101...", "rx": "hex",
-//   "tx_queued", "resets", "connected"}.
+//   "tx_queued", "resets", "connected", "i2c": {"bus_us", "transfers", "conversions"}}
+//   (the bus's totals since start: emulated us the bus was busy, transfers, conversions).
 import fs from 'fs';
 import readline from 'readline';
-import { RP2040, USBCDC, GPIOPinState, I2CMode, ConsoleLogger, LogLevel } from 'rp2040js';
+import { RP2040, USBCDC, GPIOPinState, ConsoleLogger, LogLevel } from 'rp2040js';
 import { decodeBlock } from 'uf2';
+import { ADS1115, attachBus } from './ads1115.mjs';
 
 const [bootromPath, uf2Path, fsPath, configPath] = process.argv.slice(2);
 const config = JSON.parse(fs.readFileSync(configPath, 'utf8'));
@@ -33,9 +35,13 @@ let connected = false;
 let resets = 0;
 let rx = [];
 const txQueue = [];
-const chips = {};              // addr -> {counts: [4], mux, ptr, latched, w: [bytes], n}
+// the ADS1115s (sim2d/pico/ads1115.mjs): bus time per transfer, 1/DR per conversion
+// at each chip's rate error (config.i2c.rate_error, e.g. -0.1: 10 % slow)
+const chips = {};              // addr -> ADS1115
 let i2cAlive = true;
-for (const a of config.i2c.chips) chips[a] = { counts: [0, 0, 0, 0], mux: 0, ptr: 0, latched: 0, w: [], n: 0 };
+const busStats = { busNs: 0, transfers: 0 };
+const rateError = config.i2c.rate_error || 0;
+for (const a of config.i2c.chips) chips[a] = new ADS1115(() => mcu.clock.nanos, rateError);
 
 // ---- flash that writes ---------------------------------------------------------
 // rp2040js (1.4.x) keeps the SSI registers but models no flash chip, so the bootrom's
@@ -113,33 +119,10 @@ function boot(scratch) {
   cdc.onDeviceConnected = () => { connected = true; };
   cdc.onSerialData = (buf) => { for (const b of buf) rx.push(b); };
   hostMayStopReading(mcu.usbCtrl, cdc);
-  const i2c = mcu.i2c[config.i2c.bus];
-  let cur = null;
-  i2c.onStart = () => i2c.completeStart();
-  i2c.onConnect = (addr, mode) => {
-    cur = i2cAlive ? chips[addr] : undefined;
-    if (!cur) { i2c.completeConnect(false); return; }
-    cur.n = 0;
-    i2c.completeConnect(true);
-  };
-  i2c.onWriteByte = (v) => {
-    if (cur.n === 0) cur.ptr = v; else cur.w.push(v);
-    cur.n += 1;
-    if (cur.ptr === 1 && cur.w.length === 2) {         // config: OS=1 starts a conversion
-      const hi = cur.w[0];
-      cur.w = [];
-      if (hi & 0x80) {
-        cur.mux = ((hi >> 4) & 7) - 4;
-        cur.latched = cur.counts[cur.mux & 3];
-      }
-    }
-    i2c.completeWrite(true);
-  };
-  i2c.onReadByte = () => {
-    const v = (cur.ptr === 0 ? cur.latched : 0x8583) & 0xffff;
-    i2c.completeRead(cur.n++ % 2 === 0 ? v >> 8 : v & 0xff);
-  };
-  i2c.onStop = () => { if (cur) cur.w = []; i2c.completeStop(); };
+  const m = mcu;
+  for (const a in chips) chips[a].finish();
+  attachBus(mcu.i2c[config.i2c.bus], mcu.clock, chips, () => i2cAlive,
+            () => m.clkSys || 125e6, busStats);
 }
 
 let pendingReset = false;
@@ -247,5 +230,7 @@ rl.on('line', (line) => {
   process.stdout.write(JSON.stringify({
     t_us: Math.round(mcu.clock.nanos / 1000), cycles: mcu.core.cycles, pins: levels, rx: out,
     tx_queued: txQueue.length, resets, connected,
+    i2c: { bus_us: Math.round(busStats.busNs / 1000), transfers: busStats.transfers,
+           conversions: Object.values(chips).reduce((a, c) => a + c.conversions, 0) },
   }) + '\n');
 });
