@@ -134,8 +134,18 @@ def test_boot_vents_a_pressurized_chamber_and_a_host_talking_does_not_interrupt_
 @pytest.mark.xdist_group("pico")   # the module's one booted board, in order
 def test_a_channel_follows_over_i2c_and_link_loss_vents_it(pico):
     ok = pico.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
+    bus0, tick0 = dict(pico.pt.board.i2c), pico.telemetry()[-1]["ticks"]
     pico.run(150)
     assert pico.reply(ok)["type"] == "ack"
+    # the sampling schedule on the timed bus: per board tick, each ADS1115 hands over
+    # one conversion and starts the next (a config write, 38 bits, and a register read,
+    # 48 bits, at the 400 kHz the board file asks: 215 us a chip)
+    bus = {k: pico.pt.board.i2c[k] - bus0[k] for k in bus0}
+    ticks = pico.telemetry()[-1]["ticks"] - tick0
+    assert 2 * (ticks - 2) <= bus["conversions"] <= 2 * (ticks + 12)
+    assert bus["starts"] == 3 * bus["conversions"]
+    bit_us = (125000000 + 200000) // 400000 / 125.0
+    assert abs(bus["bus_us"] / bus["conversions"] - 86 * bit_us) < 0.5
     plant = pico.pt.twin.plant.pressure_kpa
     assert 15.0 < plant[2] < 25.0                       # the twin's chamber followed
     last = pico.telemetry()[-1]

@@ -94,8 +94,8 @@ export class ADS1115 {
 /** Answer on `i2c` (an rp2040js RPI2C) with `chips` ({addr: ADS1115}), each phase after
  * its bus time on `clock` (rp2040js SimulationClock); `alive()` false: nobody ACKs.
  * `clkHz()`: the clock the I2C block counts (clk_sys). Returns the bus's statistics
- * (`stats`, added to: emulated ns the bus was busy, transfers). */
-export function attachBus(i2c, clock, chips, alive, clkHz, stats = { busNs: 0, transfers: 0 }) {
+ * (`stats`, added to: emulated ns the bus was busy, address phases). */
+export function attachBus(i2c, clock, chips, alive, clkHz, stats = { busNs: 0, starts: 0 }) {
   let cur = null;
   const bitNs = () => ((i2c.sclHighPeriod + i2c.sclLowPeriod) * 1e9) / clkHz();
   const later = (bits, fn) => {
@@ -107,7 +107,7 @@ export function attachBus(i2c, clock, chips, alive, clkHz, stats = { busNs: 0, t
   i2c.onConnect = (addr) => {
     cur = alive() ? chips[addr] : undefined;
     if (cur) cur.begin();
-    stats.transfers += 1;
+    stats.starts += 1;
     later(BITS.address, () => i2c.completeConnect(!!cur));
   };
   i2c.onWriteByte = (v) => {

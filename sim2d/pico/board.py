@@ -145,7 +145,7 @@ class PicoBoard:
         self.connected = False
         self.tx_queued = 0
         self.levels = [0] * len(self.pins)
-        self.i2c = {"bus_us": 0, "transfers": 0, "conversions": 0}   # the bus's totals
+        self.i2c = {"bus_us": 0, "starts": 0, "conversions": 0}   # the bus's totals
         self._tx = bytearray()
         self._cycles_base = 0
 

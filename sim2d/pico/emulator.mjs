@@ -13,8 +13,9 @@
 //      transfers wait, so the device's CDC buffer fills), or reads again;
 //   {"op": "quit"}
 // stdout, one JSON object per step: {"t_us", "cycles", "pins": "0101...", "rx": "hex",
-//   "tx_queued", "resets", "connected", "i2c": {"bus_us", "transfers", "conversions"}}
-//   (the bus's totals since start: emulated us the bus was busy, transfers, conversions).
+//   "tx_queued", "resets", "connected", "i2c": {"bus_us", "starts", "conversions"}}
+//   (the bus's totals since start: emulated us the bus was busy, address phases (a
+//   register read has two: pointer, then a repeated START), conversions ended).
 import fs from 'fs';
 import readline from 'readline';
 import { RP2040, USBCDC, GPIOPinState, ConsoleLogger, LogLevel } from 'rp2040js';
@@ -39,7 +40,7 @@ const txQueue = [];
 // at each chip's rate error (config.i2c.rate_error, e.g. -0.1: 10 % slow)
 const chips = {};              // addr -> ADS1115
 let i2cAlive = true;
-const busStats = { busNs: 0, transfers: 0 };
+const busStats = { busNs: 0, starts: 0 };
 const rateError = config.i2c.rate_error || 0;
 for (const a of config.i2c.chips) chips[a] = new ADS1115(() => mcu.clock.nanos, rateError);
 
@@ -230,7 +231,7 @@ rl.on('line', (line) => {
   process.stdout.write(JSON.stringify({
     t_us: Math.round(mcu.clock.nanos / 1000), cycles: mcu.core.cycles, pins: levels, rx: out,
     tx_queued: txQueue.length, resets, connected,
-    i2c: { bus_us: Math.round(busStats.busNs / 1000), transfers: busStats.transfers,
+    i2c: { bus_us: Math.round(busStats.busNs / 1000), starts: busStats.starts,
            conversions: Object.values(chips).reduce((a, c) => a + c.conversions, 0) },
   }) + '\n');
 });
