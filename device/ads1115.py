@@ -15,7 +15,11 @@ is one plain `writeto` of a prebuilt [register, hi, lo] buffer: the rp2 port's
 `writeto_mem` allocates a buffer per call (MemoryError in a heap-locked tick, found on
 the emulated Pico).
 """
-from micropython import const
+try:
+    from micropython import const
+except ImportError:      # CPython: the twin's HAL polls its chambers with this driver
+    def const(x):
+        return x
 
 _REG_CONV = const(0)
 _REG_CFG = const(1)
