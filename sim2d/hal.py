@@ -127,6 +127,8 @@ class SimHAL:
 
     def sample_ages(self):
         """Per channel, how many ticks ago the chamber its reading holds was sampled."""
+        if self._where is None:
+            return [0] * len(self.sampled_tick)
         return [self.ticks - t for t in self.sampled_tick]
 
     def _poll(self):
@@ -136,10 +138,7 @@ class SimHAL:
 
     def read_pressures_pa(self, out):
         if self._where is None:                     # every channel now
-            self.ticks += 1
-            for i in range(len(out)):
-                out[i] = self.held_pa[i] = self.sample(i)
-                self.sampled_tick[i] = self.ticks
+            self._read_all(out)
             return
         self._poll()
         held = self.held_pa
@@ -147,6 +146,36 @@ class SimHAL:
         for i in range(len(out)):
             chip, k = where[i]
             out[i] = held[i] if chip.ok[k] else INVALID_PA
+
+    def _read_all(self, out):
+        """sample() of every channel, inline (the twin's every tick)."""
+        self.ticks += 1
+        p = self.plant.pressure_kpa
+        noise = self._noise
+        k = self._k
+        lo, lsb, counts, top = self._lo, self._lsb, self._counts_pa, self._top_count
+        floor = math.floor      # int() would truncate; below 0 both are clamped to 0
+        n = len(out)
+        if k + n > self._n_noise:                   # (a read that wraps the table)
+            for i in range(n):
+                out[i] = self.sample(i)
+        else:
+            for i in range(n):
+                c = floor((p[i] + noise[k + i] - lo) / lsb)
+                if c < 0:                   # the sensor saturates at its span
+                    c = 0
+                elif c > top:
+                    c = top
+                out[i] = counts[c]
+            k += n
+            self._k = k if k < self._n_noise else k - self._n_noise
+            if self._freeze:
+                for i in self._freeze:
+                    self.override_pa[i] = out[i]
+                self._freeze = []
+            if self.override_pa:
+                for i, v in self.override_pa.items():
+                    out[i] = v
 
     def write_actuators(self, valves, pumps):
         self.plant.command(valves, pumps)
