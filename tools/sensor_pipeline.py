@@ -10,6 +10,7 @@ twice: sensor_board None (every channel every tick) and the board's.
 
     python tools/sensor_pipeline.py [--board pico_ads1115] [--trials 3] [--jobs 2]
                                     [--out DIR]   # the paper's figures, both ways
+                                    [--pico]      # the bus on the emulated Pico too
 """
 import argparse
 import json
@@ -65,6 +66,37 @@ def timing(board):
           % (inputs, cfg["tick_hz"] / inputs, min(first), max(first), inputs - 1,
              min(first) + (inputs - 1) * tick_ms, max(first) + (inputs - 1) * tick_ms,
              sum(first) / len(first) + (inputs - 1) * tick_ms / 2))
+
+
+def pico(ticks=150):
+    """The emulated Pico's bus per board tick (the firmware, booted, idle)."""
+    from sorx import messages as M, protocol as P
+    from sorx.desktop.deploy import staged_tree
+    from sorx.sim2d.pico.twin_board import PicoTwin
+    tree, _ = staged_tree(overrides={"boot_vent_s": 0.1})
+    with PicoTwin(tree) as pt:
+        dec, ticks_seen = P.Decoder(), []
+
+        def run(n):
+            for _ in range(n):
+                pt.step()
+                for b in pt.read():
+                    if dec.feed(b) == P.FRAME and dec.msg_type == P.TELEMETRY:
+                        f = M.parse(dec.msg_type, dec.seq,
+                                    bytes(dec.payload[:dec.n_payload]), dec.session)
+                        ticks_seen.append(f["ticks"])
+        for _ in range(100):                      # until its first telemetry (boot)
+            run(10)
+            if ticks_seen:
+                break
+        bus0, tick0, us0 = dict(pt.board.i2c), ticks_seen[-1], pt.board.t_us
+        run(ticks)
+        d = {k: pt.board.i2c[k] - bus0[k] for k in bus0}
+        n = ticks_seen[-1] - tick0
+        print("emulated Pico, idle, %d twin ticks (%.2f s emulated): %d board ticks; per "
+              "board tick %.0f us of bus, %.2f conversions; each channel read at %.1f Hz"
+              % (ticks, (pt.board.t_us - us0) / 1e6, n, d["bus_us"] / n,
+                 d["conversions"] / n, d["conversions"] / 8 / ((pt.board.t_us - us0) / 1e6)))
 
 
 def _use(board):
@@ -131,8 +163,12 @@ def main():
     ap.add_argument("--trials", type=int, default=3)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", help="write the paper's figures under OUT/every-tick, OUT/BOARD")
+    ap.add_argument("--pico", action="store_true",
+                    help="also boot the emulated Pico (pico_ads1115) and count its bus")
     a = ap.parse_args()
     timing(a.board)
+    if a.pico:
+        pico()
     from sorx.desktop import reproduce
     todo = reproduce.jobs(a.trials)
     for board in (None, a.board):
