@@ -2,8 +2,11 @@
 
 A spec's top-level keys are `sim run`'s options (scenario or path, tracker, seed,
 start_heading, corridor, end_rule, end_tolerance, max_time), an optional `robot`
-file and a `[twin]` table of twin parameters (sim2d/params.py's names); each value is
-a scalar or a list, and the runs are the Cartesian product, in the spec's order.
+file, an `experiment` (track, the default, or one of the paper's other tests:
+step_response, position, walk, left, right), a twin `profile` (sim2d/params.py's
+PROFILES) and a `[twin]` table of twin parameters (sim2d/params.py's names); each
+value is a scalar or a list, and the runs are the Cartesian product, in the spec's
+order.
 Each run is identified by its parameters; results.csv gets one row per run as it
 finishes, so a sweep that is stopped resumes where it was.
 """
@@ -15,7 +18,14 @@ import math
 import os
 
 RUN_KEYS = ("scenario", "path", "tracker", "seed", "start_heading", "corridor", "end_rule",
-            "end_tolerance", "max_time", "robot")
+            "end_tolerance", "max_time", "robot", "experiment", "profile")
+EXPERIMENTS = ("track", "step_response", "position", "walk", "left", "right")
+# the paper's other tests' figures, columns of a sweep that names `experiment`
+EXPERIMENT_FIELDS = ("step_error_kpa.mean", "step_error_kpa.std", "height_error_mm.mean",
+                     "height_error_mm.std", "roll_error_rad.mean", "roll_error_rad.std",
+                     "speed_mm_s", "heading_change_per_cycle_deg")
+# the walk/left/right experiments' cycles (the first one settles, not measured)
+GAIT_CYCLES = 4
 RESULT_FIELDS = (
     "reached_end", "stop_reason", "sim_time_s", "wall_time_s", "speedup",
     "path_length_m", "progress_m",
@@ -65,6 +75,12 @@ def _check(name, x, base_dir):
         p = x if os.path.isabs(str(x)) else os.path.join(base_dir, str(x))
         if not os.path.isfile(p):
             raise SpecError("%s %r: no such file" % (name, x))
+    elif name == "experiment":
+        if x not in EXPERIMENTS:
+            raise SpecError("experiment %r: one of %s" % (x, ", ".join(EXPERIMENTS)))
+    elif name == "profile":
+        if x not in params.PROFILES:
+            raise SpecError("profile %r: one of %s" % (x, ", ".join(sorted(params.PROFILES))))
     elif name == "tracker":
         if x not in trackers.TRACKERS:
             raise SpecError("tracker %r: one of %s" % (x, ", ".join(sorted(trackers.TRACKERS))))
@@ -106,7 +122,9 @@ def load_spec(path):
     bad = [k for k in twin if k not in params.DEFAULTS]
     if bad:
         raise SpecError("[twin]: unknown parameter %s (see sim2d/params.py)" % ", ".join(bad))
-    if ("scenario" in spec) == ("path" in spec):
+    experiments = _values("experiment", spec.get("experiment", "track"))
+    if "scenario" in spec and "path" in spec or \
+            "track" in experiments and ("scenario" in spec) == ("path" in spec):
         raise SpecError("give scenario or path (one of them)")
     axes = [(k, _values(k, v)) for k, v in spec.items()] + \
            [("twin." + k, _values("twin." + k, v)) for k, v in twin.items()]
@@ -142,20 +160,54 @@ def flatten(report):
     return out
 
 
+def _experiment(kind, run, twin, robot):
+    """One of the paper's other tests -> its row's figures (EXPERIMENT_FIELDS)."""
+    from sorx.sim2d import experiments
+    seed = run.get("seed", 0)
+    if kind == "step_response":
+        r, _ = experiments.step_response(seed=seed, robot=robot, params=twin)
+        out = {"step_error_kpa.mean": r["error_kpa"]["mean"],
+               "step_error_kpa.std": r["error_kpa"]["std"]}
+    elif kind == "position":
+        r, _ = experiments.position_control(seed=seed, robot=robot, params=twin)
+        out = {"height_error_mm.mean": r["height_error_mm"]["mean"],
+               "height_error_mm.std": r["height_error_mm"]["std"],
+               "roll_error_rad.mean": r["roll_error_rad"]["mean"],
+               "roll_error_rad.std": r["roll_error_rad"]["std"]}
+    else:                   # a gait, one cycle to settle, then GAIT_CYCLES measured
+        from sorx.sim2d.twin import Twin
+        tw = Twin(seed=seed, robot=robot, params=twin)
+        experiments.gait_run(kind, 1, twin=tw)
+        r, _ = experiments.gait_run(kind, GAIT_CYCLES, twin=tw)
+        out = {"speed_mm_s": r["speed_mm_s"],
+               "heading_change_per_cycle_deg": r["heading_change_per_cycle_deg"]}
+    out["sim_time_s"] = r["sim_time_s"]
+    out["wall_time_s"] = r["wall_time_s"]
+    return out
+
+
 def run_one(run):
     """One twin run -> a results row (an error is a row too, never an exception)."""
     import time
     from sorx import calibration, paths
     from sorx.sim2d import closed_loop
+    from sorx.sim2d import params as _params
     from sorx.trackers import CORRIDOR_M
     row = {"run_id": run_id(run), "error": ""}
     row.update({k: v for k, v in run.items() if not k.startswith("_")})
     t0 = time.perf_counter()
     try:
-        twin = {k[5:]: v for k, v in run.items() if k.startswith("twin.")}
+        twin = _params.profile(run["profile"]) if "profile" in run else {}
+        twin.update({k[5:]: v for k, v in run.items() if k.startswith("twin.")})
         path = paths.load_csv(run.get("_path", run.get("path"))) if "path" in run else None
         robot = calibration.load(run.get("_robot", run.get("robot"))) if "robot" in run \
             else None
+        kind = run.get("experiment", "track")
+        if kind != "track":
+            flat = _experiment(kind, run, twin or None, robot)
+            flat["speedup"] = round(flat["sim_time_s"] / max(flat["wall_time_s"], 1e-9), 1)
+            row.update({k: flat.get(k, "") for k in RESULT_FIELDS + EXPERIMENT_FIELDS})
+            return row
         opts = {}
         if "end_rule" in run:
             opts["end_rule"] = run["end_rule"]
@@ -168,6 +220,8 @@ def run_one(run):
         flat = flatten(r)
         flat["speedup"] = round(flat["sim_time_s"] / max(flat["wall_time_s"], 1e-9), 1)
         row.update({k: flat.get(k, "") for k in RESULT_FIELDS})
+        if "experiment" in run:
+            row.update({k: "" for k in EXPERIMENT_FIELDS})
     except Exception as e:             # a failed run is a row with its error
         row["error"] = "%s: %s" % (type(e).__name__, e)
         row["wall_time_s"] = round(time.perf_counter() - t0, 3)
@@ -175,7 +229,8 @@ def run_one(run):
 
 
 def columns(names):
-    return ["run_id"] + list(names) + ["error"] + list(RESULT_FIELDS)
+    extra = list(EXPERIMENT_FIELDS) if "experiment" in names else []
+    return ["run_id"] + list(names) + ["error"] + list(RESULT_FIELDS) + extra
 
 
 def done_ids(results_csv, names):

@@ -53,9 +53,12 @@ class Body:
         self.p = params
         # hand-made soft legs differ: each leg's stroke by a few percent, per robot (seed)
         rng = random.Random(seed * 104729 + 3)
+        # and the robot is not symmetric: its right legs (1-3) stroke longer by
+        # side_stride_bias, its left legs (4-6) shorter
         spread = params["leg_stride_spread"]
+        bias = params["side_stride_bias"]
         self.leg_gain = {leg: params["stride_gain"] / 1000.0 * (1.0 + spread * rng.gauss(0, 1))
-                         for leg in range(1, 7)}
+                         * (1.0 + (bias if leg <= 3 else -bias)) for leg in range(1, 7)}
         self.space = pymunk.Space()
         self.space.iterations = int(params["solver_iterations"])
         m = params["body_mass_kg"]

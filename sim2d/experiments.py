@@ -15,14 +15,14 @@ STEP_S = 3.0
 
 
 def gait_run(gait_name, cycles=5, seed=0, height_mm=None, progress=None, twin=None,
-             snapshot_every_s=None):
+             snapshot_every_s=None, params=None):
     """Run a gait open loop for `cycles` clock phases; report distance, speed, heading."""
     gait = gaits.gait_id(gait_name)
     if gait not in (gaits.WALK, gaits.LEFT, gaits.RIGHT):
         raise ValueError("gait must be walk, left or right, got %r" % gait_name)
     if not isinstance(cycles, int) or cycles < 1:
         raise ValueError("cycles must be a whole number >= 1")
-    tw = twin or Twin(seed=seed)
+    tw = twin or Twin(seed=seed, params=params)
     r = tw.core.set_gait(gait, height_mm)
     if r != 0:
         raise ValueError("the core refused the gait: reason %d" % r)
@@ -67,14 +67,14 @@ def _snapshot(tw):
 
 
 def step_response(channel=7, seed=0, steps_kpa=STEPS_KPA, step_s=STEP_S, progress=None,
-                  cal=None, robot=None):
+                  cal=None, robot=None, params=None):
     """The paper's step-response test on one extension channel, under Algorithm 1.
 
     Each step's mode is pressurize when it is above the previous one, else
     depressurize (the paper's grey/white boxes). Errors are measured - desired, over
     every tick (as the paper's Table IV) and over each step's second half (steady).
     """
-    tw = Twin(seed=seed, cal=cal, robot=robot)
+    tw = Twin(seed=seed, cal=cal, robot=robot, params=params)
     if tw.cal.channel(channel).part != 0:
         raise ValueError("channel %d is a bending channel; the test is on an extension part"
                          % channel)
@@ -117,7 +117,8 @@ def _stats(xs):
             "max_abs": round(max(abs(x) for x in xs), 4)}
 
 
-def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None, robot=None):
+def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None, robot=None,
+                     params=None):
     """The paper's position-control tests: tripod A's extension channels get the
     feedforward pressures for alternating targets every `hold_s` seconds, and the
     twin's measured body height (and roll) is compared with the target.
@@ -130,7 +131,7 @@ def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None, rob
     from sorx import pose as _pose
 
     def run(targets, key):
-        tw = Twin(seed=seed, cal=cal, robot=robot)
+        tw = Twin(seed=seed, cal=cal, robot=robot, params=params)
         t, want, got = [], [], []
         for target in targets:
             h, roll = target
@@ -178,7 +179,7 @@ GAIT_RATE_HEIGHTS_MM = (122.0, 125.0, 128.0, 132.0, 134.0, 136.0, 138.0, 140.0, 
 
 
 def gait_rates(heights_mm=GAIT_RATE_HEIGHTS_MM, cycles=3, seed=0, cal=None, robot=None,
-               progress=None):
+               progress=None, params=None):
     """What one clock phase of each gait does at each body height, on the twin: walk,
     left and right, each from a fresh twin, one cycle to settle then `cycles` measured
     between the same points of the clock phase (the yaw's wobble within a cycle
@@ -190,7 +191,7 @@ def gait_rates(heights_mm=GAIT_RATE_HEIGHTS_MM, cycles=3, seed=0, cal=None, robo
     for h in heights_mm:
         row = {"height_mm": h}
         for g in ("walk", "left", "right"):
-            tw = Twin(seed=seed, cal=cal, robot=robot)
+            tw = Twin(seed=seed, cal=cal, robot=robot, params=params)
             if tw.core.set_gait(gaits.gait_id(g), h) != 0:
                 raise ValueError("the core refused %s at %.1f mm" % (g, h))
             tw.run(tw.cal.phase_s)

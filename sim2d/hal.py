@@ -1,6 +1,7 @@
 """The twin's HAL: the same two methods a board's HAL has, over the simulated plant.
 
-Readings get sensor noise (from a seeded table, so runs repeat bit for bit) and the
+Readings are the board's end of each tube (the chamber plus the tube's drop, see
+pneumatics.py), with sensor noise (from a seeded table, so runs repeat bit for bit) and the
 ADC's quantization, and are handed to the core in integer pascals.
 
 Sensor faults a test injects: ``override_pa[i] = v`` makes channel i read v whatever
@@ -35,6 +36,9 @@ class SimHAL:
 
     def read_pressures_pa(self, out):
         p = self.plant.pressure_kpa
+        drop = self.plant.drop_kpa
+        if drop is not None:
+            p = [a + b for a, b in zip(p, drop)]
         noise = self._noise
         k = self._k
         lo, lsb, counts, top = self._lo, self._lsb, self._counts_pa, self._top_count

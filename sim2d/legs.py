@@ -1,5 +1,6 @@
 """Legs: chamber pressure -> extension length and bending angle, through the
-calibration's own models, with a first-order lag; stance from the extension state."""
+calibration's own models, with the chamber's play (`extension_hysteresis_mm`) and a
+first-order lag; stance from the extension state."""
 import math
 
 from sorx.robot import BENDING, EXTENSION, channel_for, tripod_of, tripod_sides
@@ -51,6 +52,11 @@ class Legs:
         self._general = tuple((j, ch, c, lo, hi, angle)
                               for j, (ch, c, lo, hi, angle) in enumerate(fits) if j not in done)
         self._target = [0.0] * len(fits)
+        # the play of each extension fit: its length moves once the fit has moved half
+        # the hysteresis away from it (None: the first step starts it where the fit is)
+        self._half_play = 0.5 * params["extension_hysteresis_mm"]
+        self._play = [None] * len(fits)
+        self._extension_fits = tuple(j for j, f in enumerate(fits) if not f[4])
         self._lagged = [0.0] * 7
         self._extent = [0.0] * 7
 
@@ -107,6 +113,17 @@ class Legs:
             if is_angle and not y > 0.0:
                 y = 0.0
             target[j] = y
+        half = self._half_play
+        if half:
+            play = self._play
+            for j in self._extension_fits:
+                y, w = target[j], play[j]
+                if w is None or y > w + half:
+                    w = y if w is None else y - half
+                elif y < w - half:
+                    w = y + half
+                play[j] = w
+                target[j] = w
         k = self.p["passive_bend"]
         extent = self._extent
         l0 = self.cal.l0_mm

@@ -27,18 +27,32 @@ DEFAULTS = {
     "capacity_width_kpa": 3.0,   # assumed: how sharp that knee is
     "leak_tau_s": 60.0,          # assumed: slow leak to atmosphere through closed valves
     "valve_delay_s": 0.025,      # assumed: solenoid valve switching time (10-30 ms typical)
+    "tube_drop_kpa": 0.0,        # off: the tubing's pressure drop at the pump's free
+                                 # flow; the board's sensor reads the chamber plus the
+                                 # drop of the flow in the tube, and the pump works
+                                 # against it (the board stands beside the robot)
+    "pump_ripple": 0.0,          # off: a diaphragm pump's pulsation, the fraction its
+                                 # flow swings about its mean ...
+    "pump_ripple_hz": 7.0,       # ... at this rate (as the 100 Hz sensor samples it)
     "sensor_noise_kpa": 0.4,     # assumed: gauge sensor + op-amp noise, 1 sigma
     "adc_bits": 12,              # assumed: 12-bit ADC ...
     "adc_span_kpa": (-100.0, 100.0),  # ... over the sensor's span
     # ---- legs
     "extension_tau_s": 0.25,     # assumed: lag of the leg length behind its pressure
     "bending_tau_s": 0.20,       # assumed: lag of the bending angle behind its pressure
+    "extension_hysteresis_mm": 0.0,  # off: the soft chamber's play: its length moves
+                                 # only once the fit's length has moved this far
+                                 # (rising and falling branches this far apart)
     "contact_band_mm": 1.5,      # assumed: feet this close to the third lowest share the load
     "stride_gain": 4.05,         # calibrated: walking 24.5 mm/s at the 6.6 s phase (paper);
                                  # the rigid-link model underestimates the soft leg's stride
     "leg_stride_spread": 0.03,   # assumed: hand-made soft legs differ by a few percent
                                  # (1 sigma, drawn per robot from the seed); the paper's
                                  # robot drifted off a straight line after 1.2 m
+    "side_stride_bias": 0.0,     # off: the robot's asymmetry, the right legs' stroke
+                                 # this fraction longer and the left legs' shorter
+                                 # (the paper's robot drifted left and turned right
+                                 # after 1.2 m of its straight line)
     "passive_bend": 0.0,         # assumed: off. An unactuated stance leg could bend
                                  # passively under the body's weight (paper, turning
                                  # section) by this fraction of its actuated tripod
@@ -64,8 +78,47 @@ DEFAULTS = {
 }
 
 
-def make(overrides=None):
+# The physics the paper's text names that a first twin leaves out, each with the range a
+# fit may search (its prior: what hardware of this kind can plausibly have). The paper
+# names: tubing and valves (the board stands beside the robot; "significant delays
+# when transitioning between actuation modes"), gauge sensors on an op-amp and the
+# Nano's ADC, diaphragm pumps, feet on a lab floor (slip), soft chambers (play between
+# the rising and falling branches) and "asymmetries" of the legs (Sec. III).
+PRIORS = {
+    "tube_drop_kpa": (0.0, 10.0),           # tubing: drop at the pump's free flow
+    "valve_delay_s": (0.01, 0.10),          # valves: solenoid switching
+    "sensor_noise_kpa": (0.1, 2.0),         # sensor noise, 1 sigma
+    "adc_bits": (10, 12),                   # sensor resolution: 10-bit Nano ADC .. 12-bit
+    "pump_ripple": (0.0, 0.5),              # pump pulsation, fraction of the flow
+    "pump_ripple_hz": (5.0, 50.0),
+    "pump_flow": (30.0, 120.0),             # pump: free flow (a quarter-phase fill at most)
+    "friction": (0.3, 1.0),                 # foot slip: the grip a stance foot has
+    "extension_hysteresis_mm": (0.0, 4.0),  # leg hysteresis
+    "side_stride_bias": (-0.03, 0.03),      # asymmetry: right vs left stroke
+    "leg_stride_spread": (0.0, 0.05),       # asymmetry: leg to leg, per robot (seed)
+    "passive_bend": (0.0, 0.5),             # leg 5 bends passively in turns (paper)
+}
+
+# Named robots: each is DEFAULTS with these values. "first" is the twin before the
+# physics above was fitted to the paper's figures (tools/fit_twin.py).
+PROFILES = {
+    "first": {"tube_drop_kpa": 0.0, "pump_ripple": 0.0, "extension_hysteresis_mm": 0.0,
+              "side_stride_bias": 0.0},
+}
+
+
+def profile(name):
+    """The overrides of a named robot profile (a copy), or a one-line KeyError."""
+    try:
+        return dict(PROFILES[name])
+    except KeyError:
+        raise KeyError("unknown twin profile %r; one of %s" % (name, ", ".join(sorted(PROFILES))))
+
+
+def make(overrides=None, profile_name=None):
     p = dict(DEFAULTS)
+    if profile_name is not None:
+        p.update(profile(profile_name))
     for k, v in (overrides or {}).items():
         if k not in DEFAULTS:
             raise KeyError("unknown twin parameter %r" % k)

@@ -4,7 +4,11 @@ dp/dt = (pump flow in - vacuum flow out) / C(p) - p / leak_tau. A pump's flow fa
 with the pressure it works against and is shared by every open channel on it; the
 capacity C(p) stiffens near the chamber's minimum volume, so negative pressures move
 fast; a valve acts `valve_delay_s` after it is commanded. Channels that feed two legs
-have twice the volume.
+have twice the volume. The tubing between the board and a chamber drops
+`tube_drop_kpa` at the pump's free flow (in proportion to the flow): the pump works
+against the chamber plus that drop and the board's sensor, at the board's end, reads
+it (``drop_kpa``; None when the tube is ideal); a pump's flow pulsates by
+`pump_ripple` at `pump_ripple_hz`.
 
 Faults a test injects: ``stick_valve(v, 1)`` holds valve v open whatever is commanded
 (0: shut; None: working again); ``pressure_kpa`` may be set before power-on (a chamber
@@ -40,6 +44,13 @@ class Pneumatics:
                                 self.pump_out))
         self._acting = (self.valves, self.pumps)
         self.stuck = {}             # valve index -> the state it is stuck in
+        r = params["tube_drop_kpa"]
+        self._tube = r / params["pump_flow"] if r and params["pump_flow"] > 0 else 0.0
+        self._ripple = params["pump_ripple"]
+        self._ripple_w = 2.0 * math.pi * params["pump_ripple_hz"]
+        self._t_s = 0.0
+        # what the sensor at the board's end of each tube reads above the chamber
+        self.drop_kpa = [0.0] * self.n if (self._tube or self._ripple) else None
         self._route()
         self._dt = None
         self._decay = 1.0
@@ -78,6 +89,8 @@ class Pneumatics:
                 self._open.append((i, s_in, s_out, self.volume[i]))
             else:
                 self._closed.append(i)
+                if self.drop_kpa is not None:
+                    self.drop_kpa[i] = 0.0      # no flow, no drop
 
     def step(self, dt_s):
         q = self._queue
@@ -92,6 +105,7 @@ class Pneumatics:
             self._decay = math.exp(-dt_s / self.p["leak_tau_s"])
         decay = self._decay
         pk = self.pressure_kpa
+        self._t_s += dt_s
         for i in self._closed:
             pk[i] *= decay                  # closed: only the slow leak
         if not self._open:
@@ -99,15 +113,22 @@ class Pneumatics:
         boost, flow_in, stall_in, flow_out, stall_out = self._flow
         lo, span, knee, width = self._cap
         exp = math.exp
+        drop, tube, ripple = self.drop_kpa, self._tube, self._ripple
         for i, s_in, s_out, vol in self._open:
             p = pk[i]
+            # the pump works against the board's end of the tube (last step's drop)
+            pl = p if drop is None else p + drop[i]
             q = 0.0
             if s_in:                        # the pump's flow falls with the pressure
-                f = 1.0 - p / stall_in
+                f = 1.0 - pl / stall_in
                 q += flow_in * (boost if f > boost else f if f > 0.0 else 0.0) / s_in
             if s_out:
-                f = 1.0 + p / stall_out
+                f = 1.0 + pl / stall_out
                 q -= flow_out * (boost if f > boost else f if f > 0.0 else 0.0) / s_out
+            if drop is not None:
+                if ripple:                  # each channel's pump beats at its own phase
+                    q *= 1.0 + ripple * math.sin(self._ripple_w * self._t_s + 1.7 * i)
+                drop[i] = tube * q
             x = (p - knee) / width          # the capacity C(p): stiff near the knee
             c = vol * (lo + span * (1.0 / (1.0 + exp(-x)))) if x >= -30 else vol * lo
             pk[i] = p * decay + q / c * dt_s
