@@ -21,30 +21,55 @@ TRACKING = (("line", 0.0), ("line", 15.0), ("line", -15.0), ("arc", 0.0), ("varh
 DEFAULT_TRACKERS = ("corridor", "horizon")
 
 
-def jobs(trials, trackers=DEFAULT_TRACKERS, calibration_path=None):
+# which rows the twin's parameters were fitted on (tools/fit_twin.py); the rest of
+# Table IV is what the fitted twin predicts
+FITTED = ("step_response_kpa", "line_d1_m")
+# a Table IV row is reproduced when its mean (sign included) and its std are each
+# within this factor of the paper's
+GOAL_RATIO = 1.3
+# the paper's walking speed and turn per cycle (Sec. V-A), the twin's within 5 % / 1 deg
+GAITS = ("walk", "left")
+PAPER_GAIT = {"walk": ("walking speed (mm/s)", 24.5, "speed_mm_s"),
+              "left": ("turn per cycle (deg)", 10.0, "heading_change_per_cycle_deg")}
+GAIT_CYCLES = 4
+
+
+def jobs(trials, trackers=DEFAULT_TRACKERS, calibration_path=None, profile=None):
     out = []
     for seed in range(trials):
-        out.append(("step_response", None, None, seed, calibration_path))
-        out.append(("position", None, None, seed, calibration_path))
+        out.append(("step_response", None, None, seed, calibration_path, profile))
+        out.append(("position", None, None, seed, calibration_path, profile))
+        for g in GAITS:
+            out.append((g, None, None, seed, calibration_path, profile))
         for sc, h in TRACKING:
             for tr in trackers:
-                out.append((sc, h, tr, seed, calibration_path))
+                out.append((sc, h, tr, seed, calibration_path, profile))
     return out
 
 
 def run_job(job):
-    kind, heading, tracker, seed, calibration_path = job
+    kind, heading, tracker, seed, calibration_path = job[:5]
+    profile = job[5] if len(job) > 5 else None
     from sorx import calibration
+    from sorx.sim2d import params as _params
     cal = calibration.load(calibration_path)
+    params = _params.profile(profile) if profile else None
     if kind == "step_response":
-        r, d = experiments.step_response(seed=seed, cal=cal)
+        r, d = experiments.step_response(seed=seed, cal=cal, params=params)
         err = [m - w for m, w in zip(d["measured"], d["desired"])]
         # every sample pooled: a sub-grid lines up with the step grid and over-weights
         # each step's first tick (it gave 5.34 kPa std against 5.01 over every sample)
         return {"kind": kind, "seed": seed, "report": r, "samples": err,
                 "plot": {k: v[::5] for k, v in d.items()} if seed == 0 else None}
+    if kind in GAITS:               # one cycle to settle, then GAIT_CYCLES measured
+        from sorx.sim2d.twin import Twin
+        tw = Twin(seed=seed, cal=cal, params=params)
+        experiments.gait_run(kind, 1, twin=tw)
+        r, _ = experiments.gait_run(kind, GAIT_CYCLES, twin=tw)
+        return {"kind": kind, "seed": seed, "report": r,
+                "samples": [r[PAPER_GAIT[kind][2]]]}
     if kind == "position":
-        r, d = experiments.position_control(seed=seed, cal=cal)
+        r, d = experiments.position_control(seed=seed, cal=cal, params=params)
         th, wh, gh = d["height"]
         tr_, wr, ex, gr = d["roll"]
         return {"kind": kind, "seed": seed, "report": r,
@@ -52,7 +77,7 @@ def run_job(job):
                             "roll": [g - e for g, e in zip(gr, ex)]}}
     # the paper's stop rule (crossing the end line), as its experiments stopped
     r = closed_loop.run(kind, tracker=tracker, seed=seed, start_heading_deg=heading, cal=cal,
-                        tracker_options={"end_rule": "paper"})
+                        tracker_options={"end_rule": "paper"}, params=params)
     trace = r.pop("_trace")
     peaks = r.pop("_peaks", None)
     return {"kind": "tracking", "seed": seed, "report": r,
@@ -61,10 +86,11 @@ def run_job(job):
 
 
 def run_all(trials, n_jobs=1, trackers=DEFAULT_TRACKERS, progress=None,
-            calibration_path=None, into=None):
+            calibration_path=None, into=None, profile=None):
     """Every run, sorted; each finished run is appended to `into` as it finishes, so
-    that a caller interrupted (Ctrl-C) keeps what was done."""
-    todo = jobs(trials, trackers, calibration_path)
+    that a caller interrupted (Ctrl-C) keeps what was done. `profile`: a named twin
+    (sim2d/params.py PROFILES) instead of the default one."""
+    todo = jobs(trials, trackers, calibration_path, profile)
     results = into if into is not None else []
     if n_jobs <= 1:
         for j in todo:
@@ -98,6 +124,8 @@ def summarize(results, trackers=DEFAULT_TRACKERS):
                                         for x in r["samples"]["height"]]),
          "position_roll_rad": _stats([x for r in results if r["kind"] == "position"
                                        for x in r["samples"]["roll"]])}
+    for g in GAITS:
+        s[g] = _stats([x for r in results if r["kind"] == g for x in r["samples"]])
     groups = {"line_d1_m": "line", "curve_d2_m": "arc", "varheight_d3_m": "varheight"}
     for tr in trackers:
         runs = [r for r in results if r["kind"] == "tracking" and r["report"]["tracker"] == tr]
@@ -121,25 +149,70 @@ def _fmt(st, digits=3):
     return "%.*f +/- %.*f" % (digits, st["mean"], digits, st["std"])
 
 
+def ratios(twin, paper):
+    """(mean ratio, std ratio) twin / paper; a mean of the other sign gives a negative
+    ratio."""
+    if not twin or twin.get("mean") is None:
+        return None, None
+    return twin["mean"] / paper["mean"], twin["std"] / paper["std"]
+
+
+def within(ratio):
+    return ratio is not None and 1.0 / GOAL_RATIO <= ratio <= GOAL_RATIO
+
+
+def _ratio(twin, paper):
+    m, s = ratios(twin, paper)
+    if m is None:
+        return "-"
+    ok = "ok" if within(m) and within(s) else "off"
+    return "%.2fx, %.2fx %s" % (m, s, ok)
+
+
+TABLE_ROWS = (("step_response_kpa", "step response p (kPa)"),
+              ("position_height_mm", "position height h1 (mm)"),
+              ("position_roll_rad", "position roll phi (rad)"),
+              ("line_d1_m", "line d1 (m)"), ("curve_d2_m", "curve d2 (m)"),
+              ("varheight_d3_m", "var-height d3 (m)"),
+              ("varheight_h2_mm", "var-height peak h2 (mm)"))
+# Table IV's rows that depend on the tracker (the others are the same for each)
+PER_TRACKER = ("line_d1_m", "curve_d2_m", "varheight_d3_m", "varheight_h2_mm")
+
+
+def twin_stats(summary, key, tracker="corridor"):
+    return summary["%s:%s" % (key, tracker)] if key in PER_TRACKER else summary[key]
+
+
 def table(summary, trackers=DEFAULT_TRACKERS):
-    rows = [("quantity", "paper (real robot)") + tuple("twin, %s" % t for t in trackers)]
-    one = lambda k: (_fmt(summary[k]),) * len(trackers)  # noqa: E731 (tracker-independent)
-    rows.append(("step response p (kPa)", _fmt(PAPER["step_response_kpa"])) +
-                one("step_response_kpa"))
-    rows.append(("position height h1 (mm)", _fmt(PAPER["position_height_mm"])) +
-                one("position_height_mm"))
-    rows.append(("position roll phi (rad)", _fmt(PAPER["position_roll_rad"])) +
-                one("position_roll_rad"))
-    for key, name in (("line_d1_m", "line d1 (m)"), ("curve_d2_m", "curve d2 (m)"),
-                      ("varheight_d3_m", "var-height d3 (m)"),
-                      ("varheight_h2_mm", "var-height peak h2 (mm)")):
-        rows.append((name, _fmt(PAPER[key])) +
-                    tuple(_fmt(summary["%s:%s" % (key, t)]) for t in trackers))
+    """Table IV beside the twin's figures; the ratio column is the twin's mean and std
+    over the paper's for the paper's own tracker (corridor), 'ok' when both are within
+    GOAL_RATIO; each row says whether the twin was fitted on it or predicts it."""
+    rows = [("quantity", "paper (real robot)") + tuple("twin, %s" % t for t in trackers) +
+            ("ratio (corridor)", "row")]
+    for key, name in TABLE_ROWS:
+        cells = tuple(_fmt(twin_stats(summary, key, t)) for t in trackers)
+        rows.append((name, _fmt(PAPER[key])) + cells +
+                    (_ratio(twin_stats(summary, key), PAPER[key]),
+                     "fitted" if key in FITTED else "predicted"))
+    for g in GAITS:
+        name, target, _ = PAPER_GAIT[g]
+        st = summary.get(g)
+        if st and st["mean"] is not None:
+            off = st["mean"] / target - 1.0 if g == "walk" else st["mean"] - target
+            ok = abs(off) <= (0.05 if g == "walk" else 1.0)
+            cell = "%.3f +/- %.3f" % (st["mean"], st["std"])
+            gap = ("%+.1f %%" % (100 * off) if g == "walk" else "%+.2f deg" % off) + \
+                (" ok" if ok else " off")
+        else:
+            cell, gap = "-", "-"
+        rows.append((name, "%.1f" % target, cell) + ("",) * (len(trackers) - 1) +
+                    (gap, "fitted"))
     for key, name in (("line_d1_m", "line"), ("curve_d2_m", "curve"),
                       ("varheight_d3_m", "var-height")):
         rows.append(("  %s: switches/m, ends" % name, "-") + tuple(
             "%.2f, %s" % (summary["%s:%s" % (key, t)]["switches_per_m"],
-                          summary["%s:%s" % (key, t)]["reached_end"]) for t in trackers))
+                          summary["%s:%s" % (key, t)]["reached_end"]) for t in trackers) +
+                    ("", ""))
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))
@@ -176,9 +249,73 @@ def figures(results, out_dir, trackers=DEFAULT_TRACKERS, cal_info=None):
     runs = [r for r in track if r["report"]["scenario"] == "varheight"]
     path = os.path.join(out_dir, "varheight.png")
     written += plots.varheight(path, runs, trackers, note)
+    written += row_figures(results, out_dir, note)
     sr = [r for r in results if r["kind"] == "step_response" and r["plot"] is not None]
     if sr:
         path = os.path.join(out_dir, "step_response.png")
         plots.step_response(path, sr[0]["report"], sr[0]["plot"])
+        written.append(path)
+    return written
+
+
+def per_seed(results, key, tracker="corridor"):
+    """Each seed's (mean, std) of a Table IV row: the spread a figure shows."""
+    seeds = sorted({r["seed"] for r in results})
+    out = []
+    for seed in seeds:
+        rs = [r for r in results if r["seed"] == seed]
+        if key == "step_response_kpa":
+            xs = [x for r in rs if r["kind"] == "step_response" for x in r["samples"]]
+        elif key in ("position_height_mm", "position_roll_rad"):
+            part = "height" if key == "position_height_mm" else "roll"
+            xs = [x for r in rs if r["kind"] == "position" for x in r["samples"][part]]
+        else:
+            sc = {"line_d1_m": "line", "curve_d2_m": "arc", "varheight_d3_m": "varheight",
+                  "varheight_h2_mm": "varheight"}[key]
+            sel = [r for r in rs if r["kind"] == "tracking" and r["report"]["tracker"] ==
+                   tracker and r["report"]["scenario"] == sc]
+            if key == "varheight_h2_mm":
+                xs = [(z - d) * 1000.0 for r in sel for _, z, d in (r["peaks"] or [])]
+            else:
+                xs = [x for r in sel for x in r["samples"]]
+        st = _stats(xs)
+        if st["mean"] is not None:
+            out.append((seed, st["mean"], st["std"]))
+    return out
+
+
+def row_figures(results, out_dir, note=""):
+    """One PNG per Table IV row: the twin's mean +/- std per seed (the paper's
+    corridor tracker) against the paper's mean +/- std."""
+    from matplotlib.figure import Figure
+    written = []
+    summary = summarize(results)
+    for key, name in TABLE_ROWS:
+        rows = per_seed(results, key)
+        if not rows:
+            continue
+        fig = Figure(figsize=(5.5, 3.2))
+        ax = fig.subplots()
+        p = PAPER[key]
+        ax.axhspan(p["mean"] - p["std"], p["mean"] + p["std"], color="0.85",
+                   label="paper: mean +/- std")
+        ax.axhline(p["mean"], color="k", lw=1)
+        ax.errorbar([r[0] for r in rows], [r[1] for r in rows], [r[2] for r in rows],
+                    fmt="o", color="tab:red", capsize=3, label="twin, each seed")
+        tw = twin_stats(summary, key)
+        x = max(r[0] for r in rows) + 1.2
+        ax.errorbar([x], [tw["mean"]], [tw["std"]], fmt="s", color="tab:purple",
+                    capsize=4, label="twin, pooled")
+        m, s = ratios(tw, p)
+        ax.set_title("%s: %s (mean %.2fx, std %.2fx)"
+                     % (name, "fitted" if key in FITTED else "predicted", m, s), fontsize=9)
+        ax.set_xlabel("seed")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+        if note:
+            fig.text(0.01, 0.01, note, fontsize=5, color="0.4")
+        fig.tight_layout()
+        path = os.path.join(out_dir, "table_iv_%s.png" % key)
+        fig.savefig(path, dpi=110)
         written.append(path)
     return written

@@ -103,7 +103,7 @@ def _check(name, x, base_dir):
             raise SpecError("twin.%s %r: a finite number (default %r)" % (key, x, default))
         if key == "mocap_dropout" and not 0 <= x < 1:
             raise SpecError("twin.mocap_dropout %r: a probability in [0, 1)" % (x,))
-        if key != "mocap_dropout" and key != "passive_bend" and x < 0:
+        if key not in ("mocap_dropout", "passive_bend", "side_stride_bias") and x < 0:
             raise SpecError("twin.%s %r: must not be negative" % (key, x))
 
 

@@ -33,7 +33,9 @@ DEFAULTS = {
                                  # against it (the board stands beside the robot)
     "pump_ripple": 0.0,          # off: a diaphragm pump's pulsation, the fraction its
                                  # flow swings about its mean ...
-    "pump_ripple_hz": 7.0,       # ... at this rate (as the 100 Hz sensor samples it)
+    "pump_ripple_hz": 7.0,
+    "pump_spinup_s": 0.0,        # off: a pump switched on reaches its flow with this
+                                 # time constant (a small DC diaphragm pump: 0.1-0.5 s)       # ... at this rate (as the 100 Hz sensor samples it)
     "sensor_noise_kpa": 0.4,     # assumed: gauge sensor + op-amp noise, 1 sigma
     "adc_bits": 12,              # assumed: 12-bit ADC ...
     "adc_span_kpa": (-100.0, 100.0),  # ... over the sensor's span
@@ -86,8 +88,12 @@ DEFAULTS = {
 # the rising and falling branches) and "asymmetries" of the legs (Sec. III).
 PRIORS = {
     "tube_drop_kpa": (0.0, 10.0),           # tubing: drop at the pump's free flow
-    "valve_delay_s": (0.01, 0.10),          # valves: solenoid switching
-    "sensor_noise_kpa": (0.1, 2.0),         # sensor noise, 1 sigma
+    "valve_delay_s": (0.01, 0.03),          # valves: solenoid switching (at most the
+                                            # calibration's lead_s less a tick)
+    "pump_spinup_s": (0.0, 0.3),            # pumps: the delay of a mode change (slower
+                                            # fails the board's sensor check in a gait)
+    "sensor_noise_kpa": (0.1, 0.6),         # sensor noise, 1 sigma (the board's sensor
+                                            # check, follow_kpa, refuses more)
     "adc_bits": (10, 12),                   # sensor resolution: 10-bit Nano ADC .. 12-bit
     "pump_ripple": (0.0, 0.5),              # pump pulsation, fraction of the flow
     "pump_ripple_hz": (5.0, 50.0),
@@ -102,7 +108,11 @@ PRIORS = {
 # Named robots: each is DEFAULTS with these values. "first" is the twin before the
 # physics above was fitted to the paper's figures (tools/fit_twin.py).
 PROFILES = {
-    "first": {"tube_drop_kpa": 0.0, "pump_ripple": 0.0, "extension_hysteresis_mm": 0.0,
+    "fit": {"pump_spinup_s": 0.3, "valve_delay_s": 0.03, "tube_drop_kpa": 4.0,
+            "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12,
+            "stride_gain": 5.204, "leg_lateral_stiffness_n_m": 32.1,
+            "side_stride_bias": 0.0, "friction": 1.0, "passive_bend": 0.4},
+    "first": {"tube_drop_kpa": 0.0, "pump_ripple": 0.0, "pump_spinup_s": 0.0, "extension_hysteresis_mm": 0.0,
               "side_stride_bias": 0.0},
 }
 

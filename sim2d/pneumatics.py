@@ -8,7 +8,9 @@ have twice the volume. The tubing between the board and a chamber drops
 `tube_drop_kpa` at the pump's free flow (in proportion to the flow): the pump works
 against the chamber plus that drop and the board's sensor, at the board's end, reads
 it (``drop_kpa``; None when the tube is ideal); a pump's flow pulsates by
-`pump_ripple` at `pump_ripple_hz`.
+`pump_ripple` at `pump_ripple_hz`, and a pump switched on reaches its flow with the
+time constant `pump_spinup_s` (the paper's "significant delays when transitioning
+between actuation modes": each mode has its own pump).
 
 Faults a test injects: ``stick_valve(v, 1)`` holds valve v open whatever is commanded
 (0: shut; None: working again); ``pressure_kpa`` may be set before power-on (a chamber
@@ -49,6 +51,9 @@ class Pneumatics:
         self._ripple = params["pump_ripple"]
         self._ripple_w = 2.0 * math.pi * params["pump_ripple_hz"]
         self._t_s = 0.0
+        tau = params["pump_spinup_s"]
+        self._spinup_s = tau if tau > 0 else 0.0
+        self.pump_speed = [0.0] * n_pumps       # each pump's fraction of its full flow
         # what the sensor at the board's end of each tube reads above the chamber
         self.drop_kpa = [0.0] * self.n if (self._tube or self._ripple) else None
         self._route()
@@ -114,6 +119,13 @@ class Pneumatics:
         lo, span, knee, width = self._cap
         exp = math.exp
         drop, tube, ripple = self.drop_kpa, self._tube, self._ripple
+        speed = None
+        if self._spinup_s:
+            speed = self.pump_speed
+            a = 1.0 - math.exp(-dt_s / self._spinup_s)
+            pumps = self.pumps
+            for j in range(self.n_pumps):
+                speed[j] += a * ((1.0 if pumps[j] else 0.0) - speed[j])
         for i, s_in, s_out, vol in self._open:
             p = pk[i]
             # the pump works against the board's end of the tube (last step's drop)
@@ -121,10 +133,12 @@ class Pneumatics:
             q = 0.0
             if s_in:                        # the pump's flow falls with the pressure
                 f = 1.0 - pl / stall_in
-                q += flow_in * (boost if f > boost else f if f > 0.0 else 0.0) / s_in
+                q += flow_in * (boost if f > boost else f if f > 0.0 else 0.0) / s_in * (
+                    1.0 if speed is None else speed[self.pump_in[i]])
             if s_out:
                 f = 1.0 + pl / stall_out
-                q -= flow_out * (boost if f > boost else f if f > 0.0 else 0.0) / s_out
+                q -= flow_out * (boost if f > boost else f if f > 0.0 else 0.0) / s_out * (
+                    1.0 if speed is None else speed[self.pump_out[i]])
             if drop is not None:
                 if ripple:                  # each channel's pump beats at its own phase
                     q *= 1.0 + ripple * math.sin(self._ripple_w * self._t_s + 1.7 * i)

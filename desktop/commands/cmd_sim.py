@@ -374,8 +374,11 @@ def extension_test_cmd(obj, seed, out_path, robot_path):
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="sorx-reproduce",
               show_default=True, help="Where the figures (PNG) and report.json go.")
 @click.option("--json", "as_json", is_flag=True, help="Print the full report as JSON.")
+@click.option("--profile", default=None, metavar="NAME",
+              help="A named twin (sim2d/params.py PROFILES, e.g. first) instead of the "
+                   "default one.")
 @click.pass_obj
-def reproduce(obj, trials, n_jobs, out_dir, as_json):
+def reproduce(obj, trials, n_jobs, out_dir, as_json, profile):
     """Every experiment of the paper on the twin, both trackers, as Table IV.
 
     Runs the step response, the position-control tests and the three tracking
@@ -389,6 +392,11 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json):
     import os
     from .. import reproduce as rep
     obj.cal  # a bad --calibration is refused here, before any worker starts
+    from sorx.sim2d import params as _params
+    if profile is not None and profile not in _params.PROFILES:
+        raise click.BadParameter("unknown twin profile %r; one of %s"
+                                 % (profile, ", ".join(sorted(_params.PROFILES))),
+                                 param_hint="--profile")
     check_out_dir(out_dir, "--out")
     todo = len(rep.jobs(trials))
     results = []
@@ -397,7 +405,8 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json):
         with progressbar(length=todo, label="%d runs on %d process(es)" % (todo, n_jobs),
                          file=sys.stderr) as bar:
             rep.run_all(trials, n_jobs, progress=bar.update,
-                        calibration_path=obj.calibration_path, into=results)
+                        calibration_path=obj.calibration_path, into=results,
+                        profile=profile)
     except KeyboardInterrupt:
         interrupted = True
         click.echo("interrupted: %d of %d runs finished; writing a partial report"
@@ -407,7 +416,8 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json):
     figs = rep.figures(results, out_dir, cal_info=_prov(obj.cal, obj.calibration_path)) \
         if not interrupted else []
     from ..provenance import provenance
-    report = {"paper": rep.PAPER, "trials": trials, "jobs": n_jobs,
+    report = {"paper": rep.PAPER, "trials": trials, "jobs": n_jobs, "profile": profile,
+              "fitted": list(rep.FITTED),
               **provenance(obj.cal, obj.calibration_path),
               "partial": interrupted, "runs_done": len(results), "runs_planned": todo,
               "summary": summary, "figures": figs,

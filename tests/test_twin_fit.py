@@ -1,0 +1,141 @@
+"""The twin's fitted physics (sim2d/params.py PRIORS): each parameter does what its
+name says, the profiles and priors hold together, `sorx sweep` runs the paper's other
+tests, and `sorx reproduce` prints the ratio column with fitted and predicted rows."""
+import math
+
+import pytest
+from click.testing import CliRunner
+
+from sorx.desktop import reproduce, sweep as S
+from sorx.desktop.cli import cli
+from sorx.pressure_control import PRESSURIZE
+from sorx.sim2d import experiments, params
+from sorx.sim2d.twin import Twin
+
+
+def _fill(overrides, ticks, ch=7):
+    """Channel `ch` told to 30 kPa; (chamber kPa, what the sensor read, in kPa) per tick."""
+    tw = Twin(seed=0, params=dict(overrides, sensor_noise_kpa=0.0))
+    tw.core.set_channel(ch, PRESSURIZE, 30000)
+    out = []
+    for _ in range(ticks):
+        tw.step()
+        out.append((tw.plant.pressure_kpa[ch - 1], tw.core.pressure_pa[ch - 1] / 1000.0))
+    return out
+
+
+def test_the_tube_drop_reads_high_while_filling_and_the_chamber_once_closed():
+    run = _fill({"tube_drop_kpa": 4.0}, 150)
+    filling = run[10]
+    assert filling[1] - filling[0] > 2.0          # the board's end of the tube leads
+    chamber, read = run[-1]                       # at rest (valve shut): the chamber
+    assert abs(read - chamber) < 0.2
+    assert chamber < 30.0 - 1.0                   # it stopped on the high reading
+    ideal = _fill({}, 150)[-1]
+    assert abs(ideal[1] - ideal[0]) < 0.2
+
+
+def test_a_pump_spinning_up_fills_later_and_pulsation_wobbles_the_flow():
+    plain = _fill({}, 20)
+    slow = _fill({"pump_spinup_s": 0.3}, 20)
+    assert slow[9][0] < 0.6 * plain[9][0]
+    ripple = _fill({"pump_ripple": 0.4, "tube_drop_kpa": 4.0}, 40)
+    steps = [b[1] - a[1] for a, b in zip(ripple[5:30], ripple[6:31])]
+    smooth = _fill({"tube_drop_kpa": 4.0}, 40)
+    steps0 = [b[1] - a[1] for a, b in zip(smooth[5:30], smooth[6:31])]
+    spread = lambda xs: max(xs) - min(xs)        # noqa: E731
+    assert spread(steps) > 2 * spread(steps0)
+
+
+def test_a_leg_with_play_is_shorter_rising_than_falling():
+    from sorx import calibration
+    from sorx.sim2d.legs import Legs
+    cal = calibration.load()
+    p = params.make({"extension_hysteresis_mm": 3.0, "extension_tau_s": 1e-3})
+    legs = Legs(cal, p)
+    at = {}
+    for branch, ramp in (("up", range(0, 31)), ("down", range(30, -1, -1))):
+        for kpa in ramp:
+            legs.step([float(kpa)] * 8, 0.02)
+            if kpa == 15:
+                at[branch] = legs.length_mm[5]
+    assert at["down"] - at["up"] == pytest.approx(3.0, abs=0.05)
+
+
+def test_longer_right_strokes_turn_a_walk_left():
+    turn = {b: experiments.gait_run("walk", 2, seed=0, params={
+        "side_stride_bias": b, "leg_stride_spread": 0.0})[0]["heading_change_per_cycle_deg"]
+        for b in (-0.03, 0.03)}
+    assert turn[0.03] - turn[-0.03] > 1.0, turn
+
+
+def test_priors_name_parameters_and_every_profile_is_a_twin():
+    for k, (lo, hi) in params.PRIORS.items():
+        assert k in params.DEFAULTS and lo < hi, k
+    for name in params.PROFILES:
+        p = params.make(params.profile(name))
+        for k, (lo, hi) in params.PRIORS.items():
+            assert lo <= p[k] <= hi, (name, k, p[k])
+    with pytest.raises(KeyError, match="unknown twin profile 'nope'"):
+        params.profile("nope")
+
+
+def test_a_sweep_runs_the_papers_other_tests(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('experiment = ["step_response", "walk"]\nprofile = "first"\n'
+                 '[twin]\ntube_drop_kpa = [0.0, 4.0]\n')
+    names, runs = S.load_spec(str(f))
+    assert names == ["experiment", "profile", "twin.tube_drop_kpa"] and len(runs) == 4
+    cols = S.columns(names)
+    assert "step_error_kpa.std" in cols and "speed_mm_s" in cols
+    rows = {(r["experiment"], r["twin.tube_drop_kpa"]): S.run_one(r) for r in runs}
+    assert all(not r["error"] for r in rows.values())
+    assert rows[("step_response", 0.0)]["step_error_kpa.std"] != \
+        rows[("step_response", 4.0)]["step_error_kpa.std"]
+    assert 15.0 < rows[("walk", 0.0)]["speed_mm_s"] < 35.0
+    assert rows[("walk", 0.0)]["step_error_kpa.std"] == ""
+    for text, message in (('experiment = "dance"', "experiment 'dance'"),
+                          ('experiment = "walk"\nprofile = "nope"', "profile 'nope'"),
+                          ('experiment = ["walk", "track"]', "give scenario or path")):
+        f.write_text(text)
+        with pytest.raises(S.SpecError, match=message):
+            S.load_spec(str(f))
+
+
+def test_the_table_has_a_ratio_column_and_says_fitted_or_predicted():
+    summary = {k: dict(v) for k, v in reproduce.PAPER.items() if k in (
+        "step_response_kpa", "position_height_mm", "position_roll_rad")}
+    summary["step_response_kpa"]["std"] *= 2.0                # off by 2x
+    for key in reproduce.PER_TRACKER:
+        for t in reproduce.DEFAULT_TRACKERS:
+            st = dict(reproduce.PAPER[key], switches_per_m=1.0, reached_end="1/1")
+            summary["%s:%s" % (key, t)] = st
+    summary["varheight_h2_mm:corridor"]["mean"] *= -1.0        # the other sign
+    summary["walk"] = {"mean": 24.5 * 1.06, "std": 0.1, "n": 3}
+    summary["left"] = {"mean": 10.5, "std": 0.1, "n": 3}
+    lines = {ln.split("  ")[0]: ln for ln in reproduce.table(summary).splitlines()}
+    assert "ratio (corridor)" in lines["quantity"]
+    assert "1.00x, 2.00x off" in lines["step response p (kPa)"]
+    assert lines["step response p (kPa)"].endswith("fitted")
+    assert "1.00x, 1.00x ok" in lines["curve d2 (m)"] and \
+        lines["curve d2 (m)"].endswith("predicted")
+    assert "-1.00x, 1.00x off" in lines["var-height peak h2 (mm)"]
+    assert "+6.0 % off" in lines["walking speed (mm/s)"]
+    assert "+0.50 deg ok" in lines["turn per cycle (deg)"]
+    assert reproduce.within(1.29) and not reproduce.within(-1.0) and \
+        not reproduce.within(1 / 1.31)
+
+
+def test_reproduce_refuses_an_unknown_profile_in_one_line(tmp_path):
+    r = CliRunner().invoke(cli, ["reproduce", "--profile", "nope", "--out",
+                                 str(tmp_path / "o")])
+    assert r.exit_code == 2 and "unknown twin profile 'nope'" in r.output
+    assert "Traceback" not in r.output and not (tmp_path / "o").exists()
+
+
+def test_the_first_profile_is_the_twin_before_the_fit():
+    """The old twin stays one name away: its step response is the one issue 27
+    started from (-0.09 +/- 5.07 kPa over seeds 0-4, seed 0 alone below)."""
+    r, _ = experiments.step_response(seed=0, params=params.profile("first"))
+    assert r["error_kpa"]["std"] == pytest.approx(5.010, abs=0.01)
+    assert math.isfinite(r["error_kpa"]["mean"])
