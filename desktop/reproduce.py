@@ -36,14 +36,15 @@ GAIT_CYCLES = 4
 
 def jobs(trials, trackers=DEFAULT_TRACKERS, calibration_path=None, profile=None):
     out = []
+    tail = (profile,) if profile else ()      # (kind, heading, tracker, seed, cal[, profile])
     for seed in range(trials):
-        out.append(("step_response", None, None, seed, calibration_path, profile))
-        out.append(("position", None, None, seed, calibration_path, profile))
+        out.append(("step_response", None, None, seed, calibration_path) + tail)
+        out.append(("position", None, None, seed, calibration_path) + tail)
         for g in GAITS:
-            out.append((g, None, None, seed, calibration_path, profile))
+            out.append((g, None, None, seed, calibration_path) + tail)
         for sc, h in TRACKING:
             for tr in trackers:
-                out.append((sc, h, tr, seed, calibration_path, profile))
+                out.append((sc, h, tr, seed, calibration_path) + tail)
     return out
 
 

@@ -1,10 +1,12 @@
 """Every parameter of the twin, in one place, each with where its value comes from.
 
-Values marked *paper* are the paper's; *calibrated* were tuned so that the twin
-reproduces a figure the paper measured (the target is named); *assumed* are plausible
-values for hardware of this kind that the paper does not give, chosen once and left
-alone. ``tools/calibrate_twin.py`` prints the figures the calibrated ones aim at, and
-how far the twin is from each.
+Values marked *paper* are the paper's; *fitted* were identified by staged sweeps
+against part of the paper's figures (``tools/fit_twin.py``, each within its PRIORS
+range; docs/twin.md lists which figures were fitted and which are predicted);
+*calibrated* were tuned so that the twin reproduces a figure the paper measured (the
+target is named); *assumed* are plausible values for hardware of this kind that the
+paper does not give, chosen once and left alone. ``tools/calibrate_twin.py`` prints
+the figures the fitted and calibrated ones aim at, and how far the twin is from each.
 """
 
 DEFAULTS = {
@@ -27,14 +29,14 @@ DEFAULTS = {
     "capacity_width_kpa": 3.0,   # assumed: how sharp that knee is
     "leak_tau_s": 60.0,          # assumed: slow leak to atmosphere through closed valves
     "valve_delay_s": 0.025,      # assumed: solenoid valve switching time (10-30 ms typical)
-    "tube_drop_kpa": 0.0,        # off: the tubing's pressure drop at the pump's free
+    "tube_drop_kpa": 0.0,        # off (fitted: profile "fit"): the tubing's pressure drop at the pump's free
                                  # flow; the board's sensor reads the chamber plus the
                                  # drop of the flow in the tube, and the pump works
                                  # against it (the board stands beside the robot)
-    "pump_ripple": 0.0,          # off: a diaphragm pump's pulsation, the fraction its
+    "pump_ripple": 0.0,          # off (fitted: profile "fit"): a diaphragm pump's pulsation, the fraction its
                                  # flow swings about its mean ...
     "pump_ripple_hz": 7.0,
-    "pump_spinup_s": 0.0,        # off: a pump switched on reaches its flow with this
+    "pump_spinup_s": 0.0,        # off (fitted: profile "fit"): a pump switched on reaches its flow with this
                                  # time constant (a small DC diaphragm pump: 0.1-0.5 s)       # ... at this rate (as the 100 Hz sensor samples it)
     "sensor_noise_kpa": 0.4,     # assumed: gauge sensor + op-amp noise, 1 sigma
     "adc_bits": 12,              # assumed: 12-bit ADC ...
@@ -42,7 +44,7 @@ DEFAULTS = {
     # ---- legs
     "extension_tau_s": 0.25,     # assumed: lag of the leg length behind its pressure
     "bending_tau_s": 0.20,       # assumed: lag of the bending angle behind its pressure
-    "extension_hysteresis_mm": 0.0,  # off: the soft chamber's play: its length moves
+    "extension_hysteresis_mm": 0.0,  # off (no fitted row identifies it): the soft chamber's play: its length moves
                                  # only once the fit's length has moved this far
                                  # (rising and falling branches this far apart)
     "contact_band_mm": 1.5,      # assumed: feet this close to the third lowest share the load
@@ -51,19 +53,20 @@ DEFAULTS = {
     "leg_stride_spread": 0.03,   # assumed: hand-made soft legs differ by a few percent
                                  # (1 sigma, drawn per robot from the seed); the paper's
                                  # robot drifted off a straight line after 1.2 m
-    "side_stride_bias": 0.0,     # off: the robot's asymmetry, the right legs' stroke
+    "side_stride_bias": 0.0,     # off (fitted: profile "fit"): the robot's asymmetry, the right legs' stroke
                                  # this fraction longer and the left legs' shorter
                                  # (the paper's robot drifted left and turned right
                                  # after 1.2 m of its straight line)
-    "passive_bend": 0.0,         # assumed: off. An unactuated stance leg could bend
-                                 # passively under the body's weight (paper, turning
-                                 # section) by this fraction of its actuated tripod
-                                 # mates' angle; the turn's ~10 deg per cycle comes from
-                                 # leg_lateral_stiffness_n_m instead
+    "passive_bend": 0.0,         # assumed: off (fitted: profile "fit"). An unactuated
+                                 # stance leg bends passively under the body's weight
+                                 # (paper, turning section: leg 5) by this fraction of
+                                 # its actuated tripod mates' angle; the turn's ~10 deg
+                                 # per cycle comes from leg_lateral_stiffness_n_m
     # ---- body (pymunk, SI units)
     "body_mass_kg": 0.15,        # assumed: the frame; the legs are >80 % of the weight (paper)
     "foot_mass_kg": 0.08,        # assumed: one soft leg (six of them: 0.48 kg)
-    "friction": 0.8,             # assumed: silicone foot on a lab floor
+    "friction": 0.8,             # assumed: silicone foot on a lab floor; a stance foot
+                                 # slips when its springs pull harder (foot slip)
     "swing_drag_n": 0.01,        # assumed: a lifted foot barely touches the ground
     "leg_stiffness_n_m": 200.0,  # assumed: fore-aft stiffness of a pressurized soft leg
     "leg_damping_n_s_m": 4.0,    # assumed: well damped with the leg's mass
@@ -105,15 +108,21 @@ PRIORS = {
     "passive_bend": (0.0, 0.5),             # leg 5 bends passively in turns (paper)
 }
 
-# Named robots: each is DEFAULTS with these values. "first" is the twin before the
-# physics above was fitted to the paper's figures (tools/fit_twin.py).
+# Named robots: each is DEFAULTS with these values. "fit": the physics above fitted to
+# part of the paper's figures by tools/fit_twin.py (docs/twin.md: which were fitted,
+# which predicted); "first": the twin of issue 3, which DEFAULTS still is (the fit
+# does not yet keep the horizon tracker's goals, tests/test_any_path.py).
 PROFILES = {
-    "fit": {"pump_spinup_s": 0.3, "valve_delay_s": 0.03, "tube_drop_kpa": 4.0,
-            "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12,
-            "stride_gain": 5.204, "leg_lateral_stiffness_n_m": 32.1,
-            "side_stride_bias": 0.0, "friction": 1.0, "passive_bend": 0.4},
-    "first": {"tube_drop_kpa": 0.0, "pump_ripple": 0.0, "pump_spinup_s": 0.0, "extension_hysteresis_mm": 0.0,
-              "side_stride_bias": 0.0},
+    "fit": {"valve_delay_s": 0.03, "tube_drop_kpa": 4.0, "pump_ripple": 0.2,
+            "pump_spinup_s": 0.3, "sensor_noise_kpa": 0.6, "adc_bits": 12,
+            "stride_gain": 4.575, "leg_lateral_stiffness_n_m": 43.6,
+            "side_stride_bias": 0.015, "friction": 1.0, "passive_bend": 0.2,
+            "extension_hysteresis_mm": 0.0},
+    "first": {"valve_delay_s": 0.025, "tube_drop_kpa": 0.0, "pump_ripple": 0.0,
+              "pump_spinup_s": 0.0, "sensor_noise_kpa": 0.4, "adc_bits": 12,
+              "stride_gain": 4.05, "leg_lateral_stiffness_n_m": 42.0,
+              "side_stride_bias": 0.0, "friction": 0.8, "passive_bend": 0.0,
+              "extension_hysteresis_mm": 0.0},
 }
 
 

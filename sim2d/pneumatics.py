@@ -9,7 +9,8 @@ have twice the volume. The tubing between the board and a chamber drops
 against the chamber plus that drop and the board's sensor, at the board's end, reads
 it (``drop_kpa``; None when the tube is ideal); a pump's flow pulsates by
 `pump_ripple` at `pump_ripple_hz`, and a pump switched on reaches its flow with the
-time constant `pump_spinup_s` (the paper's "significant delays when transitioning
+time constant `pump_spinup_s` (switched off, it stops within the valve delay, as the
+calibration's lead_s states) (the paper's "significant delays when transitioning
 between actuation modes": each mode has its own pump).
 
 Faults a test injects: ``stick_valve(v, 1)`` holds valve v open whatever is commanded
@@ -124,8 +125,8 @@ class Pneumatics:
             speed = self.pump_speed
             a = 1.0 - math.exp(-dt_s / self._spinup_s)
             pumps = self.pumps
-            for j in range(self.n_pumps):
-                speed[j] += a * ((1.0 if pumps[j] else 0.0) - speed[j])
+            for j in range(self.n_pumps):     # it spins up; switched off, it stops
+                speed[j] = speed[j] + a * (1.0 - speed[j]) if pumps[j] else 0.0
         for i, s_in, s_out, vol in self._open:
             p = pk[i]
             # the pump works against the board's end of the tube (last step's drop)

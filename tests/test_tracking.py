@@ -157,7 +157,7 @@ def test_reproduce_writes_the_table_and_figures_in_parallel(tmp_path):
                  "step_response.png", "report.json"):
         assert (tmp_path / name).stat().st_size > 1000
     rep = json.loads((tmp_path / "report.json").read_text())
-    assert rep["jobs"] == 2 and len(rep["runs"]) == 12
+    assert rep["jobs"] == 2 and len(rep["runs"]) == 14      # 12 + the walk and the turn
     for stem in ("tracking_line", "tracking_arc", "varheight"):    # for a paper, too
         assert (tmp_path / (stem + ".pdf")).read_bytes()[:4] == b"%PDF"
         assert b"<svg" in (tmp_path / (stem + ".svg")).read_bytes()[:2000]

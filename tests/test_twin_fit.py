@@ -14,8 +14,11 @@ from sorx.sim2d.twin import Twin
 
 
 def _fill(overrides, ticks, ch=7):
-    """Channel `ch` told to 30 kPa; (chamber kPa, what the sensor read, in kPa) per tick."""
-    tw = Twin(seed=0, params=dict(overrides, sensor_noise_kpa=0.0))
+    """Channel `ch` told to 30 kPa; (chamber kPa, what the sensor read, in kPa) per tick,
+    on the twin before the fit (each effect alone) with a quiet sensor."""
+    p = params.profile("first")
+    p.update(overrides, sensor_noise_kpa=0.0)
+    tw = Twin(seed=0, params=p)
     tw.core.set_channel(ch, PRESSURIZE, 30000)
     out = []
     for _ in range(ticks):
@@ -51,7 +54,8 @@ def test_a_leg_with_play_is_shorter_rising_than_falling():
     from sorx import calibration
     from sorx.sim2d.legs import Legs
     cal = calibration.load()
-    p = params.make({"extension_hysteresis_mm": 3.0, "extension_tau_s": 1e-3})
+    p = params.make(dict(params.profile("first"), extension_hysteresis_mm=3.0,
+                         extension_tau_s=1e-3))
     legs = Legs(cal, p)
     at = {}
     for branch, ramp in (("up", range(0, 31)), ("down", range(30, -1, -1))):
@@ -63,9 +67,9 @@ def test_a_leg_with_play_is_shorter_rising_than_falling():
 
 
 def test_longer_right_strokes_turn_a_walk_left():
-    turn = {b: experiments.gait_run("walk", 2, seed=0, params={
-        "side_stride_bias": b, "leg_stride_spread": 0.0})[0]["heading_change_per_cycle_deg"]
-        for b in (-0.03, 0.03)}
+    turn = {b: experiments.gait_run("walk", 2, seed=0, params=dict(
+        params.profile("first"), side_stride_bias=b, leg_stride_spread=0.0))[0][
+            "heading_change_per_cycle_deg"] for b in (-0.03, 0.03)}
     assert turn[0.03] - turn[-0.03] > 1.0, turn
 
 

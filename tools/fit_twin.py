@@ -185,7 +185,9 @@ def main():
     # gait calibrated again after it)
     tracks = [("E_asymmetry", {"side_stride_bias": [-0.02, -0.01, 0.0, 0.01, 0.02]}),
               ("G_slip_bend", {"friction": [0.6, 0.8, 1.0],
-                               "passive_bend": [0.0, 0.2, 0.4]})]
+                               "passive_bend": [0.0, 0.2, 0.4]}),
+              # the passive bend turns the walk: the asymmetry again, after it
+              ("J_asymmetry", {"side_stride_bias": [0.0, 0.005, 0.01, 0.015, 0.02]})]
     for i, (stage, grid) in enumerate(tracks):
         if not done(stage):
             names = list(grid)
@@ -209,8 +211,13 @@ def main():
                               10.0 * stalled))
             best = min(table, key=lambda t: t[-1])[0]
             record(stage, names, best, table)
-        calibrate("%s_gait" % chr(ord(stage[0]) + 1))
-    calibrate("I_gait_fine", (0.9, 1.0, 1.1, 1.2, 1.3))
+        if stage == "G_slip_bend":
+            calibrate("H_gait")
+            calibrate("I_gait_fine", (0.9, 1.0, 1.1, 1.2, 1.3))
+        elif stage == "J_asymmetry":
+            calibrate("K_gait_fine", (0.85, 0.925, 1.0, 1.075, 1.15))
+        else:
+            calibrate("%s_gait" % chr(ord(stage[0]) + 1))
     print(json.dumps(chosen, indent=1))
 
 
