@@ -310,6 +310,8 @@ def row_figures(results, out_dir, note=""):
         m, s = ratios(tw, p)
         ax.set_title("%s: %s (mean %.2fx, std %.2fx)"
                      % (name, "fitted" if key in FITTED else "predicted", m, s), fontsize=9)
+        ax.set_xticks([r[0] for r in rows] + [x])
+        ax.set_xticklabels([str(r[0]) for r in rows] + ["pooled"])
         ax.set_xlabel("seed")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, loc="best")
