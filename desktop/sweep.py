@@ -293,7 +293,12 @@ def engine_ray(todo, jobs, address=None):
 
 
 def summarize(rows, names, metrics=("distance_m.mean", "switches_per_m", "reached_end")):
-    """Per swept name and value: the mean of each metric over the runs that did not fail."""
+    """Per swept name and value: the mean of each metric over the runs that did not fail
+    (and of the paper's other tests' figures when the sweep names an experiment)."""
+    if "experiment" in names:
+        metrics = tuple(metrics) + ("step_error_kpa.mean", "step_error_kpa.std",
+                                    "height_error_mm.std", "speed_mm_s",
+                                    "heading_change_per_cycle_deg")
     lines = []
     for n in names:
         vals = []
@@ -361,7 +366,8 @@ def plot(rows, names, out_dir, metrics=("distance_m.mean", "switches_per_m")):
             ax.set_xlabel(n)
             ax.set_ylabel(m)
             ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=7)
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=7)
         fig.tight_layout()
         p = os.path.join(out_dir, "%s.png" % m.replace(".", "_"))
         fig.savefig(p, dpi=120)
