@@ -1,12 +1,13 @@
 """Every parameter of the twin, in one place, each with where its value comes from.
 
-Values marked *paper* are the paper's; *fitted* were identified by staged sweeps
-against part of the paper's figures (``tools/fit_twin.py``, each within its PRIORS
-range; docs/twin.md lists which figures were fitted and which are predicted);
-*calibrated* were tuned so that the twin reproduces a figure the paper measured (the
+Values marked *paper* are the paper's; the ``fit`` profile's (PROFILES) were
+identified by staged sweeps against part of the paper's figures
+(``tools/fit_twin.py``, each within its PRIORS range; docs/twin.md lists which
+figures were fitted and which are predicted); *calibrated* were tuned so that the twin reproduces a figure the paper measured (the
 target is named); *assumed* are plausible values for hardware of this kind that the
 paper does not give, chosen once and left alone. ``tools/calibrate_twin.py`` prints
-the figures the fitted and calibrated ones aim at, and how far the twin is from each.
+the figures the calibrated ones aim at (``--profile fit``: the fitted twin's), and how
+far the twin is from each.
 """
 
 DEFAULTS = {
@@ -29,32 +30,35 @@ DEFAULTS = {
     "capacity_width_kpa": 3.0,   # assumed: how sharp that knee is
     "leak_tau_s": 60.0,          # assumed: slow leak to atmosphere through closed valves
     "valve_delay_s": 0.025,      # assumed: solenoid valve switching time (10-30 ms typical)
-    "tube_drop_kpa": 0.0,        # off (fitted: profile "fit"): the tubing's pressure drop at the pump's free
+    # the physics below is off here; profile "fit" holds its fitted values (PRIORS)
+    "tube_drop_kpa": 0.0,        # off: the tubing's pressure drop at the pump's free
                                  # flow; the board's sensor reads the chamber plus the
                                  # drop of the flow in the tube, and the pump works
                                  # against it (the board stands beside the robot)
-    "pump_ripple": 0.0,          # off (fitted: profile "fit"): a diaphragm pump's pulsation, the fraction its
+    "pump_ripple": 0.0,          # off: a diaphragm pump's pulsation, the fraction its
                                  # flow swings about its mean ...
-    "pump_ripple_hz": 7.0,
-    "pump_spinup_s": 0.0,        # off (fitted: profile "fit"): a pump switched on reaches its flow with this
-                                 # time constant (a small DC diaphragm pump: 0.1-0.5 s)       # ... at this rate (as the 100 Hz sensor samples it)
+    "pump_ripple_hz": 7.0,       # ... at this rate (as the 100 Hz sensor samples it)
+    "pump_spinup_s": 0.0,        # off: a pump switched on reaches its flow with this
+                                 # time constant (a small DC diaphragm pump: 0.1-0.5 s)
     "sensor_noise_kpa": 0.4,     # assumed: gauge sensor + op-amp noise, 1 sigma
     "adc_bits": 12,              # assumed: 12-bit ADC ...
     "adc_span_kpa": (-100.0, 100.0),  # ... over the sensor's span
     # ---- legs
     "extension_tau_s": 0.25,     # assumed: lag of the leg length behind its pressure
     "bending_tau_s": 0.20,       # assumed: lag of the bending angle behind its pressure
-    "extension_hysteresis_mm": 0.0,  # off (no fitted row identifies it): the soft chamber's play: its length moves
-                                 # only once the fit's length has moved this far
-                                 # (rising and falling branches this far apart)
+    "extension_hysteresis_mm": 0.0,  # off (no fitted row identifies it): the soft
+                                 # chamber's play: its length moves only once the fit's
+                                 # length has moved this far (rising and falling
+                                 # branches this far apart)
     "contact_band_mm": 1.5,      # assumed: feet this close to the third lowest share the load
     "stride_gain": 4.05,         # calibrated: walking 24.5 mm/s at the 6.6 s phase (paper);
                                  # the rigid-link model underestimates the soft leg's stride
     "leg_stride_spread": 0.03,   # assumed: hand-made soft legs differ by a few percent
                                  # (1 sigma, drawn per robot from the seed); the paper's
                                  # robot drifted off a straight line after 1.2 m
-    "side_stride_bias": 0.0,     # off (fitted: profile "fit"): the robot's asymmetry, the right legs' stroke
-                                 # this fraction longer and the left legs' shorter
+    "side_stride_bias": 0.0,     # off (fitted: profile "fit"): the robot's asymmetry,
+                                 # the right legs' stroke this fraction longer and the
+                                 # left legs' shorter
                                  # (the paper's robot drifted left and turned right
                                  # after 1.2 m of its straight line)
     "passive_bend": 0.0,         # assumed: off (fitted: profile "fit"). An unactuated

@@ -11,7 +11,6 @@ already chosen is not rerun: OUT/fit.json records each stage's choice).
 """
 import argparse
 import csv
-import itertools
 import json
 import math
 import os
