@@ -1,6 +1,7 @@
 """The twin's HAL: the same two methods a board's HAL has, over the simulated plant.
 
-Readings get sensor noise (from a seeded table, so runs repeat bit for bit) and the
+Readings are the board's end of each tube (the chamber plus the tube's drop, see
+pneumatics.py), with sensor noise (from a seeded table, so runs repeat bit for bit) and the
 ADC's quantization, and are handed to the core in integer pascals.
 
 With the twin's ``sensor_board`` set (a board file under device/boards), the
@@ -111,7 +112,11 @@ class SimHAL:
         """Channel i's sensor now: the chamber with noise, quantized (or a fault's).
         Each sample takes the noise table's next value, a fault's too."""
         k = self._k
-        c = math.floor((self.plant.pressure_kpa[i] + self._noise[k] - self._lo) / self._lsb)
+        p = self.plant.pressure_kpa[i]
+        drop = self.plant.drop_kpa
+        if drop is not None:            # the tube between the chamber and the board
+            p += drop[i]
+        c = math.floor((p + self._noise[k] - self._lo) / self._lsb)
         self._k = k + 1 if k + 1 < self._n_noise else 0
         if c < 0:                       # the sensor saturates at its span
             c = 0
@@ -151,6 +156,9 @@ class SimHAL:
         """sample() of every channel, inline (the twin's every tick)."""
         self.ticks += 1
         p = self.plant.pressure_kpa
+        drop = self.plant.drop_kpa
+        if drop is not None:
+            p = [a + b for a, b in zip(p, drop)]
         noise = self._noise
         k = self._k
         lo, lsb, counts, top = self._lo, self._lsb, self._counts_pa, self._top_count

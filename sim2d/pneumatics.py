@@ -4,7 +4,14 @@ dp/dt = (pump flow in - vacuum flow out) / C(p) - p / leak_tau. A pump's flow fa
 with the pressure it works against and is shared by every open channel on it; the
 capacity C(p) stiffens near the chamber's minimum volume, so negative pressures move
 fast; a valve acts `valve_delay_s` after it is commanded. Channels that feed two legs
-have twice the volume.
+have twice the volume. The tubing between the board and a chamber drops
+`tube_drop_kpa` at the pump's free flow (in proportion to the flow): the pump works
+against the chamber plus that drop and the board's sensor, at the board's end, reads
+it (``drop_kpa``; None when the tube is ideal); a pump's flow pulsates by
+`pump_ripple` at `pump_ripple_hz`, and a pump switched on reaches its flow with the
+time constant `pump_spinup_s` (switched off, it stops within the valve delay, as the
+calibration's lead_s states) (the paper's "significant delays when transitioning
+between actuation modes": each mode has its own pump).
 
 Faults a test injects: ``stick_valve(v, 1)`` holds valve v open whatever is commanded
 (0: shut; None: working again); ``pressure_kpa`` may be set before power-on (a chamber
@@ -40,6 +47,16 @@ class Pneumatics:
                                 self.pump_out))
         self._acting = (self.valves, self.pumps)
         self.stuck = {}             # valve index -> the state it is stuck in
+        r = params["tube_drop_kpa"]
+        self._tube = r / params["pump_flow"] if r and params["pump_flow"] > 0 else 0.0
+        self._ripple = params["pump_ripple"]
+        self._ripple_w = 2.0 * math.pi * params["pump_ripple_hz"]
+        self._t_s = 0.0
+        tau = params["pump_spinup_s"]
+        self._spinup_s = tau if tau > 0 else 0.0
+        self.pump_speed = [0.0] * n_pumps       # each pump's fraction of its full flow
+        # what the sensor at the board's end of each tube reads above the chamber
+        self.drop_kpa = [0.0] * self.n if (self._tube or self._ripple) else None
         self._route()
         self._dt = None
         self._decay = 1.0
@@ -78,6 +95,8 @@ class Pneumatics:
                 self._open.append((i, s_in, s_out, self.volume[i]))
             else:
                 self._closed.append(i)
+                if self.drop_kpa is not None:
+                    self.drop_kpa[i] = 0.0      # no flow, no drop
 
     def step(self, dt_s):
         q = self._queue
@@ -92,6 +111,7 @@ class Pneumatics:
             self._decay = math.exp(-dt_s / self.p["leak_tau_s"])
         decay = self._decay
         pk = self.pressure_kpa
+        self._t_s += dt_s
         for i in self._closed:
             pk[i] *= decay                  # closed: only the slow leak
         if not self._open:
@@ -99,15 +119,31 @@ class Pneumatics:
         boost, flow_in, stall_in, flow_out, stall_out = self._flow
         lo, span, knee, width = self._cap
         exp = math.exp
+        drop, tube, ripple = self.drop_kpa, self._tube, self._ripple
+        speed = None
+        if self._spinup_s:
+            speed = self.pump_speed
+            a = 1.0 - math.exp(-dt_s / self._spinup_s)
+            pumps = self.pumps
+            for j in range(self.n_pumps):     # it spins up; switched off, it stops
+                speed[j] = speed[j] + a * (1.0 - speed[j]) if pumps[j] else 0.0
         for i, s_in, s_out, vol in self._open:
             p = pk[i]
+            # the pump works against the board's end of the tube (last step's drop)
+            pl = p if drop is None else p + drop[i]
             q = 0.0
             if s_in:                        # the pump's flow falls with the pressure
-                f = 1.0 - p / stall_in
-                q += flow_in * (boost if f > boost else f if f > 0.0 else 0.0) / s_in
+                f = 1.0 - pl / stall_in
+                q += flow_in * (boost if f > boost else f if f > 0.0 else 0.0) / s_in * (
+                    1.0 if speed is None else speed[self.pump_in[i]])
             if s_out:
-                f = 1.0 + p / stall_out
-                q -= flow_out * (boost if f > boost else f if f > 0.0 else 0.0) / s_out
+                f = 1.0 + pl / stall_out
+                q -= flow_out * (boost if f > boost else f if f > 0.0 else 0.0) / s_out * (
+                    1.0 if speed is None else speed[self.pump_out[i]])
+            if drop is not None:
+                if ripple:                  # each channel's pump beats at its own phase
+                    q *= 1.0 + ripple * math.sin(self._ripple_w * self._t_s + 1.7 * i)
+                drop[i] = tube * q
             x = (p - knee) / width          # the capacity C(p): stiff near the knee
             c = vol * (lo + span * (1.0 / (1.0 + exp(-x)))) if x >= -30 else vol * lo
             pk[i] = p * decay + q / c * dt_s

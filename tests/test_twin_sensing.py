@@ -12,6 +12,7 @@ from sorx.sim2d.hal import SimHAL
 class Plant:
     def __init__(self):
         self.pressure_kpa = [0.0] * 8
+        self.drop_kpa = None            # ideal tubing
 
     def command(self, valves, pumps):
         pass
