@@ -19,7 +19,7 @@ arriving for longer than ``pose_timeout_s``, resuming when they return.
 """
 import math
 
-from . import gaits
+from . import gaits, turning
 from .paths import Projector, simplified
 
 STOP = "stop"
@@ -314,6 +314,25 @@ class _Tracker:
         self.gait = gait
         return Decision(t_s, gait, height_mm, why, proj, self.pose)
 
+    def _reference(self, round_corners, turn_margin):
+        """The path a planner steers on: with round_corners, the path with its sharp
+        corners and tight arcs replaced by what the gait model's turning circle (times
+        turn_margin, room for its error) can follow with the least peak distance
+        (turning.rounded); the tracker is still judged, and ends, on the path."""
+        if not turn_margin >= 1.0:
+            raise ValueError("turn margin must be >= 1, got %r" % (turn_margin,))
+        self.turn_margin = turn_margin
+        self.reference = self.path
+        if round_corners:
+            model = self.model
+
+            def radius(z_m, side):
+                return turn_margin * turning.turning_radius_m(model, z_m * 1000.0, side)
+            self.reference = turning.rounded(self.path, radius)
+        self.ref_projector = (self.projector if self.reference is self.path else
+                              Projector(self.reference))
+        self._ref_progress = 0.0
+
     def _join(self, x, y, yaw, proj):
         """A start farther than join_m from the path: every tracker first walks to it,
         aiming at the point join_m ahead of its projection (so it merges, not crosses),
@@ -416,10 +435,12 @@ class PursuitTracker(_Tracker):
     name = "pursuit"
 
     def __init__(self, path, lookahead_m=0.25, latency_cycles=0.5, turn_on_rad=0.09,
-                 turn_off_rad=0.03, dwell_s=None, model=None, learn=True, **common):
+                 turn_off_rad=0.03, dwell_s=None, model=None, learn=True, round_corners=True,
+                 turn_margin=1.1, **common):
         _Tracker.__init__(self, path, **common)
         self.model = model or GaitModel()
         self.learner = RateEstimator(self.model) if learn else None
+        self._reference(round_corners, turn_margin)
         # a gait cannot change faster than every half phase: hold a change that long
         self.dwell_s = self.model.phase_s / 2 if dwell_s is None else dwell_s
         self._changed_s = None
@@ -435,6 +456,8 @@ class PursuitTracker(_Tracker):
         if self.learner is not None:
             self.learner.on_decision(t, x, y, yaw, self.gait)
         yaw = self._yaw(yaw, self.gait)
+        self._ref_progress = (proj.progress if self.ref_projector is self.projector else
+                              self.ref_projector.project(x, y).progress)
         if self._changed_s is not None and t - self._changed_s < self.dwell_s:
             return self.gait, "holding the last change"
         gait, why = self._steer(x, y, yaw, proj)
@@ -445,10 +468,11 @@ class PursuitTracker(_Tracker):
     def _steer(self, x, y, yaw, proj):
         # where the robot will be when the next gait can start
         px, py, pyaw = self.model.advance(x, y, yaw, self.gait, self.latency_cycles)
-        s_ahead = min(self.path.length, proj.s + self.lookahead_m)
-        gx, gy, _, _ = self.path.at(s_ahead)
-        if s_ahead >= self.path.length:   # past the end: aim along the last direction
-            ex, ey, h, _ = self.path.end()
+        ref = self.reference
+        s_ahead = min(ref.length, self._ref_progress + self.lookahead_m)
+        gx, gy, _, _ = ref.at(s_ahead)
+        if s_ahead >= ref.length:   # past the end: aim along the last direction
+            ex, ey, h, _ = ref.end()
             gx, gy = ex + self.lookahead_m * math.cos(h), ey + self.lookahead_m * math.sin(h)
         alpha = _wrap(math.atan2(gy - py, gx - px) - pyaw)
         on, off = self.turn_on_rad, self.turn_off_rad
@@ -482,10 +506,11 @@ class HorizonTracker(_Tracker):
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
                  corridor_price=2.0, progress_gain=1.0, heading_cost=3.0, learn=True,
-                 **common):
+                 round_corners=True, turn_margin=1.1, **common):
         _Tracker.__init__(self, path, **common)
         self.model = model or GaitModel()
         self.learner = RateEstimator(self.model) if learn else None
+        self._reference(round_corners, turn_margin)
         self.switch_cost = switch_cost
         self.replan_s = replan_s
         self.corridor_price = corridor_price
@@ -532,10 +557,10 @@ class HorizonTracker(_Tracker):
     def _constants(self):
         """What every node of a plan walk reads, looked up once per walk."""
         step_m = self.model.walk_m / 2
-        return (self.corridor_m, step_m, self.end_tolerance_m, self.path.length,
+        return (self.corridor_m, step_m, self.end_tolerance_m, self.reference.length,
                 self.switch_cost, self.progress_gain, self.corridor_price,
                 self.heading_cost, self.model.turn_rad, self.model.advance,
-                self.projector.plan_point, max(self.progress_gain, 0.0) / step_m)
+                self.ref_projector.plan_point, max(self.progress_gain, 0.0) / step_m)
 
     def _prunable(self):
         """Every cost term but progress is >= 0, so a subtree can be bounded (see
@@ -598,10 +623,12 @@ class HorizonTracker(_Tracker):
         if self.learner is not None:
             self.learner.on_decision(t, x, y, yaw, self.gait)
         yaw = self._yaw(yaw, self.gait)
+        self._ref_progress = (proj.progress if self.ref_projector is self.projector else
+                              self.ref_projector.project(x, y).progress)
         if self._changed_s is not None and t - self._changed_s < self._dwell_s():
             return self.gait, "holding the last change"
         if self._plan is None or t - self._planned_s >= self.replan_s:
-            self._plan, self._planned_s = self._best_plan(x, y, yaw, proj.progress), t
+            self._plan, self._planned_s = self._best_plan(x, y, yaw, self._ref_progress), t
         gait = self._plan[0]
         if gait != self.gait:
             self._changed_s = t
