@@ -314,7 +314,7 @@ class _Tracker:
         self.gait = gait
         return Decision(t_s, gait, height_mm, why, proj, self.pose)
 
-    def _reference(self, round_corners, turn_margin):
+    def _reference(self, round_corners, turn_margin, **rounding):
         """The path a planner steers on: with round_corners, the path with its sharp
         corners and tight arcs replaced by what the gait model's turning circle (times
         turn_margin, room for its error) can follow with the least peak distance
@@ -328,7 +328,7 @@ class _Tracker:
 
             def radius(z_m, side):
                 return turn_margin * turning.turning_radius_m(model, z_m * 1000.0, side)
-            self.reference = turning.rounded(self.path, radius)
+            self.reference = turning.rounded(self.path, radius, **rounding)
         self.ref_projector = (self.projector if self.reference is self.path else
                               Projector(self.reference))
         self._ref_progress = 0.0
@@ -436,11 +436,11 @@ class PursuitTracker(_Tracker):
 
     def __init__(self, path, lookahead_m=0.25, latency_cycles=0.5, turn_on_rad=0.09,
                  turn_off_rad=0.03, dwell_s=None, model=None, learn=True, round_corners=True,
-                 turn_margin=1.1, **common):
+                 turn_margin=1.1, taper_rad=0.17, **common):
         _Tracker.__init__(self, path, **common)
         self.model = model or GaitModel()
         self.learner = RateEstimator(self.model) if learn else None
-        self._reference(round_corners, turn_margin)
+        self._reference(round_corners, turn_margin, max_taper_rad=taper_rad)
         # a gait cannot change faster than every half phase: hold a change that long
         self.dwell_s = self.model.phase_s / 2 if dwell_s is None else dwell_s
         self._changed_s = None
@@ -506,11 +506,12 @@ class HorizonTracker(_Tracker):
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
                  corridor_price=2.0, progress_gain=1.0, heading_cost=3.0, learn=True,
-                 round_corners=True, turn_margin=1.1, **common):
+                 round_corners=True, turn_margin=1.1, taper_rad=0.17, s_turns=True, heading_floor_deg=4.0, **common):
         _Tracker.__init__(self, path, **common)
+        self.heading_floor_rad = math.radians(heading_floor_deg)
         self.model = model or GaitModel()
         self.learner = RateEstimator(self.model) if learn else None
-        self._reference(round_corners, turn_margin)
+        self._reference(round_corners, turn_margin, max_taper_rad=taper_rad)
         self.switch_cost = switch_cost
         self.replan_s = replan_s
         self.corridor_price = corridor_price
@@ -532,6 +533,13 @@ class HorizonTracker(_Tracker):
                         plans.append(("walk",) * wait + (g,) * (2 * n) +
                                      ("walk",) * (h - wait - 2 * n))
             plans.append((g,) * h)               # a turn all the way
+            # an S: one or two cycles one way, then the other way (to the outward offset
+            # of a corner's approach, and into the corner), then walk
+            other = "right" if g == "left" else "left"
+            for n in ((1, 2) if s_turns else ()):
+                for m in range(1, horizon_cycles - n + 1):
+                    plans.append((g,) * (2 * n) + (other,) * (2 * m) +
+                                 ("walk",) * (h - 2 * n - 2 * m))
         self.plans = plans
         # the plans as a tree of shared prefixes: each prefix is predicted once
         self._tree = {}
@@ -559,7 +567,8 @@ class HorizonTracker(_Tracker):
         step_m = self.model.walk_m / 2
         return (self.corridor_m, step_m, self.end_tolerance_m, self.reference.length,
                 self.switch_cost, self.progress_gain, self.corridor_price,
-                self.heading_cost, self.model.turn_rad, self.model.advance,
+                self.heading_cost, max(self.model.turn_rad, self.heading_floor_rad),
+                self.model.advance,
                 self.ref_projector.plan_point, max(self.progress_gain, 0.0) / step_m)
 
     def _prunable(self):

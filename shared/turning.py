@@ -60,7 +60,7 @@ def _joined(a, b):
     return abs(x - x1) < 1e-9 and abs(y - y1) < 1e-9 and abs(a.z1 - z1) < 1e-9
 
 
-def rounded(path, radius_of, min_angle_rad=math.radians(20), keep_m=0.2, max_taper_rad=0.3):
+def rounded(path, radius_of, min_angle_rad=math.radians(20), keep_m=0.2, max_taper_rad=0.17):
     """The path with each corner of at least min_angle_rad between two lines, and each
     arc tighter than the turning radius between two lines, replaced by the least-peak
     construction at radius_of(z_m, side) (side +1 left, -1 right): an arc of that
@@ -126,7 +126,7 @@ def rounded(path, radius_of, min_angle_rad=math.radians(20), keep_m=0.2, max_tap
             cx, cy, a0 = arc.cx, arc.cy, arc.a0
             taper_rad = max_taper_rad
         room = min(avail(j_in), avail(j_out)) - need
-        if room < e / math.tan(2 * max_taper_rad):
+        if room < e / math.tan(0.6):
             continue                    # does not fit: the corner stays
         take = need + min(e / math.tan(taper_rad), room)
         trim.setdefault(j_in, [0.0, 0.0])[1] = take
