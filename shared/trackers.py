@@ -278,7 +278,10 @@ class _Tracker:
         self.pose = None        # (t_s, x, y, yaw)
         self.gait = "walk"
         self.done = None        # the terminal reason, once there is one
-        self._best = (None, -1.0, 0.0)    # (t_s, progress, merit) at the last 1 cm gain
+        self._best = (None, -1.0, 0.0, -1.0)  # (t_s, progress, merit, on the reference)
+        self.reference = path   # what a planner steers on (_reference)
+        self.ref_projector = self.projector
+        self._ref_progress = 0.0
 
     def on_pose(self, t_s, x_m, y_m, yaw_rad):
         """A motion-capture pose of the body centre (world frame). Bad values are
@@ -299,6 +302,8 @@ class _Tracker:
         _, x, y, yaw = self.pose
         proj = self.projector.project(x, y)
         height_mm = proj.z * 1000.0
+        self._ref_progress = (proj.progress if self.ref_projector is self.projector else
+                              self.ref_projector.project(x, y).progress)
         if self.done is None:
             self.done = self._terminal(t_s, proj, x, y, yaw)
         if self.done is not None:
@@ -322,16 +327,47 @@ class _Tracker:
         if not turn_margin >= 1.0:
             raise ValueError("turn margin must be >= 1, got %r" % (turn_margin,))
         self.turn_margin = turn_margin
-        self.reference = self.path
-        if round_corners:
-            model = self.model
+        self._rounding = rounding if round_corners else None
+        self._round()
 
-            def radius(z_m, side):
-                return turn_margin * turning.turning_radius_m(model, z_m * 1000.0, side)
-            self.reference = turning.rounded(self.path, radius, **rounding)
-        self.ref_projector = (self.projector if self.reference is self.path else
-                              Projector(self.reference))
-        self._ref_progress = 0.0
+    def _round(self):
+        """Build the reference at the gait model's turning radius as it is now."""
+        self.reference = self.path
+        self.ref_projector = self.projector
+        self._rounded_at = self.model._scale
+        if self._rounding is None:
+            return
+        model, margin = self.model, self.turn_margin
+
+        def radius(z_m, side):
+            return margin * turning.turning_radius_m(model, z_m * 1000.0, side)
+        self.reference = turning.rounded(self.path, radius, **self._rounding)
+        if self.reference is not self.path:
+            self.ref_projector = Projector(self.reference)
+            # the robot leaves the path that far before a corner: the path's projection
+            # must look that far ahead not to stay behind on the leg in
+            if self.projector.window_m < self.reference.reach_m + 0.3:
+                progress = self.projector.progress
+                self.projector = Projector(self.path, window_m=self.reference.reach_m + 0.3)
+                self.projector.progress = progress
+
+    def _relearned(self, x, y, proj):
+        """Rebuild the reference once the learned turns (RateEstimator) have moved a
+        turning radius by more than 10 % since it was built, and find the robot on it
+        near where it was on the old one. True when rebuilt."""
+        if self._rounding is None:
+            return False
+        (_, l0, r0), (_, l1, r1) = self._rounded_at, self.model._scale
+        if abs(l1 / l0 - 1.0) < 0.1 and abs(r1 / r0 - 1.0) < 0.1:
+            return False
+        was = self._ref_progress
+        self._round()
+        if self.ref_projector is self.projector:
+            self._ref_progress = proj.progress
+        else:
+            p = self.ref_projector.peek(x, y, max(0.0, was - 0.5), 1.0).progress
+            self._ref_progress = self.ref_projector.progress = p
+        return True
 
     def _join(self, x, y, yaw, proj):
         """A start farther than join_m from the path: every tracker first walks to it,
@@ -370,8 +406,10 @@ class _Tracker:
         if yaw is not None and proj.distance > tol:
             merit -= _JOIN_M_PER_RAD * abs(_wrap(yaw - math.atan2(proj.y - y, proj.x - x)))
         best = self._best
-        if best[0] is None or proj.progress >= best[1] + 0.01 or merit >= best[2] + 0.01:
-            self._best = (t_s, proj.progress, merit)
+        ref = self._ref_progress
+        if best[0] is None or proj.progress >= best[1] + 0.01 or merit >= best[2] + 0.01 or \
+                ref >= best[3] + 0.01:
+            self._best = (t_s, proj.progress, merit, ref)
         elif t_s - best[0] > self.stall_s:
             return "stalled"
         return None
@@ -455,9 +493,8 @@ class PursuitTracker(_Tracker):
         self.model.at_height(proj.z * 1000.0)
         if self.learner is not None:
             self.learner.on_decision(t, x, y, yaw, self.gait)
+            self._relearned(x, y, proj)
         yaw = self._yaw(yaw, self.gait)
-        self._ref_progress = (proj.progress if self.ref_projector is self.projector else
-                              self.ref_projector.project(x, y).progress)
         if self._changed_s is not None and t - self._changed_s < self.dwell_s:
             return self.gait, "holding the last change"
         gait, why = self._steer(x, y, yaw, proj)
@@ -506,7 +543,8 @@ class HorizonTracker(_Tracker):
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
                  corridor_price=2.0, progress_gain=1.0, heading_cost=3.0, learn=True,
-                 round_corners=True, turn_margin=1.1, taper_rad=0.17, s_turns=True, heading_floor_deg=4.0, **common):
+                 round_corners=True, turn_margin=1.1, taper_rad=0.17, s_turns=None,
+                 heading_floor_deg=4.0, **common):
         _Tracker.__init__(self, path, **common)
         self.heading_floor_rad = math.radians(heading_floor_deg)
         self.model = model or GaitModel()
@@ -521,9 +559,19 @@ class HorizonTracker(_Tracker):
         self._planned_s = None
         self._plan = None
         self._yaw = _YawFilter(self.model, 1.0 / self.decision_period_s)
-        # plans in half phases: walk on; or (after 0, 1, 2 or 4 half phases of walking)
-        # turn for whole cycles, then walk. A left turn bends only in tripod A's half
-        # and a right turn only in B's: one full sequence turns ~10 deg.
+        self._auto_s = s_turns is None
+        self.horizon_cycles = horizon_cycles
+        self._plans(self.reference is not self.path if s_turns is None else s_turns)
+
+    def _plans(self, s_turns):
+        """The plans, in half phases: walk on; or (after 0, 1, 2 or 4 half phases of
+        walking) turn for whole cycles, then walk; with s_turns also an S (one or two
+        cycles one way, then the other way: out to a rounded corner's offset and into
+        the corner; the default is to have them only where corners are rounded). A
+        left turn bends only in tripod A's half and a right turn only in B's: one full
+        sequence turns ~10 deg."""
+        horizon_cycles = self.horizon_cycles
+        self.s_turns = s_turns
         h = 2 * horizon_cycles
         plans = [("walk",) * h]
         for g in ("left", "right"):
@@ -533,8 +581,6 @@ class HorizonTracker(_Tracker):
                         plans.append(("walk",) * wait + (g,) * (2 * n) +
                                      ("walk",) * (h - wait - 2 * n))
             plans.append((g,) * h)               # a turn all the way
-            # an S: one or two cycles one way, then the other way (to the outward offset
-            # of a corner's approach, and into the corner), then walk
             other = "right" if g == "left" else "left"
             for n in ((1, 2) if s_turns else ()):
                 for m in range(1, horizon_cycles - n + 1):
@@ -631,9 +677,11 @@ class HorizonTracker(_Tracker):
         self.model.at_height(proj.z * 1000.0)
         if self.learner is not None:
             self.learner.on_decision(t, x, y, yaw, self.gait)
+            if self._relearned(x, y, proj):
+                if self._auto_s:
+                    self._plans(self.reference is not self.path)
+                self._plan = None
         yaw = self._yaw(yaw, self.gait)
-        self._ref_progress = (proj.progress if self.ref_projector is self.projector else
-                              self.ref_projector.project(x, y).progress)
         if self._changed_s is not None and t - self._changed_s < self._dwell_s():
             return self.gait, "holding the last change"
         if self._plan is None or t - self._planned_s >= self.replan_s:

@@ -16,6 +16,8 @@ import math
 
 from .paths import Arc, Line, Path
 
+_INF = float("inf")
+
 
 def corner_bound_m(radius_m, angle_rad):
     """The least peak distance on a corner of this angle at this turning radius."""
@@ -34,7 +36,7 @@ def turning_radius_m(model, height_mm, side):
     was = model.height_mm
     model.at_height(height_mm)
     turn = model.left_rad if side > 0 else model.right_rad
-    r = model.turn_m / turn if turn > math.radians(0.5) else math.inf
+    r = model.turn_m / turn if turn > math.radians(0.5) else _INF
     if was is not None:
         model.at_height(was)
     return r
@@ -65,10 +67,13 @@ def rounded(path, radius_of, min_angle_rad=math.radians(20), keep_m=0.2, max_tap
     arc tighter than the turning radius between two lines, replaced by the least-peak
     construction at radius_of(z_m, side) (side +1 left, -1 right): an arc of that
     radius, its ends offset outward by the bound, joined to the legs by tapers of at
-    most max_taper_rad. A replacement takes at most 45 % of a line it shares
-    with another and leaves keep_m of the path's first and last line; one that does not fit
-    (a radius too large for the legs) leaves the corner as it is. Returns the path
-    itself when nothing changes."""
+    most max_taper_rad. A replacement takes at most 45 % of a line it shares with
+    another and leaves keep_m of the path's first and last line. A corner whose legs
+    are too short to set it up gets the arc tangent to both legs, as wide as they
+    allow (the turn then starts where it must); an arc that does not fit stays as it
+    is. Returns the path
+    itself when nothing changes; else a new one whose reach_m is the farthest a
+    replacement leaves a leg before its vertex (or an arc's start)."""
     segs = path.segments
     n = len(segs)
     events = []         # (line in, line out, the arc's index or None, signed angle)
@@ -96,6 +101,7 @@ def rounded(path, radius_of, min_angle_rad=math.radians(20), keep_m=0.2, max_tap
             return seg.length - keep_m
         return seg.length * 0.45
 
+    reach = 0.0         # the most a replacement leaves a leg before its vertex
     trim = {}           # line index -> [taken at its start, taken at its end]
     after = {}          # line index -> (arc start, arc, arc end, the line after)
     dropped = set()
@@ -104,7 +110,7 @@ def rounded(path, radius_of, min_angle_rad=math.radians(20), keep_m=0.2, max_tap
         li, lo = segs[j_in], segs[j_out]
         z = li.z1
         r_turn = radius_of(z, side)
-        if not r_turn < math.inf:
+        if not r_turn < _INF:
             continue
         if arc_i is None:
             vx, vy, _ = _end(li)
@@ -126,9 +132,19 @@ def rounded(path, radius_of, min_angle_rad=math.radians(20), keep_m=0.2, max_tap
             cx, cy, a0 = arc.cx, arc.cy, arc.a0
             taper_rad = max_taper_rad
         room = min(avail(j_in), avail(j_out)) - need
-        if room < e / math.tan(0.6):
-            continue                    # does not fit: the corner stays
-        take = need + min(e / math.tan(taper_rad), room)
+        if room >= e / math.tan(0.6):
+            take = need + min(e / math.tan(taper_rad), room)
+        elif arc_i is None:
+            # no room to set it up: the arc tangent to the legs, as wide as they allow
+            # (the robot then starts its turn where it must, if tighter than it can)
+            take = min(avail(j_in), avail(j_out))
+            r_turn = min(r_turn, take / math.tan(abs(a) / 2))
+            take = r_turn * math.tan(abs(a) / 2)
+            d = r_turn / math.cos(abs(a) / 2)
+            cx, cy = vx + d * bx / bn, vy + d * by / bn
+        else:
+            continue                    # does not fit: the arc stays
+        reach = max(reach, take)
         trim.setdefault(j_in, [0.0, 0.0])[1] = take
         trim.setdefault(j_out, [0.0, 0.0])[0] = take
         a1 = a0 + a
@@ -158,7 +174,11 @@ def rounded(path, radius_of, min_angle_rad=math.radians(20), keep_m=0.2, max_tap
             (px, py), arc, (qx, qy), j_out = after[j]
             ex, ey, _, ez = out[-1].at(out[-1].length)
             nx, ny, _, nz = cut(j_out).at(0.0)
-            out.append(Line(ex, ey, px, py, ez, arc.z0))
+            if math.hypot(px - ex, py - ey) > 1e-9:
+                out.append(Line(ex, ey, px, py, ez, arc.z0))
             out.append(arc)
-            out.append(Line(qx, qy, nx, ny, arc.z1, nz))
-    return Path(out, path.name)
+            if math.hypot(nx - qx, ny - qy) > 1e-9:
+                out.append(Line(qx, qy, nx, ny, arc.z1, nz))
+    out = Path(out, path.name)
+    out.reach_m = reach
+    return out

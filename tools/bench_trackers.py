@@ -120,10 +120,14 @@ def table(rows, trackers):
     return "\n".join(out)
 
 
+# a corner's legs: long enough to set up the sharpest (at 150 deg the least-peak arc
+# leaves the legs 0.9 m from the vertex at 132 mm)
+CORNER_LEG_M = 1.5
+
 # --goals: issue 24's point 8 on generated paths and a perturbed robot
 # (name, path factory, goal kind, goal): "bound" = peak <= goal x the turning bound,
 # "mean" = mean distance <= goal m
-GOALS = [("corner%d" % a, (lambda a=a: S.corner(float(a))), "bound", 1.3)
+GOALS = [("corner%d" % a, (lambda a=a: S.corner(float(a), leg_m=CORNER_LEG_M)), "bound", 1.3)
          for a in (30, 60, 90, 120, 150)] + [
     ("uturn_r0.15", lambda: S.hairpin(leg_m=1.0, radius_m=0.15, name="uturn_r0.15"),
      "bound", 1.3),
