@@ -5,7 +5,7 @@ as the paper's line does, at the calibration's gait height unless told otherwise
 import math
 import random
 
-from sorx import paths
+from sorx import paths, turning
 from sorx.scenarios import GAIT_HEIGHT_M
 
 Z = GAIT_HEIGHT_M
@@ -88,17 +88,21 @@ def corner(angle_deg=90.0, leg_m=1.0, z=Z, name=None):
                           name or "corner%g" % angle_deg)
 
 
+def turning_radius_m(model):
+    """R = forward distance / turn of a turning cycle (both sides' mean) of a gait model
+    at its height: the circle no tighter than which the robot turns."""
+    return model.turn_m / model.turn_rad
+
+
 def turning_bound_m(model, path_kind, angle_deg=None, radius_m=None):
     """The least peak distance from the path of a robot that turns no tighter than
-    a circle of radius R = forward distance / turn of a turning cycle (its model, at
-    the path's height). On a corner of angle_deg: the legs offset outward by e, joined
-    by an arc of radius R, pass the corner R (1 - cos(angle / 2)) - e inside it, so
-    the best e halves that: R (1 - cos(angle / 2)) / 2. On a U-turn of radius r < R:
-    R - r (the robot's semicircle, centred between the legs' offsets)."""
-    r_turn = model.turn_m / model.turn_rad
+    its turning circle (turning_radius_m, at the path's height): on a corner of
+    angle_deg R (1 - cos(angle / 2)) / 2, on a U-turn of radius r < R R - r (the
+    core's turning.corner_bound_m and uturn_bound_m, whose docstring says why)."""
+    r_turn = turning_radius_m(model)
     if path_kind == "corner":
-        return r_turn * (1.0 - math.cos(math.radians(angle_deg) / 2)) / 2
-    return max(0.0, r_turn - radius_m)
+        return turning.corner_bound_m(r_turn, math.radians(angle_deg))
+    return turning.uturn_bound_m(r_turn, radius_m)
 
 
 def spiral(turns=2.0, pitch_m=0.3, r0_m=0.3, step_m=0.02, z=Z, name="spiral"):

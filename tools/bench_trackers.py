@@ -66,12 +66,20 @@ def make_path(name):
 
 def bound_m(family):
     """The family's turning bound on the shipped calibration's rates, or None."""
+    b = bound_and_radius(family)
+    return None if b is None else b[0]
+
+
+def bound_and_radius(family, cal=None):
+    """(bound m, turning radius m) of the family at its height, on `cal`'s gait rates
+    (default: the shipped calibration's), or None."""
     if family not in BOUNDS:
         return None
     from sorx import calibration, trackers
     kind, v, z = BOUNDS[family]
-    model = trackers.model_for(calibration.load()).at_height(z * 1000.0)
-    return S.turning_bound_m(model, kind, angle_deg=v, radius_m=v)
+    model = trackers.model_for(cal or calibration.load()).at_height(z * 1000.0)
+    return (S.turning_bound_m(model, kind, angle_deg=v, radius_m=v),
+            S.turning_radius_m(model))
 
 
 def one(job):
@@ -94,14 +102,16 @@ def table(rows, trackers):
         if f not in fams:
             fams.append(f)
     w = 40
-    out = ["%-14s %-8s " % ("path", "bound m") + "".join("%-*s" % (w, t) for t in trackers),
-           "%-14s %-8s " % ("", "") + "".join(
+    out = ["%-14s %-15s " % ("path", "bound m (R m)") + "".join("%-*s" % (w, t)
+                                                           for t in trackers),
+           "%-14s %-15s " % ("", "") + "".join(
                "%-*s" % (w, "mean / peak m (x bound) / sw/m / ends") for _ in trackers)]
     for f in fams:
         if not any(r["family"] == f for r in rows):
             continue
-        b = bound_m(f)
-        line = "%-14s %-8s " % (f, "-" if b is None else "%.3f" % b)
+        br = bound_and_radius(f)
+        b = None if br is None else br[0]
+        line = "%-14s %-15s " % (f, "-" if b is None else "%.3f (%.3f)" % br)
         for t in trackers:
             rs = [r for r in rows if r["family"] == f and r["tracker"] == t]
             if not rs:
@@ -146,17 +156,21 @@ PERTURBED = {"models": {"one_w": {"coeffs": [0.0187, 0.5412, 59.181], "unit": "m
                                   "range_kpa": [-20, 50]}}}
 
 
-def _goal_bound(name, path):
+def _goal_bound(name, path, cal=None):
+    """(bound m, turning radius m at the path's height) on `cal`'s gait rates (default:
+    the shipped calibration's); the bound is None on a path without one."""
     from sorx import calibration, trackers
     z = path.at(0.0)[3] * 1000.0
-    model = trackers.model_for(calibration.load()).at_height(z)
+    model = trackers.model_for(cal or calibration.load()).at_height(z)
+    r_turn = S.turning_radius_m(model)
     if name.startswith("corner") and name[6:].isdigit():
-        return S.turning_bound_m(model, "corner", angle_deg=float(name[6:]))
+        return S.turning_bound_m(model, "corner", angle_deg=float(name[6:])), r_turn
     if name.startswith("uturn_r"):
-        return S.turning_bound_m(model, "uturn", radius_m=float(name[7:]))
-    if name == "corners30_140":
-        return S.turning_bound_m(model, "corner", angle_deg=30.0)
-    return None
+        return S.turning_bound_m(model, "uturn", radius_m=float(name[7:])), r_turn
+    if name in ("corners30_140", "square"):
+        return S.turning_bound_m(model, "corner", angle_deg=30.0 if name != "square"
+                                 else 90.0), r_turn
+    return None, r_turn
 
 
 def one_goal(job):
@@ -174,10 +188,13 @@ def one_goal(job):
             data["gait_rates"] = experiments.gait_rates(cycles=2, robot=rob)
             cal = calibration.Calibration(data)
     r = closed_loop.run(path=path, tracker=tracker, seed=seed, cal=cal, robot=rob)
+    bound, r_turn = _goal_bound(name, path)
+    # the same on the rates the controller planned with (the fitted ones, if any)
+    own_bound, own_r = _goal_bound(name, path, cal) if cal is not None else (bound, r_turn)
     return {"name": name, "tracker": tracker, "seed": seed, "robot": robot,
             "mean_m": r["distance_m"]["mean"], "max_m": r["distance_m"]["max"],
-            "reached": r["reached_end"], "bound_m": _goal_bound(name, path),
-            "sim_s": r["sim_time_s"]}
+            "reached": r["reached_end"], "bound_m": bound, "radius_m": r_turn,
+            "own_bound_m": own_bound, "own_radius_m": own_r, "sim_s": r["sim_time_s"]}
 
 
 def goals(trackers, seeds, n_jobs):
@@ -186,17 +203,17 @@ def goals(trackers, seeds, n_jobs):
              for rb in ("shipped", "perturbed", "perturbed+rates")]
     with ProcessPoolExecutor(n_jobs) as ex:
         rows = list(ex.map(one_goal, jobs))
-    print("%-14s %-9s %8s  %s" % ("path", "goal", "bound m", "  ".join(
+    print("%-14s %-12s %15s  %s" % ("path", "goal", "bound m (R m)", "  ".join(
         "%-30s" % t for t in trackers)))
     for name, _, kind, goal in GOALS:
-        line = "%-14s %-9s " % (name, ("peak<=%.1fxB" % goal) if kind == "bound"
-                                else "mean<=%.2f" % goal)
+        line = "%-14s %-12s " % (name, ("peak<=%.1fxB" % goal) if kind == "bound"
+                                 else "mean<=%.2f" % goal)
         b = None
         cells = []
         for t in trackers:
             rs = [r for r in rows if r["name"] == name and r["tracker"] == t and
                   r["robot"] == "shipped"]
-            b = rs[0]["bound_m"]
+            b, r_turn = rs[0]["bound_m"], rs[0]["radius_m"]
             mean = sum(r["mean_m"] or 0 for r in rs) / len(rs)
             peak = max(r["max_m"] or 0 for r in rs)
             ends = sum(1 for r in rs if r["reached"])
@@ -209,18 +226,33 @@ def goals(trackers, seeds, n_jobs):
                 met = mean <= goal
                 cells.append("%-30s" % ("mean %.3f %d/%d %s" % (
                     mean, ends, len(rs), "met" if met and ends == len(rs) else "NOT")))
-        line += "%8s  " % ("-" if b is None else "%.3f" % b) + "  ".join(cells)
+        line += "%15s  " % ("- (%.3f)" % r_turn if b is None else
+                            "%.3f (%.3f)" % (b, r_turn)) + "  ".join(cells)
         print(line)
-    print("a robot with extension +10 %, bending -15 % (mean distance m, ends):")
+    print("a robot with extension +10 %, bending -15 % (mean / peak distance m, ends; "
+          "'perturbed+rates' is planned with gait rates fitted on it, its own turning "
+          "radius and bound in brackets; the goal: within 1.2x of the shipped robot's):")
     for n in ("square", "smooth1"):
         for t in trackers:
             out = []
+            ref = None
             for rb in ("shipped", "perturbed", "perturbed+rates"):
                 rs = [r for r in rows if r["name"] == n and r["tracker"] == t and
                       r["robot"] == rb]
-                out.append("%s %.3f %d/%d" % (rb, sum(r["mean_m"] or 0 for r in rs) /
-                                              len(rs), sum(r["reached"] for r in rs),
-                                              len(rs)))
+                mean = sum(r["mean_m"] or 0 for r in rs) / len(rs)
+                peak = max(r["max_m"] or 0 for r in rs)
+                ends = sum(r["reached"] for r in rs)
+                cell = "%s %.3f / %.3f %d/%d" % (rb, mean, peak, ends, len(rs))
+                if rb == "shipped":
+                    ref = (mean, peak)
+                elif rb == "perturbed+rates":
+                    own = rs[0]
+                    cell += " (R %.3f%s) %.2fx / %.2fx of shipped%s" % (
+                        own["own_radius_m"], "" if own["own_bound_m"] is None else
+                        ", bound %.3f" % own["own_bound_m"], mean / ref[0], peak / ref[1],
+                        " met" if mean <= 1.2 * ref[0] and peak <= 1.2 * ref[1] and
+                        ends == len(rs) else " NOT")
+                out.append(cell)
             print("  %-8s %-8s %s" % (n, t, "; ".join(out)))
 
 
