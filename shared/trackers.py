@@ -14,6 +14,10 @@ The three trackers take the same inputs (``on_pose``) and give the same output
 * ``pursuit``: pure pursuit of a look-ahead point from the pose predicted at the next
   half-phase boundary, quantized to walk/left/right with hysteresis.
 
+``horizon`` and ``pursuit`` steer on the path with its sharp corners and tight arcs
+rounded to the robot's turning circle (sorx.turning: the least peak distance a robot
+that cannot turn in place can keep), and are judged and end on the path itself.
+
 Each stops at the path's end, and stops the robot (and says why) when poses stop
 arriving for longer than ``pose_timeout_s``, resuming when they return.
 """
@@ -538,7 +542,11 @@ class HorizonTracker(_Tracker):
     that passes the end far off is not cheaper for having fewer steps). Half: a
     margin for the gait model's error; aiming at the tolerance's edge, a plan that
     creeps into it by turning beats paying a switch back to walking, and the robot
-    misses the end (tools/bench_zigzags.py counts the misses over random zig-zags)."""
+    misses the end (tools/bench_zigzags.py counts the misses over random zig-zags).
+    Distances and progress are on the path it steers on (_reference); the heading
+    error is priced per cycle of turning needed to remove it, counting at least
+    heading_floor_deg a cycle (where the robot hardly turns, a price per 1 deg makes
+    it turn on and on to fix the heading instead of keeping near the path)."""
     name = "horizon"
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
