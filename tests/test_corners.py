@@ -79,6 +79,27 @@ def scenarios_line():
     return paths.line(0.0, 0.0, 0.0, 1.5, 0.132)
 
 
+@settings(max_examples=15, deadline=None)
+@given(st.floats(122, 142), st.floats(30, 150), st.sampled_from([-1, 1]))
+def test_at_any_walkable_height_the_tracker_steers_on_the_bound_at_its_turning_radius(
+        height_mm, angle_deg, side):
+    """The horizon tracker's steered path on the shipped calibration: the bound at
+    1.1x the turning radius of the gait rates at that height and side; at a height
+    where the robot does not turn (142 mm), the corner as it is."""
+    cal = calibration.load()
+    model = trackers.model_for(cal)
+    r_turn = turning.turning_radius_m(model, height_mm, side)
+    a = side * math.radians(angle_deg)
+    leg = 4.0 * r_turn + 0.5 if r_turn < float("inf") else 2.0
+    path = _corner(a, leg, math.pi / 2, z=height_mm / 1000)
+    t = trackers.make("horizon", path, cal=cal)
+    if r_turn == float("inf"):
+        assert t.reference is t.path
+        return
+    assert _peak(t.reference, path) == pytest.approx(
+        turning.corner_bound_m(1.1 * r_turn, a), rel=0.02, abs=2e-4)
+
+
 def test_the_reference_follows_what_the_robot_learns():
     """A robot that turns less than its calibration: once the learned factor moves
     the turning radius by 10 %, the corners are rounded wider."""
