@@ -471,7 +471,8 @@ class CorridorTracker(_Tracker):
 
 
 class PursuitTracker(_Tracker):
-    """Pure pursuit of a point lookahead_m ahead on the path, seen from the pose
+    """Pure pursuit of a point lookahead_m ahead on the path it steers on (its
+    corners rounded to the turning circle, _reference), seen from the pose
     predicted at the next half-phase boundary, on the filtered yaw; quantized to
     walk/left/right with hysteresis and held for half a phase."""
     name = "pursuit"
