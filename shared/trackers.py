@@ -14,12 +14,16 @@ The three trackers take the same inputs (``on_pose``) and give the same output
 * ``pursuit``: pure pursuit of a look-ahead point from the pose predicted at the next
   half-phase boundary, quantized to walk/left/right with hysteresis.
 
+``horizon`` and ``pursuit`` steer on the path with its sharp corners and tight arcs
+rounded to the robot's turning circle (sorx.turning: the least peak distance a robot
+that cannot turn in place can keep), and are judged and end on the path itself.
+
 Each stops at the path's end, and stops the robot (and says why) when poses stop
 arriving for longer than ``pose_timeout_s``, resuming when they return.
 """
 import math
 
-from . import gaits
+from . import gaits, turning
 from .paths import Projector, simplified
 
 STOP = "stop"
@@ -278,7 +282,10 @@ class _Tracker:
         self.pose = None        # (t_s, x, y, yaw)
         self.gait = "walk"
         self.done = None        # the terminal reason, once there is one
-        self._best = (None, -1.0, 0.0)    # (t_s, progress, merit) at the last 1 cm gain
+        self._best = (None, -1.0, 0.0, -1.0)  # (t_s, progress, merit, on the reference)
+        self.reference = path   # what a planner steers on (_reference)
+        self.ref_projector = self.projector
+        self._ref_progress = 0.0
 
     def on_pose(self, t_s, x_m, y_m, yaw_rad):
         """A motion-capture pose of the body centre (world frame). Bad values are
@@ -299,6 +306,8 @@ class _Tracker:
         _, x, y, yaw = self.pose
         proj = self.projector.project(x, y)
         height_mm = proj.z * 1000.0
+        self._ref_progress = (proj.progress if self.ref_projector is self.projector else
+                              self.ref_projector.project(x, y).progress)
         if self.done is None:
             self.done = self._terminal(t_s, proj, x, y, yaw)
         if self.done is not None:
@@ -313,6 +322,56 @@ class _Tracker:
             gait, why = self._choose(x, y, yaw, proj)
         self.gait = gait
         return Decision(t_s, gait, height_mm, why, proj, self.pose)
+
+    def _reference(self, round_corners, turn_margin, **rounding):
+        """The path a planner steers on: with round_corners, the path with its sharp
+        corners and tight arcs replaced by what the gait model's turning circle (times
+        turn_margin, room for its error) can follow with the least peak distance
+        (turning.rounded); the tracker is still judged, and ends, on the path."""
+        if not turn_margin >= 1.0:
+            raise ValueError("turn margin must be >= 1, got %r" % (turn_margin,))
+        self.turn_margin = turn_margin
+        self._rounding = rounding if round_corners else None
+        self._round()
+
+    def _round(self):
+        """Build the reference at the gait model's turning radius as it is now."""
+        self.reference = self.path
+        self.ref_projector = self.projector
+        self._rounded_at = self.model._scale
+        if self._rounding is None:
+            return
+        model, margin = self.model, self.turn_margin
+
+        def radius(z_m, side):
+            return margin * turning.turning_radius_m(model, z_m * 1000.0, side)
+        self.reference = turning.rounded(self.path, radius, **self._rounding)
+        if self.reference is not self.path:
+            self.ref_projector = Projector(self.reference)
+            # the robot leaves the path that far before a corner: the path's projection
+            # must look that far ahead not to stay behind on the leg in
+            if self.projector.window_m < self.reference.reach_m + 0.3:
+                progress = self.projector.progress
+                self.projector = Projector(self.path, window_m=self.reference.reach_m + 0.3)
+                self.projector.progress = progress
+
+    def _relearned(self, x, y, proj):
+        """Rebuild the reference once the learned turns (RateEstimator) have moved a
+        turning radius by more than 10 % since it was built, and find the robot on it
+        near where it was on the old one. True when rebuilt."""
+        if self._rounding is None:
+            return False
+        (_, l0, r0), (_, l1, r1) = self._rounded_at, self.model._scale
+        if abs(l1 / l0 - 1.0) < 0.1 and abs(r1 / r0 - 1.0) < 0.1:
+            return False
+        was = self._ref_progress
+        self._round()
+        if self.ref_projector is self.projector:
+            self._ref_progress = proj.progress
+        else:
+            p = self.ref_projector.peek(x, y, max(0.0, was - 0.5), 1.0).progress
+            self._ref_progress = self.ref_projector.progress = p
+        return True
 
     def _join(self, x, y, yaw, proj):
         """A start farther than join_m from the path: every tracker first walks to it,
@@ -351,8 +410,10 @@ class _Tracker:
         if yaw is not None and proj.distance > tol:
             merit -= _JOIN_M_PER_RAD * abs(_wrap(yaw - math.atan2(proj.y - y, proj.x - x)))
         best = self._best
-        if best[0] is None or proj.progress >= best[1] + 0.01 or merit >= best[2] + 0.01:
-            self._best = (t_s, proj.progress, merit)
+        ref = self._ref_progress
+        if best[0] is None or proj.progress >= best[1] + 0.01 or merit >= best[2] + 0.01 or \
+                ref >= best[3] + 0.01:
+            self._best = (t_s, proj.progress, merit, ref)
         elif t_s - best[0] > self.stall_s:
             return "stalled"
         return None
@@ -410,16 +471,19 @@ class CorridorTracker(_Tracker):
 
 
 class PursuitTracker(_Tracker):
-    """Pure pursuit of a point lookahead_m ahead on the path, seen from the pose
+    """Pure pursuit of a point lookahead_m ahead on the path it steers on (its
+    corners rounded to the turning circle, _reference), seen from the pose
     predicted at the next half-phase boundary, on the filtered yaw; quantized to
     walk/left/right with hysteresis and held for half a phase."""
     name = "pursuit"
 
     def __init__(self, path, lookahead_m=0.25, latency_cycles=0.5, turn_on_rad=0.09,
-                 turn_off_rad=0.03, dwell_s=None, model=None, learn=True, **common):
+                 turn_off_rad=0.03, dwell_s=None, model=None, learn=True, round_corners=True,
+                 turn_margin=1.1, taper_rad=0.17, **common):
         _Tracker.__init__(self, path, **common)
         self.model = model or GaitModel()
         self.learner = RateEstimator(self.model) if learn else None
+        self._reference(round_corners, turn_margin, max_taper_rad=taper_rad)
         # a gait cannot change faster than every half phase: hold a change that long
         self.dwell_s = self.model.phase_s / 2 if dwell_s is None else dwell_s
         self._changed_s = None
@@ -434,6 +498,7 @@ class PursuitTracker(_Tracker):
         self.model.at_height(proj.z * 1000.0)
         if self.learner is not None:
             self.learner.on_decision(t, x, y, yaw, self.gait)
+            self._relearned(x, y, proj)
         yaw = self._yaw(yaw, self.gait)
         if self._changed_s is not None and t - self._changed_s < self.dwell_s:
             return self.gait, "holding the last change"
@@ -445,10 +510,11 @@ class PursuitTracker(_Tracker):
     def _steer(self, x, y, yaw, proj):
         # where the robot will be when the next gait can start
         px, py, pyaw = self.model.advance(x, y, yaw, self.gait, self.latency_cycles)
-        s_ahead = min(self.path.length, proj.s + self.lookahead_m)
-        gx, gy, _, _ = self.path.at(s_ahead)
-        if s_ahead >= self.path.length:   # past the end: aim along the last direction
-            ex, ey, h, _ = self.path.end()
+        ref = self.reference
+        s_ahead = min(ref.length, self._ref_progress + self.lookahead_m)
+        gx, gy, _, _ = ref.at(s_ahead)
+        if s_ahead >= ref.length:   # past the end: aim along the last direction
+            ex, ey, h, _ = ref.end()
             gx, gy = ex + self.lookahead_m * math.cos(h), ey + self.lookahead_m * math.sin(h)
         alpha = _wrap(math.atan2(gy - py, gx - px) - pyaw)
         on, off = self.turn_on_rad, self.turn_off_rad
@@ -477,15 +543,22 @@ class HorizonTracker(_Tracker):
     that passes the end far off is not cheaper for having fewer steps). Half: a
     margin for the gait model's error; aiming at the tolerance's edge, a plan that
     creeps into it by turning beats paying a switch back to walking, and the robot
-    misses the end (tools/bench_zigzags.py counts the misses over random zig-zags)."""
+    misses the end (tools/bench_zigzags.py counts the misses over random zig-zags).
+    Distances and progress are on the path it steers on (_reference); the heading
+    error is priced per cycle of turning needed to remove it, counting at least
+    heading_floor_deg a cycle (where the robot hardly turns, a price per 1 deg makes
+    it turn on and on to fix the heading instead of keeping near the path)."""
     name = "horizon"
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
                  corridor_price=2.0, progress_gain=1.0, heading_cost=3.0, learn=True,
-                 **common):
+                 round_corners=True, turn_margin=1.1, taper_rad=0.17, s_turns=None,
+                 heading_floor_deg=4.0, **common):
         _Tracker.__init__(self, path, **common)
+        self.heading_floor_rad = math.radians(heading_floor_deg)
         self.model = model or GaitModel()
         self.learner = RateEstimator(self.model) if learn else None
+        self._reference(round_corners, turn_margin, max_taper_rad=taper_rad)
         self.switch_cost = switch_cost
         self.replan_s = replan_s
         self.corridor_price = corridor_price
@@ -495,9 +568,19 @@ class HorizonTracker(_Tracker):
         self._planned_s = None
         self._plan = None
         self._yaw = _YawFilter(self.model, 1.0 / self.decision_period_s)
-        # plans in half phases: walk on; or (after 0, 1, 2 or 4 half phases of walking)
-        # turn for whole cycles, then walk. A left turn bends only in tripod A's half
-        # and a right turn only in B's: one full sequence turns ~10 deg.
+        self._auto_s = s_turns is None
+        self.horizon_cycles = horizon_cycles
+        self._plans(self.reference is not self.path if s_turns is None else s_turns)
+
+    def _plans(self, s_turns):
+        """The plans, in half phases: walk on; or (after 0, 1, 2 or 4 half phases of
+        walking) turn for whole cycles, then walk; with s_turns also an S (one or two
+        cycles one way, then the other way: out to a rounded corner's offset and into
+        the corner; the default is to have them only where corners are rounded). A
+        left turn bends only in tripod A's half and a right turn only in B's: one full
+        sequence turns ~10 deg."""
+        horizon_cycles = self.horizon_cycles
+        self.s_turns = s_turns
         h = 2 * horizon_cycles
         plans = [("walk",) * h]
         for g in ("left", "right"):
@@ -507,6 +590,11 @@ class HorizonTracker(_Tracker):
                         plans.append(("walk",) * wait + (g,) * (2 * n) +
                                      ("walk",) * (h - wait - 2 * n))
             plans.append((g,) * h)               # a turn all the way
+            other = "right" if g == "left" else "left"
+            for n in ((1, 2) if s_turns else ()):
+                for m in range(1, horizon_cycles - n + 1):
+                    plans.append((g,) * (2 * n) + (other,) * (2 * m) +
+                                 ("walk",) * (h - 2 * n - 2 * m))
         self.plans = plans
         # the plans as a tree of shared prefixes: each prefix is predicted once
         self._tree = {}
@@ -532,10 +620,11 @@ class HorizonTracker(_Tracker):
     def _constants(self):
         """What every node of a plan walk reads, looked up once per walk."""
         step_m = self.model.walk_m / 2
-        return (self.corridor_m, step_m, self.end_tolerance_m, self.path.length,
+        return (self.corridor_m, step_m, self.end_tolerance_m, self.reference.length,
                 self.switch_cost, self.progress_gain, self.corridor_price,
-                self.heading_cost, self.model.turn_rad, self.model.advance,
-                self.projector.plan_point, max(self.progress_gain, 0.0) / step_m)
+                self.heading_cost, max(self.model.turn_rad, self.heading_floor_rad),
+                self.model.advance,
+                self.ref_projector.plan_point, max(self.progress_gain, 0.0) / step_m)
 
     def _prunable(self):
         """Every cost term but progress is >= 0, so a subtree can be bounded (see
@@ -597,11 +686,15 @@ class HorizonTracker(_Tracker):
         self.model.at_height(proj.z * 1000.0)
         if self.learner is not None:
             self.learner.on_decision(t, x, y, yaw, self.gait)
+            if self._relearned(x, y, proj):
+                if self._auto_s:
+                    self._plans(self.reference is not self.path)
+                self._plan = None
         yaw = self._yaw(yaw, self.gait)
         if self._changed_s is not None and t - self._changed_s < self._dwell_s():
             return self.gait, "holding the last change"
         if self._plan is None or t - self._planned_s >= self.replan_s:
-            self._plan, self._planned_s = self._best_plan(x, y, yaw, proj.progress), t
+            self._plan, self._planned_s = self._best_plan(x, y, yaw, self._ref_progress), t
         gait = self._plan[0]
         if gait != self.gait:
             self._changed_s = t
