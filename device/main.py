@@ -43,6 +43,17 @@ def start(board_path="board.json", stream=None, clock=None, sleep_us=None, max_t
         micropython.kbd_intr(3)                    # Ctrl-C again, for the REPL
 
 
+def _codec():
+    """The board's machine-code CRC and COBS (fast_codec.py, viper), or None (the core's
+    reference functions) on a port without the native emitter."""
+    try:
+        import fast_codec
+        return fast_codec
+    except (ImportError, SyntaxError, AttributeError, ValueError, NotImplementedError):
+        return None                  # no viper here (SyntaxError on MicroPython, a
+                                     # micropython module without it elsewhere)
+
+
 def _session_base():
     """Where this boot's session ids start: random where the port has os.urandom,
     so that a host left over from before a reset cannot hold a new boot's session."""
@@ -87,7 +98,7 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
         fw = Firmware(core, stream, clock, cfg["tick_hz"], cfg["telemetry_hz"], None,
                       lock, unlock, getattr(gc, "mem_free", None),
                       session_base=_session_base() if session_base is None else session_base,
-                      wdt_ms=cfg["wdt_ms"] if wdt else 0)
+                      wdt_ms=cfg["wdt_ms"] if wdt else 0, codec=_codec())
         if collect:
             gc.collect()      # what compiling the modules left behind, before the loop
         if wdt:

@@ -47,76 +47,136 @@ FLAG_STOPPING = 8
 
 
 def fill_telemetry(enc, core, fw):
+    """The telemetry payload into enc.body. Each field written inline rather than
+    through put_*: on the board a call costs more than the stores it makes, and this
+    runs in a tick (one in ten)."""
     b = enc.body
     o = enc.payload_at
-    put_u30(b, o + T_TICKS, core.tick_count)
+    v = core.tick_count & 0x3FFFFFFF
+    b[o] = v & 0xFF
+    b[o + 1] = (v >> 8) & 0xFF
+    b[o + 2] = (v >> 16) & 0xFF
+    b[o + 3] = v >> 24
     b[o + T_STATE] = core.state
-    b[o + T_GAIT] = core.gaits.gait
+    g = core.gaits
+    b[o + T_GAIT] = g.gait
     fault = core.safety.fault
+    ctrl = core.ctrl
+    mode = ctrl.mode
+    p = core.pressure_pa
+    d = ctrl.desired_pa
+    m = 0
+    f = 0
     any_fault = 0
+    k = o + T_PRESSURE
+    j = o + T_DESIRED
     for i in range(P.N_CH):
+        m |= (mode[i] & 3) << (2 * i)
+        f |= (fault[i] & 3) << (2 * i)
         if fault[i]:
             any_fault = 1
-    b[o + T_FLAGS] = ((FLAG_LINK_LOST if core.timed_out else 0) | (FLAG_FAULT if any_fault else 0)
-                      | (FLAG_LOOP_FAULT if fw.loop_fault else 0)
-                      | (FLAG_STOPPING if fw.stopped else 0))
-    seg = core.gaits.segment
-    b[o + T_SEGMENT] = seg if seg >= 0 else 0xFF
-    p = core.pressure_pa
-    for i in range(P.N_CH):
         v = p[i]
         if v < -0x7FFFFF or v > 0x7FFFFF:
             v = NO_READING            # INVALID_PA and anything else beyond 24 bits
-        put_i24(b, o + T_PRESSURE + 3 * i, v)
-    ctrl = core.ctrl
-    v = ctrl.valves
-    bits = 0
-    for i in range(len(v)):
-        if v[i]:
-            bits |= 1 << i
-    put_u16(b, o + T_VALVES, bits)
-    bits = 0
-    for i in range(len(ctrl.pumps)):
-        if ctrl.pumps[i]:
-            bits |= 1 << i
-    b[o + T_PUMPS] = bits
-    m = 0
-    f = 0
-    for i in range(P.N_CH):
-        m |= (ctrl.mode[i] & 3) << (2 * i)
-        f |= (fault[i] & 3) << (2 * i)
-    put_u16(b, o + T_MODES, m)
-    put_u16(b, o + T_FAULTS, f)
-    put_u16(b, o + T_TICK_US, min(fw.tick_us, 0xFFFF))
-    put_u16(b, o + T_TICK_MAX_US, min(fw.tick_max_us, 0xFFFF))
-    put_u16(b, o + T_OVERRUNS, fw.overruns & 0xFFFF)
-    d = fw.decoder
-    put_u16(b, o + T_RX_FRAMES, d.frames & 0xFFFF)
-    put_u16(b, o + T_DROPPED, d.dropped() & 0xFFFF)
-    put_u16(b, o + T_BAD_CRC, d.bad_crc & 0xFFFF)
-    put_u16(b, o + T_NACKS, fw.nacks & 0xFFFF)
-    put_u16(b, o + T_LINK_LOSSES, fw.link_losses & 0xFFFF)
-    put_u16(b, o + T_CYCLES, core.gaits.cycles & 0xFFFF)
-    b[o + T_LOOP_FAULT] = fw.loop_fault
-    put_u16(b, o + T_LOOP_ERRORS, fw.loop_errors & 0xFFFF)
-    put_u16(b, o + T_ECHOES, fw.echoes & 0xFFFF)
-    free = fw.heap_free_blocks()
-    put_u16(b, o + T_HEAP_FREE, free if 0 <= free < 0xFFFF else 0xFFFF)
-    d = ctrl.desired_pa
-    for i in range(P.N_CH):
+        v &= 0xFFFFFF
+        b[k] = v & 0xFF
+        b[k + 1] = (v >> 8) & 0xFF
+        b[k + 2] = v >> 16
+        k += 3
         v = d[i]
         if v < -0x7FFFFF or v > 0x7FFFFF:
             v = NO_READING
-        put_i24(b, o + T_DESIRED + 3 * i, v)
-    g = core.gaits
-    put_u16(b, o + T_HEIGHT, g.height_dmm if 0 <= g.height_dmm <= 0xFFFF else 0)
+        v &= 0xFFFFFF
+        b[j] = v & 0xFF
+        b[j + 1] = (v >> 8) & 0xFF
+        b[j + 2] = v >> 16
+        j += 3
+    b[o + T_FLAGS] = ((FLAG_LINK_LOST if core.timed_out else 0) | (FLAG_FAULT if any_fault else 0)
+                      | (FLAG_LOOP_FAULT if fw.loop_fault else 0)
+                      | (FLAG_STOPPING if fw.stopped else 0))
+    seg = g.segment
+    b[o + T_SEGMENT] = seg if seg >= 0 else 0xFF
+    valves = ctrl.valves
+    bits = 0
+    for i in range(len(valves)):
+        if valves[i]:
+            bits |= 1 << i
+    b[o + T_VALVES] = bits & 0xFF
+    b[o + T_VALVES + 1] = (bits >> 8) & 0xFF
+    pumps = ctrl.pumps
+    bits = 0
+    for i in range(len(pumps)):
+        if pumps[i]:
+            bits |= 1 << i
+    b[o + T_PUMPS] = bits
+    v = m
+    b[o + T_MODES] = v & 0xFF
+    b[o + T_MODES + 1] = (v >> 8) & 0xFF
+    v = f
+    b[o + T_FAULTS] = v & 0xFF
+    b[o + T_FAULTS + 1] = (v >> 8) & 0xFF
+    v = min(fw.tick_us, 0xFFFF)
+    b[o + T_TICK_US] = v & 0xFF
+    b[o + T_TICK_US + 1] = (v >> 8) & 0xFF
+    v = min(fw.tick_max_us, 0xFFFF)
+    b[o + T_TICK_MAX_US] = v & 0xFF
+    b[o + T_TICK_MAX_US + 1] = (v >> 8) & 0xFF
+    v = fw.overruns
+    b[o + T_OVERRUNS] = v & 0xFF
+    b[o + T_OVERRUNS + 1] = (v >> 8) & 0xFF
+    dec = fw.decoder
+    v = dec.frames
+    b[o + T_RX_FRAMES] = v & 0xFF
+    b[o + T_RX_FRAMES + 1] = (v >> 8) & 0xFF
+    v = dec.dropped()
+    b[o + T_DROPPED] = v & 0xFF
+    b[o + T_DROPPED + 1] = (v >> 8) & 0xFF
+    v = dec.bad_crc
+    b[o + T_BAD_CRC] = v & 0xFF
+    b[o + T_BAD_CRC + 1] = (v >> 8) & 0xFF
+    v = fw.nacks
+    b[o + T_NACKS] = v & 0xFF
+    b[o + T_NACKS + 1] = (v >> 8) & 0xFF
+    v = fw.link_losses
+    b[o + T_LINK_LOSSES] = v & 0xFF
+    b[o + T_LINK_LOSSES + 1] = (v >> 8) & 0xFF
+    v = g.cycles
+    b[o + T_CYCLES] = v & 0xFF
+    b[o + T_CYCLES + 1] = (v >> 8) & 0xFF
+    b[o + T_LOOP_FAULT] = fw.loop_fault
+    v = fw.loop_errors
+    b[o + T_LOOP_ERRORS] = v & 0xFF
+    b[o + T_LOOP_ERRORS + 1] = (v >> 8) & 0xFF
+    v = fw.echoes
+    b[o + T_ECHOES] = v & 0xFF
+    b[o + T_ECHOES + 1] = (v >> 8) & 0xFF
+    free = fw.heap_free_blocks()
+    v = free if 0 <= free < 0xFFFF else 0xFFFF
+    b[o + T_HEAP_FREE] = v & 0xFF
+    b[o + T_HEAP_FREE + 1] = (v >> 8) & 0xFF
+    h = g.height_dmm
+    v = h if 0 <= h <= 0xFFFF else 0
+    b[o + T_HEIGHT] = v & 0xFF
+    b[o + T_HEIGHT + 1] = (v >> 8) & 0xFF
     r = g.roll_mrad
-    put_i16(b, o + T_ROLL, r if -0x8000 <= r <= 0x7FFF else 0)
-    put_u16(b, o + T_SESSION, fw.session)
-    put_u16(b, o + T_TX_DROPPED, fw.tx_dropped & 0xFFFF)
-    put_u16(b, o + T_CMD_DROPPED, fw.cmd_dropped & 0xFFFF)
-    put_u16(b, o + T_FOREIGN, fw.foreign & 0xFFFF)
-    put_u16(b, o + T_RX_MAX, min(fw.rx_max, 0xFFFF))
+    v = r if -0x8000 <= r <= 0x7FFF else 0
+    b[o + T_ROLL] = v & 0xFF
+    b[o + T_ROLL + 1] = (v >> 8) & 0xFF
+    v = fw.session
+    b[o + T_SESSION] = v & 0xFF
+    b[o + T_SESSION + 1] = (v >> 8) & 0xFF
+    v = fw.tx_dropped
+    b[o + T_TX_DROPPED] = v & 0xFF
+    b[o + T_TX_DROPPED + 1] = (v >> 8) & 0xFF
+    v = fw.cmd_dropped
+    b[o + T_CMD_DROPPED] = v & 0xFF
+    b[o + T_CMD_DROPPED + 1] = (v >> 8) & 0xFF
+    v = fw.foreign
+    b[o + T_FOREIGN] = v & 0xFF
+    b[o + T_FOREIGN + 1] = (v >> 8) & 0xFF
+    v = min(fw.rx_max, 0xFFFF)
+    b[o + T_RX_MAX] = v & 0xFF
+    b[o + T_RX_MAX + 1] = (v >> 8) & 0xFF
     return P.TELEMETRY_LEN
 
 

@@ -12,7 +12,9 @@ The decoder takes bytes one at a time into preallocated buffers, allocates nothi
 and never raises: a bad CRC, a frame too short or too long, a bad COBS code, another
 protocol version or an unknown type is counted and dropped, and decoding carries on
 with the next delimiter. Encoders write into a caller's preallocated buffer and
-return the length. Integers are assembled from bytes so that no value leaves a small
+return the length. `crc16`, `cobs_encode`, `cobs_decode` and `scan` here are the
+reference implementations; an Encoder or Decoder given a `codec` (an object with the
+same four functions, e.g. a board's machine-code ones, device/fast_codec.py) calls its instead. Integers are assembled from bytes so that no value leaves a small
 int (signed values are 24-bit: +/-8.3 MPa is plenty for pressures in Pa).
 """
 from ._compat import array, const
@@ -123,10 +125,12 @@ class Encoder:
     """Frames into one preallocated wire buffer: `payload` is filled by the caller,
     then `finish(type, seq, n)` returns how many bytes of `wire` to send."""
 
-    def __init__(self):
+    def __init__(self, codec=None):
         self.body = bytearray(MAX_BODY)
         self.wire = bytearray(MAX_WIRE)
         self.payload_at = HEADER
+        self._crc = crc16 if codec is None else codec.crc16
+        self._cobs = cobs_encode if codec is None else codec.cobs_encode
 
     def finish(self, msg_type, seq, n_payload, session=0):
         b = self.body
@@ -135,10 +139,10 @@ class Encoder:
         b[3] = msg_type
         put_u16(b, 4, session & 0xFFFF)
         n = HEADER + n_payload
-        put_u16(b, n, crc16(b, n))
+        put_u16(b, n, self._crc(b, n, 0xFFFF))
         # a leading delimiter too: whatever half-frame came before cannot swallow this one
         self.wire[0] = 0
-        return cobs_encode(b, n + 2, self.wire, 1)
+        return self._cobs(b, n + 2, self.wire, 1)
 
 
 def cobs_encode(src, n, out, at=0):
@@ -167,11 +171,53 @@ def cobs_encode(src, n, out, at=0):
     return j + 1
 
 
+def cobs_decode(raw, n, out, cap):
+    """COBS of raw[0:n] (no 0x00 in it) decoded into out, at most cap bytes: the
+    length, -1 for a code that runs past the end, -2 for more than cap bytes."""
+    i = 0
+    j = 0
+    while i < n:
+        code = raw[i]
+        i += 1
+        end = i + code - 1
+        if end > n:
+            return -1
+        while i < end:
+            if j >= cap:
+                return -2
+            out[j] = raw[i]
+            j += 1
+            i += 1
+        if code != 0xFF and i < n:
+            if j >= cap:
+                return -2
+            out[j] = 0
+            j += 1
+    return j
+
+
+def scan(buf, i, n, raw, k, cap):
+    """Copy buf[i:] into raw[k:] (never past raw[cap - 1]) up to the first 0x00 or n:
+    returns that 0x00's index, or n. Every byte before it is copied or, past cap, not."""
+    while i < n:
+        c = buf[i]
+        if c == 0:
+            return i
+        if k < cap:
+            raw[k] = c
+            k += 1
+        i += 1
+    return n
+
+
 class Decoder:
     """Bytes in, frames out. After feed() returns FRAME: `msg_type`, `seq`,
     `session`, and the payload at payload[0:n_payload] (valid until the next feed)."""
 
-    def __init__(self):
+    def __init__(self, codec=None):
+        self._crc = crc16 if codec is None else codec.crc16
+        self._cobs = cobs_decode if codec is None else codec.cobs_decode
+        self._scan = scan if codec is None else codec.scan
         self.raw = bytearray(MAX_WIRE)
         self.payload = bytearray(MAX_BODY)
         self.n_raw = 0
@@ -180,6 +226,7 @@ class Decoder:
         self.seq = 0
         self.session = 0
         self.n_payload = 0
+        self.result = NONE            # feed_from's: FRAME when it stopped at one
         self.frames = 0
         self.bad_crc = 0
         self.too_long = 0
@@ -210,35 +257,44 @@ class Decoder:
             return NONE                       # idle delimiters are fine
         return self._decode(n)
 
-    def _decode(self, n):
+    def feed_from(self, buf, i, n):
+        """Bytes buf[i:n], as feed() takes them one at a time, in one call (a call a
+        byte is most of the cost on a board): stops after a frame's delimiter with
+        `result` FRAME (the frame is valid until the next call) and returns the index
+        of the next byte to feed; else takes everything, returns n, `result` NONE."""
         raw = self.raw
-        out = self.payload
-        i = 0
-        j = 0
+        k = self.n_raw
         while i < n:
-            code = raw[i]
-            i += 1
-            end = i + code - 1
-            if end > n:
-                self.bad_cobs = (self.bad_cobs + 1) & _WRAP
-                return ERROR
-            while i < end:
-                if j >= MAX_BODY:
-                    self.too_long = (self.too_long + 1) & _WRAP
-                    return ERROR
-                out[j] = raw[i]
-                j += 1
-                i += 1
-            if code != 0xFF and i < n:
-                if j >= MAX_BODY:
-                    self.too_long = (self.too_long + 1) & _WRAP
-                    return ERROR
-                out[j] = 0
-                j += 1
+            j = self._scan(buf, i, n, raw, k, MAX_WIRE)
+            k += j - i
+            if k > MAX_WIRE:
+                k = MAX_WIRE
+                self.overflow = 1
+            if j >= n:
+                break
+            i = j + 1                         # past the delimiter
+            self.n_raw = k
+            if self.feed(0) == FRAME:
+                self.result = FRAME
+                return i
+            k = 0
+        self.n_raw = k
+        self.result = NONE
+        return n
+
+    def _decode(self, n):
+        out = self.payload
+        j = self._cobs(self.raw, n, out, MAX_BODY)
+        if j == -1:
+            self.bad_cobs = (self.bad_cobs + 1) & _WRAP
+            return ERROR
+        if j < 0:
+            self.too_long = (self.too_long + 1) & _WRAP
+            return ERROR
         if j < HEADER + 2:
             self.too_short = (self.too_short + 1) & _WRAP
             return ERROR
-        if crc16(out, j - 2) != get_u16(out, j - 2):
+        if self._crc(out, j - 2, 0xFFFF) != get_u16(out, j - 2):
             self.bad_crc = (self.bad_crc + 1) & _WRAP
             return ERROR
         if out[0] != VERSION:

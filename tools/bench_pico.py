@@ -1,16 +1,24 @@
 """The firmware's costs on the emulated Pico (the stock MicroPython build for the RP2040 in
-rp2040js), beside the WebAssembly fuel of the same code (tools/bench_tick.py).
+rp2040js), beside the WebAssembly fuel of the same code (tools/bench_tick.py), and the
+time each would take on a real 125 MHz RP2040.
 
 On the emulated Pico, with the real HAL (pins, machine.I2C to two emulated ADS1115s)
 and the board file's calibration, each figure in emulated microseconds
-(time.ticks_us): the core's tick while walking (mean, max), the firmware's tick
-(Firmware.step: input, tick, telemetry every 10th) idle and with a SET_CHANNEL
-arriving every tick, one set-gait command, one telemetry frame, and the lowest
-gc.mem_free() over the run. The emulator's clock is not a Pico's (flash is 1-cycle
-memory, and a plain loop runs about 4x slower in emulated time than on hardware):
-compare versions of the code with it, not against the 10 ms budget as if exact.
+(time.ticks_us), mean and worst: the core's tick while walking, the firmware's tick
+(Firmware.step: input, tick, telemetry every 10th) idle without and with its
+telemetry, with a SET_CHANNEL arriving every tick, the worst of those (telemetry and a
+command in one tick), one set-gait command, one telemetry frame, the firmware's tick
+under a fuzzed host stream (valid, foreign, corrupt frames and garbage, up to 64 bytes
+a tick as the Pico's stdin hands them), and the lowest gc.mem_free() over the run.
 
-    python tools/bench_pico.py [--ticks N]
+The estimate of a real Pico's time is emulated time times the factors of
+tools/pico_calibration.json (tools/pico_calibration.py: a public benchmark's
+snippets, timed on hardware, run on this emulator): the range is the spread of the
+factor across the snippets whose time goes to the bytecode interpreter, as the tick's
+does. `--json` prints one object: `emulated_us` {figure: [mean, max]}, `real_ms`
+{figure: [low, high]} for the worst case, `real_mean_ms` likewise for the mean.
+
+    python tools/bench_pico.py [--ticks N] [--json]
 """
 import argparse
 import json
@@ -21,6 +29,22 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "tools"))
+sys.path.insert(0, str(REPO / "tests"))
+import tree_import  # noqa: E402
+tree_import.install()    # import sorx from this tree
+CALIBRATION = REPO / "tools" / "pico_calibration.json"
+FUZZ_SEED = 25
+# the figures, in the order printed: (key, label)
+FIGURES = (
+    ("core_tick", "core tick, walking"),
+    ("firmware_tick_idle", "firmware tick, idle, no telemetry"),
+    ("firmware_tick_telemetry", "firmware tick, idle, with telemetry"),
+    ("firmware_tick_command", "firmware tick, a command, no telemetry"),
+    ("firmware_tick_worst", "firmware tick, a command and telemetry"),
+    ("set_gait", "set-gait command"),
+    ("telemetry_frame", "one telemetry frame"),
+    ("fuzz_worst", "firmware tick, fuzzed host stream"),
+)
 
 BENCH = r"""
 import gc, time, micropython
@@ -32,6 +56,10 @@ from sorx.core import Core
 from sorx.firmware import Firmware
 from sorx.gaits import LEFT, WALK
 from sorx.ticks import MonotonicClock, ticks_diff
+try:
+    import fast_codec               # the board's fast CRC and COBS, where it has them
+except ImportError:
+    fast_codec = None
 cfg = board_config.load()
 hal = hal_machine.MachineHAL(cfg)
 clock = MonotonicClock()
@@ -55,12 +83,36 @@ def stats(name, f, n):
             t_max = dt
     note_low()
     print('RESULT', name, total // n, t_max)
+class Acc:
+    # mean and worst of the ticks that sent telemetry and of those that did not
+    def __init__(self):
+        self.n = [0, 0]
+        self.total = [0, 0]
+        self.max = [0, 0]
+    def add(self, k, dt):
+        self.n[k] += 1
+        self.total[k] += dt
+        if dt > self.max[k]:
+            self.max[k] = dt
+    def show(self, plain, telemetry, both):
+        for k, name in ((0, plain), (1, telemetry)):
+            if self.n[k]:
+                print('RESULT', name, self.total[k] // self.n[k], self.max[k])
+        n = self.n[0] + self.n[1]
+        print('RESULT', both, (self.total[0] + self.total[1]) // n, max(self.max))
+def fw_ticks(fw, n, acc):
+    for _ in range(n):
+        t0 = time.ticks_us()
+        fw.step()
+        dt = time.ticks_diff(time.ticks_us(), t0)
+        acc.add(1 if fw.ticks == 0 else 0, dt)
+    note_low()
 def locked_tick():
     micropython.heap_lock()
     core.tick()
     micropython.heap_unlock()
 core.set_gait(WALK, 132.0)
-stats('core_tick_walking', locked_tick, N)
+stats('core_tick', locked_tick, N_TICKS)
 class Stream:
     def __init__(self, frame):
         self.frame = frame
@@ -73,13 +125,34 @@ class Stream:
         return len(f)
     def write(self, buf):
         pass
-idle = Stream(None)
-fw = Firmware(core, idle, clock, 100, 10, None, micropython.heap_lock, micropython.heap_unlock,
-              gc.mem_free)
-stats('firmware_step_idle', fw.step, N)
+class FuzzStream:
+    # chunks of a host stream from fuzz.bin: a length byte, then that many bytes
+    def __init__(self, data):
+        self.data = data
+        self.at = 0
+    def readinto(self, buf):
+        d = self.data
+        if self.at >= len(d):
+            return 0
+        n = d[self.at]
+        for i in range(n):
+            buf[i] = d[self.at + 1 + i]
+        self.at += 1 + n
+        return n
+    def write(self, buf):
+        pass
+def firmware(stream):
+    return Firmware(core, stream, clock, 100, 10, None, micropython.heap_lock,
+                    micropython.heap_unlock, gc.mem_free, codec=fast_codec)
+fw = firmware(Stream(None))
+acc = Acc()
+fw_ticks(fw, N_TICKS, acc)
+acc.show('firmware_tick_idle', 'firmware_tick_telemetry', 'firmware_tick_idle_all')
 fw.session = 7                   # the session that owns the board: its commands run
 fw.stream = Stream(M.encode(P.SET_CHANNEL, 7, 7, channel=7, mode=1, desired_pa=10000))
-stats('firmware_step_command_each_tick', fw.step, N)
+acc = Acc()
+fw_ticks(fw, N_TICKS, acc)
+acc.show('firmware_tick_command', 'firmware_tick_command_telemetry', 'firmware_tick_worst')
 core.set_gait(WALK, 132.0)
 heights = [125.0, 128.0, 131.0, 132.0]
 k = [0]
@@ -90,17 +163,76 @@ stats('set_gait', gait, 20)
 def telemetry():
     fw._send(P.TELEMETRY, M.fill_telemetry(fw.encoder, core, fw))
 stats('telemetry_frame', telemetry, 50)
+with open('fuzz.bin', 'rb') as f:
+    fuzz = f.read()
+core.set_gait(WALK, 132.0)
+fw = firmware(FuzzStream(fuzz))
+fw.session = 7
+acc = Acc()
+fw_ticks(fw, N_TICKS, acc)
+acc.show('fuzz_plain', 'fuzz_telemetry', 'fuzz_worst')
+print('RESULT fuzz_counts', fw.decoder.frames, fw.decoder.dropped(), fw.nacks, fw.loop_errors)
 print('RESULT mem_free_low', low[0], gc.mem_free())
 print('BENCH-DONE')
 """
 
 
-def run_on_pico(n):
+def fuzz_stream(n_ticks, seed=FUZZ_SEED):
+    """What a fuzzing host sends over n_ticks, cut as the Pico's stdin hands it (0-64
+    bytes a tick), each tick a length byte then its bytes: the owner's (session 7)
+    SET_CHANNEL, SET_GAIT (walk, left, right, stand, idle; heights 110-140 mm, some out
+    of range), HEARTBEAT, CLEAR_FAULT and HELLO (not taking), another session's
+    commands, frames with a byte flipped, and runs of random bytes."""
+    import random
+    from sorx import messages as M, protocol as P
+    rnd = random.Random(seed)
+    data = bytearray()
+    seq = 0
+    while len(data) < n_ticks * 40:
+        seq += 1
+        r = rnd.random()
+        session = 7 if rnd.random() < 0.8 else 9
+        if r < 0.35:
+            f = M.encode(P.SET_CHANNEL, seq, session, channel=rnd.randint(0, 9),
+                         mode=rnd.randint(0, 3), desired_pa=rnd.randint(-5000, 45000))
+        elif r < 0.5:
+            f = M.encode(P.SET_GAIT, seq, session, gait=rnd.choice((0, 1, 2, 3, 4)),
+                         height_mm=rnd.uniform(110, 140), roll_rad=rnd.uniform(-0.05, 0.05))
+        elif r < 0.6:
+            f = M.encode(P.HEARTBEAT, seq, session)
+        elif r < 0.65:
+            f = M.encode(P.CLEAR_FAULT, seq, session, channel=rnd.randint(0, 8))
+        elif r < 0.7:
+            f = M.encode(P.HELLO, seq, session, take=False)
+        elif r < 0.85:
+            f = bytearray(M.encode(P.SET_CHANNEL, seq, session, channel=3, mode=1,
+                                   desired_pa=20000))
+            f[rnd.randrange(1, len(f) - 1)] ^= 1 << rnd.randrange(8)
+        else:
+            f = bytes(rnd.randrange(256) for _ in range(rnd.randint(1, 80)))
+        data += f
+    out = bytearray()
+    at = 0
+    for _ in range(n_ticks):
+        n = min(rnd.randint(0, 64), len(data) - at)
+        out.append(n)
+        out += data[at:at + n]
+        at += n
+    return bytes(out)
+
+
+def run_on_pico(n, fast=True):
     from sorx.sim2d.pico.board import PicoBoard
     from sorx.desktop.deploy import staged_tree
     tree, cfg = staged_tree("pico_ads1115", overrides={"boot_vent_s": 0.1})
     with open(os.path.join(tree, "main.py"), "w") as f:
-        f.write(BENCH.replace("N)", "%d)" % n))
+        f.write(BENCH.replace("N_TICKS", "%d" % n))
+    with open(os.path.join(tree, "fuzz.bin"), "wb") as f:
+        f.write(fuzz_stream(n))
+    if not fast:
+        for name in ("fast_codec.py", "fast_codec.mpy"):
+            if os.path.exists(os.path.join(tree, name)):
+                os.remove(os.path.join(tree, name))
     out = bytearray()
     t0 = time.monotonic()
     with PicoBoard(tree, cfg) as b:
@@ -121,31 +253,82 @@ def run_on_pico(n):
     return res, wall, emulated
 
 
+def load_factors(path=CALIBRATION):
+    """(low, high) real RP2040 ms per emulated ms and per million fuel: the spread of
+    the calibration's estimate group (tools/pico_calibration.json)."""
+    with open(path) as f:
+        d = json.load(f)
+    g = d["estimate_group"]
+    e, fu = d["real_per_emulated"][g], d["real_ms_per_mfuel"][g]
+    return {"per_emulated": (e["low"], e["high"]), "per_mfuel": (fu["low"], fu["high"]),
+            "group": g, "source": d["source"]}
+
+
+def report(res, factors, fuel=None):
+    """The one object --json prints: emulated [mean, max] us of each figure, and the
+    estimated real-Pico ms [low, high] of its worst (`real_ms`) and mean (`real_mean_ms`)."""
+    lo, hi = factors["per_emulated"]
+    emu = {k: list(res[k]) for k, _ in FIGURES}
+    out = {"emulated_us": emu,
+           "real_ms": {k: [round(v[1] / 1000.0 * lo, 3), round(v[1] / 1000.0 * hi, 3)]
+                       for k, v in emu.items()},
+           "real_mean_ms": {k: [round(v[0] / 1000.0 * lo, 3), round(v[0] / 1000.0 * hi, 3)]
+                            for k, v in emu.items()},
+           "factor_real_per_emulated": [lo, hi],
+           "factor_group": factors["group"],
+           "calibration": factors["source"],
+           "mem_free": {"start": res["mem_free_start"][0], "low": res["mem_free_low"][0],
+                        "end": res["mem_free_low"][1]}}
+    if "fuzz_counts" in res:
+        c = res["fuzz_counts"]
+        out["fuzz"] = {"frames": c[0], "dropped": c[1], "nacks": c[2], "loop_errors": c[3]}
+    if fuel is not None:
+        flo, fhi = factors["per_mfuel"]
+        out["fuel"] = dict(fuel)
+        out["real_ms_from_fuel"] = {k: [round(v / 1e6 * flo, 3), round(v / 1e6 * fhi, 3)]
+                                    for k, v in fuel.items()}
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ticks", type=int, default=300)
-    n = ap.parse_args().ticks
-    res, wall, emulated = run_on_pico(n)
+    ap.add_argument("--json", action="store_true", help="print one JSON object only")
+    ap.add_argument("--reference-codec", action="store_true",
+                    help="leave out device/fast_codec (the core's own CRC and COBS)")
+    a = ap.parse_args()
+    n = a.ticks
+    res, wall, emulated = run_on_pico(n, fast=not a.reference_codec)
     import bench_tick
     import mpy
-    tick_f = mpy.fuel_per_iteration(bench_tick.SETUP, "tick_loop(%d)", 500)
-    gait_f = mpy.fuel_per_iteration(bench_tick.SETUP, "gait_loop(%d)", 20)
+    fuel = {"core_tick": mpy.fuel_per_iteration(bench_tick.SETUP, "tick_loop(%d)", 500),
+            "set_gait": mpy.fuel_per_iteration(bench_tick.SETUP, "gait_loop(%d)", 20)}
+    rep = report(res, load_factors(), fuel)
+    if a.json:
+        print(json.dumps(rep, sort_keys=True))
+        return
+    lo, hi = rep["factor_real_per_emulated"]
     print("emulated Pico (rp2040js 1.4.1, MicroPython 1.29 RPI_PICO), %d ticks; "
           "%.1f s emulated in %.1f s wall" % (n, emulated, wall))
-    print("  %-36s %10s %10s" % ("", "mean us", "max us"))
-    for key, label in (("core_tick_walking", "core tick, walking"),
-                       ("firmware_step_idle", "firmware tick, idle (telemetry 1 in 10)"),
-                       ("firmware_step_command_each_tick", "firmware tick, a command each tick"),
-                       ("set_gait", "set-gait command"),
-                       ("telemetry_frame", "one telemetry frame")):
-        mean, mx = res[key]
-        print("  %-36s %10d %10d" % (label, mean, mx))
-    low, end = res["mem_free_low"]
+    print("real Pico (RP2040, 125 MHz): emulated time x %.3f-%.3f (tools/pico_calibration.json,"
+          " %s snippets)" % (lo, hi, rep["factor_group"]))
+    print("  %-40s %9s %9s   %s" % ("", "mean us", "max us", "real Pico ms: mean / worst"))
+    for key, label in FIGURES:
+        mean, mx = rep["emulated_us"][key]
+        rm, rw = rep["real_mean_ms"][key], rep["real_ms"][key]
+        print("  %-40s %9d %9d   %.1f-%.1f / %.1f-%.1f" % (label, mean, mx, rm[0], rm[1],
+                                                        rw[0], rw[1]))
+    m = rep["mem_free"]
     print("  gc.mem_free() after the imports and a collection: %d bytes; lowest over the "
-          "run %d, at the end %d" % (res["mem_free_start"][0], low, end))
+          "run %d, at the end %d" % (m["start"], m["low"], m["end"]))
+    if "fuzz" in rep:
+        z = rep["fuzz"]
+        print("  fuzzed stream: %d frames decoded, %d dropped, %d nacks, %d loop errors"
+              % (z["frames"], z["dropped"], z["nacks"], z["loop_errors"]))
     print("WebAssembly MicroPython 1.27, the same code (fuel, deterministic):")
-    print("  core tick, walking %.0f fuel; set-gait %.0f fuel" % (tick_f, gait_f))
-    print(json.dumps({k: v for k, v in res.items()}))
+    for key in ("core_tick", "set_gait"):
+        r = rep["real_ms_from_fuel"][key]
+        print("  %-12s %8.0f fuel   real Pico %.1f-%.1f ms" % (key, fuel[key], r[0], r[1]))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,99 @@
+"""The wire format's CRC, COBS and delimiter scan as viper (machine code on the board), for the board's
+own Encoder and Decoder: the same functions as sorx.protocol's reference ones (the
+core's are the definition; tests/test_pico_timing.py holds these equal to them on
+random inputs, on the emulated Pico). In plain Python a telemetry frame's CRC and
+COBS cost about a 10 ms tick's worth on an RP2040 (tools/bench_pico.py).
+
+Viper needs a port with the native emitter (the rp2 port has it); it stays source on
+the board (`sorx deploy --compile` leaves it so), compiled by the board's own
+MicroPython for its own architecture. main.py falls back to the core's reference
+functions where this does not import.
+"""
+import micropython
+
+from sorx.protocol import _CRC
+
+
+@micropython.viper
+def crc16(buf, n: int, crc: int) -> int:
+    """CRC-16/CCITT-FALSE of buf[0:n], from crc (0xFFFF to start)."""
+    t = ptr16(_CRC)
+    b = ptr8(buf)
+    c = crc
+    for i in range(n):
+        c = ((c << 8) & 0xFFFF) ^ t[((c >> 8) ^ b[i]) & 0xFF]
+    return c
+
+
+@micropython.viper
+def cobs_encode(src, n: int, out, at: int) -> int:
+    """COBS of src[0:n] into out[at:], then the 0x00 delimiter; returns the end."""
+    s = ptr8(src)
+    o = ptr8(out)
+    code_at = at
+    code = 1
+    j = at + 1
+    for i in range(n):
+        c = s[i]
+        if c == 0:
+            o[code_at] = code
+            code_at = j
+            j += 1
+            code = 1
+        else:
+            o[j] = c
+            j += 1
+            code += 1
+            if code == 0xFF:
+                o[code_at] = code
+                code_at = j
+                j += 1
+                code = 1
+    o[code_at] = code
+    o[j] = 0
+    return j + 1
+
+
+@micropython.viper
+def cobs_decode(raw, n: int, out, cap: int) -> int:
+    """COBS of raw[0:n] decoded into out (at most cap bytes): the length, -1 for a
+    code that runs past the end, -2 for more than cap bytes."""
+    r = ptr8(raw)
+    o = ptr8(out)
+    i = 0
+    j = 0
+    while i < n:
+        code = r[i]
+        i += 1
+        end = i + code - 1
+        if end > n:
+            return -1
+        while i < end:
+            if j >= cap:
+                return -2
+            o[j] = r[i]
+            j += 1
+            i += 1
+        if code != 0xFF and i < n:
+            if j >= cap:
+                return -2
+            o[j] = 0
+            j += 1
+    return j
+
+
+@micropython.viper
+def scan(buf, i: int, n: int, raw, k: int, cap: int) -> int:
+    """Copy buf[i:] into raw[k:] (never past raw[cap - 1]) up to the first 0x00 or n:
+    returns that 0x00's index, or n."""
+    b = ptr8(buf)
+    r = ptr8(raw)
+    while i < n:
+        c = b[i]
+        if c == 0:
+            return i
+        if k < cap:
+            r[k] = c
+            k += 1
+        i += 1
+    return n

@@ -1,0 +1,85 @@
+"""The real-Pico estimates of tools/bench_pico.py follow from the calibration's factors
+(tools/pico_calibration.json), and its --json object has the shape the docs give. No
+emulator and no clock: the emulated figures are made up here, the factors are the
+stored ones."""
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO / "tools"))
+
+import bench_pico  # noqa: E402
+import pico_calibration  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def calibration():
+    with open(bench_pico.CALIBRATION) as f:
+        return json.load(f)
+
+
+def test_the_stored_factors_follow_from_the_published_and_measured_times(calibration):
+    rows = calibration["snippets"]
+    assert set(rows) == set(pico_calibration.ORDER)
+    for name, (_, rp2040, rp2350) in pico_calibration.PUBLISHED.items():
+        r = rows[name]
+        assert (r["rp2040_ms"], r["rp2350_ms"]) == (rp2040, rp2350)
+        assert r["real_per_emulated"] == pytest.approx(rp2040 / r["emulated_ms"])
+        assert r["real_ms_per_mfuel"] == pytest.approx(rp2040 / r["fuel_m"])
+    again = pico_calibration.derive(
+        {n: (rows[n]["emulated_ms"] * 1000, "") for n in rows},
+        {n: (rows[n]["fuel_m"] * 1e6, "") for n in rows})
+    for key in ("real_per_emulated", "real_ms_per_mfuel"):
+        for group, names in (("interpreter", pico_calibration.INTERPRETER),
+                             ("all", pico_calibration.ORDER)):
+            s = calibration[key][group]
+            assert s == pytest.approx(again[key][group])
+            assert s["low"] == pytest.approx(min(rows[n][key] for n in names))
+            assert s["high"] == pytest.approx(max(rows[n][key] for n in names))
+            assert s["low"] <= s["geomean"] <= s["high"]
+
+
+def test_the_json_maps_every_figure_to_its_estimated_range(calibration):
+    res = {k: [1000 * (i + 1), 3000 * (i + 1)] for i, (k, _) in enumerate(bench_pico.FIGURES)}
+    res.update(mem_free_start=[150000], mem_free_low=[90000, 120000],
+               fuzz_counts=[40, 30, 12, 0])
+    factors = bench_pico.load_factors()
+    g = calibration["real_per_emulated"][calibration["estimate_group"]]
+    assert factors["per_emulated"] == (g["low"], g["high"])
+    rep = json.loads(json.dumps(bench_pico.report(res, factors, {"core_tick": 276000.0})))
+    assert {"firmware_tick_worst", "fuzz_worst"} <= set(rep["real_ms"])
+    assert set(rep["real_ms"]) == {k for k, _ in bench_pico.FIGURES} == set(rep["emulated_us"])
+    for k, _ in bench_pico.FIGURES:
+        mean_us, max_us = res[k]
+        lo, hi = rep["real_ms"][k]
+        assert lo == pytest.approx(max_us / 1000 * g["low"], abs=1e-3)
+        assert hi == pytest.approx(max_us / 1000 * g["high"], abs=1e-3)
+        assert rep["real_mean_ms"][k] == pytest.approx(
+            [mean_us / 1000 * g["low"], mean_us / 1000 * g["high"]], abs=1e-3)
+        assert lo < hi
+    f = calibration["real_ms_per_mfuel"][calibration["estimate_group"]]
+    assert rep["real_ms_from_fuel"]["core_tick"] == pytest.approx(
+        [0.276 * f["low"], 0.276 * f["high"]], abs=1e-3)
+    assert rep["fuzz"] == {"frames": 40, "dropped": 30, "nacks": 12, "loop_errors": 0}
+
+
+def test_the_fuzzed_stream_is_cut_as_the_picos_stdin_hands_it():
+    from sorx import messages as M
+    data = bench_pico.fuzz_stream(200)
+    assert data == bench_pico.fuzz_stream(200)          # the same stream every run
+    at, ticks, stream = 0, 0, bytearray()
+    while at < len(data):
+        n = data[at]
+        assert n <= 64
+        stream += data[at + 1:at + 1 + n]
+        at += 1 + n
+        ticks += 1
+    assert ticks == 200
+    frames, dec = M.decode_all(bytes(stream))
+    kinds = {f["type"] for f in frames}
+    assert {"set_channel", "set_gait", "heartbeat"} <= kinds
+    assert {f["session"] for f in frames} == {7, 9}
+    assert dec.bad_crc > 0 and "stop" not in kinds
