@@ -192,6 +192,56 @@ def test_stop_leaves_every_pin_low_and_the_repl_reachable(pico):
     assert not any(pico.levels[-1])
 
 
+# device/fast_codec.py's viper functions against the core's reference ones, on random
+# inputs, run at the REPL of the board the STOP above freed
+CODEC_CHECK = """
+import random, fast_codec as F
+from sorx import protocol as P
+random.seed(25)
+src = bytearray(300)
+a = bytearray(310)
+b = bytearray(310)
+da = bytearray(310)
+db = bytearray(310)
+runs = bad = 0
+for t in range(40):
+    n = random.randint(0, 300 if t % 4 == 0 else 110)
+    zeros = random.randint(0, 3)
+    for i in range(n):
+        src[i] = 0 if random.randint(0, 15) < zeros else random.randint(1, 255)
+    c = random.getrandbits(16)
+    bad += F.crc16(src, n, c) != P.crc16(src, n, c)
+    ea, eb = F.cobs_encode(src, n, a, 1), P.cobs_encode(src, n, b, 1)
+    bad += ea != eb or a[:ea] != b[:eb]
+    raw = a[1:ea - 1] if t % 3 else bytes(random.randint(1, 255) for _ in range(n))
+    cap = random.choice((110, 300, 310))
+    ka, kb = F.cobs_decode(raw, len(raw), da, cap), P.cobs_decode(raw, len(raw), db, cap)
+    bad += ka != kb or (ka > 0 and da[:ka] != db[:kb])
+    bad += t % 3 and cap == 310 and da[:ka] != src[:n]
+    i, m = random.randint(0, n), random.randint(0, n)
+    k, cap = random.randint(0, 20), random.randint(0, 120)
+    da[:], db[:] = a, a
+    bad += F.scan(src, i, m, da, k, cap) != P.scan(src, i, m, db, k, cap) or da != db
+    runs += 1
+print('CODEC-CHECK', runs, bad)
+"""
+
+
+@pytest.mark.xdist_group("pico")   # the module's one booted board, in order
+def test_the_boards_viper_codec_equals_the_cores_on_random_inputs(pico):
+    if b"REPL is free" not in pico.text:          # run on its own: STOP first
+        pico.send(P.STOP)
+        pico.run(600, heartbeat=False, until=lambda h: b"REPL is free" in h.text)
+    seen = len(pico.text)
+    pico.pt.write(b"\r\nexec(%s)\r\n" % repr(CODEC_CHECK).encode())
+    pico.run(3000, heartbeat=False, until=lambda h: b"CODEC-CHECK " in h.text[seen:]
+             and b"\n" in h.text[h.text.index(b"CODEC-CHECK ", seen):])
+    out = pico.text[seen:].decode("latin1")
+    assert "Traceback" not in out, out[-600:]
+    line = out[out.index("CODEC-CHECK "):].split("\n")[0].split()
+    assert line[1:] == ["40", "0"], out[-600:]
+
+
 def _serve(board, tmp_path, *extra):
     """`sorx sim serve` as its own process on a free loopback port: (proc, url)."""
     import re
