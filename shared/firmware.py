@@ -96,6 +96,10 @@ class Firmware:
         # codec: the board's fast CRC and COBS (device/fast_codec.py), else the core's
         self.decoder = P.Decoder(codec)
         self.encoder = P.Encoder(codec)
+        # telemetry's own body (its fields are filled over several ticks, between which
+        # replies go out), sharing the one wire buffer
+        self.tel_encoder = P.Encoder(codec, self.encoder.wire)
+        self._heap_blocks = -1
         self.rx = bytearray(RX_MAX)
         self._room = getattr(stream, "room", None)   # None: a stream that never blocks
         self._q = bytearray(CMD_QUEUE * _SLOT)
@@ -150,14 +154,17 @@ class Firmware:
             self.off_failed = 1
 
     def heap_free_blocks(self):
-        """Free heap in 16-byte blocks (MicroPython's GC block), -1 if unknown."""
-        if self._mem_free is None:
-            return -1
-        return self._mem_free() >> 4
+        """Free heap in 16-byte blocks (MicroPython's GC block), -1 if unknown, as
+        sampled in the telemetry period (gc.mem_free walks the heap's whole block
+        table: about a millisecond on an RP2040, so it gets a tick of its own)."""
+        return self._heap_blocks
+
+    def _sample_heap(self):
+        self._heap_blocks = -1 if self._mem_free is None else self._mem_free() >> 4
 
     # ---- output ------------------------------------------------------------------
-    def _send(self, msg_type, n_payload):
-        n = self.encoder.finish(msg_type, self.seq, n_payload, self.session)
+    def _send(self, msg_type, n_payload, enc=None):
+        n = (enc or self.encoder).finish(msg_type, self.seq, n_payload, self.session)
         self.seq = (self.seq + 1) & 0xFFFF
         try:
             if self._room is not None and self._room() < n:
@@ -383,15 +390,32 @@ class Firmware:
         if lost and not self._was_lost:
             self.link_losses = (self.link_losses + 1) & _WRAP
         self._was_lost = lost
+        # telemetry in slices over the period's last ticks, so that no tick pays for a
+        # whole frame: the free heap two ticks before the frame, the counters one tick
+        # before, the robot's state and the frame itself at its tick
         self.ticks += 1
-        if self.ticks >= self.telemetry_every:
-            self.ticks = 0
-            try:
-                n = M.fill_telemetry(self.encoder, core, self)
-            except Exception:  # noqa: BLE001
-                self._fail(E_OUTPUT)
+        t = self.ticks
+        e = self.telemetry_every
+        try:
+            if t >= e:
+                self.ticks = 0
+                if e == 1:
+                    self._sample_heap()
+                    M.fill_telemetry_counters(self.tel_encoder, self)
+                n = M.fill_telemetry_state(self.tel_encoder, core, self)
+            elif t == e - 1:
+                if e == 2:
+                    self._sample_heap()
+                M.fill_telemetry_counters(self.tel_encoder, self)
+                return
             else:
-                self._send(P.TELEMETRY, n)
+                if t == e - 2:
+                    self._sample_heap()
+                return
+        except Exception:  # noqa: BLE001
+            self._fail(E_OUTPUT)
+            return
+        self._send(P.TELEMETRY, n, self.tel_encoder)
 
     def run(self, sleep_us, max_ticks=0, stop_grace_s=5):
         """Tick at the deadline, forever (or max_ticks ticks). After STOP (every

@@ -46,10 +46,22 @@ FLAG_LOOP_FAULT = 4
 FLAG_STOPPING = 8
 
 
+def _u16(b, k, v):
+    b[k] = v & 0xFF
+    b[k + 1] = (v >> 8) & 0xFF
+
+
 def fill_telemetry(enc, core, fw):
-    """The telemetry payload into enc.body. Each field written inline rather than
-    through put_*: on the board a call costs more than the stores it makes, and this
-    runs in a tick (one in ten)."""
+    """The whole telemetry payload into enc.body; returns its length."""
+    fill_telemetry_counters(enc, fw)
+    return fill_telemetry_state(enc, core, fw)
+
+
+def fill_telemetry_state(enc, core, fw):
+    """The robot's state at this tick: tick count, state, flags, pressures, actuators,
+    modes, faults, setpoints, gait; returns the payload's length. With
+    fill_telemetry_counters (which the board runs a tick earlier, so that no one tick
+    pays for the whole frame) it fills every field."""
     b = enc.body
     o = enc.payload_at
     v = core.tick_count & 0x3FFFFFFF
@@ -91,7 +103,8 @@ def fill_telemetry(enc, core, fw):
         b[j + 1] = (v >> 8) & 0xFF
         b[j + 2] = v >> 16
         j += 3
-    b[o + T_FLAGS] = ((FLAG_LINK_LOST if core.timed_out else 0) | (FLAG_FAULT if any_fault else 0)
+    b[o + T_FLAGS] = ((FLAG_LINK_LOST if core.timed_out else 0)
+                      | (FLAG_FAULT if any_fault else 0)
                       | (FLAG_LOOP_FAULT if fw.loop_fault else 0)
                       | (FLAG_STOPPING if fw.stopped else 0))
     seg = g.segment
@@ -101,83 +114,47 @@ def fill_telemetry(enc, core, fw):
     for i in range(len(valves)):
         if valves[i]:
             bits |= 1 << i
-    b[o + T_VALVES] = bits & 0xFF
-    b[o + T_VALVES + 1] = (bits >> 8) & 0xFF
+    _u16(b, o + T_VALVES, bits)
     pumps = ctrl.pumps
     bits = 0
     for i in range(len(pumps)):
         if pumps[i]:
             bits |= 1 << i
     b[o + T_PUMPS] = bits
-    v = m
-    b[o + T_MODES] = v & 0xFF
-    b[o + T_MODES + 1] = (v >> 8) & 0xFF
-    v = f
-    b[o + T_FAULTS] = v & 0xFF
-    b[o + T_FAULTS + 1] = (v >> 8) & 0xFF
-    v = min(fw.tick_us, 0xFFFF)
-    b[o + T_TICK_US] = v & 0xFF
-    b[o + T_TICK_US + 1] = (v >> 8) & 0xFF
-    v = min(fw.tick_max_us, 0xFFFF)
-    b[o + T_TICK_MAX_US] = v & 0xFF
-    b[o + T_TICK_MAX_US + 1] = (v >> 8) & 0xFF
-    v = fw.overruns
-    b[o + T_OVERRUNS] = v & 0xFF
-    b[o + T_OVERRUNS + 1] = (v >> 8) & 0xFF
-    dec = fw.decoder
-    v = dec.frames
-    b[o + T_RX_FRAMES] = v & 0xFF
-    b[o + T_RX_FRAMES + 1] = (v >> 8) & 0xFF
-    v = dec.dropped()
-    b[o + T_DROPPED] = v & 0xFF
-    b[o + T_DROPPED + 1] = (v >> 8) & 0xFF
-    v = dec.bad_crc
-    b[o + T_BAD_CRC] = v & 0xFF
-    b[o + T_BAD_CRC + 1] = (v >> 8) & 0xFF
-    v = fw.nacks
-    b[o + T_NACKS] = v & 0xFF
-    b[o + T_NACKS + 1] = (v >> 8) & 0xFF
-    v = fw.link_losses
-    b[o + T_LINK_LOSSES] = v & 0xFF
-    b[o + T_LINK_LOSSES + 1] = (v >> 8) & 0xFF
-    v = g.cycles
-    b[o + T_CYCLES] = v & 0xFF
-    b[o + T_CYCLES + 1] = (v >> 8) & 0xFF
+    _u16(b, o + T_MODES, m)
+    _u16(b, o + T_FAULTS, f)
+    _u16(b, o + T_CYCLES, g.cycles)
     b[o + T_LOOP_FAULT] = fw.loop_fault
-    v = fw.loop_errors
-    b[o + T_LOOP_ERRORS] = v & 0xFF
-    b[o + T_LOOP_ERRORS + 1] = (v >> 8) & 0xFF
-    v = fw.echoes
-    b[o + T_ECHOES] = v & 0xFF
-    b[o + T_ECHOES + 1] = (v >> 8) & 0xFF
-    free = fw.heap_free_blocks()
-    v = free if 0 <= free < 0xFFFF else 0xFFFF
-    b[o + T_HEAP_FREE] = v & 0xFF
-    b[o + T_HEAP_FREE + 1] = (v >> 8) & 0xFF
     h = g.height_dmm
-    v = h if 0 <= h <= 0xFFFF else 0
-    b[o + T_HEIGHT] = v & 0xFF
-    b[o + T_HEIGHT + 1] = (v >> 8) & 0xFF
+    _u16(b, o + T_HEIGHT, h if 0 <= h <= 0xFFFF else 0)
     r = g.roll_mrad
-    v = r if -0x8000 <= r <= 0x7FFF else 0
-    b[o + T_ROLL] = v & 0xFF
-    b[o + T_ROLL + 1] = (v >> 8) & 0xFF
-    v = fw.session
-    b[o + T_SESSION] = v & 0xFF
-    b[o + T_SESSION + 1] = (v >> 8) & 0xFF
-    v = fw.tx_dropped
-    b[o + T_TX_DROPPED] = v & 0xFF
-    b[o + T_TX_DROPPED + 1] = (v >> 8) & 0xFF
-    v = fw.cmd_dropped
-    b[o + T_CMD_DROPPED] = v & 0xFF
-    b[o + T_CMD_DROPPED + 1] = (v >> 8) & 0xFF
-    v = fw.foreign
-    b[o + T_FOREIGN] = v & 0xFF
-    b[o + T_FOREIGN + 1] = (v >> 8) & 0xFF
-    v = min(fw.rx_max, 0xFFFF)
-    b[o + T_RX_MAX] = v & 0xFF
-    b[o + T_RX_MAX + 1] = (v >> 8) & 0xFF
+    _u16(b, o + T_ROLL, r if -0x8000 <= r <= 0x7FFF else 0)
+    _u16(b, o + T_SESSION, fw.session)
     return P.TELEMETRY_LEN
+
+
+def fill_telemetry_counters(enc, fw):
+    """The loop's and the link's counters (tick times, overruns, frames, drops,
+    nacks, errors, free heap) into enc.body."""
+    b = enc.body
+    o = enc.payload_at
+    _u16(b, o + T_TICK_US, min(fw.tick_us, 0xFFFF))
+    _u16(b, o + T_TICK_MAX_US, min(fw.tick_max_us, 0xFFFF))
+    _u16(b, o + T_OVERRUNS, fw.overruns)
+    dec = fw.decoder
+    _u16(b, o + T_RX_FRAMES, dec.frames)
+    _u16(b, o + T_DROPPED, dec.dropped())
+    _u16(b, o + T_BAD_CRC, dec.bad_crc)
+    _u16(b, o + T_NACKS, fw.nacks)
+    _u16(b, o + T_LINK_LOSSES, fw.link_losses)
+    _u16(b, o + T_LOOP_ERRORS, fw.loop_errors)
+    _u16(b, o + T_ECHOES, fw.echoes)
+    free = fw.heap_free_blocks()
+    _u16(b, o + T_HEAP_FREE, free if 0 <= free < 0xFFFF else 0xFFFF)
+    _u16(b, o + T_TX_DROPPED, fw.tx_dropped)
+    _u16(b, o + T_CMD_DROPPED, fw.cmd_dropped)
+    _u16(b, o + T_FOREIGN, fw.foreign)
+    _u16(b, o + T_RX_MAX, min(fw.rx_max, 0xFFFF))
 
 
 def fill_ack(enc, seq, msg_type):

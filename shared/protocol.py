@@ -125,9 +125,9 @@ class Encoder:
     """Frames into one preallocated wire buffer: `payload` is filled by the caller,
     then `finish(type, seq, n)` returns how many bytes of `wire` to send."""
 
-    def __init__(self, codec=None):
+    def __init__(self, codec=None, wire=None):
         self.body = bytearray(MAX_BODY)
-        self.wire = bytearray(MAX_WIRE)
+        self.wire = bytearray(MAX_WIRE) if wire is None else wire   # one may be shared
         self.payload_at = HEADER
         self._crc = crc16 if codec is None else codec.crc16
         self._cobs = cobs_encode if codec is None else codec.cobs_encode

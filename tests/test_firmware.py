@@ -111,14 +111,14 @@ def test_firmware_rejects_bad_rates():
 
 def test_a_telemetry_frame_that_cannot_be_filled_is_an_output_fault(monkeypatch):
     from sorx.firmware import LOOP_FAULT_NAMES
-    real, calls = M.fill_telemetry, []
+    real, calls = M.fill_telemetry_state, []
 
     def fill(*a):
         calls.append(1)
         if len(calls) >= 3:
             raise ValueError("a telemetry field out of range")
         return real(*a)
-    monkeypatch.setattr(M, "fill_telemetry", fill)
+    monkeypatch.setattr(M, "fill_telemetry_state", fill)
     s = Script()
     s.send(0, P.HELLO)
     s.send(5, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)

@@ -33,6 +33,9 @@ sys.path.insert(0, str(REPO / "tests"))
 import tree_import  # noqa: E402
 tree_import.install()    # import sorx from this tree
 CALIBRATION = REPO / "tools" / "pico_calibration.json"
+# parts of a telemetry frame, each alone (emulated us): its fill, the CRC and COBS of
+# its finish, and gc.mem_free (its free-heap field)
+PARTS = ("telemetry_fill", "telemetry_finish", "gc_mem_free")
 FUZZ_SEED = 25
 # the figures, in the order printed: (key, label)
 FIGURES = (
@@ -60,6 +63,10 @@ try:
     import fast_codec               # the board's fast CRC and COBS, where it has them
 except ImportError:
     fast_codec = None
+import os
+fuzz = bytearray(os.stat('fuzz.bin')[6])   # first, while the heap is in one piece
+with open('fuzz.bin', 'rb') as f:
+    f.readinto(fuzz)
 cfg = board_config.load()
 hal = hal_machine.MachineHAL(cfg)
 clock = MonotonicClock()
@@ -163,8 +170,10 @@ stats('set_gait', gait, 20)
 def telemetry():
     fw._send(P.TELEMETRY, M.fill_telemetry(fw.encoder, core, fw))
 stats('telemetry_frame', telemetry, 50)
-with open('fuzz.bin', 'rb') as f:
-    fuzz = f.read()
+enc = fw.encoder
+stats('telemetry_fill', lambda: M.fill_telemetry(enc, core, fw), 20)
+stats('telemetry_finish', lambda: enc.finish(P.TELEMETRY, 1, P.TELEMETRY_LEN, 7), 20)
+stats('gc_mem_free', gc.mem_free, 20)
 core.set_gait(WALK, 132.0)
 fw = firmware(FuzzStream(fuzz))
 fw.session = 7
@@ -279,6 +288,7 @@ def report(res, factors, fuel=None):
            "calibration": factors["source"],
            "mem_free": {"start": res["mem_free_start"][0], "low": res["mem_free_low"][0],
                         "end": res["mem_free_low"][1]}}
+    out["parts_us"] = {k: list(res[k]) for k in PARTS if k in res}
     if "fuzz_counts" in res:
         c = res["fuzz_counts"]
         out["fuzz"] = {"frames": c[0], "dropped": c[1], "nacks": c[2], "loop_errors": c[3]}
@@ -318,6 +328,10 @@ def main():
         rm, rw = rep["real_mean_ms"][key], rep["real_ms"][key]
         print("  %-40s %9d %9d   %.1f-%.1f / %.1f-%.1f" % (label, mean, mx, rm[0], rm[1],
                                                         rw[0], rw[1]))
+    for key in PARTS:
+        if key in rep["parts_us"]:
+            mean, mx = rep["parts_us"][key]
+            print("  %-40s %9d %9d" % ("  of which " + key.replace("_", " "), mean, mx))
     m = rep["mem_free"]
     print("  gc.mem_free() after the imports and a collection: %d bytes; lowest over the "
           "run %d, at the end %d" % (m["start"], m["low"], m["end"]))
