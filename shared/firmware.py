@@ -100,6 +100,9 @@ class Firmware:
         # replies go out), sharing the one wire buffer
         self.tel_encoder = P.Encoder(codec, self.encoder.wire)
         self._heap_blocks = -1
+        self._heap_due = 0           # a frame went out since the last sample
+        self._heap_cost_us = 0       # what the last sample took
+        self._sample_heap()
         self.rx = bytearray(RX_MAX)
         self._room = getattr(stream, "room", None)   # None: a stream that never blocks
         self._q = bytearray(CMD_QUEUE * _SLOT)
@@ -154,13 +157,21 @@ class Firmware:
             self.off_failed = 1
 
     def heap_free_blocks(self):
-        """Free heap in 16-byte blocks (MicroPython's GC block), -1 if unknown, as
-        sampled in the telemetry period (gc.mem_free walks the heap's whole block
-        table: about a millisecond on an RP2040, so it gets a tick of its own)."""
+        """Free heap in 16-byte blocks (MicroPython's GC block), -1 if unknown, as last
+        sampled. gc.mem_free walks the heap's whole block table (8 ms on the emulated
+        Pico: longer than the rest of a tick), so no tick runs it: run() samples it
+        between ticks, once a telemetry period, where the wait for the next deadline
+        is longer than the last sample took (the heap only changes in a command's
+        handler or a collection: the tick itself runs heap-locked)."""
         return self._heap_blocks
 
     def _sample_heap(self):
-        self._heap_blocks = -1 if self._mem_free is None else self._mem_free() >> 4
+        if self._mem_free is None:
+            return
+        t0 = self.timer.ticks_us()
+        self._heap_blocks = self._mem_free() >> 4
+        self._heap_cost_us = ticks_diff(self.timer.ticks_us(), t0)
+        self._heap_due = 0
 
     # ---- output ------------------------------------------------------------------
     def _send(self, msg_type, n_payload, enc=None):
@@ -390,9 +401,8 @@ class Firmware:
         if lost and not self._was_lost:
             self.link_losses = (self.link_losses + 1) & _WRAP
         self._was_lost = lost
-        # telemetry in slices over the period's last ticks, so that no tick pays for a
-        # whole frame: the free heap two ticks before the frame, the counters one tick
-        # before, the robot's state and the frame itself at its tick
+        # telemetry in two slices, so that no tick pays for a whole frame: the
+        # counters a tick before the frame, the robot's state and the frame at its tick
         self.ticks += 1
         t = self.ticks
         e = self.telemetry_every
@@ -400,21 +410,17 @@ class Firmware:
             if t >= e:
                 self.ticks = 0
                 if e == 1:
-                    self._sample_heap()
                     M.fill_telemetry_counters(self.tel_encoder, self)
                 n = M.fill_telemetry_state(self.tel_encoder, core, self)
             elif t == e - 1:
-                if e == 2:
-                    self._sample_heap()
                 M.fill_telemetry_counters(self.tel_encoder, self)
                 return
             else:
-                if t == e - 2:
-                    self._sample_heap()
                 return
         except Exception:  # noqa: BLE001
             self._fail(E_OUTPUT)
             return
+        self._heap_due = 1
         self._send(P.TELEMETRY, n, self.tel_encoder)
 
     def run(self, sleep_us, max_ticks=0, stop_grace_s=5):
@@ -438,6 +444,9 @@ class Firmware:
                     break
             self.deadline_us = ticks_add(self.deadline_us, self.period_us)
             wait = ticks_diff(self.deadline_us, self.clock.ticks_us())
+            if self._heap_due and wait > self._heap_cost_us + (self.period_us >> 3):
+                self._sample_heap()           # in the slack, where it fits
+                wait = ticks_diff(self.deadline_us, self.clock.ticks_us())
             if wait > 0:
                 sleep_us(wait)
             elif wait < -self.period_us:      # far behind: do not try to catch up
