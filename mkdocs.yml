@@ -32,6 +32,7 @@ nav:
       - The firmware: firmware.md
       - Pressure safety and the fault table: firmware-safety.md
       - Timing and I/O: firmware-timing-and-io.md
+      - Time on a real Pico: pico-timing.md
   - Trackers: trackers.md
   - Sweeps: sweeps.md
   - Benchmarks: benchmarks.md

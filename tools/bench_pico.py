@@ -34,8 +34,10 @@ import tree_import  # noqa: E402
 tree_import.install()    # import sorx from this tree
 CALIBRATION = REPO / "tools" / "pico_calibration.json"
 # parts of a telemetry frame, each alone (emulated us): its fill, the CRC and COBS of
-# its finish, and gc.mem_free (its free-heap field)
-PARTS = ("telemetry_fill", "telemetry_finish", "gc_mem_free")
+# its finish, and gc.mem_free (its free-heap field); and the fuzzed stream's ticks in
+# which a collection ran (a command's handler allocating) and the others
+PARTS = ("telemetry_fill", "telemetry_finish", "gc_mem_free", "fuzz_collecting",
+         "fuzz_not_collecting")
 FUZZ_SEED = 25
 # the figures, in the order printed: (key, label)
 FIGURES = (
@@ -178,8 +180,20 @@ core.set_gait(WALK, 132.0)
 fw = firmware(FuzzStream(fuzz))
 fw.session = 7
 acc = Acc()
-fw_ticks(fw, N_TICKS, acc)
+gcs = Acc()          # the ticks in which a collection ran (a command's handler allocating)
+for _ in range(N_TICKS):
+    before = gc.mem_free()
+    t0 = time.ticks_us()
+    fw.step()
+    dt = time.ticks_diff(time.ticks_us(), t0)
+    acc.add(1 if fw.ticks == 0 else 0, dt)
+    if gc.mem_free() > before:
+        gcs.add(0, dt)
+    else:
+        gcs.add(1, dt)
+note_low()
 acc.show('fuzz_plain', 'fuzz_telemetry', 'fuzz_worst')
+gcs.show('fuzz_collecting', 'fuzz_not_collecting', 'fuzz_all')
 print('RESULT fuzz_counts', fw.decoder.frames, fw.decoder.dropped(), fw.nacks, fw.loop_errors)
 print('RESULT mem_free_low', low[0], gc.mem_free())
 print('BENCH-DONE')
