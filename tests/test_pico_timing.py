@@ -42,27 +42,37 @@ def test_the_stored_factors_follow_from_the_published_and_measured_times(calibra
             assert s["low"] <= s["geomean"] <= s["high"]
 
 
-def test_the_json_maps_every_figure_to_its_estimated_range(calibration):
+@pytest.mark.parametrize("bus_emulated", [False, True])
+def test_the_json_maps_every_figure_to_its_estimated_range(calibration, bus_emulated):
     res = {k: [1000 * (i + 1), 3000 * (i + 1)] for i, (k, _) in enumerate(bench_pico.FIGURES)}
     res.update(mem_free_start=[150000], mem_free_low=[90000, 120000],
                fuzz_counts=[40, 30, 12, 0])
     factors = bench_pico.load_factors()
     g = calibration["real_per_emulated"][calibration["estimate_group"]]
     assert factors["per_emulated"] == (g["low"], g["high"])
-    rep = json.loads(json.dumps(bench_pico.report(res, factors, {"core_tick": 276000.0})))
+    cfg = {"sensors": {"chips": [{"addr": 72}, {"addr": 73}], "i2c": {"freq": 400000}}}
+    bus_us = bench_pico.bus_us_per_tick(cfg)
+    assert bus_us == pytest.approx(2 * 86 * 2.504)       # 313 cycles a bit at 125 MHz
+    rep = json.loads(json.dumps(bench_pico.report(
+        res, factors, {"core_tick": 276000.0}, {"us_per_tick": bus_us, "emulated": bus_emulated})))
     assert {"firmware_tick_worst", "fuzz_worst"} <= set(rep["real_ms"])
     assert set(rep["real_ms"]) == {k for k, _ in bench_pico.FIGURES} == set(rep["emulated_us"])
     for k, _ in bench_pico.FIGURES:
         mean_us, max_us = res[k]
+        b = bus_us if k in bench_pico.SENSOR_FIGURES else 0.0
+        cpu = (lambda us: us - b) if bus_emulated else (lambda us: us)
         lo, hi = rep["real_ms"][k]
-        assert lo == pytest.approx(max_us / 1000 * g["low"], abs=1e-3)
-        assert hi == pytest.approx(max_us / 1000 * g["high"], abs=1e-3)
+        assert lo == pytest.approx((cpu(max_us) * g["low"] + b) / 1000, abs=1e-3)
+        assert hi == pytest.approx((cpu(max_us) * g["high"] + b) / 1000, abs=1e-3)
         assert rep["real_mean_ms"][k] == pytest.approx(
-            [mean_us / 1000 * g["low"], mean_us / 1000 * g["high"]], abs=1e-3)
+            [(cpu(mean_us) * g["low"] + b) / 1000, (cpu(mean_us) * g["high"] + b) / 1000],
+            abs=1e-3)
         assert lo < hi
+    assert "set_gait" not in bench_pico.SENSOR_FIGURES
+    assert {"core_tick", "firmware_tick_worst", "fuzz_worst"} <= set(bench_pico.SENSOR_FIGURES)
     f = calibration["real_ms_per_mfuel"][calibration["estimate_group"]]
     assert rep["real_ms_from_fuel"]["core_tick"] == pytest.approx(
-        [0.276 * f["low"], 0.276 * f["high"]], abs=1e-3)
+        [0.276 * f["low"] + bus_us / 1000, 0.276 * f["high"] + bus_us / 1000], abs=1e-3)
     assert rep["fuzz"] == {"frames": 40, "dropped": 30, "nacks": 12, "loop_errors": 0}
 
 

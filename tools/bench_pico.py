@@ -50,6 +50,9 @@ FIGURES = (
     ("telemetry_frame", "one telemetry frame"),
     ("fuzz_worst", "firmware tick, fuzzed host stream"),
 )
+# the figures whose code reads the sensors (a tick): their estimate adds the bus's time
+SENSOR_FIGURES = ("core_tick", "firmware_tick_idle", "firmware_tick_telemetry",
+                  "firmware_tick_command", "firmware_tick_worst", "fuzz_worst")
 
 BENCH = r"""
 import gc, time, micropython
@@ -273,7 +276,22 @@ def run_on_pico(n, fast=True):
             res[parts[1]] = [int(x) for x in parts[2:]]
     if "mem_free_low" not in res:
         raise SystemExit("the bench did not finish on the emulated Pico:\n" + text[-2000:])
-    return res, wall, emulated
+    bus = {"us_per_tick": bus_us_per_tick(cfg),
+           # a board model that times its I2C (the bus counters of sim2d/pico's ADS1115
+           # model): the emulated figures hold the bus's time already
+           "emulated": hasattr(b, "i2c")}
+    return res, wall, emulated, bus
+
+
+def bus_us_per_tick(cfg):
+    """The sensor bus's time in one tick on hardware (real time, not scaled by the
+    calibration): each ADS1115 hands over a conversion and starts the next, a register
+    read (48 bits) and a config write (38 bits), at pico-sdk's SCL period for the
+    board file's frequency (device/ads1115.py; docs/pico-emulator.md)."""
+    s = cfg["sensors"]
+    freq = s.get("i2c", {}).get("freq", 400000)
+    bit_us = ((125000000 + freq // 2) // freq) / 125.0
+    return len(s["chips"]) * 86 * bit_us
 
 
 def load_factors(path=CALIBRATION):
@@ -287,16 +305,31 @@ def load_factors(path=CALIBRATION):
             "group": g, "source": d["source"]}
 
 
-def report(res, factors, fuel=None):
+def estimate_ms(emulated_us, factor, bus_us=0.0, bus_emulated=False):
+    """A real Pico's ms for an emulated figure: its CPU time scaled by the factor, and
+    the sensor bus's time (real time) as it is, whether or not the emulator spent it."""
+    cpu_us = emulated_us - (bus_us if bus_emulated else 0.0)
+    return round((cpu_us * factor + bus_us) / 1000.0, 3)
+
+
+def report(res, factors, fuel=None, bus=None):
     """The one object --json prints: emulated [mean, max] us of each figure, and the
-    estimated real-Pico ms [low, high] of its worst (`real_ms`) and mean (`real_mean_ms`)."""
+    estimated real-Pico ms [low, high] of its worst (`real_ms`) and mean (`real_mean_ms`):
+    emulated CPU time x the calibration's factors, plus the sensor bus's real time in
+    the figures that read the sensors (`bus`: its us a tick, and whether the emulated
+    figures hold it)."""
     lo, hi = factors["per_emulated"]
+    bus = bus or {"us_per_tick": 0.0, "emulated": False}
     emu = {k: list(res[k]) for k, _ in FIGURES}
+
+    def est(k, v):
+        b = bus["us_per_tick"] if k in SENSOR_FIGURES else 0.0
+        return [estimate_ms(v, lo, b, bus["emulated"]), estimate_ms(v, hi, b, bus["emulated"])]
     out = {"emulated_us": emu,
-           "real_ms": {k: [round(v[1] / 1000.0 * lo, 3), round(v[1] / 1000.0 * hi, 3)]
-                       for k, v in emu.items()},
-           "real_mean_ms": {k: [round(v[0] / 1000.0 * lo, 3), round(v[0] / 1000.0 * hi, 3)]
-                            for k, v in emu.items()},
+           "real_ms": {k: est(k, v[1]) for k, v in emu.items()},
+           "real_mean_ms": {k: est(k, v[0]) for k, v in emu.items()},
+           "bus_us_per_tick": round(bus["us_per_tick"], 1),
+           "bus_emulated": bus["emulated"],
            "factor_real_per_emulated": [lo, hi],
            "factor_group": factors["group"],
            "calibration": factors["source"],
@@ -309,8 +342,13 @@ def report(res, factors, fuel=None):
     if fuel is not None:
         flo, fhi = factors["per_mfuel"]
         out["fuel"] = dict(fuel)
-        out["real_ms_from_fuel"] = {k: [round(v / 1e6 * flo, 3), round(v / 1e6 * fhi, 3)]
-                                    for k, v in fuel.items()}
+        # the wasm tier's fake HAL has no bus: a tick's estimate adds it
+        out["real_ms_from_fuel"] = {
+            k: [round((v / 1e3 * flo + (bus["us_per_tick"] if k in SENSOR_FIGURES else 0))
+                      / 1000.0, 3),
+                round((v / 1e3 * fhi + (bus["us_per_tick"] if k in SENSOR_FIGURES else 0))
+                      / 1000.0, 3)]
+            for k, v in fuel.items()}
     return out
 
 
@@ -322,20 +360,22 @@ def main():
                     help="leave out device/fast_codec (the core's own CRC and COBS)")
     a = ap.parse_args()
     n = a.ticks
-    res, wall, emulated = run_on_pico(n, fast=not a.reference_codec)
+    res, wall, emulated, bus = run_on_pico(n, fast=not a.reference_codec)
     import bench_tick
     import mpy
     fuel = {"core_tick": mpy.fuel_per_iteration(bench_tick.SETUP, "tick_loop(%d)", 500),
             "set_gait": mpy.fuel_per_iteration(bench_tick.SETUP, "gait_loop(%d)", 20)}
-    rep = report(res, load_factors(), fuel)
+    rep = report(res, load_factors(), fuel, bus)
     if a.json:
         print(json.dumps(rep, sort_keys=True))
         return
     lo, hi = rep["factor_real_per_emulated"]
     print("emulated Pico (rp2040js 1.4.1, MicroPython 1.29 RPI_PICO), %d ticks; "
           "%.1f s emulated in %.1f s wall" % (n, emulated, wall))
-    print("real Pico (RP2040, 125 MHz): emulated time x %.3f-%.3f (tools/pico_calibration.json,"
-          " %s snippets)" % (lo, hi, rep["factor_group"]))
+    print("real Pico (RP2040, 125 MHz): emulated CPU time x %.3f-%.3f (tools/pico_calibration.json,"
+          " %s snippets), plus the sensor bus's %.0f us a tick (real time; %s)"
+          % (lo, hi, rep["factor_group"], rep["bus_us_per_tick"],
+             "the emulator times it" if rep["bus_emulated"] else "the emulator's bus takes none"))
     print("  %-40s %9s %9s   %s" % ("", "mean us", "max us", "real Pico ms: mean / worst"))
     for key, label in FIGURES:
         mean, mx = rep["emulated_us"][key]
