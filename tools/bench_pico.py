@@ -11,11 +11,11 @@ command in one tick), one set-gait command, one telemetry frame, the firmware's 
 under a fuzzed host stream (valid, foreign, corrupt frames and garbage, up to 64 bytes
 a tick as the Pico's stdin hands them), and the lowest gc.mem_free() over the run.
 
-The estimate of a real Pico's time is emulated time times the factors of
+The estimate of a real Pico's time is emulated CPU time times the factors of
 tools/pico_calibration.json (tools/pico_calibration.py: a public benchmark's
-snippets, timed on hardware, run on this emulator): the range is the spread of the
-factor across the snippets whose time goes to the bytecode interpreter, as the tick's
-does. `--json` prints one object: `emulated_us` {figure: [mean, max]}, `real_ms`
+snippets, timed on hardware, run on this emulator), plus, in a tick, the sensor bus's
+time (real time, as it is): the range is the spread of the factor across the snippets
+whose time goes to the bytecode interpreter, as the tick's does. `--json` prints one object: `emulated_us` {figure: [mean, max]}, `real_ms`
 {figure: [low, high]} for the worst case, `real_mean_ms` likewise for the mean.
 
     python tools/bench_pico.py [--ticks N] [--json]
