@@ -66,6 +66,7 @@ RX_MAX = const(1024)      # host bytes read a tick: more than a Pico's USB buffe
 CMD_QUEUE = const(8)      # commands waiting to run; one runs a tick
 _SLOT = const(10)         # a queued command: type, seq u16, session u16, payload (5)
 _SLOT_PAYLOAD = const(5)
+HEAP_EVERY = const(10)    # telemetry frames between two samples of the free heap, at most
 
 
 def _nop():
@@ -100,7 +101,7 @@ class Firmware:
         # replies go out), sharing the one wire buffer
         self.tel_encoder = P.Encoder(codec, self.encoder.wire)
         self._heap_blocks = -1
-        self._heap_due = 0           # a frame went out since the last sample
+        self._heap_due = 0           # frames sent since the last sample
         self._heap_cost_us = 0       # what the last sample took
         self._sample_heap()
         self.rx = bytearray(RX_MAX)
@@ -160,18 +161,19 @@ class Firmware:
         """Free heap in 16-byte blocks (MicroPython's GC block), -1 if unknown, as last
         sampled. gc.mem_free walks the heap's whole block table (8 ms on the emulated
         Pico: longer than the rest of a tick), so no tick runs it: run() samples it
-        between ticks, once a telemetry period, where the wait for the next deadline
-        is longer than the last sample took (the heap only changes in a command's
-        handler or a collection: the tick itself runs heap-locked)."""
+        between ticks (the heap only changes in a command's handler or a collection:
+        the tick itself runs heap-locked), after a frame went out where the wait for
+        the next deadline is longer than the last sample took, and after HEAP_EVERY
+        frames whatever the wait (the next tick then starts that much late)."""
         return self._heap_blocks
 
     def _sample_heap(self):
+        self._heap_due = 0
         if self._mem_free is None:
             return
         t0 = self.timer.ticks_us()
         self._heap_blocks = self._mem_free() >> 4
         self._heap_cost_us = ticks_diff(self.timer.ticks_us(), t0)
-        self._heap_due = 0
 
     # ---- output ------------------------------------------------------------------
     def _send(self, msg_type, n_payload, enc=None):
@@ -420,7 +422,7 @@ class Firmware:
         except Exception:  # noqa: BLE001
             self._fail(E_OUTPUT)
             return
-        self._heap_due = 1
+        self._heap_due += 1
         self._send(P.TELEMETRY, n, self.tel_encoder)
 
     def run(self, sleep_us, max_ticks=0, stop_grace_s=5):
@@ -444,7 +446,8 @@ class Firmware:
                     break
             self.deadline_us = ticks_add(self.deadline_us, self.period_us)
             wait = ticks_diff(self.deadline_us, self.clock.ticks_us())
-            if self._heap_due and wait > self._heap_cost_us + (self.period_us >> 3):
+            if self._heap_due and (wait > self._heap_cost_us + (self.period_us >> 3)
+                                   or self._heap_due >= HEAP_EVERY):
                 self._sample_heap()           # in the slack, where it fits
                 wait = ticks_diff(self.deadline_us, self.clock.ticks_us())
             if wait > 0:
