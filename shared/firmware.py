@@ -66,6 +66,7 @@ RX_MAX = const(1024)      # host bytes read a tick: more than a Pico's USB buffe
 CMD_QUEUE = const(8)      # commands waiting to run; one runs a tick
 _SLOT = const(10)         # a queued command: type, seq u16, session u16, payload (5)
 _SLOT_PAYLOAD = const(5)
+HEAP_EVERY = const(10)    # telemetry frames between two samples of the free heap, at most
 
 
 def _nop():
@@ -75,7 +76,7 @@ def _nop():
 class Firmware:
     def __init__(self, core, stream, clock, tick_hz=100, telemetry_hz=10, wdt_feed=None,
                  heap_lock=None, heap_unlock=None, mem_free=None, timer=None,
-                 session_base=0, wdt_ms=0):
+                 session_base=0, wdt_ms=0, codec=None):
         if not 1 <= tick_hz <= 2000 or not 0 < telemetry_hz <= tick_hz:
             raise ValueError("need 1 <= tick_hz <= 2000 and 0 < telemetry_hz <= tick_hz")
         self.core = core
@@ -93,8 +94,16 @@ class Firmware:
         self._unlock = heap_unlock or _nop
         self._mem_free = mem_free          # gc.mem_free on a board: telemetry reports it
         self.wdt_ms = wdt_ms
-        self.decoder = P.Decoder()
-        self.encoder = P.Encoder()
+        # codec: the board's fast CRC and COBS (device/fast_codec.py), else the core's
+        self.decoder = P.Decoder(codec)
+        self.encoder = P.Encoder(codec)
+        # telemetry's own body (its fields are filled over several ticks, between which
+        # replies go out), sharing the one wire buffer
+        self.tel_encoder = P.Encoder(codec, self.encoder.wire)
+        self._heap_blocks = -1
+        self._heap_due = 0           # frames sent since the last sample
+        self._heap_cost_us = 0       # what the last sample took
+        self._sample_heap()
         self.rx = bytearray(RX_MAX)
         self._room = getattr(stream, "room", None)   # None: a stream that never blocks
         self._q = bytearray(CMD_QUEUE * _SLOT)
@@ -149,14 +158,26 @@ class Firmware:
             self.off_failed = 1
 
     def heap_free_blocks(self):
-        """Free heap in 16-byte blocks (MicroPython's GC block), -1 if unknown."""
+        """Free heap in 16-byte blocks (MicroPython's GC block), -1 if unknown, as last
+        sampled. gc.mem_free walks the heap's whole block table (8 ms on the emulated
+        Pico: longer than the rest of a tick), so no tick runs it: run() samples it
+        between ticks (the heap only changes in a command's handler or a collection:
+        the tick itself runs heap-locked), after a frame went out where the wait for
+        the next deadline is longer than the last sample took, and after HEAP_EVERY
+        frames whatever the wait (the next tick then starts that much late)."""
+        return self._heap_blocks
+
+    def _sample_heap(self):
+        self._heap_due = 0
         if self._mem_free is None:
-            return -1
-        return self._mem_free() >> 4
+            return
+        t0 = self.timer.ticks_us()
+        self._heap_blocks = self._mem_free() >> 4
+        self._heap_cost_us = ticks_diff(self.timer.ticks_us(), t0)
 
     # ---- output ------------------------------------------------------------------
-    def _send(self, msg_type, n_payload):
-        n = self.encoder.finish(msg_type, self.seq, n_payload, self.session)
+    def _send(self, msg_type, n_payload, enc=None):
+        n = (enc or self.encoder).finish(msg_type, self.seq, n_payload, self.session)
         self.seq = (self.seq + 1) & 0xFFFF
         try:
             if self._room is not None and self._room() < n:
@@ -309,8 +330,10 @@ class Firmware:
                 self.rx_max = n
             dec = self.decoder
             rx = self.rx
-            for i in range(n):
-                if dec.feed(rx[i]) == P.FRAME:
+            i = 0
+            while i < n:
+                i = dec.feed_from(rx, i, n)
+                if dec.result == P.FRAME:
                     self._guarded(0)
         if self._q_n:
             self._guarded(1)
@@ -380,15 +403,27 @@ class Firmware:
         if lost and not self._was_lost:
             self.link_losses = (self.link_losses + 1) & _WRAP
         self._was_lost = lost
+        # telemetry in two slices, so that no tick pays for a whole frame: the
+        # counters a tick before the frame, the robot's state and the frame at its tick
         self.ticks += 1
-        if self.ticks >= self.telemetry_every:
-            self.ticks = 0
-            try:
-                n = M.fill_telemetry(self.encoder, core, self)
-            except Exception:  # noqa: BLE001
-                self._fail(E_OUTPUT)
+        t = self.ticks
+        e = self.telemetry_every
+        try:
+            if t >= e:
+                self.ticks = 0
+                if e == 1:
+                    M.fill_telemetry_counters(self.tel_encoder, self)
+                n = M.fill_telemetry_state(self.tel_encoder, core, self)
+            elif t == e - 1:
+                M.fill_telemetry_counters(self.tel_encoder, self)
+                return
             else:
-                self._send(P.TELEMETRY, n)
+                return
+        except Exception:  # noqa: BLE001
+            self._fail(E_OUTPUT)
+            return
+        self._heap_due += 1
+        self._send(P.TELEMETRY, n, self.tel_encoder)
 
     def run(self, sleep_us, max_ticks=0, stop_grace_s=5):
         """Tick at the deadline, forever (or max_ticks ticks). After STOP (every
@@ -411,6 +446,10 @@ class Firmware:
                     break
             self.deadline_us = ticks_add(self.deadline_us, self.period_us)
             wait = ticks_diff(self.deadline_us, self.clock.ticks_us())
+            if self._heap_due and (wait > self._heap_cost_us + (self.period_us >> 3)
+                                   or self._heap_due >= HEAP_EVERY):
+                self._sample_heap()           # in the slack, where it fits
+                wait = ticks_diff(self.deadline_us, self.clock.ticks_us())
             if wait > 0:
                 sleep_us(wait)
             elif wait < -self.period_us:      # far behind: do not try to catch up
