@@ -78,16 +78,17 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
         core = Core(hal, clock, cal, board_config.actuator_map(cfg), cfg["link_timeout_ms"])
         if own_stream:
             from usb_stream import StdioStream
-            stream = StdioStream()
+            stream = StdioStream(clock)
         lock = unlock = None
         if heap_lock:                    # CircuitPython-like builds may lack the lock
             lock = getattr(micropython, "heap_lock", None)
             unlock = getattr(micropython, "heap_unlock", None)
         import gc
+        from native_io import FastDecoder
         fw = Firmware(core, stream, clock, cfg["tick_hz"], cfg["telemetry_hz"], None,
                       lock, unlock, getattr(gc, "mem_free", None),
                       session_base=_session_base() if session_base is None else session_base,
-                      wdt_ms=cfg["wdt_ms"] if wdt else 0)
+                      wdt_ms=cfg["wdt_ms"] if wdt else 0, decoder=FastDecoder())
         if collect:
             gc.collect()      # what compiling the modules left behind, before the loop
         if wdt:

@@ -75,7 +75,7 @@ def _nop():
 class Firmware:
     def __init__(self, core, stream, clock, tick_hz=100, telemetry_hz=10, wdt_feed=None,
                  heap_lock=None, heap_unlock=None, mem_free=None, timer=None,
-                 session_base=0, wdt_ms=0):
+                 session_base=0, wdt_ms=0, decoder=None):
         if not 1 <= tick_hz <= 2000 or not 0 < telemetry_hz <= tick_hz:
             raise ValueError("need 1 <= tick_hz <= 2000 and 0 < telemetry_hz <= tick_hz")
         self.core = core
@@ -93,7 +93,8 @@ class Firmware:
         self._unlock = heap_unlock or _nop
         self._mem_free = mem_free          # gc.mem_free on a board: telemetry reports it
         self.wdt_ms = wdt_ms
-        self.decoder = P.Decoder()
+        # a board may hand in a decoder with compiled loops (device/native_io.py)
+        self.decoder = decoder or P.Decoder()
         self.encoder = P.Encoder()
         self.rx = bytearray(RX_MAX)
         self._room = getattr(stream, "room", None)   # None: a stream that never blocks
@@ -309,8 +310,10 @@ class Firmware:
                 self.rx_max = n
             dec = self.decoder
             rx = self.rx
-            for i in range(n):
-                if dec.feed(rx[i]) == P.FRAME:
+            i = 0
+            while i < n:
+                i = dec.feed_many(rx, i, n)
+                if dec.result == P.FRAME:
                     self._guarded(0)
         if self._q_n:
             self._guarded(1)

@@ -109,35 +109,11 @@ def pico_figures():
     # a 3 kB flood, then VENT
     h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=30000)
     h.run(10)
-    rng = random.Random(3)
-    head = bytearray()
-    while len(head) < 3000:
-        if rng.random() < 0.3:
-            h.seq += 1
-            head += M.encode(P.SET_CHANNEL, h.seq, h.session, channel=rng.choice((1, 5, 7)),
-                             mode=PRESSURIZE, desired_pa=33000)
-        else:
-            head += bytes(rng.getrandbits(8) for _ in range(rng.randint(1, 30)))
-    h.pt.write(bytes(head) + b"\x00")
-    h.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
-    arrived = acted = None
-    t_before = h.telemetry()[-1]["ticks"]
-    k0 = len(h.levels)
-    for _ in range(400):
-        h.run(1, heartbeat=False)
-        if arrived is None and h.pt.board.input_pending() == 0:
-            arrived = len(h.levels) - 1
-        if arrived is not None and not TP.inflating(h.levels[-1], h.kpa[-1]):
-            acted = len(h.levels) - 1
-            break
-    tel = h.telemetry()[-1]
-    board_ticks = tel["ticks"] - t_before
-    print("pico  VENT after a 3 kB flood: acted %s ms after its last byte reached the "
-          "board's USB buffers; meanwhile the board ran %d ticks in %d ms (last tick %d "
-          "us); commands dropped %d, frames dropped by the decoder %d; true peak %.1f kPa"
-          % ("never" if acted is None else (acted - arrived) * 10, board_ticks,
-             (len(h.levels) - k0) * 10, tel["tick_us"], tel["cmd_dropped"], tel["dropped"],
-             max(h.peak_kpa)))
+    r = pico_flood(h, random.Random(3), vent=True)
+    print("pico  VENT after a 3 kB flood: nothing fills %s tick(s) after the tick its last "
+          "byte reached the board's USB buffers (%d bytes sent up to it); the board "
+          "read up to %d bytes a tick, ticks of up to %d us; commands dropped %d, frames "
+          "dropped by the decoder %d; true peak %.1f kPa" % r)
     h.run(300, until=lambda h: h.telemetry()[-1]["state"] == 0)
     # a tick hung in the actuator write while 5 and 6 fill on pump 2
     for where, pin in (("actuator write", TP.HANG_WRITE_PIN),):
@@ -155,7 +131,61 @@ def pico_figures():
               "%s ms after the hang began; true peak %.1f kPa"
               % (where, h.pt.cfg["wdt_ms"], "yes" if h.pt.board.resets > resets else "NO",
                  "never" if off is None else (off - k0 + 1) * 10, max(h.peak_kpa)))
+    h.run(300, until=lambda h: h.telemetry()[-1]["state"] == 0)
+    h.send(P.SET_CHANNEL, channel=5, mode=PRESSURIZE, desired_pa=33000)
+    h.run(5)
+    r = pico_flood(h, random.Random(4), vent=False)
+    print("pico  STOP after a 3 kB flood: every pin low %s tick(s) after the tick its last "
+          "byte reached the board's USB buffers (%d bytes sent up to it); the board "
+          "read up to %d bytes a tick, ticks of up to %d us; commands dropped %d, frames "
+          "dropped by the decoder %d; true peak %.1f kPa" % r)
     h.pt.close()
+
+
+def pico_flood(h, rng, vent, n_bytes=3000):
+    """3 kB of garbage and the owner's fills (channels 1, 5, 7 to 33 kPa), then VENT or
+    STOP, then (VENT) 1 kB more garbage; the whole lot written at once, which the
+    emulator's USB host feeds as the board's buffers take it. Returns the figures the
+    prints name; the first: ticks from the one in which the key frame's last byte
+    reached the board's buffers to the first from which the pins stay safe, both
+    counted (the twin's tests' "within 2 ticks")."""
+    import test_pico_io as TP
+    head = bytearray()
+    while len(head) < n_bytes:
+        if rng.random() < 0.3:
+            h.seq += 1
+            head += M.encode(P.SET_CHANNEL, h.seq, h.session, channel=rng.choice((1, 5, 7)),
+                             mode=PRESSURIZE, desired_pa=33000)
+        else:
+            head += bytes(rng.getrandbits(8) for _ in range(rng.randint(1, 30)))
+    head += b"\x00"
+    h.seq += 1
+    key = M.encode(P.SET_GAIT, h.seq, h.session, gait=gaits.VENT, height_mm=0) if vent \
+        else M.encode(P.STOP, h.seq, h.session)
+    tail = bytes(rng.randrange(1, 256) for _ in range(1000)) if vent else b""
+    data = bytes(head) + key + tail
+    end = len(head) + len(key)
+    safe = (lambda k: not TP.inflating(h.levels[k], h.kpa[k])) if vent else \
+        (lambda k: not any(h.levels[k]))
+    h.pt.write(data)
+    arrived = None
+    seen = len(h.telemetry())
+    for _ in range(600):
+        h.run(1, heartbeat=False)
+        delivered = len(data) - h.pt.board.input_pending()
+        if arrived is None and delivered >= end:
+            arrived = len(h.levels) - 1
+        if arrived is not None and len(h.levels) - arrived > 30:
+            break
+    acted = None
+    if arrived is not None:
+        acted = next((k for k in range(arrived, len(h.levels))
+                      if all(safe(q) for q in range(k, len(h.levels)))), None)
+    during = h.telemetry()[seen:]
+    tel = during[-1]
+    took = "never" if acted is None else "%d" % (acted - arrived + 1)
+    return (took, end, tel["rx_max"], max(t["tick_us"] for t in during), tel["cmd_dropped"],
+            tel["dropped"], max(h.peak_kpa))
 
 
 def main():

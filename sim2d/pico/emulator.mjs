@@ -246,6 +246,6 @@ rl.on('line', (line) => {
   rx = [];
   process.stdout.write(JSON.stringify({
     t_us: Math.round(mcu.clock.nanos / 1000), cycles: mcu.core.cycles, pins: levels, rx: out,
-    tx_queued: txQueue.length, resets, connected,
+    tx_queued: txQueue.length + cdc.txFIFO.itemCount, resets, connected,
   }) + '\n');
 });
