@@ -141,8 +141,8 @@ try:
     poll_read, _feed_many = _g["poll_read"], _g["feed_many"]
     COMPILED = True
     del _g
-except (ImportError, SyntaxError, NameError, ValueError, NotImplementedError):
-    pass                           # no viper here: the reference code runs
+except Exception:  # noqa: BLE001 - no viper here (no emitter, a fake module): the
+    pass           # reference code runs
 
 
 class FastDecoder(P.Decoder):
