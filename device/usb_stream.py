@@ -2,19 +2,21 @@
 never blocks. select.poll's ipoll() neither blocks nor, after its first call, allocates.
 Ctrl-C (COBS frames may hold 0x03) is main.py's to turn off and on again.
 
-Reading takes one byte at a time while stdin polls readable (MicroPython has no
-non-blocking bulk read of stdin: a readinto of n bytes waits for all n), in viper
-(device/native_io.py) where the port has it, for as long as the tick's I/O budget
-lasts (IO_BUDGET_US on the injected clock, from the start of the read, checked every
-RX_CHUNK bytes) or until the bytes stop. Writing never waits
-for the host: MicroPython's stdout write blocks (up to 500 ms on the rp2 port) once the
-USB CDC's buffer is full, and POLLOUT only promises room for one byte. So frames go
-into a TX_LEN-byte ring, whole or not at all (`room()` says how much fits, and the
-firmware drops and counts a frame that does not), and the ring drains one byte per
-POLLOUT, at most TX_PER_TICK bytes on each read (each tick reads once). On the
-emulated Pico a polled byte costs about 50 us in and 120 us out (tools/
-bench_firmware_io.py), hence the budgets: 24 bytes out a tick, and reading while the
-budget lasts.
+Each tick reads first: input holds STOP and VENT, which act in the tick their last
+byte is read. MicroPython has no non-blocking bulk read of stdin (a readinto of n bytes
+waits for all n), so bytes come one polled byte at a time (in viper where the port has
+it: device/native_io.py), for as long as the tick's read budget lasts (IO_BUDGET_US -
+DRAIN_US on the injected clock, checked every RX_CHUNK bytes), until no byte has come
+for GAP_US (a USB packet on its way), or at once if there is none.
+
+Writing never waits for the host: MicroPython's stdout write blocks (up to 500 ms on
+the rp2 port) once the USB CDC's buffer is full, and POLLOUT only promises room for one
+byte. So frames go into a TX_LEN-byte ring, whole or not at all (`room()` says how much
+fits, and the firmware drops and counts a frame that does not), and after the read the
+ring drains one byte per POLLOUT, at most TX_PER_TICK bytes and, under a flood, only
+for what is left of IO_BUDGET_US (at least 4 bytes a tick). Figures (emulated Pico,
+tools/bench_firmware_io.py --pico): a polled byte in costs about 28 us in viper, 43 us
+in Python, more once the USB buffers are no longer full; a byte out about 170 us.
 """
 import select
 import sys
@@ -24,8 +26,10 @@ from sorx.ticks import ticks_diff
 
 TX_LEN = 512
 TX_PER_TICK = 24
-IO_BUDGET_US = 5000
+IO_BUDGET_US = 8000
 RX_CHUNK = 32
+GAP_US = 500
+DRAIN_US = 2000
 
 
 class StdioStream:
@@ -54,23 +58,34 @@ class StdioStream:
         self._n = 0               # bytes waiting in the ring
 
     def readinto(self, buf):
-        """What the host has sent, into buf, until the bytes stop, buf is full or the
-        tick's I/O budget is spent (whichever first); never waits."""
+        """What the host has sent, into buf, until buf is full, the tick's read budget
+        is spent, or no byte came for GAP_US (none at all this tick: at once); then the
+        output ring drains for what is left of the I/O budget (at least one byte's
+        worth). Never waits longer."""
         clock = self._clock
         t0 = clock.ticks_us()
-        self.drain()
+        n = self._read(buf, t0, self._budget_us - DRAIN_US)
+        self.drain(t0)
+        return n
+
+    def _read(self, buf, t0, budget_us):
+        clock = self._clock
         n = 0
         limit = len(buf)
+        last = t0
         while n < limit:
             end = n + RX_CHUNK
             if end > limit:
                 end = limit
             k = self._poll_read(self._poll, self._in, self._one, buf, n, end)
-            if k < end:
-                return k                  # no more bytes now
+            now = clock.ticks_us()
+            if k == 0 or ticks_diff(now, t0) >= budget_us:
+                return k
+            if k > n:
+                last = now
+            elif ticks_diff(now, last) >= GAP_US:
+                return k                  # the bytes stopped
             n = k
-            if ticks_diff(clock.ticks_us(), t0) >= self._budget_us:
-                break
         return n
 
     def room(self):
@@ -93,13 +108,17 @@ class StdioStream:
         self._n += n
         return n
 
-    def drain(self):
+    def drain(self, t0=None):
         """Send up to TX_PER_TICK ring bytes while the USB CDC has room for one more
-        (never waits)."""
+        (never waits), and (t0 given) until the I/O budget from t0 is spent."""
         one = self._one
         tx = self._tx
+        clock = self._clock
         k = 0
         while self._n and k < TX_PER_TICK:
+            if k & 3 == 0 and k and t0 is not None and \
+                    ticks_diff(clock.ticks_us(), t0) >= self._budget_us:
+                return                    # the budget, checked every 4 bytes
             k += 1
             ready = False
             for _ in self._poll_out.ipoll(0):

@@ -2,20 +2,22 @@
 firmware a lab flashes (one board booted for the module; the tests run in order and
 the last one resets it): a host that stops reading, a tick hung inside a HAL call.
 Judged by the twin's TRUE chamber pressure (<= limit + 2 kPa) and by the Pico's pin
-levels. The same faults, and STOP/VENT in a flood, on the twin: test_firmware_io.py;
-a flood on the emulated Pico is measured by tools/bench_firmware_io.py (MicroPython
-reads its USB stdin one polled byte at a time, ~50 us each: far slower than the twin).
+levels. The same faults, and STOP/VENT in a flood, on the twin: test_firmware_io.py.
+VENT in a flood here is bounded by how fast the board drains its USB buffers
+(MicroPython reads its stdin one polled byte at a time: docs/firmware-timing-and-io.md);
+STOP, which ends the firmware, is measured by tools/bench_firmware_io.py --pico.
 
 The hung HAL call is injected as a test's files over the staged tree: hal_machine.py
 becomes the board's own MachineHAL (as hal_real.py) whose actuator write hangs forever,
 after writing its pins, while GPIO 28 is high (and whose sensor read hangs while GPIO 27
 is), so the watchdog, started just before the first tick, is all that ends it."""
+import random
 import shutil
 
 import pytest
 
 import mpy
-from sorx import gaits, protocol as P
+from sorx import gaits, messages as M, protocol as P
 from sorx.pressure_control import PRESSURIZE
 
 from test_pico import Host
@@ -80,7 +82,83 @@ class PicoRig(Host):
 
 def inflating(lv, kpa):
     """A chamber at or above atmosphere open to its running pressure pump."""
-    return any(lv[2 * i] and lv[16 + PUMP_IN[i]] and kpa[i] > -0.5 for i in range(8))
+    return any(inflating_ch(lv, kpa, i) for i in range(8))
+
+
+def inflating_ch(lv, kpa, i):
+    return lv[2 * i] and lv[16 + PUMP_IN[i]] and kpa[i] > -0.5
+
+
+def errors_flood(rng, h):
+    """One of each thing the decoder drops, each framed by delimiters: a bad CRC, too
+    short, too long, a bad COBS code, another protocol version, an unknown type."""
+    good = bytearray(M.encode(P.HEARTBEAT, 1, h.session ^ 0x5A5A))
+    bad_crc = bytearray(good)
+    bad_crc[3] ^= 0x10
+    enc = P.Encoder()
+    n = enc.finish(0x7E, 1, 0, h.session)             # a type no one knows
+    unknown = bytes(enc.wire[:n])
+    enc.body[0] = P.VERSION + 1                        # right CRC, another version
+    P.put_u16(enc.body, P.HEADER, P.crc16(enc.body, P.HEADER))
+    other = bytearray(n)
+    other = bytes(other[:P.cobs_encode(enc.body, P.HEADER + 2, other, 1)])
+    parts = [bytes(bad_crc), b"\x00\x02\x05\x00", b"\x00" + bytes([7] * 200) + b"\x00",
+             b"\x00\x09\x01\x02\x00", unknown, other]
+    rng.shuffle(parts)
+    return b"".join(parts)
+
+
+def flood_bytes(rng, h, n_bytes):
+    """The decoder's error cases, then garbage and the owner's fills (channels 1, 5, 7
+    to 33 kPa, numbered from h.seq on), to n_bytes or a little more."""
+    head = bytearray(errors_flood(rng, h))
+    while len(head) < n_bytes:
+        if rng.random() < 0.3:
+            h.seq += 1
+            head += M.encode(P.SET_CHANNEL, h.seq, h.session, channel=rng.choice((1, 5, 7)),
+                             mode=PRESSURIZE, desired_pa=33000)
+        else:
+            head += bytes(rng.getrandbits(8) for _ in range(rng.randint(1, 30)))
+    return head
+
+
+def flood_then(h, rng, vent, n_bytes=3000):
+    """n_bytes of garbage, the decoder's error cases and the owner's fills (channels 1,
+    5, 7 to 33 kPa), then VENT or STOP from the owner, then (VENT) 1 kB more garbage;
+    the lot written at once, which the emulated USB host feeds as the board's buffers
+    take it. Returns {"arrived", "safe_from" (tick indices: the tick in which the key
+    frame's last byte reached the board's USB buffers, and the first from which the pins
+    stay safe to the end: STOP, every pin low; VENT, no chamber the commands were filling
+    when it arrived fills), "busy" (not safe in the 10 ticks before), "data" (every byte
+    sent), "seq" (the key frame's), "before" (the last telemetry before it)}."""
+    before = h.telemetry()[-1]
+    head = flood_bytes(rng, h, n_bytes)
+    head += b"\x00"
+    h.seq += 1
+    key = M.encode(P.SET_GAIT, h.seq, h.session, gait=gaits.VENT, height_mm=0) if vent \
+        else M.encode(P.STOP, h.seq, h.session)
+    tail = bytes(rng.randrange(1, 256) for _ in range(1000)) + b"\x00" if vent else b""
+    data = bytes(head) + key + tail
+    end = len(head) + len(key)
+    h.pt.write(data)
+    arrived = None
+    for _ in range(600):
+        h.run(1, heartbeat=False)
+        if arrived is None and len(data) - h.pt.board.input_pending() >= end:
+            arrived = len(h.levels) - 1
+        if arrived is not None and len(h.levels) - arrived > 25:
+            break
+    # VENT: the chambers the owner's commands were filling stop filling (the vent may
+    # bring a chamber below atmosphere back up: that is the vent, not a command)
+    was = [i for i in range(8) if any(inflating_ch(h.levels[k], h.kpa[k], i)
+                                      for k in range(max(0, arrived - 10), arrived + 1))]
+    safe = (lambda k: not any(inflating_ch(h.levels[k], h.kpa[k], i) for i in was)) \
+        if vent else (lambda k: not any(h.levels[k]))
+    safe_from = next((k for k in range(arrived, len(h.levels))
+                      if all(safe(q) for q in range(k, len(h.levels)))), None)
+    busy = any(not safe(k) for k in range(max(0, arrived - 10), arrived))
+    return {"arrived": arrived, "safe_from": safe_from, "data": data, "seq": h.seq,
+            "before": before, "busy": busy}
 
 
 @pytest.fixture(scope="module")
@@ -111,6 +189,36 @@ def test_a_host_that_stops_reading_never_blocks_the_picos_tick(pico):
     assert tel["tx_dropped"] >= 2 and tel["loop_errors"] == 0
     ticks = [t["ticks"] for t in h.telemetry()[seen - 1:]]
     assert max(b - a for a, b in zip(ticks, ticks[1:])) >= 10 * (tel["tx_dropped"] + 1) - 5
+
+
+VENT_TICKS = 10      # measured: 7-8 (tools/bench_firmware_io.py --pico); see the doc page
+
+
+@pytest.mark.xdist_group("pico_io")   # the module's one booted board, in order
+def test_vent_after_a_flood_stops_every_fill_once_the_pico_has_drained_its_usb_buffers(pico):
+    """3 kB of garbage, error frames and the owner's fills, then VENT: from VENT_TICKS
+    ticks after its last byte reached the board's USB buffers nothing fills, and no
+    chamber passes its limit. The board's compiled decoder (device/native_io.py,
+    under the heap lock) counts what the core's reference decoder counts for the
+    same bytes."""
+    h = pico
+    h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=30000)
+    h.run(10)
+    f = flood_then(h, random.Random(3), vent=True)
+    assert f["safe_from"] is not None, "still filling at the end"
+    assert f["safe_from"] - f["arrived"] + 1 <= VENT_TICKS, f["safe_from"] - f["arrived"]
+    assert f["busy"], "nothing was filling when VENT arrived"
+    assert max(h.peak_kpa) <= LIMIT_KPA + 2.0, h.peak_kpa
+    h.run(20)
+    rep = h.reply(f["seq"])
+    assert rep is not None and rep["type"] == "ack"
+    ref = P.Decoder()
+    for b in f["data"]:
+        ref.feed(b)
+    tel, was = h.telemetry()[-1], f["before"]
+    assert tel["loop_errors"] == was["loop_errors"] == 0
+    assert (tel["dropped"] - was["dropped"]) & 0xFFFF == ref.dropped() > 6
+    assert (tel["bad_crc"] - was["bad_crc"]) & 0xFFFF == ref.bad_crc > 0
 
 
 @pytest.mark.xdist_group("pico_io")   # the module's one booted board, in order

@@ -109,18 +109,15 @@ def pico_figures():
     # a 3 kB flood, then VENT
     h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=30000)
     h.run(10)
-    r = pico_flood(h, random.Random(3), vent=True)
-    print("pico  VENT after a 3 kB flood: nothing fills %s tick(s) after the tick its last "
-          "byte reached the board's USB buffers (%d bytes sent up to it); the board "
-          "read up to %d bytes a tick, ticks of up to %d us; commands dropped %d, frames "
-          "dropped by the decoder %d; true peak %.1f kPa" % r)
+    pico_flood(h, TP, vent=True)
     h.run(300, until=lambda h: h.telemetry()[-1]["state"] == 0)
     # a tick hung in the actuator write while 5 and 6 fill on pump 2
     for where, pin in (("actuator write", TP.HANG_WRITE_PIN),):
         h.send(P.CLEAR_FAULT, channel=5)
         h.send(P.SET_CHANNEL, channel=5, mode=PRESSURIZE, desired_pa=33000)
         h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=33000)
-        h.run(15)
+        # both filling on pump 2 (as the test waits for)
+        h.run(100, until=lambda h: h.levels[-1][8] and h.levels[-1][10] and h.levels[-1][18])
         resets = h.pt.board.resets
         h.pt.board.gpio_in(pin, True)
         k0 = len(h.levels)
@@ -131,61 +128,126 @@ def pico_figures():
               "%s ms after the hang began; true peak %.1f kPa"
               % (where, h.pt.cfg["wdt_ms"], "yes" if h.pt.board.resets > resets else "NO",
                  "never" if off is None else (off - k0 + 1) * 10, max(h.peak_kpa)))
-    h.run(300, until=lambda h: h.telemetry()[-1]["state"] == 0)
-    h.send(P.SET_CHANNEL, channel=5, mode=PRESSURIZE, desired_pa=33000)
-    h.run(5)
-    r = pico_flood(h, random.Random(4), vent=False)
-    print("pico  STOP after a 3 kB flood: every pin low %s tick(s) after the tick its last "
-          "byte reached the board's USB buffers (%d bytes sent up to it); the board "
-          "read up to %d bytes a tick, ticks of up to %d us; commands dropped %d, frames "
-          "dropped by the decoder %d; true peak %.1f kPa" % r)
+    h.pt.close()
+    # a 3 kB flood, then STOP (which ends the firmware), on a board of its own
+    h = TP.PicoRig()
+    h.boot()
+    h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=30000)
+    h.run(10)
+    pico_flood(h, TP, vent=False)
     h.pt.close()
 
 
-def pico_flood(h, rng, vent, n_bytes=3000):
-    """3 kB of garbage and the owner's fills (channels 1, 5, 7 to 33 kPa), then VENT or
-    STOP, then (VENT) 1 kB more garbage; the whole lot written at once, which the
-    emulator's USB host feeds as the board's buffers take it. Returns the figures the
-    prints name; the first: ticks from the one in which the key frame's last byte
-    reached the board's buffers to the first from which the pins stay safe, both
-    counted (the twin's tests' "within 2 ticks")."""
-    import test_pico_io as TP
-    head = bytearray()
-    while len(head) < n_bytes:
-        if rng.random() < 0.3:
-            h.seq += 1
-            head += M.encode(P.SET_CHANNEL, h.seq, h.session, channel=rng.choice((1, 5, 7)),
-                             mode=PRESSURIZE, desired_pa=33000)
-        else:
-            head += bytes(rng.getrandbits(8) for _ in range(rng.randint(1, 30)))
-    head += b"\x00"
-    h.seq += 1
-    key = M.encode(P.SET_GAIT, h.seq, h.session, gait=gaits.VENT, height_mm=0) if vent \
-        else M.encode(P.STOP, h.seq, h.session)
-    tail = bytes(rng.randrange(1, 256) for _ in range(1000)) if vent else b""
-    data = bytes(head) + key + tail
-    end = len(head) + len(key)
-    safe = (lambda k: not TP.inflating(h.levels[k], h.kpa[k])) if vent else \
-        (lambda k: not any(h.levels[k]))
-    h.pt.write(data)
-    arrived = None
+def pico_flood(h, TP, vent):
     seen = len(h.telemetry())
-    for _ in range(600):
-        h.run(1, heartbeat=False)
-        delivered = len(data) - h.pt.board.input_pending()
-        if arrived is None and delivered >= end:
-            arrived = len(h.levels) - 1
-        if arrived is not None and len(h.levels) - arrived > 30:
-            break
-    acted = None
-    if arrived is not None:
-        acted = next((k for k in range(arrived, len(h.levels))
-                      if all(safe(q) for q in range(k, len(h.levels)))), None)
+    f = TP.flood_then(h, random.Random(3 if vent else 4), vent)
     during = h.telemetry()[seen:]
     tel = during[-1]
-    took = "never" if acted is None else "%d" % (acted - arrived + 1)
-    return (took, end, tel["rx_max"], max(t["tick_us"] for t in during), tel["cmd_dropped"],
-            tel["dropped"], max(h.peak_kpa))
+    print("pico  %s after a 3 kB flood (%s when it arrived): %s %s tick(s) from the one "
+          "its last byte reached the board's USB buffers, both counted; the board read "
+          "up to %d bytes a tick, ticks of up to %d us; commands dropped %d, frames "
+          "dropped by the decoder %d; true peak %.1f kPa"
+          % ("VENT" if vent else "STOP", ("filling" if vent else "pins on") if f["busy"]
+             else "NOTHING ON", "nothing fills" if vent else "every pin low",
+             "never" if f["safe_from"] is None else f["safe_from"] - f["arrived"] + 1,
+             tel["rx_max"], max(t["tick_us"] for t in during), tel["cmd_dropped"],
+             tel["dropped"], max(h.peak_kpa)))
+
+
+# what each step of reading the host costs on the emulated Pico (its own clock): a
+# main.py of its own, with the board's device modules and core beside it
+COSTS_MAIN = """
+import micropython, select, sys, time
+micropython.kbd_intr(-1)
+import native_io, usb_stream
+from sorx import protocol as P, messages as M
+out = sys.stdout.buffer
+st = usb_stream.StdioStream()
+inp, poll, one = sys.stdin.buffer, st._poll, bytearray(1)
+buf = bytearray(1024)
+mv = memoryview(buf)
+us, diff = time.ticks_us, time.ticks_diff
+
+
+def wait_full():
+    time.sleep_ms(60)          # the host refills the board's buffers meanwhile
+
+
+def timed(name, f, n):
+    wait_full()
+    t0 = us()
+    k = f()
+    out.write(b"COST %s %d %d %d\\n" % (name, diff(us(), t0), k if k is not None else n, n))
+
+
+time.sleep_ms(300)
+timed(b"read_python", lambda: usb_stream._poll_read(poll, inp, one, buf, 0, 400), 400)
+if native_io.COMPILED:
+    timed(b"read_viper", lambda: native_io.poll_read(poll, inp, one, buf, 0, 400), 400)
+timed(b"readinto_bulk", lambda: inp.readinto(mv[:400]), 400)
+
+
+def ipolls():
+    for _ in range(100):
+        for _ in poll.ipoll(0):
+            pass
+timed(b"ipoll", ipolls, 100)
+flood = bytes.fromhex("FLOOD_HEX")
+n = len(flood)
+buf[:n] = flood
+for name, dec in ((b"decode_python", P.Decoder()), (b"decode_viper", native_io.FastDecoder())):
+    def run(dec=dec):
+        i = 0
+        while i < n:
+            i = dec.feed_many(buf, i, n)
+    timed(name, run, n)
+out.write(b"DONE\\n")
+"""
+
+
+def pico_costs():
+    """Per byte: reading a polled byte (the reference, the board's viper), a blocking
+    bulk readinto for comparison, one ipoll, and decoding the tests' 832-byte flood."""
+    import json
+    import test_pico_io as TP
+    from sorx.desktop.deploy import staged_tree
+    from sorx.sim2d.pico.board import PicoBoard
+
+    class _H:
+        session, seq = 7, 0
+    flood = TP.flood_bytes(random.Random(3), _H(), 832)[:832]
+    tree, _ = staged_tree(files={"main.py": COSTS_MAIN.replace("FLOOD_HEX", flood.hex())})
+    with open(os.path.join(tree, "board.json")) as f:
+        cfg = json.load(f)
+    board = PicoBoard(tree, cfg)
+    text = bytearray()
+    rng = random.Random(1)
+    try:
+        for _ in range(2000):
+            if board.input_pending() < 2000:      # the host keeps the board's buffers full
+                board.write(bytes(rng.randrange(1, 256) for _ in range(1000)))
+            text += board.step(10000, [0.0] * 8)
+            if b"DONE" in text or b"Error" in text:
+                break
+    finally:
+        board.close()
+    costs = {}
+    for line in text.decode(errors="replace").splitlines():
+        if line.startswith("COST "):
+            _, name, t, k, n = line.split()
+            costs[name] = (int(t), int(k))
+    if "read_viper" not in costs:
+        print("pico  costs: no figures (%r)" % bytes(text[-300:]))
+        return
+    per = {k: t / max(1, n) for k, (t, n) in costs.items()}
+    print("pico  per byte read, the board's own clock: %.1f us polled in viper (the "
+          "board's), %.1f us polled in Python, of which one ipoll %.1f us; a bulk "
+          "readinto %.1f us (it waits for all it asks for: not usable)"
+          % (per["read_viper"], per["read_python"], per["ipoll"], per["readinto_bulk"]))
+    print("pico  decoding an 832-byte flood (the board's USB buffers full): %d us in viper "
+          "(the board's), %d us in Python (the core's reference)"
+          % (costs["decode_viper"][0], costs["decode_python"][0]))
+    return per
 
 
 def main():
@@ -208,6 +270,7 @@ def main():
     print("twin  host stops reading for 3 s: %d frames dropped and counted, tick blocked "
           "%d ms, ch5 true peak %.1f kPa" % (dropped, blocked, peak))
     if a.pico:
+        pico_costs()
         pico_figures()
 
 
