@@ -180,7 +180,8 @@ def timed(name, f, n):
     out.write(b"COST %s %d %d %d\\n" % (name, diff(us(), t0), k if k is not None else n, n))
 
 
-time.sleep_ms(300)
+out.write(b"READY\\n")
+time.sleep_ms(300)           # reading nothing: the host fills the board's USB buffers
 timed(b"read_python", lambda: usb_stream._poll_read(poll, inp, one, buf, 0, 400), 400)
 if native_io.COMPILED:
     timed(b"read_viper", lambda: native_io.poll_read(poll, inp, one, buf, 0, 400), 400)
@@ -222,11 +223,18 @@ def pico_costs():
     board = PicoBoard(tree, cfg)
     text = bytearray()
     rng = random.Random(1)
+    ready, holds, written = None, None, 0
     try:
-        for _ in range(2000):
-            if board.input_pending() < 2000:      # the host keeps the board's buffers full
-                board.write(bytes(rng.randrange(1, 256) for _ in range(1000)))
+        for k in range(2000):
+            if ready is not None and board.input_pending() < 2000:
+                # the host keeps the board's buffers full (no 0x03: Ctrl-C at boot)
+                board.write(bytes(rng.randrange(4, 256) for _ in range(1000)))
+                written += 1000
             text += board.step(10000, [0.0] * 8)
+            if ready is None and b"READY" in text:
+                ready = k
+            if ready is not None and k == ready + 20:      # 200 ms into its 300 ms sleep
+                holds = written - board.input_pending()
             if b"DONE" in text or b"Error" in text:
                 break
     finally:
@@ -240,6 +248,8 @@ def pico_costs():
         print("pico  costs: no figures (%r)" % bytes(text[-300:]))
         return
     per = {k: t / max(1, n) for k, (t, n) in costs.items()}
+    print("pico  the board's USB buffers (stdin ring, CDC FIFO) hold %s bytes while it "
+          "reads nothing" % holds)
     print("pico  per byte read, the board's own clock: %.1f us polled in viper (the "
           "board's), %.1f us polled in Python, of which one ipoll %.1f us; a bulk "
           "readinto %.1f us (it waits for all it asks for: not usable)"
