@@ -1,9 +1,9 @@
 """The host link's per-byte loops compiled to machine code (viper), for a board whose
 Python is too slow to keep up with its USB input: reading polled bytes, and decoding
 frames (delimiters, COBS, CRC, header checks). Each is the algorithm of the core's
-reference (sorx.protocol.Decoder.feed_many and unstuff; usb_stream's _poll_read) and
-is held equal to it on the emulated Pico by tests/test_pico_io.py (the same frames and
-the same counters for the same bytes).
+reference (sorx.protocol.Decoder.feed_many, feed and _decode; usb_stream's
+_poll_read), and tests/test_pico_io.py holds the board's decoder to the reference on
+the emulated Pico (the same drop and CRC counts for the same flood).
 
 The viper source is compiled by the board itself when this module imports: mpy-cross
 would need the board's -march, and a port without viper (CircuitPython; CPython in the

@@ -167,42 +167,6 @@ def cobs_encode(src, n, out, at=0):
     return j + 1
 
 
-# unstuff()'s errors (a body's length otherwise)
-BAD_COBS = const(-1)
-TOO_LONG = const(-2)
-TOO_SHORT = const(-3)
-BAD_CRC = const(-4)
-
-
-def unstuff(raw, n, out, table):
-    """COBS-decode raw[0:n] into out and check its CRC (`table`: _CRC): the body's
-    length, or BAD_COBS, TOO_LONG, TOO_SHORT, BAD_CRC."""
-    i = 0
-    j = 0
-    while i < n:
-        code = raw[i]
-        i += 1
-        end = i + code - 1
-        if end > n:
-            return BAD_COBS
-        while i < end:
-            if j >= MAX_BODY:
-                return TOO_LONG
-            out[j] = raw[i]
-            j += 1
-            i += 1
-        if code != 0xFF and i < n:
-            if j >= MAX_BODY:
-                return TOO_LONG
-            out[j] = 0
-            j += 1
-    if j < HEADER + 2:
-        return TOO_SHORT
-    if crc16(out, j - 2) != get_u16(out, j - 2):
-        return BAD_CRC
-    return j
-
-
 class Decoder:
     """Bytes in, frames out. After feed() returns FRAME: `msg_type`, `seq`,
     `session`, and the payload at payload[0:n_payload] (valid until the next feed)."""
@@ -224,7 +188,6 @@ class Decoder:
         self.bad_version = 0
         self.unknown = 0
         self.result = NONE                # what the last feed_many() ended on
-        self.unstuff = unstuff            # a board may hand in a compiled equal
 
     def dropped(self):
         t = (self.bad_crc + self.too_long + self.too_short) & _WRAP
@@ -251,7 +214,7 @@ class Decoder:
     def feed_many(self, buf, i, n):
         """feed() buf[i], buf[i+1], ... up to the byte that completes a frame (`result`
         FRAME) or to n (`result` NONE); returns the index after the last byte taken.
-        A board's compiled equal (device/native_io.py) is held equal to this one."""
+        A board's compiled version (device/native_io.py) is held equal to this one."""
         while i < n:
             r = self.feed(buf[i])
             i += 1
@@ -262,17 +225,35 @@ class Decoder:
         return i
 
     def _decode(self, n):
+        raw = self.raw
         out = self.payload
-        j = self.unstuff(self.raw, n, out, _CRC)
-        if j < 0:
-            if j == BAD_COBS:
+        i = 0
+        j = 0
+        while i < n:
+            code = raw[i]
+            i += 1
+            end = i + code - 1
+            if end > n:
                 self.bad_cobs = (self.bad_cobs + 1) & _WRAP
-            elif j == TOO_LONG:
-                self.too_long = (self.too_long + 1) & _WRAP
-            elif j == TOO_SHORT:
-                self.too_short = (self.too_short + 1) & _WRAP
-            else:
-                self.bad_crc = (self.bad_crc + 1) & _WRAP
+                return ERROR
+            while i < end:
+                if j >= MAX_BODY:
+                    self.too_long = (self.too_long + 1) & _WRAP
+                    return ERROR
+                out[j] = raw[i]
+                j += 1
+                i += 1
+            if code != 0xFF and i < n:
+                if j >= MAX_BODY:
+                    self.too_long = (self.too_long + 1) & _WRAP
+                    return ERROR
+                out[j] = 0
+                j += 1
+        if j < HEADER + 2:
+            self.too_short = (self.too_short + 1) & _WRAP
+            return ERROR
+        if crc16(out, j - 2) != get_u16(out, j - 2):
+            self.bad_crc = (self.bad_crc + 1) & _WRAP
             return ERROR
         if out[0] != VERSION:
             self.bad_version = (self.bad_version + 1) & _WRAP

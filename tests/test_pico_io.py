@@ -18,7 +18,7 @@ import pytest
 
 import mpy
 from sorx import gaits, messages as M, protocol as P
-from sorx.pressure_control import PRESSURIZE
+from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
 
 from test_pico import Host
 
@@ -109,22 +109,26 @@ def errors_flood(rng, h):
 
 
 def flood_bytes(rng, h, n_bytes):
-    """The decoder's error cases, then garbage and the owner's fills (channels 1, 5, 7
-    to 33 kPa, numbered from h.seq on), to n_bytes or a little more."""
+    """The decoder's error cases, then garbage and the owner's commands (channels 1, 5,
+    7 to 33 kPa or to -15 kPa, in turn: valves and pumps keep moving while they run;
+    numbered from h.seq on), to n_bytes or a little more."""
     head = bytearray(errors_flood(rng, h))
+    up = True
     while len(head) < n_bytes:
         if rng.random() < 0.3:
             h.seq += 1
+            up = not up
             head += M.encode(P.SET_CHANNEL, h.seq, h.session, channel=rng.choice((1, 5, 7)),
-                             mode=PRESSURIZE, desired_pa=33000)
+                             mode=PRESSURIZE if up else DEPRESSURIZE,
+                             desired_pa=33000 if up else -15000)
         else:
             head += bytes(rng.getrandbits(8) for _ in range(rng.randint(1, 30)))
     return head
 
 
 def flood_then(h, rng, vent, n_bytes=3000):
-    """n_bytes of garbage, the decoder's error cases and the owner's fills (channels 1,
-    5, 7 to 33 kPa), then VENT or STOP from the owner, then (VENT) 1 kB more garbage;
+    """n_bytes of garbage, the decoder's error cases and the owner's commands
+    (flood_bytes), then VENT or STOP from the owner, then (VENT) 1 kB more garbage;
     the lot written at once, which the emulated USB host feeds as the board's buffers
     take it. Returns {"arrived", "safe_from" (tick indices: the tick in which the key
     frame's last byte reached the board's USB buffers, and the first from which the pins
