@@ -17,7 +17,7 @@ import tree_import  # noqa: E402
 tree_import.install()    # import sorx from this tree
 
 import test_firmware_io as T  # noqa: E402  (the tests' rig: the same fault models)
-from sorx import gaits, messages as M, protocol as P  # noqa: E402
+from sorx import gaits, protocol as P  # noqa: E402
 from sorx.pressure_control import PRESSURIZE  # noqa: E402
 
 
@@ -97,6 +97,9 @@ def pico_figures():
     import test_pico_io as TP
     h = TP.PicoRig()
     h.boot()
+    h.run(20)
+    print("pico  a tick with nothing to read (sensors over I2C, control): %d us"
+          % h.telemetry()[-1]["tick_us"])
     # a host that stops reading for 1.2 s while channel 5 fills
     h.send(P.SET_CHANNEL, channel=5, mode=PRESSURIZE, desired_pa=33000)
     h.pt.board.host_reads(False)
@@ -116,8 +119,7 @@ def pico_figures():
         h.send(P.CLEAR_FAULT, channel=5)
         h.send(P.SET_CHANNEL, channel=5, mode=PRESSURIZE, desired_pa=33000)
         h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=33000)
-        # both filling on pump 2 (as the test waits for)
-        h.run(100, until=lambda h: h.levels[-1][8] and h.levels[-1][10] and h.levels[-1][18])
+        h.run(15)
         resets = h.pt.board.resets
         h.pt.board.gpio_in(pin, True)
         k0 = len(h.levels)
