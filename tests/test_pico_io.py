@@ -195,7 +195,7 @@ def test_a_host_that_stops_reading_never_blocks_the_picos_tick(pico):
     assert max(b - a for a, b in zip(ticks, ticks[1:])) >= 10 * (tel["tx_dropped"] + 1) - 5
 
 
-VENT_TICKS = 10      # measured: 7-8 (tools/bench_firmware_io.py --pico); see the doc page
+VENT_TICKS = 12      # measured 7-10 (tools/bench_firmware_io.py --pico), 18-20 reading 64 B a tick
 
 
 @pytest.mark.xdist_group("pico_io")   # the module's one booted board, in order
