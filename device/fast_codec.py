@@ -1,5 +1,5 @@
 """The wire format's CRC, COBS and delimiter scan as viper (machine code on the board), for the board's
-own Encoder and Decoder: the same functions as sorx.protocol's reference ones (the
+own Encoder and Decoder, and the USB stream's polled read (usb_stream.poll_read's reference): the same functions as sorx.protocol's reference ones (the
 core's are the definition; tests/test_pico_timing.py holds these equal to them on
 random inputs, on the emulated Pico). In plain Python a telemetry frame's CRC and
 COBS cost about a 10 ms tick's worth on an RP2040 (tools/bench_pico.py).
@@ -96,4 +96,23 @@ def scan(buf, i: int, n: int, raw, k: int, cap: int) -> int:
             r[k] = c
             k += 1
         i += 1
+    return n
+
+
+@micropython.viper
+def poll_read(poll, inp, one, buf, n: int, limit: int) -> int:
+    """usb_stream._poll_read (the reference): one byte at a time while stdin polls
+    readable, into buf[n:limit]; the index reached."""
+    b = ptr8(buf)
+    o = ptr8(one)
+    while n < limit:
+        ready = 0
+        for _ in poll.ipoll(0):
+            ready = 1
+        if not ready:
+            break
+        if not inp.readinto(one):
+            break
+        b[n] = o[0]
+        n += 1
     return n

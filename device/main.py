@@ -89,7 +89,7 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
         core = Core(hal, clock, cal, board_config.actuator_map(cfg), cfg["link_timeout_ms"])
         if own_stream:
             from usb_stream import StdioStream
-            stream = StdioStream()
+            stream = StdioStream(clock)
         lock = unlock = None
         if heap_lock:                    # CircuitPython-like builds may lack the lock
             lock = getattr(micropython, "heap_lock", None)

@@ -17,7 +17,7 @@ import tree_import  # noqa: E402
 tree_import.install()    # import sorx from this tree
 
 import test_firmware_io as T  # noqa: E402  (the tests' rig: the same fault models)
-from sorx import gaits, messages as M, protocol as P  # noqa: E402
+from sorx import gaits, protocol as P  # noqa: E402
 from sorx.pressure_control import PRESSURIZE  # noqa: E402
 
 
@@ -97,6 +97,9 @@ def pico_figures():
     import test_pico_io as TP
     h = TP.PicoRig()
     h.boot()
+    h.run(20)
+    print("pico  a tick with nothing to read (sensors over I2C, control): %d us"
+          % h.telemetry()[-1]["tick_us"])
     # a host that stops reading for 1.2 s while channel 5 fills
     h.send(P.SET_CHANNEL, channel=5, mode=PRESSURIZE, desired_pa=33000)
     h.pt.board.host_reads(False)
@@ -109,35 +112,7 @@ def pico_figures():
     # a 3 kB flood, then VENT
     h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=30000)
     h.run(10)
-    rng = random.Random(3)
-    head = bytearray()
-    while len(head) < 3000:
-        if rng.random() < 0.3:
-            h.seq += 1
-            head += M.encode(P.SET_CHANNEL, h.seq, h.session, channel=rng.choice((1, 5, 7)),
-                             mode=PRESSURIZE, desired_pa=33000)
-        else:
-            head += bytes(rng.getrandbits(8) for _ in range(rng.randint(1, 30)))
-    h.pt.write(bytes(head) + b"\x00")
-    h.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
-    arrived = acted = None
-    t_before = h.telemetry()[-1]["ticks"]
-    k0 = len(h.levels)
-    for _ in range(400):
-        h.run(1, heartbeat=False)
-        if arrived is None and h.pt.board.input_pending() == 0:
-            arrived = len(h.levels) - 1
-        if arrived is not None and not TP.inflating(h.levels[-1], h.kpa[-1]):
-            acted = len(h.levels) - 1
-            break
-    tel = h.telemetry()[-1]
-    board_ticks = tel["ticks"] - t_before
-    print("pico  VENT after a 3 kB flood: acted %s ms after its last byte reached the "
-          "board's USB buffers; meanwhile the board ran %d ticks in %d ms (last tick %d "
-          "us); commands dropped %d, frames dropped by the decoder %d; true peak %.1f kPa"
-          % ("never" if acted is None else (acted - arrived) * 10, board_ticks,
-             (len(h.levels) - k0) * 10, tel["tick_us"], tel["cmd_dropped"], tel["dropped"],
-             max(h.peak_kpa)))
+    pico_flood(h, TP, vent=True)
     h.run(300, until=lambda h: h.telemetry()[-1]["state"] == 0)
     # a tick hung in the actuator write while 5 and 6 fill on pump 2
     for where, pin in (("actuator write", TP.HANG_WRITE_PIN),):
@@ -156,6 +131,139 @@ def pico_figures():
               % (where, h.pt.cfg["wdt_ms"], "yes" if h.pt.board.resets > resets else "NO",
                  "never" if off is None else (off - k0 + 1) * 10, max(h.peak_kpa)))
     h.pt.close()
+    # a 3 kB flood, then STOP (which ends the firmware), on a board of its own
+    h = TP.PicoRig()
+    h.boot()
+    h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=30000)
+    h.run(10)
+    pico_flood(h, TP, vent=False)
+    h.pt.close()
+
+
+def pico_flood(h, TP, vent):
+    seen = len(h.telemetry())
+    f = TP.flood_then(h, random.Random(3 if vent else 4), vent)
+    during = h.telemetry()[seen:]
+    tel = during[-1]
+    print("pico  %s after a 3 kB flood (%s when it arrived): %s %s tick(s) from the one "
+          "its last byte reached the board's USB buffers, both counted; the board read "
+          "up to %d bytes a tick, ticks of up to %d us; commands dropped %d, frames "
+          "dropped by the decoder %d; true peak %.1f kPa"
+          % ("VENT" if vent else "STOP", ("filling" if vent else "pins on") if f["busy"]
+             else "NOTHING ON", "nothing fills" if vent else "every pin low",
+             "never" if f["safe_from"] is None else f["safe_from"] - f["arrived"] + 1,
+             tel["rx_max"], max(t["tick_us"] for t in during), tel["cmd_dropped"],
+             tel["dropped"], max(h.peak_kpa)))
+
+
+# what each step of reading the host costs on the emulated Pico (its own clock): a
+# main.py of its own, with the board's device modules and core beside it
+COSTS_MAIN = """
+import micropython, select, sys, time
+micropython.kbd_intr(-1)
+import usb_stream
+try:
+    import fast_codec
+except Exception:
+    fast_codec = None
+from sorx import protocol as P, messages as M
+out = sys.stdout.buffer
+st = usb_stream.StdioStream()
+inp, poll, one = sys.stdin.buffer, st._poll, bytearray(1)
+buf = bytearray(1024)
+mv = memoryview(buf)
+us, diff = time.ticks_us, time.ticks_diff
+
+
+def wait_full():
+    time.sleep_ms(60)          # the host refills the board's buffers meanwhile
+
+
+def timed(name, f, n):
+    wait_full()
+    t0 = us()
+    k = f()
+    out.write(b"COST %s %d %d %d\\n" % (name, diff(us(), t0), k if k is not None else n, n))
+
+
+out.write(b"READY\\n")
+time.sleep_ms(300)           # reading nothing: the host fills the board's USB buffers
+timed(b"read_python", lambda: usb_stream._poll_read(poll, inp, one, buf, 0, 400), 400)
+if fast_codec:
+    timed(b"read_viper", lambda: fast_codec.poll_read(poll, inp, one, buf, 0, 400), 400)
+timed(b"readinto_bulk", lambda: inp.readinto(mv[:400]), 400)
+
+
+def ipolls():
+    for _ in range(100):
+        for _ in poll.ipoll(0):
+            pass
+timed(b"ipoll", ipolls, 100)
+flood = bytes.fromhex("FLOOD_HEX")
+n = len(flood)
+buf[:n] = flood
+for name, dec in ((b"decode_python", P.Decoder()), (b"decode_viper", P.Decoder(fast_codec))):
+    def run(dec=dec):
+        i = 0
+        while i < n:
+            i = dec.feed_from(buf, i, n)
+    timed(name, run, n)
+out.write(b"DONE\\n")
+"""
+
+
+def pico_costs():
+    """Per byte: reading a polled byte (the reference, the board's viper), a blocking
+    bulk readinto for comparison, one ipoll, and decoding the tests' 832-byte flood."""
+    import json
+    import test_pico_io as TP
+    from sorx.desktop.deploy import staged_tree
+    from sorx.sim2d.pico.board import PicoBoard
+
+    class _H:
+        session, seq = 7, 0
+    flood = TP.flood_bytes(random.Random(3), _H(), 832)[:832]
+    tree, _ = staged_tree(files={"main.py": COSTS_MAIN.replace("FLOOD_HEX", flood.hex())})
+    with open(os.path.join(tree, "board.json")) as f:
+        cfg = json.load(f)
+    board = PicoBoard(tree, cfg)
+    text = bytearray()
+    rng = random.Random(1)
+    ready, holds, written = None, None, 0
+    try:
+        for k in range(2000):
+            if ready is not None and board.input_pending() < 2000:
+                # the host keeps the board's buffers full (no 0x03: Ctrl-C at boot)
+                board.write(bytes(rng.randrange(4, 256) for _ in range(1000)))
+                written += 1000
+            text += board.step(10000, [0.0] * 8)
+            if ready is None and b"READY" in text:
+                ready = k
+            if ready is not None and k == ready + 20:      # 200 ms into its 300 ms sleep
+                holds = written - board.input_pending()
+            if b"DONE" in text or b"Error" in text:
+                break
+    finally:
+        board.close()
+    costs = {}
+    for line in text.decode(errors="replace").splitlines():
+        if line.startswith("COST "):
+            _, name, t, k, n = line.split()
+            costs[name] = (int(t), int(k))
+    if "read_viper" not in costs:
+        print("pico  costs: no figures (%r)" % bytes(text[-300:]))
+        return
+    per = {k: t / max(1, n) for k, (t, n) in costs.items()}
+    print("pico  the board's USB buffers (stdin ring, CDC FIFO) hold %s bytes while it "
+          "reads nothing" % holds)
+    print("pico  per byte read, the board's own clock: %.1f us polled in viper (the "
+          "board's), %.1f us polled in Python, of which one ipoll %.1f us; a bulk "
+          "readinto %.1f us (it waits for all it asks for: not usable)"
+          % (per["read_viper"], per["read_python"], per["ipoll"], per["readinto_bulk"]))
+    print("pico  decoding an 832-byte flood (the board's USB buffers full): %d us in viper "
+          "(the board's), %d us in Python (the core's reference)"
+          % (costs["decode_viper"][0], costs["decode_python"][0]))
+    return per
 
 
 def main():
@@ -178,6 +286,7 @@ def main():
     print("twin  host stops reading for 3 s: %d frames dropped and counted, tick blocked "
           "%d ms, ch5 true peak %.1f kPa" % (dropped, blocked, peak))
     if a.pico:
+        pico_costs()
         pico_figures()
 
 

@@ -230,7 +230,7 @@ rl.on('line', (line) => {
   rx = [];
   process.stdout.write(JSON.stringify({
     t_us: Math.round(mcu.clock.nanos / 1000), cycles: mcu.core.cycles, pins: levels, rx: out,
-    tx_queued: txQueue.length, resets, connected,
+    tx_queued: txQueue.length + cdc.txFIFO.itemCount, resets, connected,
     i2c: { bus_us: Math.round(busStats.busNs / 1000), starts: busStats.starts,
            conversions: Object.values(chips).reduce((a, c) => a + c.conversions, 0) },
   }) + '\n');
