@@ -5,13 +5,19 @@ A link that commands holds a session: its first command (STOP and VENT aside, wh
 the board obeys from anyone) sends HELLO with take, and the board, venting whatever
 another session was running, answers with the id that every later frame carries.
 Until then the link commands nothing and its heartbeats are not sent: a watcher keeps
-no gait alive."""
+no gait alive.
+
+The link keeps the board's time (sorx.desktop.board_clock): every telemetry frame's
+tick counter, so that a host judges a board's silence, and spaces its heartbeats, on
+the board's clock (an emulated Pico runs at a fraction of real time)."""
 import time
 
 import serial
 
 from sorx import gaits, messages as M, protocol as P
 from sorx.safety import reason_name
+
+from .board_clock import SLOW, BoardClock
 
 serial.protocol_handler_packages.append("sorx.desktop.urlhandler")
 
@@ -34,6 +40,7 @@ class Link:
         self.late = 0             # replies that matched no waiting request: dropped
         self.version = None
         self.session = 0          # the board's id for this link's session (0: none)
+        self.clock = BoardClock()
 
     def close(self):
         self.port.close()
@@ -48,6 +55,7 @@ class Link:
         # everything there is (the port has timeout 0): socket://'s in_waiting is only
         # 0 or 1, and reading that much a poll starved telemetry
         data = self.port.read(max(4096, self.port.in_waiting))
+        self.clock.polled()
         out = []
         d = self.decoder
         for b in data:
@@ -56,6 +64,7 @@ class Link:
                 out.append(f)
                 if f["type"] == "telemetry":
                     self.telemetry = f
+                    self.clock.telemetry(f["ticks"])
                 elif f["type"] in ("ack", "nack"):
                     want = self.pending.get(f["acked_seq"])
                     if want is not None and want == f["acked_type"]:
@@ -64,19 +73,29 @@ class Link:
                         self.late += 1    # late, or for a request not made by this link
                 elif f["type"] == "version":
                     self.version = f
+                    if f["tick_hz"]:
+                        self.clock.tick_hz = f["tick_hz"]
         return out
 
+    def board_time_s(self):
+        """The board's time now, s: a sim:// twin's own, else the link's estimate from
+        the board's telemetry ticks (for heartbeats on the board's clock)."""
+        twin = getattr(self.port, "twin", None)
+        return twin.t_s if twin is not None else self.clock.now_s()
+
     def request(self, msg_type, timeout_s=1.0, **fields):
-        """Send and wait for the ack; a nack raises LinkError with its reason. A
-        command (not STOP, not a vent) first opens this link's session if it has none."""
+        """Send and wait for the ack (timeout_s of the board's clock: BoardClock.waited);
+        a nack raises LinkError with its reason. A command (not STOP, not a vent)
+        first opens this link's session if it has none."""
         vent = msg_type == P.SET_GAIT and fields.get("gait") == gaits.VENT
         if not self.session and msg_type != P.STOP and not vent:
             self.hello(max(timeout_s, 1.0), take=True)
         seq = self.send(msg_type, **fields)
         self.pending[seq] = msg_type
-        end = time.monotonic() + timeout_s
+        c = self.clock
+        since = c.wall(), c.now_s()
         try:
-            while time.monotonic() < end:
+            while not c.waited(since[0], since[1], timeout_s):
                 self.poll()
                 r = self.replies.pop(seq, None)
                 if r is not None:
@@ -92,15 +111,17 @@ class Link:
             # once the sequence number wraps around to this one
             self.pending.pop(seq, None)
             self.replies.pop(seq, None)
-        raise LinkError("no answer to %s within %.1f s" % (P.TYPE_NAMES[msg_type], timeout_s))
+        raise LinkError("no answer to %s within %.1f s%s" % (
+            P.TYPE_NAMES[msg_type], timeout_s, self._of_clock()))
 
     def hello(self, timeout_s=1.0, take=False):
         """The board's VERSION. take=True opens this link's session (the board vents
         what another session was running); False only asks, changing nothing."""
         self.version = None
         self.send(P.HELLO, take=bool(take))
-        end = time.monotonic() + timeout_s
-        while time.monotonic() < end:
+        c = self.clock
+        since = c.wall(), c.now_s()
+        while not c.waited(since[0], since[1], timeout_s):
             self.poll()
             v = self.version
             if v:
@@ -110,7 +131,12 @@ class Link:
                     self.session = v["session"]
                 return v
             time.sleep(0.002)
-        raise LinkError("the board did not answer hello within %.1f s" % timeout_s)
+        raise LinkError("the board did not answer hello within %.1f s%s" % (
+            timeout_s, self._of_clock()))
+
+    def _of_clock(self):
+        r = self.clock.rate()
+        return "" if r is None or r >= SLOW else " of its clock (it runs at %.2fx real time)" % r
 
     def set_gait(self, name, height_mm=None, roll_rad=0.0):
         """None: the board's calibration's gait height (0 on the wire); 0 is refused."""

@@ -5,7 +5,7 @@ z up; m and rad) with Motive's own timestamp where there is one, and reports los
 (`MocapLost`: no valid pose for `timeout_s` of wall time) instead of blocking:
 
     natnet://HOST[:CMDPORT]?body=ID|name=NAME[&local=IP][&multicast=ADDR][&data=PORT]
-             [&up=y|z][&timeout=S][&rate=X]   OptiTrack Motive, NatNet 3.0 to 4.2
+             [&up=y|z][&timeout=S][&rate=X|auto]   OptiTrack Motive, NatNet 3.0 to 4.2
     replay://FILE.pcapng?body=ID[&speed=X][&up=y|z]
                                               a recorded NatNet session (speed 0: flat out)
     vicon://HOST?body=NAME, qualisys://HOST?body=NAME, vrpn://HOST?body=NAME
@@ -19,7 +19,10 @@ default: `up=y` (the default for natnet and replay) maps (x, y, z)_Motive ->
 (x, -z, y) and the quaternion's vector part the same way, so a rigid body created
 with the robot's front along Motive's +x reads yaw 0 facing world +x. `rate=X` says
 the server's clock runs X times this computer's (the twin served at `--speed X`): the
-tracker checks every pose's timestamp against its receive time at that rate.
+tracker checks every pose's timestamp against its receive time at that rate;
+`rate=auto` says it keeps no steady rate (the twin of `sorx sim serve --board pico`,
+on the emulator's clock): the tracker checks each against what the poses before it
+predict (sorx.desktop.paced_mocap).
 """
 import os
 import queue
@@ -298,7 +301,9 @@ class NatNetSource(_Source):
         except ValueError:
             raise MocapError("natnet: the command port in %r is not a number" % u.netloc)
         super().__init__(_number(o, "timeout", DEFAULT_TIMEOUT_S, 0.01, 60.0, unit=" s"))
-        self.rate = _number(o, "rate", 1.0, 0.01, 1000.0)
+        # rate=auto: a server at no steady rate (sorx.desktop.paced_mocap)
+        self.paced = o.get("rate") == "auto"
+        self.rate = 1.0 if self.paced else _number(o, "rate", 1.0, 0.01, 1000.0)
         self.url = url
         body_id, name = _body(o)
         self.picker = _BodyPicker(body_id, name, _up(o))

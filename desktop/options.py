@@ -96,6 +96,27 @@ def tracker_options(f):
                              "its edge); pursuit: steers at a point ahead on the path.")(f)
 
 
+def link_options(f):
+    """--link-timeout (the board's clock) and --link-ceiling (the wall's), as `track`
+    and `teleop` take them: sorx.desktop.board_clock judges the board's silence."""
+    f = click.option("--link-ceiling", "link_ceiling_s", type=click.FloatRange(0.05, 600),
+                     default=10.0, show_default=True,
+                     help="The wall clock's bound on that, s: a board that has sent no "
+                          "telemetry, or whose tick counter stands still, is lost after "
+                          "this long at most.")(f)
+    return click.option("--link-timeout", "link_timeout_s", type=click.FloatRange(0.05, 10),
+                        default=1.0, show_default=True,
+                        help="Stop when the board is silent this long on its own clock, s "
+                             "(its telemetry ticks: a board at 0.25x real time gets 4x as "
+                             "long of the wall clock, within --link-ceiling).")(f)
+
+
+def check_link_options(link_timeout_s, link_ceiling_s):
+    if link_ceiling_s < link_timeout_s:
+        raise click.BadParameter("%g s is shorter than --link-timeout %g s" % (
+            link_ceiling_s, link_timeout_s), param_hint="--link-ceiling")
+
+
 def parse_start(text, start_heading_deg=0.0):
     """--start X,Y,HEADING_DEG -> (x_m, y_m, yaw_rad), or None when not given."""
     import math

@@ -1,5 +1,7 @@
 """A telemetry frame as named columns in user units: `sorx board watch`'s lines and
-CSV, and teleop's CSV (one set of columns for both)."""
+CSV, and teleop's CSV (one set of columns for both), and the tick budget's headroom."""
+from pathlib import Path
+
 from sorx import gaits
 from sorx.core import STATE_NAMES
 from sorx.pressure_control import MODE_NAMES
@@ -31,3 +33,54 @@ def watch_row(t):
                tick_us=t["tick_us"], tick_max_us=t["tick_max_us"], overruns=t["overruns"],
                dropped=t["dropped"], nacks=t["nacks"])
     return row
+
+
+# the emulated-to-real-Pico factor (tools/pico_calibration.py --write): a repository's
+# file, absent from an installed package, where the headroom is the board's own figure
+CALIBRATION = Path(__file__).resolve().parent.parent / "tools" / "pico_calibration.json"
+_factors = {}
+
+
+def tick_headroom(t, tick_hz, prev=None, calibration=CALIBRATION):
+    """The tick budget's headroom in a telemetry frame: (text, figures). The worst
+    tick is the frame's tick_max_us (the longest since boot, on the board's own
+    timer); `prev`, the frame before, gives the overruns since then. With the
+    real-Pico factor file (real ms per emulated ms, its low and high), figures also
+    hold what an emulated Pico's worst tick means on a real one: `real_worst_ms` and
+    `real_headroom_pct` as [low, high], for the emulated board only (a real board's
+    figure is already real)."""
+    budget_ms = 1000.0 / tick_hz
+    worst_ms = t["tick_max_us"] / 1000.0
+    room_ms = budget_ms - worst_ms
+    fig = {"budget_ms": budget_ms, "worst_ms": worst_ms, "headroom_ms": room_ms,
+           "headroom_pct": 100.0 * room_ms / budget_ms, "overruns": t["overruns"],
+           "new_overruns": None if prev is None else (t["overruns"] - prev["overruns"]) & 0xFFFF}
+    text = "worst tick %.1f ms of %.0f ms (board's clock): headroom %.1f ms (%.0f %%); " \
+           "%d overruns" % (worst_ms, budget_ms, room_ms, fig["headroom_pct"], t["overruns"])
+    if fig["new_overruns"]:
+        text += " (+%d)" % fig["new_overruns"]
+    f = _real_factor(calibration)
+    if f is not None:
+        lo, hi = worst_ms * f[0], worst_ms * f[1]
+        fig.update(real_factor=list(f), real_worst_ms=[lo, hi],
+                   real_headroom_pct=[100.0 * (budget_ms - hi) / budget_ms,
+                                      100.0 * (budget_ms - lo) / budget_ms])
+        text += "; if emulated, on a real Pico %.1f-%.1f ms: headroom %.0f-%.0f %%" % (
+            lo, hi, fig["real_headroom_pct"][0], fig["real_headroom_pct"][1])
+    return text, fig
+
+
+def _real_factor(path):
+    """(low, high) real RP2040 ms per emulated ms from the file, or None (no file, or
+    not one tools/pico_calibration.py wrote)."""
+    path = str(path)
+    if path not in _factors:
+        import json
+        try:
+            with open(path) as fh:
+                s = json.load(fh)["real_per_emulated"]
+            f = (float(s["low"]), float(s["high"]))
+            _factors[path] = f if 0 < f[0] <= f[1] else None
+        except (OSError, ValueError, KeyError, TypeError):
+            _factors[path] = None
+    return _factors[path]

@@ -26,12 +26,13 @@ class Teleop:
     methods return a one-line message and never raise for a refusal."""
 
     def __init__(self, link, cal, mocap=None, recorder=None, csv_path=None,
-                 link_timeout_s=1.0, recorder_factory=None):
+                 link_timeout_s=1.0, recorder_factory=None, link_ceiling_s=10.0):
         self.link, self.cal, self.mocap = link, cal, mocap
         self.recorder = recorder
         self.recorder_factory = recorder_factory   # () -> Recorder, for `r` without --record
         self.recording = recorder is not None
-        self.link_timeout_s = link_timeout_s
+        # the board's silence, judged on its clock (sorx.desktop.board_clock)
+        link.clock.set_limits(link_timeout_s, link_ceiling_s)
         self.speed = getattr(link.port, "speed", 1.0)
         self.height_mm = cal.gait_height_mm
         self.roll_rad = 0.0
@@ -47,9 +48,8 @@ class Teleop:
         self.frames = 0
         self.fps = 0.0
         self._fps_window = collections.deque(maxlen=50)
-        self._last_telemetry = time.monotonic()
-        self._polls = 0              # polls since the last telemetry frame
-        self._last_hb = 0.0
+        self._prev_telemetry = None
+        self._last_hb = float("-inf")   # the board's time of the last heartbeat
         self.lost = None             # why the link is gone, once it is
         self.commanded = False       # the board's link-lost flag counts after a command
         self._csv = None
@@ -63,34 +63,31 @@ class Teleop:
     # ---- the loop ------------------------------------------------------------------
     def tick(self):
         """Poll the link and the mocap, heartbeat at 10 Hz of the board's clock."""
-        now = time.monotonic()
         if self.lost:
             return
         try:
-            if now - self._last_hb >= 0.1 / self.speed:
+            board_s = self.link.board_time_s()
+            if board_s - self._last_hb >= 0.1:
                 self.link.heartbeat()
-                self._last_hb = now
+                self._last_hb = board_s
             frames = self.link.poll()
         except (OSError, LinkError) as e:
             self.lost = "the link failed: %s" % e
             return
-        self._polls += 1
+        now = time.monotonic()
         for f in frames:
             if f["type"] == "telemetry":
                 self._on_telemetry(f, now)
-                self._polls = 0
-        # lost: no telemetry for the timeout *while polling*; a stall of this process
-        # is not the board's silence (a board's telemetry waits in the port for the
-        # next poll; a sim:// twin in lockstep only runs when polled)
-        if now - self._last_telemetry > self.link_timeout_s and self._polls >= 10:
-            self.lost = "no telemetry for %.1f s" % (now - self._last_telemetry)
+        # lost: silent for the timeout of the board's clock *while polling*; a stall
+        # of this process is not the board's silence (a board's telemetry waits in
+        # the port for the next poll; a sim:// twin in lockstep only runs when polled)
+        self.lost = self.link.clock.silence()
         if self.mocap is not None:
             self._poll_mocap()
 
     def _on_telemetry(self, t, now):
-        self.telemetry = t
+        self._prev_telemetry, self.telemetry = self.telemetry, t
         self.frames += 1
-        self._last_telemetry = now
         self._fps_window.append(now)
         w = self._fps_window
         if len(w) > 1 and w[-1] > w[0]:
@@ -293,11 +290,19 @@ class Teleop:
                 "height_mm": t["height_mm"], "roll_rad": t["roll_rad"], "fault": fault}
 
     def health(self):
+        """The link's and the board's timing: frames, drops, the tick's headroom
+        (telemetry_columns.tick_headroom) and, for a board slower than real time, its
+        rate."""
+        from .telemetry_columns import tick_headroom
         t = self.telemetry or {}
+        v = self.link.version
+        headroom = tick_headroom(t, v["tick_hz"], self._prev_telemetry)[0] \
+            if t and v and v["tick_hz"] else None
         return {"fps": self.fps, "frames": self.frames, "bad_crc": t.get("bad_crc", 0),
                 "dropped": t.get("dropped", 0), "tick_us": t.get("tick_us", 0),
                 "tick_max_us": t.get("tick_max_us", 0), "overruns": t.get("overruns", 0),
-                "host_dropped": self.link.decoder.dropped()}
+                "host_dropped": self.link.decoder.dropped(), "headroom": headroom,
+                "board_rate": self.link.clock.note()}
 
 
 def trail_canvas(points, width=30, height=10, pose=None):

@@ -188,10 +188,15 @@ class TeleopApp(App):
             data = [v for v in s.history[i] if v == v] or [0.0]
             self.query_one("#spark%d" % (i + 1), Sparkline).data = data
         h = s.health()
-        link = ("link: %.1f frames/s (%d), board: bad CRC %d, dropped %d, this computer: "
-                "dropped %d; tick %d us, max %d us, overruns %d; history %.0f s" % (
+        # the tick's headroom first: a narrow terminal cuts the end of the row
+        link = ("%s; link: %.1f frames/s (%d), board: bad CRC %d, dropped %d, this "
+                "computer: dropped %d; history %.0f s" % (
+                    h["headroom"] or "tick %d us, max %d us, overruns %d" % (
+                        h["tick_us"], h["tick_max_us"], h["overruns"]),
                     h["fps"], h["frames"], h["bad_crc"], h["dropped"], h["host_dropped"],
-                    h["tick_us"], h["tick_max_us"], h["overruns"], HISTORY_S))
+                    HISTORY_S))
+        if h["board_rate"]:
+            link = h["board_rate"] + "; " + link
         self.query_one("#link", Static).update(Text(link, no_wrap=True, overflow="ellipsis"))
         side = ""
         if s.mocap is not None:

@@ -2,15 +2,19 @@
 decision at 10 Hz of the run's clock, gait commands over the link, heartbeats in
 between. The run's clock is this computer's monotonic receive clock, read as the
 server's time (the poses' offset anchored at the first pose, `rate` times as fast
-for a twin at speed X), so decisions, heartbeats, loss and max_time go on whatever
-the poses say. The bookkeeping and the report are sorx.tracking's, the same as on
+for a twin at speed X; for a mocap with rate=board, the twin of an emulated Pico,
+the board's clock as the link keeps it), so decisions, heartbeats, loss and
+max_time go on whatever the poses say. The bookkeeping and the report are sorx.tracking's, the same as on
 the twin's `sorx sim run`.
 
 Every way a run ends stops the robot (a vent) and says why: the end of the path,
 mocap loss (no believed pose for the source's timeout: invalid, jumping, stale),
 a mocap clock fault (poses whose timestamps are off the receive clock), a mocap
-fault (poses moving faster than the commanded gaits can), link loss (no telemetry
-for `link_timeout_s`, a closed socket, or the board saying it lost us), a board
+fault (poses moving faster than the commanded gaits can), link loss (the board
+silent for `link_timeout_s` of its own clock -- its telemetry ticks, so an emulated
+Pico at 0.25x real time gets four times as long on the wall -- and at most
+`link_ceiling_s` of the wall, its tick counter standing still, a closed socket, or
+the board saying it lost us), a board
 fault (a channel's fault, a loop fault, a STOP), a signal (SIGINT, SIGTERM,
 SIGHUP), any error.
 """
@@ -68,7 +72,12 @@ class RobotRun:
                  origin="start", log=None, recorder=None, max_time_s=None,
                  link_timeout_s=1.0, progress=None, name=None,
                  heartbeat_s=0.05, status=None, tracker_options=None, clock_bound_s=0.2,
-                 guard_options=None):
+                 guard_options=None, link_ceiling_s=10.0):
+        link.clock.set_limits(link_timeout_s, link_ceiling_s)
+        self.guard_options = dict(guard_options or {})
+        if getattr(source, "paced", False):              # rate=auto
+            from .paced_mocap import PacedSource
+            source = PacedSource(source, clock_bound_s, link_ceiling_s)
         self.link, self.source = link, source
         self.path0 = path
         self.tracker_name, self.corridor_m, self.origin = tracker, corridor_m, origin
@@ -77,8 +86,8 @@ class RobotRun:
         self.max_time_s = max_time_s if max_time_s is not None \
             else tracking.default_max_time_s(path)
         self.link_timeout_s = link_timeout_s
+        self.board_rate = None      # the board's rate, once it ran measurably slow
         self.clock_bound_s = clock_bound_s
-        self.guard_options = dict(guard_options or {})
         self.progress = progress
         self.name = name or path.name
         self.heartbeat_s = heartbeat_s
@@ -95,24 +104,29 @@ class RobotRun:
             frames = self.link.poll()
         except Exception as e:     # pyserial's SerialException (an IOError), or OSError
             raise Stop("link_lost", "the link failed: %s" % e)
-        now = time.monotonic()
         for f in frames:
             if f["type"] == "telemetry":
-                self._last_telemetry = now
                 if self.recorder is not None:
                     self.recorder.telemetry({k: v for k, v in f.items() if k != "_raw"})
                 trouble = board_trouble(f, self._commanded)
                 if trouble is not None:
                     raise Stop(*trouble)
-        if now - self._last_telemetry > self.link_timeout_s:
-            raise Stop("link_lost", "no telemetry from the board for %.2f s"
-                       % (now - self._last_telemetry))
+        clock = self.link.clock
+        why = clock.silence()
+        if why is not None:
+            raise Stop("link_lost", why)
+        if self.board_rate is None:
+            note = clock.note()
+            if note is not None:
+                self.board_rate = round(clock.rate(), 3)
+                self.status(note)
+                if self.recorder is not None:
+                    self.recorder.event(note)
 
     def _board_clock(self):
-        """The board's time, s: a sim:// twin's own; else this computer's, times the
-        mocap's rate (the twin served at --speed X runs its board X times as fast)."""
-        twin = getattr(getattr(self.link, "port", None), "twin", None)
-        return twin.t_s if twin is not None else time.monotonic() * self.rate
+        """The board's time, s: a sim:// twin's own; else the link's, from the board's
+        telemetry ticks."""
+        return self.link.board_time_s()
 
     def _heartbeat(self):
         """Every heartbeat_s of the board's time."""
@@ -186,7 +200,6 @@ class RobotRun:
     # ---- the run --------------------------------------------------------------------
     def run(self):
         t_wall0 = time.perf_counter()
-        self._last_telemetry = time.monotonic()
         self._last_hb_rx = float("-inf")
         self._commanded = False
         self._refusal = None
@@ -351,7 +364,8 @@ class RobotRun:
                       mocap_jumps=c.get("jump", 0), mocap_clock_faults=c.get("clock", 0),
                       mocap_stale=c.get("stale", 0),
                       mocap_bad_packets=getattr(self.source, "bad", 0),
-                      mocap_foreign_packets=getattr(self.source, "foreign", 0))
+                      mocap_foreign_packets=getattr(self.source, "foreign", 0),
+                      board_rate=self.board_rate)
         return report
 
 

@@ -197,19 +197,23 @@ def test_a_lost_link_and_an_exception_end_the_app_and_vent():
 
 
 def test_a_stall_of_this_process_is_not_a_lost_link_but_a_silent_board_is():
-    link, s = _session()
-    while s.telemetry is None:
+    from sorx.desktop.board_clock import BoardClock
+    wall = [100.0]                          # this computer's clock, moved by the test
+    link = Link("sim://?lockstep=1")
+    link.clock = BoardClock(wall=lambda: wall[0])
+    s = Teleop(link, calibration.load())
+    while s.frames < 5:                     # the twin in lockstep: a tick each poll
         s.tick()
+        wall[0] += 0.01
     link.port.read = lambda size=1: b""     # the board says nothing from now on ...
-    time.sleep(1.2)                     # ... and this process stalls past the 1 s timeout
+    wall[0] += 1.2                      # ... and this process stalls past the 1 s timeout
     s.tick()                            # one poll after a stall: not yet a silence
     assert s.lost is None
-    t0 = time.monotonic()
-    while s.lost is None and time.monotonic() - t0 < 5:
+    polls = 0
+    while s.lost is None and polls < 100:
         s.tick()
-        time.sleep(0.02)
-    assert s.lost and s.lost.startswith("no telemetry for") and s._polls >= 10
-    assert time.monotonic() - t0 < 25      # not a hang (10x a quiet machine's second)
+        polls += 1
+    assert s.lost and s.lost.startswith("no telemetry from the board for") and polls >= 9
 
 
 def test_trail_canvas_draws_the_pose_inside_the_box():

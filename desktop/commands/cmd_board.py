@@ -10,7 +10,7 @@ from sorx.core import STATE_NAMES
 from sorx.pressure_control import MODE_NAMES
 
 from ..link import Link, LinkError
-from ..telemetry_columns import WATCH_FIELDS, watch_row
+from ..telemetry_columns import WATCH_FIELDS, tick_headroom, watch_row
 
 
 def _parts(t):
@@ -231,9 +231,12 @@ def _telemetry(link, timeout_s=1.0):
 @click.option("--json", "as_json", is_flag=True, help="One JSON object per frame instead.")
 @click.pass_obj
 def watch(obj, duration, csv_path, as_json):
-    """Print every telemetry frame (10 Hz), in labelled columns. Commands nothing and
-    keeps nothing alive: it opens no session and sends no heartbeat, so a gait left by
-    a host that died still ends at the board's link timeout.
+    """Print every telemetry frame (10 Hz), in labelled columns, and once a second of
+    the board's frames the tick's headroom: the tick period less the worst tick (ms,
+    %) and the overruns, and the board's rate when it runs slower than real time.
+    Commands nothing and keeps nothing alive: it opens no session and sends no
+    heartbeat (HELLO without take only asks the tick rate), so a gait left by a host
+    that died still ends at the board's link timeout.
 
     \b
     Example: sorx board --port sim:// watch --duration 3 --csv telemetry.csv
@@ -252,6 +255,15 @@ def watch(obj, duration, csv_path, as_json):
     period = _heartbeat_period(link)
     end = time.monotonic() + duration
     try:
+        tick_hz = link.hello(min(1.0, max(duration, 0.1)))["tick_hz"]
+    except LinkError:
+        tick_hz = None
+    if not tick_hz and not as_json:
+        click.echo("(the board did not answer hello: its tick period, and so the "
+                   "headroom, unknown)", err=True)
+    prev = None          # the frame of the last headroom line
+    n = 0
+    try:
         while time.monotonic() < end:
             for fr in link.poll():
                 if fr["type"] != "telemetry":
@@ -260,10 +272,18 @@ def watch(obj, duration, csv_path, as_json):
                 if w:
                     w.writerow(row)
                     f.flush()
+                text, fig = tick_headroom(fr, tick_hz, prev) if tick_hz else (None, None)
                 if as_json:
+                    if fig is not None:
+                        row = dict(row, headroom=fig)
                     click.echo(json.dumps(row))
                 else:
                     click.echo(_columns(fr))
+                    if text and n % 10 == 0:
+                        note = link.clock.note()
+                        click.echo("  %s%s" % (text, "; " + note if note else ""))
+                        prev = fr
+                n += 1
             time.sleep(period / 4)
     except KeyboardInterrupt:
         raise SystemExit(130)             # watch commands nothing: nothing to vent

@@ -70,7 +70,9 @@ def serve_cmd(obj, board_kind, board_file, flash_path, listen, seed, speed, natn
       sorx sim serve --listen 127.0.0.1:5760 --natnet 127.0.0.1:1510 --speed 5 &
       sorx track line --port socket://127.0.0.1:5760 \\
           --mocap 'natnet://127.0.0.1:1510?body=1&rate=5'
-    (rate=5: the twin's clock, and so its NatNet timestamps, run 5 times the wall's)
+    (rate=5: the twin's clock, and so its NatNet timestamps, run 5 times the wall's;
+    with --board pico, rate=auto: they run on the emulated Pico's clock, at this
+    machine's pace)
     """
     import math
     from sorx import calibration
@@ -150,7 +152,8 @@ def serve_cmd(obj, board_kind, board_file, flash_path, listen, seed, speed, natn
                            server.host, server.command_port, natnet_version,
                            ", multicast %s:%d" % (natnet_multicast, server.data_port)
                            if natnet_multicast else "", server.host, server.command_port,
-                           "&rate=%g" % speed if board_kind == "twin" and speed != 1 else ""),
+                           "&rate=auto" if board_kind == "pico" else
+                           "&rate=%g" % speed if speed != 1 else ""),
                        err=True)
         faults.install()
         S.serve(device, host, port, speed, realtime=board_kind == "twin",

@@ -2,6 +2,7 @@
 import click
 
 from .. import foxglove_live
+from ..options import link_options
 from .cmd_mocap import MOCAP_HELP
 
 
@@ -14,9 +15,11 @@ from .cmd_mocap import MOCAP_HELP
               help="Record telemetry, commands and poses to this MCAP (r pauses/resumes).")
 @click.option("--csv", "csv_path", type=click.Path(dir_okay=False), default=None,
               help="Also write every telemetry frame to this CSV (labelled, as board watch).")
+@link_options
 @foxglove_live.option
 @click.pass_obj
-def teleop_cmd(obj, port, mocap_url, record_path, csv_path, foxglove_addr):
+def teleop_cmd(obj, port, mocap_url, record_path, csv_path, link_timeout_s, link_ceiling_s,
+               foxglove_addr):
     """A full-screen terminal UI over one link session: walk, turn, stand, hold a
     channel, and see every channel's mode, setpoint, pressure, valves, pumps and fault
     at the telemetry rate. The robot is vented on q, Ctrl-C, a closed terminal, a
@@ -30,8 +33,9 @@ def teleop_cmd(obj, port, mocap_url, record_path, csv_path, foxglove_addr):
     Example: sorx teleop --port sim://?speed=1 --record session.mcap
     """
     import time
-    from ..options import check_out_file
+    from ..options import check_link_options, check_out_file
     from ..link import Link, LinkError
+    check_link_options(link_timeout_s, link_ceiling_s)
     from ..mocap import MocapError, MocapLost, open_source
     from ..teleop import Teleop
     check_out_file(record_path, "--record")
@@ -59,8 +63,8 @@ def teleop_cmd(obj, port, mocap_url, record_path, csv_path, foxglove_addr):
             rec = Recorder(record_path, meta, cal=cal, live=live)
             if rec.server is not None:
                 foxglove_live.announce(live[0], rec.server)
-        session = Teleop(link, cal, src, rec, csv_path,
-                         recorder_factory=lambda: Recorder(
+        session = Teleop(link, cal, src, rec, csv_path, link_timeout_s,
+                         link_ceiling_s=link_ceiling_s, recorder_factory=lambda: Recorder(
                              time.strftime("teleop-%Y%m%d-%H%M%S.mcap"), meta, cal=cal))
         from ..teleop_app import TeleopApp
         app = TeleopApp(session, "sorx teleop %s" % port)

@@ -9,7 +9,7 @@ from sorx.trackers import CORRIDOR_M
 
 from .. import foxglove_live
 from .cmd_mocap import MOCAP_HELP
-from ..options import check_path_end, tracker_options
+from ..options import check_link_options, check_path_end, link_options, tracker_options
 from ..progress import progressbar
 
 
@@ -27,9 +27,7 @@ from ..progress import progressbar
               show_default=True,
               help="start: the path begins where the robot stands, along its heading; "
                    "world: the path's coordinates are the mocap's world frame.")
-@click.option("--link-timeout", "link_timeout_s", type=click.FloatRange(0.05, 10),
-              default=1.0, show_default=True,
-              help="Stop when no telemetry arrives for this long, s (wall clock).")
+@link_options
 @click.option("--max-time", "max_time_s", type=click.FloatRange(1, 1e5), default=None,
               help="Stop after this long on the run's clock, s (default: from the path).")
 @click.option("--clock-bound", "clock_bound_s", type=click.FloatRange(0.01, 5), default=0.2,
@@ -47,8 +45,8 @@ from ..progress import progressbar
 @click.pass_obj
 def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_tolerance_m,
               corridor_m, origin,
-              link_timeout_s, max_time_s, clock_bound_s, log_path, record_path, plot_path,
-              foxglove_addr, as_json):
+              link_timeout_s, link_ceiling_s, max_time_s, clock_bound_s, log_path,
+              record_path, plot_path, foxglove_addr, as_json):
     """Track SCENARIO (the paper's line, arc or varheight) or --path FILE with a robot
     on --port, seen by --mocap. The robot is vented whenever the run ends, and the
     reason is printed; exit 0 only when the end was reached.
@@ -61,8 +59,13 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
       sorx sim serve --natnet 127.0.0.1:1510 --speed 5 &
       sorx track line --port socket://127.0.0.1:5760 \\
           --mocap 'natnet://127.0.0.1:1510?body=1&rate=5'
+    Against the emulated Pico (its mocap at the emulator's pace):
+      sorx sim serve --board pico --natnet 127.0.0.1:1510 &
+      sorx track line --port socket://127.0.0.1:5760 \\
+          --mocap 'natnet://127.0.0.1:1510?body=1&rate=auto'
     """
     from ..options import check_out_file, path_to_track
+    check_link_options(link_timeout_s, link_ceiling_s)
     if (scenario is None) == (path_file is None):
         raise click.UsageError("give a SCENARIO or --path FILE (one of them)")
     if not (math.isfinite(corridor_m) and corridor_m > 0):
@@ -77,7 +80,8 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
         try:
             report, t = _run(obj, port, mocap_url, path, scenario, path_file, tracker,
                              end_rule, end_tolerance_m, corridor_m, origin, log_path,
-                             record_path, max_time_s, link_timeout_s, clock_bound_s, live)
+                             record_path, max_time_s, (link_timeout_s, link_ceiling_s),
+                             clock_bound_s, live)
         except KeyboardInterrupt as e:        # before the run began: nothing commanded
             echo("interrupted (%s) before the run began: nothing was commanded" % (
                 sig.name or "Ctrl-C"), err=True)
@@ -86,7 +90,7 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
 
 
 def _run(obj, port, mocap_url, path, scenario, path_file, tracker, end_rule, end_tolerance_m,
-         corridor_m, origin, log_path, record_path, max_time_s, link_timeout_s,
+         corridor_m, origin, log_path, record_path, max_time_s, link_limits,
          clock_bound_s, live):
     """The run, however it ends (a signal included): the robot vented, the stop row
     written, the log and the recording closed; returns (report, tracker)."""
@@ -116,7 +120,8 @@ def _run(obj, port, mocap_url, path, scenario, path_file, tracker, end_rule, end
             if rec.server is not None:
                 foxglove_live.announce(live[0], rec.server)
         t = RobotRun(link, src, path, tracker, corridor_m, origin, log, rec, max_time_s,
-                    link_timeout_s, progress=bar.update, name=scenario or path.name,
+                    link_limits[0], link_ceiling_s=link_limits[1], progress=bar.update,
+                    status=_board_note, name=scenario or path.name,
                     tracker_options={"end_rule": end_rule,
                                      "end_tolerance_m": end_tolerance_m,
                                      "cal": obj.cal},
@@ -134,6 +139,14 @@ def _run(obj, port, mocap_url, path, scenario, path_file, tracker, end_rule, end
         if rec is not None:
             rec.close()
     return report, t
+
+
+def _board_note(text):
+    """The run's one status line worth printing as it happens: a board slower than
+    real time (the rest is in the report)."""
+    if text.startswith("board runs at"):
+        from ..signals import echo
+        echo(text, err=True)
 
 
 class _Bar:
