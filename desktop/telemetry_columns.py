@@ -55,8 +55,8 @@ def tick_headroom(t, tick_hz, prev=None, calibration=CALIBRATION):
     fig = {"budget_ms": budget_ms, "worst_ms": worst_ms, "headroom_ms": room_ms,
            "headroom_pct": 100.0 * room_ms / budget_ms, "overruns": t["overruns"],
            "new_overruns": None if prev is None else (t["overruns"] - prev["overruns"]) & 0xFFFF}
-    text = "worst tick %.1f ms of %.0f ms (board's clock): headroom %.1f ms (%.0f %%); " \
-           "%d overruns" % (worst_ms, budget_ms, room_ms, fig["headroom_pct"], t["overruns"])
+    text = "headroom %.1f ms (%.0f %%) of the %g ms tick (board-measured worst %.1f ms), " \
+           "%d overruns" % (room_ms, fig["headroom_pct"], budget_ms, worst_ms, t["overruns"])
     if fig["new_overruns"]:
         text += " (+%d)" % fig["new_overruns"]
     f = _real_factor(calibration)

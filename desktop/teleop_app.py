@@ -189,14 +189,13 @@ class TeleopApp(App):
             self.query_one("#spark%d" % (i + 1), Sparkline).data = data
         h = s.health()
         # the tick's headroom first: a narrow terminal cuts the end of the row
-        link = ("%s; link: %.1f frames/s (%d), board: bad CRC %d, dropped %d, this "
-                "computer: dropped %d; history %.0f s" % (
-                    h["headroom"] or "tick %d us, max %d us, overruns %d" % (
-                        h["tick_us"], h["tick_max_us"], h["overruns"]),
-                    h["fps"], h["frames"], h["bad_crc"], h["dropped"], h["host_dropped"],
-                    HISTORY_S))
-        if h["board_rate"]:
-            link = h["board_rate"] + "; " + link
+        link = "link: %s%s; %.1f frames/s (%d), board: bad CRC %d, dropped %d, this " \
+               "computer: dropped %d; history %.0f s" % (
+                   h["headroom"] or "tick %d us, max %d us, overruns %d" % (
+                       h["tick_us"], h["tick_max_us"], h["overruns"]),
+                   "; " + h["board_rate"] if h["board_rate"] else "",
+                   h["fps"], h["frames"], h["bad_crc"], h["dropped"], h["host_dropped"],
+                   HISTORY_S)
         self.query_one("#link", Static).update(Text(link, no_wrap=True, overflow="ellipsis"))
         side = ""
         if s.mocap is not None:

@@ -277,7 +277,7 @@ def test_teleop_loses_a_silent_board_on_its_clock_and_shows_the_headroom():
             wall.t += 0.05
     h = s.health()
     assert h["board_rate"] == "board runs at 0.25x real time"
-    assert h["headroom"].startswith("worst tick 0.0 ms of 10 ms")
+    assert h["headroom"].startswith("headroom 10.0 ms (100 %) of the 10 ms tick")
     t0 = wall.t
     while s.lost is None and wall.t - t0 < 20:
         s.tick()
@@ -342,8 +342,8 @@ def test_the_headroom_is_the_board_figure_unless_a_real_pico_factor_is_given(tmp
     assert fig["headroom_ms"] == pytest.approx(-14.8)
     assert fig["headroom_pct"] == pytest.approx(-148.0) and fig["new_overruns"] == 3
     assert "real_worst_ms" not in fig
-    assert text == ("worst tick 24.8 ms of 10 ms (board's clock): headroom -14.8 ms "
-                    "(-148 %); 40 overruns (+3)")
+    assert text == ("headroom -14.8 ms (-148 %) of the 10 ms tick (board-measured worst "
+                    "24.8 ms), 40 overruns (+3)")
     f = tmp_path / "pico_calibration.json"
     f.write_text(json.dumps({"real_per_emulated": {"low": 0.2, "high": 0.3}}))
     text, fig = tick_headroom(t, 100, calibration=f)
