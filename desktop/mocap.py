@@ -303,7 +303,10 @@ class NatNetSource(_Source):
         super().__init__(_number(o, "timeout", DEFAULT_TIMEOUT_S, 0.01, 60.0, unit=" s"))
         # rate=auto: a server at no steady rate (sorx.desktop.paced_mocap)
         self.paced = o.get("rate") == "auto"
-        self.rate = 1.0 if self.paced else _number(o, "rate", 1.0, 0.01, 1000.0)
+        try:
+            self.rate = 1.0 if self.paced else _number(o, "rate", 1.0, 0.01, 1000.0)
+        except MocapError as e:
+            raise MocapError("%s (or rate=auto: a server at no steady rate)" % e)
         self.url = url
         body_id, name = _body(o)
         self.picker = _BodyPicker(body_id, name, _up(o))
