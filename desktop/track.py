@@ -2,10 +2,11 @@
 decision at 10 Hz of the run's clock, gait commands over the link, heartbeats in
 between. The run's clock is this computer's monotonic receive clock, read as the
 server's time (the poses' offset anchored at the first pose, `rate` times as fast
-for a twin at speed X; for a mocap with rate=board, the twin of an emulated Pico,
-the board's clock as the link keeps it), so decisions, heartbeats, loss and
-max_time go on whatever the poses say. The bookkeeping and the report are sorx.tracking's, the same as on
-the twin's `sorx sim run`.
+for a twin at speed X; with rate=auto, as the poses' own pace predicts it:
+sorx.desktop.paced_mocap), so decisions, mocap loss and max_time go on whatever the
+poses say; heartbeats go on the board's clock (its telemetry ticks). The
+bookkeeping and the report are sorx.tracking's, the same as on the twin's
+`sorx sim run`.
 
 Every way a run ends stops the robot (a vent) and says why: the end of the path,
 mocap loss (no believed pose for the source's timeout: invalid, jumping, stale),
