@@ -50,6 +50,7 @@ class Teleop:
         self._fps_window = collections.deque(maxlen=50)
         self._prev_telemetry = None
         self._last_hb = float("-inf")   # the board's time of the last heartbeat
+        self._last_hb_wall = float("-inf")
         self.lost = None             # why the link is gone, once it is
         self.commanded = False       # the board's link-lost flag counts after a command
         self._csv = None
@@ -66,10 +67,14 @@ class Teleop:
         if self.lost:
             return
         try:
-            board_s = self.link.board_time_s()
-            if board_s - self._last_hb >= 0.1:
+            # 10 Hz of the board's time, and at least of the wall's (divided by the
+            # board's rate above real time): the host's estimate can lag the board
+            board_s, clock = self.link.board_time_s(), self.link.clock
+            wall = clock.wall()
+            if board_s - self._last_hb >= 0.1 or \
+                    wall - self._last_hb_wall >= 0.1 / max(1.0, clock.rate() or 1.0):
                 self.link.heartbeat()
-                self._last_hb = board_s
+                self._last_hb, self._last_hb_wall = board_s, wall
             frames = self.link.poll()
         except (OSError, LinkError) as e:
             self.lost = "the link failed: %s" % e

@@ -130,15 +130,21 @@ class RobotRun:
         return self.link.board_time_s()
 
     def _heartbeat(self):
-        """Every heartbeat_s of the board's time."""
+        """Every heartbeat_s of the board's time, and at least every heartbeat_s of
+        the wall's (divided by the board's rate above real time): the board's time is
+        the host's estimate from the frames it has read, which lags a board that
+        runs ahead in a burst (a served twin catching up after a stall)."""
         rx = self._board_clock()
-        if rx - self._last_hb_rx < self.heartbeat_s:
+        clock = self.link.clock
+        wall = clock.wall()
+        if rx - self._last_hb_rx < self.heartbeat_s and wall - self._last_hb_wall < \
+                self.heartbeat_s / max(1.0, clock.rate() or 1.0):
             return
         try:
             self.link.heartbeat()
         except Exception as e:
             raise Stop("link_lost", "the link failed: %s" % e)
-        self._last_hb_rx = rx
+        self._last_hb_rx, self._last_hb_wall = rx, wall
 
     def _command(self, cmd):
         gait, height = cmd
@@ -153,7 +159,7 @@ class RobotRun:
             raise Stop("link_lost", str(e))
         except OSError as e:
             raise Stop("link_lost", "the link failed: %s" % e)
-        self._last_hb_rx = self._board_clock()
+        self._last_hb_rx, self._last_hb_wall = self._board_clock(), self.link.clock.wall()
         self._commanded = True
         self.guard.commanded(self.source.clock(), gait)
         if self.recorder is not None:
@@ -201,7 +207,7 @@ class RobotRun:
     # ---- the run --------------------------------------------------------------------
     def run(self):
         t_wall0 = time.perf_counter()
-        self._last_hb_rx = float("-inf")
+        self._last_hb_rx = self._last_hb_wall = float("-inf")
         self._commanded = False
         self._refusal = None
         self.rate = getattr(self.source, "rate", 1.0)
