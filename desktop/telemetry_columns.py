@@ -78,7 +78,8 @@ def _real_factor(path):
         import json
         try:
             with open(path) as fh:
-                s = json.load(fh)["real_per_emulated"]
+                d = json.load(fh)
+            s = d["real_per_emulated"][d["estimate_group"]]   # e.g. "interpreter"
             f = (float(s["low"]), float(s["high"]))
             _factors[path] = f if 0 < f[0] <= f[1] else None
         except (OSError, ValueError, KeyError, TypeError):

@@ -345,7 +345,9 @@ def test_the_headroom_is_the_board_figure_unless_a_real_pico_factor_is_given(tmp
     assert text == ("headroom -14.8 ms (-148 %) of the 10 ms tick (board-measured worst "
                     "24.8 ms), 40 overruns (+3)")
     f = tmp_path / "pico_calibration.json"
-    f.write_text(json.dumps({"real_per_emulated": {"low": 0.2, "high": 0.3}}))
+    f.write_text(json.dumps({"estimate_group": "interpreter",     # as pico_calibration.py
+                             "real_per_emulated": {"interpreter": {"low": 0.2, "high": 0.3},
+                                                   "all": {"low": 0.1, "high": 2.0}}}))
     text, fig = tick_headroom(t, 100, calibration=f)
     assert fig["real_worst_ms"] == pytest.approx([4.96, 7.44])
     assert fig["real_headroom_pct"] == pytest.approx([25.6, 50.4])
@@ -353,3 +355,5 @@ def test_the_headroom_is_the_board_figure_unless_a_real_pico_factor_is_given(tmp
     bad = tmp_path / "bad.json"
     bad.write_text("{\"real_per_emulated\": 3}")
     assert "real_worst_ms" not in tick_headroom(t, 100, calibration=bad)[1]
+    # the repository's own file, as tools/pico_calibration.py --write leaves it
+    assert tick_headroom(t, 100)[1]["real_worst_ms"][0] > 0
