@@ -52,8 +52,8 @@ class TeleopApp(App):
     .row Sparkline { width: 30; }
     #side { height: auto; }
     #message { height: 1; text-wrap: nowrap; text-overflow: ellipsis; }
-    #foot { dock: bottom; height: 2; }
-    #link { height: 1; text-wrap: nowrap; text-overflow: ellipsis; }
+    #foot { dock: bottom; height: 3; }
+    #link { height: 2; text-wrap: nowrap; text-overflow: ellipsis; }
     #help { height: 1; background: $boost; text-wrap: nowrap; text-overflow: ellipsis; }
     #entry { display: none; }
     """
@@ -188,14 +188,14 @@ class TeleopApp(App):
             data = [v for v in s.history[i] if v == v] or [0.0]
             self.query_one("#spark%d" % (i + 1), Sparkline).data = data
         h = s.health()
-        # the tick's headroom first: a narrow terminal cuts the end of the row
-        link = "link: %s%s; %.1f frames/s (%d), board: bad CRC %d, dropped %d, this " \
-               "computer: dropped %d; history %.0f s" % (
-                   h["headroom"] or "tick %d us, max %d us, overruns %d" % (
-                       h["tick_us"], h["tick_max_us"], h["overruns"]),
-                   "; " + h["board_rate"] if h["board_rate"] else "",
+        # two rows: the link, then the board's tick (a narrow terminal cuts each row's end)
+        link = "link: %.1f frames/s (%d), board: bad CRC %d, dropped %d, this " \
+               "computer: dropped %d; history %.0f s\ntick: %s%s" % (
                    h["fps"], h["frames"], h["bad_crc"], h["dropped"], h["host_dropped"],
-                   HISTORY_S)
+                   HISTORY_S,
+                   h["headroom"] or "%d us, max %d us, overruns %d" % (
+                       h["tick_us"], h["tick_max_us"], h["overruns"]),
+                   "; " + h["board_rate"] if h["board_rate"] else "")
         self.query_one("#link", Static).update(Text(link, no_wrap=True, overflow="ellipsis"))
         side = ""
         if s.mocap is not None:
