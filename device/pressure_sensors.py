@@ -31,6 +31,10 @@ class PressureSensors:
                                rails_v, INVALID_PA, transfer_cfg.get("zero_v"),
                                transfer_cfg.get("zero_tol_kpa", 2.5))
         self.zero_faults = []     # channels whose boot zero was out of tolerance
+        # per channel, how many ticks ago its reading was sampled (the core reads it):
+        # an ADS1115 input is converted from one poll to the next, so 1 tick when
+        # read, then as many more as polls since; an analog pin is read at its tick
+        self.age_ticks = bytearray(8)
 
     def _counts(self, i):
         if self._analog is not None:
@@ -79,3 +83,9 @@ class PressureSensors:
         conv = self.conv
         for i in range(len(out)):
             out[i] = conv.pa(i, self._counts(i))
+        if self._analog is None:
+            where = self._where
+            ages = self.age_ticks
+            for i in range(8):
+                chip, k = where[i]
+                ages[i] = chip._age[k] + 1

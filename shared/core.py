@@ -6,7 +6,9 @@
   channel, Pa) -- INVALID_PA for a reading it could not make;
 * ``write_actuators(valves, pumps)``: apply two bytearrays of 0/1;
 
-and a clock has ``ticks_us()``; a HAL may also have ``all_off()``, which drives every
+and a clock has ``ticks_us()``; a HAL may also have ``age_ticks`` (a bytearray it
+keeps: per channel, how many ticks ago the reading it hands over was sampled; the
+controller carries old readings ahead, sorx.pressure_control) and ``all_off()``, which drives every
 actuator off whatever it believes they are (the safe state after a fault).
 ``tick()`` allocates nothing. Commands (set_channel, set_gait, vent, clear_fault,
 heartbeat) return a reason code from ``sorx.safety`` and change nothing unless it is
@@ -61,6 +63,9 @@ class Core:
                                        follow_pa=int(round(self.cal.follow_kpa * 1000)),
                                        follow_us=int(round(self.cal.follow_s * 1e6)))
         self.n = self.ctrl.n
+        ages = getattr(hal, "age_ticks", None)
+        if ages is not None:
+            self.ctrl.age_ticks = ages          # how old each reading is (the HAL's)
         self.safety = Safety(self.cal, self.ctrl)
         zero_faults = getattr(hal, "zero_faults", None)
         if zero_faults is not None:

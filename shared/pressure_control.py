@@ -14,6 +14,16 @@ the pressurize path at once, whatever the mode. A channel the caller marks in
 (sorx.safety: a chamber it can reach is, or may be, at its limit) is never turned
 on, and a vent up to atmosphere that needs it ends there (below atmosphere is safe). ``followed[i]`` is set when channel i's reading moved with its open path (the
 caller reads and clears it: a reading that can be trusted).
+
+Readings may be old: ``age_ticks[i]`` (the HAL's, set by the core; zeros: every
+reading sampled at its tick) says how many ticks ago channel i's chamber was
+sampled. A board that samples each channel every few ticks (an ADS1115 round robin:
+fresh every 4th tick, a tick late) hands the controller readings up to 4 ticks old;
+taken as the pressure now, a fill closes that much late (a 20 kPa step settles near
+22.5) and a vent bounces around its band. So an open path's reading is carried
+ahead by its rate (measured between fresh samples, since the path opened) times its
+age, a vent's aim looks that much further ahead, and a vent's settling averages only
+samples taken after its valves closed. With ages 0 everything is as without them.
 """
 from ._compat import byte_array, const, int_array
 from .ticks import ticks_diff
@@ -28,6 +38,13 @@ _MOVING = const(1)
 _SETTLING = const(2)
 _SETTLE_TICKS = const(11)         # closed for 110 ms at 100 Hz: the first 3 ticks ...
 _SETTLE_SKIP = const(3)           # ... are the valves' delay, the other 8 are averaged
+_SETTLE_FRESH = const(6)          # (old readings: 6 fresh samples taken after that)
+_PULSE_MAX = const(10)            # the longest pulse of a vent near atmosphere, ticks
+# an open path's old reading is carried ahead its age and this many ticks more: the
+# valves' closing delay (with fresh readings Algorithm 1 is the paper's, as is its
+# overshoot; an old reading holds its noise for the ticks it ages, so its fill would
+# close later on average than the paper's, which closes on the first of many draws)
+_CLOSE_LEAD_TICKS = const(2)
 _AIM_WINDOW_PA = const(3000)      # aim ahead only this close to atmosphere
 
 
@@ -105,7 +122,20 @@ class PressureController:
         self.follow_up = byte_array(n)
         self.follow_ref_pa = int_array(n)
         self.follow_start_us = int_array(n)
-        self.rate_pa = int_array(n)
+        self.rate_pa = int_array(n)         # the reading's rate, Pa per tick
+        # how old each reading is, in ticks (the HAL's buffer, set by the core)
+        self.age_ticks = byte_array(n)
+        self.last_age = byte_array(n)       # the age seen last tick (fresh: not older)
+        self.since_fresh = byte_array(n)    # ticks since the last fresh sample
+        self.n_fresh = byte_array(n)        # fresh samples since the rate's start
+        # old readings: a vent's move that begins near atmosphere is a pulse of
+        # pulse[i] ticks, as long as the last pulse's move per tick says the way takes
+        self.pulse = byte_array(n)          # ticks the running pulse stays open
+        self.pulse_len = byte_array(n)      # the last pulse's length (0: none)
+        self.pulse_from_pa = int_array(n)   # the settled reading it began at
+        self.pulse_up_pa = int_array(n)     # its move per tick, pressure side up ...
+        self.pulse_down_pa = int_array(n)   # ... and down (0: not measured yet)
+        self.settle_k = byte_array(n)       # readings averaged by a settling vent
         self.settle_n = byte_array(n)
         self.settle_sum_pa = int_array(n)
         self.vent_timeout_us = int(vent_timeout_us)
@@ -148,8 +178,19 @@ class PressureController:
         self.venting[i] = _MOVING
         self.follow_on[i] = 0         # the sensor check starts afresh from this reading
         self.vent_start_us[i] = now_us
-        self.prev_pa[i] = real_pa
-        self.rate_pa[i] = 0
+        self._track_from(i, real_pa)
+        self.pulse[i] = 0
+        self.pulse_len[i] = 0
+        if self.age_ticks[i] and -_AIM_WINDOW_PA <= real_pa <= _AIM_WINDOW_PA:
+            # old readings near atmosphere: settle first (one noisy reading starts no
+            # pulse), then end in the band or pulse
+            self._settle_from(i)
+
+    def _settle_from(self, i):
+        self.venting[i] = _SETTLING
+        self.settle_n[i] = 0
+        self.settle_k[i] = 0
+        self.settle_sum_pa[i] = 0
 
     def off(self, i):
         self.command(i, OFF, 0)
@@ -180,6 +221,7 @@ class PressureController:
         v_out = self.valve_out
         p_in = self.pump_in
         p_out = self.pump_out
+        age = self.age_ticks
         for j in range(len(pumps)):
             pumps[j] = 0
         for i in range(self.n):
@@ -208,7 +250,7 @@ class PressureController:
                     mode[i] = OFF
                     m = OFF
                 elif v == _SETTLING:
-                    self._settle(i, p)          # closes both paths
+                    self._settle(i, p, age[i])  # closes both paths
                     valves[v_in[i]] = 0
                     valves[v_out[i]] = 0
                     continue
@@ -220,6 +262,12 @@ class PressureController:
                 else:
                     p = self._aim(i, p)
                     e = 0
+            elif o_in[i] or o_out[i]:
+                # an open path: where the chamber is now, from an old reading
+                a = age[i]
+                r = self._track(i, p, 4)
+                if a and (r > 0 if o_in[i] else r < 0):
+                    p += r * (a + _CLOSE_LEAD_TICKS)
             # Algorithm 1: open below d - eps, close at d (eps >= 0, so the two
             # thresholds never cross); the mirror image to depressurize
             a = o_in[i]
@@ -278,12 +326,15 @@ class PressureController:
                             self.followed[i] = 1
                             self.any_followed = 1
                     follow_on[i] = 0            # closed: nothing to follow
+            if not v and ((a and not o_in[i]) or (b and not o_out[i])):
+                self._track_from(i, real_pa[i])     # a path opens: its rate from here
             o_in[i] = a
             o_out[i] = b
             if v and venting[i] and not a and not b:
-                venting[i] = _SETTLING          # closed: let it settle, then check the band
-                self.settle_n[i] = 0
-                self.settle_sum_pa[i] = 0
+                # closed: let it settle, then check the band
+                if not self.pulse_len[i] and self.n_fresh[i] >= 2:
+                    self._move_rate(i)          # (old readings) how fast it moved
+                self._settle_from(i)
             valves[v_in[i]] = a
             valves[v_out[i]] = b
             if a:
@@ -291,31 +342,102 @@ class PressureController:
             if b:
                 pumps[p_out[i]] = 1
 
+    def _track_from(self, i, p):
+        """The rate of channel i's reading is measured from reading p on."""
+        self.prev_pa[i] = p
+        self.rate_pa[i] = 0
+        self.since_fresh[i] = 0
+        self.n_fresh[i] = 0
+        self.last_age[i] = self.age_ticks[i]
+
+    def _track(self, i, p, smooth):
+        """Channel i's rate (Pa per tick), updated on a fresh sample (one not older
+        than last tick's): the move since the last fresh one over the ticks between,
+        smoothed over about 4 ticks; with old readings over `smooth` samples (a
+        fill's 4: its closing point is noise-bound; a vent's 2: it is short)."""
+        a = self.age_ticks[i]
+        k = self.since_fresh[i] + 1
+        fresh = a <= self.last_age[i]
+        self.last_age[i] = a
+        r = self.rate_pa[i]
+        if not fresh:
+            if k < 255:
+                self.since_fresh[i] = k
+            return r
+        self.since_fresh[i] = 0
+        if self.n_fresh[i] < 255:
+            self.n_fresh[i] += 1
+        d = (p - self.prev_pa[i]) // k
+        self.prev_pa[i] = p
+        r += (d - r) // (4 if k == 1 else smooth)
+        self.rate_pa[i] = r
+        return r
+
     def _aim(self, i, p):
         """Where a moving vent's reading will be when its valve has closed: near
-        atmosphere, its rate (smoothed over about 4 ticks) carried
-        `vent_lead_ticks` ahead."""
-        r = self.rate_pa[i]
-        r += (p - self.prev_pa[i] - r) // 4
-        self.rate_pa[i] = r
-        self.prev_pa[i] = p
+        atmosphere, its rate carried `vent_lead_ticks` ahead, and as many ticks
+        more as the reading is old. With old readings and no rate measured yet
+        (the path opened inside the window), the path opens for one tick only."""
+        r = self._track(i, p, 2)
+        a = self.age_ticks[i]
+        if a:
+            t = self.pulse[i]
+            if t:
+                # the move began near atmosphere: no rate to aim with before the
+                # chamber is there (its first samples predate the valve), so a pulse
+                # (it opens whatever the last reading's noise), then settle, look again
+                if not (self.open_in[i] or self.open_out[i]):
+                    return -1 if self.mode[i] == PRESSURIZE else 1
+                self.pulse[i] = t - 1
+                return p if t > 1 else 0
+            # the reading moves a*r while it ages and as much between samples: aim
+            # from anywhere, half the band short of atmosphere (the aim's error is
+            # a sample's noise and its rate's times the age: stop on this side)
+            p += (self.vent_lead_ticks + a) * r
+            return p - (self.vent_band_pa >> 1) if self.mode[i] == DEPRESSURIZE \
+                else p + (self.vent_band_pa >> 1)
         if -_AIM_WINDOW_PA <= p <= _AIM_WINDOW_PA:
             return p + self.vent_lead_ticks * r
         return p
 
-    def _settle(self, i, p):
-        """A vent with its valves closed: average a few readings, then end it inside
-        the band or aim again (the time limit still runs from the vent's start)."""
+    def _settle(self, i, p, age):
+        """A vent with its valves closed: average a few readings sampled after its
+        valves closed, then end it inside the band or aim again (the time limit
+        still runs from the vent's start)."""
         self.open_in[i] = 0
         self.open_out[i] = 0
-        n = self.settle_n[i] + 1
-        self.settle_n[i] = n
-        if n <= _SETTLE_SKIP:                  # the valves are still closing
+        n = self.settle_n[i]
+        if n < 255:
+            n += 1
+            self.settle_n[i] = n
+        fresh = age <= self.last_age[i]
+        self.last_age[i] = age
+        if n <= _SETTLE_SKIP + age:            # sampled while the valves were closing
             return
+        if age:
+            # a board that samples each channel every few ticks: its fresh samples
+            if not fresh:
+                return
+            end = _SETTLE_FRESH
+        else:
+            end = _SETTLE_TICKS - _SETTLE_SKIP
         self.settle_sum_pa[i] += p
-        if n < _SETTLE_TICKS:
+        k = self.settle_k[i] + 1
+        self.settle_k[i] = k
+        if k < end:
             return
-        mean = self.settle_sum_pa[i] // (n - _SETTLE_SKIP)
+        mean = self.settle_sum_pa[i] // k
+        t = self.pulse_len[i]
+        if t:                                  # what the last pulse moved per tick
+            # (averaged with what was known: a mean is a few noisy samples)
+            moved = self.pulse_from_pa[i] - mean
+            if self.pulse_from_pa[i] > 0:
+                if moved > 0:
+                    r = self.pulse_down_pa[i]
+                    self.pulse_down_pa[i] = (r + moved // t) >> 1 if r else moved // t
+            elif moved < 0:
+                r = self.pulse_up_pa[i]
+                self.pulse_up_pa[i] = (r - moved // t) >> 1 if r else -moved // t
         band = self.vent_band_pa
         if -band <= mean <= band:
             self.venting[i] = 0
@@ -324,8 +446,34 @@ class PressureController:
         self.mode[i] = DEPRESSURIZE if mean > 0 else PRESSURIZE
         self.desired_pa[i] = 0
         self.venting[i] = _MOVING
-        self.prev_pa[i] = p
-        self.rate_pa[i] = 0
+        self._track_from(i, p)
+        self._pulse_from(i, mean)
+
+    def _move_rate(self, i):
+        """A vent's move has ended on old readings: its rate near atmosphere, per
+        tick, is what a pulse that way moves per tick."""
+        r = self.rate_pa[i]
+        if self.mode[i] == DEPRESSURIZE:
+            if r < 0:
+                self.pulse_down_pa[i] = -r
+        elif r > 0:
+            self.pulse_up_pa[i] = r
+
+    def _pulse_from(self, i, p):
+        """Old readings, a vent's move toward atmosphere from reading p near it: a
+        pulse as long as the last one's move per tick says the way to atmosphere
+        takes (one tick before any was measured)."""
+        self.pulse[i] = 0
+        self.pulse_len[i] = 0
+        if not self.age_ticks[i] or not -_AIM_WINDOW_PA <= p <= _AIM_WINDOW_PA:
+            return
+        r = self.pulse_down_pa[i] if p > 0 else self.pulse_up_pa[i]
+        m = p if p > 0 else -p
+        t = (m + (r >> 1)) // r if r > 0 else 1        # to atmosphere, rounded
+        t = 1 if t < 1 else (_PULSE_MAX if t > _PULSE_MAX else t)
+        self.pulse[i] = t
+        self.pulse_len[i] = t
+        self.pulse_from_pa[i] = p
 
     def _outputs(self):
         """The actuator buffers from the open paths, between ticks (a command, all

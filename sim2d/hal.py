@@ -85,6 +85,7 @@ class SimHAL:
         self.held_pa = [0] * n          # what each channel's last conversion read
         self.ticks = 0                  # read_pressures_pa calls (the board's ticks)
         self.sampled_tick = [0] * n     # the tick whose chamber each reading sampled
+        self.age_ticks = bytearray(n)   # the core's view of sample_ages (the board's)
         board = params["sensor_board"]
         s = board_sensors(board) if board else {"kind": "every tick"}
         self.chips = []
@@ -143,9 +144,11 @@ class SimHAL:
         self._poll()
         held = self.held_pa
         where = self._where
+        ages = self.age_ticks
         for i in range(len(out)):
             chip, k = where[i]
             out[i] = held[i] if chip.ok[k] else INVALID_PA
+            ages[i] = chip._age[k] + 1          # as device/pressure_sensors.py
 
     def _read_all(self, out):
         """sample() of every channel, inline (the twin's every tick)."""

@@ -55,9 +55,13 @@ def test_over_the_limit_the_shared_pump_stays_off_and_the_chamber_vents(stuck_wh
     over = [t for t, p, v, u in b.trace if p[4] > LIMIT_KPA]
     assert over, "the stuck valve took ch5 over its limit"
     first = over[0]
-    # from 2 ticks after the first reading over the limit (the sensor, then the
-    # tick), pump 2 is never written on again while the fault is latched
-    assert not any(u[PUMP2] for t, p, v, u in b.trace if t >= first + 2)
+    # from 2 ticks after the chamber first passes the limit (the sensor, then the
+    # tick), and as many more as the twin's reading can be older than one tick (the
+    # board's schedule: each channel sampled every 4th tick, read a tick later, so
+    # the sample that sees the crossing is taken up to 3 ticks after it), pump 2 is
+    # never written on again while the fault is latched
+    late = max(b.tw.hal.age_ticks) - 1 if b.tw.params["sensor_board"] else 0
+    assert not any(u[PUMP2] for t, p, v, u in b.trace if t >= first + 2 + late)
     # and ch5's vacuum path ran: it ends at atmosphere
     assert any(v[V5_OUT] and u[PUMP5_OUT] for t, p, v, u in b.trace if t >= first)
     assert b.true_kpa(4) < 2.0
