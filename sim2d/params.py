@@ -30,7 +30,7 @@ DEFAULTS = {
     "sensor_noise_kpa": 0.4,     # assumed: gauge sensor + op-amp noise, 1 sigma
     "adc_bits": 12,              # assumed: 12-bit ADC ...
     "adc_span_kpa": (-100.0, 100.0),  # ... over the sensor's span
-    "sensor_board": "pico_ads1115",       # the board (device/boards) whose sampling schedule
+    "sensor_board": None,        # the board (device/boards) whose sampling schedule
                                  # the twin reads its chambers through: "pico_ads1115"
                                  # (2 ADS1115s: each channel every 4th tick, a tick
                                  # late); None: every channel every tick
