@@ -82,6 +82,43 @@ def test_ticks_allocate_nothing_under_heap_lock():
     assert state == 1           # manual after the set_channel commands
 
 
+STALE_PLANT = """
+def plant(hal):
+    # the board's schedule: channel i's reading refreshes every 4th tick (staggered),
+    # a tick old when it arrives; the chamber moves 300 Pa per open tick
+    t = hal.true_pa
+    r = hal.readings_pa
+    age = hal.age_ticks
+    v = hal.valves
+    for i in range(8):
+        a = age[i] + 1
+        if a > 4:
+            a = 1
+            r[i] = t[i]
+        age[i] = a
+        if v[2 * i]:
+            t[i] += 300
+        if v[2 * i + 1]:
+            t[i] -= 300
+"""
+
+
+def test_ticks_on_old_readings_allocate_nothing_under_heap_lock():
+    """The controller's paths for readings up to 4 ticks old (its rate, the vent's
+    pulses and settling on fresh samples) allocate nothing either."""
+    start = TICK_LOOP.index("def plant(hal):")
+    end = TICK_LOOP.index("def ticks(")
+    code = (TICK_LOOP[:start] + STALE_PLANT.lstrip("\n") + "\n" + TICK_LOOP[end:])
+    code = code.replace("hal = FakeHAL()\n", "hal = FakeHAL()\nhal.true_pa = [0] * 8\n"
+                        "hal.age_ticks = bytearray((1, 2, 3, 4, 1, 2, 3, 4))\n")
+    code = code.replace("        if k == 1800:\n", "        if k == 1700:\n"
+                        "            core.vent()\n        if k == 1800:\n")
+    code = code.replace("N_TICKS", "2000").replace("STEP_US", "10000")
+    out, fuel = mpy.run(code)
+    ticks, writes, cycles, state = (int(x) for x in out.split()[:4])
+    assert ticks == 2010 and writes == 2011 and cycles == 2 and state == 1
+
+
 def test_heap_lock_catches_an_allocating_tick():
     """The tier can fail: a tick that allocates raises MemoryError under the lock."""
     code = TICK_LOOP.replace("N_TICKS", "20").replace("STEP_US", "10000").replace(
