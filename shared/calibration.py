@@ -55,7 +55,7 @@ CEILINGS = {
     "length_mm": (1.0, 10000.0),
     "follow_kpa": (0.2, 5.0),             # above the sensor's noise, far below a limit
     "follow_s": (0.05, 1.0),              # the stuck-sensor check must act within 1 s
-    "lead_s": (0.0, 0.5),                 # the valves' and pumps' delay plus one tick
+    "lead_s": (0.0, 0.5),                 # the valves' and pumps' delay, a tick, the sensor's age
     "coeff": (-1e6, 1e6),
 }
 
