@@ -22,8 +22,11 @@ fresh every 4th tick, a tick late) hands the controller readings up to 4 ticks o
 taken as the pressure now, a fill closes that much late (a 20 kPa step settles near
 22.5) and a vent bounces around its band. So an open path's reading is carried
 ahead by its rate (measured between fresh samples, since the path opened) times its
-age, a vent's aim looks that much further ahead, and a vent's settling averages only
-samples taken after its valves closed. With ages 0 everything is as without them.
+age and the valves' closing delay; a vent aims from anywhere by its rate and age,
+half its band short of atmosphere, settles on fresh samples taken after its valves
+closed, and near atmosphere (where it has no rate to aim with) moves in pulses as
+long as the last pulse's move per tick says the way takes. With ages 0 everything
+is as without them (tools/sensor_pipeline.py prints both).
 """
 from ._compat import byte_array, const, int_array
 from .ticks import ticks_diff
@@ -45,7 +48,8 @@ _PULSE_MAX = const(10)            # the longest pulse of a vent near atmosphere,
 # overshoot; an old reading holds its noise for the ticks it ages, so its fill would
 # close later on average than the paper's, which closes on the first of many draws)
 _CLOSE_LEAD_TICKS = const(2)
-_AIM_WINDOW_PA = const(3000)      # aim ahead only this close to atmosphere
+_AIM_WINDOW_PA = const(3000)      # aim ahead only this close to atmosphere (old
+                                  # readings: aim from anywhere, pulse only this close)
 
 
 def default_actuator_map(n_channels=8):
@@ -376,8 +380,8 @@ class PressureController:
     def _aim(self, i, p):
         """Where a moving vent's reading will be when its valve has closed: near
         atmosphere, its rate carried `vent_lead_ticks` ahead, and as many ticks
-        more as the reading is old. With old readings and no rate measured yet
-        (the path opened inside the window), the path opens for one tick only."""
+        more as the reading is old. With old readings a move that begins inside
+        the window is a pulse (_pulse_from)."""
         r = self._track(i, p, 2)
         a = self.age_ticks[i]
         if a:
