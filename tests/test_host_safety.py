@@ -407,13 +407,18 @@ def test_teleop_shows_the_fault_banner_and_the_link_line_at_every_size():
             for wid in ("#banner", "#status", "#link", "#help"):
                 w = app.query_one(wid)
                 r = w.region
-                # one row each, on the screen, none over another
-                assert r.height == 1 and 0 <= r.y < size[1] and r.width > 0, (size, wid, r)
+                # one row each (the link two: the link, then the board's tick), on the
+                # screen, none over another
+                rows_ = 2 if wid == "#link" else 1
+                assert r.height == rows_ and 0 <= r.y and r.y + rows_ <= size[1] \
+                    and r.width > 0, (size, wid, r)
                 seen[(size, wid)] = (r.y, str(w.render()))
             rows = [seen[(size, k)][0] for k in ("#banner", "#status", "#link", "#help")]
             assert len(set(rows)) == 4, (size, rows)
             assert seen[(size, "#banner")][1].strip().startswith("FAULT ch4 ")
             assert seen[(size, "#link")][1].startswith("link: ")
+            assert "\ntick: " in seen[(size, "#link")][1]
+            assert seen[(size, "#link")][0] + 2 == seen[(size, "#help")][0]
         await pilot.press("q")
     app, vented = _drive(s, script, size=(80, 24))
     assert vented
