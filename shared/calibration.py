@@ -30,7 +30,8 @@ GAIT_RATE_KEYS = ("phase_s", "height_mm", "walk_mm_per_cycle", "left_deg_per_cyc
 
 # Every key a calibration may hold ("doc" is allowed in every object): a misspelt key
 # is refused by name instead of silently leaving the default in force.
-_CHANNEL_KEYS = ("eps_kpa", "range_kpa", "limit_kpa", "fill_kpa_s", "fill_stall_kpa")
+_CHANNEL_KEYS = ("eps_kpa", "range_kpa", "limit_kpa", "fill_kpa_s", "fill_stall_kpa",
+                 "leak_tau_s")
 _MODEL_KEYS = ("coeffs", "unit", "range_kpa", "r2", "rmse", "n", "fitted_from")
 _SCHEMA = {
     "version": None, "source": None, "doc": None, "plausible_kpa": None,
@@ -57,7 +58,20 @@ CEILINGS = {
     "follow_s": (0.05, 1.0),              # the stuck-sensor check must act within 1 s
     "lead_s": (0.0, 0.5),                 # the valves' and pumps' delay plus one tick
     "coeff": (-1e6, 1e6),
+    # a closed chamber's gauge pressure falls no faster than exp(-t / leak_tau_s): the
+    # twin's chambers leak so (60 s); a shorter one lets the board's bound fall faster
+    # than a chamber can, so that a sensor dropping to 0 hands the next fill budget
+    "leak_tau_s": (60.0, 3600.0),
 }
+
+# Floors of the numbers the pressure safety's bound rests on: a calibration may make
+# the bound more cautious, never weaker than the pneumatics can do (tools/fault_table.py
+# measures them on the twin: a chamber alone on its pump fills from atmosphere at up to
+# 91.5 kPa/s per leg it feeds, and the pump stalls at 70 kPa). Below them the bound rose
+# too slowly and only the follow check stopped a pump (47.7-51.1 kPa true behind a
+# sensor stuck at 0 or frozen, tools/redteam/cal_attacks.py).
+FILL_FLOOR_KPA_S = 92.0      # per leg: a channel feeding two legs, half of it
+STALL_FLOOR_KPA = 70.0
 
 
 def check_keys(data, schema=_SCHEMA, where=""):
@@ -134,7 +148,7 @@ class ChannelCal:
     """One channel's numbers, in kPa and in the controller's integer Pa."""
 
     def __init__(self, ch, part, eps_kpa, range_kpa, limit_kpa, fill_kpa_s=100.0,
-                 fill_stall_kpa=70.0):
+                 fill_stall_kpa=70.0, leak_tau_s=60.0):
         self.ch = ch
         self.part = part
         self.eps_kpa = eps_kpa
@@ -150,6 +164,8 @@ class ChannelCal:
         self.fill_stall_kpa = fill_stall_kpa
         self.fill_pa_ms = int(fill_kpa_s) + (1 if fill_kpa_s > int(fill_kpa_s) else 0)
         self.stall_pa = int(round(fill_stall_kpa * 1000))
+        self.leak_tau_s = leak_tau_s
+        self.leak_tau_ms = int(round(leak_tau_s * 1000))
 
 
 class Calibration:
@@ -193,13 +209,24 @@ class Calibration:
             lim = _num(c, "limit_kpa", where, "pressure_kpa")
             fill = _num(c, "fill_kpa_s", where, "fill_kpa_s")
             stall = _num(c, "fill_stall_kpa", where, "fill_stall_kpa")
+            leak = _num(c, "leak_tau_s", where, "leak_tau_s")
+            floor = FILL_FLOOR_KPA_S / len(CHANNELS[ch][1])
+            if fill < floor:
+                raise CalibrationError("%s.fill_kpa_s (%g) is below what its chamber can fill "
+                                       "(%g kPa/s, alone on its pump from atmosphere): the "
+                                       "bound would rise slower than the chamber"
+                                       % (where, fill, floor))
+            if stall < STALL_FLOOR_KPA:
+                raise CalibrationError("%s.fill_stall_kpa (%g) is below the pump's stall (%g "
+                                       "kPa): the bound would rise slower than the chamber"
+                                       % (where, stall, STALL_FLOOR_KPA))
             if lim < rng[1]:
                 raise CalibrationError("%s.limit_kpa must be at least the range maximum" % where)
             if not stall > lim:
                 # a bound that stalls below the limit would never stop a pump
                 raise CalibrationError("%s.fill_stall_kpa (%g) must be above limit_kpa (%g)"
                                        % (where, stall, lim))
-            self.channels.append(ChannelCal(ch, part, eps, rng, lim, fill, stall))
+            self.channels.append(ChannelCal(ch, part, eps, rng, lim, fill, stall, leak))
         # each extension channel's fits cut to its commandable range, made once here so
         # that a set-gait command builds no model
         self._limited = {}

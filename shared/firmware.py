@@ -87,6 +87,9 @@ class Firmware:
         self.tick_hz = tick_hz
         self.telemetry_hz = telemetry_hz
         self.period_us = 1000000 // tick_hz
+        # the pressure safety counts at least a period per tick (a clock that stops or
+        # runs slow must not stop its fill bound: sorx.safety)
+        core.safety.tick_us = self.period_us
         self.telemetry_every = tick_hz // telemetry_hz
         self.wdt_feed = wdt_feed
         self._lock = heap_lock or _nop

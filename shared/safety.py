@@ -60,13 +60,17 @@ FAULT_ZERO = const(3)         # the boot zero was out of the sensor's tolerance
 FAULT_NAMES = ("none", "over_limit", "sensor", "zero_out_of_range")
 _TICKS_HALF = const(0x20000000)  # (sorx.ticks': the wrap, inlined)
 _LONG_US = const(1000000)     # a tick gap this long with a pump on exhausts the bound
-# a closed chamber loses its gauge pressure no faster than exp(-t / this): the
-# bound may fall only as the tightest chamber would (the twin's: 60 s). A bound that
-# falls faster than the chamber (it fell 1 kPa/s, the twin's chamber at 30 kPa 0.5)
-# is no bound: a sensor dropped to 0 beside a closed chamber handed the next fill the
-# budget of an empty one (39-41 kPa true, tools/redteam/attacks.py drop)
-_LEAK_TAU_MS = const(60000)
+# A closed chamber loses its gauge pressure no faster than exp(-t / leak_tau_s) (the
+# calibration's, at least the twin's 60 s): the bound may fall only as the tightest
+# chamber would. A bound that falls faster than the chamber (it fell 1 kPa/s, the
+# twin's chamber at 30 kPa 0.5) is no bound: a sensor dropped to 0 beside a closed
+# chamber handed the next fill the budget of an empty one (39-41 kPa true,
+# tools/redteam/attacks.py drop)
 _LEAK_MAX_MS = const(1000000)  # (el_ms * 1000 stays a small int)
+# a tick counts for at most this many periods of leak: a clock that jumps forward
+# (30 s between two ticks) gives a closed chamber's bound no leak it did not have
+_LEAK_TICKS = const(4)
+_COUNT_MASK = const(0xFFFFFFF)
 
 
 def reason_name(code):
@@ -81,12 +85,14 @@ class Safety:
         self.max_pa = int_array(n)
         self.fill_pa_ms = int_array(n)
         self.stall_pa = int_array(n)
+        self.leak_ms = int_array(n)
         for i in range(n):
             c = cal.channels[i]
             self.min_pa[i] = c.min_pa
             self.max_pa[i] = c.max_pa
             self.fill_pa_ms[i] = c.fill_pa_ms
             self.stall_pa[i] = c.stall_pa
+            self.leak_ms[i] = getattr(c, "leak_tau_ms", 60000)
         self.plausible_lo_pa = int(round(cal.plausible_kpa[0] * 1000))
         self.plausible_hi_pa = int(round(cal.plausible_kpa[1] * 1000))
         # the tick's one range test also catches INVALID_PA: the calibration keeps
@@ -96,6 +102,15 @@ class Safety:
         self.follow_pa = int(round(cal.follow_kpa * 1000))
         # a reading this far below the bound when the bound runs out did not follow
         self.lag_pa = 3 * self.follow_pa
+        # a closed chamber cannot rise: a reading this far above its bound, its fill
+        # path shut, is some other chamber's (sensors swapped) or a valve stuck open;
+        # the margin holds the valves' delay (a closed path still fills lead_s) and noise
+        self.rise_pa = int_array(n)
+        # the bound but for a closed chamber's reading pulling it up: what that
+        # reading may not pass by rise_pa
+        self.closed_pa = int_array(n)
+        for i in range(n):
+            self.rise_pa[i] = 2 * self.follow_pa + self.fill_pa_ms[i] * self.lead_us // 1000
         self.hi_pa = int_array(n)           # the bound on each chamber's true pressure
         # the bound rises this tick: its fill path was open in the last tick (or, its
         # sensor distrusted, its pump ran)
@@ -110,6 +125,11 @@ class Safety:
         for i in range(n):
             self.quiet_hi_pa[i] = min(self.plausible_hi_pa, ctrl.limit_pa[i])
         self.seen_us = int_array(n)         # when each channel's bound was last updated
+        self.seen_tick = int_array(n)       # ... and at which tick (count)
+        self.ticks = 0                      # check_readings calls, wrapped
+        # the tick's period (the firmware's): each tick counts at least this long, so
+        # that a clock that stops or runs slow does not stop the fill bound (0: none)
+        self.tick_us = 0
         self.last_us = 0
         self.any_blocked = 0                # some ctrl.blocked[j] is set
         self.evidence = byte_array(n)       # the reading moved since its sensor fault
@@ -148,6 +168,7 @@ class Safety:
         for i in range(self.ctrl.n):
             self.proven[i] = 0
             self.hi_pa[i] = self.ctrl.limit_pa[i]
+            self.closed_pa[i] = self.ctrl.limit_pa[i]
             self.ctrl.no_fill[i] = 1
             self.watch[i] = 1
 
@@ -156,6 +177,7 @@ class Safety:
         self.last_us = now_us
         for i in range(self.ctrl.n):
             self.seen_us[i] = now_us
+            self.seen_tick[i] = self.ticks
 
     def check_command(self, ch, mode, desired_pa):
         """Reason code for a channel command (ch 1-based); OK changes nothing by itself."""
@@ -191,6 +213,7 @@ class Safety:
         ctrl = self.ctrl
         last = self.last_us
         self.last_us = now_us
+        self.ticks = (self.ticks + 1) & _COUNT_MASK
         if self.any_blocked:
             blocked = ctrl.blocked
             for j in range(len(blocked)):
@@ -211,13 +234,16 @@ class Safety:
             # bound waits, it matters once the fill path may open) or read near its
             # bound (nothing would change)
             if not watch[i] and lo <= v <= quiet[i]:
-                if mode[i] != 1:
-                    continue
                 h = hi[i]
-                if h - follow <= v <= h + follow:
+                if mode[i] != 1:
+                    if v <= h + follow:
+                        continue
+                elif h - follow <= v <= h + follow:
                     continue
             if not timed:
                 dt = ticks_diff(now_us, last)   # the last tick's pumps ran this long
+                if 0 <= dt < self.tick_us:
+                    dt = self.tick_us           # a clock stopped or slow: a tick's worth
                 timed = 1
             self._check(i, v, dt, now_us)
 
@@ -236,7 +262,34 @@ class Safety:
         h = hi[i]
         ok = lo <= v <= top                # INVALID_PA is far below lo
         blind = f == FAULT_SENSOR
+        pulled = 0
         if ok and v - follow > h:
+            pulled = not g
+            if f == FAULT_ZERO:
+                pass
+            elif blind:
+                if not g and v - self.closed_pa[i] > self.rise_pa[i]:
+                    # a distrusted reading that rises, its chamber shut: it shows some
+                    # other chamber filling (sensors swapped): a gait ends
+                    self.trip = 1
+            elif not g:
+                if v - self.closed_pa[i] > self.rise_pa[i]:
+                    # its path shut, its reading rose: not this chamber's reading
+                    # (sensors swapped) or its valve stuck open: no pump on it until
+                    # the evidence clears it
+                    self.sensor_fault(i)
+                    blind = 1
+                    self.trip = 1
+            elif 0 <= dt <= _LONG_US and h < self.stall_pa[i]:
+                # filling, the reading rose faster than the chamber can (the bound's
+                # rise this tick): some faster chamber's reading (swapped), or a
+                # calibration below the pump's true rate
+                stall = self.stall_pa[i]
+                r = self.fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
+                if v - h - (r * dt + 999) // 1000 > follow + follow:
+                    self.sensor_fault(i)
+                    blind = 1
+                    self.trip = 1
             h = v - follow                 # what is read, less its noise
         if g:
             stall = self.stall_pa[i]
@@ -248,6 +301,7 @@ class Safety:
             if h < 0:
                 h = 0                      # the fill bound starts at atmosphere
             seen[i] = now_us
+            self.seen_tick[i] = self.ticks
         elif ok and not blind and v + follow < h:
             # closed, the reading well below the bound: a closed chamber loses air
             # only slowly, so the bound follows it down at most that fast since it
@@ -258,21 +312,32 @@ class Safety:
             elif el >= _TICKS_HALF:
                 el = el - _TICKS_HALF - _TICKS_HALF
             el = el // 1000 if el > 0 else 0
+            if self.tick_us:
+                # no more than a few periods a tick, whatever the clock says
+                k = (self.ticks - self.seen_tick[i]) & _COUNT_MASK
+                m = k * _LEAK_TICKS * self.tick_us // 1000 if k < 100000 else _LEAK_MAX_MS
+                if el > m:
+                    el = m
             if el > _LEAK_MAX_MS:
                 el = _LEAK_MAX_MS
             # h * el / (tau + el) is at most h * (1 - exp(-el / tau)), the leak's own
             # loss; h's kPa rounded toward -inf (below atmosphere the bound rises)
-            d = h // 1000 * (el * 1000 // (_LEAK_TAU_MS + el))
+            d = h // 1000 * (el * 1000 // (self.leak_ms[i] + el))
             if h - d > v + follow:
                 if d:
                     h = h - d
                     seen[i] = now_us           # else the time adds up to a step
+                    self.seen_tick[i] = self.ticks
             else:
                 h = v + follow
                 seen[i] = now_us
+                self.seen_tick[i] = self.ticks
         else:
             seen[i] = now_us
+            self.seen_tick[i] = self.ticks
         hi[i] = h
+        if not pulled:
+            self.closed_pa[i] = h
         j = ctrl.pump_in[i]
         if ok and v > ctrl.limit_pa[i]:
             ctrl.blocked[j] = 1
@@ -337,6 +402,7 @@ class Safety:
                     v = real_pa[i]
                     h = v if v > 0 else 0       # it moved with the pump: trusted
                     self.hi_pa[i] = h
+                    self.closed_pa[i] = h
                     # (no_fill always says hi >= shut: the tick's glance keeps both)
                     ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
                     if fault[i] == FAULT_SENSOR:

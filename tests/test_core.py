@@ -153,8 +153,9 @@ def test_no_command_within_timeout_vents_then_closes(still_cal):
     hal, clock = FakeHAL(), ManualClock()
     core = Core(hal, clock, still_cal, command_timeout_ms=500)
     core.set_channel(3, PRESSURIZE, 20000)
-    hal.readings_pa[2] = 20000
-    run(core, clock, 400000)
+    for k in range(40):                  # it fills as a chamber can (50 kPa/s)
+        hal.readings_pa[2] = 500 * (k + 1)
+        run(core, clock, 10000)
     core.heartbeat()
     run(core, clock, 400000)
     assert core.state != S_VENT and core.ctrl.mode[2] == PRESSURIZE
