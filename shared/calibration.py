@@ -31,7 +31,7 @@ GAIT_RATE_KEYS = ("phase_s", "height_mm", "walk_mm_per_cycle", "left_deg_per_cyc
 # Every key a calibration may hold ("doc" is allowed in every object): a misspelt key
 # is refused by name instead of silently leaving the default in force.
 _CHANNEL_KEYS = ("eps_kpa", "range_kpa", "limit_kpa", "fill_kpa_s", "fill_stall_kpa",
-                 "leak_tau_s")
+                 "leak_tau_s", "fill_min_kpa_s")
 _MODEL_KEYS = ("coeffs", "unit", "range_kpa", "r2", "rmse", "n", "fitted_from")
 _SCHEMA = {
     "version": None, "source": None, "doc": None, "plausible_kpa": None,
@@ -72,6 +72,9 @@ CEILINGS = {
 # sensor stuck at 0 or frozen, tools/redteam/cal_attacks.py).
 FILL_FLOOR_KPA_S = 92.0      # per leg: a channel feeding two legs, half of it
 STALL_FLOOR_KPA = 70.0
+# the slowest fill alone on its pump (fill_min_kpa_s) may not be set below this per leg
+# (45 % of the twin's pump): lower, a sensor reading 0.7 of the pressure passed it
+MIN_FILL_FLOOR_KPA_S = 36.0
 
 
 def check_keys(data, schema=_SCHEMA, where=""):
@@ -148,7 +151,7 @@ class ChannelCal:
     """One channel's numbers, in kPa and in the controller's integer Pa."""
 
     def __init__(self, ch, part, eps_kpa, range_kpa, limit_kpa, fill_kpa_s=100.0,
-                 fill_stall_kpa=70.0, leak_tau_s=60.0):
+                 fill_stall_kpa=70.0, leak_tau_s=60.0, fill_min_kpa_s=0.0):
         self.ch = ch
         self.part = part
         self.eps_kpa = eps_kpa
@@ -166,6 +169,10 @@ class ChannelCal:
         self.stall_pa = int(round(fill_stall_kpa * 1000))
         self.leak_tau_s = leak_tau_s
         self.leak_tau_ms = int(round(leak_tau_s * 1000))
+        # the slowest fill, its pump alone on it, at atmosphere (0: not checked), Pa
+        # per ms rounded down, falling linearly to nothing at the stall pressure
+        self.fill_min_kpa_s = fill_min_kpa_s
+        self.fill_min_pa_ms = int(fill_min_kpa_s)
 
 
 class Calibration:
@@ -210,6 +217,12 @@ class Calibration:
             fill = _num(c, "fill_kpa_s", where, "fill_kpa_s")
             stall = _num(c, "fill_stall_kpa", where, "fill_stall_kpa")
             leak = _num(c, "leak_tau_s", where, "leak_tau_s")
+            fmin = _num(c, "fill_min_kpa_s", where, "fill_kpa_s") if "fill_min_kpa_s" in c \
+                else 0.0
+            if fmin and fmin < MIN_FILL_FLOOR_KPA_S / len(CHANNELS[ch][1]):
+                raise CalibrationError("%s.fill_min_kpa_s (%g) is below %g kPa/s: the check of "
+                                       "a reading that rises too slowly would not be effective"
+                                       % (where, fmin, MIN_FILL_FLOOR_KPA_S / len(CHANNELS[ch][1])))
             floor = FILL_FLOOR_KPA_S / len(CHANNELS[ch][1])
             if fill < floor:
                 raise CalibrationError("%s.fill_kpa_s (%g) is below what its chamber can fill "
@@ -226,7 +239,11 @@ class Calibration:
                 # a bound that stalls below the limit would never stop a pump
                 raise CalibrationError("%s.fill_stall_kpa (%g) must be above limit_kpa (%g)"
                                        % (where, stall, lim))
-            self.channels.append(ChannelCal(ch, part, eps, rng, lim, fill, stall, leak))
+            if fmin > fill:
+                raise CalibrationError("%s.fill_min_kpa_s (%g) must be at most fill_kpa_s (%g)"
+                                       % (where, fmin, fill))
+            self.channels.append(ChannelCal(ch, part, eps, rng, lim, fill, stall, leak,
+                                            fmin))
         # each extension channel's fits cut to its commandable range, made once here so
         # that a set-gait command builds no model
         self._limited = {}

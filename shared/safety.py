@@ -73,6 +73,10 @@ _LEAK_TICKS = const(4)
 _COUNT_MASK = const(0xFFFFFFF)
 
 
+_NO_LOW = const(-(1 << 28))    # no lower bound known
+_LOW_WAIT = const(5)           # ticks after a vacuum path closes (its valves' delay)
+
+
 def reason_name(code):
     return REASONS[code] if 0 <= code < len(REASONS) else "reason_%d" % code
 
@@ -86,6 +90,7 @@ class Safety:
         self.fill_pa_ms = int_array(n)
         self.stall_pa = int_array(n)
         self.leak_ms = int_array(n)
+        self.min_pa_ms = int_array(n)       # the slowest fill alone on its pump, Pa/ms
         for i in range(n):
             c = cal.channels[i]
             self.min_pa[i] = c.min_pa
@@ -93,6 +98,7 @@ class Safety:
             self.fill_pa_ms[i] = c.fill_pa_ms
             self.stall_pa[i] = c.stall_pa
             self.leak_ms[i] = getattr(c, "leak_tau_ms", 60000)
+            self.min_pa_ms[i] = getattr(c, "fill_min_pa_ms", 0)
         self.plausible_lo_pa = int(round(cal.plausible_kpa[0] * 1000))
         self.plausible_hi_pa = int(round(cal.plausible_kpa[1] * 1000))
         # the tick's one range test also catches INVALID_PA: the calibration keeps
@@ -109,6 +115,30 @@ class Safety:
         # the bound but for a closed chamber's reading pulling it up: what that
         # reading may not pass by rise_pa
         self.closed_pa = int_array(n)
+        # a fill alone on its pump rises at least at min_pa_ms, falling linearly to
+        # nothing at the stall: from where its reading stood when the fill began
+        # (win_pa) it must have risen win_min_pa less its slack, once it moves at all
+        # (a reading that rises too slowly reads low: a wrong gain)
+        self.win_on = byte_array(n)
+        self.win_pa = int_array(n)
+        self.win_min_pa = int_array(n)
+        self.win_slack_pa = int_array(n)
+        self.pump_fills = byte_array(len(ctrl.blocked))   # open fill paths per pump
+        # a closed chamber on the pump reads rising: its valve may be stuck open and
+        # share the pump (the fill is not alone)
+        self.pump_rising = byte_array(len(ctrl.blocked))
+        # a lower bound on each chamber's true pressure: a closed or filling chamber
+        # cannot fall faster than it leaks, so a reading far below it is not the
+        # chamber's (an offset or a step). Unknown (NO_LOW) while a vacuum path may
+        # be acting; _LOW_WAIT ticks after it closes, the reading (less a follow
+        # step) is the bound; a reading that follows a fill raises it
+        self.low_pa = int_array(n)
+        self.low_wait = byte_array(n)
+        for i in range(n):
+            self.low_pa[i] = -self.follow_pa  # the twin's chambers start at atmosphere
+        for i in range(n):
+            self.win_slack_pa[i] = (2 * self.follow_pa
+                                    + self.min_pa_ms[i] * self.lead_us // 2000)
         for i in range(n):
             self.rise_pa[i] = 2 * self.follow_pa + self.fill_pa_ms[i] * self.lead_us // 1000
         self.hi_pa = int_array(n)           # the bound on each chamber's true pressure
@@ -130,6 +160,7 @@ class Safety:
         # the tick's period (the firmware's): each tick counts at least this long, so
         # that a clock that stops or runs slow does not stop the fill bound (0: none)
         self.tick_us = 0
+        self.dt_us = 0
         self.last_us = 0
         self.any_blocked = 0                # some ctrl.blocked[j] is set
         self.evidence = byte_array(n)       # the reading moved since its sensor fault
@@ -167,6 +198,7 @@ class Safety:
         fill is preceded by a probe of its vacuum path, which proves the sensor."""
         for i in range(self.ctrl.n):
             self.proven[i] = 0
+            self.low_pa[i] = _NO_LOW
             self.hi_pa[i] = self.ctrl.limit_pa[i]
             self.closed_pa[i] = self.ctrl.limit_pa[i]
             self.ctrl.no_fill[i] = 1
@@ -205,6 +237,8 @@ class Safety:
         self.probing[i] = 0
         self.resume_mode[i] = 0
         self.watch[i] = 1
+        self.low_pa[i] = _NO_LOW
+        self.low_wait[i] = 0
         self.ctrl.off(i)
 
     def check_readings(self, real_pa, now_us=0):
@@ -225,26 +259,25 @@ class Safety:
         mode = ctrl.mode
         hi = self.hi_pa
         follow = self.follow_pa
-        dt = 0
-        timed = 0
+        dt = ticks_diff(now_us, last)       # the last tick's pumps ran this long
+        if 0 <= dt < self.tick_us:
+            dt = self.tick_us                   # a clock stopped or slow: a tick's worth
+        self.dt_us = dt
+        low = self.low_pa
+        low_by = self.follow_pa + self.follow_pa
         for i in range(ctrl.n):
             v = real_pa[i]
             # the common case: a trusted chamber, closed, its reading plausible and
             # under the limit, and either not about to fill (not pressurizing: its
             # bound waits, it matters once the fill path may open) or read near its
             # bound (nothing would change)
-            if not watch[i] and lo <= v <= quiet[i]:
+            if not watch[i] and lo <= v <= quiet[i] and v + low_by >= low[i]:
                 h = hi[i]
                 if mode[i] != 1:
                     if v <= h + follow:
                         continue
                 elif h - follow <= v <= h + follow:
                     continue
-            if not timed:
-                dt = ticks_diff(now_us, last)   # the last tick's pumps ran this long
-                if 0 <= dt < self.tick_us:
-                    dt = self.tick_us           # a clock stopped or slow: a tick's worth
-                timed = 1
             self._check(i, v, dt, now_us)
 
     def _check(self, i, v, dt, now_us):
@@ -262,6 +295,13 @@ class Safety:
         h = hi[i]
         ok = lo <= v <= top                # INVALID_PA is far below lo
         blind = f == FAULT_SENSOR
+        if (ok and not blind and f != FAULT_ZERO
+                and v + follow + follow < self.low_pa[i]):
+            # it reads lower than its chamber can be (a closed or filling chamber
+            # loses air no faster than it leaks): an offset, not the chamber
+            self.sensor_fault(i)
+            blind = 1
+            self.trip = 1
         pulled = 0
         if ok and v - follow > h:
             pulled = not g
@@ -302,6 +342,26 @@ class Safety:
                 h = 0                      # the fill bound starts at atmosphere
             seen[i] = now_us
             self.seen_tick[i] = self.ticks
+            m = self.min_pa_ms[i]
+            if (m and ok and not f and 0 <= v < stall and 0 <= dt <= _LONG_US
+                    and self.pump_fills[ctrl.pump_in[i]] == 1 and self.proven[i]
+                    and not self.pump_rising[ctrl.pump_in[i]]):
+                if not self.win_on[i]:
+                    self.win_on[i] = 1
+                    self.win_pa[i] = v
+                    self.win_min_pa[i] = -self.win_slack_pa[i]
+                else:
+                    w = self.win_min_pa[i] + m * (stall - v) // stall * dt // 1000
+                    self.win_min_pa[i] = w
+                    d = v - self.win_pa[i]
+                    if follow <= d < w:           # (not moving: the follow check's)
+                        # alone on its pump, it rose slower than any chamber fills:
+                        # its reading is not the chamber's pressure (a gain too low)
+                        self.sensor_fault(i)
+                        blind = 1
+                        self.trip = 1
+            else:
+                self.win_on[i] = 0
         elif ok and not blind and v + follow < h:
             # closed, the reading well below the bound: a closed chamber loses air
             # only slowly, so the bound follows it down at most that fast since it
@@ -403,6 +463,9 @@ class Safety:
                     h = v if v > 0 else 0       # it moved with the pump: trusted
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h
+                    if (ctrl.open_in[i] and not ctrl.open_out[i] and not self.low_wait[i]
+                            and self.low_pa[i] < v - self.follow_pa and not fault[i]):
+                        self.low_pa[i] = v - self.follow_pa     # a fill only raises it
                     # (no_fill always says hi >= shut: the tick's glance keeps both)
                     ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
                     if fault[i] == FAULT_SENSOR:
@@ -422,6 +485,23 @@ class Safety:
         pumps = ctrl.pumps
         p_in = ctrl.pump_in
         proven = self.proven
+        fills = self.pump_fills
+        o_out = ctrl.open_out
+        low = self.low_pa
+        low_wait = self.low_wait
+        follow = self.follow_pa
+        dt = self.dt_us
+        rising = self.pump_rising
+        closed = self.closed_pa
+        for j in range(len(fills)):
+            fills[j] = 0
+            rising[j] = 0
+        for i in range(ctrl.n):
+            if o_in[i]:
+                fills[p_in[i]] += 1
+            elif (real_pa[i] - closed[i] > follow
+                  or real_pa[i] - low[i] > 3 * follow):   # (risen 2 steps since it closed)
+                rising[p_in[i]] = 1
         for i in range(ctrl.n):
             # a trusted sensor would show a valve stuck open: its chamber fills only
             # while its path is open; a distrusted one may be filling whenever its
@@ -437,6 +517,23 @@ class Safety:
             else:
                 watch[i] = 0
             grow[i] = g
+            if not g:
+                self.win_on[i] = 0
+            if o_out[i] or f == FAULT_SENSOR:
+                low[i] = _NO_LOW                # a vacuum path may be pulling it down
+                low_wait[i] = _LOW_WAIT
+            elif low_wait[i]:
+                low_wait[i] -= 1
+                if not low_wait[i]:
+                    v = real_pa[i]
+                    if self.plausible_lo_pa <= v <= self.plausible_hi_pa and proven[i]:
+                        low[i] = v - follow     # closed since: it can only leak
+            elif low[i] > 0:
+                # a closed chamber above atmosphere loses at most h * dt / tau
+                lw = low[i]
+                lw -= (lw * (dt // 1000) + self.leak_ms[i] - 1) // self.leak_ms[i] \
+                    if 0 <= dt <= _LONG_US else lw
+                low[i] = lw
 
     def probe(self, i, real_pa, now_us):
         """A VENT of a channel whose sensor is faulted: its vacuum path, until the

@@ -189,6 +189,7 @@ def check_sensor_fault_keeps_its_channel_off_for_the_rest_of_the_gait(core, hal,
 
 def check_vent_up_from_vacuum_pressurizes_to_atmosphere(core, hal, clock):
     core.set_channel(5, DEPRESSURIZE, -15000)
+    run(core, clock, 10000)                  # the vacuum path opens, then the reading falls
     hal.readings_pa[4] = -15000
     run(core, clock, 10000)
     core.vent()

@@ -75,7 +75,7 @@ def test_an_echoing_line_does_not_keep_the_link_alive(runtime, tmp_path):
     only host-to-board frames count, so the link times out 500 ms after the host's
     last frame and the pressurizing channel is vented."""
     s = Script()
-    s.send(0, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=30000)
+    s.send(0, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=15000)
     s.heartbeats(10, 40)                                           # the host's last: tick 30
     r = run_board(s, 250, runtime, tmp_path=tmp_path, echo=True)
     tel = {t["ticks"]: t for t in r.telemetry}

@@ -39,12 +39,13 @@ from sorx.ticks import ManualClock
 from fake_hal import FakeHAL
 
 def plant(hal):
-    # a crude integer plant: open valves move the reading 300 Pa per tick
+    # a crude integer plant: an open fill valve moves the reading as fast as a chamber
+    # fills alone on its pump (400 / 800 Pa per tick), a vent valve 300 Pa per tick
     r = hal.readings_pa
     v = hal.valves
     for i in range(8):
         if v[2 * i]:
-            r[i] += 300
+            r[i] += 400 if i < 4 else 800
         if v[2 * i + 1]:
             r[i] -= 300
 

@@ -352,7 +352,7 @@ def plant(hal, k):
         if i == 4 and k >= 150:
             continue                # ch5's sensor freezes
         if v[2 * i]:
-            r[i] += 300
+            r[i] += 400 if i < 4 else 800   # as fast as a chamber fills alone
         if v[2 * i + 1]:
             r[i] -= 300
     if k == 400:

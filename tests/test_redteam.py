@@ -59,20 +59,21 @@ r = hal.readings_pa
 for k in range(200):
     clock.advance_us(10000)
     if hal.valves[8]:
-        r[4] += 500
+        r[4] += 800             # as fast as a chamber fills alone on its pump
     if hal.valves[10]:
-        r[5] += 500
+        r[5] += 800
     core.tick()
 core.set_channel(6, 1, 20000)
 for k in range(40):
     clock.advance_us(10000)
     if hal.valves[10]:
-        r[5] += 500
+        r[5] += 800
     core.tick()
 core.set_channel(6, 0, 0)
 h5 = core.safety.hi_pa[4]
+h6 = core.safety.hi_pa[5]
 r[4] = 26000                    # ch5 closed, within its band, read well below its bound
-r[5] = 0                        # ch6 closed (OFF) and read at 0
+r[5] -= 2500                    # ch6 closed (OFF), read 2.5 kPa lower (within its low bound)
 micropython.heap_lock()
 try:
     for k in range(3000):       # 30 s, across the clock's wrap
@@ -87,7 +88,7 @@ try:
     core.tick()
 finally:
     micropython.heap_unlock()
-print(h5, core.safety.hi_pa[4], core.safety.hi_pa[5])
+print(h5, core.safety.hi_pa[4], h6, core.safety.hi_pa[5])
 """
 
 
@@ -95,10 +96,10 @@ print(h5, core.safety.hi_pa[4], core.safety.hi_pa[5])
 def test_the_leak_bound_ticks_allocation_free_in_micropython():
     import mpy
     out, _ = mpy.run(LEAK_TICKS)
-    h5, h5_after, h6_after = (int(x) for x in out.split())
+    h5, h5_after, h6, h6_after = (int(x) for x in out.split())
     # 30 s of a 60 s leak: the bound falls by at most a third of it, and does fall
     assert h5 * 0.6 <= h5_after < h5, (h5, h5_after)
-    assert 20000 * 0.6 <= h6_after < 20000, h6_after
+    assert h6 * 0.6 <= h6_after < h6, (h6, h6_after)
 
 
 def test_a_sensor_drifting_low_while_holding_does_not_walk_the_chamber_up():

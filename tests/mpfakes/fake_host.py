@@ -96,11 +96,14 @@ class FakeClock:
 
 
 class AdsPlant:
-    """Sensor counts move 60 counts (about 190 Pa) per tick while a valve is open."""
+    """Sensor counts move while a valve is open: a fill as fast as a chamber fills alone
+    on its pump (at least the calibration's fill_min_kpa_s, sorx.safety's slow-reading
+    check), 128 counts (400 Pa) per tick on the two-leg channels 1-4, 256 on channels
+    5-8; a vent 60 counts (about 190 Pa) per tick."""
 
     def __init__(self, valves, chips=((0x48, 0), (0x49, 4))):
         self.valves = valves        # the 16 valve pin ids, in order
-        self.rate = 60
+        self.rates = (128, 128, 128, 128, 256, 256, 256, 256)
 
     def step(self):
         pins = machine.PINS
@@ -109,6 +112,6 @@ class AdsPlant:
             addr = 0x48 if ch < 4 else 0x49
             k = ch & 3
             if pins[self.valves[2 * ch]].level:
-                c[addr][k] += self.rate
+                c[addr][k] += self.rates[ch]
             if pins[self.valves[2 * ch + 1]].level:
-                c[addr][k] -= self.rate
+                c[addr][k] -= 60
