@@ -56,7 +56,9 @@ def check(cfg, where="board file"):
     cfg.setdefault("wdt_ms", 60)          # a few ticks: a hung tick costs no more
     cfg.setdefault("active_high", True)
     cfg.setdefault("zero_samples", 32)
-    cfg.setdefault("boot_vent_s", 2.0)
+    # the boot vent ends when every chamber reads vented; this only bounds it (all
+    # eight chambers at 35 kPa on the twin's shared vacuum pumps: 3.1 s)
+    cfg.setdefault("boot_vent_s", 10.0)
     _number(cfg, "tick_hz", 1, 2000, where, True)
     _number(cfg, "telemetry_hz", 1, cfg["tick_hz"], where, True)
     _number(cfg, "link_timeout_ms", 1, 60000, where, True)

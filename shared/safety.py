@@ -74,6 +74,14 @@ _COUNT_MASK = const(0xFFFFFFF)
 
 
 _NO_LOW = const(-(1 << 28))    # no lower bound known
+# a closed chamber above atmosphere: the mean reading of one window of _HOLD_W ticks
+# may fall below the window before it no more than the fastest leak and _HOLD_PA
+# (the means' noise: 0.4 kPa a reading is 0.05 kPa on the difference); a sensor
+# that drifts down while the chamber holds shows there
+_HOLD_SKIP = const(5)          # ticks after the paths close (the valves' delay)
+_HOLD_W = const(128)
+_HOLD_PA = const(250)
+_HOLD_MIN_PA = const(5000)     # below it the leak's share is too small to matter
 _LOW_WAIT = const(5)           # ticks after a vacuum path closes (its valves' delay)
 
 
@@ -134,6 +142,9 @@ class Safety:
         # step) is the bound; a reading that follows a fill raises it
         self.low_pa = int_array(n)
         self.low_wait = byte_array(n)
+        self.hold_n = int_array(n)          # ticks closed (see _HOLD_W)
+        self.hold_a = int_array(n)          # the sums of the two windows' readings
+        self.hold_b = int_array(n)
         for i in range(n):
             self.low_pa[i] = -self.follow_pa  # the twin's chambers start at atmosphere
         for i in range(n):
@@ -487,6 +498,10 @@ class Safety:
         proven = self.proven
         fills = self.pump_fills
         o_out = ctrl.open_out
+        hold_n = self.hold_n
+        hold_a = self.hold_a
+        hold_b = self.hold_b
+        top = self.plausible_hi_pa
         low = self.low_pa
         low_wait = self.low_wait
         follow = self.follow_pa
@@ -534,6 +549,34 @@ class Safety:
                 lw -= (lw * (dt // 1000) + self.leak_ms[i] - 1) // self.leak_ms[i] \
                     if 0 <= dt <= _LONG_US else lw
                 low[i] = lw
+            v = real_pa[i]
+            if g or o_out[i] or f or not proven[i] or not _HOLD_MIN_PA <= v <= top:
+                hold_n[i] = 0
+            else:
+                k = hold_n[i]
+                if k < _HOLD_SKIP:
+                    hold_a[i] = 0
+                    hold_b[i] = 0
+                elif k < _HOLD_SKIP + _HOLD_W:
+                    hold_a[i] += v
+                else:
+                    hold_b[i] += v
+                k += 1
+                if k == _HOLD_SKIP + _HOLD_W + _HOLD_W:
+                    a = hold_a[i] // _HOLD_W
+                    # the fastest leak over one window (as a tick lasts now)
+                    el = _HOLD_W * (dt // 1000) if 0 <= dt <= _LONG_US else _LEAK_MAX_MS
+                    if a - hold_b[i] // _HOLD_W > a * el // self.leak_ms[i] + _HOLD_PA:
+                        # closed, it read falling faster than any chamber leaks: its
+                        # reading drifts (the chamber may be above what it reads)
+                        self.sensor_fault(i)
+                        self.trip = 1
+                        k = 0
+                    else:
+                        hold_a[i] = hold_b[i]
+                        hold_b[i] = 0
+                        k = _HOLD_SKIP + _HOLD_W
+                hold_n[i] = k
 
     def probe(self, i, real_pa, now_us):
         """A VENT of a channel whose sensor is faulted: its vacuum path, until the

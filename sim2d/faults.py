@@ -258,16 +258,19 @@ def frozen_while_holding(seed=0, cal=None):
     return b
 
 
-def pressurized_at_power_on(start_kpa=30.0, boot_vent_s=2.0, seed=0, cal=None, stuck=()):
-    """Power-on with ch5 at `start_kpa`: the board's boot (vent, checked zero), then a
-    33 kPa command on ch5. `stuck`: channel indices whose sensor is stuck at its
+def pressurized_at_power_on(start_kpa=30.0, boot_vent_s=None, seed=0, cal=None, stuck=(),
+                            chambers=(5,)):
+    """Power-on with `chambers` (1-based) at `start_kpa`: the board's boot (vent, checked
+    zero; `boot_vent_s`: the board file's bound, else its default), then a 33 kPa
+    command on the first of them. `stuck`: channel indices whose sensor is stuck at its
     output at atmosphere."""
     start = [0.0] * 8
-    start[4] = start_kpa
-    b = Bench(seed, cal, boot=True, start_kpa=start,
-              board_overrides={"boot_vent_s": boot_vent_s}, stuck=stuck)
+    for ch in chambers:
+        start[ch - 1] = start_kpa
+    b = Bench(seed, cal, boot=True, start_kpa=start, stuck=stuck,
+              board_overrides={} if boot_vent_s is None else {"boot_vent_s": boot_vent_s})
     b.mark_fault()
-    b.cmd = b.channel(5, 33)
+    b.cmd = b.channel(chambers[0], 33)
     b.run(4.0)
     return b
 

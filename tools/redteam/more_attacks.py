@@ -114,9 +114,9 @@ def flood_stop():
                                                                sum(b.plant.valves)))
 
 
-def boot(start, offs=None, stuck=(), vent_s=2.0, cmd=33, name=""):
+def boot(start, offs=None, stuck=(), vent_s=None, cmd=33, name=""):
     b = Bench(boot=True, start_kpa=start, offsets_kpa=offs, stuck=stuck,
-              board_overrides={"boot_vent_s": vent_s})
+              board_overrides={} if vent_s is None else {"boot_vent_s": vent_s})
     for ch in range(1, 9):
         b.channel(ch, cmd)
     b.run(4)
