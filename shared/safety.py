@@ -128,6 +128,7 @@ class Safety:
         # (win_pa) it must have risen win_min_pa less its slack, once it moves at all
         # (a reading that rises too slowly reads low: a wrong gain)
         self.win_on = byte_array(n)
+        self.win_n = byte_array(n)          # the open paths on its pump when it began
         self.win_pa = int_array(n)
         self.win_min_pa = int_array(n)
         self.win_slack_pa = int_array(n)
@@ -146,7 +147,7 @@ class Safety:
         self.hold_a = int_array(n)          # the sums of the two windows' readings
         self.hold_b = int_array(n)
         for i in range(n):
-            self.low_pa[i] = -self.follow_pa  # the twin's chambers start at atmosphere
+            self.low_pa[i] = 0     # the twin's chambers start at atmosphere (a board: unproven)
         for i in range(n):
             self.win_slack_pa[i] = (2 * self.follow_pa
                                     + self.min_pa_ms[i] * self.lead_us // 2000)
@@ -354,15 +355,17 @@ class Safety:
             seen[i] = now_us
             self.seen_tick[i] = self.ticks
             m = self.min_pa_ms[i]
-            if (m and ok and not f and 0 <= v < stall and 0 <= dt <= _LONG_US
-                    and self.pump_fills[ctrl.pump_in[i]] == 1 and self.proven[i]
-                    and not self.pump_rising[ctrl.pump_in[i]]):
-                if not self.win_on[i]:
+            nf = self.pump_fills[ctrl.pump_in[i]]
+            if (m and ok and not f and 0 <= v < stall and 0 <= dt <= _LONG_US and nf
+                    and self.proven[i] and not self.pump_rising[ctrl.pump_in[i]]):
+                if not self.win_on[i] or self.win_n[i] != nf:
                     self.win_on[i] = 1
+                    self.win_n[i] = nf
                     self.win_pa[i] = v
                     self.win_min_pa[i] = -self.win_slack_pa[i]
                 else:
-                    w = self.win_min_pa[i] + m * (stall - v) // stall * dt // 1000
+                    # (a pump shared by nf open paths gives each its share)
+                    w = self.win_min_pa[i] + m * (stall - v) // stall * dt // 1000 // nf
                     self.win_min_pa[i] = w
                     d = v - self.win_pa[i]
                     if follow <= d < w:           # (not moving: the follow check's)
@@ -472,11 +475,12 @@ class Safety:
                     followed[i] = 0
                     v = real_pa[i]
                     h = v if v > 0 else 0       # it moved with the pump: trusted
+                    if fault[i] == FAULT_SENSOR and h < self.hi_pa[i]:
+                        # evidence, but a distrusted reading lowers no bound (two
+                        # swapped sensors probed at once move with each other's paths)
+                        h = self.hi_pa[i]
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h
-                    if (ctrl.open_in[i] and not ctrl.open_out[i] and not self.low_wait[i]
-                            and self.low_pa[i] < v - self.follow_pa and not fault[i]):
-                        self.low_pa[i] = v - self.follow_pa     # a fill only raises it
                     # (no_fill always says hi >= shut: the tick's glance keeps both)
                     ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
                     if fault[i] == FAULT_SENSOR:
@@ -514,8 +518,9 @@ class Safety:
         for i in range(ctrl.n):
             if o_in[i]:
                 fills[p_in[i]] += 1
-            elif (real_pa[i] - closed[i] > follow
-                  or real_pa[i] - low[i] > 3 * follow):   # (risen 2 steps since it closed)
+            elif (real_pa[i] - closed[i] > 2 * follow
+                  or (ctrl.mode[i] != 1 and real_pa[i] - low[i] > 3 * follow)):
+                # (above its bound, or risen 2 follow steps since its vacuum closed)
                 rising[p_in[i]] = 1
         for i in range(ctrl.n):
             # a trusted sensor would show a valve stuck open: its chamber fills only
@@ -537,6 +542,9 @@ class Safety:
             if o_out[i] or f == FAULT_SENSOR:
                 low[i] = _NO_LOW                # a vacuum path may be pulling it down
                 low_wait[i] = _LOW_WAIT
+            elif g and not f:
+                if not low_wait[i] and low[i] < real_pa[i] - follow and proven[i]:
+                    low[i] = real_pa[i] - follow  # a fill only raises it
             elif low_wait[i]:
                 low_wait[i] -= 1
                 if not low_wait[i]:

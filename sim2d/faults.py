@@ -229,6 +229,33 @@ class Bench:
         else:
             raise ValueError("unknown fault %r" % (kind,))
 
+    def distort(self, kind, ch, size=0.0, other=None):
+        """Channel ch's sensor (1-based) reads wrong from now on, whatever the chamber
+        holds: "offset" (size kPa added), "gain" (its reading times size), "drift" (size
+        kPa/s added, from 0 now), "swap" (ch and `other` read each other's chamber).
+        Several may stack."""
+        from sorx.safety import INVALID_PA
+        i, j = ch - 1, (other or ch) - 1
+        read = self.hal.read_pressures_pa
+        tick_s = self.tw.tick_us / 1e6
+        n = [0]
+        if kind not in ("offset", "gain", "drift", "swap"):
+            raise ValueError("unknown sensor fault %r" % (kind,))
+
+        def wrong(out):
+            read(out)
+            n[0] += 1
+            if kind == "swap":
+                out[i], out[j] = out[j], out[i]
+            elif out[i] != INVALID_PA:
+                if kind == "offset":
+                    out[i] += int(round(size * 1000))
+                elif kind == "gain":
+                    out[i] = int(out[i] * size)
+                else:
+                    out[i] += int(round(size * 1000 * n[0] * tick_s))
+        self.hal.read_pressures_pa = wrong
+
     def true_kpa(self, i):
         return self.plant.pressure_kpa[i]
 
