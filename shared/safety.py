@@ -82,6 +82,7 @@ _HOLD_SKIP = const(5)          # ticks after the paths close (the valves' delay)
 _HOLD_W = const(128)
 _HOLD_PA = const(250)
 _HOLD_MIN_PA = const(5000)     # below it the leak's share is too small to matter
+_HOLD_LOW_PA = const(1000)     # a window's mean, less this, bounds the chamber below
 _LOW_WAIT = const(5)           # ticks after a vacuum path closes (its valves' delay)
 
 
@@ -173,6 +174,7 @@ class Safety:
         # that a clock that stops or runs slow does not stop the fill bound (0: none)
         self.tick_us = 0
         self.dt_us = 0
+        self.last_pa = self.hi_pa          # the tick's readings (check_readings')
         self.last_us = 0
         self.any_blocked = 0                # some ctrl.blocked[j] is set
         self.evidence = byte_array(n)       # the reading moved since its sensor fault
@@ -257,6 +259,7 @@ class Safety:
         """Per tick, before the controller: the bound, the over-limit vent, the
         blocked pumps, sensor faults."""
         ctrl = self.ctrl
+        self.last_pa = real_pa
         last = self.last_us
         self.last_us = now_us
         self.ticks = (self.ticks + 1) & _COUNT_MASK
@@ -317,8 +320,8 @@ class Safety:
         pulled = 0
         if ok and v - follow > h:
             pulled = not g
-            if f == FAULT_ZERO:
-                pass
+            if f == FAULT_ZERO or v > ctrl.limit_pa[i]:
+                pass                       # (over the limit: that fault, below)
             elif blind:
                 if not g and v - self.closed_pa[i] > self.rise_pa[i]:
                     # a distrusted reading that rises, its chamber shut: it shows some
@@ -355,9 +358,11 @@ class Safety:
             seen[i] = now_us
             self.seen_tick[i] = self.ticks
             m = self.min_pa_ms[i]
-            nf = self.pump_fills[ctrl.pump_in[i]]
+            j = ctrl.pump_in[i]
+            # (the last tick's pins: its pump ran behind its open valve)
+            nf = self.pump_fills[j] if ctrl.pumps[j] and ctrl.valves[ctrl.valve_in[i]] else 0
             if (m and ok and not f and 0 <= v < stall and 0 <= dt <= _LONG_US and nf
-                    and self.proven[i] and not self.pump_rising[ctrl.pump_in[i]]):
+                    and self.proven[i] and not self.pump_rising[j]):
                 if not self.win_on[i] or self.win_n[i] != nf:
                     self.win_on[i] = 1
                     self.win_n[i] = nf
@@ -369,11 +374,15 @@ class Safety:
                     self.win_min_pa[i] = w
                     d = v - self.win_pa[i]
                     if follow <= d < w:           # (not moving: the follow check's)
-                        # alone on its pump, it rose slower than any chamber fills:
-                        # its reading is not the chamber's pressure (a gain too low)
+                        # it rose slower than its share of the pump fills a chamber:
+                        # its reading is not the chamber's pressure (a gain too low),
+                        # or the air went to a chamber whose valve sticks open and
+                        # whose sensor does not show it: each closed chamber on the
+                        # pump may be at its limit (no fill until its reading moves)
                         self.sensor_fault(i)
                         blind = 1
                         self.trip = 1
+                        self._suspect_pump(i, j, self.last_pa)
             else:
                 self.win_on[i] = 0
         elif ok and not blind and v + follow < h:
@@ -519,7 +528,8 @@ class Safety:
             if o_in[i]:
                 fills[p_in[i]] += 1
             elif (real_pa[i] - closed[i] > 2 * follow
-                  or (ctrl.mode[i] != 1 and real_pa[i] - low[i] > 3 * follow)):
+                  or (ctrl.mode[i] != 1 and low[i] != _NO_LOW
+                      and real_pa[i] - low[i] > 3 * follow)):
                 # (above its bound, or risen 2 follow steps since its vacuum closed)
                 rising[p_in[i]] = 1
         for i in range(ctrl.n):
@@ -581,10 +591,33 @@ class Safety:
                         self.trip = 1
                         k = 0
                     else:
+                        # the window's mean is a close lower bound (its noise and
+                        # half a window's leak below it)
+                        b = hold_b[i] // _HOLD_W - _HOLD_LOW_PA
+                        if b > low[i]:
+                            low[i] = b
                         hold_a[i] = hold_b[i]
                         hold_b[i] = 0
                         k = _HOLD_SKIP + _HOLD_W
                 hold_n[i] = k
+
+    def _suspect_pump(self, i, j, real_pa):
+        """Channel i's fill on pump j was slow: every other closed chamber on j may
+        have taken the air; one whose reading rose since it closed likely did (its
+        valve sticks open): it is distrusted too."""
+        ctrl = self.ctrl
+        follow = self.follow_pa
+        for k in range(ctrl.n):
+            if k != i and ctrl.pump_in[k] == j and not ctrl.open_in[k]:
+                v = real_pa[k]
+                if not self.fault[k] and (v - self.closed_pa[k] > follow or (
+                        self.low_pa[k] != _NO_LOW and v - self.low_pa[k] > 2 * follow)):
+                    self.sensor_fault(k)
+                if self.hi_pa[k] < self.shut_pa[k]:
+                    self.hi_pa[k] = self.shut_pa[k]
+                self.closed_pa[k] = self.hi_pa[k]
+                ctrl.no_fill[k] = 1
+                self.watch[k] = 1
 
     def probe(self, i, real_pa, now_us):
         """A VENT of a channel whose sensor is faulted: its vacuum path, until the

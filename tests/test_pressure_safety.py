@@ -36,8 +36,13 @@ def within_limit(b):
 
 @pytest.fixture(scope="module")
 def stuck_while_ch6_fills():
-    """ch5 holds 30 kPa; its fill valve sticks open; ch6 (same pump) is told 33."""
-    b = F.Bench()
+    """ch5 holds 30 kPa; its fill valve sticks open; ch6 (same pump) is told 33. The
+    slow-fill check at its floor (36 kPa/s): at the shipped 72, ch6's fill, half of
+    it going to ch5, is seen slow and both are distrusted before ch5 reaches its
+    limit (32.8 kPa true); here the stuck valve takes ch5 over it."""
+    floor = {"fill_min_kpa_s": 36}
+    b = F.Bench(cal=calibration.load(overrides={"parts": {"extension": floor,
+                                                          "bending": floor}}))
     b.channel(5, 30)
     b.run(3.0)
     b.mark_fault()
@@ -102,7 +107,10 @@ def test_a_fill_valve_stuck_open_while_walking_costs_the_gait_never_the_chamber(
     b = F.stuck_fill_valve_walking(ch)
     assert within_limit(b), b.peak_kpa
     assert b.core.state != S_GAIT                     # the gait ended
-    assert b.core.safety.fault[ch - 1] != 0           # and says which channel
+    # and says where: the channel, or the one on its pump whose fill the stuck valve
+    # slowed (sorx.safety's slow-fill check sees the stolen air first)
+    pump = b.core.ctrl.pump_in
+    assert any(b.core.safety.fault[k] for k in range(8) if pump[k] == pump[ch - 1])
     assert b.time_to_safe_s(ch - 1) < 6.0
 
 
@@ -364,6 +372,7 @@ core = Core(hal, clock, command_timeout_ms=0)
 core.set_gait(WALK, 132.0)
 for k in range(10):
     clock.advance_us(10000)
+    plant(hal, -1)
     core.tick()
 micropython.heap_lock()
 try:
