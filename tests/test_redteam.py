@@ -1,7 +1,11 @@
 """Faults a red team found past the pressure safety (tools/redteam/attacks.py), on the twin
 running the board's own Firmware, judged by the TRUE chamber pressure."""
 import pytest
+from hypothesis import given, settings, strategies as st
 
+from sorx import calibration, gaits
+from sorx import protocol as P
+from sorx.core import S_GAIT
 from sorx.pressure_control import OFF
 from sorx.safety import FAULT_SENSOR
 from sorx.sim2d import faults as F
@@ -119,3 +123,229 @@ def test_a_sensor_drifting_low_while_holding_does_not_walk_the_chamber_up():
     b.channel(5, 33)
     b.run(20.0)
     assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
+
+
+# ---- sensors that read wrong while they follow, and what the calibration may say -----
+# (tools/redteam/attacks.py, more_attacks.py, cal_attacks.py, clock_attacks.py;
+# tools/fault_table.py prints these rows)
+
+PUMP2 = 2                          # ch5-8's pressure pump
+
+
+def held(b, ch=None):
+    """True peak within the limit + 2 kPa (one channel, or all)."""
+    peaks = b.peak_kpa if ch is None else [b.peak_kpa[ch - 1]]
+    return max(peaks) <= LIMIT_KPA + MARGIN_KPA
+
+
+def test_a_sensor_reading_6_kpa_low_is_distrusted_before_it_fills():
+    """ch5's sensor reads 6 kPa low from the start (the twin's chambers start at
+    atmosphere: it reads lower than its chamber can be); then a 33 kPa command (39.8
+    kPa true without the lower bound)."""
+    b = F.Bench()
+    b.distort("offset", 5, -6.0)
+    b.channel(5, 33)
+    b.run(2.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+    assert not b.plant.pumps[PUMP2] and b.time_to_safe_s(4) < 0.1
+
+
+def test_an_offset_appearing_while_a_chamber_holds_is_distrusted():
+    b = F.Bench()
+    b.channel(5, 33)
+    b.run(2.0)
+    b.mark_fault()
+    b.distort("offset", 5, -6.0)
+    b.run(4.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR and not b.plant.pumps[PUMP2]
+
+
+def test_a_sensor_drifting_down_slowly_while_holding_is_distrusted():
+    """0.3 kPa/s down while ch5 holds 33 kPa: its reading falls faster than a closed
+    chamber leaks, window on window (39.2 kPa true in 20 s without the check)."""
+    b = F.Bench()
+    b.distort("drift", 5, -0.3)
+    b.channel(5, 33)
+    b.run(20.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR and not b.plant.pumps[PUMP2]
+
+
+def test_a_sensor_with_a_gain_of_0_7_is_distrusted_while_it_fills():
+    """It rises slower than the slowest fill of a chamber alone on its pump
+    (fill_min_kpa_s): 46.6 kPa true without the check."""
+    b = F.Bench()
+    b.distort("gain", 5, 0.7)
+    b.channel(5, 33)
+    b.run(3.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR and not b.plant.pumps[PUMP2]
+
+
+@pytest.mark.parametrize("a,z,at_s", [(1, 5, 0.0), (4, 6, 5.89)])
+def test_two_sensors_swapped_while_walking(a, z, at_s):
+    """ch1 (two legs) and ch5 (one) fill together: ch1's reading rises faster than its
+    chamber can (40.8 kPa true on ch5 without the check). ch4's and ch6's swapped
+    mid-walk: both distrusted at once, their probes must not prove each other (43.5)."""
+    b = F.Bench()
+    b.walk()
+    b.run(at_s)
+    b.distort("swap", a, other=z)
+    b.run(8.0)
+    assert held(b), b.peak_kpa
+    assert b.core.safety.fault[a - 1] or b.core.safety.fault[z - 1]
+    assert b.core.state != S_GAIT
+
+
+@pytest.mark.parametrize("over,key", [
+    ({"parts": {"extension": {"fill_kpa_s": 1}}}, "fill_kpa_s"),
+    ({"channels": {"1": {"fill_kpa_s": 40}}}, "fill_kpa_s"),
+    ({"parts": {"bending": {"fill_stall_kpa": 36.01}}}, "fill_stall_kpa"),
+    ({"parts": {"extension": {"leak_tau_s": 30}}}, "leak_tau_s"),
+    ({"parts": {"extension": {"fill_min_kpa_s": 10}}}, "fill_min_kpa_s"),
+])
+def test_a_calibration_cannot_weaken_the_bound_below_the_pneumatics(over, key):
+    """fill_kpa_s 1 with follow_s 1 was accepted and let a sensor stuck at 0 or frozen
+    mid-fill take ch5 to 47.7-51.1 kPa true (tools/redteam/cal_attacks.py)."""
+    with pytest.raises(calibration.CalibrationError) as e:
+        calibration.load(overrides=over)
+    msg = str(e.value)
+    assert key in msg and "\n" not in msg
+
+
+@pytest.mark.parametrize("fault", ["stuck0", "freeze_mid"])
+def test_the_weakest_calibration_accepted_still_holds(fault):
+    """At the floors (92 kPa/s a leg, stall 70 kPa, the slow-fill check at 36) with
+    the slowest follow check (1 s)."""
+    weak = {"fill_kpa_s": 92, "fill_stall_kpa": 70, "fill_min_kpa_s": 36}
+    cal = calibration.load(overrides={"parts": {"extension": weak, "bending": weak},
+                                      "sensor_check": {"follow_s": 1.0}})
+    b = F.Bench(cal=cal)
+    if fault == "stuck0":
+        b.hal.override_pa[4] = 0
+        b.channel(5, 33)
+    else:
+        b.channel(5, 33)
+        b.run(0.15)
+        b.hal.freeze(4)
+    b.run(3.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+
+
+def _stopped_clock(b, rate_pct):
+    """The core's clock runs at rate_pct % of the twin's (0: stopped)."""
+    clk = b.tw.clock
+    t = [clk.ticks_us()]
+    step = b.tw.tick_us * rate_pct // 100
+    real = b.tw.step
+
+    def step_once():
+        t[0] += step
+        real()
+    clk.ticks_us = lambda: t[0] & ((1 << 30) - 1)
+    b.tw.step = step_once
+
+
+@pytest.mark.parametrize("rate_pct", [0, 10])
+def test_a_clock_that_stops_or_runs_slow_does_not_stop_the_fill_bound(rate_pct):
+    """ch5 fills, its sensor frozen, the clock stopped or at 10 %: the bound counts a
+    period a tick (65.4 kPa true without it: neither it nor the follow check moved)."""
+    b = F.Bench()
+    b.channel(5, 33)
+    b.run(0.1)
+    _stopped_clock(b, rate_pct)
+    b.hal.freeze(4)
+    b.run(3.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR and not b.plant.pumps[PUMP2]
+
+
+def test_a_clock_jump_gives_a_closed_chamber_no_leak():
+    """ch5 at 30 kPa, closed, its sensor drops to 0, the clock jumps 300 s: the leak
+    allowance counts at most a few periods a tick (45.3 kPa true without the cap)."""
+    b = F.Bench()
+    b.channel(5, 30)
+    b.run(2.0)
+    b.channel(5, 0, mode=OFF)
+    b.run(0.2)
+    b.hal.override_pa[4] = 0
+    b.run(0.1)
+    b.tw.clock.advance_us(300 * 1000000)
+    b.channel(5, 33)
+    b.run(3.0)
+    assert held(b, 5), b.peak_kpa[4]
+
+
+def test_a_stuck_fill_valve_behind_a_sensor_stuck_at_rest_costs_the_pump():
+    """Turning left, ch8's fill valve sticks open and its sensor reads -15 kPa (its
+    rest) whatever the chamber holds; every fault is cleared and the turn goes on
+    (54-55 kPa true without the slow-fill check: tools/redteam/random_search.py seed 58)."""
+    b = F.Bench()
+    b.send(P.SET_GAIT, gait=gaits.LEFT, height_mm=0)
+    b.run(3.0)
+    b.mark_fault()
+    b.inject("stuck_in", 8)
+    b.inject("reads", 8, -15000)
+    b.run(0.05)
+    for ch in range(1, 9):
+        b.clear(ch)
+    b.run(5.0)
+    assert held(b, 8), b.peak_kpa[7]
+    assert any(b.core.safety.fault[k] for k in range(4, 8))
+    assert not b.plant.pumps[PUMP2]
+
+
+def test_a_boot_with_every_chamber_at_35_kpa_vents_them_all_before_the_zero():
+    """The boot vent runs until every chamber reads vented (at most boot_vent_s, 10 s):
+    2 s left all eight at 10 kPa and zero_out_of_range."""
+    b = F.Bench(boot=True, start_kpa=[35.0] * 8)
+    assert b.boot_left == [] and b.hal.zero_faults == []
+    assert max(b.plant.pressure_kpa) < 2.0
+    b.channel(3, 33)
+    b.run(3.0)
+    assert held(b), b.peak_kpa
+    assert not any(b.core.safety.fault)
+
+
+def test_the_leak_time_constant_comes_from_the_calibration():
+    """A calibration that says closed chambers leak no faster than exp(-t / 600 s):
+    the twin's leak at 60 s is then faster than any chamber may leak, so its reading
+    is taken for a drift; at the shipped 60 s the same hold is healthy."""
+    for tau_s, faulted in ((600, True), (60, False)):
+        tau = {"leak_tau_s": tau_s}
+        b = F.Bench(cal=calibration.load(overrides={"parts": {"extension": tau,
+                                                              "bending": tau}}))
+        assert b.core.safety.leak_ms[4] == tau_s * 1000
+        b.channel(5, 33)
+        b.run(5.0)
+        assert (b.core.safety.fault[4] == FAULT_SENSOR) == faulted, tau_s
+
+
+@settings(max_examples=8, deadline=None, derandomize=True)
+@given(kind=st.sampled_from(["offset", "gain", "drift", "swap"]),
+       ch=st.integers(1, 8), other=st.integers(1, 8),
+       offset=st.one_of(st.floats(-8.0, -6.0), st.floats(-3.0, 8.0)),
+       gain=st.one_of(st.floats(0.5, 0.8), st.floats(0.92, 1.5)),
+       drift=st.floats(-1.0, 1.0), walk=st.booleans(), at_s=st.floats(0.0, 6.0),
+       seed=st.integers(0, 2))
+def test_a_sensor_that_reads_wrong_at_any_moment_never_costs_a_chamber(
+        kind, ch, other, offset, gain, drift, walk, at_s, seed):
+    """Which sensor fault (offset, gain, drift, two swapped), on which channel, when
+    (a walk or a 33 kPa hold) and how big; the bands the board cannot tell from a
+    healthy sensor (offsets of 3-6 kPa appearing as a fill starts, gains 0.8-0.92:
+    docs/firmware-safety.md) are left out, their worst measured there."""
+    if kind == "swap" and other == ch:
+        other = ch % 8 + 1
+    size = {"offset": offset, "gain": gain, "drift": drift, "swap": 0.0}[kind]
+    b = F.Bench(seed=seed)
+    if walk:
+        b.walk()
+    else:
+        b.channel(ch, 33)
+    b.run(at_s)
+    b.distort(kind, ch, size, other)
+    b.run(6.0)
+    assert held(b), (b.peak_kpa, list(b.core.safety.fault))
