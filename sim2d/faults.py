@@ -256,6 +256,20 @@ class Bench:
                     out[i] += int(round(size * 1000 * n[0] * tick_s))
         self.hal.read_pressures_pa = wrong
 
+    def slow_clock(self, rate_pct):
+        """From now on the board's clock runs at rate_pct % of the twin's (0: it stops)
+        while the ticks go on."""
+        clk = self.tw.clock
+        t = [clk.ticks_us()]
+        step = self.tw.tick_us * rate_pct // 100
+        real = self.tw.step
+
+        def step_once():
+            t[0] += step
+            real()
+        clk.ticks_us = lambda: t[0] & ((1 << 30) - 1)
+        self.tw.step = step_once
+
     def true_kpa(self, i):
         return self.plant.pressure_kpa[i]
 

@@ -235,20 +235,6 @@ def test_the_weakest_calibration_accepted_still_holds(fault):
     assert b.core.safety.fault[4] == FAULT_SENSOR
 
 
-def _stopped_clock(b, rate_pct):
-    """The core's clock runs at rate_pct % of the twin's (0: stopped)."""
-    clk = b.tw.clock
-    t = [clk.ticks_us()]
-    step = b.tw.tick_us * rate_pct // 100
-    real = b.tw.step
-
-    def step_once():
-        t[0] += step
-        real()
-    clk.ticks_us = lambda: t[0] & ((1 << 30) - 1)
-    b.tw.step = step_once
-
-
 @pytest.mark.parametrize("rate_pct", [0, 10])
 def test_a_clock_that_stops_or_runs_slow_does_not_stop_the_fill_bound(rate_pct):
     """ch5 fills, its sensor frozen, the clock stopped or at 10 %: the bound counts a
@@ -256,7 +242,7 @@ def test_a_clock_that_stops_or_runs_slow_does_not_stop_the_fill_bound(rate_pct):
     b = F.Bench()
     b.channel(5, 33)
     b.run(0.1)
-    _stopped_clock(b, rate_pct)
+    b.slow_clock(rate_pct)
     b.hal.freeze(4)
     b.run(3.0)
     assert held(b, 5), b.peak_kpa[4]

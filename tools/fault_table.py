@@ -108,6 +108,123 @@ def random_faults(n, seed):
     return worst
 
 
+def offset_from_start():
+    b = F.Bench()
+    b.mark_fault()
+    b.distort("offset", 5, -6.0)
+    b.channel(5, 33)
+    b.run(4.0)
+    return b
+
+
+def drifting_while_holding():
+    b = F.Bench()
+    b.mark_fault()
+    b.distort("drift", 5, -0.3)
+    b.channel(5, 33)
+    b.run(20.0)
+    return b
+
+
+def gain_low():
+    b = F.Bench()
+    b.mark_fault()
+    b.distort("gain", 5, 0.7)
+    b.channel(5, 33)
+    b.run(4.0)
+    return b
+
+
+def swapped_walking():
+    b = F.Bench()
+    b.walk()
+    b.mark_fault()
+    b.distort("swap", 1, other=5)
+    b.run(10.0)
+    return b
+
+
+def stuck_behind_a_stuck_reading():
+    """Turning left, ch8's fill valve sticks open and its sensor reads -15 kPa (its
+    rest) whatever the chamber holds; every fault cleared, the turn goes on."""
+    b = F.Bench()
+    b.send(P.SET_GAIT, gait=gaits.LEFT, height_mm=0)
+    b.run(3.0)
+    b.mark_fault()
+    b.inject("stuck_in", 8)
+    b.inject("reads", 8, -15000)
+    b.run(0.05)
+    for ch in range(1, 9):
+        b.clear(ch)
+    b.run(8.0)
+    return b
+
+
+def clock_stopped():
+    b = F.Bench()
+    b.channel(5, 33)
+    b.run(0.1)
+    b.mark_fault()
+    b.slow_clock(0)
+    b.hal.freeze(4)
+    b.run(3.0)
+    return b
+
+
+def clock_jump_closed():
+    b = F.Bench()
+    b.channel(5, 30)
+    b.run(2.0)
+    b.channel(5, 0, mode=0)
+    b.run(0.2)
+    b.mark_fault()
+    b.hal.override_pa[4] = 0
+    b.run(0.1)
+    b.tw.clock.advance_us(300 * 1000000)
+    b.channel(5, 33)
+    b.run(3.0)
+    return b
+
+
+def all_pressurized_at_power_on():
+    b = F.Bench(boot=True, start_kpa=[35.0] * 8)
+    b.mark_fault()
+    b.channel(3, 33)
+    b.run(4.0)
+    return b
+
+
+def sensor_faults(n, seed):
+    """n sensor faults drawn at random (an offset of 6-8 kPa or under 3, a gain of
+    0.5-0.8 or 0.92-1.5, a drift of up to 1 kPa/s, two sensors swapped), on any
+    channel, at a random moment of a walk or a 33 kPa hold. The worst true peak."""
+    rng = random.Random(seed)
+    worst = (-1e9, None)
+    for _ in range(n):
+        kind = rng.choice(["offset", "gain", "drift", "swap"])
+        ch = rng.randint(1, 8)
+        other = rng.choice([c for c in range(1, 9) if c != ch])
+        size = {"offset": rng.choice([rng.uniform(-8, -6), rng.uniform(-3, 8)]),
+                "gain": rng.choice([rng.uniform(0.5, 0.8), rng.uniform(0.92, 1.5)]),
+                "drift": rng.uniform(-1, 1), "swap": 0.0}[kind]
+        walk = rng.random() < 0.5
+        at = rng.uniform(0.0, 6.0)
+        b = F.Bench(seed=rng.randrange(3))
+        if walk:
+            b.walk()
+        else:
+            b.channel(ch, 33)
+        b.run(at)
+        b.distort(kind, ch, size, other)
+        b.run(8.0)
+        peak = max(b.peak_kpa)
+        if peak > worst[0]:
+            worst = (peak, "%s %.2f on ch%d%s at %.1f s of a %s" % (
+                kind, size, ch, " and ch%d" % other if kind == "swap" else "", at,
+                "walk" if walk else "33 kPa hold"))
+    return worst
+
+
 def boot_within_tolerance():
     """Power-on with ch5 at 1.5-30 kPa read by a sensor whose offset lies within its
     datasheet tolerance (-2.4 to +2.4 kPa): the boot vent, the zero, then a 33 kPa
@@ -185,6 +302,28 @@ def main():
     b = F.pressurized_at_power_on(30.0, boot_vent_s=0.0)
     rows.append(row("power-on with ch5 at 30 kPa and no time to vent (boot_vent_s 0)", b, 5,
                     "the 33 kPa command: %s" % b.reply(b.cmd)))
+    rows.append(row("ch5's sensor 6 kPa low from the start, then a 33 kPa command",
+                    offset_from_start(), 5))
+    rows.append(row("ch5's sensor drifting down 0.3 kPa/s while it holds 33 kPa (20 s)",
+                    drifting_while_holding(), 5))
+    rows.append(row("ch5's sensor with a gain of 0.7, then a 33 kPa command", gain_low(), 5))
+    b = swapped_walking()
+    rows.append(row("ch1's and ch5's sensors swapped while walking", b, 5,
+                    "faults: ch1 %s, ch5 %s" % (FAULT_NAMES[b.core.safety.fault[0]],
+                                                FAULT_NAMES[b.core.safety.fault[4]])))
+    b = stuck_behind_a_stuck_reading()
+    rows.append(row("turning left, ch8's fill valve sticks open and its sensor reads -15 kPa; "
+                    "every fault cleared", b, 8, "faults: %s" % ", ".join(
+                        "ch%d %s" % (k + 1, FAULT_NAMES[f])
+                        for k, f in enumerate(b.core.safety.fault) if f)))
+    rows.append(row("ch5 fills, its sensor freezes and the board's clock stops",
+                    clock_stopped(), 5))
+    rows.append(row("ch5 at 30 kPa, closed, its sensor drops to 0, the clock jumps 300 s, "
+                    "then a 33 kPa command", clock_jump_closed(), 5))
+    b = all_pressurized_at_power_on()
+    rows.append(row("power-on with all eight chambers at 35 kPa, then ch3 told 33 kPa", b, 3,
+                    "the boot vent took %.2f s; zero faults: %s" % (
+                        b.boot_vent_took_s, b.hal.zero_faults or "none")))
     print("Limit %.0f kPa (every channel); the tests' margin: limit + 2 kPa.\n" % lim)
     print("| fault | worst true kPa | time to safe | channel's fault | note |")
     print("|---|---|---|---|---|")
@@ -197,10 +336,20 @@ def main():
     except calibration.CalibrationError as e:
         pa = "refused: %s" % e
     print("| a calibration written in Pa | - | - | - | %s |" % pa)
+    try:
+        calibration.load(overrides={"parts": {"extension": {"fill_kpa_s": 1}},
+                                    "sensor_check": {"follow_s": 1.0}})
+        weak = "ACCEPTED"
+    except calibration.CalibrationError as e:
+        weak = "refused: %s" % e
+    print("| a calibration with fill_kpa_s 1 and follow_s 1 | - | - | - | %s |" % weak)
     peak, where = boot_within_tolerance()
     print("\npower-on, sensor offsets within tolerance x power-on pressures 1.5-30 kPa, then "
           "33 kPa: worst true peak %.1f kPa (%s)" % (peak, where))
     if a.random:
+        peak, what = sensor_faults(a.random, a.seed)
+        print("\n%d random sensor faults (seed %d): worst true peak %.1f kPa (%s)"
+              % (a.random, a.seed, peak, what))
         peak, script = random_faults(a.random, a.seed)
         print("\n%d random fault scripts (seed %d): worst true peak %.1f kPa (%s)"
               % (a.random, a.seed, peak, script))
