@@ -225,6 +225,35 @@ def sensor_faults(n, seed):
     return worst
 
 
+def blind_bands():
+    """What the board cannot tell from a healthy sensor: an offset of 3-6 kPa that
+    appears as a chamber held at 25 kPa is told 33 (on a one-leg and a two-leg
+    channel), a gain of 0.8-0.92. The worst true peak of each."""
+    out = []
+    worst = (-1e9, None)
+    for ch in (5, 3):
+        for off in (-3.5, -4.0, -4.5, -5.0, -5.5):
+            b = F.Bench()
+            b.channel(ch, 25)
+            b.run(3.0)
+            b.distort("offset", ch, off)       # as the 33 kPa fill starts
+            b.channel(ch, 33)
+            b.run(4.0)
+            if b.peak_kpa[ch - 1] > worst[0]:
+                worst = (b.peak_kpa[ch - 1], "%+.1f kPa on ch%d" % (off, ch))
+    out.append(("an offset of 3-6 kPa appearing as a fill starts",) + worst)
+    worst = (-1e9, None)
+    for g in (0.82, 0.85, 0.87, 0.9, 0.92):
+        b = F.Bench()
+        b.distort("gain", 5, g)
+        b.channel(5, 33)
+        b.run(4.0)
+        if b.peak_kpa[4] > worst[0]:
+            worst = (b.peak_kpa[4], "gain %.2f on ch5" % g)
+    out.append(("a gain of 0.8-0.92",) + worst)
+    return out
+
+
 def boot_within_tolerance():
     """Power-on with ch5 at 1.5-30 kPa read by a sensor whose offset lies within its
     datasheet tolerance (-2.4 to +2.4 kPa): the boot vent, the zero, then a 33 kPa
@@ -346,6 +375,9 @@ def main():
     peak, where = boot_within_tolerance()
     print("\npower-on, sensor offsets within tolerance x power-on pressures 1.5-30 kPa, then "
           "33 kPa: worst true peak %.1f kPa (%s)" % (peak, where))
+    print("\nnot told from a healthy sensor (docs/firmware-safety.md):")
+    for what, peak, where in blind_bands():
+        print("  %s: worst true peak %.1f kPa (%s)" % (what, peak, where))
     if a.random:
         peak, what = sensor_faults(a.random, a.seed)
         print("\n%d random sensor faults (seed %d): worst true peak %.1f kPa (%s)"

@@ -10,7 +10,11 @@ LIM = 36.0
 
 
 def run(name, over, fault):
-    cal = calibration.load(overrides=over)
+    try:
+        cal = calibration.load(overrides=over)
+    except calibration.CalibrationError as e:
+        print("%-70s refused: %s" % (name, e))
+        return
     b = Bench(cal=cal)
     fault(b)
     pk = max(b.peak_kpa)
