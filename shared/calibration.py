@@ -219,10 +219,11 @@ class Calibration:
             leak = _num(c, "leak_tau_s", where, "leak_tau_s")
             fmin = _num(c, "fill_min_kpa_s", where, "fill_kpa_s") if "fill_min_kpa_s" in c \
                 else 0.0
-            if fmin and fmin < MIN_FILL_FLOOR_KPA_S / len(CHANNELS[ch][1]):
+            low = MIN_FILL_FLOOR_KPA_S / len(CHANNELS[ch][1])
+            if fmin and fmin < low:
                 raise CalibrationError("%s.fill_min_kpa_s (%g) is below %g kPa/s: the check of "
                                        "a reading that rises too slowly would not be effective"
-                                       % (where, fmin, MIN_FILL_FLOOR_KPA_S / len(CHANNELS[ch][1])))
+                                       % (where, fmin, low))
             floor = FILL_FLOOR_KPA_S / len(CHANNELS[ch][1])
             if fill < floor:
                 raise CalibrationError("%s.fill_kpa_s (%g) is below what its chamber can fill "

@@ -19,7 +19,21 @@ controller runs, for every chamber (whatever its fault state):
   distrusted chamber's pump stays off (``trip``). A closed chamber's bound follows a
   reading below it down no faster than a closed chamber leaks;
 * an implausible reading (the HAL's INVALID_PA, a rail, or beyond the physical range)
-  latches SENSOR and closes the channel.
+  latches SENSOR and closes the channel;
+* readings that break the pneumatics latch SENSOR (and end a gait): a closed chamber
+  whose reading rises past its bound (sensors swapped, or a valve stuck open); a
+  filling one that rises faster than its bound can (a faster chamber's reading); a
+  fill that rises slower than its share of its pump fills a chamber
+  (``fill_min_kpa_s``: a gain too low, or the air going to a closed chamber whose
+  valve sticks open behind a sensor that does not show it: every closed chamber on
+  that pump then may be at its limit); a reading below the chamber's lower bound (a
+  closed or filling chamber loses air no faster than it leaks: an offset); a closed
+  chamber whose mean reading falls, window on window, faster than any chamber leaks
+  (a drift).
+
+Each tick counts at least the firmware's period (``tick_us``) and a closed chamber's
+leak at most a few periods a tick, whatever the clock says (it may stop, run slow or
+jump). The leak time constant is the calibration's ``leak_tau_s``.
 
 ``trip`` is set while a chamber is, or may be, at its limit (the core ends a gait).
 A SENSOR fault clears only on evidence: the reading has been seen to move with an open path since
