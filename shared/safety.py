@@ -164,8 +164,9 @@ class Safety:
         for i in range(n):
             self.low_pa[i] = 0     # the twin's chambers start at atmosphere (a board: unproven)
         for i in range(n):
-            self.win_slack_pa[i] = (2 * self.follow_pa
-                                    + self.min_pa_ms[i] * self.lead_us // 2000)
+            # (four follow steps and a lead: a board's readings lag the twin's)
+            self.win_slack_pa[i] = (4 * self.follow_pa
+                                    + self.min_pa_ms[i] * self.lead_us // 1000)
         for i in range(n):
             self.rise_pa[i] = 2 * self.follow_pa + self.fill_pa_ms[i] * self.lead_us // 1000
         self.hi_pa = int_array(n)           # the bound on each chamber's true pressure
@@ -378,16 +379,20 @@ class Safety:
             if (m and ok and not f and 0 <= v < stall and 0 <= dt <= _LONG_US and nf
                     and self.proven[i] and not self.pump_rising[j]):
                 if not self.win_on[i] or self.win_n[i] != nf:
-                    self.win_on[i] = 1
+                    self.win_on[i] = 2             # armed: from its first move on
                     self.win_n[i] = nf
                     self.win_pa[i] = v
-                    self.win_min_pa[i] = -self.win_slack_pa[i]
+                elif self.win_on[i] == 2:
+                    if v - self.win_pa[i] >= follow:
+                        # it moves (past the valves' delay and the sensor's lag)
+                        self.win_on[i] = 1
+                        self.win_pa[i] = v
+                        self.win_min_pa[i] = -self.win_slack_pa[i]
                 else:
                     # (a pump shared by nf open paths gives each its share)
                     w = self.win_min_pa[i] + m * (stall - v) // stall * dt // 1000 // nf
                     self.win_min_pa[i] = w
-                    d = v - self.win_pa[i]
-                    if follow <= d < w:           # (not moving: the follow check's)
+                    if v - self.win_pa[i] < w:
                         # it rose slower than its share of the pump fills a chamber:
                         # its reading is not the chamber's pressure (a gain too low),
                         # or the air went to a chamber whose valve sticks open and
@@ -518,40 +523,45 @@ class Safety:
                             ctrl.vent(i, v, now_us)     # proven: the vent to atmosphere
                     self.proven[i] = 1
         o_in = ctrl.open_in
+        o_out = ctrl.open_out
+        mode = ctrl.mode
         grow = self.grow
         watch = self.watch
         pumps = ctrl.pumps
         p_in = ctrl.pump_in
         proven = self.proven
         fills = self.pump_fills
-        o_out = ctrl.open_out
-        hold_n = self.hold_n
-        hold_a = self.hold_a
-        hold_b = self.hold_b
-        top = self.plausible_hi_pa
+        rising = self.pump_rising
+        closed = self.closed_pa
+        win_on = self.win_on
         low = self.low_pa
         low_wait = self.low_wait
         follow = self.follow_pa
         dt = self.dt_us
-        rising = self.pump_rising
-        closed = self.closed_pa
+        dt_ms = dt // 1000 if 0 <= dt <= _LONG_US else -1
+        hold_n = self.hold_n
+        hold_a = self.hold_a
+        hold_b = self.hold_b
+        leak = self.leak_ms
+        plo = self.plausible_lo_pa
+        every = self.ticks & 7                  # one channel's lower bound leaks a tick
         for j in range(len(fills)):
             fills[j] = 0
             rising[j] = 0
         for i in range(ctrl.n):
-            if o_in[i]:
-                fills[p_in[i]] += 1
-            elif (real_pa[i] - closed[i] > 2 * follow
-                  or (ctrl.mode[i] != 1 and low[i] != _NO_LOW
-                      and real_pa[i] - low[i] > 3 * follow)):
-                # (above its bound, or risen 2 follow steps since its vacuum closed)
-                rising[p_in[i]] = 1
-        for i in range(ctrl.n):
+            v = real_pa[i]
             # a trusted sensor would show a valve stuck open: its chamber fills only
             # while its path is open; a distrusted one may be filling whenever its
             # pump runs
             g = o_in[i]
             f = fault[i]
+            lw = low[i]
+            if g:
+                fills[p_in[i]] += 1
+            elif (v - closed[i] > follow + follow
+                  or (mode[i] != 1 and lw != _NO_LOW and v - lw > 3 * follow)):
+                # (above its bound, or risen 2 follow steps since its vacuum closed)
+                rising[p_in[i]] = 1
             if f:
                 if not g and f == FAULT_SENSOR and pumps[p_in[i]]:
                     g = 1
@@ -562,58 +572,65 @@ class Safety:
                 watch[i] = 0
             grow[i] = g
             if not g:
-                self.win_on[i] = 0
+                win_on[i] = 0
             if o_out[i] or f == FAULT_SENSOR:
                 low[i] = _NO_LOW                # a vacuum path may be pulling it down
                 low_wait[i] = _LOW_WAIT
-            elif g and not f:
-                if not low_wait[i] and low[i] < real_pa[i] - follow and proven[i]:
-                    low[i] = real_pa[i] - follow  # a fill only raises it
-            elif low_wait[i]:
-                low_wait[i] -= 1
-                if not low_wait[i]:
-                    v = real_pa[i]
-                    if self.plausible_lo_pa <= v <= self.plausible_hi_pa and proven[i]:
-                        low[i] = v - follow     # closed since: it can only leak
-            elif low[i] > 0:
-                # a closed chamber above atmosphere loses at most h * dt / tau
-                lw = low[i]
-                lw -= (lw * (dt // 1000) + self.leak_ms[i] - 1) // self.leak_ms[i] \
-                    if 0 <= dt <= _LONG_US else lw
-                low[i] = lw
-            v = real_pa[i]
-            if g or o_out[i] or f or not proven[i] or not _HOLD_MIN_PA <= v <= top:
+                hold_n[i] = 0
+            elif g:
+                if not f and not low_wait[i] and lw < v - follow and proven[i]:
+                    low[i] = v - follow         # a fill only raises it
                 hold_n[i] = 0
             else:
-                k = hold_n[i]
-                if k < _HOLD_SKIP:
-                    hold_a[i] = 0
-                    hold_b[i] = 0
-                elif k < _HOLD_SKIP + _HOLD_W:
-                    hold_a[i] += v
+                if low_wait[i]:
+                    low_wait[i] -= 1
+                    if not low_wait[i] and proven[i] and plo <= v:
+                        low[i] = v - follow     # closed since: it can only leak
+                elif lw > 0 and (i & 7) == every:
+                    # a closed chamber above atmosphere loses at most lw * dt / tau
+                    # (eight ticks of it, once in eight)
+                    tau = leak[i]
+                    low[i] = lw - (lw * 8 * dt_ms + tau - 1) // tau if dt_ms >= 0 else _NO_LOW
+                if f or v < _HOLD_MIN_PA or not proven[i]:
+                    hold_n[i] = 0
                 else:
-                    hold_b[i] += v
-                k += 1
-                if k == _HOLD_SKIP + _HOLD_W + _HOLD_W:
-                    a = hold_a[i] // _HOLD_W
-                    # the fastest leak over one window (as a tick lasts now)
-                    el = _HOLD_W * (dt // 1000) if 0 <= dt <= _LONG_US else _LEAK_MAX_MS
-                    if a - hold_b[i] // _HOLD_W > a * el // self.leak_ms[i] + _HOLD_PA:
-                        # closed, it read falling faster than any chamber leaks: its
-                        # reading drifts (the chamber may be above what it reads)
-                        self.sensor_fault(i)
-                        self.trip = 1
-                        k = 0
-                    else:
-                        # the window's mean is a close lower bound (its noise and
-                        # half a window's leak below it)
-                        b = hold_b[i] // _HOLD_W - _HOLD_LOW_PA
-                        if b > low[i]:
-                            low[i] = b
-                        hold_a[i] = hold_b[i]
+                    # its window means (see _HOLD_W)
+                    k = hold_n[i]
+                    if k < _HOLD_SKIP:
+                        hold_a[i] = 0
                         hold_b[i] = 0
-                        k = _HOLD_SKIP + _HOLD_W
-                hold_n[i] = k
+                        hold_n[i] = k + 1
+                    elif k < _HOLD_SKIP + _HOLD_W:
+                        hold_a[i] += v
+                        hold_n[i] = k + 1
+                    elif k < _HOLD_SKIP + _HOLD_W + _HOLD_W - 1:
+                        hold_b[i] += v
+                        hold_n[i] = k + 1
+                    else:
+                        hold_b[i] += v
+                        self._hold(i, dt_ms)
+
+    def _hold(self, i, dt_ms):
+        """Two windows of a closed chamber's readings are in: compare their means."""
+        a = self.hold_a[i] // _HOLD_W
+        b = self.hold_b[i] // _HOLD_W
+        # the fastest leak over one window (as a tick lasts now)
+        el = _HOLD_W * dt_ms if dt_ms >= 0 else _LEAK_MAX_MS
+        if a - b > a * el // self.leak_ms[i] + _HOLD_PA:
+            # closed, it read falling faster than any chamber leaks: its reading
+            # drifts (the chamber may be above what it reads)
+            self.sensor_fault(i)
+            self.trip = 1
+            self.hold_n[i] = 0
+            return
+        # the window's mean is a close lower bound (its noise and half a window's
+        # leak below it)
+        b -= _HOLD_LOW_PA
+        if b > self.low_pa[i]:
+            self.low_pa[i] = b
+        self.hold_a[i] = self.hold_b[i]
+        self.hold_b[i] = 0
+        self.hold_n[i] = _HOLD_SKIP + _HOLD_W
 
     def _suspect_pump(self, i, j, real_pa):
         """Channel i's fill on pump j was slow: every other closed chamber on j may

@@ -314,14 +314,14 @@ def test_the_leak_time_constant_comes_from_the_calibration():
 @given(kind=st.sampled_from(["offset", "gain", "drift", "swap"]),
        ch=st.integers(1, 8), other=st.integers(1, 8),
        offset=st.one_of(st.floats(-8.0, -6.0), st.floats(-3.0, 8.0)),
-       gain=st.one_of(st.floats(0.5, 0.8), st.floats(0.92, 1.5)),
+       gain=st.one_of(st.floats(0.5, 0.7), st.floats(0.92, 1.5)),
        drift=st.floats(-1.0, 1.0), walk=st.booleans(), at_s=st.floats(0.0, 6.0),
        seed=st.integers(0, 2))
 def test_a_sensor_that_reads_wrong_at_any_moment_never_costs_a_chamber(
         kind, ch, other, offset, gain, drift, walk, at_s, seed):
     """Which sensor fault (offset, gain, drift, two swapped), on which channel, when
     (a walk or a 33 kPa hold) and how big; the bands the board cannot tell from a
-    healthy sensor (offsets of 3-6 kPa appearing as a fill starts, gains 0.8-0.92:
+    healthy sensor (offsets of 3-6 kPa appearing as a fill starts, gains 0.7-0.92:
     docs/firmware-safety.md) are left out, their worst measured there."""
     if kind == "swap" and other == ch:
         other = ch % 8 + 1
