@@ -324,6 +324,9 @@ class Safety:
         f = fault[i]
         h = hi[i]
         ok = lo <= v <= top                # INVALID_PA is far below lo
+        if (not f and not g and ok and not self.proven[i] and ctrl.mode[i] != 1
+                and v <= ctrl.limit_pa[i]):
+            return                         # unproven, closed and quiet: it waits
         blind = f == FAULT_SENSOR
         if (ok and not blind and f != FAULT_ZERO
                 and v + follow + follow < self.low_pa[i]):
