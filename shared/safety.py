@@ -277,7 +277,8 @@ class Safety:
         self.last_pa = real_pa
         last = self.last_us
         self.last_us = now_us
-        self.ticks = (self.ticks + 1) & _COUNT_MASK
+        t = self.ticks                      # wraps at COUNT_PERIOD, as core's count
+        self.ticks = t + 1 if t < _COUNT_MASK else 0
         if self.any_blocked:
             blocked = ctrl.blocked
             for j in range(len(blocked)):
