@@ -19,7 +19,21 @@ controller runs, for every chamber (whatever its fault state):
   distrusted chamber's pump stays off (``trip``). A closed chamber's bound follows a
   reading below it down no faster than a closed chamber leaks;
 * an implausible reading (the HAL's INVALID_PA, a rail, or beyond the physical range)
-  latches SENSOR and closes the channel.
+  latches SENSOR and closes the channel;
+* readings that break the pneumatics latch SENSOR (and end a gait): a closed chamber
+  whose reading rises past its bound (sensors swapped, or a valve stuck open); a
+  filling one that rises faster than its bound can (a faster chamber's reading); a
+  fill that rises slower than its share of its pump fills a chamber
+  (``fill_min_kpa_s``: a gain too low, or the air going to a closed chamber whose
+  valve sticks open behind a sensor that does not show it: every closed chamber on
+  that pump then may be at its limit); a reading below the chamber's lower bound (a
+  closed or filling chamber loses air no faster than it leaks: an offset); a closed
+  chamber whose mean reading falls, window on window, faster than any chamber leaks
+  (a drift).
+
+Each tick counts at least the firmware's period (``tick_us``) and a closed chamber's
+leak at most a few periods a tick, whatever the clock says (it may stop, run slow or
+jump). The leak time constant is the calibration's ``leak_tau_s``.
 
 ``trip`` is set while a chamber is, or may be, at its limit (the core ends a gait).
 A SENSOR fault clears only on evidence: the reading has been seen to move with an open path since
@@ -60,13 +74,30 @@ FAULT_ZERO = const(3)         # the boot zero was out of the sensor's tolerance
 FAULT_NAMES = ("none", "over_limit", "sensor", "zero_out_of_range")
 _TICKS_HALF = const(0x20000000)  # (sorx.ticks': the wrap, inlined)
 _LONG_US = const(1000000)     # a tick gap this long with a pump on exhausts the bound
-# a closed chamber loses its gauge pressure no faster than exp(-t / this): the
-# bound may fall only as the tightest chamber would (the twin's: 60 s). A bound that
-# falls faster than the chamber (it fell 1 kPa/s, the twin's chamber at 30 kPa 0.5)
-# is no bound: a sensor dropped to 0 beside a closed chamber handed the next fill the
-# budget of an empty one (39-41 kPa true, tools/redteam/attacks.py drop)
-_LEAK_TAU_MS = const(60000)
+# A closed chamber loses its gauge pressure no faster than exp(-t / leak_tau_s) (the
+# calibration's, at least the twin's 60 s): the bound may fall only as the tightest
+# chamber would. A bound that falls faster than the chamber (it fell 1 kPa/s, the
+# twin's chamber at 30 kPa 0.5) is no bound: a sensor dropped to 0 beside a closed
+# chamber handed the next fill the budget of an empty one (39-41 kPa true,
+# tools/redteam/attacks.py drop)
 _LEAK_MAX_MS = const(1000000)  # (el_ms * 1000 stays a small int)
+# a tick counts for at most this many periods of leak: a clock that jumps forward
+# (30 s between two ticks) gives a closed chamber's bound no leak it did not have
+_LEAK_TICKS = const(4)
+_COUNT_MASK = const(0xFFFFFFF)
+
+
+_NO_LOW = const(-(1 << 28))    # no lower bound known
+# a closed chamber above atmosphere: the mean reading of one window of _HOLD_W ticks
+# may fall below the window before it no more than the fastest leak and _HOLD_PA
+# (the means' noise: 0.4 kPa a reading is 0.05 kPa on the difference); a sensor
+# that drifts down while the chamber holds shows there
+_HOLD_SKIP = const(5)          # ticks after the paths close (the valves' delay)
+_HOLD_W = const(128)
+_HOLD_PA = const(250)
+_HOLD_MIN_PA = const(5000)     # below it the leak's share is too small to matter
+_HOLD_LOW_PA = const(1000)     # a window's mean, less this, bounds the chamber below
+_LOW_WAIT = const(5)           # ticks after a vacuum path closes (its valves' delay)
 
 
 def reason_name(code):
@@ -81,12 +112,16 @@ class Safety:
         self.max_pa = int_array(n)
         self.fill_pa_ms = int_array(n)
         self.stall_pa = int_array(n)
+        self.leak_ms = int_array(n)
+        self.min_pa_ms = int_array(n)       # the slowest fill alone on its pump, Pa/ms
         for i in range(n):
             c = cal.channels[i]
             self.min_pa[i] = c.min_pa
             self.max_pa[i] = c.max_pa
             self.fill_pa_ms[i] = c.fill_pa_ms
             self.stall_pa[i] = c.stall_pa
+            self.leak_ms[i] = getattr(c, "leak_tau_ms", 60000)
+            self.min_pa_ms[i] = getattr(c, "fill_min_pa_ms", 0)
         self.plausible_lo_pa = int(round(cal.plausible_kpa[0] * 1000))
         self.plausible_hi_pa = int(round(cal.plausible_kpa[1] * 1000))
         # the tick's one range test also catches INVALID_PA: the calibration keeps
@@ -96,6 +131,44 @@ class Safety:
         self.follow_pa = int(round(cal.follow_kpa * 1000))
         # a reading this far below the bound when the bound runs out did not follow
         self.lag_pa = 3 * self.follow_pa
+        # a closed chamber cannot rise: a reading this far above its bound, its fill
+        # path shut, is some other chamber's (sensors swapped) or a valve stuck open;
+        # the margin holds the valves' delay (a closed path still fills lead_s) and noise
+        self.rise_pa = int_array(n)
+        # the bound but for a closed chamber's reading pulling it up: what that
+        # reading may not pass by rise_pa
+        self.closed_pa = int_array(n)
+        # a fill alone on its pump rises at least at min_pa_ms, falling linearly to
+        # nothing at the stall: from where its reading stood when the fill began
+        # (win_pa) it must have risen win_min_pa less its slack, once it moves at all
+        # (a reading that rises too slowly reads low: a wrong gain)
+        self.win_on = byte_array(n)
+        self.win_n = byte_array(n)          # the open paths on its pump when it began
+        self.win_pa = int_array(n)
+        self.win_min_pa = int_array(n)
+        self.win_slack_pa = int_array(n)
+        self.pump_fills = byte_array(len(ctrl.blocked))   # open fill paths per pump
+        # a closed chamber on the pump reads rising: its valve may be stuck open and
+        # share the pump (the fill is not alone)
+        self.pump_rising = byte_array(len(ctrl.blocked))
+        # a lower bound on each chamber's true pressure: a closed or filling chamber
+        # cannot fall faster than it leaks, so a reading far below it is not the
+        # chamber's (an offset or a step). Unknown (NO_LOW) while a vacuum path may
+        # be acting; _LOW_WAIT ticks after it closes, the reading (less a follow
+        # step) is the bound; a reading that follows a fill raises it
+        self.low_pa = int_array(n)
+        self.low_wait = byte_array(n)
+        self.hold_n = int_array(n)          # ticks closed (see _HOLD_W)
+        self.hold_a = int_array(n)          # the sums of the two windows' readings
+        self.hold_b = int_array(n)
+        for i in range(n):
+            self.low_pa[i] = 0     # the twin's chambers start at atmosphere (a board: unproven)
+        for i in range(n):
+            # (four follow steps and a lead: a board's readings lag the twin's)
+            self.win_slack_pa[i] = (4 * self.follow_pa
+                                    + self.min_pa_ms[i] * self.lead_us // 1000)
+        for i in range(n):
+            self.rise_pa[i] = 2 * self.follow_pa + self.fill_pa_ms[i] * self.lead_us // 1000
         self.hi_pa = int_array(n)           # the bound on each chamber's true pressure
         # the bound rises this tick: its fill path was open in the last tick (or, its
         # sensor distrusted, its pump ran)
@@ -110,6 +183,13 @@ class Safety:
         for i in range(n):
             self.quiet_hi_pa[i] = min(self.plausible_hi_pa, ctrl.limit_pa[i])
         self.seen_us = int_array(n)         # when each channel's bound was last updated
+        self.seen_tick = int_array(n)       # ... and at which tick (count)
+        self.ticks = 0                      # check_readings calls, wrapped
+        # the tick's period (the firmware's): each tick counts at least this long, so
+        # that a clock that stops or runs slow does not stop the fill bound (0: none)
+        self.tick_us = 0
+        self.dt_us = 0
+        self.last_pa = self.hi_pa          # the tick's readings (check_readings')
         self.last_us = 0
         self.any_blocked = 0                # some ctrl.blocked[j] is set
         self.evidence = byte_array(n)       # the reading moved since its sensor fault
@@ -147,7 +227,9 @@ class Safety:
         fill is preceded by a probe of its vacuum path, which proves the sensor."""
         for i in range(self.ctrl.n):
             self.proven[i] = 0
+            self.low_pa[i] = _NO_LOW
             self.hi_pa[i] = self.ctrl.limit_pa[i]
+            self.closed_pa[i] = self.ctrl.limit_pa[i]
             self.ctrl.no_fill[i] = 1
             self.watch[i] = 1
 
@@ -156,6 +238,7 @@ class Safety:
         self.last_us = now_us
         for i in range(self.ctrl.n):
             self.seen_us[i] = now_us
+            self.seen_tick[i] = self.ticks
 
     def check_command(self, ch, mode, desired_pa):
         """Reason code for a channel command (ch 1-based); OK changes nothing by itself."""
@@ -183,14 +266,19 @@ class Safety:
         self.probing[i] = 0
         self.resume_mode[i] = 0
         self.watch[i] = 1
+        self.low_pa[i] = _NO_LOW
+        self.low_wait[i] = 0
         self.ctrl.off(i)
 
     def check_readings(self, real_pa, now_us=0):
         """Per tick, before the controller: the bound, the over-limit vent, the
         blocked pumps, sensor faults."""
         ctrl = self.ctrl
+        self.last_pa = real_pa
         last = self.last_us
         self.last_us = now_us
+        t = self.ticks                      # wraps at COUNT_PERIOD, as core's count
+        self.ticks = t + 1 if t < _COUNT_MASK else 0
         if self.any_blocked:
             blocked = ctrl.blocked
             for j in range(len(blocked)):
@@ -202,23 +290,25 @@ class Safety:
         mode = ctrl.mode
         hi = self.hi_pa
         follow = self.follow_pa
-        dt = 0
-        timed = 0
+        dt = ticks_diff(now_us, last)       # the last tick's pumps ran this long
+        if 0 <= dt < self.tick_us:
+            dt = self.tick_us                   # a clock stopped or slow: a tick's worth
+        self.dt_us = dt
+        low = self.low_pa
+        low_by = self.follow_pa + self.follow_pa
         for i in range(ctrl.n):
             v = real_pa[i]
             # the common case: a trusted chamber, closed, its reading plausible and
             # under the limit, and either not about to fill (not pressurizing: its
             # bound waits, it matters once the fill path may open) or read near its
             # bound (nothing would change)
-            if not watch[i] and lo <= v <= quiet[i]:
-                if mode[i] != 1:
-                    continue
+            if not watch[i] and lo <= v <= quiet[i] and v + low_by >= low[i]:
                 h = hi[i]
-                if h - follow <= v <= h + follow:
+                if mode[i] != 1:
+                    if v <= h + follow:
+                        continue
+                elif h - follow <= v <= h + follow:
                     continue
-            if not timed:
-                dt = ticks_diff(now_us, last)   # the last tick's pumps ran this long
-                timed = 1
             self._check(i, v, dt, now_us)
 
     def _check(self, i, v, dt, now_us):
@@ -235,8 +325,45 @@ class Safety:
         f = fault[i]
         h = hi[i]
         ok = lo <= v <= top                # INVALID_PA is far below lo
+        if (not f and not g and ok and not self.proven[i] and ctrl.mode[i] != 1
+                and v <= ctrl.limit_pa[i]):
+            return                         # unproven, closed and quiet: it waits
         blind = f == FAULT_SENSOR
+        if (ok and not blind and f != FAULT_ZERO
+                and v + follow + follow < self.low_pa[i]):
+            # it reads lower than its chamber can be (a closed or filling chamber
+            # loses air no faster than it leaks): an offset, not the chamber
+            self.sensor_fault(i)
+            blind = 1
+            self.trip = 1
+        pulled = 0
         if ok and v - follow > h:
+            pulled = not g
+            if f == FAULT_ZERO or v > ctrl.limit_pa[i]:
+                pass                       # (over the limit: that fault, below)
+            elif blind:
+                if not g and v - self.closed_pa[i] > self.rise_pa[i]:
+                    # a distrusted reading that rises, its chamber shut: it shows some
+                    # other chamber filling (sensors swapped): a gait ends
+                    self.trip = 1
+            elif not g:
+                if v - self.closed_pa[i] > self.rise_pa[i]:
+                    # its path shut, its reading rose: not this chamber's reading
+                    # (sensors swapped) or its valve stuck open: no pump on it until
+                    # the evidence clears it
+                    self.sensor_fault(i)
+                    blind = 1
+                    self.trip = 1
+            elif 0 <= dt <= _LONG_US and h < self.stall_pa[i]:
+                # filling, the reading rose faster than the chamber can (the bound's
+                # rise this tick): some faster chamber's reading (swapped), or a
+                # calibration below the pump's true rate
+                stall = self.stall_pa[i]
+                r = self.fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
+                if v - h - (r * dt + 999) // 1000 > follow + follow:
+                    self.sensor_fault(i)
+                    blind = 1
+                    self.trip = 1
             h = v - follow                 # what is read, less its noise
         if g:
             stall = self.stall_pa[i]
@@ -248,6 +375,39 @@ class Safety:
             if h < 0:
                 h = 0                      # the fill bound starts at atmosphere
             seen[i] = now_us
+            self.seen_tick[i] = self.ticks
+            m = self.min_pa_ms[i]
+            j = ctrl.pump_in[i]
+            # (the last tick's pins: its pump ran behind its open valve)
+            nf = self.pump_fills[j] if ctrl.pumps[j] and ctrl.valves[ctrl.valve_in[i]] else 0
+            if (m and ok and not f and 0 <= v < stall and 0 <= dt <= _LONG_US and nf
+                    and self.proven[i] and not self.pump_rising[j]):
+                if not self.win_on[i] or self.win_n[i] != nf:
+                    self.win_on[i] = 2             # armed: from its first move on
+                    self.win_n[i] = nf
+                    self.win_pa[i] = v
+                elif self.win_on[i] == 2:
+                    if v - self.win_pa[i] >= follow:
+                        # it moves (past the valves' delay and the sensor's lag)
+                        self.win_on[i] = 1
+                        self.win_pa[i] = v
+                        self.win_min_pa[i] = -self.win_slack_pa[i]
+                else:
+                    # (a pump shared by nf open paths gives each its share)
+                    w = self.win_min_pa[i] + m * (stall - v) // stall * dt // 1000 // nf
+                    self.win_min_pa[i] = w
+                    if v - self.win_pa[i] < w:
+                        # it rose slower than its share of the pump fills a chamber:
+                        # its reading is not the chamber's pressure (a gain too low),
+                        # or the air went to a chamber whose valve sticks open and
+                        # whose sensor does not show it: each closed chamber on the
+                        # pump may be at its limit (no fill until its reading moves)
+                        self.sensor_fault(i)
+                        blind = 1
+                        self.trip = 1
+                        self._suspect_pump(i, j, self.last_pa)
+            else:
+                self.win_on[i] = 0
         elif ok and not blind and v + follow < h:
             # closed, the reading well below the bound: a closed chamber loses air
             # only slowly, so the bound follows it down at most that fast since it
@@ -258,21 +418,32 @@ class Safety:
             elif el >= _TICKS_HALF:
                 el = el - _TICKS_HALF - _TICKS_HALF
             el = el // 1000 if el > 0 else 0
+            if self.tick_us:
+                # no more than a few periods a tick, whatever the clock says
+                k = (self.ticks - self.seen_tick[i]) & _COUNT_MASK
+                m = k * _LEAK_TICKS * self.tick_us // 1000 if k < 100000 else _LEAK_MAX_MS
+                if el > m:
+                    el = m
             if el > _LEAK_MAX_MS:
                 el = _LEAK_MAX_MS
             # h * el / (tau + el) is at most h * (1 - exp(-el / tau)), the leak's own
             # loss; h's kPa rounded toward -inf (below atmosphere the bound rises)
-            d = h // 1000 * (el * 1000 // (_LEAK_TAU_MS + el))
+            d = h // 1000 * (el * 1000 // (self.leak_ms[i] + el))
             if h - d > v + follow:
                 if d:
                     h = h - d
                     seen[i] = now_us           # else the time adds up to a step
+                    self.seen_tick[i] = self.ticks
             else:
                 h = v + follow
                 seen[i] = now_us
+                self.seen_tick[i] = self.ticks
         else:
             seen[i] = now_us
+            self.seen_tick[i] = self.ticks
         hi[i] = h
+        if not pulled:
+            self.closed_pa[i] = h
         j = ctrl.pump_in[i]
         if ok and v > ctrl.limit_pa[i]:
             ctrl.blocked[j] = 1
@@ -336,7 +507,12 @@ class Safety:
                     followed[i] = 0
                     v = real_pa[i]
                     h = v if v > 0 else 0       # it moved with the pump: trusted
+                    if fault[i] == FAULT_SENSOR and h < self.hi_pa[i]:
+                        # evidence, but a distrusted reading lowers no bound (two
+                        # swapped sensors probed at once move with each other's paths)
+                        h = self.hi_pa[i]
                     self.hi_pa[i] = h
+                    self.closed_pa[i] = h
                     # (no_fill always says hi >= shut: the tick's glance keeps both)
                     ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
                     if fault[i] == FAULT_SENSOR:
@@ -351,17 +527,45 @@ class Safety:
                             ctrl.vent(i, v, now_us)     # proven: the vent to atmosphere
                     self.proven[i] = 1
         o_in = ctrl.open_in
+        o_out = ctrl.open_out
+        mode = ctrl.mode
         grow = self.grow
         watch = self.watch
         pumps = ctrl.pumps
         p_in = ctrl.pump_in
         proven = self.proven
+        fills = self.pump_fills
+        rising = self.pump_rising
+        closed = self.closed_pa
+        win_on = self.win_on
+        low = self.low_pa
+        low_wait = self.low_wait
+        follow = self.follow_pa
+        dt = self.dt_us
+        dt_ms = dt // 1000 if 0 <= dt <= _LONG_US else -1
+        hold_n = self.hold_n
+        hold_a = self.hold_a
+        hold_b = self.hold_b
+        leak = self.leak_ms
+        plo = self.plausible_lo_pa
+        every = self.ticks & 7                  # one channel's lower bound leaks a tick
+        for j in range(len(fills)):
+            fills[j] = 0
+            rising[j] = 0
         for i in range(ctrl.n):
+            v = real_pa[i]
             # a trusted sensor would show a valve stuck open: its chamber fills only
             # while its path is open; a distrusted one may be filling whenever its
             # pump runs
             g = o_in[i]
             f = fault[i]
+            lw = low[i]
+            if g:
+                fills[p_in[i]] += 1
+            elif (v - closed[i] > follow + follow
+                  or (mode[i] != 1 and lw != _NO_LOW and v - lw > 3 * follow)):
+                # (above its bound, or risen 2 follow steps since its vacuum closed)
+                rising[p_in[i]] = 1
             if f:
                 if not g and f == FAULT_SENSOR and pumps[p_in[i]]:
                     g = 1
@@ -371,6 +575,84 @@ class Safety:
             else:
                 watch[i] = 0
             grow[i] = g
+            if not g:
+                win_on[i] = 0
+            if o_out[i] or f == FAULT_SENSOR:
+                low[i] = _NO_LOW                # a vacuum path may be pulling it down
+                low_wait[i] = _LOW_WAIT
+                hold_n[i] = 0
+            elif g:
+                if not f and not low_wait[i] and lw < v - follow and proven[i]:
+                    low[i] = v - follow         # a fill only raises it
+                hold_n[i] = 0
+            else:
+                if low_wait[i]:
+                    low_wait[i] -= 1
+                    if not low_wait[i] and proven[i] and plo <= v:
+                        low[i] = v - follow     # closed since: it can only leak
+                elif lw > 0 and (i & 7) == every:
+                    # a closed chamber above atmosphere loses at most lw * dt / tau
+                    # (eight ticks of it, once in eight)
+                    tau = leak[i]
+                    low[i] = lw - (lw * 8 * dt_ms + tau - 1) // tau if dt_ms >= 0 else _NO_LOW
+                if f or v < _HOLD_MIN_PA or not proven[i]:
+                    hold_n[i] = 0
+                else:
+                    # its window means (see _HOLD_W)
+                    k = hold_n[i]
+                    if k < _HOLD_SKIP:
+                        hold_a[i] = 0
+                        hold_b[i] = 0
+                        hold_n[i] = k + 1
+                    elif k < _HOLD_SKIP + _HOLD_W:
+                        hold_a[i] += v
+                        hold_n[i] = k + 1
+                    elif k < _HOLD_SKIP + _HOLD_W + _HOLD_W - 1:
+                        hold_b[i] += v
+                        hold_n[i] = k + 1
+                    else:
+                        hold_b[i] += v
+                        self._hold(i, dt_ms)
+
+    def _hold(self, i, dt_ms):
+        """Two windows of a closed chamber's readings are in: compare their means."""
+        a = self.hold_a[i] // _HOLD_W
+        b = self.hold_b[i] // _HOLD_W
+        # the fastest leak over one window (as a tick lasts now)
+        el = _HOLD_W * dt_ms if dt_ms >= 0 else _LEAK_MAX_MS
+        if a - b > a * el // self.leak_ms[i] + _HOLD_PA:
+            # closed, it read falling faster than any chamber leaks: its reading
+            # drifts (the chamber may be above what it reads)
+            self.sensor_fault(i)
+            self.trip = 1
+            self.hold_n[i] = 0
+            return
+        # the window's mean is a close lower bound (its noise and half a window's
+        # leak below it)
+        b -= _HOLD_LOW_PA
+        if b > self.low_pa[i]:
+            self.low_pa[i] = b
+        self.hold_a[i] = self.hold_b[i]
+        self.hold_b[i] = 0
+        self.hold_n[i] = _HOLD_SKIP + _HOLD_W
+
+    def _suspect_pump(self, i, j, real_pa):
+        """Channel i's fill on pump j was slow: every other closed chamber on j may
+        have taken the air; one whose reading rose since it closed likely did (its
+        valve sticks open): it is distrusted too."""
+        ctrl = self.ctrl
+        follow = self.follow_pa
+        for k in range(ctrl.n):
+            if k != i and ctrl.pump_in[k] == j and not ctrl.open_in[k]:
+                v = real_pa[k]
+                if not self.fault[k] and (v - self.closed_pa[k] > follow or (
+                        self.low_pa[k] != _NO_LOW and v - self.low_pa[k] > 2 * follow)):
+                    self.sensor_fault(k)
+                if self.hi_pa[k] < self.shut_pa[k]:
+                    self.hi_pa[k] = self.shut_pa[k]
+                self.closed_pa[k] = self.hi_pa[k]
+                ctrl.no_fill[k] = 1
+                self.watch[k] = 1
 
     def probe(self, i, real_pa, now_us):
         """A VENT of a channel whose sensor is faulted: its vacuum path, until the

@@ -229,6 +229,47 @@ class Bench:
         else:
             raise ValueError("unknown fault %r" % (kind,))
 
+    def distort(self, kind, ch, size=0.0, other=None):
+        """Channel ch's sensor (1-based) reads wrong from now on, whatever the chamber
+        holds: "offset" (size kPa added), "gain" (its reading times size), "drift" (size
+        kPa/s added, from 0 now), "swap" (ch and `other` read each other's chamber).
+        Several may stack."""
+        from sorx.safety import INVALID_PA
+        i, j = ch - 1, (other or ch) - 1
+        read = self.hal.read_pressures_pa
+        tick_s = self.tw.tick_us / 1e6
+        n = [0]
+        if kind not in ("offset", "gain", "drift", "swap"):
+            raise ValueError("unknown sensor fault %r" % (kind,))
+
+        def wrong(out):
+            read(out)
+            n[0] += 1
+            if kind == "swap":
+                out[i], out[j] = out[j], out[i]
+            elif out[i] != INVALID_PA:
+                if kind == "offset":
+                    out[i] += int(round(size * 1000))
+                elif kind == "gain":
+                    out[i] = int(out[i] * size)
+                else:
+                    out[i] += int(round(size * 1000 * n[0] * tick_s))
+        self.hal.read_pressures_pa = wrong
+
+    def slow_clock(self, rate_pct):
+        """From now on the board's clock runs at rate_pct % of the twin's (0: it stops)
+        while the ticks go on."""
+        clk = self.tw.clock
+        t = [clk.ticks_us()]
+        step = self.tw.tick_us * rate_pct // 100
+        real = self.tw.step
+
+        def step_once():
+            t[0] += step
+            real()
+        clk.ticks_us = lambda: t[0] & ((1 << 30) - 1)
+        self.tw.step = step_once
+
     def true_kpa(self, i):
         return self.plant.pressure_kpa[i]
 
@@ -258,16 +299,19 @@ def frozen_while_holding(seed=0, cal=None):
     return b
 
 
-def pressurized_at_power_on(start_kpa=30.0, boot_vent_s=2.0, seed=0, cal=None, stuck=()):
-    """Power-on with ch5 at `start_kpa`: the board's boot (vent, checked zero), then a
-    33 kPa command on ch5. `stuck`: channel indices whose sensor is stuck at its
+def pressurized_at_power_on(start_kpa=30.0, boot_vent_s=None, seed=0, cal=None, stuck=(),
+                            chambers=(5,)):
+    """Power-on with `chambers` (1-based) at `start_kpa`: the board's boot (vent, checked
+    zero; `boot_vent_s`: the board file's bound, else its default), then a 33 kPa
+    command on the first of them. `stuck`: channel indices whose sensor is stuck at its
     output at atmosphere."""
     start = [0.0] * 8
-    start[4] = start_kpa
-    b = Bench(seed, cal, boot=True, start_kpa=start,
-              board_overrides={"boot_vent_s": boot_vent_s}, stuck=stuck)
+    for ch in chambers:
+        start[ch - 1] = start_kpa
+    b = Bench(seed, cal, boot=True, start_kpa=start, stuck=stuck,
+              board_overrides={} if boot_vent_s is None else {"boot_vent_s": boot_vent_s})
     b.mark_fault()
-    b.cmd = b.channel(5, 33)
+    b.cmd = b.channel(chambers[0], 33)
     b.run(4.0)
     return b
 
