@@ -143,7 +143,9 @@ def test_a_channel_follows_over_i2c_and_link_loss_vents_it(pico):
     bus = {k: pico.pt.board.i2c[k] - bus0[k] for k in bus0}
     ticks = pico.telemetry()[-1]["ticks"] - tick0
     assert 2 * (ticks - 2) <= bus["conversions"] <= 2 * (ticks + 12)
-    assert bus["starts"] == 3 * bus["conversions"]
+    # three address phases a conversion (config write; pointer, then a repeated START),
+    # give or take the one in flight at either end of the window
+    assert abs(bus["starts"] - 3 * bus["conversions"]) <= 2 * 3
     bit_us = (125000000 + 200000) // 400000 / 125.0
     assert abs(bus["bus_us"] / bus["conversions"] - 86 * bit_us) < 0.5
     plant = pico.pt.twin.plant.pressure_kpa
