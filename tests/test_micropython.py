@@ -86,7 +86,8 @@ def test_ticks_allocate_nothing_under_heap_lock():
 STALE_PLANT = """
 def plant(hal):
     # the board's schedule: channel i's reading refreshes every 4th tick (staggered),
-    # a tick old when it arrives; the chamber moves 300 Pa per open tick
+    # a tick old when it arrives; the chamber fills as fast as it does alone on its pump
+    # (400 / 800 Pa per open tick) and vents 300 Pa per tick
     t = hal.true_pa
     r = hal.readings_pa
     age = hal.age_ticks
@@ -98,7 +99,7 @@ def plant(hal):
             r[i] = t[i]
         age[i] = a
         if v[2 * i]:
-            t[i] += 300
+            t[i] += 400 if i < 4 else 800
         if v[2 * i + 1]:
             t[i] -= 300
 """

@@ -173,11 +173,13 @@ def test_a_sensor_drifting_down_slowly_while_holding_is_distrusted():
     assert b.core.safety.fault[4] == FAULT_SENSOR and not b.plant.pumps[PUMP2]
 
 
-def test_a_sensor_with_a_gain_of_0_7_is_distrusted_while_it_fills():
+def test_a_sensor_with_a_gain_of_0_6_is_distrusted_while_it_fills():
     """It rises slower than the slowest fill of a chamber alone on its pump
-    (fill_min_kpa_s): 46.6 kPa true without the check."""
+    (fill_min_kpa_s), past the slack the calibration's lead_s allows for a reading's
+    age: 50 kPa true without the check. (Gains of 0.65-0.92 pass for healthy on the
+    shipped lead_s 0.08 s: docs/firmware-safety.md, tools/fault_table.py.)"""
     b = F.Bench()
-    b.distort("gain", 5, 0.7)
+    b.distort("gain", 5, 0.6)
     b.channel(5, 33)
     b.run(3.0)
     assert held(b, 5), b.peak_kpa[4]
@@ -314,15 +316,16 @@ def test_the_leak_time_constant_comes_from_the_calibration():
 @given(kind=st.sampled_from(["offset", "gain", "drift", "swap"]),
        ch=st.integers(1, 8), other=st.integers(1, 8),
        offset=st.one_of(st.floats(-8.0, -6.0), st.floats(-3.0, 8.0)),
-       gain=st.one_of(st.floats(0.5, 0.7), st.floats(0.92, 1.5)),
+       gain=st.one_of(st.floats(0.5, 0.6), st.floats(0.92, 1.5)),
        drift=st.floats(-1.0, 1.0), walk=st.booleans(), at_s=st.floats(0.0, 6.0),
        seed=st.integers(0, 2))
 def test_a_sensor_that_reads_wrong_at_any_moment_never_costs_a_chamber(
         kind, ch, other, offset, gain, drift, walk, at_s, seed):
     """Which sensor fault (offset, gain, drift, two swapped), on which channel, when
     (a walk or a 33 kPa hold) and how big; the bands the board cannot tell from a
-    healthy sensor (offsets of 3-6 kPa appearing as a fill starts, gains 0.7-0.92:
-    docs/firmware-safety.md) are left out, their worst measured there."""
+    healthy sensor (offsets of 3-6 kPa appearing as a fill starts, gains 0.65-0.92 on
+    the shipped lead_s: docs/firmware-safety.md) are left out, their worst measured
+    there."""
     if kind == "swap" and other == ch:
         other = ch % 8 + 1
     size = {"offset": offset, "gain": gain, "drift": drift, "swap": 0.0}[kind]

@@ -196,7 +196,7 @@ def all_pressurized_at_power_on():
 
 def sensor_faults(n, seed):
     """n sensor faults drawn at random (an offset of 6-8 kPa or under 3, a gain of
-    0.5-0.7 or 0.92-1.5, a drift of up to 1 kPa/s, two sensors swapped), on any
+    0.5-0.6 or 0.92-1.5, a drift of up to 1 kPa/s, two sensors swapped), on any
     channel, at a random moment of a walk or a 33 kPa hold. The worst true peak."""
     rng = random.Random(seed)
     worst = (-1e9, None)
@@ -205,7 +205,7 @@ def sensor_faults(n, seed):
         ch = rng.randint(1, 8)
         other = rng.choice([c for c in range(1, 9) if c != ch])
         size = {"offset": rng.choice([rng.uniform(-8, -6), rng.uniform(-3, 8)]),
-                "gain": rng.choice([rng.uniform(0.5, 0.7), rng.uniform(0.92, 1.5)]),
+                "gain": rng.choice([rng.uniform(0.5, 0.6), rng.uniform(0.92, 1.5)]),
                 "drift": rng.uniform(-1, 1), "swap": 0.0}[kind]
         walk = rng.random() < 0.5
         at = rng.uniform(0.0, 6.0)
@@ -228,7 +228,8 @@ def sensor_faults(n, seed):
 def blind_bands():
     """What the board cannot tell from a healthy sensor: an offset of 3-6 kPa that
     appears as a chamber held at 25 kPa is told 33 (on a one-leg and a two-leg
-    channel), a gain of 0.7-0.92. The worst true peak of each."""
+    channel), a gain of 0.65-0.92 (on the shipped lead_s 0.08 s). The worst true peak of
+    each."""
     out = []
     worst = (-1e9, None)
     for ch in (5, 3):
@@ -243,14 +244,14 @@ def blind_bands():
                 worst = (b.peak_kpa[ch - 1], "%+.1f kPa on ch%d" % (off, ch))
     out.append(("an offset of 3-6 kPa appearing as a fill starts",) + worst)
     worst = (-1e9, None)
-    for g in (0.72, 0.75, 0.8, 0.85, 0.87, 0.9, 0.92):
+    for g in (0.65, 0.7, 0.72, 0.75, 0.8, 0.85, 0.87, 0.9, 0.92):
         b = F.Bench()
         b.distort("gain", 5, g)
         b.channel(5, 33)
         b.run(4.0)
         if b.peak_kpa[4] > worst[0]:
             worst = (b.peak_kpa[4], "gain %.2f on ch5" % g)
-    out.append(("a gain of 0.7-0.92",) + worst)
+    out.append(("a gain of 0.65-0.92",) + worst)
     return out
 
 

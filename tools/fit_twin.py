@@ -125,8 +125,8 @@ def main():
         return {k: [v] for k, v in chosen.items() if k not in names}
 
     # A: the tubing and the valves, on the step response
-    # valve delays beyond the calibration's lead_s (0.04 s: "the valves' and pumps'
-    # delay plus one tick") would let the fill bound miss a chamber's last rise, and
+    # valve delays beyond the valves' share of the calibration's lead_s (0.04 s of
+    # 0.08: "the valves' and pumps' delay plus one tick", the rest a reading's age) would let the fill bound miss a chamber's last rise, and
     # a pump slower than 0.3 s to spin up fails its sensor check (1.5 kPa in 0.5 s) in
     # some seeds' gaits: the grids
     # stay inside what the shipped calibration states of the board
