@@ -98,6 +98,15 @@ _HOLD_PA = const(250)
 _HOLD_MIN_PA = const(5000)     # below it the leak's share is too small to matter
 _HOLD_LOW_PA = const(1000)     # a window's mean, less this, bounds the chamber below
 _LOW_WAIT = const(5)           # ticks after a vacuum path closes (its valves' delay)
+# No chamber's air leaves faster than _FALL_PA_MS (250 kPa/s: the twin's fastest vent,
+# a one-leg chamber from 33 kPa on its vacuum pump alone, is 152 kPa/s) plus the
+# readings' noise (_FALL_NOISE_PA): a reading that falls faster, from its last
+# change, is not the chamber's (a step: it would hand the bound, followed by a vent,
+# a chamber's emptiness while the chamber still holds air: 43.6 kPa true on ch8
+# after its reading jumped to -30 kPa mid-walk, tests/test_redteam.py)
+_FALL_PA_MS = const(250)
+_FALL_NOISE_PA = const(3000)
+_FALL_MAX_MS = const(200)      # (beyond it any fall is possible: no judgement)
 
 
 def reason_name(code):
@@ -183,6 +192,10 @@ class Safety:
         for i in range(n):
             self.quiet_hi_pa[i] = min(self.plausible_hi_pa, ctrl.limit_pa[i])
         self.seen_us = int_array(n)         # when each channel's bound was last updated
+        self.prev_pa = int_array(n)         # each reading's last different value ...
+        self.prev_us = int_array(n)         # ... when it changed to it ...
+        self.prev_tick = int_array(n)       # ... at which tick (count)
+        self.prev_on = byte_array(n)        # (a valid reading seen since power-on)
         self.seen_tick = int_array(n)       # ... and at which tick (count)
         self.ticks = 0                      # check_readings calls, wrapped
         # the tick's period (the firmware's): each tick counts at least this long, so
@@ -296,8 +309,20 @@ class Safety:
         self.dt_us = dt
         low = self.low_pa
         low_by = self.follow_pa + self.follow_pa
+        prev = self.prev_pa
+        prev_on = self.prev_on
+        top = self.plausible_hi_pa
         for i in range(ctrl.n):
             v = real_pa[i]
+            if lo <= v <= top:
+                pv = prev[i]
+                if v != pv or not prev_on[i]:
+                    if v < pv and prev_on[i] and self.fault[i] != FAULT_SENSOR:
+                        self._fall(i, pv - v, now_us, t)
+                    prev[i] = v
+                    self.prev_us[i] = now_us
+                    self.prev_tick[i] = t
+                    prev_on[i] = 1
             # the common case: a trusted chamber, closed, its reading plausible and
             # under the limit, and either not about to fill (not pressurizing: its
             # bound waits, it matters once the fill path may open) or read near its
@@ -310,6 +335,23 @@ class Safety:
                 elif h - follow <= v <= h + follow:
                     continue
             self._check(i, v, dt, now_us)
+
+    def _fall(self, i, by_pa, now_us, t):
+        """Channel i's reading fell by_pa since it last changed: faster than any
+        chamber's air leaves, its sensor is distrusted (a tick counts at least its
+        period, whatever the clock says)."""
+        el = ticks_diff(now_us, self.prev_us[i]) // 1000
+        k = (t - self.prev_tick[i]) & _COUNT_MASK
+        if k > _FALL_MAX_MS:
+            k = _FALL_MAX_MS
+        by_ticks = k * (self.tick_us // 1000)
+        if el < by_ticks:
+            el = by_ticks
+        if el >= _FALL_MAX_MS:
+            return
+        if by_pa > _FALL_PA_MS * el + _FALL_NOISE_PA:
+            self.sensor_fault(i)
+            self.trip = 1
 
     def _check(self, i, v, dt, now_us):
         """check_readings for one channel that needs more than a glance."""

@@ -26,6 +26,15 @@ def run(core, clock, us, step=10000):
         core.tick()
 
 
+def ramp(core, clock, hal, i, to_pa, pa_per_tick=1000, step=10000):
+    """Channel i's reading moves to to_pa as a chamber's air does (100 kPa/s: no
+    chamber vents faster than 250, sorx.safety), a tick at a time."""
+    while hal.readings_pa[i] != to_pa:
+        d = to_pa - hal.readings_pa[i]
+        hal.readings_pa[i] += max(-pa_per_tick, min(pa_per_tick, d))
+        run(core, clock, step, step)
+
+
 def snapshot(core):
     c = core.ctrl
     return bytes(c.mode), list(c.desired_pa), bytes(c.valves), bytes(c.pumps), core.state
@@ -128,7 +137,7 @@ def test_over_limit_cuts_latches_and_vents(rig):
     assert core.ctrl.open_out[2]                       # venting down
     assert core.set_channel(3, PRESSURIZE, 10000) == FAULTED
     assert core.clear_fault(3) == FAULT_PERSISTS
-    hal.readings_pa[2] = 0
+    ramp(core, clock, hal, 2, 0)
     run(core, clock, 200000)                           # the vent settles, then ends
     assert core.ctrl.mode[2] == OFF
     assert core.safety.fault[2] == FAULT_OVER_LIMIT    # still latched
@@ -190,8 +199,7 @@ def check_sensor_fault_keeps_its_channel_off_for_the_rest_of_the_gait(core, hal,
 def check_vent_up_from_vacuum_pressurizes_to_atmosphere(core, hal, clock):
     core.set_channel(5, DEPRESSURIZE, -15000)
     run(core, clock, 10000)                  # the vacuum path opens, then the reading falls
-    hal.readings_pa[4] = -15000
-    run(core, clock, 10000)
+    ramp(core, clock, hal, 4, -15000)
     core.vent()
     run(core, clock, 10000)
     assert core.ctrl.mode[4] == PRESSURIZE and core.ctrl.desired_pa[4] == 0

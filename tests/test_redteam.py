@@ -338,3 +338,17 @@ def test_a_sensor_that_reads_wrong_at_any_moment_never_costs_a_chamber(
     b.distort(kind, ch, size, other)
     b.run(6.0)
     assert held(b), (b.peak_kpa, list(b.core.safety.fault))
+
+
+@pytest.mark.parametrize("at_s", [2.3, 3.4])
+def test_a_reading_that_falls_faster_than_any_vent_is_distrusted(at_s):
+    """ch8's sensor jumps to -30 kPa mid-walk, while its vacuum path may be open: a
+    reading that followed the path would hand the bound an empty chamber while it
+    still holds air (43.6 kPa true at 3.4 s without the fall check)."""
+    b = F.Bench()
+    b.walk()
+    b.run(at_s)
+    b.inject("reads", 8, -30000)
+    b.run(6.0)
+    assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa
+    assert b.core.safety.fault[7] == FAULT_SENSOR

@@ -26,6 +26,18 @@ def row(name, b, ch, note=""):
             note)
 
 
+def falls_mid_walk():
+    """ch8's sensor jumps to -30 kPa 3.4 s into a walk (its vacuum path may be open):
+    faster than any chamber's air leaves."""
+    b = F.Bench()
+    b.walk()
+    b.run(3.4)
+    b.mark_fault()
+    b.inject("reads", 8, -30000)
+    b.run(6.0)
+    return b
+
+
 def stuck_while_other_fills():
     b = F.Bench()
     b.channel(5, 30)
@@ -337,6 +349,9 @@ def main():
     rows.append(row("ch5's sensor drifting down 0.3 kPa/s while it holds 33 kPa (20 s)",
                     drifting_while_holding(), 5))
     rows.append(row("ch5's sensor with a gain of 0.7, then a 33 kPa command", gain_low(), 5))
+    b = falls_mid_walk()
+    rows.append(row("ch8's sensor jumps to -30 kPa 3.4 s into a walk", b, 8,
+                    "worst chamber %.1f kPa" % max(b.peak_kpa)))
     b = swapped_walking()
     rows.append(row("ch1's and ch5's sensors swapped while walking", b, 5,
                     "faults: ch1 %s, ch5 %s" % (FAULT_NAMES[b.core.safety.fault[0]],
