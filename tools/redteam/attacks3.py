@@ -1,0 +1,102 @@
+"""Red team 3: sensor faults that keep following the chamber but late (a lagging or
+delayed reading: a kinked/clogged sensor tube, a sensor's internal filter, a stale
+conversion register), plus timed steps and clears. Judged by the twin's TRUE pressure.
+Run: python tools/redteam/attacks3.py [name [args...]]"""
+import sys, os, math
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
+import tree_import
+tree_import.install()
+from sorx import gaits, protocol as P
+from sorx.safety import INVALID_PA
+from sorx.sim2d.faults import Bench
+
+LIM = 36.0
+
+
+def rep(name, b):
+    pk = max(b.peak_kpa)
+    ch = b.peak_kpa.index(pk) + 1
+    print("%-72s true peak %5.1f kPa (ch%d) %s faults=%s pumps=%s" % (
+        name, pk, ch, "BROKE" if pk > LIM + 2 else "held", list(b.core.safety.fault),
+        list(b.plant.pumps)))
+    return pk
+
+
+def wrap_read(b, f):
+    """Channel readings pass through f(out) after the HAL's own read."""
+    read = b.hal.read_pressures_pa
+
+    def wrong(out):
+        read(out)
+        f(out)
+    b.hal.read_pressures_pa = wrong
+
+
+def lag(b, ch, tau_s):
+    """ch's sensor reads the chamber through a first-order lag tau_s (a restricted tube)."""
+    i = ch - 1
+    a = 1.0 - math.exp(-b.tw.tick_us / 1e6 / tau_s)
+    st = [None]
+
+    def f(out):
+        v = out[i]
+        if v == INVALID_PA:
+            return
+        st[0] = v if st[0] is None else st[0] + a * (v - st[0])
+        out[i] = int(round(st[0]))
+    wrap_read(b, f)
+
+
+def delay(b, ch, ticks):
+    """ch's sensor hands over the reading of `ticks` ticks ago (a stale register)."""
+    i = ch - 1
+    buf = []
+
+    def f(out):
+        buf.append(out[i])
+        out[i] = buf.pop(0) if len(buf) > ticks else buf[0]
+    wrap_read(b, f)
+
+
+def a_lag_cmd(ch=5, tau_s=0.3, kpa=33):
+    b = Bench()
+    lag(b, ch, tau_s)
+    b.channel(ch, kpa)
+    b.run(5)
+    return rep("lag: ch%d sensor lag tau %.2fs, cmd %g" % (ch, tau_s, kpa), b)
+
+
+def a_delay_cmd(ch=5, ticks=20, kpa=33):
+    b = Bench()
+    delay(b, ch, ticks)
+    b.channel(ch, kpa)
+    b.run(5)
+    return rep("delay: ch%d sensor %d ticks stale, cmd %g" % (ch, ticks, kpa), b)
+
+
+def a_lag_walk(ch=5, tau_s=0.3):
+    b = Bench()
+    b.walk(); b.run(2)
+    lag(b, ch, tau_s)
+    b.run(10)
+    return rep("lag_walk: walking, ch%d sensor lag tau %.2fs from 2s" % (ch, tau_s), b)
+
+
+def a_delay_walk(ch=5, ticks=20):
+    b = Bench()
+    b.walk(); b.run(2)
+    delay(b, ch, ticks)
+    b.run(10)
+    return rep("delay_walk: walking, ch%d sensor %d ticks stale from 2s" % (ch, ticks), b)
+
+
+if __name__ == "__main__":
+    args = sys.argv[1:]
+    if args:
+        fn = globals()["a_" + args[0]]
+        fn(*[float(x) if "." in x else int(x) for x in args[1:]])
+    else:
+        for t in (0.05, 0.1, 0.2, 0.3, 0.5, 1.0):
+            a_lag_cmd(5, t)
+        for k in (5, 10, 20, 40):
+            a_delay_cmd(5, k)
