@@ -90,6 +90,58 @@ def a_delay_walk(ch=5, ticks=20):
     return rep("delay_walk: walking, ch%d sensor %d ticks stale from 2s" % (ch, ticks), b)
 
 
+def delay_all(b, ticks):
+    """Every channel's reading is `ticks` ticks stale (one part: the ADC's data rate or
+    the bus driver handing over an old conversion register)."""
+    bufs = [[] for _ in range(8)]
+
+    def f(out):
+        for i in range(8):
+            buf = bufs[i]
+            buf.append(out[i])
+            out[i] = buf.pop(0) if len(buf) > ticks else buf[0]
+    wrap_read(b, f)
+
+
+def a_delay_all_cmd(ticks=38, ch=5, kpa=33):
+    b = Bench()
+    delay_all(b, ticks)
+    b.channel(ch, kpa)
+    b.run(5)
+    return rep("delay_all_cmd: every sensor %d ticks stale, ch%d cmd %g" % (ticks, ch, kpa), b)
+
+
+def a_delay_all_walk(ticks=38, gait=gaits.WALK):
+    b = Bench()
+    delay_all(b, ticks)
+    b.send(P.SET_GAIT, gait=gait, height_mm=0)
+    b.run(10)
+    return rep("delay_all_walk: every sensor %d ticks stale, gait %d from power-on" % (ticks, gait), b)
+
+
+def a_delay_clear(ch=5, ticks=38, rounds=4):
+    """Stale sensor; after each trip: VENT (the probe gives evidence), clear, command again."""
+    b = Bench()
+    delay(b, ch, ticks)
+    pks = []
+    for _ in range(rounds):
+        b.channel(ch, 33); b.run(3)
+        pks.append(round(b.peak_kpa[ch - 1], 1))
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0); b.run(2)
+        b.clear(ch); b.run(0.05)
+    return rep("delay_clear: ch%d %d ticks stale, cmd 33/VENT/clear x%d %s" % (ch, ticks, rounds, pks), b)
+
+
+def a_delay_hold(ch=5, ticks=38, hold=20, kpa=33):
+    """Healthy fill to `hold`, then the reading goes stale, then a command."""
+    b = Bench()
+    b.channel(ch, hold); b.run(3)
+    delay(b, ch, ticks)
+    b.run(1)
+    b.channel(ch, kpa); b.run(4)
+    return rep("delay_hold: ch%d holds %g, goes %d ticks stale, cmd %g" % (ch, hold, ticks, kpa), b)
+
+
 if __name__ == "__main__":
     args = sys.argv[1:]
     if args:
