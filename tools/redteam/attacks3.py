@@ -142,6 +142,43 @@ def a_delay_hold(ch=5, ticks=38, hold=20, kpa=33):
     return rep("delay_hold: ch%d holds %g, goes %d ticks stale, cmd %g" % (ch, hold, ticks, kpa), b)
 
 
+def slow_valve(b, valve, n_ticks):
+    """Valve `valve` closes n_ticks late (a sluggish, contaminated valve): each time it
+    is told to close it stays open that many more ticks."""
+    pl = b.plant
+    cmd = pl.command
+    st = {"was": 0, "left": 0}
+
+    def command(valves, pumps):
+        v = valves[valve]
+        if st["was"] and not v:
+            st["left"] = n_ticks
+        st["was"] = v
+        if st["left"] > 0:
+            st["left"] -= 1
+            valves = bytearray(valves)
+            valves[valve] = 1
+        cmd(valves, pumps)
+    pl.command = command
+
+
+def a_slow_fill(ch=5, n_ticks=30, other=6):
+    """ch's fill valve closes n_ticks late; ch and `other` (same pump) both told 33,
+    `other` 0.3 s later, so the pump still runs when ch's valve should close."""
+    b = Bench()
+    slow_valve(b, b.plant.valve_in[ch - 1], n_ticks)
+    b.channel(ch, 33); b.run(0.3)
+    b.channel(other, 33); b.run(5)
+    return rep("slow_fill: ch%d fill valve closes %d ticks late, ch%d fills too" % (ch, n_ticks, other), b)
+
+
+def a_slow_fill_walk(ch=5, n_ticks=30):
+    b = Bench()
+    slow_valve(b, b.plant.valve_in[ch - 1], n_ticks)
+    b.walk(); b.run(10)
+    return rep("slow_fill_walk: ch%d fill valve closes %d ticks late, walking" % (ch, n_ticks), b)
+
+
 if __name__ == "__main__":
     args = sys.argv[1:]
     if args:
