@@ -179,6 +179,30 @@ def a_slow_fill_walk(ch=5, n_ticks=30):
     return rep("slow_fill_walk: ch%d fill valve closes %d ticks late, walking" % (ch, n_ticks), b)
 
 
+WEAK = {"parts": {"extension": {"fill_min_kpa_s": 36}, "bending": {"fill_min_kpa_s": 36}},
+        "channels": {str(c): {"fill_min_kpa_s": 36} for c in range(1, 5)}}
+
+
+def weak_cal(**sensor_check):
+    """The shipped calibration with the loader's floors: fill_min_kpa_s 36 a leg (ch1-4
+    feed two legs: 72 is their floor... the loader's floor is 36 a leg), plus sensor_check."""
+    from sorx import calibration
+    over = {"parts": {"extension": {"fill_min_kpa_s": 36}, "bending": {"fill_min_kpa_s": 36}}}
+    if sensor_check:
+        over["sensor_check"] = dict(sensor_check)
+    return calibration.load(overrides=over)
+
+
+def a_weak_gain(gain=0.5, ch=5, lead_s=0.08, follow_kpa=1.5, follow_s=0.5):
+    """Weakest accepted fill_min_kpa_s (36 a leg), a sensor gain, a 33 kPa command."""
+    cal = weak_cal(lead_s=lead_s, follow_kpa=follow_kpa, follow_s=follow_s)
+    b = Bench(cal=cal)
+    b.distort("gain", ch, gain)
+    b.channel(ch, 33); b.run(5)
+    return rep("weak_gain: fill_min 36, lead %.2f follow %.1f/%.1fs, ch%d gain %.2f, cmd 33" % (
+        lead_s, follow_kpa, follow_s, ch, gain), b)
+
+
 if __name__ == "__main__":
     args = sys.argv[1:]
     if args:
