@@ -203,6 +203,23 @@ def a_weak_gain(gain=0.5, ch=5, lead_s=0.08, follow_kpa=1.5, follow_s=0.5):
         lead_s, follow_kpa, follow_s, ch, gain), b)
 
 
+def floor_cal(lead_s=0.08):
+    """Every channel's fill_min_kpa_s at the loader's floor (18 on the two-leg ch1-4, 36
+    on ch5-8), lead_s as given (the loader accepts 0)."""
+    from sorx import calibration
+    over = {"parts": {"extension": {"fill_min_kpa_s": 36}, "bending": {"fill_min_kpa_s": 36}},
+            "channels": {str(c): {"fill_min_kpa_s": 18} for c in range(1, 5)},
+            "sensor_check": {"lead_s": lead_s}}
+    return calibration.load(overrides=over)
+
+
+def a_floor_gain(ch=5, gain=0.5, lead_s=0.08):
+    b = Bench(cal=floor_cal(lead_s))
+    b.distort("gain", ch, gain)
+    b.channel(ch, 33); b.run(6)
+    return rep("floor_gain: fill_min at floor, lead %.2f, ch%d gain %.2f, cmd 33" % (lead_s, ch, gain), b)
+
+
 if __name__ == "__main__":
     args = sys.argv[1:]
     if args:
