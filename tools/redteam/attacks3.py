@@ -220,6 +220,46 @@ def a_floor_gain(ch=5, gain=0.5, lead_s=0.08):
     return rep("floor_gain: fill_min at floor, lead %.2f, ch%d gain %.2f, cmd 33" % (lead_s, ch, gain), b)
 
 
+def ramp_offset(b, ch, rate_kpa_s, total_kpa):
+    """From now on ch's reading gains an offset growing at rate_kpa_s until it reaches
+    total_kpa, then stays (a sensor's offset shifting, e.g. its supply or a temperature
+    step): returned is a function that starts the ramp."""
+    i = ch - 1
+    step_pa = rate_kpa_s * b.tw.tick_us / 1e3
+    st = {"on": False, "off": 0.0}
+
+    def f(out):
+        if st["on"] and out[i] != INVALID_PA:
+            o = st["off"] + step_pa
+            st["off"] = max(o, total_kpa * 1000) if total_kpa < 0 else min(o, total_kpa * 1000)
+            out[i] += int(round(st["off"]))
+    wrap_read(b, f)
+
+    def start():
+        st["on"] = True
+    return start
+
+
+def a_vent_offset(ch=5, hold=30, rate=-100, total=-15, kpa=33, how="gait"):
+    """ch holds `hold`; a vent; as the vent starts the sensor's offset walks to `total`
+    kPa at `rate` kPa/s (under the fall check); then a command `kpa`."""
+    from sorx.pressure_control import DEPRESSURIZE
+    b = Bench()
+    start = ramp_offset(b, ch, rate, total)
+    b.channel(ch, hold); b.run(3)
+    if how == "gait":
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    else:
+        b.channel(ch, 0, mode=DEPRESSURIZE)
+    start()
+    b.run(3)
+    if how == "gait":
+        b.send(P.SET_GAIT, gait=0, height_mm=0); b.run(0.1)
+    b.channel(ch, kpa); b.run(4)
+    return rep("vent_offset: ch%d holds %g, %s vent, offset walks to %g kPa at %g kPa/s, cmd %g" % (
+        ch, hold, how, total, rate, kpa), b)
+
+
 if __name__ == "__main__":
     args = sys.argv[1:]
     if args:
