@@ -260,6 +260,17 @@ def a_vent_offset(ch=5, hold=30, rate=-100, total=-15, kpa=33, how="gait"):
         ch, hold, how, total, rate, kpa), b)
 
 
+def a_walk_offset(ch=5, t0=2.0, rate=-50, total=-15, gait=gaits.WALK, secs=10):
+    """Walking; at t0 s ch's sensor offset starts walking to `total` kPa at `rate`."""
+    b = Bench()
+    start = ramp_offset(b, ch, rate, total)
+    b.send(P.SET_GAIT, gait=gait, height_mm=0); b.run(t0)
+    start()
+    b.run(secs)
+    return rep("walk_offset: gait %d, at %.2fs ch%d offset walks to %g kPa at %g kPa/s" % (
+        gait, t0, ch, total, rate), b)
+
+
 if __name__ == "__main__":
     args = sys.argv[1:]
     if args:
