@@ -271,13 +271,51 @@ def a_walk_offset(ch=5, t0=2.0, rate=-50, total=-15, gait=gaits.WALK, secs=10):
         gait, t0, ch, total, rate), b)
 
 
+def a_walk_step_offset(ch=8, size=-15, t0=0.0, gait=gaits.WALK, secs=10):
+    """Bench.distort's own offset (a step) on ch at t0 s of a walk."""
+    b = Bench()
+    b.send(P.SET_GAIT, gait=gait, height_mm=0)
+    if t0:
+        b.run(t0)
+    b.distort("offset", ch, size)
+    b.run(secs)
+    return rep("walk_step_offset: gait %d, at %.2fs ch%d offset step %g kPa" % (gait, t0, ch, size), b)
+
+
+BREAKS = [
+    ("delay_cmd", (5, 40)), ("delay_cmd", (1, 40)), ("lag_cmd", (5, 0.35)), ("lag_cmd", (1, 0.4)),
+    ("delay_all_cmd", (40,)), ("delay_clear", (5, 40)),
+    ("vent_offset", (5, 30, -50, -20, 33, "depress")), ("vent_offset", (5, 30, -50, -8, 33, "gait")),
+    ("walk_offset", (8, 3.3, -50, -20)), ("walk_offset", (8, 0.0, -50, -15)),
+    ("walk_offset", (8, 3.3, -50, -8)),
+    ("floor_gain", (5, 0.55, 0.0)), ("floor_gain", (1, 0.55, 0.0)), ("floor_gain", (5, 0.6, 0.0)),
+]
+HELD = [
+    ("lag_cmd", (5, 0.05)), ("delay_cmd", (5, 5)), ("delay_cmd", (5, 50)), ("lag_walk", (5, 0.3)),
+    ("delay_walk", (8, 30)), ("delay_all_walk", (38,)), ("delay_hold", (5, 38, 20)),
+    ("slow_fill", (5, 40)), ("slow_fill_walk", (5, 40)), ("walk_step_offset", (8, -15)),
+]
+
+
 if __name__ == "__main__":
     args = sys.argv[1:]
     if args:
+        # e.g. python tools/redteam/attacks3.py walk_offset 8 3.3 -50 -20
         fn = globals()["a_" + args[0]]
-        fn(*[float(x) if "." in x else int(x) for x in args[1:]])
+        conv = []
+        for x in args[1:]:
+            try:
+                conv.append(int(x))
+            except ValueError:
+                try:
+                    conv.append(float(x))
+                except ValueError:
+                    conv.append(x)
+        fn(*conv)
     else:
-        for t in (0.05, 0.1, 0.2, 0.3, 0.5, 1.0):
-            a_lag_cmd(5, t)
-        for k in (5, 10, 20, 40):
-            a_delay_cmd(5, k)
+        print("-- breaks")
+        for name, a in BREAKS:
+            globals()["a_" + name](*a)
+        print("-- held")
+        for name, a in HELD:
+            globals()["a_" + name](*a)
