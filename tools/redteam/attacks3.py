@@ -282,7 +282,46 @@ def a_walk_step_offset(ch=8, size=-15, t0=0.0, gait=gaits.WALK, secs=10):
     return rep("walk_step_offset: gait %d, at %.2fs ch%d offset step %g kPa" % (gait, t0, ch, size), b)
 
 
-BREAKS = [
+def a_boot_probe_offset(ch=5, start_kpa=0.0, rate=-50, total=-15, kpa=33):
+    """A board's boot (every chamber unproven; start_kpa in ch at power-on); a command;
+    the first fill's proving probe (its vacuum path) runs while ch's sensor offset walks
+    to `total` kPa at `rate` kPa/s."""
+    st = [0.0] * 8
+    st[ch - 1] = start_kpa
+    b = Bench(boot=True, start_kpa=st)
+    start = ramp_offset(b, ch, rate, total)
+    b.channel(ch, kpa)
+    start()
+    b.run(5)
+    return rep("boot_probe_offset: boot (ch%d at %g), cmd %g, offset to %g at %g kPa/s during the probe"
+               % (ch, start_kpa, kpa, total, rate), b)
+
+
+def a_probe_offset(ch=5, rate=-50, total=-15, rounds=3):
+    """ch's sensor freezes mid-fill (a sensor fault); VENT (its probe); during the probe
+    the sensor comes back with an offset walking to `total`; clear; 33 kPa; repeated."""
+    b = Bench()
+    b.channel(ch, 33); b.run(0.2)
+    b.hal.freeze(ch - 1); b.run(2)
+    i = ch - 1
+    start = ramp_offset(b, ch, rate, total)
+    b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    b.run(0.02)
+    b.hal.override_pa.pop(i, None)        # the sensor is back (its connector, say)
+    start()
+    b.run(3)
+    pks = []
+    for _ in range(rounds):
+        b.send(P.SET_GAIT, gait=0, height_mm=0); b.run(0.05)
+        b.clear(ch); b.run(0.05)
+        b.channel(ch, 33); b.run(3)
+        pks.append(round(b.peak_kpa[i], 1))
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0); b.run(2)
+    return rep("probe_offset: ch%d frozen mid-fill, VENT, back with offset %g during the probe, "
+               "clear+33 x%d %s" % (ch, total, rounds, pks), b)
+
+
+BREAKS = [("boot_probe_offset", (5, 20, -100, -20)), ("boot_probe_offset", (1, 20, -50, -15)),
     ("delay_cmd", (5, 40)), ("delay_cmd", (1, 40)), ("lag_cmd", (5, 0.35)), ("lag_cmd", (1, 0.4)),
     ("delay_all_cmd", (40,)), ("delay_clear", (5, 40)),
     ("vent_offset", (5, 30, -50, -20, 33, "depress")), ("vent_offset", (5, 30, -50, -8, 33, "gait")),
