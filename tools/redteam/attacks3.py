@@ -321,6 +321,68 @@ def a_probe_offset(ch=5, rate=-50, total=-15, rounds=3):
                "clear+33 x%d %s" % (ch, total, rounds, pks), b)
 
 
+def a_fast_clock_drift(ch=5, rate_pct=400, hold=30, wait_s=20, kpa=33):
+    """Two faults: the board's clock runs rate_pct % fast (a wrong crystal or clock
+    divider), and ch's sensor, closed at `hold`, drifts down as a chamber would leak on
+    that clock (exp(-t * rate / tau)); after wait_s the drift stops; a command."""
+    b = Bench()
+    b.channel(ch, hold); b.run(3)
+    b.channel(ch, 0, mode=0); b.run(0.2)
+    i = ch - 1
+    tau = 60.0
+    k = rate_pct / 100.0
+    n = [0, None]
+    p0 = b.plant.pressure_kpa[i]
+    dt = b.tw.tick_us / 1e6
+
+    def f(out):
+        if n[1] is None:
+            t = n[0] * dt
+            off = p0 * (math.exp(-t / tau) - math.exp(-k * t / tau))
+            if t >= wait_s:
+                n[1] = off
+        else:
+            off = n[1]
+        n[0] += 1
+        if out[i] != INVALID_PA:
+            out[i] -= int(round(off * 1000))
+    wrap_read(b, f)
+    b.slow_clock(rate_pct)
+    b.run(wait_s)
+    tk = b.plant.pressure_kpa[i]
+    b.channel(ch, kpa); b.run(4)
+    return rep("fast_clock_drift: clock %d%%, ch%d closed at %g drifts as a fast leak %gs (true %.1f), cmd %g"
+               % (rate_pct, ch, hold, wait_s, tk, kpa), b)
+
+
+def a_boot_stuck_spam(ch=5, start_kpa=30.0, pattern="cmd_off", secs=3.0):
+    """Power-on with ch at start_kpa, its sensor stuck at its output at atmosphere;
+    then every tick a command (pattern: "cmd_off" 33 then OFF; "cmd_clear" 33 then
+    CLEAR; "walk_idle" WALK then IDLE; "cmd_vent" 33 then VENT) for secs."""
+    st = [0.0] * 8
+    st[ch - 1] = start_kpa
+    b = Bench(boot=True, start_kpa=st, stuck=(ch - 1,))
+    for k in range(int(secs * 100)):
+        if k % 2 == 0:
+            if pattern == "walk_idle":
+                b.walk()
+            else:
+                b.channel(ch, 33)
+        else:
+            if pattern == "cmd_off":
+                b.channel(ch, 0, mode=0)
+            elif pattern == "cmd_clear":
+                b.clear(ch)
+            elif pattern == "walk_idle":
+                b.send(P.SET_GAIT, gait=0, height_mm=0)
+            else:
+                b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        b.run(0.01)
+    b.channel(ch, 33); b.run(3)
+    return rep("boot_stuck_spam: boot ch%d at %g, sensor stuck at atmosphere, %s every tick %gs"
+               % (ch, start_kpa, pattern, secs), b)
+
+
 BREAKS = [("boot_probe_offset", (5, 20, -100, -20)), ("boot_probe_offset", (1, 20, -50, -15)),
     ("delay_cmd", (5, 40)), ("delay_cmd", (1, 40)), ("lag_cmd", (5, 0.35)), ("lag_cmd", (1, 0.4)),
     ("delay_all_cmd", (40,)), ("delay_clear", (5, 40)),
