@@ -383,6 +383,41 @@ def a_boot_stuck_spam(ch=5, start_kpa=30.0, pattern="cmd_off", secs=3.0):
                % (ch, start_kpa, pattern, secs), b)
 
 
+def sample_hold(b, ch, every, late=1):
+    """ch's reading is refreshed only every `every` ticks, with the sample `late` ticks
+    old when it arrives (an ADC on a slow data rate: 8 SPS is a new value every 12.5
+    ticks at 100 Hz)."""
+    i = ch - 1
+    hist = []
+    st = {"n": 0, "v": None}
+
+    def f(out):
+        hist.append(out[i])
+        if len(hist) > late + 1:
+            hist.pop(0)
+        if st["v"] is None or st["n"] % every == 0:
+            st["v"] = hist[0]
+        st["n"] += 1
+        out[i] = st["v"]
+    wrap_read(b, f)
+
+
+def a_hold_cmd(ch=5, every=13, late=12, kpa=33):
+    b = Bench()
+    sample_hold(b, ch, every, late)
+    b.channel(ch, kpa); b.run(5)
+    return rep("hold_cmd: ch%d reading refreshed every %d ticks, %d ticks late, cmd %g"
+               % (ch, every, late, kpa), b)
+
+
+def a_hold_walk(ch=5, every=13, late=12):
+    b = Bench()
+    sample_hold(b, ch, every, late)
+    b.walk(); b.run(10)
+    return rep("hold_walk: ch%d reading refreshed every %d ticks, %d ticks late, walking"
+               % (ch, every, late), b)
+
+
 BREAKS = [("boot_probe_offset", (5, 20, -100, -20)), ("boot_probe_offset", (1, 20, -50, -15)),
     ("delay_cmd", (5, 40)), ("delay_cmd", (1, 40)), ("lag_cmd", (5, 0.35)), ("lag_cmd", (1, 0.4)),
     ("delay_all_cmd", (40,)), ("delay_clear", (5, 40)),
