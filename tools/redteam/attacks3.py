@@ -424,11 +424,14 @@ BREAKS = [("boot_probe_offset", (5, 20, -100, -20)), ("boot_probe_offset", (1, 2
     ("vent_offset", (5, 30, -50, -20, 33, "depress")), ("vent_offset", (5, 30, -50, -8, 33, "gait")),
     ("walk_offset", (8, 3.3, -50, -20)), ("walk_offset", (8, 0.0, -50, -15)),
     ("walk_offset", (8, 3.3, -50, -8)),
+    ("probe_offset", (1, -50, -15)), ("hold_cmd", (1, 25, 24)),
     ("floor_gain", (5, 0.55, 0.0)), ("floor_gain", (1, 0.55, 0.0)), ("floor_gain", (5, 0.6, 0.0)),
 ]
 HELD = [
     ("lag_cmd", (5, 0.05)), ("delay_cmd", (5, 5)), ("delay_cmd", (5, 50)), ("lag_walk", (5, 0.3)),
     ("delay_walk", (8, 30)), ("delay_all_walk", (38,)), ("delay_hold", (5, 38, 20)),
+    ("probe_offset", (5, -50, -15)), ("hold_cmd", (5, 13, 12)),
+    ("fast_clock_drift", (5, 400, 30, 20)), ("boot_stuck_spam", (5, 30, "cmd_clear")),
     ("slow_fill", (5, 40)), ("slow_fill_walk", (5, 40)), ("walk_step_offset", (8, -15)),
 ]
 
