@@ -418,13 +418,21 @@ def a_hold_walk(ch=5, every=13, late=12):
                % (ch, every, late), b)
 
 
+def a_pico_delay(ch=5, ticks=24, kpa=33):
+    """The delay on the Pico board's own ADS1115 schedule (sensor_board pico_ads1115)."""
+    b = Bench(params={"sensor_board": "pico_ads1115"})
+    delay(b, ch, ticks)
+    b.channel(ch, kpa); b.run(5)
+    return rep("pico_delay: pico_ads1115 schedule, ch%d %d ticks stale, cmd %g" % (ch, ticks, kpa), b)
+
+
 BREAKS = [("boot_probe_offset", (5, 20, -100, -20)), ("boot_probe_offset", (1, 20, -50, -15)),
     ("delay_cmd", (5, 40)), ("delay_cmd", (1, 40)), ("lag_cmd", (5, 0.35)), ("lag_cmd", (1, 0.4)),
     ("delay_all_cmd", (40,)), ("delay_clear", (5, 40)),
     ("vent_offset", (5, 30, -50, -20, 33, "depress")), ("vent_offset", (5, 30, -50, -8, 33, "gait")),
     ("walk_offset", (8, 3.3, -50, -20)), ("walk_offset", (8, 0.0, -50, -15)),
     ("walk_offset", (8, 3.3, -50, -8)),
-    ("probe_offset", (1, -50, -15)), ("hold_cmd", (1, 25, 24)),
+    ("pico_delay", (5, 24)), ("probe_offset", (1, -50, -15)), ("hold_cmd", (1, 25, 24)),
     ("floor_gain", (5, 0.55, 0.0)), ("floor_gain", (1, 0.55, 0.0)), ("floor_gain", (5, 0.6, 0.0)),
 ]
 HELD = [
