@@ -38,8 +38,9 @@ if __name__ == "__main__":
     for s in range(first, first + n):
         pk, desc, b = one(s)
         res.append((pk, desc))
-        print("%-90s true peak %5.1f %s faults=%s" % (desc, pk, "BROKE" if pk > A.LIM + 2 else
-                                                       "held", list(b.core.safety.fault)))
+        print("%-90s true peak %5.1f (ch%d) %s faults=%s" % (
+            desc, pk, b.peak_kpa.index(pk) + 1, "BROKE" if pk > A.LIM + 2 else "held",
+            list(b.core.safety.fault)))
     res.sort(reverse=True)
     print("runs %d, broke %d, worst %.1f: %s" % (n, sum(1 for r in res if r[0] > A.LIM + 2),
                                                  res[0][0], res[0][1]))
