@@ -43,7 +43,7 @@ _factors = {}
 
 def tick_headroom(t, tick_hz, prev=None, calibration=CALIBRATION):
     """The tick budget's headroom in a telemetry frame: (text, figures). The worst
-    tick is the frame's tick_max_us (the longest since boot, on the board's own
+    tick is the frame's tick_max_us (the longest of its telemetry period, on the board's own
     timer); `prev`, the frame before, gives the overruns since then. With the
     real-Pico factor file (real ms per emulated ms, its low and high), figures also
     hold what an emulated Pico's worst tick means on a real one: `real_worst_ms` and

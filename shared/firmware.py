@@ -129,7 +129,8 @@ class Firmware:
         self.seq = 0
         self.ticks = 0
         self.tick_us = 0
-        self.tick_max_us = 0
+        self.tick_max_us = 0          # the longest tick since boot
+        self.tick_max_period_us = 0   # ... since the last telemetry frame's counters
         self.overruns = 0
         self.nacks = 0
         self.echoes = 0
@@ -368,6 +369,8 @@ class Firmware:
         self.tick_us = dt
         if dt > self.tick_max_us:
             self.tick_max_us = dt
+        if dt > self.tick_max_period_us:
+            self.tick_max_period_us = dt
         if dt > self.period_us:
             self.overruns = (self.overruns + 1) & _WRAP
         if self.wdt_feed is not None and (self._tick_ok or not self.off_failed):
@@ -416,9 +419,11 @@ class Firmware:
                 self.ticks = 0
                 if e == 1:
                     M.fill_telemetry_counters(self.tel_encoder, self)
+                    self.tick_max_period_us = 0
                 n = M.fill_telemetry_state(self.tel_encoder, core, self)
             elif t == e - 1:
                 M.fill_telemetry_counters(self.tel_encoder, self)
+                self.tick_max_period_us = 0       # the next frame's period starts
                 return
             else:
                 return

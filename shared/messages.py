@@ -139,7 +139,7 @@ def fill_telemetry_counters(enc, fw):
     b = enc.body
     o = enc.payload_at
     _u16(b, o + T_TICK_US, min(fw.tick_us, 0xFFFF))
-    _u16(b, o + T_TICK_MAX_US, min(fw.tick_max_us, 0xFFFF))
+    _u16(b, o + T_TICK_MAX_US, min(fw.tick_max_period_us, 0xFFFF))
     _u16(b, o + T_OVERRUNS, fw.overruns)
     dec = fw.decoder
     _u16(b, o + T_RX_FRAMES, dec.frames)

@@ -19,7 +19,7 @@ int (signed values are 24-bit: +/-8.3 MPa is plenty for pressures in Pa).
 """
 from ._compat import array, const
 
-VERSION = const(4)
+VERSION = const(5)
 
 # host -> board
 HELLO = const(0x01)

@@ -214,7 +214,7 @@ def check_a_manual_command_after_a_gait_reports_manual(core, hal, clock):
     from sorx.protocol import Encoder, TELEMETRY_LEN
 
     class FW:                                               # the counters telemetry reads
-        tick_us = tick_max_us = overruns = nacks = link_losses = 0
+        tick_us = tick_max_us = tick_max_period_us = overruns = nacks = link_losses = 0
         loop_fault = loop_errors = echoes = stopped = 0
         session = tx_dropped = cmd_dropped = foreign = rx_max = 0
 

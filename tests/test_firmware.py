@@ -126,3 +126,32 @@ def test_a_telemetry_frame_that_cannot_be_filled_is_an_output_fault(monkeypatch)
     core, hal, fw, frames, feeds, n = run(s, 60)
     assert LOOP_FAULT_NAMES[fw.loop_fault] == "output"
     assert not any(hal.valves) and not any(hal.pumps)
+
+
+def test_telemetry_reports_the_longest_tick_of_its_own_period():
+    """One tick of 25 ms (a sensor read that blocks): the frames whose period holds it
+    say so, the ones after say their own ticks; the board keeps its since-boot worst."""
+    class SlowOnce(FakeHAL):
+        reads = 0
+
+        def read_pressures_pa(self, out):
+            SlowOnce.reads += 1
+            if SlowOnce.reads == 35:
+                clock.now += 25000              # the tick's own clock: 25 ms pass
+            FakeHAL.read_pressures_pa(self, out)
+    s = Script()
+    s.send(0, P.HELLO)
+    s.heartbeats(1, 100)
+    clock = FakeClock()
+    core = Core(SlowOnce(), clock, still_calibration.load(), command_timeout_ms=500)
+    data, sched = s.build(100)
+    stream = ScriptedStream(data, sched, out_size=1 << 20)
+    fw = Firmware(core, stream, clock, tick_hz=100, telemetry_hz=10)
+    fw.run(clock.sleep_us, max_ticks=100)
+    frames, _ = M.decode_all(bytes(stream.out[:stream.n_out]))
+    worst = [f["tick_max_us"] for f in frames if f["type"] == "telemetry"]
+    assert len(worst) >= 8
+    slow = [k for k, w in enumerate(worst) if w >= 25000]
+    assert len(slow) == 1, worst                       # one period holds the slow tick
+    assert all(w < 25000 for w in worst[slow[0] + 1:]) and slow[0] + 1 < len(worst)
+    assert fw.tick_max_us >= 25000
