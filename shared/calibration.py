@@ -75,6 +75,11 @@ STALL_FLOOR_KPA = 70.0
 # the slowest fill alone on its pump (fill_min_kpa_s) may not be set below this per leg
 # (45 % of the twin's pump): lower, a sensor reading 0.7 of the pressure passed it
 MIN_FILL_FLOOR_KPA_S = 36.0
+# ... nor below this share of its worst-case fill (fill_kpa_s): the healthy fills lie
+# in [fill_min_kpa_s, fill_kpa_s], and a wider band let a reading at 0.55 of the
+# pressure pass for healthy (55 kPa true with fill_min_kpa_s at 36 a leg,
+# tools/redteam/attacks3.py floor_gain)
+MIN_FILL_RATIO = 0.75
 
 
 def check_keys(data, schema=_SCHEMA, where=""):
@@ -240,6 +245,11 @@ class Calibration:
                 # a bound that stalls below the limit would never stop a pump
                 raise CalibrationError("%s.fill_stall_kpa (%g) must be above limit_kpa (%g)"
                                        % (where, stall, lim))
+            if fmin and fmin < MIN_FILL_RATIO * fill:
+                raise CalibrationError("%s.fill_min_kpa_s (%g) is below %g of fill_kpa_s (%g "
+                                       "kPa/s): a reading that rises that slowly is too low "
+                                       "to be the chamber's" % (where, fmin, MIN_FILL_RATIO,
+                                                                fill))
             if fmin > fill:
                 raise CalibrationError("%s.fill_min_kpa_s (%g) must be at most fill_kpa_s (%g)"
                                        % (where, fmin, fill))

@@ -37,12 +37,14 @@ def within_limit(b):
 @pytest.fixture(scope="module")
 def stuck_while_ch6_fills():
     """ch5 holds 30 kPa; its fill valve sticks open; ch6 (same pump) is told 33. The
-    slow-fill check at its floor (36 kPa/s): at the shipped 72, ch6's fill, half of
-    it going to ch5, is seen slow and both are distrusted before ch5 reaches its
-    limit (32.8 kPa true); here the stuck valve takes ch5 over it."""
-    floor = {"fill_min_kpa_s": 36}
-    b = F.Bench(cal=calibration.load(overrides={"parts": {"extension": floor,
-                                                          "bending": floor}}))
+    slow-fill check off (set on the loaded calibration: the loader refuses it): with
+    it, ch6's fill, half of it going to ch5, is seen slow and both are distrusted
+    before ch5 reaches its limit (32.8 kPa true); here the stuck valve takes ch5 over
+    it, and the over-limit rule is what is left."""
+    cal = calibration.load()
+    for c in cal.channels:
+        c.fill_min_pa_ms = 0
+    b = F.Bench(cal=cal)
     b.channel(5, 30)
     b.run(3.0)
     b.mark_fault()

@@ -207,6 +207,9 @@ def test_two_sensors_swapped_while_walking(a, z, at_s):
     ({"parts": {"bending": {"fill_stall_kpa": 36.01}}}, "fill_stall_kpa"),
     ({"parts": {"extension": {"leak_tau_s": 30}}}, "leak_tau_s"),
     ({"parts": {"extension": {"fill_min_kpa_s": 10}}}, "fill_min_kpa_s"),
+    # above the floor per leg, below 0.75 of the fill: a gain of 0.55 reached 55 kPa
+    ({"parts": {"extension": {"fill_min_kpa_s": 50}}}, "fill_min_kpa_s"),
+    ({"channels": {"2": {"fill_min_kpa_s": 30}}}, "fill_min_kpa_s"),
 ])
 def test_a_calibration_cannot_weaken_the_bound_below_the_pneumatics(over, key):
     """fill_kpa_s 1 with follow_s 1 was accepted and let a sensor stuck at 0 or frozen
@@ -219,9 +222,9 @@ def test_a_calibration_cannot_weaken_the_bound_below_the_pneumatics(over, key):
 
 @pytest.mark.parametrize("fault", ["stuck0", "freeze_mid"])
 def test_the_weakest_calibration_accepted_still_holds(fault):
-    """At the floors (92 kPa/s a leg, stall 70 kPa, the slow-fill check at 36) with
-    the slowest follow check (1 s)."""
-    weak = {"fill_kpa_s": 92, "fill_stall_kpa": 70, "fill_min_kpa_s": 36}
+    """At the floors (92 kPa/s a leg, stall 70 kPa, the slow-fill check at 0.75 of
+    the fill) with the slowest follow check (1 s)."""
+    weak = {"fill_kpa_s": 92, "fill_stall_kpa": 70, "fill_min_kpa_s": 69}
     cal = calibration.load(overrides={"parts": {"extension": weak, "bending": weak},
                                       "sensor_check": {"follow_s": 1.0}})
     b = F.Bench(cal=cal)

@@ -214,7 +214,13 @@ def floor_cal(lead_s=0.08):
 
 
 def a_floor_gain(ch=5, gain=0.5, lead_s=0.08):
-    b = Bench(cal=floor_cal(lead_s))
+    from sorx import calibration
+    try:
+        cal = floor_cal(lead_s)
+    except calibration.CalibrationError as e:
+        print("floor_gain: the calibration is refused (held): %s" % e)
+        return None
+    b = Bench(cal=cal)
     b.distort("gain", ch, gain)
     b.channel(ch, 33); b.run(6)
     return rep("floor_gain: fill_min at floor, lead %.2f, ch%d gain %.2f, cmd 33" % (lead_s, ch, gain), b)
@@ -433,7 +439,6 @@ BREAKS = [("boot_probe_offset", (5, 20, -100, -20)), ("boot_probe_offset", (1, 2
     ("walk_offset", (8, 3.3, -50, -20)), ("walk_offset", (8, 0.0, -50, -15)),
     ("walk_offset", (8, 3.3, -50, -8)),
     ("pico_delay", (5, 24)), ("probe_offset", (1, -50, -15)), ("hold_cmd", (1, 25, 24)),
-    ("floor_gain", (5, 0.55, 0.0)), ("floor_gain", (1, 0.55, 0.0)), ("floor_gain", (5, 0.6, 0.0)),
 ]
 HELD = [
     ("lag_cmd", (5, 0.05)), ("delay_cmd", (5, 5)), ("delay_cmd", (5, 50)), ("lag_walk", (5, 0.3)),
@@ -441,6 +446,8 @@ HELD = [
     ("probe_offset", (5, -50, -15)), ("hold_cmd", (5, 13, 12)),
     ("fast_clock_drift", (5, 400, 30, 20)), ("boot_stuck_spam", (5, 30, "cmd_clear")),
     ("slow_fill", (5, 40)), ("slow_fill_walk", (5, 40)), ("walk_step_offset", (8, -15)),
+    # refused since fill_min_kpa_s must be at least 0.75 of fill_kpa_s (55.0 kPa before)
+    ("floor_gain", (5, 0.55, 0.0)), ("floor_gain", (1, 0.55, 0.0)), ("floor_gain", (5, 0.6, 0.0)),
 ]
 
 
