@@ -8,9 +8,8 @@ import sys
 import tempfile
 from importlib import resources
 
-# entry points stay source: the runtimes look for these names; so does native code
-# (viper), which the board's own MicroPython compiles for its own architecture
-ENTRY = {"micropython": ("main.py", "boot.py", "fast_codec.py"),
+# entry points stay source: the runtimes look for these names
+ENTRY = {"micropython": ("main.py", "boot.py"),
          "circuitpython": ("code.py", "boot.py")}
 SKIP = {"micropython": ("code.py", "hal_circuitpython.py", "__init__.py"),
         "circuitpython": ("main.py", "hal_machine.py", "usb_stream.py", "maintenance.py",

@@ -4,19 +4,21 @@ core's are the definition; tests/test_pico_timing.py holds these equal to them o
 random inputs, on the emulated Pico). In plain Python a telemetry frame's CRC and
 COBS cost about a 10 ms tick's worth on an RP2040 (tools/bench_pico.py).
 
-Viper needs a port with the native emitter (the rp2 port has it); it stays source on
-the board (`sorx deploy --compile` leaves it so), compiled by the board's own
-MicroPython for its own architecture. main.py falls back to the core's reference
-functions where this does not import.
+Viper needs a port with the native emitter (the rp2 port has it) and code for its
+architecture: the viper source is a string here, compiled by the board's own
+MicroPython when this module imports (once, never in a tick), so that the file itself
+is plain Python that mpy-cross compiles for any target. Where the source does not
+compile (no emitter) the import fails with ImportError, and main.py and usb_stream.py
+fall back to the core's reference functions.
 """
 import micropython
 
 from sorx.protocol import _CRC
 
-
+_SOURCE = """
 @micropython.viper
 def crc16(buf, n: int, crc: int) -> int:
-    """CRC-16/CCITT-FALSE of buf[0:n], from crc (0xFFFF to start)."""
+    '''CRC-16/CCITT-FALSE of buf[0:n], from crc (0xFFFF to start).'''
     t = ptr16(_CRC)
     b = ptr8(buf)
     c = crc
@@ -27,7 +29,7 @@ def crc16(buf, n: int, crc: int) -> int:
 
 @micropython.viper
 def cobs_encode(src, n: int, out, at: int) -> int:
-    """COBS of src[0:n] into out[at:], then the 0x00 delimiter; returns the end."""
+    '''COBS of src[0:n] into out[at:], then the 0x00 delimiter; returns the end.'''
     s = ptr8(src)
     o = ptr8(out)
     code_at = at
@@ -56,8 +58,8 @@ def cobs_encode(src, n: int, out, at: int) -> int:
 
 @micropython.viper
 def cobs_decode(raw, n: int, out, cap: int) -> int:
-    """COBS of raw[0:n] decoded into out (at most cap bytes): the length, -1 for a
-    code that runs past the end, -2 for more than cap bytes."""
+    '''COBS of raw[0:n] decoded into out (at most cap bytes): the length, -1 for a
+    code that runs past the end, -2 for more than cap bytes.'''
     r = ptr8(raw)
     o = ptr8(out)
     i = 0
@@ -84,8 +86,8 @@ def cobs_decode(raw, n: int, out, cap: int) -> int:
 
 @micropython.viper
 def scan(buf, i: int, n: int, raw, k: int, cap: int) -> int:
-    """Copy buf[i:] into raw[k:] (never past raw[cap - 1]) up to the first 0x00 or n:
-    returns that 0x00's index, or n."""
+    '''Copy buf[i:] into raw[k:] (never past raw[cap - 1]) up to the first 0x00 or n:
+    returns that 0x00's index, or n.'''
     b = ptr8(buf)
     r = ptr8(raw)
     while i < n:
@@ -101,8 +103,8 @@ def scan(buf, i: int, n: int, raw, k: int, cap: int) -> int:
 
 @micropython.viper
 def poll_read(poll, inp, one, buf, n: int, limit: int) -> int:
-    """usb_stream._poll_read (the reference): one byte at a time while stdin polls
-    readable, into buf[n:limit]; the index reached."""
+    '''usb_stream._poll_read (the reference): one byte at a time while stdin polls
+    readable, into buf[n:limit]; the index reached.'''
     b = ptr8(buf)
     o = ptr8(one)
     while n < limit:
@@ -116,3 +118,16 @@ def poll_read(poll, inp, one, buf, n: int, limit: int) -> int:
         b[n] = o[0]
         n += 1
     return n
+"""
+
+_g = {"micropython": micropython, "_CRC": _CRC}
+try:
+    exec(_SOURCE, _g)
+except Exception as e:  # noqa: BLE001 - no native emitter on this port
+    raise ImportError("no viper here: %s" % (e,))
+crc16 = _g["crc16"]
+cobs_encode = _g["cobs_encode"]
+cobs_decode = _g["cobs_decode"]
+scan = _g["scan"]
+poll_read = _g["poll_read"]
+del _g, _SOURCE

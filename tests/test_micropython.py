@@ -136,9 +136,8 @@ def board_files():
 
 @pytest.mark.parametrize("path", board_files(), ids=lambda p: str(p.relative_to(mpy.REPO)))
 def test_mpy_cross_compiles(path, tmp_path):
-    # native code (viper) compiles for a target: the Pico's Cortex-M0+
-    arch = ["-march=armv6m"] if "@micropython.viper" in path.read_text() else []
-    r = subprocess.run([sys.executable, "-m", "mpy_cross", "-o", str(tmp_path / "out.mpy")]
-                       + arch + [str(path)], capture_output=True, text=True)
+    # (viper code is a string that the board compiles at import: no -march here)
+    r = subprocess.run([sys.executable, "-m", "mpy_cross", "-o", str(tmp_path / "out.mpy"),
+                        str(path)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "out.mpy").stat().st_size > 0
