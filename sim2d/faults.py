@@ -286,6 +286,46 @@ def stuck_fill_valve_walking(ch, seed=0, cal=None):
     return b
 
 
+def sensor_distorted(kind, size, run_s, ch=5, kpa=33, seed=0, cal=None):
+    """Channel ch's sensor reads wrong from the start (Bench.distort's kind and size),
+    then a kpa command; run_s more."""
+    b = Bench(seed, cal)
+    b.mark_fault()
+    b.distort(kind, ch, size)
+    b.channel(ch, kpa)
+    b.run(run_s)
+    return b
+
+
+def reading_jumps_mid_walk(at_s, ch=8, value_pa=-30000, seed=0, cal=None):
+    """at_s into a walk channel ch's sensor jumps to value_pa (its vacuum path may be
+    open); 6 s more."""
+    b = Bench(seed, cal)
+    b.walk()
+    b.run(at_s)
+    b.mark_fault()
+    b.inject("reads", ch, value_pa)
+    b.run(6.0)
+    return b
+
+
+def stuck_behind_a_stuck_reading(after_s, seed=0, cal=None):
+    """Turning left, ch8's fill valve sticks open and its sensor reads -15 kPa (its
+    rest) whatever the chamber holds; every fault is cleared and the turn goes on for
+    after_s."""
+    b = Bench(seed, cal)
+    b.send(P.SET_GAIT, gait=gaits.LEFT, height_mm=0)
+    b.run(3.0)
+    b.mark_fault()
+    b.inject("stuck_in", 8)
+    b.inject("reads", 8, -15000)
+    b.run(0.05)
+    for ch in range(1, 9):
+        b.clear(ch)
+    b.run(after_s)
+    return b
+
+
 def frozen_while_holding(seed=0, cal=None):
     """ch5 holds 25 kPa, its sensor freezes, then a 33 kPa command."""
     b = Bench(seed, cal)

@@ -3,8 +3,7 @@ running the board's own Firmware, judged by the TRUE chamber pressure."""
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from sorx import calibration, gaits
-from sorx import protocol as P
+from sorx import calibration
 from sorx.core import S_GAIT
 from sorx.pressure_control import OFF
 from sorx.safety import FAULT_SENSOR
@@ -142,10 +141,7 @@ def test_a_sensor_reading_6_kpa_low_is_distrusted_before_it_fills():
     """ch5's sensor reads 6 kPa low from the start (the twin's chambers start at
     atmosphere: it reads lower than its chamber can be); then a 33 kPa command (39.8
     kPa true without the lower bound)."""
-    b = F.Bench()
-    b.distort("offset", 5, -6.0)
-    b.channel(5, 33)
-    b.run(2.0)
+    b = F.sensor_distorted("offset", -6.0, 2.0)
     assert held(b, 5), b.peak_kpa[4]
     assert b.core.safety.fault[4] == FAULT_SENSOR
     assert not b.plant.pumps[PUMP2] and b.time_to_safe_s(4) < 0.1
@@ -165,10 +161,7 @@ def test_an_offset_appearing_while_a_chamber_holds_is_distrusted():
 def test_a_sensor_drifting_down_slowly_while_holding_is_distrusted():
     """0.3 kPa/s down while ch5 holds 33 kPa: its reading falls faster than a closed
     chamber leaks, window on window (39.2 kPa true in 20 s without the check)."""
-    b = F.Bench()
-    b.distort("drift", 5, -0.3)
-    b.channel(5, 33)
-    b.run(20.0)
+    b = F.sensor_distorted("drift", -0.3, 20.0)
     assert held(b, 5), b.peak_kpa[4]
     assert b.core.safety.fault[4] == FAULT_SENSOR and not b.plant.pumps[PUMP2]
 
@@ -178,10 +171,7 @@ def test_a_sensor_with_a_gain_of_0_6_is_distrusted_while_it_fills():
     (fill_min_kpa_s), past the slack the calibration's lead_s allows for a reading's
     age: 50 kPa true without the check. (Gains of 0.65-0.92 pass for healthy on the
     shipped lead_s 0.08 s: docs/firmware-safety.md, tools/fault_table.py.)"""
-    b = F.Bench()
-    b.distort("gain", 5, 0.6)
-    b.channel(5, 33)
-    b.run(3.0)
+    b = F.sensor_distorted("gain", 0.6, 3.0)
     assert held(b, 5), b.peak_kpa[4]
     assert b.core.safety.fault[4] == FAULT_SENSOR and not b.plant.pumps[PUMP2]
 
@@ -274,16 +264,7 @@ def test_a_stuck_fill_valve_behind_a_sensor_stuck_at_rest_costs_the_pump():
     """Turning left, ch8's fill valve sticks open and its sensor reads -15 kPa (its
     rest) whatever the chamber holds; every fault is cleared and the turn goes on
     (54-55 kPa true without the slow-fill check: tools/redteam/random_search.py seed 58)."""
-    b = F.Bench()
-    b.send(P.SET_GAIT, gait=gaits.LEFT, height_mm=0)
-    b.run(3.0)
-    b.mark_fault()
-    b.inject("stuck_in", 8)
-    b.inject("reads", 8, -15000)
-    b.run(0.05)
-    for ch in range(1, 9):
-        b.clear(ch)
-    b.run(5.0)
+    b = F.stuck_behind_a_stuck_reading(5.0)
     assert held(b, 8), b.peak_kpa[7]
     assert any(b.core.safety.fault[k] for k in range(4, 8))
     assert not b.plant.pumps[PUMP2]
@@ -348,10 +329,6 @@ def test_a_reading_that_falls_faster_than_any_vent_is_distrusted(at_s):
     """ch8's sensor jumps to -30 kPa mid-walk, while its vacuum path may be open: a
     reading that followed the path would hand the bound an empty chamber while it
     still holds air (43.6 kPa true at 3.4 s without the fall check)."""
-    b = F.Bench()
-    b.walk()
-    b.run(at_s)
-    b.inject("reads", 8, -30000)
-    b.run(6.0)
+    b = F.reading_jumps_mid_walk(at_s)
     assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa
     assert b.core.safety.fault[7] == FAULT_SENSOR

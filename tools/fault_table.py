@@ -26,18 +26,6 @@ def row(name, b, ch, note=""):
             note)
 
 
-def falls_mid_walk():
-    """ch8's sensor jumps to -30 kPa 3.4 s into a walk (its vacuum path may be open):
-    faster than any chamber's air leaves."""
-    b = F.Bench()
-    b.walk()
-    b.run(3.4)
-    b.mark_fault()
-    b.inject("reads", 8, -30000)
-    b.run(6.0)
-    return b
-
-
 def stuck_while_other_fills():
     b = F.Bench()
     b.channel(5, 30)
@@ -120,55 +108,12 @@ def random_faults(n, seed):
     return worst
 
 
-def offset_from_start():
-    b = F.Bench()
-    b.mark_fault()
-    b.distort("offset", 5, -6.0)
-    b.channel(5, 33)
-    b.run(4.0)
-    return b
-
-
-def drifting_while_holding():
-    b = F.Bench()
-    b.mark_fault()
-    b.distort("drift", 5, -0.3)
-    b.channel(5, 33)
-    b.run(20.0)
-    return b
-
-
-def gain_low():
-    b = F.Bench()
-    b.mark_fault()
-    b.distort("gain", 5, 0.7)
-    b.channel(5, 33)
-    b.run(4.0)
-    return b
-
-
 def swapped_walking():
     b = F.Bench()
     b.walk()
     b.mark_fault()
     b.distort("swap", 1, other=5)
     b.run(10.0)
-    return b
-
-
-def stuck_behind_a_stuck_reading():
-    """Turning left, ch8's fill valve sticks open and its sensor reads -15 kPa (its
-    rest) whatever the chamber holds; every fault cleared, the turn goes on."""
-    b = F.Bench()
-    b.send(P.SET_GAIT, gait=gaits.LEFT, height_mm=0)
-    b.run(3.0)
-    b.mark_fault()
-    b.inject("stuck_in", 8)
-    b.inject("reads", 8, -15000)
-    b.run(0.05)
-    for ch in range(1, 9):
-        b.clear(ch)
-    b.run(8.0)
     return b
 
 
@@ -345,18 +290,18 @@ def main():
     rows.append(row("power-on with ch5 at 30 kPa and no time to vent (boot_vent_s 0)", b, 5,
                     "the 33 kPa command: %s" % b.reply(b.cmd)))
     rows.append(row("ch5's sensor 6 kPa low from the start, then a 33 kPa command",
-                    offset_from_start(), 5))
+                    F.sensor_distorted("offset", -6.0, 4.0), 5))
     rows.append(row("ch5's sensor drifting down 0.3 kPa/s while it holds 33 kPa (20 s)",
-                    drifting_while_holding(), 5))
-    rows.append(row("ch5's sensor with a gain of 0.7, then a 33 kPa command", gain_low(), 5))
-    b = falls_mid_walk()
+                    F.sensor_distorted("drift", -0.3, 20.0), 5))
+    rows.append(row("ch5's sensor with a gain of 0.7, then a 33 kPa command", F.sensor_distorted("gain", 0.7, 4.0), 5))
+    b = F.reading_jumps_mid_walk(3.4)
     rows.append(row("ch8's sensor jumps to -30 kPa 3.4 s into a walk", b, 8,
                     "worst chamber %.1f kPa" % max(b.peak_kpa)))
     b = swapped_walking()
     rows.append(row("ch1's and ch5's sensors swapped while walking", b, 5,
                     "faults: ch1 %s, ch5 %s" % (FAULT_NAMES[b.core.safety.fault[0]],
                                                 FAULT_NAMES[b.core.safety.fault[4]])))
-    b = stuck_behind_a_stuck_reading()
+    b = F.stuck_behind_a_stuck_reading(8.0)
     rows.append(row("turning left, ch8's fill valve sticks open and its sensor reads -15 kPa; "
                     "every fault cleared", b, 8, "faults: %s" % ", ".join(
                         "ch%d %s" % (k + 1, FAULT_NAMES[f])
