@@ -1,10 +1,10 @@
 """What goes on a board, and how it gets there (mpremote for MicroPython, a plain copy
 to the CIRCUITPY drive for CircuitPython)."""
+import ast
 import json
 import os
 import shutil
 import subprocess
-import sys
 import tempfile
 from importlib import resources
 
@@ -80,6 +80,7 @@ def plan(board, runtime="micropython", compile_=False, calibration=None):
         if f.endswith(".py") and f not in SKIP[runtime]:
             files.append((os.path.join(dev, f), f))
     files.append((board_file(board), "board.json"))
+    files = imported_only(files, runtime)
     if calibration:
         files = [(s, d) for s, d in files if d != "lib/sorx/calibration.json"]
         files.append((GENERATED + calibration, "lib/sorx/calibration.json"))
@@ -95,67 +96,69 @@ def plan(board, runtime="micropython", compile_=False, calibration=None):
     return files
 
 
-def compile_to(src, workdir):
-    out = os.path.join(workdir, os.path.basename(src)[:-3] + ".mpy")
-    r = subprocess.run([sys.executable, "-m", "mpy_cross", "-o", out, src],
-                       capture_output=True, text=True)
-    if r.returncode:
-        raise RuntimeError("mpy-cross failed on %s: %s" % (src, r.stderr.strip()))
+def module_of(dst):
+    """The module a board path holds ("sorx.core", "main", "sorx" for
+    lib/sorx/__init__.py), or None for a data file."""
+    if not dst.endswith(".py"):
+        return None
+    name = dst[:-3]
+    if name.startswith("lib/"):
+        name = name[4:]
+    name = name.replace("/", ".")
+    return name[:-len(".__init__")] if name.endswith(".__init__") else name
+
+
+def imports(src, module, package=False):
+    """Every module the source file `src` (module `module`; `package`: an
+    __init__.py) names in an import, wherever it is (functions and try blocks
+    included), with the parent packages of each."""
+    with open(src) as f:
+        tree = ast.parse(f.read(), src)
+    here = module.split(".") if package else module.split(".")[:-1]
+    out = set()
+    for n in ast.walk(tree):
+        names = []
+        if isinstance(n, ast.Import):
+            names = [a.name for a in n.names]
+        elif isinstance(n, ast.ImportFrom):
+            base = n.module or ""
+            if n.level:
+                pkg = ".".join(here[:len(here) - (n.level - 1)])
+                base = pkg + "." + base if base else pkg
+            names = [base] + [base + "." + a.name for a in n.names]   # from pkg import mod
+        for name in names:
+            parts = name.split(".")
+            out.update(".".join(parts[:i]) for i in range(1, len(parts) + 1))
     return out
 
 
-def mpremote_args(port, files, staged):
-    """One mpremote invocation: make the folders, copy the files (-f: deploy has
-    compared hashes already), reset the board."""
-    args = [sys.executable, "-m", "mpremote", "connect", port]
-    dirs = sorted({os.path.dirname(d) for _, d in files if os.path.dirname(d)})
-    made = []
-    for d in dirs:
-        parts = d.split("/")
-        for i in range(1, len(parts) + 1):
-            p = "/" + "/".join(parts[:i])
-            if p not in made:
-                made.append(p)
-    if made:
-        args += ["+", "exec", "import os\nfor d in %r:\n try:\n  os.mkdir(d)\n"
-                 " except OSError:\n  pass" % (made,)]
-    for (_, dst), src in zip(files, staged):
-        args += ["+", "fs", "cp", "-f", src, ":/" + dst]
-    args += ["+", "reset"]
-    return args
+def imported_only(files, runtime):
+    """The plan's modules that the entry points import, directly or through each
+    other (the core's host-side modules, such as paths and trackers, stay off the
+    board), and every data file."""
+    mods = {module_of(d): (s, d) for s, d in files if module_of(d) is not None}
+    todo = [m for m, (_, d) in mods.items() if d in ENTRY[runtime]]
+    keep = set()
+    while todo:
+        m = todo.pop()
+        if m in keep:
+            continue
+        keep.add(m)
+        src, dst = mods[m]
+        todo += [i for i in imports(src, m, dst.endswith("__init__.py"))
+                 if i in mods and i not in keep]
+    return [(s, d) for s, d in files if module_of(d) is None or module_of(d) in keep]
 
 
-# ---- what the board holds already ------------------------------------------------
-# run on the board: remove the stale files, then the sha256 of each file (a missing
-# file, or a port without hashlib.sha256, prints "-": copied)
-HASH_SCRIPT = """import hashlib, binascii, os
-for _p in %r:
-    try:
-        os.remove(_p)
-        print('sorx-removed', _p)
-    except OSError:
-        pass
-def _h(p):
-    try:
-        f = open(p, 'rb')
-    except OSError:
-        return '-'
-    d = hashlib.sha256()
-    b = bytearray(512)
-    m = memoryview(b)
-    while True:
-        n = f.readinto(b)
-        if not n:
-            break
-        d.update(m[:n])
-    f.close()
-    return binascii.hexlify(d.digest()).decode()
-for _p in %r:
-    try:
-        print('sorx-hash', _p, _h(_p))
-    except Exception:
-        print('sorx-hash', _p, '-')
-"""
+def compile_to(src, workdir):
+    """src compiled by mpy-cross (the binary of the mpy_cross package) into workdir."""
+    import mpy_cross
+    out = os.path.join(workdir, os.path.basename(src)[:-3] + ".mpy")
+    p = mpy_cross.run("-o", out, src, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    _, err = p.communicate()
+    if p.returncode:
+        raise RuntimeError("mpy-cross failed on %s: %s" % (src, err.decode(errors="replace").strip()))
+    return out
 
 
 def stale(files):
@@ -171,27 +174,6 @@ def stale(files):
     return sorted(out)
 
 
-def board_hashes(port, board_paths, remove=()):
-    """({board path: sha256 hex} of the files the board holds ('-': missing), [the
-    paths in `remove` that the board held and no longer does])."""
-    r = subprocess.run([sys.executable, "-m", "mpremote", "connect", port, "exec",
-                        HASH_SCRIPT % (["/" + p for p in remove],
-                                       ["/" + p for p in board_paths])],
-                       capture_output=True, text=True)
-    if r.returncode:
-        raise RuntimeError("mpremote could not read the board's files: %s"
-                           % (r.stderr.strip() or r.stdout.strip())[-300:])
-    out = {}
-    removed = []
-    for line in r.stdout.splitlines():
-        parts = line.split()
-        if len(parts) == 3 and parts[0] == "sorx-hash":
-            out[parts[1][1:]] = parts[2]
-        elif len(parts) == 2 and parts[0] == "sorx-removed":
-            removed.append(parts[1][1:])
-    return out, removed
-
-
 def changed(files, staged, on_board):
     """The (file, staged) pairs whose content the board does not hold."""
     import hashlib
@@ -201,7 +183,6 @@ def changed(files, staged, on_board):
             if hashlib.sha256(fh.read()).hexdigest() != on_board.get(f[1]):
                 out.append((f, src))
     return out
-# ---- end of what the board holds --------------------------------------------------
 
 
 GENERATED = "merged calibration of "
@@ -255,14 +236,20 @@ def run(port=None, drive=None, board="pico_ads1115", runtime="micropython",
         if stop_first:
             from .link import stop_firmware
             stop_firmware(port)           # a running sorx firmware gives the REPL back
-        on_board, removed = board_hashes(port, [] if force else [d for _, d in files],
-                                         stale(files))
-        todo = list(zip(files, staged))
-        if not force:
-            todo = changed(files, staged, on_board)
-        r = subprocess.run(mpremote_args(port, [f for f, _ in todo], [s for _, s in todo]))
-        if r.returncode:
-            raise RuntimeError("mpremote exited with %d" % r.returncode)
+        from .board_files import BoardFiles, folders
+        with BoardFiles(port) as board_files:
+            on_board, removed = board_files.prepare(
+                [] if force else [d for _, d in files], stale(files),
+                folders([d for _, d in files]))
+            todo = list(zip(files, staged))
+            if not force:
+                todo = changed(files, staged, on_board)
+            out = []
+            for (_, dst), src in todo:
+                with open(src, "rb") as f:
+                    out.append((dst, f.read()))
+            board_files.write(out)
+            board_files.reset()
     return [f for f, _ in todo], removed
 
 

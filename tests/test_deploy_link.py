@@ -19,13 +19,35 @@ REPO = Path(__file__).resolve().parent.parent
 def test_dry_run_lists_every_board_file_and_touches_nothing():
     r = CliRunner().invoke(cli, ["deploy", "--dry-run"])
     assert r.exit_code == 0, r.output
-    core = sorted(p.name for p in (REPO / "shared").glob("*.py")) + ["calibration.json"]
-    for name in core:
+    for name in ("core.py", "firmware.py", "protocol.py", "calibration.json", "__init__.py"):
         assert "/lib/sorx/%s" % name in r.output
     for name in ("/main.py", "/boot.py", "/hal_machine.py", "/ads1115.py", "/board.json",
-                 "/maintenance.py"):
+                 "/maintenance.py", "/fast_codec.py"):
         assert name in r.output
     assert "code.py" not in r.output and "hal_circuitpython" not in r.output
+    # the core's host-side modules, which no entry point imports, stay off the board
+    for name in ("paths", "trackers", "tracking", "scenarios"):
+        assert "/lib/sorx/%s." % name not in r.output
+
+
+def test_the_plan_is_what_the_entry_points_import(tmp_path):
+    """Every module the plan ships is imported from main.py or boot.py (through
+    others); every shared module the firmware imports is shipped."""
+    files = deploy.plan("pico_ads1115")
+    mods = {deploy.module_of(d): s for s, d in files if deploy.module_of(d)}
+    reached = set()
+    for m, src in mods.items():
+        reached |= deploy.imports(src, m, src.endswith("__init__.py"))
+    assert set(mods) - {"main", "boot"} <= reached
+    for m in ("sorx", "sorx.core", "sorx.firmware", "sorx.messages", "sorx.safety",
+              "board_config", "usb_stream", "fast_codec"):
+        assert m in mods
+    # relative imports resolve inside the package, an __init__ against itself
+    (tmp_path / "m.py").write_text("from . import a\nfrom .b import c\n"
+                                   "def f():\n    import x.y\n")
+    assert deploy.imports(str(tmp_path / "m.py"), "p.q.m") == \
+        {"p", "p.q", "p.q.a", "p.q.b", "p.q.b.c", "x", "x.y"}
+    assert deploy.imports(str(tmp_path / "m.py"), "p", package=True) >= {"p.a", "p.b.c"}
 
 
 def test_stage_writes_exactly_the_planned_tree(tmp_path):
@@ -66,11 +88,53 @@ def test_a_deploy_removes_the_other_form_of_each_module():
     assert "lib/sorx/core.mpy" in deploy.stale(deploy.plan("pico_ads1115"))
 
 
-def test_mpremote_invocation_copies_everything_then_resets():
-    files = deploy.plan("pico_ads1115")
-    args = deploy.mpremote_args("/dev/ttyACM0", files, [s for s, _ in files])
-    assert args[2:5] == ["mpremote", "connect", "/dev/ttyACM0"] or "connect" in args
-    assert sum(1 for a in args if a == "cp") == len(files) and args[-1] == "reset"
+@pytest.mark.parametrize("deflate", [True, False])
+def test_board_file_writes_rebuild_each_file_in_few_execs(deflate):
+    """The writes a deploy sends, run by the board's own writer (PREPARE's _w, here in
+    CPython with zlib standing in for MicroPython's deflate): every file exact, in
+    exec blocks of at most EXEC_TEXT."""
+    import io
+    import random
+    import types
+    import zlib
+    from sorx.desktop import board_files as BF
+    rnd = random.Random(3)
+    files = {"/a.mpy": bytes(rnd.randrange(256) for _ in range(2 * BF.RAW_CHUNK + 5)),
+             "/lib/b.json": b'{"k": 1}' * 2000, "/e.py": b"",
+             "/c.py": b"x" * BF.RAW_CHUNK}
+    calls = []
+    for p, d in files.items():
+        calls += BF.write_calls(p, d, deflate)
+    texts = BF.blocks(calls)
+    assert all(len(t) <= BF.EXEC_TEXT for t in texts) and len(texts) < len(calls)
+    written = {}
+
+    class F(io.BytesIO):
+        def __init__(self, p, m):
+            super().__init__()
+            self.p = p
+            if m == "wb":
+                written[p] = b""
+
+        def close(self):
+            if not self.closed:
+                written[self.p] += self.getvalue()
+            super().close()
+
+    def inflate(stream, _fmt, wbits):
+        return io.BytesIO(zlib.decompress(stream.read(), -wbits))
+    helper = BF.PREPARE.split("for _p in")[0] % BF.WBITS
+    g = {"open": F, "__name__": "board"}
+    fake = types.ModuleType("deflate")
+    fake.DeflateIO, fake.RAW = inflate, 0
+    sys.modules["deflate"] = fake
+    try:
+        exec(helper, g)
+        for t in texts:
+            exec(t, g)
+    finally:
+        del sys.modules["deflate"]
+    assert written == files
 
 
 def test_link_over_sim_url_speaks_the_boards_protocol():
