@@ -1,8 +1,9 @@
 """`sorx deploy` on the emulated Pico, timed (wall seconds, and the board's own
 emulated seconds): the full tree to a blank flash (which MicroPython formats), with
 --compile and from source, the firmware's first HELLO after it, a redeploy with
-nothing changed and one with one file changed; and `mpremote fs cp` of 20 KB with
-the server's fine steps (1 ms while host bytes are in flight) and without (10 ms).
+nothing changed and one with one file changed; and 20 KB of random bytes written by
+`mpremote fs cp` (one exec per 256 bytes) and by deploy's own mpremote session
+(sorx.desktop.board_files: base64 in 8 KB execs).
 
     python tools/bench_pico_deploy.py [--source] [--no-cp]
 
@@ -13,7 +14,6 @@ that machine's."""
 import argparse
 import json
 import os
-import re
 import subprocess
 import sys
 import tempfile
@@ -26,6 +26,7 @@ import tree_import  # noqa: E402
 tree_import.install()
 
 from sorx.sim2d import serve as S  # noqa: E402
+from sorx.desktop.board_files import BoardFiles  # noqa: E402
 from sorx.desktop.deploy import staged_tree  # noqa: E402
 from sorx.sim2d.pico.flash_twin import FlashPicoTwin  # noqa: E402
 
@@ -107,24 +108,29 @@ def deploy_round(board, compile_, tmp):
 
 
 def cp_round(board, tmp):
-    data = os.path.join(tmp, "20k.bin")
-    with open(data, "wb") as f:
-        f.write(os.urandom(20000))
-    for fine in (S.FINE_US, None):
-        s = Served(os.path.join(tmp, "cp-%s.img" % fine), board, fine)
-        try:
-            timed("mpremote fs cp 20 KB, %s steps" % ("%d us" % fine if fine else "10 ms"),
-                  s, lambda: subprocess.run(
-                      [sys.executable, "-m", "mpremote", "connect", s.url, "fs", "cp", data,
-                       ":x.bin"], check=True, capture_output=True))
-        finally:
-            s.close()
+    data = os.urandom(20000)
+    path = os.path.join(tmp, "20k.bin")
+    with open(path, "wb") as f:
+        f.write(data)
+    s = Served(os.path.join(tmp, "cp.img"), board, S.FINE_US)
+    try:
+        timed("mpremote fs cp 20 KB (random bytes)", s, lambda: subprocess.run(
+            [sys.executable, "-m", "mpremote", "connect", s.url, "fs", "cp", path, ":x.bin"],
+            check=True, capture_output=True))
+
+        def session():
+            with BoardFiles(s.url) as b:
+                b.prepare([])
+                b.write([("y.bin", data)])
+        timed("the same, deploy's session (board_files)", s, session)
+    finally:
+        s.close()
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--source", action="store_true", help="also the tree from source")
-    ap.add_argument("--no-cp", action="store_true", help="skip the fs cp comparison")
+    ap.add_argument("--no-cp", action="store_true", help="skip the 20 KB copy comparison")
     a = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="sorx-bench-deploy-")
     with open(BOARD) as f:
@@ -139,8 +145,10 @@ def main():
         deploy_round(board, False, tmp)
     if not a.no_cp:
         cp_round(board, tmp)
-    n = len(re.findall(r"^  /", sorx("deploy", "--dry-run", "--compile", "--board", board), re.M))
-    print("(the full tree: %d files)" % n)
+    staged = os.path.join(tmp, "staged")
+    sorx("deploy", "--dry-run", "--compile", "--board", board, "--stage", staged)
+    sizes = [os.path.getsize(os.path.join(d, f)) for d, _, fs in os.walk(staged) for f in fs]
+    print("(the full tree, compiled: %d files, %.0f KB)" % (len(sizes), sum(sizes) / 1000))
 
 
 if __name__ == "__main__":
