@@ -5,7 +5,7 @@ through mpremote, and the image it writes back is read on the host with littlefs
 
 One board for the module (the emulator is slow), in order: its flash starts blank
 (IMG absent: all 0xFF), so MicroPython formats it on the first boot; the first
-deploy (--compile: what main.py and boot.py import, 25 files) fills it, every file
+deploy (--compile: what main.py and boot.py import) fills it, every file
 is on the image written back at the deploy's closing reset, and the deployed
 firmware answers HELLO; the STOP flag's file form is set, survives a reset and is
 taken, on the board's own file system (a stale protocol.py is left beside
