@@ -71,7 +71,10 @@ class MachineHAL:
         self._apply(self.pump_pins, pumps, self._pumps)
 
     def _apply(self, pins, want, cur):
-        """Drive only the pins whose state changed (pin writes cost time on a tick)."""
+        """Drive only the pins whose state changed (pin writes cost time on a tick;
+        most ticks change none: one comparison, in C, says so)."""
+        if want == cur:
+            return
         on, off = self._on, self._off
         for i in range(len(pins)):
             if want[i] != cur[i]:

@@ -20,6 +20,11 @@ class PressureSensors:
                     self._where[ch - 1] = (chip, k)
             if None in self._where:
                 raise ValueError("the ADS1115 chips must cover channels 1..8")
+            # per channel, its chip's buffers (never rebound) and its input
+            self._val_of = [w[0].value for w in self._where]
+            self._ok_of = [w[0].ok for w in self._where]
+            self._age_of = [w[0]._age for w in self._where]
+            self._input_of = bytearray(w[1] for w in self._where)
             counts = 32767
         elif s["kind"] == "adc":
             if not analog_reads or len(analog_reads) != 8:
@@ -79,13 +84,33 @@ class PressureSensors:
                 conv.zeroed[i] = 0
 
     def read_pressures_pa(self, out):
-        self._poll()
+        if self._analog is not None:
+            conv = self.conv
+            for i in range(len(out)):
+                out[i] = conv.pa(i, self._counts(i))
+            return
+        for c in self.chips:
+            c.poll()
+        # one pass over the channels, CountsToPa.pa inlined, each channel's chip
+        # buffers bound at construction: this runs every tick
         conv = self.conv
-        for i in range(len(out)):
-            out[i] = conv.pa(i, self._counts(i))
-        if self._analog is None:
-            where = self._where
-            ages = self.age_ticks
-            for i in range(8):
-                chip, k = where[i]
-                ages[i] = chip._age[k] + 1
+        lo = conv.lo
+        hi = conv.hi
+        zero = conv.zero
+        zeroed = conv.zeroed
+        num = conv.num
+        shift = conv.shift
+        bad = conv.invalid
+        vals = self._val_of
+        oks = self._ok_of
+        chip_ages = self._age_of
+        inputs = self._input_of
+        ages = self.age_ticks
+        for i in range(8):
+            k = inputs[i]
+            ages[i] = chip_ages[i][k] + 1
+            if oks[i][k]:
+                c = vals[i][k]
+                out[i] = ((c - zero[i]) * num) >> shift if lo < c < hi and zeroed[i] else bad
+            else:
+                out[i] = bad

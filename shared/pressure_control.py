@@ -160,10 +160,13 @@ class PressureController:
         """Set channel index i (0-based). Validation is the caller's (see safety)."""
         if mode != self.mode[i]:
             # a mode change closes what the old mode opened before anything else
-            self.open_in[i] = 0
-            self.open_out[i] = 0
+            # (a closed channel's valves are closed and its pumps off already: the
+            # buffers always follow open_in and open_out)
             self.follow_on[i] = 0
-            self._outputs()
+            if self.open_in[i] or self.open_out[i]:
+                self.open_in[i] = 0
+                self.open_out[i] = 0
+                self._outputs()
         self.mode[i] = mode
         self.desired_pa[i] = desired_pa
         self.venting[i] = 0

@@ -311,17 +311,21 @@ class Safety:
         low_by = self.follow_pa + self.follow_pa
         prev = self.prev_pa
         prev_on = self.prev_on
+        prev_us = self.prev_us
+        prev_tick = self.prev_tick
+        fault = self.fault
         top = self.plausible_hi_pa
+        check = self._check
         for i in range(ctrl.n):
             v = real_pa[i]
             if lo <= v <= top:
                 pv = prev[i]
                 if v != pv or not prev_on[i]:
-                    if v < pv and prev_on[i] and self.fault[i] != FAULT_SENSOR:
+                    if v < pv and prev_on[i] and fault[i] != FAULT_SENSOR:
                         self._fall(i, pv - v, now_us, t)
                     prev[i] = v
-                    self.prev_us[i] = now_us
-                    self.prev_tick[i] = t
+                    prev_us[i] = now_us
+                    prev_tick[i] = t
                     prev_on[i] = 1
             # the common case: a trusted chamber, closed, its reading plausible and
             # under the limit, and either not about to fill (not pressurizing: its
@@ -334,7 +338,7 @@ class Safety:
                         continue
                 elif h - follow <= v <= h + follow:
                     continue
-            self._check(i, v, dt, now_us)
+            check(i, v, dt, now_us)
 
     def _fall(self, i, by_pa, now_us, t):
         """Channel i's reading fell by_pa since it last changed: faster than any
