@@ -315,7 +315,6 @@ class Safety:
         prev_tick = self.prev_tick
         fault = self.fault
         top = self.plausible_hi_pa
-        check = self._check
         for i in range(ctrl.n):
             v = real_pa[i]
             if lo <= v <= top:
@@ -338,7 +337,7 @@ class Safety:
                         continue
                 elif h - follow <= v <= h + follow:
                     continue
-            check(i, v, dt, now_us)
+            self._check(i, v, dt, now_us)
 
     def _fall(self, i, by_pa, now_us, t):
         """Channel i's reading fell by_pa since it last changed: faster than any
