@@ -216,6 +216,15 @@ class Safety:
         self.resume_mode = byte_array(n)    # what a proving probe interrupted:
         self.resume_pa = int_array(n)       # mode (3: a vent) and setpoint
         self.trip = 0                       # a fault was latched (the core ends a gait)
+        # (the buffers _check reads: none is ever rebound)
+        self._check_bufs = (
+            self.fault, self.hi_pa, self.seen_us, ctrl.no_fill, self.grow, self.proven,
+            self.low_pa, self.closed_pa, self.rise_pa, self.stall_pa, self.fill_pa_ms,
+            self.seen_tick, self.min_pa_ms, self.pump_fills, self.pump_rising,
+            self.win_on, self.win_n, self.win_pa, self.win_min_pa, self.win_slack_pa,
+            self.leak_ms, self.over, self.probing, self.shut_pa, self.resume_mode,
+            self.resume_pa, ctrl.limit_pa, ctrl.mode, ctrl.pump_in, ctrl.pumps,
+            ctrl.valves, ctrl.valve_in, ctrl.blocked, ctrl.venting, ctrl.desired_pa)
 
     def _rise_pa_ms(self, i, h):
         """The worst-case fill rate at bound h, Pa per ms (0 at and above the stall)."""
@@ -359,23 +368,26 @@ class Safety:
     def _check(self, i, v, dt, now_us):
         """check_readings for one channel that needs more than a glance."""
         ctrl = self.ctrl
-        fault = self.fault
-        hi = self.hi_pa
-        seen = self.seen_us
-        no_fill = ctrl.no_fill
+        # every buffer it reads, in one load (an attribute load costs as much as
+        # twenty local ones in MicroPython, and this runs per channel)
+        (fault, hi, seen, no_fill, grow, proven, low_pa, closed_pa, rise_pa, stall_pa,
+         fill_pa_ms, seen_tick, min_pa_ms, pump_fills, pump_rising, win_on,
+         win_n, win_pa, win_min_pa, win_slack_pa, leak_ms, over, probing,
+         shut_pa, resume_mode, resume_pa, limit_pa, mode, pump_in, pumps,
+         valves, valve_in, blocked, venting, desired_pa) = self._check_bufs
         follow = self.follow_pa
         lo = self.plausible_lo_pa
         top = self.plausible_hi_pa
-        g = self.grow[i]
+        g = grow[i]
         f = fault[i]
         h = hi[i]
         ok = lo <= v <= top                # INVALID_PA is far below lo
-        if (not f and not g and ok and not self.proven[i] and ctrl.mode[i] != 1
-                and v <= ctrl.limit_pa[i]):
+        if (not f and not g and ok and not proven[i] and mode[i] != 1
+                and v <= limit_pa[i]):
             return                         # unproven, closed and quiet: it waits
         blind = f == FAULT_SENSOR
         if (ok and not blind and f != FAULT_ZERO
-                and v + follow + follow < self.low_pa[i]):
+                and v + follow + follow < low_pa[i]):
             # it reads lower than its chamber can be (a closed or filling chamber
             # loses air no faster than it leaks): an offset, not the chamber
             self.sensor_fault(i)
@@ -384,64 +396,64 @@ class Safety:
         pulled = 0
         if ok and v - follow > h:
             pulled = not g
-            if f == FAULT_ZERO or v > ctrl.limit_pa[i]:
+            if f == FAULT_ZERO or v > limit_pa[i]:
                 pass                       # (over the limit: that fault, below)
             elif blind:
-                if not g and v - self.closed_pa[i] > self.rise_pa[i]:
+                if not g and v - closed_pa[i] > rise_pa[i]:
                     # a distrusted reading that rises, its chamber shut: it shows some
                     # other chamber filling (sensors swapped): a gait ends
                     self.trip = 1
             elif not g:
-                if v - self.closed_pa[i] > self.rise_pa[i]:
+                if v - closed_pa[i] > rise_pa[i]:
                     # its path shut, its reading rose: not this chamber's reading
                     # (sensors swapped) or its valve stuck open: no pump on it until
                     # the evidence clears it
                     self.sensor_fault(i)
                     blind = 1
                     self.trip = 1
-            elif 0 <= dt <= _LONG_US and h < self.stall_pa[i]:
+            elif 0 <= dt <= _LONG_US and h < stall_pa[i]:
                 # filling, the reading rose faster than the chamber can (the bound's
                 # rise this tick): some faster chamber's reading (swapped), or a
                 # calibration below the pump's true rate
-                stall = self.stall_pa[i]
-                r = self.fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
+                stall = stall_pa[i]
+                r = fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
                 if v - h - (r * dt + 999) // 1000 > follow + follow:
                     self.sensor_fault(i)
                     blind = 1
                     self.trip = 1
             h = v - follow                 # what is read, less its noise
         if g:
-            stall = self.stall_pa[i]
+            stall = stall_pa[i]
             if dt > _LONG_US or dt < 0:
                 h = stall                      # a pump on that long: the bound runs out
             elif h < stall:
-                r = self.fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
+                r = fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
                 h += (r * dt + 999) // 1000
             if h < 0:
                 h = 0                      # the fill bound starts at atmosphere
             seen[i] = now_us
-            self.seen_tick[i] = self.ticks
-            m = self.min_pa_ms[i]
-            j = ctrl.pump_in[i]
+            seen_tick[i] = self.ticks
+            m = min_pa_ms[i]
+            j = pump_in[i]
             # (the last tick's pins: its pump ran behind its open valve)
-            nf = self.pump_fills[j] if ctrl.pumps[j] and ctrl.valves[ctrl.valve_in[i]] else 0
+            nf = pump_fills[j] if pumps[j] and valves[valve_in[i]] else 0
             if (m and ok and not f and 0 <= v < stall and 0 <= dt <= _LONG_US and nf
-                    and self.proven[i] and not self.pump_rising[j]):
-                if not self.win_on[i] or self.win_n[i] != nf:
-                    self.win_on[i] = 2             # armed: from its first move on
-                    self.win_n[i] = nf
-                    self.win_pa[i] = v
-                elif self.win_on[i] == 2:
-                    if v - self.win_pa[i] >= follow:
+                    and proven[i] and not pump_rising[j]):
+                if not win_on[i] or win_n[i] != nf:
+                    win_on[i] = 2             # armed: from its first move on
+                    win_n[i] = nf
+                    win_pa[i] = v
+                elif win_on[i] == 2:
+                    if v - win_pa[i] >= follow:
                         # it moves (past the valves' delay and the sensor's lag)
-                        self.win_on[i] = 1
-                        self.win_pa[i] = v
-                        self.win_min_pa[i] = -self.win_slack_pa[i]
+                        win_on[i] = 1
+                        win_pa[i] = v
+                        win_min_pa[i] = -win_slack_pa[i]
                 else:
                     # (a pump shared by nf open paths gives each its share)
-                    w = self.win_min_pa[i] + m * (stall - v) // stall * dt // 1000 // nf
-                    self.win_min_pa[i] = w
-                    if v - self.win_pa[i] < w:
+                    w = win_min_pa[i] + m * (stall - v) // stall * dt // 1000 // nf
+                    win_min_pa[i] = w
+                    if v - win_pa[i] < w:
                         # it rose slower than its share of the pump fills a chamber:
                         # its reading is not the chamber's pressure (a gain too low),
                         # or the air went to a chamber whose valve sticks open and
@@ -452,7 +464,7 @@ class Safety:
                         self.trip = 1
                         self._suspect_pump(i, j, self.last_pa)
             else:
-                self.win_on[i] = 0
+                win_on[i] = 0
         elif ok and not blind and v + follow < h:
             # closed, the reading well below the bound: a closed chamber loses air
             # only slowly, so the bound follows it down at most that fast since it
@@ -465,7 +477,7 @@ class Safety:
             el = el // 1000 if el > 0 else 0
             if self.tick_us:
                 # no more than a few periods a tick, whatever the clock says
-                k = (self.ticks - self.seen_tick[i]) & _COUNT_MASK
+                k = (self.ticks - seen_tick[i]) & _COUNT_MASK
                 m = k * _LEAK_TICKS * self.tick_us // 1000 if k < 100000 else _LEAK_MAX_MS
                 if el > m:
                     el = m
@@ -473,58 +485,58 @@ class Safety:
                 el = _LEAK_MAX_MS
             # h * el / (tau + el) is at most h * (1 - exp(-el / tau)), the leak's own
             # loss; h's kPa rounded toward -inf (below atmosphere the bound rises)
-            d = h // 1000 * (el * 1000 // (self.leak_ms[i] + el))
+            d = h // 1000 * (el * 1000 // (leak_ms[i] + el))
             if h - d > v + follow:
                 if d:
                     h = h - d
                     seen[i] = now_us           # else the time adds up to a step
-                    self.seen_tick[i] = self.ticks
+                    seen_tick[i] = self.ticks
             else:
                 h = v + follow
                 seen[i] = now_us
-                self.seen_tick[i] = self.ticks
+                seen_tick[i] = self.ticks
         else:
             seen[i] = now_us
-            self.seen_tick[i] = self.ticks
+            seen_tick[i] = self.ticks
         hi[i] = h
         if not pulled:
-            self.closed_pa[i] = h
-        j = ctrl.pump_in[i]
-        if ok and v > ctrl.limit_pa[i]:
-            ctrl.blocked[j] = 1
+            closed_pa[i] = h
+        j = pump_in[i]
+        if ok and v > limit_pa[i]:
+            blocked[j] = 1
             self.any_blocked = 1
             self.trip = 1
             if f == FAULT_NONE:
                 fault[i] = FAULT_OVER_LIMIT
             if not blind:
-                if not ctrl.venting[i]:
+                if not venting[i]:
                     ctrl.vent(i, v, now_us)    # the vacuum path
-            elif not self.over[i] and not self.probing[i]:
+            elif not over[i] and not probing[i]:
                 # a distrusted reading that goes over: the vacuum path as a probe,
                 # once (it stops when the reading does not follow), never a vent
                 # run for as long as the reading says so
                 self.probe(i, v, now_us)
-            self.over[i] = 1
+            over[i] = 1
             return
         if f:
-            self.over[i] = 0
+            over[i] = 0
             if f == FAULT_OVER_LIMIT:
-                ctrl.blocked[j] = 1
+                blocked[j] = 1
                 self.any_blocked = 1
-        if not self.proven[i] and ctrl.mode[i] == 1 and not self.probing[i] and ok:
+        if not proven[i] and mode[i] == 1 and not probing[i] and ok:
             # about to fill an unproven chamber: prove its sensor first (the vacuum
             # path until the reading falls), then resume what was asked
-            self.resume_mode[i] = 3 if ctrl.venting[i] else 1
-            self.resume_pa[i] = ctrl.desired_pa[i]
+            resume_mode[i] = 3 if venting[i] else 1
+            resume_pa[i] = desired_pa[i]
             self.probe(i, v, now_us)
-        if h >= self.shut_pa[i]:
+        if h >= shut_pa[i]:
             # it may be at its limit: no more air, whatever the sensor says
             no_fill[i] = 1
             if not blind and g and (not ok or v + self.lag_pa < h):
                 self.sensor_fault(i)       # it filled and the reading did not follow
                 blind = 1
             if blind:
-                ctrl.blocked[j] = 1        # its pump may be filling it unseen
+                blocked[j] = 1        # its pump may be filling it unseen
                 self.any_blocked = 1
                 self.trip = 1
         elif no_fill[i]:
