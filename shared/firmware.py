@@ -4,8 +4,9 @@ clock, so that the very same loop runs on a board and in the twin.
 Each tick, at a fixed rate with deadline scheduling: read everything the host sent
 (never waiting for it, up to RX_MAX bytes), act at once on STOP and VENT wherever they
 are in those bytes, queue the other commands (at most CMD_QUEUE, the oldest dropped
-and counted) and run one of them, run the core's tick, send telemetry when due, and
-feed the watchdog only when the actuators are known to be where the loop wants them.
+and counted) and run one of them (none in a tick that sends a telemetry frame: no
+tick pays for both), run the core's tick, send telemetry when due, and feed the
+watchdog only when the actuators are known to be where the loop wants them.
 
 Output never blocks the tick: a stream with ``room()`` (the USB CDC's, device/
 usb_stream.py) says how many bytes it takes now, and a frame that does not fit is
@@ -327,7 +328,9 @@ class Firmware:
             self._reply(BAD_MESSAGE)
 
     def poll_input(self):
-        """Every byte there is (up to RX_MAX), then one queued command."""
+        """Every byte there is (up to RX_MAX), then one queued command, except in the
+        tick that sends a telemetry frame (with a frame every third tick or less often),
+        so that no tick pays for both: a command waits at most one tick more."""
         n = self.stream.readinto(self.rx)
         if n:
             if n > self.rx_max:
@@ -340,7 +343,9 @@ class Firmware:
                 if dec.result == P.FRAME:
                     self._guarded(0)
         if self._q_n:
-            self._guarded(1)
+            e = self.telemetry_every
+            if e < 3 or self.ticks + 1 < e:
+                self._guarded(1)
 
     def _guarded(self, queued):
         self._unlock()                 # a command may allocate (set-gait's floats)
