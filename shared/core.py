@@ -116,6 +116,7 @@ class Core:
             for i in range(self.n):
                 if mode[i] != OFF:
                     done = 0
+                    break
             if done:
                 self.state = S_IDLE
         ctrl = self.ctrl

@@ -135,26 +135,57 @@ def fill_telemetry_state(enc, core, fw):
 
 def fill_telemetry_counters(enc, fw):
     """The loop's and the link's counters (tick times, overruns, frames, drops,
-    nacks, errors, free heap) into enc.body."""
+    nacks, errors, free heap) into enc.body, each u16 written in place (a call
+    per field costs more than the field, on the tick)."""
     b = enc.body
     o = enc.payload_at
-    _u16(b, o + T_TICK_US, min(fw.tick_us, 0xFFFF))
-    _u16(b, o + T_TICK_MAX_US, min(fw.tick_max_period_us, 0xFFFF))
-    _u16(b, o + T_OVERRUNS, fw.overruns)
+    v = min(fw.tick_us, 0xFFFF)
+    b[o + T_TICK_US] = v & 0xFF
+    b[o + T_TICK_US + 1] = (v >> 8) & 0xFF
+    v = min(fw.tick_max_period_us, 0xFFFF)
+    b[o + T_TICK_MAX_US] = v & 0xFF
+    b[o + T_TICK_MAX_US + 1] = (v >> 8) & 0xFF
+    v = fw.overruns
+    b[o + T_OVERRUNS] = v & 0xFF
+    b[o + T_OVERRUNS + 1] = (v >> 8) & 0xFF
     dec = fw.decoder
-    _u16(b, o + T_RX_FRAMES, dec.frames)
-    _u16(b, o + T_DROPPED, dec.dropped())
-    _u16(b, o + T_BAD_CRC, dec.bad_crc)
-    _u16(b, o + T_NACKS, fw.nacks)
-    _u16(b, o + T_LINK_LOSSES, fw.link_losses)
-    _u16(b, o + T_LOOP_ERRORS, fw.loop_errors)
-    _u16(b, o + T_ECHOES, fw.echoes)
+    v = dec.frames
+    b[o + T_RX_FRAMES] = v & 0xFF
+    b[o + T_RX_FRAMES + 1] = (v >> 8) & 0xFF
+    v = dec.dropped()
+    b[o + T_DROPPED] = v & 0xFF
+    b[o + T_DROPPED + 1] = (v >> 8) & 0xFF
+    v = dec.bad_crc
+    b[o + T_BAD_CRC] = v & 0xFF
+    b[o + T_BAD_CRC + 1] = (v >> 8) & 0xFF
+    v = fw.nacks
+    b[o + T_NACKS] = v & 0xFF
+    b[o + T_NACKS + 1] = (v >> 8) & 0xFF
+    v = fw.link_losses
+    b[o + T_LINK_LOSSES] = v & 0xFF
+    b[o + T_LINK_LOSSES + 1] = (v >> 8) & 0xFF
+    v = fw.loop_errors
+    b[o + T_LOOP_ERRORS] = v & 0xFF
+    b[o + T_LOOP_ERRORS + 1] = (v >> 8) & 0xFF
+    v = fw.echoes
+    b[o + T_ECHOES] = v & 0xFF
+    b[o + T_ECHOES + 1] = (v >> 8) & 0xFF
     free = fw.heap_free_blocks()
-    _u16(b, o + T_HEAP_FREE, free if 0 <= free < 0xFFFF else 0xFFFF)
-    _u16(b, o + T_TX_DROPPED, fw.tx_dropped)
-    _u16(b, o + T_CMD_DROPPED, fw.cmd_dropped)
-    _u16(b, o + T_FOREIGN, fw.foreign)
-    _u16(b, o + T_RX_MAX, min(fw.rx_max, 0xFFFF))
+    v = free if 0 <= free < 0xFFFF else 0xFFFF
+    b[o + T_HEAP_FREE] = v & 0xFF
+    b[o + T_HEAP_FREE + 1] = (v >> 8) & 0xFF
+    v = fw.tx_dropped
+    b[o + T_TX_DROPPED] = v & 0xFF
+    b[o + T_TX_DROPPED + 1] = (v >> 8) & 0xFF
+    v = fw.cmd_dropped
+    b[o + T_CMD_DROPPED] = v & 0xFF
+    b[o + T_CMD_DROPPED + 1] = (v >> 8) & 0xFF
+    v = fw.foreign
+    b[o + T_FOREIGN] = v & 0xFF
+    b[o + T_FOREIGN + 1] = (v >> 8) & 0xFF
+    v = min(fw.rx_max, 0xFFFF)
+    b[o + T_RX_MAX] = v & 0xFF
+    b[o + T_RX_MAX + 1] = (v >> 8) & 0xFF
 
 
 def fill_ack(enc, seq, msg_type):

@@ -33,11 +33,12 @@ sys.path.insert(0, str(REPO / "tests"))
 import tree_import  # noqa: E402
 tree_import.install()    # import sorx from this tree
 CALIBRATION = REPO / "tools" / "pico_calibration.json"
-# parts of a telemetry frame, each alone (emulated us): its fill, the CRC and COBS of
-# its finish, and gc.mem_free (its free-heap field); and the fuzzed stream's ticks in
+# parts of a telemetry frame, each alone (emulated us): its fill and its two slices
+# (the counters, a tick early, and the state), the CRC and COBS of its finish, and
+# gc.mem_free (its free-heap field); and the fuzzed stream's ticks in
 # which a collection ran (a command's handler allocating) and the others
-PARTS = ("telemetry_fill", "telemetry_finish", "gc_mem_free", "fuzz_collecting",
-         "fuzz_not_collecting")
+PARTS = ("telemetry_fill", "telemetry_counters", "telemetry_state", "telemetry_finish",
+         "gc_mem_free", "fuzz_collecting", "fuzz_not_collecting")
 FUZZ_SEED = 25
 # the figures, in the order printed: (key, label)
 FIGURES = (
@@ -177,6 +178,8 @@ def telemetry():
 stats('telemetry_frame', telemetry, 50)
 enc = fw.encoder
 stats('telemetry_fill', lambda: M.fill_telemetry(enc, core, fw), 20)
+stats('telemetry_counters', lambda: M.fill_telemetry_counters(enc, fw), 20)
+stats('telemetry_state', lambda: M.fill_telemetry_state(enc, core, fw), 20)
 stats('telemetry_finish', lambda: enc.finish(P.TELEMETRY, 1, P.TELEMETRY_LEN, 7), 20)
 stats('gc_mem_free', gc.mem_free, 20)
 core.set_gait(WALK, 132.0)
