@@ -248,8 +248,12 @@ class Firmware:
             self._q_n -= 1
         k = ((self._q_head + self._q_n) % CMD_QUEUE) * _SLOT
         q[k] = t
-        P.put_u16(q, k + 1, d.seq)
-        P.put_u16(q, k + 3, d.session)
+        s = d.seq
+        q[k + 1] = s & 0xFF
+        q[k + 2] = s >> 8
+        s = d.session
+        q[k + 3] = s & 0xFF
+        q[k + 4] = s >> 8
         n = d.n_payload
         for i in range(_SLOT_PAYLOAD):
             q[k + 5 + i] = p[i] if i < n else 0
@@ -289,14 +293,14 @@ class Firmware:
         self._q_n -= 1
         t = q[k]
         self._cur_type = t
-        self._cur_seq = P.get_u16(q, k + 1)
+        self._cur_seq = q[k + 1] | (q[k + 2] << 8)
         p = self._p
         for i in range(_SLOT_PAYLOAD):
             p[i] = q[k + 5 + i]
         if self.stopped:
             self._reply(STOPPING)
             return
-        s = P.get_u16(q, k + 3)
+        s = q[k + 3] | (q[k + 4] << 8)
         if s == 0 or s != self.session:
             self.foreign = (self.foreign + 1) & _WRAP
             self._reply(NOT_OWNER)

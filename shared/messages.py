@@ -46,11 +46,6 @@ FLAG_LOOP_FAULT = 4
 FLAG_STOPPING = 8
 
 
-def _u16(b, k, v):
-    b[k] = v & 0xFF
-    b[k + 1] = (v >> 8) & 0xFF
-
-
 def fill_telemetry(enc, core, fw):
     """The whole telemetry payload into enc.body; returns its length."""
     fill_telemetry_counters(enc, fw)
@@ -79,29 +74,29 @@ def fill_telemetry_state(enc, core, fw):
     d = ctrl.desired_pa
     m = 0
     f = 0
-    any_fault = 0
     k = o + T_PRESSURE
     j = o + T_DESIRED
+    any_fault = 0
+    s = 0
     for i in range(P.N_CH):
-        m |= (mode[i] & 3) << (2 * i)
-        f |= (fault[i] & 3) << (2 * i)
-        if fault[i]:
-            any_fault = 1
+        m |= (mode[i] & 3) << s
+        x = fault[i]
+        f |= (x & 3) << s
+        any_fault |= x
+        s += 2
         v = p[i]
-        if v < -0x7FFFFF or v > 0x7FFFFF:
+        if not -0x7FFFFF <= v <= 0x7FFFFF:
             v = NO_READING            # INVALID_PA and anything else beyond 24 bits
-        v &= 0xFFFFFF
         b[k] = v & 0xFF
         b[k + 1] = (v >> 8) & 0xFF
-        b[k + 2] = v >> 16
+        b[k + 2] = (v >> 16) & 0xFF
         k += 3
         v = d[i]
-        if v < -0x7FFFFF or v > 0x7FFFFF:
+        if not -0x7FFFFF <= v <= 0x7FFFFF:
             v = NO_READING
-        v &= 0xFFFFFF
         b[j] = v & 0xFF
         b[j + 1] = (v >> 8) & 0xFF
-        b[j + 2] = v >> 16
+        b[j + 2] = (v >> 16) & 0xFF
         j += 3
     b[o + T_FLAGS] = ((FLAG_LINK_LOST if core.timed_out else 0)
                       | (FLAG_FAULT if any_fault else 0)
@@ -109,27 +104,42 @@ def fill_telemetry_state(enc, core, fw):
                       | (FLAG_STOPPING if fw.stopped else 0))
     seg = g.segment
     b[o + T_SEGMENT] = seg if seg >= 0 else 0xFF
-    valves = ctrl.valves
     bits = 0
-    for i in range(len(valves)):
-        if valves[i]:
-            bits |= 1 << i
-    _u16(b, o + T_VALVES, bits)
-    pumps = ctrl.pumps
+    bit = 1
+    for x in ctrl.valves:
+        if x:
+            bits |= bit
+        bit <<= 1
+    b[o + T_VALVES] = bits & 0xFF
+    b[o + T_VALVES + 1] = (bits >> 8) & 0xFF
     bits = 0
-    for i in range(len(pumps)):
-        if pumps[i]:
-            bits |= 1 << i
+    bit = 1
+    for x in ctrl.pumps:
+        if x:
+            bits |= bit
+        bit <<= 1
     b[o + T_PUMPS] = bits
-    _u16(b, o + T_MODES, m)
-    _u16(b, o + T_FAULTS, f)
-    _u16(b, o + T_CYCLES, g.cycles)
+    v = m
+    b[o + T_MODES] = v & 0xFF
+    b[o + T_MODES + 1] = (v >> 8) & 0xFF
+    v = f
+    b[o + T_FAULTS] = v & 0xFF
+    b[o + T_FAULTS + 1] = (v >> 8) & 0xFF
+    v = g.cycles
+    b[o + T_CYCLES] = v & 0xFF
+    b[o + T_CYCLES + 1] = (v >> 8) & 0xFF
     b[o + T_LOOP_FAULT] = fw.loop_fault
     h = g.height_dmm
-    _u16(b, o + T_HEIGHT, h if 0 <= h <= 0xFFFF else 0)
+    v = h if 0 <= h <= 0xFFFF else 0
+    b[o + T_HEIGHT] = v & 0xFF
+    b[o + T_HEIGHT + 1] = (v >> 8) & 0xFF
     r = g.roll_mrad
-    _u16(b, o + T_ROLL, r if -0x8000 <= r <= 0x7FFF else 0)
-    _u16(b, o + T_SESSION, fw.session)
+    v = r if -0x8000 <= r <= 0x7FFF else 0
+    b[o + T_ROLL] = v & 0xFF
+    b[o + T_ROLL + 1] = (v >> 8) & 0xFF
+    v = fw.session
+    b[o + T_SESSION] = v & 0xFF
+    b[o + T_SESSION + 1] = (v >> 8) & 0xFF
     return P.TELEMETRY_LEN
 
 
@@ -189,15 +199,19 @@ def fill_telemetry_counters(enc, fw):
 
 
 def fill_ack(enc, seq, msg_type):
-    b, o = enc.body, enc.payload_at
-    put_u16(b, o, seq)
+    b = enc.body
+    o = enc.payload_at
+    b[o] = seq & 0xFF
+    b[o + 1] = (seq >> 8) & 0xFF
     b[o + 2] = msg_type
     return 3
 
 
 def fill_nack(enc, seq, msg_type, reason):
-    b, o = enc.body, enc.payload_at
-    put_u16(b, o, seq)
+    b = enc.body
+    o = enc.payload_at
+    b[o] = seq & 0xFF
+    b[o + 1] = (seq >> 8) & 0xFF
     b[o + 2] = msg_type
     b[o + 3] = reason
     return 4

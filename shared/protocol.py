@@ -135,11 +135,15 @@ class Encoder:
     def finish(self, msg_type, seq, n_payload, session=0):
         b = self.body
         b[0] = VERSION
-        put_u16(b, 1, seq & 0xFFFF)
+        b[1] = seq & 0xFF                    # (the u16s in place: a tick sends frames)
+        b[2] = (seq >> 8) & 0xFF
         b[3] = msg_type
-        put_u16(b, 4, session & 0xFFFF)
+        b[4] = session & 0xFF
+        b[5] = (session >> 8) & 0xFF
         n = HEADER + n_payload
-        put_u16(b, n, self._crc(b, n, 0xFFFF))
+        c = self._crc(b, n, 0xFFFF)
+        b[n] = c & 0xFF
+        b[n + 1] = (c >> 8) & 0xFF
         # a leading delimiter too: whatever half-frame came before cannot swallow this one
         self.wire[0] = 0
         return self._cobs(b, n + 2, self.wire, 1)
