@@ -152,6 +152,7 @@ class PressureController:
         self.valves = bytearray(n_valves)
         self.pumps = bytearray(n_pumps)
         self.blocked = bytearray(n_pumps)   # pumps that may not run (the caller's)
+        self.no_pumps = bytes(n_pumps)      # every pump off, to copy from
         self.no_fill = byte_array(n)        # channels whose fill path may not open
         self.followed = byte_array(n)
         self.any_followed = 0               # some followed[i] is set
@@ -229,8 +230,7 @@ class PressureController:
         p_in = self.pump_in
         p_out = self.pump_out
         age = self.age_ticks
-        for j in range(len(pumps)):
-            pumps[j] = 0
+        pumps[:] = self.no_pumps          # (a slice copy: no loop, no allocation)
         for i in range(self.n):
             v = venting[i]
             if not v and not o_in[i] and not o_out[i]:

@@ -303,8 +303,7 @@ class Safety:
         self.ticks = t + 1 if t < _COUNT_MASK else 0
         if self.any_blocked:
             blocked = ctrl.blocked
-            for j in range(len(blocked)):
-                blocked[j] = 0
+            blocked[:] = ctrl.no_pumps
             self.any_blocked = 0
         lo = self.plausible_lo_pa
         quiet = self.quiet_hi_pa
@@ -606,9 +605,8 @@ class Safety:
         leak = self.leak_ms
         plo = self.plausible_lo_pa
         every = self.ticks & 7                  # one channel's lower bound leaks a tick
-        for j in range(len(fills)):
-            fills[j] = 0
-            rising[j] = 0
+        fills[:] = ctrl.no_pumps
+        rising[:] = ctrl.no_pumps
         for i in range(ctrl.n):
             v = real_pa[i]
             # a trusted sensor would show a valve stuck open: its chamber fills only
