@@ -219,12 +219,12 @@ class Safety:
         # (the buffers _check reads: none is ever rebound)
         self._check_bufs = (
             self.fault, self.hi_pa, self.seen_us, ctrl.no_fill, self.grow, self.proven,
-            self.low_pa, self.closed_pa, self.rise_pa, self.stall_pa, self.fill_pa_ms,
-            self.seen_tick, self.min_pa_ms, self.pump_fills, self.pump_rising,
-            self.win_on, self.win_n, self.win_pa, self.win_min_pa, self.win_slack_pa,
-            self.leak_ms, self.over, self.probing, self.shut_pa, self.resume_mode,
-            self.resume_pa, ctrl.limit_pa, ctrl.mode, ctrl.pump_in, ctrl.pumps,
-            ctrl.valves, ctrl.valve_in, ctrl.blocked, ctrl.venting, ctrl.desired_pa)
+            self.low_pa, self.closed_pa, self.seen_tick, self.over, self.probing,
+            self.shut_pa, ctrl.limit_pa, ctrl.mode, ctrl.pump_in, ctrl.blocked)
+        self._grow_bufs = (        # (and those of a channel whose bound grows)
+            self.stall_pa, self.fill_pa_ms, self.min_pa_ms, self.pump_fills,
+            self.pump_rising, self.win_on, self.win_n, self.win_pa, self.win_min_pa,
+            self.win_slack_pa, ctrl.pumps, ctrl.valves, ctrl.valve_in)
 
     def _rise_pa_ms(self, i, h):
         """The worst-case fill rate at bound h, Pa per ms (0 at and above the stall)."""
@@ -366,21 +366,15 @@ class Safety:
 
     def _check(self, i, v, dt, now_us):
         """check_readings for one channel that needs more than a glance."""
-        ctrl = self.ctrl
-        # every buffer it reads, in one load (an attribute load costs as much as
-        # twenty local ones in MicroPython, and this runs per channel)
-        (fault, hi, seen, no_fill, grow, proven, low_pa, closed_pa, rise_pa, stall_pa,
-         fill_pa_ms, seen_tick, min_pa_ms, pump_fills, pump_rising, win_on,
-         win_n, win_pa, win_min_pa, win_slack_pa, leak_ms, over, probing,
-         shut_pa, resume_mode, resume_pa, limit_pa, mode, pump_in, pumps,
-         valves, valve_in, blocked, venting, desired_pa) = self._check_bufs
+        # the buffers every call reads, in one load (in MicroPython an attribute
+        # load costs many local ones, and this runs per channel, every tick)
+        (fault, hi, seen, no_fill, grow, proven, low_pa, closed_pa, seen_tick, over,
+         probing, shut_pa, limit_pa, mode, pump_in, blocked) = self._check_bufs
         follow = self.follow_pa
-        lo = self.plausible_lo_pa
-        top = self.plausible_hi_pa
         g = grow[i]
         f = fault[i]
         h = hi[i]
-        ok = lo <= v <= top                # INVALID_PA is far below lo
+        ok = self.plausible_lo_pa <= v <= self.plausible_hi_pa   # INVALID_PA is far below
         if (not f and not g and ok and not proven[i] and mode[i] != 1
                 and v <= limit_pa[i]):
             return                         # unproven, closed and quiet: it waits
@@ -398,30 +392,32 @@ class Safety:
             if f == FAULT_ZERO or v > limit_pa[i]:
                 pass                       # (over the limit: that fault, below)
             elif blind:
-                if not g and v - closed_pa[i] > rise_pa[i]:
+                if not g and v - closed_pa[i] > self.rise_pa[i]:
                     # a distrusted reading that rises, its chamber shut: it shows some
                     # other chamber filling (sensors swapped): a gait ends
                     self.trip = 1
             elif not g:
-                if v - closed_pa[i] > rise_pa[i]:
+                if v - closed_pa[i] > self.rise_pa[i]:
                     # its path shut, its reading rose: not this chamber's reading
                     # (sensors swapped) or its valve stuck open: no pump on it until
                     # the evidence clears it
                     self.sensor_fault(i)
                     blind = 1
                     self.trip = 1
-            elif 0 <= dt <= _LONG_US and h < stall_pa[i]:
+            elif 0 <= dt <= _LONG_US and h < self.stall_pa[i]:
                 # filling, the reading rose faster than the chamber can (the bound's
                 # rise this tick): some faster chamber's reading (swapped), or a
                 # calibration below the pump's true rate
-                stall = stall_pa[i]
-                r = fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
+                stall = self.stall_pa[i]
+                r = self.fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
                 if v - h - (r * dt + 999) // 1000 > follow + follow:
                     self.sensor_fault(i)
                     blind = 1
                     self.trip = 1
             h = v - follow                 # what is read, less its noise
         if g:
+            (stall_pa, fill_pa_ms, min_pa_ms, pump_fills, pump_rising, win_on, win_n,
+             win_pa, win_min_pa, win_slack_pa, pumps, valves, valve_in) = self._grow_bufs
             stall = stall_pa[i]
             if dt > _LONG_US or dt < 0:
                 h = stall                      # a pump on that long: the bound runs out
@@ -484,7 +480,7 @@ class Safety:
                 el = _LEAK_MAX_MS
             # h * el / (tau + el) is at most h * (1 - exp(-el / tau)), the leak's own
             # loss; h's kPa rounded toward -inf (below atmosphere the bound rises)
-            d = h // 1000 * (el * 1000 // (leak_ms[i] + el))
+            d = h // 1000 * (el * 1000 // (self.leak_ms[i] + el))
             if h - d > v + follow:
                 if d:
                     h = h - d
@@ -508,8 +504,8 @@ class Safety:
             if f == FAULT_NONE:
                 fault[i] = FAULT_OVER_LIMIT
             if not blind:
-                if not venting[i]:
-                    ctrl.vent(i, v, now_us)    # the vacuum path
+                if not self.ctrl.venting[i]:
+                    self.ctrl.vent(i, v, now_us)    # the vacuum path
             elif not over[i] and not probing[i]:
                 # a distrusted reading that goes over: the vacuum path as a probe,
                 # once (it stops when the reading does not follow), never a vent
@@ -525,8 +521,8 @@ class Safety:
         if not proven[i] and mode[i] == 1 and not probing[i] and ok:
             # about to fill an unproven chamber: prove its sensor first (the vacuum
             # path until the reading falls), then resume what was asked
-            resume_mode[i] = 3 if venting[i] else 1
-            resume_pa[i] = desired_pa[i]
+            self.resume_mode[i] = 3 if self.ctrl.venting[i] else 1
+            self.resume_pa[i] = self.ctrl.desired_pa[i]
             self.probe(i, v, now_us)
         if h >= shut_pa[i]:
             # it may be at its limit: no more air, whatever the sensor says

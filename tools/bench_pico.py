@@ -126,6 +126,9 @@ def locked_tick():
     micropython.heap_unlock()
 core.set_gait(WALK, 132.0)
 stats('core_tick', locked_tick, N_TICKS)
+# the fake streams hand over their bytes with one slice copy (no allocation), so
+# that a tick's figure holds the firmware's costs and not a fake's byte loop (the
+# USB CDC's own costs are in docs/firmware-timing-and-io.md)
 class Stream:
     def __init__(self, frame):
         self.frame = frame
@@ -133,24 +136,30 @@ class Stream:
         f = self.frame
         if f is None:
             return 0
-        for i in range(len(f)):
-            buf[i] = f[i]
-        return len(f)
+        n = len(f)
+        buf[0:n] = f
+        return n
     def write(self, buf):
         pass
 class FuzzStream:
     # chunks of a host stream from fuzz.bin: a length byte, then that many bytes
     def __init__(self, data):
-        self.data = data
-        self.at = 0
+        mv = memoryview(data)
+        self.chunks = []
+        at = 0
+        while at < len(data):
+            n = data[at]
+            self.chunks.append(mv[at + 1:at + 1 + n])
+            at += 1 + n
+        self.k = 0
     def readinto(self, buf):
-        d = self.data
-        if self.at >= len(d):
+        k = self.k
+        if k >= len(self.chunks):
             return 0
-        n = d[self.at]
-        for i in range(n):
-            buf[i] = d[self.at + 1 + i]
-        self.at += 1 + n
+        self.k = k + 1
+        c = self.chunks[k]
+        n = len(c)
+        buf[0:n] = c
         return n
     def write(self, buf):
         pass

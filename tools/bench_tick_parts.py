@@ -1,0 +1,153 @@
+"""Where the core's tick goes on the emulated Pico: each part of Core.tick timed on
+its own (time.ticks_us), with the real HAL (pins, two emulated ADS1115s over I2C),
+the board file's calibration, mean and worst over N ticks, and the estimate of a real
+125 MHz RP2040's time (tools/pico_calibration.json's factors, as tools/bench_pico.py
+gives them; the sensor read's estimate adds the bus's real time). The parts run in
+the order Core.tick runs them (this script repeats its body with timestamps between
+the calls: keep the two alike). Two runs: walking (a set-gait before the first
+tick), and manual (a SET_CHANNEL before the first).
+
+On the emulated board nothing fills the chambers (the readings stay at atmosphere),
+so every channel's sensor fails its proving probe and is distrusted: each tick then
+runs the pressure safety's full check on all eight channels, its worst case.
+
+    python tools/bench_tick_parts.py [--ticks N]
+"""
+import argparse
+import os
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO / "tools"))
+sys.path.insert(0, str(REPO / "tests"))
+import tree_import  # noqa: E402
+tree_import.install()    # import sorx from this tree
+import bench_pico  # noqa: E402
+
+NAMES = ("read", "check_readings", "gaits", "ctrl_update", "after_update", "write", "whole")
+LABELS = {"read": "HAL read (ADS1115 polls, counts to Pa)",
+          "check_readings": "safety.check_readings (and a trip's vent)",
+          "gaits": "gait scheduler", "ctrl_update": "Algorithm 1 (ctrl.update)",
+          "after_update": "safety.after_update", "write": "HAL write (pins)",
+          "whole": "the whole tick"}
+
+PROF = r"""
+import gc, time, micropython
+micropython.kbd_intr(-1)
+import board_config, hal_machine
+from sorx import calibration
+from sorx.core import Core, S_GAIT, S_VENT, S_IDLE
+from sorx.gaits import WALK
+from sorx.pressure_control import OFF
+from sorx.ticks import MonotonicClock
+cfg = board_config.load()
+hal = hal_machine.MachineHAL(cfg)
+clock = MonotonicClock()
+core = Core(hal, clock, calibration.load(), board_config.actuator_map(cfg), 0)
+gc.collect()
+us = time.ticks_us
+d = time.ticks_diff
+tot = [0] * 7
+mx = [0] * 7
+ts = [0] * 7
+def tick():
+    # Core.tick's body (the link timeout is off), a timestamp between its parts
+    ts[0] = us()
+    now = clock.ticks_us()
+    p = core.pressure_pa
+    core.hal.read_pressures_pa(p)
+    ts[1] = us()
+    safety = core.safety
+    safety.check_readings(p, now)
+    if safety.trip:
+        safety.trip = 0
+        if core.state == S_GAIT:
+            core._vent_all()
+    ts[2] = us()
+    state = core.state
+    if state == S_GAIT:
+        core.gaits.update(now, core.ctrl, p, safety.fault)
+    elif state == S_VENT:
+        mode = core.ctrl.mode
+        done = 1
+        for i in range(core.n):
+            if mode[i] != OFF:
+                done = 0
+                break
+        if done:
+            core.state = S_IDLE
+    ts[3] = us()
+    ctrl = core.ctrl
+    ctrl.update(p, now)
+    ts[4] = us()
+    safety.after_update(p, now)
+    ts[5] = us()
+    core.hal.write_actuators(ctrl.valves, ctrl.pumps)
+    ts[6] = us()
+    core.tick_count += 1
+def prof(n, label):
+    for k in range(7):
+        tot[k] = 0
+        mx[k] = 0
+    for _ in range(n):
+        micropython.heap_lock()
+        tick()
+        micropython.heap_unlock()
+        for k in range(7):
+            x = d(ts[k + 1], ts[k]) if k < 6 else d(ts[6], ts[0])
+            tot[k] += x
+            if x > mx[k]:
+                mx[k] = x
+        time.sleep_ms(2)
+    for k in range(7):
+        print('PART', label, k, tot[k] // n, mx[k])
+core.set_gait(WALK, 132.0)
+prof(N_TICKS, 'walking')
+core.set_channel(7, 1, 10000)
+prof(N_TICKS, 'manual')
+print('BENCH-DONE')
+"""
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ticks", type=int, default=200)
+    n = ap.parse_args().ticks
+    from sorx.sim2d.pico.board import PicoBoard
+    from sorx.desktop.deploy import staged_tree
+    tree, cfg = staged_tree("pico_ads1115", overrides={"boot_vent_s": 0.1})
+    with open(os.path.join(tree, "main.py"), "w") as f:
+        f.write(PROF.replace("N_TICKS", "%d" % n))
+    out = bytearray()
+    with PicoBoard(tree, cfg) as b:
+        for _ in range(200000):
+            out += b.step(10000, [0.0] * 8)
+            if b"BENCH-DONE" in out or b"Traceback" in out and b">>>" in out[-8:]:
+                break
+        bus_emulated = hasattr(b, "i2c")
+    text = out.decode("latin1")
+    res = {}
+    for line in text.splitlines():
+        if line.startswith("PART "):
+            _, label, k, mean, mx = line.split()
+            res.setdefault(label, {})[NAMES[int(k)]] = (int(mean), int(mx))
+    if "manual" not in res:
+        raise SystemExit("the profile did not finish on the emulated Pico:\n" + text[-2000:])
+    f = bench_pico.load_factors()
+    lo, hi = f["per_emulated"]
+    bus = bench_pico.bus_us_per_tick(cfg)
+    print("emulated Pico, %d ticks each; real RP2040 = emulated CPU time x %.3f-%.3f, "
+          "plus the sensor bus's %.0f us in the read" % (n, lo, hi, bus))
+    for label in ("walking", "manual"):
+        print("%s:  %-42s %8s %8s   %s" % (label, "", "mean us", "max us",
+                                          "real ms, worst"))
+        for k in NAMES:
+            mean, mx = res[label][k]
+            b = bus if k in ("read", "whole") else 0.0
+            r = [bench_pico.estimate_ms(mx, x, b, bus_emulated) for x in (lo, hi)]
+            print("  %-50s %8d %8d   %.2f-%.2f" % (LABELS[k], mean, mx, r[0], r[1]))
+
+
+if __name__ == "__main__":
+    main()
