@@ -276,9 +276,12 @@ class Decoder:
                 self.overflow = 1
             if j >= n:
                 break
-            i = j + 1                         # past the delimiter
-            self.n_raw = k
-            if self.feed(0) == FRAME:
+            i = j + 1                         # past the delimiter: feed(0), inlined
+            if self.overflow:
+                self.overflow = 0
+                self.too_long = (self.too_long + 1) & _WRAP
+            elif k and self._decode(k) == FRAME:
+                self.n_raw = 0
                 self.result = FRAME
                 return i
             k = 0
@@ -298,7 +301,7 @@ class Decoder:
         if j < HEADER + 2:
             self.too_short = (self.too_short + 1) & _WRAP
             return ERROR
-        if self._crc(out, j - 2, 0xFFFF) != get_u16(out, j - 2):
+        if self._crc(out, j - 2, 0xFFFF) != out[j - 2] | (out[j - 1] << 8):
             self.bad_crc = (self.bad_crc + 1) & _WRAP
             return ERROR
         if out[0] != VERSION:
@@ -310,8 +313,8 @@ class Decoder:
             self.unknown = (self.unknown + 1) & _WRAP
             return ERROR
         self.msg_type = t
-        self.seq = get_u16(out, 1)
-        self.session = get_u16(out, 4)
+        self.seq = out[1] | (out[2] << 8)
+        self.session = out[4] | (out[5] << 8)
         # move the payload to the front so callers read payload[0:n]
         for k in range(plen):
             out[k] = out[HEADER + k]
