@@ -67,11 +67,23 @@ class ADS1115:
         """Collect the running conversion (if one was started), start the next input."""
         age = self._age
         ok = self.ok
-        for k in range(4):
-            if age[k] < _STALE:
-                age[k] += 1
-            else:
-                ok[k] = False
+        # every input a poll older (unrolled: each chip polls every tick)
+        if age[0] < _STALE:
+            age[0] += 1
+        else:
+            ok[0] = False
+        if age[1] < _STALE:
+            age[1] += 1
+        else:
+            ok[1] = False
+        if age[2] < _STALE:
+            age[2] += 1
+        else:
+            ok[2] = False
+        if age[3] < _STALE:
+            age[3] += 1
+        else:
+            ok[3] = False
         if self._started:
             self._started = False
             m = self._mux
