@@ -593,6 +593,8 @@ class Safety:
         low = self.low_pa
         low_wait = self.low_wait
         follow = self.follow_pa
+        follow2 = follow + follow
+        follow3 = 3 * follow
         dt = self.dt_us
         dt_ms = dt // 1000 if 0 <= dt <= _LONG_US else -1
         hold_n = self.hold_n
@@ -613,8 +615,8 @@ class Safety:
             lw = low[i]
             if g:
                 fills[p_in[i]] += 1
-            elif (v - closed[i] > follow + follow
-                  or (mode[i] != 1 and lw != _NO_LOW and v - lw > 3 * follow)):
+            elif (v - closed[i] > follow2
+                  or (mode[i] != 1 and lw != _NO_LOW and v - lw > follow3)):
                 # (above its bound, or risen 2 follow steps since its vacuum closed)
                 rising[p_in[i]] = 1
             if f:
