@@ -47,6 +47,8 @@ from . import protocol as P
 from ._compat import const
 from .core import STAGE_READ, STAGE_WRITE
 from .gaits import GAIT_NAMES, VENT
+from .protocol import (ACK, CLEAR_FAULT, FRAME, HEARTBEAT, HELLO, HELLO_TAKE, NACK, SET_CHANNEL,
+                       SET_GAIT, STOP, TELEMETRY, VERSION_INFO)
 from .safety import (BAD_MESSAGE, FAULT_PERSISTS, INTERNAL, LOOP_FAULT, NOT_OWNER, OK,
                      STOPPING)
 from .ticks import ticks_add, ticks_diff
@@ -114,6 +116,10 @@ class Firmware:
         self._q_head = 0
         self._q_n = 0
         self._p = bytearray(_SLOT_PAYLOAD)            # the running command's payload
+        # views made once, so that a command is queued and taken with a slice copy each
+        self._rx_payload = memoryview(self.decoder.payload)[:_SLOT_PAYLOAD]
+        qv = memoryview(self._q)
+        self._slot_payload = [qv[j * _SLOT + 5:(j + 1) * _SLOT] for j in range(CMD_QUEUE)]
         self._cur_type = 0
         self._cur_seq = 0
         # sessions: ids count up from session_base (a boot-random one on a board, so a
@@ -194,10 +200,10 @@ class Firmware:
 
     def _reply(self, reason):
         if reason == OK:
-            self._send(P.ACK, M.fill_ack(self.encoder, self._cur_seq, self._cur_type))
+            self._send(ACK, M.fill_ack(self.encoder, self._cur_seq, self._cur_type))
         else:
             self.nacks = (self.nacks + 1) & _WRAP
-            self._send(P.NACK, M.fill_nack(self.encoder, self._cur_seq, self._cur_type, reason))
+            self._send(NACK, M.fill_nack(self.encoder, self._cur_seq, self._cur_type, reason))
 
     # ---- input -------------------------------------------------------------------
     def _frame(self):
@@ -213,9 +219,9 @@ class Firmware:
         self._cur_seq = d.seq
         p = d.payload
         mine = d.session != 0 and d.session == self.session
-        if t == P.STOP or (t == P.SET_GAIT and p[0] == VENT):
+        if t == STOP or (t == SET_GAIT and p[0] == VENT):
             self._drop_queue()               # what came before is overtaken
-            if t == P.STOP:
+            if t == STOP:
                 self._stop()
             elif self.stopped:
                 self._reply(STOPPING)
@@ -228,14 +234,14 @@ class Firmware:
                     self.core.vent()          # anyone may vent; it keeps no link alive
                 self._reply(OK)
             return
-        if t == P.HELLO:
-            if p[0] & P.HELLO_TAKE and not self.stopped:
+        if t == HELLO:
+            if p[0] & HELLO_TAKE and not self.stopped:
                 self._take()
-            self._send(P.VERSION_INFO, M.fill_version(
+            self._send(VERSION_INFO, M.fill_version(
                 self.encoder, self.core.n, self.tick_hz, self.telemetry_hz,
                 self.core.timeout_us // 1000, self.session, self.wdt_ms))
             return
-        if t == P.HEARTBEAT:
+        if t == HEARTBEAT:
             if mine:
                 self.core.heartbeat()
             else:
@@ -255,8 +261,9 @@ class Firmware:
         q[k + 3] = s & 0xFF
         q[k + 4] = s >> 8
         n = d.n_payload
-        for i in range(_SLOT_PAYLOAD):
-            q[k + 5 + i] = p[i] if i < n else 0
+        q[k + 5:k + 5 + _SLOT_PAYLOAD] = self._rx_payload   # (one copy, no allocation)
+        for i in range(n, _SLOT_PAYLOAD):
+            q[k + 5 + i] = 0
         self._q_n += 1
 
     def _drop_queue(self):
@@ -295,8 +302,7 @@ class Firmware:
         self._cur_type = t
         self._cur_seq = q[k + 1] | (q[k + 2] << 8)
         p = self._p
-        for i in range(_SLOT_PAYLOAD):
-            p[i] = q[k + 5 + i]
+        p[0:_SLOT_PAYLOAD] = self._slot_payload[k // _SLOT]
         if self.stopped:
             self._reply(STOPPING)
             return
@@ -308,7 +314,7 @@ class Firmware:
         core = self.core
         core.heartbeat()                      # the owner's command: the link is alive
         if self.loop_fault:
-            if t == P.CLEAR_FAULT and p[0] == 0:
+            if t == CLEAR_FAULT and p[0] == 0:
                 if self.clean_ticks >= self.tick_hz // 10 and not self.off_failed:
                     self.loop_fault = E_NONE
                     self._reply(OK)
@@ -317,16 +323,16 @@ class Firmware:
             else:
                 self._reply(LOOP_FAULT)
             return
-        if t == P.SET_CHANNEL:
+        if t == SET_CHANNEL:
             self._reply(core.set_channel(p[0], p[1], P.get_i24(p, 2)))
-        elif t == P.SET_GAIT:
+        elif t == SET_GAIT:
             g = p[0]
             if g >= len(GAIT_NAMES):
                 self._reply(BAD_MESSAGE)
                 return
             h = P.get_u16(p, 1)
             self._reply(core.set_gait(g, None if h == 0 else h / 10.0, P.get_i16(p, 3) / 1000.0))
-        elif t == P.CLEAR_FAULT:
+        elif t == CLEAR_FAULT:
             self._reply(OK if p[0] == 0 else core.clear_fault(p[0]))
         else:
             self._reply(BAD_MESSAGE)
@@ -344,7 +350,7 @@ class Firmware:
             i = 0
             while i < n:
                 i = dec.feed_from(rx, i, n)
-                if dec.result == P.FRAME:
+                if dec.result == FRAME:
                     self._guarded(0)
         if self._q_n:
             e = self.telemetry_every
@@ -440,7 +446,7 @@ class Firmware:
             self._fail(E_OUTPUT)
             return
         self._heap_due += 1
-        self._send(P.TELEMETRY, n, self.tel_encoder)
+        self._send(TELEMETRY, n, self.tel_encoder)
 
     def run(self, sleep_us, max_ticks=0, stop_grace_s=5):
         """Tick at the deadline, forever (or max_ticks ticks). After STOP (every
