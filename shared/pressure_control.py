@@ -156,6 +156,12 @@ class PressureController:
         self.no_fill = byte_array(n)        # channels whose fill path may not open
         self.followed = byte_array(n)
         self.any_followed = 0               # some followed[i] is set
+        # (the buffers update() reads: none is ever rebound; age_ticks is, by the core)
+        self._update_bufs = (self.mode, self.desired_pa, self.eps_pa, self.limit_pa,
+                             self.open_in, self.open_out, self.venting, self.follow_on,
+                             self.follow_up, self.follow_ref_pa, self.follow_start_us,
+                             self.valves, self.pumps, self.blocked, self.valve_in,
+                             self.valve_out, self.pump_in, self.pump_out)
 
     def command(self, i, mode, desired_pa):
         """Set channel index i (0-based). Validation is the caller's (see safety)."""
@@ -209,26 +215,11 @@ class PressureController:
 
         The common case (a channel holding or filling, no vent) is the short path:
         this runs 100 times a second on the board and in every twin tick."""
-        mode = self.mode
-        desired = self.desired_pa
-        eps = self.eps_pa
-        limit = self.limit_pa
-        o_in = self.open_in
-        o_out = self.open_out
-        venting = self.venting
-        follow_on = self.follow_on
-        follow_up = self.follow_up
-        f_ref = self.follow_ref_pa
-        f_start = self.follow_start_us
+        # its buffers in one load (in MicroPython an attribute load costs many local ones)
+        (mode, desired, eps, limit, o_in, o_out, venting, follow_on, follow_up, f_ref,
+         f_start, valves, pumps, blocked, v_in, v_out, p_in, p_out) = self._update_bufs
         follow_pa = self.follow_pa
         follow_us = self.follow_us
-        valves = self.valves
-        pumps = self.pumps
-        blocked = self.blocked
-        v_in = self.valve_in
-        v_out = self.valve_out
-        p_in = self.pump_in
-        p_out = self.pump_out
         age = self.age_ticks
         pumps[:] = self.no_pumps          # (a slice copy: no loop, no allocation)
         for i in range(self.n):

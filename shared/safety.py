@@ -225,6 +225,11 @@ class Safety:
             self.stall_pa, self.fill_pa_ms, self.min_pa_ms, self.pump_fills,
             self.pump_rising, self.win_on, self.win_n, self.win_pa, self.win_min_pa,
             self.win_slack_pa, ctrl.pumps, ctrl.valves, ctrl.valve_in)
+        self._after_bufs = (       # (after_update's)
+            ctrl.open_in, ctrl.open_out, ctrl.mode, self.grow, self.watch, ctrl.pumps,
+            ctrl.pump_in, self.proven, self.pump_fills, self.pump_rising, self.closed_pa,
+            self.win_on, self.low_pa, self.low_wait, self.hold_n, self.hold_a, self.hold_b,
+            self.leak_ms)
 
     def _rise_pa_ms(self, i, h):
         """The worst-case fill rate at bound h, Pa per ms (0 at and above the stall)."""
@@ -578,29 +583,13 @@ class Safety:
                         else:
                             ctrl.vent(i, v, now_us)     # proven: the vent to atmosphere
                     self.proven[i] = 1
-        o_in = ctrl.open_in
-        o_out = ctrl.open_out
-        mode = ctrl.mode
-        grow = self.grow
-        watch = self.watch
-        pumps = ctrl.pumps
-        p_in = ctrl.pump_in
-        proven = self.proven
-        fills = self.pump_fills
-        rising = self.pump_rising
-        closed = self.closed_pa
-        win_on = self.win_on
-        low = self.low_pa
-        low_wait = self.low_wait
+        (o_in, o_out, mode, grow, watch, pumps, p_in, proven, fills, rising, closed, win_on,
+         low, low_wait, hold_n, hold_a, hold_b, leak) = self._after_bufs
         follow = self.follow_pa
         follow2 = follow + follow
         follow3 = 3 * follow
         dt = self.dt_us
         dt_ms = dt // 1000 if 0 <= dt <= _LONG_US else -1
-        hold_n = self.hold_n
-        hold_a = self.hold_a
-        hold_b = self.hold_b
-        leak = self.leak_ms
         plo = self.plausible_lo_pa
         every = self.ticks & 7                  # one channel's lower bound leaks a tick
         fills[:] = ctrl.no_pumps
