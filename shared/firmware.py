@@ -324,7 +324,8 @@ class Firmware:
                 self._reply(LOOP_FAULT)
             return
         if t == SET_CHANNEL:
-            self._reply(core.set_channel(p[0], p[1], P.get_i24(p, 2)))
+            v = p[2] | (p[3] << 8) | (p[4] << 16)           # (get_i24, in place)
+            self._reply(core.set_channel(p[0], p[1], v - 0x1000000 if v & 0x800000 else v))
         elif t == SET_GAIT:
             g = p[0]
             if g >= len(GAIT_NAMES):
