@@ -7,7 +7,8 @@ and the board file's calibration, each figure in emulated microseconds
 (time.ticks_us), mean and worst: the core's tick while walking, the firmware's tick
 (Firmware.step: input, tick, telemetry every 10th) idle without and with its
 telemetry, with a SET_CHANNEL arriving every tick, the worst of those (telemetry and a
-command in one tick), one set-gait command, one telemetry frame, the firmware's tick
+command read in one tick: the board then runs the command in the next), one set-gait
+command, one telemetry frame, the firmware's tick
 under a fuzzed host stream (valid, foreign, corrupt frames and garbage, up to 64 bytes
 a tick as the Pico's stdin hands them), and the lowest gc.mem_free() over the run.
 
@@ -46,7 +47,7 @@ FIGURES = (
     ("firmware_tick_idle", "firmware tick, idle, no telemetry"),
     ("firmware_tick_telemetry", "firmware tick, idle, with telemetry"),
     ("firmware_tick_command", "firmware tick, a command, no telemetry"),
-    ("firmware_tick_worst", "firmware tick, a command and telemetry"),
+    ("firmware_tick_worst", "firmware tick, a command each tick, worst"),
     ("set_gait", "set-gait command"),
     ("telemetry_frame", "one telemetry frame"),
     ("fuzz_worst", "firmware tick, fuzzed host stream"),
