@@ -4,8 +4,9 @@ clock, so that the very same loop runs on a board and in the twin.
 Each tick, at a fixed rate with deadline scheduling: read everything the host sent
 (never waiting for it, up to RX_MAX bytes), act at once on STOP and VENT wherever they
 are in those bytes, queue the other commands (at most CMD_QUEUE, the oldest dropped
-and counted) and run one of them, run the core's tick, send telemetry when due, and
-feed the watchdog only when the actuators are known to be where the loop wants them.
+and counted) and run one of them (none in a tick that sends a telemetry frame: no
+tick pays for both), run the core's tick, send telemetry when due, and feed the
+watchdog only when the actuators are known to be where the loop wants them.
 
 Output never blocks the tick: a stream with ``room()`` (the USB CDC's, device/
 usb_stream.py) says how many bytes it takes now, and a frame that does not fit is
@@ -46,6 +47,8 @@ from . import protocol as P
 from ._compat import const
 from .core import STAGE_READ, STAGE_WRITE
 from .gaits import GAIT_NAMES, VENT
+from .protocol import (ACK, CLEAR_FAULT, FRAME, HEARTBEAT, HELLO, HELLO_TAKE, NACK, SET_CHANNEL,
+                       SET_GAIT, STOP, TELEMETRY, VERSION_INFO)
 from .safety import (BAD_MESSAGE, FAULT_PERSISTS, INTERNAL, LOOP_FAULT, NOT_OWNER, OK,
                      STOPPING)
 from .ticks import ticks_add, ticks_diff
@@ -113,6 +116,10 @@ class Firmware:
         self._q_head = 0
         self._q_n = 0
         self._p = bytearray(_SLOT_PAYLOAD)            # the running command's payload
+        # views made once, so that a command is queued and taken with a slice copy each
+        self._rx_payload = memoryview(self.decoder.payload)[:_SLOT_PAYLOAD]
+        qv = memoryview(self._q)
+        self._slot_payload = [qv[j * _SLOT + 5:(j + 1) * _SLOT] for j in range(CMD_QUEUE)]
         self._cur_type = 0
         self._cur_seq = 0
         # sessions: ids count up from session_base (a boot-random one on a board, so a
@@ -193,10 +200,10 @@ class Firmware:
 
     def _reply(self, reason):
         if reason == OK:
-            self._send(P.ACK, M.fill_ack(self.encoder, self._cur_seq, self._cur_type))
+            self._send(ACK, M.fill_ack(self.encoder, self._cur_seq, self._cur_type))
         else:
             self.nacks = (self.nacks + 1) & _WRAP
-            self._send(P.NACK, M.fill_nack(self.encoder, self._cur_seq, self._cur_type, reason))
+            self._send(NACK, M.fill_nack(self.encoder, self._cur_seq, self._cur_type, reason))
 
     # ---- input -------------------------------------------------------------------
     def _frame(self):
@@ -212,9 +219,9 @@ class Firmware:
         self._cur_seq = d.seq
         p = d.payload
         mine = d.session != 0 and d.session == self.session
-        if t == P.STOP or (t == P.SET_GAIT and p[0] == VENT):
+        if t == STOP or (t == SET_GAIT and p[0] == VENT):
             self._drop_queue()               # what came before is overtaken
-            if t == P.STOP:
+            if t == STOP:
                 self._stop()
             elif self.stopped:
                 self._reply(STOPPING)
@@ -227,14 +234,14 @@ class Firmware:
                     self.core.vent()          # anyone may vent; it keeps no link alive
                 self._reply(OK)
             return
-        if t == P.HELLO:
-            if p[0] & P.HELLO_TAKE and not self.stopped:
+        if t == HELLO:
+            if p[0] & HELLO_TAKE and not self.stopped:
                 self._take()
-            self._send(P.VERSION_INFO, M.fill_version(
+            self._send(VERSION_INFO, M.fill_version(
                 self.encoder, self.core.n, self.tick_hz, self.telemetry_hz,
                 self.core.timeout_us // 1000, self.session, self.wdt_ms))
             return
-        if t == P.HEARTBEAT:
+        if t == HEARTBEAT:
             if mine:
                 self.core.heartbeat()
             else:
@@ -247,11 +254,16 @@ class Firmware:
             self._q_n -= 1
         k = ((self._q_head + self._q_n) % CMD_QUEUE) * _SLOT
         q[k] = t
-        P.put_u16(q, k + 1, d.seq)
-        P.put_u16(q, k + 3, d.session)
+        s = d.seq
+        q[k + 1] = s & 0xFF
+        q[k + 2] = s >> 8
+        s = d.session
+        q[k + 3] = s & 0xFF
+        q[k + 4] = s >> 8
         n = d.n_payload
-        for i in range(_SLOT_PAYLOAD):
-            q[k + 5 + i] = p[i] if i < n else 0
+        q[k + 5:k + 5 + _SLOT_PAYLOAD] = self._rx_payload   # (one copy, no allocation)
+        for i in range(n, _SLOT_PAYLOAD):
+            q[k + 5 + i] = 0
         self._q_n += 1
 
     def _drop_queue(self):
@@ -288,14 +300,13 @@ class Firmware:
         self._q_n -= 1
         t = q[k]
         self._cur_type = t
-        self._cur_seq = P.get_u16(q, k + 1)
+        self._cur_seq = q[k + 1] | (q[k + 2] << 8)
         p = self._p
-        for i in range(_SLOT_PAYLOAD):
-            p[i] = q[k + 5 + i]
+        p[0:_SLOT_PAYLOAD] = self._slot_payload[k // _SLOT]
         if self.stopped:
             self._reply(STOPPING)
             return
-        s = P.get_u16(q, k + 3)
+        s = q[k + 3] | (q[k + 4] << 8)
         if s == 0 or s != self.session:
             self.foreign = (self.foreign + 1) & _WRAP
             self._reply(NOT_OWNER)
@@ -303,7 +314,7 @@ class Firmware:
         core = self.core
         core.heartbeat()                      # the owner's command: the link is alive
         if self.loop_fault:
-            if t == P.CLEAR_FAULT and p[0] == 0:
+            if t == CLEAR_FAULT and p[0] == 0:
                 if self.clean_ticks >= self.tick_hz // 10 and not self.off_failed:
                     self.loop_fault = E_NONE
                     self._reply(OK)
@@ -312,22 +323,25 @@ class Firmware:
             else:
                 self._reply(LOOP_FAULT)
             return
-        if t == P.SET_CHANNEL:
-            self._reply(core.set_channel(p[0], p[1], P.get_i24(p, 2)))
-        elif t == P.SET_GAIT:
+        if t == SET_CHANNEL:
+            v = p[2] | (p[3] << 8) | (p[4] << 16)           # (get_i24, in place)
+            self._reply(core.set_channel(p[0], p[1], v - 0x1000000 if v & 0x800000 else v))
+        elif t == SET_GAIT:
             g = p[0]
             if g >= len(GAIT_NAMES):
                 self._reply(BAD_MESSAGE)
                 return
             h = P.get_u16(p, 1)
             self._reply(core.set_gait(g, None if h == 0 else h / 10.0, P.get_i16(p, 3) / 1000.0))
-        elif t == P.CLEAR_FAULT:
+        elif t == CLEAR_FAULT:
             self._reply(OK if p[0] == 0 else core.clear_fault(p[0]))
         else:
             self._reply(BAD_MESSAGE)
 
     def poll_input(self):
-        """Every byte there is (up to RX_MAX), then one queued command."""
+        """Every byte there is (up to RX_MAX), then one queued command, except in the
+        tick that sends a telemetry frame (with a frame every third tick or less often),
+        so that no tick pays for both: a command waits at most one tick more."""
         n = self.stream.readinto(self.rx)
         if n:
             if n > self.rx_max:
@@ -337,10 +351,12 @@ class Firmware:
             i = 0
             while i < n:
                 i = dec.feed_from(rx, i, n)
-                if dec.result == P.FRAME:
+                if dec.result == FRAME:
                     self._guarded(0)
         if self._q_n:
-            self._guarded(1)
+            e = self.telemetry_every
+            if e < 3 or self.ticks + 1 < e:
+                self._guarded(1)
 
     def _guarded(self, queued):
         self._unlock()                 # a command may allocate (set-gait's floats)
@@ -431,7 +447,7 @@ class Firmware:
             self._fail(E_OUTPUT)
             return
         self._heap_due += 1
-        self._send(P.TELEMETRY, n, self.tel_encoder)
+        self._send(TELEMETRY, n, self.tel_encoder)
 
     def run(self, sleep_us, max_ticks=0, stop_grace_s=5):
         """Tick at the deadline, forever (or max_ticks ticks). After STOP (every

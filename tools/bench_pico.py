@@ -7,7 +7,8 @@ and the board file's calibration, each figure in emulated microseconds
 (time.ticks_us), mean and worst: the core's tick while walking, the firmware's tick
 (Firmware.step: input, tick, telemetry every 10th) idle without and with its
 telemetry, with a SET_CHANNEL arriving every tick, the worst of those (telemetry and a
-command in one tick), one set-gait command, one telemetry frame, the firmware's tick
+command read in one tick: the board then runs the command in the next), one set-gait
+command, one telemetry frame, the firmware's tick
 under a fuzzed host stream (valid, foreign, corrupt frames and garbage, up to 64 bytes
 a tick as the Pico's stdin hands them), and the lowest gc.mem_free() over the run.
 
@@ -33,11 +34,12 @@ sys.path.insert(0, str(REPO / "tests"))
 import tree_import  # noqa: E402
 tree_import.install()    # import sorx from this tree
 CALIBRATION = REPO / "tools" / "pico_calibration.json"
-# parts of a telemetry frame, each alone (emulated us): its fill, the CRC and COBS of
-# its finish, and gc.mem_free (its free-heap field); and the fuzzed stream's ticks in
+# parts of a telemetry frame, each alone (emulated us): its fill and its two slices
+# (the counters, a tick early, and the state), the CRC and COBS of its finish, and
+# gc.mem_free (its free-heap field); and the fuzzed stream's ticks in
 # which a collection ran (a command's handler allocating) and the others
-PARTS = ("telemetry_fill", "telemetry_finish", "gc_mem_free", "fuzz_collecting",
-         "fuzz_not_collecting")
+PARTS = ("telemetry_fill", "telemetry_counters", "telemetry_state", "telemetry_finish",
+         "gc_mem_free", "fuzz_collecting", "fuzz_not_collecting")
 FUZZ_SEED = 25
 # the figures, in the order printed: (key, label)
 FIGURES = (
@@ -45,7 +47,7 @@ FIGURES = (
     ("firmware_tick_idle", "firmware tick, idle, no telemetry"),
     ("firmware_tick_telemetry", "firmware tick, idle, with telemetry"),
     ("firmware_tick_command", "firmware tick, a command, no telemetry"),
-    ("firmware_tick_worst", "firmware tick, a command and telemetry"),
+    ("firmware_tick_worst", "firmware tick, a command each tick, worst"),
     ("set_gait", "set-gait command"),
     ("telemetry_frame", "one telemetry frame"),
     ("fuzz_worst", "firmware tick, fuzzed host stream"),
@@ -125,6 +127,9 @@ def locked_tick():
     micropython.heap_unlock()
 core.set_gait(WALK, 132.0)
 stats('core_tick', locked_tick, N_TICKS)
+# the fake streams hand over their bytes with one slice copy (no allocation), so
+# that a tick's figure holds the firmware's costs and not a fake's byte loop (the
+# USB CDC's own costs are in docs/firmware-timing-and-io.md)
 class Stream:
     def __init__(self, frame):
         self.frame = frame
@@ -132,24 +137,30 @@ class Stream:
         f = self.frame
         if f is None:
             return 0
-        for i in range(len(f)):
-            buf[i] = f[i]
-        return len(f)
+        n = len(f)
+        buf[0:n] = f
+        return n
     def write(self, buf):
         pass
 class FuzzStream:
     # chunks of a host stream from fuzz.bin: a length byte, then that many bytes
     def __init__(self, data):
-        self.data = data
-        self.at = 0
+        mv = memoryview(data)
+        self.chunks = []
+        at = 0
+        while at < len(data):
+            n = data[at]
+            self.chunks.append(mv[at + 1:at + 1 + n])
+            at += 1 + n
+        self.k = 0
     def readinto(self, buf):
-        d = self.data
-        if self.at >= len(d):
+        k = self.k
+        if k >= len(self.chunks):
             return 0
-        n = d[self.at]
-        for i in range(n):
-            buf[i] = d[self.at + 1 + i]
-        self.at += 1 + n
+        self.k = k + 1
+        c = self.chunks[k]
+        n = len(c)
+        buf[0:n] = c
         return n
     def write(self, buf):
         pass
@@ -177,6 +188,8 @@ def telemetry():
 stats('telemetry_frame', telemetry, 50)
 enc = fw.encoder
 stats('telemetry_fill', lambda: M.fill_telemetry(enc, core, fw), 20)
+stats('telemetry_counters', lambda: M.fill_telemetry_counters(enc, fw), 20)
+stats('telemetry_state', lambda: M.fill_telemetry_state(enc, core, fw), 20)
 stats('telemetry_finish', lambda: enc.finish(P.TELEMETRY, 1, P.TELEMETRY_LEN, 7), 20)
 stats('gc_mem_free', gc.mem_free, 20)
 core.set_gait(WALK, 132.0)
