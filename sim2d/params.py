@@ -119,13 +119,13 @@ PRIORS = {
 # Named robots: each is DEFAULTS with these values. "fit": the physics above fitted to
 # part of the paper's figures by tools/fit_twin.py (docs/twin.md: which were fitted,
 # which predicted); "first": the twin of issue 3, which DEFAULTS still is (the fit
-# does not yet keep the horizon tracker's goals, tests/test_any_path.py).
+# takes the var-height d3 and the roll, predicted rows, further from the paper).
 PROFILES = {
-    "fit": {"valve_delay_s": 0.03, "tube_drop_kpa": 4.0, "pump_ripple": 0.2,
-            "pump_spinup_s": 0.3, "sensor_noise_kpa": 0.6, "adc_bits": 12,
-            "stride_gain": 4.575, "leg_lateral_stiffness_n_m": 43.6,
-            "side_stride_bias": 0.015, "friction": 1.0, "passive_bend": 0.2,
-            "extension_hysteresis_mm": 0.0},
+    "fit": {"valve_delay_s": 0.02, "tube_drop_kpa": 2.0, "pump_ripple": 0.4,
+            "pump_spinup_s": 0.2, "sensor_noise_kpa": 0.4, "adc_bits": 12,
+            "stride_gain": 4.286, "leg_lateral_stiffness_n_m": 38.8,
+            "side_stride_bias": -0.01, "friction": 0.8, "passive_bend": 0.1,
+            "extension_hysteresis_mm": 1.0, "leg_stride_spread": 0.03},
     "first": {"valve_delay_s": 0.025, "tube_drop_kpa": 0.0, "pump_ripple": 0.0,
               "pump_spinup_s": 0.0, "sensor_noise_kpa": 0.4, "adc_bits": 12,
               "stride_gain": 4.05, "leg_lateral_stiffness_n_m": 42.0,

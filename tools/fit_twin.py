@@ -1,13 +1,18 @@
 """Identify the twin's missing physics (sim2d/params.py PRIORS) from part of the paper's
-figures, by staged `sorx sweep`s, one or two parameters at a time.
+figures, by `sorx sweep`s: coordinate descent, one parameter at a time over a grid of
+its prior, every figure fitted on measured at every grid point.
 
 Fitted on: the step response (Table IV's p), the line d1 with the paper's corridor
-tracker, the walking speed (24.5 mm/s) and the turn per cycle (10 deg). Everything
-else in Table IV (h1, phi, d2, d3, h2) is left to predict: `sorx reproduce --profile
-fit` prints it. Each stage is one sweep in OUT/STAGE (a rerun resumes it, and a stage
-already chosen is not rerun: OUT/fit.json records each stage's choice).
+tracker (starts 0 and +/-15 deg), the walking speed (24.5 mm/s) and the turn per cycle
+(10 deg). One cost holds them all (`cost`): each row's mean (sign included) and std
+as squared log ratios to the paper's, the gait's misses in units of its goal (5 %,
+1 deg), and a run that faults or stalls (the board's own safety checks, on the twin)
+costs more than any figure. Everything else in Table IV (h1, phi, d2, d3, h2) is left
+to predict: `sorx reproduce` prints it. Each stage is one sweep in OUT/STAGE (a rerun
+resumes it, and a stage already chosen is not rerun: OUT/fit.json records each
+stage's grid, figures and choice). The search starts from the `first` profile.
 
-    python tools/fit_twin.py OUT [--jobs 2] [--engine local|ray] [--seeds 3]
+    python tools/fit_twin.py OUT [--jobs 2] [--engine local|ray] [--seeds 3] [--passes 1]
 """
 import argparse
 import csv
@@ -17,10 +22,28 @@ import os
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+import tree_import  # noqa: E402
+
+tree_import.install()
+
 PAPER = {"step": (-0.737, 11.198), "d1": (0.029, 0.019)}
 SPEED_MM_S = 24.5
 TURN_DEG = 10.0
-START = {"stride_gain": 4.05, "leg_lateral_stiffness_n_m": 42.0}
+# a run that faults or stalls costs this much (a figure's miss is ~1)
+FAILED = 10.0
+# each parameter's grid inside its prior (sim2d/params.py PRIORS), in search order:
+# the pneumatics first (the step response), then the legs and feet (the line's d1)
+GRIDS = (("tube_drop_kpa", [0.0, 1.0, 2.0, 3.0, 4.0, 6.0]),
+         ("pump_spinup_s", [0.0, 0.1, 0.2, 0.3]),
+         ("valve_delay_s", [0.02, 0.025, 0.03]),
+         ("pump_ripple", [0.0, 0.1, 0.2, 0.4]),
+         ("sensor_noise_kpa", [0.2, 0.4, 0.6]),
+         ("friction", [0.6, 0.8, 1.0]),
+         ("passive_bend", [0.0, 0.1, 0.2, 0.3, 0.4]),
+         ("side_stride_bias", [-0.01, 0.0, 0.01, 0.02]),
+         ("extension_hysteresis_mm", [0.0, 1.0, 2.0]),
+         ("leg_stride_spread", [0.01, 0.03, 0.05]))
 
 
 def _toml_value(v):
@@ -37,24 +60,26 @@ def sweep(out, name, top, twin, jobs, engine):
     os.makedirs(d, exist_ok=True)
     spec = os.path.join(d, "spec.toml")
     with open(spec, "w") as f:
-        for k, v in top.items():
+        # every parameter not named is the first twin's, whatever the default
+        for k, v in dict(top, profile="first").items():
             f.write("%s = %s\n" % (k, _toml_value(v)))
         f.write("[twin]\n")
         for k, v in twin.items():
             f.write("%s = %s\n" % (k, _toml_value(v)))
-    cmd = [sys.executable, "-m", "sorx.desktop.cli", "sweep", spec, "--out", d,
-           "--jobs", str(jobs), "--engine", engine]
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    cmd = tree_import.command("sweep", spec, "--out", d, "--jobs", str(jobs),
+                              "--engine", engine)
+    # a failed run is a row with its error (a fault the core refused a command on): it
+    # is a cost here, not a stop
+    subprocess.run(cmd, stdout=subprocess.DEVNULL)
     with open(os.path.join(d, "results.csv"), newline="") as f:
-        rows = list(csv.DictReader(f))
-    bad = [r for r in rows if r["error"]]
-    if bad:
-        raise SystemExit("%s: %d failed runs, e.g. %s" % (name, len(bad), bad[0]["error"]))
-    return rows
+        return list(csv.DictReader(f))
 
 
 def pooled(rows, mean_key, std_key, weight_key=None):
     """Every sample of every run pooled (as the paper and sorx reproduce pool them)."""
+    rows = [r for r in rows if not r["error"]]
+    if not rows:
+        return 0.0, 0.0
     w = [float(r[weight_key]) if weight_key else 1.0 for r in rows]
     m = [float(r[mean_key]) for r in rows]
     s = [float(r[std_key]) for r in rows]
@@ -84,13 +109,35 @@ def points(rows, names):
 
 
 def gait_figures(sel):
-    walk = [float(r["speed_mm_s"]) for r in sel if r["experiment"] == "walk"]
-    left = [float(r["heading_change_per_cycle_deg"]) for r in sel if r["experiment"] == "left"]
-    return sum(walk) / len(walk), sum(left) / len(left)
+    walk = [float(r["speed_mm_s"]) for r in sel if r["experiment"] == "walk" and not r["error"]]
+    left = [float(r["heading_change_per_cycle_deg"]) for r in sel
+            if r["experiment"] == "left" and not r["error"]]
+    return (sum(walk) / len(walk) if walk else 0.0), (sum(left) / len(left) if left else 0.0)
 
 
 def gait_miss(speed, turn):
-    return (math.log(speed / SPEED_MM_S) / math.log(1.05)) ** 2 + (turn - TURN_DEG) ** 2
+    return (math.log(max(speed, 1e-3) / SPEED_MM_S) / math.log(1.05)) ** 2 + \
+        (turn - TURN_DEG) ** 2
+
+
+def failed(sel):
+    """Runs that errored (a fault the core refused a command on) or whose tracking
+    stalled (a fault ended its gait)."""
+    return sum(1 for r in sel if r["error"] or (r["experiment"] == "track" and
+                                                r["reached_end"] != "True"))
+
+
+def cost(sel):
+    """The figures fitted on, from one grid point's runs, and their cost."""
+    st = pooled([r for r in sel if r["experiment"] == "step_response"],
+                "step_error_kpa.mean", "step_error_kpa.std")
+    d1 = pooled([r for r in sel if r["experiment"] == "track"],
+                "distance_m.mean", "distance_m.std", "sim_time_s")
+    speed, turn = gait_figures(sel)
+    bad = failed(sel)
+    c = miss(st, PAPER["step"]) + miss(d1, PAPER["d1"]) + gait_miss(speed, turn) + \
+        FAILED * bad
+    return {"step": st, "d1": d1, "speed": speed, "turn": turn, "failed": bad, "cost": c}
 
 
 def main():
@@ -99,19 +146,24 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--engine", choices=("local", "ray"), default="local")
     ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--passes", type=int, default=1, help="coordinate-descent passes")
     a = ap.parse_args()
+    from sorx.sim2d import params
     os.makedirs(a.out, exist_ok=True)
     state_path = os.path.join(a.out, "fit.json")
-    state = json.load(open(state_path)) if os.path.exists(state_path) else {"chosen": {},
-                                                                           "stages": []}
+    state = json.load(open(state_path)) if os.path.exists(state_path) else {
+        "chosen": {k: params.PROFILES["first"][k] for k in
+                   [n for n, _ in GRIDS] + ["stride_gain", "leg_lateral_stiffness_n_m"]
+                   if k in params.PROFILES["first"]}, "stages": []}
     chosen = state["chosen"]
+    for n, _ in GRIDS:
+        chosen.setdefault(n, params.DEFAULTS[n])
     seeds = list(range(a.seeds))
 
     def done(stage):
         return stage in [s["stage"] for s in state["stages"]]
 
     def record(stage, names, best, table):
-        from sorx.sim2d import params
         best = [int(v) if isinstance(params.DEFAULTS[n], int) else v
                 for n, v in zip(names, best)]
         chosen.update(dict(zip(names, best)))
@@ -119,45 +171,32 @@ def main():
                                 "table": table})
         with open(state_path, "w") as f:
             json.dump(state, f, indent=1)
-        print("%s: %s" % (stage, ", ".join("%s = %g" % nv for nv in zip(names, best))))
+        print("%s: %s" % (stage, ", ".join("%s = %g" % nv for nv in zip(names, best))),
+              flush=True)
 
     def fixed(names):
         return {k: [v] for k, v in chosen.items() if k not in names}
 
-    # A: the tubing and the valves, on the step response
-    # valve delays beyond the valves' share of the calibration's lead_s (0.04 s of
-    # 0.08: "the valves' and pumps' delay plus one tick", the rest a reading's age) would let the fill bound miss a chamber's last rise, and
-    # a pump slower than 0.3 s to spin up fails its sensor check (1.5 kPa in 0.5 s) in
-    # some seeds' gaits: the grids
-    # stay inside what the shipped calibration states of the board
-    grids = [("A_pump_valves", {"pump_spinup_s": [0.0, 0.1, 0.2, 0.3],
-                                "valve_delay_s": [0.02, 0.025, 0.03]}),
-             ("B_tube_pulsation", {"tube_drop_kpa": [0.0, 2.0, 4.0],
-                                   "pump_ripple": [0.0, 0.2, 0.4]}),
-             ("B2_sensor", {"sensor_noise_kpa": [0.2, 0.4, 0.6], "adc_bits": [10, 12]})]
-    for stage, grid in grids:
-        if done(stage):
-            continue
-        names = list(grid)
-        twin = dict(fixed(names), **grid)
-        rows = sweep(a.out, stage, {"experiment": "step_response", "seed": seeds}, twin,
-                     a.jobs, a.engine)
-        table = []
-        for key, sel in sorted(points(rows, names).items()):
-            st = pooled(sel, "step_error_kpa.mean", "step_error_kpa.std")
-            table.append((key, st, miss(st, PAPER["step"])))
-        best = min(table, key=lambda t: t[2])[0]
-        record(stage, names, best, table)
+    def fitted_runs(stage, twin):
+        """Every figure fitted on, at every grid point: the step response and the
+        gaits, and the line with the corridor tracker from 0 and +/-15 deg."""
+        rows = sweep(a.out, stage + "/pneumatics_gait",
+                     {"experiment": ["step_response", "walk", "left"], "seed": seeds},
+                     twin, a.jobs, a.engine)
+        return rows + sweep(a.out, stage + "/line",
+                            {"experiment": "track", "scenario": "line",
+                             "tracker": "corridor", "end_rule": "paper",
+                             "start_heading": [0.0, 15.0, -15.0], "seed": seeds},
+                            twin, a.jobs, a.engine)
 
-    def calibrate(stage, grid=(0.7, 0.85, 1.0, 1.2, 1.4)):
+    def calibrate(stage, grid=(0.85, 0.925, 1.0, 1.075, 1.15)):
         """Stride gain and lateral stiffness for 24.5 mm/s and 10 deg a cycle: speed is
-        proportional to the gain; the turn is interpolated over a stiffness grid (the
-        turn grows with the stroke too: a second, finer pass follows a large change)."""
+        proportional to the gain; the turn is interpolated over a stiffness grid."""
         if done(stage):
             return
-        g0 = chosen.get("stride_gain", START["stride_gain"])
-        k0 = chosen.get("leg_lateral_stiffness_n_m", START["leg_lateral_stiffness_n_m"])
-        ks = [round(k0 * f, 1) for f in grid]
+        g0 = chosen["stride_gain"]
+        k0 = chosen["leg_lateral_stiffness_n_m"]
+        ks = sorted({round(k0 * f, 1) for f in grid})
         names = ["leg_lateral_stiffness_n_m"]
         twin = dict(fixed(names + ["stride_gain"]), stride_gain=[g0],
                     leg_lateral_stiffness_n_m=ks)
@@ -176,47 +215,27 @@ def main():
         else:
             k = min(turn, key=lambda t: abs(t[1] - TURN_DEG))[0]
         record(stage, ["stride_gain", "leg_lateral_stiffness_n_m"],
-               (round(g0 * SPEED_MM_S / speed, 3), round(k, 1)), table)
+               (round(g0 * SPEED_MM_S / max(speed, 1e-3), 3), round(k, 1)), table)
 
-    calibrate("C_gait")
-
-    # D: foot slip, passive bending and the robot's asymmetry, on the line's d1 (with the
-    # gait calibrated again after it)
-    tracks = [("E_asymmetry", {"side_stride_bias": [-0.02, -0.01, 0.0, 0.01, 0.02]}),
-              ("G_slip_bend", {"friction": [0.6, 0.8, 1.0],
-                               "passive_bend": [0.0, 0.2, 0.4]}),
-              # the passive bend turns the walk: the asymmetry again, after it
-              ("J_asymmetry", {"side_stride_bias": [0.0, 0.005, 0.01, 0.015, 0.02]})]
-    for i, (stage, grid) in enumerate(tracks):
-        if not done(stage):
-            names = list(grid)
-            twin = dict(fixed(names), **grid)
-            rows = sweep(a.out, stage, {"experiment": ["track", "walk", "left"],
-                                        "scenario": "line", "tracker": "corridor",
-                                        "end_rule": "paper", "start_heading": [0.0, 15.0, -15.0],
-                                        "seed": seeds}, twin, a.jobs, a.engine)
+    n = 0
+    for p in range(a.passes):
+        for name, grid in GRIDS:
+            n += 1
+            stage = "%02d_%s" % (n, name)
+            if name == "friction":      # the legs' turn and stroke on the pneumatics
+                calibrate("%02d_gait" % n)
+            if done(stage):
+                continue
+            lo, hi = params.PRIORS[name]
+            values = sorted({float(v) for v in grid + [chosen[name]] if lo <= v <= hi})
+            twin = dict(fixed([name]), **{name: values})
+            rows = fitted_runs(stage, twin)
             table = []
-            for key, sel in sorted(points(rows, names).items()):
-                tr = [r for r in sel if r["experiment"] == "track"]
-                g = [r for r in sel if r["experiment"] != "track" and
-                     float(r["start_heading"]) == 0.0]
-                st = pooled(tr, "distance_m.mean", "distance_m.std", "sim_time_s")
-                speed, turn = gait_figures(g)
-                # speed and turn are calibrated after this stage: only a little of
-                # their miss counts here (the stroke and stiffness take up the rest)
-                stalled = sum(r["reached_end"] != "True" for r in tr)
-                table.append((key, st, speed, turn, stalled,
-                              miss(st, PAPER["d1"]) + 0.05 * gait_miss(speed, turn) +
-                              10.0 * stalled))
-            best = min(table, key=lambda t: t[-1])[0]
-            record(stage, names, best, table)
-        if stage == "G_slip_bend":
-            calibrate("H_gait")
-            calibrate("I_gait_fine", (0.9, 1.0, 1.1, 1.2, 1.3))
-        elif stage == "J_asymmetry":
-            calibrate("K_gait_fine", (0.85, 0.925, 1.0, 1.075, 1.15))
-        else:
-            calibrate("%s_gait" % chr(ord(stage[0]) + 1))
+            for key, sel in sorted(points(rows, [name]).items()):
+                table.append((key, cost(sel)))
+            best = min(table, key=lambda t: t[1]["cost"])[0]
+            record(stage, [name], best, table)
+        calibrate("%02d_gait_end" % n)
     print(json.dumps(chosen, indent=1))
 
 
