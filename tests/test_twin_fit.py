@@ -143,3 +143,34 @@ def test_the_first_profile_is_the_twin_before_the_fit():
     r, _ = experiments.step_response(seed=0, params=params.profile("first"))
     assert r["error_kpa"]["std"] == pytest.approx(5.010, abs=0.01)
     assert math.isfinite(r["error_kpa"]["mean"])
+
+
+def test_the_fits_cost_puts_a_faulted_run_and_a_mean_of_the_other_sign_last():
+    import importlib.util
+    from pathlib import Path
+    spec = importlib.util.spec_from_file_location(
+        "fit_twin", Path(__file__).resolve().parent.parent / "tools" / "fit_twin.py")
+    F = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(F)
+
+    def rows(d1_mean, step_mean, stalled=0, error=0):
+        out = [{"experiment": "step_response", "error": "", "step_error_kpa.mean": step_mean,
+                "step_error_kpa.std": 11.198},
+               {"experiment": "walk", "error": "", "speed_mm_s": 24.5},
+               {"experiment": "left", "error": "", "heading_change_per_cycle_deg": 10.0}]
+        for k in range(3):
+            out.append({"experiment": "track", "error": "", "distance_m.mean": d1_mean,
+                        "distance_m.std": 0.019, "sim_time_s": 100.0,
+                        "reached_end": "False" if k < stalled else "True"})
+        for r in out[:error]:
+            r["error"] = "ValueError: step 15 kPa refused by the core (reason 4)"
+        return out
+    exact = F.cost(rows(0.029, -0.737))
+    assert exact["cost"] == pytest.approx(0.0, abs=1e-9) and exact["failed"] == 0
+    far = F.cost(rows(0.029 * 4, -0.737 * 4))            # 4x off on both rows
+    stalled = F.cost(rows(0.029, -0.737, stalled=1))
+    faulted = F.cost(rows(0.029, -0.737, error=1))       # the step response refused
+    assert stalled["failed"] == faulted["failed"] == 1
+    assert min(stalled["cost"], faulted["cost"]) > far["cost"] > 0
+    other_sign = F.cost(rows(0.029, 0.737))
+    assert other_sign["cost"] > F.cost(rows(0.029, -0.737 * 7))["cost"]
