@@ -111,6 +111,17 @@ class GaitModel:
         self._apply()
         return self
 
+    def half(self, x, y, yaw, gait, half, part=1.0):
+        """Pose after one half phase of `gait` in tripod A's half (half 0) or B's (1),
+        or `part` of it: walking goes half a cycle's distance in each half; a turn
+        bends, and goes forward, only in its own half (left in A's, right in B's: a
+        whole cycle's turn there) and stands still in the other."""
+        if gait == "walk":
+            return self.advance(x, y, yaw, gait, 0.5 * part)
+        if (gait == "left" and half == 0) or (gait == "right" and half == 1):
+            return self.advance(x, y, yaw, gait, part)
+        return x, y, yaw
+
     def advance(self, x, y, yaw, gait, cycles):
         """Pose after `cycles` clock phases of `gait` (a unicycle on an arc)."""
         if gait == "walk":
@@ -281,6 +292,9 @@ class _Tracker:
         self.projector = Projector(path)
         self.pose = None        # (t_s, x, y, yaw)
         self.gait = "walk"
+        self._clock0_s = None   # when the board's gait clock started (_clock)
+        self._gait_log = []     # (t_s, gait) of the last changes since
+        self._last = None       # the gait last decided
         self.done = None        # the terminal reason, once there is one
         self._best = (None, -1.0, 0.0, -1.0)  # (t_s, progress, merit, on the reference)
         self.reference = path   # what a planner steers on (_reference)
@@ -316,12 +330,52 @@ class _Tracker:
             self._joining = proj.distance > self.join_m
         if self._joining and proj.distance <= self.corridor_m:
             self._joining = False
+        self._now_s = t_s
         if self._joining:
             gait, why = self._join(x, y, yaw, proj)
         else:
             gait, why = self._choose(x, y, yaw, proj)
+        self._log_gait(t_s, gait)
         self.gait = gait
         return Decision(t_s, gait, height_mm, why, proj, self.pose)
+
+    def _log_gait(self, t_s, gait):
+        """Keep the board's gait clock: it starts when a gait follows a stop (or none),
+        tripod A's half first, and a change waits for the next half-phase boundary."""
+        if gait == STOP:
+            self._clock0_s = None
+        elif self._last is None or self._last == STOP:
+            self._clock0_s = t_s
+            self._gait_log = [(t_s, gait)]
+        elif gait != self._last:
+            log = self._gait_log
+            log.append((t_s, gait))
+            if len(log) > 4:
+                log.pop(0)
+        self._last = gait
+
+    def _clock(self, t_s):
+        """(half phase index since the clock started, fraction of it gone) at t_s, as
+        the board's gait clock runs from the first gait decided; None while stopped.
+        Half phases of even index are tripod A's."""
+        if self._clock0_s is None:
+            return None
+        q = (t_s - self._clock0_s) / (self.phase_s / 2)
+        if q < 0:
+            return None
+        j = int(q)
+        return j, q - j
+
+    def _gait_in_half(self, j):
+        """The gait the board runs in half phase j: the last one decided before it
+        began (the first from the clock's start)."""
+        begin = self._clock0_s + j * self.phase_s / 2 - 1e-6
+        log = self._gait_log
+        g = log[0][1]
+        for i in range(1, len(log)):
+            if log[i][0] < begin:
+                g = log[i][1]
+        return g
 
     def _reference(self, round_corners, turn_margin, **rounding):
         """The path a planner steers on: with round_corners, the path with its sharp
@@ -547,14 +601,23 @@ class HorizonTracker(_Tracker):
     Distances and progress are on the path it steers on (_reference); the heading
     error is priced per cycle of turning needed to remove it, counting at least
     heading_floor_deg a cycle (where the robot hardly turns, a price per 1 deg makes
-    it turn on and on to fix the heading instead of keeping near the path)."""
+    it turn on and on to fix the heading instead of keeping near the path).
+
+    With clock_phase the plans run on the board's gait clock (_choose_on_clock): a
+    step is a half phase as it falls, tripod A's or B's, and a turn bends only in
+    its own half (GaitModel.half); off by default (docs/trackers.md gives the
+    figures both ways)."""
     name = "horizon"
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
                  corridor_price=2.0, progress_gain=1.0, heading_cost=3.0, learn=True,
                  round_corners=True, turn_margin=1.1, taper_rad=0.17, s_turns=None,
-                 heading_floor_deg=4.0, **common):
+                 heading_floor_deg=4.0, clock_phase=False, plan_frac=0.3, **common):
         _Tracker.__init__(self, path, **common)
+        self.clock_phase = clock_phase
+        self.plan_frac = plan_frac
+        self._planned_half = None
+        self._parity0 = None    # which tripod's half a plan's first step is (clock_phase)
         self.heading_floor_rad = math.radians(heading_floor_deg)
         self.model = model or GaitModel()
         self.learner = RateEstimator(self.model) if learn else None
@@ -583,18 +646,27 @@ class HorizonTracker(_Tracker):
         self.s_turns = s_turns
         h = 2 * horizon_cycles
         plans = [("walk",) * h]
+        # on the gait clock a turn of an odd number of half phases bends in one more
+        # or one fewer of them, as they fall: every length counts
+        lengths = range(1, h + 1) if self.clock_phase else range(2, h + 1, 2)
         for g in ("left", "right"):
             for wait in (0, 1, 2, 4):
-                for n in range(1, horizon_cycles + 1):
-                    if wait + 2 * n <= h:
-                        plans.append(("walk",) * wait + (g,) * (2 * n) +
-                                     ("walk",) * (h - wait - 2 * n))
+                for n in lengths:
+                    if wait + n <= h:
+                        plans.append(("walk",) * wait + (g,) * n + ("walk",) * (h - wait - n))
             plans.append((g,) * h)               # a turn all the way
             other = "right" if g == "left" else "left"
             for n in ((1, 2) if s_turns else ()):
                 for m in range(1, horizon_cycles - n + 1):
                     plans.append((g,) * (2 * n) + (other,) * (2 * m) +
                                  ("walk",) * (h - 2 * n - 2 * m))
+                    if self.clock_phase:
+                        # out, a half phase's walk on the offset, and in
+                        for gap in (1, 2):
+                            if 2 * n + gap + 2 * m <= h:
+                                plans.append((g,) * (2 * n) + ("walk",) * gap +
+                                             (other,) * (2 * m) +
+                                             ("walk",) * (h - 2 * n - gap - 2 * m))
         self.plans = plans
         # the plans as a tree of shared prefixes: each prefix is predicted once
         self._tree = {}
@@ -623,8 +695,19 @@ class HorizonTracker(_Tracker):
         return (self.corridor_m, step_m, self.end_tolerance_m, self.reference.length,
                 self.switch_cost, self.progress_gain, self.corridor_price,
                 self.heading_cost, max(self.model.turn_rad, self.heading_floor_rad),
-                self.model.advance,
+                self._stepper(),
                 self.ref_projector.plan_point, max(self.progress_gain, 0.0) / step_m)
+
+    def _stepper(self):
+        """A plan's step k on the gait model: half a cycle of its gait; knowing the
+        gait clock (_parity0), the half phase as it falls, tripod A's or B's (a turn
+        bends in only one of them, GaitModel.half)."""
+        model, p0 = self.model, self._parity0
+        if p0 is None:
+            advance = model.advance
+            return lambda x, y, yaw, g, k: advance(x, y, yaw, g, 0.5)
+        half = model.half
+        return lambda x, y, yaw, g, k: half(x, y, yaw, g, (p0 + k) & 1)
 
     def _prunable(self):
         """Every cost term but progress is >= 0, so a subtree can be bounded (see
@@ -644,7 +727,7 @@ class HorizonTracker(_Tracker):
             c = cost
             if g != prev:
                 c += switch_cost
-            nx, ny, nyaw = advance(x, y, yaw, g, 0.5)
+            nx, ny, nyaw = advance(x, y, yaw, g, k)
             p_progress, p_distance, beyond, to_end, heading = point(nx, ny, progress,
                                                                     _PLAN_WINDOW_M)
             c -= gain * (p_progress - progress) / step_m
@@ -690,7 +773,11 @@ class HorizonTracker(_Tracker):
                 if self._auto_s:
                     self._plans(self.reference is not self.path)
                 self._plan = None
-        yaw = self._yaw(yaw, self.gait)
+        filtered = self._yaw(yaw, self.gait)
+        clock = self._clock(self._now_s) if self.clock_phase else None
+        if clock is not None:
+            return self._choose_on_clock(x, y, yaw, clock)
+        yaw = filtered
         if self._changed_s is not None and t - self._changed_s < self._dwell_s():
             return self.gait, "holding the last change"
         if self._plan is None or t - self._planned_s >= self.replan_s:
@@ -700,6 +787,23 @@ class HorizonTracker(_Tracker):
             self._changed_s = t
             self._plan = None
         return gait, "plan starts with %s" % gait
+
+
+    def _choose_on_clock(self, x, y, yaw, clock):
+        """Once a half phase, plan_frac into it (the body stands still in the first
+        half of every half phase, so the pose and yaw are not in mid-step), plan from
+        the pose this half phase ends at (the gait the board runs now, in this half)
+        the gaits of the next half phases, and decide the first: it starts at the
+        next boundary, as the board can."""
+        j, f = clock
+        if self._planned_half == j or f < self.plan_frac:
+            return self.gait, "holding the plan for this half phase"
+        self._planned_half = j
+        part = 1.0 if f <= 0.5 else max(0.0, (1.0 - f) / 0.5)
+        x, y, yaw = self.model.half(x, y, yaw, self._gait_in_half(j), j & 1, part)
+        self._parity0 = (j + 1) & 1
+        plan = self._best_plan(x, y, yaw, self._ref_progress)
+        return plan[0], "plan starts with %s" % plan[0]
 
 
 TRACKERS = {"corridor": CorridorTracker, "horizon": HorizonTracker, "pursuit": PursuitTracker}

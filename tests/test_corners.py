@@ -139,3 +139,115 @@ def test_sharp_corners_and_u_turns_come_near_the_turning_bound(kind, u, side, se
     b = _bound(path, kind, v)
     assert r["reached_end"], r["stop_reason"]
     assert r["distance_m"]["max"] <= 2.2 * b, (r["distance_m"]["max"], b)
+
+
+# ---- the board's gait clock ----------------------------------------------------------
+
+def test_a_half_phase_of_a_turn_bends_only_in_its_own_tripods_half():
+    """GaitModel.half: walking goes half a cycle in either half; a left turn a whole
+    cycle's turn and distance in tripod A's half and nothing in B's, a right turn the
+    other way round (gaits.py: left bends in A's half, right in B's)."""
+    m = trackers.model_for(calibration.load()).at_height(132.0)
+    assert m.half(0.0, 0.0, 0.0, "walk", 1) == pytest.approx(
+        m.advance(0.0, 0.0, 0.0, "walk", 0.5))
+    assert m.half(0.0, 0.0, 0.0, "left", 0) == pytest.approx(
+        m.advance(0.0, 0.0, 0.0, "left", 1.0))
+    assert m.half(0.1, 0.2, 0.3, "left", 1) == (0.1, 0.2, 0.3)
+    assert m.half(0.0, 0.0, 0.0, "right", 1) == pytest.approx(
+        m.advance(0.0, 0.0, 0.0, "right", 1.0))
+    assert m.half(0.1, 0.2, 0.3, "right", 0) == (0.1, 0.2, 0.3)
+    x, y, yaw = m.half(0.0, 0.0, 0.0, "left", 0, part=0.5)
+    assert yaw == pytest.approx(m.left_rad / 2)
+
+
+def test_the_twin_turns_only_in_the_turns_own_half():
+    """What GaitModel.half stands on: on the twin, with the gait changed a third into a
+    half phase (as the clock planner does), a left turn changes the yaw in tripod A's
+    halves only and a right turn in B's only, each by about a cycle's turn; the
+    body stands still in the first half of every half phase."""
+    from sorx import gaits
+    from sorx.sim2d.twin import Twin
+    tw = Twin(seed=0)
+    half = tw.cal.phase_s / 2
+    m = trackers.model_for(tw.cal).at_height(132.0)
+    assert tw.core.set_gait(gaits.WALK, 132.0) == 0
+    tw.run(2 * half + 0.3 * half)                    # a third into half 2 (A's)
+    for gait, own in ((gaits.LEFT, 0), (gaits.RIGHT, 1)):
+        assert tw.core.set_gait(gait, 132.0) == 0    # starts at the next boundary
+        tw.run(0.7 * half)
+        turns = []
+        for k in range(4):                            # halves of parity own+1, own, ...
+            x0, y0, yaw0 = tw.body.pose()
+            tw.run(0.25 * half)
+            x1, y1, _ = tw.body.pose()
+            tw.run(0.75 * half)
+            turns.append(math.degrees(_wrap(tw.body.pose()[2] - yaw0)))
+            assert math.hypot(x1 - x0, y1 - y0) < 0.006
+        # half k is clock half 3 + k (left) or 8 + k (right)
+        rate = math.degrees(m.left_rad if gait == gaits.LEFT else m.right_rad)
+        sign = 1 if gait == gaits.LEFT else -1
+        for k, turn in enumerate(turns):
+            parity = (3 + k) & 1 if gait == gaits.LEFT else (8 + k) & 1
+            if parity == own:
+                assert 0.7 * rate <= sign * turn <= 1.5 * rate, turns
+            else:
+                assert abs(turn) < 0.35 * rate, turns
+        tw.run(0.3 * half)                            # a third into the next half
+
+
+def _wrap(a):
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def test_the_tracker_keeps_the_boards_gait_clock():
+    """The clock starts with the first gait decided (tripod A's half first), a change
+    runs from the next half-phase boundary, and a stop restarts it."""
+    t = trackers.make("horizon", scenarios_line(), cal=calibration.load(), clock_phase=True)
+    half = t.phase_s / 2
+    assert t._clock(1.0) is None
+    t._log_gait(0.5, "walk")
+    t._log_gait(0.5 + 1.2 * half, "left")
+    j, f = t._clock(0.5 + 2.25 * half)
+    assert j == 2 and f == pytest.approx(0.25)
+    assert [t._gait_in_half(k) for k in range(4)] == ["walk", "walk", "left", "left"]
+    t._log_gait(0.5 + 4.5 * half, "stop")
+    assert t._clock(0.5 + 4.6 * half) is None
+    t._log_gait(20.0, "right")
+    assert t._clock(20.0 + 0.5 * half) == (0, pytest.approx(0.5))
+    assert t._gait_in_half(0) == "right"
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(122, 134), st.floats(90, 150), st.sampled_from([-1, 1]),
+       st.floats(0.85, 1.15))
+def test_a_robot_that_turns_15_percent_off_gets_corners_rounded_to_its_own_circle(
+        height_mm, angle_deg, side, factor):
+    """Legs perturbed +-15 %: once the learned turn factor says so, the steered path
+    keeps the bound at 1.1x the turning radius the robot has (R / factor), at any
+    height where the robot turns."""
+    cal = calibration.load()
+    model = trackers.model_for(cal)
+    r_turn = turning.turning_radius_m(model, height_mm, side) / factor
+    a = side * math.radians(angle_deg)
+    path = _corner(a, 4.0 * r_turn + 0.5, math.pi / 2, z=height_mm / 1000)
+    t = trackers.make("horizon", path, cal=cal)
+    t.model.scale(1.0, factor, factor)
+    t._round()
+    assert _peak(t.reference, path) == pytest.approx(
+        turning.corner_bound_m(1.1 * r_turn, a), rel=0.02, abs=2e-4)
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.floats(-0.3, 0.3), st.floats(0.0, 1.4), st.floats(-3.1, 3.1), st.integers(0, 1),
+       st.sampled_from(["walk", "left", "right"]))
+def test_on_the_gait_clock_the_pruned_search_still_picks_the_scans_plan(x, y, yaw, parity,
+                                                                         gait):
+    """clock_phase: more plans (turns of any number of half phases, S-turns with a
+    walk between) on the half-phase steps; the pruned search picks what a scan of
+    every plan's cost picks."""
+    path = S.corner(120.0, leg_m=1.5)
+    t = trackers.make("horizon", path, cal=calibration.load(), clock_phase=True)
+    assert len(t.plans) > len(trackers.make("horizon", path, cal=calibration.load()).plans)
+    t.gait, t._parity0 = gait, parity
+    costs = t._costs(x, y, yaw, y)
+    assert t._best_plan(x, y, yaw, y) is t.plans[costs.index(min(costs))]

@@ -16,7 +16,13 @@ against the turning bound (peak <= 1.3x), smooth paths at 122/132/142 mm and a s
 differ (extension +10 %, bending -15 %) with the shipped calibration and with gait
 rates measured on it, on the square and a smooth path.
 
-    python tools/bench_trackers.py --goals [--seeds 0,1] [--jobs 2]
+    python tools/bench_trackers.py --goals [--seeds 0,1] [--jobs 2] [--goal-names corner90,uturn_r0.3]
+
+A tracker named "horizon+clock" is the horizon tracker planning on the board's gait
+clock (clock_phase=True: each step a half phase as it falls, a turn bending only in
+its own tripod's half). Every cell with a turning bound gives the bound at the
+path's height (the shipped calibration's turning radius R there), the peak distance
+and their ratio.
 """
 import argparse
 import os
@@ -48,6 +54,15 @@ CASES = [("line", "line", 0.0), ("line", "line", 15.0), ("line", "line", -15.0),
 BOUNDS = {"corner60": ("corner", 60.0, 0.132), "corner120": ("corner", 120.0, 0.132),
           "uturn_r0.2": ("uturn", 0.2, 0.132), "corners30_140": ("corner", 30.0, 0.140),
           "square": ("corner", 90.0, 0.132), "zigzag": ("corner", 90.0, 0.132)}
+
+
+def tracker_and_options(name, opts=None):
+    """The tracker's name and options for a bench tracker name ("horizon+clock")."""
+    opts = dict(opts or {})
+    if name == "horizon+clock":
+        name = "horizon"
+        opts["clock_phase"] = True
+    return name, (opts or None)
 
 
 def make_path(name):
@@ -86,8 +101,9 @@ def one(job):
     family, name, heading, tracker, seed, opts = job
     path = make_path(name)
     t0 = time.perf_counter()
-    r = closed_loop.run(path=path, tracker=tracker, seed=seed, start_heading_deg=heading,
-                        tracker_options=opts if tracker == "horizon" else None)
+    name_, opts = tracker_and_options(tracker, opts if tracker.startswith("horizon") else None)
+    r = closed_loop.run(path=path, tracker=name_, seed=seed, start_heading_deg=heading,
+                        tracker_options=opts)
     return {"family": family, "path": name, "heading": heading, "tracker": tracker,
             "seed": seed, "mean_m": r["distance_m"]["mean"], "progress_m": r["progress_m"],
             "max_m": r["distance_m"]["max"],
@@ -187,7 +203,9 @@ def one_goal(job):
             data = copy.deepcopy(calibration.load().data)
             data["gait_rates"] = experiments.gait_rates(cycles=2, robot=rob)
             cal = calibration.Calibration(data)
-    r = closed_loop.run(path=path, tracker=tracker, seed=seed, cal=cal, robot=rob)
+    name_, opts = tracker_and_options(tracker)
+    r = closed_loop.run(path=path, tracker=name_, seed=seed, cal=cal, robot=rob,
+                        tracker_options=opts)
     bound, r_turn = _goal_bound(name, path)
     # the same on the rates the controller planned with (the fitted ones, if any)
     own_bound, own_r = _goal_bound(name, path, cal) if cal is not None else (bound, r_turn)
@@ -197,15 +215,17 @@ def one_goal(job):
             "own_bound_m": own_bound, "own_radius_m": own_r, "sim_s": r["sim_time_s"]}
 
 
-def goals(trackers, seeds, n_jobs):
-    jobs = [(g[0], t, s, "shipped") for g in GOALS for t in trackers for s in seeds]
-    jobs += [(n, t, s, rb) for n in ("square", "smooth1") for t in trackers for s in seeds
+def goals(trackers, seeds, n_jobs, names=None):
+    goal_list = [g for g in GOALS if names is None or g[0] in names]
+    robots = [n for n in ("square", "smooth1") if names is None or n in names]
+    jobs = [(g[0], t, s, "shipped") for g in goal_list for t in trackers for s in seeds]
+    jobs += [(n, t, s, rb) for n in robots for t in trackers for s in seeds
              for rb in ("shipped", "perturbed", "perturbed+rates")]
     with ProcessPoolExecutor(n_jobs) as ex:
         rows = list(ex.map(one_goal, jobs))
     print("%-14s %-12s %15s  %s" % ("path", "goal", "bound m (R m)", "  ".join(
         "%-30s" % t for t in trackers)))
-    for name, _, kind, goal in GOALS:
+    for name, _, kind, goal in goal_list:
         line = "%-14s %-12s " % (name, ("peak<=%.1fxB" % goal) if kind == "bound"
                                  else "mean<=%.2f" % goal)
         b = None
@@ -219,7 +239,7 @@ def goals(trackers, seeds, n_jobs):
             ends = sum(1 for r in rs if r["reached"])
             if kind == "bound":
                 met = peak <= goal * b
-                cells.append("%-30s" % ("peak %.3f (%.1fx) %d/%d %s" % (
+                cells.append("%-30s" % ("peak %.3f (%.2fx) %d/%d %s" % (
                     peak, peak / b, ends, len(rs), "met" if met and ends == len(rs)
                     else "NOT")))
             else:
@@ -232,7 +252,7 @@ def goals(trackers, seeds, n_jobs):
     print("a robot with extension +10 %, bending -15 % (mean / peak distance m, ends; "
           "'perturbed+rates' is planned with gait rates fitted on it, its own turning "
           "radius and bound in brackets; the goal: within 1.2x of the shipped robot's):")
-    for n in ("square", "smooth1"):
+    for n in robots:
         for t in trackers:
             out = []
             ref = None
@@ -290,6 +310,8 @@ def main():
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--goals", action="store_true",
                     help="issue 24's goals on generated paths and a perturbed robot")
+    ap.add_argument("--goal-names", default=None,
+                    help="--goals: only these (e.g. corner90,uturn_r0.3,square)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--trackers", default="corridor,horizon,pursuit")
@@ -301,7 +323,8 @@ def main():
         density(a.trackers.split(","), a.rounds)
         return
     if a.goals:
-        goals(a.trackers.split(","), [int(s) for s in a.seeds.split(",")], a.jobs)
+        goals(a.trackers.split(","), [int(s) for s in a.seeds.split(",")], a.jobs,
+              None if a.goal_names is None else a.goal_names.split(","))
         return
     opts = {k: float(v) for k, v in (o.split("=", 1) for o in a.opt)}
     cases = [c for c in CASES if a.families is None or c[0] in a.families.split(",")]
