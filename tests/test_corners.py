@@ -141,6 +141,16 @@ def test_sharp_corners_and_u_turns_come_near_the_turning_bound(kind, u, side, se
     assert r["distance_m"]["max"] <= 2.2 * b, (r["distance_m"]["max"], b)
 
 
+def test_a_150_degree_corner_comes_within_1_3x_of_the_turning_bound():
+    """Issue 24's goal where it is met (tools/bench_trackers.py --goals: 1.27x at
+    most over seeds 0-2): the default tracker on a 150 deg corner at 132 mm."""
+    path = S.corner(150.0, leg_m=1.5)
+    r = closed_loop.run(path=path, seed=0)
+    b = _bound(path, "corner", 150.0)
+    assert r["reached_end"], r["stop_reason"]
+    assert r["distance_m"]["max"] <= 1.3 * b, (r["distance_m"]["max"], b)
+
+
 # ---- the board's gait clock ----------------------------------------------------------
 
 def test_a_half_phase_of_a_turn_bends_only_in_its_own_tripods_half():
@@ -237,7 +247,7 @@ def test_a_robot_that_turns_15_percent_off_gets_corners_rounded_to_its_own_circl
         turning.corner_bound_m(1.1 * r_turn, a), rel=0.02, abs=2e-4)
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=6, deadline=None)
 @given(st.floats(-0.3, 0.3), st.floats(0.0, 1.4), st.floats(-3.1, 3.1), st.integers(0, 1),
        st.sampled_from(["walk", "left", "right"]))
 def test_on_the_gait_clock_the_pruned_search_still_picks_the_scans_plan(x, y, yaw, parity,

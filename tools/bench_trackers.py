@@ -22,7 +22,8 @@ A tracker named "horizon+clock" is the horizon tracker planning on the board's g
 clock (clock_phase=True: each step a half phase as it falls, a turn bending only in
 its own tripod's half). Every cell with a turning bound gives the bound at the
 path's height (the shipped calibration's turning radius R there), the peak distance
-and their ratio.
+and their ratio, and the ratio of the steered path's own peak (what the tracker
+would reach following it exactly: the rest is the tracking).
 """
 import argparse
 import os
@@ -204,15 +205,24 @@ def one_goal(job):
             data["gait_rates"] = experiments.gait_rates(cycles=2, robot=rob)
             cal = calibration.Calibration(data)
     name_, opts = tracker_and_options(tracker)
+    made = []
     r = closed_loop.run(path=path, tracker=name_, seed=seed, cal=cal, robot=rob,
-                        tracker_options=opts)
+                        tracker_options=opts, made=made.append)
+    ref = getattr(made[0], "reference", path)
     bound, r_turn = _goal_bound(name, path)
     # the same on the rates the controller planned with (the fitted ones, if any)
     own_bound, own_r = _goal_bound(name, path, cal) if cal is not None else (bound, r_turn)
     return {"name": name, "tracker": tracker, "seed": seed, "robot": robot,
             "mean_m": r["distance_m"]["mean"], "max_m": r["distance_m"]["max"],
             "reached": r["reached_end"], "bound_m": bound, "radius_m": r_turn,
+            "ref_peak_m": None if ref is made[0].path else _peak(ref, path),
             "own_bound_m": own_bound, "own_radius_m": own_r, "sim_s": r["sim_time_s"]}
+
+
+def _peak(ref, path, n=1000):
+    """The peak distance of the steered path (ref) from the path."""
+    from sorx import paths
+    return max(paths.nearest(path, *ref.at(ref.length * k / n)[:2])[0] for k in range(n + 1))
 
 
 def goals(trackers, seeds, n_jobs, names=None):
@@ -239,9 +249,10 @@ def goals(trackers, seeds, n_jobs, names=None):
             ends = sum(1 for r in rs if r["reached"])
             if kind == "bound":
                 met = peak <= goal * b
-                cells.append("%-30s" % ("peak %.3f (%.2fx) %d/%d %s" % (
-                    peak, peak / b, ends, len(rs), "met" if met and ends == len(rs)
-                    else "NOT")))
+                own = rs[0]["ref_peak_m"]
+                cells.append("%-30s" % ("peak %.3f (%.2fx; steered %s) %d/%d %s" % (
+                    peak, peak / b, "-" if own is None else "%.2fx" % (own / b), ends,
+                    len(rs), "met" if met and ends == len(rs) else "NOT")))
             else:
                 met = mean <= goal
                 cells.append("%-30s" % ("mean %.3f %d/%d %s" % (
