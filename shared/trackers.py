@@ -316,6 +316,7 @@ class _Tracker:
 
     def decide(self, t_s):
         if self.pose is None or t_s - self.pose[0] > self.pose_timeout_s:
+            self._log_gait(t_s, STOP)         # the robot is stopped: the clock too
             return Decision(t_s, STOP, None, "pose_timeout", None, self.pose)
         _, x, y, yaw = self.pose
         proj = self.projector.project(x, y)

@@ -225,6 +225,9 @@ def test_the_tracker_keeps_the_boards_gait_clock():
     t._log_gait(20.0, "right")
     assert t._clock(20.0 + 0.5 * half) == (0, pytest.approx(0.5))
     assert t._gait_in_half(0) == "right"
+    # poses stop arriving: the tracker stops the robot, and the clock
+    t.on_pose(20.0, 0.0, 0.1, math.pi / 2)
+    assert t.decide(21.0).gait == "stop" and t._clock(21.0) is None
 
 
 @settings(max_examples=15, deadline=None)
