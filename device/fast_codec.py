@@ -1,5 +1,6 @@
 """The wire format's CRC, COBS and delimiter scan as viper (machine code on the board), for the board's
-own Encoder and Decoder, and the USB stream's polled read (usb_stream.poll_read's reference): the same functions as sorx.protocol's reference ones (the
+own Encoder and Decoder, and the USB stream's reads (usb_stream's _poll_read and
+_ring_read are their references): the same functions as sorx.protocol's reference ones (the
 core's are the definition; tests/test_pico_timing.py holds these equal to them on
 random inputs, on the emulated Pico). In plain Python a telemetry frame's CRC and
 COBS cost about a 10 ms tick's worth on an RP2040 (tools/bench_pico.py).
@@ -118,6 +119,27 @@ def poll_read(poll, inp, one, buf, n: int, limit: int) -> int:
         b[n] = o[0]
         n += 1
     return n
+
+
+@micropython.viper
+def ring_read(ring: int, buf, n: int, limit: int) -> int:
+    '''usb_stream._ring_read (the reference): the bytes MicroPython's stdin ring (a
+    ringbuf_t at address ring: u8 *buf, u16 size, iget, iput) holds, into
+    buf[n:limit], taken as its ringbuf_get takes them; the index reached.'''
+    h = ptr16(ring + 4)
+    size = h[0]
+    g = h[1]
+    p = h[2]
+    src = ptr8(ptr32(ring)[0])
+    b = ptr8(buf)
+    while g != p and n < limit:
+        b[n] = src[g]
+        n += 1
+        g += 1
+        if g >= size:
+            g = 0
+    h[1] = g
+    return n
 """
 
 _g = {"micropython": micropython, "_CRC": _CRC}
@@ -130,4 +152,5 @@ cobs_encode = _g["cobs_encode"]
 cobs_decode = _g["cobs_decode"]
 scan = _g["scan"]
 poll_read = _g["poll_read"]
+ring_read = _g["ring_read"]
 del _g, _SOURCE

@@ -5,6 +5,7 @@ chamber pressures through the board file's sensor transfer, its USB CDC the boar
 serial port. Node runs rp2040js (sim2d/pico/emulator.mjs); Python steps it in
 lockstep, `step_us` of emulated time at a time.
 """
+import collections
 import hashlib
 import json
 import os
@@ -22,6 +23,9 @@ BOOTROM = os.path.join(HERE, "firmware", "bootrom-B1.bin")
 # an ADS1115's data rate is within +-10 % of nominal (datasheet SBAS444, 7.5); the
 # emulated chips run at the slow end
 ADC_RATE_ERROR = -0.10
+
+
+USB_LOG = 8192
 
 
 class EmulatorError(RuntimeError):
@@ -148,10 +152,17 @@ class PicoBoard:
         self.i2c = {"bus_us": 0, "starts": 0, "conversions": 0}   # the bus's totals
         self._tx = bytearray()
         self._cycles_base = 0
+        self.written = 0          # bytes written for the USB CDC since start
+        # the host's bytes as they reach the board, and its pins as they move (the
+        # latest USB_LOG of each): (bytes handed to the board since start, emulated
+        # us, sensor-bus address phases), (emulated us, address phases, levels)
+        self.usb_in_log = collections.deque(maxlen=USB_LOG)
+        self.pin_log = collections.deque(maxlen=USB_LOG)
 
     def write(self, data):
         """Bytes for the board's USB CDC (fed to it paced)."""
         self._tx += data
+        self.written += len(data)
 
     def step(self, us, pressures_kpa):
         """Run `us` of emulated time with the sensors reading `pressures_kpa` (8
@@ -162,6 +173,10 @@ class PicoBoard:
             cmd["tx"] = self._tx.hex()
             self._tx = bytearray()
         r = self._ask(cmd)
+        for n, ns, starts in r.get("usb_in", ()):
+            self.usb_in_log.append((n, self.t_us + ns / 1000.0, starts))
+        for ns, starts, lv in r.get("pin_log", ()):
+            self.pin_log.append((self.t_us + ns / 1000.0, starts, [c == "1" for c in lv]))
         if r["resets"] != self.resets:            # a reset: the core's counter restarts
             self._cycles_base = self.cycles
             self.resets = r["resets"]
@@ -210,6 +225,15 @@ class PicoBoard:
     def input_pending(self):
         """Bytes written for the USB CDC that the board has not taken yet."""
         return len(self._tx) + self.tx_queued
+
+    def handed_at(self, n):
+        """(emulated us, sensor-bus address phases) when the n-th byte written since
+        start reached the board (its USB OUT transfer), or None (not yet, or older
+        than the log)."""
+        for total, t_us, starts in self.usb_in_log:
+            if total >= n:
+                return t_us, starts
+        return None
 
     def _send(self, cmd):
         if self.proc.poll() is not None:

@@ -13,7 +13,11 @@
 //      transfers wait, so the device's CDC buffer fills), or reads again;
 //   {"op": "quit"}
 // stdout, one JSON object per step: {"t_us", "cycles", "pins": "0101...", "rx": "hex",
-//   "tx_queued", "resets", "connected", "i2c": {"bus_us", "starts", "conversions"}}
+//   "tx_queued", "resets", "connected", "i2c": {"bus_us", "starts", "conversions"},
+//   "usb_in": [[bytes, ns, starts], ...], "pin_log": [[ns, starts, "0101..."], ...]}
+//   (usb_in: each USB OUT transfer into the device's endpoint buffer, as the host's
+//   bytes handed to the board since start, the emulated ns into this step it landed,
+//   and the bus's address phases then; pin_log: each change of the watched pins)
 //   (the bus's totals since start: emulated us the bus was busy, address phases (a
 //   register read has two: pointer, then a repeated START), conversions ended).
 import fs from 'fs';
@@ -120,6 +124,7 @@ function boot(scratch) {
   cdc.onDeviceConnected = () => { connected = true; };
   cdc.onSerialData = (buf) => { for (const b of buf) rx.push(b); };
   hostMayStopReading(mcu.usbCtrl, cdc);
+  timeUsbIn(mcu, cdc);
   const m = mcu;
   for (const a in chips) chips[a].finish();
   attachBus(mcu.i2c[config.i2c.bus], mcu.clock, chips, () => i2cAlive,
@@ -167,6 +172,37 @@ function hostMayStopReading(usb, cdc) {
   };
 }
 
+// ---- when the host's bytes reach the board, and when its pins move -----------------
+// USB CDC has flow control: a byte is the board's once an OUT transfer has put it into
+// the device's endpoint buffer (finishRead), not when the host queued it. Each such
+// transfer and each change of the watched pins is logged with its emulated time in the
+// step and the sensor bus's address phases then (a fixed number each board tick), so
+// a host can count how long, in the board's ticks, a byte takes to act.
+let usbIn = 0;                 // host bytes handed to the board since start
+let usbLog = [];
+let pinLog = [];
+let stepT0 = 0;                // emulated ns since start at this step's start
+let bootT0 = 0;                // the same at the board's last boot
+function stepNs() { return bootT0 + mcu.clock.nanos - stepT0; }
+function timeUsbIn(m, cdc) {
+  const finishRead = m.usbCtrl.finishRead.bind(m.usbCtrl);
+  m.usbCtrl.finishRead = (endpoint, buffer) => {
+    finishRead(endpoint, buffer);
+    if (endpoint === cdc.outEndpoint && buffer.length) {
+      usbIn += buffer.length;
+      usbLog.push([usbIn, stepNs(), busStats.starts]);
+    }
+  };
+  let last = null;
+  const pinsNow = () => {
+    let levels = '';
+    for (const p of config.pins) levels += m.gpio[p].value === GPIOPinState.High ? '1' : '0';
+    if (levels !== last) { last = levels; pinLog.push([stepNs(), busStats.starts, levels]); }
+  };
+  for (const p of config.pins) m.gpio[p].addListener(pinsNow);
+}
+// ---- end of the timed USB input -----------------------------------------------------
+
 function runFor(ns) {
   const end = mcu.clock.nanos + ns;
   while (mcu.clock.nanos < end) {
@@ -175,6 +211,7 @@ function runFor(ns) {
       resets += 1;
       const scratch = Uint32Array.from(mcu.peripherals[0x40058].scratchData);
       const t = mcu.clock.nanos;
+      bootT0 += t;
       boot(scratch);
       // the new clock starts at 0: carry on for what is left of this step
       return runFor(end - t);
@@ -223,6 +260,9 @@ rl.on('line', (line) => {
   if (cmd.op !== 'step') { process.stdout.write(JSON.stringify({ error: 'unknown op ' + cmd.op }) + '\n'); return; }
   if (cmd.tx) for (let i = 0; i < cmd.tx.length; i += 2) txQueue.push(parseInt(cmd.tx.substr(i, 2), 16));
   if (cmd.counts) for (const a in cmd.counts) if (chips[a]) chips[a].counts = cmd.counts[a];
+  stepT0 = bootT0 + mcu.clock.nanos;
+  usbLog = [];
+  pinLog = [];
   step(cmd.us);
   let levels = '';
   for (const p of pins) levels += mcu.gpio[p].value === GPIOPinState.High ? '1' : '0';
@@ -233,5 +273,6 @@ rl.on('line', (line) => {
     tx_queued: txQueue.length + cdc.txFIFO.itemCount, resets, connected,
     i2c: { bus_us: Math.round(busStats.busNs / 1000), starts: busStats.starts,
            conversions: Object.values(chips).reduce((a, c) => a + c.conversions, 0) },
+    usb_in: usbLog, pin_log: pinLog,
   }) + '\n');
 });
