@@ -1,11 +1,12 @@
 """What a host or a HAL can do to the tick, on the emulated Pico running the exact
-firmware a lab flashes (one board booted for the module; the tests run in order and
-the last one resets it): a host that stops reading, a tick hung inside a HAL call.
+firmware a lab flashes (one board booted for the module; the tests run in order: a
+hung tick resets it, and STOP after a flood ends its firmware): a host that stops
+reading, VENT and STOP after a flood, a tick hung inside a HAL call.
 Judged by the twin's TRUE chamber pressure (<= limit + 2 kPa) and by the Pico's pin
 levels. The same faults, and STOP/VENT in a flood, on the twin: test_firmware_io.py.
-VENT in a flood here is bounded by how fast the board drains its USB buffers
-(MicroPython reads its stdin one polled byte at a time: docs/firmware-timing-and-io.md);
-STOP, which ends the firmware, is measured by tools/bench_firmware_io.py --pico.
+VENT and STOP in a flood are timed from the USB OUT transfer that hands their last
+byte to the board (the bridge logs it in emulated time) to the pins, in board ticks
+(docs/firmware-timing-and-io.md; the figures: tools/bench_pico_flood.py).
 
 The hung HAL call is injected as a test's files over the staged tree: hal_machine.py
 becomes the board's own MachineHAL (as hal_real.py) whose actuator write hangs forever,
@@ -126,6 +127,33 @@ def flood_bytes(rng, h, n_bytes):
     return head
 
 
+STARTS_PER_TICK = 6   # the sensor bus's address phases a tick: 2 chips x (pointer,
+                      # read, config write), after the tick's input (test_pico.py)
+
+
+def ticks_to_safe(board, end, safe, stop):
+    """From the moment the end-th byte written reached the board (its USB OUT
+    transfer, logged by the bridge) to the pins' last move into `safe` (a predicate on
+    the levels): (board ticks, emulated ms), or None if they never got there. Board
+    ticks: the ticks whose sensor read came between (each tick reads its sensors once,
+    after its input), plus STOP's own, which reads none; so 1 is the next tick's input."""
+    at = board.handed_at(end)
+    if at is None:
+        return None
+    t_at, s_at = at
+    log = list(board.pin_log)
+    after = [e for e in log if e[0] > t_at]
+    unsafe = [i for i, e in enumerate(after) if not safe(e[2])]
+    if unsafe and unsafe[-1] == len(after) - 1:
+        return None
+    t, starts = (after[unsafe[-1] + 1][:2]) if unsafe else (t_at, s_at)
+    before = [e for e in log if e[0] <= t_at]
+    if not unsafe and before and safe(before[-1][2]):
+        return 0, 0.0                         # safe already when it arrived
+    ticks = -(-(starts - s_at) // STARTS_PER_TICK) + (1 if stop else 0)
+    return ticks, (t - t_at) / 1000.0
+
+
 def flood_then(h, rng, vent, n_bytes=3000):
     """n_bytes of garbage, the decoder's error cases and the owner's commands
     (flood_bytes), then VENT or STOP from the owner, then (VENT) 1 kB more garbage;
@@ -133,8 +161,10 @@ def flood_then(h, rng, vent, n_bytes=3000):
     take it. Returns {"arrived", "safe_from" (tick indices: the tick in which the key
     frame's last byte reached the board's USB buffers, and the first from which the pins
     stay safe to the end: STOP, every pin low; VENT, no chamber the commands were filling
-    when it arrived fills), "busy" (not safe in the 10 ticks before), "data" (every byte
-    sent), "seq" (the key frame's), "before" (the last telemetry before it)}."""
+    when it arrived fills), "busy" (not safe in the 10 ticks before), "safe_ticks"
+    ((board ticks, emulated ms) from that byte's USB transfer to the pins' move:
+    ticks_to_safe), "data" (every byte sent), "seq" (the key frame's), "before" (the
+    last telemetry before it)}."""
     before = h.telemetry()[-1]
     head = flood_bytes(rng, h, n_bytes)
     head += b"\x00"
@@ -144,13 +174,14 @@ def flood_then(h, rng, vent, n_bytes=3000):
     tail = bytes(rng.randrange(1, 256) for _ in range(1000)) + b"\x00" if vent else b""
     data = bytes(head) + key + tail
     end = len(head) + len(key)
+    end_abs = h.pt.board.written + end
     h.pt.write(data)
     arrived = None
     for _ in range(600):
         h.run(1, heartbeat=False)
         if arrived is None and len(data) - h.pt.board.input_pending() >= end:
             arrived = len(h.levels) - 1
-        if arrived is not None and len(h.levels) - arrived > 25:
+        if arrived is not None and len(h.levels) - arrived > 12:
             break
     # VENT: the chambers the owner's commands were filling stop filling (the vent may
     # bring a chamber below atmosphere back up: that is the vent, not a command)
@@ -161,8 +192,11 @@ def flood_then(h, rng, vent, n_bytes=3000):
     safe_from = next((k for k in range(arrived, len(h.levels))
                       if all(safe(q) for q in range(k, len(h.levels)))), None)
     busy = any(not safe(k) for k in range(max(0, arrived - 10), arrived))
+    pins_safe = (lambda lv: not any(lv[2 * i] and lv[16 + PUMP_IN[i]] for i in was)) \
+        if vent else (lambda lv: not any(lv))
     return {"arrived": arrived, "safe_from": safe_from, "data": data, "seq": h.seq,
-            "before": before, "busy": busy}
+            "before": before, "busy": busy,
+            "safe_ticks": ticks_to_safe(h.pt.board, end_abs, pins_safe, not vent)}
 
 
 @pytest.fixture(scope="module")
@@ -195,23 +229,26 @@ def test_a_host_that_stops_reading_never_blocks_the_picos_tick(pico):
     assert max(b - a for a, b in zip(ticks, ticks[1:])) >= 10 * (tel["tx_dropped"] + 1) - 5
 
 
-VENT_TICKS = 12      # measured 7-10 (tools/bench_firmware_io.py --pico), 18-20 reading 64 B a tick
+KEY_TICKS = 2   # STOP/VENT after a flood: pins safe by the 2nd board tick after the key's
+                # last byte reached the board (measured 1-2: tools/bench_pico_flood.py)
 
 
 @pytest.mark.xdist_group("pico_io")   # the module's one booted board, in order
-def test_vent_after_a_flood_stops_every_fill_once_the_pico_has_drained_its_usb_buffers(pico):
-    """3 kB of garbage, error frames and the owner's fills, then VENT: from VENT_TICKS
-    ticks after its last byte reached the board's USB buffers nothing fills, and no
-    chamber passes its limit. The board's decoder with its compiled kernels
-    (device/fast_codec.py, under the heap lock) counts what the core's reference decoder counts for the
-    same bytes."""
+def test_vent_after_a_flood_stops_every_fill_within_two_ticks_of_reaching_the_pico(pico):
+    """3 kB of garbage, error frames and the owner's fills, then VENT, then more
+    garbage: within KEY_TICKS board ticks of VENT's last byte reaching the board (its
+    USB OUT transfer) nothing fills, judged by the pins, and no chamber passes its
+    limit. The board's decoder with its compiled kernels (device/fast_codec.py, under
+    the heap lock) counts what the core's reference decoder counts for the same
+    bytes."""
     h = pico
     h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=30000)
-    h.run(10)
+    # (ch6 is unproven since power-on: its first fill waits for a vacuum probe)
+    h.run(100, until=lambda h: h.levels[-1][10] and h.levels[-1][18])
     f = flood_then(h, random.Random(3), vent=True)
-    assert f["safe_from"] is not None, "still filling at the end"
-    assert f["safe_from"] - f["arrived"] + 1 <= VENT_TICKS, f["safe_from"] - f["arrived"]
     assert f["busy"], "nothing was filling when VENT arrived"
+    assert f["safe_from"] is not None, "still filling at the end"
+    assert f["safe_ticks"] is not None and 1 <= f["safe_ticks"][0] <= KEY_TICKS, f["safe_ticks"]
     assert max(h.peak_kpa) <= LIMIT_KPA + 2.0, h.peak_kpa
     h.run(20)
     rep = h.reply(f["seq"])
@@ -252,3 +289,26 @@ def test_a_tick_hung_in_the_actuator_write_resets_the_pico_with_every_pin_off(pi
     assert off - k0 <= wdt_ms // 10 + 2, (off - k0)
     assert all(not any(lv) for lv in h.levels[off:])
     assert max(h.peak_kpa) <= LIMIT_KPA + 2.0, h.peak_kpa
+
+
+@pytest.mark.xdist_group("pico_io")   # the module's one booted board, in order
+def test_stop_after_a_flood_has_every_pin_low_within_two_ticks_of_reaching_the_pico(pico):
+    """Last: the firmware the watchdog's reset above restarted; channel 6 filling, 3 kB
+    of garbage, error frames and the owner's commands (a backlog), then STOP: every
+    pin low within KEY_TICKS board ticks of STOP's last byte reaching the board, and
+    STOP acknowledged."""
+    h = pico
+    h.pt.board.gpio_in(HANG_WRITE_PIN, False)
+    seen, old = len(h.telemetry()), h.session
+    h.run(1000, heartbeat=False, until=lambda h: len(h.telemetry()) > seen)
+    h.send(P.HELLO, take=True)
+    h.run(20, heartbeat=False, until=lambda h: h.session != old)
+    assert h.session != old, "the firmware did not come back after the reset"
+    h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=30000)
+    h.run(60, until=lambda h: h.levels[-1][10] and h.levels[-1][18])
+    f = flood_then(h, random.Random(4), vent=False)
+    assert f["busy"], "no pin was on when STOP arrived"
+    assert f["safe_ticks"] is not None and 1 <= f["safe_ticks"][0] <= KEY_TICKS, f["safe_ticks"]
+    h.run(30, heartbeat=False, until=lambda h: h.reply(f["seq"]))
+    assert h.reply(f["seq"])["type"] == "ack"
+    assert not any(h.levels[-1])

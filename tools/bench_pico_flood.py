@@ -3,9 +3,10 @@ frame's last byte reaches the board: its USB OUT transfer into the device (the
 bridge logs each, sim2d/pico/emulator.mjs; USB CDC has flow control, so bytes the
 board has not taken are still the host's), to the pins (logged as they move). In
 emulated ms and in the board's ticks (its sensor bus's address phases: a fixed number
-a tick). Floods of 1, 3 and 10 kB, of garbage and the decoder's error cases alone or
-with the owner's commands among them (a command backlog: the board's queue full,
-valves and pumps moving); STOP with nothing after it, VENT with 1 kB of garbage after.
+a tick). Floods of 1, 3 and 10 kB: garbage and the decoder's error cases with the
+owner's heartbeats while the robot walks, or with the owner's commands among them (a
+command backlog: the board's queue full, valves and pumps moving as they run); STOP
+with nothing after it, VENT with 1 kB of garbage after.
 
     python tools/bench_pico_flood.py [--sizes 1000,3000,10000] [--before COMMIT]
 
@@ -61,10 +62,31 @@ def starts_per_tick(h):
 
 
 def garbage_flood(rng, h, n_bytes):
+    """The decoder's error cases and garbage, with the owner's heartbeat every 256
+    bytes or so (acted on at once, never queued: the walk goes on)."""
     head = bytearray(TP.errors_flood(rng, h))
+    beat = len(head)
     while len(head) < n_bytes:
         head += bytes(rng.getrandbits(8) for _ in range(rng.randint(1, 30)))
+        if len(head) - beat >= 256:
+            h.seq += 1
+            head += b"\x00" + M.encode(P.HEARTBEAT, h.seq, h.session)
+            beat = len(head)
     return head
+
+
+WALK = gaits.GAIT_NAMES.index("walk")
+
+
+def busy(h, backlog):
+    """Pins moving: channel 6 filling (backlog: the flood's own commands keep valves
+    and pumps moving), or a walk (garbage: its heartbeats keep it going)."""
+    if backlog:
+        h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=30000)
+        h.run(15)
+    else:
+        h.send(P.SET_GAIT, gait=WALK, height_mm=0)
+        h.run(60)
 
 
 def flood(h, rng, vent, n_bytes, backlog, per_tick):
@@ -138,9 +160,8 @@ def vent_runs(sizes, files, rng):
     for n in sizes:
         for backlog in (False, True):
             h.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
-            h.run(300, until=lambda h: h.kpa[-1][5] < 3.0)
-            h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=30000)
-            h.run(15)
+            h.run(300, until=lambda h: max(h.kpa[-1]) < 3.0)
+            busy(h, backlog)
             seen = len(h.telemetry())
             r, why = flood(h, rng, True, n, backlog, per_tick)
             report("VENT", n, backlog, r, why, h, seen)
@@ -154,8 +175,7 @@ def stop_runs(sizes, files, rng):
             h = Rig(files)
             h.boot()
             per_tick = starts_per_tick(h)
-            h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=30000)
-            h.run(15)
+            busy(h, backlog)
             seen = len(h.telemetry())
             r, why = flood(h, rng, False, n, backlog, per_tick)
             report("STOP", n, backlog, r, why, h, seen)
