@@ -266,13 +266,14 @@ def run(port=None, drive=None, board="pico_ads1115", runtime="micropython",
     return [f for f, _ in todo], removed
 
 
-def staged_tree(board="pico_ads1115", calibration=None, overrides=None, files=None):
+def staged_tree(board="pico_ads1115", calibration=None, overrides=None, files=None,
+                compile_=False):
     """A new temporary folder holding exactly the tree `sorx deploy --dry-run --stage`
-    writes, with `overrides` merged into its board.json (e.g. a shorter boot_vent_s)
+    (`compile_`: with --compile) writes, with `overrides` merged into its board.json (e.g. a shorter boot_vent_s)
     and `files` ({path: text}, a test's fault injection) written over it: (folder,
     board config). The emulated Pico boots it."""
     tree = tempfile.mkdtemp(prefix="sorx-pico-tree-")
-    stage_tree(tree, board, "micropython", False, calibration)
+    stage_tree(tree, board, "micropython", compile_, calibration)
     for name, text in (files or {}).items():
         with open(os.path.join(tree, name), "w") as f:
             f.write(text)

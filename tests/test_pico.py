@@ -22,11 +22,13 @@ BOOT_VENT_S = 0.3
 class Host:
     """A scripted host on the emulated Pico's USB CDC, in twin ticks (10 ms)."""
 
-    def __init__(self, seed=0, calibration=None, files=None):
+    def __init__(self, seed=0, calibration=None, files=None, compile_=False):
+        """`files` ({path: text}) over the staged tree; `compile_`: the tree as
+        `sorx deploy --compile` stages it (.mpy: a boot a third as long)."""
         from sorx.desktop.deploy import staged_tree
         from sorx.sim2d.pico.twin_board import PicoTwin
         tree, _ = staged_tree(calibration=calibration, overrides={"boot_vent_s": BOOT_VENT_S},
-                              files=files)
+                              files=files, compile_=compile_)
         self.pt = PicoTwin(tree, seed=seed)
         self.dec = P.Decoder()
         self.frames = []

@@ -8,7 +8,9 @@ VENT and STOP in a flood are timed from the USB OUT transfer that hands their la
 byte to the board (the bridge logs it in emulated time) to the pins, in board ticks
 (docs/firmware-timing-and-io.md; the figures: tools/bench_pico_flood.py).
 
-The hung HAL call is injected as a test's files over the staged tree: hal_machine.py
+The board boots the tree `sorx deploy --compile` stages (a third of the source tree's
+boot, which the STOP test pays again after the hung tick's reset). The hung HAL call is
+injected as a test's files over the staged tree (a .py imports before a .mpy): hal_machine.py
 becomes the board's own MachineHAL (as hal_real.py) whose actuator write hangs forever,
 after writing its pins, while GPIO 28 is high (and whose sensor read hangs while GPIO 27
 is), so the watchdog, started just before the first tick, is all that ends it."""
@@ -68,7 +70,7 @@ class PicoRig(Host):
     """The scripted host, and the twin's true pressures tick by tick."""
 
     def __init__(self):
-        Host.__init__(self, files=hang_files())
+        Host.__init__(self, files=hang_files(), compile_=True)
         self.kpa = []
         self.peak_kpa = [0.0] * 8
 

@@ -43,7 +43,7 @@ def device_files(commit):
 
 class Rig(TP.PicoRig):
     def __init__(self, files):
-        TP.Host.__init__(self, files=dict(TP.hang_files(), **files))
+        TP.Host.__init__(self, files=dict(TP.hang_files(), **files), compile_=True)
         self.kpa = []
         self.peak_kpa = [0.0] * 8
 
