@@ -208,10 +208,11 @@ def test_stop_leaves_every_pin_low_and_the_repl_reachable(pico):
     assert not any(pico.levels[-1])
 
 
-# device/fast_codec.py's viper functions against the core's reference ones, on random
-# inputs, run at the REPL of the board the STOP above freed
+# device/fast_codec.py's viper functions against the core's reference ones (and the
+# stdin ring's reader against usb_stream's), on random inputs, run at the REPL of the
+# board the STOP above freed
 CODEC_CHECK = """
-import random, fast_codec as F
+import random, struct, uctypes, fast_codec as F, usb_stream as U
 from sorx import protocol as P
 random.seed(25)
 src = bytearray(300)
@@ -238,6 +239,26 @@ for t in range(40):
     k, cap = random.randint(0, 20), random.randint(0, 120)
     da[:], db[:] = a, a
     bad += F.scan(src, i, m, da, k, cap) != P.scan(src, i, m, db, k, cap) or da != db
+    # the stdin ring's reader on a ringbuf_t of its own (u8 *buf, u16 size, iget, iput),
+    # against usb_stream's reference and against what ringbuf_get would give
+    size = random.choice((512, 64, 7))
+    g, p = random.randrange(size), random.randrange(size)
+    n0 = random.randint(0, 20)
+    limit = random.randint(n0, 300)
+    want = []
+    q = g
+    while q != p and n0 + len(want) < limit:
+        want.append(src[q % 300])
+        q = (q + 1) % size
+    got = []
+    for read in (F.ring_read, U._ring_read):
+        ring = bytearray(12)
+        data = bytearray(src[i % 300] for i in range(size))
+        struct.pack_into('<IHHH', ring, 0, uctypes.addressof(data), size, g, p)
+        da[:] = a
+        k = read(uctypes.addressof(ring), da, n0, limit)
+        got.append((k, bytes(da[n0:k]), struct.unpack_from('<HH', ring, 6)))
+    bad += got[0] != got[1] or got[0] != (n0 + len(want), bytes(want), (q, p))
     runs += 1
 print('CODEC-CHECK', runs, bad)
 """

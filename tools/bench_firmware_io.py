@@ -192,6 +192,8 @@ timed(b"read_python", lambda: usb_stream._poll_read(poll, inp, one, buf, 0, 400)
 if fast_codec:
     timed(b"read_viper", lambda: fast_codec.poll_read(poll, inp, one, buf, 0, 400), 400)
 timed(b"readinto_bulk", lambda: inp.readinto(mv[:400]), 400)
+if st._ring:       # the stream's own read of the stdin ring, the buffers full
+    timed(b"read_ring", lambda: st._read_ring(buf, us(), 100000), 1)
 
 
 def ipolls():
@@ -260,6 +262,12 @@ def pico_costs():
           "board's), %.1f us polled in Python, of which one ipoll %.1f us; a bulk "
           "readinto %.1f us (it waits for all it asks for: not usable)"
           % (per["read_viper"], per["read_python"], per["ipoll"], per["readinto_bulk"]))
+    if "read_ring" in costs:
+        t, k = costs["read_ring"]
+        print("pico  the stream's read of the stdin ring (usb_stream, viper), the buffers "
+              "full: %d bytes in %d us, %.2f us a byte" % (k, t, t / max(1, k)))
+    else:
+        print("pico  the stream's read of the stdin ring: NOT IN USE (an unknown build)")
     print("pico  decoding an 832-byte flood (the board's USB buffers full): %d us in viper "
           "(the board's), %d us in Python (the core's reference)"
           % (costs["decode_viper"][0], costs["decode_python"][0]))

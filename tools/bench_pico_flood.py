@@ -191,10 +191,10 @@ def report(key, n, backlog, r, why, h, seen):
         res = "%s %.1f ms = %.1f board ticks after its last byte reached the board" \
             % (what, r[0], r[1])
     print("%s after %5d B of %s: %s; the board read up to %d B a tick, ticks of up to "
-          "%d us; true peak %.1f kPa"
-          % (key, n, "garbage + the owner's commands" if backlog else "garbage",
-             res, max(t["rx_max"] for t in during), max(t["tick_us"] for t in during),
-             max(h.peak_kpa)))
+          "%d us, resets %d; true peak %.1f kPa"
+          % (key, n, "garbage + the owner's commands" if backlog else "garbage (walking)",
+             res, max(t["rx_max"] for t in during), max(t["tick_max_us"] for t in during),
+             h.pt.board.resets, max(h.peak_kpa)))
     sys.stdout.flush()
 
 
