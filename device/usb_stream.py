@@ -70,13 +70,16 @@ def stdin_ring(poll, rings=STDIN_RINGS):
         buf = mem32[ring]
         if mem16[ring + 4] != RING_SIZE or not 0x20000000 <= buf <= 0x20042000 - RING_SIZE:
             return 0
-        ready = False
-        for _ in poll.ipoll(0):
-            ready = True
-        g, p = mem16[ring + 6], mem16[ring + 8]
-        if g >= RING_SIZE or p >= RING_SIZE or ready != (g != p):
-            return 0
-        return ring
+        for _ in range(3):       # (a USB packet may land between the poll and the look)
+            ready = False
+            for _ in poll.ipoll(0):
+                ready = True
+            g, p = mem16[ring + 6], mem16[ring + 8]
+            if g >= RING_SIZE or p >= RING_SIZE:
+                return 0
+            if ready == (g != p):
+                return ring
+        return 0
     return 0
 
 
