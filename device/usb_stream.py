@@ -10,10 +10,11 @@ ringbuf_t, at its address in that build, checked when the stream opens), the str
 takes the ring's bytes as MicroPython's own ringbuf_get does, in viper
 (device/fast_codec.py), and an ipoll() between takes moves what TinyUSB's CDC FIFO
 holds into the ring, until both are empty: 880 bytes (the 720 they hold full, and
-what arrives meanwhile) in 3 ms of the emulated Pico's time, 3.4 us a byte. Elsewhere bytes come one polled byte at a
-time, for as long as the tick's read budget lasts (IO_BUDGET_US - DRAIN_US on the
-injected clock, checked every RX_CHUNK bytes), until no byte has come for GAP_US (a USB
-packet on its way), or at once if there is none: about 25 us a byte in viper.
+what arrives meanwhile) in 3 ms of the emulated Pico's time, 3.4 us a byte.
+Elsewhere bytes come one polled byte at a time, for as long as the tick's read budget
+lasts (IO_BUDGET_US - DRAIN_US on the injected clock, checked every RX_CHUNK bytes),
+until no byte has come for GAP_US (a USB packet on its way), or at once if there is
+none: about 25 us a byte in viper.
 
 Writing never waits for the host: MicroPython's stdout write blocks (up to 500 ms on
 the rp2 port) once the USB CDC's buffer is full, and POLLOUT only promises room for one

@@ -89,7 +89,7 @@ def busy(h, backlog):
         h.run(60)
 
 
-def flood(h, rng, vent, n_bytes, backlog, per_tick):
+def flood(h, rng, vent, n_bytes, backlog):
     """The flood, the key frame, (VENT) 1 kB of garbage; the key's last byte's
     arrival and the pins: (ms, board ticks) from it to safe, or None (never safe, or
     nothing was on to make safe)."""
@@ -117,14 +117,15 @@ def flood(h, rng, vent, n_bytes, backlog, per_tick):
     if VERBOSE:
         for e in board.usb_in_log:
             if t_at - 40000 < e[1] < t_at + 80000:
-                print("  usb in  %9.0f us  starts %d  total %d%s" % (e[1], e[2], e[0], " <- key" if e[0] >= end and e[1] == t_at else ""))
+                print("  usb in  %9.0f us  starts %d  total %d%s"
+                      % (e[1], e[2], e[0], " <- key" if e[1] == t_at else ""))
         for e in pins:
             if t_at - 40000 < e[0] < t_at + 80000:
-                print("  pins    %9.0f us  starts %d  %s" % (e[0], e[1], "".join("1" if x else "0" for x in e[2])))
+                print("  pins    %9.0f us  starts %d  %s"
+                      % (e[0], e[1], "".join("1" if x else "0" for x in e[2])))
     # the pins as they were when it arrived, and each change after it
     now = [e for e in pins if e[0] <= t_at]
     state = now[-1][2] if now else list(h.levels[0])
-    after = [e for e in pins if e[0] > t_at]
     if vent:
         was = [i for i in range(8) if state[2 * i] and state[16 + TP.PUMP_IN[i]]]
         if not was:     # what was filling in the 100 ms before it
@@ -140,30 +141,24 @@ def flood(h, rng, vent, n_bytes, backlog, per_tick):
         busy = any(state)
     if not busy:
         return None, "nothing was on"
-    if safe(state):
-        unsafe_after = [e for e in after if not safe(e[2])]
-        if not unsafe_after:
-            return (0.0, 0), "ok"
-    last_unsafe = max((i for i, e in enumerate(after) if not safe(e[2])), default=-1)
-    if last_unsafe + 1 >= len(after):
-        return None, "never safe"
-    t_safe, s_safe = after[last_unsafe + 1][0], after[last_unsafe + 1][1]
-    return ((t_safe - t_at) / 1000.0, (s_safe - s_at) / per_tick), "ok"
+    r = TP.ticks_to_safe(board, end, safe, not vent)
+    return (r[1], r[0]) if r else None, "never safe"
 
 
 def vent_runs(sizes, files, rng):
     h = Rig(files)
     h.boot()
     per_tick = starts_per_tick(h)
-    print("board: %.1f sensor-bus address phases a tick, %d us a tick idle"
-          % (per_tick, h.telemetry()[-1]["tick_us"]))
+    print("board: %.1f sensor-bus address phases a tick (the board ticks below count "
+          "%d), %d us a tick idle"
+          % (per_tick, TP.STARTS_PER_TICK, h.telemetry()[-1]["tick_us"]))
     for n in sizes:
         for backlog in (False, True):
             h.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
             h.run(300, until=lambda h: max(h.kpa[-1]) < 3.0)
             busy(h, backlog)
             seen = len(h.telemetry())
-            r, why = flood(h, rng, True, n, backlog, per_tick)
+            r, why = flood(h, rng, True, n, backlog)
             report("VENT", n, backlog, r, why, h, seen)
             h.run(20)
     h.pt.close()
@@ -174,10 +169,9 @@ def stop_runs(sizes, files, rng):
         for backlog in (False, True):
             h = Rig(files)
             h.boot()
-            per_tick = starts_per_tick(h)
             busy(h, backlog)
             seen = len(h.telemetry())
-            r, why = flood(h, rng, False, n, backlog, per_tick)
+            r, why = flood(h, rng, False, n, backlog)
             report("STOP", n, backlog, r, why, h, seen)
             h.pt.close()
 
@@ -188,7 +182,7 @@ def report(key, n, backlog, r, why, h, seen):
     if r is None:
         res = why.upper()
     else:
-        res = "%s %.1f ms = %.1f board ticks after its last byte reached the board" \
+        res = "%s %.1f ms = %d board ticks after its last byte reached the board" \
             % (what, r[0], r[1])
     print("%s after %5d B of %s: %s; the board read up to %d B a tick, ticks of up to "
           "%d us, resets %d; true peak %.1f kPa"
