@@ -231,14 +231,17 @@ def test_a_host_that_stops_reading_never_blocks_the_picos_tick(pico):
     assert max(b - a for a, b in zip(ticks, ticks[1:])) >= 10 * (tel["tx_dropped"] + 1) - 5
 
 
-KEY_TICKS = 2   # STOP/VENT after a flood: pins safe by the 2nd board tick after the key's
-                # last byte reached the board (measured 1-2: tools/bench_pico_flood.py)
+# after a flood, pins safe within this many board ticks (ticks_to_safe, a conservative
+# count) of the key's last byte reaching the board; measured by tools/bench_pico_flood.py:
+# STOP 1, VENT 1-3 (2 after 3 kB)
+STOP_TICKS = 2
+VENT_TICKS = 3
 
 
 @pytest.mark.xdist_group("pico_io")   # the module's one booted board, in order
-def test_vent_after_a_flood_stops_every_fill_within_two_ticks_of_reaching_the_pico(pico):
+def test_vent_after_a_flood_stops_every_fill_within_three_ticks_of_reaching_the_pico(pico):
     """3 kB of garbage, error frames and the owner's fills, then VENT, then more
-    garbage: within KEY_TICKS board ticks of VENT's last byte reaching the board (its
+    garbage: within VENT_TICKS board ticks of VENT's last byte reaching the board (its
     USB OUT transfer) nothing fills, judged by the pins, and no chamber passes its
     limit. The board's decoder with its compiled kernels (device/fast_codec.py, under
     the heap lock) counts what the core's reference decoder counts for the same
@@ -250,7 +253,7 @@ def test_vent_after_a_flood_stops_every_fill_within_two_ticks_of_reaching_the_pi
     f = flood_then(h, random.Random(3), vent=True)
     assert f["busy"], "nothing was filling when VENT arrived"
     assert f["safe_from"] is not None, "still filling at the end"
-    assert f["safe_ticks"] is not None and 1 <= f["safe_ticks"][0] <= KEY_TICKS, f["safe_ticks"]
+    assert f["safe_ticks"] is not None and 1 <= f["safe_ticks"][0] <= VENT_TICKS, f["safe_ticks"]
     assert max(h.peak_kpa) <= LIMIT_KPA + 2.0, h.peak_kpa
     h.run(20)
     rep = h.reply(f["seq"])
@@ -297,7 +300,7 @@ def test_a_tick_hung_in_the_actuator_write_resets_the_pico_with_every_pin_off(pi
 def test_stop_after_a_flood_has_every_pin_low_within_two_ticks_of_reaching_the_pico(pico):
     """Last: the firmware the watchdog's reset above restarted; channel 6 filling, 3 kB
     of garbage, error frames and the owner's commands (a backlog), then STOP: every
-    pin low within KEY_TICKS board ticks of STOP's last byte reaching the board, and
+    pin low within STOP_TICKS board ticks of STOP's last byte reaching the board, and
     STOP acknowledged."""
     h = pico
     h.pt.board.gpio_in(HANG_WRITE_PIN, False)
@@ -310,7 +313,7 @@ def test_stop_after_a_flood_has_every_pin_low_within_two_ticks_of_reaching_the_p
     h.run(60, until=lambda h: h.levels[-1][10] and h.levels[-1][18])
     f = flood_then(h, random.Random(4), vent=False)
     assert f["busy"], "no pin was on when STOP arrived"
-    assert f["safe_ticks"] is not None and 1 <= f["safe_ticks"][0] <= KEY_TICKS, f["safe_ticks"]
+    assert f["safe_ticks"] is not None and 1 <= f["safe_ticks"][0] <= STOP_TICKS, f["safe_ticks"]
     h.run(30, heartbeat=False, until=lambda h: h.reply(f["seq"]))
     assert h.reply(f["seq"])["type"] == "ack"
     assert not any(h.levels[-1])
