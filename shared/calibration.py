@@ -31,7 +31,7 @@ GAIT_RATE_KEYS = ("phase_s", "height_mm", "walk_mm_per_cycle", "left_deg_per_cyc
 # Every key a calibration may hold ("doc" is allowed in every object): a misspelt key
 # is refused by name instead of silently leaving the default in force.
 _CHANNEL_KEYS = ("eps_kpa", "range_kpa", "limit_kpa", "fill_kpa_s", "fill_stall_kpa",
-                 "leak_tau_s", "fill_min_kpa_s")
+                 "leak_tau_s", "fill_min_kpa_s", "vent_kpa_s", "fill_below_kpa_s")
 _MODEL_KEYS = ("coeffs", "unit", "range_kpa", "r2", "rmse", "n", "fitted_from")
 _SCHEMA = {
     "version": None, "source": None, "doc": None, "plausible_kpa": None,
@@ -58,6 +58,7 @@ CEILINGS = {
     "follow_s": (0.05, 1.0),              # the stuck-sensor check must act within 1 s
     "lead_s": (0.0, 0.5),                 # the valves' and pumps' delay, a tick, the sensor's age
     "coeff": (-1e6, 1e6),
+    "rate_kpa_s": (0.0, 1000.0),          # a row of vent_kpa_s or fill_below_kpa_s
     # a closed chamber's gauge pressure falls no faster than exp(-t / leak_tau_s): the
     # twin's chambers leak so (60 s); a shorter one lets the board's bound fall faster
     # than a chamber can, so that a sensor dropping to 0 hands the next fill budget
@@ -80,6 +81,12 @@ MIN_FILL_FLOOR_KPA_S = 36.0
 # pressure pass for healthy (55 kPa true with fill_min_kpa_s at 36 a leg,
 # tools/redteam/attacks3.py floor_gain)
 MIN_FILL_RATIO = 0.75
+# vent_kpa_s: how fast a chamber's air leaves through its vacuum path, its pump alone
+# on it, at each pressure ([kpa, slowest, fastest] rows, linear between them): no
+# row's fastest above the fall check's 250 kPa/s per leg (a faster one would let a
+# reading that drifts down while the chamber vents pass for the chamber emptying)
+VENT_MAX_KPA_S = 250.0
+MAX_RATE_ROWS = 16            # (the board keeps each table in a fixed buffer)
 
 
 def check_keys(data, schema=_SCHEMA, where=""):
@@ -142,6 +149,31 @@ def _range(d, key, where, ceiling=None):
     return lo, hi
 
 
+def _rows(d, key, where, cols):
+    """A rate table: a list of [kpa, rate...] rows (cols numbers each), kpa strictly
+    increasing, every rate in [0, 1000] kPa/s; None when the key is absent."""
+    if key not in d:
+        return None
+    v = d[key]
+    w = "%s.%s" % (where, key)
+    if not isinstance(v, list) or not 2 <= len(v) <= MAX_RATE_ROWS:
+        raise CalibrationError("%s must be a list of 2 to %d rows [kpa, kPa/s...], got %r"
+                               % (w, MAX_RATE_ROWS, v))
+    out = []
+    for k, row in enumerate(v):
+        if not isinstance(row, list) or len(row) != cols:
+            raise CalibrationError("%s[%d] must be %d numbers [kpa, kPa/s...], got %r"
+                                   % (w, k, cols, row))
+        r = [_num({"kpa": row[0]}, "kpa", "%s[%d]" % (w, k), "pressure_kpa")]
+        for x in row[1:]:
+            r.append(_num({"kpa_s": x}, "kpa_s", "%s[%d]" % (w, k), "rate_kpa_s"))
+        if out and not r[0] > out[-1][0]:
+            raise CalibrationError("%s: the pressures must increase (%g then %g kPa)"
+                                   % (w, out[-1][0], r[0]))
+        out.append(r)
+    return out
+
+
 def _merge(base, over):
     out = dict(base)
     for k in over:
@@ -156,7 +188,8 @@ class ChannelCal:
     """One channel's numbers, in kPa and in the controller's integer Pa."""
 
     def __init__(self, ch, part, eps_kpa, range_kpa, limit_kpa, fill_kpa_s=100.0,
-                 fill_stall_kpa=70.0, leak_tau_s=60.0, fill_min_kpa_s=0.0):
+                 fill_stall_kpa=70.0, leak_tau_s=60.0, fill_min_kpa_s=0.0, vent_kpa_s=None,
+                 fill_below_kpa_s=None):
         self.ch = ch
         self.part = part
         self.eps_kpa = eps_kpa
@@ -178,6 +211,15 @@ class ChannelCal:
         # per ms rounded down, falling linearly to nothing at the stall pressure
         self.fill_min_kpa_s = fill_min_kpa_s
         self.fill_min_pa_ms = int(fill_min_kpa_s)
+        # the rate tables, in Pa and Pa per ms (slowest rounded down, fastest up): the
+        # vacuum path's [(pa, slowest, fastest)], the fill's below atmosphere
+        # [(pa, slowest)] (None: not checked)
+        self.vent_kpa_s = vent_kpa_s
+        self.fill_below_kpa_s = fill_below_kpa_s
+        self.vent_rows = None if vent_kpa_s is None else [
+            (int(round(p * 1000)), int(lo), -int(-hi // 1)) for p, lo, hi in vent_kpa_s]
+        self.fill_below_rows = None if fill_below_kpa_s is None else [
+            (int(round(p * 1000)), int(lo)) for p, lo in fill_below_kpa_s]
 
 
 class Calibration:
@@ -253,8 +295,30 @@ class Calibration:
             if fmin > fill:
                 raise CalibrationError("%s.fill_min_kpa_s (%g) must be at most fill_kpa_s (%g)"
                                        % (where, fmin, fill))
+            vent = _rows(c, "vent_kpa_s", where, 3)
+            legs = len(CHANNELS[ch][1])
+            for p, lo, hi in vent or ():
+                if lo > hi:
+                    raise CalibrationError("%s.vent_kpa_s at %g kPa: the slowest (%g) must be "
+                                           "at most the fastest (%g)" % (where, p, lo, hi))
+                if hi > VENT_MAX_KPA_S / legs:
+                    raise CalibrationError("%s.vent_kpa_s at %g kPa: the fastest (%g) is above "
+                                           "%g kPa/s: a reading drifting down as it vents would "
+                                           "pass for the chamber" % (where, p, hi,
+                                                                    VENT_MAX_KPA_S / legs))
+            below = _rows(c, "fill_below_kpa_s", where, 2)
+            for p, lo in below or ():
+                if p > 0:
+                    raise CalibrationError("%s.fill_below_kpa_s: %g kPa is above atmosphere "
+                                           "(fill_min_kpa_s holds from there)" % (where, p))
+                if lo < fmin:
+                    raise CalibrationError("%s.fill_below_kpa_s at %g kPa (%g) is below "
+                                           "fill_min_kpa_s (%g): below atmosphere a chamber "
+                                           "fills no slower" % (where, p, lo, fmin))
+            if below and not fmin:
+                raise CalibrationError("%s.fill_below_kpa_s needs fill_min_kpa_s" % where)
             self.channels.append(ChannelCal(ch, part, eps, rng, lim, fill, stall, leak,
-                                            fmin))
+                                            fmin, vent, below))
         # each extension channel's fits cut to its commandable range, made once here so
         # that a set-gait command builds no model
         self._limited = {}

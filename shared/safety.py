@@ -107,6 +107,8 @@ _LOW_WAIT = const(5)           # ticks after a vacuum path closes (its valves' d
 _FALL_PA_MS = const(250)
 _FALL_NOISE_PA = const(3000)
 _FALL_MAX_MS = const(200)      # (beyond it any fall is possible: no judgement)
+_ROWS = const(16)              # a rate table's rows at most (sorx.calibration's)
+_NO_MIN = const(1 << 28)
 
 
 def reason_name(code):
@@ -131,6 +133,29 @@ class Safety:
             self.stall_pa[i] = c.stall_pa
             self.leak_ms[i] = getattr(c, "leak_tau_ms", 60000)
             self.min_pa_ms[i] = getattr(c, "fill_min_pa_ms", 0)
+        # the calibration's rate tables (sorx.calibration: vent_kpa_s, fill_below_kpa_s),
+        # _ROWS a channel: the vacuum path's slowest and fastest, the fill's slowest below
+        # atmosphere, Pa per ms at each row's pressure (Pa), linear between
+        self.vt_n = byte_array(n)
+        self.vt_p = int_array(n * _ROWS)
+        self.vt_lo = int_array(n * _ROWS)
+        self.vt_hi = int_array(n * _ROWS)
+        self.fb_n = byte_array(n)
+        self.fb_p = int_array(n * _ROWS)
+        self.fb_lo = int_array(n * _ROWS)
+        for i in range(n):
+            c = cal.channels[i]
+            rows = getattr(c, "vent_rows", None) or ()
+            self.vt_n[i] = len(rows)
+            for k in range(len(rows)):
+                self.vt_p[i * _ROWS + k] = rows[k][0]
+                self.vt_lo[i * _ROWS + k] = rows[k][1]
+                self.vt_hi[i * _ROWS + k] = rows[k][2]
+            rows = getattr(c, "fill_below_rows", None) or ()
+            self.fb_n[i] = len(rows)
+            for k in range(len(rows)):
+                self.fb_p[i * _ROWS + k] = rows[k][0]
+                self.fb_lo[i * _ROWS + k] = rows[k][1]
         self.plausible_lo_pa = int(round(cal.plausible_kpa[0] * 1000))
         self.plausible_hi_pa = int(round(cal.plausible_kpa[1] * 1000))
         # the tick's one range test also catches INVALID_PA: the calibration keeps
@@ -148,15 +173,29 @@ class Safety:
         # reading may not pass by rise_pa
         self.closed_pa = int_array(n)
         # a fill alone on its pump rises at least at min_pa_ms, falling linearly to
-        # nothing at the stall: from where its reading stood when the fill began
-        # (win_pa) it must have risen win_min_pa less its slack, once it moves at all
-        # (a reading that rises too slowly reads low: a wrong gain)
+        # nothing at the stall (below atmosphere: fill_below_kpa_s): from where its
+        # reading stood when the path opened (win_pa), lead_s on (the valves' and
+        # pump's delay and the reading's worst age, win_us counts it), it must have
+        # risen win_min_pa (a reading that rises too slowly reads low, a wrong gain;
+        # one that starts late, or lags, is older than lead_s allows the bound)
         self.win_on = byte_array(n)
         self.win_n = byte_array(n)          # the open paths on its pump when it began
         self.win_pa = int_array(n)
         self.win_min_pa = int_array(n)
-        self.win_slack_pa = int_array(n)
+        self.win_us = int_array(n)
+        # the same for a vacuum path (vent_kpa_s): from vw_pa, the reading must have
+        # fallen at least vw_min_pa (from lead_s on) and at most vw_max_pa: faster,
+        # it drifts down while the chamber vents (the vent would hand the bound an
+        # empty chamber that still holds air); slower, it reads low or lags
+        self.vw_on = byte_array(n)
+        self.vw_n = byte_array(n)
+        self.vw_pa = int_array(n)
+        self.vw_min_pa = int_array(n)
+        self.vw_max_pa = int_array(n)
+        self.vw_us = int_array(n)
+        self.vgrow = byte_array(n)          # its vacuum path was open last tick
         self.pump_fills = byte_array(len(ctrl.blocked))   # open fill paths per pump
+        self.pump_vents = byte_array(len(ctrl.blocked))   # open vacuum paths per pump
         # a closed chamber on the pump reads rising: its valve may be stuck open and
         # share the pump (the fill is not alone)
         self.pump_rising = byte_array(len(ctrl.blocked))
@@ -172,10 +211,6 @@ class Safety:
         self.hold_b = int_array(n)
         for i in range(n):
             self.low_pa[i] = 0     # the twin's chambers start at atmosphere (a board: unproven)
-        for i in range(n):
-            # (four follow steps and a lead: a board's readings lag the twin's)
-            self.win_slack_pa[i] = (4 * self.follow_pa
-                                    + self.min_pa_ms[i] * self.lead_us // 1000)
         for i in range(n):
             self.rise_pa[i] = 2 * self.follow_pa + self.fill_pa_ms[i] * self.lead_us // 1000
         self.hi_pa = int_array(n)           # the bound on each chamber's true pressure
@@ -312,8 +347,11 @@ class Safety:
         prev = self.prev_pa
         prev_on = self.prev_on
         top = self.plausible_hi_pa
+        vg = self.vgrow
         for i in range(ctrl.n):
             v = real_pa[i]
+            if vg[i]:
+                self._vent(i, v, dt)
             if lo <= v <= top:
                 pv = prev[i]
                 if v != pv or not prev_on[i]:
@@ -335,6 +373,63 @@ class Safety:
                 elif h - follow <= v <= h + follow:
                     continue
             self._check(i, v, dt, now_us)
+
+    def _rate(self, ps, rs, i, v):
+        """Rate table rs of channel i at pressure v (Pa), Pa per ms: linear between
+        its rows, the end rows' beyond them."""
+        b = i * _ROWS
+        if v <= ps[b]:
+            return rs[b]
+        e = b + (self.vt_n[i] if ps is self.vt_p else self.fb_n[i]) - 1
+        if v >= ps[e]:
+            return rs[e]
+        q = b + 1
+        while ps[q] < v:
+            q += 1
+        p0 = ps[q - 1]
+        r0 = rs[q - 1]
+        return r0 + (rs[q] - r0) * (v - p0) // (ps[q] - p0)
+
+    def _vent(self, i, v, dt):
+        """Channel i's vacuum path ran last tick: its reading falls no faster and no
+        slower than the path lets a chamber at that pressure empty (vent_kpa_s, its
+        pump shared by the open paths on it), else the reading is not the chamber's."""
+        ctrl = self.ctrl
+        j = ctrl.pump_out[i]
+        n = self.pump_vents[j]
+        if (not n or not self.vt_n[i] or not ctrl.pumps[j] or not ctrl.valves[ctrl.valve_out[i]]
+                or dt < 0 or dt > _LONG_US or self.fault[i] == FAULT_SENSOR
+                or not self.plausible_lo_pa <= v <= self.plausible_hi_pa):
+            self.vw_on[i] = 0
+            return
+        hi_r = self._rate(self.vt_p, self.vt_hi, i, v)
+        if not self.vw_on[i] or self.vw_n[i] != n:
+            # from here (its pump's share changed: the valves' delay at that share)
+            self.vw_on[i] = 2
+            self.vw_n[i] = n
+            self.vw_pa[i] = v
+            self.vw_us[i] = 0
+            self.vw_max_pa[i] = 2 * self.follow_pa + hi_r * self.lead_us // 1000 // n
+            self.vw_min_pa[i] = -_NO_MIN          # (none before lead_s)
+            return
+        self.vw_max_pa[i] += hi_r * dt // 1000 // n
+        fell = self.vw_pa[i] - v
+        r = 0
+        if self.vw_on[i] == 2:
+            t = self.vw_us[i] + dt
+            self.vw_us[i] = t
+            if t >= self.lead_us:
+                # past the delays and the reading's worst age: from here it falls at
+                # least at the slowest vent (vw_min_pa counts from the reading here)
+                self.vw_on[i] = 1
+                self.vw_min_pa[i] = fell - 2 * self.follow_pa
+        else:
+            r = self._rate(self.vt_p, self.vt_lo, i, v) * dt // 1000 // n
+            self.vw_min_pa[i] += r
+        if fell > self.vw_max_pa[i] or fell < self.vw_min_pa[i] - r * ctrl.age_ticks[i]:
+            self.sensor_fault(i)
+            self.trip = 1
+            self.vw_on[i] = 0
 
     def _fall(self, i, by_pa, now_us, t):
         """Channel i's reading fell by_pa since it last changed: faster than any
@@ -422,23 +517,34 @@ class Safety:
             j = ctrl.pump_in[i]
             # (the last tick's pins: its pump ran behind its open valve)
             nf = self.pump_fills[j] if ctrl.pumps[j] and ctrl.valves[ctrl.valve_in[i]] else 0
-            if (m and ok and not f and 0 <= v < stall and 0 <= dt <= _LONG_US and nf
+            if (m and ok and not f and v < stall and 0 <= dt <= _LONG_US and nf
                     and self.proven[i] and not self.pump_rising[j]):
                 if not self.win_on[i] or self.win_n[i] != nf:
-                    self.win_on[i] = 2             # armed: from its first move on
+                    self.win_on[i] = 2             # armed: lead_s on, from there
                     self.win_n[i] = nf
-                    self.win_pa[i] = v
+                    self.win_us[i] = 0
                 elif self.win_on[i] == 2:
-                    if v - self.win_pa[i] >= follow:
-                        # it moves (past the valves' delay and the sensor's lag)
+                    t = self.win_us[i] + dt
+                    self.win_us[i] = t
+                    if t >= self.lead_us:
+                        # past the valves' and pump's delay and the reading's worst
+                        # age: from here it rises at least at the slowest fill
                         self.win_on[i] = 1
                         self.win_pa[i] = v
-                        self.win_min_pa[i] = -self.win_slack_pa[i]
+                        self.win_min_pa[i] = -2 * follow
                 else:
                     # (a pump shared by nf open paths gives each its share)
-                    w = self.win_min_pa[i] + m * (stall - v) // stall * dt // 1000 // nf
+                    if v >= 0:
+                        r = m * (stall - v) // stall
+                    elif self.fb_n[i]:
+                        r = self._rate(self.fb_p, self.fb_lo, i, v)
+                    else:
+                        r = m                      # below atmosphere it fills no slower
+                    r = r * dt // 1000 // nf
+                    w = self.win_min_pa[i] + r
                     self.win_min_pa[i] = w
-                    if v - self.win_pa[i] < w:
+                    # (a reading `age` ticks old shows the chamber that long ago)
+                    if v - self.win_pa[i] < w - r * ctrl.age_ticks[i]:
                         # it rose slower than its share of the pump fills a chamber:
                         # its reading is not the chamber's pressure (a gain too low),
                         # or the air went to a chamber whose valve sticks open and
@@ -591,9 +697,14 @@ class Safety:
         leak = self.leak_ms
         plo = self.plausible_lo_pa
         every = self.ticks & 7                  # one channel's lower bound leaks a tick
+        vents = self.pump_vents
+        p_out = ctrl.pump_out
+        vg = self.vgrow
+        vw_on = self.vw_on
         for j in range(len(fills)):
             fills[j] = 0
             rising[j] = 0
+            vents[j] = 0
         for i in range(ctrl.n):
             v = real_pa[i]
             # a trusted sensor would show a valve stuck open: its chamber fills only
@@ -602,6 +713,12 @@ class Safety:
             g = o_in[i]
             f = fault[i]
             lw = low[i]
+            if o_out[i]:
+                vents[p_out[i]] += 1
+                vg[i] = 1
+            else:
+                vg[i] = 0
+                vw_on[i] = 0
             if g:
                 fills[p_in[i]] += 1
             elif (v - closed[i] > follow + follow
