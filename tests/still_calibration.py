@@ -19,4 +19,7 @@ def load():
     for c in cal.channels:          # below the loader's floor: set on the object
         c.fill_kpa_s = 1.0
         c.fill_pa_ms = 1
+        c.fill_min_pa_ms = 0
+        c.vent_rows = None
+        c.fill_below_rows = None
     return cal

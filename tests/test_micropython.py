@@ -38,16 +38,28 @@ from sorx.pressure_control import PRESSURIZE, DEPRESSURIZE
 from sorx.ticks import ManualClock
 from fake_hal import FakeHAL
 
+VENTS = bytearray(3)
+
 def plant(hal):
-    # a crude integer plant: an open fill valve moves the reading as fast as a chamber
-    # fills alone on its pump (400 / 800 Pa per tick), a vent valve 300 Pa per tick
+    # a crude integer plant at about the twin's rates (within the calibration's
+    # fill_min_kpa_s, fill_below_kpa_s and vent_kpa_s): a fill 800 Pa per tick from
+    # atmosphere up (faster below -5 and -10 kPa), a vent 400 Pa (faster below
+    # atmosphere) shared by the vents open on its pump; half on the two-leg ch1-4
     r = hal.readings_pa
     v = hal.valves
+    n = VENTS
+    n[0] = n[1] = n[2] = 0
     for i in range(8):
-        if v[2 * i]:
-            r[i] += 400 if i < 4 else 800
         if v[2 * i + 1]:
-            r[i] -= 300
+            n[(i & 1) if i < 4 else 2] += 1
+    for i in range(8):
+        p = r[i]
+        if v[2 * i]:
+            d = 5500 if p < -10000 else 1600 if p < -5000 else 800
+            r[i] += d >> 1 if i < 4 else d
+        if v[2 * i + 1]:
+            d = 1200 if p < -10000 else 800 if p < -5000 else 500 if p < 0 else 400
+            r[i] -= (d >> 1 if i < 4 else d) // n[(i & 1) if i < 4 else 2]
 
 def ticks(core, hal, clock, n, step_us):
     for k in range(n):
@@ -84,31 +96,40 @@ def test_ticks_allocate_nothing_under_heap_lock():
 
 
 STALE_PLANT = """
+VENTS = bytearray(3)
+
 def plant(hal):
     # the board's schedule: channel i's reading refreshes every 4th tick (staggered),
-    # a tick old when it arrives; the chamber fills as fast as it does alone on its pump
-    # (400 / 800 Pa per open tick) and vents 300 Pa per tick
+    # a tick old when it arrives; the chamber moves as TICK_LOOP's plant
     t = hal.true_pa
     r = hal.readings_pa
     age = hal.age_ticks
     v = hal.valves
+    n = VENTS
+    n[0] = n[1] = n[2] = 0
+    for i in range(8):
+        if v[2 * i + 1]:
+            n[(i & 1) if i < 4 else 2] += 1
     for i in range(8):
         a = age[i] + 1
         if a > 4:
             a = 1
             r[i] = t[i]
         age[i] = a
+        p = t[i]
         if v[2 * i]:
-            t[i] += 400 if i < 4 else 800
+            d = 5500 if p < -10000 else 1600 if p < -5000 else 800
+            t[i] += d >> 1 if i < 4 else d
         if v[2 * i + 1]:
-            t[i] -= 300
+            d = 1200 if p < -10000 else 800 if p < -5000 else 500 if p < 0 else 400
+            t[i] -= (d >> 1 if i < 4 else d) // n[(i & 1) if i < 4 else 2]
 """
 
 
 def test_ticks_on_old_readings_allocate_nothing_under_heap_lock():
     """The controller's paths for readings up to 4 ticks old (its rate, the vent's
     pulses and settling on fresh samples) allocate nothing either."""
-    start = TICK_LOOP.index("def plant(hal):")
+    start = TICK_LOOP.index("VENTS = ")
     end = TICK_LOOP.index("def ticks(")
     code = (TICK_LOOP[:start] + STALE_PLANT.lstrip("\n") + "\n" + TICK_LOOP[end:])
     code = code.replace("hal = FakeHAL()\n", "hal = FakeHAL()\nhal.true_pa = [0] * 8\n"

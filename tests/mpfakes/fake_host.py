@@ -96,22 +96,36 @@ class FakeClock:
 
 
 class AdsPlant:
-    """Sensor counts move while a valve is open: a fill as fast as a chamber fills alone
-    on its pump (at least the calibration's fill_min_kpa_s, sorx.safety's slow-reading
-    check), 128 counts (400 Pa) per tick on the two-leg channels 1-4, 256 on channels
-    5-8; a vent 60 counts (about 190 Pa) per tick."""
+    """Sensor counts move while a valve is open, at about the twin's rates (within the
+    calibration's fill_min_kpa_s, fill_below_kpa_s and vent_kpa_s, which sorx.safety
+    checks): a fill alone on its pump 800 Pa a tick from atmosphere up on channels
+    5-8 (a chamber near its minimum volume, below -5 and -10 kPa, fills faster), a
+    vent 400 Pa a tick above atmosphere (faster below it), shared by the vents open
+    on its pump; half of each on the two-leg channels 1-4. Integers: it steps inside
+    heap-locked ticks. 1 count is 3.125 Pa (128 counts 400 Pa), 16000 counts at
+    atmosphere."""
 
     def __init__(self, valves, chips=((0x48, 0), (0x49, 4))):
         self.valves = valves        # the 16 valve pin ids, in order
-        self.rates = (128, 128, 128, 128, 256, 256, 256, 256)
+        self.vents = bytearray(3)   # open vent valves per vacuum pump (ch1+3, 2+4, 5-8)
 
     def step(self):
         pins = machine.PINS
         c = machine.I2C.COUNTS
+        n = self.vents
+        n[0] = n[1] = n[2] = 0
+        for ch in range(8):
+            if pins[self.valves[2 * ch + 1]].level:
+                n[(ch & 1) if ch < 4 else 2] += 1
         for ch in range(8):
             addr = 0x48 if ch < 4 else 0x49
             k = ch & 3
+            p = (c[addr][k] - 16000) * 25 // 8          # Pa
+            two = ch < 4
             if pins[self.valves[2 * ch]].level:
-                c[addr][k] += self.rates[ch]
+                r = 5500 if p < -10000 else 1600 if p < -5000 else 800
+                c[addr][k] += (r >> 1 if two else r) * 8 // 25
             if pins[self.valves[2 * ch + 1]].level:
-                c[addr][k] -= 60
+                r = 1200 if p < -10000 else 800 if p < -5000 else 500 if p < 0 else 400
+                r = (r >> 1 if two else r) // n[(ch & 1) if ch < 4 else 2]
+                c[addr][k] -= r * 8 // 25
