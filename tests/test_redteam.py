@@ -332,3 +332,122 @@ def test_a_reading_that_falls_faster_than_any_vent_is_distrusted(at_s):
     b = F.reading_jumps_mid_walk(at_s)
     assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa
     assert b.core.safety.fault[7] == FAULT_SENSOR
+
+
+# ---- readings that follow late or drift as a chamber vents (tools/redteam/attacks3.py) --
+
+def _wrap_read(b, f):
+    read = b.hal.read_pressures_pa
+
+    def wrong(out):
+        read(out)
+        f(out)
+    b.hal.read_pressures_pa = wrong
+
+
+def _delay(b, chans, ticks):
+    """The readings of `chans` (1-based) are `ticks` ticks stale (a stale register)."""
+    bufs = dict((ch - 1, []) for ch in chans)
+
+    def f(out):
+        for i, buf in bufs.items():
+            buf.append(out[i])
+            out[i] = buf.pop(0) if len(buf) > ticks else buf[0]
+    _wrap_read(b, f)
+
+
+def _ramp(b, ch, rate_kpa_s, total_kpa):
+    """From start() on, ch's offset walks to total_kpa at rate_kpa_s (under the 250
+    kPa/s fall check)."""
+    from sorx.safety import INVALID_PA
+    i = ch - 1
+    step = rate_kpa_s * b.tw.tick_us / 1e3
+    st = {"on": False, "off": 0.0}
+
+    def f(out):
+        if st["on"] and out[i] != INVALID_PA:
+            st["off"] = max(st["off"] + step, total_kpa * 1000.0)
+            out[i] += int(round(st["off"]))
+    _wrap_read(b, f)
+    return lambda: st.update(on=True)
+
+
+@pytest.mark.parametrize("chans", [(5,), tuple(range(1, 9))])
+def test_a_reading_that_follows_0_4_s_late_is_distrusted_as_the_fill_starts(chans):
+    """ch5's reading (or every one: the ADC) 40 ticks stale: it follows its path, but
+    from lead_s after the fill path opens it must rise as the slowest fill (46.4 kPa
+    true without it)."""
+    b = F.Bench()
+    _delay(b, chans, 40)
+    b.channel(5, 33)
+    b.run(2.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR and not b.plant.pumps[PUMP2]
+
+
+def test_a_reading_that_lags_0_35_s_is_distrusted_as_the_fill_starts():
+    """A restricted sensor tube (a first-order lag of 0.35 s): 45.0 kPa true without."""
+    import math
+    b = F.Bench()
+    a = 1.0 - math.exp(-b.tw.tick_us / 1e6 / 0.35)
+    st = [None]
+
+    def f(out):
+        st[0] = out[4] if st[0] is None else st[0] + a * (out[4] - st[0])
+        out[4] = int(round(st[0]))
+    _wrap_read(b, f)
+    b.channel(5, 33)
+    b.run(2.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+
+
+@settings(max_examples=4, deadline=None, derandomize=True)
+@given(ch=st.sampled_from([5, 6, 7, 8]), at_s=st.sampled_from([0.0, 3.3]),
+       rate=st.floats(-100.0, -40.0), total=st.floats(-20.0, -12.0))
+def test_an_offset_drifting_down_as_a_chamber_vents_mid_walk_is_distrusted(
+        ch, at_s, rate, total):
+    """A walk; at at_s ch's offset walks down (slower than the fall check) while its
+    vacuum path runs: the reading then reads below what the chamber holds, and its
+    next fill rises slower than a chamber that low fills (fill_below_kpa_s), or it
+    fell faster than the path empties a chamber (vent_kpa_s): 45.9-48.8 kPa true
+    without (walk_offset 8 0.0 -50 -15, 8 3.3 -50 -20)."""
+    b = F.Bench()
+    start = _ramp(b, ch, rate, total)
+    b.walk()
+    b.run(at_s)
+    start()
+    b.run(5.0)
+    assert held(b), b.peak_kpa
+    assert b.core.safety.fault[ch - 1] == FAULT_SENSOR
+
+
+def test_an_offset_drifting_down_during_the_boots_proving_probe_is_distrusted():
+    """A board's boot with ch5 at 20 kPa; its first fill's proving probe (its vacuum
+    path) runs while its offset walks to -20 kPa at 100 kPa/s: proven at the wrong
+    offset, the fill reached 49.2 kPa true."""
+    st_kpa = [0.0] * 8
+    st_kpa[4] = 20.0
+    b = F.Bench(boot=True, start_kpa=st_kpa)
+    start = _ramp(b, 5, -100.0, -20.0)
+    b.channel(5, 33)
+    start()
+    b.run(2.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+
+
+@pytest.mark.parametrize("over,key", [
+    ({"parts": {"extension": {"vent_kpa_s": [[0, 30, 20], [10, 30, 40]]}}}, "vent_kpa_s"),
+    ({"parts": {"bending": {"vent_kpa_s": [[0, 10, 300], [10, 10, 40]]}}}, "vent_kpa_s"),
+    ({"parts": {"bending": {"vent_kpa_s": [[10, 10, 40], [0, 10, 40]]}}}, "vent_kpa_s"),
+    ({"parts": {"bending": {"vent_kpa_s": [[0, 10, 40]] * 17}}}, "vent_kpa_s"),
+    ({"channels": {"5": {"fill_below_kpa_s": [[-10, 50], [0, 80]]}}}, "fill_below_kpa_s"),
+    ({"channels": {"5": {"fill_below_kpa_s": [[-10, 80], [5, 80]]}}}, "fill_below_kpa_s"),
+    ({"channels": {"5": {"fill_below_kpa_s": [[-10, 1e400], [0, 80]]}}}, "fill_below_kpa_s"),
+])
+def test_a_rate_table_that_would_blind_the_checks_is_refused_in_one_line(over, key):
+    with pytest.raises(calibration.CalibrationError) as e:
+        calibration.load(overrides=over)
+    msg = str(e.value)
+    assert key in msg and "\n" not in msg
