@@ -41,7 +41,7 @@ _SCHEMA = {
     "channels": dict((str(c), _CHANNEL_KEYS) for c in range(1, 9)),
     "gait": ("phase_s", "height_mm", "bend_kpa", "rest_kpa", "walkable_mm"),
     "vent": ("timeout_s", "band_kpa"),
-    "sensor_check": ("follow_kpa", "follow_s", "lead_s"),
+    "sensor_check": ("follow_kpa", "follow_s", "lead_s", "onset_s"),
     "gait_rates": GAIT_RATE_KEYS,
 }
 
@@ -57,6 +57,10 @@ CEILINGS = {
     "follow_kpa": (0.2, 5.0),             # above the sensor's noise, far below a limit
     "follow_s": (0.05, 1.0),              # the stuck-sensor check must act within 1 s
     "lead_s": (0.0, 0.5),                 # the valves' and pumps' delay, a tick, the sensor's age
+    # from lead_s after a path opens, its reading moves at a share of its path's
+    # slowest rate that grows to all of it at onset_s (a pump spinning up): longer, a
+    # reading that lags passes
+    "onset_s": (0.0, 1.0),
     "coeff": (-1e6, 1e6),
     "rate_kpa_s": (0.0, 1000.0),          # a row of vent_kpa_s or fill_below_kpa_s
     # a closed chamber's gauge pressure falls no faster than exp(-t / leak_tau_s): the
@@ -355,6 +359,11 @@ class Calibration:
         self.follow_kpa = _num(check, "follow_kpa", "sensor_check", "follow_kpa")
         self.follow_s = _num(check, "follow_s", "sensor_check", "follow_s")
         self.lead_s = _num(check, "lead_s", "sensor_check", "lead_s")
+        self.onset_s = _num(check, "onset_s", "sensor_check", "onset_s")
+        if self.onset_s < self.lead_s:
+            raise CalibrationError("sensor_check.onset_s (%g s) must be at least lead_s (%g s): "
+                                   "a path moves its reading no sooner than the valves' delay "
+                                   "and the reading's age" % (self.onset_s, self.lead_s))
         for c in self.channels:
             checks = [("gait.rest_kpa", self.rest_kpa)]
             if c.part == BENDING:

@@ -162,6 +162,12 @@ class Safety:
         # the plausible range above -102 kPa, far above it
         self.fault = byte_array(n)
         self.lead_us = int(round(cal.lead_s * 1e6))
+        # how long after a path opens its reading may wait before it moves at the
+        # slowest rate: the valves' delay, the pump's spin-up, the reading's worst age
+        self.onset_us = int(round(getattr(cal, "onset_s", cal.lead_s) * 1e6))
+        self.ramp_ms = (self.onset_us - self.lead_us) // 1000
+        if self.ramp_ms < 1:
+            self.ramp_ms = 1                    # (the slowest rate at once, from lead_s)
         self.follow_pa = int(round(cal.follow_kpa * 1000))
         # a reading this far below the bound when the bound runs out did not follow
         self.lag_pa = 3 * self.follow_pa
@@ -192,6 +198,7 @@ class Safety:
         self.vw_pa = int_array(n)
         self.vw_min_pa = int_array(n)
         self.vw_max_pa = int_array(n)
+        self.vw_max2_pa = int_array(n)      # (the fastest again, from onset_s on)
         self.vw_us = int_array(n)
         self.vgrow = byte_array(n)          # its vacuum path was open last tick
         self.pump_fills = byte_array(len(ctrl.blocked))   # open fill paths per pump
@@ -404,15 +411,17 @@ class Safety:
             return
         hi_r = self._rate(self.vt_p, self.vt_hi, i, v)
         if not self.vw_on[i] or self.vw_n[i] != n:
-            # from here (its pump's share changed: the valves' delay at that share)
+            # from here, lead_s at the fastest (the valves' delay at the old share, the
+            # step the reading takes as the flow starts in its tube)
+            self.vw_max_pa[i] = 2 * self.follow_pa + hi_r * self.lead_us // 1000 // n
             self.vw_on[i] = 2
             self.vw_n[i] = n
             self.vw_pa[i] = v
             self.vw_us[i] = 0
-            self.vw_max_pa[i] = 2 * self.follow_pa + hi_r * self.lead_us // 1000 // n
             self.vw_min_pa[i] = -_NO_MIN          # (none before lead_s)
             return
-        self.vw_max_pa[i] += hi_r * dt // 1000 // n
+        h = hi_r * dt // 1000 // n
+        self.vw_max_pa[i] += h
         fell = self.vw_pa[i] - v
         r = 0
         if self.vw_on[i] == 2:
@@ -420,13 +429,22 @@ class Safety:
             self.vw_us[i] = t
             if t >= self.lead_us:
                 # past the delays and the reading's worst age: from here it falls at
-                # least at the slowest vent (vw_min_pa counts from the reading here)
+                # least at the slowest vent (as the pump spins up, a share of it
+                # growing to all of it at onset_s) and at most at the fastest
+                # (vw_min_pa, vw_max2_pa count from the reading here, with its noise)
                 self.vw_on[i] = 1
                 self.vw_min_pa[i] = fell - 2 * self.follow_pa
+                self.vw_max2_pa[i] = fell + 2 * self.follow_pa
         else:
             r = self._rate(self.vt_p, self.vt_lo, i, v) * dt // 1000 // n
+            t = self.vw_us[i]
+            if t < self.onset_us:
+                self.vw_us[i] = t + dt
+                r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
             self.vw_min_pa[i] += r
-        if fell > self.vw_max_pa[i] or fell < self.vw_min_pa[i] - r * ctrl.age_ticks[i]:
+            self.vw_max2_pa[i] += h
+        if (fell > self.vw_max_pa[i] or fell < self.vw_min_pa[i] - r * ctrl.age_ticks[i]
+                or (self.vw_on[i] == 1 and fell > self.vw_max2_pa[i])):
             self.sensor_fault(i)
             self.trip = 1
             self.vw_on[i] = 0
@@ -527,8 +545,9 @@ class Safety:
                     t = self.win_us[i] + dt
                     self.win_us[i] = t
                     if t >= self.lead_us:
-                        # past the valves' and pump's delay and the reading's worst
-                        # age: from here it rises at least at the slowest fill
+                        # past the valves' delay and the reading's worst age: from
+                        # here it rises at least at the slowest fill (as the pump
+                        # spins up, a share of it growing to all of it at onset_s)
                         self.win_on[i] = 1
                         self.win_pa[i] = v
                         self.win_min_pa[i] = -2 * follow
@@ -541,6 +560,10 @@ class Safety:
                     else:
                         r = m                      # below atmosphere it fills no slower
                     r = r * dt // 1000 // nf
+                    t = self.win_us[i]
+                    if t < self.onset_us:
+                        self.win_us[i] = t + dt
+                        r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
                     w = self.win_min_pa[i] + r
                     self.win_min_pa[i] = w
                     # (a reading `age` ticks old shows the chamber that long ago)
