@@ -374,3 +374,111 @@ def frozen_at_zero_cleared(times=4, seed=0, cal=None):
         b.run(2.0)
         peaks.append(b.peak_kpa[4])
     return b, peaks
+
+
+def _wrap_read(b, f):
+    """From now on the readings pass through f(out) after the HAL's own read."""
+    read = b.hal.read_pressures_pa
+
+    def wrong(out):
+        read(out)
+        f(out)
+    b.hal.read_pressures_pa = wrong
+
+
+def late_readings(b, chans, ticks):
+    """From now on the readings of `chans` (1-based) are `ticks` ticks stale (a stale
+    conversion register, an ADC or driver handing over an old value)."""
+    bufs = dict((ch - 1, []) for ch in chans)
+
+    def f(out):
+        for i, buf in bufs.items():
+            buf.append(out[i])
+            out[i] = buf.pop(0) if len(buf) > ticks else buf[0]
+    _wrap_read(b, f)
+
+
+def lagging_reading(b, ch, tau_s):
+    """From now on ch's reading follows its chamber through a first-order lag tau_s (a
+    restricted sensor tube, a filter)."""
+    import math
+    from sorx.safety import INVALID_PA
+    i = ch - 1
+    a = 1.0 - math.exp(-b.tw.tick_us / 1e6 / tau_s)
+    st = [None]
+
+    def f(out):
+        if out[i] == INVALID_PA:
+            return
+        st[0] = out[i] if st[0] is None else st[0] + a * (out[i] - st[0])
+        out[i] = int(round(st[0]))
+    _wrap_read(b, f)
+
+
+def drifting_offset(b, ch, rate_kpa_s, total_kpa):
+    """ch's reading gains an offset walking at rate_kpa_s (below the 250 kPa/s fall
+    check) to total_kpa, from the moment the returned function is called."""
+    from sorx.safety import INVALID_PA
+    i = ch - 1
+    step_pa = rate_kpa_s * b.tw.tick_us / 1e3
+    st = {"on": False, "off": 0.0}
+
+    def f(out):
+        if st["on"] and out[i] != INVALID_PA:
+            o = st["off"] + step_pa
+            st["off"] = max(o, total_kpa * 1000.0) if total_kpa < 0 else min(o, total_kpa * 1000.0)
+            out[i] += int(round(st["off"]))
+    _wrap_read(b, f)
+
+    def start():
+        st["on"] = True
+    return start
+
+
+def late_reading_fills(chans=(5,), ticks=40, ch=5, kpa=33, run_s=4.0, seed=0, cal=None):
+    """The readings of `chans` `ticks` ticks stale from power-on, then a kpa command on ch."""
+    b = Bench(seed, cal)
+    b.mark_fault()
+    late_readings(b, chans, ticks)
+    b.channel(ch, kpa)
+    b.run(run_s)
+    return b
+
+
+def lagging_reading_fills(tau_s=0.35, ch=5, kpa=33, run_s=4.0, seed=0, cal=None):
+    """ch's reading lags its chamber by tau_s (first order) from power-on, then kpa."""
+    b = Bench(seed, cal)
+    b.mark_fault()
+    lagging_reading(b, ch, tau_s)
+    b.channel(ch, kpa)
+    b.run(run_s)
+    return b
+
+
+def offset_drifts_as_it_vents(ch=8, at_s=0.0, rate_kpa_s=-50.0, total_kpa=-15.0, run_s=8.0,
+                              gait=gaits.WALK, seed=0, cal=None):
+    """A walk; at_s into it ch's offset walks to total_kpa at rate_kpa_s while its vacuum
+    path may run (the reading then looks like the chamber emptying)."""
+    b = Bench(seed, cal)
+    start = drifting_offset(b, ch, rate_kpa_s, total_kpa)
+    b.send(P.SET_GAIT, gait=gait, height_mm=0)
+    b.run(at_s)
+    b.mark_fault()
+    start()
+    b.run(run_s)
+    return b
+
+
+def offset_drifts_during_the_boot_probe(ch=5, start_kpa=20.0, rate_kpa_s=-100.0,
+                                        total_kpa=-20.0, kpa=33, run_s=4.0, seed=0, cal=None):
+    """A board's boot with ch at start_kpa; a kpa command, whose proving probe (its
+    vacuum path) runs while ch's offset walks to total_kpa at rate_kpa_s."""
+    st = [0.0] * 8
+    st[ch - 1] = start_kpa
+    b = Bench(seed, cal, boot=True, start_kpa=st)
+    start = drifting_offset(b, ch, rate_kpa_s, total_kpa)
+    b.mark_fault()
+    b.channel(ch, kpa)
+    start()
+    b.run(run_s)
+    return b

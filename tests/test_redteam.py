@@ -168,9 +168,8 @@ def test_a_sensor_drifting_down_slowly_while_holding_is_distrusted():
 
 def test_a_sensor_with_a_gain_of_0_6_is_distrusted_while_it_fills():
     """It rises slower than the slowest fill of a chamber alone on its pump
-    (fill_min_kpa_s), past the slack the calibration's lead_s allows for a reading's
-    age: 50 kPa true without the check. (Gains of 0.65-0.92 pass for healthy on the
-    shipped lead_s 0.08 s: docs/firmware-safety.md, tools/fault_table.py.)"""
+    (fill_min_kpa_s), from lead_s after its path opens (the valves' delay and the
+    reading's worst age): 50 kPa true without the check."""
     b = F.sensor_distorted("gain", 0.6, 3.0)
     assert held(b, 5), b.peak_kpa[4]
     assert b.core.safety.fault[4] == FAULT_SENSOR and not b.plant.pumps[PUMP2]
@@ -300,16 +299,15 @@ def test_the_leak_time_constant_comes_from_the_calibration():
 @given(kind=st.sampled_from(["offset", "gain", "drift", "swap"]),
        ch=st.integers(1, 8), other=st.integers(1, 8),
        offset=st.one_of(st.floats(-8.0, -6.0), st.floats(-3.0, 8.0)),
-       gain=st.one_of(st.floats(0.5, 0.6), st.floats(0.92, 1.5)),
+       gain=st.floats(0.5, 1.5),
        drift=st.floats(-1.0, 1.0), walk=st.booleans(), at_s=st.floats(0.0, 6.0),
        seed=st.integers(0, 2))
 def test_a_sensor_that_reads_wrong_at_any_moment_never_costs_a_chamber(
         kind, ch, other, offset, gain, drift, walk, at_s, seed):
     """Which sensor fault (offset, gain, drift, two swapped), on which channel, when
-    (a walk or a 33 kPa hold) and how big; the bands the board cannot tell from a
-    healthy sensor (offsets of 3-6 kPa appearing as a fill starts, gains 0.65-0.92 on
-    the shipped lead_s: docs/firmware-safety.md) are left out, their worst measured
-    there."""
+    (a walk or a 33 kPa hold) and how big; the band the board cannot tell from a
+    healthy sensor (offsets of 3-6 kPa appearing as a fill starts:
+    docs/firmware-safety.md) is left out, its worst measured there."""
     if kind == "swap" and other == ch:
         other = ch % 8 + 1
     size = {"offset": offset, "gain": gain, "drift": drift, "swap": 0.0}[kind]
@@ -336,40 +334,13 @@ def test_a_reading_that_falls_faster_than_any_vent_is_distrusted(at_s):
 
 # ---- readings that follow late or drift as a chamber vents (tools/redteam/attacks3.py) --
 
-def _wrap_read(b, f):
-    read = b.hal.read_pressures_pa
-
-    def wrong(out):
-        read(out)
-        f(out)
-    b.hal.read_pressures_pa = wrong
-
-
-def _delay(b, chans, ticks):
-    """The readings of `chans` (1-based) are `ticks` ticks stale (a stale register)."""
-    bufs = dict((ch - 1, []) for ch in chans)
-
-    def f(out):
-        for i, buf in bufs.items():
-            buf.append(out[i])
-            out[i] = buf.pop(0) if len(buf) > ticks else buf[0]
-    _wrap_read(b, f)
-
-
-def _ramp(b, ch, rate_kpa_s, total_kpa):
-    """From start() on, ch's offset walks to total_kpa at rate_kpa_s (under the 250
-    kPa/s fall check)."""
-    from sorx.safety import INVALID_PA
-    i = ch - 1
-    step = rate_kpa_s * b.tw.tick_us / 1e3
-    st = {"on": False, "off": 0.0}
-
-    def f(out):
-        if st["on"] and out[i] != INVALID_PA:
-            st["off"] = max(st["off"] + step, total_kpa * 1000.0)
-            out[i] += int(round(st["off"]))
-    _wrap_read(b, f)
-    return lambda: st.update(on=True)
+@pytest.mark.parametrize("ch,gain", [(5, 0.75), (3, 0.85)])
+def test_a_gain_of_0_65_to_0_92_is_distrusted_while_it_fills(ch, gain):
+    """From lead_s after the fill path opens the reading must rise as the slowest
+    fill, with no more slack than two follow steps: a gain of 0.75 passed for healthy
+    (42.1 kPa true on ch5)."""
+    b = F.sensor_distorted("gain", gain, 3.0, ch=ch)
+    assert held(b, ch), b.peak_kpa[ch - 1]
 
 
 @pytest.mark.parametrize("chans", [(5,), tuple(range(1, 9))])
@@ -377,27 +348,14 @@ def test_a_reading_that_follows_0_4_s_late_is_distrusted_as_the_fill_starts(chan
     """ch5's reading (or every one: the ADC) 40 ticks stale: it follows its path, but
     from lead_s after the fill path opens it must rise as the slowest fill (46.4 kPa
     true without it)."""
-    b = F.Bench()
-    _delay(b, chans, 40)
-    b.channel(5, 33)
-    b.run(2.0)
+    b = F.late_reading_fills(chans, 40, run_s=2.0)
     assert held(b, 5), b.peak_kpa[4]
     assert b.core.safety.fault[4] == FAULT_SENSOR and not b.plant.pumps[PUMP2]
 
 
 def test_a_reading_that_lags_0_35_s_is_distrusted_as_the_fill_starts():
     """A restricted sensor tube (a first-order lag of 0.35 s): 45.0 kPa true without."""
-    import math
-    b = F.Bench()
-    a = 1.0 - math.exp(-b.tw.tick_us / 1e6 / 0.35)
-    st = [None]
-
-    def f(out):
-        st[0] = out[4] if st[0] is None else st[0] + a * (out[4] - st[0])
-        out[4] = int(round(st[0]))
-    _wrap_read(b, f)
-    b.channel(5, 33)
-    b.run(2.0)
+    b = F.lagging_reading_fills(0.35, run_s=2.0)
     assert held(b, 5), b.peak_kpa[4]
     assert b.core.safety.fault[4] == FAULT_SENSOR
 
@@ -412,12 +370,7 @@ def test_an_offset_drifting_down_as_a_chamber_vents_mid_walk_is_distrusted(
     next fill rises slower than a chamber that low fills (fill_below_kpa_s), or it
     fell faster than the path empties a chamber (vent_kpa_s): 45.9-48.8 kPa true
     without (walk_offset 8 0.0 -50 -15, 8 3.3 -50 -20)."""
-    b = F.Bench()
-    start = _ramp(b, ch, rate, total)
-    b.walk()
-    b.run(at_s)
-    start()
-    b.run(5.0)
+    b = F.offset_drifts_as_it_vents(ch, at_s, rate, total, run_s=5.0)
     assert held(b), b.peak_kpa
     assert b.core.safety.fault[ch - 1] == FAULT_SENSOR
 
@@ -426,13 +379,7 @@ def test_an_offset_drifting_down_during_the_boots_proving_probe_is_distrusted():
     """A board's boot with ch5 at 20 kPa; its first fill's proving probe (its vacuum
     path) runs while its offset walks to -20 kPa at 100 kPa/s: proven at the wrong
     offset, the fill reached 49.2 kPa true."""
-    st_kpa = [0.0] * 8
-    st_kpa[4] = 20.0
-    b = F.Bench(boot=True, start_kpa=st_kpa)
-    start = _ramp(b, 5, -100.0, -20.0)
-    b.channel(5, 33)
-    start()
-    b.run(2.0)
+    b = F.offset_drifts_during_the_boot_probe(run_s=2.0)
     assert held(b, 5), b.peak_kpa[4]
     assert b.core.safety.fault[4] == FAULT_SENSOR
 
