@@ -86,7 +86,9 @@ def test_code_py_runs_the_firmware_and_follows_commands(cp):
     fw, frames, high, pins = run(cp, host(100), 100)
     assert frames[0]["type"] == "version"
     tel = [f for f in frames if f["type"] == "telemetry"]
-    assert tel[-1]["pressure_pa"][2] > 5000 and tel[-1]["valves"][4] == 1
+    # ch3 filled toward its 20 kPa (its fill valve open on the way) without a fault
+    assert tel[-1]["pressure_pa"][2] > 15000 and any(t["valves"][4] for t in tel)
+    assert not any(tel[-1]["faults"])
     assert any(high[10:]) and not any(pins)        # code.py wrote every pin off on exit
     assert microcontroller.FEEDS[0] == 100 and fw.loop_errors == 0
 

@@ -185,8 +185,9 @@ def sensor_faults(n, seed):
 def blind_bands():
     """What the board cannot tell from a healthy sensor: an offset of 3-6 kPa that
     appears as a chamber held at 25 kPa is told 33 (on a one-leg and a two-leg
-    channel), a gain of 0.65-0.92 (on the shipped lead_s 0.08 s). The worst true peak of
-    each."""
+    channel); and the band of gains 0.65-0.92 the slowest-fill check catches from
+    lead_s after a fill opens (a gain near 0.9 passes, its chamber within the limit).
+    The worst true peak of each."""
     out = []
     worst = (-1e9, None)
     for ch in (5, 3):
@@ -294,6 +295,23 @@ def main():
     rows.append(row("ch5's sensor drifting down 0.3 kPa/s while it holds 33 kPa (20 s)",
                     F.sensor_distorted("drift", -0.3, 20.0), 5))
     rows.append(row("ch5's sensor with a gain of 0.7, then a 33 kPa command", F.sensor_distorted("gain", 0.7, 4.0), 5))
+    rows.append(row("ch5's sensor with a gain of 0.75, then a 33 kPa command",
+                    F.sensor_distorted("gain", 0.75, 4.0), 5))
+    rows.append(row("ch5's reading 40 ticks (0.4 s) stale, then a 33 kPa command",
+                    F.late_reading_fills((5,), 40), 5))
+    rows.append(row("every reading 40 ticks stale (the ADC), then ch5 told 33 kPa",
+                    F.late_reading_fills(range(1, 9), 40), 5))
+    rows.append(row("ch5's reading lagging its chamber 0.35 s, then a 33 kPa command",
+                    F.lagging_reading_fills(0.35), 5))
+    b = F.offset_drifts_as_it_vents(8, 0.0, -50.0, -15.0)
+    rows.append(row("walking, ch8's offset drifts to -15 kPa at 50 kPa/s from the start "
+                    "(its vacuum path runs)", b, 8, "worst chamber %.1f kPa" % max(b.peak_kpa)))
+    b = F.offset_drifts_as_it_vents(8, 3.3, -50.0, -20.0)
+    rows.append(row("walking, ch8's offset drifts to -20 kPa at 50 kPa/s from 3.3 s", b, 8,
+                    "worst chamber %.1f kPa" % max(b.peak_kpa)))
+    rows.append(row("power-on with ch5 at 20 kPa, its offset drifts to -20 kPa at 100 kPa/s "
+                    "during the first fill's proving probe",
+                    F.offset_drifts_during_the_boot_probe(), 5))
     b = F.reading_jumps_mid_walk(3.4)
     rows.append(row("ch8's sensor jumps to -30 kPa 3.4 s into a walk", b, 8,
                     "worst chamber %.1f kPa" % max(b.peak_kpa)))

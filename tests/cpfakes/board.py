@@ -27,13 +27,27 @@ def reset_state(valves):
     FAIL["i2c"] = 0
 
 
-def step(rate=60):
+def step():
+    """One tick of the counts, at about the twin's rates (within the calibration's
+    fill_min_kpa_s, fill_below_kpa_s and vent_kpa_s): a fill 800 Pa a tick from
+    atmosphere up on channels 5-8 (faster below -5 and -10 kPa), a vent 400 Pa (faster
+    below atmosphere) shared by the vents open on its pump; half on the two-leg ch1-4.
+    1 count is 3.125 Pa, 16000 counts at atmosphere."""
+    n = [0, 0, 0]
+    for ch in range(8):
+        if digitalio.level(VALVES[2 * ch + 1]):
+            n[(ch & 1) if ch < 4 else 2] += 1
     for ch in range(8):
         addr, k = (0x48 if ch < 4 else 0x49), ch & 3
+        p = (COUNTS[addr][k] - 16000) * 25 // 8          # Pa
+        two = ch < 4
         if digitalio.level(VALVES[2 * ch]):
-            COUNTS[addr][k] += rate
+            r = 5500 if p < -10000 else 1600 if p < -5000 else 800
+            COUNTS[addr][k] += (r >> 1 if two else r) * 8 // 25
         if digitalio.level(VALVES[2 * ch + 1]):
-            COUNTS[addr][k] -= rate
+            r = 1200 if p < -10000 else 800 if p < -5000 else 500 if p < 0 else 400
+            r = (r >> 1 if two else r) // n[(ch & 1) if ch < 4 else 2]
+            COUNTS[addr][k] -= r * 8 // 25
 
 
 class _I2C:
