@@ -178,6 +178,15 @@ def _rows(d, key, where, cols):
     return out
 
 
+def _shared(tables, rows):
+    """rows, or the equal table already in `tables` (kept there)."""
+    for t in tables:
+        if t == rows:
+            return t
+    tables.append(rows)
+    return rows
+
+
 def _merge(base, over):
     out = dict(base)
     for k in over:
@@ -192,8 +201,8 @@ class ChannelCal:
     """One channel's numbers, in kPa and in the controller's integer Pa."""
 
     def __init__(self, ch, part, eps_kpa, range_kpa, limit_kpa, fill_kpa_s=100.0,
-                 fill_stall_kpa=70.0, leak_tau_s=60.0, fill_min_kpa_s=0.0, vent_kpa_s=None,
-                 fill_below_kpa_s=None):
+                 fill_stall_kpa=70.0, leak_tau_s=60.0, fill_min_kpa_s=0.0, vent_rows=None,
+                 fill_below_rows=None):
         self.ch = ch
         self.part = part
         self.eps_kpa = eps_kpa
@@ -215,15 +224,12 @@ class ChannelCal:
         # per ms rounded down, falling linearly to nothing at the stall pressure
         self.fill_min_kpa_s = fill_min_kpa_s
         self.fill_min_pa_ms = int(fill_min_kpa_s)
-        # the rate tables, in Pa and Pa per ms (slowest rounded down, fastest up): the
-        # vacuum path's [(pa, slowest, fastest)], the fill's below atmosphere
-        # [(pa, slowest)] (None: not checked)
-        self.vent_kpa_s = vent_kpa_s
-        self.fill_below_kpa_s = fill_below_kpa_s
-        self.vent_rows = None if vent_kpa_s is None else [
-            (int(round(p * 1000)), int(lo), -int(-hi // 1)) for p, lo, hi in vent_kpa_s]
-        self.fill_below_rows = None if fill_below_kpa_s is None else [
-            (int(round(p * 1000)), int(lo)) for p, lo in fill_below_kpa_s]
+        # the rate tables in Pa and Pa per ms (slowest rounded down, fastest up), one
+        # object for every channel with the same table: the vacuum path's
+        # [(pa, slowest, fastest)], the fill's below atmosphere [(pa, slowest)] (None:
+        # not checked)
+        self.vent_rows = vent_rows
+        self.fill_below_rows = fill_below_rows
 
 
 class Calibration:
@@ -255,6 +261,7 @@ class Calibration:
             if key != "doc" and key not in ("1", "2", "3", "4", "5", "6", "7", "8"):
                 raise CalibrationError("channels: unknown channel %r (1..8)" % key)
         self.channels = []
+        tables = []
         for ch in range(1, N_CHANNELS + 1):
             part = CHANNELS[ch][0]
             base = parts.get(PART_NAMES[part])
@@ -321,6 +328,11 @@ class Calibration:
                                            "fills no slower" % (where, p, lo, fmin))
             if below and not fmin:
                 raise CalibrationError("%s.fill_below_kpa_s needs fill_min_kpa_s" % where)
+            # (integers, one object per distinct table: a board's heap is small)
+            vent = None if vent is None else _shared(tables, [
+                (int(round(p * 1000)), int(lo), -int(-hi // 1)) for p, lo, hi in vent])
+            below = None if below is None else _shared(tables, [
+                (int(round(p * 1000)), int(lo)) for p, lo in below])
             self.channels.append(ChannelCal(ch, part, eps, rng, lim, fill, stall, leak,
                                             fmin, vent, below))
         # each extension channel's fits cut to its commandable range, made once here so

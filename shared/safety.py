@@ -133,29 +133,59 @@ class Safety:
             self.stall_pa[i] = c.stall_pa
             self.leak_ms[i] = getattr(c, "leak_tau_ms", 60000)
             self.min_pa_ms[i] = getattr(c, "fill_min_pa_ms", 0)
-        # the calibration's rate tables (sorx.calibration: vent_kpa_s, fill_below_kpa_s),
-        # _ROWS a channel: the vacuum path's slowest and fastest, the fill's slowest below
-        # atmosphere, Pa per ms at each row's pressure (Pa), linear between
+        # the calibration's rate tables (sorx.calibration: vent_kpa_s, fill_below_kpa_s):
+        # the vacuum path's slowest and fastest, the fill's slowest below atmosphere,
+        # Pa per ms at each row's pressure (Pa), linear between
+        # (each distinct table once: the channels of a part share theirs)
         self.vt_n = byte_array(n)
-        self.vt_p = int_array(n * _ROWS)
-        self.vt_lo = int_array(n * _ROWS)
-        self.vt_hi = int_array(n * _ROWS)
+        self.vt_b = byte_array(n)           # where channel i's rows start
         self.fb_n = byte_array(n)
-        self.fb_p = int_array(n * _ROWS)
-        self.fb_lo = int_array(n * _ROWS)
+        self.fb_b = byte_array(n)
+        vt = []
+        fb = []
         for i in range(n):
             c = cal.channels[i]
-            rows = getattr(c, "vent_rows", None) or ()
-            self.vt_n[i] = len(rows)
-            for k in range(len(rows)):
-                self.vt_p[i * _ROWS + k] = rows[k][0]
-                self.vt_lo[i * _ROWS + k] = rows[k][1]
-                self.vt_hi[i * _ROWS + k] = rows[k][2]
-            rows = getattr(c, "fill_below_rows", None) or ()
-            self.fb_n[i] = len(rows)
-            for k in range(len(rows)):
-                self.fb_p[i * _ROWS + k] = rows[k][0]
-                self.fb_lo[i * _ROWS + k] = rows[k][1]
+            for rows, tabs, cnt, base in (
+                    (getattr(c, "vent_rows", None), vt, self.vt_n, self.vt_b),
+                    (getattr(c, "fill_below_rows", None), fb, self.fb_n, self.fb_b)):
+                if not rows:
+                    continue
+                if len(rows) > _ROWS:
+                    raise ValueError("channel %d: a rate table has more than %d rows"
+                                     % (i + 1, _ROWS))
+                b = 0
+                for t in tabs:
+                    if t is rows:
+                        break
+                    b += len(t)
+                else:
+                    tabs.append(rows)
+                cnt[i] = len(rows)
+                base[i] = b
+        k = 0
+        for t in vt:
+            k += len(t)
+        self.vt_p = int_array(k or 1)
+        self.vt_lo = int_array(k or 1)
+        self.vt_hi = int_array(k or 1)
+        k = 0
+        for t in vt:
+            for r in t:
+                self.vt_p[k] = r[0]
+                self.vt_lo[k] = r[1]
+                self.vt_hi[k] = r[2]
+                k += 1
+        k = 0
+        for t in fb:
+            k += len(t)
+        self.fb_p = int_array(k or 1)
+        self.fb_lo = int_array(k or 1)
+        k = 0
+        for t in fb:
+            for r in t:
+                self.fb_p[k] = r[0]
+                self.fb_lo[k] = r[1]
+                k += 1
         self.plausible_lo_pa = int(round(cal.plausible_kpa[0] * 1000))
         self.plausible_hi_pa = int(round(cal.plausible_kpa[1] * 1000))
         # the tick's one range test also catches INVALID_PA: the calibration keeps
@@ -384,10 +414,14 @@ class Safety:
     def _rate(self, ps, rs, i, v):
         """Rate table rs of channel i at pressure v (Pa), Pa per ms: linear between
         its rows, the end rows' beyond them."""
-        b = i * _ROWS
+        if ps is self.vt_p:
+            b = self.vt_b[i]
+            e = b + self.vt_n[i] - 1
+        else:
+            b = self.fb_b[i]
+            e = b + self.fb_n[i] - 1
         if v <= ps[b]:
             return rs[b]
-        e = b + (self.vt_n[i] if ps is self.vt_p else self.fb_n[i]) - 1
         if v >= ps[e]:
             return rs[e]
         q = b + 1

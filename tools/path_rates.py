@@ -96,10 +96,11 @@ def main():
         print("  vent_kpa_s       %s" % v_rows)
         print("  fill_below_kpa_s %s" % f_rows)
         # does the shipped calibration hold the twin's own rates?
+        vrows = [(q / 1000.0, lo, hi) for q, lo, hi in c.vent_rows]
+        frows = [(q / 1000.0, lo) for q, lo in c.fill_below_rows]
         bad = [(p, r) for p, r in vent if -40 <= p <= 45 and not (
-            interp(c.vent_kpa_s, p, 1) <= r <= interp(c.vent_kpa_s, p, 2))]
-        bad += [(p, r) for p, r in fill if -40 <= p <= 0 and r < interp(
-            c.fill_below_kpa_s, p, 1)]
+            interp(vrows, p, 1) <= r <= interp(vrows, p, 2))]
+        bad += [(p, r) for p, r in fill if -40 <= p <= 0 and r < interp(frows, p, 1)]
         print("  the shipped tables hold the twin's rates: %s" % (
             "yes" if not bad else "NO, e.g. %.1f kPa/s at %.1f kPa" % (bad[0][1], bad[0][0])))
 
