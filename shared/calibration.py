@@ -31,7 +31,7 @@ GAIT_RATE_KEYS = ("phase_s", "height_mm", "walk_mm_per_cycle", "left_deg_per_cyc
 # Every key a calibration may hold ("doc" is allowed in every object): a misspelt key
 # is refused by name instead of silently leaving the default in force.
 _CHANNEL_KEYS = ("eps_kpa", "range_kpa", "limit_kpa", "fill_kpa_s", "fill_stall_kpa",
-                 "leak_tau_s", "fill_min_kpa_s")
+                 "leak_tau_s", "fill_min_kpa_s", "vent_kpa_s", "fill_below_kpa_s")
 _MODEL_KEYS = ("coeffs", "unit", "range_kpa", "r2", "rmse", "n", "fitted_from")
 _SCHEMA = {
     "version": None, "source": None, "doc": None, "plausible_kpa": None,
@@ -41,7 +41,7 @@ _SCHEMA = {
     "channels": dict((str(c), _CHANNEL_KEYS) for c in range(1, 9)),
     "gait": ("phase_s", "height_mm", "bend_kpa", "rest_kpa", "walkable_mm"),
     "vent": ("timeout_s", "band_kpa"),
-    "sensor_check": ("follow_kpa", "follow_s", "lead_s"),
+    "sensor_check": ("follow_kpa", "follow_s", "lead_s", "onset_s"),
     "gait_rates": GAIT_RATE_KEYS,
 }
 
@@ -57,7 +57,12 @@ CEILINGS = {
     "follow_kpa": (0.2, 5.0),             # above the sensor's noise, far below a limit
     "follow_s": (0.05, 1.0),              # the stuck-sensor check must act within 1 s
     "lead_s": (0.0, 0.5),                 # the valves' and pumps' delay, a tick, the sensor's age
+    # from lead_s after a path opens, its reading moves at a share of its path's
+    # slowest rate that grows to all of it at onset_s (a pump spinning up): longer, a
+    # reading that lags passes
+    "onset_s": (0.0, 1.0),
     "coeff": (-1e6, 1e6),
+    "rate_kpa_s": (0.0, 1000.0),          # a row of vent_kpa_s or fill_below_kpa_s
     # a closed chamber's gauge pressure falls no faster than exp(-t / leak_tau_s): the
     # twin's chambers leak so (60 s); a shorter one lets the board's bound fall faster
     # than a chamber can, so that a sensor dropping to 0 hands the next fill budget
@@ -80,6 +85,12 @@ MIN_FILL_FLOOR_KPA_S = 36.0
 # pressure pass for healthy (55 kPa true with fill_min_kpa_s at 36 a leg,
 # tools/redteam/attacks3.py floor_gain)
 MIN_FILL_RATIO = 0.75
+# vent_kpa_s: how fast a chamber's air leaves through its vacuum path, its pump alone
+# on it, at each pressure ([kpa, slowest, fastest] rows, linear between them): no
+# row's fastest above the fall check's 250 kPa/s per leg (a faster one would let a
+# reading that drifts down while the chamber vents pass for the chamber emptying)
+VENT_MAX_KPA_S = 250.0
+MAX_RATE_ROWS = 16            # (the board keeps each table in a fixed buffer)
 
 
 def check_keys(data, schema=_SCHEMA, where=""):
@@ -142,6 +153,40 @@ def _range(d, key, where, ceiling=None):
     return lo, hi
 
 
+def _rows(d, key, where, cols):
+    """A rate table: a list of [kpa, rate...] rows (cols numbers each), kpa strictly
+    increasing, every rate in [0, 1000] kPa/s; None when the key is absent."""
+    if key not in d:
+        return None
+    v = d[key]
+    w = "%s.%s" % (where, key)
+    if not isinstance(v, list) or not 2 <= len(v) <= MAX_RATE_ROWS:
+        raise CalibrationError("%s must be a list of 2 to %d rows [kpa, kPa/s...], got %r"
+                               % (w, MAX_RATE_ROWS, v))
+    out = []
+    for k, row in enumerate(v):
+        if not isinstance(row, list) or len(row) != cols:
+            raise CalibrationError("%s[%d] must be %d numbers [kpa, kPa/s...], got %r"
+                                   % (w, k, cols, row))
+        r = [_num({"kpa": row[0]}, "kpa", "%s[%d]" % (w, k), "pressure_kpa")]
+        for x in row[1:]:
+            r.append(_num({"kpa_s": x}, "kpa_s", "%s[%d]" % (w, k), "rate_kpa_s"))
+        if out and not r[0] > out[-1][0]:
+            raise CalibrationError("%s: the pressures must increase (%g then %g kPa)"
+                                   % (w, out[-1][0], r[0]))
+        out.append(r)
+    return out
+
+
+def _shared(tables, rows):
+    """rows, or the equal table already in `tables` (kept there)."""
+    for t in tables:
+        if t == rows:
+            return t
+    tables.append(rows)
+    return rows
+
+
 def _merge(base, over):
     out = dict(base)
     for k in over:
@@ -156,7 +201,8 @@ class ChannelCal:
     """One channel's numbers, in kPa and in the controller's integer Pa."""
 
     def __init__(self, ch, part, eps_kpa, range_kpa, limit_kpa, fill_kpa_s=100.0,
-                 fill_stall_kpa=70.0, leak_tau_s=60.0, fill_min_kpa_s=0.0):
+                 fill_stall_kpa=70.0, leak_tau_s=60.0, fill_min_kpa_s=0.0, vent_rows=None,
+                 fill_below_rows=None):
         self.ch = ch
         self.part = part
         self.eps_kpa = eps_kpa
@@ -178,6 +224,12 @@ class ChannelCal:
         # per ms rounded down, falling linearly to nothing at the stall pressure
         self.fill_min_kpa_s = fill_min_kpa_s
         self.fill_min_pa_ms = int(fill_min_kpa_s)
+        # the rate tables in Pa and Pa per ms (slowest rounded down, fastest up), one
+        # object for every channel with the same table: the vacuum path's
+        # [(pa, slowest, fastest)], the fill's below atmosphere [(pa, slowest)] (None:
+        # not checked)
+        self.vent_rows = vent_rows
+        self.fill_below_rows = fill_below_rows
 
 
 class Calibration:
@@ -209,6 +261,7 @@ class Calibration:
             if key != "doc" and key not in ("1", "2", "3", "4", "5", "6", "7", "8"):
                 raise CalibrationError("channels: unknown channel %r (1..8)" % key)
         self.channels = []
+        tables = []
         for ch in range(1, N_CHANNELS + 1):
             part = CHANNELS[ch][0]
             base = parts.get(PART_NAMES[part])
@@ -253,8 +306,35 @@ class Calibration:
             if fmin > fill:
                 raise CalibrationError("%s.fill_min_kpa_s (%g) must be at most fill_kpa_s (%g)"
                                        % (where, fmin, fill))
+            vent = _rows(c, "vent_kpa_s", where, 3)
+            legs = len(CHANNELS[ch][1])
+            for p, lo, hi in vent or ():
+                if lo > hi:
+                    raise CalibrationError("%s.vent_kpa_s at %g kPa: the slowest (%g) must be "
+                                           "at most the fastest (%g)" % (where, p, lo, hi))
+                if hi > VENT_MAX_KPA_S / legs:
+                    raise CalibrationError("%s.vent_kpa_s at %g kPa: the fastest (%g) is above "
+                                           "%g kPa/s: a reading drifting down as it vents would "
+                                           "pass for the chamber" % (where, p, hi,
+                                                                    VENT_MAX_KPA_S / legs))
+            below = _rows(c, "fill_below_kpa_s", where, 2)
+            for p, lo in below or ():
+                if p > 0:
+                    raise CalibrationError("%s.fill_below_kpa_s: %g kPa is above atmosphere "
+                                           "(fill_min_kpa_s holds from there)" % (where, p))
+                if lo < fmin:
+                    raise CalibrationError("%s.fill_below_kpa_s at %g kPa (%g) is below "
+                                           "fill_min_kpa_s (%g): below atmosphere a chamber "
+                                           "fills no slower" % (where, p, lo, fmin))
+            if below and not fmin:
+                raise CalibrationError("%s.fill_below_kpa_s needs fill_min_kpa_s" % where)
+            # (integers, one object per distinct table: a board's heap is small)
+            vent = None if vent is None else _shared(tables, [
+                (int(round(p * 1000)), int(lo), -int(-hi // 1)) for p, lo, hi in vent])
+            below = None if below is None else _shared(tables, [
+                (int(round(p * 1000)), int(lo)) for p, lo in below])
             self.channels.append(ChannelCal(ch, part, eps, rng, lim, fill, stall, leak,
-                                            fmin))
+                                            fmin, vent, below))
         # each extension channel's fits cut to its commandable range, made once here so
         # that a set-gait command builds no model
         self._limited = {}
@@ -291,6 +371,11 @@ class Calibration:
         self.follow_kpa = _num(check, "follow_kpa", "sensor_check", "follow_kpa")
         self.follow_s = _num(check, "follow_s", "sensor_check", "follow_s")
         self.lead_s = _num(check, "lead_s", "sensor_check", "lead_s")
+        self.onset_s = _num(check, "onset_s", "sensor_check", "onset_s")
+        if self.onset_s < self.lead_s:
+            raise CalibrationError("sensor_check.onset_s (%g s) must be at least lead_s (%g s): "
+                                   "a path moves its reading no sooner than the valves' delay "
+                                   "and the reading's age" % (self.onset_s, self.lead_s))
         for c in self.channels:
             checks = [("gait.rest_kpa", self.rest_kpa)]
             if c.part == BENDING:

@@ -168,9 +168,8 @@ def test_a_sensor_drifting_down_slowly_while_holding_is_distrusted():
 
 def test_a_sensor_with_a_gain_of_0_6_is_distrusted_while_it_fills():
     """It rises slower than the slowest fill of a chamber alone on its pump
-    (fill_min_kpa_s), past the slack the calibration's lead_s allows for a reading's
-    age: 50 kPa true without the check. (Gains of 0.65-0.92 pass for healthy on the
-    shipped lead_s 0.08 s: docs/firmware-safety.md, tools/fault_table.py.)"""
+    (fill_min_kpa_s), from lead_s after its path opens (the valves' delay and the
+    reading's worst age): 50 kPa true without the check."""
     b = F.sensor_distorted("gain", 0.6, 3.0)
     assert held(b, 5), b.peak_kpa[4]
     assert b.core.safety.fault[4] == FAULT_SENSOR and not b.plant.pumps[PUMP2]
@@ -300,16 +299,15 @@ def test_the_leak_time_constant_comes_from_the_calibration():
 @given(kind=st.sampled_from(["offset", "gain", "drift", "swap"]),
        ch=st.integers(1, 8), other=st.integers(1, 8),
        offset=st.one_of(st.floats(-8.0, -6.0), st.floats(-3.0, 8.0)),
-       gain=st.one_of(st.floats(0.5, 0.6), st.floats(0.92, 1.5)),
+       gain=st.floats(0.5, 1.5),
        drift=st.floats(-1.0, 1.0), walk=st.booleans(), at_s=st.floats(0.0, 6.0),
        seed=st.integers(0, 2))
 def test_a_sensor_that_reads_wrong_at_any_moment_never_costs_a_chamber(
         kind, ch, other, offset, gain, drift, walk, at_s, seed):
     """Which sensor fault (offset, gain, drift, two swapped), on which channel, when
-    (a walk or a 33 kPa hold) and how big; the bands the board cannot tell from a
-    healthy sensor (offsets of 3-6 kPa appearing as a fill starts, gains 0.65-0.92 on
-    the shipped lead_s: docs/firmware-safety.md) are left out, their worst measured
-    there."""
+    (a walk or a 33 kPa hold) and how big; the band the board cannot tell from a
+    healthy sensor (offsets of 3-6 kPa appearing as a fill starts:
+    docs/firmware-safety.md) is left out, its worst measured there."""
     if kind == "swap" and other == ch:
         other = ch % 8 + 1
     size = {"offset": offset, "gain": gain, "drift": drift, "swap": 0.0}[kind]
@@ -332,3 +330,71 @@ def test_a_reading_that_falls_faster_than_any_vent_is_distrusted(at_s):
     b = F.reading_jumps_mid_walk(at_s)
     assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa
     assert b.core.safety.fault[7] == FAULT_SENSOR
+
+
+# ---- readings that follow late or drift as a chamber vents (tools/redteam/attacks3.py) --
+
+@pytest.mark.parametrize("ch,gain", [(5, 0.75), (3, 0.85)])
+def test_a_gain_of_0_65_to_0_92_is_distrusted_while_it_fills(ch, gain):
+    """From lead_s after the fill path opens the reading must rise as the slowest
+    fill, with no more slack than two follow steps: a gain of 0.75 passed for healthy
+    (42.1 kPa true on ch5)."""
+    b = F.sensor_distorted("gain", gain, 3.0, ch=ch)
+    assert held(b, ch), b.peak_kpa[ch - 1]
+
+
+@pytest.mark.parametrize("chans", [(5,), tuple(range(1, 9))])
+def test_a_reading_that_follows_0_4_s_late_is_distrusted_as_the_fill_starts(chans):
+    """ch5's reading (or every one: the ADC) 40 ticks stale: it follows its path, but
+    from lead_s after the fill path opens it must rise as the slowest fill (46.4 kPa
+    true without it)."""
+    b = F.late_reading_fills(chans, 40, run_s=2.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR and not b.plant.pumps[PUMP2]
+
+
+def test_a_reading_that_lags_0_35_s_is_distrusted_as_the_fill_starts():
+    """A restricted sensor tube (a first-order lag of 0.35 s): 45.0 kPa true without."""
+    b = F.lagging_reading_fills(0.35, run_s=2.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+
+
+@settings(max_examples=4, deadline=None, derandomize=True)
+@given(ch=st.sampled_from([5, 6, 7, 8]), at_s=st.sampled_from([0.0, 3.3]),
+       rate=st.floats(-100.0, -40.0), total=st.floats(-20.0, -12.0))
+def test_an_offset_drifting_down_as_a_chamber_vents_mid_walk_is_distrusted(
+        ch, at_s, rate, total):
+    """A walk; at at_s ch's offset walks down (slower than the fall check) while its
+    vacuum path runs: the reading then reads below what the chamber holds, and its
+    next fill rises slower than a chamber that low fills (fill_below_kpa_s), or it
+    fell faster than the path empties a chamber (vent_kpa_s): 45.9-48.8 kPa true
+    without (walk_offset 8 0.0 -50 -15, 8 3.3 -50 -20)."""
+    b = F.offset_drifts_as_it_vents(ch, at_s, rate, total, run_s=5.0)
+    assert held(b), b.peak_kpa
+    assert b.core.safety.fault[ch - 1] == FAULT_SENSOR
+
+
+def test_an_offset_drifting_down_during_the_boots_proving_probe_is_distrusted():
+    """A board's boot with ch5 at 20 kPa; its first fill's proving probe (its vacuum
+    path) runs while its offset walks to -20 kPa at 100 kPa/s: proven at the wrong
+    offset, the fill reached 49.2 kPa true."""
+    b = F.offset_drifts_during_the_boot_probe(run_s=2.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+
+
+@pytest.mark.parametrize("over,key", [
+    ({"parts": {"extension": {"vent_kpa_s": [[0, 30, 20], [10, 30, 40]]}}}, "vent_kpa_s"),
+    ({"parts": {"bending": {"vent_kpa_s": [[0, 10, 300], [10, 10, 40]]}}}, "vent_kpa_s"),
+    ({"parts": {"bending": {"vent_kpa_s": [[10, 10, 40], [0, 10, 40]]}}}, "vent_kpa_s"),
+    ({"parts": {"bending": {"vent_kpa_s": [[0, 10, 40]] * 17}}}, "vent_kpa_s"),
+    ({"channels": {"5": {"fill_below_kpa_s": [[-10, 50], [0, 80]]}}}, "fill_below_kpa_s"),
+    ({"channels": {"5": {"fill_below_kpa_s": [[-10, 80], [5, 80]]}}}, "fill_below_kpa_s"),
+    ({"channels": {"5": {"fill_below_kpa_s": [[-10, 1e400], [0, 80]]}}}, "fill_below_kpa_s"),
+])
+def test_a_rate_table_that_would_blind_the_checks_is_refused_in_one_line(over, key):
+    with pytest.raises(calibration.CalibrationError) as e:
+        calibration.load(overrides=over)
+    msg = str(e.value)
+    assert key in msg and "\n" not in msg
