@@ -296,7 +296,7 @@ class Safety:
         self._grow_bufs = (        # (and those of a channel whose bound grows)
             self.stall_pa, self.fill_pa_ms, self.min_pa_ms, self.pump_fills,
             self.pump_rising, self.win_on, self.win_n, self.win_pa, self.win_min_pa,
-            self.win_slack_pa, ctrl.pumps, ctrl.valves, ctrl.valve_in)
+            self.win_us, ctrl.pumps, ctrl.valves, ctrl.valve_in)
         self._after_bufs = (       # (after_update's)
             ctrl.open_in, ctrl.open_out, ctrl.mode, self.grow, self.watch, ctrl.pumps,
             ctrl.pump_in, self.proven, self.pump_fills, self.pump_rising, self.closed_pa,
@@ -569,7 +569,7 @@ class Safety:
             h = v - follow                 # what is read, less its noise
         if g:
             (stall_pa, fill_pa_ms, min_pa_ms, pump_fills, pump_rising, win_on, win_n,
-             win_pa, win_min_pa, win_slack_pa, pumps, valves, valve_in) = self._grow_bufs
+             win_pa, win_min_pa, win_us, pumps, valves, valve_in) = self._grow_bufs
             stall = stall_pa[i]
             if dt > _LONG_US or dt < 0:
                 h = stall                      # a pump on that long: the bound runs out
@@ -583,7 +583,7 @@ class Safety:
             m = min_pa_ms[i]
             j = pump_in[i]
             # (the last tick's pins: its pump ran behind its open valve)
-            nf = self.pump_fills[j] if ctrl.pumps[j] and ctrl.valves[ctrl.valve_in[i]] else 0
+            nf = self.pump_fills[j] if pumps[j] and valves[valve_in[i]] else 0
             if (m and ok and not f and v < stall and 0 <= dt <= _LONG_US and nf
                     and self.proven[i] and not self.pump_rising[j]):
                 if not self.win_on[i] or self.win_n[i] != nf:
@@ -616,7 +616,7 @@ class Safety:
                     w = self.win_min_pa[i] + r
                     self.win_min_pa[i] = w
                     # (a reading `age` ticks old shows the chamber that long ago)
-                    if v - self.win_pa[i] < w - r * ctrl.age_ticks[i]:
+                    if v - self.win_pa[i] < w - r * self.ctrl.age_ticks[i]:
                         # it rose slower than its share of the pump fills a chamber:
                         # its reading is not the chamber's pressure (a gain too low),
                         # or the air went to a chamber whose valve sticks open and
