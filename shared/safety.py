@@ -90,14 +90,17 @@ _COUNT_MASK = const(0xFFFFFFF)
 _NO_LOW = const(-(1 << 28))    # no lower bound known
 # a closed chamber above atmosphere: the mean reading of one window of _HOLD_W ticks
 # may fall below the window before it no more than the fastest leak and _HOLD_PA
-# (the means' noise: 0.4 kPa a reading is 0.05 kPa on the difference); a sensor
-# that drifts down while the chamber holds shows there
+# (the means' noise: 0.4 kPa a reading is 0.05 kPa on the difference), times the
+# square root of _HOLD_W over the fresh readings in the window (a board that samples
+# a channel every 4th tick, its age_ticks: 500 Pa); a sensor that drifts down while
+# the chamber holds shows there
 _HOLD_SKIP = const(5)          # ticks after the paths close (the valves' delay)
 _HOLD_W = const(128)
 _HOLD_PA = const(250)
 _HOLD_MIN_PA = const(5000)     # below it the leak's share is too small to matter
 _HOLD_LOW_PA = const(1000)     # a window's mean, less this, bounds the chamber below
-_LOW_WAIT = const(5)           # ticks after a vacuum path closes (its valves' delay)
+_LOW_WAIT = const(5)           # ticks after a vacuum path closes (its valves' delay),
+                               # then a fresh reading (age_ticks), not one taken before
 # No chamber's air leaves faster than _FALL_PA_MS (250 kPa/s: the twin's fastest vent,
 # a one-leg chamber from 33 kPa on its vacuum pump alone, is 152 kPa/s) plus the
 # readings' noise (_FALL_NOISE_PA): a reading that falls faster, from its last
@@ -170,6 +173,7 @@ class Safety:
         self.hold_n = int_array(n)          # ticks closed (see _HOLD_W)
         self.hold_a = int_array(n)          # the sums of the two windows' readings
         self.hold_b = int_array(n)
+        self.hold_f = int_array(n)          # the fresh readings in the second window
         for i in range(n):
             self.low_pa[i] = 0     # the twin's chambers start at atmosphere (a board: unproven)
         for i in range(n):
@@ -588,6 +592,8 @@ class Safety:
         hold_n = self.hold_n
         hold_a = self.hold_a
         hold_b = self.hold_b
+        hold_f = self.hold_f
+        age = ctrl.age_ticks
         leak = self.leak_ms
         plo = self.plausible_lo_pa
         every = self.ticks & 7                  # one channel's lower bound leaks a tick
@@ -629,7 +635,8 @@ class Safety:
                 hold_n[i] = 0
             else:
                 if low_wait[i]:
-                    low_wait[i] -= 1
+                    if low_wait[i] > 1 or age[i] <= 1:
+                        low_wait[i] -= 1    # (its last wait: for a fresh reading)
                     if not low_wait[i] and proven[i] and plo <= v:
                         low[i] = v - follow     # closed since: it can only leak
                 elif lw > 0 and (i & 7) == every:
@@ -649,12 +656,15 @@ class Safety:
                     elif k < _HOLD_SKIP + _HOLD_W:
                         hold_a[i] += v
                         hold_n[i] = k + 1
-                    elif k < _HOLD_SKIP + _HOLD_W + _HOLD_W - 1:
-                        hold_b[i] += v
-                        hold_n[i] = k + 1
+                        hold_f[i] = 0
                     else:
                         hold_b[i] += v
-                        self._hold(i, dt_ms)
+                        if age[i] <= 1:
+                            hold_f[i] += 1
+                        if k < _HOLD_SKIP + _HOLD_W + _HOLD_W - 1:
+                            hold_n[i] = k + 1
+                        else:
+                            self._hold(i, dt_ms)
 
     def _hold(self, i, dt_ms):
         """Two windows of a closed chamber's readings are in: compare their means."""
@@ -662,7 +672,12 @@ class Safety:
         b = self.hold_b[i] // _HOLD_W
         # the fastest leak over one window (as a tick lasts now)
         el = _HOLD_W * dt_ms if dt_ms >= 0 else _LEAK_MAX_MS
-        if a - b > a * el // self.leak_ms[i] + _HOLD_PA:
+        # the means' noise grows as the square root of how few readings were fresh
+        q = (_HOLD_W << 8) // (self.hold_f[i] or 1)
+        r = 16
+        while r * r < q:
+            r += 1
+        if a - b > a * el // self.leak_ms[i] + _HOLD_PA * r // 16:
             # closed, it read falling faster than any chamber leaks: its reading
             # drifts (the chamber may be above what it reads)
             self.sensor_fault(i)
@@ -676,6 +691,7 @@ class Safety:
             self.low_pa[i] = b
         self.hold_a[i] = self.hold_b[i]
         self.hold_b[i] = 0
+        self.hold_f[i] = 0
         self.hold_n[i] = _HOLD_SKIP + _HOLD_W
 
     def _suspect_pump(self, i, j, real_pa):

@@ -247,14 +247,21 @@ def gait_rates(heights_mm=GAIT_RATE_HEIGHTS_MM, cycles=3, seed=0, cal=None, robo
                 raise ValueError("the core refused %s at %.1f mm" % (g, h))
             tw.run(tw.cal.phase_s)
             x0, y0, yaw0 = tw.body.pose()
-            tw.run(cycles * tw.cal.phase_s)
-            x, y, yaw = tw.body.pose()
-            # forward along the mean heading, and the drift to its left
-            mid = (yaw + yaw0) / 2
-            dx, dy = x - x0, y - y0
-            row[g] = ((dx * math.cos(mid) + dy * math.sin(mid)) * 1000.0 / cycles,
-                      math.degrees(yaw - yaw0) / cycles,
-                      (dy * math.cos(mid) - dx * math.sin(mid)) * 1000.0 / cycles)
+            start_yaw = yaw0
+            fwd = left = 0.0
+            for _ in range(cycles):
+                tw.run(tw.cal.phase_s)
+                x, y, yaw = tw.body.pose()
+                # each cycle forward along its mean heading, and the drift to its left
+                # (one cycle at a time: over many, a turn's chord is shorter than its arc)
+                mid = (yaw + yaw0) / 2
+                dx, dy = x - x0, y - y0
+                fwd += dx * math.cos(mid) + dy * math.sin(mid)
+                left += dy * math.cos(mid) - dx * math.sin(mid)
+                x0, y0, yaw1 = x, y, yaw
+                yaw0 = yaw1
+            row[g] = (fwd * 1000.0 / cycles, math.degrees(yaw - start_yaw) / cycles,
+                      left * 1000.0 / cycles)
             if progress is not None:
                 progress(1)
         rows.append(row)

@@ -43,10 +43,11 @@ DEFAULTS = {
     "sensor_noise_kpa": 0.4,     # assumed: gauge sensor + op-amp noise, 1 sigma
     "adc_bits": 12,              # assumed: 12-bit ADC ...
     "adc_span_kpa": (-100.0, 100.0),  # ... over the sensor's span
-    "sensor_board": None,        # the board (device/boards) whose sampling schedule
-                                 # the twin reads its chambers through: "pico_ads1115"
+    "sensor_board": "pico_ads1115",  # the board (device/boards) whose sampling schedule
+                                 # the twin reads its chambers through: the Pico's
                                  # (2 ADS1115s: each channel every 4th tick, a tick
-                                 # late); None: every channel every tick
+                                 # late); None (profile "every_tick_sensing"): every
+                                 # channel every tick
     # ---- legs
     "extension_tau_s": 0.25,     # assumed: lag of the leg length behind its pressure
     "bending_tau_s": 0.20,       # assumed: lag of the bending angle behind its pressure
@@ -55,7 +56,7 @@ DEFAULTS = {
                                  # length has moved this far (rising and falling
                                  # branches this far apart)
     "contact_band_mm": 1.5,      # assumed: feet this close to the third lowest share the load
-    "stride_gain": 4.05,         # calibrated: walking 24.5 mm/s at the 6.6 s phase (paper);
+    "stride_gain": 4.2,          # calibrated: walking 24.5 mm/s at the 6.6 s phase (paper);
                                  # the rigid-link model underestimates the soft leg's stride
     "leg_stride_spread": 0.03,   # assumed: hand-made soft legs differ by a few percent
                                  # (1 sigma, drawn per robot from the seed); the paper's
@@ -78,7 +79,7 @@ DEFAULTS = {
     "swing_drag_n": 0.01,        # assumed: a lifted foot barely touches the ground
     "leg_stiffness_n_m": 200.0,  # assumed: fore-aft stiffness of a pressurized soft leg
     "leg_damping_n_s_m": 4.0,    # assumed: well damped with the leg's mass
-    "leg_lateral_stiffness_n_m": 42.0,  # calibrated: sideways stiffness; sets how much
+    "leg_lateral_stiffness_n_m": 39.0,  # calibrated: sideways stiffness; sets how much
                                         # of a turn's stroke difference becomes yaw (10 deg)
     "leg_lateral_damping_n_s_m": 1.0,
     "solver_iterations": 10,
@@ -131,6 +132,11 @@ PROFILES = {
               "stride_gain": 4.05, "leg_lateral_stiffness_n_m": 42.0,
               "side_stride_bias": 0.0, "friction": 0.8, "passive_bend": 0.0,
               "extension_hysteresis_mm": 0.0},
+    # the twin without the board's sensor pipeline: every channel fresh every tick, its
+    # calibrated gains as they reach the paper's figures so (tools/calibrate_twin.py;
+    # tools/sensor_pipeline.py prints what the board's schedule changes)
+    "every_tick_sensing": {"sensor_board": None, "stride_gain": 4.05,
+                           "leg_lateral_stiffness_n_m": 42.0},
 }
 
 

@@ -18,7 +18,9 @@ SHIPPED = calibration.load()
 
 @pytest.fixture(scope="module")
 def measured():
-    return experiments.gait_rates((132.0, 140.0), cycles=1)
+    # as the shipped calibration was measured (its measured_with): on the board's
+    # schedule one turning cycle differs from the next by about a degree (1 sigma)
+    return experiments.gait_rates((132.0, 140.0), cycles=3)
 
 
 def test_the_twin_turns_slower_the_higher_it_stands(measured):
@@ -141,7 +143,8 @@ def _gait_run(out, heights=(132.0,), interrupt_at=None):
     from sorx.desktop.mocap import open_source
     link = Link("sim://?lockstep=1")
     src = open_source("sim", port=link.port)
-    proc = GaitProcedure(link, SHIPPED, src, out, heights, cycles=1)
+    # two cycles: one turning cycle differs from the next by about a degree (1 sigma)
+    proc = GaitProcedure(link, SHIPPED, src, out, heights, cycles=2)
     if interrupt_at is not None:
         real = proc._measure
         count = [0]

@@ -1,12 +1,14 @@
-"""What the board's sensor pipeline costs: its timing, and the twin's figures with every
-channel fresh every tick beside the same runs sensed on the board's schedule.
+"""What the board's sensor pipeline costs: its timing, and the twin's figures sensed on
+the board's schedule (the twin's default) beside the twin that reads every channel
+fresh every tick (profile every_tick_sensing, its gains calibrated on those readings).
 
 The timing is the board file's (I2C clock, ADS1115 layout) through the driver's
 schedule (device/ads1115.py: each tick every chip hands over the conversion it started
 on the last tick and starts its next input) and the ADS1115 datasheet (1/DR at 860
 SPS, +-10 %). The twin's figures are `sorx reproduce`'s (Table IV: step response,
-position, tracking) and the step response and vent checks of tests/test_twin.py, run
-twice: sensor_board None (every channel every tick) and the board's.
+position, gaits, tracking), the step response and vent checks of tests/test_twin.py
+and the spread of a turning cycle, run twice: profile every_tick_sensing, and the
+default twin on the board's schedule.
 
     python tools/sensor_pipeline.py [--board pico_ads1115] [--trials 3] [--jobs 2]
                                     [--out DIR]   # the paper's figures, both ways
@@ -99,21 +101,57 @@ def pico(ticks=150):
                  d["conversions"] / n, d["conversions"] / 8 / ((pt.board.t_us - us0) / 1e6)))
 
 
-def _use(board):
+_DEFAULTS = None
+
+
+def _use(board, profile):
+    """The twin's DEFAULTS as shipped, sensing on `board`, with `profile` over them."""
+    global _DEFAULTS
     from sorx.sim2d import params
+    if _DEFAULTS is None:
+        _DEFAULTS = dict(params.DEFAULTS)
+    params.DEFAULTS.clear()
+    params.DEFAULTS.update(_DEFAULTS)
     params.DEFAULTS["sensor_board"] = board
+    if profile:
+        params.DEFAULTS.update(params.profile(profile))
 
 
 def _job(args):
-    board, job = args
-    _use(board)
+    board, profile, job = args
+    _use(board, profile)
     from sorx.desktop import reproduce
     return reproduce.run_job(job)
 
 
-def checks(board):
+def turn_spread(seeds=4, cycles=6, height_mm=132.0):
+    """A left and a right turning cycle at height_mm, one by one: mean and spread (deg)."""
+    import math
+    import statistics
+    from sorx import gaits
+    from sorx.sim2d.twin import Twin
+    out = []
+    for g in ("left", "right"):
+        xs = []
+        for s in range(seeds):
+            tw = Twin(seed=s)
+            tw.core.set_gait(gaits.gait_id(g), height_mm)
+            tw.run(tw.cal.phase_s)                   # one cycle to settle
+            yaw = tw.body.pose()[2]
+            for _ in range(cycles):
+                tw.run(tw.cal.phase_s)
+                y = tw.body.pose()[2]
+                xs.append(abs(math.degrees(y - yaw)))
+                yaw = y
+        out.append("%s %.2f +/- %.2f (%.2f-%.2f)" % (g, statistics.mean(xs),
+                                                     statistics.stdev(xs), min(xs), max(xs)))
+    print("  one turning cycle at %.0f mm, seeds 0-%d, %d cycles each after one to settle "
+          "(deg, mean +/- std, range): %s" % (height_mm, seeds - 1, cycles, "; ".join(out)))
+
+
+def checks(board, profile):
     """tests/test_twin.py's step response and vent figures, and the fill bound's."""
-    _use(board)
+    _use(board, profile)
     from sorx.pressure_control import DEPRESSURIZE, OFF, PRESSURIZE
     from sorx.sim2d import experiments
     from sorx.sim2d.twin import Twin
@@ -171,14 +209,15 @@ def main():
         pico()
     from sorx.desktop import reproduce
     todo = reproduce.jobs(a.trials)
-    for board in (None, a.board):
+    for board, profile in ((None, "every_tick_sensing"), (a.board, None)):
         name = board or "every-tick"
-        print("\ntwin sensing %s:" % ("every channel every tick" if board is None
-                                      else "on %s's schedule" % board))
-        checks(board)
+        print("\ntwin sensing %s:" % ("every channel every tick (profile %s)" % profile
+                                      if board is None else "on %s's schedule" % board))
+        checks(board, profile)
+        turn_spread()
         t0 = time.time()
         with get_context("spawn").Pool(a.jobs) as pool:
-            results = pool.map(_job, [(board, j) for j in todo])
+            results = pool.map(_job, [(board, profile, j) for j in todo])
         results.sort(key=lambda r: (r["kind"], r["report"].get("scenario", ""),
                                     r["report"].get("tracker", ""),
                                     r["report"].get("start_heading_deg", 0), r["seed"]))
