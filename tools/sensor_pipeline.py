@@ -149,6 +149,18 @@ def turn_spread(seeds=4, cycles=6, height_mm=132.0):
           "(deg, mean +/- std, range): %s" % (height_mm, seeds - 1, cycles, "; ".join(out)))
 
 
+def own_rates(profile, out_dir):
+    """A calibration whose gait_rates (the planners' gait model) are the profile's twin's,
+    measured as the shipped ones are (sorx sim gait-rates --seed 0 --cycles 10)."""
+    from sorx.sim2d import experiments, params
+    rates = experiments.gait_rates(cycles=10, params=params.profile(profile))
+    rates["measured_with"] = "tools/sensor_pipeline.py (profile %s, seed 0, 10 cycles)" % profile
+    path = os.path.join(out_dir, "rates_%s.json" % profile)
+    with open(path, "w") as f:
+        json.dump({"gait_rates": rates}, f)
+    return path
+
+
 def checks(board, profile):
     """tests/test_twin.py's step response and vent figures, and the fill bound's."""
     _use(board, profile)
@@ -207,14 +219,18 @@ def main():
     timing(a.board)
     if a.pico:
         pico()
+    import tempfile
     from sorx.desktop import reproduce
-    todo = reproduce.jobs(a.trials)
+    tmp = tempfile.mkdtemp(prefix="sensor_pipeline_")
     for board, profile in ((None, "every_tick_sensing"), (a.board, None)):
         name = board or "every-tick"
         print("\ntwin sensing %s:" % ("every channel every tick (profile %s)" % profile
                                       if board is None else "on %s's schedule" % board))
         checks(board, profile)
         turn_spread()
+        # each twin's planners with the gait model measured on that twin
+        todo = reproduce.jobs(a.trials, calibration_path=own_rates(profile, tmp)
+                              if profile else None)
         t0 = time.time()
         with get_context("spawn").Pool(a.jobs) as pool:
             results = pool.map(_job, [(board, profile, j) for j in todo])
