@@ -76,3 +76,18 @@ def test_a_sensor_fault_reaches_the_core_at_the_channels_next_read():
 def test_a_tick_shorter_than_a_conversion_is_refused():
     with pytest.raises(ValueError, match="longer than a conversion"):
         hal("pico_ads1115", tick_hz=1000)
+
+
+def test_a_healthy_chamber_held_closed_on_the_boards_schedule_is_not_taken_for_a_drift():
+    """The hold check compares two windows' mean readings; on the board's schedule a
+    window holds a quarter of the fresh readings, so its mean is twice as noisy: with a
+    margin that does not grow with how few readings were fresh, at the fit's sensor
+    noise (0.6 kPa) a 30 kPa hold latches FAULT_SENSOR on a healthy chamber (seed 1)."""
+    from sorx.pressure_control import PRESSURIZE
+    from sorx.sim2d.twin import Twin
+    tw = Twin(seed=1, params={"sensor_noise_kpa": 0.6})
+    assert tw.params["sensor_board"] == "pico_ads1115"      # the twin's default
+    tw.core.set_channel(5, PRESSURIZE, 30000)
+    tw.run(30.0)
+    assert list(tw.core.safety.fault) == [0] * 8
+    assert abs(tw.plant.pressure_kpa[4] - 30.0) < 3.0       # and it held
