@@ -142,6 +142,7 @@ class Safety:
         self.lead_us = int(round(cal.lead_s * 1e6))
         self.follow_pa = int(round(cal.follow_kpa * 1000))
         # a reading this far below the bound when the bound runs out did not follow
+        # (an old one: as much more as the bound rises while it ages)
         self.lag_pa = 3 * self.follow_pa
         # a closed chamber cannot rise: a reading this far above its bound, its fill
         # path shut, is some other chamber's (sensors swapped) or a valve stuck open;
@@ -521,7 +522,11 @@ class Safety:
         if h >= self.shut_pa[i]:
             # it may be at its limit: no more air, whatever the sensor says
             no_fill[i] = 1
-            if not blind and g and (not ok or v + self.lag_pa < h):
+            # (an old reading, age_ticks, lags the chamber by as far as the bound
+            # rises while it ages)
+            t = dt if 0 <= dt <= _LONG_US else self.tick_us
+            if not blind and g and (not ok or v + self.lag_pa + ctrl.age_ticks[i] * (
+                    self._rise_pa_ms(i, v) * t // 1000) < h):
                 self.sensor_fault(i)       # it filled and the reading did not follow
                 blind = 1
             if blind:

@@ -131,7 +131,8 @@ PROFILES = {
               "pump_spinup_s": 0.0, "sensor_noise_kpa": 0.4, "adc_bits": 12,
               "stride_gain": 4.05, "leg_lateral_stiffness_n_m": 42.0,
               "side_stride_bias": 0.0, "friction": 0.8, "passive_bend": 0.0,
-              "extension_hysteresis_mm": 0.0},
+              "extension_hysteresis_mm": 0.0,
+              "sensor_board": None},
     # the twin without the board's sensor pipeline: every channel fresh every tick, its
     # calibrated gains as they reach the paper's figures so (tools/calibrate_twin.py;
     # tools/sensor_pipeline.py prints what the board's schedule changes)
