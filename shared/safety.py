@@ -789,10 +789,16 @@ class Safety:
                 vw_on[i] = 0
             if g:
                 fills[p_in[i]] += 1
-            elif (v - closed[i] > follow2
-                  or (mode[i] != 1 and lw != _NO_LOW and v - lw > follow3)):
-                # (above its bound, or risen 2 follow steps since its vacuum closed)
+            elif v - closed[i] > follow2:
+                rising[p_in[i]] = 1             # above its bound
+            elif mode[i] != 1 and lw != _NO_LOW and v - lw > follow3:
+                # risen 2 follow steps since its vacuum closed, or since it last rose:
+                # its lower bound follows the reading up, so only a reading that goes
+                # on rising stays rising (one stuck above where its chamber rests
+                # would otherwise excuse every slow fill on the pump)
                 rising[p_in[i]] = 1
+                low[i] = v - follow
+                lw = v - follow
             if f:
                 if not g and f == FAULT_SENSOR and pumps[p_in[i]]:
                     g = 1

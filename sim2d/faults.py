@@ -309,16 +309,16 @@ def reading_jumps_mid_walk(at_s, ch=8, value_pa=-30000, seed=0, cal=None):
     return b
 
 
-def stuck_behind_a_stuck_reading(after_s, seed=0, cal=None):
-    """Turning left, ch8's fill valve sticks open and its sensor reads -15 kPa (its
-    rest) whatever the chamber holds; every fault is cleared and the turn goes on for
-    after_s."""
-    b = Bench(seed, cal)
+def stuck_behind_a_stuck_reading(after_s, seed=0, cal=None, params=None, reads_pa=-15000):
+    """Turning left, ch8's fill valve sticks open and its sensor reads reads_pa (-15 kPa:
+    about its rest) whatever the chamber holds; every fault is cleared and the turn goes
+    on for after_s."""
+    b = Bench(seed, cal, params=params)
     b.send(P.SET_GAIT, gait=gaits.LEFT, height_mm=0)
     b.run(3.0)
     b.mark_fault()
     b.inject("stuck_in", 8)
-    b.inject("reads", 8, -15000)
+    b.inject("reads", 8, reads_pa)
     b.run(0.05)
     for ch in range(1, 9):
         b.clear(ch)

@@ -8,6 +8,7 @@ from sorx.core import S_GAIT
 from sorx.pressure_control import OFF
 from sorx.safety import FAULT_SENSOR
 from sorx.sim2d import faults as F
+from sorx.sim2d.params import PROFILES
 
 LIMIT_KPA = 36.0
 MARGIN_KPA = 2.0
@@ -259,11 +260,15 @@ def test_a_clock_jump_gives_a_closed_chamber_no_leak():
     assert held(b, 5), b.peak_kpa[4]
 
 
-def test_a_stuck_fill_valve_behind_a_sensor_stuck_at_rest_costs_the_pump():
-    """Turning left, ch8's fill valve sticks open and its sensor reads -15 kPa (its
-    rest) whatever the chamber holds; every fault is cleared and the turn goes on
-    (54-55 kPa true without the slow-fill check: tools/redteam/random_search.py seed 58)."""
-    b = F.stuck_behind_a_stuck_reading(5.0)
+@pytest.mark.parametrize("sensing, reads_pa", [(None, -15000), ("every_tick_sensing", -12000)])
+def test_a_stuck_fill_valve_behind_a_sensor_stuck_at_rest_costs_the_pump(sensing, reads_pa):
+    """Turning left, ch8's fill valve sticks open and its sensor reads about its rest
+    whatever the chamber holds; every fault is cleared and the turn goes on (54-55 kPa
+    true without the slow-fill check: tools/redteam/random_search.py seed 58; 56-62 kPa
+    when a reading stuck a few kPa above where its chamber rests counted as rising and
+    so excused every slow fill on the pump)."""
+    b = F.stuck_behind_a_stuck_reading(
+        5.0, params=dict(PROFILES[sensing]) if sensing else None, reads_pa=reads_pa)
     assert held(b, 8), b.peak_kpa[7]
     assert any(b.core.safety.fault[k] for k in range(4, 8))
     assert not b.plant.pumps[PUMP2]
