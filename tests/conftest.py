@@ -27,6 +27,42 @@ def pytest_configure(config):
     settings.load_profile("ci" if os.environ.get("CI") else "dev")
 
 
+# The long poles, slowest first (CI's --durations with a CPU hog): an xdist_group name, a
+# module, or one test's node id. pytest-xdist hands work out in collection order, so
+# these start at once on the three workers and the many short tests fill in around them.
+LONG_POLES = (
+    "pico",
+    "pico_deploy",
+    "pico_io",
+    "paper_runs",
+    "tests/test_tracking.py::test_reproduce_writes_the_table_and_figures_in_parallel",
+    "tests/test_pico.py",
+    "tests/test_sweep.py::test_local_and_ray_give_the_same_rows",
+    "tests/test_any_path.py",
+    "tests/test_track.py",
+    "tests/test_teleop.py",
+    "tests/test_corners.py",
+    "tests/test_tracker_ends.py",
+    "tests/test_identification.py",
+)
+
+
+def _pole(item):
+    group = item.get_closest_marker("xdist_group")
+    names = [item.nodeid, item.nodeid.split("::")[0]]
+    if group is not None:
+        names.insert(0, group.args[0] if group.args else group.kwargs.get("name"))
+    for name in names:
+        if name in LONG_POLES:
+            return LONG_POLES.index(name)
+    return len(LONG_POLES)
+
+
+def pytest_collection_modifyitems(config, items):
+    # a stable sort: a group's tests (and a module's) keep their file order
+    items.sort(key=_pole)
+
+
 from sorx import calibration  # noqa: E402
 from sorx.core import Core  # noqa: E402
 from sorx.ticks import ManualClock  # noqa: E402

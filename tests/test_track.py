@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from sorx import trackers
+from sorx import paths, scenarios, trackers
 from sorx.desktop.link import Link
 from sorx.desktop.mocap import open_source
 from sorx.desktop.recorder import read
@@ -71,23 +71,31 @@ SPEED = 2
 
 def _track(served_, tmp_path, *extra):
     log, rec = tmp_path / "run.csv", tmp_path / "run.mcap"
-    proc = subprocess.Popen(command("track", "line", "--port", served_.port, "--mocap",
+    what = () if "--path" in extra else ("line",)
+    proc = subprocess.Popen(command("track", *what, "--port", served_.port, "--mocap",
                                     served_.natnet, "--json", "--log", str(log),
                                     "--record", str(rec), "--link-timeout", "5", *extra),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     return proc, log, rec
 
 
+# the line scenario's first 0.6 m (it runs 1.5 m): the served twin runs on the wall's
+# clock, so the run's length is the test's
+SHORT_LINE = "x_m,y_m,z_m\n0,0,%s\n0,0.6,%s\n" % ((scenarios.GAIT_HEIGHT_M,) * 2)
+
+
 def test_track_over_sockets_reaches_the_end_like_sim_run(served, tmp_path):
     # facing the line as `sim run` starts (+y): the same geometry, the same noise
     s = served("--speed", str(SPEED), "--seed", "0", "--start-heading", "90")
-    proc, log, rec = _track(s, tmp_path)
+    line = tmp_path / "line.csv"
+    line.write_text(SHORT_LINE)
+    proc, log, rec = _track(s, tmp_path, "--path", str(line))
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err
     report = json.loads(out)
     assert report["reached_end"] and report["stop_reason"] == "end_reached"
     assert report["vented"] and report["mocap_invalid"] == 0
-    ref = closed_loop.run("line", seed=0)          # the same (default) tracker
+    ref = closed_loop.run(path=paths.load_csv(str(line)), seed=0)   # the same (default) tracker
     assert ref["reached_end"]
     # over sockets, when a decision lands in the board's time jitters with this
     # machine's load (50 ms of wall is 0.1 s of the twin's at 2x), and the tracker
@@ -170,7 +178,6 @@ def _sim_tracker(tmp_path, **kw):
     # is not a lost link (at speed 50, 10 ms of wall were the board's 0.5 s timeout)
     link = Link("sim://?lockstep=1")
     src = open_source("sim", port=link.port)
-    from sorx import scenarios
     return link, src, RobotRun(link, src, scenarios.line(), **kw)
 
 
