@@ -22,6 +22,17 @@ max_time = 150
 mocap_latency_s = [0.01, 0.2]
 """
 
+# both engines on a sweep of a tracker and a twin parameter: 4 runs (SPEC's 8 draw the
+# product above; a run costs the same on either engine)
+ENGINES_SPEC = """
+scenario = "line"
+tracker = ["corridor", "horizon"]
+seed = 0
+max_time = 150
+[twin]
+mocap_latency_s = [0.01, 0.2]
+"""
+
 NONDETERMINISTIC = ("wall_time_s", "speedup")
 
 
@@ -69,7 +80,7 @@ def test_bad_specs_are_refused_in_one_line(tmp_path, text, message):
 def test_local_and_ray_give_the_same_rows(tmp_path):
     pytest.importorskip("ray")
     f = tmp_path / "s.toml"
-    f.write_text(SPEC)
+    f.write_text(ENGINES_SPEC)
     r1 = CliRunner().invoke(cli, ["sweep", str(f), "--out", str(tmp_path / "local"),
                                   "--jobs", "2"])
     assert r1.exit_code == 0, r1.output
@@ -77,14 +88,15 @@ def test_local_and_ray_give_the_same_rows(tmp_path):
                                   str(tmp_path / "ray")])
     assert r2.exit_code == 0, r2.output
     a, b = _rows(tmp_path / "local" / "results.csv"), _rows(tmp_path / "ray" / "results.csv")
-    assert len(a) == 8 and a == b
+    assert len(a) == 4 and a == b and len({(r["tracker"], r["twin.mocap_latency_s"])
+                                           for r in a}) == 4
     assert all(r["error"] == "" and r["reached_end"] == "True" for r in a)
     header = list(csv.DictReader(open(tmp_path / "local" / "results.csv")).fieldnames)
     assert header[:6] == ["run_id", "scenario", "tracker", "seed", "max_time",
                           "twin.mocap_latency_s"]
     assert "cross_track_m.mean_abs" in header and "distance_m.mean" in header
     summary = (tmp_path / "local" / "summary.txt").read_text()
-    assert "twin.mocap_latency_s:" in summary and "8 runs, 0 failed" in summary
+    assert "twin.mocap_latency_s:" in summary and "4 runs, 0 failed" in summary
     assert (tmp_path / "local" / "distance_m_mean.png").exists()
 
 
