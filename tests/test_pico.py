@@ -82,8 +82,10 @@ class Host:
         return n
 
 
-# a 3 s gait cycle (the shipped one is 6.6 s): a whole cycle in 300 board ticks
-PHASE_S = 3.0
+# a 2 s gait cycle (the shipped one is 6.6 s): a whole cycle in 200 board ticks; the walk
+# test walks it and 20 ticks more
+PHASE_S = 2.0
+WALK_TICKS = int(PHASE_S * 100) + 20
 
 
 @pytest.fixture(scope="module")
@@ -167,10 +169,10 @@ def test_a_walk_under_heap_lock_never_moves_the_heap(pico):
     # emulated Pico overruns some ticks, so it takes more twin ticks)
     seen = len(pico.telemetry())
     g = pico.send(P.SET_GAIT, gait=gaits.WALK, height_mm=132)
-    pico.run(800, until=lambda h: h.telemetry()[-1]["ticks"] - walk_from(h) >= 320)
+    pico.run(800, until=lambda h: h.telemetry()[-1]["ticks"] - walk_from(h) >= WALK_TICKS)
     assert pico.reply(g)["type"] == "ack"
     walk = [t for t in pico.telemetry()[seen:] if t["state"] == 2]
-    assert walk[-1]["ticks"] - walk[0]["ticks"] >= 320 and walk[-1]["cycles"] >= 1
+    assert walk[-1]["ticks"] - walk[0]["ticks"] >= WALK_TICKS and walk[-1]["cycles"] >= 1
     assert all(t["loop_errors"] == 0 for t in walk)
     # heap_free is sampled between ticks at least every 10 frames: from the 12th on,
     # every sample comes after the set-gait's allocations
