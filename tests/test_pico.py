@@ -268,7 +268,7 @@ def _serve(board, tmp_path, *extra):
     proc = subprocess.Popen(tree_import.command("sim", "serve", "--board", board,
                                                 "--listen", "127.0.0.1:0", *extra),
                             stdout=subprocess.DEVNULL, stderr=err)
-    end = time.monotonic() + 120
+    end = time.monotonic() + 600      # catches a hang: a loaded machine boots it in minutes
     while time.monotonic() < end:
         err.seek(0)
         m = re.search(r"listening on (socket://127\.0\.0\.1:\d+)", err.read())
