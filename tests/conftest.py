@@ -58,7 +58,20 @@ def _pole(item):
     return len(LONG_POLES)
 
 
+# module fixtures too dear to set up once per worker: (module, fixture). The tests that
+# use one join an xdist_group of that name, so that it is set up once.
+SHARED_FIXTURES = (
+    ("tests/test_tracker_ends.py", "far_starts"),      # a 3 m run per tracker
+)
+
+
 def pytest_collection_modifyitems(config, items):
+    for item in items:
+        module = item.nodeid.split("::")[0]
+        for m, fixture in SHARED_FIXTURES:
+            if module == m and fixture in item.fixturenames \
+                    and item.get_closest_marker("xdist_group") is None:
+                item.add_marker(pytest.mark.xdist_group(fixture))
     # a stable sort: a group's tests (and a module's) keep their file order
     items.sort(key=_pole)
 
