@@ -27,9 +27,11 @@ def pytest_configure(config):
     settings.load_profile("ci" if os.environ.get("CI") else "dev")
 
 
-# The long poles, slowest first (CI's --durations with a CPU hog): an xdist_group name, a
-# module, or one test's node id. pytest-xdist hands work out in collection order, so
-# these start at once on the three workers and the many short tests fill in around them.
+# The long poles of CPU, slowest first (CI's --durations with a CPU hog): an xdist_group
+# name, a module, or one test's node id. pytest-xdist hands work out in collection order,
+# so these start at once on the three workers and the many short tests fill in around
+# them. The tests paced by the wall (over sockets, in tmux) are not among them: they
+# keep their place, away from the busiest minutes.
 LONG_POLES = (
     "pico",
     "pico_deploy",
@@ -39,8 +41,6 @@ LONG_POLES = (
     "tests/test_pico.py",
     "tests/test_sweep.py::test_local_and_ray_give_the_same_rows",
     "tests/test_any_path.py",
-    "tests/test_track.py",
-    "tests/test_teleop.py",
     "tests/test_corners.py",
     "tests/test_tracker_ends.py",
     "tests/test_identification.py",
