@@ -802,7 +802,7 @@ class HorizonTracker(_Tracker):
         self._planned_half = j
         part = 1.0 if f <= 0.5 else max(0.0, (1.0 - f) / 0.5)
         x, y, yaw = self.model.half(x, y, yaw, self._gait_in_half(j), j & 1, part)
-        self._parity0 = (j + 1) & 1
+        self._parity0 = 1 - (j & 1)
         plan = self._best_plan(x, y, yaw, self._ref_progress)
         return plan[0], "plan starts with %s" % plan[0]
 
