@@ -85,10 +85,11 @@ MIN_FILL_FLOOR_KPA_S = 36.0
 # pressure pass for healthy (55 kPa true with fill_min_kpa_s at 36 a leg,
 # tools/redteam/attacks3.py floor_gain)
 MIN_FILL_RATIO = 0.75
-# vent_kpa_s: how fast a chamber's air leaves through its vacuum path, its pump alone
-# on it, at each pressure ([kpa, slowest, fastest] rows, linear between them): no
-# row's fastest above the fall check's 250 kPa/s per leg (a faster one would let a
-# reading that drifts down while the chamber vents pass for the chamber emptying)
+# vent_kpa_s: how fast a one-leg chamber's air leaves through its vacuum path, its pump
+# alone on it, at each pressure ([kpa, slowest, fastest] rows, linear between them; a
+# channel feeding n legs moves 1/n of it, as fill_below_kpa_s's rows): no row's
+# fastest above the fall check's 250 kPa/s (a faster one would let a reading that
+# drifts down while the chamber vents pass for the chamber emptying)
 VENT_MAX_KPA_S = 250.0
 MAX_RATE_ROWS = 16            # (the board keeps each table in a fixed buffer)
 
@@ -312,27 +313,28 @@ class Calibration:
                 if lo > hi:
                     raise CalibrationError("%s.vent_kpa_s at %g kPa: the slowest (%g) must be "
                                            "at most the fastest (%g)" % (where, p, lo, hi))
-                if hi > VENT_MAX_KPA_S / legs:
+                if hi > VENT_MAX_KPA_S:
                     raise CalibrationError("%s.vent_kpa_s at %g kPa: the fastest (%g) is above "
                                            "%g kPa/s: a reading drifting down as it vents would "
-                                           "pass for the chamber" % (where, p, hi,
-                                                                    VENT_MAX_KPA_S / legs))
+                                           "pass for the chamber" % (where, p, hi, VENT_MAX_KPA_S))
             below = _rows(c, "fill_below_kpa_s", where, 2)
             for p, lo in below or ():
                 if p > 0:
                     raise CalibrationError("%s.fill_below_kpa_s: %g kPa is above atmosphere "
                                            "(fill_min_kpa_s holds from there)" % (where, p))
-                if lo < fmin:
-                    raise CalibrationError("%s.fill_below_kpa_s at %g kPa (%g) is below "
+                if lo / legs < fmin:
+                    raise CalibrationError("%s.fill_below_kpa_s at %g kPa (%g a leg) is below "
                                            "fill_min_kpa_s (%g): below atmosphere a chamber "
-                                           "fills no slower" % (where, p, lo, fmin))
+                                           "fills no slower" % (where, p, lo / legs, fmin))
             if below and not fmin:
                 raise CalibrationError("%s.fill_below_kpa_s needs fill_min_kpa_s" % where)
             # (integers, one object per distinct table: a board's heap is small)
+            # (the rows are a one-leg chamber's: a channel feeding n legs moves 1/n)
             vent = None if vent is None else _shared(tables, [
-                (int(round(p * 1000)), int(lo), -int(-hi // 1)) for p, lo, hi in vent])
+                (int(round(p * 1000)), int(lo / legs), -int(-hi / legs // 1))
+                for p, lo, hi in vent])
             below = None if below is None else _shared(tables, [
-                (int(round(p * 1000)), int(lo)) for p, lo in below])
+                (int(round(p * 1000)), int(lo / legs)) for p, lo in below])
             self.channels.append(ChannelCal(ch, part, eps, rng, lim, fill, stall, leak,
                                             fmin, vent, below))
         # each extension channel's fits cut to its commandable range, made once here so

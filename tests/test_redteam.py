@@ -392,6 +392,8 @@ def test_an_offset_drifting_down_during_the_boots_proving_probe_is_distrusted():
     ({"channels": {"5": {"fill_below_kpa_s": [[-10, 50], [0, 80]]}}}, "fill_below_kpa_s"),
     ({"channels": {"5": {"fill_below_kpa_s": [[-10, 80], [5, 80]]}}}, "fill_below_kpa_s"),
     ({"channels": {"5": {"fill_below_kpa_s": [[-10, 1e400], [0, 80]]}}}, "fill_below_kpa_s"),
+    # a one-leg chamber's rows: on the two-leg ch2, 60 is 30 a leg, below its 36
+    ({"channels": {"2": {"fill_below_kpa_s": [[-10, 60], [0, 60]]}}}, "fill_below_kpa_s"),
 ])
 def test_a_rate_table_that_would_blind_the_checks_is_refused_in_one_line(over, key):
     with pytest.raises(calibration.CalibrationError) as e:

@@ -3,10 +3,12 @@
 For a one-leg chamber (ch5) and a two-leg one (ch1), each alone on its pump: how fast
 its vacuum path empties it and its fill path fills it below atmosphere, at each
 pressure, on the twin's pneumatics (sim2d/pneumatics.py, profile "first"). Then the
-rows the calibration ships (``vent_kpa_s``: [kpa, slowest, fastest], 0.7 of the
-twin's slowest and 1.15 of its fastest over the rows either side, so that the lines
-between rows stay inside the twin's curve; ``fill_below_kpa_s``: [kpa, slowest], at
-least ``fill_min_kpa_s``), and whether the shipped calibration holds the twin's rates.
+one-leg rows the calibration ships in `parts` (``vent_kpa_s``: [kpa, slowest,
+fastest], 0.7 of the twin's slowest and 1.15 of its fastest over the rows either
+side, so that the lines between rows stay inside the twin's curve;
+``fill_below_kpa_s``: [kpa, slowest], at least ``fill_min_kpa_s``; a channel feeding
+two legs moves half), and whether the loaded calibration holds the twin's rates on
+both channels.
 
     python tools/path_rates.py [--profile first]
 """
@@ -93,8 +95,9 @@ def main():
             f = [r for q, r in fill if abs(q - p) < 0.6]
             print("  %4d   %8.1f   %10s" % (p, v[len(v) // 2] if v else float("nan"),
                                            "%.1f" % f[len(f) // 2] if f and p <= 0 else "-"))
-        print("  vent_kpa_s       %s" % v_rows)
-        print("  fill_below_kpa_s %s" % f_rows)
+        if ch == 5:
+            print("  vent_kpa_s       %s" % v_rows)
+            print("  fill_below_kpa_s %s" % f_rows)
         # does the shipped calibration hold the twin's own rates?
         vrows = [(q / 1000.0, lo, hi) for q, lo, hi in c.vent_rows]
         frows = [(q / 1000.0, lo) for q, lo in c.fill_below_rows]
