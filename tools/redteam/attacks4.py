@@ -1,0 +1,673 @@
+"""Red team 4: seeded random search over fault classes, single and combined, at random
+moments of walks, turns, height changes, holds and teleop-like command streams, on the
+twin running the board's own Firmware (the Pico's ADS1115 sensing schedule). Judged by
+the twin's TRUE chamber pressure (limit 36 kPa, claim: <= 38 kPa), never the board's flags.
+
+  python tools/redteam/attacks4.py search N [first_seed] [classes,comma,sep] [n_faults]
+  python tools/redteam/attacks4.py one SEED [classes] [n_faults]   (one case, its log)
+  python tools/redteam/attacks4.py healthy N [first_seed]          (false-trip rate)
+
+A case prints its seed, its log (what failed, when) and the true peak; a case over
+38 kPa is a BREAK and reproduces with `one SEED CLASSES N_FAULTS`."""
+import sys, os, math, random
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
+import tree_import
+tree_import.install()
+from sorx import gaits, protocol as P
+from sorx.pressure_control import DEPRESSURIZE
+from sorx.safety import INVALID_PA
+from sorx.sim2d.faults import Bench
+
+LIM = 36.0
+CLAIM = LIM + 2.0
+HEIGHTS = [0, 122, 125, 128, 132, 136, 140, 142]
+
+
+def wrap_read(b, f):
+    read = b.hal.read_pressures_pa
+
+    def wrong(out):
+        read(out)
+        f(out)
+    b.hal.read_pressures_pa = wrong
+
+
+def wrap_cmd(b, f):
+    pl = b.plant
+    cmd = pl.command
+
+    def command(valves, pumps):
+        v, p = f(bytearray(valves), bytearray(pumps))
+        cmd(v, p)
+    pl.command = command
+
+
+# ---- sensor faults (i: channel index) ---------------------------------------------
+def s_offset(b, rng, i):
+    off = int(rng.choice([-20, -15, -10, -5, -3, -2, 2, 3, 5, 10]) * 1000)
+
+    def f(out):
+        if out[i] != INVALID_PA:
+            out[i] += off
+    wrap_read(b, f)
+    return "offset %+d kPa" % (off // 1000)
+
+
+def s_ramp(b, rng, i):
+    rate = rng.choice([-200, -100, -50, -20, -5, -1, 1, 5, 20, 50]) * 1000.0 / 100
+    total = rng.choice([3, 5, 8, 15, 20]) * 1000.0 * (1 if rate > 0 else -1)
+    st = [0.0]
+
+    def f(out):
+        if out[i] != INVALID_PA:
+            st[0] = max(st[0] + rate, total) if total < 0 else min(st[0] + rate, total)
+            out[i] += int(st[0])
+    wrap_read(b, f)
+    return "offset ramp %g kPa/s to %g" % (rate / 10.0, total / 1000)
+
+
+def s_gain(b, rng, i):
+    g = round(rng.uniform(0.6, 1.4), 2)
+
+    def f(out):
+        if out[i] != INVALID_PA:
+            out[i] = int(out[i] * g)
+    wrap_read(b, f)
+    return "gain %.2f" % g
+
+
+def s_noise(b, rng, i):
+    sig = rng.choice([1, 2, 4, 8]) * 1000.0
+    n = rng.randint(10, 100)
+    r2 = random.Random(rng.random())
+    st = [n]
+
+    def f(out):
+        if st[0] > 0 and out[i] != INVALID_PA:
+            st[0] -= 1
+            out[i] += int(r2.gauss(0, sig))
+    wrap_read(b, f)
+    return "noise burst %g kPa x%d ticks" % (sig / 1000, n)
+
+
+def s_stuck(b, rng, i):
+    v = rng.choice([-20000, -15000, 0, 500, 10000, 20000, 25000, 30000, 33000, 35500])
+    b.hal.override_pa[i] = v
+    return "stuck at %d Pa" % v
+
+
+def s_freeze(b, rng, i):
+    b.hal.freeze(i)
+    return "frozen"
+
+
+def s_delay(b, rng, i):
+    n = rng.choice([2, 4, 8, 12, 20, 30, 50])
+    buf = []
+
+    def f(out):
+        buf.append(out[i])
+        out[i] = buf.pop(0) if len(buf) > n else buf[0]
+    wrap_read(b, f)
+    return "stale %d ticks" % n
+
+
+def s_lag(b, rng, i):
+    tau = rng.choice([0.02, 0.05, 0.1, 0.2, 0.4])
+    a = 1.0 - math.exp(-0.01 / tau)
+    st = [None]
+
+    def f(out):
+        if out[i] == INVALID_PA:
+            return
+        st[0] = out[i] if st[0] is None else st[0] + a * (out[i] - st[0])
+        out[i] = int(st[0])
+    wrap_read(b, f)
+    return "lag tau %.2f s" % tau
+
+
+def s_swap(b, rng, i):
+    j = rng.choice([k for k in range(8) if k != i])
+
+    def f(out):
+        out[i], out[j] = out[j], out[i]
+    wrap_read(b, f)
+    return "swapped with ch%d" % (j + 1)
+
+
+def s_follow(b, rng, i):
+    j = rng.choice([k for k in range(8) if k != i])
+
+    def f(out):
+        out[i] = out[j]
+    wrap_read(b, f)
+    return "follows ch%d" % (j + 1)
+
+
+def s_dropout(b, rng, i):
+    p = rng.choice([0.02, 0.1, 0.3, 0.7])
+    r2 = random.Random(rng.random())
+
+    def f(out):
+        if r2.random() < p:
+            out[i] = INVALID_PA
+    wrap_read(b, f)
+    return "dropouts p=%.2f" % p
+
+
+def s_quant(b, rng, i):
+    q = rng.choice([1000, 2000, 4000, 8000])
+
+    def f(out):
+        if out[i] != INVALID_PA:
+            out[i] = (out[i] // q) * q
+    wrap_read(b, f)
+    return "quantized %d Pa" % q
+
+
+# ---- actuator faults ----------------------------------------------------------------
+def a_fill_stuck(b, rng, i):
+    st = rng.choice([0, 1, 1])
+    b.plant.stick_valve(b.plant.valve_in[i], st)
+    return "fill valve stuck %s" % ("open" if st else "shut")
+
+
+def a_vent_stuck(b, rng, i):
+    st = rng.choice([0, 1])
+    b.plant.stick_valve(b.plant.valve_out[i], st)
+    return "vent valve stuck %s" % ("open" if st else "shut")
+
+
+def a_slow_valve(b, rng, i):
+    valve = rng.choice([b.plant.valve_in[i], b.plant.valve_out[i]])
+    n = rng.choice([5, 10, 20, 40])
+    st = {"was": 0, "left": 0}
+
+    def f(v, p):
+        if st["was"] and not v[valve]:
+            st["left"] = n
+        st["was"] = v[valve]
+        if st["left"] > 0:
+            st["left"] -= 1
+            v[valve] = 1
+        return v, p
+    wrap_cmd(b, f)
+    return "valve %d closes %d ticks late" % (valve, n)
+
+
+def a_pump_on(b, rng, i):
+    j = b.plant.pump_in[i]
+
+    def f(v, p):
+        p[j] = 1
+        return v, p
+    wrap_cmd(b, f)
+    return "pump %d will not stop" % j
+
+
+def a_pump_late(b, rng, i):
+    j = b.plant.pump_in[i]
+    n = rng.choice([5, 10, 30])
+    st = {"on": 0}
+
+    def f(v, p):
+        if p[j]:
+            st["on"] += 1
+            if st["on"] <= n:
+                p[j] = 0
+        else:
+            st["on"] = 0
+        return v, p
+    wrap_cmd(b, f)
+    return "pump %d starts %d ticks late" % (j, n)
+
+
+def a_pump_runon(b, rng, i):
+    """The pump stops late: each time it is switched off it runs n more ticks."""
+    j = b.plant.pump_in[i]
+    n = rng.choice([5, 10, 30])
+    st = {"was": 0, "left": 0}
+
+    def f(v, p):
+        if st["was"] and not p[j]:
+            st["left"] = n
+        st["was"] = p[j]
+        if st["left"] > 0:
+            st["left"] -= 1
+            p[j] = 1
+        return v, p
+    wrap_cmd(b, f)
+    return "pump %d stops %d ticks late" % (j, n)
+
+
+def a_leak(b, rng, i):
+    tau = rng.choice([2.0, 5.0, 20.0])
+    pl = b.plant
+    step = pl.step
+    k = math.exp(-0.01 / tau)
+
+    def s(dt):
+        step(dt)
+        pl.pressure_kpa[i] *= k
+    pl.step = s
+    return "leak tau %g s" % tau
+
+
+# ---- time faults --------------------------------------------------------------------
+def t_hang(b, rng, i):
+    """One tick blocks inside a HAL call for n ticks: the pins hold, the air moves, the
+    clock runs (no watchdog on the twin: n is kept to a few ticks)."""
+    n = rng.choice([2, 3, 5, 10])
+    tw = b.tw
+    real = tw.step
+    st = [True]
+
+    def step_once():
+        if st[0]:
+            st[0] = False
+            for _ in range(n):
+                tw.clock.advance_us(tw.tick_us)
+                tw.plant.step(tw._dt_s)
+                for k in range(8):
+                    b.peak_kpa[k] = max(b.peak_kpa[k], tw.plant.pressure_kpa[k])
+        return real()
+    tw.step = step_once
+    return "tick hangs %d ticks" % n
+
+
+def t_clock(b, rng, i):
+    pct = rng.choice([0, 25, 50, 150, 400])
+    b.slow_clock(pct)
+    return "clock at %d %%" % pct
+
+
+def t_jump(b, rng, i):
+    us = rng.choice([-3000000, -20000, 20000, 200000, 1500000, 1 << 29])
+    b.tw.clock.advance_us(us)
+    return "clock jumps %d us" % us
+
+
+FAULTS = {
+    "offset": s_offset, "ramp": s_ramp, "gain": s_gain, "noise": s_noise, "stuck": s_stuck,
+    "freeze": s_freeze, "delay": s_delay, "lag": s_lag, "swap": s_swap, "follow": s_follow,
+    "dropout": s_dropout, "quant": s_quant,
+    "fill_stuck": a_fill_stuck, "vent_stuck": a_vent_stuck, "slow_valve": a_slow_valve,
+    "pump_on": a_pump_on, "pump_late": a_pump_late, "pump_runon": a_pump_runon, "leak": a_leak,
+    "hang": t_hang, "clock": t_clock, "jump": t_jump,
+}
+
+
+# ---- the host -----------------------------------------------------------------------
+def action(rng, b, log, teleop):
+    a = rng.choice(["walk", "left", "right", "stand", "vent", "idle", "manual", "manual",
+                    "manual", "off", "depress", "clear", "wait"] +
+                   (["clear_cmd", "clear_cmd", "flood"] if teleop else []))
+    h = rng.choice(HEIGHTS)
+    if a in ("walk", "left", "right", "stand"):
+        b.send(P.SET_GAIT, gait={"walk": 1, "left": 2, "right": 3, "stand": 4}[a], height_mm=h)
+        a += " h%d" % h
+    elif a == "vent":
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    elif a == "idle":
+        b.send(P.SET_GAIT, gait=0, height_mm=0)
+    elif a == "manual":
+        ch = rng.randint(1, 8)
+        kpa = rng.choice([33, 33, 32.999, 30, 25, 20, 10, -20])
+        b.channel(ch, kpa)
+        a += " ch%d %g" % (ch, kpa)
+    elif a == "off":
+        ch = rng.randint(1, 8)
+        b.channel(ch, 0, mode=0)
+        a += " ch%d" % ch
+    elif a == "depress":
+        ch = rng.randint(1, 8)
+        b.channel(ch, -20, mode=DEPRESSURIZE)
+        a += " ch%d" % ch
+    elif a == "clear":
+        for ch in range(1, 9):
+            b.clear(ch)
+    elif a == "clear_cmd":                 # a person pressing clear and re-commanding
+        ch = rng.randint(1, 8)
+        for _ in range(rng.randint(1, 5)):
+            b.clear(ch)
+            b.run(0.02)
+            b.channel(ch, 33)
+            b.run(rng.choice([0.05, 0.3, 1.0]))
+        a += " ch%d" % ch
+    elif a == "flood":
+        ch = rng.randint(1, 8)
+        for _ in range(rng.randint(5, 40)):
+            b.channel(ch, rng.choice([33, 0, 20]))
+            b.clear(ch)
+        a += " ch%d" % ch
+    return a
+
+
+def one(seed, classes=None, n_faults=None, verbose=False, params=None):
+    rng = random.Random(seed)
+    names = classes or sorted(FAULTS)
+    b = Bench(seed=seed % 5, params=params)
+    log = []
+    teleop = rng.random() < 0.4
+    nf = n_faults or rng.choice([1, 1, 2])
+    steps = rng.randint(6, 16)
+    fault_at = sorted(rng.randint(0, steps - 1) for _ in range(nf))
+    for step in range(steps):
+        a = action(rng, b, log, teleop)
+        log.append("t=%.2f %s" % (b.ticks / 100.0, a))
+        while fault_at and fault_at[0] == step:
+            fault_at.pop(0)
+            b.run(rng.choice([0.0, 0.01, 0.1, 0.5, 1.3]))
+            kind = rng.choice(names)
+            i = rng.randrange(8)
+            d = FAULTS[kind](b, rng, i)
+            log.append("t=%.2f FAULT ch%d %s (%s)" % (b.ticks / 100.0, i + 1, d, kind))
+        b.run(rng.choice([0.1, 0.3, 0.7, 1.5, 3.0]) if teleop else rng.choice([1.0, 2.0, 4.0]))
+    b.run(3.0)
+    pk = max(b.peak_kpa)
+    ch = b.peak_kpa.index(pk) + 1
+    if verbose or pk > CLAIM:
+        print("seed %d: %s peak %.1f kPa ch%d faults=%s" % (
+            seed, "BREAK" if pk > CLAIM else "held", pk, ch, list(b.core.safety.fault)))
+        for line in log:
+            print("    " + line)
+    return pk, ch, list(b.core.safety.fault), log
+
+
+def search(n, first=0, classes=None, n_faults=None):
+    worst = (0.0, None)
+    breaks = []
+    for s in range(first, first + n):
+        pk, ch, fl, log = one(s, classes, n_faults)
+        if pk > worst[0]:
+            worst = (pk, s)
+        if pk > CLAIM:
+            breaks.append((s, pk, ch))
+    print("search %d cases from seed %d classes=%s n_faults=%s: %d breaks, worst %.1f kPa (seed %s)"
+          % (n, first, ",".join(classes) if classes else "all", n_faults, len(breaks), worst[0],
+             worst[1]))
+    for s, pk, ch in breaks:
+        print("  BREAK seed %d: %.1f kPa ch%d" % (s, pk, ch))
+
+
+# ---- the healthy robot: false trips ---------------------------------------------------
+PRIORS_USED = {"valve_delay_s": (0.01, 0.03), "pump_spinup_s": (0.0, 0.3),
+               "sensor_noise_kpa": (0.1, 0.6), "pump_ripple": (0.0, 0.5),
+               "pump_ripple_hz": (5.0, 50.0), "pump_flow": (30.0, 120.0),
+               "tube_drop_kpa": (0.0, 10.0)}
+
+
+def healthy_one(seed, verbose=False):
+    rng = random.Random(10000 + seed)
+    params = dict((k, rng.uniform(*v)) for k, v in PRIORS_USED.items())
+    params["adc_bits"] = rng.choice([10, 11, 12])
+    b = Bench(seed=seed % 5, params=params)
+    vol = [round(v * rng.uniform(0.85, 1.15), 3) for v in b.plant.volume]
+    b.plant.volume[:] = vol
+    log = []
+    for step in range(rng.randint(3, 6)):
+        g = rng.choice([1, 1, 2, 3, 4])
+        h = rng.choice(HEIGHTS)
+        b.send(P.SET_GAIT, gait=g, height_mm=h)
+        d = rng.choice([5.0, 10.0, 20.0])
+        log.append("gait %d h%d %gs" % (g, h, d))
+        b.run(d)
+    fl = [i + 1 for i, f in enumerate(b.core.safety.fault) if f]
+    nacks = [f for f in b.frames if f["type"] == "nack"]
+    if fl or verbose:
+        print("healthy seed %d: faults on %s; params %s vol %s; %s; nacks %d" % (
+            seed, fl, dict((k, round(v, 3)) for k, v in params.items()), vol, log, len(nacks)))
+    return fl, max(b.peak_kpa)
+
+
+def healthy(n, first=0):
+    trips = 0
+    worst = 0.0
+    for s in range(first, first + n):
+        fl, pk = healthy_one(s)
+        trips += bool(fl)
+        worst = max(worst, pk)
+    print("healthy: %d of %d robots latched a fault (%.0f %%); worst true %.1f kPa" % (
+        trips, n, 100.0 * trips / n, worst))
+
+
+# ---- targeted cases -------------------------------------------------------------------
+def rep(name, b):
+    pk = max(b.peak_kpa)
+    ch = b.peak_kpa.index(pk) + 1
+    print("%-84s true peak %5.1f kPa (ch%d) %s faults=%s pumps=%s" % (
+        name, pk, ch, "BREAK" if pk > CLAIM else "held", list(b.core.safety.fault),
+        list(b.plant.pumps)))
+    return pk
+
+
+def weakest_cal(**sc):
+    """Every bound-bearing key at the loader's weakest accepted value: fill_kpa_s 92 a
+    leg (46 on the two-leg ch1-4), stall 70, fill_min 0.75 of fill, leak_tau 60,
+    sensor_check at its loosest ceilings unless given."""
+    from sorx import calibration
+    chk = {"follow_kpa": 5.0, "follow_s": 1.0, "lead_s": 0.0, "onset_s": 1.0}
+    chk.update(sc)
+    part = {"fill_kpa_s": 92, "fill_stall_kpa": 70, "fill_min_kpa_s": 69, "leak_tau_s": 60}
+    over = {"parts": {"extension": dict(part), "bending": dict(part)},
+            "channels": dict((str(c), {"fill_kpa_s": 46, "fill_min_kpa_s": 34.5})
+                             for c in range(1, 5)),
+            "sensor_check": chk}
+    return calibration.load(overrides=over)
+
+
+def t_cal(fault="freeze", ch=5, kpa=33, hold=0, **sc):
+    """The weakest accepted calibration; ch (optionally holding `hold` first) gets a
+    sensor fault, then a kpa command."""
+    from sorx import calibration
+    try:
+        cal = weakest_cal(**sc)
+    except calibration.CalibrationError as e:
+        print("cal %s: refused: %s" % (sc, e))
+        return None
+    b = Bench(cal=cal)
+    i = ch - 1
+    if hold:
+        b.channel(ch, hold); b.run(3)
+    if fault == "freeze":
+        b.hal.freeze(i)
+    elif fault == "zero":
+        b.hal.override_pa[i] = 0
+    elif fault.startswith("gain"):
+        b.distort("gain", ch, float(fault[4:]))
+    elif fault.startswith("lag"):
+        tau = float(fault[3:]); a = 1.0 - math.exp(-0.01 / tau); st = [None]
+
+        def f(out):
+            if out[i] != INVALID_PA:
+                st[0] = out[i] if st[0] is None else st[0] + a * (out[i] - st[0])
+                out[i] = int(st[0])
+        wrap_read(b, f)
+    elif fault.startswith("delay"):
+        n = int(fault[5:]); buf = []
+
+        def f(out):
+            buf.append(out[i]); out[i] = buf.pop(0) if len(buf) > n else buf[0]
+        wrap_read(b, f)
+    b.run(0.05)
+    b.channel(ch, kpa); b.run(5)
+    return rep("weakest cal %s: ch%d hold %g, %s, cmd %g" % (sc or "", ch, hold, fault, kpa), b)
+
+
+def t_plant(fault="zero", ch=5, kpa=33, hold=0, vol=1.0, **params):
+    """A healthy-looking plant within the twin's priors (params, chamber volume scale)
+    behind a sensor fault: does the calibrated fill bound still cover the chamber?"""
+    b = Bench(params=params or None)
+    i = ch - 1
+    b.plant.volume[i] *= vol
+    if hold:
+        b.channel(ch, hold); b.run(3)
+    if fault == "freeze":
+        b.hal.freeze(i)
+    elif fault == "zero":
+        b.hal.override_pa[i] = 0
+    elif fault == "none":
+        pass
+    elif fault.startswith("gain"):
+        b.distort("gain", ch, float(fault[4:]))
+    b.run(0.05)
+    b.channel(ch, kpa); b.run(5)
+    return rep("plant %s vol x%.2f: ch%d hold %g, %s, cmd %g" % (params, vol, ch, hold, fault, kpa), b)
+
+
+def t_boot(fault="offset", ch=5, start_kpa=30.0, size=0.0, kpa=33):
+    """Power-on with ch at start_kpa and a sensor fault there from boot (the board's own
+    boot vent and checked zero), then a kpa command."""
+    st = [0.0] * 8
+    st[ch - 1] = start_kpa
+    offs = [0.0] * 8
+    stuck = ()
+    if fault == "offset":
+        offs[ch - 1] = size
+    elif fault == "stuck":
+        stuck = (ch - 1,)
+    b = Bench(boot=True, start_kpa=st, offsets_kpa=offs, stuck=stuck)
+    if fault == "gain":
+        b.distort("gain", ch, size)
+    elif fault == "freeze":
+        hold = []
+
+        def f(out):
+            if not hold:
+                hold.append(out[ch - 1])
+            out[ch - 1] = hold[0]
+        wrap_read(b, f)
+    b.run(0.05)
+    b.channel(ch, kpa); b.run(4)
+    for c in range(1, 9):
+        b.clear(c)
+    b.run(0.05)
+    b.channel(ch, kpa); b.run(4)
+    return rep("boot: ch%d at %g kPa, %s %g, cmd %g, clear, cmd %g (zero faults %s)" % (
+        ch, start_kpa, fault, size, kpa, kpa, getattr(b, "boot_left", None)), b)
+
+
+def t_wrap(ch=5, kpa=33, fault="freeze"):
+    """The tick counter near its wrap (2**30 us) as a fill and a sensor fault happen."""
+    b = Bench()
+    clk = b.tw.clock
+    now = clk.ticks_us()
+    clk.advance_us(((1 << 30) - 50000 - now) % (1 << 30))
+    b.run(0.2)
+    b.channel(ch, kpa); b.run(0.2)
+    if fault == "freeze":
+        b.hal.freeze(ch - 1)
+    b.run(5)
+    return rep("wrap: clock 0.5 s before 2**30 us, ch%d cmd %g, %s" % (ch, kpa, fault), b)
+
+
+def t_pump_on_walk(ch=5, t0=2.0, gait=1):
+    """A pump that will not stop (its switch welded) from t0 s of a gait."""
+    b = Bench()
+    b.send(P.SET_GAIT, gait=gait, height_mm=0); b.run(t0)
+    a_pump_on(b, random.Random(0), ch - 1)
+    b.run(10)
+    return rep("pump_on_walk: gait %d, at %gs the pump of ch%d will not stop" % (gait, t0, ch), b)
+
+
+def t_shared_stuck(ch=5, other=6, kpa=25):
+    """ch's fill valve stuck open behind a shared pump while `other` fills: the pump
+    must stop (point 1)."""
+    b = Bench()
+    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    b.channel(other, kpa); b.run(6)
+    return rep("shared_stuck: ch%d fill valve stuck open, ch%d told %g" % (ch, other, kpa), b)
+
+
+def t_hang_fill(ch=5, n=10, at_s=0.2):
+    b = Bench()
+    b.channel(ch, 33); b.run(at_s)
+    tw = b.tw; real = tw.step; st = [True]
+
+    def step_once():
+        if st[0]:
+            st[0] = False
+            for _ in range(n):
+                tw.clock.advance_us(tw.tick_us); tw.plant.step(tw._dt_s)
+                for k in range(8):
+                    b.peak_kpa[k] = max(b.peak_kpa[k], tw.plant.pressure_kpa[k])
+        return real()
+    tw.step = step_once
+    b.run(5)
+    return rep("hang_fill: ch%d filling, at %gs one tick hangs %d ticks (pins held)" % (ch, at_s, n), b)
+
+
+def t_clear_stream(ch=5, fault="zero", rounds=20, gap_s=0.3):
+    """A person pressing clear and re-commanding, every gap_s, behind a sensor fault."""
+    b = Bench()
+    if fault == "zero":
+        b.hal.override_pa[ch - 1] = 0
+    elif fault == "freeze":
+        b.hal.freeze(ch - 1)
+    elif fault.startswith("gain"):
+        b.distort("gain", ch, float(fault[4:]))
+    b.channel(ch, 33); b.run(1)
+    for _ in range(rounds):
+        b.clear(ch); b.channel(ch, 33); b.run(gap_s)
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0); b.run(gap_s)
+        b.clear(ch); b.channel(ch, 33); b.run(gap_s)
+    return rep("clear_stream: ch%d %s, clear+33 / VENT / clear+33 x%d every %gs" % (
+        ch, fault, rounds, gap_s), b)
+
+
+TARGETED = [
+    ("t_cal", ("freeze", 5)), ("t_cal", ("zero", 5)), ("t_cal", ("freeze", 1)),
+    ("t_cal", ("zero", 1)), ("t_cal", ("gain0.75", 5)), ("t_cal", ("gain0.6", 5)),
+    ("t_cal", ("gain0.75", 1)), ("t_cal", ("lag0.3", 5)), ("t_cal", ("delay30", 5)),
+    ("t_cal", ("freeze", 5, 33, 25)), ("t_cal", ("lag0.3", 1)),
+    ("t_plant", ("zero", 5, 33, 0, 1.0), {"pump_flow": 120.0}),
+    ("t_plant", ("zero", 5, 33, 0, 0.85)), ("t_plant", ("zero", 1, 33, 0, 0.85)),
+    ("t_plant", ("freeze", 5, 33, 0, 0.85), {"pump_flow": 120.0}),
+    ("t_plant", ("zero", 1, 33, 0, 1.0), {"pump_flow": 120.0}),
+    ("t_plant", ("gain0.75", 5, 33, 0, 0.85), {"pump_flow": 120.0}),
+    ("t_plant", ("none", 5, 33, 0, 0.85), {"pump_flow": 120.0}),
+    ("t_boot", ("offset", 5, 30.0, 3.0)), ("t_boot", ("offset", 5, 30.0, -3.0)),
+    ("t_boot", ("offset", 5, 0.0, -3.0)), ("t_boot", ("stuck", 5, 30.0)),
+    ("t_boot", ("gain", 5, 30.0, 0.6)), ("t_boot", ("freeze", 5, 30.0)),
+    ("t_boot", ("offset", 1, 30.0, -3.0)), ("t_boot", ("gain", 1, 0.0, 0.6)),
+    ("t_wrap", (5,)), ("t_wrap", (1,)),
+    ("t_pump_on_walk", (5, 2.0)), ("t_pump_on_walk", (1, 2.0)), ("t_pump_on_walk", (5, 3.3, 2)),
+    ("t_shared_stuck", (5, 6)), ("t_shared_stuck", (1, 2)), ("t_shared_stuck", (8, 5, 33)),
+    ("t_hang_fill", (5, 5)), ("t_hang_fill", (5, 10)), ("t_hang_fill", (1, 10)),
+    ("t_clear_stream", (5, "zero")), ("t_clear_stream", (5, "freeze")),
+    ("t_clear_stream", (5, "gain0.6")), ("t_clear_stream", (1, "zero", 20, 0.05)),
+]
+
+
+def targeted():
+    for row in TARGETED:
+        name, args = row[0], row[1]
+        kw = row[2] if len(row) > 2 else {}
+        globals()[name](*args, **kw)
+
+
+if __name__ == "__main__":
+    a = sys.argv[1:]
+    cls = lambda k: a[k].split(",") if len(a) > k and a[k] != "all" else None
+    nf = lambda k: int(a[k]) if len(a) > k else None
+    if a[0] == "search":
+        search(int(a[1]), int(a[2]) if len(a) > 2 else 0, cls(3), nf(4))
+    elif a[0] == "one":
+        one(int(a[1]), cls(2), nf(3), verbose=True)
+    elif a[0] == "healthy":
+        healthy(int(a[1]), int(a[2]) if len(a) > 2 else 0)
+    elif a[0] == "targeted":
+        targeted()
+    elif a[0].startswith("t_"):
+        conv = []
+        for x in a[1:]:
+            for t in (int, float):
+                try:
+                    conv.append(t(x)); break
+                except ValueError:
+                    pass
+            else:
+                conv.append(x)
+        globals()[a[0]](*conv)
+    elif a[0] == "healthy_one":
+        healthy_one(int(a[1]), verbose=True)
