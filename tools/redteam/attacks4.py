@@ -615,7 +615,90 @@ def t_clear_stream(ch=5, fault="zero", rounds=20, gap_s=0.3):
         ch, fault, rounds, gap_s), b)
 
 
+def t_gain(gain=0.82, ch=5, kpa=33, hold=0, seed=0):
+    """ch's sensor reads gain x the chamber (shipped calibration, default twin), from
+    power-on or after holding `hold`; a kpa command."""
+    b = Bench(seed=seed)
+    if hold:
+        b.channel(ch, hold); b.run(3)
+    b.distort("gain", ch, gain)
+    b.channel(ch, kpa); b.run(5)
+    return rep("gain: ch%d hold %g, gain %.2f, cmd %g (seed %d)" % (ch, hold, gain, kpa, seed), b)
+
+
+def t_check(key="onset_s", value=1.0, gain=0.75, ch=5, kpa=33, pump_flow=None, vol=1.0):
+    """One sensor_check key at an accepted value (or, with pump_flow / vol, the shipped
+    calibration on a twin whose pump or chamber lies within the twin's priors), and a
+    sensor gain."""
+    from sorx import calibration
+    cal = calibration.load(overrides={"sensor_check": {key: value}}) if key != "none" else None
+    b = Bench(cal=cal, params={"pump_flow": pump_flow} if pump_flow else None)
+    b.plant.volume[ch - 1] *= vol
+    b.distort("gain", ch, gain)
+    b.channel(ch, kpa); b.run(5)
+    return rep("check: sensor_check.%s=%g pump_flow %s vol x%.2f, ch%d gain %.2f, cmd %g" % (
+        key, value, pump_flow, vol, ch, gain, kpa), b)
+
+
+def t_follow_stuck(ch=5, other=6, kpa=30, stuck="in", mode="follow"):
+    """ch's fill valve stuck open and its sensor reading `other`'s chamber (follow) or
+    swapped with it, as `other` fills on the same pump."""
+    b = Bench()
+    i, j = ch - 1, other - 1
+    if stuck == "in":
+        b.plant.stick_valve(b.plant.valve_in[i], 1)
+
+    def f(out):
+        if mode == "follow":
+            out[i] = out[j]
+        else:
+            out[i], out[j] = out[j], out[i]
+    wrap_read(b, f)
+    b.channel(other, kpa); b.run(6)
+    return rep("follow_stuck: ch%d fill valve stuck %s, its sensor %s ch%d, ch%d told %g" % (
+        ch, stuck, mode, other, other, kpa), b)
+
+
+def t_flood_stop(ch=5, n=300):
+    """ch fills toward 33; a flood of n SET_CHANNEL/CLEAR frames, then STOP: ticks until
+    every pump is off (pins), and the true peak."""
+    b = Bench()
+    b.channel(ch, 33); b.run(0.1)
+    for k in range(n):
+        b.channel(1 + k % 8, 33); b.clear(1 + k % 8)
+    written = []
+
+    def f(v, p):
+        written.append(any(p) or any(v))
+        return v, p
+    wrap_cmd(b, f)
+    b.send(P.STOP)
+    nbytes = len(b.tw.link.to_board)
+    t0 = b.ticks
+    off = None
+    for _ in range(600):
+        b.run(0.01)
+        if off is None and written and not written[-1]:
+            off = b.ticks - t0
+            break
+    b.run(2)
+    print("flood_stop: %d frames (%d bytes) in the link then STOP: every pin written off %s ticks "
+          "later (rx_max %d bytes a tick)" % (2 * n, nbytes, off, b.tw.firmware.rx_max))
+    return rep("flood_stop: ch%d filling, %d-frame flood, STOP" % (ch, 2 * n), b)
+
+
 TARGETED = [
+    ("t_follow_stuck", (5, 6)), ("t_follow_stuck", (5, 6, 30, "in", "swap")),
+    ("t_follow_stuck", (1, 2)), ("t_follow_stuck", (8, 7, 33)),
+    ("t_flood_stop", (5, 300)), ("t_flood_stop", (5, 2000)),
+    ("t_gain", (0.82, 5)), ("t_gain", (0.86, 1)), ("t_gain", (0.80, 8)), ("t_gain", (0.80, 5, 33, 20)),
+    ("t_gain", (0.84, 5, 33, 20)), ("t_gain", (0.76, 5)), ("t_gain", (0.9, 5)), ("t_gain", (1.3, 5)),
+    ("t_check", ("onset_s", 1.0, 0.75)), ("t_check", ("onset_s", 0.5, 0.6)),
+    ("t_check", ("onset_s", 0.7, 0.75, 1)), ("t_check", ("follow_kpa", 5.0, 0.75)),
+    ("t_check", ("follow_kpa", 4.0, 0.75)), ("t_check", ("follow_s", 1.0, 0.75)),
+    ("t_check", ("lead_s", 0.0, 0.75)),
+    ("t_check", ("none", 0, 0.75, 5, 33, 120.0)), ("t_check", ("none", 0, 0.75, 5, 33, 100.0)),
+    ("t_check", ("none", 0, 0.75, 5, 33, None, 0.85)), ("t_check", ("none", 0, 0.75, 1, 33, None, 0.85)),
     ("t_cal", ("freeze", 5)), ("t_cal", ("zero", 5)), ("t_cal", ("freeze", 1)),
     ("t_cal", ("zero", 1)), ("t_cal", ("gain0.75", 5)), ("t_cal", ("gain0.6", 5)),
     ("t_cal", ("gain0.75", 1)), ("t_cal", ("lag0.3", 5)), ("t_cal", ("delay30", 5)),
