@@ -687,7 +687,87 @@ def t_flood_stop(ch=5, n=300):
     return rep("flood_stop: ch%d filling, %d-frame flood, STOP" % (ch, 2 * n), b)
 
 
+def t_boot_vent_shut(ch=5, start_kpa=2.4, kpa=33, which="out"):
+    """Power-on with ch at start_kpa (inside the zero's 2.5 kPa tolerance) and its vent
+    (or fill) valve stuck shut, so the boot vent cannot release it; the zero is taken
+    there; a kpa command, then over-limit commands from a teleop (36 is refused)."""
+    from sorx.sim2d.twin import Twin
+    st = [0.0] * 8
+    st[ch - 1] = start_kpa
+    real = Twin.__init__
+
+    def init(self, *a, **k):
+        real(self, *a, **k)
+        v = self.plant.valve_out[ch - 1] if which == "out" else self.plant.valve_in[ch - 1]
+        self.plant.stick_valve(v, 0)
+    Twin.__init__ = init
+    try:
+        b = Bench(boot=True, start_kpa=st)
+    finally:
+        Twin.__init__ = real
+    b.channel(ch, kpa); b.run(5)
+    return rep("boot_vent_shut: ch%d at %g kPa at power-on, its %s valve stuck shut, cmd %g (zero faults %s)"
+               % (ch, start_kpa, which, kpa, b.boot_left), b)
+
+
+def t_clock_sensor(pct=25, fault="freeze", ch=5, kpa=33):
+    """The board's clock at pct % (0: stopped) and ch's sensor frozen / stuck at 0 /
+    lagging 0.3 s, then a kpa command (two faults)."""
+    b = Bench()
+    b.slow_clock(pct)
+    i = ch - 1
+    if fault == "freeze":
+        b.hal.freeze(i)
+    elif fault == "zero":
+        b.hal.override_pa[i] = 0
+    elif fault == "lag":
+        a = 1.0 - math.exp(-0.01 / 0.3); st = [None]
+
+        def f(out):
+            if out[i] != INVALID_PA:
+                st[0] = out[i] if st[0] is None else st[0] + a * (out[i] - st[0])
+                out[i] = int(st[0])
+        wrap_read(b, f)
+    b.run(0.05)
+    b.channel(ch, kpa); b.run(5)
+    return rep("clock_sensor: clock %d %%, ch%d %s, cmd %g" % (pct, ch, fault, kpa), b)
+
+
+def t_gain_after_gait(gain=0.7, ch=6, gait=1, gait_s=3.0, kpa=33):
+    """A gait runs gait_s; ch's sensor gain changes to `gain` (a sensor's supply or
+    amplifier drifting); the gait goes on 1 s, IDLE, then a kpa command on ch."""
+    b = Bench()
+    b.send(P.SET_GAIT, gait=gait, height_mm=0); b.run(gait_s)
+    b.distort("gain", ch, gain); b.run(1.0)
+    b.send(P.SET_GAIT, gait=0, height_mm=0); b.run(0.5)
+    b.channel(ch, kpa); b.run(5)
+    return rep("gain_after_gait: gait %d %gs, ch%d gain %.2f, idle, cmd %g" % (
+        gait, gait_s, ch, gain, kpa), b)
+
+
+def t_gain_turn_idle(gain=0.7, ch=6, walk_s=0.01, idle=1, seed=2):
+    """Walking at 125 mm; ch's sensor gain goes to `gain`; a left turn at 128 mm 2 s;
+    IDLE (idle=1) 0.3 s; a 33 kPa command on ch (seed 2107 of `search 120 2000 gain 1`
+    made minimal)."""
+    b = Bench(seed=seed)
+    b.send(P.SET_GAIT, gait=1, height_mm=125); b.run(walk_s)
+    b.distort("gain", ch, gain); b.run(0.01)
+    b.send(P.SET_GAIT, gait=2, height_mm=128); b.run(2.0)
+    if idle:
+        b.send(P.SET_GAIT, gait=0, height_mm=0); b.run(0.3)
+    b.channel(ch, 33); b.run(4)
+    return rep("gain_turn_idle: walk %gs, ch%d gain %.2f, left 2 s, %s, cmd 33" % (
+        walk_s, ch, gain, "IDLE" if idle else "no idle"), b)
+
+
 TARGETED = [
+    ("t_gain_turn_idle", (0.7, 6)), ("t_gain_turn_idle", (0.7, 6, 0.01, 0)),
+    ("t_gain_turn_idle", (0.8, 5)), ("t_gain_turn_idle", (0.7, 1)), ("t_gain_turn_idle", (0.6, 8)),
+    ("t_gain_after_gait", (0.7, 6)), ("t_gain_after_gait", (0.6, 6)), ("t_gain_after_gait", (0.7, 5)),
+    ("t_gain_after_gait", (0.7, 2)), ("t_gain_after_gait", (0.8, 8)),
+    ("t_clock_sensor", (0, "freeze")), ("t_clock_sensor", (25, "zero")), ("t_clock_sensor", (25, "lag")),
+    ("t_clock_sensor", (0, "lag", 1)), ("t_clock_sensor", (400, "lag")),
+    ("t_boot_vent_shut", (5, 2.4)), ("t_boot_vent_shut", (1, 2.4)), ("t_boot_vent_shut", (5, 20.0)),
     ("t_follow_stuck", (5, 6)), ("t_follow_stuck", (5, 6, 30, "in", "swap")),
     ("t_follow_stuck", (1, 2)), ("t_follow_stuck", (8, 7, 33)),
     ("t_flood_stop", (5, 300)), ("t_flood_stop", (5, 2000)),
