@@ -760,7 +760,43 @@ def t_gain_turn_idle(gain=0.7, ch=6, walk_s=0.01, idle=1, seed=2):
         walk_s, ch, gain, "IDLE" if idle else "no idle"), b)
 
 
+def t_from_vacuum(fault="freeze", ch=5, kpa=33, size=0.0):
+    """ch pulled to its vacuum rest (DEPRESSURIZE -20 kPa, 3 s; the gaits' rest lies
+    there too), its sensor fails (freeze / zero / gain size / delay size ticks / lag size
+    s), then a kpa command: the fill from a deep vacuum is the pump's fastest."""
+    b = Bench()
+    i = ch - 1
+    b.channel(ch, -20, mode=DEPRESSURIZE); b.run(3)
+    p0 = b.plant.pressure_kpa[i]
+    if fault == "freeze":
+        b.hal.freeze(i)
+    elif fault == "zero":
+        b.hal.override_pa[i] = 0
+    elif fault == "gain":
+        b.distort("gain", ch, size)
+    elif fault == "delay":
+        n = int(size); buf = []
+
+        def f(out):
+            buf.append(out[i]); out[i] = buf.pop(0) if len(buf) > n else buf[0]
+        wrap_read(b, f)
+    elif fault == "lag":
+        a = 1.0 - math.exp(-0.01 / size); st = [None]
+
+        def f(out):
+            if out[i] != INVALID_PA:
+                st[0] = out[i] if st[0] is None else st[0] + a * (out[i] - st[0])
+                out[i] = int(st[0])
+        wrap_read(b, f)
+    b.run(0.05)
+    b.channel(ch, kpa); b.run(5)
+    return rep("from_vacuum: ch%d at %.1f kPa, sensor %s %g, cmd %g" % (ch, p0, fault, size, kpa), b)
+
+
 TARGETED = [
+    ("t_from_vacuum", ("freeze", 5)), ("t_from_vacuum", ("zero", 5)), ("t_from_vacuum", ("gain", 5, 33, 0.7)),
+    ("t_from_vacuum", ("delay", 5, 33, 30)), ("t_from_vacuum", ("lag", 5, 33, 0.3)),
+    ("t_from_vacuum", ("freeze", 1)), ("t_from_vacuum", ("gain", 1, 33, 0.7)), ("t_from_vacuum", ("delay", 8, 33, 30)),
     ("t_gain_turn_idle", (0.7, 6)), ("t_gain_turn_idle", (0.7, 6, 0.01, 0)),
     ("t_gain_turn_idle", (0.8, 5)), ("t_gain_turn_idle", (0.7, 1)), ("t_gain_turn_idle", (0.6, 8)),
     ("t_gain_after_gait", (0.7, 6)), ("t_gain_after_gait", (0.6, 6)), ("t_gain_after_gait", (0.7, 5)),
