@@ -397,10 +397,16 @@ PRIORS_USED = {"valve_delay_s": (0.01, 0.03), "pump_spinup_s": (0.0, 0.3),
                "tube_drop_kpa": (0.0, 10.0)}
 
 
-def healthy_one(seed, verbose=False):
+def healthy_one(seed, verbose=False, mode="priors", params=None):
+    """mode "priors": every pneumatic/sensor physics drawn over the twin's priors;
+    "narrow": the default twin with chamber volumes +-15 % (legs perturbed), sensor
+    noise and ADC bits over their priors; "fixed": `params` as given, volumes +-15 %."""
     rng = random.Random(10000 + seed)
-    params = dict((k, rng.uniform(*v)) for k, v in PRIORS_USED.items())
-    params["adc_bits"] = rng.choice([10, 11, 12])
+    if mode == "priors":
+        params = dict((k, rng.uniform(*v)) for k, v in PRIORS_USED.items())
+        params["adc_bits"] = rng.choice([10, 11, 12])
+    elif mode == "narrow":
+        params = {"sensor_noise_kpa": rng.uniform(0.1, 0.6), "adc_bits": rng.choice([10, 11, 12])}
     b = Bench(seed=seed % 5, params=params)
     vol = [round(v * rng.uniform(0.85, 1.15), 3) for v in b.plant.volume]
     b.plant.volume[:] = vol
@@ -420,15 +426,15 @@ def healthy_one(seed, verbose=False):
     return fl, max(b.peak_kpa)
 
 
-def healthy(n, first=0):
+def healthy(n, first=0, mode="priors", params=None):
     trips = 0
     worst = 0.0
     for s in range(first, first + n):
-        fl, pk = healthy_one(s)
+        fl, pk = healthy_one(s, mode=mode, params=params)
         trips += bool(fl)
         worst = max(worst, pk)
-    print("healthy: %d of %d robots latched a fault (%.0f %%); worst true %.1f kPa" % (
-        trips, n, 100.0 * trips / n, worst))
+    print("healthy (%s %s): %d of %d robots latched a fault (%.0f %%); worst true %.1f kPa" % (
+        mode, params or "", trips, n, 100.0 * trips / n, worst))
 
 
 # ---- targeted cases -------------------------------------------------------------------
@@ -854,7 +860,12 @@ if __name__ == "__main__":
     elif a[0] == "one":
         one(int(a[1]), cls(2), nf(3), verbose=True)
     elif a[0] == "healthy":
-        healthy(int(a[1]), int(a[2]) if len(a) > 2 else 0)
+        # healthy N [first] [priors|narrow|fixed key=value,...]
+        mode = a[3] if len(a) > 3 else "priors"
+        pr = None
+        if mode.startswith("fixed"):
+            pr = dict((kv.split("=")[0], float(kv.split("=")[1])) for kv in a[4].split(","))
+        healthy(int(a[1]), int(a[2]) if len(a) > 2 else 0, mode, pr)
     elif a[0] == "targeted":
         targeted()
     elif a[0].startswith("t_"):
