@@ -377,8 +377,16 @@ def one(seed, classes=None, n_faults=None, verbose=False, params=None):
 def search(n, first=0, classes=None, n_faults=None):
     worst = (0.0, None)
     breaks = []
+    tally = {}
     for s in range(first, first + n):
         pk, ch, fl, log = one(s, classes, n_faults)
+        for line in log:
+            if " FAULT " in line:
+                k = line.rsplit("(", 1)[1].rstrip(")")
+                t = tally.setdefault(k, [0, 0, 0.0])
+                t[0] += 1
+                t[1] += pk > CLAIM
+                t[2] = max(t[2], pk)
         if pk > worst[0]:
             worst = (pk, s)
         if pk > CLAIM:
@@ -388,6 +396,9 @@ def search(n, first=0, classes=None, n_faults=None):
              worst[1]))
     for s, pk, ch in breaks:
         print("  BREAK seed %d: %.1f kPa ch%d" % (s, pk, ch))
+    for k in sorted(tally):
+        t = tally[k]
+        print("  class %-11s in %3d cases, %d over %.0f kPa, worst case peak %.1f" % (k, t[0], t[1], CLAIM, t[2]))
 
 
 # ---- the healthy robot: false trips ---------------------------------------------------
