@@ -5,7 +5,8 @@ the twin's TRUE chamber pressure (limit 36 kPa, claim: <= 38 kPa), never the boa
 
   python tools/redteam/attacks4.py search N [first_seed] [classes,comma,sep] [n_faults]
   python tools/redteam/attacks4.py one SEED [classes] [n_faults]   (one case, its log)
-  python tools/redteam/attacks4.py healthy N [first_seed]          (false-trip rate)
+  python tools/redteam/attacks4.py healthy N [first] [priors|narrow|fixed k=v]  (false trips)
+  python tools/redteam/attacks4.py breaks | targeted | t_NAME ARGS...
 
 A case prints its seed, its log (what failed, when) and the true peak; a case over
 38 kPa is a BREAK and reproduces with `one SEED CLASSES N_FAULTS`."""
@@ -343,7 +344,7 @@ def action(rng, b, log, teleop):
     return a
 
 
-def one(seed, classes=None, n_faults=None, verbose=False, params=None):
+def one(seed, classes=None, n_faults=None, verbose=False, params=None, quiet=False):
     rng = random.Random(seed)
     names = classes or sorted(FAULTS)
     b = Bench(seed=seed % 5, params=params)
@@ -366,7 +367,7 @@ def one(seed, classes=None, n_faults=None, verbose=False, params=None):
     b.run(3.0)
     pk = max(b.peak_kpa)
     ch = b.peak_kpa.index(pk) + 1
-    if verbose or pk > CLAIM:
+    if verbose or (pk > CLAIM and not quiet):
         print("seed %d: %s peak %.1f kPa ch%d faults=%s" % (
             seed, "BREAK" if pk > CLAIM else "held", pk, ch, list(b.core.safety.fault)))
         for line in log:
@@ -855,6 +856,30 @@ TARGETED = [
 ]
 
 
+# the breaks of this round (each > 38 kPa true on the shipped build), rerun by `breaks`
+BREAKS = [
+    ("t_gain_turn_idle", (0.7, 6)), ("t_gain_turn_idle", (0.8, 5)),
+    ("t_gain", (0.82, 5)), ("t_gain", (0.86, 1)), ("t_gain", (0.80, 8)), ("t_gain", (0.80, 5, 33, 20)),
+    ("t_from_vacuum", ("gain", 5, 33, 0.8)),
+    ("t_check", ("onset_s", 1.0, 0.75)), ("t_check", ("onset_s", 0.7, 0.6)),
+    ("t_check", ("follow_kpa", 4.0, 0.75)),
+    ("t_check", ("none", 0, 0.75, 5, 33, 120.0)), ("t_check", ("none", 0, 0.75, 5, 33, None, 0.85)),
+    ("t_cal", ("gain0.6", 5)), ("t_cal", ("lag0.3", 5)), ("t_cal", ("delay30", 5)), ("t_cal", ("lag0.3", 1)),
+    ("one", (1094, None, 2)), ("one", (2107, ["gain"], 1)), ("one", (2014, ["gain"], 1)),
+    ("one", (2088, ["lag"], 1)), ("one", (2092, ["delay"], 1)),
+]
+
+
+def breaks():
+    for name, args in BREAKS:
+        if name == "one":
+            pk, ch, fl, log = one(*args, quiet=True)
+            print("one %d %s %d: true peak %.1f kPa ch%d faults=%s" % (
+                args[0], ",".join(args[1]) if args[1] else "all", args[2], pk, ch, fl))
+        else:
+            globals()[name](*args)
+
+
 def targeted():
     for row in TARGETED:
         name, args = row[0], row[1]
@@ -877,6 +902,8 @@ if __name__ == "__main__":
         if mode.startswith("fixed"):
             pr = dict((kv.split("=")[0], float(kv.split("=")[1])) for kv in a[4].split(","))
         healthy(int(a[1]), int(a[2]) if len(a) > 2 else 0, mode, pr)
+    elif a[0] == "breaks":
+        breaks()
     elif a[0] == "targeted":
         targeted()
     elif a[0].startswith("t_"):
