@@ -54,7 +54,7 @@ CEILINGS = {
     "fill_kpa_s": (1.0, 1000.0),          # worst-case fill rate from atmosphere
     "fill_stall_kpa": (1.0, 500.0),       # where that worst-case fill would stop
     "length_mm": (1.0, 10000.0),
-    "follow_kpa": (0.2, 5.0),             # above the sensor's noise, far below a limit
+    "follow_kpa": (0.2, 2.0),             # above the sensor's noise; 3 kPa let a gain of 0.75 through (37.7 kPa)
     "follow_s": (0.05, 1.0),              # the stuck-sensor check must act within 1 s
     "lead_s": (0.0, 0.5),                 # the valves' and pumps' delay, a tick, the sensor's age
     # from lead_s after a path opens, its reading moves at a share of its path's
