@@ -6,11 +6,12 @@ and the core in /lib/sorx (see `sorx deploy --dry-run`).
 
 Whatever ends this function (an error while starting, STOP, Ctrl-C, a bug), every
 valve and pump pin is driven off on the way out. The tick runs with the heap locked
-(commands unlocked), so an allocation in the tick is a fault, not a GC pause. After
-STOP with a watchdog running (started just before the first tick, with a timeout of a
-few ticks: a tick that hangs anywhere resets the board and boot.py drives every pin off;
-it cannot be stopped), the board sets the maintenance
-flag and resets itself; the next boot leaves everything off, starts no watchdog and
+(commands unlocked), so an allocation in the tick is a fault, not a GC pause; what the
+commands leave is collected between two ticks, where the wait for the next deadline has
+room. After STOP with a watchdog running (started just before the first tick, with a
+timeout of a few ticks: a tick that hangs anywhere resets the board and boot.py drives
+every pin off; it cannot be stopped), the board sets the maintenance flag and resets
+itself; the next boot leaves everything off, starts no watchdog and
 gives the REPL to `sorx deploy`.
 """
 import micropython
@@ -98,7 +99,8 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
         fw = Firmware(core, stream, clock, cfg["tick_hz"], cfg["telemetry_hz"], None,
                       lock, unlock, getattr(gc, "mem_free", None),
                       session_base=_session_base() if session_base is None else session_base,
-                      wdt_ms=cfg["wdt_ms"] if wdt else 0, codec=_codec())
+                      wdt_ms=cfg["wdt_ms"] if wdt else 0, codec=_codec(),
+                      collect=gc.collect if collect else None)
         if collect:
             gc.collect()      # what compiling the modules left behind, before the loop
         if wdt:

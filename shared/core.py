@@ -10,8 +10,8 @@ and a clock has ``ticks_us()``; a HAL may also have ``age_ticks`` (a bytearray i
 keeps: per channel, how many ticks ago the reading it hands over was sampled; the
 controller carries old readings ahead, sorx.pressure_control) and ``all_off()``, which drives every
 actuator off whatever it believes they are (the safe state after a fault).
-``tick()`` allocates nothing. Commands (set_channel, set_gait, vent, clear_fault,
-heartbeat) return a reason code from ``sorx.safety`` and change nothing unless it is
+``tick()`` allocates nothing. Commands (set_channel, set_gait -- or begin_gait and
+solve_gait, its pose solving in parts --, vent, clear_fault, heartbeat) return a reason code from ``sorx.safety`` and change nothing unless it is
 OK. With ``command_timeout_ms`` > 0, no valid command for that long vents every
 channel and then closes everything; only an explicit command (not a heartbeat)
 resumes. A vent that runs out of time (``vent.timeout_s``), or an open path whose
@@ -40,6 +40,9 @@ S_MANUAL = const(1)   # per-channel commands
 S_GAIT = const(2)     # the gait scheduler
 S_VENT = const(3)     # venting to atmosphere, then S_IDLE
 STATE_NAMES = ("idle", "manual", "gait", "vent")
+# begin_gait / solve_gait: the gait's poses are still being solved, or none is
+SOLVING = const(-1)
+NO_GAIT_SOLVING = const(-2)
 _MASK = const((1 << 30) - 1)
 _COUNT_MASK = const(0xFFFFFFF)      # event counters wrap at ticks.COUNT_PERIOD
 
@@ -171,6 +174,7 @@ class Core:
             return r
         if self.state == S_GAIT or self.state == S_VENT:
             self.gaits.stop()
+        self.gaits.solving = 0                 # a gait being solved is dropped
         self.state = S_MANUAL
         self.ctrl.command(ch - 1, mode, int(desired_pa))
         self._accepted()
@@ -179,6 +183,16 @@ class Core:
     def set_gait(self, gait, height_mm=None, roll_rad=0.0):
         """Walk, turn, stand (table gaits), vent or idle. A table gait that is already
         running changes at the next half-phase boundary. Float math: command time."""
+        r = self.begin_gait(gait, height_mm, roll_rad)
+        while r == SOLVING:
+            r = self.solve_gait()
+        return r
+
+    def begin_gait(self, gait, height_mm=None, roll_rad=0.0):
+        """set_gait's checks, and vent or idle at once; a table gait's poses are then
+        solved by solve_gait(), a part a call (a board's ticks: sorx.firmware): SOLVING
+        until then. A gait being solved is replaced by the next begin_gait and dropped
+        by anything that stops the gaits (vent, idle, a channel command, a fault)."""
         if not isinstance(gait, int) or not 0 <= gait < len(GAIT_NAMES):
             return BAD_GAIT
         if gait == VENT:
@@ -195,8 +209,19 @@ class Core:
             height_mm = self.cal.gait_height_mm
         if height_mm != height_mm or roll_rad != roll_rad:
             return NOT_A_NUMBER
+        self.gaits.begin(gait, float(height_mm), float(roll_rad))
+        return SOLVING
+
+    def solve_gait(self):
+        """One part of the gait begun by begin_gait: SOLVING while parts remain, then
+        the command's reason (OK: the gait runs, or waits for the running one's next
+        half-phase boundary; UNREACHABLE: nothing changed). NO_GAIT_SOLVING (-2) if no
+        gait is being solved (none begun, or dropped since)."""
+        if not self.gaits.solving:
+            return NO_GAIT_SOLVING
         try:
-            self.gaits.prepare(gait, float(height_mm), float(roll_rad))
+            if not self.gaits.solve():
+                return SOLVING
         except UnreachableError:
             return UNREACHABLE
         if self.state != S_GAIT:

@@ -45,7 +45,7 @@ tick is an exception (and so a fault), never a silent GC pause.
 from . import messages as M
 from . import protocol as P
 from ._compat import const
-from .core import STAGE_READ, STAGE_WRITE
+from .core import NO_GAIT_SOLVING, SOLVING, STAGE_READ, STAGE_WRITE
 from .gaits import GAIT_NAMES, VENT
 from .protocol import (ACK, CLEAR_FAULT, FRAME, HEARTBEAT, HELLO, HELLO_TAKE, NACK, SET_CHANNEL,
                        SET_GAIT, STOP, TELEMETRY, VERSION_INFO)
@@ -79,7 +79,7 @@ def _nop():
 class Firmware:
     def __init__(self, core, stream, clock, tick_hz=100, telemetry_hz=10, wdt_feed=None,
                  heap_lock=None, heap_unlock=None, mem_free=None, timer=None,
-                 session_base=0, wdt_ms=0, codec=None):
+                 session_base=0, wdt_ms=0, codec=None, collect=None):
         if not 1 <= tick_hz <= 2000 or not 0 < telemetry_hz <= tick_hz:
             raise ValueError("need 1 <= tick_hz <= 2000 and 0 < telemetry_hz <= tick_hz")
         self.core = core
@@ -99,6 +99,9 @@ class Firmware:
         self._lock = heap_lock or _nop
         self._unlock = heap_unlock or _nop
         self._mem_free = mem_free          # gc.mem_free on a board: telemetry reports it
+        self._collect = collect            # gc.collect on a board: run between ticks
+        self._garbage = 0                  # a command's handler ran since the last one
+        self._collect_cost_us = 0          # what the last collection took
         self.wdt_ms = wdt_ms
         # codec: the board's fast CRC and COBS (device/fast_codec.py), else the core's
         self.decoder = P.Decoder(codec)
@@ -122,6 +125,8 @@ class Firmware:
         self._slot_payload = [qv[j * _SLOT + 5:(j + 1) * _SLOT] for j in range(CMD_QUEUE)]
         self._cur_type = 0
         self._cur_seq = 0
+        self._solving = 0             # a set-gait's poses are being solved, a part a tick
+        self._solve_seq = 0           # ... its seq, for the reply once solved
         # sessions: ids count up from session_base (a boot-random one on a board, so a
         # host left over from before a reset cannot hold a new boot's session)
         self.session = 0
@@ -177,6 +182,18 @@ class Firmware:
         the next deadline is longer than the last sample took, and after HEAP_EVERY
         frames whatever the wait (the next tick then starts that much late)."""
         return self._heap_blocks
+
+    def collect_garbage(self):
+        """A collection (gc.collect on a board) of what the commands' handlers left (the
+        tick itself allocates nothing): run() runs it between two ticks after a handler
+        ran, where the wait for the next deadline is longer than the last one took, so
+        that the heap stays free enough that no handler's allocation collects in a tick."""
+        self._garbage = 0
+        if self._collect is None:
+            return
+        t0 = self.timer.ticks_us()
+        self._collect()
+        self._collect_cost_us = ticks_diff(self.timer.ticks_us(), t0)
 
     def _sample_heap(self):
         self._heap_due = 0
@@ -267,9 +284,11 @@ class Firmware:
         self._q_n += 1
 
     def _drop_queue(self):
-        if self._q_n:
-            self.cmd_dropped = (self.cmd_dropped + self._q_n) & _WRAP
+        n = self._q_n + self._solving
+        if n:
+            self.cmd_dropped = (self.cmd_dropped + n) & _WRAP
             self._q_n = 0
+            self._solving = 0
 
     def _stop(self):
         """STOP: every actuator off now, whoever sent it; the loop then leaves."""
@@ -285,6 +304,10 @@ class Firmware:
         core = self.core
         if not self.loop_fault and core.state != 0:
             core.vent()
+        if self._solving:                     # the previous session's set-gait
+            self._solving = 0
+            core.gaits.stop()
+            self.cmd_dropped = (self.cmd_dropped + 1) & _WRAP
         s = (self._next_session + 1) & 0xFFFF
         if s == 0:
             s = 1
@@ -332,16 +355,36 @@ class Firmware:
                 self._reply(BAD_MESSAGE)
                 return
             h = P.get_u16(p, 1)
-            self._reply(core.set_gait(g, None if h == 0 else h / 10.0, P.get_i16(p, 3) / 1000.0))
+            r = core.begin_gait(g, None if h == 0 else h / 10.0, P.get_i16(p, 3) / 1000.0)
+            if r == SOLVING:
+                r = core.solve_gait()         # its first part now, the rest a tick each
+                if r == SOLVING:
+                    self._solving = 1
+                    self._solve_seq = self._cur_seq
+                    return
+            self._reply(r)
         elif t == CLEAR_FAULT:
             self._reply(OK if p[0] == 0 else core.clear_fault(p[0]))
         else:
             self._reply(BAD_MESSAGE)
 
+    def _solve_more(self):
+        """The next part of a set-gait's pose solving; its reply once it is solved."""
+        self._cur_type = SET_GAIT
+        self._cur_seq = self._solve_seq
+        r = self.core.solve_gait()
+        if r == SOLVING:
+            return
+        self._solving = 0
+        self._reply(r)
+
     def poll_input(self):
-        """Every byte there is (up to RX_MAX), then one queued command, except in the
-        tick that sends a telemetry frame (with a frame every third tick or less often),
-        so that no tick pays for both: a command waits at most one tick more."""
+        """Every byte there is (up to RX_MAX), then a part of a set-gait's pose solving
+        or else one queued command, except in the tick that sends a telemetry frame
+        (with a frame every third tick or less often), so that no tick pays for both: a
+        command waits at most one tick more. A set-gait is solved a tripod a tick (the
+        commands behind it wait) and answered once solved; one that the core dropped
+        meanwhile (a vent, STOP, a fault, a lost link) is counted in cmd_dropped."""
         n = self.stream.readinto(self.rx)
         if n:
             if n > self.rx_max:
@@ -353,15 +396,21 @@ class Firmware:
                 i = dec.feed_from(rx, i, n)
                 if dec.result == FRAME:
                     self._guarded(0)
-        if self._q_n:
+        if self._solving and not self.core.gaits.solving:
+            self._solving = 0                 # dropped by the core: no reply, as a queued one
+            self.cmd_dropped = (self.cmd_dropped + 1) & _WRAP
+        if self._solving or self._q_n:
             e = self.telemetry_every
             if e < 3 or self.ticks + 1 < e:
-                self._guarded(1)
+                self._guarded(2 if self._solving else 1)
 
     def _guarded(self, queued):
         self._unlock()                 # a command may allocate (set-gait's floats)
+        self._garbage = 1
         try:
-            if queued:
+            if queued == 2:
+                self._solve_more()
+            elif queued:
                 self._run_queued()
             else:
                 self._frame()
@@ -470,6 +519,9 @@ class Firmware:
                     break
             self.deadline_us = ticks_add(self.deadline_us, self.period_us)
             wait = ticks_diff(self.deadline_us, self.clock.ticks_us())
+            if self._garbage and wait > self._collect_cost_us + (self.period_us >> 3):
+                self.collect_garbage()        # in the slack, so that no tick collects
+                wait = ticks_diff(self.deadline_us, self.clock.ticks_us())
             if self._heap_due and (wait > self._heap_cost_us + (self.period_us >> 3)
                                    or self._heap_due >= HEAP_EVERY):
                 self._sample_heap()           # in the slack, where it fits

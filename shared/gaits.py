@@ -6,11 +6,13 @@ resting tripod's parts are depressurized to ``gait.rest_kpa``. Turning keeps the
 extension sequence and actuates only the bending parts of the two same-side legs
 opposite the turn (left: B1+B3 in A's half; right: B4+B6 in B's half). STAND holds
 both tripods at a height. Tables are built at command time (float math) into
-preallocated buffers; the tick only indexes them. A new table waits for the next
+preallocated buffers, from a template per gait made at import (which entry holds rest,
+bend or which stance setpoint); the tick only indexes them. A board solves a new
+table's poses a tripod a tick (begin(), solve()). A new table waits for the next
 half-phase boundary.
 """
 from ._compat import const, int_array
-from .pose import stance_pressures_kpa
+from .pose import stance_channels, stance_pressures_kpa
 from .pressure_control import DEPRESSURIZE, PRESSURIZE
 from .robot import CHANNELS, EXTENSION, N_CHANNELS
 from .safety import FAULT_NONE
@@ -47,46 +49,77 @@ def gait_id(name):
         raise ValueError("unknown gait %r; one of %s" % (name, ", ".join(GAIT_NAMES[1:])))
 
 
-def build_table(cal, gait, height_mm, roll_rad, modes, desired_pa):
-    """Fill `modes` (bytearray) and `desired_pa` (int array), 4 segments x 8 channels.
-
-    Raises UnreachableError (from the models) or ValueError for an unknown gait
-    before writing anything. Lean on purpose (a board runs it between two ticks):
-    four inverses in closed form, no containers.
-    """
+def _template(gait):
+    """What each of a gait's 32 table entries holds, whatever the pose: per entry a
+    source (0: rest, 1: bend, 2-5: the stance setpoint of tripod A's right and left
+    side, then B's) and a mode (AUTO, or PRESSURIZE/DEPRESSURIZE; a stance setpoint's
+    PRESSURIZE becomes DEPRESSURIZE when it is below rest). Made once, at import."""
     if gait not in TABLE_GAITS:
         raise ValueError("gait %r has no table" % (gait,))
-    (ra, pra), (la, pla) = stance_pressures_kpa(cal, height_mm, roll_rad, "A")
-    (rb, prb), (lb, plb) = stance_pressures_kpa(cal, height_mm, roll_rad, "B")
-    rest = int(round(cal.rest_kpa * 1000))
-    bend = int(round(cal.bend_kpa * 1000))
+    (ra, la), (rb, lb) = stance_channels("A"), stance_channels("B")
+    stance = (ra, la, rb, lb)
+    src = bytearray(_TABLE)
+    modes = bytearray(_TABLE)
     bending = _BENDING_BY_GAIT[gait]
     for seg in range(N_SEGMENTS):
         half = seg // 2
         for ch in range(1, N_CHANNELS + 1):
-            part = CHANNELS[ch][0]
             k = seg * N_CHANNELS + ch - 1
-            mode = DEPRESSURIZE
-            value = rest
-            if part == EXTENSION:
-                # this channel's setpoint when its tripod stands (0: it is not a stance
-                # channel of that tripod)
-                if ch == ra or ch == la:
-                    stand_a = 1
-                    kpa = pra if ch == ra else pla
-                else:
-                    stand_a = 0
-                    kpa = prb if ch == rb else plb
+            mode, source = DEPRESSURIZE, 0
+            if CHANNELS[ch][0] == EXTENSION:
+                j = stance.index(ch)
                 if gait == STAND:
-                    mode, value = AUTO, int(round(kpa * 1000))
-                elif stand_a == (half == 0):
-                    # it starts from rest, so it pressurizes unless asked to go lower
-                    value = int(round(kpa * 1000))
-                    mode = PRESSURIZE if value > rest else DEPRESSURIZE
+                    mode, source = AUTO, 2 + j
+                elif (j < 2) == (half == 0):
+                    # its tripod stands: it starts from rest, so it pressurizes unless
+                    # asked to go lower
+                    mode, source = PRESSURIZE, 2 + j
             elif gait != STAND and seg % 2 == 1 and ch in bending[half]:
-                mode, value = PRESSURIZE, bend
+                mode, source = PRESSURIZE, 1
+            src[k] = source
             modes[k] = mode
-            desired_pa[k] = value
+    return src, modes
+
+
+_TEMPLATES = {g: _template(g) for g in TABLE_GAITS}
+
+
+def fill_table(gait, values_pa, modes, desired_pa):
+    """Fill `modes` and `desired_pa` from the gait's template and `values_pa` (an int
+    array: rest, bend, then the four stance setpoints, Pa). Integers only."""
+    src, tmodes = _TEMPLATES[gait]
+    rest = values_pa[0]
+    for k in range(_TABLE):
+        s = src[k]
+        v = values_pa[s]
+        m = tmodes[k]
+        if m == PRESSURIZE and s >= 2 and v <= rest:
+            m = DEPRESSURIZE
+        modes[k] = m
+        desired_pa[k] = v
+
+
+def _stance_pa(cal, height_mm, roll_rad, tripod, values_pa):
+    (_, p_right), (_, p_left) = stance_pressures_kpa(cal, height_mm, roll_rad, tripod)
+    j = 2 if tripod == "A" else 4
+    values_pa[j] = int(round(p_right * 1000))
+    values_pa[j + 1] = int(round(p_left * 1000))
+
+
+def build_table(cal, gait, height_mm, roll_rad, modes, desired_pa):
+    """Fill `modes` (bytearray) and `desired_pa` (int array), 4 segments x 8 channels.
+
+    Raises UnreachableError (from the models) or ValueError for an unknown gait
+    before writing anything: four inverses in closed form, then the gait's template.
+    """
+    if gait not in TABLE_GAITS:
+        raise ValueError("gait %r has no table" % (gait,))
+    values = int_array(6)
+    values[0] = int(round(cal.rest_kpa * 1000))
+    values[1] = int(round(cal.bend_kpa * 1000))
+    _stance_pa(cal, height_mm, roll_rad, "A", values)
+    _stance_pa(cal, height_mm, roll_rad, "B", values)
+    fill_table(gait, values, modes, desired_pa)
 
 
 class GaitScheduler:
@@ -103,6 +136,13 @@ class GaitScheduler:
         self.height_dmm = self.next_height_dmm = 0     # what telemetry reports
         self.roll_mrad = self.next_roll_mrad = 0
         self.pending = 0
+        # a gait being solved (begin(), solve()): 0 none, else the part to solve next
+        self.solving = 0
+        self._req_gait = IDLE
+        self._req_height_mm = self._req_roll_rad = 0.0
+        self._values = int_array(6)          # rest, bend, the four stance setpoints (Pa)
+        self._values[0] = int(round(cal.rest_kpa * 1000))
+        self._values[1] = int(round(cal.bend_kpa * 1000))
         self.half_start_us = 0
         self.half = 0
         self.segment = -1
@@ -110,12 +150,49 @@ class GaitScheduler:
 
     def prepare(self, gait, height_mm, roll_rad):
         """Build the next table (command time). Raises on an unreachable pose."""
-        build_table(self.cal, gait, height_mm, roll_rad, self.next_modes,
-                    self.next_desired_pa)
+        self.begin(gait, height_mm, roll_rad)
+        while not self.solve():
+            pass
+
+    def begin(self, gait, height_mm, roll_rad):
+        """Start solving a table gait's poses (command time), in place of any solving
+        begun before; solve() does it a part a call."""
+        if gait not in TABLE_GAITS:
+            raise ValueError("gait %r has no table" % (gait,))
+        self._req_gait = gait
+        self._req_height_mm = height_mm
+        self._req_roll_rad = roll_rad
+        self.solving = 1
+
+    def solve(self):
+        """One part of the solving begun by begin(): tripod A's two inverses, then B's
+        and the table from the gait's template. 1 once the table is prepared (pending:
+        it starts at the next half-phase boundary, or at start()), else 0. An
+        unreachable pose raises UnreachableError and ends the solving with nothing
+        changed."""
+        s = self.solving
+        if not s:
+            raise ValueError("no gait is being solved")
+        h = self._req_height_mm
+        r = self._req_roll_rad
+        values = self._values
+        try:
+            if s == 1:
+                _stance_pa(self.cal, h, r, "A", values)
+                self.solving = 2
+                return 0
+            _stance_pa(self.cal, h, r, "B", values)
+        except Exception:
+            self.solving = 0
+            raise
+        self.solving = 0
+        gait = self._req_gait
+        fill_table(gait, values, self.next_modes, self.next_desired_pa)
         self.next_gait = gait
-        self.next_height_dmm = int(height_mm * 10 + 0.5)
-        self.next_roll_mrad = int(roll_rad * 1000 + (0.5 if roll_rad >= 0 else -0.5))
+        self.next_height_dmm = int(h * 10 + 0.5)
+        self.next_roll_mrad = int(r * 1000 + (0.5 if r >= 0 else -0.5))
         self.pending = 1
+        return 1
 
     def start(self, now_us):
         """Begin the prepared table now (from idle): tripod A's half first."""
@@ -128,6 +205,7 @@ class GaitScheduler:
     def stop(self):
         self.gait = IDLE
         self.pending = 0
+        self.solving = 0
         self.segment = -1
         self.height_dmm = self.roll_mrad = 0
 

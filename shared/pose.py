@@ -126,6 +126,13 @@ def _stance_table():
 _STANCE = _stance_table()
 
 
+def stance_channels(tripod):
+    """(right side's extension channel, left side's) of the stance tripod."""
+    _check_tripod(tripod)
+    right, left = _STANCE[tripod]
+    return right[1], left[1]
+
+
 def _side_model(cal, leg, tripod):
     """The fit for `leg` on its side of `tripod`, limited to its channel's
     commandable range (made once, when the calibration loaded)."""
