@@ -45,7 +45,7 @@ tick is an exception (and so a fault), never a silent GC pause.
 from . import messages as M
 from . import protocol as P
 from ._compat import const
-from .core import NO_GAIT_SOLVING, SOLVING, STAGE_READ, STAGE_WRITE
+from .core import SOLVING, STAGE_READ, STAGE_WRITE
 from .gaits import GAIT_NAMES, VENT
 from .protocol import (ACK, CLEAR_FAULT, FRAME, HEARTBEAT, HELLO, HELLO_TAKE, NACK, SET_CHANNEL,
                        SET_GAIT, STOP, TELEMETRY, VERSION_INFO)
