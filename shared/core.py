@@ -18,8 +18,8 @@ then closes everything; only an explicit command (not a heartbeat) resumes. A ve
 that runs out of time (``vent.timeout_s``), or an open path whose reading does not
 move ``sensor_check.follow_kpa`` toward its target every ``sensor_check.follow_s``,
 latches a sensor fault and closes the channel: its reading is not following the
-chamber, so no pump may run on it. The pressure safety of ``sorx.safety`` runs around Algorithm 1 every tick; when it latches a fault, a gait
-in progress ends (every channel vents; telemetry's state and the channel's fault
+chamber, so no pump may run on it. The pressure safety of ``sorx.safety`` runs
+around Algorithm 1 every tick; when it latches a fault, a gait in progress ends (every channel vents; telemetry's state and the channel's fault
 say why). A HAL may report ``zero_faults`` (channel indices whose boot zero was out
 of tolerance): those channels start faulted (zero_out_of_range), and every channel
 starts unproven (sorx.safety: its first fill waits for its sensor to follow a
