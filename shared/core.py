@@ -11,19 +11,19 @@ keeps: per channel, how many ticks ago the reading it hands over was sampled; th
 controller carries old readings ahead, sorx.pressure_control) and ``all_off()``, which drives every
 actuator off whatever it believes they are (the safe state after a fault).
 ``tick()`` allocates nothing. Commands (set_channel, set_gait -- or begin_gait and
-solve_gait, its pose solving in parts --, vent, clear_fault, heartbeat) return a
-reason code from ``sorx.safety`` and change nothing unless it is OK. With
-``command_timeout_ms`` > 0, no valid command for that long vents every channel and
-then closes everything; only an explicit command (not a heartbeat) resumes. A vent
-that runs out of time (``vent.timeout_s``), or an open path whose reading does not
-move ``sensor_check.follow_kpa`` toward its target every ``sensor_check.follow_s``,
-latches a sensor fault and closes the channel: its reading is not following the
-chamber, so no pump may run on it. The pressure safety of ``sorx.safety`` runs
-around Algorithm 1 every tick; when it latches a fault, a gait in progress ends (every channel vents; telemetry's state and the channel's fault
-say why). A HAL may report ``zero_faults`` (channel indices whose boot zero was out
-of tolerance): those channels start faulted (zero_out_of_range), and every channel
-starts unproven (sorx.safety: its first fill waits for its sensor to follow a
-vacuum probe).
+solve_gait, its pose solving in parts --, vent, clear_fault, heartbeat) return a reason
+code from ``sorx.safety`` and change nothing unless it is OK. With
+``command_timeout_ms`` > 0, no valid command for that long vents every channel and then
+closes everything; only an explicit command (not a heartbeat) resumes. A vent that runs
+out of time (``vent.timeout_s``), or an open path whose reading does not move
+``sensor_check.follow_kpa`` toward its target every ``sensor_check.follow_s``, latches a
+sensor fault and closes the channel: its reading is not following the chamber, so no
+pump may run on it. The pressure safety of ``sorx.safety`` runs around Algorithm 1 every
+tick; when it latches a fault, a gait in progress ends (every channel vents; telemetry's
+state and the channel's fault say why). A HAL may report ``zero_faults`` (channel
+indices whose boot zero was out of tolerance): those channels start faulted
+(zero_out_of_range), and every channel starts unproven (sorx.safety: its first fill
+waits for its sensor to follow a vacuum probe).
 """
 from . import calibration as _calibration
 from ._compat import const, int_array
