@@ -173,3 +173,74 @@ def test_no_tick_runs_a_command_and_sends_a_telemetry_frame():
     assert tel[10]["desired_pa"][2] == 0 and tel[20]["desired_pa"][2] == 20000
     at = kinds.index(("ack", off_frame))
     assert kinds[at + 1] == ("telemetry", 20)          # ran in its own tick
+
+
+def _stepper(script, n_ticks, monkeypatch):
+    """The firmware ticked by hand, each tick's model inverses counted (a set-gait's
+    pose solving is four of them)."""
+    from sorx import polynomial
+    inverses = [0]
+    real = polynomial.PressureModel.inverse
+
+    def counted(self, y):
+        inverses[0] += 1
+        return real(self, y)
+    monkeypatch.setattr(polynomial.PressureModel, "inverse", counted)
+    hal = FakeHAL()
+    clock = FakeClock()
+    core = Core(hal, clock, still_calibration.load(), command_timeout_ms=500)
+    data, sched = script.build(n_ticks)
+    stream = ScriptedStream(data, sched, out_size=1 << 20)
+    fw = Firmware(core, stream, clock, tick_hz=100, telemetry_hz=10)
+    per_tick = []
+    states = []
+    for _ in range(n_ticks):
+        inverses[0] = 0
+        fw.step()
+        per_tick.append(inverses[0])
+        states.append(core.state)
+        clock.sleep_us(fw.period_us)
+    frames, _ = M.decode_all(bytes(stream.out[:stream.n_out]))
+    return core, fw, frames, per_tick, states
+
+
+def test_a_set_gait_is_solved_a_tripod_a_tick_and_acked_once_solved(monkeypatch):
+    """No tick solves a whole set-gait (four inverses): tripod A's two in the tick the
+    command runs, B's in the next, where the ack goes out and the gait starts; the
+    commands behind it wait, and one that fails to solve is refused (unreachable)."""
+    from sorx.core import S_GAIT
+    s = Script()
+    s.send(0, P.HELLO, take=True)
+    walk = s.send(2, P.SET_GAIT, gait=gaits.WALK, height_mm=132)
+    after = s.send(2, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
+    high = s.send(12, P.SET_GAIT, gait=gaits.LEFT, height_mm=300)     # unreachable
+    s.heartbeats(3, 20)
+    core, fw, frames, per_tick, states = _stepper(s, 20, monkeypatch)
+    assert max(per_tick) == 2 and per_tick[2:4] == [2, 2] and per_tick[12] >= 1
+    assert states[2] != S_GAIT and states[3] == S_GAIT      # it starts once solved
+    kinds = [(f["type"], f.get("acked_seq")) for f in frames]
+    assert kinds.index(("ack", walk)) < kinds.index(("ack", after))
+    r = replies(frames)
+    assert REASONS[r[high]["reason"]] == "unreachable"
+    assert core.state == 1 and core.ctrl.desired_pa[2] == 20000   # the channel command ran
+
+
+@pytest.mark.parametrize("how", ["stop", "vent", "hello"])
+def test_a_set_gait_being_solved_is_dropped_by_stop_vent_or_a_new_session(how, monkeypatch):
+    """STOP, VENT or a new session in the tick after a set-gait began: its gait never
+    starts and it gets no reply (counted in cmd_dropped, as an overtaken command)."""
+    from sorx.core import S_GAIT
+    s = Script()
+    s.send(0, P.HELLO, take=True)
+    walk = s.send(2, P.SET_GAIT, gait=gaits.WALK, height_mm=132)
+    if how == "stop":
+        s.send(3, P.STOP)
+    elif how == "vent":
+        s.send(3, P.SET_GAIT, gait=gaits.VENT)
+    else:
+        s.send(3, P.HELLO, take=True)
+    s.heartbeats(4, 15)
+    core, fw, frames, per_tick, states = _stepper(s, 15, monkeypatch)
+    assert S_GAIT not in states and not core.gaits.solving
+    assert walk not in replies(frames) and fw.cmd_dropped >= 1
+    assert sum(per_tick) == 2                                 # tripod B never solved

@@ -36,10 +36,12 @@ tree_import.install()    # import sorx from this tree
 CALIBRATION = REPO / "tools" / "pico_calibration.json"
 # parts of a telemetry frame, each alone (emulated us): its fill and its two slices
 # (the counters, a tick early, and the state), the CRC and COBS of its finish, and
-# gc.mem_free (its free-heap field); and the fuzzed stream's ticks in
-# which a collection ran (a command's handler allocating) and the others
+# gc.mem_free (its free-heap field); a board's set-gait in its two parts (a tick each);
+# the collections between the fuzzed stream's ticks; and that stream's ticks in which a
+# collection ran (a command's handler allocating) and the others
 PARTS = ("telemetry_fill", "telemetry_counters", "telemetry_state", "telemetry_finish",
-         "gc_mem_free", "fuzz_collecting", "fuzz_not_collecting")
+         "gc_mem_free", "set_gait_first_part", "set_gait_second_part",
+         "gc_collect_between_ticks", "fuzz_collecting", "fuzz_not_collecting")
 FUZZ_SEED = 25
 # the figures, in the order printed: (key, label)
 FIGURES = (
@@ -166,7 +168,7 @@ class FuzzStream:
         pass
 def firmware(stream):
     return Firmware(core, stream, clock, 100, 10, None, micropython.heap_lock,
-                    micropython.heap_unlock, gc.mem_free, codec=fast_codec)
+                    micropython.heap_unlock, gc.mem_free, codec=fast_codec, collect=gc.collect)
 fw = firmware(Stream(None))
 acc = Acc()
 fw_ticks(fw, N_TICKS, acc)
@@ -183,6 +185,22 @@ def gait():
     k[0] += 1
     core.set_gait(LEFT if k[0] & 1 else WALK, heights[k[0] & 3], 0.01)
 stats('set_gait', gait, 20)
+def gait_parts():
+    # a board's set-gait: its checks and tripod A's poses in one tick, B's and the table
+    # in the next (Firmware: a part a tick)
+    k[0] += 1
+    t0 = time.ticks_us()
+    core.begin_gait(LEFT if k[0] & 1 else WALK, heights[k[0] & 3], 0.01)
+    core.solve_gait()
+    t1 = time.ticks_us()
+    core.solve_gait()
+    t2 = time.ticks_us()
+    parts.add(0, time.ticks_diff(t1, t0))
+    parts.add(1, time.ticks_diff(t2, t1))
+parts = Acc()
+for _ in range(20):
+    gait_parts()
+parts.show('set_gait_first_part', 'set_gait_second_part', 'set_gait_part')
 def telemetry():
     fw._send(P.TELEMETRY, M.fill_telemetry(fw.encoder, core, fw))
 stats('telemetry_frame', telemetry, 50)
@@ -197,6 +215,7 @@ fw = firmware(FuzzStream(fuzz))
 fw.session = 7
 acc = Acc()
 gcs = Acc()          # the ticks in which a collection ran (a command's handler allocating)
+slack = Acc()        # the collections between two ticks (Firmware.run's, in the slack)
 for _ in range(N_TICKS):
     before = gc.mem_free()
     t0 = time.ticks_us()
@@ -207,7 +226,15 @@ for _ in range(N_TICKS):
         gcs.add(0, dt)
     else:
         gcs.add(1, dt)
+    if fw._garbage:
+        # between this tick and the next, as run() does where the wait has room (on a
+        # real Pico a tick leaves it; the emulated one runs 2-3x slow, so it is not
+        # judged on this clock here)
+        fw.collect_garbage()
+        slack.add(0, fw._collect_cost_us)
 note_low()
+if slack.n[0]:
+    print('RESULT gc_collect_between_ticks', slack.total[0] // slack.n[0], slack.max[0])
 acc.show('fuzz_plain', 'fuzz_telemetry', 'fuzz_worst')
 gcs.show('fuzz_collecting', 'fuzz_not_collecting', 'fuzz_all')
 print('RESULT fuzz_counts', fw.decoder.frames, fw.decoder.dropped(), fw.nacks, fw.loop_errors)
