@@ -244,3 +244,33 @@ def test_a_set_gait_being_solved_is_dropped_by_stop_vent_or_a_new_session(how, m
     assert S_GAIT not in states and not core.gaits.solving
     assert walk not in replies(frames) and fw.cmd_dropped >= 1
     assert sum(per_tick) == 2                                 # tripod B never solved
+
+
+def test_run_collects_between_ticks_after_a_command_and_never_in_one():
+    """The collection (gc.collect on a board) runs in the wait after a tick in which a
+    frame's handler ran (unlocked: it may allocate), outside the tick, and not after
+    the ticks without one."""
+    s = Script()
+    s.send(0, P.HELLO, take=True)
+    s.send(5, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
+    s.send(12, P.SET_GAIT, gait=gaits.WALK, height_mm=132)
+    hal = FakeHAL()
+    clock = FakeClock()
+    core = Core(hal, clock, still_calibration.load(), command_timeout_ms=0)
+    data, sched = s.build(30)
+    stream = ScriptedStream(data, sched, out_size=1 << 20)
+    in_tick = [0]
+    after = []
+    fw = Firmware(core, stream, clock, tick_hz=100, telemetry_hz=10,
+                  collect=lambda: after.append((fw.steps, in_tick[0])))
+    step = fw.step
+
+    def marked():
+        in_tick[0] = 1
+        step()
+        in_tick[0] = 0
+    fw.step = marked
+    fw.run(clock.sleep_us, max_ticks=30)
+    # after the ticks of the HELLO, the channel command and the set-gait's two parts
+    # (steps 0, 5, 12, 13: fw.steps counts the tick just run)
+    assert after == [(1, 0), (6, 0), (13, 0), (14, 0)]
