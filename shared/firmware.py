@@ -357,7 +357,7 @@ class Firmware:
             h = P.get_u16(p, 1)
             r = core.begin_gait(g, None if h == 0 else h / 10.0, P.get_i16(p, 3) / 1000.0)
             if r == SOLVING:
-                r = core.solve_gait()         # its first part now, the rest a tick each
+                r = core.solve_gait()         # its first inverse now, the rest a tick each
                 if r == SOLVING:
                     self._solving = 1
                     self._solve_seq = self._cur_seq
@@ -382,7 +382,7 @@ class Firmware:
         """Every byte there is (up to RX_MAX), then a part of a set-gait's pose solving
         or else one queued command, except in the tick that sends a telemetry frame
         (with a frame every third tick or less often), so that no tick pays for both: a
-        command waits at most one tick more. A set-gait is solved a tripod a tick (the
+        command waits at most one tick more. A set-gait is solved an inverse a tick (the
         commands behind it wait) and answered once solved; one that the core dropped
         meanwhile (a vent, STOP, a fault, a lost link) is counted in cmd_dropped."""
         n = self.stream.readinto(self.rx)

@@ -8,11 +8,11 @@ opposite the turn (left: B1+B3 in A's half; right: B4+B6 in B's half). STAND hol
 both tripods at a height. Tables are built at command time (float math) into
 preallocated buffers, from a template per gait made at import (which entry holds rest,
 bend or which stance setpoint); the tick only indexes them. A board solves a new
-table's poses a tripod a tick (begin(), solve()). A new table waits for the next
+table's poses an inverse a tick (begin(), solve()). A new table waits for the next
 half-phase boundary.
 """
 from ._compat import const, int_array
-from .pose import stance_channels, stance_pressures_kpa
+from .pose import stance_channels, stance_pressures_kpa, stance_side_kpa
 from .pressure_control import DEPRESSURIZE, PRESSURIZE
 from .robot import CHANNELS, EXTENSION, N_CHANNELS
 from .safety import FAULT_NONE
@@ -165,26 +165,26 @@ class GaitScheduler:
         self.solving = 1
 
     def solve(self):
-        """One part of the solving begun by begin(): tripod A's two inverses, then B's
-        and the table from the gait's template. 1 once the table is prepared (pending:
-        it starts at the next half-phase boundary, or at start()), else 0. An
-        unreachable pose raises UnreachableError and ends the solving with nothing
-        changed."""
+        """One part of the solving begun by begin(): an inverse a call (tripod A's right
+        and left side, then B's), the last one with the table from the gait's template.
+        1 once the table is prepared (pending: it starts at the next half-phase
+        boundary, or at start()), else 0. An unreachable pose raises UnreachableError
+        and ends the solving with nothing changed."""
         s = self.solving
         if not s:
             raise ValueError("no gait is being solved")
         h = self._req_height_mm
         r = self._req_roll_rad
-        values = self._values
         try:
-            if s == 1:
-                _stance_pa(self.cal, h, r, "A", values)
-                self.solving = 2
-                return 0
-            _stance_pa(self.cal, h, r, "B", values)
+            _, kpa = stance_side_kpa(self.cal, h, r, "A" if s <= 2 else "B", (s - 1) & 1)
         except Exception:
             self.solving = 0
             raise
+        values = self._values
+        values[1 + s] = int(round(kpa * 1000))
+        if s < 4:
+            self.solving = s + 1
+            return 0
         self.solving = 0
         gait = self._req_gait
         fill_table(gait, values, self.next_modes, self.next_desired_pa)

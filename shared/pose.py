@@ -147,12 +147,18 @@ def stance_pressures_kpa(cal, height_mm, roll_rad=0.0, tripod="A", roll_model=PU
     two_w, single-leg side one_w, as the paper does). The lean path of a set-gait
     command; an unreachable pose raises UnreachableError naming the reachable heights.
     """
+    return (stance_side_kpa(cal, height_mm, roll_rad, tripod, 0, roll_model),
+            stance_side_kpa(cal, height_mm, roll_rad, tripod, 1, roll_model))
+
+
+def stance_side_kpa(cal, height_mm, roll_rad, tripod, side, roll_model=PUBLISHED):
+    """(channel, kPa) of one side of stance_pressures_kpa (0: right, 1: left): one
+    inverse, so that a board can solve a pose a side a tick."""
     _check_tripod(tripod)
     mean, diff = _mean_diff(cal, height_mm, roll_rad, roll_model)
-    right, left = _STANCE[tripod]
-    p_right = _invert(cal, right, mean - diff / 2.0, height_mm, roll_rad, tripod)
-    p_left = _invert(cal, left, mean + diff / 2.0, height_mm, roll_rad, tripod)
-    return (right[1], p_right), (left[1], p_left)
+    s = _STANCE[tripod][side]
+    length = mean + diff / 2.0 if side else mean - diff / 2.0
+    return s[1], _invert(cal, s, length, height_mm, roll_rad, tripod)
 
 
 def _invert(cal, side, length_mm, height_mm, roll_rad, tripod):

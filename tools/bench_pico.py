@@ -36,11 +36,11 @@ tree_import.install()    # import sorx from this tree
 CALIBRATION = REPO / "tools" / "pico_calibration.json"
 # parts of a telemetry frame, each alone (emulated us): its fill and its two slices
 # (the counters, a tick early, and the state), the CRC and COBS of its finish, and
-# gc.mem_free (its free-heap field); a board's set-gait in its two parts (a tick each);
+# gc.mem_free (its free-heap field); a board's set-gait in its parts (a tick each);
 # the collections between the fuzzed stream's ticks; and that stream's ticks in which a
 # collection ran (a command's handler allocating) and the others
 PARTS = ("telemetry_fill", "telemetry_counters", "telemetry_state", "telemetry_finish",
-         "gc_mem_free", "set_gait_first_part", "set_gait_second_part",
+         "gc_mem_free", "set_gait_first_part", "set_gait_middle_part", "set_gait_last_part",
          "gc_collect_between_ticks", "fuzz_collecting", "fuzz_not_collecting")
 FUZZ_SEED = 25
 # the figures, in the order printed: (key, label)
@@ -186,21 +186,25 @@ def gait():
     core.set_gait(LEFT if k[0] & 1 else WALK, heights[k[0] & 3], 0.01)
 stats('set_gait', gait, 20)
 def gait_parts():
-    # a board's set-gait: its checks and tripod A's poses in one tick, B's and the table
-    # in the next (Firmware: a part a tick)
+    # a board's set-gait (Firmware: a part a tick): its checks and the first inverse,
+    # then an inverse each, the last with the table
     k[0] += 1
     t0 = time.ticks_us()
     core.begin_gait(LEFT if k[0] & 1 else WALK, heights[k[0] & 3], 0.01)
     core.solve_gait()
     t1 = time.ticks_us()
-    core.solve_gait()
-    t2 = time.ticks_us()
     parts.add(0, time.ticks_diff(t1, t0))
-    parts.add(1, time.ticks_diff(t2, t1))
+    for j in range(3):
+        t0 = time.ticks_us()
+        core.solve_gait()
+        t1 = time.ticks_us()
+        (last if j == 2 else parts).add(1, time.ticks_diff(t1, t0))
 parts = Acc()
+last = Acc()
 for _ in range(20):
     gait_parts()
-parts.show('set_gait_first_part', 'set_gait_second_part', 'set_gait_part')
+parts.show('set_gait_first_part', 'set_gait_middle_part', 'set_gait_part')
+print('RESULT set_gait_last_part', last.total[1] // last.n[1], last.max[1])
 def telemetry():
     fw._send(P.TELEMETRY, M.fill_telemetry(fw.encoder, core, fw))
 stats('telemetry_frame', telemetry, 50)
@@ -216,12 +220,24 @@ fw.session = 7
 acc = Acc()
 gcs = Acc()          # the ticks in which a collection ran (a command's handler allocating)
 slack = Acc()        # the collections between two ticks (Firmware.run's, in the slack)
+worst = [0, 0, 0, 0, 0, 0]   # the worst tick: us, frames decoded, frames sent, solving
 for _ in range(N_TICKS):
     before = gc.mem_free()
+    frames0 = fw.decoder.frames
+    seq0 = fw.seq
+    solving0 = core.gaits.solving
+    state0 = core.state
     t0 = time.ticks_us()
     fw.step()
     dt = time.ticks_diff(time.ticks_us(), t0)
     acc.add(1 if fw.ticks == 0 else 0, dt)
+    if dt > worst[0]:
+        worst[0] = dt
+        worst[1] = fw.decoder.frames - frames0
+        worst[2] = (fw.seq - seq0) & 0xFFFF
+        worst[3] = solving0
+        worst[4] = state0
+        worst[5] = core.state
     if gc.mem_free() > before:
         gcs.add(0, dt)
     else:
@@ -233,6 +249,9 @@ for _ in range(N_TICKS):
         fw.collect_garbage()
         slack.add(0, fw._collect_cost_us)
 note_low()
+# the worst tick: us, frames decoded, sent, the set-gait part it ran (0: none), the
+# core's state before and after
+print('RESULT fuzz_worst_tick', *worst)
 if slack.n[0]:
     print('RESULT gc_collect_between_ticks', slack.total[0] // slack.n[0], slack.max[0])
 acc.show('fuzz_plain', 'fuzz_telemetry', 'fuzz_worst')
