@@ -70,6 +70,7 @@ CMD_QUEUE = const(8)      # commands waiting to run; one runs a tick
 _SLOT = const(10)         # a queued command: type, seq u16, session u16, payload (5)
 _SLOT_PAYLOAD = const(5)
 HEAP_EVERY = const(10)    # telemetry frames between two samples of the free heap, at most
+COLLECT_EVERY = const(20)  # handlers run (unlocked) between two collections, at most
 
 
 def _nop():
@@ -100,7 +101,7 @@ class Firmware:
         self._unlock = heap_unlock or _nop
         self._mem_free = mem_free          # gc.mem_free on a board: telemetry reports it
         self._collect = collect            # gc.collect on a board: run between ticks
-        self._garbage = 0                  # a command's handler ran since the last one
+        self._garbage = 0                  # handlers run since the last collection
         self._collect_cost_us = 0          # what the last collection took
         self.wdt_ms = wdt_ms
         # codec: the board's fast CRC and COBS (device/fast_codec.py), else the core's
@@ -186,8 +187,10 @@ class Firmware:
     def collect_garbage(self):
         """A collection (gc.collect on a board) of what the commands' handlers left (the
         tick itself allocates nothing): run() runs it between two ticks after a handler
-        ran, where the wait for the next deadline is longer than the last one took, so
-        that the heap stays free enough that no handler's allocation collects in a tick."""
+        ran, where the wait for the next deadline is longer than the last one took, and
+        after COLLECT_EVERY handlers whatever the wait (the next tick then
+        starts that much late), so that the heap stays free enough that no handler's
+        allocation collects inside a tick."""
         self._garbage = 0
         if self._collect is None:
             return
@@ -406,7 +409,8 @@ class Firmware:
 
     def _guarded(self, queued):
         self._unlock()                 # a command may allocate (set-gait's floats)
-        self._garbage = 1
+        if self._garbage < COLLECT_EVERY:
+            self._garbage += 1
         try:
             if queued == 2:
                 self._solve_more()
@@ -519,7 +523,8 @@ class Firmware:
                     break
             self.deadline_us = ticks_add(self.deadline_us, self.period_us)
             wait = ticks_diff(self.deadline_us, self.clock.ticks_us())
-            if self._garbage and wait > self._collect_cost_us + (self.period_us >> 3):
+            if self._garbage and (wait > self._collect_cost_us + (self.period_us >> 3)
+                                  or self._garbage >= COLLECT_EVERY):
                 self.collect_garbage()        # in the slack, so that no tick collects
                 wait = ticks_diff(self.deadline_us, self.clock.ticks_us())
             if self._heap_due and (wait > self._heap_cost_us + (self.period_us >> 3)

@@ -65,7 +65,7 @@ micropython.kbd_intr(-1)
 import board_config, hal_machine
 from sorx import calibration, messages as M, protocol as P
 from sorx.core import Core
-from sorx.firmware import Firmware
+from sorx.firmware import COLLECT_EVERY, Firmware
 from sorx.gaits import LEFT, WALK
 from sorx.ticks import MonotonicClock, ticks_diff
 try:
@@ -242,10 +242,10 @@ for _ in range(N_TICKS):
         gcs.add(0, dt)
     else:
         gcs.add(1, dt)
-    if fw._garbage:
-        # between this tick and the next, as run() does where the wait has room (on a
-        # real Pico a tick leaves it; the emulated one runs 2-3x slow, so it is not
-        # judged on this clock here)
+    if fw._garbage >= COLLECT_EVERY:
+        # between this tick and the next, as run() does after COLLECT_EVERY handlers
+        # (or earlier, where the wait has room: not judged on the emulated clock, which
+        # runs 2-3x slow)
         fw.collect_garbage()
         slack.add(0, fw._collect_cost_us)
 note_low()
