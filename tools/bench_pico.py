@@ -395,6 +395,11 @@ def report(res, factors, fuel=None, bus=None):
            "mem_free": {"start": res["mem_free_start"][0], "low": res["mem_free_low"][0],
                         "end": res["mem_free_low"][1]}}
     out["parts_us"] = {k: list(res[k]) for k in PARTS if k in res}
+    if "fuzz_worst_tick" in res:
+        w = res["fuzz_worst_tick"]
+        out["fuzz_worst_tick"] = {"us": w[0], "frames_decoded": w[1], "frames_sent": w[2],
+                                  "set_gait_part": w[3], "state_before": w[4],
+                                  "state_after": w[5]}
     if "fuzz_counts" in res:
         c = res["fuzz_counts"]
         out["fuzz"] = {"frames": c[0], "dropped": c[1], "nacks": c[2], "loop_errors": c[3]}
