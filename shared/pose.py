@@ -174,13 +174,20 @@ def _invert(cal, side, length_mm, height_mm, roll_rad, tripod):
 
 
 def height_range_mm(cal, tripod="A"):
-    """Body heights (roll 0) that both sides of the tripod can reach."""
+    """Body heights (roll 0) that both sides of the tripod can reach (worked out once
+    per calibration: an unreachable set-gait's message names it, on a board too)."""
     _check_tripod(tripod)
-    double, single = tripod_sides(tripod)
-    models = [_side_model(cal, double[0], tripod), _side_model(cal, single, tripod)]
-    lo = max(m.y_min for m in models)
-    hi = min(m.y_max for m in models)
-    return cal.l0_mm + lo, cal.l0_mm + hi
+    cache = getattr(cal, "_height_range_mm", None)
+    if cache is None:
+        cache = cal._height_range_mm = {}
+    r = cache.get(tripod)
+    if r is None:
+        double, single = tripod_sides(tripod)
+        models = [_side_model(cal, double[0], tripod), _side_model(cal, single, tripod)]
+        lo = max(m.y_min for m in models)
+        hi = min(m.y_max for m in models)
+        r = cache[tripod] = (cal.l0_mm + lo, cal.l0_mm + hi)
+    return r
 
 
 def mode_for(desired_kpa, from_kpa=0.0):
