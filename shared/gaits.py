@@ -166,13 +166,17 @@ class GaitScheduler:
 
     def solve(self):
         """One part of the solving begun by begin(): an inverse a call (tripod A's right
-        and left side, then B's), the last one with the table from the gait's template.
-        1 once the table is prepared (pending: it starts at the next half-phase
-        boundary, or at start()), else 0. An unreachable pose raises UnreachableError
-        and ends the solving with nothing changed."""
+        and left side, then B's), the last one with the table from the gait's template
+        (pending: it starts at the next half-phase boundary, or at start()), then a
+        call that does nothing, so that a board's gait starts in a tick of its own. 1
+        after that one, else 0. An unreachable pose raises UnreachableError and ends the
+        solving with nothing changed."""
         s = self.solving
         if not s:
             raise ValueError("no gait is being solved")
+        if s == 5:
+            self.solving = 0
+            return 1
         h = self._req_height_mm
         r = self._req_roll_rad
         try:
@@ -185,14 +189,14 @@ class GaitScheduler:
         if s < 4:
             self.solving = s + 1
             return 0
-        self.solving = 0
+        self.solving = 5
         gait = self._req_gait
         fill_table(gait, values, self.next_modes, self.next_desired_pa)
         self.next_gait = gait
         self.next_height_dmm = int(h * 10 + 0.5)
         self.next_roll_mrad = int(r * 1000 + (0.5 if r >= 0 else -0.5))
         self.pending = 1
-        return 1
+        return 0
 
     def start(self, now_us):
         """Begin the prepared table now (from idle): tripod A's half first."""
