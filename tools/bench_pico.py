@@ -8,9 +8,10 @@ and the board file's calibration, each figure in emulated microseconds
 (Firmware.step: input, tick, telemetry every 10th) idle without and with its
 telemetry, with a SET_CHANNEL arriving every tick, the worst of those (telemetry and a
 command read in one tick: the board then runs the command in the next), one set-gait
-command, one telemetry frame, the firmware's tick
-under a fuzzed host stream (valid, foreign, corrupt frames and garbage, up to 64 bytes
-a tick as the Pico's stdin hands them), and the lowest gc.mem_free() over the run.
+command (and its parts, a tick each on a board), one telemetry frame, the firmware's
+tick under a fuzzed host stream (valid, foreign, corrupt frames and garbage, up to 64
+bytes a tick as the Pico's stdin hands them; collected between ticks as Firmware.run
+does, the collections timed apart), and the lowest gc.mem_free() over the run.
 
 The estimate of a real Pico's time is emulated CPU time times the factors of
 tools/pico_calibration.json (tools/pico_calibration.py: a public benchmark's
