@@ -70,7 +70,7 @@ CMD_QUEUE = const(8)      # commands waiting to run; one runs a tick
 _SLOT = const(10)         # a queued command: type, seq u16, session u16, payload (5)
 _SLOT_PAYLOAD = const(5)
 HEAP_EVERY = const(10)    # telemetry frames between two samples of the free heap, at most
-COLLECT_EVERY = const(20)  # handlers run (unlocked) between two collections, at most
+COLLECT_EVERY = const(20)  # queued commands run between two collections, at most
 
 
 def _nop():
@@ -101,7 +101,7 @@ class Firmware:
         self._unlock = heap_unlock or _nop
         self._mem_free = mem_free          # gc.mem_free on a board: telemetry reports it
         self._collect = collect            # gc.collect on a board: run between ticks
-        self._garbage = 0                  # handlers run since the last collection
+        self._garbage = 0                  # queued commands run since the last collection
         self._collect_cost_us = 0          # what the last collection took
         self.wdt_ms = wdt_ms
         # codec: the board's fast CRC and COBS (device/fast_codec.py), else the core's
@@ -186,9 +186,10 @@ class Firmware:
 
     def collect_garbage(self):
         """A collection (gc.collect on a board) of what the commands' handlers left (the
-        tick itself allocates nothing): run() runs it between two ticks after a handler
-        ran, where the wait for the next deadline is longer than the last one took, and
-        after COLLECT_EVERY handlers whatever the wait (the next tick then
+        tick itself allocates nothing; STOP, VENT, HELLO and heartbeats allocate nothing
+        either): run() runs it between two ticks after a queued command (or a set-gait's
+        part) ran, where the wait for the next deadline is longer than the last one took,
+        and after COLLECT_EVERY of them whatever the wait (the next tick then
         starts that much late), so that the heap stays free enough that no handler's
         allocation collects inside a tick."""
         self._garbage = 0
@@ -409,8 +410,8 @@ class Firmware:
 
     def _guarded(self, queued):
         self._unlock()                 # a command may allocate (set-gait's floats)
-        if self._garbage < COLLECT_EVERY:
-            self._garbage += 1
+        if queued and self._garbage < COLLECT_EVERY:
+            self._garbage += 1         # a queued command or a set-gait's part
         try:
             if queued == 2:
                 self._solve_more()

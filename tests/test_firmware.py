@@ -248,8 +248,8 @@ def test_a_set_gait_being_solved_is_dropped_by_stop_vent_or_a_new_session(how, m
 
 def test_run_collects_between_ticks_after_a_command_and_never_in_one():
     """The collection (gc.collect on a board) runs in the wait after a tick in which a
-    frame's handler ran (unlocked: it may allocate), outside the tick, and not after
-    the ticks without one."""
+    queued command's handler ran (unlocked: it may allocate), outside the tick, and not
+    after the ticks without one (HELLO and heartbeats allocate nothing)."""
     s = Script()
     s.send(0, P.HELLO, take=True)
     s.send(5, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
@@ -271,6 +271,6 @@ def test_run_collects_between_ticks_after_a_command_and_never_in_one():
         in_tick[0] = 0
     fw.step = marked
     fw.run(clock.sleep_us, max_ticks=30)
-    # after the ticks of the HELLO, the channel command and the set-gait's five parts
-    # (steps 0, 5, 12-16: fw.steps counts the tick just run)
-    assert after == [(1, 0), (6, 0), (13, 0), (14, 0), (15, 0), (16, 0), (17, 0)]
+    # after the ticks of the channel command and the set-gait's five parts (steps 5,
+    # 12-16: fw.steps counts the tick just run)
+    assert after == [(6, 0), (13, 0), (14, 0), (15, 0), (16, 0), (17, 0)]
