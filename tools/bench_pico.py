@@ -244,7 +244,7 @@ for _ in range(N_TICKS):
     else:
         gcs.add(1, dt)
     if fw._garbage >= COLLECT_EVERY:
-        # between this tick and the next, as run() does after COLLECT_EVERY handlers
+        # between this tick and the next, as run() does after COLLECT_EVERY commands
         # (or earlier, where the wait has room: not judged on the emulated clock, which
         # runs 2-3x slow)
         fw.collect_garbage()
