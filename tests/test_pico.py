@@ -173,8 +173,10 @@ def test_a_walk_under_heap_lock_never_moves_the_heap(pico):
     assert walk[-1]["ticks"] - walk[0]["ticks"] >= 320 and walk[-1]["cycles"] >= 1
     assert all(t["loop_errors"] == 0 for t in walk)
     # heap_free is sampled between ticks at least every 10 frames: from the 12th on,
-    # every sample comes after the set-gait's allocations
-    assert len({t["heap_free"] for t in walk[12:]}) == 1
+    # every sample comes after the set-gait's allocations, and it never falls (the
+    # ticks allocate nothing; a collection between two ticks only frees)
+    free = [t["heap_free"] for t in walk[12:]]
+    assert all(b >= a for a, b in zip(free, free[1:]))
     assert max(t["pressure_pa"][2] for t in walk) > 15000        # tripod A extended
 
 
