@@ -126,6 +126,13 @@ def _stance_table():
 _STANCE = _stance_table()
 
 
+def stance_channels(tripod):
+    """(right side's extension channel, left side's) of the stance tripod."""
+    _check_tripod(tripod)
+    right, left = _STANCE[tripod]
+    return right[1], left[1]
+
+
 def _side_model(cal, leg, tripod):
     """The fit for `leg` on its side of `tripod`, limited to its channel's
     commandable range (made once, when the calibration loaded)."""
@@ -140,12 +147,18 @@ def stance_pressures_kpa(cal, height_mm, roll_rad=0.0, tripod="A", roll_model=PU
     two_w, single-leg side one_w, as the paper does). The lean path of a set-gait
     command; an unreachable pose raises UnreachableError naming the reachable heights.
     """
+    return (stance_side_kpa(cal, height_mm, roll_rad, tripod, 0, roll_model),
+            stance_side_kpa(cal, height_mm, roll_rad, tripod, 1, roll_model))
+
+
+def stance_side_kpa(cal, height_mm, roll_rad, tripod, side, roll_model=PUBLISHED):
+    """(channel, kPa) of one side of stance_pressures_kpa (0: right, 1: left): one
+    inverse, so that a board can solve a pose a side a tick."""
     _check_tripod(tripod)
     mean, diff = _mean_diff(cal, height_mm, roll_rad, roll_model)
-    right, left = _STANCE[tripod]
-    p_right = _invert(cal, right, mean - diff / 2.0, height_mm, roll_rad, tripod)
-    p_left = _invert(cal, left, mean + diff / 2.0, height_mm, roll_rad, tripod)
-    return (right[1], p_right), (left[1], p_left)
+    s = _STANCE[tripod][side]
+    length = mean + diff / 2.0 if side else mean - diff / 2.0
+    return s[1], _invert(cal, s, length, height_mm, roll_rad, tripod)
 
 
 def _invert(cal, side, length_mm, height_mm, roll_rad, tripod):
@@ -161,13 +174,20 @@ def _invert(cal, side, length_mm, height_mm, roll_rad, tripod):
 
 
 def height_range_mm(cal, tripod="A"):
-    """Body heights (roll 0) that both sides of the tripod can reach."""
+    """Body heights (roll 0) that both sides of the tripod can reach (worked out once
+    per calibration: an unreachable set-gait's message names it, on a board too)."""
     _check_tripod(tripod)
-    double, single = tripod_sides(tripod)
-    models = [_side_model(cal, double[0], tripod), _side_model(cal, single, tripod)]
-    lo = max(m.y_min for m in models)
-    hi = min(m.y_max for m in models)
-    return cal.l0_mm + lo, cal.l0_mm + hi
+    cache = getattr(cal, "_height_range_mm", None)
+    if cache is None:
+        cache = cal._height_range_mm = {}
+    r = cache.get(tripod)
+    if r is None:
+        double, single = tripod_sides(tripod)
+        models = [_side_model(cal, double[0], tripod), _side_model(cal, single, tripod)]
+        lo = max(m.y_min for m in models)
+        hi = min(m.y_max for m in models)
+        r = cache[tripod] = (cal.l0_mm + lo, cal.l0_mm + hi)
+    return r
 
 
 def mode_for(desired_kpa, from_kpa=0.0):

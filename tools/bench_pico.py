@@ -8,9 +8,10 @@ and the board file's calibration, each figure in emulated microseconds
 (Firmware.step: input, tick, telemetry every 10th) idle without and with its
 telemetry, with a SET_CHANNEL arriving every tick, the worst of those (telemetry and a
 command read in one tick: the board then runs the command in the next), one set-gait
-command, one telemetry frame, the firmware's tick
-under a fuzzed host stream (valid, foreign, corrupt frames and garbage, up to 64 bytes
-a tick as the Pico's stdin hands them), and the lowest gc.mem_free() over the run.
+command (and its parts, a tick each on a board), one telemetry frame, the firmware's
+tick under a fuzzed host stream (valid, foreign, corrupt frames and garbage, up to 64
+bytes a tick as the Pico's stdin hands them; collected between ticks as Firmware.run
+does, the collections timed apart), and the lowest gc.mem_free() over the run.
 
 The estimate of a real Pico's time is emulated CPU time times the factors of
 tools/pico_calibration.json (tools/pico_calibration.py: a public benchmark's
@@ -36,10 +37,12 @@ tree_import.install()    # import sorx from this tree
 CALIBRATION = REPO / "tools" / "pico_calibration.json"
 # parts of a telemetry frame, each alone (emulated us): its fill and its two slices
 # (the counters, a tick early, and the state), the CRC and COBS of its finish, and
-# gc.mem_free (its free-heap field); and the fuzzed stream's ticks in
-# which a collection ran (a command's handler allocating) and the others
+# gc.mem_free (its free-heap field); a board's set-gait in its parts (a tick each);
+# the collections between the fuzzed stream's ticks; and that stream's ticks in which a
+# collection ran (a command's handler allocating) and the others
 PARTS = ("telemetry_fill", "telemetry_counters", "telemetry_state", "telemetry_finish",
-         "gc_mem_free", "fuzz_collecting", "fuzz_not_collecting")
+         "gc_mem_free", "set_gait_first_part", "set_gait_middle_part", "set_gait_last_part",
+         "gc_collect_between_ticks", "fuzz_collecting", "fuzz_not_collecting")
 FUZZ_SEED = 25
 # the figures, in the order printed: (key, label)
 FIGURES = (
@@ -63,7 +66,7 @@ micropython.kbd_intr(-1)
 import board_config, hal_machine
 from sorx import calibration, messages as M, protocol as P
 from sorx.core import Core
-from sorx.firmware import Firmware
+from sorx.firmware import COLLECT_EVERY, Firmware
 from sorx.gaits import LEFT, WALK
 from sorx.ticks import MonotonicClock, ticks_diff
 try:
@@ -166,7 +169,7 @@ class FuzzStream:
         pass
 def firmware(stream):
     return Firmware(core, stream, clock, 100, 10, None, micropython.heap_lock,
-                    micropython.heap_unlock, gc.mem_free, codec=fast_codec)
+                    micropython.heap_unlock, gc.mem_free, codec=fast_codec, collect=gc.collect)
 fw = firmware(Stream(None))
 acc = Acc()
 fw_ticks(fw, N_TICKS, acc)
@@ -183,6 +186,26 @@ def gait():
     k[0] += 1
     core.set_gait(LEFT if k[0] & 1 else WALK, heights[k[0] & 3], 0.01)
 stats('set_gait', gait, 20)
+def gait_parts():
+    # a board's set-gait (Firmware: a part a tick): its checks and the first inverse,
+    # then an inverse each, the last with the table
+    k[0] += 1
+    t0 = time.ticks_us()
+    core.begin_gait(LEFT if k[0] & 1 else WALK, heights[k[0] & 3], 0.01)
+    core.solve_gait()
+    t1 = time.ticks_us()
+    parts.add(0, time.ticks_diff(t1, t0))
+    for j in range(3):
+        t0 = time.ticks_us()
+        core.solve_gait()
+        t1 = time.ticks_us()
+        (last if j == 2 else parts).add(1, time.ticks_diff(t1, t0))
+parts = Acc()
+last = Acc()
+for _ in range(20):
+    gait_parts()
+parts.show('set_gait_first_part', 'set_gait_middle_part', 'set_gait_part')
+print('RESULT set_gait_last_part', last.total[1] // last.n[1], last.max[1])
 def telemetry():
     fw._send(P.TELEMETRY, M.fill_telemetry(fw.encoder, core, fw))
 stats('telemetry_frame', telemetry, 50)
@@ -197,17 +220,41 @@ fw = firmware(FuzzStream(fuzz))
 fw.session = 7
 acc = Acc()
 gcs = Acc()          # the ticks in which a collection ran (a command's handler allocating)
+slack = Acc()        # the collections between two ticks (Firmware.run's, in the slack)
+worst = [0, 0, 0, 0, 0, 0]   # the worst tick: us, frames decoded, frames sent, solving
 for _ in range(N_TICKS):
     before = gc.mem_free()
+    frames0 = fw.decoder.frames
+    seq0 = fw.seq
+    solving0 = core.gaits.solving
+    state0 = core.state
     t0 = time.ticks_us()
     fw.step()
     dt = time.ticks_diff(time.ticks_us(), t0)
     acc.add(1 if fw.ticks == 0 else 0, dt)
+    if dt > worst[0]:
+        worst[0] = dt
+        worst[1] = fw.decoder.frames - frames0
+        worst[2] = (fw.seq - seq0) & 0xFFFF
+        worst[3] = solving0
+        worst[4] = state0
+        worst[5] = core.state
     if gc.mem_free() > before:
         gcs.add(0, dt)
     else:
         gcs.add(1, dt)
+    if fw._garbage >= COLLECT_EVERY:
+        # between this tick and the next, as run() does after COLLECT_EVERY commands
+        # (or earlier, where the wait has room: not judged on the emulated clock, which
+        # runs 2-3x slow)
+        fw.collect_garbage()
+        slack.add(0, fw._collect_cost_us)
 note_low()
+# the worst tick: us, frames decoded, sent, the set-gait part it ran (0: none), the
+# core's state before and after
+print('RESULT fuzz_worst_tick', *worst)
+if slack.n[0]:
+    print('RESULT gc_collect_between_ticks', slack.total[0] // slack.n[0], slack.max[0])
 acc.show('fuzz_plain', 'fuzz_telemetry', 'fuzz_worst')
 gcs.show('fuzz_collecting', 'fuzz_not_collecting', 'fuzz_all')
 print('RESULT fuzz_counts', fw.decoder.frames, fw.decoder.dropped(), fw.nacks, fw.loop_errors)
@@ -349,6 +396,11 @@ def report(res, factors, fuel=None, bus=None):
            "mem_free": {"start": res["mem_free_start"][0], "low": res["mem_free_low"][0],
                         "end": res["mem_free_low"][1]}}
     out["parts_us"] = {k: list(res[k]) for k in PARTS if k in res}
+    if "fuzz_worst_tick" in res:
+        w = res["fuzz_worst_tick"]
+        out["fuzz_worst_tick"] = {"us": w[0], "frames_decoded": w[1], "frames_sent": w[2],
+                                  "set_gait_part": w[3], "state_before": w[4],
+                                  "state_after": w[5]}
     if "fuzz_counts" in res:
         c = res["fuzz_counts"]
         out["fuzz"] = {"frames": c[0], "dropped": c[1], "nacks": c[2], "loop_errors": c[3]}
