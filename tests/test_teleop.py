@@ -148,10 +148,12 @@ def test_a_board_fault_shows_at_once_in_colour():
     async def script(pilot, app):
         await pilot.press("w")
         await _until(pilot, lambda: s.status()["gait"] == "walk")
-        twin.hal.override_pa[4] = 50000          # channel 5's sensor reads 50 kPa
+        # channel 5's sensor jumps to 50 kPa: faster than its chamber can fill, so the
+        # board distrusts the reading (a sensor fault) and keeps its pump off
+        twin.hal.override_pa[4] = 50000
         await _until(pilot, lambda: "FAULT" in str(app.query_one("#banner").render()))
         text = app.query_one("#banner").render()
-        assert "FAULT ch5 over_limit" in str(text)
+        assert "FAULT ch5 sensor" in str(text)
         assert any("red" in str(span.style) for span in text.spans)
         await pilot.press("q")
     app, vented = _drive(s, script)
