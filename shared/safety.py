@@ -619,6 +619,14 @@ class Safety:
                         self.win_us[i] = t + dt
                         r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
                     w = self.win_min_pa[i] + r
+                    # the reading's lead over the slowest fill is held to the two
+                    # follow steps it starts with: a lead banked where the fill is
+                    # fastest (from a vacuum, below atmosphere) would otherwise
+                    # excuse a reading that then rises too slowly (a gain of 0.8
+                    # from -21 kPa: 39.8 kPa true before it tripped)
+                    k = v - self.win_pa[i] - (follow + follow)
+                    if w < k:
+                        w = k
                     self.win_min_pa[i] = w
                     # (a reading `age` ticks old shows the chamber that long ago)
                     if v - self.win_pa[i] < w - r * self.ctrl.age_ticks[i]:

@@ -14,7 +14,7 @@ import sys
 from sorx import gaits
 from sorx import messages as M
 from sorx import protocol as P
-from sorx.pressure_control import PRESSURIZE
+from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
 
 from .twin import Twin
 
@@ -292,6 +292,21 @@ def sensor_distorted(kind, size, run_s, ch=5, kpa=33, seed=0, cal=None):
     b = Bench(seed, cal)
     b.mark_fault()
     b.distort(kind, ch, size)
+    b.channel(ch, kpa)
+    b.run(run_s)
+    return b
+
+
+def gain_from_vacuum(gain, ch=5, kpa=33, run_s=2.0, seed=0, cal=None):
+    """Channel ch pulled to its vacuum rest (DEPRESSURIZE -20 kPa, 3 s), its sensor's
+    gain goes to `gain`, then a kpa command: the fill from a vacuum is the pump's
+    fastest, far above its slowest, below atmosphere."""
+    b = Bench(seed, cal)
+    b.channel(ch, -20, mode=DEPRESSURIZE)
+    b.run(3.0)
+    b.mark_fault()
+    b.distort("gain", ch, gain)
+    b.run(0.05)
     b.channel(ch, kpa)
     b.run(run_s)
     return b

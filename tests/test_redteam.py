@@ -348,6 +348,25 @@ def test_a_gain_of_0_65_to_0_92_is_distrusted_while_it_fills(ch, gain):
     assert held(b, ch), b.peak_kpa[ch - 1]
 
 
+@pytest.mark.parametrize("ch,gain", [(5, 0.8), (1, 0.8)])
+def test_a_low_gain_filling_from_a_vacuum_banks_no_lead_below_atmosphere(ch, gain):
+    """From the vacuum rest the fill runs far faster than its slowest below
+    atmosphere: the lead a low reading banks there may not excuse it rising too slowly
+    above (a gain of 0.8: 39.8 kPa true on ch5, 41.1 on the two-leg ch1, no fault, without
+    the cap on the lead)."""
+    b = F.gain_from_vacuum(gain, ch=ch)
+    assert held(b, ch), b.peak_kpa[ch - 1]
+    assert b.core.safety.fault[ch - 1] == FAULT_SENSOR
+
+
+def test_a_gain_of_0_82_filling_from_atmosphere_is_distrusted():
+    """Above atmosphere the true fill outruns the slowest by a quarter: a gain of 0.82
+    banked that lead early and passed (38.4 kPa true)."""
+    b = F.sensor_distorted("gain", 0.82, 3.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+
+
 @pytest.mark.parametrize("chans", [(5,), tuple(range(1, 9))])
 def test_a_reading_that_follows_0_4_s_late_is_distrusted_as_the_fill_starts(chans):
     """ch5's reading (or every one: the ADC) 40 ticks stale: it follows its path, but
