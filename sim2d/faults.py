@@ -497,3 +497,34 @@ def offset_drifts_during_the_boot_probe(ch=5, start_kpa=20.0, rate_kpa_s=-100.0,
     start()
     b.run(run_s)
     return b
+
+
+def offset_drifts_during_a_vent_probe(ch=5, rate_kpa_s=-50.0, total_kpa=-15.0, rounds=3,
+                                      seed=0, cal=None):
+    """ch's sensor freezes mid-fill (a sensor fault); a VENT (its probe: the vacuum
+    path); during the probe the sensor comes back with an offset walking to total_kpa
+    (a reading that falls as if the chamber emptied); then, `rounds` times, IDLE, a
+    clear, a 33 kPa command 3 s and a VENT 2 s."""
+    b = Bench(seed, cal)
+    i = ch - 1
+    b.channel(ch, 33)
+    b.run(0.2)
+    b.hal.freeze(i)
+    b.run(2.0)
+    start = drifting_offset(b, ch, rate_kpa_s, total_kpa)
+    b.mark_fault()
+    b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    b.run(0.02)
+    b.hal.override_pa.pop(i, None)        # the sensor is back (its connector, say)
+    start()
+    b.run(3.0)
+    for _ in range(rounds):
+        b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+        b.run(0.05)
+        b.clear(ch)
+        b.run(0.05)
+        b.channel(ch, 33)
+        b.run(3.0)
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        b.run(2.0)
+    return b

@@ -408,6 +408,16 @@ def test_an_offset_drifting_down_during_the_boots_proving_probe_is_distrusted():
     assert b.core.safety.fault[4] == FAULT_SENSOR
 
 
+def test_an_offset_drifting_in_during_a_vent_probe_costs_no_fill():
+    """ch5 frozen mid-fill, a VENT's probe while its sensor comes back 15 kPa low (the
+    fall it sees proves it), then clear and 33 kPa three times: the chamber holds
+    15 kPa that reads 0, and its fill banked lead early (41.9 kPa true without the cap
+    on the fill's lead)."""
+    b = F.offset_drifts_during_a_vent_probe(rounds=3)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+
+
 @pytest.mark.parametrize("over,key", [
     ({"parts": {"extension": {"vent_kpa_s": [[0, 30, 20], [10, 30, 40]]}}}, "vent_kpa_s"),
     ({"parts": {"bending": {"vent_kpa_s": [[0, 10, 300], [10, 10, 40]]}}}, "vent_kpa_s"),
