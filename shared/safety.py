@@ -223,6 +223,13 @@ class Safety:
         self.win_pa = int_array(n)
         self.win_min_pa = int_array(n)
         self.win_us = int_array(n)
+        # the open paths on its pump changed while its window ran: the window goes on
+        # (a fresh one each time would hand the reading two follow steps and lead_s
+        # unchecked as often as a gait opens and closes its pump's other paths: a
+        # gain of 0.79 on ch8 walking, 38.7 kPa true), at the slower of the two
+        # shares for lead_s (the valves' delay)
+        self.win_sh = byte_array(n)
+        self.win_sh_us = int_array(n)
         # the same for a vacuum path (vent_kpa_s): from vw_pa, the reading must have
         # fallen at least vw_min_pa (from lead_s on) and at most vw_max_pa: faster,
         # it drifts down while the chamber vents (the vent would hand the bound an
@@ -591,10 +598,15 @@ class Safety:
             nf = self.pump_fills[j] if pumps[j] and valves[valve_in[i]] else 0
             if (m and ok and not f and v < stall and 0 <= dt <= _LONG_US and nf
                     and self.proven[i] and not self.pump_rising[j]):
+                if self.win_on[i] == 1 and self.win_n[i] != nf:
+                    self.win_sh[i] = nf if nf > self.win_n[i] else self.win_n[i]
+                    self.win_sh_us[i] = self.lead_us
+                    self.win_n[i] = nf
                 if not self.win_on[i] or self.win_n[i] != nf:
                     self.win_on[i] = 2             # armed: lead_s on, from there
                     self.win_n[i] = nf
                     self.win_us[i] = 0
+                    self.win_sh_us[i] = 0
                 elif self.win_on[i] == 2:
                     t = self.win_us[i] + dt
                     self.win_us[i] = t
@@ -613,6 +625,9 @@ class Safety:
                         r = self._rate(self.fb_p, self.fb_lo, i, v)
                     else:
                         r = m                      # below atmosphere it fills no slower
+                    if self.win_sh_us[i] > 0:
+                        self.win_sh_us[i] -= dt
+                        nf = self.win_sh[i]
                     r = r * dt // 1000 // nf
                     t = self.win_us[i]
                     if t < self.onset_us:

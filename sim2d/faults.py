@@ -528,3 +528,29 @@ def offset_drifts_during_a_vent_probe(ch=5, rate_kpa_s=-50.0, total_kpa=-15.0, r
         b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
         b.run(2.0)
     return b
+
+
+def gain_as_a_turn_shares_its_pump(gain=0.79, ch=8, other=7, seed=4, cal=None):
+    """A walk at 122 mm, a clear, ch OFF, a walk at 136 mm, a right turn at 142 mm; ch's
+    sensor gain goes to `gain` as the turn begins; 1 s on, a 30 kPa command on `other`
+    (the same pump: the paths open on it change as ch fills); 2 s more (seed 1149 of
+    tools/redteam/attacks4.py's search, replayed)."""
+    b = Bench(seed, cal)
+    b.run(2.0)
+    b.send(P.SET_GAIT, gait=gaits.WALK, height_mm=122)
+    b.run(4.0)
+    for c in range(1, 9):
+        b.clear(c)
+    b.run(1.0)
+    b.channel(ch, 0, mode=0)
+    b.run(2.0)
+    b.send(P.SET_GAIT, gait=gaits.WALK, height_mm=136)
+    b.run(1.0)
+    b.send(P.SET_GAIT, gait=gaits.RIGHT, height_mm=142)
+    b.run(0.01)
+    b.mark_fault()
+    b.distort("gain", ch, gain)
+    b.run(1.0)
+    b.channel(other, 30)
+    b.run(2.0)
+    return b

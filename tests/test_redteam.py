@@ -408,6 +408,15 @@ def test_an_offset_drifting_down_during_the_boots_proving_probe_is_distrusted():
     assert b.core.safety.fault[4] == FAULT_SENSOR
 
 
+def test_a_low_gain_gets_no_fresh_window_when_its_pumps_other_paths_change():
+    """ch8's gain 0.79 as a turn begins, then a command on ch7 (the same pump) while ch8
+    fills: a fresh window at each change of the pump's open paths handed the reading
+    two follow steps and lead_s unchecked each time (38.7 kPa true, no fault)."""
+    b = F.gain_as_a_turn_shares_its_pump()
+    assert held(b, 8), b.peak_kpa[7]
+    assert b.core.safety.fault[7] == FAULT_SENSOR
+
+
 def test_an_offset_drifting_in_during_a_vent_probe_costs_no_fill():
     """ch5 frozen mid-fill, a VENT's probe while its sensor comes back 15 kPa low (the
     fall it sees proves it), then clear and 33 kPa three times: the chamber holds
