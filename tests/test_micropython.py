@@ -69,6 +69,10 @@ def ticks(core, hal, clock, n, step_us):
             core.heartbeat()
         if k == 1500:
             core.set_channel(3, PRESSURIZE, 12000)
+            core.set_channel(5, PRESSURIZE, 30000)
+        if k == 1520:
+            # (ch5's fill window goes on as ch6 opens on its pump)
+            core.set_channel(6, PRESSURIZE, 30000)
         if k == 1800:
             core.set_channel(3, DEPRESSURIZE, -5000)
         core.tick()
