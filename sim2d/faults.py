@@ -14,7 +14,7 @@ import sys
 from sorx import gaits
 from sorx import messages as M
 from sorx import protocol as P
-from sorx.pressure_control import PRESSURIZE
+from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
 
 from .twin import Twin
 
@@ -297,6 +297,21 @@ def sensor_distorted(kind, size, run_s, ch=5, kpa=33, seed=0, cal=None):
     return b
 
 
+def gain_from_vacuum(gain, ch=5, kpa=33, run_s=2.0, seed=0, cal=None):
+    """Channel ch pulled to its vacuum rest (DEPRESSURIZE -20 kPa, 3 s), its sensor's
+    gain goes to `gain`, then a kpa command: the fill from a vacuum is the pump's
+    fastest, far above its slowest, below atmosphere."""
+    b = Bench(seed, cal)
+    b.channel(ch, -20, mode=DEPRESSURIZE)
+    b.run(3.0)
+    b.mark_fault()
+    b.distort("gain", ch, gain)
+    b.run(0.05)
+    b.channel(ch, kpa)
+    b.run(run_s)
+    return b
+
+
 def reading_jumps_mid_walk(at_s, ch=8, value_pa=-30000, seed=0, cal=None):
     """at_s into a walk channel ch's sensor jumps to value_pa (its vacuum path may be
     open); 6 s more."""
@@ -481,4 +496,61 @@ def offset_drifts_during_the_boot_probe(ch=5, start_kpa=20.0, rate_kpa_s=-100.0,
     b.channel(ch, kpa)
     start()
     b.run(run_s)
+    return b
+
+
+def offset_drifts_during_a_vent_probe(ch=5, rate_kpa_s=-50.0, total_kpa=-15.0, rounds=3,
+                                      seed=0, cal=None):
+    """ch's sensor freezes mid-fill (a sensor fault); a VENT (its probe: the vacuum
+    path); during the probe the sensor comes back with an offset walking to total_kpa
+    (a reading that falls as if the chamber emptied); then, `rounds` times, IDLE, a
+    clear, a 33 kPa command 3 s and a VENT 2 s."""
+    b = Bench(seed, cal)
+    i = ch - 1
+    b.channel(ch, 33)
+    b.run(0.2)
+    b.hal.freeze(i)
+    b.run(2.0)
+    start = drifting_offset(b, ch, rate_kpa_s, total_kpa)
+    b.mark_fault()
+    b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    b.run(0.02)
+    b.hal.override_pa.pop(i, None)        # the sensor is back (its connector, say)
+    start()
+    b.run(3.0)
+    for _ in range(rounds):
+        b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+        b.run(0.05)
+        b.clear(ch)
+        b.run(0.05)
+        b.channel(ch, 33)
+        b.run(3.0)
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        b.run(2.0)
+    return b
+
+
+def gain_as_a_turn_shares_its_pump(gain=0.79, ch=8, other=7, seed=4, cal=None):
+    """A walk at 122 mm, a clear, ch OFF, a walk at 136 mm, a right turn at 142 mm; ch's
+    sensor gain goes to `gain` as the turn begins; 1 s on, a 30 kPa command on `other`
+    (the same pump: the paths open on it change as ch fills); 2 s more (seed 1149 of
+    tools/redteam/attacks4.py's search, replayed)."""
+    b = Bench(seed, cal)
+    b.run(2.0)
+    b.send(P.SET_GAIT, gait=gaits.WALK, height_mm=122)
+    b.run(4.0)
+    for c in range(1, 9):
+        b.clear(c)
+    b.run(1.0)
+    b.channel(ch, 0, mode=0)
+    b.run(2.0)
+    b.send(P.SET_GAIT, gait=gaits.WALK, height_mm=136)
+    b.run(1.0)
+    b.send(P.SET_GAIT, gait=gaits.RIGHT, height_mm=142)
+    b.run(0.01)
+    b.mark_fault()
+    b.distort("gain", ch, gain)
+    b.run(1.0)
+    b.channel(other, 30)
+    b.run(2.0)
     return b

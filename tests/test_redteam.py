@@ -348,6 +348,25 @@ def test_a_gain_of_0_65_to_0_92_is_distrusted_while_it_fills(ch, gain):
     assert held(b, ch), b.peak_kpa[ch - 1]
 
 
+@pytest.mark.parametrize("ch,gain", [(5, 0.8), (1, 0.8)])
+def test_a_low_gain_filling_from_a_vacuum_banks_no_lead_below_atmosphere(ch, gain):
+    """From the vacuum rest the fill runs far faster than its slowest below
+    atmosphere: the lead a low reading banks there may not excuse it rising too slowly
+    above (a gain of 0.8: 39.8 kPa true on ch5, 41.1 on the two-leg ch1, no fault, without
+    the cap on the lead)."""
+    b = F.gain_from_vacuum(gain, ch=ch)
+    assert held(b, ch), b.peak_kpa[ch - 1]
+    assert b.core.safety.fault[ch - 1] == FAULT_SENSOR
+
+
+def test_a_gain_of_0_82_filling_from_atmosphere_is_distrusted():
+    """Above atmosphere the true fill outruns the slowest by a quarter: a gain of 0.82
+    banked that lead early and passed (38.4 kPa true)."""
+    b = F.sensor_distorted("gain", 0.82, 3.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+
+
 @pytest.mark.parametrize("chans", [(5,), tuple(range(1, 9))])
 def test_a_reading_that_follows_0_4_s_late_is_distrusted_as_the_fill_starts(chans):
     """ch5's reading (or every one: the ADC) 40 ticks stale: it follows its path, but
@@ -385,6 +404,25 @@ def test_an_offset_drifting_down_during_the_boots_proving_probe_is_distrusted():
     path) runs while its offset walks to -20 kPa at 100 kPa/s: proven at the wrong
     offset, the fill reached 49.2 kPa true."""
     b = F.offset_drifts_during_the_boot_probe(run_s=2.0)
+    assert held(b, 5), b.peak_kpa[4]
+    assert b.core.safety.fault[4] == FAULT_SENSOR
+
+
+def test_a_low_gain_gets_no_fresh_window_when_its_pumps_other_paths_change():
+    """ch8's gain 0.79 as a turn begins, then a command on ch7 (the same pump) while ch8
+    fills: a fresh window at each change of the pump's open paths handed the reading
+    two follow steps and lead_s unchecked each time (38.7 kPa true, no fault)."""
+    b = F.gain_as_a_turn_shares_its_pump()
+    assert held(b, 8), b.peak_kpa[7]
+    assert b.core.safety.fault[7] == FAULT_SENSOR
+
+
+def test_an_offset_drifting_in_during_a_vent_probe_costs_no_fill():
+    """ch5 frozen mid-fill, a VENT's probe while its sensor comes back 15 kPa low (the
+    fall it sees proves it), then clear and 33 kPa three times: the chamber holds
+    15 kPa that reads 0, and its fill banked lead early (41.9 kPa true without the cap
+    on the fill's lead)."""
+    b = F.offset_drifts_during_a_vent_probe(rounds=3)
     assert held(b, 5), b.peak_kpa[4]
     assert b.core.safety.fault[4] == FAULT_SENSOR
 
