@@ -59,8 +59,8 @@ CEILINGS = {
     "lead_s": (0.0, 0.5),                 # the valves' and pumps' delay, a tick, the sensor's age
     # from lead_s after a path opens, its reading moves at a share of its path's
     # slowest rate that grows to all of it at onset_s (a pump spinning up): longer, a
-    # reading that lags passes
-    "onset_s": (0.0, 1.0),
+    # reading that lags passes (at 0.5 s a gain of 0.75 reached 39.1 kPa, at 0.3 s 32.9)
+    "onset_s": (0.0, 0.3),
     "coeff": (-1e6, 1e6),
     "rate_kpa_s": (0.0, 1000.0),          # a row of vent_kpa_s or fill_below_kpa_s
     # a closed chamber's gauge pressure falls no faster than exp(-t / leak_tau_s): the

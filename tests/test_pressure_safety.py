@@ -266,6 +266,7 @@ BAD_CALIBRATIONS = {
     "check_off": {"sensor_check": {"follow_s": 30}},
     "no_follow_step": {"sensor_check": {"follow_kpa": 0}},
     "follow_step_too_big": {"sensor_check": {"follow_kpa": 3}},   # a gain of 0.75 at 37.7 kPa
+    "onset_too_late": {"sensor_check": {"onset_s": 0.5}},      # a gain of 0.75 at 39.1 kPa
     "fill_too_slow": {"parts": {"bending": {"fill_kpa_s": 0.01}}},
     "stall_below_limit": {"parts": {"bending": {"fill_stall_kpa": 30}}},
     "limit_above_plausible": {"plausible_kpa": [-95, 30]},
