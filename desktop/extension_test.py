@@ -140,7 +140,12 @@ class Procedure:
     # ---- the board ------------------------------------------------------------------
     def keepalive(self):
         """A context in which another thread heartbeats the board (while a person
-        reads a ruler at the prompt, the main thread does not touch the link)."""
+        reads a ruler at the prompt, the main thread does not touch the link). A
+        lockstep twin runs only when polled, so a person's time is none of its own:
+        no thread (which would run it as fast as it can, as long as the prompt
+        happens to take)."""
+        if getattr(self.link.port, "lockstep", False):
+            return contextlib.nullcontext()
         import threading
         proc = self
 
