@@ -391,7 +391,7 @@ def frozen_at_zero_cleared(times=4, seed=0, cal=None):
     return b, peaks
 
 
-def _wrap_read(b, f):
+def wrap_read(b, f):
     """From now on the readings pass through f(out) after the HAL's own read."""
     read = b.hal.read_pressures_pa
 
@@ -410,7 +410,7 @@ def late_readings(b, chans, ticks):
         for i, buf in bufs.items():
             buf.append(out[i])
             out[i] = buf.pop(0) if len(buf) > ticks else buf[0]
-    _wrap_read(b, f)
+    wrap_read(b, f)
 
 
 def lagging_reading(b, ch, tau_s):
@@ -427,7 +427,7 @@ def lagging_reading(b, ch, tau_s):
             return
         st[0] = out[i] if st[0] is None else st[0] + a * (out[i] - st[0])
         out[i] = int(round(st[0]))
-    _wrap_read(b, f)
+    wrap_read(b, f)
 
 
 def drifting_offset(b, ch, rate_kpa_s, total_kpa):
@@ -443,7 +443,7 @@ def drifting_offset(b, ch, rate_kpa_s, total_kpa):
             o = st["off"] + step_pa
             st["off"] = max(o, total_kpa * 1000.0) if total_kpa < 0 else min(o, total_kpa * 1000.0)
             out[i] += int(round(st["off"]))
-    _wrap_read(b, f)
+    wrap_read(b, f)
 
     def start():
         st["on"] = True

@@ -8,7 +8,8 @@ import tree_import
 tree_import.install()
 from sorx import gaits, protocol as P
 from sorx.safety import INVALID_PA
-from sorx.sim2d.faults import Bench
+from sorx.sim2d.faults import Bench, wrap_read
+from sorx.sim2d.faults import drifting_offset as ramp_offset
 
 LIM = 36.0
 
@@ -20,16 +21,6 @@ def rep(name, b):
         name, pk, ch, "BROKE" if pk > LIM + 2 else "held", list(b.core.safety.fault),
         list(b.plant.pumps)))
     return pk
-
-
-def wrap_read(b, f):
-    """Channel readings pass through f(out) after the HAL's own read."""
-    read = b.hal.read_pressures_pa
-
-    def wrong(out):
-        read(out)
-        f(out)
-    b.hal.read_pressures_pa = wrong
 
 
 def lag(b, ch, tau_s):
@@ -224,26 +215,6 @@ def a_floor_gain(ch=5, gain=0.5, lead_s=0.08):
     b.distort("gain", ch, gain)
     b.channel(ch, 33); b.run(6)
     return rep("floor_gain: fill_min at floor, lead %.2f, ch%d gain %.2f, cmd 33" % (lead_s, ch, gain), b)
-
-
-def ramp_offset(b, ch, rate_kpa_s, total_kpa):
-    """From now on ch's reading gains an offset growing at rate_kpa_s until it reaches
-    total_kpa, then stays (a sensor's offset shifting, e.g. its supply or a temperature
-    step): returned is a function that starts the ramp."""
-    i = ch - 1
-    step_pa = rate_kpa_s * b.tw.tick_us / 1e3
-    st = {"on": False, "off": 0.0}
-
-    def f(out):
-        if st["on"] and out[i] != INVALID_PA:
-            o = st["off"] + step_pa
-            st["off"] = max(o, total_kpa * 1000) if total_kpa < 0 else min(o, total_kpa * 1000)
-            out[i] += int(round(st["off"]))
-    wrap_read(b, f)
-
-    def start():
-        st["on"] = True
-    return start
 
 
 def a_vent_offset(ch=5, hold=30, rate=-100, total=-15, kpa=33, how="gait"):

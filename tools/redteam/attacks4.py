@@ -17,20 +17,11 @@ tree_import.install()
 from sorx import gaits, protocol as P
 from sorx.pressure_control import DEPRESSURIZE
 from sorx.safety import INVALID_PA
-from sorx.sim2d.faults import Bench
+from sorx.sim2d.faults import Bench, wrap_read
 
 LIM = 36.0
 CLAIM = LIM + 2.0
 HEIGHTS = [0, 122, 125, 128, 132, 136, 140, 142]
-
-
-def wrap_read(b, f):
-    read = b.hal.read_pressures_pa
-
-    def wrong(out):
-        read(out)
-        f(out)
-    b.hal.read_pressures_pa = wrong
 
 
 def wrap_cmd(b, f):
