@@ -595,28 +595,28 @@ class Safety:
             m = min_pa_ms[i]
             j = pump_in[i]
             # (the last tick's pins: its pump ran behind its open valve)
-            nf = self.pump_fills[j] if pumps[j] and valves[valve_in[i]] else 0
+            nf = pump_fills[j] if pumps[j] and valves[valve_in[i]] else 0
             if (m and ok and not f and v < stall and 0 <= dt <= _LONG_US and nf
-                    and self.proven[i] and not self.pump_rising[j]):
-                if self.win_on[i] == 1 and self.win_n[i] != nf:
-                    self.win_sh[i] = nf if nf > self.win_n[i] else self.win_n[i]
+                    and proven[i] and not pump_rising[j]):
+                if win_on[i] == 1 and win_n[i] != nf:
+                    self.win_sh[i] = nf if nf > win_n[i] else win_n[i]
                     self.win_sh_us[i] = self.lead_us
-                    self.win_n[i] = nf
-                if not self.win_on[i] or self.win_n[i] != nf:
-                    self.win_on[i] = 2             # armed: lead_s on, from there
-                    self.win_n[i] = nf
-                    self.win_us[i] = 0
+                    win_n[i] = nf
+                if not win_on[i] or win_n[i] != nf:
+                    win_on[i] = 2             # armed: lead_s on, from there
+                    win_n[i] = nf
+                    win_us[i] = 0
                     self.win_sh_us[i] = 0
-                elif self.win_on[i] == 2:
-                    t = self.win_us[i] + dt
-                    self.win_us[i] = t
+                elif win_on[i] == 2:
+                    t = win_us[i] + dt
+                    win_us[i] = t
                     if t >= self.lead_us:
                         # past the valves' delay and the reading's worst age: from
                         # here it rises at least at the slowest fill (as the pump
                         # spins up, a share of it growing to all of it at onset_s)
-                        self.win_on[i] = 1
-                        self.win_pa[i] = v
-                        self.win_min_pa[i] = -2 * follow
+                        win_on[i] = 1
+                        win_pa[i] = v
+                        win_min_pa[i] = -2 * follow
                 else:
                     # (a pump shared by nf open paths gives each its share)
                     if v >= 0:
@@ -629,22 +629,22 @@ class Safety:
                         self.win_sh_us[i] -= dt
                         nf = self.win_sh[i]
                     r = r * dt // 1000 // nf
-                    t = self.win_us[i]
+                    t = win_us[i]
                     if t < self.onset_us:
-                        self.win_us[i] = t + dt
+                        win_us[i] = t + dt
                         r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
-                    w = self.win_min_pa[i] + r
+                    w = win_min_pa[i] + r
                     # the reading's lead over the slowest fill is held to the two
                     # follow steps it starts with: a lead banked where the fill is
                     # fastest (from a vacuum, below atmosphere) would otherwise
                     # excuse a reading that then rises too slowly (a gain of 0.8
                     # from -21 kPa: 39.8 kPa true before it tripped)
-                    k = v - self.win_pa[i] - (follow + follow)
+                    k = v - win_pa[i] - (follow + follow)
                     if w < k:
                         w = k
-                    self.win_min_pa[i] = w
+                    win_min_pa[i] = w
                     # (a reading `age` ticks old shows the chamber that long ago)
-                    if v - self.win_pa[i] < w - r * self.ctrl.age_ticks[i]:
+                    if v - win_pa[i] < w - r * self.ctrl.age_ticks[i]:
                         # it rose slower than its share of the pump fills a chamber:
                         # its reading is not the chamber's pressure (a gain too low),
                         # or the air went to a chamber whose valve sticks open and
