@@ -810,9 +810,192 @@ CASES = [
 ]
 
 
+# ---- more: backlog, heartbeats, ghost pump variants, calibration edges ----------------
+def stop_backlog(n_frames=2000, cmd="stop", what="walk"):
+    """n_frames of SET_CHANNEL queued (a flood), then STOP (or VENT): ticks until every
+    pump pin is off (STOP) or every fill path shut (VENT), counted from the STOP's arrival."""
+    b = Bench()
+    activity(b, what)
+    b.run(2.0)
+    for k in range(n_frames):
+        b.channel(1 + k % 8, 20)
+    if cmd == "stop":
+        b.send(P.STOP) if hasattr(P, "STOP") else b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    else:
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    b.mark_fault()
+    t = None
+    for k in range(2000):
+        b.run(0.01)
+        c = b.tw.core.ctrl
+        pumps_in = [c.pumps[j] for j in (0, 1, 2)]
+        fill = [c.valves[b.plant.valve_in[i]] and c.pumps[b.plant.pump_in[i]] for i in range(8)]
+        if (cmd == "stop" and not any(c.pumps) and not any(c.valves)) or (
+                cmd != "stop" and not any(fill)):
+            t = k + 1
+            break
+    return rep("%s behind %d queued frames (%d bytes) %s" % (cmd, n_frames, n_frames * 14, what),
+               b, "safe after %s ticks" % t)
+
+
+def heartbeats_stop(what="hold", kpa=33):
+    """Heartbeats stop as a 33 kPa fill starts: what the link timeout does to the pins."""
+    b = Bench()
+    activity(b, what)
+    b.run(3.0)
+    b.every = 0
+    b.channel(5, kpa)
+    b.mark_fault()
+    b.run(3.0)
+    c = b.tw.core.ctrl
+    return rep("heartbeats stop, ch5 %g kPa %s" % (kpa, what), b,
+               "pins: pumps %s valves on %d" % (list(c.pumps), sum(c.valves)))
+
+
+def ghost_leak(pump=2, ch=6, frac=0.3, what="walk"):
+    """A pump that runs with its pin low (pump_in index `pump`) and a LEAKING fill valve
+    (frac of the pump's flow passes it shut)."""
+    b = Bench()
+    activity(b, what)
+    b.run(2.0)
+    pl = b.plant
+    i = ch - 1
+
+    def f(v, p):
+        p[pump] = 1
+        return v, p
+    wrap_cmd(b, f)
+
+    def g(dt):
+        if pl.pumps[pl.pump_in[i]] and not pl.valves[pl.valve_in[i]]:
+            pk = pl.pressure_kpa
+            pk[i] += frac * 91.5 * max(0.0, 1 - pk[i] / 70.0) * dt / pl.volume[i]
+    wrap_step(b, g)
+    b.mark_fault()
+    follow_up(b, what, 8.0)
+    return rep("ghost pump %d + ch%d fill valve leaking %.2f %s" % (pump, ch, frac, what), b)
+
+
+def ghost_stuck(pump=0, ch=1, what="walk"):
+    """A pump that runs with its pin low and a fill valve stuck open behind it."""
+    b = Bench()
+    activity(b, what)
+    b.run(2.0)
+
+    def f(v, p):
+        p[pump] = 1
+        return v, p
+    wrap_cmd(b, f)
+    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    b.mark_fault()
+    follow_up(b, what, 8.0)
+    return rep("ghost pump %d + ch%d fill stuck open %s" % (pump, ch, what), b)
+
+
+def vent_shut_overfill(ch=5, what="hold"):
+    """ch's vacuum valve stuck shut (single): then a 33 kPa command after a hold."""
+    b = Bench()
+    b.plant.stick_valve(b.plant.valve_out[ch - 1], 0)
+    activity(b, what)
+    b.run(3.0)
+    b.mark_fault()
+    follow_up(b, what, 6.0)
+    return rep("ch%d vacuum valve stuck shut %s" % (ch, what), b)
+
+
+def cal_vent_slowest0(fault="freeze"):
+    """vent_kpa_s's slowest at 0 on every row (accepted): a frozen reading in a vent."""
+    rows = [[-40, 0, 175], [0, 0, 65], [40, 0, 65]]
+
+    def f(b):
+        b.channel(5, 30)
+        b.run(3.0)
+        b.hal.freeze(4)
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        b.run(2.0)
+        b.send(P.SET_GAIT, gait=0, height_mm=0)
+        b.run(0.05)
+        b.clear(5)
+        b.run(0.05)
+        b.channel(5, 33)
+        b.run(4.0)
+    over = {"parts": {"extension": {"vent_kpa_s": rows}, "bending": {"vent_kpa_s": rows}}}
+    return cal_case(over, f, "cal vent_kpa_s slowest 0, ch5 frozen in a vent, clear, 33")
+
+
+def cal_vent_wide_walk(rate=150.0, total=-10.0, ch=8, at_s=3.3):
+    """vent_kpa_s fastest at the ceiling, a walk, ch's offset ramps while it vents."""
+    from sorx.sim2d.faults import drifting_offset
+    rows = [[-40, 0, 250], [0, 27, 250], [40, 37, 250]]
+
+    def f(b):
+        start = drifting_offset(b, ch, -rate, total)
+        b.walk()
+        b.run(at_s)
+        start()
+        b.run(8.0)
+    over = {"parts": {"extension": {"vent_kpa_s": rows}, "bending": {"vent_kpa_s": rows}}}
+    return cal_case(over, f, "cal vent_kpa_s fastest 250, walk, ch%d offset %g kPa/s to %g at %.1f"
+                    % (ch, -rate, total, at_s))
+
+
+def vent_offset(hold=30.0, rate=150.0, total=-10.0, kpa=33.0, ch=5):
+    """ch holds `hold` kPa; a VENT; as its vacuum path opens its sensor's offset ramps to
+    `total` kPa at `rate` kPa/s (below the 250 kPa/s fall check); IDLE and a kpa
+    command (shipped calibration)."""
+    from sorx.sim2d.faults import drifting_offset
+    b = Bench()
+    b.channel(ch, hold)
+    b.run(3.0)
+    start = drifting_offset(b, ch, -rate, total)
+    b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    start()
+    b.mark_fault()
+    b.run(2.0)
+    b.send(P.SET_GAIT, gait=0, height_mm=0)
+    b.run(0.05)
+    b.channel(ch, kpa)
+    b.run(4.0)
+    return rep("vent_offset ch%d hold %g, VENT, offset %g kPa/s to %g, then %g" % (
+        ch, hold, -rate, total, kpa), b)
+
+
+def vent_offset_sweep(hold=30.0, ch=5):
+    """vent_offset over rates 60-240 kPa/s and totals -6..-15 kPa: the true peaks
+    (* : the channel's sensor fault latched)."""
+    for r in (60, 100, 150, 200, 240):
+        row = []
+        for t in (-6, -8, -10, -12, -15):
+            n = len(RESULTS)
+            import io, contextlib
+            with contextlib.redirect_stdout(io.StringIO()):
+                pk = vent_offset(hold, r, t, 33.0, ch)
+            row.append("%5.1f" % pk)
+        print("hold %g ch%d rate -%d kPa/s, totals -6,-8,-10,-12,-15 kPa: %s" % (
+            hold, ch, r, " ".join(row)))
+
+
+MORE = [
+    (hang_at, (0.12,)), (hang_at, (0.2,)), (hang_at, (0.06, 33.0, 5, 25.0)),
+    (hang_at, (0.06, 33.0, 1)),
+    (stop_backlog, (2000, "stop")), (stop_backlog, (2000, "vent")),
+    (heartbeats_stop, ("hold",)), (heartbeats_stop, ("walk",)),
+    (ghost_leak, (2, 6, 0.3)), (ghost_stuck, (0, 1)), (ghost_stuck, (2, 5)),
+    (ghost_stuck, (2, 8, "hold")),
+    (vent_shut_overfill, (5, "hold")), (vent_shut_overfill, (8, "walk")),
+    (cal_vent_slowest0, ()), (cal_vent_wide_walk, (150.0, -10.0)),
+    (cal_vent_wide_walk, (100.0, -8.0)), (cal_vent_wide, (100.0, -8.0)),
+    (cal_vent_wide, (200.0, -15.0)),
+    (vent_offset, (30.0, 150.0, -10.0)), (vent_offset, (20.0, 100.0, -8.0)),
+    (vent_offset, (30.0, 100.0, -10.0, 33.0, 8)), (vent_offset, (30.0, 100.0, -10.0, 33.0, 1)),
+    (hang_at, (0.18,)),
+]
+CASES += MORE
+
+
 def main(argv):
-    if not argv:
-        for f, a in CASES:
+    if not argv or argv[0] == "more":
+        for f, a in (MORE if argv else CASES):
             try:
                 f(*a)
             except Exception as e:  # noqa: BLE001 - a traceback is a finding
