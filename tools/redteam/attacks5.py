@@ -975,6 +975,63 @@ def vent_offset_sweep(hold=30.0, ch=5):
             hold, ch, r, " ".join(row)))
 
 
+def walk_vent_offset(ch=8, rate=150.0, total=-10.0, nth=2, gait=1, run_s=8.0):
+    """A gait; the `nth` time ch's vacuum path opens, its sensor's offset ramps to total
+    at rate (the moment the vent's lead allowance covers it); the gait goes on."""
+    from sorx.sim2d.faults import drifting_offset
+    b = Bench()
+    start = drifting_offset(b, ch, -rate, total)
+    b.send(P.SET_GAIT, gait=gait, height_mm=0)
+    i = ch - 1
+    pl = b.plant
+    was, seen = 0, 0
+    for _ in range(1500):
+        b.run(0.01)
+        c = b.tw.core.ctrl
+        now = c.valves[pl.valve_out[i]] and c.pumps[pl.pump_out[i]]
+        if now and not was:
+            seen += 1
+            if seen == nth:
+                break
+        was = now
+    b.mark_fault()
+    start()
+    b.run(run_s)
+    return rep("walk_vent_offset gait %d ch%d, vacuum opening #%d, offset %g kPa/s to %g" % (
+        gait, ch, nth, -rate, total), b)
+
+
+def adc_ref_clear(e=-0.08, ch=5, kpa=33.0, what="hold", tries=10):
+    """The ADC reference steps by e (every channel: offset zero_v*kpa_per_volt*e, gain
+    1+e); the sensor faults it latches are cleared (a person: `c` for each channel, and
+    the command again, `tries` times), then ch told kpa."""
+    b = Bench()
+    activity(b, what)
+    b.run(3.0)
+
+    def f(out):
+        for i in range(8):
+            if out[i] != INVALID_PA:
+                out[i] = int(out[i] * (1 + e) + ZERO_KPA * 1000 * e)
+    wrap_read(b, f)
+    b.mark_fault()
+    b.run(1.0)
+    refused = []
+    for _ in range(tries):
+        for c in range(1, 9):
+            refused.append(b.clear(c))
+        b.run(0.1)
+        b.channel(ch, kpa)
+        b.run(0.5)
+    b.run(4.0)
+    reasons = {}
+    for s in refused:
+        r = b.reply(s)
+        reasons[r] = reasons.get(r, 0) + 1
+    return rep("adc_ref_clear e=%+.2f %s, clears x%d, ch%d %g" % (e, what, tries, ch, kpa), b,
+               "clear replies %s" % reasons)
+
+
 MORE = [
     (hang_at, (0.12,)), (hang_at, (0.2,)), (hang_at, (0.06, 33.0, 5, 25.0)),
     (hang_at, (0.06, 33.0, 1)),
