@@ -230,10 +230,12 @@ def kink(ch=5, tube_frac=0.05, g=2.0, what="hold", at_s=3.0, run_s=6.0):
         step(dt)
         pl.volume[i] = vol
         t = pk[i]
-        q = (t - st["ch"]) * g * dt           # kPa of the chamber's moved through the kink
-        st["ch"] += q
-        t -= q / tube_frac
-        st["tube"] = t
+        # air through the kink toward the common pressure (exact for the linear
+        # exchange: stable at any g)
+        eq = (t * tube_frac + st["ch"]) / (1.0 + tube_frac)
+        a = 1.0 - math.exp(-g * dt * (1.0 + 1.0 / tube_frac))
+        st["ch"] += (eq - st["ch"]) * a
+        st["tube"] = t + (eq - t) * a
         # the sensor reads the tube: the HAL samples pk, so hand it the tube now and
         # put the chamber back for the judge after the board's next read
         pk[i] = st["ch"]
