@@ -1034,6 +1034,73 @@ def adc_ref_clear(e=-0.08, ch=5, kpa=33.0, what="hold", tries=10):
                "clear replies %s" % reasons)
 
 
+def pico_vent_offset(hold=30.0, rate=150.0, total=-10.0, kpa=33.0, ch=5):
+    """vent_offset on the emulated Pico (the stock MicroPython firmware, rp2040js): the
+    offset enters at the ADS1115's input (the sensor's output), the twin's chambers are
+    judged. Minutes on a loaded machine."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
+                                    "tests"))
+    from test_pico import Host
+    h = Host()
+    board = h.pt.board
+    real = board.step
+    st = {"on": False, "off": 0.0}
+    i = ch - 1
+    step_kpa = rate * 0.01
+
+    def step(us, pressures_kpa):
+        if st["on"]:
+            st["off"] = max(st["off"] - step_kpa, total)
+            p = list(pressures_kpa)
+            p[i] += st["off"]
+            return real(us, p)
+        return real(us, pressures_kpa)
+    board.step = step
+    h.boot()
+    pk = h.pt.twin.plant.pressure_kpa
+    peak = [0.0]
+
+    def run(n):
+        for _ in range(n):
+            h.run(1)
+            peak[0] = max(peak[0], pk[i])
+    try:
+        h.send(P.SET_CHANNEL, channel=ch, mode=1, desired_pa=int(hold * 1000))
+        run(300)
+        h.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        st["on"] = True
+        run(200)
+        h.send(P.SET_GAIT, gait=0, height_mm=0)
+        run(5)
+        seq = h.send(P.SET_CHANNEL, channel=ch, mode=1, desired_pa=int(kpa * 1000))
+        run(400)
+        t = h.telemetry()[-1]
+        print("%-78s true peak %5.1f kPa (ch%d) %s reply %s faults %s" % (
+            "PICO vent_offset ch%d hold %g, VENT, offset %g kPa/s to %g, then %g" % (
+                ch, hold, -rate, total, kpa), peak[0], ch,
+            "BREAK" if peak[0] > CLAIM else "held", h.reply(seq), t.get("faults")))
+    finally:
+        h.pt.close()
+
+
+def cal_gain(gain=0.8, onset_s=0.3, follow_kpa=1.5, floors=0, ch=5, kpa=33.0):
+    """sensor_check's onset_s / follow_kpa inside their ceilings (and, with floors, the
+    fill keys at their floors), ch's sensor gain `gain` from atmosphere, a kpa command."""
+    over = {"sensor_check": {"onset_s": onset_s, "follow_kpa": follow_kpa}}
+    if floors:
+        part = {"fill_kpa_s": 92, "fill_stall_kpa": 70, "fill_min_kpa_s": 69}
+        over["parts"] = {"extension": dict(part), "bending": dict(part)}
+        over["channels"] = dict((str(c), {"fill_kpa_s": 46, "fill_min_kpa_s": 34.5})
+                                for c in range(1, 5))
+
+    def f(b):
+        b.distort("gain", ch, gain)
+        b.channel(ch, kpa)
+        b.run(5.0)
+    return cal_case(over, f, "cal onset_s %g follow_kpa %g floors %d, ch%d gain %g, %g" % (
+        onset_s, follow_kpa, floors, ch, gain, kpa))
+
+
 MORE = [
     (hang_at, (0.12,)), (hang_at, (0.2,)), (hang_at, (0.06, 33.0, 5, 25.0)),
     (hang_at, (0.06, 33.0, 1)),
@@ -1048,6 +1115,8 @@ MORE = [
     (vent_offset, (30.0, 150.0, -10.0)), (vent_offset, (20.0, 100.0, -8.0)),
     (vent_offset, (30.0, 100.0, -10.0, 33.0, 8)), (vent_offset, (30.0, 100.0, -10.0, 33.0, 1)),
     (hang_at, (0.18,)),
+    (cal_gain, (0.82, 0.3)), (cal_gain, (0.8, 0.3, 2.0)), (cal_gain, (0.8, 0.3, 2.0, 1)),
+    (cal_gain, (0.8, 0.08, 1.5)),
 ]
 CASES += MORE
 
