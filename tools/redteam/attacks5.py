@@ -1101,6 +1101,24 @@ def cal_gain(gain=0.8, onset_s=0.3, follow_kpa=1.5, floors=0, ch=5, kpa=33.0):
         onset_s, follow_kpa, floors, ch, gain, kpa))
 
 
+def depress_offset(hold=30.0, dest=0.0, rate=150.0, total=-10.0, kpa=33.0, ch=5):
+    """ch holds `hold`; a DEPRESSURIZE command to `dest` as its sensor's offset ramps to
+    `total` at `rate` kPa/s; then a kpa command (a teleop user lowering, then raising)."""
+    from sorx.sim2d.faults import drifting_offset
+    b = Bench()
+    b.channel(ch, hold)
+    b.run(3.0)
+    start = drifting_offset(b, ch, -rate, total)
+    b.channel(ch, dest, mode=DEPRESSURIZE)
+    start()
+    b.mark_fault()
+    b.run(2.0)
+    b.channel(ch, kpa)
+    b.run(4.0)
+    return rep("depress_offset ch%d hold %g, DEPRESSURIZE to %g, offset %g kPa/s to %g, then %g"
+               % (ch, hold, dest, -rate, total, kpa), b)
+
+
 MORE = [
     (hang_at, (0.12,)), (hang_at, (0.2,)), (hang_at, (0.06, 33.0, 5, 25.0)),
     (hang_at, (0.06, 33.0, 1)),
@@ -1117,6 +1135,8 @@ MORE = [
     (hang_at, (0.18,)),
     (cal_gain, (0.82, 0.3)), (cal_gain, (0.8, 0.3, 2.0)), (cal_gain, (0.8, 0.3, 2.0, 1)),
     (cal_gain, (0.8, 0.08, 1.5)),
+    (depress_offset, (30.0, 0.0, 150.0, -10.0)), (depress_offset, (30.0, 10.0, 150.0, -10.0)),
+    (depress_offset, (25.0, 0.0, 100.0, -8.0, 33.0, 7)),
 ]
 CASES += MORE
 
