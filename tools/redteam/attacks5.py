@@ -1119,6 +1119,39 @@ def depress_offset(hold=30.0, dest=0.0, rate=150.0, total=-10.0, kpa=33.0, ch=5)
                % (ch, hold, dest, -rate, total, kpa), b)
 
 
+def pico_ghost_stuck(ch=6, walk_s=2.0, run_s=6.0):
+    """pump_ghost on the emulated Pico: a walk (the shipped 6.6 s cycle); pump 2 runs
+    whatever its pin says and ch's fill valve sticks open."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
+                                    "tests"))
+    from test_pico import Host
+    h = Host()
+    h.boot()
+    pl = h.pt.twin.plant
+    i = ch - 1
+    peak = [0.0]
+    try:
+        h.send(P.SET_GAIT, gait=gaits.WALK, height_mm=0)
+        h.run(int(walk_s * 100))
+        cmd = pl.command
+
+        def command(valves, pumps):
+            p = bytearray(pumps)
+            p[2] = 1
+            cmd(valves, p)
+        pl.command = command
+        pl.stick_valve(pl.valve_in[i], 1)
+        for _ in range(int(run_s * 100)):
+            h.run(1)
+            peak[0] = max(peak[0], pl.pressure_kpa[i])
+        t = h.telemetry()[-1]
+        print("%-78s true peak %5.1f kPa (ch%d) %s faults %s state %s" % (
+            "PICO ghost pump 2 + ch%d fill stuck open, walking" % ch, peak[0], ch,
+            "BREAK" if peak[0] > CLAIM else "held", t.get("faults"), t.get("state")))
+    finally:
+        h.pt.close()
+
+
 MORE = [
     (hang_at, (0.12,)), (hang_at, (0.2,)), (hang_at, (0.06, 33.0, 5, 25.0)),
     (hang_at, (0.06, 33.0, 1)),
