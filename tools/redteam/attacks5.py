@@ -1152,6 +1152,41 @@ def pico_ghost_stuck(ch=6, walk_s=2.0, run_s=6.0):
         h.pt.close()
 
 
+def staircase(fault="freeze", at_step=5, ch=5, step_kpa=3.0, dwell_s=1.0):
+    """A calibrate-extension-like staircase on ch (0 to 33 kPa in step_kpa steps, dwell_s
+    each, then a vent); the sensor fault enters at step `at_step`: "freeze", "zero",
+    "gain0.85", "offset-5", "ramp" (-8 kPa at 100 kPa/s), "stale8" (8 ticks old)."""
+    from sorx.sim2d.faults import drifting_offset, late_readings
+    b = Bench()
+    i = ch - 1
+    start = None
+    if fault == "ramp":
+        start = drifting_offset(b, ch, -100.0, -8.0)
+    k, p = 0, 0.0
+    while p < 33.0:
+        p = min(33.0, p + step_kpa)
+        if k == at_step:
+            b.mark_fault()
+            if fault == "freeze":
+                b.hal.freeze(i)
+            elif fault == "zero":
+                b.hal.override_pa[i] = 0
+            elif fault.startswith("gain"):
+                b.distort("gain", ch, float(fault[4:]))
+            elif fault.startswith("offset"):
+                b.distort("offset", ch, float(fault[6:]))
+            elif fault == "ramp":
+                start()
+            elif fault.startswith("stale"):
+                late_readings(b, (ch,), int(fault[5:]))
+        b.channel(ch, p)
+        b.run(dwell_s)
+        k += 1
+    b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    b.run(2.0)
+    return rep("staircase ch%d %g kPa steps, %s at step %d" % (ch, step_kpa, fault, at_step), b)
+
+
 MORE = [
     (hang_at, (0.12,)), (hang_at, (0.2,)), (hang_at, (0.06, 33.0, 5, 25.0)),
     (hang_at, (0.06, 33.0, 1)),
@@ -1170,6 +1205,8 @@ MORE = [
     (cal_gain, (0.8, 0.08, 1.5)),
     (depress_offset, (30.0, 0.0, 150.0, -10.0)), (depress_offset, (30.0, 10.0, 150.0, -10.0)),
     (depress_offset, (25.0, 0.0, 100.0, -8.0, 33.0, 7)),
+    (staircase, ("gain0.85", 8)), (staircase, ("offset-5", 3)), (staircase, ("freeze", 10)),
+    (staircase, ("stale8", 3)),
 ]
 CASES += MORE
 
