@@ -830,7 +830,6 @@ def stop_backlog(n_frames=2000, cmd="stop", what="walk"):
     for k in range(2000):
         b.run(0.01)
         c = b.tw.core.ctrl
-        pumps_in = [c.pumps[j] for j in (0, 1, 2)]
         fill = [c.valves[b.plant.valve_in[i]] and c.pumps[b.plant.pump_in[i]] for i in range(8)]
         if (cmd == "stop" and not any(c.pumps) and not any(c.valves)) or (
                 cmd != "stop" and not any(fill)):
@@ -968,7 +967,6 @@ def vent_offset_sweep(hold=30.0, ch=5):
     for r in (60, 100, 150, 200, 240):
         row = []
         for t in (-6, -8, -10, -12, -15):
-            n = len(RESULTS)
             import io, contextlib
             with contextlib.redirect_stdout(io.StringIO()):
                 pk = vent_offset(hold, r, t, 33.0, ch)
