@@ -13,60 +13,25 @@ both channels.
     python tools/path_rates.py [--profile first]
 """
 import argparse
-import math
+import os
+import sys
 
-from sorx import calibration
-from sorx.pressure_control import default_actuator_map
-from sorx.sim2d import params as _params
-from sorx.sim2d.pneumatics import Pneumatics
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+import tree_import  # noqa: E402  (this tree's sorx, not an installed one)
+tree_import.install()
 
-VENT_ROWS = [-40, -30, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0, 10, 20, 30, 40]
-FILL_ROWS = [-40, -30, -25, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0]
-
-
-def curve(ch, path, start_kpa, profile="first", dt_s=0.001, steps=3000):
-    """[(kPa, kPa/s)] along channel ch's path ("in" or "out") from start_kpa, its pump
-    alone on it (the valve's delay left out)."""
-    vi, pi, vo, po, nv, npump = default_actuator_map(8)
-    pl = Pneumatics(_params.make(_params.profile(profile)), vi, pi, vo, po, npump)
-    i = ch - 1
-    pl.pressure_kpa[i] = start_kpa
-    valves, pumps = bytearray(nv), bytearray(npump)
-    if path == "out":
-        valves[vo[i]], pumps[po[i]] = 1, 1
-    else:
-        valves[vi[i]], pumps[pi[i]] = 1, 1
-    out = []
-    for _ in range(steps):
-        pl.command(valves, pumps)
-        p0 = pl.pressure_kpa[i]
-        pl.step(dt_s)
-        r = abs(pl.pressure_kpa[i] - p0) / dt_s
-        if r > 1e-6:                        # (past the valve's delay)
-            out.append((p0, r))
-    return out
-
-
-def span(c, lo, hi):
-    rs = [r for p, r in c if lo - 1e-9 <= p <= hi + 1e-9]
-    return min(rs), max(rs)
+from sorx import calibration  # noqa: E402
+from sorx.desktop import path_rates as R  # noqa: E402
+from sorx.sim2d import params as _params  # noqa: E402
 
 
 def tables(ch, fill_min_kpa_s, profile="first"):
-    vent = curve(ch, "out", 50.0, profile) + curve(ch, "out", -45.0, profile)
-    v_rows = []
-    for k, p in enumerate(VENT_ROWS):
-        a = VENT_ROWS[max(k - 1, 0)]
-        b = VENT_ROWS[min(k + 1, len(VENT_ROWS) - 1)]
-        lo, hi = span(vent, a, b)
-        v_rows.append([p, 0 if k == 0 else math.floor(0.7 * lo), math.ceil(1.15 * hi)])
-    fill = curve(ch, "in", -52.0, profile)
-    f_rows = []
-    for k, p in enumerate(FILL_ROWS):
-        a = FILL_ROWS[k - 1] if k else p - 5
-        b = FILL_ROWS[min(k + 1, len(FILL_ROWS) - 1)]
-        lo, _ = span(fill, a, b)
-        f_rows.append([p, int(max(fill_min_kpa_s, math.floor(0.7 * lo)))])
+    """The twin's curves of channel ch, and the one-leg rows made from them."""
+    p = _params.make(_params.profile(profile))
+    vent = R.twin_curve(ch, "out", 50.0, p) + R.twin_curve(ch, "out", -45.0, p)
+    fill = R.twin_curve(ch, "in", -52.0, p)
+    v_rows = R.vent_rows([(q, q, r) for q, r in vent])
+    f_rows = R.fill_below_rows([(q, q, r) for q, r in fill], fill_min_kpa_s)
     return vent, fill, v_rows, f_rows
 
 

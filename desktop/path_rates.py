@@ -1,0 +1,185 @@
+"""How fast each chamber's fill and vacuum paths move it, by pressure band and pump
+share, and the calibration's rate tables made from that, with a margin: the one
+implementation behind ``tools/path_rates.py`` (the twin's pneumatics, sampled every
+millisecond) and ``sorx calibrate rates`` (a robot through its link, from its
+telemetry).
+
+A sample is ``(lo_kpa, hi_kpa, rate_kpa_s)``: a chamber moved at ``rate_kpa_s`` on
+average while it went between ``lo_kpa`` and ``hi_kpa``, stated as a one-leg chamber
+alone on its pump would move (the measured rate times the legs the channel feeds and
+the open paths its pump shared), which is how the calibration states its tables and
+how the board's checks scale them back (sorx.safety). The twin gives instantaneous
+samples (``lo == hi``); telemetry gives chords between two frames.
+
+The margins (documented in docs/firmware-safety.md, "Measuring the rate tables on the
+robot"): a table row holds 0.7 of the slowest and 1.15 of the fastest sample over the
+bands either side of it (so that the lines between rows stay inside the measured
+curve); the fill from atmosphere, ``fill_kpa_s`` and ``fill_min_kpa_s``, is the pump's
+rate at atmosphere on the calibration's linear model (falling to nothing at
+``fill_stall_kpa``), 1.08 of the fastest and 0.9 of the slowest estimate.
+"""
+import math
+
+VENT_ROWS = [-40, -30, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0, 10, 20, 30, 40]
+FILL_ROWS = [-40, -30, -25, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0]
+SLOW_MARGIN = 0.7
+FAST_MARGIN = 1.15
+FILL_FAST_MARGIN = 1.08
+FILL_SLOW_MARGIN = 0.9
+
+
+def _span(samples, a, b):
+    """(slowest, fastest) of the samples whose pressures meet [a, b], or None."""
+    rs = [r for lo, hi, r in samples if lo <= b + 1e-9 and hi >= a - 1e-9]
+    return (min(rs), max(rs)) if rs else None
+
+
+def vent_rows(samples, rows=VENT_ROWS):
+    """``vent_kpa_s``: [kpa, slowest, fastest] per row, from the vacuum path's samples
+    (the band of a row: the rows either side of it). The first row checks no slowest
+    (the pump nears its best vacuum there); a row no sample reaches checks none either,
+    and allows the fastest measured anywhere."""
+    top = max(r for _, _, r in samples)
+    out = []
+    for k, p in enumerate(rows):
+        s = _span(samples, rows[max(k - 1, 0)], rows[min(k + 1, len(rows) - 1)])
+        if s is None:
+            out.append([p, 0, int(math.ceil(FAST_MARGIN * top))])
+        else:
+            out.append([p, 0 if k == 0 else int(math.floor(SLOW_MARGIN * s[0])),
+                        int(math.ceil(FAST_MARGIN * s[1]))])
+    return out
+
+
+def fill_below_rows(samples, fill_min_kpa_s, rows=FILL_ROWS):
+    """``fill_below_kpa_s``: [kpa, slowest] per row below atmosphere, from the fill
+    path's samples, at least fill_min_kpa_s (a one-leg chamber's: below atmosphere a
+    chamber fills no slower than from it). A row no sample reaches takes the nearest
+    measured row above it (the fill quickens as the pressure falls: a smaller
+    chamber, a pump running downhill), else fill_min_kpa_s."""
+    least = int(math.ceil(fill_min_kpa_s - 1e-9))
+    out = []
+    for k, p in enumerate(rows):
+        s = _span(samples, rows[k - 1] if k else p - 5, rows[min(k + 1, len(rows) - 1)])
+        out.append([p, None if s is None else
+                    int(max(least, math.floor(SLOW_MARGIN * s[0])))])
+    known = None
+    for row in reversed(out):
+        if row[1] is None:
+            row[1] = least if known is None else known
+        else:
+            known = row[1]
+    return out
+
+
+def at_atmosphere(p0_kpa, p1_kpa, dt_s, stall_kpa):
+    """The fill rate at atmosphere (kPa/s) of a chamber that went from p0 to p1 (both
+    at or above atmosphere) in dt_s on the calibration's model, dp/dt = F (1 - p /
+    stall): F = stall ln((stall - p0) / (stall - p1)) / dt."""
+    return stall_kpa * math.log((stall_kpa - p0_kpa) / (stall_kpa - p1_kpa)) / dt_s
+
+
+def fill_from_atmosphere(estimates):
+    """(fill_min_kpa_s, fill_kpa_s) from estimates of a channel's fill at atmosphere
+    (at_atmosphere's, alone on its pump): 0.9 of the slowest, 1.08 of the fastest."""
+    return (math.floor(FILL_SLOW_MARGIN * min(estimates) * 10) / 10.0,
+            math.ceil(FILL_FAST_MARGIN * max(estimates) * 10) / 10.0)
+
+
+# ---- the twin's curves --------------------------------------------------------------
+def twin_curve(ch, path, start_kpa, params=None, volume=None, dt_s=0.001, steps=3000):
+    """[(kPa, kPa/s)] along channel ch's path ("in" or "out") from start_kpa on the
+    twin's pneumatics (sim2d.pneumatics with `params`, the chamber's volume scaled by
+    `volume`), its pump alone on it (the valve's delay left out)."""
+    from sorx.pressure_control import default_actuator_map
+    from sorx.sim2d.pneumatics import Pneumatics
+    vi, pi, vo, po, nv, npump = default_actuator_map(8)
+    pl = Pneumatics(params, vi, pi, vo, po, npump)
+    i = ch - 1
+    if volume is not None:
+        pl.volume[i] *= volume
+        pl._route()
+    pl.pressure_kpa[i] = start_kpa
+    valves, pumps = bytearray(nv), bytearray(npump)
+    if path == "out":
+        valves[vo[i]], pumps[po[i]] = 1, 1
+    else:
+        valves[vi[i]], pumps[pi[i]] = 1, 1
+    out = []
+    for _ in range(steps):
+        pl.command(valves, pumps)
+        p0 = pl.pressure_kpa[i]
+        pl.step(dt_s)
+        r = abs(pl.pressure_kpa[i] - p0) / dt_s
+        if r > 1e-6:                        # (past the valve's delay)
+            out.append((p0, r))
+    return out
+
+
+def twin_samples(ch, params, legs=1):
+    """(vent samples, fill samples) of the twin's channel ch, as one-leg samples."""
+    vent = twin_curve(ch, "out", 50.0, params) + twin_curve(ch, "out", -45.0, params)
+    fill = twin_curve(ch, "in", -52.0, params)
+    return ([(p, p, r * legs) for p, r in vent], [(p, p, r * legs) for p, r in fill])
+
+
+# ---- a robot's telemetry ------------------------------------------------------------
+def telemetry_samples(frames, amap, span=2):
+    """{(ch, "in"|"out"): [(p0 kPa, p1 kPa, kPa/s, share)]}: each channel's chords
+    between telemetry frames `span` apart while its path was open (its valve and its
+    pump on in those frames and in the one before: the valves' delay is past), the
+    open paths on its pump the same throughout (its share), no fault on it and no
+    frame lost between. Two frames of a board that samples each channel every 4th tick
+    at 10 ticks a frame show readings of the same age (a chord of one frame mixes
+    ages: a rate off by up to a fifth)."""
+    vin, pin, vout, pout = amap[:4]
+    n = len(vin)
+    out = {}
+    ticks = [f["ticks"] for f in frames]
+    for k in range(1, len(frames) - span):
+        f0, f1 = frames[k], frames[k + span]
+        step = (ticks[k + 1] - ticks[k]) % (1 << 30)
+        if step <= 0 or any((ticks[j + 1] - ticks[j]) % (1 << 30) != step
+                            for j in range(k - 1, k + span)):
+            continue
+        dt_s = span * step / 100.0
+        group = frames[k - 1:k + span + 1]
+        for path, valve, pump in (("in", vin, pin), ("out", vout, pout)):
+            for i in range(n):
+                if any(not g["valves"][valve[i]] or not g["pumps"][pump[i]] or g["faults"][i]
+                       for g in group):
+                    continue
+                shares = set(sum(1 for c in range(n) if pump[c] == pump[i] and
+                                 g["valves"][valve[c]]) for g in group)
+                if len(shares) != 1:
+                    continue
+                p0, p1 = f0["pressure_pa"][i] / 1000.0, f1["pressure_pa"][i] / 1000.0
+                rate = (p1 - p0) / dt_s if path == "in" else (p0 - p1) / dt_s
+                out.setdefault((i + 1, path), []).append((p0, p1, rate, shares.pop()))
+    return out
+
+
+def channel_tables(chords, legs, stall_kpa, tick_hz=100):
+    """(keys, info): the calibration keys of one channel from its telemetry chords
+    (telemetry_samples', by "in" and "out"): ``fill_kpa_s``, ``fill_min_kpa_s``,
+    ``vent_kpa_s``, ``fill_below_kpa_s``; info: how many chords and the fill's
+    estimates at atmosphere. Raises ValueError naming what was too little to measure."""
+    fills = chords.get("in") or []
+    vents = chords.get("out") or []
+    est = [at_atmosphere(p0, p1, (p1 - p0) / r, stall_kpa) * share
+           for p0, p1, r, share in fills if 0.0 <= p0 < p1 < stall_kpa and r > 0]
+    if len(est) < 2:
+        raise ValueError("%d fill chords above atmosphere (need 2: does the fill reach "
+                         "its maximum?)" % len(est))
+    fmin, fmax = fill_from_atmosphere(est)
+    below = [(min(p0, p1), max(p0, p1), r * share * legs)
+             for p0, p1, r, share in fills if min(p0, p1) < 0.0 and r > 0]
+    if not below:
+        raise ValueError("no fill chord below atmosphere (does the vacuum reach it?)")
+    vs = [(min(p0, p1), max(p0, p1), r * share * legs) for p0, p1, r, share in vents if r > 0]
+    if len(vs) < 2:
+        raise ValueError("%d vent chords (need 2)" % len(vs))
+    keys = {"fill_kpa_s": fmax, "fill_min_kpa_s": fmin, "vent_kpa_s": vent_rows(vs),
+            "fill_below_kpa_s": fill_below_rows(below, fmin * legs)}
+    info = {"chords": (len(est), len(below), len(vs)), "fill_at_atm_kpa_s": (min(est), max(est))}
+    return keys, info
