@@ -16,7 +16,15 @@ robot"): a table row holds 0.7 of the slowest and 1.15 of the fastest sample ove
 bands either side of it (so that the lines between rows stay inside the measured
 curve); the fill from atmosphere, ``fill_kpa_s`` and ``fill_min_kpa_s``, is the pump's
 rate at atmosphere on the calibration's linear model (falling to nothing at
-``fill_stall_kpa``), 1.08 of the fastest and 0.9 of the slowest estimate.
+``fill_stall_kpa``), 1.15 of the fastest and 0.9 of the slowest band's estimate.
+
+Telemetry comes ten frames a second: a chord spans 10-20 kPa where a chamber moves
+fast (below atmosphere, at 100-500 kPa/s), wider than the tables' 2.5 kPa bands. So
+from telemetry the vacuum and below-atmosphere tables keep the shape of the
+calibration's own (the twin's curve) and take the robot's scale: each chord's rate over
+what that shape predicts over the same pressures (``shape_scales``), their median less
+and plus twice its standard error (``scale_band``); the slowest row values times the
+least, the fastest times the greatest.
 """
 import math
 
@@ -24,7 +32,7 @@ VENT_ROWS = [-40, -30, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0, 10, 20, 3
 FILL_ROWS = [-40, -30, -25, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0]
 SLOW_MARGIN = 0.7
 FAST_MARGIN = 1.15
-FILL_FAST_MARGIN = 1.08
+FILL_FAST_MARGIN = 1.15
 FILL_SLOW_MARGIN = 0.9
 
 
@@ -79,11 +87,92 @@ def at_atmosphere(p0_kpa, p1_kpa, dt_s, stall_kpa):
     return stall_kpa * math.log((stall_kpa - p0_kpa) / (stall_kpa - p1_kpa)) / dt_s
 
 
-def fill_from_atmosphere(estimates):
-    """(fill_min_kpa_s, fill_kpa_s) from estimates of a channel's fill at atmosphere
-    (at_atmosphere's, alone on its pump): 0.9 of the slowest, 1.08 of the fastest."""
-    return (math.floor(FILL_SLOW_MARGIN * min(estimates) * 10) / 10.0,
-            math.ceil(FILL_FAST_MARGIN * max(estimates) * 10) / 10.0)
+def fill_from_atmosphere(estimates, band_kpa=10.0):
+    """(fill_min_kpa_s, fill_kpa_s, slowest, fastest) from [(pressure kPa, estimate)]
+    of a channel's fill at atmosphere (at_atmosphere's, alone on its pump): the
+    estimates averaged within each band of band_kpa (a reading's noise, 0.4 kPa, is
+    3 kPa/s on a chord of 0.2 s), then 0.9 of the slowest band and 1.15 of the
+    fastest (the first kPa above atmosphere fill faster than their band's mean: the
+    twin's chamber 91.5 kPa/s at atmosphere, 81 over its first band)."""
+    bands = {}
+    for p, e in estimates:
+        bands.setdefault(int(p // band_kpa), []).append(e)
+    means = [sum(v) / len(v) for v in bands.values()]
+    lo, hi = min(means), max(means)
+    fmin = math.floor(FILL_SLOW_MARGIN * lo * 10) / 10.0
+    fmax = math.ceil(FILL_FAST_MARGIN * hi * 10) / 10.0
+    return fmin, fmax, lo, hi
+
+
+def raise_fill_min(fmin, fastest, slowest):
+    """fill_min_kpa_s raised to MIN_FILL_RATIO of the fastest fill measured (the
+    loader's least) when that is still within 0.97 of the slowest; else as it was."""
+    from sorx.calibration import MIN_FILL_RATIO
+    need = math.ceil(MIN_FILL_RATIO * fastest * 10) / 10.0
+    return need if fmin < need <= 0.97 * slowest else fmin
+
+
+def _interp(rows, p, col):
+    if p <= rows[0][0]:
+        return rows[0][col]
+    for a, b in zip(rows, rows[1:]):
+        if p <= b[0]:
+            return a[col] + (b[col] - a[col]) * (p - a[0]) / (b[0] - a[0])
+    return rows[-1][col]
+
+
+def vent_shape(rows):
+    """The vacuum path's rate at p (kPa/s) a table's rows stand for: the middle of
+    slowest / 0.7 and fastest / 1.15 (vent_rows' margins); where no slowest is
+    checked, fastest / 1.15."""
+    def at(p):
+        lo, hi = _interp(rows, p, 1), _interp(rows, p, 2)
+        return (lo / SLOW_MARGIN + hi / FAST_MARGIN) / 2 if lo > 0 else hi / FAST_MARGIN
+    return at
+
+
+def fill_shape(below_rows, fill_min_kpa_s, stall_kpa):
+    """The fill path's rate at p a calibration stands for, one leg: below atmosphere
+    its fill_below_kpa_s rows / 0.7; above, fill_min_kpa_s / 0.9 falling to nothing at
+    the stall."""
+    def at(p):
+        if p < 0:
+            return _interp(below_rows, p, 1) / SLOW_MARGIN
+        return fill_min_kpa_s / FILL_SLOW_MARGIN * (stall_kpa - p) / stall_kpa
+    return at
+
+
+def shape_scales(samples, shape, steps=40):
+    """Each sample's rate over the rate `shape` predicts across its pressures (the
+    time shape takes from lo to hi, as the chamber took it)."""
+    out = []
+    for lo, hi, r in samples:
+        if hi - lo < 1e-6:
+            out.append(r / shape(lo))
+            continue
+        d = (hi - lo) / steps
+        t = sum(d / shape(lo + (k + 0.5) * d) for k in range(steps))
+        out.append(r / ((hi - lo) / t))
+    return out
+
+
+def scale_band(scales):
+    """(least, greatest) scale the samples support: their median less and plus twice
+    its standard error (a chord's noise is its own, the robot's scale is one)."""
+    v = sorted(scales)
+    n = len(v)
+    med = v[n // 2] if n % 2 else (v[n // 2 - 1] + v[n // 2]) / 2
+    if n < 2:
+        return med, med
+    mean = sum(v) / n
+    se = (sum((x - mean) ** 2 for x in v) / (n - 1)) ** 0.5 / n ** 0.5
+    return med - 2 * se, med + 2 * se
+
+
+def scaled_rows(rows, lo_scale, hi_scale):
+    """A table's rows, each slowest times lo_scale and fastest times hi_scale."""
+    return [[r[0], int(math.floor(r[1] * lo_scale))] + (
+        [int(math.ceil(r[2] * hi_scale))] if len(r) > 2 else []) for r in rows]
 
 
 # ---- the twin's curves --------------------------------------------------------------
@@ -125,13 +214,14 @@ def twin_samples(ch, params, legs=1):
 
 # ---- a robot's telemetry ------------------------------------------------------------
 def telemetry_samples(frames, amap, span=2):
-    """{(ch, "in"|"out"): [(p0 kPa, p1 kPa, kPa/s, share)]}: each channel's chords
-    between telemetry frames `span` apart while its path was open (its valve and its
-    pump on in those frames and in the one before: the valves' delay is past), the
-    open paths on its pump the same throughout (its share), no fault on it and no
-    frame lost between. Two frames of a board that samples each channel every 4th tick
-    at 10 ticks a frame show readings of the same age (a chord of one frame mixes
-    ages: a rate off by up to a fifth)."""
+    """{(ch, "in"|"out"): [(p0 kPa, p1 kPa, kPa/s, share, first)]}: each channel's
+    chords between telemetry frames `span` apart while its path was open (its valve
+    and its pump on in those frames), the open paths on its pump the same throughout
+    (its share), no fault on it and no frame lost between. `first`: the path was not
+    open in the frame before, so the chord may hold the valves' delay and a reading
+    taken before the flow started (its rate may be low, never high). Two frames of a
+    board that samples each channel every 4th tick at 10 ticks a frame show readings
+    of the same age (a chord of one frame mixes ages: a rate off by up to a fifth)."""
     vin, pin, vout, pout = amap[:4]
     n = len(vin)
     out = {}
@@ -143,7 +233,8 @@ def telemetry_samples(frames, amap, span=2):
                             for j in range(k - 1, k + span)):
             continue
         dt_s = span * step / 100.0
-        group = frames[k - 1:k + span + 1]
+        group = frames[k:k + span + 1]
+        before = frames[k - 1]
         for path, valve, pump in (("in", vin, pin), ("out", vout, pout)):
             for i in range(n):
                 if any(not g["valves"][valve[i]] or not g["pumps"][pump[i]] or g["faults"][i]
@@ -153,33 +244,56 @@ def telemetry_samples(frames, amap, span=2):
                                  g["valves"][valve[c]]) for g in group)
                 if len(shares) != 1:
                     continue
+                first = not (before["valves"][valve[i]] and before["pumps"][pump[i]])
                 p0, p1 = f0["pressure_pa"][i] / 1000.0, f1["pressure_pa"][i] / 1000.0
                 rate = (p1 - p0) / dt_s if path == "in" else (p0 - p1) / dt_s
-                out.setdefault((i + 1, path), []).append((p0, p1, rate, shares.pop()))
+                out.setdefault((i + 1, path), []).append((p0, p1, rate, shares.pop(), first))
     return out
 
 
-def channel_tables(chords, legs, stall_kpa, tick_hz=100):
+def channel_tables(chords, legs, stall_kpa, shape, fill_floor_kpa_s=0.0):
     """(keys, info): the calibration keys of one channel from its telemetry chords
     (telemetry_samples', by "in" and "out"): ``fill_kpa_s``, ``fill_min_kpa_s``,
-    ``vent_kpa_s``, ``fill_below_kpa_s``; info: how many chords and the fill's
-    estimates at atmosphere. Raises ValueError naming what was too little to measure."""
+    ``vent_kpa_s``, ``fill_below_kpa_s``, ``measured_fill_kpa_s``; info: how many chords and the fill's
+    estimates at atmosphere (the slowest and fastest band's) and the scales. `shape`:
+    the calibration's one-leg ``vent_kpa_s``, ``fill_below_kpa_s`` and the channel's
+    ``fill_min_kpa_s`` a leg, whose shape the new tables keep. fill_kpa_s is at least
+    fill_floor_kpa_s (the loader's floor). Raises ValueError naming what was too little to measure."""
     fills = chords.get("in") or []
     vents = chords.get("out") or []
-    est = [at_atmosphere(p0, p1, (p1 - p0) / r, stall_kpa) * share
-           for p0, p1, r, share in fills if 0.0 <= p0 < p1 < stall_kpa and r > 0]
+    est = [((p0 + p1) / 2, at_atmosphere(p0, p1, (p1 - p0) / r, stall_kpa) * share)
+           for p0, p1, r, share, first in fills
+           if 0.0 <= p0 < p1 < stall_kpa and r > 0 and not first]
     if len(est) < 2:
         raise ValueError("%d fill chords above atmosphere (need 2: does the fill reach "
                          "its maximum?)" % len(est))
-    fmin, fmax = fill_from_atmosphere(est)
+    fmin, fmax, slowest, fastest = fill_from_atmosphere(est)
+    fmax = max(fmax, fill_floor_kpa_s)       # (more cautious than measured: allowed)
+    fmin = raise_fill_min(fmin, fastest, slowest)
+    # (a first chord's rate may be low, never high: it bounds the slowest)
     below = [(min(p0, p1), max(p0, p1), r * share * legs)
-             for p0, p1, r, share in fills if min(p0, p1) < 0.0 and r > 0]
+             for p0, p1, r, share, first in fills if min(p0, p1) < 0.0 and r > 0]
     if not below:
         raise ValueError("no fill chord below atmosphere (does the vacuum reach it?)")
-    vs = [(min(p0, p1), max(p0, p1), r * share * legs) for p0, p1, r, share in vents if r > 0]
+    vs = [(min(p0, p1), max(p0, p1), r * share * legs)
+          for p0, p1, r, share, first in vents if r > 0 and not first]
     if len(vs) < 2:
         raise ValueError("%d vent chords (need 2)" % len(vs))
-    keys = {"fill_kpa_s": fmax, "fill_min_kpa_s": fmin, "vent_kpa_s": vent_rows(vs),
-            "fill_below_kpa_s": fill_below_rows(below, fmin * legs)}
-    info = {"chords": (len(est), len(below), len(vs)), "fill_at_atm_kpa_s": (min(est), max(est))}
+    v_k = shape_scales(vs, vent_shape(shape["vent_kpa_s"]))
+    f_k = shape_scales(below, fill_shape(shape["fill_below_kpa_s"],
+                                         shape["fill_min_kpa_s"], stall_kpa))
+    v_lo, v_hi = scale_band(v_k)
+    f_lo = scale_band(f_k)[0]
+    least = int(math.ceil(fmin * legs - 1e-9))
+    f_rows = [[p, max(least, v)] for p, v in
+              scaled_rows(shape["fill_below_kpa_s"], f_lo, 1.0)]
+    # what was measured, for the loader to judge the tables by (sorx.calibration)
+    lo = math.ceil(slowest * 10) / 10.0
+    hi = max(math.floor(fastest * 10) / 10.0, lo + 0.1)
+    keys = {"fill_kpa_s": max(fmax, hi), "fill_min_kpa_s": fmin,
+            "measured_fill_kpa_s": [lo, hi],
+            "vent_kpa_s": scaled_rows(shape["vent_kpa_s"], v_lo, v_hi),
+            "fill_below_kpa_s": f_rows}
+    info = {"chords": (len(est), len(below), len(vs)), "fill_at_atm_kpa_s": (slowest, fastest),
+            "vent_scale": (v_lo, v_hi), "fill_below_scale": f_lo}
     return keys, info

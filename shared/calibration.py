@@ -31,7 +31,8 @@ GAIT_RATE_KEYS = ("phase_s", "height_mm", "walk_mm_per_cycle", "left_deg_per_cyc
 # Every key a calibration may hold ("doc" is allowed in every object): a misspelt key
 # is refused by name instead of silently leaving the default in force.
 _CHANNEL_KEYS = ("eps_kpa", "range_kpa", "limit_kpa", "fill_kpa_s", "fill_stall_kpa",
-                 "leak_tau_s", "fill_min_kpa_s", "vent_kpa_s", "fill_below_kpa_s")
+                 "leak_tau_s", "fill_min_kpa_s", "vent_kpa_s", "fill_below_kpa_s",
+                 "measured_fill_kpa_s")
 _MODEL_KEYS = ("coeffs", "unit", "range_kpa", "r2", "rmse", "n", "fitted_from")
 _SCHEMA = {
     "version": None, "source": None, "doc": None, "plausible_kpa": None,
@@ -85,6 +86,14 @@ MIN_FILL_FLOOR_KPA_S = 36.0
 # pressure pass for healthy (55 kPa true with fill_min_kpa_s at 36 a leg,
 # tools/redteam/attacks3.py floor_gain)
 MIN_FILL_RATIO = 0.75
+# measured_fill_kpa_s: [slowest, fastest], the fill at atmosphere measured on the robot
+# itself, its pump alone on it (`sorx calibrate rates`). A robot is not the twin (its
+# chambers larger, its pump weaker): with it, the bound rests on the robot's own
+# fastest instead of the twin's floor (fill_kpa_s at least the fastest measured, and
+# at least MEASURED_FILL_FLOOR_KPA_S a leg), fill_min_kpa_s at most the slowest
+# measured, and the healthy band [fill_min_kpa_s, fill_kpa_s] is judged against the
+# measured fastest (a fill_kpa_s raised above it, more cautious, widens no band)
+MEASURED_FILL_FLOOR_KPA_S = 48.0   # (MIN_FILL_FLOOR_KPA_S / MIN_FILL_RATIO)
 # vent_kpa_s: how fast a one-leg chamber's air leaves through its vacuum path, its pump
 # alone on it, at each pressure ([kpa, slowest, fastest] rows, linear between them; a
 # channel feeding n legs moves 1/n of it, as fill_below_kpa_s's rows): no row's
@@ -283,12 +292,25 @@ class Calibration:
                 raise CalibrationError("%s.fill_min_kpa_s (%g) is below %g kPa/s: the check of "
                                        "a reading that rises too slowly would not be effective"
                                        % (where, fmin, low))
-            floor = FILL_FLOOR_KPA_S / len(CHANNELS[ch][1])
+            measured = _range(c, "measured_fill_kpa_s", where, "fill_kpa_s") \
+                if "measured_fill_kpa_s" in c else None
+            floor = (MEASURED_FILL_FLOOR_KPA_S if measured else FILL_FLOOR_KPA_S) / \
+                len(CHANNELS[ch][1])
             if fill < floor:
                 raise CalibrationError("%s.fill_kpa_s (%g) is below what its chamber can fill "
                                        "(%g kPa/s, alone on its pump from atmosphere): the "
                                        "bound would rise slower than the chamber"
                                        % (where, fill, floor))
+            if measured and fill < measured[1]:
+                raise CalibrationError("%s.fill_kpa_s (%g) is below the fill measured on the "
+                                       "robot (%g kPa/s, measured_fill_kpa_s): the bound would "
+                                       "rise slower than the chamber" % (where, fill,
+                                                                         measured[1]))
+            if measured and fmin > measured[0]:
+                raise CalibrationError("%s.fill_min_kpa_s (%g) is above the slowest fill "
+                                       "measured on the robot (%g kPa/s, measured_fill_kpa_s): "
+                                       "a healthy fill would be distrusted"
+                                       % (where, fmin, measured[0]))
             if stall < STALL_FLOOR_KPA:
                 raise CalibrationError("%s.fill_stall_kpa (%g) is below the pump's stall (%g "
                                        "kPa): the bound would rise slower than the chamber"
@@ -299,11 +321,14 @@ class Calibration:
                 # a bound that stalls below the limit would never stop a pump
                 raise CalibrationError("%s.fill_stall_kpa (%g) must be above limit_kpa (%g)"
                                        % (where, stall, lim))
-            if fmin and fmin < MIN_FILL_RATIO * fill:
-                raise CalibrationError("%s.fill_min_kpa_s (%g) is below %g of fill_kpa_s (%g "
+            top = measured[1] if measured else fill
+            if fmin and fmin < MIN_FILL_RATIO * top:
+                raise CalibrationError("%s.fill_min_kpa_s (%g) is below %g of %s (%g "
                                        "kPa/s): a reading that rises that slowly is too low "
-                                       "to be the chamber's" % (where, fmin, MIN_FILL_RATIO,
-                                                                fill))
+                                       "to be the chamber's" % (
+                                           where, fmin, MIN_FILL_RATIO,
+                                           "the fastest measured" if measured else
+                                           "fill_kpa_s", top))
             if fmin > fill:
                 raise CalibrationError("%s.fill_min_kpa_s (%g) must be at most fill_kpa_s (%g)"
                                        % (where, fmin, fill))

@@ -148,3 +148,95 @@ def gait_cmd(obj, port, mocap_url, out_path, heights_text, cycles):
             src.close()
         link.close()
         sys.stderr.flush()
+
+
+@calibrate.command("rates")
+@click.option("--port", envvar="SORX_PORT", required=True,
+              help="The board: a serial port, socket://HOST:PORT or sim://.")
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
+              help="The calibration to write (the --calibration file's own keys, or none, "
+                   "with each channel's measured rate tables); default: print it.")
+@click.option("--repeats", type=click.IntRange(1, 10), default=3, show_default=True,
+              help="Fill and vacuum steps per channel alone on its pump.")
+@click.option("--channels", "channels_text", default="1,2,3,4,5,6,7,8", show_default=True,
+              metavar="N,N,...", help="The channels to measure (the others keep theirs).")
+@click.pass_obj
+def rates_cmd(obj, port, out_path, repeats, channels_text):
+    """Measure the path-rate tables the board's pressure safety checks readings
+    against, on this robot: each chamber from its commandable minimum to its maximum
+    and back (never beyond the calibration's range), alone on its pump, and ch5 with
+    ch6, ch7 with ch8 venting together (as a gait's half-phase vents them); the rates
+    by pressure band and pump share from the board's telemetry, with the margins of
+    docs/firmware-safety.md. The new calibration is checked by the calibration
+    loader before it is written. The robot is vented at the end and on any stop
+    (about 10 s a channel; load the result with sorx deploy).
+
+    \b
+    Example: sorx calibrate rates --port /dev/ttyACM0 --out robot_rates.json
+    """
+    import json
+    from sorx import calibration
+    from ..options import check_out_file
+    from ..link import Link, LinkError
+    from ..rate_calibration import RateProcedure, RatesAborted, calibration_with, tables, \
+        write_checked, check
+    from ..signals import echo, on_signals
+    try:
+        chans = sorted(set(int(x) for x in channels_text.split(",")))
+    except ValueError:
+        raise click.BadParameter("%r: give channel numbers 1-8, comma separated"
+                                 % channels_text, param_hint="--channels")
+    if not chans or not all(1 <= c <= 8 for c in chans):
+        raise click.BadParameter("%r: channels are 1-8" % channels_text,
+                                 param_hint="--channels")
+    check_out_file(out_path, "--out")
+    cal = obj.cal
+    try:
+        link = Link(port)
+    except LinkError as e:
+        raise click.ClickException(str(e))
+    say = lambda t: echo(t, err=True)            # noqa: E731
+    try:
+        proc = RateProcedure(link, cal, chans, repeats, say=say)
+        say("%d steps on channels %s" % (len(proc.steps()), ",".join(str(c) for c in chans)))
+        with on_signals() as sig:
+            try:
+                frames = proc.run()
+            except (RatesAborted, LinkError, ValueError) as e:
+                raise click.ClickException("%s (the robot was vented)" % e)
+            except (KeyboardInterrupt, click.Abort):
+                echo("interrupted (%s): the robot was vented; nothing written" % (
+                    sig.name or "Ctrl-C"), err=True)
+                raise SystemExit(sig.exit_code())
+    finally:
+        link.close()
+    try:
+        keys, info = tables(frames, cal, chans)
+    except ValueError as e:
+        raise click.ClickException("too little to measure: %s" % e)
+    for ch in chans:
+        k, i = keys[ch], info[ch]
+        say("ch%d: fill at atmosphere %.1f-%.1f kPa/s (fill_min_kpa_s %g, fill_kpa_s %g); "
+            "chords %d fill, %d below atmosphere, %d vacuum" % (
+                ch, i["fill_at_atm_kpa_s"][0], i["fill_at_atm_kpa_s"][1], k["fill_min_kpa_s"],
+                k["fill_kpa_s"], i["chords"][0], i["chords"][1], i["chords"][2]))
+    if proc.faults_seen:
+        say("sensor faults latched while measuring (the old tables): %s" % ", ".join(
+            "ch%d" % ch for ch, _ in proc.faults_seen))
+    data = calibration_with(obj.calibration_path, keys,
+                            "sorx calibrate rates, %d repeats" % repeats)
+    try:
+        if out_path:
+            write_checked(data, out_path)
+        else:
+            check(data)
+    except (calibration.CalibrationError, OSError) as e:
+        msg = str(e)
+        msg = msg.split(".json: ", 1)[-1] if ".json: " in msg else msg
+        raise click.ClickException("the measured tables are refused by the calibration "
+                                   "loader: %s; nothing written" % msg)
+    if out_path:
+        click.echo("calibration with the measured rate tables written to %s; next: sorx "
+                   "deploy --calibration %s" % (out_path, out_path))
+    else:
+        click.echo(json.dumps(data, indent=1))

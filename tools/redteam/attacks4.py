@@ -5,7 +5,8 @@ the twin's TRUE chamber pressure (limit 36 kPa, claim: <= 38 kPa), never the boa
 
   python tools/redteam/attacks4.py search N [first_seed] [classes,comma,sep] [n_faults]
   python tools/redteam/attacks4.py one SEED [classes] [n_faults]   (one case, its log)
-  python tools/redteam/attacks4.py healthy N [first] [priors|narrow|fixed k=v]  (false trips)
+  python tools/redteam/attacks4.py healthy N [first] [priors|narrow|fixed k=v] [--measured]
+      (false trips; --measured: also with each robot's own tables, `sorx calibrate rates`)
   python tools/redteam/attacks4.py breaks | targeted | t_NAME ARGS...
 
 A case prints its seed, its log (what failed, when) and the true peak; a case over
@@ -400,10 +401,34 @@ PRIORS_USED = {"valve_delay_s": (0.01, 0.03), "pump_spinup_s": (0.0, 0.3),
                "tube_drop_kpa": (0.0, 10.0)}
 
 
-def healthy_one(seed, verbose=False, mode="priors", params=None):
+def measured_cal(seed, params, vol, repeats=3):
+    """`sorx calibrate rates`' tables measured on this robot (the twin with params and
+    chamber volumes vol, through a lockstep link), over the shipped calibration: the
+    Calibration, or the loader's one-line refusal (a str)."""
+    from sorx import calibration
+    from sorx.desktop.link import Link
+    from sorx.desktop import rate_calibration as RC
+    from sorx.sim2d.twin import Twin
+    tw = Twin(seed=seed % 5, params=params, firmware=True)
+    tw.plant.volume[:] = vol
+    tw.plant._route()
+    link = Link("sim://?lockstep=1")
+    link.port.twin = tw                   # (this robot behind the link)
+    cal = calibration.load()
+    try:
+        frames = RC.RateProcedure(link, cal, repeats=repeats).run()
+        keys, _ = RC.tables(frames, cal)
+        return RC.check(RC.calibration_with(None, keys, "attacks4 healthy measured"))
+    except (ValueError, RC.RatesAborted) as e:      # CalibrationError is a ValueError
+        return str(e).split(": ", 1)[-1] if ".json: " in str(e) else str(e)
+
+
+def healthy_one(seed, verbose=False, mode="priors", params=None, measured=False):
     """mode "priors": every pneumatic/sensor physics drawn over the twin's priors;
     "narrow": the default twin with chamber volumes +-15 % (legs perturbed), sensor
-    noise and ADC bits over their priors; "fixed": `params` as given, volumes +-15 %."""
+    noise and ADC bits over their priors; "fixed": `params` as given, volumes +-15 %.
+    measured: the board's calibration is the rate tables measured on this robot
+    (measured_cal); a robot whose tables the loader refuses returns (None, reason)."""
     rng = random.Random(10000 + seed)
     if mode == "priors":
         params = dict((k, rng.uniform(*v)) for k, v in PRIORS_USED.items())
@@ -412,7 +437,15 @@ def healthy_one(seed, verbose=False, mode="priors", params=None):
         params = {"sensor_noise_kpa": rng.uniform(0.1, 0.6), "adc_bits": rng.choice([10, 11, 12])}
     b = Bench(seed=seed % 5, params=params)
     vol = [round(v * rng.uniform(0.85, 1.15), 3) for v in b.plant.volume]
+    if measured:
+        cal = measured_cal(seed, params, vol)
+        if isinstance(cal, str):
+            if verbose:
+                print("healthy seed %d: refused: %s" % (seed, cal))
+            return None, cal
+        b = Bench(seed=seed % 5, params=params, cal=cal)
     b.plant.volume[:] = vol
+    b.plant._route()
     log = []
     for step in range(rng.randint(3, 6)):
         g = rng.choice([1, 1, 2, 3, 4])
@@ -424,20 +457,36 @@ def healthy_one(seed, verbose=False, mode="priors", params=None):
     fl = [i + 1 for i, f in enumerate(b.core.safety.fault) if f]
     nacks = [f for f in b.frames if f["type"] == "nack"]
     if fl or verbose:
-        print("healthy seed %d: faults on %s; params %s vol %s; %s; nacks %d" % (
-            seed, fl, dict((k, round(v, 3)) for k, v in params.items()), vol, log, len(nacks)))
+        print("healthy seed %d%s: faults on %s; params %s vol %s; %s; nacks %d" % (
+            seed, " (measured tables)" if measured else "", fl,
+            dict((k, round(v, 3)) for k, v in params.items()), vol, log, len(nacks)))
     return fl, max(b.peak_kpa)
 
 
-def healthy(n, first=0, mode="priors", params=None):
-    trips = 0
-    worst = 0.0
-    for s in range(first, first + n):
-        fl, pk = healthy_one(s, mode=mode, params=params)
-        trips += bool(fl)
-        worst = max(worst, pk)
-    print("healthy (%s %s): %d of %d robots latched a fault (%.0f %%); worst true %.1f kPa" % (
-        mode, params or "", trips, n, 100.0 * trips / n, worst))
+def healthy(n, first=0, mode="priors", params=None, measured=False):
+    """False trips over n drawn robots; measured: each robot's own measured tables
+    beside the nominal ones (the same robots, the same walks)."""
+    for meas in ((False, True) if measured else (False,)):
+        trips = refused = 0
+        worst = 0.0
+        why = {}
+        for s in range(first, first + n):
+            fl, pk = healthy_one(s, mode=mode, params=params, measured=meas)
+            if fl is None:
+                refused += 1
+                k = pk.split(" (")[0]
+                why[k] = why.get(k, 0) + 1
+                continue
+            trips += bool(fl)
+            worst = max(worst, pk)
+        ran = n - refused
+        print("healthy (%s %s, %s tables): %d of %d robots latched a fault (%.0f %%); worst "
+              "true %.1f kPa%s" % (
+                  mode, params or "", "measured" if meas else "nominal", trips, ran,
+                  100.0 * trips / max(ran, 1), worst,
+                  "; %d robots refused by the loader" % refused if refused else ""))
+        for k in sorted(why):
+            print("    refused %d: %s" % (why[k], k))
 
 
 # ---- targeted cases -------------------------------------------------------------------
@@ -888,12 +937,14 @@ if __name__ == "__main__":
     elif a[0] == "one":
         one(int(a[1]), cls(2), nf(3), verbose=True)
     elif a[0] == "healthy":
-        # healthy N [first] [priors|narrow|fixed key=value,...]
+        # healthy N [first] [priors|narrow|fixed key=value,...] [--measured]
+        meas = "--measured" in a
+        a = [x for x in a if x != "--measured"]
         mode = a[3] if len(a) > 3 else "priors"
         pr = None
         if mode.startswith("fixed"):
             pr = dict((kv.split("=")[0], float(kv.split("=")[1])) for kv in a[4].split(","))
-        healthy(int(a[1]), int(a[2]) if len(a) > 2 else 0, mode, pr)
+        healthy(int(a[1]), int(a[2]) if len(a) > 2 else 0, mode, pr, meas)
     elif a[0] == "breaks":
         breaks()
     elif a[0] == "targeted":

@@ -1,0 +1,230 @@
+"""Measuring a robot's path-rate tables through its link (`sorx calibrate rates`).
+
+Each chamber is driven, with the board's own commands under Algorithm 1, from its
+commandable minimum to its maximum and back (fill and vacuum paths, alone on their
+pumps), `repeats` times; then the channels whose vacuum paths a gait opens together on
+one pump (a half-phase vents ch5 with ch6 and ch7 with ch8) are vented together, so
+that the tables hold at a pump share of two. Nothing is commanded beyond the calibration's
+commandable range (below its limits). The rates come from the board's telemetry only
+(sorx.desktop.path_rates.telemetry_samples), and the tables from them with the
+margins of sorx.desktop.path_rates. The robot is vented at the end and on any way out.
+
+A sensor fault the board latches while a step runs (the board's current tables may
+not fit this robot: that is why it is measured) ends that step; the step's telemetry
+up to the fault still counts, the channel is vented (which proves its sensor) and its
+fault cleared before the next step.
+"""
+import json
+import os
+import tempfile
+import time
+
+from sorx import calibration, protocol as P
+from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE, default_actuator_map
+from sorx.robot import CHANNELS
+
+from . import path_rates as R
+
+# channels on one pump whose vacuum paths a gait opens together (a tripod's half-phase:
+# ch5 with ch6, ch7 with ch8 on vacuum pump 5); a gait fills no two channels of a pump
+# at once
+PAIRS = ((5, 6), (7, 8))
+RATE_KEYS = ("fill_kpa_s", "fill_min_kpa_s", "measured_fill_kpa_s", "vent_kpa_s",
+             "fill_below_kpa_s")
+
+
+class RatesAborted(RuntimeError):
+    pass
+
+
+class RateProcedure:
+    def __init__(self, link, cal, channels=tuple(range(1, 9)), repeats=2, pairs=True,
+                 say=None, step_timeout_s=8.0):
+        self.link, self.cal = link, cal
+        self.channels = tuple(channels)
+        self.repeats = repeats
+        self.pairs = [p for p in PAIRS if p[0] in self.channels and p[1] in self.channels] \
+            if pairs else []
+        self.say = say or (lambda text: None)
+        self.step_timeout_s = step_timeout_s
+        self.amap = default_actuator_map(8)
+        self.frames = []             # every telemetry frame seen
+        self.faults_seen = []        # (channel, step) of a fault latched while measuring
+        self.speed = getattr(link.port, "speed", 1.0)
+        self.tick_hz = 100
+
+    # ---- the board ------------------------------------------------------------------
+    def _poll(self):
+        self.link.heartbeat()
+        for f in self.link.poll():
+            if f["type"] == "telemetry":
+                self.frames.append(f)
+
+    def _wait(self, board_s):
+        """board_s of the board's own time, counted in its telemetry's ticks."""
+        start = None
+        hb = 0.1 / self.speed                 # 0 for a lockstep twin: no waiting
+        deadline = time.monotonic() + board_s / self.speed * 20 + 5.0
+        while True:
+            self._poll()
+            t = self.link.telemetry
+            if t is not None:
+                if t["loop_fault"]:
+                    raise RatesAborted("the board reports a loop fault (%d): stopped"
+                                       % t["loop_fault"])
+                if start is None:
+                    start = t["ticks"]
+                elif ((t["ticks"] - start) % (1 << 30)) >= board_s * self.tick_hz:
+                    return t
+            if time.monotonic() > deadline:
+                raise RatesAborted("the board's clock did not advance %.1f s (no "
+                                   "telemetry?)" % board_s)
+            time.sleep(hb / 2)
+
+    def _drive(self, chs, up, what):
+        """Command every channel of chs to its range's end (up: its maximum, by the fill
+        path; else its minimum, by the vacuum path) and wait until their paths have
+        closed there; a fault latched meanwhile ends the step (its channels vented and
+        cleared)."""
+        vin, _, vout = self.amap[:3]
+        for ch in chs:
+            c = self.cal.channel(ch)
+            self.link.set_channel(ch, PRESSURIZE if up else DEPRESSURIZE,
+                                  c.max_kpa if up else c.min_kpa)
+        t = self._wait(0.1)
+        for _ in range(int(self.step_timeout_s / 0.05)):
+            bad = [ch for ch in chs if t["faults"][ch - 1]]
+            if bad:
+                return self._recover(bad, what)
+            if all(not t["valves"][vin[ch - 1]] and not t["valves"][vout[ch - 1]]
+                   for ch in chs):
+                return
+            t = self._wait(0.05)
+        raise RatesAborted("%s: the paths of channel(s) %s did not close within %g s (the "
+                           "chamber does not reach its range's end?)"
+                           % (what, ",".join(str(c) for c in chs), self.step_timeout_s))
+
+    def _recover(self, bad, what):
+        self.faults_seen += [(ch, what) for ch in bad]
+        self.say("  %s: channel(s) %s latched a sensor fault (the board's current tables "
+                 "do not fit this robot); its telemetry so far counts" % (
+                     what, ",".join(str(c) for c in bad)))
+        from .link import LinkError
+        for ch in bad:
+            for attempt in range(3):   # a vent probes the sensor: its evidence clears it
+                self._vent()
+                try:
+                    self.link.request(P.CLEAR_FAULT, channel=ch)
+                    break
+                except LinkError as e:
+                    why = e
+            else:
+                raise RatesAborted("channel %d's sensor fault did not clear after 3 vents "
+                                   "(%s)" % (ch, why))
+
+    def _vent(self):
+        self.link.set_gait("vent")
+        for _ in range(100):
+            t = self._wait(0.1)
+            if t["state"] == 0:
+                return
+        raise RatesAborted("the board did not finish venting within 10 s")
+
+    # ---- the measurement ------------------------------------------------------------
+    def steps(self):
+        out = []
+        for ch in self.channels:
+            for k in range(self.repeats):
+                out.append(((ch,), "ch%d alone, %d of %d" % (ch, k + 1, self.repeats)))
+        for a, b in self.pairs:
+            out.append(((a, b), "ch%d and ch%d, their vacuum together" % (a, b)))
+        return out
+
+    def run(self):
+        """Drive every step; returns the telemetry frames. Vented however it ends."""
+        try:
+            self.tick_hz = self.link.hello(2.0)["tick_hz"] or 100
+            self._vent()
+            steps = self.steps()
+            for n, (chs, what) in enumerate(steps):
+                self.say("[%d/%d] %s: vacuum, fill, vacuum" % (n + 1, len(steps), what))
+                self._drive(chs, False, what + " (to its minimum)")
+                for ch in chs:                 # (one fill at a time, as a gait fills)
+                    self._drive((ch,), True, what + " (fill)")
+                self._drive(chs, False, what + " (vacuum)")
+            self._vent()
+        finally:
+            try:
+                self.link.set_gait("vent")
+                self._wait(0.5)
+            except Exception:      # noqa: BLE001 (the board vents itself on its link timeout)
+                pass
+        return self.frames
+
+
+def tables(frames, cal, channels=tuple(range(1, 9)), amap=None):
+    """({channel: calibration keys}, {channel: info}) from the frames; ValueError names
+    the channel with too little to go on."""
+    chords = R.telemetry_samples(frames, amap or default_actuator_map(8))
+    out, info = {}, {}
+    for ch in channels:
+        c = cal.channel(ch)
+        legs = len(CHANNELS[ch][1])
+        by = {"in": chords.get((ch, "in"), []), "out": chords.get((ch, "out"), [])}
+        # (the channel's tables as the file states them: one-leg rows, in kPa)
+        shape = {"vent_kpa_s": [[p / 1000.0, lo * legs, hi * legs] for p, lo, hi in c.vent_rows],
+                 "fill_below_kpa_s": [[p / 1000.0, lo * legs] for p, lo in c.fill_below_rows],
+                 "fill_min_kpa_s": c.fill_min_kpa_s * legs}
+        try:
+            keys, inf = R.channel_tables(by, legs, c.fill_stall_kpa, shape,
+                                         calibration.MEASURED_FILL_FLOOR_KPA_S / legs)
+        except ValueError as e:
+            raise ValueError("channel %d: %s" % (ch, e))
+        out[ch], info[ch] = keys, inf
+    return out, info
+
+
+def calibration_with(base_path, per_channel, measured_with):
+    """The calibration file's JSON (base_path's own overrides, or none) with each
+    channel's measured rate keys in its `channels` entry."""
+    data = {}
+    if base_path:
+        with open(base_path) as f:
+            data = json.load(f)
+    chans = data.setdefault("channels", {})
+    for ch, keys in sorted(per_channel.items()):
+        entry = chans.setdefault(str(ch), {})
+        entry.update(keys)
+    chans["doc"] = (chans.get("doc", "") + " " if chans.get("doc") else "") + (
+        "fill_kpa_s, fill_min_kpa_s, measured_fill_kpa_s, vent_kpa_s, fill_below_kpa_s of "
+        "channels %s measured "
+        "on the robot: %s" % (",".join(str(c) for c in sorted(per_channel)), measured_with))
+    return data
+
+
+def write_checked(data, out_path):
+    """Write data to out_path only if the calibration loader accepts it (a file beside
+    it first, renamed into place); CalibrationError names what it refused."""
+    d = os.path.dirname(os.path.abspath(out_path))
+    fd, tmp = tempfile.mkstemp(dir=d, prefix=".rates-", suffix=".json")
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(data, f, indent=1)
+            f.write("\n")
+        cal = calibration.load(tmp)
+        os.replace(tmp, out_path)
+        return cal
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def check(data):
+    """The calibration loader's verdict on data (raises CalibrationError), no file kept."""
+    fd, tmp = tempfile.mkstemp(suffix=".json")
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(data, f)
+        return calibration.load(tmp)
+    finally:
+        os.unlink(tmp)
