@@ -254,23 +254,25 @@ def telemetry_samples(frames, amap, span=2):
 def channel_tables(chords, legs, stall_kpa, shape, fill_floor_kpa_s=0.0):
     """(keys, info): the calibration keys of one channel from its telemetry chords
     (telemetry_samples', by "in" and "out"): ``fill_kpa_s``, ``fill_min_kpa_s``,
-    ``vent_kpa_s``, ``fill_below_kpa_s``, ``measured_fill_kpa_s``; info: how many chords and the fill's
-    estimates at atmosphere (the slowest and fastest band's) and the scales. `shape`:
+    ``vent_kpa_s``, ``fill_below_kpa_s``, ``measured_fill_kpa_s``; info: how many
+    chords and the fill's estimates at atmosphere (the slowest and fastest band's) and the scales. `shape`:
     the calibration's one-leg ``vent_kpa_s``, ``fill_below_kpa_s`` and the channel's
     ``fill_min_kpa_s`` a leg, whose shape the new tables keep. fill_kpa_s is at least
-    fill_floor_kpa_s (the loader's floor). Raises ValueError naming what was too little to measure."""
+    fill_floor_kpa_s (the loader's floor). Raises ValueError naming what was too little
+    to measure."""
     fills = chords.get("in") or []
     vents = chords.get("out") or []
-    est = [((p0 + p1) / 2, at_atmosphere(p0, p1, (p1 - p0) / r, stall_kpa) * share)
-           for p0, p1, r, share, first in fills
-           if 0.0 <= p0 < p1 < stall_kpa and r > 0 and not first]
-    if len(est) < 2:
-        raise ValueError("%d fill chords above atmosphere (need 2: does the fill reach "
-                         "its maximum?)" % len(est))
-    fmin, fmax, slowest, fastest = fill_from_atmosphere(est)
+    # (a first chord's rate may be low, never high: it counts for the slowest only)
+    est = [((p0 + p1) / 2, at_atmosphere(p0, p1, (p1 - p0) / r, stall_kpa) * share, first)
+           for p0, p1, r, share, first in fills if 0.0 <= p0 < p1 < stall_kpa and r > 0]
+    fast = [(p, e) for p, e, first in est if not first]
+    if not fast:
+        raise ValueError("no fill chord above atmosphere (does the fill reach its "
+                         "maximum, or did its sensor fault stop it?)")
+    fmin, _, slowest, _ = fill_from_atmosphere([(p, e) for p, e, _ in est])
+    _, fmax, _, fastest = fill_from_atmosphere(fast)
     fmax = max(fmax, fill_floor_kpa_s)       # (more cautious than measured: allowed)
     fmin = raise_fill_min(fmin, fastest, slowest)
-    # (a first chord's rate may be low, never high: it bounds the slowest)
     below = [(min(p0, p1), max(p0, p1), r * share * legs)
              for p0, p1, r, share, first in fills if min(p0, p1) < 0.0 and r > 0]
     if not below:
@@ -278,7 +280,8 @@ def channel_tables(chords, legs, stall_kpa, shape, fill_floor_kpa_s=0.0):
     vs = [(min(p0, p1), max(p0, p1), r * share * legs)
           for p0, p1, r, share, first in vents if r > 0 and not first]
     if len(vs) < 2:
-        raise ValueError("%d vent chords (need 2)" % len(vs))
+        raise ValueError("%d vacuum chords (need 2: does the vacuum reach its minimum, or "
+                         "did its sensor fault stop it?)" % len(vs))
     v_k = shape_scales(vs, vent_shape(shape["vent_kpa_s"]))
     f_k = shape_scales(below, fill_shape(shape["fill_below_kpa_s"],
                                          shape["fill_min_kpa_s"], stall_kpa))

@@ -86,11 +86,19 @@ class RateProcedure:
         path; else its minimum, by the vacuum path) and wait until their paths have
         closed there; a fault latched meanwhile ends the step (its channels vented and
         cleared)."""
+        from .link import LinkError
         vin, _, vout = self.amap[:3]
         for ch in chs:
             c = self.cal.channel(ch)
-            self.link.set_channel(ch, PRESSURIZE if up else DEPRESSURIZE,
-                                  c.max_kpa if up else c.min_kpa)
+            for attempt in (0, 1):
+                try:
+                    self.link.set_channel(ch, PRESSURIZE if up else DEPRESSURIZE,
+                                          c.max_kpa if up else c.min_kpa)
+                    break
+                except LinkError as e:
+                    if attempt or "faulted" not in str(e):
+                        raise
+                    self._recover([ch], what)     # (latched since the last frame)
         t = self._wait(0.1)
         for _ in range(int(self.step_timeout_s / 0.05)):
             bad = [ch for ch in chs if t["faults"][ch - 1]]
@@ -128,7 +136,7 @@ class RateProcedure:
             t = self._wait(0.1)
             if t["state"] == 0:
                 return
-        raise RatesAborted("the board did not finish venting within 10 s")
+        self.say("  the board did not finish venting within 10 s (faults %s)" % t["faults"])
 
     # ---- the measurement ------------------------------------------------------------
     def steps(self):
@@ -162,9 +170,10 @@ class RateProcedure:
         return self.frames
 
 
-def tables(frames, cal, channels=tuple(range(1, 9)), amap=None):
+def tables(frames, cal, channels=tuple(range(1, 9)), amap=None, partial=False):
     """({channel: calibration keys}, {channel: info}) from the frames; ValueError names
-    the channel with too little to go on."""
+    the channel with too little to go on (partial: that channel is left out, its
+    reason in info)."""
     chords = R.telemetry_samples(frames, amap or default_actuator_map(8))
     out, info = {}, {}
     for ch in channels:
@@ -179,7 +188,10 @@ def tables(frames, cal, channels=tuple(range(1, 9)), amap=None):
             keys, inf = R.channel_tables(by, legs, c.fill_stall_kpa, shape,
                                          calibration.MEASURED_FILL_FLOOR_KPA_S / legs)
         except ValueError as e:
-            raise ValueError("channel %d: %s" % (ch, e))
+            if not partial:
+                raise ValueError("channel %d: %s" % (ch, e))
+            info[ch] = {"error": str(e)}
+            continue
         out[ch], info[ch] = keys, inf
     return out, info
 

@@ -92,8 +92,10 @@ MIN_FILL_RATIO = 0.75
 # fastest instead of the twin's floor (fill_kpa_s at least the fastest measured, and
 # at least MEASURED_FILL_FLOOR_KPA_S a leg), fill_min_kpa_s at most the slowest
 # measured, and the healthy band [fill_min_kpa_s, fill_kpa_s] is judged against the
-# measured fastest (a fill_kpa_s raised above it, more cautious, widens no band)
+# measured fastest (a fill_kpa_s raised above it, more cautious, widens no band; at
+# most MEASURED_FILL_SPAN of it, or the floor)
 MEASURED_FILL_FLOOR_KPA_S = 48.0   # (MIN_FILL_FLOOR_KPA_S / MIN_FILL_RATIO)
+MEASURED_FILL_SPAN = 1.25          # fill_kpa_s at most this times the fastest measured
 # vent_kpa_s: how fast a one-leg chamber's air leaves through its vacuum path, its pump
 # alone on it, at each pressure ([kpa, slowest, fastest] rows, linear between them; a
 # channel feeding n legs moves 1/n of it, as fill_below_kpa_s's rows): no row's
@@ -306,6 +308,11 @@ class Calibration:
                                        "robot (%g kPa/s, measured_fill_kpa_s): the bound would "
                                        "rise slower than the chamber" % (where, fill,
                                                                          measured[1]))
+            if measured and fill > MEASURED_FILL_SPAN * measured[1] and fill > floor:
+                raise CalibrationError("%s.fill_kpa_s (%g) is more than %g times the fastest "
+                                       "fill measured (%g kPa/s, measured_fill_kpa_s): the "
+                                       "band of healthy fills would be wider than measured"
+                                       % (where, fill, MEASURED_FILL_SPAN, measured[1]))
             if measured and fmin > measured[0]:
                 raise CalibrationError("%s.fill_min_kpa_s (%g) is above the slowest fill "
                                        "measured on the robot (%g kPa/s, measured_fill_kpa_s): "

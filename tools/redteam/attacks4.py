@@ -401,26 +401,42 @@ PRIORS_USED = {"valve_delay_s": (0.01, 0.03), "pump_spinup_s": (0.0, 0.3),
                "tube_drop_kpa": (0.0, 10.0)}
 
 
-def measured_cal(seed, params, vol, repeats=3):
+def measured_cal(seed, params, vol, repeats=3, rounds=3):
     """`sorx calibrate rates`' tables measured on this robot (the twin with params and
-    chamber volumes vol, through a lockstep link), over the shipped calibration: the
-    Calibration, or the loader's one-line refusal (a str)."""
+    chamber volumes vol, through a lockstep link), over the shipped calibration, as a
+    person would: measure, deploy what was measured, measure again on it (a channel
+    whose sensor faults on the old tables measures once the others are right), at most
+    `rounds` times: the Calibration, or why it could not be had (a str)."""
     from sorx import calibration
-    from sorx.desktop.link import Link
+    from sorx.desktop.link import Link, LinkError
     from sorx.desktop import rate_calibration as RC
     from sorx.sim2d.twin import Twin
-    tw = Twin(seed=seed % 5, params=params, firmware=True)
-    tw.plant.volume[:] = vol
-    tw.plant._route()
-    link = Link("sim://?lockstep=1")
-    link.port.twin = tw                   # (this robot behind the link)
     cal = calibration.load()
-    try:
-        frames = RC.RateProcedure(link, cal, repeats=repeats).run()
-        keys, _ = RC.tables(frames, cal)
-        return RC.check(RC.calibration_with(None, keys, "attacks4 healthy measured"))
-    except (ValueError, RC.RatesAborted) as e:      # CalibrationError is a ValueError
-        return str(e).split(": ", 1)[-1] if ".json: " in str(e) else str(e)
+    have = {}
+    why = "not measured"
+    for r in range(rounds):
+        tw = Twin(seed=seed % 5, cal=cal, params=params, firmware=True)
+        tw.plant.volume[:] = vol
+        tw.plant._route()
+        link = Link("sim://?lockstep=1")
+        link.port.twin = tw                   # (this robot behind the link)
+        try:
+            proc = RC.RateProcedure(link, cal, repeats=repeats)
+            frames = proc.run()
+            keys, info = RC.tables(frames, cal, partial=True)
+            have.update(keys)
+            cal = RC.check(RC.calibration_with(None, have, "attacks4 healthy measured"))
+        except (ValueError, RC.RatesAborted, LinkError) as e:  # CalibrationError: a ValueError
+            why = str(e).split(".json: ", 1)[-1]
+            continue
+        missing = [ch for ch in range(1, 9) if ch not in keys]
+        if not missing and not proc.faults_seen:
+            return cal
+        why = "; ".join("ch%d: %s" % (ch, info[ch]["error"]) for ch in missing) or \
+            "sensor faults while measuring on %s" % sorted(set(c for c, _ in proc.faults_seen))
+    if len(have) == 8:
+        return cal               # (every channel measured, if not all in one round)
+    return why
 
 
 def healthy_one(seed, verbose=False, mode="priors", params=None, measured=False):
