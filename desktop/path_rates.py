@@ -16,7 +16,7 @@ robot"): a table row holds 0.7 of the slowest and 1.15 of the fastest sample ove
 bands either side of it (so that the lines between rows stay inside the measured
 curve); the fill from atmosphere, ``fill_kpa_s`` and ``fill_min_kpa_s``, is the pump's
 rate at atmosphere on the calibration's linear model (falling to nothing at
-``fill_stall_kpa``), 1.15 of the fastest and 0.9 of the slowest band's estimate.
+``fill_stall_kpa``), 1.2 of the fastest band's mean and 0.9 of the slowest's.
 
 Telemetry comes ten frames a second: a chord spans 10-20 kPa where a chamber moves
 fast (below atmosphere, at 100-500 kPa/s), wider than the tables' 2.5 kPa bands. So
@@ -32,7 +32,7 @@ VENT_ROWS = [-40, -30, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0, 10, 20, 3
 FILL_ROWS = [-40, -30, -25, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0]
 SLOW_MARGIN = 0.7
 FAST_MARGIN = 1.15
-FILL_FAST_MARGIN = 1.15
+FILL_FAST_MARGIN = 1.2
 FILL_SLOW_MARGIN = 0.9
 
 
@@ -87,18 +87,20 @@ def at_atmosphere(p0_kpa, p1_kpa, dt_s, stall_kpa):
     return stall_kpa * math.log((stall_kpa - p0_kpa) / (stall_kpa - p1_kpa)) / dt_s
 
 
-def fill_from_atmosphere(estimates, band_kpa=10.0):
+def fill_from_atmosphere(slow, fast, band_kpa=10.0):
     """(fill_min_kpa_s, fill_kpa_s, slowest, fastest) from [(pressure kPa, estimate)]
-    of a channel's fill at atmosphere (at_atmosphere's, alone on its pump): the
-    estimates averaged within each band of band_kpa (a reading's noise, 0.4 kPa, is
-    3 kPa/s on a chord of 0.2 s), then 0.9 of the slowest band and 1.15 of the
-    fastest (the first kPa above atmosphere fill faster than their band's mean: the
-    twin's chamber 91.5 kPa/s at atmosphere, 81 over its first band)."""
-    bands = {}
-    for p, e in estimates:
-        bands.setdefault(int(p // band_kpa), []).append(e)
-    means = [sum(v) / len(v) for v in bands.values()]
-    lo, hi = min(means), max(means)
+    of a channel's fill at atmosphere (at_atmosphere's, alone on its pump; `fast`:
+    those whose chord held no valve delay): the estimates' means within bands of
+    band_kpa (a reading's noise, 0.4 kPa, is 3 kPa/s on a chord of 0.2 s), the slowest
+    and the fastest band; then 0.9 of the slowest and 1.2 of the fastest (the first
+    kPa above atmosphere fill faster than their band's mean shows: the twin's one-leg
+    chamber 92.5 kPa/s at atmosphere, about 80 over its first band)."""
+    def means(est):
+        bands = {}
+        for p, e in est:
+            bands.setdefault(int(p // band_kpa), []).append(e)
+        return [sum(v) / len(v) for v in bands.values()]
+    lo, hi = min(means(slow)), max(means(fast))
     fmin = math.floor(FILL_SLOW_MARGIN * lo * 10) / 10.0
     fmax = math.ceil(FILL_FAST_MARGIN * hi * 10) / 10.0
     return fmin, fmax, lo, hi
@@ -269,8 +271,7 @@ def channel_tables(chords, legs, stall_kpa, shape, fill_floor_kpa_s=0.0):
     if not fast:
         raise ValueError("no fill chord above atmosphere (does the fill reach its "
                          "maximum, or did its sensor fault stop it?)")
-    fmin, _, slowest, _ = fill_from_atmosphere([(p, e) for p, e, _ in est])
-    _, fmax, _, fastest = fill_from_atmosphere(fast)
+    fmin, fmax, slowest, fastest = fill_from_atmosphere([(p, e) for p, e, _ in est], fast)
     fmax = max(fmax, fill_floor_kpa_s)       # (more cautious than measured: allowed)
     fmin = raise_fill_min(fmin, fastest, slowest)
     below = [(min(p0, p1), max(p0, p1), r * share * legs)

@@ -714,6 +714,32 @@ def t_check(key="onset_s", value=1.0, gain=0.75, ch=5, kpa=33, pump_flow=None, v
         key, value, pump_flow, vol, ch, gain, kpa), b)
 
 
+def t_measured(gain=0.75, ch=5, kpa=33, pump_flow=120.0, vol=1.0):
+    """t_check's robot (a pump of pump_flow, ch's chamber scaled by vol) twice: on the
+    shipped tables and on the tables `sorx calibrate rates` measures on it; ch's sensor
+    reads gain x its chamber, then a kpa command."""
+    params = {"pump_flow": pump_flow} if pump_flow else None
+    vols = [v * (vol if i == ch - 1 else 1.0) for i, v in enumerate([2, 2, 2, 2, 1, 1, 1, 1])]
+    cal = measured_cal(0, params, vols)
+    if isinstance(cal, str):
+        print("measured: refused: %s" % cal)
+        return None
+    c = cal.channel(ch)
+    out = []
+    for name, use in (("shipped", None), ("measured", cal)):
+        b = Bench(cal=use, params=params)
+        b.plant.volume[:] = vols
+        b.plant._route()
+        b.distort("gain", ch, gain)
+        b.channel(ch, kpa); b.run(5)
+        out.append(rep("measured: %s tables (ch%d fill_kpa_s %g, fill_min %g), pump_flow %s "
+                       "vol x%.2f, gain %.2f, cmd %g" % (
+                           name, ch, (use or b.tw.cal).channel(ch).fill_kpa_s,
+                           (use or b.tw.cal).channel(ch).fill_min_kpa_s, pump_flow, vol,
+                           gain, kpa), b))
+    return out
+
+
 def t_follow_stuck(ch=5, other=6, kpa=30, stuck="in", mode="follow"):
     """ch's fill valve stuck open and its sensor reading `other`'s chamber (follow) or
     swapped with it, as `other` fills on the same pump."""

@@ -1,0 +1,198 @@
+"""`sorx calibrate rates` on the lockstep twin: it writes a calibration the loader
+accepts whose rate tables bracket the twin's true path rates; it vents on Ctrl-C and
+on errors; bad arguments get one line; and a robot away from the shipped tables
+(chambers 15 % smaller) walks on its own measured tables without the false sensor
+fault the shipped ones latch."""
+import json
+import os
+import signal
+
+import pytest
+from click.testing import CliRunner
+
+from sorx import calibration, protocol as P
+from sorx.desktop import link as L, path_rates as R, rate_calibration as RC
+from sorx.desktop.cli import cli
+from sorx.pressure_control import default_actuator_map
+from sorx.robot import CHANNELS
+from sorx.sim2d import params as _params
+from sorx.sim2d.faults import Bench
+from sorx.sim2d.twin import Twin
+
+PORT = "sim://?lockstep=1"
+
+
+def _links(monkeypatch):
+    """The Links the command opens (to read the twin behind them)."""
+    links = []
+    init = L.Link.__init__
+
+    def link_init(self, *a, **k):
+        init(self, *a, **k)
+        links.append(self)
+    monkeypatch.setattr(L.Link, "__init__", link_init)
+    return links
+
+
+@pytest.fixture(scope="module")
+def measured(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rates") / "rates.json"
+    r = CliRunner().invoke(cli, ["calibrate", "rates", "--port", PORT, "--repeats", "2",
+                                 "--out", str(out)])
+    return r, out
+
+
+def _at(rows, p_pa, col):
+    """A table's rate (Pa/ms = kPa/s) at p_pa, linear between rows, as the board reads it."""
+    if p_pa <= rows[0][0]:
+        return rows[0][col]
+    for a, b in zip(rows, rows[1:]):
+        if p_pa <= b[0]:
+            return a[col] + (b[col] - a[col]) * (p_pa - a[0]) / (b[0] - a[0])
+    return rows[-1][col]
+
+
+def test_the_measured_calibration_loads_and_brackets_the_twins_true_rates(measured):
+    r, out = measured
+    assert r.exit_code == 0, r.output
+    assert "written to" in r.output
+    data = json.loads(out.read_text())
+    cal = calibration.load(str(out))
+    p = _params.make()
+    for ch in range(1, 9):
+        assert set(RC.RATE_KEYS) <= set(data["channels"][str(ch)])
+        c = cal.channel(ch)
+        fill = R.twin_curve(ch, "in", -20.0, p)
+        vent = R.twin_curve(ch, "out", 33.0, p)
+        # the fill from atmosphere, on the bound's model (falling to nothing at the stall)
+        s = c.fill_stall_kpa
+        norm = [q * s / (s - x) for x, q in fill if 0.0 <= x <= 33.0]
+        assert c.fill_min_kpa_s <= min(norm) and max(norm) <= c.fill_kpa_s, (ch, min(norm),
+                                                                             max(norm))
+        for x, q in vent:
+            if -20.0 <= x <= 33.0 and q > 2.0:     # (not the leak before the flow starts)
+                lo = _at(c.vent_rows, x * 1000, 1)
+                hi = _at(c.vent_rows, x * 1000, 2)
+                assert lo <= q <= hi, (ch, x, q, lo, hi)
+        for x, q in fill:
+            if -20.0 <= x < 0.0 and q > 2.0:
+                assert _at(c.fill_below_rows, x * 1000, 1) <= q, (ch, x, q)
+
+
+def test_the_command_prints_the_calibration_without_out(monkeypatch):
+    # (the tables from the module's run, not a second one: the procedure is stubbed)
+    monkeypatch.setattr(RC.RateProcedure, "run", lambda self: [])
+    monkeypatch.setattr(RC, "tables", lambda frames, cal, chans: (
+        {ch: {"fill_kpa_s": 95.0, "fill_min_kpa_s": 72.0} for ch in chans}, {ch: {
+            "fill_at_atm_kpa_s": (80.0, 82.0), "chords": (1, 1, 1)} for ch in chans}))
+    r = CliRunner().invoke(cli, ["calibrate", "rates", "--port", PORT, "--channels", "5"])
+    assert r.exit_code == 0, r.output
+    assert json.loads(r.stdout[r.stdout.index("{"):])["channels"]["5"]["fill_kpa_s"] == 95.0
+
+
+def _pins_safe(link):
+    """Judged by the twin's pins: every pressure pump off, every fill valve shut."""
+    vin, pin = default_actuator_map(8)[:2]
+    pl = link.port.twin.plant
+    return not any(pl.pumps[j] for j in set(pin)) and not any(pl.valves[v] for v in vin)
+
+
+def test_ctrl_c_vents_and_writes_nothing(tmp_path, monkeypatch):
+    links = _links(monkeypatch)
+    out = tmp_path / "r.json"
+    orig = L.Link.set_channel
+    calls = [0]
+
+    def hooked(self, *a, **k):
+        r = orig(self, *a, **k)
+        calls[0] += 1
+        if calls[0] == 4:                       # mid-fill of ch1
+            os.kill(os.getpid(), signal.SIGINT)
+        return r
+    monkeypatch.setattr(L.Link, "set_channel", hooked)
+    r = CliRunner().invoke(cli, ["calibrate", "rates", "--port", PORT, "--out", str(out)])
+    assert r.exit_code == 130, r.output
+    assert "interrupted (SIGINT): the robot was vented" in r.output
+    assert not out.exists()
+    assert _pins_safe(links[0])
+    assert max(abs(p) for p in links[0].port.twin.plant.pressure_kpa) < 2.0   # vented
+
+
+def test_an_error_mid_run_vents_with_one_line(tmp_path, monkeypatch):
+    links = _links(monkeypatch)
+    orig = RC.RateProcedure._drive
+    calls = [0]
+
+    def drive(self, chs, up, what):
+        calls[0] += 1
+        if calls[0] == 3:
+            self._wait(0.2)                      # (a fill under way)
+            raise L.LinkError("no answer to set_channel within 1.0 s")
+        return orig(self, chs, up, what)
+    monkeypatch.setattr(RC.RateProcedure, "_drive", drive)
+    r = CliRunner().invoke(cli, ["calibrate", "rates", "--port", PORT,
+                                 "--out", str(tmp_path / "r.json")])
+    assert r.exit_code == 1
+    assert r.output.strip().splitlines()[-1] == (
+        "Error: no answer to set_channel within 1.0 s (the robot was vented)")
+    assert "Traceback" not in r.output and _pins_safe(links[0])
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--channels", "0,9"], "channels are 1-8"),
+    (["--channels", "five"], "give channel numbers 1-8"),
+    (["--repeats", "0"], "--repeats"),
+    (["--out", "/no/such/dir/r.json"], "does not exist"),
+    (["--port", "sim://?speed=fast"], "cannot open"),
+])
+def test_bad_arguments_get_one_line(args, says):
+    base = {"--port": PORT}
+    for k in range(0, len(args), 2):
+        base[args[k]] = args[k + 1]
+    argv = ["calibrate", "rates"] + [x for kv in base.items() for x in kv]
+    r = CliRunner().invoke(cli, argv)
+    assert r.exit_code != 0 and "Traceback" not in r.output
+    assert says in r.output and "Error" in r.output.strip().splitlines()[-1]
+
+
+def test_tables_the_loader_refuses_are_not_written(tmp_path, monkeypatch):
+    monkeypatch.setattr(RC.RateProcedure, "run", lambda self: [])
+    monkeypatch.setattr(RC, "tables", lambda frames, cal, chans: (
+        {ch: {"fill_kpa_s": 95.0, "fill_min_kpa_s": 40.0,
+              "measured_fill_kpa_s": [80.0, 82.0]} for ch in chans},
+        {ch: {"fill_at_atm_kpa_s": (80.0, 82.0), "chords": (1, 1, 1)} for ch in chans}))
+    out = tmp_path / "r.json"
+    r = CliRunner().invoke(cli, ["calibrate", "rates", "--port", PORT, "--channels", "5",
+                                 "--out", str(out)])
+    assert r.exit_code == 1 and not out.exists() and "Traceback" not in r.output
+    assert r.output.strip().splitlines()[-1] == (
+        "Error: the measured tables are refused by the calibration loader: channel "
+        "5.fill_min_kpa_s (40) is below 0.75 of the fastest measured (82 kPa/s): a reading "
+        "that rises that slowly is too low to be the chamber's; nothing written")
+    assert not [f for f in os.listdir(tmp_path)]        # (no file beside it either)
+
+
+def test_a_robot_with_smaller_chambers_walks_on_its_measured_tables(monkeypatch):
+    """Chambers 15 % smaller than the twin's (seed 1, a walk at 142 mm): the shipped
+    tables latch a false sensor fault on ch6 (its vacuum faster than their fastest);
+    the tables measured on this robot do not. (Chambers 15 % larger walk clean on the
+    shipped tables: tools/redteam/attacks4.py healthy ... narrow --measured.)"""
+    vol = [0.85 * len(CHANNELS[ch][1]) for ch in range(1, 9)]
+    tw = Twin(seed=1, firmware=True)
+    tw.plant.volume[:] = vol
+    link = L.Link(PORT)
+    link.port.twin = tw                       # (this robot behind the link)
+    cal = calibration.load()
+    proc = RC.RateProcedure(link, cal, repeats=2)
+    keys, _ = RC.tables(proc.run(), cal)
+    assert not proc.faults_seen
+    own = RC.check(RC.calibration_with(None, keys, "test"))
+    faults = {}
+    for name, c in (("shipped", None), ("measured", own)):
+        b = Bench(seed=1, cal=c)
+        b.plant.volume[:] = vol
+        b.send(P.SET_GAIT, gait=1, height_mm=142)
+        b.run(20)
+        faults[name] = [i + 1 for i, f in enumerate(b.core.safety.fault) if f]
+        assert max(b.peak_kpa) <= 36.0
+    assert faults == {"shipped": [6], "measured": []}
