@@ -196,3 +196,25 @@ def test_a_robot_with_smaller_chambers_walks_on_its_measured_tables(monkeypatch)
         faults[name] = [i + 1 for i, f in enumerate(b.core.safety.fault) if f]
         assert max(b.peak_kpa) <= 36.0
     assert faults == {"shipped": [6], "measured": []}
+
+
+MEASURED_OK = {"fill_kpa_s": 70.0, "fill_min_kpa_s": 55.0, "measured_fill_kpa_s": [60.0, 66.0]}
+
+
+@pytest.mark.parametrize("change, says", [
+    ({"fill_kpa_s": 64.0}, "below the fill measured on the robot (66"),
+    ({"fill_kpa_s": 90.0}, "more than 1.25 times the fastest fill measured"),
+    ({"fill_min_kpa_s": 61.0}, "above the slowest fill measured on the robot (60"),
+    ({"fill_min_kpa_s": 49.0}, "below 0.75 of the fastest measured (66"),
+    ({"fill_kpa_s": 40.0, "fill_min_kpa_s": 36.0, "measured_fill_kpa_s": [36.0, 40.0]},
+     "below what its chamber can fill (48"),
+    ({"measured_fill_kpa_s": [66.0, 60.0]}, "min must be below max"),
+])
+def test_the_loader_judges_a_measured_channel_by_its_measurement(change, says):
+    calibration.load(overrides={"channels": {"5": MEASURED_OK}})      # below the twin's 92
+    with pytest.raises(calibration.CalibrationError) as e:
+        calibration.load(overrides={"channels": {"5": dict(MEASURED_OK, **change)}})
+    assert says in str(e.value) and "channel 5" in str(e.value)
+    with pytest.raises(calibration.CalibrationError):     # (no measurement: the twin's floor)
+        calibration.load(overrides={"channels": {"5": {"fill_kpa_s": 70.0,
+                                                       "fill_min_kpa_s": 55.0}}})
