@@ -56,9 +56,19 @@ class RateProcedure:
     # ---- the board ------------------------------------------------------------------
     def _poll(self):
         self.link.heartbeat()
-        for f in self.link.poll():
+        self.link.poll()
+
+    def _frames_of(self, frames):
+        for f in frames:
             if f["type"] == "telemetry":
                 self.frames.append(f)
+        return frames
+
+    def _record(self):
+        """Every frame the link reads counts, also those a request's wait for its ack
+        reads (a frame missed would cost the chords across it)."""
+        poll = type(self.link).poll
+        self.link.poll = lambda: self._frames_of(poll(self.link))
 
     def _wait(self, board_s):
         """board_s of the board's own time, counted in its telemetry's ticks."""
@@ -150,6 +160,7 @@ class RateProcedure:
 
     def run(self):
         """Drive every step; returns the telemetry frames. Vented however it ends."""
+        self._record()
         try:
             self.tick_hz = self.link.hello(2.0)["tick_hz"] or 100
             self._vent()
@@ -167,6 +178,7 @@ class RateProcedure:
                 self._wait(0.5)
             except Exception:      # noqa: BLE001 (the board vents itself on its link timeout)
                 pass
+            del self.link.poll
         return self.frames
 
 
