@@ -34,6 +34,7 @@ SLOW_MARGIN = 0.7
 FAST_MARGIN = 1.15
 FILL_FAST_MARGIN = 1.2
 FILL_SLOW_MARGIN = 0.9
+RATE_CEILING_KPA_S = 1000     # (sorx.calibration.CEILINGS["rate_kpa_s"])
 
 
 def _span(samples, a, b):
@@ -289,7 +290,9 @@ def channel_tables(chords, legs, stall_kpa, shape, fill_floor_kpa_s=0.0):
     v_lo, v_hi = scale_band(v_k)
     f_lo = scale_band(f_k)[0]
     least = int(math.ceil(fmin * legs - 1e-9))
-    f_rows = [[p, max(least, v)] for p, v in
+    # (a slowest above the rate ceiling, where a strong pump fills from far below the
+    # range, is held at it: a slowest lower than the chamber's is the cautious side)
+    f_rows = [[p, min(RATE_CEILING_KPA_S, max(least, v))] for p, v in
               scaled_rows(shape["fill_below_kpa_s"], f_lo, 1.0)]
     # what was measured, for the loader to judge the tables by (sorx.calibration)
     lo = math.ceil(slowest * 10) / 10.0

@@ -456,8 +456,6 @@ def healthy_one(seed, verbose=False, mode="priors", params=None, measured=False)
     if measured:
         cal = measured_cal(seed, params, vol)
         if isinstance(cal, str):
-            if verbose:
-                print("healthy seed %d: refused: %s" % (seed, cal))
             return None, cal
         b = Bench(seed=seed % 5, params=params, cal=cal)
     b.plant.volume[:] = vol
@@ -482,8 +480,9 @@ def healthy_one(seed, verbose=False, mode="priors", params=None, measured=False)
 def healthy(n, first=0, mode="priors", params=None, measured=False):
     """False trips over n drawn robots; measured: each robot's own measured tables
     beside the nominal ones (the same robots, the same walks)."""
+    nominal = {}
     for meas in ((False, True) if measured else (False,)):
-        trips = refused = 0
+        trips = refused = both = 0
         worst = 0.0
         why = {}
         for s in range(first, first + n):
@@ -492,7 +491,12 @@ def healthy(n, first=0, mode="priors", params=None, measured=False):
                 refused += 1
                 k = pk.split(" (")[0]
                 why[k] = why.get(k, 0) + 1
+                print("healthy seed %d: not measured: %s" % (s, pk))
                 continue
+            if not meas:
+                nominal[s] = bool(fl)
+            elif nominal.get(s):
+                both += 1
             trips += bool(fl)
             worst = max(worst, pk)
         ran = n - refused
@@ -500,9 +504,10 @@ def healthy(n, first=0, mode="priors", params=None, measured=False):
               "true %.1f kPa%s" % (
                   mode, params or "", "measured" if meas else "nominal", trips, ran,
                   100.0 * trips / max(ran, 1), worst,
-                  "; %d robots refused by the loader" % refused if refused else ""))
+                  "; %d robots not measured, %d of the %d measured faulted on the nominal "
+                  "tables" % (refused, both, ran) if meas else ""))
         for k in sorted(why):
-            print("    refused %d: %s" % (why[k], k))
+            print("    not measured %d: %s" % (why[k], k))
 
 
 # ---- targeted cases -------------------------------------------------------------------
