@@ -272,7 +272,11 @@ def channel_tables(chords, legs, stall_kpa, shape, fill_floor_kpa_s=0.0):
     if not fast:
         raise ValueError("no fill chord above atmosphere (does the fill reach its "
                          "maximum, or did its sensor fault stop it?)")
-    fmin, fmax, slowest, fastest = fill_from_atmosphere([(p, e) for p, e, _ in est], fast)
+    # (a chord that starts as the path opens counts only in a band no other reaches: a
+    # fill its sensor fault cut short)
+    bands = set(int(p // 10.0) for p, _ in fast)
+    slow = fast + [(p, e) for p, e, first in est if first and int(p // 10.0) not in bands]
+    fmin, fmax, slowest, fastest = fill_from_atmosphere(slow, fast)
     fmax = max(fmax, fill_floor_kpa_s)       # (more cautious than measured: allowed)
     fmin = raise_fill_min(fmin, fastest, slowest)
     below = [(min(p0, p1), max(p0, p1), r * share * legs)
