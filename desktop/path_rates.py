@@ -28,13 +28,14 @@ least, the fastest times the greatest.
 """
 import math
 
+from sorx.calibration import CEILINGS, MIN_FILL_RATIO
+
 VENT_ROWS = [-40, -30, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0, 10, 20, 30, 40]
 FILL_ROWS = [-40, -30, -25, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0]
 SLOW_MARGIN = 0.7
 FAST_MARGIN = 1.15
 FILL_FAST_MARGIN = 1.2
 FILL_SLOW_MARGIN = 0.9
-RATE_CEILING_KPA_S = 1000     # (sorx.calibration.CEILINGS["rate_kpa_s"])
 
 
 def _span(samples, a, b):
@@ -110,7 +111,6 @@ def fill_from_atmosphere(slow, fast, band_kpa=10.0):
 def raise_fill_min(fmin, fastest, slowest):
     """fill_min_kpa_s raised to MIN_FILL_RATIO of the fastest fill measured (the
     loader's least) when that is still within 0.97 of the slowest; else as it was."""
-    from sorx.calibration import MIN_FILL_RATIO
     need = math.ceil(MIN_FILL_RATIO * fastest * 10) / 10.0
     return need if fmin < need <= 0.97 * slowest else fmin
 
@@ -296,7 +296,8 @@ def channel_tables(chords, legs, stall_kpa, shape, fill_floor_kpa_s=0.0):
     least = int(math.ceil(fmin * legs - 1e-9))
     # (a slowest above the rate ceiling, where a strong pump fills from far below the
     # range, is held at it: a slowest lower than the chamber's is the cautious side)
-    f_rows = [[p, min(RATE_CEILING_KPA_S, max(least, v))] for p, v in
+    ceiling = CEILINGS["rate_kpa_s"][1]
+    f_rows = [[p, min(ceiling, max(least, v))] for p, v in
               scaled_rows(shape["fill_below_kpa_s"], f_lo, 1.0)]
     # what was measured, for the loader to judge the tables by (sorx.calibration)
     lo = math.ceil(slowest * 10) / 10.0
