@@ -258,8 +258,8 @@ def channel_tables(chords, legs, stall_kpa, shape, fill_floor_kpa_s=0.0):
     """(keys, info): the calibration keys of one channel from its telemetry chords
     (telemetry_samples', by "in" and "out"): ``fill_kpa_s``, ``fill_min_kpa_s``,
     ``vent_kpa_s``, ``fill_below_kpa_s``, ``measured_fill_kpa_s``; info: how many
-    chords and the fill's estimates at atmosphere (the slowest and fastest band's) and the scales. `shape`:
-    the calibration's one-leg ``vent_kpa_s``, ``fill_below_kpa_s`` and the channel's
+    chords, the fill's estimates at atmosphere (the slowest and fastest band's) and
+    the scales. `shape`: the calibration's one-leg ``vent_kpa_s``, ``fill_below_kpa_s`` and the channel's
     ``fill_min_kpa_s`` a leg, whose shape the new tables keep. fill_kpa_s is at least
     fill_floor_kpa_s (the loader's floor). Raises ValueError naming what was too little
     to measure."""
