@@ -140,6 +140,18 @@ def test_ticks_on_old_readings_allocate_nothing_under_heap_lock():
                         "hal.age_ticks = bytearray((1, 2, 3, 4, 1, 2, 3, 4))\n")
     code = code.replace("        if k == 1800:\n", "        if k == 1700:\n"
                         "            core.vent()\n        if k == 1800:\n")
+    # ch7 up to 20 kPa, down to 10 and, the tick its vacuum path closes, up again: the
+    # fill's follow check from where the vacuum left the reading (sorx.safety's sink_n)
+    # and the closed fill's follow check on a fresh reading (top_wait)
+    code = code.replace("        core.tick()\n", "        if k == 1820:\n"
+                        "            core.set_channel(7, PRESSURIZE, 20000)\n"
+                        "        if k > 1820 and core.ctrl.mode[6] == PRESSURIZE and "
+                        "hal.true_pa[6] > 19000 and not core.ctrl.open_in[6]:\n"
+                        "            core.set_channel(7, DEPRESSURIZE, 10000)\n"
+                        "        if k > 1820 and core.ctrl.mode[6] == DEPRESSURIZE and "
+                        "hal.true_pa[6] < 12000 and not core.ctrl.open_out[6]:\n"
+                        "            core.set_channel(7, PRESSURIZE, 20000)\n"
+                        "        core.tick()\n", 1)
     code = code.replace("N_TICKS", "2000").replace("STEP_US", "10000")
     out, fuel = mpy.run(code)
     ticks, writes, cycles, state = (int(x) for x in out.split()[:4])

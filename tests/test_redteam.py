@@ -48,6 +48,57 @@ def test_a_leaking_chamber_tops_up_without_a_false_sensor_fault():
     assert 30.0 <= b.true_kpa(4) <= LIMIT_KPA + MARGIN_KPA
 
 
+@pytest.mark.parametrize("seed,other,hold_s", [(1, None, 60.0), (2, 8, 30.0)])
+def test_a_chamber_held_near_its_limit_tops_up_without_a_false_sensor_fault(
+        seed, other, hold_s):
+    """ch7 told 33 kPa and held (its band starts at 28 kPa, near where the fill bound
+    shuts): its top-ups are cut short before the reading moves a follow step, the bound
+    rose at the pump's worst rate alone and fell only as the chamber leaks, and top-up
+    on top-up it reached its shut point 5 kPa above the reading: FAULT_SENSOR on a
+    healthy chamber after 49 s alone on its pump, 23 s with ch8 (the same pump) cycling
+    between 30 and -20 kPa every second. The closing fill's follow check, again on a
+    fresh reading after the valves' delay, trusts the reading that moved with it."""
+    b = F.Bench(seed)
+    b.channel(7, 33)
+    t = 0.0
+    while t < hold_s:
+        if other:
+            up = int(t) % 2 == 0
+            b.channel(other, 30 if up else -20, mode=1 if up else 2)
+        b.run(1.0)
+        t += 1.0
+    assert list(b.core.safety.fault) == [0] * 8
+    assert 27.0 <= b.true_kpa(6) and b.peak_kpa[6] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[6]
+
+
+@pytest.mark.parametrize("start_kpa,away_kpa,pre_s", [(30, 22, 0.03), (33, 22.5, 0.0)])
+def test_a_fill_right_after_a_vent_follows_from_where_the_vacuum_left_the_reading(
+        start_kpa, away_kpa, pre_s):
+    """ch7 driven down from its hold to away_kpa and, the tick its vacuum path closes,
+    told 33 kPa (what `sorx calibrate extension` does at a channel's end): the fill's
+    follow check started from a reading taken before the vacuum's last pull, up to
+    2.4 kPa above the chamber, and the bound ran out before the reading had moved a
+    follow step from it: FAULT_SENSOR on a healthy chamber."""
+    from sorx.pressure_control import DEPRESSURIZE
+    b = F.Bench()
+    b.channel(7, start_kpa)
+    b.run(4.0 + pre_s)
+    b.channel(7, away_kpa, mode=DEPRESSURIZE)
+    ctrl = b.core.ctrl
+    opened = False
+    for _ in range(500):
+        b.run(0.01)
+        if ctrl.open_out[6]:
+            opened = True
+        elif opened:
+            break
+    assert opened and not ctrl.open_out[6]
+    b.channel(7, 33)
+    b.run(1.5)
+    assert list(b.core.safety.fault) == [0] * 8
+    assert 30.0 <= b.true_kpa(6) and b.peak_kpa[6] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[6]
+
+
 LEAK_TICKS = """
 import micropython
 from sorx.core import Core

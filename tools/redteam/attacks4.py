@@ -649,6 +649,29 @@ def t_check(key="onset_s", value=1.0, gain=0.75, ch=5, kpa=33, pump_flow=None, v
         key, value, pump_flow, vol, ch, gain, kpa), b)
 
 
+def t_pinched(ch=7, hold=33, at_kpa=28.0, noise_kpa=0.4, kpa=33, run_s=30.0, seed=0):
+    """ch holds `hold` kPa; its sensor tube pinches: from then on it reads at_kpa plus
+    its own noise (a fresh draw with each fresh sample), whatever the chamber holds,
+    and the chamber is told kpa. Near the band's edge (kpa less eps_kpa) a fill opens
+    on a low draw and each closing fill's follow check can meet a high one."""
+    b = Bench(seed=seed)
+    b.channel(ch, hold); b.run(4.0)
+    i = ch - 1
+    r2 = random.Random(seed * 7 + ch)
+    st = [None, 0]
+
+    def f(out):
+        if out[i] != st[0]:
+            st[0] = out[i]
+            st[1] = int(at_kpa * 1000 + r2.gauss(0.0, noise_kpa * 1000))
+        out[i] = st[1]
+    wrap_read(b, f)
+    b.peak_kpa[i] = b.true_kpa(i)
+    b.channel(ch, kpa); b.run(run_s)
+    return rep("pinched: ch%d held %g, reads %g +- %g, cmd %g (seed %d)" % (
+        ch, hold, at_kpa, noise_kpa, kpa, seed), b)
+
+
 def t_follow_stuck(ch=5, other=6, kpa=30, stuck="in", mode="follow"):
     """ch's fill valve stuck open and its sensor reading `other`'s chamber (follow) or
     swapped with it, as `other` fills on the same pump."""
