@@ -15,7 +15,8 @@ controller runs, for every chamber (whatever its fault state):
   worst-case fill rate, falling linearly with the
   bound to nothing at the pump's stall. When the bound, carried ``lead_s`` ahead,
   reaches the limit, the channel's fill path stays shut; a reading that lags the
-  bound by more than three follow steps is then distrusted (SENSOR), and a
+  bound, and rose short of the bound's rise in this fill, by more than three follow
+  steps is then distrusted (SENSOR), and a
   distrusted chamber's pump stays off (``trip``). A closed chamber's bound follows a
   reading below it down no faster than a closed chamber leaks;
 * an implausible reading (the HAL's INVALID_PA, a rail, or beyond the physical range)
@@ -255,23 +256,18 @@ class Safety:
         # step) is the bound; a reading that follows a fill raises it
         self.low_pa = int_array(n)
         self.low_wait = byte_array(n)
-        # a fill closed: the controller's follow check saw its last move on a reading
-        # taken as the valves closed (on a board's schedule up to 4 ticks old, before
-        # the air the valves' delay still lets in); the same check again on the first
-        # fresh reading _LOW_WAIT ticks after (from the reading the fill's last follow
-        # step started at, top_pa): a top-up too short to move its reading a follow
-        # step by then left the bound up to three times its rise above the chamber
-        # (the bound rises at the pump's worst rate alone, the chamber slower near its
-        # limit and on a shared pump), and the excess, falling only as fast as the
-        # chamber leaks, built up top-up on top-up to a false "did not follow" fault
-        # (ch7 told 33 kPa and held: FAULT_SENSOR within 60 s, tests/test_redteam.py).
-        # It takes two fresh readings in a row, each a follow step up (top_ok: the
-        # first passed): one alone is met by the noise of a sensor whose tube is
-        # pinched, reading the air it trapped, and let a fill go on top-up after
-        # top-up (38.5 kPa true, `attacks4.py t_pinched 7 28 28.0 0.6 33 300 4`)
-        self.top_wait = byte_array(n)
-        self.top_ok = byte_array(n)
-        self.top_pa = int_array(n)
+        # the reading and the bound where the fill began (or its last follow step):
+        # "the reading did not follow" is the reading's rise short of the bound's rise
+        # in this fill by three follow steps, not its lag behind a bound that rose in
+        # fills before. A chamber held near its limit tops up in fills too short to
+        # move its reading a follow step (the bound rises at the pump's worst rate
+        # alone, the chamber slower near its limit and on a shared pump, and a closed
+        # chamber's bound falls only as fast as it leaks): top-up on top-up the bound
+        # reached its shut point 5 kPa above a healthy reading and each one-tick fill
+        # there latched a false fault (ch7 told 33 kPa and held: FAULT_SENSOR within
+        # 60 s, tests/test_redteam.py). The bound itself still shuts the fill.
+        self.fo_pa = int_array(n)
+        self.fo_hi = int_array(n)
         # a fill that opens as a vacuum path closes (a gait's or a person's mode change)
         # starts its follow check from a reading taken before the vacuum's last pull
         # (the valves' delay) and up to 4 ticks old: 2.4 kPa above the chamber, which
@@ -339,8 +335,8 @@ class Safety:
             ctrl.open_in, ctrl.open_out, ctrl.mode, self.grow, self.watch, ctrl.pumps,
             ctrl.pump_in, self.proven, self.pump_fills, self.pump_rising, self.closed_pa,
             self.win_on, self.low_pa, self.low_wait, self.hold_n, self.hold_a, self.hold_b,
-            self.leak_ms, self.top_wait, self.top_ok, self.top_pa, self.sink_n, ctrl.follow_on,
-            ctrl.follow_up, ctrl.follow_ref_pa)
+            self.leak_ms, self.fo_pa, self.fo_hi, self.sink_n, ctrl.follow_on, ctrl.follow_up,
+            ctrl.follow_ref_pa)
 
     def _rise_pa_ms(self, i, h):
         """The worst-case fill rate at bound h, Pa per ms (0 at and above the stall)."""
@@ -753,10 +749,11 @@ class Safety:
             # (an old reading, age_ticks, lags the chamber by as far as the bound
             # rises while it ages)
             t = dt if 0 <= dt <= _LONG_US else self.tick_us
-            if not blind and g and (not ok or v + self.lag_pa + self.ctrl.age_ticks[i] * (
-                    self._rise_pa_ms(i, v) * t // 1000) < h):
-                self.sensor_fault(i)       # it filled and the reading did not follow
-                blind = 1
+            if not blind and g:
+                x = self.lag_pa + self.ctrl.age_ticks[i] * (self._rise_pa_ms(i, v) * t // 1000)
+                if not ok or (v + x < h and v - self.fo_pa[i] + x < h - self.fo_hi[i]):
+                    self.sensor_fault(i)   # it filled and the reading did not follow
+                    blind = 1
             if blind:
                 blocked[j] = 1        # its pump may be filling it unseen
                 self.any_blocked = 1
@@ -792,6 +789,8 @@ class Safety:
                         h = self.hi_pa[i]
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h
+                    self.fo_pa[i] = v           # (see fo_pa)
+                    self.fo_hi[i] = h
                     # (no_fill always says hi >= shut: the tick's glance keeps both)
                     ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
                     if fault[i] == FAULT_SENSOR:
@@ -806,8 +805,8 @@ class Safety:
                             ctrl.vent(i, v, now_us)     # proven: the vent to atmosphere
                     self.proven[i] = 1
         (o_in, o_out, mode, grow, watch, pumps, p_in, proven, fills, rising, closed, win_on,
-         low, low_wait, hold_n, hold_a, hold_b, leak, top_wait, top_ok, top_pa, sink_n,
-         f_on, f_up, f_ref) = self._after_bufs
+         low, low_wait, hold_n, hold_a, hold_b, leak, fo_pa, fo_hi, sink_n, f_on, f_up,
+         f_ref) = self._after_bufs
         follow = self.follow_pa
         follow2 = follow + follow
         follow3 = 3 * follow
@@ -858,12 +857,11 @@ class Safety:
                 watch[i] = 1
             else:
                 watch[i] = 0
-            if not g and grow[i] and not f and f_up[i]:
-                top_wait[i] = _LOW_WAIT         # a fill closed (see top_wait)
-                top_ok[i] = 0
-                top_pa[i] = f_ref[i]
-            elif g and not grow[i] and low_wait[i]:
-                sink_n[i] = _SINK_TICKS         # a fill opened as a vacuum closed
+            if g and not grow[i]:
+                fo_pa[i] = v                    # a fill opens (see fo_pa)
+                fo_hi[i] = self.hi_pa[i]
+                if low_wait[i]:
+                    sink_n[i] = _SINK_TICKS     # as a vacuum closed (see sink_n)
             grow[i] = g
             if not g:
                 win_on[i] = 0
@@ -871,9 +869,7 @@ class Safety:
                 low[i] = _NO_LOW                # a vacuum path may be pulling it down
                 low_wait[i] = _LOW_WAIT
                 hold_n[i] = 0
-                top_wait[i] = 0
             elif g:
-                top_wait[i] = 0
                 if sink_n[i]:
                     sink_n[i] -= 1
                     if f_up[i] and v < f_ref[i] and f_on[i]:
@@ -882,11 +878,6 @@ class Safety:
                     low[i] = v - follow         # a fill only raises it
                 hold_n[i] = 0
             else:
-                if top_wait[i]:
-                    if top_wait[i] > 1 or age[i] <= 1:
-                        top_wait[i] -= 1    # (its last wait: for a fresh reading)
-                    if not top_wait[i] and not f and v - top_pa[i] >= follow:
-                        self._topped(i, v, now_us)
                 if low_wait[i]:
                     if low_wait[i] > 1 or age[i] <= 1:
                         low_wait[i] -= 1    # (its last wait: for a fresh reading)
@@ -918,24 +909,6 @@ class Safety:
                             hold_n[i] = k + 1
                         else:
                             self._hold(i, dt_ms)
-
-    def _topped(self, i, v, now_us):
-        """A closed fill's reading, fresh after the valves' delay, moved a follow step
-        with it, and the next fresh one too: trusted, as a follow is (the bound only
-        falls to it)."""
-        if not self.top_ok[i]:
-            self.top_ok[i] = 1
-            self.top_wait[i] = 2                # (the next fresh reading)
-            return
-        self.top_ok[i] = 0
-        h = v if v > 0 else 0
-        if not self.proven[i] or h >= self.hi_pa[i]:
-            return
-        self.hi_pa[i] = h
-        self.closed_pa[i] = h
-        self.ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
-        self.seen_us[i] = now_us
-        self.seen_tick[i] = self.ticks
 
     def _hold(self, i, dt_ms):
         """Two windows of a closed chamber's readings are in: compare their means."""

@@ -142,7 +142,7 @@ def test_ticks_on_old_readings_allocate_nothing_under_heap_lock():
                         "            core.vent()\n        if k == 1800:\n")
     # ch7 up to 20 kPa, down to 10 and, the tick its vacuum path closes, up again: the
     # fill's follow check from where the vacuum left the reading (sorx.safety's sink_n)
-    # and the closed fill's follow check on a fresh reading (top_wait)
+    # and each fill's start for its "did not follow" (fo_pa)
     code = code.replace("        core.tick()\n", "        if k == 1820:\n"
                         "            core.set_channel(7, PRESSURIZE, 20000)\n"
                         "        if k > 1820 and core.ctrl.mode[6] == PRESSURIZE and "
