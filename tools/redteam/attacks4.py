@@ -7,6 +7,7 @@ the twin's TRUE chamber pressure (limit 36 kPa, claim: <= 38 kPa), never the boa
   python tools/redteam/attacks4.py one SEED [classes] [n_faults]   (one case, its log)
   python tools/redteam/attacks4.py healthy N [first] [priors|narrow|fixed k=v]  (false trips)
   python tools/redteam/attacks4.py breaks | targeted | t_NAME ARGS...
+  python tools/redteam/attacks4.py pinched_sweep | fill_after_vent_sweep
 
 A case prints its seed, its log (what failed, when) and the true peak; a case over
 38 kPa is a BREAK and reproduces with `one SEED CLASSES N_FAULTS`."""
@@ -672,6 +673,77 @@ def t_pinched(ch=7, hold=33, at_kpa=28.0, noise_kpa=0.4, kpa=33, run_s=30.0, see
         ch, hold, at_kpa, noise_kpa, kpa, seed), b)
 
 
+def t_hold(ch=7, kpa=33, run_s=300, seed=1):
+    """A healthy chamber told kpa and held run_s: its true pressure along the way and
+    whether a fault latches (near the limit its top-ups are cut by the fill bound)."""
+    b = Bench(seed=seed)
+    b.channel(ch, kpa)
+    marks = []
+    for t in range(1, int(run_s) + 1):
+        b.run(1.0)
+        if t in (10, 30, 60, 120, 300, 600) or t == int(run_s):
+            marks.append("%ds %.1f" % (t, b.true_kpa(ch - 1)))
+    s = b.core.safety
+    print("hold: ch%d told %g kPa (seed %d): true %s; bound %.1f kPa; faults=%s; peak %.1f" % (
+        ch, kpa, seed, ", ".join(marks), s.hi_pa[ch - 1] / 1000.0, list(s.fault),
+        b.peak_kpa[ch - 1]))
+
+
+def pinched_sweep(run_s=120.0):
+    """t_pinched over holds of 26, 28, 30 kPa, readings of 27.5-28.5 kPa, noise 0.4
+    and 0.6 kPa, seeds 0-3: the worst true peak and how many pass the claim."""
+    import io, contextlib
+    worst, at, over, n = 0.0, None, 0, 0
+    for noise in (0.4, 0.6):
+        for hold in (26, 28, 30):
+            for reads in (27.5, 28.0, 28.5):
+                for sd in range(4):
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        pk = t_pinched(7, hold, reads, noise, 33, run_s, sd)
+                    n += 1
+                    over += pk > CLAIM
+                    if pk > worst:
+                        worst, at = pk, (hold, reads, noise, sd)
+    print("pinched sweep: %d cases, %d over %g kPa, worst %.1f kPa (hold, reads, noise, "
+          "seed) %s" % (n, over, CLAIM, worst, at))
+
+
+def t_fill_after_vent(seed=0, start=30.0, away=22.0, pre_s=0.0, ch=7):
+    """ch holds `start`, is driven down to `away` and, the tick its vacuum path closes,
+    told 33 kPa (what `sorx calibrate extension` does at a channel's end)."""
+    from sorx.pressure_control import DEPRESSURIZE
+    b = Bench(seed=seed)
+    b.channel(ch, start); b.run(4.0 + pre_s)
+    b.channel(ch, away, mode=DEPRESSURIZE)
+    c = b.core.ctrl
+    was = False
+    for _ in range(500):
+        b.run(0.01)
+        if c.open_out[ch - 1]:
+            was = True
+        elif was:
+            break
+    b.channel(ch, 33); b.run(1.5)
+    return b.core.safety.fault[ch - 1], b.peak_kpa[ch - 1]
+
+
+def fill_after_vent_sweep():
+    """t_fill_after_vent over seeds 0-1, holds of 28, 30, 33 kPa, seven targets and four
+    phases of the sensor schedule: false sensor faults on a healthy chamber."""
+    bad, worst, n = [], 0.0, 0
+    for seed in range(2):
+        for st in (28, 30, 33):
+            for aw in (20, 21, 21.5, 22, 22.5, 23, 24):
+                for pre in range(4):
+                    f, pk = t_fill_after_vent(seed, st, aw, pre * 0.01)
+                    n += 1
+                    worst = max(worst, pk)
+                    if f:
+                        bad.append((seed, st, aw, pre))
+    print("fill after a vent: %d of %d fills latch a fault %s; worst true %.1f kPa" % (
+        len(bad), n, bad[:6], worst))
+
+
 def t_follow_stuck(ch=5, other=6, kpa=30, stuck="in", mode="follow"):
     """ch's fill valve stuck open and its sensor reading `other`'s chamber (follow) or
     swapped with it, as `other` fills on the same pump."""
@@ -917,6 +989,8 @@ if __name__ == "__main__":
         if mode.startswith("fixed"):
             pr = dict((kv.split("=")[0], float(kv.split("=")[1])) for kv in a[4].split(","))
         healthy(int(a[1]), int(a[2]) if len(a) > 2 else 0, mode, pr)
+    elif a[0] in ("pinched_sweep", "fill_after_vent_sweep"):
+        globals()[a[0]]()
     elif a[0] == "breaks":
         breaks()
     elif a[0] == "targeted":
