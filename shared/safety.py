@@ -15,7 +15,8 @@ controller runs, for every chamber (whatever its fault state):
   worst-case fill rate, falling linearly with the
   bound to nothing at the pump's stall. When the bound, carried ``lead_s`` ahead,
   reaches the limit, the channel's fill path stays shut; a reading that lags the
-  bound by more than three follow steps is then distrusted (SENSOR), and a
+  bound, and rose short of the bound's rise in this fill, by more than three follow
+  steps is then distrusted (SENSOR), and a
   distrusted chamber's pump stays off (``trip``). A closed chamber's bound follows a
   reading below it down no faster than a closed chamber leaks;
 * an implausible reading (the HAL's INVALID_PA, a rail, or beyond the physical range)
@@ -99,6 +100,7 @@ _HOLD_W = const(128)
 _HOLD_PA = const(250)
 _HOLD_MIN_PA = const(5000)     # below it the leak's share is too small to matter
 _HOLD_LOW_PA = const(1000)     # a window's mean, less this, bounds the chamber below
+_SINK_TICKS = const(8)         # lead_s at 100 Hz (see sink_n)
 _LOW_WAIT = const(5)           # ticks after a vacuum path closes (its valves' delay),
                                # then a fresh reading (age_ticks), not one taken before
 # No chamber's air leaves faster than _FALL_PA_MS (250 kPa/s: the twin's fastest vent,
@@ -254,6 +256,26 @@ class Safety:
         # step) is the bound; a reading that follows a fill raises it
         self.low_pa = int_array(n)
         self.low_wait = byte_array(n)
+        # the reading and the bound where the fill began (or its last follow step):
+        # "the reading did not follow" is the reading's rise short of the bound's rise
+        # in this fill by three follow steps, not its lag behind a bound that rose in
+        # fills before. A chamber held near its limit tops up in fills too short to
+        # move its reading a follow step (the bound rises at the pump's worst rate
+        # alone, the chamber slower near its limit and on a shared pump, and a closed
+        # chamber's bound falls only as fast as it leaks): top-up on top-up the bound
+        # reached its shut point 5 kPa above a healthy reading and each one-tick fill
+        # there latched a false fault (ch7 told 33 kPa and held: FAULT_SENSOR within
+        # 60 s, tests/test_redteam.py). The bound itself still shuts the fill.
+        self.fo_pa = int_array(n)
+        self.fo_hi = int_array(n)
+        # a fill that opens as a vacuum path closes (a gait's or a person's mode change)
+        # starts its follow check from a reading taken before the vacuum's last pull
+        # (the valves' delay) and up to 4 ticks old: 2.4 kPa above the chamber, which
+        # then had to rise that much more before its reading moved a follow step, and
+        # the bound ran out first (FAULT_SENSOR on a healthy ch7, `sorx calibrate
+        # extension` driving it away from 33 kPa and back). For its first _SINK_TICKS
+        # the check counts from the lowest reading since the fill opened.
+        self.sink_n = byte_array(n)
         self.hold_n = int_array(n)          # ticks closed (see _HOLD_W)
         self.hold_a = int_array(n)          # the sums of the two windows' readings
         self.hold_b = int_array(n)
@@ -313,7 +335,8 @@ class Safety:
             ctrl.open_in, ctrl.open_out, ctrl.mode, self.grow, self.watch, ctrl.pumps,
             ctrl.pump_in, self.proven, self.pump_fills, self.pump_rising, self.closed_pa,
             self.win_on, self.low_pa, self.low_wait, self.hold_n, self.hold_a, self.hold_b,
-            self.leak_ms)
+            self.leak_ms, self.fo_pa, self.fo_hi, self.sink_n, ctrl.follow_on, ctrl.follow_up,
+            ctrl.follow_ref_pa)
 
     def _rise_pa_ms(self, i, h):
         """The worst-case fill rate at bound h, Pa per ms (0 at and above the stall)."""
@@ -726,10 +749,11 @@ class Safety:
             # (an old reading, age_ticks, lags the chamber by as far as the bound
             # rises while it ages)
             t = dt if 0 <= dt <= _LONG_US else self.tick_us
-            if not blind and g and (not ok or v + self.lag_pa + self.ctrl.age_ticks[i] * (
-                    self._rise_pa_ms(i, v) * t // 1000) < h):
-                self.sensor_fault(i)       # it filled and the reading did not follow
-                blind = 1
+            if not blind and g:
+                x = self.lag_pa + self.ctrl.age_ticks[i] * (self._rise_pa_ms(i, v) * t // 1000)
+                if not ok or (v + x < h and v - self.fo_pa[i] + x < h - self.fo_hi[i]):
+                    self.sensor_fault(i)   # it filled and the reading did not follow
+                    blind = 1
             if blind:
                 blocked[j] = 1        # its pump may be filling it unseen
                 self.any_blocked = 1
@@ -765,6 +789,8 @@ class Safety:
                         h = self.hi_pa[i]
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h
+                    self.fo_pa[i] = v           # (see fo_pa)
+                    self.fo_hi[i] = h
                     # (no_fill always says hi >= shut: the tick's glance keeps both)
                     ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
                     if fault[i] == FAULT_SENSOR:
@@ -779,7 +805,8 @@ class Safety:
                             ctrl.vent(i, v, now_us)     # proven: the vent to atmosphere
                     self.proven[i] = 1
         (o_in, o_out, mode, grow, watch, pumps, p_in, proven, fills, rising, closed, win_on,
-         low, low_wait, hold_n, hold_a, hold_b, leak) = self._after_bufs
+         low, low_wait, hold_n, hold_a, hold_b, leak, fo_pa, fo_hi, sink_n, f_on, f_up,
+         f_ref) = self._after_bufs
         follow = self.follow_pa
         follow2 = follow + follow
         follow3 = 3 * follow
@@ -830,6 +857,11 @@ class Safety:
                 watch[i] = 1
             else:
                 watch[i] = 0
+            if g and not grow[i]:
+                fo_pa[i] = v                    # a fill opens (see fo_pa)
+                fo_hi[i] = self.hi_pa[i]
+                if low_wait[i]:
+                    sink_n[i] = _SINK_TICKS     # as a vacuum closed (see sink_n)
             grow[i] = g
             if not g:
                 win_on[i] = 0
@@ -838,6 +870,10 @@ class Safety:
                 low_wait[i] = _LOW_WAIT
                 hold_n[i] = 0
             elif g:
+                if sink_n[i]:
+                    sink_n[i] -= 1
+                    if f_up[i] and v < f_ref[i] and f_on[i]:
+                        f_ref[i] = v            # (see sink_n)
                 if not f and not low_wait[i] and lw < v - follow and proven[i]:
                     low[i] = v - follow         # a fill only raises it
                 hold_n[i] = 0
