@@ -150,6 +150,8 @@ def test_default_tracker_goals_on_paths_it_never_saw(shape, goal_m):
         [(r["stop_reason"], r["final_distance_m"]) for r in runs]
     if goal_m is not None:
         assert _mean(runs) <= goal_m, _mean(runs)
+    if shape == "square":                    # a flat path: no height peaks to report
+        assert all("height_peak_error_mm" not in r for r in runs)
 
 
 # ---- property: random paths ------------------------------------------------------------
@@ -177,11 +179,10 @@ def test_a_run_that_says_it_reached_the_end_is_near_the_end(seed, tracker):
 
 
 def test_h2_for_any_path_with_height_steps():
+    """(A flat path reports none: the square's runs above.)"""
     r = closed_loop.run(path=S.height_steps(), seed=0)
     assert r["reached_end"] and "height_peak_error_mm" in r
     assert abs(r["height_peak_error_mm"]["mean"]) < 5.0
-    r = closed_loop.run(path=S.square(), seed=0)
-    assert "height_peak_error_mm" not in r
 
 
 @settings(max_examples=examples(60))

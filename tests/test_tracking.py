@@ -56,18 +56,18 @@ def test_bad_poses_are_refused_and_change_nothing():
         trackers.make("magic", scenarios.line())
 
 
-@pytest.mark.parametrize("tracker", ["corridor", "horizon"])
-@pytest.mark.parametrize("scenario,heading", [("line", 0), ("line", 15), ("line", -15),
-                                              ("arc", 0), ("varheight", 0)])
-def test_every_scenario_reaches_its_end(scenario, heading, tracker):
-    # the corridor tracker is the paper's method, judged by the paper's stop rule
-    opts = {"end_rule": "paper"} if tracker == "corridor" else None
-    r = closed_loop.run(scenario, tracker=tracker, seed=0, start_heading_deg=heading,
-                        tracker_options=opts)
+# the corridor tracker (the paper's method, judged by the paper's stop rule) on these
+# runs: seed 0 of `reproduce`, which test_reproduce_writes_the_table_and_figures_in_parallel
+# judges by the same bounds
+SCENARIOS = [("line", 0), ("line", 15), ("line", -15), ("arc", 0), ("varheight", 0)]
+
+
+@pytest.mark.parametrize("scenario,heading", SCENARIOS)
+def test_every_scenario_reaches_its_end(scenario, heading):
+    r = closed_loop.run(scenario, tracker="horizon", seed=0, start_heading_deg=heading)
     assert r["reached_end"] and r["stop_reason"] == "end_reached"
     assert r["cross_track_m"]["max_abs"] < 0.3
-    if tracker == "horizon":
-        assert r["final_distance_m"] <= 0.15
+    assert r["final_distance_m"] <= 0.15
 
 
 def _corners_deg(pts):
@@ -164,8 +164,13 @@ def test_reproduce_writes_the_table_and_figures_in_parallel(tmp_path):
     from PIL import Image
     with Image.open(tmp_path / "tracking_line.png") as im:
         assert im.info["dpi"][0] == pytest.approx(300, abs=1)
-    # every run, with its seed, is in the paper's end rule
-    assert all(r["stop_reason"] == "end_reached" for r in rep["runs"] if r["kind"] == "tracking")
+    # every run, with its seed, is in the paper's end rule: each scenario reaches its end
+    # on both trackers, never 0.3 m off the path
+    tracking = [r for r in rep["runs"] if r["kind"] == "tracking"]
+    assert sorted((r["scenario"], r["start_heading_deg"], r["tracker"]) for r in tracking) == \
+        sorted((s, h, t) for s, h in SCENARIOS for t in ("corridor", "horizon"))
+    assert all(r["reached_end"] and r["stop_reason"] == "end_reached"
+               and r["cross_track_m"]["max_abs"] < 0.3 for r in tracking)
 
 
 def test_lost_motion_capture_stops_the_robot_until_poses_return(monkeypatch):
