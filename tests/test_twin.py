@@ -158,7 +158,7 @@ def test_a_vent_ends_within_1_kpa_of_atmosphere_from_anywhere(seed):
             tw = Twin(seed=seed)
             tw.core.set_channel(ch, PRESSURIZE if start_kpa > 0 else DEPRESSURIZE,
                                 start_kpa * 1000)
-            tw.run(6.0)
+            tw.run(3.0)        # at its hold by then (at most 1.6 kPa from its 6 s value)
             tw.core.vent()
             ticks = 0
             while tw.core.ctrl.mode[ch - 1] != OFF and ticks < 300:
