@@ -132,7 +132,12 @@ def test_default_tracker_halves_the_corridors_distance_with_no_more_switches(pap
     c, h = paper_runs[(scenario, "corridor")], paper_runs[(scenario, trackers.DEFAULT)]
     assert _mean(h) <= 0.5 * _mean(c), (_mean(h), _mean(c))
     assert _per_m(h) <= _per_m(c), (_per_m(h), _per_m(c))
-    assert all(r["reached_end"] for r in h)
+    # each run ends at the end, never 0.3 m off the path (test_tracking.py's
+    # every-scenario bounds, on these runs)
+    assert all(r["reached_end"] and r["stop_reason"] == "end_reached"
+               and r["cross_track_m"]["max_abs"] < 0.3 and r["final_distance_m"] <= 0.15
+               for r in h), [(r["stop_reason"], r["cross_track_m"]["max_abs"],
+                              r["final_distance_m"]) for r in h]
 
 
 @pytest.mark.parametrize("shape, goal_m", [

@@ -56,15 +56,16 @@ def test_bad_poses_are_refused_and_change_nothing():
         trackers.make("magic", scenarios.line())
 
 
-# the corridor tracker (the paper's method, judged by the paper's stop rule) on these
-# runs: seed 0 of `reproduce`, which test_reproduce_writes_the_table_and_figures_in_parallel
-# judges by the same bounds
+# Every scenario reaches its end on both trackers. The corridor tracker (the paper's
+# method, judged by the paper's stop rule) on these runs is seed 0 of `reproduce`, which
+# test_reproduce_writes_the_table_and_figures_in_parallel judges by the same bounds; the
+# horizon tracker (the default) on the lines and the arc: test_any_path.py's paper runs
+# (seeds 0-2), judged there by the same bounds.
 SCENARIOS = [("line", 0), ("line", 15), ("line", -15), ("arc", 0), ("varheight", 0)]
 
 
-@pytest.mark.parametrize("scenario,heading", SCENARIOS)
-def test_every_scenario_reaches_its_end(scenario, heading):
-    r = closed_loop.run(scenario, tracker="horizon", seed=0, start_heading_deg=heading)
+def test_the_varheight_scenario_reaches_its_end():
+    r = closed_loop.run("varheight", tracker="horizon", seed=0)
     assert r["reached_end"] and r["stop_reason"] == "end_reached"
     assert r["cross_track_m"]["max_abs"] < 0.3
     assert r["final_distance_m"] <= 0.15
