@@ -132,7 +132,12 @@ def test_default_tracker_halves_the_corridors_distance_with_no_more_switches(pap
     c, h = paper_runs[(scenario, "corridor")], paper_runs[(scenario, trackers.DEFAULT)]
     assert _mean(h) <= 0.5 * _mean(c), (_mean(h), _mean(c))
     assert _per_m(h) <= _per_m(c), (_per_m(h), _per_m(c))
-    assert all(r["reached_end"] for r in h)
+    # each run ends at the end, never 0.3 m off the path (test_tracking.py's
+    # every-scenario bounds, on these runs)
+    assert all(r["reached_end"] and r["stop_reason"] == "end_reached"
+               and r["cross_track_m"]["max_abs"] < 0.3 and r["final_distance_m"] <= 0.15
+               for r in h), [(r["stop_reason"], r["cross_track_m"]["max_abs"],
+                              r["final_distance_m"]) for r in h]
 
 
 @pytest.mark.parametrize("shape, goal_m", [
@@ -150,6 +155,8 @@ def test_default_tracker_goals_on_paths_it_never_saw(shape, goal_m):
         [(r["stop_reason"], r["final_distance_m"]) for r in runs]
     if goal_m is not None:
         assert _mean(runs) <= goal_m, _mean(runs)
+    if shape == "square":                    # a flat path: no height peaks to report
+        assert all("height_peak_error_mm" not in r for r in runs)
 
 
 # ---- property: random paths ------------------------------------------------------------
@@ -177,11 +184,10 @@ def test_a_run_that_says_it_reached_the_end_is_near_the_end(seed, tracker):
 
 
 def test_h2_for_any_path_with_height_steps():
+    """(A flat path reports none: the square's runs above.)"""
     r = closed_loop.run(path=S.height_steps(), seed=0)
     assert r["reached_end"] and "height_peak_error_mm" in r
     assert abs(r["height_peak_error_mm"]["mean"]) < 5.0
-    r = closed_loop.run(path=S.square(), seed=0)
-    assert "height_peak_error_mm" not in r
 
 
 @settings(max_examples=examples(60))
