@@ -305,6 +305,24 @@ def _serve(board, tmp_path, *extra):
     raise AssertionError("sorx sim serve did not listen")
 
 
+def _booted(url, patience_s=600):
+    """Wait (a generous bound that only catches a hang) for the served board's first
+    HELLO answer: a loaded machine boots the emulated Pico in minutes, and a CLI
+    command's own hello waits 1 s of wall time before the board's clock is known."""
+    import time
+    from sorx.desktop.link import Link, LinkError
+    end = time.monotonic() + patience_s
+    while time.monotonic() < end:
+        link = Link(url)
+        try:
+            return link.hello(timeout_s=2.0)
+        except LinkError:
+            pass
+        finally:
+            link.close()
+    raise AssertionError("the served board never answered hello")
+
+
 def _sorx(*args):
     from click.testing import CliRunner
     from sorx.desktop.cli import cli
@@ -323,6 +341,7 @@ def test_sorx_board_drives_the_emulated_pico_over_tcp(tmp_path):
     board.write_text(json.dumps(cfg))
     proc, url = _serve("pico", tmp_path, "--board-file", str(board))
     try:
+        _booted(url)
         r = _sorx("board", "--port", url, "hello")
         assert r.exit_code == 0 and "protocol %d" % P.VERSION in r.output, r.output
         r = _sorx("board", "--port", url, "channel", "3", "pressurize", "20", "--duration", "0")

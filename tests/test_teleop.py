@@ -153,7 +153,9 @@ def test_a_board_fault_shows_at_once_in_colour():
         twin.hal.override_pa[4] = 50000
         await _until(pilot, lambda: "FAULT" in str(app.query_one("#banner").render()))
         text = app.query_one("#banner").render()
-        assert "FAULT ch5 sensor" in str(text)
+        # a reading that jumps past the limit is both implausible and over it: which of
+        # the two faults the board latches first depends on where the gait is
+        assert ("FAULT ch5 sensor" in str(text)) or ("FAULT ch5 over_limit" in str(text))
         assert any("red" in str(span.style) for span in text.spans)
         await pilot.press("q")
     app, vented = _drive(s, script)
