@@ -378,14 +378,21 @@ class _Tracker:
                 g = log[i][1]
         return g
 
-    def _reference(self, round_corners, turn_margin, **rounding):
+    def _reference(self, round_corners, turn_margin, uturn_margin=1.0, **rounding):
         """The path a planner steers on: with round_corners, the path with its sharp
         corners and tight arcs replaced by what the gait model's turning circle (times
         turn_margin, room for its error) can follow with the least peak distance
-        (turning.rounded); the tracker is still judged, and ends, on the path."""
-        if not turn_margin >= 1.0:
-            raise ValueError("turn margin must be >= 1, got %r" % (turn_margin,))
+        (turning.rounded); the tracker is still judged, and ends, on the path. An arc
+        tighter than the circle (a U-turn) is rounded at uturn_margin instead: there
+        every bit of margin is peak (the robot's half circle about the arc's centre
+        is its offset, 1.1 R - r at 1.1 against the bound's R - r: 1.6x on a U-turn of
+        r 0.3 m at 132 mm), and the robot turns at its full rate on the arc, so a lag
+        is made up by turning on, not by a wider arc."""
+        if not turn_margin >= 1.0 or not uturn_margin >= 1.0:
+            raise ValueError("turn margins must be >= 1, got %r and %r" % (turn_margin,
+                                                                          uturn_margin))
         self.turn_margin = turn_margin
+        self.uturn_margin = uturn_margin
         self._rounding = rounding if round_corners else None
         self._round()
 
@@ -396,11 +403,15 @@ class _Tracker:
         self._rounded_at = self.model._scale
         if self._rounding is None:
             return
-        model, margin = self.model, self.turn_margin
+        model, margin, u_margin = self.model, self.turn_margin, self.uturn_margin
 
         def radius(z_m, side):
             return margin * turning.turning_radius_m(model, z_m * 1000.0, side)
-        self.reference = turning.rounded(self.path, radius, **self._rounding)
+
+        def arc_radius(z_m, side):
+            return u_margin * turning.turning_radius_m(model, z_m * 1000.0, side)
+        self.reference = turning.rounded(self.path, radius, arc_radius_of=arc_radius,
+                                         **self._rounding)
         if self.reference is not self.path:
             self.ref_projector = Projector(self.reference)
             # the robot leaves the path that far before a corner: the path's projection
@@ -534,11 +545,11 @@ class PursuitTracker(_Tracker):
 
     def __init__(self, path, lookahead_m=0.25, latency_cycles=0.5, turn_on_rad=0.09,
                  turn_off_rad=0.03, dwell_s=None, model=None, learn=True, round_corners=True,
-                 turn_margin=1.1, taper_rad=0.17, **common):
+                 turn_margin=1.1, taper_rad=0.17, uturn_margin=1.0, **common):
         _Tracker.__init__(self, path, **common)
         self.model = model or GaitModel()
         self.learner = RateEstimator(self.model) if learn else None
-        self._reference(round_corners, turn_margin, max_taper_rad=taper_rad)
+        self._reference(round_corners, turn_margin, uturn_margin, max_taper_rad=taper_rad)
         # a gait cannot change faster than every half phase: hold a change that long
         self.dwell_s = self.model.phase_s / 2 if dwell_s is None else dwell_s
         self._changed_s = None
@@ -612,7 +623,8 @@ class HorizonTracker(_Tracker):
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
                  corridor_price=2.0, progress_gain=1.0, heading_cost=3.0, learn=True,
-                 round_corners=True, turn_margin=1.1, taper_rad=0.17, s_turns=None,
+                 round_corners=True, turn_margin=1.1, uturn_margin=1.0, taper_rad=0.17,
+                 s_turns=None,
                  heading_floor_deg=4.0, clock_phase=False, plan_frac=0.3, **common):
         _Tracker.__init__(self, path, **common)
         self.clock_phase = clock_phase
@@ -622,7 +634,7 @@ class HorizonTracker(_Tracker):
         self.heading_floor_rad = math.radians(heading_floor_deg)
         self.model = model or GaitModel()
         self.learner = RateEstimator(self.model) if learn else None
-        self._reference(round_corners, turn_margin, max_taper_rad=taper_rad)
+        self._reference(round_corners, turn_margin, uturn_margin, max_taper_rad=taper_rad)
         self.switch_cost = switch_cost
         self.replan_s = replan_s
         self.corridor_price = corridor_price

@@ -62,10 +62,12 @@ def _joined(a, b):
     return abs(x - x1) < 1e-9 and abs(y - y1) < 1e-9 and abs(a.z1 - z1) < 1e-9
 
 
-def rounded(path, radius_of, min_angle_rad=math.radians(20), keep_m=0.2, max_taper_rad=0.17):
+def rounded(path, radius_of, min_angle_rad=math.radians(20), keep_m=0.2, max_taper_rad=0.17,
+            arc_radius_of=None):
     """The path with each corner of at least min_angle_rad between two lines, and each
     arc tighter than the turning radius between two lines, replaced by the least-peak
-    construction at radius_of(z_m, side) (side +1 left, -1 right): an arc of that
+    construction at radius_of(z_m, side) (side +1 left, -1 right; an arc's at
+    arc_radius_of, default the same): an arc of that
     radius, its ends offset outward by the bound, joined to the legs by tapers of at
     most max_taper_rad. A replacement takes at most 45 % of a line it shares with
     another and leaves keep_m of the path's first and last line. A corner whose legs
@@ -109,7 +111,8 @@ def rounded(path, radius_of, min_angle_rad=math.radians(20), keep_m=0.2, max_tap
         side = 1 if a > 0 else -1
         li, lo = segs[j_in], segs[j_out]
         z = li.z1
-        r_turn = radius_of(z, side)
+        r_turn = (radius_of if arc_i is None or arc_radius_of is None else
+                  arc_radius_of)(z, side)
         if not r_turn < _INF:
             continue
         if arc_i is None:
@@ -182,3 +185,144 @@ def rounded(path, radius_of, min_angle_rad=math.radians(20), keep_m=0.2, max_tap
     out = Path(out, path.name)
     out.reach_m = reach
     return out
+
+
+def gait_bound_m(path, model, height_mm=None, cell_m=0.004, end_m=0.3, tol_m=0.002,
+                 extra_turns=3):
+    """The least peak distance from `path` of a robot that moves only as the gait
+    model's half phases do (GaitModel.half): in each half phase, tripod A's and B's
+    in turn, it walks half a cycle straight, or bends (a left turn in A's half, a
+    right turn in B's: a whole cycle's turn and forward distance, with the model's
+    drift toward the turn), or stands (the other turn's half). The gaits have no
+    turn in place.
+
+    Why beside corner_bound_m: that bound is for a robot turning continuously on a
+    circle of radius R anywhere it likes. This robot turns in chunks (10-12 deg a
+    cycle at 132 mm), only at half-phase boundaries, and its heading takes only the
+    values kL x left turn - kR x right turn; a corner that is not a whole number of
+    chunks leaves a heading error to walk off. Its peak is therefore at least the
+    continuous bound, less the drift's help, and can be more.
+
+    Found by bisection on the peak P: a search over every sequence of half phases
+    from the path's start (on the path, aligned, at every offset along it within one
+    walking half phase, either tripod's half first) that stays within P of the path
+    and comes within end_m of its end with its heading within half a turn of the
+    path's. States within cell_m and of the same heading (kL, kR) and half are one,
+    so the figure holds to about cell_m; tol_m is the bisection's. The model is
+    taken at height_mm (default: the path's start height); at most extra_turns
+    turns beyond those the path's total turn needs, each way. A figure for tools
+    and docs, not for the control loop (it searches thousands of states); inf
+    where no peak up to 5 m is kept."""
+    was = model.height_mm
+    x0, y0, h0, z0 = path.at(0.0)
+    model.at_height(z0 * 1000.0 if height_mm is None else height_mm)
+    try:
+        return _gait_bound(path, model, cell_m, end_m, tol_m, extra_turns)
+    finally:
+        if was is not None:
+            model.at_height(was)
+
+
+def _gait_moves(model, step_m):
+    """Per half phase (0: A's, 1: B's): its moves (body-frame dx, dy, left turns,
+    right turns, the body-frame points along it every step_m or less, its end
+    last): walk, the turn that bends in this half, stand."""
+    out = []
+    for half in (0, 1):
+        own = "left" if half == 0 else "right"
+        moves = []
+        for gait, dl, dr in (("walk", 0, 0), (own, 1 - half, half)):
+            x, y, _ = model.half(0.0, 0.0, 0.0, gait, half)
+            n = max(1, int(math.hypot(x, y) / step_m + 0.999))
+            pts = tuple(model.half(0.0, 0.0, 0.0, gait, half, k / n)[:2]
+                        for k in range(1, n + 1))
+            moves.append((x, y, dl, dr, pts))
+        moves.append((0.0, 0.0, 0, 0, ()))         # stands
+        out.append(tuple(moves))
+    return out
+
+
+def _total_turn(path, step_m=0.01):
+    """The path's total left and right turn (rad), summed along it."""
+    n = max(2, int(path.length / step_m))
+    left = right = 0.0
+    prev = path.at(0.0)[2]
+    for k in range(1, n + 1):
+        h = path.at(path.length * k / n)[2]
+        d = _wrap(h - prev)
+        if d > 0:
+            left += d
+        else:
+            right -= d
+        prev = h
+    return left, right
+
+
+def _gait_bound(path, model, cell_m, end_m, tol_m, extra_turns):
+    from .paths import nearest
+    moves = _gait_moves(model, 2 * cell_m)
+    th_l, th_r = model.left_rad, model.right_rad
+    left, right = _total_turn(path)
+    max_l = int(left / th_l + 0.5) + extra_turns if th_l > 0 else extra_turns
+    max_r = int(right / th_r + 0.5) + extra_turns if th_r > 0 else extra_turns
+    x0, y0, h0, _ = path.at(0.0)
+    walk_half = model.walk_m / 2
+    starts = []
+    n_off = max(1, int(walk_half / cell_m + 0.999))
+    for j in range(n_off):
+        sx, sy, _, _ = path.at(j * cell_m)
+        for parity in (0, 1):
+            starts.append((sx, sy, parity))
+    end_s = path.length - end_m
+    half_turn = max(th_l, th_r) / 2 + 1e-9
+    trig = {}
+
+    def feasible(peak):
+        seen = set()
+        stack = []
+        for sx, sy, parity in starts:
+            stack.append((sx, sy, 0, 0, parity))
+        while stack:
+            x, y, kl, kr, parity = stack.pop()
+            key = (int(math.floor(x / cell_m)), int(math.floor(y / cell_m)), kl, kr, parity)
+            if key in seen:
+                continue
+            seen.add(key)
+            d, s = nearest(path, x, y)
+            if d > peak:
+                continue
+            yaw_k = (kl, kr)
+            cs = trig.get(yaw_k)
+            if cs is None:
+                yaw = h0 + kl * th_l - kr * th_r
+                cs = trig[yaw_k] = (math.cos(yaw), math.sin(yaw), yaw)
+            c, sn, yaw = cs
+            if s >= end_s and abs(_wrap(yaw - path.at(s)[2])) <= half_turn:
+                return True
+            for dx, dy, dl, dr, pts in moves[parity]:
+                nl, nr = kl + dl, kr + dr
+                if nl > max_l or nr > max_r:
+                    continue
+                out = False
+                for px, py in pts[:-1]:        # between the ends (the end: when popped)
+                    if nearest(path, x + px * c - py * sn, y + px * sn + py * c)[0] > peak:
+                        out = True
+                        break
+                if out:
+                    continue
+                stack.append((x + dx * c - dy * sn, y + dx * sn + dy * c, nl, nr,
+                              1 - parity))
+        return False
+
+    lo, hi = 0.0, 0.05
+    while not feasible(hi):
+        lo, hi = hi, 2 * hi
+        if hi > 5.0:
+            return _INF
+    while hi - lo > tol_m:
+        mid = (lo + hi) / 2
+        if feasible(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi

@@ -11,7 +11,8 @@ best wall time of --rounds, as real-time factors, and the ratio to 20 mm).
     python tools/bench_trackers.py --density [--rounds 3] [--trackers horizon]
 
 --goals: issue 24's goals: single corners of 30-150 deg and U-turns of r 0.15 / 0.3 m
-against the turning bound (peak <= 1.3x), smooth paths at 122/132/142 mm and a spiral
+against the turning bound (peak <= 1.3x; beside it the gait-aware bound,
+turning.gait_bound_m, and the peak's ratio to that), smooth paths at 122/132/142 mm and a spiral
 (mean <= 0.04 m), 30 deg corners at 140 mm (mean <= 0.05 m); and a robot whose legs
 differ (extension +10 %, bending -15 %) with the shipped calibration and with gait
 rates measured on it, on the square and a smooth path.
@@ -60,6 +61,12 @@ BOUNDS = {"corner60": ("corner", 60.0, 0.132), "corner120": ("corner", 120.0, 0.
 def tracker_and_options(name, opts=None):
     """The tracker's name and options for a bench tracker name ("horizon+clock")."""
     opts = dict(opts or {})
+    if "@" in name:             # "horizon@turn_margin=1.0,horizon_cycles=8": for tuning
+        name, extra = name.split("@", 1)
+        for kv in extra.split(","):
+            k, v = kv.split("=", 1)
+            opts[k] = {"True": True, "False": False}[v] if v in ("True", "False") else (
+                int(v) if v.isdigit() else float(v))
     if name == "horizon+clock":
         name = "horizon"
         opts["clock_phase"] = True
@@ -219,6 +226,14 @@ def one_goal(job):
             "own_bound_m": own_bound, "own_radius_m": own_r, "sim_s": r["sim_time_s"]}
 
 
+def gait_bound(name, cell_m=0.006):
+    """The goal path's gait-aware bound on the shipped calibration's gait model at the
+    path's height (turning.gait_bound_m; to about cell_m)."""
+    from sorx import calibration, trackers, turning
+    path = dict((g[0], g[1]) for g in GOALS)[name]()
+    return turning.gait_bound_m(path, trackers.model_for(calibration.load()), cell_m=cell_m)
+
+
 def _peak(ref, path, n=1000):
     """The peak distance of the steered path (ref) from the path."""
     from sorx import paths
@@ -231,8 +246,13 @@ def goals(trackers, seeds, n_jobs, names=None):
     jobs = [(g[0], t, s, "shipped") for g in goal_list for t in trackers for s in seeds]
     jobs += [(n, t, s, rb) for n in robots for t in trackers for s in seeds
              for rb in ("shipped", "perturbed", "perturbed+rates")]
+    bounded = [g[0] for g in goal_list if g[2] == "bound"]
     with ProcessPoolExecutor(n_jobs) as ex:
+        gait_bounds = ex.map(gait_bound, bounded)
         rows = list(ex.map(one_goal, jobs))
+        gait_bounds = dict(zip(bounded, gait_bounds))
+    print("gait bound: the least peak of a robot that moves only as the gait model's half "
+          "phases do (turning.gait_bound_m); each peak's ratio to it after the '/'")
     print("%-14s %-12s %15s  %s" % ("path", "goal", "bound m (R m)", "  ".join(
         "%-30s" % t for t in trackers)))
     for name, _, kind, goal in goal_list:
@@ -250,15 +270,18 @@ def goals(trackers, seeds, n_jobs, names=None):
             if kind == "bound":
                 met = peak <= goal * b
                 own = rs[0]["ref_peak_m"]
-                cells.append("%-30s" % ("peak %.3f (%.2fx; steered %s) %d/%d %s" % (
-                    peak, peak / b, "-" if own is None else "%.2fx" % (own / b), ends,
-                    len(rs), "met" if met and ends == len(rs) else "NOT")))
+                gb = gait_bounds[name]
+                cells.append("%-30s" % ("peak %.3f (%.2fx / %.2fx; steered %s) %d/%d %s" % (
+                    peak, peak / b, peak / gb, "-" if own is None else "%.2fx" % (own / b),
+                    ends, len(rs), "met" if met and ends == len(rs) else "NOT")))
             else:
                 met = mean <= goal
                 cells.append("%-30s" % ("mean %.3f %d/%d %s" % (
                     mean, ends, len(rs), "met" if met and ends == len(rs) else "NOT")))
         line += "%15s  " % ("- (%.3f)" % r_turn if b is None else
                             "%.3f (%.3f)" % (b, r_turn)) + "  ".join(cells)
+        if kind == "bound":
+            line += "  gait bound %.3f (%.2fx)" % (gait_bounds[name], gait_bounds[name] / b)
         print(line)
     print("a robot with extension +10 %, bending -15 % (mean / peak distance m, ends; "
           "'perturbed+rates' is planned with gait rates fitted on it, its own turning "
