@@ -226,7 +226,8 @@ def gait_bound_m(path, model, height_mm=None, cell_m=0.004, end_m=0.3, tol_m=0.0
 def _gait_moves(model, step_m):
     """Per half phase (0: A's, 1: B's): its moves (body-frame dx, dy, left turns,
     right turns, the body-frame points along it every step_m or less, its end
-    last): walk, the turn that bends in this half, stand."""
+    last, its length with 1 % to spare): walk, the turn that bends in this half,
+    stand."""
     out = []
     for half in (0, 1):
         own = "left" if half == 0 else "right"
@@ -236,8 +237,12 @@ def _gait_moves(model, step_m):
             n = max(1, int(math.hypot(x, y) / step_m + 0.999))
             pts = tuple(model.half(0.0, 0.0, 0.0, gait, half, k / n)[:2]
                         for k in range(1, n + 1))
-            moves.append((x, y, dl, dr, pts))
-        moves.append((0.0, 0.0, 0, 0, ()))         # stands
+            move_m, px, py = 0.0, 0.0, 0.0
+            for qx, qy in pts:
+                move_m += math.hypot(qx - px, qy - py)
+                px, py = qx, qy
+            moves.append((x, y, dl, dr, pts, 1.01 * move_m))
+        moves.append((0.0, 0.0, 0, 0, (), 0.0))     # stands
         out.append(tuple(moves))
     return out
 
@@ -281,16 +286,13 @@ def _gait_bound(path, model, cell_m, end_m, tol_m, extra_turns):
         seen = set()
         stack = []
         for sx, sy, parity in starts:
-            stack.append((sx, sy, 0, 0, parity))
+            key = (int(math.floor(sx / cell_m)), int(math.floor(sy / cell_m)), 0, 0, parity)
+            if key not in seen:
+                seen.add(key)
+                d, s = nearest(path, sx, sy)
+                stack.append((sx, sy, 0, 0, parity, d, s))
         while stack:
-            x, y, kl, kr, parity = stack.pop()
-            key = (int(math.floor(x / cell_m)), int(math.floor(y / cell_m)), kl, kr, parity)
-            if key in seen:
-                continue
-            seen.add(key)
-            d, s = nearest(path, x, y)
-            if d > peak:
-                continue
+            x, y, kl, kr, parity, d, s = stack.pop()
             yaw_k = (kl, kr)
             cs = trig.get(yaw_k)
             if cs is None:
@@ -299,19 +301,31 @@ def _gait_bound(path, model, cell_m, end_m, tol_m, extra_turns):
             c, sn, yaw = cs
             if s >= end_s and abs(_wrap(yaw - path.at(s)[2])) <= half_turn:
                 return True
-            for dx, dy, dl, dr, pts in moves[parity]:
+            for dx, dy, dl, dr, pts, move_m in moves[parity]:
                 nl, nr = kl + dl, kr + dr
                 if nl > max_l or nr > max_r:
                     continue
-                out = False
-                for px, py in pts[:-1]:        # between the ends (the end: when popped)
-                    if nearest(path, x + px * c - py * sn, y + px * sn + py * c)[0] > peak:
-                        out = True
-                        break
-                if out:
+                nx, ny = x + dx * c - dy * sn, y + dx * sn + dy * c
+                key = (int(math.floor(nx / cell_m)), int(math.floor(ny / cell_m)), nl, nr,
+                       1 - parity)
+                if key in seen:
                     continue
-                stack.append((x + dx * c - dy * sn, y + dx * sn + dy * c, nl, nr,
-                              1 - parity))
+                d1, s1 = nearest(path, nx, ny) if move_m else (d, s)
+                if d1 > peak:
+                    continue
+                # between the ends the distance is at most (d + d1 + length) / 2
+                # (it changes no faster than the robot moves): look only where that
+                # could pass the peak
+                if (d + d1 + move_m) / 2 > peak:
+                    out = False
+                    for px, py in pts[:-1]:
+                        if nearest(path, x + px * c - py * sn, y + px * sn + py * c)[0] > peak:
+                            out = True
+                            break
+                    if out:
+                        continue
+                seen.add(key)
+                stack.append((nx, ny, nl, nr, 1 - parity, d1, s1))
         return False
 
     lo, hi = 0.0, 0.05

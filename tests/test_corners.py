@@ -58,6 +58,36 @@ def test_a_u_turn_tighter_than_the_robot_is_rounded_to_r_minus_r(r_path, r_turn)
                                              rel=0.02)
 
 
+def test_where_a_corner_is_whole_turns_the_gait_bound_is_the_continuous_one():
+    """turning.gait_bound_m on the paper's gait model (10 deg and 55 mm a turning
+    half phase, no drift): a 60 deg corner is six whole turns, and the least peak the
+    search finds is the continuous bound R (1 - cos(a / 2)) / 2 (to the search's 6 mm
+    cells); a 45 deg corner is not, and the robot keeps no less than that bound (its
+    path is made of arcs of R and straights, no tighter than the continuous robot)."""
+    model = trackers.GaitModel()
+    r_turn = model.turn_m / model.turn_rad
+    exact = turning.gait_bound_m(S.corner(60.0, leg_m=1.0), model, cell_m=0.006)
+    assert exact == pytest.approx(turning.corner_bound_m(r_turn, math.radians(60)),
+                                  abs=0.003)
+    part = turning.gait_bound_m(S.corner(45.0, leg_m=1.0), model, cell_m=0.006)
+    assert part >= turning.corner_bound_m(r_turn, math.radians(45)) - 0.002
+
+
+def test_a_u_turn_is_steered_on_the_robots_own_circle():
+    """A U-turn tighter than the robot turns: the steered path's peak is the bound R - r
+    at the gait model's R (uturn_margin 1.0; the corners' 1.1 margin there would add
+    0.1 R, 1.6x the bound at r = 0.3 m), and 1.1 R - r with uturn_margin=1.1."""
+    cal = calibration.load()
+    path = S.hairpin(leg_m=1.0, radius_m=0.2)
+    r_turn = turning.turning_radius_m(trackers.model_for(cal), 132.0, 1)
+    for margin in (1.0, 1.1):
+        t = trackers.make("horizon", path, cal=cal, uturn_margin=margin)
+        assert _peak(t.reference, path) == pytest.approx(
+            turning.uturn_bound_m(margin * r_turn, 0.2), rel=0.02)
+    with pytest.raises(ValueError, match="turn margins must be >= 1"):
+        trackers.make("pursuit", path, cal=cal, uturn_margin=0.9)
+
+
 def test_legs_too_short_to_set_up_get_the_widest_tangent_arc():
     """0.5 m legs less the 0.2 m kept at each end leave 0.3 m: the arc tangent to both
     legs 0.3 m from the vertex (radius 0.3 m at 90 deg), though the robot needs 0.6."""
