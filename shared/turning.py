@@ -11,6 +11,11 @@ R (1 - cos(a / 2)) / 2, with e the same. A U-turn of radius r < R: R - r (the
 robot's half circle about the path's centre). rounded() builds exactly those paths:
 each sharp corner and each arc tighter than R replaced by an arc of R, reached from
 the legs by shallow tapers; the trackers plan on it and are judged on the path.
+
+Those bounds are for a robot turning continuously. SoRX turns in whole turns of a
+cycle, in one tripod's half, at half-phase boundaries: gait_bound_m searches the
+least peak of that robot (the continuous bound where a corner is whole turns, a
+little more where it is not: 1.02-1.10x at 132 mm).
 """
 import math
 
@@ -20,7 +25,8 @@ _INF = float("inf")
 
 
 def corner_bound_m(radius_m, angle_rad):
-    """The least peak distance on a corner of this angle at this turning radius."""
+    """The least peak distance on a corner of this angle of a robot turning
+    continuously on a circle of this radius (gait_bound_m: of SoRX's gaits)."""
     return radius_m * (1.0 - math.cos(abs(angle_rad) / 2)) / 2
 
 
