@@ -158,9 +158,10 @@ def _bound(path, kind, v):
        st.integers(0, 2))
 def test_sharp_corners_and_u_turns_come_near_the_turning_bound(kind, u, side, seed):
     """Generated corners of 90-150 deg (either way) and U-turns of r 0.15-0.3 m at
-    132 mm: every end reached, the peak within 3x the bound (the worst measured:
-    2.92x, a U-turn of r 0.3 m, tools/bench_trackers.py seeds 0-2; the trackers before
-    corners were planned at the robot's limit: 2.3-7x, a 150 deg corner not ended)."""
+    132 mm: every end reached, the peak within 2.5x the bound (the worst measured:
+    2.17x, a U-turn of r 0.3 m, tools/bench_trackers.py --goals seeds 0-2; steered
+    on the corners' 1.1 R, U-turns reach 2.39x; the corridor tracker, which plans
+    nothing: 2.1-7.6x, a 150 deg corner not ended)."""
     if kind == "corner":
         v = 90.0 + 60.0 * u
         path = _corner(side * math.radians(v), 1.5, math.pi / 2)
@@ -170,7 +171,7 @@ def test_sharp_corners_and_u_turns_come_near_the_turning_bound(kind, u, side, se
     r = closed_loop.run(path=path, seed=seed)
     b = _bound(path, kind, v)
     assert r["reached_end"], r["stop_reason"]
-    assert r["distance_m"]["max"] <= 3.0 * b, (r["distance_m"]["max"], b)
+    assert r["distance_m"]["max"] <= 2.5 * b, (r["distance_m"]["max"], b)
 
 
 def test_a_150_degree_corner_comes_within_1_3x_of_the_turning_bound():
