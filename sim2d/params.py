@@ -29,18 +29,18 @@ DEFAULTS = {
     "capacity_knee_kpa": -5.0,   # assumed: where the chamber reaches its minimum volume
     "capacity_width_kpa": 3.0,   # assumed: how sharp that knee is
     "leak_tau_s": 60.0,          # assumed: slow leak to atmosphere through closed valves
-    "valve_delay_s": 0.025,      # assumed: solenoid valve switching time (10-30 ms typical)
+    "valve_delay_s": 0.02,      # assumed: solenoid valve switching time (10-30 ms typical)
     # the physics below is off here; profile "fit" holds its fitted values (PRIORS)
-    "tube_drop_kpa": 0.0,        # off: the tubing's pressure drop at the pump's free
+    "tube_drop_kpa": 2.0,        # off: the tubing's pressure drop at the pump's free
                                  # flow; the board's sensor reads the chamber plus the
                                  # drop of the flow in the tube, and the pump works
                                  # against it (the board stands beside the robot)
-    "pump_ripple": 0.0,          # off: a diaphragm pump's pulsation, the fraction its
+    "pump_ripple": 0.4,          # off: a diaphragm pump's pulsation, the fraction its
                                  # flow swings about its mean ...
     "pump_ripple_hz": 7.0,       # ... at this rate (as the 100 Hz sensor samples it)
     "pump_spinup_s": 0.0,        # off: a pump switched on reaches its flow with this
                                  # time constant (a small DC diaphragm pump: 0.1-0.5 s)
-    "sensor_noise_kpa": 0.4,     # assumed: gauge sensor + op-amp noise, 1 sigma
+    "sensor_noise_kpa": 0.2,     # assumed: gauge sensor + op-amp noise, 1 sigma
     "adc_bits": 12,              # assumed: 12-bit ADC ...
     "adc_span_kpa": (-100.0, 100.0),  # ... over the sensor's span
     "sensor_board": "pico_ads1115",  # the board (device/boards) whose sampling schedule
@@ -56,7 +56,7 @@ DEFAULTS = {
                                  # length has moved this far (rising and falling
                                  # branches this far apart)
     "contact_band_mm": 1.5,      # assumed: feet this close to the third lowest share the load
-    "stride_gain": 4.2,          # calibrated: walking 24.5 mm/s at the 6.6 s phase (paper);
+    "stride_gain": 5.168,          # calibrated: walking 24.5 mm/s at the 6.6 s phase (paper);
                                  # the rigid-link model underestimates the soft leg's stride
     "leg_stride_spread": 0.03,   # assumed: hand-made soft legs differ by a few percent
                                  # (1 sigma, drawn per robot from the seed); the paper's
@@ -66,7 +66,7 @@ DEFAULTS = {
                                  # left legs' shorter
                                  # (the paper's robot drifted left and turned right
                                  # after 1.2 m of its straight line)
-    "passive_bend": 0.0,         # assumed: off (fitted: profile "fit"). An unactuated
+    "passive_bend": 0.3,         # assumed: off (fitted: profile "fit"). An unactuated
                                  # stance leg bends passively under the body's weight
                                  # (paper, turning section: leg 5) by this fraction of
                                  # its actuated tripod mates' angle; the turn's ~10 deg
@@ -74,12 +74,12 @@ DEFAULTS = {
     # ---- body (pymunk, SI units)
     "body_mass_kg": 0.15,        # assumed: the frame; the legs are >80 % of the weight (paper)
     "foot_mass_kg": 0.08,        # assumed: one soft leg (six of them: 0.48 kg)
-    "friction": 0.8,             # assumed: silicone foot on a lab floor; a stance foot
+    "friction": 1.0,             # assumed: silicone foot on a lab floor; a stance foot
                                  # slips when its springs pull harder (foot slip)
     "swing_drag_n": 0.01,        # assumed: a lifted foot barely touches the ground
     "leg_stiffness_n_m": 200.0,  # assumed: fore-aft stiffness of a pressurized soft leg
     "leg_damping_n_s_m": 4.0,    # assumed: well damped with the leg's mass
-    "leg_lateral_stiffness_n_m": 39.0,  # calibrated: sideways stiffness; sets how much
+    "leg_lateral_stiffness_n_m": 42.5,  # calibrated: sideways stiffness; sets how much
                                         # of a turn's stroke difference becomes yaw (10 deg)
     "leg_lateral_damping_n_s_m": 1.0,
     "solver_iterations": 10,
@@ -123,24 +123,29 @@ PRIORS = {
 # issue 3 with every channel read every tick. DEFAULTS are "first" sensing on the
 # board's schedule, its gains recalibrated to the paper's speed and turn (the fit
 # takes the var-height d3 and the roll, predicted rows, further from the paper).
+_FIRST_PHYSICS = {"valve_delay_s": 0.025, "tube_drop_kpa": 0.0, "pump_ripple": 0.0,
+                  "pump_spinup_s": 0.0, "sensor_noise_kpa": 0.4, "adc_bits": 12,
+                  "side_stride_bias": 0.0, "friction": 0.8, "passive_bend": 0.0,
+                  "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03}
 PROFILES = {
-    "fit": {"valve_delay_s": 0.02, "tube_drop_kpa": 2.0, "pump_ripple": 0.4,
-            "pump_spinup_s": 0.2, "sensor_noise_kpa": 0.4, "adc_bits": 12,
-            "stride_gain": 4.286, "leg_lateral_stiffness_n_m": 38.8,
-            "side_stride_bias": -0.01, "friction": 0.8, "passive_bend": 0.1,
-            "extension_hysteresis_mm": 1.0, "leg_stride_spread": 0.03,
-            "sensor_board": None},   # (fitted with every channel read every tick)
-    "first": {"valve_delay_s": 0.025, "tube_drop_kpa": 0.0, "pump_ripple": 0.0,
-              "pump_spinup_s": 0.0, "sensor_noise_kpa": 0.4, "adc_bits": 12,
-              "stride_gain": 4.05, "leg_lateral_stiffness_n_m": 42.0,
-              "side_stride_bias": 0.0, "friction": 0.8, "passive_bend": 0.0,
-              "extension_hysteresis_mm": 0.0,
-              "sensor_board": None},
-    # the twin without the board's sensor pipeline: every channel fresh every tick, its
-    # calibrated gains as they reach the paper's figures so (tools/calibrate_twin.py;
-    # tools/sensor_pipeline.py prints what the board's schedule changes)
-    "every_tick_sensing": {"sensor_board": None, "stride_gain": 4.05,
-                           "leg_lateral_stiffness_n_m": 42.0},
+    # the twin before the fit (issue 3's physics) on the board's schedule, its gains
+    # calibrated there to the paper's speed and turn
+    "first": dict(_FIRST_PHYSICS, stride_gain=4.2, leg_lateral_stiffness_n_m=39.0,
+                  sensor_board="pico_ads1115"),
+    # the same twin without the board's sensor pipeline: every channel fresh every
+    # tick, its calibrated gains as they reach the paper's figures so
+    # (tools/calibrate_twin.py; tools/sensor_pipeline.py prints what the board's
+    # schedule changes)
+    "every_tick_sensing": dict(_FIRST_PHYSICS, stride_gain=4.05,
+                               leg_lateral_stiffness_n_m=42.0, sensor_board=None),
+    # an earlier fit of the same physics with every channel read every tick
+    # (examples/fit_twin/fit.json)
+    "fit_every_tick": {"valve_delay_s": 0.02, "tube_drop_kpa": 2.0, "pump_ripple": 0.4,
+                       "pump_spinup_s": 0.2, "sensor_noise_kpa": 0.4, "adc_bits": 12,
+                       "stride_gain": 4.286, "leg_lateral_stiffness_n_m": 38.8,
+                       "side_stride_bias": -0.01, "friction": 0.8, "passive_bend": 0.1,
+                       "extension_hysteresis_mm": 1.0, "leg_stride_spread": 0.03,
+                       "sensor_board": None},
 }
 
 

@@ -15,8 +15,9 @@ from sorx.sim2d.twin import Twin
 
 def _fill(overrides, ticks, ch=7):
     """Channel `ch` told to 30 kPa; (chamber kPa, what the sensor read, in kPa) per tick,
-    on the twin before the fit (each effect alone) with a quiet sensor."""
-    p = params.profile("first")
+    on the twin before the fit (each effect alone) with a quiet sensor read every tick
+    (on the board's schedule a reading moves only every 4th tick)."""
+    p = params.profile("every_tick_sensing")
     p.update(overrides, sensor_noise_kpa=0.0)
     tw = Twin(seed=0, params=p)
     tw.core.set_channel(ch, PRESSURIZE, 30000)
@@ -139,8 +140,11 @@ def test_reproduce_refuses_an_unknown_profile_in_one_line(tmp_path):
 
 def test_the_first_profile_is_the_twin_before_the_fit():
     """The old twin stays one name away: its step response is the one issue 27
-    started from (-0.09 +/- 5.07 kPa over seeds 0-4, seed 0 alone below)."""
+    started from on the board's schedule (seed 0 alone: -0.36 +/- 5.28 kPa, measured),
+    and without that schedule (every_tick_sensing) the one of issue 3's twin."""
     r, _ = experiments.step_response(seed=0, params=params.profile("first"))
+    assert r["error_kpa"]["std"] == pytest.approx(5.276, abs=0.01)
+    r, _ = experiments.step_response(seed=0, params=params.profile("every_tick_sensing"))
     assert r["error_kpa"]["std"] == pytest.approx(5.010, abs=0.01)
     assert math.isfinite(r["error_kpa"]["mean"])
 

@@ -10,9 +10,15 @@ as squared log ratios to the paper's, the gait's misses in units of its goal (5 
 costs more than any figure. Everything else in Table IV (h1, phi, d2, d3, h2) is left
 to predict: `sorx reproduce` prints it. Each stage is one sweep in OUT/STAGE (a rerun
 resumes it, and a stage already chosen is not rerun: OUT/fit.json records each
-stage's grid, figures and choice). The search starts from the `first` profile.
+stage's grid, figures and choice). The search starts from the `first` profile, sensing
+on the board's schedule (sensor_board pico_ads1115, as the default twin does). Every
+grid point is judged at the paper's speed and turn: its stride gain and lateral
+stiffness are rescaled by its own gait figures and its gaits and line run at those
+(OUT/STAGE/at_VALUE), so that no parameter is chosen for the turn it changes; the
+last gait calibration walks FINAL_SEEDS seeds. Run it with --jobs 1 from a working
+tree: a sweep's worker processes import the installed sorx, not the tree's.
 
-    python tools/fit_twin.py OUT [--jobs 2] [--engine local|ray] [--seeds 3] [--passes 1]
+    python tools/fit_twin.py OUT [--jobs 2] [--engine local|ray] [--seeds 2] [--passes 2]
 """
 import argparse
 import csv
@@ -30,20 +36,21 @@ tree_import.install()
 PAPER = {"step": (-0.737, 11.198), "d1": (0.029, 0.019)}
 SPEED_MM_S = 24.5
 TURN_DEG = 10.0
+# the final gait calibration's seeds
+FINAL_SEEDS = 5
 # a run that faults or stalls costs this much (a figure's miss is ~1)
 FAILED = 10.0
 # each parameter's grid inside its prior (sim2d/params.py PRIORS), in search order:
 # the pneumatics first (the step response), then the legs and feet (the line's d1)
-GRIDS = (("tube_drop_kpa", [0.0, 1.0, 2.0, 3.0, 4.0, 6.0]),
-         ("pump_spinup_s", [0.0, 0.1, 0.2, 0.3]),
-         ("valve_delay_s", [0.02, 0.025, 0.03]),
-         ("pump_ripple", [0.0, 0.1, 0.2, 0.4]),
-         ("sensor_noise_kpa", [0.2, 0.4, 0.6]),
-         ("friction", [0.6, 0.8, 1.0]),
-         ("passive_bend", [0.0, 0.1, 0.2, 0.3, 0.4]),
-         ("side_stride_bias", [-0.01, 0.0, 0.01, 0.02]),
-         ("extension_hysteresis_mm", [0.0, 1.0, 2.0]),
-         ("leg_stride_spread", [0.01, 0.03, 0.05]))
+GRIDS = (("tube_drop_kpa", [0.0, 1.0, 2.0, 3.0]),
+         ("pump_spinup_s", [0.0, 0.1, 0.2]),
+         ("valve_delay_s", [0.02, 0.03]),
+         ("pump_ripple", [0.0, 0.2, 0.4]),
+         ("sensor_noise_kpa", [0.2, 0.4]),
+         ("friction", [0.65, 0.8, 1.0]),
+         ("passive_bend", [0.0, 0.2, 0.3, 0.4, 0.5]),
+         ("side_stride_bias", [-0.02, 0.0, 0.02]),
+         ("extension_hysteresis_mm", [0.0, 1.0, 2.0]))
 
 
 def _toml_value(v):
@@ -177,30 +184,31 @@ def main():
     def fixed(names):
         return {k: [v] for k, v in chosen.items() if k not in names}
 
-    def fitted_runs(stage, twin):
+    def fitted_runs(stage, twin, step=True):
         """Every figure fitted on, at every grid point: the step response and the
         gaits, and the line with the corridor tracker from 0 and +/-15 deg."""
         rows = sweep(a.out, stage + "/pneumatics_gait",
-                     {"experiment": ["step_response", "walk", "left"], "seed": seeds},
-                     twin, a.jobs, a.engine)
+                     {"experiment": (["step_response"] if step else []) + ["walk", "left"],
+                      "seed": seeds}, twin, a.jobs, a.engine)
         return rows + sweep(a.out, stage + "/line",
                             {"experiment": "track", "scenario": "line",
                              "tracker": "corridor", "end_rule": "paper",
                              "start_heading": [0.0, 15.0, -15.0], "seed": seeds},
                             twin, a.jobs, a.engine)
 
-    def calibrate(stage, grid=(0.85, 0.925, 1.0, 1.075, 1.15)):
+    def calibrate(stage, grid=(0.85, 0.925, 1.0, 1.075, 1.15), on=None):
         """Stride gain and lateral stiffness for 24.5 mm/s and 10 deg a cycle: speed is
         proportional to the gain; the turn is interpolated over a stiffness grid."""
         if done(stage):
             return
+        on = on or seeds
         g0 = chosen["stride_gain"]
         k0 = chosen["leg_lateral_stiffness_n_m"]
         ks = sorted({round(k0 * f, 1) for f in grid})
         names = ["leg_lateral_stiffness_n_m"]
         twin = dict(fixed(names + ["stride_gain"]), stride_gain=[g0],
                     leg_lateral_stiffness_n_m=ks)
-        rows = sweep(a.out, stage, {"experiment": ["walk", "left"], "seed": seeds}, twin,
+        rows = sweep(a.out, stage, {"experiment": ["walk", "left"], "seed": on}, twin,
                      a.jobs, a.engine)
         table = []
         for key, sel in sorted(points(rows, names).items()):
@@ -222,20 +230,46 @@ def main():
         for name, grid in GRIDS:
             n += 1
             stage = "%02d_%s" % (n, name)
-            if name == "friction":      # the legs' turn and stroke on the pneumatics
-                calibrate("%02d_gait" % n)
             if done(stage):
                 continue
             lo, hi = params.PRIORS[name]
             values = sorted({float(v) for v in grid + [chosen[name]] if lo <= v <= hi})
             twin = dict(fixed([name]), **{name: values})
-            rows = fitted_runs(stage, twin)
+            # every parameter here moves the stride or the turn a little (a tube's drop
+            # slows a fill, a leg's bend lengthens a stroke): each grid point is judged
+            # walking 24.5 mm/s and turning 10 deg a cycle, its stride gain and lateral
+            # stiffness rescaled by its own gait figures (the speed goes as the gain,
+            # the turn about as 1 / stiffness) before its gaits and line are run
+            rows = sweep(a.out, stage + "/pneumatics_gait",
+                         {"experiment": ["step_response", "walk", "left"], "seed": seeds},
+                         twin, a.jobs, a.engine)
             table = []
+            gains = {}
             for key, sel in sorted(points(rows, [name]).items()):
-                table.append((key, cost(sel)))
+                if failed(sel):             # it faults: no gait to rescale
+                    table.append((key, cost(sel)))
+                    continue
+                speed, turn = gait_figures(sel)
+                g = round(chosen["stride_gain"] * SPEED_MM_S / max(speed, 1e-3), 3)
+                k = round(chosen["leg_lateral_stiffness_n_m"] * max(turn, 1.0) / TURN_DEG, 1)
+                gains[key] = (g, k)
+                tw = dict(fixed([name, "stride_gain", "leg_lateral_stiffness_n_m"]),
+                          **{name: [key[0]], "stride_gain": [g],
+                             "leg_lateral_stiffness_n_m": [k]})
+                sel = [r for r in sel if r["experiment"] == "step_response"] + \
+                    fitted_runs("%s/at_%g" % (stage, key[0]), tw, step=False)
+                table.append((key, dict(cost(sel), stride_gain=g,
+                                        leg_lateral_stiffness_n_m=k)))
             best = min(table, key=lambda t: t[1]["cost"])[0]
-            record(stage, [name], best, table)
-        calibrate("%02d_gait_end" % n)
+            if best in gains:
+                record(stage, [name, "stride_gain", "leg_lateral_stiffness_n_m"],
+                       list(best) + list(gains[best]), table)
+            else:
+                record(stage, [name], best, table)
+        # the last one on as many seeds as `sorx reproduce --trials 5` walks (the
+        # seeds' robots differ: a gain right on 3 of them can be 5 % off on 5)
+        calibrate("%02d_gait_end" % n, on=None if p < a.passes - 1 else
+                  list(range(max(a.seeds, FINAL_SEEDS))))
     print(json.dumps(chosen, indent=1))
 
 

@@ -1,14 +1,15 @@
 """What the board's sensor pipeline costs: its timing, and the twin's figures sensed on
-the board's schedule (the twin's default) beside the twin that reads every channel
-fresh every tick (profile every_tick_sensing, its gains calibrated on those readings).
+the board's schedule (the twin before the fit, profile first; the default twin senses
+so too) beside the same twin reading every channel fresh every tick (profile
+every_tick_sensing, its gains calibrated on those readings).
 
 The timing is the board file's (I2C clock, ADS1115 layout) through the driver's
 schedule (device/ads1115.py: each tick every chip hands over the conversion it started
 on the last tick and starts its next input) and the ADS1115 datasheet (1/DR at 860
 SPS, +-10 %). The twin's figures are `sorx reproduce`'s (Table IV: step response,
 position, gaits, tracking), the step response and vent checks of tests/test_twin.py
-and the spread of a turning cycle, run twice: profile every_tick_sensing, and the
-default twin on the board's schedule.
+and the spread of a turning cycle, run twice: profile every_tick_sensing, and profile
+first on the board's schedule.
 
     python tools/sensor_pipeline.py [--board pico_ads1115] [--trials 3] [--jobs 2]
                                     [--out DIR]   # the paper's figures, both ways
@@ -112,9 +113,9 @@ def _use(board, profile):
         _DEFAULTS = dict(params.DEFAULTS)
     params.DEFAULTS.clear()
     params.DEFAULTS.update(_DEFAULTS)
-    params.DEFAULTS["sensor_board"] = board
     if profile:
         params.DEFAULTS.update(params.profile(profile))
+    params.DEFAULTS["sensor_board"] = board
 
 
 def _job(args):
@@ -222,15 +223,18 @@ def main():
     import tempfile
     from sorx.desktop import reproduce
     tmp = tempfile.mkdtemp(prefix="sensor_pipeline_")
-    for board, profile in ((None, "every_tick_sensing"), (a.board, None)):
+    # the twin before the fit both ways (profiles every_tick_sensing and first): the
+    # sensing alone differs
+    for board, profile in ((None, "every_tick_sensing"), (a.board, "first")):
         name = board or "every-tick"
         print("\ntwin sensing %s:" % ("every channel every tick (profile %s)" % profile
-                                      if board is None else "on %s's schedule" % board))
+                                      if board is None else "on %s's schedule (profile %s)"
+                                      % (board, profile)))
         checks(board, profile)
         turn_spread()
         # each twin's planners with the gait model measured on that twin
         todo = reproduce.jobs(a.trials, calibration_path=own_rates(profile, tmp)
-                              if profile else None)
+                              if board is None else None)
         t0 = time.time()
         with get_context("spawn").Pool(a.jobs) as pool:
             results = pool.map(_job, [(board, profile, j) for j in todo])
