@@ -1,14 +1,13 @@
 """Every parameter of the twin, in one place, each with where its value comes from.
 
-Values marked *paper* are the paper's; *fitted* were identified by staged sweeps
-against part of the paper's figures on the board's sensing schedule
-(``tools/fit_twin.py``, each within its PRIORS range; docs/twin.md lists which
-figures were fitted and which are predicted; the twin before the fit is the profile
-``first``); *calibrated* were tuned so that the twin reproduces a figure the paper
-measured (the target is named); *assumed* are plausible values for hardware of this
-kind that the paper does not give, chosen once and left alone.
-``tools/calibrate_twin.py`` prints the figures the calibrated ones aim at, and how far
-the twin is from each.
+Values marked *paper* are the paper's; the ``fit`` profile's (PROFILES) were
+identified by staged sweeps against part of the paper's figures on the board's
+sensing schedule (``tools/fit_twin.py``, each within its PRIORS range; docs/twin.md
+lists which figures were fitted and which are predicted); *calibrated* were tuned so
+that the twin reproduces a figure the paper measured (the target is named); *assumed*
+are plausible values for hardware of this kind that the paper does not give, chosen
+once and left alone. ``tools/calibrate_twin.py`` prints the figures the calibrated
+ones aim at (``--profile fit``: the fitted twin's), and how far the twin is from each.
 """
 
 DEFAULTS = {
@@ -30,19 +29,20 @@ DEFAULTS = {
     "capacity_knee_kpa": -5.0,   # assumed: where the chamber reaches its minimum volume
     "capacity_width_kpa": 3.0,   # assumed: how sharp that knee is
     "leak_tau_s": 60.0,          # assumed: slow leak to atmosphere through closed valves
-    "valve_delay_s": 0.02,       # fitted: solenoid valve switching time (10-30 ms typical)
-    # the physics below is fitted (PRIORS; profile "first": all of it off)
-    "tube_drop_kpa": 2.0,        # fitted: the tubing's pressure drop at the pump's free
+    "valve_delay_s": 0.025,      # assumed: solenoid valve switching time (10-30 ms typical)
+    # the physics below is off here; profile "fit" holds its fitted values (PRIORS)
+    "tube_drop_kpa": 0.0,        # off: the tubing's pressure drop at the pump's free
                                  # flow; the board's sensor reads the chamber plus the
                                  # drop of the flow in the tube, and the pump works
                                  # against it (the board stands beside the robot)
-    "pump_ripple": 0.4,          # fitted: a diaphragm pump's pulsation, the fraction its
+    "pump_ripple": 0.0,          # off: a diaphragm pump's pulsation, the fraction its
                                  # flow swings about its mean ...
     "pump_ripple_hz": 7.0,       # ... at this rate (as the 100 Hz sensor samples it)
-    "pump_spinup_s": 0.0,        # fitted (0; 0.2 s fails the board's sensor check): a
-                                 # pump switched on reaches its flow with this time
-                                 # constant (a small DC diaphragm pump: 0.1-0.5 s)
-    "sensor_noise_kpa": 0.2,     # fitted: gauge sensor + op-amp noise, 1 sigma
+    "pump_spinup_s": 0.0,        # off (the fit's too: 0.2 s fails the board's sensor
+                                 # check on its schedule): a pump switched on reaches
+                                 # its flow with this time constant (a small DC
+                                 # diaphragm pump: 0.1-0.5 s)
+    "sensor_noise_kpa": 0.4,     # assumed: gauge sensor + op-amp noise, 1 sigma
     "adc_bits": 12,              # assumed: 12-bit ADC ...
     "adc_span_kpa": (-100.0, 100.0),  # ... over the sensor's span
     "sensor_board": "pico_ads1115",  # the board (device/boards) whose sampling schedule
@@ -53,22 +53,22 @@ DEFAULTS = {
     # ---- legs
     "extension_tau_s": 0.25,     # assumed: lag of the leg length behind its pressure
     "bending_tau_s": 0.20,       # assumed: lag of the bending angle behind its pressure
-    "extension_hysteresis_mm": 0.0,  # fitted (0): the soft
+    "extension_hysteresis_mm": 0.0,  # off (the fit's too): the soft
                                  # chamber's play: its length moves only once the fit's
                                  # length has moved this far (rising and falling
                                  # branches this far apart)
     "contact_band_mm": 1.5,      # assumed: feet this close to the third lowest share the load
-    "stride_gain": 5.168,        # fitted, calibrated: 24.5 mm/s at the 6.6 s phase (paper);
+    "stride_gain": 4.2,          # calibrated: 24.5 mm/s at the 6.6 s phase (paper);
                                  # the rigid-link model underestimates the soft leg's stride
     "leg_stride_spread": 0.03,   # assumed: hand-made soft legs differ by a few percent
                                  # (1 sigma, drawn per robot from the seed); the paper's
                                  # robot drifted off a straight line after 1.2 m
-    "side_stride_bias": 0.0,     # fitted (0): the robot's asymmetry,
+    "side_stride_bias": 0.0,     # off (the fit's too): the robot's asymmetry,
                                  # the right legs' stroke this fraction longer and the
                                  # left legs' shorter
                                  # (the paper's robot drifted left and turned right
                                  # after 1.2 m of its straight line)
-    "passive_bend": 0.3,         # fitted. An unactuated
+    "passive_bend": 0.0,         # off (fitted: profile "fit"). An unactuated
                                  # stance leg bends passively under the body's weight
                                  # (paper, turning section: leg 5) by this fraction of
                                  # its actuated tripod mates' angle; the turn's ~10 deg
@@ -76,12 +76,12 @@ DEFAULTS = {
     # ---- body (pymunk, SI units)
     "body_mass_kg": 0.15,        # assumed: the frame; the legs are >80 % of the weight (paper)
     "foot_mass_kg": 0.08,        # assumed: one soft leg (six of them: 0.48 kg)
-    "friction": 1.0,             # fitted: silicone foot on a lab floor; a stance foot
+    "friction": 0.8,             # assumed: silicone foot on a lab floor; a stance foot
                                  # slips when its springs pull harder (foot slip)
     "swing_drag_n": 0.01,        # assumed: a lifted foot barely touches the ground
     "leg_stiffness_n_m": 200.0,  # assumed: fore-aft stiffness of a pressurized soft leg
     "leg_damping_n_s_m": 4.0,    # assumed: well damped with the leg's mass
-    "leg_lateral_stiffness_n_m": 42.5,  # fitted and calibrated: sideways stiffness; sets how much
+    "leg_lateral_stiffness_n_m": 39.0,  # calibrated: sideways stiffness; sets how much
                                         # of a turn's stroke difference becomes yaw (10 deg)
     "leg_lateral_damping_n_s_m": 1.0,
     "solver_iterations": 10,
@@ -119,16 +119,25 @@ PRIORS = {
     "passive_bend": (0.0, 0.5),             # leg 5 bends passively in turns (paper)
 }
 
-# Named robots: each is DEFAULTS with these values. DEFAULTS hold the physics above
-# fitted to part of the paper's figures on the board's schedule by tools/fit_twin.py
-# (docs/twin.md: which were fitted, which predicted; examples/fit_twin/fit.json).
+# Named robots: each is DEFAULTS with these values. "fit": the physics above fitted to
+# part of the paper's figures on the board's schedule by tools/fit_twin.py
+# (docs/twin.md: which were fitted, which predicted; examples/fit_twin/fit.json). The
+# default is the twin before the fit ("first"): the shipped calibration's gait_rates,
+# the planners' gait model, and the trackers' goals on it are measured on it (on the
+# fitted twin the horizon tracker misses its goals on corners and zigzags).
 _FIRST_PHYSICS = {"valve_delay_s": 0.025, "tube_drop_kpa": 0.0, "pump_ripple": 0.0,
                   "pump_spinup_s": 0.0, "sensor_noise_kpa": 0.4, "adc_bits": 12,
                   "side_stride_bias": 0.0, "friction": 0.8, "passive_bend": 0.0,
                   "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03}
 PROFILES = {
+    # the fitted physics, sensing on the board's schedule (docs/twin.md)
+    "fit": {"tube_drop_kpa": 2.0, "pump_spinup_s": 0.0, "valve_delay_s": 0.02,
+            "pump_ripple": 0.4, "sensor_noise_kpa": 0.2, "adc_bits": 12, "friction": 1.0,
+            "passive_bend": 0.3, "side_stride_bias": 0.0, "extension_hysteresis_mm": 0.0,
+            "leg_stride_spread": 0.03, "stride_gain": 5.168,
+            "leg_lateral_stiffness_n_m": 42.5, "sensor_board": "pico_ads1115"},
     # the twin before the fit (issue 3's physics) on the board's schedule, its gains
-    # calibrated there to the paper's speed and turn
+    # calibrated there to the paper's speed and turn: the DEFAULTS
     "first": dict(_FIRST_PHYSICS, stride_gain=4.2, leg_lateral_stiffness_n_m=39.0,
                   sensor_board="pico_ads1115"),
     # the same twin without the board's sensor pipeline: every channel fresh every

@@ -11,7 +11,7 @@ from click.testing import CliRunner
 from sorx import calibration, paths, trackers
 from sorx.desktop.cli import cli
 from sorx.desktop.extension_test import FIELDS
-from sorx.sim2d import experiments, params
+from sorx.sim2d import experiments
 
 SHIPPED = calibration.load()
 
@@ -19,9 +19,8 @@ SHIPPED = calibration.load()
 @pytest.fixture(scope="module")
 def measured():
     # as the shipped calibration was measured (its measured_with): on the board's
-    # schedule one turning cycle differs from the next by about a degree (1 sigma),
-    # on the twin before the fit (profile first), the twin its gait_rates describe
-    return experiments.gait_rates((132.0, 140.0), cycles=3, params=params.profile("first"))
+    # schedule one turning cycle differs from the next by about a degree (1 sigma)
+    return experiments.gait_rates((132.0, 140.0), cycles=3)
 
 
 def test_the_twin_turns_slower_the_higher_it_stands(measured):

@@ -108,14 +108,7 @@ def robot_file(tmp_path_factory):
 
 
 def test_on_the_twin_the_estimate_finds_the_robots_rates_and_is_reported(robot_file,
-                                                                        tmp_path,
-                                                                        monkeypatch):
-    # on the twin before the fit (profile first), whose rates the shipped
-    # calibration's gait_rates are: on the fitted default this robot's measured turn
-    # is itself 0.47, 0.59, 0.84 of the shipped rate over 1, 2, 4 cycles (measured),
-    # no reference to judge the estimate by
-    from sorx.sim2d import params
-    monkeypatch.setattr(params, "DEFAULTS", dict(params.DEFAULTS, **params.profile("first")))
+                                                                        tmp_path):
     png = tmp_path / "rates.png"
     r = CliRunner().invoke(cli, ["sim", "run", "arc", "--robot", robot_file, "--json",
                                  "--rates-plot", str(png)])

@@ -45,9 +45,7 @@ def test_a_leaking_chamber_tops_up_without_a_false_sensor_fault():
     b.channel(5, 33)
     b.run(2.0)
     assert b.core.safety.fault[4] == 0
-    # refilled: the fill closes on a reading of about 30 kPa, the chamber within the
-    # sensor's noise and the tube's drop of it (29.94 kPa true, measured, default twin)
-    assert 29.5 <= b.true_kpa(4) <= LIMIT_KPA + MARGIN_KPA
+    assert 30.0 <= b.true_kpa(4) <= LIMIT_KPA + MARGIN_KPA
 
 
 LEAK_TICKS = """

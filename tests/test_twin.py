@@ -34,13 +34,7 @@ def test_walking_is_forward_straight_and_at_the_papers_speed(runs):
     r = runs["walk"]
     assert abs(r["speed_mm_s"] - 24.5) <= 2.45                   # within 10 %
     assert r["final_pose"]["x_m"] > 0.7                          # forward is +x
-    # straight on average: each seed is a robot whose hand-made legs differ by 3 %
-    # (leg_stride_spread), and a single one curves by up to ~2.7 deg a cycle on
-    # the twin before the fit too (measured, seeds 0-4, 5 cycles)
-    turns = [r["heading_change_per_cycle_deg"]] + [
-        experiments.gait_run("walk", cycles=5, seed=s)[0]["heading_change_per_cycle_deg"]
-        for s in (0, 1, 2, 4)]
-    assert abs(sum(turns) / len(turns)) < 1.0 and max(abs(t) for t in turns) < 3.0, turns
+    assert abs(r["heading_change_per_cycle_deg"]) < 1.0
 
 
 @pytest.mark.xdist_group("gait_runs")   # shares a module fixture

@@ -178,3 +178,13 @@ def test_the_fits_cost_puts_a_faulted_run_and_a_mean_of_the_other_sign_last():
     assert min(stalled["cost"], faulted["cost"]) > far["cost"] > 0
     other_sign = F.cost(rows(0.029, 0.737))
     assert other_sign["cost"] > F.cost(rows(0.029, -0.737 * 7))["cost"]
+
+
+def test_a_passive_bend_widens_the_turn():
+    """The unactuated stance leg bending with its mates lengthens a turning cycle's
+    stroke: more ground for each degree of turn (the fit's wider turning circle)."""
+    def mm_per_deg(bend):
+        r = experiments.gait_run("left", 2, seed=0, params=dict(
+            params.profile("first"), passive_bend=bend))[0]
+        return r["speed_mm_s"] / abs(r["heading_change_per_cycle_deg"])
+    assert mm_per_deg(0.3) > 1.2 * mm_per_deg(0.0)
