@@ -1,13 +1,13 @@
 """Every parameter of the twin, in one place, each with where its value comes from.
 
 Values marked *paper* are the paper's; the ``fit`` profile's (PROFILES) were
-identified by staged sweeps against part of the paper's figures
-(``tools/fit_twin.py``, each within its PRIORS range; docs/twin.md lists which
-figures were fitted and which are predicted); *calibrated* were tuned so that the twin reproduces a figure the paper measured (the
-target is named); *assumed* are plausible values for hardware of this kind that the
-paper does not give, chosen once and left alone. ``tools/calibrate_twin.py`` prints
-the figures the calibrated ones aim at (``--profile fit``: the fitted twin's), and how
-far the twin is from each.
+identified by staged sweeps against part of the paper's figures on the board's
+sensing schedule (``tools/fit_twin.py``, each within its PRIORS range; docs/twin.md
+lists which figures were fitted and which are predicted); *calibrated* were tuned so
+that the twin reproduces a figure the paper measured (the target is named); *assumed*
+are plausible values for hardware of this kind that the paper does not give, chosen
+once and left alone. ``tools/calibrate_twin.py`` prints the figures the calibrated
+ones aim at (``--profile fit``: the fitted twin's), and how far the twin is from each.
 """
 
 DEFAULTS = {
@@ -38,8 +38,10 @@ DEFAULTS = {
     "pump_ripple": 0.0,          # off: a diaphragm pump's pulsation, the fraction its
                                  # flow swings about its mean ...
     "pump_ripple_hz": 7.0,       # ... at this rate (as the 100 Hz sensor samples it)
-    "pump_spinup_s": 0.0,        # off: a pump switched on reaches its flow with this
-                                 # time constant (a small DC diaphragm pump: 0.1-0.5 s)
+    "pump_spinup_s": 0.0,        # off (the fit's too: 0.2 s fails the board's sensor
+                                 # check on its schedule): a pump switched on reaches
+                                 # its flow with this time constant (a small DC
+                                 # diaphragm pump: 0.1-0.5 s)
     "sensor_noise_kpa": 0.4,     # assumed: gauge sensor + op-amp noise, 1 sigma
     "adc_bits": 12,              # assumed: 12-bit ADC ...
     "adc_span_kpa": (-100.0, 100.0),  # ... over the sensor's span
@@ -51,22 +53,22 @@ DEFAULTS = {
     # ---- legs
     "extension_tau_s": 0.25,     # assumed: lag of the leg length behind its pressure
     "bending_tau_s": 0.20,       # assumed: lag of the bending angle behind its pressure
-    "extension_hysteresis_mm": 0.0,  # off (no fitted row identifies it): the soft
+    "extension_hysteresis_mm": 0.0,  # off (the fit's too): the soft
                                  # chamber's play: its length moves only once the fit's
                                  # length has moved this far (rising and falling
                                  # branches this far apart)
     "contact_band_mm": 1.5,      # assumed: feet this close to the third lowest share the load
-    "stride_gain": 4.2,          # calibrated: walking 24.5 mm/s at the 6.6 s phase (paper);
+    "stride_gain": 4.2,          # calibrated: 24.5 mm/s at the 6.6 s phase (paper);
                                  # the rigid-link model underestimates the soft leg's stride
     "leg_stride_spread": 0.03,   # assumed: hand-made soft legs differ by a few percent
                                  # (1 sigma, drawn per robot from the seed); the paper's
                                  # robot drifted off a straight line after 1.2 m
-    "side_stride_bias": 0.0,     # off (fitted: profile "fit"): the robot's asymmetry,
+    "side_stride_bias": 0.0,     # off (the fit's too): the robot's asymmetry,
                                  # the right legs' stroke this fraction longer and the
                                  # left legs' shorter
                                  # (the paper's robot drifted left and turned right
                                  # after 1.2 m of its straight line)
-    "passive_bend": 0.0,         # assumed: off (fitted: profile "fit"). An unactuated
+    "passive_bend": 0.0,         # off (fitted: profile "fit"). An unactuated
                                  # stance leg bends passively under the body's weight
                                  # (paper, turning section: leg 5) by this fraction of
                                  # its actuated tripod mates' angle; the turn's ~10 deg
@@ -118,29 +120,40 @@ PRIORS = {
 }
 
 # Named robots: each is DEFAULTS with these values. "fit": the physics above fitted to
-# part of the paper's figures by tools/fit_twin.py (docs/twin.md: which were fitted,
-# which predicted; fitted with every channel read every tick); "first": the twin of
-# issue 3 with every channel read every tick. DEFAULTS are "first" sensing on the
-# board's schedule, its gains recalibrated to the paper's speed and turn (the fit
-# takes the var-height d3 and the roll, predicted rows, further from the paper).
+# part of the paper's figures on the board's schedule by tools/fit_twin.py
+# (docs/twin.md: which were fitted, which predicted; examples/fit_twin/fit.json). The
+# default is the twin before the fit ("first"): the shipped calibration's gait_rates,
+# the planners' gait model, and the trackers' goals on it are measured on it (on the
+# fitted twin the horizon tracker misses its goals on corners and zigzags).
+_FIRST_PHYSICS = {"valve_delay_s": 0.025, "tube_drop_kpa": 0.0, "pump_ripple": 0.0,
+                  "pump_spinup_s": 0.0, "sensor_noise_kpa": 0.4, "adc_bits": 12,
+                  "side_stride_bias": 0.0, "friction": 0.8, "passive_bend": 0.0,
+                  "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03}
 PROFILES = {
-    "fit": {"valve_delay_s": 0.02, "tube_drop_kpa": 2.0, "pump_ripple": 0.4,
-            "pump_spinup_s": 0.2, "sensor_noise_kpa": 0.4, "adc_bits": 12,
-            "stride_gain": 4.286, "leg_lateral_stiffness_n_m": 38.8,
-            "side_stride_bias": -0.01, "friction": 0.8, "passive_bend": 0.1,
-            "extension_hysteresis_mm": 1.0, "leg_stride_spread": 0.03,
-            "sensor_board": None},   # (fitted with every channel read every tick)
-    "first": {"valve_delay_s": 0.025, "tube_drop_kpa": 0.0, "pump_ripple": 0.0,
-              "pump_spinup_s": 0.0, "sensor_noise_kpa": 0.4, "adc_bits": 12,
-              "stride_gain": 4.05, "leg_lateral_stiffness_n_m": 42.0,
-              "side_stride_bias": 0.0, "friction": 0.8, "passive_bend": 0.0,
-              "extension_hysteresis_mm": 0.0,
-              "sensor_board": None},
-    # the twin without the board's sensor pipeline: every channel fresh every tick, its
-    # calibrated gains as they reach the paper's figures so (tools/calibrate_twin.py;
-    # tools/sensor_pipeline.py prints what the board's schedule changes)
-    "every_tick_sensing": {"sensor_board": None, "stride_gain": 4.05,
-                           "leg_lateral_stiffness_n_m": 42.0},
+    # the fitted physics, sensing on the board's schedule (docs/twin.md)
+    "fit": {"tube_drop_kpa": 2.0, "pump_spinup_s": 0.0, "valve_delay_s": 0.02,
+            "pump_ripple": 0.4, "sensor_noise_kpa": 0.2, "adc_bits": 12, "friction": 1.0,
+            "passive_bend": 0.3, "side_stride_bias": 0.0, "extension_hysteresis_mm": 0.0,
+            "leg_stride_spread": 0.03, "stride_gain": 5.168,
+            "leg_lateral_stiffness_n_m": 42.5, "sensor_board": "pico_ads1115"},
+    # the twin before the fit (issue 3's physics) on the board's schedule, its gains
+    # calibrated there to the paper's speed and turn: the DEFAULTS
+    "first": dict(_FIRST_PHYSICS, stride_gain=4.2, leg_lateral_stiffness_n_m=39.0,
+                  sensor_board="pico_ads1115"),
+    # the same twin without the board's sensor pipeline: every channel fresh every
+    # tick, its calibrated gains as they reach the paper's figures so
+    # (tools/calibrate_twin.py; tools/sensor_pipeline.py prints what the board's
+    # schedule changes)
+    "every_tick_sensing": dict(_FIRST_PHYSICS, stride_gain=4.05,
+                               leg_lateral_stiffness_n_m=42.0, sensor_board=None),
+    # an earlier fit of the same physics with every channel read every tick
+    # (examples/fit_twin/fit_every_tick.json)
+    "fit_every_tick": {"valve_delay_s": 0.02, "tube_drop_kpa": 2.0, "pump_ripple": 0.4,
+                       "pump_spinup_s": 0.2, "sensor_noise_kpa": 0.4, "adc_bits": 12,
+                       "stride_gain": 4.286, "leg_lateral_stiffness_n_m": 38.8,
+                       "side_stride_bias": -0.01, "friction": 0.8, "passive_bend": 0.1,
+                       "extension_hysteresis_mm": 1.0, "leg_stride_spread": 0.03,
+                       "sensor_board": None},
 }
 
 
