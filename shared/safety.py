@@ -272,6 +272,9 @@ class Safety:
         self.shut_pa = int_array(n)
         for i in range(n):
             self.shut_pa[i] = self._shut_at(i, ctrl.limit_pa[i])
+        # a reading that rose this far with no fill path open is above atmosphere:
+        # the chamber may be pressurized (the vent band: below it, nothing to relieve)
+        self.relief_pa = ctrl.vent_band_pa
         self.quiet_hi_pa = int_array(n)     # plausible and not over the limit
         for i in range(n):
             self.quiet_hi_pa[i] = min(self.plausible_hi_pa, ctrl.limit_pa[i])
@@ -300,6 +303,19 @@ class Safety:
         self.resume_mode = byte_array(n)    # what a proving probe interrupted:
         self.resume_pa = int_array(n)       # mode (3: a vent) and setpoint
         self.trip = 0                       # a fault was latched (the core ends a gait)
+        # relief: a chamber that may really be pressurized with no pump of the board's
+        # reaching it (see _relieve): its vacuum path held open, its fill pump blocked
+        self.relief = byte_array(n)
+        self.any_relief = 0
+        self.reliefs = 0                    # reliefs begun (a count, wrapped)
+        # a chamber shut (its paths closed, its fill pump off) for
+        # lead_s (the valves' delay and the reading's worst age: no air of the board's
+        # can still be reaching it) rests at rest_pa or below; a reading that rises
+        # two follow steps above it is a chamber filling from no pump of the board's
+        # (one that runs with its pin low behind a valve stuck open) or a reading that
+        # lies: either way, above atmosphere, a relief
+        self.shut_us = int_array(n)
+        self.rest_pa = int_array(n)
         # (the buffers _check reads: none is ever rebound)
         self._check_bufs = (
             self.fault, self.hi_pa, self.seen_us, ctrl.no_fill, self.grow, self.proven,
@@ -379,7 +395,61 @@ class Safety:
         self.watch[i] = 1
         self.low_pa[i] = _NO_LOW
         self.low_wait[i] = 0
-        self.ctrl.off(i)
+        if not self.relief[i]:
+            self.ctrl.off(i)
+
+    def begin_relief(self, i):
+        """Channel i's reading rose with no fill path of the board's open, or is over
+        its limit while distrusted: the chamber may really be pressurized (a pump that
+        runs with its pin low, a fill valve stuck open on it), so it is treated as if
+        it were: SENSOR latched (nothing trusts the reading), the gait ends, and from
+        the next controller pass its vacuum path stays open and its fill pump off
+        until the reading is back at atmosphere (_relieve)."""
+        if not self.relief[i]:
+            self.sensor_fault(i)
+            self.relief[i] = 1
+            self.any_relief = 1
+            self.reliefs = (self.reliefs + 1) & _COUNT_MASK
+        self.trip = 1
+        self._relieve(i, self.last_pa[i])
+
+    def _relieve(self, i, v):
+        """A tick of channel i's relief: its vacuum path open (a depressurize to the
+        plausible floor, its sensor check re-armed each tick so that a reading that
+        does not fall cannot close it), its fill path shut and its fill pump blocked
+        (so every fill path on that pump stays shut). It ends when a plausible reading
+        is at atmosphere (within the vent band): the channel closes, its reading has
+        fallen with its vacuum path, the evidence a clear needs. Venting costs nothing
+        in pressure: if the sensor lied, the chamber empties to the vacuum pump's floor."""
+        ctrl = self.ctrl
+        if self.plausible_lo_pa <= v <= ctrl.vent_band_pa:
+            self.relief[i] = 0
+            self.evidence[i] = 1
+            ctrl.off(i)
+            k = 0
+            for j in range(ctrl.n):
+                k |= self.relief[j]
+            self.any_relief = k
+            return
+        if ctrl.mode[i] != 2:
+            ctrl.command(i, 2, self.plausible_lo_pa)    # DEPRESSURIZE, always open
+        ctrl.venting[i] = 0
+        ctrl.follow_on[i] = 0
+        ctrl.no_fill[i] = 1
+        ctrl.blocked[ctrl.pump_in[i]] = 1
+        self.any_blocked = 1
+        self.probing[i] = 0
+        self.watch[i] = 1
+        self.trip = 1                       # no gait runs beside a relief
+        # the vacuum pump is the chamber's alone: a vent of another chamber on it
+        # (at or below its limit: closed, it is safe) would take a share of its flow
+        # (the twin, a walk's end: 42 kPa true behind two vents that took two thirds)
+        j = ctrl.pump_out[i]
+        p_out = ctrl.pump_out
+        for k in range(ctrl.n):
+            if (k != i and p_out[k] == j and ctrl.mode[k] == 2 and not self.relief[k]
+                    and self.last_pa[k] <= ctrl.limit_pa[k]):
+                ctrl.off(k)
 
     def check_readings(self, real_pa, now_us=0):
         """Per tick, before the controller: the bound, the over-limit vent, the
@@ -413,6 +483,7 @@ class Safety:
         fault = self.fault
         top = self.plausible_hi_pa
         vg = self.vgrow
+        rel = self.relief if self.any_relief else None
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
@@ -426,6 +497,9 @@ class Safety:
                     prev_us[i] = now_us
                     prev_tick[i] = t
                     prev_on[i] = 1
+            if rel is not None and rel[i]:
+                self._relieve(i, v)
+                continue
             # the common case: a trusted chamber, closed, its reading plausible and
             # under the limit, and either not about to fill (not pressurizing: its
             # bound waits, it matters once the fill path may open) or read near its
@@ -558,8 +632,12 @@ class Safety:
             elif blind:
                 if not g and v - closed_pa[i] > self.rise_pa[i]:
                     # a distrusted reading that rises, its chamber shut: it shows some
-                    # other chamber filling (sensors swapped): a gait ends
+                    # other chamber filling (sensors swapped), or this one filling
+                    # from a pump the board does not run: a gait ends
                     self.trip = 1
+                    if v > self.relief_pa:
+                        self.begin_relief(i)
+                        return
             elif not g:
                 if v - closed_pa[i] > self.rise_pa[i]:
                     # its path shut, its reading rose: not this chamber's reading
@@ -568,6 +646,9 @@ class Safety:
                     self.sensor_fault(i)
                     blind = 1
                     self.trip = 1
+                    if v > self.relief_pa:
+                        self.begin_relief(i)
+                        return
             elif 0 <= dt <= _LONG_US and h < self.stall_pa[i]:
                 # filling, the reading rose faster than the chamber can (the bound's
                 # rise this tick): some faster chamber's reading (swapped), or a
@@ -702,11 +783,11 @@ class Safety:
             if not blind:
                 if not self.ctrl.venting[i]:
                     self.ctrl.vent(i, v, now_us)    # the vacuum path
-            elif not over[i] and not probing[i]:
-                # a distrusted reading that goes over: the vacuum path as a probe,
-                # once (it stops when the reading does not follow), never a vent
-                # run for as long as the reading says so
-                self.probe(i, v, now_us)
+            else:
+                # a distrusted reading over the limit may be true (a pump that runs
+                # with its pin low and a valve stuck open): the vacuum path is held
+                # open while it reads above atmosphere (_relieve)
+                self.begin_relief(i)
             over[i] = 1
             return
         if f:
@@ -793,6 +874,10 @@ class Safety:
         p_out = ctrl.pump_out
         vg = self.vgrow
         vw_on = self.vw_on
+        shut_us = self.shut_us
+        rest = self.rest_pa
+        lead = self.lead_us
+        top = self.plausible_hi_pa
         fills[:] = ctrl.no_pumps
         rising[:] = ctrl.no_pumps
         vents[:] = ctrl.no_pumps
@@ -833,6 +918,17 @@ class Safety:
             grow[i] = g
             if not g:
                 win_on[i] = 0
+            if g or o_out[i] or pumps[p_in[i]]:
+                shut_us[i] = 0
+            elif plo <= v <= top:
+                t = shut_us[i]
+                if t < lead:
+                    shut_us[i] = t + dt if 0 <= dt <= _LONG_US else lead
+                    rest[i] = v
+                elif v < rest[i]:
+                    rest[i] = v                 # (it follows the chamber down)
+                elif v - rest[i] > follow2 and v > self.relief_pa and not self.relief[i]:
+                    self.begin_relief(i)        # it rose, shut: an uncommanded rise
             if o_out[i] or f == FAULT_SENSOR:
                 low[i] = _NO_LOW                # a vacuum path may be pulling it down
                 low_wait[i] = _LOW_WAIT
@@ -925,6 +1021,8 @@ class Safety:
         reading falls two follow steps (evidence: then the vent to atmosphere) or the
         sensor check gives up (the channel closes)."""
         v = real_pa
+        if self.relief[i]:
+            return                          # its vacuum path is held open already
         if self.implausible(v):
             self.ctrl.off(i)
             return
@@ -942,7 +1040,7 @@ class Safety:
         if self.implausible(v) or v > self.ctrl.limit_pa[i]:
             return FAULT_PERSISTS
         f = self.fault[i]
-        if f == FAULT_ZERO:
+        if f == FAULT_ZERO or self.relief[i]:
             return FAULT_PERSISTS
         if f == FAULT_SENSOR and not self.evidence[i]:
             return UNPROVEN

@@ -352,6 +352,61 @@ def test_the_new_names_decode():
     assert REASONS[UNPROVEN] == "sensor_unproven" and REASONS[NOT_OWNER] == "not_owner"
 
 
+# ---- a pump the board does not run behind a fill valve stuck open ----------------
+
+def _ghost_pump(ch, what):
+    """Pump 2 (ch5-8) runs whatever its pin says (a MOSFET failed short) and ch's fill
+    valve sticks open: a walk (or ch5 holding 25 kPa, then told 33)."""
+    b = F.Bench()
+    if what == "walk":
+        b.walk()
+    else:
+        b.channel(5, 25)
+    b.run(2.0)
+    command = b.plant.command
+
+    def ghost(valves, pumps):
+        p = bytearray(pumps)
+        p[PUMP2] = 1
+        command(valves, p)
+    b.plant.command = ghost
+    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    b.mark_fault()
+    if what == "hold":
+        b.channel(5, 33)
+    b.trace = []
+    b.run(6.0)
+    return b
+
+
+@pytest.mark.parametrize("ch, what", [(6, "walk"), (5, "hold")])
+def test_a_chamber_filled_by_a_pump_the_board_does_not_run_is_held_on_its_vacuum(ch, what):
+    """The board sees a chamber rise with no pump of its own on it: whether its sensor
+    lies or not, the chamber is treated as pressurized (its vacuum path held open, its
+    fill pump off, the gait ended), not sealed with the pump filling it (on the core
+    that blamed the sensor and sealed it: 69.0 kPa true walking, 39.0 holding)."""
+    b = _ghost_pump(ch, what)
+    i = ch - 1
+    assert b.peak_kpa[i] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[i]
+    assert b.core.state != S_GAIT
+    vout = b.plant.valve_out[i]
+    pout = b.plant.pump_out[i]
+    last = b.trace[-100:]
+    # the last second: its vacuum path written open every tick, pump 2 and every fill
+    # valve on it written off, the chamber settled well under its limit
+    assert all(v[vout] and u[pout] for t, p, v, u in last)
+    assert not any(u[PUMP2] for t, p, v, u in last)
+    assert not any(v[b.plant.valve_in[k]] for t, p, v, u in last for k in range(4, 8))
+    assert b.true_kpa(i) < LIMIT_KPA - 5.0
+    tel = b.telemetry()[-1]
+    assert FAULT_NAMES[tel["faults"][i]] == "sensor" and tel["modes"][i] == 2
+    assert tel["state"] != S_GAIT
+    # a clear is refused while the chamber may be pressurized
+    seq = b.clear(ch)
+    b.run(0.05)
+    assert b.reply(seq) != "ack"
+
+
 # ---- the safety's per-tick paths allocate nothing (a real MicroPython) ------------
 
 FAULT_TICKS = """
@@ -373,6 +428,8 @@ def plant(hal, k):
             r[i] -= 300
     if k == 400:
         r[6] = 37000                # ch7 reads over its limit
+    if k >= 600:
+        r[5] += 300                 # ch6 rises as fast as its vacuum path empties it
 
 hal = FakeHAL()
 clock = ManualClock((1 << 30) - 2000000)   # wraps during the run
@@ -394,7 +451,8 @@ try:
             micropython.heap_lock()
 finally:
     micropython.heap_unlock()
-print(core.trips, list(core.safety.fault), core.state, list(core.ctrl.blocked))
+print(core.trips, list(core.safety.fault), core.state, list(core.ctrl.blocked),
+      core.safety.reliefs, list(core.safety.relief))
 """
 
 
@@ -406,3 +464,7 @@ def test_the_safetys_fault_paths_tick_allocation_free_in_micropython():
     faults = [int(x) for x in rest.split("]")[0].strip("[ ").split(",")]
     assert int(trips) >= 1
     assert faults[4] == FAULT_SENSOR and faults[6] == FAULT_OVER_LIMIT
+    assert faults[5] == FAULT_SENSOR
+    reliefs, relief = rest.rsplit("]", 2)[1].strip(", ").split(" ", 1)
+    assert int(reliefs) >= 1 and relief.strip("[] ").split(",")[5].strip() == "1"
+
