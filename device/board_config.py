@@ -7,6 +7,15 @@ class BoardError(ValueError):
     pass
 
 
+# The longest watchdog timeout a board file may ask for, ms. A tick that hangs with a
+# fill path open fills on until the reset (and the valves' delay after it): the fastest
+# calibrated chamber (95 kPa/s, stalling at 70 kPa, limit 36) needs 128 ms from its
+# limit's shut point (31.9 kPa) to pass the limit + 2 kPa; less the valves' delay
+# (40 ms) and a tick, 78 ms; rounded down to whole ticks. python tools/wdt_ceiling.py
+# prints the derivation and the twin's worst true peak for a hang that long.
+WDT_MAX_MS = 70
+
+
 def _is_num(v):
     return not isinstance(v, bool) and isinstance(v, (int, float)) and v == v
 
@@ -62,7 +71,11 @@ def check(cfg, where="board file"):
     _number(cfg, "tick_hz", 1, 2000, where, True)
     _number(cfg, "telemetry_hz", 1, cfg["tick_hz"], where, True)
     _number(cfg, "link_timeout_ms", 1, 60000, where, True)
-    _number(cfg, "wdt_ms", 1, 8300, where, True)
+    v = cfg["wdt_ms"]
+    if not _is_num(v) or not isinstance(v, int) or not 1 <= v <= WDT_MAX_MS:
+        raise BoardError("%s: wdt_ms must be an integer in [1, %d] ms (a hung tick fills on "
+                         "until the reset: longer passes the limit + 2 kPa), got %r"
+                         % (where, WDT_MAX_MS, v))
     _number(cfg, "zero_samples", 1, 1000, where, True)
     _number(cfg, "boot_vent_s", 0, 60, where)
     if not isinstance(cfg["active_high"], bool):

@@ -468,3 +468,57 @@ def test_the_safetys_fault_paths_tick_allocation_free_in_micropython():
     reliefs, relief = rest.rsplit("]", 2)[1].strip(", ").split(" ", 1)
     assert int(reliefs) >= 1 and relief.strip("[] ").split(",")[5].strip() == "1"
 
+
+
+# ---- a hung tick: the watchdog's ceiling --------------------------------------------
+
+def _largest_accepted_wdt_ms():
+    """The longest wdt_ms the board file's check (the loader's and deploy's) accepts."""
+    from sorx.desktop import deploy
+    from sorx.device import board_config
+    cfg = json.load(open(deploy.board_file("pico_ads1115")))
+    lo, hi = 1, 1 << 16
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        c = json.loads(json.dumps(cfg))
+        c["wdt_ms"] = mid
+        try:
+            board_config.check(c)
+            lo = mid
+        except board_config.BoardError:
+            hi = mid
+    return lo
+
+
+def test_a_tick_hung_for_the_longest_accepted_watchdog_keeps_the_chamber_within_the_limit():
+    """ch5 fills to 33 kPa; the tick that would close its path hangs for the longest
+    watchdog the board file may ask for and a tick (the pins hold, the air moves), then
+    the reset (every pin off, the valves' delay). The twin's true peak over starts
+    across the fill's end (on the check that took 8300 ms: 38.4 kPa at 180 ms)."""
+    from sorx.device import board_config
+    wdt_ms = _largest_accepted_wdt_ms()
+    cfg = json.load(open(__import__("sorx.desktop.deploy", fromlist=["x"]).board_file(
+        "pico_ads1115")))
+    cfg["wdt_ms"] = wdt_ms + 1
+    with pytest.raises(board_config.BoardError) as e:
+        board_config.check(cfg)
+    assert "wdt_ms" in str(e.value) and "\n" not in str(e.value)
+    worst = 0.0
+    for k in range(0, 60, 6):
+        b = F.Bench()
+        b.channel(5, 33)
+        n = 0
+        while b.plant.pressure_kpa[4] < 21.0 and n < 400:
+            b.run(0.01)
+            n += 1
+        b.run(0.01 * k)
+        tw = b.tw
+        for _ in range(wdt_ms // 10 + 1):
+            tw.clock.advance_us(tw.tick_us)
+            tw.plant.step(tw._dt_s)
+            worst = max(worst, tw.plant.pressure_kpa[4])
+        b.plant.command(bytes(16), bytes(6))
+        for _ in range(5):
+            tw.plant.step(tw._dt_s)
+            worst = max(worst, tw.plant.pressure_kpa[4])
+    assert worst <= LIMIT_KPA + MARGIN_KPA, (wdt_ms, worst)
