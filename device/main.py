@@ -23,6 +23,12 @@ micropython.kbd_intr(-1)
 try:
     import time
 
+    try:
+        # first: its machine code needs a contiguous block, which the core's import
+        # (its parse trees freed around what stays) may not leave (a MemoryError at boot)
+        import fast_codec  # noqa: F401
+    except (ImportError, SyntaxError, AttributeError, ValueError, NotImplementedError):
+        pass
     import board_config
     import maintenance
     from sorx import calibration
