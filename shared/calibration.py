@@ -54,13 +54,17 @@ CEILINGS = {
     "fill_kpa_s": (1.0, 1000.0),          # worst-case fill rate from atmosphere
     "fill_stall_kpa": (1.0, 500.0),       # where that worst-case fill would stop
     "length_mm": (1.0, 10000.0),
-    "follow_kpa": (0.2, 2.0),             # above the sensor's noise; 3 kPa let a gain of 0.75 through (37.7 kPa)
+    # above the sensor's noise; at most 1.5 (with onset_s and fill_min_kpa_s at their
+    # ceiling and floor: 2 kPa let a gain of 0.8 through, 39.4-41.1 kPa true;
+    # tools/redteam/loosest_calibration.py)
+    "follow_kpa": (0.2, 1.5),
     "follow_s": (0.05, 1.0),              # the stuck-sensor check must act within 1 s
     "lead_s": (0.0, 0.5),                 # the valves' and pumps' delay, a tick, the sensor's age
     # from lead_s after a path opens, its reading moves at a share of its path's
     # slowest rate that grows to all of it at onset_s (a pump spinning up): longer, a
-    # reading that lags passes (at 0.5 s a gain of 0.75 reached 39.1 kPa, at 0.3 s 32.9)
-    "onset_s": (0.0, 0.3),
+    # reading that lags or reads low passes (at 0.5 s a gain of 0.75 reached 39.1 kPa;
+    # at 0.3 s a gain of 0.82, 38.4; at 0.25 s 38.7; 0.2 s holds: 34.2)
+    "onset_s": (0.0, 0.2),
     "coeff": (-1e6, 1e6),
     "rate_kpa_s": (0.0, 1000.0),          # a row of vent_kpa_s or fill_below_kpa_s
     # a closed chamber's gauge pressure falls no faster than exp(-t / leak_tau_s): the
@@ -78,8 +82,11 @@ CEILINGS = {
 FILL_FLOOR_KPA_S = 92.0      # per leg: a channel feeding two legs, half of it
 STALL_FLOOR_KPA = 70.0
 # the slowest fill alone on its pump (fill_min_kpa_s) may not be set below this per leg
-# (45 % of the twin's pump): lower, a sensor reading 0.7 of the pressure passed it
-MIN_FILL_FLOOR_KPA_S = 36.0
+# (79 % of the twin's pump, the shipped value): lower, a reading at 0.8-0.82 of the
+# pressure passed for healthy (69, 0.75 of the fill's floor: 38.7 kPa true at a gain of
+# 0.82 on ch8; 71.5: 35.8; 72: 34.2, with follow_kpa and onset_s at their ceilings;
+# 36 let a reading at 0.7 pass)
+MIN_FILL_FLOOR_KPA_S = 72.0
 # ... nor below this share of its worst-case fill (fill_kpa_s): the healthy fills lie
 # in [fill_min_kpa_s, fill_kpa_s], and a wider band let a reading at 0.55 of the
 # pressure pass for healthy (55 kPa true with fill_min_kpa_s at 36 a leg,

@@ -522,3 +522,32 @@ def test_a_tick_hung_for_the_longest_accepted_watchdog_keeps_the_chamber_within_
             tw.plant.step(tw._dt_s)
             worst = max(worst, tw.plant.pressure_kpa[4])
     assert worst <= LIMIT_KPA + MARGIN_KPA, (wdt_ms, worst)
+
+
+# ---- the loosest calibration accepted, behind a sensor gain --------------------------
+
+@pytest.mark.parametrize("ch, gain, lead_s", [(5, 0.8, 0.0), (8, 0.82, 0.08)])
+def test_the_loosest_accepted_calibration_still_catches_a_gain_of_0_8(ch, gain, lead_s):
+    """Every sensor_check key at its loosest, the fill keys at their floors, leak_tau_s
+    at its ceiling; ch's sensor reads `gain` of its chamber and it is told 33 kPa (with
+    follow_kpa 2, onset_s 0.3 and fill_min_kpa_s 69 accepted: 41.1 kPa true on ch5,
+    tools/redteam/loosest_calibration.py prints the table)."""
+    C = calibration
+    fill = C.FILL_FLOOR_KPA_S
+    fmin = max(C.MIN_FILL_FLOOR_KPA_S, C.MIN_FILL_RATIO * fill)
+    part = {"fill_kpa_s": fill, "fill_stall_kpa": C.STALL_FLOOR_KPA, "fill_min_kpa_s": fmin,
+            "leak_tau_s": C.CEILINGS["leak_tau_s"][1]}
+    cal = C.load(overrides={
+        "sensor_check": {"follow_kpa": C.CEILINGS["follow_kpa"][1],
+                         "follow_s": C.CEILINGS["follow_s"][1], "lead_s": lead_s,
+                         "onset_s": C.CEILINGS["onset_s"][1]},
+        "parts": {"extension": dict(part), "bending": dict(part)},
+        "channels": dict((str(c), {"fill_kpa_s": fill / 2, "fill_min_kpa_s": fmin / 2})
+                         for c in range(1, 5))})
+    b = F.Bench(cal=cal)
+    b.distort("gain", ch, gain)
+    b.channel(ch, 33)
+    b.run(4.0)
+    assert b.peak_kpa[ch - 1] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[ch - 1]
+    assert b.core.safety.fault[ch - 1] == FAULT_SENSOR
+    assert not b.plant.pumps[PUMP2]

@@ -212,9 +212,10 @@ def test_a_calibration_cannot_weaken_the_bound_below_the_pneumatics(over, key):
 
 @pytest.mark.parametrize("fault", ["stuck0", "freeze_mid"])
 def test_the_weakest_calibration_accepted_still_holds(fault):
-    """At the floors (92 kPa/s a leg, stall 70 kPa, the slow-fill check at 0.75 of
-    the fill) with the slowest follow check (1 s)."""
-    weak = {"fill_kpa_s": 92, "fill_stall_kpa": 70, "fill_min_kpa_s": 69}
+    """At the floors (92 kPa/s a leg, stall 70 kPa, the slow-fill check at 72 a leg)
+    with the slowest follow check (1 s)."""
+    weak = {"fill_kpa_s": 92, "fill_stall_kpa": 70,
+            "fill_min_kpa_s": max(calibration.MIN_FILL_FLOOR_KPA_S, 0.75 * 92)}
     cal = calibration.load(overrides={"parts": {"extension": weak, "bending": weak},
                                       "sensor_check": {"follow_s": 1.0}})
     b = F.Bench(cal=cal)
