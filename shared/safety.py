@@ -111,6 +111,9 @@ _FALL_PA_MS = const(250)
 _FALL_NOISE_PA = const(3000)
 _FALL_MAX_MS = const(200)      # (beyond it any fall is possible: no judgement)
 _ROWS = const(16)              # a rate table's rows at most (sorx.calibration's)
+# a shut chamber's rest (Safety.rest_pa) falls at most this much a tick: faster than
+# any chamber leaks (36 kPa over 60 s: 6 Pa a 10 ms tick), slower than the noise
+_REST_FALL_PA = const(20)
 _NO_MIN = const(1 << 28)
 
 
@@ -923,10 +926,14 @@ class Safety:
             elif plo <= v <= top:
                 t = shut_us[i]
                 if t < lead:
+                    # the highest reading while the valves close (the noise's top)
                     shut_us[i] = t + dt if 0 <= dt <= _LONG_US else lead
-                    rest[i] = v
+                    if not t or v > rest[i]:
+                        rest[i] = v
                 elif v < rest[i]:
-                    rest[i] = v                 # (it follows the chamber down)
+                    # it follows the chamber down as fast as a leak, not the noise
+                    k = rest[i] - v
+                    rest[i] -= k if k < _REST_FALL_PA else _REST_FALL_PA
                 elif v - rest[i] > follow2 and v > self.relief_pa and not self.relief[i]:
                     self.begin_relief(i)        # it rose, shut: an uncommanded rise
             if o_out[i] or f == FAULT_SENSOR:
