@@ -4,9 +4,15 @@ Bad commands are refused with a reason and change nothing. Each tick, before the
 controller runs, for every chamber (whatever its fault state):
 
 * over the limit: a plausible reading above the channel's limit latches OVER_LIMIT,
-  vents the chamber through its vacuum path (a distrusted reading: the vacuum path
-  once, as a probe), and every pressure pump with a path to it stays off while it
-  reads above the limit or its fault is latched;
+  vents the chamber through its vacuum path (a distrusted reading: a relief, below),
+  and every pressure pump with a path to it stays off while it reads above the limit
+  or its fault is latched;
+* a relief: a chamber whose reading rises above atmosphere with no fill path and no
+  fill pump of the board's on it (shut for lead_s: a pump that runs with its pin low
+  behind a fill valve stuck open), or rises past its bound shut, or reads over its
+  limit distrusted, may really be pressurized: SENSOR latches, the gait ends, and its
+  vacuum path stays open, its fill pump off and the other vents on its vacuum pump
+  shut until its reading is back at atmosphere (venting only lowers pressure);
 * the fill bound: the board cannot see a chamber whose sensor does not follow, so
   it bounds the pressure the chamber can have reached since its last trusted reading
   (a reading that moved with an open path, or one above the bound): while its fill
