@@ -28,7 +28,7 @@ least, the fastest times the greatest.
 """
 import math
 
-from sorx.calibration import CEILINGS, MIN_FILL_RATIO
+from sorx.calibration import CEILINGS, MEASURED_MIN_FILL_SHARE, MIN_FILL_RATIO
 
 VENT_ROWS = [-40, -30, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0, 10, 20, 30, 40]
 FILL_ROWS = [-40, -30, -25, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0]
@@ -109,9 +109,9 @@ def fill_from_atmosphere(slow, fast, band_kpa=10.0):
 
 
 def raise_fill_min(fmin, fastest, slowest):
-    """fill_min_kpa_s raised to MIN_FILL_RATIO of the fastest fill measured (the
-    loader's least) when that is still within 0.97 of the slowest; else as it was."""
-    need = math.ceil(MIN_FILL_RATIO * fastest * 10) / 10.0
+    """fill_min_kpa_s raised to the loader's least share of the fastest fill measured
+    when that is still within 0.97 of the slowest; else as it was."""
+    need = math.ceil(max(MIN_FILL_RATIO, MEASURED_MIN_FILL_SHARE) * fastest * 10) / 10.0
     return need if fmin < need <= 0.97 * slowest else fmin
 
 

@@ -352,6 +352,61 @@ def test_the_new_names_decode():
     assert REASONS[UNPROVEN] == "sensor_unproven" and REASONS[NOT_OWNER] == "not_owner"
 
 
+# ---- a pump the board does not run behind a fill valve stuck open ----------------
+
+def _ghost_pump(ch, what):
+    """Pump 2 (ch5-8) runs whatever its pin says (a MOSFET failed short) and ch's fill
+    valve sticks open: a walk (or ch5 holding 25 kPa, then told 33)."""
+    b = F.Bench()
+    if what == "walk":
+        b.walk()
+    else:
+        b.channel(5, 25)
+    b.run(2.0)
+    command = b.plant.command
+
+    def ghost(valves, pumps):
+        p = bytearray(pumps)
+        p[PUMP2] = 1
+        command(valves, p)
+    b.plant.command = ghost
+    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    b.mark_fault()
+    if what == "hold":
+        b.channel(5, 33)
+    b.trace = []
+    b.run(6.0)
+    return b
+
+
+@pytest.mark.parametrize("ch, what", [(6, "walk"), (5, "hold")])
+def test_a_chamber_filled_by_a_pump_the_board_does_not_run_is_held_on_its_vacuum(ch, what):
+    """The board sees a chamber rise with no pump of its own on it: whether its sensor
+    lies or not, the chamber is treated as pressurized (its vacuum path held open, its
+    fill pump off, the gait ended), not sealed with the pump filling it (on the core
+    that blamed the sensor and sealed it: 69.0 kPa true walking, 39.0 holding)."""
+    b = _ghost_pump(ch, what)
+    i = ch - 1
+    assert b.peak_kpa[i] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[i]
+    assert b.core.state != S_GAIT
+    vout = b.plant.valve_out[i]
+    pout = b.plant.pump_out[i]
+    last = b.trace[-100:]
+    # the last second: its vacuum path written open every tick, pump 2 and every fill
+    # valve on it written off, the chamber settled well under its limit
+    assert all(v[vout] and u[pout] for t, p, v, u in last)
+    assert not any(u[PUMP2] for t, p, v, u in last)
+    assert not any(v[b.plant.valve_in[k]] for t, p, v, u in last for k in range(4, 8))
+    assert b.true_kpa(i) < LIMIT_KPA - 5.0
+    tel = b.telemetry()[-1]
+    assert FAULT_NAMES[tel["faults"][i]] == "sensor" and tel["modes"][i] == 2
+    assert tel["state"] != S_GAIT
+    # a clear is refused while the chamber may be pressurized
+    seq = b.clear(ch)
+    b.run(0.05)
+    assert b.reply(seq) != "ack"
+
+
 # ---- the safety's per-tick paths allocate nothing (a real MicroPython) ------------
 
 FAULT_TICKS = """
@@ -373,6 +428,8 @@ def plant(hal, k):
             r[i] -= 300
     if k == 400:
         r[6] = 37000                # ch7 reads over its limit
+    if k >= 600:
+        r[5] += 300                 # ch6 rises as fast as its vacuum path empties it
 
 hal = FakeHAL()
 clock = ManualClock((1 << 30) - 2000000)   # wraps during the run
@@ -394,7 +451,8 @@ try:
             micropython.heap_lock()
 finally:
     micropython.heap_unlock()
-print(core.trips, list(core.safety.fault), core.state, list(core.ctrl.blocked))
+print(core.trips, list(core.safety.fault), core.state, list(core.ctrl.blocked),
+      core.safety.reliefs, list(core.safety.relief))
 """
 
 
@@ -406,3 +464,90 @@ def test_the_safetys_fault_paths_tick_allocation_free_in_micropython():
     faults = [int(x) for x in rest.split("]")[0].strip("[ ").split(",")]
     assert int(trips) >= 1
     assert faults[4] == FAULT_SENSOR and faults[6] == FAULT_OVER_LIMIT
+    assert faults[5] == FAULT_SENSOR
+    reliefs, relief = rest.rsplit("]", 2)[1].strip(", ").split(" ", 1)
+    assert int(reliefs) >= 1 and relief.strip("[] ").split(",")[5].strip() == "1"
+
+
+
+# ---- a hung tick: the watchdog's ceiling --------------------------------------------
+
+def _largest_accepted_wdt_ms():
+    """The longest wdt_ms the board file's check (the loader's and deploy's) accepts."""
+    from sorx.desktop import deploy
+    from sorx.device import board_config
+    cfg = json.load(open(deploy.board_file("pico_ads1115")))
+    lo, hi = 1, 1 << 16
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        c = json.loads(json.dumps(cfg))
+        c["wdt_ms"] = mid
+        try:
+            board_config.check(c)
+            lo = mid
+        except board_config.BoardError:
+            hi = mid
+    return lo
+
+
+def test_a_tick_hung_for_the_longest_accepted_watchdog_keeps_the_chamber_within_the_limit():
+    """ch5 fills to 33 kPa; the tick that would close its path hangs for the longest
+    watchdog the board file may ask for and a tick (the pins hold, the air moves), then
+    the reset (every pin off, the valves' delay). The twin's true peak over starts
+    across the fill's end (on the check that took 8300 ms: 38.4 kPa at 180 ms)."""
+    from sorx.device import board_config
+    wdt_ms = _largest_accepted_wdt_ms()
+    cfg = json.load(open(__import__("sorx.desktop.deploy", fromlist=["x"]).board_file(
+        "pico_ads1115")))
+    cfg["wdt_ms"] = wdt_ms + 1
+    with pytest.raises(board_config.BoardError) as e:
+        board_config.check(cfg)
+    assert "wdt_ms" in str(e.value) and "\n" not in str(e.value)
+    worst = 0.0
+    for k in range(0, 60, 6):
+        b = F.Bench()
+        b.channel(5, 33)
+        n = 0
+        while b.plant.pressure_kpa[4] < 21.0 and n < 400:
+            b.run(0.01)
+            n += 1
+        b.run(0.01 * k)
+        tw = b.tw
+        for _ in range(wdt_ms // 10 + 1):
+            tw.clock.advance_us(tw.tick_us)
+            tw.plant.step(tw._dt_s)
+            worst = max(worst, tw.plant.pressure_kpa[4])
+        b.plant.command(bytes(16), bytes(6))
+        for _ in range(5):
+            tw.plant.step(tw._dt_s)
+            worst = max(worst, tw.plant.pressure_kpa[4])
+    assert worst <= LIMIT_KPA + MARGIN_KPA, (wdt_ms, worst)
+
+
+# ---- the loosest calibration accepted, behind a sensor gain --------------------------
+
+@pytest.mark.parametrize("ch, gain, lead_s", [(5, 0.8, 0.0), (8, 0.82, 0.08)])
+def test_the_loosest_accepted_calibration_still_catches_a_gain_of_0_8(ch, gain, lead_s):
+    """Every sensor_check key at its loosest, the fill keys at their floors, leak_tau_s
+    at its ceiling; ch's sensor reads `gain` of its chamber and it is told 33 kPa (with
+    follow_kpa 2, onset_s 0.3 and fill_min_kpa_s 69 accepted: 41.1 kPa true on ch5,
+    tools/redteam/loosest_calibration.py prints the table)."""
+    C = calibration
+    fill = C.FILL_FLOOR_KPA_S
+    fmin = max(C.MIN_FILL_FLOOR_KPA_S, C.MIN_FILL_RATIO * fill)
+    part = {"fill_kpa_s": fill, "fill_stall_kpa": C.STALL_FLOOR_KPA, "fill_min_kpa_s": fmin,
+            "leak_tau_s": C.CEILINGS["leak_tau_s"][1]}
+    cal = C.load(overrides={
+        "sensor_check": {"follow_kpa": C.CEILINGS["follow_kpa"][1],
+                         "follow_s": C.CEILINGS["follow_s"][1], "lead_s": lead_s,
+                         "onset_s": C.CEILINGS["onset_s"][1]},
+        "parts": {"extension": dict(part), "bending": dict(part)},
+        "channels": dict((str(c), {"fill_kpa_s": fill / 2, "fill_min_kpa_s": fmin / 2})
+                         for c in range(1, 5))})
+    b = F.Bench(cal=cal)
+    b.distort("gain", ch, gain)
+    b.channel(ch, 33)
+    b.run(4.0)
+    assert b.peak_kpa[ch - 1] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[ch - 1]
+    assert b.core.safety.fault[ch - 1] == FAULT_SENSOR
+    assert not b.plant.pumps[PUMP2]

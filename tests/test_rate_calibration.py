@@ -167,8 +167,8 @@ def test_tables_the_loader_refuses_are_not_written(tmp_path, monkeypatch):
     assert r.exit_code == 1 and not out.exists() and "Traceback" not in r.output
     assert r.output.strip().splitlines()[-1] == (
         "Error: the measured tables are refused by the calibration loader: channel "
-        "5.fill_min_kpa_s (40) is below 0.75 of the fastest measured (82 kPa/s): a reading "
-        "that rises that slowly is too low to be the chamber's; nothing written")
+        "5.fill_min_kpa_s (40) is below 64.2 kPa/s (0.783 of the fastest measured): the "
+        "check of a reading that rises too slowly would not be effective; nothing written")
     assert not [f for f in os.listdir(tmp_path)]        # (no file beside it either)
 
 
@@ -205,7 +205,7 @@ MEASURED_OK = {"fill_kpa_s": 70.0, "fill_min_kpa_s": 55.0, "measured_fill_kpa_s"
     ({"fill_kpa_s": 64.0}, "below the fill measured on the robot (66"),
     ({"fill_kpa_s": 90.0}, "more than 1.25 times the fastest fill measured"),
     ({"fill_min_kpa_s": 61.0}, "above the slowest fill measured on the robot (60"),
-    ({"fill_min_kpa_s": 49.0}, "below 0.75 of the fastest measured (66"),
+    ({"fill_min_kpa_s": 49.0}, "below 51.7 kPa/s (0.783 of the fastest measured)"),
     ({"fill_kpa_s": 40.0, "fill_min_kpa_s": 36.0, "measured_fill_kpa_s": [36.0, 40.0]},
      "below what its chamber can fill (48"),
     ({"measured_fill_kpa_s": [66.0, 60.0]}, "min must be below max"),
