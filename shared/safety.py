@@ -114,6 +114,7 @@ _FALL_NOISE_PA = const(3000)
 _FALL_MAX_MS = const(200)      # (beyond it any fall is possible: no judgement)
 _ROWS = const(16)              # a rate table's rows at most (sorx.calibration's)
 _NO_MIN = const(1 << 28)
+_VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (see vl_pa)
 
 
 def reason_name(code):
@@ -244,6 +245,29 @@ class Safety:
         self.vw_max2_pa = int_array(n)      # (the fastest again, from onset_s on)
         self.vw_us = int_array(n)
         self.vgrow = byte_array(n)          # its vacuum path was open last tick
+        # a lower bound on a vented chamber's true pressure: a vacuum path takes a
+        # chamber down no faster than its fastest rate (vent_kpa_s at the bound's
+        # pressure, by its share of the pump), from the tick the path opened, no lead
+        # (the valves' delay only makes the chamber later) and on for _LOW_WAIT ticks
+        # after it closes, from where the chamber stood before it opened (low_pa, or
+        # the reading, less its noise). A reading more than two follow steps below it
+        # is not the chamber's: an offset that comes in as the path opens hid inside
+        # vw_max's lead (lead_s at the fastest, 8-12 kPa) and the vent's follow steps
+        # handed the next fill a chamber 10 kPa below its air (41.1 kPa true,
+        # tests/test_redteam.py). _NO_LOW: not known.
+        self.vl_pa = int_array(n)
+        self.vl_n = byte_array(n)           # the share it falls by (0: from the next tick)
+        self.vl_sh = byte_array(n)          # ticks left before a smaller share counts
+        # how far the reading ended below that bound (at most the check's two follow
+        # steps): the next fills' bound carries it over the reading (see after_update)
+        self.vl_up = int_array(n)
+        # a fill's readings lag its chamber (up to age_ticks and the valves' delay:
+        # 3 kPa at the end of a fill to 30 kPa), so the lower bound they raise ends
+        # that far below it; the first fresh reading _LOW_WAIT ticks after the fill
+        # closes, less a follow step, raises it (where a vent's bound starts)
+        self.fl_wait = byte_array(n)
+        for i in range(n):
+            self.vl_pa[i] = _NO_LOW
         self.pump_fills = byte_array(len(ctrl.blocked))   # open fill paths per pump
         self.pump_vents = byte_array(len(ctrl.blocked))   # open vacuum paths per pump
         # a closed chamber on the pump reads rising: its valve may be stuck open and
@@ -402,6 +426,7 @@ class Safety:
         self.watch[i] = 1
         self.low_pa[i] = _NO_LOW
         self.low_wait[i] = 0
+        self.vl_pa[i] = _NO_LOW
         self.ctrl.off(i)
 
     def check_readings(self, real_pa, now_us=0):
@@ -489,6 +514,11 @@ class Safety:
         ctrl = self.ctrl
         j = ctrl.pump_out[i]
         n = self.pump_vents[j]
+        if self.vl_pa[i] != _NO_LOW:
+            b = self._vent_down(i, dt, n)       # (see vl_pa)
+            if b != _NO_LOW and self._vent_low(i, v, b):
+                self.vw_on[i] = 0
+                return
         if (not n or not self.vt_n[i] or not ctrl.pumps[j] or not ctrl.valves[ctrl.valve_out[i]]
                 or dt < 0 or dt > _LONG_US or self.fault[i] == FAULT_SENSOR
                 or not self.plausible_lo_pa <= v <= self.plausible_hi_pa):
@@ -517,9 +547,12 @@ class Safety:
                 # least at the slowest vent (as the pump spins up, a share of it
                 # growing to all of it at onset_s) and at most at the fastest
                 # (vw_min_pa, vw_max2_pa count from the reading here, with its noise)
+                # (a reading age_ticks old here shows the chamber that much earlier:
+                # the next fresh one shows those ticks' fall at once, at most the
+                # fastest's; vl_pa bounds where the chamber can be meanwhile)
                 self.vw_on[i] = 1
                 self.vw_min_pa[i] = fell - 2 * self.follow_pa
-                self.vw_max2_pa[i] = fell + 2 * self.follow_pa
+                self.vw_max2_pa[i] = fell + 2 * self.follow_pa + h * ctrl.age_ticks[i]
         else:
             r = self._rate(self.vt_p, self.vt_lo, i, v) * dt // 1000 // n
             t = self.vw_us[i]
@@ -533,6 +566,85 @@ class Safety:
             self.sensor_fault(i)
             self.trip = 1
             self.vw_on[i] = 0
+
+    def _vent_from(self, i, lw, v):
+        """A vacuum path opens on channel i, settled (closed or filling) since its
+        last: the bound from below starts at its lower bound or its reading, less a
+        follow step (unknown for an unproven or faulted chamber)."""
+        self.vl_up[i] = 0
+        self.vl_n[i] = 0
+        self.vl_sh[i] = 0
+        if (lw == _NO_LOW or self.fault[i] or not self.proven[i] or not self.vt_n[i]
+                or not self.plausible_lo_pa <= v <= self.plausible_hi_pa):
+            self.vl_pa[i] = _NO_LOW
+            return
+        v -= self.follow_pa
+        self.vl_pa[i] = v if v > lw else lw
+
+    def _vent_down(self, i, dt, n):
+        """The bound from below after dt us more of channel i's vacuum path, n open
+        paths on its pump (a smaller share counts _LOW_WAIT ticks late: its valve's
+        delay); _NO_LOW once the time is too long to step."""
+        if dt < 0 or dt > _VL_DT_US:
+            self.vl_pa[i] = _NO_LOW
+            return _NO_LOW
+        k = self.vl_n[i]
+        if not k or n < k:
+            k = n if n > 0 else 1
+            self.vl_sh[i] = 0
+        elif n > k:
+            s = self.vl_sh[i]
+            if not s:
+                self.vl_sh[i] = _LOW_WAIT
+            elif s == 1:
+                k += 1                          # (a share at a time)
+                self.vl_sh[i] = 0
+            else:
+                self.vl_sh[i] = s - 1
+        self.vl_n[i] = k
+        b = self.vl_pa[i]
+        b -= (self._rate(self.vt_p, self.vt_hi, i, b) * dt // k + 999) // 1000
+        if b < self.plausible_lo_pa:
+            b = self.plausible_lo_pa
+        self.vl_pa[i] = b
+        return b
+
+    def _vent_low(self, i, v, b):
+        """Channel i's reading v more than two follow steps below b, its bound from
+        below in a vent: not the chamber's."""
+        if (v + self.follow_pa + self.follow_pa < b and not self.fault[i]
+                and self.plausible_lo_pa <= v <= self.plausible_hi_pa):
+            self.sensor_fault(i)
+            self.trip = 1
+            return 1
+        return 0
+
+    def _vent_tail(self, i, v, dt):
+        """Channel i's vacuum path has closed: its bound from below falls on for the
+        valves' delay (dt 0 after it), and the reading stays within its reach."""
+        b = self.vl_pa[i]
+        if dt:
+            b = self._vent_down(i, dt, self.vl_n[i])
+        if b != _NO_LOW:
+            self._vent_low(i, v, b)
+
+    def _vent_end(self, i, v):
+        """The vent's fresh reading v after the valves' delay: the chamber holds at
+        least the bound from below (the lower bound's start); a reading that ended
+        below it (within two follow steps) hands the next fills' bound the rest."""
+        b = self.vl_pa[i]
+        self.vl_pa[i] = _NO_LOW
+        if self._vent_low(i, v, b):
+            return
+        if b > self.low_pa[i]:
+            self.low_pa[i] = b
+        if b > v:
+            self.vl_up[i] = b - v
+            if b > self.hi_pa[i]:
+                self.hi_pa[i] = b
+                self.closed_pa[i] = b
+                self.ctrl.no_fill[i] = 1 if b >= self.shut_pa[i] else 0
+                self.watch[i] = 1
 
     def _fall(self, i, by_pa, now_us, t):
         """Channel i's reading fell by_pa since it last changed: faster than any
@@ -782,7 +894,11 @@ class Safety:
                 if followed[i]:
                     followed[i] = 0
                     v = real_pa[i]
-                    h = v if v > 0 else 0       # it moved with the pump: trusted
+                    # it moved with the pump: trusted (and what a vent left it below
+                    # its chamber, vl_up)
+                    h = v + self.vl_up[i]
+                    if h < 0:
+                        h = 0
                     if fault[i] == FAULT_SENSOR and h < self.hi_pa[i]:
                         # evidence, but a distrusted reading lowers no bound (two
                         # swapped sensors probed at once move with each other's paths)
@@ -862,10 +978,16 @@ class Safety:
                 fo_hi[i] = self.hi_pa[i]
                 if low_wait[i]:
                     sink_n[i] = _SINK_TICKS     # as a vacuum closed (see sink_n)
+            elif grow[i] and not g and not f:
+                self.fl_wait[i] = _LOW_WAIT     # a fill closes (see fl_wait)
             grow[i] = g
             if not g:
                 win_on[i] = 0
             if o_out[i] or f == FAULT_SENSOR:
+                if not low_wait[i]:
+                    # a vacuum path opens on a settled chamber: its bound from below
+                    # starts where the chamber stood (see vl_pa)
+                    self._vent_from(i, lw, v)
                 low[i] = _NO_LOW                # a vacuum path may be pulling it down
                 low_wait[i] = _LOW_WAIT
                 hold_n[i] = 0
@@ -879,15 +1001,26 @@ class Safety:
                 hold_n[i] = 0
             else:
                 if low_wait[i]:
+                    if self.vl_pa[i] != _NO_LOW:
+                        # (the valves' delay: see vl_pa; not in the wait for a fresh reading)
+                        self._vent_tail(i, v, dt if low_wait[i] > 1 else 0)
                     if low_wait[i] > 1 or age[i] <= 1:
                         low_wait[i] -= 1    # (its last wait: for a fresh reading)
                     if not low_wait[i] and proven[i] and plo <= v:
                         low[i] = v - follow     # closed since: it can only leak
+                        if self.vl_pa[i] != _NO_LOW:
+                            self._vent_end(i, v)
                 elif lw > 0 and (i & 7) == every:
                     # a closed chamber above atmosphere loses at most lw * dt / tau
                     # (eight ticks of it, once in eight)
                     tau = leak[i]
                     low[i] = lw - (lw * 8 * dt_ms + tau - 1) // tau if dt_ms >= 0 else _NO_LOW
+                k = self.fl_wait[i]
+                if k and (k > 1 or age[i] <= 1):
+                    self.fl_wait[i] = k - 1
+                    if (k == 1 and lw != _NO_LOW and not f and plo <= v
+                            and v - follow > low[i]):
+                        low[i] = v - follow     # (see fl_wait)
                 if f or v < _HOLD_MIN_PA or not proven[i]:
                     hold_n[i] = 0
                 else:

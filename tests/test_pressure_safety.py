@@ -361,16 +361,25 @@ from sorx.gaits import WALK
 from sorx.ticks import ManualClock
 from fake_hal import FakeHAL
 
+out = bytearray(6)
+
 def plant(hal, k):
     r = hal.readings_pa
     v = hal.valves
+    po = core.ctrl.pump_out
+    for j in range(6):
+        out[j] = 0
+    for i in range(8):
+        if v[2 * i + 1]:
+            out[po[i]] += 1
     for i in range(8):
         if i == 4 and k >= 150:
             continue                # ch5's sensor freezes
         if v[2 * i]:
             r[i] += 400 if i < 4 else 800   # as fast as a chamber fills alone
         if v[2 * i + 1]:
-            r[i] -= 300
+            # (a two-leg chamber's share of its pump: no faster than vent_kpa_s')
+            r[i] -= 300 if i >= 4 else 240 // out[po[i]]
     if k == 400:
         r[6] = 37000                # ch7 reads over its limit
 
