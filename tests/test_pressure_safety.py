@@ -362,6 +362,7 @@ from sorx.ticks import ManualClock
 from fake_hal import FakeHAL
 
 out = bytearray(6)
+off = [0]
 
 def plant(hal, k):
     r = hal.readings_pa
@@ -382,6 +383,9 @@ def plant(hal, k):
             r[i] -= 300 if i >= 4 else 240 // out[po[i]]
     if k == 400:
         r[6] = 37000                # ch7 reads over its limit
+    if k >= 300 and v[3] and off[0] < 8000:
+        off[0] += 1000              # ch2's offset comes in as its vacuum path opens
+        r[1] -= 1000
 
 hal = FakeHAL()
 clock = ManualClock((1 << 30) - 2000000)   # wraps during the run
@@ -415,3 +419,4 @@ def test_the_safetys_fault_paths_tick_allocation_free_in_micropython():
     faults = [int(x) for x in rest.split("]")[0].strip("[ ").split(",")]
     assert int(trips) >= 1
     assert faults[4] == FAULT_SENSOR and faults[6] == FAULT_OVER_LIMIT
+    assert faults[1] == FAULT_SENSOR        # (below its vent's bound from below)

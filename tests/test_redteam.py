@@ -3,9 +3,9 @@ running the board's own Firmware, judged by the TRUE chamber pressure."""
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from sorx import calibration
+from sorx import calibration, gaits, protocol as P
 from sorx.core import S_GAIT
-from sorx.pressure_control import OFF
+from sorx.pressure_control import DEPRESSURIZE, OFF
 from sorx.safety import FAULT_SENSOR
 from sorx.sim2d import faults as F
 from sorx.sim2d.params import PROFILES
@@ -476,6 +476,76 @@ def test_an_offset_drifting_in_during_a_vent_probe_costs_no_fill():
     b = F.offset_drifts_during_a_vent_probe(rounds=3)
     assert held(b, 5), b.peak_kpa[4]
     assert b.core.safety.fault[4] == FAULT_SENSOR
+
+
+def vent_with_offset(ch, hold_kpa, rate_kpa_s, total_kpa, onset_ticks=0, dest_kpa=None):
+    """ch holds hold_kpa; a VENT (or a DEPRESSURIZE to dest_kpa); onset_ticks from the
+    tick its vacuum path opens (before it, if negative) its sensor's offset ramps to
+    total_kpa at rate_kpa_s (slower than the fall check); IDLE and a 33 kPa command."""
+    b = F.Bench()
+    b.channel(ch, hold_kpa)
+    b.run(1.5)
+    start = F.drifting_offset(b, ch, -rate_kpa_s, total_kpa)
+    if onset_ticks < 0:
+        start()
+        b.run(-onset_ticks * 0.01)
+    if dest_kpa is None:
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    else:
+        b.channel(ch, dest_kpa, mode=DEPRESSURIZE)
+    if onset_ticks >= 0:
+        b.run(onset_ticks * 0.01)
+        start()
+    b.run(1.0)
+    if dest_kpa is None:
+        b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+    b.run(0.05)
+    b.channel(ch, 33)
+    b.run(1.5)
+    return b
+
+
+@pytest.mark.parametrize("ch,hold_kpa,rate,total,dest_kpa", [
+    (5, 30, 150, -10, None), (7, 25, 100, -8, 0), (8, 30, 100, -10, None)])
+def test_an_offset_that_comes_in_as_a_vacuum_path_opens_is_distrusted(
+        ch, hold_kpa, rate, total, dest_kpa):
+    """The vent check allows lead_s at the fastest vent rate and two follow steps as
+    the path opens (8-12 kPa): an offset inside it looked like the chamber emptying,
+    the vent's follow steps trusted it and the next fill's bound started from it
+    (41.1, 40.4 and 42.1 kPa true, no fault). From the reading before the path opened,
+    the chamber falls no faster than vent_kpa_s' fastest: the reading falls below."""
+    b = vent_with_offset(ch, hold_kpa, rate, total, dest_kpa=dest_kpa)
+    assert held(b, ch), b.peak_kpa[ch - 1]
+    assert b.core.safety.fault[ch - 1] == FAULT_SENSOR
+
+
+@settings(max_examples=10, deadline=None, derandomize=True)
+@given(ch=st.sampled_from([5, 6, 7, 8]), hold_kpa=st.sampled_from([25, 30]),
+       rate=st.floats(100.0, 240.0), total=st.floats(-12.0, -9.0),
+       onset_ticks=st.integers(-3, 3), dest_kpa=st.sampled_from([None, 0]))
+def test_an_offset_around_a_vents_opening_never_costs_the_chamber(
+        ch, hold_kpa, rate, total, onset_ticks, dest_kpa):
+    """An offset of 9-12 kPa at 100-240 kPa/s, from 3 ticks before a vacuum path opens
+    to 3 after it (docs/firmware-safety.md: what stays past the limit + 2 kPa)."""
+    b = vent_with_offset(ch, hold_kpa, rate, total, onset_ticks, dest_kpa)
+    assert held(b, ch), b.peak_kpa[ch - 1]
+
+
+@pytest.mark.parametrize("seed,noise_kpa,bits,vol", [
+    (0, 0.389, 11, [2.279, 2.114, 2.124, 2.092, 1.038, 0.851, 1.093, 1.001]),
+    (0, 0.531, 11, [2.274, 1.75, 2.216, 1.805, 1.032, 0.864, 1.027, 0.946])])
+def test_a_healthy_vent_whose_first_reading_is_old_is_not_distrusted(
+        seed, noise_kpa, bits, vol):
+    """Two healthy robots of `attacks4.py healthy 100 0 narrow` (seeds 0 and 80: the
+    twin, volumes drawn +-15 %) walking: 0.7 s in, ch8's reading, 1-4 ticks old where
+    the vent's fastest check starts, showed those ticks' fall at once and latched a
+    false FAULT_SENSOR."""
+    b = F.Bench(seed, params={"sensor_noise_kpa": noise_kpa, "adc_bits": bits})
+    b.plant.volume[:] = vol
+    b.plant._route()
+    b.send(P.SET_GAIT, gait=gaits.WALK, height_mm=140)
+    b.run(1.5)
+    assert list(b.core.safety.fault) == [0] * 8
 
 
 @pytest.mark.parametrize("over,key", [
