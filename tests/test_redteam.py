@@ -521,12 +521,12 @@ def test_an_offset_that_comes_in_as_a_vacuum_path_opens_is_distrusted(
 
 @settings(max_examples=10, deadline=None, derandomize=True)
 @given(ch=st.sampled_from([5, 6, 7, 8]), hold_kpa=st.sampled_from([25, 30]),
-       rate=st.floats(100.0, 240.0), total=st.floats(-12.0, -9.0),
-       onset_ticks=st.integers(-3, 3), dest_kpa=st.sampled_from([None, 0]))
+       rate=st.floats(60.0, 240.0), total=st.floats(-12.0, -8.0),
+       onset_ticks=st.integers(-3, 6), dest_kpa=st.sampled_from([None, 0]))
 def test_an_offset_around_a_vents_opening_never_costs_the_chamber(
         ch, hold_kpa, rate, total, onset_ticks, dest_kpa):
-    """An offset of 9-12 kPa at 100-240 kPa/s, from 3 ticks before a vacuum path opens
-    to 3 after it (docs/firmware-safety.md: what stays past the limit + 2 kPa)."""
+    """An offset of 8-12 kPa at 60-240 kPa/s, from 3 ticks before a vacuum path opens
+    to 6 after it (docs/firmware-safety.md: what stays past the limit + 2 kPa)."""
     b = vent_with_offset(ch, hold_kpa, rate, total, onset_ticks, dest_kpa)
     assert held(b, ch), b.peak_kpa[ch - 1]
 
