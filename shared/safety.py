@@ -516,15 +516,15 @@ class Safety:
         n = self.pump_vents[j]
         b = self.vl_pa[i]
         if b != _NO_LOW:
+            s = b
             b = self._vent_down(i, dt, n)       # (see vl_pa)
             a = ctrl.age_ticks[i]
             if a and b != _NO_LOW:
                 # a reading `a` ticks old shows the chamber then, when the bound stood
                 # a ticks' fall higher (the smaller of the fastest's there and here)
-                k = self.vl_n[i]
-                s = (self._rate(self.vt_p, self.vt_hi, i, b) * dt // k) // 1000
+                s = s - b - 1                   # (this tick's fall, rounded down)
                 up = b + a * s
-                s2 = (self._rate(self.vt_p, self.vt_hi, i, up) * dt // k) // 1000
+                s2 = (self._rate(self.vt_p, self.vt_hi, i, up) * dt // self.vl_n[i]) // 1000
                 b = up if s2 >= s else b + a * s2
             if b != _NO_LOW and self._vent_low(i, v, b):
                 self.vw_on[i] = 0
