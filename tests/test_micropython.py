@@ -153,7 +153,7 @@ def test_ticks_on_old_readings_allocate_nothing_under_heap_lock():
                         "            core.set_channel(7, PRESSURIZE, 20000)\n"
                         "        core.tick()\n", 1)
     code = code.replace("N_TICKS", "2000").replace("STEP_US", "10000")
-    out, fuel = mpy.run(code)
+    out, fuel = mpy.run(code, fuel=4_000_000_000)    # (2010 ticks of the core: about 2e9)
     ticks, writes, cycles, state = (int(x) for x in out.split()[:4])
     assert ticks == 2010 and writes == 2011 and cycles == 2 and state == 1
 

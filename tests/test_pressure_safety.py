@@ -416,20 +416,34 @@ from sorx.gaits import WALK
 from sorx.ticks import ManualClock
 from fake_hal import FakeHAL
 
+out = bytearray(6)
+off = [0]
+
 def plant(hal, k):
     r = hal.readings_pa
     v = hal.valves
+    po = core.ctrl.pump_out
+    for j in range(6):
+        out[j] = 0
+    for i in range(8):
+        if v[2 * i + 1]:
+            out[po[i]] += 1
     for i in range(8):
         if i == 4 and k >= 150:
             continue                # ch5's sensor freezes
         if v[2 * i]:
             r[i] += 400 if i < 4 else 800   # as fast as a chamber fills alone
         if v[2 * i + 1]:
-            r[i] -= 300
+            # (a two-leg chamber's share of its pump: no faster than vent_kpa_s')
+            r[i] -= 300 if i >= 4 else 240 // out[po[i]]
     if k == 400:
         r[6] = 37000                # ch7 reads over its limit
     if k >= 600:
         r[5] += 300                 # ch6 rises as fast as its vacuum path empties it
+
+    if k >= 300 and v[3] and off[0] < 8000:
+        off[0] += 1000              # ch2's offset comes in as its vacuum path opens
+        r[1] -= 1000
 
 hal = FakeHAL()
 clock = ManualClock((1 << 30) - 2000000)   # wraps during the run
@@ -465,6 +479,7 @@ def test_the_safetys_fault_paths_tick_allocation_free_in_micropython():
     assert int(trips) >= 1
     assert faults[4] == FAULT_SENSOR and faults[6] == FAULT_OVER_LIMIT
     assert faults[5] == FAULT_SENSOR
+    assert faults[1] == FAULT_SENSOR        # (below its vent's bound from below)
     reliefs, relief = rest.rsplit("]", 2)[1].strip(", ").split(" ", 1)
     assert int(reliefs) >= 1 and relief.strip("[] ").split(",")[5].strip() == "1"
 

@@ -1,8 +1,8 @@
 """`sorx calibrate rates` on the lockstep twin: it writes a calibration the loader
 accepts whose rate tables bracket the twin's true path rates; it vents on Ctrl-C and
-on errors; bad arguments get one line; and a robot away from the shipped tables
-(chambers 15 % smaller) walks on its own measured tables without the false sensor
-fault the shipped ones latch."""
+on errors; bad arguments get one line; and a robot away from the shipped tables (a
+stronger pump) is protected by its own measured tables where the shipped ones let a
+low sensor gain past the limit, and walks on them without a fault."""
 import json
 import os
 import signal
@@ -14,7 +14,7 @@ from sorx import calibration, protocol as P
 from sorx.desktop import link as L, path_rates as R, rate_calibration as RC
 from sorx.desktop.cli import cli
 from sorx.pressure_control import default_actuator_map
-from sorx.robot import CHANNELS
+from sorx.safety import FAULT_SENSOR
 from sorx.sim2d import params as _params
 from sorx.sim2d.faults import Bench
 from sorx.sim2d.twin import Twin
@@ -172,14 +172,15 @@ def test_tables_the_loader_refuses_are_not_written(tmp_path, monkeypatch):
     assert not [f for f in os.listdir(tmp_path)]        # (no file beside it either)
 
 
-def test_a_robot_with_smaller_chambers_walks_on_its_measured_tables(monkeypatch):
-    """Chambers 15 % smaller than the twin's (seed 1, a walk at 142 mm): the shipped
-    tables latch a false sensor fault on ch6 (its vacuum faster than their fastest);
-    the tables measured on this robot do not. (Chambers 15 % larger walk clean on the
-    shipped tables: tools/redteam/attacks4.py healthy ... narrow --measured.)"""
-    vol = [0.85 * len(CHANNELS[ch][1]) for ch in range(1, 9)]
-    tw = Twin(seed=1, firmware=True)
-    tw.plant.volume[:] = vol
+def test_a_stronger_pump_is_bounded_by_its_measured_tables():
+    """A robot whose pump moves 1.5 times the twin's air (pump flow 120): on the
+    shipped tables its chamber fills faster than the bound, and a sensor reading 0.75
+    of it passes for healthy (the chamber far past its limit, unnoticed); on the tables
+    measured on this robot the bound rises as fast as its chamber, the sensor is
+    distrusted and the chamber stays within the limit + 2 kPa. The robot walks on its
+    own tables without a fault."""
+    params = {"pump_flow": 120.0}
+    tw = Twin(seed=0, params=params, firmware=True)
     link = L.Link(PORT)
     link.port.twin = tw                       # (this robot behind the link)
     cal = calibration.load()
@@ -187,15 +188,20 @@ def test_a_robot_with_smaller_chambers_walks_on_its_measured_tables(monkeypatch)
     keys, _ = RC.tables(proc.run(), cal)
     assert not proc.faults_seen
     own = RC.check(RC.calibration_with(None, keys, "test"))
-    faults = {}
+    assert own.channel(5).fill_kpa_s > cal.channel(5).fill_kpa_s
+    peaks = {}
     for name, c in (("shipped", None), ("measured", own)):
-        b = Bench(seed=1, cal=c)
-        b.plant.volume[:] = vol
-        b.send(P.SET_GAIT, gait=1, height_mm=142)
-        b.run(20)
-        faults[name] = [i + 1 for i, f in enumerate(b.core.safety.fault) if f]
-        assert max(b.peak_kpa) <= 36.0
-    assert faults == {"shipped": [6], "measured": []}
+        b = Bench(seed=0, cal=c, params=params)
+        b.distort("gain", 5, 0.75)
+        b.channel(5, 33)
+        b.run(5)
+        peaks[name] = b.peak_kpa[4], b.core.safety.fault[4]
+    assert peaks["shipped"][0] > 38.0 and not peaks["shipped"][1]
+    assert peaks["measured"][0] <= 38.0 and peaks["measured"][1] == FAULT_SENSOR
+    b = Bench(seed=0, cal=own, params=params)
+    b.send(P.SET_GAIT, gait=1, height_mm=132)
+    b.run(15)
+    assert not any(b.core.safety.fault) and max(b.peak_kpa) <= 36.0
 
 
 MEASURED_OK = {"fill_kpa_s": 70.0, "fill_min_kpa_s": 55.0, "measured_fill_kpa_s": [60.0, 66.0]}
