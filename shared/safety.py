@@ -408,6 +408,7 @@ class Safety:
         if 0 <= dt < self.tick_us:
             dt = self.tick_us                   # a clock stopped or slow: a tick's worth
         self.dt_us = dt
+        dt_lag = dt if 0 <= dt <= _LONG_US else self.tick_us    # (the lag's, below)
         low = self.low_pa
         low_by = self.follow_pa + self.follow_pa
         prev = self.prev_pa
@@ -420,7 +421,8 @@ class Safety:
             v = real_pa[i]
             if vg[i]:
                 self._vent(i, v, dt)
-            if lo <= v <= top:
+            ok = lo <= v <= top             # INVALID_PA is far below
+            if ok:
                 pv = prev[i]
                 if v != pv or not prev_on[i]:
                     if v < pv and prev_on[i] and fault[i] != FAULT_SENSOR:
@@ -433,7 +435,7 @@ class Safety:
             # under the limit, and either not about to fill (not pressurizing: its
             # bound waits, it matters once the fill path may open) or read near its
             # bound (nothing would change)
-            if not watch[i] and lo <= v <= quiet[i] and v + low_by >= low[i]:
+            if not watch[i] and ok and v <= quiet[i] and v + low_by >= low[i]:
                 h = hi[i]
                 if mode[i] != 1:
                     if v <= h + follow:
@@ -446,7 +448,6 @@ class Safety:
             g = grow[i]
             f = fault[i]
             h = hi[i]
-            ok = lo <= v <= top             # INVALID_PA is far below
             if (not f and not g and ok and not proven[i] and mode[i] != 1
                     and v <= limit_pa[i]):
                 continue                     # unproven, closed and quiet: it waits
@@ -631,9 +632,8 @@ class Safety:
                 no_fill[i] = 1
                 # (an old reading, age_ticks, lags the chamber by as far as the bound
                 # rises while it ages)
-                t = dt if 0 <= dt <= _LONG_US else self.tick_us
-                if not blind and g and (not ok or v + self.lag_pa + self.ctrl.age_ticks[i] * (
-                        self._rise_pa_ms(i, v) * t // 1000) < h):
+                if not blind and g and (not ok or v + self.lag_pa + ctrl.age_ticks[i] * (
+                        self._rise_pa_ms(i, v) * dt_lag // 1000) < h):
                     self.sensor_fault(i)       # it filled and the reading did not follow
                     blind = 1
                 if blind:
@@ -800,7 +800,8 @@ class Safety:
             g = o_in[i]
             f = fault[i]
             lw = low[i]
-            if o_out[i]:
+            vo = o_out[i]
+            if vo:
                 vents[p_out[i]] += 1
                 vg[i] = 1
             else:
@@ -810,7 +811,7 @@ class Safety:
                 fills[p_in[i]] += 1
             elif v - closed[i] > follow2:
                 rising[p_in[i]] = 1             # above its bound
-            elif mode[i] != 1 and lw != _NO_LOW and v - lw > follow3:
+            elif lw != _NO_LOW and mode[i] != 1 and v - lw > follow3:
                 # risen 2 follow steps since its vacuum closed, or since it last rose:
                 # its lower bound follows the reading up, so only a reading that goes
                 # on rising stays rising (one stuck above where its chamber rests
@@ -829,7 +830,7 @@ class Safety:
             grow[i] = g
             if not g:
                 win_on[i] = 0
-            if o_out[i] or f == FAULT_SENSOR:
+            if vo or f == FAULT_SENSOR:
                 low[i] = _NO_LOW                # a vacuum path may be pulling it down
                 low_wait[i] = _LOW_WAIT
                 hold_n[i] = 0
