@@ -300,6 +300,9 @@ class Safety:
         self.resume_mode = byte_array(n)    # what a proving probe interrupted:
         self.resume_pa = int_array(n)       # mode (3: a vent) and setpoint
         self.trip = 0                       # a fault was latched (the core ends a gait)
+        # check_readings' short path for a distrusted, shut channel (0: the full checks
+        # for it too, the reference the short path is held equal to)
+        self.shut_glance = 1
         # (the buffers check_readings reads: none is ever rebound)
         self._check_bufs = (
             self.fault, self.hi_pa, self.seen_us, ctrl.no_fill, self.grow, self.proven,
@@ -417,6 +420,8 @@ class Safety:
         prev_tick = self.prev_tick
         top = self.plausible_hi_pa
         vg = self.vgrow
+        glance = self.shut_glance
+        shut_any = 0
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
@@ -448,6 +453,20 @@ class Safety:
             g = grow[i]
             f = fault[i]
             h = hi[i]
+            if (f == FAULT_SENSOR and not g and ok and v - follow <= h and h >= shut_pa[i]
+                    and v <= limit_pa[i] and mode[i] != 1 and glance):
+                # distrusted and shut, its bound at the shut, its reading under the
+                # bound and the limit, no fill asked: what the checks below do for it,
+                # in short (the most a board's tick runs: a chamber distrusted on each
+                # channel; tests/test_safety_glance.py holds the two paths equal)
+                seen[i] = now_us
+                seen_tick[i] = ticks
+                closed_pa[i] = h
+                over[i] = 0
+                no_fill[i] = 1
+                blocked[pump_in[i]] = 1
+                shut_any = 1
+                continue
             if (not f and not g and ok and not proven[i] and mode[i] != 1
                     and v <= limit_pa[i]):
                 continue                     # unproven, closed and quiet: it waits
@@ -644,7 +663,9 @@ class Safety:
                 no_fill[i] = 0
             if not ok and not blind:
                 self.sensor_fault(i)
-
+        if shut_any:
+            self.any_blocked = 1
+            self.trip = 1
 
     def _rate(self, ps, rs, i, v):
         """Rate table rs of channel i at pressure v (Pa), Pa per ms: linear between
