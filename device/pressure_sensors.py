@@ -40,6 +40,12 @@ class PressureSensors:
         # an ADS1115 input is converted from one poll to the next, so 1 tick when
         # read, then as many more as polls since; an analog pin is read at its tick
         self.age_ticks = bytearray(8)
+        # each ADS1115 input's pascals as last converted (from its fresh reading; an
+        # input's counts change only when it is read): a tick converts the two inputs
+        # just read, and hands the others' over as they were. _convert_all: every input
+        # at the next read (after a zero, which polls without converting)
+        self._pa = [0] * 8
+        self._convert_all = 1
 
     def _counts(self, i):
         if self._analog is not None:
@@ -70,6 +76,7 @@ class PressureSensors:
                     acc[i] += c
                     n[i] += 1
         conv = self.conv
+        self._convert_all = 1
         del self.zero_faults[:]
         for i in range(8):
             if n[i]:
@@ -106,11 +113,19 @@ class PressureSensors:
         chip_ages = self._age_of
         inputs = self._input_of
         ages = self.age_ticks
+        pa = self._pa
+        again = self._convert_all
+        self._convert_all = 0
         for i in range(8):
             k = inputs[i]
-            ages[i] = chip_ages[i][k] + 1
-            if oks[i][k]:
-                c = vals[i][k]
-                out[i] = ((c - zero[i]) * num) >> shift if lo < c < hi and zeroed[i] else bad
-            else:
+            a = chip_ages[i][k]
+            ages[i] = a + 1
+            if not oks[i][k]:
                 out[i] = bad
+            elif a and not again:
+                out[i] = pa[i]                # not read this poll: as converted
+            else:
+                c = vals[i][k]
+                c = ((c - zero[i]) * num) >> shift if lo < c < hi and zeroed[i] else bad
+                pa[i] = c
+                out[i] = c
