@@ -1,5 +1,6 @@
-"""The wire format's CRC, COBS and delimiter scan as viper (machine code on the board), for the board's
-own Encoder and Decoder, and the USB stream's reads (usb_stream's _poll_read and
+"""The wire format's CRC, COBS and delimiter scan, and telemetry's packers (i24 fields,
+bits), as viper (machine code on the board), for the board's own Encoder and
+Decoder, and the USB stream's reads (usb_stream's _poll_read and
 _ring_read are their references): the same functions as sorx.protocol's reference ones (the
 core's are the definition; tests/test_pico_timing.py holds these equal to them on
 random inputs, on the emulated Pico). In plain Python a telemetry frame's CRC and
@@ -103,6 +104,32 @@ def scan(buf, i: int, n: int, raw, k: int, cap: int) -> int:
 
 
 @micropython.viper
+def put_i24s(buf, i: int, src, n: int, bad: int):
+    '''src[0:n] (32-bit ints) as i24 fields from buf[i] on; beyond 24 bits: bad.'''
+    b = ptr8(buf)
+    s = ptr32(src)
+    for k in range(n):
+        v = s[k]
+        if v < -0x7FFFFF or v > 0x7FFFFF:
+            v = bad
+        b[i] = v & 0xFF
+        b[i + 1] = (v >> 8) & 0xFF
+        b[i + 2] = (v >> 16) & 0xFF
+        i += 3
+
+
+@micropython.viper
+def bits(src, n: int) -> int:
+    '''The bits of src[0:n] (bytes): bit k set where src[k] is not 0.'''
+    s = ptr8(src)
+    r = 0
+    for k in range(n):
+        if s[k]:
+            r |= 1 << k
+    return r
+
+
+@micropython.viper
 def poll_read(poll, inp, one, buf, n: int, limit: int) -> int:
     '''usb_stream._poll_read (the reference): one byte at a time while stdin polls
     readable, into buf[n:limit]; the index reached.'''
@@ -151,6 +178,8 @@ crc16 = _g["crc16"]
 cobs_encode = _g["cobs_encode"]
 cobs_decode = _g["cobs_decode"]
 scan = _g["scan"]
+put_i24s = _g["put_i24s"]
+bits = _g["bits"]
 poll_read = _g["poll_read"]
 ring_read = _g["ring_read"]
 del _g, _SOURCE

@@ -70,12 +70,8 @@ def fill_telemetry_state(enc, core, fw):
     fault = core.safety.fault
     ctrl = core.ctrl
     mode = ctrl.mode
-    p = core.pressure_pa
-    d = ctrl.desired_pa
     m = 0
     f = 0
-    k = o + T_PRESSURE
-    j = o + T_DESIRED
     any_fault = 0
     s = 0
     for i in range(P.N_CH):
@@ -84,41 +80,21 @@ def fill_telemetry_state(enc, core, fw):
         f |= (x & 3) << s
         any_fault |= x
         s += 2
-        v = p[i]
-        if not -0x7FFFFF <= v <= 0x7FFFFF:
-            v = NO_READING            # INVALID_PA and anything else beyond 24 bits
-        b[k] = v & 0xFF
-        b[k + 1] = (v >> 8) & 0xFF
-        b[k + 2] = (v >> 16) & 0xFF
-        k += 3
-        v = d[i]
-        if not -0x7FFFFF <= v <= 0x7FFFFF:
-            v = NO_READING
-        b[j] = v & 0xFF
-        b[j + 1] = (v >> 8) & 0xFF
-        b[j + 2] = (v >> 16) & 0xFF
-        j += 3
+    # (INVALID_PA and anything else beyond 24 bits: NO_READING)
+    enc.put_i24s(b, o + T_PRESSURE, core.pressure_pa, P.N_CH, NO_READING)
+    enc.put_i24s(b, o + T_DESIRED, ctrl.desired_pa, P.N_CH, NO_READING)
     b[o + T_FLAGS] = ((FLAG_LINK_LOST if core.timed_out else 0)
                       | (FLAG_FAULT if any_fault else 0)
                       | (FLAG_LOOP_FAULT if fw.loop_fault else 0)
                       | (FLAG_STOPPING if fw.stopped else 0))
     seg = g.segment
     b[o + T_SEGMENT] = seg if seg >= 0 else 0xFF
-    bits = 0
-    bit = 1
-    for x in ctrl.valves:
-        if x:
-            bits |= bit
-        bit <<= 1
+    valves = ctrl.valves
+    bits = enc.bits(valves, len(valves))
     b[o + T_VALVES] = bits & 0xFF
     b[o + T_VALVES + 1] = (bits >> 8) & 0xFF
-    bits = 0
-    bit = 1
-    for x in ctrl.pumps:
-        if x:
-            bits |= bit
-        bit <<= 1
-    b[o + T_PUMPS] = bits
+    pumps = ctrl.pumps
+    b[o + T_PUMPS] = enc.bits(pumps, len(pumps)) & 0xFF
     v = m
     b[o + T_MODES] = v & 0xFF
     b[o + T_MODES + 1] = (v >> 8) & 0xFF

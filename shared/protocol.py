@@ -14,7 +14,8 @@ protocol version or an unknown type is counted and dropped, and decoding carries
 with the next delimiter. Encoders write into a caller's preallocated buffer and
 return the length. `crc16`, `cobs_encode`, `cobs_decode` and `scan` here are the
 reference implementations; an Encoder or Decoder given a `codec` (an object with the
-same four functions, e.g. a board's machine-code ones, device/fast_codec.py) calls its instead. Integers are assembled from bytes so that no value leaves a small
+same four functions, e.g. a board's machine-code ones, device/fast_codec.py) calls its instead
+(and an Encoder its `put_i24s` and `bits`, a payload's packers, where it has them). Integers are assembled from bytes so that no value leaves a small
 int (signed values are 24-bit: +/-8.3 MPa is plenty for pressures in Pa).
 """
 from ._compat import array, const
@@ -108,6 +109,30 @@ def get_i24(buf, i):
     return v - 0x1000000 if v & 0x800000 else v
 
 
+def put_i24s(buf, i, src, n, bad):
+    """src[0:n] as i24 fields from buf[i] on, one after another; a value beyond 24
+    bits is written as `bad` (telemetry's pressures and setpoints)."""
+    for k in range(n):
+        v = src[k]
+        if not -0x7FFFFF <= v <= 0x7FFFFF:
+            v = bad
+        buf[i] = v & 0xFF
+        buf[i + 1] = (v >> 8) & 0xFF
+        buf[i + 2] = (v >> 16) & 0xFF
+        i += 3
+
+
+def bits(src, n):
+    """The bits of src[0:n], bit k set where src[k] is not 0 (telemetry's valves)."""
+    r = 0
+    bit = 1
+    for k in range(n):
+        if src[k]:
+            r |= bit
+        bit <<= 1
+    return r
+
+
 def put_u30(buf, i, v):
     """An unsigned 30-bit count (tick counters) in 4 bytes."""
     v &= 0x3FFFFFFF
@@ -131,6 +156,9 @@ class Encoder:
         self.payload_at = HEADER
         self._crc = crc16 if codec is None else codec.crc16
         self._cobs = cobs_encode if codec is None else codec.cobs_encode
+        # (a payload's packers, the codec's where it has them)
+        self.put_i24s = getattr(codec, "put_i24s", put_i24s)
+        self.bits = getattr(codec, "bits", bits)
 
     def finish(self, msg_type, seq, n_payload, session=0):
         b = self.body

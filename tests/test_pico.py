@@ -217,6 +217,7 @@ def test_stop_leaves_every_pin_low_and_the_repl_reachable(pico):
 # board the STOP above freed
 CODEC_CHECK = """
 import random, struct, uctypes, fast_codec as F, usb_stream as U
+from array import array
 from sorx import protocol as P
 random.seed(25)
 src = bytearray(300)
@@ -243,6 +244,16 @@ for t in range(40):
     k, cap = random.randint(0, 20), random.randint(0, 120)
     da[:], db[:] = a, a
     bad += F.scan(src, i, m, da, k, cap) != P.scan(src, i, m, db, k, cap) or da != db
+    # telemetry's packers: i24 fields (beyond 24 bits: the stand-in) and bits
+    vals = array('i', [random.choice((random.randint(-0x7FFFFF, 0x7FFFFF), 0x7FFFFF,
+                                      -0x7FFFFF, 0x800000, -0x800000, -(1 << 29), 1 << 30))
+                       for _ in range(8)])
+    at = random.randint(0, 40)
+    da[:], db[:] = a, a
+    F.put_i24s(da, at, vals, 8, -0x800000)
+    P.put_i24s(db, at, vals, 8, -0x800000)
+    nb = random.randint(0, 16)
+    bad += da != db or F.bits(src, nb) != P.bits(src, nb)
     # the stdin ring's reader on a ringbuf_t of its own (u8 *buf, u16 size, iget, iput),
     # against usb_stream's reference and against what ringbuf_get would give
     size = random.choice((512, 64, 7))
