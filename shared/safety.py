@@ -420,12 +420,16 @@ class Safety:
         prev_tick = self.prev_tick
         top = self.plausible_hi_pa
         vg = self.vgrow
+        vw_on = self.vw_on
         glance = self.shut_glance
         shut_any = 0
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
-                self._vent(i, v, dt)
+                if fault[i] == FAULT_SENSOR:
+                    vw_on[i] = 0                # (_vent's first test: no judgement)
+                else:
+                    self._vent(i, v, dt)
             ok = lo <= v <= top             # INVALID_PA is far below
             if ok:
                 pv = prev[i]
