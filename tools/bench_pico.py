@@ -62,6 +62,10 @@ SENSOR_FIGURES = ("core_tick", "firmware_tick_idle", "firmware_tick_telemetry",
 BENCH = r"""
 import gc, time, micropython
 micropython.kbd_intr(-1)
+import os
+fuzz = bytearray(os.stat('fuzz.bin')[6])   # first, while the heap is in one piece
+with open('fuzz.bin', 'rb') as f:
+    f.readinto(fuzz)
 # the firmware's imports, as main.py makes them
 import board_config, hal_machine
 from sorx import calibration, messages as M, protocol as P
@@ -73,10 +77,6 @@ try:
     import fast_codec               # the board's fast CRC and COBS, where it has them
 except ImportError:
     fast_codec = None
-import os
-fuzz = bytearray(os.stat('fuzz.bin')[6])   # first, while the heap is in one piece
-with open('fuzz.bin', 'rb') as f:
-    f.readinto(fuzz)
 cfg = board_config.load()
 hal = hal_machine.MachineHAL(cfg)
 clock = MonotonicClock()
