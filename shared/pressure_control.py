@@ -48,6 +48,7 @@ _PULSE_MAX = const(10)            # the longest pulse of a vent near atmosphere,
 # overshoot; an old reading holds its noise for the ticks it ages, so its fill would
 # close later on average than the paper's, which closes on the first of many draws)
 _CLOSE_LEAD_TICKS = const(2)
+_TICKS_HALF = const(0x20000000)     # (sorx.ticks': the wrap, inlined in update)
 _AIM_WINDOW_PA = const(3000)      # aim ahead only this close to atmosphere (old
                                   # readings: aim from anywhere, pulse only this close)
 
@@ -306,14 +307,20 @@ class PressureController:
                             f_start[i] = now_us
                             self.followed[i] = 1
                             self.any_followed = 1
-                        elif ticks_diff(now_us, f_start[i]) >= follow_us:
-                            self.failed[i] = 1
-                            self.any_failed = 1
-                            follow_on[i] = 0
-                            venting[i] = 0
-                            mode[i] = OFF
-                            a = 0
-                            b = 0
+                        else:
+                            el = now_us - f_start[i]    # (ticks_diff, inlined)
+                            if el >= _TICKS_HALF:
+                                el = el - _TICKS_HALF - _TICKS_HALF
+                            elif el < -_TICKS_HALF:
+                                el = el + _TICKS_HALF + _TICKS_HALF
+                            if el >= follow_us:
+                                self.failed[i] = 1
+                                self.any_failed = 1
+                                follow_on[i] = 0
+                                venting[i] = 0
+                                mode[i] = OFF
+                                a = 0
+                                b = 0
                 else:
                     if follow_on[i]:
                         # closing: the last move counts too (a path closes where
