@@ -23,6 +23,10 @@ micropython.kbd_intr(-1)
 try:
     import time
 
+    try:
+        import fast_codec   # (first, while the heap is in one piece: its viper compiles here)
+    except (ImportError, SyntaxError, ValueError, NotImplementedError):
+        pass
     import board_config
     import maintenance
     from sorx import calibration
