@@ -119,8 +119,9 @@ _FALL_PA_MS = const(250)
 _FALL_NOISE_PA = const(3000)
 _FALL_MAX_MS = const(200)      # (beyond it any fall is possible: no judgement)
 _ROWS = const(16)              # a rate table's rows at most (sorx.calibration's)
-# a shut chamber's rest (Safety.rest_pa) falls at most this much a tick: faster than
-# any chamber leaks (36 kPa over 60 s: 6 Pa a 10 ms tick), slower than the noise
+# a shut chamber's rest (Safety.rest_pa) moves at most this much a tick: faster than
+# any chamber leaks (36 kPa over 60 s: 6 Pa a 10 ms tick), slower than the noise and
+# far slower than a pump fills (one that runs with its pin low: hundreds a tick)
 _REST_FALL_PA = const(20)
 _NO_MIN = const(1 << 28)
 _VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (see vl_pa)
@@ -1096,12 +1097,16 @@ class Safety:
                     shut_us[i] = t + dt if 0 <= dt <= _LONG_US else lead
                     if not t or v > rest[i]:
                         rest[i] = v
-                elif v < rest[i]:
-                    # it follows the chamber down as fast as a leak, not the noise
-                    k = rest[i] - v
-                    rest[i] -= k if k < _REST_FALL_PA else _REST_FALL_PA
                 elif v - rest[i] > follow2 and v > self.relief_pa and not self.relief[i]:
                     self.begin_relief(i)        # it rose, shut: an uncommanded rise
+                else:
+                    # it follows the chamber (a leak, a drift) both ways, at most
+                    # _REST_FALL_PA a tick: it settles at the noise's middle (a rest
+                    # that only fell sank to the noise's lowest, and at 0.6 kPa of
+                    # noise a reading's top then lay two follow steps above it)
+                    k = v - rest[i]
+                    rest[i] += k if -_REST_FALL_PA <= k <= _REST_FALL_PA else (
+                        _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
             if o_out[i] or f == FAULT_SENSOR:
                 if not low_wait[i]:
                     # a vacuum path opens on a settled chamber: its bound from below
