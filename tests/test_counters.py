@@ -3,10 +3,10 @@ at TICKS_PERIOD, as ticks do; every event counter at COUNT_PERIOD."""
 import re
 from pathlib import Path
 
-from sorx import core, firmware, gaits, protocol, ticks
+from sorx import core, firmware, gaits, protocol, safety, ticks
 
 SHARED = Path(__file__).resolve().parent.parent / "shared"
-MASKS = {"_WRAP": (protocol, firmware), "_COUNT_MASK": (gaits, core)}
+MASKS = {"_WRAP": (protocol, firmware), "_COUNT_MASK": (gaits, core, safety)}
 
 
 def test_the_masks_are_the_two_periods():
