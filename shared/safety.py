@@ -95,6 +95,15 @@ _COUNT_MASK = const(0xFFFFFFF)
 
 
 _NO_LOW = const(-(1 << 28))    # no lower bound known
+# a relief's reading over the limit must move two follow steps within this long of
+# its vacuum path (a chamber there empties through it at tens of kPa/s, or a pump the
+# board does not run fills it): one that does not is not the chamber's (a sensor
+# stuck high), and the relief pauses, the channel closed and its fill pump still blocked
+# (the vacuum pump would otherwise run on, emptying the chamber to its floor: -59
+# kPa on the twin)
+_RELIEF_PROOF_US = const(300000)
+_RELIEF_PROVEN = const(1 << 28)    # (relief_us: the reading fell with the path)
+_RELIEF_DISPROVED = const(1 << 29)  # (relief_us: it did not; paused)
 # a closed chamber above atmosphere: the mean reading of one window of _HOLD_W ticks
 # may fall below the window before it no more than the fastest leak and _HOLD_PA
 # (the means' noise: 0.4 kPa a reading is 0.05 kPa on the difference), times the
@@ -364,6 +373,10 @@ class Safety:
         self.relief = byte_array(n)
         self.any_relief = 0
         self.reliefs = 0                    # reliefs begun (a count, wrapped)
+        self.relief_us = int_array(n)       # how long it ran, or _RELIEF_PROVEN/DISPROVED
+        self.relief_top = int_array(n)      # its highest reading
+        self.relief_low = int_array(n)      # and its lowest
+        self.shut_by_relief = byte_array(n)  # a vent a relief closed (to go on after)
         # a chamber shut (its paths closed, its fill pump off) for
         # lead_s (the valves' delay and the reading's worst age: no air of the board's
         # can still be reaching it) rests at rest_pa or below; a reading that rises
@@ -468,27 +481,81 @@ class Safety:
             self.relief[i] = 1
             self.any_relief = 1
             self.reliefs = (self.reliefs + 1) & _COUNT_MASK
+            self.relief_us[i] = 0
+            self.relief_top[i] = self.last_pa[i]
+            self.relief_low[i] = self.last_pa[i]
         self.trip = 1
-        self._relieve(i, self.last_pa[i])
+        self._relieve(i, self.last_pa[i], 0)
 
-    def _relieve(self, i, v):
+    def _end_relief(self, i):
+        self.relief[i] = 0
+        self.ctrl.off(i)
+        k = 0
+        for j in range(self.ctrl.n):
+            k |= self.relief[j]
+        self.any_relief = k
+
+    def _relieve(self, i, v, dt):
         """A tick of channel i's relief: its vacuum path open (a depressurize to the
         plausible floor, its sensor check re-armed each tick so that a reading that
         does not fall cannot close it), its fill path shut and its fill pump blocked
         (so every fill path on that pump stays shut). It ends when a plausible reading
         is at atmosphere (within the vent band): the channel closes, its reading has
-        fallen with its vacuum path, the evidence a clear needs. Venting costs nothing
-        in pressure: if the sensor lied, the chamber empties to the vacuum pump's floor."""
+        fallen with its vacuum path, the evidence a clear needs. A reading over the limit
+        that has not moved two follow steps within _RELIEF_PROOF_US is not the chamber's: the
+        relief pauses (the channel closed, its fill pump still blocked) until the
+        reading moves a follow step from where it stood."""
         ctrl = self.ctrl
         if self.plausible_lo_pa <= v <= ctrl.vent_band_pa:
-            self.relief[i] = 0
             self.evidence[i] = 1
-            ctrl.off(i)
-            k = 0
-            for j in range(ctrl.n):
-                k |= self.relief[j]
-            self.any_relief = k
+            self.relief_us[i] = 0
+            self._end_relief(i)
             return
+        ru = self.relief_us[i]
+        if ru == _RELIEF_DISPROVED:
+            # paused: its reading stood still with the vacuum path open. The path
+            # closes (the vacuum pump would run on, emptying the chamber to its
+            # floor), the fill pump stays blocked, and the path opens again as soon
+            # as the reading moves a follow step from where it stood
+            k = v - self.relief_top[i]
+            if -self.follow_pa < k < self.follow_pa:
+                if ctrl.mode[i]:
+                    ctrl.off(i)
+                ctrl.no_fill[i] = 1
+                ctrl.blocked[ctrl.pump_in[i]] = 1
+                self.any_blocked = 1
+                self.probing[i] = 0
+                self.trip = 1
+                return
+            ru = self.relief_us[i] = 0
+            self.relief_top[i] = self.relief_low[i] = v
+        if v > self.relief_top[i]:
+            self.relief_top[i] = v
+        if v < self.relief_low[i]:
+            self.relief_low[i] = v
+        if ru < _RELIEF_PROVEN:
+            if self.relief_top[i] - self.relief_low[i] >= self.follow_pa + self.follow_pa:
+                self.relief_us[i] = _RELIEF_PROVEN
+            elif ru >= _RELIEF_PROOF_US and v > ctrl.limit_pa[i]:
+                # its reading did not move from over the limit, with the vacuum path
+                # open (where a chamber falls fast: a pump the board does not run
+                # holds one far lower, 25.8 kPa on the twin): a pause; the vents its
+                # vacuum pump was kept for go on
+                self.relief_us[i] = _RELIEF_DISPROVED
+                self.relief_top[i] = v       # (where it stood)
+                self._relieve(i, v, 0)
+                j = ctrl.pump_out[i]
+                p_out = ctrl.pump_out
+                last = self.last_pa
+                for k in range(ctrl.n):
+                    if (k != i and p_out[k] == j and not ctrl.mode[k] and not self.relief[k]
+                            and not self.fault[k] and last[k] > ctrl.vent_band_pa
+                            and self.shut_by_relief[k]):
+                        ctrl.vent(k, last[k], self.last_us)
+                    self.shut_by_relief[k] = 0
+                return
+            elif ru < _RELIEF_PROOF_US:
+                self.relief_us[i] = ru + (dt if 0 <= dt <= _LONG_US else _RELIEF_PROOF_US)
         if ctrl.mode[i] != 2:
             ctrl.command(i, 2, self.plausible_lo_pa)    # DEPRESSURIZE, always open
         ctrl.venting[i] = 0
@@ -508,6 +575,7 @@ class Safety:
             if (k != i and p_out[k] == j and ctrl.mode[k] == 2 and not self.relief[k]
                     and self.last_pa[k] <= ctrl.limit_pa[k]):
                 ctrl.off(k)
+                self.shut_by_relief[k] = 1
 
     def check_readings(self, real_pa, now_us=0):
         """Per tick, before the controller: the bound, the over-limit vent, the
@@ -556,7 +624,7 @@ class Safety:
                     prev_tick[i] = t
                     prev_on[i] = 1
             if rel is not None and rel[i]:
-                self._relieve(i, v)
+                self._relieve(i, v, dt)
                 continue
             # the common case: a trusted chamber, closed, its reading plausible and
             # under the limit, and either not about to fill (not pressurizing: its

@@ -174,8 +174,10 @@ def test_a_vent_ends_within_1_kpa_of_atmosphere_from_anywhere(seed):
 def test_a_stuck_sensor_runs_no_pump_for_long(ch, stuck_pa):
     """A sensor stuck over the limit (or far below atmosphere) while its chamber is at
     30 kPa: the vent it triggers cannot follow the reading, so its pump stops within
-    0.5 s and the channel latches a sensor fault; the chamber stays in a sane range
-    (it went to -59 kPa when the vacuum pump ran on the reading's word)."""
+    0.6 s (a reading over the limit gets 0.3 s of relief to move with its vacuum path:
+    sorx.safety's _RELIEF_PROOF_US) and the channel latches a sensor fault; the
+    chamber stays in a sane range (it went to -59 kPa when the vacuum pump ran on the
+    reading's word)."""
     from sorx.safety import FAULT_SENSOR
     tw = Twin(seed=0)
     tw.core.set_channel(ch, PRESSURIZE, 30000)
@@ -192,7 +194,7 @@ def test_a_stuck_sensor_runs_no_pump_for_long(ch, stuck_pa):
         if any(tw.plant.pumps):
             pump_ticks += 1
     assert tw.core.safety.fault[ch - 1] == FAULT_SENSOR
-    assert pump_ticks <= 53                          # 0.5 s + the valves' delay
+    assert pump_ticks <= 63                          # 0.6 s + the valves' delay
     assert -25.0 < lo and hi < 40.0, (lo, hi)
 
 
