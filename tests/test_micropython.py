@@ -178,3 +178,26 @@ def test_mpy_cross_compiles(path, tmp_path):
                         str(path)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "out.mpy").stat().st_size > 0
+
+
+def test_a_relief_its_pause_and_its_resumption_allocate_nothing_under_heap_lock():
+    """A relief begun mid-walk on ch5 (sorx.safety's begin_relief), its reading held
+    over the limit and still (the relief pauses after 0.3 s, the vents it shut go on),
+    then moving again (it resumes): every tick of it under heap_lock."""
+    code = TICK_LOOP.replace("        plant(hal)\n", "        plant(hal)\n"
+                             "        if 300 <= k < 400:\n"
+                             "            hal.readings_pa[4] = 40000\n"
+                             "        elif 400 <= k < 420:\n"
+                             "            hal.readings_pa[4] = 43000\n", 1)
+    code = code.replace("        core.tick()\n", "        if k == 300:\n"
+                        "            core.safety.begin_relief(4)\n"
+                        "        if k == 380:\n"
+                        "            PAUSED[0] = core.safety.relief_us[4]\n"
+                        "        core.tick()\n", 1)
+    code = code.replace("hal = FakeHAL()\n", "PAUSED = [0]\nhal = FakeHAL()\n", 1)
+    code = code.replace("print(core.tick_count,", "print(PAUSED[0], core.safety.reliefs, "
+                        "core.safety.relief_us[4], core.tick_count,", 1)
+    out, fuel = mpy.run(code.replace("N_TICKS", "430").replace("STEP_US", "10000"))
+    paused, reliefs, after = (int(x) for x in out.split()[:3])
+    assert paused == 1 << 29 and reliefs >= 1    # (sorx.safety's _RELIEF_DISPROVED)
+    assert after != 1 << 29                       # the reading moved: it resumed
