@@ -115,7 +115,9 @@ def raise_fill_min(fmin, fastest, slowest):
     return need if fmin < need <= 0.97 * slowest else fmin
 
 
-def _interp(rows, p, col):
+def interp(rows, p, col):
+    """Column col of a table's rows at pressure p: linear between rows, the end rows'
+    beyond them."""
     if p <= rows[0][0]:
         return rows[0][col]
     for a, b in zip(rows, rows[1:]):
@@ -129,7 +131,7 @@ def vent_shape(rows):
     slowest / 0.7 and fastest / 1.15 (vent_rows' margins); where no slowest is
     checked, fastest / 1.15."""
     def at(p):
-        lo, hi = _interp(rows, p, 1), _interp(rows, p, 2)
+        lo, hi = interp(rows, p, 1), interp(rows, p, 2)
         return (lo / SLOW_MARGIN + hi / FAST_MARGIN) / 2 if lo > 0 else hi / FAST_MARGIN
     return at
 
@@ -140,7 +142,7 @@ def fill_shape(below_rows, fill_min_kpa_s, stall_kpa):
     the stall."""
     def at(p):
         if p < 0:
-            return _interp(below_rows, p, 1) / SLOW_MARGIN
+            return interp(below_rows, p, 1) / SLOW_MARGIN
         return fill_min_kpa_s / FILL_SLOW_MARGIN * (stall_kpa - p) / stall_kpa
     return at
 

@@ -136,6 +136,22 @@ _NO_MIN = const(1 << 28)
 _VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (see vl_pa)
 
 
+def _columns(tabs, cols):
+    """The rows of every table in tabs, one table after another, as `cols` int arrays
+    (a column each)."""
+    k = 0
+    for t in tabs:
+        k += len(t)
+    out = [int_array(k or 1) for _ in range(cols)]
+    k = 0
+    for t in tabs:
+        for r in t:
+            for c in range(cols):
+                out[c][k] = r[c]
+            k += 1
+    return out
+
+
 def reason_name(code):
     return REASONS[code] if 0 <= code < len(REASONS) else "reason_%d" % code
 
@@ -187,30 +203,8 @@ class Safety:
                     tabs.append(rows)
                 cnt[i] = len(rows)
                 base[i] = b
-        k = 0
-        for t in vt:
-            k += len(t)
-        self.vt_p = int_array(k or 1)
-        self.vt_lo = int_array(k or 1)
-        self.vt_hi = int_array(k or 1)
-        k = 0
-        for t in vt:
-            for r in t:
-                self.vt_p[k] = r[0]
-                self.vt_lo[k] = r[1]
-                self.vt_hi[k] = r[2]
-                k += 1
-        k = 0
-        for t in fb:
-            k += len(t)
-        self.fb_p = int_array(k or 1)
-        self.fb_lo = int_array(k or 1)
-        k = 0
-        for t in fb:
-            for r in t:
-                self.fb_p[k] = r[0]
-                self.fb_lo[k] = r[1]
-                k += 1
+        self.vt_p, self.vt_lo, self.vt_hi = _columns(vt, 3)
+        self.fb_p, self.fb_lo = _columns(fb, 2)
         self.plausible_lo_pa = int(round(cal.plausible_kpa[0] * 1000))
         self.plausible_hi_pa = int(round(cal.plausible_kpa[1] * 1000))
         # the tick's one range test also catches INVALID_PA: the calibration keeps
@@ -495,6 +489,22 @@ class Safety:
             k |= self.relief[j]
         self.any_relief = k
 
+    def _block_fill(self, i):
+        """A relief's hold on channel i's fill: its fill path shut, its fill pump
+        blocked (every fill path on that pump stays shut), no gait beside it."""
+        ctrl = self.ctrl
+        ctrl.no_fill[i] = 1
+        ctrl.blocked[ctrl.pump_in[i]] = 1
+        self.any_blocked = 1
+        self.probing[i] = 0
+        self.trip = 1
+
+    def _pause(self, i):
+        """A paused relief's tick: the channel closed, its fill still held."""
+        if self.ctrl.mode[i]:
+            self.ctrl.off(i)
+        self._block_fill(i)
+
     def _relieve(self, i, v, dt):
         """A tick of channel i's relief: its vacuum path open (a depressurize to the
         plausible floor, its sensor check re-armed each tick so that a reading that
@@ -519,13 +529,7 @@ class Safety:
             # as the reading moves a follow step from where it stood
             k = v - self.relief_top[i]
             if -self.follow_pa < k < self.follow_pa:
-                if ctrl.mode[i]:
-                    ctrl.off(i)
-                ctrl.no_fill[i] = 1
-                ctrl.blocked[ctrl.pump_in[i]] = 1
-                self.any_blocked = 1
-                self.probing[i] = 0
-                self.trip = 1
+                self._pause(i)
                 return
             ru = self.relief_us[i] = 0
             self.relief_top[i] = self.relief_low[i] = v
@@ -543,16 +547,16 @@ class Safety:
                 # vacuum pump was kept for go on
                 self.relief_us[i] = _RELIEF_DISPROVED
                 self.relief_top[i] = v       # (where it stood)
-                self._relieve(i, v, 0)
+                self._pause(i)
                 j = ctrl.pump_out[i]
                 p_out = ctrl.pump_out
                 last = self.last_pa
                 for k in range(ctrl.n):
-                    if (k != i and p_out[k] == j and not ctrl.mode[k] and not self.relief[k]
-                            and not self.fault[k] and last[k] > ctrl.vent_band_pa
-                            and self.shut_by_relief[k]):
-                        ctrl.vent(k, last[k], self.last_us)
-                    self.shut_by_relief[k] = 0
+                    if k != i and p_out[k] == j and self.shut_by_relief[k]:
+                        self.shut_by_relief[k] = 0
+                        if (not ctrl.mode[k] and not self.relief[k] and not self.fault[k]
+                                and last[k] > ctrl.vent_band_pa):
+                            ctrl.vent(k, last[k], self.last_us)
                 return
             elif ru < _RELIEF_PROOF_US:
                 self.relief_us[i] = ru + (dt if 0 <= dt <= _LONG_US else _RELIEF_PROOF_US)
@@ -560,12 +564,8 @@ class Safety:
             ctrl.command(i, 2, self.plausible_lo_pa)    # DEPRESSURIZE, always open
         ctrl.venting[i] = 0
         ctrl.follow_on[i] = 0
-        ctrl.no_fill[i] = 1
-        ctrl.blocked[ctrl.pump_in[i]] = 1
-        self.any_blocked = 1
-        self.probing[i] = 0
+        self._block_fill(i)
         self.watch[i] = 1
-        self.trip = 1                       # no gait runs beside a relief
         # the vacuum pump is the chamber's alone: a vent of another chamber on it
         # (at or below its limit: closed, it is safe) would take a share of its flow
         # (the twin, a walk's end: 42 kPa true behind two vents that took two thirds)

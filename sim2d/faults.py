@@ -401,6 +401,19 @@ def wrap_read(b, f):
     b.hal.read_pressures_pa = wrong
 
 
+def wrap_cmd(b, f):
+    """From now on the board's pin writes pass through f(valves, pumps) -> (valves,
+    pumps), given copies, before the plant takes them (a valve or pump that does
+    not do what its pin says)."""
+    pl = b.plant
+    cmd = pl.command
+
+    def command(valves, pumps):
+        v, p = f(bytearray(valves), bytearray(pumps))
+        cmd(v, p)
+    pl.command = command
+
+
 def late_readings(b, chans, ticks):
     """From now on the readings of `chans` (1-based) are `ticks` ticks stale (a stale
     conversion register, an ADC or driver handing over an old value)."""

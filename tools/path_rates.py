@@ -35,15 +35,6 @@ def tables(ch, fill_min_kpa_s, profile="first"):
     return vent, fill, v_rows, f_rows
 
 
-def interp(rows, p, col):
-    if p <= rows[0][0]:
-        return rows[0][col]
-    for a, b in zip(rows, rows[1:]):
-        if p <= b[0]:
-            return a[col] + (b[col] - a[col]) * (p - a[0]) / (b[0] - a[0])
-    return rows[-1][col]
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--profile", default="first")
@@ -67,8 +58,8 @@ def main():
         vrows = [(q / 1000.0, lo, hi) for q, lo, hi in c.vent_rows]
         frows = [(q / 1000.0, lo) for q, lo in c.fill_below_rows]
         bad = [(p, r) for p, r in vent if -40 <= p <= 45 and not (
-            interp(vrows, p, 1) <= r <= interp(vrows, p, 2))]
-        bad += [(p, r) for p, r in fill if -40 <= p <= 0 and r < interp(frows, p, 1)]
+            R.interp(vrows, p, 1) <= r <= R.interp(vrows, p, 2))]
+        bad += [(p, r) for p, r in fill if -40 <= p <= 0 and r < R.interp(frows, p, 1)]
         print("  the shipped tables hold the twin's rates: %s" % (
             "yes" if not bad else "NO, e.g. %.1f kPa/s at %.1f kPa" % (bad[0][1], bad[0][0])))
 

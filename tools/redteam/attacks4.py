@@ -19,21 +19,11 @@ tree_import.install()
 from sorx import gaits, protocol as P
 from sorx.pressure_control import DEPRESSURIZE
 from sorx.safety import INVALID_PA
-from sorx.sim2d.faults import Bench, wrap_read
+from sorx.sim2d.faults import Bench, wrap_cmd, wrap_read
 
 LIM = 36.0
 CLAIM = LIM + 2.0
 HEIGHTS = [0, 122, 125, 128, 132, 136, 140, 142]
-
-
-def wrap_cmd(b, f):
-    pl = b.plant
-    cmd = pl.command
-
-    def command(valves, pumps):
-        v, p = f(bytearray(valves), bytearray(pumps))
-        cmd(v, p)
-    pl.command = command
 
 
 # ---- sensor faults (i: channel index) ---------------------------------------------

@@ -20,7 +20,7 @@ tree_import.install()
 from sorx import gaits, protocol as P, messages as M
 from sorx.pressure_control import DEPRESSURIZE
 from sorx.safety import INVALID_PA
-from sorx.sim2d.faults import Bench, wrap_read
+from sorx.sim2d.faults import Bench, wrap_cmd, wrap_read
 
 LIM = 36.0
 CLAIM = LIM + 2.0
@@ -39,16 +39,6 @@ def rep(name, b, extra=""):
     sys.stdout.flush()
     RESULTS.append((name, pk, pk > CLAIM))
     return pk
-
-
-def wrap_cmd(b, f):
-    pl = b.plant
-    cmd = pl.command
-
-    def command(valves, pumps):
-        v, p = f(bytearray(valves), bytearray(pumps))
-        cmd(v, p)
-    pl.command = command
 
 
 def wrap_step(b, f):
