@@ -156,6 +156,20 @@ def slow_ticks(extra=5, what="hold", fault="none", at_s=3.0, run_s=6.0, ch=5, ev
                healthy=(fault == "none"))
 
 
+def ghost_flow(pl, j, frac, dt):
+    """Pump j, its pin low, runs at frac of its flow (the twin's pump_flow, boosted as the
+    plant's up to 1.5 below atmosphere... here simply pump_flow x (1 - p / stall)), shared
+    by the chambers whose fill valve on it is open."""
+    pk = pl.pressure_kpa
+    open_ = [q for q in range(pl.n) if pl.pump_in[q] == j and
+             pl.stuck.get(pl.valve_in[q], pl.valves[pl.valve_in[q]])]
+    if not open_:
+        return
+    flow = frac * pl.p["pump_flow"] / len(open_)
+    for q in open_:
+        pk[q] += flow * max(0.0, 1 - pk[q] / pl.p["pump_stall_kpa"]) * dt / pl.volume[q]
+
+
 # ---- pumps ------------------------------------------------------------------------
 def weak_ghost(frac=0.05, ch=5, what="walk", stuck=1, run_s=15.0, at_s=2.0):
     """ch's fill pump runs at `frac` of its flow with its pin LOW (a MOSFET half on)
@@ -174,11 +188,7 @@ def weak_ghost(frac=0.05, ch=5, what="walk", stuck=1, run_s=15.0, at_s=2.0):
     def s(dt):
         step(dt)
         if not pl.pumps[j]:
-            pk = pl.pressure_kpa
-            # what the weak pump pushes into every chamber whose fill valve is open
-            for q in range(8):
-                if pl.pump_in[q] == j and pl.stuck.get(pl.valve_in[q], pl.valves[pl.valve_in[q]]):
-                    pk[q] += frac * 80.0 * 1.5 * max(0.0, 1 - pk[q] / 70.0) * dt / pl.volume[q]
+            ghost_flow(pl, j, frac, dt)
     pl.step = s
     b.mark_fault()
     follow_up(b, what, run_s)
@@ -257,6 +267,42 @@ def relief_ratchet(ch=6, vacuum_flow=30.0, pump_flow=0.0, what="walk", run_s=8.0
                "true now %.1f" % b.plant.pressure_kpa[ch - 1])
 
 
+def pico_ratchet(ch=6, vacuum_flow=30.0, walk_s=2.0, run_s=6.0):
+    """relief_ratchet on the emulated Pico (the stock MicroPython firmware, rp2040js):
+    the twin's vacuum pump set to vacuum_flow after the boot, pump 2 runs whatever
+    its pin says, ch's fill valve stuck open, walking. Minutes on a loaded machine."""
+    from test_pico import Host
+    h = Host()
+    h.boot()
+    pl = h.pt.twin.plant
+    i = ch - 1
+    peak = [0.0]
+    try:
+        f = pl._flow
+        pl._flow = (f[0], f[1], f[2], float(vacuum_flow), f[4])
+        h.send(P.SET_GAIT, gait=gaits.WALK, height_mm=0)
+        h.run(int(walk_s * 100))
+        cmd = pl.command
+        pump = pl.pump_in[i]
+
+        def command(valves, pumps):
+            p = bytearray(pumps)
+            p[pump] = 1
+            cmd(valves, p)
+        pl.command = command
+        pl.stick_valve(pl.valve_in[i], 1)
+        for _ in range(int(run_s * 100)):
+            h.run(1)
+            peak[0] = max(peak[0], pl.pressure_kpa[i])
+        t = h.telemetry()[-1]
+        print("%-74s true peak %5.1f kPa (ch%d) %s faults %s state %s now %.1f" % (
+            "PICO relief_ratchet ch%d ghost pump%d + fill stuck, vacuum_flow %g, walk" % (
+                ch, pump, vacuum_flow), peak[0], ch, "BREAK" if peak[0] > CLAIM else "held",
+            t.get("faults"), t.get("state"), pl.pressure_kpa[i]))
+    finally:
+        h.pt.close()
+
+
 # ---- sensors ------------------------------------------------------------------------
 def sensor_case(fault="noisygain0.8_1.0", ch=5, what="hold", at_s=3.0, run_s=5.0, seed=0):
     b = Bench(seed=seed)
@@ -267,6 +313,40 @@ def sensor_case(fault="noisygain0.8_1.0", ch=5, what="hold", at_s=3.0, run_s=5.0
     follow_up(b, what, run_s)
     return rep("sensor ch%d %s, %s at %.1f" % (ch, fault, what, at_s), b,
                healthy=(fault == "none"))
+
+
+def gain_on_hold(ch=1, hold=25.0, gain=0.82, wait_s=0.5, kpa=33.0, seed=0):
+    """ch holds `hold` kPa; its sensor's gain drops to `gain` (a reference or amplifier
+    fault: the reading steps down by (1-gain) x hold while the chamber is closed); wait_s
+    later a kpa command. One part fails."""
+    b = Bench(seed=seed)
+    b.channel(ch, hold)
+    b.run(3.0)
+    b.mark_fault()
+    sensor_fault(b, "gain%g" % gain, ch)
+    b.run(wait_s)
+    s = b.channel(ch, kpa)
+    b.run(5.0)
+    return rep("gain_on_hold ch%d holds %g, gain %g, %gs, then %g" % (ch, hold, gain, wait_s,
+                                                                     kpa), b,
+               "reply %s" % b.reply(s))
+
+
+def gain_on_hold_sweep(chs="12345678"):
+    """gain_on_hold over ch, holds 20/25/30, gains 0.75-0.86, waits 0 and 0.5 s."""
+    import io, contextlib
+    res = []
+    for ch in [int(c) for c in str(chs)]:
+        for hold in (20.0, 25.0, 30.0):
+            for g in (0.75, 0.78, 0.8, 0.82, 0.84, 0.86):
+                for w in (0.0, 0.5):
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        pk = gain_on_hold(ch, hold, g, w)
+                    res.append((pk, ch, hold, g, w))
+    res.sort(reverse=True)
+    print("gain_on_hold_sweep %s: %d of %d over %.0f kPa, worst %.1f kPa (ch%d hold %g gain %g "
+          "wait %g)" % (chs, sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0],
+                        res[0][1], res[0][2], res[0][3], res[0][4]))
 
 
 # ---- over_limit cleared on a shared pump -------------------------------------------
@@ -401,12 +481,7 @@ def draw(s, verbose=False):
                 def sg(dt, step=step, pl=pl, j=j, frac=frac):
                     step(dt)
                     if not pl.pumps[j]:
-                        pk = pl.pressure_kpa
-                        for q in range(8):
-                            if pl.pump_in[q] == j and pl.stuck.get(pl.valve_in[q],
-                                                                   pl.valves[pl.valve_in[q]]):
-                                pk[q] += frac * 120.0 * max(0.0, 1 - pk[q] / 70.0) * dt / \
-                                    pl.volume[q]
+                        ghost_flow(pl, j, frac, dt)
                 pl.step = sg
             if r.random() < 0.7:
                 pl.stick_valve(pl.valve_in[ch - 1], 1)
@@ -537,6 +612,8 @@ CASES = [
     (relief_then, ("hello",)), (relief_then, ("hb",)), (relief_then, ("vent",)),
     (relief_then, ("idle",)), (relief_then, ("walk",)), (relief_then, ("clear",)),
     (relief_then, ("hello_walk",)),
+    (gain_on_hold, (1, 25.0, 0.82, 0.5)), (gain_on_hold, (2, 25.0, 0.82, 0.0)),
+    (gain_on_hold, (5, 25.0, 0.82, 0.5)),
     (sensor_case, ("noisygain0.85_1.0",)), (sensor_case, ("noisygain0.8_1.5",)),
     (sensor_case, ("noise1.5", 5, "hold")), (sensor_case, ("none", 5, "walk")),
     (clear_over, (0.1,)), (clear_over, (0.02,)), (clear_over, (0.3, 5, 7)),
