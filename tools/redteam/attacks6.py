@@ -171,7 +171,7 @@ def ghost_flow(pl, j, frac, dt):
 
 
 # ---- pumps ------------------------------------------------------------------------
-def weak_ghost(frac=0.05, ch=5, what="walk", stuck=1, run_s=15.0, at_s=2.0):
+def weak_ghost(frac=0.05, ch=5, what="walk", stuck=1, run_s=15.0, at_s=2.0, fault="none"):
     """ch's fill pump runs at `frac` of its flow with its pin LOW (a MOSFET half on)
     and ch's fill valve is stuck open (stuck=1) or leaks: the chamber rises slowly,
     slower than the relief's rest follows the reading."""
@@ -190,10 +190,11 @@ def weak_ghost(frac=0.05, ch=5, what="walk", stuck=1, run_s=15.0, at_s=2.0):
         if not pl.pumps[j]:
             ghost_flow(pl, j, frac, dt)
     pl.step = s
+    sensor_fault(b, fault, ch)
     b.mark_fault()
     follow_up(b, what, run_s)
-    return rep("weak_ghost pump%d at %.2f of its flow, pin low, ch%d fill stuck=%d, %s" % (
-        j, frac, ch, stuck, what), b, "true now %.1f" % pl.pressure_kpa[i])
+    return rep("weak_ghost pump%d at %.2f of its flow, pin low, ch%d fill stuck=%d, %s, ch%d %s" % (
+        j, frac, ch, stuck, what, ch, fault), b, "true now %.1f" % pl.pressure_kpa[i])
 
 
 # ---- the relief interrupted ----------------------------------------------------------
@@ -240,7 +241,7 @@ def relief_then(then="hello", ch=6, pump=2, at_s=0.5, run_s=8.0, what="walk", fl
         pump, ch, then, at_s, what, flow), b)
 
 
-def relief_ratchet(ch=6, vacuum_flow=30.0, pump_flow=0.0, what="walk", run_s=8.0):
+def relief_ratchet(ch=6, vacuum_flow=30.0, pump_flow=0.0, what="walk", run_s=8.0, at_s=2.0):
     """A pump running with its pin low behind ch's fill valve stuck open (the relief's
     own case), on a healthy robot whose vacuum pump is weaker (vacuum_flow, nominal 35)
     or whose pressure pump is stronger (pump_flow, nominal 80) than the nominal twin's:
@@ -252,7 +253,7 @@ def relief_ratchet(ch=6, vacuum_flow=30.0, pump_flow=0.0, what="walk", run_s=8.0
         params["pump_flow"] = pump_flow
     b = Bench(params=params)
     activity(b, what)
-    b.run(2.0)
+    b.run(at_s)
     pump = b.plant.pump_in[ch - 1]
 
     def f(v, p):
@@ -262,8 +263,8 @@ def relief_ratchet(ch=6, vacuum_flow=30.0, pump_flow=0.0, what="walk", run_s=8.0
     b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
     b.mark_fault()
     b.run(run_s)
-    return rep("relief_ratchet ch%d ghost pump%d + fill stuck, vacuum_flow %g pump_flow %s, %s"
-               % (ch, pump, vacuum_flow, pump_flow or 80, what), b,
+    return rep("relief_ratchet ch%d ghost pump%d + fill stuck at %.2fs, vacuum_flow %g pump_flow "
+               "%s, %s" % (ch, pump, at_s, vacuum_flow, pump_flow or 80, what), b,
                "true now %.1f" % b.plant.pressure_kpa[ch - 1])
 
 
@@ -301,6 +302,22 @@ def pico_ratchet(ch=6, vacuum_flow=30.0, walk_s=2.0, run_s=6.0):
             t.get("faults"), t.get("state"), pl.pressure_kpa[i]))
     finally:
         h.pt.close()
+
+
+def relief_ratchet_sweep(vacuum_flow=35.0, what="walk", chs="5678"):
+    """relief_ratchet over the moment of the fault (0.1-6.6 s into the gait, 0.1 s steps)."""
+    import io, contextlib
+    res = []
+    for ch in [int(c) for c in str(chs)]:
+        for k in range(1, 67):
+            with contextlib.redirect_stdout(io.StringIO()):
+                pk = relief_ratchet(ch, vacuum_flow, 0.0, what, 8.0, k / 10.0)
+            res.append((pk, ch, k / 10.0))
+    res.sort(reverse=True)
+    print("relief_ratchet_sweep vacuum_flow %g %s ch%s: %d of %d over %.0f kPa, worst %.1f kPa "
+          "(ch%d at %.1f s); over: %s" % (vacuum_flow, what, chs, sum(1 for r in res if r[0] > CLAIM),
+                                          len(res), CLAIM, res[0][0], res[0][1], res[0][2],
+                                          [(r[1], r[2], round(r[0], 1)) for r in res if r[0] > CLAIM]))
 
 
 # ---- sensors ------------------------------------------------------------------------
@@ -369,7 +386,8 @@ def clear_over(period_s=0.1, stuck=5, cmd=6, run_s=6.0, kpa=33.0):
 # ---- calibrations at accepted edges -------------------------------------------------
 CALS = {
     "lead0": {"sensor_check": {"lead_s": 0.0, "onset_s": 0.0}},
-    "onset0": {"sensor_check": {"onset_s": 0.08, "lead_s": 0.08}},
+    "lead0only": {"sensor_check": {"lead_s": 0.0}},
+    "onset0": {"sensor_check": {"onset_s": 0.0, "lead_s": 0.0}},
     "follow1": {"sensor_check": {"follow_s": 1.0}},
     "follow02": {"sensor_check": {"follow_kpa": 0.2}},
     "leak3600": {"parts": {"extension": {"leak_tau_s": 3600}, "bending": {"leak_tau_s": 3600}}},
@@ -377,6 +395,10 @@ CALS = {
     "fill1000": {"parts": {"extension": {"fill_kpa_s": 1000}, "bending": {"fill_kpa_s": 1000}}},
     "measured48": {"channels": dict((str(c), {"measured_fill_kpa_s": [48, 48], "fill_kpa_s": 60,
                                               "fill_min_kpa_s": 45}) for c in range(5, 9))},
+    "band10": {"vent": {"band_kpa": 10}},
+    "band5": {"vent": {"band_kpa": 5}},
+    "timeout30": {"vent": {"timeout_s": 30}},
+    "timeout01": {"vent": {"timeout_s": 0.1}},
     "loose": {"sensor_check": {"lead_s": 0.0, "onset_s": 0.2, "follow_kpa": 1.5,
                                "follow_s": 1.0},
               "parts": {"extension": {"leak_tau_s": 3600}, "bending": {"leak_tau_s": 3600}}},
@@ -399,6 +421,26 @@ def cal_edge(cal="lead0", fault="zero", what="hold", ch=5, at_s=3.0, run_s=5.0):
     b.mark_fault()
     follow_up(b, what, run_s)
     return rep(label, b, healthy=(fault == "none"))
+
+
+def cal_ghost(cal="band10", ch=6, what="walk", at_s=2.0, run_s=8.0):
+    """A calibration at an accepted edge (CALS), then a pump running with its pin low
+    behind ch's fill valve stuck open (the relief's case)."""
+    from sorx import calibration
+    b = Bench(cal=calibration.load(overrides=CALS[cal]))
+    activity(b, what)
+    b.run(at_s)
+    pump = b.plant.pump_in[ch - 1]
+
+    def f(v, p):
+        p[pump] = 1
+        return v, p
+    wrap_cmd(b, f)
+    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    b.mark_fault()
+    b.run(run_s)
+    return rep("cal %s, ghost pump%d + ch%d fill stuck, %s at %.1f" % (cal, pump, ch, what, at_s),
+               b, "true now %.1f" % b.plant.pressure_kpa[ch - 1])
 
 
 # ---- boot ----------------------------------------------------------------------------
@@ -619,6 +661,11 @@ CASES = [
     (clear_over, (0.1,)), (clear_over, (0.02,)), (clear_over, (0.3, 5, 7)),
     (cal_edge, ("lead0", "zero")), (cal_edge, ("lead0", "freeze")),
     (cal_edge, ("lead0", "gain0.85")), (cal_edge, ("lead0", "none")),
+    (cal_edge, ("lead0only", "none")), (cal_edge, ("lead0only", "none", "walk")),
+    (cal_edge, ("stall500", "none", "hold")), (cal_edge, ("follow02", "none", "hold")),
+    (weak_ghost, (0.1, 5, "hold", 1, 10.0, 3.0, "gain0.9")),
+    (weak_ghost, (0.2, 5, "hold", 1, 10.0, 3.0, "gain0.88")),
+    (relief_ratchet, (6, 35.0, 0.0, "walk", 8.0, 5.2)), (relief_ratchet, (6, 35.0, 0.0, "stand", 8.0, 4.4)),
     (cal_edge, ("follow1", "freeze")), (cal_edge, ("follow02", "none", "walk")),
     (cal_edge, ("leak3600", "zero")), (cal_edge, ("stall500", "none", "walk")),
     (cal_edge, ("fill1000", "none", "walk")),
