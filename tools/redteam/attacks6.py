@@ -366,6 +366,46 @@ def gain_on_hold_sweep(chs="12345678"):
                         res[0][1], res[0][2], res[0][3], res[0][4]))
 
 
+def pico_gain_on_hold(ch=1, hold=25.0, gain=0.82, wait_s=0.5, kpa=33.0):
+    """gain_on_hold on the emulated Pico: the gain enters at the ADS1115's input (the
+    sensor's output), the twin's chambers are judged. Minutes on a loaded machine."""
+    from test_pico import Host
+    h = Host()
+    board = h.pt.board
+    real = board.step
+    st = {"on": False}
+    i = ch - 1
+
+    def step(us, pressures_kpa):
+        if st["on"]:
+            p = list(pressures_kpa)
+            p[i] *= gain
+            return real(us, p)
+        return real(us, pressures_kpa)
+    board.step = step
+    h.boot()
+    pk = h.pt.twin.plant.pressure_kpa
+    peak = [0.0]
+
+    def run(n):
+        for _ in range(n):
+            h.run(1)
+            peak[0] = max(peak[0], pk[i])
+    try:
+        h.send(P.SET_CHANNEL, channel=ch, mode=1, desired_pa=int(hold * 1000))
+        run(300)
+        st["on"] = True
+        run(int(wait_s * 100))
+        seq = h.send(P.SET_CHANNEL, channel=ch, mode=1, desired_pa=int(kpa * 1000))
+        run(400)
+        t = h.telemetry()[-1]
+        print("%-74s true peak %5.1f kPa (ch%d) %s reply %s faults %s" % (
+            "PICO gain_on_hold ch%d holds %g, gain %g, %gs, then %g" % (ch, hold, gain, wait_s, kpa),
+            peak[0], ch, "BREAK" if peak[0] > CLAIM else "held", h.reply(seq), t.get("faults")))
+    finally:
+        h.pt.close()
+
+
 # ---- over_limit cleared on a shared pump -------------------------------------------
 def clear_over(period_s=0.1, stuck=5, cmd=6, run_s=6.0, kpa=33.0):
     """ch `stuck`'s fill valve stuck open (pump 2 shared), ch `cmd` told kpa; a person
@@ -393,8 +433,8 @@ CALS = {
     "leak3600": {"parts": {"extension": {"leak_tau_s": 3600}, "bending": {"leak_tau_s": 3600}}},
     "stall500": {"parts": {"extension": {"fill_stall_kpa": 500}, "bending": {"fill_stall_kpa": 500}}},
     "fill1000": {"parts": {"extension": {"fill_kpa_s": 1000}, "bending": {"fill_kpa_s": 1000}}},
-    "measured48": {"channels": dict((str(c), {"measured_fill_kpa_s": [48, 48], "fill_kpa_s": 60,
-                                              "fill_min_kpa_s": 45}) for c in range(5, 9))},
+    "measured48": {"channels": dict((str(c), {"measured_fill_kpa_s": [40, 48], "fill_kpa_s": 50,
+                                              "fill_min_kpa_s": 38}) for c in range(5, 9))},
     "band10": {"vent": {"band_kpa": 10}},
     "band5": {"vent": {"band_kpa": 5}},
     "timeout30": {"vent": {"timeout_s": 30}},
