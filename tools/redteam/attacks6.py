@@ -667,9 +667,9 @@ def one(seed):
     rep("seed %d: %s" % (seed, log), b)
 
 
-def healthy(n=20, first=0, extra=0):
-    """Healthy robots (seeds), walks/turns/holds, optionally every tick slow by extra:
-    any fault is a false fault."""
+def healthy(n=20, first=0, extra=0, every=1, secs=12.0):
+    """Healthy robots (seeds), walks/turns/holds, optionally every `every`-th tick slow by
+    extra ticks (under the watchdog): any fault is a false fault."""
     bad = []
     for s in range(first, first + n):
         r = random.Random(s)
@@ -677,11 +677,12 @@ def healthy(n=20, first=0, extra=0):
         b = Bench(seed=s)
         activity(b, what)
         if extra:
-            slow_every_tick(b, extra)
-        follow_up(b, what, 8.0 / (1 + extra))
+            slow_every_tick(b, extra, every=every)
+        follow_up(b, what, secs * every / (every + extra))
         if any(faults_of(b)) or max(b.peak_kpa) > CLAIM:
             bad.append((s, what, faults_of(b), round(max(b.peak_kpa), 1)))
-    print("healthy %d from %d slow +%d: %d faulted: %s" % (n, first, extra, len(bad), bad))
+    print("healthy %d from %d slow +%d every %d: %d faulted: %s" % (n, first, extra, every,
+                                                                   len(bad), bad))
 
 
 CASES = [
