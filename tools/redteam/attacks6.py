@@ -521,6 +521,44 @@ def boot_ghost(start=30.0, ch=6, pump=2, then="walk"):
         max(b.boot_peak_kpa), getattr(b.tw.hal, "zero_faults", None)))
 
 
+def pico_boot_ghost(start=30.0, ch=6, run_s=3.0):
+    """boot_ghost on the emulated Pico: ch at `start` at power-on, pump 2 running with
+    its pin low and ch's fill valve stuck open from power-on, through the board's boot
+    (its vent, zero); then a walk. Minutes on a loaded machine."""
+    from test_pico import Host
+    h = Host()
+    pl = h.pt.twin.plant
+    i = ch - 1
+    pump = pl.pump_in[i]
+    cmd = pl.command
+
+    def command(valves, pumps):
+        p = bytearray(pumps)
+        p[pump] = 1
+        cmd(valves, p)
+    pl.command = command
+    pl.stick_valve(pl.valve_in[i], 1)
+    pl.pressure_kpa[i] = float(start)
+    peak = [start]
+    step = pl.step
+
+    def s(dt):
+        step(dt)
+        peak[0] = max(peak[0], pl.pressure_kpa[i])
+    pl.step = s
+    try:
+        h.boot()
+        at_boot = peak[0]
+        h.send(P.SET_GAIT, gait=gaits.WALK, height_mm=0)
+        h.run(int(run_s * 100))
+        t = h.telemetry()[-1]
+        print("%-74s true peak %5.1f kPa (ch%d) %s (%.1f by the end of the boot) faults %s" % (
+            "PICO boot with ch%d at %g, ghost pump%d + fill stuck from power-on" % (ch, start, pump),
+            peak[0], ch, "BREAK" if peak[0] > CLAIM else "held", at_boot, t.get("faults")))
+    finally:
+        h.pt.close()
+
+
 # ---- random combinations --------------------------------------------------------------
 KINDS = ["slow", "weakghost", "ghost", "fill_open", "vent_shut", "sensor", "sensor",
          "clear", "hello", "vent_idle", "strong", "jump", "stale_all", "hb_gap"]
