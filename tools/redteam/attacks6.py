@@ -7,12 +7,18 @@ twin's TRUE chamber pressure (limit 36 kPa, claim: <= 38 kPa) and the pins.
   python tools/redteam/attacks6.py search N [first_seed]   random combinations
   python tools/redteam/attacks6.py one SEED        replay one search seed, verbose
 
-New here: every tick slow (a HAL call blocking under the watchdog, clock running), a
-pump that runs weakly with its pin low (a MOSFET half on), a relief interrupted by a
-second host / link loss / VENT / clears, a sensor that is noisy AND low, calibrations
-at accepted edges (lead_s 0, onset_s 0, follow_s 1, measured_fill_kpa_s at its floor),
-clears of over_limit on a shared pump, STOP-less resume after IDLE mid-relief, and
-a seeded search over all of them with the attacks5 classes."""
+Breaks it shows (true kPa; docs in each case): relief_ratchet / relief_ratchet_sweep (a
+pump running with its pin low behind a stuck fill valve at a gait's over-limit moment:
+the over-limit vent shares its vacuum pump with the gait-end vents; with a weaker vacuum
+pump the relief's pause ratchets the chamber up), boot_ghost / pico_boot_ghost (the boot
+vent gives up and closes the chamber it could not empty; on the Pico a reading past the
+rail is skipped by the boot vent), gain_on_hold / gain_on_hold_sweep / pico_gain_on_hold
+(one sensor's gain drops while a two-leg chamber holds), weak_ghost with a gain (a slow
+air source the board cannot see, behind a gain that passes for healthy), relief_then
+(link loss / VENT at the start of a relief). Healthy robots faulted: healthy N SEED
+EXTRA EVERY (occasional slow ticks), cal_edge (lead_s 0, follow_kpa 0.2, fill_stall_kpa
+500, all accepted by the loader).
+"""
 import sys, os, math, random
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
