@@ -6,10 +6,12 @@ waits for a conversion (1.2 ms at 860 SPS). With four inputs each is fresh every
 ticks.
 
 A reading is only ever filed under the input whose conversion was started: the mux
-advances only once a conversion has started, a failed read marks that input
-invalid, a failed config write marks the input it was for invalid (and is retried on
-the next poll), and an input not read for `_STALE` polls is invalid too, so a chip
-that drops off the bus invalidates all four of its inputs within two rounds.
+advances only once a conversion has started. A bus error costs a stale reading, not
+the input: a failed read leaves that input's last value (its age grows: the core's
+safety bounds what an old reading hides) and a failed config write starts nothing
+(the next poll starts the input after it); an input not read for `_STALE` polls is
+invalid, so a chip that drops off the bus invalidates all four of its inputs within
+two rounds, and one glitch invalidates none.
 Buffers are preallocated; nothing allocates after construction. The config write
 is one plain `writeto` of a prebuilt [register, hi, lo] buffer: the rp2 port's
 `writeto_mem` allocates a buffer per call (MemoryError in a heap-locked tick, found on
@@ -51,14 +53,13 @@ class ADS1115:
 
     def _start_next(self):
         """Start a conversion of the next input; only then is it the input converting.
-        A failed config write marks that input invalid and moves on to the next."""
+        A failed config write starts nothing and moves on to the next."""
         k = self._next
         self._next = (k + 1) & 3
         try:
             self.i2c.writeto(self.addr, self._cfg[k])
         except OSError:
-            self.ok[k] = False
-            self._started = False
+            self._started = False             # (its reading ages: _STALE)
             return
         self._mux = k
         self._started = True
@@ -94,5 +95,5 @@ class ADS1115:
                 ok[m] = True
                 age[m] = 0
             except OSError:
-                ok[m] = False
+                pass                          # its last value, a poll older (_STALE)
         self._start_next()

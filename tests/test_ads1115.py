@@ -55,7 +55,7 @@ def test_a_reading_is_never_filed_under_the_wrong_input(ADS1115, fails):
                 assert chip.value[k] == 1000 * (k + 1), (k, chip.value)
 
 
-def test_a_failed_config_write_invalidates_that_input_and_nothing_else(ADS1115):
+def test_a_failed_config_write_costs_that_input_a_stale_reading_not_its_validity(ADS1115):
     bus = Bus(set())
     chip = ADS1115(bus, 0x48)
     for _ in range(8):
@@ -65,12 +65,36 @@ def test_a_failed_config_write_invalidates_that_input_and_nothing_else(ADS1115):
     nxt = (chip._mux + 1) & 3
     bus.fails = {bus.calls + 1}                 # the read succeeds, the write fails
     chip.poll()
-    assert not chip.ok[nxt]
-    assert all(chip.ok[k] for k in range(4) if k != nxt)
+    assert chip.ok == [True] * 4 and chip.value[nxt] == 1000 * (nxt + 1)
     assert not chip._started                     # nothing is converting: no read next
     calls = bus.calls
     chip.poll()                                  # starts the input after it
     assert bus.calls == calls + 1
+    for _ in range(8):
+        chip.poll()
+    assert chip.ok == [True] * 4 and max(chip._age) < 4    # read again next round
+
+
+def test_one_failed_read_ages_that_input_and_two_rounds_without_one_invalidate_it(ADS1115):
+    """A single EIO leaves the input's last value with its age growing (the core's
+    safety bounds an old reading); an input unread for _STALE polls is invalid."""
+    bus = Bus(set())
+    chip = ADS1115(bus, 0x48)
+    for _ in range(8):
+        chip.poll()
+    m = chip._mux                                # converting: read by the next poll
+    bus.fails = {bus.calls}                      # that read fails
+    chip.poll()
+    assert chip.ok[m] and chip.value[m] == 1000 * (m + 1) and chip._age[m] >= 4
+    for _ in range(4):
+        chip.poll()
+    assert chip.ok == [True] * 4 and chip._age[m] < 4
+    # every read of that input fails: invalid once it has gone _STALE polls unread
+    for _ in range(12):
+        if chip._mux == m and chip._started:
+            bus.fails = {bus.calls}
+        chip.poll()
+    assert not chip.ok[m] and all(chip.ok[k] for k in range(4) if k != m)
 
 
 def test_a_chip_that_drops_off_the_bus_invalidates_all_its_inputs(ADS1115):
