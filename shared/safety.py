@@ -379,7 +379,10 @@ class Safety:
         # lies: either way, above atmosphere, a relief
         self.shut_us = int_array(n)
         self.rest_pa = int_array(n)
-        # (the buffers _check reads: none is ever rebound)
+        # check_readings' short paths for a distrusted channel (0: the full checks
+        # for it too, the reference the short path is held equal to)
+        self.shut_glance = 1
+        # (the buffers check_readings reads: none is ever rebound)
         self._check_bufs = (
             self.fault, self.hi_pa, self.seen_us, ctrl.no_fill, self.grow, self.proven,
             self.low_pa, self.closed_pa, self.seen_tick, self.over, self.probing,
@@ -584,44 +587,56 @@ class Safety:
         self.last_pa = real_pa
         last = self.last_us
         self.last_us = now_us
-        t = self.ticks                      # wraps at COUNT_PERIOD, as core's count
-        self.ticks = t + 1 if t < _COUNT_MASK else 0
+        tk = self.ticks                     # wraps at COUNT_PERIOD, as core's count
+        ticks = tk + 1 if tk < _COUNT_MASK else 0
+        self.ticks = ticks
+        # the buffers the loop reads, each loaded once (in MicroPython an attribute
+        # load costs many local ones, and this runs per channel, every tick)
+        (fault, hi, seen, no_fill, grow, proven, low_pa, closed_pa, seen_tick, over,
+         probing, shut_pa, limit_pa, mode, pump_in, blocked) = self._check_bufs
+        (stall_pa, fill_pa_ms, min_pa_ms, pump_fills, pump_rising, win_on, win_n,
+         win_pa, win_min_pa, win_us, pumps, valves, valve_in) = self._grow_bufs
         if self.any_blocked:
-            blocked = ctrl.blocked
             blocked[:] = ctrl.no_pumps
             self.any_blocked = 0
         lo = self.plausible_lo_pa
         quiet = self.quiet_hi_pa
         watch = self.watch
-        mode = ctrl.mode
-        hi = self.hi_pa
         follow = self.follow_pa
         dt = ticks_diff(now_us, last)       # the last tick's pumps ran this long
         if 0 <= dt < self.tick_us:
             dt = self.tick_us                   # a clock stopped or slow: a tick's worth
         self.dt_us = dt
+        dt_lag = dt if 0 <= dt <= _LONG_US else self.tick_us    # (the lag's, below)
         low = self.low_pa
         low_by = self.follow_pa + self.follow_pa
         prev = self.prev_pa
         prev_on = self.prev_on
         prev_us = self.prev_us
         prev_tick = self.prev_tick
-        fault = self.fault
         top = self.plausible_hi_pa
         vg = self.vgrow
+        vw_on = self.vw_on
+        vl_pa = self.vl_pa
         rel = self.relief if self.any_relief else None
+        glance = self.shut_glance
+        shut_any = 0
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
-                self._vent(i, v, dt)
-            if lo <= v <= top:
+                if fault[i] == FAULT_SENSOR and vl_pa[i] == _NO_LOW and glance:
+                    vw_on[i] = 0                # (what _vent does for it: no judgement)
+                else:
+                    self._vent(i, v, dt)
+            ok = lo <= v <= top             # INVALID_PA is far below
+            if ok:
                 pv = prev[i]
                 if v != pv or not prev_on[i]:
                     if v < pv and prev_on[i] and fault[i] != FAULT_SENSOR:
-                        self._fall(i, pv - v, now_us, t)
+                        self._fall(i, pv - v, now_us, tk)
                     prev[i] = v
                     prev_us[i] = now_us
-                    prev_tick[i] = t
+                    prev_tick[i] = tk
                     prev_on[i] = 1
             if rel is not None and rel[i]:
                 self._relieve(i, v, dt)
@@ -630,14 +645,242 @@ class Safety:
             # under the limit, and either not about to fill (not pressurizing: its
             # bound waits, it matters once the fill path may open) or read near its
             # bound (nothing would change)
-            if not watch[i] and lo <= v <= quiet[i] and v + low_by >= low[i]:
+            if not watch[i] and ok and v <= quiet[i] and v + low_by >= low[i]:
                 h = hi[i]
                 if mode[i] != 1:
                     if v <= h + follow:
                         continue
                 elif h - follow <= v <= h + follow:
                     continue
-            self._check(i, v, dt, now_us)
+            # more than a glance: the bound, the over-limit vent, the blocked pumps
+            # and the sensor checks (inline: a call and its loads cost as much as the
+            # glance, and this runs per channel, every tick)
+            g = grow[i]
+            f = fault[i]
+            h = hi[i]
+            if (f == FAULT_SENSOR and not g and ok and v - follow <= h and h >= shut_pa[i]
+                    and v <= limit_pa[i] and mode[i] != 1 and glance):
+                # distrusted and shut (no relief), its bound at the shut, its reading
+                # under the bound and the limit, no fill asked: what the checks below
+                # do for it, in short (the most a board's tick runs: a chamber
+                # distrusted on each channel; tests/test_safety_glance.py holds the
+                # two paths equal)
+                seen[i] = now_us
+                seen_tick[i] = ticks
+                closed_pa[i] = h
+                over[i] = 0
+                no_fill[i] = 1
+                blocked[pump_in[i]] = 1
+                shut_any = 1
+                continue
+            if (not f and not g and ok and not proven[i] and mode[i] != 1
+                    and v <= limit_pa[i]):
+                continue                     # unproven, closed and quiet: it waits
+            blind = f == FAULT_SENSOR
+            if (ok and not blind and f != FAULT_ZERO
+                    and v + follow + follow < low_pa[i]):
+                # it reads lower than its chamber can be (a closed or filling chamber
+                # loses air no faster than it leaks): an offset, not the chamber
+                self.sensor_fault(i)
+                blind = 1
+                self.trip = 1
+            pulled = 0
+            if ok and v - follow > h:
+                pulled = not g
+                if f == FAULT_ZERO or v > limit_pa[i]:
+                    pass                       # (over the limit: that fault, below)
+                elif blind:
+                    if not g and v - closed_pa[i] > self.rise_pa[i]:
+                        # a distrusted reading that rises, its chamber shut: it shows some
+                        # other chamber filling (sensors swapped), or this one filling
+                        # from a pump the board does not run: a gait ends
+                        self.trip = 1
+                        if v > self.relief_pa:
+                            self.begin_relief(i)
+                            continue
+                elif not g:
+                    if v - closed_pa[i] > self.rise_pa[i]:
+                        # its path shut, its reading rose: not this chamber's reading
+                        # (sensors swapped) or its valve stuck open: no pump on it until
+                        # the evidence clears it
+                        self.sensor_fault(i)
+                        blind = 1
+                        self.trip = 1
+                        if v > self.relief_pa:
+                            self.begin_relief(i)
+                            continue
+                elif 0 <= dt <= _LONG_US and h < self.stall_pa[i]:
+                    # filling, the reading rose faster than the chamber can (the bound's
+                    # rise this tick): some faster chamber's reading (swapped), or a
+                    # calibration below the pump's true rate
+                    stall = self.stall_pa[i]
+                    r = self.fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
+                    if v - h - (r * dt + 999) // 1000 > follow + follow:
+                        self.sensor_fault(i)
+                        blind = 1
+                        self.trip = 1
+                h = v - follow                 # what is read, less its noise
+            if g:
+                stall = stall_pa[i]
+                if dt > _LONG_US or dt < 0:
+                    h = stall                      # a pump on that long: the bound runs out
+                elif h < stall:
+                    r = fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
+                    h += (r * dt + 999) // 1000
+                if h < 0:
+                    h = 0                      # the fill bound starts at atmosphere
+                seen[i] = now_us
+                seen_tick[i] = ticks
+                m = min_pa_ms[i]
+                j = pump_in[i]
+                # (the last tick's pins: its pump ran behind its open valve)
+                nf = pump_fills[j] if pumps[j] and valves[valve_in[i]] else 0
+                if (m and ok and not f and v < stall and 0 <= dt <= _LONG_US and nf
+                        and proven[i] and not pump_rising[j]):
+                    if win_on[i] == 1 and win_n[i] != nf:
+                        self.win_sh[i] = nf if nf > win_n[i] else win_n[i]
+                        self.win_sh_us[i] = self.lead_us
+                        win_n[i] = nf
+                    if not win_on[i] or win_n[i] != nf:
+                        win_on[i] = 2             # armed: lead_s on, from there
+                        win_n[i] = nf
+                        win_us[i] = 0
+                        self.win_sh_us[i] = 0
+                    elif win_on[i] == 2:
+                        t = win_us[i] + dt
+                        win_us[i] = t
+                        if t >= self.lead_us:
+                            # past the valves' delay and the reading's worst age: from
+                            # here it rises at least at the slowest fill (as the pump
+                            # spins up, a share of it growing to all of it at onset_s)
+                            win_on[i] = 1
+                            win_pa[i] = v
+                            win_min_pa[i] = -2 * follow
+                    else:
+                        # (a pump shared by nf open paths gives each its share)
+                        if v >= 0:
+                            r = m * (stall - v) // stall
+                        elif self.fb_n[i]:
+                            r = self._rate(self.fb_p, self.fb_lo, i, v)
+                        else:
+                            r = m                      # below atmosphere it fills no slower
+                        if self.win_sh_us[i] > 0:
+                            self.win_sh_us[i] -= dt
+                            nf = self.win_sh[i]
+                        r = r * dt // 1000 // nf
+                        t = win_us[i]
+                        if t < self.onset_us:
+                            win_us[i] = t + dt
+                            r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
+                        w = win_min_pa[i] + r
+                        # the reading's lead over the slowest fill is held to the two
+                        # follow steps it starts with: a lead banked where the fill is
+                        # fastest (from a vacuum, below atmosphere) would otherwise
+                        # excuse a reading that then rises too slowly (a gain of 0.8
+                        # from -21 kPa: 39.8 kPa true before it tripped)
+                        k = v - win_pa[i] - (follow + follow)
+                        if w < k:
+                            w = k
+                        win_min_pa[i] = w
+                        # (a reading `age` ticks old shows the chamber that long ago)
+                        if v - win_pa[i] < w - r * ctrl.age_ticks[i]:
+                            # it rose slower than its share of the pump fills a chamber:
+                            # its reading is not the chamber's pressure (a gain too low),
+                            # or the air went to a chamber whose valve sticks open and
+                            # whose sensor does not show it: each closed chamber on the
+                            # pump may be at its limit (no fill until its reading moves)
+                            self.sensor_fault(i)
+                            blind = 1
+                            self.trip = 1
+                            self._suspect_pump(i, j, self.last_pa)
+                else:
+                    win_on[i] = 0
+            elif ok and not blind and v + follow < h:
+                # closed, the reading well below the bound: a closed chamber loses air
+                # only slowly, so the bound follows it down at most that fast since it
+                # was last lowered (a sensor that drops at once gains no budget)
+                el = now_us - seen[i]
+                if el < -_TICKS_HALF:
+                    el = el + _TICKS_HALF + _TICKS_HALF
+                elif el >= _TICKS_HALF:
+                    el = el - _TICKS_HALF - _TICKS_HALF
+                el = el // 1000 if el > 0 else 0
+                if self.tick_us:
+                    # no more than a few periods a tick, whatever the clock says
+                    k = (ticks - seen_tick[i]) & _COUNT_MASK
+                    m = k * _LEAK_TICKS * self.tick_us // 1000 if k < 100000 else _LEAK_MAX_MS
+                    if el > m:
+                        el = m
+                if el > _LEAK_MAX_MS:
+                    el = _LEAK_MAX_MS
+                # h * el / (tau + el) is at most h * (1 - exp(-el / tau)), the leak's own
+                # loss; h's kPa rounded toward -inf (below atmosphere the bound rises)
+                d = h // 1000 * (el * 1000 // (self.leak_ms[i] + el))
+                if h - d > v + follow:
+                    if d:
+                        h = h - d
+                        seen[i] = now_us           # else the time adds up to a step
+                        seen_tick[i] = ticks
+                else:
+                    h = v + follow
+                    seen[i] = now_us
+                    seen_tick[i] = ticks
+            else:
+                seen[i] = now_us
+                seen_tick[i] = ticks
+            hi[i] = h
+            if not pulled:
+                closed_pa[i] = h
+            j = pump_in[i]
+            if ok and v > limit_pa[i]:
+                blocked[j] = 1
+                self.any_blocked = 1
+                self.trip = 1
+                if f == FAULT_NONE:
+                    fault[i] = FAULT_OVER_LIMIT
+                if not blind:
+                    if not ctrl.venting[i]:
+                        ctrl.vent(i, v, now_us)    # the vacuum path
+                else:
+                    # a distrusted reading over the limit may be true (a pump that runs
+                    # with its pin low and a valve stuck open): the vacuum path is held
+                    # open while it reads above atmosphere (_relieve)
+                    self.begin_relief(i)
+                over[i] = 1
+                continue
+            if f:
+                over[i] = 0
+                if f == FAULT_OVER_LIMIT:
+                    blocked[j] = 1
+                    self.any_blocked = 1
+            if not proven[i] and mode[i] == 1 and not probing[i] and ok:
+                # about to fill an unproven chamber: prove its sensor first (the vacuum
+                # path until the reading falls), then resume what was asked
+                self.resume_mode[i] = 3 if ctrl.venting[i] else 1
+                self.resume_pa[i] = ctrl.desired_pa[i]
+                self.probe(i, v, now_us)
+            if h >= shut_pa[i]:
+                # it may be at its limit: no more air, whatever the sensor says
+                no_fill[i] = 1
+                # (an old reading, age_ticks, lags the chamber by as far as the bound
+                # rises while it ages)
+                if not blind and g:
+                    x = self.lag_pa + ctrl.age_ticks[i] * (
+                        self._rise_pa_ms(i, v) * dt_lag // 1000)
+                    if not ok or (v + x < h and v - self.fo_pa[i] + x < h - self.fo_hi[i]):
+                        self.sensor_fault(i)   # it filled and the reading did not follow
+                        blind = 1
+                if blind:
+                    blocked[j] = 1        # its pump may be filling it unseen
+                    self.any_blocked = 1
+                    self.trip = 1
+            elif no_fill[i]:
+                no_fill[i] = 0
+            if not ok and not blind:
+                self.sensor_fault(i)
+        if shut_any:
+            self.any_blocked = 1
+            self.trip = 1
 
     def _rate(self, ps, rs, i, v):
         """Rate table rs of channel i at pressure v (Pa), Pa per ms: linear between
@@ -824,225 +1067,6 @@ class Safety:
         if by_pa > _FALL_PA_MS * el + _FALL_NOISE_PA:
             self.sensor_fault(i)
             self.trip = 1
-
-    def _check(self, i, v, dt, now_us):
-        """check_readings for one channel that needs more than a glance."""
-        # the buffers every call reads, in one load (in MicroPython an attribute
-        # load costs many local ones, and this runs per channel, every tick)
-        (fault, hi, seen, no_fill, grow, proven, low_pa, closed_pa, seen_tick, over,
-         probing, shut_pa, limit_pa, mode, pump_in, blocked) = self._check_bufs
-        follow = self.follow_pa
-        g = grow[i]
-        f = fault[i]
-        h = hi[i]
-        ok = self.plausible_lo_pa <= v <= self.plausible_hi_pa   # INVALID_PA is far below
-        if (not f and not g and ok and not proven[i] and mode[i] != 1
-                and v <= limit_pa[i]):
-            return                         # unproven, closed and quiet: it waits
-        blind = f == FAULT_SENSOR
-        if (ok and not blind and f != FAULT_ZERO
-                and v + follow + follow < low_pa[i]):
-            # it reads lower than its chamber can be (a closed or filling chamber
-            # loses air no faster than it leaks): an offset, not the chamber
-            self.sensor_fault(i)
-            blind = 1
-            self.trip = 1
-        pulled = 0
-        if ok and v - follow > h:
-            pulled = not g
-            if f == FAULT_ZERO or v > limit_pa[i]:
-                pass                       # (over the limit: that fault, below)
-            elif blind:
-                if not g and v - closed_pa[i] > self.rise_pa[i]:
-                    # a distrusted reading that rises, its chamber shut: it shows some
-                    # other chamber filling (sensors swapped), or this one filling
-                    # from a pump the board does not run: a gait ends
-                    self.trip = 1
-                    if v > self.relief_pa:
-                        self.begin_relief(i)
-                        return
-            elif not g:
-                if v - closed_pa[i] > self.rise_pa[i]:
-                    # its path shut, its reading rose: not this chamber's reading
-                    # (sensors swapped) or its valve stuck open: no pump on it until
-                    # the evidence clears it
-                    self.sensor_fault(i)
-                    blind = 1
-                    self.trip = 1
-                    if v > self.relief_pa:
-                        self.begin_relief(i)
-                        return
-            elif 0 <= dt <= _LONG_US and h < self.stall_pa[i]:
-                # filling, the reading rose faster than the chamber can (the bound's
-                # rise this tick): some faster chamber's reading (swapped), or a
-                # calibration below the pump's true rate
-                stall = self.stall_pa[i]
-                r = self.fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
-                if v - h - (r * dt + 999) // 1000 > follow + follow:
-                    self.sensor_fault(i)
-                    blind = 1
-                    self.trip = 1
-            h = v - follow                 # what is read, less its noise
-        if g:
-            (stall_pa, fill_pa_ms, min_pa_ms, pump_fills, pump_rising, win_on, win_n,
-             win_pa, win_min_pa, win_us, pumps, valves, valve_in) = self._grow_bufs
-            stall = stall_pa[i]
-            if dt > _LONG_US or dt < 0:
-                h = stall                      # a pump on that long: the bound runs out
-            elif h < stall:
-                r = fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
-                h += (r * dt + 999) // 1000
-            if h < 0:
-                h = 0                      # the fill bound starts at atmosphere
-            seen[i] = now_us
-            seen_tick[i] = self.ticks
-            m = min_pa_ms[i]
-            j = pump_in[i]
-            # (the last tick's pins: its pump ran behind its open valve)
-            nf = pump_fills[j] if pumps[j] and valves[valve_in[i]] else 0
-            if (m and ok and not f and v < stall and 0 <= dt <= _LONG_US and nf
-                    and proven[i] and not pump_rising[j]):
-                if win_on[i] == 1 and win_n[i] != nf:
-                    self.win_sh[i] = nf if nf > win_n[i] else win_n[i]
-                    self.win_sh_us[i] = self.lead_us
-                    win_n[i] = nf
-                if not win_on[i] or win_n[i] != nf:
-                    win_on[i] = 2             # armed: lead_s on, from there
-                    win_n[i] = nf
-                    win_us[i] = 0
-                    self.win_sh_us[i] = 0
-                elif win_on[i] == 2:
-                    t = win_us[i] + dt
-                    win_us[i] = t
-                    if t >= self.lead_us:
-                        # past the valves' delay and the reading's worst age: from
-                        # here it rises at least at the slowest fill (as the pump
-                        # spins up, a share of it growing to all of it at onset_s)
-                        win_on[i] = 1
-                        win_pa[i] = v
-                        win_min_pa[i] = -2 * follow
-                else:
-                    # (a pump shared by nf open paths gives each its share)
-                    if v >= 0:
-                        r = m * (stall - v) // stall
-                    elif self.fb_n[i]:
-                        r = self._rate(self.fb_p, self.fb_lo, i, v)
-                    else:
-                        r = m                      # below atmosphere it fills no slower
-                    if self.win_sh_us[i] > 0:
-                        self.win_sh_us[i] -= dt
-                        nf = self.win_sh[i]
-                    r = r * dt // 1000 // nf
-                    t = win_us[i]
-                    if t < self.onset_us:
-                        win_us[i] = t + dt
-                        r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
-                    w = win_min_pa[i] + r
-                    # the reading's lead over the slowest fill is held to the two
-                    # follow steps it starts with: a lead banked where the fill is
-                    # fastest (from a vacuum, below atmosphere) would otherwise
-                    # excuse a reading that then rises too slowly (a gain of 0.8
-                    # from -21 kPa: 39.8 kPa true before it tripped)
-                    k = v - win_pa[i] - (follow + follow)
-                    if w < k:
-                        w = k
-                    win_min_pa[i] = w
-                    # (a reading `age` ticks old shows the chamber that long ago)
-                    if v - win_pa[i] < w - r * self.ctrl.age_ticks[i]:
-                        # it rose slower than its share of the pump fills a chamber:
-                        # its reading is not the chamber's pressure (a gain too low),
-                        # or the air went to a chamber whose valve sticks open and
-                        # whose sensor does not show it: each closed chamber on the
-                        # pump may be at its limit (no fill until its reading moves)
-                        self.sensor_fault(i)
-                        blind = 1
-                        self.trip = 1
-                        self._suspect_pump(i, j, self.last_pa)
-            else:
-                win_on[i] = 0
-        elif ok and not blind and v + follow < h:
-            # closed, the reading well below the bound: a closed chamber loses air
-            # only slowly, so the bound follows it down at most that fast since it
-            # was last lowered (a sensor that drops at once gains no budget)
-            el = now_us - seen[i]
-            if el < -_TICKS_HALF:
-                el = el + _TICKS_HALF + _TICKS_HALF
-            elif el >= _TICKS_HALF:
-                el = el - _TICKS_HALF - _TICKS_HALF
-            el = el // 1000 if el > 0 else 0
-            if self.tick_us:
-                # no more than a few periods a tick, whatever the clock says
-                k = (self.ticks - seen_tick[i]) & _COUNT_MASK
-                m = k * _LEAK_TICKS * self.tick_us // 1000 if k < 100000 else _LEAK_MAX_MS
-                if el > m:
-                    el = m
-            if el > _LEAK_MAX_MS:
-                el = _LEAK_MAX_MS
-            # h * el / (tau + el) is at most h * (1 - exp(-el / tau)), the leak's own
-            # loss; h's kPa rounded toward -inf (below atmosphere the bound rises)
-            d = h // 1000 * (el * 1000 // (self.leak_ms[i] + el))
-            if h - d > v + follow:
-                if d:
-                    h = h - d
-                    seen[i] = now_us           # else the time adds up to a step
-                    seen_tick[i] = self.ticks
-            else:
-                h = v + follow
-                seen[i] = now_us
-                seen_tick[i] = self.ticks
-        else:
-            seen[i] = now_us
-            seen_tick[i] = self.ticks
-        hi[i] = h
-        if not pulled:
-            closed_pa[i] = h
-        j = pump_in[i]
-        if ok and v > limit_pa[i]:
-            blocked[j] = 1
-            self.any_blocked = 1
-            self.trip = 1
-            if f == FAULT_NONE:
-                fault[i] = FAULT_OVER_LIMIT
-            if not blind:
-                if not self.ctrl.venting[i]:
-                    self.ctrl.vent(i, v, now_us)    # the vacuum path
-            else:
-                # a distrusted reading over the limit may be true (a pump that runs
-                # with its pin low and a valve stuck open): the vacuum path is held
-                # open while it reads above atmosphere (_relieve)
-                self.begin_relief(i)
-            over[i] = 1
-            return
-        if f:
-            over[i] = 0
-            if f == FAULT_OVER_LIMIT:
-                blocked[j] = 1
-                self.any_blocked = 1
-        if not proven[i] and mode[i] == 1 and not probing[i] and ok:
-            # about to fill an unproven chamber: prove its sensor first (the vacuum
-            # path until the reading falls), then resume what was asked
-            self.resume_mode[i] = 3 if self.ctrl.venting[i] else 1
-            self.resume_pa[i] = self.ctrl.desired_pa[i]
-            self.probe(i, v, now_us)
-        if h >= shut_pa[i]:
-            # it may be at its limit: no more air, whatever the sensor says
-            no_fill[i] = 1
-            # (an old reading, age_ticks, lags the chamber by as far as the bound
-            # rises while it ages)
-            t = dt if 0 <= dt <= _LONG_US else self.tick_us
-            if not blind and g:
-                x = self.lag_pa + self.ctrl.age_ticks[i] * (self._rise_pa_ms(i, v) * t // 1000)
-                if not ok or (v + x < h and v - self.fo_pa[i] + x < h - self.fo_hi[i]):
-                    self.sensor_fault(i)   # it filled and the reading did not follow
-                    blind = 1
-            if blind:
-                blocked[j] = 1        # its pump may be filling it unseen
-                self.any_blocked = 1
-                self.trip = 1
-        elif no_fill[i]:
-            no_fill[i] = 0
-        if not ok and not blind:
-            self.sensor_fault(i)
 
     def after_update(self, real_pa, now_us=0):
         """Per tick, after the controller: trusted readings lower the bound, failed
