@@ -147,7 +147,9 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
     read through the board file's nominal transfer (zero_v) until the zero is taken:
     a chamber reading more than half transfer.zero_tol_kpa above atmosphere has its
     vacuum path run until it reads within a quarter of it, for at most boot_vent_s;
-    then everything closes and the readings settle for 100 ms. (A chamber the vent
+    then everything closes (but the vacuum path of a chamber still venting: the
+    caller hands those to the core as the HAL's ``venting``, a relief) and the
+    readings settle for 100 ms. (A chamber the vent
     leaves, read by a sensor at the low end of its tolerance, reads at most 1.5 x the
     tolerance low.)
 
@@ -185,7 +187,16 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
         if not busy:
             break
         sleep_ms(10)
-    hal.write_actuators(bytearray(n_valves), bytearray(n_pumps))
+    # every path closes but the vacuum path of a chamber still above atmosphere when
+    # the time ran out (a pump the board does not run may be filling it: closed, it
+    # refills): the core starts it in a relief (its HAL's `venting`)
+    for j in range(n_pumps):
+        pumps[j] = 0
+    for ch in range(8):
+        valves[vout[ch]] = down[ch]
+        if down[ch]:
+            pumps[pout[ch]] = 1
+    hal.write_actuators(valves, pumps)
     sleep_ms(100)
     return [ch for ch in range(8) if down[ch]]
 

@@ -53,7 +53,7 @@ def start(board_path="board.json", stream=None, clock=None, sleep_us=None, max_t
     try:
         clock = clock or CircuitPythonClock()
         sleep_ms = lambda ms: time.sleep(ms / 1000)  # noqa: E731
-        board_config.boot_vent(hal, cfg, sleep_ms)
+        hal.venting = board_config.boot_vent(hal, cfg, sleep_ms)   # (a relief: main.py)
         hal.zero(cfg["zero_samples"], sleep_ms)
         core = Core(hal, clock, calibration.load(calibration_path),
                     board_config.actuator_map(cfg), cfg["link_timeout_ms"])

@@ -90,7 +90,9 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
         from hal_machine import MachineHAL
         hal = MachineHAL(cfg)                      # every actuator off before anything else
         clock = clock or MonotonicClock()
-        board_config.boot_vent(hal, cfg, sleep_ms)  # to atmosphere, so that zero means zero
+        # to atmosphere, so that zero means zero; a chamber still venting when the time
+        # runs out keeps its vacuum path open, and the core starts it in a relief
+        hal.venting = board_config.boot_vent(hal, cfg, sleep_ms)
         hal.zero(cfg["zero_samples"], sleep_ms)
         cal = calibration.load(calibration_path)
         core = Core(hal, clock, cal, board_config.actuator_map(cfg), cfg["link_timeout_ms"])

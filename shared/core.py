@@ -45,6 +45,10 @@ SOLVING = const(-1)
 NO_GAIT_SOLVING = const(-2)
 _MASK = const((1 << 30) - 1)
 _COUNT_MASK = const(0xFFFFFFF)      # event counters wrap at ticks.COUNT_PERIOD
+# a bus error's stale readings are handed over while each is at most this many ticks
+# old (a Pico's ADS1115 round robin hands over readings up to 4 ticks old, and its
+# driver invalidates an input unread for 8 polls)
+READ_AGE_MAX = const(8)
 
 # where a tick is, for the firmware's report of an exception
 STAGE_IDLE = const(0)
@@ -88,7 +92,20 @@ class Core:
         self.tick_count = 0
         self.stage = STAGE_IDLE
         self._hal_off = getattr(hal, "all_off", None)
+        # a read that raises OSError (a bus error) hands the last readings over, older
+        # by a tick, while every one is at most READ_AGE_MAX ticks old (the safety
+        # bounds what a stale reading hides); past that it raises (a loop fault)
+        self.read_errors = 0                   # reads that raised (a count, wrapped)
+        self.read_fails = 0                    # ... in a row, until the next good one
+        self._own_ages = ages is None          # (the HAL keeps none: the core does)
         self.ctrl.all_off()
+        # a chamber the boot vent left above atmosphere (its vacuum path still open,
+        # a HAL's `venting`: a pump the board does not run may be filling it) starts
+        # in a relief: the path stays open from the boot vent on
+        for i in getattr(hal, "venting", None) or ():
+            self.safety.begin_relief(i)
+        self.ctrl.all_off()
+        self.safety.relief_vents()
         hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
         self.safety.start(self.last_command_us)
 
@@ -97,7 +114,7 @@ class Core:
         now = self.clock.ticks_us()
         p = self.pressure_pa
         self.stage = STAGE_READ
-        self.hal.read_pressures_pa(p)
+        self._read(p)
         self.stage = STAGE_CONTROL
         safety = self.safety
         safety.check_readings(p, now)
@@ -131,28 +148,64 @@ class Core:
         t = self.tick_count                    # 30 bits, wrapped before it leaves a small int
         self.tick_count = t + 1 if t < _MASK else 0
 
+    def _read(self, p):
+        """The HAL's readings into p; a bus error (OSError) costs a stale reading:
+        p keeps the last ones, a tick older each, while every one is at most
+        READ_AGE_MAX ticks old; past that (a bus that stays down) it raises."""
+        try:
+            self.hal.read_pressures_pa(p)
+        except OSError:
+            self.read_errors = (self.read_errors + 1) & _COUNT_MASK
+            self.read_fails += 1
+            ages = self.ctrl.age_ticks
+            worst = 0
+            for i in range(self.n):
+                a = ages[i] + 1
+                if a > 255:
+                    a = 255
+                ages[i] = a
+                if a > worst:
+                    worst = a
+            if worst > READ_AGE_MAX:
+                raise
+            return
+        if self.read_fails:
+            self.read_fails = 0
+            if self._own_ages:
+                ages = self.ctrl.age_ticks
+                for i in range(self.n):
+                    ages[i] = 0
+
     def safe_off(self):
-        """Every actuator off and nothing driving them (after a fault in the loop):
-        the HAL's own all_off() if it has one, else a write of closed buffers. May
-        raise if the HAL cannot write; the caller decides what that means."""
+        """Every actuator off and nothing driving them (after a fault in the loop,
+        STOP) but a running relief's vacuum path (sorx.safety: a chamber that a pump
+        the board does not run may be filling; with every pin off it fills): the
+        HAL's own all_off() if it has one and no relief runs, else a write of the
+        buffers. May raise if the HAL cannot write; the caller decides what that
+        means."""
         self.gaits.stop()
         self.ctrl.all_off()
-        grow = self.safety.grow               # every pump is off: no bound rises
+        grow = self.safety.grow               # every fill pump is off: no bound rises
         for i in range(self.n):
             grow[i] = 0
         self.state = S_IDLE
         self.stage = STAGE_WRITE
-        if self._hal_off is not None:
+        if self.safety.any_relief and self.safety.relief_vents():
+            self.hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
+        elif self._hal_off is not None:
             self._hal_off()
         else:
             self.hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
         self.stage = STAGE_IDLE
 
     def hold_off(self):
-        """A tick of the safe state: read the sensors (for telemetry), keep every
-        actuator off."""
+        """A tick of the safe state: read the sensors (for telemetry and the reliefs),
+        keep every actuator off but a relief's vacuum path (the safety's hold: a
+        reading over its limit begins one, a relief ends at atmosphere)."""
         self.stage = STAGE_READ
-        self.hal.read_pressures_pa(self.pressure_pa)
+        self._read(self.pressure_pa)
+        self.stage = STAGE_CONTROL
+        self.safety.hold(self.pressure_pa, self.clock.ticks_us())
         self.safe_off()
         t = self.tick_count
         self.tick_count = t + 1 if t < _MASK else 0

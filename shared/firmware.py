@@ -36,7 +36,16 @@ Faults, each injected by a test (tests/test_firmware_faults.py):
 * STOP writes every actuator off in the tick its last byte is read (each chamber
   holds what it has, never more), every later command is refused (``stopping``),
   and the loop ends 100 ms later, once the queued commands are answered (at most
-  ``stop_grace_s``).
+  ``stop_grace_s``) and no relief runs.
+* "Every actuator off" (STOP, a loop fault) keeps one thing open: a relief's vacuum
+  path (sorx.safety: a chamber that a pump the board does not run may be filling,
+  behind a fill valve stuck open). The safe state's ticks go on reading the sensors
+  and run the safety's hold: a reading over its limit begins a relief, a relief ends
+  once its reading is back at atmosphere; every other pin stays off.
+* A sensor read that raises OSError (a bus error) costs a stale reading, not the
+  robot: the core hands the last readings over a tick older each, and only a read
+  that keeps failing until some reading is older than READ_AGE_MAX ticks
+  (sorx.core) latches the loop fault (``sensors``).
 
 With ``heap_lock``/``heap_unlock`` (micropython's, on a board), each tick runs with
 the heap locked and only a command's handler runs unlocked: an allocation in the
@@ -519,8 +528,11 @@ class Firmware:
                     break
             if self.stopped:
                 grace += 1
-                if (self._q_n == 0 and grace >= self.tick_hz // 10) or \
-                        grace >= stop_grace_s * self.tick_hz:
+                # not while a relief holds a vacuum path open (sorx.safety: every pin
+                # off would let a pump the board does not run fill the chamber)
+                if not self.core.safety.any_relief and (
+                        (self._q_n == 0 and grace >= self.tick_hz // 10)
+                        or grace >= stop_grace_s * self.tick_hz):
                     break
             self.deadline_us = ticks_add(self.deadline_us, self.period_us)
             wait = ticks_diff(self.deadline_us, self.clock.ticks_us())

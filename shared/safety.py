@@ -376,7 +376,9 @@ class Safety:
         # can still be reaching it) rests at rest_pa or below; a reading that rises
         # two follow steps above it is a chamber filling from no pump of the board's
         # (one that runs with its pin low behind a valve stuck open) or a reading that
-        # lies: either way, above atmosphere, a relief
+        # lies: either way, above atmosphere, a relief (a probe's vacuum path open, its
+        # fill shut, rest_pa is its lowest reading since the probe began: a rise two
+        # follow steps above it is a relief too)
         self.shut_us = int_array(n)
         self.rest_pa = int_array(n)
         # check_readings' short paths for a distrusted channel (0: the full checks
@@ -579,6 +581,47 @@ class Safety:
                     and self.last_pa[k] <= ctrl.limit_pa[k]):
                 ctrl.off(k)
                 self.shut_by_relief[k] = 1
+
+    def hold(self, real_pa, now_us):
+        """The safe state's tick (STOP, a loop fault): every fill pump is off, so a
+        reading that rises shut (_shut) or over its limit is a pump the board does not
+        run or a reading that lies: a relief (its proof tells which); each relief runs
+        as in a tick and ends at atmosphere. relief_vents() then says which vacuum
+        paths stay open."""
+        dt = ticks_diff(now_us, self.last_us)
+        if 0 <= dt < self.tick_us:
+            dt = self.tick_us
+        self.last_us = now_us
+        self.last_pa = real_pa
+        lim = self.ctrl.limit_pa
+        rel = self.relief
+        for i in range(self.ctrl.n):
+            v = real_pa[i]
+            if rel[i]:
+                self._relieve(i, v, dt)
+            elif self.plausible_lo_pa <= v <= self.plausible_hi_pa:
+                if v > lim[i]:
+                    self.begin_relief(i)
+                else:
+                    self._shut(i, v, dt)        # (every path is shut here)
+
+    def relief_vents(self):
+        """The safe state's pins (STOP, a loop fault, boot) in the controller's buffers,
+        every path closed: open each running relief's vacuum path (not a paused one),
+        what releases a chamber that a pump the board does not run may be filling.
+        Returns how many are open."""
+        ctrl = self.ctrl
+        k = 0
+        for i in range(ctrl.n):
+            if self.relief[i] and self.relief_us[i] != _RELIEF_DISPROVED:
+                ctrl.command(i, 2, self.plausible_lo_pa)    # DEPRESSURIZE, always open
+                ctrl.venting[i] = 0
+                ctrl.follow_on[i] = 0
+                ctrl.open_out[i] = 1
+                ctrl.valves[ctrl.valve_out[i]] = 1
+                ctrl.pumps[ctrl.pump_out[i]] = 1
+                k += 1
+        return k
 
     def check_readings(self, real_pa, now_us=0):
         """Per tick, before the controller: the bound, the over-limit vent, the
@@ -1130,8 +1173,6 @@ class Safety:
         vg = self.vgrow
         vw_on = self.vw_on
         shut_us = self.shut_us
-        rest = self.rest_pa
-        lead = self.lead_us
         top = self.plausible_hi_pa
         fills[:] = ctrl.no_pumps
         rising[:] = ctrl.no_pumps
@@ -1147,6 +1188,14 @@ class Safety:
             if o_out[i]:
                 vents[p_out[i]] += 1
                 vg[i] = 1
+                if self.probing[i] and plo <= v <= top:
+                    # a probe's reading rises from its lowest with the vacuum path
+                    # open and the fill shut: a pump the board does not run fills it
+                    # (a link loss's vents beside it on the vacuum pump: 38.4 kPa true)
+                    if v < self.rest_pa[i]:
+                        self.rest_pa[i] = v
+                    elif v - self.rest_pa[i] > follow2 and v > self.relief_pa:
+                        self.begin_relief(i)
             else:
                 vg[i] = 0
                 vw_on[i] = 0
@@ -1183,22 +1232,7 @@ class Safety:
             if g or o_out[i] or pumps[p_in[i]]:
                 shut_us[i] = 0
             elif plo <= v <= top:
-                t = shut_us[i]
-                if t < lead:
-                    # the highest reading while the valves close (the noise's top)
-                    shut_us[i] = t + dt if 0 <= dt <= _LONG_US else lead
-                    if not t or v > rest[i]:
-                        rest[i] = v
-                elif v - rest[i] > follow2 and v > self.relief_pa and not self.relief[i]:
-                    self.begin_relief(i)        # it rose, shut: an uncommanded rise
-                else:
-                    # it follows the chamber (a leak, a drift) both ways, at most
-                    # _REST_FALL_PA a tick: it settles at the noise's middle (a rest
-                    # that only fell sank to the noise's lowest, and at 0.6 kPa of
-                    # noise a reading's top then lay two follow steps above it)
-                    k = v - rest[i]
-                    rest[i] += k if -_REST_FALL_PA <= k <= _REST_FALL_PA else (
-                        _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
+                self._shut(i, v, dt)
             if o_out[i] or f == FAULT_SENSOR:
                 if not low_wait[i]:
                     # a vacuum path opens on a settled chamber: its bound from below
@@ -1258,6 +1292,29 @@ class Safety:
                             hold_n[i] = k + 1
                         else:
                             self._hold(i, dt_ms)
+
+    def _shut(self, i, v, dt):
+        """Channel i shut (its paths closed, its fill pump off), its reading v
+        plausible: after lead_s it rests at rest_pa, and a rise two follow steps above
+        it, above atmosphere, is a relief (an uncommanded rise)."""
+        t = self.shut_us[i]
+        rest = self.rest_pa
+        if t < self.lead_us:
+            # the highest reading while the valves close (the noise's top)
+            self.shut_us[i] = t + dt if 0 <= dt <= _LONG_US else self.lead_us
+            if not t or v > rest[i]:
+                rest[i] = v
+        elif v - rest[i] > self.follow_pa + self.follow_pa and v > self.relief_pa \
+                and not self.relief[i]:
+            self.begin_relief(i)        # it rose, shut: an uncommanded rise
+        else:
+            # it follows the chamber (a leak, a drift) both ways, at most
+            # _REST_FALL_PA a tick: it settles at the noise's middle (a rest
+            # that only fell sank to the noise's lowest, and at 0.6 kPa of
+            # noise a reading's top then lay two follow steps above it)
+            k = v - rest[i]
+            rest[i] += k if -_REST_FALL_PA <= k <= _REST_FALL_PA else (
+                _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
 
     def _hold(self, i, dt_ms):
         """Two windows of a closed chamber's readings are in: compare their means."""
@@ -1319,6 +1376,7 @@ class Safety:
         self.ctrl.command(i, 2, v - 2 * self.follow_pa - self.ctrl.eps_pa[i])  # DEPRESSURIZE
         self.ctrl.follow_on[i] = 0          # followed from this reading
         self.probing[i] = 1
+        self.rest_pa[i] = v                 # (its lowest reading since: after_update)
 
     def clear(self, ch, real_pa):
         """Clear channel ch's fault if its cause is gone; the channel is left OFF."""

@@ -65,12 +65,16 @@ class Bench:
     """The twin and the board's Firmware. With `boot`, the board's boot runs first on
     BoardSensorsHAL (its boot vent and checked zero, device/board_config.py and
     device/pressure_sensors.py), from chambers at `start_kpa` (power-on pressures),
-    with `board_overrides` merged into the board file (e.g. boot_vent_s)."""
+    with `board_overrides` merged into the board file (e.g. boot_vent_s);
+    `before_boot(bench)` runs first (a fault present from power-on)."""
 
     def __init__(self, seed=0, cal=None, params=None, heartbeat_every=10, boot=False,
-                 start_kpa=None, offsets_kpa=None, board_overrides=None, stuck=()):
+                 start_kpa=None, offsets_kpa=None, board_overrides=None, stuck=(),
+                 before_boot=None):
         self.tw = Twin(seed=seed, cal=cal, params=params, firmware=True)
         self.plant = self.tw.plant
+        if before_boot is not None:
+            before_boot(self)                 # (faults there from power-on)
         self.limit_kpa = [c.limit_kpa for c in self.tw.cal.channels]
         if start_kpa:
             for i, p in enumerate(start_kpa):
@@ -132,6 +136,7 @@ class Bench:
                     peak[i] = max(peak[i], self.plant.pressure_kpa[i])
         t0 = tw.clock.ticks_us()
         self.boot_left = board_config.boot_vent(hal, hal.cfg, sleep_ms) or []
+        hal.venting = self.boot_left          # (as main.py: the core starts them in a relief)
         self.boot_vent_took_s = (tw.clock.ticks_us() - t0) / 1e6
         hal.sensors.zero(hal.cfg["zero_samples"], sleep_ms)
         tw.hal = hal

@@ -201,3 +201,58 @@ def test_a_relief_its_pause_and_its_resumption_allocate_nothing_under_heap_lock(
     paused, reliefs, after = (int(x) for x in out.split()[:3])
     assert paused == 1 << 29 and reliefs >= 1    # (sorx.safety's _RELIEF_DISPROVED)
     assert after != 1 << 29                       # the reading moved: it resumed
+
+
+def test_a_bus_error_a_probes_rise_and_the_safe_states_relief_allocate_nothing():
+    """Under heap_lock: ch2's probe whose reading rises with its vacuum path open (a
+    relief, sorx.safety), reads that raise OSError (the core hands stale readings over,
+    sorx.core), then STOP's safe state (safe_off, hold_off) with ch5's relief holding
+    its vacuum path open while its reading rises (a pump the board does not run)."""
+    code = TICK_LOOP.replace("from fake_hal import FakeHAL\n", """from fake_hal import FakeHAL
+
+class EioHAL(FakeHAL):
+    fail = 0
+
+    def read_pressures_pa(self, out):
+        if self.fail:
+            self.fail -= 1
+            raise OSError(5)
+        FakeHAL.read_pressures_pa(self, out)
+
+HELD = [0, 0]
+""", 1)
+    code = code.replace("hal = FakeHAL()\n", "hal = EioHAL()\n", 1)
+    code = code.replace("        plant(hal)\n", "        plant(hal)\n"
+                        "        if 250 <= k < 300:\n"
+                        "            hal.readings_pa[1] += 700\n"
+                        "        if k >= 300:\n"
+                        "            hal.readings_pa[4] += 700\n", 1)
+    code = code.replace("        core.tick()\n", """        if k == 250:
+            hal.readings_pa[1] = 5000
+            core.safety.sensor_fault(1)
+            core.safety.probe(1, hal.readings_pa[1], clock.ticks_us())
+        if k == 300:
+            core.safety.begin_relief(4)
+        if k == 320:
+            hal.fail = 3
+        if k == 340:
+            core.safe_off()
+        if k < 340:
+            core.tick()
+        else:
+            core.hold_off()
+            HELD[0] += 1
+            if (hal.valves[9] and hal.pumps[5] and not hal.pumps[0] and not hal.pumps[1]
+                    and not hal.pumps[2]):      # (ch5's vacuum on, every fill pump off)
+                HELD[1] += 1
+""", 1)
+    code = code.replace("        if k == 300:\n            core.safety.begin_relief(4)\n",
+                        "        if k == 299:\n            PROBE[0] = core.safety.reliefs\n"
+                        "        if k == 300:\n            core.safety.begin_relief(4)\n", 1)
+    code = code.replace("HELD = [0, 0]\n", "HELD = [0, 0]\nPROBE = [0]\n", 1)
+    code = code.replace("print(core.tick_count,", "print(HELD[0], HELD[1], core.read_errors, "
+                        "PROBE[0], core.safety.relief[4], core.tick_count,", 1)
+    out, fuel = mpy.run(code.replace("N_TICKS", "400").replace("STEP_US", "10000"))
+    held, pins, errors, probe_relief, relief = (int(x) for x in out.split()[:5])
+    assert held == 60 and pins == 60 and errors == 3
+    assert probe_relief == 1 and relief == 1      # (ch2's probe became a relief)

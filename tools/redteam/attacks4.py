@@ -1075,8 +1075,6 @@ if __name__ == "__main__":
         if mode.startswith("fixed"):
             pr = dict((kv.split("=")[0], float(kv.split("=")[1])) for kv in a[4].split(","))
         healthy(int(a[1]), int(a[2]) if len(a) > 2 else 0, mode, pr, meas)
-
-        healthy(int(a[1]), int(a[2]) if len(a) > 2 else 0, mode, pr)
     elif a[0] in ("pinched_sweep", "fill_after_vent_sweep"):
         globals()[a[0]]()
     elif a[0] == "breaks":

@@ -883,6 +883,80 @@ def ghost_stuck(pump=0, ch=1, what="walk"):
     return rep("ghost pump %d + ch%d fill stuck open %s" % (pump, ch, what), b)
 
 
+def ghost_then(pump=2, ch=5, after_s=0.3, then="stop", run_s=8.0):
+    """A walk; a pump that runs with its pin low and ch's fill valve stuck open; after
+    after_s an all-off path: "stop" (STOP), "bug" (an exception in the control: the
+    loop fault), "silent" (the host stops its heartbeats: the link loss's vent). The
+    safe state must keep the relief's vacuum path open."""
+    b = Bench()
+    b.walk()
+    b.run(2.0)
+
+    def f(v, p):
+        p[pump] = 1
+        return v, p
+    wrap_cmd(b, f)
+    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    b.mark_fault()
+    b.run(after_s)
+    if then == "stop":
+        b.send(P.STOP)
+    elif then == "bug":
+        def bug(*a):
+            raise RuntimeError("a bug")
+        b.core.ctrl.update = bug
+    else:
+        b.every = 0
+    b.run(run_s)
+    fw = b.tw.firmware
+    return rep("ghost pump %d + ch%d fill stuck, %s %.1f s on" % (pump, ch, then, after_s), b,
+               "stopped=%d loop_fault=%d relief=%s" % (fw.stopped, fw.loop_fault,
+                                                       list(b.core.safety.relief)))
+
+
+def boot_ghost(start=30.0, boot_vent_s=1.0):
+    """Power-on with ch5 at `start` behind pump 2 running with its pin low and ch5's fill
+    valve stuck open (a watchdog reset mid-relief): the boot vent runs out of time; then
+    a walk."""
+    st = [0.0] * 8
+    st[4] = start
+
+    def ghost(b):
+        def f(v, p):
+            p[2] = 1
+            return v, p
+        wrap_cmd(b, f)
+        b.plant.stick_valve(b.plant.valve_in[4], 1)
+    b = Bench(boot=True, start_kpa=st, before_boot=ghost,
+              board_overrides={"boot_vent_s": boot_vent_s})
+    boot_pk = max(b.boot_peak_kpa)
+    b.mark_fault()
+    b.walk()
+    b.run(6.0)
+    return rep("boot ghost pump 2 + ch5 stuck, ch5 at %.0f kPa, boot_vent_s %g; walk" % (
+        start, boot_vent_s), b, "boot peak %.1f boot_left %s" % (boot_pk, b.boot_left))
+
+
+def i2c_down(what="walk", at_s=3.0):
+    """Every sensor read raises OSError from at_s on (a bus that stays down): the ticks
+    to the loop fault and whether every pin is off."""
+    b = Bench()
+    activity(b, what)
+    b.run(at_s)
+    fw = b.tw.firmware
+    s0 = fw.steps
+
+    def bad(out):
+        raise OSError(5, "EIO")
+    b.hal.read_pressures_pa = bad
+    b.mark_fault()
+    b.run(1.0)
+    c = b.tw.core.ctrl
+    return rep("i2c down from %.1f s %s" % (at_s, what), b,
+               "loop_fault=%d after %d ticks, pins on: %d" % (
+                   fw.loop_fault, fw.fault_step - s0, sum(c.valves) + sum(c.pumps)))
+
+
 def vent_shut_overfill(ch=5, what="hold"):
     """ch's vacuum valve stuck shut (single): then a 33 kPa command after a hold."""
     b = Bench()
@@ -1195,6 +1269,10 @@ MORE = [
     (depress_offset, (25.0, 0.0, 100.0, -8.0, 33.0, 7)),
     (staircase, ("gain0.85", 8)), (staircase, ("offset-5", 3)), (staircase, ("freeze", 10)),
     (staircase, ("stale8", 3)),
+    (ghost_then, (2, 5, 0.3, "stop")), (ghost_then, (2, 5, 1.0, "stop")),
+    (ghost_then, (2, 8, 0.3, "stop")), (ghost_then, (0, 1, 1.0, "stop")),
+    (ghost_then, (2, 5, 1.0, "bug")), (ghost_then, (2, 5, 0.3, "silent")),
+    (boot_ghost, (30.0,)), (boot_ghost, (0.0,)), (i2c_down, ("walk",)),
 ]
 CASES += MORE
 
