@@ -176,7 +176,7 @@ class Core:
                 for i in range(self.n):
                     ages[i] = 0
 
-    def safe_off(self):
+    def safe_off(self, relief=1):
         """Every actuator off and nothing driving them (after a fault in the loop,
         STOP) but a running relief's vacuum path (sorx.safety: a chamber that a pump
         the board does not run may be filling; with every pin off it fills): the
@@ -190,7 +190,7 @@ class Core:
             grow[i] = 0
         self.state = S_IDLE
         self.stage = STAGE_WRITE
-        if self.safety.any_relief and self.safety.relief_vents():
+        if relief and self.safety.any_relief and self.safety.relief_vents():
             self.hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
         elif self._hal_off is not None:
             self._hal_off()
@@ -201,12 +201,18 @@ class Core:
     def hold_off(self):
         """A tick of the safe state: read the sensors (for telemetry and the reliefs),
         keep every actuator off but a relief's vacuum path (the safety's hold: a
-        reading over its limit begins one, a relief ends at atmosphere)."""
+        reading over its limit begins one, a relief ends at atmosphere). A hold that
+        raises (a bug in the safety, which the loop fault may have come from) leaves
+        every actuator off, the relief's path too."""
         self.stage = STAGE_READ
         self._read(self.pressure_pa)
         self.stage = STAGE_CONTROL
-        self.safety.hold(self.pressure_pa, self.clock.ticks_us())
-        self.safe_off()
+        try:
+            self.safety.hold(self.pressure_pa, self.clock.ticks_us())
+            ok = 1
+        except Exception:  # noqa: BLE001 - the safety itself fails: every pin off
+            ok = 0
+        self.safe_off(ok)
         t = self.tick_count
         self.tick_count = t + 1 if t < _MASK else 0
 

@@ -192,3 +192,21 @@ def test_a_bus_that_stays_down_latches_the_loop_fault_within_the_budget():
     assert 1 <= k <= READ_AGE_MAX, k
     assert all(not any(u) and not any(v) for t, p, v, u in b.trace[k:])
     assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa
+
+
+def test_a_safety_that_raises_in_the_safe_state_leaves_every_pin_off():
+    """A bug in the safety's own hold (where the loop fault may have come from): the
+    safe state writes every pin off, the relief's vacuum path too, and runs clean."""
+    b = _walk_then_ghost(5, 1.0)
+    core = b.core
+
+    def bug(*a):
+        raise RuntimeError("a bug")
+    core.ctrl.update = bug
+    core.safety.hold = bug
+    b.trace = []
+    b.run(0.5)
+    fw = b.tw.firmware
+    assert LOOP_FAULT_NAMES[fw.loop_fault] == "control" and not fw.off_failed
+    assert all(not any(v) and not any(u) for t, p, v, u in b.trace[2:])
+    assert fw.clean_ticks >= 40
