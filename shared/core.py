@@ -10,7 +10,13 @@ and a clock has ``ticks_us()``; a HAL may also have ``age_ticks`` (a bytearray i
 keeps: per channel, how many ticks ago the reading it hands over was sampled; the
 controller carries old readings ahead, sorx.pressure_control) and ``all_off()``, which drives every
 actuator off whatever it believes they are (the safe state after a fault).
-``tick()`` allocates nothing. Commands (set_channel, set_gait -- or begin_gait and
+``tick()`` allocates nothing. A read that raises OSError (a bus error) costs a stale
+reading: the last readings are handed over a tick older each until some reading would
+be more than READ_AGE_MAX ticks old, and only then does the tick raise (the firmware's
+loop fault). A HAL may report ``venting`` (channel indices whose boot vent ran out of
+time, their vacuum paths still open): those start in a relief (sorx.safety).
+``safe_off()`` (STOP, a loop fault) writes every actuator off but a running relief's
+vacuum path, and ``hold_off()`` is the safe state's tick. Commands (set_channel, set_gait -- or begin_gait and
 solve_gait, its pose solving in parts --, vent, clear_fault, heartbeat) return a reason
 code from ``sorx.safety`` and change nothing unless it is OK. With
 ``command_timeout_ms`` > 0, no valid command for that long vents every channel and then
@@ -203,15 +209,21 @@ class Core:
         keep every actuator off but a relief's vacuum path (the safety's hold: a
         reading over its limit begins one, a relief ends at atmosphere). A hold that
         raises (a bug in the safety, which the loop fault may have come from) leaves
-        every actuator off, the relief's path too."""
+        every actuator off, the relief's path too; a read that keeps raising OSError
+        (a bus that stays down) keeps the reliefs' paths as they are, unjudged (the
+        safe side: a chamber emptied, never filled)."""
         self.stage = STAGE_READ
-        self._read(self.pressure_pa)
-        self.stage = STAGE_CONTROL
+        ok = 1
         try:
-            self.safety.hold(self.pressure_pa, self.clock.ticks_us())
-            ok = 1
-        except Exception:  # noqa: BLE001 - the safety itself fails: every pin off
-            ok = 0
+            self._read(self.pressure_pa)
+        except OSError:
+            ok = 2                      # a bus that stays down: the reliefs as they are
+        self.stage = STAGE_CONTROL
+        if ok == 1:
+            try:
+                self.safety.hold(self.pressure_pa, self.clock.ticks_us())
+            except Exception:  # noqa: BLE001 - the safety itself fails: every pin off
+                ok = 0
         self.safe_off(ok)
         t = self.tick_count
         self.tick_count = t + 1 if t < _MASK else 0

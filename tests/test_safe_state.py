@@ -210,3 +210,18 @@ def test_a_safety_that_raises_in_the_safe_state_leaves_every_pin_off():
     assert LOOP_FAULT_NAMES[fw.loop_fault] == "control" and not fw.off_failed
     assert all(not any(v) and not any(u) for t, p, v, u in b.trace[2:])
     assert fw.clean_ticks >= 40
+
+
+def test_a_bus_down_in_the_safe_state_keeps_the_relief_and_feeds_the_loop():
+    """ch5's relief runs behind the ghost pump; STOP; then every read raises: the safe
+    state keeps the relief's vacuum path (the readings unjudged) and runs clean."""
+    b = _walk_then_ghost(5, 1.0)
+    b.send(P.STOP)
+    b.run(0.2)
+    _eio(b, lambda n: True)
+    b.trace = []
+    b.run(2.0)
+    fw = b.tw.firmware
+    assert fw.stopped and not fw.off_failed and fw.loop_fault == 0
+    assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa
+    _held_on_its_vacuum(b, 5)
