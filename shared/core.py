@@ -10,7 +10,13 @@ and a clock has ``ticks_us()``; a HAL may also have ``age_ticks`` (a bytearray i
 keeps: per channel, how many ticks ago the reading it hands over was sampled; the
 controller carries old readings ahead, sorx.pressure_control) and ``all_off()``, which drives every
 actuator off whatever it believes they are (the safe state after a fault).
-``tick()`` allocates nothing. Commands (set_channel, set_gait -- or begin_gait and
+``tick()`` allocates nothing. A read that raises OSError (a bus error) costs a stale
+reading: the last readings are handed over a tick older each until some reading would
+be more than READ_AGE_MAX ticks old, and only then does the tick raise (the firmware's
+loop fault). A HAL may report ``venting`` (channel indices whose boot vent ran out of
+time, their vacuum paths still open): those start in a relief (sorx.safety).
+``safe_off()`` (STOP, a loop fault) writes every actuator off but a running relief's
+vacuum path, and ``hold_off()`` is the safe state's tick. Commands (set_channel, set_gait -- or begin_gait and
 solve_gait, its pose solving in parts --, vent, clear_fault, heartbeat) return a reason
 code from ``sorx.safety`` and change nothing unless it is OK. With
 ``command_timeout_ms`` > 0, no valid command for that long vents every channel and then
@@ -45,6 +51,10 @@ SOLVING = const(-1)
 NO_GAIT_SOLVING = const(-2)
 _MASK = const((1 << 30) - 1)
 _COUNT_MASK = const(0xFFFFFFF)      # event counters wrap at ticks.COUNT_PERIOD
+# a bus error's stale readings are handed over while each is at most this many ticks
+# old (a Pico's ADS1115 round robin hands over readings up to 4 ticks old, and its
+# driver invalidates an input unread for 8 polls)
+READ_AGE_MAX = const(8)
 
 # where a tick is, for the firmware's report of an exception
 STAGE_IDLE = const(0)
@@ -88,7 +98,20 @@ class Core:
         self.tick_count = 0
         self.stage = STAGE_IDLE
         self._hal_off = getattr(hal, "all_off", None)
+        # a read that raises OSError (a bus error) hands the last readings over, older
+        # by a tick, while every one is at most READ_AGE_MAX ticks old (the safety
+        # bounds what a stale reading hides); past that it raises (a loop fault)
+        self.read_errors = 0                   # reads that raised (a count, wrapped)
+        self.read_fails = 0                    # ... in a row, until the next good one
+        self._own_ages = ages is None          # (the HAL keeps none: the core does)
         self.ctrl.all_off()
+        # a chamber the boot vent left above atmosphere (its vacuum path still open,
+        # a HAL's `venting`: a pump the board does not run may be filling it) starts
+        # in a relief: the path stays open from the boot vent on
+        for i in getattr(hal, "venting", None) or ():
+            self.safety.begin_relief(i)
+        self.ctrl.all_off()
+        self.safety.relief_vents()
         hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
         self.safety.start(self.last_command_us)
 
@@ -97,7 +120,7 @@ class Core:
         now = self.clock.ticks_us()
         p = self.pressure_pa
         self.stage = STAGE_READ
-        self.hal.read_pressures_pa(p)
+        self._read(p)
         self.stage = STAGE_CONTROL
         safety = self.safety
         safety.check_readings(p, now)
@@ -131,29 +154,77 @@ class Core:
         t = self.tick_count                    # 30 bits, wrapped before it leaves a small int
         self.tick_count = t + 1 if t < _MASK else 0
 
-    def safe_off(self):
-        """Every actuator off and nothing driving them (after a fault in the loop):
-        the HAL's own all_off() if it has one, else a write of closed buffers. May
-        raise if the HAL cannot write; the caller decides what that means."""
+    def _read(self, p):
+        """The HAL's readings into p; a bus error (OSError) costs a stale reading:
+        p keeps the last ones, a tick older each, while every one is at most
+        READ_AGE_MAX ticks old; past that (a bus that stays down) it raises."""
+        try:
+            self.hal.read_pressures_pa(p)
+        except OSError:
+            self.read_errors = (self.read_errors + 1) & _COUNT_MASK
+            self.read_fails += 1
+            ages = self.ctrl.age_ticks
+            worst = 0
+            for i in range(self.n):
+                a = ages[i] + 1
+                if a > 255:
+                    a = 255
+                ages[i] = a
+                if a > worst:
+                    worst = a
+            if worst > READ_AGE_MAX:
+                raise
+            return
+        if self.read_fails:
+            self.read_fails = 0
+            if self._own_ages:
+                ages = self.ctrl.age_ticks
+                for i in range(self.n):
+                    ages[i] = 0
+
+    def safe_off(self, relief=1):
+        """Every actuator off and nothing driving them (after a fault in the loop,
+        STOP) but a running relief's vacuum path (sorx.safety: a chamber that a pump
+        the board does not run may be filling; with every pin off it fills): the
+        HAL's own all_off() if it has one and no relief runs, else a write of the
+        buffers. May raise if the HAL cannot write; the caller decides what that
+        means."""
         self.gaits.stop()
         self.ctrl.all_off()
-        grow = self.safety.grow               # every pump is off: no bound rises
+        grow = self.safety.grow               # every fill pump is off: no bound rises
         for i in range(self.n):
             grow[i] = 0
         self.state = S_IDLE
         self.stage = STAGE_WRITE
-        if self._hal_off is not None:
+        if relief and self.safety.any_relief and self.safety.relief_vents():
+            self.hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
+        elif self._hal_off is not None:
             self._hal_off()
         else:
             self.hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
         self.stage = STAGE_IDLE
 
     def hold_off(self):
-        """A tick of the safe state: read the sensors (for telemetry), keep every
-        actuator off."""
+        """A tick of the safe state: read the sensors (for telemetry and the reliefs),
+        keep every actuator off but a relief's vacuum path (the safety's hold: a
+        reading over its limit begins one, a relief ends at atmosphere). A hold that
+        raises (a bug in the safety, which the loop fault may have come from) leaves
+        every actuator off, the relief's path too; a read that keeps raising OSError
+        (a bus that stays down) keeps the reliefs' paths as they are, unjudged (the
+        safe side: a chamber emptied, never filled)."""
         self.stage = STAGE_READ
-        self.hal.read_pressures_pa(self.pressure_pa)
-        self.safe_off()
+        ok = 1
+        try:
+            self._read(self.pressure_pa)
+        except OSError:
+            ok = 2                      # a bus that stays down: the reliefs as they are
+        self.stage = STAGE_CONTROL
+        if ok == 1:
+            try:
+                self.safety.hold(self.pressure_pa, self.clock.ticks_us())
+            except Exception:  # noqa: BLE001 - the safety itself fails: every pin off
+                ok = 0
+        self.safe_off(ok)
         t = self.tick_count
         self.tick_count = t + 1 if t < _MASK else 0
 
