@@ -1,0 +1,59 @@
+"""What sets the two Table IV rows the fit leaves furthest from the paper, on the twin:
+the step response's spread against the length of its steps, and the line's d1 by
+start heading (the paper pools starts of 0 and +/-15 deg) for the corridor tracker.
+
+    python tools/twin_gaps.py [--seeds 0,1] [--profiles fit,first]
+
+Prints, per profile: the step response's error (mean +/- std, kPa, every tick as
+Table IV) with its steps (sim2d.experiments.STEPS_KPA) 3, 2 and 1 s long; and the
+line's mean and peak distance (m) for each start heading, seed by seed; and how far
+a walking cycle turns with every leg alike (leg_stride_spread 0), with and without
+the passive bend (the paper's robot walked straight for 1.2 m).
+"""
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+import tree_import  # noqa: E402
+
+tree_import.install()
+
+from sorx.sim2d import closed_loop, experiments, params  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", default="0,1")
+    ap.add_argument("--profiles", default="fit,first")
+    a = ap.parse_args()
+    seeds = [int(s) for s in a.seeds.split(",")]
+    for prof in a.profiles.split(","):
+        p = params.profile(prof)
+        for step_s in (3.0, 2.0, 1.0):
+            errs = []
+            for seed in seeds:
+                r, _ = experiments.step_response(seed=seed, step_s=step_s, params=p)
+                errs.append("%+.2f +/- %.2f" % (r["error_kpa"]["mean"], r["error_kpa"]["std"]))
+            print("%-6s step response, %.0f s steps (kPa, seeds %s): %s" % (
+                prof, step_s, a.seeds, ", ".join(errs)))
+        for what, over in (("legs alike", {"leg_stride_spread": 0.0}),
+                           ("legs alike, no passive bend", {"leg_stride_spread": 0.0,
+                                                            "passive_bend": 0.0})):
+            turns = [experiments.gait_run("walk", cycles=5, seed=seed, params=dict(
+                p, **over))[0]["heading_change_per_cycle_deg"] for seed in seeds]
+            print("%-6s walk, %s: heading change per cycle (deg): %s" % (
+                prof, what, ", ".join("%+.2f" % t for t in turns)))
+        for heading in (0.0, 15.0, -15.0):
+            runs = []
+            for seed in seeds:
+                r = closed_loop.run("line", tracker="corridor", seed=seed,
+                                    start_heading_deg=heading, params=p)
+                runs.append("%.3f / %.3f%s" % (r["distance_m"]["mean"], r["distance_m"]["max"],
+                                               "" if r["reached_end"] else " (missed end)"))
+            print("%-6s line d1, corridor, start %+3.0f deg (mean / peak m): %s" % (
+                prof, heading, ", ".join(runs)))
+
+
+if __name__ == "__main__":
+    main()
