@@ -14,7 +14,8 @@ the gait it was commanded makes it do.
   the run with reason `mocap_clock`.
 - The jump gate: a pose may be no farther from the last accepted pose, nor from the
   accepted poses about 0.1 s and `baseline_s` before it, than `gate_factor` times
-  the gait model's walking speed over the receive-clock time between them, plus
+  the gait model's walking speed (its fastest, at any body height its calibration
+  states) over the receive-clock time between them, plus
   `noise_m`. The body moves in lurches (the twin: up to 12 mm in 0.1 s and 52 mm in
   0.5 s at a 24.5 mm/s walk, tools/bench_pose_guard.py), so the factor is 5; the
   longer baselines catch a slow drift that every 10 ms step hides.
@@ -31,6 +32,15 @@ import math
 from sorx import trackers
 
 
+def _fastest_m(model, key, now_m):
+    """The farthest a cycle of the gait goes at any body height the model's rates
+    state (a bound on the robot, whatever height it walks at), else its figure."""
+    rates = model.rates
+    if rates is None:
+        return now_m
+    return max(now_m, max(rates[key]) / 1000.0)
+
+
 class PoseGuard:
     CLOCK, STALE, JUMP, INVALID = "clock", "stale", "jump", "invalid"
 
@@ -39,10 +49,10 @@ class PoseGuard:
         self.rate = float(rate)
         self.clock_bound_s = clock_bound_s
         self.model = model or trackers.GaitModel()
-        self.walk_m_s = self.model.walk_m / self.model.phase_s
-        self.speed_m_s = {"walk": self.walk_m_s,
-                          "left": self.model.turn_m / self.model.phase_s,
-                          "right": self.model.turn_m / self.model.phase_s}
+        ph = self.model.phase_s
+        self.walk_m_s = _fastest_m(self.model, "walk_mm_per_cycle", self.model.walk_m) / ph
+        turn_m_s = _fastest_m(self.model, "turn_mm_per_cycle", self.model.turn_m) / ph
+        self.speed_m_s = {"walk": self.walk_m_s, "left": turn_m_s, "right": turn_m_s}
         self.gate_m_s = gate_factor * self.walk_m_s
         self.noise_m = noise_m
         self.baseline_s, self.window_s, self.follow = baseline_s, window_s, follow

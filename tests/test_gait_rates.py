@@ -191,3 +191,18 @@ def test_calibrate_gait_is_vented_on_an_interrupt_and_resumes_without_repeating(
                                  str(tmp_path / "cal.json")])
     assert r.exit_code == 0, r.output
     assert calibration.load(str(tmp_path / "cal.json")).gait_rates["height_mm"] == [132.0]
+
+
+def test_the_pose_guards_gate_is_the_fastest_walk_the_rates_state():
+    """The jump gate bounds how fast the robot can move, at whatever height it walks:
+    the fastest walking cycle of the calibration's gait_rates, not the figure at the
+    model's first height (122 mm, where the robot walks slowest)."""
+    from sorx.desktop.pose_guard import PoseGuard
+    m = trackers.model_for(SHIPPED)
+    fastest_m_s = max(SHIPPED.gait_rates["walk_mm_per_cycle"]) / 1000.0 / SHIPPED.phase_s
+    assert m.walk_m / m.phase_s < fastest_m_s          # (the model stands at 122 mm)
+    g = PoseGuard(model=m)
+    assert g.walk_m_s == pytest.approx(fastest_m_s)
+    assert g.gate_m_s == pytest.approx(5 * fastest_m_s)
+    turn_m_s = max(SHIPPED.gait_rates["turn_mm_per_cycle"]) / 1000.0 / SHIPPED.phase_s
+    assert g.speed_m_s["left"] == g.speed_m_s["right"] == pytest.approx(turn_m_s)
