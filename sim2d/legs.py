@@ -39,6 +39,9 @@ class Legs:
         self._per_leg = tuple((leg, fit(self.ext_ch[leg], self.ext_model[leg]),
                                fit(self.bend_ch[leg], self.theta_model))
                               for leg in range(1, 7))
+        # each leg's tripod (0 A, 1 B): a leg bends passively with its own tripod's
+        self._tripod = [0] + [0 if tripod_of(leg) == "A" else 1 for leg in range(1, 7)]
+        self._mates = [0.0, 0.0]
         self._fits = tuple(fits)
         # the paper's fits: quadratic lengths, linear angles (Horner unrolled for
         # those); a loop for any other degree. An angle is never below zero.
@@ -75,7 +78,8 @@ class Legs:
 
         A loaded (stance) leg cannot straighten: its foot is pinned by the body's weight,
         so it keeps its bend until it is lifted, and it bends passively by a fraction
-        of its stance mates' bending (the paper saw leg 5 do so in turns). A lifted
+        of the bending of its tripod's stance legs (the paper saw leg 5 do so in
+        turns, beside its actuated mates 1 and 3). A lifted
         leg follows its chamber. Stroke in stance, recovery in swing: that is the gait.
         """
         if dt_s != self._dt:
@@ -129,25 +133,23 @@ class Legs:
         l0 = self.cal.l0_mm
         cos = math.cos
         lagged = self._lagged
-        mates = 0.0
-        loaded = 0
+        mates, tripod = self._mates, self._tripod
+        mates[0] = mates[1] = 0.0
         for leg, e, b in self._per_leg:
             v = length[leg]
             length[leg] = v + a_e * (target[e] - v)
             t = theta[leg]
             t = t + a_b * (target[b] - t)
             lagged[leg] = t
-            if stance[leg]:
-                if not loaded or t > mates:
-                    mates = t
-                loaded = 1
-        passive = k * mates
+            if stance[leg] and t > mates[tripod[leg]]:
+                mates[tripod[leg]] = t
         for leg in range(1, 7):
             t = lagged[leg]
             if stance[leg]:             # max(its bend, the lagged one, the passive one)
                 v = theta[leg]
                 if t > v:
                     v = t
+                passive = k * mates[tripod[leg]]
                 if passive > v:
                     v = passive
                 t = v

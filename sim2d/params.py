@@ -134,8 +134,8 @@ PROFILES = {
     "fit": {"tube_drop_kpa": 2.0, "pump_spinup_s": 0.0, "valve_delay_s": 0.02,
             "pump_ripple": 0.4, "sensor_noise_kpa": 0.2, "adc_bits": 12, "friction": 1.0,
             "passive_bend": 0.3, "side_stride_bias": 0.0, "extension_hysteresis_mm": 0.0,
-            "leg_stride_spread": 0.03, "stride_gain": 5.168,
-            "leg_lateral_stiffness_n_m": 42.5, "sensor_board": "pico_ads1115"},
+            "leg_stride_spread": 0.03, "stride_gain": 4.40,
+            "leg_lateral_stiffness_n_m": 50.0, "sensor_board": "pico_ads1115"},
     # the twin before the fit (issue 3's physics) on the board's schedule, its gains
     # calibrated there to the paper's speed and turn: the DEFAULTS
     "first": dict(_FIRST_PHYSICS, stride_gain=4.2, leg_lateral_stiffness_n_m=39.0,

@@ -180,11 +180,17 @@ def test_the_fits_cost_puts_a_faulted_run_and_a_mean_of_the_other_sign_last():
     assert other_sign["cost"] > F.cost(rows(0.029, -0.737 * 7))["cost"]
 
 
-def test_a_passive_bend_widens_the_turn():
-    """The unactuated stance leg bending with its mates lengthens a turning cycle's
-    stroke: more ground for each degree of turn (the fit's wider turning circle)."""
-    def mm_per_deg(bend):
+def test_a_passive_bend_widens_the_turn_and_leaves_a_walk_straight():
+    """An unactuated stance leg bends with its own tripod's actuated legs (leg 5
+    beside 1 and 3 in a left turn, as the paper saw): a turning cycle covers more
+    ground for each degree (seed 0: 1.09x at 0.3), and a walk, whose tripods bend
+    alike, stays straight with every leg alike (a bend taken from the other
+    tripod's pinned legs turned it 1.6-2.0 deg a cycle)."""
+    def left(bend):
         r = experiments.gait_run("left", 2, seed=0, params=dict(
             params.profile("first"), passive_bend=bend))[0]
         return r["speed_mm_s"] / abs(r["heading_change_per_cycle_deg"])
-    assert mm_per_deg(0.3) > 1.2 * mm_per_deg(0.0)
+    assert left(0.3) > 1.05 * left(0.0)
+    walk = experiments.gait_run("walk", 5, seed=0, params=dict(
+        params.profile("fit"), leg_stride_spread=0.0))[0]
+    assert abs(walk["heading_change_per_cycle_deg"]) < 0.5, walk
