@@ -8,7 +8,8 @@ Prints, per profile: the step response's error (mean +/- std, kPa, every tick as
 Table IV) with its steps (sim2d.experiments.STEPS_KPA) 3, 2 and 1 s long; and the
 line's mean and peak distance (m) for each start heading, seed by seed; and how far
 a walking cycle turns with every leg alike (leg_stride_spread 0), with and without
-the passive bend (the paper's robot walked straight for 1.2 m).
+the passive bend (the paper's robot walked straight for 1.2 m); and where a fill
+of ch5 to 33 kPa closes, with and without the tube's drop and the pump's pulsation.
 """
 import argparse
 import os
@@ -19,7 +20,17 @@ import tree_import  # noqa: E402
 
 tree_import.install()
 
+from sorx.pressure_control import PRESSURIZE  # noqa: E402
 from sorx.sim2d import closed_loop, experiments, params  # noqa: E402
+from sorx.sim2d.twin import Twin  # noqa: E402
+
+
+def fill_true_kpa(p, seed, ch=5, to_kpa=33.0, s=3.0):
+    """The chamber's true pressure once a fill from atmosphere to to_kpa has closed."""
+    tw = Twin(seed=seed, params=p)
+    tw.core.set_channel(ch, PRESSURIZE, int(to_kpa * 1000))
+    tw.run(s)
+    return tw.plant.pressure_kpa[ch - 1]
 
 
 def main():
@@ -37,6 +48,11 @@ def main():
                 errs.append("%+.2f +/- %.2f" % (r["error_kpa"]["mean"], r["error_kpa"]["std"]))
             print("%-6s step response, %.0f s steps (kPa, seeds %s): %s" % (
                 prof, step_s, a.seeds, ", ".join(errs)))
+        for what, over in (("", {}), (", no tube drop", {"tube_drop_kpa": 0.0}),
+                           (", no pulsation", {"pump_ripple": 0.0})):
+            q = dict(p, **over)
+            print("%-6s ch5 told 33 kPa from atmosphere%s: true kPa after 3 s: %s" % (
+                prof, what, ", ".join("%.2f" % fill_true_kpa(q, seed) for seed in seeds)))
         for what, over in (("legs alike", {"leg_stride_spread": 0.0}),
                            ("legs alike, no passive bend", {"leg_stride_spread": 0.0,
                                                             "passive_bend": 0.0})):
