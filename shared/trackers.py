@@ -23,7 +23,7 @@ arriving for longer than ``pose_timeout_s``, resuming when they return.
 """
 import math
 
-from . import gaits, turning
+from . import corner_plan, gaits, turning
 from .paths import Projector, simplified
 
 STOP = "stop"
@@ -625,7 +625,8 @@ class HorizonTracker(_Tracker):
                  corridor_price=2.0, progress_gain=1.0, heading_cost=3.0, learn=True,
                  round_corners=True, turn_margin=1.1, uturn_margin=1.0, taper_rad=0.17,
                  s_turns=None,
-                 heading_floor_deg=4.0, clock_phase=False, plan_frac=0.3, **common):
+                 heading_floor_deg=4.0, clock_phase=False, plan_frac=0.3, corner_search=False,
+                 corner_turn_factor=1.0, corner_heading_m=0.3, corner_nodes=4000, corner_band_m=0.05, **common):
         _Tracker.__init__(self, path, **common)
         self.clock_phase = clock_phase
         self.plan_frac = plan_frac
@@ -647,6 +648,10 @@ class HorizonTracker(_Tracker):
         self._auto_s = s_turns is None
         self.horizon_cycles = horizon_cycles
         self._plans(self.reference is not self.path if s_turns is None else s_turns)
+        self.corners = corner_plan.CornerPlanner(
+            self.path, self.model, turn_factor=corner_turn_factor, heading_m=corner_heading_m,
+            max_nodes=corner_nodes, band_m=corner_band_m) if corner_search \
+            else None
 
     def _plans(self, s_turns):
         """The plans, in half phases: walk on; or (after 0, 1, 2 or 4 half phases of
@@ -786,7 +791,13 @@ class HorizonTracker(_Tracker):
                 if self._auto_s:
                     self._plans(self.reference is not self.path)
                 self._plan = None
+                if self.corners is not None:
+                    self.corners.refresh()
         filtered = self._yaw(yaw, self.gait)
+        if self.corners is not None and self.corners.window(proj.progress) is not None:
+            clock = self._clock(self._now_s)
+            if clock is not None:
+                return self._corner_on_clock(x, y, yaw, clock, proj.progress)
         clock = self._clock(self._now_s) if self.clock_phase else None
         if clock is not None:
             return self._choose_on_clock(x, y, yaw, clock)
@@ -817,6 +828,32 @@ class HorizonTracker(_Tracker):
         self._parity0 = 1 - (j & 1)
         plan = self._best_plan(x, y, yaw, self._ref_progress)
         return plan[0], "plan starts with %s" % plan[0]
+
+
+    def _corner_on_clock(self, x, y, yaw, clock, progress):
+        """In a sharp corner's window (corner_plan): once a half phase, as
+        _choose_on_clock, the next half phase's gait from the corner planner's search
+        from the pose this half phase ends at; where it finds no plan, the clock
+        planner's."""
+        j, f = clock
+        if self._planned_half == j or f < self.plan_frac:
+            return self.gait, "holding the corner plan for this half phase"
+        self._planned_half = j
+        part = 1.0 if f <= 0.5 else max(0.0, (1.0 - f) / 0.5)
+        x, y, yaw = self.model.half(x, y, yaw, self._gait_in_half(j), j & 1, part)
+        parity = 1 - (j & 1)
+        self._plan = None
+        gait = self.corners.plan(x, y, yaw, parity, progress)
+        if gait is not None:
+            why = "corner plan (peak %.3f m) starts with %s" % (self.corners._peak, gait)
+        else:
+            was, self._parity0 = self._parity0, parity
+            gait = self._best_plan(x, y, yaw, self._ref_progress)[0]
+            self._parity0 = was if self.clock_phase else None
+            why = "plan starts with %s" % gait
+        if gait != self.gait:
+            self._changed_s = self.pose[0]
+        return gait, why
 
 
 TRACKERS = {"corridor": CorridorTracker, "horizon": HorizonTracker, "pursuit": PursuitTracker}

@@ -21,7 +21,8 @@ rates measured on it, on the square and a smooth path.
 
 A tracker named "horizon+clock" is the horizon tracker planning on the board's gait
 clock (clock_phase=True: each step a half phase as it falls, a turn bending only in
-its own tripod's half). Every cell with a turning bound gives the bound at the
+its own tripod's half); "horizon+corner" the horizon tracker with corner_search=True
+(near sharp corners and U-turns, sorx.corner_plan's search over half phases). Every cell with a turning bound gives the bound at the
 path's height (the shipped calibration's turning radius R there), the peak distance
 and their ratio, and the ratio of the steered path's own peak (what the tracker
 would reach following it exactly: the rest is the tracking).
@@ -70,6 +71,9 @@ def tracker_and_options(name, opts=None):
     if name == "horizon+clock":
         name = "horizon"
         opts["clock_phase"] = True
+    if name == "horizon+corner":
+        name = "horizon"
+        opts["corner_search"] = True
     return name, (opts or None)
 
 

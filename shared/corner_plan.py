@@ -1,0 +1,330 @@
+"""Sharp corners and U-turns planned the way turning.gait_bound_m finds the robot's
+least peak: a search over sequences of half phases (walk half a cycle; bend a whole
+cycle's turn in the turn's own tripod half, left in A's, right in B's; stand), on
+the gait model, that stays within a peak P of the path and comes out past the
+corner on the path with its heading aligned.
+
+Why not the horizon planner's plans: they score a mean distance to a rounded path
+over 6 cycles, so the swing out before a corner and the turn into it are not planned
+together, and the peak falls where they meet. Here the plan runs from the robot's
+pose (the next half-phase boundary) to the corner's exit, and P is what it keeps.
+
+Receding: the tracker asks once a half phase, from the pose motion capture gives.
+The last plan, one half phase on, is checked from there first (its peak from the
+new pose is an upper bound that is known without a search); then one search tries
+a peak a step lower. With no plan yet, the search starts at the continuous bound
+and widens. Each search stops after max_nodes states, so a decision costs at most
+a few thousand predictions, whatever the path's point count (the nearest-point
+queries go through the path's segment index, limited to the corner's window)."""
+import math
+
+from . import turning
+
+_WALK, _OWN, _STAND = 0, 1, 2
+
+
+def _wrap(a):
+    while a > math.pi:
+        a -= 2 * math.pi
+    while a <= -math.pi:
+        a += 2 * math.pi
+    return a
+
+
+class CornerPlanner:
+    """Windows around the path's sharp corners (>= min_angle_rad between two lines)
+    and tight arcs (tighter than the robot's turning radius, sweeping >=
+    min_angle_rad), each planned by a bounded search over half phases.
+
+    window(progress) says whether progress is inside a window; plan(...) the gait
+    for the next half phase, or None (the caller's own planner then decides)."""
+
+    def __init__(self, path, model, min_angle_rad=math.radians(60), max_radius_m=1.0,
+                 cell_m=0.008, max_nodes=4000, step_m=0.005, lead_m=0.6, exit_m=0.25,
+                 converge_m=0.02, max_depth=200, heading_m=0.3, turn_factor=1.0, band_m=0.05,
+                 ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0)):
+        self.path = path
+        self.model = model
+        self.cell_m, self.max_nodes, self.step_m = cell_m, max_nodes, step_m
+        self.converge_m, self.max_depth = converge_m, max_depth
+        self.lead_m, self.exit_m = lead_m, exit_m
+        self.heading_m = heading_m
+        self.turn_factor = turn_factor  # the turns planned with, of the model's
+        self.min_angle_rad, self.max_radius_m = min_angle_rad, max_radius_m
+        self.windows = self._windows(path)
+        self.band_m, self.ladder = band_m, ladder
+        self.refresh()
+        self._moves_key = None
+        self._moves = None
+        self._plan = None       # (window, moves of the half phases from the next one)
+        self._peak = None       # the peak the last plan keeps
+        self.searches = 0       # counters, for a benchmark
+        self.nodes = 0
+
+    # ---- where -----------------------------------------------------------------
+
+    def _radius(self, z_m, side):
+        return turning.turning_radius_m(self.model, z_m * 1000.0, side)
+
+    def _windows(self, path):
+        """[(s_in, s_goal, lo, hi, left rad, right rad, continuous bound)]: the
+        search starts at s_in and ends past s_goal; distances are to the path's part
+        in [lo, hi]; left and right: the turns inside. Windows that overlap merge."""
+        from .paths import Arc, Line
+        segs, starts, ends = path.segments, path.starts, path.ends
+        n = len(segs)
+        found = []
+        for i in range(n):
+            s = segs[i]
+            if isinstance(s, Line) and i + 1 < n and isinstance(segs[i + 1], Line):
+                a = _wrap(segs[i + 1].heading - s.heading)
+                if abs(a) < self.min_angle_rad:
+                    continue
+                r = self._radius(s.z1, 1 if a > 0 else -1)
+                if not r <= self.max_radius_m:
+                    continue
+                c = math.cos(abs(a) / 2)
+                need = r * (1 + c) / (2 * c) * math.sin(abs(a) / 2)
+                bound = turning.corner_bound_m(r, a)
+                s_v = ends[i]
+                found.append([s_v - need - self.lead_m - 2 * bound / math.tan(0.3),
+                              s_v + need + self.exit_m + bound / math.tan(0.3),
+                              max(0.0, a), max(0.0, -a), bound])
+            elif isinstance(s, Arc) and abs(s.sweep) >= self.min_angle_rad:
+                a = s.sweep
+                r = self._radius(s.z0, 1 if a > 0 else -1)
+                if not (s.r < r <= self.max_radius_m):
+                    continue
+                bound = turning.uturn_bound_m(r, s.r)
+                found.append([starts[i] - self.lead_m - bound / math.tan(0.3),
+                              ends[i] + self.exit_m + bound / math.tan(0.3),
+                              max(0.0, a), max(0.0, -a), bound])
+        out = []
+        for w in found:
+            w[0] = max(0.0, w[0])
+            w[1] = min(path.length - 0.05, w[1])
+            if out and w[0] <= out[-1][1]:
+                last = out[-1]
+                last[1] = max(last[1], w[1])
+                last[2] += w[2]
+                last[3] += w[3]
+                last[4] = max(last[4], w[4])
+            else:
+                out.append(w)
+        return [(w[0], w[1], max(0.0, w[0] - 0.3), min(path.length, w[1] + 0.3),
+                 w[2], w[3], w[4]) for w in out if w[1] > w[0]]
+
+    def refresh(self):
+        """Build the path whose nearness orders the moves a search tries: the path
+        rounded at the model's turning radius as it is now (turning.rounded, margin 1:
+        the continuous bound's construction)."""
+        def radius(z_m, side):
+            return self._radius(z_m, side)
+        self.reference = turning.rounded(self.path, radius, arc_radius_of=radius)
+
+    def window(self, progress):
+        """The window progress is in, or None."""
+        for w in self.windows:
+            if w[0] <= progress < w[1]:
+                return w
+        return None
+
+    # ---- how -------------------------------------------------------------------
+
+    def _gait_moves(self):
+        m = self.model
+        key = (m.walk_m, m.left_rad, m.right_rad, m.turn_m, m.inward_m)
+        if key != self._moves_key:
+            self._moves_key = key
+            was = m._scale
+            k = self.turn_factor
+            m.scale(was[0], was[1] * k, was[2] * k)
+            try:
+                self._moves = turning._gait_moves(m, 2 * self.cell_m)
+                self._turns = (m.left_rad, m.right_rad)
+            finally:
+                m.scale(*was)
+        return self._moves
+
+    def plan(self, x, y, yaw, parity, progress):
+        """The gait of the next half phase (tripod A's when parity is 0, else B's),
+        planned from the pose (x, y, yaw) the robot has at its start; None outside a
+        window or where no plan is found (the caller decides then)."""
+        w = self.window(progress)
+        if w is None:
+            self._plan = None
+            return None
+        moves = self._gait_moves()
+        th_l, th_r = self._turns
+        if not (th_l > 0 and th_r > 0):
+            return None
+        index = self.path.index()
+        lo, hi = w[2], w[3]
+
+        def near(px, py):
+            d2, s, _, _, _ = index.nearest(px, py, lo, hi)
+            return math.sqrt(d2), s
+
+        d0, s0 = near(x, y)
+        ctx = (x, y, yaw, parity, d0, s0, w, moves, th_l, th_r, near)
+        best = None
+        prev = self._plan
+        same = prev is not None and prev[0] is w and prev[2] == 1 - parity
+        if same and len(prev[1]) > 1:
+            shifted = prev[1][1:]
+            peak = self._check(ctx, shifted)
+            if peak is not None:
+                best = (peak, shifted)
+        band = self.band_m
+        if best is not None:
+            # a step lower, from the last plan on
+            found = self._search(ctx, best[0] - max(self.step_m, 0.05 * best[0]), best[1],
+                                 self.max_nodes, band)
+            if found is not None:
+                best = found
+        else:
+            # a new window, or the last plan no longer reaches the exit: the least
+            # peak of the ladder from the continuous bound (or the last peak) up
+            p0 = max(w[6], 0.01)
+            if same and self._peak is not None and self._peak > p0:
+                p0 = self._peak
+            hint = prev[1][1:] if same else None
+            for f in self.ladder:
+                best = self._search(ctx, p0 * f, hint, self.max_nodes, band)
+                if best is not None:
+                    break
+            if best is None:
+                best = self._search(ctx, p0 * self.ladder[-1], hint, self.max_nodes, 2 * band)
+        if best is None:
+            self._plan = None
+            return None
+        self._peak, plan = best
+        self._plan = (w, plan, parity)
+        first = plan[0]
+        own = "left" if parity == 0 else "right"
+        return ("walk", own, "right" if parity == 0 else "left")[first]
+
+    def _limit(self, d0, peak, k):
+        """The distance allowed after k half phases: the peak, or, from a pose
+        farther off, a way back to it at converge_m a half phase."""
+        return max(peak, d0 - self.converge_m * (k - 1))
+
+    def _goal(self, s, yaw, w, th_l, th_r):
+        return s >= w[1] and abs(_wrap(yaw - self.path.at(s)[2])) <= \
+            max(th_l, th_r) / 2 + 1e-9
+
+    def _step(self, ctx, x, y, c, sn, move, k, peak, d):
+        """The pose after a move from (x, y) at heading (c, sn) as step k; None where
+        it leaves the allowed distance anywhere along it; else (x, y, d, s)."""
+        _, _, _, _, d0, _, _, _, _, _, near = ctx
+        dx, dy, _, _, pts, move_m = move
+        nx, ny = x + dx * c - dy * sn, y + dx * sn + dy * c
+        if move_m:
+            d1, s1 = near(nx, ny)
+        else:
+            return nx, ny, d, None
+        lim = self._limit(d0, peak, k)
+        if d1 > lim:
+            return None
+        if (d + d1 + move_m) / 2 > lim:
+            for px, py in pts[:-1]:
+                if near(x + px * c - py * sn, y + px * sn + py * c)[0] > lim:
+                    return None
+        return nx, ny, d1, s1
+
+    def _check(self, ctx, plan):
+        """The least peak with which `plan` (from the context's pose) reaches the
+        goal, or None where it does not (past the converging steps: _limit)."""
+        x, y, yaw0, parity, d0, s, w, moves, th_l, th_r, near = ctx
+        kl = kr = 0
+        peak = 0.0
+        for k, mi in enumerate(plan):
+            yaw = yaw0 + kl * th_l - kr * th_r
+            if k > 0 and self._goal(s, yaw, w, th_l, th_r):
+                return peak
+            dx, dy, dl, dr, pts, move_m = mv = moves[parity][mi]
+            c, sn = math.cos(yaw), math.sin(yaw)
+            if move_m:
+                free = d0 - self.converge_m * k
+                for px, py in pts:
+                    d, s1 = near(x + px * c - py * sn, y + px * sn + py * c)
+                    if d > free and d > peak:
+                        peak = d
+                s = s1
+                x, y = x + dx * c - dy * sn, y + dx * sn + dy * c
+            kl += dl
+            kr += dr
+            parity = 1 - parity
+        yaw = yaw0 + kl * th_l - kr * th_r
+        return peak if self._goal(s, yaw, w, th_l, th_r) else None
+
+    def _search(self, ctx, peak, hint, max_nodes, band_m=1.0):
+        """A plan that keeps `peak` and reaches the goal, as (peak, moves), depth
+        first (the hint's moves first, then the nearer to the path), within
+        max_nodes states; or None."""
+        x0, y0, yaw0, parity0, d0, s0, w, moves, th_l, th_r, near = ctx
+        self.searches += 1
+        max_l = int(w[4] / th_l + 0.999) + 3
+        max_r = int(w[5] / th_r + 0.999) + 3
+        cell = self.cell_m
+        conv_k = int(max(0.0, d0 - peak) / self.converge_m) + 2
+        nodes = [(x0, y0, 0, 0, parity0, 0, d0, s0, -1, -1, True)]
+        stack = [0]
+        seen = set()
+        trig = {}
+        budget = max_nodes
+        ref_near = self.reference.index().nearest
+        ref_at = self.reference.at
+        rd0 = math.sqrt(ref_near(x0, y0, 0.0, 1e9)[0])
+        band2 = band_m * band_m
+        while stack:
+            i = stack.pop()
+            budget -= 1
+            if budget < 0:
+                break
+            x, y, kl, kr, parity, k, d, s, _, _, on_hint = nodes[i]
+            cs = trig.get((kl, kr))
+            if cs is None:
+                yaw = yaw0 + kl * th_l - kr * th_r
+                cs = trig[(kl, kr)] = (math.cos(yaw), math.sin(yaw), yaw)
+            c, sn, yaw = cs
+            if k > 0 and self._goal(s, yaw, w, th_l, th_r):
+                plan = []
+                while nodes[i][8] >= 0:
+                    plan.append(nodes[i][9])
+                    i = nodes[i][8]
+                plan.reverse()
+                self.nodes += max_nodes - budget
+                return peak, plan
+            if k >= self.max_depth:
+                continue
+            kids = []
+            for mi, mv in enumerate(moves[parity]):
+                nl, nr = kl + mv[2], kr + mv[3]
+                if nl > max_l or nr > max_r:
+                    continue
+                out = self._step(ctx, x, y, c, sn, mv, k + 1, peak, d)
+                if out is None:
+                    continue
+                nx, ny, d1, s1 = out
+                key = (int(math.floor(nx / cell)), int(math.floor(ny / cell)), nl, nr,
+                       1 - parity, min(k + 1, conv_k))
+                if key in seen:
+                    continue
+                seen.add(key)
+                hinted = on_hint and hint is not None and k < len(hint) and hint[k] == mi
+                rd2, rs, _, _, _ = ref_near(nx, ny, 0.0, 1e9)
+                lim = rd0 - self.converge_m * k
+                if rd2 > band2 and (lim < 0.0 or rd2 > lim * lim):
+                    continue
+                nyaw = yaw + (mv[2] * th_l - mv[3] * th_r)
+                order = math.sqrt(rd2) + self.heading_m * abs(_wrap(nyaw - ref_at(rs)[2]))
+                kids.append((0 if hinted else 1, order + (1e-6 if mi == _STAND else 0.0),
+                             (nx, ny, nl, nr, 1 - parity, k + 1, d1,
+                              s if s1 is None else s1, i, mi, hinted)))
+            kids.sort(key=lambda t: (t[0], t[1]))
+            for kid in reversed(kids):
+                nodes.append(kid[2])
+                stack.append(len(nodes) - 1)
+        self.nodes += max_nodes - max(budget, 0)
+        return None
