@@ -21,6 +21,8 @@ import math
 from . import turning
 
 _WALK, _OWN, _STAND = 0, 1, 2
+# the gait a move is (0 walk, 1 left, 2 right), by half: a stand is the other turn
+_GAIT = ((0, 1, 2), (0, 2, 1))
 
 
 def _wrap(a):
@@ -41,7 +43,7 @@ class CornerPlanner:
 
     def __init__(self, path, model, min_angle_rad=math.radians(60), max_radius_m=1.0,
                  cell_m=0.008, max_nodes=4000, step_m=0.005, lead_m=0.6, exit_m=0.25,
-                 converge_m=0.02, max_depth=200, heading_m=0.3, turn_factor=1.0, band_m=0.05,
+                 converge_m=0.02, max_depth=200, heading_m=0.3, turn_factor=1.0, band_m=0.05, switch_m=0.0, retry_nodes=0,
                  ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0)):
         self.path = path
         self.model = model
@@ -53,6 +55,8 @@ class CornerPlanner:
         self.min_angle_rad, self.max_radius_m = min_angle_rad, max_radius_m
         self.windows = self._windows(path)
         self.band_m, self.ladder = band_m, ladder
+        self.switch_m = switch_m
+        self.retry_nodes = retry_nodes
         self.refresh()
         self._moves_key = None
         self._moves = None
@@ -176,6 +180,16 @@ class CornerPlanner:
             if peak is not None:
                 best = (peak, shifted)
         band = self.band_m
+        if best is not None and self.retry_nodes:
+            # lower, from the last plan on: the ladder's rungs below its peak
+            p0 = max(w[6], 0.01)
+            for f in self.ladder:
+                if p0 * f >= best[0] - self.step_m:
+                    break
+                found = self._search(ctx, p0 * f, best[1], self.retry_nodes, band)
+                if found is not None:
+                    best = found
+                    break
         if best is not None:
             # a step lower, from the last plan on
             found = self._search(ctx, best[0] - max(self.step_m, 0.05 * best[0]), best[1],
@@ -319,6 +333,8 @@ class CornerPlanner:
                     continue
                 nyaw = yaw + (mv[2] * th_l - mv[3] * th_r)
                 order = math.sqrt(rd2) + self.heading_m * abs(_wrap(nyaw - ref_at(rs)[2]))
+                if k > 0 and _GAIT[parity][mi] != _GAIT[1 - parity][nodes[i][9]]:
+                    order += self.switch_m
                 kids.append((0 if hinted else 1, order + (1e-6 if mi == _STAND else 0.0),
                              (nx, ny, nl, nr, 1 - parity, k + 1, d1,
                               s if s1 is None else s1, i, mi, hinted)))
