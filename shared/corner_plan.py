@@ -42,21 +42,30 @@ class CornerPlanner:
     for the next half phase, or None (the caller's own planner then decides)."""
 
     def __init__(self, path, model, min_angle_rad=math.radians(60), max_radius_m=1.0,
-                 cell_m=0.008, max_nodes=4000, step_m=0.005, lead_m=0.6, exit_m=0.25,
-                 converge_m=0.02, max_depth=200, heading_m=0.3, turn_factor=1.0, band_m=0.05, switch_m=0.0, retry_nodes=0,
+                 cell_m=0.008, max_nodes=4000, retry_nodes=1000, band_m=0.05,
+                 heading_m=0.3, switch_m=0.02, step_m=0.005, lead_m=0.6, exit_m=0.25,
+                 converge_m=0.02, max_depth=200,
                  ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0)):
+        """A window for each corner and tight arc whose turning radius is at most
+        max_radius_m (where the robot hardly turns there is nothing to plan).
+        States within cell_m and of the same heading and half are one. A search
+        keeps within band_m of the path rounded at the turning radius (the
+        continuous bound's construction: refresh), and tries first the move nearest
+        to it, heading_m metres counting as a radian of heading off it and switch_m
+        as a gait switch. The peaks it tries are the ladder's multiples of the
+        window's continuous bound (max_nodes states each); with a plan in hand, the
+        rungs below its peak (retry_nodes each), then a step_m (or 5 %) lower. From
+        a pose off the path the allowed distance falls to the peak by converge_m a
+        half phase. A window starts lead_m before the turn needs the robot to leave
+        the leg and ends exit_m after it rejoins."""
         self.path = path
         self.model = model
-        self.cell_m, self.max_nodes, self.step_m = cell_m, max_nodes, step_m
-        self.converge_m, self.max_depth = converge_m, max_depth
-        self.lead_m, self.exit_m = lead_m, exit_m
-        self.heading_m = heading_m
-        self.turn_factor = turn_factor  # the turns planned with, of the model's
         self.min_angle_rad, self.max_radius_m = min_angle_rad, max_radius_m
+        self.cell_m, self.max_nodes, self.retry_nodes = cell_m, max_nodes, retry_nodes
+        self.band_m, self.heading_m, self.switch_m = band_m, heading_m, switch_m
+        self.step_m, self.lead_m, self.exit_m = step_m, lead_m, exit_m
+        self.converge_m, self.max_depth, self.ladder = converge_m, max_depth, ladder
         self.windows = self._windows(path)
-        self.band_m, self.ladder = band_m, ladder
-        self.switch_m = switch_m
-        self.retry_nodes = retry_nodes
         self.refresh()
         self._moves_key = None
         self._moves = None
@@ -136,18 +145,14 @@ class CornerPlanner:
     # ---- how -------------------------------------------------------------------
 
     def _gait_moves(self):
+        """The model's half-phase moves (turning._gait_moves), rebuilt when the
+        model's figures change (its height, the learned factors)."""
         m = self.model
         key = (m.walk_m, m.left_rad, m.right_rad, m.turn_m, m.inward_m)
         if key != self._moves_key:
             self._moves_key = key
-            was = m._scale
-            k = self.turn_factor
-            m.scale(was[0], was[1] * k, was[2] * k)
-            try:
-                self._moves = turning._gait_moves(m, 2 * self.cell_m)
-                self._turns = (m.left_rad, m.right_rad)
-            finally:
-                m.scale(*was)
+            self._moves = turning._gait_moves(m, 2 * self.cell_m)
+            self._turns = (m.left_rad, m.right_rad)
         return self._moves
 
     def plan(self, x, y, yaw, parity, progress):
@@ -256,7 +261,7 @@ class CornerPlanner:
             yaw = yaw0 + kl * th_l - kr * th_r
             if k > 0 and self._goal(s, yaw, w, th_l, th_r):
                 return peak
-            dx, dy, dl, dr, pts, move_m = mv = moves[parity][mi]
+            dx, dy, dl, dr, pts, move_m = moves[parity][mi]
             c, sn = math.cos(yaw), math.sin(yaw)
             if move_m:
                 free = d0 - self.converge_m * k

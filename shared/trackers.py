@@ -626,11 +626,9 @@ class HorizonTracker(_Tracker):
                  round_corners=True, turn_margin=1.1, uturn_margin=1.0, taper_rad=0.17,
                  s_turns=None,
                  heading_floor_deg=4.0, clock_phase=False, plan_frac=0.3, corner_search=False,
-                 corner_turn_factor=1.0, corner_heading_m=0.3, corner_nodes=4000, corner_band_m=0.05, corner_filtered=False, corner_switch_m=0.0, corner_retry=0,
-                 **common):
+                 corner_options=None, **common):
         _Tracker.__init__(self, path, **common)
         self.clock_phase = clock_phase
-        self.corner_filtered = corner_filtered
         self.plan_frac = plan_frac
         self._planned_half = None
         self._parity0 = None    # which tripod's half a plan's first step is (clock_phase)
@@ -650,12 +648,9 @@ class HorizonTracker(_Tracker):
         self._auto_s = s_turns is None
         self.horizon_cycles = horizon_cycles
         self._plans(self.reference is not self.path if s_turns is None else s_turns)
-        self.corners = corner_plan.CornerPlanner(
-            self.path, self.model, turn_factor=corner_turn_factor, heading_m=corner_heading_m,
-            max_nodes=corner_nodes, band_m=corner_band_m, switch_m=corner_switch_m,
-            retry_nodes=corner_retry) \
-            if corner_search \
-            else None
+        self.corners = corner_plan.CornerPlanner(self.path, self.model,
+                                                 **(corner_options or {})) \
+            if corner_search else None
 
     def _plans(self, s_turns):
         """The plans, in half phases: walk on; or (after 0, 1, 2 or 4 half phases of
@@ -801,8 +796,7 @@ class HorizonTracker(_Tracker):
         if self.corners is not None and self.corners.window(proj.progress) is not None:
             clock = self._clock(self._now_s)
             if clock is not None:
-                return self._corner_on_clock(x, y, filtered if self.corner_filtered else yaw,
-                                             clock, proj.progress)
+                return self._corner_on_clock(x, y, yaw, clock, proj.progress)
         clock = self._clock(self._now_s) if self.clock_phase else None
         if clock is not None:
             return self._choose_on_clock(x, y, yaw, clock)
