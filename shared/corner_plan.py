@@ -9,13 +9,23 @@ over 6 cycles, so the swing out before a corner and the turn into it are not pla
 together, and the peak falls where they meet. Here the plan runs from the robot's
 pose (the next half-phase boundary) to the corner's exit, and P is what it keeps.
 
-Receding: the tracker asks once a half phase, from the pose motion capture gives.
-The last plan, one half phase on, is checked from there first (its peak from the
-new pose is an upper bound that is known without a search); then one search tries
-a peak a step lower. With no plan yet, the search starts at the continuous bound
-and widens. Each search stops after max_nodes states, so a decision costs at most
-a few thousand predictions, whatever the path's point count (the nearest-point
-queries go through the path's segment index, limited to the corner's window)."""
+What makes the search cheap enough to run every half phase: it keeps within a band
+of the path rounded at the turning radius (turning.rounded at margin 1, the
+continuous bound's own construction) and tries first the move that keeps nearest
+to it, in position and heading, a gait switch counting as a little farther (each
+switch costs the twin a transient the model does not know). Depth first, the
+states within a cell of one another, of the same heading and half, are one.
+
+Receding: the tracker asks once a half phase, from the pose motion capture gives
+(predicted to the next boundary). The last plan, one half phase on, is checked from
+there first: its peak from the new pose is known without a search. Then searches
+try lower peaks: the ladder's rungs (multiples of the continuous bound) below it,
+and a step below it. With no plan that still reaches the exit, the ladder is
+climbed from the bound (or the last peak) up. Each search stops after a fixed
+number of states, so a decision costs a bounded number of predictions, whatever
+the path's point count (the nearest-point queries go through the path's segment
+index, limited to the corner's window).
+"""
 import math
 
 from . import turning

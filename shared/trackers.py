@@ -618,7 +618,13 @@ class HorizonTracker(_Tracker):
     With clock_phase the plans run on the board's gait clock (_choose_on_clock): a
     step is a half phase as it falls, tripod A's or B's, and a turn bends only in
     its own half (GaitModel.half); off by default (docs/trackers.md gives the
-    figures both ways)."""
+    figures both ways).
+
+    With corner_search, inside a sharp corner's or a U-turn's window
+    (corner_plan.CornerPlanner; corner_options, its parameters) the gait of each
+    next half phase comes from a bounded search over half phases, from the pose to
+    the corner's exit, for the least peak; replanned every half phase on the gait
+    clock (_corner_on_clock). Elsewhere the plans above decide."""
     name = "horizon"
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,

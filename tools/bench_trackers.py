@@ -19,6 +19,12 @@ rates measured on it, on the square and a smooth path.
 
     python tools/bench_trackers.py --goals [--seeds 0,1] [--jobs 2] [--goal-names corner90,uturn_r0.3]
 
+--drawn N: N drawn sharp corners (90-150 deg) and U-turns (r 0.15-0.3 m), either
+way, at 122-142 mm, on robots whose legs' extension and bending are each off by up
+to +-15 % (the controller keeps the shipped calibration), a twin seed 0-2 each.
+
+    python tools/bench_trackers.py --drawn 8 --trackers horizon,horizon+corner
+
 A tracker named "horizon+clock" is the horizon tracker planning on the board's gait
 clock (clock_phase=True: each step a half phase as it falls, a turn bending only in
 its own tripod's half); "horizon+corner" the horizon tracker with corner_search=True
@@ -28,6 +34,7 @@ and their ratio, and the ratio of the steered path's own peak (what the tracker
 would reach following it exactly: the rest is the tracking).
 """
 import argparse
+import math
 import os
 import sys
 import time
@@ -314,6 +321,72 @@ def goals(trackers, seeds, n_jobs, names=None):
             print("  %-8s %-8s %s" % (n, t, "; ".join(out)))
 
 
+def drawn_case(i):
+    """Case i of --drawn: a corner of 90-150 deg or a U-turn of r 0.15-0.3 m, either
+    way, at 122-142 mm, on a robot whose legs' extension and bending are each
+    perturbed by up to +-15 %, a twin seed 0-2 (all drawn from i)."""
+    import random
+    rng = random.Random(1000 + i)
+    kind = rng.choice(["corner", "uturn"])
+    side = rng.choice([-1, 1])
+    z = round(rng.uniform(0.122, 0.142), 4)
+    f_ext, f_bend = rng.uniform(0.85, 1.15), rng.uniform(0.85, 1.15)
+    if kind == "corner":
+        v = rng.uniform(90.0, 150.0)
+        path = S.corner(side * v, leg_m=CORNER_LEG_M, z=z, name="corner%.0f" % v)
+    else:
+        v = rng.uniform(0.15, 0.3)
+        path = S.hairpin(leg_m=1.0, radius_m=v, z=z, name="uturn_r%.2f" % v)
+        if side < 0:        # the same to the right
+            from sorx import paths
+            path = paths.Path([paths.Line(0, 0, 0, 1.0, z, z),
+                               paths.Arc(v, 1.0, v, math.pi, -math.pi, z, z),
+                               paths.Line(2 * v, 1.0, 2 * v, 0.0, z, z)], path.name)
+    return kind, v, side, z, f_ext, f_bend, rng.randint(0, 2), path
+
+
+def one_drawn(job):
+    i, tracker = job
+    import copy
+    from sorx import calibration, trackers as T
+    kind, v, side, z, f_ext, f_bend, seed, path = drawn_case(i)
+    models = copy.deepcopy(calibration.load().data["models"])
+    for k in ("one_w", "two_w"):
+        models[k]["coeffs"] = [c * f_ext for c in models[k]["coeffs"]]
+    models["theta"]["coeffs"][0] *= f_bend
+    rob = calibration.load(overrides={"models": models})
+    name_, opts = tracker_and_options(tracker)
+    r = closed_loop.run(path=path, tracker=name_, seed=seed, robot=rob, tracker_options=opts)
+    model = T.model_for(calibration.load()).at_height(z * 1000.0)
+    b = S.turning_bound_m(model, kind, angle_deg=v, radius_m=v)
+    return {"i": i, "tracker": tracker, "case": "%s %s %s, %.0f mm, ext %+.0f %%, bend %+.0f %%, "
+            "seed %d" % (path.name, "left" if side > 0 else "right", kind, z * 1000,
+                         100 * (f_ext - 1), 100 * (f_bend - 1), seed),
+            "bound_m": b, "max_m": r["distance_m"]["max"], "mean_m": r["distance_m"]["mean"],
+            "reached": r["reached_end"]}
+
+
+def drawn(trackers, n, n_jobs):
+    """--drawn N: N drawn cases (drawn_case), each tracker: the peak and its ratio to
+    the turning bound of the shipped calibration at the path's height (the robot's
+    own differs with its legs), the mean, the end."""
+    jobs = [(i, t) for i in range(n) for t in trackers]
+    with ProcessPoolExecutor(n_jobs) as ex:
+        rows = list(ex.map(one_drawn, jobs))
+    print("%-62s %s" % ("case", "  ".join("%-30s" % t for t in trackers)))
+    worst = dict((t, 0.0) for t in trackers)
+    for i in range(n):
+        rs = [r for t in trackers for r in rows if r["i"] == i and r["tracker"] == t]
+        cells = []
+        for r in rs:
+            ratio = r["max_m"] / r["bound_m"] if r["bound_m"] else float("inf")
+            worst[r["tracker"]] = max(worst[r["tracker"]], ratio)
+            cells.append("%-30s" % ("peak %.3f (%.2fx) mean %.3f %s" % (
+                r["max_m"], ratio, r["mean_m"], "end" if r["reached"] else "NO END")))
+        print("%-62s %s" % (rs[0]["case"], "  ".join(cells)))
+    print("worst peak / bound: " + ", ".join("%s %.2fx" % (t, worst[t]) for t in trackers))
+
+
 def density(trackers, rounds, steps_mm=(20, 5, 1)):
     best = {}
     for _ in range(rounds):
@@ -350,6 +423,8 @@ def main():
                     help="issue 24's goals on generated paths and a perturbed robot")
     ap.add_argument("--goal-names", default=None,
                     help="--goals: only these (e.g. corner90,uturn_r0.3,square)")
+    ap.add_argument("--drawn", type=int, default=0,
+                    help="N drawn corners and U-turns on robots with perturbed legs")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--trackers", default="corridor,horizon,pursuit")
@@ -359,6 +434,9 @@ def main():
     a = ap.parse_args()
     if a.density:
         density(a.trackers.split(","), a.rounds)
+        return
+    if a.drawn:
+        drawn(a.trackers.split(","), a.drawn, a.jobs)
         return
     if a.goals:
         goals(a.trackers.split(","), [int(s) for s in a.seeds.split(",")], a.jobs,

@@ -1,0 +1,109 @@
+"""The corner planner (sorx.corner_plan): near a sharp corner or U-turn, a bounded
+search over half phases keeps the robot near the least peak its gaits allow.
+On the gait model itself (the plant is GaitModel.half) it comes within a few
+per cent of turning.gait_bound_m; each decision's search is bounded in states and
+does not grow with the path's point count; on the twin the horizon tracker with
+corner_search=True comes near the turning bound on drawn corners and U-turns
+(tools/bench_trackers.py --goals / --drawn print the figures)."""
+import math
+
+import pytest
+from hypothesis import Phase, given, settings, strategies as st
+
+from sorx import calibration, corner_plan, paths, trackers
+from sorx.sim2d import closed_loop, path_shapes as S
+
+
+@pytest.fixture(scope="module")
+def model():
+    return trackers.model_for(calibration.load()).at_height(132.0)
+
+
+def _on_the_model(path, model, planner):
+    """Drive the gait model with the planner's gaits, half phase by half phase, from
+    the path's start; (peak distance to the path, per-decision states, reached)."""
+    x, y, yaw, _ = path.at(0.0)
+    parity, progress, peak, states = 0, 0.0, 0.0, []
+    for _ in range(200):
+        n0 = planner.nodes
+        gait = planner.plan(x, y, yaw, parity, progress)
+        states.append(planner.nodes - n0)
+        if gait is None:
+            return peak, states, progress >= planner.windows[-1][1] - 1e-9
+        for k in range(1, 9):
+            px, py, _ = model.half(x, y, yaw, gait, parity, k / 8.0)
+            d, s = paths.nearest(path, px, py)
+            peak = max(peak, d)
+        x, y, yaw = model.half(x, y, yaw, gait, parity)
+        progress = max(progress, paths.nearest(path, x, y)[1])
+        parity = 1 - parity
+    return peak, states, False
+
+
+def test_on_the_gait_model_a_corner_comes_within_a_few_percent_of_the_bound(model):
+    path = S.corner(-120.0, leg_m=1.0)             # to the right: tripod B's turns
+    planner = corner_plan.CornerPlanner(path, model)
+    assert len(planner.windows) == 1
+    peak, states, reached = _on_the_model(path, model, planner)
+    bound = planner.windows[0][6]           # the continuous bound, 0.091 m at 132 mm
+    assert reached
+    assert bound < peak <= 1.12 * bound, (peak, bound)
+    # every decision's search is bounded: the ladder's rungs, and the retries below
+    p = planner
+    assert max(states) <= (len(p.ladder) + 2) * p.max_nodes + len(p.ladder) * p.retry_nodes
+
+
+def test_the_windows_do_not_depend_on_the_point_count(model):
+    """A corner drawn with a point every millimetre is planned on the tracker's
+    simplified path: the same windows as the two lines, so the same search."""
+    z = 0.132
+    dense = paths.polyline([(0.0, 0.001 * k, z) for k in range(1501)] +
+                           [(-0.001 * k * math.sin(math.radians(60)),
+                             1.5 - 0.001 * k * math.cos(math.radians(60)), z)
+                            for k in range(1, 1501)])
+    sparse = paths.polyline([(0.0, 0.0, z), (0.0, 1.5, z),
+                             (-1.5 * math.sin(math.radians(60)),
+                              1.5 - 1.5 * math.cos(math.radians(60)), z)])
+    a = trackers.make("horizon", dense, cal=calibration.load(), corner_search=True)
+    b = trackers.make("horizon", sparse, cal=calibration.load(), corner_search=True)
+    assert len(a.path.segments) == len(b.path.segments) == 2
+    assert a.corners.windows == pytest.approx(b.corners.windows, abs=1e-6)
+
+
+def test_no_window_where_the_robot_hardly_turns_or_the_path_is_gentle(model):
+    gentle = S.corner(45.0, leg_m=1.5)
+    assert corner_plan.CornerPlanner(gentle, model).windows == []
+    high = S.corner(120.0, leg_m=1.5, z=0.141)      # R over 1 m there
+    assert corner_plan.CornerPlanner(high, model).windows == []
+    p = corner_plan.CornerPlanner(gentle, model)
+    assert p.plan(0.0, 0.5, math.pi / 2, 0, 0.5) is None
+
+
+def _bound(path, kind, v):
+    m = trackers.model_for(calibration.load()).at_height(path.at(0.0)[3] * 1000.0)
+    return S.turning_bound_m(m, kind, angle_deg=v, radius_m=v)
+
+
+@settings(max_examples=2, deadline=None, derandomize=True,
+          phases=[Phase.explicit, Phase.reuse, Phase.generate])
+@given(st.sampled_from(["corner", "uturn"]), st.floats(0, 1), st.sampled_from([-1, 1]),
+       st.integers(0, 2))
+def test_on_the_twin_sharp_corners_and_u_turns_come_near_the_bound(kind, u, side, seed):
+    """Drawn corners of 90-150 deg and U-turns of r 0.15-0.3 m (a right one
+    mirrored), either way, 132 mm: every end reached, the peak within 1.6x the
+    turning bound (the worst of tools/bench_trackers.py --goals, seeds 0-2: 1.35x)."""
+    if kind == "corner":
+        v = 90.0 + 60.0 * u
+        path = S.corner(side * v, leg_m=1.5)
+    else:
+        v = 0.15 + 0.15 * u
+        path = S.hairpin(leg_m=1.0, radius_m=v)
+        if side < 0:
+            z = 0.132
+            path = paths.Path([paths.Line(0, 0, 0, 1.0, z, z),
+                               paths.Arc(v, 1.0, v, math.pi, -math.pi, z, z),
+                               paths.Line(2 * v, 1.0, 2 * v, 0.0, z, z)])
+    r = closed_loop.run(path=path, seed=seed, tracker_options={"corner_search": True})
+    b = _bound(path, kind, v)
+    assert r["reached_end"], r["stop_reason"]
+    assert r["distance_m"]["max"] <= 1.6 * b, (r["distance_m"]["max"], b)
