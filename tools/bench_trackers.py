@@ -379,12 +379,17 @@ def drawn(trackers, n, n_jobs):
         rs = [r for t in trackers for r in rows if r["i"] == i and r["tracker"] == t]
         cells = []
         for r in rs:
-            ratio = r["max_m"] / r["bound_m"] if r["bound_m"] else float("inf")
-            worst[r["tracker"]] = max(worst[r["tracker"]], ratio)
-            cells.append("%-30s" % ("peak %.3f (%.2fx) mean %.3f %s" % (
-                r["max_m"], ratio, r["mean_m"], "end" if r["reached"] else "NO END")))
+            # (no ratio where the bound is 0: a U-turn no tighter than R there)
+            ratio = r["max_m"] / r["bound_m"] if r["bound_m"] > 0.005 else None
+            if ratio is not None:
+                worst[r["tracker"]] = max(worst[r["tracker"]], ratio)
+            cells.append("%-30s" % ("peak %.3f (%s) mean %.3f %s" % (
+                r["max_m"], "-" if ratio is None else "%.2fx" % ratio, r["mean_m"],
+                "end" if r["reached"] else "NO END")))
         print("%-62s %s" % (rs[0]["case"], "  ".join(cells)))
     print("worst peak / bound: " + ", ".join("%s %.2fx" % (t, worst[t]) for t in trackers))
+    print("ends reached: " + ", ".join("%s %d/%d" % (t, sum(
+        1 for r in rows if r["tracker"] == t and r["reached"]), n) for t in trackers))
 
 
 def density(trackers, rounds, steps_mm=(20, 5, 1)):
