@@ -23,7 +23,7 @@ arriving for longer than ``pose_timeout_s``, resuming when they return.
 """
 import math
 
-from . import gaits, turning
+from . import corner_plan, gaits, turning
 from .paths import Projector, simplified
 
 STOP = "stop"
@@ -618,14 +618,21 @@ class HorizonTracker(_Tracker):
     With clock_phase the plans run on the board's gait clock (_choose_on_clock): a
     step is a half phase as it falls, tripod A's or B's, and a turn bends only in
     its own half (GaitModel.half); off by default (docs/trackers.md gives the
-    figures both ways)."""
+    figures both ways).
+
+    With corner_search, inside a sharp corner's or a U-turn's window
+    (corner_plan.CornerPlanner; corner_options, its parameters) the gait of each
+    next half phase comes from a bounded search over half phases, from the pose to
+    the corner's exit, for the least peak; replanned every half phase on the gait
+    clock (_corner_on_clock). Elsewhere the plans above decide."""
     name = "horizon"
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
                  corridor_price=2.0, progress_gain=1.0, heading_cost=3.0, learn=True,
                  round_corners=True, turn_margin=1.1, uturn_margin=1.0, taper_rad=0.17,
                  s_turns=None,
-                 heading_floor_deg=4.0, clock_phase=False, plan_frac=0.3, **common):
+                 heading_floor_deg=4.0, clock_phase=False, plan_frac=0.3, corner_search=False,
+                 corner_options=None, **common):
         _Tracker.__init__(self, path, **common)
         self.clock_phase = clock_phase
         self.plan_frac = plan_frac
@@ -647,6 +654,9 @@ class HorizonTracker(_Tracker):
         self._auto_s = s_turns is None
         self.horizon_cycles = horizon_cycles
         self._plans(self.reference is not self.path if s_turns is None else s_turns)
+        self.corners = corner_plan.CornerPlanner(self.path, self.model,
+                                                 **(corner_options or {})) \
+            if corner_search else None
 
     def _plans(self, s_turns):
         """The plans, in half phases: walk on; or (after 0, 1, 2 or 4 half phases of
@@ -786,7 +796,13 @@ class HorizonTracker(_Tracker):
                 if self._auto_s:
                     self._plans(self.reference is not self.path)
                 self._plan = None
+                if self.corners is not None:
+                    self.corners.refresh()
         filtered = self._yaw(yaw, self.gait)
+        if self.corners is not None and self.corners.window(proj.progress) is not None:
+            clock = self._clock(self._now_s)
+            if clock is not None:
+                return self._corner_on_clock(x, y, yaw, clock, proj.progress)
         clock = self._clock(self._now_s) if self.clock_phase else None
         if clock is not None:
             return self._choose_on_clock(x, y, yaw, clock)
@@ -817,6 +833,32 @@ class HorizonTracker(_Tracker):
         self._parity0 = 1 - (j & 1)
         plan = self._best_plan(x, y, yaw, self._ref_progress)
         return plan[0], "plan starts with %s" % plan[0]
+
+
+    def _corner_on_clock(self, x, y, yaw, clock, progress):
+        """In a sharp corner's window (corner_plan): once a half phase, as
+        _choose_on_clock, the next half phase's gait from the corner planner's search
+        from the pose this half phase ends at; where it finds no plan, the clock
+        planner's."""
+        j, f = clock
+        if self._planned_half == j or f < self.plan_frac:
+            return self.gait, "holding the corner plan for this half phase"
+        self._planned_half = j
+        part = 1.0 if f <= 0.5 else max(0.0, (1.0 - f) / 0.5)
+        x, y, yaw = self.model.half(x, y, yaw, self._gait_in_half(j), j & 1, part)
+        parity = 1 - (j & 1)
+        self._plan = None
+        gait = self.corners.plan(x, y, yaw, parity, progress)
+        if gait is not None:
+            why = "corner plan (peak %.3f m) starts with %s" % (self.corners._peak, gait)
+        else:
+            was, self._parity0 = self._parity0, parity
+            gait = self._best_plan(x, y, yaw, self._ref_progress)[0]
+            self._parity0 = was if self.clock_phase else None
+            why = "plan starts with %s" % gait
+        if gait != self.gait:
+            self._changed_s = self.pose[0]
+        return gait, why
 
 
 TRACKERS = {"corridor": CorridorTracker, "horizon": HorizonTracker, "pursuit": PursuitTracker}
