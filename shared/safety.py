@@ -379,8 +379,8 @@ class Safety:
         # lies: either way, above atmosphere, a relief
         self.shut_us = int_array(n)
         self.rest_pa = int_array(n)
-        # check_readings' short paths for a distrusted channel (0: the full checks
-        # for it too, the reference the short path is held equal to)
+        # check_readings' and after_update's short paths for a distrusted channel (0:
+        # the full checks for it too, the reference the short paths are held equal to)
         self.shut_glance = 1
         # (the buffers check_readings reads: none is ever rebound)
         self._check_bufs = (
@@ -1133,6 +1133,7 @@ class Safety:
         rest = self.rest_pa
         lead = self.lead_us
         top = self.plausible_hi_pa
+        glance = self.shut_glance
         fills[:] = ctrl.no_pumps
         rising[:] = ctrl.no_pumps
         vents[:] = ctrl.no_pumps
@@ -1144,6 +1145,22 @@ class Safety:
             g = o_in[i]
             f = fault[i]
             lw = low[i]
+            if (f == FAULT_SENSOR and not g and lw == _NO_LOW and glance and not o_out[i]
+                    and not pumps[p_in[i]] and low_wait[i] and v == rest[i]
+                    and shut_us[i] >= lead and plo <= v <= top):
+                # distrusted, shut (no pump on its fill path) and at its rest, its
+                # vacuum path's wait running: what the steps below do for it, in short
+                # (the board's worst tick: tests/test_safety_glance.py holds the two equal)
+                vg[i] = 0
+                vw_on[i] = 0
+                if v - closed[i] > follow2:
+                    rising[p_in[i]] = 1
+                watch[i] = 1
+                grow[i] = 0
+                win_on[i] = 0
+                low_wait[i] = _LOW_WAIT
+                hold_n[i] = 0
+                continue
             if o_out[i]:
                 vents[p_out[i]] += 1
                 vg[i] = 1

@@ -1,11 +1,11 @@
-"""check_readings' short path for a distrusted, shut channel (Safety.shut_glance) does
-what its full checks do: on drawn states of every channel (faults, bounds, modes,
+"""check_readings' and after_update's short paths for a distrusted, shut channel
+(Safety.shut_glance) do what their full checks do: on drawn states of every channel (faults, bounds, modes,
 paths, readings at and around the bound, the shut and the limit, implausible ones,
 reliefs running, paused or proven, a vent's bound from below, a fill's follow start),
 one tick with the short path and one without leave the safety and the controller
-alike in every buffer and flag. The short path is the board's worst tick's saving
+alike in every buffer and flag. The short paths are the board's worst tick's saving
 (tools/bench_pico.py: every channel distrusted on the emulated Pico); a change to
-the full checks that the short path does not follow fails here."""
+the full checks that a short path does not follow fails here."""
 import copy
 
 from hypothesis import given, settings, strategies as st
@@ -137,3 +137,96 @@ def test_the_short_path_runs_and_writes_what_the_full_checks_write():
     assert all(core.ctrl.no_fill[:7]) and all(core.ctrl.blocked[j] for j in core.ctrl.pump_in)
     assert s.trip and s.any_blocked and all(t == now for t in s.seen_us)
     assert _state(s) == _state(other.safety) and _state(core.ctrl) == _state(other.ctrl)
+
+
+after = st.fixed_dictionaries({
+    # (weighted toward the short path's state and its edges)
+    "fault": st.sampled_from((FAULT_SENSOR,) * 7 + (0, 1, 3)),
+    "open_in": st.sampled_from((0,) * 7 + (1,)),
+    "open_out": st.sampled_from((0,) * 7 + (1,)),
+    "pump": st.sampled_from((0,) * 5 + (1,)),
+    "low_wait": st.sampled_from((5, 5, 5, 5, 1, 0)),
+    "low": st.sampled_from(("none",) * 5 + ("v",)),
+    "rest": st.sampled_from(("v",) * 4 + ("v+1", "v-30", "v-5000")),
+    "shut_us": st.sampled_from(("lead",) * 4 + ("long", "lead-1", "zero")),
+    "v": st.sampled_from((0, 0, 0, 20000, -20000, INVALID_PA, 10 ** 6)),
+    "closed": st.sampled_from(("v", "v-3f")),
+    "mode": st.sampled_from((0, 0, 2, 1)),
+    "grow": st.sampled_from((0, 0, 0, 1)),
+    "hold_n": st.sampled_from((0, 0, 7, 200)),
+    "flags": st.integers(0, 15),              # watch, win_on, vw_on, vgrow
+    "relief": st.sampled_from((0, 0, 0, 1)),
+})
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(after, min_size=N, max_size=N), st.integers(0, 3))
+def test_after_updates_short_path_leaves_every_buffer_as_its_full_pass_does(chans, warm):
+    core, clock = _core()
+    for _ in range(warm):
+        clock.advance_us(10000)
+        core.tick()
+    s, c = core.safety, core.ctrl
+    follow = s.follow_pa
+    p = core.pressure_pa
+    for i, ch in enumerate(chans):
+        v = ch["v"]
+        p[i] = v
+        s.fault[i] = ch["fault"]
+        c.open_in[i] = ch["open_in"]
+        c.open_out[i] = ch["open_out"]
+        c.pumps[c.pump_in[i]] = ch["pump"]
+        s.low_wait[i] = ch["low_wait"]
+        s.low_pa[i] = _NO_LOW if ch["low"] == "none" else v - follow
+        s.rest_pa[i] = {"v": v, "v+1": v + 1, "v-30": v - 30, "v-5000": v - 5000}[ch["rest"]]
+        s.shut_us[i] = {"lead": s.lead_us, "long": 10 ** 6, "lead-1": s.lead_us - 1,
+                        "zero": 0}[ch["shut_us"]]
+        s.closed_pa[i] = v if ch["closed"] == "v" else v - 3 * follow
+        c.mode[i] = ch["mode"]
+        s.grow[i] = ch["grow"]
+        s.hold_n[i] = ch["hold_n"]
+        k = ch["flags"]
+        s.watch[i] = k & 1
+        s.win_on[i] = (k >> 1) & 1
+        s.vw_on[i] = (k >> 2) & 1
+        s.vgrow[i] = (k >> 3) & 1
+        s.relief[i] = ch["relief"]
+    s.any_relief = int(any(s.relief))
+    other = copy.deepcopy(core)
+    other.safety.shut_glance = 0                  # the full pass on every channel
+    clock.advance_us(10000)
+    now = clock.ticks_us()
+    for k in (core, other):
+        k.safety.dt_us = 10000
+        k.safety.after_update(k.pressure_pa, now)
+    assert _state(core.safety) == _state(other.safety)
+    assert _state(core.ctrl) == _state(other.ctrl)
+
+
+def test_after_updates_short_path_runs_and_writes_what_its_full_pass_writes():
+    """(the test above compares something: the short path runs, and its writes show)"""
+    core, clock = _core()
+    s, c = core.safety, core.ctrl
+    for i in range(N):
+        core.pressure_pa[i] = 0
+        s.fault[i] = FAULT_SENSOR
+        s.low_pa[i] = _NO_LOW
+        s.low_wait[i] = 1
+        s.rest_pa[i] = 0
+        s.shut_us[i] = s.lead_us
+        s.closed_pa[i] = -10 ** 5 if i == 0 else 0     # ch1 reads above its bound
+        s.watch[i] = 0
+        s.grow[i] = 0
+        s.win_on[i] = 1
+        s.vw_on[i] = 1
+        s.vgrow[i] = 1
+        s.hold_n[i] = 7
+    c.open_in[7] = 1                             # filling: never the short path
+    other = copy.deepcopy(core)
+    other.safety.shut_glance = 0
+    for k in (core, other):
+        k.safety.after_update(k.pressure_pa, clock.ticks_us())
+    assert all(s.watch) and not any(s.vgrow) and not any(s.vw_on[:7]) and not any(s.win_on[:7])
+    assert all(w == 5 for w in s.low_wait[:7]) and not any(s.hold_n) and s.grow[7]
+    assert s.pump_rising[c.pump_in[0]]
+    assert _state(s) == _state(other.safety) and _state(c) == _state(other.ctrl)
