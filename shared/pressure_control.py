@@ -222,6 +222,11 @@ class PressureController:
         follow_pa = self.follow_pa
         follow_us = self.follow_us
         age = self.age_ticks
+        rate = self.rate_pa                 # (_track's)
+        last_age = self.last_age
+        since = self.since_fresh
+        n_fresh = self.n_fresh
+        prev = self.prev_pa
         pumps[:] = self.no_pumps          # (a slice copy: no loop, no allocation)
         for i in range(self.n):
             v = venting[i]
@@ -262,9 +267,24 @@ class PressureController:
                     p = self._aim(i, p)
                     e = 0
             elif o_in[i] or o_out[i]:
-                # an open path: where the chamber is now, from an old reading
+                # an open path: where the chamber is now, from an old reading (its
+                # rate: _track(i, p, 4), inlined, as this runs per open channel)
                 a = age[i]
-                r = self._track(i, p, 4)
+                k = since[i] + 1
+                r = rate[i]
+                fresh = a <= last_age[i]
+                last_age[i] = a
+                if not fresh:
+                    if k < 255:
+                        since[i] = k
+                else:
+                    since[i] = 0
+                    if n_fresh[i] < 255:
+                        n_fresh[i] += 1
+                    d = (p - prev[i]) // k
+                    prev[i] = p
+                    r += (d - r) // 4
+                    rate[i] = r
                 if a and (r > 0 if o_in[i] else r < 0):
                     p += r * (a + _CLOSE_LEAD_TICKS)
             # Algorithm 1: open below d - eps, close at d (eps >= 0, so the two
