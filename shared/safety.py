@@ -36,7 +36,8 @@ controller runs, for every chamber (whatever its fault state):
   that pump then may be at its limit); a reading below the chamber's lower bound (a
   closed or filling chamber loses air no faster than it leaks: an offset); a closed
   chamber whose mean reading falls, window on window, faster than any chamber leaks
-  (a drift).
+  (a drift); a fill that opens on a shut chamber read well below its floor (the
+  reading stepped down with no vacuum path open: a gain that dropped, sag_pa).
 
 Each tick counts at least the firmware's period (``tick_us``) and a closed chamber's
 leak at most a few periods a tick, whatever the clock says (it may stop, run slow or
@@ -134,6 +135,7 @@ _ROWS = const(16)              # a rate table's rows at most (sorx.calibration's
 _REST_FALL_PA = const(20)
 _NO_MIN = const(1 << 28)
 _VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (see vl_pa)
+_SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's schedule)
 
 
 def _columns(tabs, cols):
@@ -379,6 +381,15 @@ class Safety:
         # lies: either way, above atmosphere, a relief
         self.shut_us = int_array(n)
         self.rest_pa = int_array(n)
+        # its reading's floor (sag_pa: the lowest reading while the valves close, then
+        # following the reading both ways, at most _REST_FALL_PA a tick): no vacuum path
+        # is open and a closed chamber leaks far slower than that, so a reading that
+        # stays 1.5 follow steps below it for _SAG_TICKS ticks, or on which a fill
+        # opens, is not the chamber's (a
+        # gain that drops while it holds: 25 kPa read as 20.5, and the next fill's
+        # bound started there: 40.5 kPa true, tools/redteam/attacks6.py gain_on_hold)
+        self.sag_pa = int_array(n)
+        self.sag_n = byte_array(n)
         # check_readings' and after_update's short paths for a distrusted channel (0:
         # the full checks for it too, the reference the short paths are held equal to)
         self.shut_glance = 1
@@ -1198,6 +1209,16 @@ class Safety:
             if not g:
                 win_on[i] = 0
             if g or o_out[i] or pumps[p_in[i]]:
+                if (g and not f and shut_us[i] >= lead and proven[i] and plo <= v <= top
+                        and self.sag_pa[i] - v > follow + (follow >> 1)):
+                    # a fill opens on a shut chamber read 1.5 follow steps below its
+                    # floor (see sag_pa; a healthy walk's top-ups: 1.1 kPa at most,
+                    # tools/redteam/attacks4.py healthy): the reading stepped down
+                    # (a gain that dropped), not the chamber
+                    self.sensor_fault(i)
+                    self.trip = 1
+                    f = fault[i]
+                    lw = _NO_LOW
                 shut_us[i] = 0
             elif plo <= v <= top:
                 t = shut_us[i]
@@ -1206,9 +1227,30 @@ class Safety:
                     shut_us[i] = t + dt if 0 <= dt <= _LONG_US else lead
                     if not t or v > rest[i]:
                         rest[i] = v
+                    if not f:
+                        sag = self.sag_pa
+                        if not t or v < sag[i]:
+                            sag[i] = v          # (the lowest: see sag_pa)
+                        self.sag_n[i] = 0
                 elif v - rest[i] > follow2 and v > self.relief_pa and not self.relief[i]:
                     self.begin_relief(i)        # it rose, shut: an uncommanded rise
                 else:
+                    if not f:
+                        sag = self.sag_pa
+                        k = sag[i] - v
+                        if k > follow + (follow >> 1) and proven[i]:
+                            # below its floor (see sag_pa): the floor waits
+                            k = self.sag_n[i] + 1
+                            self.sag_n[i] = k
+                            if k >= _SAG_TICKS:
+                                self.sensor_fault(i)
+                                self.trip = 1
+                                f = fault[i]
+                                lw = _NO_LOW
+                        else:
+                            self.sag_n[i] = 0
+                            sag[i] -= k if -_REST_FALL_PA <= k <= _REST_FALL_PA else (
+                                _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
                     # it follows the chamber (a leak, a drift) both ways, at most
                     # _REST_FALL_PA a tick: it settles at the noise's middle (a rest
                     # that only fell sank to the noise's lowest, and at 0.6 kPa of
@@ -1353,5 +1395,6 @@ class Safety:
         if f:
             self.fault[i] = FAULT_NONE
             self.over[i] = 0
+            self.shut_us[i] = 0             # (its rest, floor and base start afresh)
             self.ctrl.off(i)
         return OK

@@ -128,7 +128,7 @@ core.set_channel(6, 0, 0)
 h5 = core.safety.hi_pa[4]
 h6 = core.safety.hi_pa[5]
 r[4] = 26000                    # ch5 closed, within its band, read well below its bound
-r[5] -= 2500                    # ch6 closed (OFF), read 2.5 kPa lower (within its low bound)
+r[5] -= 2000                    # ch6 closed (OFF), read 2 kPa lower (within its low bound and its floor)
 micropython.heap_lock()
 try:
     for k in range(3000):       # 30 s, across the clock's wrap
