@@ -53,14 +53,24 @@ CEILINGS = {
     "eps_kpa": (0.0, 50.0),
     "plausible_kpa": (-101.3, 200.0),
     "fill_kpa_s": (1.0, 1000.0),          # worst-case fill rate from atmosphere
-    "fill_stall_kpa": (1.0, 500.0),       # where that worst-case fill would stop
+    # where that worst-case fill would stop (at least STALL_FLOOR_KPA); above 80 the
+    # bound near the limit rises far faster than any chamber there and a healthy
+    # chamber's reading "did not follow" it (the twin: 80 clean, 90-500 faulted a
+    # healthy walk or teleop's chambers, tools/redteam/attacks6.py cal_edge stall500)
+    "fill_stall_kpa": (1.0, 80.0),
     "length_mm": (1.0, 10000.0),
     # above the sensor's noise; at most 1.5 (with onset_s and fill_min_kpa_s at their
     # ceiling and floor: 2 kPa let a gain of 0.8 through, 39.4-41.1 kPa true;
     # tools/redteam/loosest_calibration.py)
-    "follow_kpa": (0.2, 1.5),
+    # and at least 1.0: a follow step is the readings' noise's reach (the twin's 0.4
+    # kPa sigma: at 0.8 a healthy teleop faulted, at 0.2-0.6 every channel; 1.0 clean,
+    # tools/redteam/attacks6.py cal_edge follow02)
+    "follow_kpa": (1.0, 1.5),
     "follow_s": (0.05, 1.0),              # the stuck-sensor check must act within 1 s
-    "lead_s": (0.0, 0.5),                 # the valves' and pumps' delay, a tick, the sensor's age
+    # the valves' and pumps' delay, a tick, the sensor's age: at least 0.06 (the twin's
+    # 25 ms valves, a 10 ms tick and the reading's age; at 0-0.04 a healthy hold, walk
+    # or turn faulted, 0.06 clean: tools/redteam/attacks6.py cal_edge lead0only)
+    "lead_s": (0.06, 0.5),
     # from lead_s after a path opens, its reading moves at a share of its path's
     # slowest rate that grows to all of it at onset_s (a pump spinning up): longer, a
     # reading that lags or reads low passes (at 0.5 s a gain of 0.75 reached 39.1 kPa;

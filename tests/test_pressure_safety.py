@@ -270,6 +270,10 @@ BAD_CALIBRATIONS = {
     "fill_too_slow": {"parts": {"bending": {"fill_kpa_s": 0.01}}},
     "stall_below_limit": {"parts": {"bending": {"fill_stall_kpa": 30}}},
     "limit_above_plausible": {"plausible_kpa": [-95, 30]},
+    # accepted once, each faulted a healthy twin (tools/redteam/attacks6.py cal_edge)
+    "no_lead": {"sensor_check": {"lead_s": 0.0}},
+    "follow_step_in_the_noise": {"sensor_check": {"follow_kpa": 0.2}},
+    "stall_far_above_the_pump": {"parts": {"extension": {"fill_stall_kpa": 500}}},
 }
 
 
@@ -541,7 +545,8 @@ def test_a_tick_hung_for_the_longest_accepted_watchdog_keeps_the_chamber_within_
 
 # ---- the loosest calibration accepted, behind a sensor gain --------------------------
 
-@pytest.mark.parametrize("ch, gain, lead_s", [(5, 0.8, 0.0), (8, 0.82, 0.08)])
+@pytest.mark.parametrize("ch, gain, lead_s", [(5, 0.8, calibration.CEILINGS["lead_s"][0]),
+                                            (8, 0.82, 0.08)])
 def test_the_loosest_accepted_calibration_still_catches_a_gain_of_0_8(ch, gain, lead_s):
     """Every sensor_check key at its loosest, the fill keys at their floors, leak_tau_s
     at its ceiling; ch's sensor reads `gain` of its chamber and it is told 33 kPa (with

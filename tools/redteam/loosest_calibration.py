@@ -21,7 +21,7 @@ from sorx.sim2d.faults import Bench  # noqa: E402
 CLAIM_KPA = 38.0
 
 
-def loosest(lead_s=0.0):
+def loosest(lead_s=C.CEILINGS["lead_s"][0]):
     """Overrides that make every accepted number as loose as the loader allows."""
     fill = C.FILL_FLOOR_KPA_S
     fmin = max(C.MIN_FILL_FLOOR_KPA_S, C.MIN_FILL_RATIO * fill)
@@ -45,7 +45,7 @@ def peak(cal, ch, gain, kpa=33.0, run_s=5.0):
 
 def main(argv):
     gains = [float(g) for g in argv] or [0.7, 0.75, 0.8, 0.82, 0.85]
-    for lead_s in (0.0, 0.08):
+    for lead_s in (C.CEILINGS["lead_s"][0], 0.08):
         over = loosest(lead_s)
         cal = C.load(overrides=over)
         print("loosest accepted, lead_s %g: %s" % (lead_s, over["sensor_check"]))
