@@ -350,6 +350,10 @@ class Safety:
         # that a clock that stops or runs slow does not stop the fill bound (0: none)
         self.tick_us = 0
         self.dt_us = 0
+        # the last 8 ticks' lengths (us, newest at dts_k - 1): a reading age_ticks old
+        # shows the chamber that long ago in time, a slow tick among them too (_aged)
+        self.dts = int_array(8)
+        self.dts_k = 0
         self.last_pa = self.hi_pa          # the tick's readings (check_readings')
         self.last_us = 0
         self.any_blocked = 0                # some ctrl.blocked[j] is set
@@ -619,6 +623,9 @@ class Safety:
             dt = self.tick_us                   # a clock stopped or slow: a tick's worth
         self.dt_us = dt
         dt_lag = dt if 0 <= dt <= _LONG_US else self.tick_us    # (the lag's, below)
+        k = self.dts_k
+        self.dts[k] = dt_lag
+        self.dts_k = (k + 1) & 7
         low = self.low_pa
         low_by = self.follow_pa + self.follow_pa
         prev = self.prev_pa
@@ -726,7 +733,10 @@ class Safety:
                     # calibration below the pump's true rate
                     stall = self.stall_pa[i]
                     r = self.fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
-                    if v - h - (r * dt + 999) // 1000 > follow + follow:
+                    # (the two follow steps hold a reading's lag of a few periods; a
+                    # slow tick among the last 8 adds its excess: a fresh reading after
+                    # it shows that much more fill at once)
+                    if v - h - (r * self._slow_us(dt) + 999) // 1000 > follow + follow:
                         self.sensor_fault(i)
                         blind = 1
                         self.trip = 1
@@ -794,7 +804,7 @@ class Safety:
                             w = k
                         win_min_pa[i] = w
                         # (a reading `age` ticks old shows the chamber that long ago)
-                        if v - win_pa[i] < w - r * ctrl.age_ticks[i]:
+                        if v - win_pa[i] < w - self._aged(r, ctrl.age_ticks[i]):
                             # it rose slower than its share of the pump fills a chamber:
                             # its reading is not the chamber's pressure (a gain too low),
                             # or the air went to a chamber whose valve sticks open and
@@ -876,8 +886,8 @@ class Safety:
                 # (an old reading, age_ticks, lags the chamber by as far as the bound
                 # rises while it ages)
                 if not blind and g:
-                    x = self.lag_pa + ctrl.age_ticks[i] * (
-                        self._rise_pa_ms(i, v) * dt_lag // 1000)
+                    x = self.lag_pa + self._aged(
+                        self._rise_pa_ms(i, v) * dt_lag // 1000, ctrl.age_ticks[i])
                     if not ok or (v + x < h and v - self.fo_pa[i] + x < h - self.fo_hi[i]):
                         self.sensor_fault(i)   # it filled and the reading did not follow
                         blind = 1
@@ -892,6 +902,32 @@ class Safety:
         if shut_any:
             self.any_blocked = 1
             self.trip = 1
+
+    def _slow_us(self, dt):
+        """dt, or the last 8 ticks' time beyond 7 periods if more (a slow tick)."""
+        t = 0
+        for k in range(8):
+            t += self.dts[k]
+        t -= 7 * self.tick_us
+        return t if t > dt else dt
+
+    def _aged(self, x, a):
+        """x, an amount over this tick (dt_us), over the last `a` ticks' time instead
+        (a reading `a` ticks old: a slow tick among them shows that much more)."""
+        dt = self.dt_us
+        if a <= 0 or dt <= 0 or dt > _LONG_US:
+            return x * a
+        dts = self.dts
+        k = self.dts_k
+        t = 0
+        n = a if a < 8 else 8
+        while n:
+            k = (k - 1) & 7
+            t += dts[k]
+            n -= 1
+        if a > 8:
+            t = t * a // 8
+        return x * ((t << 4) // dt) >> 4
 
     def _rate(self, ps, rs, i, v):
         """Rate table rs of channel i at pressure v (Pa), Pa per ms: linear between
@@ -929,9 +965,9 @@ class Safety:
                 # a reading `a` ticks old shows the chamber then, when the bound stood
                 # a ticks' fall higher (the smaller of the fastest's there and here)
                 s = s - b - 1                   # (this tick's fall, rounded down)
-                up = b + a * s
+                up = b + self._aged(s, a)
                 s2 = (self._rate(self.vt_p, self.vt_hi, i, up) * dt // self.vl_n[i]) // 1000
-                b = up if s2 >= s else b + a * s2
+                b = up if s2 >= s else b + self._aged(s2, a)
             if b != _NO_LOW and self._vent_low(i, v, b):
                 self.vw_on[i] = 0
                 return
@@ -968,7 +1004,7 @@ class Safety:
                 # fastest's; vl_pa bounds where the chamber can be meanwhile)
                 self.vw_on[i] = 1
                 self.vw_min_pa[i] = fell - 2 * self.follow_pa
-                self.vw_max2_pa[i] = fell + 2 * self.follow_pa + h * ctrl.age_ticks[i]
+                self.vw_max2_pa[i] = fell + 2 * self.follow_pa + self._aged(h, ctrl.age_ticks[i])
         else:
             r = self._rate(self.vt_p, self.vt_lo, i, v) * dt // 1000 // n
             t = self.vw_us[i]
@@ -977,7 +1013,7 @@ class Safety:
                 r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
             self.vw_min_pa[i] += r
             self.vw_max2_pa[i] += h
-        if (fell > self.vw_max_pa[i] or fell < self.vw_min_pa[i] - r * ctrl.age_ticks[i]
+        if (fell > self.vw_max_pa[i] or fell < self.vw_min_pa[i] - self._aged(r, ctrl.age_ticks[i])
                 or (self.vw_on[i] == 1 and fell > self.vw_max2_pa[i])):
             self.sensor_fault(i)
             self.trip = 1
@@ -1223,8 +1259,15 @@ class Safety:
             elif plo <= v <= top:
                 t = shut_us[i]
                 if t < lead:
-                    # the highest reading while the valves close (the noise's top)
-                    shut_us[i] = t + dt if 0 <= dt <= _LONG_US else lead
+                    # the highest reading while the valves close (the noise's top);
+                    # a tick counts at most its period: the readings' age is in ticks
+                    # (a board's schedule), so a slow tick (60 ms) shows a reading from
+                    # before it and the wait lasts lead_s in ticks too (a healthy
+                    # chamber relieved as its fill's lagging reading came in)
+                    k = dt if 0 <= dt <= _LONG_US else lead
+                    if 0 < self.tick_us < k:
+                        k = self.tick_us
+                    shut_us[i] = t + k
                     if not t or v > rest[i]:
                         rest[i] = v
                     if not f:

@@ -41,20 +41,29 @@ from sorx.ticks import ManualClock
 from fake_hal import FakeHAL
 
 hal = FakeHAL()
+hal.age_ticks = bytearray((1, 2, 3, 4, 1, 2, 3, 4))
 clock = ManualClock((1 << 30) - 1000000)   # wraps during the run
 core = Core(hal, clock, command_timeout_ms=0)
 r = hal.readings_pa
 v = hal.valves
 
 def step(k):
-    clock.advance_us(10000)
+    n = 6 if k % 10 == 9 else 1     # a slow tick (60 ms) every 10th
+    clock.advance_us(10000 * n)
     if v[0]:
-        r[0] += 400                 # ch1 fills
+        r[0] += 400 * n             # ch1 fills
+    if v[8]:
+        r[4] += 800 * n             # ch5 fills ...
+    if v[9]:
+        r[4] -= 450 * n             # ... and vents (45 kPa/s: within vent_kpa_s above 0)
     if k == 150:
-        r[0] = r[0] * 82 // 100     # its gain drops while it holds
+        r[0] = r[0] * 82 // 100     # ch1's gain drops while it holds
+    if k == 100:
+        core.set_channel(5, 2, 5000)
     core.tick()
 
 core.set_channel(1, 1, 25000)
+core.set_channel(5, 1, 30000)
 for k in range(10):
     step(-1)
 micropython.heap_lock()
@@ -63,13 +72,14 @@ try:
         step(k)
 finally:
     micropython.heap_unlock()
-print(list(core.safety.fault), core.trips)
+print(list(core.safety.fault), core.trips, core.safety.dts_k)
 """
 
 
 @pytest.mark.micropython
-def test_the_shut_floor_ticks_allocation_free_in_micropython():
+def test_the_shut_floor_and_slow_ticks_allocate_nothing_in_micropython():
     import mpy
     out, _ = mpy.run(SAG_TICKS)
     faults = [int(x) for x in out.split("]")[0].strip("[ ").split(",")]
     assert faults[0] == FAULT_SENSOR, out
+    assert faults[4] == 0, out              # (ch5 filled and vented across slow ticks)
