@@ -36,7 +36,8 @@ controller runs, for every chamber (whatever its fault state):
   that pump then may be at its limit); a reading below the chamber's lower bound (a
   closed or filling chamber loses air no faster than it leaks: an offset); a closed
   chamber whose mean reading falls, window on window, faster than any chamber leaks
-  (a drift).
+  (a drift); a fill that opens on a shut chamber read well below its floor (the
+  reading stepped down with no vacuum path open: a gain that dropped, sag_pa).
 
 Each tick counts at least the firmware's period (``tick_us``) and a closed chamber's
 leak at most a few periods a tick, whatever the clock says (it may stop, run slow or
@@ -81,6 +82,7 @@ FAULT_ZERO = const(3)         # the boot zero was out of the sensor's tolerance
 FAULT_NAMES = ("none", "over_limit", "sensor", "zero_out_of_range")
 _TICKS_HALF = const(0x20000000)  # (sorx.ticks': the wrap, inlined)
 _LONG_US = const(1000000)     # a tick gap this long with a pump on exhausts the bound
+_DTS_LAST = const(7)          # the last 8 ticks' lengths (dts): a ring's index, not a counter
 # A closed chamber loses its gauge pressure no faster than exp(-t / leak_tau_s) (the
 # calibration's, at least the twin's 60 s): the bound may fall only as the tightest
 # chamber would. A bound that falls faster than the chamber (it fell 1 kPa/s, the
@@ -134,6 +136,7 @@ _ROWS = const(16)              # a rate table's rows at most (sorx.calibration's
 _REST_FALL_PA = const(20)
 _NO_MIN = const(1 << 28)
 _VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (see vl_pa)
+_SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's schedule)
 
 
 def _columns(tabs, cols):
@@ -348,6 +351,10 @@ class Safety:
         # that a clock that stops or runs slow does not stop the fill bound (0: none)
         self.tick_us = 0
         self.dt_us = 0
+        # the last 8 ticks' lengths (us, newest at dts_k - 1): a reading age_ticks old
+        # shows the chamber that long ago in time, a slow tick among them too (_aged)
+        self.dts = int_array(8)
+        self.dts_k = 0
         self.last_pa = self.hi_pa          # the tick's readings (check_readings')
         self.last_us = 0
         self.any_blocked = 0                # some ctrl.blocked[j] is set
@@ -381,8 +388,17 @@ class Safety:
         # follow steps above it is a relief too)
         self.shut_us = int_array(n)
         self.rest_pa = int_array(n)
-        # check_readings' short paths for a distrusted channel (0: the full checks
-        # for it too, the reference the short path is held equal to)
+        # its reading's floor (sag_pa: the lowest reading while the valves close, then
+        # following the reading both ways, at most _REST_FALL_PA a tick): no vacuum path
+        # is open and a closed chamber leaks far slower than that, so a reading that
+        # stays 1.5 follow steps below it for _SAG_TICKS ticks, or on which a fill
+        # opens, is not the chamber's (a
+        # gain that drops while it holds: 25 kPa read as 20.5, and the next fill's
+        # bound started there: 40.5 kPa true, tools/redteam/attacks6.py gain_on_hold)
+        self.sag_pa = int_array(n)
+        self.sag_n = byte_array(n)
+        # check_readings' and after_update's short paths for a distrusted channel (0:
+        # the full checks for it too, the reference the short paths are held equal to)
         self.shut_glance = 1
         # (the buffers check_readings reads: none is ever rebound)
         self._check_bufs = (
@@ -603,7 +619,7 @@ class Safety:
                 if v > lim[i]:
                     self.begin_relief(i)
                 else:
-                    self._shut(i, v, dt)        # (every path is shut here)
+                    self._shut(i, v, dt, 0)     # (every path is shut here)
 
     def relief_vents(self):
         """The safe state's pins (STOP, a loop fault, boot) in the controller's buffers,
@@ -651,6 +667,9 @@ class Safety:
             dt = self.tick_us                   # a clock stopped or slow: a tick's worth
         self.dt_us = dt
         dt_lag = dt if 0 <= dt <= _LONG_US else self.tick_us    # (the lag's, below)
+        k = self.dts_k
+        self.dts[k] = dt_lag
+        self.dts_k = (k + 1) & _DTS_LAST
         low = self.low_pa
         low_by = self.follow_pa + self.follow_pa
         prev = self.prev_pa
@@ -758,7 +777,10 @@ class Safety:
                     # calibration below the pump's true rate
                     stall = self.stall_pa[i]
                     r = self.fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
-                    if v - h - (r * dt + 999) // 1000 > follow + follow:
+                    # (the two follow steps hold a reading's lag of a few periods; a
+                    # slow tick among the last 8 adds its excess: a fresh reading after
+                    # it shows that much more fill at once)
+                    if v - h - (r * self._slow_us(dt) + 999) // 1000 > follow + follow:
                         self.sensor_fault(i)
                         blind = 1
                         self.trip = 1
@@ -826,7 +848,7 @@ class Safety:
                             w = k
                         win_min_pa[i] = w
                         # (a reading `age` ticks old shows the chamber that long ago)
-                        if v - win_pa[i] < w - r * ctrl.age_ticks[i]:
+                        if v - win_pa[i] < w - self._aged(r, ctrl.age_ticks[i]):
                             # it rose slower than its share of the pump fills a chamber:
                             # its reading is not the chamber's pressure (a gain too low),
                             # or the air went to a chamber whose valve sticks open and
@@ -908,8 +930,8 @@ class Safety:
                 # (an old reading, age_ticks, lags the chamber by as far as the bound
                 # rises while it ages)
                 if not blind and g:
-                    x = self.lag_pa + ctrl.age_ticks[i] * (
-                        self._rise_pa_ms(i, v) * dt_lag // 1000)
+                    x = self.lag_pa + self._aged(
+                        self._rise_pa_ms(i, v) * dt_lag // 1000, ctrl.age_ticks[i])
                     if not ok or (v + x < h and v - self.fo_pa[i] + x < h - self.fo_hi[i]):
                         self.sensor_fault(i)   # it filled and the reading did not follow
                         blind = 1
@@ -924,6 +946,32 @@ class Safety:
         if shut_any:
             self.any_blocked = 1
             self.trip = 1
+
+    def _slow_us(self, dt):
+        """dt, or the last 8 ticks' time beyond 7 periods if more (a slow tick)."""
+        t = 0
+        for k in range(8):
+            t += self.dts[k]
+        t -= 7 * self.tick_us
+        return t if t > dt else dt
+
+    def _aged(self, x, a):
+        """x, an amount over this tick (dt_us), over the last `a` ticks' time instead
+        (a reading `a` ticks old: a slow tick among them shows that much more)."""
+        dt = self.dt_us
+        if a <= 0 or dt <= 0 or dt > _LONG_US:
+            return x * a
+        dts = self.dts
+        k = self.dts_k
+        t = 0
+        n = a if a < 8 else 8
+        while n:
+            k = (k - 1) & _DTS_LAST
+            t += dts[k]
+            n -= 1
+        if a > 8:
+            t = t * a // 8
+        return x * ((t << 4) // dt) >> 4
 
     def _rate(self, ps, rs, i, v):
         """Rate table rs of channel i at pressure v (Pa), Pa per ms: linear between
@@ -961,9 +1009,9 @@ class Safety:
                 # a reading `a` ticks old shows the chamber then, when the bound stood
                 # a ticks' fall higher (the smaller of the fastest's there and here)
                 s = s - b - 1                   # (this tick's fall, rounded down)
-                up = b + a * s
+                up = b + self._aged(s, a)
                 s2 = (self._rate(self.vt_p, self.vt_hi, i, up) * dt // self.vl_n[i]) // 1000
-                b = up if s2 >= s else b + a * s2
+                b = up if s2 >= s else b + self._aged(s2, a)
             if b != _NO_LOW and self._vent_low(i, v, b):
                 self.vw_on[i] = 0
                 return
@@ -1000,7 +1048,7 @@ class Safety:
                 # fastest's; vl_pa bounds where the chamber can be meanwhile)
                 self.vw_on[i] = 1
                 self.vw_min_pa[i] = fell - 2 * self.follow_pa
-                self.vw_max2_pa[i] = fell + 2 * self.follow_pa + h * ctrl.age_ticks[i]
+                self.vw_max2_pa[i] = fell + 2 * self.follow_pa + self._aged(h, ctrl.age_ticks[i])
         else:
             r = self._rate(self.vt_p, self.vt_lo, i, v) * dt // 1000 // n
             t = self.vw_us[i]
@@ -1009,7 +1057,7 @@ class Safety:
                 r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
             self.vw_min_pa[i] += r
             self.vw_max2_pa[i] += h
-        if (fell > self.vw_max_pa[i] or fell < self.vw_min_pa[i] - r * ctrl.age_ticks[i]
+        if (fell > self.vw_max_pa[i] or fell < self.vw_min_pa[i] - self._aged(r, ctrl.age_ticks[i])
                 or (self.vw_on[i] == 1 and fell > self.vw_max2_pa[i])):
             self.sensor_fault(i)
             self.trip = 1
@@ -1173,7 +1221,10 @@ class Safety:
         vg = self.vgrow
         vw_on = self.vw_on
         shut_us = self.shut_us
+        rest = self.rest_pa
+        lead = self.lead_us
         top = self.plausible_hi_pa
+        glance = self.shut_glance
         fills[:] = ctrl.no_pumps
         rising[:] = ctrl.no_pumps
         vents[:] = ctrl.no_pumps
@@ -1185,6 +1236,22 @@ class Safety:
             g = o_in[i]
             f = fault[i]
             lw = low[i]
+            if (f == FAULT_SENSOR and not g and lw == _NO_LOW and glance and not o_out[i]
+                    and not pumps[p_in[i]] and low_wait[i] and v == rest[i]
+                    and shut_us[i] >= lead and plo <= v <= top):
+                # distrusted, shut (no pump on its fill path) and at its rest, its
+                # vacuum path's wait running: what the steps below do for it, in short
+                # (the board's worst tick: tests/test_safety_glance.py holds the two equal)
+                vg[i] = 0
+                vw_on[i] = 0
+                if v - closed[i] > follow2:
+                    rising[p_in[i]] = 1
+                watch[i] = 1
+                grow[i] = 0
+                win_on[i] = 0
+                low_wait[i] = _LOW_WAIT
+                hold_n[i] = 0
+                continue
             if o_out[i]:
                 vents[p_out[i]] += 1
                 vg[i] = 1
@@ -1230,9 +1297,22 @@ class Safety:
             if not g:
                 win_on[i] = 0
             if g or o_out[i] or pumps[p_in[i]]:
+                if (g and not f and shut_us[i] >= lead and proven[i] and plo <= v <= top
+                        and self.sag_pa[i] - v > follow + (follow >> 1)):
+                    # a fill opens on a shut chamber read 1.5 follow steps below its
+                    # floor (see sag_pa; a healthy walk's top-ups: 1.1 kPa at most,
+                    # tools/redteam/attacks4.py healthy): the reading stepped down
+                    # (a gain that dropped), not the chamber
+                    self.sensor_fault(i)
+                    self.trip = 1
+                    f = fault[i]
+                    lw = _NO_LOW
                 shut_us[i] = 0
             elif plo <= v <= top:
-                self._shut(i, v, dt)
+                if self._shut(i, v, dt, 1):
+                    self.trip = 1               # its reading stepped down (see sag_pa)
+                    f = fault[i]
+                    lw = _NO_LOW
             if o_out[i] or f == FAULT_SENSOR:
                 if not low_wait[i]:
                     # a vacuum path opens on a settled chamber: its bound from below
@@ -1293,28 +1373,61 @@ class Safety:
                         else:
                             self._hold(i, dt_ms)
 
-    def _shut(self, i, v, dt):
+    def _shut(self, i, v, dt, sag_on):
         """Channel i shut (its paths closed, its fill pump off), its reading v
         plausible: after lead_s it rests at rest_pa, and a rise two follow steps above
-        it, above atmosphere, is a relief (an uncommanded rise)."""
+        it, above atmosphere, is a relief (an uncommanded rise). With sag_on, a reading
+        that stays 1.5 follow steps below its floor (sag_pa) is a sensor fault: 1 if
+        that latched here."""
         t = self.shut_us[i]
         rest = self.rest_pa
-        if t < self.lead_us:
-            # the highest reading while the valves close (the noise's top)
-            self.shut_us[i] = t + dt if 0 <= dt <= _LONG_US else self.lead_us
+        lead = self.lead_us
+        follow = self.follow_pa
+        judge = sag_on and not self.fault[i]
+        if t < lead:
+            # the highest reading while the valves close (the noise's top); a tick
+            # counts at most its period: the readings' age is in ticks (a board's
+            # schedule), so a slow tick (60 ms) shows a reading from before it and the
+            # wait lasts lead_s in ticks too (a healthy chamber relieved as its fill's
+            # lagging reading came in)
+            k = dt if 0 <= dt <= _LONG_US else lead
+            if 0 < self.tick_us < k:
+                k = self.tick_us
+            self.shut_us[i] = t + k
             if not t or v > rest[i]:
                 rest[i] = v
-        elif v - rest[i] > self.follow_pa + self.follow_pa and v > self.relief_pa \
-                and not self.relief[i]:
+            if judge:
+                sag = self.sag_pa
+                if not t or v < sag[i]:
+                    sag[i] = v          # (the lowest: see sag_pa)
+                self.sag_n[i] = 0
+            return 0
+        if v - rest[i] > follow + follow and v > self.relief_pa and not self.relief[i]:
             self.begin_relief(i)        # it rose, shut: an uncommanded rise
-        else:
-            # it follows the chamber (a leak, a drift) both ways, at most
-            # _REST_FALL_PA a tick: it settles at the noise's middle (a rest
-            # that only fell sank to the noise's lowest, and at 0.6 kPa of
-            # noise a reading's top then lay two follow steps above it)
-            k = v - rest[i]
-            rest[i] += k if -_REST_FALL_PA <= k <= _REST_FALL_PA else (
-                _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
+            return 0
+        latched = 0
+        if judge:
+            sag = self.sag_pa
+            k = sag[i] - v
+            if k > follow + (follow >> 1) and self.proven[i]:
+                # below its floor (see sag_pa): the floor waits
+                k = self.sag_n[i] + 1
+                self.sag_n[i] = k
+                if k >= _SAG_TICKS:
+                    self.sensor_fault(i)
+                    latched = 1
+            else:
+                self.sag_n[i] = 0
+                sag[i] -= k if -_REST_FALL_PA <= k <= _REST_FALL_PA else (
+                    _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
+        # it follows the chamber (a leak, a drift) both ways, at most _REST_FALL_PA a
+        # tick: it settles at the noise's middle (a rest that only fell sank to the
+        # noise's lowest, and at 0.6 kPa of noise a reading's top then lay two follow
+        # steps above it)
+        k = v - rest[i]
+        rest[i] += k if -_REST_FALL_PA <= k <= _REST_FALL_PA else (
+            _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
+        return latched
 
     def _hold(self, i, dt_ms):
         """Two windows of a closed chamber's readings are in: compare their means."""
@@ -1394,5 +1507,6 @@ class Safety:
         if f:
             self.fault[i] = FAULT_NONE
             self.over[i] = 0
+            self.shut_us[i] = 0             # (its rest, floor and base start afresh)
             self.ctrl.off(i)
         return OK

@@ -22,6 +22,8 @@ def test_every_counter_in_the_core_wraps_by_one_of_those_masks():
         for _name, mask in re.findall(r"([\w.]+) = \([\w.]+ \+ 1\) & (\w+)", f.read_text()):
             if mask == "0xFFFF":
                 continue              # an id of 16 bits on the wire (frame seq, session)
+            if mask == "_DTS_LAST":
+                continue              # a ring buffer's index (safety's last 8 tick lengths)
             seen += 1
             assert mask in MASKS and f.stem in [m.__name__.split(".")[-1]
                                                 for m in MASKS[mask]], (f.name, mask)

@@ -128,7 +128,7 @@ core.set_channel(6, 0, 0)
 h5 = core.safety.hi_pa[4]
 h6 = core.safety.hi_pa[5]
 r[4] = 26000                    # ch5 closed, within its band, read well below its bound
-r[5] -= 2500                    # ch6 closed (OFF), read 2.5 kPa lower (within its low bound)
+r[5] -= 2000                    # ch6 closed (OFF), read 2 kPa lower (within its low bound and its floor)
 micropython.heap_lock()
 try:
     for k in range(3000):       # 30 s, across the clock's wrap
@@ -150,7 +150,7 @@ print(h5, core.safety.hi_pa[4], h6, core.safety.hi_pa[5])
 @pytest.mark.micropython
 def test_the_leak_bound_ticks_allocation_free_in_micropython():
     import mpy
-    out, _ = mpy.run(LEAK_TICKS)
+    out, _ = mpy.run(LEAK_TICKS, fuel=3_000_000_000)   # (3240 ticks of the core)
     h5, h5_after, h6, h6_after = (int(x) for x in out.split())
     # 30 s of a 60 s leak: the bound falls by at most a third of it, and does fall
     assert h5 * 0.6 <= h5_after < h5, (h5, h5_after)
