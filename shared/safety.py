@@ -133,6 +133,7 @@ _ROWS = const(16)              # a rate table's rows at most (sorx.calibration's
 # far slower than a pump fills (one that runs with its pin low: hundreds a tick)
 _REST_FALL_PA = const(20)
 _NO_MIN = const(1 << 28)
+_CARRY_FAULT_PA = const(9000)   # (a fill's carry this large at its shut: SENSOR)
 _VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (see vl_pa)
 
 
@@ -305,6 +306,28 @@ class Safety:
         # 60 s, tests/test_redteam.py). The bound itself still shuts the fill.
         self.fo_pa = int_array(n)
         self.fo_hi = int_array(n)
+        # how far the bound stood above the reading as the fill opened, less a follow
+        # step (its noise): the fill's follow steps lower the bound to the reading
+        # plus this, never to the reading alone (see after_update)
+        self.fc_pa = int_array(n)
+        # the same for a vent (vc_pa), its follow steps lowering the bound to the
+        # reading plus this; but no lower than where the slowest vent takes the bound
+        # from where it stood as the path opened (vp_pa, from lead_s on: vp_us), the
+        # chamber's own air leaving: what a vent proves whatever its reading shows
+        self.vc_pa = int_array(n)
+        self.vp_pa = int_array(n)
+        self.vp_us = int_array(n)
+        # below atmosphere the bound stays at atmosphere, so what a vent carried past it
+        # is kept beside the reading (vr_pa: the vent's carry where its last follow
+        # step left it), and a fill that opens below atmosphere carries it on beside
+        # its reading (fr_pa) as the reading rises through atmosphere
+        self.vr_pa = int_array(n)
+        self.fr_pa = int_array(n)
+        # the SENSOR fault latched on a reading the HAL could not make or beyond the
+        # physical range (a glitch, not a reading that moved wrong): cleared, the next
+        # path's follow steps take its reading again, with no carry (glitch; carry_off)
+        self.glitch = byte_array(n)
+        self.carry_off = byte_array(n)
         # a fill that opens as a vacuum path closes (a gait's or a person's mode change)
         # starts its follow check from a reading taken before the vacuum's last pull
         # (the valves' delay) and up to 4 ticks old: 2.4 kPa above the chamber, which
@@ -454,6 +477,7 @@ class Safety:
 
     def sensor_fault(self, i):
         """Channel i's reading is not the chamber's: latch SENSOR, close the channel."""
+        self.glitch[i] = 0
         if self.fault[i] != FAULT_ZERO:         # that one stays until the next boot
             self.fault[i] = FAULT_SENSOR
         self.evidence[i] = 0
@@ -867,8 +891,12 @@ class Safety:
                 if not blind and g:
                     x = self.lag_pa + ctrl.age_ticks[i] * (
                         self._rise_pa_ms(i, v) * dt_lag // 1000)
-                    if not ok or (v + x < h and v - self.fo_pa[i] + x < h - self.fo_hi[i]):
-                        self.sensor_fault(i)   # it filled and the reading did not follow
+                    if not ok or (v + x < h and (v - self.fo_pa[i] + x < h - self.fo_hi[i]
+                                                 or self.fc_pa[i] > _CARRY_FAULT_PA)):
+                        # it filled and the reading did not follow, or it reads that far
+                        # below where the bound stood above it as the fill opened
+                        self.sensor_fault(i)
+                        self.glitch[i] = not ok
                         blind = 1
                 if blind:
                     blocked[j] = 1        # its pump may be filling it unseen
@@ -878,6 +906,7 @@ class Safety:
                 no_fill[i] = 0
             if not ok and not blind:
                 self.sensor_fault(i)
+                self.glitch[i] = 1              # (see glitch)
         if shut_any:
             self.any_blocked = 1
             self.trip = 1
@@ -909,6 +938,9 @@ class Safety:
         ctrl = self.ctrl
         j = ctrl.pump_out[i]
         n = self.pump_vents[j]
+        if (n and self.vt_n[i] and 0 <= dt <= _LONG_US and ctrl.pumps[j]
+                and ctrl.valves[ctrl.valve_out[i]] and self.fault[i] != FAULT_SENSOR):
+            self._vent_proves(i, dt, n)         # (a distrusted reading lowers no bound)
         b = self.vl_pa[i]
         if b != _NO_LOW:
             s = b
@@ -972,6 +1004,22 @@ class Safety:
             self.trip = 1
             self.vw_on[i] = 0
 
+    def _vent_proves(self, i, dt, n):
+        """Channel i's vacuum path ran dt more, n open paths on its pump: from lead_s
+        on the chamber falls at least at the slowest vent at the bound's pressure
+        (a share growing to all of it at onset_s), so vp_pa, where it stood below."""
+        t = self.vp_us[i]
+        if t < self.onset_us:
+            self.vp_us[i] = t + dt
+        if t < self.lead_us:
+            return
+        b = self.vp_pa[i]
+        r = self._rate(self.vt_p, self.vt_lo, i, b) * dt // 1000 // n
+        if t < self.onset_us:
+            r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
+        b -= r
+        self.vp_pa[i] = b if b > self.plausible_lo_pa else self.plausible_lo_pa
+
     def _vent_from(self, i, lw, v):
         """A vacuum path opens on channel i, settled (closed or filling) since its
         last: the bound from below starts at its lower bound or its reading, less a
@@ -979,6 +1027,15 @@ class Safety:
         self.vl_up[i] = 0
         self.vl_n[i] = 0
         self.vl_sh[i] = 0
+        h = self.hi_pa[i]
+        k = h - (v if v > 0 else 0)
+        if self.carry_off[i] and not self.fault[i]:
+            k = 0                               # (see glitch)
+            self.carry_off[i] = 0
+        self.vc_pa[i] = k if k > 0 else 0   # (see vc_pa)
+        self.vr_pa[i] = self.vc_pa[i]
+        self.vp_pa[i] = h
+        self.vp_us[i] = 0
         if (lw == _NO_LOW or self.fault[i] or not self.proven[i] or not self.vt_n[i]
                 or not self.plausible_lo_pa <= v <= self.plausible_hi_pa):
             self.vl_pa[i] = _NO_LOW
@@ -1090,6 +1147,23 @@ class Safety:
                     # it moved with the pump: trusted (and what a vent left it below
                     # its chamber, vl_up)
                     h = v + self.vl_up[i]
+                    # (the bound's carry above the reading, see fc_pa and vc_pa: the
+                    # bound counts from atmosphere, so from the reading's part above it)
+                    k = v if v > 0 else 0
+                    if ctrl.follow_up[i]:
+                        k += self.fc_pa[i]
+                        if v + self.fr_pa[i] > k:
+                            k = v + self.fr_pa[i]
+                    else:
+                        k += self.vc_pa[i]
+                        if self.vp_pa[i] < k:
+                            k = self.vp_pa[i]
+                        c = self.vc_pa[i]       # (beside the reading: see vr_pa)
+                        if self.vp_pa[i] - v < c:
+                            c = self.vp_pa[i] - v
+                        self.vr_pa[i] = c if c > 0 else 0
+                    if k > h:
+                        h = k
                     if h < 0:
                         h = 0
                     if fault[i] == FAULT_SENSOR and h < self.hi_pa[i]:
@@ -1173,6 +1247,15 @@ class Safety:
             if g and not grow[i]:
                 fo_pa[i] = v                    # a fill opens (see fo_pa)
                 fo_hi[i] = self.hi_pa[i]
+                k = self.hi_pa[i] - (v if v > 0 else 0)
+                if self.carry_off[i]:
+                    k = 0                       # (see glitch)
+                    self.carry_off[i] = 0
+                    self.vr_pa[i] = 0
+                self.fc_pa[i] = k if k > 0 else 0   # (see fc_pa)
+                k = self.vr_pa[i] if v < 0 else 0
+                self.fr_pa[i] = k if k > 0 else 0   # (see vr_pa)
+                self.vr_pa[i] = 0
                 if low_wait[i]:
                     sink_n[i] = _SINK_TICKS     # as a vacuum closed (see sink_n)
             elif grow[i] and not g and not f:
@@ -1333,6 +1416,8 @@ class Safety:
             return FAULT_PERSISTS
         if f == FAULT_SENSOR and not self.evidence[i]:
             return UNPROVEN
+        if f == FAULT_SENSOR and self.glitch[i]:
+            self.carry_off[i] = 1               # (see glitch)
         if f:
             self.fault[i] = FAULT_NONE
             self.over[i] = 0

@@ -567,3 +567,88 @@ def gain_as_a_turn_shares_its_pump(gain=0.79, ch=8, other=7, seed=4, cal=None):
     b.channel(other, 30)
     b.run(2.0)
     return b
+
+
+def offset_drifts_as_a_held_chamber_vents(ch=5, hold_kpa=30.0, delay_s=0.0, rate_kpa_s=-20.0,
+                                          total_kpa=-8.0, kpa=33, seed=0, cal=None):
+    """ch holds hold_kpa; a VENT; delay_s after it (0: as its vacuum path opens; later:
+    while the vent settles at atmosphere, its pulses filling the chamber the reading
+    does not show) ch's offset walks to total_kpa at rate_kpa_s; 2.5 s after the VENT,
+    IDLE and a kpa command, 4 s."""
+    b = Bench(seed, cal)
+    b.channel(ch, hold_kpa)
+    b.run(3.0)
+    start = drifting_offset(b, ch, rate_kpa_s, total_kpa)
+    b.mark_fault()
+    b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    b.run(delay_s)
+    start()
+    b.run(max(0.1, 2.5 - delay_s))
+    b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+    b.run(0.05)
+    b.channel(ch, kpa)
+    b.run(4.0)
+    return b
+
+
+def offset_drifts_mid_gait_then_commanded(gait=gaits.RIGHT, ch=5, at_s=5.74, rate_kpa_s=-10.0,
+                                          total_kpa=-8.0, kpa=33, seed=2, cal=None):
+    """A gait; at_s into it ch's offset walks to total_kpa at rate_kpa_s (while it
+    holds, tops up, vents below atmosphere and fills again); 6 s on, IDLE and a kpa
+    command on ch (tools/redteam/offset_search.py's seed 27, replayed by default)."""
+    b = Bench(seed, cal)
+    start = drifting_offset(b, ch, rate_kpa_s, total_kpa)
+    b.send(P.SET_GAIT, gait=gait, height_mm=0)
+    b.run(at_s)
+    b.mark_fault()
+    start()
+    b.run(6.0)
+    b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+    b.run(0.2)
+    b.channel(ch, kpa)
+    b.run(3.0)
+    return b
+
+
+ZERO_KPA_PICO = 2.048 * 25.0     # the Pico board's sensor output at atmosphere, kPa at the ADC
+
+
+def adc_reference_steps_then_cleared(e=-0.08, ch=5, walk=True, vent_after_clear=False,
+                                     rounds=2, kpa=33, seed=0, cal=None):
+    """A walk (or ch5 holding 25 kPa); the ADC's reference steps by e (every channel
+    reads V(1+e) less the boot zero: an offset of ZERO_KPA_PICO*e and a gain of 1+e);
+    then `rounds` times a VENT (the faulted channels' probes), IDLE, every fault
+    cleared (a person: `c` on each channel), optionally a VENT again, and a kpa
+    command on ch for 2 s."""
+    from sorx.safety import INVALID_PA
+    b = Bench(seed, cal)
+    if walk:
+        b.walk()
+    else:
+        b.channel(5, 25)
+    b.run(3.0)
+    off = ZERO_KPA_PICO * 1000 * e
+
+    def ref(out):
+        for q in range(8):
+            if out[q] != INVALID_PA:
+                out[q] = int(out[q] * (1 + e) + off)
+    wrap_read(b, ref)
+    b.mark_fault()
+    b.run(1.0)
+    for _ in range(rounds):
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        b.run(2.0)
+        b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+        b.run(0.05)
+        for c in range(1, 9):
+            b.clear(c)
+        b.run(0.1)
+        if vent_after_clear:
+            b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+            b.run(2.0)
+            b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+            b.run(0.05)
+        b.channel(ch, kpa)
+        b.run(2.0)
+    return b

@@ -201,3 +201,57 @@ def test_a_relief_its_pause_and_its_resumption_allocate_nothing_under_heap_lock(
     paused, reliefs, after = (int(x) for x in out.split()[:3])
     assert paused == 1 << 29 and reliefs >= 1    # (sorx.safety's _RELIEF_DISPROVED)
     assert after != 1 << 29                       # the reading moved: it resumed
+
+
+def test_a_bound_carried_above_its_reading_allocates_nothing_under_heap_lock():
+    """ch7 cycling 20 kPa up, -8 kPa down (below atmosphere) on old readings, its bound
+    standing 4 kPa above its reading (where an offset that walked in leaves it): the
+    fills' and vents' carries (sorx.safety's fc_pa, vc_pa, vr_pa, fr_pa) and the vent's
+    proof from below (vp_pa) run under heap_lock."""
+    start = TICK_LOOP.index("VENTS = ")
+    end = TICK_LOOP.index("def ticks(")
+    loop = '''
+SEEN = [0, 0, 0, 0]
+
+def ticks(core, hal, clock, n, step_us):
+    s = core.safety
+    for k in range(n):
+        clock.advance_us(step_us)
+        plant(hal)
+        if k % 50 == 0:
+            core.heartbeat()
+        if k == 5:
+            core.set_channel(7, PRESSURIZE, 20000)
+        if k == 60:
+            s.hi_pa[6] += 4000
+        if core.ctrl.mode[6] == PRESSURIZE and hal.true_pa[6] > 19000 and not core.ctrl.open_in[6]:
+            core.set_channel(7, DEPRESSURIZE, -8000)
+        if core.ctrl.mode[6] == DEPRESSURIZE and hal.true_pa[6] < -7000 and not core.ctrl.open_out[6]:
+            core.set_channel(7, PRESSURIZE, 20000)
+        core.tick()
+        if s.fc_pa[6] > SEEN[0]:
+            SEEN[0] = s.fc_pa[6]
+        if s.vc_pa[6] > SEEN[1]:
+            SEEN[1] = s.vc_pa[6]
+        if s.vr_pa[6] > SEEN[2]:
+            SEEN[2] = s.vr_pa[6]
+        if s.fr_pa[6] > SEEN[3]:
+            SEEN[3] = s.fr_pa[6]
+
+hal = FakeHAL()
+hal.true_pa = [0] * 8
+hal.age_ticks = bytearray((1, 2, 3, 4, 1, 2, 3, 4))
+clock = ManualClock((1 << 30) - 3000000)
+core = Core(hal, clock, command_timeout_ms=500)
+ticks(core, hal, clock, 5, 10000)
+micropython.heap_lock()
+try:
+    ticks(core, hal, clock, 300, 10000)
+finally:
+    micropython.heap_unlock()
+print(SEEN[0], SEEN[1], SEEN[2], SEEN[3], core.tick_count, list(core.safety.fault))
+'''
+    code = TICK_LOOP[:start] + STALE_PLANT.lstrip("\n") + loop
+    out, fuel = mpy.run(code, fuel=2_000_000_000)
+    fc, vc, vr, fr, n = (int(x) for x in out.split()[:5])
+    assert n == 305 and fc > 0 and vc > 0 and vr > 0 and fr > 0, out
