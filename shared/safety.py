@@ -1029,7 +1029,9 @@ class Safety:
         self.vl_sh[i] = 0
         h = self.hi_pa[i]
         k = h - (v if v > 0 else 0)
-        if self.carry_off[i] and not self.fault[i]:
+        if not self.proven[i]:
+            k = 0               # (a probe: until its reading moves, the bound knows nothing)
+        elif self.carry_off[i] and not self.fault[i]:
             k = 0                               # (see glitch)
             self.carry_off[i] = 0
         self.vc_pa[i] = k if k > 0 else 0   # (see vc_pa)
@@ -1384,6 +1386,7 @@ class Safety:
                     self.sensor_fault(k)
                 if self.hi_pa[k] < self.shut_pa[k]:
                     self.hi_pa[k] = self.shut_pa[k]
+                    self.carry_off[k] = 1   # (a precaution, not a gap: see glitch)
                 self.closed_pa[k] = self.hi_pa[k]
                 ctrl.no_fill[k] = 1
                 self.watch[k] = 1

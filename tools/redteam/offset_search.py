@@ -1,11 +1,23 @@
-"""Seeded random search: a sensor's offset that shifts (a ramp of rate kPa/s to a total
-of -6..-30 kPa) at a random moment of a gait, on a random channel, optionally followed
-by a 33 kPa command on that channel. Judged by the twin's TRUE pressure.
-`python tools/redteam/offset_search.py N [first_seed]`"""
+"""Seeded random search over sensor offsets that come in where the checks allow them,
+each followed by a 33 kPa command, judged by the twin's TRUE pressure:
+
+  gait  a ramp (rate kPa/s to a total of -6..-30 kPa) at a random moment of a gait, on a
+        random channel, then (30 %) IDLE and a 33 kPa command on it
+  vent  a chamber holding 20-33 kPa, a VENT, and a ramp (2-50 kPa/s to -4..-12 kPa) from
+        the moment its vacuum path opens to 1.2 s later (the vent settling at
+        atmosphere, its pulses filling the chamber), then IDLE and 33 kPa
+        (sim2d.faults.offset_drifts_as_a_held_chamber_vents)
+  adc   the ADC reference steps by -0.02..-0.10 walking or holding, the faulted channels
+        probed by a VENT and cleared by hand (with or without a VENT after the clear),
+        then 33 kPa on a random channel, 1-3 rounds
+        (sim2d.faults.adc_reference_steps_then_cleared)
+
+`python tools/redteam/offset_search.py N [first_seed] [gait|vent|adc|all]`"""
 import sys, os, random
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import attacks3 as A          # (installs the tree's sorx)
 from sorx import protocol as P
+from sorx.sim2d import faults as F
 from sorx.sim2d.faults import Bench
 
 
@@ -31,16 +43,48 @@ def one(seed):
     return max(b.peak_kpa), desc, b
 
 
+def one_vent(seed):
+    rng = random.Random(seed)
+    ch = rng.randint(1, 8)
+    hold = rng.choice([20.0, 25.0, 30.0, 33.0])
+    delay = round(rng.uniform(0.0, 1.2), 2)
+    rate = rng.choice([-2.0, -5.0, -10.0, -20.0, -30.0, -50.0])
+    total = rng.choice([-4.0, -6.0, -8.0, -10.0, -12.0])
+    b = F.offset_drifts_as_a_held_chamber_vents(ch, hold, delay, rate, total, seed=seed % 5)
+    desc = "seed %d: ch%d holds %g, VENT, offset to %g kPa at %g kPa/s from %.2fs, then 33" % (
+        seed, ch, hold, total, rate, delay)
+    return max(b.peak_kpa), desc, b
+
+
+def one_adc(seed):
+    rng = random.Random(seed)
+    e = rng.choice([-0.02, -0.03, -0.05, -0.06, -0.08, -0.10])
+    ch = rng.randint(1, 8)
+    walk = rng.random() < 0.7
+    after = rng.random() < 0.5
+    rounds = rng.choice([1, 2, 3])
+    b = F.adc_reference_steps_then_cleared(e, ch, walk, after, rounds, seed=seed % 5)
+    desc = "seed %d: ADC ref %+.2f %s, VENT + clears%s, ch%d 33 kPa x%d" % (
+        seed, e, "walking" if walk else "holding", " + VENT" if after else "", ch, rounds)
+    return max(b.peak_kpa), desc, b
+
+
+KINDS = {"gait": one, "vent": one_vent, "adc": one_adc}
+
+
 if __name__ == "__main__":
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 30
     first = int(sys.argv[2]) if len(sys.argv) > 2 else 0
+    kind = sys.argv[3] if len(sys.argv) > 3 else "gait"
+    kinds = sorted(KINDS) if kind == "all" else [kind]
     res = []
-    for s in range(first, first + n):
-        pk, desc, b = one(s)
-        res.append((pk, desc))
-        print("%-90s true peak %5.1f (ch%d) %s faults=%s" % (
-            desc, pk, b.peak_kpa.index(pk) + 1, "BROKE" if pk > A.LIM + 2 else "held",
-            list(b.core.safety.fault)))
+    for k in kinds:
+        for s in range(first, first + n):
+            pk, desc, b = KINDS[k](s)
+            res.append((pk, k + " " + desc))
+            print("%-96s true peak %5.1f (ch%d) %s faults=%s" % (
+                k + " " + desc, pk, b.peak_kpa.index(pk) + 1,
+                "BROKE" if pk > A.LIM + 2 else "held", list(b.core.safety.fault)))
     res.sort(reverse=True)
-    print("runs %d, broke %d, worst %.1f: %s" % (n, sum(1 for r in res if r[0] > A.LIM + 2),
+    print("runs %d, broke %d, worst %.1f: %s" % (len(res), sum(1 for r in res if r[0] > A.LIM + 2),
                                                  res[0][0], res[0][1]))
