@@ -24,7 +24,9 @@ controller runs, for every chamber (whatever its fault state):
   bound, and rose short of the bound's rise in this fill, by more than three follow
   steps is then distrusted (SENSOR), and a
   distrusted chamber's pump stays off (``trip``). A closed chamber's bound follows a
-  reading below it down no faster than a closed chamber leaks;
+  reading below it down no faster than a closed chamber leaks; a path's follow steps
+  lower it to the reading plus what it stood above the reading as the path opened
+  (``fc_pa``, ``vc_pa``: an offset that walked in unseen keeps the fill's budget);
 * an implausible reading (the HAL's INVALID_PA, a rail, or beyond the physical range)
   latches SENSOR and closes the channel;
 * readings that break the pneumatics latch SENSOR (and end a gait): a closed chamber
@@ -896,7 +898,7 @@ class Safety:
                         # it filled and the reading did not follow, or it reads that far
                         # below where the bound stood above it as the fill opened
                         self.sensor_fault(i)
-                        self.glitch[i] = not ok
+                        self.glitch[i] = 0 if ok else 1
                         blind = 1
                 if blind:
                     blocked[j] = 1        # its pump may be filling it unseen
