@@ -92,7 +92,8 @@ print(core.tick_count, hal.writes, core.gaits.cycles, core.state, list(hal.readi
 
 
 def test_ticks_allocate_nothing_under_heap_lock():
-    out, fuel = mpy.run(TICK_LOOP.replace("N_TICKS", "2000").replace("STEP_US", "10000"))
+    out, fuel = mpy.run(TICK_LOOP.replace("N_TICKS", "2000").replace("STEP_US", "10000"),
+                        fuel=3_000_000_000)    # (2000 ticks of the core: about 2.1e9)
     ticks, writes, cycles, state = (int(x) for x in out.split()[:4])
     assert ticks == 2010 and writes == 2011
     assert cycles == 2          # 15 s of walking at 6.6 s per cycle
@@ -256,3 +257,57 @@ HELD = [0, 0]
     held, pins, errors, probe_relief, relief = (int(x) for x in out.split()[:5])
     assert held == 60 and pins == 60 and errors == 3
     assert probe_relief == 1 and relief == 1      # (ch2's probe became a relief)
+
+
+def test_a_bound_carried_above_its_reading_allocates_nothing_under_heap_lock():
+    """ch7 cycling 20 kPa up, -8 kPa down (below atmosphere) on old readings, its bound
+    standing 4 kPa above its reading (where an offset that walked in leaves it): the
+    fills' and vents' carries (sorx.safety's fc_pa, vc_pa, vr_pa, fr_pa) and the vent's
+    proof from below (vp_pa) run under heap_lock."""
+    start = TICK_LOOP.index("VENTS = ")
+    end = TICK_LOOP.index("def ticks(")
+    loop = '''
+SEEN = [0, 0, 0, 0]
+
+def ticks(core, hal, clock, n, step_us):
+    s = core.safety
+    for k in range(n):
+        clock.advance_us(step_us)
+        plant(hal)
+        if k % 50 == 0:
+            core.heartbeat()
+        if k == 5:
+            core.set_channel(7, PRESSURIZE, 20000)
+        if k == 60:
+            s.hi_pa[6] += 4000
+        if core.ctrl.mode[6] == PRESSURIZE and hal.true_pa[6] > 19000 and not core.ctrl.open_in[6]:
+            core.set_channel(7, DEPRESSURIZE, -8000)
+        if core.ctrl.mode[6] == DEPRESSURIZE and hal.true_pa[6] < -7000 and not core.ctrl.open_out[6]:
+            core.set_channel(7, PRESSURIZE, 20000)
+        core.tick()
+        if s.fc_pa[6] > SEEN[0]:
+            SEEN[0] = s.fc_pa[6]
+        if s.vc_pa[6] > SEEN[1]:
+            SEEN[1] = s.vc_pa[6]
+        if s.vr_pa[6] > SEEN[2]:
+            SEEN[2] = s.vr_pa[6]
+        if s.fr_pa[6] > SEEN[3]:
+            SEEN[3] = s.fr_pa[6]
+
+hal = FakeHAL()
+hal.true_pa = [0] * 8
+hal.age_ticks = bytearray((1, 2, 3, 4, 1, 2, 3, 4))
+clock = ManualClock((1 << 30) - 3000000)
+core = Core(hal, clock, command_timeout_ms=500)
+ticks(core, hal, clock, 5, 10000)
+micropython.heap_lock()
+try:
+    ticks(core, hal, clock, 300, 10000)
+finally:
+    micropython.heap_unlock()
+print(SEEN[0], SEEN[1], SEEN[2], SEEN[3], core.tick_count, list(core.safety.fault))
+'''
+    code = TICK_LOOP[:start] + STALE_PLANT.lstrip("\n") + loop
+    out, fuel = mpy.run(code, fuel=2_000_000_000)
+    fc, vc, vr, fr, n = (int(x) for x in out.split()[:5])
+    assert n == 305 and fc > 0 and vc > 0 and vr > 0 and fr > 0, out
