@@ -1,7 +1,6 @@
 """The core in a real MicroPython: it imports, it ticks allocation-free under
 heap_lock(), and every file that goes to the board compiles with mpy-cross."""
 import subprocess
-import sys
 
 import pytest
 
@@ -173,10 +172,13 @@ def board_files():
 
 @pytest.mark.parametrize("path", board_files(), ids=lambda p: str(p.relative_to(mpy.REPO)))
 def test_mpy_cross_compiles(path, tmp_path):
-    # (viper code is a string that the board compiles at import: no -march here)
-    r = subprocess.run([sys.executable, "-m", "mpy_cross", "-o", str(tmp_path / "out.mpy"),
-                        str(path)], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
+    # (viper code is a string that the board compiles at import: no -march here); the
+    # package's binary, as `sorx deploy --compile` runs it (no Python started per file)
+    import mpy_cross
+    p = mpy_cross.run("-o", str(tmp_path / "out.mpy"), str(path), stdout=subprocess.PIPE,
+                      stderr=subprocess.PIPE)
+    _, err = p.communicate()
+    assert p.returncode == 0, err.decode(errors="replace")
     assert (tmp_path / "out.mpy").stat().st_size > 0
 
 
