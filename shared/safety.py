@@ -1145,22 +1145,32 @@ class Safety:
             g = o_in[i]
             f = fault[i]
             lw = low[i]
-            if (f == FAULT_SENSOR and not g and lw == _NO_LOW and glance and not o_out[i]
-                    and not pumps[p_in[i]] and low_wait[i] and v == rest[i]
-                    and shut_us[i] >= lead and plo <= v <= top):
-                # distrusted, shut (no pump on its fill path) and at its rest, its
-                # vacuum path's wait running: what the steps below do for it, in short
-                # (the board's worst tick: tests/test_safety_glance.py holds the two equal)
-                vg[i] = 0
-                vw_on[i] = 0
-                if v - closed[i] > follow2:
-                    rising[p_in[i]] = 1
-                watch[i] = 1
-                grow[i] = 0
-                win_on[i] = 0
-                low_wait[i] = _LOW_WAIT
-                hold_n[i] = 0
-                continue
+            if (f == FAULT_SENSOR and not g and lw == _NO_LOW and glance
+                    and not pumps[p_in[i]] and low_wait[i]):
+                # distrusted, no pump on its fill path, its vacuum path's wait running,
+                # and either that path open (a probe) or shut and at its rest: what
+                # the steps below do for it, in short (the board's worst ticks:
+                # tests/test_safety_glance.py holds the two equal)
+                if o_out[i]:
+                    vents[p_out[i]] += 1
+                    vg[i] = 1
+                    shut_us[i] = 0
+                    k = 1
+                elif v == rest[i] and shut_us[i] >= lead and plo <= v <= top:
+                    vg[i] = 0
+                    vw_on[i] = 0
+                    k = 1
+                else:
+                    k = 0
+                if k:
+                    if v - closed[i] > follow2:
+                        rising[p_in[i]] = 1
+                    watch[i] = 1
+                    grow[i] = 0
+                    win_on[i] = 0
+                    low_wait[i] = _LOW_WAIT
+                    hold_n[i] = 0
+                    continue
             if o_out[i]:
                 vents[p_out[i]] += 1
                 vg[i] = 1

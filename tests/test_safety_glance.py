@@ -143,7 +143,7 @@ after = st.fixed_dictionaries({
     # (weighted toward the short path's state and its edges)
     "fault": st.sampled_from((FAULT_SENSOR,) * 7 + (0, 1, 3)),
     "open_in": st.sampled_from((0,) * 7 + (1,)),
-    "open_out": st.sampled_from((0,) * 7 + (1,)),
+    "open_out": st.sampled_from((0,) * 5 + (1, 1)),
     "pump": st.sampled_from((0,) * 5 + (1,)),
     "low_wait": st.sampled_from((5, 5, 5, 5, 1, 0)),
     "low": st.sampled_from(("none",) * 5 + ("v",)),
@@ -222,11 +222,15 @@ def test_after_updates_short_path_runs_and_writes_what_its_full_pass_writes():
         s.vgrow[i] = 1
         s.hold_n[i] = 7
     c.open_in[7] = 1                             # filling: never the short path
+    c.open_out[6] = 1                            # a probe's vacuum path open
+    s.shut_us[6] = 7
     other = copy.deepcopy(core)
     other.safety.shut_glance = 0
     for k in (core, other):
         k.safety.after_update(k.pressure_pa, clock.ticks_us())
-    assert all(s.watch) and not any(s.vgrow) and not any(s.vw_on[:7]) and not any(s.win_on[:7])
+    assert all(s.watch) and not any(s.vgrow[:6]) and not any(s.win_on[:7])
+    assert not any(s.vw_on[:6]) and s.vw_on[6]
     assert all(w == 5 for w in s.low_wait[:7]) and not any(s.hold_n) and s.grow[7]
+    assert s.vgrow[6] and not s.shut_us[6] and s.pump_vents[c.pump_out[6]]
     assert s.pump_rising[c.pump_in[0]]
     assert _state(s) == _state(other.safety) and _state(c) == _state(other.ctrl)
