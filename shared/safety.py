@@ -571,13 +571,20 @@ class Safety:
         ctrl.follow_on[i] = 0
         self._block_fill(i)
         self.watch[i] = 1
-        # the vacuum pump is the chamber's alone: a vent of another chamber on it
-        # (at or below its limit: closed, it is safe) would take a share of its flow
-        # (the twin, a walk's end: 42 kPa true behind two vents that took two thirds)
+        self._take_vacuum(i)
+
+    def _take_vacuum(self, i):
+        """Channel i's vacuum pump is its alone (a relief, an over-limit vent): a vent
+        of another chamber on it (at or below its limit: closed, it is safe) would take
+        a share of its flow (the twin, a walk's end: 42 kPa true behind two vents that
+        took two thirds; 39.2 kPa behind an over-limit vent that shared it with the
+        gait's end for the 0.2 s before its relief)."""
+        ctrl = self.ctrl
         j = ctrl.pump_out[i]
         p_out = ctrl.pump_out
+        mode = ctrl.mode
         for k in range(ctrl.n):
-            if (k != i and p_out[k] == j and ctrl.mode[k] == 2 and not self.relief[k]
+            if (k != i and p_out[k] == j and mode[k] == 2 and not self.relief[k]
                     and self.last_pa[k] <= ctrl.limit_pa[k]):
                 ctrl.off(k)
                 self.shut_by_relief[k] = 1
@@ -884,6 +891,7 @@ class Safety:
                 if not blind:
                     if not ctrl.venting[i]:
                         ctrl.vent(i, v, now_us)    # the vacuum path
+                    self._take_vacuum(i)           # ... its vacuum pump's alone
                 else:
                     # a distrusted reading over the limit may be true (a pump that runs
                     # with its pin low and a valve stuck open): the vacuum path is held
