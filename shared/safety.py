@@ -102,6 +102,10 @@ _NO_LOW = const(-(1 << 28))    # no lower bound known
 # (the vacuum pump would otherwise run on, emptying the chamber to its floor: -59
 # kPa on the twin)
 _RELIEF_PROOF_US = const(300000)
+# ... and a reading that stands still within this over that window is frozen (a
+# chamber's reading moves with its noise, 0.1-0.6 kPa one sigma on the twin, and with
+# its air); one that moves more, short of two follow steps, keeps its path open
+_RELIEF_STILL_PA = const(100)
 _RELIEF_PROVEN = const(1 << 28)    # (relief_us: the reading fell with the path)
 _RELIEF_DISPROVED = const(1 << 29)  # (relief_us: it did not; paused)
 # a closed chamber above atmosphere: the mean reading of one window of _HOLD_W ticks
@@ -545,11 +549,20 @@ class Safety:
         if ru < _RELIEF_PROVEN:
             if self.relief_top[i] - self.relief_low[i] >= self.follow_pa + self.follow_pa:
                 self.relief_us[i] = _RELIEF_PROVEN
+            elif (ru >= _RELIEF_PROOF_US and v > ctrl.limit_pa[i]
+                    and self.relief_top[i] - self.relief_low[i] > _RELIEF_STILL_PA):
+                # its reading moved, short of two follow steps (a weaker vacuum pump, a
+                # stronger pump the board does not run: the chamber falls slower, or
+                # sits over its limit with the path open, 37.5 kPa on the twin's ch8
+                # at 25 l/min): the path stays open, the proof starts again from here
+                # (a pause there closed it and the chamber ratcheted up, 37.3 to 43.2)
+                self.relief_us[i] = 0
+                self.relief_top[i] = self.relief_low[i] = v
             elif ru >= _RELIEF_PROOF_US and v > ctrl.limit_pa[i]:
-                # its reading did not move from over the limit, with the vacuum path
-                # open (where a chamber falls fast: a pump the board does not run
-                # holds one far lower, 25.8 kPa on the twin): a pause; the vents its
-                # vacuum pump was kept for go on
+                # its reading stood still (within _RELIEF_STILL_PA: no chamber's
+                # reading does, its noise alone moves it) over the limit, with the
+                # vacuum path open: not the chamber's, a pause; the vents its vacuum
+                # pump was kept for go on
                 self.relief_us[i] = _RELIEF_DISPROVED
                 self.relief_top[i] = v       # (where it stood)
                 self._pause(i)

@@ -36,3 +36,20 @@ def test_an_over_limit_vent_takes_its_vacuum_pump_from_the_gaits_end(at_s):
     _ghost(b, 6)
     b.run(4.0)
     assert b.peak_kpa[5] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[5]
+
+
+@settings(max_examples=3, deadline=None, derandomize=True)
+@given(ch_flows=st.sampled_from([(8, 35.0, 100.0), (8, 25.0, 80.0), (6, 30.0, 80.0)]))
+def test_a_relief_that_falls_slowly_keeps_its_vacuum_path(ch_flows):
+    """A weaker vacuum pump, or a stronger pump the board does not run, walking: the
+    relief's reading falls slower than two follow steps in 0.3 s (or sits over the
+    limit with the path open, ch8 at 25 l/min: 37.5 kPa is the physics); a pause that
+    closed the path on a reading that moved ratcheted the chamber up (43.3 and 48.1 kPa
+    true). Only a reading that stands still pauses (tests/test_twin.py: a stuck one)."""
+    ch, vacuum, pump = ch_flows
+    b = F.Bench(params={"vacuum_flow": vacuum, "pump_flow": pump})
+    b.walk()
+    b.run(2.0)
+    _ghost(b, ch)
+    b.run(5.0)
+    assert b.peak_kpa[ch - 1] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[ch - 1]
