@@ -145,8 +145,9 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
     path that really moves air: the vacuum pump behind the open depressurize valve (a
     stopped diaphragm pump passes next to nothing; in the twin, nothing). The sensors
     read through the board file's nominal transfer (zero_v) until the zero is taken:
-    a chamber reading more than half transfer.zero_tol_kpa above atmosphere has its
-    vacuum path run until it reads within a quarter of it, for at most boot_vent_s;
+    a chamber reading more than half transfer.zero_tol_kpa above atmosphere (or past
+    its high rail: it may be past its limit) has its vacuum path run until it reads
+    within a quarter of it, for at most boot_vent_s;
     then everything closes (but the vacuum path of a chamber still venting: the
     caller hands those to the core as the HAL's ``venting``, a relief) and the
     readings settle for 100 ms. (A chamber the vent
@@ -164,6 +165,7 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
     down = [0] * 8
     valves = bytearray(n_valves)
     pumps = bytearray(n_pumps)
+    over = getattr(hal, "over_rail", None)
     for _ in range(int(cfg["boot_vent_s"] * 100)):
         hal.read_pressures_pa(p)
         for j in range(n_pumps):
@@ -173,7 +175,11 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
             v = p[ch]
             d = down[ch]
             if v <= invalid_pa:
-                d = 0                 # no reading: nothing is run on it
+                # past the high rail the chamber may be past its limit: it vents (a
+                # pump the board does not run filled it to its stall, 69 kPa on the
+                # emulated Pico, behind a rail of 50); no reading at all (a low rail,
+                # a bus error): nothing is run on it
+                d = 1 if over is not None and over(ch) else 0
             elif not d:
                 d = 1 if v > tol // 2 else 0
             elif v <= tol // 4:

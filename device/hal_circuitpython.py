@@ -75,6 +75,7 @@ class CircuitPythonHAL:
         self.zero = self.sensors.zero
         self.zero_faults = self.sensors.zero_faults   # the core starts these faulted
         self.read_pressures_pa = self.sensors.read_pressures_pa
+        self.over_rail = self.sensors.over_rail       # (the boot vent's)
         self.age_ticks = self.sensors.age_ticks       # how old each reading is
 
     def write_actuators(self, valves, pumps):

@@ -90,6 +90,13 @@ class PressureSensors:
             else:
                 conv.zeroed[i] = 0
 
+    def over_rail(self, i):
+        """1 if channel i's last reading was at or past its high rail (the chamber may be
+        past its limit: the boot vent keeps venting it), else 0 (the low rail, a bus
+        error, a reading in range). Not for the tick: the boot vent's."""
+        c = self._counts(i)
+        return 1 if c >= self.conv.hi else 0
+
     def read_pressures_pa(self, out):
         if self._analog is not None:
             conv = self.conv

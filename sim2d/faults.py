@@ -55,6 +55,7 @@ class BoardSensorsHAL:
         self.sensors = PressureSensors(s, t, cfg["rails_v"], analog_reads=[reader(i) for i in
                                                                               range(8)])
         self.read_pressures_pa = self.sensors.read_pressures_pa
+        self.over_rail = self.sensors.over_rail
         self.zero_faults = getattr(self.sensors, "zero_faults", [])
 
     def write_actuators(self, valves, pumps):

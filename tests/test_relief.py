@@ -12,7 +12,7 @@ LIMIT_KPA = 36.0
 MARGIN_KPA = 2.0
 
 
-def _ghost(b, ch):
+def _ghost(b, ch, mark=True):
     """ch's pressure pump runs whatever its pin says and ch's fill valve sticks open."""
     pump = b.plant.pump_in[ch - 1]
 
@@ -21,7 +21,8 @@ def _ghost(b, ch):
         return valves, pumps
     F.wrap_cmd(b, f)
     b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
-    b.mark_fault()
+    if mark:
+        b.mark_fault()
 
 
 @settings(max_examples=3, deadline=None, derandomize=True)
@@ -53,3 +54,41 @@ def test_a_relief_that_falls_slowly_keeps_its_vacuum_path(ch_flows):
     _ghost(b, ch)
     b.run(5.0)
     assert b.peak_kpa[ch - 1] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[ch - 1]
+
+
+def _rail_at_50_kpa(monkeypatch):
+    """The twin's board sensors with the high rail at 50 kPa (the emulated Pico's board
+    file; the twin's own rails sit at the ADC's ends)."""
+    init = F.BoardSensorsHAL.__init__
+
+    def at_50(self, *a, **k):
+        init(self, *a, **k)
+        t, s = self.cfg["transfer"], self.cfg["sensors"]
+        self.sensors.conv.hi = int((t["zero_v"] + 50.0 / t["kpa_per_volt"])
+                                   / s["full_scale_v"] * 65535)
+    monkeypatch.setattr(F.BoardSensorsHAL, "__init__", at_50)
+
+
+@settings(max_examples=2, deadline=None, derandomize=True)
+@given(start_kpa=st.sampled_from([55.0, 65.0]))
+def test_a_boot_reading_past_the_rail_is_vented_not_skipped(start_kpa):
+    """Power-on (a watchdog reset mid-relief) with ch6 past the 50 kPa rail, a pump the
+    board does not run behind its stuck fill valve: the boot vent took the rail for "no
+    reading", ran nothing on it, and the chamber reached the pump's stall (68.7 kPa true
+    after the walk). It vents, past its time the core takes it in a relief, and the
+    walk's ch6 stays under its limit."""
+    import _pytest.monkeypatch
+    mp = _pytest.monkeypatch.MonkeyPatch()
+    try:
+        _rail_at_50_kpa(mp)
+        start = [0.0] * 8
+        start[5] = start_kpa
+        b = F.Bench(boot=True, start_kpa=start, before_boot=lambda b: _ghost(b, 6, False),
+                    board_overrides={"boot_vent_s": 1.0})
+    finally:
+        mp.undo()
+    assert b.boot_left == [5] and b.core.safety.relief[5]
+    assert max(b.boot_peak_kpa) <= start_kpa + 0.5, b.boot_peak_kpa
+    b.walk()
+    b.run(3.0)
+    assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa
