@@ -183,12 +183,18 @@ def test_mpy_cross_compiles(path, tmp_path):
 def test_a_relief_its_pause_and_its_resumption_allocate_nothing_under_heap_lock():
     """A relief begun mid-walk on ch5 (sorx.safety's begin_relief), its reading held
     over the limit and still (the relief pauses after 0.3 s, the vents it shut go on),
-    then moving again (it resumes): every tick of it under heap_lock."""
+    then moving again (it resumes), then moving short of two follow steps (its path
+    stays open, its proof starts again) while ch7's trusted reading goes over the limit
+    (its vent takes the vacuum pump), before it: every tick of it under heap_lock."""
     code = TICK_LOOP.replace("        plant(hal)\n", "        plant(hal)\n"
                              "        if 300 <= k < 400:\n"
                              "            hal.readings_pa[4] = 40000\n"
                              "        elif 400 <= k < 420:\n"
-                             "            hal.readings_pa[4] = 43000\n", 1)
+                             "            hal.readings_pa[4] = 43000\n"
+                             "        elif 420 <= k < 470:\n"
+                             "            hal.readings_pa[4] = 43000 - 150 * (k & 1)\n"
+                             "        if 200 <= k < 210:\n"
+                             "            hal.readings_pa[6] = 37000\n", 1)
     code = code.replace("        core.tick()\n", "        if k == 300:\n"
                         "            core.safety.begin_relief(4)\n"
                         "        if k == 380:\n"
@@ -197,10 +203,15 @@ def test_a_relief_its_pause_and_its_resumption_allocate_nothing_under_heap_lock(
     code = code.replace("hal = FakeHAL()\n", "PAUSED = [0]\nhal = FakeHAL()\n", 1)
     code = code.replace("print(core.tick_count,", "print(PAUSED[0], core.safety.reliefs, "
                         "core.safety.relief_us[4], core.tick_count,", 1)
-    out, fuel = mpy.run(code.replace("N_TICKS", "430").replace("STEP_US", "10000"))
-    paused, reliefs, after = (int(x) for x in out.split()[:3])
+    code = code.replace("        if k == 380:\n", "        if k == 205:\n"
+                        "            OVER[0] = core.safety.fault[6]\n        if k == 380:\n", 1)
+    code = code.replace("PAUSED = [0]\n", "PAUSED = [0]\nOVER = [0]\n", 1)
+    code = code.replace("print(PAUSED[0],", "print(OVER[0], PAUSED[0],", 1)
+    out, fuel = mpy.run(code.replace("N_TICKS", "470").replace("STEP_US", "10000"))
+    over7, paused, reliefs, after = (int(x) for x in out.split()[:4])
     assert paused == 1 << 29 and reliefs >= 1    # (sorx.safety's _RELIEF_DISPROVED)
-    assert after != 1 << 29                       # the reading moved: it resumed
+    assert after != 1 << 29                       # it moved: resumed, and kept open
+    assert over7 == 1                             # (FAULT_OVER_LIMIT)
 
 
 def test_a_bus_error_a_probes_rise_and_the_safe_states_relief_allocate_nothing():
