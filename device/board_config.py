@@ -166,7 +166,7 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
     valves = bytearray(n_valves)
     pumps = bytearray(n_pumps)
     over = getattr(hal, "over_rail", None)
-    for _ in range(int(cfg["boot_vent_s"] * 100)):
+    for k in range(int(cfg["boot_vent_s"] * 100)):
         hal.read_pressures_pa(p)
         for j in range(n_pumps):
             pumps[j] = 0
@@ -190,7 +190,10 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
                 pumps[pout[ch]] = 1
                 busy = 1
         hal.write_actuators(valves, pumps)
-        if not busy:
+        if not busy and k >= 4:
+            # (from the fifth read on: an ADS1115 converts its four inputs one a poll,
+            # so before that a chamber may have no reading yet; one left at its stall
+            # behind a pump the board does not run, 69 kPa on the emulated Pico)
             break
         sleep_ms(10)
     # every path closes but the vacuum path of a chamber still above atmosphere when

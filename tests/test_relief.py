@@ -92,3 +92,44 @@ def test_a_boot_reading_past_the_rail_is_vented_not_skipped(start_kpa):
     b.walk()
     b.run(3.0)
     assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa
+
+
+class _LateHAL:
+    """A board whose channels have no reading until their ADS1115 input has been
+    converted (one input a poll: ch6, its chip's second, from the second read), ch6
+    past its high rail (`over_rail`), beside seven chambers at atmosphere."""
+
+    def __init__(self, first_read):
+        self.reads = 0
+        self.first_read = first_read
+        self.writes = []
+
+    def read_pressures_pa(self, out):
+        from sorx.safety import INVALID_PA
+        self.reads += 1
+        for i in range(8):
+            out[i] = INVALID_PA if self.reads < self.first_read or i == 5 else 0
+
+    def over_rail(self, i):
+        return 1 if i == 5 and self.reads >= self.first_read else 0
+
+    def write_actuators(self, valves, pumps):
+        self.writes.append((bytes(valves), bytes(pumps)))
+
+
+@settings(max_examples=3, deadline=None, derandomize=True)
+@given(first_read=st.sampled_from([2, 3, 4]))
+def test_the_boot_vent_waits_for_every_input_s_first_reading(first_read):
+    """An ADS1115 converts its four inputs one a poll: at the boot vent's first read
+    three of each chip's channels have no reading yet, and the vent, seeing nothing to
+    do, ended there (the emulated Pico: ch6 left at its pump's stall, 69.0 kPa true).
+    It reads until every input has been converted, and vents ch6 past its rail."""
+    from sorx.device import board_config
+    cfg = board_config.load(str(board_config.__file__).replace(
+        "board_config.py", "boards/pico_ads1115.json"))
+    vin, pin_, vout, pout, nv, npumps = board_config.actuator_map(cfg)
+    hal = _LateHAL(first_read)
+    left = board_config.boot_vent(hal, cfg, lambda ms: None)
+    assert left == [5]
+    valves, pumps = hal.writes[-1]
+    assert valves[vout[5]] and pumps[pout[5]]
