@@ -29,6 +29,9 @@ try:
         import fast_codec  # noqa: F401
     except (ImportError, SyntaxError, AttributeError, ValueError, NotImplementedError):
         pass
+    # second: the core's largest module, whose compiled loops (from source) need the
+    # largest blocks, while the heap is still in few pieces
+    from sorx import safety  # noqa: F401
     import board_config
     import maintenance
     from sorx import calibration

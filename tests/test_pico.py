@@ -191,7 +191,8 @@ def test_a_sensor_bus_that_stops_answering_leaves_every_pin_low(pico):
     assert any(any(lv) for lv in pico.levels[-50:])              # actuating
     pico.pt.board.i2c_alive(False)
     pico.run(40)
-    assert not any(any(lv) for lv in pico.levels[-25:])          # within 150 ms
+    assert not any(any(lv) for lv in pico.levels[-25:]), [
+        [j for j, x in enumerate(lv) if x] for lv in pico.levels[-40:]]   # within 150 ms
     last = pico.telemetry()[-1]
     assert last["faults"] == [FAULT_SENSOR] * 8 and last["loop_errors"] == 0
     assert last["ticks"] - pico.telemetry()[-3]["ticks"] == 20   # still ticking at 100 Hz
