@@ -138,6 +138,7 @@ _ROWS = const(16)              # a rate table's rows at most (sorx.calibration's
 _REST_FALL_PA = const(20)
 _NO_MIN = const(1 << 28)
 _CARRY_FAULT_PA = const(9000)   # (a fill's carry this large at its shut: SENSOR)
+_TAIL_TICKS = const(16)         # a vent's reading lags its chamber this long after (vq_pa)
 _VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (see vl_pa)
 _SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's schedule)
 
@@ -328,6 +329,10 @@ class Safety:
         # its reading (fr_pa) as the reading rises through atmosphere
         self.vr_pa = int_array(n)
         self.fr_pa = int_array(n)
+        # the reading at a vent's last follow step and that tick (vq_pa, vq_tick): the
+        # reading that goes on falling just after the path shuts lags the chamber
+        self.vq_pa = int_array(n)
+        self.vq_tick = int_array(n)
         # the SENSOR fault latched on a reading the HAL could not make or beyond the
         # physical range (a glitch, not a reading that moved wrong): cleared, the next
         # path's follow steps take its reading again, with no carry (glitch; carry_off)
@@ -1257,6 +1262,8 @@ class Safety:
                         if self.vp_pa[i] - v < c:
                             c = self.vp_pa[i] - v
                         self.vr_pa[i] = c if c > 0 else 0
+                        self.vq_pa[i] = v
+                        self.vq_tick[i] = self.ticks
                     if k > h:
                         h = k
                     if h < 0:
@@ -1378,6 +1385,20 @@ class Safety:
                 fo_pa[i] = v                    # a fill opens (see fo_pa)
                 fo_hi[i] = self.hi_pa[i]
                 k = self.hi_pa[i] - (v if v > 0 else 0)
+                b = self.hi_pa[i] - v
+                c = self.vq_pa[i] - v
+                if c > 0 and ((self.ticks - self.vq_tick[i]) & _COUNT_MASK) <= _TAIL_TICKS:
+                    # just after a vent: its reading's fall since its last follow
+                    # step is the sensor's lag behind the emptied chamber (up to lag_pa)
+                    c = c if c < self.lag_pa else self.lag_pa
+                    k -= c
+                    b -= c
+                if b <= follow2:
+                    # a bound within two follow steps of the reading stands where a
+                    # healthy held chamber's does (its leak waits a follow step, the
+                    # top-up opens on the reading's noise): no gap, so no carry, and
+                    # top-ups do not ratchet it up (see fc_pa)
+                    k = 0
                 if self.carry_off[i]:
                     k = 0                       # (see glitch)
                     self.carry_off[i] = 0
