@@ -333,6 +333,9 @@ class Safety:
         # reading that goes on falling just after the path shuts lags the chamber
         self.vq_pa = int_array(n)
         self.vq_tick = int_array(n)
+        # how far the bound stood above the reading at the last follow step (cq_pa): a
+        # fill's carry grows past it only by a gap beyond two follow steps (see fc_pa)
+        self.cq_pa = int_array(n)
         # the SENSOR fault latched on a reading the HAL could not make or beyond the
         # physical range (a glitch, not a reading that moved wrong): cleared, the next
         # path's follow steps take its reading again, with no carry (glitch; carry_off)
@@ -1274,6 +1277,7 @@ class Safety:
                         h = self.hi_pa[i]
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h
+                    self.cq_pa[i] = h - v       # (see cq_pa)
                     self.fo_pa[i] = v           # (see fo_pa)
                     self.fo_hi[i] = h
                     # (no_fill always says hi >= shut: the tick's glance keeps both)
@@ -1393,12 +1397,14 @@ class Safety:
                     c = c if c < self.lag_pa else self.lag_pa
                     k -= c
                     b -= c
-                if b <= follow2:
-                    # a bound within two follow steps of the reading stands where a
-                    # healthy held chamber's does (its leak waits a follow step, the
-                    # top-up opens on the reading's noise): no gap, so no carry, and
+                c = self.cq_pa[i]
+                if b - c <= follow2 and k > c:
+                    # a bound within two follow steps of where the last follow step
+                    # left it above the reading stands where a healthy held chamber's
+                    # does (its leak waits a follow step, the top-up opens on the
+                    # reading's noise): no new gap, so the carry does not grow, and
                     # top-ups do not ratchet it up (see fc_pa)
-                    k = 0
+                    k = c
                 if self.carry_off[i]:
                     k = 0                       # (see glitch)
                     self.carry_off[i] = 0
