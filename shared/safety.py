@@ -312,9 +312,9 @@ class Safety:
         # 60 s, tests/test_redteam.py). The bound itself still shuts the fill.
         self.fo_pa = int_array(n)
         self.fo_hi = int_array(n)
-        # how far the bound stood above the reading as the fill opened, less a follow
-        # step (its noise): the fill's follow steps lower the bound to the reading
-        # plus this, never to the reading alone (see after_update)
+        # how far the bound stood above the reading as the fill opened, grown past where
+        # the last follow step left it (cq_pa) only by a new gap: the fill's follow
+        # steps lower the bound to the reading plus this, never to the reading alone
         self.fc_pa = int_array(n)
         # the same for a vent (vc_pa), its follow steps lowering the bound to the
         # reading plus this; but no lower than where the slowest vent takes the bound
