@@ -142,6 +142,7 @@ _ROWS = const(16)              # a rate table's rows at most (sorx.calibration's
 _REST_FALL_PA = const(20)
 _NO_MIN = const(1 << 28)
 _CARRY_FAULT_PA = const(9000)   # (a fill's carry this large at its shut: SENSOR)
+_TAIL_TICKS = const(16)         # a vent's reading lags its chamber this long after (vq_pa)
 _VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (see vl_pa)
 _SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's schedule)
 
@@ -315,9 +316,9 @@ class Safety:
         # 60 s, tests/test_redteam.py). The bound itself still shuts the fill.
         self.fo_pa = int_array(n)
         self.fo_hi = int_array(n)
-        # how far the bound stood above the reading as the fill opened, less a follow
-        # step (its noise): the fill's follow steps lower the bound to the reading
-        # plus this, never to the reading alone (see after_update)
+        # how far the bound stood above the reading as the fill opened, grown past where
+        # the last follow step left it (cq_pa) only by a new gap: the fill's follow
+        # steps lower the bound to the reading plus this, never to the reading alone
         self.fc_pa = int_array(n)
         # the same for a vent (vc_pa), its follow steps lowering the bound to the
         # reading plus this; but no lower than where the slowest vent takes the bound
@@ -332,6 +333,13 @@ class Safety:
         # its reading (fr_pa) as the reading rises through atmosphere
         self.vr_pa = int_array(n)
         self.fr_pa = int_array(n)
+        # the reading at a vent's last follow step and that tick (vq_pa, vq_tick): the
+        # reading that goes on falling just after the path shuts lags the chamber
+        self.vq_pa = int_array(n)
+        self.vq_tick = int_array(n)
+        # how far the bound stood above the reading at the last follow step (cq_pa): a
+        # fill's carry grows past it only by a gap beyond two follow steps (see fc_pa)
+        self.cq_pa = int_array(n)
         # the SENSOR fault latched on a reading the HAL could not make or beyond the
         # physical range (a glitch, not a reading that moved wrong): cleared, the next
         # path's follow steps take its reading again, with no carry (glitch; carry_off)
@@ -1278,6 +1286,8 @@ class Safety:
                         if self.vp_pa[i] - v < c:
                             c = self.vp_pa[i] - v
                         self.vr_pa[i] = c if c > 0 else 0
+                        self.vq_pa[i] = v
+                        self.vq_tick[i] = self.ticks
                     if k > h:
                         h = k
                     if h < 0:
@@ -1288,6 +1298,7 @@ class Safety:
                         h = self.hi_pa[i]
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h
+                    self.cq_pa[i] = h - v       # (see cq_pa)
                     self.fo_pa[i] = v           # (see fo_pa)
                     self.fo_hi[i] = h
                     # (no_fill always says hi >= shut: the tick's glance keeps both)
@@ -1399,6 +1410,22 @@ class Safety:
                 fo_pa[i] = v                    # a fill opens (see fo_pa)
                 fo_hi[i] = self.hi_pa[i]
                 k = self.hi_pa[i] - (v if v > 0 else 0)
+                b = self.hi_pa[i] - v
+                c = self.vq_pa[i] - v
+                if c > 0 and ((self.ticks - self.vq_tick[i]) & _COUNT_MASK) <= _TAIL_TICKS:
+                    # just after a vent: its reading's fall since its last follow
+                    # step is the sensor's lag behind the emptied chamber (up to lag_pa)
+                    c = c if c < self.lag_pa else self.lag_pa
+                    k -= c
+                    b -= c
+                c = self.cq_pa[i]
+                if b - c <= follow2 and k > c:
+                    # a bound within two follow steps of where the last follow step
+                    # left it above the reading stands where a healthy held chamber's
+                    # does (its leak waits a follow step, the top-up opens on the
+                    # reading's noise): no new gap, so the carry does not grow, and
+                    # top-ups do not ratchet it up (see fc_pa)
+                    k = c
                 if self.carry_off[i]:
                     k = 0                       # (see glitch)
                     self.carry_off[i] = 0
