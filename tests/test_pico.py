@@ -174,7 +174,9 @@ def test_a_walk_under_heap_lock_never_moves_the_heap(pico):
     pico.run(800, until=lambda h: h.telemetry()[-1]["ticks"] - walk_from(h) >= WALK_TICKS)
     assert pico.reply(g)["type"] == "ack"
     walk = [t for t in pico.telemetry()[seen:] if t["state"] == 2]
-    assert walk[-1]["ticks"] - walk[0]["ticks"] >= WALK_TICKS and walk[-1]["cycles"] >= 1
+    assert walk[-1]["ticks"] - walk[0]["ticks"] >= WALK_TICKS and walk[-1]["cycles"] >= 1, [
+        (t["ticks"], t["state"], t["faults"], t.get("loop_fault")) for t in
+        pico.telemetry()[seen:]][-8:]
     assert all(t["loop_errors"] == 0 for t in walk)
     # heap_free is sampled between ticks at least every 10 frames: from the 12th on,
     # every sample comes after the set-gait's allocations, and it never falls (the
