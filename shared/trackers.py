@@ -785,7 +785,8 @@ class HorizonTracker(_Tracker):
         best = [math.inf, -1]
         self._walk(self._tree, x, y, yaw, progress, 0.0, self.gait, 0, len(self.plans[0]),
                    [None] * len(self.plans), self._constants(), best)
-        return self.plans[best[1]]
+        # (no finite cost, e.g. at the path's end: the scan's first plan, not plans[-1])
+        return self.plans[best[1] if best[1] >= 0 else 0]
 
     def _choose(self, x, y, yaw, proj):
         t = self.pose[0]
