@@ -6,7 +6,13 @@ judges the board's silence the same way: silent for `timeout_s` of the board's c
 long on the wall), never less than `timeout_s` of the wall (a faster twin; a stall of
 this process) and never more than `ceiling_s` of the wall. A board that stops sending,
 and one whose telemetry arrives with its tick counter standing still, are lost within
-the ceiling either way. Heartbeats go on the same clock (`now_s`)."""
+the ceiling either way. Heartbeats go on the same clock (`now_s`).
+
+A wait for an answer (`waited`) is judged the same way: on the board's clock once its
+rate is known; until then (a link just opened, a board still booting, one that sends
+no telemetry) the board is never judged on the wall's `timeout_s`, only on the
+ceiling, so a board slower than real time (an emulated Pico on a loaded computer) is
+not called silent while its clock is unknown."""
 import collections
 import time
 
@@ -30,6 +36,7 @@ class BoardClock:
         self._ticks = None
         self._hist = collections.deque()   # (wall, board_s) of frames that moved on
         self._polls = 0
+        self.bytes_in = 0           # bytes the host has read from the board, any kind
         self._now_s = 0.0           # now_s()'s last answer, and when (the wall)
         self._now_wall = now
 
@@ -64,9 +71,11 @@ class BoardClock:
         while len(h) > 2 and h[1][0] <= now - RATE_WINDOW_S:
             h.popleft()
 
-    def polled(self):
-        """The host read the link (whatever came): silence counts only while it reads."""
+    def polled(self, n_bytes=0):
+        """The host read the link (`n_bytes` came, of any kind): silence counts only
+        while it reads."""
         self._polls += 1
+        self.bytes_in += n_bytes
 
     # ---- what it says ----------------------------------------------------------------
     def rate(self):
@@ -120,15 +129,18 @@ class BoardClock:
         self._now_wall = w
         return self._now_s
 
-    def waited(self, since_wall, since_board_s, timeout_s):
+    def waited(self, since_wall, since_board_s, timeout_s, ceiling_s=None):
         """Whether a wait begun at (since_wall, since_board_s = now_s() then) has had
-        timeout_s: of the board's clock (at least of the wall, at most the ceiling);
-        of the wall alone from a board that has sent no telemetry."""
+        timeout_s of the board's clock (and at least of the wall), or the wall's
+        ceiling (`ceiling_s`, else the clock's), which alone ends it while the board's
+        rate is unknown (no two telemetry frames whose ticks moved)."""
         wall_s = self.wall() - since_wall
+        if wall_s >= (self.ceiling_s if ceiling_s is None else ceiling_s):
+            return True
         if wall_s < timeout_s:
             return False
-        if wall_s >= max(self.ceiling_s, timeout_s) or not self.frames:
-            return True
+        if not self.rate():
+            return False
         return self.now_s() - since_board_s >= timeout_s
 
     def note(self):

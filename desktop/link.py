@@ -55,7 +55,7 @@ class Link:
         # everything there is (the port has timeout 0): socket://'s in_waiting is only
         # 0 or 1, and reading that much a poll starved telemetry
         data = self.port.read(max(4096, self.port.in_waiting))
-        self.clock.polled()
+        self.clock.polled(len(data))
         out = []
         d = self.decoder
         for b in data:
@@ -93,7 +93,7 @@ class Link:
         seq = self.send(msg_type, **fields)
         self.pending[seq] = msg_type
         c = self.clock
-        since = c.wall(), c.now_s()
+        since = c.wall(), c.now_s(), c.bytes_in
         try:
             while not c.waited(since[0], since[1], timeout_s):
                 self.poll()
@@ -111,17 +111,20 @@ class Link:
             # once the sequence number wraps around to this one
             self.pending.pop(seq, None)
             self.replies.pop(seq, None)
-        raise LinkError("no answer to %s within %.1f s%s" % (
-            P.TYPE_NAMES[msg_type], timeout_s, self._of_clock()))
+        raise LinkError("no answer to %s %s" % (
+            P.TYPE_NAMES[msg_type], self._gave_up(timeout_s, since, None)))
 
-    def hello(self, timeout_s=1.0, take=False):
+    def hello(self, timeout_s=1.0, take=False, ceiling_s=None):
         """The board's VERSION. take=True opens this link's session (the board vents
-        what another session was running); False only asks, changing nothing."""
+        what another session was running); False only asks, changing nothing.
+        Waited for timeout_s of the board's clock once its telemetry shows its rate,
+        else up to the wall's ceiling (`ceiling_s`, else the clock's: --link-ceiling):
+        a board slower than real time that has not yet sent two frames is not silent."""
         self.version = None
         self.send(P.HELLO, take=bool(take))
         c = self.clock
-        since = c.wall(), c.now_s()
-        while not c.waited(since[0], since[1], timeout_s):
+        since = c.wall(), c.now_s(), c.bytes_in
+        while not c.waited(since[0], since[1], timeout_s, ceiling_s):
             self.poll()
             v = self.version
             if v:
@@ -131,12 +134,23 @@ class Link:
                     self.session = v["session"]
                 return v
             time.sleep(0.002)
-        raise LinkError("the board did not answer hello within %.1f s%s" % (
-            timeout_s, self._of_clock()))
+        raise LinkError("the board did not answer hello %s"
+                        % self._gave_up(timeout_s, since, ceiling_s))
 
-    def _of_clock(self):
-        r = self.clock.rate()
-        return "" if r is None or r >= SLOW else " of its clock (it runs at %.2fx real time)" % r
+    def _gave_up(self, timeout_s, since, ceiling_s):
+        """Why a wait begun at `since` (wall, board s, bytes in) ended, for its one-line
+        error: on the board's clock (and its rate, when slow), or at the wall's ceiling
+        with what the board sent meanwhile."""
+        c = self.clock
+        r = c.rate()
+        if r:
+            return "within %.1f s%s" % (
+                timeout_s, "" if r >= SLOW else " of its clock (it runs at %.2fx real time)" % r)
+        n = c.bytes_in - since[2]
+        return "within %.1f s of the wall (--link-ceiling; its clock unknown: %s)" % (
+            c.wall() - since[0], "it sent nothing" if n == 0 else
+            "it sent %d bytes but no telemetry: is the sorx firmware running?" % n
+            if not c.frames else "its telemetry's tick counter did not move")
 
     def set_gait(self, name, height_mm=None, roll_rad=0.0):
         """None: the board's calibration's gait height (0 on the wire); 0 is refused."""

@@ -194,6 +194,73 @@ def test_a_board_at_a_fifth_of_real_time_keeps_its_link_and_is_said_slow():
     assert BoardClock(wall=Wall()).note() is None        # nothing measured, nothing said
 
 
+class _Sleep:
+    """link.py's time.sleep moving the fake wall instead (the waits' polls)."""
+
+    def __init__(self, wall, step_s=0.05):
+        import sorx.desktop.link as L
+        self.L, self.wall, self.step_s = L, wall, step_s
+
+    def __enter__(self):
+        self.real, self.L.time.sleep = self.L.time.sleep, self._sleep
+        return self
+
+    def _sleep(self, s):
+        self.wall.t += self.step_s
+
+    def __exit__(self, *exc):
+        self.L.time.sleep = self.real
+
+
+class _LateBoard(Board):
+    """A board that holds what it sends until the wall reaches `from_t`; `chatter`,
+    bytes it sends meanwhile that are no sorx frame (MicroPython's boot text)."""
+
+    def __init__(self, wall, from_t, chatter=b""):
+        Board.__init__(self)
+        self.wall, self.from_t, self.chatter = wall, from_t, chatter
+
+    def read(self, n=1):
+        if self.wall.t < self.from_t:
+            out, self.chatter = self.chatter, b""
+            return out
+        return Board.read(self, n)
+
+
+@pytest.mark.parametrize("chatter", [b"", b"MicroPython v1.24 booting\r\n"])
+def test_hello_waits_for_a_board_whose_clock_is_unknown_until_the_ceiling(chatter):
+    # a fresh link (no telemetry yet) to an emulated Pico on a loaded computer: its
+    # answer comes 4 s of the wall after HELLO; only the wall's ceiling ends the wait
+    wall = Wall()
+    link = _link(wall, _LateBoard(wall, wall.t + 4.0, chatter))
+    with _Sleep(wall):
+        assert link.hello()["tick_hz"] == 100
+    assert 4.0 <= wall.t - 1000.0 <= 4.1
+    # one that never answers is given up at the ceiling, in one line that says what
+    # it sent meanwhile
+    wall = Wall()
+    link = _link(wall, _LateBoard(wall, wall.t + 60.0, chatter), ceiling_s=6.0)
+    with _Sleep(wall), pytest.raises(LinkError) as e:
+        link.hello()
+    assert 6.0 <= wall.t - 1000.0 <= 6.1
+    msg = str(e.value)
+    assert "\n" not in msg and msg.startswith("the board did not answer hello within 6.0 s")
+    assert ("it sent nothing" in msg) == (not chatter)
+    assert ("%d bytes but no telemetry: is the sorx firmware running?" % len(chatter)
+            in msg) == bool(chatter)
+
+
+def test_sorx_board_takes_its_ceiling_and_says_why_in_one_line():
+    # loop:// echoes the HELLO back: bytes, but no answer and no telemetry
+    from click.testing import CliRunner
+    from sorx.desktop.cli import cli
+    r = CliRunner().invoke(cli, ["board", "--port", "loop://", "--link-ceiling", "0.2",
+                                 "hello"])
+    assert r.exit_code == 1 and r.output.count("\n") == 1, r.output
+    assert "did not answer hello within 0.2 s of the wall" in r.output
+    assert "is the sorx firmware running?" in r.output
+
+
 def test_ticks_that_wrap_are_time_and_a_reset_is_not():
     wall = Wall()
     link = _link(wall)

@@ -319,7 +319,7 @@ def test_a_stale_reply_never_answers_a_later_request():
     link.telemetry, link.replies, link.pending, link.late, link.version = None, {}, {}, 0, None
     link.session = 5                         # a session already open
     from sorx.desktop.board_clock import BoardClock
-    link.clock = BoardClock()                # no telemetry: the wall's timeouts
+    link.clock = BoardClock(timeout_s=0.05, ceiling_s=0.05)   # no telemetry: the ceiling
     with pytest.raises(LinkError, match="no answer"):
         link.request(P.CLEAR_FAULT, timeout_s=0.05, channel=1)      # seq 1: no reply
     link.port.ack(1, P.CLEAR_FAULT)                                   # ... it comes late

@@ -89,8 +89,14 @@ def _keepalive(link, seconds, every_s=1.0):
 @click.option("--port", envvar="SORX_PORT", default="sim://", show_default=True,
               help="Serial port or pyserial URL of the board; sim:// is the twin "
                    "(sim://?seed=S&speed=X).")
+@click.option("--link-ceiling", "link_ceiling_s", type=click.FloatRange(0.05, 600),
+              default=10.0, show_default=True,
+              help="The wall clock's bound, s, on a wait for the board's answer while "
+                   "its clock is unknown (no telemetry yet: a board still booting, an "
+                   "emulated Pico slower than real time); once its telemetry shows its "
+                   "rate, answers are waited for on its own clock, within this bound.")
 @click.pass_context
-def board(ctx, port):
+def board(ctx, port, link_ceiling_s):
     """Talk to a board running the sorx firmware (or to the twin)."""
     cal = ctx.obj.calibration_path
     if cal and port.startswith("sim://") and "calibration=" not in port:
@@ -101,6 +107,7 @@ def board(ctx, port):
         ctx.obj.link = Link(port)
     except LinkError as e:
         raise click.ClickException(str(e))
+    ctx.obj.link.clock.set_limits(min(1.0, link_ceiling_s), link_ceiling_s)
     ctx.call_on_close(ctx.obj.link.close)
 
 
@@ -255,7 +262,8 @@ def watch(obj, duration, csv_path, as_json):
     period = _heartbeat_period(link)
     end = time.monotonic() + duration
     try:
-        tick_hz = link.hello(min(1.0, max(duration, 0.1)))["tick_hz"]
+        tick_hz = link.hello(min(1.0, max(duration, 0.1)),
+                             ceiling_s=min(link.clock.ceiling_s, max(duration, 0.1)))["tick_hz"]
     except LinkError:
         tick_hz = None
     if not tick_hz and not as_json:
