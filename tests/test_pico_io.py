@@ -111,9 +111,13 @@ def errors_flood(rng, h):
     return b"".join(parts)
 
 
+FLOOD_CHANNELS = (1, 2, 3)   # on pumps 0 and 1: none shares channel 6's pumps (pump 2),
+                             # so the flood's commands never close or pause ch6's fill
+
+
 def flood_bytes(rng, h, n_bytes):
-    """The decoder's error cases, then garbage and the owner's commands (channels 1, 5,
-    7 to 33 kPa or to -15 kPa, in turn: valves and pumps keep moving while they run;
+    """The decoder's error cases, then garbage and the owner's commands (channels 1, 2,
+    3 to 33 kPa or to -15 kPa, in turn: valves and pumps keep moving while they run;
     numbered from h.seq on), to n_bytes or a little more."""
     head = bytearray(errors_flood(rng, h))
     up = True
@@ -121,7 +125,7 @@ def flood_bytes(rng, h, n_bytes):
         if rng.random() < 0.3:
             h.seq += 1
             up = not up
-            head += M.encode(P.SET_CHANNEL, h.seq, h.session, channel=rng.choice((1, 5, 7)),
+            head += M.encode(P.SET_CHANNEL, h.seq, h.session, channel=rng.choice(FLOOD_CHANNELS),
                              mode=PRESSURIZE if up else DEPRESSURIZE,
                              desired_pa=33000 if up else -15000)
         else:
@@ -253,6 +257,9 @@ def test_vent_after_a_flood_stops_every_fill_within_three_ticks_of_reaching_the_
     f = flood_then(h, random.Random(3), vent=True)
     assert f["busy"], "nothing was filling when VENT arrived"
     assert f["safe_from"] is not None, "still filling at the end"
+    # the premise: ch6's fill (30 kPa from below atmosphere: some 40 ticks, the flood
+    # drains in about 11) was open when VENT's last byte reached the board
+    assert f["safe_ticks"] != (0, 0.0), "every fill had stopped before VENT reached the board"
     assert f["safe_ticks"] is not None and 1 <= f["safe_ticks"][0] <= VENT_TICKS, f["safe_ticks"]
     assert max(h.peak_kpa) <= LIMIT_KPA + 2.0, h.peak_kpa
     h.run(20)
