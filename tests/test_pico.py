@@ -318,8 +318,8 @@ def _serve(board, tmp_path, *extra):
 
 def _booted(url, patience_s=600):
     """Wait (a generous bound that only catches a hang) for the served board's first
-    HELLO answer: a loaded machine boots the emulated Pico in minutes, and a CLI
-    command's own hello waits 1 s of wall time before the board's clock is known."""
+    HELLO answer, sending it again: a loaded machine boots the emulated Pico in
+    minutes, and a HELLO that reaches it before its firmware runs goes unanswered."""
     import time
     from sorx.desktop.link import Link, LinkError
     end = time.monotonic() + patience_s
@@ -353,11 +353,16 @@ def test_sorx_board_drives_the_emulated_pico_over_tcp(tmp_path):
     proc, url = _serve("pico", tmp_path, "--board-file", str(board))
     try:
         _booted(url)
-        r = _sorx("board", "--port", url, "hello")
+        # each command a fresh link: its answers are waited for on the board's clock,
+        # and before that clock is known (no telemetry yet on this link) within the
+        # wall's ceiling, here one that only catches a hang (the emulator runs at a
+        # small fraction of real time on a loaded machine)
+        board_cmd = ("board", "--port", url, "--link-ceiling", "300")
+        r = _sorx(*board_cmd, "hello")
         assert r.exit_code == 0 and "protocol %d" % P.VERSION in r.output, r.output
-        r = _sorx("board", "--port", url, "channel", "3", "pressurize", "20", "--duration", "0")
+        r = _sorx(*board_cmd, "channel", "3", "pressurize", "20", "--duration", "0")
         assert r.exit_code == 0, r.output
-        r = _sorx("board", "--port", url, "channel", "3", "pressurize", "40")
+        r = _sorx(*board_cmd, "channel", "3", "pressurize", "40")
         assert r.exit_code == 1 and "out_of_range" in r.output
     finally:
         proc.terminate()
