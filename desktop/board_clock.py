@@ -130,10 +130,12 @@ class BoardClock:
         return self._now_s
 
     def waited(self, since_wall, since_board_s, timeout_s, ceiling_s=None):
-        """Whether a wait begun at (since_wall, since_board_s = now_s() then) has had
-        timeout_s of the board's clock (and at least of the wall), or the wall's
-        ceiling (`ceiling_s`, else the clock's), which alone ends it while the board's
-        rate is unknown (no two telemetry frames whose ticks moved)."""
+        """Whether a wait begun at (since_wall, since_board_s = board_s then) has had
+        timeout_s of the board's clock as its telemetry reports it (its ticks, never
+        the estimate: a board that stalls, an emulator starved of CPU, has not had the
+        time) and at least of the wall, or the wall's ceiling (`ceiling_s`, else the
+        clock's), which alone ends it while the board's rate is unknown (no two
+        telemetry frames whose ticks moved) or while it sends nothing."""
         wall_s = self.wall() - since_wall
         if wall_s >= (self.ceiling_s if ceiling_s is None else ceiling_s):
             return True
@@ -141,7 +143,7 @@ class BoardClock:
             return False
         if not self.rate():
             return False
-        return self.now_s() - since_board_s >= timeout_s
+        return self.board_s - since_board_s >= timeout_s
 
     def note(self):
         """'board runs at 0.25x real time' once measured below SLOW, else None."""

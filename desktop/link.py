@@ -93,7 +93,7 @@ class Link:
         seq = self.send(msg_type, **fields)
         self.pending[seq] = msg_type
         c = self.clock
-        since = c.wall(), c.now_s(), c.bytes_in
+        since = c.wall(), c.board_s, c.bytes_in
         try:
             while not c.waited(since[0], since[1], timeout_s):
                 self.poll()
@@ -123,7 +123,7 @@ class Link:
         self.version = None
         self.send(P.HELLO, take=bool(take))
         c = self.clock
-        since = c.wall(), c.now_s(), c.bytes_in
+        since = c.wall(), c.board_s, c.bytes_in
         while not c.waited(since[0], since[1], timeout_s, ceiling_s):
             self.poll()
             v = self.version

@@ -177,20 +177,30 @@ def test_a_board_at_a_fifth_of_real_time_keeps_its_link_and_is_said_slow():
     t0 = link.clock.now_s()
     wall.t += 1.0
     assert link.clock.now_s() - t0 == pytest.approx(0.2, abs=0.01)
-    # a command's answer is waited for 1 s of the board's clock: 5 s of the wall
+    # a command's answer is waited for 1 s of the board's clock as its telemetry
+    # reports it (a frame, 10 ticks, every 0.5 s of wall): 5 s of the wall
     link.port.mute = True
     t0 = wall.t
 
     def sleep(s):
         wall.t += 0.05
+        if round((wall.t - t0) / 0.05) % 10 == 0:
+            link.port.telemetry(link.port.ticks + 10)
     import sorx.desktop.link as L
     real_sleep, L.time.sleep = L.time.sleep, sleep
     try:
         with pytest.raises(LinkError, match=r"within 1.0 s of its clock \(it runs at 0.2"):
             link.request(P.CLEAR_FAULT, channel=1)
+        assert 4.9 <= wall.t - t0 <= 5.6
+        # one that stalls (an emulator starved of CPU: no frame, its ticks not moving)
+        # has not had the time, whatever its rate was: the wall's ceiling ends the wait
+        t0 = wall.t
+        L.time.sleep = lambda s: setattr(wall, "t", wall.t + 0.05)
+        with pytest.raises(LinkError):
+            link.request(P.CLEAR_FAULT, channel=1)
+        assert 9.9 <= wall.t - t0 <= 10.1
     finally:
         L.time.sleep = real_sleep
-    assert 4.9 <= wall.t - t0 <= 5.2
     assert BoardClock(wall=Wall()).note() is None        # nothing measured, nothing said
 
 
