@@ -49,6 +49,12 @@ _PULSE_MAX = const(10)            # the longest pulse of a vent near atmosphere,
 # close later on average than the paper's, which closes on the first of many draws)
 _CLOSE_LEAD_TICKS = const(2)
 _TICKS_HALF = const(0x20000000)     # (sorx.ticks': the wrap, inlined in update)
+# a path is judged not to follow only after this many fresh readings in its window as
+# well as follow_us, or on a reading this many ticks old (a bus that stopped): a board
+# whose ticks overrun reads each input less often, and a window of old readings cannot
+# show the chamber moving (the emulated Pico's walk at 20-25 ms a tick: a vent whose
+# reading lagged 5 kPa behind its emptying chamber)
+_FOLLOW_FRESH = const(4)
 _AIM_WINDOW_PA = const(3000)      # aim ahead only this close to atmosphere (old
                                   # readings: aim from anywhere, pulse only this close)
 
@@ -127,6 +133,7 @@ class PressureController:
         self.follow_up = byte_array(n)
         self.follow_ref_pa = int_array(n)
         self.follow_start_us = int_array(n)
+        self.follow_fresh = byte_array(n)   # fresh readings in the window (_FOLLOW_FRESH)
         self.rate_pa = int_array(n)         # the reading's rate, Pa per tick
         # how old each reading is, in ticks (the HAL's buffer, set by the core)
         self.age_ticks = byte_array(n)
@@ -227,6 +234,7 @@ class PressureController:
         since = self.since_fresh
         n_fresh = self.n_fresh
         prev = self.prev_pa
+        f_fresh = self.follow_fresh
         pumps[:] = self.no_pumps          # (a slice copy: no loop, no allocation)
         for i in range(self.n):
             v = venting[i]
@@ -320,14 +328,19 @@ class PressureController:
                         follow_up[i] = a
                         f_ref[i] = r
                         f_start[i] = now_us
+                        f_fresh[i] = 0
                     else:
                         moved = r - f_ref[i] if a else f_ref[i] - r
                         if moved >= follow_pa:
                             f_ref[i] = r
                             f_start[i] = now_us
+                            f_fresh[i] = 0
                             self.followed[i] = 1
                             self.any_followed = 1
-                        else:
+                        elif f_fresh[i] < _FOLLOW_FRESH and not (age[i] and since[i]):
+                            f_fresh[i] += 1             # a fresh reading in the window
+                        if moved < follow_pa and (f_fresh[i] >= _FOLLOW_FRESH
+                                                  or age[i] >= _FOLLOW_FRESH):
                             el = now_us - f_start[i]    # (ticks_diff, inlined)
                             if el >= _TICKS_HALF:
                                 el = el - _TICKS_HALF - _TICKS_HALF

@@ -188,6 +188,10 @@ def test_a_walk_under_heap_lock_never_moves_the_heap(pico):
 
 @pytest.mark.xdist_group("pico")   # the module's one booted board, in order
 def test_a_sensor_bus_that_stops_answering_leaves_every_pin_low(pico):
+    # from rest (the walk before it vented, every channel shut): ch3 alone fills
+    pico.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    pico.run(400, until=lambda h: h.telemetry()[-1]["state"] == 0 and not any(h.levels[-1]))
+    assert not any(pico.levels[-1])
     pico.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=30000)
     pico.run(60)
     assert any(any(lv) for lv in pico.levels[-50:])              # actuating
