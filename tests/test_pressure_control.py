@@ -119,6 +119,25 @@ def test_an_open_path_whose_reading_does_not_move_closes_the_channel(stuck_pa, m
     assert not any(c.pumps)
 
 
+def test_the_follow_check_waits_for_fresh_readings_on_a_slow_board():
+    """A board whose ticks overrun (100 ms here) and whose inputs are read in turn (a
+    reading fresh every 4th tick, ages 0-3): a stuck reading is judged once its window
+    holds 4 fresh readings, not at follow_s alone; a reading 4 ticks old (a bus that
+    stopped) is judged at follow_s."""
+    for ages, first_fault_s in (((0, 1, 2, 3), 1.6), ((0, 1, 2, 3, 4, 5, 6, 7), 0.5)):
+        c = PressureController([5000] * 8, [36000] * 8, follow_pa=1500, follow_us=500000)
+        c.command(2, PRESSURIZE, 25000)
+        readings = [0] * 8
+        fault_s = None
+        for k in range(40):
+            c.age_ticks[2] = ages[k % len(ages)]
+            c.update(readings, 100000 * (k + 1))
+            if c.failed[2]:
+                fault_s = k * 0.1
+                break
+        assert fault_s is not None and abs(fault_s - first_fault_s) < 0.15, (ages, fault_s)
+
+
 def test_a_reading_that_follows_never_trips_the_check():
     c = PressureController([5000] * 8, [36000] * 8, follow_pa=1500, follow_us=500000)
     c.command(0, PRESSURIZE, 30000)
