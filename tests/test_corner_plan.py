@@ -67,7 +67,9 @@ def test_the_windows_do_not_depend_on_the_point_count(model):
     a = trackers.make("horizon", dense, cal=calibration.load(), corner_search=True)
     b = trackers.make("horizon", sparse, cal=calibration.load(), corner_search=True)
     assert len(a.path.segments) == len(b.path.segments) == 2
-    assert a.corners.windows == pytest.approx(b.corners.windows, abs=1e-6)
+    assert len(a.corners.windows) == len(b.corners.windows) >= 1
+    for wa, wb in zip(a.corners.windows, b.corners.windows):
+        assert wa == pytest.approx(wb, abs=1e-6)
 
 
 def test_no_window_where_the_robot_hardly_turns_or_the_path_is_gentle(model):
