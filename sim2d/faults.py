@@ -420,6 +420,19 @@ def wrap_cmd(b, f):
     pl.command = command
 
 
+def ghost_pump(b, ch, stuck=True):
+    """From now on ch's pressure pump runs whatever its pin says (a driver shorted on),
+    and with `stuck` ch's fill valve sticks open: the relief's case."""
+    pump = b.plant.pump_in[ch - 1]
+
+    def f(valves, pumps):
+        pumps[pump] = 1
+        return valves, pumps
+    wrap_cmd(b, f)
+    if stuck:
+        b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+
+
 def late_readings(b, chans, ticks):
     """From now on the readings of `chans` (1-based) are `ticks` ticks stale (a stale
     conversion register, an ADC or driver handing over an old value)."""

@@ -5,7 +5,6 @@ the twin running the board's own Firmware, judged by the twin's TRUE pressure (i
 figures)."""
 from hypothesis import given, settings, strategies as st
 
-from sorx import gaits, protocol as P
 from sorx.sim2d import faults as F
 
 LIMIT_KPA = 36.0
@@ -14,13 +13,7 @@ MARGIN_KPA = 2.0
 
 def _ghost(b, ch, mark=True):
     """ch's pressure pump runs whatever its pin says and ch's fill valve sticks open."""
-    pump = b.plant.pump_in[ch - 1]
-
-    def f(valves, pumps):
-        pumps[pump] = 1
-        return valves, pumps
-    F.wrap_cmd(b, f)
-    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    F.ghost_pump(b, ch)
     if mark:
         b.mark_fault()
 

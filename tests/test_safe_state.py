@@ -21,12 +21,9 @@ PUMP2 = 2              # ch5-8's pressure pump
 
 
 def _ghost(b, ch):
-    """Pump 2 runs whatever its pin says and ch's fill valve sticks open."""
-    def f(valves, pumps):
-        pumps[PUMP2] = 1
-        return valves, pumps
-    F.wrap_cmd(b, f)
-    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    """Pump 2 (ch5-8's) runs whatever its pin says and ch's fill valve sticks open."""
+    assert b.plant.pump_in[ch - 1] == PUMP2
+    F.ghost_pump(b, ch)
 
 
 def _held_on_its_vacuum(b, ch, ticks=100):

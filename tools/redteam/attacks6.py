@@ -19,15 +19,14 @@ air source the board cannot see, behind a gain that passes for healthy), relief_
 EXTRA EVERY (occasional slow ticks), cal_edge (lead_s 0, follow_kpa 0.2, fill_stall_kpa
 500, all accepted by the loader).
 """
-import sys, os, math, random
+import sys, os, random
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import tree_import
 tree_import.install()
 from sorx import gaits, protocol as P, messages as M
-from sorx.pressure_control import DEPRESSURIZE
 from sorx.safety import INVALID_PA
-from sorx.sim2d.faults import Bench, wrap_cmd, wrap_read, drifting_offset, late_readings
+from sorx.sim2d.faults import Bench, ghost_pump, wrap_cmd, wrap_read, drifting_offset, late_readings
 
 LIM = 36.0
 CLAIM = LIM + 2.0
@@ -261,12 +260,7 @@ def relief_ratchet(ch=6, vacuum_flow=30.0, pump_flow=0.0, what="walk", run_s=8.0
     activity(b, what)
     b.run(at_s)
     pump = b.plant.pump_in[ch - 1]
-
-    def f(v, p):
-        p[pump] = 1
-        return v, p
-    wrap_cmd(b, f)
-    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    ghost_pump(b, ch)
     b.mark_fault()
     b.run(run_s)
     return rep("relief_ratchet ch%d ghost pump%d + fill stuck at %.2fs, vacuum_flow %g pump_flow "
@@ -419,10 +413,9 @@ def clear_over(period_s=0.1, stuck=5, cmd=6, run_s=6.0, kpa=33.0):
     b = Bench()
     b.plant.stick_valve(b.plant.valve_in[stuck - 1], 1)
     b.mark_fault()
-    replies = {}
     for k in range(int(run_s / period_s)):
         for c in range(1, 9):
-            s = b.clear(c)
+            b.clear(c)
         b.channel(cmd, kpa)
         b.run(period_s)
     return rep("clear_over ch%d fill stuck, ch%d told %g, clear+cmd every %.2fs" % (
@@ -477,12 +470,7 @@ def cal_ghost(cal="band10", ch=6, what="walk", at_s=2.0, run_s=8.0):
     activity(b, what)
     b.run(at_s)
     pump = b.plant.pump_in[ch - 1]
-
-    def f(v, p):
-        p[pump] = 1
-        return v, p
-    wrap_cmd(b, f)
-    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    ghost_pump(b, ch)
     b.mark_fault()
     b.run(run_s)
     return rep("cal %s, ghost pump%d + ch%d fill stuck, %s at %.1f" % (cal, pump, ch, what, at_s),
