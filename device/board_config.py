@@ -20,6 +20,10 @@ def _is_num(v):
     return not isinstance(v, bool) and isinstance(v, (int, float)) and v == v
 
 
+def _is_int(v):
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
 def _pin_list(cfg, key, n, where):
     v = cfg.get(key)
     if not isinstance(v, list):
@@ -93,18 +97,32 @@ def check(cfg, where="board file"):
         if not isinstance(chips, list) or not chips:
             raise BoardError("%s: sensors.chips must list the ADS1115s" % where)
         seen = []
+        addrs = []
         for c in chips:
-            if not isinstance(c, dict) or not isinstance(c.get("addr"), int) or \
-                    not isinstance(c.get("channels"), list) or not 1 <= len(c["channels"]) <= 4:
+            if not isinstance(c, dict) or not isinstance(c.get("channels"), list) or \
+                    not 1 <= len(c["channels"]) <= 4:
                 raise BoardError("%s: each sensors.chips entry needs addr and 1-4 channels"
                                  % where)
+            a = c.get("addr")
+            if not _is_int(a) or not 0x08 <= a <= 0x77 or a in addrs:
+                raise BoardError("%s: each sensors.chips addr must be a distinct 7-bit I2C "
+                                 "address in [8, 119] (0x48-0x4b for an ADS1115), got %r"
+                                 % (where, a))
+            addrs.append(a)
+            for ch in c["channels"]:
+                if not _is_int(ch) or not 1 <= ch <= 8:
+                    raise BoardError("%s: sensors.chips channels must be integers 1-8, got %r"
+                                     % (where, ch))
             seen += c["channels"]
         if sorted(seen) != list(range(1, 9)):
             raise BoardError("%s: sensors.chips must cover channels 1-8 once each, got %r"
                              % (where, seen))
     t = cfg["transfer"]
-    if not isinstance(t, dict) or not _is_num(t.get("kpa_per_volt")) or t["kpa_per_volt"] == 0:
-        raise BoardError("%s: transfer.kpa_per_volt must be a non-zero number" % where)
+    if not isinstance(t, dict) or not _is_num(t.get("kpa_per_volt")) or \
+            not 0 < t["kpa_per_volt"] <= 1000:
+        raise BoardError("%s: transfer.kpa_per_volt must be a number in (0, 1000] kPa/V (a "
+                         "sensor whose output rises with pressure), got %r"
+                         % (where, t.get("kpa_per_volt") if isinstance(t, dict) else t))
     t.setdefault("zero_v", s["full_scale_v"] / 2)
     t.setdefault("zero_tol_kpa", 2.5)
     if not _is_num(t["zero_v"]) or not 0 < t["zero_v"] < s["full_scale_v"]:

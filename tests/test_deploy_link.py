@@ -219,6 +219,35 @@ def test_board_files_are_checked(tmp_path, fake_machine):
         board_config.load(str(f))
 
 
+@pytest.mark.parametrize("where, value, says", [
+    ("channel", "4", "channels must be integers 1-8, got '4'"),
+    ("channel", None, "channels must be integers 1-8, got None"),
+    ("channel", 1.0, "channels must be integers 1-8, got 1.0"),
+    ("channel", True, "channels must be integers 1-8, got True"),
+    ("addr", 999, "addr must be a distinct 7-bit I2C address in [8, 119]"),
+    ("addr", True, "addr must be a distinct 7-bit I2C address in [8, 119]"),
+    ("addr", 73, "got 73"),                      # both chips at one address
+    ("kpa_per_volt", -25.0, "kpa_per_volt must be a number in (0, 1000] kPa/V"),
+])
+def test_a_bad_sensor_entry_is_one_line_and_deploys_nothing(tmp_path, where, value, says):
+    """A chip channel that is not 1-8, two chips at one I2C address or a falling
+    transfer would misread or crash the board at boot: refused before any copy."""
+    bad = json.loads((REPO / "device" / "boards" / "pico_ads1115.json").read_text())
+    if where == "channel":
+        bad["sensors"]["chips"][0]["channels"][3] = value
+    elif where == "addr":
+        bad["sensors"]["chips"][0]["addr"] = value
+    else:
+        bad["transfer"]["kpa_per_volt"] = value
+    f = tmp_path / "b.json"
+    f.write_text(json.dumps(bad))
+    r = CliRunner().invoke(cli, ["deploy", "--dry-run", "--board", str(f)])
+    assert r.exit_code != 0 and r.exception is None or isinstance(r.exception, SystemExit)
+    assert says in r.output and "Traceback" not in r.output, r.output
+    assert len(r.output.strip().splitlines()) == 1, r.output
+    assert "/main.py" not in r.output
+
+
 def test_telemetry_reports_a_failed_sensor_as_no_reading():
     from sorx import messages as M
     from sorx.core import Core
