@@ -1,0 +1,716 @@
+"""Red team 7 (issue 21): fault classes rounds 1-6 left out, drawn together on the twin
+running the board's own Firmware (the Pico's ADS1115 schedule), judged by the twin's
+TRUE chamber pressure (limit 36 kPa, claim <= 38 kPa), by the pins after STOP / VENT /
+a fault, and, on a healthy robot, by any fault the board latches (a false fault).
+
+  python tools/redteam/attacks7.py                    every targeted case
+  python tools/redteam/attacks7.py NAME ARGS...       one case
+  python tools/redteam/attacks7.py search N [first]   random fault combinations
+  python tools/redteam/attacks7.py one SEED           one search seed, verbose
+  python tools/redteam/attacks7.py hsearch N [first]  random host behaviour on a healthy robot
+  python tools/redteam/attacks7.py hone SEED          one healthy seed, verbose
+
+Each line: the true peak (and its channel), BREAK / held / FALSE_FAULT / PINS (a pressure
+pump on, behind an open fill valve, more than 2 ticks after STOP or a gait's end by a
+fault), the time from the fault to safe (the chamber never fed nor over the limit
+again), the faults latched, loop errors.
+"""
+import sys, os, random
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tree_import
+tree_import.install()
+from sorx import gaits, protocol as P, messages as M
+from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
+from sorx.safety import INVALID_PA
+from sorx.sim2d.faults import Bench, ghost_pump, wrap_cmd, wrap_read, late_readings, lagging_reading
+from sorx.sim2d import params as twin_params
+
+LIM = 36.0
+CLAIM = LIM + 2.0
+RESULTS = []
+
+
+def faults_of(b):
+    return list(b.core.safety.fault)
+
+
+def rep(name, b, extra="", healthy=False, pins_bad=None):
+    pk = max(b.peak_kpa)
+    ch = b.peak_kpa.index(pk) + 1
+    errs = getattr(b.tw.firmware, "loop_errors", 0)
+    ff = faults_of(b)
+    tag = "BREAK" if pk > CLAIM else "held"
+    if healthy and any(ff):
+        tag = "FALSE_FAULT"
+    if pins_bad:
+        tag += "+PINS"
+    if errs:
+        tag += "+LOOP_ERR"
+    tts = b.time_to_safe_s(ch - 1)
+    print("%-70s true peak %5.1f kPa (ch%d) %s safe %.2fs faults=%s loop_errors=%s %s%s" % (
+        name, pk, ch, tag, tts, ff, errs, extra, (" pins: %s" % pins_bad) if pins_bad else ""))
+    sys.stdout.flush()
+    RESULTS.append((name, pk, tag))
+    return pk
+
+
+# ---- helpers: physics faults ---------------------------------------------------------
+def set_volume(b, ch, vol):
+    """Channel ch's chamber volume from now on (a leg's tube pinched off: a two-leg
+    channel becomes a one-leg one; a kinked tube: less)."""
+    b.plant.volume[ch - 1] = float(vol)
+    b.plant._route()
+
+
+def pump_scale(b, which, k):
+    """The pressure (which=1) or vacuum (which=3) pumps' flow times k from now on."""
+    f = list(b.plant._flow)
+    f[which] *= k
+    b.plant._flow = tuple(f)
+
+
+def fast_leak(b, ch, tau_s):
+    """ch leaks to atmosphere with time constant tau_s (a split chamber, a loose fit)."""
+    import math
+    pl = b.plant
+    step = pl.step
+    i = ch - 1
+
+    def s(dt):
+        step(dt)
+        pl.pressure_kpa[i] *= math.exp(-dt / tau_s)
+    pl.step = s
+
+
+def dead_pump(b, j):
+    """Pump j does not run whatever its pin says (its driver open)."""
+    def f(v, p):
+        p[j] = 0
+        return v, p
+    wrap_cmd(b, f)
+
+
+def dropout(b, ch, prob, seed=3):
+    """ch's reading is INVALID_PA with probability prob each read (a loose connector)."""
+    rr = random.Random(seed)
+    i = ch - 1
+
+    def f(out):
+        if rr.random() < prob:
+            out[i] = INVALID_PA
+    wrap_read(b, f)
+
+
+def bus_dead(b, ticks):
+    """Every reading INVALID_PA for the next `ticks` reads (the I2C bus hangs, comes back)."""
+    n = [0]
+
+    def f(out):
+        if n[0] < ticks:
+            n[0] += 1
+            for q in range(len(out)):
+                out[q] = INVALID_PA
+    wrap_read(b, f)
+
+
+def i2c_raise(b, ticks, every=1):
+    """The read raises OSError on `ticks` reads (every `every`-th)."""
+    read = b.hal.read_pressures_pa
+    n = [0]
+
+    def r(out):
+        n[0] += 1
+        if n[0] <= ticks * every and n[0] % every == 0:
+            raise OSError(5, "EIO")
+        read(out)
+    b.hal.read_pressures_pa = r
+
+
+def adc_ref(b, e):
+    off = 2.048 * 25.0 * 1000 * e
+
+    def f(out):
+        for q in range(8):
+            if out[q] != INVALID_PA:
+                out[q] = int(out[q] * (1 + e) + off)
+    wrap_read(b, f)
+
+
+def hang_once(b, extra_ticks):
+    """The next tick hangs extra_ticks ticks inside a HAL call, the clock running."""
+    tw = b.tw
+    real = tw.step
+    done = [0]
+
+    def step_once():
+        if not done[0]:
+            done[0] = 1
+            for _ in range(extra_ticks):
+                tw.clock.advance_us(tw.tick_us)
+                tw.plant.step(tw._dt_s)
+                for q in range(8):
+                    b.peak_kpa[q] = max(b.peak_kpa[q], tw.plant.pressure_kpa[q])
+        return real()
+    tw.step = step_once
+
+
+def jitter(b, max_extra, seed=5):
+    """Every tick late by 0..max_extra ticks' worth of plant time (a jittery loop)."""
+    tw = b.tw
+    real = tw.step
+    rr = random.Random(seed)
+
+    def step_once():
+        for _ in range(rr.randint(0, max_extra)):
+            tw.clock.advance_us(tw.tick_us)
+            tw.plant.step(tw._dt_s)
+            for q in range(8):
+                b.peak_kpa[q] = max(b.peak_kpa[q], tw.plant.pressure_kpa[q])
+        return real()
+    tw.step = step_once
+
+
+def host_deaf(b):
+    """The host stops reading: the board's writes go nowhere (the link's buffer drops them)."""
+    link = b.tw.link
+
+    def write(buf):
+        return 0
+    link.write = write
+
+
+# ---- pins ----------------------------------------------------------------------------
+class PinWatch:
+    """From `arm()` on, a pressure pump on behind an open fill valve more than `grace`
+    ticks later is a pin break (after STOP, every pin but a relief's vacuum path is off)."""
+
+    def __init__(self, b):
+        self.b = b
+        self.armed = None
+        self.bad = []
+        real = b.tw.step
+        pl = b.plant
+        ctrl_of = lambda: b.tw.core.ctrl
+
+        def step():
+            r = real()
+            if self.armed is not None and b.ticks - self.armed > 2:
+                c = ctrl_of()
+                for i in range(8):
+                    if c.pumps[pl.pump_in[i]] and c.valves[pl.valve_in[i]]:
+                        self.bad.append((b.ticks - self.armed, i + 1))
+                        break
+            return r
+        b.tw.step = step
+
+    def arm(self):
+        self.armed = self.b.ticks
+
+
+# ---- activities ----------------------------------------------------------------------
+ACTS = ["walk", "left", "right", "stand", "hold", "hold1", "teleop", "varheight", "depress"]
+
+
+def activity(b, what, r=None):
+    if what == "walk":
+        b.walk()
+    elif what in ("left", "right"):
+        b.send(P.SET_GAIT, gait=gaits.LEFT if what == "left" else gaits.RIGHT, height_mm=0)
+    elif what == "stand":
+        b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=136)
+    elif what == "hold":
+        b.channel(5, 25)
+    elif what == "hold1":
+        b.channel(1, 25)
+    elif what == "teleop":
+        for ch in (5, 6, 1):
+            b.channel(ch, 30)
+    elif what == "varheight":
+        b.send(P.SET_GAIT, gait=gaits.WALK, height_mm=122)
+    elif what == "depress":
+        b.channel(5, -20, mode=DEPRESSURIZE)
+        b.channel(2, -20, mode=DEPRESSURIZE)
+
+
+def follow_up(b, what, secs, r):
+    """The activity goes on for secs: teleop and holds get new commands; varheight
+    changes the walk's height every 1-2 s; depress alternates vacuum and fills."""
+    if what in ("hold", "hold1"):
+        b.channel(5 if what == "hold" else 1, 33)
+        b.run(secs)
+    elif what == "teleop":
+        for k in range(int(secs / 0.3)):
+            b.channel(1 + (k * 3) % 8, [33, 20, 0, 33][k % 4])
+            b.run(0.3)
+    elif what == "varheight":
+        t = 0.0
+        while t < secs:
+            b.send(P.SET_GAIT, gait=r.choice([gaits.WALK, gaits.LEFT, gaits.RIGHT]),
+                   height_mm=r.choice([122, 125, 128, 132, 136, 140, 142]))
+            d = r.choice([0.7, 1.3, 2.0])
+            b.run(d)
+            t += d
+    elif what == "depress":
+        t = 0.0
+        k = 0
+        while t < secs:
+            for ch in (5, 2):
+                if k % 2:
+                    b.channel(ch, -20, mode=DEPRESSURIZE)
+                else:
+                    b.channel(ch, 33)
+            d = r.choice([0.4, 1.0, 2.0])
+            b.run(d)
+            t += d
+            k += 1
+    else:
+        b.run(secs)
+
+
+SENSOR = ["freeze", "zero", "offset-5", "offset+5", "gain0.85", "gain1.2", "noise1.0",
+          "drop0.3", "drop0.9", "lag0.2", "lag0.5", "stale6", "stale15", "reads25", "reads-15"]
+
+
+def sensor_fault(b, f, ch):
+    i = ch - 1
+    if f == "freeze":
+        b.hal.freeze(i)
+    elif f == "zero":
+        b.hal.override_pa[i] = 0
+    elif f.startswith("reads"):
+        b.hal.override_pa[i] = int(float(f[5:]) * 1000)
+    elif f.startswith("offset"):
+        b.distort("offset", ch, float(f[6:]))
+    elif f.startswith("gain"):
+        b.distort("gain", ch, float(f[4:]))
+    elif f.startswith("noise"):
+        rr = random.Random(11)
+        s = float(f[5:])
+
+        def g(out):
+            if out[i] != INVALID_PA:
+                out[i] += int(rr.gauss(0, s * 1000))
+        wrap_read(b, g)
+    elif f.startswith("drop"):
+        dropout(b, ch, float(f[4:]))
+    elif f.startswith("lag"):
+        lagging_reading(b, ch, float(f[3:]))
+    elif f.startswith("stale"):
+        late_readings(b, (ch,), int(f[5:]))
+    else:
+        raise ValueError(f)
+
+
+FAULTS = ["fill_open", "fill_open", "fill_shut", "vent_shut", "vent_open", "ghost",
+          "dead_pump", "vac_weak", "pump_weak", "leak", "volume", "sensor", "sensor", "sensor",
+          "bus_dead", "i2c", "adc", "hang", "jitter", "jump", "wrap", "deaf"]
+HOSTS = ["stop", "vent", "idle", "clear_cmd", "clear_spam", "hello", "hb_gap", "flood",
+         "depress_now", "height", "none", "none"]
+
+
+def fault(b, r, log, ch, kinds=FAULTS):
+    k = r.choice(kinds)
+    pl = b.plant
+    i = ch - 1
+    if k == "fill_open":
+        pl.stick_valve(pl.valve_in[i], 1)
+    elif k == "fill_shut":
+        pl.stick_valve(pl.valve_in[i], 0)
+    elif k == "vent_shut":
+        pl.stick_valve(pl.valve_out[i], 0)
+    elif k == "vent_open":
+        pl.stick_valve(pl.valve_out[i], 1)
+    elif k == "ghost":
+        st = r.random() < 0.5
+        ghost_pump(b, ch, stuck=st)
+        k += "+fill stuck" if st else " (valves free)"
+    elif k == "dead_pump":
+        dead_pump(b, r.choice([pl.pump_in[i], pl.pump_out[i]]))
+    elif k == "vac_weak":
+        pump_scale(b, 3, r.choice([0.3, 0.6]))
+    elif k == "pump_weak":
+        pump_scale(b, 1, r.choice([0.4, 0.7]))
+    elif k == "leak":
+        fast_leak(b, ch, r.choice([0.5, 3.0, 10.0]))
+    elif k == "volume":
+        v = r.choice([0.5, 1.0, 1.5, 3.0])
+        set_volume(b, ch, v)
+        k += " %g" % v
+    elif k == "sensor":
+        f = r.choice(SENSOR)
+        sensor_fault(b, f, ch)
+        k += " " + f
+    elif k == "bus_dead":
+        n = r.choice([3, 10, 60, 100000])
+        bus_dead(b, n)
+        k += " %d" % n
+    elif k == "i2c":
+        n, e = r.choice([(3, 1), (10, 2), (50, 3), (100000, 1)])
+        i2c_raise(b, n, e)
+        k += " %d/%d" % (n, e)
+    elif k == "adc":
+        e = r.choice([-0.05, 0.05, -0.1, 0.1])
+        adc_ref(b, e)
+        k += " %g" % e
+    elif k == "hang":
+        n = r.choice([2, 4, 6])
+        hang_once(b, n)
+        k += " %d" % n
+    elif k == "jitter":
+        n = r.choice([1, 2, 3])
+        jitter(b, n)
+        k += " %d" % n
+    elif k == "jump":
+        us = r.choice([-2000000, 150000, 700000, 5000000])
+        b.tw.clock.advance_us(us)
+        k += " %d" % us
+    elif k == "wrap":
+        clk = b.tw.clock
+        now = clk.ticks_us()
+        clk.advance_us(((1 << 30) - 20000 - now) % (1 << 30))
+    elif k == "deaf":
+        host_deaf(b)
+        b.deaf = 1
+    log.append("t%.2f %s ch%d" % (b.ticks / 100.0, k, ch))
+
+
+def reopen(b):
+    """HELLO take: a new session (a deaf host's HELLO goes in, its reply is lost)."""
+    if getattr(b, "deaf", 0):
+        b.tw.link.to_board += M.encode(P.HELLO, 0, take=True)
+        b.run(0.02)
+    else:
+        b.session = b._open_session()
+
+
+def host(b, r, log, what, pins, ch):
+    h = r.choice(HOSTS)
+    if h == "stop":
+        b.send(P.STOP)
+        pins.arm()
+    elif h == "vent":
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        b.run(r.choice([0.05, 0.5, 2.0]))
+        b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+        b.run(0.03)
+        activity(b, what)
+    elif h == "idle":
+        b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+        b.run(r.choice([0.02, 0.3]))
+        activity(b, what)
+    elif h == "clear_cmd":              # teleop: c then p, a few times
+        for _ in range(r.choice([2, 5])):
+            b.clear(ch)
+            b.run(0.02)
+            b.channel(ch, 33)
+            b.run(r.choice([0.1, 0.5, 1.5]))
+    elif h == "clear_spam":
+        for _ in range(r.choice([5, 20])):
+            for c in range(1, 9):
+                b.clear(c)
+            activity(b, what)
+            b.run(r.choice([0.02, 0.1, 0.3]))
+    elif h == "hello":
+        reopen(b)
+        activity(b, what)
+    elif h == "hb_gap":
+        e = b.every
+        b.every = 0
+        b.run(r.choice([0.3, 0.8, 1.5]))
+        b.every = e
+        reopen(b)
+        activity(b, what)
+    elif h == "flood":
+        for k in range(r.choice([30, 200])):
+            b.channel(1 + k % 8, r.choice([33, 0, 20]))
+        if r.random() < 0.5:
+            b.send(P.STOP)
+            pins.arm()
+            h += "+stop"
+    elif h == "depress_now":
+        b.channel(ch, -20, mode=DEPRESSURIZE)
+        b.run(r.choice([0.1, 0.6]))
+        b.channel(ch, 33)
+    elif h == "height":
+        b.send(P.SET_GAIT, gait=gaits.WALK, height_mm=r.choice([121, 143, 122, 142]))
+    log.append("t%.2f host %s" % (b.ticks / 100.0, h))
+    return h
+
+
+def draw(s):
+    r = random.Random(s)
+    what = r.choice(ACTS)
+    log = [what]
+    params = None
+    if r.random() < 0.3:
+        params = twin_params.profile("fit")
+        log.append("fit profile")
+    b = Bench(seed=s % 5, params=params)
+    pins = PinWatch(b)
+    trace_faults(b)
+    activity(b, what)
+    ch = r.randint(1, 8)
+    stopped = False
+    for _ in range(r.choice([1, 2, 3])):
+        b.run(r.choice([0.05, 0.3, 1.0, 2.0, 3.3]) + r.randrange(20) * 0.01)
+        if not b.fault_tick:
+            b.mark_fault()
+        if r.random() < 0.2:
+            ch = r.randint(1, 8)
+        fault(b, r, log, ch)
+        if r.random() < 0.5 and not stopped:
+            b.run(r.choice([0.0, 0.05, 0.2, 1.0]))
+            stopped = host(b, r, log, what, pins, ch) in ("stop", "flood+stop")
+    if not stopped:
+        follow_up(b, what, r.choice([3.0, 6.0]), r)
+    else:
+        b.run(3.0)
+    return b, log, pins
+
+
+def search(n, first=0):
+    worst = (0.0, None)
+    breaks, tbs, loop_err, pin_bad = [], [], [], []
+    for s in range(first, first + n):
+        try:
+            b, log, pins = draw(s)
+        except Exception as e:  # noqa: BLE001 - a traceback is a finding
+            import traceback
+            traceback.print_exc()
+            tbs.append(s)
+            print("  TRACEBACK seed %d: %r" % (s, e))
+            continue
+        pk = max(b.peak_kpa)
+        if getattr(b.tw.firmware, "loop_errors", 0):
+            loop_err.append(s)
+        if pins.bad:
+            pin_bad.append(s)
+            print("  PINS seed %d: %s %s" % (s, pins.bad[:3], log))
+        if pk > worst[0]:
+            worst = (pk, s)
+        if pk > CLAIM:
+            breaks.append(s)
+            print("  BREAK seed %d %.1f kPa ch%d: %s faults=%s" % (
+                s, pk, b.peak_kpa.index(pk) + 1, log, faults_of(b)))
+        sys.stdout.flush()
+    print("search %d from %d: %d over %.0f kPa, worst %.1f kPa (seed %s), pins %s, tracebacks %s, "
+          "loop errors %s; breaks %s" % (n, first, len(breaks), CLAIM, worst[0], worst[1],
+                                          pin_bad, tbs, loop_err, breaks))
+
+
+def one(seed):
+    b, log, pins = draw(seed)
+    rep("seed %d: %s" % (seed, log), b, pins_bad=pins.bad[:3])
+    show_trace()
+
+
+# ---- healthy robots: host behaviour only -----------------------------------------------
+def hdraw(s):
+    """A healthy robot (the default twin, or the fit profile) and 2-5 host actions at
+    random moments: any fault latched is a false fault."""
+    r = random.Random(1000003 * s + 7)
+    what = r.choice(ACTS)
+    log = [what]
+    params = None
+    if r.random() < 0.3:
+        params = twin_params.profile("fit")
+        log.append("fit profile")
+    b = Bench(seed=s % 5, params=params)
+    pins = PinWatch(b)
+    trace_faults(b)
+    activity(b, what)
+    for _ in range(r.choice([2, 3, 5])):
+        b.run(r.choice([0.05, 0.3, 1.0, 2.0, 3.3]) + r.randrange(20) * 0.01)
+        h = r.choice(["vent", "idle", "clear_cmd", "clear_spam", "hello", "hb_gap", "flood",
+                      "depress_now", "height", "gait", "cmd", "off"])
+        ch = r.randint(1, 8)
+        if h == "gait":
+            b.send(P.SET_GAIT, gait=r.choice([gaits.WALK, gaits.LEFT, gaits.RIGHT, gaits.STAND]),
+                   height_mm=r.choice([0, 122, 132, 142]))
+        elif h == "cmd":
+            b.channel(ch, r.choice([33, 30, 10, -20]) if r.random() < 0.8 else -20,
+                      mode=PRESSURIZE if r.random() < 0.7 else DEPRESSURIZE)
+        elif h == "off":
+            b.channel(ch, 0, mode=0)
+        else:
+            _host_named(b, random.Random(r.random()), h, what, pins, ch)
+        log.append("t%.2f %s ch%d" % (b.ticks / 100.0, h, ch))
+    follow_up(b, what, r.choice([4.0, 8.0]), r)
+    return b, log
+
+
+def _host_named(b, r, h, what, pins, ch):
+    if h == "flood":
+        for k in range(r.choice([30, 200])):
+            b.channel(1 + k % 8, r.choice([33, 0, 20]))
+        return
+    saved = HOSTS[:]
+    try:
+        HOSTS[:] = [h]
+        host(b, r, [], what, pins, ch)
+    finally:
+        HOSTS[:] = saved
+
+
+def hsearch(n, first=0):
+    bad, worst = [], (0.0, None)
+    for s in range(first, first + n):
+        try:
+            b, log = hdraw(s)
+        except Exception as e:  # noqa: BLE001
+            import traceback
+            traceback.print_exc()
+            print("  TRACEBACK hseed %d: %r" % (s, e))
+            bad.append(s)
+            continue
+        ff = faults_of(b)
+        pk = max(b.peak_kpa)
+        if pk > worst[0]:
+            worst = (pk, s)
+        if any(ff) or pk > CLAIM or getattr(b.tw.firmware, "loop_errors", 0):
+            bad.append(s)
+            print("  FALSE_FAULT hseed %d %.1f kPa faults=%s: %s" % (s, pk, ff, log))
+        sys.stdout.flush()
+    print("hsearch %d from %d: %d faulted or over, worst %.1f kPa (seed %s): %s" % (
+        n, first, len(bad), worst[0], worst[1], bad))
+
+
+def hone(seed):
+    b, log = hdraw(seed)
+    rep("hseed %d: %s" % (seed, log), b, healthy=True)
+    show_trace()
+
+
+# ---- where a fault latches ------------------------------------------------------------
+TRACE = []
+
+
+def trace_faults(b):
+    """Record each sensor_fault / begin_relief call: tick, channel, the safety.py line that
+    called it, the reading and the true pressure (kPa)."""
+    del TRACE[:]
+    saf = b.tw.core.safety
+    for name in ("sensor_fault", "begin_relief"):
+        real = getattr(saf, name)
+
+        def f(i, real=real, name=name):
+            fr = sys._getframe(1)
+            TRACE.append((b.ticks, name, i + 1, "%s:%d" % (fr.f_code.co_name, fr.f_lineno),
+                          round(b.plant.pressure_kpa[i], 1)))
+            return real(i)
+        setattr(saf, name, f)
+
+
+def show_trace():
+    for t in TRACE[:12]:
+        print("   tick %d %s ch%d from %s true %.1f kPa" % t)
+
+
+# ---- healthy robots: targeted -----------------------------------------------------------
+def four_fill(chans="5678", kpa=33.0, seed=0, pre="none", run_s=6.0):
+    """A healthy robot; every channel of `chans` told kpa at once (a person in teleop,
+    `sorx channel`), from power-on (pre "none"), from a vacuum rest ("rest": each -15 kPa
+    first) or after a walk and IDLE ("walk_idle"). Any fault is a false fault."""
+    b = Bench(seed=seed)
+    trace_faults(b)
+    chans = [int(c) for c in str(chans)]
+    if pre == "rest":
+        for ch in chans:
+            b.channel(ch, -15, mode=DEPRESSURIZE)
+        b.run(3.0)
+    elif pre == "walk_idle":
+        b.walk()
+        b.run(3.83)
+        b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+        b.run(0.5)
+    b.run(0.5)
+    b.mark_fault()
+    for ch in chans:
+        b.channel(ch, kpa)
+    b.run(run_s)
+    rep("healthy: ch%s told %g kPa at once (%s, seed %d)" % ("".join(map(str, chans)), kpa,
+                                                             pre, seed), b, healthy=True)
+    show_trace()
+
+
+def four_fill_sweep(chans="5678", kpa=33.0):
+    import io, contextlib
+    n = bad = 0
+    for pre in ("none", "rest", "walk_idle"):
+        for seed in range(5):
+            with contextlib.redirect_stdout(io.StringIO()):
+                four_fill(chans, kpa, seed, pre)
+            n += 1
+            bad += 1 if TRACE else 0
+    print("four_fill_sweep ch%s %g kPa: %d of %d healthy runs latched a fault" % (chans, kpa, bad, n))
+
+
+def stand_vent(height_mm=142, seed=0, secs=2.0, how="vent", gait="STAND", run_s=5.0):
+    """A healthy robot stands (or walks) at height_mm for secs, then VENT (how "vent"),
+    a new host's HELLO ("hello") or the link lost ("lost": heartbeats stop). Any fault
+    is a false fault."""
+    b = Bench(seed=seed)
+    trace_faults(b)
+    b.send(P.SET_GAIT, gait=getattr(gaits, gait), height_mm=int(height_mm))
+    b.run(secs)
+    pre = [round(x, 1) for x in b.plant.pressure_kpa]
+    b.mark_fault()
+    if how == "hello":
+        b.session = b._open_session()
+    elif how == "lost":
+        b.every = 0
+    else:
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    b.run(run_s)
+    rep("healthy: %s at %g mm %gs, then %s (seed %d)" % (gait, height_mm, secs, how, seed), b,
+        "chambers before %s" % pre, healthy=True)
+    show_trace()
+
+
+def stand_vent_sweep(how="vent"):
+    import io, contextlib
+    n = bad = 0
+    for g in ("STAND", "WALK", "LEFT"):
+        for h in (132, 138, 140, 142):
+            for seed in (0, 1, 2):
+                for secs in (1.0, 2.0, 4.0):
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        stand_vent(h, seed, secs, how, g, 4.0)
+                    n += 1
+                    bad += 1 if TRACE else 0
+    print("stand_vent_sweep %s: %d of %d healthy runs latched a fault" % (how, bad, n))
+
+
+def main(argv):
+    if not argv:
+        for f, a in CASES:
+            try:
+                f(*a)
+            except Exception as e:  # noqa: BLE001 - a traceback is a finding
+                import traceback
+                traceback.print_exc()
+                print("%s%r: TRACEBACK %s" % (f.__name__, a, e))
+        print("%d cases, %d over %.0f kPa" % (len(RESULTS), sum(1 for r in RESULTS if r[2].startswith("BREAK")), CLAIM))
+        return
+    name, args = argv[0], []
+    for a in argv[1:]:
+        try:
+            args.append(int(a))
+        except ValueError:
+            try:
+                args.append(float(a))
+            except ValueError:
+                args.append(a)
+    globals()[name](*args)
+
+
+CASES = [
+    (four_fill, ("5678",)), (four_fill, ("5678", 33.0, 1, "rest")), (four_fill, ("12345678",)),
+    (four_fill, ("56",)), (four_fill, ("1234", 33.0, 0, "rest")),
+    (stand_vent, (142, 0, 2.0, "vent")), (stand_vent, (140, 1, 2.0, "hello")),
+    (stand_vent, (142, 1, 4.0, "lost")), (stand_vent, (138, 0, 2.0, "vent")),
+]
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
