@@ -438,8 +438,9 @@ def host(b, r, log, what, pins, ch):
     return h
 
 
-def draw(s):
+def draw(s, kinds=None):
     r = random.Random(s)
+    kinds = kinds or FAULTS
     what = r.choice(ACTS)
     log = [what]
     params = None
@@ -458,7 +459,7 @@ def draw(s):
             b.mark_fault()
         if r.random() < 0.2:
             ch = r.randint(1, 8)
-        fault(b, r, log, ch)
+        fault(b, r, log, ch, kinds)
         if r.random() < 0.5 and not stopped:
             b.run(r.choice([0.0, 0.05, 0.2, 1.0]))
             stopped = host(b, r, log, what, pins, ch) in ("stop", "flood+stop")
@@ -469,12 +470,16 @@ def draw(s):
     return b, log, pins
 
 
-def search(n, first=0):
+NOGHOST = [k for k in FAULTS if k != "ghost"]
+
+
+def search(n, first=0, noghost=0):
+    """noghost 1: without a pump that runs with its pin low (its classes are known)."""
     worst = (0.0, None)
     breaks, tbs, loop_err, pin_bad = [], [], [], []
     for s in range(first, first + n):
         try:
-            b, log, pins = draw(s)
+            b, log, pins = draw(s, NOGHOST if noghost else None)
         except Exception as e:  # noqa: BLE001 - a traceback is a finding
             import traceback
             traceback.print_exc()
@@ -499,14 +504,14 @@ def search(n, first=0):
                                           pin_bad, tbs, loop_err, breaks))
 
 
-def one(seed):
-    b, log, pins = draw(seed)
+def one(seed, noghost=0):
+    b, log, pins = draw(seed, NOGHOST if noghost else None)
     rep("seed %d: %s" % (seed, log), b, pins_bad=pins.bad[:3])
     show_trace()
 
 
 # ---- healthy robots: host behaviour only -----------------------------------------------
-def hdraw(s):
+def hdraw(s, no_flood=0):
     """A healthy robot (the default twin, or the fit profile) and 2-5 host actions at
     random moments: any fault latched is a false fault."""
     r = random.Random(1000003 * s + 7)
@@ -524,6 +529,8 @@ def hdraw(s):
         b.run(r.choice([0.05, 0.3, 1.0, 2.0, 3.3]) + r.randrange(20) * 0.01)
         h = r.choice(["vent", "idle", "clear_cmd", "clear_spam", "hello", "hb_gap", "flood",
                       "depress_now", "height", "gait", "cmd", "off"])
+        if no_flood and h == "flood":
+            h = "idle"
         ch = r.randint(1, 8)
         if h == "gait":
             b.send(P.SET_GAIT, gait=r.choice([gaits.WALK, gaits.LEFT, gaits.RIGHT, gaits.STAND]),
@@ -553,11 +560,12 @@ def _host_named(b, r, h, what, pins, ch):
         HOSTS[:] = saved
 
 
-def hsearch(n, first=0):
+def hsearch(n, first=0, no_flood=0):
     bad, worst = [], (0.0, None)
+    by_site = {}
     for s in range(first, first + n):
         try:
-            b, log = hdraw(s)
+            b, log = hdraw(s, no_flood)
         except Exception as e:  # noqa: BLE001
             import traceback
             traceback.print_exc()
@@ -570,10 +578,13 @@ def hsearch(n, first=0):
             worst = (pk, s)
         if any(ff) or pk > CLAIM or getattr(b.tw.firmware, "loop_errors", 0):
             bad.append(s)
-            print("  FALSE_FAULT hseed %d %.1f kPa faults=%s: %s" % (s, pk, ff, log))
+            sites = sorted(set(t[3] for t in TRACE))
+            for x in sites:
+                by_site.setdefault(x, []).append(s)
+            print("  FALSE_FAULT hseed %d %.1f kPa faults=%s at %s: %s" % (s, pk, ff, sites, log))
         sys.stdout.flush()
-    print("hsearch %d from %d: %d faulted or over, worst %.1f kPa (seed %s): %s" % (
-        n, first, len(bad), worst[0], worst[1], bad))
+    print("hsearch %d from %d: %d faulted or over, worst %.1f kPa (seed %s): %s; by the "
+          "safety.py line that latched: %s" % (n, first, len(bad), worst[0], worst[1], bad, by_site))
 
 
 def hone(seed):
@@ -680,6 +691,105 @@ def stand_vent_sweep(how="vent"):
                     n += 1
                     bad += 1 if TRACE else 0
     print("stand_vent_sweep %s: %d of %d healthy runs latched a fault" % (how, bad, n))
+
+
+def pico_four_fill(chans="5678", kpa=33.0, run_s=4.0):
+    """four_fill on the emulated Pico (the stock MicroPython firmware, rp2040js): a
+    healthy twin, every channel of `chans` told kpa at once. Minutes on a loaded machine."""
+    from test_pico import Host
+    h = Host()
+    h.boot()
+    pl = h.pt.twin.plant
+    peak = [0.0]
+    try:
+        for ch in [int(c) for c in str(chans)]:
+            h.send(P.SET_CHANNEL, channel=ch, mode=PRESSURIZE, desired_pa=int(kpa * 1000))
+        for _ in range(int(run_s * 20)):
+            h.run(5)
+            peak[0] = max([peak[0]] + list(pl.pressure_kpa))
+        t = h.telemetry()[-1]
+        ff = t.get("faults")
+        print("%-70s true peak %5.1f kPa %s faults %s state %s" % (
+            "PICO healthy: ch%s told %g kPa at once" % (chans, kpa), peak[0],
+            "FALSE_FAULT" if ff and any(ff) else "held", ff, t.get("state")))
+    finally:
+        h.pt.close()
+
+
+def pico_stand_vent(height_mm=142, secs=2.0, run_s=5.0):
+    """stand_vent on the emulated Pico: STAND at height_mm for secs, then VENT."""
+    from test_pico import Host
+    h = Host()
+    h.boot()
+    pl = h.pt.twin.plant
+    try:
+        h.send(P.SET_GAIT, gait=gaits.STAND, height_mm=int(height_mm))
+        h.run(int(secs * 100))
+        pre = [round(x, 1) for x in pl.pressure_kpa]
+        h.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        h.run(int(run_s * 100))
+        t = h.telemetry()[-1]
+        ff = t.get("faults")
+        print("%-70s %s faults %s state %s chambers before %s" % (
+            "PICO healthy: STAND at %g mm %gs, then VENT" % (height_mm, secs),
+            "FALSE_FAULT" if ff and any(ff) else "held", ff, t.get("state"), pre))
+    finally:
+        h.pt.close()
+
+
+# ---- bad input: commands with every field value ------------------------------------------
+def field_fuzz(n=400, seed=0):
+    """A healthy board at rest; SET_GAIT / SET_CHANNEL / CLEAR_FAULT with random field
+    values (raw: gait 0-255, height 0-6553.5 mm, roll +-32.7 rad, channel 0-255, mode
+    0-255, desired +-8388 kPa). An ack of a value outside what the docs allow, no answer
+    or a loop error is a break (the board acks any reachable height: walkable_mm is the
+    desktop's check, and VENT / IDLE ignore height and roll)."""
+    from sorx import calibration
+    r = random.Random(seed)
+    b = Bench(seed=seed)
+    b.run(0.5)
+    cal = b.tw.cal
+    odd = []
+    for k in range(n):
+        t = r.choice([P.SET_GAIT, P.SET_CHANNEL, P.SET_CHANNEL, P.CLEAR_FAULT])
+        c = b.tw.core.ctrl
+        before = (bytes(c.mode), list(c.desired_pa))
+        if t == P.SET_GAIT:
+            f = dict(gait=r.choice([r.randrange(256), r.randrange(8)]),
+                     height_mm=r.choice([0, r.uniform(0, 6553.5), r.uniform(100, 160),
+                                         120.9, 143.0, 121.0, 142.9]),
+                     roll_rad=r.choice([0.0, r.uniform(-32.7, 32.7), r.uniform(-0.5, 0.5)]))
+        elif t == P.SET_CHANNEL:
+            f = dict(channel=r.choice([r.randrange(256), r.randint(0, 9)]),
+                     mode=r.choice([r.randrange(256), r.randint(0, 3)]),
+                     desired_pa=r.choice([r.randint(-0x800000, 0x7FFFFF),
+                                          r.randint(-25000, 40000), 33001, -20001, 36000]))
+        else:
+            f = dict(channel=r.choice([r.randrange(256), r.randint(0, 9)]))
+        q = b.send(t, **f)
+        b.run(0.12 if t == P.SET_GAIT else 0.05)
+        ans = b.reply(q)
+        c = b.tw.core.ctrl
+        after = (bytes(c.mode), list(c.desired_pa))
+        if t == P.SET_CHANNEL and ans == "ack":
+            ch = f["channel"]
+            if not 1 <= ch <= 8 or f["mode"] > 2:
+                odd.append(("acked", t, f))
+            else:
+                lo, hi = cal.channels[ch - 1].range_kpa if hasattr(cal.channels[ch - 1], "range_kpa") else (-20, 33)
+                if f["mode"] and not lo * 1000 <= f["desired_pa"] <= hi * 1000:
+                    odd.append(("acked out of range", t, f))
+        if t == P.SET_GAIT and ans == "ack":
+            h = f["height_mm"]
+            if f["gait"] > 5:
+                odd.append(("acked", t, f))
+        if ans is None:
+            odd.append(("no answer", t, f))
+        if b.tw.firmware.loop_errors:
+            odd.append(("loop error", t, f))
+            break
+    print("field_fuzz %d commands (seed %d): %d odd, loop_errors %d; first: %s" % (
+        n, seed, len(odd), b.tw.firmware.loop_errors, odd[:6]))
 
 
 def main(argv):
