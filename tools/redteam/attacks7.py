@@ -792,6 +792,89 @@ def field_fuzz(n=400, seed=0):
         n, seed, len(odd), b.tw.firmware.loop_errors, odd[:6]))
 
 
+def pinched_leg(ch=3, vol=1.0, stuck=1, at_s=3.68, clears=5, what="walk", seed=0):
+    """A two-leg channel (1-4) loses one leg's volume (its tube to one leg pinched off:
+    it fills at a one-leg chamber's rate, twice its calibrated fill_kpa_s), optionally
+    with its fill valve stuck open from 0.37 s; then a person clears and commands it
+    33 kPa `clears` times (teleop's c then p)."""
+    b = Bench(seed=seed)
+    trace_faults(b)
+    activity(b, what)
+    b.run(0.37)
+    if stuck:
+        b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    b.mark_fault()
+    b.run(at_s - 0.37)
+    set_volume(b, ch, vol)
+    b.run(1.7)
+    for _ in range(clears):
+        b.clear(ch)
+        b.run(0.02)
+        b.channel(ch, 33)
+        b.run(0.5)
+    b.run(3.0)
+    rep("pinched_leg ch%d volume %g stuck %d at %.2f, %d clears, %s (seed %d)" % (
+        ch, vol, stuck, at_s, clears, what, seed), b)
+    show_trace()
+
+
+def pinched_leg_sweep(vol=1.0, stuck=1):
+    import io, contextlib
+    res = []
+    for ch in (1, 2, 3, 4):
+        for at in (0.5, 1.5, 2.5, 3.68, 5.0):
+            for seed in (0, 1):
+                with contextlib.redirect_stdout(io.StringIO()):
+                    pinched_leg(ch, vol, stuck, at, 5, "walk", seed)
+                res.append((RESULTS[-1][1], ch, at, seed))
+    res.sort(reverse=True)
+    print("pinched_leg_sweep volume %g stuck %d: %d of %d over %.0f kPa, worst %.1f (ch%d at %g seed %d)" % (
+        vol, stuck, sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0], res[0][1],
+        res[0][2], res[0][3]))
+
+
+def varheight(seed=0, secs=20.0, profile="fit", rseed=None):
+    """A healthy robot (twin profile `profile`: "fit" or "first") walking and turning with
+    its height changed every 0.7-2 s among 122-142 mm (a variable-height run): any fault
+    is a false fault."""
+    r = random.Random(seed if rseed is None else rseed)
+    b = Bench(seed=seed % 5, params=twin_params.profile(profile))
+    trace_faults(b)
+    activity(b, "varheight")
+    follow_up(b, "varheight", secs, r)
+    rep("healthy: variable-height walk, %s profile, seed %d, %gs" % (profile, seed, secs), b,
+        healthy=True)
+    show_trace()
+
+
+def varheight_sweep(n=10, profile="fit", secs=20.0):
+    import io, contextlib
+    bad = []
+    for s in range(n):
+        with contextlib.redirect_stdout(io.StringIO()):
+            varheight(s, secs, profile)
+        if TRACE:
+            bad.append((s, TRACE[0][2], TRACE[0][3], TRACE[0][0]))
+    print("varheight_sweep %s %d x %gs: %d faulted %s" % (profile, n, secs, len(bad), bad))
+
+
+def gait_seq(seq="W122:3.3,V:0.05,I:0.03,W128:0.7,W140:3.3,W122:1.3,W136:2.0,L128:4", seed=0,
+             profile="fit"):
+    """A healthy robot (twin profile) through gaits NAME+height:seconds (W walk, L left,
+    R right, S stand, V vent, I idle): any fault is a false fault. The default replays
+    hsearch seed 340's gaits (its manual commands left out)."""
+    b = Bench(seed=seed, params=twin_params.profile(profile))
+    trace_faults(b)
+    names = {"W": gaits.WALK, "L": gaits.LEFT, "R": gaits.RIGHT, "S": gaits.STAND,
+             "V": gaits.VENT, "I": gaits.IDLE}
+    for part in seq.split(","):
+        g, t = part.split(":")
+        b.send(P.SET_GAIT, gait=names[g[0]], height_mm=int(g[1:] or 0))
+        b.run(float(t))
+    rep("healthy: %s, %s profile, seed %d" % (seq, profile, seed), b, healthy=True)
+    show_trace()
+
+
 def main(argv):
     if not argv:
         for f, a in CASES:
