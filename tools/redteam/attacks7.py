@@ -5,15 +5,33 @@ a fault, and, on a healthy robot, by any fault the board latches (a false fault)
 
   python tools/redteam/attacks7.py                    every targeted case
   python tools/redteam/attacks7.py NAME ARGS...       one case
-  python tools/redteam/attacks7.py search N [first]   random fault combinations
-  python tools/redteam/attacks7.py one SEED           one search seed, verbose
-  python tools/redteam/attacks7.py hsearch N [first]  random host behaviour on a healthy robot
+  python tools/redteam/attacks7.py search N [first] [noghost]   random fault combinations
+  python tools/redteam/attacks7.py one SEED [noghost] one search seed, verbose
+  python tools/redteam/attacks7.py hsearch N [first] [no_flood] random host behaviour on a
+                                                      healthy robot
   python tools/redteam/attacks7.py hone SEED          one healthy seed, verbose
 
 Each line: the true peak (and its channel), BREAK / held / FALSE_FAULT / PINS (a pressure
-pump on, behind an open fill valve, more than 2 ticks after STOP or a gait's end by a
-fault), the time from the fault to safe (the chamber never fed nor over the limit
-again), the faults latched, loop errors.
+pump on, behind an open fill valve, more than 2 ticks after STOP), the time from the
+fault to safe (the chamber never fed nor over the limit again), the faults latched,
+loop errors; `tick N sensor_fault chK from FUNC:LINE` names the safety.py line that
+latched each fault.
+
+Breaks it shows (a healthy default twin, no part failed):
+  four_fill 5678 / four_fill_sweep 5678 (15 of 15) / 567 (10 of 15) / pico_four_fill
+    12345678: three or four channels on pump 2 told 33 kPa at once latch a sensor fault
+    at 22-26 kPa true (check_readings, "the reading did not follow" at the fill's shut:
+    the bound rises at the pump's rate alone while the chamber gets a quarter of it).
+  stand_vent 142 0 2 vent / stand_vent_sweep vent (13 of 108) / pico_stand_vent: a VENT
+    (or a new host's HELLO, or the link lost) after standing at 138-142 mm latches a
+    sensor fault on ch1 or ch3 (the vent's 3 s timeout: two two-leg chambers at 30 kPa on
+    one vacuum pump take 2.75 s to atmosphere, then settle).
+Inputs: board_config.check raises TypeError on a chip channel that is not a number
+(`sorx deploy --board` prints a traceback) and accepts channel 1.0, a duplicated ADS1115
+address, an address past 7 bits and a negative kpa_per_volt (board_fuzz).
+Physics, not the board: a pin-low pump behind a stuck fill valve with a vacuum pump at
+0.6 / 0.3 of its flow holds the chamber at 41.8 / 55.4 kPa with its vacuum path open
+all along (ghost_floor).
 """
 import sys, os, random
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
@@ -744,7 +762,6 @@ def field_fuzz(n=400, seed=0):
     0-255, desired +-8388 kPa). An ack of a value outside what the docs allow, no answer
     or a loop error is a break (the board acks any reachable height: walkable_mm is the
     desktop's check, and VENT / IDLE ignore height and roll)."""
-    from sorx import calibration
     r = random.Random(seed)
     b = Bench(seed=seed)
     b.run(0.5)
@@ -752,8 +769,6 @@ def field_fuzz(n=400, seed=0):
     odd = []
     for k in range(n):
         t = r.choice([P.SET_GAIT, P.SET_CHANNEL, P.SET_CHANNEL, P.CLEAR_FAULT])
-        c = b.tw.core.ctrl
-        before = (bytes(c.mode), list(c.desired_pa))
         if t == P.SET_GAIT:
             f = dict(gait=r.choice([r.randrange(256), r.randrange(8)]),
                      height_mm=r.choice([0, r.uniform(0, 6553.5), r.uniform(100, 160),
@@ -769,8 +784,6 @@ def field_fuzz(n=400, seed=0):
         q = b.send(t, **f)
         b.run(0.12 if t == P.SET_GAIT else 0.05)
         ans = b.reply(q)
-        c = b.tw.core.ctrl
-        after = (bytes(c.mode), list(c.desired_pa))
         if t == P.SET_CHANNEL and ans == "ack":
             ch = f["channel"]
             if not 1 <= ch <= 8 or f["mode"] > 2:
@@ -780,7 +793,6 @@ def field_fuzz(n=400, seed=0):
                 if f["mode"] and not lo * 1000 <= f["desired_pa"] <= hi * 1000:
                     odd.append(("acked out of range", t, f))
         if t == P.SET_GAIT and ans == "ack":
-            h = f["height_mm"]
             if f["gait"] > 5:
                 odd.append(("acked", t, f))
         if ans is None:
@@ -875,6 +887,61 @@ def gait_seq(seq="W122:3.3,V:0.05,I:0.03,W128:0.7,W140:3.3,W122:1.3,W136:2.0,L12
     show_trace()
 
 
+def ghost_floor(k=0.6, ch=7):
+    """The physics' floor: ch's pressure pump on behind its fill valve and its vacuum
+    path open all along, the vacuum pump at k of its flow (what the best board can do)."""
+    b = Bench()
+    pump_scale(b, 3, k)
+    pl = b.plant
+    i = ch - 1
+
+    def f(v, p):
+        for q in range(len(v)):
+            v[q] = 0
+        for q in range(len(p)):
+            p[q] = 0
+        v[pl.valve_in[i]] = 1
+        p[pl.pump_in[i]] = 1
+        v[pl.valve_out[i]] = 1
+        p[pl.pump_out[i]] = 1
+        return v, p
+    wrap_cmd(b, f)
+    b.run(8.0)
+    print("ghost_floor vacuum x%g: ch%d with its pump on behind its fill valve and its vacuum "
+          "path open all along settles at %.1f kPa" % (k, ch, pl.pressure_kpa[i]))
+
+
+def board_fuzz():
+    """device/board_config.check on the shipped Pico board file with one entry changed."""
+    import json, copy
+    dev = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "device")
+    if dev not in sys.path:
+        sys.path.insert(0, dev)
+    import board_config
+    with open(os.path.join(dev, "boards", "pico_ads1115.json")) as f:
+        base = json.load(f)
+    chips = lambda d: d["sensors"]["chips"]
+    cases = [
+        ("chip channel \"4\"", lambda d: chips(d)[0]["channels"].__setitem__(3, "4")),
+        ("chip channel null", lambda d: chips(d)[0]["channels"].__setitem__(3, None)),
+        ("chip channel 1.0", lambda d: chips(d)[0]["channels"].__setitem__(0, 1.0)),
+        ("both chips at one address", lambda d: chips(d)[1].__setitem__("addr", chips(d)[0]["addr"])),
+        ("chip address 999", lambda d: chips(d)[0].__setitem__("addr", 999)),
+        ("chip address true", lambda d: chips(d)[0].__setitem__("addr", True)),
+        ("kpa_per_volt -25", lambda d: d["transfer"].__setitem__("kpa_per_volt", -25)),
+    ]
+    for name, mut in cases:
+        d = copy.deepcopy(base)
+        mut(d)
+        try:
+            board_config.check(d)
+            print("board file with %-28s ACCEPTED" % name)
+        except board_config.BoardError as e:
+            print("board file with %-28s refused: %s" % (name, e))
+        except Exception as e:  # noqa: BLE001 - a traceback is a finding
+            print("board file with %-28s TRACEBACK %s: %s" % (name, type(e).__name__, e))
+
+
 def main(argv):
     if not argv:
         for f, a in CASES:
@@ -903,6 +970,8 @@ CASES = [
     (four_fill, ("56",)), (four_fill, ("1234", 33.0, 0, "rest")),
     (stand_vent, (142, 0, 2.0, "vent")), (stand_vent, (140, 1, 2.0, "hello")),
     (stand_vent, (142, 1, 4.0, "lost")), (stand_vent, (138, 0, 2.0, "vent")),
+    (pinched_leg, (3, 1.0, 1, 3.68)), (ghost_floor, (1.0,)), (ghost_floor, (0.6,)),
+    (board_fuzz, ()), (field_fuzz, (200, 0)),
 ]
 
 if __name__ == "__main__":
