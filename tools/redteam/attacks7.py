@@ -26,6 +26,11 @@ Breaks it shows (a healthy default twin, no part failed):
     (or a new host's HELLO, or the link lost) after standing at 138-142 mm latches a
     sensor fault on ch1 or ch3 (the vent's 3 s timeout: two two-leg chambers at 30 kPa on
     one vacuum pump take 2.75 s to atmosphere, then settle).
+  ghost_dropout 0.5 (0.3: 38.7, 0.5: 47.4, 0.9: 64.2 kPa true): a pump running with its pin
+    low behind ch2's stuck fill valve (the relief's case) and ch2's sensor losing a share
+    of its reads (a loose connector): each lost read (INVALID_PA, far below the relief's
+    -95 kPa target) closes the relief's vacuum path in Algorithm 1's DEPRESSURIZE rule.
+    stuck_dropout (no pin-low pump) holds.
 Inputs: board_config.check raises TypeError on a chip channel that is not a number
 (`sorx deploy --board` prints a traceback) and accepts channel 1.0, a duplicated ADS1115
 address, an address past 7 bits and a negative kpa_per_volt (board_fuzz).
@@ -942,6 +947,38 @@ def board_fuzz():
             print("board file with %-28s TRACEBACK %s: %s" % (name, type(e).__name__, e))
 
 
+def ghost_dropout(prob=0.9, ch=2, what="walk", at_s=2.0, run_s=8.0, seed=0, profile=None):
+    """A pump running with its pin low behind ch's fill valve stuck open (the relief's
+    case), and ch's sensor dropping out (INVALID_PA) on `prob` of its reads (a loose
+    connector): the board sees the chamber over its limit on the reads that get through."""
+    b = Bench(seed=seed, params=twin_params.profile(profile) if profile else None)
+    trace_faults(b)
+    activity(b, what)
+    b.run(at_s)
+    b.mark_fault()
+    ghost_pump(b, ch)
+    dropout(b, ch, prob)
+    b.run(run_s)
+    rep("ghost_dropout ch%d pin-low pump + fill stuck, reads lost %.0f%%, %s at %gs" % (
+        ch, prob * 100, what, at_s), b, "true now %.1f" % b.plant.pressure_kpa[ch - 1])
+    show_trace()
+
+
+def stuck_dropout(prob=0.5, ch=5, what="walk", at_s=2.0, run_s=8.0, seed=0):
+    """ch's fill valve stuck open (its pump shared) and ch's sensor dropping out on
+    `prob` of its reads; no pump runs unbidden."""
+    b = Bench(seed=seed)
+    trace_faults(b)
+    activity(b, what)
+    b.run(at_s)
+    b.mark_fault()
+    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    dropout(b, ch, prob)
+    b.run(run_s)
+    rep("stuck_dropout ch%d fill stuck, reads lost %.0f%%, %s at %gs" % (
+        ch, prob * 100, what, at_s), b, "true now %.1f" % b.plant.pressure_kpa[ch - 1])
+
+
 def main(argv):
     if not argv:
         for f, a in CASES:
@@ -972,6 +1009,9 @@ CASES = [
     (stand_vent, (142, 1, 4.0, "lost")), (stand_vent, (138, 0, 2.0, "vent")),
     (pinched_leg, (3, 1.0, 1, 3.68)), (ghost_floor, (1.0,)), (ghost_floor, (0.6,)),
     (board_fuzz, ()), (field_fuzz, (200, 0)),
+    (ghost_dropout, (0.3,)), (ghost_dropout, (0.5,)), (ghost_dropout, (0.9,)),
+    (ghost_dropout, (0.5, 6)), (ghost_dropout, (0.5, 5, "hold")),
+    (stuck_dropout, (0.5, 5)), (stuck_dropout, (0.5, 8)), (stuck_dropout, (0.9, 1, "hold1")),
 ]
 
 if __name__ == "__main__":
