@@ -31,6 +31,16 @@ Breaks it shows (a healthy default twin, no part failed):
     of its reads (a loose connector): each lost read (INVALID_PA, far below the relief's
     -95 kPa target) closes the relief's vacuum path in Algorithm 1's DEPRESSURIZE rule.
     stuck_dropout (no pin-low pump) holds.
+Searches on this tree (default twin and the fit profile, the board's own Firmware):
+  search 700 0: 12 of 700 over 38 kPa, worst 69.0; pins 0; product tracebacks 0. All 12 but
+    seed 630 (the dropout class above) and 209 (the same with a weaker vacuum pump) are a
+    pin-low pump behind a stuck fill valve with no way out for its air: the vacuum valve
+    stuck shut or its pump dead (68, 451, 529, 695), the vacuum pump at 0.3-0.6 of its flow
+    (101, 112, 262, 557: ghost_floor), or the known frozen sensor / dead bus (643, 175).
+  search 400 1000 1 (no pin-low pump): 1 of 400 over, 38.1 kPa (seed 1007: a two-leg
+    channel's volume quartered behind its stuck fill valve, then teleop clears).
+  hsearch 250 0 + 250 250 1 + 200 500 1: 12 of 700 healthy runs faulted, every one at
+    check_readings:994 (four_fill's class) or after_update:1262 (stand_vent's).
 Inputs: board_config.check raises TypeError on a chip channel that is not a number
 (`sorx deploy --board` prints a traceback) and accepts channel 1.0, a duplicated ADS1115
 address, an address past 7 bits and a negative kpa_per_volt (board_fuzz).
@@ -349,7 +359,9 @@ def fault(b, r, log, ch, kinds=FAULTS):
         ghost_pump(b, ch, stuck=st)
         k += "+fill stuck" if st else " (valves free)"
     elif k == "dead_pump":
-        dead_pump(b, r.choice([pl.pump_in[i], pl.pump_out[i]]))
+        j = r.choice([pl.pump_in[i], pl.pump_out[i]])
+        dead_pump(b, j)
+        k += " %s pump%d" % ("pressure" if j == pl.pump_in[i] else "vacuum", j)
     elif k == "vac_weak":
         pump_scale(b, 3, r.choice([0.3, 0.6]))
     elif k == "pump_weak":
