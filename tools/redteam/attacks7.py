@@ -694,8 +694,9 @@ def four_fill_sweep(chans="5678", kpa=33.0):
 
 def stand_vent(height_mm=142, seed=0, secs=2.0, how="vent", gait="STAND", run_s=5.0):
     """A healthy robot stands (or walks) at height_mm for secs, then VENT (how "vent"),
-    a new host's HELLO ("hello") or the link lost ("lost": heartbeats stop). Any fault
-    is a false fault."""
+    a new host's HELLO ("hello"), the link lost ("lost": heartbeats stop) or a fill valve
+    of channel N stuck open ("stuckN": that channel's fault is real, any other a false
+    fault)."""
     b = Bench(seed=seed)
     trace_faults(b)
     b.send(P.SET_GAIT, gait=getattr(gaits, gait), height_mm=int(height_mm))
@@ -706,6 +707,8 @@ def stand_vent(height_mm=142, seed=0, secs=2.0, how="vent", gait="STAND", run_s=
         b.session = b._open_session()
     elif how == "lost":
         b.every = 0
+    elif how.startswith("stuck"):         # one real fault elsewhere ends the gait: it vents
+        b.plant.stick_valve(b.plant.valve_in[int(how[5:]) - 1], 1)
     else:
         b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
     b.run(run_s)
