@@ -145,6 +145,7 @@ _CARRY_FAULT_PA = const(9000)   # (a fill's carry this large at its shut: SENSOR
 _TAIL_TICKS = const(16)         # a vent's reading lags its chamber this long after (vq_pa)
 _VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (see vl_pa)
 _SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's schedule)
+_NOISE_STEP_PA = const(1500)   # (see step_pa)
 
 
 def _columns(tabs, cols):
@@ -231,7 +232,14 @@ class Safety:
         self.follow_pa = int(round(cal.follow_kpa * 1000))
         # a reading this far below the bound when the bound runs out did not follow
         # (an old one: as much more as the bound rises while it ages)
-        self.lag_pa = 3 * self.follow_pa
+        # the checks that judge a reading against its own noise (the lag below, a shut
+        # chamber's rise and floor, _shut) count in follow steps of at least
+        # _NOISE_STEP_PA: a reading's noise and its lag on the board's schedule do not
+        # shrink with follow_kpa (at its floor of 1.0 kPa, with lead_s and
+        # fill_stall_kpa at theirs, 5 of 40 healthy twins latched a false fault:
+        # tools/redteam/attacks6.py cal_healthy floors)
+        self.step_pa = self.follow_pa if self.follow_pa > _NOISE_STEP_PA else _NOISE_STEP_PA
+        self.lag_pa = 3 * self.step_pa
         # a closed chamber cannot rise: a reading this far above its bound, its fill
         # path shut, is some other chamber's (sensors swapped) or a valve stuck open;
         # the margin holds the valves' delay (a closed path still fills lead_s) and noise
@@ -519,6 +527,13 @@ class Safety:
         self.low_pa[i] = _NO_LOW
         self.low_wait[i] = 0
         self.vl_pa[i] = _NO_LOW
+        v = self.last_pa[i]
+        if v < self.rest_pa[i] and self.plausible_lo_pa <= v:
+            # a reading that stepped down (an offset) rests where it stepped to: its
+            # rest is taken afresh (a rest left above it, falling 20 Pa a tick, let a
+            # pump the board does not run fill the chamber 13 kPa before the reading
+            # rose past it: 38.5 kPa true, tools/redteam/attacks6.py one 17)
+            self.shut_us[i] = 0
         if not self.relief[i]:
             self.ctrl.off(i)
 
@@ -987,7 +1002,14 @@ class Safety:
                 if not blind and g:
                     x = self.lag_pa + self._aged(
                         self._rise_pa_ms(i, v) * dt_lag // 1000, ctrl.age_ticks[i])
-                    if not ok or (v + x < h and (v - self.fo_pa[i] + x < h - self.fo_hi[i]
+                    # (the bound rises at the pump's rate alone on this chamber, the
+                    # chamber at its share of the pump's open fill paths: the reading's
+                    # rise is held to that share of the bound's)
+                    k = h - self.fo_hi[i]
+                    m = pump_fills[j]
+                    if m > 1 and k > 0:
+                        k //= m
+                    if not ok or (v + x < h and (v - self.fo_pa[i] + x < k
                                                  or self.fc_pa[i] > _CARRY_FAULT_PA)):
                         # it filled and the reading did not follow, or it reads that far
                         # below where the bound stood above it as the fill opened
@@ -1197,8 +1219,8 @@ class Safety:
 
     def _vent_low(self, i, v, b):
         """Channel i's reading v more than two follow steps below b, its bound from
-        below in a vent: not the chamber's."""
-        if (v + self.follow_pa + self.follow_pa < b and not self.fault[i]
+        below in a vent: not the chamber's (its noise's steps: see step_pa)."""
+        if (v + self.step_pa + self.step_pa < b and not self.fault[i]
                 and self.plausible_lo_pa <= v <= self.plausible_hi_pa):
             self.sensor_fault(i)
             self.trip = 1
@@ -1320,6 +1342,7 @@ class Safety:
         follow = self.follow_pa
         follow2 = follow + follow
         follow3 = 3 * follow
+        step2 = self.step_pa + self.step_pa     # (see step_pa)
         dt = self.dt_us
         dt_ms = dt // 1000 if 0 <= dt <= _LONG_US else -1
         hold_f = self.hold_f
@@ -1381,7 +1404,7 @@ class Safety:
                     # (a link loss's vents beside it on the vacuum pump: 38.4 kPa true)
                     if v < self.rest_pa[i]:
                         self.rest_pa[i] = v
-                    elif v - self.rest_pa[i] > follow2 and v > self.relief_pa:
+                    elif v - self.rest_pa[i] > step2 and v > self.relief_pa:
                         self.begin_relief(i)
             else:
                 vg[i] = 0
@@ -1443,7 +1466,7 @@ class Safety:
                 win_on[i] = 0
             if g or o_out[i] or pumps[p_in[i]]:
                 if (g and not f and shut_us[i] >= lead and proven[i] and plo <= v <= top
-                        and self.sag_pa[i] - v > follow + (follow >> 1)):
+                        and self.sag_pa[i] - v > step2 - (step2 >> 2)):
                     # a fill opens on a shut chamber read 1.5 follow steps below its
                     # floor (see sag_pa; a healthy walk's top-ups: 1.1 kPa at most,
                     # tools/redteam/attacks4.py healthy): the reading stepped down
@@ -1527,7 +1550,7 @@ class Safety:
         t = self.shut_us[i]
         rest = self.rest_pa
         lead = self.lead_us
-        follow = self.follow_pa
+        follow = self.step_pa                   # (see step_pa)
         judge = sag_on and not self.fault[i]
         if t < lead:
             # the highest reading while the valves close (the noise's top); a tick

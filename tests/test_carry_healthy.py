@@ -32,3 +32,34 @@ def test_a_healthy_chamber_held_through_its_top_ups_keeps_its_command():
     assert min(peaks[1:]) >= 29.5, peaks
     assert list(b.tw.core.safety.fault) == [0] * 8
     assert max(b.peak_kpa) <= b.limit_kpa[i] + 2.0, b.peak_kpa
+
+
+# sensor_check's follow_kpa and lead_s and the parts' fill_stall_kpa at the loader's
+# accepted edges at once (sorx.calibration's CEILINGS)
+FLOORS = {"sensor_check": {"lead_s": 0.06, "follow_kpa": 1.0},
+          "parts": {"extension": {"fill_stall_kpa": 80}, "bending": {"fill_stall_kpa": 80}}}
+
+
+def test_healthy_robots_on_the_calibration_s_edges_latch_no_fault():
+    """The checks that judge a reading against its own noise and its lag (the lag behind
+    the bound as it reaches its shut, a shut chamber's rise and floor, a vent's bound
+    from below) count follow steps of at least 1.5 kPa, and a fill on a shared pump is
+    held to its share of the bound's rise: with follow_kpa at 1.0 they latched a false
+    SENSOR on these healthy twins (teleop's ch5 beside ch6 on one pump, a turn's ch5
+    and ch7, a stand's ch8 vent; tools/redteam/attacks6.py cal_healthy floors: 5 of 40
+    healthy runs, 0 with these)."""
+    from sorx import calibration, gaits, protocol as P
+    cal = calibration.load(overrides=FLOORS)
+    for seed, what, secs in ((5, "teleop", 2.0), (20, "left", 4.5), (22, "left", 5.0),
+                             (2, "stand", 1.0)):
+        b = F.Bench(seed=seed, cal=cal)
+        if what == "teleop":
+            for ch in (5, 6, 1):
+                b.channel(ch, 30)
+        elif what == "left":
+            b.send(P.SET_GAIT, gait=gaits.LEFT, height_mm=0)
+        else:
+            b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=136)
+        b.run(secs)
+        assert list(b.tw.core.safety.fault) == [0] * 8, (seed, what, list(b.tw.core.safety.fault))
+        assert max(b.peak_kpa) <= 38.0, (seed, what, b.peak_kpa)

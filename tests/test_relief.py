@@ -126,3 +126,23 @@ def test_the_boot_vent_waits_for_every_input_s_first_reading(first_read):
     assert left == [5]
     valves, pumps = hal.writes[-1]
     assert valves[vout[5]] and pumps[pout[5]]
+
+
+@settings(max_examples=4, deadline=None, derandomize=True)
+@given(case=st.sampled_from([(5, 25.0, -8.0), (5, 20.0, -10.0), (6, 25.0, -6.0),
+                             (8, 25.0, -8.0)]))
+def test_a_reading_that_steps_down_rests_where_it_stepped_to(case):
+    """A shut chamber holding, a pump the board does not run fills it through its stuck
+    fill valve and, as it starts, the sensor's offset steps down (the sensor fault
+    latches): its rest was left at the held reading, falling 20 Pa a tick, and the
+    chamber filled 13 kPa before the reading rose two follow steps past it (38.5 kPa
+    true, tools/redteam/attacks6.py one 17). The rest is taken afresh where it stepped."""
+    ch, hold, offset = case
+    b = F.Bench(seed=2)
+    b.channel(ch, hold)
+    b.run(1.0)
+    _ghost(b, ch)
+    b.distort("offset", ch, offset)
+    b.run(3.0)
+    assert b.peak_kpa[ch - 1] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[ch - 1]
+    assert b.core.safety.fault[ch - 1] == 2           # FAULT_SENSOR

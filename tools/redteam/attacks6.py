@@ -16,7 +16,8 @@ rail is skipped by the boot vent), gain_on_hold / gain_on_hold_sweep / pico_gain
 (one sensor's gain drops while a two-leg chamber holds), weak_ghost with a gain (a slow
 air source the board cannot see, behind a gain that passes for healthy), relief_then
 (link loss / VENT at the start of a relief). Healthy robots faulted: healthy N SEED
-EXTRA EVERY (occasional slow ticks), cal_edge (lead_s 0, follow_kpa 0.2, fill_stall_kpa
+EXTRA EVERY (occasional slow ticks), cal_healthy CAL SEEDS (a calibration's edges,
+e.g. `cal_healthy floors 2`: lead_s, follow_kpa and fill_stall_kpa at once), cal_edge (lead_s 0, follow_kpa 0.2, fill_stall_kpa
 500, all accepted by the loader).
 """
 import sys, os, random
@@ -438,6 +439,8 @@ CALS = {
     "band5": {"vent": {"band_kpa": 5}},
     "timeout30": {"vent": {"timeout_s": 30}},
     "timeout01": {"vent": {"timeout_s": 0.1}},
+    "floors": {"sensor_check": {"lead_s": 0.06, "follow_kpa": 1.0},
+               "parts": {"extension": {"fill_stall_kpa": 80}, "bending": {"fill_stall_kpa": 80}}},
     "loose": {"sensor_check": {"lead_s": 0.0, "onset_s": 0.2, "follow_kpa": 1.5,
                                "follow_s": 1.0},
               "parts": {"extension": {"leak_tau_s": 3600}, "bending": {"leak_tau_s": 3600}}},
@@ -460,6 +463,24 @@ def cal_edge(cal="lead0", fault="zero", what="hold", ch=5, at_s=3.0, run_s=5.0):
     b.mark_fault()
     follow_up(b, what, run_s)
     return rep(label, b, healthy=(fault == "none"))
+
+
+def cal_healthy(cal="floors", seeds=2, secs=12.0):
+    """Healthy robots on a calibration at an accepted edge (CALS): each activity (walk,
+    turns, a stand, a hold, teleop) on twin seeds 0..seeds-1; any fault is a false fault."""
+    from sorx import calibration
+    c = calibration.load(overrides=CALS[cal])
+    bad = []
+    n = 0
+    for what in ("walk", "left", "right", "stand", "hold", "teleop"):
+        for s in range(seeds):
+            b = Bench(seed=s, cal=c)
+            activity(b, what)
+            follow_up(b, what, secs)
+            n += 1
+            if any(faults_of(b)) or max(b.peak_kpa) > CLAIM:
+                bad.append((what, s, faults_of(b), round(max(b.peak_kpa), 1)))
+    print("cal_healthy %s: %d of %d runs faulted: %s" % (cal, len(bad), n, bad))
 
 
 def cal_ghost(cal="band10", ch=6, what="walk", at_s=2.0, run_s=8.0):
