@@ -146,6 +146,7 @@ _TAIL_TICKS = const(16)         # a vent's reading lags its chamber this long af
 _VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (see vl_pa)
 _SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's schedule)
 _NOISE_STEP_PA = const(1500)   # (see step_pa)
+_VL_CK_TICKS = const(8)        # (see vl_ck)
 
 
 def _columns(tabs, cols):
@@ -293,6 +294,15 @@ class Safety:
         # how far the reading ended below that bound (at most the check's two follow
         # steps): the next fills' bound carries it over the reading (see after_update)
         self.vl_up = int_array(n)
+        # the bound from below counts from the path's opening, at the fastest vent rate,
+        # which lies above a chamber's own (1.2-1.3 times the twin's): over a long vent
+        # it falls kPa below the chamber, room for an offset that walks in late in the
+        # vent at a rate of its own (ch2 held at 30 kPa, VENT, -8 kPa at 30 kPa/s from
+        # 0.72 s: 40.4 kPa true at the next 33 kPa command, tools/redteam/offset_search.py
+        # 100 0 vent, seed 29). So it also counts from each fresh reading past lead_s,
+        # every _VL_CK_TICKS ticks (vl_ck: the ticks since the last): a reading that falls
+        # faster than the fastest vent over any such stretch is not the chamber's
+        self.vl_ck = byte_array(n)
         # a fill's readings lag its chamber (up to age_ticks and the valves' delay:
         # 3 kPa at the end of a fill to 30 kPa), so the lower bound they raise ends
         # that far below it; the first fresh reading _LOW_WAIT ticks after the fill
@@ -1100,6 +1110,20 @@ class Safety:
             if b != _NO_LOW and self._vent_low(i, v, b):
                 self.vw_on[i] = 0
                 return
+            if b != _NO_LOW and self.vw_on[i] == 1:
+                # every _VL_CK_TICKS, past lead_s, a fresh reading less a noise step
+                # (and the tick's fastest fall it is old) bounds the chamber below
+                # from here on too (see vl_ck)
+                k = self.vl_ck[i] + 1
+                a = ctrl.age_ticks[i]
+                if k >= _VL_CK_TICKS and a <= 1 and self.plausible_lo_pa <= v:
+                    k = 0
+                    c = v - self.step_pa - self._aged(
+                        (self._rate(self.vt_p, self.vt_hi, i, v) * dt // self.vl_n[i] + 999)
+                        // 1000, a)
+                    if c > self.vl_pa[i]:
+                        self.vl_pa[i] = c
+                self.vl_ck[i] = k
         if (not n or not self.vt_n[i] or not ctrl.pumps[j] or not ctrl.valves[ctrl.valve_out[i]]
                 or dt < 0 or dt > _LONG_US or self.fault[i] == FAULT_SENSOR
                 or not self.plausible_lo_pa <= v <= self.plausible_hi_pa):
@@ -1169,6 +1193,7 @@ class Safety:
         last: the bound from below starts at its lower bound or its reading, less a
         follow step (unknown for an unproven or faulted chamber)."""
         self.vl_up[i] = 0
+        self.vl_ck[i] = 0
         self.vl_n[i] = 0
         self.vl_sh[i] = 0
         h = self.hi_pa[i]

@@ -50,3 +50,17 @@ def test_an_adc_reference_step_cleared_by_hand_hands_its_fills_no_budget(
     vent do not lower the bound to what the offset reads."""
     b = F.adc_reference_steps_then_cleared(e, ch, True, vent_after_clear)
     assert max(b.peak_kpa) <= CLAIM_KPA, b.peak_kpa
+
+
+@settings(max_examples=4, deadline=None, derandomize=True)
+@given(case=st.sampled_from([(2, 30.0, 0.72, -30.0, -8.0, 4), (2, 25.0, 0.33, -10.0, -8.0, 4),
+                             (2, 20.0, 0.76, -10.0, -10.0, 2), (3, 33.0, 0.67, -20.0, -10.0, 4)]))
+def test_an_offset_walking_in_late_in_a_long_vent_is_seen_falling_too_fast(case):
+    """A two-leg chamber held, a VENT, and late in it the offset walks in at a rate of
+    its own: the bound from below, counted from the path's opening at the fastest vent
+    (1.2-1.3 times the chamber's own), lay kPa below the chamber by then, and the
+    next 33 kPa command reached 38.7-40.4 kPa true (offset_search.py 100 0 vent, seeds
+    29, 14, 37, 54). It also counts from each fresh reading past lead_s (vl_ck)."""
+    ch, hold, delay_s, rate, total, seed = case
+    b = F.offset_drifts_as_a_held_chamber_vents(ch, hold, delay_s, rate, total, seed=seed)
+    assert max(b.peak_kpa) <= CLAIM_KPA, b.peak_kpa
