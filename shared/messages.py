@@ -5,7 +5,7 @@ uses them); `encode` and `parse` are the desktop's dict-based convenience over t
 same layout (they allocate).
 """
 from . import protocol as P
-from .protocol import get_i16, get_i24, get_u16, get_u30, put_i16, put_i24, put_u16, put_u30
+from .protocol import get_i16, get_i24, get_u16, get_u30, put_i16, put_i24, put_u16
 
 # telemetry layout (byte offsets in the payload)
 T_TICKS = 0
