@@ -55,7 +55,7 @@ class CornerPlanner:
                  cell_m=0.008, max_nodes=4000, retry_nodes=1000, band_m=0.05,
                  heading_m=0.3, switch_m=0.02, step_m=0.005, lead_m=0.6, exit_m=0.25,
                  converge_m=0.02, max_depth=200,
-                 ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0)):
+                 ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0), turn_stretch=1.0):
         """A window for each corner and tight arc whose turning radius is at most
         max_radius_m (where the robot hardly turns there is nothing to plan).
         States within cell_m and of the same heading and half are one. A search
@@ -67,7 +67,10 @@ class CornerPlanner:
         rungs below its peak (retry_nodes each), then a step_m (or 5 %) lower. From
         a pose off the path the allowed distance falls to the peak by converge_m a
         half phase. A window starts lead_m before the turn needs the robot to leave
-        the leg and ends exit_m after it rejoins."""
+        the leg and ends exit_m after it rejoins. A turning half phase is planned to
+        go turn_stretch times (and `observed` times: the tracker's measure of the
+        robot's own) as far as the model says: room for a robot that turns on a
+        wider circle than its model."""
         self.path = path
         self.model = model
         self.min_angle_rad, self.max_radius_m = min_angle_rad, max_radius_m
@@ -75,6 +78,8 @@ class CornerPlanner:
         self.band_m, self.heading_m, self.switch_m = band_m, heading_m, switch_m
         self.step_m, self.lead_m, self.exit_m = step_m, lead_m, exit_m
         self.converge_m, self.max_depth, self.ladder = converge_m, max_depth, ladder
+        self.turn_stretch = turn_stretch
+        self.observed = 1.0     # the robot's turning way over the model's (set by the caller)
         self.windows = self._windows(path)
         self.refresh()
         self._moves_key = None
@@ -158,10 +163,21 @@ class CornerPlanner:
         """The model's half-phase moves (turning._gait_moves), rebuilt when the
         model's figures change (its height, the learned factors)."""
         m = self.model
-        key = (m.walk_m, m.left_rad, m.right_rad, m.turn_m, m.inward_m)
+        k = self.turn_stretch * self.observed
+        key = (m.walk_m, m.left_rad, m.right_rad, m.turn_m, m.inward_m, k)
         if key != self._moves_key:
             self._moves_key = key
-            self._moves = turning._gait_moves(m, 2 * self.cell_m)
+            moves = turning._gait_moves(m, 2 * self.cell_m)
+            if k != 1.0:
+                # a turning half phase's way, stretched (its yaw stays the model's)
+                out = []
+                for half in moves:
+                    dx, dy, dl, dr, pts, move_m = half[1]
+                    turn = (dx * k, dy * k, dl, dr,
+                            tuple((px * k, py * k) for px, py in pts), move_m * k)
+                    out.append((half[0], turn, half[2]))
+                moves = out
+            self._moves = moves
             self._turns = (m.left_rad, m.right_rad)
         return self._moves
 

@@ -23,7 +23,7 @@ arriving for longer than ``pose_timeout_s``, resuming when they return.
 """
 import math
 
-from . import corner_plan, gaits, turning
+from . import corner_plan, gaits, turn_heights, turning
 from .paths import Projector, simplified
 
 STOP = "stop"
@@ -166,22 +166,25 @@ class RateEstimator:
         self._settled_s = None
 
     def on_decision(self, t, x, y, yaw, gait):
-        """The pose and the gait that ran up to it. The first phase after a change is
-        the gaits' hand-over (the body's posture turns the yaw by up to 15 deg once):
-        measured from the end of it."""
-        if gait != self._gait:
+        """The pose and the gait that ran up to it. The first phase after a change (of
+        gait or of body height) is the gaits' hand-over (the body's posture turns the
+        yaw by up to 15 deg once): measured from the end of it."""
+        h = self.model.height_mm
+        if gait != self._gait or (self._since is not None and h is not None and
+                                  abs(h - self._since[4]) > 0.5):
+            # (a new height, the body going down to turn: its rates are another's)
             self._gait, self._since = gait, None
             self._settled_s = t + self.model.phase_s
             return
         if self._since is None:
             if t >= self._settled_s - 1e-6:
-                self._since = (t, x, y, yaw)
+                self._since = (t, x, y, yaw, h)
             return
-        t0, x0, y0, yaw0 = self._since
+        t0, x0, y0, yaw0, _ = self._since
         phase_s = self.model.phase_s
         if t - t0 < phase_s - 1e-6:
             return
-        self._since = (t, x, y, yaw)
+        self._since = (t, x, y, yaw, h)
         if gait not in self.factors:
             return
         m = self.model
@@ -300,6 +303,9 @@ class _Tracker:
         self.reference = path   # what a planner steers on (_reference)
         self.ref_projector = self.projector
         self._ref_progress = 0.0
+        self.turn_windows = []      # where the body goes down to turn (turn_heights)
+        self.turn_path = path       # the path at those heights (what R is taken at)
+        self._height_mm = None      # the body height asked for at the last decision
 
     def on_pose(self, t_s, x_m, y_m, yaw_rad):
         """A motion-capture pose of the body centre (world frame). Bad values are
@@ -321,6 +327,9 @@ class _Tracker:
         _, x, y, yaw = self.pose
         proj = self.projector.project(x, y)
         height_mm = proj.z * 1000.0
+        if self.turn_windows:
+            height_mm = turn_heights.height_at(self.turn_windows, proj.progress, height_mm)
+        self._height_mm = height_mm
         self._ref_progress = (proj.progress if self.ref_projector is self.projector else
                               self.ref_projector.project(x, y).progress)
         if self.done is None:
@@ -378,7 +387,8 @@ class _Tracker:
                 g = log[i][1]
         return g
 
-    def _reference(self, round_corners, turn_margin, uturn_margin=1.0, **rounding):
+    def _reference(self, round_corners, turn_margin, uturn_margin=1.0, lower=False,
+                   **rounding):
         """The path a planner steers on: with round_corners, the path with its sharp
         corners and tight arcs replaced by what the gait model's turning circle (times
         turn_margin, room for its error) can follow with the least peak distance
@@ -387,12 +397,17 @@ class _Tracker:
         every bit of margin is peak (the robot's half circle about the arc's centre
         is its offset, 1.1 R - r at 1.1 against the bound's R - r: 1.6x on a U-turn of
         r 0.3 m at 132 mm), and the robot turns at its full rate on the arc, so a lag
-        is made up by turning on, not by a wider arc."""
+        is made up by turning on, not by a wider arc. With `lower`, the body goes down
+        where the path turns sharper than the robot can at its height (turn_heights),
+        and the corners there are rounded at the lowered height."""
         if not turn_margin >= 1.0 or not uturn_margin >= 1.0:
             raise ValueError("turn margins must be >= 1, got %r and %r" % (turn_margin,
                                                                           uturn_margin))
         self.turn_margin = turn_margin
         self.uturn_margin = uturn_margin
+        if lower:
+            self.turn_windows = turn_heights.windows(self.path, self.model)
+            self.turn_path = turn_heights.lowered(self.path, self.turn_windows)
         self._rounding = rounding if round_corners else None
         self._round()
 
@@ -410,8 +425,10 @@ class _Tracker:
 
         def arc_radius(z_m, side):
             return u_margin * turning.turning_radius_m(model, z_m * 1000.0, side)
-        self.reference = turning.rounded(self.path, radius, arc_radius_of=arc_radius,
+        self.reference = turning.rounded(self.turn_path, radius, arc_radius_of=arc_radius,
                                          **self._rounding)
+        if self.reference is self.turn_path:
+            self.reference = self.path
         if self.reference is not self.path:
             self.ref_projector = Projector(self.reference)
             # the robot leaves the path that far before a corner: the path's projection
@@ -545,11 +562,13 @@ class PursuitTracker(_Tracker):
 
     def __init__(self, path, lookahead_m=0.25, latency_cycles=0.5, turn_on_rad=0.09,
                  turn_off_rad=0.03, dwell_s=None, model=None, learn=True, round_corners=True,
-                 turn_margin=1.1, taper_rad=0.17, uturn_margin=1.0, **common):
+                 turn_margin=1.1, taper_rad=0.17, uturn_margin=1.0, turn_heights=True,
+                 **common):
         _Tracker.__init__(self, path, **common)
         self.model = model or GaitModel()
         self.learner = RateEstimator(self.model) if learn else None
-        self._reference(round_corners, turn_margin, uturn_margin, max_taper_rad=taper_rad)
+        self._reference(round_corners, turn_margin, uturn_margin, lower=turn_heights,
+                        max_taper_rad=taper_rad)
         # a gait cannot change faster than every half phase: hold a change that long
         self.dwell_s = self.model.phase_s / 2 if dwell_s is None else dwell_s
         self._changed_s = None
@@ -561,7 +580,7 @@ class PursuitTracker(_Tracker):
 
     def _choose(self, x, y, yaw, proj):
         t = self.pose[0]
-        self.model.at_height(proj.z * 1000.0)
+        self.model.at_height(self._height_mm)
         if self.learner is not None:
             self.learner.on_decision(t, x, y, yaw, self.gait)
             self._relearned(x, y, proj)
@@ -632,7 +651,7 @@ class HorizonTracker(_Tracker):
                  round_corners=True, turn_margin=1.1, uturn_margin=1.0, taper_rad=0.17,
                  s_turns=None,
                  heading_floor_deg=4.0, clock_phase=False, plan_frac=0.3, corner_search=False,
-                 corner_options=None, **common):
+                 corner_options=None, turn_heights=True, **common):
         _Tracker.__init__(self, path, **common)
         self.clock_phase = clock_phase
         self.plan_frac = plan_frac
@@ -641,7 +660,8 @@ class HorizonTracker(_Tracker):
         self.heading_floor_rad = math.radians(heading_floor_deg)
         self.model = model or GaitModel()
         self.learner = RateEstimator(self.model) if learn else None
-        self._reference(round_corners, turn_margin, uturn_margin, max_taper_rad=taper_rad)
+        self._reference(round_corners, turn_margin, uturn_margin, lower=turn_heights,
+                        max_taper_rad=taper_rad)
         self.switch_cost = switch_cost
         self.replan_s = replan_s
         self.corridor_price = corridor_price
@@ -654,9 +674,12 @@ class HorizonTracker(_Tracker):
         self._auto_s = s_turns is None
         self.horizon_cycles = horizon_cycles
         self._plans(self.reference is not self.path if s_turns is None else s_turns)
-        self.corners = corner_plan.CornerPlanner(self.path, self.model,
+        self.corners = corner_plan.CornerPlanner(self.turn_path, self.model,
                                                  **(corner_options or {})) \
             if corner_search else None
+        self.turn_way = 1.0         # the robot's turning way over the model's (_observe_turn)
+        self.turn_gain = 0.3
+        self._turn_seen = None
 
     def _plans(self, s_turns):
         """The plans, in half phases: walk on; or (after 0, 1, 2 or 4 half phases of
@@ -790,7 +813,7 @@ class HorizonTracker(_Tracker):
 
     def _choose(self, x, y, yaw, proj):
         t = self.pose[0]
-        self.model.at_height(proj.z * 1000.0)
+        self.model.at_height(self._height_mm)
         if self.learner is not None:
             self.learner.on_decision(t, x, y, yaw, self.gait)
             if self._relearned(x, y, proj):
@@ -800,6 +823,8 @@ class HorizonTracker(_Tracker):
                 if self.corners is not None:
                     self.corners.refresh()
         filtered = self._yaw(yaw, self.gait)
+        if self.corners is not None:
+            self._observe_turn(x, y, yaw)
         if self.corners is not None and self.corners.window(proj.progress) is not None:
             clock = self._clock(self._now_s)
             if clock is not None:
@@ -835,6 +860,40 @@ class HorizonTracker(_Tracker):
         plan = self._best_plan(x, y, yaw, self._ref_progress)
         return plan[0], "plan starts with %s" % plan[0]
 
+
+    def _observe_turn(self, x, y, yaw):
+        """Once a half phase, while the body stands (plan_frac into it, before its
+        middle), measure how far the last half phase's turn went against the model's
+        prediction of it from the pose a half phase before: the ratio along the
+        predicted way, over ratios within [0.5, 2] (else a bad pose), moves
+        turn_gain of the way to it held within [0.8, 1.5]. The corner planner plans
+        its turning half phases that much longer (CornerPlanner.observed)."""
+        clock = self._clock(self._now_s)
+        if clock is None:
+            self._turn_seen = None
+            return
+        j, f = clock
+        if f < self.plan_frac or f > 0.5 or (self._turn_seen is not None and
+                                              self._turn_seen[0] == j):
+            return
+        prev, self._turn_seen = self._turn_seen, (j, x, y, yaw)
+        if prev is None or prev[0] != j - 1:
+            return
+        g = self._gait_in_half(j - 1)
+        if not ((g == "left" and (j - 1) & 1 == 0) or (g == "right" and (j - 1) & 1 == 1)):
+            return
+        _, x0, y0, yaw0 = prev
+        px, py, _ = self.model.half(x0, y0, yaw0, g, (j - 1) & 1)
+        dx, dy = px - x0, py - y0
+        n2 = dx * dx + dy * dy
+        if n2 < 1e-4:
+            return
+        ratio = ((x - x0) * dx + (y - y0) * dy) / n2
+        if not 0.5 <= ratio <= 2.0:
+            return
+        ratio = 0.8 if ratio < 0.8 else (1.5 if ratio > 1.5 else ratio)
+        self.turn_way += self.turn_gain * (ratio - self.turn_way)
+        self.corners.observed = self.turn_way
 
     def _corner_on_clock(self, x, y, yaw, clock, progress):
         """In a sharp corner's window (corner_plan): once a half phase, as
