@@ -73,8 +73,12 @@ def tracker_and_options(name, opts=None):
         name, extra = name.split("@", 1)
         for kv in extra.split(","):
             k, v = kv.split("=", 1)
-            opts[k] = {"True": True, "False": False}[v] if v in ("True", "False") else (
+            v = {"True": True, "False": False}[v] if v in ("True", "False") else (
                 int(v) if v.isdigit() else float(v))
+            if k.startswith("corner."):     # "corner.turn_stretch=1.1": corner_options
+                opts.setdefault("corner_options", {})[k[7:]] = v
+            else:
+                opts[k] = v
     if name == "horizon+clock":
         name = "horizon"
         opts["clock_phase"] = True
@@ -357,23 +361,30 @@ def one_drawn(job):
     rob = calibration.load(overrides={"models": models})
     name_, opts = tracker_and_options(tracker)
     r = closed_loop.run(path=path, tracker=name_, seed=seed, robot=rob, tracker_options=opts)
-    model = T.model_for(calibration.load()).at_height(z * 1000.0)
-    b = S.turning_bound_m(model, kind, angle_deg=v, radius_m=v)
-    return {"i": i, "tracker": tracker, "case": "%s %s %s, %.0f mm, ext %+.0f %%, bend %+.0f %%, "
-            "seed %d" % (path.name, "left" if side > 0 else "right", kind, z * 1000,
-                         100 * (f_ext - 1), 100 * (f_bend - 1), seed),
+    from sorx import turn_heights
+    model = T.model_for(calibration.load())
+    # the height the trackers turn at: the path's, or where the robot hardly turns
+    # there, the one they lower the body to (sorx.turn_heights)
+    wins = turn_heights.windows(path, model)
+    h_mm = min(w[2] for w in wins) if wins else z * 1000.0
+    b = S.turning_bound_m(model.at_height(h_mm), kind, angle_deg=v, radius_m=v)
+    at = "" if not wins else " (turns at %.0f)" % h_mm
+    return {"i": i, "tracker": tracker, "case": "%s %s %s, %.0f mm%s, ext %+.0f %%, bend "
+            "%+.0f %%, seed %d" % (path.name, "left" if side > 0 else "right", kind,
+                                   z * 1000, at, 100 * (f_ext - 1), 100 * (f_bend - 1), seed),
             "bound_m": b, "max_m": r["distance_m"]["max"], "mean_m": r["distance_m"]["mean"],
             "reached": r["reached_end"]}
 
 
 def drawn(trackers, n, n_jobs):
     """--drawn N: N drawn cases (drawn_case), each tracker: the peak and its ratio to
-    the turning bound of the shipped calibration at the path's height (the robot's
-    own differs with its legs), the mean, the end."""
+    the turning bound of the shipped calibration at the height the trackers turn at
+    (the path's, or the one sorx.turn_heights lowers the body to; the robot's own
+    bound differs with its legs), the mean, the end."""
     jobs = [(i, t) for i in range(n) for t in trackers]
     with ProcessPoolExecutor(n_jobs) as ex:
         rows = list(ex.map(one_drawn, jobs))
-    print("%-62s %s" % ("case", "  ".join("%-30s" % t for t in trackers)))
+    print("%-78s %s" % ("case", "  ".join("%-30s" % t for t in trackers)))
     worst = dict((t, 0.0) for t in trackers)
     for i in range(n):
         rs = [r for t in trackers for r in rows if r["i"] == i and r["tracker"] == t]
@@ -386,7 +397,7 @@ def drawn(trackers, n, n_jobs):
             cells.append("%-30s" % ("peak %.3f (%s) mean %.3f %s" % (
                 r["max_m"], "-" if ratio is None else "%.2fx" % ratio, r["mean_m"],
                 "end" if r["reached"] else "NO END")))
-        print("%-62s %s" % (rs[0]["case"], "  ".join(cells)))
+        print("%-78s %s" % (rs[0]["case"], "  ".join(cells)))
     print("worst peak / bound: " + ", ".join("%s %.2fx" % (t, worst[t]) for t in trackers))
     print("ends reached: " + ", ".join("%s %d/%d" % (t, sum(
         1 for r in rows if r["tracker"] == t and r["reached"]), n) for t in trackers))
