@@ -7,7 +7,7 @@ import math
 import pytest
 from hypothesis import Phase, given, settings, strategies as st
 
-from sorx import calibration, paths, trackers, turning
+from sorx import calibration, paths, trackers, turn_heights, turning
 from sorx.sim2d import closed_loop, path_shapes as S
 
 
@@ -114,15 +114,21 @@ def scenarios_line():
 def test_at_any_walkable_height_the_tracker_steers_on_the_bound_at_its_turning_radius(
         height_mm, angle_deg, side):
     """The horizon tracker's steered path on the shipped calibration: the bound at
-    1.1x the turning radius of the gait rates at that height and side; at a height
-    where the robot does not turn (142 mm), the corner as it is."""
+    1.1x the turning radius of the gait rates at the height it turns at and side:
+    the path's, or on a corner of 60 deg or more where R there is over 1 m, the
+    lower one it takes the body to (sorx.turn_heights); at 142 mm, a gentle corner
+    as it is."""
     cal = calibration.load()
     model = trackers.model_for(cal)
-    r_turn = turning.turning_radius_m(model, height_mm, side)
     a = side * math.radians(angle_deg)
+    probe = _corner(a, 2.0, math.pi / 2, z=height_mm / 1000)
+    wins = turn_heights.windows(probe, model)
+    turn_mm = wins[0][2] if wins else height_mm
+    r_turn = turning.turning_radius_m(model, turn_mm, side)
     leg = 4.0 * r_turn + 0.5 if r_turn < float("inf") else 2.0
     path = _corner(a, leg, math.pi / 2, z=height_mm / 1000)
     t = trackers.make("horizon", path, cal=cal)
+    assert [w[2] for w in t.turn_windows] == [w[2] for w in wins]
     if r_turn == float("inf"):
         assert t.reference is t.path
         return
