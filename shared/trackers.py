@@ -651,7 +651,7 @@ class HorizonTracker(_Tracker):
                  round_corners=True, turn_margin=1.1, uturn_margin=1.0, taper_rad=0.17,
                  s_turns=None,
                  heading_floor_deg=4.0, clock_phase=False, plan_frac=0.3, corner_search=False,
-                 corner_options=None, turn_heights=True, **common):
+                 corner_options=None, turn_heights=True, turn_way_lo=0.8, **common):
         _Tracker.__init__(self, path, **common)
         self.clock_phase = clock_phase
         self.plan_frac = plan_frac
@@ -679,6 +679,7 @@ class HorizonTracker(_Tracker):
             if corner_search else None
         self.turn_way = 1.0         # the robot's turning way over the model's (_observe_turn)
         self.turn_gain = 0.3
+        self.turn_way_lo = turn_way_lo
         self._turn_seen = None
 
     def _plans(self, s_turns):
@@ -866,8 +867,9 @@ class HorizonTracker(_Tracker):
         middle), measure how far the last half phase's turn went against the model's
         prediction of it from the pose a half phase before: the ratio along the
         predicted way, over ratios within [0.5, 2] (else a bad pose), moves
-        turn_gain of the way to it held within [0.8, 1.5]. The corner planner plans
-        its turning half phases that much longer (CornerPlanner.observed)."""
+        turn_gain of the way to it held within [turn_way_lo, 1.5]. The corner
+        planner plans its turning half phases that much longer
+        (CornerPlanner.observed)."""
         clock = self._clock(self._now_s)
         if clock is None:
             self._turn_seen = None
@@ -891,7 +893,8 @@ class HorizonTracker(_Tracker):
         ratio = ((x - x0) * dx + (y - y0) * dy) / n2
         if not 0.5 <= ratio <= 2.0:
             return
-        ratio = 0.8 if ratio < 0.8 else (1.5 if ratio > 1.5 else ratio)
+        lo = self.turn_way_lo
+        ratio = lo if ratio < lo else (1.5 if ratio > 1.5 else ratio)
         self.turn_way += self.turn_gain * (ratio - self.turn_way)
         self.corners.observed = self.turn_way
 

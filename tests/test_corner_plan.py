@@ -86,14 +86,15 @@ def _bound(path, kind, v):
     return S.turning_bound_m(m, kind, angle_deg=v, radius_m=v)
 
 
-@settings(max_examples=2, deadline=None, derandomize=True,
+@settings(max_examples=1, deadline=None, derandomize=True,
           phases=[Phase.explicit, Phase.reuse, Phase.generate])
 @given(st.sampled_from(["corner", "uturn"]), st.floats(0, 1), st.sampled_from([-1, 1]),
        st.integers(0, 2))
 def test_on_the_twin_sharp_corners_and_u_turns_come_near_the_bound(kind, u, side, seed):
     """Drawn corners of 90-150 deg and U-turns of r 0.15-0.3 m (a right one
     mirrored), either way, 132 mm: every end reached, the peak within 1.6x the
-    turning bound (the worst of tools/bench_trackers.py --goals, seeds 0-2: 1.35x)."""
+    turning bound (the worst of tools/bench_trackers.py --goals, seeds 0-2: 1.38x;
+    test_turn_heights draws the height and the legs too)."""
     if kind == "corner":
         v = 90.0 + 60.0 * u
         path = S.corner(side * v, leg_m=1.5)

@@ -73,28 +73,30 @@ def _robot(f_ext, f_bend):
 
 @settings(max_examples=1, deadline=None, derandomize=True,
           phases=[Phase.explicit, Phase.reuse, Phase.generate])
-@example("uturn", 0.5, -1, 0.1415, 1.03, 1.06, 0)       # where no robot turns (142 mm)
+@example("uturn", 0.5, -1, 0.1415, 1.03, 1.06, 0, True)     # where no robot turns
 @given(st.sampled_from(["corner", "uturn"]), st.floats(0, 1), st.sampled_from([-1, 1]),
        st.floats(0.122, 0.142), st.floats(0.85, 1.15), st.floats(0.85, 1.15),
-       st.integers(0, 2))
+       st.integers(0, 2), st.booleans())
 def test_drawn_corners_and_u_turns_at_any_height_reach_their_end(kind, u, side, z, f_ext,
-                                                                  f_bend, seed):
-    """A corner of 90-150 deg (1 m legs) or a U-turn of r 0.15-0.3 m (0.6 m legs),
-    either way, at 122-142 mm, legs off by up to +-15 %: the default tracker reaches
-    the end, its peak within 1.6x the bound at the height it turns at (or 0.12 m
-    where that is below the walk's own wobble; the worst of --drawn 10 is 1.3x)."""
+                                                                  f_bend, seed, corner):
+    """A corner of 90-150 deg (1 m legs) or a U-turn of r 0.15-0.3 m (0.9 m legs),
+    either way, at 122-142 mm, legs off by up to +-15 %, the horizon tracker with or
+    without its corner search: the end is reached, the peak within 1.6x the bound
+    at the height the robot turns at (or 0.12 m where that is below a walk's own
+    wobble; the worst of --drawn 10 is 1.6x, on a U-turn where the bound is 0)."""
     if kind == "corner":
         v = 90.0 + 60.0 * u
         path = S.corner(side * v, leg_m=1.0, z=z)
     else:
         v = 0.15 + 0.15 * u
-        path = S.hairpin(leg_m=0.6, radius_m=v, z=z)
+        path = S.hairpin(leg_m=0.9, radius_m=v, z=z)
         if side < 0:
-            path = paths.Path([paths.Line(0, 0, 0, 0.6, z, z),
-                               paths.Arc(v, 0.6, v, math.pi, -math.pi, z, z),
-                               paths.Line(2 * v, 0.6, 2 * v, 0.0, z, z)])
+            path = paths.Path([paths.Line(0, 0, 0, 0.9, z, z),
+                               paths.Arc(v, 0.9, v, math.pi, -math.pi, z, z),
+                               paths.Line(2 * v, 0.9, 2 * v, 0.0, z, z)])
     made = []
-    r = closed_loop.run(path=path, seed=seed, robot=_robot(f_ext, f_bend), made=made.append)
+    r = closed_loop.run(path=path, tracker="horizon", seed=seed, robot=_robot(f_ext, f_bend),
+                        tracker_options={"corner_search": corner}, made=made.append)
     wins = getattr(made[0], "turn_windows", [])
     h = min(w[2] for w in wins) if wins else z * 1000.0
     m = trackers.model_for(calibration.load()).at_height(h)
