@@ -6,8 +6,8 @@ SoRX's turning radius grows with the body height (turning.turning_radius_m): 0.3
 calibration. A 137 deg corner with 1.5 m legs, or a U-turn, at 139-142 mm cannot be
 followed there at all: the robot walks past the end or stalls. So around each sharp
 corner (or tight arc) where the turning radius at the path's height is over
-max_radius_m, the body goes down to the highest height at which the radius is
-target_radius_m or less (or, where none is, the height of the least radius), from
+max_radius_m, and around each other bend tighter than that radius, the body goes
+down to the highest height at which the radius is target_radius_m or less (or, where none is, the height of the least radius), from
 before the turn starts to after it ends, on ramps of ramp_m, and back up.
 """
 import math
@@ -42,13 +42,15 @@ def _height_for(model, z_mm, side, target_m, step_mm=0.5):
 
 
 def windows(path, model, min_angle_rad=math.radians(60), max_radius_m=1.0,
-            target_radius_m=0.4, lead_m=0.5, exit_m=0.3):
+            target_radius_m=0.4, lead_m=0.5, exit_m=0.3, min_bend_rad=math.radians(20),
+            bend_m=0.5, step_m=0.05):
     """[(s_lo, s_hi, height_mm)], in order, for the path's corners (>= min_angle_rad
     between two lines) and arcs sweeping >= min_angle_rad and tighter than the robot's
-    turning radius, where that radius at the path's height is over max_radius_m. The
-    window reaches lead_m before the turn at its new height (1.1 R tan(a / 2) before a
-    corner's vertex, R before an arc) starts and exit_m after it ends; windows that
-    overlap merge at the lower height. [] for a model without measured rates (its
+    turning radius, and its other bends (a heading change >= min_bend_rad within
+    bend_m, tighter than the turning radius), where that radius at the path's height
+    is over max_radius_m. The window reaches lead_m before the turn at its new height
+    (1.1 R tan(a / 2) before a corner's vertex, R before an arc or a bend) starts and
+    exit_m after it ends; windows that overlap merge at the lower height. [] for a model without measured rates (its
     radius is the same at every height)."""
     if getattr(model, "rates", None) is None:
         return []
@@ -79,6 +81,29 @@ def windows(path, model, min_angle_rad=math.radians(60), max_radius_m=1.0,
         reach = r_h if path_r else 1.1 * r_h * math.tan(min(abs(a), 2.8) / 2)
         found.append([max(0.0, s0 - reach - lead_m), min(path.length, s1 + reach + exit_m),
                       h])
+    # any other bend: the heading's change over bend_m, every step_m along the path
+    # (outside the corners' and arcs' windows)
+    sharp = [(w[0], w[1]) for w in found]
+    k, n = 0, int((path.length - bend_m) / step_m) if path.length > bend_m else 0
+    while k <= n and n:
+        s0 = k * step_m
+        k += 1
+        if any(lo <= s0 <= hi for lo, hi in sharp):
+            continue
+        _, _, h0, z0 = path.at(s0)
+        a = _wrap(path.at(s0 + bend_m)[2] - h0)
+        if abs(a) < min_bend_rad:
+            continue
+        side = 1 if a > 0 else -1
+        r = turning_radius_m(model, z0 * 1000.0, side)
+        if not r > max_radius_m or r <= bend_m / abs(a):
+            continue
+        h = _height_for(model, z0 * 1000.0, side, target_radius_m)
+        if h >= z0 * 1000.0 - 0.5:
+            continue
+        found.append([max(0.0, s0 - turning_radius_m(model, h, side) - lead_m),
+                      min(path.length, s0 + bend_m + exit_m), h])
+    found.sort()
     out = []
     for w in found:
         if out and w[0] <= out[-1][1]:

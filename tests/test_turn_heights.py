@@ -35,7 +35,7 @@ def test_a_sharp_corner_high_up_is_turned_lower_down(model):
 
 def test_no_lowering_where_the_robot_turns_or_the_path_is_gentle(model):
     assert turn_heights.windows(S.corner(137.0, leg_m=1.5, z=0.132), model) == []
-    assert turn_heights.windows(S.corner(30.0, leg_m=1.5, z=0.140), model) == []
+    assert turn_heights.windows(S.corner(15.0, leg_m=1.5, z=0.140), model) == []
     assert turn_heights.windows(S.hairpin(1.0, 0.2, z=0.128), model) == []
     # the paper's constant rates turn alike at every height: nothing to gain
     assert turn_heights.windows(S.hairpin(1.0, 0.2, z=0.142), trackers.GaitModel()) == []
@@ -103,3 +103,12 @@ def test_drawn_corners_and_u_turns_at_any_height_reach_their_end(kind, u, side, 
     b = S.turning_bound_m(m, kind, angle_deg=v, radius_m=v)
     assert r["reached_end"], (r["stop_reason"], h)
     assert r["distance_m"]["max"] <= max(1.6 * b, 0.12), (r["distance_m"]["max"], b, h)
+
+
+def test_a_bending_path_high_up_is_followed_lower_down(model):
+    """Bends gentler than a corner, where the robot does not turn at all (142 mm):
+    lowered too; the same path at 132 mm keeps its height."""
+    high = S.random_smooth(4, z=0.142)
+    wins = turn_heights.windows(high, model)
+    assert wins and all(turning.turning_radius_m(model, w[2], 1) <= 0.4 for w in wins)
+    assert turn_heights.windows(S.random_smooth(4, z=0.132), model) == []
