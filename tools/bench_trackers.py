@@ -28,7 +28,10 @@ to +-15 % (the controller keeps the shipped calibration), a twin seed 0-2 each.
 A tracker named "horizon+clock" is the horizon tracker planning on the board's gait
 clock (clock_phase=True: each step a half phase as it falls, a turn bending only in
 its own tripod's half); "horizon+corner" the horizon tracker with corner_search=True
-(near sharp corners and U-turns, sorx.corner_plan's search over half phases). Every cell with a turning bound gives the bound at the
+(near sharp corners and U-turns, sorx.corner_plan's search over half phases). A name
+may carry options after "@", for tuning: "horizon+corner@turn_way_lo=1.0", and
+corner_options as "corner.NAME" ("horizon+corner@corner.turn_stretch=1.1"). Every
+cell with a turning bound gives the bound at the
 path's height (the shipped calibration's turning radius R there), the peak distance
 and their ratio, and the ratio of the steered path's own peak (what the tracker
 would reach following it exactly: the rest is the tracking).
