@@ -116,7 +116,8 @@ def windows(path, model, min_angle_rad=math.radians(60), max_radius_m=1.0,
 
 def height_at(wins, s, z_mm, ramp_m=0.3):
     """The body height at progress s: the path's z_mm, or lower inside a window (on a
-    linear ramp of ramp_m into it and out of it)."""
+    ramp of ramp_m into it and out of it, in steps of 1 mm: each step is a new gait
+    command, whose table the board solves over a few ticks)."""
     h = z_mm
     for lo, hi, wh in wins:
         if s < lo - ramp_m or s > hi + ramp_m or wh >= h:
@@ -127,7 +128,7 @@ def height_at(wins, s, z_mm, ramp_m=0.3):
             f = (s - hi) / ramp_m
         else:
             f = 0.0
-        v = wh + f * (z_mm - wh)
+        v = wh + math.floor(f * (z_mm - wh))
         if v < h:
             h = v
     return h
