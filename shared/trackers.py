@@ -643,7 +643,12 @@ class HorizonTracker(_Tracker):
     (corner_plan.CornerPlanner; corner_options, its parameters) the gait of each
     next half phase comes from a bounded search over half phases, from the pose to
     the corner's exit, for the least peak; replanned every half phase on the gait
-    clock (_corner_on_clock). Elsewhere the plans above decide."""
+    clock (_corner_on_clock). Elsewhere the plans above decide. The search plans
+    its turning half phases as long as the robot's own, measured once a half phase
+    (_observe_turn; turn_way_gain 0: the model's).
+
+    With turn_heights (the default) the body goes down where the path turns and the
+    robot cannot at the path's height (sorx.turn_heights), as with pursuit."""
     name = "horizon"
 
     def __init__(self, path, horizon_cycles=6, switch_cost=10.0, replan_s=1.0, model=None,
@@ -651,7 +656,8 @@ class HorizonTracker(_Tracker):
                  round_corners=True, turn_margin=1.1, uturn_margin=1.0, taper_rad=0.17,
                  s_turns=None,
                  heading_floor_deg=4.0, clock_phase=False, plan_frac=0.3, corner_search=False,
-                 corner_options=None, turn_heights=True, turn_way_lo=0.8, **common):
+                 corner_options=None, turn_heights=True, turn_way_lo=0.8, turn_way_gain=0.3,
+                 **common):
         _Tracker.__init__(self, path, **common)
         self.clock_phase = clock_phase
         self.plan_frac = plan_frac
@@ -678,7 +684,7 @@ class HorizonTracker(_Tracker):
                                                  **(corner_options or {})) \
             if corner_search else None
         self.turn_way = 1.0         # the robot's turning way over the model's (_observe_turn)
-        self.turn_gain = 0.3
+        self.turn_gain = turn_way_gain      # 0: plan on the model's way
         self.turn_way_lo = turn_way_lo
         self._turn_seen = None
 
