@@ -7,8 +7,9 @@ calibration. A 137 deg corner with 1.5 m legs, or a U-turn, at 139-142 mm cannot
 followed there at all: the robot walks past the end or stalls. So around each sharp
 corner (or tight arc) where the turning radius at the path's height is over
 max_radius_m, and around each other bend tighter than that radius, the body goes
-down to the highest height at which the radius is target_radius_m or less (or, where none is, the height of the least radius), from
-before the turn starts to after it ends, on ramps of ramp_m, and back up.
+down to the highest height at which the radius is target_radius_m or less (or,
+where none is, the height of the least radius), from before the turn starts to
+after it ends, on ramps of ramp_m, and back up.
 """
 import math
 
@@ -50,8 +51,8 @@ def windows(path, model, min_angle_rad=math.radians(60), max_radius_m=1.0,
     bend_m, tighter than the turning radius), where that radius at the path's height
     is over max_radius_m. The window reaches lead_m before the turn at its new height
     (1.1 R tan(a / 2) before a corner's vertex, R before an arc or a bend) starts and
-    exit_m after it ends; windows that overlap merge at the lower height. [] for a model without measured rates (its
-    radius is the same at every height)."""
+    exit_m after it ends; windows that overlap merge at the lower height. [] for a
+    model without measured rates (its radius is the same at every height)."""
     if getattr(model, "rates", None) is None:
         return []
     segs, starts, ends = path.segments, path.starts, path.ends
