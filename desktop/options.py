@@ -84,8 +84,13 @@ def print_report(report, as_json, lines, obj=None):
 
 
 def tracker_options(f):
-    """--tracker, --end-rule and --end-tolerance, as `sim run` and `track` take them."""
+    """--tracker, --end-rule, --end-tolerance and --keep-height, as `sim run` and
+    `track` take them."""
     from sorx import trackers
+    f = click.option("--keep-height", is_flag=True,
+                     help="Hold the path's height through its corners too (horizon and "
+                          "pursuit otherwise lower the body where the path turns sharper "
+                          "than the robot can at its height: docs/trackers.md).")(f)
     f = click.option("--end-tolerance", "end_tolerance_m", type=click.FloatRange(0.01, 10),
                      default=0.15, show_default=True,
                      help="m, for --end-rule tolerance.")(f)
@@ -100,6 +105,14 @@ def tracker_options(f):
                              "(the best on the paper's paths and on corners; the default); "
                              "corridor: the paper's (walk inside a corridor, turn back at "
                              "its edge); pursuit: steers at a point ahead on the path.")(f)
+
+
+def tracker_kw(tracker, end_rule, end_tolerance_m, keep_height):
+    """The tracker options those flags give (corridor never lowers the body)."""
+    kw = {"end_rule": end_rule, "end_tolerance_m": end_tolerance_m}
+    if keep_height and tracker != "corridor":
+        kw["turn_heights"] = False
+    return kw
 
 
 def link_options(f):

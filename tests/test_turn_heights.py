@@ -112,3 +112,32 @@ def test_a_bending_path_high_up_is_followed_lower_down(model):
     wins = turn_heights.windows(high, model)
     assert wins and all(turning.turning_radius_m(model, w[2], 1) <= 0.4 for w in wins)
     assert turn_heights.windows(S.random_smooth(4, z=0.132), model) == []
+
+
+@pytest.mark.parametrize("flag, lowered", [([], True), (["--keep-height"], False)])
+def test_keep_height_holds_the_paths_height_from_the_command_line(tmp_path, monkeypatch,
+                                                                  flag, lowered):
+    """`sim run --keep-height` builds the tracker without the lowering; the default
+    lowers (the run itself is cut short: only the tracker it builds is looked at)."""
+    from click.testing import CliRunner
+    from sorx.desktop.cli import cli
+    built = []
+
+    class Built(Exception):
+        pass
+
+    orig = trackers.make
+
+    def make(*args, **kw):
+        built.append(orig(*args, **kw))
+        raise Built()
+
+    monkeypatch.setattr(trackers, "make", make)
+    csv = tmp_path / "hairpin.csv"
+    p = S.hairpin(leg_m=1.0, radius_m=0.2, z=0.142)
+    csv.write_text("x_m,y_m,z_m\n" + "".join(
+        "%.4f,%.4f,0.142\n" % p.at(p.length * k / 60)[:2] for k in range(61)))
+    r = CliRunner().invoke(cli, ["sim", "run", "--path", str(csv), "--tracker", "horizon"]
+                           + flag)
+    assert isinstance(r.exception, Built), r.output
+    assert bool(built[0].turn_windows) is lowered

@@ -12,7 +12,7 @@ from .. import foxglove_live
 from ..progress import progressbar
 from ..options import (check_height, check_out_dir, check_out_file, check_path_end, load_robot,
                       parse_heights, parse_start, path_to_track, print_report, robot_option,
-                      tracker_options)
+                      tracker_kw, tracker_options)
 
 
 @click.group()
@@ -180,7 +180,7 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
 @click.pass_obj
 def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_heading_deg,
             corridor_m, seed, log_path, plot_path, record_path, foxglove_addr, speed, as_json,
-            robot_path, start_text=None, rates_plot_path=None):
+            robot_path, start_text=None, rates_plot_path=None, keep_height=False):
     """Track SCENARIO (the paper's line, arc or varheight) or --path FILE on the twin.
 
     \b
@@ -226,8 +226,8 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
             report = closed_loop.run(None, path, tracker, seed, start_heading_deg,
                                      corridor_m, log=log, cal=obj.cal,
                                      progress=lambda ds: bar.update(int(ds * 1000)),
-                                     tracker_options={"end_rule": end_rule,
-                                                      "end_tolerance_m": end_tolerance_m},
+                                     tracker_options=tracker_kw(tracker, end_rule,
+                                                                end_tolerance_m, keep_height),
                                      robot=robot, watch=watch, start=start)
         if rec is not None:
             rec.event("%s: %s" % (report["stop_reason"], "reached the end of the path"

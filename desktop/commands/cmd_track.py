@@ -9,7 +9,8 @@ from sorx.trackers import CORRIDOR_M
 
 from .. import foxglove_live
 from .cmd_mocap import MOCAP_HELP
-from ..options import check_link_options, check_path_end, link_options, tracker_options
+from ..options import (check_link_options, check_path_end, link_options, tracker_kw,
+                       tracker_options)
 from ..progress import progressbar
 
 
@@ -46,7 +47,7 @@ from ..progress import progressbar
 def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_tolerance_m,
               corridor_m, origin,
               link_timeout_s, link_ceiling_s, max_time_s, clock_bound_s, log_path,
-              record_path, plot_path, foxglove_addr, as_json):
+              record_path, plot_path, foxglove_addr, as_json, keep_height=False):
     """Track SCENARIO (the paper's line, arc or varheight) or --path FILE with a robot
     on --port, seen by --mocap. The robot is vented whenever the run ends, and the
     reason is printed; exit 0 only when the end was reached.
@@ -81,7 +82,7 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
             report, t = _run(obj, port, mocap_url, path, scenario, path_file, tracker,
                              end_rule, end_tolerance_m, corridor_m, origin, log_path,
                              record_path, max_time_s, (link_timeout_s, link_ceiling_s),
-                             clock_bound_s, live)
+                             clock_bound_s, live, keep_height)
         except KeyboardInterrupt as e:        # before the run began: nothing commanded
             echo("interrupted (%s) before the run began: nothing was commanded" % (
                 sig.name or "Ctrl-C"), err=True)
@@ -91,7 +92,7 @@ def track_cmd(obj, scenario, path_file, port, mocap_url, tracker, end_rule, end_
 
 def _run(obj, port, mocap_url, path, scenario, path_file, tracker, end_rule, end_tolerance_m,
          corridor_m, origin, log_path, record_path, max_time_s, link_limits,
-         clock_bound_s, live):
+         clock_bound_s, live, keep_height=False):
     """The run, however it ends (a signal included): the robot vented, the stop row
     written, the log and the recording closed; returns (report, tracker)."""
     from ..link import Link, LinkError
@@ -122,9 +123,8 @@ def _run(obj, port, mocap_url, path, scenario, path_file, tracker, end_rule, end
         t = RobotRun(link, src, path, tracker, corridor_m, origin, log, rec, max_time_s,
                     link_limits[0], link_ceiling_s=link_limits[1], progress=bar.update,
                     status=_board_note, name=scenario or path.name,
-                    tracker_options={"end_rule": end_rule,
-                                     "end_tolerance_m": end_tolerance_m,
-                                     "cal": obj.cal},
+                    tracker_options=dict(tracker_kw(tracker, end_rule, end_tolerance_m,
+                                                    keep_height), cal=obj.cal),
                     clock_bound_s=clock_bound_s)
         if rec is not None:
             rec.path_source = lambda: t.path      # placed where the robot stands
