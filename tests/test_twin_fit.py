@@ -194,3 +194,21 @@ def test_a_passive_bend_widens_the_turn_and_leaves_a_walk_straight():
     walk = experiments.gait_run("walk", 5, seed=0, params=dict(
         params.profile("fit"), leg_stride_spread=0.0))[0]
     assert abs(walk["heading_change_per_cycle_deg"]) < 0.5, walk
+
+
+def test_the_fitted_twins_board_walks_the_papers_line_to_its_end_without_a_fault(monkeypatch):
+    """The paper's robot walked its runs: on the fitted twin the board's sensor check
+    latches no fault on the line with the corridor tracker (seed 1, the one where the
+    sweeps' tube drop of 2 kPa with their pulsation of 0.4 latched a false sensor fault
+    on ch2 and stalled the tracker)."""
+    from sorx.sim2d import closed_loop
+    twins = []
+    make = closed_loop.Twin
+
+    def kept(*a, **k):
+        twins.append(make(*a, **k))
+        return twins[-1]
+    monkeypatch.setattr(closed_loop, "Twin", kept)
+    r = closed_loop.run("line", tracker="corridor", seed=1, params=params.profile("fit"))
+    assert r["stop_reason"] == "end_reached", (r["stop_reason"], r["progress_m"])
+    assert not any(twins[0].core.safety.fault), list(twins[0].core.safety.fault)

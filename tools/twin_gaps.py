@@ -8,8 +8,9 @@ Prints, per profile: the step response's error (mean +/- std, kPa, every tick as
 Table IV) with its steps (sim2d.experiments.STEPS_KPA) 3, 2 and 1 s long; and the
 line's mean and peak distance (m) for each start heading, seed by seed; and how far
 a walking cycle turns with each seed's legs (leg_stride_spread) and with every leg
-alike (leg_stride_spread 0), with and without the passive bend (the paper's robot walked straight for 1.2 m); and where a fill
-of ch5 to 33 kPa closes, with and without the tube's drop and the pump's pulsation.
+alike (leg_stride_spread 0), with and without the passive bend (the paper's robot
+walked straight for 1.2 m); and where a fill of ch5 to 33 kPa closes, with and
+without the tube's drop and the pump's pulsation.
 
     python tools/twin_gaps.py --default-check [--seeds 0,1,2]
 
