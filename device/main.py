@@ -64,6 +64,17 @@ def _codec():
                                      # micropython module without it elsewhere)
 
 
+def _guard_stop():
+    """Stop boot.py's power-on guard (boot_guard.py), if it runs: its vacuum paths
+    stay open until the HAL's pins-off, and the boot vent right after reopens those
+    still above atmosphere."""
+    try:
+        import boot_guard
+    except ImportError:
+        return
+    boot_guard.stop()
+
+
 def _session_base():
     """Where this boot's session ids start: random where the port has os.urandom,
     so that a host left over from before a reset cannot hold a new boot's session."""
@@ -82,6 +93,7 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
     flag = flag or maintenance.default_flag()
     sleep_ms = getattr(time, "sleep_ms", lambda ms: None)
     if flag.take():
+        _guard_stop()
         board_config.pins_off(cfg)
         print("sorx: stopped for maintenance (STOP before the last reset): every actuator "
               "is off and the REPL is free; machine.reset() starts the firmware again")
@@ -91,6 +103,7 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
     own_stream = stream is None
     try:
         from hal_machine import MachineHAL
+        _guard_stop()                              # boot.py's guard hands over the pins
         hal = MachineHAL(cfg)                      # every actuator off before anything else
         clock = clock or MonotonicClock()
         # to atmosphere, so that zero means zero; a chamber still venting when the time

@@ -22,6 +22,7 @@ import pytest
 import mpy
 from sorx import gaits, messages as M, protocol as P
 from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
+from sorx.safety import FAULT_ZERO
 
 from test_pico import Host
 
@@ -205,12 +206,72 @@ def flood_then(h, rng, vent, n_bytes=3000):
             "safe_ticks": ticks_to_safe(h.pt.board, end_abs, pins_safe, not vent)}
 
 
+GHOST_CH = 7      # single-leg (ch5-8 fill fastest), on pump 2; the tests below use ch5, ch6
+
+
+def ghost_until_healed(h, ch):
+    """From power-on, ch's pressure pump runs whatever its pin says and ch's fill
+    valve is stuck open (sim2d.faults.ghost_pump's fault); the returned heal() ends
+    both (the board's later tests need the pump)."""
+    pl = h.pt.twin.plant
+    cmd, pump, valve = pl.command, pl.pump_in[ch - 1], pl.valve_in[ch - 1]
+    on = [True]
+
+    def command(valves, pumps):
+        p = bytearray(pumps)
+        if on[0]:
+            p[pump] = 1
+        cmd(valves, p)
+    pl.command = command
+    pl.stick_valve(valve, 1)
+
+    def heal():
+        on[0] = False
+        pl.stick_valve(valve, None)
+    return heal
+
+
 @pytest.fixture(scope="module")
 def pico():
+    """Powered on behind a ghost pump (GHOST_CH, healed once the firmware runs and its
+    relief is done: what the first test judges), then the module's tests in order."""
     h = PicoRig()
-    h.boot()
+    heal = ghost_until_healed(h, GHOST_CH)
+    n = h.boot()
+    h.ghost = {"boot_ticks": n, "boot_levels": h.levels[:n], "at_boot": h.telemetry()[-1],
+               "levels": h.levels[-1], "kpa": h.kpa[-1][GHOST_CH - 1]}
+    heal()
+    # the relief ends when the reading is back at atmosphere (its vacuum path shuts)
+    v = 2 * GHOST_CH - 1
+    h.ghost["relieved"] = h.run(300, until=lambda h: not h.levels[-1][v]) < 300
+    h.ghost["peak"] = h.peak_kpa[GHOST_CH - 1]
     yield h
     h.pt.close()
+
+
+@pytest.mark.xdist_group("pico_io")   # the module's one booted board, in order
+def test_power_on_behind_a_ghost_pump_vents_the_chamber_while_main_py_imports(pico):
+    """Power-on with pump 2 running whatever its pin says and ch7's fill valve stuck
+    open: boot.py's guard (device/boot_guard.py) runs ch7's vacuum path from its first
+    readings on, through main.py's imports, and the boot vent hands it to a relief.
+    Judged by the twin's true pressure (<= limit + 2 kPa; without the guard, 45 kPa
+    and more before main.py's vent) and the pins: until the firmware's first
+    telemetry only ch7's vacuum valve and its vacuum pump are ever on (no pressure
+    pump, no fill valve), and the core holds ch7 on its vacuum path, pump 2 off."""
+    g = pico.ghost
+    v, vac = 2 * GHOST_CH - 1, 16 + 5
+    assert g["peak"] <= LIMIT_KPA + 2.0, g["peak"]
+    on = set(j for lv in g["boot_levels"] for j, x in enumerate(lv) if x)
+    assert on == {v, vac}, on
+    # from boot.py on (first 10% of the boot), long before main.py's boot vent
+    first = next(k for k, lv in enumerate(g["boot_levels"]) if any(lv))
+    assert first < g["boot_ticks"] // 10, (first, g["boot_ticks"])
+    t = g["at_boot"]
+    # its zero was taken above atmosphere: zero_out_of_range, and a relief from boot
+    assert t["faults"][GHOST_CH - 1] == FAULT_ZERO, t["faults"]
+    assert t["modes"][GHOST_CH - 1] == DEPRESSURIZE, t["modes"]
+    assert g["levels"][v] and g["levels"][vac] and not any(g["levels"][16:19])
+    assert g["relieved"] and not any(pico.levels[-1])
 
 
 @pytest.mark.xdist_group("pico_io")   # the module's one booted board, in order
