@@ -10,8 +10,10 @@ advances only once a conversion has started. A bus error costs a stale reading, 
 the input: a failed read leaves that input's last value (its age grows: the core's
 safety bounds what an old reading hides) and a failed config write starts nothing
 (the next poll starts the input after it); an input not read for `_STALE` polls is
-invalid, so a chip that drops off the bus invalidates all four of its inputs within
-two rounds, and one glitch invalidates none.
+invalid, and a chip none of whose transfers succeeds for _DEAD polls in a row is off
+the bus: all four of its inputs are invalid at once (the core then closes their
+channels: on the emulated Pico a dead bus mid-fill held the pins on for 8 slow
+ticks, 130-200 ms, of readings that aged unseen). One glitch invalidates none.
 Buffers are preallocated; nothing allocates after construction. The config write
 is one plain `writeto` of a prebuilt [register, hi, lo] buffer: the rp2 port's
 `writeto_mem` allocates a buffer per call (MemoryError in a heap-locked tick, found on
@@ -26,6 +28,7 @@ except ImportError:      # CPython: the twin's HAL polls its chambers with this 
 _REG_CONV = const(0)
 _REG_CFG = const(1)
 _STALE = const(8)
+_DEAD = const(2)
 _PGA = {6.144: 0, 4.096: 1, 2.048: 2, 1.024: 3, 0.512: 4, 0.256: 5}
 
 
@@ -49,6 +52,7 @@ class ADS1115:
         self._mux = 0                 # the input whose conversion is running ...
         self._started = False         # ... if one is
         self._next = 0                # the input to start next
+        self._dead = 0                # polls in a row without one transfer succeeding
         self._start_next()
 
     def _start_next(self):
@@ -60,9 +64,10 @@ class ADS1115:
             self.i2c.writeto(self.addr, self._cfg[k])
         except OSError:
             self._started = False             # (its reading ages: _STALE)
-            return
+            return False
         self._mux = k
         self._started = True
+        return True
 
     def poll(self):
         """Collect the running conversion (if one was started), start the next input."""
@@ -85,6 +90,7 @@ class ADS1115:
             age[3] += 1
         else:
             ok[3] = False
+        good = False
         if self._started:
             self._started = False
             m = self._mux
@@ -94,6 +100,15 @@ class ADS1115:
                 self.value[m] = v - 0x10000 if v & 0x8000 else v
                 ok[m] = True
                 age[m] = 0
+                good = True
             except OSError:
                 pass                          # its last value, a poll older (_STALE)
-        self._start_next()
+        if self._start_next():
+            good = True
+        if good:
+            self._dead = 0
+        elif self._dead < _DEAD:
+            self._dead += 1
+            if self._dead == _DEAD:           # off the bus: nothing it holds is current
+                ok[0] = ok[1] = ok[2] = ok[3] = False
+                age[0] = age[1] = age[2] = age[3] = _STALE

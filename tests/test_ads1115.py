@@ -97,12 +97,30 @@ def test_one_failed_read_ages_that_input_and_two_rounds_without_one_invalidate_i
     assert not chip.ok[m] and all(chip.ok[k] for k in range(4) if k != m)
 
 
-def test_a_chip_that_drops_off_the_bus_invalidates_all_its_inputs(ADS1115):
+def test_a_chip_that_drops_off_the_bus_invalidates_all_its_inputs_in_two_polls(ADS1115):
+    """Two polls without one transfer succeeding: every input invalid at once (the
+    core closes their channels: a fill must not run on readings that age unseen);
+    a poll whose read and write both fail once (a glitch) invalidates none."""
     bus = Bus(set())
     chip = ADS1115(bus, 0x48)
     for _ in range(8):
         chip.poll()
+    bus.fails = {bus.calls, bus.calls + 1}
+    chip.poll()
+    chip.poll()
+    assert chip.ok == [True] * 4
+    for _ in range(8):
+        chip.poll()
     bus.fails = set(range(bus.calls, bus.calls + 1000))
-    for _ in range(9):
+    chip.poll()
+    assert chip.ok == [True] * 4
+    chip.poll()
+    assert chip.ok == [False] * 4
+    for _ in range(6):
         chip.poll()
     assert chip.ok == [False] * 4
+    bus.fails = set()                            # back: each input valid once read
+    for _ in range(5):
+        chip.poll()
+    assert chip.ok == [True] * 4 and [chip.value[k] for k in range(4)] == [
+        1000 * (k + 1) for k in range(4)]
