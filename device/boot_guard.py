@@ -13,11 +13,14 @@ stops it (`stop()`) before its HAL takes the pins; its boot vent carries on from
 readings. The callback allocates nothing (a hard interrupt runs with the heap locked).
 """
 import machine
+import time
 
 from ads1115 import ADS1115
 from board_config import CountsToPa
 
-PERIOD_MS = 10
+# every 20 ms: each ADS1115 input fresh every 80 ms (four inputs a chip, one a poll);
+# its interrupt costs main.py's imports some 5 % of the CPU
+PERIOD_MS = 20
 
 _guard = None
 
@@ -28,7 +31,7 @@ class Guard:
         self.on = 1 if cfg.get("active_high", True) else 0
         off = 1 - self.on
         self.chips = []
-        val, ok, inp = [None] * 8, [None] * 8, bytearray(8)
+        val, ok, age, inp = [None] * 8, [None] * 8, [None] * 8, bytearray(8)
         self.reads = None
         if s["kind"] == "ads1115":
             i = s.get("i2c", {})
@@ -40,11 +43,12 @@ class Guard:
                 self.chips.append(chip)
                 for k, ch in enumerate(c["channels"]):
                     val[ch - 1], ok[ch - 1], inp[ch - 1] = chip.value, chip.ok, k
+                    age[ch - 1] = chip._age
             counts = 32767
         else:
             self.reads = [machine.ADC(machine.Pin(p)).read_u16 for p in s["pins"]]
             counts = 65535
-        self._val, self._ok, self._inp = val, ok, inp
+        self._val, self._ok, self._age, self._inp = val, ok, age, inp
         t = cfg["transfer"]
         rails = cfg.get("rails_v", (0.05, s["full_scale_v"] - 0.05))
         self.conv = CountsToPa(s["full_scale_v"], counts, t["kpa_per_volt"], rails,
@@ -75,10 +79,13 @@ class Guard:
 
     def _pa(self, ch):
         """Channel ch's reading in Pa through the nominal transfer; 1 << 29 past the
-        high rail (the chamber may be past its limit), None for no reading."""
+        high rail (the chamber may be past its limit); None for no reading and for
+        an ADS1115 input this poll did not read (nothing new to decide on)."""
         conv = self.conv
         if self.reads is not None:
             c = self.reads[ch]()
+        elif self._age[ch][self._inp[ch]]:
+            return None                   # not read this poll
         elif self._ok[ch][self._inp[ch]]:
             c = self._val[ch][self._inp[ch]]
         else:
@@ -121,6 +128,9 @@ class Guard:
         if self.timer is not None:
             self.timer.deinit()
             self.timer = None
+            # a conversion it started ends (1.3 ms at 860 SPS) before the HAL's first
+            # config write, which an ADS1115 ignores during one
+            getattr(time, "sleep_ms", lambda ms: None)(3)
         return [ch for ch in range(8) if self.down[ch]]
 
 

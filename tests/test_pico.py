@@ -187,18 +187,36 @@ def test_a_walk_under_heap_lock_never_moves_the_heap(pico):
 
 
 @pytest.mark.xdist_group("pico")   # the module's one booted board, in order
-def test_a_sensor_bus_that_stops_answering_leaves_every_pin_low(pico):
-    # from rest (the walk before it vented, every channel shut): ch3 alone fills
+def test_a_sensor_bus_that_stops_answering_mid_fill_leaves_every_pin_low(pico):
+    """From rest (the walk before it vented, every channel shut): ch3 filled to 20 kPa
+    and held, ch5 filling towards 30 kPa; then every I2C transaction fails. The
+    ADS1115 driver calls a chip with no transfer succeeding for 2 polls off the bus:
+    every pin low within 8 twin ticks (80 emulated ms; 13-15, and 8 slow board ticks
+    of stale readings, before), the twin's true pressure within the limit + 2 kPa."""
     pico.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
     pico.run(400, until=lambda h: h.telemetry()[-1]["state"] == 0 and not any(h.levels[-1]))
     assert not any(pico.levels[-1])
-    pico.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=30000)
+    pico.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
     pico.run(60)
     assert any(any(lv) for lv in pico.levels[-50:])              # actuating
+    pico.send(P.SET_CHANNEL, channel=5, mode=PRESSURIZE, desired_pa=30000)
+    pico.run(100, until=lambda h: h.levels[-1][8] and h.levels[-1][18])
+    pico.run(5)
+    assert pico.levels[-1][8] and pico.levels[-1][18], "ch5 is not filling"   # fill, pump 2
+    plant = pico.pt.twin.plant.pressure_kpa
+    assert plant[2] > 15.0                                        # ch3 held
     pico.pt.board.i2c_alive(False)
-    pico.run(40)
-    assert not any(any(lv) for lv in pico.levels[-25:]), [
-        [j for j, x in enumerate(lv) if x] for lv in pico.levels[-40:]]   # within 150 ms
+    k0 = len(pico.levels)
+    peak = [0.0] * 8
+
+    def track(h):
+        peak[:] = [max(a, b) for a, b in zip(peak, plant)]
+    pico.run(40, until=lambda h: track(h))
+    off = next((k - k0 for k in range(k0, len(pico.levels)) if not any(pico.levels[k])), None)
+    assert off is not None and off <= 8, (off, [
+        [j for j, x in enumerate(lv) if x] for lv in pico.levels[k0:k0 + 20]])
+    assert not any(any(lv) for lv in pico.levels[k0 + off:])
+    assert max(peak) <= 38.0, peak
     last = pico.telemetry()[-1]
     assert last["faults"] == [FAULT_SENSOR] * 8 and last["loop_errors"] == 0
     assert last["ticks"] - pico.telemetry()[-3]["ticks"] == 20   # still ticking at 100 Hz

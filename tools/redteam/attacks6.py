@@ -515,12 +515,14 @@ def boot_ghost(start=30.0, ch=6, pump=2, then="walk"):
         max(b.boot_peak_kpa), getattr(b.tw.hal, "zero_faults", None)))
 
 
-def pico_boot_ghost(start=30.0, ch=6, run_s=3.0):
+def pico_boot_ghost(start=30.0, ch=6, run_s=3.0, compiled=0):
     """boot_ghost on the emulated Pico: ch at `start` at power-on, pump 2 running with
     its pin low and ch's fill valve stuck open from power-on, through the board's boot
-    (its vent, zero); then a walk. Minutes on a loaded machine."""
+    (boot.py's guard, main.py's imports, its vent, zero); then a walk (`run_s` 0:
+    none). `compiled` 1: the tree `sorx deploy --compile` stages. Minutes on a loaded
+    machine."""
     from test_pico import Host
-    h = Host()
+    h = Host(compile_=bool(compiled))
     pl = h.pt.twin.plant
     i = ch - 1
     pump = pl.pump_in[i]
@@ -540,15 +542,63 @@ def pico_boot_ghost(start=30.0, ch=6, run_s=3.0):
         step(dt)
         peak[0] = max(peak[0], pl.pressure_kpa[i])
     pl.step = s
+    vac = 2 * i + 1
+    try:
+        n = h.boot()
+        at_boot = peak[0]
+        first = next((k for k, lv in enumerate(h.levels) if lv[vac]), None)
+        if run_s:
+            h.send(P.SET_GAIT, gait=gaits.WALK, height_mm=0)
+            h.run(int(run_s * 100))
+        t = h.telemetry()[-1]
+        print("%-74s true peak %5.1f kPa (ch%d) %s (%.1f by the end of the boot) faults %s; "
+              "its vacuum valve first on at %s s, first telemetry at %.2f s" % (
+                  "PICO boot with ch%d at %g, ghost pump%d + fill stuck from power-on%s" % (
+                      ch, start, pump, ", compiled" if compiled else ""),
+                  peak[0], ch, "BREAK" if peak[0] > CLAIM else "held", at_boot, t.get("faults"),
+                  "-" if first is None else "%.2f" % (first / 100.0), n / 100.0))
+    finally:
+        h.pt.close()
+
+
+def pico_bus_dead(case="held", compiled=1):
+    """The emulated Pico's sensor bus dies (every I2C transaction NACKed) while a
+    chamber fills: `held` (ch3 held at 20 kPa, ch5 filling toward 30 kPa) or `walk`
+    (mid-walk, as a fill path opens). Prints the twin ticks (10 ms) from the bus's
+    death to every pin off, and the true peaks. Minutes on a loaded machine."""
+    import json
+    import tempfile
+    from test_pico import Host
+    from sorx.pressure_control import PRESSURIZE
+    cal = tempfile.mktemp(suffix=".json")
+    with open(cal, "w") as f:
+        json.dump({"gait": {"phase_s": 2.0}}, f)
+    h = Host(compile_=bool(compiled), calibration=cal)
+    pl = h.pt.twin.plant
     try:
         h.boot()
-        at_boot = peak[0]
-        h.send(P.SET_GAIT, gait=gaits.WALK, height_mm=0)
-        h.run(int(run_s * 100))
+        if case == "walk":
+            h.send(P.SET_GAIT, gait=gaits.WALK, height_mm=132)
+            h.run(300)
+            h.run(200, until=lambda h: any(h.levels[-1][2 * c] for c in range(8)))
+        else:
+            h.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
+            h.run(200)
+            h.send(P.SET_CHANNEL, channel=5, mode=PRESSURIZE, desired_pa=30000)
+            h.run(200, until=lambda h: h.levels[-1][8] and h.levels[-1][18])
+        h.run(5)
+        h.pt.board.i2c_alive(False)
+        k0 = len(h.levels)
+        peak = list(pl.pressure_kpa)
+        for _ in range(60):
+            h.run(1)
+            peak = [max(a, b) for a, b in zip(peak, pl.pressure_kpa)]
+        off = next((k - k0 for k in range(k0, len(h.levels)) if not any(h.levels[k])), None)
         t = h.telemetry()[-1]
-        print("%-74s true peak %5.1f kPa (ch%d) %s (%.1f by the end of the boot) faults %s" % (
-            "PICO boot with ch%d at %g, ghost pump%d + fill stuck from power-on" % (ch, start, pump),
-            peak[0], ch, "BREAK" if peak[0] > CLAIM else "held", at_boot, t.get("faults")))
+        print("PICO sensor bus dead mid-fill (%s%s): every pin off %s twin ticks after, "
+              "true peak %.1f kPa (ch%d), faults %s" % (
+                  case, ", compiled" if compiled else "", off, max(peak),
+                  peak.index(max(peak)) + 1, t["faults"]))
     finally:
         h.pt.close()
 
