@@ -98,9 +98,13 @@ class Guard:
 
     def tick(self, _timer=None):
         try:
+            t = self.ticks
             for c in self.chips:
-                c.poll()
-            self.ticks += 1
+                # a chip off the bus (the driver's verdict) is tried every 8th tick only:
+                # each failed transfer costs its timeout, which main.py's imports pay
+                if not c._dead or not (t & 7):
+                    c.poll()
+            self.ticks = t + 1
             down, want = self.down, self.want
             for j in range(len(want)):
                 want[j] = 0

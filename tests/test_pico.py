@@ -226,7 +226,9 @@ def test_a_sensor_bus_that_stops_answering_mid_fill_leaves_every_pin_low(pico):
 def test_stop_leaves_every_pin_low_and_the_repl_reachable(pico):
     stop = pico.send(P.STOP)
     late = pico.send(P.SET_CHANNEL, channel=7, mode=PRESSURIZE, desired_pa=20000)
-    pico.run(600, heartbeat=False, until=lambda h: b"REPL is free" in h.text)
+    # (a reboot from source: main.py's imports, 5-6 s, with the sensor bus still dead
+    # from the test before; boot.py's guard retries it meanwhile)
+    pico.run(900, heartbeat=False, until=lambda h: b"REPL is free" in h.text)
     assert pico.reply(stop)["type"] == "ack"
     assert pico.reply(late)["reason"] == 12                      # stopping
     assert pico.pt.board.resets == 1                             # it reset itself ...
