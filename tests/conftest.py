@@ -32,6 +32,12 @@ def pytest_configure(config):
     settings.register_profile("ci", deadline=None, max_examples=n, derandomize=True,
                               database=None)
     settings.load_profile("ci" if os.environ.get("CI") else "dev")
+    # pytest-xdist (3.6 on) hands out loadgroup's work units sorted by their number of
+    # tests unless told not to: the nine short tests of one shared run would start
+    # before the emulated Pico's board groups, and test_pico_deploy.py's after them.
+    # LONG_POLES' order (below) is the one wanted.
+    if hasattr(config.option, "loadscopereorder"):
+        config.option.loadscopereorder = False
 
 
 # The long poles of CPU, slowest first (CI's --durations with a CPU hog): an xdist_group
