@@ -10,8 +10,8 @@ tree (a zombie of the worker, counted from /proc) rather than passing to init.
     python tools/test_cpu.py [PYTEST ARGS]       # e.g. tests/test_twin.py, or none: all
 
 runs `python -m pytest` (with the README's workers) and prints the total, the modules,
-the workers (CPU and wall: a worker's wall is its critical path) and the 25 dearest
-tests. As a pytest plugin (`-p test_cpu`, with tools/ on PYTHONPATH) it appends one
+the workers (CPU and wall: a worker's wall is its critical path), the xdist groups and
+the 25 dearest tests. As a pytest plugin (`-p test_cpu`, with tools/ on PYTHONPATH) it appends one
 line per test to the file $SORX_TEST_CPU names."""
 import os
 import resource
@@ -80,20 +80,28 @@ def pytest_runtest_protocol(item, nextitem):
     cpu0, wall0 = _tree_cpu_s(), time.monotonic()
     yield
     if out:
+        group = item.get_closest_marker("xdist_group")
+        group = (group.args[0] if group.args else group.kwargs.get("name")) if group else ""
         with open(out, "a") as f:
-            f.write("%s\t%.3f\t%.3f\t%s\n" % (item.nodeid, _tree_cpu_s() - cpu0,
-                                              time.monotonic() - wall0,
-                                              os.environ.get("PYTEST_XDIST_WORKER", "-")))
+            f.write("%s\t%.3f\t%.3f\t%s\t%s\n" % (item.nodeid, _tree_cpu_s() - cpu0,
+                                                  time.monotonic() - wall0,
+                                                  os.environ.get("PYTEST_XDIST_WORKER", "-"),
+                                                  group))
 
 
 def report(path, top=25):
     rows = []
     with open(path) as f:
         for line in f:
-            node, cpu, wall, worker = line.rstrip("\n").split("\t")
-            rows.append((node, float(cpu), float(wall), worker))
-    modules, workers = {}, {}
-    for node, cpu, wall, worker in rows:
+            node, cpu, wall, worker, group = line.rstrip("\n").split("\t")
+            rows.append((node, float(cpu), float(wall), worker, group))
+    modules, workers, groups = {}, {}, {}
+    for node, cpu, wall, worker, group in rows:
+        if group:
+            g = groups.setdefault(group, [0.0, 0.0, 0])
+            g[0] += cpu
+            g[1] += wall
+            g[2] += 1
         m = modules.setdefault(node.split("::")[0], [0.0, 0])
         m[0] += cpu
         m[1] += 1
@@ -108,8 +116,11 @@ def report(path, top=25):
     print("\nper worker (CPU s, wall s, tests):")
     for name, (cpu, wall, n) in sorted(workers.items()):
         print("  %7.1f %7.1f %4d  %s" % (cpu, wall, n, name))
+    print("\nper xdist_group, each on one worker (CPU s, wall s, tests):")
+    for name, (cpu, wall, n) in sorted(groups.items(), key=lambda kv: -kv[1][0]):
+        print("  %7.1f %7.1f %4d  %s" % (cpu, wall, n, name))
     print("\nthe %d dearest tests (CPU s, wall s):" % top)
-    for node, cpu, wall, _ in sorted(rows, key=lambda r: -r[1])[:top]:
+    for node, cpu, wall, _, _ in sorted(rows, key=lambda r: -r[1])[:top]:
         print("  %7.1f %7.1f  %s" % (cpu, wall, node))
 
 
