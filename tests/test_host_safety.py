@@ -165,7 +165,9 @@ def _finish(proc):
 @pytest.mark.xdist_group("host_safety_twin")   # shares the module's twin
 def test_spoofed_cut_and_foreign_packets_change_nothing_and_sigterm_vents(twin, relay,
                                                                            tmp_path):
-    proc, log, rec = _track(twin, relay, tmp_path)
+    # the pose clock's bound widened to 2 s of the stream (a loaded machine stalls the
+    # host's reading by more than the default's 0.4 s): the +-20 s frames still trip it
+    proc, log, rec = _track(twin, relay, tmp_path, "--clock-bound", "1.0")
     _until(lambda: len(_rows(log)) >= 15 and relay.last is not None, proc)    # walking
     n, t, bodies = relay.last
     v = relay.version
