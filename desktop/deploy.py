@@ -13,7 +13,7 @@ ENTRY = {"micropython": ("main.py", "boot.py"),
          "circuitpython": ("code.py", "boot.py")}
 SKIP = {"micropython": ("code.py", "hal_circuitpython.py", "__init__.py"),
         "circuitpython": ("main.py", "hal_machine.py", "usb_stream.py", "maintenance.py",
-                          "fast_codec.py", "__init__.py")}
+                          "fast_codec.py", "fast_sensors.py", "__init__.py")}
 
 
 def _dir(package):

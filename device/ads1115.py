@@ -30,15 +30,21 @@ _PGA = {6.144: 0, 4.096: 1, 2.048: 2, 1.024: 3, 0.512: 4, 0.256: 5}
 
 
 class ADS1115:
-    def __init__(self, i2c, addr=0x48, full_scale_v=4.096):
+    def __init__(self, i2c, addr=0x48, full_scale_v=4.096, bufs=None):
         if full_scale_v not in _PGA:
             raise ValueError("ADS1115 full scale must be one of %s V" % sorted(_PGA))
         self.i2c = i2c
         self.addr = addr
-        self.value = [0, 0, 0, 0]     # last counts of each input (single-ended: 0..32767)
-        self.ok = [False] * 4
-        self._age = bytearray(4)      # polls since each input was last read
+        if bufs is None:
+            bufs = ([0, 0, 0, 0], [False] * 4, bytearray(4))
+        # (bufs: a caller's views of 4 entries each, so that its conversion of every
+        # chip's inputs reads flat buffers: device/pressure_sensors.py)
+        self.value = bufs[0]          # last counts of each input (single-ended: 0..32767)
+        self.ok = bufs[1]
+        self._age = bufs[2]           # polls since each input was last read
         for k in range(4):
+            self.value[k] = 0
+            self.ok[k] = False
             self._age[k] = _STALE
         self._buf = bytearray(2)
         self._cfg = []

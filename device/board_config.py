@@ -1,6 +1,7 @@
 """The board file: which pin drives which valve and pump, and how sensor counts become
 pascals. Checked on load, so a wrong file stops the board before any pin moves."""
 import json
+from array import array
 
 
 class BoardError(ValueError):
@@ -241,7 +242,7 @@ class CountsToPa:
             zero_v = full_scale_v / 2
         self.nominal = int(round(zero_v / full_scale_v * full_counts))
         self.tol_counts = int(zero_tol_kpa * 1000.0 / abs(pa_per_count))
-        self.zero = [self.nominal] * 8         # until the boot zero is taken
+        self.zero = array("i", [self.nominal] * 8)   # until the boot zero is taken
         self.zeroed = bytearray(b"\x01" * 8)   # cleared for a sensor that could not be zeroed
 
     def pa(self, i, counts):

@@ -9,6 +9,16 @@ import machine
 from pressure_sensors import PressureSensors
 
 
+def _convert():
+    """The board's machine-code sensor conversion (fast_sensors.py, viper), or None
+    (PressureSensors' plain one) on a port without the native emitter."""
+    try:
+        from fast_sensors import convert
+        return convert
+    except (ImportError, SyntaxError, AttributeError, ValueError, NotImplementedError):
+        return None
+
+
 class MachineHAL:
     def __init__(self, cfg):
         on = 1 if cfg["active_high"] else 0
@@ -38,7 +48,7 @@ class MachineHAL:
                 if atten is not None and hasattr(a, "atten"):
                     a.atten(atten)
                 reads.append(a.read_u16)
-        self.sensors = PressureSensors(s, cfg["transfer"], rails, bus, reads)
+        self.sensors = PressureSensors(s, cfg["transfer"], rails, bus, reads, _convert())
         self.zero = self.sensors.zero
         self.zero_faults = self.sensors.zero_faults   # the core starts these faulted
         self.read_pressures_pa = self.sensors.read_pressures_pa

@@ -29,6 +29,10 @@ try:
         import fast_codec  # noqa: F401
     except (ImportError, SyntaxError, AttributeError, ValueError, NotImplementedError):
         pass
+    try:
+        import fast_sensors  # noqa: F401  (the same: machine code, a block of its own)
+    except (ImportError, SyntaxError, AttributeError, ValueError, NotImplementedError):
+        pass
     # second: the core's largest module, whose compiled loops (from source) need the
     # largest blocks, while the heap is still in few pieces
     from sorx import safety  # noqa: F401

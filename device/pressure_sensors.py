@@ -1,30 +1,41 @@
 """Eight pressure sensors as the HALs see them: raw counts from ADS1115s (round robin)
 or from analog pins, converted to gauge pascals, zeroed at boot while vented. The same
 for MicroPython and CircuitPython; only the ADC objects differ."""
+from array import array
+
 from board_config import CountsToPa
 from sorx.safety import INVALID_PA
 
 
 class PressureSensors:
-    def __init__(self, sensors_cfg, transfer_cfg, rails_v, bus=None, analog_reads=None):
+    def __init__(self, sensors_cfg, transfer_cfg, rails_v, bus=None, analog_reads=None,
+                 convert=None):
         s = sensors_cfg
         self.chips = []
         self._where = [None] * 8              # channel index -> (chip, input)
         self._analog = analog_reads           # one counts() callable per channel
         if s["kind"] == "ads1115":
             from ads1115 import ADS1115
-            for c in s["chips"]:
-                chip = ADS1115(bus, c["addr"], s["full_scale_v"])
+            # every chip's inputs in flat buffers (chip j's input k at 4 j + k), each
+            # chip handed views of its four: the tick's conversion reads them by a
+            # channel's position, and a board's machine-code conversion (convert) reads
+            # them as the plain one does
+            n = 4 * len(s["chips"])
+            self._cnt = array("i", [0] * n)
+            self._okb = bytearray(n)
+            self._ageb = bytearray(n)
+            self._pos = bytearray(8)          # channel index -> its input's position
+            cv, ov, av = (memoryview(self._cnt), memoryview(self._okb),
+                          memoryview(self._ageb))
+            for j, c in enumerate(s["chips"]):
+                chip = ADS1115(bus, c["addr"], s["full_scale_v"],
+                               (cv[4 * j:4 * j + 4], ov[4 * j:4 * j + 4], av[4 * j:4 * j + 4]))
                 self.chips.append(chip)
                 for k, ch in enumerate(c["channels"]):
                     self._where[ch - 1] = (chip, k)
+                    self._pos[ch - 1] = 4 * j + k
             if None in self._where:
                 raise ValueError("the ADS1115 chips must cover channels 1..8")
-            # per channel, its chip's buffers (never rebound) and its input
-            self._val_of = [w[0].value for w in self._where]
-            self._ok_of = [w[0].ok for w in self._where]
-            self._age_of = [w[0]._age for w in self._where]
-            self._input_of = bytearray(w[1] for w in self._where)
             counts = 32767
         elif s["kind"] == "adc":
             if not analog_reads or len(analog_reads) != 8:
@@ -44,8 +55,14 @@ class PressureSensors:
         # input's counts change only when it is read): a tick converts the two inputs
         # just read, and hands the others' over as they were. _convert_all: every input
         # at the next read (after a zero, which polls without converting)
-        self._pa = [0] * 8
+        self._pa = array("i", [0] * 8)
         self._convert_all = 1
+        # a board's machine-code conversion of the tick's readings (fast_sensors.convert,
+        # viper), the same as the loop in read_pressures_pa (tests/test_pico.py holds
+        # the two equal on random inputs), with the conversion's constants in one buffer
+        self._convert = convert if s["kind"] == "ads1115" else None
+        c = self.conv
+        self._consts = array("i", [c.lo, c.hi, c.num, c.shift, c.invalid])
 
     def _counts(self, i):
         if self._analog is not None:
@@ -105,8 +122,20 @@ class PressureSensors:
             return
         for c in self.chips:
             c.poll()
-        # one pass over the channels, CountsToPa.pa inlined, each channel's chip
-        # buffers bound at construction: this runs every tick
+        again = self._convert_all
+        self._convert_all = 0
+        conv = self.conv
+        if self._convert is not None:
+            self._convert(out, self._cnt, self._okb, self._ageb, self._pos, self.age_ticks,
+                          self._pa, conv.zero, conv.zeroed, self._consts, again)
+            return
+        self.convert_ref(out, again)
+
+    def convert_ref(self, out, again):
+        """The tick's readings from the chips' last polls into out (fast_sensors.convert
+        is its machine code): one pass over the channels, CountsToPa.pa inlined, each
+        input's age a tick more; an input not read this poll hands over its pascals as
+        last converted (its counts change only when it is read), unless `again`."""
         conv = self.conv
         lo = conv.lo
         hi = conv.hi
@@ -115,24 +144,22 @@ class PressureSensors:
         num = conv.num
         shift = conv.shift
         bad = conv.invalid
-        vals = self._val_of
-        oks = self._ok_of
-        chip_ages = self._age_of
-        inputs = self._input_of
+        cnt = self._cnt
+        oks = self._okb
+        chip_ages = self._ageb
+        pos = self._pos
         ages = self.age_ticks
         pa = self._pa
-        again = self._convert_all
-        self._convert_all = 0
         for i in range(8):
-            k = inputs[i]
-            a = chip_ages[i][k]
+            k = pos[i]
+            a = chip_ages[k]
             ages[i] = a + 1
-            if not oks[i][k]:
+            if not oks[k]:
                 out[i] = bad
             elif a and not again:
                 out[i] = pa[i]                # not read this poll: as converted
             else:
-                c = vals[i][k]
+                c = cnt[k]
                 c = ((c - zero[i]) * num) >> shift if lo < c < hi and zeroed[i] else bad
                 pa[i] = c
                 out[i] = c

@@ -4,8 +4,8 @@ clock, so that the very same loop runs on a board and in the twin.
 Each tick, at a fixed rate with deadline scheduling: read everything the host sent
 (never waiting for it, up to RX_MAX bytes), act at once on STOP and VENT wherever they
 are in those bytes, queue the other commands (at most CMD_QUEUE, the oldest dropped
-and counted) and run one of them (none in a tick that sends a telemetry frame: no
-tick pays for both), run the core's tick, send telemetry when due, and feed the
+and counted) and run one of them (none in a tick that sends a telemetry frame or fills its
+counters: no tick pays for both), run the core's tick, send telemetry when due, and feed the
 watchdog only when the actuators are known to be where the loop wants them.
 
 Output never blocks the tick: a stream with ``room()`` (the USB CDC's, device/
@@ -104,7 +104,12 @@ class Firmware:
         # the pressure safety counts at least a period per tick (a clock that stops or
         # runs slow must not stop its fill bound: sorx.safety)
         core.safety.tick_us = self.period_us
-        self.telemetry_every = tick_hz // telemetry_hz
+        self.telemetry_every = e = tick_hz // telemetry_hz
+        # a queued command runs in a tick whose count (self.ticks before it) is below
+        # this: not in the tick that sends a frame, nor (a frame every 4th tick or less
+        # often) in the one before it, which fills the frame's counters; with a frame
+        # every tick or every other one, in any
+        self._run_before = e - 2 if e > 3 else e - 1 if e == 3 else e
         self.wdt_feed = wdt_feed
         self._lock = heap_lock or _nop
         self._unlock = heap_unlock or _nop
@@ -394,8 +399,9 @@ class Firmware:
     def poll_input(self):
         """Every byte there is (up to RX_MAX), then a part of a set-gait's pose solving
         or else one queued command, except in the tick that sends a telemetry frame
-        (with a frame every third tick or less often), so that no tick pays for both: a
-        command waits at most one tick more. A set-gait is solved an inverse a tick (the
+        (with a frame every third tick or less often) and the one before it, which fills
+        the frame's counters (with a frame every fourth tick or less often), so that no
+        tick pays for both: a command waits at most two ticks more. A set-gait is solved an inverse a tick (the
         commands behind it wait) and answered once solved; one that the core dropped
         meanwhile (a vent, STOP, a fault, a lost link) is counted in cmd_dropped."""
         n = self.stream.readinto(self.rx)
@@ -413,8 +419,7 @@ class Firmware:
             self._solving = 0                 # dropped by the core: no reply, as a queued one
             self.cmd_dropped = (self.cmd_dropped + 1) & _WRAP
         if self._solving or self._q_n:
-            e = self.telemetry_every
-            if e < 3 or self.ticks + 1 < e:
+            if self.ticks < self._run_before:
                 self._guarded(2 if self._solving else 1)
 
     def _guarded(self, queued):

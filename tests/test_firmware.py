@@ -158,12 +158,14 @@ def test_telemetry_reports_the_longest_tick_of_its_own_period():
 
 
 def test_no_tick_runs_a_command_and_sends_a_telemetry_frame():
-    # a frame goes out every 10th tick (steps 9, 19, ...): a command read in that
-    # tick runs in the next one, after the frame; one read in another tick runs in it
+    # a frame goes out every 10th tick (steps 9, 19, ...), its counters filled the tick
+    # before (8, 18, ...): a command read in either runs in the tick after the frame;
+    # one read in another tick runs in it
     s = Script()
     s.send(0, P.HELLO, take=True)
     on_frame = s.send(9, P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
     off_frame = s.send(15, P.SET_CHANNEL, channel=4, mode=PRESSURIZE, desired_pa=15000)
+    on_counters = s.send(28, P.SET_CHANNEL, channel=5, mode=PRESSURIZE, desired_pa=12000)
     s.heartbeats(20, 40)
     core, hal, fw, frames, feeds, n = run(s, 40)
     kinds = [(f["type"], f.get("acked_seq", f.get("ticks"))) for f in frames]
@@ -173,6 +175,8 @@ def test_no_tick_runs_a_command_and_sends_a_telemetry_frame():
     assert tel[10]["desired_pa"][2] == 0 and tel[20]["desired_pa"][2] == 20000
     at = kinds.index(("ack", off_frame))
     assert kinds[at + 1] == ("telemetry", 20)          # ran in its own tick
+    at = kinds.index(("ack", on_counters))
+    assert kinds[at - 1] == ("telemetry", 30)          # after the frame it came before
 
 
 def _stepper(script, n_ticks, monkeypatch):
