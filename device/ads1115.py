@@ -26,6 +26,7 @@ except ImportError:      # CPython: the twin's HAL polls its chambers with this 
 _REG_CONV = const(0)
 _REG_CFG = const(1)
 _STALE = const(8)
+STALE_POLLS = _STALE          # (the name, for a caller's ageing: device/fast_sensors.py)
 _PGA = {6.144: 0, 4.096: 1, 2.048: 2, 1.024: 3, 0.512: 4, 0.256: 5}
 
 
@@ -72,9 +73,16 @@ class ADS1115:
 
     def poll(self):
         """Collect the running conversion (if one was started), start the next input."""
+        self.age()
+        self.collect()
+
+    def age(self):
+        """Every input a poll older; one _STALE polls old is invalid (a board's
+        PressureSensors ages every chip's inputs in one machine-code call instead:
+        device/fast_sensors.py)."""
         age = self._age
         ok = self.ok
-        # every input a poll older (unrolled: each chip polls every tick)
+        # (unrolled: each chip polls every tick)
         if age[0] < _STALE:
             age[0] += 1
         else:
@@ -91,15 +99,27 @@ class ADS1115:
             age[3] += 1
         else:
             ok[3] = False
+
+    def collect(self):
+        """The running conversion (if one was started) read, the next input started
+        (_start_next, inlined: this runs every tick)."""
         if self._started:
             self._started = False
             m = self._mux
+            buf = self._buf
             try:
-                self.i2c.readfrom_mem_into(self.addr, _REG_CONV, self._buf)
-                v = (self._buf[0] << 8) | self._buf[1]
+                self.i2c.readfrom_mem_into(self.addr, _REG_CONV, buf)
+                v = (buf[0] << 8) | buf[1]
                 self.value[m] = v - 0x10000 if v & 0x8000 else v
-                ok[m] = True
-                age[m] = 0
+                self.ok[m] = True
+                self._age[m] = 0
             except OSError:
                 pass                          # its last value, a poll older (_STALE)
-        self._start_next()
+        k = self._next
+        self._next = (k + 1) & 3
+        try:
+            self.i2c.writeto(self.addr, self._cfg[k])
+        except OSError:
+            return                            # started nothing (its reading ages)
+        self._mux = k
+        self._started = True

@@ -1,7 +1,8 @@
-"""The tick's sensor conversion as viper (machine code on the board), for the board's
-PressureSensors: the same as its plain `convert_ref` (the reference: tests/test_pico.py
-holds the two equal on random inputs, on the emulated Pico). In plain Python the pass
-over eight channels costs about 0.8 emulated ms a tick (tools/bench_pico.py).
+"""The tick's sensor conversion and the ADS1115 inputs' ageing as viper (machine code on
+the board), for the board's PressureSensors: the same as its plain `convert_ref` and
+`ADS1115.age` (the references: tests/test_pico.py holds them equal on random inputs, on
+the emulated Pico). In plain Python the conversion's pass over eight channels costs
+about 0.6 emulated ms a tick (tools/bench_pico.py).
 
 As in fast_codec.py, the viper source is a string compiled by the board's own
 MicroPython when this module imports (once, never in a tick); where it does not
@@ -47,6 +48,20 @@ def convert(out, cnt, okb, ageb, pos, ages, pa, zero, zeroed, consts, again: int
                 v = bad
             p[i] = v
             o[i] = v
+
+
+@micropython.viper
+def age(okb, ageb, n: int, stale: int):
+    '''Every input of every chip a poll older (ageb, okb: bytes, n of them), one
+    `stale` polls old invalid: ADS1115.age of each chip, in one call.'''
+    ok = ptr8(okb)
+    ag = ptr8(ageb)
+    for k in range(n):
+        a = ag[k]
+        if a < stale:
+            ag[k] = a + 1
+        else:
+            ok[k] = 0
 """
 
 _g = {"micropython": micropython}
@@ -55,4 +70,5 @@ try:
 except Exception as e:  # noqa: BLE001 - no native emitter on this port
     raise ImportError("no viper here: %s" % (e,))
 convert = _g["convert"]
+age = _g["age"]
 del _g, _SOURCE

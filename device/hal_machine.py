@@ -10,11 +10,11 @@ from pressure_sensors import PressureSensors
 
 
 def _convert():
-    """The board's machine-code sensor conversion (fast_sensors.py, viper), or None
-    (PressureSensors' plain one) on a port without the native emitter."""
+    """The board's machine-code sensor conversion and ageing (fast_sensors.py, viper),
+    or None (PressureSensors' plain ones) on a port without the native emitter."""
     try:
-        from fast_sensors import convert
-        return convert
+        from fast_sensors import age, convert
+        return convert, age
     except (ImportError, SyntaxError, AttributeError, ValueError, NotImplementedError):
         return None
 
@@ -78,14 +78,15 @@ class MachineHAL:
         return bad
 
     def write_actuators(self, valves, pumps):
-        self._apply(self.valve_pins, valves, self._valves)
-        self._apply(self.pump_pins, pumps, self._pumps)
+        # only the pins whose state changed (pin writes cost time on a tick; most
+        # ticks change none: one comparison each, in C, says so, before any call)
+        if valves != self._valves:
+            self._apply(self.valve_pins, valves, self._valves)
+        if pumps != self._pumps:
+            self._apply(self.pump_pins, pumps, self._pumps)
 
     def _apply(self, pins, want, cur):
-        """Drive only the pins whose state changed (pin writes cost time on a tick;
-        most ticks change none: one comparison, in C, says so)."""
-        if want == cur:
-            return
+        """Drive the pins whose state differs from what was last written."""
         on, off = self._on, self._off
         for i in range(len(pins)):
             if want[i] != cur[i]:

@@ -57,10 +57,15 @@ class PressureSensors:
         # at the next read (after a zero, which polls without converting)
         self._pa = array("i", [0] * 8)
         self._convert_all = 1
-        # a board's machine-code conversion of the tick's readings (fast_sensors.convert,
-        # viper), the same as the loop in read_pressures_pa (tests/test_pico.py holds
-        # the two equal on random inputs), with the conversion's constants in one buffer
-        self._convert = convert if s["kind"] == "ads1115" else None
+        # a board's machine-code conversion of the tick's readings and ageing of the
+        # chips' inputs (convert: fast_sensors' (convert, age), viper), the same as
+        # convert_ref and ADS1115.age (tests/test_pico.py holds them equal on random
+        # inputs), with the conversion's constants in one buffer
+        self._convert = None
+        if convert is not None and s["kind"] == "ads1115":
+            from ads1115 import STALE_POLLS
+            self._convert, self._age = convert
+            self._stale = STALE_POLLS
         c = self.conv
         self._consts = array("i", [c.lo, c.hi, c.num, c.shift, c.invalid])
 
@@ -120,15 +125,20 @@ class PressureSensors:
             for i in range(len(out)):
                 out[i] = conv.pa(i, self._counts(i))
             return
-        for c in self.chips:
-            c.poll()
         again = self._convert_all
         self._convert_all = 0
-        conv = self.conv
         if self._convert is not None:
+            # every chip's inputs aged at once (ADS1115.age, each chip's own, in one
+            # machine-code call), then each chip's conversion collected
+            self._age(self._okb, self._ageb, len(self._ageb), self._stale)
+            for c in self.chips:
+                c.collect()
+            conv = self.conv
             self._convert(out, self._cnt, self._okb, self._ageb, self._pos, self.age_ticks,
                           self._pa, conv.zero, conv.zeroed, self._consts, again)
             return
+        for c in self.chips:
+            c.poll()
         self.convert_ref(out, again)
 
     def convert_ref(self, out, again):

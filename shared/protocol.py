@@ -244,14 +244,16 @@ def scan(buf, i, n, raw, k, cap):
 
 class Decoder:
     """Bytes in, frames out. After feed() returns FRAME: `msg_type`, `seq`,
-    `session`, and the payload at payload[0:n_payload] (valid until the next feed)."""
+    `session`, and the payload at payload[0:n_payload] (a view of the decoded body,
+    valid until the next feed)."""
 
     def __init__(self, codec=None):
         self._crc = crc16 if codec is None else codec.crc16
         self._cobs = cobs_decode if codec is None else codec.cobs_decode
         self._scan = scan if codec is None else codec.scan
         self.raw = bytearray(MAX_WIRE)
-        self.payload = bytearray(MAX_BODY)
+        self.body = bytearray(MAX_BODY)       # a frame's body, decoded in place ...
+        self.payload = memoryview(self.body)[HEADER:]   # ... and its payload in it
         self.n_raw = 0
         self.overflow = 0
         self.msg_type = 0
@@ -297,6 +299,9 @@ class Decoder:
         raw = self.raw
         k = self.n_raw
         while i < n:
+            if not k and buf[i] == 0:
+                i += 1                        # an idle delimiter (a frame's leading one)
+                continue
             j = self._scan(buf, i, n, raw, k, MAX_WIRE)
             k += j - i
             if k > MAX_WIRE:
@@ -318,7 +323,7 @@ class Decoder:
         return n
 
     def _decode(self, n):
-        out = self.payload
+        out = self.body
         j = self._cobs(self.raw, n, out, MAX_BODY)
         if j == -1:
             self.bad_cobs = (self.bad_cobs + 1) & _WRAP
@@ -343,9 +348,6 @@ class Decoder:
         self.msg_type = t
         self.seq = out[1] | (out[2] << 8)
         self.session = out[4] | (out[5] << 8)
-        # move the payload to the front so callers read payload[0:n]
-        for k in range(plen):
-            out[k] = out[HEADER + k]
         self.n_payload = plen
         self.frames = (self.frames + 1) & _WRAP
         return FRAME

@@ -40,6 +40,17 @@ def ticks_diff(end, start):
     return d
 
 
+# MicroPython's own ticks_diff (C; a call of the one above costs a tick several
+# bytecode calls' worth, and the tick makes several) where its ticks period is this
+# module's (2**30: 32-bit ports), on which the two agree for every pair of ticks
+try:
+    import time as _time
+    if _time.ticks_add(0, -1) == _TICKS_MAX and _time.ticks_diff(0, _TICKS_MAX) == 1:
+        ticks_diff = _time.ticks_diff  # noqa: F811
+except (ImportError, AttributeError):      # CPython: no ticks_add
+    pass
+
+
 class MonotonicClock:
     """The host's clock: time.ticks_us on MicroPython, perf_counter_ns on CPython."""
 
