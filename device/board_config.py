@@ -162,7 +162,7 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
     Returns the channels (0-based) still venting when the time ran out."""
     vin, pin_, vout, pout, n_valves, n_pumps = actuator_map(cfg)
     tol = int(cfg["transfer"].get("zero_tol_kpa", 2.5) * 1000)
-    p = [0] * 8
+    p = array("i", [0] * 8)      # (an int array, as the core's: the HAL's conversion fills it)
     down = [0] * 8
     valves = bytearray(n_valves)
     pumps = bytearray(n_pumps)

@@ -1,5 +1,5 @@
 """The wire format's CRC, COBS and delimiter scan, and telemetry's packers (i24 fields,
-bits), as viper (machine code on the board), for the board's own Encoder and
+bits, bit pairs), as viper (machine code on the board), for the board's own Encoder and
 Decoder, and the USB stream's reads (usb_stream's _poll_read and
 _ring_read are their references): the same functions as sorx.protocol's reference ones (the
 core's are the definition; tests/test_pico_timing.py holds these equal to them on
@@ -130,6 +130,16 @@ def bits(src, n: int) -> int:
 
 
 @micropython.viper
+def bits2(src, n: int) -> int:
+    '''Two bits of each of src[0:n] (bytes, n <= 15): src[k] & 3 at bits 2k, 2k + 1.'''
+    s = ptr8(src)
+    r = 0
+    for k in range(n):
+        r |= (s[k] & 3) << (k + k)
+    return r
+
+
+@micropython.viper
 def poll_read(poll, inp, one, buf, n: int, limit: int) -> int:
     '''usb_stream._poll_read (the reference): one byte at a time while stdin polls
     readable, into buf[n:limit]; the index reached.'''
@@ -180,6 +190,7 @@ cobs_decode = _g["cobs_decode"]
 scan = _g["scan"]
 put_i24s = _g["put_i24s"]
 bits = _g["bits"]
+bits2 = _g["bits2"]
 poll_read = _g["poll_read"]
 ring_read = _g["ring_read"]
 del _g, _SOURCE

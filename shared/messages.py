@@ -69,17 +69,9 @@ def fill_telemetry_state(enc, core, fw):
     b[o + T_GAIT] = g.gait
     fault = core.safety.fault
     ctrl = core.ctrl
-    mode = ctrl.mode
-    m = 0
-    f = 0
-    any_fault = 0
-    s = 0
-    for i in range(P.N_CH):
-        m |= (mode[i] & 3) << s
-        x = fault[i]
-        f |= (x & 3) << s
-        any_fault |= x
-        s += 2
+    m = enc.bits2(ctrl.mode, P.N_CH)
+    f = enc.bits2(fault, P.N_CH)
+    any_fault = enc.bits(fault, P.N_CH)
     # (INVALID_PA and anything else beyond 24 bits: NO_READING)
     enc.put_i24s(b, o + T_PRESSURE, core.pressure_pa, P.N_CH, NO_READING)
     enc.put_i24s(b, o + T_DESIRED, ctrl.desired_pa, P.N_CH, NO_READING)

@@ -133,6 +133,17 @@ def bits(src, n):
     return r
 
 
+def bits2(src, n):
+    """Two bits of each of src[0:n], src[k] & 3 at bits 2k and 2k + 1 (telemetry's
+    modes and faults)."""
+    r = 0
+    s = 0
+    for k in range(n):
+        r |= (src[k] & 3) << s
+        s += 2
+    return r
+
+
 def put_u30(buf, i, v):
     """An unsigned 30-bit count (tick counters) in 4 bytes."""
     v &= 0x3FFFFFFF
@@ -159,6 +170,7 @@ class Encoder:
         # (a payload's packers, the codec's where it has them)
         self.put_i24s = getattr(codec, "put_i24s", put_i24s)
         self.bits = getattr(codec, "bits", bits)
+        self.bits2 = getattr(codec, "bits2", bits2)
 
     def finish(self, msg_type, seq, n_payload, session=0):
         b = self.body

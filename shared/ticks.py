@@ -62,6 +62,10 @@ class MonotonicClock:
 
             def us():
                 return pc() // 1000
+        elif time.ticks_add(0, -1) == _TICKS_MAX:
+            # MicroPython's own wraps at 2**30 already: called as it is (the tick reads
+            # the clock several times; a method and its mask cost more than the read)
+            self.ticks_us = us
         self._us = us
 
     def ticks_us(self):

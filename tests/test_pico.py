@@ -261,6 +261,8 @@ for t in range(40):
     P.put_i24s(db, at, vals, 8, -0x800000)
     nb = random.randint(0, 16)
     bad += da != db or F.bits(src, nb) != P.bits(src, nb)
+    nb = random.randint(0, 8)                       # (telemetry's 8 channels' pairs)
+    bad += F.bits2(src, nb) != P.bits2(src, nb)
     # the stdin ring's reader on a ringbuf_t of its own (u8 *buf, u16 size, iget, iput),
     # against usb_stream's reference and against what ringbuf_get would give
     size = random.choice((512, 64, 7))
@@ -299,6 +301,83 @@ def test_the_boards_viper_codec_equals_the_cores_on_random_inputs(pico):
     assert "Traceback" not in out, out[-600:]
     line = out[out.index("CODEC-CHECK "):].split("\n")[0].split()
     assert line[1:] == ["40", "0"], out[-600:]
+
+
+# device/fast_sensors.py's viper ageing and conversion against ADS1115.age and
+# PressureSensors.convert_ref, through read_pressures_pa (the chips' polls, on a bus
+# whose reads return the same random conversions to both), on random inputs' counts,
+# validity, ages, zeros and last pascals, at the same REPL
+SENSOR_CHECK = """
+import random, board_config
+from array import array
+from pressure_sensors import PressureSensors
+random.seed(34)
+class Bus:
+    v = 0
+    def writeto(self, addr, buf):
+        if self.v & 1:
+            raise OSError(5)
+    def readfrom_mem_into(self, addr, reg, buf):
+        if self.v & 2:
+            raise OSError(5)
+        buf[0] = (self.v >> 8) & 0xFF
+        buf[1] = (self.v >> 16) & 0xFF
+cfg = board_config.load()
+s = cfg['sensors']
+bus = Bus()
+ps = PressureSensors(s, cfg['transfer'], cfg.get('rails_v', (0.05, s['full_scale_v'] - 0.05)),
+                     bus, None, __import__('hal_machine')._convert())
+fast = ps._convert
+c = ps.conv
+runs = bad = 0
+for t in range(30):
+    n = len(ps._cnt)
+    st = (array('i', [random.randint(-40, 32767) for _ in range(n)]),
+          bytes(random.randint(0, 1) for _ in range(n)),
+          bytes(random.randint(0, 9) for _ in range(n)),
+          array('i', [random.randint(-40000, 40000) for _ in range(8)]),
+          [(random.randint(0, 1) == 1, random.randint(0, 3), random.randint(0, 3))
+           for _ in ps.chips])
+    for i in range(8):
+        c.zero[i] = c.nominal + random.randint(-300, 300)
+        c.zeroed[i] = random.randint(0, 3) > 0
+    v = random.getrandbits(24)
+    again = random.randint(0, 1)
+    got = []
+    for kernel in (None, fast):
+        ps._convert = kernel
+        ps._cnt[:] = st[0]
+        ps._okb[:] = st[1]
+        ps._ageb[:] = st[2]
+        ps._pa[:] = st[3]
+        for chip, (started, mux, nxt) in zip(ps.chips, st[4]):
+            chip._started, chip._mux, chip._next = started, mux, nxt
+        ps._convert_all = again
+        bus.v = v
+        out = array('i', [0] * 8)
+        ps.read_pressures_pa(out)
+        got.append((bytes(out), bytes(ps._cnt), bytes(ps._okb), bytes(ps._ageb),
+                    bytes(ps._pa), bytes(ps.age_ticks),
+                    [(x._started, x._mux, x._next) for x in ps.chips]))
+    bad += got[0] != got[1]
+    runs += 1
+print('SENSOR-CHECK', runs, bad, fast is not None)
+"""
+
+
+@pytest.mark.xdist_group("pico")   # the module's one booted board, in order
+def test_the_boards_viper_sensor_conversion_equals_the_plain_one(pico):
+    if b"REPL is free" not in pico.text:          # run on its own: STOP first
+        pico.send(P.STOP)
+        pico.run(600, heartbeat=False, until=lambda h: b"REPL is free" in h.text)
+    seen = len(pico.text)
+    pico.pt.write(b"\r\nexec(%s)\r\n" % repr(SENSOR_CHECK).encode())
+    pico.run(3000, heartbeat=False, until=lambda h: b"SENSOR-CHECK " in h.text[seen:]
+             and b"\n" in h.text[h.text.index(b"SENSOR-CHECK ", seen):])
+    out = pico.text[seen:].decode("latin1")
+    assert "Traceback" not in out, out[-600:]
+    line = out[out.index("SENSOR-CHECK "):].split("\n")[0].split()
+    assert line[1:] == ["30", "0", "True"], out[-600:]
 
 
 def _serve(board, tmp_path, *extra):

@@ -179,6 +179,7 @@ fw.stream = Stream(M.encode(P.SET_CHANNEL, 7, 7, channel=7, mode=1, desired_pa=1
 acc = Acc()
 fw_ticks(fw, N_TICKS, acc)
 acc.show('firmware_tick_command', 'firmware_tick_command_telemetry', 'firmware_tick_worst')
+print('RESULT fw_loop_errors', fw.loop_errors, fw.loop_fault)   # (a figure of a faulted loop is no figure)
 core.set_gait(WALK, 132.0)
 heights = [125.0, 128.0, 131.0, 132.0]
 k = [0]
@@ -401,6 +402,8 @@ def report(res, factors, fuel=None, bus=None):
         out["fuzz_worst_tick"] = {"us": w[0], "frames_decoded": w[1], "frames_sent": w[2],
                                   "set_gait_part": w[3], "state_before": w[4],
                                   "state_after": w[5]}
+    if "fw_loop_errors" in res:
+        out["fw_loop_errors"] = res["fw_loop_errors"]
     if "fuzz_counts" in res:
         c = res["fuzz_counts"]
         out["fuzz"] = {"frames": c[0], "dropped": c[1], "nacks": c[2], "loop_errors": c[3]}
