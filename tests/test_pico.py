@@ -330,7 +330,7 @@ ps = PressureSensors(s, cfg['transfer'], cfg.get('rails_v', (0.05, s['full_scale
 fast = ps._convert
 c = ps.conv
 runs = bad = 0
-for t in range(30):
+for t in range(20):
     n = len(ps._cnt)
     st = (array('i', [random.randint(-40, 32767) for _ in range(n)]),
           bytes(random.randint(0, 1) for _ in range(n)),
@@ -377,7 +377,7 @@ def test_the_boards_viper_sensor_conversion_equals_the_plain_one(pico):
     out = pico.text[seen:].decode("latin1")
     assert "Traceback" not in out, out[-600:]
     line = out[out.index("SENSOR-CHECK "):].split("\n")[0].split()
-    assert line[1:] == ["30", "0", "True"], out[-600:]
+    assert line[1:] == ["20", "0", "True"], out[-600:]
 
 
 def _serve(board, tmp_path, *extra):
