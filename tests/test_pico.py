@@ -338,7 +338,7 @@ class Bus:
         if self.v & 1:
             raise OSError(5)
     def readfrom_mem_into(self, addr, reg, buf):
-        if self.v & 6:               # (both transfers fail, an eighth of the draws)
+        if self.v & 6:               # (the read fails in 3 draws of 4, the write in 1 of 2)
             raise OSError(5)
         buf[0] = (self.v >> 8) & 0xFF
         buf[1] = (self.v >> 16) & 0xFF
