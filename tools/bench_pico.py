@@ -62,6 +62,11 @@ SENSOR_FIGURES = ("core_tick", "firmware_tick_idle", "firmware_tick_telemetry",
 BENCH = r"""
 import gc, time, micropython
 micropython.kbd_intr(-1)
+try:
+    import boot_guard               # boot.py's power-on guard: its timer stops, as main.py
+    boot_guard.stop()               # stops it (its interrupts would land in the figures)
+except ImportError:
+    pass
 import os
 fuzz = bytearray(os.stat('fuzz.bin')[6])   # first, while the heap is in one piece
 with open('fuzz.bin', 'rb') as f:

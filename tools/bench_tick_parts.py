@@ -35,6 +35,11 @@ LABELS = {"read": "HAL read (ADS1115 polls, counts to Pa)",
 PROF = r"""
 import gc, time, micropython
 micropython.kbd_intr(-1)
+try:
+    import boot_guard               # boot.py's power-on guard: its timer stops, as main.py
+    boot_guard.stop()               # stops it (its interrupts would land in the figures)
+except ImportError:
+    pass
 import board_config, hal_machine
 from sorx import calibration
 from sorx.core import Core, S_GAIT, S_VENT, S_IDLE
