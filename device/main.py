@@ -20,31 +20,49 @@ import micropython
 # while the modules below import would interrupt the boot (seen on the emulated Pico).
 # start() gives it back whenever it returns (after STOP, or an error).
 micropython.kbd_intr(-1)
-try:
-    import time
 
+_STOPPED = ("sorx: stopped for maintenance (STOP before the last reset): every actuator is "
+            "off and the REPL is free; machine.reset() starts the firmware again")
+
+
+def _stopped_for_maintenance():
+    """Run as the board's main.py: take the STOP flag before anything else is imported,
+    so that a board stopped for maintenance gives the REPL at once (the core's imports
+    from source take seconds; boot.py's guard meanwhile holds only vacuum paths)."""
     try:
-        # first: its machine code needs a contiguous block, which the core's import
-        # (its parse trees freed around what stays) may not leave (a MemoryError at boot)
-        import fast_codec  # noqa: F401
-    except (ImportError, SyntaxError, AttributeError, ValueError, NotImplementedError):
-        pass
+        import maintenance
+        return maintenance.default_flag().take()
+    except Exception:  # noqa: BLE001 - no flag to read: the firmware runs
+        return False
+
+
+_MAINTENANCE = __name__ == "__main__" and _stopped_for_maintenance()
+if not _MAINTENANCE:
     try:
-        import fast_sensors  # noqa: F401  (the same: machine code, a block of its own)
-    except (ImportError, SyntaxError, AttributeError, ValueError, NotImplementedError):
-        pass
-    # second: the core's largest module, whose compiled loops (from source) need the
-    # largest blocks, while the heap is still in few pieces
-    from sorx import safety  # noqa: F401
-    import board_config
-    import maintenance
-    from sorx import calibration
-    from sorx.core import Core
-    from sorx.firmware import Firmware
-    from sorx.ticks import MonotonicClock
-except BaseException:
-    micropython.kbd_intr(3)                       # a broken install: the REPL as usual
-    raise
+        import time
+
+        try:
+            # first: its machine code needs a contiguous block, which the core's import
+            # (its parse trees freed around what stays) may not leave (a MemoryError at boot)
+            import fast_codec  # noqa: F401
+        except (ImportError, SyntaxError, AttributeError, ValueError, NotImplementedError):
+            pass
+        try:
+            import fast_sensors  # noqa: F401  (the same: machine code, a block of its own)
+        except (ImportError, SyntaxError, AttributeError, ValueError, NotImplementedError):
+            pass
+        # second: the core's largest module, whose compiled loops (from source) need the
+        # largest blocks, while the heap is still in few pieces
+        from sorx import safety  # noqa: F401
+        import board_config
+        import maintenance
+        from sorx import calibration
+        from sorx.core import Core
+        from sorx.firmware import Firmware
+        from sorx.ticks import MonotonicClock
+    except BaseException:
+        micropython.kbd_intr(3)                   # a broken install: the REPL as usual
+        raise
 
 
 def start(board_path="board.json", stream=None, clock=None, sleep_us=None, max_ticks=0,
@@ -99,8 +117,7 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
     if flag.take():
         _guard_stop()
         board_config.pins_off(cfg)
-        print("sorx: stopped for maintenance (STOP before the last reset): every actuator "
-              "is off and the REPL is free; machine.reset() starts the firmware again")
+        print(_STOPPED)
         return None
     fw = None
     feed = None
@@ -152,5 +169,20 @@ def _start(board_path, stream, clock, sleep_us, max_ticks, wdt, calibration_path
     return fw
 
 
+def _maintenance_boot():
+    """The boot after STOP: every pin off, the REPL free, none of the core imported."""
+    try:
+        _guard_stop()
+        import board_config
+        board_config.pins_off(board_config.load())
+    except Exception as e:  # noqa: BLE001 - boot.py drove the pins off already
+        print("sorx: pins not set:", e)
+    print(_STOPPED)
+    micropython.kbd_intr(3)
+
+
 if __name__ == "__main__":
-    start()
+    if _MAINTENANCE:
+        _maintenance_boot()
+    else:
+        start()
