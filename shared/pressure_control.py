@@ -151,6 +151,13 @@ class PressureController:
         self.settle_n = byte_array(n)
         self.settle_sum_pa = int_array(n)
         self.vent_timeout_us = int(vent_timeout_us)
+        # a reading below this is no reading (the HAL's INVALID_PA; sorx.safety sets the
+        # calibration's plausible floor): Algorithm 1 cannot judge by it, so on it a fill
+        # path closes (and never opens), a vacuum path stays as it is and a vent waits
+        # (a lost read closed a relief's vacuum path behind a pump running with its pin
+        # low: 47.4 kPa true at half the reads lost, tools/redteam/attacks7.py
+        # ghost_dropout 0.5)
+        self.lost_pa = -(1 << 28)
         self.open_in = byte_array(n)   # valve 1 and pump 1 demanded
         self.open_out = byte_array(n)  # valve 2 and pump 2 demanded
         self.valve_in = byte_array(valve_in)
@@ -235,6 +242,7 @@ class PressureController:
         n_fresh = self.n_fresh
         prev = self.prev_pa
         f_fresh = self.follow_fresh
+        lost = self.lost_pa
         pumps[:] = self.no_pumps          # (a slice copy: no loop, no allocation)
         for i in range(self.n):
             v = venting[i]
@@ -246,7 +254,7 @@ class PressureController:
                     if real_pa[i] >= desired[i] - eps[i]:
                         continue
                 elif m == DEPRESSURIZE:
-                    if real_pa[i] <= desired[i] + eps[i]:
+                    if lost <= real_pa[i] <= desired[i] + eps[i]:
                         continue
                 else:
                     continue
@@ -261,6 +269,8 @@ class PressureController:
                     venting[i] = 0
                     mode[i] = OFF
                     m = OFF
+                elif p < lost:
+                    pass                        # (no reading: below)
                 elif v == _SETTLING:
                     self._settle(i, p, age[i])  # closes both paths
                     valves[v_in[i]] = 0
@@ -274,6 +284,8 @@ class PressureController:
                 else:
                     p = self._aim(i, p)
                     e = 0
+            elif p < lost:
+                pass
             elif o_in[i] or o_out[i]:
                 # an open path: where the chamber is now, from an old reading (its
                 # rate: _track(i, p, 4), inlined, as this runs per open channel)
@@ -295,6 +307,24 @@ class PressureController:
                     rate[i] = r
                 if a and (r > 0 if o_in[i] else r < 0):
                     p += r * (a + _CLOSE_LEAD_TICKS)
+            if p < lost and m:
+                # no reading: the fill path closes, the vacuum path stays as it is (a
+                # depressurize to the floor itself, sorx.safety's relief, opens: any
+                # reading would open it), the sensor check and the reading's rate
+                # wait for a reading (the ticks between two readings count in the rate)
+                o_in[i] = 0
+                valves[v_in[i]] = 0
+                b = o_out[i]
+                if not b and m == DEPRESSURIZE and desired[i] <= lost:
+                    b = 1
+                    o_out[i] = 1
+                    self._track_from(i, desired[i])     # (its rate: from the floor up)
+                valves[v_out[i]] = b
+                if b:
+                    pumps[p_out[i]] = 1
+                if since[i] < 255:
+                    since[i] += 1
+                continue
             # Algorithm 1: open below d - eps, close at d (eps >= 0, so the two
             # thresholds never cross); the mirror image to depressurize
             a = o_in[i]
@@ -360,7 +390,7 @@ class PressureController:
                         # its reading arrived)
                         r = real_pa[i]
                         moved = r - f_ref[i] if follow_up[i] else f_ref[i] - r
-                        if moved >= follow_pa:
+                        if moved >= follow_pa and r >= lost:
                             self.followed[i] = 1
                             self.any_followed = 1
                     follow_on[i] = 0            # closed: nothing to follow

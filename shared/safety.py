@@ -220,6 +220,8 @@ class Safety:
         self.plausible_hi_pa = int(round(cal.plausible_kpa[1] * 1000))
         # the tick's one range test also catches INVALID_PA: the calibration keeps
         # the plausible range above -102 kPa, far above it
+        # (and below it Algorithm 1 sees no reading: a fill closes, a vacuum path holds)
+        ctrl.lost_pa = self.plausible_lo_pa
         self.fault = byte_array(n)
         self.lead_us = int(round(cal.lead_s * 1e6))
         # how long after a path opens its reading may wait before it moves at the
@@ -581,6 +583,15 @@ class Safety:
             self._end_relief(i)
             return
         ru = self.relief_us[i]
+        if not self.plausible_lo_pa <= v <= self.plausible_hi_pa:
+            # no reading (lost, a rail): it proves nothing either way, and the relief
+            # stands as it is (paused: closed; running: its vacuum path open, which
+            # Algorithm 1 holds through a lost reading)
+            if ru == _RELIEF_DISPROVED:
+                self._pause(i)
+            else:
+                self._hold_open(i)
+            return
         if ru == _RELIEF_DISPROVED:
             # paused: its reading stood still with the vacuum path open. The path
             # closes (the vacuum pump would run on, emptying the chamber to its
@@ -628,6 +639,11 @@ class Safety:
                 return
             elif ru < _RELIEF_PROOF_US:
                 self.relief_us[i] = ru + (dt if 0 <= dt <= _LONG_US else _RELIEF_PROOF_US)
+        self._hold_open(i)
+
+    def _hold_open(self, i):
+        """A running relief's tick: channel i's vacuum path open, its fill held."""
+        ctrl = self.ctrl
         if ctrl.mode[i] != 2:
             ctrl.command(i, 2, self.plausible_lo_pa)    # DEPRESSURIZE, always open
         ctrl.venting[i] = 0
@@ -1335,6 +1351,7 @@ class Safety:
         lead = self.lead_us
         top = self.plausible_hi_pa
         glance = self.shut_glance
+        probing = self.probing
         fills[:] = ctrl.no_pumps
         rising[:] = ctrl.no_pumps
         vents[:] = ctrl.no_pumps
@@ -1347,11 +1364,12 @@ class Safety:
             f = fault[i]
             lw = low[i]
             if (f == FAULT_SENSOR and not g and lw == _NO_LOW and glance
-                    and not pumps[p_in[i]] and low_wait[i]):
+                    and not pumps[p_in[i]] and low_wait[i] and not probing[i]):
                 # distrusted, no pump on its fill path, its vacuum path's wait running,
-                # and either that path open (a probe) or shut and at its rest: what
+                # and either that path open (a relief's) or shut and at its rest: what
                 # the steps below do for it, in short (the board's worst ticks:
-                # tests/test_safety_glance.py holds the two equal)
+                # tests/test_safety_glance.py holds the two equal; a probe's reading
+                # is watched below: one that rises is a relief)
                 if o_out[i]:
                     vents[p_out[i]] += 1
                     vg[i] = 1
