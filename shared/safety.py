@@ -318,6 +318,15 @@ class Safety:
         # 60 s, tests/test_redteam.py). The bound itself still shuts the fill.
         self.fo_pa = int_array(n)
         self.fo_hi = int_array(n)
+        # A chamber filling beside others on its pump gets its share of it (the bound's
+        # rise over the fills open on the pump, as the slowest fill's window counts),
+        # so the verdict weighs its reading against that: fo_hi rises by the rest, and
+        # fx_pa sums the rest since the last follow step (the bound's slack above the
+        # reading, which a top-up's carry does not count as a gap). Four channels on
+        # pump 2 told 33 kPa at once: a healthy reading lagged the bound's unshared
+        # rise by 5 kPa and latched SENSOR (tools/redteam/attacks7.py four_fill_sweep:
+        # 15 of 15). The shut keeps the unshared bound.
+        self.fx_pa = int_array(n)
         # how far the bound stood above the reading as the fill opened, grown past where
         # the last follow step left it (cq_pa) only by a new gap: the fill's follow
         # steps lower the bound to the reading plus this, never to the reading alone
@@ -857,19 +866,24 @@ class Safety:
                 h = v - follow                 # what is read, less its noise
             if g:
                 stall = stall_pa[i]
+                j = pump_in[i]
+                # (the last tick's pins: its pump ran behind its open valve)
+                nf = pump_fills[j] if pumps[j] and valves[valve_in[i]] else 0
                 if dt > _LONG_US or dt < 0:
                     h = stall                      # a pump on that long: the bound runs out
                 elif h < stall:
                     r = fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
-                    h += (r * dt + 999) // 1000
+                    r = (r * dt + 999) // 1000
+                    h += r
+                    if nf > 1:
+                        r -= r // nf            # beyond its share (see fx_pa)
+                        self.fx_pa[i] += r
+                        self.fo_hi[i] += r
                 if h < 0:
                     h = 0                      # the fill bound starts at atmosphere
                 seen[i] = now_us
                 seen_tick[i] = ticks
                 m = min_pa_ms[i]
-                j = pump_in[i]
-                # (the last tick's pins: its pump ran behind its open valve)
-                nf = pump_fills[j] if pumps[j] and valves[valve_in[i]] else 0
                 if (m and ok and not f and v < stall and 0 <= dt <= _LONG_US and nf
                         and proven[i] and not pump_rising[j]):
                     if win_on[i] == 1 and win_n[i] != nf:
@@ -1003,8 +1017,9 @@ class Safety:
                 if not blind and g:
                     x = self.lag_pa + self._aged(
                         self._rise_pa_ms(i, v) * dt_lag // 1000, ctrl.age_ticks[i])
-                    if not ok or (v + x < h and (v - self.fo_pa[i] + x < h - self.fo_hi[i]
-                                                 or self.fc_pa[i] > _CARRY_FAULT_PA)):
+                    if not ok or (v + x < h and (
+                            v - self.fo_pa[i] + x < h - self.fo_hi[i]
+                            or self.fc_pa[i] > _CARRY_FAULT_PA)):
                         # it filled and the reading did not follow, or it reads that far
                         # below where the bound stood above it as the fill opened
                         self.sensor_fault(i)
@@ -1317,6 +1332,7 @@ class Safety:
                     self.cq_pa[i] = h - v       # (see cq_pa)
                     self.fo_pa[i] = v           # (see fo_pa)
                     self.fo_hi[i] = h
+                    self.fx_pa[i] = 0
                     # (no_fill always says hi >= shut: the tick's glance keeps both)
                     ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
                     if fault[i] == FAULT_SENSOR:
@@ -1437,7 +1453,9 @@ class Safety:
                     k -= c
                     b -= c
                 c = self.cq_pa[i]
-                if b - c <= follow2 and k > c:
+                # (less what the last fills' bound rose beyond their share of the pump
+                # since that step, fx_pa: the bound's slack, not a gap)
+                if b - c - self.fx_pa[i] <= follow2 and k > c:
                     # a bound within two follow steps of where the last follow step
                     # left it above the reading stands where a healthy held chamber's
                     # does (its leak waits a follow step, the top-up opens on the
