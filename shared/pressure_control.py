@@ -6,9 +6,9 @@ indices into the board's actuator buffers; several channels may name the same pu
 which then runs while any of them asks for it.
 
 Beyond the paper: mode OFF (everything of the channel closed), a vent that drives a
-channel to atmosphere (it ends within ``vent_band_pa`` of it, or after
-``vent_timeout_us`` whatever the reading says, then turns the channel OFF and flags
-``failed``), and the over-limit cut: a reading above the channel's limit closes
+channel to atmosphere (it ends within ``vent_band_pa`` of it, or
+``vent_timeout_us`` after its reading's last follow step, then turns the channel
+OFF and flags ``failed``), and the over-limit cut: a reading above the channel's limit closes
 the pressurize path at once, whatever the mode. A channel the caller marks in
 ``no_fill`` never opens its fill path; a pump the caller marks in ``blocked``
 (sorx.safety: a chamber it can reach is, or may be, at its limit) is never turned
@@ -367,6 +367,12 @@ class PressureController:
                             f_fresh[i] = 0
                             self.followed[i] = 1
                             self.any_followed = 1
+                            if venting[i]:
+                                # a vent's time runs from its last follow step: two
+                                # two-leg chambers on one vacuum pump take 2.75-3.7 s
+                                # from 30 kPa (a vent that does not empty fails the
+                                # follow check within follow_us)
+                                self.vent_start_us[i] = now_us
                         elif f_fresh[i] < _FOLLOW_FRESH and not (age[i] and since[i]):
                             f_fresh[i] += 1             # a fresh reading in the window
                         if moved < follow_pa and (f_fresh[i] >= _FOLLOW_FRESH
