@@ -319,6 +319,18 @@ class PressureController:
                     b = 1
                     o_out[i] = 1
                     self._track_from(i, desired[i])     # (its rate: from the floor up)
+                elif (b and follow_on[i] and now_us >= 0
+                        and ticks_diff(now_us, f_start[i]) >= follow_us):
+                    # no follow step in follow_us (every read lost since): it ends
+                    # as one whose reading stood still (not emptying the chamber
+                    # to the vacuum's floor blind)
+                    self.failed[i] = 1
+                    self.any_failed = 1
+                    follow_on[i] = 0
+                    venting[i] = 0
+                    mode[i] = OFF
+                    b = 0
+                    o_out[i] = 0
                 valves[v_out[i]] = b
                 if b:
                     pumps[p_out[i]] = 1

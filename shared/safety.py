@@ -519,7 +519,9 @@ class Safety:
         return v == INVALID_PA or v < self.plausible_lo_pa or v > self.plausible_hi_pa
 
     def sensor_fault(self, i):
-        """Channel i's reading is not the chamber's: latch SENSOR, close the channel."""
+        """Channel i's reading is not the chamber's: latch SENSOR, close the channel
+        (but for a vent down to atmosphere on a lost read: it goes on, as it only
+        lowers pressure, Algorithm 1 holding its vacuum path through lost reads)."""
         self.glitch[i] = 0
         if self.fault[i] != FAULT_ZERO:         # that one stays until the next boot
             self.fault[i] = FAULT_SENSOR
@@ -530,7 +532,8 @@ class Safety:
         self.low_pa[i] = _NO_LOW
         self.low_wait[i] = 0
         self.vl_pa[i] = _NO_LOW
-        if not self.relief[i]:
+        if not self.relief[i] and not (self.ctrl.venting[i] and self.ctrl.mode[i] == 2
+                                       and self.last_pa[i] < self.plausible_lo_pa):
             self.ctrl.off(i)
 
     def begin_relief(self, i):
@@ -1032,6 +1035,7 @@ class Safety:
             elif no_fill[i]:
                 no_fill[i] = 0
             if not ok and not blind:
+                # (a lost read: a vent down to atmosphere goes on, see sensor_fault)
                 self.sensor_fault(i)
                 self.glitch[i] = 1              # (see glitch)
         if shut_any:
