@@ -1,0 +1,104 @@
+"""A sensor that loses reads (the HAL's INVALID_PA: a loose connector, a bus error):
+Algorithm 1 cannot judge by a lost read, so on one a fill path closes and never
+opens, a vacuum path stays as it is (a relief's opens), and a vent waits for a
+reading; judged on the twin running the board's own Firmware by the TRUE pressure
+(tools/redteam/attacks7.py ghost_dropout prints the figures)."""
+from hypothesis import given, settings, strategies as st
+
+from sorx.pressure_control import DEPRESSURIZE, OFF, PRESSURIZE, PressureController
+from sorx.safety import INVALID_PA
+from sorx.sim2d import faults as F
+from sorx import gaits, protocol as P
+
+LIMIT_KPA = 36.0
+MARGIN_KPA = 2.0
+
+
+def _dropout(b, ch, share, seed=3):
+    """ch's reading is INVALID_PA on `share` of its reads (seeded)."""
+    import random
+    r = random.Random(seed)
+
+    def f(out):
+        if r.random() < share:
+            out[ch - 1] = INVALID_PA
+    F.wrap_read(b, f)
+
+
+@settings(max_examples=3, deadline=None, derandomize=True)
+@given(case=st.sampled_from([(2, 0.5, "walk"), (6, 0.5, "walk"), (2, 0.9, "walk"),
+                             (5, 0.5, "hold")]))
+def test_a_relief_keeps_its_vacuum_path_through_lost_reads(case):
+    """A pump running with its pin low behind ch's stuck fill valve, ch's sensor losing
+    a share of its reads: each lost read closed the relief's vacuum path (a
+    depressurize to the plausible floor, and INVALID_PA lies below it): 47.4, 51.2,
+    64.2 and 51.2 kPa true."""
+    ch, share, what = case
+    b = F.Bench()
+    if what == "walk":
+        b.walk()
+    else:
+        b.channel(ch, 25.0)
+    b.run(2.0)
+    F.ghost_pump(b, ch)
+    _dropout(b, ch, share)
+    b.run(6.0)
+    assert b.peak_kpa[ch - 1] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[ch - 1]
+    assert b.tw.core.safety.fault[ch - 1], "the lost reads latch a sensor fault"
+
+
+def test_a_vent_goes_on_through_lost_reads_and_ends_when_every_read_is_lost():
+    """VENT after a stand, ch1 (two legs, 26 kPa) losing half its reads: it reaches
+    atmosphere (a lost read closed it, 20.6 kPa true left in the chamber); every read
+    lost: its vacuum path closes within follow_s of its last follow step, not at the
+    vacuum's floor."""
+    ends = []
+    for share in (0.5, 1.0):
+        b = F.Bench()
+        b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=136)
+        b.run(2.0)
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        b.run(0.3)
+        _dropout(b, 1, share)
+        b.run(4.0)
+        ends.append(b.true_kpa(0))
+        assert b.tw.core.safety.fault[0] == 2          # (SENSOR: the lost reads)
+        assert not b.plant.pumps[b.plant.pump_out[0]]  # the vacuum path ended
+    assert -2.0 <= ends[0] <= 2.0, ends
+    assert ends[1] > -10.0, ends
+
+
+def _ctrl():
+    c = PressureController([500] * 2, [36000] * 2,
+                           ([0, 2], [0, 1], [1, 3], [2, 3], 4, 4))
+    c.lost_pa = -95000
+    return c
+
+
+def test_algorithm_1_on_a_lost_read():
+    """A lost read opens no fill, closes an open one, keeps an open vacuum path and a
+    moving vent's (no settling on it), and opens a depressurize to the floor."""
+    c = _ctrl()
+    lost = [INVALID_PA, INVALID_PA]
+    c.command(0, PRESSURIZE, 20000)
+    c.update(lost, 0)
+    assert not c.open_in[0] and not c.valves[0] and not any(c.pumps)
+    c.update([0, 0], 10000)
+    assert c.open_in[0] and c.valves[0] and c.pumps[0]
+    c.update(lost, 20000)
+    assert not c.open_in[0] and not c.valves[0] and not c.pumps[0]
+    assert not c.failed[0]
+    c.vent(1, 20000, 30000)
+    c.update([0, 20000], 40000)
+    assert c.open_out[1] and c.valves[3] and c.pumps[3]
+    for t in range(5):
+        c.update(lost, 50000 + 10000 * t)
+        assert c.open_out[1] and c.valves[3] and c.pumps[3] and c.venting[1] == 1
+    assert not c.failed[1] and not c.followed[1]
+    c.command(0, DEPRESSURIZE, -95000)               # (sorx.safety's relief)
+    c.update(lost, 100000)
+    assert c.open_out[0] and c.valves[1] and c.pumps[2]
+    c.update([20000, 20000], 110000)
+    assert c.open_out[0]
+    c.off(0)
+    assert c.mode[0] == OFF and not c.open_out[0]
