@@ -272,6 +272,47 @@ HELD = [0, 0]
     assert probe_relief == 1 and relief == 1      # (ch2's probe became a relief)
 
 
+def test_lost_reads_in_a_relief_and_a_vent_allocate_nothing_under_heap_lock():
+    """Under heap_lock: ch5's relief (its reading rising, a pump the board does not run)
+    whose reads are lost (INVALID_PA) on two ticks of three keeps its vacuum path open
+    on every one of them (sorx.pressure_control holds it, sorx.safety's relief stands),
+    ch2 loses a read mid-walk, and a VENT's ch1 loses reads as it empties."""
+    code = TICK_LOOP.replace("        plant(hal)\n", "        plant(hal)\n"
+                             "        if k >= 300:\n"
+                             "            hal.readings_pa[4] += 700\n", 1)
+    code = code.replace("        core.tick()\n", """        if k == 300:
+            core.safety.begin_relief(4)
+        if k == 400:
+            core.vent()
+        lost = (k > 300 and k % 3) or k == 200 or (k > 400 and k % 2)
+        if lost:
+            SAVE[0] = hal.readings_pa[4]
+            SAVE[1] = hal.readings_pa[1]
+            SAVE[2] = hal.readings_pa[0]
+            hal.readings_pa[4] = -536870912
+            if k == 200:
+                hal.readings_pa[1] = -536870912
+            if k > 400:
+                hal.readings_pa[0] = -536870912
+        core.tick()
+        if lost:
+            hal.readings_pa[4] = SAVE[0]
+            hal.readings_pa[1] = SAVE[1]
+            hal.readings_pa[0] = SAVE[2]
+            if k > 300:
+                OPEN[0] += 1
+                if hal.valves[9] and hal.pumps[5]:
+                    OPEN[1] += 1
+""", 1)
+    code = code.replace("hal = FakeHAL()\n", "SAVE = [0, 0, 0]\nOPEN = [0, 0]\nhal = FakeHAL()\n", 1)
+    code = code.replace("print(core.tick_count,", "print(OPEN[0], OPEN[1], core.safety.relief[4], "
+                        "core.safety.fault[1], core.tick_count,", 1)
+    out, fuel = mpy.run(code.replace("N_TICKS", "450").replace("STEP_US", "10000"))
+    lost, held, relief, fault2 = (int(x) for x in out.split()[:4])
+    assert lost > 60 and held == lost and relief == 1
+    assert fault2 == 2                            # (SENSOR: its lost read)
+
+
 def test_a_bound_carried_above_its_reading_allocates_nothing_under_heap_lock():
     """ch7 cycling 20 kPa up, -8 kPa down (below atmosphere) on old readings, its bound
     standing 4 kPa above its reading (where an offset that walked in leaves it): the
