@@ -1506,6 +1506,21 @@ class Safety:
                 low[i] = _NO_LOW                # a vacuum path may be pulling it down
                 low_wait[i] = _LOW_WAIT
                 hold_n[i] = 0
+                if o_out[i] and not f_up[i] and f_on[i]:
+                    if self.fl_wait[i]:
+                        # a vacuum path opens as a fill closes (a vent up to
+                        # atmosphere, then the gait's depressurize): its follow
+                        # check starts from a reading taken before the fill's last
+                        # push, up to 4 ticks old, as a fill's after a vacuum does
+                        # (sink_n): it counts from the highest reading of its first
+                        # _SINK_TICKS (tools/redteam/attacks7.py hsearch 200 500 1,
+                        # seeds 566 and 589: a false SENSOR)
+                        self.fl_wait[i] = 0
+                        sink_n[i] = _SINK_TICKS
+                    if sink_n[i]:
+                        sink_n[i] -= 1
+                        if v > f_ref[i]:
+                            f_ref[i] = v
             elif g:
                 if sink_n[i]:
                     sink_n[i] -= 1
