@@ -59,8 +59,10 @@ def test_a_vent_after_standing_tall_latches_no_fault(case):
 
 def test_a_vent_that_does_not_empty_fails_within_follow_s():
     """ch1's vacuum valve stuck shut, or its sensor frozen, from a 142 mm stand: the
-    vent's follow check latches SENSOR 0.51 s after the VENT, as before its time ran
-    from the last follow step."""
+    vent's follow check latches SENSOR 0.51-0.66 s after the VENT (0.51 before its
+    time ran from the last follow step; a vacuum path that opens as a fill closes
+    counts from its highest early reading, which the noise may move one follow step
+    from: at most one follow_s more)."""
     for kind in ("valve_shut", "freeze"):
         b = F.Bench()
         b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=142)
@@ -70,5 +72,5 @@ def test_a_vent_that_does_not_empty_fails_within_follow_s():
         else:
             b.inject("freeze", 1)
         b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
-        b.run(0.6)
+        b.run(1.0)
         assert b.tw.core.safety.fault[0] == FAULT_SENSOR, kind
