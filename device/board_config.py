@@ -1,6 +1,7 @@
 """The board file: which pin drives which valve and pump, and how sensor counts become
 pascals. Checked on load, so a wrong file stops the board before any pin moves."""
 import json
+from array import array
 
 
 class BoardError(ValueError):
@@ -18,6 +19,10 @@ WDT_MAX_MS = 70
 
 def _is_num(v):
     return not isinstance(v, bool) and isinstance(v, (int, float)) and v == v
+
+
+def _is_int(v):
+    return isinstance(v, int) and not isinstance(v, bool)
 
 
 def _pin_list(cfg, key, n, where):
@@ -93,18 +98,32 @@ def check(cfg, where="board file"):
         if not isinstance(chips, list) or not chips:
             raise BoardError("%s: sensors.chips must list the ADS1115s" % where)
         seen = []
+        addrs = []
         for c in chips:
-            if not isinstance(c, dict) or not isinstance(c.get("addr"), int) or \
-                    not isinstance(c.get("channels"), list) or not 1 <= len(c["channels"]) <= 4:
+            if not isinstance(c, dict) or not isinstance(c.get("channels"), list) or \
+                    not 1 <= len(c["channels"]) <= 4:
                 raise BoardError("%s: each sensors.chips entry needs addr and 1-4 channels"
                                  % where)
+            a = c.get("addr")
+            if not _is_int(a) or not 0x08 <= a <= 0x77 or a in addrs:
+                raise BoardError("%s: each sensors.chips addr must be a distinct 7-bit I2C "
+                                 "address in [8, 119] (0x48-0x4b for an ADS1115), got %r"
+                                 % (where, a))
+            addrs.append(a)
+            for ch in c["channels"]:
+                if not _is_int(ch) or not 1 <= ch <= 8:
+                    raise BoardError("%s: sensors.chips channels must be integers 1-8, got %r"
+                                     % (where, ch))
             seen += c["channels"]
         if sorted(seen) != list(range(1, 9)):
             raise BoardError("%s: sensors.chips must cover channels 1-8 once each, got %r"
                              % (where, seen))
     t = cfg["transfer"]
-    if not isinstance(t, dict) or not _is_num(t.get("kpa_per_volt")) or t["kpa_per_volt"] == 0:
-        raise BoardError("%s: transfer.kpa_per_volt must be a non-zero number" % where)
+    if not isinstance(t, dict) or not _is_num(t.get("kpa_per_volt")) or \
+            not 0 < t["kpa_per_volt"] <= 1000:
+        raise BoardError("%s: transfer.kpa_per_volt must be a number in (0, 1000] kPa/V (a "
+                         "sensor whose output rises with pressure), got %r"
+                         % (where, t.get("kpa_per_volt") if isinstance(t, dict) else t))
     t.setdefault("zero_v", s["full_scale_v"] / 2)
     t.setdefault("zero_tol_kpa", 2.5)
     if not _is_num(t["zero_v"]) or not 0 < t["zero_v"] < s["full_scale_v"]:
@@ -161,7 +180,7 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
     Returns the channels (0-based) still venting when the time ran out."""
     vin, pin_, vout, pout, n_valves, n_pumps = actuator_map(cfg)
     tol = int(cfg["transfer"].get("zero_tol_kpa", 2.5) * 1000)
-    p = [0] * 8
+    p = array("i", [0] * 8)      # (an int array, as the core's: the HAL's conversion fills it)
     down = [0] * 8
     valves = bytearray(n_valves)
     pumps = bytearray(n_pumps)
@@ -241,7 +260,7 @@ class CountsToPa:
             zero_v = full_scale_v / 2
         self.nominal = int(round(zero_v / full_scale_v * full_counts))
         self.tol_counts = int(zero_tol_kpa * 1000.0 / abs(pa_per_count))
-        self.zero = [self.nominal] * 8         # until the boot zero is taken
+        self.zero = array("i", [self.nominal] * 8)   # until the boot zero is taken
         self.zeroed = bytearray(b"\x01" * 8)   # cleared for a sensor that could not be zeroed
 
     def pa(self, i, counts):

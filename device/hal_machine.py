@@ -9,6 +9,16 @@ import machine
 from pressure_sensors import PressureSensors
 
 
+def _convert():
+    """The board's machine-code sensor conversion and ageing (fast_sensors.py, viper),
+    or None (PressureSensors' plain ones) on a port without the native emitter."""
+    try:
+        from fast_sensors import age, convert
+        return convert, age
+    except (ImportError, SyntaxError, AttributeError, ValueError, NotImplementedError):
+        return None
+
+
 class MachineHAL:
     def __init__(self, cfg):
         on = 1 if cfg["active_high"] else 0
@@ -38,7 +48,7 @@ class MachineHAL:
                 if atten is not None and hasattr(a, "atten"):
                     a.atten(atten)
                 reads.append(a.read_u16)
-        self.sensors = PressureSensors(s, cfg["transfer"], rails, bus, reads)
+        self.sensors = PressureSensors(s, cfg["transfer"], rails, bus, reads, _convert())
         self.zero = self.sensors.zero
         self.zero_faults = self.sensors.zero_faults   # the core starts these faulted
         self.read_pressures_pa = self.sensors.read_pressures_pa
@@ -68,14 +78,15 @@ class MachineHAL:
         return bad
 
     def write_actuators(self, valves, pumps):
-        self._apply(self.valve_pins, valves, self._valves)
-        self._apply(self.pump_pins, pumps, self._pumps)
+        # only the pins whose state changed (pin writes cost time on a tick; most
+        # ticks change none: one comparison each, in C, says so, before any call)
+        if valves != self._valves:
+            self._apply(self.valve_pins, valves, self._valves)
+        if pumps != self._pumps:
+            self._apply(self.pump_pins, pumps, self._pumps)
 
     def _apply(self, pins, want, cur):
-        """Drive only the pins whose state changed (pin writes cost time on a tick;
-        most ticks change none: one comparison, in C, says so)."""
-        if want == cur:
-            return
+        """Drive the pins whose state differs from what was last written."""
         on, off = self._on, self._off
         for i in range(len(pins)):
             if want[i] != cur[i]:

@@ -133,6 +133,17 @@ def bits(src, n):
     return r
 
 
+def bits2(src, n):
+    """Two bits of each of src[0:n], src[k] & 3 at bits 2k and 2k + 1 (telemetry's
+    modes and faults)."""
+    r = 0
+    s = 0
+    for k in range(n):
+        r |= (src[k] & 3) << s
+        s += 2
+    return r
+
+
 def put_u30(buf, i, v):
     """An unsigned 30-bit count (tick counters) in 4 bytes."""
     v &= 0x3FFFFFFF
@@ -159,6 +170,7 @@ class Encoder:
         # (a payload's packers, the codec's where it has them)
         self.put_i24s = getattr(codec, "put_i24s", put_i24s)
         self.bits = getattr(codec, "bits", bits)
+        self.bits2 = getattr(codec, "bits2", bits2)
 
     def finish(self, msg_type, seq, n_payload, session=0):
         b = self.body
@@ -244,14 +256,16 @@ def scan(buf, i, n, raw, k, cap):
 
 class Decoder:
     """Bytes in, frames out. After feed() returns FRAME: `msg_type`, `seq`,
-    `session`, and the payload at payload[0:n_payload] (valid until the next feed)."""
+    `session`, and the payload at payload[0:n_payload] (a view of the decoded body,
+    valid until the next feed)."""
 
     def __init__(self, codec=None):
         self._crc = crc16 if codec is None else codec.crc16
         self._cobs = cobs_decode if codec is None else codec.cobs_decode
         self._scan = scan if codec is None else codec.scan
         self.raw = bytearray(MAX_WIRE)
-        self.payload = bytearray(MAX_BODY)
+        self.body = bytearray(MAX_BODY)       # a frame's body, decoded in place ...
+        self.payload = memoryview(self.body)[HEADER:]   # ... and its payload in it
         self.n_raw = 0
         self.overflow = 0
         self.msg_type = 0
@@ -297,6 +311,9 @@ class Decoder:
         raw = self.raw
         k = self.n_raw
         while i < n:
+            if not k and buf[i] == 0:
+                i += 1                        # an idle delimiter (a frame's leading one)
+                continue
             j = self._scan(buf, i, n, raw, k, MAX_WIRE)
             k += j - i
             if k > MAX_WIRE:
@@ -318,7 +335,7 @@ class Decoder:
         return n
 
     def _decode(self, n):
-        out = self.payload
+        out = self.body
         j = self._cobs(self.raw, n, out, MAX_BODY)
         if j == -1:
             self.bad_cobs = (self.bad_cobs + 1) & _WRAP
@@ -343,9 +360,6 @@ class Decoder:
         self.msg_type = t
         self.seq = out[1] | (out[2] << 8)
         self.session = out[4] | (out[5] << 8)
-        # move the payload to the front so callers read payload[0:n]
-        for k in range(plen):
-            out[k] = out[HEADER + k]
         self.n_payload = plen
         self.frames = (self.frames + 1) & _WRAP
         return FRAME

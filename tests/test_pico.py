@@ -187,18 +187,36 @@ def test_a_walk_under_heap_lock_never_moves_the_heap(pico):
 
 
 @pytest.mark.xdist_group("pico")   # the module's one booted board, in order
-def test_a_sensor_bus_that_stops_answering_leaves_every_pin_low(pico):
-    # from rest (the walk before it vented, every channel shut): ch3 alone fills
+def test_a_sensor_bus_that_stops_answering_mid_fill_leaves_every_pin_low(pico):
+    """From rest (the walk before it vented, every channel shut): ch3 filled to 20 kPa
+    and held, ch5 filling towards 30 kPa; then every I2C transaction fails. The
+    ADS1115 driver calls a chip with no transfer succeeding for 2 polls off the bus:
+    every pin low within 8 twin ticks (80 emulated ms; 13-15, and 8 slow board ticks
+    of stale readings, before), the twin's true pressure within the limit + 2 kPa."""
     pico.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
     pico.run(400, until=lambda h: h.telemetry()[-1]["state"] == 0 and not any(h.levels[-1]))
     assert not any(pico.levels[-1])
-    pico.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=30000)
+    pico.send(P.SET_CHANNEL, channel=3, mode=PRESSURIZE, desired_pa=20000)
     pico.run(60)
     assert any(any(lv) for lv in pico.levels[-50:])              # actuating
+    pico.send(P.SET_CHANNEL, channel=5, mode=PRESSURIZE, desired_pa=30000)
+    pico.run(100, until=lambda h: h.levels[-1][8] and h.levels[-1][18])
+    pico.run(5)
+    assert pico.levels[-1][8] and pico.levels[-1][18], "ch5 is not filling"   # fill, pump 2
+    plant = pico.pt.twin.plant.pressure_kpa
+    assert plant[2] > 15.0                                        # ch3 held
     pico.pt.board.i2c_alive(False)
-    pico.run(40)
-    assert not any(any(lv) for lv in pico.levels[-25:]), [
-        [j for j, x in enumerate(lv) if x] for lv in pico.levels[-40:]]   # within 150 ms
+    k0 = len(pico.levels)
+    peak = [0.0] * 8
+
+    def track(h):
+        peak[:] = [max(a, b) for a, b in zip(peak, plant)]
+    pico.run(40, until=lambda h: track(h))
+    off = next((k - k0 for k in range(k0, len(pico.levels)) if not any(pico.levels[k])), None)
+    assert off is not None and off <= 8, (off, [
+        [j for j, x in enumerate(lv) if x] for lv in pico.levels[k0:k0 + 20]])
+    assert not any(any(lv) for lv in pico.levels[k0 + off:])
+    assert max(peak) <= 38.0, peak
     last = pico.telemetry()[-1]
     assert last["faults"] == [FAULT_SENSOR] * 8 and last["loop_errors"] == 0
     assert last["ticks"] - pico.telemetry()[-3]["ticks"] == 20   # still ticking at 100 Hz
@@ -208,7 +226,9 @@ def test_a_sensor_bus_that_stops_answering_leaves_every_pin_low(pico):
 def test_stop_leaves_every_pin_low_and_the_repl_reachable(pico):
     stop = pico.send(P.STOP)
     late = pico.send(P.SET_CHANNEL, channel=7, mode=PRESSURIZE, desired_pa=20000)
-    pico.run(600, heartbeat=False, until=lambda h: b"REPL is free" in h.text)
+    # (a reboot from source: main.py's imports, 5-6 s, with the sensor bus still dead
+    # from the test before; boot.py's guard retries it meanwhile)
+    pico.run(900, heartbeat=False, until=lambda h: b"REPL is free" in h.text)
     assert pico.reply(stop)["type"] == "ack"
     assert pico.reply(late)["reason"] == 12                      # stopping
     assert pico.pt.board.resets == 1                             # it reset itself ...
@@ -261,6 +281,8 @@ for t in range(40):
     P.put_i24s(db, at, vals, 8, -0x800000)
     nb = random.randint(0, 16)
     bad += da != db or F.bits(src, nb) != P.bits(src, nb)
+    nb = random.randint(0, 8)                       # (telemetry's 8 channels' pairs)
+    bad += F.bits2(src, nb) != P.bits2(src, nb)
     # the stdin ring's reader on a ringbuf_t of its own (u8 *buf, u16 size, iget, iput),
     # against usb_stream's reference and against what ringbuf_get would give
     size = random.choice((512, 64, 7))
@@ -299,6 +321,83 @@ def test_the_boards_viper_codec_equals_the_cores_on_random_inputs(pico):
     assert "Traceback" not in out, out[-600:]
     line = out[out.index("CODEC-CHECK "):].split("\n")[0].split()
     assert line[1:] == ["40", "0"], out[-600:]
+
+
+# device/fast_sensors.py's viper ageing and conversion against ADS1115.age and
+# PressureSensors.convert_ref, through read_pressures_pa (the chips' polls, on a bus
+# whose reads return the same random conversions to both), on random inputs' counts,
+# validity, ages, zeros and last pascals, at the same REPL
+SENSOR_CHECK = """
+import random, board_config
+from array import array
+from pressure_sensors import PressureSensors
+random.seed(34)
+class Bus:
+    v = 0
+    def writeto(self, addr, buf):
+        if self.v & 1:
+            raise OSError(5)
+    def readfrom_mem_into(self, addr, reg, buf):
+        if self.v & 6:               # (the read fails in 3 draws of 4, the write in 1 of 2)
+            raise OSError(5)
+        buf[0] = (self.v >> 8) & 0xFF
+        buf[1] = (self.v >> 16) & 0xFF
+cfg = board_config.load()
+s = cfg['sensors']
+bus = Bus()
+ps = PressureSensors(s, cfg['transfer'], cfg.get('rails_v', (0.05, s['full_scale_v'] - 0.05)),
+                     bus, None, __import__('hal_machine')._convert())
+fast = ps._convert
+c = ps.conv
+runs = bad = 0
+for t in range(20):
+    n = len(ps._cnt)
+    st = (array('i', [random.randint(-40, 32767) for _ in range(n)]),
+          bytes(random.randint(0, 1) for _ in range(n)),
+          bytes(random.randint(0, 9) for _ in range(n)),
+          array('i', [random.randint(-40000, 40000) for _ in range(8)]),
+          [(random.randint(0, 1) == 1, random.randint(0, 3), random.randint(0, 3),
+            random.randint(0, 2)) for _ in ps.chips])
+    for i in range(8):
+        c.zero[i] = c.nominal + random.randint(-300, 300)
+        c.zeroed[i] = random.randint(0, 3) > 0
+    v = random.getrandbits(24)
+    again = random.randint(0, 1)
+    got = []
+    for kernel in (None, fast):
+        ps._convert = kernel
+        ps._cnt[:] = st[0]
+        ps._okb[:] = st[1]
+        ps._ageb[:] = st[2]
+        ps._pa[:] = st[3]
+        for chip, (started, mux, nxt, dead) in zip(ps.chips, st[4]):
+            chip._started, chip._mux, chip._next, chip._dead = started, mux, nxt, dead
+        ps._convert_all = again
+        bus.v = v
+        out = array('i', [0] * 8)
+        ps.read_pressures_pa(out)
+        got.append((bytes(out), bytes(ps._cnt), bytes(ps._okb), bytes(ps._ageb),
+                    bytes(ps._pa), bytes(ps.age_ticks),
+                    [(x._started, x._mux, x._next, x._dead) for x in ps.chips]))
+    bad += got[0] != got[1]
+    runs += 1
+print('SENSOR-CHECK', runs, bad, fast is not None)
+"""
+
+
+@pytest.mark.xdist_group("pico")   # the module's one booted board, in order
+def test_the_boards_viper_sensor_conversion_equals_the_plain_one(pico):
+    if b"REPL is free" not in pico.text:          # run on its own: STOP first
+        pico.send(P.STOP)
+        pico.run(600, heartbeat=False, until=lambda h: b"REPL is free" in h.text)
+    seen = len(pico.text)
+    pico.pt.write(b"\r\nexec(%s)\r\n" % repr(SENSOR_CHECK).encode())
+    pico.run(3000, heartbeat=False, until=lambda h: b"SENSOR-CHECK " in h.text[seen:]
+             and b"\n" in h.text[h.text.index(b"SENSOR-CHECK ", seen):])
+    out = pico.text[seen:].decode("latin1")
+    assert "Traceback" not in out, out[-600:]
+    line = out[out.index("SENSOR-CHECK "):].split("\n")[0].split()
+    assert line[1:] == ["20", "0", "True"], out[-600:]
 
 
 def _serve(board, tmp_path, *extra):
