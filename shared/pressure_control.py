@@ -6,9 +6,9 @@ indices into the board's actuator buffers; several channels may name the same pu
 which then runs while any of them asks for it.
 
 Beyond the paper: mode OFF (everything of the channel closed), a vent that drives a
-channel to atmosphere (it ends within ``vent_band_pa`` of it, or after
-``vent_timeout_us`` whatever the reading says, then turns the channel OFF and flags
-``failed``), and the over-limit cut: a reading above the channel's limit closes
+channel to atmosphere (it ends within ``vent_band_pa`` of it, or
+``vent_timeout_us`` after its reading's last follow step, then turns the channel
+OFF and flags ``failed``), and the over-limit cut: a reading above the channel's limit closes
 the pressurize path at once, whatever the mode. A channel the caller marks in
 ``no_fill`` never opens its fill path; a pump the caller marks in ``blocked``
 (sorx.safety: a chamber it can reach is, or may be, at its limit) is never turned
@@ -151,6 +151,13 @@ class PressureController:
         self.settle_n = byte_array(n)
         self.settle_sum_pa = int_array(n)
         self.vent_timeout_us = int(vent_timeout_us)
+        # a reading below this is no reading (the HAL's INVALID_PA; sorx.safety sets the
+        # calibration's plausible floor): Algorithm 1 cannot judge by it, so on it a fill
+        # path closes (and never opens), a vacuum path stays as it is and a vent waits
+        # (a lost read closed a relief's vacuum path behind a pump running with its pin
+        # low: 47.4 kPa true at half the reads lost, tools/redteam/attacks7.py
+        # ghost_dropout 0.5)
+        self.lost_pa = -(1 << 28)
         self.open_in = byte_array(n)   # valve 1 and pump 1 demanded
         self.open_out = byte_array(n)  # valve 2 and pump 2 demanded
         self.valve_in = byte_array(valve_in)
@@ -235,6 +242,7 @@ class PressureController:
         n_fresh = self.n_fresh
         prev = self.prev_pa
         f_fresh = self.follow_fresh
+        lost = self.lost_pa
         pumps[:] = self.no_pumps          # (a slice copy: no loop, no allocation)
         for i in range(self.n):
             v = venting[i]
@@ -246,7 +254,7 @@ class PressureController:
                     if real_pa[i] >= desired[i] - eps[i]:
                         continue
                 elif m == DEPRESSURIZE:
-                    if real_pa[i] <= desired[i] + eps[i]:
+                    if lost <= real_pa[i] <= desired[i] + eps[i]:
                         continue
                 else:
                     continue
@@ -261,6 +269,8 @@ class PressureController:
                     venting[i] = 0
                     mode[i] = OFF
                     m = OFF
+                elif p < lost:
+                    pass                        # (no reading: below)
                 elif v == _SETTLING:
                     self._settle(i, p, age[i])  # closes both paths
                     valves[v_in[i]] = 0
@@ -274,6 +284,8 @@ class PressureController:
                 else:
                     p = self._aim(i, p)
                     e = 0
+            elif p < lost:
+                pass
             elif o_in[i] or o_out[i]:
                 # an open path: where the chamber is now, from an old reading (its
                 # rate: _track(i, p, 4), inlined, as this runs per open channel)
@@ -295,6 +307,36 @@ class PressureController:
                     rate[i] = r
                 if a and (r > 0 if o_in[i] else r < 0):
                     p += r * (a + _CLOSE_LEAD_TICKS)
+            if p < lost and m:
+                # no reading: the fill path closes, the vacuum path stays as it is (a
+                # depressurize to the floor itself, sorx.safety's relief, opens: any
+                # reading would open it), the sensor check and the reading's rate
+                # wait for a reading (the ticks between two readings count in the rate)
+                o_in[i] = 0
+                valves[v_in[i]] = 0
+                b = o_out[i]
+                if not b and m == DEPRESSURIZE and desired[i] <= lost:
+                    b = 1
+                    o_out[i] = 1
+                    self._track_from(i, desired[i])     # (its rate: from the floor up)
+                elif (b and follow_on[i] and now_us >= 0
+                        and ticks_diff(now_us, f_start[i]) >= follow_us):
+                    # no follow step in follow_us (every read lost since): it ends
+                    # as one whose reading stood still (not emptying the chamber
+                    # to the vacuum's floor blind)
+                    self.failed[i] = 1
+                    self.any_failed = 1
+                    follow_on[i] = 0
+                    venting[i] = 0
+                    mode[i] = OFF
+                    b = 0
+                    o_out[i] = 0
+                valves[v_out[i]] = b
+                if b:
+                    pumps[p_out[i]] = 1
+                if since[i] < 255:
+                    since[i] += 1
+                continue
             # Algorithm 1: open below d - eps, close at d (eps >= 0, so the two
             # thresholds never cross); the mirror image to depressurize
             a = o_in[i]
@@ -337,6 +379,12 @@ class PressureController:
                             f_fresh[i] = 0
                             self.followed[i] = 1
                             self.any_followed = 1
+                            if venting[i]:
+                                # a vent's time runs from its last follow step: two
+                                # two-leg chambers on one vacuum pump take 2.75-3.7 s
+                                # from 30 kPa (a vent that does not empty fails the
+                                # follow check within follow_us)
+                                self.vent_start_us[i] = now_us
                         elif f_fresh[i] < _FOLLOW_FRESH and not (age[i] and since[i]):
                             f_fresh[i] += 1             # a fresh reading in the window
                         if moved < follow_pa and (f_fresh[i] >= _FOLLOW_FRESH
@@ -360,7 +408,7 @@ class PressureController:
                         # its reading arrived)
                         r = real_pa[i]
                         moved = r - f_ref[i] if follow_up[i] else f_ref[i] - r
-                        if moved >= follow_pa:
+                        if moved >= follow_pa and r >= lost:
                             self.followed[i] = 1
                             self.any_followed = 1
                     follow_on[i] = 0            # closed: nothing to follow

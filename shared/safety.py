@@ -222,6 +222,8 @@ class Safety:
         self.plausible_hi_pa = int(round(cal.plausible_kpa[1] * 1000))
         # the tick's one range test also catches INVALID_PA: the calibration keeps
         # the plausible range above -102 kPa, far above it
+        # (and below it Algorithm 1 sees no reading: a fill closes, a vacuum path holds)
+        ctrl.lost_pa = self.plausible_lo_pa
         self.fault = byte_array(n)
         self.lead_us = int(round(cal.lead_s * 1e6))
         # how long after a path opens its reading may wait before it moves at the
@@ -334,6 +336,15 @@ class Safety:
         # 60 s, tests/test_redteam.py). The bound itself still shuts the fill.
         self.fo_pa = int_array(n)
         self.fo_hi = int_array(n)
+        # A chamber filling beside others on its pump gets its share of it (the bound's
+        # rise over the fills open on the pump, as the slowest fill's window counts),
+        # so the verdict weighs its reading against that: fo_hi rises by the rest, and
+        # fx_pa sums the rest since the last follow step (the bound's slack above the
+        # reading, which a top-up's carry does not count as a gap). Four channels on
+        # pump 2 told 33 kPa at once: a healthy reading lagged the bound's unshared
+        # rise by 5 kPa and latched SENSOR (tools/redteam/attacks7.py four_fill_sweep:
+        # 15 of 15). The shut keeps the unshared bound.
+        self.fx_pa = int_array(n)
         # how far the bound stood above the reading as the fill opened, grown past where
         # the last follow step left it (cq_pa) only by a new gap: the fill's follow
         # steps lower the bound to the reading plus this, never to the reading alone
@@ -526,7 +537,9 @@ class Safety:
         return v == INVALID_PA or v < self.plausible_lo_pa or v > self.plausible_hi_pa
 
     def sensor_fault(self, i):
-        """Channel i's reading is not the chamber's: latch SENSOR, close the channel."""
+        """Channel i's reading is not the chamber's: latch SENSOR, close the channel
+        (but for a vent down to atmosphere on a lost read: it goes on, as it only
+        lowers pressure, Algorithm 1 holding its vacuum path through lost reads)."""
         self.glitch[i] = 0
         if self.fault[i] != FAULT_ZERO:         # that one stays until the next boot
             self.fault[i] = FAULT_SENSOR
@@ -544,7 +557,8 @@ class Safety:
             # pump the board does not run fill the chamber 13 kPa before the reading
             # rose past it: 38.5 kPa true, tools/redteam/attacks6.py one 17)
             self.shut_us[i] = 0
-        if not self.relief[i]:
+        if not self.relief[i] and not (self.ctrl.venting[i] and self.ctrl.mode[i] == 2
+                                       and v < self.plausible_lo_pa):
             self.ctrl.off(i)
 
     def begin_relief(self, i):
@@ -606,6 +620,15 @@ class Safety:
             self._end_relief(i)
             return
         ru = self.relief_us[i]
+        if not self.plausible_lo_pa <= v <= self.plausible_hi_pa:
+            # no reading (lost, a rail): it proves nothing either way, and the relief
+            # stands as it is (paused: closed; running: its vacuum path open, which
+            # Algorithm 1 holds through a lost reading)
+            if ru == _RELIEF_DISPROVED:
+                self._pause(i)
+            else:
+                self._hold_open(i)
+            return
         if ru == _RELIEF_DISPROVED:
             # paused: its reading stood still with the vacuum path open. The path
             # closes (the vacuum pump would run on, emptying the chamber to its
@@ -653,6 +676,11 @@ class Safety:
                 return
             elif ru < _RELIEF_PROOF_US:
                 self.relief_us[i] = ru + (dt if 0 <= dt <= _LONG_US else _RELIEF_PROOF_US)
+        self._hold_open(i)
+
+    def _hold_open(self, i):
+        """A running relief's tick: channel i's vacuum path open, its fill held."""
+        ctrl = self.ctrl
         if ctrl.mode[i] != 2:
             ctrl.command(i, 2, self.plausible_lo_pa)    # DEPRESSURIZE, always open
         ctrl.venting[i] = 0
@@ -866,19 +894,24 @@ class Safety:
                 h = v - follow                 # what is read, less its noise
             if g:
                 stall = stall_pa[i]
+                j = pump_in[i]
+                # (the last tick's pins: its pump ran behind its open valve)
+                nf = pump_fills[j] if pumps[j] and valves[valve_in[i]] else 0
                 if dt > _LONG_US or dt < 0:
                     h = stall                      # a pump on that long: the bound runs out
                 elif h < stall:
                     r = fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
-                    h += (r * dt + 999) // 1000
+                    r = (r * dt + 999) // 1000
+                    h += r
+                    if nf > 1:
+                        r -= r // nf            # beyond its share (see fx_pa)
+                        self.fx_pa[i] += r
+                        self.fo_hi[i] += r
                 if h < 0:
                     h = 0                      # the fill bound starts at atmosphere
                 seen[i] = now_us
                 seen_tick[i] = ticks
                 m = min_pa_ms[i]
-                j = pump_in[i]
-                # (the last tick's pins: its pump ran behind its open valve)
-                nf = pump_fills[j] if pumps[j] and valves[valve_in[i]] else 0
                 if (m and ok and not f and v < stall and 0 <= dt <= _LONG_US and nf
                         and proven[i] and not pump_rising[j]):
                     if win_on[i] == 1 and win_n[i] != nf:
@@ -1014,12 +1047,9 @@ class Safety:
                         self._rise_pa_ms(i, v) * dt_lag // 1000, ctrl.age_ticks[i])
                     # (the bound rises at the pump's rate alone on this chamber, the
                     # chamber at its share of the pump's open fill paths: the reading's
-                    # rise is held to that share of the bound's)
-                    k = h - self.fo_hi[i]
-                    m = pump_fills[j]
-                    if m > 1 and k > 0:
-                        k //= m
-                    if not ok or (v + x < h and (v - self.fo_pa[i] + x < k
+                    # rise is held to that share of the bound's, fo_hi rising by the
+                    # rest tick by tick: see fx_pa)
+                    if not ok or (v + x < h and (v - self.fo_pa[i] + x < h - self.fo_hi[i]
                                                  or self.fc_pa[i] > _CARRY_FAULT_PA)):
                         # it filled and the reading did not follow, or it reads that far
                         # below where the bound stood above it as the fill opened
@@ -1033,6 +1063,7 @@ class Safety:
             elif no_fill[i]:
                 no_fill[i] = 0
             if not ok and not blind:
+                # (a lost read: a vent down to atmosphere goes on, see sensor_fault)
                 self.sensor_fault(i)
                 self.glitch[i] = 1              # (see glitch)
         if shut_any:
@@ -1348,6 +1379,7 @@ class Safety:
                     self.cq_pa[i] = h - v       # (see cq_pa)
                     self.fo_pa[i] = v           # (see fo_pa)
                     self.fo_hi[i] = h
+                    self.fx_pa[i] = 0
                     # (no_fill always says hi >= shut: the tick's glance keeps both)
                     ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
                     if fault[i] == FAULT_SENSOR:
@@ -1383,6 +1415,7 @@ class Safety:
         lead = self.lead_us
         top = self.plausible_hi_pa
         glance = self.shut_glance
+        probing = self.probing
         fills[:] = ctrl.no_pumps
         rising[:] = ctrl.no_pumps
         vents[:] = ctrl.no_pumps
@@ -1395,11 +1428,12 @@ class Safety:
             f = fault[i]
             lw = low[i]
             if (f == FAULT_SENSOR and not g and lw == _NO_LOW and glance
-                    and not pumps[p_in[i]] and low_wait[i]):
+                    and not pumps[p_in[i]] and low_wait[i] and not probing[i]):
                 # distrusted, no pump on its fill path, its vacuum path's wait running,
-                # and either that path open (a probe) or shut and at its rest: what
+                # and either that path open (a relief's) or shut and at its rest: what
                 # the steps below do for it, in short (the board's worst ticks:
-                # tests/test_safety_glance.py holds the two equal)
+                # tests/test_safety_glance.py holds the two equal; a probe's reading
+                # is watched below: one that rises is a relief)
                 if o_out[i]:
                     vents[p_out[i]] += 1
                     vg[i] = 1
@@ -1467,7 +1501,9 @@ class Safety:
                     k -= c
                     b -= c
                 c = self.cq_pa[i]
-                if b - c <= follow2 and k > c:
+                # (less what the last fills' bound rose beyond their share of the pump
+                # since that step, fx_pa: the bound's slack, not a gap)
+                if b - c - self.fx_pa[i] <= follow2 and k > c:
                     # a bound within two follow steps of where the last follow step
                     # left it above the reading stands where a healthy held chamber's
                     # does (its leak waits a follow step, the top-up opens on the
@@ -1514,6 +1550,21 @@ class Safety:
                 low[i] = _NO_LOW                # a vacuum path may be pulling it down
                 low_wait[i] = _LOW_WAIT
                 hold_n[i] = 0
+                if o_out[i] and not f_up[i] and f_on[i]:
+                    if self.fl_wait[i]:
+                        # a vacuum path opens as a fill closes (a vent up to
+                        # atmosphere, then the gait's depressurize): its follow
+                        # check starts from a reading taken before the fill's last
+                        # push, up to 4 ticks old, as a fill's after a vacuum does
+                        # (sink_n): it counts from the highest reading of its first
+                        # _SINK_TICKS (tools/redteam/attacks7.py hsearch 200 500 1,
+                        # seeds 566 and 589: a false SENSOR)
+                        self.fl_wait[i] = 0
+                        sink_n[i] = _SINK_TICKS
+                    if sink_n[i]:
+                        sink_n[i] -= 1
+                        if v > f_ref[i]:
+                            f_ref[i] = v
             elif g:
                 if sink_n[i]:
                     sink_n[i] -= 1
