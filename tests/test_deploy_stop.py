@@ -11,7 +11,7 @@ from sorx.desktop import link as L
 
 def telemetry(ticks):
     raw = bytearray(P.TELEMETRY_LEN)
-    M.put_u30(raw, M.T_TICKS, ticks)
+    P.put_u30(raw, M.T_TICKS, ticks)
     return M.encode(P.TELEMETRY, 0, raw=bytes(raw))
 
 
