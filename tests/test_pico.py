@@ -447,7 +447,8 @@ def _sorx(*args):
 
 
 def test_sorx_board_drives_the_emulated_pico_over_tcp(tmp_path):
-    # `sorx sim serve --board pico` runs the emulator as fast as it goes: what the
+    # `sorx sim serve --board pico --compile` (the deployed .mpy tree) runs the emulator
+    # as fast as it goes: what the
     # chamber reaches in a second of wall time depends on this machine's load, so this
     # checks the commands' path; the chamber following over I2C is checked above
     from sorx.desktop import deploy
@@ -456,7 +457,7 @@ def test_sorx_board_drives_the_emulated_pico_over_tcp(tmp_path):
         cfg = json.load(f)
     cfg["boot_vent_s"] = BOOT_VENT_S
     board.write_text(json.dumps(cfg))
-    proc, url = _serve("pico", tmp_path, "--board-file", str(board))
+    proc, url = _serve("pico", tmp_path, "--board-file", str(board), "--compile")
     try:
         _booted(url)
         # each command a fresh link: its answers are waited for on the board's clock,

@@ -25,6 +25,10 @@ def _listen_addr(value, option="--listen", example="127.0.0.1:5760"):
                    "of real time).")
 @click.option("--board-file", default="pico_ads1115", show_default=True,
               help="With --board pico: a shipped board (pico_ads1115) or a board file.")
+@click.option("--compile", "compile_", is_flag=True,
+              help="With --board pico: boot the tree `sorx deploy --compile` writes (the "
+                   "modules as .mpy: on the emulated Pico its boot reaches the firmware "
+                   "in about 0.8 s of its time, from source in about 5).")
 @click.option("--flash", "flash_path", type=click.Path(dir_okay=False), default=None,
               help="With --board pico: the Pico's file system lives in this littlefs image "
                    "(a blank flash, formatted by MicroPython, if the file does not exist), "
@@ -54,7 +58,7 @@ def _listen_addr(value, option="--listen", example="127.0.0.1:5760"):
 @click.option("--record", "record_path", type=click.Path(dir_okay=False), default=None,
               help="MCAP of the twin's pose, true chamber pressures and gait.")
 @click.pass_obj
-def serve_cmd(obj, board_kind, board_file, flash_path, listen, seed, speed, natnet_addr,
+def serve_cmd(obj, board_kind, board_file, compile_, flash_path, listen, seed, speed, natnet_addr,
               natnet_version, natnet_multicast, start_heading_deg, robot_path, foxglove_addr,
               record_path):
     """Serve the twin as a serial device: `sorx board --port socket://HOST:PORT ...`
@@ -102,11 +106,14 @@ def serve_cmd(obj, board_kind, board_file, flash_path, listen, seed, speed, natn
     start = (0.0, 0.0, math.radians(start_heading_deg))
     if flash_path is not None and board_kind != "pico":
         raise click.BadParameter("goes with --board pico", param_hint="--flash")
+    if compile_ and board_kind != "pico":
+        raise click.BadParameter("goes with --board pico", param_hint="--compile")
     if board_kind == "pico":
         from sorx.sim2d.pico.board import EmulatorError
         try:
             from sorx.desktop import deploy
-            tree, _ = deploy.staged_tree(board_file, obj.calibration_path)
+            tree, _ = deploy.staged_tree(board_file, obj.calibration_path,
+                                         compile_=compile_)
             if flash_path is not None:
                 from sorx.sim2d.pico.flash_twin import FlashPicoTwin
                 device = FlashPicoTwin(flash_path, tree, seed, robot=robot, start=start,
