@@ -50,7 +50,8 @@ _PULSE_MAX = const(10)            # the longest pulse of a vent near atmosphere,
 _CLOSE_LEAD_TICKS = const(2)
 _TICKS_HALF = const(0x20000000)     # (sorx.ticks': the wrap, inlined in update)
 # a path is judged not to follow only after this many fresh readings in its window as
-# well as follow_us, or on a reading this many ticks old (a bus that stopped): a board
+# well as follow_us, at a fresh one, or on a reading older than this many ticks (a bus
+# that stopped): a board
 # whose ticks overrun reads each input less often, and a window of old readings cannot
 # show the chamber moving (the emulated Pico's walk at 20-25 ms a tick: a vent whose
 # reading lagged 5 kPa behind its emptying chamber)
@@ -339,8 +340,11 @@ class PressureController:
                             self.any_followed = 1
                         elif f_fresh[i] < _FOLLOW_FRESH and not (age[i] and since[i]):
                             f_fresh[i] += 1             # a fresh reading in the window
-                        if moved < follow_pa and (f_fresh[i] >= _FOLLOW_FRESH
-                                                  or age[i] >= _FOLLOW_FRESH):
+                        # (judged at a fresh reading: on the board's schedule one up to
+                        # 4 ticks old spans that much less of the window, and on slow
+                        # ticks that is 120 ms of a healthy vent, shared 4 ways)
+                        if moved < follow_pa and ((f_fresh[i] >= _FOLLOW_FRESH and age[i] <= 1)
+                                                  or age[i] > _FOLLOW_FRESH):
                             el = now_us - f_start[i]    # (ticks_diff, inlined)
                             if el >= _TICKS_HALF:
                                 el = el - _TICKS_HALF - _TICKS_HALF

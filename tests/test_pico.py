@@ -151,7 +151,9 @@ def test_a_channel_follows_over_i2c_and_link_loss_vents_it(pico):
     # give or take the one in flight at either end of the window
     assert abs(bus["starts"] - 3 * bus["conversions"]) <= 2 * 3
     bit_us = (125000000 + 200000) // 400000 / 125.0
-    assert abs(bus["bus_us"] / bus["conversions"] - 86 * bit_us) < 0.5
+    # (the bus time of a conversion in flight at either end of the window too: 86 bits
+    # each; a bit more or less a conversion would be 229 x 2.5 us off)
+    assert abs(bus["bus_us"] - 86 * bit_us * bus["conversions"]) <= 2 * 86 * bit_us
     plant = pico.pt.twin.plant.pressure_kpa
     assert 15.0 < plant[2] < 25.0                       # the twin's chamber followed
     last = pico.telemetry()[-1]

@@ -37,3 +37,27 @@ def test_a_healthy_robot_with_a_60_ms_tick_every_tenth_latches_no_fault(seed, ga
     b.run(5.0)
     assert not any(b.core.safety.fault), list(b.core.safety.fault)
     assert max(b.peak_kpa) <= 38.0
+
+
+def test_a_healthy_walk_on_the_emulated_picos_overrunning_ticks_latches_no_fault():
+    """The emulated Pico's walk (tests/test_pico.py: a 2 s cycle at 132 mm) ticks at
+    20-30 ms on the board's sampling schedule; its controller judged a vent's follow
+    on a reading up to 4 ticks (120 ms) old, which spans that much less of the window,
+    and latched a false SENSOR fault (a chamber at its shut then ended the walk)."""
+    from sorx import calibration
+    b = F.Bench(seed=2, cal=calibration.load(overrides={"gait": {"phase_s": 2.0}}))
+    b.send(P.SET_GAIT, gait=gaits.WALK, height_mm=132)
+    tw = b.tw
+    real = tw.step
+    n = [0]
+
+    def step():                 # ticks of 20 ms and 40 ms in turn, the clock through them
+        n[0] += 1
+        for _ in range(1 if n[0] % 2 else 3):
+            tw.clock.advance_us(tw.tick_us)
+            tw.plant.step(tw._dt_s)
+        return real()
+    tw.step = step
+    b.run(2.0)                  # 200 board ticks, 6 s
+    assert not any(b.core.safety.fault), list(b.core.safety.fault)
+    assert max(b.peak_kpa) <= 38.0
