@@ -155,6 +155,8 @@ def flatten(report):
         if isinstance(v, dict):
             for kk, vv in v.items():
                 out["%s.%s" % (k, kk)] = vv
+        elif isinstance(v, list):
+            out[k] = json.dumps(v)          # one cell (e.g. lowered_to_turn's stretches)
         else:
             out[k] = v
     return out

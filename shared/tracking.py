@@ -142,6 +142,11 @@ class Run:
             report["_peaks"] = peaks
         learner = getattr(self.trk, "learner", None)
         report["rate_estimates"] = None if learner is None else learner.report()
+        # where the tracker lowered the body to turn (sorx.turn_heights): the path's
+        # stretch, m of progress, and the height there
+        report["lowered_to_turn"] = [
+            {"from_m": round(lo, 3), "to_m": round(hi, 3), "height_mm": round(h, 1)}
+            for lo, hi, h in getattr(self.trk, "turn_windows", None) or ()]
         report["_trace"] = {"e": self.e, "xy": self.xy, "z": self.z[::10],
                             "rates": self.rates}
         return report

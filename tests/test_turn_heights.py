@@ -103,6 +103,9 @@ def test_drawn_corners_and_u_turns_at_any_height_reach_their_end(kind, u, side, 
     b = S.turning_bound_m(m, kind, angle_deg=v, radius_m=v)
     assert r["reached_end"], (r["stop_reason"], h)
     assert r["distance_m"]["max"] <= max(1.6 * b, 0.12), (r["distance_m"]["max"], b, h)
+    # the report says where the body went down, and to what height
+    assert [(w["from_m"], w["to_m"], w["height_mm"]) for w in r["lowered_to_turn"]] == [
+        (round(lo, 3), round(hi, 3), round(hh, 1)) for lo, hi, hh in wins]
 
 
 def test_a_bending_path_high_up_is_followed_lower_down(model):

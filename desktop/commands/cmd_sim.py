@@ -279,6 +279,10 @@ def run_cmd(obj, scenario, path_file, tracker, end_rule, end_tolerance_m, start_
                      "right %.2f (%d cycles used, %d rejected)" % (
                          est["walk_factor"], est["left_factor"], est["right_factor"],
                          sum(est["updates"].values()), est["rejected"]))
+    for w in report.get("lowered_to_turn") or ():
+        lines.append("lowered the body to %.1f mm to turn from %.2f to %.2f m along the path "
+                     "(--keep-height holds the path's height)" % (
+                         w["height_mm"], w["from_m"], w["to_m"]))
     if "height_peak_error_mm" in report:
         h = report["height_peak_error_mm"]
         lines.append("peak height error %.2f +/- %.2f mm (paper -1.474 +/- 2.245)" % (
