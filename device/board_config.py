@@ -179,7 +179,7 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
     left below the tolerance (under vacuum at power-on) fails the zero check instead.
     Returns the channels (0-based) still venting when the time ran out."""
     vin, pin_, vout, pout, n_valves, n_pumps = actuator_map(cfg)
-    tol = int(cfg["transfer"].get("zero_tol_kpa", 2.5) * 1000)
+    open_pa, close_pa = vent_band_pa(cfg)
     p = array("i", [0] * 8)      # (an int array, as the core's: the HAL's conversion fills it)
     down = [0] * 8
     valves = bytearray(n_valves)
@@ -200,8 +200,8 @@ def boot_vent(hal, cfg, sleep_ms, invalid_pa=-(1 << 29)):
                 # a bus error): nothing is run on it
                 d = 1 if over is not None and over(ch) else 0
             elif not d:
-                d = 1 if v > tol // 2 else 0
-            elif v <= tol // 4:
+                d = 1 if v > open_pa else 0
+            elif v <= close_pa:
                 d = 0                 # near atmosphere: the valves' delay ends it there
             down[ch] = d
             valves[vout[ch]] = d
@@ -234,6 +234,20 @@ def actuator_map(cfg):
     from sorx.pressure_control import default_actuator_map
     vin, pin_, vout, pout, nv, npumps = default_actuator_map(8)
     return (vin, cfg.get("pump_in", pin_), vout, cfg.get("pump_out", pout), nv, npumps)
+
+
+def rails_v(cfg):
+    """The sensor's valid output band at the ADC, V (the board file's, or 50 mV inside
+    the full scale): a reading outside it is no reading."""
+    return cfg.get("rails_v", (0.05, cfg["sensors"]["full_scale_v"] - 0.05))
+
+
+def vent_band_pa(cfg):
+    """(open, close) Pa for a vent before the zero: a chamber read more than half
+    transfer.zero_tol_kpa above atmosphere has its vacuum path run until it reads
+    within a quarter of it (boot_vent, and boot_guard before it)."""
+    tol = int(cfg["transfer"].get("zero_tol_kpa", 2.5) * 1000)
+    return tol // 2, tol // 4
 
 
 class CountsToPa:

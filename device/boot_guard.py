@@ -16,7 +16,7 @@ import machine
 import time
 
 from ads1115 import ADS1115
-from board_config import CountsToPa
+from board_config import CountsToPa, rails_v, vent_band_pa
 
 # every 20 ms: each ADS1115 input fresh every 80 ms (four inputs a chip, one a poll);
 # its interrupt costs main.py's imports some 5 % of the CPU
@@ -50,11 +50,9 @@ class Guard:
             counts = 65535
         self._val, self._ok, self._age, self._inp = val, ok, age, inp
         t = cfg["transfer"]
-        rails = cfg.get("rails_v", (0.05, s["full_scale_v"] - 0.05))
-        self.conv = CountsToPa(s["full_scale_v"], counts, t["kpa_per_volt"], rails,
+        self.conv = CountsToPa(s["full_scale_v"], counts, t["kpa_per_volt"], rails_v(cfg),
                                -(1 << 29), t.get("zero_v"), t.get("zero_tol_kpa", 2.5))
-        tol = int(t.get("zero_tol_kpa", 2.5) * 1000)
-        self.open_pa, self.close_pa = tol // 2, tol // 4
+        self.open_pa, self.close_pa = vent_band_pa(cfg)
         # the core's map (board_config.actuator_map): channel i's vacuum valve is the
         # board file's valve 2i+1; its vacuum pump pump_out[i] (the default map's only
         # where the board file has none: that import costs the core's modules here)

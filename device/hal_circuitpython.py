@@ -4,6 +4,7 @@ via a small adapter) for the sensors; usb_cdc's data port as the host stream."""
 import board
 import digitalio
 
+from board_config import rails_v
 from pressure_sensors import PressureSensors
 from sorx.ticks import ticks_add
 
@@ -63,7 +64,7 @@ class CircuitPythonHAL:
         self.valve_pins = [out(p) for p in cfg["valves"]]
         self.pump_pins = [out(p) for p in cfg["pumps"]]
         s = cfg["sensors"]
-        rails = cfg.get("rails_v", (0.05, s["full_scale_v"] - 0.05))
+        rails = rails_v(cfg)
         bus, reads = None, None
         if s["kind"] == "ads1115":
             bus = _I2CMem(board.I2C())

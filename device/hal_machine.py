@@ -6,6 +6,7 @@ integer pascals (sorx.safety.INVALID_PA for a sensor at a rail or off the bus).
 """
 import machine
 
+from board_config import rails_v
 from pressure_sensors import PressureSensors
 
 
@@ -28,7 +29,7 @@ class MachineHAL:
         self._valves = bytearray(len(self.valve_pins))
         self._pumps = bytearray(len(self.pump_pins))
         s = cfg["sensors"]
-        rails = cfg.get("rails_v", (0.05, s["full_scale_v"] - 0.05))
+        rails = rails_v(cfg)
         bus, reads = None, None
         if s["kind"] == "ads1115":
             i = s.get("i2c", {})

@@ -310,19 +310,26 @@ print('CODEC-CHECK', runs, bad)
 """
 
 
-@pytest.mark.xdist_group("pico")   # the module's one booted board, in order
-def test_the_boards_viper_codec_equals_the_cores_on_random_inputs(pico):
-    if b"REPL is free" not in pico.text:          # run on its own: STOP first
+def _at_the_repl(pico, script, tag):
+    """Run `script` at the REPL of the board the STOP above freed (STOP first if the
+    test runs on its own); the words its `tag` line prints after the tag."""
+    if b"REPL is free" not in pico.text:
         pico.send(P.STOP)
         pico.run(600, heartbeat=False, until=lambda h: b"REPL is free" in h.text)
     seen = len(pico.text)
-    pico.pt.write(b"\r\nexec(%s)\r\n" % repr(CODEC_CHECK).encode())
-    pico.run(3000, heartbeat=False, until=lambda h: b"CODEC-CHECK " in h.text[seen:]
-             and b"\n" in h.text[h.text.index(b"CODEC-CHECK ", seen):])
+    mark = tag.encode() + b" "
+    pico.pt.write(b"\r\nexec(%s)\r\n" % repr(script).encode())
+    pico.run(3000, heartbeat=False, until=lambda h: mark in h.text[seen:]
+             and b"\n" in h.text[h.text.index(mark, seen):])
     out = pico.text[seen:].decode("latin1")
     assert "Traceback" not in out, out[-600:]
-    line = out[out.index("CODEC-CHECK "):].split("\n")[0].split()
-    assert line[1:] == ["40", "0"], out[-600:]
+    return out[out.index(tag + " "):].split("\n")[0].split()[1:], out
+
+
+@pytest.mark.xdist_group("pico")   # the module's one booted board, in order
+def test_the_boards_viper_codec_equals_the_cores_on_random_inputs(pico):
+    words, out = _at_the_repl(pico, CODEC_CHECK, "CODEC-CHECK")
+    assert words == ["40", "0"], out[-600:]
 
 
 # device/fast_sensors.py's viper ageing and conversion against ADS1115.age and
@@ -389,17 +396,8 @@ print('SENSOR-CHECK', runs, bad, fast is not None)
 
 @pytest.mark.xdist_group("pico")   # the module's one booted board, in order
 def test_the_boards_viper_sensor_conversion_equals_the_plain_one(pico):
-    if b"REPL is free" not in pico.text:          # run on its own: STOP first
-        pico.send(P.STOP)
-        pico.run(600, heartbeat=False, until=lambda h: b"REPL is free" in h.text)
-    seen = len(pico.text)
-    pico.pt.write(b"\r\nexec(%s)\r\n" % repr(SENSOR_CHECK).encode())
-    pico.run(3000, heartbeat=False, until=lambda h: b"SENSOR-CHECK " in h.text[seen:]
-             and b"\n" in h.text[h.text.index(b"SENSOR-CHECK ", seen):])
-    out = pico.text[seen:].decode("latin1")
-    assert "Traceback" not in out, out[-600:]
-    line = out[out.index("SENSOR-CHECK "):].split("\n")[0].split()
-    assert line[1:] == ["20", "0", "True"], out[-600:]
+    words, out = _at_the_repl(pico, SENSOR_CHECK, "SENSOR-CHECK")
+    assert words == ["20", "0", "True"], out[-600:]
 
 
 def _serve(board, tmp_path, *extra):

@@ -25,6 +25,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import tree_import
 tree_import.install()
+import cli
 from sorx import gaits, protocol as P, messages as M
 from sorx.safety import INVALID_PA
 from sorx.sim2d.faults import Bench, ghost_pump, wrap_cmd, wrap_read, drifting_offset, late_readings
@@ -822,26 +823,7 @@ CASES = [
 
 
 def main(argv):
-    if not argv:
-        for f, a in CASES:
-            try:
-                f(*a)
-            except Exception as e:  # noqa: BLE001 - a traceback is a finding
-                import traceback
-                traceback.print_exc()
-                print("%s%r: TRACEBACK %s" % (f.__name__, a, e))
-        print("%d cases, %d over %.0f kPa" % (len(RESULTS), sum(1 for r in RESULTS if r[2]), CLAIM))
-        return
-    name, args = argv[0], []
-    for a in argv[1:]:
-        try:
-            args.append(int(a))
-        except ValueError:
-            try:
-                args.append(float(a))
-            except ValueError:
-                args.append(a)
-    globals()[name](*args)
+    cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2])
 
 
 if __name__ == "__main__":

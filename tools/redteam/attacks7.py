@@ -53,6 +53,8 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import tree_import
 tree_import.install()
+import attacks6
+import cli
 from sorx import gaits, protocol as P, messages as M
 from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
 from sorx.safety import INVALID_PA
@@ -246,24 +248,14 @@ ACTS = ["walk", "left", "right", "stand", "hold", "hold1", "teleop", "varheight"
 
 
 def activity(b, what, r=None):
-    if what == "walk":
-        b.walk()
-    elif what in ("left", "right"):
-        b.send(P.SET_GAIT, gait=gaits.LEFT if what == "left" else gaits.RIGHT, height_mm=0)
-    elif what == "stand":
-        b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=136)
-    elif what == "hold":
-        b.channel(5, 25)
-    elif what == "hold1":
-        b.channel(1, 25)
-    elif what == "teleop":
-        for ch in (5, 6, 1):
-            b.channel(ch, 30)
-    elif what == "varheight":
+    """attacks6's activities, and a walk at 122 mm and two chambers at a vacuum rest."""
+    if what == "varheight":
         b.send(P.SET_GAIT, gait=gaits.WALK, height_mm=122)
     elif what == "depress":
         b.channel(5, -20, mode=DEPRESSURIZE)
         b.channel(2, -20, mode=DEPRESSURIZE)
+    else:
+        attacks6.activity(b, what)
 
 
 def follow_up(b, what, secs, r):
@@ -995,26 +987,7 @@ def stuck_dropout(prob=0.5, ch=5, what="walk", at_s=2.0, run_s=8.0, seed=0):
 
 
 def main(argv):
-    if not argv:
-        for f, a in CASES:
-            try:
-                f(*a)
-            except Exception as e:  # noqa: BLE001 - a traceback is a finding
-                import traceback
-                traceback.print_exc()
-                print("%s%r: TRACEBACK %s" % (f.__name__, a, e))
-        print("%d cases, %d over %.0f kPa" % (len(RESULTS), sum(1 for r in RESULTS if r[2].startswith("BREAK")), CLAIM))
-        return
-    name, args = argv[0], []
-    for a in argv[1:]:
-        try:
-            args.append(int(a))
-        except ValueError:
-            try:
-                args.append(float(a))
-            except ValueError:
-                args.append(a)
-    globals()[name](*args)
+    cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
 
 
 CASES = [
