@@ -123,6 +123,12 @@ _HOLD_W = const(128)
 _HOLD_PA = const(250)
 _HOLD_MIN_PA = const(5000)     # below it the leak's share is too small to matter
 _HOLD_LOW_PA = const(1000)     # a window's mean, less this, bounds the chamber below
+# the windows' time as their ticks took it (hold_ta, hold_tb: the leak counts over the
+# time the window spanned, not its ticks at the last one's length: a 10 ms tick judging
+# windows with 40 ms ticks among them allowed a healthy chamber 57 % of its leak,
+# tools/redteam/attacks6.py healthy 20 0 3 4: 5 of 20 robots faulted); a window
+# longer than this (ticks of 39 ms on average, or a gap) is not judged
+_HOLD_MAX_MS = const(5000)
 _SINK_TICKS = const(8)         # lead_s at 100 Hz (see sink_n)
 _LOW_WAIT = const(5)           # ticks after a vacuum path closes (its valves' delay),
                                # then a fresh reading (age_ticks), not one taken before
@@ -305,6 +311,12 @@ class Safety:
         # every _VL_CK_TICKS ticks (vl_ck: the ticks since the last): a reading that falls
         # faster than the fastest vent over any such stretch is not the chamber's
         self.vl_ck = byte_array(n)
+        # the ticks the path has been open (at most 255): a reading older than that shows
+        # the chamber before the path opened, where it stood at the bound's start, not a
+        # vent's fall higher (a reading 4 ticks old behind a 40 ms tick as a vent opened:
+        # the bound rose 6 ticks' fall above its start, past a healthy reading:
+        # tools/redteam/attacks6.py healthy 20 0 3 4, seed 8)
+        self.vl_k = byte_array(n)
         # a fill's readings lag its chamber (up to age_ticks and the valves' delay:
         # 3 kPa at the end of a fill to 30 kPa), so the lower bound they raise ends
         # that far below it; the first fresh reading _LOW_WAIT ticks after the fill
@@ -386,6 +398,8 @@ class Safety:
         self.hold_a = int_array(n)          # the sums of the two windows' readings
         self.hold_b = int_array(n)
         self.hold_f = int_array(n)          # the fresh readings in the second window
+        self.hold_ta = int_array(n)         # the two windows' time, ms (see _HOLD_MAX_MS)
+        self.hold_tb = int_array(n)
         for i in range(n):
             self.low_pa[i] = 0     # the twin's chambers start at atmosphere (a board: unproven)
         for i in range(n):
@@ -1131,6 +1145,12 @@ class Safety:
             s = b
             b = self._vent_down(i, dt, n)       # (see vl_pa)
             a = ctrl.age_ticks[i]
+            k = self.vl_k[i]
+            if k < 255:
+                k += 1
+                self.vl_k[i] = k
+            if a > k:
+                a = k                           # (see vl_k)
             if a and b != _NO_LOW:
                 # a reading `a` ticks old shows the chamber then, when the bound stood
                 # a ticks' fall higher (the smaller of the fastest's there and here)
@@ -1165,6 +1185,12 @@ class Safety:
             # from here, lead_s at the fastest (the valves' delay at the old share, the
             # step the reading takes as the flow starts in its tube)
             self.vw_max_pa[i] = 2 * self.follow_pa + hi_r * self.lead_us // 1000 // n
+            # (a reading older than lead_s, slow ticks among its age's, showed the chamber
+            # before that: the rest of its age at the fastest too; ticks of 30, 30 and 40
+            # ms, a reading 4 ticks old: attacks6.py pico_walks' 30,30,40 seed 1)
+            t = self._aged(dt, ctrl.age_ticks[i]) - self.lead_us
+            if t > 0:
+                self.vw_max_pa[i] += hi_r * (t // 1000) // n
             self.vw_on[i] = 2
             self.vw_n[i] = n
             self.vw_pa[i] = v
@@ -1225,6 +1251,7 @@ class Safety:
         follow step (unknown for an unproven or faulted chamber)."""
         self.vl_up[i] = 0
         self.vl_ck[i] = 0
+        self.vl_k[i] = 0
         self.vl_n[i] = 0
         self.vl_sh[i] = 0
         h = self.hi_pa[i]
@@ -1600,22 +1627,29 @@ class Safety:
                 else:
                     # its window means (see _HOLD_W)
                     k = hold_n[i]
+                    t = dt_ms if 0 <= dt_ms <= _HOLD_MAX_MS else _HOLD_MAX_MS + 1
                     if k < _HOLD_SKIP:
                         hold_a[i] = 0
                         hold_b[i] = 0
+                        self.hold_ta[i] = 0
+                        self.hold_tb[i] = 0
                         hold_n[i] = k + 1
                     elif k < _HOLD_SKIP + _HOLD_W:
                         hold_a[i] += v
                         hold_n[i] = k + 1
                         hold_f[i] = 0
+                        t += self.hold_ta[i]
+                        self.hold_ta[i] = t if t <= _HOLD_MAX_MS else _HOLD_MAX_MS + 1
                     else:
                         hold_b[i] += v
                         if age[i] <= 1:
                             hold_f[i] += 1
+                        t += self.hold_tb[i]
+                        self.hold_tb[i] = t if t <= _HOLD_MAX_MS else _HOLD_MAX_MS + 1
                         if k < _HOLD_SKIP + _HOLD_W + _HOLD_W - 1:
                             hold_n[i] = k + 1
                         else:
-                            self._hold(i, dt_ms)
+                            self._hold(i)
 
     def _shut(self, i, v, dt, sag_on):
         """Channel i shut (its paths closed, its fill pump off), its reading v
@@ -1673,18 +1707,25 @@ class Safety:
             _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
         return latched
 
-    def _hold(self, i, dt_ms):
+    def _hold(self, i):
         """Two windows of a closed chamber's readings are in: compare their means."""
         a = self.hold_a[i] // _HOLD_W
         b = self.hold_b[i] // _HOLD_W
-        # the fastest leak over one window (as a tick lasts now)
-        el = _HOLD_W * dt_ms if dt_ms >= 0 else _LEAK_MAX_MS
+        # the fastest leak over one window (the longer of the two, as their ticks took it)
+        el = self.hold_ta[i]
+        if self.hold_tb[i] > el:
+            el = self.hold_tb[i]
+        if el > _HOLD_MAX_MS:
+            self.hold_n[i] = 0                  # (not judged: see _HOLD_MAX_MS)
+            return
         # the means' noise grows as the square root of how few readings were fresh
         q = (_HOLD_W << 8) // (self.hold_f[i] or 1)
         r = 16
         while r * r < q:
             r += 1
-        if a - b > a * el // self.leak_ms[i] + _HOLD_PA * r // 16:
+        # (el / 4: a * el stays a small int up to plausible_kpa's 200 kPa)
+        leak = a * (el >> 2) // (self.leak_ms[i] >> 2)
+        if a - b > leak + _HOLD_PA * r // 16:
             # closed, it read falling faster than any chamber leaks: its reading
             # drifts (the chamber may be above what it reads)
             self.sensor_fault(i)
@@ -1693,12 +1734,18 @@ class Safety:
             return
         # the window's mean is a close lower bound (its noise and half a window's
         # leak below it)
+        # (and a longer window's longer half of a leak than 100 Hz ticks' window)
         b -= _HOLD_LOW_PA
+        k = el - _HOLD_W * (self.tick_us // 1000)
+        if k > 0:
+            b -= leak * k // (el + el)
         if b > self.low_pa[i]:
             self.low_pa[i] = b
         self.hold_a[i] = self.hold_b[i]
         self.hold_b[i] = 0
         self.hold_f[i] = 0
+        self.hold_ta[i] = self.hold_tb[i]
+        self.hold_tb[i] = 0
         self.hold_n[i] = _HOLD_SKIP + _HOLD_W
 
     def _suspect_pump(self, i, j, real_pa):

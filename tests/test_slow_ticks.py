@@ -3,10 +3,16 @@ a tick that runs long gives every check a longer interval, and the readings' age
 counted in ticks, then spans more time; the checks count the time the last ticks
 took (Safety._aged, _slow_us) and a shut chamber's wait lasts lead_s in ticks too,
 so no healthy chamber is faulted (tools/redteam/attacks6.py healthy 10 0 5 10: 6 of
-10 robots faulted without it, none with it)."""
+10 robots faulted without it, none with it). A closed chamber's leak counts over the time
+its hold windows spanned, and a vent's bound from below ages a reading over at most the
+ticks its path has been open (attacks6.py healthy 20 0 3 4 and pico_walks: 6 of 20 and 3
+of 48 robots faulted without them, none with them); the faults those checks exist for
+are still caught on the same ticks."""
 import pytest
+from hypothesis import example, given, settings, strategies as st
 
-from sorx import gaits, protocol as P
+from sorx import calibration, gaits, protocol as P
+from sorx.safety import FAULT_SENSOR, INVALID_PA
 from sorx.sim2d import faults as F
 
 
@@ -61,3 +67,119 @@ def test_a_healthy_walk_on_the_emulated_picos_overrunning_ticks_latches_no_fault
     b.run(2.0)                  # 200 board ticks, 6 s
     assert not any(b.core.safety.fault), list(b.core.safety.fault)
     assert max(b.peak_kpa) <= 38.0
+
+
+def _ticks(b, extra):
+    """Board tick k hangs extra[k % len(extra)] periods inside a HAL call (its clock
+    and the plant running through it, the pins held): 10 ms ticks with 20-40 ms ones
+    among them, as the emulated Pico's."""
+    tw = b.tw
+    real = tw.step
+    n = [0]
+
+    def step():
+        for _ in range(extra[n[0] % len(extra)]):
+            tw.clock.advance_us(tw.tick_us)
+            tw.plant.step(tw._dt_s)
+            for q in range(8):
+                b.peak_kpa[q] = max(b.peak_kpa[q], tw.plant.pressure_kpa[q])
+        n[0] += 1
+        return real()
+    tw.step = step
+
+
+def _start(what, seed):
+    if what == "pico_walk":         # (tests/test_pico.py's walk: a 2 s cycle at 132 mm)
+        b = F.Bench(seed=seed, cal=calibration.load(overrides={"gait": {"phase_s": 2.0}}))
+        b.send(P.SET_GAIT, gait=gaits.WALK, height_mm=132)
+    else:
+        b = F.Bench(seed=seed)
+        if what in ("hold5", "hold1"):
+            b.channel(5 if what == "hold5" else 1, 33)      # and it holds there
+        else:
+            b.send(P.SET_GAIT, gait=gaits.LEFT if what == "left" else gaits.WALK,
+                   height_mm=0)
+    return b
+
+
+@settings(max_examples=6, deadline=None, derandomize=True)
+@given(what=st.sampled_from(["hold5", "hold1", "walk", "left", "pico_walk"]),
+       seed=st.integers(0, 30),
+       extra=st.lists(st.integers(0, 3), min_size=1, max_size=4).filter(any))
+@example(what="hold5", seed=0, extra=[0, 0, 0, 3])      # _hold: 30.1 kPa true
+@example(what="left", seed=8, extra=[0, 0, 0, 3])       # _vent_low, tick 572
+@example(what="pico_walk", seed=2, extra=[3, 1])        # _vent_low, tick 5
+def test_a_healthy_robot_on_slow_ticks_latches_no_fault(what, seed, extra):
+    """Ticks of 10-40 ms in any repeating pattern (each under the watchdog): a healthy
+    robot holding, walking or turning latches no fault. The examples faulted on main:
+    a hold's leak counted as 128 ticks of the judging tick's 10 ms (the window spanned
+    2.2 s); a vent's bound from below raised by a reading's age of 4 ticks (70 ms with
+    a 40 ms tick) as its path opened, 6 ticks' fall above where the chamber stood."""
+    b = _start(what, seed)
+    _ticks(b, extra)
+    b.run(6.0)                      # 600 board ticks
+    assert not any(b.core.safety.fault), list(b.core.safety.fault)
+    assert max(b.peak_kpa) <= 38.0
+
+
+def _drift(b, ch, kpa_s):
+    """ch's reading drifts kpa_s per second of the board's clock from now on."""
+    read = b.hal.read_pressures_pa
+    clk = b.tw.clock
+    t0 = clk.ticks_us()
+
+    def f(out):
+        read(out)
+        if out[ch - 1] != INVALID_PA:
+            out[ch - 1] += int(kpa_s * (clk.ticks_us() - t0) / 1000)
+    b.hal.read_pressures_pa = f
+
+
+def _latched_by(b, name):
+    """Record the Safety method that called sensor_fault (the check that latched it)."""
+    import sys
+    saf = b.core.safety
+    real = saf.sensor_fault
+    seen = []
+
+    def f(i):
+        seen.append((i + 1, sys._getframe(1).f_code.co_name))
+        return real(i)
+    saf.sensor_fault = f
+    return seen
+
+
+def test_a_sensor_drifting_down_while_holding_on_slow_ticks_is_still_distrusted():
+    """The hold check's own fault (tests/test_redteam.py: 0.3 kPa/s down while ch5 holds
+    33 kPa, 39.2 kPa true without it), every 4th tick 40 ms: the windows' leak counts
+    their time, and the drift still shows."""
+    b = F.Bench()
+    seen = _latched_by(b, "sensor_fault")
+    _ticks(b, (0, 0, 0, 3))
+    _drift(b, 5, -0.3)
+    b.channel(5, 33)
+    b.run(8.0)
+    assert b.core.safety.fault[4] == FAULT_SENSOR and (5, "_hold") in seen, seen
+    assert b.peak_kpa[4] <= 38.0
+
+
+@pytest.mark.parametrize("extra", [(0, 0, 0, 3), (3, 1)])
+def test_an_offset_that_comes_in_as_a_vent_opens_on_slow_ticks_is_still_distrusted(extra):
+    """The vent's bound from below's own fault (tests/test_redteam.py: ch5 held at 30
+    kPa, VENT, -10 kPa at 150 kPa/s as the path opens: 41.1 kPa true at the next 33 kPa
+    command without it), on slow ticks: _vent_low still latches it."""
+    b = F.Bench()
+    seen = _latched_by(b, "sensor_fault")
+    _ticks(b, extra)
+    b.channel(5, 30)
+    b.run(1.5)
+    start = F.drifting_offset(b, 5, -150.0, -10.0)
+    b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    start()
+    b.run(1.0)
+    b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+    b.run(0.05)
+    b.channel(5, 33)
+    b.run(1.5)
+    assert b.core.safety.fault[4] == FAULT_SENSOR and (5, "_vent_low") in seen, seen
+    assert b.peak_kpa[4] <= 38.0

@@ -16,7 +16,8 @@ rail is skipped by the boot vent), gain_on_hold / gain_on_hold_sweep / pico_gain
 (one sensor's gain drops while a two-leg chamber holds), weak_ghost with a gain (a slow
 air source the board cannot see, behind a gain that passes for healthy), relief_then
 (link loss / VENT at the start of a relief). Healthy robots faulted: healthy N SEED
-EXTRA EVERY (occasional slow ticks), cal_healthy CAL SEEDS (a calibration's edges,
+EXTRA EVERY (occasional slow ticks), pico_walks N (walks on the emulated Pico's tick
+patterns), cal_healthy CAL SEEDS (a calibration's edges,
 e.g. `cal_healthy floors 2`: lead_s, follow_kpa and fill_stall_kpa at once), cal_edge (lead_s 0, follow_kpa 0.2, fill_stall_kpa
 500, all accepted by the loader).
 """
@@ -787,6 +788,50 @@ def healthy(n=20, first=0, extra=0, every=1, secs=12.0):
             bad.append((s, what, faults_of(b), round(max(b.peak_kpa), 1)))
     print("healthy %d from %d slow +%d every %d: %d faulted: %s" % (n, first, extra, every,
                                                                    len(bad), bad))
+
+
+# the emulated Pico's tick patterns (board ticks of 10 ms periods): its walk ticks at
+# 20-30 ms on the board's sampling schedule, some ticks 40 ms
+PICO_PATTERNS = {"20,40": (1, 3), "40,20": (3, 1), "10,10,10,40": (0, 0, 0, 3),
+                 "30,30,40": (2, 2, 3)}
+
+
+def tick_pattern(b, extra):
+    """Tick k hangs extra[k % len(extra)] periods inside a HAL call, the board's clock and
+    the plant running through it."""
+    tw = b.tw
+    real = tw.step
+    n = [0]
+
+    def step_once():
+        for _ in range(extra[n[0] % len(extra)]):
+            tw.clock.advance_us(tw.tick_us)
+            tw.plant.step(tw._dt_s)
+            for q in range(8):
+                b.peak_kpa[q] = max(b.peak_kpa[q], tw.plant.pressure_kpa[q])
+        n[0] += 1
+        return real()
+    tw.step = step_once
+
+
+def pico_walks(n=12, first=0, ticks=200):
+    """Healthy robots (seeds) walking as the emulated Pico does (tests/test_pico.py: a
+    2 s cycle at 132 mm), on each of PICO_PATTERNS for `ticks` board ticks: any fault is
+    a false fault."""
+    from sorx import calibration
+    bad = []
+    runs = 0
+    for name, extra in sorted(PICO_PATTERNS.items()):
+        for s in range(first, first + n):
+            b = Bench(seed=s, cal=calibration.load(overrides={"gait": {"phase_s": 2.0}}))
+            b.send(P.SET_GAIT, gait=gaits.WALK, height_mm=132)
+            tick_pattern(b, extra)
+            b.run(ticks * 0.01)
+            runs += 1
+            if any(faults_of(b)) or max(b.peak_kpa) > CLAIM:
+                bad.append((s, name, faults_of(b), round(max(b.peak_kpa), 1)))
+    print("pico_walks %d seeds x %d tick patterns: %d of %d faulted: %s" % (
+        n, len(PICO_PATTERNS), len(bad), runs, bad))
 
 
 CASES = [
