@@ -32,24 +32,30 @@ def check_out_dir(path, option):
         raise click.BadParameter("%s cannot be written" % path, param_hint=option)
 
 
-def check_height(cal, height_mm):
-    """Refuse a --height the robot cannot reach (at roll 0); returns (lo, hi) mm."""
-    from sorx.pose import height_range_mm
+def check_height(cal, height_mm, walking=False, option="--height"):
+    """Refuse a --height the robot cannot reach (at roll 0), and with `walking` one it
+    does not walk at (sorx.pose.walkable_range_mm: the board refuses those too);
+    returns (lo, hi) mm reachable."""
+    from sorx.pose import height_range_mm, walkable_range_mm
     lo, hi = height_range_mm(cal)
     if height_mm is not None and not lo <= height_mm <= hi:
         raise click.BadParameter("%g mm is outside the reachable [%.1f, %.1f] mm (omit it "
                                  "for the calibration's gait height)" % (height_mm, lo, hi),
-                                 param_hint="--height")
+                                 param_hint=option)
+    h = cal.gait_height_mm if height_mm is None else height_mm
+    w_lo, w_hi = walkable_range_mm(cal)
+    if walking and not w_lo <= h <= w_hi:
+        raise click.BadParameter("%g mm is outside the walkable [%.1f, %.1f] mm (the robot "
+                                 "reaches it but barely walks there: gait.walkable_mm)"
+                                 % (h, w_lo, w_hi), param_hint=option)
     return lo, hi
 
 
 def height_ranges_mm(cal):
     """((lo, hi) reachable, (lo, hi) walkable) mm: the body heights (roll 0) both
     tripods reach, and of those the ones the robot walks at (gait.walkable_mm)."""
-    from sorx.pose import height_range_mm
-    lo = max(height_range_mm(cal, t)[0] for t in "AB")
-    hi = min(height_range_mm(cal, t)[1] for t in "AB")
-    return (lo, hi), (max(lo, cal.walkable_mm[0]), min(hi, cal.walkable_mm[1]))
+    from sorx.pose import reachable_range_mm, walkable_range_mm
+    return reachable_range_mm(cal), walkable_range_mm(cal)
 
 
 def check_path_heights(path, cal, where):

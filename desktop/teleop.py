@@ -141,6 +141,12 @@ class Teleop:
         lo, hi = height_range_mm(self.cal)
         return "reachable at roll 0 in this computer's calibration: [%.1f, %.1f] mm" % (lo, hi)
 
+    def _walk_hint(self):
+        from sorx.pose import walkable_range_mm
+        lo, hi = walkable_range_mm(self.cal)
+        return ("walkable at roll 0 in this computer's calibration: [%.1f, %.1f] mm"
+                % (lo, hi))
+
     def set_gait(self, name):
         h = self.height_mm if name in TABLE_GAITS else None
         r = self.roll_rad if name in TABLE_GAITS else 0.0
@@ -152,6 +158,9 @@ class Teleop:
             if "unreachable" in str(e) or "out_of_range" in str(e):
                 hint = " (%.1f mm, roll %.3f rad; %s)" % (self.height_mm, self.roll_rad,
                                                          self._height_hint())
+            elif "unwalkable" in str(e):
+                hint = " (%.1f mm; %s; the old pose goes on)" % (self.height_mm,
+                                                                 self._walk_hint())
             return self._say("%s%s" % (e, hint), True)
         self._record_cmd("ack", kind="set_gait", gait=name, height_mm=h)
         self.gait = name if name in TABLE_GAITS else None

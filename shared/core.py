@@ -18,7 +18,8 @@ time, their vacuum paths still open): those start in a relief (sorx.safety).
 ``safe_off()`` (STOP, a loop fault) writes every actuator off but a running relief's
 vacuum path, and ``hold_off()`` is the safe state's tick. Commands (set_channel, set_gait -- or begin_gait and
 solve_gait, its pose solving in parts --, vent, clear_fault, heartbeat) return a reason
-code from ``sorx.safety`` and change nothing unless it is OK. With
+code from ``sorx.safety`` and change nothing unless it is OK (a walk or turn at a height
+the legs reach but outside the calibration's walkable range: UNWALKABLE). With
 ``command_timeout_ms`` > 0, no valid command for that long vents every channel and then
 closes everything; only an explicit command (not a heartbeat) resumes. A vent that runs
 out of time (``vent.timeout_s``), or an open path whose reading does not move
@@ -33,10 +34,12 @@ waits for its sensor to follow a vacuum probe).
 """
 from . import calibration as _calibration
 from ._compat import const, int_array
-from .gaits import GAIT_NAMES, IDLE, VENT, GaitScheduler
+from .gaits import GAIT_NAMES, IDLE, LEFT, RIGHT, VENT, WALK, GaitScheduler
 from .polynomial import UnreachableError
+from .pose import reachable_range_mm, walkable_range_mm
 from .pressure_control import OFF, PressureController
 from .safety import (BAD_GAIT, FAULT_SENSOR, FAULT_ZERO, NOT_A_NUMBER, OK, UNREACHABLE,
+                     UNWALKABLE,
                      Safety)
 from .ticks import ticks_diff
 
@@ -88,6 +91,10 @@ class Core:
                 self.safety.fault[i] = FAULT_ZERO
         self.trips = 0                         # gaits ended by the pressure safety
         self.gaits = GaitScheduler(self.cal)
+        # a walk or turn only within the walkable heights (reachable but outside them:
+        # UNWALKABLE; beyond the reachable: the solving's UNREACHABLE), float mm
+        self.reachable_mm = reachable_range_mm(self.cal)
+        self.walkable_mm = walkable_range_mm(self.cal)
         self.pressure_pa = int_array(self.n)
         self.state = S_IDLE
         if not 0 <= command_timeout_ms <= 60000:
@@ -280,6 +287,10 @@ class Core:
             height_mm = self.cal.gait_height_mm
         if height_mm != height_mm or roll_rad != roll_rad:
             return NOT_A_NUMBER
+        if gait == WALK or gait == LEFT or gait == RIGHT:
+            r, w = self.reachable_mm, self.walkable_mm
+            if r[0] <= height_mm <= r[1] and not w[0] <= height_mm <= w[1]:
+                return UNWALKABLE               # (the running gait goes on unchanged)
         self.gaits.begin(gait, float(height_mm), float(roll_rad))
         return SOLVING
 

@@ -190,6 +190,21 @@ def height_range_mm(cal, tripod="A"):
     return r
 
 
+def reachable_range_mm(cal):
+    """Body heights (roll 0) both tripods reach: (lo, hi) mm."""
+    a, b = height_range_mm(cal, "A"), height_range_mm(cal, "B")
+    return (a[0] if a[0] > b[0] else b[0], a[1] if a[1] < b[1] else b[1])
+
+
+def walkable_range_mm(cal):
+    """Body heights (roll 0) the robot walks and turns at: those both tripods reach,
+    within the calibration's gait.walkable_mm, (lo, hi) mm. The board refuses a walk or
+    a turn outside it (sorx.core: UNWALKABLE), the desktop a path that leaves it."""
+    lo, hi = reachable_range_mm(cal)
+    w = cal.walkable_mm
+    return (lo if lo > w[0] else w[0], hi if hi < w[1] else w[1])
+
+
 def mode_for(desired_kpa, from_kpa=0.0):
     """The Algorithm 1 mode that moves a channel from `from_kpa` toward `desired_kpa`."""
     return PRESSURIZE if desired_kpa >= from_kpa else DEPRESSURIZE

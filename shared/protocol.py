@@ -20,7 +20,7 @@ int (signed values are 24-bit: +/-8.3 MPa is plenty for pressures in Pa).
 """
 from ._compat import array, const
 
-VERSION = const(5)
+VERSION = const(6)
 
 # host -> board
 HELLO = const(0x01)

@@ -73,9 +73,11 @@ STOPPING = const(12)
 LOOP_FAULT = const(13)
 NOT_OWNER = const(14)    # the command's session does not own the board (sorx.firmware)
 UNPROVEN = const(15)     # a sensor fault's clear before its reading moved again
+UNWALKABLE = const(16)   # a walk or turn at a height outside the walkable range (sorx.core)
 REASONS = ("ok", "bad_channel", "bad_mode", "out_of_range", "faulted", "bad_gait",
            "unreachable", "not_a_number", "fault_persists", "bad_message", "bad_version",
-           "internal_error", "stopping", "loop_fault", "not_owner", "sensor_unproven")
+           "internal_error", "stopping", "loop_fault", "not_owner", "sensor_unproven",
+           "unwalkable")
 
 FAULT_NONE = const(0)
 FAULT_OVER_LIMIT = const(1)

@@ -111,13 +111,15 @@ def board(ctx, port, link_ceiling_s):
     ctx.call_on_close(ctx.obj.link.close)
 
 
-def _do(fn, hint=None):
+def _do(fn, hint=None, walk_hint=None):
     try:
         return fn()
     except LinkError as e:
         msg = str(e)
         if hint and (msg.endswith("out_of_range") or msg.endswith("unreachable")):
             msg += " (%s)" % hint
+        elif walk_hint and msg.endswith("unwalkable"):
+            msg += " (%s)" % walk_hint
         raise click.ClickException(msg)
     except ValueError as e:                 # a value the protocol cannot carry
         raise click.ClickException(str(e))
@@ -160,11 +162,18 @@ def gait(obj, name, height_mm, roll_rad, duration):
     if not -0.5 < roll_rad < 0.5:
         raise click.BadParameter("%g rad is outside (-0.5, 0.5) rad" % roll_rad,
                                  param_hint="--roll")
+    from sorx.pose import walkable_range_mm
     from ..options import check_height
     lo, hi = check_height(obj.cal, height_mm)
+    w_lo, w_hi = walkable_range_mm(obj.cal)
+    h = obj.cal.gait_height_mm if height_mm is None else height_mm
     def run():
+        # (the board's own calibration decides what it walks at: it refuses the rest)
         _do(lambda: obj.link.set_gait(name, height_mm, roll_rad),
-            hint="reachable height at roll 0 is [%.1f, %.1f] mm in this calibration" % (lo, hi))
+            hint="reachable height at roll 0 is [%.1f, %.1f] mm in this calibration" % (lo, hi),
+            walk_hint="%.1f mm; the robot walks and turns at [%.1f, %.1f] mm in this "
+                      "calibration (gait.walkable_mm): stand takes any reachable height"
+                      % (h, w_lo, w_hi))
         _keepalive(obj.link, duration)
         if name not in ("vent", "idle"):
             _do(lambda: obj.link.set_gait("vent"))

@@ -121,7 +121,7 @@ def gait_cmd(obj, port, mocap_url, out_path, heights_text, cycles):
     check_out_file(out_path, "--out")
     heights = parse_heights(heights_text)
     for h in heights:
-        check_height(obj.cal, h)
+        check_height(obj.cal, h, walking=True, option="--heights")
     try:
         link = Link(port)
     except LinkError as e:

@@ -40,7 +40,7 @@ def gait_cmd(obj, gait, cycles, seed, height_mm, plot_path, as_json, robot_path)
     """
     from sorx.sim2d.twin import Twin
     check_out_file(plot_path, "--plot")
-    check_height(obj.cal, height_mm)
+    check_height(obj.cal, height_mm, walking=True)
     twin = Twin(seed=seed, cal=obj.cal, robot=load_robot(robot_path))
     total = cycles * obj.cal.phase_s
     with progressbar(length=int(total * 100), label="simulating %.0f s" % total,
@@ -84,7 +84,7 @@ def gait_rates_cmd(obj, heights_text, cycles, seed, out_path, as_json, robot_pat
     check_out_file(out_path, "--out")
     heights = parse_heights(heights_text)
     for h in heights:
-        check_height(obj.cal, h)
+        check_height(obj.cal, h, walking=True, option="--heights")
     robot = load_robot(robot_path)
     with click.progressbar(length=3 * len(heights), label="gait cycles on the twin",
                            file=sys.stderr) as bar:
