@@ -549,6 +549,12 @@ class Firmware:
                                    or self._heap_due >= HEAP_EVERY):
                 self._sample_heap()           # in the slack, where it fits
                 wait = ticks_diff(self.deadline_us, self.clock.ticks_us())
+            if wait > self.period_us:
+                # a deadline more than a period ahead: the clock stepped back; one
+                # period's wait, not the step's (the safety counts such a tick as one
+                # period: sorx.safety), and the deadlines go on from now
+                wait = self.period_us
+                self.deadline_us = ticks_add(self.clock.ticks_us(), wait)
             if wait > 0:
                 sleep_us(wait)
             elif wait < -self.period_us:      # far behind: do not try to catch up

@@ -728,8 +728,8 @@ class Safety:
         as in a tick and ends at atmosphere. relief_vents() then says which vacuum
         paths stay open."""
         dt = ticks_diff(now_us, self.last_us)
-        if 0 <= dt < self.tick_us:
-            dt = self.tick_us
+        if dt < self.tick_us and (dt >= 0 or self.tick_us):
+            dt = self.tick_us                   # (see check_readings)
         self.last_us = now_us
         self.last_pa = real_pa
         lim = self.ctrl.limit_pa
@@ -786,8 +786,14 @@ class Safety:
         watch = self.watch
         follow = self.follow_pa
         dt = ticks_diff(now_us, last)       # the last tick's pumps ran this long
-        if 0 <= dt < self.tick_us:
-            dt = self.tick_us                   # a clock stopped or slow: a tick's worth
+        if dt < self.tick_us and (dt >= 0 or self.tick_us):
+            # a clock stopped, slow or stepped back: a tick's worth (the firmware's
+            # wait for its next deadline lasts at most a period, sorx.firmware, so a
+            # tick is never longer for a clock that steps back); a clock that steps
+            # back 20 ms or more left dt negative, a gap that exhausts the fill bound,
+            # and a healthy fill's reading "did not follow" (23 of 36 healthy runs:
+            # tools/redteam/attacks8.py clock_back_sweep -20000)
+            dt = self.tick_us
         self.dt_us = dt
         dt_lag = dt if 0 <= dt <= _LONG_US else self.tick_us    # (the lag's, below)
         k = self.dts_k
