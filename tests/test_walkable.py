@@ -28,7 +28,7 @@ def _run(link, ticks):
     return seen
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def walking():
     """A walk at 132 mm on the lockstep twin, through a first half phase."""
     link = Link("sim://?lockstep=1")
@@ -78,9 +78,8 @@ def test_a_walk_or_turn_at_an_unwalkable_height_is_refused_and_the_walk_goes_on(
 def test_a_stand_takes_any_reachable_height(walking):
     link = walking
     link.set_gait("stand", 120.0)
-    t = _run(link, 30)[-1]
+    t = _run(link, 400)[-1]            # (from the next half-phase boundary)
     assert t["gait"] == 4 and t["height_mm"] == 120.0
-    link.set_gait("walk", 132.0)
 
 
 def test_the_board_refuses_by_its_own_calibration_and_the_desktop_prints_the_range(tmp_path):
