@@ -183,3 +183,29 @@ def test_an_offset_that_comes_in_as_a_vent_opens_on_slow_ticks_is_still_distrust
     b.run(1.5)
     assert b.core.safety.fault[4] == FAULT_SENSOR and (5, "_vent_low") in seen, seen
     assert b.peak_kpa[4] <= 38.0
+
+
+@pytest.mark.parametrize("gait,seed,n", [(gaits.LEFT, 0, 3), (gaits.LEFT, 3, 4)])
+def test_one_hal_read_hung_at_a_turns_half_phase_switch_latches_no_fault(gait, seed, n):
+    """A healthy turn; at its half-phase switch (3.3 s, one tripod's chambers begin to
+    vent) the HAL's read blocks 30-40 ms once, under the watchdog, the plant running on
+    (red team round 8: 20 of 280 such runs latched SENSOR at _vent_low, a vent's bound
+    from below raised by the blocked tick as its path opened)."""
+    b = F.Bench(seed=seed)
+    b.send(P.SET_GAIT, gait=gait, height_mm=0)
+    b.run(3.30)
+    tw = b.tw
+    read = b.hal.read_pressures_pa
+    done = [0]
+
+    def blocked(out):
+        if not done[0]:
+            done[0] = 1
+            for _ in range(n):
+                tw.clock.advance_us(tw.tick_us)
+                tw.plant.step(tw._dt_s)
+        read(out)
+    b.hal.read_pressures_pa = blocked
+    b.run(4.0)
+    assert done[0] and not any(b.core.safety.fault), list(b.core.safety.fault)
+    assert max(b.peak_kpa) <= 38.0
