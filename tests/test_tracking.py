@@ -60,7 +60,7 @@ def test_bad_poses_are_refused_and_change_nothing():
 # method, judged by the paper's stop rule) on these runs is seed 0 of `reproduce`, which
 # test_reproduce_writes_the_table_and_figures_in_parallel judges by the same bounds; the
 # horizon tracker (the default) on the lines and the arc: test_any_path.py's paper runs
-# (seeds 0-2), judged there by the same bounds.
+# (PAPER_RUNS: seeds 0-2 among them), judged there by the same bounds.
 SCENARIOS = [("line", 0), ("line", 15), ("line", -15), ("arc", 0), ("varheight", 0)]
 
 
