@@ -7,14 +7,16 @@ Node, `sorx` subprocesses, the Node of a `sorx sim serve` it terminated). On Lin
 worker is made a child subreaper, so that a descendant whose parent died stays in the
 tree (a zombie of the worker, counted from /proc) rather than passing to init.
 
-    python tools/test_cpu.py [PYTEST ARGS]       # e.g. tests/test_twin.py, or none: all
+    python tools/test_cpu.py [--top N] [--keep FILE] [PYTEST ARGS]   # e.g. tests/test_twin.py
 
 runs `python -m pytest` (with the README's workers) and prints the total, the modules,
 the workers (CPU and wall: a worker's wall is its critical path), the xdist groups and
-the 25 dearest tests. As a pytest plugin (`-p test_cpu`, with tools/ on PYTHONPATH) it appends one
+the N dearest tests (25); --keep FILE keeps the per-test lines (node id, CPU s, wall s,
+worker, group; tab-separated) for a later comparison. As a pytest plugin (`-p test_cpu`, with tools/ on PYTHONPATH) it appends one
 line per test to the file $SORX_TEST_CPU names."""
 import os
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -43,22 +45,28 @@ def _proc_stats():
     return out
 
 
+_SCANS_S = [0.0]     # this process's CPU in reading /proc here: the tool's, not a test's
+
+
 def _tree_cpu_s():
-    """User + system s of this process, its reaped children and its live (or zombie)
-    descendants with theirs."""
-    own = resource.getrusage(resource.RUSAGE_SELF)
-    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
-    total = own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+    """User + system s of this process (less its reading of /proc here: 3 ms a test
+    with 150 processes), its reaped children and its live (or zombie) descendants
+    with theirs."""
+    t0 = time.process_time()
     stats = _proc_stats()
     children = {}
     for pid, (ppid, _) in stats.items():
         children.setdefault(ppid, []).append(pid)
+    total = 0.0
     todo = list(children.get(os.getpid(), ()))
     while todo:
         pid = todo.pop()
         total += stats[pid][1]
         todo.extend(children.get(pid, ()))
-    return total
+    _SCANS_S[0] += time.process_time() - t0
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return total + own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime - _SCANS_S[0]
 
 
 def _subreaper():
@@ -125,6 +133,13 @@ def report(path, top=25):
 
 
 def main(argv):
+    top, keep = 25, None
+    while argv[:1] in (["--top"], ["--keep"]):
+        if argv[0] == "--top":
+            top = int(argv[1])
+        else:
+            keep = os.path.abspath(argv[1])
+        argv = argv[2:]
     tools = os.path.dirname(os.path.abspath(__file__))
     fd, path = tempfile.mkstemp(prefix="sorx-test-cpu-", suffix=".tsv")
     os.close(fd)
@@ -134,7 +149,9 @@ def main(argv):
     rc = subprocess.call([sys.executable, "-m", "pytest", "-p", "test_cpu", "-q"] + argv,
                          env=env, cwd=os.path.dirname(tools))
     try:
-        report(path)
+        report(path, top)
+        if keep:
+            shutil.copyfile(path, keep)
     finally:
         os.remove(path)
     return rc
