@@ -243,7 +243,9 @@ def test_stop_leaves_every_pin_low_and_the_repl_reachable(pico):
 
 # device/fast_codec.py's viper functions against the core's reference ones (and the
 # stdin ring's reader against usb_stream's), on random inputs, run at the REPL of the
-# board the STOP above freed
+# board the STOP above freed: 24 draws (0.23 s of CPU each), so that a long input (every
+# 4th draw) and a short one each meet an encoded and a random input to decode (every 3rd
+# draw) at least twice
 CODEC_CHECK = """
 import random, struct, uctypes, fast_codec as F, usb_stream as U
 from array import array
@@ -255,7 +257,7 @@ b = bytearray(310)
 da = bytearray(310)
 db = bytearray(310)
 runs = bad = 0
-for t in range(40):
+for t in range(24):
     n = random.randint(0, 300 if t % 4 == 0 else 110)
     zeros = random.randint(0, 3)
     for i in range(n):
@@ -329,7 +331,7 @@ def _at_the_repl(pico, script, tag):
 @pytest.mark.xdist_group("pico")   # the module's one booted board, in order
 def test_the_boards_viper_codec_equals_the_cores_on_random_inputs(pico):
     words, out = _at_the_repl(pico, CODEC_CHECK, "CODEC-CHECK")
-    assert words == ["40", "0"], out[-600:]
+    assert words == ["24", "0"], out[-600:]
 
 
 # device/fast_sensors.py's viper ageing and conversion against ADS1115.age and
