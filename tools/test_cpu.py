@@ -12,8 +12,9 @@ tree (a zombie of the worker, counted from /proc) rather than passing to init.
 runs `python -m pytest` (with the README's workers) and prints the total, the modules,
 the workers (CPU and wall: a worker's wall is its critical path), the xdist groups and
 the N dearest tests (25); --keep FILE keeps the per-test lines (node id, CPU s, wall s,
-worker, group; tab-separated) for a later comparison. As a pytest plugin (`-p test_cpu`, with tools/ on PYTHONPATH) it appends one
-line per test to the file $SORX_TEST_CPU names."""
+worker, group; tab-separated) for a later comparison. As a pytest plugin (`-p test_cpu`,
+with tools/ on PYTHONPATH) it appends one line per test to the file $SORX_TEST_CPU
+names."""
 import os
 import resource
 import shutil
