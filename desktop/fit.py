@@ -125,6 +125,8 @@ def load_gait_rates(path, phase_s):
             d = json.load(f)
     except (OSError, ValueError) as e:
         raise FitError("%s: %s" % (path, getattr(e, "strerror", None) or e))
+    except RecursionError:
+        raise FitError("%s: its JSON nests too deep" % path)
     if isinstance(d, dict) and "gait_rates" in d:
         d = d["gait_rates"]
     try:

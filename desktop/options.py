@@ -7,6 +7,9 @@ import click
 
 from sorx.sim2d import experiments
 
+from .number_types import FiniteRange
+
+
 
 def check_out_file(path, option):
     """Refuse, before any simulation, an output file that cannot be written."""
@@ -91,7 +94,7 @@ def tracker_options(f):
                      help="Hold the path's height through its corners too (horizon and "
                           "pursuit otherwise lower the body where the path turns sharper "
                           "than the robot can at its height: docs/trackers.md).")(f)
-    f = click.option("--end-tolerance", "end_tolerance_m", type=click.FloatRange(0.01, 10),
+    f = click.option("--end-tolerance", "end_tolerance_m", type=FiniteRange(0.01, 10),
                      default=0.15, show_default=True,
                      help="m, for --end-rule tolerance.")(f)
     f = click.option("--end-rule", type=click.Choice(list(trackers.END_RULES)),
@@ -118,12 +121,12 @@ def tracker_kw(tracker, end_rule, end_tolerance_m, keep_height):
 def link_options(f):
     """--link-timeout (the board's clock) and --link-ceiling (the wall's), as `track`
     and `teleop` take them: sorx.desktop.board_clock judges the board's silence."""
-    f = click.option("--link-ceiling", "link_ceiling_s", type=click.FloatRange(0.05, 600),
+    f = click.option("--link-ceiling", "link_ceiling_s", type=FiniteRange(0.05, 600),
                      default=10.0, show_default=True,
                      help="The wall clock's bound on that, s: a board that has sent no "
                           "telemetry, or whose tick counter stands still, is lost after "
                           "this long at most.")(f)
-    return click.option("--link-timeout", "link_timeout_s", type=click.FloatRange(0.05, 10),
+    return click.option("--link-timeout", "link_timeout_s", type=FiniteRange(0.05, 10),
                         default=1.0, show_default=True,
                         help="Stop when the board is silent this long on its own clock, s "
                              "(its telemetry ticks: a board at 0.25x real time gets 4x as "

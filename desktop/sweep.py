@@ -52,6 +52,8 @@ def _toml(path):
         raise SpecError("%s: %s" % (path, e.strerror))
     except tomllib.TOMLDecodeError as e:
         raise SpecError("%s is not valid TOML: %s" % (path, e))
+    except RecursionError:
+        raise SpecError("%s is not a sweep spec: its TOML nests too deep" % path)
 
 
 def _values(name, v):

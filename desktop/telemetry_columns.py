@@ -82,6 +82,6 @@ def _real_factor(path):
             s = d["real_per_emulated"][d["estimate_group"]]   # e.g. "interpreter"
             f = (float(s["low"]), float(s["high"]))
             _factors[path] = f if 0 < f[0] <= f[1] else None
-        except (OSError, ValueError, KeyError, TypeError):
+        except (OSError, ValueError, KeyError, TypeError, RecursionError):
             _factors[path] = None
     return _factors[path]

@@ -141,6 +141,9 @@ def load(path="board.json"):
             cfg = json.load(f)
         except ValueError as e:
             raise BoardError("board file %s is not valid JSON: %s" % (path, e))
+        except RuntimeError:          # RecursionError (CPython), MicroPython's own
+            raise BoardError("board file %s is not a board file: its JSON nests too deep"
+                             % path)
     return check(cfg, "board file %s" % path)
 
 

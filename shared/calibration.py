@@ -507,6 +507,8 @@ def load(path=None, overrides=None):
                 over = json.load(f)
         except ValueError as e:           # OverflowError is one (a number JSON cannot hold)
             raise CalibrationError("%s is not valid JSON: %s" % (path, e))
+        except RuntimeError:              # RecursionError (CPython), MicroPython's own
+            raise CalibrationError("%s is not a calibration: its JSON nests too deep" % path)
         if not isinstance(over, dict):
             raise CalibrationError("%s must hold a JSON object" % path)
         try:

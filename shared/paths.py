@@ -503,12 +503,24 @@ def placed(path, x_m, y_m, yaw_rad):
     return Path(segs, path.name)
 
 
+# No arena is a kilometre across, and at SoRX's 25 mm/s 10 km is about five days'
+# walk: a path past either is in the wrong unit or frame (mm, a map's coordinates),
+# and planning over it would take minutes.
+MAX_EXTENT_M = 1000.0
+MAX_LENGTH_M = 10000.0
+
+
 def polyline(points, name="polyline"):
     """A path through (x, y, z) waypoints. A repeated (x, y) with a new z is a step
     in the desired height there."""
     pts = [tuple(float(v) for v in p) for p in points]
     if len(pts) < 2:
         raise PathError("%s: need at least two waypoints" % name)
+    for x, y, _z in pts:
+        if not (abs(x) <= MAX_EXTENT_M and abs(y) <= MAX_EXTENT_M):
+            raise PathError("%s: the waypoint (%g, %g) m is over %g m from the origin: give "
+                            "x_m, y_m in metres in the arena's frame"
+                            % (name, x, y, MAX_EXTENT_M))
     segs = []
     for (x0, y0, z0), (x1, y1, z1) in zip(pts, pts[1:]):
         if math.hypot(x1 - x0, y1 - y0) < 1e-9:
@@ -516,6 +528,10 @@ def polyline(points, name="polyline"):
         segs.append(Line(x0, y0, x1, y1, z0, z1))
     if not segs:
         raise PathError("%s: all waypoints coincide" % name)
+    length_m = sum(sg.length for sg in segs)
+    if length_m > MAX_LENGTH_M:
+        raise PathError("%s is %.0f m long, over %g m: give x_m, y_m in metres"
+                        % (name, length_m, MAX_LENGTH_M))
     return Path(segs, name)
 
 

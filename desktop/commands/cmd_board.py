@@ -9,6 +9,7 @@ from sorx import gaits
 from sorx.core import STATE_NAMES
 from sorx.pressure_control import MODE_NAMES
 
+from ..number_types import FINITE, FiniteRange
 from ..link import Link, LinkError
 from ..telemetry_columns import WATCH_FIELDS, tick_headroom, watch_row
 
@@ -89,7 +90,7 @@ def _keepalive(link, seconds, every_s=1.0):
 @click.option("--port", envvar="SORX_PORT", default="sim://", show_default=True,
               help="Serial port or pyserial URL of the board; sim:// is the twin "
                    "(sim://?seed=S&speed=X).")
-@click.option("--link-ceiling", "link_ceiling_s", type=click.FloatRange(0.05, 600),
+@click.option("--link-ceiling", "link_ceiling_s", type=FiniteRange(0.05, 600),
               default=10.0, show_default=True,
               help="The wall clock's bound, s, on a wait for the board's answer while "
                    "its clock is unknown (no telemetry yet: a board still booting, an "
@@ -142,10 +143,10 @@ def hello(obj):
 
 @board.command()
 @click.argument("name", type=click.Choice(["walk", "left", "right", "stand", "vent", "idle"]))
-@click.option("--height", "height_mm", type=float, help="Body height, mm (default: calibration).")
-@click.option("--roll", "roll_rad", type=float, default=0.0, show_default=True,
+@click.option("--height", "height_mm", type=FINITE, help="Body height, mm (default: calibration).")
+@click.option("--roll", "roll_rad", type=FINITE, default=0.0, show_default=True,
               help="Body roll, rad (REP-103: + when the left side is higher).")
-@click.option("--duration", type=click.FloatRange(0, 3600), default=10.0, show_default=True,
+@click.option("--duration", type=FiniteRange(0, 3600), default=10.0, show_default=True,
               help="Keep the link alive this long, printing telemetry, then vent.")
 @click.pass_obj
 def gait(obj, name, height_mm, roll_rad, duration):
@@ -174,8 +175,8 @@ def gait(obj, name, height_mm, roll_rad, duration):
 @board.command(context_settings={"ignore_unknown_options": True})
 @click.argument("channel", type=click.IntRange(1, 8))
 @click.argument("mode", type=click.Choice(["pressurize", "depressurize", "off"]))
-@click.argument("kpa", type=float)
-@click.option("--duration", type=click.FloatRange(0, 3600), default=5.0, show_default=True,
+@click.argument("kpa", type=FINITE)
+@click.option("--duration", type=FiniteRange(0, 3600), default=5.0, show_default=True,
               help="Seconds to hold it (heartbeats), then the board keeps its command "
                    "until its link timeout vents it.")
 @click.pass_obj
@@ -231,7 +232,7 @@ def _telemetry(link, timeout_s=1.0):
 
 
 @board.command()
-@click.option("--duration", type=click.FloatRange(0, 3600), default=5.0, show_default=True,
+@click.option("--duration", type=FiniteRange(0, 3600), default=5.0, show_default=True,
               help="Seconds to watch.")
 @click.option("--csv", "csv_path", type=click.Path(dir_okay=False),
               help="Also write every frame to this CSV (one row per frame, labelled).")

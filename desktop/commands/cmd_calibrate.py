@@ -3,6 +3,7 @@ import sys
 
 import click
 
+from ..number_types import FINITE, FiniteRange
 from .cmd_mocap import MOCAP_HELP
 
 
@@ -13,7 +14,7 @@ def calibrate():
 
 def _ask(text, lo, hi):
     while True:
-        v = click.prompt(text, type=float)
+        v = click.prompt(text, type=FINITE)
         if v == v and lo <= v <= hi:
             return v
         click.echo("give a value within [%g, %g]" % (lo, hi), err=True)
@@ -32,7 +33,7 @@ def _ask(text, lo, hi):
               help="CSV, one row per measurement; an existing one is resumed.")
 @click.option("--tripod", type=click.Choice(["A", "B"]), default="A", show_default=True,
               help="The tripod whose legs are measured (A: legs 1, 3, 5).")
-@click.option("--settle", "settle_s", type=click.FloatRange(0.5, 60), default=3.0,
+@click.option("--settle", "settle_s", type=FiniteRange(0.5, 60), default=3.0,
               show_default=True,
               help="Seconds to wait after each step before measuring (inside the range; at "
                    "its ends a measurement follows the chamber's arrival).")

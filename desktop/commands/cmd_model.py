@@ -4,6 +4,8 @@ import math
 
 import click
 
+from ..number_types import FINITE
+
 from sorx import pose
 from sorx.polynomial import UnreachableError
 
@@ -14,8 +16,8 @@ def model():
 
 
 @model.command("pose")
-@click.option("--height", "height_mm", type=float, required=True, help="Body height, mm.")
-@click.option("--roll", "roll_rad", type=float, default=0.0, show_default=True,
+@click.option("--height", "height_mm", type=FINITE, required=True, help="Body height, mm.")
+@click.option("--roll", "roll_rad", type=FINITE, default=0.0, show_default=True,
               help="Body roll, rad (REP-103: + when the left side is higher).")
 @click.option("--tripod", type=click.Choice(["A", "B"]), default="A", show_default=True,
               help="Stance tripod: A = legs 1,3,5; B = legs 2,4,6.")

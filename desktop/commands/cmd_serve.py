@@ -1,6 +1,8 @@
 """`sorx sim serve`: the twin as a serial device on TCP, for any host program."""
 import click
 
+from ..number_types import FINITE, FiniteRange
+
 from .. import foxglove_live
 
 
@@ -37,7 +39,7 @@ def _listen_addr(value, option="--listen", example="127.0.0.1:5760"):
 @click.option("--listen", default="127.0.0.1:5760", show_default=True,
               help="HOST:PORT to listen on (port 0: any free port); loopback by default.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Twin seed (the robot).")
-@click.option("--speed", type=click.FloatRange(0.1, 100), default=1.0, show_default=True,
+@click.option("--speed", type=FiniteRange(0.1, 100), default=1.0, show_default=True,
               help="With --board twin: times real time.")
 @click.option("--natnet", "natnet_addr", default=None,
               help="HOST:CMDPORT: also stream the twin's body as NatNet rigid body 1 "
@@ -49,7 +51,7 @@ def _listen_addr(value, option="--listen", example="127.0.0.1:5760"):
 @click.option("--natnet-multicast", default=None,
               help="With --natnet: also multicast every frame to this group (e.g. "
                    "239.255.42.99), on the command port + 1.")
-@click.option("--start-heading", "start_heading_deg", type=float, default=0.0,
+@click.option("--start-heading", "start_heading_deg", type=FINITE, default=0.0,
               show_default=True, help="The twin's initial yaw in the world frame, deg (CCW +).")
 @click.option("--robot", "robot_path", type=click.Path(dir_okay=False), default=None,
               help="The twin's true legs: a calibration file (partial files merge over "

@@ -9,6 +9,7 @@ from sorx.trackers import CORRIDOR_M
 from sorx.sim2d import experiments
 
 from .. import foxglove_live
+from ..number_types import FINITE, FiniteRange
 from ..progress import progressbar
 from ..options import (check_height, check_out_dir, check_out_file, check_path_end, load_robot,
                       parse_heights, parse_start, path_to_track, print_report, robot_option,
@@ -25,7 +26,7 @@ def sim():
 @click.option("--cycles", type=click.IntRange(1, 10000), default=5, show_default=True,
               help="Clock phases to run (6.6 s each by default).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Noise seed.")
-@click.option("--height", "height_mm", type=float, default=None,
+@click.option("--height", "height_mm", type=FINITE, default=None,
               help="Walking height, mm (default: the calibration's gait height).")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, writable=True),
               help="Write the path and robot snapshots as a PNG.")
@@ -150,13 +151,13 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
 @click.option("--path", "path_file", type=click.Path(exists=True, dir_okay=False),
               help="Follow the waypoints of a CSV (x_m,y_m,z_m) instead of a scenario.")
 @tracker_options
-@click.option("--start-heading", "start_heading_deg", type=float, default=0.0,
+@click.option("--start-heading", "start_heading_deg", type=FINITE, default=0.0,
               show_default=True, help="Start heading off the path's direction, deg (CCW +).")
 @click.option("--start", "start_text", default=None, metavar="X,Y,HEADING_DEG",
               help="Start anywhere: the centre at (X, Y) m in the path's frame, heading "
                    "HEADING_DEG (CCW from +x). Every tracker first walks to the path. "
                    "Default: the path's start, turned --start-heading off its direction.")
-@click.option("--corridor", "corridor_m", type=float, default=CORRIDOR_M, show_default=True,
+@click.option("--corridor", "corridor_m", type=FINITE, default=CORRIDOR_M, show_default=True,
               help="Half-width of the corridor, m.")
 @click.option("--seed", type=int, default=0, show_default=True,
               help="Twin seed: the robot's legs and the noise.")
@@ -168,7 +169,7 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
               help="MCAP of the run (Foxglove channels and sorx's own; see `sorx "
                    "recording summary`).")
 @foxglove_live.option
-@click.option("--speed", type=click.FloatRange(0.1, 1000), default=None,
+@click.option("--speed", type=FiniteRange(0.1, 1000), default=None,
               help="Hold the twin to this many times real time (default: 1 with "
                    "--foxglove, else as fast as it goes).")
 @click.option("--rates-plot", "rates_plot_path",

@@ -8,6 +8,7 @@ import click
 from sorx.trackers import CORRIDOR_M
 
 from .. import foxglove_live
+from ..number_types import FINITE, FiniteRange
 from .cmd_mocap import MOCAP_HELP
 from ..options import (check_link_options, check_path_end, link_options, tracker_kw,
                        tracker_options)
@@ -22,16 +23,16 @@ from ..progress import progressbar
               help="The board: a serial port, socket://HOST:PORT (sorx sim serve) or sim://.")
 @click.option("--mocap", "mocap_url", required=True, help=MOCAP_HELP)
 @tracker_options
-@click.option("--corridor", "corridor_m", type=float, default=CORRIDOR_M, show_default=True,
+@click.option("--corridor", "corridor_m", type=FINITE, default=CORRIDOR_M, show_default=True,
               help="Half-width of the corridor, m.")
 @click.option("--origin", type=click.Choice(["start", "world"]), default="start",
               show_default=True,
               help="start: the path begins where the robot stands, along its heading; "
                    "world: the path's coordinates are the mocap's world frame.")
 @link_options
-@click.option("--max-time", "max_time_s", type=click.FloatRange(1, 1e5), default=None,
+@click.option("--max-time", "max_time_s", type=FiniteRange(1, 1e5), default=None,
               help="Stop after this long on the run's clock, s (default: from the path).")
-@click.option("--clock-bound", "clock_bound_s", type=click.FloatRange(0.01, 5), default=0.2,
+@click.option("--clock-bound", "clock_bound_s", type=FiniteRange(0.01, 5), default=0.2,
               show_default=True,
               help="Refuse a pose whose timestamp is off this computer's receive clock by "
                    "more than this, s; refused for the mocap timeout, the run stops.")
