@@ -151,6 +151,11 @@ def parse_start(text, start_heading_deg=0.0):
     if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
         raise click.BadParameter("%r: give X,Y,HEADING_DEG, three numbers (m, m, deg), "
                                  "e.g. 1,0,180" % text, param_hint="--start")
+    from sorx.paths import MAX_EXTENT_M
+    if not (abs(vals[0]) <= MAX_EXTENT_M and abs(vals[1]) <= MAX_EXTENT_M and
+            abs(vals[2]) <= 360):
+        raise click.BadParameter("%r: X and Y within %g m of the origin, the heading within "
+                                 "+/-360 deg" % (text, MAX_EXTENT_M), param_hint="--start")
     if start_heading_deg:
         raise click.BadParameter("give --start or --start-heading, not both",
                                  param_hint="--start")

@@ -17,6 +17,32 @@ class BoardError(ValueError):
 WDT_MAX_MS = 70
 
 
+# Every key a board file may hold, by object ("doc" anywhere): a misspelt key would
+# otherwise be ignored and its default used without a word.
+_KEYS = {
+    "": ("valves", "pumps", "pump_in", "pump_out", "sensors", "transfer", "tick_hz",
+         "telemetry_hz", "link_timeout_ms", "wdt_ms", "active_high", "zero_samples",
+         "boot_vent_s", "rails_v", "name", "runtime"),
+    "sensors": ("kind", "full_scale_v", "pins", "atten_db", "chips", "i2c"),
+    "sensors.i2c": ("id", "sda", "scl", "freq", "timeout_us"),
+    "sensors.chips": ("addr", "channels"),
+    "transfer": ("kpa_per_volt", "zero_v", "zero_tol_kpa"),
+}
+# I2C clocks a board may ask for, Hz: below standard mode's 100 kHz by half (long
+# wires), up to fast mode plus; the ADS1115 runs to 3.4 MHz, MicroPython's ports not.
+I2C_FREQ_HZ = (50000, 1000000)
+
+
+def _known(d, name, where):
+    if not isinstance(d, dict):
+        return
+    known = _KEYS[name]
+    for k in d:
+        if k != "doc" and k not in known:
+            raise BoardError("%s: unknown key %s%s (known here: %s)"
+                             % (where, name + "." if name else "", k, ", ".join(known)))
+
+
 def _is_num(v):
     return not isinstance(v, bool) and isinstance(v, (int, float)) and v == v
 
@@ -32,7 +58,8 @@ def _pin_list(cfg, key, n, where):
     if len(v) != n:
         raise BoardError("%s: need %d %s, got %d" % (where, n, key, len(v)))
     for p in v:
-        if isinstance(p, bool) or not isinstance(p, (int, str)):
+        if isinstance(p, bool) or not isinstance(p, (int, str)) or (isinstance(p, int) and
+                                                                      p < 0):
             raise BoardError("%s: %s holds %r, not a pin number or name" % (where, key, p))
     return v
 
@@ -53,6 +80,9 @@ def check(cfg, where="board file"):
     for key in ("valves", "pumps", "sensors", "transfer"):
         if key not in cfg:
             raise BoardError("%s: %s is missing" % (where, key))
+    _known(cfg, "", where)
+    _known(cfg["sensors"], "sensors", where)
+    _known(cfg["transfer"], "transfer", where)
     pins = list(_pin_list(cfg, "valves", 16, where)) + list(_pin_list(cfg, "pumps", 6, where))
     for p in pins:
         if pins.count(p) > 1:
@@ -99,7 +129,25 @@ def check(cfg, where="board file"):
             raise BoardError("%s: sensors.chips must list the ADS1115s" % where)
         seen = []
         addrs = []
+        i = s.get("i2c", {})
+        if not isinstance(i, dict):
+            raise BoardError("%s: sensors.i2c must be an object (id, sda, scl, freq)" % where)
+        _known(i, "sensors.i2c", where)
+        f = i.get("freq", 400000)
+        if not _is_int(f) or not I2C_FREQ_HZ[0] <= f <= I2C_FREQ_HZ[1]:
+            raise BoardError("%s: sensors.i2c.freq must be an integer in [%d, %d] Hz, got %r"
+                             % (where, I2C_FREQ_HZ[0], I2C_FREQ_HZ[1], f))
+        f = i.get("timeout_us", 2000)
+        if not _is_int(f) or not 100 <= f <= 1000 * WDT_MAX_MS:
+            raise BoardError("%s: sensors.i2c.timeout_us must be an integer in [100, %d] us "
+                             "(a longer one outlasts the watchdog), got %r"
+                             % (where, 1000 * WDT_MAX_MS, f))
+        for k in ("id", "sda", "scl"):
+            if k in i and not (_is_int(i[k]) and i[k] >= 0 or isinstance(i[k], str)):
+                raise BoardError("%s: sensors.i2c.%s must be a pin or bus number >= 0, got %r"
+                                 % (where, k, i[k]))
         for c in chips:
+            _known(c, "sensors.chips", where)
             if not isinstance(c, dict) or not isinstance(c.get("channels"), list) or \
                     not 1 <= len(c["channels"]) <= 4:
                 raise BoardError("%s: each sensors.chips entry needs addr and 1-4 channels"
@@ -132,6 +180,13 @@ def check(cfg, where="board file"):
     if not _is_num(t["zero_tol_kpa"]) or not 0 < t["zero_tol_kpa"] <= 20:
         raise BoardError("%s: transfer.zero_tol_kpa (the datasheet's offset tolerance) must be "
                          "in (0, 20] kPa" % where)
+    if "rails_v" in cfg:
+        r = cfg["rails_v"]
+        if not isinstance(r, list) or len(r) != 2 or not (_is_num(r[0]) and _is_num(r[1])) \
+                or not 0 <= r[0] < t["zero_v"] < r[1] <= s["full_scale_v"]:
+            raise BoardError("%s: rails_v must be [low, high] V with 0 <= low < transfer.zero_v "
+                             "< high <= sensors.full_scale_v (%g V), got %r"
+                             % (where, s["full_scale_v"], r))
     return cfg
 
 

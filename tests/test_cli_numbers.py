@@ -42,14 +42,22 @@ def test_nan_and_infinity_are_refused_naming_the_option(args, option):
     _refused(args, [option, "is not a finite number"], 2)
 
 
+@pytest.mark.parametrize("start", ["1e300,0,0", "0,-2000,0", "0,0,1e9"])
+def test_a_start_off_the_arena_is_refused(start):
+    _refused(["sim", "run", "line", "--start", start], ["--start", "within 1000 m"], 2)
+
+
 def test_a_json_file_nested_past_the_parsers_depth_is_refused_naming_it(tmp_path):
     deep = tmp_path / "deep.json"
     deep.write_text("[" * 5000 + "]" * 5000)
     _refused(["--calibration", str(deep), "model", "pose", "--height", "125"],
              [str(deep), "nests too deep"], 1)
-    r = CliRunner().invoke(cli, ["deploy", "--dry-run", "--board", str(deep)])
-    assert r.exception is None or isinstance(r.exception, SystemExit), r.exception
-    assert r.exit_code != 0 and "nests too deep" in r.output and "Traceback" not in r.output
+    for cmd in (["deploy", "--dry-run", "--board", str(deep)],
+                ["sim", "serve", "--board", "pico", "--board-file", str(deep), "--listen",
+                 "127.0.0.1:0"]):
+        r = CliRunner().invoke(cli, cmd)
+        assert r.exception is None or isinstance(r.exception, SystemExit), r.exception
+        assert r.exit_code != 0 and "nests too deep" in r.output, r.output
 
 
 @pytest.mark.parametrize("rows, words", [

@@ -219,26 +219,38 @@ def test_board_files_are_checked(tmp_path, fake_machine):
         board_config.load(str(f))
 
 
+CHIP0 = ("sensors", "chips", 0)
+
+
 @pytest.mark.parametrize("where, value, says", [
-    ("channel", "4", "channels must be integers 1-8, got '4'"),
-    ("channel", None, "channels must be integers 1-8, got None"),
-    ("channel", 1.0, "channels must be integers 1-8, got 1.0"),
-    ("channel", True, "channels must be integers 1-8, got True"),
-    ("addr", 999, "addr must be a distinct 7-bit I2C address in [8, 119]"),
-    ("addr", True, "addr must be a distinct 7-bit I2C address in [8, 119]"),
-    ("addr", 73, "got 73"),                      # both chips at one address
-    ("kpa_per_volt", -25.0, "kpa_per_volt must be a number in (0, 1000] kPa/V"),
+    (CHIP0 + ("channels", 3), "4", "channels must be integers 1-8, got '4'"),
+    (CHIP0 + ("channels", 3), None, "channels must be integers 1-8, got None"),
+    (CHIP0 + ("channels", 3), 1.0, "channels must be integers 1-8, got 1.0"),
+    (CHIP0 + ("channels", 3), True, "channels must be integers 1-8, got True"),
+    (CHIP0 + ("addr",), 999, "addr must be a distinct 7-bit I2C address in [8, 119]"),
+    (CHIP0 + ("addr",), True, "addr must be a distinct 7-bit I2C address in [8, 119]"),
+    (CHIP0 + ("addr",), 73, "got 73"),                      # both chips at one address
+    (("transfer", "kpa_per_volt"), -25.0, "kpa_per_volt must be a number in (0, 1000] kPa/V"),
+    (("pumps_in",), [0, 0, 1, 1, 2, 2, 2, 2], "unknown key pumps_in (known here: valves,"),
+    (("sensors", "i2c", "frq"), 100000, "unknown key sensors.i2c.frq"),
+    (CHIP0 + ("adr",), 72, "unknown key sensors.chips.adr"),
+    (("transfer", "zero", ), 2.0, "unknown key transfer.zero "),
+    (("valves", 0), -1, "valves holds -1, not a pin number or name"),
+    (("rails_v",), [4.05, 0.05], "rails_v must be [low, high] V with 0 <= low"),
+    (("rails_v",), [0.05, 9.0], "<= sensors.full_scale_v (4.096 V), got [0.05, 9.0]"),
+    (("sensors", "i2c", "freq"), 1, "sensors.i2c.freq must be an integer in [50000, 1000000]"),
+    (("sensors", "i2c", "timeout_us"), 10 ** 6, "timeout_us must be an integer in [100, 70000]"),
 ])
-def test_a_bad_sensor_entry_is_one_line_and_deploys_nothing(tmp_path, where, value, says):
-    """A chip channel that is not 1-8, two chips at one I2C address or a falling
-    transfer would misread or crash the board at boot: refused before any copy."""
+def test_a_bad_board_entry_is_one_line_and_deploys_nothing(tmp_path, where, value, says):
+    """A misspelt key (its default would be used without a word), a chip channel that
+    is not 1-8, two chips at one I2C address, a falling transfer, rails outside the
+    ADC or an I2C clock no tick can wait for would misread or stop the board: refused,
+    naming the key, before any copy."""
     bad = json.loads((REPO / "device" / "boards" / "pico_ads1115.json").read_text())
-    if where == "channel":
-        bad["sensors"]["chips"][0]["channels"][3] = value
-    elif where == "addr":
-        bad["sensors"]["chips"][0]["addr"] = value
-    else:
-        bad["transfer"]["kpa_per_volt"] = value
+    node = bad
+    for k in where[:-1]:
+        node = node[k]
+    node[where[-1]] = value
     f = tmp_path / "b.json"
     f.write_text(json.dumps(bad))
     r = CliRunner().invoke(cli, ["deploy", "--dry-run", "--board", str(f)])
