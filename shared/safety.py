@@ -443,6 +443,11 @@ class Safety:
         self.relief_us = int_array(n)       # how long it ran, or _RELIEF_PROVEN/DISPROVED
         self.relief_top = int_array(n)      # its highest reading
         self.relief_low = int_array(n)      # and its lowest
+        self.blind_us = int_array(n)        # how long its reads have been lost
+        self.relief_lost = byte_array(n)    # begun on a lost read, no evidence since
+        self.relief_from = int_array(n)     # (its last reading then, and when)
+        self.relief_t0 = int_array(n)
+        self.blind_max_us = 2 * ctrl.follow_us
         self.shut_by_relief = byte_array(n)  # a vent a relief closed (to go on after)
         # a chamber shut (its paths closed, its fill pump off) for
         # lead_s (the valves' delay and the reading's worst age: no air of the board's
@@ -576,6 +581,7 @@ class Safety:
             self.relief_us[i] = 0
             self.relief_top[i] = self.last_pa[i]
             self.relief_low[i] = self.last_pa[i]
+            self.blind_us[i] = 0
         self.trip = 1
         self._relieve(i, self.last_pa[i], 0)
 
@@ -623,12 +629,29 @@ class Safety:
         if not self.plausible_lo_pa <= v <= self.plausible_hi_pa:
             # no reading (lost, a rail): it proves nothing either way, and the relief
             # stands as it is (paused: closed; running: its vacuum path open, which
-            # Algorithm 1 holds through a lost reading)
-            if ru == _RELIEF_DISPROVED:
+            # Algorithm 1 holds through a lost reading); one begun on a lost read
+            # alone (relief_lost), with no reading since that shows a pump the board
+            # does not run, pauses after follow_s of lost reads until a reading comes
+            # (a bus that died mid-vent: not the vacuum's floor blind, -59 kPa on the
+            # twin; 90 % of reads lost: its path open all but 0.5 % of ticks)
+            b = self.blind_us[i]
+            if b < self.blind_max_us and self.relief_lost[i]:
+                self.blind_us[i] = b + (dt if 0 <= dt <= _LONG_US else _LONG_US)
+            if ru == _RELIEF_DISPROVED or b >= self.blind_max_us:
                 self._pause(i)
             else:
                 self._hold_open(i)
             return
+        self.blind_us[i] = 0
+        if self.relief_lost[i] and (
+                v > ctrl.limit_pa[i] or v - self.relief_low[i] > self.step_pa + self.step_pa
+                or (v + self.step_pa + self.step_pa > self.relief_from[i]
+                    and ticks_diff(self.last_us, self.relief_t0[i]) >= ctrl.follow_us)):
+            # it rose with the vacuum path open, or stood for follow_s where it was as
+            # the relief began (a chamber of its own air empties: 5 kPa and more in
+            # that time on the slowest vent from 20 kPa): a pump the board does not
+            # run may be filling it, and the relief holds its path open blind
+            self.relief_lost[i] = 0
         if ru == _RELIEF_DISPROVED:
             # paused: its reading stood still with the vacuum path open. The path
             # closes (the vacuum pump would run on, emptying the chamber to its
@@ -736,7 +759,8 @@ class Safety:
         ctrl = self.ctrl
         k = 0
         for i in range(ctrl.n):
-            if self.relief[i] and self.relief_us[i] != _RELIEF_DISPROVED:
+            if (self.relief[i] and self.relief_us[i] != _RELIEF_DISPROVED
+                    and self.blind_us[i] < self.blind_max_us):
                 ctrl.command(i, 2, self.plausible_lo_pa)    # DEPRESSURIZE, always open
                 ctrl.venting[i] = 0
                 ctrl.follow_on[i] = 0
@@ -1062,10 +1086,27 @@ class Safety:
                     self.trip = 1
             elif no_fill[i]:
                 no_fill[i] = 0
-            if not ok and not blind:
-                # (a lost read: a vent down to atmosphere goes on, see sensor_fault)
-                self.sensor_fault(i)
-                self.glitch[i] = 1              # (see glitch)
+            if not ok:
+                if prev_on[i] and prev[i] > self.relief_pa:
+                    # a lost read of a chamber last read above atmosphere: nothing
+                    # watches it, and a pump the board does not run may be filling it
+                    # (ch5 held at 25 kPa, 90 % of its reads lost behind a pin-low
+                    # pump: 38.3 kPa true before a read got through over its limit,
+                    # tools/redteam/attacks7.py ghost_dropout 0.9 5 hold): a relief,
+                    # its vacuum path open through lost reads (see _relieve)
+                    k = self.relief[i]
+                    self.begin_relief(i)
+                    self.glitch[i] = 1
+                    if not k:
+                        self.relief_lost[i] = 1
+                        self.relief_top[i] = prev[i]    # (its last reading)
+                        self.relief_low[i] = prev[i]
+                        self.relief_from[i] = prev[i]
+                        self.relief_t0[i] = now_us
+                elif not blind:
+                    # (a lost read: a vent down to atmosphere goes on, see sensor_fault)
+                    self.sensor_fault(i)
+                    self.glitch[i] = 1          # (see glitch)
         if shut_any:
             self.any_blocked = 1
             self.trip = 1

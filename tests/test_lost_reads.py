@@ -47,6 +47,29 @@ def test_a_relief_keeps_its_vacuum_path_through_lost_reads(case):
     assert b.tw.core.safety.fault[ch - 1], "the lost reads latch a sensor fault"
 
 
+@settings(max_examples=2, deadline=None, derandomize=True)
+@given(seed=st.sampled_from([3, 1, 5]))
+def test_a_held_chamber_whose_reads_are_mostly_lost_is_relieved(seed):
+    """ch5 held at 25 kPa, a pump running with its pin low behind its stuck fill
+    valve, 90 % of its reads lost: the first lost read of a chamber above atmosphere
+    begins a relief (its vacuum path open through the lost reads). Before: the lost
+    read latched SENSOR and closed the channel, the pump filled it unseen until a read
+    got through over the limit (38.3 kPa true at seed 3; 33.2 at 1; 34.1 at 5)."""
+    b = F.Bench()
+    b.channel(5, 25.0)
+    b.run(2.0)
+    F.ghost_pump(b, 5)
+    _dropout(b, 5, 0.9, seed)
+    vac = []
+    for _ in range(20):
+        b.run(0.1)
+        vac.append(b.plant.valves[b.plant.valve_out[4]])
+    b.run(2.0)
+    assert b.peak_kpa[4] <= LIMIT_KPA, b.peak_kpa[4]
+    assert b.tw.core.safety.fault[4] == 2
+    assert sum(vac) >= 18, vac       # its vacuum path open through the lost reads
+
+
 def test_a_vent_goes_on_through_lost_reads_and_ends_when_every_read_is_lost():
     """VENT after a stand, ch1 (two legs, 26 kPa) losing half its reads: it reaches
     atmosphere (a lost read closed it, 20.6 kPa true left in the chamber); every read

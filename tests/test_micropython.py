@@ -276,15 +276,18 @@ def test_lost_reads_in_a_relief_and_a_vent_allocate_nothing_under_heap_lock():
     """Under heap_lock: ch5's relief (its reading rising, a pump the board does not run)
     whose reads are lost (INVALID_PA) on two ticks of three keeps its vacuum path open
     on every one of them (sorx.pressure_control holds it, sorx.safety's relief stands),
-    ch2 loses a read mid-walk, and a VENT's ch1 loses reads as it empties."""
+    ch2 loses a read mid-walk, and a VENT's ch1 every read as it begins (a relief,
+    which pauses after 1 s of them: not the vacuum's floor blind)."""
     code = TICK_LOOP.replace("        plant(hal)\n", "        plant(hal)\n"
                              "        if k >= 300:\n"
                              "            hal.readings_pa[4] += 700\n", 1)
     code = code.replace("        core.tick()\n", """        if k == 300:
             core.safety.begin_relief(4)
+        if k == 330:
+            core.set_channel(1, PRESSURIZE, 20000)
         if k == 400:
             core.vent()
-        lost = (k > 300 and k % 3) or k == 200 or (k > 400 and k % 2)
+        lost = (k > 300 and k % 3) or k == 200 or k > 400
         if lost:
             SAVE[0] = hal.readings_pa[4]
             SAVE[1] = hal.readings_pa[1]
@@ -306,11 +309,14 @@ def test_lost_reads_in_a_relief_and_a_vent_allocate_nothing_under_heap_lock():
 """, 1)
     code = code.replace("hal = FakeHAL()\n", "SAVE = [0, 0, 0]\nOPEN = [0, 0]\nhal = FakeHAL()\n", 1)
     code = code.replace("print(core.tick_count,", "print(OPEN[0], OPEN[1], core.safety.relief[4], "
-                        "core.safety.fault[1], core.tick_count,", 1)
-    out, fuel = mpy.run(code.replace("N_TICKS", "450").replace("STEP_US", "10000"))
-    lost, held, relief, fault2 = (int(x) for x in out.split()[:4])
+                        "core.safety.fault[1], core.safety.relief[0], hal.valves[1], "
+                        "core.tick_count,", 1)
+    out, fuel = mpy.run(code.replace("N_TICKS", "600").replace("STEP_US", "10000"))
+    lost, held, relief, fault2, relief1, vac1 = (int(x) for x in out.split()[:6])
     assert lost > 60 and held == lost and relief == 1
     assert fault2 == 2                            # (SENSOR: its lost read)
+    # ch1's lost reads began a relief; every read lost for over 1 s, it paused
+    assert relief1 == 1 and vac1 == 0
 
 
 def test_a_bound_carried_above_its_reading_allocates_nothing_under_heap_lock():

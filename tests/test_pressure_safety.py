@@ -187,10 +187,13 @@ def test_a_sensor_that_moves_again_clears_after_a_vent_and_the_bound_is_kept():
     b.hal.override_pa[4] = INVALID_PA                 # a glitch: no reading for 50 ms
     b.run(0.05)
     del b.hal.override_pa[4]
-    b.run(0.2)
+    b.run(0.02)
     first = b.clear(5)
     b.run(0.05)
-    assert b.reply(first) == "sensor_unproven"
+    # (a lost read of a chamber above atmosphere begins a relief: refused while it runs)
+    assert b.reply(first) == "fault_persists"
+    b.run(1.0)
+    assert b.true_kpa(4) < 3.0 and not b.core.safety.relief[4]     # relieved
     b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)  # runs ch5's vacuum path: a probe
     b.run(2.0)
     hi = b.core.safety.hi_pa[4]

@@ -954,21 +954,34 @@ def board_fuzz():
             print("board file with %-28s TRACEBACK %s: %s" % (name, type(e).__name__, e))
 
 
-def ghost_dropout(prob=0.9, ch=2, what="walk", at_s=2.0, run_s=8.0, seed=0, profile=None):
+def ghost_dropout(prob=0.9, ch=2, what="walk", at_s=2.0, run_s=8.0, seed=0, profile=None,
+                  dseed=3):
     """A pump running with its pin low behind ch's fill valve stuck open (the relief's
     case), and ch's sensor dropping out (INVALID_PA) on `prob` of its reads (a loose
-    connector): the board sees the chamber over its limit on the reads that get through."""
+    connector, which reads it loses drawn from dseed): the board sees the chamber over
+    its limit on the reads that get through."""
     b = Bench(seed=seed, params=twin_params.profile(profile) if profile else None)
     trace_faults(b)
     activity(b, what)
     b.run(at_s)
     b.mark_fault()
     ghost_pump(b, ch)
-    dropout(b, ch, prob)
+    dropout(b, ch, prob, dseed)
     b.run(run_s)
     rep("ghost_dropout ch%d pin-low pump + fill stuck, reads lost %.0f%%, %s at %gs" % (
         ch, prob * 100, what, at_s), b, "true now %.1f" % b.plant.pressure_kpa[ch - 1])
     show_trace()
+
+
+def ghost_dropout_sweep(prob=0.9, ch=5, what="hold", n=6):
+    """ghost_dropout on dropout seeds 0..n-1: the true peak of each, and the worst."""
+    peaks = []
+    for d in range(n):
+        k = len(RESULTS)
+        ghost_dropout(prob, ch, what, dseed=d)
+        peaks.append(RESULTS[k][1] if len(RESULTS) > k else None)
+    print("ghost_dropout_sweep %g ch%d %s: true peaks %s" % (
+        prob, ch, what, " ".join("%.1f" % p for p in peaks)))
 
 
 def stuck_dropout(prob=0.5, ch=5, what="walk", at_s=2.0, run_s=8.0, seed=0):
