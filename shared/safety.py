@@ -552,6 +552,10 @@ class Safety:
         self.probing[i] = 0
         self.resume_mode[i] = 0
         self.watch[i] = 1
+        # a distrusted channel's fill path never opens (until a clear): nothing it may
+        # do fills, and a vent up to atmosphere from its reading below it took a
+        # chamber whose reading lagged from -58 to 44 kPa true (attacks8.py lag_vent_up)
+        self.ctrl.no_fill[i] = 1
         self.low_pa[i] = _NO_LOW
         self.low_wait[i] = 0
         self.vl_pa[i] = _NO_LOW
@@ -814,6 +818,7 @@ class Safety:
         rel = self.relief if self.any_relief else None
         glance = self.shut_glance
         shut_any = 0
+        lost_hi = 0
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
@@ -1084,32 +1089,45 @@ class Safety:
                     blocked[j] = 1        # its pump may be filling it unseen
                     self.any_blocked = 1
                     self.trip = 1
-            elif no_fill[i]:
+            elif no_fill[i] and not blind:
                 no_fill[i] = 0
             if not ok:
                 if prev_on[i] and prev[i] > self.relief_pa:
-                    # a lost read of a chamber last read above atmosphere: nothing
-                    # watches it, and a pump the board does not run may be filling it
-                    # (ch5 held at 25 kPa, 90 % of its reads lost behind a pin-low
-                    # pump: 38.3 kPa true before a read got through over its limit,
-                    # tools/redteam/attacks7.py ghost_dropout 0.9 5 hold): a relief,
-                    # its vacuum path open through lost reads (see _relieve)
-                    k = self.relief[i]
-                    self.begin_relief(i)
-                    self.glitch[i] = 1
-                    if not k:
-                        self.relief_lost[i] = 1
-                        self.relief_top[i] = prev[i]    # (its last reading)
-                        self.relief_low[i] = prev[i]
-                        self.relief_from[i] = prev[i]
-                        self.relief_t0[i] = now_us
-                elif not blind:
+                    lost_hi = 1                 # (see _relieve_lost)
+                if not blind:
                     # (a lost read: a vent down to atmosphere goes on, see sensor_fault)
                     self.sensor_fault(i)
                     self.glitch[i] = 1          # (see glitch)
+        if lost_hi:
+            self._relieve_lost(real_pa, now_us)
         if shut_any:
             self.any_blocked = 1
             self.trip = 1
+
+    def _relieve_lost(self, real_pa, now_us):
+        """A chamber last read above atmosphere lost its read this tick: nothing watches
+        it, and a pump the board does not run may be filling it (ch5 held at 25 kPa, 90 %
+        of its reads lost behind a pin-low pump: 38.3 kPa true before a read got through
+        over its limit, tools/redteam/attacks7.py ghost_dropout 0.9 5 hold). If another
+        channel's read came (not the whole bus: a dead bus closes every channel), each
+        such chamber is relieved, its vacuum path open through lost reads (_relieve)."""
+        n = self.ctrl.n
+        for i in range(n):
+            if not self.implausible(real_pa[i]):
+                break
+        else:
+            return
+        prev = self.prev_pa
+        for i in range(n):
+            if (self.implausible(real_pa[i]) and self.prev_on[i] and prev[i] > self.relief_pa
+                    and not self.relief[i]):
+                self.begin_relief(i)
+                self.glitch[i] = 1
+                self.relief_lost[i] = 1
+                self.relief_top[i] = prev[i]    # (its last reading, and when)
+                self.relief_low[i] = prev[i]
+                self.relief_from[i] = prev[i]
+                self.relief_t0[i] = now_us
 
     def _slow_us(self, dt):
         """dt, or the last 8 ticks' time beyond 7 periods if more (a slow tick)."""
@@ -1348,7 +1366,8 @@ class Safety:
             if b > self.hi_pa[i]:
                 self.hi_pa[i] = b
                 self.closed_pa[i] = b
-                self.ctrl.no_fill[i] = 1 if b >= self.shut_pa[i] else 0
+                self.ctrl.no_fill[i] = 1 if (b >= self.shut_pa[i]
+                                           or self.fault[i] == FAULT_SENSOR) else 0
                 self.watch[i] = 1
 
     def _fall(self, i, by_pa, now_us, t):
@@ -1421,8 +1440,9 @@ class Safety:
                     self.fo_pa[i] = v           # (see fo_pa)
                     self.fo_hi[i] = h
                     self.fx_pa[i] = 0
-                    # (no_fill always says hi >= shut: the tick's glance keeps both)
-                    ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
+                    # (no_fill always says hi >= shut or distrusted: the tick's glance
+                    # keeps both)
+                    ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] or fault[i] == FAULT_SENSOR else 0
                     if fault[i] == FAULT_SENSOR:
                         self.evidence[i] = 1
                     if self.probing[i]:
@@ -1431,6 +1451,12 @@ class Safety:
                         self.resume_mode[i] = 0
                         if r == 1:
                             ctrl.command(i, 1, self.resume_pa[i])   # what was asked
+                        elif fault[i] == FAULT_SENSOR and v < -ctrl.vent_band_pa:
+                            # below atmosphere, distrusted: closed, no fill path opened
+                            # on its reading (a lagging one read -52 kPa as its fill
+                            # took a pinched chamber from -58 to 44 kPa true,
+                            # tools/redteam/attacks8.py lag_vent_up); below is safe
+                            ctrl.off(i)
                         else:
                             ctrl.vent(i, v, now_us)     # proven: the vent to atmosphere
                     self.proven[i] = 1
@@ -1797,4 +1823,5 @@ class Safety:
             self.over[i] = 0
             self.shut_us[i] = 0             # (its rest, floor and base start afresh)
             self.ctrl.off(i)
+            self.ctrl.no_fill[i] = 1 if self.hi_pa[i] >= self.shut_pa[i] else 0
         return OK

@@ -206,6 +206,36 @@ def test_a_sensor_that_moves_again_clears_after_a_vent_and_the_bound_is_kept():
     assert b.reply(again) == "ack" and 15.0 < b.true_kpa(4) < 22.0
 
 
+@settings(max_examples=1, deadline=None, derandomize=True)
+@given(ch=st.sampled_from([1, 3]), lag_s=st.sampled_from([0.5, 1.0]),
+       hold_s=st.sampled_from([1.5, 3.0]))
+@example(ch=1, lag_s=1.0, hold_s=3.0)
+def test_a_distrusted_channel_below_atmosphere_is_never_vented_up_on_its_fill_path(
+        ch, lag_s, hold_s):
+    """A two-leg channel with one leg's tube pinched (half its volume: it fills at twice
+    its calibrated rate) and a lagging sensor, told -20 kPa: the vacuum takes it to
+    -55 kPa true and the lag latches SENSOR; then VENT. The probe's evidence used to
+    start a vent up to atmosphere on the fill path from the lagging reading: 44.0 kPa
+    true (tools/redteam/attacks8.py lag_vent_up 1 1.0 3.0 vent 0.5). A distrusted
+    channel's fill path never opens: below atmosphere is safe."""
+    i = ch - 1
+    b = F.Bench()
+    b.run(0.3)
+    b.plant.volume[i] *= 0.5
+    b.plant._route()
+    F.lagging_reading(b, ch, lag_s)
+    b.channel(ch, -20, mode=2)
+    b.run(hold_s)
+    assert b.core.safety.fault[i] == FAULT_SENSOR
+    b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    fed = 0
+    for _ in range(40):
+        b.run(0.1)
+        fed += b.plant.valves[b.plant.valve_in[i]]
+    assert b.peak_kpa[i] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[i]
+    assert fed == 0 and b.true_kpa(i) < 2.0, (fed, b.true_kpa(i))
+
+
 # ---- point 5: the boot zero is checked ------------------------------------------------
 
 def test_a_chamber_pressurized_at_power_on_is_vented_before_the_zero():
