@@ -147,6 +147,7 @@ _VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (
 _SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's schedule)
 _NOISE_STEP_PA = const(1500)   # (see step_pa)
 _VL_CK_TICKS = const(8)        # (see vl_ck)
+_EMA_SETTLE = const(16)        # (see ema_pa)
 
 
 def _columns(tabs, cols):
@@ -468,6 +469,19 @@ class Safety:
         # bound started there: 40.5 kPa true, tools/redteam/attacks6.py gain_on_hold)
         self.sag_pa = int_array(n)
         self.sag_n = byte_array(n)
+        # a trusted chamber shut above half its limit: the mean of its readings (an
+        # 8-tick running mean, ema_pa) may not rise a follow step above its lowest
+        # since _EMA_SETTLE ticks after lead_s (ema_lo; a healthy one's rose 1.1 kPa
+        # at most, the load of the other legs and the noise: 74 twins walking,
+        # turning, standing, held, in teleop, tools/redteam/attacks6.py healthy and
+        # cal_healthy floors). A pump the board does not run, at a tenth of its flow
+        # behind a fill valve stuck open, raised a chamber held at 33 kPa 3.3 kPa
+        # true before one reading stood two follow steps above its rest, which
+        # follows the reading up at 2 kPa/s (39.7 kPa true behind a sensor gain of
+        # 0.9, attacks6.py weak_ghost 0.1 5 hold 1 10 3.0 gain0.9): a relief
+        self.ema_pa = int_array(n)
+        self.ema_lo = int_array(n)
+        self.ema_n = byte_array(n)
         # check_readings' and after_update's short paths for a distrusted channel (0:
         # the full checks for it too, the reference the short paths are held equal to)
         self.shut_glance = 1
@@ -1712,10 +1726,31 @@ class Safety:
                 if not t or v < sag[i]:
                     sag[i] = v          # (the lowest: see sag_pa)
                 self.sag_n[i] = 0
+            if self.fault[i] != FAULT_SENSOR:
+                e = self.ema_pa
+                e[i] = v if not t else e[i] + ((v - e[i]) >> 3)
+                self.ema_n[i] = 0
             return 0
         if v - rest[i] > follow + follow and v > self.relief_pa and not self.relief[i]:
             self.begin_relief(i)        # it rose, shut: an uncommanded rise
             return 0
+        if self.fault[i] != FAULT_SENSOR:
+            # the readings' mean (8 ticks) above its lowest since the valves closed: a
+            # slow rise shows there long before one reading stands two follow steps
+            # above a rest that follows it (see ema_pa)
+            e = self.ema_pa
+            m = e[i] + ((v - e[i]) >> 3)
+            e[i] = m
+            k = self.ema_n[i]
+            if k < _EMA_SETTLE:
+                self.ema_n[i] = k + 1
+                self.ema_lo[i] = m
+            elif m < self.ema_lo[i]:
+                self.ema_lo[i] = m
+            elif (m - self.ema_lo[i] > self.step_pa and v + v > self.ctrl.limit_pa[i]
+                    and not self.relief[i]):
+                self.begin_relief(i)    # it rose, shut: an uncommanded rise
+                return 0
         latched = 0
         if judge:
             sag = self.sag_pa

@@ -3,7 +3,7 @@ failed short, behind a fill valve stuck open) stays at or below its limit + 2 kP
 the twin running the board's own Firmware, judged by the twin's TRUE pressure (issue
 21; tools/redteam/attacks6.py relief_ratchet, relief_then, boot_ghost print the
 figures)."""
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 
 from sorx.sim2d import faults as F
 
@@ -146,3 +146,43 @@ def test_a_reading_that_steps_down_rests_where_it_stepped_to(case):
     b.run(3.0)
     assert b.peak_kpa[ch - 1] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[ch - 1]
     assert b.core.safety.fault[ch - 1] == 2           # FAULT_SENSOR
+
+
+def _weak_ghost(b, ch, frac):
+    """ch's pressure pump runs at frac of its flow while its pin is low (a MOSFET half
+    on) and ch's fill valve sticks open: the chamber rises slowly, shut."""
+    pl = b.plant
+    i = ch - 1
+    j = pl.pump_in[i]
+    pl.stick_valve(pl.valve_in[i], 1)
+    step = pl.step
+
+    def s(dt):
+        step(dt)
+        if not pl.pumps[j]:
+            p = pl.pressure_kpa
+            p[i] += (frac * pl.p["pump_flow"] * max(0.0, 1 - p[i] / pl.p["pump_stall_kpa"])
+                     * dt / pl.volume[i])
+    pl.step = s
+
+
+@settings(max_examples=1, deadline=None, derandomize=True)
+@given(frac=st.sampled_from([0.05, 0.1]), gain=st.sampled_from([0.9, 0.95]))
+@example(frac=0.1, gain=0.9)
+def test_a_slow_rise_of_a_chamber_held_shut_is_relieved_before_two_follow_steps(frac, gain):
+    """ch5 held at 25 kPa, then told 33 behind a sensor gain of 0.9 (which passes for
+    healthy: the 33 kPa hold is 36.2 kPa true), a pump the board does not run filling
+    it at a tenth of its flow behind its stuck fill valve: one reading had to stand two
+    follow steps above a rest that follows it up at 2 kPa/s, 39.7 kPa true
+    (tools/redteam/attacks6.py weak_ghost 0.1 5 hold 1 10 3.0 gain0.9); the running
+    mean of its readings a follow step above its lowest begins the relief."""
+    b = F.Bench()
+    b.channel(5, 25.0)
+    b.run(3.0)
+    _weak_ghost(b, 5, frac)
+    b.distort("gain", 5, gain)
+    b.mark_fault()
+    b.channel(5, 33.0)
+    b.run(4.0)
+    assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
+    assert b.core.safety.fault[4] == 2 and b.true_kpa(4) < 30.0
