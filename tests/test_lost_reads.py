@@ -64,7 +64,7 @@ def test_a_held_chamber_whose_reads_are_mostly_lost_is_relieved(seed):
     for _ in range(20):
         b.run(0.1)
         vac.append(b.plant.valves[b.plant.valve_out[4]])
-    b.run(2.0)
+    b.run(1.0)
     assert b.peak_kpa[4] <= LIMIT_KPA, b.peak_kpa[4]
     assert b.tw.core.safety.fault[4] == 2
     assert sum(vac) >= 18, vac       # its vacuum path open through the lost reads

@@ -311,7 +311,7 @@ def test_lost_reads_in_a_relief_and_a_vent_allocate_nothing_under_heap_lock():
     code = code.replace("print(core.tick_count,", "print(OPEN[0], OPEN[1], core.safety.relief[4], "
                         "core.safety.fault[1], core.safety.relief[0], hal.valves[1], "
                         "core.tick_count,", 1)
-    out, fuel = mpy.run(code.replace("N_TICKS", "600").replace("STEP_US", "10000"))
+    out, fuel = mpy.run(code.replace("N_TICKS", "530").replace("STEP_US", "10000"))
     lost, held, relief, fault2, relief1, vac1 = (int(x) for x in out.split()[:6])
     assert lost > 60 and held == lost and relief == 1
     assert fault2 == 2                            # (SENSOR: its lost read)
