@@ -471,10 +471,9 @@ class Safety:
         self.sag_n = byte_array(n)
         # a trusted chamber shut above half its limit: the mean of its readings (an
         # 8-tick running mean, ema_pa) may not rise a follow step above its lowest
-        # since _EMA_SETTLE ticks after lead_s (ema_lo; a healthy one's rose 1.1 kPa
-        # at most, the load of the other legs and the noise: 74 twins walking,
-        # turning, standing, held, in teleop, tools/redteam/attacks6.py healthy and
-        # cal_healthy floors). A pump the board does not run, at a tenth of its flow
+        # since _EMA_SETTLE ticks after lead_s (ema_lo; a healthy one's rose 1.08 kPa
+        # at most, the load of the other legs and the noise: tools/redteam/attacks7.py
+        # healthy_shut_rise). A pump the board does not run, at a tenth of its flow
         # behind a fill valve stuck open, raised a chamber held at 33 kPa 3.3 kPa
         # true before one reading stood two follow steps above its rest, which
         # follows the reading up at 2 kPa/s (39.7 kPa true behind a sensor gain of

@@ -984,6 +984,50 @@ def ghost_dropout_sweep(prob=0.9, ch=5, what="hold", n=6):
         prob, ch, what, " ".join("%.1f" % p for p in peaks)))
 
 
+def healthy_shut_rise(n=25):
+    """Healthy robots (the default and fit profiles, seeds 0..n-1, a random activity;
+    the floors calibration): the most the running mean of a trusted chamber's readings
+    rose above its lowest while it was shut above half its limit (sorx.safety's ema_pa,
+    which relieves at a follow step), and any fault latched."""
+    from sorx import calibration
+    from sorx.safety import Safety, FAULT_SENSOR
+    top = [0]
+    shut = Safety._shut
+
+    def watched(self, i, v, dt, sag_on):
+        r = shut(self, i, v, dt, sag_on)
+        if (self.fault[i] != FAULT_SENSOR and self.ema_n[i] >= 16
+                and v + v > self.ctrl.limit_pa[i]):
+            top[0] = max(top[0], self.ema_pa[i] - self.ema_lo[i])
+        return r
+    Safety._shut = watched
+    runs = []
+    try:
+        for prof in (None, "fit"):
+            for s in range(n):
+                what = random.Random(s).choice(["walk", "left", "right", "hold", "teleop",
+                                                "stand"])
+                top[0] = 0
+                b = Bench(seed=s, params=twin_params.profile(prof) if prof else None)
+                attacks6.activity(b, what)
+                attacks6.follow_up(b, what, 12.0)
+                runs.append((top[0], prof or "default", s, what, any(faults_of(b))))
+        cal = calibration.load(overrides=attacks6.CALS["floors"])
+        for what in ("walk", "left", "right", "stand", "hold", "teleop"):
+            for s in range(2):
+                top[0] = 0
+                b = Bench(seed=s, cal=cal)
+                attacks6.activity(b, what)
+                attacks6.follow_up(b, what, 12.0)
+                runs.append((top[0], "floors", s, what, any(faults_of(b))))
+    finally:
+        Safety._shut = shut
+    runs.sort(key=lambda r: -r[0])
+    print("healthy_shut_rise: %d runs, %d faulted; the most a shut chamber's mean rose: "
+          "%.2f kPa (%s seed %d %s)" % (len(runs), sum(1 for r in runs if r[4]),
+                                        runs[0][0] / 1000.0, runs[0][1], runs[0][2], runs[0][3]))
+
+
 def stuck_dropout(prob=0.5, ch=5, what="walk", at_s=2.0, run_s=8.0, seed=0):
     """ch's fill valve stuck open (its pump shared) and ch's sensor dropping out on
     `prob` of its reads; no pump runs unbidden."""
