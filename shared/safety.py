@@ -363,6 +363,13 @@ class Safety:
         # its reading (fr_pa) as the reading rises through atmosphere
         self.vr_pa = int_array(n)
         self.fr_pa = int_array(n)
+        # how far a reading was seen below what its chamber could hold (its lower bound)
+        # as it latched SENSOR: the sensor reads at least that low, and every fill after
+        # a clear carries it (fc_pa, fr_pa) until the next boot. A reference that
+        # stepped read every chamber 4 kPa low; the VENT's probes moved the readings
+        # (evidence), a person cleared them, and a 33 kPa command filled ch6 to 38.4
+        # kPa true (tools/redteam/offset_search.py 40 0 adc, seed 35)
+        self.gap_pa = int_array(n)
         # the reading at a vent's last follow step and that tick (vq_pa, vq_tick): the
         # reading that goes on falling just after the path shuts lags the chamber
         self.vq_pa = int_array(n)
@@ -892,6 +899,9 @@ class Safety:
                     and v + follow + follow < low_pa[i]):
                 # it reads lower than its chamber can be (a closed or filling chamber
                 # loses air no faster than it leaks): an offset, not the chamber
+                k = low_pa[i] - v
+                if k > self.gap_pa[i]:
+                    self.gap_pa[i] = k          # (see gap_pa)
                 self.sensor_fault(i)
                 blind = 1
                 self.trip = 1
@@ -1396,7 +1406,10 @@ class Safety:
             el = by_ticks
         if el >= _FALL_MAX_MS:
             return
-        if by_pa > _FALL_PA_MS * el + _FALL_NOISE_PA:
+        k = by_pa - _FALL_PA_MS * el - _FALL_NOISE_PA
+        if k > 0:
+            if k > self.gap_pa[i]:
+                self.gap_pa[i] = k              # (see gap_pa)
             self.sensor_fault(i)
             self.trip = 1
 
@@ -1598,6 +1611,13 @@ class Safety:
                 k = self.vr_pa[i] if v < 0 else 0
                 self.fr_pa[i] = k if k > 0 else 0   # (see vr_pa)
                 self.vr_pa[i] = 0
+                k = self.gap_pa[i]
+                if k:
+                    # (the offset its reading was seen to have: see gap_pa)
+                    if self.fc_pa[i] < k:
+                        self.fc_pa[i] = k
+                    if self.fr_pa[i] < k:
+                        self.fr_pa[i] = k
                 if low_wait[i]:
                     sink_n[i] = _SINK_TICKS     # as a vacuum closed (see sink_n)
             elif grow[i] and not g and not f:
@@ -1612,6 +1632,9 @@ class Safety:
                     # floor (see sag_pa; a healthy walk's top-ups: 1.1 kPa at most,
                     # tools/redteam/attacks4.py healthy): the reading stepped down
                     # (a gain that dropped), not the chamber
+                    k = self.sag_pa[i] - v - self.step_pa
+                    if k > self.gap_pa[i]:
+                        self.gap_pa[i] = k      # (see gap_pa)
                     self.sensor_fault(i)
                     self.trip = 1
                     f = fault[i]
@@ -1759,6 +1782,9 @@ class Safety:
                 k = self.sag_n[i] + 1
                 self.sag_n[i] = k
                 if k >= _SAG_TICKS:
+                    k = sag[i] - v - follow
+                    if k > self.gap_pa[i]:
+                        self.gap_pa[i] = k      # (see gap_pa)
                     self.sensor_fault(i)
                     latched = 1
             else:
