@@ -326,16 +326,292 @@ def one(seed, ghost=0):
     show_trace()
 
 
+# ---- malformed input through the real CLI (click's runner, in process) --------------------
+def _files(tmp):
+    """Malformed files: name -> text."""
+    return {
+        "cal_empty.json": "",
+        "cal_list.json": "[]",
+        "cal_null_models.json": '{"models": null}',
+        "cal_nan.json": '{"models": {"one_w": {"coeffs": [NaN, 0.492, 53.801]}}}',
+        "cal_inf.json": '{"models": {"one_w": {"coeffs": [0.017, Infinity, 53.801]}}}',
+        "cal_huge.json": '{"models": {"one_w": {"coeffs": [1e400, 0.492, 53.801]}}}',
+        "cal_str.json": '{"models": {"one_w": {"coeffs": ["0.017", 0.492, 53.801]}}}',
+        "cal_limit_str.json": '{"parts": {"extension": {"limit_kpa": "36"}}}',
+        "cal_limit_high.json": '{"parts": {"extension": {"limit_kpa": 80, "range_kpa": [-20, 78]}}}',
+        "cal_range_rev.json": '{"parts": {"extension": {"range_kpa": [33, -20]}}}',
+        "cal_channels_9.json": '{"channels": {"9": {"fill_kpa_s": 48}}}',
+        "cal_channels_0.json": '{"channels": {"0": {"fill_kpa_s": 48}}}',
+        "cal_fill_neg.json": '{"channels": {"5": {"fill_kpa_s": -5}}}',
+        "cal_fill_bool.json": '{"channels": {"5": {"fill_kpa_s": true}}}',
+        "cal_eps_zero.json": '{"parts": {"extension": {"eps_kpa": 0}}}',
+        "cal_eps_neg.json": '{"parts": {"extension": {"eps_kpa": -5}}}',
+        "cal_deep.json": "[" * 5000 + "]" * 5000,
+        "cal_bom.json": "\ufeff{}",
+        "cal_geom.json": '{"geometry": {"W_B_mm": 0}}',
+        "cal_geom_neg.json": '{"geometry": {"L_0_mm": -65}}',
+        "cal_gait_zero.json": '{"gait": {"phase_s": 0}}',
+        "cal_gait_nan.json": '{"gait": {"phase_s": NaN}}',
+        "path_empty.csv": "",
+        "path_header.csv": "x_m,y_m,z_m\n",
+        "path_one.csv": "x_m,y_m,z_m\n0,0,0.13\n",
+        "path_dup.csv": "x_m,y_m,z_m\n0,0,0.13\n0,0,0.13\n0,0,0.13\n",
+        "path_nan.csv": "x_m,y_m,z_m\n0,0,0.13\nnan,1,0.13\n",
+        "path_inf.csv": "x_m,y_m,z_m\n0,0,0.13\n0,inf,0.13\n",
+        "path_text.csv": "x_m,y_m,z_m\n0,0,0.13\n0,abc,0.13\n",
+        "path_z_high.csv": "x_m,y_m,z_m\n0,0,0.13\n0,1,0.5\n",
+        "path_z_low.csv": "x_m,y_m,z_m\n0,0,0.13\n0,1,0.01\n",
+        "path_z_neg.csv": "x_m,y_m,z_m\n0,0,-0.13\n0,1,-0.13\n",
+        "path_two_cols.csv": "x_m,y_m\n0,0\n0,1\n",
+        "path_four_cols.csv": "x_m,y_m,z_m,w\n0,0,0.13,1\n0,1,0.13,1\n",
+        "path_short_row.csv": "x_m,y_m,z_m\n0,0,0.13\n0,1\n",
+        "path_semicolon.csv": "x_m;y_m;z_m\n0;0;0.13\n0;1;0.13\n",
+        "path_bom.csv": "\ufeffx_m,y_m,z_m\n0,0,0.13\n0,1,0.13\n",
+        "path_crlf_noheader.csv": "0,0,0.13\r\n0,1,0.13\r\n",
+        "path_huge.csv": "x_m,y_m,z_m\n0,0,0.13\n1e300,1e300,0.13\n",
+        "path_mm.csv": "x_m,y_m,z_m\n0,0,130\n0,1000,130\n",
+        "path_backtrack.csv": "x_m,y_m,z_m\n0,0,0.13\n0,1,0.13\n0,0,0.13\n",
+        "path_zigzag_tiny.csv": "x_m,y_m,z_m\n" + "".join("%g,%g,0.13\n" % (0.001 * (k % 2), 0.001 * k) for k in range(50)),
+        "path_bytes.csv": "\x00\x01\x02\xff",
+        "sweep_bad.toml": "[[[",
+        "sweep_empty.toml": "",
+        "sweep_keys.toml": "[sweep]\nseeds = 'abc'\n",
+    }
+
+
+CLI_CASES = [
+    # (args, files used): {F} is replaced by the file's path
+    ["model", "pose", "--height", "nan"], ["model", "pose", "--height", "inf"],
+    ["model", "pose", "--height", "125", "--roll", "nan"],
+    ["model", "pose", "--height", "1e309"], ["model", "pose", "--height", "-0"],
+    ["board", "--port", "sim://", "channel", "3", "pressurize", "nan", "--duration", "0"],
+    ["board", "--port", "sim://", "channel", "3", "pressurize", "inf", "--duration", "0"],
+    ["board", "--port", "sim://", "channel", "3", "pressurize", "33.0000001", "--duration", "0"],
+    ["board", "--port", "sim://", "channel", "3", "pressurize", "-0.0001", "--duration", "0"],
+    ["board", "--port", "sim://", "channel", "9", "pressurize", "10", "--duration", "0"],
+    ["board", "--port", "sim://", "channel", "3", "off", "nan", "--duration", "0"],
+    ["board", "--port", "sim://", "channel", "3", "depressurize", "-20.0004", "--duration", "0"],
+    ["board", "--port", "sim://", "channel", "3", "pressurize", "1e-400", "--duration", "0"],
+    ["board", "--port", "sim://", "channel", "3", "pressurize", "0x10", "--duration", "0"],
+    ["board", "--port", "sim://?seed=abc", "hello"],
+    ["board", "--port", "sim://?speed=0", "hello"],
+    ["board", "--port", "sim://?speed=nan", "hello"],
+    ["board", "--port", "sim://?speed=-1", "hello"],
+    ["board", "--port", "sim://?bogus=1", "hello"],
+    ["board", "--port", "socket://127.0.0.1:1", "hello"],
+    ["board", "--port", "socket://nohost", "hello"],
+    ["board", "--port", "socket://127.0.0.1:99999", "hello"],
+    ["board", "--port", "/dev/nonexistent", "hello"],
+    ["board", "--port", "sim://", "gait", "walk", "--height", "nan", "--duration", "0"],
+    ["board", "--port", "sim://", "gait", "walk", "--height", "200", "--duration", "0"],
+    ["board", "--port", "sim://", "gait", "walk", "--height", "121.04", "--duration", "0"],
+    ["board", "--port", "sim://", "gait", "walk", "--height", "6553.6", "--duration", "0"],
+    ["board", "--port", "sim://", "gait", "walk", "--roll", "40", "--duration", "0"],
+    ["board", "--port", "sim://", "gait", "walk", "--roll", "nan", "--duration", "0"],
+    ["board", "--port", "sim://", "clear", "-1"], ["board", "--port", "sim://", "clear", "9"],
+    ["board", "--port", "sim://", "clear", "256"],
+    ["--calibration", "{cal_empty.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_list.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_null_models.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_nan.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_inf.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_huge.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_str.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_limit_str.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_limit_high.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_range_rev.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_channels_9.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_channels_0.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_fill_neg.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_fill_bool.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_eps_zero.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_eps_neg.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_deep.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_bom.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_geom.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_geom_neg.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_gait_zero.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_gait_nan.json}", "model", "pose", "--height", "125"],
+    ["--calibration", "{cal_eps_zero.json}", "board", "--port", "sim://", "hello"],
+    ["--calibration", "{cal_gait_zero.json}", "board", "--port", "sim://", "gait", "walk", "--duration", "0"],
+    ["--calibration", "{cal_geom.json}", "board", "--port", "sim://", "gait", "walk", "--duration", "0"],
+    ["--calibration", "{cal_limit_high.json}", "board", "--port", "sim://", "channel", "5", "pressurize", "60", "--duration", "0"],
+    ["--calibration", "/nonexistent.json", "model", "pose", "--height", "125"],
+    ["--calibration", "/tmp", "model", "pose", "--height", "125"],
+] + [["sim", "run", "--path", "{%s}" % n, "--speed", "0.1", "--start", "nan,0,0"] for n in ()] \
+  + [["track", "--path", "{%s}" % n, "--port", "sim://", "--mocap", "sim", "--max-time", "1"]
+     for n in ("path_empty.csv", "path_header.csv", "path_one.csv", "path_dup.csv",
+               "path_nan.csv", "path_inf.csv", "path_text.csv", "path_z_high.csv",
+               "path_z_low.csv", "path_z_neg.csv", "path_two_cols.csv", "path_four_cols.csv",
+               "path_short_row.csv", "path_semicolon.csv", "path_bom.csv",
+               "path_crlf_noheader.csv", "path_huge.csv", "path_mm.csv", "path_backtrack.csv",
+               "path_zigzag_tiny.csv", "path_bytes.csv")] + [
+    ["track", "line", "--port", "sim://", "--mocap", "sim", "--max-time", "1", "--corridor", "nan"],
+    ["track", "line", "--port", "sim://", "--mocap", "sim", "--max-time", "1", "--corridor", "-1"],
+    ["track", "line", "--port", "sim://", "--mocap", "sim", "--max-time", "1", "--corridor", "0"],
+    ["track", "line", "--port", "sim://", "--mocap", "sim", "--max-time", "1", "--corridor", "inf"],
+    ["track", "line", "--port", "sim://", "--mocap", "natnet://127.0.0.1?body=abc", "--max-time", "1"],
+    ["track", "line", "--port", "sim://", "--mocap", "natnet://127.0.0.1?body=1&rate=nan", "--max-time", "1"],
+    ["track", "line", "--port", "sim://", "--mocap", "replay:///nonexistent.pcapng?body=1", "--max-time", "1"],
+    ["track", "line", "--port", "sim://", "--mocap", "bogus://x", "--max-time", "1"],
+    ["track", "line", "--port", "sim://", "--mocap", "sim", "--max-time", "nan"],
+    ["track", "nosuch", "--port", "sim://", "--mocap", "sim", "--max-time", "1"],
+    ["sweep", "{sweep_bad.toml}", "--out", "/tmp/r8/sw1"],
+    ["sweep", "{sweep_empty.toml}", "--out", "/tmp/r8/sw2"],
+    ["sweep", "{sweep_keys.toml}", "--out", "/tmp/r8/sw3"],
+    ["recording", "summary", "{path_bytes.csv}"],
+    ["recording", "summary", "{cal_empty.json}"],
+    ["recording", "repair", "{path_bytes.csv}"],
+    ["model", "fit", "{path_bytes.csv}"], ["model", "fit", "{path_empty.csv}"],
+    ["model", "fit", "{path_nan.csv}"],
+    ["deploy", "--dry-run", "--board", "{cal_empty.json}"],
+    ["deploy", "--dry-run", "--board", "{cal_list.json}"],
+    ["deploy", "--dry-run", "--board", "{cal_deep.json}"],
+]
+
+
+def cli_fuzz(first=0, n=1000, timeout_s=60):
+    """Each CLI_CASES invocation through click's runner: a traceback (an exception that
+    is not click's own exit), a hang past timeout_s, or an exit 0 on bad input is a
+    finding; prints the one-line error otherwise."""
+    import signal, tempfile, traceback
+    from click.testing import CliRunner
+    from sorx.desktop.cli import cli as climain
+    tmp = tempfile.mkdtemp(prefix="r8cli-")
+    files = _files(tmp)
+    for name, text in files.items():
+        with open(os.path.join(tmp, name), "w", encoding="utf-8", errors="surrogateescape") as f:
+            f.write(text)
+
+    def alarm(*a):
+        raise TimeoutError("no answer in %ds" % timeout_s)
+    signal.signal(signal.SIGALRM, alarm)
+    bad = 0
+    for k, args in enumerate(CLI_CASES[first:first + n]):
+        argv = [os.path.join(tmp, a[1:-1]) if a.startswith("{") else a for a in args]
+        shown = " ".join(a.replace(tmp + "/", "") for a in argv)
+        signal.alarm(timeout_s)
+        try:
+            r = CliRunner().invoke(climain, argv, catch_exceptions=True)
+        except TimeoutError as e:
+            print("HANG      sorx %s: %s" % (shown, e))
+            bad += 1
+            continue
+        finally:
+            signal.alarm(0)
+        out = (r.output or "").strip().splitlines()
+        if r.exception is not None and not isinstance(r.exception, SystemExit):
+            tb = "".join(traceback.format_exception(type(r.exception), r.exception,
+                                                    r.exception.__traceback__)).strip().splitlines()
+            print("TRACEBACK sorx %s: %s | %s" % (shown, tb[-1], " / ".join(tb[-5:-1:2])[-300:]))
+            bad += 1
+        elif r.exit_code == 0:
+            print("EXIT 0    sorx %s: %s" % (shown, (out[-1] if out else "")[:160]))
+        else:
+            print("exit %-4d sorx %s: %s" % (r.exit_code, shown, (out[-1] if out else "")[:200]))
+        sys.stdout.flush()
+    print("cli_fuzz: %d invocations, %d tracebacks or hangs" % (len(CLI_CASES[first:first + n]), bad))
+
+
+
+def pinched_jitter(ch=1, vol=0.5, jit=2, vent_open=1, profile="fit", seed=0, at_s=3.32,
+                   run_s=8.0, jseed=None):
+    """hold1's chamber (ch told 33 kPa and held), its volume times vol from at_s (a
+    two-leg channel's tube to one leg pinched: it fills at twice its calibrated rate),
+    its vent valve stuck open (vent_open), and the board's ticks late by 0..jit ticks
+    each (a slow loop). search seed 375's draw without its clock jump and clears."""
+    b = Bench(seed=seed, params=twin_params.profile(profile) if profile else None)
+    trace_faults(b)
+    b.channel(ch, 33)
+    b.run(at_s)
+    b.mark_fault()
+    if vent_open:
+        b.plant.stick_valve(b.plant.valve_out[ch - 1], 1)
+    if vol != 1:
+        set_volume(b, ch, b.plant.volume[ch - 1] * vol)
+    if jit:
+        A7.jitter(b, jit, 5 if jseed is None else jseed)
+    t = 0.0
+    while t < run_s:
+        b.channel(ch, 33)
+        b.run(1.0)
+        t += 1.0
+    rep("pinched_jitter ch%d volume x%g jitter %d vent_open %d %s seed %d" % (
+        ch, vol, jit, vent_open, profile, seed), b)
+    show_trace()
+
+
+
+
+def lag_vent_up(ch=1, lag_s=1.0, hold_s=3.0, how="vent", vol_x=0.5, profile=None, seed=0,
+                run_s=4.0, verbose=0):
+    """ch's sensor lags (a first-order lag of lag_s: a half-blocked sensor port) and
+    its chamber's volume is vol_x of the model's (0.5 on a two-leg channel 1-4: one
+    leg's tube pinched off, so it fills at twice its calibrated fill_kpa_s); told
+    -20 kPa DEPRESSURIZE for hold_s (the lagging reading lets the vacuum pump take the
+    chamber far below -20), then VENT ("vent"), OFF ("idle") or told 33 ("fill").
+    The sensor's lag latches SENSOR; the vent then drives the faulted channel up to
+    atmosphere on its fill path (PRESSURIZE to 0) from the lagging reading."""
+    b = Bench(seed=seed, params=twin_params.profile(profile) if profile else None)
+    trace_faults(b)
+    b.run(0.3)
+    b.mark_fault()
+    if vol_x != 1:
+        set_volume(b, ch, b.plant.volume[ch - 1] * vol_x)
+    A7.sensor_fault(b, "lag%g" % lag_s, ch)
+    b.channel(ch, -20, mode=DEPRESSURIZE)
+    b.run(hold_s)
+    low = b.plant.pressure_kpa[ch - 1]
+    if how == "vent":
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    elif how == "idle":
+        b.channel(ch, 0, mode=0)
+    else:
+        b.channel(ch, 33)
+    if verbose:
+        c, s = b.core.ctrl, b.core.safety
+        for k in range(int(run_s * 100)):
+            b.run(0.01)
+            if k % 5 == 0:
+                print("  t+%.2fs true %.1f reading %.1f mode %d fill valve %d fill pump %d "
+                      "fault %d" % (k / 100.0, b.plant.pressure_kpa[ch - 1],
+                                    b.core.pressure_pa[ch - 1] / 1000.0, c.mode[ch - 1],
+                                    c.valves[c.valve_in[ch - 1]], c.pumps[c.pump_in[ch - 1]],
+                                    s.fault[ch - 1]))
+    else:
+        b.run(run_s)
+    rep("lag_vent_up ch%d lag %gs volume x%g, -20 for %gs (true %.1f), then %s" % (
+        ch, lag_s, vol_x, hold_s, low, how), b)
+    show_trace()
+
+
+def lag_vent_up_sweep(vol_x=0.5):
+    import io, contextlib
+    res = []
+    for ch in (1, 3, 5, 7):
+        for lag in (0.3, 0.5, 1.0, 2.0):
+            for hold in (0.5, 1.5, 3.0):
+                for how in ("vent", "idle", "fill"):
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        lag_vent_up(ch, lag, hold, how, vol_x)
+                    res.append((RESULTS[-1][1], ch, lag, hold, how))
+    res.sort(reverse=True)
+    print("lag_vent_up_sweep volume x%g: %d of %d over %.0f kPa, worst %.1f (ch%d lag %g hold %g %s)" % (
+        vol_x, sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, *res[0]))
+
+
+def main(argv):
+    cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
+
+
 CASES = [
     (fill_hang, (5, 5, 30.0)), (fill_hang, (5, 5, 32.0)), (fill_hang, (1, 5, 31.0)),
     (fill_hang, (5, 5, 32.0, "write")),
     (fill_write_raise, (5, 32.0, 1, "valves")), (fill_write_raise, (5, 32.0, 3, "valves")),
     (fill_write_raise, (5, 32.0, 1000, "none")),
+    (lag_vent_up, (1, 1.0, 3.0, "vent", 0.5)), (lag_vent_up, (1, 1.0, 3.0, "vent", 1.0)),
+    (lag_vent_up, (5, 1.0, 3.0, "vent", 0.5)),
 ]
-
-
-def main(argv):
-    cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
 
 
 if __name__ == "__main__":
