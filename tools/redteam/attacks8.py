@@ -456,6 +456,13 @@ CLI_CASES = [
     ["track", "line", "--port", "sim://", "--mocap", "bogus://x", "--max-time", "1"],
     ["track", "line", "--port", "sim://", "--mocap", "sim", "--max-time", "nan"],
     ["track", "nosuch", "--port", "sim://", "--mocap", "sim", "--max-time", "1"],
+    ["track", "line", "--port", "sim://", "--mocap", "sim", "--max-time", "1", "--link-timeout", "nan"],
+    ["track", "line", "--port", "sim://", "--mocap", "sim", "--max-time", "1", "--link-ceiling", "nan"],
+    ["track", "line", "--port", "sim://", "--mocap", "sim", "--max-time", "1", "--clock-bound", "nan"],
+    ["track", "line", "--port", "sim://", "--mocap", "sim", "--max-time", "1", "--end-tolerance", "nan"],
+    ["board", "--port", "sim://", "--link-ceiling", "nan", "hello"],
+    ["board", "--port", "sim://", "channel", "3", "pressurize", "10", "--duration", "nan"],
+    ["sim", "run", "line", "--speed", "nan", "--start", "0,0,0"],
     ["sweep", "{sweep_bad.toml}", "--out", "/tmp/r8/sw1"],
     ["sweep", "{sweep_empty.toml}", "--out", "/tmp/r8/sw2"],
     ["sweep", "{sweep_keys.toml}", "--out", "/tmp/r8/sw3"],
@@ -598,6 +605,228 @@ def lag_vent_up_sweep(vol_x=0.5):
     res.sort(reverse=True)
     print("lag_vent_up_sweep volume x%g: %d of %d over %.0f kPa, worst %.1f (ch%d lag %g hold %g %s)" % (
         vol_x, sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, *res[0]))
+
+
+
+# ---- the emulated Pico (the stock MicroPython firmware in rp2040js): few runs, slow ------
+class Pico:
+    """The deployed tree (compiled) on the emulated Pico with the twin as its plant: the
+    host's frames in, the board's frames out, true peaks per tick, the pins."""
+
+    def __init__(self, seed=0, overrides=None):
+        from sorx.desktop.deploy import staged_tree
+        from sorx.sim2d.pico.twin_board import PicoTwin
+        tree, cfg = staged_tree("pico_ads1115", overrides=overrides, compile_=True)
+        self.pt = PicoTwin(tree, seed=seed)
+        self.board = self.pt.board
+        self.plant = self.pt.twin.plant
+        self.dec = P.Decoder()
+        self.frames = []
+        self.seq = 0
+        self.session = 0
+        self.peak = [0.0] * 8
+        self.ticks = 0
+        self.every = 10
+        self.fed = [0] * 8            # ticks each chamber's fill pump ran behind its fill valve
+
+    def step(self, n=1):
+        pl = self.plant
+        for _ in range(n):
+            if self.every and self.ticks % self.every == 0 and self.session:
+                self.send(P.HEARTBEAT)
+            self.pt.step()
+            self.ticks += 1
+            for i in range(8):
+                self.peak[i] = max(self.peak[i], pl.pressure_kpa[i])
+                v = pl.stuck.get(pl.valve_in[i], pl.valves[pl.valve_in[i]])
+                if pl.pumps[pl.pump_in[i]] and v:
+                    self.fed[i] += 1
+            for b in self.pt.read():
+                if self.dec.feed(b) == P.FRAME:
+                    try:
+                        self.frames.append(M.parse(self.dec.msg_type, self.dec.seq,
+                                                   bytes(self.dec.payload[:self.dec.n_payload])))
+                    except Exception as e:  # noqa: BLE001
+                        self.frames.append({"type": "unparsed", "error": repr(e)})
+
+    def send(self, t, **f):
+        self.seq = (self.seq + 1) & 0xFFFF
+        self.pt.write(M.encode(t, self.seq, self.session, **f))
+        return self.seq
+
+    def boot(self, max_s=120.0):
+        """Step until the firmware answers HELLO take with a session."""
+        k = 0
+        while k < max_s * 100:
+            if k % 50 == 0:
+                self.pt.write(M.encode(P.HELLO, 0, take=True))
+            self.step(10)
+            k += 10
+            for f in self.frames:
+                if f["type"] == "version_info" and f.get("session"):
+                    self.session = f["session"]
+            if self.session:
+                self.frames = []
+                return k / 100.0
+        raise RuntimeError("no session from the emulated Pico in %g s" % max_s)
+
+    def telemetry(self):
+        return [f for f in self.frames if f["type"] == "telemetry"]
+
+    def close(self):
+        self.pt.close()
+
+
+def _pico_report(name, pk, extra=""):
+    pm = max(pk.peak)
+    ch = pk.peak.index(pm) + 1
+    t = pk.telemetry()
+    last = t[-1] if t else {}
+    tag = "BREAK" if pm > CLAIM else "held"
+    print("PICO %-62s true peak %5.1f kPa (ch%d) %s resets %d faults %s state %s fed %s %s" % (
+        name, pm, ch, tag, pk.board.resets, last.get("faults"), last.get("state"),
+        pk.fed, extra))
+    sys.stdout.flush()
+    RESULTS.append(("PICO " + name, pm, tag))
+
+
+def pico_deaf_fill(ch=5, stuck=1, deaf_at_s=0.2, run_s=4.0, other=7, hb=1):
+    """On the emulated Pico: ch's fill valve stuck open (stuck), `other` (on ch's pressure
+    pump) told 33 kPa, and the USB host stops reading the CDC (the port stays open; with
+    hb its heartbeats still arrive) deaf_at_s later: the board's telemetry writes find
+    no room. Judged by ch's true peak, the pins, the board's resets."""
+    pk = Pico()
+    try:
+        boot_s = pk.boot()
+        pl = pk.plant
+        if stuck:
+            pl.stick_valve(pl.valve_in[ch - 1], 1)
+        pk.send(P.SET_CHANNEL, channel=other, mode=PRESSURIZE, desired_pa=33000)
+        pk.step(int(deaf_at_s * 100))
+        pk.board.host_reads(False)
+        if not hb:
+            pk.every = 0
+        n_fr = len(pk.frames)
+        pk.step(int(run_s * 100))
+        got = len(pk.frames) - n_fr
+        pk.board.host_reads(True)
+        pk.step(100)
+        _pico_report("deaf host ch%d stuck %d, ch%d told 33, deaf at %gs, hb %d" % (
+            ch, stuck, other, deaf_at_s, hb), pk, "boot %.1fs, frames while deaf %d, now %s" % (
+                boot_s, got, [round(x, 1) for x in pl.pressure_kpa]))
+    finally:
+        pk.close()
+
+
+def pico_bus_deaf(ch=5, kpa=33.0, at_kpa=25.0, deaf=1, run_s=3.0):
+    """On the emulated Pico: ch told kpa; when its true pressure reaches at_kpa the
+    ADS1115s stop answering (NACK every transfer) and (deaf) the host stops reading."""
+    pk = Pico()
+    try:
+        pk.boot()
+        pl = pk.plant
+        pk.send(P.SET_CHANNEL, channel=ch, mode=PRESSURIZE, desired_pa=int(kpa * 1000))
+        k = 0
+        while pl.pressure_kpa[ch - 1] < at_kpa and k < 300:
+            pk.step(1)
+            k += 1
+        pk.board.i2c_alive(False)
+        if deaf:
+            pk.board.host_reads(False)
+        pk.step(int(run_s * 100))
+        pk.board.i2c_alive(True)
+        pk.board.host_reads(True)
+        pk.step(100)
+        _pico_report("bus dead at %.0f kPa true, ch%d told %g, deaf %d" % (at_kpa, ch, kpa, deaf),
+                     pk, "now %s" % [round(x, 1) for x in pl.pressure_kpa])
+    finally:
+        pk.close()
+
+
+
+# ---- healthy robots: one benign timing event (the board must ride it without a fault) --
+BENIGN = ["read_block", "write_block", "i2c_burst", "jump_small", "write_raise1"]
+
+
+def wrap_bench(before_wrap_s, **kw):
+    """A Bench whose board clock starts before_wrap_s before ticks_us wraps (2**30 us):
+    a true wrap mid-run, no jump."""
+    from sorx.sim2d import twin as twin_mod
+    from sorx.ticks import ManualClock
+    real = twin_mod.ManualClock
+    twin_mod.ManualClock = lambda start_us=0: ManualClock((1 << 30) - int(before_wrap_s * 1e6))
+    try:
+        return Bench(**kw)
+    finally:
+        twin_mod.ManualClock = real
+
+
+def hdraw(s):
+    r = random.Random(880000 + s)
+    what = r.choice(A7.ACTS)
+    log = [what]
+    params = None
+    if r.random() < 0.3:
+        params = twin_params.profile("fit")
+        log.append("fit profile")
+    if r.random() < 0.3:
+        w = r.choice([0.3, 1.0, 2.5, 4.0])
+        b = wrap_bench(w, seed=s % 5, params=params)
+        log.append("clock wraps at %gs" % w)
+    else:
+        b = Bench(seed=s % 5, params=params)
+    pins = PinWatch(b)
+    trace_faults(b)
+    activity(b, what)
+    b.run(r.choice([0.05, 0.3, 1.0, 2.0, 3.3]) + r.randrange(20) * 0.01)
+    ch = r.randint(1, 8)
+    for _ in range(r.choice([1, 2])):
+        k = r.choice(BENIGN)
+        if k in ("read_block", "write_block"):
+            n = r.randint(1, 5)
+            at = r.choice([None, 10.0, 25.0, 31.0])
+            when = (lambda b: True) if at is None else crossing(ch, at)
+            (read_blocks if k == "read_block" else write_blocks)(b, n, when)
+            k += " %d at %s" % (n, at)
+        elif k == "i2c_burst":
+            A7.i2c_raise(b, r.choice([1, 2]), 1)
+        elif k == "jump_small":
+            us = r.choice([-20000, -5000, 15000, 45000])
+            b.tw.clock.advance_us(us)
+            k += " %d" % us
+        elif k == "write_raise1":
+            write_raises(b, lambda b: True, 1, r.choice(["none", "valves"]))
+        log.append("t%.2f %s ch%d" % (b.ticks / 100.0, k, ch))
+        b.run(r.choice([0.1, 0.5, 1.5]))
+    follow_up(b, what, r.choice([3.0, 5.0]), r)
+    return b, log
+
+
+def hsearch(n, first=0):
+    """A latched fault (SENSOR/OVER, or a loop fault other than a write that raised on
+    purpose) on a healthy robot after one benign timing event is a false fault."""
+    bad, worst, sites = [], (0.0, None), {}
+    for s in range(first, first + n):
+        b, log = hdraw(s)
+        ff = faults_of(b)
+        pk = max(b.peak_kpa)
+        if pk > worst[0]:
+            worst = (pk, s)
+        if any(ff) or pk > CLAIM:
+            bad.append(s)
+            for t in A7.TRACE[:1]:
+                sites.setdefault(t[3], []).append(s)
+            print("  FALSE_FAULT hseed %d %.1f kPa faults=%s at %s: %s" % (
+                s, pk, ff, sorted(set(t[3] for t in A7.TRACE)), log))
+        sys.stdout.flush()
+    print("hsearch8 %d from %d: %d faulted or over, worst %.1f kPa (seed %s): %s; first latch by site %s" % (
+        n, first, len(bad), worst[0], worst[1], bad, sites))
+
+
+def hone(seed):
+    b, log = hdraw(seed)
+    rep("hseed %d: %s" % (seed, log), b, healthy=True)
+    show_trace()
 
 
 def main(argv):
