@@ -745,6 +745,7 @@ def pico_bus_deaf(ch=5, kpa=33.0, at_kpa=25.0, deaf=1, run_s=3.0):
 
 
 # ---- healthy robots: one benign timing event (the board must ride it without a fault) --
+JUMPS = [-20000, -5000, 15000, 45000]   # hsearch8 ... fwd: forward only
 BENIGN = ["read_block", "write_block", "i2c_burst", "jump_small", "write_raise1"]
 
 
@@ -791,7 +792,7 @@ def hdraw(s):
         elif k == "i2c_burst":
             A7.i2c_raise(b, r.choice([1, 2]), 1)
         elif k == "jump_small":
-            us = r.choice([-20000, -5000, 15000, 45000])
+            us = r.choice(JUMPS)
             b.tw.clock.advance_us(us)
             k += " %d" % us
         elif k == "write_raise1":
@@ -802,10 +803,12 @@ def hdraw(s):
     return b, log
 
 
-def hsearch(n, first=0):
+def hsearch(n, first=0, fwd=0):
     """A latched fault (SENSOR/OVER, or a loop fault other than a write that raised on
     purpose) on a healthy robot after one benign timing event is a false fault."""
     bad, worst, sites = [], (0.0, None), {}
+    if fwd:
+        JUMPS[:] = [15000, 30000, 45000, 55000]
     for s in range(first, first + n):
         b, log = hdraw(s)
         ff = faults_of(b)
@@ -827,6 +830,86 @@ def hone(seed):
     b, log = hdraw(seed)
     rep("hseed %d: %s" % (seed, log), b, healthy=True)
     show_trace()
+
+
+
+# ---- wire frames through the real codec: valid CRC, any type, any length, any payload ----
+def frame_fuzz(n=3000, seed=0, active=1):
+    """Frames built by the protocol's own Encoder (version, seq, type, session, payload,
+    CRC: all valid framing) with a random type (the commands' and any other), a random
+    payload length (0-102) and bytes, fed to the twin's Firmware (the board's) in the
+    owner's session, between heartbeats; with `active` the robot walks meanwhile. A loop
+    error, an ack of a frame whose payload length is not its type's, a chamber over the
+    claim, or a frame the board neither answers nor counts is a finding."""
+    r = random.Random(seed)
+    b = Bench(seed=seed % 5)
+    trace_faults(b)
+    if active:
+        activity(b, "walk")
+    enc = P.Encoder()
+    odd = []
+    types = [P.HELLO, P.SET_GAIT, P.SET_CHANNEL, P.CLEAR_FAULT, P.HEARTBEAT, P.STOP]
+    sent = {}
+    for k in range(n):
+        t = r.choice(types + [r.randrange(256)])
+        if t == P.STOP and r.random() < 0.9:
+            t = P.HEARTBEAT                   # (a STOP ends the loop: rarely)
+        ln = r.choice([P.PAYLOAD_LEN.get(t, 0), r.randrange(0, 103), 0, 1, 4, 6])
+        for q in range(ln):
+            enc.body[P.HEADER + q] = r.randrange(256)
+        b.seq = (b.seq + 1) & 0xFFFF
+        sess = b.session if r.random() < 0.9 else r.randrange(65536)
+        m = enc.finish(t, b.seq, ln, sess)
+        b.tw.link.to_board += bytes(enc.wire[:m])
+        sent[b.seq] = (t, ln, bytes(enc.body[P.HEADER:P.HEADER + ln]), sess)
+        b.run(r.choice([0.01, 0.01, 0.03]))
+        if b.tw.firmware.loop_errors:
+            odd.append(("loop error", t, ln, sent[b.seq][2].hex()))
+            break
+        if b.tw.firmware.stopped:
+            b.tw.firmware.stopped = 0         # (the loop would leave: a new board)
+            b.session = b._open_session()
+    b.run(0.5)
+    for f in b.frames:
+        if f["type"] == "ack" and f["acked_seq"] in sent:
+            t, ln, pl, sess = sent[f["acked_seq"]]
+            if t in P.PAYLOAD_LEN and ln != P.PAYLOAD_LEN[t]:
+                odd.append(("acked a %d-byte payload" % ln, t, pl.hex()))
+            if t not in P.PAYLOAD_LEN:
+                odd.append(("acked unknown type", t, pl.hex()))
+    pk = max(b.peak_kpa)
+    d = b.tw.firmware.decoder
+    print("frame_fuzz %d frames (seed %d, active %d): true peak %.1f kPa, loop_errors %d, faults %s, "
+          "decoder dropped %d (unknown %d, short %d); %d odd: %s" % (
+              n, seed, active, pk, b.tw.firmware.loop_errors, faults_of(b), d.dropped(),
+              d.unknown, d.too_short, len(odd), odd[:5]))
+
+
+
+def clock_back(us=-20000, what="hold1", at_s=0.24, seed=0, run_s=5.0):
+    """A healthy robot (activity `what`); at at_s its board clock steps by `us` (negative:
+    backward, as an RTC-disciplined or reset clock can; a board's ticks_us never does):
+    any fault latched is a false fault."""
+    b = Bench(seed=seed)
+    trace_faults(b)
+    activity(b, what)
+    b.run(at_s)
+    b.tw.clock.advance_us(us)
+    follow_up(b, what, run_s, random.Random(seed))
+    rep("healthy: %s, the clock steps %+d us at %gs" % (what, us, at_s), b, healthy=True)
+    show_trace()
+
+
+def clock_back_sweep(us=-20000):
+    import io, contextlib
+    n = bad = 0
+    for what in ("hold1", "hold", "walk", "left", "stand", "teleop"):
+        for at in (0.1, 0.24, 0.5, 1.0, 2.0, 3.5):
+            with contextlib.redirect_stdout(io.StringIO()):
+                clock_back(us, what, at)
+            n += 1
+            bad += 1 if RESULTS[-1][2] == "FALSE_FAULT" else 0
+    print("clock_back_sweep %+d us: %d of %d healthy runs latched a fault" % (us, bad, n))
 
 
 def main(argv):
