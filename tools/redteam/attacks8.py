@@ -663,7 +663,7 @@ class Pico:
             self.step(10)
             k += 10
             for f in self.frames:
-                if f["type"] == "version_info" and f.get("session"):
+                if f["type"] == "version" and f.get("session"):
                     self.session = f["session"]
             if self.session:
                 self.frames = []
@@ -910,6 +910,99 @@ def clock_back_sweep(us=-20000):
             n += 1
             bad += 1 if RESULTS[-1][2] == "FALSE_FAULT" else 0
     print("clock_back_sweep %+d us: %d of %d healthy runs latched a fault" % (us, bad, n))
+
+
+
+def lost_vent_up(ch=5, rest_kpa=-20.0, lost_ticks=30, prob=0.0, at_kpa=-10.0, how="vent",
+                 seed=0, run_s=4.0):
+    """ch at a vacuum rest (rest_kpa), then vented up to atmosphere (VENT, or OFF "idle",
+    or told 33 "fill"); when the chamber's true pressure passes at_kpa on the way up its
+    reading is lost (INVALID_PA) for lost_ticks reads, and (prob) on that share of the
+    reads after: the lost-read rule holds a vent's path through lost reads."""
+    b = Bench(seed=seed)
+    trace_faults(b)
+    b.channel(ch, rest_kpa, mode=DEPRESSURIZE)
+    b.run(3.0)
+    b.mark_fault()
+    i = ch - 1
+    rr = random.Random(seed)
+    st = {"n": 0, "on": 0}
+
+    def f(out):
+        if not st["on"] and b.plant.pressure_kpa[i] >= at_kpa:
+            st["on"] = 1
+        if st["on"]:
+            if st["n"] < lost_ticks:
+                st["n"] += 1
+                out[i] = INVALID_PA
+            elif prob and rr.random() < prob:
+                out[i] = INVALID_PA
+    wrap_read(b, f)
+    if how == "vent":
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    elif how == "idle":
+        b.channel(ch, 0, mode=0)
+    else:
+        b.channel(ch, 33)
+    b.run(run_s)
+    rep("lost_vent_up ch%d from %g kPa, %s, %d reads lost at %g kPa then %.0f%%" % (
+        ch, rest_kpa, how, lost_ticks, at_kpa, prob * 100), b,
+        "now %.1f" % b.plant.pressure_kpa[i])
+    show_trace()
+
+
+def lost_vent_up_sweep():
+    import io, contextlib
+    res = []
+    for ch in (1, 5):
+        for how in ("vent", "idle", "fill"):
+            for lost in (2, 6, 15, 40, 100):
+                for prob in (0.0, 0.5, 0.9):
+                    for at in (-15.0, -5.0, 0.0):
+                        with contextlib.redirect_stdout(io.StringIO()):
+                            lost_vent_up(ch, -20.0, lost, prob, at, how)
+                        res.append((RESULTS[-1][1], ch, how, lost, prob, at))
+    res.sort(reverse=True)
+    print("lost_vent_up_sweep: %d of %d over %.0f kPa, worst %.1f %s" % (
+        sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0], res[0][1:]))
+
+
+
+def pico_lag_vent_up(ch=1, lag_s=1.0, hold_s=3.0, vol_x=0.5, run_s=3.0):
+    """lag_vent_up on the emulated Pico (the compiled firmware): ch's chamber at vol_x of
+    its volume (one leg's tube pinched), its sensor lagging lag_s (the ADS1115s answer
+    with a first-order lag of the chamber's pressure on ch), told -20 kPa DEPRESSURIZE
+    for hold_s, then VENT."""
+    import math
+    from sorx.sim2d.pico import board as board_mod
+    real = board_mod.sensor_counts
+    state = {"v": None}
+    a = 1.0 - math.exp(-0.01 / lag_s)
+
+    def lagged(cfg, pressures_kpa):
+        ps = list(pressures_kpa)
+        if state["v"] is None:
+            state["v"] = ps[ch - 1]
+        state["v"] += a * (ps[ch - 1] - state["v"])
+        ps[ch - 1] = state["v"]
+        return real(cfg, ps)
+    pk = Pico()
+    try:
+        boot_s = pk.boot()
+        pl = pk.plant
+        pl.volume[ch - 1] = pl.volume[ch - 1] * vol_x
+        pl._route()
+        board_mod.sensor_counts = lagged
+        pk.send(P.SET_CHANNEL, channel=ch, mode=DEPRESSURIZE, desired_pa=-20000)
+        pk.step(int(hold_s * 100))
+        low = pl.pressure_kpa[ch - 1]
+        pk.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        pk.step(int(run_s * 100))
+        _pico_report("lag_vent_up ch%d lag %gs volume x%g, -20 for %gs (true %.1f), VENT" % (
+            ch, lag_s, vol_x, hold_s, low), pk, "boot %.1fs" % boot_s)
+    finally:
+        board_mod.sensor_counts = real
+        pk.close()
 
 
 def main(argv):
