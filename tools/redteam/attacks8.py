@@ -1005,6 +1005,117 @@ def pico_lag_vent_up(ch=1, lag_s=1.0, hold_s=3.0, vol_x=0.5, run_s=3.0):
         pk.close()
 
 
+
+def shared_stuck_hang(ch=5, other=7, n_ticks=5, at_kpa=33.0, where="read", seed=0, what=None):
+    """ch's fill valve stuck open on its shared pressure pump; `other` (same pump) told
+    33 kPa (or the gait `what` runs), so the pump runs and ch fills beside it; the HAL's
+    read (or write) blocks n_ticks ticks when ch's true pressure reaches at_kpa."""
+    b = Bench(seed=seed)
+    trace_faults(b)
+    b.run(0.3)
+    b.mark_fault()
+    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    (read_blocks if where == "read" else write_blocks)(b, n_ticks, crossing(ch, at_kpa))
+    if what:
+        activity(b, what)
+    else:
+        b.channel(other, 33)
+    b.run(5.0)
+    rep("shared_stuck_hang ch%d stuck, %s, %s blocks %d at %g kPa (seed %d)" % (
+        ch, what or "ch%d told 33" % other, where, n_ticks, at_kpa, seed), b)
+    show_trace()
+
+
+def shared_stuck_hang_sweep(n_ticks=5):
+    import io, contextlib
+    res = []
+    pairs = [(5, 7, None), (6, 8, None), (1, 3, None), (3, 1, None), (5, None, "walk"),
+             (1, None, "walk"), (2, None, "left"), (7, None, "stand")]
+    for ch, other, what in pairs:
+        for at in (1.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 33.0):
+            for where in ("read", "write"):
+                for seed in (0, 1):
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        shared_stuck_hang(ch, other, n_ticks, at, where, seed, what)
+                    res.append((RESULTS[-1][1], ch, other, what, at, where, seed))
+    res.sort(key=lambda r: -r[0])
+    print("shared_stuck_hang_sweep %d ticks: %d of %d over %.0f kPa, %d over 36, worst %.1f %s" % (
+        n_ticks, sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM,
+        sum(1 for r in res if r[0] > 36), res[0][0], res[0][1:]))
+
+
+
+def frozen_relief_clear(ch=5, other=7, freeze_at_s=0.5, thaw_after_s=1.0, clear_every_s=0.2,
+                        clears=10, stuck=1, what=None, seed=0):
+    """ch's sensor freezes at freeze_at_s and its fill valve sticks open (stuck) on its
+    shared pump, `other` told 33 kPa (or the gait `what`); once the board begins a relief
+    (or 3 s pass) a person clears ch every clear_every_s, `clears` times, telling `other`
+    33 kPa again each time, and the sensor thaws thaw_after_s into that (the connector
+    re-seated: it reads the chamber again)."""
+    b = Bench(seed=seed)
+    trace_faults(b)
+    if what:
+        activity(b, what)
+    else:
+        b.channel(other, 33)
+    b.run(freeze_at_s)
+    b.mark_fault()
+    b.hal.freeze(ch - 1)
+    if stuck:
+        b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    t = 0
+    while t < 300 and not b.core.safety.any_relief:
+        b.run(0.01)
+        t += 1
+    rel_at = b.ticks
+    thawed = 0
+    k = 0
+    el = 0.0
+    while k < clears or el < thaw_after_s:
+        if not thawed and el >= thaw_after_s:
+            b.hal.override_pa.pop(ch - 1, None)
+            thawed = 1
+        if k < clears:
+            b.clear(ch)
+            b.run(0.02)
+            if what:
+                activity(b, what)
+            else:
+                b.channel(other, 33)
+            k += 1
+        b.run(clear_every_s)
+        el += clear_every_s + 0.02
+    if not thawed:
+        b.hal.override_pa.pop(ch - 1, None)
+    b.run(3.0)
+    rep("frozen_relief_clear ch%d frozen at %gs stuck %d, %s, relief at tick %d, %d clears "
+        "every %gs, thaw after %gs" % (ch, freeze_at_s, stuck, what or "ch%d told 33" % other,
+                                       rel_at, clears, clear_every_s, thaw_after_s), b)
+    show_trace()
+
+
+def frozen_relief_clear_sweep(seed=0):
+    import io, contextlib
+    res = []
+    r = random.Random(seed)
+    for k in range(120):
+        ch, other, what = r.choice([(5, 7, None), (6, 8, None), (1, 3, None), (7, 5, None),
+                                    (5, None, "walk"), (1, None, "walk"), (3, None, "left"),
+                                    (8, None, "teleop"), (2, None, "stand")])
+        a = (ch, other, r.choice([0.05, 0.3, 0.5, 1.0, 2.0]), r.choice([0.0, 0.1, 0.5, 1.0, 3.0]),
+             r.choice([0.02, 0.1, 0.3, 1.0]), r.choice([1, 3, 10, 30]), r.choice([1, 1, 0]), what,
+             k % 5)
+        with contextlib.redirect_stdout(io.StringIO()):
+            frozen_relief_clear(*a)
+        res.append((RESULTS[-1][1], a))
+    res.sort(key=lambda x: -x[0])
+    print("frozen_relief_clear_sweep %d: %d of %d over %.0f kPa, %d over 36, worst %.1f %s" % (
+        seed, sum(1 for x in res if x[0] > CLAIM), len(res), CLAIM,
+        sum(1 for x in res if x[0] > 36), res[0][0], res[0][1]))
+    for x in res[:3]:
+        print("   %.1f frozen_relief_clear %s" % (x[0], " ".join(str(v) for v in x[1])))
+
+
 def main(argv):
     cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
 
