@@ -662,12 +662,21 @@ class Pico:
                 self.pt.write(M.encode(P.HELLO, 0, take=True))
             self.step(10)
             k += 10
-            for f in self.frames:
-                if f["type"] == "version" and f.get("session"):
-                    self.session = f["session"]
-            if self.session:
+            if any(f["type"] == "version" for f in self.frames):
+                # the board runs: the HELLOs queued while it booted are answered; one
+                # more, alone, names the session that owns it now
+                self.step(30)
                 self.frames = []
-                return k / 100.0
+                self.pt.write(M.encode(P.HELLO, 0, take=True))
+                for _ in range(100):
+                    self.step(1)
+                    for f in self.frames:
+                        if f["type"] == "version" and f.get("session"):
+                            self.session = f["session"]
+                    if self.session:
+                        self.frames = []
+                        return k / 100.0
+                raise RuntimeError("the emulated Pico gave no session")
         raise RuntimeError("no session from the emulated Pico in %g s" % max_s)
 
     def telemetry(self):
