@@ -1125,6 +1125,96 @@ def frozen_relief_clear_sweep(seed=0):
         print("   %.1f frozen_relief_clear %s" % (x[0], " ".join(str(v) for v in x[1])))
 
 
+
+class _FlakyBus:
+    """The twin's ADS1115 bus, a chip's transfers failing (OSError, a NACK) by pattern
+    from when(b) on: "alternate" (every transfer of every other poll: never 2 polls in a
+    row, so never off the bus), "reads" (every conversion read; config writes succeed),
+    "writes" (every config write; reads succeed), "two_of_three" (2 polls of 3)."""
+
+    def __init__(self, b, bus, addr, pattern, when):
+        self.b, self.bus, self.addr, self.pattern, self.when = b, bus, addr, pattern, when
+        self.on = 0
+        self.fails = 0
+
+    def _fail(self, kind):
+        if not self.on and self.when(self.b):
+            self.on = 1
+        if not self.on:
+            return False
+        t = self.b.tw.hal.ticks
+        p = self.pattern
+        bad = ((p == "alternate" and t % 2 == 0) or (p == "reads" and kind == "r")
+               or (p == "writes" and kind == "w") or (p == "two_of_three" and t % 3 != 0))
+        if bad:
+            self.fails += 1
+        return bad
+
+    def writeto(self, addr, buf):
+        if addr == self.addr and self._fail("w"):
+            raise OSError(5, "EIO")
+        return self.bus.writeto(addr, buf)
+
+    def readfrom_mem_into(self, addr, reg, buf):
+        if addr == self.addr and self._fail("r"):
+            raise OSError(5, "EIO")
+        return self.bus.readfrom_mem_into(addr, reg, buf)
+
+
+def flaky_bus(ch=5, pattern="alternate", at_kpa=20.0, what=None, kpa=33.0, seed=0, stuck=0,
+              run_s=4.0):
+    """ch told kpa (or the gait `what` runs); when its true pressure reaches at_kpa its
+    ADS1115's transfers fail by `pattern` (_FlakyBus), defeating the 2-failed-polls
+    off-bus rule; with stuck, ch's fill valve sticks open at the same moment."""
+    b = Bench(seed=seed)
+    trace_faults(b)
+    hal = b.tw.hal
+    chip = hal._where[ch - 1][0]
+    fb = _FlakyBus(b, chip.i2c, chip.addr, pattern, crossing(ch, at_kpa))
+    for c in hal.chips:
+        c.i2c = fb
+    b.run(0.3)
+    b.mark_fault()
+    if stuck:
+        st = {"done": 0}
+        real = fb._fail
+
+        def f(kind):
+            r = real(kind)
+            if fb.on and not st["done"]:
+                st["done"] = 1
+                b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+            return r
+        fb._fail = f
+    if what:
+        activity(b, what)
+        b.run(run_s)
+    else:
+        b.channel(ch, kpa)
+        b.run(run_s)
+    rep("flaky_bus ch%d %s from %g kPa, %s, stuck %d (seed %d)" % (
+        ch, pattern, at_kpa, what or "told %g" % kpa, stuck, seed), b,
+        "bus fails %d, chip dead %d" % (fb.fails, chip._dead))
+    show_trace()
+
+
+def flaky_bus_sweep():
+    import io, contextlib
+    res = []
+    for ch in (1, 5, 8):
+        for pattern in ("alternate", "reads", "writes", "two_of_three"):
+            for at in (0.0, 15.0, 25.0, 30.0, 32.0):
+                for what in (None, "walk", "hold1"):
+                    for stuck in (0, 1):
+                        with contextlib.redirect_stdout(io.StringIO()):
+                            flaky_bus(ch, pattern, at, what, 33.0, 0, stuck)
+                        res.append((RESULTS[-1][1], ch, pattern, at, what, stuck))
+    res.sort(key=lambda r: -r[0])
+    print("flaky_bus_sweep: %d of %d over %.0f kPa, %d over 36, worst %.1f %s" % (
+        sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, sum(1 for r in res if r[0] > 36),
+        res[0][0], res[0][1:]))
+
+
 def main(argv):
     cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
 
