@@ -1215,6 +1215,100 @@ def flaky_bus_sweep():
         res[0][0], res[0][1:]))
 
 
+
+def board_fuzz8(n=3000, seed=0):
+    """device/board_config.check on the shipped board files with 1-3 random mutations
+    (a key removed, a value replaced by another type, NaN, inf, a huge or negative
+    number, a list of the wrong length, a nested dict): any exception but BoardError is
+    a traceback `sorx deploy --board` prints; then targeted values that are accepted."""
+    import json, copy, traceback
+    dev = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "device")
+    if dev not in sys.path:
+        sys.path.insert(0, dev)
+    import board_config
+    r = random.Random(seed)
+    bases = []
+    for name in ("pico_ads1115", "esp32", "feather_rp2040_cp"):
+        with open(os.path.join(dev, "boards", name + ".json")) as f:
+            bases.append(json.load(f))
+    odd_values = [None, True, False, 0, -1, 1, 2 ** 31, -2 ** 31, 1e308, float("nan"),
+                  float("inf"), -float("inf"), "", "x", "1", [], [1], [0] * 16, {}, {"a": 1},
+                  0.5, -0.5, 255, 256, 65536]
+
+    def paths(d, pre=()):
+        out = [pre] if pre else []
+        if isinstance(d, dict):
+            for k, v in d.items():
+                out += paths(v, pre + (k,))
+        elif isinstance(d, list):
+            for k, v in enumerate(d):
+                out += paths(v, pre + (k,))
+        return out
+    tbs = {}
+    for k in range(n):
+        d = copy.deepcopy(r.choice(bases))
+        for _ in range(r.randint(1, 3)):
+            ps = paths(d)
+            pth = r.choice(ps)
+            tgt = d
+            for q in pth[:-1]:
+                tgt = tgt[q]
+            key = pth[-1]
+            if r.random() < 0.15 and isinstance(tgt, dict):
+                del tgt[key]
+            else:
+                tgt[key] = copy.deepcopy(r.choice(odd_values))
+        try:
+            board_config.check(d)
+        except board_config.BoardError:
+            pass
+        except Exception as e:  # noqa: BLE001 - a traceback is a finding
+            tb = traceback.extract_tb(e.__traceback__)[-1]
+            sig = "%s at %s:%d" % (type(e).__name__, os.path.basename(tb.filename), tb.lineno)
+            tbs.setdefault(sig, (str(e)[:120], json.dumps(d)[:0]))
+    print("board_fuzz8 %d mutated board files (seed %d): %d kinds of traceback" % (n, seed, len(tbs)))
+    for sig, (msg, _) in sorted(tbs.items()):
+        print("   TRACEBACK %s: %s" % (sig, msg))
+    # values accepted that the board then runs with
+    targeted = [
+        ("a valve pin twice", lambda d: d["valves"].__setitem__(1, d["valves"][0])),
+        ("a pump on a valve's pin", lambda d: d["pumps"].__setitem__(0, d["valves"][0])),
+        ("pin 99", lambda d: d["valves"].__setitem__(0, 99)),
+        ("pin -1", lambda d: d["valves"].__setitem__(0, -1)),
+        ("link_timeout_ms 60000", lambda d: d.__setitem__("link_timeout_ms", 60000)),
+        ("zero_tol_kpa 50", lambda d: d["transfer"].__setitem__("zero_tol_kpa", 50)),
+        ("zero_tol_kpa 0", lambda d: d["transfer"].__setitem__("zero_tol_kpa", 0)),
+        ("zero_v 0", lambda d: d["transfer"].__setitem__("zero_v", 0)),
+        ("zero_v 5 (past full scale)", lambda d: d["transfer"].__setitem__("zero_v", 5.0)),
+        ("rails_v reversed", lambda d: d.__setitem__("rails_v", [4.05, 0.05])),
+        ("rails_v past full scale", lambda d: d.__setitem__("rails_v", [0.05, 9.0])),
+        ("kpa_per_volt 1000", lambda d: d["transfer"].__setitem__("kpa_per_volt", 1000)),
+        ("kpa_per_volt 0.001", lambda d: d["transfer"].__setitem__("kpa_per_volt", 0.001)),
+        ("boot_vent_s 0", lambda d: d.__setitem__("boot_vent_s", 0)),
+        ("tick_hz 2000", lambda d: d.__setitem__("tick_hz", 2000)),
+        ("tick_hz 1", lambda d: d.__setitem__("tick_hz", 1)),
+        ("zero_samples 1", lambda d: d.__setitem__("zero_samples", 1)),
+        ("pump_in all 0", lambda d: d.__setitem__("pump_in", [0] * 8)),
+        ("pump_out = pump_in", lambda d: d.__setitem__("pump_out", [0, 1, 0, 1, 2, 2, 2, 2])),
+        ("chip channels [1,1,2,3]", lambda d: d["sensors"]["chips"][0].__setitem__("channels", [1, 1, 2, 3])),
+        ("a channel on no chip", lambda d: d["sensors"]["chips"][0].__setitem__("channels", [1, 2, 3])),
+        ("i2c freq 1", lambda d: d["sensors"]["i2c"].__setitem__("freq", 1)),
+        ("i2c timeout_us 10000000", lambda d: d["sensors"]["i2c"].__setitem__("timeout_us", 10000000)),
+        ("full_scale_v 0.256", lambda d: d["sensors"].__setitem__("full_scale_v", 0.256)),
+        ("unknown key", lambda d: d.__setitem__("pumps_in", [0] * 8)),
+    ]
+    for name, mut in targeted:
+        d = copy.deepcopy(bases[0])
+        try:
+            mut(d)
+            board_config.check(d)
+            print("   pico board file with %-30s ACCEPTED" % name)
+        except board_config.BoardError as e:
+            print("   pico board file with %-30s refused: %s" % (name, str(e)[:110]))
+        except Exception as e:  # noqa: BLE001
+            print("   pico board file with %-30s TRACEBACK %s: %s" % (name, type(e).__name__, e))
+
+
 def main(argv):
     cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
 
