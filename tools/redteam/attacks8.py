@@ -977,7 +977,7 @@ def lost_vent_up_sweep():
 
 
 
-def pico_lag_vent_up(ch=1, lag_s=1.0, hold_s=3.0, vol_x=0.5, run_s=3.0):
+def pico_lag_vent_up(ch=1, lag_s=1.0, hold_s=3.0, vol_x=0.5, run_s=3.0, verbose=0, kpa_per_volt=25.0):
     """lag_vent_up on the emulated Pico (the compiled firmware): ch's chamber at vol_x of
     its volume (one leg's tube pinched), its sensor lagging lag_s (the ADS1115s answer
     with a first-order lag of the chamber's pressure on ch), told -20 kPa DEPRESSURIZE
@@ -995,7 +995,13 @@ def pico_lag_vent_up(ch=1, lag_s=1.0, hold_s=3.0, vol_x=0.5, run_s=3.0):
         state["v"] += a * (ps[ch - 1] - state["v"])
         ps[ch - 1] = state["v"]
         return real(cfg, ps)
-    pk = Pico()
+    over = None
+    if kpa_per_volt != 25.0:
+        # a +-100 kPa gauge sensor (kpa_per_volt 50 at the ADS1115's 4.096 V): the twin's
+        # own span, which reads the chamber down to its vacuum floor
+        over = {"transfer": {"kpa_per_volt": float(kpa_per_volt), "zero_v": 2.048,
+                             "zero_tol_kpa": 2.5}}
+    pk = Pico(overrides=over)
     try:
         boot_s = pk.boot()
         pl = pk.plant
@@ -1006,9 +1012,17 @@ def pico_lag_vent_up(ch=1, lag_s=1.0, hold_s=3.0, vol_x=0.5, run_s=3.0):
         pk.step(int(hold_s * 100))
         low = pl.pressure_kpa[ch - 1]
         pk.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
-        pk.step(int(run_s * 100))
-        _pico_report("lag_vent_up ch%d lag %gs volume x%g, -20 for %gs (true %.1f), VENT" % (
-            ch, lag_s, vol_x, hold_s, low), pk, "boot %.1fs" % boot_s)
+        for k in range(int(run_s * 10)):
+            pk.step(10)
+            t = pk.telemetry()
+            if verbose and t:
+                t = t[-1]
+                print("  t+%.1fs true %.1f reading %.1f mode %s fault %s state %s valves %s pumps %s" % (
+                    k / 10.0, pl.pressure_kpa[ch - 1], t["pressure_pa"][ch - 1] / 1000.0,
+                    t["modes"][ch - 1], t["faults"][ch - 1], t["state"], t["valves"][:4],
+                    t["pumps"]))
+        _pico_report("lag_vent_up ch%d lag %gs volume x%g, -20 for %gs (true %.1f), VENT, %g kPa/V" % (
+            ch, lag_s, vol_x, hold_s, low, kpa_per_volt), pk, "boot %.1fs" % boot_s)
     finally:
         board_mod.sensor_counts = real
         pk.close()
@@ -1307,6 +1321,50 @@ def board_fuzz8(n=3000, seed=0):
             print("   pico board file with %-30s refused: %s" % (name, str(e)[:110]))
         except Exception as e:  # noqa: BLE001
             print("   pico board file with %-30s TRACEBACK %s: %s" % (name, type(e).__name__, e))
+
+
+
+def pinched_fill(chans="13", pinched=1, kpa=33.0, seed=0, pre="none", jit=0, profile=None):
+    """Channels `chans` told kpa at once (a shared pump's fills), channel `pinched` (1-4:
+    two legs) with one leg's tube pinched off (its volume halved: it fills at twice its
+    calibrated fill_kpa_s), optionally on slow ticks (jitter jit)."""
+    b = Bench(seed=seed, params=twin_params.profile(profile) if profile else None)
+    trace_faults(b)
+    if pre == "rest":
+        for c in str(chans):
+            b.channel(int(c), -15, mode=DEPRESSURIZE)
+        b.run(3.0)
+    b.run(0.5)
+    b.mark_fault()
+    if pinched:
+        set_volume(b, pinched, b.plant.volume[pinched - 1] * 0.5)
+    if jit:
+        A7.jitter(b, jit, seed + 5)
+    for c in str(chans):
+        b.channel(int(c), kpa)
+    b.run(4.0)
+    rep("pinched_fill ch%s told %g, ch%d pinched, %s, jitter %d (seed %d)" % (
+        chans, kpa, pinched, pre, jit, seed), b)
+    show_trace()
+
+
+def pinched_fill_sweep():
+    import io, contextlib
+    res = []
+    for chans in ("1", "3", "13", "24", "1357", "12345678"):
+        for pinched in (1, 2, 3, 4):
+            if str(pinched) not in chans and len(chans) < 3:
+                continue
+            for pre in ("none", "rest"):
+                for jit in (0, 1, 2):
+                    for seed in (0, 1):
+                        with contextlib.redirect_stdout(io.StringIO()):
+                            pinched_fill(chans, pinched, 33.0, seed, pre, jit)
+                        res.append((RESULTS[-1][1], chans, pinched, pre, jit, seed))
+    res.sort(key=lambda r: -r[0])
+    print("pinched_fill_sweep: %d of %d over %.0f kPa, %d over 36, worst %.1f %s" % (
+        sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, sum(1 for r in res if r[0] > 36),
+        res[0][0], res[0][1:]))
 
 
 def main(argv):
