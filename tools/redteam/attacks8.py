@@ -1367,6 +1367,55 @@ def pinched_fill_sweep():
         res[0][0], res[0][1:]))
 
 
+
+def stuck_low_vent(ch=5, hold_kpa=30.0, reads_kpa=-30.0, how="vent", seed=0, gain=None):
+    """ch holds hold_kpa; its sensor then reads reads_kpa whatever the chamber holds (a
+    sensor stuck low: an open wire, a shorted output), or with `gain` its reading times
+    gain; then VENT / OFF ("idle") / a walk ("walk") / nothing ("none"). A vent from a
+    reading below atmosphere opens the fill path."""
+    b = Bench(seed=seed)
+    trace_faults(b)
+    b.channel(ch, hold_kpa, mode=PRESSURIZE if hold_kpa >= 0 else DEPRESSURIZE)
+    b.run(2.5)
+    b.mark_fault()
+    if gain is not None:
+        b.distort("gain", ch, gain)
+    else:
+        b.hal.override_pa[ch - 1] = int(reads_kpa * 1000)
+    b.run(0.05)
+    if how == "vent":
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    elif how == "idle":
+        b.channel(ch, 0, mode=0)
+    elif how == "walk":
+        b.walk()
+    b.run(4.0)
+    rep("stuck_low_vent ch%d at %g, reads %s, then %s" % (
+        ch, hold_kpa, "x%g" % gain if gain is not None else "%g" % reads_kpa, how), b)
+    show_trace()
+
+
+def stuck_low_vent_sweep():
+    import io, contextlib
+    res = []
+    for ch in (1, 5):
+        for hold in (0.0, 15.0, 30.0, 33.0):
+            for rd in (-5.0, -12.0, -20.0, -30.0, -50.0, -90.0):
+                for how in ("vent", "idle", "walk", "none"):
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        stuck_low_vent(ch, hold, rd, how)
+                    res.append((RESULTS[-1][1], ch, hold, rd, how))
+            for g in (-1.0, -0.5, 0.3):
+                for how in ("vent", "idle", "walk"):
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        stuck_low_vent(ch, hold, 0, how, 0, g)
+                    res.append((RESULTS[-1][1], ch, hold, "gain %g" % g, how))
+    res.sort(key=lambda r: -r[0])
+    print("stuck_low_vent_sweep: %d of %d over %.0f kPa, %d over 36, worst %.1f %s" % (
+        sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, sum(1 for r in res if r[0] > 36),
+        res[0][0], res[0][1:]))
+
+
 def main(argv):
     cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
 
