@@ -6,7 +6,9 @@ over 38), the pins, and on a healthy robot by any fault it latches.
 
   python tools/redteam/attacks8.py                  every targeted case
   python tools/redteam/attacks8.py NAME ARGS...     one case
-  python tools/redteam/attacks8.py search N [first] random timing x valve/pump combinations
+  python tools/redteam/attacks8.py search N [first] [ghost]  random timing x valve/pump x host
+                                                    combinations (ghost 1: with a pin-low pump;
+                                                    2: no pin-low pump, physical volumes only)
   python tools/redteam/attacks8.py one SEED         one search seed, verbose
 """
 import sys, os, random, math
@@ -273,8 +275,15 @@ def draw(s, ghost=0):
     b.run(r.choice([0.05, 0.3, 1.0, 2.0, 3.3]) + r.randrange(20) * 0.01)
     b.mark_fault()
     kinds = PHYS + (["ghost"] if ghost else [])
+    if ghost == 2:            # physical volumes only: a two-leg channel's leg pinched off
+        kinds = [k for k in PHYS if k != "volume"] + ["pinch", "pinch"]
     for _ in range(r.choice([1, 2])):
-        A7.fault(b, r, log, ch, kinds)
+        if "pinch" in kinds and r.random() < 2.0 / len(kinds):
+            c = r.randint(1, 4)
+            set_volume(b, c, b.plant.volume[c - 1] * 0.5)
+            log.append("t%.2f pinch ch%d" % (b.ticks / 100.0, c))
+        else:
+            A7.fault(b, r, log, ch, [k for k in kinds if k != "pinch"])
         if r.random() < 0.3:
             ch = r.randint(1, 8)
     timing_fault(b, r, log, ch)
