@@ -1460,6 +1460,43 @@ def stuck_low_vent_sweep():
         res[0][0], res[0][1:]))
 
 
+
+def pico_gait_spam(n=200, every_s=0.3, seed=0):
+    """On the emulated Pico: a healthy robot told a new gait and height every every_s,
+    n times (a teleop user holding the height keys: each set-gait's handler allocates
+    its floats; the firmware collects between ticks). Any loop fault, loop error or
+    latched fault is a false fault; prints the lowest free heap the telemetry showed."""
+    r = random.Random(seed)
+    pk = Pico()
+    try:
+        pk.boot()
+        low = [1 << 30]
+        nacks = {}
+        for k in range(n):
+            g = r.choice([gaits.WALK, gaits.LEFT, gaits.RIGHT, gaits.STAND])
+            h = r.choice([0, 122, 125, 128.5, 132, 136.7, 140, 142])
+            q = pk.send(P.SET_GAIT, gait=g, height_mm=h)
+            pk.step(int(every_s * 100))
+            for f in pk.frames:
+                if f["type"] == "telemetry":
+                    low[0] = min(low[0], f.get("heap_free", 1 << 30))
+                elif f["type"] == "nack":
+                    nacks[f["reason"]] = nacks.get(f["reason"], 0) + 1
+            last = pk.telemetry()[-1] if pk.telemetry() else {}
+            pk.frames = [last] if last else []
+            if last.get("loop_fault") or last.get("loop_errors"):
+                break
+        t = pk.telemetry()[-1]
+        bad = t.get("loop_fault") or t.get("loop_errors") or any(t.get("faults") or [])
+        print("PICO gait spam %d set-gaits every %gs: %s loop_fault %s loop_errors %s faults %s, "
+              "lowest heap_free %d, nacks %s, cmd_dropped %s, true peak %.1f" % (
+                  k + 1, every_s, "FALSE_FAULT" if bad else "held", t.get("loop_fault"),
+                  t.get("loop_errors"), t.get("faults"), low[0], nacks, t.get("cmd_dropped"),
+                  max(pk.peak)))
+    finally:
+        pk.close()
+
+
 def main(argv):
     cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
 
