@@ -1497,6 +1497,34 @@ def pico_gait_spam(n=200, every_s=0.3, seed=0):
         pk.close()
 
 
+
+def lag_fill(ch=5, lag_s=0.2, from_kpa=-20.0, jump_us=0, profile="fit", seed=0, stuck=0,
+             cycles=3):
+    """ch's sensor lags lag_s (a first-order lag: a half-blocked sensor port); ch
+    alternates -20 kPa DEPRESSURIZE (2 s) and 33 kPa PRESSURIZE (2 s) `cycles` times
+    (teleop's depress activity), optionally behind a clock step jump_us at the lag's
+    start (536870912: half the ticks' period) and its fill valve stuck open (stuck)."""
+    b = Bench(seed=seed, params=twin_params.profile(profile) if profile else None)
+    trace_faults(b)
+    b.channel(ch, from_kpa, mode=DEPRESSURIZE)
+    b.run(2.0)
+    b.mark_fault()
+    if stuck:
+        b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    if lag_s:
+        A7.sensor_fault(b, "lag%g" % lag_s, ch)
+    if jump_us:
+        b.tw.clock.advance_us(jump_us)
+    for _ in range(cycles):
+        b.channel(ch, 33)
+        b.run(2.0)
+        b.channel(ch, -20, mode=DEPRESSURIZE)
+        b.run(2.0)
+    rep("lag_fill ch%d lag %gs from %g, jump %d, %s, stuck %d (seed %d)" % (
+        ch, lag_s, from_kpa, jump_us, profile, stuck, seed), b)
+    show_trace()
+
+
 def main(argv):
     cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
 
