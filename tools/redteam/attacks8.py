@@ -1,15 +1,44 @@
-"""Red team 8: timing faults inside the HAL (a read that blocks, a pin write that raises),
-combined with valve/pump faults, host spam at a relief's edges, malformed input through
-the real codec and loaders, and the round-7 code (boot guard, ADS1115 off-bus rule, lost
-reads, turn_heights). Judged by the twin's TRUE chamber pressure (limit 36 kPa, a break
-over 38), the pins, and on a healthy robot by any fault it latches.
+"""Red team 8: timing faults inside the HAL (a read or pin write that blocks, a write that
+raises), clock steps and true wraps, combined with valve/pump faults and host actions at a
+relief's edges; the emulated Pico with a deaf USB host, a dead bus, a lagging sensor and
+set-gait spam; malformed input through the real CLI, board-file checker and wire codec; the
+round-7 code (ADS1115 off-bus rule, lost reads on a vent, turn_heights). Judged by the
+twin's TRUE chamber pressure (limit 36 kPa, a break over 38), the pins, and on a healthy
+robot by any fault it latches. Findings: /work/wt/redteam8.md.
 
   python tools/redteam/attacks8.py                  every targeted case
   python tools/redteam/attacks8.py NAME ARGS...     one case
   python tools/redteam/attacks8.py search N [first] [ghost]  random timing x valve/pump x host
                                                     combinations (ghost 1: with a pin-low pump;
                                                     2: no pin-low pump, physical volumes only)
-  python tools/redteam/attacks8.py one SEED         one search seed, verbose
+  python tools/redteam/attacks8.py one SEED [ghost] one search seed, verbose
+  python tools/redteam/attacks8.py hsearch N [first] [fwd]   healthy robots, one or two benign
+                                                    timing events (fwd: forward clock steps only)
+  python tools/redteam/attacks8.py cli_fuzz [first] [n] [timeout_s]   the CLI on bad input
+
+Breaks it shows:
+  lag_vent_up 1 1.0 3.0 vent 0.5 (44.0 kPa; sweep 0.5: 22 of 144 over 38) and
+    pico_lag_vent_up 1 1.0 3.0 0.5 3.0 1 50 (43.1 on the emulated Pico with a +-100 kPa
+    sensor; held at 0.0 with the shipped +-50 kPa one, whose rail hides -55 kPa): a channel
+    SENSOR-faulted by its lagging reading is vented UP on its fill path from that reading.
+  one 3427 2 (38.7): a lagging sensor and a stuck fill valve on the shared pump; the unseen
+    rise during a gait is forgotten when a fill opens.
+  clock_back_sweep -20000: a clock step back of 2+ ticks latches SENSOR on 23 of 36 healthy
+    runs (dt negative in safety.check_readings).
+  cli_fuzz: NaN through click.FloatRange (tracebacks for --link-timeout/--link-ceiling/
+    --end-tolerance/--speed nan; --clock-bound nan and --max-time nan silently disable
+    their checks), RecursionError on deeply nested JSON (calibration, board file),
+    OverflowError for --start 1e300,0,0, a 1000 km path hangs turn_heights.windows.
+  board_fuzz8: unknown board-file keys are ignored (a typo falls back to the default pump
+    map), GPIO 99 / -1, reversed rails_v and i2c freq 1 accepted.
+Held (counts and worst true peaks in the final report): HAL blocks of 1-6 ticks at a
+fill's shut (fill_hang_sweep, shared_stuck_hang_sweep), pin writes that raise
+(fill_write_raise), flaky ADS1115 patterns that never trip the off-bus rule
+(flaky_bus_sweep), lost reads on a vent up (lost_vent_up_sweep), a frozen sensor
+cleared and thawed mid-relief (frozen_relief_clear_sweep), pinched two-leg channels on
+shared fills (pinched_fill_sweep), stuck-low sensors before a vent (stuck_low_vent_sweep),
+frames with valid CRC and any type/length (frame_fuzz), the Pico with a deaf host and a
+dead bus (pico_deaf_fill, pico_bus_deaf).
 """
 import sys, os, random, math
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
