@@ -1565,6 +1565,13 @@ CASES = [
     (fill_write_raise, (5, 32.0, 1000, "none")),
     (lag_vent_up, (1, 1.0, 3.0, "vent", 0.5)), (lag_vent_up, (1, 1.0, 3.0, "vent", 1.0)),
     (lag_vent_up, (5, 1.0, 3.0, "vent", 0.5)),
+    (clock_back, (-20000, "hold1", 0.24)), (clock_back, (45000, "hold1", 0.24)),
+    (lost_vent_up, (5, -20.0, 40, 0.5, -5.0, "vent")),
+    (flaky_bus, (5, "alternate", 20.0)), (flaky_bus, (1, "reads", 30.0, None, 33.0, 0, 1)),
+    (stuck_low_vent, (5, 30.0, -30.0, "vent")), (lag_fill, (5, 0.2, -20.0)),
+    (shared_stuck_hang, (5, 7, 5, 10.0)), (pinched_fill, ("13", 1, 33.0, 0, "none", 2)),
+    (frozen_relief_clear, (5, 7, 0.5, 1.0, 0.2, 10)), (frame_fuzz, (1000, 0, 1)),
+    (board_fuzz8, (1000, 0)),
 ]
 
 
