@@ -1554,6 +1554,41 @@ def lag_fill(ch=5, lag_s=0.2, from_kpa=-20.0, jump_us=0, profile="fit", seed=0, 
     show_trace()
 
 
+
+def hang_at_switch(what="right", at_s=3.30, n_ticks=3, where="read", seed=3, run_s=4.0):
+    """A healthy robot (gait `what`); at at_s (3.3 s: the half-phase switch, where one
+    tripod's chambers start to vent) the HAL's read (or pin write) blocks n_ticks ticks
+    once (within the 60 ms watchdog): any fault latched is a false fault."""
+    b = Bench(seed=seed)
+    trace_faults(b)
+    activity(b, what)
+    b.run(at_s)
+    (read_blocks if where == "read" else write_blocks)(b, n_ticks, lambda b: True)
+    b.run(run_s)
+    rep("healthy: %s, the HAL's %s blocks %d ticks at %gs (seed %d)" % (
+        what, where, n_ticks, at_s, seed), b, healthy=True)
+    show_trace()
+
+
+def hang_at_switch_sweep(where="read"):
+    import io, contextlib
+    n = bad = 0
+    firsts = []
+    for what in ("walk", "left", "right", "stand", "hold"):
+        for at in (3.26, 3.30, 3.34, 3.40, 6.60, 6.64, 1.5):
+            for k in (2, 3, 4, 5):
+                for seed in (0, 3):
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        hang_at_switch(what, at, k, where, seed)
+                    n += 1
+                    if RESULTS[-1][2].startswith("FALSE_FAULT"):
+                        bad += 1
+                        if len(firsts) < 4:
+                            firsts.append("%s %g %d seed %d (%s)" % (what, at, k, seed, A7.TRACE[0][3]))
+    print("hang_at_switch_sweep %s: %d of %d healthy runs latched a fault; first: %s" % (
+        where, bad, n, firsts))
+
+
 def main(argv):
     cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
 
