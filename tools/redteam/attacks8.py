@@ -1589,6 +1589,57 @@ def hang_at_switch_sweep(where="read"):
         where, bad, n, firsts))
 
 
+
+def lag_stuck_search(n=200, first=0):
+    """Random draws of one3427's ingredients: a sensor lag (0.1-0.5 s) on a channel, its
+    fill valve stuck open (or not), an activity, set-gaits at random moments, then teleop
+    fills and vacuums of that channel."""
+    worst, breaks = (0.0, None), []
+    import io, contextlib
+    for s_ in range(first, first + n):
+        r = random.Random(77000 + s_)
+        ch = r.randint(1, 8)
+        lag = r.choice([0.1, 0.2, 0.3, 0.5])
+        stuck = r.random() < 0.7
+        what = r.choice(A7.ACTS)
+        prof = r.choice([None, "fit"])
+        b = Bench(seed=s_ % 5, params=twin_params.profile(prof) if prof else None)
+        trace_faults(b)
+        activity(b, what)
+        b.run(r.choice([0.3, 1.12, 2.0, 3.3]))
+        b.mark_fault()
+        if stuck:
+            b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+        A7.sensor_fault(b, "lag%g" % lag, ch)
+        b.run(r.choice([0.5, 2.0, 5.0]))
+        log = [what, prof, "ch%d lag %g stuck %d" % (ch, lag, stuck)]
+        for _ in range(r.choice([1, 2, 3])):
+            k = r.choice(["gait", "fill", "vac", "vent"])
+            if k == "gait":
+                b.send(P.SET_GAIT, gait=r.choice([gaits.WALK, gaits.LEFT, gaits.RIGHT, gaits.STAND]),
+                       height_mm=r.choice([0, 122, 132, 142]))
+            elif k == "fill":
+                b.channel(ch, 33)
+            elif k == "vac":
+                b.channel(ch, -20, mode=DEPRESSURIZE)
+            else:
+                b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+            d = r.choice([0.3, 1.0, 2.0])
+            b.run(d)
+            log.append("%s %g" % (k, d))
+        with contextlib.redirect_stdout(io.StringIO()):
+            follow_up(b, "depress" if r.random() < 0.5 else what, 4.0, r)
+        pk = max(b.peak_kpa)
+        if pk > worst[0]:
+            worst = (pk, s_)
+        if pk > CLAIM:
+            breaks.append(s_)
+            print("  BREAK lseed %d %.1f kPa ch%d: %s" % (s_, pk, b.peak_kpa.index(pk) + 1, log))
+            sys.stdout.flush()
+    print("lag_stuck_search %d from %d: %d over %.0f kPa, worst %.1f (lseed %s): %s" % (
+        n, first, len(breaks), CLAIM, worst[0], worst[1], breaks))
+
+
 def main(argv):
     cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
 
