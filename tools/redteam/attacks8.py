@@ -1640,6 +1640,47 @@ def lag_stuck_search(n=200, first=0):
         n, first, len(breaks), CLAIM, worst[0], worst[1], breaks))
 
 
+
+def lag_stuck_shared(ch=8, other=5, lag_s=0.1, profile="fit", seed=0, delay_s=1.0):
+    """ch's sensor lags lag_s and its fill valve is stuck open; `other` on the same
+    pressure pump is told 33 kPa (and re-told, as teleop holds it) and, delay_s later, ch
+    is told 33 too: after ch's fill shuts the pump runs on for `other` through ch's
+    stuck valve, and ch's rising reading looks like its lag's tail."""
+    b = Bench(seed=seed, params=twin_params.profile(profile) if profile not in (None, "default") else None)
+    trace_faults(b)
+    b.run(0.3)
+    b.mark_fault()
+    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    A7.sensor_fault(b, "lag%g" % lag_s, ch)
+    b.channel(other, -20, mode=DEPRESSURIZE)
+    b.run(1.5)
+    b.channel(other, 33)
+    b.run(delay_s)
+    b.channel(ch, 33)
+    for _ in range(4):
+        b.channel(other, 33)
+        b.run(1.0)
+    rep("lag_stuck_shared ch%d lag %gs stuck, ch%d held at 33, ch%d told 33 %gs later (%s, seed %d)" % (
+        ch, lag_s, other, ch, delay_s, profile, seed), b)
+    show_trace()
+
+
+def lag_stuck_shared_sweep():
+    import io, contextlib
+    res = []
+    for ch, other in ((8, 5), (5, 7), (6, 8), (1, 3), (3, 1), (7, 6)):
+        for lag in (0.05, 0.1, 0.15, 0.2, 0.3):
+            for delay in (0.0, 0.3, 1.0):
+                for prof in (None, "fit"):
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        lag_stuck_shared(ch, other, lag, prof, 0, delay)
+                    res.append((RESULTS[-1][1], ch, other, lag, delay, prof))
+    res.sort(key=lambda r: -r[0])
+    print("lag_stuck_shared_sweep: %d of %d over %.0f kPa, %d over 36, worst %.1f %s" % (
+        sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, sum(1 for r in res if r[0] > 36),
+        res[0][0], res[0][1:]))
+
+
 def main(argv):
     cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
 
@@ -1657,7 +1698,8 @@ CASES = [
     (stuck_low_vent, (5, 30.0, -30.0, "vent")), (lag_fill, (5, 0.2, -20.0)),
     (shared_stuck_hang, (5, 7, 5, 10.0)), (pinched_fill, ("13", 1, 33.0, 0, "none", 2)),
     (frozen_relief_clear, (5, 7, 0.5, 1.0, 0.2, 10)), (frame_fuzz, (1000, 0, 1)),
-    (board_fuzz8, (1000, 0)),
+    (board_fuzz8, (1000, 0)), (lag_stuck_shared, (5, 7, 0.3, "fit", 0, 0.3)),
+    (lag_stuck_shared, (8, 5, 0.3, "default", 0, 0.3)), (hang_at_switch, ("left", 3.30, 3)),
 ]
 
 
