@@ -1681,6 +1681,45 @@ def lag_stuck_shared_sweep():
         res[0][0], res[0][1:]))
 
 
+
+def pico_lag_stuck_shared(ch=5, other=7, lag_s=0.3, delay_s=0.3):
+    """lag_stuck_shared on the emulated Pico (compiled firmware, shipped board file):
+    ch's fill valve stuck open, its reading lagging lag_s at the ADS1115s; `other` (same
+    pump) told and held at 33 kPa, ch told 33 delay_s later."""
+    import math
+    from sorx.sim2d.pico import board as board_mod
+    real = board_mod.sensor_counts
+    state = {"v": None}
+    a = 1.0 - math.exp(-0.01 / lag_s)
+
+    def lagged(cfg, pressures_kpa):
+        ps = list(pressures_kpa)
+        if state["v"] is None:
+            state["v"] = ps[ch - 1]
+        state["v"] += a * (ps[ch - 1] - state["v"])
+        ps[ch - 1] = state["v"]
+        return real(cfg, ps)
+    pk = Pico()
+    try:
+        pk.boot()
+        pl = pk.plant
+        pl.stick_valve(pl.valve_in[ch - 1], 1)
+        board_mod.sensor_counts = lagged
+        pk.send(P.SET_CHANNEL, channel=other, mode=DEPRESSURIZE, desired_pa=-20000)
+        pk.step(150)
+        pk.send(P.SET_CHANNEL, channel=other, mode=PRESSURIZE, desired_pa=33000)
+        pk.step(int(delay_s * 100))
+        pk.send(P.SET_CHANNEL, channel=ch, mode=PRESSURIZE, desired_pa=33000)
+        for _ in range(4):
+            pk.send(P.SET_CHANNEL, channel=other, mode=PRESSURIZE, desired_pa=33000)
+            pk.step(100)
+        _pico_report("lag_stuck_shared ch%d lag %gs stuck, ch%d held at 33, ch%d told 33 %gs later" % (
+            ch, lag_s, other, ch, delay_s), pk)
+    finally:
+        board_mod.sensor_counts = real
+        pk.close()
+
+
 def main(argv):
     cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
 
