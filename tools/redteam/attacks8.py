@@ -40,7 +40,7 @@ shared fills (pinched_fill_sweep), stuck-low sensors before a vent (stuck_low_ve
 frames with valid CRC and any type/length (frame_fuzz), the Pico with a deaf host and a
 dead bus (pico_deaf_fill, pico_bus_deaf).
 """
-import sys, os, random, math
+import sys, os, random
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import tree_import
@@ -48,11 +48,11 @@ tree_import.install()
 import attacks7 as A7
 import cli
 from attacks7 import (rep, RESULTS, CLAIM, PinWatch, trace_faults, show_trace, faults_of,
-                      activity, follow_up, dropout, pump_scale, dead_pump, set_volume)
+                      activity, follow_up, set_volume)
 from sorx import gaits, protocol as P, messages as M
 from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
 from sorx.safety import INVALID_PA
-from sorx.sim2d.faults import Bench, ghost_pump, wrap_cmd, wrap_read
+from sorx.sim2d.faults import Bench, wrap_read
 from sorx.sim2d import params as twin_params
 
 
@@ -858,7 +858,7 @@ def hdraw(s):
         log.append("clock wraps at %gs" % w)
     else:
         b = Bench(seed=s % 5, params=params)
-    pins = PinWatch(b)
+    PinWatch(b)                # (observes only)
     trace_faults(b)
     activity(b, what)
     b.run(r.choice([0.05, 0.3, 1.0, 2.0, 3.3]) + r.randrange(20) * 0.01)
@@ -1504,7 +1504,7 @@ def pico_gait_spam(n=200, every_s=0.3, seed=0):
         for k in range(n):
             g = r.choice([gaits.WALK, gaits.LEFT, gaits.RIGHT, gaits.STAND])
             h = r.choice([0, 122, 125, 128.5, 132, 136.7, 140, 142])
-            q = pk.send(P.SET_GAIT, gait=g, height_mm=h)
+            pk.send(P.SET_GAIT, gait=g, height_mm=h)
             pk.step(int(every_s * 100))
             for f in pk.frames:
                 if f["type"] == "telemetry":
