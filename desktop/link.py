@@ -114,14 +114,16 @@ class Link:
         raise LinkError("no answer to %s %s" % (
             P.TYPE_NAMES[msg_type], self._gave_up(timeout_s, since, None)))
 
-    def hello(self, timeout_s=1.0, take=False, ceiling_s=None):
+    def hello(self, timeout_s=1.0, take=False, ceiling_s=None, measure=False):
         """The board's VERSION. take=True opens this link's session (the board vents
-        what another session was running); False only asks, changing nothing.
+        what another session was running), in measure mode with measure=True (for
+        `sorx calibrate rates`: sorx.core.Core.measure); False only asks, changing
+        nothing.
         Waited for timeout_s of the board's clock once its telemetry shows its rate,
         else up to the wall's ceiling (`ceiling_s`, else the clock's: --link-ceiling):
         a board slower than real time that has not yet sent two frames is not silent."""
         self.version = None
-        self.send(P.HELLO, take=bool(take))
+        self.send(P.HELLO, take=bool(take), measure=bool(take and measure))
         c = self.clock
         since = c.wall(), c.board_s, c.bytes_in
         while not c.waited(since[0], since[1], timeout_s, ceiling_s):

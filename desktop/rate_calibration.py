@@ -50,8 +50,40 @@ class RateProcedure:
         self.amap = default_actuator_map(8)
         self.frames = []             # every telemetry frame seen
         self.faults_seen = []        # (channel, step) of a fault latched while measuring
+        self._filled = set()         # channels filled once (top_kpa)
+        self._high = set()           # ... and to measure mode's maximum (_together)
         self.speed = getattr(link.port, "speed", 1.0)
         self.tick_hz = 100
+
+    def top_kpa(self, c):
+        """Where channel c's next fill step goes: MEASURE_LOW_KPA at first, then (its
+        fill too quick there for two chords above atmosphere) up to measure mode's
+        commandable maximum (sorx.calibration.MEASURE_MAX_KPA), within the channel's.
+        Measure mode's fill bound rises at its ceiling, far above a weak pump's fill:
+        the lower top keeps the bound short of its shut point, where a reading that
+        lags it is distrusted."""
+        top = calibration.MEASURE_LOW_KPA
+        if self._fill_chords(c.ch) < 2:
+            top = calibration.MEASURE_MAX_KPA
+        return min(c.max_kpa, top)
+
+    def _together(self, ch):
+        """(ch, another channel on its pump) when ch's fills to measure mode's maximum
+        gave too few chords above atmosphere (a pump too strong for the telemetry's
+        ten frames a second: their chords hold the pump share of two), else None."""
+        if ch not in self._high or self._fill_chords(ch) >= 2:
+            return None
+        pump = self.amap[1]
+        for other in range(1, len(pump) + 1):
+            if other != ch and pump[other - 1] == pump[ch - 1]:
+                return (ch, other)
+        return None
+
+    def _fill_chords(self, ch):
+        if not self.frames or ch not in self._filled:
+            return 2                           # (the first fill: the low top)
+        chords = R.telemetry_samples(self.frames, self.amap).get((ch, "in"), [])
+        return sum(1 for p0, p1, r, share, first in chords if p0 >= 0.0 and not first)
 
     # ---- the board ------------------------------------------------------------------
     def _poll(self):
@@ -91,7 +123,7 @@ class RateProcedure:
                                    "telemetry?)" % board_s)
             time.sleep(hb / 2)
 
-    def _drive(self, chs, up, what):
+    def _drive(self, chs, up, what, top_kpa=None):
         """Command every channel of chs to its range's end (up: its maximum, by the fill
         path; else its minimum, by the vacuum path) and wait until their paths have
         closed there; a fault latched meanwhile ends the step (its channels vented and
@@ -103,7 +135,8 @@ class RateProcedure:
             for attempt in (0, 1):
                 try:
                     self.link.set_channel(ch, PRESSURIZE if up else DEPRESSURIZE,
-                                          c.max_kpa if up else c.min_kpa)
+                                          (min(c.max_kpa, top_kpa) if top_kpa else
+                                           self.top_kpa(c)) if up else c.min_kpa)
                     break
                 except LinkError as e:
                     if attempt or "faulted" not in str(e):
@@ -162,20 +195,38 @@ class RateProcedure:
         """Drive every step; returns the telemetry frames. Vented however it ends."""
         self._record()
         try:
-            self.tick_hz = self.link.hello(2.0)["tick_hz"] or 100
+            # (a session in measure mode: the tables being measured go unchecked, the
+            # board's measurement ceilings hold instead, sorx.core.Core.measure)
+            self.tick_hz = self.link.hello(2.0, take=True, measure=True)["tick_hz"] or 100
             self._vent()
+            if not self.link.telemetry.get("measuring"):
+                raise RatesAborted("the board did not enter measure mode")
             steps = self.steps()
             for n, (chs, what) in enumerate(steps):
                 self.say("[%d/%d] %s: vacuum, fill, vacuum" % (n + 1, len(steps), what))
                 self._drive(chs, False, what + " (to its minimum)")
                 for ch in chs:                 # (one fill at a time, as a gait fills)
-                    self._drive((ch,), True, what + " (fill)")
+                    high = self.top_kpa(self.cal.channel(ch)) >= calibration.MEASURE_MAX_KPA
+                    both = self._together(ch)
+                    if both:
+                        # (too quick alone even to measure mode's maximum: filled with
+                        # another channel on its pump, at half its flow each)
+                        self._drive(both, False, what + " (ch%d to its minimum too)"
+                                    % both[1])
+                        self._drive(both, True, what + " (fill with ch%d)" % both[1],
+                                    calibration.MEASURE_MAX_KPA)
+                    else:
+                        self._drive((ch,), True, what + " (fill)")
+                    self._filled.add(ch)
+                    if high:
+                        self._high.add(ch)
                 self._drive(chs, False, what + " (vacuum)")
             self._vent()
         finally:
             try:
                 self.link.set_gait("vent")
                 self._wait(0.5)
+                self.link.hello(2.0, take=True)     # (out of measure mode: it vents too)
             except Exception:      # noqa: BLE001 (the board vents itself on its link timeout)
                 pass
             del self.link.poll

@@ -122,6 +122,20 @@ MEASURED_MIN_FILL_SHARE = MIN_FILL_FLOOR_KPA_S / FILL_FLOOR_KPA_S
 # fastest above the fall check's 250 kPa/s (a faster one would let a reading that
 # drifts down while the chamber vents pass for the chamber emptying)
 VENT_MAX_KPA_S = 250.0
+# Measure mode (`sorx calibrate rates`, sorx.core.Core.measure): the tables being
+# measured are not checked, so the board falls back on ceilings that hold for any
+# robot within the twin's priors (docs/robot-calibrate.md, "Measure mode"): the fill
+# bound rises at MEASURE_FILL_KPA_S a leg (the strongest prior pump, flow 120 into a
+# chamber 15 % small, fills at 163 kPa/s a leg from atmosphere), readings above
+# MEASURE_LIMIT_KPA cut the fill, and nothing above MEASURE_MAX_KPA may be commanded.
+# `sorx calibrate rates` fills to MEASURE_LOW_KPA first and higher only where that
+# fill was too quick to measure (a bound at the ceiling runs far ahead of a weak
+# pump's chamber, and one that reaches its shut point far above the reading is
+# distrusted)
+MEASURE_FILL_KPA_S = 120.0
+MEASURE_LIMIT_KPA = 34.0
+MEASURE_MAX_KPA = 24.0
+MEASURE_LOW_KPA = 12.0
 MAX_RATE_ROWS = 16            # (the board keeps each table in a fixed buffer)
 
 

@@ -36,8 +36,9 @@ from ._compat import const, int_array
 from .gaits import GAIT_NAMES, IDLE, VENT, GaitScheduler
 from .polynomial import UnreachableError
 from .pressure_control import OFF, PressureController
-from .safety import (BAD_GAIT, FAULT_SENSOR, FAULT_ZERO, NOT_A_NUMBER, OK, UNREACHABLE,
+from .safety import (BAD_GAIT, FAULT_SENSOR, FAULT_ZERO, MEASURING, NOT_A_NUMBER, OK, UNREACHABLE,
                      Safety)
+from .robot import CHANNELS
 from .ticks import ticks_diff
 
 # what drives the channels
@@ -114,6 +115,15 @@ class Core:
         self.safety.relief_vents()
         hal.write_actuators(self.ctrl.valves, self.ctrl.pumps)
         self.safety.start(self.last_command_us)
+        # measure mode's ceilings per channel (Pa, Pa per ms; measure()), made once
+        self._measure_fill = int_array(self.n)
+        self._measure_limit = int_array(self.n)
+        self._measure_max = int_array(self.n)
+        for i in range(self.n):
+            legs = len(CHANNELS[i + 1][1]) if i + 1 in CHANNELS else 1
+            self._measure_fill[i] = int(_calibration.MEASURE_FILL_KPA_S) // legs
+            self._measure_limit[i] = int(_calibration.MEASURE_LIMIT_KPA * 1000)
+            self._measure_max[i] = int(_calibration.MEASURE_MAX_KPA * 1000)
 
     # ---- the tick -------------------------------------------------------------
     def tick(self):
@@ -276,6 +286,8 @@ class Core:
             self.state = S_IDLE
             self._accepted()
             return OK
+        if self.safety.measuring:
+            return MEASURING
         if height_mm is None:
             height_mm = self.cal.gait_height_mm
         if height_mm != height_mm or roll_rad != roll_rad:
@@ -303,6 +315,21 @@ class Core:
 
     def vent(self):
         self._vent_all()
+        return OK
+
+    def measure(self, on):
+        """Measure mode on or off (a session's: sorx.firmware's HELLO_MEASURE): the
+        rate tables that ``sorx calibrate rates`` measures go unchecked, the fill bound
+        rises at the measurement's ceiling, the limit and the commandable maximum are
+        lowered (sorx.calibration's MEASURE_*; Safety.set_measure), and table gaits are
+        refused (``measuring``). Switching vents whatever runs."""
+        on = 1 if on else 0
+        if on == self.safety.measuring:
+            return OK
+        if self.state != S_IDLE:
+            self._vent_all()
+        self.safety.set_measure(on, self._measure_fill, self._measure_limit,
+                                self._measure_max)
         return OK
 
     def _vent_all(self):

@@ -13,7 +13,9 @@ usb_stream.py) says how many bytes it takes now, and a frame that does not fit i
 dropped and counted (``tx_dropped``, in the next telemetry that goes out).
 
 A session owns the board. HELLO with HELLO_TAKE opens one (the board returns its id):
-the board first vents and drops whatever the previous session was running. Only
+the board first vents and drops whatever the previous session was running. With
+HELLO_MEASURE as well the session runs in measure mode (sorx.core.Core.measure, for
+``sorx calibrate rates``); every other new session ends it. Only
 frames carrying the current session keep the link alive or command; another
 session's commands are refused (``not_owner``) and its heartbeats ignored, both
 counted in ``foreign``. STOP and VENT are obeyed from anyone.
@@ -56,7 +58,8 @@ from . import protocol as P
 from ._compat import const
 from .core import SOLVING, STAGE_READ, STAGE_WRITE
 from .gaits import GAIT_NAMES, VENT
-from .protocol import (ACK, CLEAR_FAULT, FRAME, HEARTBEAT, HELLO, HELLO_TAKE, NACK, SET_CHANNEL,
+from .protocol import (ACK, CLEAR_FAULT, FRAME, HEARTBEAT, HELLO, HELLO_MEASURE, HELLO_TAKE, NACK,
+                       SET_CHANNEL,
                        SET_GAIT, STOP, TELEMETRY, VERSION_INFO)
 from .safety import (BAD_MESSAGE, FAULT_PERSISTS, INTERNAL, LOOP_FAULT, NOT_OWNER, OK,
                      STOPPING)
@@ -266,7 +269,7 @@ class Firmware:
             return
         if t == HELLO:
             if p[0] & HELLO_TAKE and not self.stopped:
-                self._take()
+                self._take(p[0] & HELLO_MEASURE)
             self._send(VERSION_INFO, M.fill_version(
                 self.encoder, self.core.n, self.tick_hz, self.telemetry_hz,
                 self.core.timeout_us // 1000, self.session, self.wdt_ms))
@@ -312,11 +315,13 @@ class Firmware:
             self._fail(E_ACTUATORS)
         self._reply(OK)
 
-    def _take(self):
-        """A new session: vent and drop whatever the previous one was running."""
+    def _take(self, measure=0):
+        """A new session: vent and drop whatever the previous one was running; in
+        measure mode if asked (sorx.core.Core.measure), else out of it."""
         core = self.core
         if not self.loop_fault and core.state != 0:
             core.vent()
+        core.measure(measure)
         if self._solving:                     # the previous session's set-gait
             self._solving = 0
             core.gaits.stop()

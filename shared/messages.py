@@ -44,6 +44,7 @@ FLAG_LINK_LOST = 1
 FLAG_FAULT = 2
 FLAG_LOOP_FAULT = 4
 FLAG_STOPPING = 8
+FLAG_MEASURE = 16          # the session runs in measure mode (sorx.core.Core.measure)
 
 
 def fill_telemetry(enc, core, fw):
@@ -86,7 +87,8 @@ def fill_telemetry_state(enc, core, fw):
     b[o + T_FLAGS] = ((FLAG_LINK_LOST if core.timed_out else 0)
                       | (FLAG_FAULT if any_fault else 0)
                       | (FLAG_LOOP_FAULT if fw.loop_fault else 0)
-                      | (FLAG_STOPPING if fw.stopped else 0))
+                      | (FLAG_STOPPING if fw.stopped else 0)
+                      | (FLAG_MEASURE if core.safety.measuring else 0))
     seg = g.segment
     b[o + T_SEGMENT] = seg if seg >= 0 else 0xFF
     valves = ctrl.valves
@@ -217,7 +219,8 @@ def encode(msg_type, seq=0, session=0, **f):
     seq = _int(seq, 0, 0xFFFF, "seq")
     session = _int(session, 0, 0xFFFF, "session")
     if msg_type == P.HELLO:
-        b[o] = P.HELLO_TAKE if _bool(f.get("take", False), "take") else 0
+        b[o] = (P.HELLO_TAKE if _bool(f.get("take", False), "take") else 0) | (
+            P.HELLO_MEASURE if _bool(f.get("measure", False), "measure") else 0)
     elif msg_type == P.SET_GAIT:
         b[o] = _int(f.get("gait"), 0, 255, "gait")
         put_u16(b, o + 1, _scaled(f.get("height_mm", 0), 10, 0, 0xFFFF, "height_mm"))
@@ -282,7 +285,7 @@ def parse(msg_type, seq, payload, session=0):
     p = payload
     out = {"type": P.TYPE_NAMES.get(msg_type, msg_type), "seq": seq, "session": session}
     if msg_type == P.HELLO:
-        out.update(take=bool(p[0] & P.HELLO_TAKE))
+        out.update(take=bool(p[0] & P.HELLO_TAKE), measure=bool(p[0] & P.HELLO_MEASURE))
     elif msg_type == P.SET_GAIT:
         out.update(gait=p[0], height_mm=get_u16(p, 1) / 10.0, roll_rad=get_i16(p, 3) / 1000.0)
     elif msg_type == P.SET_CHANNEL:
@@ -316,6 +319,7 @@ def parse(msg_type, seq, payload, session=0):
             loop_errors=get_u16(p, T_LOOP_ERRORS), echoes=get_u16(p, T_ECHOES),
             heap_free=None if get_u16(p, T_HEAP_FREE) == 0xFFFF else get_u16(p, T_HEAP_FREE) * 16,
             stopping=bool(p[T_FLAGS] & FLAG_STOPPING),
+            measuring=bool(p[T_FLAGS] & FLAG_MEASURE),
             desired_pa=[get_i24(p, T_DESIRED + 3 * i) for i in range(P.N_CH)],
             height_mm=get_u16(p, T_HEIGHT) / 10.0, roll_rad=get_i16(p, T_ROLL) / 1000.0,
             session=get_u16(p, T_SESSION), tx_dropped=get_u16(p, T_TX_DROPPED),

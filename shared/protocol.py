@@ -20,7 +20,7 @@ int (signed values are 24-bit: +/-8.3 MPa is plenty for pressures in Pa).
 """
 from ._compat import array, const
 
-VERSION = const(5)
+VERSION = const(6)
 
 # host -> board
 HELLO = const(0x01)
@@ -30,6 +30,7 @@ CLEAR_FAULT = const(0x04)
 HEARTBEAT = const(0x05)
 STOP = const(0x06)           # every actuator off at once, leave the loop (for deployment)
 HELLO_TAKE = const(1)        # HELLO's flags: open a session (a host that commands)
+HELLO_MEASURE = const(2)     # ... in measure mode (with take: sorx calibrate rates)
 # board -> host
 VERSION_INFO = const(0x81)
 TELEMETRY = const(0x82)

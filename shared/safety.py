@@ -73,9 +73,11 @@ STOPPING = const(12)
 LOOP_FAULT = const(13)
 NOT_OWNER = const(14)    # the command's session does not own the board (sorx.firmware)
 UNPROVEN = const(15)     # a sensor fault's clear before its reading moved again
+MEASURING = const(16)    # a gait in measure mode (sorx.core.Core.measure)
 REASONS = ("ok", "bad_channel", "bad_mode", "out_of_range", "faulted", "bad_gait",
            "unreachable", "not_a_number", "fault_persists", "bad_message", "bad_version",
-           "internal_error", "stopping", "loop_fault", "not_owner", "sensor_unproven")
+           "internal_error", "stopping", "loop_fault", "not_owner", "sensor_unproven",
+           "measuring")
 
 FAULT_NONE = const(0)
 FAULT_OVER_LIMIT = const(1)
@@ -214,6 +216,10 @@ class Safety:
                     tabs.append(rows)
                 cnt[i] = len(rows)
                 base[i] = b
+        self._cal = cal
+        self._vt_n0 = bytes(self.vt_n)      # (the tables' rows, measure mode off)
+        self._fb_n0 = bytes(self.fb_n)
+        self.measuring = 0                  # measure mode (set_measure)
         self.vt_p, self.vt_lo, self.vt_hi = _columns(vt, 3)
         self.fb_p, self.fb_lo = _columns(fb, 2)
         self.plausible_lo_pa = int(round(cal.plausible_kpa[0] * 1000))
@@ -469,6 +475,42 @@ class Safety:
             else:
                 lo = mid
         return hi
+
+    def set_measure(self, on, fill_pa_ms=None, limit_pa=None, max_pa=None):
+        """Measurement mode (``sorx calibrate rates`` through a HELLO with
+        HELLO_MEASURE, sorx.core.Core.measure): the path-rate checks whose tables are
+        what is being measured (the fill's slowest rise, the vacuum path's rates and
+        its bound from below) are off, the fill bound rises at fill_pa_ms[i] (the
+        measurement's ceiling, at least the calibration's), and the limit and the
+        commandable maximum are limit_pa[i] and max_pa[i] (lowered); off: the
+        calibration's own. A command's handler (it allocates nothing per tick); a
+        rate window running as it switches is dropped, never judged on the other
+        tables."""
+        ctrl = self.ctrl
+        cal = self._cal
+        for i in range(ctrl.n):
+            c = cal.channels[i]
+            self.win_on[i] = 0
+            self.vw_on[i] = 0
+            if on:
+                self.fill_pa_ms[i] = max(c.fill_pa_ms, fill_pa_ms[i])
+                self.min_pa_ms[i] = 0
+                self.vt_n[i] = 0
+                self.fb_n[i] = 0
+                self.vl_pa[i] = _NO_LOW
+                ctrl.limit_pa[i] = min(c.limit_pa, limit_pa[i])
+                self.max_pa[i] = min(c.max_pa, max_pa[i])
+            else:
+                self.fill_pa_ms[i] = c.fill_pa_ms
+                self.min_pa_ms[i] = getattr(c, "fill_min_pa_ms", 0)
+                self.vt_n[i] = self._vt_n0[i]
+                self.fb_n[i] = self._fb_n0[i]
+                ctrl.limit_pa[i] = c.limit_pa
+                self.max_pa[i] = c.max_pa
+            self.rise_pa[i] = 2 * self.follow_pa + self.fill_pa_ms[i] * self.lead_us // 1000
+            self.shut_pa[i] = self._shut_at(i, ctrl.limit_pa[i])
+            self.quiet_hi_pa[i] = min(self.plausible_hi_pa, ctrl.limit_pa[i])
+        self.measuring = 1 if on else 0
 
     def unproven(self):
         """At power-on on a board: every chamber may hold up to its limit whatever its
@@ -794,7 +836,8 @@ class Safety:
                 continue                     # unproven, closed and quiet: it waits
             blind = f == FAULT_SENSOR
             if (ok and not blind and f != FAULT_ZERO
-                    and v + follow + follow < low_pa[i]):
+                    and v + follow + follow < low_pa[i] and not self.measuring):
+                # (measure mode: a tube's drop steps the reading down as a fill closes)
                 # it reads lower than its chamber can be (a closed or filling chamber
                 # loses air no faster than it leaks): an offset, not the chamber
                 self.sensor_fault(i)
@@ -825,7 +868,9 @@ class Safety:
                         if v > self.relief_pa:
                             self.begin_relief(i)
                             continue
-                elif 0 <= dt <= _LONG_US and h < self.stall_pa[i]:
+                elif 0 <= dt <= _LONG_US and h < self.stall_pa[i] and not self.measuring:
+                    # (measure mode: the pump's rate is what is measured; the bound takes
+                    # the reading, below)
                     # filling, the reading rose faster than the chamber can (the bound's
                     # rise this tick): some faster chamber's reading (swapped), or a
                     # calibration below the pump's true rate
@@ -1153,8 +1198,8 @@ class Safety:
         k = h - (v if v > 0 else 0)
         if not self.proven[i]:
             k = 0               # (a probe: until its reading moves, the bound knows nothing)
-        elif self.carry_off[i] and not self.fault[i]:
-            k = 0                               # (see glitch)
+        elif (self.carry_off[i] or self.measuring) and not self.fault[i]:
+            k = 0                               # (see glitch; measure mode: set_measure)
             self.carry_off[i] = 0
         self.vc_pa[i] = k if k > 0 else 0   # (see vc_pa)
         self.vr_pa[i] = self.vc_pa[i]
@@ -1426,8 +1471,10 @@ class Safety:
                     # reading's noise): no new gap, so the carry does not grow, and
                     # top-ups do not ratchet it up (see fc_pa)
                     k = c
-                if self.carry_off[i]:
-                    k = 0                       # (see glitch)
+                if self.carry_off[i] or self.measuring:
+                    # (see glitch; measure mode: the bound's gap is the measurement's
+                    # ceiling over the chamber's fill, no air unseen, see set_measure)
+                    k = 0
                     self.carry_off[i] = 0
                     self.vr_pa[i] = 0
                 self.fc_pa[i] = k if k > 0 else 0   # (see fc_pa)

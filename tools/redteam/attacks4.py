@@ -6,7 +6,8 @@ the twin's TRUE chamber pressure (limit 36 kPa, claim: <= 38 kPa), never the boa
   python tools/redteam/attacks4.py search N [first_seed] [classes,comma,sep] [n_faults]
   python tools/redteam/attacks4.py one SEED [classes] [n_faults]   (one case, its log)
   python tools/redteam/attacks4.py healthy N [first] [priors|narrow|fixed k=v] [--measured]
-      (false trips; --measured: also with each robot's own tables, `sorx calibrate rates`)
+      (false trips; --measured: also with each robot's own tables, `sorx calibrate rates`
+      in measure mode; --only: those alone; --why: which check latched each fault)
   python tools/redteam/attacks4.py breaks | targeted | t_NAME ARGS...
   python tools/redteam/attacks4.py pinched_sweep | fill_after_vent_sweep
 
@@ -392,12 +393,15 @@ PRIORS_USED = {"valve_delay_s": (0.01, 0.03), "pump_spinup_s": (0.0, 0.3),
                "tube_drop_kpa": (0.0, 10.0)}
 
 
-def measured_cal(seed, params, vol, repeats=3, rounds=3):
+MEASURING = {}     # seed -> (sensor faults latched while measuring, true peak kPa)
+
+
+def measured_cal(seed, params, vol, repeats=3, rounds=1):
     """`sorx calibrate rates`' tables measured on this robot (the twin with params and
-    chamber volumes vol, through a lockstep link), over the shipped calibration, as a
-    person would: measure, deploy what was measured, measure again on it (a channel
-    whose sensor faults on the old tables measures once the others are right), at most
-    `rounds` times: the Calibration, or why it could not be had (a str)."""
+    chamber volumes vol, through a lockstep link, the board in measure mode), over
+    the shipped calibration, at most `rounds` times (measure mode checks no table, so
+    one is what a person does): the Calibration, or why it could not be had (a str).
+    MEASURING[seed]: the faults latched and the true peak while measuring."""
     from sorx import calibration
     from sorx.desktop.link import Link, LinkError
     from sorx.desktop import rate_calibration as RC
@@ -411,9 +415,22 @@ def measured_cal(seed, params, vol, repeats=3, rounds=3):
         tw.plant._route()
         link = Link("sim://?lockstep=1")
         link.port.twin = tw                   # (this robot behind the link)
+        peak = [0.0]
+        step = tw.step
+
+        def stepped():
+            r = step()
+            peak[0] = max(peak[0], max(tw.plant.pressure_kpa))
+            return r
+        tw.step = stepped
         try:
             proc = RC.RateProcedure(link, cal, repeats=repeats)
-            frames = proc.run()
+            MEASURE_NOW[0] = 1
+            try:
+                frames = proc.run()
+            finally:
+                MEASURE_NOW[0] = 0
+                MEASURING[seed] = (len(proc.faults_seen), peak[0])
             keys, info = RC.tables(frames, cal, partial=True)
             have.update(keys)
             cal = RC.check(RC.calibration_with(None, have, "attacks4 healthy measured"))
@@ -421,7 +438,7 @@ def measured_cal(seed, params, vol, repeats=3, rounds=3):
             why = str(e).split(".json: ", 1)[-1]
             continue
         missing = [ch for ch in range(1, 9) if ch not in keys]
-        if not missing and not proc.faults_seen:
+        if not missing:
             return cal
         why = "; ".join("ch%d: %s" % (ch, info[ch]["error"]) for ch in missing) or \
             "sensor faults while measuring on %s" % sorted(set(c for c, _ in proc.faults_seen))
@@ -468,11 +485,12 @@ def healthy_one(seed, verbose=False, mode="priors", params=None, measured=False)
     return fl, max(b.peak_kpa)
 
 
-def healthy(n, first=0, mode="priors", params=None, measured=False):
+def healthy(n, first=0, mode="priors", params=None, measured=False, only=False):
     """False trips over n drawn robots; measured: each robot's own measured tables
-    beside the nominal ones (the same robots, the same walks)."""
+    beside the nominal ones (the same robots, the same walks; only: the measured
+    ones alone)."""
     nominal = {}
-    for meas in ((False, True) if measured else (False,)):
+    for meas in ((True,) if only else (False, True) if measured else (False,)):
         trips = refused = both = 0
         worst = 0.0
         why = {}
@@ -499,6 +517,45 @@ def healthy(n, first=0, mode="priors", params=None, measured=False):
                   "tables" % (refused, both, ran) if meas else ""))
         for k in sorted(why):
             print("    not measured %d: %s" % (why[k], k))
+        if meas:
+            m = [MEASURING[s] for s in range(first, first + n) if s in MEASURING]
+            print("measuring (measure mode): %d of %d robots latched a sensor fault while "
+                  "measuring (%d faults in all); worst true %.1f kPa" % (
+                      sum(1 for f, _ in m if f), len(m), sum(f for f, _ in m),
+                      max([p for _, p in m] or [0.0])))
+    if WHY:
+        print("the checks that latched (sorx.safety, caller of sensor_fault):")
+        for k in sorted(WHY, key=lambda k: -WHY[k]):
+            print("  %4d  %s" % (WHY[k], k))
+
+
+WHY = {}
+
+
+def _condition(path, lineno):
+    """The if/elif whose body holds line lineno of path (its first line)."""
+    import linecache
+    for k in range(lineno - 1, max(lineno - 40, 0), -1):
+        t = linecache.getline(path, k).strip()
+        if t.startswith(("if ", "elif ")):
+            return t[:100]
+    return "?"
+MEASURE_NOW = [0]
+
+
+def why_faults():
+    """Count each sensor fault by the check that latched it (its source line)."""
+    import traceback
+    from sorx import safety
+    orig = safety.Safety.sensor_fault
+
+    def sf(self, i):
+        fr = traceback.extract_stack(limit=2)[0]
+        k = "%s%s line %d: %s" % ("(measuring) " if MEASURE_NOW[0] else "", fr.name,
+                                  fr.lineno, _condition(fr.filename, fr.lineno))
+        WHY[k] = WHY.get(k, 0) + 1
+        return orig(self, i)
+    safety.Safety.sensor_fault = sf
 
 
 # ---- targeted cases -------------------------------------------------------------------
@@ -1068,13 +1125,16 @@ if __name__ == "__main__":
         one(int(a[1]), cls(2), nf(3), verbose=True)
     elif a[0] == "healthy":
         # healthy N [first] [priors|narrow|fixed key=value,...] [--measured]
-        meas = "--measured" in a
-        a = [x for x in a if x != "--measured"]
+        meas = "--measured" in a or "--only" in a
+        only = "--only" in a
+        if "--why" in a:
+            why_faults()
+        a = [x for x in a if x not in ("--measured", "--only", "--why")]
         mode = a[3] if len(a) > 3 else "priors"
         pr = None
         if mode.startswith("fixed"):
             pr = dict((kv.split("=")[0], float(kv.split("=")[1])) for kv in a[4].split(","))
-        healthy(int(a[1]), int(a[2]) if len(a) > 2 else 0, mode, pr, meas)
+        healthy(int(a[1]), int(a[2]) if len(a) > 2 else 0, mode, pr, meas, only)
     elif a[0] in ("pinched_sweep", "fill_after_vent_sweep"):
         globals()[a[0]]()
     elif a[0] == "breaks":
