@@ -409,6 +409,7 @@ def measured_cal(seed, params, vol, repeats=3, rounds=1):
     cal = calibration.load()
     have = {}
     why = "not measured"
+    good = None                  # the last calibration the loader accepted
     for r in range(rounds):
         tw = Twin(seed=seed % 5, cal=cal, params=params, firmware=True)
         tw.plant.volume[:] = vol
@@ -433,7 +434,8 @@ def measured_cal(seed, params, vol, repeats=3, rounds=1):
                 MEASURING[seed] = (len(proc.faults_seen), peak[0])
             keys, info = RC.tables(frames, cal, partial=True)
             have.update(keys)
-            cal = RC.check(RC.calibration_with(None, have, "attacks4 healthy measured"))
+            cal = good = RC.check(RC.calibration_with(None, have,
+                                                      "attacks4 healthy measured"))
         except (ValueError, RC.RatesAborted, LinkError) as e:  # CalibrationError: a ValueError
             why = str(e).split(".json: ", 1)[-1]
             continue
@@ -442,8 +444,8 @@ def measured_cal(seed, params, vol, repeats=3, rounds=1):
             return cal
         why = "; ".join("ch%d: %s" % (ch, info[ch]["error"]) for ch in missing) or \
             "sensor faults while measuring on %s" % sorted(set(c for c, _ in proc.faults_seen))
-    if len(have) == 8:
-        return cal               # (every channel measured, if not all in one round)
+    if len(have) == 8 and good is not None and not why.startswith("channel"):
+        return good              # (every channel measured, if not all in one round)
     return why
 
 
@@ -478,6 +480,9 @@ def healthy_one(seed, verbose=False, mode="priors", params=None, measured=False)
         b.run(d)
     fl = [i + 1 for i, f in enumerate(b.core.safety.fault) if f]
     nacks = [f for f in b.frames if f["type"] == "nack"]
+    if SEEN:
+        print("  why: " + "; ".join(SEEN))
+        del SEEN[:]
     if fl or verbose:
         print("healthy seed %d%s: faults on %s; params %s vol %s; %s; nacks %d" % (
             seed, " (measured tables)" if measured else "", fl,
@@ -530,6 +535,7 @@ def healthy(n, first=0, mode="priors", params=None, measured=False, only=False):
 
 
 WHY = {}
+SEEN = []          # the first fault of each channel in the robot's walks (--why)
 
 
 def _condition(path, lineno):
@@ -554,6 +560,12 @@ def why_faults():
         k = "%s%s line %d: %s" % ("(measuring) " if MEASURE_NOW[0] else "", fr.name,
                                   fr.lineno, _condition(fr.filename, fr.lineno))
         WHY[k] = WHY.get(k, 0) + 1
+        if not MEASURE_NOW[0] and not self.fault[i]:
+            # (the first fault of each channel, what the chamber and the check saw)
+            SEEN.append("ch%d line %d: reading %.1f kPa, bound %.1f, shut %.1f, fill %d "
+                        "kPa/s, min %d" % (i + 1, fr.lineno, self.last_pa[i] / 1000.0,
+                                           self.hi_pa[i] / 1000.0, self.shut_pa[i] / 1000.0,
+                                           self.fill_pa_ms[i], self.min_pa_ms[i]))
         return orig(self, i)
     safety.Safety.sensor_fault = sf
 

@@ -1,0 +1,153 @@
+"""Measure mode (HELLO's measure bit, sorx.core.Core.measure), which `sorx calibrate
+rates` measures in: the board checks none of the path-rate tables being measured,
+bounds fills at the measurement's ceiling under a lowered limit and maximum, and
+refuses gaits; a new session without the bit ends it. Judged by the twin's true
+chamber pressure: a frozen sensor on the strongest pump of the twin's priors and a
+low gain stay within the limit + 2 kPa; robots drawn over the priors are measured
+without a sensor fault."""
+import random
+
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from sorx import calibration, messages as M, protocol as P
+from sorx.desktop import link as L, rate_calibration as RC
+from sorx.pressure_control import PRESSURIZE
+from sorx.safety import FAULT_SENSOR
+from sorx.sim2d.faults import Bench
+from sorx.sim2d.twin import Twin
+
+LIMIT_KPA = 36.0
+# the twin's priors as tools/redteam/attacks4.py's `healthy ... priors` draws them
+PRIORS = {"valve_delay_s": (0.01, 0.03), "pump_spinup_s": (0.0, 0.3),
+          "sensor_noise_kpa": (0.1, 0.6), "pump_ripple": (0.0, 0.5),
+          "pump_ripple_hz": (5.0, 50.0), "pump_flow": (30.0, 120.0),
+          "tube_drop_kpa": (0.0, 10.0)}
+
+
+def test_the_measure_bit_and_flag_are_on_the_wire():
+    d = P.Decoder()
+    for b in M.encode(P.HELLO, 1, take=True, measure=True):
+        d.feed(b)
+    f = M.parse(d.msg_type, d.seq, bytes(d.payload[:d.n_payload]))
+    assert f["take"] and f["measure"] and P.VERSION == 6
+    b = Bench()
+    b.run(0.2)
+    assert b.telemetry()[-1]["measuring"] is False
+    _measure_session(b)
+    b.run(0.2)
+    assert b.telemetry()[-1]["measuring"] is True
+
+
+def _measure_session(b):
+    """HELLO take + measure on a Bench's board: its session from then on."""
+    tw = b.tw
+    tw.link.to_board += M.encode(P.HELLO, 0, take=True, measure=True)
+    tw.step()
+    dec = P.Decoder()
+    for x in tw.link.to_host:
+        if dec.feed(x) == P.FRAME and dec.msg_type == P.VERSION_INFO:
+            b.session = M.parse(dec.msg_type, dec.seq,
+                                bytes(dec.payload[:dec.n_payload]))["session"]
+    tw.link.to_host.clear()
+    assert b.core.safety.measuring
+
+
+def test_a_measure_session_lowers_the_limits_refuses_gaits_and_ends_with_the_next():
+    link = L.Link("sim://?lockstep=1")
+    try:
+        link.hello(2.0, take=True, measure=True)
+        link.set_gait("idle")
+        for _ in range(30):
+            link.poll()
+        assert link.telemetry["measuring"]
+        with pytest.raises(L.LinkError, match="measuring"):
+            link.set_gait("walk")
+        top = calibration.MEASURE_MAX_KPA
+        with pytest.raises(L.LinkError, match="out_of_range"):
+            link.set_channel(5, PRESSURIZE, top + 1.0)
+        link.set_channel(5, PRESSURIZE, top)
+        core = link.port.twin.core
+        assert core.ctrl.limit_pa[4] == int(calibration.MEASURE_LIMIT_KPA * 1000)
+        link.hello(2.0, take=True)                  # a session without the bit
+        for _ in range(30):
+            link.poll()
+        assert not link.telemetry["measuring"]
+        assert core.ctrl.limit_pa[4] == 36000 and core.state == 3   # (venting)
+        link.set_channel(5, PRESSURIZE, 30.0)
+    finally:
+        link.close()
+
+
+def _strongest(ch):
+    """The strongest pump of the priors (flow 120) into ch's chamber 15 % small."""
+    b = Bench(params={"pump_flow": 120.0})
+    b.plant.volume[ch - 1] *= 0.85
+    b.plant._route()
+    _measure_session(b)
+    return b
+
+
+@pytest.mark.parametrize("ch", [5, 1])
+def test_a_frozen_sensor_in_measure_mode_on_the_strongest_prior_pump(ch):
+    b = _strongest(ch)
+    b.inject("freeze", ch)
+    b.channel(ch, calibration.MEASURE_MAX_KPA)
+    b.run(3.0)
+    assert max(b.peak_kpa) <= LIMIT_KPA + 2.0, b.peak_kpa
+    assert b.core.safety.fault[ch - 1] == FAULT_SENSOR
+    assert not b.core.ctrl.valves[b.core.ctrl.valve_in[ch - 1]]
+
+
+@pytest.mark.parametrize("gain", [0.7, 0.5])
+def test_a_low_gain_in_measure_mode(gain):
+    b = _strongest(5)
+    b.distort("gain", 5, gain)
+    b.channel(5, calibration.MEASURE_MAX_KPA)
+    b.run(3.0)
+    # (the lowered maximum holds a gain down to 24 / 38; below it the lowered limit
+    # and the fill's stall do: a gain of 0.5 stops near 48 kPa true on the rest of the
+    # checks alone, so measure mode is no place for an unproven sensor: see
+    # docs/robot-calibrate.md)
+    if gain >= calibration.MEASURE_MAX_KPA / (LIMIT_KPA + 2.0):
+        assert max(b.peak_kpa) <= LIMIT_KPA + 2.0, b.peak_kpa
+    else:
+        assert max(b.peak_kpa) <= calibration.MEASURE_MAX_KPA / gain + 2.0, b.peak_kpa
+
+
+def _prior_robot(seed):
+    rng = random.Random(10000 + seed)
+    params = dict((k, rng.uniform(*v)) for k, v in PRIORS.items())
+    params["adc_bits"] = rng.choice([10, 11, 12])
+    tw = Twin(seed=seed % 5, cal=calibration.load(), params=params, firmware=True)
+    tw.plant.volume[:] = [round(v * rng.uniform(0.85, 1.15), 3) for v in tw.plant.volume]
+    tw.plant._route()
+    return tw
+
+
+@settings(max_examples=3, deadline=None, derandomize=True,
+          suppress_health_check=list(HealthCheck))
+@given(seed=st.integers(0, 59), ch=st.sampled_from([1, 5, 7]))
+def test_prior_robots_are_measured_in_measure_mode(seed, ch):
+    tw = _prior_robot(seed)
+    peak = [0.0]
+    step = tw.step
+
+    def stepped():
+        r = step()
+        peak[0] = max(peak[0], max(tw.plant.pressure_kpa))
+        return r
+    tw.step = stepped
+    link = L.Link("sim://?lockstep=1")
+    link.port.twin = tw
+    cal = calibration.load()
+    try:
+        proc = RC.RateProcedure(link, cal, channels=(ch,), repeats=2, pairs=False)
+        frames = proc.run()
+    finally:
+        link.close()
+    keys, info = RC.tables(frames, cal, (ch,), partial=True)
+    assert ch in keys, info
+    assert not proc.faults_seen
+    assert peak[0] <= calibration.MEASURE_LIMIT_KPA
+    assert not tw.core.safety.measuring              # (left as it ends)
