@@ -151,3 +151,57 @@ def test_prior_robots_are_measured_in_measure_mode(seed, ch):
     assert not proc.faults_seen
     assert peak[0] <= calibration.MEASURE_LIMIT_KPA
     assert not tw.core.safety.measuring              # (left as it ends)
+
+
+MEASURE_TICKS = """
+import micropython
+from sorx.core import Core
+from sorx.pressure_control import PRESSURIZE, DEPRESSURIZE
+from sorx.ticks import ManualClock
+from fake_hal import FakeHAL
+
+def plant(hal):
+    # a fill 800 Pa a tick (half on the two-leg ch1-4), a vent 400, and a sensor
+    # stepping down by a tube's drop as ch5's fill closes (the lower bound's check,
+    # off in measure mode)
+    r = hal.readings_pa
+    v = hal.valves
+    for i in range(8):
+        if v[2 * i]:
+            r[i] += 400 if i < 4 else 800
+        if v[2 * i + 1]:
+            r[i] -= 200 if i < 4 else 400
+
+def ticks(core, hal, clock, n):
+    for k in range(n):
+        clock.advance_us(10000)
+        plant(hal)
+        if k % 40 == 0:
+            core.heartbeat()
+            core.set_channel(3, PRESSURIZE, 12000)
+            core.set_channel(5, PRESSURIZE, 24000)
+        if k % 40 == 20:
+            core.set_channel(3, DEPRESSURIZE, -5000)
+            core.set_channel(5, DEPRESSURIZE, -5000)
+        core.tick()
+
+hal = FakeHAL()
+clock = ManualClock((1 << 30) - 1000000)
+core = Core(hal, clock, command_timeout_ms=500)
+core.measure(1)
+ticks(core, hal, clock, 10)
+micropython.heap_lock()
+try:
+    ticks(core, hal, clock, 300)
+finally:
+    micropython.heap_unlock()
+print(core.tick_count, core.safety.measuring, max(core.safety.hi_pa), list(core.safety.fault))
+"""
+
+
+@pytest.mark.micropython
+def test_measure_mode_ticks_allocate_nothing_under_heap_lock():
+    import mpy
+    out, _ = mpy.run(MEASURE_TICKS, fuel=1_000_000_000)
+    n, measuring, hi = (int(x) for x in out.split()[:3])
+    assert n == 310 and measuring == 1 and hi > 10000, out
