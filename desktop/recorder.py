@@ -49,7 +49,7 @@ def _obj(title, props, required=None):
 # (always "telemetry") and "_raw" (the frame's bytes).
 TELEMETRY_FIELDS = {
     "seq": _INT, "ticks": _INT, "state": _INT, "gait": _INT, "segment": _INT_NULL,
-    "link_lost": _BOOL, "fault": _BOOL, "stopping": _BOOL,
+    "link_lost": _BOOL, "fault": _BOOL, "stopping": _BOOL, "measuring": _BOOL,
     "pressure_pa": _ints(8), "desired_pa": _ints(8), "modes": _ints(8), "faults": _ints(8),
     "valves": _ints(16), "pumps": _ints(6),
     "height_mm": _NUM, "roll_rad": _NUM,
