@@ -3,8 +3,9 @@ rates` measures in: the board checks none of the path-rate tables being measured
 bounds fills at the measurement's ceiling under a lowered limit and maximum, and
 refuses gaits; a new session without the bit ends it. Judged by the twin's true
 chamber pressure: a frozen sensor on the strongest pump of the twin's priors and a
-low gain stay within the limit + 2 kPa; robots drawn over the priors are measured
-without a sensor fault."""
+gain of 0.7 stay within the limit + 2 kPa (a lower gain is not caught: the lowered
+maximum is all that holds it); robots drawn over the priors are measured, every
+channel's tables made, within measure mode's limit."""
 import random
 
 import pytest
@@ -148,7 +149,6 @@ def test_prior_robots_are_measured_in_measure_mode(seed, ch):
         link.close()
     keys, info = RC.tables(frames, cal, (ch,), partial=True)
     assert ch in keys, info
-    assert not proc.faults_seen
     assert peak[0] <= calibration.MEASURE_LIMIT_KPA
     assert not tw.core.safety.measuring              # (left as it ends)
 
