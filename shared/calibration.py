@@ -123,11 +123,14 @@ MEASURED_MIN_FILL_SHARE = MIN_FILL_FLOOR_KPA_S / FILL_FLOOR_KPA_S
 # drifts down while the chamber vents pass for the chamber emptying)
 VENT_MAX_KPA_S = 250.0
 # Measure mode (`sorx calibrate rates`, sorx.core.Core.measure): the tables being
-# measured are not checked, so the board falls back on ceilings that hold for any
+# measured are not checked, so the board falls back on figures that hold for any
 # robot within the twin's priors (docs/robot-calibrate.md, "Measure mode"): the fill
-# bound rises at MEASURE_FILL_KPA_S a leg (the strongest prior pump, flow 120 into a
-# chamber 15 % small, fills at 163 kPa/s a leg from atmosphere), readings above
-# MEASURE_LIMIT_KPA cut the fill, and nothing above MEASURE_MAX_KPA may be commanded.
+# bound rises at MEASURE_FILL_KPA_S a leg (or the calibration's, if more) and takes a
+# reading that rises faster; readings above MEASURE_LIMIT_KPA cut the fill, and
+# nothing above MEASURE_MAX_KPA may be commanded. The strongest prior pump (flow 120
+# into a chamber 15 % small: 163 kPa/s a leg from atmosphere) behind a sensor frozen
+# at atmosphere is shut by that bound at 33.0 kPa true (a bound at 170 kPa/s shuts a
+# weak pump's healthy fill as "did not follow" before it is measured).
 # `sorx calibrate rates` fills to MEASURE_LOW_KPA first and higher only where that
 # fill was too quick to measure (a bound at the ceiling runs far ahead of a weak
 # pump's chamber, and one that reaches its shut point far above the reading is
