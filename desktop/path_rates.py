@@ -36,6 +36,10 @@ SLOW_MARGIN = 0.7
 FAST_MARGIN = 1.15
 FILL_FAST_MARGIN = 1.2
 FILL_SLOW_MARGIN = 0.9
+# a fill's chord ends before its reading first comes this near its setpoint (or
+# within eps, if less): Algorithm 1 closes the path at the setpoint, and a pulsing
+# reading may touch it between two frames
+CLOSE_MARGIN_PA = 3000
 
 
 def _span(samples, a, b):
@@ -256,7 +260,83 @@ def telemetry_samples(frames, amap, span=2):
     return out
 
 
-def channel_tables(chords, legs, stall_kpa, shape, fill_floor_kpa_s=0.0):
+def fill_runs(frames, amap, eps_pa, stall_kpa):
+    """{ch: [(rate kPa/s, dt_s, share)]}: each fill of each channel from its path's
+    opening, as one estimate of its rate at atmosphere alone on its pump (the
+    calibration's model, dp/dt = F share (1 - p / stall), F summed over the frames
+    from the first after the opening that reads at or above atmosphere to the last
+    before its reading first comes within eps_pa[ch - 1] of its setpoint: Algorithm 1
+    closes the path at the setpoint and opens it again eps below, and a pulsing
+    reading may touch it between two frames), its path open in every frame between,
+    no fault and no frame lost; dt_s: the time it spans, share: the pump share at its
+    start (another channel closing on the pump changes the share the frames show).
+    A fill's one long chord averages what a 0.2 s chord does not: a pump's
+    pulsation, a tube's drop moving with the flow, the readings' noise."""
+    vin, pin = amap[0], amap[1]
+    n = len(vin)
+    out = {}
+
+    def share_of(f, i):
+        return sum(1 for c in range(n) if pin[c] == pin[i] and f["valves"][vin[c]])
+
+    def close(i, run):
+        ok = []
+        for f in run[1:]:
+            if f["pressure_pa"][i] >= f["desired_pa"][i] - eps_pa[i]:
+                break                   # (from here it may have closed)
+            if f["pressure_pa"][i] >= 0:
+                ok.append(f)
+        stall = stall_kpa[i]
+        u = t = 0.0
+        us, ts = [0.0], [0.0]
+        for a, b in zip(ok, ok[1:]):
+            p0, p1 = a["pressure_pa"][i] / 1000.0, b["pressure_pa"][i] / 1000.0
+            if not (p0 < stall and p1 < stall):
+                return
+            u += stall * math.log((stall - p0) / (stall - p1)) * (
+                share_of(a, i) + share_of(b, i)) / 2.0
+            t += ((b["ticks"] - a["ticks"]) % (1 << 30)) / 100.0
+            us.append(u)
+            ts.append(t)
+        if t > 0:
+            # (the least-squares slope of the model's u over time: each frame's
+            # reading counts, not only the two ends)
+            m_t, m_u = sum(ts) / len(ts), sum(us) / len(us)
+            num = sum((x - m_t) * (y - m_u) for x, y in zip(ts, us))
+            den = sum((x - m_t) ** 2 for x in ts)
+            out.setdefault(i + 1, []).append((num / den, t, share_of(ok[0], i)))
+
+    for i in range(n):
+        run = []
+        prev = None
+        for f in frames:
+            is_open = (f["valves"][vin[i]] and f["pumps"][pin[i]] and not f["faults"][i]
+                       and "desired_pa" in f)
+            step = (f["ticks"] - prev["ticks"]) % (1 << 30) if prev else None
+            prev = f
+            if run and is_open and step == (run[1]["ticks"] - run[0]["ticks"]) % (1 << 30) \
+                    if len(run) > 1 else run and is_open and step:
+                run.append(f)
+                continue
+            if len(run) > 1:
+                close(i, run)
+            # (a run starts at its path's opening: one seen open already is no fill)
+            run = [f] if is_open and not run else []
+        if len(run) > 1:
+            close(i, run)
+    return out
+
+
+def fill_estimates(runs, min_s=0.2):
+    """The estimates of fill_runs' fills of at least min_s; those of fills that shared
+    their pump if any (a pump shared moves each chamber slowly: more frames a fill,
+    the pump spun up before atmosphere, a smaller tube drop)."""
+    est = [(share, r) for r, dt, share in runs if dt >= min_s]
+    shared = [e for s, e in est if s > 1]
+    return shared or [e for s, e in est]
+
+
+def channel_tables(chords, legs, stall_kpa, shape, fill_floor_kpa_s=0.0, runs=None):
     """(keys, info): the calibration keys of one channel from its telemetry chords
     (telemetry_samples', by "in" and "out"): ``fill_kpa_s``, ``fill_min_kpa_s``,
     ``vent_kpa_s``, ``fill_below_kpa_s``, ``measured_fill_kpa_s``; info: how many
@@ -271,14 +351,21 @@ def channel_tables(chords, legs, stall_kpa, shape, fill_floor_kpa_s=0.0):
     est = [((p0 + p1) / 2, at_atmosphere(p0, p1, (p1 - p0) / r, stall_kpa) * share, first)
            for p0, p1, r, share, first in fills if 0.0 <= p0 < p1 < stall_kpa and r > 0]
     fast = [(p, e) for p, e, first in est if not first]
-    if not fast:
+    whole = fill_estimates(runs or [])
+    if len(whole) >= 2:
+        # whole fills (fill_runs): their slowest and fastest, the chords' margins
+        slowest, fastest = min(whole), max(whole)
+        fmin = math.floor(FILL_SLOW_MARGIN * slowest * 10) / 10.0
+        fmax = math.ceil(FILL_FAST_MARGIN * fastest * 10) / 10.0
+    elif not fast:
         raise ValueError("no fill chord above atmosphere (does the fill reach its "
                          "maximum, or did its sensor fault stop it?)")
-    # (a chord that starts as the path opens counts only in a band no other reaches: a
-    # fill its sensor fault cut short)
-    bands = set(int(p // 10.0) for p, _ in fast)
-    slow = fast + [(p, e) for p, e, first in est if first and int(p // 10.0) not in bands]
-    fmin, fmax, slowest, fastest = fill_from_atmosphere(slow, fast)
+    else:
+        # (a chord that starts as the path opens counts only in a band no other
+        # reaches: a fill its sensor fault cut short)
+        bands = set(int(p // 10.0) for p, _ in fast)
+        slow = fast + [(p, e) for p, e, first in est if first and int(p // 10.0) not in bands]
+        fmin, fmax, slowest, fastest = fill_from_atmosphere(slow, fast)
     fmax = max(fmax, fill_floor_kpa_s)       # (more cautious than measured: allowed)
     fmin = raise_fill_min(fmin, fastest, slowest)
     below = [(min(p0, p1), max(p0, p1), r * share * legs)

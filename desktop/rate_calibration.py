@@ -39,8 +39,9 @@ class RatesAborted(RuntimeError):
 
 class RateProcedure:
     def __init__(self, link, cal, channels=tuple(range(1, 9)), repeats=2, pairs=True,
-                 say=None, step_timeout_s=8.0):
+                 say=None, step_timeout_s=8.0, groups=True):
         self.link, self.cal = link, cal
+        self.groups = groups
         self.channels = tuple(channels)
         self.repeats = repeats
         self.pairs = [p for p in PAIRS if p[0] in self.channels and p[1] in self.channels] \
@@ -186,9 +187,27 @@ class RateProcedure:
         out = []
         for ch in self.channels:
             for k in range(self.repeats):
-                out.append(((ch,), "ch%d alone, %d of %d" % (ch, k + 1, self.repeats)))
+                out.append(((ch,), "ch%d alone, %d of %d" % (ch, k + 1, self.repeats), 0))
         for a, b in self.pairs:
-            out.append(((a, b), "ch%d and ch%d, their vacuum together" % (a, b)))
+            out.append(((a, b), "ch%d and ch%d, their vacuum together" % (a, b), 0))
+        for k in range(self.repeats if self.groups else 0):
+            for chs in self.pump_groups():
+                out.append((chs, "ch%s filled together, %d of %d" % (
+                    ",".join(str(c) for c in chs), k + 1, self.repeats), 1))
+        return out
+
+    def pump_groups(self):
+        """Every channel of each measured channel's fill pump, by pump (those with two
+        or more): filled together, each moves at its share of the pump, slowly
+        enough for the telemetry's ten frames a second to follow a fill (whose
+        pulsation and tube drop shrink with the flow, its pump spun up before it
+        reaches atmosphere); the fills at atmosphere come from these."""
+        pump = self.amap[1]
+        out = []
+        for j in sorted(set(pump[ch - 1] for ch in self.channels)):
+            chs = tuple(c for c in range(1, len(pump) + 1) if pump[c - 1] == j)
+            if len(chs) > 1:
+                out.append(chs)
         return out
 
     def run(self):
@@ -202,9 +221,13 @@ class RateProcedure:
             if not self.link.telemetry.get("measuring"):
                 raise RatesAborted("the board did not enter measure mode")
             steps = self.steps()
-            for n, (chs, what) in enumerate(steps):
+            for n, (chs, what, together) in enumerate(steps):
                 self.say("[%d/%d] %s: vacuum, fill, vacuum" % (n + 1, len(steps), what))
                 self._drive(chs, False, what + " (to its minimum)")
+                if together:         # (a pump's channels filled at once, to the top)
+                    self._drive(chs, True, what + " (fill)", calibration.MEASURE_MAX_KPA)
+                    self._drive(chs, False, what + " (vacuum)")
+                    continue
                 for ch in chs:                 # (one fill at a time, as a gait fills)
                     high = self.top_kpa(self.cal.channel(ch)) >= calibration.MEASURE_MAX_KPA
                     both = self._together(ch)
@@ -237,7 +260,10 @@ def tables(frames, cal, channels=tuple(range(1, 9)), amap=None, partial=False):
     """({channel: calibration keys}, {channel: info}) from the frames; ValueError names
     the channel with too little to go on (partial: that channel is left out, its
     reason in info)."""
-    chords = R.telemetry_samples(frames, amap or default_actuator_map(8))
+    amap = amap or default_actuator_map(8)
+    chords = R.telemetry_samples(frames, amap)
+    runs = R.fill_runs(frames, amap, [min(cal.channel(ch).eps_pa, R.CLOSE_MARGIN_PA) for ch in range(1, 9)],
+                       [cal.channel(ch).fill_stall_kpa for ch in range(1, 9)])
     out, info = {}, {}
     for ch in channels:
         c = cal.channel(ch)
@@ -249,7 +275,8 @@ def tables(frames, cal, channels=tuple(range(1, 9)), amap=None, partial=False):
                  "fill_min_kpa_s": c.fill_min_kpa_s * legs}
         try:
             keys, inf = R.channel_tables(by, legs, c.fill_stall_kpa, shape,
-                                         calibration.MEASURED_FILL_FLOOR_KPA_S / legs)
+                                         calibration.MEASURED_FILL_FLOOR_KPA_S / legs,
+                                         runs.get(ch))
         except ValueError as e:
             if not partial:
                 raise ValueError("channel %d: %s" % (ch, e))

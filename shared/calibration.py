@@ -137,7 +137,7 @@ VENT_MAX_KPA_S = 250.0
 # distrusted)
 MEASURE_FILL_KPA_S = 120.0
 MEASURE_LIMIT_KPA = 34.0
-MEASURE_MAX_KPA = 24.0
+MEASURE_MAX_KPA = 20.0
 MEASURE_LOW_KPA = 12.0
 MAX_RATE_ROWS = 16            # (the board keeps each table in a fixed buffer)
 

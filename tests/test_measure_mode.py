@@ -2,9 +2,9 @@
 rates` measures in: the board checks none of the path-rate tables being measured,
 bounds fills at the measurement's ceiling under a lowered limit and maximum, and
 refuses gaits; a new session without the bit ends it. Judged by the twin's true
-chamber pressure: a frozen sensor on the strongest pump of the twin's priors and a
-gain of 0.7 stay within the limit + 2 kPa (a lower gain is not caught: the lowered
-maximum is all that holds it); robots drawn over the priors are measured, every
+chamber pressure: a frozen sensor on the strongest pump of the twin's priors stays
+within the limit + 2 kPa, a gain of 0.6 within the limit (a lower gain is not
+caught: the lowered maximum is all that holds it); robots drawn over the priors are measured, every
 channel's tables made, within measure mode's limit."""
 import random
 
@@ -100,18 +100,19 @@ def test_a_frozen_sensor_in_measure_mode_on_the_strongest_prior_pump(ch):
     assert not b.core.ctrl.valves[b.core.ctrl.valve_in[ch - 1]]
 
 
-@pytest.mark.parametrize("gain", [0.7, 0.5])
-def test_a_low_gain_in_measure_mode(gain):
-    b = _strongest(5)
-    b.distort("gain", 5, gain)
-    b.channel(5, calibration.MEASURE_MAX_KPA)
+@pytest.mark.parametrize("gain,ch", [(0.7, 5), (0.6, 5), (0.6, 7), (0.6, 1), (0.5, 5)])
+def test_a_low_gain_in_measure_mode(gain, ch):
+    b = _strongest(ch)
+    b.distort("gain", ch, gain)
+    b.channel(ch, calibration.MEASURE_MAX_KPA)
     b.run(3.0)
-    # (the lowered maximum holds a gain down to 24 / 38; below it the lowered limit
-    # and the fill's stall do: a gain of 0.5 stops near 48 kPa true on the rest of the
-    # checks alone, so measure mode is no place for an unproven sensor: see
-    # docs/robot-calibrate.md)
-    if gain >= calibration.MEASURE_MAX_KPA / (LIMIT_KPA + 2.0):
-        assert max(b.peak_kpa) <= LIMIT_KPA + 2.0, b.peak_kpa
+    # (the lowered maximum holds a gain down to 20 / 36: a reading at the maximum is
+    # the chamber at 20 / gain, and no check of measure mode tells a low reading from
+    # a weak pump; below it the lowered limit and the fill's stall do: a gain of 0.5
+    # stops near 40 kPa true on the rest of the checks alone, so measure mode is no
+    # place for an unproven sensor: see docs/robot-calibrate.md)
+    if gain >= calibration.MEASURE_MAX_KPA / LIMIT_KPA:
+        assert max(b.peak_kpa) <= LIMIT_KPA, b.peak_kpa
     else:
         assert max(b.peak_kpa) <= calibration.MEASURE_MAX_KPA / gain + 2.0, b.peak_kpa
 
@@ -179,7 +180,7 @@ def ticks(core, hal, clock, n):
         if k % 40 == 0:
             core.heartbeat()
             core.set_channel(3, PRESSURIZE, 12000)
-            core.set_channel(5, PRESSURIZE, 24000)
+            core.set_channel(5, PRESSURIZE, 20000)
         if k % 40 == 20:
             core.set_channel(3, DEPRESSURIZE, -5000)
             core.set_channel(5, DEPRESSURIZE, -5000)
