@@ -40,6 +40,9 @@ FILL_SLOW_MARGIN = 0.9
 # within eps, if less): Algorithm 1 closes the path at the setpoint, and a pulsing
 # reading may touch it between two frames
 CLOSE_MARGIN_PA = 3000
+# a fill whose reading rose less than this (in the model's units, times its share) is
+# no measure of its pump: a path the board's bound closed between frames, a fault
+MIN_FILL_RISE_KPA = 2.0
 
 
 def _span(samples, a, b):
@@ -298,7 +301,7 @@ def fill_runs(frames, amap, eps_pa, stall_kpa):
             t += ((b["ticks"] - a["ticks"]) % (1 << 30)) / 100.0
             us.append(u)
             ts.append(t)
-        if t > 0:
+        if t > 0 and us[-1] > MIN_FILL_RISE_KPA:
             # (the least-squares slope of the model's u over time: each frame's
             # reading counts, not only the two ends)
             m_t, m_u = sum(ts) / len(ts), sum(us) / len(us)
@@ -336,6 +339,17 @@ def fill_estimates(runs, min_s=0.2):
     return shared or [e for s, e in est]
 
 
+def pooled_band(estimates):
+    """(least, greatest) of a pump's one rate that fills' estimates of it support:
+    their mean less and plus twice its standard error, within their slowest and
+    fastest (each fill's estimate holds its readings' noise and the pump's
+    pulsation; the rate is one)."""
+    n = len(estimates)
+    mean = sum(estimates) / n
+    se = (sum((e - mean) ** 2 for e in estimates) / (n - 1)) ** 0.5 / n ** 0.5
+    return max(min(estimates), mean - 2 * se), min(max(estimates), mean + 2 * se)
+
+
 def channel_tables(chords, legs, stall_kpa, shape, fill_floor_kpa_s=0.0, runs=None):
     """(keys, info): the calibration keys of one channel from its telemetry chords
     (telemetry_samples', by "in" and "out"): ``fill_kpa_s``, ``fill_min_kpa_s``,
@@ -353,8 +367,9 @@ def channel_tables(chords, legs, stall_kpa, shape, fill_floor_kpa_s=0.0, runs=No
     fast = [(p, e) for p, e, first in est if not first]
     whole = fill_estimates(runs or [])
     if len(whole) >= 2:
-        # whole fills (fill_runs): their slowest and fastest, the chords' margins
-        slowest, fastest = min(whole), max(whole)
+        # whole fills (fill_runs): the band their mean is known within, the chords'
+        # margins
+        slowest, fastest = pooled_band(whole)
         fmin = math.floor(FILL_SLOW_MARGIN * slowest * 10) / 10.0
         fmax = math.ceil(FILL_FAST_MARGIN * fastest * 10) / 10.0
     elif not fast:
