@@ -134,7 +134,11 @@ VENT_MAX_KPA_S = 250.0
 # `sorx calibrate rates` fills to MEASURE_LOW_KPA first and higher only where that
 # fill was too quick to measure (a bound at the ceiling runs far ahead of a weak
 # pump's chamber, and one that reaches its shut point far above the reading is
-# distrusted)
+# distrusted), and each pump's channels together to MEASURE_MAX_KPA. No check of
+# measure mode tells a reading that reads low from a weak pump, so MEASURE_MAX_KPA is
+# what holds a low gain: a reading at it is its chamber at MEASURE_MAX_KPA / gain
+# (20 kPa: a gain of 0.6 at 33.2-34.5 kPa true on the strongest prior pump; at 24,
+# 39.8-40.1)
 MEASURE_FILL_KPA_S = 120.0
 MEASURE_LIMIT_KPA = 34.0
 MEASURE_MAX_KPA = 20.0

@@ -4,8 +4,10 @@ bounds fills at the measurement's ceiling under a lowered limit and maximum, and
 refuses gaits; a new session without the bit ends it. Judged by the twin's true
 chamber pressure: a frozen sensor on the strongest pump of the twin's priors stays
 within the limit + 2 kPa, a gain of 0.6 within the limit (a lower gain is not
-caught: the lowered maximum is all that holds it); robots drawn over the priors are measured, every
-channel's tables made, within measure mode's limit."""
+caught: the lowered maximum is all that holds it); robots drawn over the priors
+where the board's checks hold (a quick pump spin-up, a small tube drop) are
+measured within measure mode's limit, the loader takes their tables and they walk
+on them without a fault."""
 import random
 
 import pytest
@@ -117,21 +119,25 @@ def test_a_low_gain_in_measure_mode(gain, ch):
         assert max(b.peak_kpa) <= calibration.MEASURE_MAX_KPA / gain + 2.0, b.peak_kpa
 
 
-def _prior_robot(seed):
-    rng = random.Random(10000 + seed)
-    params = dict((k, rng.uniform(*v)) for k, v in PRIORS.items())
-    params["adc_bits"] = rng.choice([10, 11, 12])
-    tw = Twin(seed=seed % 5, cal=calibration.load(), params=params, firmware=True)
-    tw.plant.volume[:] = [round(v * rng.uniform(0.85, 1.15), 3) for v in tw.plant.volume]
-    tw.plant._route()
-    return tw
+# where the board's checks hold a measured robot (docs/robot-calibrate.md): a pump
+# that spins up within 0.05 s behind a tube that drops at most 1 kPa (the rest of the
+# priors as drawn); a slower spin-up or a larger drop latches false faults on the
+# robot's own tables (tools/redteam/attacks4.py healthy 60 0 priors --only --why)
+CLEAN = dict(PRIORS, pump_spinup_s=(0.0, 0.05), tube_drop_kpa=(0.0, 1.0))
 
 
-@settings(max_examples=3, deadline=None, derandomize=True,
+@settings(max_examples=2, deadline=None, derandomize=True,
           suppress_health_check=list(HealthCheck))
-@given(seed=st.integers(0, 59), ch=st.sampled_from([1, 5, 7]))
-def test_prior_robots_are_measured_in_measure_mode(seed, ch):
-    tw = _prior_robot(seed)
+@given(seed=st.integers(0, 10 ** 6), gait=st.sampled_from([1, 2, 4]))
+def test_a_drawn_robot_measured_walks_on_its_own_tables_without_a_fault(seed, gait):
+    rng = random.Random(seed)
+    params = dict((k, rng.uniform(*v)) for k, v in CLEAN.items())
+    params["adc_bits"] = rng.choice([10, 11, 12])
+    vol = [v * rng.uniform(0.85, 1.15) for v in (2, 2, 2, 2, 1, 1, 1, 1)]
+    cal = calibration.load()
+    tw = Twin(seed=seed % 5, cal=cal, params=params, firmware=True)
+    tw.plant.volume[:] = vol
+    tw.plant._route()
     peak = [0.0]
     step = tw.step
 
@@ -142,16 +148,21 @@ def test_prior_robots_are_measured_in_measure_mode(seed, ch):
     tw.step = stepped
     link = L.Link("sim://?lockstep=1")
     link.port.twin = tw
-    cal = calibration.load()
     try:
-        proc = RC.RateProcedure(link, cal, channels=(ch,), repeats=2, pairs=False)
-        frames = proc.run()
+        frames = RC.RateProcedure(link, cal, repeats=2).run()
     finally:
         link.close()
-    keys, info = RC.tables(frames, cal, (ch,), partial=True)
-    assert ch in keys, info
-    assert peak[0] <= calibration.MEASURE_LIMIT_KPA
-    assert not tw.core.safety.measuring              # (left as it ends)
+    assert peak[0] <= calibration.MEASURE_LIMIT_KPA       # (measuring)
+    assert not tw.core.safety.measuring                   # (left as it ends)
+    keys, info = RC.tables(frames, cal)
+    own = RC.check(RC.calibration_with(None, keys, "test"))     # (the loader takes it)
+    b = Bench(seed=seed % 5, cal=own, params=params)
+    b.plant.volume[:] = vol
+    b.plant._route()
+    b.send(P.SET_GAIT, gait=gait, height_mm=132)
+    b.run(8.0)
+    assert not any(b.core.safety.fault), (params, b.core.safety.fault)
+    assert max(b.peak_kpa) <= LIMIT_KPA
 
 
 MEASURE_TICKS = """

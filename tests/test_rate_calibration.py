@@ -224,3 +224,56 @@ def test_the_loader_judges_a_measured_channel_by_its_measurement(change, says):
     with pytest.raises(calibration.CalibrationError):     # (no measurement: the twin's floor)
         calibration.load(overrides={"channels": {"5": {"fill_kpa_s": 70.0,
                                                        "fill_min_kpa_s": 55.0}}})
+
+
+def _fills(rate_kpa_s, share, rng, n=3, noise_pa=400, top_kpa=20.0, stall_kpa=70.0):
+    """Telemetry frames (ten a second) of n fills of ch5 from -20 kPa to top_kpa with
+    share - 1 other channels of its pump (ch6-8) open beside it: above atmosphere
+    dp/dt = rate / share (1 - p / stall), below it three times as fast; within 3 kPa
+    of its setpoint Algorithm 1 closes and opens the path between frames (half the
+    rate); each reading off by the sensor's noise."""
+    vin, pin = default_actuator_map(8)[:2]
+    frames, ticks = [], 0
+
+    def frame(p_kpa, open_):
+        v, pumps = [0] * 16, [0] * 6
+        for i in range(4, 4 + share):
+            v[vin[i]] = open_
+        pumps[pin[4]] = open_
+        pa = [0] * 8
+        pa[4] = int(p_kpa * 1000 + rng.gauss(0, noise_pa))
+        frames.append({"ticks": ticks, "valves": v, "pumps": pumps, "faults": [0] * 8,
+                       "pressure_pa": pa, "desired_pa": [int(top_kpa * 1000)] * 8})
+    for _ in range(n):
+        p = -20.0
+        frame(p, 0)
+        ticks += 10
+        while p < top_kpa:
+            frame(p, 1)
+            for _ in range(100):              # 1 ms steps
+                r = rate_kpa_s / share * (1 - p / stall_kpa) * (3 if p < 0 else 1)
+                p += r * (0.5 if p > top_kpa - 3 else 1.0) * 0.001
+            ticks += 10
+        frame(p, 0)
+        ticks += 10
+    return frames
+
+
+@pytest.mark.parametrize("share", [2, 4])
+def test_whole_fills_measure_the_pump_where_chords_spread(share):
+    """A fill's one chord from atmosphere to short of its setpoint, fitted over every
+    frame, gives the pump's rate within a few per cent; the 0.2 s chords spread
+    beyond what the loader takes (their slowest across Algorithm 1's closures)."""
+    import random
+    rng = random.Random(share)
+    frames = _fills(90.0, share, rng, n=4, noise_pa=800)
+    amap = default_actuator_map(8)
+    runs = R.fill_runs(frames, amap, [3000] * 8, [70.0] * 8)[5]
+    est = R.fill_estimates(runs, min_s=0.0)
+    lo, hi = R.pooled_band(est)
+    assert 0.9 * 90 <= lo <= hi <= 1.1 * 90, (est, lo, hi)
+    assert lo / hi > 0.87                         # (what fill_min's 0.783 share needs)
+    chords = R.telemetry_samples(frames, amap)[(5, "in")]
+    rates = [R.at_atmosphere(p0, p1, (p1 - p0) / r, 70.0) * s
+             for p0, p1, r, s, first in chords if 0 <= p0 < p1 and not first]
+    assert min(rates) / max(rates) < 0.8, rates
