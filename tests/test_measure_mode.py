@@ -165,6 +165,55 @@ def test_a_drawn_robot_measured_walks_on_its_own_tables_without_a_fault(seed, ga
     assert max(b.peak_kpa) <= LIMIT_KPA
 
 
+@pytest.mark.parametrize("fault", ["freeze", "gain"])
+def test_a_sensor_fault_while_a_pump_fills_its_channels_together_is_caught(fault):
+    """The strongest prior pump (flow 120) filling ch5-8 together in `sorx calibrate
+    rates`; ch5's sensor freezes (or reads 0.6 of its chamber) as the fill passes 5
+    kPa: frozen, the board latches a sensor fault (22.9 kPa true) and the procedure
+    stops, its clear refused for want of evidence; at 0.6, nothing tells it from a
+    weak pump and the lowered maximum holds the chamber (34.7 kPa true); no chamber
+    goes past the limit, and the robot is vented as the procedure ends."""
+    cal = calibration.load()
+    tw = Twin(seed=0, cal=cal, params={"pump_flow": 120.0}, firmware=True)
+    vin = tw.core.ctrl.valve_in
+    peak, hit = [0.0], []
+    step = tw.step
+
+    def stepped():
+        v = tw.core.ctrl.valves
+        if (not hit and all(v[vin[k]] for k in range(4, 8))
+                and tw.plant.pressure_kpa[4] > 5.0):
+            hit.append(1)
+            if fault == "freeze":
+                tw.hal.freeze(4)
+            else:
+                read = tw.hal.read_pressures_pa
+
+                def low(out):
+                    read(out)
+                    out[4] = out[4] * 6 // 10
+                tw.hal.read_pressures_pa = low
+        r = step()
+        peak[0] = max(peak[0], max(tw.plant.pressure_kpa))
+        return r
+    tw.step = stepped
+    link = L.Link("sim://?lockstep=1")
+    link.port.twin = tw
+    proc = RC.RateProcedure(link, cal, channels=(5,), repeats=1, pairs=False)
+    try:
+        proc.run()
+        stopped = None
+    except RC.RatesAborted as e:
+        stopped = str(e)
+    finally:
+        link.close()
+    assert hit and peak[0] <= LIMIT_KPA, (peak, proc.faults_seen)
+    if fault == "freeze":
+        assert [ch for ch, _ in proc.faults_seen] == [5], proc.faults_seen
+        assert stopped and "channel 5's sensor fault did not clear" in stopped
+    assert not tw.core.safety.measuring and tw.core.state in (0, 3)   # (vented)
+
+
 MEASURE_TICKS = """
 import micropython
 from sorx.core import Core
