@@ -143,6 +143,15 @@ MEASURE_FILL_KPA_S = 120.0
 MEASURE_LIMIT_KPA = 34.0
 MEASURE_MAX_KPA = 20.0
 MEASURE_LOW_KPA = 12.0
+# With MEASURE_TIME_BOUND, a reading above atmosphere lowers no fill bound in measure
+# mode: the bound counts the fill's time at MEASURE_FILL_KPA_S from the last vent to
+# atmosphere (a gain keeps atmosphere), so a fill ends where the strongest prior pump
+# could reach the limit, whatever the reading: every gain from 0 to 1 is held at
+# 35.9 kPa true or less on the strongest prior pump; a weak pump's fill ends far
+# below its setpoint, and of the 60 prior robots (tools/redteam/attacks4.py healthy
+# 60 0 priors --only) few give tables the loader takes (docs/robot-calibrate.md,
+# "A sensor that reads low"; tools/redteam/measure_gain.py prints both)
+MEASURE_TIME_BOUND = 0
 MAX_RATE_ROWS = 16            # (the board keeps each table in a fixed buffer)
 
 

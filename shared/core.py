@@ -329,7 +329,7 @@ class Core:
         if self.state != S_IDLE:
             self._vent_all()
         self.safety.set_measure(on, self._measure_fill, self._measure_limit,
-                                self._measure_max)
+                                self._measure_max, _calibration.MEASURE_TIME_BOUND)
         return OK
 
     def _vent_all(self):

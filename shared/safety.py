@@ -222,6 +222,7 @@ class Safety:
         self._vt_n0 = bytes(self.vt_n)      # (the tables' rows, measure mode off)
         self._fb_n0 = bytes(self.fb_n)
         self.measuring = 0                  # measure mode (set_measure)
+        self.time_bound = 0                 # ... its bound from time alone (set_measure)
         self.vt_p, self.vt_lo, self.vt_hi = _columns(vt, 3)
         self.fb_p, self.fb_lo = _columns(fb, 2)
         self.plausible_lo_pa = int(round(cal.plausible_kpa[0] * 1000))
@@ -505,7 +506,7 @@ class Safety:
                 lo = mid
         return hi
 
-    def set_measure(self, on, fill_pa_ms=None, limit_pa=None, max_pa=None):
+    def set_measure(self, on, fill_pa_ms=None, limit_pa=None, max_pa=None, time_bound=0):
         """Measurement mode (``sorx calibrate rates`` through a HELLO with
         HELLO_MEASURE, sorx.core.Core.measure): the path-rate checks whose tables are
         what is being measured (the fill's slowest rise, the vacuum path's rates and
@@ -514,7 +515,8 @@ class Safety:
         commandable maximum are limit_pa[i] and max_pa[i] (lowered); off: the
         calibration's own. A command's handler (it allocates nothing per tick); a
         rate window running as it switches is dropped, never judged on the other
-        tables."""
+        tables. With time_bound, a reading above atmosphere lowers no fill bound (see
+        sorx.calibration's MEASURE_TIME_BOUND)."""
         ctrl = self.ctrl
         cal = self._cal
         for i in range(ctrl.n):
@@ -540,6 +542,7 @@ class Safety:
             self.shut_pa[i] = self._shut_at(i, ctrl.limit_pa[i])
             self.quiet_hi_pa[i] = min(self.plausible_hi_pa, ctrl.limit_pa[i])
         self.measuring = 1 if on else 0
+        self.time_bound = 1 if on and time_bound else 0
 
     def unproven(self):
         """At power-on on a board: every chamber may hold up to its limit whatever its
@@ -1418,6 +1421,11 @@ class Safety:
                     if fault[i] == FAULT_SENSOR and h < self.hi_pa[i]:
                         # evidence, but a distrusted reading lowers no bound (two
                         # swapped sensors probed at once move with each other's paths)
+                        h = self.hi_pa[i]
+                    elif self.time_bound and v > 0 and h < self.hi_pa[i]:
+                        # measure mode's time bound: nothing tells a reading that reads
+                        # low (a gain) from a weak pump, so a reading above atmosphere
+                        # lowers no bound (a gain keeps atmosphere: a vent to it does)
                         h = self.hi_pa[i]
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h

@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from sorx import calibration, messages as M, protocol as P
 from sorx.desktop import link as L, rate_calibration as RC
-from sorx.pressure_control import PRESSURIZE
+from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
 from sorx.safety import FAULT_SENSOR
 from sorx.sim2d.faults import Bench
 from sorx.sim2d.twin import Twin
@@ -117,6 +117,35 @@ def test_a_low_gain_in_measure_mode(gain, ch):
         assert max(b.peak_kpa) <= LIMIT_KPA, b.peak_kpa
     else:
         assert max(b.peak_kpa) <= calibration.MEASURE_MAX_KPA / gain + 2.0, b.peak_kpa
+
+
+@settings(max_examples=8, deadline=None, derandomize=True,
+          suppress_health_check=list(HealthCheck))
+@given(gain=st.floats(0.0, 1.0), ch=st.integers(1, 8),
+       kpa=st.floats(2.0, calibration.MEASURE_MAX_KPA), again=st.booleans())
+def test_any_gain_in_measure_mode_with_its_time_bound_holds_the_limit(gain, ch, kpa, again):
+    """Measure mode's time bound (sorx.calibration.MEASURE_TIME_BOUND): a sensor that
+    reads `gain` of its chamber on the strongest prior pump, a fill commanded to kpa
+    (and, with `again`, a vent to atmosphere and the fill once more): whatever the
+    gain, the twin's true chamber pressure stays within the limit (without the time
+    bound a gain of 0.1-0.55 reaches 36.6-62.0 kPa true:
+    tools/redteam/measure_gain.py)."""
+    old = calibration.MEASURE_TIME_BOUND
+    calibration.MEASURE_TIME_BOUND = 1
+    try:
+        b = _strongest(ch)
+    finally:
+        calibration.MEASURE_TIME_BOUND = old
+    assert b.core.safety.time_bound
+    b.distort("gain", ch, gain)
+    b.channel(ch, kpa)
+    b.run(1.5)
+    if again:
+        b.channel(ch, 0.0, mode=DEPRESSURIZE)
+        b.run(1.5)
+        b.channel(ch, kpa)
+        b.run(1.5)
+    assert max(b.peak_kpa) <= LIMIT_KPA, (gain, ch, b.peak_kpa)
 
 
 # where the board's checks hold a measured robot (docs/robot-calibrate.md): a pump
@@ -249,6 +278,8 @@ def ticks(core, hal, clock, n):
 hal = FakeHAL()
 clock = ManualClock((1 << 30) - 1000000)
 core = Core(hal, clock, command_timeout_ms=500)
+from sorx import calibration
+calibration.MEASURE_TIME_BOUND = 1       # (its time bound's branch too)
 core.measure(1)
 ticks(core, hal, clock, 10)
 micropython.heap_lock()
@@ -256,7 +287,8 @@ try:
     ticks(core, hal, clock, 300)
 finally:
     micropython.heap_unlock()
-print(core.tick_count, core.safety.measuring, max(core.safety.hi_pa), list(core.safety.fault))
+print(core.tick_count, core.safety.measuring, max(core.safety.hi_pa), list(core.safety.fault),
+      "time_bound", core.safety.time_bound)
 """
 
 
@@ -266,3 +298,4 @@ def test_measure_mode_ticks_allocate_nothing_under_heap_lock():
     out, _ = mpy.run(MEASURE_TICKS, fuel=1_000_000_000)
     n, measuring, hi = (int(x) for x in out.split()[:3])
     assert n == 310 and measuring == 1 and hi > 10000, out
+    assert "time_bound 1" in out, out

@@ -10,7 +10,10 @@ atmosphere takes the reading to -1, -2 and -4 kPa on healthy robots drawn over t
 priors and on the gained sensor at the priors' corners (spin-up 0 / 0.3 s, tube drop
 0 / 10 kPa), to show whether a pull tells a low gain from a healthy robot.
 
-  python tools/redteam/measure_gain.py [gains,...] [channels,...]
+With --time-bound, measure mode's time bound is on (sorx.calibration's
+MEASURE_TIME_BOUND: a reading above atmosphere lowers no fill bound).
+
+  python tools/redteam/measure_gain.py [gains,...] [channels,...] [--time-bound]
   python tools/redteam/measure_gain.py vacuum [robots]"""
 import os
 import random
@@ -85,6 +88,9 @@ def vacuum_pull(params, vol, ch, gain, target_kpa=-8.0, run_s=0.6):
 
 
 def main(a):
+    if "--time-bound" in a:
+        calibration.MEASURE_TIME_BOUND = 1
+        a = [x for x in a if x != "--time-bound"]
     if a and a[0] == "vacuum":
         n = int(a[1]) if len(a) > 1 else 20
         rng = random.Random(2)
@@ -115,8 +121,9 @@ def main(a):
              [round(0.05 * k, 2) for k in range(21)])
     chans = [int(x) for x in a[1].split(",")] if len(a) > 1 else [1, 5, 7]
     print("measure mode, maximum %.0f kPa, limit %.0f kPa; strongest prior pump "
-          "(flow 120), chamber 15 %% small" % (calibration.MEASURE_MAX_KPA,
-                                             calibration.MEASURE_LIMIT_KPA))
+          "(flow 120), chamber 15 %% small; time bound %s" % (
+              calibration.MEASURE_MAX_KPA, calibration.MEASURE_LIMIT_KPA,
+              "on" if calibration.MEASURE_TIME_BOUND else "off"))
     print("gain  " + "  ".join("ch%d true kPa / fault / reads" % c for c in chans))
     for g in gains:
         row = []
