@@ -950,11 +950,16 @@ class Safety:
                 elif h < stall:
                     r = fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
                     r = (r * dt + 999) // 1000
-                    h += r
-                    if nf > 1:
-                        r -= r // nf            # beyond its share (see fx_pa)
-                        self.fx_pa[i] += r
-                        self.fo_hi[i] += r
+                    if nf > 1 and self.time_bound:
+                        # (measure mode's time bound: a chamber beside nf - 1 other open
+                        # fills gets its share of the pump, what the bound counts)
+                        h += (r + nf - 1) // nf
+                    else:
+                        h += r
+                        if nf > 1:
+                            r -= r // nf            # beyond its share (see fx_pa)
+                            self.fx_pa[i] += r
+                            self.fo_hi[i] += r
                 if h < 0:
                     h = 0                      # the fill bound starts at atmosphere
                 seen[i] = now_us

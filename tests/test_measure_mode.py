@@ -122,11 +122,14 @@ def test_a_low_gain_in_measure_mode(gain, ch):
 @settings(max_examples=8, deadline=None, derandomize=True,
           suppress_health_check=list(HealthCheck))
 @given(gain=st.floats(0.0, 1.0), ch=st.integers(1, 8),
-       kpa=st.floats(2.0, calibration.MEASURE_MAX_KPA), again=st.booleans())
-def test_any_gain_in_measure_mode_with_its_time_bound_holds_the_limit(gain, ch, kpa, again):
+       kpa=st.floats(2.0, calibration.MEASURE_MAX_KPA), again=st.booleans(),
+       together=st.booleans())
+def test_any_gain_in_measure_mode_with_its_time_bound_holds_the_limit(gain, ch, kpa, again,
+                                                                     together):
     """Measure mode's time bound (sorx.calibration.MEASURE_TIME_BOUND): a sensor that
     reads `gain` of its chamber on the strongest prior pump, a fill commanded to kpa
-    (and, with `again`, a vent to atmosphere and the fill once more): whatever the
+    (with `together`, every channel on its pump at once, as `sorx calibrate rates`
+    fills them; with `again`, a vent to atmosphere and the fill once more): whatever the
     gain, the twin's true chamber pressure stays within the limit (without the time
     bound a gain of 0.1-0.55 reaches 36.6-62.0 kPa true:
     tools/redteam/measure_gain.py)."""
@@ -138,13 +141,19 @@ def test_any_gain_in_measure_mode_with_its_time_bound_holds_the_limit(gain, ch, 
         calibration.MEASURE_TIME_BOUND = old
     assert b.core.safety.time_bound
     b.distort("gain", ch, gain)
-    b.channel(ch, kpa)
-    b.run(1.5)
+    pin = b.plant.pump_in
+    chs = [c for c in range(1, 9) if pin[c - 1] == pin[ch - 1]] if together else [ch]
+
+    def fill():
+        for c in chs:
+            b.channel(c, kpa)
+        b.run(1.5)
+    fill()
     if again:
-        b.channel(ch, 0.0, mode=DEPRESSURIZE)
+        for c in chs:
+            b.channel(c, 0.0, mode=DEPRESSURIZE)
         b.run(1.5)
-        b.channel(ch, kpa)
-        b.run(1.5)
+        fill()
     assert max(b.peak_kpa) <= LIMIT_KPA, (gain, ch, b.peak_kpa)
 
 
