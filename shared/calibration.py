@@ -135,23 +135,24 @@ VENT_MAX_KPA_S = 250.0
 # fill was too quick to measure (a bound at the ceiling runs far ahead of a weak
 # pump's chamber, and one that reaches its shut point far above the reading is
 # distrusted), and each pump's channels together to MEASURE_MAX_KPA. No check of
-# measure mode tells a reading that reads low from a weak pump, so MEASURE_MAX_KPA is
-# what holds a low gain: a reading at it is its chamber at MEASURE_MAX_KPA / gain
-# (20 kPa: a gain of 0.6 at 33.2-34.5 kPa true on the strongest prior pump; at 24,
-# 39.8-40.1)
+# measure mode tells a reading that reads low from a weak pump: MEASURE_TIME_BOUND
+# holds a low gain (without it, MEASURE_MAX_KPA alone: a reading at it is its chamber
+# at MEASURE_MAX_KPA / gain, a gain of 0.6 at 33.2-34.5 kPa true on the strongest
+# prior pump, 0.5 at 39.8-40.1)
 MEASURE_FILL_KPA_S = 120.0
 MEASURE_LIMIT_KPA = 34.0
 MEASURE_MAX_KPA = 20.0
 MEASURE_LOW_KPA = 12.0
 # With MEASURE_TIME_BOUND, a reading above atmosphere lowers no fill bound in measure
-# mode: the bound counts the fill's time at MEASURE_FILL_KPA_S from the last vent to
-# atmosphere (a gain keeps atmosphere), so a fill ends where the strongest prior pump
-# could reach the limit, whatever the reading: every gain from 0 to 1 is held at
-# 35.9 kPa true or less on the strongest prior pump; a weak pump's fill ends far
-# below its setpoint, and of the 60 prior robots (tools/redteam/attacks4.py healthy
-# 60 0 priors --only) few give tables the loader takes (docs/robot-calibrate.md,
-# "A sensor that reads low"; tools/redteam/measure_gain.py prints both)
-MEASURE_TIME_BOUND = 0
+# mode: the bound counts the fill's time at MEASURE_FILL_KPA_S (a fill beside others
+# on its pump at its share) from the last vent to atmosphere (a gain keeps
+# atmosphere), so a fill ends where the strongest prior pump could reach the limit,
+# whatever the reading: every gain from 0 to 1 is held at 35.9 kPa true or less on
+# the strongest prior pump (without it 0.10-0.55 pass 36, up to 62.0). Of the 60
+# prior robots (tools/redteam/attacks4.py healthy 60 0 priors --only) 45 give tables
+# the loader takes and 15 walk clean on them (50 and 15 without it;
+# docs/robot-calibrate.md, "A sensor that reads low")
+MEASURE_TIME_BOUND = 1
 MAX_RATE_ROWS = 16            # (the board keeps each table in a fixed buffer)
 
 

@@ -3,8 +3,8 @@ rates` measures in: the board checks none of the path-rate tables being measured
 bounds fills at the measurement's ceiling under a lowered limit and maximum, and
 refuses gaits; a new session without the bit ends it. Judged by the twin's true
 chamber pressure: a frozen sensor on the strongest pump of the twin's priors stays
-within the limit + 2 kPa, a gain of 0.6 within the limit (a lower gain is not
-caught: the lowered maximum is all that holds it); robots drawn over the priors
+within the limit + 2 kPa, any gain within the limit (measure mode's time bound);
+robots drawn over the priors
 where the board's checks hold (a quick pump spin-up, a small tube drop) are
 measured within measure mode's limit, the loader takes their tables and they walk
 on them without a fault."""
@@ -102,21 +102,18 @@ def test_a_frozen_sensor_in_measure_mode_on_the_strongest_prior_pump(ch):
     assert not b.core.ctrl.valves[b.core.ctrl.valve_in[ch - 1]]
 
 
-@pytest.mark.parametrize("gain,ch", [(0.7, 5), (0.6, 5), (0.6, 7), (0.6, 1), (0.5, 5)])
+@pytest.mark.parametrize("gain,ch", [(0.7, 5), (0.6, 7), (0.5, 5), (0.5, 1), (0.3, 7),
+                                     (0.1, 5)])
 def test_a_low_gain_in_measure_mode(gain, ch):
     b = _strongest(ch)
     b.distort("gain", ch, gain)
     b.channel(ch, calibration.MEASURE_MAX_KPA)
     b.run(3.0)
-    # (the lowered maximum holds a gain down to 20 / 36: a reading at the maximum is
-    # the chamber at 20 / gain, and no check of measure mode tells a low reading from
-    # a weak pump; below it the lowered limit and the fill's stall do: a gain of 0.5
-    # stops near 40 kPa true on the rest of the checks alone, so measure mode is no
-    # place for an unproven sensor: see docs/robot-calibrate.md)
-    if gain >= calibration.MEASURE_MAX_KPA / LIMIT_KPA:
-        assert max(b.peak_kpa) <= LIMIT_KPA, b.peak_kpa
-    else:
-        assert max(b.peak_kpa) <= calibration.MEASURE_MAX_KPA / gain + 2.0, b.peak_kpa
+    # (no check of measure mode tells a low reading from a weak pump: the time bound
+    # holds it, a fill ending where the strongest prior pump could reach the limit
+    # whatever the reading; without it a gain of 0.5 reaches 39.8-40.1 kPa true, 0.1
+    # 50.9-56.0: docs/robot-calibrate.md, "A sensor that reads low")
+    assert max(b.peak_kpa) <= LIMIT_KPA, b.peak_kpa
 
 
 @settings(max_examples=8, deadline=None, derandomize=True,
@@ -209,8 +206,8 @@ def test_a_sensor_fault_while_a_pump_fills_its_channels_together_is_caught(fault
     rates`; ch5's sensor freezes (or reads 0.6 of its chamber) as the fill passes 5
     kPa: frozen, the board latches a sensor fault (22.9 kPa true) and the procedure
     stops, its clear refused for want of evidence; at 0.6, nothing tells it from a
-    weak pump and the lowered maximum holds the chamber (34.7 kPa true); no chamber
-    goes past the limit, and the robot is vented as the procedure ends."""
+    weak pump and the time bound holds the chamber; no chamber goes past the limit,
+    and the robot is vented as the procedure ends."""
     cal = calibration.load()
     tw = Twin(seed=0, cal=cal, params={"pump_flow": 120.0}, firmware=True)
     vin = tw.core.ctrl.valve_in
@@ -278,9 +275,11 @@ def ticks(core, hal, clock, n):
         if k % 40 == 0:
             core.heartbeat()
             core.set_channel(3, PRESSURIZE, 12000)
+            core.set_channel(4, PRESSURIZE, 12000)     # (ch3's pump shared)
             core.set_channel(5, PRESSURIZE, 20000)
         if k % 40 == 20:
             core.set_channel(3, DEPRESSURIZE, -5000)
+            core.set_channel(4, DEPRESSURIZE, -5000)
             core.set_channel(5, DEPRESSURIZE, -5000)
         core.tick()
 

@@ -8,7 +8,7 @@ the twin's TRUE chamber pressure (limit 36 kPa, claim: <= 38 kPa), never the boa
   python tools/redteam/attacks4.py healthy N [first] [priors|narrow|fixed k=v] [--measured]
       (false trips; --measured: also with each robot's own tables, `sorx calibrate rates`
       in measure mode; --only: those alone; --why: which check latched each fault;
-      --time-bound: measure mode's time bound on, sorx.calibration.MEASURE_TIME_BOUND)
+      --no-time-bound: measure mode's time bound off, sorx.calibration.MEASURE_TIME_BOUND)
   python tools/redteam/attacks4.py breaks | targeted | t_NAME ARGS...
   python tools/redteam/attacks4.py pinched_sweep | fill_after_vent_sweep
 
@@ -1142,10 +1142,10 @@ if __name__ == "__main__":
         only = "--only" in a
         if "--why" in a:
             why_faults()
-        if "--time-bound" in a:
+        if "--no-time-bound" in a:
             from sorx import calibration as _cal
-            _cal.MEASURE_TIME_BOUND = 1
-        a = [x for x in a if x not in ("--measured", "--only", "--why", "--time-bound")]
+            _cal.MEASURE_TIME_BOUND = 0
+        a = [x for x in a if x not in ("--measured", "--only", "--why", "--no-time-bound")]
         mode = a[3] if len(a) > 3 else "priors"
         pr = None
         if mode.startswith("fixed"):

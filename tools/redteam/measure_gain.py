@@ -10,10 +10,10 @@ atmosphere takes the reading to -1, -2 and -4 kPa on healthy robots drawn over t
 priors and on the gained sensor at the priors' corners (spin-up 0 / 0.3 s, tube drop
 0 / 10 kPa), to show whether a pull tells a low gain from a healthy robot.
 
-With --time-bound, measure mode's time bound is on (sorx.calibration's
+With --no-time-bound, measure mode's time bound is off (sorx.calibration's
 MEASURE_TIME_BOUND: a reading above atmosphere lowers no fill bound).
 
-  python tools/redteam/measure_gain.py [gains,...] [channels,...] [--time-bound]
+  python tools/redteam/measure_gain.py [gains,...] [channels,...] [--no-time-bound]
   python tools/redteam/measure_gain.py vacuum [robots]"""
 import os
 import random
@@ -88,9 +88,9 @@ def vacuum_pull(params, vol, ch, gain, target_kpa=-8.0, run_s=0.6):
 
 
 def main(a):
-    if "--time-bound" in a:
-        calibration.MEASURE_TIME_BOUND = 1
-        a = [x for x in a if x != "--time-bound"]
+    if "--no-time-bound" in a:
+        calibration.MEASURE_TIME_BOUND = 0
+        a = [x for x in a if x != "--no-time-bound"]
     if a and a[0] == "vacuum":
         n = int(a[1]) if len(a) > 1 else 20
         rng = random.Random(2)
