@@ -129,7 +129,7 @@ VENT_MAX_KPA_S = 250.0
 # reading that rises faster; readings above MEASURE_LIMIT_KPA cut the fill, and
 # nothing above MEASURE_MAX_KPA may be commanded. The strongest prior pump (flow 120
 # into a chamber 15 % small: 163 kPa/s a leg from atmosphere) behind a sensor frozen
-# at atmosphere is shut by that bound at 33.0 kPa true (a bound at 170 kPa/s shuts a
+# at atmosphere is shut by that bound at 31.5 kPa true (a bound at 170 kPa/s shuts a
 # weak pump's healthy fill as "did not follow" before it is measured).
 # `sorx calibrate rates` fills to MEASURE_LOW_KPA first and higher only where that
 # fill was too quick to measure (a bound at the ceiling runs far ahead of a weak
@@ -140,15 +140,17 @@ VENT_MAX_KPA_S = 250.0
 # at MEASURE_MAX_KPA / gain, a gain of 0.6 at 33.2-34.5 kPa true on the strongest
 # prior pump, 0.5 at 39.8-40.1)
 MEASURE_FILL_KPA_S = 120.0
-MEASURE_LIMIT_KPA = 34.0
+MEASURE_LIMIT_KPA = 33.0
 MEASURE_MAX_KPA = 20.0
 MEASURE_LOW_KPA = 12.0
 # With MEASURE_TIME_BOUND, a reading above atmosphere lowers no fill bound in measure
 # mode: the bound counts the fill's time at MEASURE_FILL_KPA_S (a fill beside others
 # on its pump at its share) from the last vent to atmosphere (a gain keeps
 # atmosphere), so a fill ends where the strongest prior pump could reach the limit,
-# whatever the reading: every gain from 0 to 1 is held at 35.9 kPa true or less on
-# the strongest prior pump (without it 0.10-0.55 pass 36, up to 62.0). Of the 60
+# whatever the reading: every gain from 0 to 1 is held at 34.7 kPa true or less on
+# the strongest prior pump, 36.0 in fill after fill with vents below atmosphere
+# between (MEASURE_LIMIT_KPA 33; at 34, 35.9 and 36.5); without it 0.10-0.55 pass
+# 36, up to 62.0. Of the 60
 # prior robots (tools/redteam/attacks4.py healthy 60 0 priors --only) 45 give tables
 # the loader takes and 15 walk clean on them (50 and 15 without it;
 # docs/robot-calibrate.md, "A sensor that reads low")

@@ -119,14 +119,14 @@ def test_a_low_gain_in_measure_mode(gain, ch):
 @settings(max_examples=8, deadline=None, derandomize=True,
           suppress_health_check=list(HealthCheck))
 @given(gain=st.floats(0.0, 1.0), ch=st.integers(1, 8),
-       kpa=st.floats(2.0, calibration.MEASURE_MAX_KPA), again=st.booleans(),
-       together=st.booleans())
+       kpa=st.floats(2.0, calibration.MEASURE_MAX_KPA), again=st.integers(0, 2),
+       vent_kpa=st.sampled_from([0.0, -5.0]), together=st.booleans())
 def test_any_gain_in_measure_mode_with_its_time_bound_holds_the_limit(gain, ch, kpa, again,
-                                                                     together):
+                                                                     vent_kpa, together):
     """Measure mode's time bound (sorx.calibration.MEASURE_TIME_BOUND): a sensor that
     reads `gain` of its chamber on the strongest prior pump, a fill commanded to kpa
     (with `together`, every channel on its pump at once, as `sorx calibrate rates`
-    fills them; with `again`, a vent to atmosphere and the fill once more): whatever the
+    fills them), then `again` times a vent to vent_kpa and the fill once more: whatever the
     gain, the twin's true chamber pressure stays within the limit (without the time
     bound a gain of 0.1-0.55 reaches 36.6-62.0 kPa true:
     tools/redteam/measure_gain.py)."""
@@ -146,10 +146,10 @@ def test_any_gain_in_measure_mode_with_its_time_bound_holds_the_limit(gain, ch, 
             b.channel(c, kpa)
         b.run(1.5)
     fill()
-    if again:
+    for _ in range(again):
         for c in chs:
-            b.channel(c, 0.0, mode=DEPRESSURIZE)
-        b.run(1.5)
+            b.channel(c, vent_kpa, mode=DEPRESSURIZE)
+        b.run(1.0)
         fill()
     assert max(b.peak_kpa) <= LIMIT_KPA, (gain, ch, b.peak_kpa)
 
