@@ -73,11 +73,12 @@ STOPPING = const(12)
 LOOP_FAULT = const(13)
 NOT_OWNER = const(14)    # the command's session does not own the board (sorx.firmware)
 UNPROVEN = const(15)     # a sensor fault's clear before its reading moved again
-UNWALKABLE = const(16)   # a walk or turn at a height outside the walkable range (sorx.core)
+MEASURING = const(16)    # a gait in measure mode (sorx.core.Core.measure)
+UNWALKABLE = const(17)   # a walk or turn at a height outside the walkable range (sorx.core)
 REASONS = ("ok", "bad_channel", "bad_mode", "out_of_range", "faulted", "bad_gait",
            "unreachable", "not_a_number", "fault_persists", "bad_message", "bad_version",
            "internal_error", "stopping", "loop_fault", "not_owner", "sensor_unproven",
-           "unwalkable")
+           "measuring", "unwalkable")
 
 FAULT_NONE = const(0)
 FAULT_OVER_LIMIT = const(1)
@@ -155,6 +156,7 @@ _VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (
 _SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's schedule)
 _NOISE_STEP_PA = const(1500)   # (see step_pa)
 _VL_CK_TICKS = const(8)        # (see vl_ck)
+_EMA_SETTLE = const(16)        # (see ema_pa)
 
 
 def _columns(tabs, cols):
@@ -224,6 +226,11 @@ class Safety:
                     tabs.append(rows)
                 cnt[i] = len(rows)
                 base[i] = b
+        self._cal = cal
+        self._vt_n0 = bytes(self.vt_n)      # (the tables' rows, measure mode off)
+        self._fb_n0 = bytes(self.fb_n)
+        self.measuring = 0                  # measure mode (set_measure)
+        self.time_bound = 0                 # ... its bound from time alone (set_measure)
         self.vt_p, self.vt_lo, self.vt_hi = _columns(vt, 3)
         self.fb_p, self.fb_lo = _columns(fb, 2)
         self.plausible_lo_pa = int(round(cal.plausible_kpa[0] * 1000))
@@ -376,6 +383,13 @@ class Safety:
         # its reading (fr_pa) as the reading rises through atmosphere
         self.vr_pa = int_array(n)
         self.fr_pa = int_array(n)
+        # how far a reading was seen below what its chamber could hold (its lower bound)
+        # as it latched SENSOR: the sensor reads at least that low, and every fill after
+        # a clear carries it (fc_pa, fr_pa) until the next boot. A reference that
+        # stepped read every chamber 4 kPa low; the VENT's probes moved the readings
+        # (evidence), a person cleared them, and a 33 kPa command filled ch6 to 38.4
+        # kPa true (tools/redteam/offset_search.py 40 0 adc, seed 35)
+        self.gap_pa = int_array(n)
         # the reading at a vent's last follow step and that tick (vq_pa, vq_tick): the
         # reading that goes on falling just after the path shuts lags the chamber
         self.vq_pa = int_array(n)
@@ -459,6 +473,11 @@ class Safety:
         self.relief_us = int_array(n)       # how long it ran, or _RELIEF_PROVEN/DISPROVED
         self.relief_top = int_array(n)      # its highest reading
         self.relief_low = int_array(n)      # and its lowest
+        self.blind_us = int_array(n)        # how long its reads have been lost
+        self.relief_lost = byte_array(n)    # begun on a lost read, no evidence since
+        self.relief_from = int_array(n)     # (its last reading then, and when)
+        self.relief_t0 = int_array(n)
+        self.blind_max_us = 2 * ctrl.follow_us
         self.shut_by_relief = byte_array(n)  # a vent a relief closed (to go on after)
         # a chamber shut (its paths closed, its fill pump off) for
         # lead_s (the valves' delay and the reading's worst age: no air of the board's
@@ -479,6 +498,18 @@ class Safety:
         # bound started there: 40.5 kPa true, tools/redteam/attacks6.py gain_on_hold)
         self.sag_pa = int_array(n)
         self.sag_n = byte_array(n)
+        # a trusted chamber shut above half its limit: the mean of its readings (an
+        # 8-tick running mean, ema_pa) may not rise a follow step above its lowest
+        # since _EMA_SETTLE ticks after lead_s (ema_lo; a healthy one's rose 1.08 kPa
+        # at most, the load of the other legs and the noise: tools/redteam/attacks7.py
+        # healthy_shut_rise). A pump the board does not run, at a tenth of its flow
+        # behind a fill valve stuck open, raised a chamber held at 33 kPa 3.3 kPa
+        # true before one reading stood two follow steps above its rest, which
+        # follows the reading up at 2 kPa/s (39.7 kPa true behind a sensor gain of
+        # 0.9, attacks6.py weak_ghost 0.1 5 hold 1 10 3.0 gain0.9): a relief
+        self.ema_pa = int_array(n)
+        self.ema_lo = int_array(n)
+        self.ema_n = byte_array(n)
         # check_readings' and after_update's short paths for a distrusted channel (0:
         # the full checks for it too, the reference the short paths are held equal to)
         self.shut_glance = 1
@@ -514,6 +545,44 @@ class Safety:
             else:
                 lo = mid
         return hi
+
+    def set_measure(self, on, fill_pa_ms=None, limit_pa=None, max_pa=None, time_bound=0):
+        """Measurement mode (``sorx calibrate rates`` through a HELLO with
+        HELLO_MEASURE, sorx.core.Core.measure): the path-rate checks whose tables are
+        what is being measured (the fill's slowest rise, the vacuum path's rates and
+        its bound from below) are off, the fill bound rises at fill_pa_ms[i] (the
+        measurement's ceiling, at least the calibration's), and the limit and the
+        commandable maximum are limit_pa[i] and max_pa[i] (lowered); off: the
+        calibration's own. A command's handler (it allocates nothing per tick); a
+        rate window running as it switches is dropped, never judged on the other
+        tables. With time_bound, a reading above atmosphere lowers no fill bound (see
+        sorx.calibration's MEASURE_TIME_BOUND)."""
+        ctrl = self.ctrl
+        cal = self._cal
+        for i in range(ctrl.n):
+            c = cal.channels[i]
+            self.win_on[i] = 0
+            self.vw_on[i] = 0
+            if on:
+                self.fill_pa_ms[i] = max(c.fill_pa_ms, fill_pa_ms[i])
+                self.min_pa_ms[i] = 0
+                self.vt_n[i] = 0
+                self.fb_n[i] = 0
+                self.vl_pa[i] = _NO_LOW
+                ctrl.limit_pa[i] = min(c.limit_pa, limit_pa[i])
+                self.max_pa[i] = min(c.max_pa, max_pa[i])
+            else:
+                self.fill_pa_ms[i] = c.fill_pa_ms
+                self.min_pa_ms[i] = getattr(c, "fill_min_pa_ms", 0)
+                self.vt_n[i] = self._vt_n0[i]
+                self.fb_n[i] = self._fb_n0[i]
+                ctrl.limit_pa[i] = c.limit_pa
+                self.max_pa[i] = c.max_pa
+            self.rise_pa[i] = 2 * self.follow_pa + self.fill_pa_ms[i] * self.lead_us // 1000
+            self.shut_pa[i] = self._shut_at(i, ctrl.limit_pa[i])
+            self.quiet_hi_pa[i] = min(self.plausible_hi_pa, ctrl.limit_pa[i])
+        self.measuring = 1 if on else 0
+        self.time_bound = 1 if on and time_bound else 0
 
     def unproven(self):
         """At power-on on a board: every chamber may hold up to its limit whatever its
@@ -563,6 +632,10 @@ class Safety:
         self.probing[i] = 0
         self.resume_mode[i] = 0
         self.watch[i] = 1
+        # a distrusted channel's fill path never opens (until a clear): nothing it may
+        # do fills, and a vent up to atmosphere from its reading below it took a
+        # chamber whose reading lagged from -58 to 44 kPa true (attacks8.py lag_vent_up)
+        self.ctrl.no_fill[i] = 1
         self.low_pa[i] = _NO_LOW
         self.low_wait[i] = 0
         self.vl_pa[i] = _NO_LOW
@@ -592,6 +665,7 @@ class Safety:
             self.relief_us[i] = 0
             self.relief_top[i] = self.last_pa[i]
             self.relief_low[i] = self.last_pa[i]
+            self.blind_us[i] = 0
         self.trip = 1
         self._relieve(i, self.last_pa[i], 0)
 
@@ -639,12 +713,29 @@ class Safety:
         if not self.plausible_lo_pa <= v <= self.plausible_hi_pa:
             # no reading (lost, a rail): it proves nothing either way, and the relief
             # stands as it is (paused: closed; running: its vacuum path open, which
-            # Algorithm 1 holds through a lost reading)
-            if ru == _RELIEF_DISPROVED:
+            # Algorithm 1 holds through a lost reading); one begun on a lost read
+            # alone (relief_lost), with no reading since that shows a pump the board
+            # does not run, pauses after follow_s of lost reads until a reading comes
+            # (a bus that died mid-vent: not the vacuum's floor blind, -59 kPa on the
+            # twin; 90 % of reads lost: its path open all but 0.5 % of ticks)
+            b = self.blind_us[i]
+            if b < self.blind_max_us and self.relief_lost[i]:
+                self.blind_us[i] = b + (dt if 0 <= dt <= _LONG_US else _LONG_US)
+            if ru == _RELIEF_DISPROVED or b >= self.blind_max_us:
                 self._pause(i)
             else:
                 self._hold_open(i)
             return
+        self.blind_us[i] = 0
+        if self.relief_lost[i] and (
+                v > ctrl.limit_pa[i] or v - self.relief_low[i] > self.step_pa + self.step_pa
+                or (v + self.step_pa + self.step_pa > self.relief_from[i]
+                    and ticks_diff(self.last_us, self.relief_t0[i]) >= ctrl.follow_us)):
+            # it rose with the vacuum path open, or stood for follow_s where it was as
+            # the relief began (a chamber of its own air empties: 5 kPa and more in
+            # that time on the slowest vent from 20 kPa): a pump the board does not
+            # run may be filling it, and the relief holds its path open blind
+            self.relief_lost[i] = 0
         if ru == _RELIEF_DISPROVED:
             # paused: its reading stood still with the vacuum path open. The path
             # closes (the vacuum pump would run on, emptying the chamber to its
@@ -752,7 +843,8 @@ class Safety:
         ctrl = self.ctrl
         k = 0
         for i in range(ctrl.n):
-            if self.relief[i] and self.relief_us[i] != _RELIEF_DISPROVED:
+            if (self.relief[i] and self.relief_us[i] != _RELIEF_DISPROVED
+                    and self.blind_us[i] < self.blind_max_us):
                 ctrl.command(i, 2, self.plausible_lo_pa)    # DEPRESSURIZE, always open
                 ctrl.venting[i] = 0
                 ctrl.follow_on[i] = 0
@@ -812,6 +904,7 @@ class Safety:
         rel = self.relief if self.any_relief else None
         glance = self.shut_glance
         shut_any = 0
+        lost_hi = 0
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
@@ -869,9 +962,13 @@ class Safety:
                 continue                     # unproven, closed and quiet: it waits
             blind = f == FAULT_SENSOR
             if (ok and not blind and f != FAULT_ZERO
-                    and v + follow + follow < low_pa[i]):
+                    and v + follow + follow < low_pa[i] and not self.measuring):
+                # (measure mode: a tube's drop steps the reading down as a fill closes)
                 # it reads lower than its chamber can be (a closed or filling chamber
                 # loses air no faster than it leaks): an offset, not the chamber
+                k = low_pa[i] - v
+                if k > self.gap_pa[i]:
+                    self.gap_pa[i] = k          # (see gap_pa)
                 self.sensor_fault(i)
                 blind = 1
                 self.trip = 1
@@ -900,7 +997,9 @@ class Safety:
                         if v > self.relief_pa:
                             self.begin_relief(i)
                             continue
-                elif 0 <= dt <= _LONG_US and h < self.stall_pa[i]:
+                elif 0 <= dt <= _LONG_US and h < self.stall_pa[i] and not self.measuring:
+                    # (measure mode: the pump's rate is what is measured; the bound takes
+                    # the reading, below)
                     # filling, the reading rose faster than the chamber can (the bound's
                     # rise this tick): some faster chamber's reading (swapped), or a
                     # calibration below the pump's true rate
@@ -924,11 +1023,16 @@ class Safety:
                 elif h < stall:
                     r = fill_pa_ms[i] * (stall - (h if h > 0 else 0)) // stall
                     r = (r * dt + 999) // 1000
-                    h += r
-                    if nf > 1:
-                        r -= r // nf            # beyond its share (see fx_pa)
-                        self.fx_pa[i] += r
-                        self.fo_hi[i] += r
+                    if nf > 1 and self.time_bound:
+                        # (measure mode's time bound: a chamber beside nf - 1 other open
+                        # fills gets its share of the pump, what the bound counts)
+                        h += (r + nf - 1) // nf
+                    else:
+                        h += r
+                        if nf > 1:
+                            r -= r // nf            # beyond its share (see fx_pa)
+                            self.fx_pa[i] += r
+                            self.fo_hi[i] += r
                 if h < 0:
                     h = 0                      # the fill bound starts at atmosphere
                 seen[i] = now_us
@@ -1082,15 +1186,45 @@ class Safety:
                     blocked[j] = 1        # its pump may be filling it unseen
                     self.any_blocked = 1
                     self.trip = 1
-            elif no_fill[i]:
+            elif no_fill[i] and not blind:
                 no_fill[i] = 0
-            if not ok and not blind:
-                # (a lost read: a vent down to atmosphere goes on, see sensor_fault)
-                self.sensor_fault(i)
-                self.glitch[i] = 1              # (see glitch)
+            if not ok:
+                if prev_on[i] and prev[i] > self.relief_pa:
+                    lost_hi = 1                 # (see _relieve_lost)
+                if not blind:
+                    # (a lost read: a vent down to atmosphere goes on, see sensor_fault)
+                    self.sensor_fault(i)
+                    self.glitch[i] = 1          # (see glitch)
+        if lost_hi:
+            self._relieve_lost(real_pa, now_us)
         if shut_any:
             self.any_blocked = 1
             self.trip = 1
+
+    def _relieve_lost(self, real_pa, now_us):
+        """A chamber last read above atmosphere lost its read this tick: nothing watches
+        it, and a pump the board does not run may be filling it (ch5 held at 25 kPa, 90 %
+        of its reads lost behind a pin-low pump: 38.3 kPa true before a read got through
+        over its limit, tools/redteam/attacks7.py ghost_dropout 0.9 5 hold). If another
+        channel's read came (not the whole bus: a dead bus closes every channel), each
+        such chamber is relieved, its vacuum path open through lost reads (_relieve)."""
+        n = self.ctrl.n
+        for i in range(n):
+            if not self.implausible(real_pa[i]):
+                break
+        else:
+            return
+        prev = self.prev_pa
+        for i in range(n):
+            if (self.implausible(real_pa[i]) and self.prev_on[i] and prev[i] > self.relief_pa
+                    and not self.relief[i]):
+                self.begin_relief(i)
+                self.glitch[i] = 1
+                self.relief_lost[i] = 1
+                self.relief_top[i] = prev[i]    # (its last reading, and when)
+                self.relief_low[i] = prev[i]
+                self.relief_from[i] = prev[i]
+                self.relief_t0[i] = now_us
 
     def _slow_us(self, dt):
         """dt, or the last 8 ticks' time beyond 7 periods if more (a slow tick)."""
@@ -1266,8 +1400,8 @@ class Safety:
         k = h - (v if v > 0 else 0)
         if not self.proven[i]:
             k = 0               # (a probe: until its reading moves, the bound knows nothing)
-        elif self.carry_off[i] and not self.fault[i]:
-            k = 0                               # (see glitch)
+        elif (self.carry_off[i] or self.measuring) and not self.fault[i]:
+            k = 0                               # (see glitch; measure mode: set_measure)
             self.carry_off[i] = 0
         self.vc_pa[i] = k if k > 0 else 0   # (see vc_pa)
         self.vr_pa[i] = self.vc_pa[i]
@@ -1342,7 +1476,8 @@ class Safety:
             if b > self.hi_pa[i]:
                 self.hi_pa[i] = b
                 self.closed_pa[i] = b
-                self.ctrl.no_fill[i] = 1 if b >= self.shut_pa[i] else 0
+                self.ctrl.no_fill[i] = 1 if (b >= self.shut_pa[i]
+                                           or self.fault[i] == FAULT_SENSOR) else 0
                 self.watch[i] = 1
 
     def _fall(self, i, by_pa, now_us, t):
@@ -1358,7 +1493,10 @@ class Safety:
             el = by_ticks
         if el >= _FALL_MAX_MS:
             return
-        if by_pa > _FALL_PA_MS * el + _FALL_NOISE_PA:
+        k = by_pa - _FALL_PA_MS * el - _FALL_NOISE_PA
+        if k > 0:
+            if k > self.gap_pa[i]:
+                self.gap_pa[i] = k              # (see gap_pa)
             self.sensor_fault(i)
             self.trip = 1
 
@@ -1409,14 +1547,20 @@ class Safety:
                         # evidence, but a distrusted reading lowers no bound (two
                         # swapped sensors probed at once move with each other's paths)
                         h = self.hi_pa[i]
+                    elif self.time_bound and v > 0 and h < self.hi_pa[i]:
+                        # measure mode's time bound: nothing tells a reading that reads
+                        # low (a gain) from a weak pump, so a reading above atmosphere
+                        # lowers no bound (a gain keeps atmosphere: a vent to it does)
+                        h = self.hi_pa[i]
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h
                     self.cq_pa[i] = h - v       # (see cq_pa)
                     self.fo_pa[i] = v           # (see fo_pa)
                     self.fo_hi[i] = h
                     self.fx_pa[i] = 0
-                    # (no_fill always says hi >= shut: the tick's glance keeps both)
-                    ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
+                    # (no_fill always says hi >= shut or distrusted: the tick's glance
+                    # keeps both)
+                    ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] or fault[i] == FAULT_SENSOR else 0
                     if fault[i] == FAULT_SENSOR:
                         self.evidence[i] = 1
                     if self.probing[i]:
@@ -1425,6 +1569,12 @@ class Safety:
                         self.resume_mode[i] = 0
                         if r == 1:
                             ctrl.command(i, 1, self.resume_pa[i])   # what was asked
+                        elif fault[i] == FAULT_SENSOR and v < -ctrl.vent_band_pa:
+                            # below atmosphere, distrusted: closed, no fill path opened
+                            # on its reading (a lagging one read -52 kPa as its fill
+                            # took a pinched chamber from -58 to 44 kPa true,
+                            # tools/redteam/attacks8.py lag_vent_up); below is safe
+                            ctrl.off(i)
                         else:
                             ctrl.vent(i, v, now_us)     # proven: the vent to atmosphere
                     self.proven[i] = 1
@@ -1545,14 +1695,23 @@ class Safety:
                     # reading's noise): no new gap, so the carry does not grow, and
                     # top-ups do not ratchet it up (see fc_pa)
                     k = c
-                if self.carry_off[i]:
-                    k = 0                       # (see glitch)
+                if self.carry_off[i] or self.measuring:
+                    # (see glitch; measure mode: the bound's gap is the measurement's
+                    # ceiling over the chamber's fill, no air unseen, see set_measure)
+                    k = 0
                     self.carry_off[i] = 0
                     self.vr_pa[i] = 0
                 self.fc_pa[i] = k if k > 0 else 0   # (see fc_pa)
                 k = self.vr_pa[i] if v < 0 else 0
                 self.fr_pa[i] = k if k > 0 else 0   # (see vr_pa)
                 self.vr_pa[i] = 0
+                k = self.gap_pa[i]
+                if k:
+                    # (the offset its reading was seen to have: see gap_pa)
+                    if self.fc_pa[i] < k:
+                        self.fc_pa[i] = k
+                    if self.fr_pa[i] < k:
+                        self.fr_pa[i] = k
                 if low_wait[i]:
                     sink_n[i] = _SINK_TICKS     # as a vacuum closed (see sink_n)
             elif grow[i] and not g and not f:
@@ -1567,6 +1726,9 @@ class Safety:
                     # floor (see sag_pa; a healthy walk's top-ups: 1.1 kPa at most,
                     # tools/redteam/attacks4.py healthy): the reading stepped down
                     # (a gain that dropped), not the chamber
+                    k = self.sag_pa[i] - v - self.step_pa
+                    if k > self.gap_pa[i]:
+                        self.gap_pa[i] = k      # (see gap_pa)
                     self.sensor_fault(i)
                     self.trip = 1
                     f = fault[i]
@@ -1687,10 +1849,31 @@ class Safety:
                 if not t or v < sag[i]:
                     sag[i] = v          # (the lowest: see sag_pa)
                 self.sag_n[i] = 0
+            if self.fault[i] != FAULT_SENSOR:
+                e = self.ema_pa
+                e[i] = v if not t else e[i] + ((v - e[i]) >> 3)
+                self.ema_n[i] = 0
             return 0
         if v - rest[i] > follow + follow and v > self.relief_pa and not self.relief[i]:
             self.begin_relief(i)        # it rose, shut: an uncommanded rise
             return 0
+        if self.fault[i] != FAULT_SENSOR:
+            # the readings' mean (8 ticks) above its lowest since the valves closed: a
+            # slow rise shows there long before one reading stands two follow steps
+            # above a rest that follows it (see ema_pa)
+            e = self.ema_pa
+            m = e[i] + ((v - e[i]) >> 3)
+            e[i] = m
+            k = self.ema_n[i]
+            if k < _EMA_SETTLE:
+                self.ema_n[i] = k + 1
+                self.ema_lo[i] = m
+            elif m < self.ema_lo[i]:
+                self.ema_lo[i] = m
+            elif (m - self.ema_lo[i] > self.step_pa and v + v > self.ctrl.limit_pa[i]
+                    and not self.relief[i]):
+                self.begin_relief(i)    # it rose, shut: an uncommanded rise
+                return 0
         latched = 0
         if judge:
             sag = self.sag_pa
@@ -1700,6 +1883,9 @@ class Safety:
                 k = self.sag_n[i] + 1
                 self.sag_n[i] = k
                 if k >= _SAG_TICKS:
+                    k = sag[i] - v - follow
+                    if k > self.gap_pa[i]:
+                        self.gap_pa[i] = k      # (see gap_pa)
                     self.sensor_fault(i)
                     latched = 1
             else:
@@ -1811,4 +1997,5 @@ class Safety:
             self.over[i] = 0
             self.shut_us[i] = 0             # (its rest, floor and base start afresh)
             self.ctrl.off(i)
+            self.ctrl.no_fill[i] = 1 if self.hi_pa[i] >= self.shut_pa[i] else 0
         return OK

@@ -187,10 +187,13 @@ def test_a_sensor_that_moves_again_clears_after_a_vent_and_the_bound_is_kept():
     b.hal.override_pa[4] = INVALID_PA                 # a glitch: no reading for 50 ms
     b.run(0.05)
     del b.hal.override_pa[4]
-    b.run(0.2)
+    b.run(0.02)
     first = b.clear(5)
     b.run(0.05)
-    assert b.reply(first) == "sensor_unproven"
+    # (a lost read of a chamber above atmosphere begins a relief: refused while it runs)
+    assert b.reply(first) == "fault_persists"
+    b.run(1.0)
+    assert b.true_kpa(4) < 3.0 and not b.core.safety.relief[4]     # relieved
     b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)  # runs ch5's vacuum path: a probe
     b.run(2.0)
     hi = b.core.safety.hi_pa[4]
@@ -201,6 +204,36 @@ def test_a_sensor_that_moves_again_clears_after_a_vent_and_the_bound_is_kept():
     again = b.channel(5, 20)
     b.run(2.0)
     assert b.reply(again) == "ack" and 15.0 < b.true_kpa(4) < 22.0
+
+
+@settings(max_examples=1, deadline=None, derandomize=True)
+@given(ch=st.sampled_from([1, 3]), lag_s=st.sampled_from([0.5, 1.0]),
+       hold_s=st.sampled_from([1.5, 3.0]))
+@example(ch=1, lag_s=1.0, hold_s=3.0)
+def test_a_distrusted_channel_below_atmosphere_is_never_vented_up_on_its_fill_path(
+        ch, lag_s, hold_s):
+    """A two-leg channel with one leg's tube pinched (half its volume: it fills at twice
+    its calibrated rate) and a lagging sensor, told -20 kPa: the vacuum takes it to
+    -55 kPa true and the lag latches SENSOR; then VENT. The probe's evidence used to
+    start a vent up to atmosphere on the fill path from the lagging reading: 44.0 kPa
+    true (tools/redteam/attacks8.py lag_vent_up 1 1.0 3.0 vent 0.5). A distrusted
+    channel's fill path never opens: below atmosphere is safe."""
+    i = ch - 1
+    b = F.Bench()
+    b.run(0.3)
+    b.plant.volume[i] *= 0.5
+    b.plant._route()
+    F.lagging_reading(b, ch, lag_s)
+    b.channel(ch, -20, mode=2)
+    b.run(hold_s)
+    assert b.core.safety.fault[i] == FAULT_SENSOR
+    b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    fed = 0
+    for _ in range(40):
+        b.run(0.1)
+        fed += b.plant.valves[b.plant.valve_in[i]]
+    assert b.peak_kpa[i] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[i]
+    assert fed == 0 and b.true_kpa(i) < 2.0, (fed, b.true_kpa(i))
 
 
 # ---- point 5: the boot zero is checked ------------------------------------------------

@@ -954,21 +954,78 @@ def board_fuzz():
             print("board file with %-28s TRACEBACK %s: %s" % (name, type(e).__name__, e))
 
 
-def ghost_dropout(prob=0.9, ch=2, what="walk", at_s=2.0, run_s=8.0, seed=0, profile=None):
+def ghost_dropout(prob=0.9, ch=2, what="walk", at_s=2.0, run_s=8.0, seed=0, profile=None,
+                  dseed=3):
     """A pump running with its pin low behind ch's fill valve stuck open (the relief's
     case), and ch's sensor dropping out (INVALID_PA) on `prob` of its reads (a loose
-    connector): the board sees the chamber over its limit on the reads that get through."""
+    connector, which reads it loses drawn from dseed): the board sees the chamber over
+    its limit on the reads that get through."""
     b = Bench(seed=seed, params=twin_params.profile(profile) if profile else None)
     trace_faults(b)
     activity(b, what)
     b.run(at_s)
     b.mark_fault()
     ghost_pump(b, ch)
-    dropout(b, ch, prob)
+    dropout(b, ch, prob, dseed)
     b.run(run_s)
     rep("ghost_dropout ch%d pin-low pump + fill stuck, reads lost %.0f%%, %s at %gs" % (
         ch, prob * 100, what, at_s), b, "true now %.1f" % b.plant.pressure_kpa[ch - 1])
     show_trace()
+
+
+def ghost_dropout_sweep(prob=0.9, ch=5, what="hold", n=6):
+    """ghost_dropout on dropout seeds 0..n-1: the true peak of each, and the worst."""
+    peaks = []
+    for d in range(n):
+        k = len(RESULTS)
+        ghost_dropout(prob, ch, what, dseed=d)
+        peaks.append(RESULTS[k][1] if len(RESULTS) > k else None)
+    print("ghost_dropout_sweep %g ch%d %s: true peaks %s" % (
+        prob, ch, what, " ".join("%.1f" % p for p in peaks)))
+
+
+def healthy_shut_rise(n=25):
+    """Healthy robots (the default and fit profiles, seeds 0..n-1, a random activity;
+    the floors calibration): the most the running mean of a trusted chamber's readings
+    rose above its lowest while it was shut above half its limit (sorx.safety's ema_pa,
+    which relieves at a follow step), and any fault latched."""
+    from sorx import calibration
+    from sorx.safety import Safety, FAULT_SENSOR
+    top = [0]
+    shut = Safety._shut
+
+    def watched(self, i, v, dt, sag_on):
+        r = shut(self, i, v, dt, sag_on)
+        if (self.fault[i] != FAULT_SENSOR and self.ema_n[i] >= 16
+                and v + v > self.ctrl.limit_pa[i]):
+            top[0] = max(top[0], self.ema_pa[i] - self.ema_lo[i])
+        return r
+    Safety._shut = watched
+    runs = []
+    try:
+        for prof in (None, "fit"):
+            for s in range(n):
+                what = random.Random(s).choice(["walk", "left", "right", "hold", "teleop",
+                                                "stand"])
+                top[0] = 0
+                b = Bench(seed=s, params=twin_params.profile(prof) if prof else None)
+                attacks6.activity(b, what)
+                attacks6.follow_up(b, what, 12.0)
+                runs.append((top[0], prof or "default", s, what, any(faults_of(b))))
+        cal = calibration.load(overrides=attacks6.CALS["floors"])
+        for what in ("walk", "left", "right", "stand", "hold", "teleop"):
+            for s in range(2):
+                top[0] = 0
+                b = Bench(seed=s, cal=cal)
+                attacks6.activity(b, what)
+                attacks6.follow_up(b, what, 12.0)
+                runs.append((top[0], "floors", s, what, any(faults_of(b))))
+    finally:
+        Safety._shut = shut
+    runs.sort(key=lambda r: -r[0])
+    print("healthy_shut_rise: %d runs, %d faulted; the most a shut chamber's mean rose: "
+          "%.2f kPa (%s seed %d %s)" % (len(runs), sum(1 for r in runs if r[4]),
+                                        runs[0][0] / 1000.0, runs[0][1], runs[0][2], runs[0][3]))
 
 
 def stuck_dropout(prob=0.5, ch=5, what="walk", at_s=2.0, run_s=8.0, seed=0):
