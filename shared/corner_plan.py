@@ -117,7 +117,7 @@ class CornerPlanner:
                 s_v = ends[i]
                 found.append([s_v - need - self.lead_m - 2 * bound / math.tan(0.3),
                               s_v + need + self.exit_m + bound / math.tan(0.3),
-                              max(0.0, a), max(0.0, -a), bound])
+                              max(0.0, a), max(0.0, -a), bound, [(s.z1, a, None)]])
             elif isinstance(s, Arc) and abs(s.sweep) >= self.min_angle_rad:
                 a = s.sweep
                 r = self._radius(s.z0, 1 if a > 0 else -1)
@@ -126,7 +126,7 @@ class CornerPlanner:
                 bound = turning.uturn_bound_m(r, s.r)
                 found.append([starts[i] - self.lead_m - bound / math.tan(0.3),
                               ends[i] + self.exit_m + bound / math.tan(0.3),
-                              max(0.0, a), max(0.0, -a), bound])
+                              max(0.0, a), max(0.0, -a), bound, [(s.z0, a, s.r)]])
         out = []
         for w in found:
             w[0] = max(0.0, w[0])
@@ -137,10 +137,22 @@ class CornerPlanner:
                 last[2] += w[2]
                 last[3] += w[3]
                 last[4] = max(last[4], w[4])
+                last[5] = last[5] + w[5]
             else:
                 out.append(w)
         return [(w[0], w[1], max(0.0, w[0] - 0.3), min(path.length, w[1] + 0.3),
-                 w[2], w[3], w[4]) for w in out if w[1] > w[0]]
+                 w[2], w[3], w[4], tuple(w[5])) for w in out if w[1] > w[0]]
+
+    def _bound(self, w):
+        """The window's continuous bound at the model's turning radius as it is now
+        (its turns learned: trackers.RateEstimator), the most of its corners' and
+        arcs'."""
+        b = 0.0
+        for z, a, arc_r in w[7]:
+            r = self._radius(z, 1 if a > 0 else -1)
+            b = max(b, turning.corner_bound_m(r, a) if arc_r is None else
+                    turning.uturn_bound_m(r, arc_r))
+        return b
 
     def refresh(self):
         """Build the path whose nearness orders the moves a search tries: the path
@@ -149,6 +161,17 @@ class CornerPlanner:
         def radius(z_m, side):
             return self._radius(z_m, side)
         self.reference = turning.rounded(self.path, radius, arc_radius_of=radius)
+        self._refreshed_at = getattr(self.model, "_scale", None)
+
+    def _moved(self, by=0.02):
+        """True where the learned factors (GaitModel.scale) have moved a turning
+        radius (stride / turn) by more than `by` since the last refresh."""
+        now, was = getattr(self.model, "_scale", None), self._refreshed_at
+        if now is None or was is None or now == was:
+            return False
+        _, l0, r0, s0 = was
+        _, l1, r1, s1 = now
+        return abs(l0 * s1 / (l1 * s0) - 1.0) > by or abs(r0 * s1 / (r1 * s0) - 1.0) > by
 
     def window(self, progress):
         """The window progress is in, or None."""
@@ -195,6 +218,12 @@ class CornerPlanner:
             return None
         index = self.path.index()
         lo, hi = w[2], w[3]
+        prev = self._plan
+        if self._moved():
+            # planned at the turning circle learned so far (the search's reference
+            # and its ladder's bound)
+            self.refresh()
+        self._p0 = max(self._bound(w), 0.01)
 
         def near(px, py):
             d2, s, _, _, _ = index.nearest(px, py, lo, hi)
@@ -203,7 +232,6 @@ class CornerPlanner:
         d0, s0 = near(x, y)
         ctx = (x, y, yaw, parity, d0, s0, w, moves, th_l, th_r, near)
         best = None
-        prev = self._plan
         same = prev is not None and prev[0] is w and prev[2] == 1 - parity
         if same and len(prev[1]) > 1:
             shifted = prev[1][1:]
@@ -213,7 +241,7 @@ class CornerPlanner:
         band = self.band_m
         if best is not None and self.retry_nodes:
             # lower, from the last plan on: the ladder's rungs below its peak
-            p0 = max(w[6], 0.01)
+            p0 = self._p0
             for f in self.ladder:
                 if p0 * f >= best[0] - self.step_m:
                     break
@@ -230,7 +258,7 @@ class CornerPlanner:
         else:
             # a new window, or the last plan no longer reaches the exit: the least
             # peak of the ladder from the continuous bound (or the last peak) up
-            p0 = max(w[6], 0.01)
+            p0 = self._p0
             if same and self._peak is not None and self._peak > p0:
                 p0 = self._peak
             hint = prev[1][1:] if same else None

@@ -63,21 +63,23 @@ class GaitModel:
         self.height_mm = None
         # the figures before scale() (what the calibration says, at the height)
         self.base_walk_m, self.base_left_rad = self.walk_m, self.left_rad
-        self.base_right_rad = self.right_rad
-        self._scale = (1.0, 1.0, 1.0)
+        self.base_right_rad, self.base_turn_m = self.right_rad, self.turn_m
+        self._scale = (1.0, 1.0, 1.0, 1.0)
         if rates is not None:
             self.phase_s = rates["phase_s"]
             self.at_height(rates["height_mm"][0])
 
-    def scale(self, walk, left, right):
-        """Scale the walking distance and each turn by these factors (a RateEstimator's)
-        at every height from now on."""
-        self._scale = (walk, left, right)
+    def scale(self, walk, left, right, stride=1.0):
+        """Scale the walking distance, each turn and a turning cycle's forward
+        distance (stride) by these factors (a RateEstimator's) at every height from
+        now on."""
+        self._scale = (walk, left, right, stride)
         self._apply()
 
     def _apply(self):
-        walk, left, right = self._scale
+        walk, left, right, stride = self._scale
         self.walk_m = self.base_walk_m * walk
+        self.turn_m = self.base_turn_m * stride
         self.left_rad = self.base_left_rad * left
         self.right_rad = self.base_right_rad * right
         self.turn_rad = max(math.radians(1.0), (self.left_rad + self.right_rad) / 2)
@@ -103,7 +105,7 @@ class GaitModel:
             return v[i] if len(v) == 1 else v[i] + f * (v[i + 1] - v[i])
 
         self.base_walk_m = at("walk_mm_per_cycle") / 1000.0
-        self.turn_m = at("turn_mm_per_cycle") / 1000.0
+        self.base_turn_m = at("turn_mm_per_cycle") / 1000.0
         if "inward_mm_per_cycle" in r:
             self.inward_m = at("inward_mm_per_cycle") / 1000.0
         self.base_left_rad = math.radians(at("left_deg_per_cycle"))
@@ -152,14 +154,26 @@ class RateEstimator:
     nothing says nothing). A ratio outside [1 / outlier, outlier] is a bad pose or a
     slip and is dropped; else, held within [lo, hi], the factor moves `gain` of the
     way to it (forgetting: the last few cycles count). So no pose, however wrong,
-    moves a factor by more than gain x (hi - lo), nor outside [lo, hi]."""
+    moves a factor by more than gain x (hi - lo), nor outside [lo, hi].
 
-    def __init__(self, model, gain=0.3, lo=0.4, hi=2.5, outlier=3.0, min_turn_deg=2.0):
+    A fourth factor, stride, scales a turning cycle's forward distance (with the
+    turns, the robot's turning radius): each whole turning cycle's forward distance
+    along its mean heading over the model's. Until a turning cycle has measured it,
+    it is the walking factor: a turn's stride is the same legs' extension as a
+    walk's (on the twin a robot that walks 4 % less than its calibration goes 6 %
+    less forward in a turning cycle), so a robot on a first corner, with no turn
+    seen yet, is planned on a circle nearer its own. It is always measured and
+    reported; the model is scaled by it only with `stride` (the corner search's
+    tracker: docs/trackers.md gives the figures)."""
+
+    def __init__(self, model, gain=0.3, lo=0.4, hi=2.5, outlier=3.0, min_turn_deg=2.0,
+                 stride=False):
         self.model = model
+        self.stride = stride
         self.gain, self.lo, self.hi, self.outlier = gain, lo, hi, outlier
         self.min_turn_rad = math.radians(min_turn_deg)
-        self.factors = {"walk": 1.0, "left": 1.0, "right": 1.0}
-        self.updates = {"walk": 0, "left": 0, "right": 0}
+        self.factors = {"walk": 1.0, "left": 1.0, "right": 1.0, "stride": 1.0}
+        self.updates = {"walk": 0, "left": 0, "right": 0, "stride": 0}
         self.rejected = 0
         self._since = None          # (t, x, y, yaw) where the running gait's cycle began
         self._gait = None
@@ -189,11 +203,13 @@ class RateEstimator:
             return
         m = self.model
         cycles = (t - t0) / phase_s
+        mid = yaw0 + _wrap(yaw - yaw0) / 2
+        forward = (x - x0) * math.cos(mid) + (y - y0) * math.sin(mid)
         if gait == "walk":
-            mid = (yaw + yaw0) / 2
-            measured = (x - x0) * math.cos(mid) + (y - y0) * math.sin(mid)
+            measured = forward
             nominal = m.base_walk_m * cycles
         else:
+            self._stride(forward, m.base_turn_m * cycles)
             measured = _wrap(yaw - yaw0) * (1 if gait == "left" else -1)
             nominal = (m.base_left_rad if gait == "left" else m.base_right_rad) * cycles
             if nominal < self.min_turn_rad * cycles:
@@ -207,12 +223,34 @@ class RateEstimator:
         ratio = self.lo if ratio < self.lo else (self.hi if ratio > self.hi else ratio)
         self.factors[gait] += self.gain * (ratio - self.factors[gait])
         self.updates[gait] += 1
-        m.scale(self.factors["walk"], self.factors["left"], self.factors["right"])
+        if gait == "walk" and not self.updates["stride"]:
+            self.factors["stride"] = self.factors["walk"]
+        self._apply()
+
+    def _stride(self, measured, nominal):
+        """A turning cycle's forward distance against the model's: the stride factor
+        (bounded as the others)."""
+        if not nominal > 0:
+            return
+        ratio = measured / nominal
+        if not 1.0 / self.outlier <= ratio <= self.outlier:
+            self.rejected += 1
+            return
+        ratio = self.lo if ratio < self.lo else (self.hi if ratio > self.hi else ratio)
+        f = self.factors
+        f["stride"] += self.gain * (ratio - f["stride"])
+        self.updates["stride"] += 1
+        self._apply()
+
+    def _apply(self):
+        f = self.factors
+        self.model.scale(f["walk"], f["left"], f["right"], f["stride"] if self.stride else 1.0)
 
     def report(self):
         return {"walk_factor": round(self.factors["walk"], 4),
                 "left_factor": round(self.factors["left"], 4),
                 "right_factor": round(self.factors["right"], 4),
+                "stride_factor": round(self.factors["stride"], 4),
                 "updates": dict(self.updates), "rejected": self.rejected}
 
 
@@ -444,8 +482,9 @@ class _Tracker:
         near where it was on the old one. True when rebuilt."""
         if self._rounding is None:
             return False
-        (_, l0, r0), (_, l1, r1) = self._rounded_at, self.model._scale
-        if abs(l1 / l0 - 1.0) < 0.1 and abs(r1 / r0 - 1.0) < 0.1:
+        (_, l0, r0, s0), (_, l1, r1, s1) = self._rounded_at, self.model._scale
+        # the turning radius: stride / turn, each side
+        if abs(l0 * s1 / (l1 * s0) - 1.0) < 0.1 and abs(r0 * s1 / (r1 * s0) - 1.0) < 0.1:
             return False
         was = self._ref_progress
         self._round()
@@ -665,7 +704,7 @@ class HorizonTracker(_Tracker):
         self._parity0 = None    # which tripod's half a plan's first step is (clock_phase)
         self.heading_floor_rad = math.radians(heading_floor_deg)
         self.model = model or GaitModel()
-        self.learner = RateEstimator(self.model) if learn else None
+        self.learner = RateEstimator(self.model, stride=corner_search) if learn else None
         self._reference(round_corners, turn_margin, uturn_margin, lower=turn_heights,
                         max_taper_rad=taper_rad)
         self.switch_cost = switch_cost

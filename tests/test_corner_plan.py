@@ -69,7 +69,11 @@ def test_the_windows_do_not_depend_on_the_point_count(model):
     assert len(a.path.segments) == len(b.path.segments) == 2
     assert len(a.corners.windows) == len(b.corners.windows) >= 1
     for wa, wb in zip(a.corners.windows, b.corners.windows):
-        assert wa == pytest.approx(wb, abs=1e-6)
+        assert wa[:7] == pytest.approx(wb[:7], abs=1e-6)
+        # the turns inside (height, angle, arc radius): what its bound is taken from
+        assert len(wa[7]) == len(wb[7])
+        for ea, eb in zip(wa[7], wb[7]):
+            assert ea[:2] == pytest.approx(eb[:2], abs=1e-6) and ea[2] == eb[2]
 
 
 def test_no_window_where_the_robot_hardly_turns_or_the_path_is_gentle(model):

@@ -200,23 +200,100 @@ PERTURBED = {"models": {"one_w": {"coeffs": [0.0187, 0.5412, 59.181], "unit": "m
 
 def _goal_bound(name, path, cal=None):
     """(bound m, turning radius m at the path's height) on `cal`'s gait rates (default:
-    the shipped calibration's); the bound is None on a path without one."""
-    from sorx import calibration, trackers
+    the shipped calibration's); the bound is None on a path without one. The radius
+    is the one of the side the path turns to (turning.turning_radius_m: a left
+    turn's forward distance over its turn): the goals' corners and U-turns turn
+    left; the square's and the 30 deg corners' sides alternate (both sides' mean)."""
+    from sorx import calibration, trackers, turning
     z = path.at(0.0)[3] * 1000.0
     model = trackers.model_for(cal or calibration.load()).at_height(z)
     r_turn = S.turning_radius_m(model)
     if name.startswith("corner") and name[6:].isdigit():
-        return S.turning_bound_m(model, "corner", angle_deg=float(name[6:])), r_turn
+        r_turn = turning.turning_radius_m(model, z, 1)
+        return turning.corner_bound_m(r_turn, math.radians(float(name[6:]))), r_turn
     if name.startswith("uturn_r"):
-        return S.turning_bound_m(model, "uturn", radius_m=float(name[7:])), r_turn
+        r_turn = turning.turning_radius_m(model, z, 1)
+        return turning.uturn_bound_m(r_turn, float(name[7:])), r_turn
     if name in ("corners30_140", "square"):
         return S.turning_bound_m(model, "corner", angle_deg=30.0 if name != "square"
                                  else 90.0), r_turn
     return None, r_turn
 
 
+def twin_radius_m(height_mm, side, seed, cycles=9, robot=None):
+    """The twin's own turning circle: the radius of the circle fitted (least squares)
+    through the body centre at the start of each of `cycles` + 1 clock phases of a
+    turn (after one to settle) at this height, seed and side: what the robot does,
+    beside what its calibration says (turning.turning_radius_m)."""
+    from sorx import gaits
+    from sorx.sim2d.twin import Twin
+    tw = Twin(seed=seed, robot=robot)
+    tw.core.set_gait(gaits.gait_id("left" if side > 0 else "right"), height_mm)
+    tw.run(tw.cal.phase_s)
+    pts = []
+    for _ in range(cycles + 1):
+        pts.append(tw.body.pose()[:2])
+        tw.run(tw.cal.phase_s)
+    return _circle_radius(pts)
+
+
+def _circle_radius(pts):
+    """The radius of the least-squares circle through the points (Kasa's fit)."""
+    n = len(pts)
+    mx, my = sum(p[0] for p in pts) / n, sum(p[1] for p in pts) / n
+    u = [(p[0] - mx, p[1] - my) for p in pts]
+    suu, svv = sum(a * a for a, _ in u), sum(b * b for _, b in u)
+    suv = sum(a * b for a, b in u)
+    ru = sum(a ** 3 + a * b * b for a, b in u) / 2
+    rv = sum(b ** 3 + b * a * a for a, b in u) / 2
+    det = suu * svv - suv * suv
+    uc, vc = (ru * svv - suv * rv) / det, (suu * rv - suv * ru) / det
+    return math.sqrt(uc * uc + vc * vc + (suu + svv) / n)
+
+
+def _twin_bound(name, path, seed):
+    """The goal's bound at the twin's own turning circle (twin_radius_m) for the
+    seed, and that radius; None for a path without a bound."""
+    if not (name.startswith("corner") and name[6:].isdigit() or name.startswith("uturn_r")):
+        return None
+    from sorx import turning
+    r = twin_radius_m(path.at(0.0)[3] * 1000.0, 1, seed)
+    if name.startswith("corner"):
+        return turning.corner_bound_m(r, math.radians(float(name[6:]))), r
+    return turning.uturn_bound_m(r, float(name[7:])), r
+
+
+def fitted_calibration(out_dir, seed=0, heights_mm=(128, 130, 132, 134, 136, 138, 140, 142)):
+    """The calibration a user fits to the PERTURBED robot, by the commands the docs
+    give (robot-calibrate.md): `sorx sim extension-test --robot`, `sorx model fit`,
+    `sorx --calibration FIT sim gait-rates --robot` (at heights the fitted robot
+    walks at: below 128 mm it hardly moves), `sorx model fit --gait-rates`; its
+    path (written under out_dir, reused when there)."""
+    import json
+    import subprocess
+    from sorx import calibration
+    final = os.path.join(out_dir, "fitted.json")
+    if os.path.exists(final):
+        return final
+    robot = os.path.join(out_dir, "perturbed_robot.json")
+    with open(robot, "w") as f:
+        json.dump(calibration.load(overrides=PERTURBED).data, f)
+    cli = [sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..",
+                                        "tests", "tree_import.py"), "-m", "sorx.desktop.cli"]
+    ext, first = os.path.join(out_dir, "ext.csv"), os.path.join(out_dir, "fitted0.json")
+    rates = os.path.join(out_dir, "rates.json")
+    for args in (["sim", "extension-test", "--seed", str(seed), "--robot", robot, "--out", ext],
+                 ["model", "fit", ext, "--out", first],
+                 ["--calibration", first, "sim", "gait-rates", "--robot", robot, "--seed",
+                  str(seed), "--cycles", "3", "--heights",
+                  ",".join(str(h) for h in heights_mm), "--out", rates],
+                 ["model", "fit", ext, "--gait-rates", rates, "--out", final]):
+        subprocess.run(cli + args, check=True, stdout=subprocess.DEVNULL)
+    return final
+
+
 def one_goal(job):
-    name, tracker, seed, robot = job
+    name, tracker, seed, robot = job[:4]
     from sorx import calibration
     factories = dict((g[0], g[1]) for g in GOALS)
     path = factories[name]() if name in factories else make_path(name)
@@ -229,6 +306,8 @@ def one_goal(job):
             data = copy.deepcopy(calibration.load().data)
             data["gait_rates"] = experiments.gait_rates(cycles=2, robot=rob)
             cal = calibration.Calibration(data)
+        elif robot == "perturbed+fitted":      # job[4]: fitted_calibration's file
+            cal = calibration.load(job[4])
     name_, opts = tracker_and_options(tracker)
     made = []
     r = closed_loop.run(path=path, tracker=name_, seed=seed, cal=cal, robot=rob,
@@ -258,17 +337,31 @@ def _peak(ref, path, n=1000):
     return max(paths.nearest(path, *ref.at(ref.length * k / n)[:2])[0] for k in range(n + 1))
 
 
-def goals(trackers, seeds, n_jobs, names=None):
+ROBOTS = ("shipped", "perturbed", "perturbed+rates", "perturbed+fitted")
+
+
+def _twin_bound_job(a):
+    name, seed = a
+    return _twin_bound(name, dict((g[0], g[1]) for g in GOALS)[name](), seed)
+
+
+def goals(trackers, seeds, n_jobs, names=None, fit_dir=None):
     goal_list = [g for g in GOALS if names is None or g[0] in names]
     robots = [n for n in ("square", "smooth1") if names is None or n in names]
     jobs = [(g[0], t, s, "shipped") for g in goal_list for t in trackers for s in seeds]
-    jobs += [(n, t, s, rb) for n in robots for t in trackers for s in seeds
-             for rb in ("shipped", "perturbed", "perturbed+rates")]
+    fitted = None
+    if robots:
+        import tempfile
+        fitted = fitted_calibration(fit_dir or tempfile.mkdtemp(prefix="sorx-fit-"))
+    jobs += [(n, t, s, rb, fitted) for n in robots for t in trackers for s in seeds
+             for rb in ROBOTS]
     bounded = [g[0] for g in goal_list if g[2] == "bound"]
     with ProcessPoolExecutor(n_jobs) as ex:
         gait_bounds = ex.map(gait_bound, bounded)
+        twin = ex.map(_twin_bound_job, [(n, s) for n in bounded for s in seeds])
         rows = list(ex.map(one_goal, jobs))
         gait_bounds = dict(zip(bounded, gait_bounds))
+        twin = dict(zip([(n, s) for n in bounded for s in seeds], twin))
     print("gait bound: the least peak of a robot that moves only as the gait model's half "
           "phases do (turning.gait_bound_m); each peak's ratio to it after the '/'")
     print("%-14s %-12s %15s  %s" % ("path", "goal", "bound m (R m)", "  ".join(
@@ -300,15 +393,26 @@ def goals(trackers, seeds, n_jobs, names=None):
                             "%.3f (%.3f)" % (b, r_turn)) + "  ".join(cells)
         if kind == "bound":
             line += "  gait bound %.3f (%.2fx)" % (gait_bounds[name], gait_bounds[name] / b)
+            line += "; the twin's own R by seed %s, bound %s" % (
+                "/".join("%.3f" % twin[(name, sd)][1] for sd in seeds),
+                "/".join("%.3f" % twin[(name, sd)][0] for sd in seeds))
+            for t in trackers:
+                rs = dict((r["seed"], r["max_m"] or 0.0) for r in rows if r["name"] == name
+                          and r["tracker"] == t and r["robot"] == "shipped")
+                line += "; %s peak / own bound %s" % (t, "/".join(
+                    "%.2fx" % (rs[sd] / twin[(name, sd)][0]) if twin[(name, sd)][0] > 0
+                    else "-" for sd in seeds))
         print(line)
-    print("a robot with extension +10 %, bending -15 % (mean / peak distance m, ends; "
-          "'perturbed+rates' is planned with gait rates fitted on it, its own turning "
-          "radius and bound in brackets; the goal: within 1.2x of the shipped robot's):")
+    print("a robot with extension +10 %%, bending -15 %% (mean / peak distance m, ends; "
+          "'perturbed+rates' is planned with gait rates measured on it, 'perturbed+fitted' "
+          "with a calibration fitted to it (fitted_calibration: %s), each with its own "
+          "turning radius and bound in brackets; the goal: within 1.2x of the shipped "
+          "robot's):" % fitted)
     for n in robots:
         for t in trackers:
             out = []
             ref = None
-            for rb in ("shipped", "perturbed", "perturbed+rates"):
+            for rb in ROBOTS:
                 rs = [r for r in rows if r["name"] == n and r["tracker"] == t and
                       r["robot"] == rb]
                 mean = sum(r["mean_m"] or 0 for r in rs) / len(rs)
@@ -317,7 +421,7 @@ def goals(trackers, seeds, n_jobs, names=None):
                 cell = "%s %.3f / %.3f %d/%d" % (rb, mean, peak, ends, len(rs))
                 if rb == "shipped":
                     ref = (mean, peak)
-                elif rb == "perturbed+rates":
+                elif rb in ("perturbed+rates", "perturbed+fitted"):
                     own = rs[0]
                     cell += " (R %.3f%s) %.2fx / %.2fx of shipped%s" % (
                         own["own_radius_m"], "" if own["own_bound_m"] is None else
@@ -444,6 +548,9 @@ def main():
                     help="--goals: only these (e.g. corner90,uturn_r0.3,square)")
     ap.add_argument("--drawn", type=int, default=0,
                     help="N drawn corners and U-turns on robots with perturbed legs")
+    ap.add_argument("--fit-dir", default=None,
+                    help="--goals: where the calibration fitted to the perturbed robot is "
+                         "written (and reused from; default: a new temporary directory)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--trackers", default="corridor,horizon,pursuit")
@@ -459,7 +566,7 @@ def main():
         return
     if a.goals:
         goals(a.trackers.split(","), [int(s) for s in a.seeds.split(",")], a.jobs,
-              None if a.goal_names is None else a.goal_names.split(","))
+              None if a.goal_names is None else a.goal_names.split(","), a.fit_dir)
         return
     opts = {k: float(v) for k, v in (o.split("=", 1) for o in a.opt)}
     cases = [c for c in CASES if a.families is None or c[0] in a.families.split(",")]
