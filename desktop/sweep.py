@@ -194,6 +194,7 @@ def run_one(run):
     from sorx import calibration, paths
     from sorx.sim2d import closed_loop
     from sorx.sim2d import params as _params
+    from sorx import trackers
     from sorx.trackers import CORRIDOR_M
     row = {"run_id": run_id(run), "error": ""}
     row.update({k: v for k, v in run.items() if not k.startswith("_")})
@@ -215,7 +216,7 @@ def run_one(run):
             opts["end_rule"] = run["end_rule"]
         if "end_tolerance" in run:
             opts["end_tolerance_m"] = run["end_tolerance"]
-        r = closed_loop.run(run.get("scenario"), path, run.get("tracker", "horizon"),
+        r = closed_loop.run(run.get("scenario"), path, run.get("tracker", trackers.DEFAULT),
                             run.get("seed", 0), run.get("start_heading", 0.0),
                             run.get("corridor", CORRIDOR_M), max_time_s=run.get("max_time"),
                             params=twin or None, tracker_options=opts or None, robot=robot)

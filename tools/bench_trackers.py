@@ -11,13 +11,19 @@ best wall time of --rounds, as real-time factors, and the ratio to 20 mm).
     python tools/bench_trackers.py --density [--rounds 3] [--trackers horizon]
 
 --goals: issue 24's goals: single corners of 30-150 deg and U-turns of r 0.15 / 0.3 m
-against the turning bound (peak <= 1.3x; beside it the gait-aware bound,
-turning.gait_bound_m, and the peak's ratio to that), smooth paths at 122/132/142 mm and a spiral
-(mean <= 0.04 m), 30 deg corners at 140 mm (mean <= 0.05 m); and a robot whose legs
-differ (extension +10 %, bending -15 %) with the shipped calibration and with gait
-rates measured on it, on the square and a smooth path.
+against the turning bound at the calibration's radius of the side they turn to
+(peak <= 1.3x; beside it the gait-aware bound, turning.gait_bound_m, and the
+peak's ratio to that; and the twin's own turning circle by seed, twin_radius_m, the
+bound at it and each peak's ratio to that), smooth paths at 122/132/142 mm and a
+spiral (mean <= 0.04 m), 30 deg corners at 140 mm (mean <= 0.05 m); and a robot
+whose legs differ (extension +10 %, bending -15 %) with the shipped calibration,
+with gait rates measured on it, and with a calibration fitted to it
+(fitted_calibration: the extension test, model fit and gait rates, written to
+--fit-dir and reused from there), on the square and a smooth path (goal names
+square, smooth1).
 
-    python tools/bench_trackers.py --goals [--seeds 0,1] [--jobs 2] [--goal-names corner90,uturn_r0.3]
+    python tools/bench_trackers.py --goals [--seeds 0,1] [--jobs 2] [--goal-names corner90,uturn_r0.3,square]
+        [--fit-dir DIR]
 
 --drawn N: N drawn sharp corners (90-150 deg) and U-turns (r 0.15-0.3 m), either
 way, at 122-142 mm, on robots whose legs' extension and bending are each off by up
