@@ -55,7 +55,8 @@ class CornerPlanner:
                  cell_m=0.008, max_nodes=4000, retry_nodes=1000, band_m=0.05,
                  heading_m=0.3, switch_m=0.02, step_m=0.005, lead_m=0.6, exit_m=0.25,
                  converge_m=0.02, max_depth=200,
-                 ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0), turn_stretch=1.0):
+                 ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0), turn_stretch=1.0,
+                 relearn=False):
         """A window for each corner and tight arc whose turning radius is at most
         max_radius_m (where the robot hardly turns there is nothing to plan).
         States within cell_m and of the same heading and half are one. A search
@@ -70,7 +71,9 @@ class CornerPlanner:
         the leg and ends exit_m after it rejoins. A turning half phase is planned to
         go turn_stretch times (and `observed` times: the tracker's measure of the
         robot's own) as far as the model says: room for a robot that turns on a
-        wider circle than its model."""
+        wider circle than its model. With relearn, each window is planned at the
+        turning circle the model's learned factors give (refresh, _bound) rather
+        than the one it had when the planner was made."""
         self.path = path
         self.model = model
         self.min_angle_rad, self.max_radius_m = min_angle_rad, max_radius_m
@@ -79,6 +82,7 @@ class CornerPlanner:
         self.step_m, self.lead_m, self.exit_m = step_m, lead_m, exit_m
         self.converge_m, self.max_depth, self.ladder = converge_m, max_depth, ladder
         self.turn_stretch = turn_stretch
+        self.relearn = relearn
         self.observed = 1.0     # the robot's turning way over the model's (set by the caller)
         self.windows = self._windows(path)
         self.refresh()
@@ -219,11 +223,11 @@ class CornerPlanner:
         index = self.path.index()
         lo, hi = w[2], w[3]
         prev = self._plan
-        if self._moved():
+        if self.relearn and self._moved():
             # planned at the turning circle learned so far (the search's reference
             # and its ladder's bound)
             self.refresh()
-        self._p0 = max(self._bound(w), 0.01)
+        self._p0 = max(self._bound(w) if self.relearn else w[6], 0.01)
 
         def near(px, py):
             d2, s, _, _, _ = index.nearest(px, py, lo, hi)

@@ -163,8 +163,8 @@ class RateEstimator:
     walk's (on the twin a robot that walks 4 % less than its calibration goes 6 %
     less forward in a turning cycle), so a robot on a first corner, with no turn
     seen yet, is planned on a circle nearer its own. It is always measured and
-    reported; the model is scaled by it only with `stride` (the corner search's
-    tracker: docs/trackers.md gives the figures)."""
+    reported; the model is scaled by it only with `stride` (HorizonTracker's
+    learn_stride: docs/trackers.md gives the figures both ways)."""
 
     def __init__(self, model, gain=0.3, lo=0.4, hi=2.5, outlier=3.0, min_turn_deg=2.0,
                  stride=False):
@@ -684,7 +684,10 @@ class HorizonTracker(_Tracker):
     the corner's exit, for the least peak; replanned every half phase on the gait
     clock (_corner_on_clock). Elsewhere the plans above decide. The search plans
     its turning half phases as long as the robot's own, measured once a half phase
-    (_observe_turn; turn_way_gain 0: the model's).
+    (_observe_turn; turn_way_gain 0: the model's). With learn_stride the model's
+    turning stride is the learned one (RateEstimator) and each window is planned
+    at the circle learned so far (off by default: docs/trackers.md gives the
+    figures both ways).
 
     With turn_heights (the default) the body goes down where the path turns and the
     robot cannot at the path's height (sorx.turn_heights), as with pursuit."""
@@ -696,7 +699,7 @@ class HorizonTracker(_Tracker):
                  s_turns=None,
                  heading_floor_deg=4.0, clock_phase=False, plan_frac=0.3, corner_search=False,
                  corner_options=None, turn_heights=True, turn_way_lo=0.8, turn_way_gain=0.3,
-                 **common):
+                 learn_stride=False, **common):
         _Tracker.__init__(self, path, **common)
         self.clock_phase = clock_phase
         self.plan_frac = plan_frac
@@ -704,7 +707,7 @@ class HorizonTracker(_Tracker):
         self._parity0 = None    # which tripod's half a plan's first step is (clock_phase)
         self.heading_floor_rad = math.radians(heading_floor_deg)
         self.model = model or GaitModel()
-        self.learner = RateEstimator(self.model, stride=corner_search) if learn else None
+        self.learner = RateEstimator(self.model, stride=learn_stride) if learn else None
         self._reference(round_corners, turn_margin, uturn_margin, lower=turn_heights,
                         max_taper_rad=taper_rad)
         self.switch_cost = switch_cost
@@ -719,6 +722,8 @@ class HorizonTracker(_Tracker):
         self._auto_s = s_turns is None
         self.horizon_cycles = horizon_cycles
         self._plans(self.reference is not self.path if s_turns is None else s_turns)
+        if learn_stride:
+            corner_options = dict(corner_options or {}, relearn=True)
         self.corners = corner_plan.CornerPlanner(self.turn_path, self.model,
                                                  **(corner_options or {})) \
             if corner_search else None

@@ -92,7 +92,7 @@ def test_no_stream_of_poses_moves_the_stride_out_of_bounds_or_far(poses):
 def test_the_corner_search_plans_a_window_at_the_learned_circle():
     model = _model()
     path = S.hairpin(leg_m=1.0, radius_m=0.3, name="u")
-    planner = corner_plan.CornerPlanner(path, model)
+    planner = corner_plan.CornerPlanner(path, model, relearn=True)
     (w,) = planner.windows
     r = turning.turning_radius_m(model, 132.0, 1)
     assert planner._bound(w) == pytest.approx(r - 0.3)
