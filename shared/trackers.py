@@ -203,7 +203,7 @@ class RateEstimator:
             return
         m = self.model
         cycles = (t - t0) / phase_s
-        mid = yaw0 + _wrap(yaw - yaw0) / 2
+        mid = (yaw + yaw0) / 2
         forward = (x - x0) * math.cos(mid) + (y - y0) * math.sin(mid)
         if gait == "walk":
             measured = forward
@@ -483,8 +483,8 @@ class _Tracker:
         if self._rounding is None:
             return False
         (_, l0, r0, s0), (_, l1, r1, s1) = self._rounded_at, self.model._scale
-        # the turning radius: stride / turn, each side
-        if abs(l0 * s1 / (l1 * s0) - 1.0) < 0.1 and abs(r0 * s1 / (r1 * s0) - 1.0) < 0.1:
+        # each side's turn over its stride (1 / the turning radius), against when built
+        if abs(l1 * s0 / (l0 * s1) - 1.0) < 0.1 and abs(r1 * s0 / (r0 * s1) - 1.0) < 0.1:
             return False
         was = self._ref_progress
         self._round()

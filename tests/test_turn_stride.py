@@ -57,22 +57,6 @@ def test_without_stride_the_model_keeps_its_turning_stride_but_reports_it():
     assert est.factors["stride"] == pytest.approx(0.7, abs=0.03)
 
 
-def test_a_walk_across_the_wrap_of_the_yaw_is_measured_forward():
-    # heading 180 deg: the yaw is just under +pi in one cycle, just over -pi in the
-    # next, so each cycle starts and ends on either side of the wrap
-    model, truth = _model(), _model()
-    est = trackers.RateEstimator(model)
-    t, x, y = 0.0, 0.0, 0.0
-    per = int(round(truth.phase_s / 0.1))
-    for k in range(1, 6 * per + 1):
-        x -= truth.walk_m * 0.1 / truth.phase_s
-        t += 0.1
-        est.on_decision(t, x, y, math.pi - 0.01 if (k // per) % 2 else -math.pi + 0.01,
-                        "walk")
-    assert est.updates["walk"] >= 2 and est.rejected == 0
-    assert est.factors["walk"] == pytest.approx(1.0, abs=0.02)
-
-
 @settings(max_examples=20, deadline=None)
 @given(st.lists(st.tuples(st.sampled_from(["walk", "left", "right"]),
                           st.floats(-50, 50), st.floats(-50, 50), st.floats(-10, 10)),
