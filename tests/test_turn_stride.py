@@ -4,7 +4,6 @@ factor until a turning cycle has measured it, bounded as the other factors; the
 corner search plans each window at the circle learned so far (its ladder's bound
 and its reference). Cheap: on the gait model, no twin (tools/bench_trackers.py
 --goals / --drawn print the figures on the twin)."""
-import math
 
 import pytest
 from hypothesis import given, settings, strategies as st
