@@ -9,7 +9,18 @@ import math
 
 
 class UnreachableError(ValueError):
-    """A target outside what a model (or pose) can reach; the message names the interval."""
+    """A target outside what a model (or pose) can reach; the message names the interval.
+    It is formatted from `values` when read (str), not when raised: a board's set-gait
+    turns it into a reason code and never reads it, and formatting its floats is most of
+    an unreachable set-gait's cost there."""
+
+    def __init__(self, fmt, values=None):
+        super().__init__(fmt, values)    # (both: a copy made from args formats the same)
+        self.fmt = fmt
+        self.values = values
+
+    def __str__(self):
+        return self.fmt if self.values is None else self.fmt % self.values
 
 
 def _polyval(coeffs, x):
@@ -101,8 +112,8 @@ class PressureModel:
         """Output at pressure p; p outside the valid range is refused."""
         if not self.p_min_kpa <= p_kpa <= self.p_max_kpa:
             raise UnreachableError(
-                "model %s: pressure %.3f kPa is outside its valid range [%g, %g] kPa"
-                % (self.name, p_kpa, self.p_min_kpa, self.p_max_kpa))
+                "model %s: pressure %.3f kPa is outside its valid range [%g, %g] kPa",
+                (self.name, p_kpa, self.p_min_kpa, self.p_max_kpa))
         return self(p_kpa)
 
     def reachable(self):
@@ -112,9 +123,9 @@ class PressureModel:
     def refuse(self, y):
         return UnreachableError(
             "model %s: target %s %s is outside the reachable interval [%.3f, %.3f] %s "
-            "(pressure range [%g, %g] kPa)"
-            % (self.name, "%.3f" % y if y == y else "NaN", self.unit, self.y_min,
-               self.y_max, self.unit, self.p_min_kpa, self.p_max_kpa))
+            "(pressure range [%g, %g] kPa)",
+            (self.name, "%.3f" % y if y == y else "NaN", self.unit, self.y_min,
+             self.y_max, self.unit, self.p_min_kpa, self.p_max_kpa))
 
     def inverse(self, y):
         """The pressure (kPa) in the valid range that gives y.

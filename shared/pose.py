@@ -91,7 +91,7 @@ def _mean_diff(cal, height_mm, roll_rad, roll_model):
     if not math.isfinite(roll_rad):
         raise ValueError("roll must be a finite number, got %r" % (roll_rad,))
     if not -0.5 < roll_rad < 0.5:
-        raise UnreachableError("roll %.3f rad is outside (-0.5, 0.5) rad" % roll_rad)
+        raise UnreachableError("roll %.3f rad is outside (-0.5, 0.5) rad", (roll_rad,))
     if roll_model == PUBLISHED:
         return height_mm - cal.l0_mm, (cal.body_width_mm / 2.0) * math.tan(roll_rad)
     return height_mm / math.cos(roll_rad) - cal.l0_mm, cal.body_width_mm * math.tan(roll_rad)
@@ -169,8 +169,8 @@ def _invert(cal, side, length_mm, height_mm, roll_rad, tripod):
         lo, hi = height_range_mm(cal, tripod)
         raise UnreachableError(
             "height %.1f mm, roll %.3f rad is unreachable for tripod %s: leg %d needs "
-            "%.2f mm (%s). Reachable height at roll 0: [%.1f, %.1f] mm"
-            % (height_mm, roll_rad, tripod, leg, length_mm, e, lo, hi))
+            "%.2f mm (%s). Reachable height at roll 0: [%.1f, %.1f] mm",
+            (height_mm, roll_rad, tripod, leg, length_mm, e, lo, hi))
 
 
 def height_range_mm(cal, tripod="A"):
