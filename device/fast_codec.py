@@ -15,7 +15,7 @@ fall back to the core's reference functions.
 """
 import micropython
 
-from sorx.protocol import _CRC
+from sorx.protocol import _CRC, VERSION
 
 _SOURCE = """
 @micropython.viper
@@ -177,11 +177,100 @@ def ring_read(ring: int, buf, n: int, limit: int) -> int:
             g = 0
     h[1] = g
     return n
+
+@micropython.viper
+def unframe(raw, n: int, out, cap: int, lens) -> int:
+    '''sorx.protocol.unframe (the reference): COBS of raw[0:n] into out (at most cap
+    bytes), then the body's length, CRC, version and type checked, in one call: the
+    body's length, or -1 to -6 (BAD_COBS, TOO_LONG, TOO_SHORT, BAD_CRC, BAD_VERSION,
+    UNKNOWN).'''
+    r = ptr8(raw)
+    o = ptr8(out)
+    i = 0
+    j = 0
+    while i < n:
+        code = r[i]
+        i += 1
+        end = i + code - 1
+        if end > n:
+            return -1
+        while i < end:
+            if j >= cap:
+                return -2
+            o[j] = r[i]
+            j += 1
+            i += 1
+        if code != 0xFF and i < n:
+            if j >= cap:
+                return -2
+            o[j] = 0
+            j += 1
+    if j < 8:
+        return -3
+    t = ptr16(_CRC)
+    c = 0xFFFF
+    m = j - 2
+    for k in range(m):
+        c = ((c << 8) & 0xFFFF) ^ t[((c >> 8) ^ o[k]) & 0xFF]
+    if c != (o[m] | (o[m + 1] << 8)):
+        return -4
+    if o[0] != _VERSION_:
+        return -5
+    plen = ptr8(lens)[o[3]]
+    if plen == 0xFF or plen != j - 8:
+        return -6
+    return j
+
+
+@micropython.viper
+def finish(body, n_payload: int, msg_type: int, seq: int, session: int, wire) -> int:
+    '''sorx.protocol.Encoder.finish (the reference) in one call: the header into
+    body[0:6], the CRC after the payload, and the whole as COBS into wire after a
+    leading 0x00; the wire length.'''
+    b = ptr8(body)
+    b[0] = _VERSION_
+    b[1] = seq & 0xFF
+    b[2] = (seq >> 8) & 0xFF
+    b[3] = msg_type
+    b[4] = session & 0xFF
+    b[5] = (session >> 8) & 0xFF
+    n = 6 + n_payload
+    t = ptr16(_CRC)
+    c = 0xFFFF
+    for k in range(n):
+        c = ((c << 8) & 0xFFFF) ^ t[((c >> 8) ^ b[k]) & 0xFF]
+    b[n] = c & 0xFF
+    b[n + 1] = (c >> 8) & 0xFF
+    n += 2
+    o = ptr8(wire)
+    o[0] = 0
+    code_at = 1
+    code = 1
+    j = 2
+    for i in range(n):
+        x = b[i]
+        if x == 0:
+            o[code_at] = code
+            code_at = j
+            j += 1
+            code = 1
+        else:
+            o[j] = x
+            j += 1
+            code += 1
+            if code == 0xFF:
+                o[code_at] = code
+                code_at = j
+                j += 1
+                code = 1
+    o[code_at] = code
+    o[j] = 0
+    return j + 1
 """
 
 _g = {"micropython": micropython, "_CRC": _CRC}
 try:
-    exec(_SOURCE, _g)
+    exec(_SOURCE.replace("_VERSION_", "%d" % VERSION), _g)
 except Exception as e:  # noqa: BLE001 - no native emitter on this port
     raise ImportError("no viper here: %s" % (e,))
 crc16 = _g["crc16"]
@@ -191,6 +280,8 @@ scan = _g["scan"]
 put_i24s = _g["put_i24s"]
 bits = _g["bits"]
 bits2 = _g["bits2"]
+unframe = _g["unframe"]
+finish = _g["finish"]
 poll_read = _g["poll_read"]
 ring_read = _g["ring_read"]
 del _g, _SOURCE

@@ -171,8 +171,13 @@ class Encoder:
         self.put_i24s = getattr(codec, "put_i24s", put_i24s)
         self.bits = getattr(codec, "bits", bits)
         self.bits2 = getattr(codec, "bits2", bits2)
+        # the codec's whole finish in one call, where it has one (the same as this one's)
+        self._finish = getattr(codec, "finish", None)
 
     def finish(self, msg_type, seq, n_payload, session=0):
+        f = self._finish
+        if f is not None:
+            return f(self.body, n_payload, msg_type, seq, session, self.wire)
         b = self.body
         b[0] = VERSION
         b[1] = seq & 0xFF                    # (the u16s in place: a tick sends frames)
@@ -240,6 +245,42 @@ def cobs_decode(raw, n, out, cap):
     return j
 
 
+# a type's payload length (PAYLOAD_LEN) by type byte, 0xFF for no such type: unframe's table
+LENS = bytearray(b"\xff" * 256)
+for _t, _n in PAYLOAD_LEN.items():
+    LENS[_t] = _n
+del _t, _n
+
+# unframe's refusals
+BAD_COBS = const(-1)
+TOO_LONG = const(-2)
+TOO_SHORT = const(-3)
+BAD_CRC = const(-4)
+BAD_VERSION = const(-5)
+UNKNOWN = const(-6)
+
+
+def unframe(raw, n, out, cap, lens):
+    """A frame's body from its COBS raw[0:n] (no 0x00 in it) into out (at most cap
+    bytes), checked: its length, or why it is refused (BAD_COBS, TOO_LONG, TOO_SHORT,
+    BAD_CRC, BAD_VERSION, UNKNOWN: a type whose lens[type] is 0xFF or another length)."""
+    j = cobs_decode(raw, n, out, cap)
+    if j == -1:
+        return BAD_COBS
+    if j < 0:
+        return TOO_LONG
+    if j < HEADER + 2:
+        return TOO_SHORT
+    if crc16(out, j - 2, 0xFFFF) != out[j - 2] | (out[j - 1] << 8):
+        return BAD_CRC
+    if out[0] != VERSION:
+        return BAD_VERSION
+    plen = lens[out[3]]
+    if plen == 0xFF or plen != j - HEADER - 2:
+        return UNKNOWN
+    return j
+
+
 def scan(buf, i, n, raw, k, cap):
     """Copy buf[i:] into raw[k:] (never past raw[cap - 1]) up to the first 0x00 or n:
     returns that 0x00's index, or n. Every byte before it is copied or, past cap, not."""
@@ -260,8 +301,7 @@ class Decoder:
     valid until the next feed)."""
 
     def __init__(self, codec=None):
-        self._crc = crc16 if codec is None else codec.crc16
-        self._cobs = cobs_decode if codec is None else codec.cobs_decode
+        self._unframe = unframe if codec is None else codec.unframe
         self._scan = scan if codec is None else codec.scan
         self.raw = bytearray(MAX_WIRE)
         self.body = bytearray(MAX_BODY)       # a frame's body, decoded in place ...
@@ -336,30 +376,24 @@ class Decoder:
 
     def _decode(self, n):
         out = self.body
-        j = self._cobs(self.raw, n, out, MAX_BODY)
-        if j == -1:
-            self.bad_cobs = (self.bad_cobs + 1) & _WRAP
-            return ERROR
+        j = self._unframe(self.raw, n, out, MAX_BODY, LENS)
         if j < 0:
-            self.too_long = (self.too_long + 1) & _WRAP
+            if j == BAD_COBS:
+                self.bad_cobs = (self.bad_cobs + 1) & _WRAP
+            elif j == TOO_LONG:
+                self.too_long = (self.too_long + 1) & _WRAP
+            elif j == TOO_SHORT:
+                self.too_short = (self.too_short + 1) & _WRAP
+            elif j == BAD_CRC:
+                self.bad_crc = (self.bad_crc + 1) & _WRAP
+            elif j == BAD_VERSION:
+                self.bad_version = (self.bad_version + 1) & _WRAP
+            else:
+                self.unknown = (self.unknown + 1) & _WRAP
             return ERROR
-        if j < HEADER + 2:
-            self.too_short = (self.too_short + 1) & _WRAP
-            return ERROR
-        if self._crc(out, j - 2, 0xFFFF) != out[j - 2] | (out[j - 1] << 8):
-            self.bad_crc = (self.bad_crc + 1) & _WRAP
-            return ERROR
-        if out[0] != VERSION:
-            self.bad_version = (self.bad_version + 1) & _WRAP
-            return ERROR
-        t = out[3]
-        plen = PAYLOAD_LEN.get(t, -1)
-        if plen < 0 or plen != j - HEADER - 2:
-            self.unknown = (self.unknown + 1) & _WRAP
-            return ERROR
-        self.msg_type = t
+        self.msg_type = out[3]
         self.seq = out[1] | (out[2] << 8)
         self.session = out[4] | (out[5] << 8)
-        self.n_payload = plen
+        self.n_payload = j - HEADER - 2
         self.frames = (self.frames + 1) & _WRAP
         return FRAME

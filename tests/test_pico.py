@@ -254,6 +254,9 @@ a = bytearray(310)
 b = bytearray(310)
 da = bytearray(310)
 db = bytearray(310)
+enc = P.Encoder()
+wire = bytearray(P.MAX_WIRE)
+seen = {}                     # unframe's results met: a body (0) and each refusal
 runs = bad = 0
 for t in range(40):
     n = random.randint(0, 300 if t % 4 == 0 else 110)
@@ -305,8 +308,39 @@ for t in range(40):
         k = read(uctypes.addressof(ring), da, n0, limit)
         got.append((k, bytes(da[n0:k]), struct.unpack_from('<HH', ring, 6)))
     bad += got[0] != got[1] or got[0] != (n0 + len(want), bytes(want), (q, p))
+    # a frame's finish in one call (header, CRC, COBS), against the Encoder's own
+    ty = random.choice((P.ACK, P.NACK, P.TELEMETRY, P.SET_GAIT, P.HEARTBEAT, 0x7F))
+    pl = P.PAYLOAD_LEN.get(ty, 3) if t % 3 else random.randint(0, P.MAX_PAYLOAD)
+    sq, se = random.getrandbits(16), random.getrandbits(16)
+    for i in range(pl):
+        enc.body[P.HEADER + i] = src[i]
+    fb = bytearray(enc.body)
+    wa = enc.finish(ty, sq, pl, se)
+    wb = F.finish(fb, pl, ty, sq, se, wire)
+    bad += wa != wb or enc.wire[:wa] != wire[:wb] or enc.body != fb
+    # unframe (COBS, the checks): that frame, a bit flipped, another version, noise
+    raw = bytearray(enc.wire[1:wa - 1])
+    if t % 5 == 1:
+        k = random.randrange(len(raw))
+        raw[k] = (raw[k] ^ (1 << random.randrange(8))) or 1
+    elif t % 5 == 2:
+        fb[0] ^= 0x40
+        c = P.crc16(fb, P.HEADER + pl, 0xFFFF)
+        fb[P.HEADER + pl], fb[P.HEADER + pl + 1] = c & 0xFF, c >> 8
+        raw = bytearray(wire[1:P.cobs_encode(fb, P.HEADER + pl + 2, wire, 1) - 1])
+    elif t % 5 == 3:
+        raw = bytearray(random.randint(1, 255) for _ in range(random.randint(0, 9 + t)))
+    cap = random.choice((P.MAX_BODY, P.MAX_BODY, 9))
+    ua = F.unframe(raw, len(raw), da, cap, P.LENS)
+    ub = P.unframe(raw, len(raw), db, cap, P.LENS)
+    bad += ua != ub or (ua > 0 and da[:ua] != db[:ub])
+    seen[ua if ua < 0 else 0] = 1
     runs += 1
-print('CODEC-CHECK', runs, bad)
+for raw in (b'\x02\x05', b'\x09\x01'):       # too short, a code past the end
+    ua = F.unframe(raw, len(raw), da, P.MAX_BODY, P.LENS)
+    bad += ua != P.unframe(raw, len(raw), db, P.MAX_BODY, P.LENS)
+    seen[ua] = 1
+print('CODEC-CHECK', runs, bad, ''.join(str(k) for k in sorted(seen)))
 """
 
 
@@ -329,7 +363,7 @@ def _at_the_repl(pico, script, tag):
 @pytest.mark.xdist_group("pico")   # the module's one booted board, in order
 def test_the_boards_viper_codec_equals_the_cores_on_random_inputs(pico):
     words, out = _at_the_repl(pico, CODEC_CHECK, "CODEC-CHECK")
-    assert words == ["40", "0"], out[-600:]
+    assert words == ["40", "0", "-6-5-4-3-2-10"], out[-600:]
 
 
 # device/fast_sensors.py's viper ageing and conversion against ADS1115.age and
