@@ -76,8 +76,8 @@ LOOP_FAULT_NAMES = ("none", "input", "command", "sensors", "control", "actuators
 _WRAP = const(0xFFFFFFF)  # counters wrap at 2**28: always a small int
 RX_MAX = const(1024)      # host bytes read a tick: more than a Pico's USB buffers hold
 CMD_QUEUE = const(8)      # commands waiting to run; one runs a tick
-_SLOT = const(10)         # a queued command: type, seq u16, session u16, payload (5)
-_SLOT_PAYLOAD = const(5)
+_SLOT = const(10)         # a queued command: seq u16, type, session u16, payload (5),
+_SLOT_PAYLOAD = const(5)  # as the frame's body holds them from its second byte (one copy)
 HEAP_EVERY = const(10)    # telemetry frames between two samples of the free heap, at most
 COLLECT_EVERY = const(20)  # queued commands run between two collections, at most
 
@@ -135,7 +135,7 @@ class Firmware:
         self._q_n = 0
         self._p = bytearray(_SLOT_PAYLOAD)            # the running command's payload
         # views made once, so that a command is queued and taken with a slice copy each
-        self._rx_payload = memoryview(self.decoder.payload)[:_SLOT_PAYLOAD]
+        self._rx_slot = memoryview(self.decoder.body)[1:1 + _SLOT]
         qv = memoryview(self._q)
         self._slot_payload = [qv[j * _SLOT + 5:(j + 1) * _SLOT] for j in range(CMD_QUEUE)]
         self._cur_type = 0
@@ -288,17 +288,9 @@ class Firmware:
             self._q_head = (self._q_head + 1) % CMD_QUEUE
             self._q_n -= 1
         k = ((self._q_head + self._q_n) % CMD_QUEUE) * _SLOT
-        q[k] = t
-        s = d.seq
-        q[k + 1] = s & 0xFF
-        q[k + 2] = s >> 8
-        s = d.session
-        q[k + 3] = s & 0xFF
-        q[k + 4] = s >> 8
-        n = d.n_payload
-        q[k + 5:k + 5 + _SLOT_PAYLOAD] = self._rx_payload   # (one copy, no allocation)
-        for i in range(n, _SLOT_PAYLOAD):
-            q[k + 5 + i] = 0
+        q[k:k + _SLOT] = self._rx_slot        # (one copy, no allocation)
+        for i in range(d.n_payload, _SLOT_PAYLOAD):
+            q[k + 5 + i] = 0                  # (past a short payload: its CRC)
         self._q_n += 1
 
     def _drop_queue(self):
@@ -339,9 +331,9 @@ class Firmware:
         k = self._q_head * _SLOT
         self._q_head = (self._q_head + 1) % CMD_QUEUE
         self._q_n -= 1
-        t = q[k]
+        t = q[k + 2]
         self._cur_type = t
-        self._cur_seq = q[k + 1] | (q[k + 2] << 8)
+        self._cur_seq = q[k] | (q[k + 1] << 8)
         p = self._p
         p[0:_SLOT_PAYLOAD] = self._slot_payload[k // _SLOT]
         if self.stopped:

@@ -365,10 +365,19 @@ class Decoder:
             if self.overflow:
                 self.overflow = 0
                 self.too_long = (self.too_long + 1) & _WRAP
-            elif k and self._decode(k) == FRAME:
-                self.n_raw = 0
-                self.result = FRAME
-                return i
+            elif k:
+                out = self.body               # (_decode, inlined)
+                j = self._unframe(raw, k, out, MAX_BODY, LENS)
+                if j > 0:
+                    self.msg_type = out[3]
+                    self.seq = out[1] | (out[2] << 8)
+                    self.session = out[4] | (out[5] << 8)
+                    self.n_payload = j - HEADER - 2
+                    self.frames = (self.frames + 1) & _WRAP
+                    self.n_raw = 0
+                    self.result = FRAME
+                    return i
+                self._refused(j)
             k = 0
         self.n_raw = k
         self.result = NONE
@@ -378,18 +387,7 @@ class Decoder:
         out = self.body
         j = self._unframe(self.raw, n, out, MAX_BODY, LENS)
         if j < 0:
-            if j == BAD_COBS:
-                self.bad_cobs = (self.bad_cobs + 1) & _WRAP
-            elif j == TOO_LONG:
-                self.too_long = (self.too_long + 1) & _WRAP
-            elif j == TOO_SHORT:
-                self.too_short = (self.too_short + 1) & _WRAP
-            elif j == BAD_CRC:
-                self.bad_crc = (self.bad_crc + 1) & _WRAP
-            elif j == BAD_VERSION:
-                self.bad_version = (self.bad_version + 1) & _WRAP
-            else:
-                self.unknown = (self.unknown + 1) & _WRAP
+            self._refused(j)
             return ERROR
         self.msg_type = out[3]
         self.seq = out[1] | (out[2] << 8)
@@ -397,3 +395,18 @@ class Decoder:
         self.n_payload = j - HEADER - 2
         self.frames = (self.frames + 1) & _WRAP
         return FRAME
+
+    def _refused(self, j):
+        """unframe's refusal j counted."""
+        if j == BAD_COBS:
+            self.bad_cobs = (self.bad_cobs + 1) & _WRAP
+        elif j == TOO_LONG:
+            self.too_long = (self.too_long + 1) & _WRAP
+        elif j == TOO_SHORT:
+            self.too_short = (self.too_short + 1) & _WRAP
+        elif j == BAD_CRC:
+            self.bad_crc = (self.bad_crc + 1) & _WRAP
+        elif j == BAD_VERSION:
+            self.bad_version = (self.bad_version + 1) & _WRAP
+        else:
+            self.unknown = (self.unknown + 1) & _WRAP
