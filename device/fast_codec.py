@@ -15,7 +15,7 @@ fall back to the core's reference functions.
 """
 import micropython
 
-from sorx.protocol import _CRC, VERSION
+from sorx.protocol import _CRC
 
 _SOURCE = """
 @micropython.viper
@@ -179,11 +179,10 @@ def ring_read(ring: int, buf, n: int, limit: int) -> int:
     return n
 
 @micropython.viper
-def unframe(raw, n: int, out, cap: int, lens) -> int:
+def unframe(raw, n: int, out, cap: int) -> int:
     '''sorx.protocol.unframe (the reference): COBS of raw[0:n] into out (at most cap
-    bytes), then the body's length, CRC, version and type checked, in one call: the
-    body's length, or -1 to -6 (BAD_COBS, TOO_LONG, TOO_SHORT, BAD_CRC, BAD_VERSION,
-    UNKNOWN).'''
+    bytes) and the body's length and CRC checked, in one call: the body's length, or
+    -1 to -4 (BAD_COBS, TOO_LONG, TOO_SHORT, BAD_CRC).'''
     r = ptr8(raw)
     o = ptr8(out)
     i = 0
@@ -214,21 +213,15 @@ def unframe(raw, n: int, out, cap: int, lens) -> int:
         c = ((c << 8) & 0xFFFF) ^ t[((c >> 8) ^ o[k]) & 0xFF]
     if c != (o[m] | (o[m + 1] << 8)):
         return -4
-    if o[0] != _VERSION_:
-        return -5
-    plen = ptr8(lens)[o[3]]
-    if plen == 0xFF or plen != j - 8:
-        return -6
     return j
 
 
 @micropython.viper
 def finish(body, n_payload: int, msg_type: int, seq: int, session: int, wire) -> int:
     '''sorx.protocol.Encoder.finish (the reference) in one call: the header into
-    body[0:6], the CRC after the payload, and the whole as COBS into wire after a
-    leading 0x00; the wire length.'''
+    body[1:6] (body[0], the version, the Encoder wrote once), the CRC after the payload,
+    and the whole as COBS into wire after a leading 0x00; the wire length.'''
     b = ptr8(body)
-    b[0] = _VERSION_
     b[1] = seq & 0xFF
     b[2] = (seq >> 8) & 0xFF
     b[3] = msg_type
@@ -270,7 +263,7 @@ def finish(body, n_payload: int, msg_type: int, seq: int, session: int, wire) ->
 
 _g = {"micropython": micropython, "_CRC": _CRC}
 try:
-    exec(_SOURCE.replace("_VERSION_", "%d" % VERSION), _g)
+    exec(_SOURCE, _g)
 except Exception as e:  # noqa: BLE001 - no native emitter on this port
     raise ImportError("no viper here: %s" % (e,))
 crc16 = _g["crc16"]

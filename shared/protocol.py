@@ -163,6 +163,7 @@ class Encoder:
 
     def __init__(self, codec=None, wire=None):
         self.body = bytearray(MAX_BODY)
+        self.body[0] = VERSION
         self.wire = bytearray(MAX_WIRE) if wire is None else wire   # one may be shared
         self.payload_at = HEADER
         self._crc = crc16 if codec is None else codec.crc16
@@ -245,7 +246,7 @@ def cobs_decode(raw, n, out, cap):
     return j
 
 
-# a type's payload length (PAYLOAD_LEN) by type byte, 0xFF for no such type: unframe's table
+# a type's payload length (PAYLOAD_LEN) by type byte, 0xFF for no such type
 LENS = bytearray(b"\xff" * 256)
 for _t, _n in PAYLOAD_LEN.items():
     LENS[_t] = _n
@@ -256,14 +257,12 @@ BAD_COBS = const(-1)
 TOO_LONG = const(-2)
 TOO_SHORT = const(-3)
 BAD_CRC = const(-4)
-BAD_VERSION = const(-5)
-UNKNOWN = const(-6)
 
 
-def unframe(raw, n, out, cap, lens):
+def unframe(raw, n, out, cap):
     """A frame's body from its COBS raw[0:n] (no 0x00 in it) into out (at most cap
-    bytes), checked: its length, or why it is refused (BAD_COBS, TOO_LONG, TOO_SHORT,
-    BAD_CRC, BAD_VERSION, UNKNOWN: a type whose lens[type] is 0xFF or another length)."""
+    bytes), its length and CRC checked: its length, or why it is refused (BAD_COBS,
+    TOO_LONG, TOO_SHORT, BAD_CRC)."""
     j = cobs_decode(raw, n, out, cap)
     if j == -1:
         return BAD_COBS
@@ -273,11 +272,6 @@ def unframe(raw, n, out, cap, lens):
         return TOO_SHORT
     if crc16(out, j - 2, 0xFFFF) != out[j - 2] | (out[j - 1] << 8):
         return BAD_CRC
-    if out[0] != VERSION:
-        return BAD_VERSION
-    plen = lens[out[3]]
-    if plen == 0xFF or plen != j - HEADER - 2:
-        return UNKNOWN
     return j
 
 
@@ -367,8 +361,8 @@ class Decoder:
                 self.too_long = (self.too_long + 1) & _WRAP
             elif k:
                 out = self.body               # (_decode, inlined)
-                j = self._unframe(raw, k, out, MAX_BODY, LENS)
-                if j > 0:
+                j = self._unframe(raw, k, out, MAX_BODY)
+                if j > 0 and out[0] == VERSION and LENS[out[3]] == j - HEADER - 2:
                     self.msg_type = out[3]
                     self.seq = out[1] | (out[2] << 8)
                     self.session = out[4] | (out[5] << 8)
@@ -377,7 +371,7 @@ class Decoder:
                     self.n_raw = 0
                     self.result = FRAME
                     return i
-                self._refused(j)
+                self._refused(j, out)
             k = 0
         self.n_raw = k
         self.result = NONE
@@ -385,9 +379,9 @@ class Decoder:
 
     def _decode(self, n):
         out = self.body
-        j = self._unframe(self.raw, n, out, MAX_BODY, LENS)
-        if j < 0:
-            self._refused(j)
+        j = self._unframe(self.raw, n, out, MAX_BODY)
+        if j < 0 or out[0] != VERSION or LENS[out[3]] != j - HEADER - 2:
+            self._refused(j, out)
             return ERROR
         self.msg_type = out[3]
         self.seq = out[1] | (out[2] << 8)
@@ -396,8 +390,9 @@ class Decoder:
         self.frames = (self.frames + 1) & _WRAP
         return FRAME
 
-    def _refused(self, j):
-        """unframe's refusal j counted."""
+    def _refused(self, j, out):
+        """A refused frame counted: unframe's refusal j, else its body's version or
+        its type (unknown, or with another payload length)."""
         if j == BAD_COBS:
             self.bad_cobs = (self.bad_cobs + 1) & _WRAP
         elif j == TOO_LONG:
@@ -406,7 +401,7 @@ class Decoder:
             self.too_short = (self.too_short + 1) & _WRAP
         elif j == BAD_CRC:
             self.bad_crc = (self.bad_crc + 1) & _WRAP
-        elif j == BAD_VERSION:
+        elif out[0] != VERSION:
             self.bad_version = (self.bad_version + 1) & _WRAP
         else:
             self.unknown = (self.unknown + 1) & _WRAP

@@ -318,7 +318,7 @@ for t in range(40):
     wa = enc.finish(ty, sq, pl, se)
     wb = F.finish(fb, pl, ty, sq, se, wire)
     bad += wa != wb or enc.wire[:wa] != wire[:wb] or enc.body != fb
-    # unframe (COBS, the checks): that frame, a bit flipped, another version, noise
+    # unframe (COBS, length, CRC): that frame, a bit flipped, another version, noise
     raw = bytearray(enc.wire[1:wa - 1])
     if t % 5 == 1:
         k = random.randrange(len(raw))
@@ -331,14 +331,14 @@ for t in range(40):
     elif t % 5 == 3:
         raw = bytearray(random.randint(1, 255) for _ in range(random.randint(0, 9 + t)))
     cap = random.choice((P.MAX_BODY, P.MAX_BODY, 9))
-    ua = F.unframe(raw, len(raw), da, cap, P.LENS)
-    ub = P.unframe(raw, len(raw), db, cap, P.LENS)
+    ua = F.unframe(raw, len(raw), da, cap)
+    ub = P.unframe(raw, len(raw), db, cap)
     bad += ua != ub or (ua > 0 and da[:ua] != db[:ub])
     seen[ua if ua < 0 else 0] = 1
     runs += 1
 for raw in (b'\x02\x05', b'\x09\x01'):       # too short, a code past the end
-    ua = F.unframe(raw, len(raw), da, P.MAX_BODY, P.LENS)
-    bad += ua != P.unframe(raw, len(raw), db, P.MAX_BODY, P.LENS)
+    ua = F.unframe(raw, len(raw), da, P.MAX_BODY)
+    bad += ua != P.unframe(raw, len(raw), db, P.MAX_BODY)
     seen[ua] = 1
 print('CODEC-CHECK', runs, bad, ''.join(str(k) for k in sorted(seen)))
 """
@@ -363,7 +363,7 @@ def _at_the_repl(pico, script, tag):
 @pytest.mark.xdist_group("pico")   # the module's one booted board, in order
 def test_the_boards_viper_codec_equals_the_cores_on_random_inputs(pico):
     words, out = _at_the_repl(pico, CODEC_CHECK, "CODEC-CHECK")
-    assert words == ["40", "0", "-6-5-4-3-2-10"], out[-600:]
+    assert words == ["40", "0", "-4-3-2-10"], out[-600:]
 
 
 # device/fast_sensors.py's viper ageing and conversion against ADS1115.age and
