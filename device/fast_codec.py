@@ -214,51 +214,6 @@ def unframe(raw, n: int, out, cap: int) -> int:
     if c != (o[m] | (o[m + 1] << 8)):
         return -4
     return j
-
-
-@micropython.viper
-def finish(body, n_payload: int, msg_type: int, seq: int, session: int, wire) -> int:
-    '''sorx.protocol.Encoder.finish (the reference) in one call: the header into
-    body[1:6] (body[0], the version, the Encoder wrote once), the CRC after the payload,
-    and the whole as COBS into wire after a leading 0x00; the wire length.'''
-    b = ptr8(body)
-    b[1] = seq & 0xFF
-    b[2] = (seq >> 8) & 0xFF
-    b[3] = msg_type
-    b[4] = session & 0xFF
-    b[5] = (session >> 8) & 0xFF
-    n = 6 + n_payload
-    t = ptr16(_CRC)
-    c = 0xFFFF
-    for k in range(n):
-        c = ((c << 8) & 0xFFFF) ^ t[((c >> 8) ^ b[k]) & 0xFF]
-    b[n] = c & 0xFF
-    b[n + 1] = (c >> 8) & 0xFF
-    n += 2
-    o = ptr8(wire)
-    o[0] = 0
-    code_at = 1
-    code = 1
-    j = 2
-    for i in range(n):
-        x = b[i]
-        if x == 0:
-            o[code_at] = code
-            code_at = j
-            j += 1
-            code = 1
-        else:
-            o[j] = x
-            j += 1
-            code += 1
-            if code == 0xFF:
-                o[code_at] = code
-                code_at = j
-                j += 1
-                code = 1
-    o[code_at] = code
-    o[j] = 0
-    return j + 1
 """
 
 _g = {"micropython": micropython, "_CRC": _CRC}
@@ -274,7 +229,6 @@ put_i24s = _g["put_i24s"]
 bits = _g["bits"]
 bits2 = _g["bits2"]
 unframe = _g["unframe"]
-finish = _g["finish"]
 poll_read = _g["poll_read"]
 ring_read = _g["ring_read"]
 del _g, _SOURCE

@@ -12,9 +12,10 @@ The decoder takes bytes one at a time into preallocated buffers, allocates nothi
 and never raises: a bad CRC, a frame too short or too long, a bad COBS code, another
 protocol version or an unknown type is counted and dropped, and decoding carries on
 with the next delimiter. Encoders write into a caller's preallocated buffer and
-return the length. `crc16`, `cobs_encode`, `cobs_decode` and `scan` here are the
-reference implementations; an Encoder or Decoder given a `codec` (an object with the
-same four functions, e.g. a board's machine-code ones, device/fast_codec.py) calls its instead
+return the length. `crc16`, `cobs_encode`, `unframe` (COBS and CRC of a frame in) and
+`scan` here are the reference implementations; an Encoder or Decoder given a `codec` (an
+object with the same functions, e.g. a board's machine-code ones, device/fast_codec.py)
+calls its instead
 (and an Encoder its `put_i24s` and `bits`, a payload's packers, where it has them). Integers are assembled from bytes so that no value leaves a small
 int (signed values are 24-bit: +/-8.3 MPa is plenty for pressures in Pa).
 """
@@ -163,7 +164,6 @@ class Encoder:
 
     def __init__(self, codec=None, wire=None):
         self.body = bytearray(MAX_BODY)
-        self.body[0] = VERSION
         self.wire = bytearray(MAX_WIRE) if wire is None else wire   # one may be shared
         self.payload_at = HEADER
         self._crc = crc16 if codec is None else codec.crc16
@@ -172,13 +172,8 @@ class Encoder:
         self.put_i24s = getattr(codec, "put_i24s", put_i24s)
         self.bits = getattr(codec, "bits", bits)
         self.bits2 = getattr(codec, "bits2", bits2)
-        # the codec's whole finish in one call, where it has one (the same as this one's)
-        self._finish = getattr(codec, "finish", None)
 
     def finish(self, msg_type, seq, n_payload, session=0):
-        f = self._finish
-        if f is not None:
-            return f(self.body, n_payload, msg_type, seq, session, self.wire)
         b = self.body
         b[0] = VERSION
         b[1] = seq & 0xFF                    # (the u16s in place: a tick sends frames)

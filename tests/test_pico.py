@@ -308,17 +308,13 @@ for t in range(40):
         k = read(uctypes.addressof(ring), da, n0, limit)
         got.append((k, bytes(da[n0:k]), struct.unpack_from('<HH', ring, 6)))
     bad += got[0] != got[1] or got[0] != (n0 + len(want), bytes(want), (q, p))
-    # a frame's finish in one call (header, CRC, COBS), against the Encoder's own
+    # unframe (COBS, length, CRC): a frame, a bit flipped, another version, noise
     ty = random.choice((P.ACK, P.NACK, P.TELEMETRY, P.SET_GAIT, P.HEARTBEAT, 0x7F))
     pl = P.PAYLOAD_LEN.get(ty, 3) if t % 3 else random.randint(0, P.MAX_PAYLOAD)
-    sq, se = random.getrandbits(16), random.getrandbits(16)
     for i in range(pl):
         enc.body[P.HEADER + i] = src[i]
+    wa = enc.finish(ty, random.getrandbits(16), pl, random.getrandbits(16))
     fb = bytearray(enc.body)
-    wa = enc.finish(ty, sq, pl, se)
-    wb = F.finish(fb, pl, ty, sq, se, wire)
-    bad += wa != wb or enc.wire[:wa] != wire[:wb] or enc.body != fb
-    # unframe (COBS, length, CRC): that frame, a bit flipped, another version, noise
     raw = bytearray(enc.wire[1:wa - 1])
     if t % 5 == 1:
         k = random.randrange(len(raw))
