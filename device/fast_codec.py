@@ -177,6 +177,43 @@ def ring_read(ring: int, buf, n: int, limit: int) -> int:
             g = 0
     h[1] = g
     return n
+
+@micropython.viper
+def unframe(raw, n: int, out, cap: int) -> int:
+    '''sorx.protocol.unframe (the reference): COBS of raw[0:n] into out (at most cap
+    bytes) and the body's length and CRC checked, in one call: the body's length, or
+    -1 to -4 (BAD_COBS, TOO_LONG, TOO_SHORT, BAD_CRC).'''
+    r = ptr8(raw)
+    o = ptr8(out)
+    i = 0
+    j = 0
+    while i < n:
+        code = r[i]
+        i += 1
+        end = i + code - 1
+        if end > n:
+            return -1
+        while i < end:
+            if j >= cap:
+                return -2
+            o[j] = r[i]
+            j += 1
+            i += 1
+        if code != 0xFF and i < n:
+            if j >= cap:
+                return -2
+            o[j] = 0
+            j += 1
+    if j < 8:
+        return -3
+    t = ptr16(_CRC)
+    c = 0xFFFF
+    m = j - 2
+    for k in range(m):
+        c = ((c << 8) & 0xFFFF) ^ t[((c >> 8) ^ o[k]) & 0xFF]
+    if c != (o[m] | (o[m + 1] << 8)):
+        return -4
+    return j
 """
 
 _g = {"micropython": micropython, "_CRC": _CRC}
@@ -191,6 +228,7 @@ scan = _g["scan"]
 put_i24s = _g["put_i24s"]
 bits = _g["bits"]
 bits2 = _g["bits2"]
+unframe = _g["unframe"]
 poll_read = _g["poll_read"]
 ring_read = _g["ring_read"]
 del _g, _SOURCE

@@ -12,9 +12,10 @@ The decoder takes bytes one at a time into preallocated buffers, allocates nothi
 and never raises: a bad CRC, a frame too short or too long, a bad COBS code, another
 protocol version or an unknown type is counted and dropped, and decoding carries on
 with the next delimiter. Encoders write into a caller's preallocated buffer and
-return the length. `crc16`, `cobs_encode`, `cobs_decode` and `scan` here are the
-reference implementations; an Encoder or Decoder given a `codec` (an object with the
-same four functions, e.g. a board's machine-code ones, device/fast_codec.py) calls its instead
+return the length. `crc16`, `cobs_encode`, `unframe` (COBS and CRC of a frame in) and
+`scan` here are the reference implementations; an Encoder or Decoder given a `codec` (an
+object with the same functions, e.g. a board's machine-code ones, device/fast_codec.py)
+calls its instead
 (and an Encoder its `put_i24s` and `bits`, a payload's packers, where it has them). Integers are assembled from bytes so that no value leaves a small
 int (signed values are 24-bit: +/-8.3 MPa is plenty for pressures in Pa).
 """
@@ -241,6 +242,35 @@ def cobs_decode(raw, n, out, cap):
     return j
 
 
+# a type's payload length (PAYLOAD_LEN) by type byte, 0xFF for no such type
+LENS = bytearray(b"\xff" * 256)
+for _t, _n in PAYLOAD_LEN.items():
+    LENS[_t] = _n
+del _t, _n
+
+# unframe's refusals
+BAD_COBS = const(-1)
+TOO_LONG = const(-2)
+TOO_SHORT = const(-3)
+BAD_CRC = const(-4)
+
+
+def unframe(raw, n, out, cap):
+    """A frame's body from its COBS raw[0:n] (no 0x00 in it) into out (at most cap
+    bytes), its length and CRC checked: its length, or why it is refused (BAD_COBS,
+    TOO_LONG, TOO_SHORT, BAD_CRC)."""
+    j = cobs_decode(raw, n, out, cap)
+    if j == -1:
+        return BAD_COBS
+    if j < 0:
+        return TOO_LONG
+    if j < HEADER + 2:
+        return TOO_SHORT
+    if crc16(out, j - 2, 0xFFFF) != out[j - 2] | (out[j - 1] << 8):
+        return BAD_CRC
+    return j
+
+
 def scan(buf, i, n, raw, k, cap):
     """Copy buf[i:] into raw[k:] (never past raw[cap - 1]) up to the first 0x00 or n:
     returns that 0x00's index, or n. Every byte before it is copied or, past cap, not."""
@@ -261,8 +291,7 @@ class Decoder:
     valid until the next feed)."""
 
     def __init__(self, codec=None):
-        self._crc = crc16 if codec is None else codec.crc16
-        self._cobs = cobs_decode if codec is None else codec.cobs_decode
+        self._unframe = unframe if codec is None else codec.unframe
         self._scan = scan if codec is None else codec.scan
         self.raw = bytearray(MAX_WIRE)
         self.body = bytearray(MAX_BODY)       # a frame's body, decoded in place ...
@@ -326,10 +355,19 @@ class Decoder:
             if self.overflow:
                 self.overflow = 0
                 self.too_long = (self.too_long + 1) & _WRAP
-            elif k and self._decode(k) == FRAME:
-                self.n_raw = 0
-                self.result = FRAME
-                return i
+            elif k:
+                out = self.body               # (_decode, inlined)
+                j = self._unframe(raw, k, out, MAX_BODY)
+                if j > 0 and out[0] == VERSION and LENS[out[3]] == j - HEADER - 2:
+                    self.msg_type = out[3]
+                    self.seq = out[1] | (out[2] << 8)
+                    self.session = out[4] | (out[5] << 8)
+                    self.n_payload = j - HEADER - 2
+                    self.frames = (self.frames + 1) & _WRAP
+                    self.n_raw = 0
+                    self.result = FRAME
+                    return i
+                self._refused(j, out)
             k = 0
         self.n_raw = k
         self.result = NONE
@@ -337,30 +375,29 @@ class Decoder:
 
     def _decode(self, n):
         out = self.body
-        j = self._cobs(self.raw, n, out, MAX_BODY)
-        if j == -1:
-            self.bad_cobs = (self.bad_cobs + 1) & _WRAP
+        j = self._unframe(self.raw, n, out, MAX_BODY)
+        if j < 0 or out[0] != VERSION or LENS[out[3]] != j - HEADER - 2:
+            self._refused(j, out)
             return ERROR
-        if j < 0:
-            self.too_long = (self.too_long + 1) & _WRAP
-            return ERROR
-        if j < HEADER + 2:
-            self.too_short = (self.too_short + 1) & _WRAP
-            return ERROR
-        if self._crc(out, j - 2, 0xFFFF) != out[j - 2] | (out[j - 1] << 8):
-            self.bad_crc = (self.bad_crc + 1) & _WRAP
-            return ERROR
-        if out[0] != VERSION:
-            self.bad_version = (self.bad_version + 1) & _WRAP
-            return ERROR
-        t = out[3]
-        plen = PAYLOAD_LEN.get(t, -1)
-        if plen < 0 or plen != j - HEADER - 2:
-            self.unknown = (self.unknown + 1) & _WRAP
-            return ERROR
-        self.msg_type = t
+        self.msg_type = out[3]
         self.seq = out[1] | (out[2] << 8)
         self.session = out[4] | (out[5] << 8)
-        self.n_payload = plen
+        self.n_payload = j - HEADER - 2
         self.frames = (self.frames + 1) & _WRAP
         return FRAME
+
+    def _refused(self, j, out):
+        """A refused frame counted: unframe's refusal j, else its body's version or
+        its type (unknown, or with another payload length)."""
+        if j == BAD_COBS:
+            self.bad_cobs = (self.bad_cobs + 1) & _WRAP
+        elif j == TOO_LONG:
+            self.too_long = (self.too_long + 1) & _WRAP
+        elif j == TOO_SHORT:
+            self.too_short = (self.too_short + 1) & _WRAP
+        elif j == BAD_CRC:
+            self.bad_crc = (self.bad_crc + 1) & _WRAP
+        elif out[0] != VERSION:
+            self.bad_version = (self.bad_version + 1) & _WRAP
+        else:
+            self.unknown = (self.unknown + 1) & _WRAP
