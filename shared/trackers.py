@@ -4,7 +4,8 @@ The three trackers take the same inputs (``on_pose``) and give the same output
 (``decide`` -> a Decision: gait, desired body height, why), and are chosen by name:
 
 * ``corridor``: the paper's method. Inside the corridor walk; outside its right
-  boundary turn left until the centre crosses the path; outside the left, right.
+  boundary turn left until the centre crosses the path; outside the left, right;
+  heading back into the path at CORRIDOR_RETURN_RAD or more, walk straight in.
 * ``horizon``: anticipates. Every decision it searches gait plans over a finite
   horizon (turn left or right for 1..N half phases, then walk; or walk on) with a
   kinematic model of the gaits (distance and turn per cycle), scores each by the
@@ -32,6 +33,13 @@ _isfinite = math.isfinite
 
 PHASE_S = 6.6          # the paper's clock phase (s): calibration.json's gait.phase_s
 CORRIDOR_M = 0.05      # the paper's corridor (m): every default corridor is this one
+# the heading into the path at which the corridor tracker stops turning back and walks
+# in: the paper gives none. Its rule without one (turn until the centre crosses the
+# path) crosses at a steeper heading each time; an ideal robot at the paper's gait
+# figures gives a line d1 of 0.063 m so, the paper's robot 0.029. 10 deg is the bound
+# that gives the line's d1 (fitted: 0.032 +/- 0.021 m on the twin, seeds 0-4), and the
+# curve's d2 it predicts is the paper's (tools/twin_gaps.py --d1; docs/twin.md)
+CORRIDOR_RETURN_RAD = math.radians(10)
 
 GAIT_OF = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT, STOP: gaits.VENT}
 
@@ -530,10 +538,11 @@ class CorridorTracker(_Tracker):
     """The paper's rule, on the true signed distance (a robot past a corner is not on
     the path), with the return turn bounded: once heading into the path at
     max_return_rad or more it walks straight in instead of turning on (without the
-    bound it circles a path that curves away as fast as it turns)."""
+    bound each return crosses the path steeper than the last, and it circles a path
+    that curves away as fast as it turns; CORRIDOR_RETURN_RAD says why 10 deg)."""
     name = "corridor"
 
-    def __init__(self, path, max_return_rad=math.radians(60), **common):
+    def __init__(self, path, max_return_rad=CORRIDOR_RETURN_RAD, **common):
         _Tracker.__init__(self, path, **common)
         self.max_return_rad = max_return_rad
 

@@ -115,12 +115,16 @@ def _per_m(results):
 
 @pytest.fixture(scope="module")
 def paper_runs():
+    """The paper's runs with the default tracker and with the paper's rule as its text
+    gives it: the corridor tracker with no bound on its return (the tracker's default
+    bound, trackers.CORRIDOR_RETURN_RAD, is identified from the paper's d1)."""
     out = {}
     for tracker in ("corridor", trackers.DEFAULT):
+        options = {"max_return_rad": float("inf")} if tracker == "corridor" else None
         for scenario, heading in (("line", 0), ("line", 15), ("line", -15), ("arc", 0)):
             for seed in SEEDS:
                 r = closed_loop.run(scenario, tracker=tracker, seed=seed,
-                                    start_heading_deg=heading)
+                                    start_heading_deg=heading, tracker_options=options)
                 out.setdefault((scenario, tracker), []).append(r)
     return out
 

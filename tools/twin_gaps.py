@@ -19,6 +19,23 @@ where a fill of ch5 to 33 kPa ends (true, after 3 s) and the step response's mea
 over the tube's drop and the pump's pulsation (the fit's other values); and on which
 seeds the board latches a sensor fault on ch5's reading drifting down 0.3 kPa/s
 while it holds 33 kPa (tests/test_redteam.py's seed 0), by sensor noise.
+
+    python tools/twin_gaps.py --d1 [--seeds 0,1] [--profiles fit]
+
+prints what moves the line's d1 with the corridor tracker (Table IV pools every
+sample of the starts 0 and +/-15 deg): first an ideal robot (a unicycle that walks
+24.5 mm/s, turns 10 deg a cycle at half that speed, with no legs, latency or noise)
+driven by the same tracker, with and without the paper's drift (the robot reached the
+corridor's edge after 1.2 m of its straight start, about 0.64 deg a cycle), by the
+paper's rule as its text gives it (no bound on the return) and with the return
+bounded (max_return_rad); then the twin with that bound, and (at the tracker's
+default bound) the mocap's latency and noise, the feet's grip, the robot's asymmetry
+and the passive bend each moved.
+
+    python tools/twin_gaps.py --h2 [--seeds 0,1] [--profiles fit]
+
+prints what moves the var-height run's peak error h2 (and d3): the tube's drop, the
+leg's lag and play, the sensor's noise and the pump's pulsation each moved.
 """
 import argparse
 import os
@@ -76,14 +93,126 @@ def default_check(seeds):
                   % (prof, noise, got))
 
 
+def pooled_d1(runs):
+    """Every sample of every run pooled, as Table IV pools them: (mean, std) m."""
+    xs = [x for r in runs for x in r]
+    m = sum(xs) / len(xs)
+    return m, (sum((x - m) ** 2 for x in xs) / len(xs)) ** 0.5
+
+
+def unicycle_line(start_heading_deg, drift_deg_cycle=0.0, walk_mm_s=24.5,
+                  turn_deg_cycle=10.0, turn_speed=0.5, phase_s=6.6, dt_s=0.1,
+                  **tracker_options):
+    """The line's |x| samples (10 Hz) of an ideal robot driven by the shipped corridor
+    tracker: it walks walk_mm_s, turns turn_deg_cycle a cycle at turn_speed of that
+    speed, drifts drift_deg_cycle (left +) walking, and obeys each decision at once."""
+    import math
+    from sorx import scenarios, trackers
+    path = scenarios.SCENARIOS["line"]()
+    x, y, yaw = scenarios.start_pose(path, start_heading_deg)
+    trk = trackers.make("corridor", path, end_rule="paper", **tracker_options)
+    w = math.radians(turn_deg_cycle) / phase_s
+    drift = math.radians(drift_deg_cycle) / phase_s
+    v = walk_mm_s / 1000.0
+    out, t = [], 0.0
+    while t < 600.0:
+        trk.on_pose(t, x, y, yaw)
+        d = trk.decide(t)
+        if d.reason in trackers.TERMINAL:
+            break
+        out.append(abs(d.projection.signed))
+        g = d.gait
+        speed, rate = (v, drift) if g == "walk" else (v * turn_speed, w if g == "left" else -w)
+        for _ in range(10):
+            yaw += rate * dt_s / 10
+            x += speed * math.cos(yaw) * dt_s / 10
+            y += speed * math.sin(yaw) * dt_s / 10
+        t += dt_s
+    return out
+
+
+def twin_line(p, seeds, **tracker_options):
+    runs = []
+    for seed in seeds:
+        for heading in (0.0, 15.0, -15.0):
+            r = closed_loop.run("line", tracker="corridor", seed=seed,
+                                start_heading_deg=heading, params=p,
+                                tracker_options=dict(tracker_options, end_rule="paper"))
+            runs.append([abs(e[1]) for e in r["_trace"]["e"]])
+    return runs
+
+
+def d1_study(profiles, seeds):
+    import math
+    print("ideal robot, the corridor tracker (line d1, starts 0/+15/-15 deg, m; "
+          "paper 0.029 +/- 0.019):")
+    for drift in (0.0, -0.64):
+        for speed in (0.5, 1.0):
+            for turn in (10.0, 20.0):
+                runs = [unicycle_line(h, drift, turn_deg_cycle=turn, turn_speed=speed,
+                                      max_return_rad=float("inf"))
+                        for h in (0.0, 15.0, -15.0)]
+                each = " / ".join("%.3f" % pooled_d1([r])[0] for r in runs)
+                print("  drift %+.2f deg/cycle, turning %2.0f deg/cycle at %.1f of the "
+                      "speed, no return bound: %.4f +/- %.4f (each start %s)" % (
+                          (drift, turn, speed) + pooled_d1(runs) + (each,)))
+    for deg in (60.0, 30.0, 20.0, 15.0, 10.0):
+        runs = [unicycle_line(h, -0.64, max_return_rad=math.radians(deg))
+                for h in (0.0, 15.0, -15.0)]
+        print("  drift -0.64 deg/cycle, 10 deg/cycle at 0.5 of the speed, max_return_rad "
+              "%2.0f deg: %.4f +/- %.4f" % ((deg,) + pooled_d1(runs)))
+    moves = (("mocap_latency_s", (0.1, 0.3)), ("mocap_noise_mm", (2.0,)),
+             ("friction", (0.5, 0.8)), ("side_stride_bias", (-0.02, 0.02)),
+             ("passive_bend", (0.0, 0.5)))
+    for prof in profiles:
+        p = params.profile(prof)
+        print("%s, the corridor tracker (line d1 m, seeds %s):" % (
+            prof, ",".join(map(str, seeds))))
+        for deg in (60.0, 30.0, 20.0, 15.0, 10.0):
+            print("  max_return_rad %2.0f deg: %.4f +/- %.4f" % (
+                (deg,) + pooled_d1(twin_line(p, seeds, max_return_rad=math.radians(deg)))),
+                flush=True)
+        for name, values in moves:
+            for v in values:
+                print("  %s %g: %.4f +/- %.4f" % ((name, v) + pooled_d1(
+                    twin_line(dict(p, **{name: v}), seeds))), flush=True)
+
+
+def h2_study(profiles, seeds):
+    moves = (("tube_drop_kpa", (1.0, 2.0)), ("extension_tau_s", (0.4, 0.6)),
+             ("extension_hysteresis_mm", (2.0,)), ("sensor_noise_kpa", (0.4, 0.6)),
+             ("pump_ripple", (0.4,)))
+    for prof in profiles:
+        p = params.profile(prof)
+        print("%s, var-height with the corridor tracker (seeds %s; paper h2 -1.474 +/- "
+              "2.245 mm, d3 0.024 +/- 0.020 m):" % (prof, ",".join(map(str, seeds))))
+        for name, v in [(None, None)] + [(n, v) for n, vs in moves for v in vs]:
+            q = p if name is None else dict(p, **{name: v})
+            peaks, d3 = [], []
+            for seed in seeds:
+                r = closed_loop.run("varheight", tracker="corridor", seed=seed, params=q,
+                                    tracker_options={"end_rule": "paper"})
+                peaks += [(z - d) * 1000.0 for _, z, d in (r["_peaks"] or [])]
+                d3.append([abs(e[1]) for e in r["_trace"]["e"]])
+            print("  %-28s h2 %+.3f +/- %.3f mm (%d peaks), d3 %.4f +/- %.4f m" % (
+                (("as %s" % prof) if name is None else "%s %g" % (name, v),) +
+                pooled_d1([peaks]) + (len(peaks),) + pooled_d1(d3)), flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", default="0,1")
     ap.add_argument("--profiles", default="fit,first")
     ap.add_argument("--default-check", action="store_true",
                     help="what stands between the fitted pneumatics and the default")
+    ap.add_argument("--d1", action="store_true", help="what moves the line's d1")
+    ap.add_argument("--h2", action="store_true", help="what moves the peaks' h2")
     a = ap.parse_args()
     seeds = [int(s) for s in a.seeds.split(",")]
+    if a.d1 or a.h2:
+        profiles = a.profiles.split(",") if a.profiles != "fit,first" else ["fit"]
+        (d1_study if a.d1 else h2_study)(profiles, seeds)
+        return
     if a.default_check:
         default_check(seeds)
         return
