@@ -212,3 +212,48 @@ def test_the_fitted_twins_board_walks_the_papers_line_to_its_end_without_a_fault
     r = closed_loop.run("line", tracker="corridor", seed=1, params=params.profile("fit"))
     assert r["stop_reason"] == "end_reached", (r["stop_reason"], r["progress_m"])
     assert not any(twins[0].core.safety.fault), list(twins[0].core.safety.fault)
+
+
+def _ideal_line(start_heading_deg, **tracker_options):
+    """An ideal robot on the paper's line under the corridor tracker: it walks 24.5
+    mm/s, turns 10 deg a 6.6 s cycle at half that speed and obeys each 10 Hz decision
+    at once; its |cross-track| per decision (m)."""
+    from sorx import scenarios, trackers
+    path = scenarios.SCENARIOS["line"]()
+    x, y, yaw = scenarios.start_pose(path, start_heading_deg)
+    trk = trackers.make("corridor", path, end_rule="paper", **tracker_options)
+    out, t = [], 0.0
+    while t < 400.0:
+        trk.on_pose(t, x, y, yaw)
+        d = trk.decide(t)
+        if d.reason in trackers.TERMINAL:
+            return out
+        out.append(abs(d.projection.signed))
+        v, w = (0.0245, 0.0) if d.gait == "walk" else (
+            0.01225, math.radians(10) / 6.6 * (1 if d.gait == "left" else -1))
+        yaw += w * 0.1
+        x, y = x + v * math.cos(yaw) * 0.1, y + v * math.sin(yaw) * 0.1
+        t += 0.1
+    raise AssertionError("the ideal robot never crossed the line's end")
+
+
+def test_the_corridor_rule_without_a_return_bound_swings_wider_each_return():
+    """The paper's rule as its text gives it (turn until the centre crosses the path)
+    returns steeper each swing; the tracker's default bound (10 deg, identified from the
+    paper's d1 = 0.029 +/- 0.019 m) keeps an ideal robot from 15 deg off near it."""
+    from sorx import trackers
+    free = _ideal_line(15.0, max_return_rad=float("inf"))
+    bounded = _ideal_line(15.0)
+    assert trackers.CORRIDOR_RETURN_RAD == pytest.approx(math.radians(10))
+    mean = lambda xs: sum(xs) / len(xs)          # noqa: E731
+    assert mean(free) > 0.07 and max(free) > 0.15
+    assert mean(bounded) < 0.045 and max(bounded) < 0.08
+    # each swing of the free rule peaks further out than the one before
+    peaks, top = [], 0.0
+    for e in free:
+        if e > trackers.CORRIDOR_M:
+            top = max(top, e)
+        elif top:
+            peaks.append(top)
+            top = 0.0
+    assert len(peaks) >= 2 and all(b > a for a, b in zip(peaks, peaks[1:])), peaks
