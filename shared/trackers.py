@@ -40,6 +40,9 @@ CORRIDOR_M = 0.05      # the paper's corridor (m): every default corridor is thi
 # that gives the line's d1 (fitted: 0.032 +/- 0.021 m on the twin, seeds 0-4), and the
 # curve's d2 it predicts is the paper's (tools/twin_gaps.py --d1; docs/twin.md)
 CORRIDOR_RETURN_RAD = math.radians(10)
+# the steepest return bound, far off the path (without one the rule circles a path that
+# curves away as fast as it turns)
+CORRIDOR_STEEPEST_RAD = math.radians(60)
 
 GAIT_OF = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT, STOP: gaits.VENT}
 
@@ -545,17 +548,31 @@ class CorridorTracker(_Tracker):
     def __init__(self, path, max_return_rad=CORRIDOR_RETURN_RAD, **common):
         _Tracker.__init__(self, path, **common)
         self.max_return_rad = max_return_rad
+        # beyond the corridor the bound is the heading at a point this far ahead
+        self._ahead_m = (self.corridor_m / math.tan(max_return_rad)
+                         if max_return_rad < CORRIDOR_STEEPEST_RAD else None)
+
+    def _return_bound(self, e):
+        """The heading into the path at which a return walks straight in: max_return_rad
+        within the corridor's edge; farther out the heading at the point as far ahead
+        on the path as the edge's bound aims at, at most CORRIDOR_STEEPEST_RAD (a robot
+        0.3 m off after a corner returns at 47 deg, not 10)."""
+        if self._ahead_m is None:
+            return self.max_return_rad
+        return max(self.max_return_rad,
+                   min(CORRIDOR_STEEPEST_RAD, math.atan2(abs(e), self._ahead_m)))
 
     def _choose(self, x, y, yaw, proj):
         e = proj.signed
         he = _wrap(yaw - proj.heading)          # + turned left of the path's direction
+        bound = self._return_bound(e)
         if e < 0 and (self.gait == "left" or e < -self.corridor_m):
-            if he >= self.max_return_rad:
+            if he >= bound:
                 return "walk", "heading back to the path"
             return "left", ("returning to the path" if self.gait == "left"
                             else "outside the right boundary")
         if e > 0 and (self.gait == "right" or e > self.corridor_m):
-            if he <= -self.max_return_rad:
+            if he <= -bound:
                 return "walk", "heading back to the path"
             return "right", ("returning to the path" if self.gait == "right"
                              else "outside the left boundary")
