@@ -550,7 +550,7 @@ class CorridorTracker(_Tracker):
         self.max_return_rad = max_return_rad
         # beyond the corridor the bound is the heading at a point this far ahead
         self._ahead_m = (self.corridor_m / math.tan(max_return_rad)
-                         if max_return_rad < CORRIDOR_STEEPEST_RAD else None)
+                         if 0 < max_return_rad < CORRIDOR_STEEPEST_RAD else None)
 
     def _return_bound(self, e):
         """The heading into the path at which a return walks straight in: max_return_rad
