@@ -257,3 +257,13 @@ def test_the_corridor_rule_without_a_return_bound_swings_wider_each_return():
             peaks.append(top)
             top = 0.0
     assert len(peaks) >= 2 and all(b > a for a, b in zip(peaks, peaks[1:])), peaks
+
+
+@pytest.mark.parametrize("heading_in_deg, gait", [(25.0, "left"), (40.0, "walk")])
+def test_the_corridors_return_is_steeper_farther_out(heading_in_deg, gait):
+    """0.2 m right of the line the bound is the heading at the point 0.28 m ahead
+    (35 deg), not the corridor edge's 10 deg: heading in at 25 deg it turns on."""
+    from sorx import scenarios, trackers
+    trk = trackers.make("corridor", scenarios.SCENARIOS["line"](), end_rule="paper")
+    trk.on_pose(0.0, 0.2, 0.5, math.radians(90.0 + heading_in_deg))
+    assert trk.decide(0.0).gait == gait
