@@ -53,13 +53,20 @@ if not _MAINTENANCE:
             pass
         # second: the core's largest module, whose compiled loops (from source) need the
         # largest blocks, while the heap is still in few pieces
+        import gc
         from sorx import safety  # noqa: F401
+        gc.collect()                 # each import's parse tree, freed before the next
         import board_config
         import maintenance
         from sorx import calibration
+        gc.collect()
         from sorx.core import Core
+        gc.collect()
         from sorx.firmware import Firmware
         from sorx.ticks import MonotonicClock
+        import hal_machine  # noqa: F401  (here, before the boot's buffers take the heap)
+        import usb_stream  # noqa: F401
+        gc.collect()
     except BaseException:
         micropython.kbd_intr(3)                   # a broken install: the REPL as usual
         raise
