@@ -53,20 +53,25 @@ if not _MAINTENANCE:
             pass
         # second: the core's largest module, whose compiled loops (from source) need the
         # largest blocks, while the heap is still in few pieces
+        # each import's parse tree collected before the next: from source, the heap
+        # left in pieces failed the boot's last import (a 1280-byte block). Not on the
+        # unix port the tests run this in: its collection mid-import faults under WASI.
         import gc
+        import sys
+        _collect = gc.collect if sys.platform != "linux" else (lambda: None)
         from sorx import safety  # noqa: F401
-        gc.collect()                 # each import's parse tree, freed before the next
+        _collect()
         import board_config
         import maintenance
         from sorx import calibration
-        gc.collect()
+        _collect()
         from sorx.core import Core
-        gc.collect()
+        _collect()
         from sorx.firmware import Firmware
         from sorx.ticks import MonotonicClock
-        import hal_machine  # noqa: F401  (here, before the boot's buffers take the heap)
-        import usb_stream  # noqa: F401
-        gc.collect()
+        import hal_machine  # noqa: F401  (the HAL and the host's stream too, before the
+        import usb_stream  # noqa: F401   boot's buffers take the heap)
+        _collect()
     except BaseException:
         micropython.kbd_intr(3)                   # a broken install: the REPL as usual
         raise
