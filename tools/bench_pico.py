@@ -71,17 +71,23 @@ import os
 fuzz = bytearray(os.stat('fuzz.bin')[6])   # first, while the heap is in one piece
 with open('fuzz.bin', 'rb') as f:
     f.readinto(fuzz)
-# the firmware's imports, as main.py makes them
-import board_config, hal_machine
-from sorx import calibration, messages as M, protocol as P
-from sorx.core import Core
-from sorx.firmware import COLLECT_EVERY, Firmware
-from sorx.gaits import LEFT, WALK
-from sorx.ticks import MonotonicClock, ticks_diff
+# the firmware's imports in main.py's order: the machine code first (a contiguous
+# block), then the core's largest module, a collection after each large import
 try:
     import fast_codec               # the board's fast CRC and COBS, where it has them
 except ImportError:
     fast_codec = None
+from sorx import safety
+gc.collect()
+import board_config, hal_machine
+from sorx import calibration, messages as M, protocol as P
+gc.collect()
+from sorx.core import Core
+gc.collect()
+from sorx.firmware import COLLECT_EVERY, Firmware
+from sorx.gaits import LEFT, WALK
+from sorx.ticks import MonotonicClock, ticks_diff
+gc.collect()
 cfg = board_config.load()
 hal = hal_machine.MachineHAL(cfg)
 clock = MonotonicClock()
