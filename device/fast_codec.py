@@ -59,34 +59,6 @@ def cobs_encode(src, n: int, out, at: int) -> int:
 
 
 @micropython.viper
-def cobs_decode(raw, n: int, out, cap: int) -> int:
-    '''COBS of raw[0:n] decoded into out (at most cap bytes): the length, -1 for a
-    code that runs past the end, -2 for more than cap bytes.'''
-    r = ptr8(raw)
-    o = ptr8(out)
-    i = 0
-    j = 0
-    while i < n:
-        code = r[i]
-        i += 1
-        end = i + code - 1
-        if end > n:
-            return -1
-        while i < end:
-            if j >= cap:
-                return -2
-            o[j] = r[i]
-            j += 1
-            i += 1
-        if code != 0xFF and i < n:
-            if j >= cap:
-                return -2
-            o[j] = 0
-            j += 1
-    return j
-
-
-@micropython.viper
 def scan(buf, i: int, n: int, raw, k: int, cap: int) -> int:
     '''Copy buf[i:] into raw[k:] (never past raw[cap - 1]) up to the first 0x00 or n:
     returns that 0x00's index, or n.'''
@@ -223,7 +195,6 @@ except Exception as e:  # noqa: BLE001 - no native emitter on this port
     raise ImportError("no viper here: %s" % (e,))
 crc16 = _g["crc16"]
 cobs_encode = _g["cobs_encode"]
-cobs_decode = _g["cobs_decode"]
 scan = _g["scan"]
 put_i24s = _g["put_i24s"]
 bits = _g["bits"]

@@ -819,7 +819,7 @@ class Safety:
         as in a tick and ends at atmosphere. relief_vents() then says which vacuum
         paths stay open."""
         dt = ticks_diff(now_us, self.last_us)
-        if dt < self.tick_us and (dt >= 0 or self.tick_us):
+        if self.tick_us and dt < self.tick_us:
             dt = self.tick_us                   # (see check_readings)
         self.last_us = now_us
         self.last_pa = real_pa
@@ -878,7 +878,7 @@ class Safety:
         watch = self.watch
         follow = self.follow_pa
         dt = ticks_diff(now_us, last)       # the last tick's pumps ran this long
-        if dt < self.tick_us and (dt >= 0 or self.tick_us):
+        if self.tick_us and dt < self.tick_us:
             # a clock stopped, slow or stepped back: a tick's worth (the firmware's
             # wait for its next deadline lasts at most a period, sorx.firmware, so a
             # tick is never longer for a clock that steps back); a clock that steps

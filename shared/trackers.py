@@ -220,38 +220,32 @@ class RateEstimator:
             measured = forward
             nominal = m.base_walk_m * cycles
         else:
-            self._stride(forward, m.base_turn_m * cycles)
+            # a turning cycle's forward distance against the model's: the stride factor
+            if self._learn("stride", forward, m.base_turn_m * cycles):
+                self._apply()
             measured = _wrap(yaw - yaw0) * (1 if gait == "left" else -1)
             nominal = (m.base_left_rad if gait == "left" else m.base_right_rad) * cycles
             if nominal < self.min_turn_rad * cycles:
                 return
-        if not nominal > 0:
+        if not self._learn(gait, measured, nominal):
             return
-        ratio = measured / nominal
-        if not 1.0 / self.outlier <= ratio <= self.outlier:
-            self.rejected += 1
-            return
-        ratio = self.lo if ratio < self.lo else (self.hi if ratio > self.hi else ratio)
-        self.factors[gait] += self.gain * (ratio - self.factors[gait])
-        self.updates[gait] += 1
         if gait == "walk" and not self.updates["stride"]:
             self.factors["stride"] = self.factors["walk"]
         self._apply()
 
-    def _stride(self, measured, nominal):
-        """A turning cycle's forward distance against the model's: the stride factor
-        (bounded as the others)."""
+    def _learn(self, key, measured, nominal):
+        """One factor's update from a measured and a nominal figure, bounded; False
+        for an outlier or no nominal."""
         if not nominal > 0:
-            return
+            return False
         ratio = measured / nominal
         if not 1.0 / self.outlier <= ratio <= self.outlier:
             self.rejected += 1
-            return
+            return False
         ratio = self.lo if ratio < self.lo else (self.hi if ratio > self.hi else ratio)
-        f = self.factors
-        f["stride"] += self.gain * (ratio - f["stride"])
-        self.updates["stride"] += 1
-        self._apply()
+        self.factors[key] += self.gain * (ratio - self.factors[key])
+        self.updates[key] += 1
+        return True
 
     def _apply(self):
         f = self.factors
