@@ -83,10 +83,8 @@ def check(cfg, where="board file"):
     _known(cfg, "", where)
     _known(cfg["sensors"], "sensors", where)
     _known(cfg["transfer"], "transfer", where)
-    pins = list(_pin_list(cfg, "valves", 16, where)) + list(_pin_list(cfg, "pumps", 6, where))
-    for p in pins:
-        if pins.count(p) > 1:
-            raise BoardError("%s: pin %r is used twice" % (where, p))
+    pins = [("valves", p) for p in _pin_list(cfg, "valves", 16, where)] + \
+        [("pumps", p) for p in _pin_list(cfg, "pumps", 6, where)]
     for key, n_pumps in (("pump_in", 6), ("pump_out", 6)):
         if key in cfg:
             v = cfg[key]
@@ -123,6 +121,7 @@ def check(cfg, where="board file"):
     if s["kind"] == "adc":
         if not isinstance(s.get("pins"), list) or len(s["pins"]) != 8:
             raise BoardError("%s: sensors.pins must list 8 analog pins" % where)
+        pins += [("sensors.pins", p) for p in _pin_list(s, "pins", 8, where)]
     else:
         chips = s.get("chips")
         if not isinstance(chips, list) or not chips:
@@ -146,6 +145,8 @@ def check(cfg, where="board file"):
             if k in i and not (_is_int(i[k]) and i[k] >= 0 or isinstance(i[k], str)):
                 raise BoardError("%s: sensors.i2c.%s must be a pin or bus number >= 0, got %r"
                                  % (where, k, i[k]))
+        if cfg.get("runtime") != "circuitpython":     # machine.I2C's pins (the HAL's defaults)
+            pins += [("sensors.i2c.sda", i.get("sda", 0)), ("sensors.i2c.scl", i.get("scl", 1))]
         for c in chips:
             _known(c, "sensors.chips", where)
             if not isinstance(c, dict) or not isinstance(c.get("channels"), list) or \
@@ -166,6 +167,12 @@ def check(cfg, where="board file"):
         if sorted(seen) != list(range(1, 9)):
             raise BoardError("%s: sensors.chips must cover channels 1-8 once each, got %r"
                              % (where, seen))
+    # one pin, one job: a pump on a sensor's or the bus's pin would switch with
+    # whatever else drives that pin
+    for n, (key, p) in enumerate(pins):
+        for key2, p2 in pins[n + 1:]:
+            if p2 == p:
+                raise BoardError("%s: pin %r is used twice (%s and %s)" % (where, p, key, key2))
     t = cfg["transfer"]
     if not isinstance(t, dict) or not _is_num(t.get("kpa_per_volt")) or \
             not 0 < t["kpa_per_volt"] <= 1000:

@@ -27,7 +27,7 @@ class BoardSensorsHAL:
     true pressure plus each sensor's own offset, converted, zeroed and checked at
     boot as on the board. Actuator writes go to the twin's valves and pumps."""
 
-    def __init__(self, plant, board="esp32", offsets_kpa=None, stuck=()):
+    def __init__(self, plant, board="esp32s3", offsets_kpa=None, stuck=()):
         if _DEVICE not in sys.path:
             sys.path.insert(0, _DEVICE)       # the board's modules import each other so
         import board_config
@@ -43,7 +43,7 @@ class BoardSensorsHAL:
         self.plant = plant
         off = offsets_kpa or [0.0] * 8
         fs, kpv = s["full_scale_v"], t["kpa_per_volt"]
-        zv = t.get("zero_v", 1.25)          # (the esp32 file's; a board_config without it)
+        zv = t.get("zero_v", 1.25)          # (the esp32s3 file's; a board_config without it)
         pk = plant.pressure_kpa
 
         def reader(i):

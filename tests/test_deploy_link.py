@@ -61,7 +61,7 @@ def test_stage_writes_exactly_the_planned_tree(tmp_path):
 
 
 def test_compile_and_circuitpython_plans():
-    files = deploy.plan("esp32", compile_=True)
+    files = deploy.plan("esp32s3", compile_=True)
     dsts = [d for _, d in files]
     assert "lib/sorx/core.mpy" in dsts and "main.py" in dsts and "boot.py" in dsts
     cp = [d for _, d in deploy.plan("feather_rp2040_cp", runtime="circuitpython")]
@@ -183,7 +183,7 @@ def fake_machine(monkeypatch):
 def test_machine_hal_converts_counts_to_pascals_and_flags_rails(fake_machine):
     import board_config
     import hal_machine
-    cfg = board_config.load(str(REPO / "device" / "boards" / "esp32.json"))
+    cfg = board_config.load(str(REPO / "device" / "boards" / "esp32s3.json"))
     hal = hal_machine.MachineHAL(cfg)
     assert all(fake_machine.PINS[p].level == 0 for p in cfg["valves"] + cfg["pumps"])
     mid = 24824                                            # 1.25 V: the file's zero_v
@@ -207,7 +207,7 @@ def test_machine_hal_converts_counts_to_pascals_and_flags_rails(fake_machine):
 
 def test_board_files_are_checked(tmp_path, fake_machine):
     import board_config
-    bad = json.loads((REPO / "device" / "boards" / "esp32.json").read_text())
+    bad = json.loads((REPO / "device" / "boards" / "esp32s3.json").read_text())
     bad["pumps"] = bad["pumps"][:5]
     f = tmp_path / "b.json"
     f.write_text(json.dumps(bad))
@@ -217,6 +217,26 @@ def test_board_files_are_checked(tmp_path, fake_machine):
     f.write_text(json.dumps(bad))
     with pytest.raises(board_config.BoardError, match="used twice"):
         board_config.load(str(f))
+    # a pump on a sensor's analog pin, a valve on the sensors' I2C bus: refused
+    bad = json.loads((REPO / "device" / "boards" / "esp32s3.json").read_text())
+    bad["pumps"][5] = bad["sensors"]["pins"][7]
+    f.write_text(json.dumps(bad))
+    with pytest.raises(board_config.BoardError,
+                       match=r"pin %d is used twice \(pumps and sensors.pins\)"
+                       % bad["pumps"][5]):
+        board_config.load(str(f))
+    bad = json.loads((REPO / "device" / "boards" / "pico_ads1115.json").read_text())
+    bad["sensors"]["i2c"]["scl"] = bad["valves"][3]
+    f.write_text(json.dumps(bad))
+    with pytest.raises(board_config.BoardError, match=r"\(valves and sensors.i2c.scl\)"):
+        board_config.load(str(f))
+    del bad["sensors"]["i2c"]["sda"], bad["sensors"]["i2c"]["scl"]
+    bad["valves"][0] = 0                       # machine.I2C's default SDA
+    f.write_text(json.dumps(bad))
+    with pytest.raises(board_config.BoardError, match=r"pin 0 is used twice"):
+        board_config.load(str(f))
+    for name in ("pico_ads1115", "esp32s3", "feather_rp2040_cp"):
+        board_config.load(str(REPO / "device" / "boards" / (name + ".json")))
 
 
 CHIP0 = ("sensors", "chips", 0)

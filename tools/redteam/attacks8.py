@@ -1315,7 +1315,7 @@ def board_fuzz8(n=3000, seed=0):
     import board_config
     r = random.Random(seed)
     bases = []
-    for name in ("pico_ads1115", "esp32", "feather_rp2040_cp"):
+    for name in ("pico_ads1115", "esp32s3", "feather_rp2040_cp"):
         with open(os.path.join(dev, "boards", name + ".json")) as f:
             bases.append(json.load(f))
     odd_values = [None, True, False, 0, -1, 1, 2 ** 31, -2 ** 31, 1e308, float("nan"),
