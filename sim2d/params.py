@@ -29,20 +29,24 @@ DEFAULTS = {
     "capacity_knee_kpa": -5.0,   # assumed: where the chamber reaches its minimum volume
     "capacity_width_kpa": 3.0,   # assumed: how sharp that knee is
     "leak_tau_s": 60.0,          # assumed: slow leak to atmosphere through closed valves
-    "valve_delay_s": 0.025,      # assumed: solenoid valve switching time (10-30 ms typical)
-    # the physics below is off here; profile "fit" holds its fitted values (PRIORS)
-    "tube_drop_kpa": 0.0,        # off: the tubing's pressure drop at the pump's free
+    "valve_delay_s": 0.02,       # fitted: solenoid valve switching time (10-30 ms typical)
+    # the physics below: fitted (PRIORS) or off; profile "first" has it all off
+    "tube_drop_kpa": 0.5,        # fitted: the tubing's pressure drop at the pump's free
                                  # flow; the board's sensor reads the chamber plus the
                                  # drop of the flow in the tube, and the pump works
                                  # against it (the board stands beside the robot)
-    "pump_ripple": 0.0,          # off: a diaphragm pump's pulsation, the fraction its
+    "pump_ripple": 0.2,          # fitted: a diaphragm pump's pulsation, the fraction its
                                  # flow swings about its mean ...
+    "pump_pulse_kpa": 0.0,       # off: the pump's beat as the board's sensor sees it
+                                 # (amplitude at free flow, in proportion to the flow):
+                                 # the manifold at the board pulses, the chamber's
+                                 # volume behind the tube smooths it (its fill does not)
     "pump_ripple_hz": 7.0,       # ... at this rate (as the 100 Hz sensor samples it)
     "pump_spinup_s": 0.0,        # off (the fit's too: 0.2 s fails the board's sensor
                                  # check on its schedule): a pump switched on reaches
                                  # its flow with this time constant (a small DC
                                  # diaphragm pump: 0.1-0.5 s)
-    "sensor_noise_kpa": 0.4,     # assumed: gauge sensor + op-amp noise, 1 sigma
+    "sensor_noise_kpa": 0.2,     # fitted: gauge sensor + op-amp noise, 1 sigma
     "adc_bits": 12,              # assumed: 12-bit ADC ...
     "adc_span_kpa": (-100.0, 100.0),  # ... over the sensor's span
     "sensor_board": "pico_ads1115",  # the board (device/boards) whose sampling schedule
@@ -68,7 +72,7 @@ DEFAULTS = {
                                  # left legs' shorter
                                  # (the paper's robot drifted left and turned right
                                  # after 1.2 m of its straight line)
-    "passive_bend": 0.0,         # off (fitted: profile "fit"). An unactuated
+    "passive_bend": 0.0,         # off (fitted: profile "fit_bend"). An unactuated
                                  # stance leg bends passively under the body's weight
                                  # (paper, turning section: leg 5) by this fraction of
                                  # its actuated tripod mates' angle; the turn's ~10 deg
@@ -111,6 +115,7 @@ PRIORS = {
     "adc_bits": (10, 12),                   # sensor resolution: 10-bit Nano ADC .. 12-bit
     "pump_ripple": (0.0, 0.5),              # pump pulsation, fraction of the flow
     "pump_ripple_hz": (5.0, 50.0),
+    "pump_pulse_kpa": (0.0, 3.0),           # pump pulsation at the board's sensor
     "pump_flow": (30.0, 120.0),             # pump: free flow (a quarter-phase fill at most)
     "friction": (0.3, 1.0),                 # foot slip: the grip a stance foot has
     "extension_hysteresis_mm": (0.0, 4.0),  # leg hysteresis
@@ -119,29 +124,37 @@ PRIORS = {
     "passive_bend": (0.0, 0.5),             # leg 5 bends passively in turns (paper)
 }
 
-# Named robots: each is DEFAULTS with these values. "fit": the physics above fitted to
-# part of the paper's figures on the board's schedule by tools/fit_twin.py
-# (docs/twin.md: which were fitted, which predicted; examples/fit_twin/fit.json), its
-# tube drop and pulsation then held to what lets the board walk the paper's runs
-# without a false sensor fault (tools/twin_gaps.py --default-check; the sweeps' 2 kPa
-# and 0.4 latch one on most line runs), its leg spread to the paper's straight walk
-# (about 0.6 deg a cycle) and its two gains calibrated again. The
-# default is the twin before the fit ("first"): the shipped calibration's gait_rates,
-# the planners' gait model, and the trackers' goals on it are measured on it (on the
-# fitted twin the horizon tracker misses its goals on corners and zigzags).
+# Named robots: each is DEFAULTS with these values. "fit" (the DEFAULTS): the
+# pneumatics fitted to part of the paper's figures on the board's schedule by
+# tools/fit_twin.py (docs/twin.md: which were fitted, which predicted;
+# examples/fit_twin/fit.json), its tube drop and pulsation held to what lets the board
+# walk the paper's runs without a false sensor fault (tools/twin_gaps.py
+# --default-check; the sweeps' 2 kPa and 0.4 latch one on most line runs); its legs and
+# feet are first's (the fitted passive bend and grip moved no fitted row beyond a
+# seed's noise and turn the gait the planners' rates describe: profile "fit_bend").
+# "first": the twin before the fit.
 _FIRST_PHYSICS = {"valve_delay_s": 0.025, "tube_drop_kpa": 0.0, "pump_ripple": 0.0,
                   "pump_spinup_s": 0.0, "sensor_noise_kpa": 0.4, "adc_bits": 12,
                   "side_stride_bias": 0.0, "friction": 0.8, "passive_bend": 0.0,
-                  "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03}
+                  "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03,
+                  "pump_pulse_kpa": 0.0}
 PROFILES = {
-    # the fitted physics, sensing on the board's schedule (docs/twin.md)
+    # the fitted physics, sensing on the board's schedule: the DEFAULTS (docs/twin.md)
     "fit": {"tube_drop_kpa": 0.5, "pump_spinup_s": 0.0, "valve_delay_s": 0.02,
-            "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12, "friction": 1.0,
-            "passive_bend": 0.3, "side_stride_bias": 0.0, "extension_hysteresis_mm": 0.0,
-            "leg_stride_spread": 0.02, "stride_gain": 4.22,
-            "leg_lateral_stiffness_n_m": 44.0, "sensor_board": "pico_ads1115"},
+            "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12, "friction": 0.8,
+            "passive_bend": 0.0, "side_stride_bias": 0.0, "extension_hysteresis_mm": 0.0,
+            "leg_stride_spread": 0.03, "pump_pulse_kpa": 0.0, "stride_gain": 4.2,
+            "leg_lateral_stiffness_n_m": 39.0, "sensor_board": "pico_ads1115"},
+    # the fit with the legs' fitted passive bend, grip and spread, its gains calibrated
+    # again (a gait the shipped gait_rates do not describe: docs/twin.md)
+    "fit_bend": {"tube_drop_kpa": 0.5, "pump_spinup_s": 0.0, "valve_delay_s": 0.02,
+                 "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12,
+                 "friction": 1.0, "passive_bend": 0.3, "side_stride_bias": 0.0,
+                 "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.02,
+                 "pump_pulse_kpa": 0.0, "stride_gain": 4.22,
+                 "leg_lateral_stiffness_n_m": 44.0, "sensor_board": "pico_ads1115"},
     # the twin before the fit (issue 3's physics) on the board's schedule, its gains
-    # calibrated there to the paper's speed and turn: the DEFAULTS
+    # calibrated there to the paper's speed and turn
     "first": dict(_FIRST_PHYSICS, stride_gain=4.2, leg_lateral_stiffness_n_m=39.0,
                   sensor_board="pico_ads1115"),
     # the same twin without the board's sensor pipeline: every channel fresh every

@@ -8,7 +8,9 @@ have twice the volume. The tubing between the board and a chamber drops
 `tube_drop_kpa` at the pump's free flow (in proportion to the flow): the pump works
 against the chamber plus that drop and the board's sensor, at the board's end, reads
 it (``drop_kpa``; None when the tube is ideal); a pump's flow pulsates by
-`pump_ripple` at `pump_ripple_hz`, and a pump switched on reaches its flow with the
+`pump_ripple` at `pump_ripple_hz` (and, with `pump_pulse_kpa`, the board's sensor
+sees the pump's beat at that rate while the chamber's volume smooths it away: the
+reading swings that far at the pump's free flow, in proportion to the flow), and a pump switched on reaches its flow with the
 time constant `pump_spinup_s` (switched off, it stops within the valve delay, as the
 calibration's lead_s states) (the paper's "significant delays when transitioning
 between actuation modes": each mode has its own pump).
@@ -51,12 +53,14 @@ class Pneumatics:
         self._tube = r / params["pump_flow"] if r and params["pump_flow"] > 0 else 0.0
         self._ripple = params["pump_ripple"]
         self._ripple_w = 2.0 * math.pi * params["pump_ripple_hz"]
+        fl = params["pump_flow"]
+        self._pulse = params["pump_pulse_kpa"] / fl if params["pump_pulse_kpa"] and fl > 0 else 0.0
         self._t_s = 0.0
         tau = params["pump_spinup_s"]
         self._spinup_s = tau if tau > 0 else 0.0
         self.pump_speed = [0.0] * n_pumps       # each pump's fraction of its full flow
         # what the sensor at the board's end of each tube reads above the chamber
-        self.drop_kpa = [0.0] * self.n if (self._tube or self._ripple) else None
+        self.drop_kpa = [0.0] * self.n if (self._tube or self._ripple or self._pulse) else None
         self._route()
         self._dt = None
         self._decay = 1.0
@@ -119,7 +123,7 @@ class Pneumatics:
         boost, flow_in, stall_in, flow_out, stall_out = self._flow
         lo, span, knee, width = self._cap
         exp = math.exp
-        drop, tube, ripple = self.drop_kpa, self._tube, self._ripple
+        drop, tube, ripple, pulse = self.drop_kpa, self._tube, self._ripple, self._pulse
         speed = None
         if self._spinup_s:
             speed = self.pump_speed
@@ -144,6 +148,8 @@ class Pneumatics:
                 if ripple:                  # each channel's pump beats at its own phase
                     q *= 1.0 + ripple * math.sin(self._ripple_w * self._t_s + 1.7 * i)
                 drop[i] = tube * q
+                if pulse:                   # the pump's beat at the board's end only
+                    drop[i] += pulse * abs(q) * math.sin(self._ripple_w * self._t_s + 1.7 * i)
             x = (p - knee) / width          # the capacity C(p): stiff near the knee
             c = vol * (lo + span * (1.0 / (1.0 + exp(-x)))) if x >= -30 else vol * lo
             pk[i] = p * decay + q / c * dt_s

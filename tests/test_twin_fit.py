@@ -138,6 +138,16 @@ def test_reproduce_refuses_an_unknown_profile_in_one_line(tmp_path):
     assert "Traceback" not in r.output and not (tmp_path / "o").exists()
 
 
+def test_the_default_twin_is_the_fit_and_first_is_one_name_away():
+    fitted = params.make()
+    assert params.make(profile_name="fit") == fitted
+    first = params.make(profile_name="first")
+    off = [k for k in params.PRIORS if fitted[k] != first[k]]
+    assert set(off) == {"tube_drop_kpa", "valve_delay_s", "pump_ripple",
+                        "sensor_noise_kpa"}, off
+    assert first["tube_drop_kpa"] == first["pump_ripple"] == 0.0
+
+
 def test_the_first_profile_is_the_twin_before_the_fit():
     """The old twin stays one name away: its step response is the one issue 27
     started from on the board's schedule (seed 0 alone: -0.36 +/- 5.28 kPa, measured),
@@ -192,7 +202,7 @@ def test_a_passive_bend_widens_the_turn_and_leaves_a_walk_straight():
         return r["speed_mm_s"] / abs(r["heading_change_per_cycle_deg"])
     assert left(0.3) > 1.05 * left(0.0)
     walk = experiments.gait_run("walk", 5, seed=0, params=dict(
-        params.profile("fit"), leg_stride_spread=0.0))[0]
+        params.profile("fit_bend"), leg_stride_spread=0.0))[0]
     assert abs(walk["heading_change_per_cycle_deg"]) < 0.5, walk
 
 
@@ -209,7 +219,7 @@ def test_the_fitted_twins_board_walks_the_papers_line_to_its_end_without_a_fault
         twins.append(make(*a, **k))
         return twins[-1]
     monkeypatch.setattr(closed_loop, "Twin", kept)
-    r = closed_loop.run("line", tracker="corridor", seed=1, params=params.profile("fit"))
+    r = closed_loop.run("line", tracker="corridor", seed=1)      # the default: fit
     assert r["stop_reason"] == "end_reached", (r["stop_reason"], r["progress_m"])
     assert not any(twins[0].core.safety.fault), list(twins[0].core.safety.fault)
 
