@@ -119,6 +119,9 @@ PRIORS = {
     "pump_flow": (30.0, 120.0),             # pump: free flow (a quarter-phase fill at most)
     "friction": (0.3, 1.0),                 # foot slip: the grip a stance foot has
     "extension_hysteresis_mm": (0.0, 4.0),  # leg hysteresis
+    "extension_tau_s": (0.1, 0.6),          # the leg's lag behind its pressure (the
+                                            # paper's "delays" in position control; no
+                                            # fitted row moves with it: not fitted)
     "side_stride_bias": (-0.03, 0.03),      # asymmetry: right vs left stroke
     "leg_stride_spread": (0.0, 0.05),       # asymmetry: leg to leg, per robot (seed)
     "passive_bend": (0.0, 0.5),             # leg 5 bends passively in turns (paper)

@@ -51,6 +51,16 @@ def test_a_pump_spinning_up_fills_later_and_pulsation_wobbles_the_flow():
     assert spread(steps) > 2 * spread(steps0)
 
 
+def test_the_pumps_beat_at_the_sensor_swings_the_reading_not_the_chamber():
+    beat = _fill({"pump_pulse_kpa": 2.0}, 25)
+    plain = _fill({}, 25)
+    swing = [r - c for c, r in beat[3:25]]
+    assert max(swing) > 0.8 and min(swing) < -0.8      # the board's reading beats ...
+    # ... while the chamber fills as it would without the beat, within its reading's
+    # own error (what the core closed on differs by a tick at most)
+    assert all(abs(a[0] - b[0]) < 2.0 for a, b in zip(beat[:15], plain[:15]))
+
+
 def test_a_leg_with_play_is_shorter_rising_than_falling():
     from sorx import calibration
     from sorx.sim2d.legs import Legs

@@ -36,6 +36,13 @@ and the passive bend each moved.
 
 prints what moves the var-height run's peak error h2 (and d3): the tube's drop, the
 leg's lag and play, the sensor's noise and the pump's pulsation each moved.
+
+    python tools/twin_gaps.py --pump-flow 80,40,20 [--seeds 0,1]
+
+prints the step response on a slower pump (pump_flow, the default twin otherwise),
+each with the rate tables `sorx calibrate rates` measures on it (the shipped ones
+refuse a pump below their fill_min_kpa_s), beside how long its tripod (E1+E3) takes
+to fill to 20 kPa told 30 (the gait gives it a quarter phase, 1.65 s).
 """
 import argparse
 import os
@@ -199,6 +206,51 @@ def h2_study(profiles, seeds):
                 pooled_d1([peaks]) + (len(peaks),) + pooled_d1(d3)), flush=True)
 
 
+def tripod_fill_s(p, seed=0, to_kpa=20.0, cal=None):
+    """Seconds for ch3 (E1+E3), told 30 kPa, from atmosphere to to_kpa true (as
+    tools/calibrate_twin.py times it; None: not within 5 s)."""
+    tw = Twin(seed=seed, params=p, cal=cal)
+    tw.core.set_channel(3, PRESSURIZE, 30000)
+    while tw.t_s < 5.0:
+        tw.step()
+        if tw.plant.pressure_kpa[2] >= to_kpa:
+            return tw.t_s
+    return None
+
+
+def slow_pump_study(flows, seeds):
+    import tempfile
+    from click.testing import CliRunner
+    from sorx import calibration
+    from sorx.desktop.cli import cli
+    keep = params.DEFAULTS["pump_flow"]
+    for flow in flows:
+        params.DEFAULTS["pump_flow"] = flow        # what sim:// serves to the calibration
+        try:
+            with tempfile.TemporaryDirectory() as d:
+                out = os.path.join(d, "rates.json")
+                r = CliRunner().invoke(cli, ["calibrate", "rates", "--port", "sim://?lockstep=1",
+                                             "--repeats", "2", "--out", out])
+                if r.exit_code != 0:
+                    print("pump_flow %g: sorx calibrate rates failed: %s" % (
+                        flow, r.output.strip().splitlines()[-1]))
+                    continue
+                cal = calibration.load(out)
+            p = params.make()
+            steps = []
+            for seed in seeds:
+                e = experiments.step_response(seed=seed, cal=cal, params=p)[0]["error_kpa"]
+                steps.append("%+.2f +/- %.2f" % (e["mean"], e["std"]))
+            fill = tripod_fill_s(p, cal=cal)
+            print("pump_flow %g, its own rate tables: step response (kPa, seeds %s) %s; "
+                  "E1+E3 to 20 kPa in %s s" % (flow, ",".join(map(str, seeds)),
+                                               ", ".join(steps),
+                                               "> 5" if fill is None else "%.2f" % fill),
+                  flush=True)
+        finally:
+            params.DEFAULTS["pump_flow"] = keep
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", default="0,1")
@@ -207,8 +259,12 @@ def main():
                     help="what stands between the fitted pneumatics and the default")
     ap.add_argument("--d1", action="store_true", help="what moves the line's d1")
     ap.add_argument("--h2", action="store_true", help="what moves the peaks' h2")
+    ap.add_argument("--pump-flow", help="the step response on these pump flows")
     a = ap.parse_args()
     seeds = [int(s) for s in a.seeds.split(",")]
+    if a.pump_flow:
+        slow_pump_study([float(f) for f in a.pump_flow.split(",")], seeds)
+        return
     if a.d1 or a.h2:
         profiles = a.profiles.split(",") if a.profiles != "fit,first" else ["fit"]
         (d1_study if a.d1 else h2_study)(profiles, seeds)
