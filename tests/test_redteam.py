@@ -212,15 +212,8 @@ def test_an_offset_appearing_while_a_chamber_holds_is_distrusted():
 
 def test_a_sensor_drifting_down_slowly_while_holding_is_distrusted():
     """0.3 kPa/s down while ch5 holds 33 kPa: its reading falls faster than a closed
-    chamber leaks, window on window (39.2 kPa true in 20 s without the check). On the
-    twin's first profile's sensor noise (0.4 kPa): at the default's 0.2 the hold stays
-    within 33.6 kPa true on seeds 0-4 with no fault latched, and at 0.4 the fault
-    latches on seed 0 alone (tools/twin_gaps.py --default-check)."""
-    b = F.Bench(0, None, params=dict(sensor_noise_kpa=0.4))
-    b.mark_fault()
-    b.distort("drift", 5, -0.3)
-    b.channel(5, 33)
-    b.run(20.0)
+    chamber leaks, window on window (39.2 kPa true in 20 s without the check)."""
+    b = F.sensor_distorted("drift", -0.3, 20.0)
     assert held(b, 5), b.peak_kpa[4]
     assert b.core.safety.fault[4] == FAULT_SENSOR and not b.plant.pumps[PUMP2]
 

@@ -153,8 +153,7 @@ def test_the_default_twin_is_the_fit_and_first_is_one_name_away():
     assert params.make(profile_name="fit") == fitted
     first = params.make(profile_name="first")
     off = [k for k in params.PRIORS if fitted[k] != first[k]]
-    assert set(off) == {"tube_drop_kpa", "valve_delay_s", "pump_ripple",
-                        "sensor_noise_kpa"}, off
+    assert set(off) == {"tube_drop_kpa", "valve_delay_s", "pump_ripple"}, off
     assert first["tube_drop_kpa"] == first["pump_ripple"] == 0.0
 
 

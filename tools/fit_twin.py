@@ -19,6 +19,12 @@ last gait calibration walks FINAL_SEEDS seeds. Run it with --jobs 1 from a worki
 tree: a sweep's worker processes import the installed sorx, not the tree's.
 
     python tools/fit_twin.py OUT [--jobs 2] [--engine local|ray] [--seeds 2] [--passes 2]
+
+    python tools/fit_twin.py OUT --refine NAME=V1,V2,... [--seeds 2]
+
+judges one parameter over that grid from the default twin (profile fit) instead, as
+a stage of the descent judges it (each point at the paper's speed and turn, on the
+fitted rows alone), and records it in OUT/fit.json as the stage refine_NAME.
 """
 import argparse
 import csv
@@ -154,16 +160,25 @@ def main():
     ap.add_argument("--engine", choices=("local", "ray"), default="local")
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--passes", type=int, default=1, help="coordinate-descent passes")
+    ap.add_argument("--refine", metavar="NAME=V1,V2",
+                    help="one parameter's grid, judged from the profile fit")
     a = ap.parse_args()
     from sorx.sim2d import params
+    grids, start = GRIDS, "first"
+    if a.refine:
+        name, _, vals = a.refine.partition("=")
+        if name not in params.PRIORS or not vals:
+            sys.exit("--refine takes NAME=V1,V2,... with NAME one of %s"
+                     % ", ".join(sorted(params.PRIORS)))
+        grids, start = ((name, [float(v) for v in vals.split(",")]),), "fit"
     os.makedirs(a.out, exist_ok=True)
     state_path = os.path.join(a.out, "fit.json")
+    names = [n for n, _ in GRIDS + grids] + ["stride_gain", "leg_lateral_stiffness_n_m"]
     state = json.load(open(state_path)) if os.path.exists(state_path) else {
-        "chosen": {k: params.PROFILES["first"][k] for k in
-                   [n for n, _ in GRIDS] + ["stride_gain", "leg_lateral_stiffness_n_m"]
-                   if k in params.PROFILES["first"]}, "stages": []}
+        "chosen": {k: params.PROFILES[start][k] for k in names
+                   if k in params.PROFILES[start]}, "stages": []}
     chosen = state["chosen"]
-    for n, _ in GRIDS:
+    for n, _ in GRIDS + grids:
         chosen.setdefault(n, params.DEFAULTS[n])
     seeds = list(range(a.seeds))
 
@@ -226,10 +241,10 @@ def main():
                (round(g0 * SPEED_MM_S / max(speed, 1e-3), 3), round(k, 1)), table)
 
     n = 0
-    for p in range(a.passes):
-        for name, grid in GRIDS:
+    for p in range(1 if a.refine else a.passes):
+        for name, grid in grids:
             n += 1
-            stage = "%02d_%s" % (n, name)
+            stage = "refine_%s" % name if a.refine else "%02d_%s" % (n, name)
             if done(stage):
                 continue
             lo, hi = params.PRIORS[name]
@@ -266,6 +281,8 @@ def main():
                        list(best) + list(gains[best]), table)
             else:
                 record(stage, [name], best, table)
+        if a.refine:                # its points' gains are in its table
+            break
         # the last one on as many seeds as `sorx reproduce --trials 5` walks (the
         # seeds' robots differ: a gain right on 3 of them can be 5 % off on 5)
         calibrate("%02d_gait_end" % n, on=None if p < a.passes - 1 else

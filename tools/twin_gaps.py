@@ -18,7 +18,9 @@ prints what stands between the fitted pneumatics and the twin's default instead:
 where a fill of ch5 to 33 kPa ends (true, after 3 s) and the step response's mean,
 over the tube's drop and the pump's pulsation (the fit's other values); and on which
 seeds the board latches a sensor fault on ch5's reading drifting down 0.3 kPa/s
-while it holds 33 kPa (tests/test_redteam.py's seed 0), by sensor noise.
+while it holds 33 kPa (tests/test_redteam.py's seed 0), and how high ch5 peaks
+holding behind a stuck fill valve with a pump the board does not run
+(tests/test_pressure_safety.py), by sensor noise.
 
     python tools/twin_gaps.py --d1 [--seeds 0,1] [--profiles fit]
 
@@ -79,6 +81,29 @@ def drift_latched(p, seed, ch=5, kpa_s=-0.3, s=20.0):
     return b.core.safety.fault[ch - 1] == FAULT_SENSOR
 
 
+def ghost_hold_peak_kpa(p, seed, ch=5):
+    """ch5 holding 25 kPa, then told 33, its fill valve stuck open and its pump run
+    whatever the board writes (tests/test_pressure_safety.py's hold): the chamber's
+    true peak (the check's bound: its limit 36 + 2)."""
+    from sorx.sim2d import faults
+    b = faults.Bench(seed, params=p)
+    b.channel(ch, 25)
+    b.run(2.0)
+    command = b.plant.command
+    pump = b.plant.pump_in[ch - 1]
+
+    def ghost(valves, pumps):
+        q = bytearray(pumps)
+        q[pump] = 1
+        command(valves, q)
+    b.plant.command = ghost
+    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    b.mark_fault()
+    b.channel(ch, 33)
+    b.run(6.0)
+    return b.peak_kpa[ch - 1]
+
+
 def default_check(seeds):
     fit = params.profile("fit")
     print("fit's pneumatics, the tube's drop (kPa) x the pump's pulsation, seeds %s:"
@@ -98,6 +123,10 @@ def default_check(seeds):
                             for seed in seeds)
             print("%-6s sensor noise %.1f kPa: ch5 drifting -0.3 kPa/s while holding: %s"
                   % (prof, noise, got))
+            peaks = ", ".join("%.2f" % ghost_hold_peak_kpa(q, seed) for seed in seeds)
+            print("%-6s sensor noise %.1f kPa: ch5 holding behind a stuck fill valve, its "
+                  "pump run by a failed pin: true peak %s kPa" % (prof, noise, peaks),
+                  flush=True)
 
 
 def pooled_d1(runs):
