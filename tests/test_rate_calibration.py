@@ -58,9 +58,7 @@ def test_the_measured_calibration_loads_and_brackets_the_twins_true_rates(measur
     assert "written to" in r.output
     data = json.loads(out.read_text())
     cal = calibration.load(str(out))
-    # the bracket is of the pump's mean flow: the twin's pulsation (pump_ripple) swings
-    # the instant's rate either side of it, which the board sees only over its windows
-    p = _params.make(dict(pump_ripple=0.0))
+    p = _params.make()
     for ch in range(1, 9):
         assert set(RC.RATE_KEYS) <= set(data["channels"][str(ch)])
         c = cal.channel(ch)

@@ -148,13 +148,15 @@ def test_reproduce_refuses_an_unknown_profile_in_one_line(tmp_path):
     assert "Traceback" not in r.output and not (tmp_path / "o").exists()
 
 
-def test_the_default_twin_is_the_fit_and_first_is_one_name_away():
-    fitted = params.make()
-    assert params.make(profile_name="fit") == fitted
-    first = params.make(profile_name="first")
-    off = [k for k in params.PRIORS if fitted[k] != first[k]]
-    assert set(off) == {"tube_drop_kpa", "valve_delay_s", "pump_ripple"}, off
-    assert first["tube_drop_kpa"] == first["pump_ripple"] == 0.0
+def test_the_fit_is_firsts_legs_with_the_fitted_pneumatics_and_first_the_default():
+    assert params.make(profile_name="first") == params.make()
+    fitted = params.make(profile_name="fit")
+    off = [k for k in params.PRIORS if fitted[k] != params.DEFAULTS[k]]
+    assert set(off) == {"tube_drop_kpa", "valve_delay_s", "pump_ripple",
+                        "sensor_noise_kpa"}, off
+    assert fitted["stride_gain"] == params.DEFAULTS["stride_gain"]
+    bend = params.make(profile_name="fit_bend")
+    assert bend["passive_bend"] > 0 and all(bend[k] == fitted[k] for k in off)
 
 
 def test_the_first_profile_is_the_twin_before_the_fit():
@@ -228,7 +230,7 @@ def test_the_fitted_twins_board_walks_the_papers_line_to_its_end_without_a_fault
         twins.append(make(*a, **k))
         return twins[-1]
     monkeypatch.setattr(closed_loop, "Twin", kept)
-    r = closed_loop.run("line", tracker="corridor", seed=1)      # the default: fit
+    r = closed_loop.run("line", tracker="corridor", seed=1, params=params.profile("fit"))
     assert r["stop_reason"] == "end_reached", (r["stop_reason"], r["progress_m"])
     assert not any(twins[0].core.safety.fault), list(twins[0].core.safety.fault)
 

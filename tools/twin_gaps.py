@@ -41,7 +41,7 @@ leg's lag and play, the sensor's noise and the pump's pulsation each moved.
 
     python tools/twin_gaps.py --pump-flow 80,40,20 [--seeds 0,1]
 
-prints the step response on a slower pump (pump_flow, the default twin otherwise),
+prints the step response on a slower pump (pump_flow, the fitted twin otherwise),
 each with the rate tables `sorx calibrate rates` measures on it (the shipped ones
 refuse a pump below their fill_min_kpa_s), beside how long its tripod (E1+E3) takes
 to fill to 20 kPa told 30 (the gait gives it a quarter phase, 1.65 s).
@@ -252,9 +252,10 @@ def slow_pump_study(flows, seeds):
     from click.testing import CliRunner
     from sorx import calibration
     from sorx.desktop.cli import cli
-    keep = params.DEFAULTS["pump_flow"]
+    keep = dict(params.DEFAULTS)
     for flow in flows:
-        params.DEFAULTS["pump_flow"] = flow        # what sim:// serves to the calibration
+        # what sim:// serves to the calibration: the fitted twin with this pump
+        params.DEFAULTS.update(params.profile("fit"), pump_flow=flow)
         try:
             with tempfile.TemporaryDirectory() as d:
                 out = os.path.join(d, "rates.json")
@@ -277,7 +278,8 @@ def slow_pump_study(flows, seeds):
                                                "> 5" if fill is None else "%.2f" % fill),
                   flush=True)
         finally:
-            params.DEFAULTS["pump_flow"] = keep
+            params.DEFAULTS.clear()
+            params.DEFAULTS.update(keep)
 
 
 def main():
