@@ -10,9 +10,9 @@ against the chamber plus that drop and the board's sensor, at the board's end, r
 it (``drop_kpa``; None when the tube is ideal); a pump's flow pulsates by
 `pump_ripple` at `pump_ripple_hz` (and, with `pump_pulse_kpa`, the board's sensor
 sees the pump's beat at that rate while the chamber's volume smooths it away: the
-reading swings that far at the pump's free flow, in proportion to the flow), and a pump switched on reaches its flow with the
-time constant `pump_spinup_s` (switched off, it stops within the valve delay, as the
-calibration's lead_s states) (the paper's "significant delays when transitioning
+reading swings that far at the pump's free flow, in proportion to the flow), and a
+pump switched on reaches its flow with the time constant `pump_spinup_s` (switched
+off, it stops within the valve delay, as the calibration's lead_s states) (the paper's "significant delays when transitioning
 between actuation modes": each mode has its own pump).
 
 Faults a test injects: ``stick_valve(v, 1)`` holds valve v open whatever is commanded
@@ -53,8 +53,8 @@ class Pneumatics:
         self._tube = r / params["pump_flow"] if r and params["pump_flow"] > 0 else 0.0
         self._ripple = params["pump_ripple"]
         self._ripple_w = 2.0 * math.pi * params["pump_ripple_hz"]
-        fl = params["pump_flow"]
-        self._pulse = params["pump_pulse_kpa"] / fl if params["pump_pulse_kpa"] and fl > 0 else 0.0
+        fl, beat = params["pump_flow"], params.get("pump_pulse_kpa", 0.0)
+        self._pulse = beat / fl if beat and fl > 0 else 0.0
         self._t_s = 0.0
         tau = params["pump_spinup_s"]
         self._spinup_s = tau if tau > 0 else 0.0
