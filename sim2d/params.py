@@ -135,8 +135,9 @@ PRIORS = {
 # latch one on most line runs); its legs and feet are first's (the fitted passive
 # bend and grip moved no fitted row beyond a seed's noise and turn the gait the
 # planners' rates describe: profile "fit_bend"). The default is the twin before the
-# fit ("first"): with the fit's tube drop and pulsation six of the product's checks
-# in tests/ fail (docs/twin.md, "Why the fit is not the default").
+# fit ("first"): with the fit's values as defaults five of the product's checks in
+# tests/ fail, a safety bound on the chamber's true pressure among them, and six with
+# first's sensor noise (docs/twin.md, "Why the fit is not the default").
 _FIRST_PHYSICS = {"valve_delay_s": 0.025, "tube_drop_kpa": 0.0, "pump_ripple": 0.0,
                   "pump_spinup_s": 0.0, "sensor_noise_kpa": 0.4, "adc_bits": 12,
                   "side_stride_bias": 0.0, "friction": 0.8, "passive_bend": 0.0,
