@@ -51,6 +51,16 @@ def test_a_pump_spinning_up_fills_later_and_pulsation_wobbles_the_flow():
     assert spread(steps) > 2 * spread(steps0)
 
 
+def test_the_pumps_beat_at_the_sensor_swings_the_reading_not_the_chamber():
+    beat = _fill({"pump_pulse_kpa": 2.0}, 25)
+    plain = _fill({}, 25)
+    swing = [r - c for c, r in beat[3:25]]
+    assert max(swing) > 0.8 and min(swing) < -0.8      # the board's reading beats ...
+    # ... while the chamber fills as it would without the beat, within its reading's
+    # own error (what the core closed on differs by a tick at most)
+    assert all(abs(a[0] - b[0]) < 2.0 for a, b in zip(beat[:15], plain[:15]))
+
+
 def test_a_leg_with_play_is_shorter_rising_than_falling():
     from sorx import calibration
     from sorx.sim2d.legs import Legs
@@ -138,6 +148,17 @@ def test_reproduce_refuses_an_unknown_profile_in_one_line(tmp_path):
     assert "Traceback" not in r.output and not (tmp_path / "o").exists()
 
 
+def test_the_fit_is_firsts_legs_with_the_fitted_pneumatics_and_first_the_default():
+    assert params.make(profile_name="first") == params.make()
+    fitted = params.make(profile_name="fit")
+    off = [k for k in params.PRIORS if fitted[k] != params.DEFAULTS[k]]
+    assert set(off) == {"tube_drop_kpa", "valve_delay_s", "pump_ripple",
+                        "sensor_noise_kpa"}, off
+    assert fitted["stride_gain"] == params.DEFAULTS["stride_gain"]
+    bend = params.make(profile_name="fit_bend")
+    assert bend["passive_bend"] > 0 and all(bend[k] == fitted[k] for k in off)
+
+
 def test_the_first_profile_is_the_twin_before_the_fit():
     """The old twin stays one name away: its step response is the one issue 27
     started from on the board's schedule (seed 0 alone: -0.36 +/- 5.28 kPa, measured),
@@ -192,7 +213,7 @@ def test_a_passive_bend_widens_the_turn_and_leaves_a_walk_straight():
         return r["speed_mm_s"] / abs(r["heading_change_per_cycle_deg"])
     assert left(0.3) > 1.05 * left(0.0)
     walk = experiments.gait_run("walk", 5, seed=0, params=dict(
-        params.profile("fit"), leg_stride_spread=0.0))[0]
+        params.profile("fit_bend"), leg_stride_spread=0.0))[0]
     assert abs(walk["heading_change_per_cycle_deg"]) < 0.5, walk
 
 

@@ -18,7 +18,9 @@ prints what stands between the fitted pneumatics and the twin's default instead:
 where a fill of ch5 to 33 kPa ends (true, after 3 s) and the step response's mean,
 over the tube's drop and the pump's pulsation (the fit's other values); and on which
 seeds the board latches a sensor fault on ch5's reading drifting down 0.3 kPa/s
-while it holds 33 kPa (tests/test_redteam.py's seed 0), by sensor noise.
+while it holds 33 kPa (tests/test_redteam.py's seed 0), and how high ch5 peaks
+holding behind a stuck fill valve with a pump the board does not run
+(tests/test_pressure_safety.py), by sensor noise.
 
     python tools/twin_gaps.py --d1 [--seeds 0,1] [--profiles fit]
 
@@ -36,6 +38,13 @@ and the passive bend each moved.
 
 prints what moves the var-height run's peak error h2 (and d3): the tube's drop, the
 leg's lag and play, the sensor's noise and the pump's pulsation each moved.
+
+    python tools/twin_gaps.py --pump-flow 80,40,20 [--seeds 0,1]
+
+prints the step response on a slower pump (pump_flow, the fitted twin otherwise),
+each with the rate tables `sorx calibrate rates` measures on it (the shipped ones
+refuse a pump below their fill_min_kpa_s), beside how long its tripod (E1+E3) takes
+to fill to 20 kPa told 30 (the gait gives it a quarter phase, 1.65 s).
 """
 import argparse
 import os
@@ -72,6 +81,29 @@ def drift_latched(p, seed, ch=5, kpa_s=-0.3, s=20.0):
     return b.core.safety.fault[ch - 1] == FAULT_SENSOR
 
 
+def ghost_hold_peak_kpa(p, seed, ch=5):
+    """ch5 holding 25 kPa, then told 33, its fill valve stuck open and its pump run
+    whatever the board writes (tests/test_pressure_safety.py's hold): the chamber's
+    true peak (the check's bound: its limit 36 + 2)."""
+    from sorx.sim2d import faults
+    b = faults.Bench(seed, params=p)
+    b.channel(ch, 25)
+    b.run(2.0)
+    command = b.plant.command
+    pump = b.plant.pump_in[ch - 1]
+
+    def ghost(valves, pumps):
+        q = bytearray(pumps)
+        q[pump] = 1
+        command(valves, q)
+    b.plant.command = ghost
+    b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+    b.mark_fault()
+    b.channel(ch, 33)
+    b.run(6.0)
+    return b.peak_kpa[ch - 1]
+
+
 def default_check(seeds):
     fit = params.profile("fit")
     print("fit's pneumatics, the tube's drop (kPa) x the pump's pulsation, seeds %s:"
@@ -91,6 +123,10 @@ def default_check(seeds):
                             for seed in seeds)
             print("%-6s sensor noise %.1f kPa: ch5 drifting -0.3 kPa/s while holding: %s"
                   % (prof, noise, got))
+            peaks = ", ".join("%.2f" % ghost_hold_peak_kpa(q, seed) for seed in seeds)
+            print("%-6s sensor noise %.1f kPa: ch5 holding behind a stuck fill valve, its "
+                  "pump run by a failed pin: true peak %s kPa" % (prof, noise, peaks),
+                  flush=True)
 
 
 def pooled_d1(runs):
@@ -199,6 +235,53 @@ def h2_study(profiles, seeds):
                 pooled_d1([peaks]) + (len(peaks),) + pooled_d1(d3)), flush=True)
 
 
+def tripod_fill_s(p, seed=0, to_kpa=20.0, cal=None):
+    """Seconds for ch3 (E1+E3), told 30 kPa, from atmosphere to to_kpa true (as
+    tools/calibrate_twin.py times it; None: not within 5 s)."""
+    tw = Twin(seed=seed, params=p, cal=cal)
+    tw.core.set_channel(3, PRESSURIZE, 30000)
+    while tw.t_s < 5.0:
+        tw.step()
+        if tw.plant.pressure_kpa[2] >= to_kpa:
+            return tw.t_s
+    return None
+
+
+def slow_pump_study(flows, seeds):
+    import tempfile
+    from click.testing import CliRunner
+    from sorx import calibration
+    from sorx.desktop.cli import cli
+    keep = dict(params.DEFAULTS)
+    for flow in flows:
+        # what sim:// serves to the calibration: the fitted twin with this pump
+        params.DEFAULTS.update(params.profile("fit"), pump_flow=flow)
+        try:
+            with tempfile.TemporaryDirectory() as d:
+                out = os.path.join(d, "rates.json")
+                r = CliRunner().invoke(cli, ["calibrate", "rates", "--port", "sim://?lockstep=1",
+                                             "--repeats", "2", "--out", out])
+                if r.exit_code != 0:
+                    print("pump_flow %g: sorx calibrate rates failed: %s" % (
+                        flow, r.output.strip().splitlines()[-1]))
+                    continue
+                cal = calibration.load(out)
+            p = params.make()
+            steps = []
+            for seed in seeds:
+                e = experiments.step_response(seed=seed, cal=cal, params=p)[0]["error_kpa"]
+                steps.append("%+.2f +/- %.2f" % (e["mean"], e["std"]))
+            fill = tripod_fill_s(p, cal=cal)
+            print("pump_flow %g, its own rate tables: step response (kPa, seeds %s) %s; "
+                  "E1+E3 to 20 kPa in %s s" % (flow, ",".join(map(str, seeds)),
+                                               ", ".join(steps),
+                                               "> 5" if fill is None else "%.2f" % fill),
+                  flush=True)
+        finally:
+            params.DEFAULTS.clear()
+            params.DEFAULTS.update(keep)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", default="0,1")
@@ -207,8 +290,12 @@ def main():
                     help="what stands between the fitted pneumatics and the default")
     ap.add_argument("--d1", action="store_true", help="what moves the line's d1")
     ap.add_argument("--h2", action="store_true", help="what moves the peaks' h2")
+    ap.add_argument("--pump-flow", help="the step response on these pump flows")
     a = ap.parse_args()
     seeds = [int(s) for s in a.seeds.split(",")]
+    if a.pump_flow:
+        slow_pump_study([float(f) for f in a.pump_flow.split(",")], seeds)
+        return
     if a.d1 or a.h2:
         profiles = a.profiles.split(",") if a.profiles != "fit,first" else ["fit"]
         (d1_study if a.d1 else h2_study)(profiles, seeds)
