@@ -994,7 +994,18 @@ class HorizonTracker(_Tracker):
         return gait, why
 
 
-TRACKERS = {"corridor": CorridorTracker, "horizon": HorizonTracker, "pursuit": PursuitTracker}
+class CornerSearchTracker(HorizonTracker):
+    """The horizon tracker with its corner search on (corner_search=True): near sharp
+    corners and U-turns the least-peak search over half phases (corner_plan), the
+    horizon planner elsewhere; `--tracker horizon+corner`."""
+    name = "horizon+corner"
+
+    def __init__(self, path, corner_search=True, **kw):
+        HorizonTracker.__init__(self, path, corner_search=corner_search, **kw)
+
+
+TRACKERS = {"corridor": CorridorTracker, "horizon": HorizonTracker,
+            "horizon+corner": CornerSearchTracker, "pursuit": PursuitTracker}
 DEFAULT = "horizon"      # the best over the paper's paths and arbitrary ones (README)
 
 

@@ -91,9 +91,6 @@ def tracker_and_options(name, opts=None):
     if name == "horizon+clock":
         name = "horizon"
         opts["clock_phase"] = True
-    if name == "horizon+corner":
-        name = "horizon"
-        opts["corner_search"] = True
     return name, (opts or None)
 
 
