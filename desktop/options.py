@@ -110,10 +110,12 @@ def tracker_options(f):
                           "end.")(f)
     return click.option("--tracker", type=click.Choice(sorted(trackers.TRACKERS)),
                         default=trackers.DEFAULT, show_default=True,
-                        help="horizon: plans turn/walk over the next cycles on a gait model "
-                             "(the best on the paper's paths and on corners; the default); "
-                             "corridor: the paper's (walk inside a corridor, turn back at "
-                             "its edge); pursuit: steers at a point ahead on the path.")(f)
+                        help="horizon+corner (the default): horizon, with each sharp "
+                             "corner and U-turn planned for the least peak distance by a "
+                             "search over half phases; horizon: plans turn/walk over the "
+                             "next cycles on a gait model; corridor: the paper's (walk "
+                             "inside a corridor, turn back at its edge); pursuit: steers at "
+                             "a point ahead on the path (docs/trackers.md).")(f)
 
 
 def tracker_kw(tracker, end_rule, end_tolerance_m, keep_height):

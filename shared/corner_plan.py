@@ -53,10 +53,10 @@ class CornerPlanner:
 
     def __init__(self, path, model, min_angle_rad=math.radians(60), max_radius_m=1.0,
                  cell_m=0.008, max_nodes=4000, retry_nodes=1000, band_m=0.05,
-                 heading_m=0.3, switch_m=0.02, step_m=0.005, lead_m=0.6, exit_m=0.25,
+                 heading_m=0.6, switch_m=0.02, step_m=0.005, lead_m=0.6, exit_m=0.25,
                  converge_m=0.02, max_depth=200,
                  ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0), turn_stretch=1.0,
-                 relearn=False):
+                 relearn=False, inside_m=0.005):
         """A window for each corner and tight arc whose turning radius is at most
         max_radius_m (where the robot hardly turns there is nothing to plan).
         States within cell_m and of the same heading and half are one. A search
@@ -68,7 +68,9 @@ class CornerPlanner:
         rungs below its peak (retry_nodes each), then a step_m (or 5 %) lower. From
         a pose off the path the allowed distance falls to the peak by converge_m a
         half phase. A window starts lead_m before the turn needs the robot to leave
-        the leg and ends exit_m after it rejoins. A turning half phase is planned to
+        the leg and ends exit_m after it rejoins. Where a window turns one way only,
+        its distances are to the path shifted inside_m toward the turn's inside
+        (docs/trackers.md gives the figures with and without). A turning half phase is planned to
         go turn_stretch times (and `observed` times: the tracker's measure of the
         robot's own) as far as the model says: room for a robot that turns on a
         wider circle than its model. With relearn, each window is planned at the
@@ -82,6 +84,7 @@ class CornerPlanner:
         self.step_m, self.lead_m, self.exit_m = step_m, lead_m, exit_m
         self.converge_m, self.max_depth, self.ladder = converge_m, max_depth, ladder
         self.turn_stretch = turn_stretch
+        self.inside_m = inside_m
         self.relearn = relearn
         self.observed = 1.0     # the robot's turning way over the model's (set by the caller)
         self.windows = self._windows(path)
@@ -229,9 +232,17 @@ class CornerPlanner:
             self.refresh()
         self._p0 = max(self._bound(w) if self.relearn else w[6], 0.01)
 
+        m = self.inside_m if (w[4] > 0) != (w[5] > 0) else 0.0
+        inside = 1.0 if w[4] > 0 else -1.0      # a left turn's inside is on the left
+        segs = self.path.segments
+
         def near(px, py):
-            d2, s, _, _, _ = index.nearest(px, py, lo, hi)
-            return math.sqrt(d2), s
+            d2, s, i, _, _ = index.nearest(px, py, lo, hi)
+            d = math.sqrt(d2)
+            if m:
+                # the distance to the path shifted m toward the turn's inside
+                d = abs(d - m) if segs[i].local(px, py)[1] * inside > 0.0 else d + m
+            return d, s
 
         d0, s0 = near(x, y)
         ctx = (x, y, yaw, parity, d0, s0, w, moves, th_l, th_r, near)

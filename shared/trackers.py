@@ -1,6 +1,6 @@
 """Trajectory trackers: poses in (about 100 Hz), gait decisions out (10 Hz).
 
-The three trackers take the same inputs (``on_pose``) and give the same output
+The trackers take the same inputs (``on_pose``) and give the same output
 (``decide`` -> a Decision: gait, desired body height, why), and are chosen by name:
 
 * ``corridor``: the paper's method. Inside the corridor walk; outside its right
@@ -12,6 +12,8 @@ The three trackers take the same inputs (``on_pose``) and give the same output
   predicted cross-track and heading errors plus a price per gait switch, and starts
   the best plan's first gait. A change is held for a half phase, the fastest the
   gait scheduler can follow.
+* ``horizon+corner`` (DEFAULT): ``horizon``, with each sharp corner and U-turn
+  planned by a search over half phases for the least peak distance (corner_plan).
 * ``pursuit``: pure pursuit of a look-ahead point from the pose predicted at the next
   half-phase boundary, quantized to walk/left/right with hysteresis.
 
@@ -616,16 +618,20 @@ class PursuitTracker(_Tracker):
     """Pure pursuit of a point lookahead_m ahead on the path it steers on (its
     corners rounded to the turning circle, _reference), seen from the pose
     predicted at the next half-phase boundary, on the filtered yaw; quantized to
-    walk/left/right with hysteresis and held for half a phase."""
+    walk/left/right with hysteresis and held for half a phase. A turn starts beyond
+    turn_on_rad off the point and ends within turn_off_rad, both widened where
+    turn_on_frac of the turn a cycle its calibration gives at the height is more (a
+    robot that turns 12 deg a cycle overshoots a 5 deg error by more than it had)."""
     name = "pursuit"
 
     def __init__(self, path, lookahead_m=0.25, latency_cycles=0.5, turn_on_rad=0.09,
                  turn_off_rad=0.03, dwell_s=None, model=None, learn=True, round_corners=True,
                  turn_margin=1.1, taper_rad=0.17, uturn_margin=1.0, turn_heights=True,
-                 **common):
+                 turn_on_frac=0.5, **common):
         _Tracker.__init__(self, path, **common)
         self.model = model or GaitModel()
         self.learner = RateEstimator(self.model) if learn else None
+        self.turn_on_frac = turn_on_frac
         self._reference(round_corners, turn_margin, uturn_margin, lower=turn_heights,
                         max_taper_rad=taper_rad)
         # a gait cannot change faster than every half phase: hold a change that long
@@ -662,6 +668,11 @@ class PursuitTracker(_Tracker):
             gx, gy = ex + self.lookahead_m * math.cos(h), ey + self.lookahead_m * math.sin(h)
         alpha = _wrap(math.atan2(gy - py, gx - px) - pyaw)
         on, off = self.turn_on_rad, self.turn_off_rad
+        m = self.model
+        k = self.turn_on_frac * (m.base_left_rad + m.base_right_rad) / (2 * on)
+        if k > 1.0:
+            # a robot calibrated to turn more a cycle: its thresholds that much wider
+            on, off = on * k, off * k
         if self.gait == "left":
             return ("left", "steering left") if alpha > off else ("walk", "aligned")
         if self.gait == "right":
@@ -1006,7 +1017,9 @@ class CornerSearchTracker(HorizonTracker):
 
 TRACKERS = {"corridor": CorridorTracker, "horizon": HorizonTracker,
             "horizon+corner": CornerSearchTracker, "pursuit": PursuitTracker}
-DEFAULT = "horizon"      # the best over the paper's paths and arbitrary ones (README)
+# the best over the paper's paths and arbitrary ones (README, docs/trackers.md's goals):
+# on paths without a sharp corner or a U-turn it decides as "horizon" does
+DEFAULT = "horizon+corner"
 
 
 def make(name, path, cal=None, **kw):

@@ -42,7 +42,9 @@ def _on_the_model(path, model, planner):
 
 def test_on_the_gait_model_a_corner_comes_within_a_few_percent_of_the_bound(model):
     path = S.corner(-120.0, leg_m=1.0)             # to the right: tripod B's turns
-    planner = corner_plan.CornerPlanner(path, model)
+    # the search itself: without the shift toward the inside, a margin for a robot
+    # that differs from its model (with it, 1.15x here)
+    planner = corner_plan.CornerPlanner(path, model, inside_m=0.0)
     assert len(planner.windows) == 1
     peak, states, reached = _on_the_model(path, model, planner)
     bound = planner.windows[0][6]           # the continuous bound, 0.091 m at 132 mm

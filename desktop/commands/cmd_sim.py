@@ -175,7 +175,7 @@ def step_response_cmd(obj, channel, seed, plot_path, as_json, robot_path):
 @click.option("--rates-plot", "rates_plot_path",
               type=click.Path(dir_okay=False, writable=True),
               help="PNG of the gait rates the tracker learned during the run (horizon, "
-                   "pursuit).")
+                   "horizon+corner, pursuit).")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @robot_option
 @click.pass_obj
