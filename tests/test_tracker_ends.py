@@ -77,3 +77,34 @@ def test_every_tracker_joins_the_path_from_1m_off_facing_away(far_starts, name):
     goal, most = (0.13, 0.22) if name == "corridor" else (0.05, 0.2)
     assert after and sum(after) / len(after) <= goal and max(after) <= most, (
         sum(after) / len(after), max(after))
+
+
+def test_the_corner_search_has_a_tracker_name_and_is_the_default():
+    """`--tracker horizon+corner` (sim run, track, the bench) is the horizon tracker
+    with its corner search; it is the default, and an unknown name is refused in one
+    line naming the four."""
+    path = paths.line(0.0, 0.0, 0.0, 1.0, 0.132)
+    t = trackers.make("horizon+corner", path)
+    assert isinstance(t, trackers.HorizonTracker) and t.corners is not None
+    assert trackers.make("horizon", path).corners is None
+    assert trackers.DEFAULT == "horizon+corner"
+    r = CliRunner().invoke(cli, ["sim", "run", "line", "--tracker", "nope"])
+    assert r.exit_code == 2 and "horizon+corner" in r.output and "Traceback" not in r.output
+    for cmd in (["sim", "run", "--help"], ["track", "--help"]):
+        out = " ".join(CliRunner().invoke(cli, cmd).output.split())
+        assert "[corridor|horizon|horizon+corner|pursuit]" in out, out
+        assert "[default: horizon+corner]" in out, out
+
+
+def test_pursuit_turns_at_half_the_calibrated_turn_where_that_is_more():
+    """A look-ahead point 0.1 rad off: pursuit turns on a robot calibrated to turn
+    10 deg a cycle (threshold 0.09 rad), walks on one calibrated to 12.4 deg (half of
+    it, 0.108 rad: its turn would overshoot the error by more than it had)."""
+    path = paths.line(0.0, 0.0, 0.0, 3.0, 0.132)
+    got = {}
+    for deg in (10.0, 12.4):
+        t = trackers.PursuitTracker(path, model=trackers.GaitModel(turn_deg_per_cycle=deg),
+                                    learn=False, round_corners=False, turn_heights=False,
+                                    latency_cycles=0.0)
+        got[deg] = t._steer(0.0, 0.0, math.pi / 2 - 0.1, None)[0]
+    assert got == {10.0: "left", 12.4: "walk"}
