@@ -70,8 +70,8 @@ class CornerPlanner:
         half phase. A window starts lead_m before the turn needs the robot to leave
         the leg and ends exit_m after it rejoins. Where a window turns one way only,
         its distances are to the path shifted inside_m toward the turn's inside
-        (docs/trackers.md gives the figures with and without). A turning half phase is planned to
-        go turn_stretch times (and `observed` times: the tracker's measure of the
+        (docs/trackers.md gives the figures with and without). A turning half phase
+        is planned to go turn_stretch times (and `observed` times: the tracker's measure of the
         robot's own) as far as the model says: room for a robot that turns on a
         wider circle than its model. With relearn, each window is planned at the
         turning circle the model's learned factors give (refresh, _bound) rather
