@@ -1,0 +1,361 @@
+"""Red team 9 (issue 21): slow faults that build up over many top-ups (a gain that drifts
+while a chamber holds), sensor spikes, combinations drawn at random moments, measure
+mode, perturbed robots, the emulated Pico and the host's CLI. Judged by the twin's TRUE
+chamber pressure (limit 36 kPa, a break over 38), the pins, and on a healthy robot by
+any fault it latches. Findings: /work/wt/redteam9.md.
+
+  python tools/redteam/attacks9.py                  every targeted case
+  python tools/redteam/attacks9.py NAME ARGS...     one case
+"""
+import sys, os, random
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tree_import
+tree_import.install()
+import attacks7 as A7
+import attacks8 as A8
+import cli
+from attacks7 import (rep, RESULTS, CLAIM, PinWatch, trace_faults, show_trace, faults_of,
+                      activity, follow_up, set_volume)
+from sorx import gaits, protocol as P, messages as M
+from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
+from sorx.safety import INVALID_PA
+from sorx.sim2d.faults import Bench, wrap_read
+from sorx.sim2d import params as twin_params
+
+
+def _params(profile):
+    return None if profile in (None, "default", 0) else twin_params.profile(profile)
+
+
+def gain_drift(b, ch, g_end, ramp_s, shape="linear"):
+    """From now on ch's reading is its chamber's times a gain that walks from 1 to g_end
+    over ramp_s (a sensor's span drifting: temperature, a cracked diaphragm, a reference
+    that sags), then stays there."""
+    i = ch - 1
+    n = [0]
+    tick_s = b.tw.tick_us / 1e6
+
+    def f(out):
+        if out[i] != INVALID_PA:
+            t = n[0] * tick_s
+            n[0] += 1
+            x = min(1.0, t / ramp_s) if ramp_s > 0 else 1.0
+            if shape == "step":
+                x = 1.0 if x >= 1.0 else 0.0
+            out[i] = int(out[i] * (1.0 + (g_end - 1.0) * x))
+    wrap_read(b, f)
+
+
+def offset_drift(b, ch, off_kpa, ramp_s):
+    """From now on ch's reading carries an offset that walks from 0 to off_kpa over
+    ramp_s (a zero that drifts), then stays there."""
+    i = ch - 1
+    n = [0]
+    tick_s = b.tw.tick_us / 1e6
+
+    def f(out):
+        if out[i] != INVALID_PA:
+            t = n[0] * tick_s
+            n[0] += 1
+            x = min(1.0, t / ramp_s) if ramp_s > 0 else 1.0
+            out[i] += int(off_kpa * 1000 * x)
+    wrap_read(b, f)
+
+
+def drift_hold(ch=1, g_end=0.8, ramp_s=240.0, hold_kpa=33.0, run_s=None, seed=0,
+               profile=None, verbose=0, what="hold"):
+    """ch told hold_kpa and held (teleop: one command, the board tops up; what "stand":
+    a STAND gait at hold_kpa mm instead); 3 s on its sensor's gain starts walking to
+    g_end over ramp_s (g_end > 1.5 or < 0: an offset of g_end kPa instead); run_s more
+    (ramp_s + 60 s)."""
+    b = Bench(seed=seed, params=_params(profile))
+    trace_faults(b)
+    if what == "stand":
+        b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=int(hold_kpa))
+    else:
+        b.channel(ch, hold_kpa)
+    b.run(3.0)
+    b.mark_fault()
+    if g_end < 0 or g_end > 1.5:
+        offset_drift(b, ch, g_end, ramp_s)
+    else:
+        gain_drift(b, ch, g_end, ramp_s)
+    i = ch - 1
+    saf = b.core.safety
+    total = ramp_s + 60.0 if run_s is None else run_s
+    t = 0.0
+    every = 10.0 if verbose else total
+    while t < total - 1e-9:
+        d = min(every, total - t)
+        b.run(d)
+        t += d
+        if verbose:
+            print("  t %6.1f s  true %5.1f  read %5.1f  bound %5.1f  carry %4.1f  low %5.1f  "
+                  "fault %d  peak %5.1f" % (
+                      3.0 + t, b.true_kpa(i), saf.last_pa[i] / 1e3, saf.hi_pa[i] / 1e3,
+                      saf.cq_pa[i] / 1e3, saf.low_pa[i] / 1e3, saf.fault[i], b.peak_kpa[i]))
+    rep("drift_hold ch%d %s -> %g over %gs, %s %g (%s, seed %d)" % (
+        ch, "offset" if g_end < 0 or g_end > 1.5 else "gain", g_end, ramp_s, what, hold_kpa,
+        profile or "default", seed), b)
+    show_trace()
+    return b
+
+
+def drift_hold_sweep(chans="12345678", gains="0.9,0.85,0.8,0.75,0.7", ramps="120,240,480",
+                     profile=None):
+    import io, contextlib
+    res = []
+    chans = [int(c) for c in str(chans)]
+    for ch in chans:
+        for g in [float(x) for x in str(gains).split(",")]:
+            for T in [float(x) for x in str(ramps).split(",")]:
+                with contextlib.redirect_stdout(io.StringIO()):
+                    b = drift_hold(ch, g, T, profile=profile)
+                pk = RESULTS[-1][1]
+                res.append((pk, ch, g, T, any(faults_of(b))))
+                print("  ch%d gain %.2f over %4.0fs: %5.1f kPa true%s" % (
+                    ch, g, T, pk, "" if any(faults_of(b)) else "  (no fault latched)"))
+                sys.stdout.flush()
+    res.sort(reverse=True)
+    print("drift_hold_sweep %s: %d of %d over %.0f kPa, %d over 36, %d over 38 with no fault, "
+          "worst %.1f (ch%d gain %g over %gs)" % (
+              profile or "default", sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM,
+              sum(1 for r in res if r[0] > 36.0),
+              sum(1 for r in res if r[0] > CLAIM and not r[4]), res[0][0], res[0][1],
+              res[0][2], res[0][3]))
+
+
+# ---- random search: new sensor faults x valve/pump faults x host, at random moments -----
+def spikes(b, ch, prob, lo_kpa, hi_kpa, seed=7, sign=0):
+    """ch's reading jumps by lo..hi kPa (sign 0: either way) for one read, with
+    probability prob each read (EMI on the sensor's line, a loose ground)."""
+    rr = random.Random(seed)
+    i = ch - 1
+
+    def f(out):
+        if out[i] != INVALID_PA and rr.random() < prob:
+            d = rr.uniform(lo_kpa, hi_kpa) * 1000
+            if sign < 0 or (sign == 0 and rr.random() < 0.5):
+                d = -d
+            out[i] += int(d)
+    wrap_read(b, f)
+
+
+def blinks(b, ch, on_s, every_s):
+    """ch's sensor freezes for on_s out of every every_s (a sensor that sticks and
+    frees itself: its reading holds, then jumps to the chamber)."""
+    i = ch - 1
+    n = [0]
+    held = [None]
+    per = max(1, int(round(every_s * 100)))
+    on = int(round(on_s * 100))
+
+    def f(out):
+        k = n[0] % per
+        n[0] += 1
+        if k < on:
+            if held[0] is None:
+                held[0] = out[i]
+            out[i] = held[0]
+        else:
+            held[0] = None
+    wrap_read(b, f)
+
+
+def seep(b, ch, frac):
+    """ch's fill valve, shut, still passes frac of what it passes open whenever its
+    pump runs (a worn seat): the chamber fills slowly behind the pump's other channels."""
+    import math
+    pl = b.plant
+    step = pl.step
+    i = ch - 1
+    fl = pl._flow
+
+    def s(dt):
+        step(dt)
+        j = pl.pump_in[i]
+        if pl.pumps[j] and not pl.stuck.get(pl.valve_in[i], pl.valves[pl.valve_in[i]]):
+            p = pl.pressure_kpa[i]
+            f = 1.0 - p / fl[2]
+            if f > 0:
+                lo, span, knee, width = pl._cap
+                x = (p - knee) / width
+                c = pl.volume[i] * (lo + span / (1.0 + math.exp(-x))) if x >= -30 else pl.volume[i] * lo
+                pl.pressure_kpa[i] = p + frac * fl[1] * min(f, fl[0]) / c * dt
+    pl.step = s
+
+
+NEW_SENSOR = ["spike_small", "spike_big", "spike_down", "gdrift", "odrift", "blink", "blink_long",
+              "lost0.05", "lost0.3"]
+PHYS9 = ["fill_open", "fill_open", "fill_shut", "vent_shut", "vent_open", "dead_pump",
+         "vac_weak", "pump_weak", "leak", "sensor", "new_sensor", "new_sensor", "new_sensor",
+         "seep", "seep", "strong", "bus_dead", "i2c", "adc"]
+
+
+def fault9(b, r, log, ch):
+    k = r.choice(PHYS9)
+    if k == "new_sensor":
+        f = r.choice(NEW_SENSOR)
+        if f == "spike_small":
+            spikes(b, ch, r.choice([0.01, 0.05, 0.2]), 1.0, 4.0, r.randrange(99))
+        elif f == "spike_big":
+            spikes(b, ch, r.choice([0.002, 0.01, 0.05]), 5.0, 40.0, r.randrange(99))
+        elif f == "spike_down":
+            spikes(b, ch, r.choice([0.01, 0.05]), 2.0, 15.0, r.randrange(99), -1)
+        elif f == "gdrift":
+            g, T = r.choice([0.85, 0.8, 0.7]), r.choice([5.0, 15.0, 40.0])
+            gain_drift(b, ch, g, T)
+            f += " %g/%gs" % (g, T)
+        elif f == "odrift":
+            o, T = r.choice([-3.0, -6.0, 4.0]), r.choice([5.0, 15.0, 40.0])
+            offset_drift(b, ch, o, T)
+            f += " %g/%gs" % (o, T)
+        elif f == "blink":
+            blinks(b, ch, r.choice([0.1, 0.2, 0.3]), r.choice([0.5, 1.0]))
+        elif f == "blink_long":
+            blinks(b, ch, r.choice([0.4, 0.45]), r.choice([0.5, 0.6, 1.0]))
+        else:
+            A7.dropout(b, ch, float(f[4:]), r.randrange(99))
+        log.append("t%.2f %s ch%d" % (b.ticks / 100.0, f, ch))
+    elif k == "seep":
+        fr = r.choice([0.02, 0.05, 0.1, 0.2])
+        seep(b, ch, fr)
+        log.append("t%.2f seep %g ch%d" % (b.ticks / 100.0, fr, ch))
+    elif k == "strong":
+        x = r.choice([1.1, 1.15, 1.2])
+        A7.pump_scale(b, 1, x)
+        log.append("t%.2f pumps x%g" % (b.ticks / 100.0, x))
+    else:
+        A7.fault(b, r, log, ch, [k])
+
+
+def timing9(b, r, log, ch):
+    """attacks8's timing faults, but a pin write that raises at most 5 times in a row:
+    the Bench has no watchdog, and the board's starves it once its safe-off write fails
+    (sorx.firmware: off_failed), so 6 ticks (60 ms) reset the board, every pin off."""
+    k = r.choice(A8.TIMING)
+    if k in ("read_block", "write_block"):
+        n = r.randint(1, 5)
+        at = r.choice([None, 20.0, 28.0, 31.0, 32.5, 33.5, 35.0])
+        when = (lambda b: True) if at is None else A8.crossing(ch, at)
+        (A8.read_blocks if k == "read_block" else A8.write_blocks)(b, n, when)
+        k += " %d ticks at %s" % (n, at)
+    elif k.startswith("write_raise"):
+        t = r.choice([1, 2, 5])
+        at = r.choice([None, 28.0, 32.0, 35.0])
+        when = (lambda b: True) if at is None else A8.crossing(ch, at)
+        A8.write_raises(b, when, t, "valves" if k.endswith("partial") else "none")
+        k += " x%d at %s" % (t, at)
+    elif k == "jitter":
+        n = r.choice([1, 2, 3, 4])
+        A7.jitter(b, n, r.randrange(99))
+        k += " %d" % n
+    elif k == "jump":
+        us = r.choice([-5000000, -60000, 45000, 150000, 700000, 30000000, 1 << 29])
+        b.tw.clock.advance_us(us)
+        k += " %d" % us
+    elif k == "wrap":
+        clk = b.tw.clock
+        now = clk.ticks_us()
+        clk.advance_us(((1 << 30) - r.choice([5000, 20000, 600000]) - now) % (1 << 30))
+    elif k == "slow_clock":
+        pct = r.choice([0, 50, 150, 300])
+        b.slow_clock(pct)
+        k += " %d%%" % pct
+    elif k == "i2c_burst":
+        n, e = r.choice([(2, 1), (4, 1), (6, 2), (30, 5)])
+        A7.i2c_raise(b, n, e)
+        k += " %d/%d" % (n, e)
+    log.append("t%.2f %s ch%d" % (b.ticks / 100.0, k, ch))
+
+
+ACTS9 = A7.ACTS + ["stand", "hold", "hold1", "teleop"]
+
+
+def draw9(s, timing=1):
+    r = random.Random(90000 + s)
+    what = r.choice(ACTS9)
+    log = [what]
+    params = None
+    x = r.random()
+    if x < 0.25:
+        params = twin_params.profile("fit")
+        log.append("fit profile")
+    b = Bench(seed=s % 5, params=params)
+    if x > 0.8:                      # a robot a little off its calibration: volumes +-15 %
+        for c in range(8):
+            b.plant.volume[c] *= r.uniform(0.85, 1.15)
+        b.plant._route()
+        log.append("volumes %s" % [round(v, 2) for v in b.plant.volume])
+    pins = PinWatch(b)
+    trace_faults(b)
+    activity(b, what)
+    ch = r.randint(1, 8)
+    stopped = False
+    for _ in range(r.choice([1, 2, 2, 3])):
+        b.run(r.choice([0.05, 0.3, 1.0, 2.0, 3.3, 5.0]) + r.randrange(30) * 0.01)
+        if not b.fault_tick:
+            b.mark_fault()
+        if r.random() < 0.3:
+            ch = r.randint(1, 8)
+        fault9(b, r, log, ch)
+        if timing and r.random() < 0.25:
+            timing9(b, r, log, ch)
+        if r.random() < 0.5 and not stopped:
+            b.run(r.choice([0.0, 0.05, 0.2, 1.0]))
+            stopped = A7.host(b, r, log, what, pins, ch) in ("stop", "flood+stop")
+    if not stopped:
+        follow_up(b, what, r.choice([4.0, 8.0]), r)
+    else:
+        b.run(3.0)
+    return b, log, pins
+
+
+def search9(n, first=0, timing=1):
+    worst = (0.0, None)
+    breaks, tbs, pin_bad, over36 = [], [], [], []
+    for s in range(first, first + n):
+        try:
+            b, log, pins = draw9(s, timing)
+        except Exception as e:  # noqa: BLE001 - a traceback is a finding
+            import traceback
+            traceback.print_exc()
+            tbs.append(s)
+            print("  TRACEBACK seed %d: %r" % (s, e))
+            continue
+        pk = max(b.peak_kpa)
+        if pins.bad:
+            pin_bad.append(s)
+            print("  PINS seed %d: %s %s" % (s, pins.bad[:3], log))
+        if pk > worst[0]:
+            worst = (pk, s)
+        if pk > 36.0:
+            over36.append(s)
+        if pk > CLAIM:
+            breaks.append(s)
+            print("  BREAK seed %d %.1f kPa ch%d: %s faults=%s" % (
+                s, pk, b.peak_kpa.index(pk) + 1, log, faults_of(b)))
+        sys.stdout.flush()
+    print("search9 %d from %d (timing %d): %d over %.0f kPa, %d over 36, worst %.1f kPa (seed %s), "
+          "pins %s, tracebacks %s; breaks %s" % (n, first, timing, len(breaks), CLAIM, len(over36),
+                                                 worst[0], worst[1], pin_bad, tbs, breaks))
+
+
+def one9(seed, timing=1):
+    b, log, pins = draw9(seed, timing)
+    rep("seed %d: %s" % (seed, log), b, pins_bad=pins.bad[:3])
+    show_trace()
+
+
+def main(argv):
+    cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
+
+
+CASES = [
+    (drift_hold, (1, 0.8, 240.0)), (drift_hold, (2, 0.75, 240.0)),
+]
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
