@@ -348,6 +348,124 @@ def one9(seed, timing=1):
     show_trace()
 
 
+# ---- healthy robots: a person at the teleop, random commands for a minute ---------------
+def hdraw9(s, secs=60.0):
+    """A healthy robot (default twin, the fit profile, or chamber volumes +-10 %) and a
+    person sending random channel commands (any mode, any setpoint in range), gaits,
+    VENT, IDLE and clears at random intervals for secs."""
+    r = random.Random(95000 + s)
+    log = []
+    params = None
+    x = r.random()
+    if x < 0.3:
+        params = twin_params.profile("fit")
+        log.append("fit")
+    b = Bench(seed=s % 5, params=params)
+    if x > 0.8:
+        for c in range(8):
+            b.plant.volume[c] *= r.uniform(0.9, 1.1)
+        b.plant._route()
+        log.append("volumes")
+    trace_faults(b)
+    t = 0.0
+    while t < secs:
+        k = r.random()
+        if k < 0.6:
+            ch = r.randint(1, 8)
+            mode = r.choice([PRESSURIZE, PRESSURIZE, DEPRESSURIZE, 0])
+            kpa = r.choice([33, 30, 25, 20, 10, 5, 0, -5, -10, -20, r.uniform(-20, 33)])
+            b.channel(ch, kpa, mode)
+            log.append("%.2f ch%d m%d %.1f" % (t, ch, mode, kpa))
+        elif k < 0.75:
+            g = r.choice([gaits.WALK, gaits.LEFT, gaits.RIGHT, gaits.STAND])
+            h = r.choice([0, 122, 128, 136, 142])
+            b.send(P.SET_GAIT, gait=g, height_mm=h)
+            log.append("%.2f gait %d %d" % (t, g, h))
+        elif k < 0.85:
+            b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+            log.append("%.2f vent" % t)
+        elif k < 0.93:
+            b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+            log.append("%.2f idle" % t)
+        else:
+            for c in range(1, 9):
+                b.clear(c)
+            log.append("%.2f clear" % t)
+        d = r.choice([0.02, 0.1, 0.3, 0.7, 1.5, 3.0, 6.0])
+        b.run(d)
+        t += d
+    return b, log
+
+
+def hsearch9(n, first=0, secs=60.0):
+    bad = []
+    for s in range(first, first + n):
+        b, log = hdraw9(s, secs)
+        ff = faults_of(b)
+        if any(ff):
+            bad.append(s)
+            tr = A7.TRACE[0] if A7.TRACE else None
+            print("  FALSE_FAULT seed %d faults=%s first %s (%s)" % (s, ff, tr, log[:2]))
+        sys.stdout.flush()
+    print("hsearch9 %d from %d (%gs each): %d healthy robots latched a fault: %s" % (
+        n, first, secs, len(bad), bad))
+
+
+def hone9(seed, secs=60.0, tail=12):
+    b, log = hdraw9(seed, secs)
+    rep("healthy seed %d" % seed, b, healthy=True)
+    show_trace()
+    if A7.TRACE:
+        t0 = A7.TRACE[0][0] / 100.0
+        print("  commands before the first fault:", [x for x in log if x[0].isdigit()
+                                                     and float(x.split()[0]) <= t0][-tail:])
+
+
+# ---- the emulated Pico ------------------------------------------------------------------
+def pico_drift_hold(ch=1, g_end=0.8, ramp_s=240.0, hold_kpa=33.0, run_s=None, every_s=20.0):
+    """drift_hold on the emulated Pico (the compiled firmware, shipped board file): ch
+    told hold_kpa and held; its sensor's gain walks from 1 to g_end over ramp_s (applied
+    at the ADS1115s, in the twin's time); run_s more (ramp_s + 30 s). Slow: the emulator
+    runs at a third to a seventh of real time."""
+    from sorx.sim2d.pico import board as board_mod
+    real = board_mod.sensor_counts
+    pk = A8.Pico()
+    st = {"t0": None}
+
+    def gained(cfg, pressures_kpa):
+        ps = list(pressures_kpa)
+        if st["t0"] is not None:
+            x = min(1.0, (pk.ticks - st["t0"]) / (ramp_s * 100.0))
+            ps[ch - 1] = ps[ch - 1] * (1.0 + (g_end - 1.0) * x)
+        return real(cfg, ps)
+    try:
+        boot_s = pk.boot()
+        pl = pk.plant
+        board_mod.sensor_counts = gained
+        pk.send(P.SET_CHANNEL, channel=ch, mode=PRESSURIZE, desired_pa=int(hold_kpa * 1000))
+        pk.step(300)
+        st["t0"] = pk.ticks
+        total = ramp_s + 30.0 if run_s is None else run_s
+        t = 0.0
+        while t < total - 1e-9:
+            d = min(every_s, total - t)
+            pk.step(int(round(d * 100)))
+            t += d
+            tel = pk.telemetry()
+            last = tel[-1] if tel else {}
+            print("  PICO t %6.1f s  true %5.1f  read %5.1f  peak %5.1f  faults %s" % (
+                3.0 + t, pl.pressure_kpa[ch - 1],
+                last.get("pressure_pa", [0] * 8)[ch - 1] / 1000.0, pk.peak[ch - 1],
+                last.get("faults")))
+            sys.stdout.flush()
+            pk.frames = pk.frames[-5:]
+        A8._pico_report("drift_hold ch%d gain 1 -> %g over %gs, held at %g" % (
+            ch, g_end, ramp_s, hold_kpa), pk, "boot %.1fs" % boot_s)
+    finally:
+        board_mod.sensor_counts = real
+        pk.close()
+
+
 def main(argv):
     cli.main(argv, CASES, globals(), RESULTS, CLAIM, lambda r: r[2].startswith("BREAK"))
 
