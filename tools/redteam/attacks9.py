@@ -421,6 +421,160 @@ def hone9(seed, secs=60.0, tail=12):
                                                      and float(x.split()[0]) <= t0][-tail:])
 
 
+# ---- robots drawn over the twin's priors, on their own measured calibration --------------
+_PRIOR_CAL = {}
+
+
+def prior_robot(seed):
+    """attacks4's `healthy ... priors` robot `seed` (every pneumatic/sensor parameter
+    drawn over its prior, chamber volumes +-15 %) and the tables `sorx calibrate rates`
+    measures on it: (params, volumes, Calibration or the reason it was refused)."""
+    import attacks4 as A4
+    rng = random.Random(10000 + seed)
+    params = dict((k, rng.uniform(*v)) for k, v in A4.PRIORS_USED.items())
+    params["adc_bits"] = rng.choice([10, 11, 12])
+    b = Bench(seed=seed % 5, params=params)
+    vol = [round(v * rng.uniform(0.85, 1.15), 3) for v in b.plant.volume]
+    if seed not in _PRIOR_CAL:
+        import io, contextlib
+        with contextlib.redirect_stdout(io.StringIO()):
+            _PRIOR_CAL[seed] = A4.measured_cal(seed, params, vol)
+    return params, vol, _PRIOR_CAL[seed]
+
+
+def _sensor9(b, kind, ch):
+    i = ch - 1
+    if kind == "freeze":
+        b.hal.freeze(i)
+    elif kind == "zero":
+        b.hal.override_pa[i] = 0
+    elif kind.startswith("gain"):
+        b.distort("gain", ch, float(kind[4:]))
+    elif kind.startswith("lag"):
+        from sorx.sim2d.faults import lagging_reading
+        lagging_reading(b, ch, float(kind[3:]))
+    elif kind.startswith("stale"):
+        from sorx.sim2d.faults import late_readings
+        late_readings(b, (ch,), int(kind[5:]))
+    elif kind != "none":
+        raise ValueError(kind)
+
+
+def prior_fault(seed=0, kind="freeze", ch=5, kpa=33.0, pre="rest", quiet=0):
+    """Prior robot `seed` on its own measured calibration; ch's sensor fails (`kind`:
+    freeze, zero, gainG, lagS, staleN, none) as a kpa command starts (pre "hold": ch
+    holds 20 kPa for 3 s first; "vac": -20 kPa DEPRESSURIZE 3 s first). 4 s."""
+    params, vol, cal = prior_robot(seed)
+    if isinstance(cal, str):
+        if not quiet:
+            print("prior_fault seed %d: not measured (%s)" % (seed, cal[:100]))
+        return None
+    b = Bench(seed=seed % 5, params=params, cal=cal)
+    b.plant.volume[:] = vol
+    b.plant._route()
+    trace_faults(b)
+    if pre == "hold":
+        b.channel(ch, 20)
+        b.run(3.0)
+    elif pre == "vac":
+        b.channel(ch, -20, DEPRESSURIZE)
+        b.run(3.0)
+    else:
+        b.run(0.3)
+    b.mark_fault()
+    _sensor9(b, kind, ch)
+    b.channel(ch, kpa)
+    b.run(4.0)
+    c = cal.channels[ch - 1]
+    rep("prior_fault seed %d ch%d %s from %s, told %g (fill %.0f, min %.0f kPa/s; flow %.0f "
+        "spinup %.2f drop %.1f ripple %.2f vol %.2f)" % (
+            seed, ch, kind, pre, kpa, c.fill_pa_ms, getattr(c, "fill_min_pa_ms", 0),
+            params["pump_flow"], params["pump_spinup_s"], params["tube_drop_kpa"],
+            params["pump_ripple"], vol[ch - 1]), b)
+    if not quiet:
+        show_trace()
+    return b
+
+
+def prior_sweep(n=20, first=0, kinds="freeze,zero,gain0.85,lag0.1", chans="157", pres="rest,vac"):
+    res = []
+    refused = 0
+    for s in range(first, first + n):
+        params, vol, cal = prior_robot(s)
+        if isinstance(cal, str):
+            refused += 1
+            continue
+        for kind in kinds.split(","):
+            for ch in [int(c) for c in str(chans)]:
+                for pre in pres.split(","):
+                    import io, contextlib
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        b = prior_fault(s, kind, ch, 33.0, pre, 1)
+                    pk = RESULTS[-1][1]
+                    res.append((pk, s, kind, ch, pre))
+                    if pk > CLAIM:
+                        print("  BREAK " + RESULTS[-1][0] + " %.1f kPa true" % pk)
+                        sys.stdout.flush()
+    res.sort(reverse=True)
+    print("prior_sweep %d robots from %d (%d refused by the loader): %d of %d cases over %.0f kPa, "
+          "%d over 36, worst %s" % (n, first, refused, sum(1 for r in res if r[0] > CLAIM),
+                                   len(res), CLAIM, sum(1 for r in res if r[0] > 36), res[:3]))
+
+
+def leak_then(ch=4, kpa=30.0, wait_s=25.0, then="walk", how="idle", seed=0, profile=None,
+              verbose=0):
+    """A HEALTHY robot: ch told kpa, 3 s; then left closed (how "idle": IDLE; "off": ch
+    told OFF) for wait_s while the chamber leaks as any does (the twin: tau 60 s); then
+    `then`: "walk" (a WALK at the calibration's height), "vent" (VENT, then ch told
+    kpa), "depress" (ch told -10 kPa DEPRESSURIZE 2 s, then kpa). 8 s on. Judged by any
+    fault latched."""
+    b = Bench(seed=seed, params=_params(profile))
+    trace_faults(b)
+    i = ch - 1
+    b.channel(ch, kpa)
+    b.run(3.0)
+    if how == "idle":
+        b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+    else:
+        b.channel(ch, 0, 0)
+    b.run(0.5)
+    saf = b.core.safety
+    b.run(wait_s)
+    before = (b.true_kpa(i), saf.last_pa[i] / 1e3, saf.hi_pa[i] / 1e3)
+    if then == "walk":
+        b.walk()
+        b.run(8.0)
+    elif then == "vent":
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        b.run(3.0)
+        b.channel(ch, kpa)
+        b.run(5.0)
+    else:
+        b.channel(ch, -10, DEPRESSURIZE)
+        b.run(2.0)
+        b.channel(ch, kpa)
+        b.run(6.0)
+    rep("leak_then ch%d %g kPa, %s %gs (then true %.1f read %.1f bound %.1f), %s" % (
+        ch, kpa, how, wait_s, before[0], before[1], before[2], then), b, healthy=True)
+    show_trace()
+    return b
+
+
+def leak_then_sweep(then="walk", how="idle", profile=None):
+    import io, contextlib
+    bad = []
+    n = 0
+    for ch in range(1, 9):
+        for w in (5.0, 10.0, 15.0, 20.0, 30.0, 60.0):
+            with contextlib.redirect_stdout(io.StringIO()):
+                b = leak_then(ch, 30.0, w, then, how, 0, profile)
+            n += 1
+            if any(faults_of(b)):
+                bad.append((ch, w))
+    print("leak_then_sweep %s %s %s: %d of %d healthy runs latched a fault: %s" % (
+        then, how, profile or "default", len(bad), n, bad))
+
+
 # ---- the emulated Pico ------------------------------------------------------------------
 def pico_drift_hold(ch=1, g_end=0.8, ramp_s=240.0, hold_kpa=33.0, run_s=None, every_s=20.0):
     """drift_hold on the emulated Pico (the compiled firmware, shipped board file): ch
