@@ -83,7 +83,7 @@ def drift_hold(ch=1, g_end=0.8, ramp_s=240.0, hold_kpa=33.0, run_s=None, seed=0,
         gain_drift(b, ch, g_end, ramp_s)
     i = ch - 1
     saf = b.core.safety
-    total = ramp_s + 60.0 if run_s is None else run_s
+    total = ramp_s + 60.0 if run_s in (None, 0, "None", "-") else float(run_s)
     t = 0.0
     every = 10.0 if verbose else total
     while t < total - 1e-9:
@@ -617,6 +617,43 @@ def pico_drift_hold(ch=1, g_end=0.8, ramp_s=240.0, hold_kpa=33.0, run_s=None, ev
             ch, g_end, ramp_s, hold_kpa), pk, "boot %.1fs" % boot_s)
     finally:
         board_mod.sensor_counts = real
+        pk.close()
+
+
+def pico_leak_then(ch=4, kpa=30.0, wait_s=30.0, then="walk"):
+    """leak_then on the emulated Pico (the compiled firmware, shipped board): ch told kpa,
+    3 s, IDLE for wait_s, then a WALK (or "vent": VENT 3 s, then ch told kpa); 8 s.
+    A HEALTHY robot: judged by the faults its telemetry reports."""
+    pk = A8.Pico()
+    try:
+        boot_s = pk.boot()
+        pl = pk.plant
+        pk.send(P.SET_CHANNEL, channel=ch, mode=PRESSURIZE, desired_pa=int(kpa * 1000))
+        pk.step(300)
+        pk.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+        pk.step(int(wait_s * 100))
+        tel = pk.telemetry()
+        before = (pl.pressure_kpa[ch - 1], tel[-1]["pressure_pa"][ch - 1] / 1000.0 if tel else 0)
+        pk.frames = []
+        if then == "walk":
+            pk.send(P.SET_GAIT, gait=gaits.WALK, height_mm=0)
+            pk.step(800)
+        else:
+            pk.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+            pk.step(300)
+            pk.send(P.SET_CHANNEL, channel=ch, mode=PRESSURIZE, desired_pa=int(kpa * 1000))
+            pk.step(500)
+        tel = pk.telemetry()
+        first = None
+        for f in tel:
+            if any(f["faults"]):
+                first = f
+                break
+        A8._pico_report("leak_then ch%d %g kPa, IDLE %gs (true %.1f read %.1f), %s" % (
+            ch, kpa, wait_s, before[0], before[1], then), pk,
+            "boot %.1fs; HEALTHY: %s" % (boot_s, "FALSE_FAULT %s (state %s)" % (
+                first["faults"], first["state"]) if first else "no fault"))
+    finally:
         pk.close()
 
 
