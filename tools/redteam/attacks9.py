@@ -575,6 +575,112 @@ def leak_then_sweep(then="walk", how="idle", profile=None):
         then, how, profile or "default", len(bad), n, bad))
 
 
+# ---- random search: slow faults over long holds (what per-cycle checks add up) ------------
+SLOW = ["gdrift", "gdrift", "odrift", "seep", "ghost_weak", "leak", "gain_fixed", "lag"]
+
+
+def slow_fault(b, r, log, ch):
+    k = r.choice(SLOW)
+    if k == "gdrift":
+        g, T = r.choice([0.92, 0.88, 0.85, 0.8, 0.75]), r.choice([30.0, 60.0, 120.0, 200.0])
+        gain_drift(b, ch, g, T)
+        k += " %g/%gs" % (g, T)
+    elif k == "odrift":
+        o, T = r.choice([-2.0, -4.0, -6.0]), r.choice([30.0, 60.0, 120.0])
+        offset_drift(b, ch, o, T)
+        k += " %g/%gs" % (o, T)
+    elif k == "seep":
+        fr = r.choice([0.01, 0.02, 0.05])
+        seep(b, ch, fr)
+        k += " %g" % fr
+    elif k == "ghost_weak":
+        fr = r.choice([0.02, 0.05, 0.1])
+        import attacks6
+        if hasattr(attacks6, "weak_ghost_on"):
+            attacks6.weak_ghost_on(b, ch, fr)
+        else:
+            seep(b, ch, fr)             # (the same air, with the valve shut)
+        k += " %g" % fr
+    elif k == "leak":
+        tau = r.choice([20.0, 40.0])
+        A7.fast_leak(b, ch, tau)
+        k += " tau %gs" % tau
+    elif k == "gain_fixed":
+        g = r.choice([0.9, 0.92, 0.95])
+        b.distort("gain", ch, g)
+        k += " %g" % g
+    elif k == "lag":
+        from sorx.sim2d.faults import lagging_reading
+        t = r.choice([0.05, 0.08])
+        lagging_reading(b, ch, t)
+        k += " %gs" % t
+    log.append("t%.1f %s ch%d" % (b.ticks / 100.0, k, ch))
+
+
+def draw_slow(s):
+    r = random.Random(97000 + s)
+    params = twin_params.profile("fit") if r.random() < 0.3 else None
+    b = Bench(seed=s % 5, params=params)
+    log = ["fit" if params else "default"]
+    trace_faults(b)
+    held = r.sample(range(1, 9), r.choice([1, 2, 3]))
+    kpa = r.choice([33, 33, 30, 28])
+    for ch in held:
+        b.channel(ch, kpa)
+    log.append("hold %s at %g" % (held, kpa))
+    b.run(3.0)
+    b.mark_fault()
+    for _ in range(r.choice([1, 2])):
+        slow_fault(b, r, log, r.choice(held) if r.random() < 0.8 else r.randint(1, 8))
+    total = r.choice([90.0, 150.0, 220.0])
+    t = 0.0
+    while t < total:
+        d = r.choice([10.0, 20.0, 40.0])
+        b.run(d)
+        t += d
+        x = r.random()
+        if x < 0.15:                       # a person: clears and asks again
+            for ch in held:
+                b.clear(ch)
+                b.channel(ch, kpa)
+            log.append("t%.0f clear+again" % (b.ticks / 100.0))
+        elif x < 0.25:
+            b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+            b.run(3.0)
+            for ch in held:
+                b.clear(ch)
+                b.channel(ch, kpa)
+            log.append("t%.0f vent,clear,again" % (b.ticks / 100.0))
+        elif x < 0.3:
+            o = r.randint(1, 8)
+            b.channel(o, r.choice([20, 33]))
+            log.append("t%.0f ch%d told" % (b.ticks / 100.0, o))
+    return b, log
+
+
+def search_slow(n, first=0):
+    worst = (0.0, None)
+    breaks = []
+    for s in range(first, first + n):
+        b, log = draw_slow(s)
+        pk = max(b.peak_kpa)
+        if pk > worst[0]:
+            worst = (pk, s)
+        if pk > CLAIM:
+            breaks.append(s)
+            print("  BREAK seed %d %.1f kPa ch%d: %s faults=%s" % (
+                s, pk, b.peak_kpa.index(pk) + 1, log, faults_of(b)))
+        sys.stdout.flush()
+    print("search_slow %d from %d: %d over %.0f kPa, worst %.1f kPa (seed %s); breaks %s" % (
+        n, first, len(breaks), CLAIM, worst[0], worst[1], breaks))
+
+
+def one_slow(seed):
+    b, log = draw_slow(seed)
+    rep("slow seed %d: %s" % (seed, log), b)
+    show_trace()
+
+
 # ---- the emulated Pico ------------------------------------------------------------------
 def pico_drift_hold(ch=1, g_end=0.8, ramp_s=240.0, hold_kpa=33.0, run_s=None, every_s=20.0):
     """drift_hold on the emulated Pico (the compiled firmware, shipped board file): ch
