@@ -681,6 +681,118 @@ def one_slow(seed):
     show_trace()
 
 
+def drift_vent(ch=1, off_kpa=-6.0, ramp_s=120.0, hold_kpa=33.0, profile=None, seed=0,
+               wait_s=10.0):
+    """ch told hold_kpa and held; its reading's offset walks from 0 to off_kpa over ramp_s
+    (g_end in (0, 1.5]: a gain instead); wait_s after, a VENT (3 s), CLEAR_FAULT and the
+    command again (a person starting over), 10 s."""
+    b = Bench(seed=seed, params=_params(profile))
+    trace_faults(b)
+    i = ch - 1
+    b.channel(ch, hold_kpa)
+    b.run(3.0)
+    b.mark_fault()
+    if off_kpa < 0 or off_kpa > 1.5:
+        offset_drift(b, ch, off_kpa, ramp_s)
+    else:
+        gain_drift(b, ch, off_kpa, ramp_s)
+    b.run(ramp_s + wait_s)
+    pk_hold = b.peak_kpa[i]
+    saf = b.core.safety
+    b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    b.run(3.0)
+    after = (b.true_kpa(i), saf.last_pa[i] / 1e3)
+    b.clear(ch)
+    b.channel(ch, hold_kpa)
+    b.run(10.0)
+    rep("drift_vent ch%d %s %g over %gs held at %g (%s), VENT, again" % (
+        ch, "offset" if off_kpa < 0 or off_kpa > 1.5 else "gain", off_kpa, ramp_s, hold_kpa,
+        profile or "default"), b,
+        "peak while held %.1f; after the VENT true %.1f read %.1f" % (pk_hold, after[0], after[1]))
+    show_trace()
+    return b
+
+
+def long_healthy(what="walk", secs=1300.0, seed=0, profile=None):
+    """A HEALTHY robot doing `what` (walk, left, stand, hold, hold1, teleop) for secs --
+    past the board clock's 2**30 us wrap (1074 s) -- then a walk 30 s. Any fault latched
+    is a false fault."""
+    b = Bench(seed=seed, params=_params(profile))
+    trace_faults(b)
+    activity(b, what)
+    t = 0.0
+    while t < secs:
+        b.run(50.0)
+        t += 50.0
+        if what == "teleop":
+            activity(b, what)
+    b.walk()
+    b.run(30.0)
+    rep("long_healthy %s %gs then walk (%s, clock now %d us)" % (
+        what, secs, profile or "default", b.tw.clock.ticks_us()), b, healthy=True)
+    show_trace()
+    return b
+
+
+# ---- a sensor span that is wrong from the start, measured by `sorx calibrate rates` --------
+def _gain_hal(gain, chans):
+    """A SimHAL whose readings of `chans` (1-based) are `gain` x the chamber's (a board
+    file whose transfer.kpa_per_volt is wrong for the sensors fitted: every reading off
+    by the same factor; its zero is right, so the boot's zero check passes)."""
+    from sorx.sim2d.hal import SimHAL
+    idx = [c - 1 for c in chans]
+
+    class GainHAL(SimHAL):
+        def read_pressures_pa(self, out):
+            SimHAL.read_pressures_pa(self, out)
+            for i in idx:
+                if out[i] != INVALID_PA:
+                    out[i] = int(out[i] * gain)
+    return GainHAL
+
+
+def measured_span(gain=0.75, ch=5, kpa=33.0, chans="12345678", seed=0, profile=None):
+    """Every sensor of `chans` reads `gain` x its chamber from power-on (a wrong span in
+    the board file); the robot is measured with `sorx calibrate rates` (attacks4's
+    measured_cal: the RateProcedure over a lockstep link, the board in measure mode),
+    then runs on those tables: ch told kpa from rest, 4 s; then a walk, 8 s."""
+    import io, contextlib
+    import attacks4 as A4
+    from sorx.sim2d import twin as twin_mod
+    real = twin_mod.SimHAL
+    twin_mod.SimHAL = _gain_hal(gain, [int(c) for c in str(chans)])
+    try:
+        params = _params(profile)
+        b0 = Bench(seed=seed % 5, params=params)
+        vol = list(b0.plant.volume)
+        with contextlib.redirect_stdout(io.StringIO()):
+            cal = A4.measured_cal(seed, params, vol)
+        peak_measuring = A4.MEASURING.get(seed)
+        if isinstance(cal, str):
+            print("measured_span gain %g: the tables were refused (%s); true peak while "
+                  "measuring %s" % (gain, cal[:160], peak_measuring))
+            return None
+        b = Bench(seed=seed % 5, params=params, cal=cal)
+    finally:
+        twin_mod.SimHAL = real
+    trace_faults(b)
+    c = cal.channels[ch - 1]
+    b.channel(ch, kpa)
+    b.run(4.0)
+    pk1 = b.peak_kpa[ch - 1]
+    b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    b.run(3.0)
+    b.walk()
+    b.run(8.0)
+    rep("measured_span gain %g on ch%s, measured, then ch%d told %g and a walk (%s)" % (
+        gain, chans, ch, kpa, profile or "default"), b,
+        "ch%d after the command %.1f; measured fill %.0f min %.0f kPa/s; while measuring "
+        "(faults, true peak) %s" % (ch, pk1, c.fill_pa_ms, getattr(c, "fill_min_pa_ms", 0),
+                                    peak_measuring))
+    show_trace()
+    return b
+
+
 # ---- the emulated Pico ------------------------------------------------------------------
 def pico_drift_hold(ch=1, g_end=0.8, ramp_s=240.0, hold_kpa=33.0, run_s=None, every_s=20.0):
     """drift_hold on the emulated Pico (the compiled firmware, shipped board file): ch
