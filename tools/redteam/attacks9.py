@@ -1,11 +1,30 @@
-"""Red team 9 (issue 21): slow faults that build up over many top-ups (a gain that drifts
-while a chamber holds), sensor spikes, combinations drawn at random moments, measure
-mode, perturbed robots, the emulated Pico and the host's CLI. Judged by the twin's TRUE
-chamber pressure (limit 36 kPa, a break over 38), the pins, and on a healthy robot by
-any fault it latches. Findings: /work/wt/redteam9.md.
+"""Red team 9 (issue 21): slow faults that add up over many top-ups, a healthy chamber left
+closed, robots drawn over the twin's priors on their own measured tables, a wrong sensor
+span measured by `sorx calibrate rates`, new sensor faults (spikes, blinks, drifts, lost
+reads), seeping valves and strong pumps drawn at random moments, measure mode, the
+emulated Pico. Judged by the twin's TRUE chamber pressure (limit 36 kPa, a break over
+38), the pins, and on a healthy robot by any fault it latches. Findings:
+/work/wt/redteam9.md.
 
-  python tools/redteam/attacks9.py                  every targeted case
+  python tools/redteam/attacks9.py                  every targeted case (~2 min)
   python tools/redteam/attacks9.py NAME ARGS...     one case
+
+Breaks it shows:
+  drift_hold 1 0.8 240 (41.4 kPa true, no fault; sweep: drift_hold_sweep 1234578
+    0.9,0.85,0.8,0.75 120,240 -> 10 of 56 over 38): a sensor gain drifting slowly while
+    a chamber holds; each top-up's follow step lowers the bound to the reading + a carry
+    that grows only by a gap of two follow steps per top-up.
+  leak_then 4 30 25 walk / leak_then_sweep walk idle (11 of 48): a HEALTHY chamber left
+    closed 30 s, then a walk or VENT + command: false SENSOR (a stale, un-leaked bound
+    taken as the vent's carry, fc_pa > 9 kPa at the shut).
+  prior_fault 9 gain0.85 1 33 vac (38.7) / prior_sweep: prior robots on their own
+    measured tables, a gain of 0.85 or a 0.15 s lag.
+  measured_span 0.75 5 (43.6 kPa, no fault) / measured_span 0.7 1 (46.9): every (or one)
+    sensor reading 0.7-0.8 of its chamber from power-on, measured with `sorx calibrate
+    rates`: the written tables make the low gain pass.
+Searches: search9 N [first] [timing] (new sensor faults x valves/pumps x host x timing),
+search_slow N (slow faults over long holds), hsearch9 N [first] [secs] (a person at the
+teleop, healthy robots), prior_sweep. The emulated Pico: pico_leak_then, pico_drift_hold.
 """
 import sys, os, random
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
@@ -881,6 +900,10 @@ def main(argv):
 
 CASES = [
     (drift_hold, (1, 0.8, 240.0)), (drift_hold, (2, 0.75, 240.0)),
+    (drift_hold, (1, 0.85, 120.0)), (drift_hold, (1, 0.8, 240.0, 33.0, 0, 0, "fit")),
+    (leak_then, (4, 30.0, 25.0, "walk")), (leak_then, (5, 30.0, 30.0, "vent")),
+    (measured_span, (0.75, 5)), (measured_span, (0.7, 1)),
+    (prior_fault, (9, "gain0.85", 1, 33.0, "vac")),
 ]
 
 
