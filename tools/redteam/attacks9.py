@@ -812,6 +812,26 @@ def measured_span(gain=0.75, ch=5, kpa=33.0, chans="12345678", seed=0, profile=N
     return b
 
 
+def spike_hold(ch=5, prob=0.02, lo_kpa=6.0, hi_kpa=12.0, gain=1.0, hold_kpa=33.0, run_s=60.0,
+               seed=0, profile=None):
+    """ch told hold_kpa and held; its reading dips lo..hi kPa for single reads with
+    probability prob a read (EMI on the sensor line): each dip past eps opens the fill
+    for a tick or two; with gain, the sensor also reads gain x its chamber."""
+    b = Bench(seed=seed, params=_params(profile))
+    trace_faults(b)
+    b.channel(ch, hold_kpa)
+    b.run(3.0)
+    b.mark_fault()
+    if gain != 1.0:
+        b.distort("gain", ch, gain)
+    spikes(b, ch, prob, lo_kpa, hi_kpa, 7 + seed, -1)
+    b.run(run_s)
+    rep("spike_hold ch%d dips %g-%g kPa p %g, gain %g, held at %g, %gs (%s)" % (
+        ch, lo_kpa, hi_kpa, prob, gain, hold_kpa, run_s, profile or "default"), b)
+    show_trace()
+    return b
+
+
 # ---- the emulated Pico ------------------------------------------------------------------
 def pico_drift_hold(ch=1, g_end=0.8, ramp_s=240.0, hold_kpa=33.0, run_s=None, every_s=20.0):
     """drift_hold on the emulated Pico (the compiled firmware, shipped board file): ch
