@@ -221,11 +221,17 @@ def rates_cmd(obj, port, out_path, repeats, channels_text):
             "chords %d fill, %d below atmosphere, %d vacuum" % (
                 ch, i["fill_at_atm_kpa_s"][0], i["fill_at_atm_kpa_s"][1], k["fill_min_kpa_s"],
                 k["fill_kpa_s"], i["chords"][0], i["chords"][1], i["chords"][2]))
+    from ..rate_calibration import onset
+    on = onset(frames, cal, info)
+    if on:
+        say("onset_s %g: the readings of fills from atmosphere lag a pump at its measured "
+            "rate by up to %.3f s (the valves and the pump's spin-up; at most %g)" % (
+                on[0], on[1], calibration.CEILINGS["onset_s"][1]))
     if proc.faults_seen:
         say("sensor faults latched while measuring (the old tables): %s" % ", ".join(
             "ch%d" % ch for ch, _ in proc.faults_seen))
     data = calibration_with(obj.calibration_path, keys,
-                            "sorx calibrate rates, %d repeats" % repeats)
+                            "sorx calibrate rates, %d repeats" % repeats, on and on[0])
     try:
         if out_path:
             write_checked(data, out_path)
