@@ -42,7 +42,7 @@ def latched():
 
 
 def one(seed, seen, onset_s=None):
-    """(params, None or why refused, [first faults]) of priors robot `seed`."""
+    """(params, None or why refused, [first faults], onset_s) of priors robot `seed`."""
     rng = random.Random(10000 + seed)
     params = dict((k, rng.uniform(*v)) for k, v in A.PRIORS_USED.items())
     params["adc_bits"] = rng.choice([10, 11, 12])
@@ -50,7 +50,7 @@ def one(seed, seen, onset_s=None):
     vol = [round(v * rng.uniform(0.85, 1.15), 3) for v in b.plant.volume]
     cal = A.measured_cal(seed, params, vol)
     if isinstance(cal, str):
-        return params, cal, []
+        return params, cal, [], None
     if onset_s is not None:
         cal.onset_s = onset_s
     b = Bench(seed=seed % 5, params=params, cal=cal)
@@ -73,7 +73,7 @@ def one(seed, seen, onset_s=None):
                 firsts.append((b.ticks, i, line, name, b.plant.pressure_kpa[i],
                                s.last_pa[i] / 1000.0, s.hi_pa[i] / 1000.0,
                                moment(valves[:-1], i)))
-    return params, None, firsts
+    return params, None, firsts, cal.onset_s
 
 
 def moment(valves, i):
@@ -101,10 +101,10 @@ def main(argv):
     tally = collections.Counter()
     clean = refused = faulted = 0
     for seed in range(first, first + n):
-        params, why, firsts = one(seed, seen, onset_s)
-        phys = "spin-up %.3f s, drop %.1f kPa, pulsation %.2f, flow %.0f" % (
+        params, why, firsts, onset = one(seed, seen, onset_s)
+        phys = "spin-up %.3f s, drop %.1f kPa, pulsation %.2f, flow %.0f%s" % (
             params["pump_spinup_s"], params["tube_drop_kpa"], params["pump_ripple"],
-            params["pump_flow"])
+            params["pump_flow"], "; onset_s %g" % onset if onset is not None else "")
         if why:
             refused += 1
             print("seed %2d refused: %s (%s)" % (seed, why, phys))
