@@ -155,10 +155,10 @@ def test_any_gain_in_measure_mode_with_its_time_bound_holds_the_limit(gain, ch, 
 
 
 # where the board's checks hold a measured robot (docs/robot-calibrate.md): a pump
-# that spins up within the priors' 0.3 s (its onset_s measured) behind a tube that
-# drops at most 1 kPa (the rest of the priors as drawn); a larger drop latches false
-# faults on the robot's own tables (tools/priors_faults.py 60)
-CLEAN = dict(PRIORS, tube_drop_kpa=(0.0, 1.0))
+# that spins up within 0.05 s behind a tube that drops at most 1 kPa (the rest of the
+# priors as drawn); a slower spin-up or a larger drop latches false faults on the
+# robot's own tables (tools/priors_faults.py 60)
+CLEAN = dict(PRIORS, pump_spinup_s=(0.0, 0.05), tube_drop_kpa=(0.0, 1.0))
 
 
 @settings(max_examples=2, deadline=None, derandomize=True,
@@ -190,9 +190,7 @@ def test_a_drawn_robot_measured_walks_on_its_own_tables_without_a_fault(seed, ga
     assert peak[0] <= calibration.MEASURE_LIMIT_KPA       # (measuring)
     assert not tw.core.safety.measuring                   # (left as it ends)
     keys, info = RC.tables(frames, cal)
-    onset = RC.onset(frames, cal, info)
-    assert onset is not None
-    own = RC.check(RC.calibration_with(None, keys, "test", onset[0]))   # (the loader takes it)
+    own = RC.check(RC.calibration_with(None, keys, "test"))     # (the loader takes it)
     b = Bench(seed=seed % 5, cal=own, params=params)
     b.plant.volume[:] = vol
     b.plant._route()

@@ -342,3 +342,14 @@ def test_a_pumps_spin_up_is_measured_from_its_fills_from_atmosphere():
                              [3000] * 8, [70.0] * 8, {5: 80.0})
     assert not R.spinup_lags(_from_atmosphere(80.0, 0.1, 0.02, rng, share=2), amap,
                              [3000] * 8, [70.0] * 8, {5: 80.0})
+
+
+def test_the_pumps_spin_up_is_printed_and_onset_s_left_as_it_was(measured):
+    """The twin's pumps start at once: its readings lag by the valves' delay and a tick
+    or so; the command says so and writes no onset_s (a longer one lets a sensor that
+    lags behind a stuck valve pass: tools/redteam/attacks8.py lag_stuck_shared)."""
+    r, out = measured
+    lag = float(r.output.split("rate by up to ")[1].split(" s")[0])
+    assert 0.0 < lag < 0.1, r.output
+    with open(out) as f:
+        assert "onset_s" not in json.load(f).get("sensor_check", {})

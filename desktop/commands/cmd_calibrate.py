@@ -224,14 +224,15 @@ def rates_cmd(obj, port, out_path, repeats, channels_text):
     from ..rate_calibration import onset
     on = onset(frames, cal, info)
     if on:
-        say("onset_s %g: the readings of fills from atmosphere lag a pump at its measured "
-            "rate by up to %.3f s (the valves and the pump's spin-up; at most %g)" % (
-                on[0], on[1], calibration.CEILINGS["onset_s"][1]))
+        say("the readings of fills from atmosphere lag a pump at its measured rate by up "
+            "to %.3f s (the valves and the pump's spin-up): sensor_check.onset_s %g would "
+            "wait it out; not written (onset_s %g kept: a longer one lets a sensor that "
+            "lags behind a stuck valve pass)" % (on[1], on[0], cal.onset_s))
     if proc.faults_seen:
         say("sensor faults latched while measuring (the old tables): %s" % ", ".join(
             "ch%d" % ch for ch, _ in proc.faults_seen))
     data = calibration_with(obj.calibration_path, keys,
-                            "sorx calibrate rates, %d repeats" % repeats, on and on[0])
+                            "sorx calibrate rates, %d repeats" % repeats)
     try:
         if out_path:
             write_checked(data, out_path)

@@ -9,7 +9,8 @@ the twin's TRUE chamber pressure (limit 36 kPa, claim: <= 38 kPa), never the boa
       (false trips; --measured: also with each robot's own tables, `sorx calibrate rates`
       in measure mode; --only: those alone; --why: which check latched each fault;
       --no-time-bound: measure mode's time bound off, sorx.calibration.MEASURE_TIME_BOUND;
-      --no-onset: the measured tables without the measured sensor_check.onset_s)
+      --onset: sensor_check.onset_s from the measured spin-up too, which the command
+      does not write: tools/redteam/attacks8.py lag_stuck_shared passes 38 kPa with it)
   python tools/redteam/attacks4.py breaks | targeted | t_NAME ARGS...
   python tools/redteam/attacks4.py pinched_sweep | fill_after_vent_sweep
 
@@ -395,7 +396,7 @@ PRIORS_USED = {"valve_delay_s": (0.01, 0.03), "pump_spinup_s": (0.0, 0.3),
                "tube_drop_kpa": (0.0, 10.0)}
 
 
-MEASURE_ONSET = [1]   # --no-onset: sensor_check.onset_s not measured (the shipped one)
+MEASURE_ONSET = [0]   # --onset: sensor_check.onset_s as measured (rate_calibration.onset)
 MEASURING = {}     # seed -> (sensor faults latched while measuring, true peak kPa)
 
 
@@ -1149,10 +1150,10 @@ if __name__ == "__main__":
         if "--no-time-bound" in a:
             from sorx import calibration as _cal
             _cal.MEASURE_TIME_BOUND = 0
-        if "--no-onset" in a:
-            MEASURE_ONSET[0] = 0
+        if "--onset" in a:
+            MEASURE_ONSET[0] = 1
         a = [x for x in a if x not in ("--measured", "--only", "--why", "--no-time-bound",
-                                       "--no-onset")]
+                                       "--onset")]
         mode = a[3] if len(a) > 3 else "priors"
         pr = None
         if mode.startswith("fixed"):
