@@ -417,7 +417,7 @@ def fill_estimates(runs, min_s=0.2):
     one: a fill at half the pump (ch5 with ch6) spins it up above atmosphere and
     works against twice the tube's drop a fourth gives, 0.6-0.85 of the rate its
     fills at a fourth show on the twin's priors, and pooled with them it widened the
-    band past what the loader accepts (tools/priors_rates.py)."""
+    band past what the loader accepts (tools/redteam/attacks4.py healthy 60 0 priors)."""
     est = [(share, r) for r, dt, share in runs if dt >= min_s]
     most = max([s for s, e in est] or [0])
     if most > 1:
