@@ -43,9 +43,6 @@ CLOSE_MARGIN_PA = 3000
 # a fill whose reading rose less than this (in the model's units, times its share) is
 # no measure of its pump: a path the board's bound closed between frames, a fault
 MIN_FILL_RISE_KPA = 2.0
-# a fill that opens on a chamber read within this of atmosphere, its pump at rest,
-# measures the pump's spin-up (spinup_lags)
-SPINUP_FROM_KPA = 1.5
 
 
 def _span(samples, a, b):
@@ -315,114 +312,31 @@ def fill_runs(frames, amap, eps_pa, stall_kpa):
     for i in range(n):
         run = []
         prev = None
-        from_atm = False
         for f in frames:
             is_open = (f["valves"][vin[i]] and f["pumps"][pin[i]] and not f["faults"][i]
                        and "desired_pa" in f)
             step = (f["ticks"] - prev["ticks"]) % (1 << 30) if prev else None
-            before = prev
             prev = f
             if run and is_open and step == (run[1]["ticks"] - run[0]["ticks"]) % (1 << 30) \
                     if len(run) > 1 else run and is_open and step:
                 run.append(f)
                 continue
-            if len(run) > 1 and not from_atm:
+            if len(run) > 1:
                 close(i, run)
-            # (a run starts at its path's opening: one seen open already is no fill;
-            # one that opens at atmosphere spins its pump up above it, spinup_lags')
+            # (a run starts at its path's opening: one seen open already is no fill)
             run = [f] if is_open and not run else []
-            from_atm = bool(run) and before is not None and \
-                before["pressure_pa"][i] >= -SPINUP_FROM_KPA * 1000
-        if len(run) > 1 and not from_atm:
+        if len(run) > 1:
             close(i, run)
     return out
 
 
-def spinup_lags(frames, amap, eps_pa, stall_kpa, rates):
-    """{ch: [s]}: for each fill of channel ch that opens on a chamber at atmosphere
-    (within SPINUP_FROM_KPA) with its pump at rest in the frame before, beside every
-    other channel of its pump opened in the same frame, how long its
-    reading lags a pump at full flow from the opening: at the last frame before the
-    reading comes within eps_pa[ch - 1] of its setpoint (the pump share the same in
-    every frame, its path open, no fault), the time since the frame before the
-    opening less the time the model's u (as fill_runs: stall ln(stall / (stall - p))
-    times the share) takes at rates[ch], the channel's slowest measured fill at
-    atmosphere alone on its pump. The command's tick, the valves' delay and the
-    pump's spin-up lag it (a first-order spin-up of time constant tau: tau once the
-    pump has spun up; the host commands the fill as it reads a frame, at once:
-    RateProcedure._drive). The slowest rate and a reading that the tube's drop at
-    the pump's share lifts make the lag shorter, not longer (on the twin's priors:
-    within 0.02 s of the valves' delay, a tick and tau with a tube dropping less than
-    2 kPa; 0.075 s for 0.23 s with a drop of 8 kPa)."""
-    vin, pin = amap[0], amap[1]
-    n = len(vin)
-    out = {}
-
-    def share_of(f, i):
-        return sum(1 for c in range(n) if pin[c] == pin[i] and f["valves"][vin[c]])
-
-    for i in range(n):
-        rate = rates.get(i + 1)
-        if not rate or rate <= 0:
-            continue
-        stall = stall_kpa[i]
-        for k in range(1, len(frames)):
-            a, f = frames[k - 1], frames[k]
-            if not (f["valves"][vin[i]] and f["pumps"][pin[i]]) or a["valves"][vin[i]] \
-                    or a["pumps"][pin[i]] or "desired_pa" not in f or f["faults"][i]:
-                continue
-            p0 = a["pressure_pa"][i] / 1000.0
-            if abs(p0) > SPINUP_FROM_KPA:
-                continue
-            share = share_of(f, i)
-            if share != sum(1 for c in range(n) if pin[c] == pin[i]):
-                continue                   # (every channel of the pump opened at once)
-            lag = None
-            for g in frames[k:]:
-                if (not (g["valves"][vin[i]] and g["pumps"][pin[i]]) or g["faults"][i]
-                        or share_of(g, i) != share or "desired_pa" not in g):
-                    break
-                p = g["pressure_pa"][i] / 1000.0
-                if p >= (g["desired_pa"][i] - eps_pa[i]) / 1000.0 or p >= stall:
-                    break
-                if p - p0 < MIN_FILL_RISE_KPA:
-                    continue
-                u = stall * math.log((stall - p0) / (stall - p)) * share
-                lag = ((g["ticks"] - a["ticks"]) % (1 << 30)) / 100.0 - u / rate
-            if lag is not None:
-                out.setdefault(i + 1, []).append(lag)
-    return out
-
-
-def onset_from(lags, lead_s, ceiling_s):
-    """sensor_check.onset_s for the slowest rise check from the measured lags
-    (spinup_lags'): the check asks for the slowest rate from lead_s, at a share of it
-    that grows to all of it at onset_s, so its required rise lags the path's opening
-    by (lead_s + onset_s) / 2; onset_s is twice the greatest channel's mean lag less
-    lead_s, at least lead_s and at most ceiling_s (the loader's: a longer ramp lets a
-    reading that lags or reads low pass). (onset_s, greatest mean lag) or None."""
-    means = [sum(v) / len(v) for v in lags.values() if v]
-    if not means:
-        return None
-    lag = max(means)
-    onset = math.ceil((2.0 * lag - lead_s) * 100 - 1e-9) / 100.0
-    return min(ceiling_s, max(lead_s, onset)), lag
-
-
 def fill_estimates(runs, min_s=0.2):
-    """The estimates of fill_runs' fills of at least min_s; those of the fills that
-    shared their pump the most, if any shared it (a pump shared moves each chamber
-    slowly: more frames a fill, the pump spun up before atmosphere, a smaller tube
-    drop). Fills at a smaller share are another estimate of the pump, not the same
-    one: a fill at half the pump (ch5 with ch6) spins it up above atmosphere and
-    works against twice the tube's drop a fourth gives, 0.6-0.85 of the rate its
-    fills at a fourth show on the twin's priors, and pooled with them it widened the
-    band past what the loader accepts (tools/redteam/attacks4.py healthy 60 0 priors)."""
+    """The estimates of fill_runs' fills of at least min_s; those of fills that shared
+    their pump if any (a pump shared moves each chamber slowly: more frames a fill,
+    the pump spun up before atmosphere, a smaller tube drop)."""
     est = [(share, r) for r, dt, share in runs if dt >= min_s]
-    most = max([s for s, e in est] or [0])
-    if most > 1:
-        return [e for s, e in est if s == most]
-    return [e for s, e in est]
+    shared = [e for s, e in est if s > 1]
+    return shared or [e for s, e in est]
 
 
 def pooled_band(estimates):

@@ -124,48 +124,26 @@ class RateProcedure:
                                    "telemetry?)" % board_s)
             time.sleep(hb / 2)
 
-    def _drive(self, chs, up, what, top_kpa=None, at_once=False):
+    def _drive(self, chs, up, what, top_kpa=None):
         """Command every channel of chs to its range's end (up: its maximum, by the fill
         path; else its minimum, by the vacuum path) and wait until their paths have
         closed there; a fault latched meanwhile ends the step (its channels vented and
-        cleared). at_once: the commands sent together as a frame is read, unacked (the
-        paths open in one tick, a tick after that frame; the board's frame then shows
-        whether it took them)."""
+        cleared)."""
         from .link import LinkError
         vin, _, vout = self.amap[:3]
-        if at_once:
-            self._wait(0.05)
-            want = {}
-            for ch in chs:
-                c = self.cal.channel(ch)
-                want[ch] = int(round(min(c.max_kpa, top_kpa) * 1000))
-                self.link.send(P.SET_CHANNEL, channel=ch, mode=PRESSURIZE,
-                               desired_pa=want[ch])
-            t = self._wait(0.1)
-            bad = [ch for ch in chs if t["faults"][ch - 1]]
-            if bad:                             # (a nack: latched since the last frame)
-                return self._recover(bad, what)
-            if any(t["desired_pa"][ch - 1] != want[ch] for ch in chs):
-                raise RatesAborted("%s: the board did not take the commands (setpoints %s, "
-                                   "faults %s)" % (what, [t["desired_pa"][ch - 1] for ch in chs],
-                                                   [t["faults"][ch - 1] for ch in chs]))
-            chs_cmd = ()
-        else:
-            chs_cmd = chs
-        for ch in chs_cmd:
+        for ch in chs:
             c = self.cal.channel(ch)
             for attempt in (0, 1):
                 try:
                     self.link.set_channel(ch, PRESSURIZE if up else DEPRESSURIZE,
-                                          (min(c.max_kpa, top_kpa) if top_kpa is not None else
+                                          (min(c.max_kpa, top_kpa) if top_kpa else
                                            self.top_kpa(c)) if up else c.min_kpa)
                     break
                 except LinkError as e:
                     if attempt or "faulted" not in str(e):
                         raise
                     self._recover([ch], what)     # (latched since the last frame)
-        if not at_once:
-            t = self._wait(0.1)
+        t = self._wait(0.1)
         for _ in range(int(self.step_timeout_s / 0.05)):
             bad = [ch for ch in chs if t["faults"][ch - 1]]
             if bad:
@@ -214,7 +192,7 @@ class RateProcedure:
             out.append(((a, b), "ch%d and ch%d, their vacuum together" % (a, b), 0))
         for k in range(self.repeats if self.groups else 0):
             for chs in self.pump_groups():
-                out.append((chs, "ch%s filled together (and from atmosphere), %d of %d" % (
+                out.append((chs, "ch%s filled together, %d of %d" % (
                     ",".join(str(c) for c in chs), k + 1, self.repeats), 1))
         return out
 
@@ -248,14 +226,6 @@ class RateProcedure:
                 self._drive(chs, False, what + " (to its minimum)")
                 if together:         # (a pump's channels filled at once, to the top)
                     self._drive(chs, True, what + " (fill)", calibration.MEASURE_MAX_KPA)
-                    # (then from atmosphere, the pump at rest: from the vacuum the
-                    # vent fills the chambers to atmosphere and stops every pump;
-                    # path_rates.spinup_lags)
-                    self._drive(chs, False, what + " (vacuum)")
-                    self._vent()
-                    self._wait(0.3)
-                    self._drive(chs, True, what + " (fill from atmosphere)",
-                                calibration.MEASURE_LOW_KPA, at_once=True)
                     self._drive(chs, False, what + " (vacuum)")
                     continue
                 for ch in chs:                 # (one fill at a time, as a gait fills)
@@ -316,33 +286,13 @@ def tables(frames, cal, channels=tuple(range(1, 9)), amap=None, partial=False):
     return out, info
 
 
-def onset(frames, cal, info, amap=None):
-    """(sensor_check.onset_s, the greatest channel's mean lag in s) from the fills
-    from atmosphere (path_rates.spinup_lags, at each channel's slowest measured fill
-    at atmosphere, info's), or None with no such fill."""
-    amap = amap or default_actuator_map(8)
-    rates = dict((ch, i["fill_at_atm_kpa_s"][0]) for ch, i in info.items()
-                 if "fill_at_atm_kpa_s" in i)
-    lags = R.spinup_lags(frames, amap, [min(cal.channel(ch).eps_pa, R.CLOSE_MARGIN_PA)
-                                        for ch in range(1, 9)],
-                         [cal.channel(ch).fill_stall_kpa for ch in range(1, 9)], rates)
-    return R.onset_from(lags, cal.lead_s, calibration.CEILINGS["onset_s"][1])
-
-
-def calibration_with(base_path, per_channel, measured_with, onset_s=None):
+def calibration_with(base_path, per_channel, measured_with):
     """The calibration file's JSON (base_path's own overrides, or none) with each
-    channel's measured rate keys in its `channels` entry (and, given, the measured
-    `sensor_check.onset_s`)."""
+    channel's measured rate keys in its `channels` entry."""
     data = {}
     if base_path:
         with open(base_path) as f:
             data = json.load(f)
-    if onset_s is not None:
-        chk = data.setdefault("sensor_check", {})
-        chk["onset_s"] = onset_s
-        chk["doc"] = (chk.get("doc", "") + " " if chk.get("doc") else "") + (
-            "onset_s measured on the robot (the fills from atmosphere, its pumps at "
-            "rest): %s" % measured_with)
     chans = data.setdefault("channels", {})
     for ch, keys in sorted(per_channel.items()):
         entry = chans.setdefault(str(ch), {})

@@ -151,9 +151,9 @@ MEASURE_LOW_KPA = 12.0
 # the strongest prior pump, 36.0 in fill after fill with vents below atmosphere
 # between (MEASURE_LIMIT_KPA 33; at 34, 35.9 and 36.5); without it 0.10-0.55 pass
 # 36, up to 62.0. Of the 60
-# prior robots (tools/redteam/attacks4.py healthy 60 0 priors --only) 53 give tables
-# the loader takes and 19 walk clean on them (docs/robot-calibrate.md, "A sensor that
-# reads low", "Robots drawn across the twin's priors")
+# prior robots (tools/redteam/attacks4.py healthy 60 0 priors --only) 47 give tables
+# the loader takes and 15 walk clean on them (50 and 15 without it;
+# docs/robot-calibrate.md, "A sensor that reads low")
 MEASURE_TIME_BOUND = 1
 MAX_RATE_ROWS = 16            # (the board keeps each table in a fixed buffer)
 

@@ -157,7 +157,7 @@ def test_any_gain_in_measure_mode_with_its_time_bound_holds_the_limit(gain, ch, 
 # where the board's checks hold a measured robot (docs/robot-calibrate.md): a pump
 # that spins up within 0.05 s behind a tube that drops at most 1 kPa (the rest of the
 # priors as drawn); a slower spin-up or a larger drop latches false faults on the
-# robot's own tables (tools/priors_faults.py 60)
+# robot's own tables (tools/redteam/attacks4.py healthy 60 0 priors --only --why)
 CLEAN = dict(PRIORS, pump_spinup_s=(0.0, 0.05), tube_drop_kpa=(0.0, 1.0))
 
 

@@ -4,7 +4,6 @@ on errors; bad arguments get one line; and a robot away from the shipped tables 
 stronger pump) is protected by its own measured tables where the shipped ones let a
 low sensor gain past the limit, and walks on them without a fault."""
 import json
-import math
 import os
 import signal
 
@@ -278,78 +277,3 @@ def test_whole_fills_measure_the_pump_where_chords_spread(share):
     rates = [R.at_atmosphere(p0, p1, (p1 - p0) / r, 70.0) * s
              for p0, p1, r, s, first in chords if 0 <= p0 < p1 and not first]
     assert min(rates) / max(rates) < 0.8, rates
-
-
-def test_the_fill_at_atmosphere_comes_from_the_fills_at_the_greatest_share():
-    """Fills at half the pump (ch5 with ch6) spin it up above atmosphere and work
-    against twice the tube's drop a fourth gives: they are not pooled with the fills at
-    a fourth (pooled, seed 4 of the priors: ch8's band 30.4-50.0, refused)."""
-    runs = [(25.2, 0.3, 2), (50.0, 0.9, 4), (45.3, 0.9, 4), (45.8, 0.9, 4), (60.0, 0.1, 4)]
-    assert R.fill_estimates(runs) == [50.0, 45.3, 45.8]
-    lo, hi = R.pooled_band(R.fill_estimates(runs))
-    assert lo / hi > calibration.MEASURED_MIN_FILL_SHARE / R.FILL_SLOW_MARGIN
-    assert R.fill_estimates([(30.0, 0.5, 1), (32.0, 0.4, 1)]) == [30.0, 32.0]
-
-
-def _from_atmosphere(rate_kpa_s, tau_s, delay_s, rng, start_kpa=0.0, share=4, noise_pa=300):
-    """Frames of ch5-8 (pump 2) opened in one tick right after a frame, from start_kpa
-    with the pump at rest, each at its share of a pump that spins up with time constant
-    tau_s after the valves' delay (dp/dt = rate / 4 speed (1 - p / 70)), to 12 kPa."""
-    vin, pin = default_actuator_map(8)[:2]
-    frames, p, t = [], [start_kpa] * 8, 0.0
-
-    def frame(ticks, open_):
-        v, pumps = [0] * 16, [0] * 6
-        for i in range(4, 4 + share):
-            v[vin[i]] = open_
-        pumps[pin[4]] = open_
-        frames.append({"ticks": ticks, "valves": v, "pumps": pumps, "faults": [0] * 8,
-                       "pressure_pa": [int(x * 1000 + rng.gauss(0, noise_pa)) for x in p],
-                       "desired_pa": [12000] * 8})
-    frame(0, 0)
-    for k in range(1, 12):
-        for _ in range(100):
-            t += 0.001
-            s = 1 - math.exp(-(t - delay_s) / tau_s) if tau_s and t > delay_s else \
-                float(t > delay_s)
-            for i in range(4, 8):
-                p[i] += rate_kpa_s / 4 * s * (1 - p[i] / 70.0) * 0.001
-        frame(10 * k, 1)
-    return frames
-
-
-def test_a_pumps_spin_up_is_measured_from_its_fills_from_atmosphere():
-    """The lag of a fill from atmosphere behind its pump's measured rate is the
-    valves' delay and the spin-up; onset_s is twice it less lead_s, within the loader's
-    [lead_s, 0.2 s]. A fill from below atmosphere, or with its pump's other channels
-    shut, measures none."""
-    import random
-    amap = default_actuator_map(8)
-    rng = random.Random(1)
-    lags = {}
-    for tau in (0.0, 0.05, 0.1, 0.15):
-        got = R.spinup_lags(_from_atmosphere(80.0, tau, 0.02, rng), amap, [3000] * 8,
-                            [70.0] * 8, dict((ch, 80.0) for ch in range(5, 9)))
-        assert sorted(got) == [5, 6, 7, 8]
-        lags[tau] = sum(sum(v) for v in got.values()) / 4
-        assert abs(lags[tau] - 0.02 - tau) < 0.03, (tau, got)
-    lead = calibration.load().lead_s
-    assert R.onset_from({5: [lags[0.0]]}, lead, 0.2)[0] == lead
-    assert R.onset_from({5: [0.11], 6: [0.12]}, lead, 0.2) == (0.16, 0.12)
-    assert R.onset_from({5: [lags[0.15]]}, lead, 0.2)[0] == 0.2
-    assert R.onset_from({}, lead, 0.2) is None
-    assert not R.spinup_lags(_from_atmosphere(80.0, 0.1, 0.02, rng, start_kpa=-20.0), amap,
-                             [3000] * 8, [70.0] * 8, {5: 80.0})
-    assert not R.spinup_lags(_from_atmosphere(80.0, 0.1, 0.02, rng, share=2), amap,
-                             [3000] * 8, [70.0] * 8, {5: 80.0})
-
-
-def test_the_pumps_spin_up_is_printed_and_onset_s_left_as_it_was(measured):
-    """The twin's pumps start at once: its readings lag by the valves' delay and a tick
-    or so; the command says so and writes no onset_s (a longer one lets a sensor that
-    lags behind a stuck valve pass: tools/redteam/attacks8.py lag_stuck_shared)."""
-    r, out = measured
-    lag = float(r.output.split("rate by up to ")[1].split(" s")[0])
-    assert 0.0 < lag < 0.1, r.output
-    with open(out) as f:
-        assert "onset_s" not in json.load(f).get("sensor_check", {})

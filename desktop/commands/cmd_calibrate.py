@@ -221,13 +221,6 @@ def rates_cmd(obj, port, out_path, repeats, channels_text):
             "chords %d fill, %d below atmosphere, %d vacuum" % (
                 ch, i["fill_at_atm_kpa_s"][0], i["fill_at_atm_kpa_s"][1], k["fill_min_kpa_s"],
                 k["fill_kpa_s"], i["chords"][0], i["chords"][1], i["chords"][2]))
-    from ..rate_calibration import onset
-    on = onset(frames, cal, info)
-    if on:
-        say("the readings of fills from atmosphere lag a pump at its measured rate by up "
-            "to %.3f s (the valves and the pump's spin-up): sensor_check.onset_s %g would "
-            "wait it out; not written (onset_s %g kept: a longer one lets a sensor that "
-            "lags behind a stuck valve pass)" % (on[1], on[0], cal.onset_s))
     if proc.faults_seen:
         say("sensor faults latched while measuring (the old tables): %s" % ", ".join(
             "ch%d" % ch for ch, _ in proc.faults_seen))

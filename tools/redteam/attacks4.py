@@ -8,9 +8,7 @@ the twin's TRUE chamber pressure (limit 36 kPa, claim: <= 38 kPa), never the boa
   python tools/redteam/attacks4.py healthy N [first] [priors|narrow|fixed k=v] [--measured]
       (false trips; --measured: also with each robot's own tables, `sorx calibrate rates`
       in measure mode; --only: those alone; --why: which check latched each fault;
-      --no-time-bound: measure mode's time bound off, sorx.calibration.MEASURE_TIME_BOUND;
-      --onset: sensor_check.onset_s from the measured spin-up too, which the command
-      does not write: tools/redteam/attacks8.py lag_stuck_shared passes 38 kPa with it)
+      --no-time-bound: measure mode's time bound off, sorx.calibration.MEASURE_TIME_BOUND)
   python tools/redteam/attacks4.py breaks | targeted | t_NAME ARGS...
   python tools/redteam/attacks4.py pinched_sweep | fill_after_vent_sweep
 
@@ -396,7 +394,6 @@ PRIORS_USED = {"valve_delay_s": (0.01, 0.03), "pump_spinup_s": (0.0, 0.3),
                "tube_drop_kpa": (0.0, 10.0)}
 
 
-MEASURE_ONSET = [0]   # --onset: sensor_check.onset_s as measured (rate_calibration.onset)
 MEASURING = {}     # seed -> (sensor faults latched while measuring, true peak kPa)
 
 
@@ -438,10 +435,8 @@ def measured_cal(seed, params, vol, repeats=3, rounds=1):
                 MEASURING[seed] = (len(proc.faults_seen), peak[0])
             keys, info = RC.tables(frames, cal, partial=True)
             have.update(keys)
-            on = RC.onset(frames, cal, info) if MEASURE_ONSET[0] else None
             cal = good = RC.check(RC.calibration_with(None, have,
-                                                      "attacks4 healthy measured",
-                                                      on and on[0]))
+                                                      "attacks4 healthy measured"))
         except (ValueError, RC.RatesAborted, LinkError) as e:  # CalibrationError: a ValueError
             why = str(e).split(".json: ", 1)[-1]
             continue
@@ -1150,10 +1145,7 @@ if __name__ == "__main__":
         if "--no-time-bound" in a:
             from sorx import calibration as _cal
             _cal.MEASURE_TIME_BOUND = 0
-        if "--onset" in a:
-            MEASURE_ONSET[0] = 1
-        a = [x for x in a if x not in ("--measured", "--only", "--why", "--no-time-bound",
-                                       "--onset")]
+        a = [x for x in a if x not in ("--measured", "--only", "--why", "--no-time-bound")]
         mode = a[3] if len(a) > 3 else "priors"
         pr = None
         if mode.startswith("fixed"):
