@@ -77,7 +77,8 @@ def one(seed, seen, onset_s=None):
 
 
 def moment(valves, i):
-    """Which of channel i's paths was open before the tick, and for how many ticks."""
+    """Which of channel i's paths was open before the tick, and how many ticks since it
+    opened (or closed), the tick of the fault included."""
     if not valves:
         return "start"
     last = valves[-1]
@@ -90,7 +91,7 @@ def moment(valves, i):
         if state(v) != s0:
             break
         k += 1
-    return "%s %d ticks" % (which, k)
+    return "%s %d ticks" % (which, k + 1)
 
 
 def main(argv):
