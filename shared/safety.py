@@ -913,9 +913,15 @@ class Safety:
                 else:
                     self._vent(i, v, dt)
             ok = lo <= v <= top             # INVALID_PA is far below
+            up = 0                          # (a fresh reading's rise from the last)
+            upt = 0
+            near = 0
             if ok:
                 pv = prev[i]
                 if v != pv or not prev_on[i]:
+                    if prev_on[i]:
+                        up = v - pv
+                        upt = (tk - prev_tick[i]) & _COUNT_MASK   # (its ticks)
                     if v < pv and prev_on[i] and fault[i] != FAULT_SENSOR:
                         self._fall(i, pv - v, now_us, tk)
                     prev[i] = v
@@ -987,7 +993,19 @@ class Safety:
                             self.begin_relief(i)
                             continue
                 elif not g:
-                    if v - closed_pa[i] > self.rise_pa[i]:
+                    k = v - closed_pa[i]
+                    if (k > self.step_pa and up > 0 and v + up > limit_pa[i]
+                            and v + self._rise_pa_ms(i, v) * (upt if upt < 8 else 8)
+                            * dt_lag // 1000 > limit_pa[i]):
+                        # a step above the bound it shut at, rising so that its next
+                        # reading (at the last one's rise, at most the fastest fill's
+                        # over as long) passes the limit: over it now, below (a chamber
+                        # filled at 0.4 kPa a tick behind a stuck valve, read every 4
+                        # ticks, was over its limit for the 4 ticks before the reading
+                        # showed it, and its vacuum path turned it 2 ticks later: 38.3
+                        # kPa true, tools/twin_gaps.py --default-check)
+                        near = 1
+                    if k > self.rise_pa[i]:
                         # its path shut, its reading rose: not this chamber's reading
                         # (sensors swapped) or its valve stuck open: no pump on it until
                         # the evidence clears it
@@ -1135,7 +1153,7 @@ class Safety:
             if not pulled:
                 closed_pa[i] = h
             j = pump_in[i]
-            if ok and v > limit_pa[i]:
+            if ok and (v > limit_pa[i] or near):
                 blocked[j] = 1
                 self.any_blocked = 1
                 self.trip = 1
@@ -1365,9 +1383,18 @@ class Safety:
                 r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
             self.vw_min_pa[i] += r
             self.vw_max2_pa[i] += h
-        if (fell > self.vw_max_pa[i] or fell < self.vw_min_pa[i] - self._aged(r, ctrl.age_ticks[i])
+        slow = fell < self.vw_min_pa[i] - self._aged(r, ctrl.age_ticks[i])
+        if (slow or fell > self.vw_max_pa[i]
                 or (self.vw_on[i] == 1 and fell > self.vw_max2_pa[i])):
-            self.sensor_fault(i)
+            if slow and self.fault[i] == FAULT_OVER_LIMIT and v > self.relief_pa:
+                # an over-limit vent whose reading falls slower than its path empties
+                # a chamber: air comes in as it goes out (a pump the board does not
+                # run, a fill valve stuck open on it), so the path stays open, a
+                # relief (closing it there let the chamber climb back from 34 to
+                # 38.3 kPa true before the reading passed the limit again)
+                self.begin_relief(i)
+            else:
+                self.sensor_fault(i)
             self.trip = 1
             self.vw_on[i] = 0
 

@@ -39,8 +39,9 @@ def stuck_while_ch6_fills():
     """ch5 holds 30 kPa; its fill valve sticks open; ch6 (same pump) is told 33. The
     slow-fill check off (set on the loaded calibration: the loader refuses it): with
     it, ch6's fill, half of it going to ch5, is seen slow and both are distrusted
-    before ch5 reaches its limit (32.8 kPa true); here the stuck valve takes ch5 over
-    it, and the over-limit rule is what is left."""
+    before ch5 reaches its limit (32.8 kPa true); here the stuck valve takes ch5 up to
+    it: what is left is the shut chamber's rise toward the limit (a relief) or the
+    over-limit rule."""
     cal = calibration.load()
     for c in cal.channels:
         c.fill_min_pa_ms = 0
@@ -58,11 +59,15 @@ def stuck_while_ch6_fills():
 def test_over_the_limit_the_shared_pump_stays_off_and_the_chamber_vents(stuck_while_ch6_fills):
     b = stuck_while_ch6_fills
     assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
-    assert b.core.safety.fault[4] == FAULT_OVER_LIMIT
+    # caught by its shut reading's rise toward the limit (a relief: SENSOR, its vacuum
+    # path held open) or, past it, by the over-limit rule
+    f = b.core.safety.fault[4]
+    assert f == FAULT_OVER_LIMIT or (f == FAULT_SENSOR and b.core.safety.reliefs), f
     over = [t for t, p, v, u in b.trace if p[4] > LIMIT_KPA]
-    assert over, "the stuck valve took ch5 over its limit"
-    first = over[0]
-    # from 2 ticks after the chamber first passes the limit (the sensor, then the
+    vent = [t for t, p, v, u in b.trace if v[V5_OUT]]
+    assert over or vent, "the stuck valve took ch5 to its limit"
+    first = min(over + vent[:1])
+    # from 2 ticks after the chamber first passes the limit or its vacuum path opens (the sensor, then the
     # tick), and as many more as the twin's reading can be older than one tick (the
     # board's schedule: each channel sampled every 4th tick, read a tick later, so
     # the sample that sees the crossing is taken up to 3 ticks after it), pump 2 is
@@ -73,7 +78,7 @@ def test_over_the_limit_the_shared_pump_stays_off_and_the_chamber_vents(stuck_wh
     assert any(v[V5_OUT] and u[PUMP5_OUT] for t, p, v, u in b.trace if t >= first)
     assert b.true_kpa(4) < 2.0
     tel = b.telemetry()[-1]
-    assert FAULT_NAMES[tel["faults"][4]] == "over_limit"
+    assert FAULT_NAMES[tel["faults"][4]] == FAULT_NAMES[f]
 
 
 def test_a_reading_over_the_limit_ends_a_gait_and_says_why():
