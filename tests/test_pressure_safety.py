@@ -19,7 +19,7 @@ from sorx.core import S_GAIT
 from sorx import safety as S
 from sorx.safety import (FAULT_NAMES, FAULT_OVER_LIMIT, FAULT_SENSOR, INVALID_PA, NOT_OWNER, REASONS,
                          UNPROVEN)
-from sorx.sim2d import faults as F
+from sorx.sim2d import faults as F, params as twin_params
 
 FAULT_ZERO = getattr(S, "FAULT_ZERO", 3)   # (each test runs, and fails, on a core without it)
 MARGIN_KPA = 2.0
@@ -396,10 +396,10 @@ def test_the_new_names_decode():
 
 # ---- a pump the board does not run behind a fill valve stuck open ----------------
 
-def _ghost_pump(ch, what):
+def _ghost_pump(ch, what, seed=0, params=None):
     """Pump 2 (ch5-8) runs whatever its pin says (a MOSFET failed short) and ch's fill
     valve sticks open: a walk (or ch5 holding 25 kPa, then told 33)."""
-    b = F.Bench()
+    b = F.Bench(seed, params=params)
     if what == "walk":
         b.walk()
     else:
@@ -421,13 +421,20 @@ def _ghost_pump(ch, what):
     return b
 
 
-@pytest.mark.parametrize("ch, what", [(6, "walk"), (5, "hold")])
-def test_a_chamber_filled_by_a_pump_the_board_does_not_run_is_held_on_its_vacuum(ch, what):
+@pytest.mark.parametrize("ch, what, seed, profile", [
+    (6, "walk", 0, None), (5, "hold", 0, None), (5, "hold", 1, None), (5, "hold", 3, None),
+    (5, "hold", 9, None), (5, "hold", 0, "fit"), (5, "hold", 5, "fit")])
+def test_a_chamber_filled_by_a_pump_the_board_does_not_run_is_held_on_its_vacuum(
+        ch, what, seed, profile):
     """The board sees a chamber rise with no pump of its own on it: whether its sensor
     lies or not, the chamber is treated as pressurized (its vacuum path held open, its
     fill pump off, the gait ended), not sealed with the pump filling it (on the core
-    that blamed the sensor and sealed it: 69.0 kPa true walking, 39.0 holding)."""
-    b = _ghost_pump(ch, what)
+    that blamed the sensor and sealed it: 69.0 kPa true walking, 39.0 holding). Seed 1
+    and the fitted pneumatics (profile fit) hold it too: the shut chamber's reading,
+    sampled every 4 ticks, sat under the limit one sample and 1.6 kPa over it the next,
+    and the over-limit vent that then fell slowly was closed (38.3 and 38.4 kPa true;
+    tools/twin_gaps.py --default-check prints the peak by seed)."""
+    b = _ghost_pump(ch, what, seed, twin_params.profile(profile) if profile else None)
     i = ch - 1
     assert b.peak_kpa[i] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[i]
     assert b.core.state != S_GAIT

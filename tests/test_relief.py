@@ -3,9 +3,10 @@ failed short, behind a fill valve stuck open) stays at or below its limit + 2 kP
 the twin running the board's own Firmware, judged by the twin's TRUE pressure (issue
 21; tools/redteam/attacks6.py relief_ratchet, relief_then, boot_ghost print the
 figures)."""
+import pytest
 from hypothesis import example, given, settings, strategies as st
 
-from sorx.sim2d import faults as F
+from sorx.sim2d import faults as F, params as twin_params
 
 LIMIT_KPA = 36.0
 MARGIN_KPA = 2.0
@@ -47,6 +48,24 @@ def test_a_relief_that_falls_slowly_keeps_its_vacuum_path(ch_flows):
     _ghost(b, ch)
     b.run(5.0)
     assert b.peak_kpa[ch - 1] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[ch - 1]
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_a_fast_ghost_fill_on_the_fitted_pneumatics_is_vented_before_its_reading_passes(seed):
+    """ch8 behind a stronger pump the board does not run (100 l/min), a weaker vacuum
+    pump (35), on the fitted pneumatics (profile fit) at 0.4 kPa of sensor noise: the
+    shut chamber rose 0.5 kPa a tick, its reading (sampled every 4 ticks) sat under the
+    limit one sample and 1.5 kPa over it the next, and the vacuum took 3 ticks more
+    to turn it: 39.0 kPa true. A shut chamber whose next reading passes the limit is
+    vented as one over it."""
+    q = dict(twin_params.profile("fit"), sensor_noise_kpa=0.4, vacuum_flow=35.0,
+             pump_flow=100.0)
+    b = F.Bench(seed, params=q)
+    b.walk()
+    b.run(2.0)
+    _ghost(b, 8)
+    b.run(5.0)
+    assert b.peak_kpa[7] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[7]
 
 
 def _rail_at_50_kpa(monkeypatch):
