@@ -995,9 +995,11 @@ class Safety:
                 elif not g:
                     k = v - closed_pa[i]
                     if (k > self.step_pa and up > 0 and v + up > limit_pa[i]
+                            and self.shut_us[i] >= self.lead_us
                             and v + self._rise_pa_ms(i, v) * (upt if upt < 8 else 8)
                             * dt_lag // 1000 > limit_pa[i]):
-                        # a step above the bound it shut at, rising so that its next
+                        # shut lead_s ago (its readings show the chamber since), a
+                        # step above the bound it shut at, rising so that its next
                         # reading (at the last one's rise, at most the fastest fill's
                         # over as long) passes the limit: over it now, below (a chamber
                         # filled at 0.4 kPa a tick behind a stuck valve, read every 4
