@@ -534,6 +534,47 @@ def test_the_safetys_fault_paths_tick_allocation_free_in_micropython():
 
 
 
+
+NEAR_TICKS = """
+import micropython
+from sorx.core import Core
+from sorx.ticks import ManualClock
+from fake_hal import FakeHAL
+
+hal = FakeHAL()
+clock = ManualClock((1 << 30) - 2000000)
+core = Core(hal, clock, command_timeout_ms=0)
+s = core.safety
+for k in range(40):
+    clock.advance_us(10000)
+    core.tick()
+# ch5 shut lead_s ago at a bound of 32 kPa, its reading risen 1.6 kPa since the last
+# to 35.6: the next one passes the limit
+s.closed_pa[4] = s.hi_pa[4] = 32000
+s.prev_pa[4] = s.rest_pa[4] = 34000
+s.shut_us[4] = s.lead_us
+hal.readings_pa[4] = 35600
+micropython.heap_lock()
+try:
+    for k in range(4):
+        clock.advance_us(10000)
+        core.tick()
+finally:
+    micropython.heap_unlock()
+print(s.fault[4], s.relief[4], hal.valves[9])
+"""
+
+
+@pytest.mark.micropython
+def test_a_shut_chambers_next_reading_past_the_limit_vents_it_allocation_free_in_micropython():
+    """The check that vents a shut chamber a reading before it passes its limit
+    (tools/ghost_seeds.py's hold) runs in the tick under heap_lock: over_limit latched
+    at 35.6 kPa read, its vacuum valve open."""
+    import mpy
+    out, _ = mpy.run(NEAR_TICKS)
+    fault, relief, vout = (int(x) for x in out.split()[:3])
+    assert fault == FAULT_OVER_LIMIT and vout == 1, out
+
 # ---- a hung tick: the watchdog's ceiling --------------------------------------------
 
 def _largest_accepted_wdt_ms():
