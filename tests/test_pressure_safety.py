@@ -68,10 +68,10 @@ def test_over_the_limit_the_shared_pump_stays_off_and_the_chamber_vents(stuck_wh
     assert over or vent, "the stuck valve took ch5 to its limit"
     first = min(over + vent[:1])
     # from 2 ticks after the chamber first passes the limit or its vacuum path opens
-    # (the sensor, then the tick), and as many more as the twin's reading can be older than one tick (the
-    # board's schedule: each channel sampled every 4th tick, read a tick later, so
-    # the sample that sees the crossing is taken up to 3 ticks after it), pump 2 is
-    # never written on again while the fault is latched
+    # (the sensor, then the tick), and as many more as the twin's reading can be older
+    # than one tick (the board's schedule: each channel sampled every 4th tick, read a
+    # tick later, so the sample that sees the crossing is taken up to 3 ticks after
+    # it), pump 2 is never written on again while the fault is latched
     late = max(b.tw.hal.age_ticks) - 1 if b.tw.params["sensor_board"] else 0
     assert not any(u[PUMP2] for t, p, v, u in b.trace if t >= first + 2 + late)
     # and ch5's vacuum path ran: it ends at atmosphere
