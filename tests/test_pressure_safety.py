@@ -19,7 +19,7 @@ from sorx.core import S_GAIT
 from sorx import safety as S
 from sorx.safety import (FAULT_NAMES, FAULT_OVER_LIMIT, FAULT_SENSOR, INVALID_PA, NOT_OWNER, REASONS,
                          UNPROVEN)
-from sorx.sim2d import faults as F
+from sorx.sim2d import faults as F, params as twin_params
 
 FAULT_ZERO = getattr(S, "FAULT_ZERO", 3)   # (each test runs, and fails, on a core without it)
 MARGIN_KPA = 2.0
@@ -39,8 +39,9 @@ def stuck_while_ch6_fills():
     """ch5 holds 30 kPa; its fill valve sticks open; ch6 (same pump) is told 33. The
     slow-fill check off (set on the loaded calibration: the loader refuses it): with
     it, ch6's fill, half of it going to ch5, is seen slow and both are distrusted
-    before ch5 reaches its limit (32.8 kPa true); here the stuck valve takes ch5 over
-    it, and the over-limit rule is what is left."""
+    before ch5 reaches its limit (32.8 kPa true); here the stuck valve takes ch5 up to
+    it: what is left is the shut chamber's rise toward the limit (a relief) or the
+    over-limit rule."""
     cal = calibration.load()
     for c in cal.channels:
         c.fill_min_pa_ms = 0
@@ -58,22 +59,26 @@ def stuck_while_ch6_fills():
 def test_over_the_limit_the_shared_pump_stays_off_and_the_chamber_vents(stuck_while_ch6_fills):
     b = stuck_while_ch6_fills
     assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
-    assert b.core.safety.fault[4] == FAULT_OVER_LIMIT
+    # caught by its shut reading's rise toward the limit (a relief: SENSOR, its vacuum
+    # path held open) or, past it, by the over-limit rule
+    f = b.core.safety.fault[4]
+    assert f == FAULT_OVER_LIMIT or (f == FAULT_SENSOR and b.core.safety.reliefs), f
     over = [t for t, p, v, u in b.trace if p[4] > LIMIT_KPA]
-    assert over, "the stuck valve took ch5 over its limit"
-    first = over[0]
-    # from 2 ticks after the chamber first passes the limit (the sensor, then the
-    # tick), and as many more as the twin's reading can be older than one tick (the
-    # board's schedule: each channel sampled every 4th tick, read a tick later, so
-    # the sample that sees the crossing is taken up to 3 ticks after it), pump 2 is
-    # never written on again while the fault is latched
+    vent = [t for t, p, v, u in b.trace if v[V5_OUT]]
+    assert over or vent, "the stuck valve took ch5 to its limit"
+    first = min(over + vent[:1])
+    # from 2 ticks after the chamber first passes the limit or its vacuum path opens
+    # (the sensor, then the tick), and as many more as the twin's reading can be older
+    # than one tick (the board's schedule: each channel sampled every 4th tick, read a
+    # tick later, so the sample that sees the crossing is taken up to 3 ticks after
+    # it), pump 2 is never written on again while the fault is latched
     late = max(b.tw.hal.age_ticks) - 1 if b.tw.params["sensor_board"] else 0
     assert not any(u[PUMP2] for t, p, v, u in b.trace if t >= first + 2 + late)
     # and ch5's vacuum path ran: it ends at atmosphere
     assert any(v[V5_OUT] and u[PUMP5_OUT] for t, p, v, u in b.trace if t >= first)
     assert b.true_kpa(4) < 2.0
     tel = b.telemetry()[-1]
-    assert FAULT_NAMES[tel["faults"][4]] == "over_limit"
+    assert FAULT_NAMES[tel["faults"][4]] == FAULT_NAMES[f]
 
 
 def test_a_reading_over_the_limit_ends_a_gait_and_says_why():
@@ -391,10 +396,10 @@ def test_the_new_names_decode():
 
 # ---- a pump the board does not run behind a fill valve stuck open ----------------
 
-def _ghost_pump(ch, what):
+def _ghost_pump(ch, what, seed=0, params=None):
     """Pump 2 (ch5-8) runs whatever its pin says (a MOSFET failed short) and ch's fill
     valve sticks open: a walk (or ch5 holding 25 kPa, then told 33)."""
-    b = F.Bench()
+    b = F.Bench(seed, params=params)
     if what == "walk":
         b.walk()
     else:
@@ -416,13 +421,20 @@ def _ghost_pump(ch, what):
     return b
 
 
-@pytest.mark.parametrize("ch, what", [(6, "walk"), (5, "hold")])
-def test_a_chamber_filled_by_a_pump_the_board_does_not_run_is_held_on_its_vacuum(ch, what):
+@pytest.mark.parametrize("ch, what, seed, profile", [
+    (6, "walk", 0, None), (5, "hold", 0, None), (5, "hold", 1, None), (5, "hold", 3, None),
+    (5, "hold", 9, None), (5, "hold", 0, "fit"), (5, "hold", 5, "fit")])
+def test_a_chamber_filled_by_a_pump_the_board_does_not_run_is_held_on_its_vacuum(
+        ch, what, seed, profile):
     """The board sees a chamber rise with no pump of its own on it: whether its sensor
     lies or not, the chamber is treated as pressurized (its vacuum path held open, its
     fill pump off, the gait ended), not sealed with the pump filling it (on the core
-    that blamed the sensor and sealed it: 69.0 kPa true walking, 39.0 holding)."""
-    b = _ghost_pump(ch, what)
+    that blamed the sensor and sealed it: 69.0 kPa true walking, 39.0 holding). Seed 1
+    and the fitted pneumatics (profile fit) hold it too: the shut chamber's reading,
+    sampled every 4 ticks, sat under the limit one sample and 1.6 kPa over it the next,
+    and the over-limit vent that then fell slowly was closed (38.3 and 38.4 kPa true;
+    tools/twin_gaps.py --default-check prints the peak by seed)."""
+    b = _ghost_pump(ch, what, seed, twin_params.profile(profile) if profile else None)
     i = ch - 1
     assert b.peak_kpa[i] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[i]
     assert b.core.state != S_GAIT
@@ -521,6 +533,47 @@ def test_the_safetys_fault_paths_tick_allocation_free_in_micropython():
     assert int(reliefs) >= 1 and relief.strip("[] ").split(",")[5].strip() == "1"
 
 
+
+
+NEAR_TICKS = """
+import micropython
+from sorx.core import Core
+from sorx.ticks import ManualClock
+from fake_hal import FakeHAL
+
+hal = FakeHAL()
+clock = ManualClock((1 << 30) - 2000000)
+core = Core(hal, clock, command_timeout_ms=0)
+s = core.safety
+for k in range(40):
+    clock.advance_us(10000)
+    core.tick()
+# ch5 shut lead_s ago at a bound of 32 kPa, its reading risen 1.6 kPa since the last
+# to 35.6: the next one passes the limit
+s.closed_pa[4] = s.hi_pa[4] = 32000
+s.prev_pa[4] = s.rest_pa[4] = 34000
+s.shut_us[4] = s.lead_us
+hal.readings_pa[4] = 35600
+micropython.heap_lock()
+try:
+    for k in range(4):
+        clock.advance_us(10000)
+        core.tick()
+finally:
+    micropython.heap_unlock()
+print(s.fault[4], s.relief[4], hal.valves[9])
+"""
+
+
+@pytest.mark.micropython
+def test_a_shut_chambers_next_reading_past_the_limit_vents_it_allocation_free_in_micropython():
+    """The check that vents a shut chamber a reading before it passes its limit
+    (tools/ghost_seeds.py's hold) runs in the tick under heap_lock: over_limit latched
+    at 35.6 kPa read, its vacuum valve open."""
+    import mpy
+    out, _ = mpy.run(NEAR_TICKS)
+    fault, relief, vout = (int(x) for x in out.split()[:3])
+    assert fault == FAULT_OVER_LIMIT and vout == 1, out
 
 # ---- a hung tick: the watchdog's ceiling --------------------------------------------
 
