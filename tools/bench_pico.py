@@ -77,6 +77,11 @@ try:
     import fast_codec               # the board's fast CRC and COBS, where it has them
 except ImportError:
     fast_codec = None
+try:
+    import fast_sensors             # the same: machine code, a block of its own
+except ImportError:
+    pass
+gc.collect()
 from sorx import safety
 gc.collect()
 import board_config, hal_machine
