@@ -348,11 +348,16 @@ class Core:
         p = self.pressure_pa
         fault = self.safety.fault
         now = self.clock.ticks_us()
-        for i in range(self.n):
-            if fault[i] == FAULT_SENSOR:
-                self.safety.probe(i, p[i], now)   # its vacuum path, until it follows
-            else:
-                self.ctrl.vent(i, p[i], now)
+        ctrl = self.ctrl
+        ctrl.batch = 1                        # (the actuator buffers once, at the end)
+        try:
+            for i in range(self.n):
+                if fault[i] == FAULT_SENSOR:
+                    self.safety.probe(i, p[i], now)   # its vacuum path, until it follows
+                else:
+                    ctrl.vent(i, p[i], now)
+        finally:
+            ctrl.end_batch()
         self.state = S_VENT
 
     def clear_fault(self, ch):

@@ -244,11 +244,15 @@ class GaitScheduler:
         base = seg * N_CHANNELS
         modes = self.modes
         desired = self.desired_pa
-        for i in range(ctrl.n):
-            if fault[i] != FAULT_NONE:
-                continue
-            m = modes[base + i]
-            d = desired[base + i]
-            if m == AUTO:
-                m = PRESSURIZE if real_pa[i] < d else DEPRESSURIZE
-            ctrl.command(i, m, d)
+        ctrl.batch = 1                # (the actuator buffers once, at the segment's end)
+        try:
+            for i in range(ctrl.n):
+                if fault[i] != FAULT_NONE:
+                    continue
+                m = modes[base + i]
+                d = desired[base + i]
+                if m == AUTO:
+                    m = PRESSURIZE if real_pa[i] < d else DEPRESSURIZE
+                ctrl.command(i, m, d)
+        finally:
+            ctrl.end_batch()

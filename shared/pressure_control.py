@@ -172,6 +172,9 @@ class PressureController:
         self.no_fill = byte_array(n)        # channels whose fill path may not open
         self.followed = byte_array(n)
         self.any_followed = 0               # some followed[i] is set
+        # commands given as a batch (1; 2 once one closed a path: end_batch writes the
+        # actuator buffers then, once): a vent of every channel, every channel off
+        self.batch = 0
         # (the buffers update() reads: none is ever rebound; age_ticks is, by the core)
         self._update_bufs = (self.mode, self.desired_pa, self.eps_pa, self.limit_pa,
                              self.open_in, self.open_out, self.venting, self.follow_on,
@@ -189,7 +192,10 @@ class PressureController:
             if self.open_in[i] or self.open_out[i]:
                 self.open_in[i] = 0
                 self.open_out[i] = 0
-                self._outputs()
+                if self.batch:
+                    self.batch = 2            # (once, at the batch's end: see batch)
+                else:
+                    self._outputs()
         self.mode[i] = mode
         self.desired_pa[i] = desired_pa
         self.venting[i] = 0
@@ -584,8 +590,19 @@ class PressureController:
             if b:
                 pumps[self.pump_out[i]] = 1
 
+    def end_batch(self):
+        """The end of commands given as a batch (``batch = 1`` before them): the
+        actuator buffers from the open paths once, if a command closed one, rather than
+        at each (_outputs follows the open paths alone, so the buffers end the same)."""
+        due = self.batch == 2
+        self.batch = 0
+        if due:
+            self._outputs()
+
     def all_off(self):
+        self.batch = 1                # (every channel off, the buffers written once)
         for i in range(self.n):
             self.off(i)
+        self.batch = 0
         self._outputs()
 

@@ -1,7 +1,7 @@
 """Algorithm 1: unit cases, the SPEC invariants as hypothesis properties, and a stateful
 machine that drives random commands and pressures through the whole tick."""
 import pytest
-from hypothesis import settings, strategies as st
+from hypothesis import given, settings, strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, rule
 
 from sorx.core import Core
@@ -223,3 +223,44 @@ class TickMachine(RuleBasedStateMachine):
 
 TickMachine.TestCase.settings = settings(max_examples=examples(150), stateful_step_count=40, deadline=None)
 test_tick_machine = TickMachine.TestCase
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from((OFF, PRESSURIZE, DEPRESSURIZE)),
+                          st.integers(-20000, 36000), st.integers(-25000, 40000)),
+                min_size=8, max_size=8),
+       st.sampled_from(("all_off", "vent", "mixed")))
+def test_a_batch_of_commands_leaves_what_each_command_alone_leaves(chans, how):
+    """Commands given as a batch (every channel off, a vent of every channel, a gait
+    segment's load) write the actuator buffers once at its end: the same buffers and
+    channel state as the commands one by one, each closing path rewriting them."""
+    def opened():
+        c = PressureController([5000] * 8, [36000] * 8)
+        for i, (mode, desired, _) in enumerate(chans):
+            c.command(i, mode, desired)
+        c.update([p for _, _, p in chans], 0)        # some paths open
+        return c
+
+    def apply(c):
+        for i, (mode, desired, p) in enumerate(chans):
+            if how == "all_off":
+                c.off(i)
+            elif how == "vent" or i & 1:
+                c.vent(i, p, 1000)
+            else:
+                c.command(i, DEPRESSURIZE if mode == PRESSURIZE else PRESSURIZE, desired)
+    one = opened()
+    apply(one)                                         # each command on its own
+    batch = opened()
+    batch.batch = 1
+    apply(batch)
+    batch.end_batch()
+    assert batch.batch == 0
+    for name in ("valves", "pumps", "open_in", "open_out", "mode", "desired_pa", "venting",
+                 "follow_on"):
+        assert list(getattr(batch, name)) == list(getattr(one, name)), name
+    if how == "all_off":
+        ref = opened()
+        ref.all_off()                                  # (a batch of its own)
+        assert ref.batch == 0 and not any(ref.valves) and not any(ref.pumps)
+        assert list(ref.mode) == list(one.mode) and list(ref.follow_on) == list(one.follow_on)
