@@ -237,11 +237,21 @@ class Firmware:
             self._fail(E_OUTPUT)
 
     def _reply(self, reason):
+        # (messages.fill_ack and fill_nack, in place: a reply is most of a command's
+        # tick after its handler)
+        enc = self.encoder
+        b = enc.body
+        o = enc.payload_at
+        s = self._cur_seq
+        b[o] = s & 0xFF
+        b[o + 1] = (s >> 8) & 0xFF
+        b[o + 2] = self._cur_type
         if reason == OK:
-            self._send(ACK, M.fill_ack(self.encoder, self._cur_seq, self._cur_type))
+            self._send(ACK, 3)
         else:
             self.nacks = (self.nacks + 1) & _WRAP
-            self._send(NACK, M.fill_nack(self.encoder, self._cur_seq, self._cur_type, reason))
+            b[o + 3] = reason
+            self._send(NACK, 4)
 
     # ---- input -------------------------------------------------------------------
     def _frame(self):
@@ -256,7 +266,6 @@ class Firmware:
         self._cur_type = t
         self._cur_seq = d.seq
         p = d.payload
-        mine = d.session != 0 and d.session == self.session
         if t == STOP or (t == SET_GAIT and p[0] == VENT):
             self._drop_queue()               # what came before is overtaken
             if t == STOP:
@@ -266,7 +275,7 @@ class Firmware:
             elif self.loop_fault:
                 self._reply(LOOP_FAULT)
             else:
-                if mine:
+                if d.session != 0 and d.session == self.session:
                     self.core.set_gait(VENT)  # the owner's vent: a command like any
                 else:
                     self.core.vent()          # anyone may vent; it keeps no link alive
@@ -280,7 +289,7 @@ class Firmware:
                 self.core.timeout_us // 1000, self.session, self.wdt_ms))
             return
         if t == HEARTBEAT:
-            if mine:
+            if d.session != 0 and d.session == self.session:
                 self.core.heartbeat()
             else:
                 self.foreign = (self.foreign + 1) & _WRAP
@@ -292,8 +301,10 @@ class Firmware:
             self._q_n -= 1
         k = ((self._q_head + self._q_n) % CMD_QUEUE) * _SLOT
         q[k:k + _SLOT] = self._rx_slot        # (one copy, no allocation)
-        for i in range(d.n_payload, _SLOT_PAYLOAD):
-            q[k + 5 + i] = 0                  # (past a short payload: its CRC)
+        n = d.n_payload
+        if n < _SLOT_PAYLOAD:
+            for i in range(n, _SLOT_PAYLOAD):
+                q[k + 5 + i] = 0              # (past a short payload: its CRC)
         self._q_n += 1
 
     def _drop_queue(self):
@@ -411,7 +422,16 @@ class Firmware:
             while i < n:
                 i = dec.feed_from(rx, i, n)
                 if dec.result == FRAME:
-                    self._guarded(0)
+                    # (_guarded(0), inlined: a call a frame)
+                    self._unlock()            # a command may allocate
+                    try:
+                        self._frame()
+                    except Exception:  # noqa: BLE001 - a command must never stop the loop
+                        self._lock()
+                        self._fail(E_COMMAND)
+                        self._reply(INTERNAL)
+                        continue
+                    self._lock()
         if self._solving and not self.core.gaits.solving:
             self._solving = 0                 # dropped by the core: no reply, as a queued one
             self.cmd_dropped = (self.cmd_dropped + 1) & _WRAP
