@@ -489,6 +489,17 @@ class Safety:
         # follow steps above it is a relief too)
         self.shut_us = int_array(n)
         self.rest_pa = int_array(n)
+        # the same while its fill pump runs for another channel (ps_us, ps_pa: its paths
+        # closed for lead_s, or shut with the pump off before, _shut's rest): a reading
+        # two follow steps above that rest is the pump's air through its fill valve
+        # stuck open, or a reading that lags its chamber. A rise of up to rise_pa passed
+        # (10.6 kPa on ch5-8) while its reading lagged 0.3 s behind the chamber: a fill
+        # then opened 7 kPa above its reading and shut at 41.5 kPa true, or the pump ran
+        # on after its shut (tools/redteam/attacks8.py lag_stuck_shared 5 7 0.3 fit 0 0.3,
+        # lag_stuck_search 1 3); a healthy one's rose 1.8 kPa at most (walks, turns,
+        # teleop, holds)
+        self.ps_us = int_array(n)
+        self.ps_pa = int_array(n)
         # its reading's floor (sag_pa: the lowest reading while the valves close, then
         # following the reading both ways, at most _REST_FALL_PA a tick): no vacuum path
         # is open and a closed chamber leaks far slower than that, so a reading that
@@ -730,11 +741,13 @@ class Safety:
         if self.relief_lost[i] and (
                 v > ctrl.limit_pa[i] or v - self.relief_low[i] > self.step_pa + self.step_pa
                 or (v + self.step_pa + self.step_pa > self.relief_from[i]
-                    and ticks_diff(self.last_us, self.relief_t0[i]) >= ctrl.follow_us)):
+                    and ticks_diff(self.last_us, self.relief_t0[i]) >= ctrl.follow_us)
+                or self._fell_short(i, v)):
             # it rose with the vacuum path open, or stood for follow_s where it was as
             # the relief began (a chamber of its own air empties: 5 kPa and more in
-            # that time on the slowest vent from 20 kPa): a pump the board does not
-            # run may be filling it, and the relief holds its path open blind
+            # that time on the slowest vent from 20 kPa), or fell short of the slowest
+            # vent: a pump the board does not run may be filling it, and the relief
+            # holds its path open blind
             self.relief_lost[i] = 0
         if ru == _RELIEF_DISPROVED:
             # paused: its reading stood still with the vacuum path open. The path
@@ -784,6 +797,30 @@ class Safety:
             elif ru < _RELIEF_PROOF_US:
                 self.relief_us[i] = ru + (dt if 0 <= dt <= _LONG_US else _RELIEF_PROOF_US)
         self._hold_open(i)
+
+    def _fell_short(self, i, v):
+        """A relief begun on a lost read, v a reading since: a chamber of its own air
+        falls at least at the slowest vent (vent_kpa_s, its vacuum pump's share) from
+        onset_s after its vacuum path opened; one whose reading fell two follow steps
+        short of that is fed by a pump the board does not run. One read in 0.4 s
+        (99 % lost), standing where the relief began, was taken for no evidence: the
+        relief paused after 1 s of lost reads and the pump filled the chamber to 68.9
+        kPa true before the next read (tools/redteam/attacks7.py ghost_dropout_sweep
+        0.99 5 hold, draw 1)."""
+        if not self.vt_n[i]:
+            return 0
+        t = ticks_diff(self.last_us, self.relief_t0[i]) - self.onset_us - self.tick_us
+        if t <= 0:
+            return 0
+        if t > _LONG_US:
+            t = _LONG_US
+        p = self.relief_from[i]
+        r = self._rate(self.vt_p, self.vt_lo, i, v)
+        k = self._rate(self.vt_p, self.vt_lo, i, p)
+        if k < r:
+            r = k
+        k = self.pump_vents[self.ctrl.pump_out[i]]
+        return p - v < r * (t // 1000) // (k if k > 1 else 1) - self.step_pa - self.step_pa
 
     def _hold_open(self, i):
         """A running relief's tick: channel i's vacuum path open, its fill held."""
@@ -1720,6 +1757,18 @@ class Safety:
             if not g:
                 win_on[i] = 0
             if g or o_out[i] or pumps[p_in[i]]:
+                if not f:
+                    if g and self.ps_us[i] >= lead and plo <= v <= top:
+                        k = self._pump_rise(i, v, dt)    # a fill opens (see ps_pa)
+                        self.ps_us[i] = 0
+                        if k:
+                            f = fault[i]
+                            lw = _NO_LOW
+                    elif g or o_out[i] or not plo <= v <= top:
+                        self.ps_us[i] = 0
+                    elif self._pump_rise(i, v, dt):
+                        f = fault[i]            # (see ps_pa)
+                        lw = _NO_LOW
                 if (g and not f and shut_us[i] >= lead and proven[i] and plo <= v <= top
                         and self.sag_pa[i] - v > step2 - (step2 >> 2)):
                     # a fill opens on a shut chamber read 1.5 follow steps below its
@@ -1735,6 +1784,8 @@ class Safety:
                     lw = _NO_LOW
                 shut_us[i] = 0
             elif plo <= v <= top:
+                if not f:
+                    self.ps_us[i] = 0           # (_shut's rest: see ps_pa)
                 if self._shut(i, v, dt, 1):
                     self.trip = 1               # its reading stepped down (see sag_pa)
                     f = fault[i]
@@ -1901,6 +1952,39 @@ class Safety:
             _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
         return latched
 
+    def _pump_rise(self, i, v, dt):
+        """Channel i closed, trusted, its fill pump running for another channel (or its
+        fill opening now), v plausible: after lead_s (or at once if it rested shut,
+        _shut's rest) its reading rests at ps_pa, and a rise 1.5 follow steps above it
+        is the pump's air through a fill valve stuck open (or a reading that lags its
+        chamber): SENSOR, and above atmosphere a relief (its fill pump blocked). 1 if
+        that latched."""
+        t = self.ps_us[i]
+        lead = self.lead_us
+        rest = self.ps_pa
+        if not t and self.shut_us[i] >= lead:
+            rest[i] = self.rest_pa[i]
+            t = self.ps_us[i] = lead
+        if t < lead:
+            # (as _shut's wait: a tick counts at most its period)
+            k = dt if 0 <= dt <= _LONG_US else lead
+            if 0 < self.tick_us < k:
+                k = self.tick_us
+            self.ps_us[i] = t + k
+            if not t or v > rest[i]:
+                rest[i] = v
+            return 0
+        k = v - rest[i]
+        if k > self.step_pa + (self.step_pa >> 1) and not self.relief[i]:
+            self.sensor_fault(i)
+            self.trip = 1
+            if v > self.relief_pa:
+                self.begin_relief(i)
+            return 1
+        rest[i] += k if -_REST_FALL_PA <= k <= _REST_FALL_PA else (
+            _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
+        return 0
+
     def _hold(self, i):
         """Two windows of a closed chamber's readings are in: compare their means."""
         a = self.hold_a[i] // _HOLD_W
@@ -1996,6 +2080,7 @@ class Safety:
             self.fault[i] = FAULT_NONE
             self.over[i] = 0
             self.shut_us[i] = 0             # (its rest, floor and base start afresh)
+            self.ps_us[i] = 0
             self.ctrl.off(i)
             self.ctrl.no_fill[i] = 1 if self.hi_pa[i] >= self.shut_pa[i] else 0
         return OK

@@ -70,6 +70,28 @@ def test_a_held_chamber_whose_reads_are_mostly_lost_is_relieved(seed):
     assert sum(vac) >= 18, vac       # its vacuum path open through the lost reads
 
 
+def test_a_read_that_fell_short_of_the_slowest_vent_keeps_a_lost_relief_open():
+    """ch5 held at 25 kPa, a pump running with its pin low behind its stuck fill valve,
+    99 % of its reads lost (draw 1: one read 0.4 s into the relief, standing where the
+    relief began, then none for 6 s): that read fell short of what the slowest vent
+    takes a chamber of its own air down, so a pump feeds it and the relief holds its
+    vacuum path through the lost reads. Before: no evidence short of follow_s, the
+    relief paused after 1 s of lost reads and the pump filled the closed chamber to
+    68.9 kPa true (tools/redteam/attacks7.py ghost_dropout_sweep 0.99 5 hold)."""
+    b = F.Bench()
+    b.channel(5, 25.0)
+    b.run(2.0)
+    F.ghost_pump(b, 5)
+    _dropout(b, 5, 0.99, 1)
+    vac = []
+    for _ in range(30):
+        b.run(0.1)
+        vac.append(b.plant.valves[b.plant.valve_out[4]])
+    assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
+    assert b.tw.core.safety.fault[4] == 2
+    assert sum(vac) >= 28, vac       # its vacuum path open through the lost reads
+
+
 def test_a_vent_goes_on_through_lost_reads_and_ends_when_every_read_is_lost():
     """VENT after a stand, ch1 (two legs, 26 kPa) losing half its reads: it reaches
     atmosphere (a lost read closed it, 20.6 kPa true left in the chamber); every read

@@ -39,12 +39,14 @@ def stuck_while_ch6_fills():
     """ch5 holds 30 kPa; its fill valve sticks open; ch6 (same pump) is told 33. The
     slow-fill check off (set on the loaded calibration: the loader refuses it): with
     it, ch6's fill, half of it going to ch5, is seen slow and both are distrusted
-    before ch5 reaches its limit (32.8 kPa true); here the stuck valve takes ch5 over
-    it, and the over-limit rule is what is left."""
+    before ch5 reaches its limit (32.8 kPa true); and so is ch5's reading rising, its
+    paths closed, while pump 2 runs for ch6 (sorx.safety's _pump_rise, off here too);
+    here the stuck valve takes ch5 over it, and the over-limit rule is what is left."""
     cal = calibration.load()
     for c in cal.channels:
         c.fill_min_pa_ms = 0
     b = F.Bench(cal=cal)
+    b.core.safety._pump_rise = lambda i, v, dt: 0
     b.channel(5, 30)
     b.run(3.0)
     b.mark_fault()
