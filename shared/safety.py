@@ -491,7 +491,7 @@ class Safety:
         self.rest_pa = int_array(n)
         # the same while its fill pump runs for another channel (ps_us, ps_pa: its paths
         # closed for lead_s, or shut with the pump off before, _shut's rest): a reading
-        # two follow steps above that rest is the pump's air through its fill valve
+        # 1.5 follow steps above that rest is the pump's air through its fill valve
         # stuck open, or a reading that lags its chamber. A rise of up to rise_pa passed
         # (10.6 kPa on ch5-8) while its reading lagged 0.3 s behind the chamber: a fill
         # then opened 7 kPa above its reading and shut at 41.5 kPa true, or the pump ran
