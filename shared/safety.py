@@ -496,8 +496,8 @@ class Safety:
         # (10.6 kPa on ch5-8) while its reading lagged 0.3 s behind the chamber: a fill
         # then opened 7 kPa above its reading and shut at 41.5 kPa true, or the pump ran
         # on after its shut (tools/redteam/attacks8.py lag_stuck_shared 5 7 0.3 fit 0 0.3,
-        # lag_stuck_search 1 3); a healthy one's rose 1.8 kPa at most (walks, turns,
-        # teleop, holds)
+        # lag_stuck_search 1 3); a healthy one's rose 1.75 kPa at most (walks, turns,
+        # teleop, holds: tools/redteam/healthy_pump_rise.py)
         self.ps_us = int_array(n)
         self.ps_pa = int_array(n)
         # its reading's floor (sag_pa: the lowest reading while the valves close, then
