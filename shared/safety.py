@@ -441,6 +441,7 @@ class Safety:
         self.prev_us = int_array(n)         # ... when it changed to it ...
         self.prev_tick = int_array(n)       # ... at which tick (count)
         self.prev_on = byte_array(n)        # (a valid reading seen since power-on)
+        self.pprev_pa = int_array(n)        # (the value before it: see _relieve_lost)
         self.seen_tick = int_array(n)       # ... and at which tick (count)
         self.ticks = 0                      # check_readings calls, wrapped
         # the tick's period (the firmware's): each tick counts at least this long, so
@@ -932,6 +933,7 @@ class Safety:
         low_by = self.follow_pa + self.follow_pa
         prev = self.prev_pa
         prev_on = self.prev_on
+        pprev = self.pprev_pa
         prev_us = self.prev_us
         prev_tick = self.prev_tick
         top = self.plausible_hi_pa
@@ -955,6 +957,7 @@ class Safety:
                 if v != pv or not prev_on[i]:
                     if v < pv and prev_on[i] and fault[i] != FAULT_SENSOR:
                         self._fall(i, pv - v, now_us, tk)
+                    pprev[i] = pv if prev_on[i] else v
                     prev[i] = v
                     prev_us[i] = now_us
                     prev_tick[i] = tk
@@ -1244,7 +1247,12 @@ class Safety:
         of its reads lost behind a pin-low pump: 38.3 kPa true before a read got through
         over its limit, tools/redteam/attacks7.py ghost_dropout 0.9 5 hold). If another
         channel's read came (not the whole bus: a dead bus closes every channel), each
-        such chamber is relieved, its vacuum path open through lost reads (_relieve)."""
+        such chamber is relieved, its vacuum path open through lost reads (_relieve).
+        One whose last reading rose two follow steps above the one before with no fill
+        path of its own open has shown a pump feeding it already (relief_lost 0: no
+        pause): ch6 read -12 kPa at its vacuum rest, then 16 kPa 0.4 s later, its reads
+        99 % lost behind a pin-low pump, and the relief paused after 1 s and the pump
+        filled it to 68.9 kPa true (attacks7.py ghost_dropout_sweep 0.99 6 walk, draw 1)."""
         n = self.ctrl.n
         for i in range(n):
             if not self.implausible(real_pa[i]):
@@ -1257,7 +1265,9 @@ class Safety:
                     and not self.relief[i]):
                 self.begin_relief(i)
                 self.glitch[i] = 1
-                self.relief_lost[i] = 1
+                self.relief_lost[i] = 0 if (
+                    not self.ctrl.open_in[i]
+                    and prev[i] - self.pprev_pa[i] > self.step_pa + self.step_pa) else 1
                 self.relief_top[i] = prev[i]    # (its last reading, and when)
                 self.relief_low[i] = prev[i]
                 self.relief_from[i] = prev[i]

@@ -3,6 +3,7 @@ Algorithm 1 cannot judge by a lost read, so on one a fill path closes and never
 opens, a vacuum path stays as it is (a relief's opens), and a vent waits for a
 reading; judged on the twin running the board's own Firmware by the TRUE pressure
 (tools/redteam/attacks7.py ghost_dropout prints the figures)."""
+import pytest
 from hypothesis import given, settings, strategies as st
 
 from sorx.pressure_control import DEPRESSURIZE, OFF, PRESSURIZE, PressureController
@@ -90,6 +91,25 @@ def test_a_read_that_fell_short_of_the_slowest_vent_keeps_a_lost_relief_open():
     assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
     assert b.tw.core.safety.fault[4] == 2
     assert sum(vac) >= 28, vac       # its vacuum path open through the lost reads
+
+
+@pytest.mark.parametrize("ch", [2, 6])
+def test_a_lost_read_after_a_closed_chambers_rise_keeps_its_relief_open(ch):
+    """Walking, a pump running with its pin low behind ch's stuck fill valve, 99 % of
+    ch's reads lost (draw 1): ch read at its vacuum rest (-13, -12 kPa), then 4.7 / 16.1
+    kPa 0.4 s later with no fill path open, then lost again: that rise shows a pump
+    feeding it, and the relief begun on the lost read holds its vacuum path with no
+    pause. Before: it paused after 1 s of lost reads and the pump filled the closed
+    chamber to 65.6 / 68.9 kPa true (attacks7.py ghost_dropout_sweep 0.99 CH walk)."""
+    b = F.Bench()
+    b.walk()
+    b.run(2.0)
+    F.ghost_pump(b, ch)
+    _dropout(b, ch, 0.99, 1)
+    b.run(3.0)
+    assert b.peak_kpa[ch - 1] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa
+    assert b.tw.core.safety.relief[ch - 1]
+    assert b.plant.valves[b.plant.valve_out[ch - 1]]   # its vacuum path still open
 
 
 def test_a_vent_goes_on_through_lost_reads_and_ends_when_every_read_is_lost():
