@@ -1443,6 +1443,8 @@ class Safety:
         self.vl_k[i] = 0
         self.vl_n[i] = 0
         self.vl_sh[i] = 0
+        if not self.fault[i] and self.proven[i] and self.plausible_lo_pa <= v:
+            self._leak_closed(i, v)
         h = self.hi_pa[i]
         k = h - (v if v > 0 else 0)
         if not self.proven[i]:
@@ -1460,6 +1462,45 @@ class Safety:
             return
         v -= self.follow_pa
         self.vl_pa[i] = v if v > lw else lw
+
+    def _leak_closed(self, i, v):
+        """Channel i trusted, closed since its bound was last lowered (seen_us): the
+        bound falls now as the closed chamber's leak lets it (check_readings' rule,
+        in steps of a quarter of leak_tau_s, each tick counting at most _LEAK_TICKS
+        periods), to no less than the reading and a follow step. A closed chamber
+        not about to fill keeps its bound waiting (the tick's glance), and a vent
+        that opened on it took the bound's unleaked height for air it could not see
+        (vc_pa): ch4 held at 30 kPa, IDLE for 25 s (the chamber leaked to 19 kPa, its
+        bound stood at 29.6), a walk: that carry, 10.8 kPa, went on into the next
+        fill and latched SENSOR at its shut on a healthy robot (tools/redteam/
+        attacks9.py leak_then 4 30 25 walk; leak_then_sweep walk idle: 11 of 48)."""
+        h = self.hi_pa[i]
+        f = self.follow_pa
+        if h <= v + f:
+            return
+        el = ticks_diff(self.last_us, self.seen_us[i])
+        el = el // 1000 if el > 0 else 0
+        if self.tick_us:
+            k = (self.ticks - self.seen_tick[i]) & _COUNT_MASK
+            m = k * _LEAK_TICKS * self.tick_us // 1000 if k < 100000 else _LEAK_MAX_MS
+            if el > m:
+                el = m
+        if el > _LEAK_MAX_MS:
+            el = _LEAK_MAX_MS
+        tau = self.leak_ms[i]
+        q = tau >> 2
+        n = 16                                  # (at most 4 time constants)
+        while el > 0 and n and h > v + f:
+            c = el if el < q else q
+            el -= c
+            n -= 1
+            h -= h // 1000 * (c * 1000 // (tau + c))
+        if h < v + f:
+            h = v + f
+        self.hi_pa[i] = h
+        self.closed_pa[i] = h
+        self.seen_us[i] = self.last_us
+        self.seen_tick[i] = self.ticks
 
     def _vent_down(self, i, dt, n):
         """The bound from below after dt us more of channel i's vacuum path, n open
