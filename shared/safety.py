@@ -1473,7 +1473,9 @@ class Safety:
         (vc_pa): ch4 held at 30 kPa, IDLE for 25 s (the chamber leaked to 19 kPa, its
         bound stood at 29.6), a walk: that carry, 10.8 kPa, went on into the next
         fill and latched SENSOR at its shut on a healthy robot (tools/redteam/
-        attacks9.py leak_then 4 30 25 walk; leak_then_sweep walk idle: 11 of 48)."""
+        attacks9.py leak_then 4 30 25 walk; leak_then_sweep walk idle: 11 of 48);
+        a fill that opens in the tick its command comes (a walk's first tripod) took
+        it as the fill's carry the same way (leak_then 3 30 60 walk: 19.4 kPa)."""
         h = self.hi_pa[i]
         f = self.follow_pa
         if h <= v + f:
@@ -1762,6 +1764,8 @@ class Safety:
             else:
                 watch[i] = 0
             if g and not grow[i]:
+                if not f and proven[i] and plo <= v:
+                    self._leak_closed(i, v)     # (its bound waited: see _leak_closed)
                 fo_pa[i] = v                    # a fill opens (see fo_pa)
                 fo_hi[i] = self.hi_pa[i]
                 k = self.hi_pa[i] - (v if v > 0 else 0)
