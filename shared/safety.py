@@ -1467,7 +1467,8 @@ class Safety:
         """Channel i trusted, closed since its bound was last lowered (seen_us): the
         bound falls now as the closed chamber's leak lets it (check_readings' rule,
         in steps of a quarter of leak_tau_s, each tick counting at most _LEAK_TICKS
-        periods), to no less than the reading and a follow step. A closed chamber
+        periods), to no less than the reading and a follow step (or the carry its
+        last follow step or a vent's end left above the reading). A closed chamber
         not about to fill keeps its bound waiting (the tick's glance), and a vent
         that opened on it took the bound's unleaked height for air it could not see
         (vc_pa): ch4 held at 30 kPa, IDLE for 25 s (the chamber leaked to 19 kPa, its
@@ -1478,6 +1479,12 @@ class Safety:
         it as the fill's carry the same way (leak_then 3 30 60 walk: 19.4 kPa)."""
         h = self.hi_pa[i]
         f = self.follow_pa
+        # (no lower than what the last follow step or a vent's end left above the
+        # reading: a carry, air the reading does not show, is not leak)
+        if self.cq_pa[i] > f:
+            f = self.cq_pa[i]
+        if self.vl_up[i] > f:
+            f = self.vl_up[i]
         if h <= v + f:
             return
         el = ticks_diff(self.last_us, self.seen_us[i])
