@@ -441,6 +441,7 @@ class Safety:
         self.prev_us = int_array(n)         # ... when it changed to it ...
         self.prev_tick = int_array(n)       # ... at which tick (count)
         self.prev_on = byte_array(n)        # (a valid reading seen since power-on)
+        self.pprev_pa = int_array(n)        # (the value before it: see _relieve_lost)
         self.seen_tick = int_array(n)       # ... and at which tick (count)
         self.ticks = 0                      # check_readings calls, wrapped
         # the tick's period (the firmware's): each tick counts at least this long, so
@@ -489,6 +490,17 @@ class Safety:
         # follow steps above it is a relief too)
         self.shut_us = int_array(n)
         self.rest_pa = int_array(n)
+        # the same while its fill pump runs for another channel (ps_us, ps_pa: its paths
+        # closed for lead_s, or shut with the pump off before, _shut's rest): a reading
+        # 1.5 follow steps above that rest is the pump's air through its fill valve
+        # stuck open, or a reading that lags its chamber. A rise of up to rise_pa passed
+        # (10.6 kPa on ch5-8) while its reading lagged 0.3 s behind the chamber: a fill
+        # then opened 7 kPa above its reading and shut at 41.5 kPa true, or the pump ran
+        # on after its shut (tools/redteam/attacks8.py lag_stuck_shared 5 7 0.3 fit 0 0.3,
+        # lag_stuck_search 1 3); a healthy one's rose 1.75 kPa at most (walks, turns,
+        # teleop, holds: tools/redteam/healthy_pump_rise.py)
+        self.ps_us = int_array(n)
+        self.ps_pa = int_array(n)
         # its reading's floor (sag_pa: the lowest reading while the valves close, then
         # following the reading both ways, at most _REST_FALL_PA a tick): no vacuum path
         # is open and a closed chamber leaks far slower than that, so a reading that
@@ -730,11 +742,13 @@ class Safety:
         if self.relief_lost[i] and (
                 v > ctrl.limit_pa[i] or v - self.relief_low[i] > self.step_pa + self.step_pa
                 or (v + self.step_pa + self.step_pa > self.relief_from[i]
-                    and ticks_diff(self.last_us, self.relief_t0[i]) >= ctrl.follow_us)):
+                    and ticks_diff(self.last_us, self.relief_t0[i]) >= ctrl.follow_us)
+                or self._fell_short(i, v)):
             # it rose with the vacuum path open, or stood for follow_s where it was as
             # the relief began (a chamber of its own air empties: 5 kPa and more in
-            # that time on the slowest vent from 20 kPa): a pump the board does not
-            # run may be filling it, and the relief holds its path open blind
+            # that time on the slowest vent from 20 kPa), or fell short of the slowest
+            # vent: a pump the board does not run may be filling it, and the relief
+            # holds its path open blind
             self.relief_lost[i] = 0
         if ru == _RELIEF_DISPROVED:
             # paused: its reading stood still with the vacuum path open. The path
@@ -784,6 +798,30 @@ class Safety:
             elif ru < _RELIEF_PROOF_US:
                 self.relief_us[i] = ru + (dt if 0 <= dt <= _LONG_US else _RELIEF_PROOF_US)
         self._hold_open(i)
+
+    def _fell_short(self, i, v):
+        """A relief begun on a lost read, v a reading since: a chamber of its own air
+        falls at least at the slowest vent (vent_kpa_s, its vacuum pump's share) from
+        onset_s after its vacuum path opened; one whose reading fell two follow steps
+        short of that is fed by a pump the board does not run. One read in 0.4 s
+        (99 % lost), standing where the relief began, was taken for no evidence: the
+        relief paused after 1 s of lost reads and the pump filled the chamber to 68.9
+        kPa true before the next read (tools/redteam/attacks7.py ghost_dropout_sweep
+        0.99 5 hold, draw 1)."""
+        if not self.vt_n[i]:
+            return 0
+        t = ticks_diff(self.last_us, self.relief_t0[i]) - self.onset_us - self.tick_us
+        if t <= 0:
+            return 0
+        if t > _LONG_US:
+            t = _LONG_US
+        p = self.relief_from[i]
+        r = self._rate(self.vt_p, self.vt_lo, i, v)
+        k = self._rate(self.vt_p, self.vt_lo, i, p)
+        if k < r:
+            r = k
+        k = self.pump_vents[self.ctrl.pump_out[i]]
+        return p - v < r * (t // 1000) // (k if k > 1 else 1) - self.step_pa - self.step_pa
 
     def _hold_open(self, i):
         """A running relief's tick: channel i's vacuum path open, its fill held."""
@@ -895,6 +933,7 @@ class Safety:
         low_by = self.follow_pa + self.follow_pa
         prev = self.prev_pa
         prev_on = self.prev_on
+        pprev = self.pprev_pa
         prev_us = self.prev_us
         prev_tick = self.prev_tick
         top = self.plausible_hi_pa
@@ -924,6 +963,7 @@ class Safety:
                         upt = (tk - prev_tick[i]) & _COUNT_MASK   # (its ticks)
                     if v < pv and prev_on[i] and fault[i] != FAULT_SENSOR:
                         self._fall(i, pv - v, now_us, tk)
+                    pprev[i] = pv if prev_on[i] else v
                     prev[i] = v
                     prev_us[i] = now_us
                     prev_tick[i] = tk
@@ -1227,7 +1267,12 @@ class Safety:
         of its reads lost behind a pin-low pump: 38.3 kPa true before a read got through
         over its limit, tools/redteam/attacks7.py ghost_dropout 0.9 5 hold). If another
         channel's read came (not the whole bus: a dead bus closes every channel), each
-        such chamber is relieved, its vacuum path open through lost reads (_relieve)."""
+        such chamber is relieved, its vacuum path open through lost reads (_relieve).
+        One whose last reading rose two follow steps above the one before with no fill
+        path of its own open has shown a pump feeding it already (relief_lost 0: no
+        pause): ch6 read -12 kPa at its vacuum rest, then 16 kPa 0.4 s later, its reads
+        99 % lost behind a pin-low pump, and the relief paused after 1 s and the pump
+        filled it to 68.9 kPa true (attacks7.py ghost_dropout_sweep 0.99 6 walk, draw 1)."""
         n = self.ctrl.n
         for i in range(n):
             if not self.implausible(real_pa[i]):
@@ -1240,7 +1285,9 @@ class Safety:
                     and not self.relief[i]):
                 self.begin_relief(i)
                 self.glitch[i] = 1
-                self.relief_lost[i] = 1
+                self.relief_lost[i] = 0 if (
+                    not self.ctrl.open_in[i]
+                    and prev[i] - self.pprev_pa[i] > self.step_pa + self.step_pa) else 1
                 self.relief_top[i] = prev[i]    # (its last reading, and when)
                 self.relief_low[i] = prev[i]
                 self.relief_from[i] = prev[i]
@@ -1425,6 +1472,8 @@ class Safety:
         self.vl_k[i] = 0
         self.vl_n[i] = 0
         self.vl_sh[i] = 0
+        if not self.fault[i] and self.proven[i] and self.plausible_lo_pa <= v:
+            self._leak_closed(i, v)
         h = self.hi_pa[i]
         k = h - (v if v > 0 else 0)
         if not self.proven[i]:
@@ -1442,6 +1491,54 @@ class Safety:
             return
         v -= self.follow_pa
         self.vl_pa[i] = v if v > lw else lw
+
+    def _leak_closed(self, i, v):
+        """Channel i trusted, closed since its bound was last lowered (seen_us): the
+        bound falls now as the closed chamber's leak lets it (check_readings' rule,
+        in steps of a quarter of leak_tau_s, each tick counting at most _LEAK_TICKS
+        periods), to no less than the reading and a follow step (or the carry its
+        last follow step or a vent's end left above the reading). A closed chamber
+        not about to fill keeps its bound waiting (the tick's glance), and a vent
+        that opened on it took the bound's unleaked height for air it could not see
+        (vc_pa): ch4 held at 30 kPa, IDLE for 25 s (the chamber leaked to 19 kPa, its
+        bound stood at 29.6), a walk: that carry, 10.8 kPa, went on into the next
+        fill and latched SENSOR at its shut on a healthy robot (tools/redteam/
+        attacks9.py leak_then 4 30 25 walk; leak_then_sweep walk idle: 11 of 48);
+        a fill that opens in the tick its command comes (a walk's first tripod) took
+        it as the fill's carry the same way (leak_then 3 30 60 walk: 19.4 kPa)."""
+        h = self.hi_pa[i]
+        f = self.follow_pa
+        # (no lower than what the last follow step or a vent's end left above the
+        # reading: a carry, air the reading does not show, is not leak)
+        if self.cq_pa[i] > f:
+            f = self.cq_pa[i]
+        if self.vl_up[i] > f:
+            f = self.vl_up[i]
+        if h <= v + f:
+            return
+        el = ticks_diff(self.last_us, self.seen_us[i])
+        el = el // 1000 if el > 0 else 0
+        if self.tick_us:
+            k = (self.ticks - self.seen_tick[i]) & _COUNT_MASK
+            m = k * _LEAK_TICKS * self.tick_us // 1000 if k < 100000 else _LEAK_MAX_MS
+            if el > m:
+                el = m
+        if el > _LEAK_MAX_MS:
+            el = _LEAK_MAX_MS
+        tau = self.leak_ms[i]
+        q = tau >> 2
+        n = 16                                  # (at most 4 time constants)
+        while el > 0 and n and h > v + f:
+            c = el if el < q else q
+            el -= c
+            n -= 1
+            h -= h // 1000 * (c * 1000 // (tau + c))
+        if h < v + f:
+            h = v + f
+        self.hi_pa[i] = h
+        self.closed_pa[i] = h
+        self.seen_us[i] = self.last_us
+        self.seen_tick[i] = self.ticks
 
     def _vent_down(self, i, dt, n):
         """The bound from below after dt us more of channel i's vacuum path, n open
@@ -1703,6 +1800,8 @@ class Safety:
             else:
                 watch[i] = 0
             if g and not grow[i]:
+                if not f and proven[i] and plo <= v:
+                    self._leak_closed(i, v)     # (its bound waited: see _leak_closed)
                 fo_pa[i] = v                    # a fill opens (see fo_pa)
                 fo_hi[i] = self.hi_pa[i]
                 k = self.hi_pa[i] - (v if v > 0 else 0)
@@ -1749,6 +1848,18 @@ class Safety:
             if not g:
                 win_on[i] = 0
             if g or o_out[i] or pumps[p_in[i]]:
+                if not f:
+                    if g and self.ps_us[i] >= lead and plo <= v <= top:
+                        k = self._pump_rise(i, v, dt)    # a fill opens (see ps_pa)
+                        self.ps_us[i] = 0
+                        if k:
+                            f = fault[i]
+                            lw = _NO_LOW
+                    elif g or o_out[i] or not plo <= v <= top:
+                        self.ps_us[i] = 0
+                    elif self._pump_rise(i, v, dt):
+                        f = fault[i]            # (see ps_pa)
+                        lw = _NO_LOW
                 if (g and not f and shut_us[i] >= lead and proven[i] and plo <= v <= top
                         and self.sag_pa[i] - v > step2 - (step2 >> 2)):
                     # a fill opens on a shut chamber read 1.5 follow steps below its
@@ -1764,6 +1875,8 @@ class Safety:
                     lw = _NO_LOW
                 shut_us[i] = 0
             elif plo <= v <= top:
+                if not f:
+                    self.ps_us[i] = 0           # (_shut's rest: see ps_pa)
                 if self._shut(i, v, dt, 1):
                     self.trip = 1               # its reading stepped down (see sag_pa)
                     f = fault[i]
@@ -1930,6 +2043,39 @@ class Safety:
             _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
         return latched
 
+    def _pump_rise(self, i, v, dt):
+        """Channel i closed, trusted, its fill pump running for another channel (or its
+        fill opening now), v plausible: after lead_s (or at once if it rested shut,
+        _shut's rest) its reading rests at ps_pa, and a rise 1.5 follow steps above it
+        is the pump's air through a fill valve stuck open (or a reading that lags its
+        chamber): SENSOR, and above atmosphere a relief (its fill pump blocked). 1 if
+        that latched."""
+        t = self.ps_us[i]
+        lead = self.lead_us
+        rest = self.ps_pa
+        if not t and self.shut_us[i] >= lead:
+            rest[i] = self.rest_pa[i]
+            t = self.ps_us[i] = lead
+        if t < lead:
+            # (as _shut's wait: a tick counts at most its period)
+            k = dt if 0 <= dt <= _LONG_US else lead
+            if 0 < self.tick_us < k:
+                k = self.tick_us
+            self.ps_us[i] = t + k
+            if not t or v > rest[i]:
+                rest[i] = v
+            return 0
+        k = v - rest[i]
+        if k > self.step_pa + (self.step_pa >> 1) and not self.relief[i]:
+            self.sensor_fault(i)
+            self.trip = 1
+            if v > self.relief_pa:
+                self.begin_relief(i)
+            return 1
+        rest[i] += k if -_REST_FALL_PA <= k <= _REST_FALL_PA else (
+            _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
+        return 0
+
     def _hold(self, i):
         """Two windows of a closed chamber's readings are in: compare their means."""
         a = self.hold_a[i] // _HOLD_W
@@ -2025,6 +2171,7 @@ class Safety:
             self.fault[i] = FAULT_NONE
             self.over[i] = 0
             self.shut_us[i] = 0             # (its rest, floor and base start afresh)
+            self.ps_us[i] = 0
             self.ctrl.off(i)
             self.ctrl.no_fill[i] = 1 if self.hi_pa[i] >= self.shut_pa[i] else 0
         return OK
