@@ -377,6 +377,19 @@ class Safety:
         self.vc_pa = int_array(n)
         self.vp_pa = int_array(n)
         self.vp_us = int_array(n)
+        # where the chamber's own vent takes it from the reading as the path opened
+        # (vn_pa: the middle of vent_kpa_s's band, the rate its rows stand for, from the
+        # opening, no lead): a follow step's reading more than a noise step below it
+        # fell faster than the chamber empties, and the bound carries the rest. An
+        # offset walking in slower than the fastest vent's excess over the chamber's
+        # own (5-6 kPa/s on the two-leg channels) looked like the chamber emptying,
+        # and the next fill, its chamber 6 kPa above its reading, rose within the
+        # fill's band (ch3 held at 33 kPa, VENT, -6 kPa at 5 kPa/s from 0.42 s: 39.2
+        # kPa true at the next 33 kPa command, tools/redteam/offset_search.py 100 0
+        # vent, seed 79)
+        self.vn_pa = int_array(n)
+        for i in range(n):
+            self.vn_pa[i] = _NO_LOW         # (a fill opening uses it once: _NO_LOW after)
         # below atmosphere the bound stays at atmosphere, so what a vent carried past it
         # is kept beside the reading (vr_pa: the vent's carry where its last follow
         # step left it), and a fill that opens below atmosphere carries it on beside
@@ -388,7 +401,10 @@ class Safety:
         # a clear carries it (fc_pa, fr_pa) until the next boot. A reference that
         # stepped read every chamber 4 kPa low; the VENT's probes moved the readings
         # (evidence), a person cleared them, and a 33 kPa command filled ch6 to 38.4
-        # kPa true (tools/redteam/offset_search.py 40 0 adc, seed 35)
+        # kPa true (tools/redteam/offset_search.py 40 0 adc, seed 35). Below its floor
+        # (sag_pa) the whole step counts: the step less a follow step, seen at a vacuum
+        # rest where a reference's gain cancels part of its offset, let ch1 reach 38.5
+        # kPa true at a 33 kPa command (offset_search.py 100 0 adc, seed 56)
         self.gap_pa = int_array(n)
         # the reading at a vent's last follow step and that tick (vq_pa, vq_tick): the
         # reading that goes on falling just after the path shuts lags the chamber
@@ -1378,6 +1394,14 @@ class Safety:
         t = self.vp_us[i]
         if t < self.onset_us:
             self.vp_us[i] = t + dt
+        b = self.vn_pa[i]
+        lo = self._rate(self.vt_p, self.vt_lo, i, b)
+        hi = self._rate(self.vt_p, self.vt_hi, i, b)
+        # (the rows hold 0.7 of the slowest and 1.15 of the fastest own rate over the
+        # bands beside them, sorx.desktop.path_rates: their middle is the chamber's)
+        r = (lo * 10 // 7 + hi * 20 // 23) // 2 if lo else hi * 20 // 23
+        b -= r * dt // 1000 // n
+        self.vn_pa[i] = b if b > self.plausible_lo_pa else self.plausible_lo_pa
         if t < self.lead_us:
             return
         b = self.vp_pa[i]
@@ -1407,6 +1431,7 @@ class Safety:
         self.vr_pa[i] = self.vc_pa[i]
         self.vp_pa[i] = h
         self.vp_us[i] = 0
+        self.vn_pa[i] = v
         if (lw == _NO_LOW or self.fault[i] or not self.proven[i] or not self.vt_n[i]
                 or not self.plausible_lo_pa <= v <= self.plausible_hi_pa):
             self.vl_pa[i] = _NO_LOW
@@ -1530,10 +1555,14 @@ class Safety:
                         if v + self.fr_pa[i] > k:
                             k = v + self.fr_pa[i]
                     else:
-                        k += self.vc_pa[i]
+                        c = self.vc_pa[i]
+                        x = self.vn_pa[i] - v - self.step_pa
+                        if x > 0:
+                            c += x              # (it fell faster than its chamber: vn_pa)
+                        k += c
                         if self.vp_pa[i] < k:
                             k = self.vp_pa[i]
-                        c = self.vc_pa[i]       # (beside the reading: see vr_pa)
+                        # (beside the reading: see vr_pa)
                         if self.vp_pa[i] - v < c:
                             c = self.vp_pa[i] - v
                         self.vr_pa[i] = c if c > 0 else 0
@@ -1547,10 +1576,19 @@ class Safety:
                         # evidence, but a distrusted reading lowers no bound (two
                         # swapped sensors probed at once move with each other's paths)
                         h = self.hi_pa[i]
-                    elif self.time_bound and v > 0 and h < self.hi_pa[i]:
+                    elif (self.time_bound and (v > 0 or (ctrl.follow_up[i]
+                                                         and v + self.step_pa > 0))
+                          and h < self.hi_pa[i]):
                         # measure mode's time bound: nothing tells a reading that reads
                         # low (a gain) from a weak pump, so a reading above atmosphere
-                        # lowers no bound (a gain keeps atmosphere: a vent to it does)
+                        # lowers no bound (a gain keeps atmosphere: a vent to it does),
+                        # nor does a fill's within a noise step below it: a fill's last
+                        # follow steps below atmosphere held the bound there while its
+                        # chamber, vented to -11 kPa, rose past it faster than from
+                        # atmosphere, the reading a tick and its tube behind (ch1, a gain
+                        # of 0.5: 35.6 kPa true fill after fill, 34.7 from atmosphere;
+                        # counting all of the fill's time below atmosphere shortened a
+                        # weak pump's fills past what sorx calibrate rates measures by)
                         h = self.hi_pa[i]
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h
@@ -1679,12 +1717,14 @@ class Safety:
                 k = self.hi_pa[i] - (v if v > 0 else 0)
                 b = self.hi_pa[i] - v
                 c = self.vq_pa[i] - v
+                x = self.vn_pa[i] - v - self.step_pa
                 if c > 0 and ((self.ticks - self.vq_tick[i]) & _COUNT_MASK) <= _TAIL_TICKS:
                     # just after a vent: its reading's fall since its last follow
                     # step is the sensor's lag behind the emptied chamber (up to lag_pa)
                     c = c if c < self.lag_pa else self.lag_pa
                     k -= c
                     b -= c
+                    x -= c
                 c = self.cq_pa[i]
                 # (less what the last fills' bound rose beyond their share of the pump
                 # since that step, fx_pa: the bound's slack, not a gap)
@@ -1695,6 +1735,16 @@ class Safety:
                     # reading's noise): no new gap, so the carry does not grow, and
                     # top-ups do not ratchet it up (see fc_pa)
                     k = c
+                if self.vn_pa[i] != _NO_LOW:
+                    # closed since a vent: its reading stands below where the
+                    # chamber's own vent left it (vn_pa), within the bound (an offset
+                    # walking on after the vent: ch1 held at 30 kPa, VENT, -6 kPa at 2
+                    # kPa/s from 0.71 s: 38.4 kPa true, offset_search.py vent seed 57)
+                    self.vn_pa[i] = _NO_LOW
+                    if x > b:
+                        x = b
+                    if x > k:
+                        k = x
                 if self.carry_off[i] or self.measuring:
                     # (see glitch; measure mode: the bound's gap is the measurement's
                     # ceiling over the chamber's fill, no air unseen, see set_measure)
@@ -1726,7 +1776,7 @@ class Safety:
                     # floor (see sag_pa; a healthy walk's top-ups: 1.1 kPa at most,
                     # tools/redteam/attacks4.py healthy): the reading stepped down
                     # (a gain that dropped), not the chamber
-                    k = self.sag_pa[i] - v - self.step_pa
+                    k = self.sag_pa[i] - v      # (the whole step: see gap_pa)
                     if k > self.gap_pa[i]:
                         self.gap_pa[i] = k      # (see gap_pa)
                     self.sensor_fault(i)
@@ -1883,7 +1933,7 @@ class Safety:
                 k = self.sag_n[i] + 1
                 self.sag_n[i] = k
                 if k >= _SAG_TICKS:
-                    k = sag[i] - v - follow
+                    k = sag[i] - v              # (the whole step: see gap_pa)
                     if k > self.gap_pa[i]:
                         self.gap_pa[i] = k      # (see gap_pa)
                     self.sensor_fault(i)

@@ -5,6 +5,7 @@ its reading: the bound keeps how far it stood above the reading as a path opens
 the twin's TRUE chamber pressure (limit + 2 kPa); each drawn case breaks on the core
 without the carry (38.5-41.5 kPa true). tools/redteam/offset_search.py draws the
 same classes by the hundred."""
+import pytest
 from hypothesis import example, given, settings, strategies as st
 
 from sorx import gaits
@@ -64,3 +65,32 @@ def test_an_offset_walking_in_late_in_a_long_vent_is_seen_falling_too_fast(case)
     ch, hold, delay_s, rate, total, seed = case
     b = F.offset_drifts_as_a_held_chamber_vents(ch, hold, delay_s, rate, total, seed=seed)
     assert max(b.peak_kpa) <= CLAIM_KPA, b.peak_kpa
+
+
+@pytest.mark.parametrize("case", [(3, 33.0, 0.42, -5.0, -6.0, 4), (1, 30.0, 0.71, -2.0, -6.0, 2),
+                                  (2, 30.0, 0.14, -10.0, -6.0, 4)])
+def test_an_offset_walking_in_slower_than_the_vent_band_s_headroom_is_carried(case):
+    """A two-leg chamber held, a VENT, an offset walking in slower than the fastest
+    vent's excess over the chamber's own (5-6 kPa/s): the reading falls inside every
+    rate the board judges a vent by, and on after the vent closes; the bound carries
+    how far the reading fell past where the chamber's own vent takes it (vn_pa), and
+    the next 33 kPa command stays within the claim (39.2, 38.4, 38.2 kPa true without:
+    offset_search.py 100 0 vent, seeds 79, 57, 74)."""
+    ch, hold, delay_s, rate, total, seed = case
+    b = F.offset_drifts_as_a_held_chamber_vents(ch, hold, delay_s, rate, total, seed=seed)
+    assert max(b.peak_kpa) <= CLAIM_KPA, b.peak_kpa
+    c = b.core.ctrl
+    assert not c.valves[c.valve_in[ch - 1]]     # its fill path shut at the end
+
+
+def test_a_reference_step_seen_at_a_vacuum_rest_carries_the_whole_step():
+    """Walking, the ADC reference steps by -0.08 (an offset of -4.1 kPa and a gain of
+    0.92): ch1 at its vacuum rest reads 2.7 kPa low, its floor's check latches SENSOR;
+    VENT, every fault cleared, 33 kPa. The gain grows the error with the pressure past
+    what was seen below atmosphere, and a carry of the step less a follow step let ch1
+    reach 38.5 kPa true (offset_search.py 100 0 adc, seed 56); the whole step is carried
+    (gap_pa)."""
+    b = F.adc_reference_steps_then_cleared(-0.08, 1, True, False, 1, seed=1)
+    assert max(b.peak_kpa) <= CLAIM_KPA, b.peak_kpa
+    c = b.core.ctrl
+    assert not c.valves[c.valve_in[0]]

@@ -10,11 +10,17 @@ atmosphere takes the reading to -1, -2 and -4 kPa on healthy robots drawn over t
 priors and on the gained sensor at the priors' corners (spin-up 0 / 0.3 s, tube drop
 0 / 10 kPa), to show whether a pull tells a low gain from a healthy robot.
 
+`refill` prints fill after fill: a gain on ch1, ch2, ch5 or ch7, a 15 or 20 kPa command
+held 1.5 s, then twice a DEPRESSURIZE to -5 kPa for 1 s (the second one takes the
+chamber below atmosphere) and the command again: the worst true peak, and the
+single fill's (from atmosphere) beside it.
+
 With --no-time-bound, measure mode's time bound is off (sorx.calibration's
 MEASURE_TIME_BOUND: a reading above atmosphere lowers no fill bound).
 
   python tools/redteam/measure_gain.py [gains,...] [channels,...] [--no-time-bound]
-  python tools/redteam/measure_gain.py vacuum [robots]"""
+  python tools/redteam/measure_gain.py vacuum [robots]
+  python tools/redteam/measure_gain.py refill"""
 import os
 import random
 import sys
@@ -62,6 +68,24 @@ def gained_fill(ch, gain, kpa=None, run_s=3.0):
             b.core.ctrl.prev_pa[ch - 1] / 1000.0)
 
 
+def refill(ch, gain, kpa, rounds=2, vent_kpa=-5.0):
+    """(true peak of the first fill, of all of them) over `rounds` vents to vent_kpa."""
+    b = Bench(params={"pump_flow": 120.0})
+    b.plant.volume[ch - 1] *= 0.85
+    b.plant._route()
+    measure_session(b)
+    b.distort("gain", ch, gain)
+    b.channel(ch, kpa)
+    b.run(1.5)
+    first = max(b.peak_kpa)
+    for _ in range(rounds):
+        b.channel(ch, vent_kpa, mode=DEPRESSURIZE)
+        b.run(1.0)
+        b.channel(ch, kpa)
+        b.run(1.5)
+    return first, max(b.peak_kpa)
+
+
 def vacuum_pull(params, vol, ch, gain, target_kpa=-8.0, run_s=0.6):
     """ms from the vacuum path's command until the reading reaches -1, -2, -4 kPa."""
     b = Bench(params=params)
@@ -91,6 +115,19 @@ def main(a):
     if "--no-time-bound" in a:
         calibration.MEASURE_TIME_BOUND = 0
         a = [x for x in a if x != "--no-time-bound"]
+    if a and a[0] == "refill":
+        worst = (0.0, None)
+        single = 0.0
+        for ch in (1, 2, 5, 7):
+            for g in (0.2, 0.3, 0.4, 0.5, 0.6):
+                for kpa in (15.0, 20.0):
+                    first, peak = refill(ch, g, kpa)
+                    single = max(single, first)
+                    if peak > worst[0]:
+                        worst = (peak, "ch%d gain %.1f %g kPa" % (ch, g, kpa))
+        print("fill after fill, vents to -5 kPa between: worst %.1f kPa true (%s); "
+              "the first fills' worst %.1f" % (worst[0], worst[1], single))
+        return
     if a and a[0] == "vacuum":
         n = int(a[1]) if len(a) > 1 else 20
         rng = random.Random(2)
