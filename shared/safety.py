@@ -379,8 +379,10 @@ class Safety:
         self.vp_us = int_array(n)
         # where the chamber's own vent takes it from the reading as the path opened
         # (vn_pa: the middle of vent_kpa_s's band, the rate its rows stand for, from the
-        # opening, no lead): a follow step's reading more than a noise step below it
-        # fell faster than the chamber empties, and the bound carries the rest. An
+        # opening, no lead): a follow step's reading above atmosphere more than a noise
+        # step below it fell faster than the chamber empties, and the bound carries
+        # the rest (or its carry, if more: a chamber that vents faster than the middle,
+        # a smaller one, would otherwise ratchet its carry up vent by vent). An
         # offset walking in slower than the fastest vent's excess over the chamber's
         # own (5-6 kPa/s on the two-leg channels) looked like the chamber emptying,
         # and the next fill, its chamber 6 kPa above its reading, rose within the
@@ -1557,8 +1559,8 @@ class Safety:
                     else:
                         c = self.vc_pa[i]
                         x = self.vn_pa[i] - v - self.step_pa
-                        if x > 0:
-                            c += x              # (it fell faster than its chamber: vn_pa)
+                        if x > c and v >= 0:
+                            c = x               # (it fell faster than its chamber: vn_pa)
                         k += c
                         if self.vp_pa[i] < k:
                             k = self.vp_pa[i]
@@ -1735,11 +1737,12 @@ class Safety:
                     # reading's noise): no new gap, so the carry does not grow, and
                     # top-ups do not ratchet it up (see fc_pa)
                     k = c
-                if self.vn_pa[i] != _NO_LOW:
-                    # closed since a vent: its reading stands below where the
-                    # chamber's own vent left it (vn_pa), within the bound (an offset
-                    # walking on after the vent: ch1 held at 30 kPa, VENT, -6 kPa at 2
-                    # kPa/s from 0.71 s: 38.4 kPa true, offset_search.py vent seed 57)
+                if self.vn_pa[i] >= 0:
+                    # closed since a vent that left it above atmosphere: its reading
+                    # stands below where the chamber's own vent left it (vn_pa), within
+                    # the bound (an offset walking on after the vent: ch1 held at 30
+                    # kPa, VENT, -6 kPa at 2 kPa/s from 0.71 s: 38.4 kPa true,
+                    # offset_search.py vent seed 57)
                     self.vn_pa[i] = _NO_LOW
                     if x > b:
                         x = b

@@ -12,7 +12,11 @@ each followed by a 33 kPa command, judged by the twin's TRUE pressure:
         then 33 kPa on a random channel, 1-3 rounds
         (sim2d.faults.adc_reference_steps_then_cleared)
 
-`python tools/redteam/offset_search.py N [first_seed] [gait|vent|adc|all]`"""
+`python tools/redteam/offset_search.py N [first_seed] [gait|vent|adc|all]`
+
+`python tools/redteam/offset_search.py small` prints what the vent's carry costs a
+healthy robot: ch3 and ch5 at 0.85, 1 and 1.15 of their volume held at 33 kPa, a VENT,
+IDLE and 33 kPa again (the refill's true peak, the fill's carry, any fault)."""
 import sys, os, random
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import attacks3 as A          # (installs the tree's sorx)
@@ -71,6 +75,31 @@ def one_adc(seed):
 
 KINDS = {"gait": one, "vent": one_vent, "adc": one_adc}
 
+
+def small():
+    from sorx import gaits
+    for ch in (3, 5):
+        for vol in (0.85, 1.0, 1.15):
+            b = Bench(seed=0)
+            b.plant.volume[ch - 1] *= vol
+            b.plant._route()
+            b.channel(ch, 33)
+            b.run(3.0)
+            b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+            b.run(2.5)
+            b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+            b.run(0.05)
+            b.peak_kpa[ch - 1] = 0.0
+            b.channel(ch, 33)
+            b.run(4.0)
+            print("ch%d volume x%.2f: refill peak %.1f kPa true, carry %.1f kPa, faults %s" % (
+                ch, vol, b.peak_kpa[ch - 1], b.core.safety.fc_pa[ch - 1] / 1000.0,
+                list(b.core.safety.fault)))
+
+
+if __name__ == "__main__" and sys.argv[1:2] == ["small"]:
+    small()
+    sys.exit(0)
 
 if __name__ == "__main__":
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 30
