@@ -1559,7 +1559,7 @@ class Safety:
                     else:
                         c = self.vc_pa[i]
                         x = self.vn_pa[i] - v - self.step_pa
-                        if x > c and v >= 0:
+                        if x > c and v >= 0 and not self.measuring:
                             c = x               # (it fell faster than its chamber: vn_pa)
                         k += c
                         if self.vp_pa[i] < k:
