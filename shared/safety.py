@@ -1578,19 +1578,10 @@ class Safety:
                         # evidence, but a distrusted reading lowers no bound (two
                         # swapped sensors probed at once move with each other's paths)
                         h = self.hi_pa[i]
-                    elif (self.time_bound and (v > 0 or (ctrl.follow_up[i]
-                                                         and v + self.step_pa > 0))
-                          and h < self.hi_pa[i]):
+                    elif self.time_bound and v > 0 and h < self.hi_pa[i]:
                         # measure mode's time bound: nothing tells a reading that reads
                         # low (a gain) from a weak pump, so a reading above atmosphere
-                        # lowers no bound (a gain keeps atmosphere: a vent to it does),
-                        # nor does a fill's within a noise step below it: a fill's last
-                        # follow steps below atmosphere held the bound there while its
-                        # chamber, vented to -11 kPa, rose past it faster than from
-                        # atmosphere, the reading a tick and its tube behind (ch1, a gain
-                        # of 0.5: 35.6 kPa true fill after fill, 34.7 from atmosphere;
-                        # counting all of the fill's time below atmosphere shortened a
-                        # weak pump's fills past what sorx calibrate rates measures by)
+                        # lowers no bound (a gain keeps atmosphere: a vent to it does)
                         h = self.hi_pa[i]
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h

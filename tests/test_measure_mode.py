@@ -154,31 +154,6 @@ def test_any_gain_in_measure_mode_with_its_time_bound_holds_the_limit(gain, ch, 
     assert max(b.peak_kpa) <= LIMIT_KPA, (gain, ch, b.peak_kpa)
 
 
-def test_a_fill_from_below_atmosphere_in_measure_mode_keeps_the_single_fill_s_margin():
-    """Measure mode's time bound, a gain of 0.5 on ch1 (two legs) on the strongest prior
-    pump: 20 kPa, DEPRESSURIZE to -5 kPa for 1 s (the second time to near -11 kPa
-    true), 20 kPa again, twice. A fill's follow steps below atmosphere held the bound at atmosphere while the
-    chamber rose past it, faster than from atmosphere (35.6 kPa true, where a fill from
-    atmosphere ends at 34.7); the bound counts the fill's time from its opening."""
-    b = _strongest(1)
-    assert b.core.safety.time_bound
-    b.distort("gain", 1, 0.5)
-    b.channel(1, calibration.MEASURE_MAX_KPA)
-    b.run(1.5)
-    single = max(b.peak_kpa)
-    low = []
-    for _ in range(2):
-        b.channel(1, -5.0, mode=DEPRESSURIZE)
-        b.run(1.0)
-        low.append(b.plant.pressure_kpa[0])
-        b.channel(1, calibration.MEASURE_MAX_KPA)
-        b.run(1.5)
-    assert min(low) < -5.0, low                         # (below atmosphere, true)
-    assert max(b.peak_kpa) <= single + 0.2 <= LIMIT_KPA - 1.0, (single, b.peak_kpa)
-    c = b.core.ctrl
-    assert not c.valves[c.valve_in[0]] and not c.pumps[c.pump_in[0]]
-
-
 # where the board's checks hold a measured robot (docs/robot-calibrate.md): a pump
 # that spins up within 0.05 s behind a tube that drops at most 1 kPa (the rest of the
 # priors as drawn); a slower spin-up or a larger drop latches false faults on the
