@@ -1052,12 +1052,15 @@ class Safety:
                             continue
                 elif not g:
                     k = v - closed_pa[i]
-                    if (k > self.step_pa and up > 0 and v + up > limit_pa[i]
+                    if (k > self.step_pa + self.step_pa // 2 and up > 0
+                            and v + up > limit_pa[i]
                             and self.shut_us[i] >= self.lead_us
                             and v + self._rise_pa_ms(i, v) * (upt if upt < 8 else 8)
                             * dt_lag // 1000 > limit_pa[i]):
-                        # shut lead_s ago (its readings show the chamber since), a
-                        # step above the bound it shut at, rising so that its next
+                        # shut lead_s ago (its readings show the chamber since), 1.5
+                        # steps above the bound it shut at (a healthy extension test's
+                        # top-up read 2.0 kPa above it 80 ms after its shut, at 34.1
+                        # kPa; the stuck valve's 2.9-7.5), rising so that its next
                         # reading (at the last one's rise, at most the fastest fill's
                         # over as long) passes the limit: over it now, below (a chamber
                         # filled at 0.4 kPa a tick behind a stuck valve, read every 4
