@@ -50,7 +50,6 @@ LONG_POLES = (
     "pico_deploy",
     "pico_io",
     "tests/test_tracking.py::test_reproduce_writes_the_table_and_figures_in_parallel",
-    "tests/test_pico.py",
     "paper_runs",
     "tests/test_sweep.py::test_local_and_ray_give_the_same_rows",
     "tests/test_any_path.py",

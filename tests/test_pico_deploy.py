@@ -5,12 +5,12 @@ through mpremote, and the image it writes back is read on the host with littlefs
 
 One board for the module (the emulator is slow), in order: its flash starts blank
 (IMG absent: all 0xFF), so MicroPython formats it on the first boot; the first
-deploy (--compile: what main.py and boot.py import) fills it, every file
-is on the image written back at the deploy's closing reset, and the deployed
-firmware answers HELLO; the STOP flag's file form is set, survives a reset and is
-taken, on the board's own file system (a stale protocol.py is left beside
-protocol.mpy meanwhile); a deploy right after (its STOP, then mpremote) copies only
-the one changed file and removes the stale one."""
+deploy (--compile: what main.py and boot.py import) fills it, every file is on the
+image written back at the deploy's closing reset, and the deployed firmware answers
+HELLO and `sorx board`'s commands over TCP; the STOP flag's file form is set,
+survives a reset and is taken, on the board's own file system (a stale protocol.py is
+left beside protocol.mpy meanwhile); a deploy right after (its STOP, then mpremote)
+copies only the one changed file and removes the stale one."""
 import json
 import os
 import re
@@ -127,6 +127,28 @@ def test_a_deploy_fills_a_blank_board_and_its_firmware_answers(served):
     assert _image(img) == tree
     v = _until("the deployed firmware's HELLO", lambda: _hello(url))
     assert v["n_channels"] == 8
+
+
+def test_sorx_board_drives_the_deployed_pico_over_tcp(served):
+    """`sorx board` over TCP to the firmware the deploy above left running. The served
+    emulator runs as fast as it goes: what a chamber reaches in a second of wall time
+    depends on this machine's load, so this checks the commands' path; the chamber
+    following over I2C is test_pico.py's."""
+    from click.testing import CliRunner
+    from sorx import protocol as P
+    from sorx.desktop.cli import cli
+    url = served[0]
+    # each command a fresh link: its answers are waited for on the board's clock, and
+    # before that clock is known (no telemetry yet on this link) within the wall's
+    # ceiling, here one that only catches a hang
+    board_cmd = ["board", "--port", url, "--link-ceiling", "300"]
+    r = CliRunner().invoke(cli, board_cmd + ["hello"])
+    assert r.exit_code == 0 and "protocol %d" % P.VERSION in r.output, r.output
+    r = CliRunner().invoke(cli, board_cmd + ["channel", "3", "pressurize", "20",
+                                             "--duration", "0"])
+    assert r.exit_code == 0, r.output
+    r = CliRunner().invoke(cli, board_cmd + ["channel", "3", "pressurize", "40"])
+    assert r.exit_code == 1 and "out_of_range" in r.output
 
 
 def test_the_stop_flag_as_a_file_survives_a_reset_and_is_taken_once(served):
