@@ -146,7 +146,9 @@ def test_a_channel_follows_over_i2c_and_link_loss_vents_it(pico):
     # 48 bits, at the 400 kHz the board file asks: 215 us a chip)
     bus = {k: pico.pt.board.i2c[k] - bus0[k] for k in bus0}
     ticks = pico.telemetry()[-1]["ticks"] - tick0
-    assert 2 * (ticks - 2) <= bus["conversions"] <= 2 * (ticks + 12)
+    # (a few ticks short: over this window the emulated board overruns 87-93 of its
+    # ticks, and the count is 234-244 across builds of the same firmware at 120 ticks)
+    assert 2 * (ticks - 6) <= bus["conversions"] <= 2 * (ticks + 12)
     # three address phases a conversion (config write; pointer, then a repeated START),
     # give or take the one in flight at either end of the window
     assert abs(bus["starts"] - 3 * bus["conversions"]) <= 2 * 3
@@ -349,7 +351,9 @@ def _at_the_repl(pico, script, tag):
         pico.run(600, heartbeat=False, until=lambda h: b"REPL is free" in h.text)
     seen = len(pico.text)
     mark = tag.encode() + b" "
-    pico.pt.write(b"\r\nexec(%s)\r\n" % repr(script).encode())
+    # in a namespace of its own (an earlier script's names would hold its data), after
+    # a collection: the script's line and its compile need 3 KB in one piece
+    pico.pt.write(b"\r\nimport gc; gc.collect()\r\nexec(%s, {})\r\n" % repr(script).encode())
     pico.run(3000, heartbeat=False, until=lambda h: mark in h.text[seen:]
              and b"\n" in h.text[h.text.index(mark, seen):])
     out = pico.text[seen:].decode("latin1")
