@@ -2010,6 +2010,16 @@ class Safety:
                         else:
                             self._hold(i)
 
+    def _lead_step(self, dt):
+        """A tick's share of a lead_s wait: at most its period. The readings' age is in
+        ticks (a board's schedule), so a slow tick (60 ms) shows a reading from before
+        it and the wait lasts lead_s in ticks too (a healthy chamber relieved as its
+        fill's lagging reading came in)."""
+        k = dt if 0 <= dt <= _LONG_US else self.lead_us
+        if 0 < self.tick_us < k:
+            k = self.tick_us
+        return k
+
     def _shut(self, i, v, dt, sag_on):
         """Channel i shut (its paths closed, its fill pump off), its reading v
         plausible: after lead_s it rests at rest_pa, and a rise two follow steps above
@@ -2022,15 +2032,8 @@ class Safety:
         follow = self.step_pa                   # (see step_pa)
         judge = sag_on and not self.fault[i]
         if t < lead:
-            # the highest reading while the valves close (the noise's top); a tick
-            # counts at most its period: the readings' age is in ticks (a board's
-            # schedule), so a slow tick (60 ms) shows a reading from before it and the
-            # wait lasts lead_s in ticks too (a healthy chamber relieved as its fill's
-            # lagging reading came in)
-            k = dt if 0 <= dt <= _LONG_US else lead
-            if 0 < self.tick_us < k:
-                k = self.tick_us
-            self.shut_us[i] = t + k
+            # the highest reading while the valves close (the noise's top)
+            self.shut_us[i] = t + self._lead_step(dt)
             if not t or v > rest[i]:
                 rest[i] = v
             if judge:
@@ -2104,11 +2107,7 @@ class Safety:
             rest[i] = self.rest_pa[i]
             t = self.ps_us[i] = lead
         if t < lead:
-            # (as _shut's wait: a tick counts at most its period)
-            k = dt if 0 <= dt <= _LONG_US else lead
-            if 0 < self.tick_us < k:
-                k = self.tick_us
-            self.ps_us[i] = t + k
+            self.ps_us[i] = t + self._lead_step(dt)
             if not t or v > rest[i]:
                 rest[i] = v
             return 0
