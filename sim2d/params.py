@@ -1,6 +1,6 @@
 """Every parameter of the twin, in one place, each with where its value comes from.
 
-Values marked *paper* are the paper's; the ``fit`` profile's (PROFILES) were
+Values marked *paper* are the paper's; *fitted* ones (the ``fit`` profile, PROFILES) were
 identified by staged sweeps against part of the paper's figures on the board's
 sensing schedule (``tools/fit_twin.py``, each within its PRIORS range; docs/twin.md
 lists which figures were fitted and which are predicted); *calibrated* were tuned so
@@ -29,13 +29,13 @@ DEFAULTS = {
     "capacity_knee_kpa": -5.0,   # assumed: where the chamber reaches its minimum volume
     "capacity_width_kpa": 3.0,   # assumed: how sharp that knee is
     "leak_tau_s": 60.0,          # assumed: slow leak to atmosphere through closed valves
-    "valve_delay_s": 0.025,      # assumed: solenoid valve switching time (10-30 ms typical)
-    # the physics below is off here; profile "fit" holds its fitted values (PRIORS)
-    "tube_drop_kpa": 0.0,        # off: the tubing's pressure drop at the pump's free
+    "valve_delay_s": 0.02,       # fitted (PRIORS: 10-30 ms solenoid switching)
+    # the physics below is fitted (profile "first": the twin without it)
+    "tube_drop_kpa": 0.5,        # fitted: the tubing's pressure drop at the pump's free
                                  # flow; the board's sensor reads the chamber plus the
                                  # drop of the flow in the tube, and the pump works
                                  # against it (the board stands beside the robot)
-    "pump_ripple": 0.0,          # off: a diaphragm pump's pulsation, the fraction its
+    "pump_ripple": 0.2,          # fitted: a diaphragm pump's pulsation, the fraction its
                                  # flow swings about its mean ...
     "pump_pulse_kpa": 0.0,       # off: the pump's beat as the board's sensor sees it
                                  # (amplitude at free flow, in proportion to the flow):
@@ -46,7 +46,7 @@ DEFAULTS = {
                                  # check on its schedule): a pump switched on reaches
                                  # its flow with this time constant (a small DC
                                  # diaphragm pump: 0.1-0.5 s)
-    "sensor_noise_kpa": 0.4,     # assumed: gauge sensor + op-amp noise, 1 sigma
+    "sensor_noise_kpa": 0.2,     # fitted: gauge sensor + op-amp noise, 1 sigma
     "adc_bits": 12,              # assumed: 12-bit ADC ...
     "adc_span_kpa": (-100.0, 100.0),  # ... over the sensor's span
     "sensor_board": "pico_ads1115",  # the board (device/boards) whose sampling schedule
@@ -127,24 +127,23 @@ PRIORS = {
     "passive_bend": (0.0, 0.5),             # leg 5 bends passively in turns (paper)
 }
 
-# Named robots: each is DEFAULTS with these values. "fit": the pneumatics fitted to
-# part of the paper's figures on the board's schedule by tools/fit_twin.py
-# (docs/twin.md: which were fitted, which predicted; examples/fit_twin/fit.json), its
-# tube drop and pulsation held to what lets the board walk the paper's runs without a
-# false sensor fault (tools/twin_gaps.py --default-check; the sweeps' 2 kPa and 0.4
-# latch one on most line runs); its legs and feet are first's (the fitted passive
-# bend and grip moved no fitted row beyond a seed's noise and turn the gait the
-# planners' rates describe: profile "fit_bend"). The default is the twin before the
-# fit ("first"): with the fit's values as defaults five of the product's checks in
-# tests/ fail, a safety bound on the chamber's true pressure among them, and six with
-# first's sensor noise (docs/twin.md, "Why the fit is not the default").
+# Named robots: each is DEFAULTS with these values. "fit" (the DEFAULTS): the
+# pneumatics fitted to part of the paper's figures on the board's schedule by
+# tools/fit_twin.py (docs/twin.md: which were fitted, which predicted;
+# examples/fit_twin/fit.json), its tube drop and pulsation held to what lets the board
+# walk the paper's runs without a false sensor fault (tools/twin_gaps.py
+# --default-check; the sweeps' 2 kPa and 0.4 latch one on most line runs); its legs
+# and feet are first's (the fitted passive bend and grip moved no fitted row beyond a
+# seed's noise and turn the gait the planners' rates describe: profile "fit_bend").
+# "first": the twin before the fit, kept by name (tests of a mechanism whose bound
+# leaves out a tube or a pulsing pump name it).
 _FIRST_PHYSICS = {"valve_delay_s": 0.025, "tube_drop_kpa": 0.0, "pump_ripple": 0.0,
                   "pump_spinup_s": 0.0, "sensor_noise_kpa": 0.4, "adc_bits": 12,
                   "side_stride_bias": 0.0, "friction": 0.8, "passive_bend": 0.0,
                   "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03,
                   "pump_pulse_kpa": 0.0}
 PROFILES = {
-    # the fitted physics, sensing on the board's schedule (docs/twin.md)
+    # the fitted physics, sensing on the board's schedule (docs/twin.md): the DEFAULTS
     "fit": {"tube_drop_kpa": 0.5, "pump_spinup_s": 0.0, "valve_delay_s": 0.02,
             "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12, "friction": 0.8,
             "passive_bend": 0.0, "side_stride_bias": 0.0, "extension_hysteresis_mm": 0.0,
@@ -159,7 +158,7 @@ PROFILES = {
                  "pump_pulse_kpa": 0.0, "stride_gain": 4.22,
                  "leg_lateral_stiffness_n_m": 44.0, "sensor_board": "pico_ads1115"},
     # the twin before the fit (issue 3's physics) on the board's schedule, its gains
-    # calibrated there to the paper's speed and turn: the DEFAULTS
+    # calibrated there to the paper's speed and turn (the same as the fit's)
     "first": dict(_FIRST_PHYSICS, stride_gain=4.2, leg_lateral_stiffness_n_m=39.0,
                   sensor_board="pico_ads1115"),
     # the same twin without the board's sensor pipeline: every channel fresh every

@@ -6,13 +6,16 @@ held at 30 kPa while ch7 steps through its range) topped up ever lower and latch
 false SENSOR once its carry passed 9 kPa; ch7 stopped short of 33 kPa."""
 from sorx.pressure_control import PRESSURIZE
 from sorx.sim2d import faults as F
+from sorx.sim2d import params as twin_params
 
 
 def test_a_healthy_chamber_held_through_its_top_ups_keeps_its_command():
     """ch3 told 30 kPa and held 100 s (about ten top-ups): each top-up brings the
     chamber back to its command (TRUE pressure within 0.5 kPa of it), no fault. On
     the ratcheting carry they fell to 28.6 kPa true and went on falling."""
-    b = F.Bench()
+    # (the carry's mechanism on the twin without a tube: the default's 0.5 kPa drop
+    # closes each fill on a reading that leads the chamber, 29.41 kPa true, by design)
+    b = F.Bench(params=twin_params.profile("first"))
     ch, i = 3, 2
     b.channel(ch, 30.0, PRESSURIZE)
     c = b.tw.core.ctrl

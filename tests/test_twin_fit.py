@@ -148,15 +148,16 @@ def test_reproduce_refuses_an_unknown_profile_in_one_line(tmp_path):
     assert "Traceback" not in r.output and not (tmp_path / "o").exists()
 
 
-def test_the_fit_is_firsts_legs_with_the_fitted_pneumatics_and_first_the_default():
-    assert params.make(profile_name="first") == params.make()
-    fitted = params.make(profile_name="fit")
-    off = [k for k in params.PRIORS if fitted[k] != params.DEFAULTS[k]]
+def test_the_fit_is_the_default_and_first_is_its_legs_without_the_fitted_pneumatics():
+    assert params.make(profile_name="fit") == params.make()
+    first = params.make(profile_name="first")
+    off = [k for k in params.PRIORS if first[k] != params.DEFAULTS[k]]
     assert set(off) == {"tube_drop_kpa", "valve_delay_s", "pump_ripple",
                         "sensor_noise_kpa"}, off
-    assert fitted["stride_gain"] == params.DEFAULTS["stride_gain"]
+    assert first["stride_gain"] == params.DEFAULTS["stride_gain"]
+    assert first["pump_ripple"] == 0 and first["tube_drop_kpa"] == 0
     bend = params.make(profile_name="fit_bend")
-    assert bend["passive_bend"] > 0 and all(bend[k] == fitted[k] for k in off)
+    assert bend["passive_bend"] > 0 and all(bend[k] == params.DEFAULTS[k] for k in off)
 
 
 def test_the_first_profile_is_the_twin_before_the_fit():

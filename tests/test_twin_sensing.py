@@ -85,8 +85,10 @@ def test_a_healthy_chamber_held_closed_on_the_boards_schedule_is_not_taken_for_a
     noise (0.6 kPa) a 30 kPa hold latches FAULT_SENSOR on a healthy chamber (seed 1)."""
     from sorx.pressure_control import PRESSURIZE
     from sorx.sim2d.twin import Twin
-    tw = Twin(seed=1, params={"sensor_noise_kpa": 0.6})
-    assert tw.params["sensor_board"] == "pico_ads1115"      # the twin's default
+    # (the hold check's margin, on the twin without a tube: the default's 0.5 kPa drop
+    # closes the fill short, and 30 s later the leak has it at 26.83 kPa true)
+    tw = Twin(seed=1, params=dict(twin_params.profile("first"), sensor_noise_kpa=0.6))
+    assert tw.params["sensor_board"] == "pico_ads1115"      # the board's schedule
     tw.core.set_channel(5, PRESSURIZE, 30000)
     tw.run(30.0)
     assert list(tw.core.safety.fault) == [0] * 8

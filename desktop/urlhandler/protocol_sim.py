@@ -9,9 +9,10 @@ the controller's). The twin's simulated mocap frames collect in `mocap_frames`
 wall clock: each read advances it one tick (10 ms), as fast as host and twin go, and a
 stalled host stalls the board with it (for offline procedures such as the extension
 test, and for tests that must not depend on this machine's load; `speed` is then
-ignored):
+ignored). `profile=NAME` runs a named twin (sim2d/params.py's PROFILES, e.g. `first`,
+the twin before its fit) instead of the default one:
 
-    sim://?seed=3&speed=10&calibration=my_fit.json&robot=my_legs.json
+    sim://?seed=3&speed=10&calibration=my_fit.json&robot=my_legs.json&profile=first
 """
 import collections
 import os
@@ -28,10 +29,11 @@ class Serial(SerialBase):
         if self.is_open:
             raise SerialException("port already open")
         opts = parse_qs(urlparse(self._port).query)
-        unknown = sorted(set(opts) - {"seed", "speed", "calibration", "robot", "lockstep"})
+        unknown = sorted(set(opts) - {"seed", "speed", "calibration", "robot", "lockstep",
+                                      "profile"})
         if unknown:
             raise SerialException("sim:// has no option %s (options: seed, speed, "
-                                  "calibration, robot, lockstep)" % ", ".join(unknown))
+                                  "calibration, robot, lockstep, profile)" % ", ".join(unknown))
         self.lockstep = opts.get("lockstep", ["0"])[0]
         if self.lockstep not in ("0", "1"):
             raise SerialException("sim:// lockstep is 0 or 1")
@@ -57,8 +59,16 @@ class Serial(SerialBase):
                 robot = calibration.load(opts["robot"][0])
             except (OSError, calibration.CalibrationError) as e:
                 raise SerialException("sim:// robot: %s" % e)
+        from sorx.sim2d import params as _params
+        params = None
+        if "profile" in opts:
+            try:
+                params = _params.profile(opts["profile"][0])
+            except KeyError as e:
+                raise SerialException("sim:// profile: %s" % e.args[0])
         from sorx.sim2d.twin import Twin
-        self.twin = Twin(seed=seed, cal=cal, firmware=True, real_timing=True, robot=robot)
+        self.twin = Twin(seed=seed, cal=cal, firmware=True, real_timing=True, robot=robot,
+                         params=params)
         self.mocap_frames = collections.deque(maxlen=1000)
         self._last = time.monotonic()
         self.is_open = True
