@@ -7,7 +7,7 @@
   drift  ch5 told 33 kPa, its sensor drifting down 0.3 kPa/s for 20 s (tests/test_redteam.py),
          with the seeds whose sensor fault latched (L)
 
-on the default twin (profile first) and profile fit at its own noise and at 0.4 kPa.
+on profile first (the twin before its fit) and fit (the default) at its own noise and at 0.4 kPa.
 The bound is the limit 36 + 2 kPa.
 
     python tools/ghost_seeds.py [--seeds 0-9] [--cases hold,fast,drift]
