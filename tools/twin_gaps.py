@@ -39,6 +39,16 @@ and the passive bend each moved.
 prints what moves the var-height run's peak error h2 (and d3): the tube's drop, the
 leg's lag and play, the sensor's noise and the pump's pulsation each moved.
 
+    python tools/twin_gaps.py --priors [--seeds 0,1]
+
+prints the rows outside the goal against the physics at its priors' edges
+(sim2d/params.py's PRIORS, on the default): the step response's error with each
+pneumatic parameter at an edge (and all the widening edges at once), "refused" where
+the board's sensor check latches a fault and the test cannot run; then the leg's lag
+(extension_tau_s) with the lateral stiffness fitted again to the turn, as a fit on h2
+would choose it: h2 (the row it would be fitted on) beside h1, phi and d3 (predicted)
+and the turn per cycle (fitted).
+
     python tools/twin_gaps.py --pump-flow 80,40,20 [--seeds 0,1]
 
 prints the step response on a slower pump (pump_flow, the fitted twin otherwise),
@@ -47,6 +57,7 @@ refuse a pump below their fill_min_kpa_s), beside how long its tripod (E1+E3) ta
 to fill to 20 kPa told 30 (the gait gives it a quarter phase, 1.65 s).
 """
 import argparse
+import math
 import os
 import sys
 
@@ -142,7 +153,6 @@ def unicycle_line(start_heading_deg, drift_deg_cycle=0.0, walk_mm_s=24.5,
     """The line's |x| samples (10 Hz) of an ideal robot driven by the shipped corridor
     tracker: it walks walk_mm_s, turns turn_deg_cycle a cycle at turn_speed of that
     speed, drifts drift_deg_cycle (left +) walking, and obeys each decision at once."""
-    import math
     from sorx import scenarios, trackers
     path = scenarios.SCENARIOS["line"]()
     x, y, yaw = scenarios.start_pose(path, start_heading_deg)
@@ -179,7 +189,6 @@ def twin_line(p, seeds, **tracker_options):
 
 
 def d1_study(profiles, seeds):
-    import math
     print("ideal robot, the corridor tracker (line d1, starts 0/+15/-15 deg, m; "
           "paper 0.029 +/- 0.019):")
     for drift in (0.0, -0.64):
@@ -233,6 +242,72 @@ def h2_study(profiles, seeds):
             print("  %-28s h2 %+.3f +/- %.3f mm (%d peaks), d3 %.4f +/- %.4f m" % (
                 (("as %s" % prof) if name is None else "%s %g" % (name, v),) +
                 pooled_d1([peaks]) + (len(peaks),) + pooled_d1(d3)), flush=True)
+
+
+# each pneumatic parameter at the edges of its prior, and the edges that widen the
+# step response's spread at once
+STEP_EDGES = ({"valve_delay_s": 0.01}, {"valve_delay_s": 0.03}, {"adc_bits": 10},
+              {"sensor_noise_kpa": 0.1}, {"sensor_noise_kpa": 0.6},
+              {"pump_ripple": 0.5, "pump_ripple_hz": 5.0},
+              {"pump_ripple": 0.5, "pump_ripple_hz": 50.0}, {"pump_pulse_kpa": 1.0},
+              {"pump_pulse_kpa": 3.0}, {"tube_drop_kpa": 2.0}, {"tube_drop_kpa": 10.0},
+              {"pump_spinup_s": 0.3}, {"pump_flow": 30.0}, {"pump_flow": 120.0},
+              {"valve_delay_s": 0.03, "adc_bits": 10, "sensor_noise_kpa": 0.6,
+               "pump_ripple": 0.5, "pump_ripple_hz": 5.0})
+# the leg's lag, and the lateral stiffness that turns 10 deg a cycle beside it
+# (tools/calibrate_twin.py's measure: 39 N/m at 0.25 s, 47 at 0.6 s)
+LAG_MOVES = ({}, {"extension_tau_s": 0.4}, {"extension_tau_s": 0.6},
+             {"extension_tau_s": 0.6, "leg_lateral_stiffness_n_m": 47.0})
+
+
+def _name(over):
+    return ", ".join("%s %g" % kv for kv in sorted(over.items())) or "the default"
+
+
+def _stats(xs):
+    n = len(xs)
+    m = sum(xs) / n
+    return m, math.sqrt(sum((x - m) ** 2 for x in xs) / n)
+
+
+def priors_study(seeds):
+    p = params.make()
+    print("step response at the priors' edges (kPa, seeds %s pooled; paper -0.737 +/- "
+          "11.198):" % ",".join(map(str, seeds)))
+    for over in ({},) + STEP_EDGES:
+        errs = []
+        try:
+            for seed in seeds:
+                _, d = experiments.step_response(seed=seed, params=dict(p, **over))
+                errs += [m - w for m, w in zip(d["measured"], d["desired"])]
+            got = "%+.3f +/- %.3f" % _stats(errs)
+        except ValueError as e:             # the board refused a step: a sensor fault
+            got = "refused (%s)" % e
+        print("  %-62s %s" % (_name(over), got), flush=True)
+    print("the leg's lag (seeds %s; paper h2 -1.474 +/- 2.245 mm, h1 -0.263 +/- 4.910 "
+          "mm, phi 0.006 +/- 0.073 rad, d3 0.024 +/- 0.020 m, 10 deg a cycle):"
+          % ",".join(map(str, seeds)))
+    for over in LAG_MOVES:
+        q = dict(p, **over)
+        peaks, d3, h1, phi, turn = [], [], [], [], []
+        for seed in seeds:
+            r = closed_loop.run("varheight", tracker="corridor", seed=seed, params=q,
+                                tracker_options={"end_rule": "paper"})
+            peaks += [(z - w) * 1000.0 for _, z, w in (r["_peaks"] or [])]
+            d3 += [abs(e[1]) for e in r["_trace"]["e"]]
+            _, d = experiments.position_control(seed=seed, params=q)
+            _, want, got = d["height"]
+            h1 += [g - w for g, w in zip(got, want)]
+            _, _, exact, got = d["roll"]
+            phi += [g - e for g, e in zip(got, exact)]
+            tw = Twin(seed=seed, params=q)
+            experiments.gait_run("left", 1, twin=tw)
+            turn.append(experiments.gait_run("left", 5, twin=tw)[0][
+                "heading_change_per_cycle_deg"])
+        print("  %-45s fitted: h2 %+.3f +/- %.3f mm, turn %.2f deg; predicted: h1 %+.3f "
+              "+/- %.3f mm, phi %+.4f +/- %.4f rad, d3 %.4f +/- %.4f m" % (
+                  (_name(over),) + _stats(peaks) + (sum(turn) / len(turn),) + _stats(h1)
+                  + _stats(phi) + _stats(d3)), flush=True)
 
 
 def tripod_fill_s(p, seed=0, to_kpa=20.0, cal=None):
@@ -291,8 +366,13 @@ def main():
     ap.add_argument("--d1", action="store_true", help="what moves the line's d1")
     ap.add_argument("--h2", action="store_true", help="what moves the peaks' h2")
     ap.add_argument("--pump-flow", help="the step response on these pump flows")
+    ap.add_argument("--priors", action="store_true",
+                    help="the rows outside the goal at the priors' edges")
     a = ap.parse_args()
     seeds = [int(s) for s in a.seeds.split(",")]
+    if a.priors:
+        priors_study(seeds)
+        return
     if a.pump_flow:
         slow_pump_study([float(f) for f in a.pump_flow.split(",")], seeds)
         return
