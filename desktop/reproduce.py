@@ -24,6 +24,13 @@ DEFAULT_TRACKERS = ("corridor", "horizon")
 # which rows the twin's parameters were fitted on (tools/fit_twin.py); the rest of
 # Table IV is what the fitted twin predicts
 FITTED = ("step_response_kpa", "line_d1_m")
+# a profile fitted on other rows says so (sim2d/params.py's FITTED_ROWS)
+
+
+def fitted_rows(profile=None):
+    """The Table IV rows the named twin (None: the default) was fitted on."""
+    from sorx.sim2d import params as _params
+    return _params.FITTED_ROWS.get(profile, FITTED)
 # a Table IV row is reproduced when its mean (sign included) and its std are each
 # within this factor of the paper's
 GOAL_RATIO = 1.3
@@ -184,7 +191,7 @@ def twin_stats(summary, key, tracker="corridor"):
     return summary["%s:%s" % (key, tracker)] if key in PER_TRACKER else summary[key]
 
 
-def table(summary, trackers=DEFAULT_TRACKERS):
+def table(summary, trackers=DEFAULT_TRACKERS, fitted=FITTED):
     """Table IV beside the twin's figures; the ratio column is the twin's mean and std
     over the paper's for the paper's own tracker (corridor), 'ok' when both are within
     GOAL_RATIO; each row says whether the twin was fitted on it or predicts it."""
@@ -194,7 +201,7 @@ def table(summary, trackers=DEFAULT_TRACKERS):
         cells = tuple(_fmt(twin_stats(summary, key, t)) for t in trackers)
         rows.append((name, _fmt(PAPER[key])) + cells +
                     (_ratio(twin_stats(summary, key), PAPER[key]),
-                     "fitted" if key in FITTED else "predicted"))
+                     "fitted" if key in fitted else "predicted"))
     for g in GAITS:
         name, target, _ = PAPER_GAIT[g]
         st = summary.get(g)
@@ -232,7 +239,7 @@ def comparison(summary, base="corridor", better="horizon"):
     return out
 
 
-def figures(results, out_dir, trackers=DEFAULT_TRACKERS, cal_info=None):
+def figures(results, out_dir, trackers=DEFAULT_TRACKERS, cal_info=None, fitted=FITTED):
     """The paper's figures from every seed: PNG (300 dpi), PDF and SVG each."""
     from . import plots
     os.makedirs(out_dir, exist_ok=True)
@@ -250,7 +257,7 @@ def figures(results, out_dir, trackers=DEFAULT_TRACKERS, cal_info=None):
     runs = [r for r in track if r["report"]["scenario"] == "varheight"]
     path = os.path.join(out_dir, "varheight.png")
     written += plots.varheight(path, runs, trackers, note)
-    written += row_figures(results, out_dir, note)
+    written += row_figures(results, out_dir, note, fitted)
     sr = [r for r in results if r["kind"] == "step_response" and r["plot"] is not None]
     if sr:
         path = os.path.join(out_dir, "step_response.png")
@@ -285,7 +292,7 @@ def per_seed(results, key, tracker="corridor"):
     return out
 
 
-def row_figures(results, out_dir, note=""):
+def row_figures(results, out_dir, note="", fitted=FITTED):
     """One PNG per Table IV row: the twin's mean +/- std per seed (the paper's
     corridor tracker) against the paper's mean +/- std."""
     from matplotlib.figure import Figure
@@ -309,7 +316,7 @@ def row_figures(results, out_dir, note=""):
                     capsize=4, label="twin, pooled")
         m, s = ratios(tw, p)
         ax.set_title("%s: %s (mean %.2fx, std %.2fx)"
-                     % (name, "fitted" if key in FITTED else "predicted", m, s), fontsize=9)
+                     % (name, "fitted" if key in fitted else "predicted", m, s), fontsize=9)
         ax.set_xticks([r[0] for r in rows] + [x])
         ax.set_xticklabels([str(r[0]) for r in rows] + ["pooled"])
         ax.set_xlabel("seed")

@@ -157,6 +157,16 @@ PROFILES = {
                  "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.02,
                  "pump_pulse_kpa": 0.0, "stride_gain": 4.22,
                  "leg_lateral_stiffness_n_m": 44.0, "sensor_board": "pico_ads1115"},
+    # the fit with the leg's lag fitted on the var-height run's peaks h2 (at its
+    # prior's edge) and the lateral stiffness fitted again to the turn beside it; h1,
+    # phi, d1, d2 and d3 predicted (docs/twin.md; the shipped gait_rates are not
+    # measured on its legs)
+    "fit_lag": {"tube_drop_kpa": 0.5, "pump_spinup_s": 0.0, "valve_delay_s": 0.02,
+                "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12,
+                "friction": 0.8, "passive_bend": 0.0, "side_stride_bias": 0.0,
+                "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03,
+                "pump_pulse_kpa": 0.0, "stride_gain": 4.2, "extension_tau_s": 0.6,
+                "leg_lateral_stiffness_n_m": 47.0, "sensor_board": "pico_ads1115"},
     # the twin before the fit (issue 3's physics) on the board's schedule, its gains
     # calibrated there to the paper's speed and turn (the same as the fit's)
     "first": dict(_FIRST_PHYSICS, stride_gain=4.2, leg_lateral_stiffness_n_m=39.0,
@@ -176,6 +186,10 @@ PROFILES = {
                        "extension_hysteresis_mm": 1.0, "leg_stride_spread": 0.03,
                        "sensor_board": None},
 }
+
+# the Table IV rows a profile was fitted on, where they are not the default's
+# (desktop/reproduce.py's FITTED: the step response and the line's d1)
+FITTED_ROWS = {"fit_lag": ("step_response_kpa", "line_d1_m", "varheight_h2_mm")}
 
 
 def profile(name):

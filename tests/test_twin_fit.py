@@ -139,6 +139,13 @@ def test_the_table_has_a_ratio_column_and_says_fitted_or_predicted():
     assert "+0.50 deg ok" in lines["turn per cycle (deg)"]
     assert reproduce.within(1.29) and not reproduce.within(-1.0) and \
         not reproduce.within(1 / 1.31)
+    # a profile fitted on h2 as well says so; the default and first on the default's
+    lag = {ln.split("  ")[0]: ln for ln in reproduce.table(
+        summary, fitted=reproduce.fitted_rows("fit_lag")).splitlines()}
+    assert lag["var-height peak h2 (mm)"].endswith("fitted")
+    assert lag["curve d2 (m)"].endswith("predicted")
+    assert lines["var-height peak h2 (mm)"].endswith("predicted")
+    assert reproduce.fitted_rows(None) == reproduce.fitted_rows("first") == reproduce.FITTED
 
 
 def test_reproduce_refuses_an_unknown_profile_in_one_line(tmp_path):

@@ -421,11 +421,12 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json, profile):
                    % (len(results), todo), err=True)
     summary = rep.summarize(results)
     from ..provenance import provenance as _prov
-    figs = rep.figures(results, out_dir, cal_info=_prov(obj.cal, obj.calibration_path)) \
-        if not interrupted else []
+    fitted = rep.fitted_rows(profile)
+    figs = rep.figures(results, out_dir, cal_info=_prov(obj.cal, obj.calibration_path),
+                       fitted=fitted) if not interrupted else []
     from ..provenance import provenance
     report = {"paper": rep.PAPER, "trials": trials, "jobs": n_jobs, "profile": profile,
-              "fitted": list(rep.FITTED),
+              "fitted": list(fitted),
               **provenance(obj.cal, obj.calibration_path),
               "partial": interrupted, "runs_done": len(results), "runs_planned": todo,
               "summary": summary, "figures": figs,
@@ -439,7 +440,7 @@ def reproduce(obj, trials, n_jobs, out_dir, as_json, profile):
     if as_json:
         click.echo(json.dumps(report, indent=1))
         return
-    click.echo(rep.table(summary))
+    click.echo(rep.table(summary, fitted=fitted))
     click.echo("")
     for line in rep.comparison(summary):
         click.echo(line)
