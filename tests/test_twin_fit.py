@@ -296,3 +296,15 @@ def test_the_corridors_return_is_steeper_farther_out(heading_in_deg, gait):
     trk = trackers.make("corridor", scenarios.SCENARIOS["line"](), end_rule="paper")
     trk.on_pose(0.0, 0.2, 0.5, math.radians(90.0 + heading_in_deg))
     assert trk.decide(0.0).gait == gait
+
+
+def test_a_sim_port_runs_a_named_twin_and_refuses_an_unknown_one_in_one_line():
+    import serial
+    from serial.serialutil import SerialException
+    from sorx.desktop import link  # noqa: F401  (registers sim://)
+    port = serial.serial_for_url("sim://?lockstep=1&profile=first")
+    assert port.twin.params == params.make(profile_name="first")
+    assert serial.serial_for_url("sim://?lockstep=1").twin.params == params.make()
+    with pytest.raises(SerialException, match="unknown twin profile 'nope'") as e:
+        serial.serial_for_url("sim://?profile=nope")
+    assert "\n" not in str(e.value)
