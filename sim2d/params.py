@@ -7,7 +7,8 @@ lists which figures were fitted and which are predicted); *calibrated* were tune
 that the twin reproduces a figure the paper measured (the target is named); *assumed*
 are plausible values for hardware of this kind that the paper does not give, chosen
 once and left alone. ``tools/calibrate_twin.py`` prints the figures the calibrated
-ones aim at (``--profile fit``: the fitted twin's), and how far the twin is from each.
+ones aim at (``--profile first``: the twin's before its fit), and how far the twin is
+from each.
 """
 
 DEFAULTS = {
