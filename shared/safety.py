@@ -283,6 +283,17 @@ class Safety:
         # shares for lead_s (the valves' delay)
         self.win_sh = byte_array(n)
         self.win_sh_us = int_array(n)
+        # the reading's lead over the slowest fill where the last window stood (at most
+        # its two follow steps, in 16 Pa units): the next fill's window starts from it,
+        # not from a fresh two steps, until a vacuum path takes the reading back to
+        # atmosphere. A gain of 0.7 told 33 kPa in 5 kPa steps lagged the slowest fill
+        # by 1-3 kPa a fill, each short fill judged afresh: 46.4 kPa true with no fault
+        # (tools/redteam/attacks10.py staircase 1 0.7 5; the extension test's 4 kPa
+        # grid, STAND height steps)
+        self.win_c0 = (2 * self.follow_pa) >> 4 if self.follow_pa < 2040 else 255
+        self.win_c = byte_array(n)
+        for i in range(n):
+            self.win_c[i] = self.win_c0
         # the same for a vacuum path (vent_kpa_s): from vw_pa, the reading must have
         # fallen at least vw_min_pa (from lead_s on) and at most vw_max_pa: faster,
         # it drifts down while the chamber vents (the vent would hand the bound an
@@ -592,6 +603,7 @@ class Safety:
         for i in range(ctrl.n):
             c = cal.channels[i]
             self.win_on[i] = 0
+            self.win_c[i] = self.win_c0
             self.vw_on[i] = 0
             if on:
                 self.fill_pa_ms[i] = max(c.fill_pa_ms, fill_pa_ms[i])
@@ -965,6 +977,8 @@ class Safety:
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
+                if v <= follow:
+                    self.win_c[i] = self.win_c0     # vented to atmosphere (see win_c)
                 if fault[i] == FAULT_SENSOR and vl_pa[i] == _NO_LOW and glance:
                     vw_on[i] = 0                # (what _vent does for it: no judgement)
                 else:
@@ -1139,7 +1153,7 @@ class Safety:
                             # spins up, a share of it growing to all of it at onset_s)
                             win_on[i] = 1
                             win_pa[i] = v
-                            win_min_pa[i] = -2 * follow
+                            win_min_pa[i] = -(self.win_c[i] << 4)   # (see win_c)
                     else:
                         # (a pump shared by nf open paths gives each its share)
                         if v >= 0:
@@ -1166,8 +1180,10 @@ class Safety:
                         if w < k:
                             w = k
                         win_min_pa[i] = w
+                        k = v - win_pa[i] - w           # its lead left (see win_c)
+                        self.win_c[i] = k >> 4 if k > 0 else 0
                         # (a reading `age` ticks old shows the chamber that long ago)
-                        if v - win_pa[i] < w - self._aged(r, ctrl.age_ticks[i]):
+                        if k < -self._aged(r, ctrl.age_ticks[i]):
                             # it rose slower than its share of the pump fills a chamber:
                             # its reading is not the chamber's pressure (a gain too low),
                             # or the air went to a chamber whose valve sticks open and
