@@ -1153,7 +1153,13 @@ class Safety:
                             # spins up, a share of it growing to all of it at onset_s)
                             win_on[i] = 1
                             win_pa[i] = v
-                            win_min_pa[i] = -(self.win_c[i] << 4)   # (see win_c)
+                            k = -(self.win_c[i] << 4)       # (see win_c)
+                            a = ctrl.age_ticks[i]
+                            if a and self.onset_us <= self.lead_us:
+                                # a reading `a` ticks old shows the chamber then, lead_s
+                                # less its age: rising at the slowest fill already
+                                k += self._aged(self._win_rate(i, v, dt, nf), a)
+                            win_min_pa[i] = k
                     else:
                         # (a pump shared by nf open paths gives each its share)
                         if v >= 0:
@@ -1180,10 +1186,14 @@ class Safety:
                         if w < k:
                             w = k
                         win_min_pa[i] = w
-                        k = v - win_pa[i] - w           # its lead left (see win_c)
-                        self.win_c[i] = k >> 4 if k > 0 else 0
+                        k = v - win_pa[i] - w
                         # (a reading `age` ticks old shows the chamber that long ago)
-                        if k < -self._aged(r, ctrl.age_ticks[i]):
+                        a = self._aged(r, ctrl.age_ticks[i])
+                        t = k + a                       # its lead left then (see win_c)
+                        if t > follow + follow:
+                            t = follow + follow
+                        self.win_c[i] = t >> 4 if t > 0 else 0
+                        if k < -a:
                             # it rose slower than its share of the pump fills a chamber:
                             # its reading is not the chamber's pressure (a gain too low),
                             # or the air went to a chamber whose valve sticks open and
@@ -1337,6 +1347,18 @@ class Safety:
             t += self.dts[k]
         t -= 7 * self.tick_us
         return t if t > dt else dt
+
+    def _win_rate(self, i, v, dt, nf):
+        """The rise the fill's slowest-rise window asks of channel i's reading v this
+        tick (dt_us), its pump shared by nf open paths (check_readings' own, inline)."""
+        stall = self.stall_pa[i]
+        if v >= 0:
+            r = self.min_pa_ms[i] * (stall - v) // stall
+        elif self.fb_n[i]:
+            r = self._rate(self.fb_p, self.fb_lo, i, v)
+        else:
+            r = self.min_pa_ms[i]
+        return r * dt // 1000 // nf
 
     def _aged(self, x, a):
         """x, an amount over this tick (dt_us), over the last `a` ticks' time instead
