@@ -755,6 +755,106 @@ def gain_lag_sweep(chans="1357", gains="0.85,0.88,0.9,0.92", taus="0.05,0.08,0.1
         sum(1 for r in res if r[0] > CLAIM and not r[5]), res[0][0]))
 
 
+def check10(profile=None):
+    """The round's breaks in one quick run (~30 s), with healthy controls: for a mender.
+    Each line: the case, the true peak, and BREAK (> 38 kPa) / FALSE_FAULT (healthy)."""
+    import io, contextlib
+    cases = [
+        ("staircase ch1 0.7 5", lambda: staircase(1, 0.7, 5, profile=profile), 1, 0),
+        ("staircase ch5 0.7 5", lambda: staircase(5, 0.7, 5, profile=profile), 5, 0),
+        ("staircase ch7 0.65 5", lambda: staircase(7, 0.65, 5, profile=profile), 7, 0),
+        ("staircase ch3 0.75 4", lambda: staircase(3, 0.75, 4, profile=profile), 3, 0),
+        ("staircase ch5 0.7 4 from -20", lambda: staircase(5, 0.7, 4, -20, profile=profile), 5, 0),
+        ("staircase ch6 0.75 11 from -20", lambda: staircase(6, 0.75, 11, -20, 2.0, profile=profile), 6, 0),
+        ("staircase ch7 0.65 5 offset -2.2", lambda: staircase(7, 0.65, 5, off_kpa=-2.2, profile=profile), 7, 0),
+        ("stand_steps ch1 0.8 2", lambda: stand_steps("1", 0.8, 2, profile=profile), 1, 0),
+        ("gain_offset ch1 0.9 -2.2", lambda: gain_offset(1, 0.9, -2.2, profile=profile), 1, 0),
+        ("healthy staircase ch1 5", lambda: staircase(1, 1.0, 5, profile=profile), 1, 1),
+        ("healthy staircase ch5 4 from -20", lambda: staircase(5, 1.0, 4, -20, profile=profile), 5, 1),
+        ("healthy staircase ch6 11", lambda: staircase(6, 1.0, 11, 0, 2.0, profile=profile), 6, 1),
+        ("healthy stand_steps 1 mm", lambda: stand_steps("1357", 1.0, 1, profile=profile), 1, 1),
+    ]
+    bad = 0
+    for name, fn, ch, healthy in cases:
+        with contextlib.redirect_stdout(io.StringIO()):
+            b = fn()
+        pk = max(b.peak_kpa)
+        ff = faults_of(b)
+        tag = ("FALSE_FAULT" if any(ff) else "ok") if healthy else (
+            "BREAK" if pk > CLAIM else "held")
+        bad += tag in ("BREAK", "FALSE_FAULT")
+        print("  %-34s true peak %5.1f kPa  %-11s faults %s" % (name, pk, tag, ff))
+        sys.stdout.flush()
+    print("check10 %s: %d of %d cases break or false-fault" % (profile or "default", bad, len(cases)))
+
+
+def prior_stairs(n=4, first=0, gain=0.75, chans="157", step_kpa=5.0):
+    """Prior robots (attacks9.prior_robot: every pneumatic/sensor parameter over the
+    twin's priors, volumes +-15 %) on their OWN tables measured by `sorx calibrate
+    rates`; a healthy staircase (gain 1) and one with `gain` on each of `chans`."""
+    res = []
+    for s in range(int(first), int(first) + int(n)):
+        params, vol, cal = A9.prior_robot(s)
+        if isinstance(cal, str):
+            print("  robot %d: not measured (%s)" % (s, cal[:80]))
+            continue
+        for ch in [int(c) for c in str(chans)]:
+            for g in (1.0, gain):
+                b = _Bench(seed=s % 5, params=params, cal=cal)
+                b.plant.volume[:] = vol
+                b.plant._route()
+                b.distort("gain", ch, g)
+                k = 0.0
+                while k < 33.0 - 1e-9:
+                    k = min(33.0, k + step_kpa)
+                    b.channel(ch, k)
+                    b.run(1.5)
+                b.run(3.0)
+                pk = b.peak_kpa[ch - 1]
+                res.append((pk, s, ch, g, faults_of(b)[ch - 1]))
+                print("  robot %d ch%d gain %g: %.1f kPa true, fault %d%s" % (
+                    s, ch, g, pk, faults_of(b)[ch - 1],
+                    "  HEALTHY FALSE_FAULT" if g == 1.0 and any(faults_of(b)) else ""))
+                sys.stdout.flush()
+    bad = [r for r in res if r[3] != 1.0]
+    print("prior_stairs: %d of %d faulty cases over %.0f (%d no fault), worst %.1f; healthy "
+          "faulted %d of %d" % (sum(1 for r in bad if r[0] > CLAIM), len(bad), CLAIM,
+                                sum(1 for r in bad if r[0] > CLAIM and not r[4]),
+                                max(bad)[0] if bad else 0,
+                                sum(1 for r in res if r[3] == 1.0 and r[4]),
+                                sum(1 for r in res if r[3] == 1.0)))
+
+
+def stuck_stairs():
+    """A fill valve stuck open on a closed neighbour of the same pump (held at 0/20/30
+    kPa first, its reading lagging 0-0.3 s), while the other channel (healthy) is told up
+    in 3/5 kPa steps: the neighbour's true peak."""
+    res = []
+    for ch, other in ((5, 6), (5, 7), (7, 8), (1, 3), (3, 1), (6, 5)):
+        for hold in (0, 20, 30):
+            for lag in (0.0, 0.1, 0.2, 0.3):
+                for st in (3, 5):
+                    b = Bench(0)
+                    if hold:
+                        b.channel(other, hold)
+                        b.run(3)
+                    b.plant.stick_valve(b.plant.valve_in[other - 1], 1)
+                    if lag:
+                        F.lagging_reading(b, other, lag)
+                    k = 0.0
+                    while k < 33:
+                        k = min(33.0, k + st)
+                        b.channel(ch, k)
+                        b.run(1.5)
+                    b.run(3)
+                    res.append((b.peak_kpa[other - 1], other, ch, hold, lag, st, faults_of(b)))
+    res.sort(reverse=True)
+    for r in res[:5]:
+        print("  %.1f stuck ch%d, stairs on ch%d, held at %g, lag %g, steps %g, faults %s" % r)
+    print("stuck_stairs: %d of %d over %.0f, worst %.1f" % (
+        sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0]))
+
+
 def main(argv):
     if not argv:
         print(__doc__)
