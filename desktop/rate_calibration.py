@@ -15,6 +15,7 @@ up to the fault still counts, the channel is vented (which proves its sensor) an
 fault cleared before the next step.
 """
 import json
+import math
 import os
 import tempfile
 import time
@@ -30,7 +31,9 @@ from . import path_rates as R
 # at once
 PAIRS = ((5, 6), (7, 8))
 RATE_KEYS = ("fill_kpa_s", "fill_min_kpa_s", "measured_fill_kpa_s", "vent_kpa_s",
-             "fill_below_kpa_s")
+             "fill_below_kpa_s", "tube_drop_kpa", "spinup_s")
+# after each fill closes, its chamber rests this long (its readings there: tube_drops)
+REST_S = 0.4
 
 
 class RatesAborted(RuntimeError):
@@ -150,6 +153,10 @@ class RateProcedure:
                 return self._recover(bad, what)
             if all(not t["valves"][vin[ch - 1]] and not t["valves"][vout[ch - 1]]
                    for ch in chs):
+                if up:
+                    # (the chamber rests, its paths closed: the reading's step as the
+                    # fill closed is its tube's drop, tube_drops)
+                    self._wait(REST_S)
                 return
             t = self._wait(0.05)
         raise RatesAborted("%s: the paths of channel(s) %s did not close within %g s (the "
@@ -247,8 +254,7 @@ class RateProcedure:
             self._vent()
         finally:
             try:
-                self.link.set_gait("vent")
-                self._wait(0.5)
+                self._vent()                        # (until the board says it is done)
                 self.link.hello(2.0, take=True)     # (out of measure mode: it vents too)
             except Exception:      # noqa: BLE001 (the board vents itself on its link timeout)
                 pass
@@ -283,6 +289,14 @@ def tables(frames, cal, channels=tuple(range(1, 9)), amap=None, partial=False):
             info[ch] = {"error": str(e)}
             continue
         out[ch], info[ch] = keys, inf
+    # (the tube's drop and the pump's spin-up, from the same fills: tube_drops, spinups)
+    drops = tube_drops(frames, cal, amap)
+    spins = spinups(frames, cal, out, amap)
+    for ch in out:
+        out[ch]["tube_drop_kpa"] = round(drops.get(ch, 0.0), 2)
+        out[ch]["spinup_s"] = spins.get(ch, 0.0)
+        info[ch]["tube_drop_kpa"] = drops.get(ch)
+        info[ch]["spinup_s"] = spins.get(ch)
     return out, info
 
 
@@ -298,7 +312,8 @@ def calibration_with(base_path, per_channel, measured_with):
         entry = chans.setdefault(str(ch), {})
         entry.update(keys)
     chans["doc"] = (chans.get("doc", "") + " " if chans.get("doc") else "") + (
-        "fill_kpa_s, fill_min_kpa_s, measured_fill_kpa_s, vent_kpa_s, fill_below_kpa_s of "
+        "fill_kpa_s, fill_min_kpa_s, measured_fill_kpa_s, vent_kpa_s, fill_below_kpa_s, "
+        "tube_drop_kpa, spinup_s of "
         "channels %s measured "
         "on the robot: %s" % (",".join(str(c) for c in sorted(per_channel)), measured_with))
     return data
@@ -330,3 +345,133 @@ def check(data):
         return calibration.load(tmp)
     finally:
         os.unlink(tmp)
+
+
+def tube_drops(frames, cal, amap=None):
+    """{ch: kPa}: how far each channel's reading stood above its chamber as a fill
+    closed, scaled to its pump alone on it at atmosphere (the calibration's
+    tube_drop_kpa: the drop falls with the flow, linearly to nothing at the stall, and
+    shares the pump): the largest over its fills. The last frame of a fill, less the
+    chamber where it rests once its valves have closed (REST_S), is at most the drop
+    (the chamber fills on until the path closes and for the valves' delay), so the
+    largest over a channel's fills is its drop, less the fill of a frame's fraction: a
+    figure no larger than the drop. A fill with a fault, another path of the channel
+    opening, or a frame lost before the rest is no figure."""
+    amap = amap or default_actuator_map(8)
+    vin, pin, vout = amap[:3]
+    n = len(vin)
+    out = {}
+    ticks = [f["ticks"] for f in frames]
+    for k in range(1, len(frames) - 3):
+        f0 = frames[k]
+        step = (ticks[k + 1] - ticks[k]) % (1 << 30)
+        for i in range(n):
+            if (not (f0["valves"][vin[i]] and f0["pumps"][pin[i]])
+                    or frames[k + 1]["valves"][vin[i]]):
+                continue
+            after = frames[k + 1:k + 4]
+            if (f0["faults"][i] or any(f["faults"][i] or f["valves"][vin[i]]
+                                       or f["valves"][vout[i]] for f in after)
+                    or any((ticks[j + 1] - ticks[j]) % (1 << 30) != step
+                           for j in range(k, k + 3))):
+                continue
+            rest = (after[1]["pressure_pa"][i] + after[2]["pressure_pa"][i]) / 2000.0
+            drop = f0["pressure_pa"][i] / 1000.0 - rest
+            share = sum(1 for c in range(n) if pin[c] == pin[i] and f0["valves"][vin[c]])
+            stall = cal.channel(i + 1).fill_stall_kpa
+            p = rest if rest > 0 else 0.0
+            if drop <= 0 or p >= stall:
+                continue
+            d = drop * share * stall / (stall - p)
+            if d > out.get(i + 1, 0.0):
+                out[i + 1] = d
+    return out
+
+
+def spinups(frames, cal, keys, amap=None, step_s=0.01):
+    """{ch: s}: each channel's fill pump's spin-up (the calibration's spinup_s): the
+    least time constant tau (in steps of step_s, up to its ceiling) with which the
+    board's check of a fill's slowest rise, on the channel's measured tables (keys, as
+    tables() gives them), passes every fill of it that opens alone on its pump at rest,
+    a follow step short of the check's margin: the check asks from lead_s after the
+    opening a rise at fill_min_kpa_s (fill_below_kpa_s below atmosphere) times the
+    share of its flow the pump has reached, 1 - exp(-t / tau) (or onset_s's ramp, if
+    less). The opening lies between two frames: each fill counts from the first frame
+    that shows its path open (the least the check asks; the fill that opened just
+    after the frame before asks the most), so tau is what its fills show, no more. No
+    such fill: none."""
+    amap = amap or default_actuator_map(8)
+    vin, pin = amap[:2]
+    n = len(vin)
+    ticks = [f["ticks"] for f in frames]
+    lead, onset, follow = cal.lead_s, cal.onset_s, cal.follow_kpa
+    top = calibration.CEILINGS["spinup_s"][1]
+    out = {}
+    for ch, k in keys.items():
+        i = ch - 1
+        legs = len(CHANNELS[ch][1])
+        stall = cal.channel(ch).fill_stall_kpa
+        fmin = k["fill_min_kpa_s"]
+        rows = [(p, r / legs) for p, r in k.get("fill_below_kpa_s") or []]
+
+        def slowest(p, rows=rows, fmin=fmin, stall=stall):
+            if p >= 0 or not rows:
+                return fmin * (1 - p / stall) if p < stall else 0.0
+            if p <= rows[0][0]:
+                return rows[0][1]
+            for (pa, ra), (pb, rb) in zip(rows, rows[1:]):
+                if pa <= p <= pb:
+                    return ra + (rb - ra) * (p - pa) / (pb - pa)
+            return fmin
+        fills = []
+        for j in range(4, len(frames)):
+            f0, f1 = frames[j - 1], frames[j]
+            if not (f1["valves"][vin[i]] and f1["pumps"][pin[i]]) or f0["valves"][vin[i]]:
+                continue
+            if any(frames[m]["pumps"][pin[i]] for m in range(j - 4, j)):
+                continue                       # (its pump ran: not from rest)
+            run = []
+            for m in range(j, len(frames)):
+                f = frames[m]
+                if (not f["valves"][vin[i]] or f["faults"][i] or "desired_pa" not in f
+                        or sum(1 for c in range(n) if pin[c] == pin[i]
+                               and f["valves"][vin[c]]) != 1):
+                    break
+                run.append((((ticks[m] - ticks[j]) % (1 << 30)) / 100.0,
+                            f["pressure_pa"][i] / 1000.0))
+                if f["pressure_pa"][i] >= f["desired_pa"][i] - cal.channel(ch).eps_pa:
+                    break
+            if len(run) > 1 and run[-1][0] > lead:
+                fills.append(run)
+        if not fills:
+            continue
+
+        def passes(tau):
+            for run in fills:
+                def at(t, run=run):
+                    for (ta, pa), (tb, pb) in zip(run, run[1:]):
+                        if ta <= t <= tb:
+                            return pa + (pb - pa) * (t - ta) / (tb - ta)
+                    return run[-1][1]
+                w0 = at(lead)
+                w, t = -2 * follow, lead
+                for tk, pk in run:
+                    while t < tk:
+                        s = 1 - math.exp(-t / tau) if tau > 0 else 1.0
+                        if t < onset and onset > lead:
+                            s = min(s, (t - lead) / (onset - lead))
+                        w += slowest(at(t)) * s * step_s
+                        t += step_s
+                    if tk <= lead:
+                        continue
+                    # (the reading's lead over the slowest fill is held to two follow
+                    # steps, as the board holds it: sorx.safety's win_min_pa)
+                    if pk - w0 < w - follow:
+                        return False
+                    w = max(w, pk - w0 - 2 * follow)
+            return True
+        tau = 0.0
+        while tau < top and not passes(tau):
+            tau = round(tau + step_s, 6)
+        out[ch] = tau
+    return out

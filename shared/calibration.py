@@ -32,7 +32,7 @@ GAIT_RATE_KEYS = ("phase_s", "height_mm", "walk_mm_per_cycle", "left_deg_per_cyc
 # is refused by name instead of silently leaving the default in force.
 _CHANNEL_KEYS = ("eps_kpa", "range_kpa", "limit_kpa", "fill_kpa_s", "fill_stall_kpa",
                  "leak_tau_s", "fill_min_kpa_s", "vent_kpa_s", "fill_below_kpa_s",
-                 "measured_fill_kpa_s")
+                 "measured_fill_kpa_s", "tube_drop_kpa", "spinup_s")
 _MODEL_KEYS = ("coeffs", "unit", "range_kpa", "r2", "rmse", "n", "fitted_from")
 _SCHEMA = {
     "version": None, "source": None, "doc": None, "plausible_kpa": None,
@@ -82,6 +82,17 @@ CEILINGS = {
     # twin's chambers leak so (60 s); a shorter one lets the board's bound fall faster
     # than a chamber can, so that a sensor dropping to 0 hands the next fill budget
     "leak_tau_s": (60.0, 3600.0),
+    # measured by `sorx calibrate rates` (docs/robot-calibrate.md, "The tube's drop and
+    # the pump's spin-up"): what a reading stands above its chamber while its pump fills
+    # it through its tube (at atmosphere, alone on the pump; it falls with the flow),
+    # the checks of a reading's step as a path opens or closes allowing that much: an
+    # offset that walks in as a fill closes hides within it, so the ceiling keeps the
+    # chamber within the limit + 2 kPa behind one (tools/priors_faults.py --hide)
+    "tube_drop_kpa": (0.0, 4.0),
+    # the time constant with which the channel's fill pump reaches its flow from rest:
+    # the slowest fill's check asks a share of its rate growing as the pump does (the
+    # twin's priors: up to 0.3 s); a lagging sensor hides in no more than it
+    "spinup_s": (0.0, 0.3),
 }
 
 # Floors of the numbers the pressure safety's bound rests on: a calibration may make
@@ -267,7 +278,7 @@ class ChannelCal:
 
     def __init__(self, ch, part, eps_kpa, range_kpa, limit_kpa, fill_kpa_s=100.0,
                  fill_stall_kpa=70.0, leak_tau_s=60.0, fill_min_kpa_s=0.0, vent_rows=None,
-                 fill_below_rows=None):
+                 fill_below_rows=None, tube_drop_kpa=0.0, spinup_s=0.0):
         self.ch = ch
         self.part = part
         self.eps_kpa = eps_kpa
@@ -295,6 +306,12 @@ class ChannelCal:
         # not checked)
         self.vent_rows = vent_rows
         self.fill_below_rows = fill_below_rows
+        # the tube's drop at atmosphere, alone on the pump (Pa), and the fill pump's
+        # spin-up time constant (us): measured, 0 when not
+        self.tube_drop_kpa = tube_drop_kpa
+        self.drop_pa = int(round(tube_drop_kpa * 1000))
+        self.spinup_s = spinup_s
+        self.spinup_us = int(round(spinup_s * 1e6))
 
 
 class Calibration:
@@ -424,8 +441,22 @@ class Calibration:
                 for p, lo, hi in vent])
             below = None if below is None else _shared(tables, [
                 (int(round(p * 1000)), int(lo / legs)) for p, lo in below])
+            drop = _num(c, "tube_drop_kpa", where) if "tube_drop_kpa" in c else 0.0
+            spin = _num(c, "spinup_s", where) if "spinup_s" in c else 0.0
+            for key, v, unit, why in (
+                    ("tube_drop_kpa", drop, "kPa", "an offset that walks in as a fill closes "
+                     "would hide in it (shorten or widen the tube to the chamber)"),
+                    ("spinup_s", spin, "s", "a reading that lags its chamber would hide "
+                     "in it")):
+                lo, hi = CEILINGS[key]
+                if v < lo:
+                    raise CalibrationError("%s.%s (%g) must be at least %g %s"
+                                           % (where, key, v, lo, unit))
+                if v > hi:
+                    raise CalibrationError("%s.%s (%g) is above %g %s: %s"
+                                           % (where, key, v, hi, unit, why))
             self.channels.append(ChannelCal(ch, part, eps, rng, lim, fill, stall, leak,
-                                            fmin, vent, below))
+                                            fmin, vent, below, drop, spin))
         # each extension channel's fits cut to its commandable range, made once here so
         # that a set-gait command builds no model
         self._limited = {}

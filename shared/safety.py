@@ -157,6 +157,7 @@ _SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's sch
 _NOISE_STEP_PA = const(1500)   # (see step_pa)
 _VL_CK_TICKS = const(8)        # (see vl_ck)
 _EMA_SETTLE = const(16)        # (see ema_pa)
+_SPIN_ONE = const(1024)        # a pump at its full flow (see sp_q)
 
 
 def _columns(tabs, cols):
@@ -197,6 +198,31 @@ class Safety:
             self.stall_pa[i] = c.stall_pa
             self.leak_ms[i] = getattr(c, "leak_tau_ms", 60000)
             self.min_pa_ms[i] = getattr(c, "fill_min_pa_ms", 0)
+        # the tube's drop (sorx.calibration's tube_drop_kpa): a reading stands up to
+        # this above its chamber while its pump fills it alone from atmosphere, less
+        # as the flow falls with the pressure and by the pump's share (drop_at)
+        self.drop_pa = int_array(n)
+        self.any_drop = 0
+        for i in range(n):
+            self.drop_pa[i] = getattr(cal.channels[i], "drop_pa", 0)
+            if self.drop_pa[i]:
+                self.any_drop = 1
+        # each fill pump's spin-up (sorx.calibration's spinup_s, the least of its
+        # channels'): while it spins up from rest the slowest fill's check asks the
+        # share of its rate the pump has reached (sp_q, of _SPIN_ONE), which grows
+        # 1 - exp(-t / spinup_s) from the tick its pin went on
+        np_ = len(ctrl.blocked)
+        self.sp_tau = int_array(np_)
+        self.sp_q = int_array(np_)
+        self.any_spin = 0
+        for i in range(n):
+            t = getattr(cal.channels[i], "spinup_us", 0)
+            j = ctrl.pump_in[i]
+            if t and (not self.sp_tau[j] or t < self.sp_tau[j]):
+                self.sp_tau[j] = t
+                self.any_spin = 1
+        for j in range(np_):
+            self.sp_q[j] = _SPIN_ONE
         # the calibration's rate tables (sorx.calibration: vent_kpa_s, fill_below_kpa_s):
         # the vacuum path's slowest and fastest, the fill's slowest below atmosphere,
         # Pa per ms at each row's pressure (Pa), linear between
@@ -558,6 +584,18 @@ class Safety:
             self.win_on, self.low_pa, self.low_wait, self.hold_n, self.hold_a, self.hold_b,
             self.leak_ms, self.fo_pa, self.fo_hi, self.sink_n, ctrl.follow_on, ctrl.follow_up,
             ctrl.follow_ref_pa)
+
+    def drop_at(self, i, v, nf):
+        """The most channel i's reading can stand above its chamber as it fills at v
+        (Pa), nf fill paths open on its pump: the tube's drop falls with the flow, as
+        the fill's rate does (to nothing at the stall), and shares it."""
+        d = self.drop_pa[i]
+        if not d:
+            return 0
+        st = self.stall_pa[i]
+        if v > 0:
+            d = d * ((st - v) // 100 if v < st else 0) // (st // 100)
+        return d // nf if nf > 1 else d
 
     def _rise_pa_ms(self, i, h):
         """The worst-case fill rate at bound h, Pa per ms (0 at and above the stall)."""
@@ -962,6 +1000,19 @@ class Safety:
         glance = self.shut_glance
         shut_any = 0
         lost_hi = 0
+        if self.any_spin:
+            # (each pump's share of its flow: see sp_q; its pin on over the last tick)
+            sq = self.sp_q
+            st = self.sp_tau
+            d = dt if 0 <= dt <= _LONG_US else _LONG_US
+            for j in range(len(sq)):
+                if not st[j]:
+                    continue
+                if pumps[j]:
+                    q = sq[j]
+                    sq[j] = q + (_SPIN_ONE - q) * d // (st[j] + d)
+                else:
+                    sq[j] = 0
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
@@ -1089,7 +1140,10 @@ class Safety:
                     # (the two follow steps hold a reading's lag of a few periods; a
                     # slow tick among the last 8 adds its excess: a fresh reading after
                     # it shows that much more fill at once)
-                    if v - h - (r * self._slow_us(dt) + 999) // 1000 > follow + follow:
+                    # (and its tube's drop: the reading stands above the chamber as
+                    # the flow starts)
+                    if (v - h - (r * self._slow_us(dt) + 999) // 1000 > follow + follow
+                            + self.drop_pa[i]):
                         self.sensor_fault(i)
                         blind = 1
                         self.trip = 1
@@ -1153,9 +1207,18 @@ class Safety:
                             nf = self.win_sh[i]
                         r = r * dt // 1000 // nf
                         t = win_us[i]
+                        q = self.sp_q[j]
+                        # (as the pump spins up: the share of its rate it reached, or
+                        # onset_s's, whichever is less; see sp_q)
                         if t < self.onset_us:
                             win_us[i] = t + dt
-                            r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
+                            k = (t - self.lead_us) // 1000
+                            if q * self.ramp_ms < k * _SPIN_ONE:
+                                r = r * q // _SPIN_ONE
+                            else:
+                                r = r * k // self.ramp_ms
+                        elif q < _SPIN_ONE:
+                            r = r * q // _SPIN_ONE
                         w = win_min_pa[i] + r
                         # the reading's lead over the slowest fill is held to the two
                         # follow steps it starts with: a lead banked where the fill is
@@ -1685,6 +1748,12 @@ class Safety:
                         k += self.fc_pa[i]
                         if v + self.fr_pa[i] > k:
                             k = v + self.fr_pa[i]
+                        if self.any_drop:
+                            # (a fill's reading stands its tube's drop above the
+                            # chamber: the bound is the chamber's, not the reading's)
+                            d = self.drop_at(i, v, self.pump_fills[ctrl.pump_in[i]])
+                            h -= d
+                            k -= d
                     else:
                         c = self.vc_pa[i]
                         x = self.vn_pa[i] - v - self.step_pa
@@ -1956,8 +2025,13 @@ class Safety:
                     sink_n[i] -= 1
                     if f_up[i] and v < f_ref[i] and f_on[i]:
                         f_ref[i] = v            # (see sink_n)
-                if not f and not low_wait[i] and lw < v - follow and proven[i]:
-                    low[i] = v - follow         # a fill only raises it
+                if not f and not low_wait[i] and proven[i]:
+                    # a fill only raises it (to the reading less its tube's drop)
+                    k = v - follow
+                    if self.any_drop:
+                        k -= self.drop_at(i, v, fills[p_in[i]] or 1)
+                    if lw < k:
+                        low[i] = k
                 hold_n[i] = 0
             else:
                 if low_wait[i]:
