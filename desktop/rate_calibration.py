@@ -34,6 +34,11 @@ RATE_KEYS = ("fill_kpa_s", "fill_min_kpa_s", "measured_fill_kpa_s", "vent_kpa_s"
              "fill_below_kpa_s", "tube_drop_kpa", "spinup_s")
 # after each fill closes, its chamber rests this long (its readings there: tube_drops)
 REST_S = 0.4
+# measure mode's fill bound (sorx.calibration.MEASURE_FILL_KPA_S a leg from the fill's
+# opening) shuts a one-leg fill no sooner than about 0.3 s after its path opened: a
+# fill that closed well before it (this long a leg, counted to the frame after its
+# close) was closed by Algorithm 1 at its setpoint
+MEASURE_SHUT_S = 0.2
 
 
 class RatesAborted(RuntimeError):
@@ -360,7 +365,7 @@ def tube_drops(frames, cal, amap=None):
     amap = amap or default_actuator_map(8)
     vin, pin, vout = amap[:3]
     n = len(vin)
-    out = {}
+    out, figs = {}, {}
     ticks = [f["ticks"] for f in frames]
     for k in range(1, len(frames) - 3):
         f0 = frames[k]
@@ -376,15 +381,30 @@ def tube_drops(frames, cal, amap=None):
                            for j in range(k, k + 3))):
                 continue
             rest = (after[1]["pressure_pa"][i] + after[2]["pressure_pa"][i]) / 2000.0
-            drop = f0["pressure_pa"][i] / 1000.0 - rest
+            r0 = f0["pressure_pa"][i]
+            drop = r0 / 1000.0 - rest
+            want = f0.get("desired_pa", [None] * n)[i]
+            m = k
+            while m > 0 and frames[m - 1]["valves"][vin[i]]:
+                m -= 1                  # (its first frame open)
+            t_open = ((ticks[k] - ticks[m]) % (1 << 30) + step) / 100.0
+            rise = r0 - frames[k - 1]["pressure_pa"][i]
+            if (want is not None and r0 < want <= r0 + rise and m < k
+                    and t_open < MEASURE_SHUT_S * len(CHANNELS[i + 1][1])):
+                # (its setpoint a frame's rise away, and closed well before measure
+                # mode's bound could shut it: Algorithm 1 closed it with its reading
+                # at the setpoint)
+                drop = want / 1000.0 - rest
             share = sum(1 for c in range(n) if pin[c] == pin[i] and f0["valves"][vin[c]])
             stall = cal.channel(i + 1).fill_stall_kpa
             p = rest if rest > 0 else 0.0
-            if drop <= 0 or p >= stall:
-                continue
-            d = drop * share * stall / (stall - p)
-            if d > out.get(i + 1, 0.0):
-                out[i + 1] = d
+            if share != 1 or p >= stall:
+                continue                # (alone: the whole drop, the noise not scaled up)
+            figs.setdefault(i + 1, []).append(max(drop, 0.0) * stall / (stall - p))
+    # (the second largest of three or more: one reading's noise is no drop)
+    for ch, fs in figs.items():
+        fs.sort()
+        out[ch] = fs[-2] if len(fs) > 2 else fs[0]
     return out
 
 
