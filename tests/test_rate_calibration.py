@@ -83,7 +83,8 @@ def test_the_command_prints_the_calibration_without_out(monkeypatch):
     # (the tables from the module's run, not a second one: the procedure is stubbed)
     monkeypatch.setattr(RC.RateProcedure, "run", lambda self: [])
     monkeypatch.setattr(RC, "tables", lambda frames, cal, chans: (
-        {ch: {"fill_kpa_s": 95.0, "fill_min_kpa_s": 72.0} for ch in chans}, {ch: {
+        {ch: {"fill_kpa_s": 95.0, "fill_min_kpa_s": 72.0, "tube_drop_kpa": 0.0, "spinup_s": 0.0}
+         for ch in chans}, {ch: {
             "fill_at_atm_kpa_s": (80.0, 82.0), "chords": (1, 1, 1)} for ch in chans}))
     r = CliRunner().invoke(cli, ["calibrate", "rates", "--port", PORT, "--channels", "5"])
     assert r.exit_code == 0, r.output
@@ -159,7 +160,8 @@ def test_tables_the_loader_refuses_are_not_written(tmp_path, monkeypatch):
     monkeypatch.setattr(RC.RateProcedure, "run", lambda self: [])
     monkeypatch.setattr(RC, "tables", lambda frames, cal, chans: (
         {ch: {"fill_kpa_s": 95.0, "fill_min_kpa_s": 40.0,
-              "measured_fill_kpa_s": [80.0, 82.0]} for ch in chans},
+              "measured_fill_kpa_s": [80.0, 82.0], "tube_drop_kpa": 0.0, "spinup_s": 0.0}
+         for ch in chans},
         {ch: {"fill_at_atm_kpa_s": (80.0, 82.0), "chords": (1, 1, 1)} for ch in chans}))
     out = tmp_path / "r.json"
     r = CliRunner().invoke(cli, ["calibrate", "rates", "--port", PORT, "--channels", "5",

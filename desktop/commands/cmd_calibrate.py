@@ -218,9 +218,10 @@ def rates_cmd(obj, port, out_path, repeats, channels_text):
     for ch in chans:
         k, i = keys[ch], info[ch]
         say("ch%d: fill at atmosphere %.1f-%.1f kPa/s (fill_min_kpa_s %g, fill_kpa_s %g); "
-            "chords %d fill, %d below atmosphere, %d vacuum" % (
+            "chords %d fill, %d below atmosphere, %d vacuum; tube_drop_kpa %g, spinup_s %g" % (
                 ch, i["fill_at_atm_kpa_s"][0], i["fill_at_atm_kpa_s"][1], k["fill_min_kpa_s"],
-                k["fill_kpa_s"], i["chords"][0], i["chords"][1], i["chords"][2]))
+                k["fill_kpa_s"], i["chords"][0], i["chords"][1], i["chords"][2],
+                k["tube_drop_kpa"], k["spinup_s"]))
     if proc.faults_seen:
         say("sensor faults latched while measuring (the old tables): %s" % ", ".join(
             "ch%d" % ch for ch, _ in proc.faults_seen))
