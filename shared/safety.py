@@ -1010,7 +1010,8 @@ class Safety:
                     continue
                 if pumps[j]:
                     q = sq[j]
-                    sq[j] = q + (_SPIN_ONE - q) * d // (st[j] + d)
+                    k = (_SPIN_ONE - q) * d // (st[j] + d)
+                    sq[j] = q + k if k else _SPIN_ONE   # (the last steps round to none)
                 else:
                     sq[j] = 0
         for i in range(ctrl.n):
