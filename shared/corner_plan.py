@@ -56,7 +56,7 @@ class CornerPlanner:
                  heading_m=0.6, switch_m=0.02, step_m=0.005, lead_m=0.6, exit_m=0.25,
                  converge_m=0.02, max_depth=200,
                  ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0), turn_stretch=1.0,
-                 relearn=False, inside_m=0.005):
+                 relearn=False, inside_m=0.005, turn_factor=1.0, inside_room=True):
         """A window for each corner and tight arc whose turning radius is at most
         max_radius_m (where the robot hardly turns there is nothing to plan).
         States within cell_m and of the same heading and half are one. A search
@@ -85,8 +85,11 @@ class CornerPlanner:
         self.converge_m, self.max_depth, self.ladder = converge_m, max_depth, ladder
         self.turn_stretch = turn_stretch
         self.inside_m = inside_m
+        self.inside_room = inside_room
         self.relearn = relearn
         self.observed = 1.0     # the robot's turning way over the model's (set by the caller)
+        self.turn_factor = turn_factor
+        self.turns_seen = (1.0, 1.0)    # the robot's turn (left, right) over the model's
         self.windows = self._windows(path)
         self.refresh()
         self._moves_key = None
@@ -194,10 +197,18 @@ class CornerPlanner:
         model's figures change (its height, the learned factors)."""
         m = self.model
         k = self.turn_stretch * self.observed
-        key = (m.walk_m, m.left_rad, m.right_rad, m.turn_m, m.inward_m, k)
+        fl, fr = self.turns_seen
+        fl, fr = fl * self.turn_factor, fr * self.turn_factor
+        key = (m.walk_m, m.left_rad, m.right_rad, m.turn_m, m.inward_m, k, fl, fr)
         if key != self._moves_key:
             self._moves_key = key
-            moves = turning._gait_moves(m, 2 * self.cell_m)
+            l0, r0 = m.left_rad, m.right_rad
+            m.left_rad, m.right_rad = l0 * fl, r0 * fr
+            try:
+                moves = turning._gait_moves(m, 2 * self.cell_m)
+                self._turns = (m.left_rad, m.right_rad)
+            finally:
+                m.left_rad, m.right_rad = l0, r0
             if k != 1.0:
                 # a turning half phase's way, stretched (its yaw stays the model's)
                 out = []
@@ -208,7 +219,6 @@ class CornerPlanner:
                     out.append((half[0], turn, half[2]))
                 moves = out
             self._moves = moves
-            self._turns = (m.left_rad, m.right_rad)
         return self._moves
 
     def plan(self, x, y, yaw, parity, progress):
@@ -235,13 +245,17 @@ class CornerPlanner:
         m = self.inside_m if (w[4] > 0) != (w[5] > 0) else 0.0
         inside = 1.0 if w[4] > 0 else -1.0      # a left turn's inside is on the left
         segs = self.path.segments
+        room = self.inside_room
 
         def near(px, py):
             d2, s, i, _, _ = index.nearest(px, py, lo, hi)
             d = math.sqrt(d2)
             if m:
                 # the distance to the path shifted m toward the turn's inside
-                d = abs(d - m) if segs[i].local(px, py)[1] * inside > 0.0 else d + m
+                if segs[i].local(px, py)[1] * inside <= 0.0:
+                    d = d + m
+                elif room:
+                    d = abs(d - m)
             return d, s
 
         d0, s0 = near(x, y)
