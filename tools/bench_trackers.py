@@ -82,8 +82,11 @@ def tracker_and_options(name, opts=None):
         name, extra = name.split("@", 1)
         for kv in extra.split(","):
             k, v = kv.split("=", 1)
-            v = {"True": True, "False": False}[v] if v in ("True", "False") else (
-                int(v) if v.isdigit() else float(v))
+            try:
+                v = {"True": True, "False": False}[v] if v in ("True", "False") else (
+                    int(v) if v.isdigit() else float(v))
+            except ValueError:          # a word: "turn_widens=lookahead"
+                pass
             if k.startswith("corner."):     # "corner.turn_stretch=1.1": corner_options
                 opts.setdefault("corner_options", {})[k[7:]] = v
             else:
