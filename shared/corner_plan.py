@@ -56,7 +56,7 @@ class CornerPlanner:
                  heading_m=0.6, switch_m=0.02, step_m=0.005, lead_m=0.6, exit_m=0.25,
                  converge_m=0.02, max_depth=200,
                  ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0), turn_stretch=1.0,
-                 relearn=False, inside_m=0.005, turn_factor=1.0, inside_room=True):
+                 relearn=False, inside_m=0.005, turn_factor=1.0, inside_room=False):
         """A window for each corner and tight arc whose turning radius is at most
         max_radius_m (where the robot hardly turns there is nothing to plan).
         States within cell_m and of the same heading and half are one. A search
@@ -69,9 +69,12 @@ class CornerPlanner:
         a pose off the path the allowed distance falls to the peak by converge_m a
         half phase. A window starts lead_m before the turn needs the robot to leave
         the leg and ends exit_m after it rejoins. Where a window turns one way only,
-        its distances are to the path shifted inside_m toward the turn's inside
-        (docs/trackers.md gives the figures with and without). A turning half phase
-        is planned to go turn_stretch times (and `observed` times: the tracker's measure of the
+        its distances on the outside are inside_m more (kept_m: a margin there;
+        with inside_room the inside gets as much more room, the distance to the path
+        shifted inside_m toward the inside; docs/trackers.md gives the figures).
+        turn_factor scales the turn each turning half phase is planned to make (a
+        robot that turns more than its model). A turning half phase is planned to
+        go turn_stretch times (and `observed` times: the tracker's measure of the
         robot's own) as far as the model says: room for a robot that turns on a
         wider circle than its model. With relearn, each window is planned at the
         turning circle the model's learned factors give (refresh, _bound) rather
@@ -89,7 +92,6 @@ class CornerPlanner:
         self.relearn = relearn
         self.observed = 1.0     # the robot's turning way over the model's (set by the caller)
         self.turn_factor = turn_factor
-        self.turns_seen = (1.0, 1.0)    # the robot's turn (left, right) over the model's
         self.windows = self._windows(path)
         self.refresh()
         self._moves_key = None
@@ -197,8 +199,7 @@ class CornerPlanner:
         model's figures change (its height, the learned factors)."""
         m = self.model
         k = self.turn_stretch * self.observed
-        fl, fr = self.turns_seen
-        fl, fr = fl * self.turn_factor, fr * self.turn_factor
+        fl = fr = self.turn_factor
         key = (m.walk_m, m.left_rad, m.right_rad, m.turn_m, m.inward_m, k, fl, fr)
         if key != self._moves_key:
             self._moves_key = key
@@ -245,17 +246,13 @@ class CornerPlanner:
         m = self.inside_m if (w[4] > 0) != (w[5] > 0) else 0.0
         inside = 1.0 if w[4] > 0 else -1.0      # a left turn's inside is on the left
         segs = self.path.segments
-        room = self.inside_room
+        kept = self.kept_m
 
         def near(px, py):
             d2, s, i, _, _ = index.nearest(px, py, lo, hi)
             d = math.sqrt(d2)
             if m:
-                # the distance to the path shifted m toward the turn's inside
-                if segs[i].local(px, py)[1] * inside <= 0.0:
-                    d = d + m
-                elif room:
-                    d = abs(d - m)
+                d = kept(d, segs[i].local(px, py)[1] * inside > 0.0, m)
             return d, s
 
         d0, s0 = near(x, y)
@@ -305,6 +302,17 @@ class CornerPlanner:
         first = plan[0]
         own = "left" if parity == 0 else "right"
         return ("walk", own, "right" if parity == 0 else "left")[first]
+
+    def kept_m(self, d, on_inside, m):
+        """The distance a search keeps for a point d from the path, on the turn's
+        inside or not, where the window's distances are shifted m toward the inside:
+        on the outside d + m (a margin where the swing out and a turn that lags put
+        the peak); on the inside d itself, or with inside_room the distance to the
+        shifted path, |d - m| (the inside given the margin as room: a robot that
+        turns tighter than its model cuts the corner by that much more)."""
+        if not on_inside:
+            return d + m
+        return abs(d - m) if self.inside_room else d
 
     def _limit(self, d0, peak, k):
         """The distance allowed after k half phases: the peak, or, from a pose

@@ -55,6 +55,28 @@ def test_on_the_gait_model_a_corner_comes_within_a_few_percent_of_the_bound(mode
     assert max(states) <= (len(p.ladder) + 2) * p.max_nodes + len(p.ladder) * p.retry_nodes
 
 
+def test_the_shift_toward_the_inside_is_a_margin_outside_not_room_inside(model):
+    """A one-way window's distances: 5 mm more on the outside (where the swing out
+    and a lagging turn put the peak), the true distance on the inside: a robot that
+    turns tighter than its model is not let cut the corner deeper (inside_room, the
+    distance to the shifted path, gave it 5 mm there: the 90 deg corner's peak on
+    the twin, seed 0, was that cut)."""
+    p = corner_plan.CornerPlanner(S.corner(90.0, leg_m=1.5), model)
+    assert p.inside_m == 0.005
+    assert p.kept_m(0.03, False, 0.005) == pytest.approx(0.035)
+    assert p.kept_m(0.03, True, 0.005) == pytest.approx(0.03)
+    assert p.kept_m(0.002, True, 0.005) == pytest.approx(0.002)
+    roomy = corner_plan.CornerPlanner(S.corner(90.0, leg_m=1.5), model, inside_room=True)
+    assert roomy.kept_m(0.03, True, 0.005) == pytest.approx(0.025)
+    # on the gait model the margin costs less than the room did: 1.10x of the
+    # continuous bound, where inside_room gives 1.14x (without the shift 1.07x)
+    path = S.corner(-120.0, leg_m=1.0)
+    planner = corner_plan.CornerPlanner(path, model)
+    peak, _, reached = _on_the_model(path, model, planner)
+    assert reached
+    assert peak <= 1.11 * planner.windows[0][6], (peak, planner.windows[0][6])
+
+
 def test_the_windows_do_not_depend_on_the_point_count(model):
     """A corner drawn with a point every millimetre is planned on the tracker's
     simplified path: the same windows as the two lines, so the same search."""
