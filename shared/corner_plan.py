@@ -51,7 +51,7 @@ class CornerPlanner:
     window(progress) says whether progress is inside a window; plan(...) the gait
     for the next half phase, or None (the caller's own planner then decides)."""
 
-    def __init__(self, path, model, min_angle_rad=math.radians(60), max_radius_m=1.0,
+    def __init__(self, path, model, min_angle_rad=math.radians(25), max_radius_m=1.0,
                  cell_m=0.008, max_nodes=4000, retry_nodes=1000, band_m=0.05,
                  heading_m=0.6, switch_m=0.02, step_m=0.005, lead_m=0.6, exit_m=0.25,
                  converge_m=0.02, max_depth=200,

@@ -101,7 +101,10 @@ def test_the_windows_do_not_depend_on_the_point_count(model):
 
 
 def test_no_window_where_the_robot_hardly_turns_or_the_path_is_gentle(model):
-    gentle = S.corner(45.0, leg_m=1.5)
+    # a window from 25 deg: a 30 deg corner's is planned (on the twin its peak
+    # 0.083 m against the horizon planner's 0.140, seeds 0-2), a 20 deg one is not
+    assert len(corner_plan.CornerPlanner(S.corner(30.0, leg_m=1.5), model).windows) == 1
+    gentle = S.corner(20.0, leg_m=1.5)
     assert corner_plan.CornerPlanner(gentle, model).windows == []
     high = S.corner(120.0, leg_m=1.5, z=0.141)      # R over 1 m there
     assert corner_plan.CornerPlanner(high, model).windows == []
