@@ -124,7 +124,8 @@ def _bound(path, kind, v):
 def test_on_the_twin_sharp_corners_and_u_turns_come_near_the_bound(kind, u, side, seed):
     """Drawn corners of 90-150 deg and U-turns of r 0.15-0.3 m (a right one
     mirrored), either way, 132 mm: every end reached, the peak within 1.6x the
-    turning bound (the worst of tools/bench_trackers.py --goals, seeds 0-2: 1.38x;
+    turning bound (the worst of tools/bench_trackers.py --goals, seeds 0-2: 1.36x,
+    the 0.3 m U-turn, against both sides' mean radius;
     test_turn_heights draws the height and the legs too)."""
     if kind == "corner":
         v = 90.0 + 60.0 * u
