@@ -246,13 +246,17 @@ class CornerPlanner:
         m = self.inside_m if (w[4] > 0) != (w[5] > 0) else 0.0
         inside = 1.0 if w[4] > 0 else -1.0      # a left turn's inside is on the left
         segs = self.path.segments
-        kept = self.kept_m
+        room = self.inside_room
 
         def near(px, py):
             d2, s, i, _, _ = index.nearest(px, py, lo, hi)
             d = math.sqrt(d2)
             if m:
-                d = kept(d, segs[i].local(px, py)[1] * inside > 0.0, m)
+                # as kept_m, inline (the search's innermost call)
+                if segs[i].local(px, py)[1] * inside <= 0.0:
+                    d += m
+                elif room:
+                    d = abs(d - m)
             return d, s
 
         d0, s0 = near(x, y)
