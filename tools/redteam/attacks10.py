@@ -1,0 +1,230 @@
+"""Red team 10 (issue 21): the board's pressure safety on the merged main, judged by the
+twin's TRUE chamber pressure (limit 36 kPa, a break over 38), the pins, and on a healthy
+robot by any fault it latches. Findings: /work/wt/redteam10.md.
+
+  python tools/redteam/attacks10.py NAME ARGS...     one case or sweep
+
+  table_seeds SEEDS PROFILES   the board's fault table's scenarios (sim2d/faults.py,
+                               tools/fault_table.py) over other seeds and twin profiles
+  (see main() for the rest)
+"""
+import sys, os, random, time
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tree_import
+tree_import.install()
+import attacks7 as A7
+import attacks9 as A9
+from attacks7 import rep, RESULTS, CLAIM, trace_faults, show_trace, faults_of, set_volume
+from sorx import gaits, protocol as P
+from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
+from sorx.safety import INVALID_PA, FAULT_NAMES
+from sorx.sim2d import faults as F
+from sorx.sim2d.faults import wrap_read, wrap_cmd
+from sorx.sim2d import params as twin_params
+
+_Bench = F.Bench
+PROFILE = [None]
+
+
+class Bench(_Bench):
+    """faults.Bench on the profile PROFILE[0] unless told otherwise."""
+
+    def __init__(self, seed=0, cal=None, params=None, *a, **kw):
+        if params is None and PROFILE[0] not in (None, "default"):
+            params = twin_params.profile(PROFILE[0])
+        _Bench.__init__(self, seed, cal, params, *a, **kw)
+
+
+F.Bench = Bench
+
+
+def _params(profile):
+    return None if profile in (None, "default", 0, "0") else twin_params.profile(profile)
+
+
+# ---- 1. the fault table's scenarios over seeds and profiles ---------------------------
+def _table_cases():
+    import fault_table as T
+    c = []
+    for ch in (5, 1, 8):
+        c.append(("stuck_fill_walk ch%d" % ch, lambda s, ch=ch: F.stuck_fill_valve_walking(ch, s)))
+    c.append(("stuck_while_other_fills", lambda s: _seeded(T.stuck_while_other_fills, s)))
+    c.append(("frozen_while_holding", lambda s: F.frozen_while_holding(s)))
+    c.append(("frozen_at_zero_cleared", lambda s: F.frozen_at_zero_cleared(4, s)[0]))
+    c.append(("clear_spam", lambda s: _seeded(T.clear_spam, s)))
+    c.append(("frozen_and_stuck_cleared", lambda s: _seeded(T.frozen_and_stuck_cleared, s)[0]))
+    c.append(("power_on_30", lambda s: F.pressurized_at_power_on(30.0, seed=s)))
+    c.append(("power_on_30_stuck", lambda s: F.pressurized_at_power_on(30.0, seed=s, stuck=(4,))))
+    c.append(("power_on_30_novent", lambda s: F.pressurized_at_power_on(30.0, 0.0, seed=s)))
+    c.append(("offset-6", lambda s: F.sensor_distorted("offset", -6.0, 4.0, seed=s)))
+    c.append(("drift-0.3", lambda s: F.sensor_distorted("drift", -0.3, 20.0, seed=s)))
+    for g in (0.7, 0.75, 0.8, 0.85, 0.88, 0.9):
+        c.append(("gain%.2f" % g, lambda s, g=g: F.sensor_distorted("gain", g, 4.0, seed=s)))
+    for g in (0.8, 0.85, 0.88):
+        c.append(("gain%.2f_vac" % g, lambda s, g=g: F.gain_from_vacuum(g, seed=s)))
+    c.append(("late40 ch5", lambda s: F.late_reading_fills((5,), 40, seed=s)))
+    c.append(("late40 all", lambda s: F.late_reading_fills(range(1, 9), 40, seed=s)))
+    for tau in (0.1, 0.15, 0.2, 0.35):
+        c.append(("lag%.2f" % tau, lambda s, tau=tau: F.lagging_reading_fills(tau, seed=s)))
+    c.append(("offset_vents8", lambda s: F.offset_drifts_as_it_vents(8, 0.0, -50.0, -15.0, seed=s)))
+    c.append(("offset_vents8_3.3", lambda s: F.offset_drifts_as_it_vents(8, 3.3, -50.0, -20.0, seed=s)))
+    c.append(("boot_probe_drift", lambda s: F.offset_drifts_during_the_boot_probe(seed=s)))
+    c.append(("jump_mid_walk", lambda s: F.reading_jumps_mid_walk(3.4, seed=s)))
+    c.append(("swapped_walking", lambda s: _seeded(T.swapped_walking, s)))
+    c.append(("stuck_behind_stuck", lambda s: F.stuck_behind_a_stuck_reading(8.0, seed=s)))
+    c.append(("gain_turn_shares", lambda s: F.gain_as_a_turn_shares_its_pump(seed=s)))
+    c.append(("offset_held_vents", lambda s: F.offset_drifts_as_a_held_chamber_vents(seed=s)))
+    c.append(("offset_mid_gait", lambda s: F.offset_drifts_mid_gait_then_commanded(seed=s)))
+    c.append(("adc_ref", lambda s: F.adc_reference_steps_then_cleared(seed=s)))
+    c.append(("adc_ref_hold", lambda s: F.adc_reference_steps_then_cleared(walk=False, seed=s)))
+    c.append(("vent_probe_drift", lambda s: F.offset_drifts_during_a_vent_probe(seed=s)))
+    c.append(("clock_stopped", lambda s: _seeded(T.clock_stopped, s)))
+    c.append(("clock_jump_closed", lambda s: _seeded(T.clock_jump_closed, s)))
+    c.append(("all_power_on_35", lambda s: _seeded(T.all_pressurized_at_power_on, s)))
+    return c
+
+
+def _seeded(fn, s):
+    """fn() builds F.Bench() with seed 0: give it seed s."""
+    old = F.Bench
+
+    class SB(old):
+        def __init__(self, seed=0, *a, **kw):
+            old.__init__(self, s if seed == 0 else seed, *a, **kw)
+    F.Bench = SB
+    try:
+        return fn()
+    finally:
+        F.Bench = old
+
+
+def table_seeds(seeds="0-9", profiles="default,fit", only=""):
+    import io, contextlib
+    if "-" in str(seeds):
+        a, b = str(seeds).split("-")
+        seeds = list(range(int(a), int(b) + 1))
+    else:
+        seeds = [int(x) for x in str(seeds).split(",")]
+    cases = _table_cases()
+    if only:
+        cases = [c for c in cases if any(o in c[0] for o in str(only).split(","))]
+    worst = {}
+    over = []
+    for prof in str(profiles).split(","):
+        PROFILE[0] = prof
+        for name, fn in cases:
+            for s in seeds:
+                t0 = time.time()
+                try:
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        b = fn(s)
+                except Exception as e:
+                    print("  %s %s seed %d: ERROR %r" % (prof, name, s, e))
+                    continue
+                pk = max(b.peak_kpa)
+                ch = b.peak_kpa.index(pk) + 1
+                k = (prof, name)
+                if k not in worst or pk > worst[k][0]:
+                    worst[k] = (pk, s, ch)
+                if pk > CLAIM:
+                    over.append((pk, prof, name, s, ch, list(b.core.safety.fault)))
+                    print("  BREAK %s %s seed %d: %.1f kPa true ch%d faults %s (%.0fs)" % (
+                        prof, name, s, pk, ch, list(b.core.safety.fault), time.time() - t0))
+                sys.stdout.flush()
+            print("  %-8s %-24s worst %.1f kPa (seed %d ch%d)" % (
+                prof, name, worst[(prof, name)][0], worst[(prof, name)][1],
+                worst[(prof, name)][2]))
+            sys.stdout.flush()
+    PROFILE[0] = None
+    print("table_seeds %s x %s: %d cases over %.0f kPa" % (seeds, profiles, len(over), CLAIM))
+    for o in sorted(over, reverse=True)[:20]:
+        print("  %.1f  %s %s seed %d ch%d %s" % o)
+
+
+# ---- 2. a staircase of commands: each short fill passes the slowest-fill window ------
+def staircase(ch=5, gain=0.7, step_kpa=5.0, from_kpa=0.0, hold_s=1.5, profile=None, seed=0,
+              when="boot", top_kpa=33.0, verbose=0):
+    """ch's sensor reads `gain` x its chamber (a span that is wrong: a board file's
+    transfer, an aged sensor; it shows nothing at atmosphere, where it appears: at power-on
+    (when "boot") or after a walk and a VENT (when "vent")); then ch is told from_kpa and
+    up by step_kpa every hold_s to top_kpa (the extension test's 4 kPa steps, a person
+    at the teleop raising a setpoint, a height planner's small steps)."""
+    PROFILE[0] = profile if profile not in (0, "0", "default") else None
+    b = Bench(seed)
+    trace_faults(b)
+    i = ch - 1
+    if when == "vent":
+        b.walk()
+        b.run(8.0)
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        b.run(4.0)
+        b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+        b.run(0.5)
+    b.mark_fault()
+    b.distort("gain", ch, gain)
+    k = float(from_kpa)
+    steps = []
+    if k < 0:
+        b.channel(ch, k, mode=DEPRESSURIZE)
+        b.run(hold_s + 1.0)
+    while k < top_kpa - 1e-9:
+        k = min(float(top_kpa), k + step_kpa)
+        b.channel(ch, k)
+        b.run(hold_s)
+        steps.append((k, b.true_kpa(i), b.core.safety.last_pa[i] / 1e3))
+        if verbose:
+            s = b.core.safety
+            print("  told %5.1f  true %5.1f  read %5.1f  bound %5.1f  fault %d" % (
+                k, b.true_kpa(i), s.last_pa[i] / 1e3, s.hi_pa[i] / 1e3, s.fault[i]))
+    b.run(3.0)
+    PROFILE[0] = None
+    rep("staircase ch%d gain %g, %g kPa steps from %g every %gs to %g (%s, %s, seed %d)" % (
+        ch, gain, step_kpa, from_kpa, hold_s, top_kpa, when, profile or "default", seed), b)
+    show_trace()
+    return b
+
+
+def staircase_sweep(chans="1234578", gains="0.85,0.8,0.75,0.7,0.65", steps="5,4,3",
+                    profile=None, when="boot", from_kpa=0.0):
+    import io, contextlib
+    res = []
+    for ch in [int(c) for c in str(chans)]:
+        for g in [float(x) for x in str(gains).split(",")]:
+            for st in [float(x) for x in str(steps).split(",")]:
+                with contextlib.redirect_stdout(io.StringIO()):
+                    b = staircase(ch, g, st, from_kpa, profile=profile, when=when)
+                pk = b.peak_kpa[ch - 1]
+                nf = not any(faults_of(b))
+                res.append((pk, ch, g, st, nf))
+                print("  ch%d gain %.2f steps %g: %5.1f kPa true%s" % (
+                    ch, g, st, pk, "  (no fault latched)" if nf else "  faults %s" % faults_of(b)))
+                sys.stdout.flush()
+    res.sort(reverse=True)
+    print("staircase_sweep %s %s from %g: %d of %d over %.0f kPa (%d with no fault), worst %.1f "
+          "(ch%d gain %g steps %g)" % (profile or "default", when, from_kpa,
+                                       sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM,
+                                       sum(1 for r in res if r[0] > CLAIM and r[4]),
+                                       res[0][0], res[0][1], res[0][2], res[0][3]))
+
+
+def main(argv):
+    if not argv:
+        print(__doc__)
+        return
+    fn = globals()[argv[0]]
+    args = []
+    for a in argv[1:]:
+        try:
+            args.append(int(a))
+        except ValueError:
+            try:
+                args.append(float(a))
+            except ValueError:
+                args.append(a)
+    fn(*args)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
