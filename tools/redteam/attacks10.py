@@ -209,6 +209,70 @@ def staircase_sweep(chans="1234578", gains="0.85,0.8,0.75,0.7,0.65", steps="5,4,
                                        res[0][0], res[0][1], res[0][2], res[0][3]))
 
 
+def extension_test(gain=0.75, chans="5", tripod="A", profile=None, seed=0, settle_s=3.0):
+    """The product's own extension test (desktop/extension_test.py Procedure, what `sorx
+    calibrate extension` runs: 4 kPa steps from -20 to 33 on each channel of a tripod,
+    the other side at 30) on the twin through a lockstep sim link, the board's Firmware
+    behind it, `chans`' sensors reading gain x their chambers. Peak true per channel."""
+    import tempfile
+    from sorx import calibration
+    from sorx.desktop.link import Link
+    from sorx.desktop import extension_test as ET
+    from sorx.sim2d.twin import Twin
+    cal = calibration.load()
+    tw = Twin(seed=seed, cal=cal, params=_params(profile), firmware=True)
+    idx = [int(c) - 1 for c in str(chans)]
+    read = tw.hal.read_pressures_pa
+
+    def wrong(out):
+        read(out)
+        for i in idx:
+            if out[i] != INVALID_PA:
+                out[i] = int(out[i] * gain)
+    tw.hal.read_pressures_pa = wrong
+    link = Link("sim://?lockstep=1")
+    link.port.twin = tw
+    peak = [0.0] * 8
+    step = tw.step
+    n = [0]
+
+    def stepped():
+        r = step()
+        n[0] += 1
+        pk = tw.plant.pressure_kpa
+        for i in range(8):
+            if pk[i] > peak[i]:
+                peak[i] = pk[i]
+        return r
+    tw.step = stepped
+    out = tempfile.mktemp(suffix=".csv")
+    said = []
+    proc = ET.Procedure(link, cal, ET.TwinRuler(tw, seed), out, tripod, settle_s,
+                        say=said.append)
+    t0 = time.time()
+    err = None
+    try:
+        rows = proc.run()
+    except Exception as e:
+        rows = proc.rows
+        err = "%s: %s" % (type(e).__name__, e)
+    fl = list(tw.core.safety.fault)
+    pk = max(peak)
+    ch = peak.index(pk) + 1
+    print("extension_test gain %g on ch%s (tripod %s, %s, seed %d): %d rows, %.0f s board, "
+          "%.0f s real; true peak %.1f kPa (ch%d) %s; per channel %s; faults %s%s" % (
+              gain, chans, tripod, profile or "default", seed, rows, n[0] / 100.0,
+              time.time() - t0, pk, ch, "BREAK" if pk > CLAIM else "held",
+              " ".join("%.1f" % p for p in peak), fl, ("; " + err) if err else ""))
+    for s in said[-6:]:
+        print("   say:", s)
+    try:
+        os.remove(out)
+    except OSError:
+        pass
+    RESULTS.append(("extension_test", pk, ""))
+
+
 def main(argv):
     if not argv:
         print(__doc__)
