@@ -273,6 +273,31 @@ def extension_test(gain=0.75, chans="5", tripod="A", profile=None, seed=0, settl
     RESULTS.append(("extension_test", pk, ""))
 
 
+def stand_steps(chans="1", gain=0.8, dh_mm=2.0, from_mm=120.0, to_mm=142.9, hold_s=1.5,
+                profile=None, seed=0):
+    """`chans`' sensors read gain x their chambers; a STAND at from_mm, then STAND
+    heights dh_mm higher every hold_s up to to_mm (a height planner's steps, the
+    variable-height scenario, a person's height keys)."""
+    PROFILE[0] = profile if profile not in (0, "0", "default") else None
+    b = Bench(seed)
+    trace_faults(b)
+    for c in str(chans):
+        b.distort("gain", int(c), gain)
+    h = float(from_mm)
+    b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=h)
+    b.run(3.0)
+    while h < to_mm - 1e-9:
+        h = min(float(to_mm), h + dh_mm)
+        b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=h)
+        b.run(hold_s)
+    b.run(3.0)
+    PROFILE[0] = None
+    rep("stand_steps ch%s gain %g, STAND %g..%g mm in %g mm steps every %gs (%s, seed %d)" % (
+        chans, gain, from_mm, to_mm, dh_mm, hold_s, profile or "default", seed), b)
+    show_trace()
+    return b
+
+
 def main(argv):
     if not argv:
         print(__doc__)
