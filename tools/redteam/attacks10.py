@@ -298,6 +298,46 @@ def stand_steps(chans="1", gain=0.8, dh_mm=2.0, from_mm=120.0, to_mm=142.9, hold
     return b
 
 
+def pico_staircase(ch=5, gain=0.7, step_kpa=5.0, hold_s=1.5, top_kpa=33.0):
+    """staircase on the emulated Pico (the compiled firmware, shipped pico_ads1115
+    board, rp2040js): ch's sensor reads gain x its chamber from power-on (at the
+    ADS1115s; the boot zero sees atmosphere, which a gain keeps), then ch told
+    step_kpa, 2 x step_kpa, ... top_kpa every hold_s. Slow (minutes)."""
+    import attacks8 as A8
+    from sorx.sim2d.pico import board as board_mod
+    real = board_mod.sensor_counts
+
+    def gained(cfg, pressures_kpa):
+        ps = list(pressures_kpa)
+        ps[ch - 1] = ps[ch - 1] * gain
+        return real(cfg, ps)
+    board_mod.sensor_counts = gained
+    pk = A8.Pico()
+    t0 = time.time()
+    try:
+        boot_s = pk.boot()
+        pl = pk.plant
+        k = 0.0
+        while k < top_kpa - 1e-9:
+            k = min(float(top_kpa), k + step_kpa)
+            pk.send(P.SET_CHANNEL, channel=ch, mode=PRESSURIZE, desired_pa=int(k * 1000))
+            pk.step(int(round(hold_s * 100)))
+            tel = pk.telemetry()
+            last = tel[-1] if tel else {}
+            print("  PICO told %5.1f  true %5.1f  read %5.1f  peak %5.1f  faults %s  (%.0f s real)" % (
+                k, pl.pressure_kpa[ch - 1], last.get("pressure_pa", [0] * 8)[ch - 1] / 1000.0,
+                pk.peak[ch - 1], last.get("faults"), time.time() - t0))
+            sys.stdout.flush()
+            pk.frames = pk.frames[-5:]
+        pk.step(300)
+        A8._pico_report("staircase ch%d gain %g, %g kPa steps every %gs to %g" % (
+            ch, gain, step_kpa, hold_s, top_kpa), pk, "boot %.1fs, %.0f s real" % (
+                boot_s, time.time() - t0))
+    finally:
+        board_mod.sensor_counts = real
+        pk.close()
+
+
 def main(argv):
     if not argv:
         print(__doc__)
