@@ -338,6 +338,48 @@ def pico_staircase(ch=5, gain=0.7, step_kpa=5.0, hold_s=1.5, top_kpa=33.0):
         pk.close()
 
 
+def gain_offset(ch=1, gain=0.9, off_kpa=-2.2, when="before", profile=None, seed=0):
+    """ch's sensor gets a gain, then 0.5 s on an offset (each under its own check's
+    threshold), the chamber closed at atmosphere (or, when "rest", at its -15 kPa
+    vacuum rest); then one 33 kPa command."""
+    PROFILE[0] = profile if profile not in (0, "0", "default") else None
+    b = Bench(seed)
+    trace_faults(b)
+    if when == "rest":
+        b.channel(ch, -15, mode=DEPRESSURIZE)
+        b.run(3.0)
+    b.run(1.0)
+    b.distort("gain", ch, gain)
+    b.run(0.5)
+    b.distort("offset", ch, off_kpa)
+    b.run(1.0)
+    b.channel(ch, 33)
+    b.run(4.0)
+    PROFILE[0] = None
+    rep("gain_offset ch%d gain %g offset %g (%s, %s, seed %d)" % (
+        ch, gain, off_kpa, when, profile or "default", seed), b)
+    show_trace()
+    return b
+
+
+def gain_offset_sweep(chans="5173", gains="0.86,0.88,0.9,0.92", offs="-1.5,-2.0,-2.2,-2.5",
+                      profile=None):
+    import io, contextlib
+    res = []
+    for ch in [int(c) for c in str(chans)]:
+        for g in [float(x) for x in str(gains).split(",")]:
+            for o in [float(x) for x in str(offs).split(",")]:
+                for when in ("before", "rest"):
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        b = gain_offset(ch, g, o, when, profile)
+                    res.append((b.peak_kpa[ch - 1], ch, g, o, when, faults_of(b)[ch - 1]))
+    res.sort(reverse=True)
+    for r in res[:10]:
+        print("  %.1f ch%d gain %g offset %g %s fault %d" % r)
+    print("gain_offset_sweep %s: %d of %d over %.0f, worst %.1f" % (
+        profile or "default", sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0]))
+
+
 def main(argv):
     if not argv:
         print(__doc__)
