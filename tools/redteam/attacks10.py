@@ -380,6 +380,166 @@ def gain_offset_sweep(chans="5173", gains="0.86,0.88,0.9,0.92", offs="-1.5,-2.0,
         profile or "default", sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0]))
 
 
+# ---- 3. random search: a person at the teleop, small sensor faults at random moments --
+def pdraw(s):
+    """Seed s: a profile, a robot seed, one or two sensor faults (a gain 0.6-0.95, an
+    offset -2.5..+1 kPa, a first-order lag 0.03-0.15 s, a slow gain drift), each on a
+    random channel at a random moment, and a person's session of 40-90 s: commands up
+    and down in 2-8 kPa steps or in one go, holds, vents, clears of every channel, STAND
+    heights, short walks."""
+    r = random.Random(70000 + s)
+    prof = r.choice([None, None, "fit", "fit_bend"])
+    seed = r.randrange(6)
+    faults = []
+    for _ in range(r.choice([1, 1, 2])):
+        kind = r.choice(["gain", "gain", "offset", "lag", "drift", "gainoff"])
+        ch = r.choice([1, 3, 5, 7, 1, 3, 5, 7, 2, 4, 6, 8])
+        at = r.uniform(0.0, 30.0)
+        if kind == "gain":
+            val = r.uniform(0.6, 0.95)
+        elif kind == "offset":
+            val = r.uniform(-2.5, 1.0)
+        elif kind == "lag":
+            val = r.uniform(0.03, 0.15)
+        elif kind == "drift":
+            val = (r.uniform(0.7, 0.9), r.uniform(20.0, 120.0))
+        else:
+            val = (r.uniform(0.85, 0.95), r.uniform(-2.4, -1.0))
+        faults.append((at, kind, ch, val))
+    faults.sort()
+    acts = []
+    t = 0.0
+    secs = r.uniform(40.0, 90.0)
+    focus = r.choice([f[2] for f in faults])
+    while t < secs:
+        a = r.random()
+        ch = focus if r.random() < 0.7 else r.randint(1, 8)
+        if a < 0.35:
+            st = r.choice([2.0, 3.0, 4.0, 5.0, 6.0, 8.0])
+            acts.append((t, "stairs", ch, st, r.uniform(0.8, 3.0)))
+            t += 40.0 / st * 2.0
+        elif a < 0.5:
+            acts.append((t, "set", ch, r.uniform(-20.0, 33.0), 0))
+            t += r.uniform(1.0, 6.0)
+        elif a < 0.6:
+            acts.append((t, "vent", 0, 0, 0))
+            t += r.uniform(1.5, 4.0)
+        elif a < 0.68:
+            acts.append((t, "clear", 0, 0, 0))
+            t += 0.2
+        elif a < 0.8:
+            acts.append((t, "stand", 0, r.uniform(121.0, 142.9), r.choice([1.0, 2.0, 4.0])))
+            t += r.uniform(4.0, 12.0)
+        elif a < 0.88:
+            acts.append((t, "walk", 0, 0, 0))
+            t += r.uniform(6.6, 14.0)
+        else:
+            acts.append((t, "hold", 0, 0, 0))
+            t += r.uniform(2.0, 20.0)
+    return prof, seed, faults, acts, secs
+
+
+def _apply_fault(b, kind, ch, val):
+    if kind == "gain":
+        b.distort("gain", ch, val)
+    elif kind == "offset":
+        b.distort("offset", ch, val)
+    elif kind == "lag":
+        F.lagging_reading(b, ch, val)
+    elif kind == "drift":
+        A9.gain_drift(b, ch, val[0], val[1])
+    else:
+        b.distort("gain", ch, val[0])
+        b.distort("offset", ch, val[1])
+
+
+def prun(s, verbose=0):
+    prof, seed, faults, acts, secs = pdraw(s)
+    PROFILE[0] = prof
+    b = Bench(seed)
+    PROFILE[0] = None
+    fq = list(faults)
+    log = []
+    now = [0.0]
+
+    def run_to(t):
+        while fq and fq[0][0] <= t:
+            at, kind, ch, val = fq.pop(0)
+            if at > now[0]:
+                b.run(at - now[0])
+                now[0] = at
+            _apply_fault(b, kind, ch, val)
+            log.append("%.1fs %s ch%d %s" % (at, kind, ch, val))
+        if t > now[0]:
+            b.run(t - now[0])
+            now[0] = t
+    stand_h = [132.0]
+    for (t, what, ch, x, y) in acts:
+        run_to(t)
+        if what == "stairs":
+            lo = r0 = max(-20.0, b.core.safety.last_pa[ch - 1] / 1000.0)
+            k = 0.0 if lo < 0 else lo
+            log.append("%.1fs stairs ch%d %g kPa every %.1fs" % (t, ch, x, y))
+            while k < 33.0 - 1e-9:
+                k = min(33.0, k + x)
+                b.channel(ch, k)
+                run_to(now[0] + y)
+        elif what == "set":
+            cur = b.core.safety.last_pa[ch - 1] / 1000.0
+            b.channel(ch, x, mode=PRESSURIZE if x > cur else DEPRESSURIZE)
+            log.append("%.1fs set ch%d %.1f" % (t, ch, x))
+        elif what == "vent":
+            b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+            log.append("%.1fs vent" % t)
+        elif what == "clear":
+            for c in range(1, 9):
+                b.clear(c)
+            log.append("%.1fs clear all" % t)
+        elif what == "stand":
+            h = stand_h[0]
+            log.append("%.1fs stand to %.1f in %g mm steps" % (t, x, y))
+            while abs(h - x) > 1e-6:
+                h = min(x, h + y) if x > h else max(x, h - y)
+                b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=h)
+                run_to(now[0] + 1.5)
+            stand_h[0] = h
+        elif what == "walk":
+            b.walk()
+            log.append("%.1fs walk" % t)
+    run_to(max(now[0], secs) + 3.0)
+    pk = max(b.peak_kpa)
+    return b, pk, prof, seed, log
+
+
+def psearch(n=100, first=0):
+    over = []
+    worst = (0, None)
+    t0 = time.time()
+    for s in range(int(first), int(first) + int(n)):
+        try:
+            b, pk, prof, seed, log = prun(s)
+        except Exception as e:
+            print("  seed %d ERROR %r" % (s, e))
+            continue
+        ch = b.peak_kpa.index(pk) + 1
+        if pk > worst[0]:
+            worst = (pk, s)
+        if pk > CLAIM:
+            over.append((pk, s))
+            print("  BREAK seed %d: %.1f kPa true ch%d (%s, seed %d) faults %s :: %s" % (
+                s, pk, ch, prof or "default", seed, faults_of(b), "; ".join(log)[:400]))
+            sys.stdout.flush()
+    print("psearch %d..%d: %d of %d over %.0f kPa, worst %.1f (seed %s), %.0f s" % (
+        first, first + n - 1, len(over), n, CLAIM, worst[0], worst[1], time.time() - t0))
+
+
+def pone(s):
+    b, pk, prof, seed, log = prun(s)
+    for l in log:
+        print("   ", l)
+    rep("pone %d (%s, seed %d)" % (s, prof or "default", seed), b)
+
+
 def main(argv):
     if not argv:
         print(__doc__)
