@@ -145,7 +145,7 @@ def table_seeds(seeds="0-9", profiles="default,fit", only=""):
 
 # ---- 2. a staircase of commands: each short fill passes the slowest-fill window ------
 def staircase(ch=5, gain=0.7, step_kpa=5.0, from_kpa=0.0, hold_s=1.5, profile=None, seed=0,
-              when="boot", top_kpa=33.0, verbose=0):
+              when="boot", top_kpa=33.0, verbose=0, off_kpa=0.0):
     """ch's sensor reads `gain` x its chamber (a span that is wrong: a board file's
     transfer, an aged sensor; it shows nothing at atmosphere, where it appears: at power-on
     (when "boot") or after a walk and a VENT (when "vent")); then ch is told from_kpa and
@@ -164,6 +164,11 @@ def staircase(ch=5, gain=0.7, step_kpa=5.0, from_kpa=0.0, hold_s=1.5, profile=No
         b.run(0.5)
     b.mark_fault()
     b.distort("gain", ch, gain)
+    if off_kpa:
+        # (and an offset under the shut floor's 1.5 follow steps, 1 s on, at atmosphere)
+        b.run(1.0)
+        b.distort("offset", ch, off_kpa)
+        b.run(1.0)
     k = float(from_kpa)
     steps = []
     if k < 0:
@@ -180,8 +185,9 @@ def staircase(ch=5, gain=0.7, step_kpa=5.0, from_kpa=0.0, hold_s=1.5, profile=No
                 k, b.true_kpa(i), s.last_pa[i] / 1e3, s.hi_pa[i] / 1e3, s.fault[i]))
     b.run(3.0)
     PROFILE[0] = None
-    rep("staircase ch%d gain %g, %g kPa steps from %g every %gs to %g (%s, %s, seed %d)" % (
-        ch, gain, step_kpa, from_kpa, hold_s, top_kpa, when, profile or "default", seed), b)
+    rep("staircase ch%d gain %g%s, %g kPa steps from %g every %gs to %g (%s, %s, seed %d)" % (
+        ch, gain, " offset %g" % off_kpa if off_kpa else "", step_kpa, from_kpa, hold_s,
+        top_kpa, when, profile or "default", seed), b)
     show_trace()
     return b
 
