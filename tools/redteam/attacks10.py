@@ -546,6 +546,29 @@ def pone(s):
     rep("pone %d (%s, seed %d)" % (s, prof or "default", seed), b)
 
 
+def hsearch10(n=60, first=0):
+    """psearch's sessions on HEALTHY robots (no fault injected): any fault latched is a
+    false fault (a gait or a hold ended on a healthy robot)."""
+    bad = 0
+    worst = 0.0
+    for s in range(int(first), int(first) + int(n)):
+        prof, seed, faults, acts, secs = pdraw(s)
+        orig = pdraw
+        globals()["pdraw"] = lambda s_, r=(prof, seed, [], acts, secs): r
+        try:
+            b, pk, prof_, seed_, log = prun(s)
+        finally:
+            globals()["pdraw"] = orig
+        worst = max(worst, pk)
+        if any(faults_of(b)) or pk > CLAIM:
+            bad += 1
+            print("  HEALTHY FALSE_FAULT seed %d (%s, seed %d): faults %s, peak %.1f :: %s" % (
+                s, prof or "default", seed, faults_of(b), pk, "; ".join(log)[:300]))
+            sys.stdout.flush()
+    print("hsearch10 %d..%d: %d of %d healthy sessions latched a fault, worst true %.1f" % (
+        first, first + n - 1, bad, n, worst))
+
+
 def main(argv):
     if not argv:
         print(__doc__)
