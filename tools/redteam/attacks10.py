@@ -569,6 +569,49 @@ def hsearch10(n=60, first=0):
         first, first + n - 1, bad, n, worst))
 
 
+def pico_stand_steps(chans="1", gain=0.8, dh_mm=2.0, from_mm=120.0, to_mm=142.9, hold_s=1.5):
+    """stand_steps on the emulated Pico (compiled firmware, shipped board): `chans`'
+    sensors read gain x their chambers from power-on; STAND from_mm, then dh_mm higher
+    every hold_s to to_mm (teleop's `+` key). Slow (minutes)."""
+    import attacks8 as A8
+    from sorx.sim2d.pico import board as board_mod
+    real = board_mod.sensor_counts
+    idx = [int(c) - 1 for c in str(chans)]
+
+    def gained(cfg, pressures_kpa):
+        ps = list(pressures_kpa)
+        for i in idx:
+            ps[i] = ps[i] * gain
+        return real(cfg, ps)
+    board_mod.sensor_counts = gained
+    pk = A8.Pico()
+    t0 = time.time()
+    try:
+        boot_s = pk.boot()
+        pl = pk.plant
+        h = float(from_mm)
+        pk.send(P.SET_GAIT, gait=gaits.STAND, height_mm=h)
+        pk.step(300)
+        while h < to_mm - 1e-9:
+            h = min(float(to_mm), h + dh_mm)
+            pk.send(P.SET_GAIT, gait=gaits.STAND, height_mm=h)
+            pk.step(int(round(hold_s * 100)))
+            tel = pk.telemetry()
+            last = tel[-1] if tel else {}
+            print("  PICO stand %5.1f mm  true %s  peak %5.1f  faults %s  (%.0f s real)" % (
+                h, " ".join("%.1f" % pl.pressure_kpa[i] for i in idx), max(pk.peak),
+                last.get("faults"), time.time() - t0))
+            sys.stdout.flush()
+            pk.frames = pk.frames[-5:]
+        pk.step(300)
+        A8._pico_report("stand_steps ch%s gain %g, STAND %g..%g mm in %g mm steps" % (
+            chans, gain, from_mm, to_mm, dh_mm), pk, "boot %.1fs, %.0f s real" % (
+                boot_s, time.time() - t0))
+    finally:
+        board_mod.sensor_counts = real
+        pk.close()
+
+
 def main(argv):
     if not argv:
         print(__doc__)
