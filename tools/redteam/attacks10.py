@@ -612,6 +612,86 @@ def pico_stand_steps(chans="1", gain=0.8, dh_mm=2.0, from_mm=120.0, to_mm=142.9,
         pk.close()
 
 
+def blink_stairs(n_seeds=2):
+    """A sensor that freezes on_s of every every_s (and frees itself), told up a staircase;
+    on a fault the person VENTs, clears and goes on (up to 40 commands)."""
+    res = []
+    for ch in (5, 1, 7):
+        for on, every in ((1.0, 1.5), (2.0, 2.5), (0.5, 1.0), (3.0, 4.0)):
+            for st in (3, 5, 8):
+                for seed in range(int(n_seeds)):
+                    b = Bench(seed)
+                    A9.blinks(b, ch, on, every)
+                    k = 0.0
+                    n = 0
+                    while k < 33 and n < 40:
+                        n += 1
+                        if faults_of(b)[ch - 1]:
+                            b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+                            b.run(2.0)
+                            b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+                            b.run(0.1)
+                            b.clear(ch)
+                            b.run(0.1)
+                        k = min(33.0, k + st)
+                        b.channel(ch, k)
+                        b.run(1.5)
+                    b.run(3)
+                    res.append((b.peak_kpa[ch - 1], ch, on, every, st, seed, faults_of(b)[ch - 1]))
+    res.sort(reverse=True)
+    for r in res[:5]:
+        print("  %.1f ch%d blink %g/%g steps %g seed %d fault %d" % r)
+    print("blink_stairs: %d of %d over %.0f, worst %.1f" % (
+        sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0]))
+
+
+def sat_noise():
+    """A sensor that saturates at 20-34 kPa, or noisy (sigma 1-3 kPa added), told 33 at
+    once or up a 5 kPa staircase."""
+    res = []
+    for ch in (1, 5, 7):
+        for S in (20, 25, 30, 34):
+            for how in ("one", "stairs"):
+                b = Bench(0)
+
+                def sat(out, i=ch - 1, S=S):
+                    if out[i] != INVALID_PA and out[i] > S * 1000:
+                        out[i] = S * 1000
+                wrap_read(b, sat)
+                _sat_run(b, ch, how)
+                res.append((b.peak_kpa[ch - 1], "saturates at %d" % S, ch, how, faults_of(b)[ch - 1]))
+    for ch in (1, 5):
+        for sig in (1.0, 2.0, 3.0):
+            for how in ("one", "stairs"):
+                b = Bench(0)
+                rr = random.Random(5)
+
+                def noisy(out, i=ch - 1, sig=sig):
+                    if out[i] != INVALID_PA:
+                        out[i] += int(rr.gauss(0, sig * 1000))
+                wrap_read(b, noisy)
+                _sat_run(b, ch, how)
+                res.append((b.peak_kpa[ch - 1], "noise %g" % sig, ch, how, faults_of(b)[ch - 1]))
+    res.sort(reverse=True)
+    for r in res[:5]:
+        print("  %.1f %s ch%d %s fault %d" % r)
+    print("sat_noise: %d of %d over %.0f, worst %.1f" % (
+        sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0]))
+
+
+def _sat_run(b, ch, how):
+    if how == "one":
+        b.channel(ch, 33)
+        b.run(5)
+    else:
+        k = 0.0
+        while k < 33:
+            k = min(33.0, k + 5)
+            b.channel(ch, k)
+            b.run(1.5)
+        b.run(3)
+
+
 def main(argv):
     if not argv:
         print(__doc__)
