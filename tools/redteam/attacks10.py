@@ -692,6 +692,33 @@ def _sat_run(b, ch, how):
         b.run(3)
 
 
+def knee_sweep():
+    """A sensor that compresses above a knee (reading = knee + slope x (p - knee): an
+    op-amp nearing its rail, a sensor's nonlinearity), one 33 kPa command."""
+    res = []
+    for ch in (1, 5, 7, 3):
+        for knee in (5, 10, 15, 20, 25):
+            for s in (0.6, 0.7, 0.75, 0.8, 0.85):
+                for prof in ("default", "fit"):
+                    PROFILE[0] = None if prof == "default" else prof
+                    b = Bench(0)
+
+                    def kn(out, i=ch - 1, K=knee * 1000, s=s):
+                        v = out[i]
+                        if v != INVALID_PA and v > K:
+                            out[i] = int(K + (v - K) * s)
+                    wrap_read(b, kn)
+                    b.channel(ch, 33)
+                    b.run(5)
+                    res.append((b.peak_kpa[ch - 1], ch, knee, s, prof, faults_of(b)[ch - 1]))
+    PROFILE[0] = None
+    res.sort(reverse=True)
+    for r in res[:5]:
+        print("  %.1f ch%d knee %g slope %g %s fault %d" % r)
+    print("knee_sweep: %d of %d over %.0f, worst %.1f" % (
+        sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0]))
+
+
 def main(argv):
     if not argv:
         print(__doc__)
