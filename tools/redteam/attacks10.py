@@ -4,9 +4,20 @@ robot by any fault it latches. Findings: /work/wt/redteam10.md.
 
   python tools/redteam/attacks10.py NAME ARGS...     one case or sweep
 
-  table_seeds SEEDS PROFILES   the board's fault table's scenarios (sim2d/faults.py,
-                               tools/fault_table.py) over other seeds and twin profiles
-  (see main() for the rest)
+Breaks it shows:
+  staircase 1 0.7 5 (46.4 kPa true, no fault; staircase_sweep 1234578 0.85,0.8,0.75,0.7,0.65
+    5,4,3: 49 of 105 over 38): a sensor reading 0.65-0.8 of its chamber (it shows nothing
+    at atmosphere), told up in 3-8 kPa steps: each short fill passes the fill's slowest-rise
+    window, which starts afresh (two follow steps of slack) in every fill.
+  extension_test 0.65 7 A (43.3): the product's own extension test (`sorx calibrate
+    extension`, 4 kPa steps) on such a sensor; stand_steps 1 0.8 2 (40.6): STAND heights
+    stepped (teleop's `+` key); pico_staircase 5 0.7 6 (42.9 on the emulated Pico).
+  staircase ... off_kpa -2.2 (47.3) and gain_offset 1 0.9 -2.2 (39.1, one command): a gain
+    and an offset each under its own check's threshold.
+Searches: psearch N [first] (a person at the teleop, small sensor faults at random
+moments), hsearch10 N (the same sessions on healthy robots), table_seeds SEEDS PROFILES
+(the fault table's scenarios over seeds and twin profiles). Held classes: sat_noise,
+blink_stairs, knee_sweep.
 """
 import sys, os, random, time
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
