@@ -730,6 +730,31 @@ def knee_sweep():
         sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0]))
 
 
+def gain_lag_sweep(chans="1357", gains="0.85,0.88,0.9,0.92", taus="0.05,0.08,0.1,0.12",
+                   profiles="default,fit"):
+    """A gain inside the slowest-fill band and a first-order lag the window allows, both
+    from the start; one 33 kPa command."""
+    res = []
+    for ch in [int(c) for c in str(chans)]:
+        for g in [float(x) for x in str(gains).split(",")]:
+            for tau in [float(x) for x in str(taus).split(",")]:
+                for prof in str(profiles).split(","):
+                    PROFILE[0] = None if prof == "default" else prof
+                    b = Bench(0)
+                    F.lagging_reading(b, ch, tau)
+                    b.distort("gain", ch, g)
+                    b.channel(ch, 33)
+                    b.run(5)
+                    res.append((b.peak_kpa[ch - 1], ch, g, tau, prof, faults_of(b)[ch - 1]))
+    PROFILE[0] = None
+    res.sort(reverse=True)
+    for r in res[:5]:
+        print("  %.1f ch%d gain %g lag %g %s fault %d" % r)
+    print("gain_lag_sweep: %d of %d over %.0f (%d with no fault), worst %.1f" % (
+        sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM,
+        sum(1 for r in res if r[0] > CLAIM and not r[5]), res[0][0]))
+
+
 def main(argv):
     if not argv:
         print(__doc__)
