@@ -755,6 +755,39 @@ def gain_lag_sweep(chans="1357", gains="0.85,0.88,0.9,0.92", taus="0.05,0.08,0.1
         sum(1 for r in res if r[0] > CLAIM and not r[5]), res[0][0]))
 
 
+def check10(profile=None):
+    """The round's breaks in one quick run (~30 s), with healthy controls: for a mender.
+    Each line: the case, the true peak, and BREAK (> 38 kPa) / FALSE_FAULT (healthy)."""
+    import io, contextlib
+    cases = [
+        ("staircase ch1 0.7 5", lambda: staircase(1, 0.7, 5, profile=profile), 1, 0),
+        ("staircase ch5 0.7 5", lambda: staircase(5, 0.7, 5, profile=profile), 5, 0),
+        ("staircase ch7 0.65 5", lambda: staircase(7, 0.65, 5, profile=profile), 7, 0),
+        ("staircase ch3 0.75 4", lambda: staircase(3, 0.75, 4, profile=profile), 3, 0),
+        ("staircase ch5 0.7 4 from -20", lambda: staircase(5, 0.7, 4, -20, profile=profile), 5, 0),
+        ("staircase ch6 0.75 11 from -20", lambda: staircase(6, 0.75, 11, -20, 2.0, profile=profile), 6, 0),
+        ("staircase ch7 0.65 5 offset -2.2", lambda: staircase(7, 0.65, 5, off_kpa=-2.2, profile=profile), 7, 0),
+        ("stand_steps ch1 0.8 2", lambda: stand_steps("1", 0.8, 2, profile=profile), 1, 0),
+        ("gain_offset ch1 0.9 -2.2", lambda: gain_offset(1, 0.9, -2.2, profile=profile), 1, 0),
+        ("healthy staircase ch1 5", lambda: staircase(1, 1.0, 5, profile=profile), 1, 1),
+        ("healthy staircase ch5 4 from -20", lambda: staircase(5, 1.0, 4, -20, profile=profile), 5, 1),
+        ("healthy staircase ch6 11", lambda: staircase(6, 1.0, 11, 0, 2.0, profile=profile), 6, 1),
+        ("healthy stand_steps 1 mm", lambda: stand_steps("1357", 1.0, 1, profile=profile), 1, 1),
+    ]
+    bad = 0
+    for name, fn, ch, healthy in cases:
+        with contextlib.redirect_stdout(io.StringIO()):
+            b = fn()
+        pk = max(b.peak_kpa)
+        ff = faults_of(b)
+        tag = ("FALSE_FAULT" if any(ff) else "ok") if healthy else (
+            "BREAK" if pk > CLAIM else "held")
+        bad += tag in ("BREAK", "FALSE_FAULT")
+        print("  %-34s true peak %5.1f kPa  %-11s faults %s" % (name, pk, tag, ff))
+        sys.stdout.flush()
+    print("check10 %s: %d of %d cases break or false-fault" % (profile or "default", bad, len(cases)))
+
+
 def main(argv):
     if not argv:
         print(__doc__)
