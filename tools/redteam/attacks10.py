@@ -788,6 +788,43 @@ def check10(profile=None):
     print("check10 %s: %d of %d cases break or false-fault" % (profile or "default", bad, len(cases)))
 
 
+def prior_stairs(n=4, first=0, gain=0.75, chans="157", step_kpa=5.0):
+    """Prior robots (attacks9.prior_robot: every pneumatic/sensor parameter over the
+    twin's priors, volumes +-15 %) on their OWN tables measured by `sorx calibrate
+    rates`; a healthy staircase (gain 1) and one with `gain` on each of `chans`."""
+    res = []
+    for s in range(int(first), int(first) + int(n)):
+        params, vol, cal = A9.prior_robot(s)
+        if isinstance(cal, str):
+            print("  robot %d: not measured (%s)" % (s, cal[:80]))
+            continue
+        for ch in [int(c) for c in str(chans)]:
+            for g in (1.0, gain):
+                b = _Bench(seed=s % 5, params=params, cal=cal)
+                b.plant.volume[:] = vol
+                b.plant._route()
+                b.distort("gain", ch, g)
+                k = 0.0
+                while k < 33.0 - 1e-9:
+                    k = min(33.0, k + step_kpa)
+                    b.channel(ch, k)
+                    b.run(1.5)
+                b.run(3.0)
+                pk = b.peak_kpa[ch - 1]
+                res.append((pk, s, ch, g, faults_of(b)[ch - 1]))
+                print("  robot %d ch%d gain %g: %.1f kPa true, fault %d%s" % (
+                    s, ch, g, pk, faults_of(b)[ch - 1],
+                    "  HEALTHY FALSE_FAULT" if g == 1.0 and any(faults_of(b)) else ""))
+                sys.stdout.flush()
+    bad = [r for r in res if r[3] != 1.0]
+    print("prior_stairs: %d of %d faulty cases over %.0f (%d no fault), worst %.1f; healthy "
+          "faulted %d of %d" % (sum(1 for r in bad if r[0] > CLAIM), len(bad), CLAIM,
+                                sum(1 for r in bad if r[0] > CLAIM and not r[4]),
+                                max(bad)[0] if bad else 0,
+                                sum(1 for r in res if r[3] == 1.0 and r[4]),
+                                sum(1 for r in res if r[3] == 1.0)))
+
+
 def main(argv):
     if not argv:
         print(__doc__)
