@@ -825,6 +825,36 @@ def prior_stairs(n=4, first=0, gain=0.75, chans="157", step_kpa=5.0):
                                 sum(1 for r in res if r[3] == 1.0)))
 
 
+def stuck_stairs():
+    """A fill valve stuck open on a closed neighbour of the same pump (held at 0/20/30
+    kPa first, its reading lagging 0-0.3 s), while the other channel (healthy) is told up
+    in 3/5 kPa steps: the neighbour's true peak."""
+    res = []
+    for ch, other in ((5, 6), (5, 7), (7, 8), (1, 3), (3, 1), (6, 5)):
+        for hold in (0, 20, 30):
+            for lag in (0.0, 0.1, 0.2, 0.3):
+                for st in (3, 5):
+                    b = Bench(0)
+                    if hold:
+                        b.channel(other, hold)
+                        b.run(3)
+                    b.plant.stick_valve(b.plant.valve_in[other - 1], 1)
+                    if lag:
+                        F.lagging_reading(b, other, lag)
+                    k = 0.0
+                    while k < 33:
+                        k = min(33.0, k + st)
+                        b.channel(ch, k)
+                        b.run(1.5)
+                    b.run(3)
+                    res.append((b.peak_kpa[other - 1], other, ch, hold, lag, st, faults_of(b)))
+    res.sort(reverse=True)
+    for r in res[:5]:
+        print("  %.1f stuck ch%d, stairs on ch%d, held at %g, lag %g, steps %g, faults %s" % r)
+    print("stuck_stairs: %d of %d over %.0f, worst %.1f" % (
+        sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0]))
+
+
 def main(argv):
     if not argv:
         print(__doc__)
