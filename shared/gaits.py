@@ -78,25 +78,45 @@ def _template(gait):
                 mode, source = PRESSURIZE, 1
             src[k] = source
             modes[k] = mode
-    return src, modes
+    # (the entries a stance setpoint fills: a table's fill writes only these, over a
+    # copy of the gait's rest and bend entries, see base_table)
+    stance_at = bytes(k for k in range(_TABLE) if src[k] >= 2)
+    return src, modes, stance_at
 
 
 _TEMPLATES = {g: _template(g) for g in TABLE_GAITS}
 
 
-def fill_table(gait, values_pa, modes, desired_pa):
-    """Fill `modes` and `desired_pa` from the gait's template and `values_pa` (an int
-    array: rest, bend, then the four stance setpoints, Pa). Integers only."""
-    src, tmodes = _TEMPLATES[gait]
-    rest = values_pa[0]
+def base_table(gait, values_pa):
+    """The gait's table of desired pressures with its rest and bend entries filled from
+    `values_pa` (rest, bend, Pa) and its stance entries 0: what fill_table copies
+    before the stance setpoints (made once per calibration: the table's fill on a
+    board's tick then writes only the stance entries)."""
+    src = _TEMPLATES[gait][0]
+    base = int_array(_TABLE)
     for k in range(_TABLE):
         s = src[k]
-        v = values_pa[s]
-        m = tmodes[k]
-        if m == PRESSURIZE and s >= 2 and v <= rest:
-            m = DEPRESSURIZE
-        modes[k] = m
+        base[k] = values_pa[s] if s < 2 else 0
+    return base
+
+
+def fill_table(gait, values_pa, modes, desired_pa, base=None):
+    """Fill `modes` and `desired_pa` from the gait's template and `values_pa` (an int
+    array: rest, bend, then the four stance setpoints, Pa); `base`, if given, is
+    base_table(gait, values_pa). Integers only."""
+    src, tmodes, stance_at = _TEMPLATES[gait]
+    if base is None:
+        for k in range(_TABLE):
+            desired_pa[k] = values_pa[src[k]]
+    else:
+        desired_pa[:] = base                  # (the rest and bend entries: one copy)
+    modes[:] = tmodes
+    rest = values_pa[0]
+    for k in stance_at:
+        v = values_pa[src[k]]
         desired_pa[k] = v
+        if tmodes[k] == PRESSURIZE and v <= rest:
+            modes[k] = DEPRESSURIZE
 
 
 def _stance_pa(cal, height_mm, roll_rad, tripod, values_pa):
@@ -143,6 +163,7 @@ class GaitScheduler:
         self._values = int_array(6)          # rest, bend, the four stance setpoints (Pa)
         self._values[0] = int(round(cal.rest_kpa * 1000))
         self._values[1] = int(round(cal.bend_kpa * 1000))
+        self._base = {g: base_table(g, self._values) for g in TABLE_GAITS}
         self.half_start_us = 0
         self.half = 0
         self.segment = -1
@@ -191,7 +212,7 @@ class GaitScheduler:
             return 0
         self.solving = 5
         gait = self._req_gait
-        fill_table(gait, values, self.next_modes, self.next_desired_pa)
+        fill_table(gait, values, self.next_modes, self.next_desired_pa, self._base[gait])
         self.next_gait = gait
         self.next_height_dmm = int(h * 10 + 0.5)
         self.next_roll_mrad = int(r * 1000 + (0.5 if r >= 0 else -0.5))

@@ -97,6 +97,32 @@ def test_new_gait_waits_for_the_half_phase_boundary(rig):
     assert core.ctrl.desired_pa[0] > 19999   # 140 mm needs more than 132 mm
 
 
+@pytest.mark.parametrize("gait", gaits.TABLE_GAITS)
+def test_a_gait_table_filled_over_its_base_is_its_template_entry_by_entry(gait):
+    """A table's fill (a board's set-gait, in the tick of its last inverse) copies the
+    gait's rest and bend entries from its base and writes only the stance entries: the
+    same table as the template read entry by entry (a stance setpoint's PRESSURIZE at
+    or below rest is a DEPRESSURIZE)."""
+    import random
+    rnd = random.Random(gait)
+    src, tmodes, _ = gaits._TEMPLATES[gait]
+    for t in range(20):
+        values = [rnd.randint(-20000, 36000) for _ in range(6)]
+        if t % 4 == 0:
+            values[2 + t % 3] = values[0]                    # a setpoint at rest
+        want_m = bytearray(32)
+        want_d = [0] * 32
+        for k in range(32):
+            m = tmodes[k]
+            if m == PRESSURIZE and src[k] >= 2 and values[src[k]] <= values[0]:
+                m = DEPRESSURIZE
+            want_m[k], want_d[k] = m, values[src[k]]
+        for base in (None, gaits.base_table(gait, values)):
+            modes, desired = bytearray(b"\x07" * 32), [-1] * 32    # (stale: overwritten)
+            gaits.fill_table(gait, values, modes, desired, base)
+            assert modes == want_m and list(desired) == want_d
+
+
 def test_stand_holds_both_tripods(rig):
     core, hal, clock = rig
     core.set_gait(gaits.STAND, 125.0)
