@@ -255,8 +255,8 @@ class Firmware:
 
     # ---- input -------------------------------------------------------------------
     def _frame(self):
-        """A frame just decoded: STOP, VENT, HELLO and HEARTBEAT act now; any other
-        command joins the queue (the oldest dropped when it is full)."""
+        """A frame just decoded that acts now: STOP, VENT, HELLO, HEARTBEAT, an echo
+        (poll_input queues every other command itself: _queue)."""
         d = self.decoder
         t = d.msg_type
         if t & 0x80:
@@ -294,6 +294,11 @@ class Firmware:
             else:
                 self.foreign = (self.foreign + 1) & _WRAP
             return
+        self._queue()                          # (a type poll_input did not queue)
+
+    def _queue(self):
+        """The frame just decoded joins the command queue (the oldest dropped when it
+        is full)."""
         q = self._q
         if self._q_n == CMD_QUEUE:
             self.cmd_dropped = (self.cmd_dropped + 1) & _WRAP
@@ -301,7 +306,7 @@ class Firmware:
             self._q_n -= 1
         k = ((self._q_head + self._q_n) % CMD_QUEUE) * _SLOT
         q[k:k + _SLOT] = self._rx_slot        # (one copy, no allocation)
-        n = d.n_payload
+        n = self.decoder.n_payload
         if n < _SLOT_PAYLOAD:
             for i in range(n, _SLOT_PAYLOAD):
                 q[k + 5 + i] = 0              # (past a short payload: its CRC)
@@ -422,6 +427,27 @@ class Firmware:
             while i < n:
                 i = dec.feed_from(rx, i, n)
                 if dec.result == FRAME:
+                    t = dec.msg_type
+                    if t == SET_CHANNEL or t == CLEAR_FAULT or (
+                            t == SET_GAIT and dec.payload[0] != VENT):
+                        # a command that waits its turn: queued (_queue, inlined: a
+                        # flood's frames are most of its tick)
+                        q = self._q
+                        m = self._q_n
+                        if m == CMD_QUEUE:
+                            self.cmd_dropped = (self.cmd_dropped + 1) & _WRAP
+                            self._q_head = (self._q_head + 1) % CMD_QUEUE
+                            m -= 1
+                        k = ((self._q_head + m) % CMD_QUEUE) * _SLOT
+                        self._unlock()
+                        q[k:k + _SLOT] = self._rx_slot    # (one copy)
+                        self._lock()
+                        j = dec.n_payload
+                        while j < _SLOT_PAYLOAD:
+                            q[k + 5 + j] = 0              # (past a short payload: its CRC)
+                            j += 1
+                        self._q_n = m + 1
+                        continue
                     # (_guarded(0), inlined: a call a frame)
                     self._unlock()            # a command may allocate
                     try:
