@@ -136,7 +136,6 @@ class Firmware:
         self._q = bytearray(CMD_QUEUE * _SLOT)
         self._q_head = 0
         self._q_n = 0
-        self._p = bytearray(_SLOT_PAYLOAD)            # the running command's payload
         # views made once, so that a command is queued and taken with a slice copy each
         self._rx_slot = memoryview(self.decoder.body)[1:1 + _SLOT]
         qv = memoryview(self._q)
@@ -349,14 +348,16 @@ class Firmware:
     def _run_queued(self):
         """The oldest queued command, checked against the session that owns the board."""
         q = self._q
-        k = self._q_head * _SLOT
-        self._q_head = (self._q_head + 1) % CMD_QUEUE
+        h = self._q_head
+        k = h * _SLOT
+        self._q_head = (h + 1) % CMD_QUEUE
         self._q_n -= 1
         t = q[k + 2]
         self._cur_type = t
         self._cur_seq = q[k] | (q[k + 1] << 8)
-        p = self._p
-        p[0:_SLOT_PAYLOAD] = self._slot_payload[k // _SLOT]
+        # its payload where it waited (a view made once: nothing queues while a
+        # command runs, so the slot holds it until the next tick's input)
+        p = self._slot_payload[h]
         if self.stopped:
             self._reply(STOPPING)
             return
