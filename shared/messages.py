@@ -5,46 +5,49 @@ uses them); `encode` and `parse` are the desktop's dict-based convenience over t
 same layout (they allocate).
 """
 from . import protocol as P
-from .protocol import get_i16, get_i24, get_u16, get_u30, put_i16, put_i24, put_u16
+from ._compat import const
+from .protocol import (N_CH, TELEMETRY_LEN, get_i16, get_i24, get_u16, get_u30, put_i16,
+                       put_i24, put_u16)
 
-# telemetry layout (byte offsets in the payload)
-T_TICKS = 0
-T_STATE = 4
-T_GAIT = 5
-T_FLAGS = 6
-T_SEGMENT = 7
-T_PRESSURE = 8           # 8 x i24
-T_VALVES = 32
-T_PUMPS = 34
-T_MODES = 35
-T_FAULTS = 37
-T_TICK_US = 39
-T_TICK_MAX_US = 41
-T_OVERRUNS = 43
-T_RX_FRAMES = 45
-T_DROPPED = 47
-T_BAD_CRC = 49
-T_NACKS = 51
-T_LINK_LOSSES = 53
-T_CYCLES = 55
-T_LOOP_FAULT = 57        # where the loop raised (firmware.LOOP_FAULT_NAMES), 0: none
-T_LOOP_ERRORS = 58
-T_ECHOES = 60
-T_HEAP_FREE = 62         # the board's free heap, 16-byte blocks (0xFFFF: not known)
-T_DESIRED = 64           # 8 x i24: each channel's setpoint, Pa
-T_HEIGHT = 88            # u16: the gait's body height, 0.1 mm (0: no gait)
-T_ROLL = 90              # i16: the gait's roll, mrad
-T_SESSION = 92           # u16: the session that owns the board (0: none)
-T_TX_DROPPED = 94        # u16: frames the board did not send (the host was not taking them)
-T_CMD_DROPPED = 96       # u16: commands dropped unrun (queue full, or a STOP/VENT after them)
-T_FOREIGN = 98           # u16: host frames of another session (refused, or ignored)
-T_RX_MAX = 100           # u16: most host bytes read in one tick
-NO_READING = -0x800000   # a pressure field's value when the sensor gave no valid reading
-FLAG_LINK_LOST = 1
-FLAG_FAULT = 2
-FLAG_LOOP_FAULT = 4
-FLAG_STOPPING = 8
-FLAG_MEASURE = 16          # the session runs in measure mode (sorx.core.Core.measure)
+# telemetry layout (byte offsets in the payload; const: the board's compiler inlines them
+# in the slices' field writes, where a global's lookup a field costs)
+T_TICKS = const(0)
+T_STATE = const(4)
+T_GAIT = const(5)
+T_FLAGS = const(6)
+T_SEGMENT = const(7)
+T_PRESSURE = const(8)           # 8 x i24
+T_VALVES = const(32)
+T_PUMPS = const(34)
+T_MODES = const(35)
+T_FAULTS = const(37)
+T_TICK_US = const(39)
+T_TICK_MAX_US = const(41)
+T_OVERRUNS = const(43)
+T_RX_FRAMES = const(45)
+T_DROPPED = const(47)
+T_BAD_CRC = const(49)
+T_NACKS = const(51)
+T_LINK_LOSSES = const(53)
+T_CYCLES = const(55)
+T_LOOP_FAULT = const(57)        # where the loop raised (firmware.LOOP_FAULT_NAMES), 0: none
+T_LOOP_ERRORS = const(58)
+T_ECHOES = const(60)
+T_HEAP_FREE = const(62)         # the board's free heap, 16-byte blocks (0xFFFF: not known)
+T_DESIRED = const(64)           # 8 x i24: each channel's setpoint, Pa
+T_HEIGHT = const(88)            # u16: the gait's body height, 0.1 mm (0: no gait)
+T_ROLL = const(90)              # i16: the gait's roll, mrad
+T_SESSION = const(92)           # u16: the session that owns the board (0: none)
+T_TX_DROPPED = const(94)        # u16: frames the board did not send (the host was not taking them)
+T_CMD_DROPPED = const(96)       # u16: commands dropped unrun (queue full, a STOP/VENT after them)
+T_FOREIGN = const(98)           # u16: host frames of another session (refused, or ignored)
+T_RX_MAX = const(100)           # u16: most host bytes read in one tick
+NO_READING = const(-0x800000)   # a pressure field's value when the sensor gave no valid reading
+FLAG_LINK_LOST = const(1)
+FLAG_FAULT = const(2)
+FLAG_LOOP_FAULT = const(4)
+FLAG_STOPPING = const(8)
+FLAG_MEASURE = const(16)          # the session runs in measure mode (sorx.core.Core.measure)
 
 
 def fill_telemetry(enc, core, fw):
@@ -70,12 +73,12 @@ def fill_telemetry_state(enc, core, fw):
     b[o + T_GAIT] = g.gait
     fault = core.safety.fault
     ctrl = core.ctrl
-    m = enc.bits2(ctrl.mode, P.N_CH)
-    f = enc.bits2(fault, P.N_CH)
-    any_fault = enc.bits(fault, P.N_CH)
+    m = enc.bits2(ctrl.mode, N_CH)
+    f = enc.bits2(fault, N_CH)
+    any_fault = enc.bits(fault, N_CH)
     # (INVALID_PA and anything else beyond 24 bits: NO_READING)
-    enc.put_i24s(b, o + T_PRESSURE, core.pressure_pa, P.N_CH, NO_READING)
-    enc.put_i24s(b, o + T_DESIRED, ctrl.desired_pa, P.N_CH, NO_READING)
+    enc.put_i24s(b, o + T_PRESSURE, core.pressure_pa, N_CH, NO_READING)
+    enc.put_i24s(b, o + T_DESIRED, ctrl.desired_pa, N_CH, NO_READING)
     b[o + T_FLAGS] = ((FLAG_LINK_LOST if core.timed_out else 0)
                       | (FLAG_FAULT if any_fault else 0)
                       | (FLAG_LOOP_FAULT if fw.loop_fault else 0)
@@ -110,7 +113,7 @@ def fill_telemetry_state(enc, core, fw):
     v = fw.session
     b[o + T_SESSION] = v & 0xFF
     b[o + T_SESSION + 1] = (v >> 8) & 0xFF
-    return P.TELEMETRY_LEN
+    return TELEMETRY_LEN
 
 
 def fill_telemetry_counters(enc, fw):
