@@ -11,7 +11,15 @@ On the emulated board nothing fills the chambers (the readings stay at atmospher
 so every channel's sensor fails its proving probe and is distrusted: each tick then
 runs the pressure safety's full check on all eight channels, its worst case.
 
-    python tools/bench_tick_parts.py [--ticks N]
+With --firmware: the firmware's worst ticks instead (tools/bench_pico.py's board,
+imports and streams: a SET_CHANNEL arriving every tick, then its fuzzed host stream),
+each in parts: the input (the decoder's feed_from, the frames that act at once, the
+queued command's run, the frames sent) and the core's tick (the read, check_readings,
+Algorithm 1, after_update, the write). Each part is timed by a wrapper around its call
+(the wrappers' own cost, about 0.1 ms a call, is in the figures: they show where a
+tick goes, not its length, which bench_pico.py gives).
+
+    python tools/bench_tick_parts.py [--ticks N] [--firmware] [--top K]
 """
 import argparse
 import os
@@ -115,10 +123,115 @@ print('BENCH-DONE')
 """
 
 
+# the firmware's worst ticks: bench_pico's script up to its figures, then its two
+# streams again with a wrapper timing each part's calls (WORST: the parts' names)
+WORST = ("feed", "act_now", "queued_run", "sent", "command_or_part", "core", "read",
+         "check_readings", "ctrl_update", "after_update", "write")
+FIRMWARE = r"""
+us = time.ticks_us
+dd = time.ticks_diff
+T = [0] * 11
+def wrap(obj, name, k, nargs):
+    f = getattr(obj, name)
+    def w0():
+        t = us(); r = f(); T[k] += dd(us(), t); return r
+    def w1(a):
+        t = us(); r = f(a); T[k] += dd(us(), t); return r
+    def w2(a, b):
+        t = us(); r = f(a, b); T[k] += dd(us(), t); return r
+    def w3(a, b, c=None):
+        t = us(); r = f(a, b, c); T[k] += dd(us(), t); return r
+    setattr(obj, name, (w0, w1, w2, w3)[nargs])
+def instrument(fw):
+    wrap(fw.decoder, 'feed_from', 0, 3)
+    wrap(fw, '_frame', 1, 0)
+    wrap(fw, '_run_queued', 2, 0)
+    wrap(fw, '_send', 3, 3)
+    wrap(fw, '_guarded', 4, 1)
+wrap(core, 'tick', 5, 0)
+wrap(core.hal, 'read_pressures_pa', 6, 1)
+wrap(core.safety, 'check_readings', 7, 2)
+wrap(core.ctrl, 'update', 8, 2)
+wrap(core.safety, 'after_update', 9, 2)
+wrap(core.hal, 'write_actuators', 10, 2)
+def run(fw, n, label):
+    worst = []
+    for _ in range(n):
+        for j in range(11):
+            T[j] = 0
+        solving = core.gaits.solving
+        frames = fw.decoder.frames
+        t0 = us()
+        fw.step()
+        dt = dd(us(), t0)
+        if len(worst) < TOP or dt > worst[-1][0]:
+            worst.append((dt, (fw.decoder.frames - frames) & 0xFFFF, solving) + tuple(T))
+            worst.sort(key=lambda x: -x[0])
+            del worst[TOP:]
+        if fw._garbage >= COLLECT_EVERY:
+            fw.collect_garbage()
+    for w in worst:
+        print('WORST', label, ' '.join(str(x) for x in w))
+fw = firmware(Stream(None))
+instrument(fw)
+for _ in range(20):
+    fw.step()
+fw.session = 7
+fw.stream = Stream(M.encode(P.SET_CHANNEL, 7, 7, channel=7, mode=1, desired_pa=10000))
+run(fw, N_CMD, 'command')
+core.set_gait(WALK, 132.0)
+gc.collect()
+fw = firmware(FuzzStream(fuzz))
+instrument(fw)
+fw.session = 7
+run(fw, N_TICKS, 'fuzz')
+print('BENCH-DONE')
+"""
+
+
+def firmware_main(n, top):
+    """The firmware's worst ticks in parts (--firmware)."""
+    from sorx.sim2d.pico.board import PicoBoard
+    from sorx.desktop.deploy import staged_tree
+    head = bench_pico.BENCH.split("core.set_gait(WALK, 132.0)\nstats('core_tick'")[0]
+    # (the bench's streams and its firmware(), then the wrapped runs)
+    mid = bench_pico.BENCH.split("# the fake streams hand over")[1].split("fw = firmware(Stream(None))")[0]
+    script = (head + "# the fake streams" + mid + FIRMWARE).replace(
+        "N_TICKS", "%d" % n).replace("N_CMD", "%d" % min(n, 60)).replace("TOP", "%d" % top)
+    tree, cfg = staged_tree("pico_ads1115", overrides={"boot_vent_s": 0.1})
+    with open(os.path.join(tree, "main.py"), "w") as f:
+        f.write(script)
+    with open(os.path.join(tree, "fuzz.bin"), "wb") as f:
+        f.write(bench_pico.fuzz_stream(n))
+    out = bytearray()
+    with PicoBoard(tree, cfg) as b:
+        for _ in range(200000):
+            out += b.step(10000, [0.0] * 8)
+            if b"BENCH-DONE" in out or b"Traceback" in out and b">>>" in out[-8:]:
+                break
+    text = out.decode("latin1")
+    rows = [line.split()[1:] for line in text.splitlines() if line.startswith("WORST ")]
+    if not any(r[0] == "fuzz" for r in rows):
+        raise SystemExit("the profile did not finish on the emulated Pico:\n" + text[-2000:])
+    print("emulated Pico: the firmware's %d worst ticks of %d (a command each tick: of %d), "
+          "emulated us, each part timed by a wrapper (its cost included)" % (top, n, min(n, 60)))
+    print("  %-8s %6s %6s %6s  %s" % ("stream", "us", "frames", "part", "  ".join(WORST)))
+    for r in rows:
+        print("  %-8s %6s %6s %6s  %s" % (r[0], r[1], r[2], r[3], "  ".join(
+            "%*s" % (len(k), v) for k, v in zip(WORST, r[4:]))))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--ticks", type=int, default=200)
-    n = ap.parse_args().ticks
+    ap.add_argument("--ticks", type=int, default=None,
+                    help="ticks a run (default 200; --firmware: 300, bench_pico's)")
+    ap.add_argument("--firmware", action="store_true",
+                    help="the firmware's worst ticks (bench_pico's streams), in parts")
+    ap.add_argument("--top", type=int, default=6, help="--firmware: how many worst ticks")
+    a = ap.parse_args()
+    if a.firmware:
+        return firmware_main(a.ticks or 300, a.top)
+    n = a.ticks or 200
     from sorx.sim2d.pico.board import PicoBoard
     from sorx.desktop.deploy import staged_tree
     tree, cfg = staged_tree("pico_ads1115", overrides={"boot_vent_s": 0.1})
