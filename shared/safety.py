@@ -157,6 +157,8 @@ _SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's sch
 _NOISE_STEP_PA = const(1500)   # (see step_pa)
 _VL_CK_TICKS = const(8)        # (see vl_ck)
 _EMA_SETTLE = const(16)        # (see ema_pa)
+_EMA_NOISE = const(4)          # (see nz_pa)
+_NZ_CHANGES = const(32)
 _SPIN_ONE = const(1024)        # a pump at its full flow (see sp_q)
 
 
@@ -566,6 +568,16 @@ class Safety:
         self.ema_pa = int_array(n)
         self.ema_lo = int_array(n)
         self.ema_n = byte_array(n)
+        # ... a follow step, or more where the sensor is noisier: _EMA_NOISE times the
+        # readings' noise (nz_pa: the running mean, over 32 changes, of how far a shut
+        # chamber's reading moves from one change to the next, 1.13 sigma of white
+        # noise, which a slow rise hardly moves), at most two follow steps. On a board
+        # that reads a channel every 4th tick the running mean holds 2 fresh readings,
+        # 0.5 sigma: at 0.6 kPa of noise a healthy hold's mean rose 1.51 kPa above its
+        # lowest (python tools/noise_hold.py: seed 4's step response refused)
+        self.nz_pa = int_array(n)
+        self.nz_last = int_array(n)
+        self.nz_n = byte_array(n)           # the changes nz_pa holds (_NZ_CHANGES at most)
         # check_readings' and after_update's short paths for a distrusted channel (0:
         # the full checks for it too, the reference the short paths are held equal to)
         self.shut_glance = 1
@@ -2111,6 +2123,7 @@ class Safety:
             self.shut_us[i] = t + self._lead_step(dt)
             if not t or v > rest[i]:
                 rest[i] = v
+            self.nz_last[i] = v         # (the fill's step is not noise: see nz_pa)
             if judge:
                 sag = self.sag_pa
                 if not t or v < sag[i]:
@@ -2124,6 +2137,18 @@ class Safety:
         if v - rest[i] > follow + follow and v > self.relief_pa and not self.relief[i]:
             self.begin_relief(i)        # it rose, shut: an uncommanded rise
             return 0
+        k = self.nz_last[i]
+        if v != k:
+            # (the readings' noise: see nz_pa; one step counts at most a follow step)
+            self.nz_last[i] = v
+            k = v - k if v > k else k - v
+            if k > follow:
+                k = follow
+            n = self.nz_n[i]
+            if n < _NZ_CHANGES:
+                n += 1
+                self.nz_n[i] = n
+            self.nz_pa[i] += (k - self.nz_pa[i]) // n
         if self.fault[i] != FAULT_SENSOR:
             # the readings' mean (8 ticks) above its lowest since the valves closed: a
             # slow rise shows there long before one reading stands two follow steps
@@ -2137,7 +2162,7 @@ class Safety:
                 self.ema_lo[i] = m
             elif m < self.ema_lo[i]:
                 self.ema_lo[i] = m
-            elif (m - self.ema_lo[i] > self.step_pa and v + v > self.ctrl.limit_pa[i]
+            elif (m - self.ema_lo[i] > self._ema_step(i) and v + v > self.ctrl.limit_pa[i]
                     and not self.relief[i]):
                 self.begin_relief(i)    # it rose, shut: an uncommanded rise
                 return 0
@@ -2167,6 +2192,15 @@ class Safety:
         rest[i] += k if -_REST_FALL_PA <= k <= _REST_FALL_PA else (
             _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
         return latched
+
+    def _ema_step(self, i):
+        """How far a shut chamber's running mean may rise above its lowest (see
+        nz_pa): a follow step, _EMA_NOISE times the readings' noise, two at most."""
+        k = self.nz_pa[i] * _EMA_NOISE
+        f = self.step_pa
+        if k < f:
+            return f
+        return k if k < f + f else f + f
 
     def _pump_rise(self, i, v, dt):
         """Channel i closed, trusted, its fill pump running for another channel (or its
