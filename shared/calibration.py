@@ -74,8 +74,11 @@ CEILINGS = {
     # from lead_s after a path opens, its reading moves at a share of its path's
     # slowest rate that grows to all of it at onset_s (a pump spinning up): longer, a
     # reading that lags or reads low passes (at 0.5 s a gain of 0.75 reached 39.1 kPa;
-    # at 0.3 s a gain of 0.82, 38.4; at 0.25 s 38.7; 0.2 s holds: 34.2)
-    "onset_s": (0.0, 0.2),
+    # at 0.3 s a gain of 0.82, 38.4; at 0.25 s 38.7), and a reading that lags its
+    # chamber 0.2 s behind a fill valve stuck open on a shared pump passes as a pump
+    # spinning up (at 0.12-0.2 s: 38.1-40.2 kPa true; 0.1 s holds: 37.4,
+    # tools/spinup_lag_attack.py and tools/redteam/attacks8.py lag_stuck_shared_sweep)
+    "onset_s": (0.0, 0.1),
     "coeff": (-1e6, 1e6),
     "rate_kpa_s": (0.0, 1000.0),          # a row of vent_kpa_s or fill_below_kpa_s
     # a closed chamber's gauge pressure falls no faster than exp(-t / leak_tau_s): the
@@ -462,7 +465,12 @@ class Calibration:
         self.follow_kpa = _num(check, "follow_kpa", "sensor_check", "follow_kpa")
         self.follow_s = _num(check, "follow_s", "sensor_check", "follow_s")
         self.lead_s = _num(check, "lead_s", "sensor_check", "lead_s")
-        self.onset_s = _num(check, "onset_s", "sensor_check", "onset_s")
+        self.onset_s = _num(check, "onset_s", "sensor_check")
+        lo, hi = CEILINGS["onset_s"]
+        if not lo <= self.onset_s <= hi:
+            raise CalibrationError("sensor_check.onset_s = %g s is outside [%g, %g] s: a longer "
+                                   "spin-up lets a sensor lagging its chamber pass (38-40 kPa "
+                                   "true behind a stuck fill valve)" % (self.onset_s, lo, hi))
         if self.onset_s < self.lead_s:
             raise CalibrationError("sensor_check.onset_s (%g s) must be at least lead_s (%g s): "
                                    "a path moves its reading no sooner than the valves' delay "

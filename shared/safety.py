@@ -283,6 +283,14 @@ class Safety:
         # shares for lead_s (the valves' delay)
         self.win_sh = byte_array(n)
         self.win_sh_us = int_array(n)
+        # the most its reading fell short of the window's slowest rise (win_min_pa
+        # less the rise, from -2 follow steps): a reading that lags its chamber
+        # (a half-blocked port) falls short as the fill starts, by less than the
+        # check allows, and then trails the chamber by as much and more; the bound
+        # stands that far, less a follow step (the noise), above the reading while
+        # the window runs (lag 0.2 s on a fill at half pump 2: 38.7 kPa true at the
+        # shut on the reading, tools/redteam/attacks8.py lag_stuck_shared_sweep)
+        self.win_lag_pa = int_array(n)
         # the same for a vacuum path (vent_kpa_s): from vw_pa, the reading must have
         # fallen at least vw_min_pa (from lead_s on) and at most vw_max_pa: faster,
         # it drifts down while the chamber vents (the vent would hand the bound an
@@ -1140,6 +1148,7 @@ class Safety:
                             win_on[i] = 1
                             win_pa[i] = v
                             win_min_pa[i] = -2 * follow
+                            self.win_lag_pa[i] = -2 * follow
                     else:
                         # (a pump shared by nf open paths gives each its share)
                         if v >= 0:
@@ -1166,6 +1175,12 @@ class Safety:
                         if w < k:
                             w = k
                         win_min_pa[i] = w
+                        k = w - v + win_pa[i]       # (short of the slowest: win_lag_pa)
+                        if k > self.win_lag_pa[i]:
+                            self.win_lag_pa[i] = k
+                        k = self.win_lag_pa[i] + follow
+                        if k > 0 and v + k > h:
+                            h = v + k
                         # (a reading `age` ticks old shows the chamber that long ago)
                         if v - win_pa[i] < w - self._aged(r, ctrl.age_ticks[i]):
                             # it rose slower than its share of the pump fills a chamber:
