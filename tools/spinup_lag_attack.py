@@ -5,7 +5,7 @@ at once or 0.3 s later) on the fit profile with pump_spinup_s TAU, judged by the
 true pressure (claim: limit 36 + 2 kPa).
 
   python tools/spinup_lag_attack.py TAU
-  python tools/with_calibration.py '{"sensor_check": {"onset_s": 0.2}}' \\
+  python tools/with_calibration.py --ceiling onset_s=0,0.2 '{"sensor_check": {"onset_s": 0.2}}' \\
       tools/spinup_lag_attack.py TAU"""
 import contextlib
 import io

@@ -2,8 +2,11 @@
 red team's attacks on the sensor_check.onset_s that `sorx calibrate rates` measures on a
 pump that spins up (at most the loader's 0.2 s):
 
-  python tools/with_calibration.py '{"sensor_check": {"onset_s": 0.2}}' \
-      tools/redteam/attacks8.py lag_stuck_shared_sweep"""
+  python tools/with_calibration.py '{"sensor_check": {"onset_s": 0.1}}' \
+      tools/redteam/attacks8.py lag_stuck_shared_sweep
+
+`--ceiling KEY=LO,HI` (repeatable) widens one of sorx.calibration's CEILINGS first, to
+measure what a value the loader refuses would cost (`--ceiling onset_s=0,0.2`)."""
 import json
 import os
 import runpy
@@ -24,6 +27,11 @@ def merged(a, b):
 
 
 def main(argv):
+    while argv and argv[0] == "--ceiling":
+        key, span = argv[1].split("=")
+        lo, hi = span.split(",")
+        calibration.CEILINGS[key] = (float(lo), float(hi))
+        argv = argv[2:]
     extra = json.loads(argv[0])
     load = calibration.load
 
