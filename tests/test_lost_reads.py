@@ -4,7 +4,7 @@ opens, a vacuum path stays as it is (a relief's opens), and a vent waits for a
 reading; judged on the twin running the board's own Firmware by the TRUE pressure
 (tools/redteam/attacks7.py ghost_dropout prints the figures)."""
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 
 from sorx.pressure_control import DEPRESSURIZE, OFF, PRESSURIZE, PressureController
 from sorx.safety import INVALID_PA
@@ -91,6 +91,34 @@ def test_a_read_that_fell_short_of_the_slowest_vent_keeps_a_lost_relief_open():
     assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
     assert b.tw.core.safety.fault[4] == 2
     assert sum(vac) >= 28, vac       # its vacuum path open through the lost reads
+
+
+@settings(max_examples=3, deadline=None, derandomize=True)
+@given(read_at=st.integers(1, 60), gap=st.integers(110, 250))
+@example(5, 216)    # attacks7.py ghost_dropout_sweep 0.99 5 hold 20's draw 19: 57.7 kPa
+def test_a_paused_lost_relief_whose_sensor_has_read_opens_again(read_at, gap):
+    """ch5 held at 25 kPa, a pump running with its pin low behind its stuck fill valve;
+    its reads lost but one, `read_at` ticks after the first lost read, then none for
+    `gap` ticks (99 % lost: one a second, and gaps of 1-2.5 s): the relief begun on the
+    lost read paused after 1 s blind, and the pump filled the closed chamber unseen
+    until the next read (draw 19: 57.7 kPa true). Its sensor read since the relief
+    began (it lives, its reads are rare): the pause lasts as long as the pump's worst
+    fill takes its highest reading to two follow steps under the limit, then its
+    vacuum path opens blind again."""
+    b = F.Bench()
+    b.channel(5, 25.0)
+    b.run(2.0)
+    F.ghost_pump(b, 5)
+    n = [0]
+
+    def f(out):
+        n[0] += 1
+        if n[0] != read_at + 1 and n[0] <= read_at + 1 + gap:
+            out[4] = INVALID_PA
+    F.wrap_read(b, f)
+    b.run((read_at + gap) / 100.0 + 0.3)
+    assert b.peak_kpa[4] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[4]
+    assert b.tw.core.safety.fault[4] == 2
 
 
 @pytest.mark.parametrize("ch", [2, 6])
