@@ -501,11 +501,10 @@ class Safety:
         self.relief_top = int_array(n)      # its highest reading
         self.relief_low = int_array(n)      # and its lowest
         self.blind_us = int_array(n)        # how long its reads have been lost
-        self.relief_lost = byte_array(n)    # begun on a lost read, no evidence since
-        # a reading came since the relief began: its sensor lives, its reads are rare
-        # (a loose connector), and a pause of one begun on a lost read is bounded
-        # (see _relieve)
-        self.relief_read = byte_array(n)
+        # begun on a lost read, no evidence since (2: a reading came since it began,
+        # its sensor lives and its reads are rare, a loose connector: its pause is
+        # bounded, see _relieve)
+        self.relief_lost = byte_array(n)
         self.relief_from = int_array(n)     # (its last reading then, and when)
         self.relief_t0 = int_array(n)
         self.blind_max_us = 2 * ctrl.follow_us
@@ -708,7 +707,6 @@ class Safety:
             self.relief_top[i] = self.last_pa[i]
             self.relief_low[i] = self.last_pa[i]
             self.blind_us[i] = 0
-            self.relief_read[i] = 0
         self.trip = 1
         self._relieve(i, self.last_pa[i], 0)
 
@@ -763,7 +761,8 @@ class Safety:
             # twin; 90 % of reads lost: its path open all but 0.5 % of ticks)
             b = self.blind_us[i]
             m = self.blind_max_us
-            if self.relief_read[i] and b >= m:
+            r = self.relief_lost[i]
+            if r > 1 and b >= m:
                 # paused blind, but its sensor has read since the relief began: reads
                 # that come rarely (99 % lost: one a second), and a pump the board does
                 # not run may be filling the closed chamber unseen (57.7 kPa true before
@@ -776,7 +775,7 @@ class Safety:
                 x = ctrl.limit_pa[i] - self.relief_top[i] - self.step_pa - self.step_pa
                 if k <= 0 or x <= 0 or b - m >= x // k * 1000:
                     b = 0
-            if b < m and self.relief_lost[i] or self.relief_read[i] and b >= m:
+            if r and b < m or r > 1:
                 self.blind_us[i] = b + (dt if 0 <= dt <= _LONG_US else _LONG_US)
             if ru == _RELIEF_DISPROVED or b >= m:
                 self._pause(i)
@@ -784,7 +783,8 @@ class Safety:
                 self._hold_open(i)
             return
         self.blind_us[i] = 0
-        self.relief_read[i] = 1
+        if self.relief_lost[i]:
+            self.relief_lost[i] = 2             # (a reading since it began)
         if self.relief_lost[i] and (
                 v > ctrl.limit_pa[i] or v - self.relief_low[i] > self.step_pa + self.step_pa
                 or (v + self.step_pa + self.step_pa > self.relief_from[i]
