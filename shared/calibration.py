@@ -468,9 +468,8 @@ class Calibration:
         self.onset_s = _num(check, "onset_s", "sensor_check")
         lo, hi = CEILINGS["onset_s"]
         if not lo <= self.onset_s <= hi:
-            raise CalibrationError("sensor_check.onset_s = %g s is outside [%g, %g] s: a longer "
-                                   "spin-up lets a sensor lagging its chamber pass (38-40 kPa "
-                                   "true behind a stuck fill valve)" % (self.onset_s, lo, hi))
+            raise CalibrationError("sensor_check.onset_s = %g s is outside [%g, %g] s: a lagging "
+                                   "sensor would pass as a pump spinning up" % (self.onset_s, lo, hi))
         if self.onset_s < self.lead_s:
             raise CalibrationError("sensor_check.onset_s (%g s) must be at least lead_s (%g s): "
                                    "a path moves its reading no sooner than the valves' delay "
