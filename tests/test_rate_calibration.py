@@ -20,6 +20,10 @@ from sorx.sim2d.faults import Bench
 from sorx.sim2d.twin import Twin
 
 PORT = "sim://?lockstep=1"
+# the bracket is judged on twin_curve's instantaneous rate: on the default twin's
+# pulsing pump (pump_ripple) its trough lies below what chords of the board's
+# readings measure, so the tables are measured on the unpulsed profile "first"
+BRACKET_PORT = PORT + "&profile=first"
 
 
 def _links(monkeypatch):
@@ -37,7 +41,7 @@ def _links(monkeypatch):
 @pytest.fixture(scope="module")
 def measured(tmp_path_factory):
     out = tmp_path_factory.mktemp("rates") / "rates.json"
-    r = CliRunner().invoke(cli, ["calibrate", "rates", "--port", PORT, "--repeats", "2",
+    r = CliRunner().invoke(cli, ["calibrate", "rates", "--port", BRACKET_PORT, "--repeats", "2",
                                  "--out", str(out)])
     return r, out
 
@@ -58,7 +62,7 @@ def test_the_measured_calibration_loads_and_brackets_the_twins_true_rates(measur
     assert "written to" in r.output
     data = json.loads(out.read_text())
     cal = calibration.load(str(out))
-    p = _params.make()
+    p = _params.make(profile_name="first")
     for ch in range(1, 9):
         assert set(RC.RATE_KEYS) <= set(data["channels"][str(ch)])
         c = cal.channel(ch)
@@ -83,7 +87,8 @@ def test_the_command_prints_the_calibration_without_out(monkeypatch):
     # (the tables from the module's run, not a second one: the procedure is stubbed)
     monkeypatch.setattr(RC.RateProcedure, "run", lambda self: [])
     monkeypatch.setattr(RC, "tables", lambda frames, cal, chans: (
-        {ch: {"fill_kpa_s": 95.0, "fill_min_kpa_s": 72.0} for ch in chans}, {ch: {
+        {ch: {"fill_kpa_s": 95.0, "fill_min_kpa_s": 72.0, "tube_drop_kpa": 0.0, "spinup_s": 0.0}
+         for ch in chans}, {ch: {
             "fill_at_atm_kpa_s": (80.0, 82.0), "chords": (1, 1, 1)} for ch in chans}))
     r = CliRunner().invoke(cli, ["calibrate", "rates", "--port", PORT, "--channels", "5"])
     assert r.exit_code == 0, r.output
@@ -159,7 +164,8 @@ def test_tables_the_loader_refuses_are_not_written(tmp_path, monkeypatch):
     monkeypatch.setattr(RC.RateProcedure, "run", lambda self: [])
     monkeypatch.setattr(RC, "tables", lambda frames, cal, chans: (
         {ch: {"fill_kpa_s": 95.0, "fill_min_kpa_s": 40.0,
-              "measured_fill_kpa_s": [80.0, 82.0]} for ch in chans},
+              "measured_fill_kpa_s": [80.0, 82.0], "tube_drop_kpa": 0.0, "spinup_s": 0.0}
+         for ch in chans},
         {ch: {"fill_at_atm_kpa_s": (80.0, 82.0), "chords": (1, 1, 1)} for ch in chans}))
     out = tmp_path / "r.json"
     r = CliRunner().invoke(cli, ["calibrate", "rates", "--port", PORT, "--channels", "5",
