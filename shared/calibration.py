@@ -76,7 +76,7 @@ CEILINGS = {
     # reading that lags or reads low passes (at 0.5 s a gain of 0.75 reached 39.1 kPa;
     # at 0.3 s a gain of 0.82, 38.4; at 0.25 s 38.7), and a reading that lags its
     # chamber 0.2 s behind a fill valve stuck open on a shared pump passes as a pump
-    # spinning up (at 0.12-0.2 s: 38.1-40.2 kPa true; 0.1 s holds: 37.4,
+    # spinning up (at 0.12-0.2 s: 38.1-40.2 kPa true; 0.1 s holds: 36.7,
     # tools/spinup_lag_attack.py and tools/redteam/attacks8.py lag_stuck_shared_sweep)
     "onset_s": (0.0, 0.1),
     "coeff": (-1e6, 1e6),

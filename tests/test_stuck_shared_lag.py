@@ -74,8 +74,8 @@ def _shared_fill_peak(ch, other, lag_s, profile, delay_s):
 @settings(max_examples=2, deadline=None, derandomize=True)
 @given(st.sampled_from([(5, 7), (7, 6), (8, 5), (6, 8)]), st.sampled_from([0.15, 0.2]),
        st.sampled_from([None, "fit"]))
-@example((5, 7), 0.2, None)     # 38.7 kPa true before win_lag_pa (the sweep's worst)
-@example((5, 7), 0.2, "fit")    # 38.35
+@example((5, 7), 0.2, None)     # 38.4-38.7 kPa true before win_lag_pa (the sweep's worst)
+@example((5, 7), 0.2, "fit")    # 38.4
 def test_a_lagging_reading_on_a_shared_fill_shuts_before_its_chamber_passes(pair, lag_s, profile):
     """Both fills open at once on pump 2, ch's reading lagging 0.15-0.2 s: the lag
     passes the fill's slowest-rise window by less than it allows, and the bound,
