@@ -311,6 +311,14 @@ class Safety:
         # shares for lead_s (the valves' delay)
         self.win_sh = byte_array(n)
         self.win_sh_us = int_array(n)
+        # the most its reading fell short of the window's slowest rise (win_min_pa
+        # less the rise, from -2 follow steps): a reading that lags its chamber
+        # (a half-blocked port) falls short as the fill starts, by less than the
+        # check allows, and then trails the chamber by as much and more; the bound
+        # stands that far, less a follow step (the noise), above the reading while
+        # the window runs (lag 0.2 s on a fill at half pump 2: 38.7 kPa true at the
+        # shut on the reading, tools/redteam/attacks8.py lag_stuck_shared_sweep)
+        self.win_lag_pa = int_array(n)
         # the same for a vacuum path (vent_kpa_s): from vw_pa, the reading must have
         # fallen at least vw_min_pa (from lead_s on) and at most vw_max_pa: faster,
         # it drifts down while the chamber vents (the vent would hand the bound an
@@ -521,7 +529,10 @@ class Safety:
         self.relief_top = int_array(n)      # its highest reading
         self.relief_low = int_array(n)      # and its lowest
         self.blind_us = int_array(n)        # how long its reads have been lost
-        self.relief_lost = byte_array(n)    # begun on a lost read, no evidence since
+        # begun on a lost read, no evidence since (2: a reading came since it began,
+        # its sensor lives and its reads are rare, a loose connector: its pause is
+        # bounded, see _relieve)
+        self.relief_lost = byte_array(n)
         self.relief_from = int_array(n)     # (its last reading then, and when)
         self.relief_t0 = int_array(n)
         self.blind_max_us = 2 * ctrl.follow_us
@@ -799,14 +810,31 @@ class Safety:
             # (a bus that died mid-vent: not the vacuum's floor blind, -59 kPa on the
             # twin; 90 % of reads lost: its path open all but 0.5 % of ticks)
             b = self.blind_us[i]
-            if b < self.blind_max_us and self.relief_lost[i]:
+            m = self.blind_max_us
+            r = self.relief_lost[i]
+            if r > 1 and b >= m:
+                # paused blind, but its sensor has read since the relief began: reads
+                # that come rarely (99 % lost: one a second), and a pump the board does
+                # not run may be filling the closed chamber unseen (57.7 kPa true before
+                # the next read, attacks7.py ghost_dropout_sweep 0.99 5 hold 20, draw
+                # 19). The pause lasts as long as the pump's worst fill (fill_kpa_s)
+                # takes its highest reading to two follow steps under the limit; then
+                # the vacuum path opens blind again for blind_max_us (a bus that died,
+                # no read since, pauses as before: not the vacuum's floor)
+                k = self._rise_pa_ms(i, self.relief_top[i])
+                x = ctrl.limit_pa[i] - self.relief_top[i] - self.step_pa - self.step_pa
+                if k <= 0 or x <= 0 or b - m >= x // k * 1000:
+                    b = 0
+            if r and b < m or r > 1:
                 self.blind_us[i] = b + (dt if 0 <= dt <= _LONG_US else _LONG_US)
-            if ru == _RELIEF_DISPROVED or b >= self.blind_max_us:
+            if ru == _RELIEF_DISPROVED or b >= m:
                 self._pause(i)
             else:
                 self._hold_open(i)
             return
         self.blind_us[i] = 0
+        if self.relief_lost[i]:
+            self.relief_lost[i] = 2             # (a reading since it began)
         if self.relief_lost[i] and (
                 v > ctrl.limit_pa[i] or v - self.relief_low[i] > self.step_pa + self.step_pa
                 or (v + self.step_pa + self.step_pa > self.relief_from[i]
@@ -1207,6 +1235,7 @@ class Safety:
                             win_on[i] = 1
                             win_pa[i] = v
                             win_min_pa[i] = -2 * follow
+                            self.win_lag_pa[i] = -2 * follow
                     else:
                         # (a pump shared by nf open paths gives each its share)
                         if v >= 0:
@@ -1242,6 +1271,12 @@ class Safety:
                         if w < k:
                             w = k
                         win_min_pa[i] = w
+                        k = w - v + win_pa[i]       # (short of the slowest: win_lag_pa)
+                        if k > self.win_lag_pa[i]:
+                            self.win_lag_pa[i] = k
+                        k = self.win_lag_pa[i] + follow
+                        if k > 0 and v + k > h:
+                            h = v + k
                         # (a reading `age` ticks old shows the chamber that long ago)
                         if v - win_pa[i] < w - self._aged(r, ctrl.age_ticks[i]):
                             # it rose slower than its share of the pump fills a chamber:
