@@ -136,7 +136,6 @@ class Firmware:
         self._q = bytearray(CMD_QUEUE * _SLOT)
         self._q_head = 0
         self._q_n = 0
-        self._p = bytearray(_SLOT_PAYLOAD)            # the running command's payload
         # views made once, so that a command is queued and taken with a slice copy each
         self._rx_slot = memoryview(self.decoder.body)[1:1 + _SLOT]
         qv = memoryview(self._q)
@@ -255,8 +254,8 @@ class Firmware:
 
     # ---- input -------------------------------------------------------------------
     def _frame(self):
-        """A frame just decoded: STOP, VENT, HELLO and HEARTBEAT act now; any other
-        command joins the queue (the oldest dropped when it is full)."""
+        """A frame just decoded that acts now: STOP, VENT, HELLO, HEARTBEAT, an echo
+        (poll_input queues every other command itself: _queue)."""
         d = self.decoder
         t = d.msg_type
         if t & 0x80:
@@ -294,6 +293,11 @@ class Firmware:
             else:
                 self.foreign = (self.foreign + 1) & _WRAP
             return
+        self._queue()                          # (a type poll_input did not queue)
+
+    def _queue(self):
+        """The frame just decoded joins the command queue (the oldest dropped when it
+        is full)."""
         q = self._q
         if self._q_n == CMD_QUEUE:
             self.cmd_dropped = (self.cmd_dropped + 1) & _WRAP
@@ -301,7 +305,7 @@ class Firmware:
             self._q_n -= 1
         k = ((self._q_head + self._q_n) % CMD_QUEUE) * _SLOT
         q[k:k + _SLOT] = self._rx_slot        # (one copy, no allocation)
-        n = d.n_payload
+        n = self.decoder.n_payload
         if n < _SLOT_PAYLOAD:
             for i in range(n, _SLOT_PAYLOAD):
                 q[k + 5 + i] = 0              # (past a short payload: its CRC)
@@ -344,14 +348,16 @@ class Firmware:
     def _run_queued(self):
         """The oldest queued command, checked against the session that owns the board."""
         q = self._q
-        k = self._q_head * _SLOT
-        self._q_head = (self._q_head + 1) % CMD_QUEUE
+        h = self._q_head
+        k = h * _SLOT
+        self._q_head = (h + 1) % CMD_QUEUE
         self._q_n -= 1
         t = q[k + 2]
         self._cur_type = t
         self._cur_seq = q[k] | (q[k + 1] << 8)
-        p = self._p
-        p[0:_SLOT_PAYLOAD] = self._slot_payload[k // _SLOT]
+        # its payload where it waited (a view made once: nothing queues while a
+        # command runs, so the slot holds it until the next tick's input)
+        p = self._slot_payload[h]
         if self.stopped:
             self._reply(STOPPING)
             return
@@ -422,6 +428,27 @@ class Firmware:
             while i < n:
                 i = dec.feed_from(rx, i, n)
                 if dec.result == FRAME:
+                    t = dec.msg_type
+                    if t == SET_CHANNEL or t == CLEAR_FAULT or (
+                            t == SET_GAIT and dec.payload[0] != VENT):
+                        # a command that waits its turn: queued (_queue, inlined: a
+                        # flood's frames are most of its tick)
+                        q = self._q
+                        m = self._q_n
+                        if m == CMD_QUEUE:
+                            self.cmd_dropped = (self.cmd_dropped + 1) & _WRAP
+                            self._q_head = (self._q_head + 1) % CMD_QUEUE
+                            m -= 1
+                        k = ((self._q_head + m) % CMD_QUEUE) * _SLOT
+                        self._unlock()
+                        q[k:k + _SLOT] = self._rx_slot    # (one copy)
+                        self._lock()
+                        j = dec.n_payload
+                        while j < _SLOT_PAYLOAD:
+                            q[k + 5 + j] = 0              # (past a short payload: its CRC)
+                            j += 1
+                        self._q_n = m + 1
+                        continue
                     # (_guarded(0), inlined: a call a frame)
                     self._unlock()            # a command may allocate
                     try:

@@ -157,6 +157,9 @@ _SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's sch
 _NOISE_STEP_PA = const(1500)   # (see step_pa)
 _VL_CK_TICKS = const(8)        # (see vl_ck)
 _EMA_SETTLE = const(16)        # (see ema_pa)
+_EMA_NOISE = const(4)          # (see nz_pa)
+_NZ_CHANGES = const(32)
+_SPIN_ONE = const(1024)        # a pump at its full flow (see sp_q)
 
 
 def _columns(tabs, cols):
@@ -197,6 +200,31 @@ class Safety:
             self.stall_pa[i] = c.stall_pa
             self.leak_ms[i] = getattr(c, "leak_tau_ms", 60000)
             self.min_pa_ms[i] = getattr(c, "fill_min_pa_ms", 0)
+        # the tube's drop (sorx.calibration's tube_drop_kpa): a reading stands up to
+        # this above its chamber while its pump fills it alone from atmosphere, less
+        # as the flow falls with the pressure and by the pump's share (drop_at)
+        self.drop_pa = int_array(n)
+        self.any_drop = 0
+        for i in range(n):
+            self.drop_pa[i] = getattr(cal.channels[i], "drop_pa", 0)
+            if self.drop_pa[i]:
+                self.any_drop = 1
+        # each fill pump's spin-up (sorx.calibration's spinup_s, the least of its
+        # channels'): while it spins up from rest the slowest fill's check asks the
+        # share of its rate the pump has reached (sp_q, of _SPIN_ONE), which grows
+        # 1 - exp(-t / spinup_s) from the tick its pin went on
+        np_ = len(ctrl.blocked)
+        self.sp_tau = int_array(np_)
+        self.sp_q = int_array(np_)
+        self.any_spin = 0
+        for i in range(n):
+            t = getattr(cal.channels[i], "spinup_us", 0)
+            j = ctrl.pump_in[i]
+            if t and (not self.sp_tau[j] or t < self.sp_tau[j]):
+                self.sp_tau[j] = t
+                self.any_spin = 1
+        for j in range(np_):
+            self.sp_q[j] = _SPIN_ONE
         # the calibration's rate tables (sorx.calibration: vent_kpa_s, fill_below_kpa_s):
         # the vacuum path's slowest and fastest, the fill's slowest below atmosphere,
         # Pa per ms at each row's pressure (Pa), linear between
@@ -294,6 +322,14 @@ class Safety:
         self.win_c = byte_array(n)
         for i in range(n):
             self.win_c[i] = self.win_c0
+        # the most its reading fell short of the window's slowest rise (win_min_pa
+        # less the rise, from -2 follow steps): a reading that lags its chamber
+        # (a half-blocked port) falls short as the fill starts, by less than the
+        # check allows, and then trails the chamber by as much and more; the bound
+        # stands that far, less a follow step (the noise), above the reading while
+        # the window runs (lag 0.2 s on a fill at half pump 2: 38.7 kPa true at the
+        # shut on the reading, tools/redteam/attacks8.py lag_stuck_shared_sweep)
+        self.win_lag_pa = int_array(n)
         # the same for a vacuum path (vent_kpa_s): from vw_pa, the reading must have
         # fallen at least vw_min_pa (from lead_s on) and at most vw_max_pa: faster,
         # it drifts down while the chamber vents (the vent would hand the bound an
@@ -504,7 +540,10 @@ class Safety:
         self.relief_top = int_array(n)      # its highest reading
         self.relief_low = int_array(n)      # and its lowest
         self.blind_us = int_array(n)        # how long its reads have been lost
-        self.relief_lost = byte_array(n)    # begun on a lost read, no evidence since
+        # begun on a lost read, no evidence since (2: a reading came since it began,
+        # its sensor lives and its reads are rare, a loose connector: its pause is
+        # bounded, see _relieve)
+        self.relief_lost = byte_array(n)
         self.relief_from = int_array(n)     # (its last reading then, and when)
         self.relief_t0 = int_array(n)
         self.blind_max_us = 2 * ctrl.follow_us
@@ -551,6 +590,16 @@ class Safety:
         self.ema_pa = int_array(n)
         self.ema_lo = int_array(n)
         self.ema_n = byte_array(n)
+        # ... a follow step, or more where the sensor is noisier: _EMA_NOISE times the
+        # readings' noise (nz_pa: the running mean, over 32 changes, of how far a shut
+        # chamber's reading moves from one change to the next, 1.13 sigma of white
+        # noise, which a slow rise hardly moves), at most two follow steps. On a board
+        # that reads a channel every 4th tick the running mean holds 2 fresh readings,
+        # 0.5 sigma: at 0.6 kPa of noise a healthy hold's mean rose 1.51 kPa above its
+        # lowest (python tools/noise_hold.py: seed 4's step response refused)
+        self.nz_pa = int_array(n)
+        self.nz_last = int_array(n)
+        self.nz_n = byte_array(n)           # the changes nz_pa holds (_NZ_CHANGES at most)
         # check_readings' and after_update's short paths for a distrusted channel (0:
         # the full checks for it too, the reference the short paths are held equal to)
         self.shut_glance = 1
@@ -569,6 +618,18 @@ class Safety:
             self.win_on, self.low_pa, self.low_wait, self.hold_n, self.hold_a, self.hold_b,
             self.leak_ms, self.fo_pa, self.fo_hi, self.sink_n, ctrl.follow_on, ctrl.follow_up,
             ctrl.follow_ref_pa)
+
+    def drop_at(self, i, v, nf):
+        """The most channel i's reading can stand above its chamber as it fills at v
+        (Pa), nf fill paths open on its pump: the tube's drop falls with the flow, as
+        the fill's rate does (to nothing at the stall), and shares it."""
+        d = self.drop_pa[i]
+        if not d:
+            return 0
+        st = self.stall_pa[i]
+        if v > 0:
+            d = d * ((st - v) // 100 if v < st else 0) // (st // 100)
+        return d // nf if nf > 1 else d
 
     def _rise_pa_ms(self, i, h):
         """The worst-case fill rate at bound h, Pa per ms (0 at and above the stall)."""
@@ -761,14 +822,31 @@ class Safety:
             # (a bus that died mid-vent: not the vacuum's floor blind, -59 kPa on the
             # twin; 90 % of reads lost: its path open all but 0.5 % of ticks)
             b = self.blind_us[i]
-            if b < self.blind_max_us and self.relief_lost[i]:
+            m = self.blind_max_us
+            r = self.relief_lost[i]
+            if r > 1 and b >= m:
+                # paused blind, but its sensor has read since the relief began: reads
+                # that come rarely (99 % lost: one a second), and a pump the board does
+                # not run may be filling the closed chamber unseen (57.7 kPa true before
+                # the next read, attacks7.py ghost_dropout_sweep 0.99 5 hold 20, draw
+                # 19). The pause lasts as long as the pump's worst fill (fill_kpa_s)
+                # takes its highest reading to two follow steps under the limit; then
+                # the vacuum path opens blind again for blind_max_us (a bus that died,
+                # no read since, pauses as before: not the vacuum's floor)
+                k = self._rise_pa_ms(i, self.relief_top[i])
+                x = ctrl.limit_pa[i] - self.relief_top[i] - self.step_pa - self.step_pa
+                if k <= 0 or x <= 0 or b - m >= x // k * 1000:
+                    b = 0
+            if r and b < m or r > 1:
                 self.blind_us[i] = b + (dt if 0 <= dt <= _LONG_US else _LONG_US)
-            if ru == _RELIEF_DISPROVED or b >= self.blind_max_us:
+            if ru == _RELIEF_DISPROVED or b >= m:
                 self._pause(i)
             else:
                 self._hold_open(i)
             return
         self.blind_us[i] = 0
+        if self.relief_lost[i]:
+            self.relief_lost[i] = 2             # (a reading since it began)
         if self.relief_lost[i] and (
                 v > ctrl.limit_pa[i] or v - self.relief_low[i] > self.step_pa + self.step_pa
                 or (v + self.step_pa + self.step_pa > self.relief_from[i]
@@ -974,6 +1052,20 @@ class Safety:
         glance = self.shut_glance
         shut_any = 0
         lost_hi = 0
+        if self.any_spin:
+            # (each pump's share of its flow: see sp_q; its pin on over the last tick)
+            sq = self.sp_q
+            st = self.sp_tau
+            d = dt if 0 <= dt <= _LONG_US else _LONG_US
+            for j in range(len(sq)):
+                if not st[j]:
+                    continue
+                if pumps[j]:
+                    q = sq[j]
+                    k = (_SPIN_ONE - q) * d // (st[j] + d)
+                    sq[j] = q + k if k else _SPIN_ONE   # (the last steps round to none)
+                else:
+                    sq[j] = 0
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
@@ -1103,7 +1195,10 @@ class Safety:
                     # (the two follow steps hold a reading's lag of a few periods; a
                     # slow tick among the last 8 adds its excess: a fresh reading after
                     # it shows that much more fill at once)
-                    if v - h - (r * self._slow_us(dt) + 999) // 1000 > follow + follow:
+                    # (and its tube's drop: the reading stands above the chamber as
+                    # the flow starts)
+                    if (v - h - (r * self._slow_us(dt) + 999) // 1000 > follow + follow
+                            + self.drop_pa[i]):
                         self.sensor_fault(i)
                         blind = 1
                         self.trip = 1
@@ -1158,8 +1253,13 @@ class Safety:
                             if a and self.onset_us <= self.lead_us:
                                 # a reading `a` ticks old shows the chamber then, lead_s
                                 # less its age: rising at the slowest fill already
-                                k += self._aged(self._win_rate(i, v, dt, nf), a)
+                                r = self._win_rate(i, v, dt, nf)
+                                q = self.sp_q[j]
+                                if q < _SPIN_ONE:
+                                    r = r * q // _SPIN_ONE
+                                k += self._aged(r, a)
                             win_min_pa[i] = k
+                            self.win_lag_pa[i] = -2 * follow
                     else:
                         # (a pump shared by nf open paths gives each its share)
                         if v >= 0:
@@ -1173,9 +1273,18 @@ class Safety:
                             nf = self.win_sh[i]
                         r = r * dt // 1000 // nf
                         t = win_us[i]
+                        q = self.sp_q[j]
+                        # (as the pump spins up: the share of its rate it reached, or
+                        # onset_s's, whichever is less; see sp_q)
                         if t < self.onset_us:
                             win_us[i] = t + dt
-                            r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
+                            k = (t - self.lead_us) // 1000
+                            if q * self.ramp_ms < k * _SPIN_ONE:
+                                r = r * q // _SPIN_ONE
+                            else:
+                                r = r * k // self.ramp_ms
+                        elif q < _SPIN_ONE:
+                            r = r * q // _SPIN_ONE
                         w = win_min_pa[i] + r
                         # the reading's lead over the slowest fill is held to the two
                         # follow steps it starts with: a lead banked where the fill is
@@ -1186,6 +1295,12 @@ class Safety:
                         if w < k:
                             w = k
                         win_min_pa[i] = w
+                        k = w - v + win_pa[i]       # (short of the slowest: win_lag_pa)
+                        if k > self.win_lag_pa[i]:
+                            self.win_lag_pa[i] = k
+                        k = self.win_lag_pa[i] + follow
+                        if k > 0 and v + k > h:
+                            h = v + k
                         k = v - win_pa[i] - w
                         # (a reading `age` ticks old shows the chamber that long ago)
                         a = self._aged(r, ctrl.age_ticks[i])
@@ -1723,6 +1838,12 @@ class Safety:
                         k += self.fc_pa[i]
                         if v + self.fr_pa[i] > k:
                             k = v + self.fr_pa[i]
+                        if self.any_drop:
+                            # (a fill's reading stands its tube's drop above the
+                            # chamber: the bound is the chamber's, not the reading's)
+                            d = self.drop_at(i, v, self.pump_fills[ctrl.pump_in[i]])
+                            h -= d
+                            k -= d
                     else:
                         c = self.vc_pa[i]
                         x = self.vn_pa[i] - v - self.step_pa
@@ -1994,8 +2115,13 @@ class Safety:
                     sink_n[i] -= 1
                     if f_up[i] and v < f_ref[i] and f_on[i]:
                         f_ref[i] = v            # (see sink_n)
-                if not f and not low_wait[i] and lw < v - follow and proven[i]:
-                    low[i] = v - follow         # a fill only raises it
+                if not f and not low_wait[i] and proven[i]:
+                    # a fill only raises it (to the reading less its tube's drop)
+                    k = v - follow
+                    if self.any_drop:
+                        k -= self.drop_at(i, v, fills[p_in[i]] or 1)
+                    if lw < k:
+                        low[i] = k
                 hold_n[i] = 0
             else:
                 if low_wait[i]:
@@ -2074,6 +2200,7 @@ class Safety:
             self.shut_us[i] = t + self._lead_step(dt)
             if not t or v > rest[i]:
                 rest[i] = v
+            self.nz_last[i] = v         # (the fill's step is not noise: see nz_pa)
             if judge:
                 sag = self.sag_pa
                 if not t or v < sag[i]:
@@ -2087,6 +2214,18 @@ class Safety:
         if v - rest[i] > follow + follow and v > self.relief_pa and not self.relief[i]:
             self.begin_relief(i)        # it rose, shut: an uncommanded rise
             return 0
+        k = self.nz_last[i]
+        if v != k:
+            # (the readings' noise: see nz_pa; one step counts at most a follow step)
+            self.nz_last[i] = v
+            k = v - k if v > k else k - v
+            if k > follow:
+                k = follow
+            n = self.nz_n[i]
+            if n < _NZ_CHANGES:
+                n += 1
+                self.nz_n[i] = n
+            self.nz_pa[i] += (k - self.nz_pa[i]) // n
         if self.fault[i] != FAULT_SENSOR:
             # the readings' mean (8 ticks) above its lowest since the valves closed: a
             # slow rise shows there long before one reading stands two follow steps
@@ -2100,7 +2239,7 @@ class Safety:
                 self.ema_lo[i] = m
             elif m < self.ema_lo[i]:
                 self.ema_lo[i] = m
-            elif (m - self.ema_lo[i] > self.step_pa and v + v > self.ctrl.limit_pa[i]
+            elif (m - self.ema_lo[i] > self._ema_step(i) and v + v > self.ctrl.limit_pa[i]
                     and not self.relief[i]):
                 self.begin_relief(i)    # it rose, shut: an uncommanded rise
                 return 0
@@ -2130,6 +2269,15 @@ class Safety:
         rest[i] += k if -_REST_FALL_PA <= k <= _REST_FALL_PA else (
             _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
         return latched
+
+    def _ema_step(self, i):
+        """How far a shut chamber's running mean may rise above its lowest (see
+        nz_pa): a follow step, _EMA_NOISE times the readings' noise, two at most."""
+        k = self.nz_pa[i] * _EMA_NOISE
+        f = self.step_pa
+        if k < f:
+            return f
+        return k if k < f + f else f + f
 
     def _pump_rise(self, i, v, dt):
         """Channel i closed, trusted, its fill pump running for another channel (or its
