@@ -148,9 +148,10 @@ def calibration_with(base, models, source, gait_rates=None):
         data["gait_rates"] = gait_rates
     for name in USED:
         m = models[name]
-        # rounded inward: the calibration claims no pressure beyond the data
-        rng = [math.ceil(m["range_kpa"][0] * 100) / 100.0,
-               math.floor(m["range_kpa"][1] * 100) / 100.0]
+        # rounded inward: the calibration claims no pressure beyond the data (a value
+        # already on the 0.01 grid stays: 32.3 * 100 is 3229.9999999999995 in floats)
+        rng = [math.ceil(round(m["range_kpa"][0] * 100, 6)) / 100.0,
+               math.floor(round(m["range_kpa"][1] * 100, 6)) / 100.0]
         data["models"][name].update(coeffs=[round(c, 6) for c in m["coeffs"]],
                                     range_kpa=rng)
         data["models"][name]["doc"] = ("%s; fitted: R^2 %.4f, RMSE %.3f, n %d" % (
