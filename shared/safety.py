@@ -2214,19 +2214,21 @@ class Safety:
         if v - rest[i] > follow + follow and v > self.relief_pa and not self.relief[i]:
             self.begin_relief(i)        # it rose, shut: an uncommanded rise
             return 0
-        k = self.nz_last[i]
-        if v != k:
-            # (the readings' noise: see nz_pa; one step counts at most a follow step)
-            self.nz_last[i] = v
-            k = v - k if v > k else k - v
-            if k > follow:
-                k = follow
-            n = self.nz_n[i]
-            if n < _NZ_CHANGES:
-                n += 1
-                self.nz_n[i] = n
-            self.nz_pa[i] += (k - self.nz_pa[i]) // n
         if self.fault[i] != FAULT_SENSOR:
+            k = self.nz_last[i]
+            if v != k:
+                # (the readings' noise: see nz_pa; one step counts at most a follow
+                # step; a distrusted channel's is not used, nor measured: the tick's
+                # glance skips it)
+                self.nz_last[i] = v
+                k = v - k if v > k else k - v
+                if k > follow:
+                    k = follow
+                n = self.nz_n[i]
+                if n < _NZ_CHANGES:
+                    n += 1
+                    self.nz_n[i] = n
+                self.nz_pa[i] += (k - self.nz_pa[i]) // n
             # the readings' mean (8 ticks) above its lowest since the valves closed: a
             # slow rise shows there long before one reading stands two follow steps
             # above a rest that follows it (see ema_pa)
