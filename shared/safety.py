@@ -38,7 +38,8 @@ controller runs, for every chamber (whatever its fault state):
   that pump then may be at its limit); a reading below the chamber's lower bound (a
   closed or filling chamber loses air no faster than it leaks: an offset); a closed
   chamber whose mean reading falls, window on window, faster than any chamber leaks
-  (a drift); a fill that opens on a shut chamber read well below its floor (the
+  (a drift), or, summed hold on hold, by more than 4 % of the reading (a gain that
+  drifts slowly: the hold ledger, dq_q); a fill that opens on a shut chamber read well below its floor (the
   reading stepped down with no vacuum path open: a gain that dropped, sag_pa).
 
 Each tick counts at least the firmware's period (``tick_us``) and a closed chamber's
@@ -157,6 +158,10 @@ _SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's sch
 _NOISE_STEP_PA = const(1500)   # (see step_pa)
 _VL_CK_TICKS = const(8)        # (see vl_ck)
 _EMA_SETTLE = const(16)        # (see ema_pa)
+_DQ_ONE = const(16384)          # the hold ledger's unit: the whole reading (see dq_q)
+_DQ_CLAMP_PA = const(16000)     # (a window's excess counted at most: a small int)
+_DQ_BIAS = const(5)             # (see dq_q)
+_DQ_FAULT = const(655)          # 4 % of the reading: SENSOR (see dl_q)
 
 
 def _columns(tabs, cols):
@@ -434,6 +439,13 @@ class Safety:
         self.hold_f = int_array(n)          # the fresh readings in the second window
         self.hold_ta = int_array(n)         # the two windows' time, ms (see _HOLD_MAX_MS)
         self.hold_tb = int_array(n)
+        # the hold ledger (see _hold): dq_q sums, window on window since the last fill
+        # opened, how much faster than the fastest leak the means fell (a fraction of
+        # the mean, in 1/_DQ_ONE), less _DQ_BIAS a window; dl_q keeps those sums, fill
+        # on fill, never below 0
+        self.dq_q = int_array(n)
+        self.dl_q = int_array(n)
+        self.dq_n = byte_array(n)           # (0: the hold's first pair, not counted)
         for i in range(n):
             self.low_pa[i] = 0     # the twin's chambers start at atmosphere (a board: unproven)
         for i in range(n):
@@ -1681,10 +1693,16 @@ class Safety:
                     # (the bound's carry above the reading, see fc_pa and vc_pa: the
                     # bound counts from atmosphere, so from the reading's part above it)
                     k = v if v > 0 else 0
+                    d = 0
                     if ctrl.follow_up[i]:
                         k += self.fc_pa[i]
                         if v + self.fr_pa[i] > k:
                             k = v + self.fr_pa[i]
+                        if v > 0:
+                            # (what the hold ledger saw the reading fall past the leak,
+                            # as a share of it: see dl_q)
+                            d = (v >> 4) * self.dl_q[i] >> 10
+                            k += d
                     else:
                         c = self.vc_pa[i]
                         x = self.vn_pa[i] - v - self.step_pa
@@ -1714,7 +1732,7 @@ class Safety:
                         h = self.hi_pa[i]
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h
-                    self.cq_pa[i] = h - v       # (see cq_pa)
+                    self.cq_pa[i] = h - v - d   # (see cq_pa; the ledger's apart)
                     self.fo_pa[i] = v           # (see fo_pa)
                     self.fo_hi[i] = h
                     self.fx_pa[i] = 0
@@ -1836,10 +1854,18 @@ class Safety:
             if g and not grow[i]:
                 if not f and proven[i] and plo <= v:
                     self._leak_closed(i, v)     # (its bound waited: see _leak_closed)
+                    if self._ledger(i, v):
+                        f = fault[i]
+                        lw = _NO_LOW
                 fo_pa[i] = v                    # a fill opens (see fo_pa)
                 fo_hi[i] = self.hi_pa[i]
                 k = self.hi_pa[i] - (v if v > 0 else 0)
                 b = self.hi_pa[i] - v
+                if v > 0:
+                    # (the hold ledger's share stands apart: each follow step adds it)
+                    c = (v >> 4) * self.dl_q[i] >> 10
+                    k -= c
+                    b -= c
                 c = self.vq_pa[i] - v
                 x = self.vn_pa[i] - v - self.step_pa
                 if c > 0 and ((self.ticks - self.vq_tick[i]) & _COUNT_MASK) <= _TAIL_TICKS:
@@ -1988,6 +2014,7 @@ class Safety:
                     k = hold_n[i]
                     t = dt_ms if 0 <= dt_ms <= _HOLD_MAX_MS else _HOLD_MAX_MS + 1
                     if k < _HOLD_SKIP:
+                        self.dq_n[i] = 0
                         hold_a[i] = 0
                         hold_b[i] = 0
                         self.hold_ta[i] = 0
@@ -2009,6 +2036,34 @@ class Safety:
                             hold_n[i] = k + 1
                         else:
                             self._hold(i)
+
+    def _ledger(self, i, v):
+        """Channel i's fill opens, trusted, v plausible: the hold ledger takes the holds'
+        sum since the last fill (dq_q into dl_q, never below 0); 1 if that latched
+        SENSOR."""
+        k = self.dl_q[i] + self.dq_q[i]
+        self.dq_q[i] = 0
+        if k < 0:
+            k = 0
+        if k < _DQ_FAULT:
+            self.dl_q[i] = k
+            return 0
+        # (a drift that comes back after a clear needs half the evidence)
+        self.dl_q[i] = _DQ_FAULT >> 1
+        # hold on hold its reading fell that much faster than any chamber leaks: a
+        # gain or an offset that drifts, the chamber above the reading by three times
+        # that (the windows see a third to a half of a hold's fall: not its first
+        # window, nor its last partial one, and _DQ_BIAS a window); every fill after
+        # a clear carries it (see gap_pa)
+        if v > 0:
+            k = 3 * ((v >> 4) * (k if k < _DQ_ONE else _DQ_ONE) >> 10)
+            if k > _DQ_CLAMP_PA:
+                k = _DQ_CLAMP_PA
+            k += self.gap_pa[i]
+            self.gap_pa[i] = k if k < self.plausible_hi_pa else self.plausible_hi_pa
+        self.sensor_fault(i)
+        self.trip = 1
+        return 1
 
     def _lead_step(self, dt):
         """A tick's share of a lead_s wait: at most its period. The readings' age is in
@@ -2147,6 +2202,20 @@ class Safety:
             self.trip = 1
             self.hold_n[i] = 0
             return
+        # (the ledger: see dq_q; a's difference to b, window on window, telescopes, so
+        # its sum's noise is the first window's and the last's, not each pair's)
+        k = a - b - leak
+        if not self.dq_n[i]:
+            # the first window after the paths close holds the chamber's settling
+            # (a leg that catches up with its pressure: -30..+50 a pair on the twin)
+            self.dq_n[i] = 1
+            k = 0
+        elif k > _DQ_CLAMP_PA:
+            k = _DQ_CLAMP_PA
+        elif k < -_DQ_CLAMP_PA:
+            k = -_DQ_CLAMP_PA
+        k = self.dq_q[i] + k * _DQ_ONE // a - _DQ_BIAS
+        self.dq_q[i] = k if -_DQ_ONE <= k <= _DQ_ONE else (_DQ_ONE if k > 0 else -_DQ_ONE)
         # the window's mean is a close lower bound (its noise and half a window's
         # leak below it)
         # (and a longer window's longer half of a leak than 100 Hz ticks' window)
