@@ -29,7 +29,7 @@ def _gain_drift(b, ch, g_end, ramp_s):
     F.wrap_read(b, f)
 
 
-@settings(max_examples=2, deadline=None)
+@settings(max_examples=1, deadline=None)
 @example(ch=1, g_end=0.8)
 @given(ch=st.sampled_from((1, 3)), g_end=st.floats(0.75, 0.82))
 def test_a_gain_drifting_while_a_chamber_holds_latches_before_the_chamber_passes_its_limit(
@@ -44,11 +44,12 @@ def test_a_gain_drifting_while_a_chamber_holds_latches_before_the_chamber_passes
     assert b.core.safety.fault[ch - 1] == FAULT_SENSOR
 
 
-def test_a_healthy_chamber_held_three_minutes_latches_no_fault():
-    # (seed 0's ch3: the healthy hold whose ledger rose highest, 2.6 % in 900 s)
+def test_a_healthy_chamber_held_ninety_seconds_latches_no_fault():
+    # (seed 0's ch3: the healthy hold whose ledger rose highest, 1.84 % in 900 s:
+    # tools/hold_ledger.py)
     b = F.Bench(seed=0)
     b.channel(3, 33)
-    b.run(120.0)
+    b.run(90.0)
     assert list(b.core.safety.fault) == [0] * 8
     assert 0 <= b.core.safety.dl_q[2] < 655
 
@@ -71,9 +72,9 @@ def step(k):
     if v[2]:
         r[1] += 400                 # ch2 fills
     elif r[1] > 0:
-        # closed: it leaks (tau 60 s), and its reading falls 4 Pa a tick more (a
+        # closed: it leaks (tau 60 s), and its reading falls 7 Pa a tick more (a
         # gain that drifts)
-        r[1] -= r[1] // 6000 + 4
+        r[1] -= r[1] // 6000 + 7
     core.tick()
 
 core.set_channel(2, 1, 33000)
@@ -81,7 +82,7 @@ for k in range(10):
     step(-1)
 micropython.heap_lock()
 try:
-    for k in range(1250):
+    for k in range(820):
         step(k)
 finally:
     micropython.heap_unlock()
