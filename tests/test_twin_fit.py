@@ -139,6 +139,13 @@ def test_the_table_has_a_ratio_column_and_says_fitted_or_predicted():
     assert "+0.50 deg ok" in lines["turn per cycle (deg)"]
     assert reproduce.within(1.29) and not reproduce.within(-1.0) and \
         not reproduce.within(1 / 1.31)
+    # a profile fitted on h2 as well says so; the default and first on the default's
+    lag = {ln.split("  ")[0]: ln for ln in reproduce.table(
+        summary, fitted=reproduce.fitted_rows("fit_lag")).splitlines()}
+    assert lag["var-height peak h2 (mm)"].endswith("fitted")
+    assert lag["curve d2 (m)"].endswith("predicted")
+    assert lines["var-height peak h2 (mm)"].endswith("predicted")
+    assert reproduce.fitted_rows(None) == reproduce.fitted_rows("first") == reproduce.FITTED
 
 
 def test_reproduce_refuses_an_unknown_profile_in_one_line(tmp_path):
@@ -148,15 +155,16 @@ def test_reproduce_refuses_an_unknown_profile_in_one_line(tmp_path):
     assert "Traceback" not in r.output and not (tmp_path / "o").exists()
 
 
-def test_the_fit_is_firsts_legs_with_the_fitted_pneumatics_and_first_the_default():
-    assert params.make(profile_name="first") == params.make()
-    fitted = params.make(profile_name="fit")
-    off = [k for k in params.PRIORS if fitted[k] != params.DEFAULTS[k]]
+def test_the_fit_is_the_default_and_first_is_its_legs_without_the_fitted_pneumatics():
+    assert params.make(profile_name="fit") == params.make()
+    first = params.make(profile_name="first")
+    off = [k for k in params.PRIORS if first[k] != params.DEFAULTS[k]]
     assert set(off) == {"tube_drop_kpa", "valve_delay_s", "pump_ripple",
                         "sensor_noise_kpa"}, off
-    assert fitted["stride_gain"] == params.DEFAULTS["stride_gain"]
+    assert first["stride_gain"] == params.DEFAULTS["stride_gain"]
+    assert first["pump_ripple"] == 0 and first["tube_drop_kpa"] == 0
     bend = params.make(profile_name="fit_bend")
-    assert bend["passive_bend"] > 0 and all(bend[k] == fitted[k] for k in off)
+    assert bend["passive_bend"] > 0 and all(bend[k] == params.DEFAULTS[k] for k in off)
 
 
 def test_the_first_profile_is_the_twin_before_the_fit():
@@ -288,3 +296,15 @@ def test_the_corridors_return_is_steeper_farther_out(heading_in_deg, gait):
     trk = trackers.make("corridor", scenarios.SCENARIOS["line"](), end_rule="paper")
     trk.on_pose(0.0, 0.2, 0.5, math.radians(90.0 + heading_in_deg))
     assert trk.decide(0.0).gait == gait
+
+
+def test_a_sim_port_runs_a_named_twin_and_refuses_an_unknown_one_in_one_line():
+    import serial
+    from serial.serialutil import SerialException
+    from sorx.desktop import link  # noqa: F401  (registers sim://)
+    port = serial.serial_for_url("sim://?lockstep=1&profile=first")
+    assert port.twin.params == params.make(profile_name="first")
+    assert serial.serial_for_url("sim://?lockstep=1").twin.params == params.make()
+    with pytest.raises(SerialException, match="unknown twin profile 'nope'") as e:
+        serial.serial_for_url("sim://?profile=nope")
+    assert "\n" not in str(e.value)
