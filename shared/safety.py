@@ -38,7 +38,7 @@ controller runs, for every chamber (whatever its fault state):
   that pump then may be at its limit); a reading below the chamber's lower bound (a
   closed or filling chamber loses air no faster than it leaks: an offset); a closed
   chamber whose mean reading falls, window on window, faster than any chamber leaks
-  (a drift), or, summed hold on hold, by more than 4 % of the reading (a gain that
+  (a drift), or, summed hold on hold, by more than 3 % of the reading (a gain that
   drifts slowly: the hold ledger, dq_q); a fill that opens on a shut chamber read well below its floor (the
   reading stepped down with no vacuum path open: a gain that dropped, sag_pa).
 
@@ -161,8 +161,8 @@ _EMA_SETTLE = const(16)        # (see ema_pa)
 _SPIN_ONE = const(1024)        # a pump at its full flow (see sp_q)
 _DQ_ONE = const(16384)          # the hold ledger's unit: the whole reading (see dq_q)
 _DQ_CLAMP_PA = const(16000)     # (a window's excess counted at most: a small int)
-_DQ_BIAS = const(5)             # (see dq_q)
-_DQ_FAULT = const(655)          # 4 % of the reading: SENSOR (see dl_q)
+_DQ_BIAS = const(3)             # (see dq_q)
+_DQ_FAULT = const(491)          # 3 % of the reading: SENSOR (see dl_q)
 
 
 def _columns(tabs, cols):

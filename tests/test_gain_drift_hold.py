@@ -2,13 +2,14 @@
 the reading, so the chamber climbs top-up by top-up while every per-fill check passes
 (tools/redteam/attacks9.py drift_hold 1 0.8 240: 41.4 kPa true, no fault). The hold
 ledger (Safety.dq_q, dl_q) sums, hold on hold, how much faster than the fastest leak the
-reading's window means fell, and latches SENSOR once that passes 4 % of the reading.
+reading's window means fell, and latches SENSOR once that passes 3 % of the reading.
 Judged by the twin's TRUE pressure (limit 36 + 2 kPa)."""
 import pytest
 from hypothesis import example, given, settings, strategies as st
 
+from sorx import safety as S
 from sorx.safety import FAULT_SENSOR, INVALID_PA
-from sorx.sim2d import faults as F
+from sorx.sim2d import faults as F, params as twin_params
 
 LIMIT_KPA = 36.0
 MARGIN_KPA = 2.0
@@ -45,13 +46,13 @@ def test_a_gain_drifting_while_a_chamber_holds_latches_before_the_chamber_passes
 
 
 def test_a_healthy_chamber_held_ninety_seconds_latches_no_fault():
-    # (seed 0's ch3: the healthy hold whose ledger rose highest, 1.84 % in 900 s:
-    # tools/hold_ledger.py)
-    b = F.Bench(seed=0)
+    # (seed 0's ch3 on the twin before its fit, 0.4 kPa of noise: the healthy hold
+    # whose ledger rose highest, 1.66 % in 300 s: tools/hold_ledger.py first 300)
+    b = F.Bench(seed=0, params=twin_params.profile("first"))
     b.channel(3, 33)
     b.run(90.0)
     assert list(b.core.safety.fault) == [0] * 8
-    assert 0 <= b.core.safety.dl_q[2] < 655
+    assert 0 <= b.core.safety.dl_q[2] < S._DQ_FAULT
 
 
 LEDGER_TICKS = """

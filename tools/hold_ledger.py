@@ -1,5 +1,5 @@
 """The hold ledger on healthy robots (sorx.safety: dq_q, dl_q): a channel told a pressure
-and held, how high its ledger rose (in % of the reading; SENSOR at 4 %) and any fault
+and held, how high its ledger rose (in % of the reading; SENSOR at 3 %) and any fault
 latched, per seed and channel, on the twin running the board's Firmware.
 
   python tools/hold_ledger.py [profile] [secs] [kpa] [channels] [seeds]
@@ -42,7 +42,7 @@ def main(profile="default", secs=300.0, kpa=33.0, chans="12358", seeds="012"):
                   % (profile, seed, ch, float(kpa), float(secs), pct, f))
             sys.stdout.flush()
     print("hold_ledger %s: %d of %d healthy holds latched a fault; highest ledger %.2f %% "
-          "(seed, ch %s); SENSOR at 4 %%" % (profile, faulted, runs, worst[0], worst[1]))
+          "(seed, ch %s); SENSOR at 3 %%" % (profile, faulted, runs, worst[0], worst[1]))
 
 
 if __name__ == "__main__":
