@@ -1264,12 +1264,17 @@ class Safety:
                             a = ctrl.age_ticks[i]
                             if a and self.onset_us <= self.lead_us:
                                 # a reading `a` ticks old shows the chamber then, lead_s
-                                # less its age: rising at the slowest fill already
-                                r = self._win_rate(i, v, dt, nf)
+                                # less its age: rising at the slowest fill already. Its
+                                # age counted in the board's own ticks: lead_s covers
+                                # that many, and on slow ticks the reading may predate
+                                # the fill (tests/test_slow_ticks.py: 20/40 ms ticks
+                                # faulted a healthy walk asking their time's rise)
+                                t = self.tick_us
+                                r = self._win_rate(i, v, t if 0 < t < dt else dt, nf)
                                 q = self.sp_q[j]
                                 if q < _SPIN_ONE:
                                     r = r * q // _SPIN_ONE
-                                k += self._aged(r, a)
+                                k += r * a
                             win_min_pa[i] = k
                             self.win_lag_pa[i] = -2 * follow
                     else:
