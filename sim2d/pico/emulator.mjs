@@ -110,9 +110,26 @@ function saveFlash(path, offset, length) {
 }
 // ---- end of flash that writes --------------------------------------------------
 
+// ---- the peripheral lookup, as an array ------------------------------------------
+// rp2040js (1.4.x) finds a peripheral by indexing an object keyed by (address >>> 14) << 2
+// (0x18000-0x50300: a dictionary, not an array, for V8), and writeUint32 asks it on
+// every 32-bit write, to RAM too: 7 % of the emulator's CPU. The same peripherals in a
+// dense array over that range: the same answers, as fast as an array reads.
+function fastPeripheralLookup(m) {
+  const keys = Object.keys(m.peripherals).map(Number);
+  const lo = Math.min(...keys) >> 2, n = (Math.max(...keys) >> 2) - lo + 1;
+  const table = new Array(n).fill(undefined);
+  for (const k of keys) table[(k >> 2) - lo] = m.peripherals[k];
+  m.findPeripheral = (address) => {
+    const i = (address >>> 14) - lo;
+    return i >= 0 && i < n ? table[i] : undefined;
+  };
+}
+
 function boot(scratch) {
   mcu = new RP2040();
   mcu.logger = new ConsoleLogger(LogLevel.Error);
+  fastPeripheralLookup(mcu);
   mcu.loadBootrom(new Uint32Array(bootrom.buffer, bootrom.byteOffset, bootrom.length / 4));
   loadFlash(mcu);
   const wd = mcu.peripherals[0x40058];
@@ -203,24 +220,31 @@ function timeUsbIn(m, cdc) {
 }
 // ---- end of the timed USB input -----------------------------------------------------
 
+// One instruction at a time, the clock advanced by its cycles: rp2040js's clock.tick()
+// inlined for an instruction that reaches no alarm (most of them), which only moves
+// the counter; one that reaches an alarm goes through tick(), which fires it.
 function runFor(ns) {
-  const end = mcu.clock.nanos + ns;
-  while (mcu.clock.nanos < end) {
+  const clock = mcu.clock, core = mcu.core;
+  const end = clock.nanos + ns;
+  while (clock.nanosCounter < end) {
     if (pendingReset) {
       pendingReset = false;
       resets += 1;
       const scratch = Uint32Array.from(mcu.peripherals[0x40058].scratchData);
-      const t = mcu.clock.nanos;
+      const t = clock.nanos;
       bootT0 += t;
       boot(scratch);
       // the new clock starts at 0: carry on for what is left of this step
       return runFor(end - t);
     }
-    if (mcu.core.waiting) {
-      const dt = Math.min(mcu.clock.nanosToNextAlarm, end - mcu.clock.nanos);
-      mcu.clock.tick(dt > 0 ? dt : CYCLE_NS);
+    if (core.waiting) {
+      const dt = Math.min(clock.nanosToNextAlarm, end - clock.nanos);
+      clock.tick(dt > 0 ? dt : CYCLE_NS);
     } else {
-      mcu.clock.tick(mcu.core.executeInstruction() * CYCLE_NS);
+      const d = core.executeInstruction() * CYCLE_NS;
+      const alarm = clock.nextAlarm;
+      if (alarm && alarm.nanos <= clock.nanosCounter + d) clock.tick(d);
+      else clock.nanosCounter += d;
     }
   }
 }
