@@ -126,10 +126,28 @@ function fastPeripheralLookup(m) {
   };
 }
 
+// rp2040js's 32-bit read tests the bootrom's and the flash's ranges before SRAM's, its
+// write asks for a peripheral first (none lies in SRAM): an aligned SRAM word, the
+// commonest access, read or written straight; every other access as rp2040js does it.
+function fastSramWords(m) {
+  const read = m.readUint32.bind(m), write = m.writeUint32.bind(m);
+  const view = m.sramView, lo = 0x20000000, hi = lo + m.sram.length - 3;
+  m.readUint32 = (address) => {
+    const a = address >>> 0;
+    return a >= lo && a < hi && !(a & 3) ? view.getUint32(a - lo, true) : read(a);
+  };
+  m.writeUint32 = (address, value) => {
+    const a = address >>> 0;
+    if (a >= lo && a < hi) view.setUint32(a - lo, value, true);
+    else write(a, value);
+  };
+}
+
 function boot(scratch) {
   mcu = new RP2040();
   mcu.logger = new ConsoleLogger(LogLevel.Error);
   fastPeripheralLookup(mcu);
+  fastSramWords(mcu);
   mcu.loadBootrom(new Uint32Array(bootrom.buffer, bootrom.byteOffset, bootrom.length / 4));
   loadFlash(mcu);
   const wd = mcu.peripherals[0x40058];
