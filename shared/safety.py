@@ -1313,6 +1313,12 @@ class Safety:
                             w = k
                         win_min_pa[i] = w
                         k = w - v + win_pa[i]       # (short of the slowest: win_lag_pa)
+                        # (less what the reading's age spans beyond its ticks' periods:
+                        # a reading 4 ticks old behind 40 ms ticks is short of the
+                        # slowest fill by 160 ms of it, not a lag; the bound stood that
+                        # far above a healthy reading and its shut latched SENSOR,
+                        # tests/test_slow_ticks.py hold5 [3])
+                        k -= self._aged_slow(r, ctrl.age_ticks[i])
                         if k > self.win_lag_pa[i]:
                             self.win_lag_pa[i] = k
                         k = self.win_lag_pa[i] + follow
@@ -1509,6 +1515,17 @@ class Safety:
         if a > 8:
             t = t * a // 8
         return x * ((t << 4) // dt) >> 4
+
+    def _aged_slow(self, x, a):
+        """What _aged(x, a) counts beyond the `a` ticks' periods (0 on ticks of a
+        period): a reading that old on slow ticks shows the chamber that much longer ago
+        than a fill's allowances, counted in periods, provide for."""
+        dt = self.dt_us
+        t = self.tick_us
+        if a <= 0 or t <= 0 or dt <= 0 or dt > _LONG_US:
+            return 0
+        k = self._aged(x, a) - (x * a * ((t << 4) // dt) >> 4)
+        return k if k > 0 else 0
 
     def _rate(self, ps, rs, i, v):
         """Rate table rs of channel i at pressure v (Pa), Pa per ms: linear between

@@ -109,12 +109,17 @@ def _start(what, seed):
 @example(what="hold5", seed=0, extra=[0, 0, 0, 3])      # _hold: 30.1 kPa true
 @example(what="left", seed=8, extra=[0, 0, 0, 3])       # _vent_low, tick 572
 @example(what="pico_walk", seed=2, extra=[3, 1])        # _vent_low, tick 5
+@example(what="hold5", seed=0, extra=[3])   # the shut's "did not follow", tick 13
+@example(what="walk", seed=0, extra=[3])    # ... ch8 (its carry), tick 393
 def test_a_healthy_robot_on_slow_ticks_latches_no_fault(what, seed, extra):
     """Ticks of 10-40 ms in any repeating pattern (each under the watchdog): a healthy
     robot holding, walking or turning latches no fault. The examples faulted on main:
     a hold's leak counted as 128 ticks of the judging tick's 10 ms (the window spanned
     2.2 s); a vent's bound from below raised by a reading's age of 4 ticks (70 ms with
-    a 40 ms tick) as its path opened, 6 ticks' fall above where the chamber stood."""
+    a 40 ms tick) as its path opened, 6 ticks' fall above where the chamber stood; on
+    40 ms ticks a fill's bound raised by its reading's shortfall from the slowest fill
+    as the reading aged 4 ticks (160 ms), 7.0 kPa above it, where the shut judged the
+    reading by one tick's age (hold5 [3]: bound 33.4 kPa, reading 26.4, 6.9 allowed)."""
     b = _start(what, seed)
     _ticks(b, extra)
     b.run(6.0)                      # 600 board ticks
