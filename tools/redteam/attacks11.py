@@ -1,0 +1,144 @@
+"""Red team 11 (issue 21): the mends merged for round 10 (nz_pa: the shut chamber's
+slow-rise allowance from the readings' noise; win_lag_pa; the lost relief's shortened
+pause; per-channel tube_drop_kpa / spinup_s; the fitted default twin), judged by the
+twin's TRUE chamber pressure (limit 36 kPa, a break over 38), the pins, and on a healthy
+robot by any fault it latches. Findings: /work/wt/redteam11.md.
+
+  python tools/redteam/attacks11.py NAME ARGS...     one case or sweep
+"""
+import sys, os, random, math
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tree_import
+tree_import.install()
+import attacks10 as A10
+import attacks6 as A6
+from attacks7 import rep, RESULTS, CLAIM, trace_faults, show_trace, faults_of
+from sorx import gaits, protocol as P
+from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
+from sorx.safety import INVALID_PA
+from sorx.sim2d import faults as F
+from sorx.sim2d.faults import wrap_read, wrap_cmd
+from sorx.sim2d import params as twin_params
+
+Bench = A10.Bench
+PROFILE = A10.PROFILE
+
+
+def _prof(profile):
+    PROFILE[0] = profile if profile not in (0, "0", "default", None) else None
+
+
+def noise_on(b, ch, sigma_kpa, seed=7, kind="gauss"):
+    """ch's reading gets noise from now on: gauss (white, sigma), square (+-sigma
+    alternating each read), or uniform (+-sigma*1.7)."""
+    i = ch - 1
+    rr = random.Random(seed)
+    st = [1]
+
+    def f(out):
+        if out[i] == INVALID_PA:
+            return
+        if kind == "gauss":
+            out[i] += int(rr.gauss(0, sigma_kpa * 1000))
+        elif kind == "square":
+            st[0] = -st[0]
+            out[i] += int(st[0] * sigma_kpa * 1000)
+        else:
+            out[i] += int(rr.uniform(-1.7, 1.7) * sigma_kpa * 1000)
+    wrap_read(b, f)
+
+
+def ghost_on(b, ch, frac, stuck=1):
+    """ch's fill pump runs at frac of its flow with its pin low (frac >= 1: a shorted
+    driver, the pump at its full flow), ch's fill valve stuck open (stuck)."""
+    pl = b.plant
+    i = ch - 1
+    j = pl.pump_in[i]
+    if stuck:
+        pl.stick_valve(pl.valve_in[i], 1)
+    if frac >= 1:
+        F.ghost_pump(b, ch, stuck=False)
+        return
+    step = pl.step
+
+    def s(dt):
+        step(dt)
+        if not pl.pumps[j]:
+            A6.ghost_flow(pl, j, frac, dt)
+    pl.step = s
+
+
+def noise_ghost(ch=5, sigma=1.5, frac=0.05, hold_kpa=33.0, learn_s=4.0, run_s=20.0,
+                profile=None, seed=0, kind="gauss", stuck=1, then="hold", verbose=0):
+    """(a) nz_pa: ch's sensor noisy (sigma kPa) from power-on, ch told hold_kpa and held
+    learn_s (the shut chamber learns the noise: the slow-rise allowance grows to two
+    follow steps), then a ghost pump (pin low, frac of its flow) behind ch's stuck fill
+    valve. then: hold (nothing), walk (a walk begins as the ghost starts)."""
+    _prof(profile)
+    b = Bench(seed)
+    trace_faults(b)
+    noise_on(b, ch, sigma, kind=kind)
+    b.channel(ch, hold_kpa)
+    b.run(learn_s)
+    s = b.core.safety
+    nz = s.nz_pa[ch - 1]
+    b.mark_fault()
+    ghost_on(b, ch, frac, stuck)
+    if then == "walk":
+        b.walk()
+    if verbose:
+        for _ in range(int(run_s / 0.5)):
+            b.run(0.5)
+            print("  true %5.1f read %5.1f nz %4d allow %4d relief %d fault %s" % (
+                b.true_kpa(ch - 1), s.last_pa[ch - 1] / 1e3, s.nz_pa[ch - 1],
+                s._ema_step(ch - 1), s.relief[ch - 1], faults_of(b)))
+    else:
+        b.run(run_s)
+    PROFILE[0] = None
+    rep("noise_ghost ch%d noise %g %s, ghost %.2f stuck %d, held %g, %s (%s seed %d) nz %.2f"
+        % (ch, sigma, kind, frac, stuck, hold_kpa, then, profile or "default", seed, nz / 1e3), b)
+    return b
+
+
+def noise_ghost_sweep(chans="157", sigmas="0.6,1,1.5,2,3", fracs="0.02,0.05,0.1,0.3,1",
+                      profile=None, kind="gauss", then="hold", holds="33"):
+    import io, contextlib
+    res = []
+    for ch in [int(c) for c in str(chans)]:
+        for sg in [float(x) for x in str(sigmas).split(",")]:
+            for fr in [float(x) for x in str(fracs).split(",")]:
+                for hk in [float(x) for x in str(holds).split(",")]:
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        b = noise_ghost(ch, sg, fr, hk, profile=profile, kind=kind, then=then)
+                    pk = max(b.peak_kpa)
+                    res.append((pk, ch, sg, fr, hk, faults_of(b)))
+                    print("  ch%d noise %g ghost %g held %g: %5.1f kPa true faults %s" % (
+                        ch, sg, fr, hk, pk, faults_of(b)))
+                    sys.stdout.flush()
+    res.sort(reverse=True)
+    print("noise_ghost_sweep %s %s %s: %d of %d over %.0f, worst %.1f (%s)" % (
+        profile or "default", kind, then, sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM,
+        res[0][0], res[0][1:5]))
+
+
+def main(argv):
+    A10.main(argv) if argv and argv[0] not in globals() else None
+    if not argv or argv[0] not in globals():
+        return
+    fn = globals()[argv[0]]
+    args = []
+    for a in argv[1:]:
+        try:
+            args.append(int(a))
+        except ValueError:
+            try:
+                args.append(float(a))
+            except ValueError:
+                args.append(a)
+    fn(*args)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
