@@ -140,5 +140,29 @@ def main(argv):
     fn(*args)
 
 
+
+def lost_sweep(probs="0.95,0.97,0.98", chans="517", what="hold", n=10, first=0):
+    """(c) the lost-read relief (relief_lost 2): a pin-low pump behind ch's stuck fill
+    valve and ch's reads lost at `prob` (attacks7.ghost_dropout), over dropout draws."""
+    import io, contextlib
+    import attacks7 as A7
+    res = []
+    for p in [float(x) for x in str(probs).split(",")]:
+        for ch in [int(c) for c in str(chans)]:
+            w = what if not (what == "hold" and ch != 5) else "hold1" if ch in (1, 3) else what
+            pk = []
+            for d in range(int(first), int(first) + int(n)):
+                k = len(A7.RESULTS)
+                with contextlib.redirect_stdout(io.StringIO()):
+                    A7.ghost_dropout(p, ch, w, dseed=d)
+                pk.append(A7.RESULTS[k][1])
+                res.append((pk[-1], p, ch, w, d))
+            print("  %.2f ch%d %s: %s" % (p, ch, w, " ".join("%.1f" % x for x in pk)))
+            sys.stdout.flush()
+    res.sort(reverse=True)
+    print("lost_sweep: %d of %d over %.0f, worst %.1f %s" % (
+        sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0], res[0][1:]))
+
+
 if __name__ == "__main__":
     main(sys.argv[1:])
