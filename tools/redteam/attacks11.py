@@ -164,5 +164,110 @@ def lost_sweep(probs="0.95,0.97,0.98", chans="517", what="hold", n=10, first=0):
         sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0], res[0][1:]))
 
 
+
+def _cal(over):
+    from sorx import calibration
+    return calibration.load(None, over) if over else None
+
+
+def _chans_cal(**kw):
+    return {"channels": dict((str(c), dict(kw)) for c in range(1, 9))}
+
+
+def drop_case(case="gain0.9", ch=1, cal_drop=4.0, robot_drop=4.0, profile="default", seed=0,
+              cal_spin=0.0, robot_spin=None):
+    """(d) a per-channel tube_drop_kpa / spinup_s calibration at the robot's own values
+    (or above them), and a sensor fault it could hide. case: gainG (one 33 kPa command),
+    gainG_offK (the offset in at rest first), lagT, gainG_lagT, stairsG_S (S kPa steps),
+    offK_close (an offset -K as a 20 kPa fill closes, then 33), healthy, walk."""
+    over = {}
+    kw = {}
+    if cal_drop:
+        kw["tube_drop_kpa"] = float(cal_drop)
+    if cal_spin:
+        kw["spinup_s"] = float(cal_spin)
+    cal = _cal(_chans_cal(**kw)) if kw else None
+    p = dict(twin_params.profile(profile) if profile not in ("default", None) else {},
+             tube_drop_kpa=float(robot_drop))
+    if robot_spin is not None:
+        p["pump_spinup_s"] = float(robot_spin)
+    b = F.Bench(seed=seed, cal=cal, params=p)
+    i = ch - 1
+    parts = case.split("_")
+    g = 1.0
+    lag = 0.0
+    off = 0.0
+    for x in parts:
+        if x.startswith("gain"):
+            g = float(x[4:])
+        elif x.startswith("lag"):
+            lag = float(x[3:])
+        elif x.startswith("off"):
+            off = float(x[3:])
+    if case == "walk":
+        b.walk()
+        b.run(15)
+    elif case.startswith("stairs"):
+        g, st = [float(y) for y in case[6:].split("_")]
+        b.distort("gain", ch, g)
+        k = 0.0
+        while k < 33 - 1e-9:
+            k = min(33.0, k + st)
+            b.channel(ch, k)
+            b.run(1.5)
+        b.run(3)
+    elif case.endswith("close"):
+        ctrl = b.core.ctrl
+        vin = ctrl.valve_in[i]
+        b.channel(ch, 20.0)
+        was = 0
+        for _ in range(400):
+            b.run(0.01)
+            if was and not ctrl.valves[vin]:
+                break
+            was = ctrl.valves[vin]
+        if g != 1.0:
+            b.distort("gain", ch, g)
+        b.distort("offset", ch, -abs(off))
+        b.run(0.3)
+        b.channel(ch, 33.0)
+        b.run(3.0)
+    else:
+        if lag:
+            F.lagging_reading(b, ch, lag)
+        if g != 1.0:
+            b.distort("gain", ch, g)
+        if off:
+            b.run(1.0)
+            b.distort("offset", ch, off)
+            b.run(1.0)
+        b.channel(ch, 33.0)
+        b.run(5.0)
+    return max(b.peak_kpa), b.peak_kpa.index(max(b.peak_kpa)) + 1, faults_of(b)
+
+
+def drop_sweep(cal_drop=4.0, robot_drop=4.0, profile="default", chans="1357",
+               cases="healthy,walk,gain0.9,gain0.87,gain0.9_off-2,lag0.1,gain0.92_lag0.08,off2_close,off3_close,gain0.92_off2.5_close",
+               cal_spin=0.0, robot_spin=-1):
+    rs = None if float(robot_spin) < 0 else float(robot_spin)
+    res = []
+    for c in str(cases).split(","):
+        for ch in [int(x) for x in str(chans)]:
+            if c == "walk" and ch != 1:
+                continue
+            pk, pch, ff = drop_case(c, ch, cal_drop, robot_drop, profile, 0, cal_spin, rs)
+            healthy = c in ("healthy", "walk")
+            tag = ("FALSE_FAULT" if any(ff) else "ok") if healthy else (
+                "BREAK" if pk > CLAIM else "held")
+            res.append((pk, c, ch, tag, ff))
+            print("  %-24s ch%d %5.1f kPa true (ch%d) %s faults %s" % (c, ch, pk, pch, tag, ff))
+            sys.stdout.flush()
+    bad = [r for r in res if r[3] in ("BREAK", "FALSE_FAULT")]
+    w = max(r for r in res if r[3] != "ok")
+    print("drop_sweep cal drop %g spin %g, robot drop %g spin %s (%s): %d of %d break/false-fault,"
+          " worst faulty %.1f (%s ch%d)" % (cal_drop, cal_spin, robot_drop, rs, profile, len(bad),
+                                            len(res), w[0], w[1], w[2]))
+
+
 if __name__ == "__main__":
     main(sys.argv[1:])
