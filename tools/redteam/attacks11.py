@@ -71,7 +71,7 @@ def ghost_on(b, ch, frac, stuck=1):
 
 
 def noise_ghost(ch=5, sigma=1.5, frac=0.05, hold_kpa=33.0, learn_s=4.0, run_s=20.0,
-                profile=None, seed=0, kind="gauss", stuck=1, then="hold", verbose=0):
+                profile=None, seed=0, kind="gauss", stuck=1, then="hold", verbose=0, gain=1.0, noise_at="boot"):
     """(a) nz_pa: ch's sensor noisy (sigma kPa) from power-on, ch told hold_kpa and held
     learn_s (the shut chamber learns the noise: the slow-rise allowance grows to two
     follow steps), then a ghost pump (pin low, frac of its flow) behind ch's stuck fill
@@ -79,8 +79,14 @@ def noise_ghost(ch=5, sigma=1.5, frac=0.05, hold_kpa=33.0, learn_s=4.0, run_s=20
     _prof(profile)
     b = Bench(seed)
     trace_faults(b)
-    noise_on(b, ch, sigma, kind=kind)
+    if noise_at == "boot":
+        noise_on(b, ch, sigma, kind=kind)
+    if gain != 1.0:
+        b.distort("gain", ch, gain)
     b.channel(ch, hold_kpa)
+    if noise_at != "boot":
+        b.run(1.0)
+        noise_on(b, ch, sigma, kind=kind)
     b.run(learn_s)
     s = b.core.safety
     nz = s.nz_pa[ch - 1]
@@ -97,30 +103,33 @@ def noise_ghost(ch=5, sigma=1.5, frac=0.05, hold_kpa=33.0, learn_s=4.0, run_s=20
     else:
         b.run(run_s)
     PROFILE[0] = None
-    rep("noise_ghost ch%d noise %g %s, ghost %.2f stuck %d, held %g, %s (%s seed %d) nz %.2f"
-        % (ch, sigma, kind, frac, stuck, hold_kpa, then, profile or "default", seed, nz / 1e3), b)
+    show_trace() if verbose else None
+    rep("noise_ghost ch%d gain %g noise %g %s, ghost %.2f stuck %d, held %g, %s (%s seed %d) nz %.2f"
+        % (ch, gain, sigma, kind, frac, stuck, hold_kpa, then, profile or "default", seed, nz / 1e3), b)
     return b
 
 
 def noise_ghost_sweep(chans="157", sigmas="0.6,1,1.5,2,3", fracs="0.02,0.05,0.1,0.3,1",
-                      profile=None, kind="gauss", then="hold", holds="33"):
+                      profile=None, kind="gauss", then="hold", holds="33", gains="1"):
     import io, contextlib
     res = []
     for ch in [int(c) for c in str(chans)]:
         for sg in [float(x) for x in str(sigmas).split(",")]:
             for fr in [float(x) for x in str(fracs).split(",")]:
                 for hk in [float(x) for x in str(holds).split(",")]:
+                  for gn in [float(x) for x in str(gains).split(",")]:
                     with contextlib.redirect_stdout(io.StringIO()):
-                        b = noise_ghost(ch, sg, fr, hk, profile=profile, kind=kind, then=then)
+                        b = noise_ghost(ch, sg, fr, hk, profile=profile, kind=kind, then=then,
+                                        gain=gn)
                     pk = max(b.peak_kpa)
-                    res.append((pk, ch, sg, fr, hk, faults_of(b)))
-                    print("  ch%d noise %g ghost %g held %g: %5.1f kPa true faults %s" % (
-                        ch, sg, fr, hk, pk, faults_of(b)))
+                    res.append((pk, ch, sg, fr, hk, gn, faults_of(b)))
+                    print("  ch%d gain %g noise %g ghost %g held %g: %5.1f kPa true faults %s" % (
+                        ch, gn, sg, fr, hk, pk, faults_of(b)))
                     sys.stdout.flush()
     res.sort(reverse=True)
     print("noise_ghost_sweep %s %s %s: %d of %d over %.0f, worst %.1f (%s)" % (
         profile or "default", kind, then, sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM,
-        res[0][0], res[0][1:5]))
+        res[0][0], res[0][1:6]))
 
 
 def main(argv):
@@ -267,6 +276,83 @@ def drop_sweep(cal_drop=4.0, robot_drop=4.0, profile="default", chans="1357",
     print("drop_sweep cal drop %g spin %g, robot drop %g spin %s (%s): %d of %d break/false-fault,"
           " worst faulty %.1f (%s ch%d)" % (cal_drop, cal_spin, robot_drop, rs, profile, len(bad),
                                             len(res), w[0], w[1], w[2]))
+
+
+
+def healthy_cal(spins="0.1,0.2,0.3", drops="0,2,4", seeds="0-2", profile="default",
+                acts="walk,left,stairs5,stairs4m20,cmd33m20,stand_steps"):
+    """(d) HEALTHY robots whose pumps spin up / tubes drop as the calibration says
+    (spinup_s and tube_drop_kpa per channel at the robot's own): any fault latched is a
+    false fault."""
+    a, z = [int(x) for x in str(seeds).split("-")] if "-" in str(seeds) else (int(seeds),) * 2
+    bad = []
+    n = 0
+    worst = 0.0
+    for sp in [float(x) for x in str(spins).split(",")]:
+        for dr in [float(x) for x in str(drops).split(",")]:
+            kw = {}
+            if sp:
+                kw["spinup_s"] = sp
+            if dr:
+                kw["tube_drop_kpa"] = dr
+            for seed in range(a, z + 1):
+                for act in str(acts).split(","):
+                    cal = _cal(_chans_cal(**kw)) if kw else None
+                    p = dict(twin_params.profile(profile) if profile not in ("default", None)
+                             else {}, tube_drop_kpa=dr, pump_spinup_s=sp)
+                    b = F.Bench(seed=seed, cal=cal, params=p)
+                    trace_faults(b)
+                    _act(b, act, seed)
+                    n += 1
+                    pk = max(b.peak_kpa)
+                    worst = max(worst, pk)
+                    if any(faults_of(b)) or pk > CLAIM:
+                        import attacks7 as A7
+                        bad.append((sp, dr, seed, act, faults_of(b), pk, A7.TRACE[:1]))
+                        print("  HEALTHY FALSE_FAULT spin %g drop %g seed %d %s: %s %.1f %s" % bad[-1])
+                        sys.stdout.flush()
+    print("healthy_cal %s: %d of %d faulted, worst true %.1f" % (profile, len(bad), n, worst))
+
+
+def _act(b, act, seed=0):
+    chs = (1, 5, 7, 3, 2, 6, 8, 4)
+    ch = chs[seed % len(chs)]
+    if act == "walk":
+        b.walk()
+        b.run(20)
+    elif act in ("left", "right"):
+        b.send(P.SET_GAIT, gait=gaits.LEFT if act == "left" else gaits.RIGHT, height_mm=0)
+        b.run(15)
+    elif act.startswith("stairs"):
+        spec = act[6:]
+        frm = 0.0
+        if "m" in spec:
+            spec, f = spec.split("m")
+            frm = -float(f)
+        st = float(spec)
+        if frm < 0:
+            b.channel(ch, frm, mode=DEPRESSURIZE)
+            b.run(2.5)
+        k = frm
+        while k < 33 - 1e-9:
+            k = min(33.0, k + st)
+            b.channel(ch, k)
+            b.run(1.5)
+        b.run(3)
+    elif act.startswith("cmd33"):
+        b.channel(ch, -20, mode=DEPRESSURIZE)
+        b.run(2.5)
+        b.channel(ch, 33)
+        b.run(5)
+    elif act == "stand_steps":
+        h = 120.0
+        b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=h)
+        b.run(3.0)
+        while h < 142.9:
+            h = min(142.9, h + 2)
+            b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=h)
+            b.run(1.5)
+        b.run(3)
 
 
 if __name__ == "__main__":
