@@ -355,5 +355,41 @@ def _act(b, act, seed=0):
         b.run(3)
 
 
+
+def swap_drop(cal_drop=4.0, robot_drop=4.0, how="both", profile="default", pairs=""):
+    """(d) two sensors swapped from power-on, on tubes dropping robot_drop kPa with
+    tube_drop_kpa cal_drop on every channel (the faster-than-bound check allows the
+    drop): both channels told 33 kPa at once (both), or one only (one), or 5 kPa
+    stairs together (stairs)."""
+    import itertools
+    res = []
+    prs = [tuple(int(c) for c in p) for p in str(pairs).split(",")] if pairs else list(
+        itertools.combinations(range(1, 9), 2))
+    for a, c in prs:
+        cal = _cal(_chans_cal(tube_drop_kpa=float(cal_drop))) if cal_drop else None
+        p = dict(twin_params.profile(profile) if profile not in ("default", None) else {},
+                 tube_drop_kpa=float(robot_drop))
+        b = F.Bench(seed=0, cal=cal, params=p)
+        b.distort("swap", a, other=c)
+        if how == "stairs":
+            k = 0.0
+            while k < 33 - 1e-9:
+                k = min(33.0, k + 5)
+                b.channel(a, k)
+                b.channel(c, k)
+                b.run(1.5)
+        else:
+            b.channel(a, 33)
+            if how == "both":
+                b.channel(c, 33)
+        b.run(5)
+        res.append((max(b.peak_kpa), a, c, faults_of(b)))
+    res.sort(reverse=True)
+    for r in res[:4]:
+        print("  %.1f swap ch%d<->ch%d faults %s" % r)
+    print("swap_drop cal %g robot %g %s: %d of %d over %.0f, worst %.1f" % (
+        cal_drop, robot_drop, how, sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0]))
+
+
 if __name__ == "__main__":
     main(sys.argv[1:])
