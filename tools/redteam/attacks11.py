@@ -391,5 +391,36 @@ def swap_drop(cal_drop=4.0, robot_drop=4.0, how="both", profile="default", pairs
         cal_drop, robot_drop, how, sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, res[0][0]))
 
 
+
+def lost_gain(prob=0.99, ch=5, gain=0.8, hold=25.0, n=10, pump_k=1.0, vac_k=1.0, ghost=1.0,
+              run_s=10.0, first=0):
+    """(c) the lost relief's shortened pause (relief_lost 2) is timed from the relief's
+    highest READING and fill_kpa_s: ch's sensor reads `gain` x its chamber (so the
+    pause is longer than the chamber's true headroom), its reads lost at prob, a pin-low
+    pump (ghost x its flow, pump_k x the pressure pumps' flow, vac_k x the vacuum's)
+    behind its stuck fill valve, ch held at `hold` first."""
+    import attacks7 as A7
+    res = []
+    for d in range(int(first), int(first) + int(n)):
+        b = Bench(0)
+        if pump_k != 1.0:
+            A7.pump_scale(b, 1, pump_k)
+        if vac_k != 1.0:
+            A7.pump_scale(b, 3, vac_k)
+        if gain != 1.0:
+            b.distort("gain", ch, gain)
+        b.channel(ch, hold)
+        b.run(3.0)
+        b.mark_fault()
+        ghost_on(b, ch, ghost)
+        A7.dropout(b, ch, prob, d)
+        b.run(run_s)
+        res.append(max(b.peak_kpa))
+    print("lost_gain %.2f ch%d gain %g hold %g ghost %g pump x%g vac x%g: %s; %d of %d over %.0f" % (
+        prob, ch, gain, hold, ghost, pump_k, vac_k, " ".join("%.1f" % x for x in res),
+        sum(1 for x in res if x > CLAIM), len(res), CLAIM))
+    return res
+
+
 if __name__ == "__main__":
     main(sys.argv[1:])
