@@ -422,5 +422,143 @@ def lost_gain(prob=0.99, ch=5, gain=0.8, hold=25.0, n=10, pump_k=1.0, vac_k=1.0,
     return res
 
 
+
+# ---- the 08:10 mends: the hold ledger (dq_q / dl_q), the stepped fills' carried lead (win_c)
+def noisy_hold(chans="138", noise=0.6, secs=600.0, seeds="0", kpa=33.0, profile="default",
+               pulse=0.0):
+    """HEALTHY: a channel told kpa and held secs on a twin whose sensors are noisier
+    (sensor_noise_kpa; 0.6 is the nz_pa mend's healthy case) or whose pumps pulse
+    (pump_pulse_kpa): any fault latched is a false fault."""
+    bad = 0
+    n = 0
+    for seed in [int(s) for s in str(seeds)]:
+        for ch in [int(c) for c in str(chans)]:
+            p = dict(twin_params.profile(profile) if profile not in ("default", None) else {},
+                     sensor_noise_kpa=float(noise))
+            if pulse:
+                p["pump_pulse_kpa"] = float(pulse)
+            b = F.Bench(seed=seed, params=p)
+            trace_faults(b)
+            b.channel(ch, float(kpa))
+            s = b.core.safety
+            top = 0
+            t = 0.0
+            while t < secs:
+                b.run(10.0)
+                t += 10.0
+                top = max(top, getattr(s, "dl_q", [0] * 8)[ch - 1] + max(0, getattr(s, "dq_q", [0] * 8)[ch - 1]))
+                if any(faults_of(b)):
+                    break
+            n += 1
+            import attacks7 as A7
+            f = faults_of(b)
+            if any(f):
+                bad += 1
+            print("  seed %d ch%d noise %g: %s ledger top %.2f %% faults %s %s" % (
+                seed, ch, noise, "FALSE_FAULT at %.0f s" % t if any(f) else "ok",
+                top * 100.0 / 16384, f, A7.TRACE[:1]))
+            sys.stdout.flush()
+    print("noisy_hold %s noise %g %g s: %d of %d faulted" % (profile, noise, secs, bad, n))
+
+
+def stairs_plus(ch=1, gain=0.8, step=5.0, pattern="clear", profile=None, seed=0, top=33.0,
+                hold_s=1.5, verbose=0):
+    """Stepped commands with a low gain from power-on, beyond a plain staircase:
+    pattern clear (on each fault: CLEAR_FAULT and the command again, as teleop's `c` then
+    the setpoint), vclear (on a fault: VENT 3 s, clear, back up from 0), updown (up to 20,
+    DEPRESSURIZE down to 5 in steps, up to 33), downup (healthy up to 33 first, the gain
+    comes in during a DEPRESSURIZE step down to 8, then up again), drift (the gain walks
+    1.0 -> gain over the staircase)."""
+    _prof(profile)
+    b = Bench(seed)
+    trace_faults(b)
+    i = ch - 1
+    s = b.core.safety
+    if pattern == "drift":
+        import attacks9 as A9
+        n_steps = int(math.ceil(top / step))
+        A9.gain_drift(b, ch, gain, n_steps * hold_s)
+    elif pattern != "downup":
+        b.distort("gain", ch, gain)
+
+    def up(frm, to, clears=0):
+        k = frm
+        while k < to - 1e-9:
+            k = min(float(to), k + step)
+            b.channel(ch, k)
+            b.run(hold_s)
+            if s.fault[i] and pattern in ("clear", "vclear"):
+                if pattern == "vclear":
+                    b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+                    b.run(3.0)
+                    b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+                    b.run(0.2)
+                    b.clear(ch)
+                    b.run(0.2)
+                    k = 0.0
+                else:
+                    b.clear(ch)
+                    b.run(0.1)
+                    b.channel(ch, k)
+                    b.run(hold_s)
+            if verbose:
+                print("  told %5.1f true %5.1f read %5.1f fault %d" % (
+                    k, b.true_kpa(i), s.last_pa[i] / 1e3, s.fault[i]))
+
+    def down(frm, to):
+        k = frm
+        while k > to + 1e-9:
+            k = max(float(to), k - step)
+            b.channel(ch, k, mode=DEPRESSURIZE)
+            b.run(hold_s)
+
+    if pattern == "updown":
+        up(0.0, 20.0)
+        down(20.0, 5.0)
+        up(5.0, top)
+    elif pattern == "downup":
+        up(0.0, top)
+        b.channel(ch, 8.0, mode=DEPRESSURIZE)
+        for _ in range(200):
+            b.run(0.01)
+            if s.last_pa[i] < 20000:
+                break
+        b.distort("gain", ch, gain)
+        b.run(2.0)
+        up(8.0, top)
+    else:
+        for _ in range(4 if pattern in ("clear", "vclear") else 1):
+            up(0.0 if not _ else s.last_pa[i] / 1e3, top)
+    b.run(3.0)
+    PROFILE[0] = None
+    rep("stairs_plus ch%d gain %g %g kPa steps, %s (%s seed %d)" % (
+        ch, gain, step, pattern, profile or "default", seed), b)
+    show_trace() if verbose else None
+    return b
+
+
+def stairs_plus_sweep(chans="1357", gains="0.85,0.8,0.75,0.7", steps="5,3",
+                      patterns="clear,vclear,updown,downup,drift", profile=None):
+    import io, contextlib
+    res = []
+    for pat in str(patterns).split(","):
+        for ch in [int(c) for c in str(chans)]:
+            for g in [float(x) for x in str(gains).split(",")]:
+                for st in [float(x) for x in str(steps).split(",")]:
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        b = stairs_plus(ch, g, st, pat, profile)
+                    pk = b.peak_kpa[ch - 1]
+                    res.append((pk, pat, ch, g, st, faults_of(b)[ch - 1]))
+                    if pk > CLAIM:
+                        print("  BREAK %.1f %s ch%d gain %g steps %g fault %d" % res[-1])
+                        sys.stdout.flush()
+        sub = [r for r in res if r[1] == pat]
+        print(" %s: %d of %d over %.0f, worst %.1f %s" % (pat, sum(1 for r in sub if r[0] > CLAIM),
+                                                         len(sub), CLAIM, max(sub)[0], max(sub)[1:]))
+        sys.stdout.flush()
+    print("stairs_plus_sweep %s: %d of %d over %.0f, worst %.1f" % (
+        profile or "default", sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, max(res)[0]))
+
+
 if __name__ == "__main__":
     main(sys.argv[1:])
