@@ -431,7 +431,9 @@ def noisy_hold(chans="138", noise=0.6, secs=600.0, seeds="0", kpa=33.0, profile=
     (pump_pulse_kpa): any fault latched is a false fault."""
     bad = 0
     n = 0
-    for seed in [int(s) for s in str(seeds)]:
+    sd = str(seeds)
+    sd = range(int(sd.split("-")[0]), int(sd.split("-")[1]) + 1) if "-" in sd else [int(sd)]
+    for seed in sd:
         for ch in [int(c) for c in str(chans)]:
             p = dict(twin_params.profile(profile) if profile not in ("default", None) else {},
                      sensor_noise_kpa=float(noise))
@@ -483,6 +485,7 @@ def stairs_plus(ch=1, gain=0.8, step=5.0, pattern="clear", profile=None, seed=0,
 
     def up(frm, to, clears=0):
         k = frm
+        resets = [0]
         while k < to - 1e-9:
             k = min(float(to), k + step)
             b.channel(ch, k)
@@ -495,6 +498,9 @@ def stairs_plus(ch=1, gain=0.8, step=5.0, pattern="clear", profile=None, seed=0,
                     b.run(0.2)
                     b.clear(ch)
                     b.run(0.2)
+                    resets[0] += 1
+                    if resets[0] > 3:
+                        return
                     k = 0.0
                 else:
                     b.clear(ch)
