@@ -38,7 +38,8 @@ controller runs, for every chamber (whatever its fault state):
   that pump then may be at its limit); a reading below the chamber's lower bound (a
   closed or filling chamber loses air no faster than it leaks: an offset); a closed
   chamber whose mean reading falls, window on window, faster than any chamber leaks
-  (a drift); a fill that opens on a shut chamber read well below its floor (the
+  (a drift), or, summed hold on hold, by more than 3 % of the reading (a gain that
+  drifts slowly: the hold ledger, dq_q); a fill that opens on a shut chamber read well below its floor (the
   reading stepped down with no vacuum path open: a gain that dropped, sag_pa).
 
 Each tick counts at least the firmware's period (``tick_us``) and a closed chamber's
@@ -160,6 +161,10 @@ _EMA_SETTLE = const(16)        # (see ema_pa)
 _EMA_NOISE = const(4)          # (see nz_pa)
 _NZ_CHANGES = const(32)
 _SPIN_ONE = const(1024)        # a pump at its full flow (see sp_q)
+_DQ_ONE = const(16384)          # the hold ledger's unit: the whole reading (see dq_q)
+_DQ_CLAMP_PA = const(16000)     # (a window's excess counted at most: a small int)
+_DQ_BIAS = const(3)             # (see dq_q)
+_DQ_FAULT = const(491)          # 3 % of the reading: SENSOR (see dl_q)
 
 
 def _columns(tabs, cols):
@@ -311,6 +316,17 @@ class Safety:
         # shares for lead_s (the valves' delay)
         self.win_sh = byte_array(n)
         self.win_sh_us = int_array(n)
+        # the reading's lead over the slowest fill where the last window stood (at most
+        # its two follow steps, in 16 Pa units): the next fill's window starts from it,
+        # not from a fresh two steps, until a vacuum path takes the reading back to
+        # atmosphere. A gain of 0.7 told 33 kPa in 5 kPa steps lagged the slowest fill
+        # by 1-3 kPa a fill, each short fill judged afresh: 46.4 kPa true with no fault
+        # (tools/redteam/attacks10.py staircase 1 0.7 5; the extension test's 4 kPa
+        # grid, STAND height steps)
+        self.win_c0 = (2 * self.follow_pa) >> 4 if self.follow_pa < 2040 else 255
+        self.win_c = byte_array(n)
+        for i in range(n):
+            self.win_c[i] = self.win_c0
         # the most its reading fell short of the window's slowest rise (win_min_pa
         # less the rise, from -2 follow steps): a reading that lags its chamber
         # (a half-blocked port) falls short as the fill starts, by less than the
@@ -470,6 +486,13 @@ class Safety:
         self.hold_f = int_array(n)          # the fresh readings in the second window
         self.hold_ta = int_array(n)         # the two windows' time, ms (see _HOLD_MAX_MS)
         self.hold_tb = int_array(n)
+        # the hold ledger (see _hold): dq_q sums, window on window since the last fill
+        # opened, how much faster than the fastest leak the means fell (a fraction of
+        # the mean, in 1/_DQ_ONE), less _DQ_BIAS a window; dl_q keeps those sums, fill
+        # on fill, never below 0
+        self.dq_q = int_array(n)
+        self.dl_q = int_array(n)
+        self.dq_n = byte_array(n)           # (0: the hold's first pair, not counted)
         for i in range(n):
             self.low_pa[i] = 0     # the twin's chambers start at atmosphere (a board: unproven)
         for i in range(n):
@@ -653,6 +676,7 @@ class Safety:
         for i in range(ctrl.n):
             c = cal.channels[i]
             self.win_on[i] = 0
+            self.win_c[i] = self.win_c0
             self.vw_on[i] = 0
             if on:
                 self.fill_pa_ms[i] = max(c.fill_pa_ms, fill_pa_ms[i])
@@ -1057,6 +1081,8 @@ class Safety:
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
+                if v <= follow:
+                    self.win_c[i] = self.win_c0     # vented to atmosphere (see win_c)
                 if fault[i] == FAULT_SENSOR and vl_pa[i] == _NO_LOW and glance:
                     vw_on[i] = 0                # (what _vent does for it: no judgement)
                 else:
@@ -1234,7 +1260,22 @@ class Safety:
                             # spins up, a share of it growing to all of it at onset_s)
                             win_on[i] = 1
                             win_pa[i] = v
-                            win_min_pa[i] = -2 * follow
+                            k = -(self.win_c[i] << 4)       # (see win_c)
+                            a = ctrl.age_ticks[i]
+                            if a and self.onset_us <= self.lead_us:
+                                # a reading `a` ticks old shows the chamber then, lead_s
+                                # less its age: rising at the slowest fill already. Its
+                                # age counted in the board's own ticks: lead_s covers
+                                # that many, and on slow ticks the reading may predate
+                                # the fill (tests/test_slow_ticks.py: 20/40 ms ticks
+                                # faulted a healthy walk asking their time's rise)
+                                t = self.tick_us
+                                r = self._win_rate(i, v, t if 0 < t < dt else dt, nf)
+                                q = self.sp_q[j]
+                                if q < _SPIN_ONE:
+                                    r = r * q // _SPIN_ONE
+                                k += r * a
+                            win_min_pa[i] = k
                             self.win_lag_pa[i] = -2 * follow
                     else:
                         # (a pump shared by nf open paths gives each its share)
@@ -1277,8 +1318,14 @@ class Safety:
                         k = self.win_lag_pa[i] + follow
                         if k > 0 and v + k > h:
                             h = v + k
+                        k = v - win_pa[i] - w
                         # (a reading `age` ticks old shows the chamber that long ago)
-                        if v - win_pa[i] < w - self._aged(r, ctrl.age_ticks[i]):
+                        a = self._aged(r, ctrl.age_ticks[i])
+                        t = k + a                       # its lead left then (see win_c)
+                        if t > follow + follow:
+                            t = follow + follow
+                        self.win_c[i] = t >> 4 if t > 0 else 0
+                        if k < -a:
                             # it rose slower than its share of the pump fills a chamber:
                             # its reading is not the chamber's pressure (a gain too low),
                             # or the air went to a chamber whose valve sticks open and
@@ -1432,6 +1479,18 @@ class Safety:
             t += self.dts[k]
         t -= 7 * self.tick_us
         return t if t > dt else dt
+
+    def _win_rate(self, i, v, dt, nf):
+        """The rise the fill's slowest-rise window asks of channel i's reading v this
+        tick (dt_us), its pump shared by nf open paths (check_readings' own, inline)."""
+        stall = self.stall_pa[i]
+        if v >= 0:
+            r = self.min_pa_ms[i] * (stall - v) // stall
+        elif self.fb_n[i]:
+            r = self._rate(self.fb_p, self.fb_lo, i, v)
+        else:
+            r = self.min_pa_ms[i]
+        return r * dt // 1000 // nf
 
     def _aged(self, x, a):
         """x, an amount over this tick (dt_us), over the last `a` ticks' time instead
@@ -1792,10 +1851,16 @@ class Safety:
                     # (the bound's carry above the reading, see fc_pa and vc_pa: the
                     # bound counts from atmosphere, so from the reading's part above it)
                     k = v if v > 0 else 0
+                    q = 0
                     if ctrl.follow_up[i]:
                         k += self.fc_pa[i]
                         if v + self.fr_pa[i] > k:
                             k = v + self.fr_pa[i]
+                        if v > 0:
+                            # (what the hold ledger saw the reading fall past the leak,
+                            # as a share of it: see dl_q)
+                            q = (v >> 4) * self.dl_q[i] >> 10
+                            k += q
                         if self.any_drop:
                             # (a fill's reading stands its tube's drop above the
                             # chamber: the bound is the chamber's, not the reading's)
@@ -1831,7 +1896,7 @@ class Safety:
                         h = self.hi_pa[i]
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h
-                    self.cq_pa[i] = h - v       # (see cq_pa)
+                    self.cq_pa[i] = h - v - q   # (see cq_pa; the ledger's apart)
                     self.fo_pa[i] = v           # (see fo_pa)
                     self.fo_hi[i] = h
                     self.fx_pa[i] = 0
@@ -1953,10 +2018,18 @@ class Safety:
             if g and not grow[i]:
                 if not f and proven[i] and plo <= v:
                     self._leak_closed(i, v)     # (its bound waited: see _leak_closed)
+                    if self._ledger(i, v):
+                        f = fault[i]
+                        lw = _NO_LOW
                 fo_pa[i] = v                    # a fill opens (see fo_pa)
                 fo_hi[i] = self.hi_pa[i]
                 k = self.hi_pa[i] - (v if v > 0 else 0)
                 b = self.hi_pa[i] - v
+                if v > 0:
+                    # (the hold ledger's share stands apart: each follow step adds it)
+                    c = (v >> 4) * self.dl_q[i] >> 10
+                    k -= c
+                    b -= c
                 c = self.vq_pa[i] - v
                 x = self.vn_pa[i] - v - self.step_pa
                 if c > 0 and ((self.ticks - self.vq_tick[i]) & _COUNT_MASK) <= _TAIL_TICKS:
@@ -2110,6 +2183,7 @@ class Safety:
                     k = hold_n[i]
                     t = dt_ms if 0 <= dt_ms <= _HOLD_MAX_MS else _HOLD_MAX_MS + 1
                     if k < _HOLD_SKIP:
+                        self.dq_n[i] = 0
                         hold_a[i] = 0
                         hold_b[i] = 0
                         self.hold_ta[i] = 0
@@ -2131,6 +2205,34 @@ class Safety:
                             hold_n[i] = k + 1
                         else:
                             self._hold(i)
+
+    def _ledger(self, i, v):
+        """Channel i's fill opens, trusted, v plausible: the hold ledger takes the holds'
+        sum since the last fill (dq_q into dl_q, never below 0); 1 if that latched
+        SENSOR."""
+        k = self.dl_q[i] + self.dq_q[i]
+        self.dq_q[i] = 0
+        if k < 0:
+            k = 0
+        if k < _DQ_FAULT:
+            self.dl_q[i] = k
+            return 0
+        # (a drift that comes back after a clear needs half the evidence)
+        self.dl_q[i] = _DQ_FAULT >> 1
+        # hold on hold its reading fell that much faster than any chamber leaks: a
+        # gain or an offset that drifts, the chamber above the reading by three times
+        # that (the windows see a third to a half of a hold's fall: not its first
+        # window, nor its last partial one, and _DQ_BIAS a window); every fill after
+        # a clear carries it (see gap_pa)
+        if v > 0:
+            k = 3 * ((v >> 4) * (k if k < _DQ_ONE else _DQ_ONE) >> 10)
+            if k > _DQ_CLAMP_PA:
+                k = _DQ_CLAMP_PA
+            k += self.gap_pa[i]
+            self.gap_pa[i] = k if k < self.plausible_hi_pa else self.plausible_hi_pa
+        self.sensor_fault(i)
+        self.trip = 1
+        return 1
 
     def _lead_step(self, dt):
         """A tick's share of a lead_s wait: at most its period. The readings' age is in
@@ -2172,19 +2274,21 @@ class Safety:
         if v - rest[i] > follow + follow and v > self.relief_pa and not self.relief[i]:
             self.begin_relief(i)        # it rose, shut: an uncommanded rise
             return 0
-        k = self.nz_last[i]
-        if v != k:
-            # (the readings' noise: see nz_pa; one step counts at most a follow step)
-            self.nz_last[i] = v
-            k = v - k if v > k else k - v
-            if k > follow:
-                k = follow
-            n = self.nz_n[i]
-            if n < _NZ_CHANGES:
-                n += 1
-                self.nz_n[i] = n
-            self.nz_pa[i] += (k - self.nz_pa[i]) // n
         if self.fault[i] != FAULT_SENSOR:
+            k = self.nz_last[i]
+            if v != k:
+                # (the readings' noise: see nz_pa; one step counts at most a follow
+                # step; a distrusted channel's is not used, nor measured: the tick's
+                # glance skips it)
+                self.nz_last[i] = v
+                k = v - k if v > k else k - v
+                if k > follow:
+                    k = follow
+                n = self.nz_n[i]
+                if n < _NZ_CHANGES:
+                    n += 1
+                    self.nz_n[i] = n
+                self.nz_pa[i] += (k - self.nz_pa[i]) // n
             # the readings' mean (8 ticks) above its lowest since the valves closed: a
             # slow rise shows there long before one reading stands two follow steps
             # above a rest that follows it (see ema_pa)
@@ -2291,6 +2395,20 @@ class Safety:
             self.trip = 1
             self.hold_n[i] = 0
             return
+        # (the ledger: see dq_q; a's difference to b, window on window, telescopes, so
+        # its sum's noise is the first window's and the last's, not each pair's)
+        k = a - b - leak
+        if not self.dq_n[i]:
+            # the first window after the paths close holds the chamber's settling
+            # (a leg that catches up with its pressure: -30..+50 a pair on the twin)
+            self.dq_n[i] = 1
+            k = 0
+        elif k > _DQ_CLAMP_PA:
+            k = _DQ_CLAMP_PA
+        elif k < -_DQ_CLAMP_PA:
+            k = -_DQ_CLAMP_PA
+        k = self.dq_q[i] + k * _DQ_ONE // a - _DQ_BIAS
+        self.dq_q[i] = k if -_DQ_ONE <= k <= _DQ_ONE else (_DQ_ONE if k > 0 else -_DQ_ONE)
         # the window's mean is a close lower bound (its noise and half a window's
         # leak below it)
         # (and a longer window's longer half of a leak than 100 Hz ticks' window)
