@@ -464,7 +464,7 @@ def noisy_hold(chans="138", noise=0.6, secs=600.0, seeds="0", kpa=33.0, profile=
 
 
 def stairs_plus(ch=1, gain=0.8, step=5.0, pattern="clear", profile=None, seed=0, top=33.0,
-                hold_s=1.5, verbose=0):
+                hold_s=1.5, verbose=0, ramp_k=1.0):
     """Stepped commands with a low gain from power-on, beyond a plain staircase:
     pattern clear (on each fault: CLEAR_FAULT and the command again, as teleop's `c` then
     the setpoint), vclear (on a fault: VENT 3 s, clear, back up from 0), updown (up to 20,
@@ -479,7 +479,7 @@ def stairs_plus(ch=1, gain=0.8, step=5.0, pattern="clear", profile=None, seed=0,
     if pattern == "drift":
         import attacks9 as A9
         n_steps = int(math.ceil(top / step))
-        A9.gain_drift(b, ch, gain, n_steps * hold_s)
+        A9.gain_drift(b, ch, gain, n_steps * hold_s * ramp_k)
     elif pattern != "downup":
         b.distort("gain", ch, gain)
 
@@ -544,7 +544,7 @@ def stairs_plus(ch=1, gain=0.8, step=5.0, pattern="clear", profile=None, seed=0,
 
 
 def stairs_plus_sweep(chans="1357", gains="0.85,0.8,0.75,0.7", steps="5,3",
-                      patterns="clear,vclear,updown,downup,drift", profile=None):
+                      patterns="clear,vclear,updown,downup,drift", profile=None, ramp_k=1.0):
     import io, contextlib
     res = []
     for pat in str(patterns).split(","):
@@ -552,7 +552,7 @@ def stairs_plus_sweep(chans="1357", gains="0.85,0.8,0.75,0.7", steps="5,3",
             for g in [float(x) for x in str(gains).split(",")]:
                 for st in [float(x) for x in str(steps).split(",")]:
                     with contextlib.redirect_stdout(io.StringIO()):
-                        b = stairs_plus(ch, g, st, pat, profile)
+                        b = stairs_plus(ch, g, st, pat, profile, ramp_k=ramp_k)
                     pk = b.peak_kpa[ch - 1]
                     res.append((pk, pat, ch, g, st, faults_of(b)[ch - 1]))
                     if pk > CLAIM:
