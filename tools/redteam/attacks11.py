@@ -480,7 +480,18 @@ def stairs_plus(ch=1, gain=0.8, step=5.0, pattern="clear", profile=None, seed=0,
         import attacks9 as A9
         n_steps = int(math.ceil(top / step))
         A9.gain_drift(b, ch, gain, n_steps * hold_s * ramp_k)
-    elif pattern != "downup":
+    elif pattern == "odrift":
+        # (gain here: the offset's end, kPa)
+        import attacks9 as A9
+        n_steps = int(math.ceil(top / step))
+        A9.offset_drift(b, ch, gain, n_steps * hold_s * ramp_k)
+    elif pattern == "gdrift_off":
+        # a drifting gain to `gain` and an offset of -2 kPa walking in with it
+        import attacks9 as A9
+        n_steps = int(math.ceil(top / step))
+        A9.gain_drift(b, ch, gain, n_steps * hold_s * ramp_k)
+        A9.offset_drift(b, ch, -2.0, n_steps * hold_s * ramp_k)
+    elif pattern not in ("downup", "odrift", "gdrift_off"):
         b.distort("gain", ch, gain)
 
     def up(frm, to, clears=0):
