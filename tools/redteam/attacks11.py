@@ -577,5 +577,40 @@ def stairs_plus_sweep(chans="1357", gains="0.85,0.8,0.75,0.7", steps="5,3",
         profile or "default", sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM, max(res)[0]))
 
 
+
+def shared_stairs(ch=5, others="678", gain=0.7, step=5.0, profile=None, seed=0, hold_s=1.5):
+    """ch's sensor reads gain x its chamber; ch and `others` (its pump's channels) told
+    the same steps together (the window asks each fill a share of its pump)."""
+    _prof(profile)
+    b = Bench(seed)
+    b.distort("gain", ch, gain)
+    chans = [ch] + [int(c) for c in str(others)]
+    k = 0.0
+    while k < 33 - 1e-9:
+        k = min(33.0, k + step)
+        for c in chans:
+            b.channel(c, k if c in (1, 3, 5, 7) else min(k, 33.0))
+        b.run(hold_s)
+    b.run(3)
+    PROFILE[0] = None
+    return b
+
+
+def shared_stairs_sweep(gains="0.85,0.8,0.75,0.7", steps="5,3,8"):
+    res = []
+    for ch, others in ((5, "678"), (7, "568"), (5, "7"), (1, "3"), (3, "1"), (1, "234"), (6, "578")):
+        for g in [float(x) for x in str(gains).split(",")]:
+            for st in [float(x) for x in str(steps).split(",")]:
+                b = shared_stairs(ch, others, g, st)
+                res.append((b.peak_kpa[ch - 1], ch, others, g, st, faults_of(b)[ch - 1]))
+                if res[-1][0] > CLAIM:
+                    print("  BREAK %.1f ch%d with %s gain %g steps %g fault %d" % res[-1])
+                    sys.stdout.flush()
+    res.sort(reverse=True)
+    print("shared_stairs_sweep: %d of %d over %.0f (%d no fault), worst %.1f %s" % (
+        sum(1 for r in res if r[0] > CLAIM), len(res), CLAIM,
+        sum(1 for r in res if r[0] > CLAIM and not r[5]), res[0][0], res[0][1:]))
+
+
 if __name__ == "__main__":
     main(sys.argv[1:])
