@@ -59,6 +59,7 @@ if not _MAINTENANCE:
         import gc
         import sys
         _collect = gc.collect if sys.platform != "linux" else (lambda: None)
+        _collect()
         from sorx import safety  # noqa: F401
         _collect()
         import board_config

@@ -165,6 +165,7 @@ _DQ_ONE = const(16384)          # the hold ledger's unit: the whole reading (see
 _DQ_CLAMP_PA = const(16000)     # (a window's excess counted at most: a small int)
 _DQ_BIAS = const(3)             # (see dq_q)
 _DQ_FAULT = const(491)          # 3 % of the reading: SENSOR (see dl_q)
+_DQ_FLOOR_PA = const(25000)     # (see _hold's ledger term)
 
 
 def _columns(tabs, cols):
@@ -2424,7 +2425,12 @@ class Safety:
             k = _DQ_CLAMP_PA
         elif k < -_DQ_CLAMP_PA:
             k = -_DQ_CLAMP_PA
-        k = self.dq_q[i] + k * _DQ_ONE // a - _DQ_BIAS
+        # (a share of the mean, or of _DQ_FLOOR_PA below it: a low hold's noise in Pa
+        # is a larger share of a small mean, and summed hold on hold at 0.4 kPa of noise
+        # a 7 kPa hold, a staircase's low steps, passed 3 % on healthy sensors; a drift
+        # there leaves the chamber far under its limit, and at the holds that matter the
+        # share is the mean's)
+        k = self.dq_q[i] + k * _DQ_ONE // (a if a > _DQ_FLOOR_PA else _DQ_FLOOR_PA) - _DQ_BIAS
         self.dq_q[i] = k if -_DQ_ONE <= k <= _DQ_ONE else (_DQ_ONE if k > 0 else -_DQ_ONE)
         # the window's mean is a close lower bound (its noise and half a window's
         # leak below it)
