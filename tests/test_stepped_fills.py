@@ -49,3 +49,22 @@ def test_a_healthy_chamber_told_up_in_small_steps_latches_nothing(ch, step_kpa):
     b = _staircase(ch, 1.0, step_kpa, 1.0)
     assert not any(b.core.safety.fault), list(b.core.safety.fault)
     assert b.peak_kpa[ch - 1] <= LIMIT_KPA, b.peak_kpa[ch - 1]
+
+
+def test_a_noisy_healthy_chamber_told_up_in_2_kpa_steps_from_vacuum_latches_nothing():
+    """Profile first (0.4 kPa of sensor noise): each low step's hold adds its windows'
+    noise to the hold ledger (Safety.dl_q) as a share of a small mean; taken of 25 kPa
+    below it, 26 steps from -20 kPa stay clear of its 3 % (red team 11: SENSOR at 16.5
+    kPa true when the share was the mean's)."""
+    from sorx.pressure_control import DEPRESSURIZE
+    from sorx.sim2d import params as twin_params
+    b = F.Bench(seed=0, params=twin_params.profile("first"))
+    b.channel(5, -20.0, mode=DEPRESSURIZE)
+    b.run(2.5)
+    k = -20.0
+    while k < TOP_KPA:
+        k = min(TOP_KPA, k + 2.0)
+        b.channel(5, k)
+        b.run(1.5)
+    assert not any(b.core.safety.fault), list(b.core.safety.fault)
+    assert b.peak_kpa[4] <= LIMIT_KPA, b.peak_kpa[4]
