@@ -76,8 +76,10 @@ class Host:
     def boot(self):
         """Until the firmware's first telemetry (it imports the core from source), then
         a session of this host's own."""
-        n = self.run(800, heartbeat=False, until=lambda h: h.telemetry())
-        assert self.telemetry(), "no telemetry within 8 s of emulated time"
+        # (from source the core compiles on the board: 8.2 s of emulated time to the
+        # first frame with the host talking)
+        n = self.run(1200, heartbeat=False, until=lambda h: h.telemetry())
+        assert self.telemetry(), "no telemetry within 12 s of emulated time"
         self.send(P.HELLO, take=True)
         n += self.run(20, heartbeat=False, until=lambda h: h.session)
         assert self.session
