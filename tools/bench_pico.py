@@ -324,10 +324,14 @@ def fuzz_stream(n_ticks, seed=FUZZ_SEED):
     return bytes(out)
 
 
-def run_on_pico(n, fast=True):
+def run_on_pico(n, fast=True, compile_=True):
     from sorx.sim2d.pico.board import PicoBoard
     from sorx.desktop.deploy import staged_tree
-    tree, cfg = staged_tree("pico_ads1115", overrides={"boot_vent_s": 0.1})
+    # (compiled, as `sorx deploy --compile` writes it: the same bytecode as the board's
+    # own compile of the source, without the compile's heap beside the bench's fuzzed
+    # stream, which from source no longer leaves the core's largest module its blocks)
+    tree, cfg = staged_tree("pico_ads1115", overrides={"boot_vent_s": 0.1},
+                            compile_=compile_)
     with open(os.path.join(tree, "main.py"), "w") as f:
         f.write(BENCH.replace("N_TICKS", "%d" % n))
     with open(os.path.join(tree, "fuzz.bin"), "wb") as f:
@@ -440,11 +444,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ticks", type=int, default=300)
     ap.add_argument("--json", action="store_true", help="print one JSON object only")
+    ap.add_argument("--source", action="store_true",
+                    help="the tree from source (the board compiles it), not as .mpy")
     ap.add_argument("--reference-codec", action="store_true",
                     help="leave out device/fast_codec (the core's own CRC and COBS)")
     a = ap.parse_args()
     n = a.ticks
-    res, wall, emulated, bus = run_on_pico(n, fast=not a.reference_codec)
+    res, wall, emulated, bus = run_on_pico(n, fast=not a.reference_codec, compile_=not a.source)
     import bench_tick
     import mpy
     fuel = {"core_tick": mpy.fuel_per_iteration(bench_tick.SETUP, "tick_loop(%d)", 500),
