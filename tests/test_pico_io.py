@@ -329,6 +329,12 @@ def test_vent_after_a_flood_stops_every_fill_within_three_ticks_of_reaching_the_
     ref = P.Decoder()
     for b in f["data"]:
         ref.feed(b)
+    # the counts once the board has taken every byte: a frame after the host's last
+    # byte went in (the tail's last garbage is counted as its 0x00 is decoded, which
+    # on a slower build came after the telemetry 20 ticks on)
+    h.run(300, until=lambda h: not h.pt.board.input_pending())
+    n = len(h.telemetry())
+    h.run(40, until=lambda h: len(h.telemetry()) > n + 1)
     tel, was = h.telemetry()[-1], f["before"]
     assert tel["loop_errors"] == was["loop_errors"] == 0
     assert (tel["dropped"] - was["dropped"]) & 0xFFFF == ref.dropped() > 6
