@@ -10,7 +10,7 @@ import pytest
 
 from sorx import gaits, messages as M, protocol as P
 from sorx.pressure_control import PRESSURIZE
-from sorx.safety import FAULT_SENSOR
+from sorx.safety import FAULT_SENSOR, INVALID_PA
 
 pytestmark = [pytest.mark.pico,
               pytest.mark.skipif(shutil.which("node") is None,
@@ -354,8 +354,14 @@ def _at_the_repl(pico, script, tag):
     seen = len(pico.text)
     mark = tag.encode() + b" "
     # in a namespace of its own (an earlier script's names would hold its data), after
-    # a collection: the script's line and its compile need 3 KB in one piece
-    pico.pt.write(b"\r\nimport gc; gc.collect()\r\nexec(%s, {})\r\n" % repr(script).encode())
+    # main.py's names and the core's modules are let go (the stopped firmware, its core,
+    # buffers and bytecode; a script re-imports what it uses) and a collection: the
+    # script's line and its compile need 3 KB in one piece, and a module it imports from
+    # source its own blocks (pressure_sensors: 2.3 KB)
+    pico.pt.write(b"\r\n[globals().pop(k) for k in list(globals()) if k[0] != '_']\r\n"
+                  b"import sys; [sys.modules.pop(k) for k in list(sys.modules) "
+                  b"if k.startswith('sorx')]\r\n"
+                  b"import gc; gc.collect()\r\nexec(%s, {})\r\n" % repr(script).encode())
     pico.run(3000, heartbeat=False, until=lambda h: mark in h.text[seen:]
              and b"\n" in h.text[h.text.index(mark, seen):])
     out = pico.text[seen:].decode("latin1")
@@ -372,8 +378,15 @@ def test_the_boards_viper_codec_equals_the_cores_on_random_inputs(pico):
 # device/fast_sensors.py's viper ageing and conversion against ADS1115.age and
 # PressureSensors.convert_ref, through read_pressures_pa (the chips' polls, on a bus
 # whose reads return the same random conversions to both), on random inputs' counts,
-# validity, ages, zeros and last pascals, at the same REPL
-SENSOR_CHECK = """
+# validity, ages, zeros and last pascals, at the same REPL. pressure_sensors takes one
+# constant from sorx.safety: the REPL's heap, the firmware let go, no longer holds the
+# safety's compile from source beside the check's, so the constant comes in its place
+SENSOR_CHECK = ("""
+import sys
+class _Safety:
+    INVALID_PA = %d
+sys.modules['sorx.safety'] = _Safety
+""" % INVALID_PA) + """
 import random, board_config
 from array import array
 from pressure_sensors import PressureSensors
