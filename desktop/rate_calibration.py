@@ -437,12 +437,7 @@ def spinups(frames, cal, keys, amap=None, step_s=0.01):
         def slowest(p, rows=rows, fmin=fmin, stall=stall):
             if p >= 0 or not rows:
                 return fmin * (1 - p / stall) if p < stall else 0.0
-            if p <= rows[0][0]:
-                return rows[0][1]
-            for (pa, ra), (pb, rb) in zip(rows, rows[1:]):
-                if pa <= p <= pb:
-                    return ra + (rb - ra) * (p - pa) / (pb - pa)
-            return fmin
+            return R.interp(rows, p, 1)     # (its rows end at atmosphere: FILL_ROWS)
         fills = []
         for j in range(4, len(frames)):
             f0, f1 = frames[j - 1], frames[j]

@@ -431,23 +431,11 @@ class Firmware:
                     t = dec.msg_type
                     if t == SET_CHANNEL or t == CLEAR_FAULT or (
                             t == SET_GAIT and dec.payload[0] != VENT):
-                        # a command that waits its turn: queued (_queue, inlined: a
-                        # flood's frames are most of its tick)
-                        q = self._q
-                        m = self._q_n
-                        if m == CMD_QUEUE:
-                            self.cmd_dropped = (self.cmd_dropped + 1) & _WRAP
-                            self._q_head = (self._q_head + 1) % CMD_QUEUE
-                            m -= 1
-                        k = ((self._q_head + m) % CMD_QUEUE) * _SLOT
-                        self._unlock()
-                        q[k:k + _SLOT] = self._rx_slot    # (one copy)
+                        # a command that waits its turn: queued here, not through
+                        # _frame (a flood's frames are most of its tick)
+                        self._unlock()                    # (the slot's slice copy)
+                        self._queue()
                         self._lock()
-                        j = dec.n_payload
-                        while j < _SLOT_PAYLOAD:
-                            q[k + 5 + j] = 0              # (past a short payload: its CRC)
-                            j += 1
-                        self._q_n = m + 1
                         continue
                     # (_guarded(0), inlined: a call a frame)
                     self._unlock()            # a command may allocate

@@ -168,6 +168,11 @@ _DQ_FAULT = const(491)          # 3 % of the reading: SENSOR (see dl_q)
 _DQ_FLOOR_PA = const(25000)     # (see _hold's ledger term)
 
 
+def _share_pa(v, q):
+    """q (of _DQ_ONE, the hold ledger's unit) of reading v (Pa, above atmosphere)."""
+    return (v >> 4) * q >> 10
+
+
 def _columns(tabs, cols):
     """The rows of every table in tabs, one table after another, as `cols` int arrays
     (a column each)."""
@@ -1280,16 +1285,10 @@ class Safety:
                             self.win_lag_pa[i] = -2 * follow
                     else:
                         # (a pump shared by nf open paths gives each its share)
-                        if v >= 0:
-                            r = m * (stall - v) // stall
-                        elif self.fb_n[i]:
-                            r = self._rate(self.fb_p, self.fb_lo, i, v)
-                        else:
-                            r = m                      # below atmosphere it fills no slower
                         if self.win_sh_us[i] > 0:
                             self.win_sh_us[i] -= dt
                             nf = self.win_sh[i]
-                        r = r * dt // 1000 // nf
+                        r = self._win_rate(i, v, dt, nf)
                         t = win_us[i]
                         q = self.sp_q[j]
                         # (as the pump spins up: the share of its rate it reached, or
@@ -1489,14 +1488,14 @@ class Safety:
 
     def _win_rate(self, i, v, dt, nf):
         """The rise the fill's slowest-rise window asks of channel i's reading v this
-        tick (dt_us), its pump shared by nf open paths (check_readings' own, inline)."""
+        tick (dt_us), its pump shared by nf open paths."""
         stall = self.stall_pa[i]
         if v >= 0:
             r = self.min_pa_ms[i] * (stall - v) // stall
         elif self.fb_n[i]:
             r = self._rate(self.fb_p, self.fb_lo, i, v)
         else:
-            r = self.min_pa_ms[i]
+            r = self.min_pa_ms[i]              # below atmosphere it fills no slower
         return r * dt // 1000 // nf
 
     def _aged(self, x, a):
@@ -1877,7 +1876,7 @@ class Safety:
                         if v > 0:
                             # (what the hold ledger saw the reading fall past the leak,
                             # as a share of it: see dl_q)
-                            q = (v >> 4) * self.dl_q[i] >> 10
+                            q = _share_pa(v, self.dl_q[i])
                             k += q
                         if self.any_drop:
                             # (a fill's reading stands its tube's drop above the
@@ -2045,7 +2044,7 @@ class Safety:
                 b = self.hi_pa[i] - v
                 if v > 0:
                     # (the hold ledger's share stands apart: each follow step adds it)
-                    c = (v >> 4) * self.dl_q[i] >> 10
+                    c = _share_pa(v, self.dl_q[i])
                     k -= c
                     b -= c
                 c = self.vq_pa[i] - v
@@ -2243,7 +2242,7 @@ class Safety:
         # window, nor its last partial one, and _DQ_BIAS a window); every fill after
         # a clear carries it (see gap_pa)
         if v > 0:
-            k = 3 * ((v >> 4) * (k if k < _DQ_ONE else _DQ_ONE) >> 10)
+            k = 3 * _share_pa(v, k if k < _DQ_ONE else _DQ_ONE)
             if k > _DQ_CLAMP_PA:
                 k = _DQ_CLAMP_PA
             k += self.gap_pa[i]
