@@ -353,8 +353,8 @@ def test_the_twin_server_passes_a_stop_after_a_flood_within_a_few_ticks():
         c.sendall(M.encode(P.SET_CHANNEL, 2, 1, channel=5, mode=PRESSURIZE, desired_pa=20000))
         rng = random.Random(1)
         c.sendall(bytes(rng.getrandbits(8) | 1 for _ in range(200000)) + b"\x00")
+        state["sent"] = True      # before the STOP leaves: the server may read it at once
         c.sendall(M.encode(P.STOP, 3, 1))
-        state["sent"] = True
         state["done"] = True
         finished.wait(60)         # open until the end: a close would reset unread bytes
         c.close()
