@@ -157,9 +157,10 @@ _VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (
 _SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's schedule)
 _NOISE_STEP_PA = const(1500)   # (see step_pa)
 _VL_CK_TICKS = const(8)        # (see vl_ck)
-_EMA_SETTLE = const(16)        # (see ema_pa)
+_EMA_SETTLE = const(4)         # (see ema_pa)
 _EMA_NOISE = const(4)          # (see nz_pa)
 _NZ_CHANGES = const(32)
+_EMA_MIN_PA = const(1000)     # (see _ema_step)
 _SPIN_ONE = const(1024)        # a pump at its full flow (see sp_q)
 _DQ_ONE = const(16384)          # the hold ledger's unit: the whole reading (see dq_q)
 _DQ_CLAMP_PA = const(16000)     # (a window's excess counted at most: a small int)
@@ -559,8 +560,9 @@ class Safety:
         self.relief_low = int_array(n)      # and its lowest
         self.blind_us = int_array(n)        # how long its reads have been lost
         # begun on a lost read, no evidence since (2: a reading came since it began,
-        # its sensor lives and its reads are rare, a loose connector: its pause is
-        # bounded, see _relieve)
+        # its sensor lives and its reads are rare, a loose connector; or the chamber
+        # was closed, not venting, as its reads were lost: its pause is bounded, see
+        # _relieve and _relieve_lost)
         self.relief_lost = byte_array(n)
         self.relief_from = int_array(n)     # (its last reading then, and when)
         self.relief_t0 = int_array(n)
@@ -597,18 +599,21 @@ class Safety:
         self.sag_pa = int_array(n)
         self.sag_n = byte_array(n)
         # a trusted chamber shut above half its limit: the mean of its readings (an
-        # 8-tick running mean, ema_pa) may not rise a follow step above its lowest
-        # since _EMA_SETTLE ticks after lead_s (ema_lo; a healthy one's rose 1.08 kPa
-        # at most, the load of the other legs and the noise: tools/redteam/attacks7.py
-        # healthy_shut_rise). A pump the board does not run, at a tenth of its flow
-        # behind a fill valve stuck open, raised a chamber held at 33 kPa 3.3 kPa
+        # 8-tick running mean, ema_pa, from the readings' top while the valves close)
+        # may not rise _EMA_MIN_PA above its lowest since _EMA_SETTLE ticks after
+        # lead_s (ema_lo; a healthy one's rose 0.49 kPa at most, the load of the other
+        # legs and the noise: tools/redteam/attacks7.py healthy_shut_rise; a follow
+        # step and a settle of 16 ticks let a pump at a fifth of its flow take the
+        # chamber to 38.5 kPa true behind a gain of 0.9, attacks6.py weak_ghost 0.2 5
+        # hold 1 10 3.0 gain0.9: 37.8 with these). A pump the board does not run, at
+        # a tenth of its flow behind a fill valve stuck open, raised a chamber held at 33 kPa 3.3 kPa
         # true before one reading stood two follow steps above its rest, which
         # follows the reading up at 2 kPa/s (39.7 kPa true behind a sensor gain of
         # 0.9, attacks6.py weak_ghost 0.1 5 hold 1 10 3.0 gain0.9): a relief
         self.ema_pa = int_array(n)
         self.ema_lo = int_array(n)
         self.ema_n = byte_array(n)
-        # ... a follow step, or more where the sensor is noisier: _EMA_NOISE times the
+        # ... _EMA_MIN_PA, or more where the sensor is noisier: _EMA_NOISE times the
         # readings' noise (nz_pa: the running mean, over 32 changes, of how far a shut
         # chamber's reading moves from one change to the next, 1.13 sigma of white
         # noise, which a slow rise hardly moves), at most two follow steps. On a board
@@ -843,7 +848,8 @@ class Safety:
             m = self.blind_max_us
             r = self.relief_lost[i]
             if r > 1 and b >= m:
-                # paused blind, but its sensor has read since the relief began: reads
+                # paused blind, but its sensor has read since the relief began (or it
+                # began on a closed chamber: relief_lost 2 from _relieve_lost): reads
                 # that come rarely (99 % lost: one a second), and a pump the board does
                 # not run may be filling the closed chamber unseen (57.7 kPa true before
                 # the next read, attacks7.py ghost_dropout_sweep 0.99 5 hold 20, draw
@@ -1457,7 +1463,13 @@ class Safety:
         path of its own open has shown a pump feeding it already (relief_lost 0: no
         pause): ch6 read -12 kPa at its vacuum rest, then 16 kPa 0.4 s later, its reads
         99 % lost behind a pin-low pump, and the relief paused after 1 s and the pump
-        filled it to 68.9 kPa true (attacks7.py ghost_dropout_sweep 0.99 6 walk, draw 1)."""
+        filled it to 68.9 kPa true (attacks7.py ghost_dropout_sweep 0.99 6 walk, draw 1).
+        One whose vacuum path was not open (held, filling) pauses as one whose sensor
+        has read since (relief_lost 2: bounded by the pump's worst fill, then blind
+        again): held at 24.4 kPa, read again 1-4 s later, a pause until that read let
+        a pin-low pump fill it to 39.5-65.6 kPa true (ghost_dropout_sweep 0.99 5 hold
+        40: 5 of 40 draws); one venting as its reads went pauses until a reading comes
+        (a dead sensor mid-vent: near atmosphere, not the vacuum's floor)."""
         n = self.ctrl.n
         for i in range(n):
             if not self.implausible(real_pa[i]):
@@ -1468,11 +1480,13 @@ class Safety:
         for i in range(n):
             if (self.implausible(real_pa[i]) and self.prev_on[i] and prev[i] > self.relief_pa
                     and not self.relief[i]):
+                o = self.ctrl.open_out[i]
                 self.begin_relief(i)
                 self.glitch[i] = 1
                 self.relief_lost[i] = 0 if (
                     not self.ctrl.open_in[i]
-                    and prev[i] - self.pprev_pa[i] > self.step_pa + self.step_pa) else 1
+                    and prev[i] - self.pprev_pa[i] > self.step_pa + self.step_pa) else (
+                        1 if o else 2)
                 self.relief_top[i] = prev[i]    # (its last reading, and when)
                 self.relief_low[i] = prev[i]
                 self.relief_from[i] = prev[i]
@@ -2284,8 +2298,7 @@ class Safety:
                     sag[i] = v          # (the lowest: see sag_pa)
                 self.sag_n[i] = 0
             if self.fault[i] != FAULT_SENSOR:
-                e = self.ema_pa
-                e[i] = v if not t else e[i] + ((v - e[i]) >> 3)
+                self.ema_pa[i] = rest[i]    # (from the noise's top: see ema_pa)
                 self.ema_n[i] = 0
             return 0
         if v - rest[i] > follow + follow and v > self.relief_pa and not self.relief[i]:
@@ -2351,11 +2364,12 @@ class Safety:
 
     def _ema_step(self, i):
         """How far a shut chamber's running mean may rise above its lowest (see
-        nz_pa): a follow step, _EMA_NOISE times the readings' noise, two at most."""
+        nz_pa): _EMA_MIN_PA, _EMA_NOISE times the readings' noise, two follow steps
+        at most."""
         k = self.nz_pa[i] * _EMA_NOISE
         f = self.step_pa
-        if k < f:
-            return f
+        if k < _EMA_MIN_PA:
+            return _EMA_MIN_PA
         return k if k < f + f else f + f
 
     def _pump_rise(self, i, v, dt):

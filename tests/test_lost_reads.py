@@ -121,6 +121,34 @@ def test_a_paused_lost_relief_whose_sensor_has_read_opens_again(read_at, gap):
     assert b.tw.core.safety.fault[4] == 2
 
 
+@settings(max_examples=4, deadline=None, derandomize=True)
+@given(hold_kpa=st.sampled_from([20.0, 25.0, 30.0]), gap=st.integers(110, 400),
+       ch=st.sampled_from([1, 5, 7]))
+@example(25.0, 300, 5)    # attacks7.py ghost_dropout_sweep 0.99 5 hold 40's draw 23: 65.6 kPa
+def test_a_lost_relief_that_has_not_read_since_it_began_opens_again(hold_kpa, gap, ch):
+    """ch held at hold_kpa (closed), a pump running with its pin low behind its stuck
+    fill valve, every read of ch lost for `gap` ticks, then its reads back (99 % lost:
+    gaps of 1-4 s; draws 23, 25, 28, 32 and 39 of 40 read nothing for the relief's
+    first second): the relief begun on the lost read of a CLOSED chamber paused after
+    1 s blind until a reading came, and the pump filled it unseen (39.5-65.6 kPa true).
+    Its pause is bounded as a relief's whose sensor has read (the pump's worst fill
+    from its last reading), then its vacuum path opens blind again."""
+    b = F.Bench()
+    b.channel(ch, hold_kpa)
+    b.run(2.0)
+    F.ghost_pump(b, ch)
+    n = [0]
+
+    def f(out):
+        n[0] += 1
+        if n[0] <= gap:
+            out[ch - 1] = INVALID_PA
+    F.wrap_read(b, f)
+    b.run(gap / 100.0 + 0.5)
+    assert b.peak_kpa[ch - 1] <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa[ch - 1]
+    assert b.tw.core.safety.fault[ch - 1] == 2
+
+
 @pytest.mark.parametrize("ch", [2, 6])
 def test_a_lost_read_after_a_closed_chambers_rise_keeps_its_relief_open(ch):
     """Walking, a pump running with its pin low behind ch's stuck fill valve, 99 % of

@@ -185,16 +185,20 @@ def _weak_ghost(b, ch, frac):
     pl.step = s
 
 
-@settings(max_examples=1, deadline=None, derandomize=True)
-@given(frac=st.sampled_from([0.05, 0.1]), gain=st.sampled_from([0.9, 0.95]))
+@settings(max_examples=2, deadline=None, derandomize=True)
+@given(frac=st.sampled_from([0.05, 0.1, 0.15, 0.2]), gain=st.sampled_from([0.9, 0.95]))
 @example(frac=0.1, gain=0.9)
+@example(frac=0.2, gain=0.9)
 def test_a_slow_rise_of_a_chamber_held_shut_is_relieved_before_two_follow_steps(frac, gain):
     """ch5 held at 25 kPa, then told 33 behind a sensor gain of 0.9 (which passes for
     healthy: the 33 kPa hold is 36.2 kPa true), a pump the board does not run filling
-    it at a tenth of its flow behind its stuck fill valve: one reading had to stand two
-    follow steps above a rest that follows it up at 2 kPa/s, 39.7 kPa true
+    it at a tenth (a fifth) of its flow behind its stuck fill valve: one reading had to
+    stand two follow steps above a rest that follows it up at 2 kPa/s, 39.7 kPa true
     (tools/redteam/attacks6.py weak_ghost 0.1 5 hold 1 10 3.0 gain0.9); the running
-    mean of its readings a follow step above its lowest begins the relief."""
+    mean of its readings a follow step above its lowest began the relief, 38.5 kPa
+    true at a fifth (weak_ghost 0.2 ...): the mean starts from the readings' top as
+    the valves close, its lowest is taken from _EMA_SETTLE ticks after, and it may
+    rise _EMA_MIN_PA (2/3 of a follow step) where the sensor is quiet."""
     b = F.Bench()
     b.channel(5, 25.0)
     b.run(3.0)

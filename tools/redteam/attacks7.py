@@ -984,19 +984,42 @@ def ghost_dropout_sweep(prob=0.9, ch=5, what="hold", n=6):
         prob, ch, what, " ".join("%.1f" % p for p in peaks)))
 
 
+def lost_floor(prob=0.99, ch=5, what="hold", n=20, run_s=8.0):
+    """The cost of the lost-read relief: no pump runs unbidden, ch's sensor loses `prob`
+    of its reads (dropout seeds 0..n-1) from 2 s into `what`: the lowest and the highest
+    true pressure of ch over each draw (the blind vents take it toward the vacuum's
+    floor)."""
+    lows, tops = [], []
+    for d in range(n):
+        b = Bench()
+        activity(b, what)
+        b.run(2.0)
+        dropout(b, ch, prob, d)
+        lo = hi = b.plant.pressure_kpa[ch - 1]
+        for _ in range(int(run_s * 20)):
+            b.run(0.05)
+            lo = min(lo, b.plant.pressure_kpa[ch - 1])
+            hi = max(hi, b.plant.pressure_kpa[ch - 1])
+        lows.append(lo)
+        tops.append(hi)
+    print("lost_floor %g ch%d %s: lowest true %s kPa (worst %.1f), highest %.1f" % (
+        prob, ch, what, " ".join("%.1f" % x for x in lows), min(lows), max(tops)))
+
+
 def healthy_shut_rise(n=25):
     """Healthy robots (the default and fit profiles, seeds 0..n-1, a random activity;
     the floors calibration): the most the running mean of a trusted chamber's readings
     rose above its lowest while it was shut above half its limit (sorx.safety's ema_pa,
     which relieves at a follow step), and any fault latched."""
     from sorx import calibration
+    from sorx import safety as sf
     from sorx.safety import Safety, FAULT_SENSOR
     top = [0]
     shut = Safety._shut
 
     def watched(self, i, v, dt, sag_on):
         r = shut(self, i, v, dt, sag_on)
-        if (self.fault[i] != FAULT_SENSOR and self.ema_n[i] >= 16
+        if (self.fault[i] != FAULT_SENSOR and self.ema_n[i] >= sf._EMA_SETTLE
                 and v + v > self.ctrl.limit_pa[i]):
             top[0] = max(top[0], self.ema_pa[i] - self.ema_lo[i])
         return r
