@@ -1073,6 +1073,7 @@ class Safety:
         vw_on = self.vw_on
         vl_pa = self.vl_pa
         rel = self.relief if self.any_relief else None
+        bl_us = self.blind_us
         glance = self.shut_glance
         shut_any = 0
         lost_hi = 0
@@ -1104,6 +1105,8 @@ class Safety:
             upt = 0
             near = 0
             if ok:
+                if bl_us[i]:
+                    bl_us[i] = 0                # (see _relieve_lost)
                 pv = prev[i]
                 if v != pv or not prev_on[i]:
                     if prev_on[i]:
@@ -1440,7 +1443,7 @@ class Safety:
             elif no_fill[i] and not blind:
                 no_fill[i] = 0
             if not ok:
-                if prev_on[i] and prev[i] > self.relief_pa:
+                if prev_on[i]:
                     lost_hi = 1                 # (see _relieve_lost)
                 if not blind:
                     # (a lost read: a vent down to atmosphere goes on, see sensor_fault)
@@ -1478,15 +1481,34 @@ class Safety:
             return
         prev = self.prev_pa
         for i in range(n):
-            if (self.implausible(real_pa[i]) and self.prev_on[i] and prev[i] > self.relief_pa
+            if (self.implausible(real_pa[i]) and self.prev_on[i]
                     and not self.relief[i]):
-                o = self.ctrl.open_out[i]
+                if prev[i] <= self.relief_pa:
+                    # last read at or below atmosphere (a vacuum rest, a vent's end):
+                    # no relief while the pump's worst fill cannot take that reading to
+                    # two follow steps under the limit (a read in that time is a
+                    # glitch's end: no vacuum pulled blind, the gait goes on), then one
+                    # with its vacuum path held open blind until a reading comes (ch6
+                    # at its -12.7 kPa rest, walking, 99 % of its reads lost behind a
+                    # pin-low pump: filled unseen to 41-67 kPa true, 18 of 40 draws
+                    # over 38, attacks7.py ghost_dropout_sweep 0.99 6 walk 40)
+                    b = self.blind_us[i]
+                    d = self.dt_us
+                    b += d if 0 <= d <= _LONG_US else _LONG_US
+                    h = prev[i] if prev[i] > 0 else 0   # (from atmosphere at least)
+                    k = self._rise_pa_ms(i, h)
+                    x = self.ctrl.limit_pa[i] - h - self.step_pa - self.step_pa
+                    if k > 0 and x > 0 and b < x // k * 1000:
+                        self.blind_us[i] = b
+                        continue
+                    self.relief_lost[i] = 0
+                elif (not self.ctrl.open_in[i]
+                        and prev[i] - self.pprev_pa[i] > self.step_pa + self.step_pa):
+                    self.relief_lost[i] = 0
+                else:
+                    self.relief_lost[i] = 1 if self.ctrl.open_out[i] else 2
                 self.begin_relief(i)
                 self.glitch[i] = 1
-                self.relief_lost[i] = 0 if (
-                    not self.ctrl.open_in[i]
-                    and prev[i] - self.pprev_pa[i] > self.step_pa + self.step_pa) else (
-                        1 if o else 2)
                 self.relief_top[i] = prev[i]    # (its last reading, and when)
                 self.relief_low[i] = prev[i]
                 self.relief_from[i] = prev[i]

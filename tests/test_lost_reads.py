@@ -149,6 +149,46 @@ def test_a_lost_relief_that_has_not_read_since_it_began_opens_again(hold_kpa, ga
     assert b.tw.core.safety.fault[ch - 1] == 2
 
 
+@settings(max_examples=4, deadline=None, derandomize=True)
+@given(ch=st.sampled_from([2, 6, 8]), seed=st.integers(0, 39))
+@example(6, 0)      # attacks7.py ghost_dropout_sweep 0.99 6 walk 40's draw 0: 41.5 kPa
+@example(2, 1)
+def test_a_chamber_unread_at_its_vacuum_rest_is_relieved(ch, seed):
+    """Walking, a pump running with its pin low behind ch's stuck fill valve, 99 % of
+    ch's reads lost: a chamber last read at its vacuum rest began no relief on a lost
+    read, and the pump filled it unseen until a read came over its limit (ch6: 18 of 40
+    draws over 38 kPa, up to 67.1; ch2: 6 of 40, up to 56.0). Unread for as long as the
+    pump's worst fill takes its last reading (from atmosphere at least) to two follow
+    steps under the limit, it is relieved, its vacuum path open blind."""
+    b = F.Bench()
+    b.walk()
+    b.run(2.0)
+    F.ghost_pump(b, ch)
+    _dropout(b, ch, 0.99, seed)
+    b.run(4.0)
+    assert b.peak_kpa[ch - 1] <= LIMIT_KPA + MARGIN_KPA, (ch, seed, b.peak_kpa[ch - 1])
+    assert b.tw.core.safety.fault[ch - 1] == 2
+
+
+def test_a_loose_connector_at_atmosphere_pulls_no_vacuum():
+    """The other side: ch5 idle at atmosphere, one read in two lost (a loose connector):
+    each gap is shorter than the pump's worst fill takes a chamber from atmosphere to
+    two follow steps under the limit, so no relief begins and no vacuum is pulled
+    blind (the chamber stays at atmosphere, not at the vacuum's floor)."""
+    b = F.Bench()
+    b.run(1.0)
+    _dropout(b, 5, 0.5, 0)
+    lo = 0.0
+    vac = 0
+    for _ in range(30):
+        b.run(0.1)
+        lo = min(lo, b.true_kpa(4))
+        vac += b.plant.valves[b.plant.valve_out[4]]
+    assert b.tw.core.safety.fault[4] == 2
+    assert not b.tw.core.safety.relief[4] and not vac
+    assert lo > -1.0, lo
+
+
 @pytest.mark.parametrize("ch", [2, 6])
 def test_a_lost_read_after_a_closed_chambers_rise_keeps_its_relief_open(ch):
     """Walking, a pump running with its pin low behind ch's stuck fill valve, 99 % of

@@ -276,8 +276,9 @@ def test_lost_reads_in_a_relief_and_a_vent_allocate_nothing_under_heap_lock():
     """Under heap_lock: ch5's relief (its reading rising, a pump the board does not run)
     whose reads are lost (INVALID_PA) on two ticks of three keeps its vacuum path open
     on every one of them (sorx.pressure_control holds it, sorx.safety's relief stands),
-    ch2 loses a read mid-walk, and a VENT's ch1 every read as it begins (a relief,
-    which pauses after 1 s of them: not the vacuum's floor blind)."""
+    ch2 loses a read mid-walk, a VENT's ch1 every read as it begins (a relief,
+    which pauses after 1 s of them: not the vacuum's floor blind), and ch8, read at
+    atmosphere, every read after (a relief once the pump could have filled it)."""
     code = TICK_LOOP.replace("        plant(hal)\n", "        plant(hal)\n"
                              "        if k >= 300:\n"
                              "            hal.readings_pa[4] += 700\n", 1)
@@ -287,6 +288,8 @@ def test_lost_reads_in_a_relief_and_a_vent_allocate_nothing_under_heap_lock():
             core.set_channel(1, PRESSURIZE, 20000)
         if k == 400:
             core.vent()
+        if 430 < k <= 440:
+            hal.readings_pa[7] = 0      # (ch8 at atmosphere, then every read lost)
         lost = (k > 300 and k % 3) or k == 200 or k > 400
         if lost:
             SAVE[0] = hal.readings_pa[4]
@@ -297,26 +300,36 @@ def test_lost_reads_in_a_relief_and_a_vent_allocate_nothing_under_heap_lock():
                 hal.readings_pa[1] = -536870912
             if k > 400:
                 hal.readings_pa[0] = -536870912
+            if k > 440:
+                SAVE[3] = hal.readings_pa[7]
+                hal.readings_pa[7] = -536870912
         core.tick()
         if lost:
             hal.readings_pa[4] = SAVE[0]
             hal.readings_pa[1] = SAVE[1]
             hal.readings_pa[0] = SAVE[2]
+            if k > 440:
+                hal.readings_pa[7] = SAVE[3]
             if k > 300:
                 OPEN[0] += 1
                 if hal.valves[9] and hal.pumps[5]:
                     OPEN[1] += 1
 """, 1)
-    code = code.replace("hal = FakeHAL()\n", "SAVE = [0, 0, 0]\nOPEN = [0, 0]\nhal = FakeHAL()\n", 1)
+    code = code.replace("hal = FakeHAL()\n", "SAVE = [0, 0, 0, 0]\nOPEN = [0, 0]\nhal = FakeHAL()\n", 1)
     code = code.replace("print(core.tick_count,", "print(OPEN[0], OPEN[1], core.safety.relief[4], "
                         "core.safety.fault[1], core.safety.relief[0], hal.valves[1], "
+                        "core.safety.relief[7], core.safety.prev_pa[7], "
                         "core.tick_count,", 1)
     out, fuel = mpy.run(code.replace("N_TICKS", "530").replace("STEP_US", "10000"))
-    lost, held, relief, fault2, relief1, vac1 = (int(x) for x in out.split()[:6])
+    lost, held, relief, fault2, relief1, vac1, relief8, last8 = (
+        int(x) for x in out.split()[:8])
     assert lost > 60 and held == lost and relief == 1
     assert fault2 == 2                            # (SENSOR: its lost read)
     # ch1's lost reads began a relief; every read lost for over 1 s, it paused
     assert relief1 == 1 and vac1 == 0
+    # ch8 last read at atmosphere, then unread longer than the pump's worst fill takes
+    # it to two follow steps under its limit: relieved (sorx.safety._relieve_lost)
+    assert last8 == 0 and relief8 == 1
 
 
 def test_a_bound_carried_above_its_reading_allocates_nothing_under_heap_lock():
