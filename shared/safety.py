@@ -606,10 +606,10 @@ class Safety:
         # step and a settle of 16 ticks let a pump at a fifth of its flow take the
         # chamber to 38.5 kPa true behind a gain of 0.9, attacks6.py weak_ghost 0.2 5
         # hold 1 10 3.0 gain0.9: 37.8 with these). A pump the board does not run, at
-        # a tenth of its flow behind a fill valve stuck open, raised a chamber held at 33 kPa 3.3 kPa
-        # true before one reading stood two follow steps above its rest, which
-        # follows the reading up at 2 kPa/s (39.7 kPa true behind a sensor gain of
-        # 0.9, attacks6.py weak_ghost 0.1 5 hold 1 10 3.0 gain0.9): a relief
+        # a tenth of its flow behind a fill valve stuck open, raised a chamber held at
+        # 33 kPa 3.3 kPa true before one reading stood two follow steps above its rest,
+        # which follows the reading up at 2 kPa/s (39.7 kPa true behind a sensor gain
+        # of 0.9, attacks6.py weak_ghost 0.1 5 hold 1 10 3.0 gain0.9): a relief
         self.ema_pa = int_array(n)
         self.ema_lo = int_array(n)
         self.ema_n = byte_array(n)

@@ -315,7 +315,8 @@ def test_lost_reads_in_a_relief_and_a_vent_allocate_nothing_under_heap_lock():
                 if hal.valves[9] and hal.pumps[5]:
                     OPEN[1] += 1
 """, 1)
-    code = code.replace("hal = FakeHAL()\n", "SAVE = [0, 0, 0, 0]\nOPEN = [0, 0]\nhal = FakeHAL()\n", 1)
+    code = code.replace("hal = FakeHAL()\n",
+                        "SAVE = [0, 0, 0, 0]\nOPEN = [0, 0]\nhal = FakeHAL()\n", 1)
     code = code.replace("print(core.tick_count,", "print(OPEN[0], OPEN[1], core.safety.relief[4], "
                         "core.safety.fault[1], core.safety.relief[0], hal.valves[1], "
                         "core.safety.relief[7], core.safety.prev_pa[7], "
