@@ -15,7 +15,6 @@ up to the fault still counts, the channel is vented (which proves its sensor) an
 fault cleared before the next step.
 """
 import json
-import math
 import os
 import tempfile
 import time
@@ -408,85 +407,109 @@ def tube_drops(frames, cal, amap=None):
     return out
 
 
+def _board_safety(cal, keys, amap):
+    """The board's pressure safety (sorx.safety.Safety) on cal with every channel's
+    measured tables (keys, as tables() gives them) in place: the check it will run.
+    None if the loader refuses them (the calibration cannot be written either)."""
+    from sorx.pressure_control import PressureController
+    from sorx.safety import Safety
+    data = json.loads(json.dumps(cal.data))
+    chans = data.setdefault("channels", {})
+    for ch, k in keys.items():
+        entry = chans.setdefault(str(ch), {})
+        entry.update((key, v) for key, v in k.items()
+                     if key not in ("tube_drop_kpa", "spinup_s"))
+    try:
+        measured = calibration.load(None, data)
+    except calibration.CalibrationError:
+        return None
+    chs = measured.channels
+    ctrl = PressureController([c.eps_pa for c in chs], [c.limit_pa for c in chs], amap,
+                              follow_pa=int(round(measured.follow_kpa * 1000)),
+                              follow_us=int(round(measured.follow_s * 1e6)))
+    return Safety(measured, ctrl)
+
+
 def spinups(frames, cal, keys, amap=None, step_s=0.01):
     """{ch: s}: each channel's fill pump's spin-up (the calibration's spinup_s): the
     least time constant tau (in steps of step_s, up to its ceiling) with which the
-    board's check of a fill's slowest rise, on the channel's measured tables (keys, as
-    tables() gives them), passes every fill of it that opens alone on its pump at rest,
-    a follow step short of the check's margin: the check asks from lead_s after the
-    opening a rise at fill_min_kpa_s (fill_below_kpa_s below atmosphere) times the
-    share of its flow the pump has reached, 1 - exp(-t / tau) (or onset_s's ramp, if
-    less). The opening lies between two frames: each fill counts from the first frame
-    that shows its path open (the least the check asks; the fill that opened just
-    after the frame before asks the most), so tau is what its fills show, no more. No
-    such fill: none."""
+    board's own check of a fill's slowest rise (sorx.safety's slowest-rise window, its
+    pump's share of its flow growing 1 - exp(-t / tau) from rest, replayed a tick of
+    step_s at a time on the channel's measured tables, keys as tables() gives them)
+    passes every fill of it that opens alone on its pump at rest, a follow step short
+    of the check's margin at each frame (between frames the readings are linear). The
+    opening lies between two frames: each fill counts from the first frame that shows
+    its path open (the least the check asks; the fill that opened just after the frame
+    before asks the most), so tau is what its fills show, no more. No such fill, or
+    tables the loader refuses: none."""
     amap = amap or default_actuator_map(8)
     vin, pin = amap[:2]
     n = len(vin)
     ticks = [f["ticks"] for f in frames]
-    lead, onset, follow = cal.lead_s, cal.onset_s, cal.follow_kpa
     top = calibration.CEILINGS["spinup_s"][1]
+    board = _board_safety(cal, keys, amap) if keys else None
+    if board is None:
+        return {}
+    follow = board.follow_pa
+    dt = int(round(step_s * 1e6))
+    board.dt_us = dt
+    pumps = bytearray(len(board.sp_q))
+    full = board.sp_q[0]                    # (a pump at its full flow: no spin-up)
     out = {}
-    for ch, k in keys.items():
+    for ch in keys:
         i = ch - 1
-        legs = len(CHANNELS[ch][1])
-        stall = cal.channel(ch).fill_stall_kpa
-        fmin = k["fill_min_kpa_s"]
-        rows = [(p, r / legs) for p, r in k.get("fill_below_kpa_s") or []]
-
-        def slowest(p, rows=rows, fmin=fmin, stall=stall):
-            if p >= 0 or not rows:
-                return fmin * (1 - p / stall) if p < stall else 0.0
-            return R.interp(rows, p, 1)     # (its rows end at atmosphere: FILL_ROWS)
+        j = pin[i]
         fills = []
-        for j in range(4, len(frames)):
-            f0, f1 = frames[j - 1], frames[j]
+        for m0 in range(4, len(frames)):
+            f0, f1 = frames[m0 - 1], frames[m0]
             if not (f1["valves"][vin[i]] and f1["pumps"][pin[i]]) or f0["valves"][vin[i]]:
                 continue
-            if any(frames[m]["pumps"][pin[i]] for m in range(j - 4, j)):
+            if any(frames[m]["pumps"][pin[i]] for m in range(m0 - 4, m0)):
                 continue                       # (its pump ran: not from rest)
             run = []
-            for m in range(j, len(frames)):
+            for m in range(m0, len(frames)):
                 f = frames[m]
                 if (not f["valves"][vin[i]] or f["faults"][i] or "desired_pa" not in f
                         or sum(1 for c in range(n) if pin[c] == pin[i]
                                and f["valves"][vin[c]]) != 1):
                     break
-                run.append((((ticks[m] - ticks[j]) % (1 << 30)) / 100.0,
-                            f["pressure_pa"][i] / 1000.0))
+                run.append(((ticks[m] - ticks[m0]) % (1 << 30), f["pressure_pa"][i]))
                 if f["pressure_pa"][i] >= f["desired_pa"][i] - cal.channel(ch).eps_pa:
                     break
-            if len(run) > 1 and run[-1][0] > lead:
+            if len(run) > 1 and run[-1][0] * 10000 > board.lead_us:
                 fills.append(run)
         if not fills:
             continue
 
-        def passes(tau):
+        def passes(tau_us, fills=fills, i=i, j=j):
+            board.sp_tau[j] = tau_us
+            pumps[j] = 1
             for run in fills:
-                def at(t, run=run):
-                    for (ta, pa), (tb, pb) in zip(run, run[1:]):
-                        if ta <= t <= tb:
-                            return pa + (pb - pa) * (t - ta) / (tb - ta)
-                    return run[-1][1]
-                w0 = at(lead)
-                w, t = -2 * follow, lead
-                for tk, pk in run:
-                    while t < tk:
-                        s = 1 - math.exp(-t / tau) if tau > 0 else 1.0
-                        if t < onset and onset > lead:
-                            s = min(s, (t - lead) / (onset - lead))
-                        w += slowest(at(t)) * s * step_s
-                        t += step_s
-                    if tk <= lead:
-                        continue
-                    # (the reading's lead over the slowest fill is held to two follow
-                    # steps, as the board holds it: sorx.safety's win_min_pa)
-                    if pk - w0 < w - follow:
-                        return False
-                    w = max(w, pk - w0 - 2 * follow)
+                board.sp_q[j] = 0 if tau_us else full
+                board.win_c[i] = board.win_c0
+                board.win_us[i] = 0
+                board.win_sh_us[i] = 0
+                on = 0
+                t_us = 0
+                for (ta, pa), (tb, pb) in zip(run, run[1:]):
+                    step = max(int(round((tb - ta) * 0.01 / step_s)), 1)
+                    for s_ in range(1, step + 1):
+                        v = pa + (pb - pa) * s_ // step
+                        t_us += dt
+                        if tau_us:
+                            board._spin(pumps, dt)
+                        if not on:
+                            if t_us >= board.lead_us:
+                                board.win_us[i] = t_us      # (the window's clock)
+                                board._win_begin(i, v, dt, 1, j)
+                                on = 1
+                            continue
+                        lead = board._win_step(i, v, dt, 1, j)
+                        if s_ == step and lead < -follow:
+                            return False
             return True
         tau = 0.0
-        while tau < top and not passes(tau):
+        while tau < top and not passes(int(round(tau * 1e6))):
             tau = round(tau + step_s, 6)
         out[ch] = tau
     return out

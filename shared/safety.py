@@ -1071,19 +1071,7 @@ class Safety:
         shut_any = 0
         lost_hi = 0
         if self.any_spin:
-            # (each pump's share of its flow: see sp_q; its pin on over the last tick)
-            sq = self.sp_q
-            st = self.sp_tau
-            d = dt if 0 <= dt <= _LONG_US else _LONG_US
-            for j in range(len(sq)):
-                if not st[j]:
-                    continue
-                if pumps[j]:
-                    q = sq[j]
-                    k = (_SPIN_ONE - q) * d // (st[j] + d)
-                    sq[j] = q + k if k else _SPIN_ONE   # (the last steps round to none)
-                else:
-                    sq[j] = 0
+            self._spin(pumps, dt)
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
@@ -1264,74 +1252,13 @@ class Safety:
                             # past the valves' delay and the reading's worst age: from
                             # here it rises at least at the slowest fill (as the pump
                             # spins up, a share of it growing to all of it at onset_s)
-                            win_on[i] = 1
-                            win_pa[i] = v
-                            k = -(self.win_c[i] << 4)       # (see win_c)
-                            a = ctrl.age_ticks[i]
-                            if a and self.onset_us <= self.lead_us:
-                                # a reading `a` ticks old shows the chamber then, lead_s
-                                # less its age: rising at the slowest fill already. Its
-                                # age counted in the board's own ticks: lead_s covers
-                                # that many, and on slow ticks the reading may predate
-                                # the fill (tests/test_slow_ticks.py: 20/40 ms ticks
-                                # faulted a healthy walk asking their time's rise)
-                                t = self.tick_us
-                                r = self._win_rate(i, v, t if 0 < t < dt else dt, nf)
-                                q = self.sp_q[j]
-                                if q < _SPIN_ONE:
-                                    r = r * q // _SPIN_ONE
-                                k += r * a
-                            win_min_pa[i] = k
-                            self.win_lag_pa[i] = -2 * follow
+                            self._win_begin(i, v, dt, nf, j)
                     else:
-                        # (a pump shared by nf open paths gives each its share)
-                        if self.win_sh_us[i] > 0:
-                            self.win_sh_us[i] -= dt
-                            nf = self.win_sh[i]
-                        r = self._win_rate(i, v, dt, nf)
-                        t = win_us[i]
-                        q = self.sp_q[j]
-                        # (as the pump spins up: the share of its rate it reached, or
-                        # onset_s's, whichever is less; see sp_q)
-                        if t < self.onset_us:
-                            win_us[i] = t + dt
-                            k = (t - self.lead_us) // 1000
-                            if q * self.ramp_ms < k * _SPIN_ONE:
-                                r = r * q // _SPIN_ONE
-                            else:
-                                r = r * k // self.ramp_ms
-                        elif q < _SPIN_ONE:
-                            r = r * q // _SPIN_ONE
-                        w = win_min_pa[i] + r
-                        # the reading's lead over the slowest fill is held to the two
-                        # follow steps it starts with: a lead banked where the fill is
-                        # fastest (from a vacuum, below atmosphere) would otherwise
-                        # excuse a reading that then rises too slowly (a gain of 0.8
-                        # from -21 kPa: 39.8 kPa true before it tripped)
-                        k = v - win_pa[i] - (follow + follow)
-                        if w < k:
-                            w = k
-                        win_min_pa[i] = w
-                        k = w - v + win_pa[i]       # (short of the slowest: win_lag_pa)
-                        # (less what the reading's age spans beyond its ticks' periods:
-                        # a reading 4 ticks old behind 40 ms ticks is short of the
-                        # slowest fill by 160 ms of it, not a lag; the bound stood that
-                        # far above a healthy reading and its shut latched SENSOR,
-                        # tests/test_slow_ticks.py hold5 [3])
-                        k -= self._aged_slow(r, ctrl.age_ticks[i])
-                        if k > self.win_lag_pa[i]:
-                            self.win_lag_pa[i] = k
+                        t = self._win_step(i, v, dt, nf, j)
                         k = self.win_lag_pa[i] + follow
                         if k > 0 and v + k > h:
                             h = v + k
-                        k = v - win_pa[i] - w
-                        # (a reading `age` ticks old shows the chamber that long ago)
-                        a = self._aged(r, ctrl.age_ticks[i])
-                        t = k + a                       # its lead left then (see win_c)
-                        if t > follow + follow:
-                            t = follow + follow
-                        self.win_c[i] = t >> 4 if t > 0 else 0
-                        if k < -a:
+                        if t < 0:
                             # it rose slower than its share of the pump fills a chamber:
                             # its reading is not the chamber's pressure (a gain too low),
                             # or the air went to a chamber whose valve sticks open and
@@ -1477,6 +1404,96 @@ class Safety:
                 self.relief_low[i] = prev[i]
                 self.relief_from[i] = prev[i]
                 self.relief_t0[i] = now_us
+
+    def _spin(self, pumps, dt):
+        """Each fill pump's share of its flow (sp_q), its pin (pumps) on over the last
+        tick (dt_us): 1 - exp(-t / spinup_s) from rest, in steps (see sp_q)."""
+        sq = self.sp_q
+        st = self.sp_tau
+        d = dt if 0 <= dt <= _LONG_US else _LONG_US
+        for j in range(len(sq)):
+            if not st[j]:
+                continue
+            if pumps[j]:
+                q = sq[j]
+                k = (_SPIN_ONE - q) * d // (st[j] + d)
+                sq[j] = q + k if k else _SPIN_ONE   # (the last steps round to none)
+            else:
+                sq[j] = 0
+
+    def _win_begin(self, i, v, dt, nf, j):
+        """Channel i's slowest-rise window begins (lead_s after its fill path opened,
+        its pump j shared by nf open paths), from its reading v and the lead carried
+        (win_c)."""
+        self.win_on[i] = 1
+        self.win_pa[i] = v
+        k = -(self.win_c[i] << 4)       # (see win_c)
+        a = self.ctrl.age_ticks[i]
+        if a and self.onset_us <= self.lead_us:
+            # a reading `a` ticks old shows the chamber then, lead_s less its age:
+            # rising at the slowest fill already. Its age counted in the board's own
+            # ticks: lead_s covers that many, and on slow ticks the reading may predate
+            # the fill (tests/test_slow_ticks.py: 20/40 ms ticks faulted a healthy walk
+            # asking their time's rise)
+            t = self.tick_us
+            r = self._win_rate(i, v, t if 0 < t < dt else dt, nf)
+            q = self.sp_q[j]
+            if q < _SPIN_ONE:
+                r = r * q // _SPIN_ONE
+            k += r * a
+        self.win_min_pa[i] = k
+        self.win_lag_pa[i] = -2 * self.follow_pa
+
+    def _win_step(self, i, v, dt, nf, j):
+        """A tick (dt_us) of channel i's running slowest-rise window, reading v, its
+        pump j shared by nf open paths: the reading's lead over the slowest rise, its
+        age's allowance added (below 0: it rose slower: not the chamber's). The one
+        model of the check (sorx.desktop.rate_calibration.spinups replays fills
+        through it)."""
+        follow = self.follow_pa
+        age = self.ctrl.age_ticks[i]
+        # (a pump shared by nf open paths gives each its share)
+        if self.win_sh_us[i] > 0:
+            self.win_sh_us[i] -= dt
+            nf = self.win_sh[i]
+        r = self._win_rate(i, v, dt, nf)
+        t = self.win_us[i]
+        q = self.sp_q[j]
+        # (as the pump spins up: the share of its rate it reached, or onset_s's,
+        # whichever is less; see sp_q)
+        if t < self.onset_us:
+            self.win_us[i] = t + dt
+            k = (t - self.lead_us) // 1000
+            if q * self.ramp_ms < k * _SPIN_ONE:
+                r = r * q // _SPIN_ONE
+            else:
+                r = r * k // self.ramp_ms
+        elif q < _SPIN_ONE:
+            r = r * q // _SPIN_ONE
+        p = self.win_pa[i]
+        w = self.win_min_pa[i] + r
+        # the reading's lead over the slowest fill is held to the two follow steps it
+        # starts with: a lead banked where the fill is fastest (from a vacuum, below
+        # atmosphere) would otherwise excuse a reading that then rises too slowly (a
+        # gain of 0.8 from -21 kPa: 39.8 kPa true before it tripped)
+        k = v - p - (follow + follow)
+        if w < k:
+            w = k
+        self.win_min_pa[i] = w
+        k = w - v + p                   # (short of the slowest: win_lag_pa)
+        # (less what the reading's age spans beyond its ticks' periods: a reading 4
+        # ticks old behind 40 ms ticks is short of the slowest fill by 160 ms of it,
+        # not a lag; the bound stood that far above a healthy reading and its shut
+        # latched SENSOR, tests/test_slow_ticks.py hold5 [3])
+        k -= self._aged_slow(r, age)
+        if k > self.win_lag_pa[i]:
+            self.win_lag_pa[i] = k
+        k = v - p - w
+        # (a reading `age` ticks old shows the chamber that long ago)
+        t = k + self._aged(r, age)      # its lead left then (see win_c)
+        c = t if t < follow + follow else follow + follow
+        self.win_c[i] = c >> 4 if c > 0 else 0
+        return t
 
     def _slow_us(self, dt):
         """dt, or the last 8 ticks' time beyond 7 periods if more (a slow tick)."""

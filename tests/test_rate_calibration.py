@@ -283,3 +283,55 @@ def test_whole_fills_measure_the_pump_where_chords_spread(share):
     rates = [R.at_atmosphere(p0, p1, (p1 - p0) / r, 70.0) * s
              for p0, p1, r, s, first in chords if 0 <= p0 < p1 and not first]
     assert min(rates) / max(rates) < 0.8, rates
+
+
+def _slow_fill(ch, cal, tau_s, share=1.0):
+    """Telemetry of one fill of channel ch from rest alone on its pump, frames ten a
+    second, its chamber rising at `share` of the calibration's slowest fill times the
+    pump's share of its flow, 1 - exp(-t / tau_s)."""
+    import math
+    vin, pin = default_actuator_map(8)[:2]
+    i = ch - 1
+    c = cal.channel(ch)
+    rate = c.fill_min_kpa_s * share
+    stall = c.fill_stall_kpa
+
+    def frame(tick, p_kpa, on):
+        v, pu = bytearray(16), bytearray(6)
+        if on:
+            v[vin[i]], pu[pin[i]] = 1, 1
+        pr, de = [0] * 8, [0] * 8
+        pr[i], de[i] = int(p_kpa * 1000), 30000
+        return {"type": "telemetry", "ticks": tick, "valves": bytes(v), "pumps": bytes(pu),
+                "pressure_pa": pr, "desired_pa": de, "faults": bytes(8)}
+    frames = [frame(k * 10, 0.0, 0) for k in range(6)]
+    p, t = 0.0, 0.0
+    for k in range(6, 18):
+        while t < (k * 10 - 60) / 100.0:
+            p += rate * (1 - p / stall) * (1 - math.exp(-t / tau_s)) * 0.001
+            t += 0.001
+        frames.append(frame(k * 10, p, 1))
+    return frames + [frame(180, p, 0)]
+
+
+def test_the_spin_up_is_what_the_boards_own_check_passes(monkeypatch):
+    """spinups replays each fill through the board's slowest-rise window (sorx.safety,
+    the one implementation): a pump spinning up 0.3 s from rest behind a fill at the
+    slowest rate needs a spin-up, one at its full flow none, and what the core's window
+    judges is what decides."""
+    from sorx.safety import Safety
+    cal = calibration.load()
+    keys = {5: {"fill_min_kpa_s": cal.channel(5).fill_min_kpa_s}}
+    assert RC.spinups(_slow_fill(5, cal, 0.001), cal, keys) == {5: 0.0}
+    slow = _slow_fill(5, cal, 0.3)
+    tau = RC.spinups(slow, cal, keys)[5]
+    assert 0.0 < tau <= 0.3
+    calls = []
+    step = Safety._win_step
+
+    def lenient(self, i, v, dt, nf, j):
+        calls.append(i)
+        step(self, i, v, dt, nf, j)
+        return 1 << 20                          # (the window passes whatever it sees)
+    monkeypatch.setattr(Safety, "_win_step", lenient)
+    assert RC.spinups(slow, cal, keys) == {5: 0.0} and set(calls) == {4}
