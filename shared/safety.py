@@ -160,6 +160,7 @@ _VL_CK_TICKS = const(8)        # (see vl_ck)
 _EMA_SETTLE = const(16)        # (see ema_pa)
 _EMA_NOISE = const(4)          # (see nz_pa)
 _NZ_CHANGES = const(32)
+_NZ_QUIET_PA = const(300)       # (see win_c: nz_pa of 0.27 kPa of noise, one sigma)
 _SPIN_ONE = const(1024)        # a pump at its full flow (see sp_q)
 _DQ_ONE = const(16384)          # the hold ledger's unit: the whole reading (see dq_q)
 _DQ_CLAMP_PA = const(16000)     # (a window's excess counted at most: a small int)
@@ -328,7 +329,14 @@ class Safety:
         # atmosphere. A gain of 0.7 told 33 kPa in 5 kPa steps lagged the slowest fill
         # by 1-3 kPa a fill, each short fill judged afresh: 46.4 kPa true with no fault
         # (tools/redteam/attacks10.py staircase 1 0.7 5; the extension test's 4 kPa
-        # grid, STAND height steps)
+        # grid, STAND height steps). It is one reading's lead, clipped at the two steps
+        # above and kept wherever the noise took it below, so a noisy sensor's short
+        # top-ups (three window ticks, too short to show the lead they gain) walked it
+        # down fill by fill: the noise beyond a quiet sensor's (nz_pa above
+        # _NZ_QUIET_PA, twice) is added to it. At 0.4 kPa of noise (the twin's profile
+        # `first`) healthy extension tests latched SENSOR (red team 11: 2 of 16, 0 of 16
+        # with it); a quiet sensor's carry is as it was (tools/redteam/attacks10.py
+        # check10: the same 13 figures)
         self.win_c0 = (2 * self.follow_pa) >> 4 if self.follow_pa < 2040 else 255
         self.win_c = byte_array(n)
         for i in range(n):
@@ -1491,7 +1499,11 @@ class Safety:
         k = v - p - w
         # (a reading `age` ticks old shows the chamber that long ago)
         t = k + self._aged(r, age)      # its lead left then (see win_c)
-        c = t if t < follow + follow else follow + follow
+        # (the lead carried is one reading's, its noise no deficit: see win_c)
+        c = self.nz_pa[i] - _NZ_QUIET_PA
+        c = t + c + c if c > 0 else t
+        if c > follow + follow:
+            c = follow + follow
         self.win_c[i] = c >> 4 if c > 0 else 0
         return t
 
