@@ -430,7 +430,12 @@ class Safety:
         # reading, which a top-up's carry does not count as a gap). Four channels on
         # pump 2 told 33 kPa at once: a healthy reading lagged the bound's unshared
         # rise by 5 kPa and latched SENSOR (tools/redteam/attacks7.py four_fill_sweep:
-        # 15 of 15). The shut keeps the unshared bound.
+        # 15 of 15). The shut keeps the unshared bound. So too for a pump that spins up
+        # from rest (spinup_s): the rest beyond the share of its flow it has reached
+        # (sp_q). STAND raised 2 mm a step on pumps spinning up 0.25-0.3 s, spinup_s at
+        # theirs: short top-ups' carry passed _CARRY_FAULT_PA and latched SENSOR on a
+        # healthy chamber (tools/redteam/attacks11.py healthy_cal 0.25,0.3 0 0-5 default
+        # stand_steps: 6 of 12, 0 with it); with spinup_s 0 nothing changes.
         self.fx_pa = int_array(n)
         # how far the bound stood above the reading as the fill opened, grown past where
         # the last follow step left it (cq_pa) only by a new gap: the fill's follow
@@ -1233,8 +1238,14 @@ class Safety:
                         h += (r + nf - 1) // nf
                     else:
                         h += r
-                        if nf > 1:
-                            r -= r // nf            # beyond its share (see fx_pa)
+                        q = self.sp_q[j] if nf else _SPIN_ONE
+                        if nf > 1 or q < _SPIN_ONE:
+                            # beyond its share, and beyond the share of its flow the
+                            # pump has reached as it spins up (see fx_pa, sp_q)
+                            k = r // nf if nf > 1 else r
+                            if q < _SPIN_ONE:
+                                k = k * q // _SPIN_ONE
+                            r -= k
                             self.fx_pa[i] += r
                             self.fo_hi[i] += r
                 if h < 0:

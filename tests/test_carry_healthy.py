@@ -66,3 +66,27 @@ def test_healthy_robots_on_the_calibration_s_edges_latch_no_fault():
         b.run(secs)
         assert list(b.tw.core.safety.fault) == [0] * 8, (seed, what, list(b.tw.core.safety.fault))
         assert max(b.peak_kpa) <= 38.0, (seed, what, b.peak_kpa)
+
+
+def test_stand_steps_on_pumps_that_spin_up_latch_no_fault():
+    """STAND raised 2 mm every 1.5 s (teleop's `+`) on pumps spinning up 0.3 s from rest,
+    spinup_s at the pumps' own: each short top-up's bound rose at the pump's full rate
+    from its first tick while the pump gave a share of it, the fill's carry took that
+    for a gap and top-up on top-up passed 9 kPa: SENSOR on a healthy ch5 (red team 11's
+    1: 6 of 12 healthy runs at 0.25-0.3 s). The rise beyond the share the pump reached
+    is the bound's slack (fx_pa), as a shared pump's is."""
+    from sorx import calibration, gaits, protocol as P
+    cal = calibration.load(None, {"channels": dict((str(c), {"spinup_s": 0.3})
+                                                   for c in range(1, 9))})
+    b = F.Bench(seed=0, cal=cal, params={"pump_spinup_s": 0.3, "tube_drop_kpa": 0.0})
+    h = 120.0
+    b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=h)
+    b.run(3.0)
+    while h < 142.9:
+        h = min(142.9, h + 2)
+        b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=h)
+        b.run(1.5)
+    assert list(b.tw.core.safety.fault) == [0] * 8
+    assert b.tw.core.trips == 0
+    assert max(b.peak_kpa) <= 38.0, b.peak_kpa
+    assert max(b.peak_kpa) > 25.0               # (it did stand up)
