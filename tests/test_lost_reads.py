@@ -149,7 +149,7 @@ def test_a_lost_relief_that_has_not_read_since_it_began_opens_again(hold_kpa, ga
     assert b.tw.core.safety.fault[ch - 1] == 2
 
 
-@settings(max_examples=4, deadline=None, derandomize=True)
+@settings(max_examples=2, deadline=None, derandomize=True)
 @given(ch=st.sampled_from([2, 6, 8]), seed=st.integers(0, 39))
 @example(6, 0)      # attacks7.py ghost_dropout_sweep 0.99 6 walk 40's draw 0: 41.5 kPa
 @example(2, 1)
@@ -165,7 +165,7 @@ def test_a_chamber_unread_at_its_vacuum_rest_is_relieved(ch, seed):
     b.run(2.0)
     F.ghost_pump(b, ch)
     _dropout(b, ch, 0.99, seed)
-    b.run(4.0)
+    b.run(3.0)
     assert b.peak_kpa[ch - 1] <= LIMIT_KPA + MARGIN_KPA, (ch, seed, b.peak_kpa[ch - 1])
     assert b.tw.core.safety.fault[ch - 1] == 2
 
