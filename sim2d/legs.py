@@ -1,15 +1,23 @@
 """Legs: chamber pressure -> extension length and bending angle, through the
 calibration's own models, with the chamber's play (`extension_hysteresis_mm`) and a
-first-order lag; stance from the extension state."""
+first-order lag (a stance leg extending lifts the body: `extension_lift_tau_s`);
+stance from the extension state."""
 import math
+import random
 
 from sorx.robot import BENDING, EXTENSION, channel_for, tripod_of, tripod_sides
 
 
 class Legs:
-    def __init__(self, cal, params):
+    def __init__(self, cal, params, seed=0):
         self.cal = cal
         self.p = params
+        # hand-made legs differ in length: each leg's own offset from the fit, per robot
+        # (seed), 1 sigma `leg_length_spread_mm`
+        spread = params["leg_length_spread_mm"]
+        rng = random.Random(seed * 7919 + 11)
+        self.offset_mm = [0.0] + [spread * rng.gauss(0, 1) if spread else 0.0
+                                  for _ in range(6)]
         self.ext_ch = {}
         self.bend_ch = {}
         self.ext_model = {}
@@ -21,7 +29,8 @@ class Legs:
         self.theta_model = cal.models["theta"]
         # per leg, indexed by the leg's number (1-6; entry 0 is unused): lists, which
         # index faster than dicts in the twin's every physics step
-        self.length_mm = [0.0] + [self._static_length(leg, 0.0) for leg in range(1, 7)]
+        self.length_mm = [0.0] + [self._static_length(leg, 0.0) + self.offset_mm[leg]
+                                  for leg in range(1, 7)]
         self.theta_rad = [0.0] * 7
         self.stance = [False] + [True] * 6
         self._dt = None
@@ -86,7 +95,8 @@ class Legs:
             self._dt = dt_s
             self._a_e = 1.0 - math.exp(-dt_s / self.p["extension_tau_s"])
             self._a_b = 1.0 - math.exp(-dt_s / self.p["bending_tau_s"])
-        a_e, a_b = self._a_e, self._a_b
+            self._a_lift = 1.0 - math.exp(-dt_s / self.p["extension_lift_tau_s"])
+        a_e, a_b, a_lift = self._a_e, self._a_b, self._a_lift
         length, theta, stance = self.length_mm, self.theta_rad, self.stance
         target = self._target
         # the fits, held at the ends of their valid range (the chamber saturates)
@@ -135,9 +145,12 @@ class Legs:
         lagged = self._lagged
         mates, tripod = self._mates, self._tripod
         mates[0] = mates[1] = 0.0
+        offset = self.offset_mm
         for leg, e, b in self._per_leg:
             v = length[leg]
-            length[leg] = v + a_e * (target[e] - v)
+            y = target[e] + offset[leg]
+            # a stance leg extending lifts the body's weight: it lags by its own time
+            length[leg] = v + (a_lift if y > v and stance[leg] else a_e) * (y - v)
             t = theta[leg]
             t = t + a_b * (target[b] - t)
             lagged[leg] = t

@@ -57,17 +57,29 @@ DEFAULTS = {
                                  # channel every tick
     # ---- legs
     "extension_tau_s": 0.25,     # assumed: lag of the leg length behind its pressure
+    "extension_lift_tau_s": 0.25,  # assumed, extension_tau_s's (fitted: profile
+                                 # "fit_legs"): the lag of a stance leg extending, which
+                                 # lifts the body's weight (the legs are >80 % of the
+                                 # robot's weight, paper; falling, the weight helps)
     "bending_tau_s": 0.20,       # assumed: lag of the bending angle behind its pressure
     "extension_hysteresis_mm": 0.0,  # off (the fit's too): the soft
                                  # chamber's play: its length moves only once the fit's
                                  # length has moved this far (rising and falling
                                  # branches this far apart)
     "contact_band_mm": 1.5,      # assumed: feet this close to the third lowest share the load
+    "support_pose": True,        # the body's measured height and roll: the plane of the
+                                 # three feet it rests on (the feet's lower hull under
+                                 # its centre, sim2d.support); False (profile "first"):
+                                 # the stance tripod's plane, else the stance legs' mean
+                                 # extent with no roll (three feet on one side "hold" it)
     "stride_gain": 4.2,          # calibrated: 24.5 mm/s at the 6.6 s phase (paper);
                                  # the rigid-link model underestimates the soft leg's stride
     "leg_stride_spread": 0.03,   # assumed: hand-made soft legs differ by a few percent
                                  # (1 sigma, drawn per robot from the seed); the paper's
                                  # robot drifted off a straight line after 1.2 m
+    "leg_length_spread_mm": 0.0,  # off: hand-made legs differ in length, each leg's
+                                 # offset from the calibration's fit (1 sigma, drawn per
+                                 # robot from the seed); the feedforward does not know it
     "side_stride_bias": 0.0,     # off (the fit's too): the robot's asymmetry,
                                  # the right legs' stroke this fraction longer and the
                                  # left legs' shorter
@@ -126,6 +138,10 @@ PRIORS = {
     "side_stride_bias": (-0.03, 0.03),      # asymmetry: right vs left stroke
     "leg_stride_spread": (0.0, 0.05),       # asymmetry: leg to leg, per robot (seed)
     "passive_bend": (0.0, 0.5),             # leg 5 bends passively in turns (paper)
+    "extension_lift_tau_s": (0.1, 1.0),     # a stance leg extending lifts the body's
+                                            # weight (the legs are >80 % of it, paper)
+    "leg_length_spread_mm": (0.0, 4.0),     # hand-made legs' lengths, 1 sigma (a few
+                                            # percent of a 120-130 mm leg)
 }
 
 # Named robots: each is DEFAULTS with these values. "fit" (the DEFAULTS): the
@@ -142,7 +158,7 @@ _FIRST_PHYSICS = {"valve_delay_s": 0.025, "tube_drop_kpa": 0.0, "pump_ripple": 0
                   "pump_spinup_s": 0.0, "sensor_noise_kpa": 0.4, "adc_bits": 12,
                   "side_stride_bias": 0.0, "friction": 0.8, "passive_bend": 0.0,
                   "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03,
-                  "pump_pulse_kpa": 0.0}
+                  "pump_pulse_kpa": 0.0, "support_pose": False}
 PROFILES = {
     # the fitted physics, sensing on the board's schedule (docs/twin.md): the DEFAULTS
     "fit": {"tube_drop_kpa": 0.5, "pump_spinup_s": 0.0, "valve_delay_s": 0.02,
@@ -167,7 +183,20 @@ PROFILES = {
                 "friction": 0.8, "passive_bend": 0.0, "side_stride_bias": 0.0,
                 "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03,
                 "pump_pulse_kpa": 0.0, "stride_gain": 4.2, "extension_tau_s": 0.6,
-                "leg_lateral_stiffness_n_m": 47.0, "sensor_board": "pico_ads1115"},
+                "extension_lift_tau_s": 0.6, "leg_lateral_stiffness_n_m": 47.0,
+                "sensor_board": "pico_ads1115"},
+    # the fit with two mechanisms of the legs fitted on the var-height run's peaks h2
+    # (mean and spread): a stance leg extending lags lifting the body's weight
+    # (extension_lift_tau_s) and hand-made legs differ in length (leg_length_spread_mm),
+    # the lateral stiffness fitted again to the turn beside them; h1, phi, d1, d2 and
+    # d3 predicted (docs/twin.md; the shipped gait_rates are not measured on its legs)
+    "fit_legs": {"tube_drop_kpa": 0.5, "pump_spinup_s": 0.0, "valve_delay_s": 0.02,
+                 "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12,
+                 "friction": 0.8, "passive_bend": 0.0, "side_stride_bias": 0.0,
+                 "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03,
+                 "pump_pulse_kpa": 0.0, "stride_gain": 4.2, "extension_lift_tau_s": 0.6,
+                 "leg_length_spread_mm": 3.0, "leg_lateral_stiffness_n_m": 45.0,
+                 "sensor_board": "pico_ads1115"},
     # the twin before the fit (issue 3's physics) on the board's schedule, its gains
     # calibrated there to the paper's speed and turn (the same as the fit's)
     "first": dict(_FIRST_PHYSICS, stride_gain=4.2, leg_lateral_stiffness_n_m=39.0,
@@ -190,7 +219,8 @@ PROFILES = {
 
 # the Table IV rows a profile was fitted on, where they are not the default's
 # (desktop/reproduce.py's FITTED: the step response and the line's d1)
-FITTED_ROWS = {"fit_lag": ("step_response_kpa", "line_d1_m", "varheight_h2_mm")}
+FITTED_ROWS = {"fit_lag": ("step_response_kpa", "line_d1_m", "varheight_h2_mm"),
+               "fit_legs": ("step_response_kpa", "line_d1_m", "varheight_h2_mm")}
 
 
 def profile(name):

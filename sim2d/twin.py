@@ -9,6 +9,7 @@ from sorx import calibration as _calibration
 from sorx import pose as _pose
 from sorx.core import Core
 from sorx.pressure_control import default_actuator_map
+from sorx.robot import TRIPODS
 from sorx.ticks import ManualClock
 
 from . import params as _params
@@ -17,6 +18,7 @@ from .hal import SimHAL
 from .legs import Legs
 from .mocap import Mocap
 from .pneumatics import Pneumatics
+from . import support as _support
 
 
 class MemoryLink:
@@ -54,7 +56,8 @@ class Twin:
         self.hal = SimHAL(self.plant, p, seed)
         self.clock = ManualClock()
         self.core = Core(self.hal, self.clock, self.cal, amap, command_timeout_ms)
-        self.legs = Legs(self.robot, p)
+        self.legs = Legs(self.robot, p, seed)
+        self._support = p["support_pose"]
         self.body = Body(self.robot, p, *start, seed=seed)
         self.mocap = Mocap(p, seed)
         # with a board (sim2d.pico: an emulated Pico), the board's own firmware drives
@@ -136,8 +139,10 @@ class Twin:
 
     # ---- what is measured ------------------------------------------------------
     def height_roll(self):
-        """Body height (mm) and roll (rad): the exact plane through the stance tripod's
-        feet when one tripod carries the body, else the mean of the stance legs."""
+        """Body height (mm) and roll (rad): the plane of the three feet the body rests on
+        (`support_pose`: the feet's lower hull under its centre, sim2d.support); without
+        it, the exact plane through the stance tripod's feet when one tripod carries the
+        body, else the mean of the stance legs with no roll."""
         s = self.legs.stance
         tripod = None
         if s[1] and s[3] and s[5]:
@@ -145,6 +150,11 @@ class Twin:
                 tripod = "A"
         elif s[2] and s[4] and s[6] and not (s[1] or s[3] or s[5]):
             tripod = "B"
+        if self._support:
+            rest = _support.support_pose(self.robot, self.legs.length_mm, self.thetas,
+                                         TRIPODS[tripod] if tripod is not None else None)
+            if rest is not None:
+                return rest[0], rest[1]
         if tripod is not None:
             h, roll, _ = _pose.exact_pose(self.robot, self.legs.length_mm, tripod, self.thetas)
             return h, roll

@@ -8,7 +8,7 @@ from click.testing import CliRunner
 
 from sorx.desktop import reproduce, sweep as S
 from sorx.desktop.cli import cli
-from sorx.pressure_control import PRESSURIZE
+from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
 from sorx.sim2d import experiments, params
 from sorx.sim2d.twin import Twin
 
@@ -308,3 +308,82 @@ def test_a_sim_port_runs_a_named_twin_and_refuses_an_unknown_one_in_one_line():
     with pytest.raises(SerialException, match="unknown twin profile 'nope'") as e:
         serial.serial_for_url("sim://?profile=nope")
     assert "\n" not in str(e.value)
+
+
+def _cal():
+    from sorx import calibration
+    return calibration.load()
+
+
+def test_a_body_on_three_feet_of_one_side_tips_onto_the_other_and_rolls():
+    """The left legs longest (4, 5, 6: 67 mm), the right ones short (55, 53.8, 55):
+    three feet in a line hold no body up; it rests on two left feet and the right
+    side's longest, rolled left side up by the plane through them."""
+    from sorx import pose
+    from sorx.sim2d import support
+    cal = _cal()
+    lengths = [0.0, 55.0, 53.8, 55.0, 67.0, 67.0, 67.0]
+    h, roll, pitch, legs = support.support_pose(cal, lengths, [0.0] * 7)
+    assert {l for l in legs if l <= 3} and {l for l in legs if l >= 4}
+    assert roll == pytest.approx(math.atan(12.0 / cal.body_width_mm), abs=1e-3)
+    # a lone tripod carrying it rests on its own plane, as pose.exact_pose has it
+    lengths = [0.0, 67.0, 53.8, 61.0, 55.0, 64.0, 55.0]
+    h, roll, pitch, legs = support.support_pose(cal, lengths, [0.0] * 7)
+    assert sorted(legs) == [1, 3, 5]
+    assert (h, roll, pitch) == pytest.approx(pose.exact_pose(cal, lengths, "A"))
+
+
+def test_the_roll_test_rolls_the_twin_and_first_keeps_its_flat_stance_mean():
+    """Tripod A told the paper's roll (+0.17 rad by eq. 2: L5 - L1 = 12 mm) at 126 mm:
+    the default twin rolls toward the plane's 0.085 rad; `first` (support_pose off)
+    reads the stance legs' mean with no roll when four or more feet are in its band."""
+    from sorx import pose
+    got = {}
+    for name in ("fit", "first"):
+        tw = Twin(seed=0, params=params.profile(name))
+        ff = pose.feedforward(tw.cal, 126.0, 0.17, "A")
+        for ch in (3, 7):
+            _, kpa = ff["channels"][ch]
+            tw.core.set_channel(ch, PRESSURIZE if kpa > 0 else DEPRESSURIZE,
+                               int(round(kpa * 1000)))
+        tw.run(1.5)
+        got[name] = tw.height_roll()[1]
+    assert got["fit"] == pytest.approx(0.085, abs=0.01)
+    assert got["first"] == 0.0
+
+
+def test_a_stance_leg_lifting_the_body_lags_by_its_own_time_and_falls_as_before():
+    from sorx.sim2d.legs import Legs
+    cal = _cal()
+    out = {}
+    for lift in (0.25, 0.6):
+        legs = Legs(cal, params.make({"extension_lift_tau_s": lift}))
+        for _ in range(10):                          # 0.2 s at 30 kPa: rising
+            legs.step([30.0] * 8, 0.02)
+        up = legs.length_mm[5]
+        for _ in range(600):                         # settled (12 s)
+            legs.step([30.0] * 8, 0.02)
+        top = legs.length_mm[5]
+        for _ in range(10):                          # 0.2 s back at 0 kPa: falling
+            legs.step([0.0] * 8, 0.02)
+        out[lift] = (up, top, top - legs.length_mm[5])
+    assert out[0.6][0] < out[0.25][0] - 2.0          # the slower lift, 0.2 s in
+    assert out[0.6][1] == pytest.approx(out[0.25][1], abs=1e-6)
+    assert out[0.6][2] == pytest.approx(out[0.25][2], abs=1e-6)
+
+
+def test_hand_made_legs_differ_in_length_per_robot_and_the_same_seed_is_the_same_robot():
+    from sorx.sim2d.legs import Legs
+    cal = _cal()
+    p = params.make({"leg_length_spread_mm": 3.0})
+    a, b, c = Legs(cal, p, seed=1), Legs(cal, p, seed=1), Legs(cal, p, seed=2)
+    assert a.offset_mm == b.offset_mm != c.offset_mm
+    offs = [o for s in range(40) for o in Legs(cal, p, seed=s).offset_mm[1:]]
+    sd = math.sqrt(sum(o * o for o in offs) / len(offs))
+    assert 2.5 < sd < 3.5
+    plain = Legs(cal, params.make(), seed=1)
+    for legs in (a, plain):
+        for _ in range(100):
+            legs.step([10.0] * 8, 0.02)
+    assert [x - y for x, y in zip(a.length_mm[1:], plain.length_mm[1:])] == pytest.approx(
+        a.offset_mm[1:], abs=1e-6)
