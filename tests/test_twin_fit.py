@@ -66,7 +66,7 @@ def test_a_leg_with_play_is_shorter_rising_than_falling():
     from sorx.sim2d.legs import Legs
     cal = calibration.load()
     p = params.make(dict(params.profile("first"), extension_hysteresis_mm=3.0,
-                         extension_tau_s=1e-3))
+                         extension_tau_s=1e-3, extension_lift_tau_s=1e-3))
     legs = Legs(cal, p)
     at = {}
     for branch, ramp in (("up", range(0, 31)), ("down", range(30, -1, -1))):

@@ -20,6 +20,15 @@ tree: a sweep's worker processes import the installed sorx, not the tree's.
 
     python tools/fit_twin.py OUT [--jobs 2] [--engine local|ray] [--seeds 2] [--passes 2]
 
+    python tools/fit_twin.py OUT --legs [--seeds 2]
+
+fits the legs' two mechanisms on the var-height run's peaks h2 (Table IV's mean and
+std) from the default twin (profile fit): a stance leg's lag lifting the body
+(extension_lift_tau_s) and the legs' length spread (leg_length_spread_mm), jointly over
+LEG_GRID (the lag sets h2's mean, the spread its std), each point at the paper's speed
+and turn (gains rescaled by its own gait, its gaits run again at them); h1, phi, d1,
+d2 and d3 stay predicted. Recorded in OUT/fit.json as the stage legs.
+
     python tools/fit_twin.py OUT --refine NAME=V1,V2,... [--seeds 2]
 
 judges one parameter over that grid from the default twin (profile fit) instead, as
@@ -39,7 +48,7 @@ import tree_import  # noqa: E402
 
 tree_import.install()
 
-PAPER = {"step": (-0.737, 11.198), "d1": (0.029, 0.019)}
+PAPER = {"step": (-0.737, 11.198), "d1": (0.029, 0.019), "h2": (-1.474, 2.245)}
 SPEED_MM_S = 24.5
 TURN_DEG = 10.0
 # the final gait calibration's seeds
@@ -57,6 +66,9 @@ GRIDS = (("tube_drop_kpa", [0.0, 1.0, 2.0, 3.0]),
          ("passive_bend", [0.0, 0.2, 0.3, 0.4, 0.5]),
          ("side_stride_bias", [-0.02, 0.0, 0.02]),
          ("extension_hysteresis_mm", [0.0, 1.0, 2.0]))
+# the legs' joint grid (--legs), each inside its prior
+LEG_GRID = (("extension_lift_tau_s", [0.25, 0.4, 0.6, 0.8]),
+            ("leg_length_spread_mm", [0.0, 1.5, 3.0]))
 
 
 def _toml_value(v):
@@ -67,14 +79,14 @@ def _toml_value(v):
     return repr(v)
 
 
-def sweep(out, name, top, twin, jobs, engine):
-    """Run (or resume) one `sorx sweep`; its rows."""
+def sweep(out, name, top, twin, jobs, engine, profile="first"):
+    """Run (or resume) one `sorx sweep` from the named profile; its rows."""
     d = os.path.join(out, name)
     os.makedirs(d, exist_ok=True)
     spec = os.path.join(d, "spec.toml")
     with open(spec, "w") as f:
-        # every parameter not named is the first twin's, whatever the default
-        for k, v in dict(top, profile="first").items():
+        # every parameter not named is the profile's (first's), whatever the default
+        for k, v in dict(top, profile=profile).items():
             f.write("%s = %s\n" % (k, _toml_value(v)))
         f.write("[twin]\n")
         for k, v in twin.items():
@@ -153,6 +165,60 @@ def cost(sel):
     return {"step": st, "d1": d1, "speed": speed, "turn": turn, "failed": bad, "cost": c}
 
 
+def legs_cost(sel):
+    """The legs' figures from one grid point's runs: h2 (each var-height run's peaks
+    pooled) and the gait at its rescaled gains, and their cost."""
+    h2 = pooled([r for r in sel if r["experiment"] == "track"],
+                "height_peak_error_mm.mean", "height_peak_error_mm.std")
+    speed, turn = gait_figures(sel)
+    bad = failed(sel)
+    return {"h2": h2, "speed": speed, "turn": turn, "failed": bad,
+            "cost": miss(h2, PAPER["h2"]) + gait_miss(speed, turn) + FAILED * bad}
+
+
+def fit_legs(a, state, state_path, seeds):
+    """The stage legs (--legs): LEG_GRID jointly, from the profile fit, on h2."""
+    from sorx.sim2d import params
+    if "legs" in [s["stage"] for s in state["stages"]]:
+        return
+    names = [n for n, _ in LEG_GRID]
+    base = params.make(profile_name="fit")
+    fixed = {}                  # the sweeps run from the profile fit: every other value
+    twin = {n: list(g) for n, g in LEG_GRID}
+    rows = sweep(a.out, "legs/gait", {"experiment": ["walk", "left"], "seed": seeds}, twin,
+                 a.jobs, a.engine, "fit")
+    table = []
+    for key, sel in sorted(points(rows, names).items()):
+        if failed(sel):
+            table.append((key, {"failed": failed(sel), "cost": FAILED * failed(sel)}))
+            continue
+        speed, turn = gait_figures(sel)
+        g = round(base["stride_gain"] * SPEED_MM_S / max(speed, 1e-3), 3)
+        k = round(base["leg_lateral_stiffness_n_m"] * max(turn, 1.0) / TURN_DEG, 1)
+        tw = dict(fixed, **dict(zip(names, [[v] for v in key])))
+        tw.update(stride_gain=[g], leg_lateral_stiffness_n_m=[k])
+        at = "legs/at_%s" % "_".join("%g" % v for v in key)
+        sel = sweep(a.out, at + "/gait", {"experiment": ["walk", "left"], "seed": seeds},
+                    tw, a.jobs, a.engine, "fit") + \
+            sweep(a.out, at + "/varheight", {"experiment": "track", "scenario": "varheight",
+                                             "tracker": "corridor", "end_rule": "paper",
+                                             "seed": seeds}, tw, a.jobs, a.engine, "fit")
+        c = dict(legs_cost(sel), stride_gain=g, leg_lateral_stiffness_n_m=k)
+        table.append((key, c))
+        print("  %s: h2 %+.3f +/- %.3f mm, %.2f mm/s, %.2f deg, cost %.3f" % (
+            ", ".join("%s %g" % nv for nv in zip(names, key)), c["h2"][0], c["h2"][1],
+            c["speed"], c["turn"], c["cost"]), flush=True)
+    best = min(table, key=lambda t: t[1]["cost"])
+    chosen = dict(zip(names, best[0]))
+    chosen.update(stride_gain=best[1]["stride_gain"],
+                  leg_lateral_stiffness_n_m=best[1]["leg_lateral_stiffness_n_m"])
+    state["stages"].append({"stage": "legs", "names": list(chosen),
+                            "best": list(chosen.values()), "table": table})
+    with open(state_path, "w") as f:
+        json.dump(state, f, indent=1)
+    print("legs: %s" % ", ".join("%s = %g" % nv for nv in chosen.items()), flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("out")
@@ -162,8 +228,17 @@ def main():
     ap.add_argument("--passes", type=int, default=1, help="coordinate-descent passes")
     ap.add_argument("--refine", metavar="NAME=V1,V2",
                     help="one parameter's grid, judged from the profile fit")
+    ap.add_argument("--legs", action="store_true",
+                    help="the legs' lift lag and length spread, fitted on h2")
     a = ap.parse_args()
     from sorx.sim2d import params
+    if a.legs:
+        os.makedirs(a.out, exist_ok=True)
+        state_path = os.path.join(a.out, "fit.json")
+        state = json.load(open(state_path)) if os.path.exists(state_path) else {
+            "chosen": {}, "stages": []}
+        fit_legs(a, state, state_path, list(range(a.seeds)))
+        return
     grids, start = GRIDS, "first"
     if a.refine:
         name, _, vals = a.refine.partition("=")

@@ -49,6 +49,19 @@ the board's sensor check latches a fault and the test cannot run; then the leg's
 would choose it: h2 (the row it would be fitted on) beside h1, phi and d3 (predicted)
 and the turn per cycle (fitted).
 
+    python tools/twin_gaps.py --step-budget [--seeds 0] [--profiles fit]
+
+prints each step of the step response (sim2d.experiments.STEPS_KPA, 3 s each): its
+mean error, its extremes, its steady error (its last tick) and its share of the
+test's squared error, and what a steady error at the steps at or below zero would
+have to be for the paper's spread, with the mean it would bring.
+
+    python tools/twin_gaps.py --position [--seeds 0,1,2,3,4] [--profiles fit]
+
+prints the position test's h1 and phi (pooled, as Table IV) with the body resting on
+its lowest feet (support_pose) and without (first's stance mean), and h1 split into
+each target's first (the transient) and second half (the steady error) of its holds.
+
     python tools/twin_gaps.py --pump-flow 80,40,20 [--seeds 0,1]
 
 prints the step response on a slower pump (pump_flow, the fitted twin otherwise),
@@ -357,6 +370,54 @@ def slow_pump_study(flows, seeds):
             params.DEFAULTS.update(keep)
 
 
+def step_budget(profiles, seeds):
+    paper_var = 11.198 ** 2
+    for prof in profiles:
+        for seed in seeds:
+            _, d = experiments.step_response(seed=seed, params=params.profile(prof))
+            err = [m - w for m, w in zip(d["measured"], d["desired"])]
+            n = int(round(experiments.STEP_S * 100))
+            total = sum(e * e for e in err)
+            m, s = _stats(err)
+            print("%s seed %d: %+.3f +/- %.3f kPa (paper -0.737 +/- 11.198)" % (prof, seed, m, s))
+            low = 0
+            for k, w in enumerate(experiments.STEPS_KPA):
+                e = err[k * n:(k + 1) * n]
+                low += w <= 0
+                print("  step to %+6.1f kPa: mean %+6.2f, min %+6.2f, max %+6.2f, last %+6.2f,"
+                      " %4.1f %% of the squared error" % (
+                          w, sum(e) / n, min(e), max(e), e[-1], 100.0 * sum(x * x for x in e)
+                          / total))
+            share = low / len(experiments.STEPS_KPA)
+            need = math.sqrt(max(0.0, paper_var - s * s) / share)
+            print("  for the paper's spread, the %d steps at or below zero would need a "
+                  "steady error of %.1f kPa rms: one-signed, a mean of %+.1f kPa" % (
+                      low, need, m - share * need), flush=True)
+
+
+def position_study(profiles, seeds):
+    for prof in profiles:
+        p = params.profile(prof)
+        for what, over in (("resting on its lowest feet", {"support_pose": True}),
+                           ("stance mean (first's)", {"support_pose": False})):
+            h1, phi, split = [], [], {}
+            for seed in seeds:
+                _, d = experiments.position_control(seed=seed, params=dict(p, **over))
+                _, want, got = d["height"]
+                n = len(got) // 10
+                for k, (g, w) in enumerate(zip(got, want)):
+                    h1.append(g - w)
+                    split.setdefault((w, k % n >= n // 2), []).append(g - w)
+                _, _, exact, got = d["roll"]
+                phi += [g - e for g, e in zip(got, exact)]
+            print("%s, %s (seeds %s): h1 %+.3f +/- %.3f mm (paper -0.263 +/- 4.910), phi "
+                  "%+.4f +/- %.4f rad (paper 0.006 +/- 0.073)" % (
+                      (prof, what, ",".join(map(str, seeds))) + _stats(h1) + _stats(phi)))
+            for (w, second), e in sorted(split.items()):
+                print("  h1 at %.0f mm, %s half: %+.3f mm" % (
+                    w, "second" if second else "first", sum(e) / len(e)), flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", default="0,1")
@@ -368,8 +429,16 @@ def main():
     ap.add_argument("--pump-flow", help="the step response on these pump flows")
     ap.add_argument("--priors", action="store_true",
                     help="the rows outside the goal at the priors' edges")
+    ap.add_argument("--step-budget", action="store_true",
+                    help="each step's share of the step response's squared error")
+    ap.add_argument("--position", action="store_true",
+                    help="the position test's h1 and phi, resting on the lowest feet or not")
     a = ap.parse_args()
     seeds = [int(s) for s in a.seeds.split(",")]
+    if a.step_budget or a.position:
+        profiles = a.profiles.split(",") if a.profiles != "fit,first" else ["fit"]
+        (step_budget if a.step_budget else position_study)(profiles, seeds)
+        return
     if a.priors:
         priors_study(seeds)
         return
