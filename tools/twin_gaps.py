@@ -45,9 +45,9 @@ prints the rows outside the goal against the physics at its priors' edges
 (sim2d/params.py's PRIORS, on the default): the step response's error with each
 pneumatic parameter at an edge (and all the widening edges at once), "refused" where
 the board's sensor check latches a fault and the test cannot run; then the leg's lag
-(extension_tau_s) with the lateral stiffness fitted again to the turn, as a fit on h2
-would choose it: h2 (the row it would be fitted on) beside h1, phi and d3 (predicted)
-and the turn per cycle (fitted).
+(extension_tau_s and extension_lift_tau_s, both ways) with the lateral stiffness
+fitted again to the turn, as a fit on h2 would choose it: h2 (the row it would be
+fitted on) beside h1, phi and d3 (predicted) and the turn per cycle (fitted).
 
     python tools/twin_gaps.py --step-budget [--seeds 0] [--profiles fit]
 
@@ -236,16 +236,24 @@ def d1_study(profiles, seeds):
                     twin_line(dict(p, **{name: v}), seeds))), flush=True)
 
 
+# what moves h2: each an override of the profile (the leg's lag both ways, rising and
+# falling, as `extension_tau_s` and `extension_lift_tau_s` together)
+H2_MOVES = ({"tube_drop_kpa": 1.0}, {"tube_drop_kpa": 2.0},
+            {"extension_tau_s": 0.4, "extension_lift_tau_s": 0.4},
+            {"extension_tau_s": 0.6, "extension_lift_tau_s": 0.6},
+            {"extension_lift_tau_s": 0.6}, {"extension_lift_tau_s": 0.8},
+            {"leg_length_spread_mm": 1.5}, {"leg_length_spread_mm": 3.0},
+            {"extension_hysteresis_mm": 2.0}, {"sensor_noise_kpa": 0.4},
+            {"sensor_noise_kpa": 0.6}, {"pump_ripple": 0.4})
+
+
 def h2_study(profiles, seeds):
-    moves = (("tube_drop_kpa", (1.0, 2.0)), ("extension_tau_s", (0.4, 0.6)),
-             ("extension_hysteresis_mm", (2.0,)), ("sensor_noise_kpa", (0.4, 0.6)),
-             ("pump_ripple", (0.4,)))
     for prof in profiles:
         p = params.profile(prof)
         print("%s, var-height with the corridor tracker (seeds %s; paper h2 -1.474 +/- "
               "2.245 mm, d3 0.024 +/- 0.020 m):" % (prof, ",".join(map(str, seeds))))
-        for name, v in [(None, None)] + [(n, v) for n, vs in moves for v in vs]:
-            q = p if name is None else dict(p, **{name: v})
+        for over in (None,) + H2_MOVES:
+            q = p if over is None else dict(p, **over)
             peaks, d3 = [], []
             for seed in seeds:
                 r = closed_loop.run("varheight", tracker="corridor", seed=seed, params=q,
@@ -253,7 +261,7 @@ def h2_study(profiles, seeds):
                 peaks += [(z - d) * 1000.0 for _, z, d in (r["_peaks"] or [])]
                 d3.append([abs(e[1]) for e in r["_trace"]["e"]])
             print("  %-28s h2 %+.3f +/- %.3f mm (%d peaks), d3 %.4f +/- %.4f m" % (
-                (("as %s" % prof) if name is None else "%s %g" % (name, v),) +
+                (("as %s" % prof) if over is None else _name(over),) +
                 pooled_d1([peaks]) + (len(peaks),) + pooled_d1(d3)), flush=True)
 
 
@@ -269,8 +277,10 @@ STEP_EDGES = ({"valve_delay_s": 0.01}, {"valve_delay_s": 0.03}, {"adc_bits": 10}
                "pump_ripple": 0.5, "pump_ripple_hz": 5.0})
 # the leg's lag, and the lateral stiffness that turns 10 deg a cycle beside it
 # (tools/calibrate_twin.py's measure: 39 N/m at 0.25 s, 47 at 0.6 s)
-LAG_MOVES = ({}, {"extension_tau_s": 0.4}, {"extension_tau_s": 0.6},
-             {"extension_tau_s": 0.6, "leg_lateral_stiffness_n_m": 47.0})
+LAG_MOVES = ({}, {"extension_tau_s": 0.4, "extension_lift_tau_s": 0.4},
+             {"extension_tau_s": 0.6, "extension_lift_tau_s": 0.6},
+             {"extension_tau_s": 0.6, "extension_lift_tau_s": 0.6,
+              "leg_lateral_stiffness_n_m": 47.0})
 
 
 def _name(over):
