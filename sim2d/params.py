@@ -194,8 +194,8 @@ PROFILES = {
                  "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12,
                  "friction": 0.8, "passive_bend": 0.0, "side_stride_bias": 0.0,
                  "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03,
-                 "pump_pulse_kpa": 0.0, "stride_gain": 4.155, "extension_lift_tau_s": 0.8,
-                 "leg_length_spread_mm": 3.0, "leg_lateral_stiffness_n_m": 47.6,
+                 "pump_pulse_kpa": 0.0, "stride_gain": 4.367, "extension_lift_tau_s": 0.4,
+                 "leg_length_spread_mm": 3.0, "leg_lateral_stiffness_n_m": 46.2,
                  "sensor_board": "pico_ads1115"},
     # the twin before the fit (issue 3's physics) on the board's schedule, its gains
     # calibrated there to the paper's speed and turn (the same as the fit's)

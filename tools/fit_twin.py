@@ -20,14 +20,16 @@ tree: a sweep's worker processes import the installed sorx, not the tree's.
 
     python tools/fit_twin.py OUT [--jobs 2] [--engine local|ray] [--seeds 2] [--passes 2]
 
-    python tools/fit_twin.py OUT --legs [--seeds 2]
+    python tools/fit_twin.py OUT --legs --seeds 5
 
 fits the legs' two mechanisms on the var-height run's peaks h2 (Table IV's mean and
 std) from the default twin (profile fit): a stance leg's lag lifting the body
 (extension_lift_tau_s) and the legs' length spread (leg_length_spread_mm), jointly over
 LEG_GRID (the lag sets h2's mean, the spread its std), each point at the paper's speed
 and turn (gains rescaled by its own gait, its gaits run again at them); h1, phi, d1,
-d2 and d3 stay predicted. Recorded in OUT/fit.json as the stage legs.
+d2 and d3 stay predicted. Recorded in OUT/fit.json as the stage legs. Each seed is
+a robot of its own legs: fit on as many as `sorx reproduce --trials 5` runs (on 2, the
+choice fits those two robots: examples/fit_twin/fit_legs_2seeds.json).
 
     python tools/fit_twin.py OUT --refine NAME=V1,V2,... [--seeds 2]
 
@@ -67,8 +69,8 @@ GRIDS = (("tube_drop_kpa", [0.0, 1.0, 2.0, 3.0]),
          ("side_stride_bias", [-0.02, 0.0, 0.02]),
          ("extension_hysteresis_mm", [0.0, 1.0, 2.0]))
 # the legs' joint grid (--legs), each inside its prior
-LEG_GRID = (("extension_lift_tau_s", [0.25, 0.4, 0.6, 0.8]),
-            ("leg_length_spread_mm", [0.0, 1.5, 3.0]))
+LEG_GRID = (("extension_lift_tau_s", [0.4, 0.6, 0.8]),
+            ("leg_length_spread_mm", [1.5, 3.0, 4.0]))
 
 
 def _toml_value(v):
