@@ -186,7 +186,8 @@ PROFILES = {
                 "extension_lift_tau_s": 0.6, "leg_lateral_stiffness_n_m": 47.0,
                 "sensor_board": "pico_ads1115"},
     # the fit with two mechanisms of the legs fitted on the var-height run's peaks h2
-    # (mean and spread): a stance leg extending lags lifting the body's weight
+    # (mean and spread) and the line's d1 (tools/fit_twin.py --legs,
+    # examples/fit_twin/fit_legs.json): a stance leg extending lags lifting the body's weight
     # (extension_lift_tau_s) and hand-made legs differ in length (leg_length_spread_mm),
     # the lateral stiffness fitted again to the turn beside them; h1, phi, d1, d2 and
     # d3 predicted (docs/twin.md; the shipped gait_rates are not measured on its legs)
@@ -194,8 +195,8 @@ PROFILES = {
                  "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12,
                  "friction": 0.8, "passive_bend": 0.0, "side_stride_bias": 0.0,
                  "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03,
-                 "pump_pulse_kpa": 0.0, "stride_gain": 4.367, "extension_lift_tau_s": 0.4,
-                 "leg_length_spread_mm": 3.0, "leg_lateral_stiffness_n_m": 46.2,
+                 "pump_pulse_kpa": 0.0, "stride_gain": 4.237, "extension_lift_tau_s": 0.6,
+                 "leg_length_spread_mm": 2.0, "leg_lateral_stiffness_n_m": 47.6,
                  "sensor_board": "pico_ads1115"},
     # the twin before the fit (issue 3's physics) on the board's schedule, its gains
     # calibrated there to the paper's speed and turn (the same as the fit's)

@@ -23,11 +23,12 @@ tree: a sweep's worker processes import the installed sorx, not the tree's.
     python tools/fit_twin.py OUT --legs --seeds 5
 
 fits the legs' two mechanisms on the var-height run's peaks h2 (Table IV's mean and
-std) from the default twin (profile fit): a stance leg's lag lifting the body
+std) and the line's d1 (the legs' lengths turn a walk) from the default twin (profile
+fit): a stance leg's lag lifting the body
 (extension_lift_tau_s) and the legs' length spread (leg_length_spread_mm), jointly over
 LEG_GRID (the lag sets h2's mean, the spread its std), each point at the paper's speed
-and turn (gains rescaled by its own gait, its gaits run again at them); h1, phi, d1,
-d2 and d3 stay predicted. Recorded in OUT/fit.json as the stage legs. Each seed is
+and turn (gains rescaled by its own gait, its gaits run again at them); h1, phi, d2
+and d3 stay predicted. Recorded in OUT/fit.json as the stage legs. Each seed is
 a robot of its own legs: fit on as many as `sorx reproduce --trials 5` runs (on 2, the
 choice fits those two robots: examples/fit_twin/fit_legs_2seeds.json).
 
@@ -70,7 +71,7 @@ GRIDS = (("tube_drop_kpa", [0.0, 1.0, 2.0, 3.0]),
          ("extension_hysteresis_mm", [0.0, 1.0, 2.0]))
 # the legs' joint grid (--legs), each inside its prior
 LEG_GRID = (("extension_lift_tau_s", [0.4, 0.6, 0.8]),
-            ("leg_length_spread_mm", [1.5, 3.0, 4.0]))
+            ("leg_length_spread_mm", [1.0, 2.0, 3.0]))
 
 
 def _toml_value(v):
@@ -169,13 +170,18 @@ def cost(sel):
 
 def legs_cost(sel):
     """The legs' figures from one grid point's runs: h2 (each var-height run's peaks
-    pooled) and the gait at its rescaled gains, and their cost."""
-    h2 = pooled([r for r in sel if r["experiment"] == "track"],
+    pooled), the line's d1 (the legs' lengths turn a walk: the paper's robot walked
+    straight for 1.2 m) and the gait at its rescaled gains, and their cost."""
+    h2 = pooled([r for r in sel if r["experiment"] == "track" and
+                 r["scenario"] == "varheight"],
                 "height_peak_error_mm.mean", "height_peak_error_mm.std")
+    d1 = pooled([r for r in sel if r["experiment"] == "track" and r["scenario"] == "line"],
+                "distance_m.mean", "distance_m.std", "sim_time_s")
     speed, turn = gait_figures(sel)
     bad = failed(sel)
-    return {"h2": h2, "speed": speed, "turn": turn, "failed": bad,
-            "cost": miss(h2, PAPER["h2"]) + gait_miss(speed, turn) + FAILED * bad}
+    return {"h2": h2, "d1": d1, "speed": speed, "turn": turn, "failed": bad,
+            "cost": miss(h2, PAPER["h2"]) + miss(d1, PAPER["d1"]) + gait_miss(speed, turn)
+            + FAILED * bad}
 
 
 def fit_legs(a, state, state_path, seeds):
@@ -204,12 +210,17 @@ def fit_legs(a, state, state_path, seeds):
                     tw, a.jobs, a.engine, "fit") + \
             sweep(a.out, at + "/varheight", {"experiment": "track", "scenario": "varheight",
                                              "tracker": "corridor", "end_rule": "paper",
-                                             "seed": seeds}, tw, a.jobs, a.engine, "fit")
+                                             "seed": seeds}, tw, a.jobs, a.engine, "fit") + \
+            sweep(a.out, at + "/line", {"experiment": "track", "scenario": "line",
+                                        "tracker": "corridor", "end_rule": "paper",
+                                        "start_heading": [0.0, 15.0, -15.0], "seed": seeds},
+                  tw, a.jobs, a.engine, "fit")
         c = dict(legs_cost(sel), stride_gain=g, leg_lateral_stiffness_n_m=k)
         table.append((key, c))
-        print("  %s: h2 %+.3f +/- %.3f mm, %.2f mm/s, %.2f deg, cost %.3f" % (
-            ", ".join("%s %g" % nv for nv in zip(names, key)), c["h2"][0], c["h2"][1],
-            c["speed"], c["turn"], c["cost"]), flush=True)
+        print("  %s: h2 %+.3f +/- %.3f mm, d1 %.3f +/- %.3f m, %.2f mm/s, %.2f deg, cost "
+              "%.3f" % (", ".join("%s %g" % nv for nv in zip(names, key)), c["h2"][0],
+                        c["h2"][1], c["d1"][0], c["d1"][1], c["speed"], c["turn"],
+                        c["cost"]), flush=True)
     best = min(table, key=lambda t: t[1]["cost"])
     chosen = dict(zip(names, best[0]))
     chosen.update(stride_gain=best[1]["stride_gain"],
