@@ -885,5 +885,37 @@ def walk_measure_sweep(ats="0.5,1,2,3.5,5", thens="walk,left,stand,kpa", seeds="
     print("walk_measure_sweep measure %s: %d of %d healthy runs faulted" % (measure, ff, tot))
 
 
+
+def stuck_high(ch=5, reads_kpa=10.0, run_s=15.0, seed=0, hold_kpa=0.0):
+    """ONE fault: ch's sensor reads reads_kpa from now on whatever its chamber holds (a
+    sensor stuck high, an ADC input shorted to a constant), the chamber at atmosphere (or
+    held at hold_kpa first). Prints the chamber's LOWEST true pressure: the relief's
+    vacuum path may hold it at the vacuum pump's floor."""
+    F = _bench_mod()
+    b = F.Bench(int(seed))
+    i = int(ch) - 1
+    if float(hold_kpa):
+        b.channel(int(ch), float(hold_kpa))
+        b.run(4.0)
+    else:
+        b.run(1.0)
+    b.hal.override_pa[i] = int(float(reads_kpa) * 1000)
+    lo = b.true_kpa(i)
+    t_lo = None
+    for k in range(int(float(run_s) * 100)):
+        b.run(0.01)
+        if b.true_kpa(i) < lo:
+            lo = b.true_kpa(i)
+        if t_lo is None and b.true_kpa(i) < -20.0:
+            t_lo = k / 100.0
+    s_ = b.core.safety
+    print("stuck_high ch%s reads %g kPa (from %g): lowest true %.1f kPa (below -20 from %s s), end "
+          "%.1f, fault %d, relief %d, peak %.1f" % (ch, float(reads_kpa), float(hold_kpa), lo,
+                                                   t_lo, b.true_kpa(i), s_.fault[i], s_.relief[i],
+                                                   max(b.peak_kpa)))
+    sys.stdout.flush()
+    return lo
+
+
 if __name__ == "__main__":
     main(sys.argv[1:])
