@@ -917,5 +917,45 @@ def stuck_high(ch=5, reads_kpa=10.0, run_s=15.0, seed=0, hold_kpa=0.0):
     return lo
 
 
+
+def pico_walk_measure(at_s=2.0, then="left", measure=1):
+    """3's case on the EMULATED PICO (compiled firmware, pico_ads1115, rp2040js): a walk,
+    a measure-mode HELLO at at_s, a normal HELLO take 6 s later, then `then`. Slow."""
+    import attacks8 as A8
+    from sorx import gaits, messages as M, protocol as P
+    pk = A8.Pico()
+    t0 = time.time()
+
+    def take(meas):
+        pk.frames = []
+        pk.pt.write(M.encode(P.HELLO, 0, take=True, measure=bool(meas)))
+        for _ in range(200):
+            pk.step(1)
+            for f in pk.frames:
+                if f["type"] == "version" and f.get("session"):
+                    pk.session = f["session"]
+                    return
+        raise RuntimeError("no session")
+    try:
+        pk.boot()
+        pk.send(P.SET_GAIT, gait=gaits.WALK, height_mm=0)
+        pk.step(int(float(at_s) * 100))
+        take(int(measure))
+        pk.step(600)
+        take(0)
+        pk.step(50)
+        g = {"left": gaits.LEFT, "walk": gaits.WALK, "stand": gaits.STAND}[then]
+        pk.send(P.SET_GAIT, gait=g, height_mm=0)
+        pk.step(600)
+        tel = pk.telemetry()
+        last = tel[-1] if tel else {}
+        print("PICO walk_measure at %.1f s measure %s then %s: faults %s state %s peak %.1f kPa "
+              "[%.0f s real]" % (float(at_s), measure, then, last.get("faults"), last.get("state"),
+                                max(pk.peak), time.time() - t0))
+        sys.stdout.flush()
+    finally:
+        pk.close()
+
+
 if __name__ == "__main__":
     main(sys.argv[1:])
