@@ -957,5 +957,41 @@ def pico_walk_measure(at_s=2.0, then="left", measure=1):
         pk.close()
 
 
+
+def pico_stuck_high(ch=5, reads_kpa=20.0, at_s=1.0, run_s=6.0):
+    """7's case on the EMULATED PICO: at at_s ch's sensor (at the ADS1115) reads reads_kpa
+    whatever its chamber holds, the chamber at atmosphere. Prints its lowest true pressure."""
+    import attacks8 as A8
+    from sorx.sim2d.pico import board as board_mod
+    real = board_mod.sensor_counts
+    on = [0]
+
+    def stuck(cfg, pressures_kpa):
+        ps = list(pressures_kpa)
+        if on[0]:
+            ps[int(ch) - 1] = float(reads_kpa)
+        return real(cfg, ps)
+    board_mod.sensor_counts = stuck
+    pk = A8.Pico()
+    t0 = time.time()
+    try:
+        pk.boot()
+        pk.step(int(float(at_s) * 100))
+        on[0] = 1
+        lo = 99.0
+        for _ in range(int(float(run_s) * 100)):
+            pk.step(1)
+            lo = min(lo, pk.plant.pressure_kpa[int(ch) - 1])
+        tel = pk.telemetry()
+        last = tel[-1] if tel else {}
+        print("PICO stuck_high ch%s reads %g: lowest true %.1f kPa, end %.1f, faults %s [%.0f s real]"
+              % (ch, float(reads_kpa), lo, pk.plant.pressure_kpa[int(ch) - 1], last.get("faults"),
+                 time.time() - t0))
+        sys.stdout.flush()
+    finally:
+        board_mod.sensor_counts = real
+        pk.close()
+
+
 if __name__ == "__main__":
     main(sys.argv[1:])
