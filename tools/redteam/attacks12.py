@@ -5,6 +5,13 @@ Bench) judged by the twin's TRUE chamber pressure (break over 38 kPa) and on a h
 robot by any fault latched. Findings: /work/wt/redteam12.md.
 
   python tools/redteam/attacks12.py NAME ARGS...     one case or sweep
+
+Entry points: track_fault / track_sweep (host poses: freeze, back, side, yawflip, yawoff,
+jump), fw_search / fw_case / shrink (drawn fault combinations and host scripts), person /
+person_sweep (a frozen sensor someone keeps clearing), ghost_frozen, ghost_vent_open,
+stuck_high, pico_stuck_high, walk_measure / walk_measure_sweep / measure_toggle /
+pico_walk_measure (measure-mode sessions), slow_ticks / slow_sweep / slow_vent /
+slow_vent_sweep (slow ticks), clock_jump / jump_sweep.
 """
 import sys, os, math, random, time
 HERE = os.path.dirname(os.path.abspath(__file__))
