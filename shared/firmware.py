@@ -152,9 +152,16 @@ class Firmware:
         self.cmd_dropped = 0
         self.foreign = 0
         self.rx_max = 0
-        # one view per length, made once: sending n bytes then allocates nothing
+        # a view of the wire per length a board's frame takes, made once: sending one
+        # then allocates nothing. A frame of p payload bytes is p + 11 on the wire
+        # (header 6, CRC 2, COBS's one code byte: a body under 254 bytes, the two
+        # delimiters); one per length, not per byte of MAX_WIRE, is 2 kB of heap less
         mv = memoryview(self.encoder.wire)
-        self._views = [mv[:n] for n in range(P.MAX_WIRE + 1)]
+        self._views = {}
+        for t in P.PAYLOAD_LEN:
+            if t & 0x80:
+                n = P.PAYLOAD_LEN[t] + P.HEADER + 5
+                self._views[n] = mv[:n]
         self.seq = 0
         self.ticks = 0
         self.tick_us = 0

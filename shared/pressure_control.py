@@ -175,6 +175,7 @@ class PressureController:
         # commands given as a batch (1; 2 once one closed a path: end_batch writes the
         # actuator buffers then, once): a vent of every channel, every channel off
         self.batch = 0
+        self._closed = byte_array(n)        # every channel closed, OFF, not venting
         # (the buffers update() reads: none is ever rebound; age_ticks is, by the core)
         self._update_bufs = (self.mode, self.desired_pa, self.eps_pa, self.limit_pa,
                              self.open_in, self.open_out, self.venting, self.follow_on,
@@ -251,22 +252,28 @@ class PressureController:
         f_fresh = self.follow_fresh
         lost = self.lost_pa
         pumps[:] = self.no_pumps          # (a slice copy: no loop, no allocation)
+        z = self._closed
+        if mode == z and o_out == z and o_in == z and venting == z:
+            return                        # every channel OFF and closed: the loop's
+            #                               short path for each (compared in C)
         for i in range(self.n):
             v = venting[i]
-            if not v and not o_in[i] and not o_out[i]:
+            oi = o_in[i]
+            oo = o_out[i]
+            p = real_pa[i]
+            m = mode[i]
+            if not v and not oi and not oo:
                 # closed and staying closed: nothing to write (its valves are closed,
                 # and every closing clears follow_on)
-                m = mode[i]
                 if m == PRESSURIZE:
-                    if real_pa[i] >= desired[i] - eps[i]:
+                    if p >= desired[i] - eps[i]:
                         continue
                 elif m == DEPRESSURIZE:
-                    if lost <= real_pa[i] <= desired[i] + eps[i]:
+                    if lost <= p <= desired[i] + eps[i]:
                         continue
                 else:
                     continue
-            p = real_pa[i]
-            m = mode[i]
+            rp = p                          # the reading (p: where the chamber is)
             e = eps[i]
             if v:
                 if now_us >= 0 and \
@@ -293,7 +300,7 @@ class PressureController:
                     e = 0
             elif p < lost:
                 pass
-            elif o_in[i] or o_out[i]:
+            elif oi or oo:
                 # an open path: where the chamber is now, from an old reading (its
                 # rate: _track(i, p, 4), inlined, as this runs per open channel)
                 a = age[i]
@@ -312,7 +319,7 @@ class PressureController:
                     prev[i] = p
                     r += (d - r) // 4
                     rate[i] = r
-                if a and (r > 0 if o_in[i] else r < 0):
+                if a and (r > 0 if oi else r < 0):
                     p += r * (a + _CLOSE_LEAD_TICKS)
             if p < lost and m:
                 # no reading: the fill path closes, the vacuum path stays as it is (a
@@ -346,32 +353,36 @@ class PressureController:
                 continue
             # Algorithm 1: open below d - eps, close at d (eps >= 0, so the two
             # thresholds never cross); the mirror image to depressurize
-            a = o_in[i]
-            b = o_out[i]
+            # (the branches above that change o_in[i] or o_out[i] end the channel's
+            # pass: here they are oi and oo)
+            a = oi
+            b = oo
             if m == PRESSURIZE:
                 b = 0
+                d = desired[i]
                 if a:
-                    if p >= desired[i]:
+                    if p >= d:
                         a = 0
-                elif p < desired[i] - e:
+                elif p < d - e:
                     a = 1
             elif m == DEPRESSURIZE:
                 a = 0
+                d = desired[i]
                 if b:
-                    if p <= desired[i]:
+                    if p <= d:
                         b = 0
-                elif p > desired[i] + e:
+                elif p > d + e:
                     b = 1
             else:
                 a = 0
                 b = 0
-            if a and (real_pa[i] > limit[i] or blocked[p_in[i]] or self.no_fill[i]):
+            if a and (rp > limit[i] or blocked[p_in[i]] or self.no_fill[i]):
                 a = 0                           # over the limit: never fill
             if now_us >= 0:
                 # does the reading follow the open path? If not (a stuck or unplugged
                 # sensor), close the channel and flag it
                 if a or b:
-                    r = real_pa[i]
+                    r = rp
                     if not follow_on[i] or follow_up[i] != a:
                         follow_on[i] = 1
                         follow_up[i] = a
@@ -397,8 +408,8 @@ class PressureController:
                         # (judged at a fresh reading: on the board's schedule one up to
                         # 4 ticks old spans that much less of the window, and on slow
                         # ticks that is 120 ms of a healthy vent, shared 4 ways)
-                        if moved < follow_pa and ((f_fresh[i] >= _FOLLOW_FRESH and age[i] <= 1)
-                                                  or age[i] > _FOLLOW_FRESH):
+                        if moved < follow_pa and ((f_fresh[i] >= _FOLLOW_FRESH
+                                                   and age[i] <= 1) or age[i] > _FOLLOW_FRESH):
                             el = now_us - f_start[i]    # (ticks_diff, inlined)
                             if el >= _TICKS_HALF:
                                 el = el - _TICKS_HALF - _TICKS_HALF
@@ -416,14 +427,14 @@ class PressureController:
                     if follow_on[i]:
                         # closing: the last move counts too (a path closes where
                         # its reading arrived)
-                        r = real_pa[i]
+                        r = rp
                         moved = r - f_ref[i] if follow_up[i] else f_ref[i] - r
                         if moved >= follow_pa and r >= lost:
                             self.followed[i] = 1
                             self.any_followed = 1
                     follow_on[i] = 0            # closed: nothing to follow
-            if not v and ((a and not o_in[i]) or (b and not o_out[i])):
-                self._track_from(i, real_pa[i])     # a path opens: its rate from here
+            if not v and ((a and not oi) or (b and not oo)):
+                self._track_from(i, rp)     # a path opens: its rate from here
             o_in[i] = a
             o_out[i] = b
             if v and venting[i] and not a and not b:

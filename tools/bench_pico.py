@@ -100,8 +100,10 @@ core = Core(hal, clock, calibration.load(), board_config.actuator_map(cfg), 0)
 gc.collect()
 print('RESULT mem_free_start', gc.mem_free())
 low = [gc.mem_free()]
+stages = []       # the free heap at each sample, in the bench's order
 def note_low():
     f = gc.mem_free()
+    stages.append(f)
     if f < low[0]:
         low[0] = f
 def stats(name, f, n):
@@ -239,8 +241,11 @@ acc = Acc()
 gcs = Acc()          # the ticks in which a collection ran (a command's handler allocating)
 slack = Acc()        # the collections between two ticks (Firmware.run's, in the slack)
 worst = [0, 0, 0, 0, 0, 0]   # the worst tick: us, frames decoded, frames sent, solving
+fuzz_low = gc.mem_free()     # the lowest free heap before a tick of the fuzzed stream
 for _ in range(N_TICKS):
     before = gc.mem_free()
+    if before < fuzz_low:
+        fuzz_low = before
     frames0 = fw.decoder.frames
     seq0 = fw.seq
     solving0 = core.gaits.solving
@@ -276,6 +281,8 @@ acc.show('fuzz_plain', 'fuzz_telemetry', 'fuzz_worst')
 gcs.show('fuzz_collecting', 'fuzz_not_collecting', 'fuzz_all')
 print('RESULT fuzz_counts', fw.decoder.frames, fw.decoder.dropped(), fw.nacks, fw.loop_errors)
 print('RESULT mem_free_low', low[0], gc.mem_free())
+print('RESULT mem_free_fuzz_low', fuzz_low)
+print('RESULT mem_free_stages', *stages)
 print('BENCH-DONE')
 """
 
@@ -415,7 +422,12 @@ def report(res, factors, fuel=None, bus=None):
            "factor_group": factors["group"],
            "calibration": factors["source"],
            "mem_free": {"start": res["mem_free_start"][0], "low": res["mem_free_low"][0],
-                        "end": res["mem_free_low"][1]}}
+                        "end": res["mem_free_low"][1],
+                        # the lowest before a tick of the fuzzed stream (the firmware's
+                        # own, collecting between ticks), and at each of the bench's
+                        # samples (the whole set-gaits' leave garbage a board never does)
+                        "fuzz_low": res.get("mem_free_fuzz_low", [None])[0],
+                        "stages": res.get("mem_free_stages")}}
     out["parts_us"] = {k: list(res[k]) for k in PARTS if k in res}
     if "fuzz_worst_tick" in res:
         w = res["fuzz_worst_tick"]

@@ -126,11 +126,11 @@ print('BENCH-DONE')
 # the firmware's worst ticks: bench_pico's script up to its figures, then its two
 # streams again with a wrapper timing each part's calls (WORST: the parts' names)
 WORST = ("feed", "act_now", "queued_run", "sent", "command_or_part", "core", "read",
-         "check_readings", "ctrl_update", "after_update", "write")
+         "check_readings", "ctrl_update", "after_update", "write", "begin_gait", "solve_gait")
 FIRMWARE = r"""
 us = time.ticks_us
 dd = time.ticks_diff
-T = [0] * 11
+T = [0] * 13
 def wrap(obj, name, k, nargs):
     f = getattr(obj, name)
     def w0():
@@ -154,18 +154,23 @@ wrap(core.safety, 'check_readings', 7, 2)
 wrap(core.ctrl, 'update', 8, 2)
 wrap(core.safety, 'after_update', 9, 2)
 wrap(core.hal, 'write_actuators', 10, 2)
+wrap(core, 'begin_gait', 11, 3)
+wrap(core, 'solve_gait', 12, 0)
 def run(fw, n, label):
     worst = []
     for _ in range(n):
-        for j in range(11):
+        for j in range(13):
             T[j] = 0
         solving = core.gaits.solving
         frames = fw.decoder.frames
+        state = core.state
+        fw._cur_type = 0
         t0 = us()
         fw.step()
         dt = dd(us(), t0)
         if len(worst) < TOP or dt > worst[-1][0]:
-            worst.append((dt, (fw.decoder.frames - frames) & 0xFFFF, solving) + tuple(T))
+            worst.append((dt, (fw.decoder.frames - frames) & 0xFFFF, solving, fw._cur_type,
+                          state * 10 + core.state) + tuple(T))
             worst.sort(key=lambda x: -x[0])
             del worst[TOP:]
         if fw._garbage >= COLLECT_EVERY:
@@ -198,7 +203,8 @@ def firmware_main(n, top):
     mid = bench_pico.BENCH.split("# the fake streams hand over")[1].split("fw = firmware(Stream(None))")[0]
     script = (head + "# the fake streams" + mid + FIRMWARE).replace(
         "N_TICKS", "%d" % n).replace("N_CMD", "%d" % min(n, 60)).replace("TOP", "%d" % top)
-    tree, cfg = staged_tree("pico_ads1115", overrides={"boot_vent_s": 0.1})
+    # (compiled, as bench_pico's: from source the heap holds no block for the bench)
+    tree, cfg = staged_tree("pico_ads1115", overrides={"boot_vent_s": 0.1}, compile_=True)
     with open(os.path.join(tree, "main.py"), "w") as f:
         f.write(script)
     with open(os.path.join(tree, "fuzz.bin"), "wb") as f:
@@ -215,10 +221,14 @@ def firmware_main(n, top):
         raise SystemExit("the profile did not finish on the emulated Pico:\n" + text[-2000:])
     print("emulated Pico: the firmware's %d worst ticks of %d (a command each tick: of %d), "
           "emulated us, each part timed by a wrapper (its cost included)" % (top, n, min(n, 60)))
-    print("  %-8s %6s %6s %6s  %s" % ("stream", "us", "frames", "part", "  ".join(WORST)))
+    print("  (type: the last command's or frame's that acted, 0 none; states: the core's"
+          " before and after, 0 idle 1 manual 2 gait 3 vent)")
+    print("  %-8s %6s %6s %4s %4s %6s  %s" % ("stream", "us", "frames", "part", "type",
+                                            "states", "  ".join(WORST)))
     for r in rows:
-        print("  %-8s %6s %6s %6s  %s" % (r[0], r[1], r[2], r[3], "  ".join(
-            "%*s" % (len(k), v) for k, v in zip(WORST, r[4:]))))
+        print("  %-8s %6s %6s %4s %4s %6s  %s" % (
+            r[0], r[1], r[2], r[3], r[4], "%s>%s" % divmod(int(r[5]), 10), "  ".join(
+                "%*s" % (len(k), v) for k, v in zip(WORST, r[6:]))))
 
 
 def main():
