@@ -264,3 +264,34 @@ def test_a_batch_of_commands_leaves_what_each_command_alone_leaves(chans, how):
         ref.all_off()                                  # (a batch of its own)
         assert ref.batch == 0 and not any(ref.valves) and not any(ref.pumps)
         assert list(ref.mode) == list(one.mode) and list(ref.follow_on) == list(one.follow_on)
+
+
+def _buffers(c):
+    return [list(getattr(c, k)) for k in ("mode", "desired_pa", "open_in", "open_out",
+                                          "venting", "valves", "pumps", "failed",
+                                          "followed", "rate_pa", "since_fresh")]
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.data())
+def test_update_skips_its_loop_only_where_the_loop_changes_nothing(data):
+    """Every channel OFF, closed and not venting: update() skips its channel loop (four
+    buffer compares); on drawn states, some of them that one, what it leaves is what the
+    loop leaves (the reference: a controller whose skip never matches)."""
+    import copy
+    n = 8
+    ctrl = PressureController([500] * n, [36000] * n)
+    closed = data.draw(st.booleans())
+    for i in range(n):
+        if not closed:
+            ctrl.command(i, data.draw(st.sampled_from((OFF, PRESSURIZE, DEPRESSURIZE))),
+                         data.draw(st.integers(-20000, 30000)))
+    ctrl.pumps[data.draw(st.integers(0, len(ctrl.pumps) - 1))] = 1  # (a stale pump)
+    ref = copy.deepcopy(ctrl)
+    ref._closed = [255] * n
+    for _ in range(data.draw(st.integers(1, 4))):
+        p = data.draw(st.lists(st.integers(-30000, 40000), min_size=n, max_size=n))
+        now = data.draw(st.integers(0, 10 ** 6))
+        ctrl.update(p, now)
+        ref.update(p, now)
+        assert _buffers(ctrl) == _buffers(ref)
