@@ -204,7 +204,9 @@ k = [0]
 def gait():
     k[0] += 1
     core.set_gait(LEFT if k[0] & 1 else WALK, heights[k[0] & 3], 0.01)
-stats('set_gait', gait, 20)
+gc.collect()      # (as a board collects after a command: the 20 calls' garbage after it
+stats('set_gait', gait, 20)     # is what the lowest free heap below sees, whatever
+#                                 collected before)
 def gait_parts():
     # a board's set-gait (Firmware: a part a tick): its checks and the first inverse,
     # then an inverse each, the last with the table
@@ -221,6 +223,7 @@ def gait_parts():
         (last if j == 2 else parts).add(1, time.ticks_diff(t1, t0))
 parts = Acc()
 last = Acc()
+gc.collect()
 for _ in range(20):
     gait_parts()
 parts.show('set_gait_first_part', 'set_gait_middle_part', 'set_gait_part')
@@ -490,7 +493,8 @@ def main():
             print("  %-40s %9d %9d" % ("  of which " + key.replace("_", " "), mean, mx))
     m = rep["mem_free"]
     print("  gc.mem_free() after the imports and a collection: %d bytes; lowest over the "
-          "run %d, at the end %d" % (m["start"], m["low"], m["end"]))
+          "run %d, at the end %d; before a tick of the fuzzed stream at least %s"
+          % (m["start"], m["low"], m["end"], m["fuzz_low"]))
     if "fuzz" in rep:
         z = rep["fuzz"]
         print("  fuzzed stream: %d frames decoded, %d dropped, %d nacks, %d loop errors"

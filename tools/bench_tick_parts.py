@@ -244,7 +244,7 @@ def main():
     n = a.ticks or 200
     from sorx.sim2d.pico.board import PicoBoard
     from sorx.desktop.deploy import staged_tree
-    tree, cfg = staged_tree("pico_ads1115", overrides={"boot_vent_s": 0.1})
+    tree, cfg = staged_tree("pico_ads1115", overrides={"boot_vent_s": 0.1}, compile_=True)
     with open(os.path.join(tree, "main.py"), "w") as f:
         f.write(PROF.replace("N_TICKS", "%d" % n))
     out = bytearray()
