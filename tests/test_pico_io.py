@@ -244,6 +244,10 @@ def pico():
     # the relief ends when the reading is back at atmosphere (its vacuum path shuts)
     v = 2 * GHOST_CH - 1
     h.ghost["relieved"] = h.run(300, until=lambda h: not h.levels[-1][v]) < 300
+    # (a tick writes its valves, then its pumps: on the emulated Pico 0.5 ms apart, and
+    # the sample that sees the valve shut may fall between; the next tick's sample
+    # holds the whole write)
+    h.run(1)
     h.ghost["peak"] = h.peak_kpa[GHOST_CH - 1]
     yield h
     h.pt.close()
@@ -313,8 +317,10 @@ def test_vent_after_a_flood_stops_every_fill_within_three_ticks_of_reaching_the_
     bytes."""
     h = pico
     h.send(P.SET_CHANNEL, channel=6, mode=PRESSURIZE, desired_pa=30000)
-    # (ch6 is unproven since power-on: its first fill waits for a vacuum probe)
-    h.run(100, until=lambda h: h.levels[-1][10] and h.levels[-1][18])
+    # (ch6 is unproven since power-on: its first fill waits for a vacuum probe, and
+    # starts below atmosphere, where it does not count as inflating: the flood begins
+    # once the fill has passed atmosphere, whatever the board's tick takes)
+    h.run(100, until=lambda h: h.levels[-1][10] and h.levels[-1][18] and h.kpa[-1][5] > 0)
     f = flood_then(h, random.Random(3), vent=True)
     assert f["busy"], "nothing was filling when VENT arrived"
     assert f["safe_from"] is not None, "still filling at the end"
