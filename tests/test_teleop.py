@@ -34,13 +34,18 @@ def _drive(session, script, size=(150, 45)):
 
 
 async def _until(pilot, cond, timeout_s=20.0, session=None):
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
+    """cond within timeout_s of the BOARD's time: the lockstep twin runs a tick each
+    time the UI polls, so a loaded machine stretches the wall's time, never the
+    board's. The wall's clock only ends a UI that stopped polling altogether."""
+    session = session or _LAST[0]
+    twin = session.link.port.twin
+    end_tick = twin.ticks + int(timeout_s * twin.params["tick_hz"])
+    hung_s = time.monotonic() + max(120.0, 10 * timeout_s)
+    while twin.ticks < end_tick and time.monotonic() < hung_s:
         await pilot.pause(0.05)
         if cond():
             return True
     why = ""
-    session = session or _LAST[0]
     if session is not None:
         t = session.telemetry or {}
         why = ": status %s, lost %s, message %r, frames %d, cycles %s, seen %s" % (
