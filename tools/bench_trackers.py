@@ -31,6 +31,13 @@ to +-15 % (the controller keeps the shipped calibration), a twin seed 0-2 each.
 
     python tools/bench_trackers.py --drawn 8 --trackers horizon,horizon+corner
 
+--profile NAME: every run on that twin profile (sim2d/params.py's PROFILES; default:
+the default twin, profile "fit"); each table's header names the profile it was
+measured on. The calibration fitted to the perturbed robot (--goals) is fitted on
+the default twin whatever the profile.
+
+    python tools/bench_trackers.py --goals --profile first --goal-names corner90
+
 A tracker named "horizon+clock" is the horizon tracker planning on the board's gait
 clock (clock_phase=True: each step a half phase as it falls, a turn bending only in
 its own tripod's half); "horizon+corner" the horizon tracker with corner_search=True
@@ -55,7 +62,35 @@ import tree_import  # noqa: E402
 tree_import.install()
 
 from sorx import scenarios  # noqa: E402
-from sorx.sim2d import closed_loop, path_shapes as S  # noqa: E402
+from sorx.sim2d import closed_loop, params as P, path_shapes as S  # noqa: E402
+
+# the twin profile every run is on (--profile; None: the default twin)
+PROFILE = None
+
+
+def _set_profile(name):
+    """Every run of this process on twin profile `name` (None: the default twin);
+    the pool's initializer, so the workers measure on the same twin."""
+    global PROFILE
+    if name is not None:
+        P.profile(name)         # a one-line KeyError on an unknown name
+    PROFILE = name
+
+
+def twin_params():
+    """The twin overrides of the profile runs are on (None: the default twin)."""
+    return None if PROFILE is None else P.profile(PROFILE)
+
+
+def profile_line():
+    """Which twin the figures below are measured on."""
+    return "twin profile: %s" % ("fit (the default twin)" if PROFILE in (None, "fit")
+                                 else PROFILE)
+
+
+def pool(n_jobs):
+    """A process pool whose workers run on this process's twin profile."""
+    return ProcessPoolExecutor(n_jobs, initializer=_set_profile, initargs=(PROFILE,))
 
 # (family, path factory name, start heading deg); the paper's line pools 0 and +/-15
 CASES = [("line", "line", 0.0), ("line", "line", 15.0), ("line", "line", -15.0),
@@ -135,7 +170,7 @@ def one(job):
     t0 = time.perf_counter()
     name_, opts = tracker_and_options(tracker, opts if tracker.startswith("horizon") else None)
     r = closed_loop.run(path=path, tracker=name_, seed=seed, start_heading_deg=heading,
-                        tracker_options=opts)
+                        tracker_options=opts, params=twin_params())
     return {"family": family, "path": name, "heading": heading, "tracker": tracker,
             "seed": seed, "mean_m": r["distance_m"]["mean"], "progress_m": r["progress_m"],
             "max_m": r["distance_m"]["max"],
@@ -233,7 +268,7 @@ def twin_radius_m(height_mm, side, seed, cycles=9, robot=None):
     beside what its calibration says (turning.turning_radius_m)."""
     from sorx import gaits
     from sorx.sim2d.twin import Twin
-    tw = Twin(seed=seed, robot=robot)
+    tw = Twin(seed=seed, robot=robot, params=twin_params())
     tw.core.set_gait(gaits.gait_id("left" if side > 0 else "right"), height_mm)
     tw.run(tw.cal.phase_s)
     pts = []
@@ -310,14 +345,15 @@ def one_goal(job):
         if robot == "perturbed+rates":
             from sorx.sim2d import experiments
             data = copy.deepcopy(calibration.load().data)
-            data["gait_rates"] = experiments.gait_rates(cycles=2, robot=rob)
+            data["gait_rates"] = experiments.gait_rates(cycles=2, robot=rob,
+                                                        params=twin_params())
             cal = calibration.Calibration(data)
         elif robot == "perturbed+fitted":      # job[4]: fitted_calibration's file
             cal = calibration.load(job[4])
     name_, opts = tracker_and_options(tracker)
     made = []
     r = closed_loop.run(path=path, tracker=name_, seed=seed, cal=cal, robot=rob,
-                        tracker_options=opts, made=made.append)
+                        tracker_options=opts, made=made.append, params=twin_params())
     ref = getattr(made[0], "reference", path)
     bound, r_turn = _goal_bound(name, path)
     # the same on the rates the controller planned with (the fitted ones, if any)
@@ -362,12 +398,13 @@ def goals(trackers, seeds, n_jobs, names=None, fit_dir=None):
     jobs += [(n, t, s, rb, fitted) for n in robots for t in trackers for s in seeds
              for rb in ROBOTS]
     bounded = [g[0] for g in goal_list if g[2] == "bound"]
-    with ProcessPoolExecutor(n_jobs) as ex:
+    with pool(n_jobs) as ex:
         gait_bounds = ex.map(gait_bound, bounded)
         twin = ex.map(_twin_bound_job, [(n, s) for n in bounded for s in seeds])
         rows = list(ex.map(one_goal, jobs))
         gait_bounds = dict(zip(bounded, gait_bounds))
         twin = dict(zip([(n, s) for n in bounded for s in seeds], twin))
+    print(profile_line())
     print("gait bound: the least peak of a robot that moves only as the gait model's half "
           "phases do (turning.gait_bound_m); each peak's ratio to it after the '/'")
     print("%-14s %-12s %15s  %s" % ("path", "goal", "bound m (R m)", "  ".join(
@@ -405,15 +442,20 @@ def goals(trackers, seeds, n_jobs, names=None, fit_dir=None):
             for t in trackers:
                 rs = dict((r["seed"], r["max_m"] or 0.0) for r in rows if r["name"] == name
                           and r["tracker"] == t and r["robot"] == "shipped")
+                line += "; %s peak / bound by seed %s" % (t, "/".join(
+                    "%.2fx" % (rs[sd] / b) for sd in seeds))
                 line += "; %s peak / own bound %s" % (t, "/".join(
                     "%.2fx" % (rs[sd] / twin[(name, sd)][0]) if twin[(name, sd)][0] > 0
                     else "-" for sd in seeds))
         print(line)
+    if not robots:
+        return
     print("a robot with extension +10 %%, bending -15 %% (mean / peak distance m, ends; "
           "'perturbed+rates' is planned with gait rates measured on it, 'perturbed+fitted' "
           "with a calibration fitted to it (fitted_calibration: %s), each with its own "
           "turning radius and bound in brackets; the goal: within 1.2x of the shipped "
-          "robot's):" % fitted)
+          "robot's; the fit on the default twin, the runs on %s):" % (
+              fitted, PROFILE or "fit"))
     for n in robots:
         for t in trackers:
             out = []
@@ -473,7 +515,8 @@ def one_drawn(job):
     models["theta"]["coeffs"][0] *= f_bend
     rob = calibration.load(overrides={"models": models})
     name_, opts = tracker_and_options(tracker)
-    r = closed_loop.run(path=path, tracker=name_, seed=seed, robot=rob, tracker_options=opts)
+    r = closed_loop.run(path=path, tracker=name_, seed=seed, robot=rob, tracker_options=opts,
+                        params=twin_params())
     from sorx import turn_heights
     model = T.model_for(calibration.load())
     # the height the trackers turn at: the path's, or where the robot hardly turns
@@ -495,8 +538,9 @@ def drawn(trackers, n, n_jobs):
     (the path's, or the one sorx.turn_heights lowers the body to; the robot's own
     bound differs with its legs), the mean, the end."""
     jobs = [(i, t) for i in range(n) for t in trackers]
-    with ProcessPoolExecutor(n_jobs) as ex:
+    with pool(n_jobs) as ex:
         rows = list(ex.map(one_drawn, jobs))
+    print(profile_line())
     print("%-78s %s" % ("case", "  ".join("%-30s" % t for t in trackers)))
     worst = dict((t, 0.0) for t in trackers)
     for i in range(n):
@@ -524,13 +568,15 @@ def density(trackers, rounds, steps_mm=(20, 5, 1)):
                 path = S.s_curve(step_m=mm / 1000.0)
                 made = []
                 t0 = time.process_time()      # CPU time: less at the mercy of the load
-                r = closed_loop.run(path=path, tracker=t, seed=0, made=made.append)
+                r = closed_loop.run(path=path, tracker=t, seed=0, made=made.append,
+                                    params=twin_params())
                 cpu = time.process_time() - t0
                 visits = path.index().visits + made[0].path.index().visits
                 k = (t, mm)
                 if k not in best or cpu < best[k][0]:
                     best[k] = (cpu, r["sim_time_s"], r["reached_end"], len(path.segments),
                                visits / (10 * r["sim_time_s"]))
+    print(profile_line())
     print("%-9s %6s %9s %14s %9s %17s %5s" % ("tracker", "step", "segments",
                                               "real time/CPU", "vs 20 mm",
                                               "segments/decision", "end"))
@@ -561,9 +607,15 @@ def main():
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--trackers", default="corridor,horizon,pursuit")
     ap.add_argument("--families", default=None, help="only these path families")
+    ap.add_argument("--profile", default=None, metavar="NAME",
+                    help="the twin profile every run is on (sim2d/params.py's PROFILES; "
+                         "default: the default twin, fit)")
     ap.add_argument("--opt", action="append", default=[],
                     help="NAME=VALUE: a horizon tracker option (for tuning)")
     a = ap.parse_args()
+    if a.profile is not None and a.profile not in P.PROFILES:
+        ap.error("unknown twin profile %r; one of %s" % (a.profile, ", ".join(sorted(P.PROFILES))))
+    _set_profile(a.profile)
     if a.density:
         density(a.trackers.split(","), a.rounds)
         return
@@ -580,8 +632,9 @@ def main():
     trackers = a.trackers.split(",")
     jobs = [(f, n, h, t, s, opts) for f, n, h in cases for t in trackers for s in seeds]
     t0 = time.perf_counter()
-    with ProcessPoolExecutor(a.jobs) as ex:
+    with pool(a.jobs) as ex:
         rows = list(ex.map(one, jobs))
+    print(profile_line())
     print(table(rows, trackers))
     missed = [r for r in rows if not r["reached"]]
     for r in missed:
