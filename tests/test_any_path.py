@@ -279,3 +279,37 @@ def test_a_negative_price_turns_the_pruning_off_and_still_picks_the_scans_plan()
     assert not t._prunable()
     costs = t._costs(0.02, 0.3, 1.5, 0.3)
     assert t._best_plan(0.02, 0.3, 1.5, 0.3) is t.plans[costs.index(min(costs))]
+
+
+# ---- the benchmark's twin profile ------------------------------------------------------
+
+def test_bench_trackers_runs_every_figure_on_the_profile_it_names(monkeypatch):
+    """tools/bench_trackers.py --profile NAME: the twin of every run is that profile
+    (passed to the pool's workers), each table says which, an unknown name is a
+    one-line error; a tracker's options may hold commas."""
+    import os
+    import subprocess
+    import sys
+    tools = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools")
+    monkeypatch.syspath_prepend(tools)
+    import bench_trackers as B
+    from sorx.sim2d import params
+    from sorx.sim2d.twin import Twin
+    monkeypatch.setattr(B, "PROFILE", None)
+    assert B.twin_params() is None and "fit (the default twin)" in B.profile_line()
+    B._set_profile("first")
+    assert B.twin_params() == params.profile("first")
+    assert B.profile_line() == "twin profile: first"
+    # the twin a run makes from those overrides is that profile's
+    tw = Twin(params=B.twin_params())
+    assert tw.params["tube_drop_kpa"] == params.profile("first")["tube_drop_kpa"] == 0.0
+    assert Twin().params["tube_drop_kpa"] != 0.0
+    with B.pool(1) as ex:               # a worker runs on the same profile
+        assert ex.submit(B.twin_params).result() == params.profile("first")
+    assert B.split_trackers("horizon,horizon+corner@corner.heading_m=0.3,"
+                            "corner.inside_m=0,pursuit") == [
+        "horizon", "horizon+corner@corner.heading_m=0.3,corner.inside_m=0", "pursuit"]
+    r = subprocess.run([sys.executable, os.path.join(tools, "bench_trackers.py"), "--goals",
+                        "--profile", "nope"], capture_output=True, text=True)
+    assert r.returncode == 2 and "unknown twin profile 'nope'" in r.stderr
+    assert "Traceback" not in r.stderr

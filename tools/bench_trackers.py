@@ -110,6 +110,19 @@ BOUNDS = {"corner60": ("corner", 60.0, 0.132), "corner120": ("corner", 120.0, 0.
           "square": ("corner", 90.0, 0.132), "zigzag": ("corner", 90.0, 0.132)}
 
 
+def split_trackers(text):
+    """A --trackers list: names split on commas, an option after a name's "@" kept
+    with it ("horizon,horizon+corner@corner.heading_m=0.3,corner.inside_m=0" is two
+    trackers)."""
+    out = []
+    for part in text.split(","):
+        if out and "@" in out[-1] and "=" in part and "@" not in part:
+            out[-1] += "," + part
+        else:
+            out.append(part)
+    return out
+
+
 def tracker_and_options(name, opts=None):
     """The tracker's name and options for a bench tracker name ("horizon+clock")."""
     opts = dict(opts or {})
@@ -617,19 +630,19 @@ def main():
         ap.error("unknown twin profile %r; one of %s" % (a.profile, ", ".join(sorted(P.PROFILES))))
     _set_profile(a.profile)
     if a.density:
-        density(a.trackers.split(","), a.rounds)
+        density(split_trackers(a.trackers), a.rounds)
         return
     if a.drawn:
-        drawn(a.trackers.split(","), a.drawn, a.jobs)
+        drawn(split_trackers(a.trackers), a.drawn, a.jobs)
         return
     if a.goals:
-        goals(a.trackers.split(","), [int(s) for s in a.seeds.split(",")], a.jobs,
+        goals(split_trackers(a.trackers), [int(s) for s in a.seeds.split(",")], a.jobs,
               None if a.goal_names is None else a.goal_names.split(","), a.fit_dir)
         return
     opts = {k: float(v) for k, v in (o.split("=", 1) for o in a.opt)}
     cases = [c for c in CASES if a.families is None or c[0] in a.families.split(",")]
     seeds = [int(s) for s in a.seeds.split(",")]
-    trackers = a.trackers.split(",")
+    trackers = split_trackers(a.trackers)
     jobs = [(f, n, h, t, s, opts) for f, n, h in cases for t in trackers for s in seeds]
     t0 = time.perf_counter()
     with pool(a.jobs) as ex:
