@@ -13,8 +13,8 @@ best wall time of --rounds, as real-time factors, and the ratio to 20 mm).
 --goals: issue 24's goals: single corners of 30-150 deg and U-turns of r 0.15 / 0.3 m
 against the turning bound at the calibration's radius of the side they turn to
 (peak <= 1.3x; beside it the gait-aware bound, turning.gait_bound_m, and the
-peak's ratio to that; and the twin's own turning circle by seed, twin_radius_m, the
-bound at it and each peak's ratio to that), smooth paths at 122/132/142 mm and a
+peak's ratio to that; each seed's peak over the bound; and the twin's own turning
+circle by seed, twin_radius_m, the bound at it and each peak's ratio to that), smooth paths at 122/132/142 mm and a
 spiral (mean <= 0.04 m), 30 deg corners at 140 mm (mean <= 0.05 m); and a robot
 whose legs differ (extension +10 %, bending -15 %) with the shipped calibration,
 with gait rates measured on it, and with a calibration fitted to it
