@@ -16,14 +16,20 @@ from sorx.safety import INVALID_PA
 REPO = Path(__file__).resolve().parent.parent
 
 
-def test_dry_run_lists_every_board_file_and_touches_nothing():
-    r = CliRunner().invoke(cli, ["deploy", "--dry-run"])
+@pytest.mark.parametrize("form", [[], ["--source"]])
+def test_dry_run_lists_every_board_file_and_touches_nothing(form):
+    """MicroPython's libraries go as .mpy unless --source; the entry points, the
+    package's __init__ and the data files go as they are."""
+    r = CliRunner().invoke(cli, ["deploy", "--dry-run"] + form)
     assert r.exit_code == 0, r.output
-    for name in ("core.py", "firmware.py", "protocol.py", "calibration.json", "__init__.py"):
-        assert "/lib/sorx/%s" % name in r.output
-    for name in ("/main.py", "/boot.py", "/hal_machine.py", "/ads1115.py", "/board.json",
-                 "/maintenance.py", "/fast_codec.py"):
-        assert name in r.output
+    ext = ".py" if form else ".mpy"
+    assert ("compiled with mpy-cross" in r.output) == (not form)
+    for name in ("core", "firmware", "protocol"):
+        assert "/lib/sorx/%s%s " % (name, ext) in r.output
+    for name in ("/lib/sorx/calibration.json", "/lib/sorx/__init__.py", "/main.py",
+                 "/boot.py", "/board.json", "/hal_machine" + ext, "/ads1115" + ext,
+                 "/maintenance" + ext, "/fast_codec" + ext):
+        assert name + " " in r.output, name
     assert "code.py" not in r.output and "hal_circuitpython" not in r.output
     # the core's host-side modules, which no entry point imports, stay off the board
     for name in ("paths", "trackers", "tracking", "scenarios"):
@@ -55,7 +61,7 @@ def test_stage_writes_exactly_the_planned_tree(tmp_path):
     assert r.exit_code == 0, r.output
     written = sorted(str(p.relative_to(tmp_path / "t")).replace("\\", "/")
                      for p in (tmp_path / "t").rglob("*") if p.is_file())
-    assert written == sorted(d for _, d in deploy.plan("pico_ads1115"))
+    assert written == sorted(d for _, d in deploy.plan("pico_ads1115", compile_=True))
     r = CliRunner().invoke(cli, ["deploy", "--stage", str(tmp_path / "u"), "--port", "x"])
     assert r.exit_code == 2 and "--dry-run" in r.output
 

@@ -22,9 +22,10 @@ BOOT_VENT_S = 0.3
 class Host:
     """A scripted host on the emulated Pico's USB CDC, in twin ticks (10 ms)."""
 
-    def __init__(self, seed=0, calibration=None, files=None, compile_=False):
+    def __init__(self, seed=0, calibration=None, files=None, compile_=True):
         """`files` ({path: text}) over the staged tree; `compile_`: the tree as
-        `sorx deploy --compile` stages it (.mpy: a boot a third as long)."""
+        `sorx deploy` stages it by default (.mpy; False: the .py sources of
+        `deploy --source`, whose compile at boot a Pico's heap does not fit)."""
         from sorx.desktop.deploy import staged_tree
         from sorx.sim2d.pico.twin_board import PicoTwin
         tree, _ = staged_tree(calibration=calibration, overrides={"boot_vent_s": BOOT_VENT_S},
@@ -74,10 +75,8 @@ class Host:
         return None
 
     def boot(self):
-        """Until the firmware's first telemetry (it imports the core from source), then
-        a session of this host's own."""
-        # (from source the core compiles on the board: 8.2 s of emulated time to the
-        # first frame with the host talking)
+        """Until the firmware's first telemetry (it imports the core as staged: .mpy by
+        default, as deploy's), then a session of this host's own."""
         n = self.run(1200, heartbeat=False, until=lambda h: h.telemetry())
         assert self.telemetry(), "no telemetry within 12 s of emulated time"
         self.send(P.HELLO, take=True)
@@ -232,8 +231,8 @@ def test_a_sensor_bus_that_stops_answering_mid_fill_leaves_every_pin_low(pico):
 def test_stop_leaves_every_pin_low_and_the_repl_reachable(pico):
     stop = pico.send(P.STOP)
     late = pico.send(P.SET_CHANNEL, channel=7, mode=PRESSURIZE, desired_pa=20000)
-    # (a reboot from source: main.py's imports, 5-6 s, with the sensor bus still dead
-    # from the test before; boot.py's guard retries it meanwhile)
+    # (a reboot: main.py's imports, with the sensor bus still dead from the test
+    # before; boot.py's guard retries it meanwhile)
     pico.run(900, heartbeat=False, until=lambda h: b"REPL is free" in h.text)
     assert pico.reply(stop)["type"] == "ack"
     assert pico.reply(late)["reason"] == 12                      # stopping

@@ -16,8 +16,11 @@ from .. import deploy as _deploy
 @click.option("--calibration", "calibration_path", type=click.Path(exists=True, dir_okay=False),
               help="A calibration JSON to ship (merged over the default and checked); "
                    "default: sorx --calibration / SORX_CALIBRATION, else Table II.")
-@click.option("--compile", "compile_", is_flag=True,
-              help="Copy the libraries as .mpy compiled by mpy-cross (faster import, less RAM).")
+@click.option("--compile/--source", "compile_", default=None,
+              help="The libraries as .mpy compiled by mpy-cross (MicroPython's default: "
+                   "from source, the board's own compile of the core does not fit a "
+                   "Pico's heap) or as .py (CircuitPython's only form; boards with the "
+                   "RAM to compile them).")
 @click.option("--force", is_flag=True,
               help="Copy every file, even those the board holds already (by sha256).")
 @click.option("--dry-run", is_flag=True, help="List what would be copied; touch no board.")
@@ -38,6 +41,8 @@ def deploy(obj, port, drive, board, runtime, calibration_path, compile_, force, 
     Example: sorx --calibration my_fit.json deploy --port /dev/ttyACM0 --board my_board.json
     """
     calibration_path = calibration_path or obj.calibration_path
+    if compile_ is None:
+        compile_ = runtime == "micropython"
     try:
         files = _deploy.plan(board, runtime, compile_, calibration_path)
     except ValueError as e:

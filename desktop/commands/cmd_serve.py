@@ -27,10 +27,10 @@ def _listen_addr(value, option="--listen", example="127.0.0.1:5760"):
                    "of real time).")
 @click.option("--board-file", default="pico_ads1115", show_default=True,
               help="With --board pico: a shipped board (pico_ads1115) or a board file.")
-@click.option("--compile", "compile_", is_flag=True,
-              help="With --board pico: boot the tree `sorx deploy --compile` writes (the "
-                   "modules as .mpy: on the emulated Pico its boot reaches the firmware "
-                   "in about 0.8 s of its time, from source in about 5).")
+@click.option("--compile/--source", "compile_", default=None,
+              help="With --board pico: boot the tree `sorx deploy` writes, its modules "
+                   "as .mpy (the default, as deploy's) or as .py (--source: the board "
+                   "compiles the core at boot, which a Pico's heap does not fit).")
 @click.option("--flash", "flash_path", type=click.Path(dir_okay=False), default=None,
               help="With --board pico: the Pico's file system lives in this littlefs image "
                    "(a blank flash, formatted by MicroPython, if the file does not exist), "
@@ -108,8 +108,10 @@ def serve_cmd(obj, board_kind, board_file, compile_, flash_path, listen, seed, s
     start = (0.0, 0.0, math.radians(start_heading_deg))
     if flash_path is not None and board_kind != "pico":
         raise click.BadParameter("goes with --board pico", param_hint="--flash")
-    if compile_ and board_kind != "pico":
-        raise click.BadParameter("goes with --board pico", param_hint="--compile")
+    if compile_ is not None and board_kind != "pico":
+        raise click.BadParameter("goes with --board pico",
+                                 param_hint="--compile" if compile_ else "--source")
+    compile_ = compile_ is not False
     if board_kind == "pico":
         from sorx.sim2d.pico.board import EmulatorError
         try:
