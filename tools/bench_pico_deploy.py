@@ -85,7 +85,7 @@ def hello(url):
 def deploy_round(board, compile_, tmp):
     img = os.path.join(tmp, "blank-%s.img" % ("mpy" if compile_ else "py"))
     s = Served(img, board, S.FINE_US)
-    flag = ["--compile"] if compile_ else []
+    flag = ["--compile"] if compile_ else ["--source"]
     try:
         what = "compiled" if compile_ else "source"
         out = timed("deploy, full tree (%s), blank flash" % what, s,
