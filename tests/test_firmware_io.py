@@ -315,7 +315,10 @@ def test_the_twin_server_passes_a_stop_after_a_flood_within_a_few_ticks():
     """`sorx sim serve`'s loop with a client that floods 200 kB and then sends STOP:
     the server's queue keeps the newest 4 kB, so the board has every pin off a few
     ticks after the STOP was sent (unbounded, it waited behind the whole flood: 3000
-    ticks of the board's reading)."""
+    ticks of the board's reading). Counted from the first tick after the client's
+    sendall of the STOP returned (its bytes were on the socket by then), so that a
+    loaded machine holding the client's thread back adds nothing; a board off before
+    that tick passes."""
     import socket
     import threading
     from sorx.sim2d import serve as S
@@ -323,7 +326,7 @@ def test_the_twin_server_passes_a_stop_after_a_flood_within_a_few_ticks():
     S.wait_until_up(dev)
     addr = {}
     ready = threading.Event()
-    state = {"k": 0, "sent_at": None, "off_at": None, "done_at": None}
+    state = {"k": 0, "off_at": None, "done_at": None}
     hal = dev.twin.hal
     write = hal.write_actuators
     last = {"pins": (bytes(16), bytes(6))}
@@ -335,8 +338,6 @@ def test_the_twin_server_passes_a_stop_after_a_flood_within_a_few_ticks():
 
     def each_step(device):
         state["k"] += 1
-        if state.get("sent") and state["sent_at"] is None:
-            state["sent_at"] = state["k"]
         if device.twin.firmware.stopped and all_off(last["pins"]) and state["off_at"] is None:
             state["off_at"] = state["k"]
         if state.get("done") and state["done_at"] is None:
@@ -353,9 +354,8 @@ def test_the_twin_server_passes_a_stop_after_a_flood_within_a_few_ticks():
         c.sendall(M.encode(P.SET_CHANNEL, 2, 1, channel=5, mode=PRESSURIZE, desired_pa=20000))
         rng = random.Random(1)
         c.sendall(bytes(rng.getrandbits(8) | 1 for _ in range(200000)) + b"\x00")
-        state["sent"] = True      # before the STOP leaves: the server may read it at once
         c.sendall(M.encode(P.STOP, 3, 1))
-        state["done"] = True
+        state["done"] = True      # the STOP is on the socket
         finished.wait(60)         # open until the end: a close would reset unread bytes
         c.close()
 
@@ -370,7 +370,7 @@ def test_the_twin_server_passes_a_stop_after_a_flood_within_a_few_ticks():
         finished.set()
         t.join(30)
     assert state["off_at"] is not None, ("STOP never reached the board", state)
-    assert state["off_at"] - state["sent_at"] <= 8, state
+    assert state["done_at"] is None or state["off_at"] - state["done_at"] <= 8, state
 
 
 # ---- issue 22 point 6: a session owns the board ------------------------------------

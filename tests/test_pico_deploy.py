@@ -157,12 +157,14 @@ def test_the_stop_flag_as_a_file_survives_a_reset_and_is_taken_once(served):
     from sorx.desktop.link import stop_firmware
     url, img, _board, _staged = served
     # the firmware of the deploy above runs: STOP it, polling for its REPL
-    assert stop_firmware(url) == "stopped"
+    # (given the module's patience: its 60 s of wall by default are some 3 s of the
+    # emulated board's time on a loaded machine, and the STOP's reset boots again)
+    assert stop_firmware(url, timeout_s=PATIENCE_S) == "stopped"
     _mpremote(url, "exec", "import maintenance as m\nm.FileFlag().set()\nm.ScratchFlag().set()\n"
               "with open(%r, 'w') as f:\n f.write(\"raise ImportError('stale')\")" % ("/" + STALE),
               "+", "reset")
     _until("the flag file on the flash", lambda: _image(img).get("sorx_stopped") == b"STOP\n")
-    assert stop_firmware(url) == "repl"      # the scratch flag: main.py left the REPL free
+    assert stop_firmware(url, timeout_s=PATIENCE_S) == "repl"      # the scratch flag: main.py left the REPL free
     out = _mpremote(url, "exec", "import maintenance as m\n"
                     "print('flags', m.FileFlag().take(), m.FileFlag().take())", "+", "reset")
     assert "flags True False" in out
