@@ -78,25 +78,15 @@ def test_bad_specs_are_refused_in_one_line(tmp_path, text, message):
 
 
 def test_local_and_ray_give_the_same_rows(tmp_path):
-    """The Ray sweep runs as a user runs it (`sorx sweep --engine ray`, its own process,
-    a local Ray of its own) while the local one runs here: Ray's start-up, most of its
-    wall time, overlaps the local pool's runs."""
     pytest.importorskip("ray")
     f = tmp_path / "s.toml"
     f.write_text(ENGINES_SPEC)
-    ray_run = subprocess.Popen(command("sweep", str(f), "--engine", "ray", "--jobs", "2",
-                                       "--out", str(tmp_path / "ray")),
-                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        r1 = CliRunner().invoke(cli, ["sweep", str(f), "--out", str(tmp_path / "local"),
-                                      "--jobs", "2"])
-        out, _ = ray_run.communicate(timeout=600)     # a hang's bound, never a pacing
-    finally:
-        if ray_run.poll() is None:
-            ray_run.kill()
-            ray_run.wait()
+    r1 = CliRunner().invoke(cli, ["sweep", str(f), "--out", str(tmp_path / "local"),
+                                  "--jobs", "2"])
     assert r1.exit_code == 0, r1.output
-    assert ray_run.returncode == 0, out
+    r2 = CliRunner().invoke(cli, ["sweep", str(f), "--engine", "ray", "--jobs", "2", "--out",
+                                  str(tmp_path / "ray")])
+    assert r2.exit_code == 0, r2.output
     a, b = _rows(tmp_path / "local" / "results.csv"), _rows(tmp_path / "ray" / "results.csv")
     assert len(a) == 4 and a == b and len({(r["tracker"], r["twin.mocap_latency_s"])
                                            for r in a}) == 4
