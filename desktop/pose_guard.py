@@ -25,11 +25,35 @@ the gait it was commanded makes it do.
   commanded in that window (half a phase more for the robot to stop), one walking
   speed otherwise; poses that disagree for longer than `window_s` are a mocap fault
   (`mocap_fault`), even though each passed the gate.
+- The yaw gate: a pose's heading may differ from those of the same accepted poses by
+  no more than `yaw_factor` times the gait model's fastest turn (its calibration's
+  largest turn a cycle, at any body height) over the time between them, plus
+  `yaw_noise_rad`. The body's heading lurches and wobbles (the twin: up to 1 deg in
+  10 ms, 4.6 deg in 0.1 s, 11.4 deg in 0.5 s at a 2.25 deg/s turn), so the factor is
+  20; a 180-degree flip of a symmetric marker set, or any step of the heading, is
+  refused as a jump.
+- The gait model from below: once moving gaits (walk, left, right) have been
+  commanded for `stride_window_s` (one gait cycle) plus half a cycle to start, the
+  poses of the last cycle must have gone forward, along their mean heading, at least
+  `stride_spread` of the slowest commanded gait's stride (its calibration's shortest,
+  at any body height) and sideways at most `side_ratio` of the way forward (0.15
+  walking, 0.4 with a turn: the twin 0.07 and 0.31 at most over a cycle): a pose
+  that freezes, slides back or drifts sideways while the robot is commanded to walk
+  is a mocap fault (`mocap_fault`; a robot that is stuck gets the same stop).
 """
 import collections
 import math
 
 from sorx import trackers
+
+
+def _slowest(model, key, now):
+    """The least a cycle of the gait does at any body height the model's rates
+    state, else its figure."""
+    rates = model.rates
+    if rates is None:
+        return now
+    return min(now, min(rates[key]) / 1000.0)
 
 
 def _fastest_m(model, key, now_m):
@@ -43,9 +67,12 @@ def _fastest_m(model, key, now_m):
 
 class PoseGuard:
     CLOCK, STALE, JUMP, INVALID = "clock", "stale", "jump", "invalid"
+    MOVING = ("walk", "left", "right")
 
     def __init__(self, rate=1.0, clock_bound_s=0.2, model=None, gate_factor=5.0,
-                 noise_m=0.005, baseline_s=0.5, window_s=1.0, follow=0.02):
+                 noise_m=0.005, baseline_s=0.5, window_s=1.0, follow=0.02,
+                 yaw_factor=20.0, yaw_noise_rad=0.05, stride_spread=0.5,
+                 side_ratio=(0.15, 0.4), stride_window_s=None):
         self.rate = float(rate)
         self.clock_bound_s = clock_bound_s
         self.model = model or trackers.GaitModel()
@@ -54,6 +81,25 @@ class PoseGuard:
         turn_m_s = _fastest_m(self.model, "turn_mm_per_cycle", self.model.turn_m) / ph
         self.speed_m_s = {"walk": self.walk_m_s, "left": turn_m_s, "right": turn_m_s}
         self.gate_m_s = gate_factor * self.walk_m_s
+        m = self.model
+        turn_rad = max(m.left_rad, m.right_rad)
+        if m.rates is not None:
+            turn_rad = max([turn_rad] + [math.radians(v) for k in
+                                         ("left_deg_per_cycle", "right_deg_per_cycle")
+                                         for v in m.rates[k]])
+        self.turn_rad_s = turn_rad / ph
+        self.yaw_gate_rad_s = yaw_factor * self.turn_rad_s
+        self.yaw_noise_rad = yaw_noise_rad
+        self.stride_window_s = ph if stride_window_s is None else stride_window_s
+        self.stride_spread, self.side_ratio = stride_spread, side_ratio
+        slow_turn_m = _slowest(m, "turn_mm_per_cycle", m.turn_m)
+        self.least_m_s = {"walk": _slowest(m, "walk_mm_per_cycle", m.walk_m) / ph,
+                          "left": slow_turn_m / ph, "right": slow_turn_m / ph}
+        self._moving_since = None     # when the commanded gaits began all moving
+        self._slowest_gait = None     # the slowest of them since
+        self._turned = False          # a turn among them
+        self._stride = collections.deque()       # (rt, x, y, sin, cos) of stride_window_s
+        self._sin = self._cos = 0.0
         self.noise_m = noise_m
         self.baseline_s, self.window_s, self.follow = baseline_s, window_s, follow
         self.offset_s = None          # t_s / rate - rx_s, anchored
@@ -61,7 +107,7 @@ class PoseGuard:
         self.refused_rate = None      # the server's clock rate the refused poses show
         self.first_error_s = 0.0      # the first refused pose's error since one was believed
         self._refusing = False
-        self._accepted = collections.deque()     # (rt, t_s, x, y) of accepted poses
+        self._accepted = collections.deque()     # (rt, t_s, x, y, yaw) of accepted poses
         self._gaits = collections.deque()        # (rt, gait) as commanded
         self._fast_since = None
         self._win = collections.deque()          # accepted poses of the last window_s
@@ -80,7 +126,16 @@ class PoseGuard:
 
     # ---- the gait -----------------------------------------------------------------------
     def commanded(self, rx_s, gait):
-        self._gaits.append((rx_s * self.rate, gait))
+        rt = rx_s * self.rate
+        self._gaits.append((rt, gait))
+        if gait not in self.MOVING:
+            self._moving_since = self._slowest_gait = None
+            return
+        if self._moving_since is None:
+            self._moving_since, self._slowest_gait, self._turned = rt, gait, False
+        self._turned = self._turned or gait != "walk"
+        if self.least_m_s[gait] < self.least_m_s[self._slowest_gait]:
+            self._slowest_gait = gait
 
     def _allowed_m_s(self, rt):
         g = self._gaits
@@ -127,9 +182,12 @@ class PoseGuard:
                 dt = min(max(0.0, rt - old[0]), 1.0)
                 if math.hypot(p.x_m - old[2], p.y_m - old[3]) > self.gate_m_s * dt + self.noise_m:
                     return self.JUMP
+                dyaw = (p.yaw_rad - old[4] + math.pi) % (2 * math.pi) - math.pi
+                if abs(dyaw) > self.yaw_gate_rad_s * dt + self.yaw_noise_rad:
+                    return self.JUMP
         self.offset_s += self.follow * err
         self._refusing = False
-        acc.append((rt, p.t_s, p.x_m, p.y_m))
+        acc.append((rt, p.t_s, p.x_m, p.y_m, p.yaw_rad))
         while len(acc) > 2 and acc[1][0] <= rt - self.baseline_s:
             acc.popleft()
         return None
@@ -139,6 +197,9 @@ class PoseGuard:
         gaits can for longer than window_s (a mocap fault), else None; call after an
         accepted pose."""
         rt = p.rx_s * self.rate
+        slow = self._stride_fault(rt, p)
+        if slow is not None:
+            return slow
         base = self._window_base(rt, p)
         if base is None:
             return None
@@ -170,3 +231,36 @@ class PoseGuard:
         if rt - w[0][0] < self.window_s * 0.9:
             return None
         return w[0]
+
+    def _stride_fault(self, rt, p):
+        """A text when the poses of the last stride_window_s went forward less, or
+        sideways more, than the moving gaits commanded all that time make the body
+        go (a frozen, backward or sideways pose), else None."""
+        w = self._stride
+        w.append((rt, p.x_m, p.y_m, math.sin(p.yaw_rad), math.cos(p.yaw_rad)))
+        self._sin += w[-1][3]
+        self._cos += w[-1][4]
+        span = self.stride_window_s
+        while len(w) > 2 and w[1][0] <= rt - span:
+            old = w.popleft()
+            self._sin -= old[3]
+            self._cos -= old[4]
+        since = self._moving_since
+        if since is None or rt - since < span + self.model.phase_s / 2 \
+                or rt - w[0][0] < span * 0.99:
+            return None
+        b = w[0]
+        dt = rt - b[0]
+        h = math.atan2(self._sin, self._cos)        # the window's mean heading
+        dx, dy = p.x_m - b[1], p.y_m - b[2]
+        fwd = dx * math.cos(h) + dy * math.sin(h)
+        lat = abs(-dx * math.sin(h) + dy * math.cos(h))
+        gait = self._slowest_gait
+        least_m = self.stride_spread * self.least_m_s[gait] * dt - self.noise_m
+        side_m = self.side_ratio[self._turned] * max(fwd, 0.0) + self.noise_m
+        if fwd >= least_m and lat <= side_m:
+            return None
+        return ("in %.1f s of a commanded %s the poses went %.0f mm forward and %.0f mm "
+                "sideways; the gait goes at least %.0f mm forward and at most %.0f mm "
+                "sideways in that time (a frozen, sliding or drifting pose, or a stuck "
+                "robot)" % (dt, gait, fwd * 1000, lat * 1000, least_m * 1000, side_m * 1000))
