@@ -27,16 +27,18 @@ the gait it was commanded makes it do.
   (`mocap_fault`), even though each passed the gate.
 - The yaw gate: a pose's heading may differ from those of the same accepted poses by
   no more than `yaw_factor` times the gait model's fastest turn (its calibration's
-  largest turn a cycle, at any body height) over the time between them, plus
+  largest turn a cycle, at any body height) over the time between them, up to
+  `yaw_lurch_rad`, plus twice that turn over the time (at most 1 s) and
   `yaw_noise_rad`. The body's heading lurches and wobbles (the twin: up to 1 deg in
-  10 ms, 4.6 deg in 0.1 s, 11.4 deg in 0.5 s at a 2.25 deg/s turn), so the factor is
-  20; a 180-degree flip of a symmetric marker set, or any step of the heading, is
-  refused as a jump.
+  10 ms, 4.6 deg in 0.1 s, 11.4 deg in 0.5 s, 14 deg in 3.3 s at a 1.9 deg/s turn),
+  so the factor is 20 and the lurch 12 deg: a 180-degree flip of a symmetric marker
+  set, or any step of the heading over 20 deg, is refused as a jump until the run
+  stops (smaller steps fall to the gait model's sideways bound).
 - The gait model from below: once moving gaits (walk, left, right) have been
   commanded for `stride_window_s` (one gait cycle) plus half a cycle to start, the
   poses of the last cycle must have gone forward, along their mean heading, at least
-  `stride_spread` of the slowest commanded gait's stride (its calibration's shortest,
-  at any body height) and sideways at most `side_ratio` of the way forward (0.15
+  `stride_spread` of the walk's stride (its calibration's shortest, at any body
+  height; with a turn among the gaits, not backward beyond `noise_m`) and sideways at most `side_ratio` of the way forward (0.15
   walking, 0.4 with a turn: the twin 0.07 and 0.31 at most over a cycle): a pose
   that freezes, slides back or drifts sideways while the robot is commanded to walk
   is a mocap fault (`mocap_fault`; a robot that is stuck gets the same stop).
@@ -71,7 +73,7 @@ class PoseGuard:
 
     def __init__(self, rate=1.0, clock_bound_s=0.2, model=None, gate_factor=5.0,
                  noise_m=0.005, baseline_s=0.5, window_s=1.0, follow=0.02,
-                 yaw_factor=20.0, yaw_noise_rad=0.05, stride_spread=0.5,
+                 yaw_factor=20.0, yaw_lurch_rad=0.21, yaw_noise_rad=0.05, stride_spread=0.5,
                  side_ratio=(0.15, 0.4), stride_window_s=None):
         self.rate = float(rate)
         self.clock_bound_s = clock_bound_s
@@ -89,12 +91,13 @@ class PoseGuard:
                                          for v in m.rates[k]])
         self.turn_rad_s = turn_rad / ph
         self.yaw_gate_rad_s = yaw_factor * self.turn_rad_s
-        self.yaw_noise_rad = yaw_noise_rad
+        self.yaw_noise_rad, self.yaw_lurch_rad = yaw_noise_rad, yaw_lurch_rad
         self.stride_window_s = ph if stride_window_s is None else stride_window_s
         self.stride_spread, self.side_ratio = stride_spread, side_ratio
-        slow_turn_m = _slowest(m, "turn_mm_per_cycle", m.turn_m)
+        # a turn's stride is short and changes with the body's height (the twin: 14 mm
+        # a cycle at 122 mm, under its calibration's 27): a turn need only not go back
         self.least_m_s = {"walk": _slowest(m, "walk_mm_per_cycle", m.walk_m) / ph,
-                          "left": slow_turn_m / ph, "right": slow_turn_m / ph}
+                          "left": 0.0, "right": 0.0}
         self._moving_since = None     # when the commanded gaits began all moving
         self._slowest_gait = None     # the slowest of them since
         self._turned = False          # a turn among them
@@ -183,7 +186,8 @@ class PoseGuard:
                 if math.hypot(p.x_m - old[2], p.y_m - old[3]) > self.gate_m_s * dt + self.noise_m:
                     return self.JUMP
                 dyaw = (p.yaw_rad - old[4] + math.pi) % (2 * math.pi) - math.pi
-                if abs(dyaw) > self.yaw_gate_rad_s * dt + self.yaw_noise_rad:
+                if abs(dyaw) > min(self.yaw_gate_rad_s * dt, self.yaw_lurch_rad) + \
+                        2 * self.turn_rad_s * dt + self.yaw_noise_rad:
                     return self.JUMP
         self.offset_s += self.follow * err
         self._refusing = False

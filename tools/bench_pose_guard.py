@@ -8,6 +8,12 @@
    35 mm/s, a clock step of +-20 s).
 
     python tools/bench_pose_guard.py
+
+4. healthy runs (the paper's paths, drawn smooth paths, the twin's other robots:
+   noisy sensors, lagging or unequal legs, a passively bending leg): how each ends
+   (a false stop would be mocap_fault or mocap_lost):
+
+    python tools/bench_pose_guard.py healthy [PART of N, e.g. 0/2]
 """
 import math
 import os
@@ -55,8 +61,8 @@ def envelope(gait, seed, n=6000):
     return out
 
 
-def run(name, alter=None, seed=0):
-    link = Link("sim://?lockstep=1&seed=%d" % seed)
+def run(name, alter=None, seed=0, profile=None):
+    link = Link("sim://?lockstep=1&seed=%d%s" % (seed, "&profile=" + profile if profile else ""))
     src = open_source("sim", port=link.port)
     off = {"max_m": 0.0}
     if alter is not None:
@@ -72,7 +78,8 @@ def run(name, alter=None, seed=0):
                 off["last"] = math.hypot(p.x_m - x, p.y_m - y)
             return p
         src.get = get_
-    t = RobotRun(link, src, scenarios.SCENARIOS[name]())
+    path = scenarios.SCENARIOS[name]() if isinstance(name, str) else name
+    t = RobotRun(link, src, path)
     track_pose = t._next_pose
 
     def believed(block_s=0.005):
@@ -138,5 +145,26 @@ def main():
               % (label, r["stop_reason"], r["sim_time_s"], off * 1000))
 
 
+HEALTHY = ([(n, s, None) for n in ("line", "arc", "varheight") for s in (0, 1)] +
+           [(n, 0, p) for n in ("line", "arc") for p in ("first", "fit_legs", "fit_lag",
+                                                        "fit_bend")] +
+           [("smooth%d" % k, k, None) for k in (1, 2, 3)])
+
+
+def healthy(part="0/1"):
+    from sorx.sim2d import path_shapes
+    i, n = (int(v) for v in part.split("/"))
+    for name, seed, prof in HEALTHY[i::n]:
+        path = path_shapes.random_smooth(int(name[6:])) if name.startswith("smooth") else name
+        r, g, _ = run(path, seed=seed, profile=prof)
+        print("   %-9s seed %d %-8s: %-11s at %5.1f s, %d poses; refused: %s; %s" % (
+            name, seed, prof or "fit", r["stop_reason"], r["sim_time_s"], r["mocap_poses"],
+            ", ".join("%s %d" % kv for kv in sorted(g.counts.items())),
+            r["stop_detail"][:100]), flush=True)
+
+
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:2] == ["healthy"]:
+        healthy(*sys.argv[2:3])
+    else:
+        main()
