@@ -30,10 +30,11 @@ the gait it was commanded makes it do.
   largest turn a cycle, at any body height) over the time between them, up to
   `yaw_lurch_rad`, plus twice that turn over the time (at most 1 s) and
   `yaw_noise_rad`. The body's heading lurches and wobbles (the twin: up to 1 deg in
-  10 ms, 4.6 deg in 0.1 s, 11.4 deg in 0.5 s, 14 deg in 3.3 s at a 1.9 deg/s turn),
-  so the factor is 20 and the lurch 12 deg: a 180-degree flip of a symmetric marker
-  set, or any step of the heading over 20 deg, is refused as a jump until the run
-  stops (smaller steps fall to the gait model's sideways bound).
+  10 ms walking, 6.8 deg in 10 ms as its height changes, 4.6 deg in 0.1 s, 11.4 deg
+  in 0.5 s, 14 deg in 3.3 s at a 1.9 deg/s turn), so the factor is 20, the lurch 12
+  deg and the noise 8.6 deg: a 180-degree flip of a symmetric marker set, or any step
+  of the heading over 26 deg, is refused (`yaw`) until the run stops (smaller steps
+  fall to the gait model's sideways bound).
 - The gait model from below: once moving gaits (walk, left, right) have been
   commanded for `stride_window_s` (one gait cycle) plus half a cycle to start, the
   poses of the last cycle must have gone forward, along their mean heading, at least
@@ -68,12 +69,12 @@ def _fastest_m(model, key, now_m):
 
 
 class PoseGuard:
-    CLOCK, STALE, JUMP, INVALID = "clock", "stale", "jump", "invalid"
+    CLOCK, STALE, JUMP, INVALID, YAW = "clock", "stale", "jump", "invalid", "yaw"
     MOVING = ("walk", "left", "right")
 
     def __init__(self, rate=1.0, clock_bound_s=0.2, model=None, gate_factor=5.0,
                  noise_m=0.005, baseline_s=0.5, window_s=1.0, follow=0.02,
-                 yaw_factor=20.0, yaw_lurch_rad=0.21, yaw_noise_rad=0.05, stride_spread=0.5,
+                 yaw_factor=20.0, yaw_lurch_rad=0.21, yaw_noise_rad=0.15, stride_spread=0.5,
                  side_ratio=(0.15, 0.4), stride_window_s=None):
         self.rate = float(rate)
         self.clock_bound_s = clock_bound_s
@@ -114,7 +115,9 @@ class PoseGuard:
         self._gaits = collections.deque()        # (rt, gait) as commanded
         self._fast_since = None
         self._win = collections.deque()          # accepted poses of the last window_s
-        self.counts = {self.CLOCK: 0, self.STALE: 0, self.JUMP: 0, self.INVALID: 0}
+        self.counts = {self.CLOCK: 0, self.STALE: 0, self.JUMP: 0, self.INVALID: 0,
+                       self.YAW: 0}
+        self.yaw_step_deg = 0.0       # the last refused heading step
 
     # ---- the clock --------------------------------------------------------------------
     def server_time(self, rx_s):
@@ -148,7 +151,8 @@ class PoseGuard:
 
     # ---- one pose -------------------------------------------------------------------------
     def check(self, p):
-        """None if the pose is believed, else why not (CLOCK, STALE, JUMP, INVALID)."""
+        """None if the pose is believed, else why not (CLOCK, STALE, JUMP, INVALID,
+        YAW: a heading step)."""
         why = self._check(p)
         if why is not None:
             self.counts[why] += 1
@@ -188,7 +192,8 @@ class PoseGuard:
                 dyaw = (p.yaw_rad - old[4] + math.pi) % (2 * math.pi) - math.pi
                 if abs(dyaw) > min(self.yaw_gate_rad_s * dt, self.yaw_lurch_rad) + \
                         2 * self.turn_rad_s * dt + self.yaw_noise_rad:
-                    return self.JUMP
+                    self.yaw_step_deg = math.degrees(dyaw)
+                    return self.YAW
         self.offset_s += self.follow * err
         self._refusing = False
         acc.append((rt, p.t_s, p.x_m, p.y_m, p.yaw_rad))

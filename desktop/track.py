@@ -9,7 +9,8 @@ bookkeeping and the report are sorx.tracking's, the same as on the twin's
 `sorx sim run`.
 
 Every way a run ends stops the robot (a vent) and says why: the end of the path,
-mocap loss (no believed pose for the source's timeout: invalid, jumping, stale),
+mocap loss (no believed pose for the source's timeout: invalid, jumping in position
+or heading, stale),
 a mocap clock fault (poses whose timestamps are off the receive clock), a mocap
 fault (poses moving faster than the commanded gaits can), link loss (the board
 silent for `link_timeout_s` of its own clock -- its telemetry ticks, so an emulated
@@ -200,9 +201,15 @@ class RobotRun:
                        "restart, a clock step or a spoofed stream%s (%d clock faults)" % (
                            g.last_error_s, g.clock_bound_s * g.rate, gap, hint, c["clock"]))
         absent = getattr(self.source, "absent", lambda: None)()
-        raise Stop("mocap_lost", "no usable pose for %.2f s (%d jumped, %d invalid, %d off "
-                   "the clock, %d stale)%s" % (gap, c["jump"], c["invalid"], c["clock"],
-                                               c["stale"], "; " + absent if absent else ""))
+        turned = ""
+        if self._refusal == PoseGuard.YAW:
+            turned = ("; the heading stepped %+.0f deg, more than the gait turns (at most "
+                      "%.1f deg/s): a flipped or mislabelled marker set?" % (
+                          self.guard.yaw_step_deg, math.degrees(self.guard.turn_rad_s)))
+        raise Stop("mocap_lost", "no usable pose for %.2f s (%d jumped, %d turned, %d invalid, "
+                   "%d off the clock, %d stale)%s%s" % (
+                       gap, c["jump"], c["yaw"], c["invalid"], c["clock"], c["stale"], turned,
+                       "; " + absent if absent else ""))
 
     # ---- the run --------------------------------------------------------------------
     def run(self):
@@ -368,7 +375,8 @@ class RobotRun:
         c = self.guard.counts if self.guard is not None else {}
         report.update(stop_detail=detail, vented=vented, origin=self.origin,
                       mocap_poses=self.poses, mocap_invalid=c.get("invalid", 0),
-                      mocap_jumps=c.get("jump", 0), mocap_clock_faults=c.get("clock", 0),
+                      mocap_jumps=c.get("jump", 0), mocap_yaw_jumps=c.get("yaw", 0),
+                      mocap_clock_faults=c.get("clock", 0),
                       mocap_stale=c.get("stale", 0),
                       mocap_bad_packets=getattr(self.source, "bad", 0),
                       mocap_foreign_packets=getattr(self.source, "foreign", 0),

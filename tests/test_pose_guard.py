@@ -71,10 +71,10 @@ def test_a_healthy_walk_and_turn_are_believed_throughout():
 
 
 @settings(max_examples=12, deadline=None)
-@given(at_s=st.floats(1.0, 20.0), turn_rad=st.floats(0.4, math.pi),
+@given(at_s=st.floats(1.0, 20.0), turn_rad=st.floats(0.45, math.pi),
        sign=st.sampled_from((-1, 1)), gait=st.sampled_from(("walk", "left")))
 def test_a_heading_step_is_refused_until_the_run_stops(at_s, turn_rad, sign, gait):
-    """A 180-degree flip (a symmetric marker set) or any heading step of 23 deg or
+    """A 180-degree flip (a symmetric marker set) or any heading step of 26 deg or
     more: no pose is believed from the step for the loss timeout."""
     def flip(t, x, y, yaw):
         return x, y, yaw + (sign * turn_rad if t >= at_s else 0.0)
