@@ -333,6 +333,15 @@ class Safety:
         self.win_c = byte_array(n)
         for i in range(n):
             self.win_c[i] = self.win_c0
+        # the last window's reading as it shows the chamber (the reading plus the
+        # slowest fill over its age), kept past the fill's close (win_us then holds
+        # the close's time): the next fill's opening reading stands below it by at
+        # most the chamber's fastest leak since, else the reading fell while the
+        # chamber was closed (a gain that drifts between steps) and that fall is
+        # taken from the lead carried (win_c); a vacuum path forgets it (_NO_LOW)
+        self.win_e = int_array(n)
+        for i in range(n):
+            self.win_e[i] = _NO_LOW
         # the most its reading fell short of the window's slowest rise (win_min_pa
         # less the rise, from -2 follow steps): a reading that lags its chamber
         # (a half-blocked port) falls short as the fill starts, by less than the
@@ -635,7 +644,7 @@ class Safety:
             ctrl.pump_in, self.proven, self.pump_fills, self.pump_rising, self.closed_pa,
             self.win_on, self.low_pa, self.low_wait, self.hold_n, self.hold_a, self.hold_b,
             self.leak_ms, self.fo_pa, self.fo_hi, self.sink_n, ctrl.follow_on, ctrl.follow_up,
-            ctrl.follow_ref_pa)
+            ctrl.follow_ref_pa, self.win_e)
 
     def drop_at(self, i, v, nf):
         """The most channel i's reading can stand above its chamber as it fills at v
@@ -1285,7 +1294,8 @@ class Safety:
                             self.win_lag_pa[i] = -2 * follow
                     else:
                         # (a pump shared by nf open paths gives each its share)
-                        if self.win_sh_us[i] > 0:
+                        sh = self.win_sh_us[i] > 0
+                        if sh:
                             self.win_sh_us[i] -= dt
                             nf = self.win_sh[i]
                         r = self._win_rate(i, v, dt, nf)
@@ -1311,6 +1321,15 @@ class Safety:
                         k = v - win_pa[i] - (follow + follow)
                         if w < k:
                             w = k
+                        if upt > 8:
+                            upt = 8
+                        if sh and up and w < win_min_pa[i] + up - r * (upt - 1):
+                            # (while the share changes the window asks the slower one,
+                            # the chamber's own rate already the new: the reading's
+                            # lead does not grow then, see win_sh; two fills stepped up
+                            # together, ch1's gain 0.8: 40.0 kPa true where alone it
+                            # latched at 34.4, attacks11.py shared_stairs_sweep)
+                            w = win_min_pa[i] + up - r * (upt - 1)
                         win_min_pa[i] = w
                         k = w - v + win_pa[i]       # (short of the slowest: win_lag_pa)
                         # (less what the reading's age spans beyond its ticks' periods:
@@ -1331,6 +1350,7 @@ class Safety:
                         if t > follow + follow:
                             t = follow + follow
                         self.win_c[i] = t >> 4 if t > 0 else 0
+                        self.win_e[i] = v + a           # (see win_e)
                         if k < -a:
                             # it rose slower than its share of the pump fills a chamber:
                             # its reading is not the chamber's pressure (a gain too low),
@@ -1939,7 +1959,7 @@ class Safety:
                     self.proven[i] = 1
         (o_in, o_out, mode, grow, watch, pumps, p_in, proven, fills, rising, closed, win_on,
          low, low_wait, hold_n, hold_a, hold_b, leak, fo_pa, fo_hi, sink_n, f_on, f_up,
-         f_ref) = self._after_bufs
+         f_ref, win_e) = self._after_bufs
         follow = self.follow_pa
         follow2 = follow + follow
         follow3 = 3 * follow
@@ -2001,6 +2021,7 @@ class Safety:
             if o_out[i]:
                 vents[p_out[i]] += 1
                 vg[i] = 1
+                win_e[i] = _NO_LOW              # (see win_e)
                 if self.probing[i] and plo <= v <= top:
                     # a probe's reading rises from its lowest with the vacuum path
                     # open and the fill shut: a pump the board does not run fills it
@@ -2035,6 +2056,8 @@ class Safety:
             if g and not grow[i]:
                 if not f and proven[i] and plo <= v:
                     self._leak_closed(i, v)     # (its bound waited: see _leak_closed)
+                    if win_e[i] != _NO_LOW:
+                        self._win_fell(i, v, now_us)
                     if self._ledger(i, v):
                         f = fault[i]
                         lw = _NO_LOW
@@ -2088,6 +2111,12 @@ class Safety:
                 self.fr_pa[i] = k if k > 0 else 0   # (see vr_pa)
                 self.vr_pa[i] = 0
                 k = self.gap_pa[i]
+                if not f and lw != _NO_LOW and lw - v > k:
+                    # it opens on a reading below its chamber's lower bound, by less
+                    # than the offset check's two follow steps: the bound counts from
+                    # the lower bound (a gain of 0.9 and an offset of -2.2 kPa at
+                    # rest, then 33 kPa: 38.2 kPa true, attacks10.py gain_offset)
+                    k = lw - v
                 if k:
                     # (the offset its reading was seen to have: see gap_pa)
                     if self.fc_pa[i] < k:
@@ -2098,6 +2127,7 @@ class Safety:
                     sink_n[i] = _SINK_TICKS     # as a vacuum closed (see sink_n)
             elif grow[i] and not g and not f:
                 self.fl_wait[i] = _LOW_WAIT     # a fill closes (see fl_wait)
+                self.win_us[i] = now_us         # (see win_e)
             grow[i] = g
             if not g:
                 win_on[i] = 0
@@ -2222,6 +2252,25 @@ class Safety:
                             hold_n[i] = k + 1
                         else:
                             self._hold(i)
+
+    def _win_fell(self, i, v, now_us):
+        """Channel i's fill opens at v, trusted: what its reading fell since the last
+        window's end beyond the chamber's fastest leak is taken from the lead that
+        window carries (see win_e)."""
+        e = self.win_e[i]
+        self.win_e[i] = _NO_LOW
+        el = ticks_diff(now_us, self.win_us[i]) // 1000
+        if el < 0:
+            return
+        if el > _LEAK_MAX_MS:
+            el = _LEAK_MAX_MS
+        # (less its fastest leak over the time closed, and twice the readings' noise:
+        # two readings, see nz_pa)
+        k = e - v - (e // 1000 * (el * 1000 // (self.leak_ms[i] + el)) if e > 0 else 0)
+        k -= self.nz_pa[i] << 1
+        if k > 0:
+            k = self.win_c[i] - (k >> 4)
+            self.win_c[i] = k if k > 0 else 0
 
     def _ledger(self, i, v):
         """Channel i's fill opens, trusted, v plausible: the hold ledger takes the holds'
