@@ -692,6 +692,7 @@ class Safety:
             c = cal.channels[i]
             self.win_on[i] = 0
             self.win_c[i] = self.win_c0
+            self.win_e[i] = _NO_LOW
             self.vw_on[i] = 0
             if on:
                 self.fill_pa_ms[i] = max(c.fill_pa_ms, fill_pa_ms[i])
@@ -1098,6 +1099,7 @@ class Safety:
             if vg[i]:
                 if v <= follow:
                     self.win_c[i] = self.win_c0     # vented to atmosphere (see win_c)
+                    self.win_e[i] = _NO_LOW
                 if fault[i] == FAULT_SENSOR and vl_pa[i] == _NO_LOW and glance:
                     vw_on[i] = 0                # (what _vent does for it: no judgement)
                 else:
@@ -1291,6 +1293,9 @@ class Safety:
                                     r = r * q // _SPIN_ONE
                                 k += r * a
                             win_min_pa[i] = k
+                            # (the reading as it shows the chamber: see win_e; a fill
+                            # of a 3 kPa step may close as its window starts)
+                            self.win_e[i] = v + k + (self.win_c[i] << 4)
                             self.win_lag_pa[i] = -2 * follow
                     else:
                         # (a pump shared by nf open paths gives each its share)
@@ -2001,6 +2006,7 @@ class Safety:
                 if o_out[i]:
                     vents[p_out[i]] += 1
                     vg[i] = 1
+                    win_e[i] = _NO_LOW          # (see win_e)
                     shut_us[i] = 0
                     k = 1
                 elif v == rest[i] and shut_us[i] >= lead and plo <= v <= top:

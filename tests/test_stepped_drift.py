@@ -50,7 +50,7 @@ def _stairs(b, chans, step_kpa):
         for ch in chans:
             b.channel(ch, k)
         b.run(HOLD_S)
-    b.run(2.0)
+    b.run(3.0)
 
 
 @settings(max_examples=3, deadline=None)

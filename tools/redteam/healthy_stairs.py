@@ -1,11 +1,13 @@
 """Healthy robots up and down staircases of commands (issue 21, the fill window's carried
 lead, Safety.win_c): any fault latched, or a true peak over 38 kPa, is a false fault.
 
-  python tools/redteam/healthy_stairs.py up|down|stand|ext PROFILES SEEDS
+  python tools/redteam/healthy_stairs.py up|down|stand|ext|shared PROFILES SEEDS
       up:    every channel, 2/4/5 kPa steps (5/9/11 on the bending ones), from 0 and -20
       down:  33 kPa, down to -20 in 4/6/11 kPa steps, 30 kPa, then up in 3 kPa steps
       stand: STAND heights 120..142.9 mm in 1 and 2 mm steps
       ext:   the extension test (tripods A and B)
+      shared: a channel told up with the others of its pump (2/3/5/8 kPa steps; the
+             fill window's share as the pump's open paths change, Safety.win_sh)
   e.g. python tools/redteam/healthy_stairs.py up default,first 0,1
 """
 import sys, os, io, contextlib
@@ -58,6 +60,14 @@ for prof in profs:
                 with contextlib.redirect_stdout(io.StringIO()):
                     b = A.stand_steps("1", 1.0, dh, 120, 142.9, 1.5, profile=prof, seed=seed)
                 judge((prof, seed, "stand", dh), b, max(b.peak_kpa))
+        elif what == "shared":
+            import attacks11 as A11
+            for ch, others in ((5, "678"), (7, "568"), (5, "7"), (1, "3"), (3, "1"), (1, "234"),
+                               (6, "578")):
+                for st in (5, 3, 8, 2):
+                    b = A11.shared_stairs(ch, others, 1.0, st, None if prof == "default" else prof,
+                                          seed)
+                    judge((prof, seed, ch, others, st), b, max(b.peak_kpa))
         elif what == "ext":
             for tri in "AB":
                 buf = io.StringIO()
