@@ -7,6 +7,7 @@ check's threshold (the bound counts from the chamber's lower bound). Judged by t
 twin's TRUE pressure (limit 36 + 2 kPa) and, once a fault is latched, by the pins: the
 channel's fill path closed. tools/redteam/attacks11.py stairs_plus_sweep ... drift,
 shared_stairs_sweep and attacks10.py gain_offset_sweep print the sweeps."""
+import pytest
 from hypothesis import example, given, settings, strategies as st
 
 from sorx.safety import INVALID_PA
@@ -113,3 +114,63 @@ def test_a_healthy_pair_on_one_pump_told_up_together_latches_nothing():
     _stairs(b, (5, 6, 7, 8), 5.0)
     assert not any(b.core.safety.fault), list(b.core.safety.fault)
     assert max(b.peak_kpa) <= LIMIT_KPA, b.peak_kpa
+
+
+STAIRS_TICKS = """
+import micropython
+from sorx.core import Core
+from sorx.ticks import ManualClock
+from fake_hal import FakeHAL
+
+hal = FakeHAL()
+hal.age_ticks = bytearray((1, 4, 1, 1, 1, 1, 1, 1))   # (ch2 on the ADS1115's schedule)
+clock = ManualClock((1 << 30) - 1000000)   # wraps during the run
+core = Core(hal, clock, command_timeout_ms=0)
+r = hal.readings_pa
+v = hal.valves
+s = core.safety
+
+def step():
+    clock.advance_us(10000)
+    if v[0]:
+        r[0] += 300                 # ch1 fills beside ch2 (pump 1: the share changes)
+    if v[2]:
+        r[1] += 400                 # ch2 fills
+    elif r[1] > 0:
+        # closed: it leaks (tau 60 s), and its reading falls 15 Pa a tick more (a
+        # gain that drifts while the chamber holds between the steps)
+        r[1] -= r[1] // 6000 + 15
+    core.tick()
+
+for k in range(10):
+    step()
+lowest = s.win_c0
+micropython.heap_lock()
+try:
+    k = 0
+    while k < 33000 and not s.fault[1]:
+        k += 5000
+        core.set_channel(1, 1, k - 1000)
+        core.set_channel(2, 1, k)
+        for t in range(150):
+            step()
+            if s.win_c[1] < lowest:
+                lowest = s.win_c[1]
+finally:
+    micropython.heap_unlock()
+print(list(s.fault), lowest, s.win_c0)
+"""
+
+
+@pytest.mark.micropython
+def test_stepped_fills_beside_a_shared_pump_allocate_nothing_in_micropython():
+    """Under heap_lock: ch2 told up in 5 kPa steps beside ch1 (pump 1), its reading
+    falling between the steps; the fall is taken from its carried lead (win_e) and the
+    share's changes run (win_sh)."""
+    import mpy
+    out, _ = mpy.run(STAIRS_TICKS)
+    fl, rest = out.split("]")
+    faults = [int(x) for x in fl.strip("[ ").split(",")]
+    lowest, c0 = (int(x) for x in rest.split())
+    assert lowest < c0, out                 # (the fall came off the lead)
+    assert faults[2:] == [0] * 6, out
