@@ -1472,17 +1472,17 @@ class Safety:
             self.trip = 1
 
     def _relieve_lost(self, real_pa, now_us):
-        """A chamber last read above atmosphere lost its read this tick: nothing watches
-        it, and a pump the board does not run may be filling it (ch5 held at 25 kPa, 90 %
-        of its reads lost behind a pin-low pump: 38.3 kPa true before a read got through
-        over its limit, tools/redteam/attacks7.py ghost_dropout 0.9 5 hold). If another
-        channel's read came (not the whole bus: a dead bus closes every channel), each
-        such chamber is relieved, its vacuum path open through lost reads (_relieve).
-        One whose last reading rose two follow steps above the one before with no fill
-        path of its own open has shown a pump feeding it already (relief_lost 0: no
-        pause): ch6 read -12 kPa at its vacuum rest, then 16 kPa 0.4 s later, its reads
-        99 % lost behind a pin-low pump, and the relief paused after 1 s and the pump
-        filled it to 68.9 kPa true (attacks7.py ghost_dropout_sweep 0.99 6 walk, draw 1)."""
+        # A chamber last read above atmosphere lost its read this tick: nothing watches
+        # it, and a pump the board does not run may be filling it (ch5 held at 25 kPa, 90 %
+        # of its reads lost behind a pin-low pump: 38.3 kPa true before a read got through
+        # over its limit, tools/redteam/attacks7.py ghost_dropout 0.9 5 hold). If another
+        # channel's read came (not the whole bus: a dead bus closes every channel), each
+        # such chamber is relieved, its vacuum path open through lost reads (_relieve).
+        # One whose last reading rose two follow steps above the one before with no fill
+        # path of its own open has shown a pump feeding it already (relief_lost 0: no
+        # pause): ch6 read -12 kPa at its vacuum rest, then 16 kPa 0.4 s later, its reads
+        # 99 % lost behind a pin-low pump, and the relief paused after 1 s and the pump
+        # filled it to 68.9 kPa true (attacks7.py ghost_dropout_sweep 0.99 6 walk, draw 1).
         n = self.ctrl.n
         for i in range(n):
             if not self.implausible(real_pa[i]):
@@ -1735,19 +1735,19 @@ class Safety:
         self.vl_pa[i] = v if v > lw else lw
 
     def _leak_closed(self, i, v):
-        """Channel i trusted, closed since its bound was last lowered (seen_us): the
-        bound falls now as the closed chamber's leak lets it (check_readings' rule,
-        in steps of a quarter of leak_tau_s, each tick counting at most _LEAK_TICKS
-        periods), to no less than the reading and a follow step (or the carry its
-        last follow step or a vent's end left above the reading). A closed chamber
-        not about to fill keeps its bound waiting (the tick's glance), and a vent
-        that opened on it took the bound's unleaked height for air it could not see
-        (vc_pa): ch4 held at 30 kPa, IDLE for 25 s (the chamber leaked to 19 kPa, its
-        bound stood at 29.6), a walk: that carry, 10.8 kPa, went on into the next
-        fill and latched SENSOR at its shut on a healthy robot (tools/redteam/
-        attacks9.py leak_then 4 30 25 walk; leak_then_sweep walk idle: 11 of 48);
-        a fill that opens in the tick its command comes (a walk's first tripod) took
-        it as the fill's carry the same way (leak_then 3 30 60 walk: 19.4 kPa)."""
+        # Channel i trusted, closed since its bound was last lowered (seen_us): the
+        # bound falls now as the closed chamber's leak lets it (check_readings' rule,
+        # in steps of a quarter of leak_tau_s, each tick counting at most _LEAK_TICKS
+        # periods), to no less than the reading and a follow step (or the carry its
+        # last follow step or a vent's end left above the reading). A closed chamber
+        # not about to fill keeps its bound waiting (the tick's glance), and a vent
+        # that opened on it took the bound's unleaked height for air it could not see
+        # (vc_pa): ch4 held at 30 kPa, IDLE for 25 s (the chamber leaked to 19 kPa, its
+        # bound stood at 29.6), a walk: that carry, 10.8 kPa, went on into the next
+        # fill and latched SENSOR at its shut on a healthy robot (tools/redteam/
+        # attacks9.py leak_then 4 30 25 walk; leak_then_sweep walk idle: 11 of 48);
+        # a fill that opens in the tick its command comes (a walk's first tripod) took
+        # it as the fill's carry the same way (leak_then 3 30 60 walk: 19.4 kPa).
         h = self.hi_pa[i]
         f = self.follow_pa
         # (no lower than what the last follow step or a vent's end left above the
@@ -2260,9 +2260,10 @@ class Safety:
                             self._hold(i)
 
     def _win_fell(self, i, v, now_us):
-        """Channel i's fill opens at v, trusted: what its reading fell since the last
-        window's end beyond the chamber's fastest leak is taken from the lead that
-        window carries (see win_e)."""
+        # channel i's fill opens at v, trusted: what its reading fell since the last
+        # window's end beyond the chamber's fastest leak comes off the lead that window
+        # carries (see win_e; a comment, not a docstring: the module compiles from
+        # source on a Pico's heap, which holds a docstring's text while it parses)
         e = self.win_e[i]
         self.win_e[i] = _NO_LOW
         el = ticks_diff(now_us, self.win_us[i]) // 1000
