@@ -157,9 +157,11 @@ _VL_DT_US = const(100000)      # a longer tick loses a vent's bound from below (
 _SAG_TICKS = const(16)         # (see sag_pa: 4 fresh readings on the Pico's schedule)
 _NOISE_STEP_PA = const(1500)   # (see step_pa)
 _VL_CK_TICKS = const(8)        # (see vl_ck)
-_EMA_SETTLE = const(16)        # (see ema_pa)
+_EMA_SETTLE = const(4)         # (see ema_pa)
 _EMA_NOISE = const(4)          # (see nz_pa)
 _NZ_CHANGES = const(32)
+_EMA_MIN_PA = const(1000)      # (see _ema_step)
+_NZ_QUIET_PA = const(300)       # (see win_c: nz_pa of 0.27 kPa of noise, one sigma)
 _SPIN_ONE = const(1024)        # a pump at its full flow (see sp_q)
 _DQ_ONE = const(16384)          # the hold ledger's unit: the whole reading (see dq_q)
 _DQ_CLAMP_PA = const(16000)     # (a window's excess counted at most: a small int)
@@ -328,7 +330,14 @@ class Safety:
         # atmosphere. A gain of 0.7 told 33 kPa in 5 kPa steps lagged the slowest fill
         # by 1-3 kPa a fill, each short fill judged afresh: 46.4 kPa true with no fault
         # (tools/redteam/attacks10.py staircase 1 0.7 5; the extension test's 4 kPa
-        # grid, STAND height steps)
+        # grid, STAND height steps). It is one reading's lead, clipped at the two steps
+        # above and kept wherever the noise took it below, so a noisy sensor's short
+        # top-ups (three window ticks, too short to show the lead they gain) walked it
+        # down fill by fill: the noise beyond a quiet sensor's (nz_pa above
+        # _NZ_QUIET_PA, twice) is added to it. At 0.4 kPa of noise (the twin's profile
+        # `first`) healthy extension tests latched SENSOR (red team 11: 2 of 16, 0 of 16
+        # with it); a quiet sensor's carry is as it was (tools/redteam/attacks10.py
+        # check10: the same 13 figures)
         self.win_c0 = (2 * self.follow_pa) >> 4 if self.follow_pa < 2040 else 255
         self.win_c = byte_array(n)
         for i in range(n):
@@ -431,7 +440,12 @@ class Safety:
         # reading, which a top-up's carry does not count as a gap). Four channels on
         # pump 2 told 33 kPa at once: a healthy reading lagged the bound's unshared
         # rise by 5 kPa and latched SENSOR (tools/redteam/attacks7.py four_fill_sweep:
-        # 15 of 15). The shut keeps the unshared bound.
+        # 15 of 15). The shut keeps the unshared bound. So too for a pump that spins up
+        # from rest (spinup_s): the rest beyond the share of its flow it has reached
+        # (sp_q). STAND raised 2 mm a step on pumps spinning up 0.25-0.3 s, spinup_s at
+        # theirs: short top-ups' carry passed _CARRY_FAULT_PA and latched SENSOR on a
+        # healthy chamber (tools/redteam/attacks11.py healthy_cal 0.25,0.3 0 0-5 default
+        # stand_steps: 6 of 12, 0 with it); with spinup_s 0 nothing changes.
         self.fx_pa = int_array(n)
         # how far the bound stood above the reading as the fill opened, grown past where
         # the last follow step left it (cq_pa) only by a new gap: the fill's follow
@@ -568,8 +582,9 @@ class Safety:
         self.relief_low = int_array(n)      # and its lowest
         self.blind_us = int_array(n)        # how long its reads have been lost
         # begun on a lost read, no evidence since (2: a reading came since it began,
-        # its sensor lives and its reads are rare, a loose connector: its pause is
-        # bounded, see _relieve)
+        # its sensor lives and its reads are rare, a loose connector; or the chamber
+        # was closed, not venting, as its reads were lost: its pause is bounded, see
+        # _relieve and _relieve_lost)
         self.relief_lost = byte_array(n)
         self.relief_from = int_array(n)     # (its last reading then, and when)
         self.relief_t0 = int_array(n)
@@ -606,18 +621,21 @@ class Safety:
         self.sag_pa = int_array(n)
         self.sag_n = byte_array(n)
         # a trusted chamber shut above half its limit: the mean of its readings (an
-        # 8-tick running mean, ema_pa) may not rise a follow step above its lowest
-        # since _EMA_SETTLE ticks after lead_s (ema_lo; a healthy one's rose 1.08 kPa
-        # at most, the load of the other legs and the noise: tools/redteam/attacks7.py
-        # healthy_shut_rise). A pump the board does not run, at a tenth of its flow
-        # behind a fill valve stuck open, raised a chamber held at 33 kPa 3.3 kPa
-        # true before one reading stood two follow steps above its rest, which
-        # follows the reading up at 2 kPa/s (39.7 kPa true behind a sensor gain of
-        # 0.9, attacks6.py weak_ghost 0.1 5 hold 1 10 3.0 gain0.9): a relief
+        # 8-tick running mean, ema_pa, from the readings' top while the valves close)
+        # may not rise _EMA_MIN_PA above its lowest since _EMA_SETTLE ticks after
+        # lead_s (ema_lo; a healthy one's rose 0.49 kPa at most, the load of the other
+        # legs and the noise: tools/redteam/attacks7.py healthy_shut_rise; a follow
+        # step and a settle of 16 ticks let a pump at a fifth of its flow take the
+        # chamber to 38.5 kPa true behind a gain of 0.9, attacks6.py weak_ghost 0.2 5
+        # hold 1 10 3.0 gain0.9: 37.8 with these). A pump the board does not run, at
+        # a tenth of its flow behind a fill valve stuck open, raised a chamber held at
+        # 33 kPa 3.3 kPa true before one reading stood two follow steps above its rest,
+        # which follows the reading up at 2 kPa/s (39.7 kPa true behind a sensor gain
+        # of 0.9, attacks6.py weak_ghost 0.1 5 hold 1 10 3.0 gain0.9): a relief
         self.ema_pa = int_array(n)
         self.ema_lo = int_array(n)
         self.ema_n = byte_array(n)
-        # ... a follow step, or more where the sensor is noisier: _EMA_NOISE times the
+        # ... _EMA_MIN_PA, or more where the sensor is noisier: _EMA_NOISE times the
         # readings' noise (nz_pa: the running mean, over 32 changes, of how far a shut
         # chamber's reading moves from one change to the next, 1.13 sigma of white
         # noise, which a slow rise hardly moves), at most two follow steps. On a board
@@ -853,7 +871,8 @@ class Safety:
             m = self.blind_max_us
             r = self.relief_lost[i]
             if r > 1 and b >= m:
-                # paused blind, but its sensor has read since the relief began: reads
+                # paused blind, but its sensor has read since the relief began (or it
+                # began on a closed chamber: relief_lost 2 from _relieve_lost): reads
                 # that come rarely (99 % lost: one a second), and a pump the board does
                 # not run may be filling the closed chamber unseen (57.7 kPa true before
                 # the next read, attacks7.py ghost_dropout_sweep 0.99 5 hold 20, draw
@@ -1077,23 +1096,12 @@ class Safety:
         vw_on = self.vw_on
         vl_pa = self.vl_pa
         rel = self.relief if self.any_relief else None
+        bl_us = self.blind_us
         glance = self.shut_glance
         shut_any = 0
         lost_hi = 0
         if self.any_spin:
-            # (each pump's share of its flow: see sp_q; its pin on over the last tick)
-            sq = self.sp_q
-            st = self.sp_tau
-            d = dt if 0 <= dt <= _LONG_US else _LONG_US
-            for j in range(len(sq)):
-                if not st[j]:
-                    continue
-                if pumps[j]:
-                    q = sq[j]
-                    k = (_SPIN_ONE - q) * d // (st[j] + d)
-                    sq[j] = q + k if k else _SPIN_ONE   # (the last steps round to none)
-                else:
-                    sq[j] = 0
+            self._spin(pumps, dt)
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
@@ -1109,6 +1117,8 @@ class Safety:
             upt = 0
             near = 0
             if ok:
+                if bl_us[i]:
+                    bl_us[i] = 0                # (see _relieve_lost)
                 pv = prev[i]
                 if v != pv or not prev_on[i]:
                     if prev_on[i]:
@@ -1248,8 +1258,14 @@ class Safety:
                         h += (r + nf - 1) // nf
                     else:
                         h += r
-                        if nf > 1:
-                            r -= r // nf            # beyond its share (see fx_pa)
+                        q = self.sp_q[j] if nf else _SPIN_ONE
+                        if nf > 1 or q < _SPIN_ONE:
+                            # beyond its share, and beyond the share of its flow the
+                            # pump has reached as it spins up (see fx_pa, sp_q)
+                            k = r // nf if nf > 1 else r
+                            if q < _SPIN_ONE:
+                                k = k * q // _SPIN_ONE
+                            r -= k
                             self.fx_pa[i] += r
                             self.fo_hi[i] += r
                 if h < 0:
@@ -1275,88 +1291,13 @@ class Safety:
                             # past the valves' delay and the reading's worst age: from
                             # here it rises at least at the slowest fill (as the pump
                             # spins up, a share of it growing to all of it at onset_s)
-                            win_on[i] = 1
-                            win_pa[i] = v
-                            k = -(self.win_c[i] << 4)       # (see win_c)
-                            a = ctrl.age_ticks[i]
-                            if a and self.onset_us <= self.lead_us:
-                                # a reading `a` ticks old shows the chamber then, lead_s
-                                # less its age: rising at the slowest fill already. Its
-                                # age counted in the board's own ticks: lead_s covers
-                                # that many, and on slow ticks the reading may predate
-                                # the fill (tests/test_slow_ticks.py: 20/40 ms ticks
-                                # faulted a healthy walk asking their time's rise)
-                                t = self.tick_us
-                                r = self._win_rate(i, v, t if 0 < t < dt else dt, nf)
-                                q = self.sp_q[j]
-                                if q < _SPIN_ONE:
-                                    r = r * q // _SPIN_ONE
-                                k += r * a
-                            win_min_pa[i] = k
-                            # (the reading as it shows the chamber: see win_e; a fill
-                            # of a 3 kPa step may close as its window starts)
-                            self.win_e[i] = v + k + (self.win_c[i] << 4)
-                            self.win_lag_pa[i] = -2 * follow
+                            self._win_begin(i, v, dt, nf, j)
                     else:
-                        # (a pump shared by nf open paths gives each its share)
-                        sh = self.win_sh_us[i] > 0
-                        if sh:
-                            self.win_sh_us[i] -= dt
-                            nf = self.win_sh[i]
-                        r = self._win_rate(i, v, dt, nf)
-                        t = win_us[i]
-                        q = self.sp_q[j]
-                        # (as the pump spins up: the share of its rate it reached, or
-                        # onset_s's, whichever is less; see sp_q)
-                        if t < self.onset_us:
-                            win_us[i] = t + dt
-                            k = (t - self.lead_us) // 1000
-                            if q * self.ramp_ms < k * _SPIN_ONE:
-                                r = r * q // _SPIN_ONE
-                            else:
-                                r = r * k // self.ramp_ms
-                        elif q < _SPIN_ONE:
-                            r = r * q // _SPIN_ONE
-                        w = win_min_pa[i] + r
-                        # the reading's lead over the slowest fill is held to the two
-                        # follow steps it starts with: a lead banked where the fill is
-                        # fastest (from a vacuum, below atmosphere) would otherwise
-                        # excuse a reading that then rises too slowly (a gain of 0.8
-                        # from -21 kPa: 39.8 kPa true before it tripped)
-                        k = v - win_pa[i] - (follow + follow)
-                        if w < k:
-                            w = k
-                        if upt > 8:
-                            upt = 8
-                        if sh and up and w < win_min_pa[i] + up - r * (upt - 1):
-                            # (while the share changes the window asks the slower one,
-                            # the chamber's own rate already the new: the reading's
-                            # lead does not grow then, see win_sh; two fills stepped up
-                            # together, ch1's gain 0.8: 40.0 kPa true where alone it
-                            # latched at 34.4, attacks11.py shared_stairs_sweep)
-                            w = win_min_pa[i] + up - r * (upt - 1)
-                        win_min_pa[i] = w
-                        k = w - v + win_pa[i]       # (short of the slowest: win_lag_pa)
-                        # (less what the reading's age spans beyond its ticks' periods:
-                        # a reading 4 ticks old behind 40 ms ticks is short of the
-                        # slowest fill by 160 ms of it, not a lag; the bound stood that
-                        # far above a healthy reading and its shut latched SENSOR,
-                        # tests/test_slow_ticks.py hold5 [3])
-                        k -= self._aged_slow(r, ctrl.age_ticks[i])
-                        if k > self.win_lag_pa[i]:
-                            self.win_lag_pa[i] = k
+                        t = self._win_step(i, v, dt, nf, j, up, upt)
                         k = self.win_lag_pa[i] + follow
                         if k > 0 and v + k > h:
                             h = v + k
-                        k = v - win_pa[i] - w
-                        # (a reading `age` ticks old shows the chamber that long ago)
-                        a = self._aged(r, ctrl.age_ticks[i])
-                        t = k + a                       # its lead left then (see win_c)
-                        if t > follow + follow:
-                            t = follow + follow
-                        self.win_c[i] = t >> 4 if t > 0 else 0
-                        self.win_e[i] = v + a           # (see win_e)
-                        if k < -a:
+                        if t < 0:
                             # it rose slower than its share of the pump fills a chamber:
                             # its reading is not the chamber's pressure (a gain too low),
                             # or the air went to a chamber whose valve sticks open and
@@ -1459,7 +1400,7 @@ class Safety:
             elif no_fill[i] and not blind:
                 no_fill[i] = 0
             if not ok:
-                if prev_on[i] and prev[i] > self.relief_pa:
+                if prev_on[i]:
                     lost_hi = 1                 # (see _relieve_lost)
                 if not blind:
                     # (a lost read: a vent down to atmosphere goes on, see sensor_fault)
@@ -1483,6 +1424,12 @@ class Safety:
         # pause): ch6 read -12 kPa at its vacuum rest, then 16 kPa 0.4 s later, its reads
         # 99 % lost behind a pin-low pump, and the relief paused after 1 s and the pump
         # filled it to 68.9 kPa true (attacks7.py ghost_dropout_sweep 0.99 6 walk, draw 1).
+        # One whose vacuum path was not open (held, filling) pauses as one whose sensor
+        # has read since (relief_lost 2: bounded by the pump's worst fill, then blind
+        # again): held at 24.4 kPa, read again 1-4 s later, a pause until that read let
+        # a pin-low pump fill it to 39.5-65.6 kPa true (ghost_dropout_sweep 0.99 5 hold
+        # 40: 5 of 40 draws); one venting as its reads went pauses until a reading comes
+        # (a dead sensor mid-vent: near atmosphere, not the vacuum's floor).
         n = self.ctrl.n
         for i in range(n):
             if not self.implausible(real_pa[i]):
@@ -1491,17 +1438,148 @@ class Safety:
             return
         prev = self.prev_pa
         for i in range(n):
-            if (self.implausible(real_pa[i]) and self.prev_on[i] and prev[i] > self.relief_pa
+            if (self.implausible(real_pa[i]) and self.prev_on[i]
                     and not self.relief[i]):
+                if prev[i] <= self.relief_pa:
+                    # last read at or below atmosphere (a vacuum rest, a vent's end):
+                    # no relief while the pump's worst fill cannot take that reading to
+                    # two follow steps under the limit (a read in that time is a
+                    # glitch's end: no vacuum pulled blind, the gait goes on), then one
+                    # with its vacuum path held open blind until a reading comes (ch6
+                    # at its -12.7 kPa rest, walking, 99 % of its reads lost behind a
+                    # pin-low pump: filled unseen to 41-67 kPa true, 18 of 40 draws
+                    # over 38, attacks7.py ghost_dropout_sweep 0.99 6 walk 40)
+                    b = self.blind_us[i]
+                    d = self.dt_us
+                    b += d if 0 <= d <= _LONG_US else _LONG_US
+                    h = prev[i] if prev[i] > 0 else 0   # (from atmosphere at least)
+                    k = self._rise_pa_ms(i, h)
+                    x = self.ctrl.limit_pa[i] - h - self.step_pa - self.step_pa
+                    if k > 0 and x > 0 and b < x // k * 1000:
+                        self.blind_us[i] = b
+                        continue
+                    self.relief_lost[i] = 0
+                elif (not self.ctrl.open_in[i]
+                        and prev[i] - self.pprev_pa[i] > self.step_pa + self.step_pa):
+                    self.relief_lost[i] = 0
+                else:
+                    self.relief_lost[i] = 1 if self.ctrl.open_out[i] else 2
                 self.begin_relief(i)
                 self.glitch[i] = 1
-                self.relief_lost[i] = 0 if (
-                    not self.ctrl.open_in[i]
-                    and prev[i] - self.pprev_pa[i] > self.step_pa + self.step_pa) else 1
                 self.relief_top[i] = prev[i]    # (its last reading, and when)
                 self.relief_low[i] = prev[i]
                 self.relief_from[i] = prev[i]
                 self.relief_t0[i] = now_us
+
+    def _spin(self, pumps, dt):
+        """Each fill pump's share of its flow (sp_q), its pin (pumps) on over the last
+        tick (dt_us): 1 - exp(-t / spinup_s) from rest, in steps (see sp_q)."""
+        sq = self.sp_q
+        st = self.sp_tau
+        d = dt if 0 <= dt <= _LONG_US else _LONG_US
+        for j in range(len(sq)):
+            if not st[j]:
+                continue
+            if pumps[j]:
+                q = sq[j]
+                k = (_SPIN_ONE - q) * d // (st[j] + d)
+                sq[j] = q + k if k else _SPIN_ONE   # (the last steps round to none)
+            else:
+                sq[j] = 0
+
+    def _win_begin(self, i, v, dt, nf, j):
+        """Channel i's slowest-rise window begins (lead_s after its fill path opened,
+        its pump j shared by nf open paths), from its reading v and the lead carried
+        (win_c)."""
+        self.win_on[i] = 1
+        self.win_pa[i] = v
+        k = -(self.win_c[i] << 4)       # (see win_c)
+        a = self.ctrl.age_ticks[i]
+        if a and self.onset_us <= self.lead_us:
+            # a reading `a` ticks old shows the chamber then, lead_s less its age:
+            # rising at the slowest fill already. Its age counted in the board's own
+            # ticks: lead_s covers that many, and on slow ticks the reading may predate
+            # the fill (tests/test_slow_ticks.py: 20/40 ms ticks faulted a healthy walk
+            # asking their time's rise)
+            t = self.tick_us
+            r = self._win_rate(i, v, t if 0 < t < dt else dt, nf)
+            q = self.sp_q[j]
+            if q < _SPIN_ONE:
+                r = r * q // _SPIN_ONE
+            k += r * a
+        self.win_min_pa[i] = k
+        # (the reading as it shows the chamber: see win_e; a fill of a 3 kPa step may
+        # close as its window starts)
+        self.win_e[i] = v + k + (self.win_c[i] << 4)
+        self.win_lag_pa[i] = -2 * self.follow_pa
+
+    def _win_step(self, i, v, dt, nf, j, up=0, upt=1):
+        """A tick (dt_us) of channel i's running slowest-rise window, reading v, its
+        pump j shared by nf open paths: the reading's lead over the slowest rise, its
+        age's allowance added (below 0: it rose slower: not the chamber's). The one
+        model of the check (sorx.desktop.rate_calibration.spinups replays fills
+        through it)."""
+        follow = self.follow_pa
+        age = self.ctrl.age_ticks[i]
+        # (a pump shared by nf open paths gives each its share)
+        sh = self.win_sh_us[i] > 0
+        if sh:
+            self.win_sh_us[i] -= dt
+            nf = self.win_sh[i]
+        r = self._win_rate(i, v, dt, nf)
+        t = self.win_us[i]
+        q = self.sp_q[j]
+        # (as the pump spins up: the share of its rate it reached, or onset_s's,
+        # whichever is less; see sp_q)
+        if t < self.onset_us:
+            self.win_us[i] = t + dt
+            k = (t - self.lead_us) // 1000
+            if q * self.ramp_ms < k * _SPIN_ONE:
+                r = r * q // _SPIN_ONE
+            else:
+                r = r * k // self.ramp_ms
+        elif q < _SPIN_ONE:
+            r = r * q // _SPIN_ONE
+        p = self.win_pa[i]
+        w = self.win_min_pa[i] + r
+        # the reading's lead over the slowest fill is held to the two follow steps it
+        # starts with: a lead banked where the fill is fastest (from a vacuum, below
+        # atmosphere) would otherwise excuse a reading that then rises too slowly (a
+        # gain of 0.8 from -21 kPa: 39.8 kPa true before it tripped)
+        k = v - p - (follow + follow)
+        if w < k:
+            w = k
+        if upt > 8:
+            upt = 8
+        k = self.win_min_pa[i] + up - r * (upt - 1)
+        if sh and up and w < k:
+            # (while the share changes the window asks the slower one, the chamber's
+            # own rate already the new: the reading's lead (up this tick, upt ticks
+            # since its last change) does not grow then, see win_sh; two fills stepped
+            # up together, ch1's gain 0.8: 40.0 kPa true where alone it latched at
+            # 34.4, attacks11.py shared_stairs_sweep)
+            w = k
+        self.win_min_pa[i] = w
+        k = w - v + p                   # (short of the slowest: win_lag_pa)
+        # (less what the reading's age spans beyond its ticks' periods: a reading 4
+        # ticks old behind 40 ms ticks is short of the slowest fill by 160 ms of it,
+        # not a lag; the bound stood that far above a healthy reading and its shut
+        # latched SENSOR, tests/test_slow_ticks.py hold5 [3])
+        k -= self._aged_slow(r, age)
+        if k > self.win_lag_pa[i]:
+            self.win_lag_pa[i] = k
+        k = v - p - w
+        # (a reading `age` ticks old shows the chamber that long ago)
+        a = self._aged(r, age)
+        t = k + a                       # its lead left then (see win_c)
+        self.win_e[i] = v + a           # (see win_e)
+        # (the lead carried is one reading's, its noise no deficit: see win_c)
+        c = self.nz_pa[i] - _NZ_QUIET_PA
+        c = t + c + c if c > 0 else t
+        if c > follow + follow:
+            c = follow + follow
+        self.win_c[i] = c >> 4 if c > 0 else 0
+        return t
 
     def _slow_us(self, dt):
         """dt, or the last 8 ticks' time beyond 7 periods if more (a slow tick)."""
@@ -2340,8 +2418,7 @@ class Safety:
                     sag[i] = v          # (the lowest: see sag_pa)
                 self.sag_n[i] = 0
             if self.fault[i] != FAULT_SENSOR:
-                e = self.ema_pa
-                e[i] = v if not t else e[i] + ((v - e[i]) >> 3)
+                self.ema_pa[i] = rest[i]    # (from the noise's top: see ema_pa)
                 self.ema_n[i] = 0
             return 0
         if v - rest[i] > follow + follow and v > self.relief_pa and not self.relief[i]:
@@ -2407,11 +2484,12 @@ class Safety:
 
     def _ema_step(self, i):
         """How far a shut chamber's running mean may rise above its lowest (see
-        nz_pa): a follow step, _EMA_NOISE times the readings' noise, two at most."""
+        nz_pa): _EMA_MIN_PA, _EMA_NOISE times the readings' noise, two follow steps
+        at most."""
         k = self.nz_pa[i] * _EMA_NOISE
         f = self.step_pa
-        if k < f:
-            return f
+        if k < _EMA_MIN_PA:
+            return _EMA_MIN_PA
         return k if k < f + f else f + f
 
     def _pump_rise(self, i, v, dt):

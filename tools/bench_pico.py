@@ -100,8 +100,10 @@ core = Core(hal, clock, calibration.load(), board_config.actuator_map(cfg), 0)
 gc.collect()
 print('RESULT mem_free_start', gc.mem_free())
 low = [gc.mem_free()]
+stages = []       # the free heap at each sample, in the bench's order
 def note_low():
     f = gc.mem_free()
+    stages.append(f)
     if f < low[0]:
         low[0] = f
 def stats(name, f, n):
@@ -202,7 +204,9 @@ k = [0]
 def gait():
     k[0] += 1
     core.set_gait(LEFT if k[0] & 1 else WALK, heights[k[0] & 3], 0.01)
-stats('set_gait', gait, 20)
+gc.collect()      # (as a board collects after a command: the 20 calls' garbage after it
+stats('set_gait', gait, 20)     # is what the lowest free heap below sees, whatever
+#                                 collected before)
 def gait_parts():
     # a board's set-gait (Firmware: a part a tick): its checks and the first inverse,
     # then an inverse each, the last with the table
@@ -219,6 +223,7 @@ def gait_parts():
         (last if j == 2 else parts).add(1, time.ticks_diff(t1, t0))
 parts = Acc()
 last = Acc()
+gc.collect()
 for _ in range(20):
     gait_parts()
 parts.show('set_gait_first_part', 'set_gait_middle_part', 'set_gait_part')
@@ -239,8 +244,11 @@ acc = Acc()
 gcs = Acc()          # the ticks in which a collection ran (a command's handler allocating)
 slack = Acc()        # the collections between two ticks (Firmware.run's, in the slack)
 worst = [0, 0, 0, 0, 0, 0]   # the worst tick: us, frames decoded, frames sent, solving
+fuzz_low = gc.mem_free()     # the lowest free heap before a tick of the fuzzed stream
 for _ in range(N_TICKS):
     before = gc.mem_free()
+    if before < fuzz_low:
+        fuzz_low = before
     frames0 = fw.decoder.frames
     seq0 = fw.seq
     solving0 = core.gaits.solving
@@ -276,6 +284,8 @@ acc.show('fuzz_plain', 'fuzz_telemetry', 'fuzz_worst')
 gcs.show('fuzz_collecting', 'fuzz_not_collecting', 'fuzz_all')
 print('RESULT fuzz_counts', fw.decoder.frames, fw.decoder.dropped(), fw.nacks, fw.loop_errors)
 print('RESULT mem_free_low', low[0], gc.mem_free())
+print('RESULT mem_free_fuzz_low', fuzz_low)
+print('RESULT mem_free_stages', *stages)
 print('BENCH-DONE')
 """
 
@@ -415,7 +425,12 @@ def report(res, factors, fuel=None, bus=None):
            "factor_group": factors["group"],
            "calibration": factors["source"],
            "mem_free": {"start": res["mem_free_start"][0], "low": res["mem_free_low"][0],
-                        "end": res["mem_free_low"][1]}}
+                        "end": res["mem_free_low"][1],
+                        # the lowest before a tick of the fuzzed stream (the firmware's
+                        # own, collecting between ticks), and at each of the bench's
+                        # samples (the whole set-gaits' leave garbage a board never does)
+                        "fuzz_low": res.get("mem_free_fuzz_low", [None])[0],
+                        "stages": res.get("mem_free_stages")}}
     out["parts_us"] = {k: list(res[k]) for k in PARTS if k in res}
     if "fuzz_worst_tick" in res:
         w = res["fuzz_worst_tick"]
@@ -478,7 +493,8 @@ def main():
             print("  %-40s %9d %9d" % ("  of which " + key.replace("_", " "), mean, mx))
     m = rep["mem_free"]
     print("  gc.mem_free() after the imports and a collection: %d bytes; lowest over the "
-          "run %d, at the end %d" % (m["start"], m["low"], m["end"]))
+          "run %d, at the end %d; before a tick of the fuzzed stream at least %s"
+          % (m["start"], m["low"], m["end"], m["fuzz_low"]))
     if "fuzz" in rep:
         z = rep["fuzz"]
         print("  fuzzed stream: %d frames decoded, %d dropped, %d nacks, %d loop errors"
