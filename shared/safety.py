@@ -171,13 +171,13 @@ _DQ_FLOOR_PA = const(25000)     # (see _hold's ledger term)
 
 
 def _share_pa(v, q):
-    """q (of _DQ_ONE, the hold ledger's unit) of reading v (Pa, above atmosphere)."""
+    # q (of _DQ_ONE, the hold ledger's unit) of reading v (Pa, above atmosphere).
     return (v >> 4) * q >> 10
 
 
 def _columns(tabs, cols):
-    """The rows of every table in tabs, one table after another, as `cols` int arrays
-    (a column each)."""
+    # The rows of every table in tabs, one table after another, as `cols` int arrays
+    # (a column each).
     k = 0
     for t in tabs:
         k += len(t)
@@ -677,7 +677,7 @@ class Safety:
         return d // nf if nf > 1 else d
 
     def _rise_pa_ms(self, i, h):
-        """The worst-case fill rate at bound h, Pa per ms (0 at and above the stall)."""
+        # The worst-case fill rate at bound h, Pa per ms (0 at and above the stall).
         stall = self.stall_pa[i]
         if h >= stall:
             return 0
@@ -827,8 +827,8 @@ class Safety:
         self.any_relief = k
 
     def _block_fill(self, i):
-        """A relief's hold on channel i's fill: its fill path shut, its fill pump
-        blocked (every fill path on that pump stays shut), no gait beside it."""
+        # A relief's hold on channel i's fill: its fill path shut, its fill pump
+        # blocked (every fill path on that pump stays shut), no gait beside it.
         ctrl = self.ctrl
         ctrl.no_fill[i] = 1
         ctrl.blocked[ctrl.pump_in[i]] = 1
@@ -837,21 +837,21 @@ class Safety:
         self.trip = 1
 
     def _pause(self, i):
-        """A paused relief's tick: the channel closed, its fill still held."""
+        # A paused relief's tick: the channel closed, its fill still held.
         if self.ctrl.mode[i]:
             self.ctrl.off(i)
         self._block_fill(i)
 
     def _relieve(self, i, v, dt):
-        """A tick of channel i's relief: its vacuum path open (a depressurize to the
-        plausible floor, its sensor check re-armed each tick so that a reading that
-        does not fall cannot close it), its fill path shut and its fill pump blocked
-        (so every fill path on that pump stays shut). It ends when a plausible reading
-        is at atmosphere (within the vent band): the channel closes, its reading has
-        fallen with its vacuum path, the evidence a clear needs. A reading over the limit
-        that has not moved two follow steps within _RELIEF_PROOF_US is not the chamber's: the
-        relief pauses (the channel closed, its fill pump still blocked) until the
-        reading moves a follow step from where it stood."""
+        # A tick of channel i's relief: its vacuum path open (a depressurize to the
+        # plausible floor, its sensor check re-armed each tick so that a reading that
+        # does not fall cannot close it), its fill path shut and its fill pump blocked
+        # (so every fill path on that pump stays shut). It ends when a plausible reading
+        # is at atmosphere (within the vent band): the channel closes, its reading has
+        # fallen with its vacuum path, the evidence a clear needs. A reading over the limit
+        # that has not moved two follow steps within _RELIEF_PROOF_US is not the chamber's: the
+        # relief pauses (the channel closed, its fill pump still blocked) until the
+        # reading moves a follow step from where it stood.
         ctrl = self.ctrl
         if self.plausible_lo_pa <= v <= ctrl.vent_band_pa:
             self.evidence[i] = 1
@@ -955,14 +955,14 @@ class Safety:
         self._hold_open(i)
 
     def _fell_short(self, i, v):
-        """A relief begun on a lost read, v a reading since: a chamber of its own air
-        falls at least at the slowest vent (vent_kpa_s, its vacuum pump's share) from
-        onset_s after its vacuum path opened; one whose reading fell two follow steps
-        short of that is fed by a pump the board does not run. One read in 0.4 s
-        (99 % lost), standing where the relief began, was taken for no evidence: the
-        relief paused after 1 s of lost reads and the pump filled the chamber to 68.9
-        kPa true before the next read (tools/redteam/attacks7.py ghost_dropout_sweep
-        0.99 5 hold, draw 1)."""
+        # A relief begun on a lost read, v a reading since: a chamber of its own air
+        # falls at least at the slowest vent (vent_kpa_s, its vacuum pump's share) from
+        # onset_s after its vacuum path opened; one whose reading fell two follow steps
+        # short of that is fed by a pump the board does not run. One read in 0.4 s
+        # (99 % lost), standing where the relief began, was taken for no evidence: the
+        # relief paused after 1 s of lost reads and the pump filled the chamber to 68.9
+        # kPa true before the next read (tools/redteam/attacks7.py ghost_dropout_sweep
+        # 0.99 5 hold, draw 1).
         if not self.vt_n[i]:
             return 0
         t = ticks_diff(self.last_us, self.relief_t0[i]) - self.onset_us - self.tick_us
@@ -979,7 +979,7 @@ class Safety:
         return p - v < r * (t // 1000) // (k if k > 1 else 1) - self.step_pa - self.step_pa
 
     def _hold_open(self, i):
-        """A running relief's tick: channel i's vacuum path open, its fill held."""
+        # A running relief's tick: channel i's vacuum path open, its fill held.
         ctrl = self.ctrl
         if ctrl.mode[i] != 2:
             ctrl.command(i, 2, self.plausible_lo_pa)    # DEPRESSURIZE, always open
@@ -990,11 +990,11 @@ class Safety:
         self._take_vacuum(i)
 
     def _take_vacuum(self, i):
-        """Channel i's vacuum pump is its alone (a relief, an over-limit vent): a vent
-        of another chamber on it (at or below its limit: closed, it is safe) would take
-        a share of its flow (the twin, a walk's end: 42 kPa true behind two vents that
-        took two thirds; 39.2 kPa behind an over-limit vent that shared it with the
-        gait's end for the 0.2 s before its relief)."""
+        # Channel i's vacuum pump is its alone (a relief, an over-limit vent): a vent
+        # of another chamber on it (at or below its limit: closed, it is safe) would take
+        # a share of its flow (the twin, a walk's end: 42 kPa true behind two vents that
+        # took two thirds; 39.2 kPa behind an over-limit vent that shared it with the
+        # gait's end for the 0.2 s before its relief).
         ctrl = self.ctrl
         j = ctrl.pump_out[i]
         p_out = ctrl.pump_out
@@ -1472,8 +1472,8 @@ class Safety:
                 self.relief_t0[i] = now_us
 
     def _spin(self, pumps, dt):
-        """Each fill pump's share of its flow (sp_q), its pin (pumps) on over the last
-        tick (dt_us): 1 - exp(-t / spinup_s) from rest, in steps (see sp_q)."""
+        # Each fill pump's share of its flow (sp_q), its pin (pumps) on over the last
+        # tick (dt_us): 1 - exp(-t / spinup_s) from rest, in steps (see sp_q).
         sq = self.sp_q
         st = self.sp_tau
         d = dt if 0 <= dt <= _LONG_US else _LONG_US
@@ -1488,9 +1488,9 @@ class Safety:
                 sq[j] = 0
 
     def _win_begin(self, i, v, dt, nf, j):
-        """Channel i's slowest-rise window begins (lead_s after its fill path opened,
-        its pump j shared by nf open paths), from its reading v and the lead carried
-        (win_c)."""
+        # Channel i's slowest-rise window begins (lead_s after its fill path opened,
+        # its pump j shared by nf open paths), from its reading v and the lead carried
+        # (win_c).
         self.win_on[i] = 1
         self.win_pa[i] = v
         k = -(self.win_c[i] << 4)       # (see win_c)
@@ -1514,11 +1514,11 @@ class Safety:
         self.win_lag_pa[i] = -2 * self.follow_pa
 
     def _win_step(self, i, v, dt, nf, j, up=0, upt=1):
-        """A tick (dt_us) of channel i's running slowest-rise window, reading v, its
-        pump j shared by nf open paths: the reading's lead over the slowest rise, its
-        age's allowance added (below 0: it rose slower: not the chamber's). The one
-        model of the check (sorx.desktop.rate_calibration.spinups replays fills
-        through it)."""
+        # A tick (dt_us) of channel i's running slowest-rise window, reading v, its
+        # pump j shared by nf open paths: the reading's lead over the slowest rise, its
+        # age's allowance added (below 0: it rose slower: not the chamber's). The one
+        # model of the check (sorx.desktop.rate_calibration.spinups replays fills
+        # through it).
         follow = self.follow_pa
         age = self.ctrl.age_ticks[i]
         # (a pump shared by nf open paths gives each its share)
@@ -1582,7 +1582,7 @@ class Safety:
         return t
 
     def _slow_us(self, dt):
-        """dt, or the last 8 ticks' time beyond 7 periods if more (a slow tick)."""
+        # dt, or the last 8 ticks' time beyond 7 periods if more (a slow tick).
         t = 0
         for k in range(8):
             t += self.dts[k]
@@ -1590,8 +1590,8 @@ class Safety:
         return t if t > dt else dt
 
     def _win_rate(self, i, v, dt, nf):
-        """The rise the fill's slowest-rise window asks of channel i's reading v this
-        tick (dt_us), its pump shared by nf open paths."""
+        # The rise the fill's slowest-rise window asks of channel i's reading v this
+        # tick (dt_us), its pump shared by nf open paths.
         stall = self.stall_pa[i]
         if v >= 0:
             r = self.min_pa_ms[i] * (stall - v) // stall
@@ -1602,8 +1602,8 @@ class Safety:
         return r * dt // 1000 // nf
 
     def _aged(self, x, a):
-        """x, an amount over this tick (dt_us), over the last `a` ticks' time instead
-        (a reading `a` ticks old: a slow tick among them shows that much more)."""
+        # x, an amount over this tick (dt_us), over the last `a` ticks' time instead
+        # (a reading `a` ticks old: a slow tick among them shows that much more).
         dt = self.dt_us
         if a <= 0 or dt <= 0 or dt > _LONG_US:
             return x * a
@@ -1620,9 +1620,9 @@ class Safety:
         return x * ((t << 4) // dt) >> 4
 
     def _aged_slow(self, x, a):
-        """What _aged(x, a) counts beyond the `a` ticks' periods (0 on ticks of a
-        period): a reading that old on slow ticks shows the chamber that much longer ago
-        than a fill's allowances, counted in periods, provide for."""
+        # What _aged(x, a) counts beyond the `a` ticks' periods (0 on ticks of a
+        # period): a reading that old on slow ticks shows the chamber that much longer ago
+        # than a fill's allowances, counted in periods, provide for.
         dt = self.dt_us
         t = self.tick_us
         if a <= 0 or t <= 0 or dt <= 0 or dt > _LONG_US:
@@ -1631,8 +1631,8 @@ class Safety:
         return k if k > 0 else 0
 
     def _rate(self, ps, rs, i, v):
-        """Rate table rs of channel i at pressure v (Pa), Pa per ms: linear between
-        its rows, the end rows' beyond them."""
+        # Rate table rs of channel i at pressure v (Pa), Pa per ms: linear between
+        # its rows, the end rows' beyond them.
         if ps is self.vt_p:
             b = self.vt_b[i]
             e = b + self.vt_n[i] - 1
@@ -1651,9 +1651,9 @@ class Safety:
         return r0 + (rs[q] - r0) * (v - p0) // (ps[q] - p0)
 
     def _vent(self, i, v, dt):
-        """Channel i's vacuum path ran last tick: its reading falls no faster and no
-        slower than the path lets a chamber at that pressure empty (vent_kpa_s, its
-        pump shared by the open paths on it), else the reading is not the chamber's."""
+        # Channel i's vacuum path ran last tick: its reading falls no faster and no
+        # slower than the path lets a chamber at that pressure empty (vent_kpa_s, its
+        # pump shared by the open paths on it), else the reading is not the chamber's.
         ctrl = self.ctrl
         j = ctrl.pump_out[i]
         n = self.pump_vents[j]
@@ -1759,9 +1759,9 @@ class Safety:
             self.vw_on[i] = 0
 
     def _vent_proves(self, i, dt, n):
-        """Channel i's vacuum path ran dt more, n open paths on its pump: from lead_s
-        on the chamber falls at least at the slowest vent at the bound's pressure
-        (a share growing to all of it at onset_s), so vp_pa, where it stood below."""
+        # Channel i's vacuum path ran dt more, n open paths on its pump: from lead_s
+        # on the chamber falls at least at the slowest vent at the bound's pressure
+        # (a share growing to all of it at onset_s), so vp_pa, where it stood below.
         t = self.vp_us[i]
         if t < self.onset_us:
             self.vp_us[i] = t + dt
@@ -1783,9 +1783,9 @@ class Safety:
         self.vp_pa[i] = b if b > self.plausible_lo_pa else self.plausible_lo_pa
 
     def _vent_from(self, i, lw, v):
-        """A vacuum path opens on channel i, settled (closed or filling) since its
-        last: the bound from below starts at its lower bound or its reading, less a
-        follow step (unknown for an unproven or faulted chamber)."""
+        # A vacuum path opens on channel i, settled (closed or filling) since its
+        # last: the bound from below starts at its lower bound or its reading, less a
+        # follow step (unknown for an unproven or faulted chamber).
         self.vl_up[i] = 0
         self.vl_ck[i] = 0
         self.vl_k[i] = 0
@@ -1861,9 +1861,9 @@ class Safety:
         self.seen_tick[i] = self.ticks
 
     def _vent_down(self, i, dt, n):
-        """The bound from below after dt us more of channel i's vacuum path, n open
-        paths on its pump (a smaller share counts _LOW_WAIT ticks late: its valve's
-        delay); _NO_LOW once the time is too long to step."""
+        # The bound from below after dt us more of channel i's vacuum path, n open
+        # paths on its pump (a smaller share counts _LOW_WAIT ticks late: its valve's
+        # delay); _NO_LOW once the time is too long to step.
         if dt < 0 or dt > _VL_DT_US:
             self.vl_pa[i] = _NO_LOW
             return _NO_LOW
@@ -1889,8 +1889,8 @@ class Safety:
         return b
 
     def _vent_low(self, i, v, b):
-        """Channel i's reading v more than two follow steps below b, its bound from
-        below in a vent: not the chamber's (its noise's steps: see step_pa)."""
+        # Channel i's reading v more than two follow steps below b, its bound from
+        # below in a vent: not the chamber's (its noise's steps: see step_pa).
         if (v + self.step_pa + self.step_pa < b and not self.fault[i]
                 and self.plausible_lo_pa <= v <= self.plausible_hi_pa):
             self.sensor_fault(i)
@@ -1899,8 +1899,8 @@ class Safety:
         return 0
 
     def _vent_tail(self, i, v, dt):
-        """Channel i's vacuum path has closed: its bound from below falls on for the
-        valves' delay (dt 0 after it), and the reading stays within its reach."""
+        # Channel i's vacuum path has closed: its bound from below falls on for the
+        # valves' delay (dt 0 after it), and the reading stays within its reach.
         b = self.vl_pa[i]
         if dt:
             b = self._vent_down(i, dt, self.vl_n[i])
@@ -1908,9 +1908,9 @@ class Safety:
             self._vent_low(i, v, b)
 
     def _vent_end(self, i, v):
-        """The vent's fresh reading v after the valves' delay: the chamber holds at
-        least the bound from below (the lower bound's start); a reading that ended
-        below it (within two follow steps) hands the next fills' bound the rest."""
+        # The vent's fresh reading v after the valves' delay: the chamber holds at
+        # least the bound from below (the lower bound's start); a reading that ended
+        # below it (within two follow steps) hands the next fills' bound the rest.
         b = self.vl_pa[i]
         self.vl_pa[i] = _NO_LOW
         if self._vent_low(i, v, b):
@@ -1927,9 +1927,9 @@ class Safety:
                 self.watch[i] = 1
 
     def _fall(self, i, by_pa, now_us, t):
-        """Channel i's reading fell by_pa since it last changed: faster than any
-        chamber's air leaves, its sensor is distrusted (a tick counts at least its
-        period, whatever the clock says)."""
+        # Channel i's reading fell by_pa since it last changed: faster than any
+        # chamber's air leaves, its sensor is distrusted (a tick counts at least its
+        # period, whatever the clock says).
         el = ticks_diff(now_us, self.prev_us[i]) // 1000
         k = (t - self.prev_tick[i]) & _COUNT_MASK
         if k > _FALL_MAX_MS:
@@ -2358,9 +2358,9 @@ class Safety:
             self.win_c[i] = k if k > 0 else 0
 
     def _ledger(self, i, v):
-        """Channel i's fill opens, trusted, v plausible: the hold ledger takes the holds'
-        sum since the last fill (dq_q into dl_q, never below 0); 1 if that latched
-        SENSOR."""
+        # Channel i's fill opens, trusted, v plausible: the hold ledger takes the holds'
+        # sum since the last fill (dq_q into dl_q, never below 0); 1 if that latched
+        # SENSOR.
         k = self.dl_q[i] + self.dq_q[i]
         self.dq_q[i] = 0
         if k < 0:
@@ -2386,21 +2386,21 @@ class Safety:
         return 1
 
     def _lead_step(self, dt):
-        """A tick's share of a lead_s wait: at most its period. The readings' age is in
-        ticks (a board's schedule), so a slow tick (60 ms) shows a reading from before
-        it and the wait lasts lead_s in ticks too (a healthy chamber relieved as its
-        fill's lagging reading came in)."""
+        # A tick's share of a lead_s wait: at most its period. The readings' age is in
+        # ticks (a board's schedule), so a slow tick (60 ms) shows a reading from before
+        # it and the wait lasts lead_s in ticks too (a healthy chamber relieved as its
+        # fill's lagging reading came in).
         k = dt if 0 <= dt <= _LONG_US else self.lead_us
         if 0 < self.tick_us < k:
             k = self.tick_us
         return k
 
     def _shut(self, i, v, dt, sag_on):
-        """Channel i shut (its paths closed, its fill pump off), its reading v
-        plausible: after lead_s it rests at rest_pa, and a rise two follow steps above
-        it, above atmosphere, is a relief (an uncommanded rise). With sag_on, a reading
-        that stays 1.5 follow steps below its floor (sag_pa) is a sensor fault: 1 if
-        that latched here."""
+        # Channel i shut (its paths closed, its fill pump off), its reading v
+        # plausible: after lead_s it rests at rest_pa, and a rise two follow steps above
+        # it, above atmosphere, is a relief (an uncommanded rise). With sag_on, a reading
+        # that stays 1.5 follow steps below its floor (sag_pa) is a sensor fault: 1 if
+        # that latched here.
         t = self.shut_us[i]
         rest = self.rest_pa
         lead = self.lead_us
@@ -2483,9 +2483,9 @@ class Safety:
         return latched
 
     def _ema_step(self, i):
-        """How far a shut chamber's running mean may rise above its lowest (see
-        nz_pa): _EMA_MIN_PA, _EMA_NOISE times the readings' noise, two follow steps
-        at most."""
+        # How far a shut chamber's running mean may rise above its lowest (see
+        # nz_pa): _EMA_MIN_PA, _EMA_NOISE times the readings' noise, two follow steps
+        # at most.
         k = self.nz_pa[i] * _EMA_NOISE
         f = self.step_pa
         if k < _EMA_MIN_PA:
@@ -2493,12 +2493,12 @@ class Safety:
         return k if k < f + f else f + f
 
     def _pump_rise(self, i, v, dt):
-        """Channel i closed, trusted, its fill pump running for another channel (or its
-        fill opening now), v plausible: after lead_s (or at once if it rested shut,
-        _shut's rest) its reading rests at ps_pa, and a rise 1.5 follow steps above it
-        is the pump's air through a fill valve stuck open (or a reading that lags its
-        chamber): SENSOR, and above atmosphere a relief (its fill pump blocked). 1 if
-        that latched."""
+        # Channel i closed, trusted, its fill pump running for another channel (or its
+        # fill opening now), v plausible: after lead_s (or at once if it rested shut,
+        # _shut's rest) its reading rests at ps_pa, and a rise 1.5 follow steps above it
+        # is the pump's air through a fill valve stuck open (or a reading that lags its
+        # chamber): SENSOR, and above atmosphere a relief (its fill pump blocked). 1 if
+        # that latched.
         t = self.ps_us[i]
         lead = self.lead_us
         rest = self.ps_pa
@@ -2522,7 +2522,7 @@ class Safety:
         return 0
 
     def _hold(self, i):
-        """Two windows of a closed chamber's readings are in: compare their means."""
+        # Two windows of a closed chamber's readings are in: compare their means.
         a = self.hold_a[i] // _HOLD_W
         b = self.hold_b[i] // _HOLD_W
         # the fastest leak over one window (the longer of the two, as their ticks took it)
@@ -2582,9 +2582,9 @@ class Safety:
         self.hold_n[i] = _HOLD_SKIP + _HOLD_W
 
     def _suspect_pump(self, i, j, real_pa):
-        """Channel i's fill on pump j was slow: every other closed chamber on j may
-        have taken the air; one whose reading rose since it closed likely did (its
-        valve sticks open): it is distrusted too."""
+        # Channel i's fill on pump j was slow: every other closed chamber on j may
+        # have taken the air; one whose reading rose since it closed likely did (its
+        # valve sticks open): it is distrusted too.
         ctrl = self.ctrl
         follow = self.follow_pa
         for k in range(ctrl.n):
