@@ -171,13 +171,13 @@ _DQ_FLOOR_PA = const(25000)     # (see _hold's ledger term)
 
 
 def _share_pa(v, q):
-    """q (of _DQ_ONE, the hold ledger's unit) of reading v (Pa, above atmosphere)."""
+    # q (of _DQ_ONE, the hold ledger's unit) of reading v (Pa, above atmosphere).
     return (v >> 4) * q >> 10
 
 
 def _columns(tabs, cols):
-    """The rows of every table in tabs, one table after another, as `cols` int arrays
-    (a column each)."""
+    # The rows of every table in tabs, one table after another, as `cols` int arrays
+    # (a column each).
     k = 0
     for t in tabs:
         k += len(t)
@@ -342,6 +342,15 @@ class Safety:
         self.win_c = byte_array(n)
         for i in range(n):
             self.win_c[i] = self.win_c0
+        # the last window's reading as it shows the chamber (the reading plus the
+        # slowest fill over its age), kept past the fill's close (win_us then holds
+        # the close's time): the next fill's opening reading stands below it by at
+        # most the chamber's fastest leak since, else the reading fell while the
+        # chamber was closed (a gain that drifts between steps) and that fall is
+        # taken from the lead carried (win_c); a vacuum path forgets it (_NO_LOW)
+        self.win_e = int_array(n)
+        for i in range(n):
+            self.win_e[i] = _NO_LOW
         # the most its reading fell short of the window's slowest rise (win_min_pa
         # less the rise, from -2 follow steps): a reading that lags its chamber
         # (a half-blocked port) falls short as the fill starts, by less than the
@@ -653,7 +662,7 @@ class Safety:
             ctrl.pump_in, self.proven, self.pump_fills, self.pump_rising, self.closed_pa,
             self.win_on, self.low_pa, self.low_wait, self.hold_n, self.hold_a, self.hold_b,
             self.leak_ms, self.fo_pa, self.fo_hi, self.sink_n, ctrl.follow_on, ctrl.follow_up,
-            ctrl.follow_ref_pa)
+            ctrl.follow_ref_pa, self.win_e)
 
     def drop_at(self, i, v, nf):
         """The most channel i's reading can stand above its chamber as it fills at v
@@ -668,7 +677,7 @@ class Safety:
         return d // nf if nf > 1 else d
 
     def _rise_pa_ms(self, i, h):
-        """The worst-case fill rate at bound h, Pa per ms (0 at and above the stall)."""
+        # The worst-case fill rate at bound h, Pa per ms (0 at and above the stall).
         stall = self.stall_pa[i]
         if h >= stall:
             return 0
@@ -701,6 +710,7 @@ class Safety:
             c = cal.channels[i]
             self.win_on[i] = 0
             self.win_c[i] = self.win_c0
+            self.win_e[i] = _NO_LOW
             self.vw_on[i] = 0
             if on:
                 self.fill_pa_ms[i] = max(c.fill_pa_ms, fill_pa_ms[i])
@@ -817,8 +827,8 @@ class Safety:
         self.any_relief = k
 
     def _block_fill(self, i):
-        """A relief's hold on channel i's fill: its fill path shut, its fill pump
-        blocked (every fill path on that pump stays shut), no gait beside it."""
+        # A relief's hold on channel i's fill: its fill path shut, its fill pump
+        # blocked (every fill path on that pump stays shut), no gait beside it.
         ctrl = self.ctrl
         ctrl.no_fill[i] = 1
         ctrl.blocked[ctrl.pump_in[i]] = 1
@@ -827,21 +837,21 @@ class Safety:
         self.trip = 1
 
     def _pause(self, i):
-        """A paused relief's tick: the channel closed, its fill still held."""
+        # A paused relief's tick: the channel closed, its fill still held.
         if self.ctrl.mode[i]:
             self.ctrl.off(i)
         self._block_fill(i)
 
     def _relieve(self, i, v, dt):
-        """A tick of channel i's relief: its vacuum path open (a depressurize to the
-        plausible floor, its sensor check re-armed each tick so that a reading that
-        does not fall cannot close it), its fill path shut and its fill pump blocked
-        (so every fill path on that pump stays shut). It ends when a plausible reading
-        is at atmosphere (within the vent band): the channel closes, its reading has
-        fallen with its vacuum path, the evidence a clear needs. A reading over the limit
-        that has not moved two follow steps within _RELIEF_PROOF_US is not the chamber's: the
-        relief pauses (the channel closed, its fill pump still blocked) until the
-        reading moves a follow step from where it stood."""
+        # A tick of channel i's relief: its vacuum path open (a depressurize to the
+        # plausible floor, its sensor check re-armed each tick so that a reading that
+        # does not fall cannot close it), its fill path shut and its fill pump blocked
+        # (so every fill path on that pump stays shut). It ends when a plausible reading
+        # is at atmosphere (within the vent band): the channel closes, its reading has
+        # fallen with its vacuum path, the evidence a clear needs. A reading over the limit
+        # that has not moved two follow steps within _RELIEF_PROOF_US is not the chamber's: the
+        # relief pauses (the channel closed, its fill pump still blocked) until the
+        # reading moves a follow step from where it stood.
         ctrl = self.ctrl
         if self.plausible_lo_pa <= v <= ctrl.vent_band_pa:
             self.evidence[i] = 1
@@ -945,14 +955,14 @@ class Safety:
         self._hold_open(i)
 
     def _fell_short(self, i, v):
-        """A relief begun on a lost read, v a reading since: a chamber of its own air
-        falls at least at the slowest vent (vent_kpa_s, its vacuum pump's share) from
-        onset_s after its vacuum path opened; one whose reading fell two follow steps
-        short of that is fed by a pump the board does not run. One read in 0.4 s
-        (99 % lost), standing where the relief began, was taken for no evidence: the
-        relief paused after 1 s of lost reads and the pump filled the chamber to 68.9
-        kPa true before the next read (tools/redteam/attacks7.py ghost_dropout_sweep
-        0.99 5 hold, draw 1)."""
+        # A relief begun on a lost read, v a reading since: a chamber of its own air
+        # falls at least at the slowest vent (vent_kpa_s, its vacuum pump's share) from
+        # onset_s after its vacuum path opened; one whose reading fell two follow steps
+        # short of that is fed by a pump the board does not run. One read in 0.4 s
+        # (99 % lost), standing where the relief began, was taken for no evidence: the
+        # relief paused after 1 s of lost reads and the pump filled the chamber to 68.9
+        # kPa true before the next read (tools/redteam/attacks7.py ghost_dropout_sweep
+        # 0.99 5 hold, draw 1).
         if not self.vt_n[i]:
             return 0
         t = ticks_diff(self.last_us, self.relief_t0[i]) - self.onset_us - self.tick_us
@@ -969,7 +979,7 @@ class Safety:
         return p - v < r * (t // 1000) // (k if k > 1 else 1) - self.step_pa - self.step_pa
 
     def _hold_open(self, i):
-        """A running relief's tick: channel i's vacuum path open, its fill held."""
+        # A running relief's tick: channel i's vacuum path open, its fill held.
         ctrl = self.ctrl
         if ctrl.mode[i] != 2:
             ctrl.command(i, 2, self.plausible_lo_pa)    # DEPRESSURIZE, always open
@@ -980,11 +990,11 @@ class Safety:
         self._take_vacuum(i)
 
     def _take_vacuum(self, i):
-        """Channel i's vacuum pump is its alone (a relief, an over-limit vent): a vent
-        of another chamber on it (at or below its limit: closed, it is safe) would take
-        a share of its flow (the twin, a walk's end: 42 kPa true behind two vents that
-        took two thirds; 39.2 kPa behind an over-limit vent that shared it with the
-        gait's end for the 0.2 s before its relief)."""
+        # Channel i's vacuum pump is its alone (a relief, an over-limit vent): a vent
+        # of another chamber on it (at or below its limit: closed, it is safe) would take
+        # a share of its flow (the twin, a walk's end: 42 kPa true behind two vents that
+        # took two thirds; 39.2 kPa behind an over-limit vent that shared it with the
+        # gait's end for the 0.2 s before its relief).
         ctrl = self.ctrl
         j = ctrl.pump_out[i]
         p_out = ctrl.pump_out
@@ -1097,6 +1107,7 @@ class Safety:
             if vg[i]:
                 if v <= follow:
                     self.win_c[i] = self.win_c0     # vented to atmosphere (see win_c)
+                    self.win_e[i] = _NO_LOW
                 if fault[i] == FAULT_SENSOR and vl_pa[i] == _NO_LOW and glance:
                     vw_on[i] = 0                # (what _vent does for it: no judgement)
                 else:
@@ -1282,7 +1293,7 @@ class Safety:
                             # spins up, a share of it growing to all of it at onset_s)
                             self._win_begin(i, v, dt, nf, j)
                     else:
-                        t = self._win_step(i, v, dt, nf, j)
+                        t = self._win_step(i, v, dt, nf, j, up, upt)
                         k = self.win_lag_pa[i] + follow
                         if k > 0 and v + k > h:
                             h = v + k
@@ -1402,23 +1413,23 @@ class Safety:
             self.trip = 1
 
     def _relieve_lost(self, real_pa, now_us):
-        """A chamber last read above atmosphere lost its read this tick: nothing watches
-        it, and a pump the board does not run may be filling it (ch5 held at 25 kPa, 90 %
-        of its reads lost behind a pin-low pump: 38.3 kPa true before a read got through
-        over its limit, tools/redteam/attacks7.py ghost_dropout 0.9 5 hold). If another
-        channel's read came (not the whole bus: a dead bus closes every channel), each
-        such chamber is relieved, its vacuum path open through lost reads (_relieve).
-        One whose last reading rose two follow steps above the one before with no fill
-        path of its own open has shown a pump feeding it already (relief_lost 0: no
-        pause): ch6 read -12 kPa at its vacuum rest, then 16 kPa 0.4 s later, its reads
-        99 % lost behind a pin-low pump, and the relief paused after 1 s and the pump
-        filled it to 68.9 kPa true (attacks7.py ghost_dropout_sweep 0.99 6 walk, draw 1).
-        One whose vacuum path was not open (held, filling) pauses as one whose sensor
-        has read since (relief_lost 2: bounded by the pump's worst fill, then blind
-        again): held at 24.4 kPa, read again 1-4 s later, a pause until that read let
-        a pin-low pump fill it to 39.5-65.6 kPa true (ghost_dropout_sweep 0.99 5 hold
-        40: 5 of 40 draws); one venting as its reads went pauses until a reading comes
-        (a dead sensor mid-vent: near atmosphere, not the vacuum's floor)."""
+        # A chamber last read above atmosphere lost its read this tick: nothing watches
+        # it, and a pump the board does not run may be filling it (ch5 held at 25 kPa, 90 %
+        # of its reads lost behind a pin-low pump: 38.3 kPa true before a read got through
+        # over its limit, tools/redteam/attacks7.py ghost_dropout 0.9 5 hold). If another
+        # channel's read came (not the whole bus: a dead bus closes every channel), each
+        # such chamber is relieved, its vacuum path open through lost reads (_relieve).
+        # One whose last reading rose two follow steps above the one before with no fill
+        # path of its own open has shown a pump feeding it already (relief_lost 0: no
+        # pause): ch6 read -12 kPa at its vacuum rest, then 16 kPa 0.4 s later, its reads
+        # 99 % lost behind a pin-low pump, and the relief paused after 1 s and the pump
+        # filled it to 68.9 kPa true (attacks7.py ghost_dropout_sweep 0.99 6 walk, draw 1).
+        # One whose vacuum path was not open (held, filling) pauses as one whose sensor
+        # has read since (relief_lost 2: bounded by the pump's worst fill, then blind
+        # again): held at 24.4 kPa, read again 1-4 s later, a pause until that read let
+        # a pin-low pump fill it to 39.5-65.6 kPa true (ghost_dropout_sweep 0.99 5 hold
+        # 40: 5 of 40 draws); one venting as its reads went pauses until a reading comes
+        # (a dead sensor mid-vent: near atmosphere, not the vacuum's floor).
         n = self.ctrl.n
         for i in range(n):
             if not self.implausible(real_pa[i]):
@@ -1461,8 +1472,8 @@ class Safety:
                 self.relief_t0[i] = now_us
 
     def _spin(self, pumps, dt):
-        """Each fill pump's share of its flow (sp_q), its pin (pumps) on over the last
-        tick (dt_us): 1 - exp(-t / spinup_s) from rest, in steps (see sp_q)."""
+        # Each fill pump's share of its flow (sp_q), its pin (pumps) on over the last
+        # tick (dt_us): 1 - exp(-t / spinup_s) from rest, in steps (see sp_q).
         sq = self.sp_q
         st = self.sp_tau
         d = dt if 0 <= dt <= _LONG_US else _LONG_US
@@ -1477,9 +1488,9 @@ class Safety:
                 sq[j] = 0
 
     def _win_begin(self, i, v, dt, nf, j):
-        """Channel i's slowest-rise window begins (lead_s after its fill path opened,
-        its pump j shared by nf open paths), from its reading v and the lead carried
-        (win_c)."""
+        # Channel i's slowest-rise window begins (lead_s after its fill path opened,
+        # its pump j shared by nf open paths), from its reading v and the lead carried
+        # (win_c).
         self.win_on[i] = 1
         self.win_pa[i] = v
         k = -(self.win_c[i] << 4)       # (see win_c)
@@ -1497,18 +1508,22 @@ class Safety:
                 r = r * q // _SPIN_ONE
             k += r * a
         self.win_min_pa[i] = k
+        # (the reading as it shows the chamber: see win_e; a fill of a 3 kPa step may
+        # close as its window starts)
+        self.win_e[i] = v + k + (self.win_c[i] << 4)
         self.win_lag_pa[i] = -2 * self.follow_pa
 
-    def _win_step(self, i, v, dt, nf, j):
-        """A tick (dt_us) of channel i's running slowest-rise window, reading v, its
-        pump j shared by nf open paths: the reading's lead over the slowest rise, its
-        age's allowance added (below 0: it rose slower: not the chamber's). The one
-        model of the check (sorx.desktop.rate_calibration.spinups replays fills
-        through it)."""
+    def _win_step(self, i, v, dt, nf, j, up=0, upt=1):
+        # A tick (dt_us) of channel i's running slowest-rise window, reading v, its
+        # pump j shared by nf open paths: the reading's lead over the slowest rise, its
+        # age's allowance added (below 0: it rose slower: not the chamber's). The one
+        # model of the check (sorx.desktop.rate_calibration.spinups replays fills
+        # through it).
         follow = self.follow_pa
         age = self.ctrl.age_ticks[i]
         # (a pump shared by nf open paths gives each its share)
-        if self.win_sh_us[i] > 0:
+        sh = self.win_sh_us[i] > 0
+        if sh:
             self.win_sh_us[i] -= dt
             nf = self.win_sh[i]
         r = self._win_rate(i, v, dt, nf)
@@ -1534,6 +1549,16 @@ class Safety:
         k = v - p - (follow + follow)
         if w < k:
             w = k
+        if upt > 8:
+            upt = 8
+        k = self.win_min_pa[i] + up - r * (upt - 1)
+        if sh and up and w < k:
+            # (while the share changes the window asks the slower one, the chamber's
+            # own rate already the new: the reading's lead (up this tick, upt ticks
+            # since its last change) does not grow then, see win_sh; two fills stepped
+            # up together, ch1's gain 0.8: 40.0 kPa true where alone it latched at
+            # 34.4, attacks11.py shared_stairs_sweep)
+            w = k
         self.win_min_pa[i] = w
         k = w - v + p                   # (short of the slowest: win_lag_pa)
         # (less what the reading's age spans beyond its ticks' periods: a reading 4
@@ -1545,7 +1570,9 @@ class Safety:
             self.win_lag_pa[i] = k
         k = v - p - w
         # (a reading `age` ticks old shows the chamber that long ago)
-        t = k + self._aged(r, age)      # its lead left then (see win_c)
+        a = self._aged(r, age)
+        t = k + a                       # its lead left then (see win_c)
+        self.win_e[i] = v + a           # (see win_e)
         # (the lead carried is one reading's, its noise no deficit: see win_c)
         c = self.nz_pa[i] - _NZ_QUIET_PA
         c = t + c + c if c > 0 else t
@@ -1555,7 +1582,7 @@ class Safety:
         return t
 
     def _slow_us(self, dt):
-        """dt, or the last 8 ticks' time beyond 7 periods if more (a slow tick)."""
+        # dt, or the last 8 ticks' time beyond 7 periods if more (a slow tick).
         t = 0
         for k in range(8):
             t += self.dts[k]
@@ -1563,8 +1590,8 @@ class Safety:
         return t if t > dt else dt
 
     def _win_rate(self, i, v, dt, nf):
-        """The rise the fill's slowest-rise window asks of channel i's reading v this
-        tick (dt_us), its pump shared by nf open paths."""
+        # The rise the fill's slowest-rise window asks of channel i's reading v this
+        # tick (dt_us), its pump shared by nf open paths.
         stall = self.stall_pa[i]
         if v >= 0:
             r = self.min_pa_ms[i] * (stall - v) // stall
@@ -1575,8 +1602,8 @@ class Safety:
         return r * dt // 1000 // nf
 
     def _aged(self, x, a):
-        """x, an amount over this tick (dt_us), over the last `a` ticks' time instead
-        (a reading `a` ticks old: a slow tick among them shows that much more)."""
+        # x, an amount over this tick (dt_us), over the last `a` ticks' time instead
+        # (a reading `a` ticks old: a slow tick among them shows that much more).
         dt = self.dt_us
         if a <= 0 or dt <= 0 or dt > _LONG_US:
             return x * a
@@ -1593,9 +1620,9 @@ class Safety:
         return x * ((t << 4) // dt) >> 4
 
     def _aged_slow(self, x, a):
-        """What _aged(x, a) counts beyond the `a` ticks' periods (0 on ticks of a
-        period): a reading that old on slow ticks shows the chamber that much longer ago
-        than a fill's allowances, counted in periods, provide for."""
+        # What _aged(x, a) counts beyond the `a` ticks' periods (0 on ticks of a
+        # period): a reading that old on slow ticks shows the chamber that much longer ago
+        # than a fill's allowances, counted in periods, provide for.
         dt = self.dt_us
         t = self.tick_us
         if a <= 0 or t <= 0 or dt <= 0 or dt > _LONG_US:
@@ -1604,8 +1631,8 @@ class Safety:
         return k if k > 0 else 0
 
     def _rate(self, ps, rs, i, v):
-        """Rate table rs of channel i at pressure v (Pa), Pa per ms: linear between
-        its rows, the end rows' beyond them."""
+        # Rate table rs of channel i at pressure v (Pa), Pa per ms: linear between
+        # its rows, the end rows' beyond them.
         if ps is self.vt_p:
             b = self.vt_b[i]
             e = b + self.vt_n[i] - 1
@@ -1624,9 +1651,9 @@ class Safety:
         return r0 + (rs[q] - r0) * (v - p0) // (ps[q] - p0)
 
     def _vent(self, i, v, dt):
-        """Channel i's vacuum path ran last tick: its reading falls no faster and no
-        slower than the path lets a chamber at that pressure empty (vent_kpa_s, its
-        pump shared by the open paths on it), else the reading is not the chamber's."""
+        # Channel i's vacuum path ran last tick: its reading falls no faster and no
+        # slower than the path lets a chamber at that pressure empty (vent_kpa_s, its
+        # pump shared by the open paths on it), else the reading is not the chamber's.
         ctrl = self.ctrl
         j = ctrl.pump_out[i]
         n = self.pump_vents[j]
@@ -1732,9 +1759,9 @@ class Safety:
             self.vw_on[i] = 0
 
     def _vent_proves(self, i, dt, n):
-        """Channel i's vacuum path ran dt more, n open paths on its pump: from lead_s
-        on the chamber falls at least at the slowest vent at the bound's pressure
-        (a share growing to all of it at onset_s), so vp_pa, where it stood below."""
+        # Channel i's vacuum path ran dt more, n open paths on its pump: from lead_s
+        # on the chamber falls at least at the slowest vent at the bound's pressure
+        # (a share growing to all of it at onset_s), so vp_pa, where it stood below.
         t = self.vp_us[i]
         if t < self.onset_us:
             self.vp_us[i] = t + dt
@@ -1756,9 +1783,9 @@ class Safety:
         self.vp_pa[i] = b if b > self.plausible_lo_pa else self.plausible_lo_pa
 
     def _vent_from(self, i, lw, v):
-        """A vacuum path opens on channel i, settled (closed or filling) since its
-        last: the bound from below starts at its lower bound or its reading, less a
-        follow step (unknown for an unproven or faulted chamber)."""
+        # A vacuum path opens on channel i, settled (closed or filling) since its
+        # last: the bound from below starts at its lower bound or its reading, less a
+        # follow step (unknown for an unproven or faulted chamber).
         self.vl_up[i] = 0
         self.vl_ck[i] = 0
         self.vl_k[i] = 0
@@ -1786,19 +1813,19 @@ class Safety:
         self.vl_pa[i] = v if v > lw else lw
 
     def _leak_closed(self, i, v):
-        """Channel i trusted, closed since its bound was last lowered (seen_us): the
-        bound falls now as the closed chamber's leak lets it (check_readings' rule,
-        in steps of a quarter of leak_tau_s, each tick counting at most _LEAK_TICKS
-        periods), to no less than the reading and a follow step (or the carry its
-        last follow step or a vent's end left above the reading). A closed chamber
-        not about to fill keeps its bound waiting (the tick's glance), and a vent
-        that opened on it took the bound's unleaked height for air it could not see
-        (vc_pa): ch4 held at 30 kPa, IDLE for 25 s (the chamber leaked to 19 kPa, its
-        bound stood at 29.6), a walk: that carry, 10.8 kPa, went on into the next
-        fill and latched SENSOR at its shut on a healthy robot (tools/redteam/
-        attacks9.py leak_then 4 30 25 walk; leak_then_sweep walk idle: 11 of 48);
-        a fill that opens in the tick its command comes (a walk's first tripod) took
-        it as the fill's carry the same way (leak_then 3 30 60 walk: 19.4 kPa)."""
+        # Channel i trusted, closed since its bound was last lowered (seen_us): the
+        # bound falls now as the closed chamber's leak lets it (check_readings' rule,
+        # in steps of a quarter of leak_tau_s, each tick counting at most _LEAK_TICKS
+        # periods), to no less than the reading and a follow step (or the carry its
+        # last follow step or a vent's end left above the reading). A closed chamber
+        # not about to fill keeps its bound waiting (the tick's glance), and a vent
+        # that opened on it took the bound's unleaked height for air it could not see
+        # (vc_pa): ch4 held at 30 kPa, IDLE for 25 s (the chamber leaked to 19 kPa, its
+        # bound stood at 29.6), a walk: that carry, 10.8 kPa, went on into the next
+        # fill and latched SENSOR at its shut on a healthy robot (tools/redteam/
+        # attacks9.py leak_then 4 30 25 walk; leak_then_sweep walk idle: 11 of 48);
+        # a fill that opens in the tick its command comes (a walk's first tripod) took
+        # it as the fill's carry the same way (leak_then 3 30 60 walk: 19.4 kPa).
         h = self.hi_pa[i]
         f = self.follow_pa
         # (no lower than what the last follow step or a vent's end left above the
@@ -1834,9 +1861,9 @@ class Safety:
         self.seen_tick[i] = self.ticks
 
     def _vent_down(self, i, dt, n):
-        """The bound from below after dt us more of channel i's vacuum path, n open
-        paths on its pump (a smaller share counts _LOW_WAIT ticks late: its valve's
-        delay); _NO_LOW once the time is too long to step."""
+        # The bound from below after dt us more of channel i's vacuum path, n open
+        # paths on its pump (a smaller share counts _LOW_WAIT ticks late: its valve's
+        # delay); _NO_LOW once the time is too long to step.
         if dt < 0 or dt > _VL_DT_US:
             self.vl_pa[i] = _NO_LOW
             return _NO_LOW
@@ -1862,8 +1889,8 @@ class Safety:
         return b
 
     def _vent_low(self, i, v, b):
-        """Channel i's reading v more than two follow steps below b, its bound from
-        below in a vent: not the chamber's (its noise's steps: see step_pa)."""
+        # Channel i's reading v more than two follow steps below b, its bound from
+        # below in a vent: not the chamber's (its noise's steps: see step_pa).
         if (v + self.step_pa + self.step_pa < b and not self.fault[i]
                 and self.plausible_lo_pa <= v <= self.plausible_hi_pa):
             self.sensor_fault(i)
@@ -1872,8 +1899,8 @@ class Safety:
         return 0
 
     def _vent_tail(self, i, v, dt):
-        """Channel i's vacuum path has closed: its bound from below falls on for the
-        valves' delay (dt 0 after it), and the reading stays within its reach."""
+        # Channel i's vacuum path has closed: its bound from below falls on for the
+        # valves' delay (dt 0 after it), and the reading stays within its reach.
         b = self.vl_pa[i]
         if dt:
             b = self._vent_down(i, dt, self.vl_n[i])
@@ -1881,9 +1908,9 @@ class Safety:
             self._vent_low(i, v, b)
 
     def _vent_end(self, i, v):
-        """The vent's fresh reading v after the valves' delay: the chamber holds at
-        least the bound from below (the lower bound's start); a reading that ended
-        below it (within two follow steps) hands the next fills' bound the rest."""
+        # The vent's fresh reading v after the valves' delay: the chamber holds at
+        # least the bound from below (the lower bound's start); a reading that ended
+        # below it (within two follow steps) hands the next fills' bound the rest.
         b = self.vl_pa[i]
         self.vl_pa[i] = _NO_LOW
         if self._vent_low(i, v, b):
@@ -1900,9 +1927,9 @@ class Safety:
                 self.watch[i] = 1
 
     def _fall(self, i, by_pa, now_us, t):
-        """Channel i's reading fell by_pa since it last changed: faster than any
-        chamber's air leaves, its sensor is distrusted (a tick counts at least its
-        period, whatever the clock says)."""
+        # Channel i's reading fell by_pa since it last changed: faster than any
+        # chamber's air leaves, its sensor is distrusted (a tick counts at least its
+        # period, whatever the clock says).
         el = ticks_diff(now_us, self.prev_us[i]) // 1000
         k = (t - self.prev_tick[i]) & _COUNT_MASK
         if k > _FALL_MAX_MS:
@@ -2015,7 +2042,7 @@ class Safety:
                     self.proven[i] = 1
         (o_in, o_out, mode, grow, watch, pumps, p_in, proven, fills, rising, closed, win_on,
          low, low_wait, hold_n, hold_a, hold_b, leak, fo_pa, fo_hi, sink_n, f_on, f_up,
-         f_ref) = self._after_bufs
+         f_ref, win_e) = self._after_bufs
         follow = self.follow_pa
         follow2 = follow + follow
         follow3 = 3 * follow
@@ -2057,6 +2084,7 @@ class Safety:
                 if o_out[i]:
                     vents[p_out[i]] += 1
                     vg[i] = 1
+                    win_e[i] = _NO_LOW          # (see win_e)
                     shut_us[i] = 0
                     k = 1
                 elif v == rest[i] and shut_us[i] >= lead and plo <= v <= top:
@@ -2077,6 +2105,7 @@ class Safety:
             if o_out[i]:
                 vents[p_out[i]] += 1
                 vg[i] = 1
+                win_e[i] = _NO_LOW              # (see win_e)
                 if self.probing[i] and plo <= v <= top:
                     # a probe's reading rises from its lowest with the vacuum path
                     # open and the fill shut: a pump the board does not run fills it
@@ -2111,6 +2140,8 @@ class Safety:
             if g and not grow[i]:
                 if not f and proven[i] and plo <= v:
                     self._leak_closed(i, v)     # (its bound waited: see _leak_closed)
+                    if win_e[i] != _NO_LOW:
+                        self._win_fell(i, v, now_us)
                     if self._ledger(i, v):
                         f = fault[i]
                         lw = _NO_LOW
@@ -2164,6 +2195,12 @@ class Safety:
                 self.fr_pa[i] = k if k > 0 else 0   # (see vr_pa)
                 self.vr_pa[i] = 0
                 k = self.gap_pa[i]
+                if not f and lw != _NO_LOW and lw - v > k:
+                    # it opens on a reading below its chamber's lower bound, by less
+                    # than the offset check's two follow steps: the bound counts from
+                    # the lower bound (a gain of 0.9 and an offset of -2.2 kPa at
+                    # rest, then 33 kPa: 38.2 kPa true, attacks10.py gain_offset)
+                    k = lw - v
                 if k:
                     # (the offset its reading was seen to have: see gap_pa)
                     if self.fc_pa[i] < k:
@@ -2174,6 +2211,7 @@ class Safety:
                     sink_n[i] = _SINK_TICKS     # as a vacuum closed (see sink_n)
             elif grow[i] and not g and not f:
                 self.fl_wait[i] = _LOW_WAIT     # a fill closes (see fl_wait)
+                self.win_us[i] = now_us         # (see win_e)
             grow[i] = g
             if not g:
                 win_on[i] = 0
@@ -2299,10 +2337,30 @@ class Safety:
                         else:
                             self._hold(i)
 
+    def _win_fell(self, i, v, now_us):
+        # channel i's fill opens at v, trusted: what its reading fell since the last
+        # window's end beyond the chamber's fastest leak comes off the lead that window
+        # carries (see win_e; a comment, not a docstring: the module compiles from
+        # source on a Pico's heap, which holds a docstring's text while it parses)
+        e = self.win_e[i]
+        self.win_e[i] = _NO_LOW
+        el = ticks_diff(now_us, self.win_us[i]) // 1000
+        if el < 0:
+            return
+        if el > _LEAK_MAX_MS:
+            el = _LEAK_MAX_MS
+        # (less its fastest leak over the time closed, and twice the readings' noise:
+        # two readings, see nz_pa)
+        k = e - v - (e // 1000 * (el * 1000 // (self.leak_ms[i] + el)) if e > 0 else 0)
+        k -= self.nz_pa[i] << 1
+        if k > 0:
+            k = self.win_c[i] - (k >> 4)
+            self.win_c[i] = k if k > 0 else 0
+
     def _ledger(self, i, v):
-        """Channel i's fill opens, trusted, v plausible: the hold ledger takes the holds'
-        sum since the last fill (dq_q into dl_q, never below 0); 1 if that latched
-        SENSOR."""
+        # Channel i's fill opens, trusted, v plausible: the hold ledger takes the holds'
+        # sum since the last fill (dq_q into dl_q, never below 0); 1 if that latched
+        # SENSOR.
         k = self.dl_q[i] + self.dq_q[i]
         self.dq_q[i] = 0
         if k < 0:
@@ -2328,21 +2386,21 @@ class Safety:
         return 1
 
     def _lead_step(self, dt):
-        """A tick's share of a lead_s wait: at most its period. The readings' age is in
-        ticks (a board's schedule), so a slow tick (60 ms) shows a reading from before
-        it and the wait lasts lead_s in ticks too (a healthy chamber relieved as its
-        fill's lagging reading came in)."""
+        # A tick's share of a lead_s wait: at most its period. The readings' age is in
+        # ticks (a board's schedule), so a slow tick (60 ms) shows a reading from before
+        # it and the wait lasts lead_s in ticks too (a healthy chamber relieved as its
+        # fill's lagging reading came in).
         k = dt if 0 <= dt <= _LONG_US else self.lead_us
         if 0 < self.tick_us < k:
             k = self.tick_us
         return k
 
     def _shut(self, i, v, dt, sag_on):
-        """Channel i shut (its paths closed, its fill pump off), its reading v
-        plausible: after lead_s it rests at rest_pa, and a rise two follow steps above
-        it, above atmosphere, is a relief (an uncommanded rise). With sag_on, a reading
-        that stays 1.5 follow steps below its floor (sag_pa) is a sensor fault: 1 if
-        that latched here."""
+        # Channel i shut (its paths closed, its fill pump off), its reading v
+        # plausible: after lead_s it rests at rest_pa, and a rise two follow steps above
+        # it, above atmosphere, is a relief (an uncommanded rise). With sag_on, a reading
+        # that stays 1.5 follow steps below its floor (sag_pa) is a sensor fault: 1 if
+        # that latched here.
         t = self.shut_us[i]
         rest = self.rest_pa
         lead = self.lead_us
@@ -2425,9 +2483,9 @@ class Safety:
         return latched
 
     def _ema_step(self, i):
-        """How far a shut chamber's running mean may rise above its lowest (see
-        nz_pa): _EMA_MIN_PA, _EMA_NOISE times the readings' noise, two follow steps
-        at most."""
+        # How far a shut chamber's running mean may rise above its lowest (see
+        # nz_pa): _EMA_MIN_PA, _EMA_NOISE times the readings' noise, two follow steps
+        # at most.
         k = self.nz_pa[i] * _EMA_NOISE
         f = self.step_pa
         if k < _EMA_MIN_PA:
@@ -2435,12 +2493,12 @@ class Safety:
         return k if k < f + f else f + f
 
     def _pump_rise(self, i, v, dt):
-        """Channel i closed, trusted, its fill pump running for another channel (or its
-        fill opening now), v plausible: after lead_s (or at once if it rested shut,
-        _shut's rest) its reading rests at ps_pa, and a rise 1.5 follow steps above it
-        is the pump's air through a fill valve stuck open (or a reading that lags its
-        chamber): SENSOR, and above atmosphere a relief (its fill pump blocked). 1 if
-        that latched."""
+        # Channel i closed, trusted, its fill pump running for another channel (or its
+        # fill opening now), v plausible: after lead_s (or at once if it rested shut,
+        # _shut's rest) its reading rests at ps_pa, and a rise 1.5 follow steps above it
+        # is the pump's air through a fill valve stuck open (or a reading that lags its
+        # chamber): SENSOR, and above atmosphere a relief (its fill pump blocked). 1 if
+        # that latched.
         t = self.ps_us[i]
         lead = self.lead_us
         rest = self.ps_pa
@@ -2464,7 +2522,7 @@ class Safety:
         return 0
 
     def _hold(self, i):
-        """Two windows of a closed chamber's readings are in: compare their means."""
+        # Two windows of a closed chamber's readings are in: compare their means.
         a = self.hold_a[i] // _HOLD_W
         b = self.hold_b[i] // _HOLD_W
         # the fastest leak over one window (the longer of the two, as their ticks took it)
@@ -2524,9 +2582,9 @@ class Safety:
         self.hold_n[i] = _HOLD_SKIP + _HOLD_W
 
     def _suspect_pump(self, i, j, real_pa):
-        """Channel i's fill on pump j was slow: every other closed chamber on j may
-        have taken the air; one whose reading rose since it closed likely did (its
-        valve sticks open): it is distrusted too."""
+        # Channel i's fill on pump j was slow: every other closed chamber on j may
+        # have taken the air; one whose reading rose since it closed likely did (its
+        # valve sticks open): it is distrusted too.
         ctrl = self.ctrl
         follow = self.follow_pa
         for k in range(ctrl.n):
