@@ -29,7 +29,7 @@ long as the last pulse's move per tick says the way takes. With ages 0 everythin
 is as without them (tools/sensor_pipeline.py prints both).
 """
 from ._compat import byte_array, const, int_array
-from .ticks import ticks_diff
+from .ticks import ticks_add, ticks_diff
 
 OFF = const(0)
 PRESSURIZE = const(1)
@@ -56,6 +56,8 @@ _TICKS_HALF = const(0x20000000)     # (sorx.ticks': the wrap, inlined in update)
 # show the chamber moving (the emulated Pico's walk at 20-25 ms a tick: a vent whose
 # reading lagged 5 kPa behind its emptying chamber)
 _FOLLOW_FRESH = const(4)
+_TICK_US = const(10000)           # a vent's time limit is counted in 100 Hz ticks: a
+_SLOW_MAX_US = const(50000)       # tick's time over 10 ms (up to 50 ms) is not counted
 _AIM_WINDOW_PA = const(3000)      # aim ahead only this close to atmosphere (old
                                   # readings: aim from anywhere, pulse only this close)
 
@@ -152,6 +154,7 @@ class PressureController:
         self.settle_n = byte_array(n)
         self.settle_sum_pa = int_array(n)
         self.vent_timeout_us = int(vent_timeout_us)
+        self.last_now_us = -1               # update's last time (a vent's slow ticks)
         # a reading below this is no reading (the HAL's INVALID_PA; sorx.safety sets the
         # calibration's plausible floor): Algorithm 1 cannot judge by it, so on it a fill
         # path closes (and never opens), a vacuum path stays as it is and a vent waits
@@ -251,6 +254,16 @@ class PressureController:
         f_fresh = self.follow_fresh
         lost = self.lost_pa
         pumps[:] = self.no_pumps          # (a slice copy: no loop, no allocation)
+        # a vent's pulses and settles are ticks long and its readings a few ticks apart:
+        # on a board ticking slower than 100 Hz its time limit stretches with the tick
+        # (20-30 ms ticks: a healthy vent ran out of time, tools/redteam/attacks12.py
+        # slow_vent_sweep)
+        slow = 0
+        if now_us >= 0:
+            if self.last_now_us >= 0:
+                slow = ticks_diff(now_us, self.last_now_us) - _TICK_US
+                slow = 0 if slow < 0 else (_SLOW_MAX_US if slow > _SLOW_MAX_US else slow)
+            self.last_now_us = now_us
         for i in range(self.n):
             v = venting[i]
             if not v and not o_in[i] and not o_out[i]:
@@ -269,6 +282,8 @@ class PressureController:
             m = mode[i]
             e = eps[i]
             if v:
+                if slow:
+                    self.vent_start_us[i] = ticks_add(self.vent_start_us[i], slow)
                 if now_us >= 0 and \
                         ticks_diff(now_us, self.vent_start_us[i]) >= self.vent_timeout_us:
                     self.failed[i] = 1
@@ -535,7 +550,12 @@ class PressureController:
                 r = self.pulse_up_pa[i]
                 self.pulse_up_pa[i] = (r - moved // t) >> 1 if r else -moved // t
         band = self.vent_band_pa
-        if -band <= mean <= band:
+        m = mean if mean > 0 else -mean
+        r = self.pulse_down_pa[i] if mean > 0 else self.pulse_up_pa[i]
+        if m <= band or (m <= 2 * band and m < r >> 1):
+            # in the band, or (old readings) nearer atmosphere than half of what the
+            # shortest pulse, one tick, moves: a slow tick's pulse steps over the band,
+            # and one more would end no nearer (the band scales with the tick's move)
             self.venting[i] = 0
             self.mode[i] = OFF
             return
