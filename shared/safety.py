@@ -702,6 +702,13 @@ class Safety:
             self.win_on[i] = 0
             self.win_c[i] = self.win_c0
             self.vw_on[i] = 0
+            # the vent's model of its chamber (vn_pa) steps down at the vacuum path's
+            # rates, which measure mode does not use: across the switch it is unknown,
+            # never a stale start that a chamber emptied below unseen (a measure
+            # session's depressurize left it at atmosphere over a -25 kPa chamber, and
+            # the next session's first fill carried 24 kPa and latched SENSOR:
+            # tools/redteam/attacks12.py walk_measure_sweep)
+            self.vn_pa[i] = _NO_LOW
             if on:
                 self.fill_pa_ms[i] = max(c.fill_pa_ms, fill_pa_ms[i])
                 self.min_pa_ms[i] = 0
@@ -1777,7 +1784,7 @@ class Safety:
         self.vr_pa[i] = self.vc_pa[i]
         self.vp_pa[i] = h
         self.vp_us[i] = 0
-        self.vn_pa[i] = v
+        self.vn_pa[i] = _NO_LOW if self.measuring else v   # (measure mode: set_measure)
         if (lw == _NO_LOW or self.fault[i] or not self.proven[i] or not self.vt_n[i]
                 or not self.plausible_lo_pa <= v <= self.plausible_hi_pa):
             self.vl_pa[i] = _NO_LOW
@@ -1982,10 +1989,13 @@ class Safety:
                         # evidence, but a distrusted reading lowers no bound (two
                         # swapped sensors probed at once move with each other's paths)
                         h = self.hi_pa[i]
-                    elif self.time_bound and v > 0 and h < self.hi_pa[i]:
+                    elif self.time_bound and v > ctrl.vent_band_pa and h < self.hi_pa[i]:
                         # measure mode's time bound: nothing tells a reading that reads
                         # low (a gain) from a weak pump, so a reading above atmosphere
-                        # lowers no bound (a gain keeps atmosphere: a vent to it does)
+                        # lowers no bound (a gain keeps atmosphere: a vent to it, within
+                        # its band, does; a vent ending just above atmosphere left a
+                        # 19 kPa bound that the next session's fill carried and latched
+                        # SENSOR on: tools/redteam/attacks12.py walk_measure_sweep)
                         h = self.hi_pa[i]
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h
