@@ -13,7 +13,7 @@ import random
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from sorx import calibration, messages as M, protocol as P
+from sorx import calibration, gaits, messages as M, protocol as P
 from sorx.desktop import link as L, rate_calibration as RC
 from sorx.pressure_control import DEPRESSURIZE, PRESSURIZE
 from sorx.safety import FAULT_SENSOR
@@ -307,3 +307,46 @@ def test_measure_mode_ticks_allocate_nothing_under_heap_lock():
     n, measuring, hi = (int(x) for x in out.split()[:3])
     assert n == 310 and measuring == 1 and hi > 10000, out
     assert "time_bound 1" in out, out
+
+
+def _hello(b, measure):
+    from sorx import messages as M
+    tw = b.tw
+    tw.link.to_board += M.encode(P.HELLO, 0, take=True, measure=measure)
+    tw.step()
+    dec = P.Decoder()
+    for x in tw.link.to_host:
+        if dec.feed(x) == P.FRAME and dec.msg_type == P.VERSION_INFO:
+            b.session = M.parse(dec.msg_type, dec.seq,
+                                bytes(dec.payload[:dec.n_payload]))["session"]
+    tw.link.to_host.clear()
+
+
+@pytest.mark.parametrize("then", ["depress", "walk"])
+def test_a_measure_session_taken_over_leaves_the_next_sessions_fills_unfaulted(then):
+    """A healthy robot: a measure-mode session (`sorx calibrate rates`) takes it mid-walk
+    (its vent ends just above atmosphere, the time bound standing) or depressurizes a
+    chamber to -20 kPa (the vent's model of it left at atmosphere), then a normal host
+    takes it and stands: no fill carries what measure mode left (it latched SENSOR,
+    tools/redteam/attacks12.py walk_measure_sweep: 72 of 80 runs)."""
+    from sorx.pressure_control import DEPRESSURIZE
+    from sorx.sim2d import faults as F
+    b = F.Bench(seed=0)
+    if then == "walk":
+        b.walk()
+        b.run(1.0)
+        _hello(b, True)
+        b.run(6.0)
+    else:
+        b.run(1.0)
+        _hello(b, True)
+        b.run(1.0)
+        b.channel(7, -20.0, DEPRESSURIZE)
+        b.run(3.0)
+    _hello(b, False)
+    b.run(3.0)
+    b.send(P.SET_GAIT, gait=gaits.STAND, height_mm=0)
+    b.run(4.0)
+    s = b.core.safety
+    assert not any(s.fault), list(s.fault)
+    assert max(b.peak_kpa) <= 36.0

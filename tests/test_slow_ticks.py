@@ -214,3 +214,28 @@ def test_one_hal_read_hung_at_a_turns_half_phase_switch_latches_no_fault(gait, s
     b.run(4.0)
     assert done[0] and not any(b.core.safety.fault), list(b.core.safety.fault)
     assert max(b.peak_kpa) <= 38.0
+
+
+@pytest.mark.parametrize("gait, at, tick_ms", [(gaits.STAND, 200, 20), (gaits.WALK, 200, 30),
+                                              (gaits.STAND, 120, 30)])
+def test_a_healthy_robot_vented_on_20_to_30_ms_ticks_latches_no_fault(gait, at, tick_ms):
+    """A board ticking at 20-30 ms (the emulated Pico's tick with a command: 15.7 ms
+    mean, 34.3 ms max) vents a stand or a walk: the vent's pulses and settles run in
+    ticks, so its time limit counts 100 Hz ticks, and a pulse's one-tick step over the
+    band ends it (healthy single-leg chambers ran out of the vent's time near
+    atmosphere and latched SENSOR: tools/redteam/attacks12.py slow_vent_sweep, 21 of
+    81 runs at 10-30 ms)."""
+    b = F.Bench(seed=0)
+    b.send(P.SET_GAIT, gait=gait, height_mm=0)
+    tw = b.tw
+    extra_us = (tick_ms - 10) * 1000
+    for k in range(at + 300):   # every tick tick_ms of the board's clock and of the air
+        tw.clock.advance_us(extra_us)
+        tw.plant.step(extra_us / 1e6)
+        if k == at:
+            b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+        b.run(0.01)
+    s = b.core.safety
+    assert not any(s.fault), list(s.fault)
+    assert not any(s.ctrl.venting), list(s.ctrl.venting)
+    assert max(abs(tw.plant.pressure_kpa[q]) for q in range(8)) < 2.5
