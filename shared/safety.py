@@ -710,6 +710,12 @@ class Safety:
             # tools/redteam/attacks12.py walk_measure_sweep)
             self.vn_pa[i] = _NO_LOW
             if on:
+                # a vent running as it switches on carries no gap, as one opened in
+                # measure mode (_vent_from): the carry's fall (vp_pa) is at the vacuum
+                # path's rates, off here, so a walk's vent left its 16 kPa carry standing
+                # over atmosphere for the next session's fill
+                self.vc_pa[i] = 0
+                self.vr_pa[i] = 0
                 self.fill_pa_ms[i] = max(c.fill_pa_ms, fill_pa_ms[i])
                 self.min_pa_ms[i] = 0
                 self.vt_n[i] = 0
@@ -1906,6 +1912,19 @@ class Safety:
                                            or self.fault[i] == FAULT_SENSOR) else 0
                 self.watch[i] = 1
 
+    def _vent_band(self, i, v):
+        """Measure mode's time bound: channel i's vacuum path closed with its fresh
+        reading v within the vent's band of atmosphere, where a gain reads true: the
+        bound falls to it (a walk's vent to atmosphere otherwise left its 19 kPa
+        bound, which the next session's first fill carried and latched SENSOR on: 72 of
+        80 runs of tools/redteam/attacks12.py walk_measure_sweep)."""
+        h = v if v > 0 else 0
+        if h < self.hi_pa[i]:
+            self.hi_pa[i] = h
+            self.closed_pa[i] = h
+            self.cq_pa[i] = h - v
+            self.ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
+
     def _fall(self, i, by_pa, now_us, t):
         """Channel i's reading fell by_pa since it last changed: faster than any
         chamber's air leaves, its sensor is distrusted (a tick counts at least its
@@ -1989,13 +2008,11 @@ class Safety:
                         # evidence, but a distrusted reading lowers no bound (two
                         # swapped sensors probed at once move with each other's paths)
                         h = self.hi_pa[i]
-                    elif self.time_bound and v > ctrl.vent_band_pa and h < self.hi_pa[i]:
+                    elif self.time_bound and v > 0 and h < self.hi_pa[i]:
                         # measure mode's time bound: nothing tells a reading that reads
                         # low (a gain) from a weak pump, so a reading above atmosphere
-                        # lowers no bound (a gain keeps atmosphere: a vent to it, within
-                        # its band, does; a vent ending just above atmosphere left a
-                        # 19 kPa bound that the next session's fill carried and latched
-                        # SENSOR on: tools/redteam/attacks12.py walk_measure_sweep)
+                        # lowers no bound (a gain keeps atmosphere: a vent to it does,
+                        # see _vent_band)
                         h = self.hi_pa[i]
                     self.hi_pa[i] = h
                     self.closed_pa[i] = h
@@ -2266,6 +2283,8 @@ class Safety:
                         low_wait[i] -= 1    # (its last wait: for a fresh reading)
                     if not low_wait[i] and proven[i] and plo <= v:
                         low[i] = v - follow     # closed since: it can only leak
+                        if self.time_bound and not f and v <= ctrl.vent_band_pa:
+                            self._vent_band(i, v)
                         if self.vl_pa[i] != _NO_LOW:
                             self._vent_end(i, v)
                 elif lw > 0 and (i & 7) == every:
