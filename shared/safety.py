@@ -2143,6 +2143,8 @@ class Safety:
                     # relief's own proof judges its reading)
                     self.still_us[i] = 0
                 if self.probing[i] and plo <= v <= top:
+                    if self.still_us[i] < 0:
+                        self.still_us[i] = 0    # (a probe's reading must fall: _still)
                     # a probe's reading rises from its lowest with the vacuum path
                     # open and the fill shut: a pump the board does not run fills it
                     # (a link loss's vents beside it on the vacuum pump: 38.4 kPa true)
