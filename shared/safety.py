@@ -1565,12 +1565,15 @@ class Safety:
         if upt > 8:
             upt = 8
         k = self.win_min_pa[i] + up - r * (upt - 1)
-        if sh and up and w < k:
+        if sh and up and w < k and p > 0:
             # (while the share changes the window asks the slower one, the chamber's
             # own rate already the new: the reading's lead (up this tick, upt ticks
             # since its last change) does not grow then, see win_sh; two fills stepped
             # up together, ch1's gain 0.8: 40.0 kPa true where alone it latched at
             # 34.4, attacks11.py shared_stairs_sweep)
+            # (from above atmosphere: a vent up from vacuum on 30 ms ticks banks no
+            # lead here, and held to it latched SENSOR on 2 of 3 healthy vents,
+            # tests/test_slow_ticks.py vented_on_20_to_30_ms)
             w = k
         self.win_min_pa[i] = w
         k = w - v + p                   # (short of the slowest: win_lag_pa)
