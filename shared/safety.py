@@ -1145,12 +1145,12 @@ class Safety:
             if ok:
                 if bl_us[i]:
                     bl_us[i] = 0                # (see _relieve_lost)
-                k = v - st_pa[i]
-                if k > _RELIEF_STILL_PA or k < -_RELIEF_STILL_PA:
-                    st_pa[i] = v
-                    st_us[i] = -1
-                elif st_us[i] >= 0 and self._still(i, dt_lag, now_us):
-                    continue
+                if st_us[i] >= 0:
+                    k = v - st_pa[i]
+                    if k > _RELIEF_STILL_PA or k < -_RELIEF_STILL_PA:
+                        st_us[i] = -1           # it moved (re-armed where its path is)
+                    elif self._still(i, dt_lag, now_us):
+                        continue
                 pv = prev[i]
                 if v != pv or not prev_on[i]:
                     if prev_on[i]:
@@ -1281,6 +1281,7 @@ class Safety:
                 nf = pump_fills[j] if pumps[j] and valves[valve_in[i]] else 0
                 if nf and st_us[i] < 0 and ok:
                     st_us[i] = 0                # (see _still)
+                    st_pa[i] = v
                 if dt > _LONG_US or dt < 0:
                     h = stall                      # a pump on that long: the bound runs out
                 elif h < stall:
@@ -1460,15 +1461,35 @@ class Safety:
         armed. Returns 1 when the channel's tick is done (relieved)."""
         t = self.still_us[i]
         if t < _STILL_FIRED:
+            ctrl = self.ctrl
+            j = ctrl.pump_in[i]
+            q = self.sp_q[j]
+            if q < _SPIN_ONE and ctrl.pumps[j]:
+                dt = dt * q // _SPIN_ONE        # (spinning up: the share it reached)
+            u = t
+            a = ctrl.age_ticks[i]
+            if a and u >= self.lead_us:
+                # (a reading `a` ticks old shows the chamber that long ago: the
+                # ticks' own time, slow ones among them)
+                dts = self.dts
+                k = self.dts_k
+                if a > 8:
+                    a = 8
+                while a:
+                    k = (k - 1) & _DTS_LAST
+                    u -= dts[k]
+                    a -= 1
+            if u < self.lead_us or self.fault[i] == FAULT_OVER_LIMIT:
+                # (lead_s: the valves' delay and a reading's worst age in ticks; over
+                # the limit its vent is held open and its pump blocked already)
+                self.still_us[i] = t + dt if t < _STILL_FIRED - _LONG_US else t
+                return 0
             h = self.still_pa[i]
             if h < 0:
                 h = 0
             k = self._rise_pa_ms(i, h)
-            x = self.ctrl.limit_pa[i] - h - self.step_pa - self.step_pa
-            if (k > 0 and x > 0 and t < x // k * 1000 or t < self.lead_us
-                    or self.fault[i] == FAULT_OVER_LIMIT):
-                # (lead_s: a reading's worst age; over the limit its vent is held
-                # open and its pump blocked already)
+            x = ctrl.limit_pa[i] - h - self.step_pa - self.step_pa
+            if k > 0 and x > 0 and u < x // k * 1000:
                 self.still_us[i] = t + dt if t < _STILL_FIRED - _LONG_US else t
                 return 0
             self.still_us[i] = _STILL_FIRED
@@ -2152,6 +2173,7 @@ class Safety:
         top = self.plausible_hi_pa
         glance = self.shut_glance
         probing = self.probing
+        still = self.still_us
         fills[:] = ctrl.no_pumps
         rising[:] = ctrl.no_pumps
         vents[:] = ctrl.no_pumps
@@ -2176,6 +2198,10 @@ class Safety:
                     win_e[i] = _NO_LOW          # (see win_e)
                     shut_us[i] = 0
                     k = 1
+                    if (v > self.relief_pa and v <= top and self.still_us[i] < 0
+                            and not self.relief[i]):
+                        self.still_us[i] = 0    # (as below: see _still)
+                        self.still_pa[i] = v
                 elif v == rest[i] and shut_us[i] >= lead and plo <= v <= top:
                     vg[i] = 0
                     vw_on[i] = 0
@@ -2195,15 +2221,17 @@ class Safety:
                 vents[p_out[i]] += 1
                 vg[i] = 1
                 win_e[i] = _NO_LOW              # (see win_e)
-                if (v > self.relief_pa and v <= top and self.still_us[i] < 0
+                if (still[i] < 0 and v > self.relief_pa and v <= top
                         and not self.relief[i]):
                     # its vacuum path open above atmosphere: its pressure falls, a
                     # reading that stands still is not the chamber's (see _still; a
                     # relief's own proof judges its reading)
                     self.still_us[i] = 0
+                    self.still_pa[i] = v
                 if self.probing[i] and plo <= v <= top:
                     if self.still_us[i] < 0:
                         self.still_us[i] = 0    # (a probe's reading must fall: _still)
+                        self.still_pa[i] = v
                     # a probe's reading rises from its lowest with the vacuum path
                     # open and the fill shut: a pump the board does not run fills it
                     # (a link loss's vents beside it on the vacuum pump: 38.4 kPa true)
@@ -2214,10 +2242,10 @@ class Safety:
             else:
                 vg[i] = 0
                 vw_on[i] = 0
-                if not g and f != FAULT_SENSOR and not ctrl.no_fill[i]:
+                if still[i] >= 0 and not g and f != FAULT_SENSOR and not ctrl.no_fill[i]:
                     # closed, trusted and under its shut: it may stand (_still); one the
                     # bound puts at its limit may be filling unseen (_suspect_pump)
-                    self.still_us[i] = -1
+                    still[i] = -1
             if g:
                 fills[p_in[i]] += 1
             elif v - closed[i] > follow2:
@@ -2704,6 +2732,8 @@ class Safety:
                 self.watch[k] = 1
                 if self.still_us[k] < 0:
                     self.still_us[k] = 0        # it may be filling: see _still
+                    if self.plausible_lo_pa <= v <= self.plausible_hi_pa:
+                        self.still_pa[k] = v
 
     def probe(self, i, real_pa, now_us):
         """A VENT of a channel whose sensor is faulted: its vacuum path, until the
