@@ -1448,17 +1448,11 @@ class Safety:
             self.trip = 1
 
     def _still(self, i, dt, now_us):
-        """Channel i's reading has stood still (within _RELIEF_STILL_PA) since its fill
-        path was open behind its running pump (still_us armed); dt the last tick. Once it
-        stands longer than the pump's worst fill (fill_kpa_s) takes its chamber from
-        that reading to two follow steps under the limit, the reading is not the
-        chamber's (a frozen sensor, a constant ADC input): SENSOR, and the chamber is
-        relieved as one whose reads are lost, its vacuum path held open blind while the
-        reading stands (relief_lost 0, _relieve). A frozen sensor with its fill valve
-        stuck open behind a pump that runs with its pin low: 69.0 kPa true, no fault on
-        the channel, whatever a person cleared (tools/redteam/attacks12.py ghost_frozen).
-        A closed chamber's reading may stand still (a quiet sensor at a hold): not
-        armed. Returns 1 when the channel's tick is done (relieved)."""
+        """Channel i's reading stands (within _RELIEF_STILL_PA) through an open path
+        (still_us armed; dt the last tick): past its age, its pump's spin-up and lead_s,
+        once as long as the pump's worst fill takes the chamber from it to two follow
+        steps under the limit, it is not the chamber's (a frozen sensor; attacks12.py
+        ghost_frozen: 69.0 kPa true): SENSOR, relieved as lost reads. 1: relieved."""
         t = self.still_us[i]
         if t < _STILL_FIRED:
             ctrl = self.ctrl
