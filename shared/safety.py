@@ -1149,6 +1149,11 @@ class Safety:
                     k = v - st_pa[i]
                     if k > _RELIEF_STILL_PA or k < -_RELIEF_STILL_PA:
                         st_us[i] = -1           # it moved (re-armed where its path is)
+                    elif (not ctrl.open_in[i] and not ctrl.open_out[i]
+                            and fault[i] != FAULT_SENSOR and not no_fill[i]):
+                        # closed, trusted and under its shut: it may stand; one the
+                        # bound puts at its limit may be filling unseen (_suspect_pump)
+                        st_us[i] = -1
                     elif self._still(i, dt_lag, now_us):
                         continue
                 pv = prev[i]
@@ -2236,10 +2241,6 @@ class Safety:
             else:
                 vg[i] = 0
                 vw_on[i] = 0
-                if still[i] >= 0 and not g and f != FAULT_SENSOR and not ctrl.no_fill[i]:
-                    # closed, trusted and under its shut: it may stand (_still); one the
-                    # bound puts at its limit may be filling unseen (_suspect_pump)
-                    still[i] = -1
             if g:
                 fills[p_in[i]] += 1
             elif v - closed[i] > follow2:
