@@ -114,7 +114,6 @@ _RELIEF_PROOF_US = const(300000)
 # chamber's reading moves with its noise, 0.1-0.6 kPa one sigma on the twin, and with
 # its air); one that moves more, short of two follow steps, keeps its path open
 _RELIEF_STILL_PA = const(100)
-_STILL_FIRED = const(1 << 29)     # (still_us: relieved blind)
 _RELIEF_PROVEN = const(1 << 28)    # (relief_us: the reading fell with the path)
 _RELIEF_DISPROVED = const(1 << 29)  # (relief_us: it did not; paused)
 # a closed chamber above atmosphere: the mean reading of one window of _HOLD_W ticks
@@ -590,14 +589,6 @@ class Safety:
         self.relief_from = int_array(n)     # (its last reading then, and when)
         self.relief_t0 = int_array(n)
         self.blind_max_us = 2 * ctrl.follow_us
-        # a reading standing still (within _RELIEF_STILL_PA of still_pa) since its fill
-        # path was open behind its running pump: how long (-1: not armed; _STILL_FIRED:
-        # it stood longer than the pump's worst fill to the limit takes, and the
-        # chamber is relieved as one whose reads are lost, see _still)
-        self.still_pa = int_array(n)
-        self.still_us = int_array(n)
-        for i in range(n):
-            self.still_us[i] = -1
         self.shut_by_relief = byte_array(n)  # a vent a relief closed (to go on after)
         # a chamber shut (its paths closed, its fill pump off) for
         # lead_s (the valves' delay and the reading's worst age: no air of the board's
@@ -875,8 +866,6 @@ class Safety:
         # relief pauses (the channel closed, its fill pump still blocked) until the
         # reading moves a follow step from where it stood.
         ctrl = self.ctrl
-        if self.still_us[i] == _STILL_FIRED:
-            v = INVALID_PA                      # a reading that stands still: none (_still)
         if self.plausible_lo_pa <= v <= ctrl.vent_band_pa:
             self.evidence[i] = 1
             self.relief_us[i] = 0
@@ -1121,8 +1110,6 @@ class Safety:
         vl_pa = self.vl_pa
         rel = self.relief if self.any_relief else None
         bl_us = self.blind_us
-        st_pa = self.still_pa
-        st_us = self.still_us
         glance = self.shut_glance
         shut_any = 0
         lost_hi = 0
@@ -1145,17 +1132,6 @@ class Safety:
             if ok:
                 if bl_us[i]:
                     bl_us[i] = 0                # (see _relieve_lost)
-                if st_us[i] >= 0:
-                    k = v - st_pa[i]
-                    if k > _RELIEF_STILL_PA or k < -_RELIEF_STILL_PA:
-                        st_us[i] = -1           # it moved (re-armed where its path is)
-                    elif (not ctrl.open_in[i] and not ctrl.open_out[i]
-                            and fault[i] != FAULT_SENSOR and not no_fill[i]):
-                        # closed, trusted and under its shut: it may stand; one the
-                        # bound puts at its limit may be filling unseen (_suspect_pump)
-                        st_us[i] = -1
-                    elif self._still(i, dt_lag, now_us):
-                        continue
                 pv = prev[i]
                 if v != pv or not prev_on[i]:
                     if prev_on[i]:
@@ -1284,9 +1260,6 @@ class Safety:
                 j = pump_in[i]
                 # (the last tick's pins: its pump ran behind its open valve)
                 nf = pump_fills[j] if pumps[j] and valves[valve_in[i]] else 0
-                if nf and st_us[i] < 0 and ok:
-                    st_us[i] = 0                # (see _still)
-                    st_pa[i] = v
                 if dt > _LONG_US or dt < 0:
                     h = stall                      # a pump on that long: the bound runs out
                 elif h < stall:
@@ -1451,58 +1424,6 @@ class Safety:
         if shut_any:
             self.any_blocked = 1
             self.trip = 1
-
-    def _still(self, i, dt, now_us):
-        """Channel i's reading stands (within _RELIEF_STILL_PA) through an open path
-        (still_us armed; dt the last tick): past its age, its pump's spin-up and lead_s,
-        once as long as the pump's worst fill takes the chamber from it to two follow
-        steps under the limit, it is not the chamber's (a frozen sensor; attacks12.py
-        ghost_frozen: 69.0 kPa true): SENSOR, relieved as lost reads. 1: relieved."""
-        t = self.still_us[i]
-        if t < _STILL_FIRED:
-            ctrl = self.ctrl
-            j = ctrl.pump_in[i]
-            q = self.sp_q[j]
-            if q < _SPIN_ONE and ctrl.pumps[j]:
-                dt = dt * q // _SPIN_ONE        # (spinning up: the share it reached)
-            u = t
-            a = ctrl.age_ticks[i]
-            if a and u >= self.lead_us:
-                # (a reading `a` ticks old shows the chamber that long ago: the
-                # ticks' own time, slow ones among them)
-                dts = self.dts
-                k = self.dts_k
-                if a > 8:
-                    a = 8
-                while a:
-                    k = (k - 1) & _DTS_LAST
-                    u -= dts[k]
-                    a -= 1
-            if u < self.lead_us or self.fault[i] == FAULT_OVER_LIMIT:
-                # (lead_s: the valves' delay and a reading's worst age in ticks; over
-                # the limit its vent is held open and its pump blocked already)
-                self.still_us[i] = t + dt if t < _STILL_FIRED - _LONG_US else t
-                return 0
-            h = self.still_pa[i]
-            if h < 0:
-                h = 0
-            k = self._rise_pa_ms(i, h)
-            x = ctrl.limit_pa[i] - h - self.step_pa - self.step_pa
-            if k > 0 and x > 0 and u < x // k * 1000:
-                self.still_us[i] = t + dt if t < _STILL_FIRED - _LONG_US else t
-                return 0
-            self.still_us[i] = _STILL_FIRED
-        if self.relief[i]:
-            return 0                            # (_relieve takes it as lost)
-        self.begin_relief(i)
-        self.relief_lost[i] = 0
-        self.glitch[i] = 1
-        v = self.still_pa[i]
-        self.relief_top[i] = v
-        self.relief_low[i] = v
-        self.relief_from[i] = v
-        self.relief_t0[i] = now_us
-        return 1
 
     def _relieve_lost(self, real_pa, now_us):
         # A chamber last read above atmosphere lost its read this tick: nothing watches
@@ -2172,7 +2093,6 @@ class Safety:
         top = self.plausible_hi_pa
         glance = self.shut_glance
         probing = self.probing
-        still = self.still_us
         fills[:] = ctrl.no_pumps
         rising[:] = ctrl.no_pumps
         vents[:] = ctrl.no_pumps
@@ -2197,10 +2117,6 @@ class Safety:
                     win_e[i] = _NO_LOW          # (see win_e)
                     shut_us[i] = 0
                     k = 1
-                    if (v > self.relief_pa and v <= top and self.still_us[i] < 0
-                            and not self.relief[i]):
-                        self.still_us[i] = 0    # (as below: see _still)
-                        self.still_pa[i] = v
                 elif v == rest[i] and shut_us[i] >= lead and plo <= v <= top:
                     vg[i] = 0
                     vw_on[i] = 0
@@ -2220,17 +2136,7 @@ class Safety:
                 vents[p_out[i]] += 1
                 vg[i] = 1
                 win_e[i] = _NO_LOW              # (see win_e)
-                if (still[i] < 0 and v > self.relief_pa and v <= top
-                        and not self.relief[i]):
-                    # its vacuum path open above atmosphere: its pressure falls, a
-                    # reading that stands still is not the chamber's (see _still; a
-                    # relief's own proof judges its reading)
-                    self.still_us[i] = 0
-                    self.still_pa[i] = v
                 if self.probing[i] and plo <= v <= top:
-                    if self.still_us[i] < 0:
-                        self.still_us[i] = 0    # (a probe's reading must fall: _still)
-                        self.still_pa[i] = v
                     # a probe's reading rises from its lowest with the vacuum path
                     # open and the fill shut: a pump the board does not run fills it
                     # (a link loss's vents beside it on the vacuum pump: 38.4 kPa true)
@@ -2725,10 +2631,6 @@ class Safety:
                 self.closed_pa[k] = self.hi_pa[k]
                 ctrl.no_fill[k] = 1
                 self.watch[k] = 1
-                if self.still_us[k] < 0:
-                    self.still_us[k] = 0        # it may be filling: see _still
-                    if self.plausible_lo_pa <= v <= self.plausible_hi_pa:
-                        self.still_pa[k] = v
 
     def probe(self, i, real_pa, now_us):
         """A VENT of a channel whose sensor is faulted: its vacuum path, until the

@@ -194,12 +194,9 @@ def test_no_command_within_timeout_vents_then_closes(still_cal):
     core.heartbeat()
     run(core, clock, 400000)
     assert core.state != S_VENT and core.ctrl.mode[2] == PRESSURIZE
-    for _ in range(20):                  # the timeout vents it: its chamber falls
-        if core.ctrl.open_out[2]:        # as one does (100 kPa/s; a reading that
-            hal.readings_pa[2] -= 1000   # stands still there is not a chamber's)
-        run(core, clock, 10000)
+    run(core, clock, 200000)
     assert core.timed_out and core.state == S_VENT and core.ctrl.open_out[2]
-    ramp(core, clock, hal, 2, 0)
+    hal.readings_pa[2] = 0
     run(core, clock, 200000)
     assert core.state == S_IDLE and not any(hal.valves) and not any(hal.pumps)
     core.heartbeat()                     # a heartbeat does not resume

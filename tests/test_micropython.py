@@ -91,20 +91,9 @@ print(core.tick_count, hal.writes, core.gaits.cycles, core.state, list(hal.readi
 
 
 def test_ticks_allocate_nothing_under_heap_lock():
-    # (from tick 1500 ch3's reading stands still through its fill: sorx.safety's _still
-    # relieves it as a lost one, under the lock too)
-    code = TICK_LOOP.replace("        plant(hal)\n", "        plant(hal)\n"
-                             "        if k == 1500:\n"
-                             "            FZ[0] = hal.readings_pa[2]\n"
-                             "        elif k > 1500:\n"
-                             "            hal.readings_pa[2] = FZ[0]\n", 1)
-    code = code.replace("hal = FakeHAL()\n", "FZ = [0]\nhal = FakeHAL()\n", 1)
-    code = code.replace("print(core.tick_count,", "print(core.safety.still_us[2], "
-                        "core.safety.relief[2], core.tick_count,", 1)
-    out, fuel = mpy.run(code.replace("N_TICKS", "2000").replace("STEP_US", "10000"),
+    out, fuel = mpy.run(TICK_LOOP.replace("N_TICKS", "2000").replace("STEP_US", "10000"),
                         fuel=3_000_000_000)    # (2000 ticks of the core: about 2.1e9)
-    still, relief, ticks, writes, cycles, state = (int(x) for x in out.split()[:6])
-    assert still == 1 << 29 and relief == 1     # (_STILL_FIRED: relieved blind)
+    ticks, writes, cycles, state = (int(x) for x in out.split()[:4])
     assert ticks == 2010 and writes == 2011
     assert cycles == 2          # 15 s of walking at 6.6 s per cycle
     assert state == 1           # manual after the set_channel commands

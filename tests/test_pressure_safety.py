@@ -173,9 +173,7 @@ def cleared_four_times():
 def test_clearing_a_frozen_sensor_is_refused_and_the_chamber_stays_below(cleared_four_times):
     b, peaks = cleared_four_times
     assert all(p <= LIMIT_KPA + MARGIN_KPA for p in peaks), peaks
-    # (refused: no evidence, or a relief runs: a reading that stood still through a
-    # fill is relieved as one whose reads are lost, sorx.safety's _still)
-    assert all(b.reply(s) in ("sensor_unproven", "fault_persists") for s in b.clears)
+    assert [b.reply(s) for s in b.clears] == ["sensor_unproven"] * 4
 
 
 def test_a_clear_spammed_every_tick_changes_nothing():
