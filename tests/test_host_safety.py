@@ -240,12 +240,15 @@ def test_a_sender_that_continues_the_pose_drifting_is_refused_and_vents(twin, re
 def _vented(twin_):
     """What the robot feels once the command has ended: over the next 0.4 s, less than
     the board's own 0.5 s link timeout (so it is the host's vent, not the board's),
-    every chamber's true pressure heads to atmosphere and their sum falls by a third."""
+    every chamber's true pressure heads to atmosphere and their sum falls by a third.
+    A chamber the vent meets mid-fill goes on filling for the valves' delay (20 ms at
+    up to 98 kPa/s: 2 kPa; a walk vented at any of 100 phases: at most 1.3 kPa up,
+    the sum at most 0.48 of its start)."""
     before = list(twin_.plant.pressure_kpa)
     for _ in range(40):
         twin_.step()
     after = twin_.plant.pressure_kpa
-    return all(abs(a) <= abs(b) + 0.5 for a, b in zip(after, before)) and \
+    return all(abs(a) <= abs(b) + 2.0 for a, b in zip(after, before)) and \
         sum(map(abs, after)) < max(4.0, 0.67 * sum(map(abs, before)))
 
 
