@@ -42,10 +42,11 @@ def test_the_measure_bit_and_flag_are_on_the_wire():
     assert b.telemetry()[-1]["measuring"] is True
 
 
-def _measure_session(b):
-    """HELLO take + measure on a Bench's board: its session from then on."""
+def _hello(b, measure):
+    """HELLO take (with or without measure) on a Bench's board: its session from
+    then on."""
     tw = b.tw
-    tw.link.to_board += M.encode(P.HELLO, 0, take=True, measure=True)
+    tw.link.to_board += M.encode(P.HELLO, 0, take=True, measure=measure)
     tw.step()
     dec = P.Decoder()
     for x in tw.link.to_host:
@@ -53,6 +54,11 @@ def _measure_session(b):
             b.session = M.parse(dec.msg_type, dec.seq,
                                 bytes(dec.payload[:dec.n_payload]))["session"]
     tw.link.to_host.clear()
+
+
+def _measure_session(b):
+    """HELLO take + measure: the board measuring for its session from then on."""
+    _hello(b, True)
     assert b.core.safety.measuring
 
 
@@ -307,19 +313,6 @@ def test_measure_mode_ticks_allocate_nothing_under_heap_lock():
     n, measuring, hi = (int(x) for x in out.split()[:3])
     assert n == 310 and measuring == 1 and hi > 10000, out
     assert "time_bound 1" in out, out
-
-
-def _hello(b, measure):
-    from sorx import messages as M
-    tw = b.tw
-    tw.link.to_board += M.encode(P.HELLO, 0, take=True, measure=measure)
-    tw.step()
-    dec = P.Decoder()
-    for x in tw.link.to_host:
-        if dec.feed(x) == P.FRAME and dec.msg_type == P.VERSION_INFO:
-            b.session = M.parse(dec.msg_type, dec.seq,
-                                bytes(dec.payload[:dec.n_payload]))["session"]
-    tw.link.to_host.clear()
 
 
 @pytest.mark.parametrize("then", ["depress", "walk"])
