@@ -1,7 +1,8 @@
 """The board file: which pin drives which valve and pump, and how sensor counts become
 pascals. Checked on load, so a wrong file stops the board before any pin moves."""
-import json
 from array import array
+
+from sorx._compat import load_json
 
 
 class BoardError(ValueError):
@@ -200,7 +201,7 @@ def check(cfg, where="board file"):
 def load(path="board.json"):
     with open(path) as f:
         try:
-            cfg = json.load(f)
+            cfg = load_json(f)
         except ValueError as e:
             raise BoardError("board file %s is not valid JSON: %s" % (path, e))
         except RuntimeError:          # RecursionError (CPython), MicroPython's own

@@ -37,3 +37,24 @@ else:
     def int_array(n, value=0):
         """A preallocated integer buffer of length n."""
         return [value] * n
+
+
+def _unique_pairs(pairs):
+    d = {}
+    for k, v in pairs:
+        if k in d:
+            raise ValueError("key %r appears twice in one object" % k)
+        d[k] = v
+    return d
+
+
+def load_json(f):
+    """json.load that refuses a key given twice in one object (plain json keeps the
+    last, silently) where the runtime can tell; MicroPython's json takes no hook and
+    keeps the last (the desktop checks a file before deploy stages it)."""
+    import json
+    try:
+        return json.load(f, object_pairs_hook=_unique_pairs)
+    except TypeError:                 # MicroPython: no object_pairs_hook
+        f.seek(0)
+        return json.load(f)

@@ -14,6 +14,7 @@ effective (docs/firmware-safety.md).
 """
 import json
 
+from ._compat import load_json
 from .polynomial import PressureModel, check_leg_models
 from .robot import BENDING, CHANNELS, N_CHANNELS, PART_NAMES
 
@@ -575,7 +576,7 @@ def load(path=None, overrides=None):
     if path is not None:
         try:
             with open(path) as f:
-                over = json.load(f)
+                over = load_json(f)
         except ValueError as e:           # OverflowError is one (a number JSON cannot hold)
             raise CalibrationError("%s is not valid JSON: %s" % (path, e))
         except RuntimeError:              # RecursionError (CPython), MicroPython's own

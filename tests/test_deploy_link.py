@@ -241,6 +241,10 @@ def test_board_files_are_checked(tmp_path, fake_machine):
     f.write_text(json.dumps(bad))
     with pytest.raises(board_config.BoardError, match=r"pin 0 is used twice"):
         board_config.load(str(f))
+    text = (REPO / "device" / "boards" / "pico_ads1115.json").read_text()
+    f.write_text(text.replace("{", '{"pumps": [], ', 1))    # "pumps" twice: refused
+    with pytest.raises(board_config.BoardError, match="key 'pumps' appears twice"):
+        board_config.load(str(f))
     for name in ("pico_ads1115", "esp32s3", "feather_rp2040_cp"):
         board_config.load(str(REPO / "device" / "boards" / (name + ".json")))
 

@@ -18,6 +18,16 @@ def test_every_core_module_imports():
     assert len(CORE_MODULES) >= 9
 
 
+def test_json_loads_on_micropython_which_keeps_a_twice_given_keys_last():
+    # MicroPython's json takes no object_pairs_hook: load_json falls back to plain json
+    out, _ = mpy.run("""
+import io
+from sorx._compat import load_json
+print(load_json(io.StringIO('{"a": {"b": 1, "b": 2}}'))["a"]["b"])
+""")
+    assert out.strip() == "2"
+
+
 def test_models_agree_with_cpython(cal):
     out, _ = mpy.run("""
 from sorx import calibration, pose

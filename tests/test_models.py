@@ -157,3 +157,10 @@ def test_calibration_file_overrides_and_validation(tmp_path):
     f.write_text("{not json")
     with pytest.raises(calibration.CalibrationError, match="not valid JSON"):
         calibration.load(str(f))
+    # a key given twice (plain json keeps the last, silently): refused, at any depth
+    for text, key in (('{"limit_kpa": 30, "limit_kpa": 36}', "limit_kpa"),
+                      ('{"sensor_check": {"lead_s": 0.08, "lead_s": 0.4}}', "lead_s")):
+        f.write_text(text)
+        with pytest.raises(calibration.CalibrationError,
+                           match="not valid JSON: key '%s' appears twice" % key):
+            calibration.load(str(f))
