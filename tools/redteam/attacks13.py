@@ -1,0 +1,530 @@
+"""Red team 13 (issue 21): fault combinations round 12 did not draw, on the twin running
+the board's own Firmware (sim2d/faults.py's Bench, 100 Hz lockstep), judged by the twin's
+TRUE chamber pressure (limit 36 kPa, a break over 38; the lowest true pressure printed
+too) and, on a healthy robot, by any fault latched; and the host's pose guard during
+`sorx track` (slow drifts under the stride check's floor). Findings: redteam13.md.
+
+  python tools/redteam/attacks13.py NAME ARGS...     one case or sweep
+
+Firmware: search13 / case13 (drawn: a robot over the twin's PRIORS, a base activity, a
+first fault anchored at a tripod's switch, inside measure mode, during a relief or at a
+drawn moment, a person's clearing, a second fault; time faults), healthy13 (healthy
+robots over the priors, hostile but valid host), and the named cases below.
+Host: track13 (track_fault of round 12 with the fault begun after the first turn).
+"""
+import sys, os, math, random, time, io, contextlib
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "tests"))
+sys.path.insert(0, HERE)
+import tree_import
+tree_import.install()
+import attacks12 as A12
+
+CLAIM = 38.0
+
+
+def _F():
+    from sorx.sim2d import faults as F
+    return F
+
+
+# ---- a robot drawn over the twin's priors ---------------------------------------------
+def draw_params(r, edge=0.5):
+    """Twin parameter overrides: each PRIORS entry at an edge (probability `edge`) or
+    uniform within its range."""
+    from sorx.sim2d import params as P
+    out = {}
+    for k, (lo, hi) in P.PRIORS.items():
+        if r.random() < edge:
+            v = lo if r.random() < 0.5 else hi
+        else:
+            v = r.uniform(lo, hi)
+        if k == "adc_bits":
+            v = int(round(v))
+        out[k] = v
+    return out
+
+
+# ---- faults ---------------------------------------------------------------------------
+HW13 = ("stuck_in", "stuck_out", "shut_out", "shut_in", "ghost_free", "ghost_stuck",
+        "dead_pump", "slow_pump", "offset", "gain", "drift", "noise", "lag", "late",
+        "nak", "lost", "swap", "freeze")
+
+
+def apply13(b, k, ch, x, log, t):
+    """One hardware fault on channel ch (1-based), x in [0, 1) its size."""
+    from sorx.safety import INVALID_PA
+    F = _F()
+    pl = b.plant
+    i = ch - 1
+    if k == "stuck_in":
+        pl.stick_valve(pl.valve_in[i], 1)
+    elif k == "stuck_out":
+        pl.stick_valve(pl.valve_out[i], 1)
+    elif k == "shut_out":
+        pl.stick_valve(pl.valve_out[i], 0)
+    elif k == "shut_in":
+        pl.stick_valve(pl.valve_in[i], 0)
+    elif k == "ghost_free":
+        F.ghost_pump(b, ch, stuck=False)
+    elif k == "ghost_stuck":
+        F.ghost_pump(b, ch, stuck=True)
+    elif k == "dead_pump":
+        j = pl.pump_in[i] if x < 0.6 else pl.pump_out[i]
+
+        def f(valves, pumps, j=j):
+            pumps[j] = 0
+            return valves, pumps
+        F.wrap_cmd(b, f)
+    elif k == "slow_pump":
+        # the pump's pin must be high this many ticks in a row before it runs
+        j = pl.pump_in[i] if x < 0.6 else pl.pump_out[i]
+        need = 5 + int(x * 60)
+        on = [0]
+
+        def f(valves, pumps, j=j, need=need):
+            on[0] = on[0] + 1 if pumps[j] else 0
+            if on[0] < need:
+                pumps[j] = 0
+            return valves, pumps
+        F.wrap_cmd(b, f)
+    elif k == "offset":
+        b.distort("offset", ch, -4.0 + 8.0 * x)
+    elif k == "gain":
+        b.distort("gain", ch, 0.8 + 0.4 * x)
+    elif k == "drift":
+        F.drifting_offset(b, ch, (x - 0.5) * 40.0, (x - 0.5) * 16.0)()
+    elif k == "noise":
+        rr = random.Random(int(x * 1e6))
+        s = 0.5 + 3.0 * x
+
+        def f(out):
+            if out[i] != INVALID_PA:
+                out[i] += int(rr.gauss(0, s * 1000))
+        F.wrap_read(b, f)
+    elif k == "lag":
+        F.lagging_reading(b, ch, 0.05 + 0.5 * x)
+    elif k == "late":
+        F.late_readings(b, (ch,), 2 + int(x * 40))
+    elif k == "nak":
+        read = b.hal.read_pressures_pa
+        n = [0]
+        burst = 1 + int(x * 15)
+        every = 2 + int(x * 30)
+
+        def f(out):
+            n[0] += 1
+            if n[0] % (burst + every) < burst:
+                raise OSError(5, "EIO")
+            read(out)
+        b.hal.read_pressures_pa = f
+    elif k == "lost":                       # one channel's reads lost, in bursts
+        n = [0]
+        burst = 1 + int(x * 20)
+        every = 2 + int(x * 25)
+
+        def f(out):
+            n[0] += 1
+            if n[0] % (burst + every) < burst:
+                out[i] = INVALID_PA
+        F.wrap_read(b, f)
+    elif k == "swap":
+        mate = {1: 3, 3: 1, 2: 4, 4: 2, 5: 6, 6: 5, 7: 8, 8: 7}[ch]
+        b.distort("swap", ch, 0, mate)
+    elif k == "freeze":
+        b.hal.freeze(i)
+    log.append("%.2f hw %s ch%d %.2f" % (t, k, ch, x))
+
+
+TIME13 = ("none", "none", "slow", "jitter", "hang", "jump", "wrap")
+
+
+def _extra_time(b, us):
+    tw = b.tw
+    if us <= 0:
+        return
+    tw.clock.advance_us(us)
+    tw.plant.step(us / 1e6)
+    pk = tw.plant.pressure_kpa
+    for q in range(8):
+        if pk[q] > b.peak_kpa[q]:
+            b.peak_kpa[q] = pk[q]
+
+
+ANCHORS = ("switch", "measure", "relief", "random", "clear_second")
+BASES = ("walk", "left", "right", "stand", "hold", "stairs", "measure_fill")
+
+
+def draw13(seed, healthy=False, anchor=None, base=None, timef=None, prior=True):
+    r = random.Random(seed)
+    s = {"seed": seed, "params": draw_params(r) if prior else None,
+         "base": base or r.choice(BASES), "anchor": anchor or r.choice(ANCHORS),
+         "hw": [], "time": None, "acts": []}
+    if not healthy:
+        n = r.randint(1, 2)
+        for _ in range(n):
+            k = r.choice(HW13)
+            # two-leg channels ch1-4 and the four channels of pump 2 drawn most
+            ch = r.choice((1, 2, 3, 4, 5, 6, 7, 8, 1, 3, 5, 7))
+            s["hw"].append((k, ch, r.random()))
+    tf = timef or r.choice(TIME13)
+    if tf != "none":
+        s["time"] = (tf, r.uniform(2.0, 12.0), r.random())
+    t = 0.3
+    acts = ("channel", "channel_lim", "depress", "walk", "left", "right", "stand", "vent",
+            "clear", "clear0", "retake", "silence", "idle", "wait", "wait")
+    while t < 15.0:
+        s["acts"].append((round(t, 2), r.choice(acts), r.randint(1, 8), r.random()))
+        t += r.choice((0.5, 1.0, 2.0, 3.0))
+    s["k1"] = r.random()
+    return s
+
+
+def run13(s, verbose=0, end_s=18.0):
+    """Run a drawn script; returns peak, lowest, faults, state."""
+    F = _F()
+    from sorx import gaits, protocol as P
+    from sorx.pressure_control import DEPRESSURIZE
+    b = F.Bench(s["seed"] % 7, params=s["params"])
+    tw = b.tw
+    log = []
+    lowest = [0.0] * 8
+    base = s["base"]
+    k1 = s["k1"]
+    hw = list(s["hw"])
+    half = tw.cal.phase_s / 2.0
+
+    def start_base():
+        if base in ("walk", "left", "right", "stand"):
+            g = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT,
+                 "stand": gaits.STAND}[base]
+            b.send(P.SET_GAIT, gait=g, height_mm=0)
+        elif base == "hold":
+            for ch in (1, 3, 5, 7):
+                b.channel(ch, 33.0 - 0.5)
+        elif base == "measure_fill":
+            A12._take(b, measure=True)
+            b.channel(5 if k1 < 0.5 else 1, 30.0)
+        log.append("0.00 base %s" % base)
+    start_base()
+    # when the first fault comes
+    anchor = s["anchor"]
+    if anchor == "switch":
+        t1 = half * (1 + int(k1 * 3)) + (k1 * 10 % 1) * 0.15 - 0.05
+    elif anchor == "measure":
+        t1 = None                     # at a measure session's fill (below)
+    elif anchor == "relief":
+        t1 = None                     # when a relief runs
+    else:
+        t1 = 1.0 + 8.0 * k1
+    acts = [] if anchor in ("measure", "relief") else list(s["acts"])
+    if anchor == "measure" and base != "measure_fill":
+        acts = [(2.0, "measure_on", 5, k1), (2.05, "channel", 5 if k1 < 0.5 else 1, 0.9),
+                (5.0, "depress", 5 if k1 < 0.5 else 1, 0.0), (8.0, "retake", 1, 0),
+                (8.5, "walk", 1, 0)]
+        t1 = 2.05 + k1 * 2.5
+    elif anchor == "measure":
+        t1 = 0.1 + k1 * 2.0
+        acts = [(4.0, "depress", 5 if k1 < 0.5 else 1, 0.0), (7.0, "retake", 1, 0),
+                (7.5, "walk", 1, 0)]
+    relief_cause = None
+    if anchor == "relief":
+        # cause a relief on a chamber: its fill valve stuck open, its pump running
+        # for a pump-mate (pump 2: ch5-8; pump 0: ch1, ch3)
+        rc = 5 if k1 < 0.6 else 1
+        relief_cause = rc
+        acts = [(0.5, "stuck", rc, 0), (0.6, "channel", {5: 6, 1: 3}[rc], 0.8)]
+        if base in ("walk", "left", "right"):
+            acts = [(0.5, "stuck", rc, 0)]
+    acts.sort()
+    ai = 0
+    tf = s["time"]
+    st = {"silent": -1}
+    n_ticks = int(end_s * 100)
+    second_at = None
+    for tick in range(n_ticks):
+        t = tick / 100.0
+        while ai < len(acts) and acts[ai][0] <= t:
+            _, a, ch, x = acts[ai]
+            ai += 1
+            lim = b.limit_kpa[ch - 1]
+            if a == "channel":
+                b.channel(ch, round(-20 + 53 * x, 1))
+            elif a == "channel_lim":
+                b.channel(ch, 33.0 - x * 0.5)
+            elif a == "depress":
+                b.channel(ch, -20 + 20 * x, DEPRESSURIZE)
+            elif a in ("walk", "left", "right", "stand"):
+                g = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT,
+                     "stand": gaits.STAND}[a]
+                h = 0 if x < 0.5 else int(1200 + 230 * x)
+                b.send(P.SET_GAIT, gait=g, height_mm=h)
+            elif a == "vent":
+                b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+            elif a == "idle":
+                b.send(P.SET_GAIT, gait=gaits.IDLE, height_mm=0)
+            elif a == "clear":
+                b.clear(ch)
+            elif a == "clear0":
+                b.clear(0)
+            elif a == "retake":
+                b.session = b._open_session()
+            elif a == "measure_on":
+                A12._take(b, measure=True)
+            elif a == "silence":
+                st["silent"] = tick + int(20 + x * 100)
+            elif a == "stuck":
+                b.plant.stick_valve(b.plant.valve_in[ch - 1], 1)
+            log.append("%.2f %s ch%d %.2f" % (t, a, ch, x))
+        b.every = 0 if tick < st["silent"] else 10
+        # the first fault
+        if hw and t1 is None and anchor == "relief" and b.core.safety.any_relief:
+            t1 = t + 0.05 + k1 * 0.5
+            log.append("%.2f relief seen" % t)
+        if hw and t1 is not None and t >= t1:
+            k, ch, x = hw.pop(0)
+            apply13(b, k, ch, x, log, t)
+            if anchor == "clear_second" and hw:
+                # a person: CLEAR_FAULT of the channel and of everything, a VENT, a take,
+                # the base activity again; the second fault 1-4 s later
+                for ci, what in enumerate(("clear", "clear0", "vent", "retake", "base")):
+                    acts.append((round(t + 0.8 + 0.4 * ci, 2), what if what != "base" else
+                                 base if base in ("walk", "left", "right", "stand") else "walk",
+                                 ch, 0.0))
+                acts.sort()
+                acts = acts[:ai] + sorted(acts[ai:])
+                t1 = t + 3.0 + 3.0 * x
+            elif hw:
+                t1 = t + 0.1 + 2.0 * x
+            else:
+                t1 = None
+        if s["base"] == "stairs" and tick % 120 == 0 and tick:
+            kpa = min(35.5, 3.0 * tick / 120)
+            b.channel(5, kpa)
+            b.channel(3, kpa)
+        if tf is not None and t >= tf[1]:
+            kind, at, x = tf
+            if kind == "slow":
+                _extra_time(b, int((10 + 40 * x) * 1000))
+            elif kind == "jitter":
+                _extra_time(b, int(random.random() * (10 + 40 * x) * 1000))
+            elif kind == "hang" and not st.get("hung"):
+                st["hung"] = 1
+                for _ in range(1 + int(x * 5)):
+                    _extra_time(b, 10000)
+            elif kind == "jump" and not st.get("j"):
+                st["j"] = 1
+                tw.clock.advance_us(int((x - 0.5) * 2 * (3e6 if x > 0.2 else 300e6)))
+            elif kind == "wrap" and not st.get("w"):
+                st["w"] = 1
+                now = tw.clock.ticks_us()
+                target = (1 << 30) - int(x * 2e6) - 1
+                tw.clock.advance_us((target - now) & ((1 << 30) - 1))
+        b.run(0.01)
+        pk = tw.plant.pressure_kpa
+        for q in range(8):
+            if pk[q] < lowest[q]:
+                lowest[q] = pk[q]
+    pk = max(b.peak_kpa)
+    s_ = b.core.safety
+    faults = [(i + 1, s_.fault[i]) for i in range(8) if s_.fault[i]]
+    res = {"peak": pk, "ch": b.peak_kpa.index(pk) + 1, "low": min(lowest),
+           "lowch": lowest.index(min(lowest)) + 1, "faults": faults,
+           "loop": tw.firmware.loop_fault, "state": b.core.gait_name(), "log": log,
+           "end_kpa": [round(x, 1) for x in tw.plant.pressure_kpa]}
+    if verbose:
+        print("\n".join(log))
+    return res
+
+
+def _line(s, r):
+    return ("seed %d: peak %5.1f ch%d low %6.1f ch%d faults %s loop %d state %s base %s "
+            "anchor %s hw %s time %s" % (
+                s["seed"], r["peak"], r["ch"], r["low"], r["lowch"], r["faults"], r["loop"],
+                r["state"], s["base"], s["anchor"],
+                [(k, c, round(x, 2)) for k, c, x in s["hw"]],
+                s["time"] and (s["time"][0], round(s["time"][1], 1), round(s["time"][2], 2))))
+
+
+def search13(n=40, first=0, healthy=0, anchor=None, base=None, timef=None, show=0, prior=1):
+    n, first, healthy = int(n), int(first), int(healthy)
+    anchor = None if anchor in (None, "any") else anchor
+    base = None if base in (None, "any") else base
+    timef = None if timef in (None, "any") else timef
+    over = ff = 0
+    worst, lowest = (0, None), (0, None)
+    t0 = time.time()
+    for sd in range(first, first + n):
+        s = draw13(sd, bool(healthy), anchor, base, timef, bool(int(prior)))
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):
+                r = run13(s)
+        except Exception as e:  # noqa
+            print("seed %d: EXCEPTION %r" % (sd, e))
+            continue
+        flag = ""
+        if r["peak"] > CLAIM:
+            flag += " BREAK"
+            over += 1
+        if r["low"] < -40:
+            flag += " VACUUM_FLOOR"
+        if healthy and (r["faults"] or r["loop"]):
+            flag += " FALSE_FAULT"
+            ff += 1
+        if r["peak"] > worst[0]:
+            worst = (r["peak"], sd)
+        if r["low"] < lowest[0]:
+            lowest = (r["low"], sd)
+        if flag or int(show):
+            print(_line(s, r) + flag)
+            sys.stdout.flush()
+    print("search13 n %d from %d healthy %d anchor %s base %s time %s prior %s: %d over %.0f, "
+          "%d false faults, worst %.1f (seed %s), lowest %.1f (seed %s)  [%.0f s]" % (
+              n, first, healthy, anchor, base, timef, prior, over, CLAIM, ff, worst[0], worst[1],
+              lowest[0], lowest[1], time.time() - t0))
+    sys.stdout.flush()
+
+
+def case13(seed, healthy=0, anchor=None, base=None, timef=None, prior=1, drop_time=0,
+           drop_prior=0, only_hw=None):
+    """One drawn script printed (drop_time: without its time fault; drop_prior: on the
+    default twin; only_hw: keep only the hardware faults at these indexes, e.g. 0 or 1)."""
+    anchor = None if anchor in (None, "any") else anchor
+    base = None if base in (None, "any") else base
+    timef = None if timef in (None, "any") else timef
+    s = draw13(int(seed), bool(int(healthy)), anchor, base, timef, bool(int(prior)))
+    if int(drop_time):
+        s["time"] = None
+    if int(drop_prior):
+        s["params"] = None
+    if only_hw not in (None, "all"):
+        keep = [int(x) for x in str(only_hw).split(",")]
+        s["hw"] = [h for k, h in enumerate(s["hw"]) if k in keep]
+    print(s)
+    r = run13(s, verbose=1)
+    print(_line(s, r))
+    print("end true kPa", r["end_kpa"])
+
+
+# ---- named cases -------------------------------------------------------------------------
+def ghost_prior(ch=4, pump_flow=120.0, run_s=10.0, seed=0, walk=1, extra=None):
+    """A robot whose pump_flow is `pump_flow` (the twin's PRIORS: 30-120, shipped 80),
+    its other parameters the shipped twin's; ch's pressure pump runs with its pin low
+    and ch's fill valve is stuck open (the relief's case: round 12 held it at 25.8 kPa
+    on the shipped twin) from 2 s into a walk (walk=0: from rest). extra: more twin
+    overrides as k=v,k=v. Prints the true peak, the end pressure, state, faults."""
+    F = _F()
+    params = {"pump_flow": float(pump_flow)}
+    for kv in str(extra or "").split(","):
+        if kv:
+            k, v = kv.split("=")
+            params[k] = float(v)
+    b = F.Bench(int(seed), params=params)
+    if int(walk):
+        b.walk()
+    b.run(2.0)
+    F.ghost_pump(b, int(ch), stuck=True)
+    b.run(float(run_s))
+    s_ = b.core.safety
+    i = int(ch) - 1
+    print("ghost_prior ch%d pump_flow %g%s seed %d: TRUE peak %.1f kPa (ch%d %.1f), ch%d at the "
+          "end %.1f, state %s, faults %s, relief on ch%d: %d" % (
+              int(ch), float(pump_flow), " " + extra if extra else "", int(seed),
+              max(b.peak_kpa), b.peak_kpa.index(max(b.peak_kpa)) + 1, b.peak_kpa[i], int(ch),
+              b.plant.pressure_kpa[i], b.core.gait_name(),
+              [(k + 1, s_.fault[k]) for k in range(8) if s_.fault[k]], int(ch), s_.relief[i]))
+    sys.stdout.flush()
+    return max(b.peak_kpa)
+
+
+def ghost_prior_sweep(chans="1,4,5,7", flows="80,90,100,110,120", walk=1):
+    n = over = 0
+    worst = 0.0
+    for ch in str(chans).split(","):
+        for fl in str(flows).split(","):
+            pk = ghost_prior(int(ch), float(fl), walk=walk)
+            n += 1
+            over += pk > CLAIM
+            worst = max(worst, pk)
+    print("ghost_prior_sweep: %d of %d over %.0f kPa, worst %.1f" % (over, n, CLAIM, worst))
+
+
+# ---- host: a pose fault begun after the tracker's first turn ---------------------------
+def track13(kind="freeze", after_turn_s=1.0, v=0.0, seed=0, scen="arc", tracker=None):
+    """track_fault of round 12 (attacks12.py), the fault begun after_turn_s after the
+    tracker first commands a turn (left or right): freeze, back (v m/s), side (v m/s).
+    Prints the stop, how far the TRUE body went after the fault and off the path, and
+    the gaits commanded after it."""
+    from sorx.desktop import pose_guard as PG
+    after_turn_s, v = float(after_turn_s), float(v)
+    cmds = []
+    real = PG.PoseGuard.commanded
+
+    def commanded(self, rx_s, gait):
+        cmds.append((rx_s, gait))
+        return real(self, rx_s, gait)
+    PG.PoseGuard.commanded = commanded
+
+    def alter(p, n, st):
+        if "turn" not in st:
+            for rx, g in cmds:
+                if g in ("left", "right"):
+                    st["turn"] = rx
+                    break
+            else:
+                return
+        if p.rx_s - st["turn"] < after_turn_s:
+            return
+        if "f" not in st:
+            st["f"] = (p.t_s, p.x_m, p.y_m, p.yaw_rad)
+            st["ncmd"] = len(cmds)
+        t0, x0, y0, h0 = st["f"]
+        dt = p.t_s - t0
+        if kind == "freeze":
+            p.x_m, p.y_m = x0, y0
+            A12._set_yaw(p, h0)
+        elif kind == "back":
+            p.x_m -= v * dt * math.cos(h0)
+            p.y_m -= v * dt * math.sin(h0)
+        elif kind == "side":
+            p.x_m += -v * dt * math.sin(h0)
+            p.y_m += v * dt * math.cos(h0)
+    t0 = time.time()
+    try:
+        r, tr, st = A12._track(alter, int(seed), scen, tracker=tracker)
+    finally:
+        PG.PoseGuard.commanded = real
+    f = st.get("f")
+    walked = off = 0.0
+    fault_t = None
+    if f:
+        fault_t = f[0]
+        i0 = next(i for i, e in enumerate(tr) if e[0] >= f[0])
+        xs = tr[i0:]
+        walked = max(math.hypot(e[1] - xs[0][1], e[2] - xs[0][2]) for e in xs)
+        off = max(abs(A12._dist(st["path"], e[1], e[2])) for e in xs)
+    after = {}
+    for rx, g in cmds[st.get("ncmd", len(cmds)):]:
+        after[g] = after.get(g, 0) + 1
+    print("track13 %s %s %s %.1f s after the first turn (pose t %s) v %g seed %d: %s after %.1f s "
+          "(%s); TRUE body moved %.2f m after the fault, at most %.3f m off the path; gaits "
+          "commanded after: %s  [%.0f s wall]" % (
+              scen, tracker or "default", kind, after_turn_s,
+              "%.1f" % fault_t if fault_t is not None else "-", v, int(seed), r["stop_reason"],
+              r["sim_time_s"], str(r.get("stop_detail", ""))[:100], walked, off, after,
+              time.time() - t0))
+    sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    fn = globals()[sys.argv[1]]
+    args = []
+    for a in sys.argv[2:]:
+        try:
+            args.append(int(a))
+        except ValueError:
+            try:
+                args.append(float(a))
+            except ValueError:
+                args.append(a)
+    fn(*args)
