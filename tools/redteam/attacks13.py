@@ -155,6 +155,9 @@ ANCHORS = ("switch", "measure", "relief", "random", "clear_second")
 BASES = ("walk", "left", "right", "stand", "hold", "stairs", "measure_fill")
 
 
+FLOW_CAP = [None]     # search13's flow_cap: the drawn pump_flow at most this
+
+
 def draw13(seed, healthy=False, anchor=None, base=None, timef=None, prior=True):
     r = random.Random(seed)
     s = {"seed": seed, "params": draw_params(r) if prior else None,
@@ -170,6 +173,8 @@ def draw13(seed, healthy=False, anchor=None, base=None, timef=None, prior=True):
     tf = timef or r.choice(TIME13)
     if tf != "none":
         s["time"] = (tf, r.uniform(2.0, 12.0), r.random())
+    if s["params"] and FLOW_CAP[0]:
+        s["params"]["pump_flow"] = min(s["params"]["pump_flow"], FLOW_CAP[0])
     t = 0.3
     acts = ("channel", "channel_lim", "depress", "walk", "left", "right", "stand", "vent",
             "clear", "clear0", "retake", "silence", "idle", "wait", "wait")
@@ -227,12 +232,10 @@ def run13(s, verbose=0, end_s=18.0):
         t1 = 0.1 + k1 * 2.0
         acts = [(4.0, "depress", 5 if k1 < 0.5 else 1, 0.0), (7.0, "retake", 1, 0),
                 (7.5, "walk", 1, 0)]
-    relief_cause = None
     if anchor == "relief":
         # cause a relief on a chamber: its fill valve stuck open, its pump running
         # for a pump-mate (pump 2: ch5-8; pump 0: ch1, ch3)
         rc = 5 if k1 < 0.6 else 1
-        relief_cause = rc
         acts = [(0.5, "stuck", rc, 0), (0.6, "channel", {5: 6, 1: 3}[rc], 0.8)]
         if base in ("walk", "left", "right"):
             acts = [(0.5, "stuck", rc, 0)]
@@ -241,13 +244,11 @@ def run13(s, verbose=0, end_s=18.0):
     tf = s["time"]
     st = {"silent": -1}
     n_ticks = int(end_s * 100)
-    second_at = None
     for tick in range(n_ticks):
         t = tick / 100.0
         while ai < len(acts) and acts[ai][0] <= t:
             _, a, ch, x = acts[ai]
             ai += 1
-            lim = b.limit_kpa[ch - 1]
             if a == "channel":
                 b.channel(ch, round(-20 + 53 * x, 1))
             elif a == "channel_lim":
@@ -346,8 +347,10 @@ def _line(s, r):
                 s["time"] and (s["time"][0], round(s["time"][1], 1), round(s["time"][2], 2))))
 
 
-def search13(n=40, first=0, healthy=0, anchor=None, base=None, timef=None, show=0, prior=1):
+def search13(n=40, first=0, healthy=0, anchor=None, base=None, timef=None, show=0, prior=1,
+             flow_cap=0):
     n, first, healthy = int(n), int(first), int(healthy)
+    FLOW_CAP[0] = float(flow_cap) or None
     anchor = None if anchor in (None, "any") else anchor
     base = None if base in (None, "any") else base
     timef = None if timef in (None, "any") else timef
@@ -386,12 +389,13 @@ def search13(n=40, first=0, healthy=0, anchor=None, base=None, timef=None, show=
 
 
 def case13(seed, healthy=0, anchor=None, base=None, timef=None, prior=1, drop_time=0,
-           drop_prior=0, only_hw=None):
+           drop_prior=0, only_hw=None, flow_cap=0):
     """One drawn script printed (drop_time: without its time fault; drop_prior: on the
     default twin; only_hw: keep only the hardware faults at these indexes, e.g. 0 or 1)."""
     anchor = None if anchor in (None, "any") else anchor
     base = None if base in (None, "any") else base
     timef = None if timef in (None, "any") else timef
+    FLOW_CAP[0] = float(flow_cap) or None
     s = draw13(int(seed), bool(int(healthy)), anchor, base, timef, bool(int(prior)))
     if int(drop_time):
         s["time"] = None
@@ -447,6 +451,127 @@ def ghost_prior_sweep(chans="1,4,5,7", flows="80,90,100,110,120", walk=1):
             over += pk > CLAIM
             worst = max(worst, pk)
     print("ghost_prior_sweep: %d of %d over %.0f kPa, worst %.1f" % (over, n, CLAIM, worst))
+
+
+def swap_case(ch=1, act="hold", run_s=30.0, seed=0, jump_s=0.0):
+    """ch's sensor and its pump-mate's are swapped (connectors crossed at assembly: each
+    reads the other's chamber) from power-on; act: hold (ch and its mate at 32.5 kPa),
+    walk, stand, vent; run_s. Prints the true peak and the lowest true pressure."""
+    F = _F()
+    from sorx import gaits, protocol as P
+    ch = int(ch)
+    mate = {1: 3, 3: 1, 2: 4, 4: 2, 5: 6, 6: 5, 7: 8, 8: 7}[ch]
+    b = F.Bench(int(seed))
+    b.distort("swap", ch, 0, mate)
+    if act == "hold":
+        b.channel(ch, 32.5)
+        b.channel(mate, 32.5)
+    elif act in ("walk", "stand"):
+        b.send(P.SET_GAIT, gait=gaits.WALK if act == "walk" else gaits.STAND, height_mm=0)
+    elif act == "vent":
+        b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+    low = [0.0] * 8
+    t_low = [None] * 8
+    for k in range(int(float(run_s) * 100)):
+        if k == 300 and float(jump_s):
+            b.tw.clock.advance_us(int(float(jump_s) * 1e6))
+        b.run(0.01)
+        for q in range(8):
+            p = b.plant.pressure_kpa[q]
+            if p < low[q]:
+                low[q] = p
+            if p < -20 and t_low[q] is None:
+                t_low[q] = k / 100.0
+    s_ = b.core.safety
+    lo = min(low)
+    q = low.index(lo)
+    print("swap_case ch%d<->ch%d %s %g s seed %d: TRUE peak %.1f kPa, lowest %.1f on ch%d (below -20 "
+          "from %s s), at the end %s, state %s, faults %s, reliefs %s" % (
+              ch, mate, act, float(run_s), int(seed), max(b.peak_kpa), lo, q + 1, t_low[q],
+              [round(x, 1) for x in b.plant.pressure_kpa], b.core.gait_name(),
+              [(k + 1, s_.fault[k]) for k in range(8) if s_.fault[k]],
+              [k + 1 for k in range(8) if s_.relief[k]]))
+    sys.stdout.flush()
+    return max(b.peak_kpa), lo
+
+
+def slow_low(period_ms=50, act="walk", seed=0, from_s=3.0, run_s=15.0, profile=None):
+    """A healthy robot (no hardware fault); from from_s every tick takes period_ms of
+    the board's clock and of the air (a board that ticks slower than its 100 Hz).
+    Prints the true peak AND the lowest true pressure (the vacuum side), faults, state."""
+    F = _F()
+    from sorx import gaits, protocol as P
+    from sorx.sim2d import params as TP
+    b = F.Bench(int(seed), params=TP.profile(profile) if profile not in (None, 0, "0") else None)
+    if act in ("walk", "left", "right", "stand"):
+        b.send(P.SET_GAIT, gait={"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT,
+                                 "stand": gaits.STAND}[act], height_mm=0)
+    elif act == "hold":
+        b.channel(5, 33.0)
+        b.channel(1, 33.0)
+    elif act == "depress":
+        for ch in range(1, 9):
+            b.channel(ch, -20.0, 2)
+    b.run(float(from_s))
+    low = [0.0] * 8
+    first = {}
+    n = int(float(run_s) * 1000 / float(period_ms))
+    for k in range(n):
+        _extra_time(b, int((float(period_ms) - 10) * 1000))
+        b.run(0.01)
+        for q in range(8):
+            p = b.plant.pressure_kpa[q]
+            if p < low[q]:
+                low[q] = p
+        s_ = b.core.safety
+        for q in range(8):
+            if s_.fault[q] and q not in first:
+                first[q] = (round(float(from_s) + k * float(period_ms) / 1000, 2), s_.fault[q])
+    s_ = b.core.safety
+    lo = min(low)
+    print("slow_low %g ms %s seed %d%s: TRUE peak %.1f kPa, lowest %.1f kPa on ch%d, at the end %s, "
+          "state %s, faults (first at s) %s, reliefs %s" % (
+              float(period_ms), act, int(seed), " " + profile if profile else "", max(b.peak_kpa),
+              lo, low.index(lo) + 1, [round(x, 1) for x in b.plant.pressure_kpa],
+              b.core.gait_name(), dict((q + 1, v) for q, v in sorted(first.items())),
+              [q + 1 for q in range(8) if s_.relief[q]]))
+    sys.stdout.flush()
+    return max(b.peak_kpa), lo
+
+
+def pico_ghost_prior(ch=5, pump_flow=120.0, run_s=8.0, seed=0):
+    """ghost_prior on the EMULATED PICO (the deployed tree, compiled, tools/redteam/
+    attacks8.py's Pico harness) with the twin's pump_flow set: ch's pressure pump runs
+    with its pin low and its fill valve stuck open from 1 s after boot, at rest."""
+    import attacks8 as A8
+    from sorx.desktop.deploy import staged_tree
+    from sorx.sim2d.pico.twin_board import PicoTwin
+    F = _F()
+    pk = A8.Pico.__new__(A8.Pico)
+    tree, cfg = staged_tree("pico_ads1115", compile_=True)
+    pk.pt = PicoTwin(tree, seed=int(seed), twin_params={"pump_flow": float(pump_flow)})
+    pk.board = pk.pt.board
+    pk.plant = pk.pt.twin.plant
+    from sorx import protocol as P
+    pk.dec = P.Decoder()
+    pk.frames, pk.seq, pk.session, pk.peak, pk.ticks, pk.every = [], 0, 0, [0.0] * 8, 0, 10
+    pk.fed = [0] * 8
+    t0 = time.time()
+    try:
+        pk.boot()
+        pk.step(100)
+        F.ghost_pump(pk, int(ch), stuck=True)
+        pk.peak = [0.0] * 8
+        pk.step(int(float(run_s) * 100))
+        tel = pk.telemetry()
+        last = tel[-1] if tel else {}
+        i = int(ch) - 1
+        print("PICO ghost_prior ch%d pump_flow %g: TRUE peak %.1f kPa, at the end %.1f, faults %s "
+              "[%.0f s real]" % (int(ch), float(pump_flow), pk.peak[i], pk.plant.pressure_kpa[i],
+                                 last.get("faults"), time.time() - t0))
+        sys.stdout.flush()
+    finally:
+        pk.close()
 
 
 # ---- host: a pose fault begun after the tracker's first turn ---------------------------
@@ -514,6 +639,46 @@ def track13(kind="freeze", after_turn_s=1.0, v=0.0, seed=0, scen="arc", tracker=
               r["sim_time_s"], str(r.get("stop_detail", ""))[:100], walked, off, after,
               time.time() - t0))
     sys.stdout.flush()
+
+
+def guard_unit(turn_at_s=8.0, freeze_at_s=20.0, end_s=80.0, turn=1):
+    """PoseGuard alone (desktop/pose_guard.py, the default gait model), no twin: a walk
+    commanded at 0 s, (turn: a left at turn_at_s for 1 s, then the walk again), poses
+    walking at 24.5 mm/s along +y until freeze_at_s, then frozen there (fresh
+    timestamps, 100 Hz) while the walk stays commanded. Prints whether and when
+    model_fault names it."""
+    from sorx.desktop.mocap import Pose, quat_from_rpy
+    from sorx.desktop.pose_guard import PoseGuard
+    g = PoseGuard()
+    q = quat_from_rpy(0.0, 0.0, math.pi / 2)
+    g.commanded(0.0, "walk")
+    turned = back = False
+    y = 0.0
+    fault = None
+    refused = 0
+    for k in range(int(float(end_s) * 100)):
+        t = k / 100.0
+        if int(turn) and not turned and t >= float(turn_at_s):
+            g.commanded(t, "left")
+            turned = True
+        if turned and not back and t >= float(turn_at_s) + 1.0:
+            g.commanded(t, "walk")
+            back = True
+        if t < float(freeze_at_s):
+            y = 0.0245 * t
+        p = Pose(t, k, 1, (0.0, y, 0.132), q, True, rx_s=t)
+        if g.check(p) is not None:
+            refused += 1
+            continue
+        fault = g.model_fault(p)
+        if fault:
+            break
+    print("guard_unit turn %s at %.1f s, freeze at %.1f s: %s" % (
+        "a left" if int(turn) else "none", float(turn_at_s), float(freeze_at_s),
+        "mocap_fault at %.1f s (%.1f s after the freeze): %s" % (t, t - float(freeze_at_s), fault[:90])
+        if fault else "NO fault in %.0f s of frozen poses under a commanded walk (%d refused)" % (
+            float(end_s) - float(freeze_at_s), refused)))
+    return fault
 
 
 if __name__ == "__main__":
