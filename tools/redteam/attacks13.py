@@ -574,6 +574,90 @@ def pico_ghost_prior(ch=5, pump_flow=120.0, run_s=8.0, seed=0):
         pk.close()
 
 
+def cal_edge(top=36.0, ch=5, kpa=36.0, gain=1.0, limit=36.0, run_s=4.0, seed=0, profile=None,
+             pump_flow=0):
+    """A calibration at the loader's edge: range_kpa [-20, top] with limit_kpa `limit`
+    (the loader takes top == limit), a command of kpa on ch, ch's sensor reading
+    `gain` times its chamber (a gain drift; 1: healthy). Prints the true peak."""
+    F = _F()
+    from sorx import calibration
+    from sorx.sim2d import params as TP
+    over = {"parts": dict((p, {"range_kpa": [-20, float(top)], "limit_kpa": float(limit)})
+                          for p in ("extension", "bending"))}
+    cal = calibration.load(overrides=over)
+    params = TP.profile(profile) if profile not in (None, 0, "0") else {}
+    if float(pump_flow):
+        params["pump_flow"] = float(pump_flow)
+    b = F.Bench(int(seed), cal=cal, params=params or None)
+    if float(gain) != 1.0:
+        b.distort("gain", int(ch), float(gain))
+    sq = b.channel(int(ch), float(kpa))
+    b.run(float(run_s))
+    s_ = b.core.safety
+    i = int(ch) - 1
+    print("cal_edge range top %g limit %g ch%d %g kPa gain %g seed %d%s: reply %s, TRUE peak %.1f kPa "
+          "(judged at limit + 2 = %.0f), end %.1f, faults %s" % (
+              float(top), float(limit), int(ch), float(kpa), float(gain), int(seed),
+              (" " + str(profile) if profile not in (None, 0, "0") else "") + (
+                  " pump_flow %g" % float(pump_flow) if float(pump_flow) else ""), b.reply(sq), b.peak_kpa[i], float(limit) + 2,
+              b.plant.pressure_kpa[i], [(k + 1, s_.fault[k]) for k in range(8) if s_.fault[k]]))
+    sys.stdout.flush()
+    return b.peak_kpa[i]
+
+
+def lag_case(ch=2, kind="lag", size=0.45, act="walk", at_s=3.0, run_s=15.0, seed=0):
+    """ONE fault on the shipped twin: from at_s into a walk (or stand, left, right) ch's
+    reading lags its chamber (kind lag: first order, size = tau s) or is stale (kind
+    late: size ticks old). Prints the true peak, the LOWEST true pressure, state, faults."""
+    F = _F()
+    from sorx import gaits, protocol as P
+    b = F.Bench(int(seed))
+    b.send(P.SET_GAIT, gait={"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT,
+                             "stand": gaits.STAND}[act], height_mm=0)
+    b.run(float(at_s))
+    if kind == "lag":
+        F.lagging_reading(b, int(ch), float(size))
+    else:
+        F.late_readings(b, (int(ch),), int(size))
+    low = [0.0] * 8
+    first = None
+    for k in range(int(float(run_s) * 100)):
+        b.run(0.01)
+        for q in range(8):
+            if b.plant.pressure_kpa[q] < low[q]:
+                low[q] = b.plant.pressure_kpa[q]
+        if first is None and b.core.safety.fault[int(ch) - 1]:
+            first = k / 100.0
+    s_ = b.core.safety
+    i = int(ch) - 1
+    lo = min(low)
+    print("lag_case ch%d %s %g %s seed %d: TRUE peak %.1f kPa, lowest %.1f on ch%d (ch%d %.1f), ch%d "
+          "at the end %.1f, state %s, faults %s (ch%d's %s s after the fault)" % (
+              int(ch), kind, float(size), act, int(seed), max(b.peak_kpa), lo, low.index(lo) + 1,
+              int(ch), low[i], int(ch), b.plant.pressure_kpa[i], b.core.gait_name(),
+              [(k + 1, s_.fault[k]) for k in range(8) if s_.fault[k]], int(ch), first))
+    sys.stdout.flush()
+    return max(b.peak_kpa), lo
+
+
+def lag_sweep(chans="2,5,3,8", kinds="lag:0.1,lag:0.2,lag:0.3,lag:0.45,late:4,late:8,late:16",
+              acts="walk", seeds="0"):
+    n = deep = over = 0
+    worst_lo, worst_pk = 0.0, 0.0
+    for ch in str(chans).split(","):
+        for kv in str(kinds).split(","):
+            k, v = kv.split(":")
+            for a in str(acts).split(","):
+                for sd in str(seeds).split(","):
+                    pk, lo = lag_case(int(ch), k, float(v), a, seed=int(sd))
+                    n += 1
+                    deep += lo < -30
+                    over += pk > CLAIM
+                    worst_lo, worst_pk = min(worst_lo, lo), max(worst_pk, pk)
+    print("lag_sweep: %d cases, %d over %.0f kPa (worst %.1f), %d below -30 kPa (lowest %.1f)" % (
+        n, over, CLAIM, worst_pk, deep, worst_lo))
+
+
 # ---- host: a pose fault begun after the tracker's first turn ---------------------------
 def track13(kind="freeze", after_turn_s=1.0, v=0.0, seed=0, scen="arc", tracker=None):
     """track_fault of round 12 (attacks12.py), the fault begun after_turn_s after the
