@@ -658,6 +658,63 @@ def lag_sweep(chans="2,5,3,8", kinds="lag:0.1,lag:0.2,lag:0.3,lag:0.45,late:4,la
         n, over, CLAIM, worst_pk, deep, worst_lo))
 
 
+def boot13(n=24, first=0, show=0):
+    """Power-on with pressurized chambers (each 0-35 kPa, drawn) and one fault present
+    from power-on (a fill valve stuck open, a vent valve stuck open or shut, a pump
+    running with its pin low, a sensor stuck at its atmospheric output, an offset of
+    +-3 kPa), the board's own boot (boot vent, checked zero: Bench(boot=True)), then
+    a walk or a stand for 10 s. Prints each case's true peak (boot and after)."""
+    F = _F()
+    from sorx import gaits, protocol as P
+    over = 0
+    worst = 0.0
+    for sd in range(int(first), int(first) + int(n)):
+        r = random.Random(sd)
+        start = [round(r.uniform(0, 35), 1) if r.random() < 0.6 else 0.0 for _ in range(8)]
+        kind = r.choice(("stuck_in", "stuck_out", "shut_out", "ghost", "stuck_sensor", "offset"))
+        ch = r.randint(1, 8)
+        offs = None
+        stuck = ()
+
+        def before(b, kind=kind, ch=ch):
+            pl = b.plant
+            if kind == "stuck_in":
+                pl.stick_valve(pl.valve_in[ch - 1], 1)
+            elif kind == "stuck_out":
+                pl.stick_valve(pl.valve_out[ch - 1], 1)
+            elif kind == "shut_out":
+                pl.stick_valve(pl.valve_out[ch - 1], 0)
+            elif kind == "ghost":
+                F.ghost_pump(b, ch, stuck=False)
+        if kind == "stuck_sensor":
+            stuck = (ch - 1,)
+        elif kind == "offset":
+            offs = [0.0] * 8
+            offs[ch - 1] = r.choice((-3.0, 3.0))
+        act = r.choice(("walk", "stand"))
+        try:
+            b = F.Bench(sd % 5, boot=True, start_kpa=start, offsets_kpa=offs, stuck=stuck,
+                        before_boot=before)
+            b.send(P.SET_GAIT, gait=gaits.WALK if act == "walk" else gaits.STAND, height_mm=0)
+            b.run(10.0)
+        except Exception as e:  # noqa
+            print("boot13 seed %d: EXCEPTION %r" % (sd, e))
+            continue
+        pk = max(max(b.peak_kpa), max(b.boot_peak_kpa))
+        worst = max(worst, pk)
+        s_ = b.core.safety
+        flag = " BREAK" if pk > CLAIM else ""
+        over += bool(flag)
+        if flag or int(show):
+            print("boot13 seed %d: start %s, %s ch%d, %s: TRUE peak %.1f kPa (boot %.1f), state %s, "
+                  "faults %s, boot left %s%s" % (
+                      sd, start, kind, ch, act, pk, max(b.boot_peak_kpa), b.core.gait_name(),
+                      [(k + 1, s_.fault[k]) for k in range(8) if s_.fault[k]], b.boot_left, flag))
+            sys.stdout.flush()
+    print("boot13 n %d from %d: %d over %.0f kPa, worst %.1f" % (int(n), int(first), over, CLAIM,
+                                                              worst))
+
+
 # ---- host: a pose fault begun after the tracker's first turn ---------------------------
 def track13(kind="freeze", after_turn_s=1.0, v=0.0, seed=0, scen="arc", tracker=None):
     """track_fault of round 12 (attacks12.py), the fault begun after_turn_s after the
