@@ -715,6 +715,117 @@ def boot13(n=24, first=0, show=0):
                                                               worst))
 
 
+def proto13(n=20, first=0, p_noise=0.3, stuck=1, show=0, types="01234"):
+    """A host line full of trouble on the twin's board: a walk (ch5's fill valve stuck
+    open with stuck=1), then every tick with probability p_noise one of: random bytes,
+    a valid frame cut short, a valid frame with a bit flipped, the last frame again, a
+    frame of the previous session (a SET_CHANNEL to 33 kPa or a walk, from a host that
+    lost the board to a take at 2 s); at 8 s the owning session sends VENT (then only the
+    noise). Judged: the true peak, and that 4 s after the VENT the state is vent/idle with
+    every chamber within 3 kPa of atmosphere."""
+    F = _F()
+    from sorx import gaits, messages as M, protocol as P
+    bad = over = 0
+    worst = 0.0
+    for sd in range(int(first), int(first) + int(n)):
+        r = random.Random(sd)
+        b = F.Bench(sd % 5)
+        old = b.session
+        b.walk()
+        if int(stuck):
+            b.run(0.5)
+            b.plant.stick_valve(b.plant.valve_in[4], 1)
+        b.run(1.5)
+        b.session = b._open_session()            # a second host takes the board
+        b.walk()
+        last = [M.encode(P.HEARTBEAT, 1, b.session)]
+        vented = False
+        for k in range(1000):
+            t = 2.0 + k / 100.0
+            if not vented and t >= 8.0:
+                b.send(P.SET_GAIT, gait=gaits.VENT, height_mm=0)
+                vented = True
+            if r.random() < float(p_noise):
+                c = int(r.choice(str(types)))
+                link = b.tw.link.to_board
+                if c == 0:
+                    link += bytes(r.randrange(256) for _ in range(r.randint(1, 40)))
+                elif c == 1:
+                    f = M.encode(P.SET_CHANNEL, r.randrange(65536), b.session, channel=r.randint(1, 8),
+                                 mode=1, desired_pa=33000)
+                    link += f[:r.randint(1, len(f) - 2)]   # (len - 1: still whole, the next frame's 0 ends it)
+                elif c == 2:
+                    f = bytearray(M.encode(P.SET_CHANNEL, r.randrange(65536), b.session,
+                                           channel=r.randint(1, 8), mode=1, desired_pa=33000))
+                    q = r.randrange(len(f))
+                    f[q] ^= 1 << r.randrange(8)
+                    link += f
+                elif c == 3:
+                    link += last[0]
+                else:
+                    if r.random() < 0.5:
+                        f = M.encode(P.SET_CHANNEL, r.randrange(65536), old, channel=r.randint(1, 8),
+                                     mode=1, desired_pa=33000)
+                    else:
+                        f = M.encode(P.SET_GAIT, r.randrange(65536), old, gait=gaits.WALK, height_mm=0)
+                    link += f
+                    last[0] = f
+            b.run(0.01)
+        pk = max(b.peak_kpa)
+        worst = max(worst, pk)
+        state = b.core.gait_name()
+        end = [round(x, 1) for x in b.plant.pressure_kpa]
+        ok = state in ("vent", "idle") and all(abs(x) <= 3.0 for x in end)
+        flag = (" BREAK" if pk > CLAIM else "") + ("" if ok else " NOT_VENTED")
+        over += pk > CLAIM
+        bad += not ok
+        if flag or int(show):
+            s_ = b.core.safety
+            print("proto13 seed %d: TRUE peak %.1f kPa, state %s, end %s, faults %s%s" % (
+                sd, pk, state, end, [(k + 1, s_.fault[k]) for k in range(8) if s_.fault[k]], flag))
+            sys.stdout.flush()
+    print("proto13 n %d from %d noise %g stuck %s: %d over %.0f kPa (worst %.1f), %d not vented 4 s "
+          "after the VENT" % (int(n), int(first), float(p_noise), stuck, over, CLAIM, worst, bad))
+
+
+def pico_swap(ch=5, run_s=8.0):
+    """swap_case on the EMULATED PICO: ch's and its pump-mate's sensors crossed (at the
+    ADS1115's inputs) from boot, then a walk for run_s. Prints the lowest true pressure."""
+    import attacks8 as A8
+    from sorx import gaits, protocol as P
+    from sorx.sim2d.pico import board as board_mod
+    ch = int(ch)
+    mate = {1: 3, 3: 1, 2: 4, 4: 2, 5: 6, 6: 5, 7: 8, 8: 7}[ch]
+    real = board_mod.sensor_counts
+
+    def crossed(cfg, pressures_kpa):
+        ps = list(pressures_kpa)
+        ps[ch - 1], ps[mate - 1] = ps[mate - 1], ps[ch - 1]
+        return real(cfg, ps)
+    board_mod.sensor_counts = crossed
+    pk = A8.Pico()
+    t0 = time.time()
+    try:
+        pk.boot()
+        pk.send(P.SET_GAIT, gait=gaits.WALK, height_mm=0)
+        low = [0.0] * 8
+        for _ in range(int(float(run_s) * 100)):
+            pk.step(1)
+            for q in range(8):
+                low[q] = min(low[q], pk.plant.pressure_kpa[q])
+        tel = pk.telemetry()
+        last = tel[-1] if tel else {}
+        lo = min(low)
+        print("PICO swap ch%d<->ch%d walk %g s: lowest true %.1f kPa on ch%d, at the end %s, TRUE peak "
+              "%.1f, faults %s [%.0f s real]" % (ch, mate, float(run_s), lo, low.index(lo) + 1,
+                                                 [round(x, 1) for x in pk.plant.pressure_kpa],
+                                                 max(pk.peak), last.get("faults"), time.time() - t0))
+        sys.stdout.flush()
+    finally:
+        board_mod.sensor_counts = real
+        pk.close()
+
+
 # ---- host: a pose fault begun after the tracker's first turn ---------------------------
 def track13(kind="freeze", after_turn_s=1.0, v=0.0, seed=0, scen="arc", tracker=None):
     """track_fault of round 12 (attacks12.py), the fault begun after_turn_s after the
