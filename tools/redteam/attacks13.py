@@ -6,11 +6,15 @@ too) and, on a healthy robot, by any fault latched; and the host's pose guard du
 
   python tools/redteam/attacks13.py NAME ARGS...     one case or sweep
 
-Firmware: search13 / case13 (drawn: a robot over the twin's PRIORS, a base activity, a
-first fault anchored at a tripod's switch, inside measure mode, during a relief or at a
-drawn moment, a person's clearing, a second fault; time faults), healthy13 (healthy
-robots over the priors, hostile but valid host), and the named cases below.
-Host: track13 (track_fault of round 12 with the fault begun after the first turn).
+Firmware: search13 / case13 (drawn: a robot over the twin's PRIORS or the shipped twin, a
+base activity, a first fault anchored at a tripod's switch, inside measure mode, during a
+relief or at a drawn moment, a person's clearing, a second fault; time faults; healthy=1:
+no hardware fault), ghost_prior / ghost_prior_sweep / pico_ghost_prior (the relief's case
+at a stronger pump), swap_case / pico_swap (crossed sensors), lag_case / lag_sweep,
+slow_low (slow ticks, the vacuum side), cal_edge (calibrations at the loader's edges),
+boot13 (power-on pressurized, a fault from power-on), proto13 (a noisy host line).
+Host: track13 (track_fault of round 12 with the fault begun after the tracker's first
+turn), guard_unit (PoseGuard alone: a freeze after a turn).
 """
 import sys, os, math, random, time, io, contextlib
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -829,7 +833,8 @@ def pico_swap(ch=5, run_s=8.0):
 # ---- host: a pose fault begun after the tracker's first turn ---------------------------
 def track13(kind="freeze", after_turn_s=1.0, v=0.0, seed=0, scen="arc", tracker=None):
     """track_fault of round 12 (attacks12.py), the fault begun after_turn_s after the
-    tracker first commands a turn (left or right): freeze, back (v m/s), side (v m/s).
+    tracker first commands a turn (left or right): freeze, back (v m/s), side (v m/s),
+    yawfreeze (the heading held, the position true).
     Prints the stop, how far the TRUE body went after the fault and off the path, and
     the gaits commanded after it."""
     from sorx.desktop import pose_guard as PG
@@ -866,6 +871,8 @@ def track13(kind="freeze", after_turn_s=1.0, v=0.0, seed=0, scen="arc", tracker=
         elif kind == "side":
             p.x_m += -v * dt * math.sin(h0)
             p.y_m += v * dt * math.cos(h0)
+        elif kind == "yawfreeze":            # the position true, the heading held
+            A12._set_yaw(p, h0)
     t0 = time.time()
     try:
         r, tr, st = A12._track(alter, int(seed), scen, tracker=tracker)
