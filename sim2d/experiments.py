@@ -203,6 +203,7 @@ def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None, rob
         return t, want, got
 
     heights = [(high, 0.0), (low, 0.0)] * repeats
+    t0 = time.perf_counter()
     th, wh, gh = run(heights, "height")
     rolls = [(roll_h, roll), (roll_h, -roll)] * repeats
     tr, wr, gr = run(rolls, "roll")
@@ -212,6 +213,8 @@ def position_control(seed=0, hold_s=2.0, repeats=5, progress=None, cal=None, rob
     steady = [g - w[0] for k, (g, w) in enumerate(zip(gh, wh)) if k % n_hold >= n_hold // 2]
     report = {
         "seed": seed, "hold_s": hold_s,
+        "sim_time_s": round(th[-1] + tr[-1], 6),
+        "wall_time_s": round(time.perf_counter() - t0, 3),
         "targets": {"heights_mm": [high, low], "roll_height_mm": roll_h, "roll_rad": roll,
                     "paper": note is None, "note": note},
         "height_error_mm": _stats([g - w[0] for g, w in zip(gh, wh)]),

@@ -1,7 +1,12 @@
 """Lumped pneumatic plant: eight chambers (channels), their valves, shared pumps.
 
 dp/dt = (pump flow in - vacuum flow out) / C(p) - p / leak_tau. A pump's flow falls
-with the pressure it works against and is shared by every open channel on it; the
+with the pressure it works against and is shared by every open channel on it, in
+proportion to what each path draws: a path's draw is the pump's curve at that path's
+pressure, f_i, and it gets f_i / sum(f) of the pump's flow, the pump delivering the
+draw-weighted curve sum(f_i^2) / sum(f) (paths at one pressure: f / n each, the pump's
+curve split evenly; a path at the pump's stall, a chamber at the vacuum's floor or at
+the pump's dead head, draws nothing and the others get the pump's whole curve); the
 capacity C(p) stiffens near the chamber's minimum volume, so negative pressures move
 fast; a valve acts `valve_delay_s` after it is commanded. Channels that feed two legs
 have twice the volume. The tubing between the board and a chamber drops
@@ -59,6 +64,8 @@ class Pneumatics:
         tau = params["pump_spinup_s"]
         self._spinup_s = tau if tau > 0 else 0.0
         self.pump_speed = [0.0] * n_pumps       # each pump's fraction of its full flow
+        self._tot_in = [0.0] * n_pumps          # the draw on each pump this step
+        self._tot_out = [0.0] * n_pumps
         # what the sensor at the board's end of each tube reads above the chamber
         self.drop_kpa = [0.0] * self.n if (self._tube or self._ripple or self._pulse) else None
         self._route()
@@ -78,29 +85,25 @@ class Pneumatics:
         self._route()
 
     def _route(self):
-        """Which chambers are open to which pump, and how many share each: this only
-        changes when a valve or pump does, so it is worked out then, not every tick."""
+        """Which chambers are open to which pump: this only changes when a valve or pump
+        does, so it is worked out then, not every tick."""
         v, pumps = self.valves, self.pumps
         if self.stuck:
             v = bytearray(v)
             for k, state in self.stuck.items():
                 v[k] = state
-        share = [0] * self.n_pumps
-        for i, vi, ji, vo, jo in self._paths:
-            if v[vi] and pumps[ji]:
-                share[ji] += 1
-            if v[vo] and pumps[jo]:
-                share[jo] += 1
         self._open, self._closed = [], []
         for i, vi, ji, vo, jo in self._paths:
-            s_in = share[ji] if v[vi] and pumps[ji] else 0
-            s_out = share[jo] if v[vo] and pumps[jo] else 0
-            if s_in or s_out:
-                self._open.append((i, s_in, s_out, self.volume[i]))
+            j_in = ji if v[vi] and pumps[ji] else -1
+            j_out = jo if v[vo] and pumps[jo] else -1
+            if j_in >= 0 or j_out >= 0:
+                self._open.append((i, j_in, j_out, self.volume[i]))
             else:
                 self._closed.append(i)
                 if self.drop_kpa is not None:
                     self.drop_kpa[i] = 0.0      # no flow, no drop
+        self._draw_in = [0.0] * self.n        # each open path's draw (the pump's curve)
+        self._draw_out = [0.0] * self.n
 
     def step(self, dt_s):
         q = self._queue
@@ -131,19 +134,34 @@ class Pneumatics:
             pumps = self.pumps
             for j in range(self.n_pumps):     # it spins up; switched off, it stops
                 speed[j] = speed[j] + a * (1.0 - speed[j]) if pumps[j] else 0.0
-        for i, s_in, s_out, vol in self._open:
-            p = pk[i]
-            # the pump works against the board's end of the tube (last step's drop)
-            pl = p if drop is None else p + drop[i]
-            q = 0.0
-            if s_in:                        # the pump's flow falls with the pressure
+        # each path's draw on its pumps: the pump's curve at the pressure it works against
+        # there (the board's end of the tube, last step's drop); a pump's flow is split
+        # in proportion to them
+        draw_in, draw_out, tot_in, tot_out = self._draw_in, self._draw_out, self._tot_in, \
+            self._tot_out
+        for j in range(self.n_pumps):
+            tot_in[j] = tot_out[j] = 0.0
+        for i, j_in, j_out, vol in self._open:
+            pl = pk[i] if drop is None else pk[i] + drop[i]
+            if j_in >= 0:
                 f = 1.0 - pl / stall_in
-                q += flow_in * (boost if f > boost else f if f > 0.0 else 0.0) / s_in * (
-                    1.0 if speed is None else speed[self.pump_in[i]])
-            if s_out:
+                f = boost if f > boost else f if f > 0.0 else 0.0
+                draw_in[i] = f
+                tot_in[j_in] += f
+            if j_out >= 0:
                 f = 1.0 + pl / stall_out
-                q -= flow_out * (boost if f > boost else f if f > 0.0 else 0.0) / s_out * (
-                    1.0 if speed is None else speed[self.pump_out[i]])
+                f = boost if f > boost else f if f > 0.0 else 0.0
+                draw_out[i] = f
+                tot_out[j_out] += f
+        for i, j_in, j_out, vol in self._open:
+            p = pk[i]
+            q = 0.0
+            if j_in >= 0 and draw_in[i] > 0.0:
+                f = draw_in[i]
+                q += flow_in * f * f / tot_in[j_in] * (1.0 if speed is None else speed[j_in])
+            if j_out >= 0 and draw_out[i] > 0.0:
+                f = draw_out[i]
+                q -= flow_out * f * f / tot_out[j_out] * (1.0 if speed is None else speed[j_out])
             if drop is not None:
                 if ripple:                  # each channel's pump beats at its own phase
                     q *= 1.0 + ripple * math.sin(self._ripple_w * self._t_s + 1.7 * i)

@@ -239,3 +239,41 @@ def test_the_bodys_direct_chipmunk_calls_are_pymunks_public_api(monkeypatch):
     direct = walk()
     monkeypatch.setattr(B, "_CP", None)
     assert walk() == direct
+
+
+def _vent_rate(start_kpa, others_kpa, dt_s=0.001):
+    """ch5's fall (kPa/s) on its vacuum pump, with the channels `others_kpa`
+    ({index: kPa}) venting on the same pump (the middle legs' vacuum pump 5)."""
+    from sorx.pressure_control import default_actuator_map
+    from sorx.sim2d import params as _params
+    from sorx.sim2d.pneumatics import Pneumatics
+    vi, pi, vo, po, nv, npump = default_actuator_map(8)
+    p = _params.make({"valve_delay_s": 0.0, "tube_drop_kpa": 0.0, "pump_ripple": 0.0,
+                      "leak_tau_s": 1e12})
+    pl = Pneumatics(p, vi, pi, vo, po, npump)
+    valves, pumps = bytearray(nv), bytearray(npump)
+    chambers = dict(others_kpa)
+    chambers[4] = start_kpa
+    for i, kpa in chambers.items():
+        assert po[i] == 5
+        pl.pressure_kpa[i] = kpa
+        valves[vo[i]] = 1
+    pumps[5] = 1
+    pl.command(valves, pumps)
+    pl.step(dt_s)
+    return (start_kpa - pl.pressure_kpa[4]) / dt_s
+
+
+def test_a_pumps_flow_goes_to_the_paths_that_draw_it():
+    """A pump's flow is split by each path's draw (the pump's curve at its pressure): a
+    chamber at the vacuum's floor draws no air and takes none from its pump-mates;
+    chambers at one pressure split it evenly."""
+    alone = _vent_rate(20.0, {})
+    floor = -60.0                           # vacuum_stall_kpa: the pump draws nothing
+    assert _vent_rate(20.0, {5: floor}) == pytest.approx(alone, rel=1e-9)
+    assert _vent_rate(20.0, {5: floor, 6: floor, 7: floor}) == pytest.approx(alone, rel=1e-9)
+    # at one pressure: a quarter each of the pump's curve there
+    assert _vent_rate(20.0, {5: 20.0, 6: 20.0, 7: 20.0}) == pytest.approx(alone / 4, rel=1e-9)
+    # a pump-mate nearer the floor draws less than ch5 and takes less than half
+    half_way = _vent_rate(20.0, {5: -30.0})
+    assert alone / 2 < half_way < alone
