@@ -198,6 +198,17 @@ PROFILES = {
                  "pump_pulse_kpa": 0.0, "stride_gain": 4.237, "extension_lift_tau_s": 0.6,
                  "leg_length_spread_mm": 2.0, "leg_lateral_stiffness_n_m": 47.6,
                  "sensor_board": "pico_ads1115"},
+    # the fit with a stance leg extending lagging the body's weight
+    # (extension_lift_tau_s), fitted on the position test's height h1 (its mean's sign
+    # and size: 0.25 s errs high, +0.50 mm; 0.5 s -0.20; 0.6 s -0.46; sorx sweep,
+    # seeds 0-4), the lateral stiffness fitted again to the turn beside it; phi, d1, d2,
+    # d3 and h2 predicted (docs/twin.md; the shipped gait_rates are not measured on it)
+    "fit_lift": {"tube_drop_kpa": 0.5, "pump_spinup_s": 0.0, "valve_delay_s": 0.02,
+                 "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12,
+                 "friction": 0.8, "passive_bend": 0.0, "side_stride_bias": 0.0,
+                 "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03,
+                 "pump_pulse_kpa": 0.0, "stride_gain": 4.2, "extension_lift_tau_s": 0.52,
+                 "leg_lateral_stiffness_n_m": 42.0, "sensor_board": "pico_ads1115"},
     # the twin before the fit (issue 3's physics) on the board's schedule, its gains
     # calibrated there to the paper's speed and turn (the same as the fit's)
     "first": dict(_FIRST_PHYSICS, stride_gain=4.2, leg_lateral_stiffness_n_m=39.0,
@@ -220,7 +231,8 @@ PROFILES = {
 
 # the Table IV rows a profile was fitted on, where they are not the default's
 # (desktop/reproduce.py's FITTED: the step response and the line's d1)
-FITTED_ROWS = {"fit_lag": ("step_response_kpa", "line_d1_m", "varheight_h2_mm"),
+FITTED_ROWS = {"fit_lift": ("step_response_kpa", "line_d1_m", "position_height_mm"),
+               "fit_lag": ("step_response_kpa", "line_d1_m", "varheight_h2_mm"),
                "fit_legs": ("step_response_kpa", "line_d1_m", "varheight_h2_mm")}
 
 

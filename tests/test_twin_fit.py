@@ -117,6 +117,17 @@ def test_a_sweep_runs_the_papers_other_tests(tmp_path):
             S.load_spec(str(f))
 
 
+def test_a_sweep_runs_the_position_test(monkeypatch):
+    """The position test's row has its h1 and phi columns and its times (short holds)."""
+    full = experiments.position_control
+    monkeypatch.setattr(experiments, "position_control",
+                        lambda **kw: full(hold_s=0.1, repeats=1, **kw))
+    row = S.run_one({"experiment": "position", "seed": 0})
+    assert not row["error"], row["error"]
+    assert row["sim_time_s"] == pytest.approx(0.4) and row["wall_time_s"] > 0
+    assert row["height_error_mm.std"] > 0 and row["roll_error_rad.std"] > 0
+
+
 def test_the_table_has_a_ratio_column_and_says_fitted_or_predicted():
     summary = {k: dict(v) for k, v in reproduce.PAPER.items() if k in (
         "step_response_kpa", "position_height_mm", "position_roll_rad")}
