@@ -398,3 +398,16 @@ def test_hand_made_legs_differ_in_length_per_robot_and_the_same_seed_is_the_same
             legs.step([10.0] * 8, 0.02)
     assert [x - y for x, y in zip(a.length_mm[1:], plain.length_mm[1:])] == pytest.approx(
         a.offset_mm[1:], abs=1e-6)
+
+
+def test_a_stance_legs_lift_lag_moves_h1_to_the_papers_sign():
+    """h1's mean is the transients': a leg that rises as fast as it falls errs high (the
+    default, +0.5 mm), one lagging the body's weight as it extends (fit_lift) errs low,
+    at the paper's -0.263 mm within 1.3x (seed 0), its spread within 1.3x too."""
+    paper = reproduce.PAPER["position_height_mm"]
+    default = experiments.position_control(seed=0)[0]["height_error_mm"]
+    lift = experiments.position_control(
+        seed=0, params=params.profile("fit_lift"))[0]["height_error_mm"]
+    assert default["mean"] > 0 > lift["mean"]
+    assert 1 / 1.3 < lift["mean"] / paper["mean"] < 1.3
+    assert 1 / 1.3 < lift["std"] / paper["std"] < 1.3
