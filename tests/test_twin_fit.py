@@ -117,6 +117,17 @@ def test_a_sweep_runs_the_papers_other_tests(tmp_path):
             S.load_spec(str(f))
 
 
+def test_a_sweep_runs_the_position_test(monkeypatch):
+    """The position test's row has its h1 and phi columns and its times (short holds)."""
+    full = experiments.position_control
+    monkeypatch.setattr(experiments, "position_control",
+                        lambda **kw: full(hold_s=0.1, repeats=1, **kw))
+    row = S.run_one({"experiment": "position", "seed": 0})
+    assert not row["error"], row["error"]
+    assert row["sim_time_s"] == pytest.approx(0.4) and row["wall_time_s"] > 0
+    assert row["height_error_mm.std"] > 0 and row["roll_error_rad.std"] > 0
+
+
 def test_the_table_has_a_ratio_column_and_says_fitted_or_predicted():
     summary = {k: dict(v) for k, v in reproduce.PAPER.items() if k in (
         "step_response_kpa", "position_height_mm", "position_roll_rad")}
@@ -387,3 +398,16 @@ def test_hand_made_legs_differ_in_length_per_robot_and_the_same_seed_is_the_same
             legs.step([10.0] * 8, 0.02)
     assert [x - y for x, y in zip(a.length_mm[1:], plain.length_mm[1:])] == pytest.approx(
         a.offset_mm[1:], abs=1e-6)
+
+
+def test_a_stance_legs_lift_lag_moves_h1_to_the_papers_sign():
+    """h1's mean is the transients': a leg that rises as fast as it falls errs high (the
+    default, +0.5 mm), one lagging the body's weight as it extends (fit_lift) errs low,
+    at the paper's -0.263 mm within 1.3x (seed 0), its spread within 1.3x too."""
+    paper = reproduce.PAPER["position_height_mm"]
+    default = experiments.position_control(seed=0)[0]["height_error_mm"]
+    lift = experiments.position_control(
+        seed=0, params=params.profile("fit_lift"))[0]["height_error_mm"]
+    assert default["mean"] > 0 > lift["mean"]
+    assert 1 / 1.3 < lift["mean"] / paper["mean"] < 1.3
+    assert 1 / 1.3 < lift["std"] / paper["std"] < 1.3
