@@ -334,7 +334,41 @@ def fuzz_stream(n_ticks, seed=FUZZ_SEED):
     return bytes(out)
 
 
-def run_on_pico(n, fast=True, compile_=True):
+def twin_plant():
+    """The twin's pneumatics (sim2d.pneumatics, its default parameters and actuator map,
+    which the pico_ads1115 board file's pins follow, as sim2d.pico.twin_board's twin
+    does): what the emulated board's sensors read."""
+    from sorx.pressure_control import default_actuator_map
+    from sorx.sim2d import params as twin_params
+    from sorx.sim2d.pneumatics import Pneumatics
+    amap = default_actuator_map()
+    return Pneumatics(twin_params.make(None), *amap[:4], n_pumps=amap[5])
+
+
+def drive(b, plant=True, step_us=10000, marker=b"BENCH-DONE"):
+    """Run the emulated board until its script prints `marker` (or a traceback ends at
+    the REPL); what it printed. With `plant` (the default, or a Pneumatics), its
+    sensors read the twin's chambers as its pins drive them, a step of `step_us` at a
+    time (sim2d.twin's board drive: the safety's probes, fills and vents then meet
+    the pressures a robot answers with); without, every chamber reads atmosphere."""
+    if plant is True:
+        plant = twin_plant()
+    atmosphere = [0.0] * 8
+    dt = step_us / 1e6
+    out = bytearray()
+    for _ in range(200000):
+        if plant:
+            plant.step(dt)
+            out += b.step(step_us, plant.pressure_kpa)
+            plant.command(*b.actuators())
+        else:
+            out += b.step(step_us, atmosphere)
+        if marker in out or b"Traceback" in out and b">>>" in out[-8:]:
+            break
+    return out
+
+
+def run_on_pico(n, fast=True, compile_=True, plant=True):
     from sorx.sim2d.pico.board import PicoBoard
     from sorx.desktop.deploy import staged_tree
     # (compiled, as `sorx deploy --compile` writes it: the same bytecode as the board's
@@ -350,13 +384,9 @@ def run_on_pico(n, fast=True, compile_=True):
         for name in ("fast_codec.py", "fast_codec.mpy"):
             if os.path.exists(os.path.join(tree, name)):
                 os.remove(os.path.join(tree, name))
-    out = bytearray()
     t0 = time.monotonic()
     with PicoBoard(tree, cfg) as b:
-        for _ in range(200000):
-            out += b.step(10000, [0.0] * 8)
-            if b"BENCH-DONE" in out or b"Traceback" in out and b">>>" in out[-8:]:
-                break
+        out = drive(b, plant)
         wall = time.monotonic() - t0
         emulated = b.t_us / 1e6
     text = out.decode("latin1")
@@ -463,14 +493,18 @@ def main():
                     help="the tree from source (the board compiles it), not as .mpy")
     ap.add_argument("--reference-codec", action="store_true",
                     help="leave out device/fast_codec (the core's own CRC and COBS)")
+    ap.add_argument("--atmosphere", action="store_true",
+                    help="every sensor reads atmosphere (no plant: each probe fails)")
     a = ap.parse_args()
     n = a.ticks
-    res, wall, emulated, bus = run_on_pico(n, fast=not a.reference_codec, compile_=not a.source)
+    res, wall, emulated, bus = run_on_pico(n, fast=not a.reference_codec, compile_=not a.source,
+                                           plant=not a.atmosphere)
     import bench_tick
     import mpy
     fuel = {"core_tick": mpy.fuel_per_iteration(bench_tick.SETUP, "tick_loop(%d)", 500),
             "set_gait": mpy.fuel_per_iteration(bench_tick.SETUP, "gait_loop(%d)", 20)}
     rep = report(res, load_factors(), fuel, bus)
+    rep["sensors"] = "atmosphere" if a.atmosphere else "plant"
     if a.json:
         print(json.dumps(rep, sort_keys=True))
         return

@@ -194,7 +194,7 @@ print('BENCH-DONE')
 """
 
 
-def firmware_main(n, top):
+def firmware_main(n, top, atmosphere=False):
     """The firmware's worst ticks in parts (--firmware)."""
     from sorx.sim2d.pico.board import PicoBoard
     from sorx.desktop.deploy import staged_tree
@@ -209,12 +209,8 @@ def firmware_main(n, top):
         f.write(script)
     with open(os.path.join(tree, "fuzz.bin"), "wb") as f:
         f.write(bench_pico.fuzz_stream(n))
-    out = bytearray()
     with PicoBoard(tree, cfg) as b:
-        for _ in range(200000):
-            out += b.step(10000, [0.0] * 8)
-            if b"BENCH-DONE" in out or b"Traceback" in out and b">>>" in out[-8:]:
-                break
+        out = bench_pico.drive(b, not atmosphere)
     text = out.decode("latin1")
     rows = [line.split()[1:] for line in text.splitlines() if line.startswith("WORST ")]
     if not any(r[0] == "fuzz" for r in rows):
@@ -238,21 +234,20 @@ def main():
     ap.add_argument("--firmware", action="store_true",
                     help="the firmware's worst ticks (bench_pico's streams), in parts")
     ap.add_argument("--top", type=int, default=6, help="--firmware: how many worst ticks")
+    ap.add_argument("--atmosphere", action="store_true",
+                    help="every sensor reads atmosphere (no plant: each probe fails)")
     a = ap.parse_args()
+    atmosphere = a.atmosphere
     if a.firmware:
-        return firmware_main(a.ticks or 300, a.top)
+        return firmware_main(a.ticks or 300, a.top, a.atmosphere)
     n = a.ticks or 200
     from sorx.sim2d.pico.board import PicoBoard
     from sorx.desktop.deploy import staged_tree
     tree, cfg = staged_tree("pico_ads1115", overrides={"boot_vent_s": 0.1}, compile_=True)
     with open(os.path.join(tree, "main.py"), "w") as f:
         f.write(PROF.replace("N_TICKS", "%d" % n))
-    out = bytearray()
     with PicoBoard(tree, cfg) as b:
-        for _ in range(200000):
-            out += b.step(10000, [0.0] * 8)
-            if b"BENCH-DONE" in out or b"Traceback" in out and b">>>" in out[-8:]:
-                break
+        out = bench_pico.drive(b, not atmosphere)
         bus_emulated = hasattr(b, "i2c")
     text = out.decode("latin1")
     res = {}
