@@ -36,16 +36,10 @@ def _deriv(coeffs):
 
 
 def _bisect(f, lo, hi, target, iters=80):
-    """A root of f = target in [lo, hi], which must bracket it. It stops where the
-    bracket is two neighbouring floats (its midpoint one of them: every later step would
-    leave the answer as it is), which a board's single-precision floats reach in about
-    25 steps of the 80 (a set-gait's inverse: its quadratic's closed form misses the
-    1e-9 check in single precision and comes here)."""
+    """A root of f = target in [lo, hi], which must bracket it."""
     flo = f(lo) - target
     for _ in range(iters):
         mid = 0.5 * (lo + hi)
-        if mid == lo or mid == hi:
-            break
         fm = f(mid) - target
         if (fm <= 0.0) == (flo <= 0.0):
             lo, flo = mid, fm

@@ -157,28 +157,3 @@ def test_calibration_file_overrides_and_validation(tmp_path):
     f.write_text("{not json")
     with pytest.raises(calibration.CalibrationError, match="not valid JSON"):
         calibration.load(str(f))
-
-
-def _bisect_80(f, lo, hi, target, iters=80):
-    # the plain bisection, every step run (the reference _bisect's early stop must equal)
-    flo = f(lo) - target
-    for _ in range(iters):
-        mid = 0.5 * (lo + hi)
-        fm = f(mid) - target
-        if (fm <= 0.0) == (flo <= 0.0):
-            lo, flo = mid, fm
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
-
-
-@settings(max_examples=examples(60), deadline=None)
-@given(st.lists(st.floats(-2.0, 2.0), min_size=2, max_size=4),
-       st.floats(-60.0, 60.0), st.floats(1e-6, 120.0), st.floats(0.0, 1.0),
-       st.sampled_from((80, 20, 3)))
-def test_bisection_stops_where_the_answer_can_no_longer_move(coeffs, lo, width, at, iters):
-    from sorx.polynomial import _bisect, _polyval
-    hi = lo + width
-    f = lambda x: _polyval(coeffs, x)  # noqa: E731
-    target = f(lo + at * width)
-    assert _bisect(f, lo, hi, target, iters) == _bisect_80(f, lo, hi, target, iters)
