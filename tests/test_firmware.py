@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 import still_calibration
-from sorx import calibration, gaits, messages as M, protocol as P
+from sorx import gaits, messages as M, protocol as P
 from sorx.core import Core, S_IDLE, S_VENT
 from sorx.firmware import Firmware
 from sorx.pressure_control import PRESSURIZE
