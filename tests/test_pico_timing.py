@@ -93,3 +93,32 @@ def test_the_fuzzed_stream_is_cut_as_the_picos_stdin_hands_it():
     assert {"set_channel", "set_gait", "heartbeat"} <= kinds
     assert {f["session"] for f in frames} == {7, 9}
     assert dec.bad_crc > 0 and "stop" not in kinds
+
+
+def test_the_bench_board_reads_the_chambers_its_pins_fill():
+    """bench_pico.drive: the emulated board's sensors read the twin's pneumatics, which
+    its pins drive (a fake board here: channel 3's fill path open; --atmosphere: every
+    chamber at atmosphere whatever the pins)."""
+    from sorx.pressure_control import default_actuator_map
+    v_in, p_in = default_actuator_map()[:2]
+
+    class Board:
+        def __init__(self):
+            self.seen = []
+
+        def step(self, us, pressures_kpa):
+            self.seen.append(list(pressures_kpa))
+            return b"BENCH-DONE" if len(self.seen) == 50 else b""
+
+        def actuators(self):
+            valves, pumps = [0] * 16, [0] * 6
+            valves[v_in[2]] = 1
+            pumps[p_in[2]] = 1
+            return valves, pumps
+    b = Board()
+    assert bench_pico.drive(b) == bytearray(b"BENCH-DONE")
+    assert len(b.seen) == 50 and b.seen[0][2] == 0.0 and b.seen[-1][2] > 5.0
+    assert all(p == 0.0 for j, p in enumerate(b.seen[-1]) if j != 2)
+    b = Board()
+    bench_pico.drive(b, plant=False)
+    assert all(p == 0.0 for s in b.seen for p in s)

@@ -2,7 +2,9 @@
 rp2040js), beside the WebAssembly fuel of the same code (tools/bench_tick.py), and the
 time each would take on a real 125 MHz RP2040.
 
-On the emulated Pico, with the real HAL (pins, machine.I2C to two emulated ADS1115s)
+On the emulated Pico, with the real HAL (pins, machine.I2C to two emulated ADS1115s,
+which read the twin's pneumatics as the board's pins drive them: drive(); with
+--atmosphere every chamber reads atmosphere, and every sensor fails its proving probe)
 and the board file's calibration, each figure in emulated microseconds
 (time.ticks_us), mean and worst: the core's tick while walking, the firmware's tick
 (Firmware.step: input, tick, telemetry every 10th) idle without and with its
@@ -20,7 +22,7 @@ time (real time, as it is): the range is the spread of the factor across the sni
 whose time goes to the bytecode interpreter, as the tick's does. `--json` prints one object: `emulated_us` {figure: [mean, max]}, `real_ms`
 {figure: [low, high]} for the worst case, `real_mean_ms` likewise for the mean.
 
-    python tools/bench_pico.py [--ticks N] [--json]
+    python tools/bench_pico.py [--ticks N] [--json] [--atmosphere]
 """
 import argparse
 import json

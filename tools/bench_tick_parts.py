@@ -7,9 +7,10 @@ the order Core.tick runs them (this script repeats its body with timestamps betw
 the calls: keep the two alike). Two runs: walking (a set-gait before the first
 tick), and manual (a SET_CHANNEL before the first).
 
-On the emulated board nothing fills the chambers (the readings stay at atmosphere),
-so every channel's sensor fails its proving probe and is distrusted: each tick then
-runs the pressure safety's full check on all eight channels, its worst case.
+The emulated sensors read the twin's pneumatics as the board's pins drive them
+(bench_pico.drive): the safety's probes, fills and vents meet the pressures a robot
+answers with. With --atmosphere every chamber reads atmosphere instead, so every
+channel's sensor fails its proving probe and is distrusted.
 
 With --firmware: the firmware's worst ticks instead (tools/bench_pico.py's board,
 imports and streams: a SET_CHANNEL arriving every tick, then its fuzzed host stream),
@@ -19,7 +20,7 @@ Algorithm 1, after_update, the write). Each part is timed by a wrapper around it
 (the wrappers' own cost, about 0.1 ms a call, is in the figures: they show where a
 tick goes, not its length, which bench_pico.py gives).
 
-    python tools/bench_tick_parts.py [--ticks N] [--firmware] [--top K]
+    python tools/bench_tick_parts.py [--ticks N] [--firmware] [--top K] [--atmosphere]
 """
 import argparse
 import os
