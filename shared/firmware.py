@@ -396,11 +396,11 @@ class Firmware:
             h = P.get_u16(p, 1)
             r = core.begin_gait(g, None if h == 0 else h / 10.0, P.get_i16(p, 3) / 1000.0)
             if r == SOLVING:
-                # its checks now, its inverses a tick each from the next (the command's
-                # tick pays for its run and no inverse)
-                self._solving = 1
-                self._solve_seq = self._cur_seq
-                return
+                r = core.solve_gait()         # its first inverse now, the rest a tick each
+                if r == SOLVING:
+                    self._solving = 1
+                    self._solve_seq = self._cur_seq
+                    return
             self._reply(r)
         elif t == CLEAR_FAULT:
             self._reply(OK if p[0] == 0 else core.clear_fault(p[0]))
@@ -422,9 +422,8 @@ class Firmware:
         or else one queued command, except in the tick that sends a telemetry frame
         (with a frame every third tick or less often) and the one before it, which fills
         the frame's counters (with a frame every fourth tick or less often), so that no
-        tick pays for both: a command waits at most two ticks more. A set-gait is checked in
-        its command's tick, then solved an inverse a tick from the next (the commands
-        behind it wait) and answered once solved; one that the core dropped
+        tick pays for both: a command waits at most two ticks more. A set-gait is solved an inverse a tick (the
+        commands behind it wait) and answered once solved; one that the core dropped
         meanwhile (a vent, STOP, a fault, a lost link) is counted in cmd_dropped."""
         n = self.stream.readinto(self.rx)
         if n:

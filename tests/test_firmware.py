@@ -209,10 +209,9 @@ def _stepper(script, n_ticks, monkeypatch):
 
 
 def test_a_set_gait_is_solved_a_tripod_a_tick_and_acked_once_solved(monkeypatch):
-    """No tick solves more than one of a set-gait's four inverses: none in the tick the
-    command runs (its checks), one a tick from the next, then the tick of the ack, where
-    the gait starts; the commands behind it wait, and one that fails to solve is refused
-    (unreachable)."""
+    """No tick solves more than one of a set-gait's four inverses: the first in the tick
+    the command runs, one a tick after, then the tick of the ack, where the gait starts;
+    the commands behind it wait, and one that fails to solve is refused (unreachable)."""
     from sorx.core import S_GAIT
     s = Script()
     s.send(0, P.HELLO, take=True)
@@ -221,9 +220,8 @@ def test_a_set_gait_is_solved_a_tripod_a_tick_and_acked_once_solved(monkeypatch)
     high = s.send(12, P.SET_GAIT, gait=gaits.LEFT, height_mm=300)     # unreachable
     s.heartbeats(3, 20)
     core, fw, frames, per_tick, states = _stepper(s, 20, monkeypatch)
-    assert max(per_tick) == 1 and per_tick[2:8] == [0, 1, 1, 1, 1, 0]
-    assert per_tick[12:14] == [0, 1]
-    assert states[6] != S_GAIT and states[7] == S_GAIT      # it starts once solved
+    assert max(per_tick) == 1 and per_tick[2:7] == [1, 1, 1, 1, 0] and per_tick[12] == 1
+    assert states[5] != S_GAIT and states[6] == S_GAIT      # it starts once solved
     kinds = [(f["type"], f.get("acked_seq")) for f in frames]
     assert kinds.index(("ack", walk)) < kinds.index(("ack", after))
     r = replies(frames)
@@ -277,6 +275,6 @@ def test_run_collects_between_ticks_after_a_command_and_never_in_one():
         in_tick[0] = 0
     fw.step = marked
     fw.run(clock.sleep_us, max_ticks=30)
-    # after the ticks of the channel command and the set-gait's six parts (its checks,
-    # four inverses, the start: steps 5, 12-17; fw.steps counts the tick just run)
-    assert after == [(6, 0), (13, 0), (14, 0), (15, 0), (16, 0), (17, 0), (18, 0)]
+    # after the ticks of the channel command and the set-gait's five parts (steps 5,
+    # 12-16: fw.steps counts the tick just run)
+    assert after == [(6, 0), (13, 0), (14, 0), (15, 0), (16, 0), (17, 0)]
