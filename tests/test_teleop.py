@@ -7,6 +7,7 @@ import subprocess
 import time
 
 import pytest
+import textual.app as textual_app
 
 from sorx import calibration, gaits
 from sorx.desktop.link import Link
@@ -24,8 +25,21 @@ def _drive(session, script, size=(150, 45)):
 
     async def go():
         async with app.run_test(size=size) as pilot:
-            await script(pilot, app)
-            await pilot.pause(0.2)
+            async def settle(min_sleep=0.0, max_sleep=1.0):
+                # Textual's pilot, after each key, waits for this process to idle (under
+                # 1 ms of CPU in 20 ms of wall) for up to 1 s, twice; a UI that polls a
+                # lockstep twin every 20 ms never idles, so every key cost 2 s of wall
+                # (55 s of the manual test's 61). In its place: the key's messages
+                # handled, from the app to the widget with the focus and back (a
+                # command's reply is waited for inside the key's handler)
+                for _ in range(4):
+                    await pilot._wait_for_screen()
+            textual_app.wait_for_idle, idle = settle, textual_app.wait_for_idle
+            try:
+                await script(pilot, app)
+                await pilot.pause(0.2)
+            finally:
+                textual_app.wait_for_idle = idle
     try:
         asyncio.run(go())
     finally:
@@ -63,21 +77,32 @@ async def _type_kpa(pilot, app, text, key="p"):
     await pilot.press(*text, "enter")
 
 
-def _session(tmp_path=None, **kw):
+def _session(tmp_path=None, ticks=1, **kw):
     # the twin in lockstep: it runs a tick each time the UI polls, so a stall of this
     # process (a busy CI machine) stalls the board with it. On the wall's clock a
     # stall of 0.5 s is the board's whole link timeout, and CI, twice, stalled that
-    # long: the board vented mid-walk ("board: link lost", even at speed 1)
+    # long: the board vented mid-walk ("board: link lost", even at speed 1).
+    # `ticks`: the board ticks each read of the port runs (a poll reads it twice; the
+    # UI polls every 20 ms of the wall): 4 runs the board at 4x real time, so that a
+    # test waits a quarter of the wall for the same board time, still in lockstep
     link = Link("sim://?lockstep=1")
+    if ticks > 1:
+        port, step = link.port, link.port.twin.step
+
+        def advance():
+            for _ in range(ticks):
+                port.mocap_frames.extend(step())
+        port._advance = advance
     _LAST[0] = Teleop(link, calibration.load(), **kw)
     return link, _LAST[0]
 
 
 _LAST = [None]      # the session a failing _until describes
+FAST = 4            # the board's ticks a port read runs in the tests of long board waits
 
 
 def test_w_walks_the_twin_space_vents_q_exits_with_every_channel_off(tmp_path):
-    link, s = _session(recorder=Recorder(str(tmp_path / "t.mcap")))
+    link, s = _session(ticks=FAST, recorder=Recorder(str(tmp_path / "t.mcap")))
     twin = link.port.twin
     seen = {"close": [False] * 8}
     s._seen = seen
@@ -114,7 +139,7 @@ def test_w_walks_the_twin_space_vents_q_exits_with_every_channel_off(tmp_path):
 
 
 def test_manual_pressure_height_roll_and_refusals_named_with_their_range():
-    link, s = _session()
+    link, s = _session(ticks=FAST)
 
     async def script(pilot, app):
         await _until(pilot, lambda: s.telemetry is not None)
@@ -147,7 +172,7 @@ def test_manual_pressure_height_roll_and_refusals_named_with_their_range():
 
 
 def test_a_board_fault_shows_at_once_in_colour():
-    link, s = _session()
+    link, s = _session(ticks=FAST)
     twin = link.port.twin
 
     async def script(pilot, app):
@@ -316,10 +341,10 @@ def test_the_csv_has_every_telemetry_frame_in_watch_columns(tmp_path):
     import csv as _csv
     f = tmp_path / "t.csv"
     link, s = _session(csv_path=str(f))
-    end = time.monotonic() + 3
-    while time.monotonic() < end:
+    for _ in range(2000):       # the twin in lockstep: a tick each read, a frame in 10
         s.tick()
-        time.sleep(0.01)
+        if s.frames >= 20:
+            break
     s.close("test")
     rows = list(_csv.DictReader(open(f)))
     assert list(rows[0]) == WATCH_FIELDS and len(rows) == s.frames >= 5
