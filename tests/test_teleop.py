@@ -31,8 +31,9 @@ def _drive(session, script, size=(150, 45)):
                 # lockstep twin every 20 ms never idles, so every key cost 2 s of wall
                 # (55 s of the manual test's 61). In its place: the key's messages
                 # handled, from the app to the widget with the focus and back (a
-                # command's reply is waited for inside the key's handler)
-                for _ in range(4):
+                # command's reply is waited for inside the key's handler; Textual waits
+                # twice a key)
+                for _ in range(2):
                     await pilot._wait_for_screen()
             textual_app.wait_for_idle, idle = settle, textual_app.wait_for_idle
             try:
