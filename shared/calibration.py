@@ -42,7 +42,7 @@ _SCHEMA = {
     "channels": dict((str(c), _CHANNEL_KEYS) for c in range(1, 9)),
     "gait": ("phase_s", "height_mm", "bend_kpa", "rest_kpa", "walkable_mm"),
     "vent": ("timeout_s", "band_kpa"),
-    "sensor_check": ("follow_kpa", "follow_s", "lead_s", "onset_s"),
+    "sensor_check": ("follow_kpa", "follow_s", "lead_s", "onset_s", "valve_s"),
     "gait_rates": GAIT_RATE_KEYS,
 }
 
@@ -79,6 +79,11 @@ CEILINGS = {
     # spinning up (at 0.12-0.2 s: 38.1-40.2 kPa true; 0.1 s holds: 36.7,
     # tools/spinup_lag_attack.py and tools/redteam/attacks8.py lag_stuck_shared_sweep)
     "onset_s": (0.0, 0.1),
+    # the valves' delay (and a tick) alone, of lead_s: the fill ledger asks a fill's
+    # slowest rise of the time its path was open less this (docs/firmware-safety.md,
+    # "Stepped fills on slow ticks"); shorter than the valves' delay, a healthy fill
+    # falls short of it
+    "valve_s": (0.02, 0.1),
     "coeff": (-1e6, 1e6),
     "rate_kpa_s": (0.0, 1000.0),          # a row of vent_kpa_s or fill_below_kpa_s
     # a closed chamber's gauge pressure falls no faster than exp(-t / leak_tau_s): the
@@ -501,6 +506,14 @@ class Calibration:
         if not lo <= self.onset_s <= hi:
             raise CalibrationError("sensor_check.onset_s = %g s is outside [%g, %g] s: a lagging "
                                    "sensor would pass as a pump spinning up" % (self.onset_s, lo, hi))
+        # (optional: 0.04 s, or lead_s if less, without it)
+        self.valve_s = (_num(check, "valve_s", "sensor_check") if "valve_s" in check
+                        else min(0.04, self.lead_s))
+        lo, hi = CEILINGS["valve_s"]
+        if not lo <= self.valve_s <= min(hi, self.lead_s):
+            raise CalibrationError("sensor_check.valve_s = %g s is outside [%g, %g] s (the "
+                                   "valves' delay, at most lead_s)"
+                                   % (self.valve_s, lo, min(hi, self.lead_s)))
         if self.onset_s < self.lead_s:
             raise CalibrationError("sensor_check.onset_s (%g s) must be at least lead_s (%g s): "
                                    "a path moves its reading no sooner than the valves' delay "

@@ -163,6 +163,7 @@ _NZ_CHANGES = const(32)
 _EMA_MIN_PA = const(1000)      # (see _ema_step)
 _NZ_QUIET_PA = const(300)       # (see win_c: nz_pa of 0.27 kPa of noise, one sigma)
 _SPIN_ONE = const(1024)        # a pump at its full flow (see sp_q)
+_VALVE_S = 0.04                # a calibration's sensor_check.valve_s if it has none
 _DQ_ONE = const(16384)          # the hold ledger's unit: the whole reading (see dq_q)
 _DQ_CLAMP_PA = const(16000)     # (a window's excess counted at most: a small int)
 _DQ_BIAS = const(3)             # (see dq_q)
@@ -324,6 +325,31 @@ class Safety:
         # shares for lead_s (the valves' delay)
         self.win_sh = byte_array(n)
         self.win_sh_us = int_array(n)
+        # the fill ledger: fills told up in short steps, judged whole. From the reading
+        # as a fill opens (fl_v0) to the reading as the next opens, a chamber closed
+        # between but for its leak rose at least its slowest fill over the time its
+        # path was open less the valves' delay (fl_req, valve_s: the window's lead_s
+        # also holds the reading's worst age, which two readings of a held chamber do
+        # not need). Fills closer than fl_gap_us are one. The lead left (fl_l, from
+        # two follow steps, never above them) goes from fill to fill: below 0 the
+        # reading rose slower than the chamber can, a gain too low. A 3-5 kPa fill on
+        # 30-40 ms ticks lasts 3-4 ticks, of which the window judged one or none: a
+        # gain of 0.75-0.85 told up in such steps reached 38-41.6 kPa true with no
+        # fault (tools/redteam/stairs_ticks.py 1357 0.8,0.75 3,5)
+        self.valve_us = int(round(getattr(cal, "valve_s", _VALVE_S) * 1e6))
+        if self.valve_us > self.lead_us:
+            self.valve_us = self.lead_us
+        self.fl_gap_us = 4 * self.lead_us
+        self.fl_l0 = self.follow_pa
+        self.fl_on = byte_array(n)          # 1 open and judged, 2 closed since
+        self.fl_n = byte_array(n)           # the open paths on its pump
+        self.fl_v0 = int_array(n)
+        self.fl_req = int_array(n)
+        self.fl_us = int_array(n)           # open this long (closed: the close's time)
+        self.fl_l = int_array(n)
+        self.fl_vt = int_array(n)           # its vacuum path's last tick open
+        for i in range(n):
+            self.fl_l[i] = self.fl_l0
         # the reading's lead over the slowest fill where the last window stood (at most
         # its two follow steps, in 16 Pa units): the next fill's window starts from it,
         # not from a fresh two steps, until a vacuum path takes the reading back to
@@ -711,6 +737,8 @@ class Safety:
             self.win_on[i] = 0
             self.win_c[i] = self.win_c0
             self.win_e[i] = _NO_LOW
+            self.fl_on[i] = 0
+            self.fl_l[i] = self.fl_l0
             self.vw_on[i] = 0
             # the vent's model of its chamber (vn_pa) steps down at the vacuum path's
             # rates, which measure mode does not use: across the switch it is unknown,
@@ -1118,9 +1146,12 @@ class Safety:
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
+                self.fl_on[i] = 0               # (see fl_l)
+                self.fl_vt[i] = now_us
                 if v <= follow:
                     self.win_c[i] = self.win_c0     # vented to atmosphere (see win_c)
                     self.win_e[i] = _NO_LOW
+                    self.fl_l[i] = self.fl_l0
                 if fault[i] == FAULT_SENSOR and vl_pa[i] == _NO_LOW and glance:
                     vw_on[i] = 0                # (what _vent does for it: no judgement)
                 else:
@@ -1320,8 +1351,18 @@ class Safety:
                             blind = 1
                             self.trip = 1
                             self._suspect_pump(i, j, self.last_pa)
+                    if (self.fl_on[i] == 1 and self._fl_tick(i, v, dt, nf, j) < 0
+                            and not blind):
+                        # (the fill ledger, see fl_l: as the window's fault; after a
+                        # clear half the evidence)
+                        self.fl_l[i] = self.fl_l0 >> 1
+                        self.sensor_fault(i)
+                        blind = 1
+                        self.trip = 1
+                        self._suspect_pump(i, j, self.last_pa)
                 else:
                     win_on[i] = 0
+                    self.fl_on[i] = 0
             elif ok and not blind and v + follow < h:
                 # closed, the reading well below the bound: a closed chamber loses air
                 # only slowly, so the bound follows it down at most that fast since it
@@ -2172,9 +2213,11 @@ class Safety:
                     self._leak_closed(i, v)     # (its bound waited: see _leak_closed)
                     if win_e[i] != _NO_LOW:
                         self._win_fell(i, v, now_us)
-                    if self._ledger(i, v):
+                    if self._ledger(i, v) or self._fl_open(i, v, now_us):
                         f = fault[i]
                         lw = _NO_LOW
+                else:
+                    self.fl_on[i] = 0
                 fo_pa[i] = v                    # a fill opens (see fo_pa)
                 fo_hi[i] = self.hi_pa[i]
                 k = self.hi_pa[i] - (v if v > 0 else 0)
@@ -2242,6 +2285,9 @@ class Safety:
             elif grow[i] and not g and not f:
                 self.fl_wait[i] = _LOW_WAIT     # a fill closes (see fl_wait)
                 self.win_us[i] = now_us         # (see win_e)
+                if self.fl_on[i] == 1:
+                    self.fl_on[i] = 2           # (see fl_l)
+                    self.fl_us[i] = now_us
             grow[i] = g
             if not g:
                 win_on[i] = 0
@@ -2368,6 +2414,75 @@ class Safety:
                             hold_n[i] = k + 1
                         else:
                             self._hold(i)
+
+    def _fl_tick(self, i, v, dt, nf, j):
+        # A tick (dt_us) of channel i's fill in the fill ledger (see fl_l), reading v,
+        # its pump j shared by nf open paths: the slowest fill's rise past the valves'
+        # delay (a change of the pump's share, for which the valves' delay would hold
+        # the slower share, leaves the fill unjudged).
+        # Its lead as the reading shows the chamber (the rise asked less the slowest
+        # fill over the reading's age), or fl_l0 if unjudged.
+        if nf != self.fl_n[i]:
+            if self.fl_n[i]:
+                self.fl_on[i] = 0
+                return self.fl_l0
+            self.fl_n[i] = nf
+        t = self.fl_us[i]
+        self.fl_us[i] = t + dt
+        d = self.valve_us - t
+        if d >= dt:
+            return self.fl_l0
+        r = self._win_rate(i, v, dt, nf)
+        q = self.sp_q[j]
+        if q < _SPIN_ONE:
+            r = r * q // _SPIN_ONE
+        k = self.fl_req[i] + (r * (dt - d) // dt if d > 0 else r)
+        self.fl_req[i] = k
+        a = self.ctrl.age_ticks[i]
+        if a:
+            k -= self._aged(r, a)
+            if k < 0:
+                k = 0
+        return self.fl_l[i] + v - self.fl_v0[i] - k
+
+    def _fl_open(self, i, v, now_us):
+        # Channel i's fill opens, trusted, at v: the fill ledger judges the fills since
+        # its last opening (see fl_l); 1 if that latched SENSOR.
+        on = self.fl_on[i]
+        el = ticks_diff(now_us, self.fl_us[i]) if on == 2 else 0
+        self.fl_on[i] = 1
+        self.fl_us[i] = 0
+        if v < 0 or 0 <= ticks_diff(now_us, self.fl_vt[i]) < self.fl_gap_us:
+            # (from below atmosphere, or a chamber that may still vent: unjudged)
+            self.fl_on[i] = 0
+            return 0
+        if on == 2 and 0 <= el < self.fl_gap_us:
+            return 0                    # (one fill with the last)
+        self.fl_n[i] = 0
+        k = self.fl_req[i]
+        self.fl_req[i] = 0
+        p = self.fl_v0[i]
+        self.fl_v0[i] = v
+        if on != 2 or el < 0:
+            return 0
+        el //= 1000
+        t = self.leak_ms[i]
+        if el > t:
+            return 0                    # (closed longer than its leak's time constant)
+        # (less the fastest leak over the time closed: from v now, v (e^x - 1) for x =
+        # el / leak_ms, below v (x + 0.75 x^2) for x up to 1)
+        t = el * 1000 // t
+        e = (v if v > 0 else 0) // 10
+        k = self.fl_l[i] + v - p - k + e * (t + 3 * t * t // 4000) // 100
+        if k > self.fl_l0:
+            k = self.fl_l0
+        self.fl_l[i] = k
+        if k >= 0:
+            return 0
+        self.fl_l[i] = self.fl_l0 >> 1
+        self.sensor_fault(i)
+        self.trip = 1
+        return 1
 
     def _win_fell(self, i, v, now_us):
         # channel i's fill opens at v, trusted: what its reading fell since the last
