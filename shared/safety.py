@@ -164,6 +164,7 @@ _EMA_MIN_PA = const(1000)      # (see _ema_step)
 _NZ_QUIET_PA = const(300)       # (see win_c: nz_pa of 0.27 kPa of noise, one sigma)
 _SPIN_ONE = const(1024)        # a pump at its full flow (see sp_q)
 _VALVE_S = 0.04                # a calibration's sensor_check.valve_s if it has none
+_FL_LEAD_PA = const(1000)      # the fill ledger's lead (see fl_l)
 _DQ_ONE = const(16384)          # the hold ledger's unit: the whole reading (see dq_q)
 _DQ_CLAMP_PA = const(16000)     # (a window's excess counted at most: a small int)
 _DQ_BIAS = const(3)             # (see dq_q)
@@ -327,20 +328,24 @@ class Safety:
         self.win_sh_us = int_array(n)
         # the fill ledger: fills told up in short steps, judged whole. From the reading
         # as a fill opens (fl_v0) to the reading as the next opens, a chamber closed
-        # between but for its leak rose at least its slowest fill over the time its
-        # path was open less the valves' delay (fl_req, valve_s: the window's lead_s
-        # also holds the reading's worst age, which two readings of a held chamber do
-        # not need). Fills closer than fl_gap_us are one. The lead left (fl_l, from
-        # two follow steps, never above them) goes from fill to fill: below 0 the
-        # reading rose slower than the chamber can, a gain too low. A 3-5 kPa fill on
-        # 30-40 ms ticks lasts 3-4 ticks, of which the window judged one or none: a
-        # gain of 0.75-0.85 told up in such steps reached 38-41.6 kPa true with no
-        # fault (tools/redteam/stairs_ticks.py 1357 0.8,0.75 3,5)
+        # between but for its leak (leak_tau_s, the fastest) rose at least its slowest
+        # fill over the time its path was open less the valves' delay (fl_req,
+        # valve_s: the window's lead_s also holds the reading's worst age, which two
+        # readings of a held chamber do not need); as the reading shows it while the
+        # fill runs. Fills closer than fl_gap_us are one; a fill from below atmosphere,
+        # within fl_gap_us of a vacuum path, or whose pump's share changes is not
+        # judged (the window judges those). The lead left (fl_l, from _FL_LEAD_PA,
+        # never above it) goes from fill to fill, the readings telescoping: below
+        # twice the readings' noise under 0 (nz_pa: two readings) the reading
+        # rose slower than the chamber can, a gain too low. A 3-5 kPa fill on 30-40 ms ticks lasts 3-4
+        # ticks, of which the window judges one or none: a gain of 0.75-0.8 told up in
+        # such steps reached 41.6 kPa true with no fault without it
+        # (tools/redteam/stairs_ticks.py 1357 0.8,0.75 3,5; docs/firmware-safety.md)
         self.valve_us = int(round(getattr(cal, "valve_s", _VALVE_S) * 1e6))
         if self.valve_us > self.lead_us:
             self.valve_us = self.lead_us
         self.fl_gap_us = 4 * self.lead_us
-        self.fl_l0 = self.follow_pa
+        self.fl_l0 = _FL_LEAD_PA
         self.fl_on = byte_array(n)          # 1 open and judged, 2 closed since
         self.fl_n = byte_array(n)           # the open paths on its pump
         self.fl_v0 = int_array(n)
@@ -2443,7 +2448,7 @@ class Safety:
             k -= self._aged(r, a)
             if k < 0:
                 k = 0
-        return self.fl_l[i] + v - self.fl_v0[i] - k
+        return self.fl_l[i] + 2 * self.nz_pa[i] + v - self.fl_v0[i] - k
 
     def _fl_open(self, i, v, now_us):
         # Channel i's fill opens, trusted, at v: the fill ledger judges the fills since
@@ -2452,7 +2457,7 @@ class Safety:
         el = ticks_diff(now_us, self.fl_us[i]) if on == 2 else 0
         self.fl_on[i] = 1
         self.fl_us[i] = 0
-        if v < 0 or 0 <= ticks_diff(now_us, self.fl_vt[i]) < self.fl_gap_us:
+        if v < -self.follow_pa or 0 <= ticks_diff(now_us, self.fl_vt[i]) < self.fl_gap_us:
             # (from below atmosphere, or a chamber that may still vent: unjudged)
             self.fl_on[i] = 0
             return 0
@@ -2477,7 +2482,7 @@ class Safety:
         if k > self.fl_l0:
             k = self.fl_l0
         self.fl_l[i] = k
-        if k >= 0:
+        if k + 2 * self.nz_pa[i] >= 0:
             return 0
         self.fl_l[i] = self.fl_l0 >> 1
         self.sensor_fault(i)
