@@ -164,7 +164,7 @@ _EMA_MIN_PA = const(1000)      # (see _ema_step)
 _NZ_QUIET_PA = const(300)       # (see win_c: nz_pa of 0.27 kPa of noise, one sigma)
 _SPIN_ONE = const(1024)        # a pump at its full flow (see sp_q)
 _VALVE_S = 0.04                # a calibration's sensor_check.valve_s if it has none
-_FL_LEAD_PA = const(1000)      # the fill ledger's lead (see fl_l)
+_FL_LEAD_PA = const(500)       # the fill ledger's lead (see fl_l)
 _DQ_ONE = const(16384)          # the hold ledger's unit: the whole reading (see dq_q)
 _DQ_CLAMP_PA = const(16000)     # (a window's excess counted at most: a small int)
 _DQ_BIAS = const(3)             # (see dq_q)
@@ -2438,10 +2438,12 @@ class Safety:
         if d >= dt:
             return self.fl_l0
         r = self._win_rate(i, v, dt, nf)
+        k = self._win_rate(i, v, dt - d, nf) if d > 0 else r
         q = self.sp_q[j]
         if q < _SPIN_ONE:
             r = r * q // _SPIN_ONE
-        k = self.fl_req[i] + (r * (dt - d) // dt if d > 0 else r)
+            k = k * q // _SPIN_ONE
+        k += self.fl_req[i]
         self.fl_req[i] = k
         a = self.ctrl.age_ticks[i]
         if a:

@@ -307,6 +307,11 @@ BAD_CALIBRATIONS = {
     "no_follow_step": {"sensor_check": {"follow_kpa": 0}},
     "follow_step_too_big": {"sensor_check": {"follow_kpa": 3}},   # a gain of 0.75 at 37.7 kPa
     "onset_too_late": {"sensor_check": {"onset_s": 0.5}},      # a gain of 0.75 at 39.1 kPa
+    # the fill ledger's valves' delay (docs/firmware-safety.md, "Stepped fills on slow
+    # ticks"): none, past lead_s (0.08), or not a number
+    "no_valve_delay": {"sensor_check": {"valve_s": 0.0}},
+    "valve_past_lead": {"sensor_check": {"valve_s": 0.09}},
+    "valve_in_ms": {"sensor_check": {"valve_s": "40 ms"}},
     "fill_too_slow": {"parts": {"bending": {"fill_kpa_s": 0.01}}},
     "stall_below_limit": {"parts": {"bending": {"fill_stall_kpa": 30}}},
     "limit_above_plausible": {"plausible_kpa": [-95, 30]},
