@@ -1151,12 +1151,9 @@ class Safety:
         for i in range(ctrl.n):
             v = real_pa[i]
             if vg[i]:
-                self.fl_on[i] = 0               # (see fl_l)
-                self.fl_vt[i] = now_us
                 if v <= follow:
                     self.win_c[i] = self.win_c0     # vented to atmosphere (see win_c)
                     self.win_e[i] = _NO_LOW
-                    self.fl_l[i] = self.fl_l0
                 if fault[i] == FAULT_SENSOR and vl_pa[i] == _NO_LOW and glance:
                     vw_on[i] = 0                # (what _vent does for it: no judgement)
                 else:
@@ -2121,6 +2118,8 @@ class Safety:
          f_ref, win_e) = self._after_bufs
         follow = self.follow_pa
         follow2 = follow + follow
+        fl_on = self.fl_on
+        fl_vt = self.fl_vt
         follow3 = 3 * follow
         step2 = self.step_pa + self.step_pa     # (see step_pa)
         dt = self.dt_us
@@ -2182,6 +2181,10 @@ class Safety:
                 vents[p_out[i]] += 1
                 vg[i] = 1
                 win_e[i] = _NO_LOW              # (see win_e)
+                fl_on[i] = 0                    # (see fl_l)
+                fl_vt[i] = now_us
+                if v <= follow:
+                    self.fl_l[i] = self.fl_l0   # (vented to atmosphere)
                 if self.probing[i] and plo <= v <= top:
                     # a probe's reading rises from its lowest with the vacuum path
                     # open and the fill shut: a pump the board does not run fills it

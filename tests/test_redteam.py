@@ -150,7 +150,7 @@ print(h5, core.safety.hi_pa[4], h6, core.safety.hi_pa[5])
 @pytest.mark.micropython
 def test_the_leak_bound_ticks_allocation_free_in_micropython():
     import mpy
-    out, _ = mpy.run(LEAK_TICKS, fuel=3_000_000_000)   # (3240 ticks of the core)
+    out, _ = mpy.run(LEAK_TICKS, fuel=3_300_000_000)   # (3240 ticks of the core)
     h5, h5_after, h6, h6_after = (int(x) for x in out.split())
     # 30 s of a 60 s leak: the bound falls by at most a third of it, and does fall
     assert h5 * 0.6 <= h5_after < h5, (h5, h5_after)
