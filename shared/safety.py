@@ -2160,6 +2160,10 @@ class Safety:
                     vents[p_out[i]] += 1
                     vg[i] = 1
                     win_e[i] = _NO_LOW          # (see win_e)
+                    fl_on[i] = 0                # (see fl_l)
+                    fl_vt[i] = now_us
+                    if v <= follow:
+                        self.fl_l[i] = self.fl_l0
                     shut_us[i] = 0
                     k = 1
                 elif v == rest[i] and shut_us[i] >= lead and plo <= v <= top:
