@@ -114,6 +114,18 @@ _RELIEF_PROOF_US = const(300000)
 # chamber's reading moves with its noise, 0.1-0.6 kPa one sigma on the twin, and with
 # its air); one that moves more, short of two follow steps, keeps its path open
 _RELIEF_STILL_PA = const(100)
+# a reading that stands still bit for bit (a sensor frozen, or an input stuck at a
+# constant) does not watch its chamber, as a lost one does not: a closed chamber's
+# reading that has not changed for as long as its pump's worst fill (fill_kpa_s) would
+# take the chamber from it to two follow steps under the limit, lead_s counted (the
+# valves' delay, the reading's age), and at least _STILL_TICKS ticks (3 fresh readings
+# on the Pico's schedule: a healthy one with 0.1 kPa of noise on a 12-bit ADC stood
+# up to 19 ticks, in 15 s of holds and walks), is probed: its vacuum path opens (no
+# fault, the gait goes on) until the reading changes (a live sensor: the channel
+# resumes what it did), for onset_s and lead_s at most; one that still stands is not
+# the chamber's, and the chamber is relieved blind (see still)
+_STILL_TICKS = const(12)
+_SENT_RAN = const(255)         # (sent: its pump ran with its pin low)
 _RELIEF_PROVEN = const(1 << 28)    # (relief_us: the reading fell with the path)
 _RELIEF_DISPROVED = const(1 << 29)  # (relief_us: it did not; paused)
 # a closed chamber above atmosphere: the mean reading of one window of _HOLD_W ticks
@@ -590,6 +602,29 @@ class Safety:
         self.relief_t0 = int_array(n)
         self.blind_max_us = 2 * ctrl.follow_us
         self.shut_by_relief = byte_array(n)  # a vent a relief closed (to go on after)
+        # a reading that stands still (see _STILL_TICKS): 1, its probe runs (still_us
+        # long, still_mode and still_set what it interrupted); 2, it stood through the
+        # probe or through a relief's proof: while it stands at still_pa it is no
+        # reading (a relief holds the vacuum path open blind, as for lost reads)
+        self.still = byte_array(n)
+        self.any_still = 0
+        self.still_pa = int_array(n)
+        self.still_us = int_array(n)
+        self.still_mode = byte_array(n)
+        self.still_set = int_array(n)
+        # such a relief (still 2) is bounded by the calibrated rates: its vacuum path
+        # opens for as long as the slowest vent takes the chamber's own air (the
+        # reading before it stood) to atmosphere (still_t, us), and then closes once a
+        # sentinel has ruled its fill pump out: a trusted, closed chamber on that pump
+        # (sent: its index + 1; _SENT_RAN: the pump ran) has its fill valve held open
+        # with the pump's pin low, and a pump that runs with its pin low fills it too
+        # (its reading two follow steps above its lowest since, sent_lo). The path
+        # stays open while no sentinel has watched for sent_t (see _relieve_unseen)
+        self.still_t = int_array(n)
+        self.sent = byte_array(n)
+        self.any_sent = 0
+        self.sent_lo = int_array(n)
+        self.sent_us = int_array(n)
         # a chamber shut (its paths closed, its fill pump off) for
         # lead_s (the valves' delay and the reading's worst age: no air of the board's
         # can still be reaching it) rests at rest_pa or below; a reading that rises
@@ -866,6 +901,11 @@ class Safety:
         # relief pauses (the channel closed, its fill pump still blocked) until the
         # reading moves a follow step from where it stood.
         ctrl = self.ctrl
+        if self.still[i] == 2:
+            if v == self.still_pa[i]:
+                self._relieve_unseen(i, dt)     # it stands: no reading (see still)
+                return
+            self._still_end(i)
         if self.plausible_lo_pa <= v <= ctrl.vent_band_pa:
             self.evidence[i] = 1
             self.relief_us[i] = 0
@@ -933,6 +973,15 @@ class Safety:
             self.relief_top[i] = v
         if v < self.relief_low[i]:
             self.relief_low[i] = v
+        if (ru < _RELIEF_PROVEN and self.relief_top[i] == self.relief_low[i]
+                and v <= ctrl.limit_pa[i] and ru >= self.onset_us + self.lead_us):
+            # its reading stood bit for bit with the vacuum path open, under the limit
+            # (a sensor stuck high: no chamber's reading stands so, its noise and its
+            # air move it): no reading while it stands, its chamber unseen (still)
+            b = self.rest_pa[i]
+            self._unseen(i, v, b if b < v else v)
+            self._relieve_unseen(i, dt)
+            return
         if ru < _RELIEF_PROVEN:
             if self.relief_top[i] - self.relief_low[i] >= self.follow_pa + self.follow_pa:
                 self.relief_us[i] = _RELIEF_PROVEN
@@ -1109,6 +1158,7 @@ class Safety:
         vw_on = self.vw_on
         vl_pa = self.vl_pa
         rel = self.relief if self.any_relief else None
+        sti = self.still if self.any_still else None
         bl_us = self.blind_us
         glance = self.shut_glance
         shut_any = 0
@@ -1144,6 +1194,11 @@ class Safety:
                     prev_us[i] = now_us
                     prev_tick[i] = tk
                     prev_on[i] = 1
+                elif (tk - prev_tick[i]) & _COUNT_MASK >= _STILL_TICKS:
+                    self._still(i, v, (tk - prev_tick[i]) & _COUNT_MASK)
+                    sti = self.still if self.any_still else None
+            if sti is not None and sti[i] == 1 and self._probe_still(i, v, dt):
+                continue
             if rel is not None and rel[i]:
                 self._relieve(i, v, dt)
                 continue
@@ -1424,6 +1479,148 @@ class Safety:
         if shut_any:
             self.any_blocked = 1
             self.trip = 1
+
+    def _still(self, i, v, n):
+        # Channel i's reading v has not changed for n ticks: once as long as its pump's
+        # worst fill takes the chamber from it to two follow steps under the limit (less
+        # lead_s), a closed chamber's is probed (see _STILL_TICKS).
+        ctrl = self.ctrl
+        if self.still[i] or self.relief[i] or ctrl.open_in[i] or ctrl.open_out[i]:
+            return                              # (a path open: its checks watch it)
+        h = v if v > 0 else 0
+        k = self._rise_pa_ms(i, h)
+        x = ctrl.limit_pa[i] - h - self.step_pa - self.step_pa
+        t = n * (self.tick_us if self.tick_us else 10000) + self.lead_us
+        if k > 0 and x > 0 and t < x // k * 1000:
+            return
+        self.still[i] = 1
+        self.any_still = 1
+        self.still_pa[i] = v
+        self.still_us[i] = 0
+        self.still_mode[i] = 3 if ctrl.venting[i] else ctrl.mode[i]
+        self.still_set[i] = ctrl.desired_pa[i]
+        ctrl.command(i, 2, self.plausible_lo_pa)   # DEPRESSURIZE, always open
+        ctrl.follow_on[i] = 0
+
+    def _unseen(self, i, v, b):
+        # Channel i's reading v stands: no reading while it does (still 2); its
+        # chamber's own air was at most b (the reading before it stood).
+        self.still[i] = 2
+        self.any_still = 1
+        self.still_pa[i] = v
+        self.sent[i] = 0
+        self.relief_us[i] = 0
+        t = 0
+        if b > 0 and self.vt_n[i]:
+            r = self._rate(self.vt_p, self.vt_lo, i, 0)    # (the slowest, at atmosphere)
+            t = b * 1000 // r if r > 0 else _LONG_US
+            if t > _LONG_US:
+                t = _LONG_US
+        elif b > 0:
+            t = _LONG_US
+        self.still_t[i] = t
+
+    def _sentinel(self, i, k):
+        # Channel k may watch channel i's fill pump (see still_t): k on that pump,
+        # trusted, its reading plausible, no path of its own open, no relief.
+        ctrl = self.ctrl
+        v = self.last_pa[k]
+        return (k != i and ctrl.pump_in[k] == ctrl.pump_in[i] and not self.fault[k]
+                and not self.relief[k] and not ctrl.open_out[k] and not ctrl.open_in[k]
+                and self.min_pa_ms[k] > 0
+                and self.plausible_lo_pa <= v <= ctrl.limit_pa[k])
+
+    def _relieve_unseen(self, i, dt):
+        # A tick of the relief of channel i, whose reading stands (see still_t): its
+        # vacuum path open while the slowest vent may not yet have taken the chamber's
+        # own air to atmosphere, or while no sentinel has watched its fill pump for as
+        # long as a pump running with its pin low takes to raise the sentinel's reading
+        # two follow steps (onset_s, and the slowest fill's half share);
+        # then closed, its fill pump blocked, the sentinel's fill valve held open
+        # (after_update). A sentinel whose reading rose: the pump runs, and the path
+        # stays open from then on (the pump against the vacuum path: 25.8 kPa true on
+        # the twin's ch5); one that is lost (a path of its own opens): the path opens
+        # until another has watched as long.
+        d = dt if 0 <= dt <= _LONG_US else _LONG_US
+        ru = self.relief_us[i]
+        if ru < _RELIEF_PROVEN - _LONG_US:
+            self.relief_us[i] = ru + d
+        s = self.sent[i]
+        if s == _SENT_RAN:
+            self._hold_open(i)
+            return
+        if s and not self._sentinel(i, s - 1):
+            s = 0
+        if not s:
+            for k in range(self.ctrl.n):
+                if self._sentinel(i, k):
+                    s = k + 1
+                    self.sent_lo[i] = self.last_pa[k]
+                    self.sent_us[i] = 0
+                    self.any_sent = 1
+                    break
+            self.sent[i] = s
+            if not s:
+                self._hold_open(i)
+                return
+        k = s - 1
+        v = self.last_pa[k]
+        if v < self.sent_lo[i]:
+            self.sent_lo[i] = v
+        elif v - self.sent_lo[i] > self.step_pa + self.step_pa:
+            self.sent[i] = _SENT_RAN            # it rose: the pump runs
+            self._hold_open(i)
+            return
+        t = self.sent_us[i]
+        if t < _LONG_US:
+            self.sent_us[i] = t = t + d
+        if t < self.onset_us + 4000 * self.step_pa // self.min_pa_ms[k] or ru < self.still_t[i]:
+            self._hold_open(i)
+        else:
+            self._pause(i)
+
+    def _still_end(self, i):
+        self.still[i] = 0
+        k = 0
+        for j in range(self.ctrl.n):
+            k |= self.still[j]
+        self.any_still = k
+
+    def _probe_still(self, i, v, dt):
+        # A tick of channel i's probe (see _STILL_TICKS): its vacuum path open until
+        # the reading changes (1: this tick is the probe's) or the proof's time runs
+        # out with the reading where it stood (not the chamber's: a relief, blind).
+        ctrl = self.ctrl
+        if v != self.still_pa[i] or self.fault[i] == FAULT_OVER_LIMIT:
+            # it moved: a live sensor, and the channel does what it did
+            self._still_end(i)
+            m = self.still_mode[i]
+            if ctrl.mode[i] == 2 and ctrl.desired_pa[i] == self.plausible_lo_pa:
+                if m == 3:
+                    ctrl.vent(i, v, self.last_us)
+                elif m:
+                    ctrl.command(i, m, self.still_set[i])
+                else:
+                    ctrl.off(i)
+            return 0
+        t = self.still_us[i] + (dt if 0 <= dt <= _LONG_US else _LONG_US)
+        if t < self.onset_us + self.lead_us:
+            self.still_us[i] = t
+            if ctrl.mode[i] != 2:
+                ctrl.command(i, 2, self.plausible_lo_pa)
+            ctrl.venting[i] = 0
+            ctrl.follow_on[i] = 0
+            return 1
+        # it stood with the vacuum path open: no reading while it stands, and the
+        # chamber a pump the board does not run may be filling is relieved blind
+        self.relief_lost[i] = 0
+        self._unseen(i, v, v)
+        self.begin_relief(i)
+        self.relief_top[i] = v
+        self.relief_low[i] = v
+        self.relief_from[i] = v
+        self.relief_t0[i] = self.last_us
+        return 1
 
     def _relieve_lost(self, real_pa, now_us):
         # A chamber last read above atmosphere lost its read this tick: nothing watches
@@ -2368,6 +2565,24 @@ class Safety:
                             hold_n[i] = k + 1
                         else:
                             self._hold(i)
+        if self.any_sent:
+            self._sentinels()
+
+    def _sentinels(self):
+        # The sentinels' fill valves held open, their pump's pin low (see still_t):
+        # after the controller, so the tick's pins carry them.
+        ctrl = self.ctrl
+        sent = self.sent
+        k = 0
+        for i in range(ctrl.n):
+            s = sent[i]
+            if s and s != _SENT_RAN:
+                if self.relief[i] and self.still[i] == 2:
+                    ctrl.valves[ctrl.valve_in[s - 1]] = 1
+                    k = 1
+                else:
+                    sent[i] = 0
+        self.any_sent = k
 
     def _win_fell(self, i, v, now_us):
         # channel i's fill opens at v, trusted: what its reading fell since the last
