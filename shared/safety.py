@@ -1591,23 +1591,26 @@ class Safety:
         # the reading changes (1: this tick is the probe's) or the proof's time runs
         # out with the reading where it stood (not the chamber's: a relief, blind).
         ctrl = self.ctrl
-        if v != self.still_pa[i] or self.fault[i] == FAULT_OVER_LIMIT:
+        ours = ctrl.mode[i] == 2 and ctrl.desired_pa[i] == self.plausible_lo_pa
+        if not ours or self.fault[i] == FAULT_OVER_LIMIT:
+            # a command took the channel (a person's, a gait's: its own checks watch
+            # what it opens), or its reading is over the limit (that vent)
+            self._still_end(i)
+            return 0
+        if v != self.still_pa[i]:
             # it moved: a live sensor, and the channel does what it did
             self._still_end(i)
             m = self.still_mode[i]
-            if ctrl.mode[i] == 2 and ctrl.desired_pa[i] == self.plausible_lo_pa:
-                if m == 3:
-                    ctrl.vent(i, v, self.last_us)
-                elif m:
-                    ctrl.command(i, m, self.still_set[i])
-                else:
-                    ctrl.off(i)
+            if m == 3:
+                ctrl.vent(i, v, self.last_us)
+            elif m:
+                ctrl.command(i, m, self.still_set[i])
+            else:
+                ctrl.off(i)
             return 0
         t = self.still_us[i] + (dt if 0 <= dt <= _LONG_US else _LONG_US)
         if t < self.onset_us + self.lead_us:
             self.still_us[i] = t
-            if ctrl.mode[i] != 2:
-                ctrl.command(i, 2, self.plausible_lo_pa)
             ctrl.venting[i] = 0
             ctrl.follow_on[i] = 0
             return 1

@@ -448,3 +448,32 @@ def test_the_power_on_guards_tick_allocates_nothing_under_heap_lock():
     levels, ticks, alloc, on = out.strip().rsplit("]", 1)[0] + "]", *out.split("]")[1].split()
     assert levels == "[3, 0, 0, 3]", out
     assert int(ticks) == 32 and int(alloc) == 0 and on == "2", out
+
+
+def test_a_standing_reading_its_probe_and_its_sentinel_allocate_nothing_under_heap_lock():
+    """Under heap_lock: the walk vented, ch8's reading then stands still bit for bit (a
+    frozen sensor): its probe (sorx.safety's still), the relief blind once it stood
+    through the probe, its vacuum path closed once the sentinel (ch5's fill valve held
+    open, pump 2's pin low) has watched, and open again for good once ch5's reading
+    rises (a pump that runs with its pin low)."""
+    code = TICK_LOOP.replace("        plant(hal)\n", "        plant(hal)\n"
+                             "        if k >= 250:\n"
+                             "            hal.readings_pa[7] = FROZEN[0]\n"
+                             "        if k >= 420:\n"
+                             "            hal.readings_pa[4] += 700\n", 1)
+    code = code.replace("        core.tick()\n", """        if k == 100:
+            core.vent()
+        if k == 250:
+            FROZEN[0] = hal.readings_pa[7]
+        core.tick()
+        if k == 410:
+            SEEN[0] = core.safety.still[7]
+            SEEN[1] = hal.valves[8] and not hal.pumps[2] and not hal.valves[15]
+""", 1)
+    code = code.replace("hal = FakeHAL()\n", "FROZEN = [0]\nSEEN = [0, 0]\nhal = FakeHAL()\n", 1)
+    code = code.replace("print(core.tick_count,", "print(SEEN[0], SEEN[1], core.safety.relief[7], "
+                        "core.safety.sent[7], hal.valves[15], core.tick_count,", 1)
+    out, fuel = mpy.run(code.replace("N_TICKS", "470").replace("STEP_US", "10000"))
+    still, sentinel, relief, sent, vac = (int(x) for x in out.split()[:5])
+    assert still == 2 and sentinel == 1           # unseen, paused behind its sentinel
+    assert relief == 1 and sent == 255 and vac == 1   # (_SENT_RAN: open for good)
