@@ -451,12 +451,14 @@ def test_the_power_on_guards_tick_allocates_nothing_under_heap_lock():
 
 
 def test_a_standing_reading_its_probe_and_its_sentinel_allocate_nothing_under_heap_lock():
-    """Under heap_lock: the walk vented, ch8's reading then stands still bit for bit (a
-    frozen sensor): its probe (sorx.safety's still), the relief blind once it stood
+    """Under heap_lock: the walk vented, ch8's reading moving with its noise, then
+    standing still bit for bit (a frozen sensor): its probe (sorx.safety's still), the relief blind once it stood
     through the probe, its vacuum path closed once the sentinel (ch5's fill valve held
     open, pump 2's pin low) has watched, and open again for good once ch5's reading
     rises (a pump that runs with its pin low)."""
     code = TICK_LOOP.replace("        plant(hal)\n", "        plant(hal)\n"
+                             "        if 120 <= k < 250:\n"
+                             "            hal.readings_pa[7] = 100 * (k & 1)\n"
                              "        if k >= 250:\n"
                              "            hal.readings_pa[7] = FROZEN[0]\n"
                              "        if k >= 420:\n"
