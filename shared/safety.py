@@ -118,15 +118,18 @@ _RELIEF_STILL_PA = const(100)
 # constant) does not watch its chamber, as a lost one does not: a closed chamber's
 # reading that has not changed for as long as its pump's worst fill (fill_kpa_s) would
 # take the chamber from it to two follow steps under the limit, lead_s counted (the
-# valves' delay, the reading's age), and at least _STILL_TICKS ticks (3 fresh readings
+# valves' delay, the reading's age), and at least _STILL_TICKS ticks (5 fresh readings
 # on the Pico's schedule: a healthy one with 0.1 kPa of noise on a 12-bit ADC stood
-# up to 19 ticks, in 15 s of holds and walks), once the sensor has been seen to move
-# with its noise (nz_n), is probed: its vacuum path opens (no
+# up to 19 ticks, in 15 s of holds and walks; at 12 the probes of a healthy ch7 held
+# at 33 kPa for 60 s left it at 26.9 kPa true), is probed: its vacuum path opens (no
 # fault, the gait goes on) until the reading changes (a live sensor: the channel
 # resumes what it did), for onset_s and lead_s at most; one that still stands is not
 # the chamber's, and the chamber is relieved blind (see still)
-_STILL_TICKS = const(12)
-_STILL_NZ = const(8)            # (see _still: a twin's sensor at rest, 0.35 s)
+_STILL_TICKS = const(20)
+# ... once its sensor has been seen to move with its noise, shut, this many times since
+# power-on (nz_n: a twin's sensor at rest within 0.35 s); one that has not may have
+# none (a test's fake, a bench's constant)
+_STILL_NZ = const(8)
 _SENT_RAN = const(255)         # (sent: its pump ran with its pin low)
 _RELIEF_PROVEN = const(1 << 28)    # (relief_us: the reading fell with the path)
 _RELIEF_DISPROVED = const(1 << 29)  # (relief_us: it did not; paused)
@@ -1159,8 +1162,16 @@ class Safety:
         vg = self.vgrow
         vw_on = self.vw_on
         vl_pa = self.vl_pa
+        # a reading that stands still (see _STILL_TICKS): one channel a tick is
+        # looked at, and each probe's tick runs, before the per-channel pass
+        i = tk & 7
+        if i < ctrl.n and prev_on[i] and self.nz_n[i] >= _STILL_NZ:
+            k = (tk - prev_tick[i]) & _COUNT_MASK
+            if k >= _STILL_TICKS and real_pa[i] == prev[i]:
+                self._still(i, prev[i], k)
+        if self.any_still:
+            self._probes(real_pa, dt)
         rel = self.relief if self.any_relief else None
-        sti = self.still if self.any_still else None
         bl_us = self.blind_us
         glance = self.shut_glance
         shut_any = 0
@@ -1196,11 +1207,6 @@ class Safety:
                     prev_us[i] = now_us
                     prev_tick[i] = tk
                     prev_on[i] = 1
-                elif (tk - prev_tick[i]) & _COUNT_MASK >= _STILL_TICKS:
-                    self._still(i, v, (tk - prev_tick[i]) & _COUNT_MASK)
-                    sti = self.still if self.any_still else None
-            if sti is not None and sti[i] == 1 and self._probe_still(i, v, dt):
-                continue
             if rel is not None and rel[i]:
                 self._relieve(i, v, dt)
                 continue
@@ -1487,12 +1493,8 @@ class Safety:
         # worst fill takes the chamber from it to two follow steps under the limit (less
         # lead_s), a closed chamber's is probed (see _STILL_TICKS).
         ctrl = self.ctrl
-        if (self.still[i] or self.relief[i] or ctrl.open_in[i] or ctrl.open_out[i]
-                or self.nz_n[i] < _STILL_NZ):
-            # (a path open: its checks watch it; a sensor not yet seen to move with
-            # its noise, shut, _STILL_NZ times since power-on may be one that has
-            # none: a test's fake, a bench's constant)
-            return
+        if self.still[i] or self.relief[i] or ctrl.open_in[i] or ctrl.open_out[i]:
+            return                              # (a path open: its checks watch it)
         h = v if v > 0 else 0
         k = self._rise_pa_ms(i, h)
         x = ctrl.limit_pa[i] - h - self.step_pa - self.step_pa
@@ -1591,6 +1593,13 @@ class Safety:
         for j in range(self.ctrl.n):
             k |= self.still[j]
         self.any_still = k
+
+    def _probes(self, real_pa, dt):
+        # Each running probe's tick (see _STILL_TICKS).
+        still = self.still
+        for i in range(self.ctrl.n):
+            if still[i] == 1:
+                self._probe_still(i, real_pa[i], dt)
 
     def _probe_still(self, i, v, dt):
         # A tick of channel i's probe (see _STILL_TICKS): its vacuum path open until

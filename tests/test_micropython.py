@@ -470,8 +470,12 @@ def test_a_standing_reading_its_probe_and_its_sentinel_allocate_nothing_under_he
         core.tick()
         if k == 410:
             SEEN[0] = core.safety.still[7]
-            SEEN[1] = hal.valves[8] and not hal.pumps[2] and not hal.valves[15]
+            SEEN[1] = 1 if hal.valves[8] and not hal.pumps[2] and not hal.valves[15] else 0
 """, 1)
+    # (a fill valve fills only behind its running pump here: the sentinel's is held
+    # open with pump 2's pin low; ch5's rise from k 420 is a pump running unseen)
+    code = code.replace("        if v[2 * i]:\n",
+                        "        if v[2 * i] and hal.pumps[(i & 1) if i < 4 else 2]:\n", 1)
     code = code.replace("hal = FakeHAL()\n", "FROZEN = [0]\nSEEN = [0, 0]\nhal = FakeHAL()\n", 1)
     code = code.replace("print(core.tick_count,", "print(SEEN[0], SEEN[1], core.safety.relief[7], "
                         "core.safety.sent[7], hal.valves[15], core.tick_count,", 1)

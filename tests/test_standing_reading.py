@@ -38,7 +38,7 @@ def test_a_reading_that_stands_still_is_relieved_within_the_limit(
         b.channel(ch, hold_kpa)
         b.run(2.0)
     else:
-        b.run(0.3)
+        b.run(1.0)      # (its sensor seen to move with its noise: see _STILL_NZ)
     if kind == "freeze":
         b.hal.freeze(i)
     elif kind == "reads":
