@@ -619,7 +619,9 @@ class Safety:
         self.still_set = int_array(n)
         # such a relief (still 2) is bounded by the calibrated rates: its vacuum path
         # opens for as long as the slowest vent takes the chamber's own air (the
-        # reading before it stood) to atmosphere (still_t, us), and then closes once a
+        # reading before it stood) to where the pump's worst fill over a sentinel's
+        # watch leaves it two follow steps under the limit (still_t, us; see _unseen),
+        # and then closes once a
         # sentinel has ruled its fill pump out: a trusted, closed chamber on that pump
         # (sent: its index + 1; _SENT_RAN: the pump ran) has its fill valve held open
         # with the pump's pin low, and a pump that runs with its pin low fills it too
@@ -1518,13 +1520,27 @@ class Safety:
         self.still_pa[i] = v
         self.sent[i] = 0
         self.relief_us[i] = 0
+        # down to where a pump that starts as the sentinel watches cannot take it to
+        # two follow steps under the limit before the sentinel shows it (b_ok: its
+        # worst fill, fill_kpa_s, over the sentinel's watch)
+        m = self.min_pa_ms[i]
+        w = self.onset_us + (4000 * self.step_pa // m if m > 0 else _LONG_US)
+        lim = self.ctrl.limit_pa[i] - self.step_pa - self.step_pa
+        lo, hi = -1, b if b > 0 else 0              # (the least h that is too high)
+        while hi - lo > 1:
+            h = (lo + hi) // 2
+            k = self._rise_pa_ms(i, h)
+            if k > 0 and (lim - h) * 1000 // k < w:
+                hi = h
+            else:
+                lo = h
         t = 0
-        if b > 0 and self.vt_n[i]:
+        if b > lo and self.vt_n[i]:
             r = self._rate(self.vt_p, self.vt_lo, i, 0)    # (the slowest, at atmosphere)
-            t = b * 1000 // r if r > 0 else _LONG_US
+            t = (b - lo) * 1000 // r if r > 0 else _LONG_US
             if t > _LONG_US:
                 t = _LONG_US
-        elif b > 0:
+        elif b > lo:
             t = _LONG_US
         self.still_t[i] = t
 
