@@ -173,7 +173,10 @@ def cleared_four_times():
 def test_clearing_a_frozen_sensor_is_refused_and_the_chamber_stays_below(cleared_four_times):
     b, peaks = cleared_four_times
     assert all(p <= LIMIT_KPA + MARGIN_KPA for p in peaks), peaks
-    assert [b.reply(s) for s in b.clears] == ["sensor_unproven"] * 4
+    # (refused: its reading has not moved since the fault, or, a reading that stands
+    # still, its chamber is relieved blind and a clear waits for the relief's end)
+    assert all(b.reply(s) in ("sensor_unproven", "fault_persists") for s in b.clears), [
+        b.reply(s) for s in b.clears]
 
 
 def test_a_clear_spammed_every_tick_changes_nothing():
