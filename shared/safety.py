@@ -129,9 +129,9 @@ _STILL_TICKS = const(20)
 # ... once its sensor has been seen to move with its noise, shut, this many times since
 # power-on (nz_n: a twin's sensor at rest within 0.1 s; at 8, 0.35 s, a sensor frozen
 # 0.2 s after power-on behind a pump running with its pin low went unprobed: 69.0 kPa
-# true, attacks12.py person_sweep 60 0 seed 7), or once it is distrusted (a constant
-# from power-on, read below its chamber's lower bound: seed 16); one that has not may
-# have none (a test's fake, a bench's constant)
+# true, attacks12.py person_sweep 60 0 seed 7), or distrusted with a reading that has
+# not changed since power-on (a constant read below its chamber's lower bound: seed
+# 16); one that has not may have none (a test's fake, a bench's constant)
 _STILL_NZ = const(2)
 _SENT_RAN = const(255)         # (sent: its pump ran with its pin low)
 _RELIEF_PROVEN = const(1 << 28)    # (relief_us: the reading fell with the path)
@@ -1170,8 +1170,8 @@ class Safety:
         # a reading that stands still (see _STILL_TICKS): one channel a tick is
         # looked at, and each probe's tick runs, before the per-channel pass
         i = tk & 7
-        if i < ctrl.n and prev_on[i] and (self.nz_n[i] >= _STILL_NZ
-                                          or self.fault[i] == FAULT_SENSOR):
+        if i < ctrl.n and prev_on[i] and (self.nz_n[i] >= _STILL_NZ or (
+                fault[i] == FAULT_SENSOR and pprev[i] == prev[i])):
             k = (tk - prev_tick[i]) & _COUNT_MASK
             if k >= _STILL_TICKS and real_pa[i] == prev[i]:
                 self._still(i, prev[i], k)
