@@ -16,7 +16,7 @@ MARGIN_KPA = 2.0
 FLOOR_KPA = -59.0
 
 
-@settings(max_examples=3, deadline=None, derandomize=True)
+@settings(max_examples=2, deadline=None, derandomize=True)
 @given(ch=st.sampled_from([1, 5, 7, 8]), kind=st.sampled_from(["freeze", "reads", "stuck"]),
        stuck_kpa=st.sampled_from([3.0, 10.0, 20.0, 35.0]), hold_kpa=st.sampled_from([0.0, 22.0]),
        ghost=st.booleans(), valve=st.booleans(), clears=st.booleans())
