@@ -130,9 +130,12 @@ _STILL_TICKS = const(20)
 # power-on (nz_n: a twin's sensor at rest within 0.1 s; at 8, 0.35 s, a sensor frozen
 # 0.2 s after power-on behind a pump running with its pin low went unprobed: 69.0 kPa
 # true, attacks12.py person_sweep 60 0 seed 7), or distrusted with a reading that has
-# not changed since power-on (a constant read below its chamber's lower bound: seed
-# 16); one that has not may have none (a test's fake, a bench's constant)
+# not changed since the board's first _STILL_BOOT ticks (a constant from power-on read
+# below its chamber's lower bound: seeds 16, 39 and 45, 67.8-69.0 kPa true); one that
+# has not may have none (a test's fake, a bench's constant: probing every distrusted
+# constant probed the MicroPython leak-bound test's ch5 too, past its fuel budget)
 _STILL_NZ = const(2)
+_STILL_BOOT = const(64)
 _SENT_RAN = const(255)         # (sent: its pump ran with its pin low)
 _RELIEF_PROVEN = const(1 << 28)    # (relief_us: the reading fell with the path)
 _RELIEF_DISPROVED = const(1 << 29)  # (relief_us: it did not; paused)
@@ -1171,7 +1174,7 @@ class Safety:
         # looked at, and each probe's tick runs, before the per-channel pass
         i = tk & 7
         if i < ctrl.n and prev_on[i] and (self.nz_n[i] >= _STILL_NZ or (
-                fault[i] == FAULT_SENSOR and pprev[i] == prev[i])):
+                fault[i] == FAULT_SENSOR and prev_tick[i] < _STILL_BOOT)):
             k = (tk - prev_tick[i]) & _COUNT_MASK
             if k >= _STILL_TICKS and real_pa[i] == prev[i]:
                 self._still(i, prev[i], k)
