@@ -39,7 +39,8 @@ the gait it was commanded makes it do.
   commanded for `stride_window_s` (one gait cycle) plus half a cycle to start, the
   poses of the last cycle must have gone forward, along their mean heading, at least
   `stride_spread` of the walk's stride (its calibration's shortest, at any body
-  height; with a turn among the gaits, not backward beyond `noise_m`) and sideways at most `side_ratio` of the way forward (0.15
+  height; with a turn among the gaits of that cycle and the half cycle before it,
+  not backward beyond `noise_m`) and sideways at most `side_ratio` of the way forward (0.15
   walking, 0.4 with a turn: the twin 0.07 and 0.31 at most over a cycle): a pose
   that freezes, slides back or drifts sideways while the robot is commanded to walk
   is a mocap fault (`mocap_fault`; a robot that is stuck gets the same stop).
@@ -100,8 +101,7 @@ class PoseGuard:
         self.least_m_s = {"walk": _slowest(m, "walk_mm_per_cycle", m.walk_m) / ph,
                           "left": 0.0, "right": 0.0}
         self._moving_since = None     # when the commanded gaits began all moving
-        self._slowest_gait = None     # the slowest of them since
-        self._turned = False          # a turn among them
+        self._stride_gaits = collections.deque()  # (rt, gait): the stride window's
         self._stride = collections.deque()       # (rt, x, y, sin, cos) of stride_window_s
         self._sin = self._cos = 0.0
         self.noise_m = noise_m
@@ -134,14 +134,19 @@ class PoseGuard:
     def commanded(self, rx_s, gait):
         rt = rx_s * self.rate
         self._gaits.append((rt, gait))
+        self._stride_gaits.append((rt, gait))
         if gait not in self.MOVING:
-            self._moving_since = self._slowest_gait = None
-            return
-        if self._moving_since is None:
-            self._moving_since, self._slowest_gait, self._turned = rt, gait, False
-        self._turned = self._turned or gait != "walk"
-        if self.least_m_s[gait] < self.least_m_s[self._slowest_gait]:
-            self._slowest_gait = gait
+            self._moving_since = None
+        elif self._moving_since is None:
+            self._moving_since = rt
+
+    def _stride_gaits_of(self, rt):
+        """The gaits commanded over the stride window and the half cycle before it
+        (the one standing at its start, and those since)."""
+        g = self._stride_gaits
+        while len(g) > 1 and g[1][0] <= rt - self.stride_window_s - self.model.phase_s / 2:
+            g.popleft()
+        return [k for _, k in g]
 
     def _allowed_m_s(self, rt):
         g = self._gaits
@@ -264,9 +269,11 @@ class PoseGuard:
         dx, dy = p.x_m - b[1], p.y_m - b[2]
         fwd = dx * math.cos(h) + dy * math.sin(h)
         lat = abs(-dx * math.sin(h) + dy * math.cos(h))
-        gait = self._slowest_gait
+        gaits = self._stride_gaits_of(rt)
+        gait = min(gaits, key=self.least_m_s.get)
+        turned = any(k != "walk" for k in gaits)
         least_m = self.stride_spread * self.least_m_s[gait] * dt - self.noise_m
-        side_m = self.side_ratio[self._turned] * max(fwd, 0.0) + self.noise_m
+        side_m = self.side_ratio[turned] * max(fwd, 0.0) + self.noise_m
         if fwd >= least_m and lat <= side_m:
             return None
         return ("in %.1f s of a commanded %s the poses went %.0f mm forward and %.0f mm "

@@ -114,3 +114,43 @@ def test_a_pose_that_freezes_slides_back_or_drifts_sideways_is_a_mocap_fault(
     refused, fault_t = _run("walk", limit_s + 0.5, alter)
     assert fault_t is not None, (kind, v, at_s)
     assert at_s <= fault_t <= limit_s, (kind, v, at_s, fault_t)
+
+
+@settings(max_examples=8, deadline=None)
+@given(turns=st.lists(st.tuples(st.floats(0.0, 1.0), st.floats(0.2, 3.0),
+                                st.sampled_from(("left", "right"))), min_size=1, max_size=4),
+       freeze_after_s=st.floats(0.0, 12.0))
+def test_a_pose_that_freezes_after_the_trackers_turns_is_a_mocap_fault(turns, freeze_after_s):
+    """Drawn: corrective turns (when, how long, which way) among a commanded walk, and
+    when after the last of them the pose freezes. The turns loosen the bound from
+    below only while they are in the stride window: a freeze is named within a cycle
+    and a half of the last turn's end, or within 4.5 s of the freeze once a walk has
+    filled the window; the healthy poses before it are never a fault."""
+    model = trackers.GaitModel()
+    guard = PoseGuard(model=model)
+    rng = random.Random(0)
+    cmds, t0 = [], 1.0
+    for frac, dur, way in turns:           # the turns in order, in the first 30 s
+        start = t0 + frac * 6.0
+        cmds += [(start, way), (start + dur, "walk")]
+        t0 = start + dur
+    end_turn_s = t0
+    freeze_s = end_turn_s + freeze_after_s
+    limit_s = max(freeze_s + 4.5, end_turn_s + 1.5 * PHASE_S + 0.6)
+    held, fault_t = None, None
+    guard.commanded(0.0, "walk")
+    for k in range(int((limit_s + 0.5) / DT_S)):
+        t = k * DT_S
+        while cmds and cmds[0][0] <= t:
+            guard.commanded(t, cmds.pop(0)[1])
+        x, y, yaw = _body(t, "walk", rng, model)
+        if t >= freeze_s:
+            held = held or (x, y, yaw)
+            x, y, yaw = held
+        p = _pose(t, x, y, yaw)
+        assert guard.check(p) is None, t
+        if guard.model_fault(p) is not None:
+            fault_t = t
+            break
+    assert fault_t is not None and freeze_s <= fault_t <= limit_s, (
+        turns, freeze_s, fault_t, limit_s)
