@@ -43,7 +43,9 @@ the gait it was commanded makes it do.
   not backward beyond `noise_m`) and sideways at most `side_ratio` of the way forward (0.15
   walking, 0.4 with a turn: the twin 0.07 and 0.31 at most over a cycle): a pose
   that freezes, slides back or drifts sideways while the robot is commanded to walk
-  is a mocap fault (`mocap_fault`; a robot that is stuck gets the same stop).
+  is a mocap fault (`mocap_fault`; a robot that is stuck gets the same stop). A turn
+  that has stood alone for the cycle and the half cycle before it must move the poses
+  of the cycle more than `still_m` or `still_deg` (a frozen pose under a turn).
 """
 import collections
 import math
@@ -76,7 +78,8 @@ class PoseGuard:
     def __init__(self, rate=1.0, clock_bound_s=0.2, model=None, gate_factor=5.0,
                  noise_m=0.005, baseline_s=0.5, window_s=1.0, follow=0.02,
                  yaw_factor=20.0, yaw_lurch_rad=0.21, yaw_noise_rad=0.15, stride_spread=0.5,
-                 side_ratio=(0.15, 0.4), stride_window_s=None):
+                 side_ratio=(0.15, 0.4), stride_window_s=None, still_m=0.005,
+                 still_deg=2.0):
         self.rate = float(rate)
         self.clock_bound_s = clock_bound_s
         self.model = model or trackers.GaitModel()
@@ -96,6 +99,10 @@ class PoseGuard:
         self.yaw_noise_rad, self.yaw_lurch_rad = yaw_noise_rad, yaw_lurch_rad
         self.stride_window_s = ph if stride_window_s is None else stride_window_s
         self.stride_spread, self.side_ratio = stride_spread, side_ratio
+        # a turn that has stood for the window and half a cycle more must move the
+        # poses of a cycle: the twin's turns spread 16 mm and 7.9 deg a cycle at the
+        # least (122-142 mm); a change of gait may hold the body still for a cycle
+        self.still_m, self.still_rad = still_m, math.radians(still_deg)
         # a turn's stride is short and changes with the body's height (the twin: 14 mm
         # a cycle at 122 mm, under its calibration's 27): a turn need only not go back
         self.least_m_s = {"walk": _slowest(m, "walk_mm_per_cycle", m.walk_m) / ph,
@@ -246,6 +253,22 @@ class PoseGuard:
             return None
         return w[0]
 
+    def _still(self, h):
+        """Whether the poses of the stride window stayed within still_m of position
+        and still_rad of heading (h their mean): a frozen pose."""
+        w = self._stride
+        x0, y0 = w[0][1], w[0][2]
+        lo = hi = 0.0
+        for e in w:
+            if abs(e[1] - x0) > self.still_m or abs(e[2] - y0) > self.still_m:
+                return False
+            d = math.atan2(e[3] * math.cos(h) - e[4] * math.sin(h),
+                           e[4] * math.cos(h) + e[3] * math.sin(h))
+            lo, hi = min(lo, d), max(hi, d)
+            if hi - lo > self.still_rad:
+                return False
+        return True
+
     def _stride_fault(self, rt, p):
         """A text when the poses of the last stride_window_s went forward less, or
         sideways more, than the moving gaits commanded all that time make the body
@@ -274,8 +297,14 @@ class PoseGuard:
         turned = any(k != "walk" for k in gaits)
         least_m = self.stride_spread * self.least_m_s[gait] * dt - self.noise_m
         side_m = self.side_ratio[turned] * max(fwd, 0.0) + self.noise_m
-        if fwd >= least_m and lat <= side_m:
+        still = turned and len(gaits) == 1 and self._still(h)
+        if fwd >= least_m and lat <= side_m and not still:
             return None
+        if fwd >= least_m and lat <= side_m:
+            return ("in %.1f s of a commanded %s the poses stayed within %.0f mm and %.1f deg; "
+                    "every moving gait moves the body more in a cycle (a frozen pose, or a "
+                    "stuck robot)" % (dt, gait, self.still_m * 1000,
+                                      math.degrees(self.still_rad)))
         return ("in %.1f s of a commanded %s the poses went %.0f mm forward and %.0f mm "
                 "sideways; the gait goes at least %.0f mm forward and at most %.0f mm "
                 "sideways in that time (a frozen, sliding or drifting pose, or a stuck "

@@ -116,27 +116,36 @@ def test_a_pose_that_freezes_slides_back_or_drifts_sideways_is_a_mocap_fault(
     assert at_s <= fault_t <= limit_s, (kind, v, at_s, fault_t)
 
 
-@settings(max_examples=8, deadline=None)
-@given(turns=st.lists(st.tuples(st.floats(0.0, 1.0), st.floats(0.2, 3.0),
+@settings(max_examples=6, deadline=None)
+@given(turns=st.lists(st.tuples(st.floats(0.0, 1.0), st.floats(0.2, 8.0),
                                 st.sampled_from(("left", "right"))), min_size=1, max_size=4),
-       freeze_after_s=st.floats(0.0, 12.0))
-def test_a_pose_that_freezes_after_the_trackers_turns_is_a_mocap_fault(turns, freeze_after_s):
-    """Drawn: corrective turns (when, how long, which way) among a commanded walk, and
-    when after the last of them the pose freezes. The turns loosen the bound from
-    below only while they are in the stride window: a freeze is named within a cycle
-    and a half of the last turn's end, or within 4.5 s of the freeze once a walk has
-    filled the window; the healthy poses before it are never a fault."""
+       stands=st.booleans(), freeze_u=st.floats(0.0, 1.0))
+def test_a_pose_that_freezes_among_or_after_the_trackers_turns_is_a_mocap_fault(
+        turns, stands, freeze_u):
+    """Drawn: corrective turns (when, how long, which way) among a commanded walk, the
+    last one standing to the end or followed by the walk, and when the pose freezes
+    (from the first turn to 12 s after the last turn's start or end). A turn loosens
+    the bound from below only while it is in the stride window: with the walk again,
+    a freeze is named within 4.5 s of it once walking alone fills the window; a turn
+    that stands must move the poses, a freeze is named within a cycle of it once the
+    turn has stood a cycle and a half. The healthy poses before it are never a fault."""
     model = trackers.GaitModel()
     guard = PoseGuard(model=model)
     rng = random.Random(0)
     cmds, t0 = [], 1.0
-    for frac, dur, way in turns:           # the turns in order, in the first 30 s
+    for frac, dur, way in turns:           # the turns in order
         start = t0 + frac * 6.0
         cmds += [(start, way), (start + dur, "walk")]
         t0 = start + dur
-    end_turn_s = t0
-    freeze_s = end_turn_s + freeze_after_s
-    limit_s = max(freeze_s + 4.5, end_turn_s + 1.5 * PHASE_S + 0.6)
+    first_s = cmds[0][0]
+    if stands:
+        cmds.pop()
+        t0 = cmds[-1][0]                   # the standing turn's start
+    freeze_s = first_s + freeze_u * (t0 + 12.0 - first_s)
+    if stands:
+        limit_s = max(freeze_s + PHASE_S, t0 + 1.5 * PHASE_S) + 0.5
+    else:
+        limit_s = max(freeze_s + 4.5, t0 + 1.5 * PHASE_S + 0.6)
     held, fault_t = None, None
     guard.commanded(0.0, "walk")
     for k in range(int((limit_s + 0.5) / DT_S)):
@@ -153,4 +162,4 @@ def test_a_pose_that_freezes_after_the_trackers_turns_is_a_mocap_fault(turns, fr
             fault_t = t
             break
     assert fault_t is not None and freeze_s <= fault_t <= limit_s, (
-        turns, freeze_s, fault_t, limit_s)
+        turns, stands, freeze_s, fault_t, limit_s)
