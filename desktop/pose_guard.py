@@ -45,7 +45,8 @@ the gait it was commanded makes it do.
   that freezes, slides back or drifts sideways while the robot is commanded to walk
   is a mocap fault (`mocap_fault`; a robot that is stuck gets the same stop). A turn
   that has stood alone for the cycle and the half cycle before it must move the poses
-  of the cycle more than `still_m` or `still_deg` (a frozen pose under a turn).
+  of the cycle more than `still_m` or `still_deg` (a frozen pose under a turn); with
+  a turn among gaits that change, the poses of two cycles must.
 """
 import collections
 import math
@@ -110,6 +111,7 @@ class PoseGuard:
         self._moving_since = None     # when the commanded gaits began all moving
         self._stride_gaits = collections.deque()  # (rt, gait): the stride window's
         self._stride = collections.deque()       # (rt, x, y, sin, cos) of stride_window_s
+        self._still_win = collections.deque()    # the same, of two stride windows
         self._sin = self._cos = 0.0
         self.noise_m = noise_m
         self.baseline_s, self.window_s, self.follow = baseline_s, window_s, follow
@@ -253,10 +255,10 @@ class PoseGuard:
             return None
         return w[0]
 
-    def _still(self, h):
-        """Whether the poses of the stride window stayed within still_m of position
-        and still_rad of heading (h their mean): a frozen pose."""
-        w = self._stride
+    def _still(self, h, w=None):
+        """Whether the poses of the stride window (or w) stayed within still_m of
+        position and still_rad of heading (h about their mean): a frozen pose."""
+        w = self._stride if w is None else w
         x0, y0 = w[0][1], w[0][2]
         lo = hi = 0.0
         for e in w:
@@ -298,10 +300,20 @@ class PoseGuard:
         least_m = self.stride_spread * self.least_m_s[gait] * dt - self.noise_m
         side_m = self.side_ratio[turned] * max(fwd, 0.0) + self.noise_m
         still = turned and len(gaits) == 1 and self._still(h)
+        # gaits that change (a walk and a turn alternating; a change can hold the
+        # body still for a cycle): the poses of two cycles must move
+        sw = self._still_win
+        sw.append(w[-1])
+        while len(sw) > 2 and sw[1][0] <= rt - 2 * span:
+            sw.popleft()
+        if turned and not still and rt - since >= 2 * span + self.model.phase_s / 2 \
+                and rt - sw[0][0] >= 2 * span * 0.99:
+            still = self._still(h, sw)
+            dt = rt - sw[0][0] if still else dt
         if fwd >= least_m and lat <= side_m and not still:
             return None
         if fwd >= least_m and lat <= side_m:
-            return ("in %.1f s of a commanded %s the poses stayed within %.0f mm and %.1f deg; "
+            return ("in %.1f s with a commanded %s the poses stayed within %.0f mm and %.1f deg; "
                     "every moving gait moves the body more in a cycle (a frozen pose, or a "
                     "stuck robot)" % (dt, gait, self.still_m * 1000,
                                       math.degrees(self.still_rad)))
