@@ -39,10 +39,14 @@ the gait it was commanded makes it do.
   commanded for `stride_window_s` (one gait cycle) plus half a cycle to start, the
   poses of the last cycle must have gone forward, along their mean heading, at least
   `stride_spread` of the walk's stride (its calibration's shortest, at any body
-  height; with a turn among the gaits, not backward beyond `noise_m`) and sideways at most `side_ratio` of the way forward (0.15
+  height; with a turn among the gaits of that cycle and the half cycle before it,
+  not backward beyond `noise_m`) and sideways at most `side_ratio` of the way forward (0.15
   walking, 0.4 with a turn: the twin 0.07 and 0.31 at most over a cycle): a pose
   that freezes, slides back or drifts sideways while the robot is commanded to walk
-  is a mocap fault (`mocap_fault`; a robot that is stuck gets the same stop).
+  is a mocap fault (`mocap_fault`; a robot that is stuck gets the same stop). A turn
+  that has stood alone for the cycle and the half cycle before it must move the poses
+  of the cycle more than `still_m` or `still_deg` (a frozen pose under a turn); with
+  a turn among gaits that change, the poses of two cycles must.
 """
 import collections
 import math
@@ -75,7 +79,8 @@ class PoseGuard:
     def __init__(self, rate=1.0, clock_bound_s=0.2, model=None, gate_factor=5.0,
                  noise_m=0.005, baseline_s=0.5, window_s=1.0, follow=0.02,
                  yaw_factor=20.0, yaw_lurch_rad=0.21, yaw_noise_rad=0.15, stride_spread=0.5,
-                 side_ratio=(0.15, 0.4), stride_window_s=None):
+                 side_ratio=(0.15, 0.4), stride_window_s=None, still_m=0.005,
+                 still_deg=2.0):
         self.rate = float(rate)
         self.clock_bound_s = clock_bound_s
         self.model = model or trackers.GaitModel()
@@ -95,14 +100,18 @@ class PoseGuard:
         self.yaw_noise_rad, self.yaw_lurch_rad = yaw_noise_rad, yaw_lurch_rad
         self.stride_window_s = ph if stride_window_s is None else stride_window_s
         self.stride_spread, self.side_ratio = stride_spread, side_ratio
+        # a turn that has stood for the window and half a cycle more must move the
+        # poses of a cycle: the twin's turns spread 16 mm and 7.9 deg a cycle at the
+        # least (122-142 mm); a change of gait may hold the body still for a cycle
+        self.still_m, self.still_rad = still_m, math.radians(still_deg)
         # a turn's stride is short and changes with the body's height (the twin: 14 mm
         # a cycle at 122 mm, under its calibration's 27): a turn need only not go back
         self.least_m_s = {"walk": _slowest(m, "walk_mm_per_cycle", m.walk_m) / ph,
                           "left": 0.0, "right": 0.0}
         self._moving_since = None     # when the commanded gaits began all moving
-        self._slowest_gait = None     # the slowest of them since
-        self._turned = False          # a turn among them
+        self._stride_gaits = collections.deque()  # (rt, gait): the stride window's
         self._stride = collections.deque()       # (rt, x, y, sin, cos) of stride_window_s
+        self._still_win = collections.deque()    # the same, of two stride windows
         self._sin = self._cos = 0.0
         self.noise_m = noise_m
         self.baseline_s, self.window_s, self.follow = baseline_s, window_s, follow
@@ -134,14 +143,19 @@ class PoseGuard:
     def commanded(self, rx_s, gait):
         rt = rx_s * self.rate
         self._gaits.append((rt, gait))
+        self._stride_gaits.append((rt, gait))
         if gait not in self.MOVING:
-            self._moving_since = self._slowest_gait = None
-            return
-        if self._moving_since is None:
-            self._moving_since, self._slowest_gait, self._turned = rt, gait, False
-        self._turned = self._turned or gait != "walk"
-        if self.least_m_s[gait] < self.least_m_s[self._slowest_gait]:
-            self._slowest_gait = gait
+            self._moving_since = None
+        elif self._moving_since is None:
+            self._moving_since = rt
+
+    def _stride_gaits_of(self, rt):
+        """The gaits commanded over the stride window and the half cycle before it
+        (the one standing at its start, and those since)."""
+        g = self._stride_gaits
+        while len(g) > 1 and g[1][0] <= rt - self.stride_window_s - self.model.phase_s / 2:
+            g.popleft()
+        return [k for _, k in g]
 
     def _allowed_m_s(self, rt):
         g = self._gaits
@@ -241,6 +255,22 @@ class PoseGuard:
             return None
         return w[0]
 
+    def _still(self, h, w=None):
+        """Whether the poses of the stride window (or w) stayed within still_m of
+        position and still_rad of heading (h about their mean): a frozen pose."""
+        w = self._stride if w is None else w
+        x0, y0 = w[0][1], w[0][2]
+        lo = hi = 0.0
+        for e in w:
+            if abs(e[1] - x0) > self.still_m or abs(e[2] - y0) > self.still_m:
+                return False
+            d = math.atan2(e[3] * math.cos(h) - e[4] * math.sin(h),
+                           e[4] * math.cos(h) + e[3] * math.sin(h))
+            lo, hi = min(lo, d), max(hi, d)
+            if hi - lo > self.still_rad:
+                return False
+        return True
+
     def _stride_fault(self, rt, p):
         """A text when the poses of the last stride_window_s went forward less, or
         sideways more, than the moving gaits commanded all that time make the body
@@ -264,11 +294,29 @@ class PoseGuard:
         dx, dy = p.x_m - b[1], p.y_m - b[2]
         fwd = dx * math.cos(h) + dy * math.sin(h)
         lat = abs(-dx * math.sin(h) + dy * math.cos(h))
-        gait = self._slowest_gait
+        gaits = self._stride_gaits_of(rt)
+        gait = min(gaits, key=self.least_m_s.get)
+        turned = any(k != "walk" for k in gaits)
         least_m = self.stride_spread * self.least_m_s[gait] * dt - self.noise_m
-        side_m = self.side_ratio[self._turned] * max(fwd, 0.0) + self.noise_m
-        if fwd >= least_m and lat <= side_m:
+        side_m = self.side_ratio[turned] * max(fwd, 0.0) + self.noise_m
+        still = turned and len(gaits) == 1 and self._still(h)
+        # gaits that change (a walk and a turn alternating; a change can hold the
+        # body still for a cycle): the poses of two cycles must move
+        sw = self._still_win
+        sw.append(w[-1])
+        while len(sw) > 2 and sw[1][0] <= rt - 2 * span:
+            sw.popleft()
+        if turned and not still and rt - since >= 2 * span + self.model.phase_s / 2 \
+                and rt - sw[0][0] >= 2 * span * 0.99:
+            still = self._still(h, sw)
+            dt = rt - sw[0][0] if still else dt
+        if fwd >= least_m and lat <= side_m and not still:
             return None
+        if fwd >= least_m and lat <= side_m:
+            return ("in %.1f s with a commanded %s the poses stayed within %.0f mm and %.1f deg; "
+                    "every moving gait moves the body more in a cycle (a frozen pose, or a "
+                    "stuck robot)" % (dt, gait, self.still_m * 1000,
+                                      math.degrees(self.still_rad)))
         return ("in %.1f s of a commanded %s the poses went %.0f mm forward and %.0f mm "
                 "sideways; the gait goes at least %.0f mm forward and at most %.0f mm "
                 "sideways in that time (a frozen, sliding or drifting pose, or a stuck "

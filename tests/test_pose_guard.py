@@ -114,3 +114,52 @@ def test_a_pose_that_freezes_slides_back_or_drifts_sideways_is_a_mocap_fault(
     refused, fault_t = _run("walk", limit_s + 0.5, alter)
     assert fault_t is not None, (kind, v, at_s)
     assert at_s <= fault_t <= limit_s, (kind, v, at_s, fault_t)
+
+
+@settings(max_examples=6, deadline=None)
+@given(turns=st.lists(st.tuples(st.floats(0.0, 1.0), st.floats(0.2, 8.0),
+                                st.sampled_from(("left", "right"))), min_size=1, max_size=4),
+       stands=st.booleans(), freeze_u=st.floats(0.0, 1.0))
+def test_a_pose_that_freezes_among_or_after_the_trackers_turns_is_a_mocap_fault(
+        turns, stands, freeze_u):
+    """Drawn: corrective turns (when, how long, which way) among a commanded walk, the
+    last one standing to the end or followed by the walk, and when the pose freezes
+    (from the first turn to 12 s after the last turn's start or end). A turn loosens
+    the bound from below only while it is in the stride window: with the walk again,
+    a freeze is named within 4.5 s of it once walking alone fills the window; a turn
+    that stands must move the poses, a freeze is named within a cycle of it once the
+    turn has stood a cycle and a half. The healthy poses before it are never a fault."""
+    model = trackers.GaitModel()
+    guard = PoseGuard(model=model)
+    rng = random.Random(0)
+    cmds, t0 = [], 1.0
+    for frac, dur, way in turns:           # the turns in order
+        start = t0 + frac * 6.0
+        cmds += [(start, way), (start + dur, "walk")]
+        t0 = start + dur
+    first_s = cmds[0][0]
+    if stands:
+        cmds.pop()
+        t0 = cmds[-1][0]                   # the standing turn's start
+    freeze_s = first_s + freeze_u * (t0 + 12.0 - first_s)
+    if stands:
+        limit_s = max(freeze_s + PHASE_S, t0 + 1.5 * PHASE_S) + 0.5
+    else:
+        limit_s = max(freeze_s + 4.5, t0 + 1.5 * PHASE_S + 0.6)
+    held, fault_t = None, None
+    guard.commanded(0.0, "walk")
+    for k in range(int((limit_s + 0.5) / DT_S)):
+        t = k * DT_S
+        while cmds and cmds[0][0] <= t:
+            guard.commanded(t, cmds.pop(0)[1])
+        x, y, yaw = _body(t, "walk", rng, model)
+        if t >= freeze_s:
+            held = held or (x, y, yaw)
+            x, y, yaw = held
+        p = _pose(t, x, y, yaw)
+        assert guard.check(p) is None, t
+        if guard.model_fault(p) is not None:
+            fault_t = t
+            break
+    assert fault_t is not None and freeze_s <= fault_t <= limit_s, (
+        turns, stands, freeze_s, fault_t, limit_s)
