@@ -56,7 +56,8 @@ class CornerPlanner:
                  heading_m=0.6, switch_m=0.02, step_m=0.005, lead_m=0.6, exit_m=0.25,
                  converge_m=0.02, max_depth=200,
                  ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0), turn_stretch=1.0,
-                 relearn=False, inside_m=0.005, turn_factor=1.0, inside_room=False):
+                 relearn=False, inside_m=0.005, turn_factor=1.0, inside_room=False,
+                 worst_turn=1.0, lead_turn=1.0):
         """A window for each corner and tight arc whose turning radius is at most
         max_radius_m (where the robot hardly turns there is nothing to plan).
         States within cell_m and of the same heading and half are one. A search
@@ -78,7 +79,12 @@ class CornerPlanner:
         robot's own) as far as the model says: room for a robot that turns on a
         wider circle than its model. With relearn, each window is planned at the
         turning circle the model's learned factors give (refresh, _bound) rather
-        than the one it had when the planner was made."""
+        than the one it had when the planner was made. With worst_turn below 1 a
+        plan must also keep its peak on a second plant, one whose every turn is
+        worst_turn of the model's (the same half phases; each move's end checked):
+        slack for a turn that lags, which the robot, turning every cycle at its
+        limit, could not make up; lead_turn above 1 adds a plant whose turns lead
+        (one that cuts the corner)."""
         self.path = path
         self.model = model
         self.min_angle_rad, self.max_radius_m = min_angle_rad, max_radius_m
@@ -92,6 +98,8 @@ class CornerPlanner:
         self.relearn = relearn
         self.observed = 1.0     # the robot's turning way over the model's (set by the caller)
         self.turn_factor = turn_factor
+        self.worst_turn = worst_turn
+        self.lead_turn = lead_turn
         self.windows = self._windows(path)
         self.refresh()
         self._moves_key = None
@@ -307,6 +315,11 @@ class CornerPlanner:
         own = "left" if parity == 0 else "right"
         return ("walk", own, "right" if parity == 0 else "left")[first]
 
+    def _plants(self):
+        """The turn factors of the plants a plan must also keep its peak on, beside
+        the model (worst_turn, lead_turn; those at 1 are the model itself)."""
+        return tuple(f for f in (self.worst_turn, self.lead_turn) if f != 1.0)
+
     def kept_m(self, d, on_inside, m):
         """The distance a search keeps for a point d from the path, on the turn's
         inside or not, where the window's distances are shifted m toward the inside:
@@ -352,6 +365,8 @@ class CornerPlanner:
         x, y, yaw0, parity, d0, s, w, moves, th_l, th_r, near = ctx
         kl = kr = 0
         peak = 0.0
+        plants = self._plants()
+        others = [(x, y)] * len(plants)
         for k, mi in enumerate(plan):
             yaw = yaw0 + kl * th_l - kr * th_r
             if k > 0 and self._goal(s, yaw, w, th_l, th_r):
@@ -366,6 +381,15 @@ class CornerPlanner:
                         peak = d
                 s = s1
                 x, y = x + dx * c - dy * sn, y + dx * sn + dy * c
+                for j, fw in enumerate(plants):
+                    wyaw = yaw0 + (kl * th_l - kr * th_r) * fw
+                    wc, ws = math.cos(wyaw), math.sin(wyaw)
+                    wx, wy = others[j]
+                    wx, wy = wx + dx * wc - dy * ws, wy + dx * ws + dy * wc
+                    others[j] = (wx, wy)
+                    d = near(wx, wy)[0]
+                    if d > free and d > peak:
+                        peak = d
             kl += dl
             kr += dr
             parity = 1 - parity
@@ -382,7 +406,9 @@ class CornerPlanner:
         max_r = int(w[5] / th_r + 0.999) + 3
         cell = self.cell_m
         conv_k = int(max(0.0, d0 - peak) / self.converge_m) + 2
-        nodes = [(x0, y0, 0, 0, parity0, 0, d0, s0, -1, -1, True)]
+        plants = self._plants()
+        nodes = [(x0, y0, 0, 0, parity0, 0, d0, s0, -1, -1, True,
+                  ((x0, y0),) * len(plants))]
         stack = [0]
         seen = set()
         trig = {}
@@ -396,7 +422,7 @@ class CornerPlanner:
             budget -= 1
             if budget < 0:
                 break
-            x, y, kl, kr, parity, k, d, s, _, _, on_hint = nodes[i]
+            x, y, kl, kr, parity, k, d, s, _, _, on_hint, others = nodes[i]
             cs = trig.get((kl, kr))
             if cs is None:
                 yaw = yaw0 + kl * th_l - kr * th_r
@@ -421,6 +447,23 @@ class CornerPlanner:
                 if out is None:
                     continue
                 nx, ny, d1, s1 = out
+                nothers = others
+                if plants and mv[5]:
+                    # the other plants: the same move from each one's own pose and
+                    # heading (its turns so far times its factor)
+                    lim = self._limit(d0, peak, k + 1)
+                    nothers = []
+                    for j, fw in enumerate(plants):
+                        wyaw = yaw0 + (kl * th_l - kr * th_r) * fw
+                        wc, ws = math.cos(wyaw), math.sin(wyaw)
+                        wx, wy = others[j]
+                        wx, wy = wx + mv[0] * wc - mv[1] * ws, wy + mv[0] * ws + mv[1] * wc
+                        if near(wx, wy)[0] > lim:
+                            break
+                        nothers.append((wx, wy))
+                    if len(nothers) < len(plants):
+                        continue
+                    nothers = tuple(nothers)
                 key = (int(math.floor(nx / cell)), int(math.floor(ny / cell)), nl, nr,
                        1 - parity, min(k + 1, conv_k))
                 if key in seen:
@@ -437,7 +480,7 @@ class CornerPlanner:
                     order += self.switch_m
                 kids.append((0 if hinted else 1, order + (1e-6 if mi == _STAND else 0.0),
                              (nx, ny, nl, nr, 1 - parity, k + 1, d1,
-                              s if s1 is None else s1, i, mi, hinted)))
+                              s if s1 is None else s1, i, mi, hinted, nothers)))
             kids.sort(key=lambda t: (t[0], t[1]))
             for kid in reversed(kids):
                 nodes.append(kid[2])
