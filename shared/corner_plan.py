@@ -57,7 +57,7 @@ class CornerPlanner:
                  converge_m=0.02, max_depth=200,
                  ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0), turn_stretch=1.0,
                  relearn=False, inside_m=0.005, turn_factor=1.0, inside_room=False,
-                 worst_turn=1.0, lead_turn=1.0):
+                 worst_turn=1.0, lead_turn=1.0, plant_cap_deg=180.0):
         """A window for each corner and tight arc whose turning radius is at most
         max_radius_m (where the robot hardly turns there is nothing to plan).
         States within cell_m and of the same heading and half are one. A search
@@ -84,7 +84,8 @@ class CornerPlanner:
         worst_turn of the model's (the same half phases; each move's end checked):
         slack for a turn that lags, which the robot, turning every cycle at its
         limit, could not make up; lead_turn above 1 adds a plant whose turns lead
-        (one that cuts the corner)."""
+        (one that cuts the corner); a plant's heading stays within plant_cap_deg
+        of the model's."""
         self.path = path
         self.model = model
         self.min_angle_rad, self.max_radius_m = min_angle_rad, max_radius_m
@@ -100,6 +101,7 @@ class CornerPlanner:
         self.turn_factor = turn_factor
         self.worst_turn = worst_turn
         self.lead_turn = lead_turn
+        self.plant_cap_rad = math.radians(plant_cap_deg)
         self.windows = self._windows(path)
         self.refresh()
         self._moves_key = None
@@ -320,6 +322,13 @@ class CornerPlanner:
         the model (worst_turn, lead_turn; those at 1 are the model itself)."""
         return tuple(f for f in (self.worst_turn, self.lead_turn) if f != 1.0)
 
+    def _plant_yaw(self, yaw0, turned, f):
+        """The heading of a plant whose turns are f of the model's, after the model
+        has turned `turned` from yaw0: within plant_cap_rad of the model's."""
+        off = turned * (f - 1.0)
+        cap = self.plant_cap_rad
+        return yaw0 + turned + (cap if off > cap else (-cap if off < -cap else off))
+
     def kept_m(self, d, on_inside, m):
         """The distance a search keeps for a point d from the path, on the turn's
         inside or not, where the window's distances are shifted m toward the inside:
@@ -382,7 +391,7 @@ class CornerPlanner:
                 s = s1
                 x, y = x + dx * c - dy * sn, y + dx * sn + dy * c
                 for j, fw in enumerate(plants):
-                    wyaw = yaw0 + (kl * th_l - kr * th_r) * fw
+                    wyaw = self._plant_yaw(yaw0, kl * th_l - kr * th_r, fw)
                     wc, ws = math.cos(wyaw), math.sin(wyaw)
                     wx, wy = others[j]
                     wx, wy = wx + dx * wc - dy * ws, wy + dx * ws + dy * wc
@@ -454,7 +463,7 @@ class CornerPlanner:
                     lim = self._limit(d0, peak, k + 1)
                     nothers = []
                     for j, fw in enumerate(plants):
-                        wyaw = yaw0 + (kl * th_l - kr * th_r) * fw
+                        wyaw = self._plant_yaw(yaw0, kl * th_l - kr * th_r, fw)
                         wc, ws = math.cos(wyaw), math.sin(wyaw)
                         wx, wy = others[j]
                         wx, wy = wx + mv[0] * wc - mv[1] * ws, wy + mv[0] * ws + mv[1] * wc
