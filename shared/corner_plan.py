@@ -57,7 +57,7 @@ class CornerPlanner:
                  converge_m=0.02, max_depth=200,
                  ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0), turn_stretch=1.0,
                  relearn=False, inside_m=0.005, turn_factor=1.0, inside_room=False,
-                 worst_turn=1.0, lead_turn=1.0, plant_cap_deg=180.0):
+                 worst_turn=1.0, lead_turn=1.0, plant_cap_deg=5.0):
         """A window for each corner and tight arc whose turning radius is at most
         max_radius_m (where the robot hardly turns there is nothing to plan).
         States within cell_m and of the same heading and half are one. A search

@@ -142,3 +142,38 @@ def test_on_the_twin_sharp_corners_and_u_turns_come_near_the_bound(kind, u, side
     b = _bound(path, kind, v)
     assert r["reached_end"], r["stop_reason"]
     assert r["distance_m"]["max"] <= 1.6 * b, (r["distance_m"]["max"], b)
+
+
+@settings(max_examples=2, deadline=None, derandomize=True,
+          phases=[Phase.explicit, Phase.reuse, Phase.generate])
+@given(st.floats(90.0, 150.0), st.sampled_from([-1, 1]))
+def test_a_plan_keeps_its_peak_on_the_plants_whose_turns_lag_and_lead(model, angle, side):
+    """Drawn corners of 90-150 deg, either way: the plan from the window's start
+    keeps its peak at every move's end on the model and on the plants whose turns
+    are worst_turn and lead_turn of the model's (their headings within
+    plant_cap_deg of the model's): slack for a turn that lags or leads, which a
+    robot turning every cycle at its limit cannot make up."""
+    path = S.corner(side * angle, leg_m=1.5)
+    p = corner_plan.CornerPlanner(path, model, worst_turn=0.95, lead_turn=1.05)
+    assert p._plants() == (0.95, 1.05)
+    assert corner_plan.CornerPlanner(path, model)._plants() == ()
+    # the cap: a plant's heading is the model's, off by at most plant_cap_deg
+    assert p._plant_yaw(0.0, math.radians(200), 0.95) == pytest.approx(
+        math.radians(200 - 5))
+    assert p._plant_yaw(0.0, math.radians(40), 1.05) == pytest.approx(math.radians(42))
+    w = p.windows[0]
+    x, y, yaw, _ = path.at(w[0])
+    gait = p.plan(x, y, yaw, 0, w[0])
+    assert gait is not None
+    plan, peak = p._plan[1], p._peak
+    moves, (th_l, th_r) = p._gait_moves(), p._turns
+    for f in (1.0,) + p._plants():
+        px, py, kl, kr, parity = x, y, 0, 0, 0
+        for mi in plan:
+            dx, dy, dl, dr, _, move_m = moves[parity][mi]
+            h = p._plant_yaw(yaw, kl * th_l - kr * th_r, f)
+            px += dx * math.cos(h) - dy * math.sin(h)
+            py += dx * math.sin(h) + dy * math.cos(h)
+            if move_m:
+                assert paths.nearest(path, px, py)[0] <= peak + 1e-9, (f, peak)
+            kl, kr, parity = kl + dl, kr + dr, 1 - parity
