@@ -99,6 +99,10 @@ class CornerPlanner:
         self.relearn = relearn
         self.observed = 1.0     # the robot's turning way over the model's (set by the caller)
         self.turn_factor = turn_factor
+        if not (0.0 < worst_turn <= 1.0 and 1.0 <= lead_turn < 2.0 and plant_cap_deg > 0):
+            raise ValueError("worst_turn %r must be in (0, 1], lead_turn %r in [1, 2), "
+                             "plant_cap_deg %r deg above 0" % (worst_turn, lead_turn,
+                                                               plant_cap_deg))
         self.worst_turn = worst_turn
         self.lead_turn = lead_turn
         self.plant_cap_rad = math.radians(plant_cap_deg)

@@ -157,6 +157,8 @@ def test_a_plan_keeps_its_peak_on_the_plants_whose_turns_lag_and_lead(model, ang
     p = corner_plan.CornerPlanner(path, model, worst_turn=0.95, lead_turn=1.05)
     assert p._plants() == (0.95, 1.05)
     assert corner_plan.CornerPlanner(path, model)._plants() == ()
+    with pytest.raises(ValueError, match="worst_turn"):
+        corner_plan.CornerPlanner(path, model, worst_turn=1.2)
     # the cap: a plant's heading is the model's, off by at most plant_cap_deg
     assert p._plant_yaw(0.0, math.radians(200), 0.95) == pytest.approx(
         math.radians(200 - 5))
