@@ -290,6 +290,16 @@ class Safety:
         self.fb_p, self.fb_lo = _columns(fb, 2)
         self.plausible_lo_pa = int(round(cal.plausible_kpa[0] * 1000))
         self.plausible_hi_pa = int(round(cal.plausible_kpa[1] * 1000))
+        # the floor bound (see _floor_step): a distrusted chamber's bound from below,
+        # its range's floor, the vacuum path closed at it (fl_shut) and the reading
+        # then (fl_at: a pump the board does not run shows as its rise)
+        self.fl_pa = int_array(n)
+        self.fl_min = int_array(n)
+        self.fl_shut = byte_array(n)
+        self.fl_at = int_array(n)
+        for i in range(n):
+            self.fl_pa[i] = _NO_LOW
+            self.fl_min[i] = int(round(getattr(cal.channels[i], "min_kpa", -20.0) * 1000))
         # the tick's one range test also catches INVALID_PA: the calibration keeps
         # the plausible range above -102 kPa, far above it
         # (and below it Algorithm 1 sees no reading: a fill closes, a vacuum path holds)
@@ -837,6 +847,7 @@ class Safety:
         self.ctrl.no_fill[i] = 1
         self.low_pa[i] = _NO_LOW
         self.low_wait[i] = 0
+        self._floor_from(i)
         self.vl_pa[i] = _NO_LOW
         v = self.last_pa[i]
         if v < self.rest_pa[i] and self.plausible_lo_pa <= v:
@@ -848,6 +859,89 @@ class Safety:
         if not self.relief[i] and not (self.ctrl.venting[i] and self.ctrl.mode[i] == 2
                                        and v < self.plausible_lo_pa):
             self.ctrl.off(i)
+
+    def _floor_from(self, i):
+        # Channel i's reading is distrusted from here (SENSOR): its chamber's floor
+        # bound starts at the least of its last plausible readings (prev_pa, pprev_pa)
+        # less two noise steps (less the
+        # fastest fall over lead_s with its vacuum path open: the reading's age), or
+        # at a vent's bound from below (vl_pa) where that is lower (a reading stuck
+        # high while the chamber vented on). It stands until a clear.
+        if self.fl_pa[i] != _NO_LOW:
+            return
+        v = self.last_pa[i]
+        if not self.plausible_lo_pa <= v <= self.plausible_hi_pa:
+            v = self.prev_pa[i] if self.prev_on[i] else 0
+        if self.prev_on[i]:
+            # (the readings before it: a sensor that stuck high stepped up from them)
+            if self.prev_pa[i] < v:
+                v = self.prev_pa[i]
+            if self.pprev_pa[i] < v:
+                v = self.pprev_pa[i]
+        b = v - self.step_pa - self.step_pa
+        if self.ctrl.open_out[i] and self.vt_n[i]:
+            b -= self._rate(self.vt_p, self.vt_hi, i, b) * (self.lead_us // 1000)
+        k = self.vl_pa[i]
+        if k != _NO_LOW and k < b:
+            b = k
+        self.fl_pa[i] = b
+        self.fl_shut[i] = 0
+
+    def _floor_step(self, i, v, dt):
+        # A tick of distrusted channel i's floor bound (fl_pa), v its reading: while
+        # its vacuum path ran (dt) the bound falls at the path's fastest (vent_kpa_s,
+        # its pump's share of it: pump_vents), whatever the reading says (a probe, a relief, a blind
+        # vent: a reading that lags, a swapped or a stuck one let the path run to the
+        # vacuum's floor). Where the bound, less the fastest fall over the valves'
+        # delay (lead_s), reaches the range's floor (range_kpa, fl_min), the path
+        # closes (fl_shut 1: a relief paused, a probe ended) until the reading rises
+        # a noise step (step_pa) from its lowest since (a pump the board does not run
+        # fills the chamber), or the fill bound (the worst fill over lead_s and a noise
+        # step) takes it to the limit: the relief's path opens again with no floor
+        # bound (fl_shut 2, until a clear: the pump against the vacuum path).
+        ctrl = self.ctrl
+        b = self.fl_pa[i]
+        r = self._rate(self.vt_p, self.vt_hi, i, b) if self.vt_n[i] else 0
+        n = self.pump_vents[ctrl.pump_out[i]]
+        if n > 1:
+            r //= n                             # (its pump's share, as vl_pa's)
+        if ctrl.open_out[i] and r:
+            b -= (r * (dt if 0 <= dt <= _LONG_US else _LONG_US) + 999) // 1000
+            if b < -_LEAK_MAX_MS:
+                b = -_LEAK_MAX_MS
+            self.fl_pa[i] = b
+        ok = self.plausible_lo_pa <= v <= self.plausible_hi_pa
+        s = self.fl_shut[i]
+        if s == 2:
+            return
+        if ok and self.relief[i] and self.relief_us[i] == _RELIEF_PROVEN:
+            # a relief whose reading fell with its path (proven: the chamber's) bounds
+            # it from that reading (less two noise steps and lead_s at the fastest)
+            k = v - self.step_pa - self.step_pa - r * (self.lead_us // 1000)
+            if k > b:
+                self.fl_pa[i] = b = k
+        if not ok:
+            return          # (a lost read closes nothing: see _relieve)
+        if self.relief[i] and v - self.relief_low[i] > self.step_pa + self.step_pa:
+            # it rose two noise steps with the vacuum path open: a pump the board
+            # does not run fills it
+            self.fl_shut[i] = 2
+            return
+        if s:
+            if ok:
+                if v < self.fl_at[i]:
+                    self.fl_at[i] = v
+                elif (v - self.fl_at[i] > self.step_pa or v + self.step_pa
+                        + self._rise_pa_ms(i, v) * (self.lead_us // 1000) >= ctrl.limit_pa[i]):
+                    self.fl_shut[i] = 2         # (the pump runs: no floor from here)
+            return
+        if b - r * (self.lead_us // 1000) > self.fl_min[i]:
+            return
+        self.fl_shut[i] = 1
+        self.fl_at[i] = v if ok else self.plausible_hi_pa
+        if self.probing[i] and ctrl.mode[i] == 2:
+            ctrl.off(i)                         # (a probe's: it ends)
+            self.probing[i] = 0
 
     def begin_relief(self, i):
         """Channel i's reading rose with no fill path of the board's open, or is over
@@ -944,7 +1038,7 @@ class Safety:
             if ru == _RELIEF_DISPROVED or b >= m:
                 self._pause(i)
             else:
-                self._hold_open(i)
+                self._hold_open(i, 0)           # (no reading: no floor bound)
             return
         self.blind_us[i] = 0
         if self.relief_lost[i]:
@@ -1042,8 +1136,12 @@ class Safety:
         k = self.pump_vents[self.ctrl.pump_out[i]]
         return p - v < r * (t // 1000) // (k if k > 1 else 1) - self.step_pa - self.step_pa
 
-    def _hold_open(self, i):
-        # A running relief's tick: channel i's vacuum path open, its fill held.
+    def _hold_open(self, i, floor=1):
+        # A running relief's tick: channel i's vacuum path open, its fill held (but
+        # closed at its floor bound: fl_shut).
+        if floor and self.fl_shut[i] == 1:
+            self._pause(i)
+            return
         ctrl = self.ctrl
         if ctrl.mode[i] != 2:
             ctrl.command(i, 2, self.plausible_lo_pa)    # DEPRESSURIZE, always open
@@ -1082,8 +1180,11 @@ class Safety:
         self.last_pa = real_pa
         lim = self.ctrl.limit_pa
         rel = self.relief
+        fl = self.fl_pa
         for i in range(self.ctrl.n):
             v = real_pa[i]
+            if fl[i] != _NO_LOW:
+                self._floor_step(i, v, dt)
             if rel[i]:
                 self._relieve(i, v, dt)
             elif self.plausible_lo_pa <= v <= self.plausible_hi_pa:
@@ -1101,7 +1202,8 @@ class Safety:
         k = 0
         for i in range(ctrl.n):
             if (self.relief[i] and self.relief_us[i] != _RELIEF_DISPROVED
-                    and self.blind_us[i] < self.blind_max_us):
+                    and self.blind_us[i] < self.blind_max_us
+                    and (self.fl_shut[i] != 1 or self.sent[i] == _SENT_RAN)):
                 ctrl.command(i, 2, self.plausible_lo_pa)    # DEPRESSURIZE, always open
                 ctrl.venting[i] = 0
                 ctrl.follow_on[i] = 0
@@ -1167,8 +1269,11 @@ class Safety:
         lost_hi = 0
         if self.any_spin:
             self._spin(pumps, dt)
+        fl = self.fl_pa
         for i in range(ctrl.n):
             v = real_pa[i]
+            if fl[i] != _NO_LOW:
+                self._floor_step(i, v, dt)
             if vg[i]:
                 if v <= follow:
                     self.win_c[i] = self.win_c0     # vented to atmosphere (see win_c)
@@ -1553,7 +1658,7 @@ class Safety:
             self.relief_us[i] = ru + d
         s = self.sent[i]
         if s == _SENT_RAN:
-            self._hold_open(i)
+            self._hold_open(i, 0)               # (the pump runs: no floor bound)
             return
         if s and not self._sentinel(i, s - 1):
             s = 0
@@ -1567,7 +1672,7 @@ class Safety:
                     break
             self.sent[i] = s
             if not s:
-                self._hold_open(i)
+                self._hold_open(i, 0)           # (no sentinel: no floor bound)
                 return
         k = s - 1
         v = self.last_pa[k]
@@ -2863,8 +2968,8 @@ class Safety:
         v = real_pa
         if self.relief[i]:
             return                          # its vacuum path is held open already
-        if self.implausible(v):
-            self.ctrl.off(i)
+        if self.implausible(v) or self.fl_shut[i] == 1:
+            self.ctrl.off(i)                # (fl_shut: at its floor bound)
             return
         # below the hysteresis band, so that the path opens
         self.ctrl.command(i, 2, v - 2 * self.follow_pa - self.ctrl.eps_pa[i])  # DEPRESSURIZE
@@ -2889,6 +2994,8 @@ class Safety:
             self.carry_off[i] = 1               # (see glitch)
         if f:
             self.fault[i] = FAULT_NONE
+            self.fl_pa[i] = _NO_LOW             # (trusted: no floor bound)
+            self.fl_shut[i] = 0
             self.over[i] = 0
             self.shut_us[i] = 0             # (its rest, floor and base start afresh)
             self.ps_us[i] = 0

@@ -310,7 +310,10 @@ def test_lost_reads_in_a_relief_and_a_vent_allocate_nothing_under_heap_lock():
             hal.readings_pa[0] = SAVE[2]
             if k > 440:
                 hal.readings_pa[7] = SAVE[3]
-            if k > 300:
+            if k > 330:
+                # (from its reading's rise past -2 kPa: below it a distrusted
+                # chamber read at -18 kPa is bounded at the range's floor, its
+                # vacuum path closed, sorx.safety's floor bound)
                 OPEN[0] += 1
                 if hal.valves[9] and hal.pumps[5]:
                     OPEN[1] += 1
