@@ -297,6 +297,7 @@ class Safety:
         self.fl_min = int_array(n)
         self.fl_shut = byte_array(n)
         self.fl_at = int_array(n)
+        self.any_fl = 0                     # (a floor bound on some channel)
         for i in range(n):
             self.fl_pa[i] = _NO_LOW
             self.fl_min[i] = int(round(getattr(cal.channels[i], "min_kpa", -20.0) * 1000))
@@ -885,7 +886,9 @@ class Safety:
         if k != _NO_LOW and k < b:
             b = k
         self.fl_pa[i] = b
-        self.fl_shut[i] = 0
+        self.any_fl = 1
+        self.fl_shut[i] = 1 if b <= self.fl_min[i] else 0     # (at its floor already)
+        self.fl_at[i] = v
 
     def _floor_step(self, i, v, dt):
         # A tick of distrusted channel i's floor bound (fl_pa), v its reading: while
@@ -899,28 +902,22 @@ class Safety:
         # fills the chamber), or the fill bound (the worst fill over lead_s and a noise
         # step) takes it to the limit: the relief's path opens again with no floor
         # bound (fl_shut 2, until a clear: the pump against the vacuum path).
+        s = self.fl_shut[i]
+        if s == 2:
+            return
         ctrl = self.ctrl
         b = self.fl_pa[i]
-        r = self._rate(self.vt_p, self.vt_hi, i, b) if self.vt_n[i] else 0
-        n = self.pump_vents[ctrl.pump_out[i]]
-        if n > 1:
-            r //= n                             # (its pump's share, as vl_pa's)
-        if ctrl.open_out[i] and r:
+        r = 0
+        if ctrl.open_out[i] and self.vt_n[i]:
+            r = self._rate(self.vt_p, self.vt_hi, i, b)
+            n = self.pump_vents[ctrl.pump_out[i]]
+            if n > 1:
+                r //= n                         # (its pump's share, as vl_pa's)
             b -= (r * (dt if 0 <= dt <= _LONG_US else _LONG_US) + 999) // 1000
             if b < -_LEAK_MAX_MS:
                 b = -_LEAK_MAX_MS
             self.fl_pa[i] = b
-        ok = self.plausible_lo_pa <= v <= self.plausible_hi_pa
-        s = self.fl_shut[i]
-        if s == 2:
-            return
-        if ok and self.relief[i] and self.relief_us[i] == _RELIEF_PROVEN:
-            # a relief whose reading fell with its path (proven: the chamber's) bounds
-            # it from that reading (less two noise steps and lead_s at the fastest)
-            k = v - self.step_pa - self.step_pa - r * (self.lead_us // 1000)
-            if k > b:
-                self.fl_pa[i] = b = k
-        if not ok:
+        if not self.plausible_lo_pa <= v <= self.plausible_hi_pa:
             return          # (a lost read closes nothing: see _relieve)
         if self.relief[i] and v - self.relief_low[i] > self.step_pa + self.step_pa:
             # it rose two noise steps with the vacuum path open: a pump the board
@@ -928,17 +925,24 @@ class Safety:
             self.fl_shut[i] = 2
             return
         if s:
-            if ok:
-                if v < self.fl_at[i]:
-                    self.fl_at[i] = v
-                elif (v - self.fl_at[i] > self.step_pa or v + self.step_pa
-                        + self._rise_pa_ms(i, v) * (self.lead_us // 1000) >= ctrl.limit_pa[i]):
-                    self.fl_shut[i] = 2         # (the pump runs: no floor from here)
+            if v < self.fl_at[i]:
+                self.fl_at[i] = v
+            elif (v - self.fl_at[i] > self.step_pa or v + self.step_pa
+                    + self._rise_pa_ms(i, v) * (self.lead_us // 1000) >= ctrl.limit_pa[i]):
+                self.fl_shut[i] = 2             # (the pump runs: no floor from here)
             return
+        if not r:
+            return                              # (its path closed: the bound stands)
+        if self.relief[i] and self.relief_us[i] == _RELIEF_PROVEN:
+            # a relief whose reading fell with its path (proven: the chamber's) bounds
+            # it from that reading (less two noise steps and lead_s at the fastest)
+            k = v - self.step_pa - self.step_pa - r * (self.lead_us // 1000)
+            if k > b:
+                self.fl_pa[i] = b = k
         if b - r * (self.lead_us // 1000) > self.fl_min[i]:
             return
         self.fl_shut[i] = 1
-        self.fl_at[i] = v if ok else self.plausible_hi_pa
+        self.fl_at[i] = v
         if self.probing[i] and ctrl.mode[i] == 2:
             ctrl.off(i)                         # (a probe's: it ends)
             self.probing[i] = 0
@@ -1180,11 +1184,13 @@ class Safety:
         self.last_pa = real_pa
         lim = self.ctrl.limit_pa
         rel = self.relief
-        fl = self.fl_pa
+        if self.any_fl:
+            fl = self.fl_pa
+            for i in range(self.ctrl.n):
+                if fl[i] != _NO_LOW:
+                    self._floor_step(i, real_pa[i], dt)
         for i in range(self.ctrl.n):
             v = real_pa[i]
-            if fl[i] != _NO_LOW:
-                self._floor_step(i, v, dt)
             if rel[i]:
                 self._relieve(i, v, dt)
             elif self.plausible_lo_pa <= v <= self.plausible_hi_pa:
@@ -1269,11 +1275,13 @@ class Safety:
         lost_hi = 0
         if self.any_spin:
             self._spin(pumps, dt)
-        fl = self.fl_pa
+        if self.any_fl:
+            fl = self.fl_pa
+            for i in range(ctrl.n):
+                if fl[i] != _NO_LOW:
+                    self._floor_step(i, real_pa[i], dt)
         for i in range(ctrl.n):
             v = real_pa[i]
-            if fl[i] != _NO_LOW:
-                self._floor_step(i, v, dt)
             if vg[i]:
                 if v <= follow:
                     self.win_c[i] = self.win_c0     # vented to atmosphere (see win_c)
@@ -2996,6 +3004,11 @@ class Safety:
             self.fault[i] = FAULT_NONE
             self.fl_pa[i] = _NO_LOW             # (trusted: no floor bound)
             self.fl_shut[i] = 0
+            k = 0
+            for j in range(self.ctrl.n):
+                if self.fl_pa[j] != _NO_LOW:
+                    k = 1
+            self.any_fl = k
             self.over[i] = 0
             self.shut_us[i] = 0             # (its rest, floor and base start afresh)
             self.ps_us[i] = 0

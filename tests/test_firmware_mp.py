@@ -30,7 +30,8 @@ def test_firmware_main_loop(runtime, tmp_path):
     s.heartbeats(300, 320)
     resume = s.send(320, P.SET_CHANNEL, channel=7, mode=PRESSURIZE, desired_pa=5000)
     s.heartbeats(330, 400)
-    r = run_board(s, 400, runtime, tmp_path=tmp_path)
+    # (fuel: 2.04e9 used, the collection between ticks marking the core's heap)
+    r = run_board(s, 400, runtime, tmp_path=tmp_path, fuel=2_500_000_000)
     assert r.decoder.dropped() == 0 and r.error == ""
     assert r.frames[0]["type"] == "version" and r.frames[0]["version"] == P.VERSION
     rep = r.replies()
