@@ -927,8 +927,9 @@ class Safety:
         if s:
             if v < self.fl_at[i]:
                 self.fl_at[i] = v
-            elif (v - self.fl_at[i] > self.step_pa or v + self.step_pa
+            elif v > self.fl_at[i] and (v - self.fl_at[i] > self.step_pa or v + self.step_pa
                     + self._rise_pa_ms(i, v) * (self.lead_us // 1000) >= ctrl.limit_pa[i]):
+                # (it moved up: a reading stuck near the limit stands, bit for bit)
                 self.fl_shut[i] = 2             # (the pump runs: no floor from here)
             return
         if not r:
@@ -941,6 +942,9 @@ class Safety:
                 self.fl_pa[i] = b = k
         if b - r * (self.lead_us // 1000) > self.fl_min[i]:
             return
+        if self.still[i] != 2 and v + self.step_pa + self._rise_pa_ms(i, v) * (
+                self.lead_us // 1000) >= ctrl.limit_pa[i]:
+            return          # (a live reading the fill bound takes to the limit: open)
         self.fl_shut[i] = 1
         self.fl_at[i] = v
         if self.probing[i] and ctrl.mode[i] == 2:
