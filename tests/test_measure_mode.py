@@ -309,7 +309,7 @@ print(core.tick_count, core.safety.measuring, max(core.safety.hi_pa), list(core.
 @pytest.mark.micropython
 def test_measure_mode_ticks_allocate_nothing_under_heap_lock():
     import mpy
-    out, _ = mpy.run(MEASURE_TICKS, fuel=1_000_000_000)
+    out, _ = mpy.run(MEASURE_TICKS, fuel=1_300_000_000)   # 1.07e9 used
     n, measuring, hi = (int(x) for x in out.split()[:3])
     assert n == 310 and measuring == 1 and hi > 10000, out
     assert "time_bound 1" in out, out
