@@ -276,6 +276,25 @@ class Bench:
         clk.ticks_us = lambda: t[0] & ((1 << 30) - 1)
         self.tw.step = step_once
 
+    def slow_ticks(self, extra):
+        """From now on board tick k hangs extra[k % len(extra)] periods inside a HAL call
+        (its clock and the plant running through it, the pins held): 10 ms ticks with
+        20-40 ms ones among them, as the emulated Pico's. The peaks count the plant's
+        every step."""
+        tw = self.tw
+        real = tw.step
+        n = [0]
+
+        def step():
+            for _ in range(extra[n[0] % len(extra)]):
+                tw.clock.advance_us(tw.tick_us)
+                tw.plant.step(tw._dt_s)
+                for q in range(8):
+                    self.peak_kpa[q] = max(self.peak_kpa[q], tw.plant.pressure_kpa[q])
+            n[0] += 1
+            return real()
+        tw.step = step
+
     def true_kpa(self, i):
         return self.plant.pressure_kpa[i]
 

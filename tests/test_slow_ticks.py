@@ -69,25 +69,6 @@ def test_a_healthy_walk_on_the_emulated_picos_overrunning_ticks_latches_no_fault
     assert max(b.peak_kpa) <= 38.0
 
 
-def _ticks(b, extra):
-    """Board tick k hangs extra[k % len(extra)] periods inside a HAL call (its clock
-    and the plant running through it, the pins held): 10 ms ticks with 20-40 ms ones
-    among them, as the emulated Pico's."""
-    tw = b.tw
-    real = tw.step
-    n = [0]
-
-    def step():
-        for _ in range(extra[n[0] % len(extra)]):
-            tw.clock.advance_us(tw.tick_us)
-            tw.plant.step(tw._dt_s)
-            for q in range(8):
-                b.peak_kpa[q] = max(b.peak_kpa[q], tw.plant.pressure_kpa[q])
-        n[0] += 1
-        return real()
-    tw.step = step
-
-
 def _start(what, seed):
     if what == "pico_walk":         # (tests/test_pico.py's walk: a 2 s cycle at 132 mm)
         b = F.Bench(seed=seed, cal=calibration.load(overrides={"gait": {"phase_s": 2.0}}))
@@ -121,7 +102,7 @@ def test_a_healthy_robot_on_slow_ticks_latches_no_fault(what, seed, extra):
     as the reading aged 4 ticks (160 ms), 7.0 kPa above it, where the shut judged the
     reading by one tick's age (hold5 [3]: bound 33.4 kPa, reading 26.4, 6.9 allowed)."""
     b = _start(what, seed)
-    _ticks(b, extra)
+    b.slow_ticks(extra)
     b.run(6.0)                      # 600 board ticks
     assert not any(b.core.safety.fault), list(b.core.safety.fault)
     assert max(b.peak_kpa) <= 38.0
@@ -160,7 +141,7 @@ def test_a_sensor_drifting_down_while_holding_on_slow_ticks_is_still_distrusted(
     their time, and the drift still shows."""
     b = F.Bench()
     seen = _latched_by(b, "sensor_fault")
-    _ticks(b, (0, 0, 0, 3))
+    b.slow_ticks((0, 0, 0, 3))
     _drift(b, 5, -0.3)
     b.channel(5, 33)
     b.run(8.0)
@@ -175,7 +156,7 @@ def test_an_offset_that_comes_in_as_a_vent_opens_on_slow_ticks_is_still_distrust
     command without it), on slow ticks: _vent_low still latches it."""
     b = F.Bench()
     seen = _latched_by(b, "sensor_fault")
-    _ticks(b, extra)
+    b.slow_ticks(extra)
     b.channel(5, 30)
     b.run(1.5)
     start = F.drifting_offset(b, 5, -150.0, -10.0)

@@ -19,27 +19,11 @@ TOP_KPA = 33.0
 PATTERNS = ((1, 3), (3, 1), (2, 2, 3))
 
 
-def _ticks(b, extra):
-    tw = b.tw
-    real = tw.step
-    n = [0]
-
-    def step():
-        for _ in range(extra[n[0] % len(extra)]):
-            tw.clock.advance_us(tw.tick_us)
-            tw.plant.step(tw._dt_s)
-            for q in range(8):
-                b.peak_kpa[q] = max(b.peak_kpa[q], tw.plant.pressure_kpa[q])
-        n[0] += 1
-        return real()
-    tw.step = step
-
-
 def _staircase(ch, gain, step_kpa, extra):
     """ch's sensor reads gain x its chamber; ch told step_kpa, 2 x step_kpa, ... up to
     TOP_KPA, 150 ticks apart, on ticks `extra` (stops once a fault is latched)."""
     b = F.Bench()
-    _ticks(b, extra)
+    b.slow_ticks(extra)
     if gain != 1.0:
         b.distort("gain", ch, gain)
     k = 0.0
