@@ -49,6 +49,7 @@ the gait it was commanded makes it do.
   a turn among gaits that change, the poses of two cycles must.
 """
 import collections
+import itertools
 import math
 
 from sorx import trackers
@@ -109,7 +110,6 @@ class PoseGuard:
         self.least_m_s = {"walk": _slowest(m, "walk_mm_per_cycle", m.walk_m) / ph,
                           "left": 0.0, "right": 0.0}
         self._moving_since = None     # when the commanded gaits began all moving
-        self._stride_gaits = collections.deque()  # (rt, gait): the stride window's
         self._stride = collections.deque()       # (rt, x, y, sin, cos) of stride_window_s
         self._still_win = collections.deque()    # the same, of two stride windows
         self._sin = self._cos = 0.0
@@ -143,25 +143,30 @@ class PoseGuard:
     def commanded(self, rx_s, gait):
         rt = rx_s * self.rate
         self._gaits.append((rt, gait))
-        self._stride_gaits.append((rt, gait))
         if gait not in self.MOVING:
             self._moving_since = None
         elif self._moving_since is None:
             self._moving_since = rt
 
-    def _stride_gaits_of(self, rt):
-        """The gaits commanded over the stride window and the half cycle before it
-        (the one standing at its start, and those since)."""
-        g = self._stride_gaits
-        while len(g) > 1 and g[1][0] <= rt - self.stride_window_s - self.model.phase_s / 2:
+    def _gaits_of(self, rt, span_s):
+        """The gaits commanded over the span_s before rt and the half cycle before it
+        (the one standing at its start, and those since); the record keeps the longest
+        span asked of it (the jump gate's window, the stride window)."""
+        g = self._gaits
+        half = self.model.phase_s / 2
+        keep = rt - max(self.window_s, self.stride_window_s) - half
+        while len(g) > 1 and g[1][0] <= keep:
             g.popleft()
-        return [k for _, k in g]
+        cut, first = rt - span_s - half, 0
+        for j, (t, _) in enumerate(g):
+            if t > cut:
+                break
+            first = j
+        return [k for _, k in itertools.islice(g, first, None)]
 
     def _allowed_m_s(self, rt):
-        g = self._gaits
-        while len(g) > 1 and g[1][0] <= rt - self.window_s - self.model.phase_s / 2:
-            g.popleft()
-        return max([self.speed_m_s.get(k, 0.0) for _, k in g] or [0.0])
+        return max([self.speed_m_s.get(k, 0.0) for k in self._gaits_of(rt, self.window_s)]
+                   or [0.0])
 
     # ---- one pose -------------------------------------------------------------------------
     def check(self, p):
@@ -294,7 +299,7 @@ class PoseGuard:
         dx, dy = p.x_m - b[1], p.y_m - b[2]
         fwd = dx * math.cos(h) + dy * math.sin(h)
         lat = abs(-dx * math.sin(h) + dy * math.cos(h))
-        gaits = self._stride_gaits_of(rt)
+        gaits = self._gaits_of(rt, self.stride_window_s)
         gait = min(gaits, key=self.least_m_s.get)
         turned = any(k != "walk" for k in gaits)
         least_m = self.stride_spread * self.least_m_s[gait] * dt - self.noise_m
