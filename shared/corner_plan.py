@@ -333,6 +333,12 @@ class CornerPlanner:
         cap = self.plant_cap_rad
         return yaw0 + turned + (cap if off > cap else (-cap if off < -cap else off))
 
+    def _plant_move(self, yaw0, turned, f, at, dx, dy):
+        """Where that plant goes from `at` with the move (dx, dy) of the body's frame."""
+        yaw = self._plant_yaw(yaw0, turned, f)
+        c, sn = math.cos(yaw), math.sin(yaw)
+        return at[0] + dx * c - dy * sn, at[1] + dx * sn + dy * c
+
     def kept_m(self, d, on_inside, m):
         """The distance a search keeps for a point d from the path, on the turn's
         inside or not, where the window's distances are shifted m toward the inside:
@@ -395,11 +401,8 @@ class CornerPlanner:
                 s = s1
                 x, y = x + dx * c - dy * sn, y + dx * sn + dy * c
                 for j, fw in enumerate(plants):
-                    wyaw = self._plant_yaw(yaw0, kl * th_l - kr * th_r, fw)
-                    wc, ws = math.cos(wyaw), math.sin(wyaw)
-                    wx, wy = others[j]
-                    wx, wy = wx + dx * wc - dy * ws, wy + dx * ws + dy * wc
-                    others[j] = (wx, wy)
+                    others[j] = wx, wy = self._plant_move(yaw0, kl * th_l - kr * th_r, fw,
+                                                          others[j], dx, dy)
                     d = near(wx, wy)[0]
                     if d > free and d > peak:
                         peak = d
@@ -467,10 +470,8 @@ class CornerPlanner:
                     lim = self._limit(d0, peak, k + 1)
                     nothers = []
                     for j, fw in enumerate(plants):
-                        wyaw = self._plant_yaw(yaw0, kl * th_l - kr * th_r, fw)
-                        wc, ws = math.cos(wyaw), math.sin(wyaw)
-                        wx, wy = others[j]
-                        wx, wy = wx + mv[0] * wc - mv[1] * ws, wy + mv[0] * ws + mv[1] * wc
+                        wx, wy = self._plant_move(yaw0, kl * th_l - kr * th_r, fw,
+                                                  others[j], mv[0], mv[1])
                         if near(wx, wy)[0] > lim:
                             break
                         nothers.append((wx, wy))
