@@ -47,6 +47,17 @@ the gait it was commanded makes it do.
   that has stood alone for the cycle and the half cycle before it must move the poses
   of the cycle more than `still_m` or `still_deg` (a frozen pose under a turn); with
   a turn among gaits that change, the poses of two cycles must.
+- The progress bound: over the last `progress_window_s` (three gait cycles) the
+  believed poses must have gone forward (each step along its heading) at least
+  `progress_spread` of what the commanded walks make the body go: the calibration's
+  walk at the commanded body height (the paper's figure without gait rates), from
+  half a cycle after each change of gait (a change holds the body back), turns
+  counting nothing. The spread is 0.7: a robot's legs within 15 % of its calibration
+  (0.85) and the losses of the trackers' changes of gait (the twin: 0.90 of the
+  calibration over three cycles at the least, tools/bench_pose_guard.py progress),
+  with a margin for slip. A pose that drifts back slowly (a mocap frame that drifts)
+  or a body that slides back is a mocap fault; the run's end is believed only if the
+  whole run meets the same bound (`end_fault`).
 """
 import collections
 import itertools
@@ -81,7 +92,7 @@ class PoseGuard:
                  noise_m=0.005, baseline_s=0.5, window_s=1.0, follow=0.02,
                  yaw_factor=20.0, yaw_lurch_rad=0.21, yaw_noise_rad=0.15, stride_spread=0.5,
                  side_ratio=(0.15, 0.4), stride_window_s=None, still_m=0.005,
-                 still_deg=2.0):
+                 still_deg=2.0, progress_window_s=None, progress_spread=0.7):
         self.rate = float(rate)
         self.clock_bound_s = clock_bound_s
         self.model = model or trackers.GaitModel()
@@ -110,6 +121,17 @@ class PoseGuard:
         self.least_m_s = {"walk": _slowest(m, "walk_mm_per_cycle", m.walk_m) / ph,
                           "left": 0.0, "right": 0.0}
         self._moving_since = None     # when the commanded gaits began all moving
+        # the progress bound: the walk's speed by the calibration's height (its own
+        # model: the tracker's may be scaled by what it learns from these poses)
+        self._heights = trackers.GaitModel(rates=m.rates) if m.rates is not None else None
+        self.progress_window_s = 3 * ph if progress_window_s is None else progress_window_s
+        self.progress_spread = progress_spread
+        self._walk_since = None       # when the commanded walk began (None: not walking)
+        self._walk_m_s = 0.0          # the commanded walk's speed at its height
+        self._fwd_m = self._due_m = 0.0   # believed forward, and the walks' due, so far
+        self._last = None             # the last pose model_fault saw (rt, x, y, yaw)
+        self._t0 = None               # the first one's time
+        self._progress = collections.deque()     # (rt, fwd_m, due_m) of progress_window_s
         self._stride = collections.deque()       # (rt, x, y, sin, cos) of stride_window_s
         self._still_win = collections.deque()    # the same, of two stride windows
         self._sin = self._cos = 0.0
@@ -140,9 +162,16 @@ class PoseGuard:
         return p.t_s / self.rate - p.rx_s - self.offset_s
 
     # ---- the gait -----------------------------------------------------------------------
-    def commanded(self, rx_s, gait):
+    def commanded(self, rx_s, gait, height_mm=None):
+        """The gait commanded at receive time rx_s (and its body height, mm, if any)."""
         rt = rx_s * self.rate
         self._gaits.append((rt, gait))
+        if gait != "walk":
+            self._walk_since = None
+        else:
+            if self._walk_since is None:
+                self._walk_since = rt
+            self._walk_m_s = self.walk_speed_m_s(height_mm)
         if gait not in self.MOVING:
             self._moving_since = None
         elif self._moving_since is None:
@@ -163,6 +192,16 @@ class PoseGuard:
                 break
             first = j
         return [k for _, k in itertools.islice(g, first, None)]
+
+    def walk_speed_m_s(self, height_mm=None):
+        """The calibration's walking speed at this body height (its slowest at any
+        height, when none is given), else the gait model's figure."""
+        ph = self.model.phase_s
+        if self._heights is None:
+            return self.model.base_walk_m / ph
+        if height_mm is None or height_mm != height_mm:
+            return _slowest(self.model, "walk_mm_per_cycle", float("inf")) / ph
+        return self._heights.at_height(height_mm).base_walk_m / ph
 
     def _allowed_m_s(self, rt):
         return max([self.speed_m_s.get(k, 0.0) for k in self._gaits_of(rt, self.window_s)]
@@ -226,6 +265,8 @@ class PoseGuard:
         accepted pose."""
         rt = p.rx_s * self.rate
         slow = self._stride_fault(rt, p)
+        if slow is None:
+            slow = self._progress_fault(rt, p)
         if slow is not None:
             return slow
         base = self._window_base(rt, p)
@@ -250,6 +291,49 @@ class PoseGuard:
                         rt - self._fast_since, fwd * 1000, lat * 1000, fwd_max * 1000,
                         w * 1000))
         return None
+
+    def _progress_fault(self, rt, p):
+        """A text when the poses of the last progress_window_s went forward less than
+        progress_spread of what the commanded walks make the body go, else None."""
+        last = self._last
+        self._last = (rt, p.x_m, p.y_m, p.yaw_rad)
+        w = self._progress
+        if last is None:
+            self._t0 = rt
+        else:
+            h = math.atan2(math.sin(p.yaw_rad) + math.sin(last[3]),
+                           math.cos(p.yaw_rad) + math.cos(last[3]))
+            self._fwd_m += (p.x_m - last[1]) * math.cos(h) + (p.y_m - last[2]) * math.sin(h)
+            if self._walk_since is not None:
+                start = max(last[0], self._walk_since + self.model.phase_s / 2)
+                if rt > start:
+                    self._due_m += (rt - start) * self._walk_m_s
+        w.append((rt, self._fwd_m, self._due_m))
+        span = self.progress_window_s
+        while len(w) > 2 and w[1][0] <= rt - span:
+            w.popleft()
+        if rt - w[0][0] < span * 0.99:
+            return None
+        return self._progress_text(rt - w[0][0], self._fwd_m - w[0][1], self._due_m - w[0][2])
+
+    def _progress_text(self, dt, fwd_m, due_m):
+        least_m = self.progress_spread * due_m - self.noise_m
+        # at least a cycle of the slowest walk due: less says nothing
+        if due_m < self.least_m_s["walk"] * self.model.phase_s or fwd_m >= least_m:
+            return None
+        return ("in %.1f s the poses went %.0f mm forward; the commanded walks go %.0f mm "
+                "in that time by the calibration, a robot at least %.0f mm (%.0f %% of it): "
+                "a pose that drifts back (a drifting mocap frame), or a robot that slides "
+                "back or is stuck" % (dt, fwd_m * 1000, due_m * 1000, least_m * 1000,
+                                      self.progress_spread * 100))
+
+    def end_fault(self):
+        """A text when the whole run's believed poses went forward less than the
+        progress bound asks of its commanded walks (the end of the path is then not
+        believed), else None."""
+        if self._last is None:
+            return None
+        return self._progress_text(self._last[0] - self._t0, self._fwd_m, self._due_m)
 
     def _window_base(self, rt, p):
         w = self._win

@@ -12,7 +12,9 @@ Every way a run ends stops the robot (a vent) and says why: the end of the path,
 mocap loss (no believed pose for the source's timeout: invalid, jumping in position
 or heading, stale),
 a mocap clock fault (poses whose timestamps are off the receive clock), a mocap
-fault (poses moving faster than the commanded gaits can), link loss (the board
+fault (poses moving faster, or going forward less, than the commanded gaits make the
+robot go; the end of the path is believed only on a run whose poses went as far as
+its walks), link loss (the board
 silent for `link_timeout_s` of its own clock -- its telemetry ticks, so an emulated
 Pico at 0.25x real time gets four times as long on the wall -- and at most
 `link_ceiling_s` of the wall, its tick counter standing still, a closed socket, or
@@ -162,7 +164,7 @@ class RobotRun:
             raise Stop("link_lost", "the link failed: %s" % e)
         self._last_hb_rx, self._last_hb_wall = self._board_clock(), self.link.clock.wall()
         self._commanded = True
-        self.guard.commanded(self.source.clock(), gait)
+        self.guard.commanded(self.source.clock(), gait, height)
         if self.recorder is not None:
             self.recorder.command(kind="set_gait", gait=gait, height_mm=height, result="ack")
 
@@ -326,6 +328,11 @@ class RobotRun:
                 self.progress(d.projection.progress - last_progress)
                 last_progress = d.projection.progress
             if d.reason == "end_reached":
+                # the end is believed only on poses whose whole run went as far as
+                # the commanded walks make the robot go (pose_guard's progress bound)
+                fault = guard.end_fault()
+                if fault is not None:
+                    raise Stop("mocap_fault", "at the end of the path: " + fault)
                 return
             if d.reason == "missed_end":
                 raise Stop("missed_end", "passed the end line %.2f m from the end (more than "

@@ -163,3 +163,45 @@ def test_a_pose_that_freezes_among_or_after_the_trackers_turns_is_a_mocap_fault(
             break
     assert fault_t is not None and freeze_s <= fault_t <= limit_s, (
         turns, stands, freeze_s, fault_t, limit_s)
+
+
+@settings(max_examples=3, deadline=None)
+@given(at_s=st.floats(0.0, 10.0), v_m_s=st.floats(0.008, 0.012),
+       heading=st.floats(-math.pi, math.pi))
+def test_a_pose_that_drifts_back_slower_than_the_stride_bound_is_a_mocap_fault(
+        at_s, v_m_s, heading):
+    """Drawn: when, how fast (8-12 mm/s back against the 24.5 mm/s walk: the poses
+    still go 12.5-16.5 mm/s forward, more than the stride bound's half), which way
+    the robot faces. The progress bound (three cycles of the commanded walk's due)
+    names it within the window and a second of the drift filling it, never before."""
+    c, s = math.cos(heading), math.sin(heading)
+
+    def alter(t, x, y, yaw):
+        d = v_m_s * max(0.0, t - at_s)
+        x -= d
+        return x * c - y * s, x * s + y * c, yaw + heading
+    limit_s = max(at_s, 0.5 * PHASE_S) + 3 * PHASE_S + 1.0
+    refused, fault_t = _run("walk", limit_s + 0.5, alter)
+    assert refused == [] and fault_t is not None, (v_m_s, at_s)
+    assert at_s <= fault_t <= limit_s, (v_m_s, at_s, fault_t)
+
+
+def test_a_robot_whose_legs_walk_15_percent_short_and_a_short_drifting_run():
+    """A robot 15 % slower than its gait model (legs off their calibration) walks 40 s
+    without a fault, and its whole run meets the end's bound; a run shorter than the
+    window (2.9 cycles) whose pose drifts back at 12 mm/s from its start, under the
+    stride bound, is not believed at its end."""
+    def short(t, x, y, yaw):
+        return 0.85 * x, 0.85 * y, yaw
+    model = trackers.GaitModel()
+    for alter, until_s, ends in ((short, 40.0, None), (lambda t, x, y, yaw: (
+            x - 0.012 * t, y, yaw), 2.9 * PHASE_S, "fault")):
+        guard = PoseGuard(model=model)
+        rng = random.Random(1)
+        for k in range(int(until_s / DT_S)):
+            t = k * DT_S
+            if k == 10:
+                guard.commanded(t, "walk", 132.0)
+            p = _pose(t, *alter(t, *_body(t, "walk", rng, model)))
+            assert guard.check(p) is None and guard.model_fault(p) is None, t
+        assert (guard.end_fault() is not None) == (ends is not None), guard.end_fault()
