@@ -132,6 +132,7 @@ class PoseGuard:
         self._last = None             # the last pose model_fault saw (rt, x, y, yaw)
         self._t0 = None               # the first one's time
         self._progress = collections.deque()     # (rt, fwd_m, due_m) of progress_window_s
+        self.least_progress = None    # the least forward / due over a full window seen
         self._stride = collections.deque()       # (rt, x, y, sin, cos) of stride_window_s
         self._still_win = collections.deque()    # the same, of two stride windows
         self._sin = self._cos = 0.0
@@ -314,7 +315,12 @@ class PoseGuard:
             w.popleft()
         if rt - w[0][0] < span * 0.99:
             return None
-        return self._progress_text(rt - w[0][0], self._fwd_m - w[0][1], self._due_m - w[0][2])
+        fwd_m, due_m = self._fwd_m - w[0][1], self._due_m - w[0][2]
+        if due_m >= self.least_m_s["walk"] * self.model.phase_s:
+            r = fwd_m / due_m
+            if self.least_progress is None or r < self.least_progress:
+                self.least_progress = r
+        return self._progress_text(rt - w[0][0], fwd_m, due_m)
 
     def _progress_text(self, dt, fwd_m, due_m):
         least_m = self.progress_spread * due_m - self.noise_m

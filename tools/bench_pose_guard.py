@@ -14,6 +14,18 @@
    (a false stop would be mocap_fault or mocap_lost):
 
     python tools/bench_pose_guard.py healthy [PART of N, e.g. 0/2]
+
+   each with the least progress the guard saw: the poses' forward distance over the
+   commanded walks' due in a window of three cycles (the progress bound asks 0.7).
+
+5. the progress bound, with the shipped calibration as `sorx track` takes it: a robot
+   whose legs walk 15 % short or long of it, feet that slip (grip 0.3 of the twin's
+   0.8), on the line and the arc; and a pose drifting back at 4-16 mm/s along the
+   robot's heading from 5 s into the line, on the calibrated robot and on one 15 %
+   long (how it stops, and where the TRUE body ends: along the path past its end
+   (+) or short of it (-), and its largest distance off the path):
+
+    python tools/bench_pose_guard.py progress [PART of N]
 """
 import math
 import os
@@ -61,9 +73,29 @@ def envelope(gait, seed, n=6000):
     return out
 
 
-def run(name, alter=None, seed=0, profile=None):
+def _robot(twin, legs=1.0, grip=None):
+    """The twin's legs' strides times legs, its feet's grip this (of its weight)."""
+    b = twin.body
+    for k in b.leg_gain:
+        b.leg_gain[k] *= legs
+    b._per_leg = tuple(t[:3] + (b.leg_gain[t[0]],) + t[4:] for t in b._per_leg)
+    if grip is not None:
+        b._friction_n *= grip / twin.params["friction"]
+
+
+def run(name, alter=None, seed=0, profile=None, cal=None, legs=1.0, grip=None, trace=None):
     link = Link("sim://?lockstep=1&seed=%d%s" % (seed, "&profile=" + profile if profile else ""))
+    _robot(link.port.twin, legs, grip)
     src = open_source("sim", port=link.port)
+    if trace is not None:                # the TRUE body at each pose
+        get0 = src.get
+
+        def traced(block_s=0.05):
+            p = get0(block_s)
+            if p is not None:
+                trace.append(link.port.twin.true_pose()[:2])
+            return p
+        src.get = traced
     off = {"max_m": 0.0}
     if alter is not None:
         get = src.get
@@ -79,7 +111,7 @@ def run(name, alter=None, seed=0, profile=None):
             return p
         src.get = get_
     path = scenarios.SCENARIOS[name]() if isinstance(name, str) else name
-    t = RobotRun(link, src, path)
+    t = RobotRun(link, src, path, tracker_options={"cal": cal} if cal is not None else None)
     track_pose = t._next_pose
 
     def believed(block_s=0.005):
@@ -90,6 +122,8 @@ def run(name, alter=None, seed=0, profile=None):
     t._next_pose = believed
     r = t.run()
     link.close()
+    if trace is not None:
+        trace.insert(0, t.path)
     return r, t.guard, off["max_m"]
 
 
@@ -157,14 +191,68 @@ def healthy(part="0/1"):
     for name, seed, prof in HEALTHY[i::n]:
         path = path_shapes.random_smooth(int(name[6:])) if name.startswith("smooth") else name
         r, g, _ = run(path, seed=seed, profile=prof)
-        print("   %-9s seed %d %-8s: %-11s at %5.1f s, %d poses; refused: %s; %s" % (
-            name, seed, prof or "fit", r["stop_reason"], r["sim_time_s"], r["mocap_poses"],
-            ", ".join("%s %d" % kv for kv in sorted(g.counts.items())),
-            r["stop_detail"][:100]), flush=True)
+        print("   %-9s seed %d %-8s: %-11s at %5.1f s, %d poses; refused: %s; least "
+              "progress %s; %s" % (
+                  name, seed, prof or "fit", r["stop_reason"], r["sim_time_s"],
+                  r["mocap_poses"], ", ".join("%s %d" % kv for kv in sorted(g.counts.items())),
+                  _least(g),
+                  r["stop_detail"][:100]), flush=True)
+
+
+def _least(g):
+    least = getattr(g, "least_progress", None)      # (a tree before the bound: none)
+    return "-" if least is None else "%.2f" % least
+
+
+def _ends(trace):
+    """Where the TRUE body ended along the path past its end (m, + past), and its
+    largest distance off the path."""
+    path, pts = trace[0], trace[1:]
+    ex, ey = path.at(path.length)[:2]
+    bx, by = path.at(path.length * 0.99)[:2]
+    n = math.hypot(ex - bx, ey - by)
+    fx, fy = pts[-1]
+    along = ((fx - ex) * (ex - bx) + (fy - ey) * (ey - by)) / n
+    marks = [path.at(path.length * k / 400)[:2] for k in range(401)]
+    off = max(min(math.hypot(px - x, py - y) for px, py in marks) for x, y in pts[::20])
+    return along, off
+
+
+def progress(part="0/1"):
+    from sorx import calibration
+    cal = calibration.load()
+    i, n = (int(v) for v in part.split("/"))
+
+    def back(v):
+        start = {}
+
+        def f(p, k):
+            start.setdefault("t", p.t_s)
+            d = v * (p.t_s - start["t"] - 5.0)
+            if d > 0:
+                h = start.setdefault("h", p.yaw_rad)
+                p.x_m -= d * math.cos(h)
+                p.y_m -= d * math.sin(h)
+        return f
+    cases = ([(name, None, legs, grip) for name in ("line", "arc")
+              for legs, grip in ((0.85, None), (1.15, None), (1.0, 0.3))] +
+             [("line", v, legs, None) for legs in (1.0, 1.15) for v in (0.004, 0.008, 0.012, 0.016)])
+    for name, v, legs, grip in cases[i::n]:
+        trace = []
+        r, g, _ = run(name, back(v) if v else None, cal=cal, legs=legs, grip=grip, trace=trace)
+        along, off = _ends(trace)
+        print("   %-4s legs %.2f grip %-4s drift %2.0f mm/s: %-11s at %5.1f s; TRUE body ends "
+              "%+.2f m along the path's end, %.3f m off it at most; least progress %s; %s" % (
+                  name, legs, "%.1f" % grip if grip else "0.8", (v or 0) * 1000,
+                  r["stop_reason"], r["sim_time_s"], along, off,
+                  _least(g),
+                  r["stop_detail"][:110]), flush=True)
 
 
 if __name__ == "__main__":
     if sys.argv[1:2] == ["healthy"]:
         healthy(*sys.argv[2:3])
+    elif sys.argv[1:2] == ["progress"]:
+        progress(*sys.argv[2:3])
     else:
         main()
