@@ -644,6 +644,16 @@ class SimSource(_Source):
                              "port (against sorx sim serve, use its natnet:// stream)")
         self.port = port
         self._n = 0
+        self._last_valid = self._now()
+
+    def _now(self):
+        """The clock a loss is judged on: a lockstep twin's own time (it runs only as
+        it is read, so a reader this machine stalls has lost no pose), else this
+        computer's."""
+        return self.port.twin.t_s if getattr(self.port, "lockstep", False) else time.monotonic()
+
+    def reset_timeout(self):
+        self._last_valid = self._now()
 
     def clock(self):
         """The twin's own time (the board's; a lockstep twin has no other) as this
@@ -662,12 +672,12 @@ class SimSource(_Source):
                 p = Pose(f.t_s, self._n, 1, (f.x_m, f.y_m, f.z_m),
                          quat_from_rpy(f.roll_rad, 0.0, f.yaw_rad), True, self.clock())
                 self.frames += 1
-                self._last_valid = time.monotonic()
+                self._last_valid = self._now()
                 return p
-            now = time.monotonic()
-            if now - self._last_valid > self.timeout_s:
-                raise MocapLost("no pose from the twin for %.2f s" % (now - self._last_valid))
-            if now >= end:
+            gap = self._now() - self._last_valid
+            if gap > self.timeout_s:
+                raise MocapLost("no pose from the twin for %.2f s" % gap)
+            if time.monotonic() >= end:
                 return None
             self.port.in_waiting        # lets the twin advance (a lockstep one: a tick)
             if not getattr(self.port, "lockstep", False):

@@ -576,3 +576,27 @@ def test_a_cut_capture_is_one_line_with_the_byte_offset(tmp_path):
     assert r.exit_code == 1 and "Traceback" not in r.output
     assert r.output.count("\n") == 1 and r.output.startswith("Error: replay: ")
     assert "cut short or damaged at byte 99808 of 100000" in r.output
+
+
+def test_a_lockstep_twins_mocap_is_lost_on_its_own_clock_not_on_a_stalled_reader(monkeypatch):
+    """A lockstep twin runs only as it is read: a reader that this machine stalls for
+    a second of the wall (a loaded CI runner) has lost no pose; a twin whose frames
+    stop is lost after the timeout of its own time."""
+    from sorx.desktop.link import Link
+    link = Link("sim://?lockstep=1&seed=0")
+    try:
+        src = M.open_source("sim", port=link.port)
+        assert src.get(0.05) is not None
+        wall = time.monotonic() + 1.0
+        monkeypatch.setattr(M.time, "monotonic", lambda: wall)
+        assert src.get(0.05) is not None      # a second of the wall later: a pose
+        frames = link.port.mocap_frames
+        t0 = link.port.twin.t_s
+        with pytest.raises(M.MocapLost, match="no pose from the twin"):
+            for _ in range(200):
+                frames.clear()
+                src.get(0)
+                link.port.in_waiting
+        assert 0.4 < link.port.twin.t_s - t0 < 0.7
+    finally:
+        link.close()
