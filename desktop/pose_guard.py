@@ -53,11 +53,14 @@ the gait it was commanded makes it do.
   walk at the commanded body height (the paper's figure without gait rates), from
   half a cycle after each change of gait (a change holds the body back), turns
   counting nothing. The spread is 0.7: a robot's legs within 15 % of its calibration
-  (0.85) and the losses of the trackers' changes of gait (the twin: 0.90 of the
-  calibration over three cycles at the least, tools/bench_pose_guard.py progress),
-  with a margin for slip. A pose that drifts back slowly (a mocap frame that drifts)
-  or a body that slides back is a mocap fault; the run's end is believed only if the
-  whole run meets the same bound (`end_fault`).
+  (0.85) and the losses of the trackers' changes of gait (the twin's healthy runs:
+  0.90 of the due over three cycles at the least; legs 15 % short 0.84, slipping
+  feet 0.92: tools/bench_pose_guard.py healthy, progress), with a margin for slip.
+  A pose that drifts back slowly (a mocap frame that drifts) or a body that slides
+  back is a mocap fault; the run's end is believed only if the whole run meets the
+  same bound (`end_fault`). The poses cannot tell a drift from a slow robot: a
+  drift is named when the robot's own speed less the drift is under the spread of
+  its calibration's (a robot as calibrated: over 7.6 mm/s; 15 % long: 11.3).
 """
 import collections
 import itertools
