@@ -331,7 +331,7 @@ class PoseGuard:
         if due_m < self.least_m_s["walk"] * self.model.phase_s or fwd_m >= least_m:
             return None
         return ("in %.1f s the poses went %.0f mm forward; the commanded walks go %.0f mm "
-                "in that time by the calibration, a robot at least %.0f mm (%.0f %% of it): "
+                "in that time by the gait model, a robot at least %.0f mm (%.0f %% of it): "
                 "a pose that drifts back (a drifting mocap frame), or a robot that slides "
                 "back or is stuck" % (dt, fwd_m * 1000, due_m * 1000, least_m * 1000,
                                       self.progress_spread * 100))
