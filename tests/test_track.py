@@ -4,6 +4,7 @@ time, NatNet over UDP, the board's protocol over TCP), with faults injected into
 server; and in-process against sim:// for the board's own faults."""
 import csv
 import json
+import math
 import os
 import re
 import signal
@@ -244,3 +245,36 @@ def test_track_cli_refuses_bad_input_in_one_line(tmp_path):
         res = r.invoke(cli, args)
         assert res.exit_code in (1, 2), (args, res.output)
         assert message in res.output and "Traceback" not in res.output, (args, res.output)
+
+
+@pytest.mark.parametrize("drift_m_s", [0.0, 0.012])
+def test_a_short_run_whose_pose_drifts_back_does_not_end_at_the_end(drift_m_s):
+    """A path of 0.35 m (its end 0.2 m along: shorter than the progress bound's three
+    cycles) on the lockstep twin; the pose drifts back along the heading at 12 mm/s
+    from the start (under the stride bound): the run stops mocap_fault at the end, not
+    end_reached (exit 0). Without the drift it ends."""
+    link = Link("sim://?lockstep=1")
+    src = open_source("sim", port=link.port)
+    get = src.get
+    t0 = []
+
+    def drifting(block_s=0.05):
+        p = get(block_s)
+        if p is not None:
+            t0.append((p.t_s, p.yaw_rad))
+            d = drift_m_s * (p.t_s - t0[0][0])         # back along the first heading
+            p.x_m -= d * math.cos(t0[0][1])
+            p.y_m -= d * math.sin(t0[0][1])
+        return p
+    src.get = drifting
+    path = paths.line(0.0, 0.0, 0.0, 0.35, scenarios.GAIT_HEIGHT_M, name="short")
+    try:
+        report = RobotRun(link, src, path, max_time_s=60).run()
+    finally:
+        link.close()
+    if drift_m_s:
+        assert report["stop_reason"] == "mocap_fault", report["stop_detail"]
+        assert report["stop_detail"].startswith("at the end of the path: ")
+    else:
+        assert report["stop_reason"] == "end_reached", report["stop_detail"]
+    assert report["vented"]
