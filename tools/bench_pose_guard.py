@@ -20,7 +20,7 @@
 
 5. the progress bound, with the shipped calibration as `sorx track` takes it: a robot
    whose legs walk 15 % short or long of it, feet that slip (grip 0.3 of the twin's
-   0.8), on the line and the arc; and a pose drifting back at 4-16 mm/s along the
+   0.8), both short legs and slipping feet, on the line and the arc; and a pose drifting back at 4-16 mm/s along the
    robot's heading from 5 s into the line, on the calibrated robot and on one 15 %
    long (how it stops, and where the TRUE body ends: along the path past its end
    (+) or short of it (-), and its largest distance off the path):
@@ -235,7 +235,7 @@ def progress(part="0/1"):
                 p.y_m -= d * math.sin(h)
         return f
     cases = ([(name, None, legs, grip) for name in ("line", "arc")
-              for legs, grip in ((0.85, None), (1.15, None), (1.0, 0.3))] +
+              for legs, grip in ((0.85, None), (1.15, None), (1.0, 0.3), (0.85, 0.3))] +
              [("line", v, legs, None) for legs in (1.0, 1.15) for v in (0.004, 0.008, 0.012, 0.016)])
     for name, v, legs, grip in cases[i::n]:
         trace = []
