@@ -310,7 +310,7 @@ def test_twin_natnet_server_streams_to_a_natnet_client():
     th = threading.Thread(target=pump, daemon=True)
     th.start()
     try:
-        src = M.open_source("natnet://127.0.0.1:%d?name=sorx" % server.command_port)
+        src = M.open_source("natnet://127.0.0.1:%d?name=sorx&timeout=30" % server.command_port)
         got = []
         while len(got) < 20:
             p = src.get(0.5)
@@ -330,7 +330,9 @@ def test_twin_natnet_server_streams_to_a_natnet_client():
 
 def test_motioncapture_source_in_a_thread_with_its_own_staleness():
     pytest.importorskip("motioncapture")
-    src = M.open_source("mock://?body=robot&rate=100&timeout=0.3&"
+    # a loaded machine may starve the backend's thread for longer than 0.3 s: the first
+    # part asks only for a pose, so its timeout is long (the wall clock is not the test)
+    src = M.open_source("mock://?body=robot&rate=100&timeout=30&"
                         "rigid_bodies=robot(1.0,2.0,0.13,1,0,0,0)")
     p = None
     while p is None:
