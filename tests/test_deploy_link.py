@@ -519,3 +519,20 @@ def test_board_clear_says_when_there_was_no_fault_to_clear(monkeypatch):
     monkeypatch.setattr(cmd_board, "Link", Faulted)
     r = CliRunner().invoke(cli, ["board", "--port", "sim://?lockstep=1", "clear", "3"])
     assert r.exit_code == 0 and r.output.strip() == "channel 3 cleared", r.output
+
+
+@pytest.mark.parametrize("url, message", [
+    ("sim://?seed=1&seed=2", "option seed given 2 times"),
+    ("sim://?lockstep=1&lockstep=0", "option lockstep given 2 times"),
+    ("sim://?seed=", "seed (int)"),
+    ("sim://?seed=1&&speed=2", "cannot read the options"),
+    ("sim://?colour=red", "has no option colour"),
+])
+def test_a_sim_port_refuses_a_repeated_blank_or_unknown_option_in_one_line(url, message):
+    """A twin is not opened on an option it cannot honour (the last of two, a blank)."""
+    import serial
+    from serial.serialutil import SerialException
+    import re
+    with pytest.raises(SerialException, match=re.escape(message)) as e:
+        serial.serial_for_url(url)
+    assert "\n" not in str(e.value)

@@ -28,12 +28,19 @@ class Serial(SerialBase):
             raise SerialException("port must be configured first")
         if self.is_open:
             raise SerialException("port already open")
-        opts = parse_qs(urlparse(self._port).query)
+        query = urlparse(self._port).query
+        try:
+            opts = parse_qs(query, strict_parsing=bool(query), keep_blank_values=True)
+        except ValueError:
+            raise SerialException("sim:// cannot read the options %r" % query)
         unknown = sorted(set(opts) - {"seed", "speed", "calibration", "robot", "lockstep",
                                       "profile"})
         if unknown:
             raise SerialException("sim:// has no option %s (options: seed, speed, "
                                   "calibration, robot, lockstep, profile)" % ", ".join(unknown))
+        for k, v in sorted(opts.items()):
+            if len(v) > 1:
+                raise SerialException("sim:// option %s given %d times" % (k, len(v)))
         self.lockstep = opts.get("lockstep", ["0"])[0]
         if self.lockstep not in ("0", "1"):
             raise SerialException("sim:// lockstep is 0 or 1")
