@@ -199,11 +199,12 @@ def _line(s, r):
 
 
 def search14(n=40, first=0, healthy=0, anchor=None, base=None, timef=None, show=0, prior=0,
-             nmax=3, storm="any"):
+             nmax=3, storm="any", flow_cap=0):
     """n drawn scripts from seed `first`; prior 1: the robot drawn over the twin's PRIORS
-    (0: the shipped twin). Prints each break (over 38 kPa, under -40 kPa, or on a healthy
+    (0: the shipped twin; flow_cap: its pump_flow at most this). Prints each break (over 38 kPa, under -40 kPa, or on a healthy
     robot a fault) and the totals."""
     n, first, healthy = int(n), int(first), int(healthy)
+    A13.FLOW_CAP[0] = float(flow_cap) or None
     anchor = None if anchor in (None, "any") else anchor
     base = None if base in (None, "any") else base
     timef = None if timef in (None, "any") else timef
@@ -245,9 +246,10 @@ def search14(n=40, first=0, healthy=0, anchor=None, base=None, timef=None, show=
 
 
 def case14(seed, healthy=0, anchor=None, base=None, timef=None, prior=0, nmax=3, storm="any",
-           only_hw=None, only_pre=None, drop_time=0, drop_storm=0):
+           only_hw=None, only_pre=None, drop_time=0, drop_storm=0, flow_cap=0):
     """One drawn script printed (only_hw / only_pre: keep the faults at these indexes,
     'none' for none; drop_time, drop_storm: without its time fault / its clearing storm)."""
+    A13.FLOW_CAP[0] = float(flow_cap) or None
     anchor = None if anchor in (None, "any") else anchor
     base = None if base in (None, "any") else base
     timef = None if timef in (None, "any") else timef
@@ -383,6 +385,216 @@ def time_sweep(kind="freeze", chans="1,2,3,4,5,6,7,8", t0=2.0, t1=10.0, dt=0.5, 
           "worst %.1f, lowest %.1f (ch, t %s)" % (kind, x, act, chans, float(t0), float(t1),
                                                  float(dt), n, over, CLAIM, under, FLOOR, worst,
                                                  lowest, wl))
+
+
+def after_measure(hold=1, gap_s=0.5, mch=5, seed=0, act="walk", run_s=6.0):
+    """A HEALTHY robot: (hold 1: ch1, ch3, ch5, ch7 held at 32.5 kPa from power-on) a
+    measure session taken at 2 s (`sorx calibrate rates`' HELLO), mch filled to 27.7 kPa
+    and depressurized to -20 at 5 s, a normal session taken at 8 s, then act (walk, left,
+    right, stand) gap_s later. Prints any fault the board latches (a false fault) and
+    when."""
+    F = _F()
+    from sorx import gaits, protocol as P
+    from sorx.pressure_control import DEPRESSURIZE
+    b = F.Bench(int(seed))
+    if int(hold):
+        for ch in (1, 3, 5, 7):
+            b.channel(ch, 32.5)
+    s_ = b.core.safety
+    first = None
+    g = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT, "stand": gaits.STAND}[act]
+    t_act = 800 + int(float(gap_s) * 100)
+    for k in range(t_act + int(float(run_s) * 100)):
+        if k == 200:
+            A12._take(b, measure=True)
+        if k == 205:
+            b.channel(int(mch), 27.7)
+        if k == 500:
+            b.channel(int(mch), -20.0, DEPRESSURIZE)
+        if k == 800:
+            b.session = b._open_session()
+        if k == t_act:
+            b.send(P.SET_GAIT, gait=g, height_mm=0)
+        b.run(0.01)
+        if first is None and any(s_.fault):
+            first = (k / 100.0, [(q + 1, s_.fault[q]) for q in range(8) if s_.fault[q]])
+    print("after_measure hold %d gap %.2f s mch %d seed %d %s: first fault %s; at the end faults %s, "
+          "state %s, TRUE peak %.1f" % (int(hold), float(gap_s), int(mch), int(seed), act, first,
+                                        [(q + 1, s_.fault[q]) for q in range(8) if s_.fault[q]],
+                                        b.core.gait_name(), max(b.peak_kpa)))
+    sys.stdout.flush()
+    return first
+
+
+def cal_file(path, act="walk", run_s=20.0, seed=0, kind=None, ch=5, x=0.0, at_s=3.0):
+    """The board run with the calibration file `path` (as `--calibration` loads it) on
+    the shipped twin: a healthy robot doing act (walk, left, stand, hold: ch1/3/5/7 at
+    32.5), or with fault `kind` on ch at at_s. Prints the true peak and lowest, faults."""
+    F = _F()
+    from sorx import calibration, gaits, protocol as P
+    cal = calibration.load(path)
+    b = F.Bench(int(seed), cal=cal)
+    if act == "hold":
+        for c in (1, 3, 5, 7):
+            b.channel(c, 32.5)
+    else:
+        b.send(P.SET_GAIT, gait={"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT,
+                                 "stand": gaits.STAND}[act], height_mm=0)
+    low = [0.0] * 8
+    first = None
+    s_ = b.core.safety
+    for k in range(int(float(run_s) * 100)):
+        if kind not in (None, "none") and k == int(float(at_s) * 100):
+            apply14(b, kind, int(ch), float(x), [], k / 100.0)
+        b.run(0.01)
+        for q in range(8):
+            low[q] = min(low[q], b.plant.pressure_kpa[q])
+        if first is None and any(s_.fault):
+            first = (k / 100.0, [(q + 1, s_.fault[q]) for q in range(8) if s_.fault[q]])
+    print("cal_file %s %s%s seed %d: TRUE peak %.1f, lowest %.1f (ch%d), first fault %s, state %s" % (
+        os.path.basename(str(path)), act, " + %s ch%d %.2f at %.1f s" % (kind, int(ch), float(x),
+                                                                        float(at_s))
+        if kind not in (None, "none") else "", int(seed), max(b.peak_kpa), min(low),
+        low.index(min(low)) + 1, first, b.core.gait_name()))
+    sys.stdout.flush()
+
+
+def pico14(kind="freeze", ch=7, at_s=4.25, run_s=10.0, x=0.5):
+    """On the EMULATED PICO (attacks8's harness, the compiled tree): a walk from boot,
+    ch's sensor (at the ADS1115's input) frozen at at_s (kind freeze), or from at_s
+    frozen `off` ticks then live `on` ticks in turn (intermittent, as apply14's at x).
+    Prints the true peak and the lowest true pressure."""
+    import attacks8 as A8
+    from sorx import gaits, protocol as P
+    from sorx.sim2d.pico import board as board_mod
+    ch, x = int(ch), float(x)
+    real = board_mod.sensor_counts
+    st = {"k": 0, "held": None}
+    off, on = 20 + int(x * 150), 5 + int(x * 40)
+
+    def faulty(cfg, pressures_kpa):
+        ps = list(pressures_kpa)
+        if st["k"] >= int(float(at_s) * 100):
+            n = st["k"] - int(float(at_s) * 100)
+            if kind == "freeze" or n % (off + on) < off:
+                if st["held"] is None:
+                    st["held"] = ps[ch - 1]
+                ps[ch - 1] = st["held"]
+            else:
+                st["held"] = None
+        return real(cfg, ps)
+    board_mod.sensor_counts = faulty
+    pk = A8.Pico()
+    t0 = time.time()
+    try:
+        pk.boot()
+        pk.send(P.SET_GAIT, gait=gaits.WALK, height_mm=0)
+        low = [0.0] * 8
+        for k in range(int(float(run_s) * 100)):
+            st["k"] = k
+            pk.step(1)
+            for q in range(8):
+                low[q] = min(low[q], pk.plant.pressure_kpa[q])
+        tel = pk.telemetry()
+        last = tel[-1] if tel else {}
+        lo = min(low)
+        print("PICO %s ch%d at %.2f s x %.2f walk %g s: lowest true %.1f kPa on ch%d, at the end %s, "
+              "TRUE peak %.1f, faults %s [%.0f s real]" % (
+                  kind, ch, float(at_s), x, float(run_s), lo, low.index(lo) + 1,
+                  [round(v, 1) for v in pk.plant.pressure_kpa], max(pk.peak), last.get("faults"),
+                  time.time() - t0))
+        sys.stdout.flush()
+    finally:
+        board_mod.sensor_counts = real
+        pk.close()
+
+
+# ---- host: `sorx track` on the lockstep twin, poses altered --------------------------
+def track14(kind="lag", at_s=5.0, v=1.0, seed=0, scen="line", after_turn=0):
+    """A RobotRun (sorx track's own) against sim://?lockstep=1 with --mocap sim, each pose
+    altered on its way into the host from at_s (after_turn 1: at_s after the tracker's
+    first turn). kind: lag (the poses v s old, their timestamps fresh: a mocap that
+    lags), idswap (every other pose a second body's, the robot's pose at the fault,
+    timestamps fresh: two bodies swapping ids), yawdrift (heading drifts v deg/s, the
+    position true), scale (positions from the fault scaled by v about the fault's
+    pose: a mocap whose scale is off), ooo (each pair of poses delivered in swapped
+    order, timestamps as sent), stale (every pose's timestamp held for v s, the
+    position moving on). Prints the stop, how far the TRUE body went after the fault
+    and its most off the path."""
+    from collections import deque
+    from sorx.desktop import pose_guard as PG
+    at_s, v = float(at_s), float(v)
+    cmds = []
+    real = PG.PoseGuard.commanded
+
+    def commanded(self, rx_s, gait):
+        cmds.append((rx_s, gait))
+        return real(self, rx_s, gait)
+    PG.PoseGuard.commanded = commanded
+
+    def alter(p, n, st):
+        if "t0" not in st:
+            st["t0"] = p.t_s
+            st["hist"] = deque()
+        st["hist"].append((p.t_s, p.x_m, p.y_m, p.yaw_rad))
+        if int(after_turn) and "turn" not in st:
+            for rx, g in cmds:
+                if g in ("left", "right"):
+                    st["turn"] = p.t_s
+                    break
+            else:
+                return
+        start = st.get("turn", st["t0"]) + at_s
+        if p.t_s < start:
+            return
+        if "f" not in st:
+            st["f"] = (p.t_s, p.x_m, p.y_m, p.yaw_rad)
+        t0, x0, y0, h0 = st["f"]
+        dt = p.t_s - t0
+        if kind == "lag":
+            h = st["hist"]
+            while len(h) > 1 and h[1][0] <= p.t_s - v:
+                h.popleft()
+            _, p.x_m, p.y_m, yaw = h[0]
+            A12._set_yaw(p, yaw)
+        elif kind == "idswap":
+            if n % 2:
+                p.x_m, p.y_m = x0, y0
+                A12._set_yaw(p, h0)
+        elif kind == "yawdrift":
+            A12._set_yaw(p, p.yaw_rad + math.radians(v) * dt)
+        elif kind == "scale":
+            p.x_m = x0 + v * (p.x_m - x0)
+            p.y_m = y0 + v * (p.y_m - y0)
+        elif kind == "stale":
+            p.t_s = t0 + int(dt / v) * v if v > 0 else t0
+        elif kind == "ooo":
+            prev = st.get("prev")
+            if prev is None:
+                st["prev"] = (p.t_s, p.x_m, p.y_m, p.yaw_rad)
+            else:
+                st["prev"] = (p.t_s, p.x_m, p.y_m, p.yaw_rad)
+                p.t_s, p.x_m, p.y_m, yaw = prev[0] - 0.0, prev[1], prev[2], prev[3]
+                A12._set_yaw(p, yaw)
+    t0 = time.time()
+    try:
+        r, tr, st = A12._track(alter, int(seed), scen)
+    finally:
+        PG.PoseGuard.commanded = real
+    f = st.get("f")
+    walked = off = 0.0
+    if f:
+        i0 = next(i for i, e in enumerate(tr) if e[0] >= f[0])
+        xs = tr[i0:]
+        walked = max(math.hypot(e[1] - xs[0][1], e[2] - xs[0][2]) for e in xs)
+        off = max(abs(A12._dist(st["path"], e[1], e[2])) for e in xs[::10])
+    print("track14 %s %s at %.1f s%s v %g seed %d: %s after %.1f s (%s); TRUE body moved %.2f m "
+          "after the fault, at most %.3f m off the path; end %s  [%.0f s wall]" % (
+              scen, kind, at_s, " after the first turn" if int(after_turn) else "", v, int(seed),
+              r["stop_reason"], r["sim_time_s"], str(r.get("stop_detail", ""))[:100], walked, off,
+              tuple(round(c, 3) for c in tr[-1][1:3]) if tr else None, time.time() - t0))
+    sys.stdout.flush()
+    return r, walked, off
 
 
 if __name__ == "__main__":
