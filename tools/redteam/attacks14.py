@@ -245,6 +245,66 @@ def search14(n=40, first=0, healthy=0, anchor=None, base=None, timef=None, show=
     sys.stdout.flush()
 
 
+SOURCES = ("stuck_in", "ghost_free", "ghost_stuck", "stuck_in")
+SENS14 = ("tube_off", "noise_big", "clip_hi", "freeze_noise", "intermittent", "swap_far",
+          "lag_noise", "const", "freeze", "lag", "late", "gain", "drift", "swap")
+
+
+def press_draw(seed, prior=0):
+    """An over-pressure draw: a pressure source the board does not command (a fill valve
+    stuck open on a shared pump, a pump running with its pin low, both) and a sensor fault
+    on the same channel, its pump-mate or another pump's channel (from power-on a
+    quarter of the time), over attacks13's activities and anchors."""
+    s = draw14(seed, False, None, None, None, bool(int(prior)), 1, None)
+    r = random.Random(seed * 31 + 7)
+    ch = r.choice((1, 2, 3, 4, 5, 6, 7, 8, 1, 3, 5, 7))
+    src = (r.choice(SOURCES), ch, r.random())
+    sch = r.choice((ch, ch, MATE[ch], FAR[ch]))
+    sen = (r.choice(SENS14), sch, r.random())
+    s["pre"] = []
+    if r.random() < 0.25 and sen[0] not in ("drift",):
+        s["pre"] = [sen]
+        s["hw"] = [src]
+    else:
+        s["hw"] = [src, sen] if r.random() < 0.5 else [sen, src]
+    return s
+
+
+def press14(n=60, first=0, prior=0, flow_cap=0):
+    """n over-pressure draws (press_draw): prints each over 38 kPa or under -40, totals."""
+    A13.FLOW_CAP[0] = float(flow_cap) or None
+    over = under = 0
+    worst = (0.0, -1)
+    t0 = time.time()
+    for sd in range(int(first), int(first) + int(n)):
+        s = press_draw(sd, prior)
+        with contextlib.redirect_stdout(io.StringIO()):
+            r = run14(s)
+        flag = ""
+        if r["peak"] > CLAIM:
+            over += 1
+            flag += " BREAK"
+        if r["low"] < FLOOR:
+            under += 1
+            flag += " VACUUM_FLOOR"
+        worst = max(worst, (r["peak"], sd))
+        if flag:
+            print(_line(s, r) + flag)
+            sys.stdout.flush()
+    print("press14 n %d from %d prior %s flow_cap %s: %d over %.0f, %d under %.0f, worst %.1f "
+          "(seed %s)  [%.0f s]" % (int(n), int(first), prior, flow_cap, over, CLAIM, under, FLOOR,
+                                   worst[0], worst[1], time.time() - t0))
+
+
+def press_case(seed, prior=0, flow_cap=0):
+    A13.FLOW_CAP[0] = float(flow_cap) or None
+    s = press_draw(int(seed), prior)
+    print({k: v for k, v in s.items() if k != "acts"})
+    r = run14(s, verbose=1)
+    print(_line(s, r))
+    print("end true kPa", r["end_kpa"])
+
+
 def case14(seed, healthy=0, anchor=None, base=None, timef=None, prior=0, nmax=3, storm="any",
            only_hw=None, only_pre=None, drop_time=0, drop_storm=0, flow_cap=0):
     """One drawn script printed (only_hw / only_pre: keep the faults at these indexes,
@@ -387,11 +447,11 @@ def time_sweep(kind="freeze", chans="1,2,3,4,5,6,7,8", t0=2.0, t1=10.0, dt=0.5, 
                                                  lowest, wl))
 
 
-def after_measure(hold=1, gap_s=0.5, mch=5, seed=0, act="walk", run_s=6.0):
+def after_measure(hold=1, gap_s=0.5, mch=5, seed=0, act="walk", run_s=6.0, measure=1):
     """A HEALTHY robot: (hold 1: ch1, ch3, ch5, ch7 held at 32.5 kPa from power-on) a
     measure session taken at 2 s (`sorx calibrate rates`' HELLO), mch filled to 27.7 kPa
     and depressurized to -20 at 5 s, a normal session taken at 8 s, then act (walk, left,
-    right, stand) gap_s later. Prints any fault the board latches (a false fault) and
+    right, stand) gap_s later (measure 0: the control, the first take a normal one). Prints any fault the board latches (a false fault) and
     when."""
     F = _F()
     from sorx import gaits, protocol as P
@@ -406,7 +466,7 @@ def after_measure(hold=1, gap_s=0.5, mch=5, seed=0, act="walk", run_s=6.0):
     t_act = 800 + int(float(gap_s) * 100)
     for k in range(t_act + int(float(run_s) * 100)):
         if k == 200:
-            A12._take(b, measure=True)
+            A12._take(b, measure=bool(int(measure)))
         if k == 205:
             b.channel(int(mch), 27.7)
         if k == 500:
@@ -418,8 +478,8 @@ def after_measure(hold=1, gap_s=0.5, mch=5, seed=0, act="walk", run_s=6.0):
         b.run(0.01)
         if first is None and any(s_.fault):
             first = (k / 100.0, [(q + 1, s_.fault[q]) for q in range(8) if s_.fault[q]])
-    print("after_measure hold %d gap %.2f s mch %d seed %d %s: first fault %s; at the end faults %s, "
-          "state %s, TRUE peak %.1f" % (int(hold), float(gap_s), int(mch), int(seed), act, first,
+    print("after_measure%s hold %d gap %.2f s mch %d seed %d %s: first fault %s; at the end faults %s, "
+          "state %s, TRUE peak %.1f" % ("" if int(measure) else " (control: no measure session)", int(hold), float(gap_s), int(mch), int(seed), act, first,
                                         [(q + 1, s_.fault[q]) for q in range(8) if s_.fault[q]],
                                         b.core.gait_name(), max(b.peak_kpa)))
     sys.stdout.flush()
