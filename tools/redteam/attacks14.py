@@ -569,6 +569,70 @@ def pico14(kind="freeze", ch=7, at_s=4.25, run_s=10.0, x=0.5):
         pk.close()
 
 
+BOOT_SENS = ("intermittent", "swap_far", "swap", "clip_lo", "clip_hi", "lag_noise",
+             "noise_big", "late", "lag", "swap_noise", "none")
+
+
+def boot14(n=40, first=0, show=0):
+    """Power-on with pressurized chambers (each 0-35 kPa, drawn), a hardware fault from
+    power-on (a fill or vent valve stuck open, a vent valve stuck shut, a pump running with
+    its pin low, none), the board's own boot (boot vent, checked zero: Bench(boot=True)),
+    a sensor fault of round 14 from the first tick (on the board's sensor code's reads),
+    then a walk or a stand for 10 s. Prints each break (true peak over 38, low under -40)."""
+    F = _F()
+    from sorx import gaits, protocol as P
+    over = under = 0
+    worst, lowest = 0.0, 0.0
+    for sd in range(int(first), int(first) + int(n)):
+        r = random.Random(sd + 1400)
+        start = [round(r.uniform(0, 35), 1) if r.random() < 0.6 else 0.0 for _ in range(8)]
+        kind = r.choice(("stuck_in", "stuck_out", "shut_out", "ghost", "none"))
+        ch = r.randint(1, 8)
+        sk, sch, sx = r.choice(BOOT_SENS), r.choice((ch, ch, MATE[ch], r.randint(1, 8))), r.random()
+
+        def before(b, kind=kind, ch=ch):
+            pl = b.plant
+            if kind == "stuck_in":
+                pl.stick_valve(pl.valve_in[ch - 1], 1)
+            elif kind == "stuck_out":
+                pl.stick_valve(pl.valve_out[ch - 1], 1)
+            elif kind == "shut_out":
+                pl.stick_valve(pl.valve_out[ch - 1], 0)
+            elif kind == "ghost":
+                F.ghost_pump(b, ch, stuck=False)
+        act = r.choice(("walk", "stand"))
+        low = [0.0] * 8
+        try:
+            b = F.Bench(sd % 5, boot=True, start_kpa=start, before_boot=before)
+            if sk != "none":
+                apply14(b, sk, sch, sx, [], 0.0) if sk in NEW14 else A13._apply13_orig(
+                    b, sk, sch, sx, [], 0.0)
+            b.send(P.SET_GAIT, gait=gaits.WALK if act == "walk" else gaits.STAND, height_mm=0)
+            for _ in range(1000):
+                b.run(0.01)
+                for q in range(8):
+                    low[q] = min(low[q], b.plant.pressure_kpa[q])
+        except Exception as e:  # noqa
+            print("boot14 seed %d: EXCEPTION %r" % (sd, e))
+            continue
+        pk = max(max(b.peak_kpa), max(b.boot_peak_kpa))
+        lo = min(low)
+        worst, lowest = max(worst, pk), min(lowest, lo)
+        s_ = b.core.safety
+        flag = (" BREAK" if pk > CLAIM else "") + (" VACUUM_FLOOR" if lo < FLOOR else "")
+        over += pk > CLAIM
+        under += lo < FLOOR
+        if flag or int(show):
+            print("boot14 seed %d: start %s, %s ch%d, sensor %s ch%d %.2f, %s: TRUE peak %.1f (boot %.1f), "
+                  "lowest %.1f (ch%d), state %s, faults %s%s" % (
+                      sd, start, kind, ch, sk, sch, sx, act, pk, max(b.boot_peak_kpa), lo,
+                      low.index(lo) + 1, b.core.gait_name(),
+                      [(k + 1, s_.fault[k]) for k in range(8) if s_.fault[k]], flag))
+            sys.stdout.flush()
+    print("boot14 n %d from %d: %d over %.0f, %d under %.0f, worst %.1f, lowest %.1f" % (
+        int(n), int(first), over, CLAIM, under, FLOOR, worst, lowest))
+
+
 # ---- host: `sorx track` on the lockstep twin, poses altered --------------------------
 def track14(kind="lag", at_s=5.0, v=1.0, seed=0, scen="line", after_turn=0):
     """A RobotRun (sorx track's own) against sim://?lockstep=1 with --mocap sim, each pose
