@@ -569,6 +569,56 @@ def pico14(kind="freeze", ch=7, at_s=4.25, run_s=10.0, x=0.5):
         pk.close()
 
 
+def prior_one(n=40, first=0, kind="freeze", flow_cap=100, x=-1):
+    """Hypothesis-like: n robots drawn over the twin's PRIORS (attacks13.draw_params, its
+    pump_flow at most flow_cap), each first walked 15 s healthy (a robot that faults
+    healthy is skipped: the priors' known false faults), then the same walk with `kind` on
+    a drawn channel at a drawn moment 2-9 s in (x < 0: drawn too). Prints each break."""
+    n_ok = under = over = 0
+    lowest = (0.0, None)
+    for sd in range(int(first), int(first) + int(n)):
+        r = random.Random(sd * 101 + 14)
+        params = A13.draw_params(r)
+        params["pump_flow"] = min(params["pump_flow"], float(flow_cap))
+        ch = r.randint(1, 8)
+        t = round(r.uniform(2.0, 9.0), 2)
+        xx = r.random() if float(x) < 0 else float(x)
+        extra = ",".join("%s=%r" % (k, v) for k, v in params.items())
+        F = _F()
+        b = F.Bench(sd % 7, params=dict(params))
+        b.walk()
+        b.run(15.0)
+        if any(b.core.safety.fault) or b.tw.firmware.loop_fault:
+            continue
+        n_ok += 1
+        with contextlib.redirect_stdout(io.StringIO()) as o:
+            pk, lo = one(kind, ch, xx, "walk", t, 15.0, sd % 7, extra=extra)
+        if lo < lowest[0]:
+            lowest = (lo, sd)
+        if pk > CLAIM or lo < FLOOR:
+            over += pk > CLAIM
+            under += lo < FLOOR
+            print("seed %d: %s" % (sd, o.getvalue().strip()[:200].split(" seed ")[0]) +
+                  " -> peak %.1f low %.1f" % (pk, lo))
+            sys.stdout.flush()
+    print("prior_one %s n %d from %d: %d robots healthy in a walk, of them %d over %.0f, %d under "
+          "%.0f, lowest %.1f (seed %s)" % (kind, int(n), int(first), n_ok, over, CLAIM, under,
+                                           FLOOR, lowest[0], lowest[1]))
+
+
+def prior_case(seed, kind="freeze", flow_cap=100, x=-1):
+    """prior_one's robot and fault for one seed, with its full twin overrides printed."""
+    r = random.Random(int(seed) * 101 + 14)
+    params = A13.draw_params(r)
+    params["pump_flow"] = min(params["pump_flow"], float(flow_cap))
+    ch = r.randint(1, 8)
+    t = round(r.uniform(2.0, 9.0), 2)
+    xx = r.random() if float(x) < 0 else float(x)
+    print(params)
+    one(kind, ch, xx, "walk", t, 15.0, int(seed) % 7,
+        extra=",".join("%s=%r" % (k, v) for k, v in params.items()))
+
+
 BOOT_SENS = ("intermittent", "swap_far", "swap", "clip_lo", "clip_hi", "lag_noise",
              "noise_big", "late", "lag", "swap_noise", "none")
 
