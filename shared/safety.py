@@ -2845,13 +2845,24 @@ class Safety:
             return 0
         if on == 2 and 0 <= el < self.fl_gap_us:
             return 0                    # (one fill with the last)
-        self.fl_n[i] = 0
         k = self.fl_req[i]
         self.fl_req[i] = 0
         p = self.fl_v0[i]
         self.fl_v0[i] = v
+        t = self.fl_n[i]
+        self.fl_n[i] = 0
         if on != 2 or el < 0:
             return 0
+        if t and not self.sp_tau[self.ctrl.pump_in[i]]:
+            # the fill's first valve_s, which its reading as it ran was not asked for
+            # (it lags the valves' opening): from one opening's reading to the next the
+            # shut's own delay gives that time back (a valve acts its delay after each
+            # command, to open or to shut), so here half of it is asked (the other
+            # half: a slow tick's share at either end; a pump that spins up is asked
+            # none). A gain of 0.85 told up in 3 kPa steps on slow ticks fell short of
+            # the slowest fill by less than a whole valve_s a fill: 39.9 kPa true
+            # (tools/redteam/stairs_ticks.py 13 0.85 3: 7 of 10 over 38)
+            k += self._win_rate(i, p, self.valve_us >> 1, t)
         el //= 1000
         t = self.leak_ms[i]
         if el > t:

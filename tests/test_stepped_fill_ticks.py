@@ -3,8 +3,8 @@ chamber told up in 3-5 kPa steps while every board tick lasts 20-40 ms (the emul
 Pico's patterns: a HAL call that blocks, the plant running through it). Each fill lasts
 3-4 ticks, of which the slowest-rise window judges one or none; the fill ledger
 (Safety.fl_l) judges each fill whole, from its opening reading to the next fill's,
-against the slowest fill over the time its path was open less the valves' delay
-(sensor_check.valve_s). Judged by the twin's TRUE pressure (limit 36 + 2 kPa); a healthy
+against the slowest fill over the time its path was open less half the valves' delay
+(sensor_check.valve_s; the reading as the fill runs, less all of it). Judged by the twin's TRUE pressure (limit 36 + 2 kPa); a healthy
 sensor up the same staircase on the same ticks latches nothing.
 tools/redteam/stairs_ticks.py prints the sweep."""
 from hypothesis import example, given, settings, strategies as st
@@ -52,3 +52,12 @@ def test_a_healthy_chamber_told_up_in_small_steps_on_slow_ticks_latches_nothing(
     b = _staircase(3, 1.0, 3.0, (1, 3))
     assert not any(b.core.safety.fault), list(b.core.safety.fault)
     assert b.peak_kpa[2] <= LIMIT_KPA, b.peak_kpa[2]
+
+
+def test_a_gain_of_0_85_told_up_in_3_kpa_steps_on_slow_ticks_never_takes_its_chamber_past_the_limit():
+    """The ledger asks half of each fill's first valve_s from one opening to the next
+    (Safety._fl_open; tools/redteam/stairs_ticks.py 13 0.85 3: 7 of 10 over 38 kPa
+    true without it, worst 39.9: ch1 on 30,30,40 ms ticks, ch3 on 40/20)"""
+    for ch, extra in ((1, (2, 2, 3)), (3, (3, 1))):
+        b = _staircase(ch, 0.85, 3.0, extra)
+        assert b.peak_kpa[ch - 1] <= LIMIT_KPA + MARGIN_KPA, (ch, extra, b.peak_kpa[ch - 1])
