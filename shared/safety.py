@@ -2853,13 +2853,14 @@ class Safety:
         self.fl_n[i] = 0
         if on != 2 or el < 0:
             return 0
-        if t and not self.sp_tau[self.ctrl.pump_in[i]]:
+        if t and k > 0 and not self.sp_tau[self.ctrl.pump_in[i]]:
             # the fill's first valve_s, which its reading as it ran was not asked for
             # (it lags the valves' opening): from one opening's reading to the next the
             # shut's own delay gives that time back (a valve acts its delay after each
-            # command, to open or to shut), so here half of it is asked (the other
-            # half: a slow tick's share at either end; a pump that spins up is asked
-            # none). A gain of 0.85 told up in 3 kPa steps on slow ticks fell short of
+            # command, to open or to shut), so here half of it is asked of a fill that
+            # outlasted it (the other half: a slow tick's share at either end; a pump
+            # that spins up is asked none; a healthy teleop's top-ups shorter than
+            # valve_s, asked it, latched SENSOR: attacks6.py healthy 40 0, 2 of 40). A gain of 0.85 told up in 3 kPa steps on slow ticks fell short of
             # the slowest fill by less than a whole valve_s a fill: 39.9 kPa true
             # (tools/redteam/stairs_ticks.py 13 0.85 3: 7 of 10 over 38)
             k += self._win_rate(i, p, self.valve_us >> 1, t)
