@@ -2860,8 +2860,9 @@ class Safety:
             # command, to open or to shut), so here half of it is asked of a fill that
             # outlasted it (the other half: a slow tick's share at either end; a pump
             # that spins up is asked none; a healthy teleop's top-ups shorter than
-            # valve_s, asked it, latched SENSOR: attacks6.py healthy 40 0, 2 of 40). A gain of 0.85 told up in 3 kPa steps on slow ticks fell short of
-            # the slowest fill by less than a whole valve_s a fill: 39.9 kPa true
+            # valve_s, asked it, latched SENSOR: attacks6.py healthy 40 0, 2 of 40). A
+            # gain of 0.85 told up in 3 kPa steps on slow ticks fell short of the
+            # slowest fill by less than a whole valve_s a fill: 39.9 kPa true
             # (tools/redteam/stairs_ticks.py 13 0.85 3: 7 of 10 over 38)
             k += self._win_rate(i, p, self.valve_us >> 1, t)
         el //= 1000
