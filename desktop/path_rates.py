@@ -28,14 +28,15 @@ least, the fastest times the greatest.
 """
 import math
 
-from sorx.calibration import CEILINGS, MEASURED_MIN_FILL_SHARE, MIN_FILL_RATIO
+from sorx.calibration import (CEILINGS, FILL_SLOW_MARGIN, MEASURED_MIN_FILL_SHARE,
+                              MIN_FILL_RATIO, VENT_FAST_MARGIN, VENT_SLOW_MARGIN,
+                              table_at)
 
 VENT_ROWS = [-40, -30, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0, 10, 20, 30, 40]
 FILL_ROWS = [-40, -30, -25, -20, -17.5, -15, -12.5, -10, -7.5, -5, -2.5, 0]
-SLOW_MARGIN = 0.7
-FAST_MARGIN = 1.15
+SLOW_MARGIN = VENT_SLOW_MARGIN
+FAST_MARGIN = VENT_FAST_MARGIN
 FILL_FAST_MARGIN = 1.2
-FILL_SLOW_MARGIN = 0.9
 # a fill's chord ends before its reading first comes this near its setpoint (or
 # within eps, if less): Algorithm 1 closes the path at the setpoint, and a pulsing
 # reading may touch it between two frames
@@ -122,15 +123,7 @@ def raise_fill_min(fmin, fastest, slowest):
     return need if fmin < need <= 0.97 * slowest else fmin
 
 
-def interp(rows, p, col):
-    """Column col of a table's rows at pressure p: linear between rows, the end rows'
-    beyond them."""
-    if p <= rows[0][0]:
-        return rows[0][col]
-    for a, b in zip(rows, rows[1:]):
-        if p <= b[0]:
-            return a[col] + (b[col] - a[col]) * (p - a[0]) / (b[0] - a[0])
-    return rows[-1][col]
+interp = table_at          # (sorx.calibration's)
 
 
 def vent_shape(rows):

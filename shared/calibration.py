@@ -176,6 +176,25 @@ MEASURE_LOW_KPA = 12.0
 # docs/robot-calibrate.md, "A sensor that reads low")
 MEASURE_TIME_BOUND = 1
 MAX_RATE_ROWS = 16            # (the board keeps each table in a fixed buffer)
+# The rate tables' margins (sorx.desktop.path_rates makes the tables with them): a
+# vent_kpa_s row holds VENT_SLOW_MARGIN of the slowest rate measured about it and
+# VENT_FAST_MARGIN of the fastest, fill_min_kpa_s FILL_SLOW_MARGIN of the slowest fill
+# at atmosphere.
+VENT_SLOW_MARGIN = 0.7
+VENT_FAST_MARGIN = 1.15
+FILL_SLOW_MARGIN = 0.9
+# The relief's balance (Safety's relief: a pump running with its pin low behind a fill
+# valve stuck open, the chamber's vacuum path held open, its vacuum pump alone on it):
+# at the limit the chamber's pump, at its rate measured (the middle of
+# measured_fill_kpa_s: the balance holds for seconds, over the pump's pulsing; else
+# fill_min_kpa_s / FILL_SLOW_MARGIN) falling linearly to the stall, may fill it no
+# faster than its vacuum path empties it at the fastest its rows stand for (vent_kpa_s's
+# fastest / VENT_FAST_MARGIN), else the relief holds it above the limit and no check
+# of the board's can mend that (on the twin, ch5: 25.8 kPa true at pump_flow /
+# vacuum_flow 80/35, 32.9 at 100/35, 36.2 at 110/35, 39.0 at 120/35;
+# tools/redteam/attacks13.py ghost_prior_sweep). (The middle of the rows' two columns,
+# or the fastest fill measured, refused the tables measured on a twin at 105/35, whose
+# relief holds about 34.5 kPa.)
 
 
 def check_keys(data, schema=_SCHEMA, where=""):
@@ -261,6 +280,17 @@ def _rows(d, key, where, cols):
                                    % (w, out[-1][0], r[0]))
         out.append(r)
     return out
+
+
+def table_at(rows, p, col):
+    """Column col of a table's rows at pressure p: linear between rows, the end rows'
+    beyond them."""
+    if p <= rows[0][0]:
+        return rows[0][col]
+    for a, b in zip(rows, rows[1:]):
+        if p <= b[0]:
+            return a[col] + (b[col] - a[col]) * (p - a[0]) / (b[0] - a[0])
+    return rows[-1][col]
 
 
 def _shared(tables, rows):
@@ -432,6 +462,21 @@ class Calibration:
                     raise CalibrationError("%s.vent_kpa_s at %g kPa: the fastest (%g) is above "
                                            "%g kPa/s: a reading drifting down as it vents would "
                                            "pass for the chamber" % (where, p, hi, VENT_MAX_KPA_S))
+            pump = (measured[0] + measured[1]) / 2 if measured else fmin / FILL_SLOW_MARGIN
+            if vent and pump:
+                # (see the relief's balance; the rows are a one-leg chamber's)
+                f = pump * legs * (stall - lim) / stall
+                v = table_at(vent, lim, 2) / VENT_FAST_MARGIN
+                if f > v:
+                    raise CalibrationError(
+                        "%s: at its limit (%g kPa) its pump (%.1f kPa/s at atmosphere, %s) "
+                        "fills the chamber at %.1f kPa/s, faster than its vacuum path "
+                        "empties it at its fastest (%.1f, vent_kpa_s / %g): a pump running "
+                        "with its pin low behind a fill valve stuck open would be held "
+                        "above the limit" % (
+                            where, lim, pump, "the middle of measured_fill_kpa_s" if measured
+                            else "fill_min_kpa_s / %g" % FILL_SLOW_MARGIN, f / legs, v / legs,
+                            VENT_FAST_MARGIN))
             below = _rows(c, "fill_below_kpa_s", where, 2)
             for p, lo in below or ():
                 if p > 0:

@@ -179,13 +179,13 @@ def test_tables_the_loader_refuses_are_not_written(tmp_path, monkeypatch):
 
 
 def test_a_stronger_pump_is_bounded_by_its_measured_tables():
-    """A robot whose pump moves 1.5 times the twin's air (pump flow 120): on the
+    """A robot whose pump moves 1.25 times the twin's air (pump flow 100): on the
     shipped tables its chamber fills faster than the bound, and a sensor reading 0.75
     of it passes for healthy (the chamber far past its limit, unnoticed); on the tables
     measured on this robot the bound rises as fast as its chamber, the sensor is
     distrusted and the chamber stays within the limit + 2 kPa. The robot walks on its
     own tables without a fault."""
-    params = {"pump_flow": 120.0}
+    params = {"pump_flow": 100.0}
     tw = Twin(seed=0, params=params, firmware=True)
     link = L.Link(PORT)
     link.port.twin = tw                       # (this robot behind the link)
@@ -211,6 +211,29 @@ def test_a_stronger_pump_is_bounded_by_its_measured_tables():
 
 
 MEASURED_OK = {"fill_kpa_s": 70.0, "fill_min_kpa_s": 55.0, "measured_fill_kpa_s": [60.0, 66.0]}
+
+
+def _measured(lo, hi, fmin):
+    """ch5's rate keys as `sorx calibrate rates` writes them for a pump measured at
+    [lo, hi] kPa/s from atmosphere (the shipped vacuum tables)."""
+    below = calibration.load().channel(5).fill_below_rows
+    return {"5": {"fill_kpa_s": round(1.2 * hi), "fill_min_kpa_s": fmin,
+                  "measured_fill_kpa_s": [lo, hi],
+                  "fill_below_kpa_s": [[p / 1000.0, max(r, fmin)] for p, r in below]}}
+
+
+def test_the_loader_refuses_a_pump_its_vacuum_path_cannot_hold_under_the_limit():
+    """The relief's balance (sorx.calibration): a pump running with its pin low behind a
+    fill valve stuck open, against the relief's vacuum path, holds its chamber where
+    the two meet: on the twin 25.8 kPa at pump_flow 80 (the shipped tables: accepted),
+    32.9 at 100, 39.0 at 120 (tools/redteam/attacks13.py ghost_prior_sweep)."""
+    calibration.load()
+    calibration.load(overrides={"channels": _measured(96.0, 104.0, 86.0)})
+    with pytest.raises(calibration.CalibrationError) as e:
+        calibration.load(overrides={"channels": _measured(114.0, 126.0, 102.0)})
+    assert str(e.value).startswith("channel 5: at its limit (36 kPa) its pump (120.0 kPa/s"), \
+        str(e.value)
+    assert "stuck open would be held above the limit" in str(e.value)
 
 
 @pytest.mark.parametrize("change, says", [
