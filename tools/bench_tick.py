@@ -76,16 +76,25 @@ def cpython_us(loop, n):
     return best / n * 1e6
 
 
+def fuel_per_iteration(setup, call, n, fuel=4_000_000_000):
+    # mpy.fuel_per_iteration with room for the setup (compiling the core from source,
+    # ~0.85-0.95 G of fuel as the heap's collections go) and 2000 ticks: its 2 G cap
+    # left a few tens of M
+    _, base = mpy.run(setup + "\n" + call % 0, fuel=fuel)
+    _, used = mpy.run(setup + "\n" + call % n, fuel=fuel)
+    return (used - base) / n
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ticks", type=int, default=2000)
     n = ap.parse_args().ticks
     sys.path.insert(0, str(REPO))
-    tick_f = mpy.fuel_per_iteration(SETUP, "tick_loop(%d)", n)
-    hal_f = mpy.fuel_per_iteration(SETUP, "hal_loop(%d)", n)
+    tick_f = fuel_per_iteration(SETUP, "tick_loop(%d)", n)
+    hal_f = fuel_per_iteration(SETUP, "hal_loop(%d)", n)
     tick_us, hal_us = cpython_us("tick_loop", n), cpython_us("hal_loop", n)
     n_gait = 50
-    gait_f = mpy.fuel_per_iteration(SETUP, "gait_loop(%d)", n_gait)
+    gait_f = fuel_per_iteration(SETUP, "gait_loop(%d)", n_gait)
     gait_bytes = gait_alloc_bytes(n_gait)
     gait_us = cpython_us("gait_loop", n_gait)
     print("one eight-channel tick, walking, %d ticks" % n)
