@@ -271,6 +271,8 @@ class Safety:
         self.vt_b = byte_array(n)           # where channel i's rows start
         self.fb_n = byte_array(n)
         self.fb_b = byte_array(n)
+        self.vt_q = byte_array(n)           # (_rate: the row its last look found)
+        self.fb_q = byte_array(n)
         vt = []
         fb = []
         for i in range(n):
@@ -1334,8 +1336,19 @@ class Safety:
             self._spin(pumps, dt)
         if self.any_fl:
             fl = self.fl_pa
+            fs = self.fl_shut
+            fa = self.fl_at
+            oo = ctrl.open_out
+            rl = self.relief
             for i in range(ctrl.n):
                 if fl[i] != _NO_LOW:
+                    # (_floor_step does nothing for a floor that runs out (2), nor for
+                    # a closed path, no relief, the floor open (0) or shut with the
+                    # reading where it shut: not called for those, the board's
+                    # distrusted channels at rest; tests/test_safety_floor_skip.py)
+                    k = fs[i]
+                    if k == 2 or (not oo[i] and not rl[i] and (not k or real_pa[i] == fa[i])):
+                        continue
                     self._floor_step(i, real_pa[i], dt)
         for i in range(ctrl.n):
             v = real_pa[i]
@@ -2050,16 +2063,25 @@ class Safety:
         if ps is self.vt_p:
             b = self.vt_b[i]
             e = b + self.vt_n[i] - 1
+            hint = self.vt_q
         else:
             b = self.fb_b[i]
             e = b + self.fb_n[i] - 1
+            hint = self.fb_q
         if v <= ps[b]:
             return rs[b]
         if v >= ps[e]:
             return rs[e]
-        q = b + 1
+        # the first row at or above v (the rows increase), looked for from the row
+        # the channel's last look found (its pressures move little between looks)
+        q = b + hint[i]
+        if q <= b or q > e:
+            q = b + 1
         while ps[q] < v:
             q += 1
+        while ps[q - 1] >= v:
+            q -= 1
+        hint[i] = q - b
         p0 = ps[q - 1]
         r0 = rs[q - 1]
         return r0 + (rs[q] - r0) * (v - p0) // (ps[q] - p0)
@@ -2939,7 +2961,8 @@ class Safety:
         rest = self.rest_pa
         lead = self.lead_us
         follow = self.step_pa                   # (see step_pa)
-        judge = sag_on and not self.fault[i]
+        f = self.fault[i]
+        judge = sag_on and not f
         if t < lead:
             # the highest reading while the valves close (the noise's top)
             self.shut_us[i] = t + self._lead_step(dt)
@@ -2951,14 +2974,14 @@ class Safety:
                 if not t or v < sag[i]:
                     sag[i] = v          # (the lowest: see sag_pa)
                 self.sag_n[i] = 0
-            if self.fault[i] != FAULT_SENSOR:
+            if f != FAULT_SENSOR:
                 self.ema_pa[i] = rest[i]    # (from the noise's top: see ema_pa)
                 self.ema_n[i] = 0
             return 0
         if v - rest[i] > follow + follow and v > self.relief_pa and not self.relief[i]:
             self.begin_relief(i)        # it rose, shut: an uncommanded rise
             return 0
-        if self.fault[i] != FAULT_SENSOR:
+        if f != FAULT_SENSOR:
             k = self.nz_last[i]
             if v != k:
                 # (the readings' noise: see nz_pa; one step counts at most a follow
@@ -2985,8 +3008,8 @@ class Safety:
                 self.ema_lo[i] = m
             elif m < self.ema_lo[i]:
                 self.ema_lo[i] = m
-            elif (m - self.ema_lo[i] > self._ema_step(i) and v + v > self.ctrl.limit_pa[i]
-                    and not self.relief[i]):
+            elif (v + v > self.ctrl.limit_pa[i] and not self.relief[i]
+                    and m - self.ema_lo[i] > self._ema_step(i)):
                 self.begin_relief(i)    # it rose, shut: an uncommanded rise
                 return 0
         latched = 0
