@@ -1399,20 +1399,21 @@ class Safety:
             g = grow[i]
             f = fault[i]
             h = hi[i]
-            if (f == FAULT_SENSOR and not g and ok and v - follow <= h and h >= shut_pa[i]
+            if (f == FAULT_SENSOR and not g and ok and v - follow <= h
                     and v <= limit_pa[i] and mode[i] != 1 and glance):
-                # distrusted and shut (no relief), its bound at the shut, its reading
-                # under the bound and the limit, no fill asked: what the checks below
-                # do for it, in short (the most a board's tick runs: a chamber
-                # distrusted on each channel; tests/test_safety_glance.py holds the
-                # two paths equal)
+                # distrusted and shut (no relief), its reading under the bound and the
+                # limit, no fill asked: what the checks below do for it, in short (the
+                # most a board's tick runs: a chamber distrusted on each channel;
+                # tests/test_safety_glance.py holds the two paths equal); with its
+                # bound at the shut, no fill and its pump blocked
                 seen[i] = now_us
                 seen_tick[i] = ticks
                 closed_pa[i] = h
                 over[i] = 0
-                no_fill[i] = 1
-                blocked[pump_in[i]] = 1
-                shut_any = 1
+                if h >= shut_pa[i]:
+                    no_fill[i] = 1
+                    blocked[pump_in[i]] = 1
+                    shut_any = 1
                 continue
             if (not f and not g and ok and not proven[i] and mode[i] != 1
                     and v <= limit_pa[i]):
@@ -2543,7 +2544,14 @@ class Safety:
                         self.fl_l[i] = self.fl_l0
                     shut_us[i] = 0
                     k = 1
-                elif v == rest[i] and shut_us[i] >= lead and plo <= v <= top:
+                elif (shut_us[i] >= lead and plo <= v <= top and (
+                        v - rest[i] <= step2 or v <= self.relief_pa or self.relief[i])):
+                    # (what _shut does for it, distrusted and rested: its rest follows
+                    # the reading, at most _REST_FALL_PA a tick)
+                    k = v - rest[i]
+                    if k:
+                        rest[i] += k if -_REST_FALL_PA <= k <= _REST_FALL_PA else (
+                            _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
                     vg[i] = 0
                     vw_on[i] = 0
                     k = 1

@@ -147,7 +147,7 @@ after = st.fixed_dictionaries({
     "pump": st.sampled_from((0,) * 5 + (1,)),
     "low_wait": st.sampled_from((5, 5, 5, 5, 1, 0)),
     "low": st.sampled_from(("none",) * 5 + ("v",)),
-    "rest": st.sampled_from(("v",) * 4 + ("v+1", "v-30", "v-5000")),
+    "rest": st.sampled_from(("v",) * 4 + ("v+1", "v-30", "v+30", "v-5000", "v+5000")),
     "shut_us": st.sampled_from(("lead",) * 4 + ("long", "lead-1", "zero")),
     "v": st.sampled_from((0, 0, 0, 20000, -20000, INVALID_PA, 10 ** 6)),
     "closed": st.sampled_from(("v", "v-3f")),
@@ -178,7 +178,8 @@ def test_after_updates_short_path_leaves_every_buffer_as_its_full_pass_does(chan
         c.pumps[c.pump_in[i]] = ch["pump"]
         s.low_wait[i] = ch["low_wait"]
         s.low_pa[i] = _NO_LOW if ch["low"] == "none" else v - follow
-        s.rest_pa[i] = {"v": v, "v+1": v + 1, "v-30": v - 30, "v-5000": v - 5000}[ch["rest"]]
+        s.rest_pa[i] = {"v": v, "v+1": v + 1, "v-30": v - 30, "v+30": v + 30,
+                        "v-5000": v - 5000, "v+5000": v + 5000}[ch["rest"]]
         s.shut_us[i] = {"lead": s.lead_us, "long": 10 ** 6, "lead-1": s.lead_us - 1,
                         "zero": 0}[ch["shut_us"]]
         s.closed_pa[i] = v if ch["closed"] == "v" else v - 3 * follow
