@@ -1,11 +1,13 @@
 """check_readings calls a distrusted channel's floor bound tick (Safety._floor_step)
 only where it may do something: not for a floor that ran out (fl_shut 2), nor for one
-whose vacuum path is closed, with no relief, the floor open (fl_shut 0) or shut with
-the reading where it shut (the board's distrusted channels at rest, each a call a
-tick otherwise). On drawn states of a channel, where that skip holds, a call leaves
-the safety and the controller alike in every buffer and flag (a call touches its own
-channel's state alone, so the skip of one is the skip of each)."""
-from hypothesis import given, settings, strategies as st
+whose vacuum path is closed, with no relief, and the floor open (fl_shut 0) or shut
+with the reading where it shut or up to a noise step above it, short of the limit by
+a step and the fastest fill over lead_s (the board's distrusted channels at rest, each
+a call a tick otherwise). On every combination of a channel's states and readings
+about those edges, where that skip holds, a call leaves the safety and the controller
+alike in every buffer and flag (a call touches its own channel's state alone, so the
+skip of one is the skip of each)."""
+import itertools
 
 from fake_hal import FakeHAL
 from sorx import calibration
@@ -33,53 +35,57 @@ def _state(obj):
 def _skipped(s, i, v):
     # check_readings' test, as it reads it
     k = s.fl_shut[i]
-    return k == 2 or (not s.ctrl.open_out[i] and not s.relief[i]
-                      and (not k or v == s.fl_at[i]))
+    if k == 2:
+        return True
+    if s.ctrl.open_out[i] or s.relief[i]:
+        return False
+    a = s.fl_at[i]
+    return not k or v == a or (a < v <= a + s.step_pa and v + s.step_pa + s.fill_pa_ms[i]
+                               * (s.lead_us // 1000) < s.ctrl.limit_pa[i])
 
 
-channel = st.fixed_dictionaries({
-    "shut": st.sampled_from((0, 0, 1, 1, 2)),
-    "open_out": st.sampled_from((0, 0, 0, 1)),
-    "relief": st.sampled_from((0, 0, 0, 1)),
-    "fl": st.sampled_from((-5000, -20000, -39000, -41000)),
-    "at": st.sampled_from((-2000, 0, 3000)),
-    "v": st.sampled_from(("at", "at", "at-1", "at+1", "at+f", "limit", "invalid", "low")),
-})
+SHUT = (0, 1, 2)
+OPEN_OUT = (0, 1)
+RELIEF = (0, 1)
+FLOOR = (-5000, -41000)
+AT = (-2000, 0, 3000, "high", "top")
+V = ("at", "at-1", "at+1", "at+f/2", "at+f", "at+2f", "limit", "invalid", "low")
 
 
-def _setup(core, chans):
+def _set(core, i, shut, open_out, relief, floor, at, v):
     s = core.safety
     ctrl = core.ctrl
     f = s.step_pa
-    vs = []
-    for i, c in enumerate(chans):
-        s.fault[i] = FAULT_SENSOR
-        s.fl_pa[i] = c["fl"]
-        s.fl_shut[i] = c["shut"]
-        s.fl_at[i] = c["at"]
-        ctrl.open_out[i] = c["open_out"]
-        if c["open_out"]:
-            ctrl.mode[i] = 2
-        s.relief[i] = c["relief"]
-        s.relief_low[i] = c["at"] - f
-        a = c["at"]
-        v = {"at": a, "at-1": a - 1, "at+1": a + 1, "at+f": a + 2 * f + 1,
-             "limit": ctrl.limit_pa[i] - 100, "invalid": INVALID_PA,
-             "low": s.plausible_lo_pa - 1}[c["v"]]
-        vs.append(v)
+    s.fault[i] = FAULT_SENSOR
+    s.fl_pa[i] = floor
+    s.fl_shut[i] = shut
+    # ("high": where a step above it the fastest fill over lead_s may reach the limit,
+    # or not, by channel; "top": a step above it is the limit)
+    a = {"high": ctrl.limit_pa[i] - 2 * f - s.fill_pa_ms[i] * (s.lead_us // 1000) - 50 * i,
+         "top": ctrl.limit_pa[i] - f - 1}.get(at, at)
+    s.fl_at[i] = a
+    ctrl.open_out[i] = open_out
+    ctrl.mode[i] = 2 if open_out else 0
+    s.relief[i] = relief
+    s.relief_low[i] = a - f
     s.any_fl = 1
-    return vs
+    return {"at": a, "at-1": a - 1, "at+1": a + 1, "at+f/2": a + f // 2, "at+f": a + f,
+            "at+2f": a + 2 * f + 1, "limit": ctrl.limit_pa[i] - 100, "invalid": INVALID_PA,
+            "low": s.plausible_lo_pa - 1}[v]
 
 
-@settings(max_examples=25, deadline=None)
-@given(st.lists(channel, min_size=8, max_size=8))
-def test_a_skipped_floor_step_does_nothing(chans):
+def test_a_skipped_floor_step_does_nothing():
     core, _ = _core()
     s = core.safety
-    vs = _setup(core, chans)
-    for i in range(8):
-        if not _skipped(s, i, vs[i]):
-            continue
-        before = (_state(s), _state(core.ctrl))
-        s._floor_step(i, vs[i], 10000)
-        assert (_state(s), _state(core.ctrl)) == before, (i, chans[i], vs[i])
+    n = 0
+    for i in (0, 4, 7):                  # (the two pumps' fill rates)
+        for shut, oo, rl, fl, at, vk in itertools.product(SHUT, OPEN_OUT, RELIEF, FLOOR,
+                                                          AT, V):
+            v = _set(core, i, shut, oo, rl, fl, at, vk)
+            if not _skipped(s, i, v):
+                continue
+            n += 1
+            before = (_state(s), _state(core.ctrl))
+            s._floor_step(i, v, 10000)
+            assert (_state(s), _state(core.ctrl)) == before, (i, shut, oo, rl, fl, at, vk)
+    assert n > 100
