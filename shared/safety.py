@@ -271,6 +271,8 @@ class Safety:
         self.vt_b = byte_array(n)           # where channel i's rows start
         self.fb_n = byte_array(n)
         self.fb_b = byte_array(n)
+        self.vt_q = byte_array(n)           # (_rate: the row its last look found)
+        self.fb_q = byte_array(n)
         vt = []
         fb = []
         for i in range(n):
@@ -1334,8 +1336,32 @@ class Safety:
             self._spin(pumps, dt)
         if self.any_fl:
             fl = self.fl_pa
+            fs = self.fl_shut
+            fa = self.fl_at
+            oo = ctrl.open_out
+            rl = self.relief
+            step = self.step_pa
+            lead_ms = self.lead_us // 1000
             for i in range(ctrl.n):
                 if fl[i] != _NO_LOW:
+                    # (_floor_step does nothing for a floor that runs out (2), nor for
+                    # a closed path, no relief, and the floor open (0) or shut with the
+                    # reading where it shut or up to a step above it, short of the
+                    # limit by a step and the fastest fill over lead_s (the most its
+                    # fill bound adds: _rise_pa_ms is at most fill_pa_ms): not called
+                    # for those, the board's distrusted channels at rest;
+                    # tests/test_safety_floor_skip.py)
+                    k = fs[i]
+                    if k == 2:
+                        continue
+                    if not oo[i] and not rl[i]:
+                        if not k:
+                            continue
+                        v = real_pa[i]
+                        a = fa[i]
+                        if v == a or (a < v <= a + step
+                                      and v + step + fill_pa_ms[i] * lead_ms < limit_pa[i]):
+                            continue
                     self._floor_step(i, real_pa[i], dt)
         for i in range(ctrl.n):
             v = real_pa[i]
@@ -1386,20 +1412,21 @@ class Safety:
             g = grow[i]
             f = fault[i]
             h = hi[i]
-            if (f == FAULT_SENSOR and not g and ok and v - follow <= h and h >= shut_pa[i]
+            if (f == FAULT_SENSOR and not g and ok and v - follow <= h
                     and v <= limit_pa[i] and mode[i] != 1 and glance):
-                # distrusted and shut (no relief), its bound at the shut, its reading
-                # under the bound and the limit, no fill asked: what the checks below
-                # do for it, in short (the most a board's tick runs: a chamber
-                # distrusted on each channel; tests/test_safety_glance.py holds the
-                # two paths equal)
+                # distrusted and shut (no relief), its reading under the bound and the
+                # limit, no fill asked: what the checks below do for it, in short (the
+                # most a board's tick runs: a chamber distrusted on each channel;
+                # tests/test_safety_glance.py holds the two paths equal); with its
+                # bound at the shut, no fill and its pump blocked
                 seen[i] = now_us
                 seen_tick[i] = ticks
                 closed_pa[i] = h
                 over[i] = 0
-                no_fill[i] = 1
-                blocked[pump_in[i]] = 1
-                shut_any = 1
+                if h >= shut_pa[i]:
+                    no_fill[i] = 1
+                    blocked[pump_in[i]] = 1
+                    shut_any = 1
                 continue
             if (not f and not g and ok and not proven[i] and mode[i] != 1
                     and v <= limit_pa[i]):
@@ -2050,16 +2077,25 @@ class Safety:
         if ps is self.vt_p:
             b = self.vt_b[i]
             e = b + self.vt_n[i] - 1
+            hint = self.vt_q
         else:
             b = self.fb_b[i]
             e = b + self.fb_n[i] - 1
+            hint = self.fb_q
         if v <= ps[b]:
             return rs[b]
         if v >= ps[e]:
             return rs[e]
-        q = b + 1
+        # the first row at or above v (the rows increase), looked for from the row
+        # the channel's last look found (its pressures move little between looks)
+        q = b + hint[i]
+        if q <= b or q > e:
+            q = b + 1
         while ps[q] < v:
             q += 1
+        while ps[q - 1] >= v:
+            q -= 1
+        hint[i] = q - b
         p0 = ps[q - 1]
         r0 = rs[q - 1]
         return r0 + (rs[q] - r0) * (v - p0) // (ps[q] - p0)
@@ -2521,7 +2557,14 @@ class Safety:
                         self.fl_l[i] = self.fl_l0
                     shut_us[i] = 0
                     k = 1
-                elif v == rest[i] and shut_us[i] >= lead and plo <= v <= top:
+                elif (shut_us[i] >= lead and plo <= v <= top and (
+                        v - rest[i] <= step2 or v <= self.relief_pa or self.relief[i])):
+                    # (what _shut does for it, distrusted and rested: its rest follows
+                    # the reading, at most _REST_FALL_PA a tick)
+                    k = v - rest[i]
+                    if k:
+                        rest[i] += k if -_REST_FALL_PA <= k <= _REST_FALL_PA else (
+                            _REST_FALL_PA if k > 0 else -_REST_FALL_PA)
                     vg[i] = 0
                     vw_on[i] = 0
                     k = 1
@@ -2952,7 +2995,8 @@ class Safety:
         rest = self.rest_pa
         lead = self.lead_us
         follow = self.step_pa                   # (see step_pa)
-        judge = sag_on and not self.fault[i]
+        f = self.fault[i]
+        judge = sag_on and not f
         if t < lead:
             # the highest reading while the valves close (the noise's top)
             self.shut_us[i] = t + self._lead_step(dt)
@@ -2964,14 +3008,14 @@ class Safety:
                 if not t or v < sag[i]:
                     sag[i] = v          # (the lowest: see sag_pa)
                 self.sag_n[i] = 0
-            if self.fault[i] != FAULT_SENSOR:
+            if f != FAULT_SENSOR:
                 self.ema_pa[i] = rest[i]    # (from the noise's top: see ema_pa)
                 self.ema_n[i] = 0
             return 0
         if v - rest[i] > follow + follow and v > self.relief_pa and not self.relief[i]:
             self.begin_relief(i)        # it rose, shut: an uncommanded rise
             return 0
-        if self.fault[i] != FAULT_SENSOR:
+        if f != FAULT_SENSOR:
             k = self.nz_last[i]
             if v != k:
                 # (the readings' noise: see nz_pa; one step counts at most a follow
@@ -2998,8 +3042,8 @@ class Safety:
                 self.ema_lo[i] = m
             elif m < self.ema_lo[i]:
                 self.ema_lo[i] = m
-            elif (m - self.ema_lo[i] > self._ema_step(i) and v + v > self.ctrl.limit_pa[i]
-                    and not self.relief[i]):
+            elif (v + v > self.ctrl.limit_pa[i] and not self.relief[i]
+                    and m - self.ema_lo[i] > self._ema_step(i)):
                 self.begin_relief(i)    # it rose, shut: an uncommanded rise
                 return 0
         latched = 0
