@@ -23,7 +23,7 @@ DEFAULT_TRACKERS = ("corridor", "horizon")
 
 # which rows the twin's parameters were fitted on (tools/fit_twin.py); the rest of
 # Table IV is what the fitted twin predicts
-FITTED = ("step_response_kpa", "line_d1_m")
+FITTED = ("step_response_kpa", "line_d1_m", "position_height_mm")
 # a profile fitted on other rows says so (sim2d/params.py's FITTED_ROWS)
 
 

@@ -1,6 +1,6 @@
 """Every parameter of the twin, in one place, each with where its value comes from.
 
-Values marked *paper* are the paper's; *fitted* ones (the ``fit`` profile, PROFILES) were
+Values marked *paper* are the paper's; *fitted* ones (the ``fit_lift`` profile, PROFILES) were
 identified by staged sweeps against part of the paper's figures on the board's
 sensing schedule (``tools/fit_twin.py``, each within its PRIORS range; docs/twin.md
 lists which figures were fitted and which are predicted); *calibrated* were tuned so
@@ -57,10 +57,11 @@ DEFAULTS = {
                                  # channel every tick
     # ---- legs
     "extension_tau_s": 0.25,     # assumed: lag of the leg length behind its pressure
-    "extension_lift_tau_s": 0.25,  # assumed, extension_tau_s's (fitted: profile
-                                 # "fit_legs"): the lag of a stance leg extending, which
-                                 # lifts the body's weight (the legs are >80 % of the
-                                 # robot's weight, paper; falling, the weight helps)
+    "extension_lift_tau_s": 0.52,  # fitted on the position test's h1 (profile
+                                 # "fit": extension_tau_s's 0.25): the lag of a stance
+                                 # leg extending, which lifts the body's weight (the
+                                 # legs are >80 % of the robot's weight, paper;
+                                 # falling, the weight helps)
     "bending_tau_s": 0.20,       # assumed: lag of the bending angle behind its pressure
     "extension_hysteresis_mm": 0.0,  # off (the fit's too): the soft
                                  # chamber's play: its length moves only once the fit's
@@ -98,8 +99,9 @@ DEFAULTS = {
     "swing_drag_n": 0.01,        # assumed: a lifted foot barely touches the ground
     "leg_stiffness_n_m": 200.0,  # assumed: fore-aft stiffness of a pressurized soft leg
     "leg_damping_n_s_m": 4.0,    # assumed: well damped with the leg's mass
-    "leg_lateral_stiffness_n_m": 39.0,  # calibrated: sideways stiffness; sets how much
+    "leg_lateral_stiffness_n_m": 42.0,  # calibrated: sideways stiffness; sets how much
                                         # of a turn's stroke difference becomes yaw (10 deg)
+                                        # (profile "fit", the leg's lift lag at 0.25 s: 39)
     "leg_lateral_damping_n_s_m": 1.0,
     "solver_iterations": 10,
     # ---- motion capture
@@ -144,8 +146,9 @@ PRIORS = {
                                             # percent of a 120-130 mm leg)
 }
 
-# Named robots: each is DEFAULTS with these values. "fit" (the DEFAULTS): the
-# pneumatics fitted to part of the paper's figures on the board's schedule by
+# Named robots: each is DEFAULTS with these values. "fit_lift" (the DEFAULTS): "fit"
+# with a stance leg's lag extending (extension_lift_tau_s) fitted on h1, below. "fit":
+# the pneumatics fitted to part of the paper's figures on the board's schedule by
 # tools/fit_twin.py (docs/twin.md: which were fitted, which predicted;
 # examples/fit_twin/fit.json), its tube drop and pulsation held to what lets the board
 # walk the paper's runs without a false sensor fault (tools/twin_gaps.py
@@ -160,19 +163,21 @@ _FIRST_PHYSICS = {"valve_delay_s": 0.025, "tube_drop_kpa": 0.0, "pump_ripple": 0
                   "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.03,
                   "pump_pulse_kpa": 0.0, "support_pose": False}
 PROFILES = {
-    # the fitted physics, sensing on the board's schedule (docs/twin.md): the DEFAULTS
+    # the fitted pneumatics, sensing on the board's schedule (docs/twin.md), the legs
+    # first's (a stance leg extending as fast as it falls): the default before fit_lift
     "fit": {"tube_drop_kpa": 0.5, "pump_spinup_s": 0.0, "valve_delay_s": 0.02,
             "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12, "friction": 0.8,
             "passive_bend": 0.0, "side_stride_bias": 0.0, "extension_hysteresis_mm": 0.0,
             "leg_stride_spread": 0.03, "pump_pulse_kpa": 0.0, "stride_gain": 4.2,
-            "leg_lateral_stiffness_n_m": 39.0, "sensor_board": "pico_ads1115"},
+            "extension_lift_tau_s": 0.25, "leg_lateral_stiffness_n_m": 39.0,
+            "sensor_board": "pico_ads1115"},
     # the fit with the legs' fitted passive bend, grip and spread, its gains calibrated
     # again (a gait the shipped gait_rates do not describe: docs/twin.md)
     "fit_bend": {"tube_drop_kpa": 0.5, "pump_spinup_s": 0.0, "valve_delay_s": 0.02,
                  "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12,
                  "friction": 1.0, "passive_bend": 0.3, "side_stride_bias": 0.0,
                  "extension_hysteresis_mm": 0.0, "leg_stride_spread": 0.02,
-                 "pump_pulse_kpa": 0.0, "stride_gain": 4.22,
+                 "pump_pulse_kpa": 0.0, "stride_gain": 4.22, "extension_lift_tau_s": 0.25,
                  "leg_lateral_stiffness_n_m": 44.0, "sensor_board": "pico_ads1115"},
     # the fit with the leg's lag fitted on the var-height run's peaks h2 (at its
     # prior's edge) and the lateral stiffness fitted again to the turn beside it; h1,
@@ -201,8 +206,8 @@ PROFILES = {
     # the fit with a stance leg extending lagging the body's weight
     # (extension_lift_tau_s), fitted on the position test's height h1 (its mean's sign
     # and size: 0.25 s errs high, +0.50 mm; 0.5 s -0.20; 0.6 s -0.46; sorx sweep,
-    # seeds 0-4), the lateral stiffness fitted again to the turn beside it; phi, d1, d2,
-    # d3 and h2 predicted (docs/twin.md; the shipped gait_rates are not measured on it)
+    # seeds 0-4), the lateral stiffness fitted again to the turn beside it; phi, d2, d3
+    # and h2 predicted (docs/twin.md): the DEFAULTS, the shipped gait_rates measured on it
     "fit_lift": {"tube_drop_kpa": 0.5, "pump_spinup_s": 0.0, "valve_delay_s": 0.02,
                  "pump_ripple": 0.2, "sensor_noise_kpa": 0.2, "adc_bits": 12,
                  "friction": 0.8, "passive_bend": 0.0, "side_stride_bias": 0.0,
@@ -212,13 +217,14 @@ PROFILES = {
     # the twin before the fit (issue 3's physics) on the board's schedule, its gains
     # calibrated there to the paper's speed and turn (the same as the fit's)
     "first": dict(_FIRST_PHYSICS, stride_gain=4.2, leg_lateral_stiffness_n_m=39.0,
-                  sensor_board="pico_ads1115"),
+                  extension_lift_tau_s=0.25, sensor_board="pico_ads1115"),
     # the same twin without the board's sensor pipeline: every channel fresh every
     # tick, its calibrated gains as they reach the paper's figures so
     # (tools/calibrate_twin.py; tools/sensor_pipeline.py prints what the board's
     # schedule changes)
     "every_tick_sensing": dict(_FIRST_PHYSICS, stride_gain=4.05,
-                               leg_lateral_stiffness_n_m=42.0, sensor_board=None),
+                               leg_lateral_stiffness_n_m=42.0, extension_lift_tau_s=0.25,
+                               sensor_board=None),
     # an earlier fit of the same physics with every channel read every tick
     # (examples/fit_twin/fit_every_tick.json)
     "fit_every_tick": {"valve_delay_s": 0.02, "tube_drop_kpa": 2.0, "pump_ripple": 0.4,
@@ -226,12 +232,15 @@ PROFILES = {
                        "stride_gain": 4.286, "leg_lateral_stiffness_n_m": 38.8,
                        "side_stride_bias": -0.01, "friction": 0.8, "passive_bend": 0.1,
                        "extension_hysteresis_mm": 1.0, "leg_stride_spread": 0.03,
-                       "sensor_board": None},
+                       "extension_lift_tau_s": 0.25, "sensor_board": None},
 }
 
 # the Table IV rows a profile was fitted on, where they are not the default's
-# (desktop/reproduce.py's FITTED: the step response and the line's d1)
-FITTED_ROWS = {"fit_lift": ("step_response_kpa", "line_d1_m", "position_height_mm"),
+# (desktop/reproduce.py's FITTED: the step response, the line's d1 and h1, fit_lift's)
+_FIT_ROWS = ("step_response_kpa", "line_d1_m")
+FITTED_ROWS = {"fit": _FIT_ROWS, "fit_bend": _FIT_ROWS, "first": _FIT_ROWS,
+               "every_tick_sensing": _FIT_ROWS, "fit_every_tick": _FIT_ROWS,
+               "fit_lift": ("step_response_kpa", "line_d1_m", "position_height_mm"),
                "fit_lag": ("step_response_kpa", "line_d1_m", "varheight_h2_mm"),
                "fit_legs": ("step_response_kpa", "line_d1_m", "varheight_h2_mm")}
 

@@ -75,7 +75,13 @@ def test_the_fit_recovers_legs_that_differ_and_position_control_improves(measure
     after, _ = experiments.position_control(seed=0, cal=fitted, robot=truth)
     assert abs(after["steady_height_error_mm"]["mean"]) < \
         abs(before["steady_height_error_mm"]["mean"])
-    assert abs(after["height_error_mm"]["mean"]) < abs(before["height_error_mm"]["mean"])
+    assert after["steady_height_error_mm"]["std"] < before["steady_height_error_mm"]["std"]
+    # the whole run's mean holds the transients as well (a stance leg's lift lag errs
+    # low, seed 0: -0.26 mm on the legs the shipped calibration knows): the fitted
+    # calibration brings it back to what a robot its calibration knows errs
+    known = experiments.position_control(seed=0)[0]["height_error_mm"]["mean"]
+    assert abs(after["height_error_mm"]["mean"] - known) < \
+        abs(before["height_error_mm"]["mean"] - known)
     assert (tmp_path / "fit.png").stat().st_size > 10000
     # the board takes it: deploy merges and checks it
     r = CliRunner().invoke(cli, ["deploy", "--dry-run", "--calibration", str(out)])

@@ -156,7 +156,10 @@ def test_the_table_has_a_ratio_column_and_says_fitted_or_predicted():
     assert lag["var-height peak h2 (mm)"].endswith("fitted")
     assert lag["curve d2 (m)"].endswith("predicted")
     assert lines["var-height peak h2 (mm)"].endswith("predicted")
-    assert reproduce.fitted_rows(None) == reproduce.fitted_rows("first") == reproduce.FITTED
+    assert reproduce.fitted_rows(None) == reproduce.fitted_rows("fit_lift") == reproduce.FITTED
+    assert "position_height_mm" in reproduce.FITTED
+    assert reproduce.fitted_rows("fit") == reproduce.fitted_rows("first") == (
+        "step_response_kpa", "line_d1_m")
 
 
 def test_reproduce_refuses_an_unknown_profile_in_one_line(tmp_path):
@@ -166,16 +169,21 @@ def test_reproduce_refuses_an_unknown_profile_in_one_line(tmp_path):
     assert "Traceback" not in r.output and not (tmp_path / "o").exists()
 
 
-def test_the_fit_is_the_default_and_first_is_its_legs_without_the_fitted_pneumatics():
-    assert params.make(profile_name="fit") == params.make()
+def test_fit_lift_is_the_default_fit_its_legs_and_first_without_the_fitted_pneumatics():
+    assert params.make(profile_name="fit_lift") == params.make()
+    fit = params.make(profile_name="fit")
+    lift = [k for k in params.PRIORS if fit[k] != params.DEFAULTS[k]]
+    assert lift == ["extension_lift_tau_s"], lift
+    assert fit["extension_lift_tau_s"] == fit["extension_tau_s"] < \
+        params.DEFAULTS["extension_lift_tau_s"]
     first = params.make(profile_name="first")
-    off = [k for k in params.PRIORS if first[k] != params.DEFAULTS[k]]
+    off = [k for k in params.PRIORS if first[k] != fit[k]]
     assert set(off) == {"tube_drop_kpa", "valve_delay_s", "pump_ripple",
                         "sensor_noise_kpa"}, off
-    assert first["stride_gain"] == params.DEFAULTS["stride_gain"]
+    assert first["stride_gain"] == fit["stride_gain"] == params.DEFAULTS["stride_gain"]
     assert first["pump_ripple"] == 0 and first["tube_drop_kpa"] == 0
     bend = params.make(profile_name="fit_bend")
-    assert bend["passive_bend"] > 0 and all(bend[k] == params.DEFAULTS[k] for k in off)
+    assert bend["passive_bend"] > 0 and all(bend[k] == fit[k] for k in off + lift)
 
 
 def test_the_first_profile_is_the_twin_before_the_fit():
@@ -386,13 +394,14 @@ def test_a_stance_leg_lifting_the_body_lags_by_its_own_time_and_falls_as_before(
 def test_hand_made_legs_differ_in_length_per_robot_and_the_same_seed_is_the_same_robot():
     from sorx.sim2d.legs import Legs
     cal = _cal()
-    p = params.make({"leg_length_spread_mm": 3.0})
+    # on fit's legs (the lift as fast as the fall: settled within the 2 s below)
+    p = params.make({"leg_length_spread_mm": 3.0}, profile_name="fit")
     a, b, c = Legs(cal, p, seed=1), Legs(cal, p, seed=1), Legs(cal, p, seed=2)
     assert a.offset_mm == b.offset_mm != c.offset_mm
     offs = [o for s in range(40) for o in Legs(cal, p, seed=s).offset_mm[1:]]
     sd = math.sqrt(sum(o * o for o in offs) / len(offs))
     assert 2.5 < sd < 3.5
-    plain = Legs(cal, params.make(), seed=1)
+    plain = Legs(cal, params.make(profile_name="fit"), seed=1)
     for legs in (a, plain):
         for _ in range(100):
             legs.step([10.0] * 8, 0.02)
@@ -401,13 +410,13 @@ def test_hand_made_legs_differ_in_length_per_robot_and_the_same_seed_is_the_same
 
 
 def test_a_stance_legs_lift_lag_moves_h1_to_the_papers_sign():
-    """h1's mean is the transients': a leg that rises as fast as it falls errs high (the
-    default, +0.5 mm), one lagging the body's weight as it extends (fit_lift) errs low,
-    at the paper's -0.263 mm within 1.3x (seed 0), its spread within 1.3x too."""
+    """h1's mean is the transients': a leg that rises as fast as it falls errs high
+    (fit, +0.5 mm), one lagging the body's weight as it extends (fit_lift, the default)
+    errs low, at the paper's -0.263 mm within 1.3x (seed 0), its spread within 1.3x too."""
     paper = reproduce.PAPER["position_height_mm"]
-    default = experiments.position_control(seed=0)[0]["height_error_mm"]
-    lift = experiments.position_control(
-        seed=0, params=params.profile("fit_lift"))[0]["height_error_mm"]
-    assert default["mean"] > 0 > lift["mean"]
+    fit = experiments.position_control(
+        seed=0, params=params.profile("fit"))[0]["height_error_mm"]
+    lift = experiments.position_control(seed=0)[0]["height_error_mm"]
+    assert fit["mean"] > 0 > lift["mean"]
     assert 1 / 1.3 < lift["mean"] / paper["mean"] < 1.3
     assert 1 / 1.3 < lift["std"] / paper["std"] < 1.3
