@@ -7,7 +7,8 @@
   drift  ch5 told 33 kPa, its sensor drifting down 0.3 kPa/s for 20 s (tests/test_redteam.py),
          with the seeds whose sensor fault latched (L)
 
-on profile first (the twin before its fit) and fit (the default) at its own noise and at 0.4 kPa.
+on profile first (the twin before its fit) and the default (fit_lift) at its own noise and at
+0.4 kPa.
 The bound is the limit 36 + 2 kPa.
 
     python tools/ghost_seeds.py [--seeds 0-9] [--cases hold,fast,drift]
@@ -61,12 +62,12 @@ def main():
     seeds = range(int(lo), int(hi or lo) + 1)
     cases = {"hold": hold, "fast": fast, "drift": drift}
     for name in a.cases.split(","):
-        for prof, noise in (("first", None), ("fit", None), ("fit", 0.4)):
-            q = dict(params.profile(prof))
+        for prof, noise in (("first", None), ("fit_lift", None), ("fit_lift", 0.4)):
+            q = params.make(profile_name=prof)
             if noise is not None:
                 q["sensor_noise_kpa"] = noise
             got = [cases[name](q, s) for s in seeds]
-            print("%-5s %-5s noise %-4s: %s; max %.2f kPa" % (
+            print("%-5s %-8s noise %-4s: %s; max %.2f kPa" % (
                 name, prof, "%.1f" % q["sensor_noise_kpa"],
                 " ".join("%.2f%s" % g for g in got), max(g[0] for g in got)), flush=True)
 
