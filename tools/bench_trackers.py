@@ -32,7 +32,7 @@ to +-15 % (the controller keeps the shipped calibration), a twin seed 0-2 each.
     python tools/bench_trackers.py --drawn 8 --trackers horizon,horizon+corner
 
 --profile NAME: every run on that twin profile (sim2d/params.py's PROFILES; default:
-the default twin, profile "fit"); each table's header names the profile it was
+the default twin, profile "fit_lift"); each table's header names the profile it was
 measured on. The calibration fitted to the perturbed robot (--goals) is fitted on
 the default twin whatever the profile.
 
@@ -84,8 +84,8 @@ def twin_params():
 
 def profile_line():
     """Which twin the figures below are measured on."""
-    return "twin profile: %s" % ("fit (the default twin)" if PROFILE in (None, "fit")
-                                 else PROFILE)
+    return "twin profile: %s" % ("fit_lift (the default twin)"
+                                 if PROFILE in (None, "fit_lift") else PROFILE)
 
 
 def pool(n_jobs):
@@ -468,7 +468,7 @@ def goals(trackers, seeds, n_jobs, names=None, fit_dir=None):
           "with a calibration fitted to it (fitted_calibration: %s), each with its own "
           "turning radius and bound in brackets; the goal: within 1.2x of the shipped "
           "robot's; the fit on the default twin, the runs on %s):" % (
-              fitted, PROFILE or "fit"))
+              fitted, PROFILE or "fit_lift"))
     for n in robots:
         for t in trackers:
             out = []

@@ -39,6 +39,12 @@ and the passive bend each moved.
 prints what moves the var-height run's peak error h2 (and d3): the tube's drop, the
 leg's lag and play, the sensor's noise and the pump's pulsation each moved.
 
+    python tools/twin_gaps.py --h2-peaks [--seeds 0,1,2] [--profiles default]
+
+prints each var-height peak's error, seed by seed (those within a half phase of the
+desired height's switch marked *), and h2 pooled over every peak and over the peaks
+away from the switch.
+
     python tools/twin_gaps.py --priors [--seeds 0,1]
 
 prints the rows outside the goal against the physics at its priors' edges
@@ -265,6 +271,38 @@ def h2_study(profiles, seeds):
                 pooled_d1([peaks]) + (len(peaks),) + pooled_d1(d3)), flush=True)
 
 
+def h2_peaks(profiles, seeds):
+    """Each var-height peak's error (the corridor tracker, the paper's stop rule), and
+    the pooled h2 with and without the peaks within a half phase of the desired
+    height's switches (the path's 135 to 140 mm at y = 0.5 m; the phase is the
+    shipped 6.6 s)."""
+    for prof in profiles:
+        p = params.profile(prof) if prof != "default" else None
+        every, away = [], []
+        for seed in seeds:
+            r = closed_loop.run("varheight", tracker="corridor", seed=seed, params=p,
+                                tracker_options={"end_rule": "paper"})
+            e = r["_trace"]["e"]
+            # every time the desired height changes (a robot whose centre crosses
+            # y = 0.5 m back and forth switches it each time)
+            switches = [b[0] for a_, b in zip(e, e[1:]) if b[3] != a_[3]]
+            half = 6.6 / 2
+            errs = []
+            for t, z, d in r["_peaks"] or []:
+                err = (z - d) * 1000.0
+                near = any(abs(t - ts) <= half for ts in switches)
+                errs.append("%+.2f%s" % (err, "*" if near else ""))
+                every.append(err)
+                if not near:
+                    away.append(err)
+            print("%s seed %d (the height switches at %s s; * within a half phase of "
+                  "a switch): %s" % (prof, seed, ", ".join("%.1f" % ts for ts in switches)
+                                     or "-", " ".join(errs)), flush=True)
+        print("%s h2, every peak: %+.3f +/- %.3f mm (%d); away from the switch: %+.3f +/- "
+              "%.3f mm (%d)" % ((prof,) + _stats(every) + (len(every),) + _stats(away) +
+                                (len(away),)))
+
+
 # each pneumatic parameter at the edges of its prior, and the edges that widen the
 # step response's spread at once
 STEP_EDGES = ({"valve_delay_s": 0.01}, {"valve_delay_s": 0.03}, {"adc_bits": 10},
@@ -436,6 +474,9 @@ def main():
                     help="what stands between the fitted pneumatics and the default")
     ap.add_argument("--d1", action="store_true", help="what moves the line's d1")
     ap.add_argument("--h2", action="store_true", help="what moves the peaks' h2")
+    ap.add_argument("--h2-peaks", action="store_true",
+                    help="each var-height peak, and h2 away from the height's switch "
+                         "(--profiles default: the default twin)")
     ap.add_argument("--pump-flow", help="the step response on these pump flows")
     ap.add_argument("--priors", action="store_true",
                     help="the rows outside the goal at the priors' edges")
@@ -454,6 +495,9 @@ def main():
         return
     if a.pump_flow:
         slow_pump_study([float(f) for f in a.pump_flow.split(",")], seeds)
+        return
+    if a.h2_peaks:
+        h2_peaks(a.profiles.split(",") if a.profiles != "fit,first" else ["default"], seeds)
         return
     if a.d1 or a.h2:
         profiles = a.profiles.split(",") if a.profiles != "fit,first" else ["fit"]
