@@ -23,8 +23,8 @@ tree: a sweep's worker processes import the installed sorx, not the tree's.
     python tools/fit_twin.py OUT --legs --seeds 5
 
 fits the legs' two mechanisms on the var-height run's peaks h2 (Table IV's mean and
-std) and the line's d1 (the legs' lengths turn a walk) from the default twin (profile
-fit): a stance leg's lag lifting the body
+std) and the line's d1 (the legs' lengths turn a walk) from the profile fit (the fitted
+pneumatics, the default's but for its lift lag): a stance leg's lag lifting the body
 (extension_lift_tau_s) and the legs' length spread (leg_length_spread_mm), jointly over
 LEG_GRID (the lag sets h2's mean, the spread its std), each point at the paper's speed
 and turn (gains rescaled by its own gait, its gaits run again at them); h1, phi, d2
@@ -34,7 +34,7 @@ choice fits those two robots: examples/fit_twin/fit_legs_2seeds.json).
 
     python tools/fit_twin.py OUT --refine NAME=V1,V2,... [--seeds 2]
 
-judges one parameter over that grid from the default twin (profile fit) instead, as
+judges one parameter over that grid from the profile fit (the fitted pneumatics) instead, as
 a stage of the descent judges it (each point at the paper's speed and turn, on the
 fitted rows alone), and records it in OUT/fit.json as the stage refine_NAME.
 """
