@@ -48,7 +48,7 @@ away from the switch.
     python tools/twin_gaps.py --priors [--seeds 0,1]
 
 prints the rows outside the goal against the physics at its priors' edges
-(sim2d/params.py's PRIORS, on the default): the step response's error with each
+(sim2d/params.py's PRIORS, on the profile fit): the step response's error with each
 pneumatic parameter at an edge (and all the widening edges at once), "refused" where
 the board's sensor check latches a fault and the test cannot run; then the leg's lag
 (extension_tau_s and extension_lift_tau_s, both ways) with the lateral stiffness
@@ -332,7 +332,9 @@ def _stats(xs):
 
 
 def priors_study(seeds):
-    p = params.make()
+    # on fit: the default's pneumatics, its legs' lift as fast as their fall (the lag
+    # rows below set both ways, on fit's 39 N/m)
+    p = params.make(profile_name="fit")
     print("step response at the priors' edges (kPa, seeds %s pooled; paper -0.737 +/- "
           "11.198):" % ",".join(map(str, seeds)))
     for over in ({},) + STEP_EDGES:
