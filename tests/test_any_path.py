@@ -296,7 +296,7 @@ def test_bench_trackers_runs_every_figure_on_the_profile_it_names(monkeypatch):
     from sorx.sim2d import params
     from sorx.sim2d.twin import Twin
     monkeypatch.setattr(B, "PROFILE", None)
-    assert B.twin_params() is None and "fit (the default twin)" in B.profile_line()
+    assert B.twin_params() is None and "fit_lift (the default twin)" in B.profile_line()
     B._set_profile("first")
     assert B.twin_params() == params.profile("first")
     assert B.profile_line() == "twin profile: first"
