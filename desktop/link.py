@@ -154,13 +154,15 @@ class Link:
             "it sent %d bytes but no telemetry: is the sorx firmware running?" % n
             if not c.frames else "its telemetry's tick counter did not move")
 
-    def set_gait(self, name, height_mm=None, roll_rad=0.0):
-        """None: the board's calibration's gait height (0 on the wire); 0 is refused."""
+    def set_gait(self, name, height_mm=None, roll_rad=0.0, stroke_pct=100):
+        """None: the board's calibration's gait height (0 on the wire); 0 is refused.
+        stroke_pct: the bend pressure, percent of the calibration's (1-100, sorx.gaits)."""
         if height_mm is not None and not height_mm > 0:
             raise ValueError("height %r mm: give a body height > 0 (or none for the "
                              "calibration's gait height)" % (height_mm,))
         return self.request(P.SET_GAIT, gait=gaits.gait_id(name),
-                            height_mm=0 if height_mm is None else height_mm, roll_rad=roll_rad)
+                            height_mm=0 if height_mm is None else height_mm, roll_rad=roll_rad,
+                            stroke_pct=stroke_pct)
 
     def set_channel(self, channel, mode, desired_kpa):
         if not -8388.0 <= desired_kpa <= 8388.0:

@@ -152,7 +152,8 @@ class RobotRun:
         name = trackers.GAIT_OF[gait]
         from sorx import gaits
         try:
-            self.link.set_gait(gaits.GAIT_NAMES[name], height)
+            self.link.set_gait(gaits.GAIT_NAMES[name], height,
+                               stroke_pct=trackers.stroke_of(gait))
         except LinkError as e:
             if "refused" in str(e):
                 raise Stop("board_fault", "the board refused %s at %s mm: %s" % (

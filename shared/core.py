@@ -268,20 +268,23 @@ class Core:
         self._accepted()
         return OK
 
-    def set_gait(self, gait, height_mm=None, roll_rad=0.0):
+    def set_gait(self, gait, height_mm=None, roll_rad=0.0, stroke_pct=100):
         """Walk, turn, stand (table gaits), vent or idle. A table gait that is already
-        running changes at the next half-phase boundary. Float math: command time."""
-        r = self.begin_gait(gait, height_mm, roll_rad)
+        running changes at the next half-phase boundary. stroke_pct: the bending parts'
+        pressure, percent of gait.bend_kpa (sorx.gaits; BAD_GAIT outside 1-100). Float
+        math: command time."""
+        r = self.begin_gait(gait, height_mm, roll_rad, stroke_pct)
         while r == SOLVING:
             r = self.solve_gait()
         return r
 
-    def begin_gait(self, gait, height_mm=None, roll_rad=0.0):
+    def begin_gait(self, gait, height_mm=None, roll_rad=0.0, stroke_pct=100):
         """set_gait's checks, and vent or idle at once; a table gait's poses are then
         solved by solve_gait(), a part a call (a board's ticks: sorx.firmware): SOLVING
         until then. A gait being solved is replaced by the next begin_gait and dropped
         by anything that stops the gaits (vent, idle, a channel command, a fault)."""
-        if not isinstance(gait, int) or not 0 <= gait < len(GAIT_NAMES):
+        if not isinstance(gait, int) or not 0 <= gait < len(GAIT_NAMES) or \
+                not isinstance(stroke_pct, int) or not 1 <= stroke_pct <= 100:
             return BAD_GAIT
         if gait == VENT:
             self.vent()
@@ -303,7 +306,7 @@ class Core:
             r, w = self.reachable_mm, self.walkable_mm
             if r[0] <= height_mm <= r[1] and not w[0] <= height_mm <= w[1]:
                 return UNWALKABLE               # (the running gait goes on unchanged)
-        self.gaits.begin(gait, float(height_mm), float(roll_rad))
+        self.gaits.begin(gait, float(height_mm), float(roll_rad), stroke_pct)
         return SOLVING
 
     def solve_gait(self):

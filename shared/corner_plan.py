@@ -30,9 +30,13 @@ import math
 
 from . import turning
 
-_WALK, _OWN, _STAND = 0, 1, 2
-# the gait a move is (0 walk, 1 left, 2 right), by half: a stand is the other turn
-_GAIT = ((0, 1, 2), (0, 2, 1))
+_WALK, _OWN, _STAND, _TRIM = 0, 1, 2, 3
+# the gait a move is (0 walk, 1 left, 2 right, 3 trim_left, 4 trim_right), by half: a
+# stand is the other turn
+_GAIT = ((0, 1, 2, 3), (0, 2, 1, 4))
+_NAMES = (("walk", "left", "right", "trim_left"), ("walk", "right", "left", "trim_right"))
+# with trims, headings are counted in 1/_UNITS of a whole turn (a trim's share rounded)
+_UNITS = 2
 
 
 def _wrap(a):
@@ -41,6 +45,19 @@ def _wrap(a):
     while a <= -math.pi:
         a += 2 * math.pi
     return a
+
+
+def _half_move(model, gait, half, step_m):
+    """One half phase of `gait` as turning._gait_moves gives its moves (its turn
+    counts as none: the caller sets it)."""
+    x, y, _ = model.half(0.0, 0.0, 0.0, gait, half)
+    n = max(1, int(math.hypot(x, y) / step_m + 0.999))
+    pts = tuple(model.half(0.0, 0.0, 0.0, gait, half, k / n)[:2] for k in range(1, n + 1))
+    move_m, px, py = 0.0, 0.0, 0.0
+    for qx, qy in pts:
+        move_m += math.hypot(qx - px, qy - py)
+        px, py = qx, qy
+    return (x, y, 0, 0, pts, 1.01 * move_m)
 
 
 class CornerPlanner:
@@ -57,7 +74,8 @@ class CornerPlanner:
                  converge_m=0.02, max_depth=200,
                  ladder=(1.0, 1.05, 1.1, 1.2, 1.35, 1.6, 2.0, 3.0), turn_stretch=1.0,
                  relearn=False, inside_m=0.005, turn_factor=1.0, inside_room=False,
-                 worst_turn=1.0, lead_turn=1.0, plant_cap_deg=5.0):
+                 worst_turn=1.0, lead_turn=1.0, plant_cap_deg=5.0, trim=False,
+                 trim_m=0.02, trim_first=False):
         """A window for each corner and tight arc whose turning radius is at most
         max_radius_m (where the robot hardly turns there is nothing to plan).
         States within cell_m and of the same heading and half are one. A search
@@ -85,7 +103,11 @@ class CornerPlanner:
         slack for a turn that lags, which the robot, turning every cycle at its
         limit, could not make up; lead_turn above 1 adds a plant whose turns lead
         (one that cuts the corner); a plant's heading stays within plant_cap_deg
-        of the model's."""
+        of the model's. With trim, a half phase may also be a partial turning stroke
+        (trackers.TRIM_OF: the turn of its own half at part of a whole turn), tried
+        after the other moves of a state (trim_m counting as that much farther), and
+        only in the searches for a lower peak than a plan in hand (unless
+        trim_first: in every search)."""
         self.path = path
         self.model = model
         self.min_angle_rad, self.max_radius_m = min_angle_rad, max_radius_m
@@ -106,6 +128,10 @@ class CornerPlanner:
         self.worst_turn = worst_turn
         self.lead_turn = lead_turn
         self.plant_cap_rad = math.radians(plant_cap_deg)
+        self.trim = bool(trim)
+        self.trim_m, self.trim_first = trim_m, trim_first
+        self._n_moves = 3
+        self._q = _UNITS if self.trim else 1    # heading units in a whole turn
         self.windows = self._windows(path)
         self.refresh()
         self._moves_key = None
@@ -219,21 +245,34 @@ class CornerPlanner:
             self._moves_key = key
             l0, r0 = m.left_rad, m.right_rad
             m.left_rad, m.right_rad = l0 * fl, r0 * fr
+            q = self._q
             try:
-                moves = turning._gait_moves(m, 2 * self.cell_m)
-                self._turns = (m.left_rad, m.right_rad)
+                moves = [list(h) for h in turning._gait_moves(m, 2 * self.cell_m)]
+                self._turns = (m.left_rad / q, m.right_rad / q)
+                if self.trim:
+                    from .trackers import TRIM_TURN
+                    for half, gait in ((0, "trim_left"), (1, "trim_right")):
+                        moves[half].append(_half_move(m, gait, half, 2 * self.cell_m))
+                        # its turn in heading units
+                        share = int(TRIM_TURN[half] * q + 0.5)
+                        mv = moves[half][_TRIM]
+                        moves[half][_TRIM] = (mv[0], mv[1], share * (1 - half),
+                                              share * half, mv[4], mv[5])
             finally:
                 m.left_rad, m.right_rad = l0, r0
-            if k != 1.0:
-                # a turning half phase's way, stretched (its yaw stays the model's)
-                out = []
-                for half in moves:
-                    dx, dy, dl, dr, pts, move_m = half[1]
-                    turn = (dx * k, dy * k, dl, dr,
-                            tuple((px * k, py * k) for px, py in pts), move_m * k)
-                    out.append((half[0], turn, half[2]))
-                moves = out
-            self._moves = moves
+            out = []
+            for half in moves:
+                row = []
+                for mi, (dx, dy, dl, dr, pts, move_m) in enumerate(half):
+                    if mi == _OWN:
+                        dl, dr = dl * q, dr * q
+                    if k != 1.0 and mi in (_OWN, _TRIM):
+                        # a turning half phase's way, stretched (its yaw stays the model's)
+                        dx, dy, move_m = dx * k, dy * k, move_m * k
+                        pts = tuple((px * k, py * k) for px, py in pts)
+                    row.append((dx, dy, dl, dr, pts, move_m))
+                out.append(tuple(row))
+            self._moves = out
         return self._moves
 
     def plan(self, x, y, yaw, parity, progress):
@@ -283,6 +322,8 @@ class CornerPlanner:
             if peak is not None:
                 best = (peak, shifted)
         band = self.band_m
+        full = len(moves[0])
+        self._n_moves = full if best is not None or self.trim_first else 3
         if best is not None and self.retry_nodes:
             # lower, from the last plan on: the ladder's rungs below its peak
             p0 = self._p0
@@ -295,6 +336,7 @@ class CornerPlanner:
                     break
         if best is not None:
             # a step lower, from the last plan on
+            self._n_moves = full
             found = self._search(ctx, best[0] - max(self.step_m, 0.05 * best[0]), best[1],
                                  self.max_nodes, band)
             if found is not None:
@@ -317,9 +359,7 @@ class CornerPlanner:
             return None
         self._peak, plan = best
         self._plan = (w, plan, parity)
-        first = plan[0]
-        own = "left" if parity == 0 else "right"
-        return ("walk", own, "right" if parity == 0 else "left")[first]
+        return _NAMES[parity][plan[0]]
 
     def _plants(self):
         """The turn factors of the plants a plan must also keep its peak on, beside
@@ -357,7 +397,7 @@ class CornerPlanner:
 
     def _goal(self, s, yaw, w, th_l, th_r):
         return s >= w[1] and abs(_wrap(yaw - self.path.at(s)[2])) <= \
-            max(th_l, th_r) / 2 + 1e-9
+            max(th_l, th_r) * self._q / 2 + 1e-9
 
     def _step(self, ctx, x, y, c, sn, move, k, peak, d):
         """The pose after a move from (x, y) at heading (c, sn) as step k; None where
@@ -418,8 +458,8 @@ class CornerPlanner:
         max_nodes states; or None."""
         x0, y0, yaw0, parity0, d0, s0, w, moves, th_l, th_r, near = ctx
         self.searches += 1
-        max_l = int(w[4] / th_l + 0.999) + 3
-        max_r = int(w[5] / th_r + 0.999) + 3
+        max_l = int(w[4] / th_l + 0.999) + 3 * self._q
+        max_r = int(w[5] / th_r + 0.999) + 3 * self._q
         cell = self.cell_m
         conv_k = int(max(0.0, d0 - peak) / self.converge_m) + 2
         plants = self._plants()
@@ -456,6 +496,8 @@ class CornerPlanner:
                 continue
             kids = []
             for mi, mv in enumerate(moves[parity]):
+                if mi >= self._n_moves:
+                    break
                 nl, nr = kl + mv[2], kr + mv[3]
                 if nl > max_l or nr > max_r:
                     continue
@@ -492,6 +534,8 @@ class CornerPlanner:
                 order = math.sqrt(rd2) + self.heading_m * abs(_wrap(nyaw - ref_at(rs)[2]))
                 if k > 0 and _GAIT[parity][mi] != _GAIT[1 - parity][nodes[i][9]]:
                     order += self.switch_m
+                if mi == _TRIM:
+                    order += self.trim_m
                 kids.append((0 if hinted else 1, order + (1e-6 if mi == _STAND else 0.0),
                              (nx, ny, nl, nr, 1 - parity, k + 1, d1,
                               s if s1 is None else s1, i, mi, hinted, nothers)))

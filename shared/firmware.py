@@ -79,8 +79,8 @@ LOOP_FAULT_NAMES = ("none", "input", "command", "sensors", "control", "actuators
 _WRAP = const(0xFFFFFFF)  # counters wrap at 2**28: always a small int
 RX_MAX = const(1024)      # host bytes read a tick: more than a Pico's USB buffers hold
 CMD_QUEUE = const(8)      # commands waiting to run; one runs a tick
-_SLOT = const(10)         # a queued command: seq u16, type, session u16, payload (5),
-_SLOT_PAYLOAD = const(5)  # as the frame's body holds them from its second byte (one copy)
+_SLOT = const(11)         # a queued command: seq u16, type, session u16, payload (6),
+_SLOT_PAYLOAD = const(6)  # as the frame's body holds them from its second byte (one copy)
 HEAP_EVERY = const(10)    # telemetry frames between two samples of the free heap, at most
 COLLECT_EVERY = const(20)  # queued commands run between two collections, at most
 
@@ -394,7 +394,7 @@ class Firmware:
                 self._reply(BAD_MESSAGE)
                 return
             h = P.get_u16(p, 1)
-            r = core.begin_gait(g, None if h == 0 else h / 10.0, P.get_i16(p, 3) / 1000.0)
+            r = core.begin_gait(g, None if h == 0 else h / 10.0, P.get_i16(p, 3) / 1000.0, p[5])
             if r == SOLVING:
                 r = core.solve_gait()         # its first inverse now, the rest a tick each
                 if r == SOLVING:

@@ -4,7 +4,10 @@ A cycle (default 6.6 s) has four segments: tripod A's half (extension pressurize
 first, then held while its bending parts pressurize) and then tripod B's half; the
 resting tripod's parts are depressurized to ``gait.rest_kpa``. Turning keeps the
 extension sequence and actuates only the bending parts of the two same-side legs
-opposite the turn (left: B1+B3 in A's half; right: B4+B6 in B's half). STAND holds
+opposite the turn (left: B1+B3 in A's half; right: B4+B6 in B's half). A gait's
+stroke (percent, 1-100; 100 by default) sets its bending parts' pressure to that share
+of ``gait.bend_kpa``: a turn that bends less turns less (a partial turning stroke,
+which a tracker uses to trim its heading by less than a whole turn). STAND holds
 both tripods at a height. Tables are built at command time (float math) into
 preallocated buffers, from a template per gait made at import (which entry holds rest,
 bend or which stance setpoint); the tick only indexes them. A board solves a new
@@ -85,6 +88,9 @@ def _template(gait):
 
 
 _TEMPLATES = {g: _template(g) for g in TABLE_GAITS}
+# the entries that hold the bend pressure, by gait (a stroke below 100 % rewrites them)
+_BEND_AT = {g: bytes(k for k in range(_TABLE) if _TEMPLATES[g][0][k] == 1)
+            for g in TABLE_GAITS}
 
 
 def base_table(gait, values_pa):
@@ -117,6 +123,18 @@ def fill_table(gait, values_pa, modes, desired_pa, base=None):
         desired_pa[k] = v
         if tmodes[k] == PRESSURIZE and v <= rest:
             modes[k] = DEPRESSURIZE
+
+
+def stroke_table(gait, stroke_pct, values_pa, modes, desired_pa):
+    """A filled table's bending entries at `stroke_pct` percent of the bend pressure
+    (values_pa[1]); 100 leaves them as they are. Integers only (command time)."""
+    if stroke_pct == 100:
+        return
+    v = (values_pa[1] * stroke_pct + 50) // 100
+    m = PRESSURIZE if v > values_pa[0] else DEPRESSURIZE
+    for k in _BEND_AT[gait]:
+        desired_pa[k] = v
+        modes[k] = m
 
 
 def _stance_pa(cal, height_mm, roll_rad, tripod, values_pa):
@@ -155,11 +173,13 @@ class GaitScheduler:
         self.next_gait = IDLE
         self.height_dmm = self.next_height_dmm = 0     # what telemetry reports
         self.roll_mrad = self.next_roll_mrad = 0
+        self.stroke_pct = self.next_stroke_pct = 100
         self.pending = 0
         # a gait being solved (begin(), solve()): 0 none, else the part to solve next
         self.solving = 0
         self._req_gait = IDLE
         self._req_height_mm = self._req_roll_rad = 0.0
+        self._req_stroke = 100
         self._values = int_array(6)          # rest, bend, the four stance setpoints (Pa)
         self._values[0] = int(round(cal.rest_kpa * 1000))
         self._values[1] = int(round(cal.bend_kpa * 1000))
@@ -169,18 +189,22 @@ class GaitScheduler:
         self.segment = -1
         self.cycles = 0
 
-    def prepare(self, gait, height_mm, roll_rad):
+    def prepare(self, gait, height_mm, roll_rad, stroke_pct=100):
         """Build the next table (command time). Raises on an unreachable pose."""
-        self.begin(gait, height_mm, roll_rad)
+        self.begin(gait, height_mm, roll_rad, stroke_pct)
         while not self.solve():
             pass
 
-    def begin(self, gait, height_mm, roll_rad):
+    def begin(self, gait, height_mm, roll_rad, stroke_pct=100):
         """Start solving a table gait's poses (command time), in place of any solving
-        begun before; solve() does it a part a call."""
+        begun before; solve() does it a part a call. stroke_pct: its bending parts'
+        pressure, percent of the calibration's bend pressure (1-100)."""
         if gait not in TABLE_GAITS:
             raise ValueError("gait %r has no table" % (gait,))
+        if not 1 <= stroke_pct <= 100:
+            raise ValueError("stroke %r%% is not in 1-100 %%" % (stroke_pct,))
         self._req_gait = gait
+        self._req_stroke = stroke_pct
         self._req_height_mm = height_mm
         self._req_roll_rad = roll_rad
         self.solving = 1
@@ -213,7 +237,9 @@ class GaitScheduler:
         self.solving = 5
         gait = self._req_gait
         fill_table(gait, values, self.next_modes, self.next_desired_pa, self._base[gait])
+        stroke_table(gait, self._req_stroke, values, self.next_modes, self.next_desired_pa)
         self.next_gait = gait
+        self.next_stroke_pct = self._req_stroke
         self.next_height_dmm = int(h * 10 + 0.5)
         self.next_roll_mrad = int(r * 1000 + (0.5 if r >= 0 else -0.5))
         self.pending = 1
@@ -239,6 +265,7 @@ class GaitScheduler:
         self.desired_pa, self.next_desired_pa = self.next_desired_pa, self.desired_pa
         self.gait = self.next_gait
         self.height_dmm, self.roll_mrad = self.next_height_dmm, self.next_roll_mrad
+        self.stroke_pct = self.next_stroke_pct
         self.pending = 0
 
     def update(self, now_us, ctrl, real_pa, fault):

@@ -220,6 +220,7 @@ def encode(msg_type, seq=0, session=0, **f):
         b[o] = _int(f.get("gait"), 0, 255, "gait")
         put_u16(b, o + 1, _scaled(f.get("height_mm", 0), 10, 0, 0xFFFF, "height_mm"))
         put_i16(b, o + 3, _scaled(f.get("roll_rad", 0.0), 1000, -32768, 32767, "roll_rad"))
+        b[o + 5] = _int(f.get("stroke_pct", 100), 1, 100, "stroke_pct")
     elif msg_type == P.SET_CHANNEL:
         b[o] = _int(f.get("channel"), 0, 255, "channel")
         b[o + 1] = _int(f.get("mode"), 0, 255, "mode")
@@ -282,7 +283,8 @@ def parse(msg_type, seq, payload, session=0):
     if msg_type == P.HELLO:
         out.update(take=bool(p[0] & P.HELLO_TAKE), measure=bool(p[0] & P.HELLO_MEASURE))
     elif msg_type == P.SET_GAIT:
-        out.update(gait=p[0], height_mm=get_u16(p, 1) / 10.0, roll_rad=get_i16(p, 3) / 1000.0)
+        out.update(gait=p[0], height_mm=get_u16(p, 1) / 10.0, roll_rad=get_i16(p, 3) / 1000.0,
+                   stroke_pct=p[5])
     elif msg_type == P.SET_CHANNEL:
         out.update(channel=p[0], mode=p[1], desired_pa=get_i24(p, 2))
     elif msg_type == P.CLEAR_FAULT:

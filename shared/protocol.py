@@ -21,7 +21,7 @@ int (signed values are 24-bit: +/-8.3 MPa is plenty for pressures in Pa).
 """
 from ._compat import array, const
 
-VERSION = const(6)
+VERSION = const(7)
 
 # host -> board
 HELLO = const(0x01)
@@ -41,7 +41,7 @@ TYPE_NAMES = {HELLO: "hello", SET_GAIT: "set_gait", SET_CHANNEL: "set_channel",
               CLEAR_FAULT: "clear_fault", HEARTBEAT: "heartbeat", STOP: "stop",
               VERSION_INFO: "version", TELEMETRY: "telemetry", ACK: "ack", NACK: "nack"}
 # payload length of each type (telemetry: TELEMETRY_LEN)
-PAYLOAD_LEN = {HELLO: 1, SET_GAIT: 5, SET_CHANNEL: 5, CLEAR_FAULT: 1, HEARTBEAT: 0,
+PAYLOAD_LEN = {HELLO: 1, SET_GAIT: 6, SET_CHANNEL: 5, CLEAR_FAULT: 1, HEARTBEAT: 0,
                STOP: 0, VERSION_INFO: 12, ACK: 3, NACK: 4}
 N_CH = const(8)
 TELEMETRY_LEN = const(102)

@@ -46,7 +46,21 @@ CORRIDOR_RETURN_RAD = math.radians(10)
 # curves away as fast as it turns)
 CORRIDOR_STEEPEST_RAD = math.radians(60)
 
-GAIT_OF = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT, STOP: gaits.VENT}
+GAIT_OF = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT, STOP: gaits.VENT,
+           "trim_left": gaits.LEFT, "trim_right": gaits.RIGHT}
+# A partial turning stroke (sorx.gaits: the bend at TRIM_STROKE_PCT % of gait.bend_kpa):
+# the turns `trim_left` and `trim_right`, which turn TRIM_TURN (left, right) of a whole
+# turn and go TRIM_WAY of its way (the twin at 132 mm, seed 0, 3 cycles:
+# tools/bench_trackers.py --strokes). The corner search trims its heading with them.
+TRIM_STROKE_PCT = 68
+TRIM_TURN = (0.51, 0.51)
+TRIM_WAY = 0.75
+TRIM_OF = {"trim_left": "left", "trim_right": "right"}
+
+
+def stroke_of(gait):
+    """The stroke (percent of the bend pressure) a tracker's gait is commanded at."""
+    return TRIM_STROKE_PCT if gait in TRIM_OF else 100
 
 
 class Decision:
@@ -133,9 +147,22 @@ class GaitModel:
         whole cycle's turn there) and stands still in the other."""
         if gait == "walk":
             return self.advance(x, y, yaw, gait, 0.5 * part)
-        if (gait == "left" and half == 0) or (gait == "right" and half == 1):
+        g = TRIM_OF.get(gait, gait)
+        if (g == "left" and half == 0) or (g == "right" and half == 1):
             return self.advance(x, y, yaw, gait, part)
         return x, y, yaw
+
+    def turn_of(self, gait):
+        """A cycle's turn of `gait`, rad (left positive)."""
+        if gait == "left":
+            return self.left_rad
+        if gait == "right":
+            return -self.right_rad
+        if gait == "trim_left":
+            return self.left_rad * TRIM_TURN[0]
+        if gait == "trim_right":
+            return -self.right_rad * TRIM_TURN[1]
+        return 0.0
 
     def advance(self, x, y, yaw, gait, cycles):
         """Pose after `cycles` clock phases of `gait` (a unicycle on an arc)."""
@@ -145,12 +172,16 @@ class GaitModel:
             d, dyaw = self.turn_m * cycles, self.left_rad * cycles
         elif gait == "right":
             d, dyaw = self.turn_m * cycles, -self.right_rad * cycles
+        elif gait in TRIM_OF:
+            d, dyaw = self.turn_m * TRIM_WAY * cycles, self.turn_of(gait) * cycles
         else:
             return x, y, yaw
         mid = yaw + dyaw / 2
         c, s = math.cos(mid), math.sin(mid)
         if gait != "walk" and self.inward_m:
-            side = self.inward_m * cycles * (1 if gait == "left" else -1)
+            side = self.inward_m * cycles * (1 if TRIM_OF.get(gait, gait) == "left" else -1)
+            if gait in TRIM_OF:
+                side *= TRIM_TURN[gait == "trim_right"]
             return x + d * c - side * s, y + d * s + side * c, yaw + dyaw
         return x + d * c, y + d * s, yaw + dyaw
 
@@ -567,8 +598,8 @@ class _YawFilter:
             c.pop(0)
             s.pop(0)
         mean = math.atan2(sum(s), sum(c))
-        if gait in ("left", "right") and len(c) == self.n:
-            mean += (self.model.left_rad if gait == "left" else -self.model.right_rad) / 2
+        if gait != "walk" and len(c) == self.n:
+            mean += self.model.turn_of(gait) / 2
         return mean
 
 
@@ -807,7 +838,7 @@ class HorizonTracker(_Tracker):
 
     def _dwell_s(self):
         """How long the running gait is held: a full cycle for a turn, half for walking."""
-        return self.model.phase_s * (1.0 if self.gait in ("left", "right") else 0.5)
+        return self.model.phase_s * (0.5 if self.gait == "walk" else 1.0)
 
     def _costs(self, x, y, yaw, progress):
         """Every plan's cost, walking the tree of shared prefixes: each prefix is

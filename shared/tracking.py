@@ -12,7 +12,7 @@ from . import trackers
 from .paths import nearest
 
 # the gaits a run moves by: a change from one of them to another is a gait switch
-MOVING = ("walk", "left", "right")
+MOVING = ("walk", "left", "right", "trim_left", "trim_right")
 
 
 class Run:

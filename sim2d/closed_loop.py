@@ -59,7 +59,8 @@ def run(scenario=None, path=None, tracker=trackers.DEFAULT, seed=0, start_headin
             return True
         d, cmd = rec.decide(twin.t_s)
         if cmd is not None:
-            r = twin.core.set_gait(trackers.GAIT_OF[cmd[0]], cmd[1])
+            r = twin.core.set_gait(trackers.GAIT_OF[cmd[0]], cmd[1], 0.0,
+                                   trackers.stroke_of(cmd[0]))
             if r != 0:
                 raise RuntimeError("the core refused %s at %s mm (reason %d)" % (cmd + (r,)))
             rec.sent(cmd)

@@ -85,6 +85,29 @@ def test_turns_bend_only_the_legs_opposite_the_turn(rig, gait, a_bend, b_bend):
     assert bent == b_bend
 
 
+@pytest.mark.parametrize("gait,leg", [(gaits.LEFT, 3), (gaits.RIGHT, 1), (gaits.WALK, 3)])
+def test_a_partial_stroke_bends_at_its_share_of_the_bend_pressure(rig, gait, leg):
+    """stroke_pct sets the bending parts' pressure to that percent of gait.bend_kpa
+    (the turn's own bend, or a walk's), nothing else; outside 1-100 it is refused
+    and changes nothing."""
+    core, hal, clock = rig
+    full = int(round(core.cal.bend_kpa * 1000))
+    before = snapshot(core)
+    for bad in (0, 101, 68.0, "68"):
+        assert core.set_gait(gait, 132.0, 0.0, bad) == BAD_GAIT
+        assert snapshot(core) == before
+    assert core.set_gait(gait, 132.0, 0.0, 68) == OK
+    assert core.gaits.stroke_pct == 68
+    bend = [core.gaits.desired_pa[k] for k in gaits._BEND_AT[gait]]
+    assert bend and all(v == (full * 68 + 50) // 100 for v in bend)
+    stance = [core.gaits.desired_pa[k] for k in gaits._TEMPLATES[gait][2]]
+    core.set_gait(gait, 132.0)
+    run(core, clock, 2 * HALF_US)
+    assert core.gaits.stroke_pct == 100
+    assert [core.gaits.desired_pa[k] for k in gaits._BEND_AT[gait]] == [full] * len(bend)
+    assert [core.gaits.desired_pa[k] for k in gaits._TEMPLATES[gait][2]] == stance
+
+
 def test_new_gait_waits_for_the_half_phase_boundary(rig):
     core, hal, clock = rig
     core.set_gait(gaits.WALK, 132.0)

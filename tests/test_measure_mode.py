@@ -33,7 +33,7 @@ def test_the_measure_bit_and_flag_are_on_the_wire():
     for b in M.encode(P.HELLO, 1, take=True, measure=True):
         d.feed(b)
     f = M.parse(d.msg_type, d.seq, bytes(d.payload[:d.n_payload]))
-    assert f["take"] and f["measure"] and P.VERSION == 6
+    assert f["take"] and f["measure"] and P.VERSION == 7
     b = Bench()
     b.run(0.2)
     assert b.telemetry()[-1]["measuring"] is False

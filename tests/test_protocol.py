@@ -18,9 +18,9 @@ messages = st.one_of(
     st.builds(lambda s: (P.HELLO, s, {}), seq),
     st.builds(lambda s: (P.HEARTBEAT, s, {}), seq),
     st.builds(lambda s: (P.STOP, s, {}), seq),
-    st.builds(lambda s, g, h, r: (P.SET_GAIT, s, {"gait": g, "height_mm": h / 10.0,
-                                                   "roll_rad": r / 1000.0}),
-              seq, u8, st.integers(0, 0xFFFF), st.integers(-32768, 32767)),
+    st.builds(lambda s, g, h, r, k: (P.SET_GAIT, s, {"gait": g, "height_mm": h / 10.0,
+                                                      "roll_rad": r / 1000.0, "stroke_pct": k}),
+              seq, u8, st.integers(0, 0xFFFF), st.integers(-32768, 32767), st.integers(1, 100)),
     st.builds(lambda s, c, m, d: (P.SET_CHANNEL, s, {"channel": c, "mode": m, "desired_pa": d}),
               seq, u8, u8, st.integers(-0x800000, 0x7FFFFF)),
     st.builds(lambda s, c: (P.CLEAR_FAULT, s, {"channel": c}), seq, u8),
@@ -68,6 +68,7 @@ def test_every_message_round_trips(m):
         assert f["gait"] == fields["gait"]
         assert f["height_mm"] == pytest.approx(fields["height_mm"])
         assert f["roll_rad"] == pytest.approx(fields["roll_rad"])
+        assert f["stroke_pct"] == fields["stroke_pct"]
 
 
 def _sent_bodies(wires):
@@ -116,7 +117,8 @@ def _unparse(f):
     if t == P.SET_CHANNEL:
         fields = {"channel": f["channel"], "mode": f["mode"], "desired_pa": f["desired_pa"]}
     elif t == P.SET_GAIT:
-        fields = {"gait": f["gait"], "height_mm": f["height_mm"], "roll_rad": f["roll_rad"]}
+        fields = {"gait": f["gait"], "height_mm": f["height_mm"], "roll_rad": f["roll_rad"],
+                  "stroke_pct": f["stroke_pct"]}
     elif t == P.CLEAR_FAULT:
         fields = {"channel": f["channel"]}
     elif t in (P.ACK, P.NACK):
@@ -170,6 +172,7 @@ def test_encoding_refuses_values_that_do_not_fit():
     (P.SET_GAIT, dict(gait=1, height_mm="132"), "height_mm"),
     (P.SET_GAIT, dict(gait=1, height_mm=132, roll_rad=40.0), "roll_rad"),
     (P.SET_GAIT, dict(gait=300), "gait"),
+    (P.SET_GAIT, dict(gait=2, stroke_pct=0), "stroke_pct"),
     (P.CLEAR_FAULT, dict(channel=-1), "channel"),
     (P.ACK, dict(acked_seq=70000, acked_type=3), "acked_seq"),
     (P.NACK, dict(acked_seq=1, acked_type=3, reason=999), "reason"),
