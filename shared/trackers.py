@@ -482,7 +482,9 @@ class _Tracker:
         self.turn_margin = turn_margin
         self.uturn_margin = uturn_margin
         if lower:
-            self.turn_windows = turn_heights.windows(self.path, self.model)
+            # (a dict: turn_heights.windows' options, e.g. {"max_radius_m": 0.3})
+            self.turn_windows = turn_heights.windows(
+                self.path, self.model, **(lower if isinstance(lower, dict) else {}))
             self.turn_path = turn_heights.lowered(self.path, self.turn_windows)
         self._rounding = rounding if round_corners else None
         self._round()

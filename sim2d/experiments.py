@@ -233,20 +233,21 @@ GAIT_RATE_HEIGHTS_MM = (122.0, 125.0, 128.0, 132.0, 134.0, 136.0, 138.0, 140.0, 
 
 
 def gait_rates(heights_mm=GAIT_RATE_HEIGHTS_MM, cycles=3, seed=0, cal=None, robot=None,
-               progress=None, params=None):
+               progress=None, params=None, stroke_pct=100):
     """What one clock phase of each gait does at each body height, on the twin: walk,
     left and right, each from a fresh twin, one cycle to settle then `cycles` measured
     between the same points of the clock phase (the yaw's wobble within a cycle
     cancels). Per height: forward mm a walking cycle, the turn of a left and of a right
     cycle (deg, in the commanded direction), the forward mm of a turning cycle along
     its mean heading and its drift toward the turn's side (mm). A
-    `gait_rates` section for a calibration (sorx model fit --gait-rates)."""
+    `gait_rates` section for a calibration (sorx model fit --gait-rates). stroke_pct:
+    every gait at that stroke (sorx.gaits: the bend at that share of its pressure)."""
     rows = []
     for h in heights_mm:
         row = {"height_mm": h}
         for g in ("walk", "left", "right"):
             tw = Twin(seed=seed, cal=cal, robot=robot, params=params)
-            if tw.core.set_gait(gaits.gait_id(g), h) != 0:
+            if tw.core.set_gait(gaits.gait_id(g), h, 0.0, stroke_pct) != 0:
                 raise ValueError("the core refused %s at %.1f mm" % (g, h))
             tw.run(tw.cal.phase_s)
             x0, y0, yaw0 = tw.body.pose()

@@ -31,6 +31,12 @@ to +-15 % (the controller keeps the shipped calibration), a twin seed 0-2 each.
 
     python tools/bench_trackers.py --drawn 8 --trackers horizon,horizon+corner
 
+--strokes PCT: what a partial turning stroke does on the twin (sorx.gaits' stroke_pct;
+the trackers' trim_left and trim_right): its turn and its way over a whole stroke's,
+left and right, at each height (sim2d.experiments.gait_rates, seeds --seeds).
+
+    python tools/bench_trackers.py --strokes 68 --seeds 0,1,2
+
 --profile NAME: every run on that twin profile (sim2d/params.py's PROFILES; default:
 the default twin, profile "fit"); each table's header names the profile it was
 measured on. The calibration fitted to the perturbed robot (--goals) is fitted on
@@ -137,6 +143,10 @@ def tracker_and_options(name, opts=None):
                 pass
             if k.startswith("corner."):     # "corner.turn_stretch=1.1": corner_options
                 opts.setdefault("corner_options", {})[k[7:]] = v
+            elif k.startswith("lower."):    # "lower.max_radius_m=0.3": turn_heights'
+                th = opts.get("turn_heights")
+                opts["turn_heights"] = th = th if isinstance(th, dict) else {}
+                th[k[6:]] = v
             else:
                 opts[k] = v
     if name == "horizon+clock":
@@ -602,6 +612,32 @@ def density(trackers, rounds, steps_mm=(20, 5, 1)):
                 "yes" if ok else "NO"))
 
 
+def strokes(pct, seeds, heights_mm=(126.0, 128.0, 130.0, 132.0, 134.0)):
+    """A partial turning stroke's turn and way over a whole one's, by height and
+    side, on the twin (the mean over seeds)."""
+    from sorx import trackers
+    from sorx.sim2d import experiments
+    rows = {}
+    for stroke in (100, pct):
+        for seed in seeds:
+            r = experiments.gait_rates(heights_mm, cycles=3, seed=seed,
+                                       params=twin_params(), stroke_pct=stroke)
+            for i, h in enumerate(r["height_mm"]):
+                acc = rows.setdefault((stroke, h), [0.0, 0.0, 0.0])
+                acc[0] += r["left_deg_per_cycle"][i] / len(seeds)
+                acc[1] += r["right_deg_per_cycle"][i] / len(seeds)
+                acc[2] += r["turn_mm_per_cycle"][i] / len(seeds)
+    print(profile_line())
+    print("stroke %d %% over a whole stroke (seeds %s; the trackers' model: turn %s, "
+          "way %.2f at %d %%)" % (pct, ",".join(map(str, seeds)), trackers.TRIM_TURN,
+                                  trackers.TRIM_WAY, trackers.TRIM_STROKE_PCT))
+    print("height mm  left deg (x)        right deg (x)       turn mm (x)")
+    for h in heights_mm:
+        f, p = rows[(100, h)], rows[(pct, h)]
+        print("%9.1f  %5.2f / %5.2f (%.2f)  %5.2f / %5.2f (%.2f)  %5.1f / %5.1f (%.2f)" % (
+            h, p[0], f[0], p[0] / f[0], p[1], f[1], p[1] / f[1], p[2], f[2], p[2] / f[2]))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--density", action="store_true",
@@ -625,10 +661,15 @@ def main():
                          "default: the default twin, fit)")
     ap.add_argument("--opt", action="append", default=[],
                     help="NAME=VALUE: a horizon tracker option (for tuning)")
+    ap.add_argument("--strokes", type=int, default=0, metavar="PCT",
+                    help="a partial turning stroke's turn and way over a whole one's")
     a = ap.parse_args()
     if a.profile is not None and a.profile not in P.PROFILES:
         ap.error("unknown twin profile %r; one of %s" % (a.profile, ", ".join(sorted(P.PROFILES))))
     _set_profile(a.profile)
+    if a.strokes:
+        strokes(a.strokes, [int(s) for s in a.seeds.split(",")])
+        return
     if a.density:
         density(split_trackers(a.trackers), a.rounds)
         return
