@@ -240,7 +240,8 @@ class CornerPlanner:
         m = self.model
         k = self.turn_stretch * self.observed
         fl = fr = self.turn_factor
-        key = (m.walk_m, m.left_rad, m.right_rad, m.turn_m, m.inward_m, k, fl, fr)
+        key = (m.walk_m, m.left_rad, m.right_rad, m.turn_m, m.inward_m, k, fl, fr,
+               getattr(m, "height_mm", None))
         if key != self._moves_key:
             self._moves_key = key
             l0, r0 = m.left_rad, m.right_rad
@@ -250,11 +251,12 @@ class CornerPlanner:
                 moves = [list(h) for h in turning._gait_moves(m, 2 * self.cell_m)]
                 self._turns = (m.left_rad / q, m.right_rad / q)
                 if self.trim:
-                    from .trackers import TRIM_TURN
+                    from .trackers import trim_shares
+                    shares = trim_shares(getattr(m, "height_mm", None))
                     for half, gait in ((0, "trim_left"), (1, "trim_right")):
                         moves[half].append(_half_move(m, gait, half, 2 * self.cell_m))
                         # its turn in heading units
-                        share = int(TRIM_TURN[half] * q + 0.5)
+                        share = int(shares[half] * q + 0.5)
                         mv = moves[half][_TRIM]
                         moves[half][_TRIM] = (mv[0], mv[1], share * (1 - half),
                                               share * half, mv[4], mv[5])

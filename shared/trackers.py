@@ -49,13 +49,31 @@ CORRIDOR_STEEPEST_RAD = math.radians(60)
 GAIT_OF = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT, STOP: gaits.VENT,
            "trim_left": gaits.LEFT, "trim_right": gaits.RIGHT}
 # A partial turning stroke (sorx.gaits: the bend at TRIM_STROKE_PCT % of gait.bend_kpa):
-# the turns `trim_left` and `trim_right`, which turn TRIM_TURN (left, right) of a whole
-# turn and go TRIM_WAY of its way (the twin at 132 mm, seed 0, 3 cycles:
-# tools/bench_trackers.py --strokes). The corner search trims its heading with them.
+# the turns `trim_left` and `trim_right`, which turn a share of a whole turn (left,
+# right) and go a share of its way, by body height (the twin, seeds 0-2, 3 cycles:
+# `python tools/bench_trackers.py --strokes 68`); at 132 mm half a turn on three
+# quarters of the way, at 128 mm nearly a whole turn on 0.61 of it (a tighter circle).
+# The corner search may trim its heading with them (corner.trim).
 TRIM_STROKE_PCT = 68
-TRIM_TURN = (0.51, 0.51)
-TRIM_WAY = 0.75
+TRIM_RATES = {"height_mm": (126.0, 128.0, 130.0, 132.0, 134.0),
+              "left": (0.95, 0.95, 0.71, 0.52, 0.31),
+              "right": (0.96, 0.96, 0.85, 0.51, 0.29),
+              "way": (0.61, 0.61, 0.68, 0.74, 0.73)}
 TRIM_OF = {"trim_left": "left", "trim_right": "right"}
+
+
+def trim_shares(height_mm):
+    """(left turn, right turn, way) of a partial stroke over a whole one's at this
+    body height (TRIM_RATES, interpolated, clamped to its heights; no height: the
+    gait height, 132 mm)."""
+    hs = TRIM_RATES["height_mm"]
+    h = 132.0 if height_mm is None else max(hs[0], min(height_mm, hs[-1]))
+    i = 0
+    while i < len(hs) - 2 and hs[i + 1] < h:
+        i += 1
+    f = (h - hs[i]) / (hs[i + 1] - hs[i])
+    return tuple(v[i] + f * (v[i + 1] - v[i])
+                 for v in (TRIM_RATES["left"], TRIM_RATES["right"], TRIM_RATES["way"]))
 
 
 def stroke_of(gait):
@@ -159,9 +177,9 @@ class GaitModel:
         if gait == "right":
             return -self.right_rad
         if gait == "trim_left":
-            return self.left_rad * TRIM_TURN[0]
+            return self.left_rad * trim_shares(self.height_mm)[0]
         if gait == "trim_right":
-            return -self.right_rad * TRIM_TURN[1]
+            return -self.right_rad * trim_shares(self.height_mm)[1]
         return 0.0
 
     def advance(self, x, y, yaw, gait, cycles):
@@ -173,7 +191,8 @@ class GaitModel:
         elif gait == "right":
             d, dyaw = self.turn_m * cycles, -self.right_rad * cycles
         elif gait in TRIM_OF:
-            d, dyaw = self.turn_m * TRIM_WAY * cycles, self.turn_of(gait) * cycles
+            shares = trim_shares(self.height_mm)
+            d, dyaw = self.turn_m * shares[2] * cycles, self.turn_of(gait) * cycles
         else:
             return x, y, yaw
         mid = yaw + dyaw / 2
@@ -181,7 +200,7 @@ class GaitModel:
         if gait != "walk" and self.inward_m:
             side = self.inward_m * cycles * (1 if TRIM_OF.get(gait, gait) == "left" else -1)
             if gait in TRIM_OF:
-                side *= TRIM_TURN[gait == "trim_right"]
+                side *= shares[gait == "trim_right"]
             return x + d * c - side * s, y + d * s + side * c, yaw + dyaw
         return x + d * c, y + d * s, yaw + dyaw
 
@@ -1038,13 +1057,25 @@ class HorizonTracker(_Tracker):
         return gait, why
 
 
+# Where horizon+corner lowers the body to turn (turn_heights.windows' options): around
+# every sharp corner, U-turn and tight bend where the turning radius at the path's
+# height is over 0.3 m (130 mm and up on the shipped calibration), down to the
+# highest height whose radius is 0.262 m or less (128 mm there: 0.261 m, against
+# 0.366 m at 132 mm), so it turns on a circle tighter than the path's height has.
+CORNER_TURN_HEIGHTS = {"max_radius_m": 0.3, "target_radius_m": 0.262}
+
+
 class CornerSearchTracker(HorizonTracker):
     """The horizon tracker with its corner search on (corner_search=True): near sharp
     corners and U-turns the least-peak search over half phases (corner_plan), the
-    horizon planner elsewhere; `--tracker horizon+corner`."""
+    horizon planner elsewhere, the body lowered to turn where the path's height
+    turns wider than 0.3 m (CORNER_TURN_HEIGHTS; turn_heights=True: only where it
+    turns wider than 1 m, as horizon does; False: the path's height everywhere);
+    `--tracker horizon+corner`."""
     name = "horizon+corner"
 
     def __init__(self, path, corner_search=True, **kw):
+        kw.setdefault("turn_heights", dict(CORNER_TURN_HEIGHTS))
         HorizonTracker.__init__(self, path, corner_search=corner_search, **kw)
 
 

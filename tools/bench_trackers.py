@@ -628,9 +628,9 @@ def strokes(pct, seeds, heights_mm=(126.0, 128.0, 130.0, 132.0, 134.0)):
                 acc[1] += r["right_deg_per_cycle"][i] / len(seeds)
                 acc[2] += r["turn_mm_per_cycle"][i] / len(seeds)
     print(profile_line())
-    print("stroke %d %% over a whole stroke (seeds %s; the trackers' model: turn %s, "
-          "way %.2f at %d %%)" % (pct, ",".join(map(str, seeds)), trackers.TRIM_TURN,
-                                  trackers.TRIM_WAY, trackers.TRIM_STROKE_PCT))
+    print("stroke %d %% over a whole stroke (seeds %s; the trackers' model at %d %%: "
+          "sorx.trackers.TRIM_RATES)" % (pct, ",".join(map(str, seeds)),
+                                        trackers.TRIM_STROKE_PCT))
     print("height mm  left deg (x)        right deg (x)       turn mm (x)")
     for h in heights_mm:
         f, p = rows[(100, h)], rows[(pct, h)]
