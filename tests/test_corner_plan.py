@@ -19,11 +19,12 @@ def model():
     return trackers.model_for(calibration.load()).at_height(132.0)
 
 
-def _on_the_model(path, model, planner):
+def _on_the_model(path, model, planner, s0=0.0):
     """Drive the gait model with the planner's gaits, half phase by half phase, from
-    the path's start; (peak distance to the path, per-decision states, reached)."""
-    x, y, yaw, _ = path.at(0.0)
-    parity, progress, peak, states = 0, 0.0, 0.0, []
+    the path at s0 (its start); (peak distance to the path, per-decision states,
+    reached)."""
+    x, y, yaw, _ = path.at(s0)
+    parity, progress, peak, states = 0, s0, 0.0, []
     for _ in range(200):
         n0 = planner.nodes
         gait = planner.plan(x, y, yaw, parity, progress)
@@ -179,3 +180,32 @@ def test_a_plan_keeps_its_peak_on_the_plants_whose_turns_lag_and_lead(model, ang
             if move_m:
                 assert paths.nearest(path, px, py)[0] <= peak + 1e-9, (f, peak)
             kl, kr, parity = kl + dl, kr + dr, 1 - parity
+
+
+@settings(max_examples=2, deadline=None, derandomize=True,
+          phases=[Phase.explicit, Phase.reuse, Phase.generate])
+@given(st.sampled_from(["corner", "uturn"]), st.floats(0, 1))
+def test_the_default_turns_lower_down_within_the_goal_of_the_paths_height(kind, u):
+    """horizon+corner (the default) lowers the body around a sharp corner or U-turn
+    at 132 mm to 128 mm, where the robot turns on a 0.26 m circle (0.37 m at
+    132 mm; trackers.CORNER_TURN_HEIGHTS), and plans the corner there: on the gait
+    model at that height its peak is within 1.3x the turning bound at the path's
+    height (issue 24's goal; on the twin: tools/bench_trackers.py --goals).
+    `horizon` keeps the height there, as does the default with turn_heights=False."""
+    if kind == "corner":
+        v = 90.0 + 60.0 * u
+        path = S.corner(v, leg_m=1.5)
+    else:
+        v = 0.15 + 0.15 * u
+        path = S.hairpin(leg_m=1.0, radius_m=v)
+    cal = calibration.load()
+    t = trackers.make("horizon+corner", path, cal=cal)
+    assert len(t.turn_windows) == 1 and 127.5 <= t.turn_windows[0][2] <= 128.5
+    assert trackers.make("horizon", path, cal=cal).turn_windows == []
+    assert trackers.make("horizon+corner", path, cal=cal, turn_heights=False).turn_windows == []
+    low = trackers.model_for(cal).at_height(t.turn_windows[0][2])
+    planner = corner_plan.CornerPlanner(t.turn_path, low)
+    peak, _, reached = _on_the_model(path, low, planner, planner.windows[0][0])
+    b = _bound(path, kind, v)
+    assert reached
+    assert peak <= 1.3 * b, (peak, b)
