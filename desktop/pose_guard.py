@@ -75,7 +75,7 @@ def _fastest_m(model, key, now_m):
 
 class PoseGuard:
     CLOCK, STALE, JUMP, INVALID, YAW = "clock", "stale", "jump", "invalid", "yaw"
-    MOVING = ("walk", "left", "right")
+    MOVING = ("walk", "left", "right", "trim_left", "trim_right")
 
     def __init__(self, rate=1.0, clock_bound_s=0.2, model=None, gate_factor=5.0,
                  noise_m=0.005, baseline_s=0.5, window_s=1.0, follow=0.02,
@@ -88,7 +88,8 @@ class PoseGuard:
         ph = self.model.phase_s
         self.walk_m_s = _fastest_m(self.model, "walk_mm_per_cycle", self.model.walk_m) / ph
         turn_m_s = _fastest_m(self.model, "turn_mm_per_cycle", self.model.turn_m) / ph
-        self.speed_m_s = {"walk": self.walk_m_s, "left": turn_m_s, "right": turn_m_s}
+        self.speed_m_s = {"walk": self.walk_m_s, "left": turn_m_s, "right": turn_m_s,
+                          "trim_left": turn_m_s, "trim_right": turn_m_s}   # (a part of one)
         self.gate_m_s = gate_factor * self.walk_m_s
         m = self.model
         turn_rad = max(m.left_rad, m.right_rad)
@@ -108,7 +109,7 @@ class PoseGuard:
         # a turn's stride is short and changes with the body's height (the twin: 14 mm
         # a cycle at 122 mm, under its calibration's 27): a turn need only not go back
         self.least_m_s = {"walk": _slowest(m, "walk_mm_per_cycle", m.walk_m) / ph,
-                          "left": 0.0, "right": 0.0}
+                          "left": 0.0, "right": 0.0, "trim_left": 0.0, "trim_right": 0.0}
         self._moving_since = None     # when the commanded gaits began all moving
         self._stride = collections.deque()       # (rt, x, y, sin, cos) of stride_window_s
         self._still_win = collections.deque()    # the same, of two stride windows
