@@ -46,7 +46,39 @@ CORRIDOR_RETURN_RAD = math.radians(10)
 # curves away as fast as it turns)
 CORRIDOR_STEEPEST_RAD = math.radians(60)
 
-GAIT_OF = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT, STOP: gaits.VENT}
+GAIT_OF = {"walk": gaits.WALK, "left": gaits.LEFT, "right": gaits.RIGHT, STOP: gaits.VENT,
+           "trim_left": gaits.LEFT, "trim_right": gaits.RIGHT}
+# A partial turning stroke (sorx.gaits: the bend at TRIM_STROKE_PCT % of gait.bend_kpa):
+# the turns `trim_left` and `trim_right`, which turn a share of a whole turn (left,
+# right) and go a share of its way, by body height (the twin, seeds 0-2, 3 cycles:
+# `python tools/bench_trackers.py --strokes 68`); at 132 mm half a turn on three
+# quarters of the way, at 128 mm nearly a whole turn on 0.61 of it (a tighter circle).
+# The corner search may trim its heading with them (corner.trim).
+TRIM_STROKE_PCT = 68
+TRIM_RATES = {"height_mm": (126.0, 128.0, 130.0, 132.0, 134.0),
+              "left": (0.95, 0.95, 0.71, 0.52, 0.31),
+              "right": (0.96, 0.96, 0.85, 0.51, 0.29),
+              "way": (0.61, 0.61, 0.68, 0.74, 0.73)}
+TRIM_OF = {"trim_left": "left", "trim_right": "right"}
+
+
+def trim_shares(height_mm):
+    """(left turn, right turn, way) of a partial stroke over a whole one's at this
+    body height (TRIM_RATES, interpolated, clamped to its heights; no height: the
+    gait height, 132 mm)."""
+    hs = TRIM_RATES["height_mm"]
+    h = 132.0 if height_mm is None else max(hs[0], min(height_mm, hs[-1]))
+    i = 0
+    while i < len(hs) - 2 and hs[i + 1] < h:
+        i += 1
+    f = (h - hs[i]) / (hs[i + 1] - hs[i])
+    return tuple(v[i] + f * (v[i + 1] - v[i])
+                 for v in (TRIM_RATES["left"], TRIM_RATES["right"], TRIM_RATES["way"]))
+
+
+def stroke_of(gait):
+    """The stroke (percent of the bend pressure) a tracker's gait is commanded at."""
+    return TRIM_STROKE_PCT if gait in TRIM_OF else 100
 
 
 class Decision:
@@ -133,9 +165,22 @@ class GaitModel:
         whole cycle's turn there) and stands still in the other."""
         if gait == "walk":
             return self.advance(x, y, yaw, gait, 0.5 * part)
-        if (gait == "left" and half == 0) or (gait == "right" and half == 1):
+        g = TRIM_OF.get(gait, gait)
+        if (g == "left" and half == 0) or (g == "right" and half == 1):
             return self.advance(x, y, yaw, gait, part)
         return x, y, yaw
+
+    def turn_of(self, gait):
+        """A cycle's turn of `gait`, rad (left positive)."""
+        if gait == "left":
+            return self.left_rad
+        if gait == "right":
+            return -self.right_rad
+        if gait == "trim_left":
+            return self.left_rad * trim_shares(self.height_mm)[0]
+        if gait == "trim_right":
+            return -self.right_rad * trim_shares(self.height_mm)[1]
+        return 0.0
 
     def advance(self, x, y, yaw, gait, cycles):
         """Pose after `cycles` clock phases of `gait` (a unicycle on an arc)."""
@@ -145,12 +190,17 @@ class GaitModel:
             d, dyaw = self.turn_m * cycles, self.left_rad * cycles
         elif gait == "right":
             d, dyaw = self.turn_m * cycles, -self.right_rad * cycles
+        elif gait in TRIM_OF:
+            shares = trim_shares(self.height_mm)
+            d, dyaw = self.turn_m * shares[2] * cycles, self.turn_of(gait) * cycles
         else:
             return x, y, yaw
         mid = yaw + dyaw / 2
         c, s = math.cos(mid), math.sin(mid)
         if gait != "walk" and self.inward_m:
-            side = self.inward_m * cycles * (1 if gait == "left" else -1)
+            side = self.inward_m * cycles * (1 if TRIM_OF.get(gait, gait) == "left" else -1)
+            if gait in TRIM_OF:
+                side *= shares[gait == "trim_right"]
             return x + d * c - side * s, y + d * s + side * c, yaw + dyaw
         return x + d * c, y + d * s, yaw + dyaw
 
@@ -451,7 +501,9 @@ class _Tracker:
         self.turn_margin = turn_margin
         self.uturn_margin = uturn_margin
         if lower:
-            self.turn_windows = turn_heights.windows(self.path, self.model)
+            # (a dict: turn_heights.windows' options, e.g. {"max_radius_m": 0.3})
+            self.turn_windows = turn_heights.windows(
+                self.path, self.model, **(lower if isinstance(lower, dict) else {}))
             self.turn_path = turn_heights.lowered(self.path, self.turn_windows)
         self._rounding = rounding if round_corners else None
         self._round()
@@ -567,8 +619,8 @@ class _YawFilter:
             c.pop(0)
             s.pop(0)
         mean = math.atan2(sum(s), sum(c))
-        if gait in ("left", "right") and len(c) == self.n:
-            mean += (self.model.left_rad if gait == "left" else -self.model.right_rad) / 2
+        if gait != "walk" and len(c) == self.n:
+            mean += self.model.turn_of(gait) / 2
         return mean
 
 
@@ -807,7 +859,7 @@ class HorizonTracker(_Tracker):
 
     def _dwell_s(self):
         """How long the running gait is held: a full cycle for a turn, half for walking."""
-        return self.model.phase_s * (1.0 if self.gait in ("left", "right") else 0.5)
+        return self.model.phase_s * (0.5 if self.gait == "walk" else 1.0)
 
     def _costs(self, x, y, yaw, progress):
         """Every plan's cost, walking the tree of shared prefixes: each prefix is
@@ -1005,13 +1057,25 @@ class HorizonTracker(_Tracker):
         return gait, why
 
 
+# Where horizon+corner lowers the body to turn (turn_heights.windows' options): around
+# every sharp corner, U-turn and tight bend where the turning radius at the path's
+# height is over 0.3 m (130 mm and up on the shipped calibration), down to the
+# highest height whose radius is 0.262 m or less (128 mm there: 0.261 m, against
+# 0.366 m at 132 mm), so it turns on a circle tighter than the path's height has.
+CORNER_TURN_HEIGHTS = {"max_radius_m": 0.3, "target_radius_m": 0.262}
+
+
 class CornerSearchTracker(HorizonTracker):
     """The horizon tracker with its corner search on (corner_search=True): near sharp
     corners and U-turns the least-peak search over half phases (corner_plan), the
-    horizon planner elsewhere; `--tracker horizon+corner`."""
+    horizon planner elsewhere, the body lowered to turn where the path's height
+    turns wider than 0.3 m (CORNER_TURN_HEIGHTS; turn_heights=True: only where it
+    turns wider than 1 m, as horizon does; False: the path's height everywhere);
+    `--tracker horizon+corner`."""
     name = "horizon+corner"
 
     def __init__(self, path, corner_search=True, **kw):
+        kw.setdefault("turn_heights", dict(CORNER_TURN_HEIGHTS))
         HorizonTracker.__init__(self, path, corner_search=corner_search, **kw)
 
 
