@@ -11,6 +11,7 @@ import pytest
 from hypothesis import Phase, given, settings, strategies as st
 
 from sorx import calibration, corner_plan, paths, trackers
+from sorx.turning import turning_radius_m
 from sorx.sim2d import closed_loop, path_shapes as S
 
 
@@ -187,8 +188,8 @@ def test_a_plan_keeps_its_peak_on_the_plants_whose_turns_lag_and_lead(model, ang
 @given(st.sampled_from(["corner", "uturn"]), st.floats(0, 1))
 def test_the_default_turns_lower_down_within_the_goal_of_the_paths_height(kind, u):
     """horizon+corner (the default) lowers the body around a sharp corner or U-turn
-    at 132 mm to 128 mm, where the robot turns on a 0.26 m circle (0.37 m at
-    132 mm; trackers.CORNER_TURN_HEIGHTS), and plans the corner there: on the gait
+    at 132 mm to the highest height where the robot turns on a 0.262 m circle (0.38 m
+    at 132 mm; trackers.CORNER_TURN_HEIGHTS; 124.5 mm on the shipped rates), and plans the corner there: on the gait
     model at that height its peak is within 1.3x the turning bound at the path's
     height (issue 24's goal; on the twin: tools/bench_trackers.py --goals).
     `horizon` keeps the height there, as does the default with turn_heights=False."""
@@ -200,7 +201,14 @@ def test_the_default_turns_lower_down_within_the_goal_of_the_paths_height(kind, 
         path = S.hairpin(leg_m=1.0, radius_m=v)
     cal = calibration.load()
     t = trackers.make("horizon+corner", path, cal=cal)
-    assert len(t.turn_windows) == 1 and 127.5 <= t.turn_windows[0][2] <= 128.5
+    # down to the highest height (0.5 mm steps) whose turning radius is the target's
+    assert len(t.turn_windows) == 1
+    h = t.turn_windows[0][2]
+    model = trackers.model_for(cal)
+    side = 1                                  # both turn left
+    target = trackers.CORNER_TURN_HEIGHTS["target_radius_m"]
+    assert h < 132.0 and turning_radius_m(model, h, side) <= target
+    assert turning_radius_m(model, h + 0.5, side) > target
     assert trackers.make("horizon", path, cal=cal).turn_windows == []
     assert trackers.make("horizon+corner", path, cal=cal, turn_heights=False).turn_windows == []
     low = trackers.model_for(cal).at_height(t.turn_windows[0][2])
