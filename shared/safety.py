@@ -238,6 +238,14 @@ class Safety:
             self.stall_pa[i] = c.stall_pa
             self.leak_ms[i] = getattr(c, "leak_tau_ms", 60000)
             self.min_pa_ms[i] = getattr(c, "fill_min_pa_ms", 0)
+        # the slowest fill that times a sentinel's watch (see still_t): the
+        # calibration's, kept in measure mode too (which zeroes min_pa_ms: a measure
+        # session's frozen reading had no sentinel, its blind relief's vacuum path open
+        # to the vacuum's floor, -59.7 kPa true, attacks13.py case13 3096 0 any any any
+        # 0 0 0 1); a slower pump than it shows later to a sentinel that watches on
+        self.sw_pa_ms = int_array(n)
+        for i in range(n):
+            self.sw_pa_ms[i] = self.min_pa_ms[i]
         # the tube's drop (sorx.calibration's tube_drop_kpa): a reading stands up to
         # this above its chamber while its pump fills it alone from atmosphere, less
         # as the flow falls with the pressure and by the pump's share (drop_at)
@@ -924,8 +932,8 @@ class Safety:
             if self.pprev_pa[i] < v:
                 v = self.pprev_pa[i]
         b = v - self.step_pa - self.step_pa
-        if self.ctrl.open_out[i] and self.vt_n[i]:
-            b -= self._rate(self.vt_p, self.vt_hi, i, b) * (self.lead_us // 1000)
+        if self.ctrl.open_out[i]:
+            b -= self._fl_rate(i, b) * (self.lead_us // 1000)
         k = self.vl_pa[i]
         if k != _NO_LOW and k < b:
             b = k
@@ -952,8 +960,9 @@ class Safety:
         ctrl = self.ctrl
         b = self.fl_pa[i]
         r = 0
-        if ctrl.open_out[i] and self.vt_n[i]:
-            r = self._rate(self.vt_p, self.vt_hi, i, b)
+        if ctrl.open_out[i]:
+            r = self._fl_rate(i, b)
+        if r:
             n = self.pump_vents[ctrl.pump_out[i]]
             if n > 1:
                 r //= n                         # (its pump's share, as vl_pa's)
@@ -1690,7 +1699,7 @@ class Safety:
         # down to where a pump that starts as the sentinel watches cannot take it to
         # two follow steps under the limit before the sentinel shows it (b_ok: its
         # worst fill, fill_kpa_s, over the sentinel's watch)
-        m = self.min_pa_ms[i]
+        m = self.sw_pa_ms[i]
         w = self.onset_us + (4000 * self.step_pa // m if m > 0 else _LONG_US)
         lim = self.ctrl.limit_pa[i] - self.step_pa - self.step_pa
         lo, hi = -1, b if b > 0 else 0              # (the least h that is too high)
@@ -1718,7 +1727,7 @@ class Safety:
         v = self.last_pa[k]
         return (k != i and ctrl.pump_in[k] == ctrl.pump_in[i] and not self.fault[k]
                 and not self.relief[k] and not ctrl.open_out[k] and not ctrl.open_in[k]
-                and self.min_pa_ms[k] > 0
+                and self.sw_pa_ms[k] > 0
                 and self.plausible_lo_pa <= v <= ctrl.limit_pa[k])
 
     def _relieve_unseen(self, i, dt):
@@ -1765,7 +1774,7 @@ class Safety:
         t = self.sent_us[i]
         if t < _LONG_US:
             self.sent_us[i] = t = t + d
-        if t < self.onset_us + 4000 * self.step_pa // self.min_pa_ms[k] or ru < self.still_t[i]:
+        if t < self.onset_us + 4000 * self.step_pa // self.sw_pa_ms[k] or ru < self.still_t[i]:
             self._hold_open(i)
         else:
             self._pause(i)
@@ -2053,6 +2062,22 @@ class Safety:
         else:
             b = self.fb_b[i]
             e = b + self.fb_n[i] - 1
+        return self._rows_at(ps, rs, b, e, v)
+
+    def _fl_rate(self, i, v):
+        # The vacuum path's fastest (vent_kpa_s) at v for channel i's floor bound, Pa
+        # per ms: the calibration's table in measure mode too (which measures it: the
+        # bound that no vent takes a chamber down faster holds while it is measured);
+        # 0 with no table.
+        n = self.vt_n[i] or self._vt_n0[i]
+        if not n:
+            return 0
+        b = self.vt_b[i]
+        return self._rows_at(self.vt_p, self.vt_hi, b, b + n - 1, v)
+
+    @staticmethod
+    def _rows_at(ps, rs, b, e, v):
+        # Rows b..e of table rs at pressure v: linear between, the end rows' beyond.
         if v <= ps[b]:
             return rs[b]
         if v >= ps[e]:

@@ -343,3 +343,21 @@ def test_a_measure_session_taken_over_leaves_the_next_sessions_fills_unfaulted(t
     s = b.core.safety
     assert not any(s.fault), list(s.fault)
     assert max(b.peak_kpa) <= 36.0
+
+
+@pytest.mark.parametrize("ch", [5, 1])
+def test_a_frozen_sensor_alone_in_measure_mode_keeps_its_chamber_off_the_vacuums_floor(ch):
+    """A measure session zeroes the vent tables and the slowest fill it measures: its
+    frozen reading's blind relief still has a sentinel (timed on the calibration's own
+    slowest fill) and a floor bound (the calibration's fastest vent), so the vacuum
+    path closes near the range's floor, not at the vacuum's (-59.7 kPa true without)."""
+    b = Bench()
+    _measure_session(b)
+    b.run(0.5)
+    b.inject("freeze", ch)
+    low = 0.0
+    for _ in range(250):
+        b.run(0.01)
+        low = min(low, b.true_kpa(ch - 1))
+    assert b.core.safety.fault[ch - 1] == FAULT_SENSOR
+    assert low > -20.0, low
