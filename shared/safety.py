@@ -1722,10 +1722,18 @@ class Safety:
 
     def _sentinel(self, i, k):
         # Channel k may watch channel i's fill pump (see still_t): k on that pump,
-        # trusted, its reading plausible, no path of its own open, no relief.
+        # trusted, its reading plausible, no path of its own open, no relief. A
+        # distrusted one (SENSOR) whose reading lives (it changed within _STILL_TICKS,
+        # no probe of its own) watches too: a pump that runs raises its chamber and a
+        # live reading shows it; with none a blind relief holds its vacuum path open to
+        # the vacuum's floor (a frozen ch3 beside ch1, the two sensors crossed: -59.5 kPa
+        # true, attacks13.py case13 3086 0 any any any 0)
         ctrl = self.ctrl
         v = self.last_pa[k]
-        return (k != i and ctrl.pump_in[k] == ctrl.pump_in[i] and not self.fault[k]
+        f = self.fault[k]
+        return (k != i and ctrl.pump_in[k] == ctrl.pump_in[i]
+                and (not f or (f == FAULT_SENSOR and not self.still[k] and (
+                    (self.ticks - self.prev_tick[k]) & _COUNT_MASK) < _STILL_TICKS))
                 and not self.relief[k] and not ctrl.open_out[k] and not ctrl.open_in[k]
                 and self.sw_pa_ms[k] > 0
                 and self.plausible_lo_pa <= v <= ctrl.limit_pa[k])

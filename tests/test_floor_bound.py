@@ -35,3 +35,22 @@ def test_swapped_sensors_do_not_hold_a_chamber_at_the_vacuum_floor(ch, seed):
             low = m
     assert low >= LOW_KPA, (ch, seed, low)
     assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, (ch, seed, max(b.peak_kpa))
+
+
+def test_a_distrusted_live_mate_watches_a_frozen_readings_fill_pump():
+    """ch3's sensor reads 6 kPa low (distrusted, its reading live), then ch1's freezes:
+    ch1's blind relief has ch3, its only pump-mate, for a sentinel, and its vacuum path
+    closes at the floor bound (with no sentinel it stayed open: -58.4 kPa true)."""
+    b = F.Bench(0)
+    b.run(0.5)
+    b.distort("offset", 3, -6.0)
+    b.channel(3, 10.0)
+    b.run(1.0)
+    b.inject("freeze", 1)
+    low = 0.0
+    for _ in range(60):
+        b.run(0.05)
+        low = min(low, b.true_kpa(0))
+    s = b.core.safety
+    assert s.fault[0] and s.fault[2] and s.sent[0] == 3, (list(s.fault), s.sent[0])
+    assert low >= LOW_KPA, low
