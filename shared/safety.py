@@ -925,6 +925,7 @@ class Safety:
         v = self.last_pa[i]
         if not self.plausible_lo_pa <= v <= self.plausible_hi_pa:
             v = self.prev_pa[i] if self.prev_on[i] else 0
+        self.fl_at[i] = v       # (a rise from the reading now, not from before a step)
         if self.prev_on[i]:
             # (the readings before it: a sensor that stuck high stepped up from them)
             if self.prev_pa[i] < v:
@@ -940,7 +941,6 @@ class Safety:
         self.fl_pa[i] = b
         self.any_fl = 1
         self.fl_shut[i] = 1 if b <= self.fl_min[i] else 0     # (at its floor already)
-        self.fl_at[i] = v
 
     def _floor_step(self, i, v, dt):
         # A tick of distrusted channel i's floor bound (fl_pa), v its reading: while

@@ -54,3 +54,21 @@ def test_a_distrusted_live_mate_watches_a_frozen_readings_fill_pump():
     s = b.core.safety
     assert s.fault[0] and s.fault[2] and s.sent[0] == 3, (list(s.fault), s.sent[0])
     assert low >= LOW_KPA, low
+
+
+def test_sensors_crossed_mid_walk_are_bounded_from_the_reading_they_jumped_to():
+    """ch7's and ch8's sensors cross 0.9 s into a walk: ch8's reading jumps from its
+    vacuum rest to ch7's filling chamber. Its floor bound starts at the floor, and the
+    path stays closed until the reading rises from where it jumped to (from the rest
+    below it, the jump itself read as a pump's rise: -59.7 kPa true, attacks13.py
+    case13 3081 0 any any any 0)."""
+    b = F.Bench(1)
+    b.send(P.SET_GAIT, gait=gaits.WALK, height_mm=0)
+    b.run(0.9)
+    b.distort("swap", 7, 0, 8)
+    low = 0.0
+    for _ in range(60):
+        b.run(0.05)
+        low = min(low, min(b.plant.pressure_kpa))
+    assert low >= LOW_KPA, low
+    assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, max(b.peak_kpa)
