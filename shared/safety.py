@@ -1217,14 +1217,17 @@ class Safety:
         # of another chamber on it (at or below its limit: closed, it is safe) would take
         # a share of its flow (the twin, a walk's end: 42 kPa true behind two vents that
         # took two thirds; 39.2 kPa behind an over-limit vent that shared it with the
-        # gait's end for the 0.2 s before its relief).
+        # gait's end for the 0.2 s before its relief). A standing reading's probe
+        # (still 1) is not shut: it may be a chamber filling unseen (ch6 relieved
+        # blind shut ch5's probe every tick, ch5 frozen behind a pump the board does
+        # not run and its stuck fill valve: 69.0 kPa true)
         ctrl = self.ctrl
         j = ctrl.pump_out[i]
         p_out = ctrl.pump_out
         mode = ctrl.mode
         for k in range(ctrl.n):
             if (k != i and p_out[k] == j and mode[k] == 2 and not self.relief[k]
-                    and self.last_pa[k] <= ctrl.limit_pa[k]):
+                    and self.still[k] != 1 and self.last_pa[k] <= ctrl.limit_pa[k]):
                 ctrl.off(k)
                 self.shut_by_relief[k] = 1
 

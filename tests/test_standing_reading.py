@@ -62,3 +62,20 @@ def test_a_reading_that_stands_still_is_relieved_within_the_limit(
     assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, (b.peak_kpa, b.core.safety.fault[i])
     if not ghost:
         assert lo > FLOOR_KPA, lo
+
+
+def test_a_blind_relief_does_not_shut_a_pump_mates_probe():
+    """ch6's sensor freezes at rest (its blind relief holds vacuum pump 2's path), then
+    ch5's, and a pump that runs with its pin low fills ch5 through its stuck fill valve:
+    ch5's probe shares the vacuum pump with ch6's relief, and ch5 is relieved blind in
+    turn (the relief shut the probe every tick: 69.0 kPa true)."""
+    b = F.Bench(0)
+    b.run(2.0)
+    b.inject("freeze", 6)
+    b.run(1.0)
+    b.inject("freeze", 5)
+    b.run(0.05)
+    F.ghost_pump(b, 5, stuck=True)
+    b.run(3.0)
+    assert b.core.safety.relief[4], list(b.core.safety.relief)
+    assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, b.peak_kpa
