@@ -443,6 +443,11 @@ class Safety:
         self.vw_max_pa = int_array(n)
         self.vw_max2_pa = int_array(n)      # (the fastest again, from onset_s on)
         self.vw_us = int_array(n)
+        # the slowest vent's fall since the reading last changed (from lead_s on): a
+        # reading that stands bit for bit while the chamber must have fallen a noise
+        # step is not the chamber's (frozen mid-vent: the vent ran on to -21.8 kPa true
+        # before the slowest-fall check, attacks14.py one freeze 7 0 walk 4.25)
+        self.vs_pa = int_array(n)
         self.vgrow = byte_array(n)          # its vacuum path was open last tick
         # a lower bound on a vented chamber's true pressure: a vacuum path takes a
         # chamber down no faster than its fastest rate (vent_kpa_s at the bound's
@@ -1738,7 +1743,7 @@ class Safety:
                 and (not f or (f == FAULT_SENSOR and not self.still[k] and (
                     (self.ticks - self.prev_tick[k]) & _COUNT_MASK) < _STILL_TICKS))
                 and not self.relief[k] and not ctrl.open_out[k] and not ctrl.open_in[k]
-                and self.sw_pa_ms[k] > 0
+                and self.shut_us[k] >= self.lead_us and self.sw_pa_ms[k] > 0
                 and self.plausible_lo_pa <= v <= ctrl.limit_pa[k])
 
     def _relieve_unseen(self, i, dt):
@@ -1776,9 +1781,20 @@ class Safety:
                 return
         k = s - 1
         v = self.last_pa[k]
-        if v < self.sent_lo[i]:
-            self.sent_lo[i] = v
-        elif v - self.sent_lo[i] > self.step_pa + self.step_pa:
+        lo = self.sent_lo[i]
+        if lo < 0:
+            # (a closed chamber below atmosphere leaks up, at most as leak_tau_s lets
+            # it: ch1 at its -16 kPa rest rose 3 kPa in 11 s, taken for the pump, and
+            # ch3's blind relief went to -55.1 kPa true, attacks14.py one freeze 3 0
+            # walk 2.0)
+            m = self.leak_ms[k]
+            lo += (-lo * (d // 1000) + m - 1) // m if m > 0 else -lo
+            if lo > 0:
+                lo = 0
+        if v < lo:
+            lo = v
+        self.sent_lo[i] = lo
+        if v - lo > self.step_pa + self.step_pa:
             self.sent[i] = _SENT_RAN            # it rose: the pump runs
             self._hold_open(i)
             return
@@ -2162,6 +2178,7 @@ class Safety:
             if t > 0:
                 self.vw_max_pa[i] += hi_r * (t // 1000) // n
             self.vw_on[i] = 2
+            self.vs_pa[i] = 0
             self.vw_n[i] = n
             self.vw_pa[i] = v
             self.vw_us[i] = 0
@@ -2183,6 +2200,7 @@ class Safety:
                 # the next fresh one shows those ticks' fall at once, at most the
                 # fastest's; vl_pa bounds where the chamber can be meanwhile)
                 self.vw_on[i] = 1
+                self.vs_pa[i] = 0
                 self.vw_min_pa[i] = fell - 2 * self.follow_pa
                 self.vw_max2_pa[i] = fell + 2 * self.follow_pa + self._aged(h, ctrl.age_ticks[i])
         else:
@@ -2193,7 +2211,12 @@ class Safety:
                 r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
             self.vw_min_pa[i] += r
             self.vw_max2_pa[i] += h
-        slow = fell < self.vw_min_pa[i] - self._aged(r, ctrl.age_ticks[i])
+            if v == self.prev_pa[i]:
+                self.vs_pa[i] += r
+            else:
+                self.vs_pa[i] = 0
+        slow = fell < self.vw_min_pa[i] - self._aged(r, ctrl.age_ticks[i]) or (
+            r and self.vs_pa[i] > self.step_pa + self._aged(r, ctrl.age_ticks[i]))
         if (slow or fell > self.vw_max_pa[i]
                 or (self.vw_on[i] == 1 and fell > self.vw_max2_pa[i])):
             if slow and self.fault[i] == FAULT_OVER_LIMIT and v > self.relief_pa:
