@@ -428,6 +428,9 @@ class Calibration:
                 if lo > hi:
                     raise CalibrationError("%s.vent_kpa_s at %g kPa: the slowest (%g) must be "
                                            "at most the fastest (%g)" % (where, p, lo, hi))
+                if hi <= 0:
+                    raise CalibrationError("%s.vent_kpa_s at %g kPa: the fastest is 0 kPa/s "
+                                           "(a vacuum path that moves no air)" % (where, p))
                 if hi > VENT_MAX_KPA_S:
                     raise CalibrationError("%s.vent_kpa_s at %g kPa: the fastest (%g) is above "
                                            "%g kPa/s: a reading drifting down as it vents would "

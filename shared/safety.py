@@ -977,12 +977,34 @@ class Safety:
             self.fl_pa[i] = b
         if not self.plausible_lo_pa <= v <= self.plausible_hi_pa:
             return          # (a lost read closes nothing: see _relieve)
+        if self.still[i] == 2 and v != self.still_pa[i]:
+            # a standing reading moves again: the sensor catching up (a freeze that
+            # comes and goes), not a rise with the path open; the bound starts afresh
+            # from it as at a distrust (the catch-up dropped the bound, fl_shut 2, and
+            # each later freeze's probe and blind relief took the chamber 20 kPa
+            # lower: -59.4 kPa true, attacks14.py one intermittent 5 0.5 walk)
+            k = v - self.step_pa - self.step_pa - r * (self.lead_us // 1000)
+            if k > b:
+                self.fl_pa[i] = b = k
+            self.fl_at[i] = v
+            self.fl_shut[i] = 1 if b - r * (self.lead_us // 1000) <= self.fl_min[i] else 0
+            return
         if self.relief[i] and v - self.relief_low[i] > self.step_pa + self.step_pa:
             # it rose two noise steps with the vacuum path open: a pump the board
             # does not run fills it
             self.fl_shut[i] = 2
             return
         if s:
+            k = self.fl_at[i]
+            if k < 0 and not r:
+                # (a closed chamber below atmosphere leaks up, at most as leak_tau_s
+                # lets it: ch6 closed at -22.4 kPa rose 1.5 kPa in 3.5 s, taken for a
+                # pump, and its next probes went to -47.9 kPa true, attacks14.py one
+                # intermittent 6 0.3 walk 3.0)
+                m = self.leak_ms[i]
+                d = dt if 0 <= dt <= _LONG_US else _LONG_US
+                k += (-k * (d // 1000) + m - 1) // m if m > 0 else -k
+                self.fl_at[i] = k if k < 0 else 0
             if v < self.fl_at[i]:
                 self.fl_at[i] = v
             elif v > self.fl_at[i] and (v - self.fl_at[i] > self.step_pa or v + self.step_pa
@@ -992,9 +1014,13 @@ class Safety:
             return
         if not r:
             return                              # (its path closed: the bound stands)
-        if self.relief[i] and self.relief_us[i] == _RELIEF_PROVEN:
-            # a relief whose reading fell with its path (proven: the chamber's) bounds
-            # it from that reading (less two noise steps and lead_s at the fastest)
+        if self.relief[i] and self.relief_us[i] == _RELIEF_PROVEN and (
+                self.relief_lost[i] or not self._slow_relief(
+                    i, ticks_diff(self.last_us, self.relief_t0[i]) + self.onset_us,
+                    self.relief_from[i], v)):
+            # a relief whose reading fell with its path (proven: the chamber's), and
+            # falls on at least at the slowest vent, bounds it from that reading (less
+            # two noise steps and lead_s at the fastest)
             k = v - self.step_pa - self.step_pa - r * (self.lead_us // 1000)
             if k > b:
                 self.fl_pa[i] = b = k
@@ -1068,6 +1094,11 @@ class Safety:
                 self._relieve_unseen(i, dt)     # it stands: no reading (see still)
                 return
             self._still_end(i)
+            if self.plausible_lo_pa <= v <= self.plausible_hi_pa:
+                # (its proof and its rise count from the reading as it moved again:
+                # a catch-up is no rise with the path open, see _floor_step)
+                self.relief_us[i] = 0
+                self.relief_top[i] = self.relief_low[i] = v
         if self.plausible_lo_pa <= v <= ctrl.vent_band_pa:
             self.evidence[i] = 1
             self.relief_us[i] = 0
@@ -1145,8 +1176,12 @@ class Safety:
             self._relieve_unseen(i, dt)
             return
         if ru < _RELIEF_PROVEN:
-            if self.relief_top[i] - self.relief_low[i] >= self.follow_pa + self.follow_pa:
+            if (self.relief_top[i] - self.relief_low[i] >= self.follow_pa + self.follow_pa
+                    and not self._slow_relief(i, ru, self.relief_top[i], self.relief_low[i])):
                 self.relief_us[i] = _RELIEF_PROVEN
+                if not self.relief_lost[i]:
+                    self.relief_from[i] = v         # (from here it falls on: _floor_step)
+                    self.relief_t0[i] = self.last_us
             elif (ru >= _RELIEF_PROOF_US and v > ctrl.limit_pa[i]
                     and self.relief_top[i] - self.relief_low[i] > _RELIEF_STILL_PA):
                 # its reading moved, short of two follow steps (a weaker vacuum pump, a
@@ -1177,6 +1212,27 @@ class Safety:
             elif ru < _RELIEF_PROOF_US:
                 self.relief_us[i] = ru + (dt if 0 <= dt <= _LONG_US else _RELIEF_PROOF_US)
         self._hold_open(i)
+
+    def _slow_relief(self, i, ru, a, b):
+        # Channel i's relief, its path open ru us (at most _RELIEF_PROOF_US counted),
+        # its reading fell two follow steps: a chamber of its own air falls so at least
+        # at the slowest vent (its pump's share) from lead_s on; a fall slower by two
+        # follow steps proves no relief (ch7 reading ch3's chamber, the two crossed, a
+        # leak's 0.3 kPa/s taken for proof: the bound followed ch3's reading and ch7
+        # went to -59.7 kPa true, attacks14.py one swap_far 3 0.5 walk)
+        if not self.vt_n[i]:
+            return 0
+        t = ru - self.onset_us - self.lead_us
+        if t <= 0:
+            return 0
+        if t > _LONG_US:
+            t = _LONG_US
+        r = self._rate(self.vt_p, self.vt_lo, i, a)
+        k = self._rate(self.vt_p, self.vt_lo, i, b)
+        if k < r:
+            r = k
+        k = self.pump_vents[self.ctrl.pump_out[i]]
+        return a - b < r * (t // 1000) // (k if k > 1 else 1) - self.follow_pa - self.follow_pa
 
     def _fell_short(self, i, v):
         # A relief begun on a lost read, v a reading since: a chamber of its own air
@@ -1681,6 +1737,8 @@ class Safety:
         ctrl = self.ctrl
         if self.still[i] or self.relief[i] or ctrl.open_in[i] or ctrl.open_out[i]:
             return                              # (a path open: its checks watch it)
+        if v < self.fl_min[i]:
+            return          # (below the range's floor: no vacuum path opens on it)
         h = v if v > 0 else 0
         k = self._rise_pa_ms(i, h)
         x = ctrl.limit_pa[i] - h - self.step_pa - self.step_pa
@@ -1777,7 +1835,11 @@ class Safety:
                     break
             self.sent[i] = s
             if not s:
-                self._hold_open(i, 0)           # (no sentinel: no floor bound)
+                # no sentinel: open, but closed at its floor bound as with one (open
+                # to the floor, a frozen ch7 whose pump-mates all vented: -59.7 kPa true
+                # for 10 s, attacks14.py one freeze 7 0 walk 4.25); a sentinel found
+                # later watches its pump from there
+                self._hold_open(i)
                 return
         k = s - 1
         v = self.last_pa[k]
@@ -1843,7 +1905,9 @@ class Safety:
                 ctrl.off(i)
             return 0
         t = self.still_us[i] + (dt if 0 <= dt <= _LONG_US else _LONG_US)
-        if t < self.onset_us + self.lead_us:
+        if t < self.onset_us + self.lead_us and self.fl_shut[i] != 1:
+            # (a distrusted chamber's floor bound at the range's floor ends it: the
+            # chamber is relieved blind, closed while its sentinel watches)
             self.still_us[i] = t
             ctrl.venting[i] = 0
             ctrl.follow_on[i] = 0

@@ -565,6 +565,9 @@ def test_a_healthy_vent_whose_first_reading_is_old_is_not_distrusted(
     ({"parts": {"bending": {"vent_kpa_s": [[0, 10, 300], [10, 10, 40]]}}}, "vent_kpa_s"),
     ({"parts": {"bending": {"vent_kpa_s": [[10, 10, 40], [0, 10, 40]]}}}, "vent_kpa_s"),
     ({"parts": {"bending": {"vent_kpa_s": [[0, 10, 40]] * 17}}}, "vent_kpa_s"),
+    # a vacuum path that moves no air (attacks14.py cal_file vent_zero.json: SENSOR 0.19 s
+    # into a healthy walk)
+    ({"parts": {"extension": {"vent_kpa_s": [[-10, 0, 0], [10, 0, 0]]}}}, "vent_kpa_s"),
     ({"channels": {"5": {"fill_below_kpa_s": [[-10, 50], [0, 80]]}}}, "fill_below_kpa_s"),
     ({"channels": {"5": {"fill_below_kpa_s": [[-10, 80], [5, 80]]}}}, "fill_below_kpa_s"),
     ({"channels": {"5": {"fill_below_kpa_s": [[-10, 1e400], [0, 80]]}}}, "fill_below_kpa_s"),
