@@ -1434,6 +1434,9 @@ class Safety:
                         upt = (tk - prev_tick[i]) & _COUNT_MASK   # (its ticks)
                     if v < pv and prev_on[i] and fault[i] != FAULT_SENSOR:
                         self._fall(i, pv - v, now_us, tk)
+                    elif (v > pv + _FALL_NOISE_PA and prev_on[i] and fault[i] != FAULT_SENSOR
+                            and mode[i] == 2 and not ctrl.open_in[i]):
+                        self._fall(i, v - pv, now_us, tk, 1)    # (a vent's: see _fall)
                     pprev[i] = pv if prev_on[i] else v
                     prev[i] = v
                     prev_us[i] = now_us
@@ -2476,7 +2479,7 @@ class Safety:
             self.cq_pa[i] = h - v
             self.ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
 
-    def _fall(self, i, by_pa, now_us, t):
+    def _fall(self, i, by_pa, now_us, t, up=0):
         # Channel i's reading fell by_pa since it last changed: faster than any
         # chamber's air leaves, its sensor is distrusted (a tick counts at least its
         # period, whatever the clock says).
@@ -2488,6 +2491,16 @@ class Safety:
         if el < by_ticks:
             el = by_ticks
         if el >= _FALL_MAX_MS:
+            return
+        if up:
+            # (a rise in a vent, its fill path shut: faster than the worst fill,
+            # fill_kpa_s, and lead_s's worth of it and two follow steps (a fill below
+            # atmosphere is faster: not judged): a tube come off mid-vent read atmosphere, 16 kPa
+            # up in a tick, and the trusted vent ran on to -48.4 kPa true, attacks14.py
+            # one tube_off 5 0 walk 8.0)
+            if by_pa - self.fill_pa_ms[i] * el - self.rise_pa[i] - _FALL_NOISE_PA > 0:
+                self.sensor_fault(i)
+                self.trip = 1
             return
         k = by_pa - _FALL_PA_MS * el - _FALL_NOISE_PA
         if k > 0:
@@ -2860,7 +2873,13 @@ class Safety:
                         low_wait[i] -= 1    # (its last wait: for a fresh reading)
                     if not low_wait[i] and proven[i] and plo <= v:
                         low[i] = v - follow     # closed since: it can only leak
-                        if self.time_bound and not f and v <= ctrl.vent_band_pa:
+                        if (self.time_bound and not f
+                                and v <= ctrl.vent_band_pa + (self.step_pa >> 1)):
+                            # (within the band, and its noise: ch7 vented to 0.9 kPa
+                            # true read 1.05 at the vent's end, its 27.9 kPa bound from a
+                            # hold stood into the next session, whose first fill latched
+                            # SENSOR on a healthy robot: attacks14.py after_measure 1 0.5
+                            # 5 5)
                             self._vent_band(i, v)
                         if self.vl_pa[i] != _NO_LOW:
                             self._vent_end(i, v)
