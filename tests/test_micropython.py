@@ -102,7 +102,7 @@ print(core.tick_count, hal.writes, core.gaits.cycles, core.state, list(hal.readi
 
 def test_ticks_allocate_nothing_under_heap_lock():
     out, fuel = mpy.run(TICK_LOOP.replace("N_TICKS", "2000").replace("STEP_US", "10000"),
-                        fuel=3_000_000_000)    # (2000 ticks of the core: about 2.1e9)
+                        fuel=3_300_000_000)    # (compiling and 2000 ticks: 3.0e9)
     ticks, writes, cycles, state = (int(x) for x in out.split()[:4])
     assert ticks == 2010 and writes == 2011
     assert cycles == 2          # 15 s of walking at 6.6 s per cycle
