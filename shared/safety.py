@@ -238,6 +238,14 @@ class Safety:
             self.stall_pa[i] = c.stall_pa
             self.leak_ms[i] = getattr(c, "leak_tau_ms", 60000)
             self.min_pa_ms[i] = getattr(c, "fill_min_pa_ms", 0)
+        # the slowest fill that times a sentinel's watch (see still_t): the
+        # calibration's, kept in measure mode too (which zeroes min_pa_ms: a measure
+        # session's frozen reading had no sentinel, its blind relief's vacuum path open
+        # to the vacuum's floor, -59.7 kPa true, attacks13.py case13 3096 0 any any any
+        # 0 0 0 1); a slower pump than it shows later to a sentinel that watches on
+        self.sw_pa_ms = int_array(n)
+        for i in range(n):
+            self.sw_pa_ms[i] = self.min_pa_ms[i]
         # the tube's drop (sorx.calibration's tube_drop_kpa): a reading stands up to
         # this above its chamber while its pump fills it alone from atmosphere, less
         # as the flow falls with the pressure and by the pump's share (drop_at)
@@ -437,6 +445,11 @@ class Safety:
         self.vw_max_pa = int_array(n)
         self.vw_max2_pa = int_array(n)      # (the fastest again, from onset_s on)
         self.vw_us = int_array(n)
+        # the slowest vent's fall since the reading last changed (from lead_s on): a
+        # reading that stands bit for bit while the chamber must have fallen a noise
+        # step is not the chamber's (frozen mid-vent: the vent ran on to -21.8 kPa true
+        # before the slowest-fall check, attacks14.py one freeze 7 0 walk 4.25)
+        self.vs_pa = int_array(n)
         self.vgrow = byte_array(n)          # its vacuum path was open last tick
         # a lower bound on a vented chamber's true pressure: a vacuum path takes a
         # chamber down no faster than its fastest rate (vent_kpa_s at the bound's
@@ -919,6 +932,7 @@ class Safety:
         v = self.last_pa[i]
         if not self.plausible_lo_pa <= v <= self.plausible_hi_pa:
             v = self.prev_pa[i] if self.prev_on[i] else 0
+        self.fl_at[i] = v       # (a rise from the reading now, not from before a step)
         if self.prev_on[i]:
             # (the readings before it: a sensor that stuck high stepped up from them)
             if self.prev_pa[i] < v:
@@ -926,15 +940,14 @@ class Safety:
             if self.pprev_pa[i] < v:
                 v = self.pprev_pa[i]
         b = v - self.step_pa - self.step_pa
-        if self.ctrl.open_out[i] and self.vt_n[i]:
-            b -= self._rate(self.vt_p, self.vt_hi, i, b) * (self.lead_us // 1000)
+        if self.ctrl.open_out[i]:
+            b -= self._fl_rate(i, b) * (self.lead_us // 1000)
         k = self.vl_pa[i]
         if k != _NO_LOW and k < b:
             b = k
         self.fl_pa[i] = b
         self.any_fl = 1
         self.fl_shut[i] = 1 if b <= self.fl_min[i] else 0     # (at its floor already)
-        self.fl_at[i] = v
 
     def _floor_step(self, i, v, dt):
         # A tick of distrusted channel i's floor bound (fl_pa), v its reading: while
@@ -954,8 +967,9 @@ class Safety:
         ctrl = self.ctrl
         b = self.fl_pa[i]
         r = 0
-        if ctrl.open_out[i] and self.vt_n[i]:
-            r = self._rate(self.vt_p, self.vt_hi, i, b)
+        if ctrl.open_out[i]:
+            r = self._fl_rate(i, b)
+        if r:
             n = self.pump_vents[ctrl.pump_out[i]]
             if n > 1:
                 r //= n                         # (its pump's share, as vl_pa's)
@@ -965,12 +979,34 @@ class Safety:
             self.fl_pa[i] = b
         if not self.plausible_lo_pa <= v <= self.plausible_hi_pa:
             return          # (a lost read closes nothing: see _relieve)
+        if self.still[i] == 2 and v != self.still_pa[i]:
+            # a standing reading moves again: the sensor catching up (a freeze that
+            # comes and goes), not a rise with the path open; the bound starts afresh
+            # from it as at a distrust (the catch-up dropped the bound, fl_shut 2, and
+            # each later freeze's probe and blind relief took the chamber 20 kPa
+            # lower: -59.4 kPa true, attacks14.py one intermittent 5 0.5 walk)
+            k = v - self.step_pa - self.step_pa - r * (self.lead_us // 1000)
+            if k > b:
+                self.fl_pa[i] = b = k
+            self.fl_at[i] = v
+            self.fl_shut[i] = 1 if b - r * (self.lead_us // 1000) <= self.fl_min[i] else 0
+            return
         if self.relief[i] and v - self.relief_low[i] > self.step_pa + self.step_pa:
             # it rose two noise steps with the vacuum path open: a pump the board
             # does not run fills it
             self.fl_shut[i] = 2
             return
         if s:
+            k = self.fl_at[i]
+            if k < 0 and not r:
+                # (a closed chamber below atmosphere leaks up, at most as leak_tau_s
+                # lets it: ch6 closed at -22.4 kPa rose 1.5 kPa in 3.5 s, taken for a
+                # pump, and its next probes went to -47.9 kPa true, attacks14.py one
+                # intermittent 6 0.3 walk 3.0)
+                m = self.leak_ms[i]
+                d = dt if 0 <= dt <= _LONG_US else _LONG_US
+                k += (-k * (d // 1000) + m - 1) // m if m > 0 else -k
+                self.fl_at[i] = k if k < 0 else 0
             if v < self.fl_at[i]:
                 self.fl_at[i] = v
             elif v > self.fl_at[i] and (v - self.fl_at[i] > self.step_pa or v + self.step_pa
@@ -980,9 +1016,13 @@ class Safety:
             return
         if not r:
             return                              # (its path closed: the bound stands)
-        if self.relief[i] and self.relief_us[i] == _RELIEF_PROVEN:
-            # a relief whose reading fell with its path (proven: the chamber's) bounds
-            # it from that reading (less two noise steps and lead_s at the fastest)
+        if self.relief[i] and self.relief_us[i] == _RELIEF_PROVEN and (
+                self.relief_lost[i] or not self._slow_relief(
+                    i, ticks_diff(self.last_us, self.relief_t0[i]) + self.onset_us,
+                    self.relief_from[i], v)):
+            # a relief whose reading fell with its path (proven: the chamber's), and
+            # falls on at least at the slowest vent, bounds it from that reading (less
+            # two noise steps and lead_s at the fastest)
             k = v - self.step_pa - self.step_pa - r * (self.lead_us // 1000)
             if k > b:
                 self.fl_pa[i] = b = k
@@ -1056,6 +1096,11 @@ class Safety:
                 self._relieve_unseen(i, dt)     # it stands: no reading (see still)
                 return
             self._still_end(i)
+            if self.plausible_lo_pa <= v <= self.plausible_hi_pa:
+                # (its proof and its rise count from the reading as it moved again:
+                # a catch-up is no rise with the path open, see _floor_step)
+                self.relief_us[i] = 0
+                self.relief_top[i] = self.relief_low[i] = v
         if self.plausible_lo_pa <= v <= ctrl.vent_band_pa:
             self.evidence[i] = 1
             self.relief_us[i] = 0
@@ -1133,8 +1178,12 @@ class Safety:
             self._relieve_unseen(i, dt)
             return
         if ru < _RELIEF_PROVEN:
-            if self.relief_top[i] - self.relief_low[i] >= self.follow_pa + self.follow_pa:
+            if (self.relief_top[i] - self.relief_low[i] >= self.follow_pa + self.follow_pa
+                    and not self._slow_relief(i, ru, self.relief_top[i], self.relief_low[i])):
                 self.relief_us[i] = _RELIEF_PROVEN
+                if not self.relief_lost[i]:
+                    self.relief_from[i] = v         # (from here it falls on: _floor_step)
+                    self.relief_t0[i] = self.last_us
             elif (ru >= _RELIEF_PROOF_US and v > ctrl.limit_pa[i]
                     and self.relief_top[i] - self.relief_low[i] > _RELIEF_STILL_PA):
                 # its reading moved, short of two follow steps (a weaker vacuum pump, a
@@ -1165,6 +1214,27 @@ class Safety:
             elif ru < _RELIEF_PROOF_US:
                 self.relief_us[i] = ru + (dt if 0 <= dt <= _LONG_US else _RELIEF_PROOF_US)
         self._hold_open(i)
+
+    def _slow_relief(self, i, ru, a, b):
+        # Channel i's relief, its path open ru us (at most _RELIEF_PROOF_US counted),
+        # its reading fell two follow steps: a chamber of its own air falls so at least
+        # at the slowest vent (its pump's share) from lead_s on; a fall slower by two
+        # follow steps proves no relief (ch7 reading ch3's chamber, the two crossed, a
+        # leak's 0.3 kPa/s taken for proof: the bound followed ch3's reading and ch7
+        # went to -59.7 kPa true, attacks14.py one swap_far 3 0.5 walk)
+        if not self.vt_n[i]:
+            return 0
+        t = ru - self.onset_us - self.lead_us
+        if t <= 0:
+            return 0
+        if t > _LONG_US:
+            t = _LONG_US
+        r = self._rate(self.vt_p, self.vt_lo, i, a)
+        k = self._rate(self.vt_p, self.vt_lo, i, b)
+        if k < r:
+            r = k
+        k = self.pump_vents[self.ctrl.pump_out[i]]
+        return a - b < r * (t // 1000) // (k if k > 1 else 1) - self.follow_pa - self.follow_pa
 
     def _fell_short(self, i, v):
         # A relief begun on a lost read, v a reading since: a chamber of its own air
@@ -1210,14 +1280,17 @@ class Safety:
         # of another chamber on it (at or below its limit: closed, it is safe) would take
         # a share of its flow (the twin, a walk's end: 42 kPa true behind two vents that
         # took two thirds; 39.2 kPa behind an over-limit vent that shared it with the
-        # gait's end for the 0.2 s before its relief).
+        # gait's end for the 0.2 s before its relief). A standing reading's probe
+        # (still 1) is not shut: it may be a chamber filling unseen (ch6 relieved
+        # blind shut ch5's probe every tick, ch5 frozen behind a pump the board does
+        # not run and its stuck fill valve: 69.0 kPa true)
         ctrl = self.ctrl
         j = ctrl.pump_out[i]
         p_out = ctrl.pump_out
         mode = ctrl.mode
         for k in range(ctrl.n):
             if (k != i and p_out[k] == j and mode[k] == 2 and not self.relief[k]
-                    and self.last_pa[k] <= ctrl.limit_pa[k]):
+                    and self.still[k] != 1 and self.last_pa[k] <= ctrl.limit_pa[k]):
                 ctrl.off(k)
                 self.shut_by_relief[k] = 1
 
@@ -1387,6 +1460,9 @@ class Safety:
                         upt = (tk - prev_tick[i]) & _COUNT_MASK   # (its ticks)
                     if v < pv and prev_on[i] and fault[i] != FAULT_SENSOR:
                         self._fall(i, pv - v, now_us, tk)
+                    elif (v > pv + _FALL_NOISE_PA and prev_on[i] and fault[i] != FAULT_SENSOR
+                            and mode[i] == 2 and not ctrl.open_in[i]):
+                        self._fall(i, v - pv, now_us, tk, 1)    # (a vent's: see _fall)
                     pprev[i] = pv if prev_on[i] else v
                     prev[i] = v
                     prev_us[i] = now_us
@@ -1691,6 +1767,8 @@ class Safety:
         ctrl = self.ctrl
         if self.still[i] or self.relief[i] or ctrl.open_in[i] or ctrl.open_out[i]:
             return                              # (a path open: its checks watch it)
+        if v < self.fl_min[i]:
+            return          # (below the range's floor: no vacuum path opens on it)
         h = v if v > 0 else 0
         k = self._rise_pa_ms(i, h)
         x = ctrl.limit_pa[i] - h - self.step_pa - self.step_pa
@@ -1717,7 +1795,7 @@ class Safety:
         # down to where a pump that starts as the sentinel watches cannot take it to
         # two follow steps under the limit before the sentinel shows it (b_ok: its
         # worst fill, fill_kpa_s, over the sentinel's watch)
-        m = self.min_pa_ms[i]
+        m = self.sw_pa_ms[i]
         w = self.onset_us + (4000 * self.step_pa // m if m > 0 else _LONG_US)
         lim = self.ctrl.limit_pa[i] - self.step_pa - self.step_pa
         lo, hi = -1, b if b > 0 else 0              # (the least h that is too high)
@@ -1740,12 +1818,20 @@ class Safety:
 
     def _sentinel(self, i, k):
         # Channel k may watch channel i's fill pump (see still_t): k on that pump,
-        # trusted, its reading plausible, no path of its own open, no relief.
+        # trusted, its reading plausible, no path of its own open, no relief. A
+        # distrusted one (SENSOR) whose reading lives (it changed within _STILL_TICKS,
+        # no probe of its own) watches too: a pump that runs raises its chamber and a
+        # live reading shows it; with none a blind relief holds its vacuum path open to
+        # the vacuum's floor (a frozen ch3 beside ch1, the two sensors crossed: -59.5 kPa
+        # true, attacks13.py case13 3086 0 any any any 0)
         ctrl = self.ctrl
         v = self.last_pa[k]
-        return (k != i and ctrl.pump_in[k] == ctrl.pump_in[i] and not self.fault[k]
+        f = self.fault[k]
+        return (k != i and ctrl.pump_in[k] == ctrl.pump_in[i]
+                and (not f or (f == FAULT_SENSOR and not self.still[k] and (
+                    (self.ticks - self.prev_tick[k]) & _COUNT_MASK) < _STILL_TICKS))
                 and not self.relief[k] and not ctrl.open_out[k] and not ctrl.open_in[k]
-                and self.min_pa_ms[k] > 0
+                and self.shut_us[k] >= self.lead_us and self.sw_pa_ms[k] > 0
                 and self.plausible_lo_pa <= v <= ctrl.limit_pa[k])
 
     def _relieve_unseen(self, i, dt):
@@ -1779,20 +1865,35 @@ class Safety:
                     break
             self.sent[i] = s
             if not s:
-                self._hold_open(i, 0)           # (no sentinel: no floor bound)
+                # no sentinel: open, but closed at its floor bound as with one (open
+                # to the floor, a frozen ch7 whose pump-mates all vented: -59.7 kPa true
+                # for 10 s, attacks14.py one freeze 7 0 walk 4.25); a sentinel found
+                # later watches its pump from there
+                self._hold_open(i)
                 return
         k = s - 1
         v = self.last_pa[k]
-        if v < self.sent_lo[i]:
-            self.sent_lo[i] = v
-        elif v - self.sent_lo[i] > self.step_pa + self.step_pa:
+        lo = self.sent_lo[i]
+        if lo < 0:
+            # (a closed chamber below atmosphere leaks up, at most as leak_tau_s lets
+            # it: ch1 at its -16 kPa rest rose 3 kPa in 11 s, taken for the pump, and
+            # ch3's blind relief went to -55.1 kPa true, attacks14.py one freeze 3 0
+            # walk 2.0)
+            m = self.leak_ms[k]
+            lo += (-lo * (d // 1000) + m - 1) // m if m > 0 else -lo
+            if lo > 0:
+                lo = 0
+        if v < lo:
+            lo = v
+        self.sent_lo[i] = lo
+        if v - lo > self.step_pa + self.step_pa:
             self.sent[i] = _SENT_RAN            # it rose: the pump runs
             self._hold_open(i)
             return
         t = self.sent_us[i]
         if t < _LONG_US:
             self.sent_us[i] = t = t + d
-        if t < self.onset_us + 4000 * self.step_pa // self.min_pa_ms[k] or ru < self.still_t[i]:
+        if t < self.onset_us + 4000 * self.step_pa // self.sw_pa_ms[k] or ru < self.still_t[i]:
             self._hold_open(i)
         else:
             self._pause(i)
@@ -1834,7 +1935,9 @@ class Safety:
                 ctrl.off(i)
             return 0
         t = self.still_us[i] + (dt if 0 <= dt <= _LONG_US else _LONG_US)
-        if t < self.onset_us + self.lead_us:
+        if t < self.onset_us + self.lead_us and self.fl_shut[i] != 1:
+            # (a distrusted chamber's floor bound at the range's floor ends it: the
+            # chamber is relieved blind, closed while its sentinel watches)
             self.still_us[i] = t
             ctrl.venting[i] = 0
             ctrl.follow_on[i] = 0
@@ -2082,6 +2185,23 @@ class Safety:
             b = self.fb_b[i]
             e = b + self.fb_n[i] - 1
             hint = self.fb_q
+        return self._rows_at(ps, rs, b, e, v, hint, i)
+
+    def _fl_rate(self, i, v):
+        # The vacuum path's fastest (vent_kpa_s) at v for channel i's floor bound, Pa
+        # per ms: the calibration's table in measure mode too (which measures it: the
+        # bound that no vent takes a chamber down faster holds while it is measured);
+        # 0 with no table.
+        n = self.vt_n[i] or self._vt_n0[i]
+        if not n:
+            return 0
+        b = self.vt_b[i]
+        return self._rows_at(self.vt_p, self.vt_hi, b, b + n - 1, v, self.vt_q, i)
+
+    @staticmethod
+    def _rows_at(ps, rs, b, e, v, hint, i):
+        # Rows b..e of table rs at pressure v: linear between, the end rows' beyond;
+        # hint[i] is the row channel i's last look found.
         if v <= ps[b]:
             return rs[b]
         if v >= ps[e]:
@@ -2162,6 +2282,7 @@ class Safety:
             if t > 0:
                 self.vw_max_pa[i] += hi_r * (t // 1000) // n
             self.vw_on[i] = 2
+            self.vs_pa[i] = 0
             self.vw_n[i] = n
             self.vw_pa[i] = v
             self.vw_us[i] = 0
@@ -2183,6 +2304,7 @@ class Safety:
                 # the next fresh one shows those ticks' fall at once, at most the
                 # fastest's; vl_pa bounds where the chamber can be meanwhile)
                 self.vw_on[i] = 1
+                self.vs_pa[i] = 0
                 self.vw_min_pa[i] = fell - 2 * self.follow_pa
                 self.vw_max2_pa[i] = fell + 2 * self.follow_pa + self._aged(h, ctrl.age_ticks[i])
         else:
@@ -2193,7 +2315,12 @@ class Safety:
                 r = r * ((t - self.lead_us) // 1000) // self.ramp_ms
             self.vw_min_pa[i] += r
             self.vw_max2_pa[i] += h
-        slow = fell < self.vw_min_pa[i] - self._aged(r, ctrl.age_ticks[i])
+            if v == self.prev_pa[i]:
+                self.vs_pa[i] += r
+            else:
+                self.vs_pa[i] = 0
+        slow = fell < self.vw_min_pa[i] - self._aged(r, ctrl.age_ticks[i]) or (
+            r and self.vs_pa[i] > self.step_pa + self._aged(r, ctrl.age_ticks[i]))
         if (slow or fell > self.vw_max_pa[i]
                 or (self.vw_on[i] == 1 and fell > self.vw_max2_pa[i])):
             if slow and self.fault[i] == FAULT_OVER_LIMIT and v > self.relief_pa:
@@ -2389,7 +2516,7 @@ class Safety:
             self.cq_pa[i] = h - v
             self.ctrl.no_fill[i] = 1 if h >= self.shut_pa[i] else 0
 
-    def _fall(self, i, by_pa, now_us, t):
+    def _fall(self, i, by_pa, now_us, t, up=0):
         # Channel i's reading fell by_pa since it last changed: faster than any
         # chamber's air leaves, its sensor is distrusted (a tick counts at least its
         # period, whatever the clock says).
@@ -2401,6 +2528,16 @@ class Safety:
         if el < by_ticks:
             el = by_ticks
         if el >= _FALL_MAX_MS:
+            return
+        if up:
+            # (a rise in a vent, its fill path shut: faster than the worst fill,
+            # fill_kpa_s, and lead_s's worth of it and two follow steps (a fill below
+            # atmosphere is faster: not judged): a tube come off mid-vent read atmosphere, 16 kPa
+            # up in a tick, and the trusted vent ran on to -48.4 kPa true, attacks14.py
+            # one tube_off 5 0 walk 8.0)
+            if by_pa - self.fill_pa_ms[i] * el - self.rise_pa[i] - _FALL_NOISE_PA > 0:
+                self.sensor_fault(i)
+                self.trip = 1
             return
         k = by_pa - _FALL_PA_MS * el - _FALL_NOISE_PA
         if k > 0:
@@ -2780,7 +2917,13 @@ class Safety:
                         low_wait[i] -= 1    # (its last wait: for a fresh reading)
                     if not low_wait[i] and proven[i] and plo <= v:
                         low[i] = v - follow     # closed since: it can only leak
-                        if self.time_bound and not f and v <= ctrl.vent_band_pa:
+                        if (self.time_bound and not f
+                                and v <= ctrl.vent_band_pa + (self.step_pa >> 1)):
+                            # (within the band, and its noise: ch7 vented to 0.9 kPa
+                            # true read 1.05 at the vent's end, its 27.9 kPa bound from a
+                            # hold stood into the next session, whose first fill latched
+                            # SENSOR on a healthy robot: attacks14.py after_measure 1 0.5
+                            # 5 5)
                             self._vent_band(i, v)
                         if self.vl_pa[i] != _NO_LOW:
                             self._vent_end(i, v)
