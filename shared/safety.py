@@ -1410,31 +1410,21 @@ class Safety:
         if self.any_fl:
             fl = self.fl_pa
             fs = self.fl_shut
-            fa = self.fl_at
             oo = ctrl.open_out
             rl = self.relief
-            step = self.step_pa
-            lead_ms = self.lead_us // 1000
+            st = self.still
             for i in range(ctrl.n):
                 if fl[i] != _NO_LOW:
                     # (_floor_step does nothing for a floor that runs out (2), nor for
-                    # a closed path, no relief, and the floor open (0) or shut with the
-                    # reading where it shut or up to a step above it, short of the
-                    # limit by a step and the fastest fill over lead_s (the most its
-                    # fill bound adds: _rise_pa_ms is at most fill_pa_ms): not called
-                    # for those, the board's distrusted channels at rest;
+                    # an open floor (0) with its path closed, no relief, and its
+                    # reading not standing (still 2: a catch-up restarts the bound):
+                    # not called for those, the board's distrusted channels at rest;
                     # tests/test_safety_floor_skip.py)
                     k = fs[i]
                     if k == 2:
                         continue
-                    if not oo[i] and not rl[i]:
-                        if not k:
-                            continue
-                        v = real_pa[i]
-                        a = fa[i]
-                        if v == a or (a < v <= a + step
-                                      and v + step + fill_pa_ms[i] * lead_ms < limit_pa[i]):
-                            continue
+                    if not k and not oo[i] and not rl[i] and st[i] != 2:
+                        continue
                     self._floor_step(i, real_pa[i], dt)
         for i in range(ctrl.n):
             v = real_pa[i]

@@ -1,9 +1,9 @@
 """check_readings calls a distrusted channel's floor bound tick (Safety._floor_step)
-only where it may do something: not for a floor that ran out (fl_shut 2), nor for one
-whose vacuum path is closed, with no relief, and the floor open (fl_shut 0) or shut
-with the reading where it shut or up to a noise step above it, short of the limit by
-a step and the fastest fill over lead_s (the board's distrusted channels at rest, each
-a call a tick otherwise). On every combination of a channel's states and readings
+only where it may do something: not for a floor that ran out (fl_shut 2), nor for an
+open floor (fl_shut 0) whose vacuum path is closed, with no relief and a reading that
+is not standing (the board's distrusted channels at rest, each a call a tick
+otherwise; a shut floor is called: below atmosphere its lowest creeps up with the
+leak). On every combination of a channel's states and readings
 about those edges, where that skip holds, a call leaves the safety and the controller
 alike in every buffer and flag (a call touches its own channel's state alone, so the
 skip of one is the skip of each)."""
@@ -37,11 +37,7 @@ def _skipped(s, i, v):
     k = s.fl_shut[i]
     if k == 2:
         return True
-    if s.ctrl.open_out[i] or s.relief[i]:
-        return False
-    a = s.fl_at[i]
-    return not k or v == a or (a < v <= a + s.step_pa and v + s.step_pa + s.fill_pa_ms[i]
-                               * (s.lead_us // 1000) < s.ctrl.limit_pa[i])
+    return not k and not s.ctrl.open_out[i] and not s.relief[i] and s.still[i] != 2
 
 
 SHUT = (0, 1, 2)
@@ -49,10 +45,11 @@ OPEN_OUT = (0, 1)
 RELIEF = (0, 1)
 FLOOR = (-5000, -41000)
 AT = (-2000, 0, 3000, "high", "top")
+STILL = (0, 1, 2)
 V = ("at", "at-1", "at+1", "at+f/2", "at+f", "at+2f", "limit", "invalid", "low")
 
 
-def _set(core, i, shut, open_out, relief, floor, at, v):
+def _set(core, i, shut, open_out, relief, floor, at, still, v):
     s = core.safety
     ctrl = core.ctrl
     f = s.step_pa
@@ -68,6 +65,8 @@ def _set(core, i, shut, open_out, relief, floor, at, v):
     ctrl.mode[i] = 2 if open_out else 0
     s.relief[i] = relief
     s.relief_low[i] = a - f
+    s.still[i] = still
+    s.still_pa[i] = a - 3 * f
     s.any_fl = 1
     return {"at": a, "at-1": a - 1, "at+1": a + 1, "at+f/2": a + f // 2, "at+f": a + f,
             "at+2f": a + 2 * f + 1, "limit": ctrl.limit_pa[i] - 100, "invalid": INVALID_PA,
@@ -79,13 +78,14 @@ def test_a_skipped_floor_step_does_nothing():
     s = core.safety
     n = 0
     for i in (0, 4, 7):                  # (the two pumps' fill rates)
-        for shut, oo, rl, fl, at, vk in itertools.product(SHUT, OPEN_OUT, RELIEF, FLOOR,
-                                                          AT, V):
-            v = _set(core, i, shut, oo, rl, fl, at, vk)
+        for shut, oo, rl, fl, at, sl, vk in itertools.product(SHUT, OPEN_OUT, RELIEF,
+                                                              FLOOR, AT, STILL, V):
+            v = _set(core, i, shut, oo, rl, fl, at, sl, vk)
             if not _skipped(s, i, v):
                 continue
             n += 1
             before = (_state(s), _state(core.ctrl))
             s._floor_step(i, v, 10000)
-            assert (_state(s), _state(core.ctrl)) == before, (i, shut, oo, rl, fl, at, vk)
+            assert (_state(s), _state(core.ctrl)) == before, (i, shut, oo, rl, fl, at, sl,
+                                                             vk)
     assert n > 100
