@@ -658,7 +658,7 @@ def main():
     ap.add_argument("--families", default=None, help="only these path families")
     ap.add_argument("--profile", default=None, metavar="NAME",
                     help="the twin profile every run is on (sim2d/params.py's PROFILES; "
-                         "default: the default twin, fit)")
+                         "default: the default twin, fit_lift)")
     ap.add_argument("--opt", action="append", default=[],
                     help="NAME=VALUE: a horizon tracker option (for tuning)")
     ap.add_argument("--strokes", type=int, default=0, metavar="PCT",
