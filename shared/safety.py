@@ -735,6 +735,7 @@ class Safety:
         self.nz_pa = int_array(n)
         self.nz_last = int_array(n)
         self.nz_n = byte_array(n)           # the changes nz_pa holds (_NZ_CHANGES at most)
+        self.nz_any = 0     # some channel's nz_n reached _STILL_NZ (the board's ADC is live)
         # check_readings' and after_update's short paths for a distrusted channel (0:
         # the full checks for it too, the reference the short paths are held equal to)
         self.shut_glance = 1
@@ -1319,7 +1320,8 @@ class Safety:
         # looked at, and each probe's tick runs, before the per-channel pass
         i = tk & 7
         if i < ctrl.n and prev_on[i] and (self.nz_n[i] >= _STILL_NZ or (
-                fault[i] == FAULT_SENSOR and prev_tick[i] < _STILL_BOOT)):
+                prev_tick[i] < _STILL_BOOT and (
+                    self.nz_any or fault[i] == FAULT_SENSOR))):
             k = (tk - prev_tick[i]) & _COUNT_MASK
             if k >= _STILL_TICKS and real_pa[i] == prev[i]:
                 self._still(i, prev[i], k)
@@ -2985,6 +2987,8 @@ class Safety:
                 if n < _NZ_CHANGES:
                     n += 1
                     self.nz_n[i] = n
+                    if n >= _STILL_NZ:
+                        self.nz_any = 1
                 self.nz_pa[i] += (k - self.nz_pa[i]) // n
             # the readings' mean (8 ticks) above its lowest since the valves closed: a
             # slow rise shows there long before one reading stands two follow steps
