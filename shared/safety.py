@@ -129,11 +129,15 @@ _STILL_TICKS = const(20)
 # ... once its sensor has been seen to move with its noise, shut, this many times since
 # power-on (nz_n: a twin's sensor at rest within 0.1 s; at 8, 0.35 s, a sensor frozen
 # 0.2 s after power-on behind a pump running with its pin low went unprobed: 69.0 kPa
-# true, attacks12.py person_sweep 60 0 seed 7), or distrusted with a reading that has
-# not changed since the board's first _STILL_BOOT ticks (a constant from power-on read
-# below its chamber's lower bound: seeds 16, 39 and 45, 67.8-69.0 kPa true); one that
-# has not may have none (a test's fake, a bench's constant: probing every distrusted
-# constant probed the MicroPython leak-bound test's ch5 too, past its fuel budget)
+# true, attacks12.py person_sweep 60 0 seed 7), or with a reading that has not changed
+# since the board's first _STILL_BOOT ticks (a constant from power-on) once it is
+# distrusted (read below its chamber's lower bound: seeds 16, 39 and 45, 67.8-69.0 kPa
+# true) or any channel's sensor has been seen to move so (nz_any: the ADC is live; ch5
+# or ch1 at a constant 0 behind a pin-low pump, walking: 69.0 / 68.0 kPa true before,
+# attacks14.py one const 5 0.25 walk 0 15 0 1 ghost_stuck 5 0); with every channel
+# constant there may be no noise (a test's fake, a bench's constants: probing every
+# distrusted constant probed the MicroPython leak-bound test's ch5 too, past its fuel
+# budget)
 _STILL_NZ = const(2)
 _STILL_BOOT = const(64)
 _SENT_RAN = const(255)         # (sent: its pump ran with its pin low)
