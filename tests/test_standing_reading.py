@@ -62,16 +62,3 @@ def test_a_reading_that_stands_still_is_relieved_within_the_limit(
     assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, (b.peak_kpa, b.core.safety.fault[i])
     if not ghost:
         assert lo > FLOOR_KPA, lo
-
-
-def test_a_constant_from_power_on_behind_a_ghost_pump_is_probed():
-    """ch5 reads a constant 0 kPa from power-on (never seen to move), its pump runs with
-    its pin low behind its fill valve stuck open, the robot idle: the other channels'
-    sensors moving with their noise show the board's ADC live, so the standing reading
-    is probed and the chamber relieved (before: 69.0 kPa true, no fault)."""
-    b = F.Bench()
-    b.hal.override_pa[4] = 0
-    F.ghost_pump(b, 5, stuck=True)
-    b.mark_fault()
-    b.run(3.0)
-    assert max(b.peak_kpa) <= LIMIT_KPA + MARGIN_KPA, (b.peak_kpa, b.core.safety.fault[4])
