@@ -22,6 +22,7 @@
 //   register read has two: pointer, then a repeated START), conversions ended).
 import fs from 'fs';
 import readline from 'readline';
+import { fileURLToPath } from 'url';
 import { RP2040, USBCDC, GPIOPinState, ConsoleLogger, LogLevel } from 'rp2040js';
 import { decodeBlock } from 'uf2';
 import { ADS1115, attachBus } from './ads1115.mjs';
@@ -109,6 +110,144 @@ function saveFlash(path, offset, length) {
   fs.renameSync(path + '.tmp', path);
 }
 // ---- end of flash that writes --------------------------------------------------
+
+// ---- the instruction decoder as one table lookup -----------------------------------
+// rp2040js (1.4.x) decodes each Thumb instruction by testing its opcode against some 80
+// patterns in turn (alphabetical: a store tests about 60 first), the commonest cost of
+// the emulation. The same function, rebuilt from rp2040js's own source once at start:
+// its branches kept verbatim, and for each of the 65536 first halfwords a table says
+// which branch the chain of tests would take (where a test reads the second halfword of
+// a 32-bit instruction, its tests stay, in their order, before the branch). The same
+// branch for every opcode, so the same emulation, cycle for cycle.
+function scanTo(s, k, close) {
+  // from s[k] (an opening bracket) to the index of its closing one, skipping strings,
+  // template literals (and their ${...}) and comments
+  const open = s[k];
+  let depth = 0;
+  for (let i = k; i < s.length; i++) {
+    const c = s[i];
+    if (c === '/' && s[i + 1] === '/') { i = s.indexOf('\n', i); if (i < 0) break; continue; }
+    if (c === '/' && s[i + 1] === '*') { i = s.indexOf('*/', i + 2) + 1; continue; }
+    if (c === "'" || c === '"') {
+      for (i++; s[i] !== c; i++) if (s[i] === '\\') i++;
+      continue;
+    }
+    if (c === '`') {
+      for (i++; s[i] !== '`'; i++) {
+        if (s[i] === '\\') i++;
+        else if (s[i] === '$' && s[i + 1] === '{') i = scanTo(s, i + 1, '}');
+      }
+      continue;
+    }
+    if (c === open) depth++;
+    else if (c === close && --depth === 0) return i;
+  }
+  throw new Error('unbalanced ' + open);
+}
+
+function skipBlank(s, i) {
+  for (;;) {
+    while (/\s/.test(s[i])) i++;
+    if (s.startsWith('//', i)) i = s.indexOf('\n', i) + 1;
+    else if (s.startsWith('/*', i)) i = s.indexOf('*/', i) + 2;
+    else return i;
+  }
+}
+
+function topLevel(cond, op) {
+  // cond split at op ('&&' or '||') outside parentheses
+  const parts = [];
+  let depth = 0, from = 0;
+  for (let i = 0; i < cond.length; i++) {
+    const c = cond[i];
+    if (c === '(') depth++;
+    else if (c === ')') depth--;
+    else if (depth === 0 && cond.startsWith(op, i)) { parts.push(cond.slice(from, i)); from = i + 2; i++; }
+  }
+  parts.push(cond.slice(from));
+  return parts;
+}
+
+function tableDecoder(proto, coreFile) {
+  const src = proto.executeInstruction.toString();
+  const body = src.slice(src.indexOf('{') + 1, src.lastIndexOf('}'));
+  let i = body.indexOf('if (opcode', body.indexOf('let deltaCycles = 1;'));
+  const head = body.slice(0, i);
+  const branches = [];
+  let last = '';                                 // the final else: an unknown instruction
+  for (;;) {
+    const c0 = body.indexOf('(', i), c1 = scanTo(body, c0, ')');
+    const b0 = skipBlank(body, c1 + 1);
+    if (body[b0] !== '{') throw new Error('a branch without a block');
+    const b1 = scanTo(body, b0, '}');
+    branches.push({ cond: body.slice(c0 + 1, c1), body: body.slice(b0 + 1, b1) });
+    const j = skipBlank(body, b1 + 1);
+    i = b1 + 1;
+    if (!body.startsWith('else', j)) break;
+    const k = skipBlank(body, j + 4);
+    if (body.startsWith('if', k) && !/\w/.test(body[k + 2])) { i = k; continue; }
+    if (body[k] !== '{') throw new Error('an else without a block');
+    const e1 = scanTo(body, k, '}');
+    last = body.slice(k + 1, e1);
+    i = e1 + 1;
+    break;
+  }
+  const tail = body.slice(i);
+  // the module's names the function uses, from rp2040js's own file
+  const file = fs.readFileSync(coreFile, 'utf8');
+  const names = ['LOG_NAME', 'spRegister', 'pcRegister', 'signExtend8', 'signExtend16'];
+  const declared = [...file.matchAll(/^(?:export )?(?:const|let|var|function|class) (\w+)/gm)]
+    .map((m) => m[1]).concat([...file.matchAll(/^import \{([^}]*)\}/gm)]
+      .flatMap((m) => m[1].split(',').map((x) => x.trim())));
+  for (const n of declared) {
+    if (n !== 'CortexM0Core' && !names.includes(n) && new RegExp('\\b' + n + '\\b').test(body)) {
+      throw new Error('the decoder uses ' + n);
+    }
+  }
+  const prelude = names.map((n) => {
+    const m = file.match(new RegExp('^(?:const ' + n + ' = [^\\n]*|function ' + n +
+                                    '\\([^)]*\\) \\{[^}]*\\})', 'm'));
+    if (!m) throw new Error('no ' + n + ' in ' + coreFile);
+    return m[0];
+  }).join('\n');
+  // per branch: a test of the first halfword alone (true, false per opcode) or one
+  // that reads the second halfword too (kept as a test)
+  const tests = branches.map((b) => {
+    if (!/\bopcode2\b/.test(b.cond)) return { always: new Function('opcode', 'return !!(' + b.cond + ');') };
+    if (topLevel(b.cond, '||').length > 1) return { maybe: () => true };
+    const first = topLevel(b.cond, '&&').filter((p) => !/\bopcode2\b/.test(p));
+    return { maybe: first.length ? new Function('opcode', 'return !!(' + first.join('&&') + ');') : () => true };
+  });
+  const table = new Uint16Array(65536);
+  const cases = new Map();
+  const texts = [];
+  for (let op = 0; op < 65536; op++) {
+    const seq = [];
+    let end = -1;
+    for (let b = 0; b < branches.length; b++) {
+      const t = tests[b];
+      if (t.always) { if (t.always(op)) { end = b; break; } }
+      else if (t.maybe(op)) seq.push(b);
+    }
+    const key = seq.join(',') + ':' + end;
+    let id = cases.get(key);
+    if (id === undefined) {
+      id = texts.length;
+      cases.set(key, id);
+      let text = '';
+      for (const b of seq) text += 'if (' + branches[b].cond + ') {' + branches[b].body + '}\nelse ';
+      text += '{' + (end >= 0 ? branches[end].body : last) + '}';
+      texts.push('case ' + id + ': {\n' + text + '\n} break;');
+    }
+    table[op] = id;
+  }
+  const fn = new Function('DECODE', prelude + '\nreturn function executeInstruction() {' + head +
+                          'switch (DECODE[opcode]) {\n' + texts.join('\n') + '\n}\n' + tail + '};');
+  proto.executeInstruction = fn(table);
+}
+tableDecoder(Object.getPrototypeOf(new RP2040().core),
+             fileURLToPath(new URL('cortex-m0-core.js', import.meta.resolve('rp2040js'))));
+// ---- end of the decoder as a table ---------------------------------------------------
 
 // ---- the peripheral lookup, as an array ------------------------------------------
 // rp2040js (1.4.x) finds a peripheral by indexing an object keyed by (address >>> 14) << 2
