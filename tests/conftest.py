@@ -24,6 +24,12 @@ def pytest_addoption(parser):
 
 
 def pytest_configure(config):
+    # one folder of compiled MicroPython (wasm_cache) for the whole run: the controller
+    # makes it, the xdist workers and the tests' subprocesses inherit its name
+    if not hasattr(config, "workerinput") and not os.environ.get("SORX_WASM_CACHE"):
+        import tempfile
+        config._sorx_wasm_cache = tempfile.mkdtemp(prefix="sorx-wasm-")
+        os.environ["SORX_WASM_CACHE"] = config._sorx_wasm_cache
     # No deadlines: a loaded CI machine must not turn a slow example into a failure.
     # Under CI the examples are derandomized, so a run is repeatable bit for bit.
     strength.FULL = config.getoption("--slow")
@@ -38,6 +44,14 @@ def pytest_configure(config):
     # LONG_POLES' order (below) is the one wanted.
     if hasattr(config.option, "loadscopereorder"):
         config.option.loadscopereorder = False
+
+
+def pytest_unconfigure(config):
+    folder = getattr(config, "_sorx_wasm_cache", None)
+    if folder is not None:
+        import shutil
+        shutil.rmtree(folder, ignore_errors=True)
+        os.environ.pop("SORX_WASM_CACHE", None)
 
 
 # The long poles of CPU, slowest first (CI's --durations with a CPU hog): an xdist_group

@@ -43,6 +43,14 @@ def command(*args):
 
 if __name__ == "__main__":
     install()
+    import os
+    if os.environ.get("SORX_WASM_CACHE"):     # a test's subprocess: the run's compiled MicroPython
+        try:
+            import wasm_cache
+        except ImportError:
+            pass
+        else:
+            wasm_cache.install()
     if len(sys.argv) >= 3 and sys.argv[1] == "-m":
         mod = sys.argv[2]
         sys.argv = [mod] + sys.argv[3:]
