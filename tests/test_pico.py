@@ -85,10 +85,12 @@ class Host:
         return n
 
 
-# a 2 s gait cycle (the shipped one is 6.6 s): a whole cycle in 200 board ticks; the walk
-# test walks it and 20 ticks more
+# a 2 s gait cycle (the shipped one is 6.6 s) of the board's own clock; the walk test
+# walks a whole cycle (the gait's cycle counter at 1) and WALK_MORE board ticks into the
+# next (walking, the emulated board runs some 43 ticks a second: 220 board ticks would
+# be two and a half cycles)
 PHASE_S = 2.0
-WALK_TICKS = int(PHASE_S * 100) + 20
+WALK_MORE = 20
 
 
 @pytest.fixture(scope="module")
@@ -112,9 +114,10 @@ def pico(tmp_path_factory):
     h.pt.close()
 
 
-def walk_from(h):
-    walk = [t for t in h.telemetry() if t["state"] == 2]
-    return walk[0]["ticks"] if walk else 1 << 30
+def walked(telemetry):
+    """The board ticks walked since the walk's first cycle ended (-1: not yet)."""
+    done = [t for t in telemetry if t["state"] == 2 and t["cycles"] >= 1]
+    return done[-1]["ticks"] - done[0]["ticks"] if done else -1
 
 
 @pytest.mark.xdist_group("pico")   # the module's one booted board, in order
@@ -176,11 +179,11 @@ def test_a_walk_under_heap_lock_never_moves_the_heap(pico):
     # emulated Pico overruns some ticks, so it takes more twin ticks)
     seen = len(pico.telemetry())
     g = pico.send(P.SET_GAIT, gait=gaits.WALK, height_mm=132)
-    pico.run(800, until=lambda h: h.telemetry()[-1]["ticks"] - walk_from(h) >= WALK_TICKS)
+    pico.run(800, until=lambda h: walked(h.telemetry()[seen:]) >= WALK_MORE)
     assert pico.reply(g)["type"] == "ack"
     walk = [t for t in pico.telemetry()[seen:] if t["state"] == 2]
-    assert walk[-1]["ticks"] - walk[0]["ticks"] >= WALK_TICKS and walk[-1]["cycles"] >= 1, [
-        (t["ticks"], t["state"], t["faults"], t.get("loop_fault")) for t in
+    assert walk and walk[0]["cycles"] == 0 and walked(walk) >= WALK_MORE, [
+        (t["ticks"], t["state"], t["cycles"], t["faults"], t.get("loop_fault")) for t in
         pico.telemetry()[seen:]][-8:]
     assert all(t["loop_errors"] == 0 for t in walk)
     # heap_free is sampled between ticks at least every 10 frames: from the 12th on,
