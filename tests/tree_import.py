@@ -41,16 +41,36 @@ def command(*args):
     return [sys.executable, str(Path(__file__).resolve()), "-m", "sorx.desktop.cli"] + list(args)
 
 
+class WasmHook(importlib.abc.MetaPathFinder):
+    """A test's subprocess: wasmtime, once something imports it, with the run's compiled
+    MicroPython (wasm_cache; a process that runs none never imports wasmtime)."""
+
+    def find_spec(self, name, path=None, target=None):
+        if name != "wasmtime":
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        if spec is None or spec.loader is None:
+            return spec
+        real = spec.loader
+
+        class Loader(importlib.abc.Loader):
+            def create_module(self, spec):
+                return real.create_module(spec)
+
+            def exec_module(self, module):
+                real.exec_module(module)
+                import wasm_cache
+                wasm_cache.install()
+        spec.loader = Loader()
+        return spec
+
+
 if __name__ == "__main__":
     install()
     import os
-    if os.environ.get("SORX_WASM_CACHE"):     # a test's subprocess: the run's compiled MicroPython
-        try:
-            import wasm_cache
-        except ImportError:
-            pass
-        else:
-            wasm_cache.install()
+    if os.environ.get("SORX_WASM_CACHE"):
+        sys.meta_path.insert(0, WasmHook())
     if len(sys.argv) >= 3 and sys.argv[1] == "-m":
         mod = sys.argv[2]
         sys.argv = [mod] + sys.argv[3:]
