@@ -129,15 +129,11 @@ _STILL_TICKS = const(20)
 # ... once its sensor has been seen to move with its noise, shut, this many times since
 # power-on (nz_n: a twin's sensor at rest within 0.1 s; at 8, 0.35 s, a sensor frozen
 # 0.2 s after power-on behind a pump running with its pin low went unprobed: 69.0 kPa
-# true, attacks12.py person_sweep 60 0 seed 7), or with a reading that has not changed
-# since the board's first _STILL_BOOT ticks (a constant from power-on) once it is
-# distrusted (read below its chamber's lower bound: seeds 16, 39 and 45, 67.8-69.0 kPa
-# true) or any channel's sensor has been seen to move so (nz_any: the ADC is live; ch5
-# or ch1 at a constant 0 behind a pin-low pump, walking: 69.0 / 68.0 kPa true before,
-# attacks14.py one const 5 0.25 walk 0 15 0 1 ghost_stuck 5 0); with every channel
-# constant there may be no noise (a test's fake, a bench's constants: probing every
-# distrusted constant probed the MicroPython leak-bound test's ch5 too, past its fuel
-# budget)
+# true, attacks12.py person_sweep 60 0 seed 7), or distrusted with a reading that has
+# not changed since the board's first _STILL_BOOT ticks (a constant from power-on read
+# below its chamber's lower bound: seeds 16, 39 and 45, 67.8-69.0 kPa true); one that
+# has not may have none (a test's fake, a bench's constant: probing every distrusted
+# constant probed the MicroPython leak-bound test's ch5 too, past its fuel budget)
 _STILL_NZ = const(2)
 _STILL_BOOT = const(64)
 _SENT_RAN = const(255)         # (sent: its pump ran with its pin low)
@@ -754,7 +750,6 @@ class Safety:
         self.nz_pa = int_array(n)
         self.nz_last = int_array(n)
         self.nz_n = byte_array(n)           # the changes nz_pa holds (_NZ_CHANGES at most)
-        self.nz_any = 0     # some channel's nz_n reached _STILL_NZ (the board's ADC is live)
         # check_readings' and after_update's short paths for a distrusted channel (0:
         # the full checks for it too, the reference the short paths are held equal to)
         self.shut_glance = 1
@@ -1399,8 +1394,7 @@ class Safety:
         # looked at, and each probe's tick runs, before the per-channel pass
         i = tk & 7
         if i < ctrl.n and prev_on[i] and (self.nz_n[i] >= _STILL_NZ or (
-                prev_tick[i] < _STILL_BOOT and (
-                    self.nz_any or fault[i] == FAULT_SENSOR))):
+                fault[i] == FAULT_SENSOR and prev_tick[i] < _STILL_BOOT)):
             k = (tk - prev_tick[i]) & _COUNT_MASK
             if k >= _STILL_TICKS and real_pa[i] == prev[i]:
                 self._still(i, prev[i], k)
@@ -3168,8 +3162,6 @@ class Safety:
                 if n < _NZ_CHANGES:
                     n += 1
                     self.nz_n[i] = n
-                    if n >= _STILL_NZ:
-                        self.nz_any = 1
                 self.nz_pa[i] += (k - self.nz_pa[i]) // n
             # the readings' mean (8 ticks) above its lowest since the valves closed: a
             # slow rise shows there long before one reading stands two follow steps

@@ -9,7 +9,6 @@ import collections
 import hashlib
 import json
 import os
-import random
 import shutil
 import subprocess
 import tempfile
@@ -151,8 +150,6 @@ class PicoBoard:
         self.tx_queued = 0
         self.levels = [0] * len(self.pins)
         self.i2c = {"bus_us": 0, "starts": 0, "conversions": 0}   # the bus's totals
-        self.noise_kpa = 0.0      # the sensors' noise, 1 sigma (see sensor_noise)
-        self._rng = None
         self._tx = bytearray()
         self._cycles_base = 0
         self.written = 0          # bytes written for the USB CDC since start
@@ -167,20 +164,9 @@ class PicoBoard:
         self._tx += data
         self.written += len(data)
 
-    def sensor_noise(self, sigma_kpa, seed=0):
-        """Each step's readings carry white noise of sigma_kpa (1 sigma) over the
-        chambers' pressures, as a real sensor's do (the twin's own HAL adds its fitted
-        `sensor_noise_kpa`; a noiseless ADC reads an idle chamber as one constant
-        count from power-on, which the board takes for a dead sensor)."""
-        self.noise_kpa = float(sigma_kpa)
-        self._rng = random.Random(seed)
-
     def step(self, us, pressures_kpa):
         """Run `us` of emulated time with the sensors reading `pressures_kpa` (8
         channels); returns what the board wrote on its USB CDC meanwhile."""
-        if self.noise_kpa > 0:
-            g, s = self._rng.gauss, self.noise_kpa
-            pressures_kpa = [p + g(0.0, s) for p in pressures_kpa]
         cmd = {"op": "step", "us": int(us),
                "counts": sensor_counts(self.cfg, pressures_kpa)}
         if self._tx:

@@ -31,7 +31,6 @@ class FlashPicoTwin(PicoTwin):
         self.board = PicoBoard(None, self.cfg, fs_image=flash)
         self.twin = Twin(seed=seed, params=twin_params, board=_Catchup(self), robot=robot,
                          start=start)
-        self.board.sensor_noise(self.twin.params["sensor_noise_kpa"], seed)
         self.tick_s = self.twin.tick_us / 1e6
         self.frames = []
         self.fine_us = fine_us

@@ -23,7 +23,6 @@ class PicoTwin:
         self.board = PicoBoard(self.tree, self.cfg)
         self.twin = Twin(seed=seed, params=twin_params, board=self.board, robot=robot,
                          start=start)
-        self.board.sensor_noise(self.twin.params["sensor_noise_kpa"], seed)
         self.tick_s = self.twin.tick_us / 1e6
         self.frames = []          # the twin's mocap frames of the last step
 
