@@ -196,7 +196,10 @@ def test_a_board_fault_mid_run_stops_and_vents(tmp_path):
     twin.hal.read_pressures_pa = stuck
     report = t.run()
     assert report["stop_reason"] == "board_fault", report["stop_detail"]
-    assert "ch3 over_limit" in report["stop_detail"] and report["vented"]
+    # (a reading that jumps to 50 kPa in a tick while its chamber vents is faster than
+    # any fill: the board names it a sensor fault; in a fill, over its limit)
+    assert re.search(r"ch3 (over_limit|sensor)\b", report["stop_detail"]), report["stop_detail"]
+    assert report["vented"]
     # at once: the last decision was on poses of 5 s (the mocap lags by its latency)
     assert 4.8 <= report["sim_time_s"] + t.run_.t0_s < 5.5
     # the pins: the pumps are off and every other chamber vents to atmosphere
