@@ -238,14 +238,16 @@ class Bench:
     def distort(self, kind, ch, size=0.0, other=None):
         """Channel ch's sensor (1-based) reads wrong from now on, whatever the chamber
         holds: "offset" (size kPa added), "gain" (its reading times size), "drift" (size
-        kPa/s added, from 0 now), "swap" (ch and `other` read each other's chamber).
-        Several may stack."""
+        kPa/s added, from 0 now), "swap" (ch and `other` read each other's chamber),
+        "intermittent" (it holds its reading for size reads, then is live for `other`
+        reads, in turn: a flaky conversion register). Several may stack."""
         from sorx.safety import INVALID_PA
         i, j = ch - 1, (other or ch) - 1
         read = self.hal.read_pressures_pa
         tick_s = self.tw.tick_us / 1e6
         n = [0]
-        if kind not in ("offset", "gain", "drift", "swap"):
+        held = [None]
+        if kind not in ("offset", "gain", "drift", "swap", "intermittent"):
             raise ValueError("unknown sensor fault %r" % (kind,))
 
         def wrong(out):
@@ -253,6 +255,13 @@ class Bench:
             n[0] += 1
             if kind == "swap":
                 out[i], out[j] = out[j], out[i]
+            elif kind == "intermittent":
+                if n[0] % (size + other) < size:
+                    if held[0] is None:
+                        held[0] = out[i]
+                    out[i] = held[0]
+                else:
+                    held[0] = None
             elif out[i] != INVALID_PA:
                 if kind == "offset":
                     out[i] += int(round(size * 1000))

@@ -25,21 +25,7 @@ def _walk_lowest(at_s, run_s, fault):
 
 
 def _intermittent(ch, off, on):
-    def f(b):
-        i = ch - 1
-        n = [0]
-        held = [None]
-
-        def g(out):
-            n[0] += 1
-            if n[0] % (off + on) < off:
-                if held[0] is None:
-                    held[0] = out[i]
-                out[i] = held[0]
-            else:
-                held[0] = None
-        F.wrap_read(b, g)
-    return f
+    return lambda b: b.distort("intermittent", ch, off, on)
 
 
 @pytest.mark.parametrize("at_s,run_s,fault,before", [

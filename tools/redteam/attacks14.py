@@ -98,19 +98,7 @@ def apply14(b, k, ch, x, log, t):
         b.hal.freeze(i)
         _noise(b, i, 0.3 + 1.2 * x, int(x * 1e6) + 1)
     elif k == "intermittent":               # frozen for `off` ticks, live for `on`
-        off, on = 20 + int(x * 150), 5 + int(x * 40)
-        n = [0]
-        held = [None]
-
-        def f(out):
-            n[0] += 1
-            if n[0] % (off + on) < off:
-                if held[0] is None:
-                    held[0] = out[i]
-                out[i] = held[0]
-            else:
-                held[0] = None
-        F.wrap_read(b, f)
+        b.distort("intermittent", ch, 20 + int(x * 150), 5 + int(x * 40))
     elif k == "leak":
         _leak(b, i, 0.3 + 8.0 * x)
     elif k == "swap_far":
